@@ -1,0 +1,1 @@
+# controllers component: library sail::controllers (see cmake/SailTargets.cmake).

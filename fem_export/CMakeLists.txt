@@ -1,0 +1,1 @@
+# fem_export component: library sail::fem_export (see cmake/SailTargets.cmake).

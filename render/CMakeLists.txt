@@ -1,0 +1,1 @@
+# render component: library sail::render (see cmake/SailTargets.cmake).

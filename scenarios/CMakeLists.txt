@@ -1,0 +1,1 @@
+# scenarios component: library sail::scenarios (see cmake/SailTargets.cmake).

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages sailsim needs. Idempotent: when everything is present it only
+# checks (a second or so) and touches nothing. Needs root (or sudo) only when something is missing.
+set -euo pipefail
+PACKAGES=(
+  build-essential cmake pkg-config
+  libsimbody-dev libeigen3-dev libnlopt-cxx-dev libspectra-dev
+  libhdf5-dev libyaml-cpp-dev libpng-dev libosmesa6-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  gnuplot-nox                        # plots of scenario outputs
+  python3-scipy python3-h5py         # benchmark reference (SciPy eigsh) and file-format checks
+  ffmpeg                             # optional: MP4 from rendered frames
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+echo "install_deps: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.22)
+project(downstream_sail LANGUAGES C CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(sailsim CONFIG REQUIRED)
+add_executable(downstream_sail main.cpp)
+target_link_libraries(downstream_sail PRIVATE sail::simbody_sail)

@@ -1,0 +1,1 @@
+# Tests of fem_export/: one file per unit (see tests/CMakeLists.txt for sail_add_test).
