@@ -7,6 +7,7 @@ PACKAGES=(
   libsimbody-dev libeigen3-dev libnlopt-cxx-dev libspectra-dev
   libhdf5-dev libyaml-cpp-dev libpng-dev libosmesa6-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  nlohmann-json3-dev                 # JSON output (summary.json, sail_analyze --json)
   gnuplot-nox                        # plots of scenario outputs
   python3-scipy python3-h5py         # benchmark reference (SciPy eigsh) and file-format checks
   ffmpeg                             # optional: MP4 from rendered frames
