@@ -1,0 +1,72 @@
+#pragma once
+/// \file run_output.h
+/// Output plumbing of scenario runs: files that readers only ever see complete, a CSV time
+/// series, a console progress bar and gnuplot figures.
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace sail {
+
+/// Writes \p text to \p path atomically (temporary name in the same folder, then rename).
+void writeFileAtomically(const std::string& path, const std::string& text);
+
+/// A CSV file written row by row to "<path>.partial" and flushed regularly; publish() renames
+/// it to \p path, so a reader never sees a half-written file, and a run that fails or is
+/// interrupted still publishes the rows written so far (publish() is called on every exit).
+class CsvSeries {
+public:
+  /// \p header: column names; \p comments: lines written first, each prefixed with "# ".
+  CsvSeries(std::string path, std::vector<std::string> header,
+            const std::vector<std::string>& comments = {});
+  ~CsvSeries();
+  CsvSeries(const CsvSeries&) = delete;
+  CsvSeries& operator=(const CsvSeries&) = delete;
+
+  /// Appends one row; throws std::invalid_argument if the size differs from the header's.
+  void append(const std::vector<double>& row);
+  int rows() const { return rows_; }
+  int columns() const { return static_cast<int>(header_.size()); }
+  const std::string& path() const { return path_; }
+  /// Flushes, closes and renames; idempotent.
+  void publish();
+
+private:
+  std::string path_;
+  std::vector<std::string> header_;
+  std::ofstream out_;
+  int rows_ = 0;
+  bool published_ = false;
+};
+
+/// Single-line progress bar on stderr: simulated time, percentage and speed (simulated
+/// seconds per wall second). Prints at most every 0.2 s; a final line on finish().
+class ProgressBar {
+public:
+  ProgressBar(std::string label, double total);
+  void update(double t);
+  void finish(double t, const std::string& status);
+
+private:
+  void print(double t, bool force);
+  std::string label_;
+  double total_;
+  std::chrono::steady_clock::time_point start_, last_;
+  bool tty_;
+};
+
+/// Runs gnuplot on a generated script to draw the paper-style figure (panels a-j, like the
+/// paper's Figs. 4-6) of one run from its timeseries.csv into \p pngPath. Returns false (and
+/// prints why) when gnuplot is not installed or fails; never throws for plotting problems.
+bool plotRunFigure(const std::string& csvPath, const std::string& pngPath,
+                   const std::string& title);
+
+/// One figure overlaying several runs (attitude error, rates, b1-tip and s1 velocity).
+bool plotComparisonFigure(const std::vector<std::string>& csvPaths,
+                          const std::vector<std::string>& labels, const std::string& pngPath,
+                          const std::string& title);
+
+}  // namespace sail

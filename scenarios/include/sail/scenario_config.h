@@ -1,0 +1,90 @@
+#pragma once
+/// \file scenario_config.h
+/// Scenario files (YAML): what to simulate and what to write (DESIGN.md section 8).
+/// Every key is validated on load; unknown keys are rejected with the nearest valid key as a
+/// suggestion; `--set key=value` overrides are applied before validation.
+
+#include <Eigen/Core>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace sail {
+
+/// A validated scenario. Angles are stored in radians (the file holds degrees).
+struct ScenarioConfig {
+  std::string name = "scenario";       ///< output sub-folder name
+  std::string sourceFile;              ///< scenario file as given ("" for built-in defaults)
+
+  // --- model ---------------------------------------------------------------------------
+  std::string modelFile;               ///< a modal model .h5; or
+  std::string sailFile;                ///< a sail description exported on demand (cached)
+  int exportModes = 100;               ///< modes fem_export computes for the cache
+  std::string exportSelect = "count";  ///< fem_export mode selection
+  std::string cacheDir = "cache/models";  ///< where exported models are kept
+  int modes = 100;                     ///< elastic modes kept in the simulation
+
+  // --- controllers ---------------------------------------------------------------------
+  std::vector<std::string> controllers{"attitude", "av1", "av2"};  ///< one run each
+  double k = 5.0;                      ///< [N m] proportional gain (Eq. 20)
+  double kPrime = 2500.0;              ///< [N m s/rad] attitude-law derivative gain
+  double kV = -1.0;                    ///< [N s/m] av-law tip-velocity gain; < 0: k'/(2 L_b^2)
+  bool estimator = false;              ///< av2 uses the Eq. 36-38 velocity estimate
+  double estimatorCutoffHz = 1e-3;     ///< [Hz] low-pass cut-off of the estimator
+  double controlRateHz = 10.0;         ///< [Hz] sample-and-hold rate
+
+  // --- allocation ----------------------------------------------------------------------
+  double w1 = 0.5, w2 = 0.5;           ///< [-] Eq. 4 weights
+  double slewRateLimit = 0.0;          ///< [rad/s] vane slew limit, 0 = none
+  double lagTimeConstant = 0.0;        ///< [s] vane first-order lag, 0 = none
+
+  // --- environment ---------------------------------------------------------------------
+  Eigen::Vector3d sunDirection_I{0, 0, 1};  ///< Sun unit vector in I
+  double pressure = 4.56e-6;           ///< [Pa] P
+  bool membraneSrp = true;             ///< SRP on the membranes
+  bool paperLinear = false;            ///< cancel the gyroscopic torque (DESIGN.md s. 7)
+
+  // --- attitude ------------------------------------------------------------------------
+  Eigen::Vector3d initialEuler{0, 0, 0};   ///< [rad] x1-x2-x3 body-fixed
+  Eigen::Vector3d targetEuler{M_PI / 3, -M_PI / 3, -M_PI / 4};  ///< [rad]
+  Eigen::Vector3d initialRate_B{0, 0, 0};  ///< [rad/s] initial angular velocity in B
+
+  // --- integration ---------------------------------------------------------------------
+  double duration = 6000.0;            ///< [s]
+  std::string integrator = "rk_merson";  ///< rk_merson | rk3 | rk4 | cpodes | verlet
+  double accuracy = 1e-6;              ///< [-] integrator relative accuracy
+
+  // --- output --------------------------------------------------------------------------
+  double outputInterval = 1.0;         ///< [s] timeseries and states.h5 sample interval
+  bool writeStates = true;             ///< states.h5
+  bool plots = true;                   ///< plots/*.png with gnuplot
+  bool frames = false;                 ///< rendered frames/ during the run
+  double frameInterval = 100.0;        ///< [s]
+  int frameWidth = 1280, frameHeight = 720;  ///< [px]
+  double deflectionScale = 1000.0;     ///< [-] exaggeration of elastic displacement in frames
+  std::string camera = "fixed";        ///< fixed | body
+};
+
+/// One `--set key=value` override; key is a dotted path into the YAML (e.g. gains.k), value
+/// is parsed as YAML (so `[av1, av2]` is a list).
+using Override = std::pair<std::string, std::string>;
+
+/// Parses "key=value"; throws std::invalid_argument if there is no '=' or the key is empty.
+Override parseOverride(const std::string& text);
+
+/// Loads, overrides and validates a scenario file. Relative paths in the file are resolved
+/// against the file's directory. Throws std::invalid_argument with "<file>: key '<key>': ..."
+/// naming the value and the valid range (and a "did you mean" for unknown keys).
+ScenarioConfig loadScenario(const std::string& path, const std::vector<Override>& overrides = {});
+
+/// The same from YAML text (for tests and built-in scenarios); \p baseDir resolves relative
+/// paths, \p sourceName is used in messages.
+ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sourceName,
+                             const std::string& baseDir,
+                             const std::vector<Override>& overrides = {});
+
+/// Levenshtein distance, for "did you mean" suggestions.
+int editDistance(const std::string& a, const std::string& b);
+
+}  // namespace sail

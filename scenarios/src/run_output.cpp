@@ -1,0 +1,209 @@
+#include "sail/run_output.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+
+namespace fs = std::filesystem;
+
+namespace sail {
+
+void writeFileAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(path + ": cannot open for writing (" + tmp + ")");
+    out << text;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw std::runtime_error(path + ": write failed");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error(path + ": rename failed: " + ec.message());
+  }
+}
+
+CsvSeries::CsvSeries(std::string path, std::vector<std::string> header,
+                     const std::vector<std::string>& comments)
+    : path_(std::move(path)), header_(std::move(header)) {
+  out_.open(path_ + ".partial", std::ios::trunc);
+  if (!out_) throw std::runtime_error(path_ + ".partial: cannot open for writing");
+  for (const auto& c : comments) out_ << "# " << c << '\n';
+  for (size_t i = 0; i < header_.size(); ++i) out_ << (i ? "," : "") << header_[i];
+  out_ << '\n';
+  out_ << std::setprecision(10);
+}
+
+CsvSeries::~CsvSeries() {
+  try {
+    publish();
+  } catch (...) {
+  }
+}
+
+void CsvSeries::append(const std::vector<double>& row) {
+  if (row.size() != header_.size())
+    throw std::invalid_argument(path_ + ": row has " + std::to_string(row.size()) +
+                                " values, expected " + std::to_string(header_.size()));
+  for (size_t i = 0; i < row.size(); ++i) out_ << (i ? "," : "") << row[i];
+  out_ << '\n';
+  if (++rows_ % 200 == 0) out_.flush();
+}
+
+void CsvSeries::publish() {
+  if (published_) return;
+  published_ = true;
+  out_.flush();
+  out_.close();
+  std::error_code ec;
+  fs::rename(path_ + ".partial", path_, ec);
+  if (ec) throw std::runtime_error(path_ + ": rename failed: " + ec.message());
+}
+
+ProgressBar::ProgressBar(std::string label, double total)
+    : label_(std::move(label)), total_(total), start_(std::chrono::steady_clock::now()),
+      last_(start_ - std::chrono::seconds(1)), tty_(::isatty(2)) {}
+
+void ProgressBar::update(double t) { print(t, false); }
+
+void ProgressBar::finish(double t, const std::string& status) {
+  print(t, true);
+  std::cerr << "  " << status << '\n';
+}
+
+void ProgressBar::print(double t, bool force) {
+  const auto now = std::chrono::steady_clock::now();
+  const double sinceLast = std::chrono::duration<double>(now - last_).count();
+  if (!force && sinceLast < (tty_ ? 0.2 : 5.0)) return;
+  last_ = now;
+  const double wall = std::chrono::duration<double>(now - start_).count();
+  const double frac = total_ > 0 ? std::min(1.0, t / total_) : 1.0;
+  constexpr int kWidth = 30;
+  const int filled = static_cast<int>(std::round(frac * kWidth));
+  std::ostringstream line;
+  line << label_ << " [" << std::string(filled, '#') << std::string(kWidth - filled, '.') << "] "
+       << std::setw(3) << static_cast<int>(std::round(100 * frac)) << "%  t = " << std::fixed
+       << std::setprecision(0) << t << " / " << total_ << " s  "
+       << std::setprecision(0) << (wall > 0 ? t / wall : 0.0) << " sim-s/s";
+  std::cerr << (tty_ ? "\r" : "") << line.str() << (tty_ ? "" : "\n") << std::flush;
+}
+
+namespace {
+
+bool haveGnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
+
+bool runGnuplot(const std::string& script, const std::string& pngPath) {
+  if (!haveGnuplot()) {
+    std::cerr << "plots: gnuplot is not installed (apt-get install gnuplot-nox); skipping "
+              << pngPath << '\n';
+    return false;
+  }
+  const std::string scriptPath = pngPath + ".gp";
+  writeFileAtomically(scriptPath, script);
+  const std::string tmpPng = pngPath + ".tmp.png";
+  const std::string cmd = "gnuplot -e \"outfile='" + tmpPng + "'\" '" + scriptPath + "' 2> '" +
+                          pngPath + ".log'";
+  const int rc = std::system(cmd.c_str());
+  std::error_code ec;
+  if (rc != 0) {
+    std::cerr << "plots: gnuplot failed for " << pngPath << " (see " << pngPath << ".log)\n";
+    fs::remove(tmpPng, ec);
+    return false;
+  }
+  fs::rename(tmpPng, pngPath, ec);
+  fs::remove(pngPath + ".log", ec);
+  fs::remove(scriptPath, ec);
+  return !ec;
+}
+
+// Columns are addressed by name through gnuplot's column("name") (header row, `set datafile
+// columnheaders`), so the script does not depend on column order.
+std::string panel(const std::string& csv, const std::string& title, const std::string& ylabel,
+                  const std::vector<std::pair<std::string, std::string>>& series,
+                  double yscale = 1.0) {
+  std::ostringstream p;
+  p << "set title '" << title << "'\nset ylabel '" << ylabel << "'\nplot ";
+  for (size_t i = 0; i < series.size(); ++i)
+    p << (i ? ", " : "") << "'" << csv << "' using 1:(column('" << series[i].first << "')*"
+      << yscale << ") with lines lw 1.5 title '" << series[i].second << "'";
+  p << "\n";
+  return p.str();
+}
+
+std::string header(int rows, int cols, int w, int h, const std::string& title) {
+  std::ostringstream s;
+  s << "set terminal pngcairo size " << w << "," << h << " font 'Sans,9'\n"
+    << "set output outfile\nset datafile separator ','\nset datafile commentschars '#'\n"
+    << "set datafile columnheaders\nset grid\nset key top right font 'Sans,8'\n"
+    << "set xlabel 'time [s]'\nset multiplot layout " << rows << "," << cols << " title '"
+    << title << "' font 'Sans,12'\n";
+  return s.str();
+}
+
+}  // namespace
+
+bool plotRunFigure(const std::string& csvPath, const std::string& pngPath,
+                   const std::string& title) {
+  const std::string& c = csvPath;
+  std::string s = header(5, 2, 1400, 1800, title);
+  auto vaneSeries = [](const std::string& a) {
+    std::vector<std::pair<std::string, std::string>> v;
+    for (int i = 1; i <= 4; ++i) v.push_back({a + "_v" + std::to_string(i) + "_deg", "vane " + std::to_string(i)});
+    return v;
+  };
+  auto xyz = [](const std::string& base, const std::string& unit) {
+    std::vector<std::pair<std::string, std::string>> v;
+    for (int i = 1; i <= 3; ++i) v.push_back({base + std::to_string(i) + "_" + unit, "x" + std::to_string(i)});
+    return v;
+  };
+  s += panel(c, "(a) first vane angle alpha1", "alpha1 [deg]", vaneSeries("alpha1"));
+  s += panel(c, "(b) second vane angle alpha2", "alpha2 [deg]", vaneSeries("alpha2"));
+  s += panel(c, "(c) hub translational velocity (elastic, B)", "[mm/s]", xyz("hub_vel_e", "m_s"), 1e3);
+  s += panel(c, "(d) hub translational displacement (elastic, B)", "[mm]", xyz("hub_disp_e", "m"), 1e3);
+  s += panel(c, "(e) rotational velocity at the centre (B)", "[deg/s]", xyz("omega", "deg_s"));
+  s += panel(c, "(f) Euler angles x1-x2-x3", "[deg]",
+             {{"euler1_deg", "theta1"}, {"euler2_deg", "theta2"}, {"euler3_deg", "theta3"}});
+  s += panel(c, "(g) b1-tip translational velocity (elastic, B)", "[mm/s]", xyz("b1_vel_e", "m_s"), 1e3);
+  s += panel(c, "(h) b1-tip translational displacement (elastic, B)", "[mm]", xyz("b1_disp_e", "m"), 1e3);
+  s += panel(c, "(i) s1 translational velocity (elastic, B)", "[mm/s]", xyz("s1_vel_e", "m_s"), 1e3);
+  s += panel(c, "(j) s1 translational displacement (elastic, B)", "[mm]", xyz("s1_disp_e", "m"), 1e3);
+  s += "unset multiplot\n";
+  return runGnuplot(s, pngPath);
+}
+
+bool plotComparisonFigure(const std::vector<std::string>& csvPaths,
+                          const std::vector<std::string>& labels, const std::string& pngPath,
+                          const std::string& title) {
+  std::string s = header(2, 2, 1400, 900, title);
+  auto overlay = [&](const std::string& ttl, const std::string& ylabel, const std::string& col,
+                     double scale, bool logy) {
+    std::ostringstream p;
+    p << (logy ? "set logscale y\n" : "unset logscale y\n");
+    p << "set title '" << ttl << "'\nset ylabel '" << ylabel << "'\nplot ";
+    for (size_t i = 0; i < csvPaths.size(); ++i)
+      p << (i ? ", " : "") << "'" << csvPaths[i] << "' using 1:(abs(column('" << col << "'))*"
+        << scale << ") with lines lw 1.5 title '" << labels[i] << "'";
+    p << "\n";
+    return p.str();
+  };
+  s += overlay("principal attitude error", "[deg]", "att_error_deg", 1.0, false);
+  s += overlay("|rotational velocity| x1", "[deg/s]", "omega1_deg_s", 1.0, false);
+  s += overlay("|b1-tip elastic velocity| x3", "[mm/s]", "b1_vel_e3_m_s", 1e3, true);
+  s += overlay("|s1 elastic velocity| x3", "[mm/s]", "s1_vel_e3_m_s", 1e3, true);
+  s += "unset multiplot\n";
+  return runGnuplot(s, pngPath);
+}
+
+}  // namespace sail

@@ -1,0 +1,345 @@
+#include "sail/scenario_config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace sail {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// The schema: every section and its keys. Order is the order of the docs.
+const std::map<std::string, std::vector<std::string>>& schema() {
+  static const std::map<std::string, std::vector<std::string>> s{
+      {"", {"name", "model", "controllers", "gains", "estimator", "control", "allocation", "sun",
+            "dynamics", "attitude", "simulation", "output", "frames"}},
+      {"model", {"file", "sail", "export_modes", "select", "cache_dir", "modes"}},
+      {"gains", {"k", "k_prime", "k_v"}},
+      {"estimator", {"enabled", "cutoff_hz"}},
+      {"control", {"rate_hz"}},
+      {"allocation", {"w1", "w2", "slew_rate_limit_deg_s", "lag_time_constant_s"}},
+      {"sun", {"direction_I", "pressure_Pa"}},
+      {"dynamics", {"membrane_srp", "paper_linear"}},
+      {"attitude", {"initial_euler_deg", "target_euler_deg", "initial_rate_deg_s"}},
+      {"simulation", {"duration_s", "integrator", "accuracy"}},
+      {"output", {"interval_s", "states", "plots"}},
+      {"frames", {"enabled", "interval_s", "width", "height", "deflection_scale", "camera"}},
+  };
+  return s;
+}
+
+std::string nearest(const std::string& key, const std::vector<std::string>& valid) {
+  std::string best;
+  int bestD = 1 << 30;
+  for (const auto& v : valid) {
+    const int d = editDistance(key, v);
+    if (d < bestD) bestD = d, best = v;
+  }
+  return best;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+class Reader {
+public:
+  Reader(const YAML::Node& root, std::string source, std::string baseDir)
+      : root_(root), source_(std::move(source)), baseDir_(std::move(baseDir)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw std::invalid_argument(source_ + ": key '" + key + "': " + what);
+  }
+
+  void checkKeys() const {
+    if (!root_.IsMap()) throw std::invalid_argument(source_ + ": top level must be a mapping");
+    for (const auto& [section, keys] : schema()) {
+      const YAML::Node node = section.empty() ? root_ : root_[section];
+      if (!section.empty() && node && !node.IsMap())
+        fail(section, "must be a mapping with keys " + joined(keys));
+      if (!node) continue;
+      for (const auto& kv : node) {
+        const std::string key = kv.first.as<std::string>();
+        if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
+        const std::string full = section.empty() ? key : section + "." + key;
+        fail(full, "unknown key; did you mean '" +
+                       (section.empty() ? "" : section + ".") + nearest(key, keys) +
+                       "'? (valid: " + joined(keys) + ")");
+      }
+    }
+  }
+
+  YAML::Node find(const std::string& dotted) const {
+    const auto dot = dotted.find('.');
+    if (dot == std::string::npos) return root_[dotted];
+    const YAML::Node sec = root_[dotted.substr(0, dot)];
+    if (!sec) return YAML::Node(YAML::NodeType::Undefined);
+    return sec[dotted.substr(dot + 1)];
+  }
+
+  double number(const std::string& key, double def, double lo, double hi, bool loOpen,
+                const std::string& unit) const {
+    const YAML::Node n = find(key);
+    if (!n) return def;
+    double v;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "value '" + scalarText(n) + "' is not a number");
+    }
+    const bool okLo = loOpen ? v > lo : v >= lo;
+    if (!std::isfinite(v) || !okLo || v > hi) {
+      std::ostringstream m;
+      m << "value " << v << " " << unit << " is outside the valid range " << (loOpen ? "(" : "[")
+        << lo << ", " << hi << "]" << (unit.empty() ? "" : " " + unit);
+      fail(key, m.str());
+    }
+    return v;
+  }
+
+  int integer(const std::string& key, int def, int lo, int hi) const {
+    const YAML::Node n = find(key);
+    if (!n) return def;
+    int v;
+    try {
+      v = n.as<int>();
+    } catch (const YAML::Exception&) {
+      fail(key, "value '" + scalarText(n) + "' is not an integer");
+    }
+    if (v < lo || v > hi)
+      fail(key, "value " + std::to_string(v) + " is outside the valid range [" +
+                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return v;
+  }
+
+  bool boolean(const std::string& key, bool def) const {
+    const YAML::Node n = find(key);
+    if (!n) return def;
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(key, "value '" + scalarText(n) + "' is not a boolean (true/false)");
+    }
+  }
+
+  std::string text(const std::string& key, const std::string& def) const {
+    const YAML::Node n = find(key);
+    if (!n) return def;
+    if (!n.IsScalar()) fail(key, "must be a string");
+    return n.as<std::string>();
+  }
+
+  std::string choice(const std::string& key, const std::string& def,
+                     const std::vector<std::string>& valid) const {
+    const std::string v = text(key, def);
+    if (std::find(valid.begin(), valid.end(), v) == valid.end())
+      fail(key, "value '" + v + "' is not one of " + joined(valid) + "; did you mean '" +
+                    nearest(v, valid) + "'?");
+    return v;
+  }
+
+  Eigen::Vector3d vec3(const std::string& key, const Eigen::Vector3d& def, double lo,
+                       double hi, const std::string& unit) const {
+    const YAML::Node n = find(key);
+    if (!n) return def;
+    if (!n.IsSequence() || n.size() != 3) fail(key, "must be a list of 3 numbers [" + unit + "]");
+    Eigen::Vector3d v;
+    for (int i = 0; i < 3; ++i) {
+      try {
+        v[i] = n[i].as<double>();
+      } catch (const YAML::Exception&) {
+        fail(key, "element " + std::to_string(i) + " ('" + scalarText(n[i]) +
+                      "') is not a number");
+      }
+      if (!std::isfinite(v[i]) || v[i] < lo || v[i] > hi) {
+        std::ostringstream m;
+        m << "element " << i << " = " << v[i] << " is outside the valid range [" << lo << ", "
+          << hi << "] " << unit;
+        fail(key, m.str());
+      }
+    }
+    return v;
+  }
+
+  std::string path(const std::string& key) const {
+    const std::string p = text(key, "");
+    if (p.empty()) return p;
+    const std::filesystem::path fp(p);
+    return fp.is_absolute() ? p : (std::filesystem::path(baseDir_) / fp).lexically_normal().string();
+  }
+
+  static std::string scalarText(const YAML::Node& n) {
+    if (n.IsScalar()) return n.Scalar();
+    YAML::Emitter e;
+    e << YAML::Flow << n;
+    return e.c_str();
+  }
+
+  const YAML::Node& root() const { return root_; }
+
+private:
+  YAML::Node root_;
+  std::string source_, baseDir_;
+};
+
+void applyOverride(YAML::Node root, const Override& ov, const std::string& source) {
+  const auto& [key, value] = ov;
+  YAML::Node parsed;
+  try {
+    parsed = YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(source + ": --set " + key + "=" + value +
+                                ": value is not valid YAML (" + e.what() + ")");
+  }
+  const auto dot = key.find('.');
+  const std::string section = dot == std::string::npos ? "" : key.substr(0, dot);
+  const std::string leaf = dot == std::string::npos ? key : key.substr(dot + 1);
+  const auto& sch = schema();
+  if (!section.empty() && !sch.count(section))
+    throw std::invalid_argument(source + ": --set " + key + ": unknown section '" + section +
+                                "'; did you mean '" + nearest(section, sch.at("")) + "'?");
+  const auto& keys = sch.at(section);
+  if (std::find(keys.begin(), keys.end(), leaf) == keys.end())
+    throw std::invalid_argument(source + ": --set " + key + ": unknown key; did you mean '" +
+                                (section.empty() ? "" : section + ".") + nearest(leaf, keys) +
+                                "'?");
+  if (section.empty())
+    root[leaf] = parsed;
+  else
+    root[section][leaf] = parsed;
+}
+
+}  // namespace
+
+int editDistance(const std::string& a, const std::string& b) {
+  std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<int>(j);
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = static_cast<int>(i);
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+Override parseOverride(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw std::invalid_argument("--set '" + text + "': expected key=value (e.g. gains.k=4)");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sourceName,
+                             const std::string& baseDir, const std::vector<Override>& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yamlText);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(sourceName + ": not valid YAML: " + e.what());
+  }
+  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) throw std::invalid_argument(sourceName + ": top level must be a mapping");
+  for (const auto& ov : overrides) applyOverride(root, ov, sourceName);
+
+  const Reader r(root, sourceName, baseDir);
+  r.checkKeys();
+  ScenarioConfig c;
+  c.sourceFile = sourceName;
+  c.name = r.text("name", c.name);
+  if (c.name.empty() || c.name.find('/') != std::string::npos || c.name == "." || c.name == "..")
+    r.fail("name", "value '" + c.name + "' must be a non-empty folder name without '/'");
+
+  c.modelFile = r.path("model.file");
+  c.sailFile = r.path("model.sail");
+  if (c.modelFile.empty() == c.sailFile.empty())
+    r.fail("model", "give exactly one of model.file (a modal model .h5) or model.sail (a sail "
+                    "description exported on demand)");
+  c.exportModes = r.integer("model.export_modes", c.exportModes, 1, 2000);
+  c.exportSelect = r.choice("model.select", c.exportSelect, {"count", "participation"});
+  c.cacheDir = r.text("model.cache_dir", c.cacheDir);
+  c.modes = r.integer("model.modes", std::min(c.modes, c.exportModes), 0, 2000);
+  if (!c.sailFile.empty() && c.modes > c.exportModes)
+    r.fail("model.modes", "value " + std::to_string(c.modes) + " exceeds model.export_modes = " +
+                              std::to_string(c.exportModes));
+
+  if (const YAML::Node n = root["controllers"]) {
+    std::vector<std::string> list;
+    if (n.IsScalar())
+      list.push_back(n.as<std::string>());
+    else if (n.IsSequence())
+      for (const auto& x : n) list.push_back(Reader::scalarText(x));
+    else
+      r.fail("controllers", "must be a name or a list of names (attitude, av1, av2, none)");
+    if (list.empty()) r.fail("controllers", "the list is empty; give at least one controller");
+    const std::vector<std::string> valid{"attitude", "av1", "av2", "none"};
+    for (const auto& x : list)
+      if (std::find(valid.begin(), valid.end(), x) == valid.end())
+        r.fail("controllers", "value '" + x + "' is not one of " + joined(valid) +
+                                  "; did you mean '" + nearest(x, valid) + "'?");
+    c.controllers = list;
+  }
+  c.k = r.number("gains.k", c.k, 0, 1e9, false, "N m");
+  c.kPrime = r.number("gains.k_prime", c.kPrime, 0, 1e12, false, "N m s/rad");
+  if (const YAML::Node n = r.find("gains.k_v"); n && !(n.IsScalar() && n.Scalar() == "auto"))
+    c.kV = r.number("gains.k_v", c.kV, 0, 1e12, false, "N s/m");
+  c.estimator = r.boolean("estimator.enabled", c.estimator);
+  c.estimatorCutoffHz = r.number("estimator.cutoff_hz", c.estimatorCutoffHz, 0, 1e3, true, "Hz");
+  c.controlRateHz = r.number("control.rate_hz", c.controlRateHz, 0, 1e4, true, "Hz");
+  c.w1 = r.number("allocation.w1", c.w1, 0, 1, false, "");
+  c.w2 = r.number("allocation.w2", c.w2, 0, 1, false, "");
+  if (c.w1 + c.w2 <= 0) r.fail("allocation.w1", "w1 + w2 must be > 0");
+  c.slewRateLimit =
+      r.number("allocation.slew_rate_limit_deg_s", 0.0, 0, 1e6, false, "deg/s") * kDeg;
+  c.lagTimeConstant = r.number("allocation.lag_time_constant_s", 0.0, 0, 1e6, false, "s");
+
+  c.sunDirection_I = r.vec3("sun.direction_I", c.sunDirection_I, -1e9, 1e9, "");
+  if (c.sunDirection_I.norm() < 1e-12) r.fail("sun.direction_I", "must not be the zero vector");
+  c.sunDirection_I.normalize();
+  c.pressure = r.number("sun.pressure_Pa", c.pressure, 0, 1.0, false, "Pa");
+  c.membraneSrp = r.boolean("dynamics.membrane_srp", c.membraneSrp);
+  c.paperLinear = r.boolean("dynamics.paper_linear", c.paperLinear);
+
+  c.initialEuler = r.vec3("attitude.initial_euler_deg", c.initialEuler / kDeg, -360, 360, "deg") * kDeg;
+  c.targetEuler = r.vec3("attitude.target_euler_deg", c.targetEuler / kDeg, -360, 360, "deg") * kDeg;
+  c.initialRate_B =
+      r.vec3("attitude.initial_rate_deg_s", c.initialRate_B / kDeg, -1e3, 1e3, "deg/s") * kDeg;
+
+  c.duration = r.number("simulation.duration_s", c.duration, 0, 1e8, true, "s");
+  c.integrator = r.choice("simulation.integrator", c.integrator,
+                          {"rk_merson", "rk3", "rk4", "cpodes", "verlet"});
+  c.accuracy = r.number("simulation.accuracy", c.accuracy, 0, 0.1, true, "");
+
+  c.outputInterval = r.number("output.interval_s", c.outputInterval, 0, 1e6, true, "s");
+  c.writeStates = r.boolean("output.states", c.writeStates);
+  c.plots = r.boolean("output.plots", c.plots);
+
+  c.frames = r.boolean("frames.enabled", c.frames);
+  c.frameInterval = r.number("frames.interval_s", c.frameInterval, 0, 1e8, true, "s");
+  c.frameWidth = r.integer("frames.width", c.frameWidth, 16, 8192);
+  c.frameHeight = r.integer("frames.height", c.frameHeight, 16, 8192);
+  c.deflectionScale = r.number("frames.deflection_scale", c.deflectionScale, 0, 1e9, false, "");
+  c.camera = r.choice("frames.camera", c.camera, {"fixed", "body"});
+  return c;
+}
+
+ScenarioConfig loadScenario(const std::string& path, const std::vector<Override>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(path + ": cannot open scenario file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  return parseScenario(ss.str(), path, dir.empty() ? "." : dir, overrides);
+}
+
+}  // namespace sail

@@ -1,0 +1,130 @@
+// Scenario file validation: defaults, every rule's message, overrides, path resolution.
+#include "sail/scenario_config.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using sail::parseScenario;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+namespace {
+
+const char* kMinimal = "model: {sail: sails/s.yaml}\n";
+
+sail::ScenarioConfig parse(const std::string& text, const std::vector<sail::Override>& ov = {}) {
+  return parseScenario(text, "test.yaml", "/base", ov);
+}
+
+// Expects parse() to throw std::invalid_argument whose message contains every piece.
+void expectError(const std::string& text, const std::vector<std::string>& pieces,
+                 const std::vector<sail::Override>& ov = {}) {
+  try {
+    parse(text, ov);
+    ADD_FAILURE() << "no error for:\n" << text;
+  } catch (const std::invalid_argument& e) {
+    for (const auto& p : pieces) EXPECT_THAT(e.what(), HasSubstr(p)) << "for:\n" << text;
+  }
+}
+
+}  // namespace
+
+TEST(ScenarioConfig, DefaultsAreThePaperManeuver) {
+  const auto c = parse(kMinimal);
+  EXPECT_EQ(c.sailFile, "/base/sails/s.yaml");
+  EXPECT_EQ(c.controllers, (std::vector<std::string>{"attitude", "av1", "av2"}));
+  EXPECT_DOUBLE_EQ(c.k, 5.0);
+  EXPECT_DOUBLE_EQ(c.kPrime, 2500.0);
+  EXPECT_LT(c.kV, 0.0);  // "auto": k'/(2 L_b^2) once the model is known
+  EXPECT_DOUBLE_EQ(c.w1, 0.5);
+  EXPECT_DOUBLE_EQ(c.w2, 0.5);
+  EXPECT_DOUBLE_EQ(c.pressure, 4.56e-6);
+  EXPECT_NEAR(c.targetEuler[0], M_PI / 3, 1e-15);
+  EXPECT_NEAR(c.targetEuler[1], -M_PI / 3, 1e-15);
+  EXPECT_NEAR(c.targetEuler[2], -M_PI / 4, 1e-15);
+  EXPECT_DOUBLE_EQ(c.controlRateHz, 10.0);
+  EXPECT_EQ(c.modes, 100);
+}
+
+TEST(ScenarioConfig, DegreesInFileRadiansInCode) {
+  const auto c = parse(std::string(kMinimal) +
+                       "attitude: {target_euler_deg: [90, 0, -180], initial_rate_deg_s: [1, 0, 0]}\n");
+  EXPECT_NEAR(c.targetEuler[0], M_PI / 2, 1e-15);
+  EXPECT_NEAR(c.targetEuler[2], -M_PI, 1e-15);
+  EXPECT_NEAR(c.initialRate_B[0], M_PI / 180, 1e-15);
+}
+
+TEST(ScenarioConfig, UnknownKeysAreRejectedWithASuggestion) {
+  expectError(std::string(kMinimal) + "gains: {kp: 3}\n",
+              {"test.yaml", "gains.kp", "unknown key", "did you mean 'gains.k'"});
+  expectError(std::string(kMinimal) + "simulaton: {duration_s: 3}\n",
+              {"'simulaton'", "did you mean 'simulation'"});
+}
+
+TEST(ScenarioConfig, OutOfRangeValuesNameKeyValueAndRange) {
+  expectError(std::string(kMinimal) + "gains: {k: -5}\n",
+              {"test.yaml", "key 'gains.k'", "-5", "valid range [0, 1e+09]", "N m"});
+  expectError(std::string(kMinimal) + "simulation: {duration_s: 0}\n",
+              {"key 'simulation.duration_s'", "value 0", "(0, 1e+08]", "s"});
+  expectError(std::string(kMinimal) + "allocation: {w1: 1.5}\n", {"allocation.w1", "1.5", "[0, 1]"});
+  expectError(std::string(kMinimal) + "control: {rate_hz: .nan}\n", {"control.rate_hz", "nan"});
+  expectError(std::string(kMinimal) + "frames: {width: 5}\n", {"frames.width", "5", "[16, 8192]"});
+  expectError(std::string(kMinimal) + "attitude: {target_euler_deg: [1, 2]}\n",
+              {"attitude.target_euler_deg", "list of 3 numbers"});
+  expectError(std::string(kMinimal) + "sun: {direction_I: [0, 0, 0]}\n",
+              {"sun.direction_I", "zero vector"});
+}
+
+TEST(ScenarioConfig, WrongTypesAndChoices) {
+  expectError(std::string(kMinimal) + "gains: {k: five}\n", {"gains.k", "'five'", "not a number"});
+  expectError("model: {sail: a.yaml, modes: 2.5}\n", {"model.modes", "not an integer"});
+  expectError(std::string(kMinimal) + "simulation: {integrator: rk_mersen}\n",
+              {"simulation.integrator", "'rk_mersen'", "did you mean 'rk_merson'"});
+  expectError(std::string(kMinimal) + "controllers: [attitude, av3]\n",
+              {"controllers", "'av3'", "attitude, av1, av2"});
+  expectError(std::string(kMinimal) + "output: {plots: maybe}\n", {"output.plots", "not a boolean"});
+}
+
+TEST(ScenarioConfig, ModelMustBeExactlyOneOfFileOrSail) {
+  expectError("name: x\n", {"key 'model'", "exactly one of"});
+  expectError("model: {file: a.h5, sail: b.yaml}\n", {"key 'model'", "exactly one of"});
+  expectError("model: {sail: b.yaml, export_modes: 10, modes: 20}\n",
+              {"model.modes", "20", "exceeds model.export_modes = 10"});
+}
+
+TEST(ScenarioConfig, MalformedYamlIsAClearError) {
+  expectError("model: {sail: [unclosed\n", {"test.yaml", "not valid YAML"});
+  expectError("- just\n- a list\n", {"test.yaml", "top level must be a mapping"});
+}
+
+TEST(ScenarioConfig, OverridesApplyBeforeValidation) {
+  const auto c = parse(kMinimal, {sail::parseOverride("gains.k=4"),
+                                  sail::parseOverride("controllers=[av2]"),
+                                  sail::parseOverride("simulation.duration_s=12.5"),
+                                  sail::parseOverride("name=quick")});
+  EXPECT_DOUBLE_EQ(c.k, 4.0);
+  EXPECT_EQ(c.controllers, std::vector<std::string>{"av2"});
+  EXPECT_DOUBLE_EQ(c.duration, 12.5);
+  EXPECT_EQ(c.name, "quick");
+  expectError(kMinimal, {"--set gains.kk", "did you mean 'gains.k'"}, {{"gains.kk", "1"}});
+  expectError(kMinimal, {"gains.k", "-1", "valid range"}, {{"gains.k", "-1"}});
+  EXPECT_THROW(sail::parseOverride("novalue"), std::invalid_argument);
+  EXPECT_THROW(sail::parseOverride("=3"), std::invalid_argument);
+}
+
+TEST(ScenarioConfig, MissingFileIsAClearError) {
+  try {
+    sail::loadScenario("/nonexistent/dir/scenario.yaml");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("/nonexistent/dir/scenario.yaml"), HasSubstr("cannot open")));
+  }
+}
+
+TEST(ScenarioConfig, EditDistance) {
+  EXPECT_EQ(sail::editDistance("kitten", "sitting"), 3);
+  EXPECT_EQ(sail::editDistance("", "abc"), 3);
+  EXPECT_EQ(sail::editDistance("same", "same"), 0);
+}
