@@ -4,3 +4,14 @@ sail_add_library(NAME scenario_config
   SOURCES src/scenario_config.cpp src/run_output.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp)
+
+sail_add_library(NAME scenarios
+  SOURCES src/scenario_runner.cpp src/scenario_cli.cpp
+  PUBLIC_DEPS sail::scenario_config
+  PRIVATE_DEPS sail::controllers sail::simbody_sail sail::render nlohmann_json::nlohmann_json)
+target_compile_definitions(sail_scenarios PRIVATE SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+foreach(exe sail_run paper_maneuver free_vibration literal_gains)
+  sail_add_executable(NAME ${exe} SOURCES src/${exe}_main.cpp DEPS sail::scenarios)
+endforeach()
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sailsim/scenarios)

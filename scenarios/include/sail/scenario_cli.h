@@ -1,0 +1,26 @@
+#pragma once
+/// \file scenario_cli.h
+/// The command line shared by sail_run and the scenario executables.
+
+#include <string>
+
+namespace sail {
+
+struct ScenarioCliDefaults {
+  /// A file in scenarios/configs/ that the executable runs (empty: the first positional
+  /// argument is the scenario file, as for sail_run).
+  std::string builtinScenario;
+  /// After the runs, render frames of this controller's run with sail_render (empty: none).
+  std::string renderController;
+  std::string usage = "sail_run SCENARIO.yaml [--out DIR] [--modes N] [--duration S] [--set key=value ...]";
+};
+
+/// Parses the arguments, runs the scenario, prints where the results are. Exit code 0 when
+/// every run completed, 1 when one failed or was interrupted, 2 for bad arguments or input.
+int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& defaults);
+
+/// Folder holding the shipped scenario files: beside the source tree of the executable
+/// (build/bin/../../scenarios/configs), or the installed share/sailsim/scenarios.
+std::string findScenarioDir();
+
+}  // namespace sail

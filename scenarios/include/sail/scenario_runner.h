@@ -1,0 +1,49 @@
+#pragma once
+/// \file scenario_runner.h
+/// Runs a scenario: model (exported on demand and cached), Simbody system with the flexible
+/// sail, one run per controller, outputs in <out>/<controller>/ (DESIGN.md section 8):
+/// timeseries.csv, summary.json, states.h5, plots/, frames/.
+
+#include "sail/scenario_config.h"
+
+#include <string>
+#include <vector>
+
+namespace sail {
+
+/// Outcome of one controller's run (also written to its summary.json).
+struct RunSummary {
+  std::string controller;          ///< attitude | av1 | av2 | none
+  std::string status = "running";  ///< completed | interrupted | failed
+  std::string reason;              ///< why, when not completed
+  std::string outDir;              ///< <out>/<controller>
+  int modes = 0;
+  double simTime = 0;              ///< [s] simulated
+  double wallTime = 0;             ///< [s]
+  double finalAttitudeErrorDeg = 0;  ///< [deg] principal angle of q_e at the end
+  double settlingTime = 0;         ///< [s] last time the principal error exceeded 1 deg
+  double peakVaneRateDegS = 0;     ///< [deg/s] max |d alpha|/dt between successive commands
+  double b1TipVelocityRms = 0;     ///< [m/s] RMS elastic b1-tip velocity, last 20 % of the run
+  double s1VelocityRms = 0;        ///< [m/s] RMS elastic s1 velocity, last 20 %
+  double energyDriftRel = 0;       ///< [-] (E_end - E_0)/E_0, only for unforced runs
+  bool energyDriftMeaningful = false;
+  double kV = 0;                   ///< [N s/m] tip-velocity gain used
+};
+
+/// Returns the modal model file for \p config: model.file as is, or model.sail exported with
+/// fem_export (found beside the running executable or on PATH) into the cache, keyed by a
+/// content hash of the sail file and the export options. Throws std::runtime_error on failure.
+std::string prepareModelFile(const ScenarioConfig& config);
+
+/// Runs every controller of \p config, writing into \p outDir/<controller>/, plus a comparison
+/// figure in \p outDir/plots/ when there are several. A run interrupted by SIGINT/SIGTERM stops
+/// the remaining runs too. Never throws for a failing run: its summary says "failed".
+std::vector<RunSummary> runScenario(const ScenarioConfig& config, const std::string& outDir);
+
+/// True once SIGINT or SIGTERM was received by a running scenario (handlers are installed by
+/// runScenario for its duration). requestInterrupt() sets it (tests use it).
+bool interruptRequested();
+void requestInterrupt();
+void clearInterrupt();
+
+}  // namespace sail

@@ -1,0 +1,10 @@
+// free_vibration [--modes N] [--duration S] [--out DIR] [--set key=value ...]: shipped study, see
+// scenarios/configs/free_vibration.yaml.
+#include "sail/scenario_cli.h"
+
+int main(int argc, char** argv) {
+  sail::ScenarioCliDefaults d;
+  d.builtinScenario = "free_vibration.yaml";
+  d.usage = "free_vibration [--modes N] [--duration S] [--out DIR] [--set key=value ...]";
+  return sail::scenarioMain(argc, argv, d);
+}

@@ -1,0 +1,10 @@
+// literal_gains [--modes N] [--duration S] [--out DIR] [--set key=value ...]: shipped study, see
+// scenarios/configs/literal_gains.yaml.
+#include "sail/scenario_cli.h"
+
+int main(int argc, char** argv) {
+  sail::ScenarioCliDefaults d;
+  d.builtinScenario = "literal_gains.yaml";
+  d.usage = "literal_gains [--modes N] [--duration S] [--out DIR] [--set key=value ...]";
+  return sail::scenarioMain(argc, argv, d);
+}

@@ -1,0 +1,11 @@
+// paper_maneuver [--modes N] [--duration S] [--out DIR] [--set key=value ...]: the paper's
+// maneuver (section 8.2) with the three controllers, then frames of one run.
+#include "sail/scenario_cli.h"
+
+int main(int argc, char** argv) {
+  sail::ScenarioCliDefaults d;
+  d.builtinScenario = "paper_maneuver.yaml";
+  d.renderController = "av1";
+  d.usage = "paper_maneuver [--modes N] [--duration S] [--out DIR] [--set key=value ...]";
+  return sail::scenarioMain(argc, argv, d);
+}

@@ -1,0 +1,135 @@
+#include "sail/scenario_cli.h"
+
+#include "sail/scenario_config.h"
+#include "sail/scenario_runner.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace sail {
+
+std::string findScenarioDir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  std::vector<fs::path> candidates;
+  if (!ec) {
+    const fs::path bin = exe.parent_path();
+    candidates.push_back(bin.parent_path().parent_path() / "scenarios" / "configs");
+    candidates.push_back(bin.parent_path() / "share" / "sailsim" / "scenarios");
+  }
+#ifdef SAIL_SOURCE_DIR
+  candidates.push_back(fs::path(SAIL_SOURCE_DIR) / "scenarios" / "configs");
+#endif
+  for (const auto& c : candidates)
+    if (fs::is_directory(c)) return c.string();
+  throw std::runtime_error("cannot find the shipped scenario files (scenarios/configs)");
+}
+
+int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
+  std::string file = d.builtinScenario, outDir;
+  std::vector<Override> overrides;
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  try {
+    bool haveFile = !d.builtinScenario.empty();
+    for (size_t i = 0; i < args.size(); ++i) {
+      const std::string& a = args[i];
+      auto value = [&]() -> std::string {
+        if (i + 1 >= args.size()) throw std::invalid_argument(a + " needs a value");
+        return args[++i];
+      };
+      if (a == "--help" || a == "-h") {
+        std::cout << "usage: " << d.usage << "\n\n"
+                  << "  --out DIR          output folder (default out/<scenario name>)\n"
+                  << "  --modes N          elastic modes kept (model.modes)\n"
+                  << "  --duration S       simulated time [s] (simulation.duration_s)\n"
+                  << "  --set key=value    override any scenario key, e.g. --set gains.k=4,\n"
+                  << "                     --set controllers=[av1] (value parsed as YAML)\n"
+                  << "Outputs per controller in <out>/<controller>/: timeseries.csv, summary.json,\n"
+                  << "states.h5, plots/; see docs/scenarios.md.\n";
+        return 0;
+      } else if (a == "--out") {
+        outDir = value();
+      } else if (a == "--modes") {
+        overrides.push_back({"model.modes", value()});
+      } else if (a == "--duration") {
+        overrides.push_back({"simulation.duration_s", value()});
+      } else if (a == "--set") {
+        overrides.push_back(parseOverride(value()));
+      } else if (a.rfind("--", 0) == 0) {
+        throw std::invalid_argument("unknown option '" + a + "' (see --help)");
+      } else if (!haveFile) {
+        file = a;
+        haveFile = true;
+      } else {
+        throw std::invalid_argument("unexpected argument '" + a + "' (see --help)");
+      }
+    }
+    if (!haveFile) throw std::invalid_argument("no scenario file given (see --help)");
+    if (!d.builtinScenario.empty()) file = (fs::path(findScenarioDir()) / file).string();
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\nusage: " << d.usage << '\n';
+    return 2;
+  }
+
+  ScenarioConfig config;
+  try {
+    config = loadScenario(file, overrides);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 2;
+  }
+  if (outDir.empty()) outDir = (fs::path("out") / config.name).string();
+
+  std::vector<RunSummary> results;
+  try {
+    results = runScenario(config, outDir);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 2;
+  }
+
+  bool allOk = !results.empty();
+  std::cout << "\nscenario '" << config.name << "': results in " << fs::absolute(outDir).string()
+            << "\n";
+  std::cout << "  controller  status       sim [s]  wall [s]  sim/wall  final err [deg]  "
+               "settle [s]  b1 rms [mm/s]  s1 rms [mm/s]\n";
+  for (const auto& r : results) {
+    allOk = allOk && r.status == "completed";
+    std::cout << "  " << std::left << std::setw(10) << r.controller << "  " << std::setw(11)
+              << r.status << std::right << std::fixed << std::setprecision(0) << std::setw(8)
+              << r.simTime << std::setprecision(1) << std::setw(10) << r.wallTime
+              << std::setprecision(0) << std::setw(10)
+              << (r.wallTime > 0 ? r.simTime / r.wallTime : 0.0) << std::setprecision(3)
+              << std::setw(17) << r.finalAttitudeErrorDeg << std::setprecision(0) << std::setw(12)
+              << r.settlingTime << std::setprecision(4) << std::setw(15)
+              << 1e3 * r.b1TipVelocityRms << std::setw(15) << 1e3 * r.s1VelocityRms << '\n';
+    if (!r.reason.empty()) std::cout << "      reason: " << r.reason << '\n';
+  }
+
+  if (!d.renderController.empty() && !interruptRequested()) {
+    for (const auto& r : results) {
+      if (r.controller != d.renderController) continue;
+      std::error_code ec;
+      const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+      const fs::path tool = ec ? fs::path("sail_render") : self.parent_path() / "sail_render";
+      const std::string framesDir = r.outDir + "/frames";
+      const std::string cmd = "'" + tool.string() + "' --run '" + r.outDir + "' --frames '" +
+                              framesDir + "' --every 60";
+      std::cerr << "render: " << cmd << '\n';
+      if (std::system(cmd.c_str()) == 0)
+        std::cout << "  frames of the " << r.controller << " run: " << framesDir << '\n';
+      else
+        std::cout << "  (rendering frames failed; see the messages above)\n";
+    }
+  }
+  if (interruptRequested()) std::cout << "  interrupted: outputs hold the rows written so far\n";
+  return allOk ? 0 : 1;
+}
+
+}  // namespace sail
