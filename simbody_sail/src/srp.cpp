@@ -1,5 +1,7 @@
 #include "sail/srp.h"
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>

@@ -60,6 +60,16 @@ struct SailOutputs {
   VaneAngles alpha;                  ///< [rad] current vane angles
   VaneForces vaneForces_K;           ///< [N] achieved vane forces
   LateralForces zCommanded;          ///< [N] last commanded lateral forces (controller)
+  // --- added by the plugin (not in the foundation contract) -----------------------------
+  /// [m] collocated displacement measurement (Eq. 10/17) with the rigid rotation taken as
+  /// 2 eps (eps: vector part of q_IB, scalar part >= 0) and U = R_BI p_IB_I:
+  /// y = B_U_l^T U + B_Theta_l^T 2 eps + B_hat_l^T eta (DESIGN.md s. 7 large-rotation form).
+  Eigen::Matrix<double, 8, 1> y;
+  /// [m/s] collocated rate measurement (Eq. 17): y' = B_U_l^T v_IB_B + B_Theta_l^T w_IB_B
+  /// + B_hat_l^T eta_dot.
+  Eigen::Matrix<double, 8, 1> yDot;
+  Eigen::Vector3d force_B;           ///< [N] net SRP force on the sail (vanes + membranes), in B
+  Eigen::Vector3d torque_B;          ///< [N m] its torque about the CM, in B (no paperLinear term)
 };
 
 /// The flexible sail force element (Force::Custom handle). Owns 2N modal Z states (eta first,
@@ -104,6 +114,17 @@ public:
   /// Deformed node positions in B, elastic part scaled by \p scale (nodes x 3) [m].
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> calcDeformedNodes_B(
       const SimTK::State& s, double scale = 1.0) const;
+
+  // --- added by the plugin (not in the foundation contract) ------------------------------
+  /// Modal generalized force Q_hat t(s_B) + B_hat f (N) [kg^1/2 m/s^2] (Eq. 15 right side);
+  /// needs Stage::Position.
+  Eigen::VectorXd calcModalForces(const SimTK::State& s) const;
+  /// Smallest and largest out-of-plane (B z) elastic displacement of the mesh nodes [m],
+  /// unscaled; (0, 0) for a model without mesh. The decorations colour the membranes over
+  /// this range with sail::calcDisplacementColor (colormap.h), so a legend can use it.
+  Eigen::Vector2d calcOutOfPlaneRange(const SimTK::State& s) const;
+  /// Sun unit vector in B at the State's time and attitude (Stage::Position).
+  Eigen::Vector3d calcSunDirection_B(const SimTK::State& s) const;
 
   class Impl;
 private:

@@ -1,0 +1,28 @@
+#pragma once
+// A Simbody system with one FlexibleSail on a free body, shared by the simbody_sail tests.
+
+#include "sail/flexible_sail.h"
+
+#include <Simbody.h>
+
+#include <memory>
+
+namespace sail::test {
+
+struct SailSystem {
+  SimTK::MultibodySystem system;
+  SimTK::SimbodyMatterSubsystem matter{system};
+  SimTK::GeneralForceSubsystem forces{system};
+  SimTK::MobilizedBody::Free body;
+  FlexibleSail sail;
+  SimTK::State state;
+
+  SailSystem(const ModalModel& model, const FlexibleSailOptions& options = {})
+      : body(FlexibleSail::makeSailBody(matter.updGround(), model)),
+        sail(forces, body, model, options) {
+    state = system.realizeTopology();
+    system.realizeModel(state);
+  }
+};
+
+}  // namespace sail::test
