@@ -15,7 +15,6 @@
 /// i, K_i z = B z, K_i y = z x x), 12 columns in all.
 
 #include <Eigen/Core>
-
 #include <array>
 #include <memory>
 #include <string>
@@ -39,17 +38,17 @@ using IndexMatrixX2 = Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>;
 
 /// Where the file came from.
 struct Provenance {
-  std::string software;           ///< e.g. "sailsim fem_export 0.1.0"
-  std::string created_utc;        ///< ISO 8601 time of export
-  std::string source_file;        ///< sail description file name (as given)
-  std::string options;            ///< exporter options, one line (modes, selection, ...)
+  std::string software;     ///< e.g. "sailsim fem_export 0.1.0"
+  std::string created_utc;  ///< ISO 8601 time of export
+  std::string source_file;  ///< sail description file name (as given)
+  std::string options;      ///< exporter options, one line (modes, selection, ...)
 };
 
 /// Plain data of a modal model. Build one, then hand it to ModalModel::fromData(), which
 /// validates it; code that runs simulations only ever sees the immutable ModalModel.
 struct ModalModelData {
   // --- rigid body ----------------------------------------------------------------------
-  double mass = 0;                          ///< [kg] total mass m
+  double mass = 0;                                    ///< [kg] total mass m
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< [kg m^2] J about the CM, B axes
 
   // --- elastic modes (N of them) -------------------------------------------------------
@@ -63,31 +62,34 @@ struct ModalModelData {
   Matrix3x12 B_Theta = Matrix3x12::Zero();  ///< [m] torque about CM in B per unit vane force
   Eigen::MatrixXd B_hat;                    ///< [kg^-1/2] (N x 12) modal participation
   std::array<int, kNumLateral> lateral_columns{{1, 2, 4, 5, 7, 8, 10, 11}};  ///< 0-based
-  Matrix3x8 R = Matrix3x8::Zero();          ///< [1/m] (B_Theta_l B_Theta_l^T)^-1 B_Theta_l, Eq. 19
+  Matrix3x8 R = Matrix3x8::Zero();  ///< [1/m] (B_Theta_l B_Theta_l^T)^-1 B_Theta_l, Eq. 19
 
   // --- SRP on the membranes for unit traction along B axes ------------------------------
-  Eigen::MatrixXd Q_hat;                    ///< [m^2 kg^-1/2] (N x 3) modal load per Pa
-  double area = 0;                          ///< [m^2] total membrane area
+  Eigen::MatrixXd Q_hat;  ///< [m^2 kg^-1/2] (N x 3) modal load per Pa
+  double area = 0;        ///< [m^2] total membrane area
   Eigen::Vector3d area_first_moment = Eigen::Vector3d::Zero();  ///< [m^3] integral of p_B dA
 
   // --- output rows ---------------------------------------------------------------------
-  Eigen::MatrixXd S_U;                      ///< [m kg^-1/2] (3 x N) hub translation per mode
-  Eigen::MatrixXd S_Theta;                  ///< [rad kg^-1/2] (3 x N) hub rotation per mode
-  Eigen::MatrixXd S_b1_tip;                 ///< [m kg^-1/2] (3 x N) boom-1 tip translation
-  Eigen::MatrixXd S_s1;                     ///< [m kg^-1/2] (3 x N) s1 translation
+  // Modal coordinates eta are in [kg^1/2 m] (mass-normalised modes, phi^T M phi = 1), so a
+  // translation per unit eta is in [kg^-1/2] and a rotation per unit eta in [rad m^-1 kg^-1/2].
+  Eigen::MatrixXd S_U;       ///< [kg^-1/2] (3 x N) hub translation per mode
+  Eigen::MatrixXd S_Theta;   ///< [rad m^-1 kg^-1/2] (3 x N) hub rotation per mode
+  Eigen::MatrixXd S_b1_tip;  ///< [kg^-1/2] (3 x N) boom-1 tip elastic translation
+  Eigen::MatrixXd S_s1;      ///< [kg^-1/2] (3 x N) s1 elastic translation
 
   // --- geometry (undeformed, in B) -----------------------------------------------------
-  Matrix4x3 p_tip_B = Matrix4x3::Zero();    ///< [m] boom tip (vane) positions, row i = vane i+1
+  Matrix4x3 p_tip_B = Matrix4x3::Zero();  ///< [m] boom tip (vane) positions, row i = vane i+1
   Eigen::Vector3d p_s1_B = Eigen::Vector3d::Zero();  ///< [m] point s1
-  double boom_length = 0;                   ///< [m] L_b
-  double vane_area = 0;                     ///< [m^2] A_v of one vane
+  double boom_length = 0;                            ///< [m] L_b
+  double vane_area = 0;                              ///< [m^2] A_v of one vane
 
   // --- mesh, for output and rendering ---------------------------------------------------
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> nodes;  ///< [m] (nodes x 3)
-  Eigen::MatrixXd Phi_nodes;   ///< [m kg^-1/2] (3*nodes x N); row 3*i+k = node i, axis k
-  IndexMatrixX3 triangles;     ///< (T x 3) 0-based node indices of membrane triangles
+  Eigen::MatrixXd Phi_nodes;          ///< [kg^-1/2] (3*nodes x N); row 3*i+k = node i, axis k
+                                      ///< (the file's (nodes x 3 x N) array in C order)
+  IndexMatrixX3 triangles;            ///< (T x 3) 0-based node indices of membrane triangles
   Eigen::VectorXi triangle_quadrant;  ///< (T) quadrant 1..4 of each triangle
-  IndexMatrixX2 boom_segments; ///< (S x 2) 0-based node indices of boom elements
+  IndexMatrixX2 boom_segments;        ///< (S x 2) 0-based node indices of boom elements
 
   // --- provenance ----------------------------------------------------------------------
   std::string sail_parameters;  ///< the sail description used (YAML text, as read)
@@ -96,9 +98,10 @@ struct ModalModelData {
 
 /// Immutable, validated modal model. Cheap to copy (shared data).
 class ModalModel {
-public:
-  /// Validates \p data (see validateModalModel) and takes it. Throws std::invalid_argument
-  /// naming \p source and the offending dataset.
+ public:
+  /// Validates \p data (see validateModalModel) and takes it. An empty zeta becomes zeros
+  /// (undamped) and an empty mode_character becomes "unknown" for every mode. Throws
+  /// std::invalid_argument naming \p source and the offending dataset.
   static ModalModel fromData(ModalModelData data, const std::string& source = "<memory>");
 
   const ModalModelData& data() const { return *data_; }
@@ -121,7 +124,7 @@ public:
   /// Where it came from ("<memory>" or the file name).
   const std::string& source() const { return source_; }
 
-private:
+ private:
   ModalModel(std::shared_ptr<const ModalModelData> d, std::string source)
       : data_(std::move(d)), source_(std::move(source)) {}
   std::shared_ptr<const ModalModelData> data_;
@@ -129,8 +132,11 @@ private:
 };
 
 /// Checks every invariant of the contract (shapes against N and the node count, finite
-/// values, mass > 0, inertia symmetric positive definite, omega > 0 ascending, zeta >= 0,
-/// index ranges). Throws std::invalid_argument("<source>: dataset '<name>': ...").
+/// values, mass > 0, inertia symmetric (relative 1e-9) positive definite, omega > 0 and
+/// non-decreasing, zeta >= 0, index ranges, boom_length, vane_area, area > 0, R equal to
+/// calcR(lateral B_Theta) to 1e-9 relative); the full list is in docs/modal_model.md. An empty
+/// zeta or mode_character is accepted (fromData fills them). Throws std::invalid_argument
+/// "<source>: dataset '<name>': <what>, got <value>, expected <range>".
 void validateModalModel(const ModalModelData& data, const std::string& source);
 
 /// Writes \p model to an HDF5 file (schema in docs/modal_model.md). Writes to a temporary

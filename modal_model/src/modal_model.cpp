@@ -1,0 +1,285 @@
+/// \file modal_model.cpp
+/// ModalModel construction, truncation, lateral views, Eq. 19 and the validation rules of
+/// docs/modal_model.md.
+
+#include "sail/modal_model.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace sail {
+namespace {
+
+// Relative tolerances of the two consistency checks (inertia symmetry, R against Eq. 19).
+// Both quantities are computed in double precision from the same data, so 1e-9 leaves six
+// orders of magnitude of headroom over round-off and still catches any real inconsistency.
+constexpr double kSymmetryRelTol = 1e-9;
+constexpr double kRRelTol = 1e-9;
+
+/// Shortest text that reads back as the same double ("0.1", "1e-09", "nan", "-inf").
+std::string fmt(double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string shapeStr(Eigen::Index r, Eigen::Index c) {
+  std::ostringstream s;
+  s << "(" << r << " x " << c << ")";
+  return s.str();
+}
+
+/// Collects the source name so that every rule reports in one format:
+/// "<source>: dataset '<name>': <what>, got <value/shape>, expected <range/shape>".
+class Checker {
+ public:
+  explicit Checker(const std::string& source) : source_(source) {}
+
+  [[noreturn]] void fail(const std::string& name, const std::string& what, const std::string& got,
+                         const std::string& expected) const {
+    throw std::invalid_argument(source_ + ": dataset '" + name + "': " + what + ", got " + got +
+                                ", expected " + expected);
+  }
+
+  template <class M>
+  void shape(const std::string& name, const M& m, Eigen::Index rows, Eigen::Index cols) const {
+    if (m.rows() != rows || m.cols() != cols)
+      fail(name, "wrong shape", shapeStr(m.rows(), m.cols()), shapeStr(rows, cols));
+  }
+
+  template <class M>
+  void finite(const std::string& name, const M& m) const {
+    for (Eigen::Index c = 0; c < m.cols(); ++c)
+      for (Eigen::Index r = 0; r < m.rows(); ++r)
+        if (!std::isfinite(m(r, c))) {
+          std::ostringstream where;
+          where << "non-finite value at [" << r << "," << c << "]";
+          fail(name, where.str(), fmt(m(r, c)), "a finite number");
+        }
+  }
+
+  void positive(const std::string& name, double v) const {
+    if (!(v > 0)) fail(name, "not positive", fmt(v), "> 0");
+  }
+
+  void scalarFinite(const std::string& name, double v) const {
+    if (!std::isfinite(v)) fail(name, "non-finite value", fmt(v), "a finite number");
+  }
+
+  template <class M>
+  void indicesInRange(const std::string& name, const M& m, int lo, int hi_exclusive,
+                      const std::string& expected) const {
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      for (Eigen::Index c = 0; c < m.cols(); ++c)
+        if (m(r, c) < lo || m(r, c) >= hi_exclusive) {
+          std::ostringstream where;
+          where << "index out of range at [" << r << "," << c << "]";
+          fail(name, where.str(), std::to_string(m(r, c)), expected);
+        }
+  }
+
+ private:
+  std::string source_;
+};
+
+template <class M>
+double maxAbs(const M& m) {
+  return m.size() == 0 ? 0.0 : m.cwiseAbs().maxCoeff();
+}
+
+}  // namespace
+
+Matrix3x8 calcR(const Matrix3x8& B_Theta_lateral) {
+  const Eigen::Matrix3d G = B_Theta_lateral * B_Theta_lateral.transpose();
+  // G is symmetric positive semi-definite; it is singular when the lateral vane forces cannot
+  // produce torque about some axis, and then Eq. 19 has no solution.
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(G);
+  const double scale = maxAbs(G);
+  const Eigen::Vector3d d = ldlt.vectorD();
+  if (!(scale > 0) || ldlt.info() != Eigen::Success || !(d.minCoeff() > 1e-12 * scale) ||
+      !B_Theta_lateral.allFinite()) {
+    throw std::invalid_argument(
+        "calcR: B_Theta_lateral * B_Theta_lateral^T is singular or not finite (the lateral vane "
+        "forces cannot produce torque about every axis), got smallest pivot " +
+        fmt(d.minCoeff()) + ", expected > 1e-12 * " + fmt(scale));
+  }
+  return ldlt.solve(B_Theta_lateral);
+}
+
+void validateModalModel(const ModalModelData& d, const std::string& source) {
+  const Checker ck(source);
+  const Eigen::Index N = d.omega.size();
+  const Eigen::Index n_nodes = d.nodes.rows();
+  const Eigen::Index T = d.triangles.rows();
+
+  // --- rigid body -----------------------------------------------------------------------
+  ck.scalarFinite("mass", d.mass);
+  ck.positive("mass", d.mass);
+  ck.finite("inertia", d.inertia);
+  {
+    const double asym = maxAbs(d.inertia - d.inertia.transpose());
+    const double scale = maxAbs(d.inertia);
+    if (asym > kSymmetryRelTol * scale)
+      ck.fail("inertia", "not symmetric", "max |J - J^T| = " + fmt(asym),
+              "<= " + fmt(kSymmetryRelTol) + " * max |J| = " + fmt(kSymmetryRelTol * scale));
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d.inertia, Eigen::EigenvaluesOnly);
+    const double lmin = es.eigenvalues().minCoeff();
+    if (!(lmin > 0))
+      ck.fail("inertia", "not positive definite", "smallest eigenvalue " + fmt(lmin) + " kg m^2",
+              "> 0");
+  }
+
+  // --- modes ----------------------------------------------------------------------------
+  ck.finite("omega", d.omega);
+  for (Eigen::Index k = 0; k < N; ++k) {
+    if (!(d.omega[k] > 0))
+      ck.fail("omega", "element " + std::to_string(k) + " not positive", fmt(d.omega[k]) + " rad/s",
+              "> 0");
+    if (k > 0 && d.omega[k] < d.omega[k - 1])
+      ck.fail("omega", "not ascending at element " + std::to_string(k),
+              fmt(d.omega[k]) + " after " + fmt(d.omega[k - 1]), ">= " + fmt(d.omega[k - 1]));
+  }
+  if (d.zeta.size() != 0) {
+    if (d.zeta.size() != N)
+      ck.fail("zeta", "wrong size", "(" + std::to_string(d.zeta.size()) + ")",
+              "(" + std::to_string(N) + ") or empty (undamped)");
+    ck.finite("zeta", d.zeta);
+    for (Eigen::Index k = 0; k < N; ++k)
+      if (!(d.zeta[k] >= 0))
+        ck.fail("zeta", "element " + std::to_string(k) + " negative", fmt(d.zeta[k]), ">= 0");
+  }
+  if (!d.mode_character.empty() && static_cast<Eigen::Index>(d.mode_character.size()) != N)
+    ck.fail("mode_character", "wrong size", "(" + std::to_string(d.mode_character.size()) + ")",
+            "(" + std::to_string(N) + ") or empty");
+
+  // --- vane inputs ----------------------------------------------------------------------
+  ck.finite("B_U", d.B_U);
+  ck.finite("B_Theta", d.B_Theta);
+  ck.shape("B_hat", d.B_hat, N, kNumVaneForces);
+  ck.finite("B_hat", d.B_hat);
+  {
+    std::array<bool, kNumVaneForces> used{};
+    for (int j = 0; j < kNumLateral; ++j) {
+      const int c = d.lateral_columns[j];
+      if (c < 0 || c >= kNumVaneForces)
+        ck.fail("lateral_columns", "index out of range at [" + std::to_string(j) + "]",
+                std::to_string(c), "0.." + std::to_string(kNumVaneForces - 1));
+      if (used[c])
+        ck.fail("lateral_columns", "column repeated at [" + std::to_string(j) + "]",
+                std::to_string(c), "8 distinct columns");
+      used[c] = true;
+    }
+  }
+  ck.finite("R", d.R);
+  {
+    Matrix3x8 B_Theta_l;
+    for (int j = 0; j < kNumLateral; ++j) B_Theta_l.col(j) = d.B_Theta.col(d.lateral_columns[j]);
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(B_Theta_l * B_Theta_l.transpose());
+    if (lu.rank() < 3)
+      ck.fail("B_Theta",
+              "lateral columns cannot produce torque about every axis, so R (Eq. 19) "
+              "does not exist: B_Theta_l B_Theta_l^T is singular",
+              "rank " + std::to_string(lu.rank()), "rank 3");
+    const Matrix3x8 R_expected = calcR(B_Theta_l);
+    const double err = maxAbs(d.R - R_expected);
+    const double scale = maxAbs(R_expected);
+    if (err > kRRelTol * scale)
+      ck.fail("R", "inconsistent with (B_Theta_l B_Theta_l^T)^-1 B_Theta_l (Eq. 19)",
+              "max deviation " + fmt(err) + " 1/m",
+              "<= " + fmt(kRRelTol) + " * max |R| = " + fmt(kRRelTol * scale));
+  }
+
+  // --- SRP ------------------------------------------------------------------------------
+  ck.shape("Q_hat", d.Q_hat, N, 3);
+  ck.finite("Q_hat", d.Q_hat);
+  ck.scalarFinite("area", d.area);
+  ck.positive("area", d.area);
+  ck.finite("area_first_moment", d.area_first_moment);
+
+  // --- output rows ----------------------------------------------------------------------
+  ck.shape("S_U", d.S_U, 3, N);
+  ck.finite("S_U", d.S_U);
+  ck.shape("S_Theta", d.S_Theta, 3, N);
+  ck.finite("S_Theta", d.S_Theta);
+  ck.shape("S_b1_tip", d.S_b1_tip, 3, N);
+  ck.finite("S_b1_tip", d.S_b1_tip);
+  ck.shape("S_s1", d.S_s1, 3, N);
+  ck.finite("S_s1", d.S_s1);
+
+  // --- geometry -------------------------------------------------------------------------
+  ck.finite("p_tip_B", d.p_tip_B);
+  ck.finite("p_s1_B", d.p_s1_B);
+  ck.scalarFinite("boom_length", d.boom_length);
+  ck.positive("boom_length", d.boom_length);
+  ck.scalarFinite("vane_area", d.vane_area);
+  ck.positive("vane_area", d.vane_area);
+
+  // --- mesh -----------------------------------------------------------------------------
+  ck.finite("nodes", d.nodes);
+  ck.shape("Phi_nodes", d.Phi_nodes, 3 * n_nodes, N);
+  ck.finite("Phi_nodes", d.Phi_nodes);
+  const std::string node_range =
+      "0.." + std::to_string(n_nodes - 1) + " (" + std::to_string(n_nodes) + " nodes)";
+  ck.indicesInRange("triangles", d.triangles, 0, static_cast<int>(n_nodes), node_range);
+  ck.indicesInRange("boom_segments", d.boom_segments, 0, static_cast<int>(n_nodes), node_range);
+  if (d.triangle_quadrant.size() != T)
+    ck.fail("triangle_quadrant", "wrong size",
+            "(" + std::to_string(d.triangle_quadrant.size()) + ")",
+            "(" + std::to_string(T) + "), one per triangle");
+  ck.indicesInRange("triangle_quadrant", d.triangle_quadrant, 1, 5, "1..4");
+}
+
+ModalModel ModalModel::fromData(ModalModelData data, const std::string& source) {
+  // Normalise the two optional per-mode fields before validation so that every ModalModel
+  // has them at full size: empty zeta means undamped, empty mode_character means unknown.
+  const Eigen::Index N = data.omega.size();
+  if (data.zeta.size() == 0) data.zeta = Eigen::VectorXd::Zero(N);
+  if (data.mode_character.empty()) data.mode_character.assign(N, "unknown");
+  validateModalModel(data, source);
+  return ModalModel(std::make_shared<const ModalModelData>(std::move(data)), source);
+}
+
+ModalModel ModalModel::truncated(int n) const {
+  if (n < 1 || n > numModes())
+    throw std::invalid_argument(source_ + ": truncated(n): mode count out of range, got " +
+                                std::to_string(n) + ", expected 1.." + std::to_string(numModes()));
+  ModalModelData d = *data_;
+  d.omega = d.omega.head(n).eval();
+  d.zeta = d.zeta.head(n).eval();
+  d.mode_character.resize(n);
+  d.B_hat = d.B_hat.topRows(n).eval();
+  d.Q_hat = d.Q_hat.topRows(n).eval();
+  d.S_U = d.S_U.leftCols(n).eval();
+  d.S_Theta = d.S_Theta.leftCols(n).eval();
+  d.S_b1_tip = d.S_b1_tip.leftCols(n).eval();
+  d.S_s1 = d.S_s1.leftCols(n).eval();
+  d.Phi_nodes = d.Phi_nodes.leftCols(n).eval();
+  return fromData(std::move(d), source_);
+}
+
+Eigen::MatrixXd ModalModel::lateralBhat() const {
+  Eigen::MatrixXd out(numModes(), kNumLateral);
+  for (int j = 0; j < kNumLateral; ++j) out.col(j) = data_->B_hat.col(data_->lateral_columns[j]);
+  return out;
+}
+
+Matrix3x8 ModalModel::lateralBU() const {
+  Matrix3x8 out;
+  for (int j = 0; j < kNumLateral; ++j) out.col(j) = data_->B_U.col(data_->lateral_columns[j]);
+  return out;
+}
+
+Matrix3x8 ModalModel::lateralBTheta() const {
+  Matrix3x8 out;
+  for (int j = 0; j < kNumLateral; ++j) out.col(j) = data_->B_Theta.col(data_->lateral_columns[j]);
+  return out;
+}
+
+}  // namespace sail

@@ -1,0 +1,302 @@
+// Tests of modal_model.cpp: Eq. 19 and the identities of DESIGN.md section 3, the lateral views,
+// truncation and every validation rule (one test per rule, message checked).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "model_factory.h"
+#include "sail/modal_model.h"
+
+namespace sail {
+namespace {
+
+using test::kBoomLength;
+using test::makeModelData;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// The matrix pattern of DESIGN.md section 3: B_Theta_l = L_b * P.
+Matrix3x8 designPattern() {
+  Matrix3x8 P;
+  P << 0, 0, 0, 1, 0, 0, 0, -1,  //
+      0, -1, 0, 0, 0, 1, 0, 0,   //
+      1, 0, 1, 0, 1, 0, 1, 0;
+  return P;
+}
+
+TEST(ModalModel, KFrameBThetaMatchesDesignSection3) {
+  // The factory builds B_Theta from tips and K-frames; DESIGN.md states the result.
+  const ModalModel m = ModalModel::fromData(makeModelData());
+  const Matrix3x8 expected = kBoomLength * designPattern();
+  EXPECT_LE((m.lateralBTheta() - expected).cwiseAbs().maxCoeff(), 1e-12 * kBoomLength);
+}
+
+TEST(ModalModel, CalcRReproducesEq19) {
+  // Eq. 19 with L_b = 150/sqrt(2): R = 1/(4 L_b) [[0,0,0,2,0,0,0,-2],[0,-2,0,0,0,2,0,0],
+  // [1,0,1,0,1,0,1,0]]. Built from the exact pattern, so only round-off separates the two:
+  // tolerance 4 ulp of the largest entry 1/(2 L_b).
+  Matrix3x8 Eq19;
+  Eq19 << 0, 0, 0, 2, 0, 0, 0, -2,  //
+      0, -2, 0, 0, 0, 2, 0, 0,      //
+      1, 0, 1, 0, 1, 0, 1, 0;
+  Eq19 /= 4 * kBoomLength;
+  const Matrix3x8 R = calcR(kBoomLength * designPattern());
+  const double tol = 4 * std::numeric_limits<double>::epsilon() / (2 * kBoomLength);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 8; ++c)
+      EXPECT_NEAR(R(r, c), Eq19(r, c), tol) << "R(" << r << "," << c << ")";
+}
+
+TEST(ModalModel, RIdentitiesOfDesignSection3) {
+  // R B_Theta_l^T = I (R is a left inverse), F = R^T gives forces whose torque B_Theta_l F T
+  // is T (Eq. 21), and R B_U_l^T = 0 (lateral forces chosen by R produce no net force).
+  const ModalModel m = ModalModel::fromData(makeModelData());
+  const Matrix3x8 R = m->R;
+  EXPECT_LE((R * m.lateralBTheta().transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
+            1e-14);
+  const Eigen::Vector3d T(0.3, -0.7, 0.11);  // [N m]
+  const Eigen::Matrix<double, 8, 1> z = R.transpose() * T;
+  EXPECT_LE((m.lateralBTheta() * z - T).cwiseAbs().maxCoeff(), 1e-14);
+  EXPECT_LE((R * m.lateralBU().transpose()).cwiseAbs().maxCoeff(), 1e-16);
+}
+
+TEST(ModalModel, CalcRRejectsSingularInput) {
+  Matrix3x8 B = kBoomLength * designPattern();
+  B.row(2).setZero();  // no torque about x3 possible
+  EXPECT_THAT([&] { calcR(B); },
+              testing::ThrowsMessage<std::invalid_argument>(HasSubstr("singular")));
+}
+
+TEST(ModalModel, LateralViewsSelectColumns) {
+  const ModalModelData d = makeModelData();
+  const ModalModel m = ModalModel::fromData(d);
+  const Eigen::MatrixXd Bl = m.lateralBhat();
+  ASSERT_EQ(Bl.rows(), 5);
+  ASSERT_EQ(Bl.cols(), 8);
+  const int lateral[8] = {1, 2, 4, 5, 7, 8, 10, 11};  // (f2, f3) of each vane, DESIGN.md s. 5
+  for (int j = 0; j < 8; ++j) {
+    EXPECT_EQ(Bl.col(j), d.B_hat.col(lateral[j])) << j;
+    EXPECT_EQ(m.lateralBU().col(j), d.B_U.col(lateral[j])) << j;
+    EXPECT_EQ(m.lateralBTheta().col(j), d.B_Theta.col(lateral[j])) << j;
+  }
+}
+
+TEST(ModalModel, FromDataNormalisesOptionalFields) {
+  ModalModelData d = makeModelData();
+  d.zeta.resize(0);
+  d.mode_character.clear();
+  const ModalModel m = ModalModel::fromData(d, "mem");
+  EXPECT_EQ(m->zeta, Eigen::VectorXd::Zero(5));
+  EXPECT_EQ(m->mode_character, std::vector<std::string>(5, "unknown"));
+  EXPECT_EQ(m.source(), "mem");
+  EXPECT_EQ(m.numModes(), 5);
+  EXPECT_EQ(m.numNodes(), 9);
+}
+
+TEST(ModalModel, CopiesShareImmutableData) {
+  const ModalModel a = ModalModel::fromData(makeModelData());
+  const ModalModel b = a;
+  EXPECT_EQ(&a.data(), &b.data());
+}
+
+TEST(ModalModel, TruncatedKeepsLeadingModes) {
+  const ModalModelData d = makeModelData(5);
+  const ModalModel full = ModalModel::fromData(d, "src");
+  const ModalModel t = full.truncated(3);
+  EXPECT_EQ(t.numModes(), 3);
+  EXPECT_EQ(t.source(), "src");
+  EXPECT_EQ(t->omega, d.omega.head(3));
+  EXPECT_EQ(t->zeta, d.zeta.head(3));
+  EXPECT_EQ(t->mode_character,
+            std::vector<std::string>(d.mode_character.begin(), d.mode_character.begin() + 3));
+  EXPECT_EQ(t->B_hat, d.B_hat.topRows(3));
+  EXPECT_EQ(t->Q_hat, d.Q_hat.topRows(3));
+  EXPECT_EQ(t->S_U, d.S_U.leftCols(3));
+  EXPECT_EQ(t->S_Theta, d.S_Theta.leftCols(3));
+  EXPECT_EQ(t->S_b1_tip, d.S_b1_tip.leftCols(3));
+  EXPECT_EQ(t->S_s1, d.S_s1.leftCols(3));
+  EXPECT_EQ(t->Phi_nodes, d.Phi_nodes.leftCols(3));
+  // Mode-independent data is untouched.
+  EXPECT_EQ(t->mass, d.mass);
+  EXPECT_EQ(t->inertia, d.inertia);
+  EXPECT_EQ(t->B_U, d.B_U);
+  EXPECT_EQ(t->B_Theta, d.B_Theta);
+  EXPECT_EQ(t->R, d.R);
+  EXPECT_EQ(t->nodes, d.nodes);
+  EXPECT_EQ(t->triangles, d.triangles);
+  EXPECT_EQ(t->boom_segments, d.boom_segments);
+  EXPECT_EQ(t->sail_parameters, d.sail_parameters);
+  // The original is unchanged (immutable value).
+  EXPECT_EQ(full.numModes(), 5);
+  EXPECT_EQ(full.truncated(5)->B_hat, d.B_hat);
+}
+
+TEST(ModalModel, TruncatedRejectsBadCount) {
+  const ModalModel m = ModalModel::fromData(makeModelData(5), "src");
+  EXPECT_THAT([&] { m.truncated(0); },
+              testing::ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("src"), HasSubstr("got 0"), HasSubstr("expected 1..5"))));
+  EXPECT_THAT([&] { m.truncated(6); },
+              testing::ThrowsMessage<std::invalid_argument>(HasSubstr("got 6")));
+}
+
+TEST(ModalModel, ValidationToleratesRoundOff) {
+  // Just inside the two relative tolerances (1e-9): accepted.
+  ModalModelData d = makeModelData();
+  d.inertia(0, 1) += 1e-11 * d.inertia.maxCoeff();
+  d.R(0, 3) *= 1 + 1e-11;
+  EXPECT_NO_THROW(ModalModel::fromData(d));
+}
+
+TEST(ModalModel, ValidationAcceptsZeroModesAndNoMesh) {
+  // A rigid-body-only model (N = 0) without a mesh is valid; the plugin may use it.
+  ModalModelData d = makeModelData(0);
+  d.nodes.resize(0, 3);
+  d.Phi_nodes.resize(0, 0);
+  d.triangles.resize(0, 3);
+  d.triangle_quadrant.resize(0);
+  d.boom_segments.resize(0, 2);
+  const ModalModel m = ModalModel::fromData(d);
+  EXPECT_EQ(m.numModes(), 0);
+  EXPECT_EQ(m.lateralBhat().rows(), 0);
+}
+
+// ----- one test per validation rule --------------------------------------------------------
+
+struct Rule {
+  std::string name;                             // test name
+  std::function<void(ModalModelData&)> break_;  // makes the model violate one rule
+  std::vector<std::string> message;             // substrings the message must contain
+};
+
+void PrintTo(const Rule& r, std::ostream* os) { *os << r.name; }
+
+class ValidationRule : public ::testing::TestWithParam<Rule> {};
+
+TEST_P(ValidationRule, ThrowsNamingSourceDatasetAndValue) {
+  ModalModelData d = makeModelData();
+  ASSERT_NO_THROW(validateModalModel(d, "model.h5"));
+  GetParam().break_(d);
+  try {
+    validateModalModel(d, "model.h5");
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    EXPECT_THAT(msg, HasSubstr("model.h5: dataset '"));
+    for (const std::string& s : GetParam().message) EXPECT_THAT(msg, HasSubstr(s));
+  }
+}
+
+const std::vector<Rule> kRules = {
+    {"MassZero", [](auto& d) { d.mass = 0; }, {"'mass'", "not positive", "got 0", "> 0"}},
+    {"MassNaN", [](auto& d) { d.mass = kNaN; }, {"'mass'", "got nan"}},
+    {"InertiaNaN", [](auto& d) { d.inertia(2, 1) = kNaN; }, {"'inertia'", "[2,1]", "got nan"}},
+    {"InertiaAsymmetric",
+     [](auto& d) { d.inertia(0, 2) += 1.0; },
+     {"'inertia'", "not symmetric", "got max |J - J^T| = 1"}},
+    {"InertiaIndefinite",
+     [](auto& d) { d.inertia = Eigen::Vector3d(2.0, 1.0, -3.0).asDiagonal(); },
+     {"'inertia'", "not positive definite", "got smallest eigenvalue -3", "> 0"}},
+    {"OmegaZero", [](auto& d) { d.omega[0] = 0; }, {"'omega'", "element 0 not positive", "got 0"}},
+    {"OmegaNaN", [](auto& d) { d.omega[4] = kNaN; }, {"'omega'", "[4,0]", "got nan"}},
+    {"OmegaDescending",
+     [](auto& d) { d.omega[3] = 0.5 * d.omega[2]; },
+     {"'omega'", "not ascending at element 3"}},
+    {"ZetaNegative",
+     [](auto& d) { d.zeta[1] = -0.5; },
+     {"'zeta'", "element 1 negative", "got -0.5"}},
+    {"ZetaSize",
+     [](auto& d) { d.zeta.conservativeResize(4); },
+     {"'zeta'", "wrong size", "got (4)", "expected (5)"}},
+    {"ZetaNaN", [](auto& d) { d.zeta[0] = kNaN; }, {"'zeta'", "got nan"}},
+    {"ModeCharacterSize",
+     [](auto& d) { d.mode_character.pop_back(); },
+     {"'mode_character'", "got (4)", "expected (5)"}},
+    {"BUInfinite",
+     [](auto& d) { d.B_U(1, 7) = std::numeric_limits<double>::infinity(); },
+     {"'B_U'", "[1,7]", "got inf"}},
+    {"BThetaNaN", [](auto& d) { d.B_Theta(0, 0) = kNaN; }, {"'B_Theta'", "got nan"}},
+    {"BThetaSingular",
+     [](auto& d) { d.B_Theta.setZero(); },
+     {"'B_Theta'", "R (Eq. 19)", "singular", "got rank 0", "expected rank 3"}},
+    {"BhatShape",
+     [](auto& d) { d.B_hat.conservativeResize(5, 11); },
+     {"'B_hat'", "wrong shape", "got (5 x 11)", "expected (5 x 12)"}},
+    {"BhatNaN", [](auto& d) { d.B_hat(3, 9) = kNaN; }, {"'B_hat'", "[3,9]", "got nan"}},
+    {"LateralColumnOutOfRange",
+     [](auto& d) { d.lateral_columns[3] = 12; },
+     {"'lateral_columns'", "out of range at [3]", "got 12", "expected 0..11"}},
+    {"LateralColumnNegative",
+     [](auto& d) { d.lateral_columns[0] = -1; },
+     {"'lateral_columns'", "got -1"}},
+    {"LateralColumnRepeated",
+     [](auto& d) { d.lateral_columns[1] = d.lateral_columns[0]; },
+     {"'lateral_columns'", "repeated", "got 1"}},
+    {"RInconsistent",
+     [](auto& d) { d.R(2, 0) += 1e-6; },
+     {"'R'", "inconsistent", "Eq. 19", "got max deviation "}},
+    {"RNaN", [](auto& d) { d.R(0, 0) = kNaN; }, {"'R'", "got nan"}},
+    {"QhatShape",
+     [](auto& d) { d.Q_hat.conservativeResize(5, 2); },
+     {"'Q_hat'", "got (5 x 2)", "expected (5 x 3)"}},
+    {"QhatNaN", [](auto& d) { d.Q_hat(0, 2) = kNaN; }, {"'Q_hat'", "got nan"}},
+    {"AreaZero", [](auto& d) { d.area = 0; }, {"'area'", "not positive", "got 0"}},
+    {"AreaFirstMomentNaN",
+     [](auto& d) { d.area_first_moment[1] = kNaN; },
+     {"'area_first_moment'", "got nan"}},
+    {"SUShape",
+     [](auto& d) { d.S_U.conservativeResize(3, 6); },
+     {"'S_U'", "got (3 x 6)", "expected (3 x 5)"}},
+    {"SThetaShape",
+     [](auto& d) { d.S_Theta.conservativeResize(2, 5); },
+     {"'S_Theta'", "got (2 x 5)", "expected (3 x 5)"}},
+    {"Sb1TipShape",
+     [](auto& d) { d.S_b1_tip.resize(0, 0); },
+     {"'S_b1_tip'", "got (0 x 0)", "expected (3 x 5)"}},
+    {"Ss1NaN", [](auto& d) { d.S_s1(2, 4) = kNaN; }, {"'S_s1'", "got nan"}},
+    {"TipNaN", [](auto& d) { d.p_tip_B(3, 0) = kNaN; }, {"'p_tip_B'", "got nan"}},
+    {"S1NaN", [](auto& d) { d.p_s1_B[2] = kNaN; }, {"'p_s1_B'", "got nan"}},
+    {"BoomLengthNegative", [](auto& d) { d.boom_length = -1; }, {"'boom_length'", "got -1", "> 0"}},
+    {"VaneAreaZero", [](auto& d) { d.vane_area = 0; }, {"'vane_area'", "got 0", "> 0"}},
+    {"NodesNaN", [](auto& d) { d.nodes(8, 2) = kNaN; }, {"'nodes'", "[8,2]", "got nan"}},
+    {"PhiNodesShape",
+     [](auto& d) { d.Phi_nodes.conservativeResize(26, 5); },
+     {"'Phi_nodes'", "got (26 x 5)", "expected (27 x 5)"}},
+    {"PhiNodesNaN", [](auto& d) { d.Phi_nodes(26, 4) = kNaN; }, {"'Phi_nodes'", "got nan"}},
+    {"TriangleIndexTooLarge",
+     [](auto& d) { d.triangles(2, 1) = 9; },
+     {"'triangles'", "[2,1]", "got 9", "expected 0..8 (9 nodes)"}},
+    {"TriangleIndexNegative", [](auto& d) { d.triangles(0, 0) = -1; }, {"'triangles'", "got -1"}},
+    {"BoomSegmentIndex",
+     [](auto& d) { d.boom_segments(7, 1) = 100; },
+     {"'boom_segments'", "[7,1]", "got 100", "expected 0..8"}},
+    {"TriangleQuadrantRange",
+     [](auto& d) { d.triangle_quadrant[2] = 5; },
+     {"'triangle_quadrant'", "got 5", "expected 1..4"}},
+    {"TriangleQuadrantZero",
+     [](auto& d) { d.triangle_quadrant[0] = 0; },
+     {"'triangle_quadrant'", "got 0", "expected 1..4"}},
+    {"TriangleQuadrantSize",
+     [](auto& d) { d.triangle_quadrant.conservativeResize(3); },
+     {"'triangle_quadrant'", "got (3)", "expected (4)"}},
+};
+
+INSTANTIATE_TEST_SUITE_P(AllRules, ValidationRule, ::testing::ValuesIn(kRules),
+                         [](const auto& info) { return info.param.name; });
+
+TEST(ModalModel, FromDataValidates) {
+  ModalModelData d = makeModelData();
+  d.mass = -2;
+  EXPECT_THAT([&] { ModalModel::fromData(d, "sail_model.h5"); },
+              testing::ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("sail_model.h5: dataset 'mass': not positive, got -2, expected > 0")));
+}
+
+}  // namespace
+}  // namespace sail
