@@ -1,1 +1,3 @@
 # Tests of render/: one file per unit (see tests/CMakeLists.txt for sail_add_test).
+sail_add_test(NAME test_render_state_history SOURCES test_state_history.cpp
+  DEPS sail::render sail_hdf5 LABELS unit)

@@ -1,0 +1,366 @@
+#include "sail/state_history.h"
+
+#include <H5Cpp.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+namespace sail {
+namespace {
+
+struct Column {
+  const char* name;
+  int rank;      ///< 1 for time, 2 for the others
+  hsize_t cols;  ///< columns of a rank-2 dataset (may be 0 when N = 0)
+};
+
+std::string describe(const std::string& file, const std::string& what) {
+  return file + ": " + what;
+}
+
+void writeStringAttribute(H5::H5File& file, const char* name, const std::string& value) {
+  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  type.setCset(H5T_CSET_UTF8);
+  H5::Attribute a = file.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
+  a.write(type, value);
+}
+
+void writeIntAttribute(H5::H5File& file, const char* name, int value) {
+  H5::Attribute a =
+      file.createAttribute(name, H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR));
+  a.write(H5::PredType::NATIVE_INT, &value);
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------
+// Writer
+// ------------------------------------------------------------------------------------------
+
+class StateHistoryWriter::Impl {
+public:
+  Impl(const std::string& path, const StateHistoryInfo& info, int rowsPerFlush)
+      : path_(path), info_(info), rowsPerFlush_(rowsPerFlush) {
+    if (info.modes < 0)
+      throw std::invalid_argument("StateHistoryWriter: modes = " + std::to_string(info.modes) +
+                                  " must be >= 0");
+    if (rowsPerFlush < 1)
+      throw std::invalid_argument("StateHistoryWriter: rowsPerFlush = " +
+                                  std::to_string(rowsPerFlush) + " must be >= 1");
+    H5::Exception::dontPrint();
+    try {
+      file_ = H5::H5File(path, H5F_ACC_TRUNC);
+    } catch (const H5::Exception& e) {
+      throw std::runtime_error(describe(path, "cannot create state history file (" +
+                                                  e.getDetailMsg() + ")"));
+    }
+    try {
+      writeIntAttribute(file_, "schema_version", kStateHistorySchemaVersion);
+      writeStringAttribute(file_, "model_file", info.modelFile);
+      writeIntAttribute(file_, "modes", info.modes);
+      writeStringAttribute(file_, "controller", info.controller);
+      writeStringAttribute(file_, "scenario", info.scenario);
+      const hsize_t n = static_cast<hsize_t>(info.modes);
+      // time last: it is the commit record of each batch (see the header).
+      columns_ = {{{"q", 2, 7},
+                   {"u", 2, 6},
+                   {"eta", 2, n},
+                   {"eta_dot", 2, n},
+                   {"alpha", 2, 8},
+                   {"time", 1, 1}}};
+      for (const Column& c : columns_) createDataset(c);
+      file_.flush(H5F_SCOPE_GLOBAL);
+    } catch (const H5::Exception& e) {
+      throw std::runtime_error(describe(path, "cannot write state history header (" +
+                                                  e.getDetailMsg() + ")"));
+    }
+    buffers_.resize(columns_.size());
+  }
+
+  void append(const StateRecord& r) {
+    if (closed_) throw std::logic_error(describe(path_, "append() after close()"));
+    const auto n = static_cast<Eigen::Index>(info_.modes);
+    if (r.eta.size() != n || r.etaDot.size() != n)
+      throw std::invalid_argument(describe(
+          path_, "row " + std::to_string(rows_) + ": eta has " + std::to_string(r.eta.size()) +
+                     " and eta_dot " + std::to_string(r.etaDot.size()) +
+                     " entries, expected modes = " + std::to_string(n)));
+    const bool finite = std::isfinite(r.time) && r.q.allFinite() && r.u.allFinite() &&
+                        r.eta.allFinite() && r.etaDot.allFinite() && r.alpha.allFinite();
+    if (!finite)
+      throw std::invalid_argument(describe(
+          path_, "row " + std::to_string(rows_) + " at t = " + std::to_string(r.time) +
+                     " s has a non-finite value"));
+    auto put = [](std::vector<double>& b, const double* p, Eigen::Index k) {
+      b.insert(b.end(), p, p + k);
+    };
+    put(buffers_[0], r.q.data(), 7);
+    put(buffers_[1], r.u.data(), 6);
+    put(buffers_[2], r.eta.data(), n);
+    put(buffers_[3], r.etaDot.data(), n);
+    put(buffers_[4], r.alpha.data(), 8);
+    put(buffers_[5], &r.time, 1);
+    ++rows_;
+    if (rows_ - rowsOnDisk_ >= rowsPerFlush_) flush();
+  }
+
+  void flush() {
+    if (closed_) return;
+    const hsize_t newRows = static_cast<hsize_t>(rows_ - rowsOnDisk_);
+    try {
+      if (newRows > 0) {
+        for (std::size_t k = 0; k < columns_.size(); ++k) {
+          writeRows(columns_[k], buffers_[k], newRows);
+          buffers_[k].clear();
+        }
+        rowsOnDisk_ = rows_;
+      }
+      file_.flush(H5F_SCOPE_GLOBAL);
+    } catch (const H5::Exception& e) {
+      throw std::runtime_error(describe(path_, "write failed (" + e.getDetailMsg() + ")"));
+    }
+  }
+
+  void close() {
+    if (closed_) return;
+    flush();
+    file_.close();
+    closed_ = true;
+  }
+
+  int rows_ = 0;
+  std::string path_;
+
+private:
+  void createDataset(const Column& c) {
+    const std::array<hsize_t, 2> dims{0, c.cols};
+    const std::array<hsize_t, 2> maxDims{H5S_UNLIMITED, H5S_UNLIMITED};
+    const std::array<hsize_t, 2> chunk{64, c.cols == 0 ? 1 : c.cols};
+    H5::DataSpace space(c.rank, dims.data(), maxDims.data());
+    H5::DSetCreatPropList props;
+    props.setChunk(c.rank, chunk.data());
+    file_.createDataSet(c.name, H5::PredType::NATIVE_DOUBLE, space, props);
+  }
+
+  void writeRows(const Column& c, const std::vector<double>& buf, hsize_t newRows) {
+    H5::DataSet ds = file_.openDataSet(c.name);
+    const hsize_t start = static_cast<hsize_t>(rowsOnDisk_);
+    const std::array<hsize_t, 2> size{start + newRows, c.cols};
+    ds.extend(size.data());
+    if (buf.empty()) return;  // N = 0 columns: shape extended, nothing to write
+    H5::DataSpace fileSpace = ds.getSpace();
+    const std::array<hsize_t, 2> offset{start, 0};
+    const std::array<hsize_t, 2> count{newRows, c.cols};
+    fileSpace.selectHyperslab(H5S_SELECT_SET, count.data(), offset.data());
+    H5::DataSpace memSpace(c.rank, count.data());
+    ds.write(buf.data(), H5::PredType::NATIVE_DOUBLE, memSpace, fileSpace);
+  }
+
+  StateHistoryInfo info_;
+  int rowsPerFlush_;
+  H5::H5File file_;
+  std::array<Column, 6> columns_{};
+  std::vector<std::vector<double>> buffers_;
+  int rowsOnDisk_ = 0;
+  bool closed_ = false;
+};
+
+StateHistoryWriter::StateHistoryWriter(const std::string& path, const StateHistoryInfo& info,
+                                       int rowsPerFlush)
+    : impl_(std::make_unique<Impl>(path, info, rowsPerFlush)) {}
+
+StateHistoryWriter::~StateHistoryWriter() {
+  if (!impl_) return;
+  try {
+    impl_->close();
+  } catch (...) {
+    // A destructor must not throw; close() reports the same error to callers who ask.
+  }
+}
+
+StateHistoryWriter::StateHistoryWriter(StateHistoryWriter&&) noexcept = default;
+StateHistoryWriter& StateHistoryWriter::operator=(StateHistoryWriter&&) noexcept = default;
+
+void StateHistoryWriter::append(const StateRecord& record) { impl_->append(record); }
+void StateHistoryWriter::flush() { impl_->flush(); }
+void StateHistoryWriter::close() { impl_->close(); }
+int StateHistoryWriter::numRows() const { return impl_->rows_; }
+const std::string& StateHistoryWriter::path() const { return impl_->path_; }
+
+// ------------------------------------------------------------------------------------------
+// Reader
+// ------------------------------------------------------------------------------------------
+
+namespace {
+
+class Reader {
+public:
+  explicit Reader(const std::string& path) : path_(path) {
+    H5::Exception::dontPrint();
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) throw std::runtime_error(describe(path, "cannot open state history file"));
+    std::fclose(f);
+    try {
+      file_ = H5::H5File(path, H5F_ACC_RDONLY);
+    } catch (const H5::Exception& e) {
+      throw std::runtime_error(
+          describe(path, "not a readable HDF5 file (truncated or corrupt?): " +
+                             e.getDetailMsg()));
+    }
+  }
+
+  int intAttribute(const char* name) {
+    int v = 0;
+    try {
+      if (!file_.attrExists(name)) fail("attribute '", name, "' is missing");
+      H5::Attribute a = file_.openAttribute(name);
+      if (a.getTypeClass() != H5T_INTEGER) fail("attribute '", name, "' is not an integer");
+      a.read(H5::PredType::NATIVE_INT, &v);
+    } catch (const H5::Exception& e) {
+      fail("attribute '", name, "': " + e.getDetailMsg());
+    }
+    return v;
+  }
+
+  std::string stringAttribute(const char* name) {
+    try {
+      if (!file_.attrExists(name)) fail("attribute '", name, "' is missing");
+      H5::Attribute a = file_.openAttribute(name);
+      if (a.getTypeClass() != H5T_STRING) fail("attribute '", name, "' is not a string");
+      H5::StrType type = a.getStrType();
+      std::string v;
+      a.read(type, v);
+      return v;
+    } catch (const H5::Exception& e) {
+      fail("attribute '", name, "': " + e.getDetailMsg());
+    }
+    return {};
+  }
+
+  /// Reads dataset \p name as rows x cols (cols 0: rank 1). With keepRows >= 0 the dataset
+  /// must have at least that many rows and exactly keepRows are returned.
+  std::vector<double> dataset(const char* name, hsize_t cols, hsize_t* rowsOut,
+                              long keepRows) {
+    try {
+      if (!file_.nameExists(name)) fail("dataset '", name, "' is missing");
+      H5::DataSet ds = file_.openDataSet(name);
+      H5::DataSpace space = ds.getSpace();
+      const int rank = space.getSimpleExtentNdims();
+      const int wantRank = cols == 0 ? 1 : 2;
+      if (rank != wantRank)
+        fail("dataset '", name,
+             "' has rank " + std::to_string(rank) + ", expected " + std::to_string(wantRank));
+      std::array<hsize_t, 2> dims{0, 0};
+      space.getSimpleExtentDims(dims.data());
+      if (wantRank == 2 && dims[1] != cols)
+        fail("dataset '", name,
+             "' has " + std::to_string(dims[1]) + " columns, expected " + std::to_string(cols));
+      hsize_t rows = dims[0];
+      if (keepRows >= 0) {
+        if (rows < static_cast<hsize_t>(keepRows))
+          fail("dataset '", name,
+               "' has " + std::to_string(rows) + " rows, fewer than 'time' (" +
+                   std::to_string(keepRows) + ")");
+        rows = static_cast<hsize_t>(keepRows);
+      }
+      *rowsOut = rows;
+      const hsize_t width = cols == 0 ? 1 : cols;
+      std::vector<double> out(rows * width);
+      if (out.empty()) return out;
+      const std::array<hsize_t, 2> offset{0, 0};
+      const std::array<hsize_t, 2> count{rows, cols};
+      space.selectHyperslab(H5S_SELECT_SET, count.data(), offset.data());
+      H5::DataSpace mem(wantRank, count.data());
+      ds.read(out.data(), H5::PredType::NATIVE_DOUBLE, mem, space);
+      for (std::size_t i = 0; i < out.size(); ++i)
+        if (!std::isfinite(out[i]))
+          fail("dataset '", name, "' has a non-finite value at flat index " + std::to_string(i));
+      return out;
+    } catch (const H5::Exception& e) {
+      fail("dataset '", name, "': cannot read (" + e.getDetailMsg() + ")");
+    }
+    return {};
+  }
+
+  [[noreturn]] void fail(const char* pre, const char* name, const std::string& post) const {
+    throw std::invalid_argument(describe(path_, std::string(pre) + name + post));
+  }
+
+private:
+  std::string path_;
+  H5::H5File file_;
+};
+
+template <typename M>
+void fill(M& m, const std::vector<double>& v, Eigen::Index rows, Eigen::Index cols) {
+  m.resize(rows, cols);
+  for (Eigen::Index i = 0; i < rows * cols; ++i) m.data()[i] = v[static_cast<std::size_t>(i)];
+}
+
+}  // namespace
+
+StateHistory readStateHistory(const std::string& path) {
+  Reader r(path);
+  const int version = r.intAttribute("schema_version");
+  if (version != kStateHistorySchemaVersion)
+    r.fail("attribute '", "schema_version",
+           "' = " + std::to_string(version) + ", expected " +
+               std::to_string(kStateHistorySchemaVersion));
+  StateHistory h;
+  h.path = path;
+  h.info.modes = r.intAttribute("modes");
+  if (h.info.modes < 0)
+    r.fail("attribute '", "modes", "' = " + std::to_string(h.info.modes) + " must be >= 0");
+  h.info.modelFile = r.stringAttribute("model_file");
+  h.info.controller = r.stringAttribute("controller");
+  h.info.scenario = r.stringAttribute("scenario");
+
+  hsize_t rows = 0;
+  std::vector<double> t = r.dataset("time", 0, &rows, -1);
+  const long T = static_cast<long>(rows);
+  h.time = Eigen::Map<const Eigen::VectorXd>(t.data(), T);
+  for (long i = 1; i < T; ++i)
+    if (h.time[i] < h.time[i - 1])
+      r.fail("dataset '", "time",
+             "' decreases at row " + std::to_string(i) + " (" + std::to_string(h.time[i - 1]) +
+                 " -> " + std::to_string(h.time[i]) + " s)");
+  const hsize_t n = static_cast<hsize_t>(h.info.modes);
+  fill(h.q, r.dataset("q", 7, &rows, T), T, 7);
+  fill(h.u, r.dataset("u", 6, &rows, T), T, 6);
+  fill(h.alpha, r.dataset("alpha", 8, &rows, T), T, 8);
+  if (n > 0) {
+    fill(h.eta, r.dataset("eta", n, &rows, T), T, h.info.modes);
+    fill(h.etaDot, r.dataset("eta_dot", n, &rows, T), T, h.info.modes);
+  } else {
+    h.eta.resize(T, 0);
+    h.etaDot.resize(T, 0);
+  }
+  for (long i = 0; i < T; ++i) {
+    const double qn = h.q.row(i).head<4>().norm();
+    if (std::abs(qn - 1.0) > 1e-6)
+      r.fail("dataset '", "q",
+             "' row " + std::to_string(i) + ": quaternion norm " + std::to_string(qn) +
+                 ", expected 1 within 1e-6");
+  }
+  return h;
+}
+
+StateRecord StateHistory::row(int i) const {
+  if (i < 0 || i >= numRows())
+    throw std::out_of_range(path + ": row " + std::to_string(i) + " outside [0, " +
+                            std::to_string(numRows()) + ")");
+  StateRecord r;
+  r.time = time[i];
+  r.q = q.row(i).transpose();
+  r.u = u.row(i).transpose();
+  r.eta = eta.row(i).transpose();
+  r.etaDot = etaDot.row(i).transpose();
+  r.alpha = alpha.row(i).transpose();
+  return r;
+}
+
+}  // namespace sail
