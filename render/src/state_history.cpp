@@ -30,8 +30,7 @@ void writeStringAttribute(H5::H5File& file, const char* name, const std::string&
 }
 
 void writeIntAttribute(H5::H5File& file, const char* name, int value) {
-  H5::Attribute a =
-      file.createAttribute(name, H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR));
+  H5::Attribute a = file.createAttribute(name, H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR));
   a.write(H5::PredType::NATIVE_INT, &value);
 }
 
@@ -42,21 +41,21 @@ void writeIntAttribute(H5::H5File& file, const char* name, int value) {
 // ------------------------------------------------------------------------------------------
 
 class StateHistoryWriter::Impl {
-public:
+ public:
   Impl(const std::string& path, const StateHistoryInfo& info, int rowsPerFlush)
       : path_(path), info_(info), rowsPerFlush_(rowsPerFlush) {
     if (info.modes < 0)
       throw std::invalid_argument("StateHistoryWriter: modes = " + std::to_string(info.modes) +
                                   " must be >= 0");
     if (rowsPerFlush < 1)
-      throw std::invalid_argument("StateHistoryWriter: rowsPerFlush = " +
-                                  std::to_string(rowsPerFlush) + " must be >= 1");
+      throw std::invalid_argument(
+          "StateHistoryWriter: rowsPerFlush = " + std::to_string(rowsPerFlush) + " must be >= 1");
     H5::Exception::dontPrint();
     try {
       file_ = H5::H5File(path, H5F_ACC_TRUNC);
     } catch (const H5::Exception& e) {
-      throw std::runtime_error(describe(path, "cannot create state history file (" +
-                                                  e.getDetailMsg() + ")"));
+      throw std::runtime_error(
+          describe(path, "cannot create state history file (" + e.getDetailMsg() + ")"));
     }
     try {
       writeIntAttribute(file_, "schema_version", kStateHistorySchemaVersion);
@@ -75,8 +74,8 @@ public:
       for (const Column& c : columns_) createDataset(c);
       file_.flush(H5F_SCOPE_GLOBAL);
     } catch (const H5::Exception& e) {
-      throw std::runtime_error(describe(path, "cannot write state history header (" +
-                                                  e.getDetailMsg() + ")"));
+      throw std::runtime_error(
+          describe(path, "cannot write state history header (" + e.getDetailMsg() + ")"));
     }
     buffers_.resize(columns_.size());
   }
@@ -92,9 +91,9 @@ public:
     const bool finite = std::isfinite(r.time) && r.q.allFinite() && r.u.allFinite() &&
                         r.eta.allFinite() && r.etaDot.allFinite() && r.alpha.allFinite();
     if (!finite)
-      throw std::invalid_argument(describe(
-          path_, "row " + std::to_string(rows_) + " at t = " + std::to_string(r.time) +
-                     " s has a non-finite value"));
+      throw std::invalid_argument(describe(path_, "row " + std::to_string(rows_) +
+                                                      " at t = " + std::to_string(r.time) +
+                                                      " s has a non-finite value"));
     auto put = [](std::vector<double>& b, const double* p, Eigen::Index k) {
       b.insert(b.end(), p, p + k);
     };
@@ -135,7 +134,7 @@ public:
   int rows_ = 0;
   std::string path_;
 
-private:
+ private:
   void createDataset(const Column& c) {
     const std::array<hsize_t, 2> dims{0, c.cols};
     const std::array<hsize_t, 2> maxDims{H5S_UNLIMITED, H5S_UNLIMITED};
@@ -198,7 +197,7 @@ const std::string& StateHistoryWriter::path() const { return impl_->path_; }
 namespace {
 
 class Reader {
-public:
+ public:
   explicit Reader(const std::string& path) : path_(path) {
     H5::Exception::dontPrint();
     std::FILE* f = std::fopen(path.c_str(), "rb");
@@ -208,8 +207,7 @@ public:
       file_ = H5::H5File(path, H5F_ACC_RDONLY);
     } catch (const H5::Exception& e) {
       throw std::runtime_error(
-          describe(path, "not a readable HDF5 file (truncated or corrupt?): " +
-                             e.getDetailMsg()));
+          describe(path, "not a readable HDF5 file (truncated or corrupt?): " + e.getDetailMsg()));
     }
   }
 
@@ -243,8 +241,7 @@ public:
 
   /// Reads dataset \p name as rows x cols (cols 0: rank 1). With keepRows >= 0 the dataset
   /// must have at least that many rows and exactly keepRows are returned.
-  std::vector<double> dataset(const char* name, hsize_t cols, hsize_t* rowsOut,
-                              long keepRows) {
+  std::vector<double> dataset(const char* name, hsize_t cols, hsize_t* rowsOut, long keepRows) {
     try {
       if (!file_.nameExists(name)) fail("dataset '", name, "' is missing");
       H5::DataSet ds = file_.openDataSet(name);
@@ -290,7 +287,7 @@ public:
     throw std::invalid_argument(describe(path_, std::string(pre) + name + post));
   }
 
-private:
+ private:
   std::string path_;
   H5::H5File file_;
 };

@@ -1,6 +1,4 @@
 // Tests of sail/state_history.h: round trip, crash safety, validation messages.
-#include "sail/state_history.h"
-
 #include <H5Cpp.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -10,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include "sail/state_history.h"
 
 namespace {
 
@@ -209,7 +209,10 @@ TEST(StateHistory, WriterRejectsBadInput) {
 
 TEST(StateHistory, RowOutOfRange) {
   const std::string path = tempPath("range.h5");
-  { sail::StateHistoryWriter w(path, makeInfo(1)); w.append(makeRecord(0, 1)); }
+  {
+    sail::StateHistoryWriter w(path, makeInfo(1));
+    w.append(makeRecord(0, 1));
+  }
   const sail::StateHistory h = sail::readStateHistory(path);
   EXPECT_THROW(h.row(1), std::out_of_range);
   EXPECT_THROW(h.row(-1), std::out_of_range);

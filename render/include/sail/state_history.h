@@ -26,7 +26,6 @@
 /// dies therefore keeps every batch flushed before it died.
 
 #include <Eigen/Core>
-
 #include <memory>
 #include <string>
 
@@ -45,12 +44,12 @@ struct StateHistoryInfo {
 
 /// One saved instant.
 struct StateRecord {
-  double time = 0;                                ///< [s]
-  Eigen::Matrix<double, 7, 1> q;                  ///< free-body Q (w, x, y, z, px, py, pz)
-  Eigen::Matrix<double, 6, 1> u;                  ///< free-body U (w_I [rad/s], v_I [m/s])
-  Eigen::VectorXd eta;                            ///< (N) modal coordinates
-  Eigen::VectorXd etaDot;                         ///< (N) modal rates
-  Eigen::Matrix<double, 8, 1> alpha;              ///< [rad] vane angles
+  double time = 0;                    ///< [s]
+  Eigen::Matrix<double, 7, 1> q;      ///< free-body Q (w, x, y, z, px, py, pz)
+  Eigen::Matrix<double, 6, 1> u;      ///< free-body U (w_I [rad/s], v_I [m/s])
+  Eigen::VectorXd eta;                ///< (N) modal coordinates
+  Eigen::VectorXd etaDot;             ///< (N) modal rates
+  Eigen::Matrix<double, 8, 1> alpha;  ///< [rad] vane angles
   StateRecord() {
     q << 1, 0, 0, 0, 0, 0, 0;
     u.setZero();
@@ -62,12 +61,11 @@ struct StateRecord {
 /// Not copyable; movable. The destructor flushes and closes (errors there are swallowed:
 /// call close() to see them).
 class StateHistoryWriter {
-public:
+ public:
   /// Creates \p path. \p rowsPerFlush (>= 1) rows are buffered between writes+flushes.
   /// Throws std::invalid_argument for bad \p info or \p rowsPerFlush, std::runtime_error
   /// naming the file if it cannot be created.
-  StateHistoryWriter(const std::string& path, const StateHistoryInfo& info,
-                     int rowsPerFlush = 16);
+  StateHistoryWriter(const std::string& path, const StateHistoryInfo& info, int rowsPerFlush = 16);
   ~StateHistoryWriter();
   StateHistoryWriter(StateHistoryWriter&&) noexcept;
   StateHistoryWriter& operator=(StateHistoryWriter&&) noexcept;
@@ -87,21 +85,21 @@ public:
   int numRows() const;
   const std::string& path() const;
 
-private:
+ private:
   class Impl;
   std::unique_ptr<Impl> impl_;
 };
 
 /// A whole state history in memory.
 struct StateHistory {
-  std::string path;                                          ///< file it was read from
+  std::string path;  ///< file it was read from
   StateHistoryInfo info;
-  Eigen::VectorXd time;                                      ///< [s] (T)
-  Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor> q;   ///< (T x 7)
-  Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor> u;   ///< (T x 6)
+  Eigen::VectorXd time;                                                           ///< [s] (T)
+  Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor> q;                    ///< (T x 7)
+  Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor> u;                    ///< (T x 6)
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> eta;     ///< (T x N)
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> etaDot;  ///< (T x N)
-  Eigen::Matrix<double, Eigen::Dynamic, 8, Eigen::RowMajor> alpha;  ///< [rad] (T x 8)
+  Eigen::Matrix<double, Eigen::Dynamic, 8, Eigen::RowMajor> alpha;                ///< [rad] (T x 8)
 
   int numRows() const { return static_cast<int>(time.size()); }
   /// Row \p i as a record (0 <= i < numRows(), else std::out_of_range).
