@@ -12,6 +12,7 @@
 
 #include <Simbody.h>
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // users cross vectors of the outputs
 
 #include <array>
 #include <functional>
