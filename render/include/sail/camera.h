@@ -1,0 +1,84 @@
+#pragma once
+/// \file camera.h
+/// A pinhole camera for the off-screen renderer: where it is, what it looks at, its vertical
+/// field of view and the image size, in one of three modes (DESIGN.md section 8).
+
+#include <Simbody.h>
+
+namespace sail {
+
+/// Camera pose resolved in Ground for one State.
+struct CameraPose {
+  SimTK::Vec3 p_GC;  ///< [m] camera (eye) position in Ground
+  SimTK::Vec3 p_GT;  ///< [m] target point in Ground
+  SimTK::Vec3 up_G;  ///< [-] approximate up direction in Ground (not necessarily unit)
+};
+
+/// A perspective camera. Every setter validates and throws std::invalid_argument naming the
+/// parameter, its value and the valid range.
+///
+/// Modes:
+/// - FixedInGround: position, target and up are Ground coordinates.
+/// - TrackBody: position, target and up are Ground-oriented offsets from the origin of a
+///   body; the camera translates with the body but keeps its Ground orientation (a drifting
+///   sail stays in view and its rotation is seen).
+/// - FollowBody: position, target and up are in the body frame; the camera moves and turns
+///   with the body (the sail looks still and its deformation is seen; the Sun turns).
+/// "Set explicitly" is FixedInGround with the pose updated by the caller before each frame.
+class Camera {
+public:
+  enum class Mode { FixedInGround, TrackBody, FollowBody };
+
+  /// 1280x720, 40 deg vertical field of view, at (0, -10, 5) looking at the origin, z up.
+  Camera();
+
+  /// Oblique default view of a square sail of side \p sailSide [m] centred at the origin of
+  /// its frame with normal +z: the whole sail in view from above one corner quadrant.
+  static Camera makeSailView(double sailSide, Mode mode = Mode::FixedInGround,
+                             SimTK::MobilizedBodyIndex body = SimTK::MobilizedBodyIndex(0));
+
+  /// Sets position, target and up together (checked: position != target, up not parallel
+  /// to the viewing direction, all finite).
+  Camera& setLookAt(const SimTK::Vec3& position, const SimTK::Vec3& target,
+                    const SimTK::Vec3& up = SimTK::Vec3(0, 0, 1));
+  /// \p fovY [rad] vertical field of view in (0, pi).
+  Camera& setFieldOfView(double fovY);
+  /// Image size [px], each in [1, 8192].
+  Camera& setImageSize(int width, int height);
+  /// Mode and, for the body modes, the body whose frame the pose is given in.
+  Camera& setMode(Mode mode, SimTK::MobilizedBodyIndex body = SimTK::MobilizedBodyIndex(0));
+
+  const SimTK::Vec3& getPosition() const { return position_; }
+  const SimTK::Vec3& getTarget() const { return target_; }
+  const SimTK::Vec3& getUp() const { return up_; }
+  double getFieldOfView() const { return fovY_; }
+  int getWidth() const { return width_; }
+  int getHeight() const { return height_; }
+  Mode getMode() const { return mode_; }
+  SimTK::MobilizedBodyIndex getBody() const { return body_; }
+
+  /// The pose in Ground for \p state (realized to Position for the body modes).
+  CameraPose calcPose(const SimTK::SimbodyMatterSubsystem& matter,
+                      const SimTK::State& state) const;
+  /// The pose as given (Ground coordinates; valid for FixedInGround).
+  CameraPose getGroundPose() const { return {position_, target_, up_}; }
+
+  /// Ground-to-camera transform X_CG for a pose: camera frame x right, y up, z backwards
+  /// (OpenGL eye coordinates).
+  static SimTK::Transform calcX_CG(const CameraPose& pose);
+  /// Where a Ground point lands in the image [px], x to the right from the left edge, y down
+  /// from the top edge, pixel centres at half-integers. Third entry: distance in front of
+  /// the camera [m] (negative: behind it).
+  SimTK::Vec3 projectToPixel(const CameraPose& pose, const SimTK::Vec3& p_GP) const;
+
+private:
+  static void checkPose(const SimTK::Vec3& position, const SimTK::Vec3& target,
+                        const SimTK::Vec3& up);
+  SimTK::Vec3 position_{0, -10, 5}, target_{0, 0, 0}, up_{0, 0, 1};
+  double fovY_;
+  int width_ = 1280, height_ = 720;
+  Mode mode_ = Mode::FixedInGround;
+  SimTK::MobilizedBodyIndex body_{0};
+};
+
+}  // namespace sail

@@ -1,0 +1,53 @@
+#pragma once
+/// \file overlay.h
+/// 2-D items drawn over a rendered frame: caption lines and a colour legend bar, with a small
+/// built-in 5x7 bitmap font (printable ASCII). Pure CPU raster work on an Image, so it is the
+/// same whatever GL context made the frame.
+
+#include "sail/image.h"
+
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sail {
+
+/// RGB colour, components in [0, 1].
+using Rgb = std::array<double, 3>;
+
+/// Maps a value in [vmin, vmax] to a colour (the same function must colour the geometry).
+using Colormap = std::function<Rgb(double value, double vmin, double vmax)>;
+
+/// The legend colormap used when none is given: sail::calcDisplacementColor of
+/// simbody_sail/include/sail/colormap.h when that header is available at build time, else
+/// a blue-white-red diverging map of the same shape (see docs/render.md).
+Rgb calcLegendColor(double value, double vmin, double vmax);
+
+/// A vertical colour bar at the right edge of the frame.
+struct Legend {
+  double vmin = -1;        ///< value at the bottom of the bar (< vmax)
+  double vmax = 1;         ///< value at the top of the bar
+  std::string label;       ///< title above the bar, e.g. "w [m]"
+  Colormap colormap;       ///< empty: calcLegendColor
+};
+
+/// Everything drawn in screen space.
+struct Overlay {
+  std::vector<std::string> caption;  ///< lines, top-left, on a translucent panel
+  std::optional<Legend> legend;      ///< colour bar, right edge
+  /// Glyph pixel size [px]; 0 = automatic (image height / 300, at least 1).
+  int textScale = 0;
+};
+
+/// Draws \p text with its top-left corner at (x, y) [px], glyph pixels \p scale px square,
+/// with a one-pixel dark outline so it reads on any background. Characters outside
+/// printable ASCII are drawn as '?'. Clipped at the image border.
+void drawText(Image& image, int x, int y, const std::string& text, int scale, const Rgb& color);
+/// Width and height [px] drawText uses for \p text.
+std::array<int, 2> measureText(const std::string& text, int scale);
+/// Draws caption and legend of \p overlay onto \p image.
+void drawOverlay(Image& image, const Overlay& overlay);
+
+}  // namespace sail

@@ -1,0 +1,129 @@
+#include "sail/camera.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace sail {
+namespace {
+
+std::string str(const SimTK::Vec3& v) {
+  std::ostringstream os;
+  os << "(" << v[0] << ", " << v[1] << ", " << v[2] << ")";
+  return os.str();
+}
+
+bool finite(const SimTK::Vec3& v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+
+}  // namespace
+
+Camera::Camera() : fovY_(40.0 * SimTK::Pi / 180.0) {}
+
+Camera Camera::makeSailView(double sailSide, Mode mode, SimTK::MobilizedBodyIndex body) {
+  if (!(sailSide > 0) || !std::isfinite(sailSide))
+    throw std::invalid_argument("Camera::makeSailView: sailSide = " + std::to_string(sailSide) +
+                                " m must be finite and > 0");
+  Camera c;
+  c.setFieldOfView(35.0 * SimTK::Pi / 180.0);
+  // From above the -x1 -x2 quadrant corner, 35 deg elevation: the square's diagonal
+  // (sqrt(2) * side) spans about 70 % of the image width at 16:9.
+  const double distance = 1.55 * sailSide;
+  const double elevation = 35.0 * SimTK::Pi / 180.0, azimuth = -62.0 * SimTK::Pi / 180.0;
+  const SimTK::Vec3 dir(std::cos(elevation) * std::cos(azimuth),
+                        std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+  c.setLookAt(distance * dir, SimTK::Vec3(0, 0, -0.04 * sailSide), SimTK::Vec3(0, 0, 1));
+  c.setMode(mode, body);
+  return c;
+}
+
+void Camera::checkPose(const SimTK::Vec3& position, const SimTK::Vec3& target,
+                       const SimTK::Vec3& up) {
+  if (!finite(position) || !finite(target) || !finite(up))
+    throw std::invalid_argument("Camera: position " + str(position) + ", target " + str(target) +
+                                " and up " + str(up) + " must be finite");
+  const SimTK::Vec3 view = target - position;
+  if (view.norm() <= 1e-9 * std::max(1.0, position.norm()))
+    throw std::invalid_argument("Camera: position " + str(position) + " m equals target " +
+                                str(target) + " m; they must differ");
+  if (up.norm() == 0 || (view % up).norm() <= 1e-9 * view.norm() * up.norm())
+    throw std::invalid_argument("Camera: up " + str(up) +
+                                " must be non-zero and not parallel to target - position " +
+                                str(view));
+}
+
+Camera& Camera::setLookAt(const SimTK::Vec3& position, const SimTK::Vec3& target,
+                          const SimTK::Vec3& up) {
+  checkPose(position, target, up);
+  position_ = position;
+  target_ = target;
+  up_ = up;
+  return *this;
+}
+
+Camera& Camera::setFieldOfView(double fovY) {
+  if (!(fovY > 0 && fovY < SimTK::Pi))
+    throw std::invalid_argument("Camera: field of view fovY = " + std::to_string(fovY) +
+                                " rad (" + std::to_string(fovY * 180 / SimTK::Pi) +
+                                " deg) outside (0, pi) rad, i.e. (0, 180) deg");
+  fovY_ = fovY;
+  return *this;
+}
+
+Camera& Camera::setImageSize(int width, int height) {
+  for (auto [name, v] : {std::pair<const char*, int>{"width", width}, {"height", height}})
+    if (v < 1 || v > 8192)
+      throw std::invalid_argument(std::string("Camera: image ") + name + " = " +
+                                  std::to_string(v) + " px outside [1, 8192]");
+  width_ = width;
+  height_ = height;
+  return *this;
+}
+
+Camera& Camera::setMode(Mode mode, SimTK::MobilizedBodyIndex body) {
+  if (!body.isValid())
+    throw std::invalid_argument("Camera: body index is invalid; use a MobilizedBodyIndex >= 0");
+  mode_ = mode;
+  body_ = body;
+  return *this;
+}
+
+CameraPose Camera::calcPose(const SimTK::SimbodyMatterSubsystem& matter,
+                            const SimTK::State& state) const {
+  if (mode_ == Mode::FixedInGround) return getGroundPose();
+  if (body_ >= matter.getNumBodies())
+    throw std::invalid_argument("Camera: body index " + std::to_string(int(body_)) +
+                                " outside [0, " + std::to_string(matter.getNumBodies()) + ")");
+  const SimTK::Transform& X_GB = matter.getMobilizedBody(body_).getBodyTransform(state);
+  if (mode_ == Mode::TrackBody) {
+    const SimTK::Vec3& p = X_GB.p();
+    return {p + position_, p + target_, up_};
+  }
+  return {X_GB * position_, X_GB * target_, X_GB.R() * up_};
+}
+
+SimTK::Transform Camera::calcX_CG(const CameraPose& pose) {
+  checkPose(pose.p_GC, pose.p_GT, pose.up_G);
+  // Camera frame C: z backwards (from target to eye), y up, x = y cross z to the right.
+  const SimTK::UnitVec3 z_G(pose.p_GC - pose.p_GT);
+  const SimTK::UnitVec3 x_G(pose.up_G % z_G);
+  const SimTK::Vec3 y_G = z_G % x_G;
+  SimTK::Mat33 R_GC;
+  R_GC.col(0) = x_G.asVec3();
+  R_GC.col(1) = y_G;
+  R_GC.col(2) = z_G.asVec3();
+  const SimTK::Transform X_GC(SimTK::Rotation(R_GC, true), pose.p_GC);
+  return ~X_GC;
+}
+
+SimTK::Vec3 Camera::projectToPixel(const CameraPose& pose, const SimTK::Vec3& p_GP) const {
+  const SimTK::Vec3 p_C = calcX_CG(pose) * p_GP;
+  const double depth = -p_C[2];
+  const double f = 0.5 * height_ / std::tan(0.5 * fovY_);  // focal length [px]
+  const double x = 0.5 * width_ + f * p_C[0] / depth;
+  const double y = 0.5 * height_ - f * p_C[1] / depth;
+  return {x, y, depth};
+}
+
+}  // namespace sail
