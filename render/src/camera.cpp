@@ -27,13 +27,14 @@ Camera Camera::makeSailView(double sailSide, Mode mode, SimTK::MobilizedBodyInde
                                 " m must be finite and > 0");
   Camera c;
   c.setFieldOfView(35.0 * SimTK::Pi / 180.0);
-  // From above the -x1 -x2 quadrant corner, 35 deg elevation: the square's diagonal
-  // (sqrt(2) * side) spans about 70 % of the image width at 16:9.
-  const double distance = 1.55 * sailSide;
+  // From 35 deg above the sail plane, azimuth -62 deg (between booms 3 and 4 seen from the
+  // -x2 side): the square's four corners land between 24 % and 87 % of the image height
+  // and 24 % and 84 % of its width at 16:9, leaving room for caption and legend.
+  const double distance = 1.9 * sailSide;
   const double elevation = 35.0 * SimTK::Pi / 180.0, azimuth = -62.0 * SimTK::Pi / 180.0;
   const SimTK::Vec3 dir(std::cos(elevation) * std::cos(azimuth),
                         std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
-  c.setLookAt(distance * dir, SimTK::Vec3(0, 0, -0.04 * sailSide), SimTK::Vec3(0, 0, 1));
+  c.setLookAt(distance * dir, SimTK::Vec3(0, 0, -0.06 * sailSide), SimTK::Vec3(0, 0, 1));
   c.setMode(mode, body);
   return c;
 }
@@ -64,8 +65,8 @@ Camera& Camera::setLookAt(const SimTK::Vec3& position, const SimTK::Vec3& target
 
 Camera& Camera::setFieldOfView(double fovY) {
   if (!(fovY > 0 && fovY < SimTK::Pi))
-    throw std::invalid_argument("Camera: field of view fovY = " + std::to_string(fovY) +
-                                " rad (" + std::to_string(fovY * 180 / SimTK::Pi) +
+    throw std::invalid_argument("Camera: field of view fovY = " + std::to_string(fovY) + " rad (" +
+                                std::to_string(fovY * 180 / SimTK::Pi) +
                                 " deg) outside (0, pi) rad, i.e. (0, 180) deg");
   fovY_ = fovY;
   return *this;
@@ -74,8 +75,8 @@ Camera& Camera::setFieldOfView(double fovY) {
 Camera& Camera::setImageSize(int width, int height) {
   for (auto [name, v] : {std::pair<const char*, int>{"width", width}, {"height", height}})
     if (v < 1 || v > 8192)
-      throw std::invalid_argument(std::string("Camera: image ") + name + " = " +
-                                  std::to_string(v) + " px outside [1, 8192]");
+      throw std::invalid_argument(std::string("Camera: image ") + name + " = " + std::to_string(v) +
+                                  " px outside [1, 8192]");
   width_ = width;
   height_ = height;
   return *this;

@@ -2,15 +2,15 @@
 // Internal: the off-screen GL context behind a Renderer. One implementation today
 // (osmesa_context.cpp); an EGL + llvmpipe one can replace it without touching gl_draw.cpp.
 
-#include "sail/renderer.h"
-
 #include <cstdint>
 #include <memory>
+
+#include "sail/renderer.h"
 
 namespace sail {
 
 class Renderer::Context {
-public:
+ public:
   virtual ~Context() = default;
   /// Makes the context current with an RGBA colour buffer of \p width x \p height pixels and
   /// a depth buffer of at least 24 bits; returns the colour buffer (row 0 at the bottom).

@@ -3,11 +3,11 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/gl.h>
 
-#include "scene.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "scene.h"
 
 namespace sail::detail {
 namespace {
@@ -29,8 +29,8 @@ std::array<double, 2> calcClipRange(const Scene& scene, const SimTK::Transform& 
 
 void loadPerspective(double fovY, double aspect, double n, double f) {
   const double t = 1.0 / std::tan(0.5 * fovY);
-  const GLdouble m[16] = {t / aspect, 0, 0, 0, 0, t, 0, 0, 0, 0, (f + n) / (n - f), -1,
-                          0, 0, 2 * f * n / (n - f), 0};
+  const GLdouble m[16] = {
+      t / aspect, 0, 0, 0, 0, t, 0, 0, 0, 0, (f + n) / (n - f), -1, 0, 0, 2 * f * n / (n - f), 0};
   glMatrixMode(GL_PROJECTION);
   glLoadMatrixd(m);
 }
@@ -139,8 +139,8 @@ void drawScene(const Scene& scene, const Camera& camera, const CameraPose& pose,
   const SimTK::Transform X_CG = Camera::calcX_CG(pose);
   const auto clip = calcClipRange(scene, X_CG);
   setupLights(options);
-  loadPerspective(camera.getFieldOfView(), double(camera.getWidth()) / camera.getHeight(),
-                  clip[0], clip[1]);
+  loadPerspective(camera.getFieldOfView(), double(camera.getWidth()) / camera.getHeight(), clip[0],
+                  clip[1]);
   loadView(X_CG);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LEQUAL);

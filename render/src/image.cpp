@@ -42,8 +42,8 @@ void writePng(const Image& image, const std::string& path, int compressionLevel)
   if (image.width <= 0 || image.height <= 0 ||
       image.rgba.size() != static_cast<std::size_t>(image.width) * image.height * 4)
     throw std::invalid_argument("writePng(" + path + "): image is empty or inconsistent (" +
-                                std::to_string(image.width) + " x " +
-                                std::to_string(image.height) + ")");
+                                std::to_string(image.width) + " x " + std::to_string(image.height) +
+                                ")");
   if (compressionLevel < 0 || compressionLevel > 9)
     throw std::invalid_argument("writePng(" + path + "): compressionLevel = " +
                                 std::to_string(compressionLevel) + " outside [0, 9]");
@@ -70,8 +70,8 @@ void writePng(const Image& image, const std::string& path, int compressionLevel)
   png_set_compression_level(png, compressionLevel);
   png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
   png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
-               static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGBA,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
+               static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGBA, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
   png_set_rows(png, info, rows.data());
   png_write_png(png, info, PNG_TRANSFORM_IDENTITY, nullptr);
   png_destroy_write_struct(&png, &info);
@@ -83,8 +83,9 @@ void writePng(const Image& image, const std::string& path, int compressionLevel)
   file.reset();
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("writePng: cannot rename " + tmp + " to " + path + ": " +
-                                   ec.message());
+  if (ec)
+    throw std::runtime_error("writePng: cannot rename " + tmp + " to " + path + ": " +
+                             ec.message());
 }
 
 Image readPng(const std::string& path) {

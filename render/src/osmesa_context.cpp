@@ -3,17 +3,17 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/osmesa.h>
 
-#include "gl_context.h"
-
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "gl_context.h"
 
 namespace sail {
 namespace {
 
 class OsMesaContext final : public Renderer::Context {
-public:
+ public:
   OsMesaContext() {
     ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
     if (!ctx_) throw std::runtime_error("Renderer: OSMesaCreateContextExt(RGBA, depth 24) failed");
@@ -34,7 +34,7 @@ public:
     return buffer_.data();
   }
 
-private:
+ private:
   OSMesaContext ctx_ = nullptr;
   std::vector<std::uint8_t> buffer_;
 };

@@ -20,7 +20,6 @@ constexpr unsigned char kFont[95][7] = {
 };
 constexpr int kGlyphW = 5, kGlyphH = 7, kAdvance = 6, kLineGap = 3;
 
-
 /// Blends \p rgb with opacity \p a into pixel (x, y) if inside the image.
 void blend(Image& im, int x, int y, const Rgb& rgb, double a) {
   if (x < 0 || y < 0 || x >= im.width || y >= im.height) return;
@@ -59,8 +58,11 @@ Rgb calcLegendColor(double value, double vmin, double vmax) {
 #else
   // Diverging blue (vmin) - near white (middle) - red (vmax), piecewise linear in
   // perceptually spaced stops (after Moreland's cool-warm map).
-  static const Rgb stops[5] = {{0.23, 0.30, 0.75}, {0.55, 0.69, 1.00}, {0.87, 0.87, 0.87},
-                               {0.96, 0.60, 0.48}, {0.71, 0.02, 0.15}};
+  static const Rgb stops[5] = {{0.23, 0.30, 0.75},
+                               {0.55, 0.69, 1.00},
+                               {0.87, 0.87, 0.87},
+                               {0.96, 0.60, 0.48},
+                               {0.71, 0.02, 0.15}};
   double t = vmax > vmin ? (value - vmin) / (vmax - vmin) : 0.5;
   t = std::clamp(std::isfinite(t) ? t : 0.5, 0.0, 1.0) * 4.0;
   const int i = std::min(3, static_cast<int>(t));
@@ -77,8 +79,8 @@ std::array<int, 2> measureText(const std::string& text, int scale) {
 }
 
 void drawText(Image& image, int x, int y, const std::string& text, int scale, const Rgb& color) {
-  if (scale < 1) throw std::invalid_argument("drawText: scale = " + std::to_string(scale) +
-                                             " px must be >= 1");
+  if (scale < 1)
+    throw std::invalid_argument("drawText: scale = " + std::to_string(scale) + " px must be >= 1");
   // Outline pass then glyph pass; the outline is the glyph dilated by one pixel.
   for (int pass = 0; pass < 2; ++pass) {
     for (std::size_t i = 0; i < text.size(); ++i) {
@@ -114,8 +116,8 @@ void drawOverlay(Image& image, const Overlay& overlay) {
   if (overlay.legend) {
     const Legend& lg = *overlay.legend;
     if (!(lg.vmax > lg.vmin) || !std::isfinite(lg.vmin) || !std::isfinite(lg.vmax))
-      throw std::invalid_argument("Legend: vmin = " + formatValue(lg.vmin) + ", vmax = " +
-                                  formatValue(lg.vmax) + ": need finite vmin < vmax");
+      throw std::invalid_argument("Legend: vmin = " + formatValue(lg.vmin) +
+                                  ", vmax = " + formatValue(lg.vmax) + ": need finite vmin < vmax");
     const Colormap map = lg.colormap ? lg.colormap : Colormap(calcLegendColor);
     const int barW = 8 * s, barH = std::max(20, image.height * 45 / 100);
     const std::string top = formatValue(lg.vmax), bottom = formatValue(lg.vmin);
@@ -124,8 +126,7 @@ void drawOverlay(Image& image, const Overlay& overlay) {
     const int panelW = std::max(barW + 3 * s + labelW, titleW) + 2 * margin;
     const int panelX = image.width - panelW - margin;
     const int barX = panelX + margin, barY = margin + lineH + margin;
-    fillRect(image, panelX, margin, panelW, barH + 2 * lineH + 2 * margin, {0.0, 0.0, 0.0},
-             0.45);
+    fillRect(image, panelX, margin, panelW, barH + 2 * lineH + 2 * margin, {0.0, 0.0, 0.0}, 0.45);
     drawText(image, panelX + margin, margin + margin / 2, lg.label, s, {1.0, 1.0, 1.0});
     for (int y = 0; y < barH; ++y) {
       const double v = lg.vmax - (lg.vmax - lg.vmin) * (y + 0.5) / barH;

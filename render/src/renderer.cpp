@@ -1,10 +1,10 @@
 #include "sail/renderer.h"
 
-#include "gl_context.h"
-#include "scene.h"
-
 #include <algorithm>
 #include <stdexcept>
+
+#include "gl_context.h"
+#include "scene.h"
 
 namespace sail {
 namespace {
@@ -34,14 +34,15 @@ Image downsample(const std::uint8_t* src, int w, int h, int k) {
 
 Renderer::Renderer(const RenderOptions& options) : options_(options) {
   if (options.supersample < 1 || options.supersample > 4)
-    throw std::invalid_argument("RenderOptions: supersample = " +
-                                std::to_string(options.supersample) + " outside [1, 4]");
+    throw std::invalid_argument(
+        "RenderOptions: supersample = " + std::to_string(options.supersample) + " outside [1, 4]");
   if (!(options.ambient >= 0 && options.ambient <= 1))
     throw std::invalid_argument("RenderOptions: ambient = " + std::to_string(options.ambient) +
                                 " outside [0, 1]");
   if (!(options.defaultLineWidth > 0) || !(options.defaultPointSize > 0))
-    throw std::invalid_argument("RenderOptions: defaultLineWidth and defaultPointSize [px] must "
-                                "be > 0");
+    throw std::invalid_argument(
+        "RenderOptions: defaultLineWidth and defaultPointSize [px] must "
+        "be > 0");
   context_ = makeOffscreenContext();
 }
 
@@ -89,8 +90,8 @@ Image Renderer::renderGeometry(const SimTK::Array_<SimTK::DecorativeGeometry>& g
   const int s = overlay.textScale > 0 ? overlay.textScale : std::max(1, h / 300);
   for (const detail::Label& label : scene.labels) {
     const SimTK::Vec3 px = camera.projectToPixel(pose, label.p_G);
-    if (px[2] > 0) drawText(image, static_cast<int>(px[0]), static_cast<int>(px[1]), label.text,
-                            s, label.color);
+    if (px[2] > 0)
+      drawText(image, static_cast<int>(px[0]), static_cast<int>(px[1]), label.text, s, label.color);
   }
   Overlay all = overlay;
   if (options_.drawScreenText)

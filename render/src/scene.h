@@ -3,10 +3,6 @@
 // DecorativeGeometry by SceneBuilder and drawn by drawScene() into whatever GL context is
 // current. Nothing here knows how the context was made (OSMesa today, EGL later).
 
-#include "sail/camera.h"
-#include "sail/overlay.h"
-#include "sail/renderer.h"
-
 #include <Simbody.h>
 
 #include <array>
@@ -14,22 +10,26 @@
 #include <string>
 #include <vector>
 
+#include "sail/camera.h"
+#include "sail/overlay.h"
+#include "sail/renderer.h"
+
 namespace sail::detail {
 
 /// Interleaved vertex as GL reads it.
 struct Vertex {
-  float p[3];             ///< [m] position in Ground
-  float n[3];             ///< normal in Ground (unit; zero for unlit primitives)
-  std::uint8_t c[4];      ///< RGBA
+  float p[3];         ///< [m] position in Ground
+  float n[3];         ///< normal in Ground (unit; zero for unlit primitives)
+  std::uint8_t c[4];  ///< RGBA
 };
 
 /// A run of primitives drawn with one GL call.
 struct Batch {
   enum class Kind { Triangles, Lines, Points };
   Kind kind = Kind::Triangles;
-  bool lit = true;        ///< lighting on (surfaces) or flat colour (lines, points)
+  bool lit = true;  ///< lighting on (surfaces) or flat colour (lines, points)
   bool transparent = false;
-  float size = 1;         ///< [px at output resolution] line width or point size
+  float size = 1;  ///< [px at output resolution] line width or point size
   std::vector<Vertex> v;
 };
 
@@ -56,7 +56,7 @@ struct LocalMesh {
 /// the State (X_GD = X_GB * X_BD, as Simbody's Visualizer does) and applying scale factors,
 /// colour, opacity and representation.
 class SceneBuilder : public SimTK::DecorativeGeometryImplementation {
-public:
+ public:
   SceneBuilder(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& state,
                const RenderOptions& options, Scene& scene)
       : matter_(matter), state_(state), options_(options), scene_(scene) {}
@@ -79,7 +79,7 @@ public:
   /// Adds per-vertex coloured triangles given in Ground.
   void addColoredMesh(const ColoredMesh& mesh);
 
-private:
+ private:
   SimTK::Transform calcX_GD(const SimTK::DecorativeGeometry& g) const;
   static SimTK::Vec3 scaleOf(const SimTK::DecorativeGeometry& g);
   std::array<std::uint8_t, 4> colorOf(const SimTK::DecorativeGeometry& g,

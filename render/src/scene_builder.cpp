@@ -1,9 +1,9 @@
 // SceneBuilder: Simbody DecorativeGeometry -> Ground-frame primitives (see scene.h).
-#include "scene.h"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+
+#include "scene.h"
 
 namespace sail::detail {
 namespace {
@@ -224,7 +224,8 @@ void SceneBuilder::addSurface(const SimTK::DecorativeGeometry& g, const LocalMes
       const Vertex& b1 = v[static_cast<std::size_t>(t[1])];
       const Vertex& c = v[static_cast<std::size_t>(t[2])];
       const Vec3 pa(a.p[0], a.p[1], a.p[2]);
-      const Vec3 face = (Vec3(b1.p[0], b1.p[1], b1.p[2]) - pa) % (Vec3(c.p[0], c.p[1], c.p[2]) - pa);
+      const Vec3 face =
+          (Vec3(b1.p[0], b1.p[1], b1.p[2]) - pa) % (Vec3(c.p[0], c.p[1], c.p[2]) - pa);
       const Vec3 nsum(a.n[0] + b1.n[0] + c.n[0], a.n[1] + b1.n[1] + c.n[1],
                       a.n[2] + b1.n[2] + c.n[2]);
       const bool flip = ~face * nsum < 0;
@@ -329,8 +330,7 @@ void SceneBuilder::implementArrowGeometry(const SimTK::DecorativeArrow& g) {
     addSurface(g, m, Transform(R * yToZ, a + 0.5 * shaft * dir.asVec3()));
   }
   if (tip > 0)
-    addSurface(g, makeConeZ(headR, tip, g.getResolution()),
-               Transform(R, a + shaft * dir.asVec3()));
+    addSurface(g, makeConeZ(headR, tip, g.getResolution()), Transform(R, a + shaft * dir.asVec3()));
 }
 
 void SceneBuilder::implementFrameGeometry(const SimTK::DecorativeFrame& g) {
@@ -413,8 +413,9 @@ void SceneBuilder::addColoredMesh(const ColoredMesh& mesh) {
       if (q < 0 || q >= nv)
         throw std::invalid_argument("ColoredMesh: vertex index " + std::to_string(q) +
                                     " outside [0, " + std::to_string(nv) + ")");
-    const Vec3 fn = (mesh.p_G[static_cast<std::size_t>(t[1])] - mesh.p_G[static_cast<std::size_t>(t[0])]) %
-                    (mesh.p_G[static_cast<std::size_t>(t[2])] - mesh.p_G[static_cast<std::size_t>(t[0])]);
+    const Vec3 fn =
+        (mesh.p_G[static_cast<std::size_t>(t[1])] - mesh.p_G[static_cast<std::size_t>(t[0])]) %
+        (mesh.p_G[static_cast<std::size_t>(t[2])] - mesh.p_G[static_cast<std::size_t>(t[0])]);
     for (int q : t) n[static_cast<std::size_t>(q)] += fn;
   }
   Batch b;

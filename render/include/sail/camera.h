@@ -26,7 +26,7 @@ struct CameraPose {
 ///   with the body (the sail looks still and its deformation is seen; the Sun turns).
 /// "Set explicitly" is FixedInGround with the pose updated by the caller before each frame.
 class Camera {
-public:
+ public:
   enum class Mode { FixedInGround, TrackBody, FollowBody };
 
   /// 1280x720, 40 deg vertical field of view, at (0, -10, 5) looking at the origin, z up.
@@ -58,8 +58,7 @@ public:
   SimTK::MobilizedBodyIndex getBody() const { return body_; }
 
   /// The pose in Ground for \p state (realized to Position for the body modes).
-  CameraPose calcPose(const SimTK::SimbodyMatterSubsystem& matter,
-                      const SimTK::State& state) const;
+  CameraPose calcPose(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State& state) const;
   /// The pose as given (Ground coordinates; valid for FixedInGround).
   CameraPose getGroundPose() const { return {position_, target_, up_}; }
 
@@ -71,7 +70,7 @@ public:
   /// the camera [m] (negative: behind it).
   SimTK::Vec3 projectToPixel(const CameraPose& pose, const SimTK::Vec3& p_GP) const;
 
-private:
+ private:
   static void checkPose(const SimTK::Vec3& position, const SimTK::Vec3& target,
                         const SimTK::Vec3& up);
   SimTK::Vec3 position_{0, -10, 5}, target_{0, 0, 0}, up_{0, 0, 1};

@@ -10,8 +10,8 @@ namespace sail {
 
 /// 8-bit RGBA pixels, row-major, row 0 at the top, 4 bytes per pixel.
 struct Image {
-  int width = 0;                  ///< [px]
-  int height = 0;                 ///< [px]
+  int width = 0;                   ///< [px]
+  int height = 0;                  ///< [px]
   std::vector<std::uint8_t> rgba;  ///< width * height * 4 bytes
 
   Image() = default;

@@ -4,13 +4,13 @@
 /// built-in 5x7 bitmap font (printable ASCII). Pure CPU raster work on an Image, so it is the
 /// same whatever GL context made the frame.
 
-#include "sail/image.h"
-
 #include <array>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "sail/image.h"
 
 namespace sail {
 
@@ -27,10 +27,10 @@ Rgb calcLegendColor(double value, double vmin, double vmax);
 
 /// A vertical colour bar at the right edge of the frame.
 struct Legend {
-  double vmin = -1;        ///< value at the bottom of the bar (< vmax)
-  double vmax = 1;         ///< value at the top of the bar
-  std::string label;       ///< title above the bar, e.g. "w [m]"
-  Colormap colormap;       ///< empty: calcLegendColor
+  double vmin = -1;   ///< value at the bottom of the bar (< vmax)
+  double vmax = 1;    ///< value at the top of the bar
+  std::string label;  ///< title above the bar, e.g. "w [m]"
+  Colormap colormap;  ///< empty: calcLegendColor
 };
 
 /// Everything drawn in screen space.

@@ -14,10 +14,6 @@
 /// writes), representation (points, wireframe, surface; Hide skips), resolution and line
 /// thickness are honoured.
 
-#include "sail/camera.h"
-#include "sail/image.h"
-#include "sail/overlay.h"
-
 #include <Simbody.h>
 
 #include <array>
@@ -25,18 +21,22 @@
 #include <string>
 #include <vector>
 
+#include "sail/camera.h"
+#include "sail/image.h"
+#include "sail/overlay.h"
+
 namespace sail {
 
 /// Rendering options that are not part of the camera.
 struct RenderOptions {
-  int supersample = 2;                      ///< [-] 1..4; render at k x size, box-filter down
-  Rgb backgroundTop{0.015, 0.02, 0.05};     ///< background gradient, top row
-  Rgb backgroundBottom{0.09, 0.11, 0.19};   ///< background gradient, bottom row
-  Rgb defaultColor{0.82, 0.82, 0.85};       ///< for geometry with no colour set
-  float defaultLineWidth = 1.5f;            ///< [px] lines without a thickness
-  float defaultPointSize = 5.0f;            ///< [px] points
-  double ambient = 0.32;                    ///< [-] ambient light level
-  bool drawScreenText = true;               ///< screen DecorativeText as caption lines
+  int supersample = 2;                     ///< [-] 1..4; render at k x size, box-filter down
+  Rgb backgroundTop{0.015, 0.02, 0.05};    ///< background gradient, top row
+  Rgb backgroundBottom{0.09, 0.11, 0.19};  ///< background gradient, bottom row
+  Rgb defaultColor{0.82, 0.82, 0.85};      ///< for geometry with no colour set
+  float defaultLineWidth = 1.5f;           ///< [px] lines without a thickness
+  float defaultPointSize = 5.0f;           ///< [px] points
+  double ambient = 0.32;                   ///< [-] ambient light level
+  bool drawScreenText = true;              ///< screen DecorativeText as caption lines
 };
 
 /// Triangles with per-vertex colours, in Ground: for content that Simbody decorations cannot
@@ -51,7 +51,7 @@ struct ColoredMesh {
 /// The renderer. Owns one off-screen GL context (made current for each render call, so
 /// several renderers may live in one thread). Not thread-safe.
 class Renderer {
-public:
+ public:
   explicit Renderer(const RenderOptions& options = {});
   ~Renderer();
   Renderer(const Renderer&) = delete;
@@ -74,7 +74,7 @@ public:
   const RenderOptions& getOptions() const { return options_; }
 
   class Context;  ///< the GL context interface (OSMesa implementation in osmesa_context.cpp)
-private:
+ private:
   RenderOptions options_;
   std::unique_ptr<Context> context_;
 };
