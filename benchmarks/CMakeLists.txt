@@ -1,2 +1,5 @@
 # Benchmarks (Google Benchmark): one executable per component, run by hand (see README).
 find_package(benchmark 1.7 REQUIRED CONFIG)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/controllers/CMakeLists.txt)
+  add_subdirectory(controllers)
+endif()

@@ -1,1 +1,6 @@
 # Tests of controllers/: one file per unit (see tests/CMakeLists.txt for sail_add_test).
+sail_add_test(NAME test_vane_allocation SOURCES test_vane_allocation.cpp
+  DEPS sail::control NLopt::nlopt_cxx LABELS unit)
+sail_add_test(NAME test_control SOURCES test_control.cpp DEPS sail::control LABELS unit)
+sail_add_test(NAME test_closed_loop_analysis SOURCES test_closed_loop_analysis.cpp
+  DEPS sail::control LABELS unit)

@@ -1,0 +1,3 @@
+# Benchmarks of controllers/ (run by hand: build/bin/bench_controllers).
+sail_add_executable(NAME bench_controllers SOURCES bench_controllers.cpp
+  DEPS sail::control benchmark::benchmark)

@@ -1,0 +1,134 @@
+#pragma once
+/// \file vane_allocation.h
+/// Vane control allocation (paper Eq. 4, DESIGN.md section 7): per vane, the angles
+/// (alpha1, alpha2) in [-pi/2, pi/2]^2 that minimise w1 (f2c - f2)^2 + w2 (f3c - f3)^2 for the
+/// ideal double-sided reflector f_K = -2 P A_v (s_K.n)|s_K.n| n,
+/// n = (sin a2, -sin a1 cos a2, cos a1 cos a2). No Simbody dependency.
+///
+/// \par Algorithm
+/// (1) Local: NLopt gradient method (LD_SLSQP by default, analytic gradient) warm-started
+/// from the previous angles; if it stops on the seam alpha1 = +-pi/2 it is restarted from the
+/// mirrored point (-+pi/2, -alpha2), which has the same normal up to sign and so the same force.
+/// (2) A coarse grid over the box (normals precomputed, so it costs a few hundred flops) gives
+/// a cheap upper bound of the global minimum; if the local result is worse than it, the
+/// fallback polishes the best few grid points locally (and optionally runs GN_DIRECT_L then a
+/// polish). (3) Among the candidates whose cost is within a small tolerance of the best, the
+/// one nearest (Euclidean, in angle space) to the previous angles wins, so that vanes never flip
+/// between equivalent optima. The allocation never fails: it always returns the achieved
+/// forces and the residual (vanes saturate at 2 P A_v = 1.026 mN for the paper's vane).
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+
+namespace sail {
+
+/// Options of the vane allocation.
+struct VaneAllocationOptions {
+  double pressure = 4.56e-6;         ///< [Pa] solar pressure P
+  double vaneArea = 112.5;           ///< [m^2] vane area A_v
+  double w1 = 0.5;                   ///< [-] weight of the f2 error (Eq. 4), in [0, 1]
+  double w2 = 0.5;                   ///< [-] weight of the f3 error (Eq. 4), in [0, 1]
+  /// Local method: "slsqp" (NLopt LD_SLSQP), "mma" (LD_MMA) or "lbfgs" (LD_LBFGS).
+  std::string localAlgorithm = "slsqp";
+  int localMaxEvaluations = 100;     ///< [-] per local run
+  int gridSize = 13;                 ///< [-] coarse grid points per angle (>= 3), edges included
+  int fallbackStarts = 4;            ///< [-] best grid minima considered by the fallback (>= 1)
+  /// [-] a grid minimum away from the candidates found so far is polished when its cost is
+  /// below the best candidate's plus this fraction of (2 P A_v)^2 (grid values overestimate
+  /// the minimum of their basin by up to about this much at 15 degree spacing).
+  double gridMargin = 0.02;
+  int plateauStarts = 6;             ///< [-] restarts around a zero-force plateau (see .cpp)
+  bool useDirect = false;            ///< also run GN_DIRECT_L (then a polish) in the fallback
+  int directMaxEvaluations = 300;    ///< [-] GN_DIRECT_L budget
+  /// [-] candidates with cost within this fraction of (2 P A_v)^2 of the best are "equal"
+  /// and the one nearest the previous angles is taken.
+  double nearEqualTolerance = 1e-8;
+  /// [rad/s] vane slew-rate limit on each angle; 0 = off (paper: off).
+  double slewRateLimit = 0;
+  /// [s] time constant of a first-order lag between command and vane angle; 0 = off.
+  double lagTimeConstant = 0;
+
+  /// Throws std::invalid_argument naming the option, its value and the valid range.
+  void validate() const;
+};
+
+/// Result for one vane.
+struct VaneSolution {
+  Eigen::Vector2d alpha = Eigen::Vector2d::Zero();   ///< [rad] (alpha1, alpha2)
+  Eigen::Vector3d f_K = Eigen::Vector3d::Zero();     ///< [N] achieved force in K_i
+  Eigen::Vector2d lateral = Eigen::Vector2d::Zero(); ///< [N] achieved (f2, f3)
+  Eigen::Vector2d residual = Eigen::Vector2d::Zero();///< [N] commanded - achieved (f2, f3)
+  double cost = 0;                                   ///< [N^2] Eq. 4 cost at alpha
+  int evaluations = 0;                               ///< objective evaluations used
+  bool usedFallback = false;                         ///< the global fallback ran
+};
+
+/// Result for the four vanes.
+struct AllocationResult {
+  Eigen::Matrix<double, 8, 1> alpha = Eigen::Matrix<double, 8, 1>::Zero();  ///< [rad]
+  Eigen::Matrix<double, 8, 1> zCommanded = Eigen::Matrix<double, 8, 1>::Zero();  ///< [N]
+  Eigen::Matrix<double, 8, 1> zAchieved = Eigen::Matrix<double, 8, 1>::Zero();   ///< [N]
+  Eigen::Matrix<double, 8, 1> residual = Eigen::Matrix<double, 8, 1>::Zero();    ///< [N]
+  Eigen::Matrix<double, 12, 1> f_K = Eigen::Matrix<double, 12, 1>::Zero();  ///< [N] all comps
+  double cost = 0;        ///< [N^2] sum of the four Eq. 4 costs
+  int evaluations = 0;    ///< objective evaluations, all vanes
+  int fallbacks = 0;      ///< vanes that needed the global fallback
+};
+
+/// Force of an ideal double-sided reflector vane in its K frame [N], DESIGN.md section 6.
+Eigen::Vector3d calcIdealVaneForce_K(const Eigen::Vector3d& s_K, double alpha1, double alpha2,
+                                     double pressure, double vaneArea);
+
+/// Eq. 4 for one vane. Keeps NLopt objects and the coarse grid; not thread-safe (use one per
+/// thread).
+class VaneAllocator {
+public:
+  /// Throws std::invalid_argument for invalid options.
+  explicit VaneAllocator(const VaneAllocationOptions& options = {});
+  ~VaneAllocator();
+  VaneAllocator(VaneAllocator&&) noexcept;
+  VaneAllocator& operator=(VaneAllocator&&) noexcept;
+
+  /// Best angles for the Sun unit vector \p s_K (in the vane's K frame, any direction, also
+  /// behind the vane) and the commanded lateral force \p f_c = (f2c, f3c) [N], warm-started
+  /// from \p alphaPrev [rad]. Slew limit and lag are NOT applied here (see Allocator).
+  VaneSolution solve(const Eigen::Vector3d& s_K, const Eigen::Vector2d& f_c,
+                     const Eigen::Vector2d& alphaPrev);
+  /// The same without a previous solution: grid, then polish (cold start).
+  VaneSolution solveCold(const Eigen::Vector3d& s_K, const Eigen::Vector2d& f_c);
+
+  /// Eq. 4 cost [N^2] at \p alpha.
+  double calcCost(const Eigen::Vector3d& s_K, const Eigen::Vector2d& f_c,
+                  const Eigen::Vector2d& alpha) const;
+
+  const VaneAllocationOptions& getOptions() const;
+  /// [N] largest force of one vane, 2 P A_v.
+  double getMaxForce() const;
+
+  class Impl;
+private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The four-vane allocation z -> alpha (Eq. 4, 5) with optional slew limit and lag.
+class Allocator {
+public:
+  explicit Allocator(const VaneAllocationOptions& options = {});
+
+  /// Angles for the Sun unit vector \p s_B (body frame) and commanded \p zCommanded [N], from
+  /// the previous angles \p alphaPrev [rad]; \p dt [s] is the time since the previous
+  /// command, used only by the slew limit and the lag. The returned forces are those of the
+  /// returned (possibly rate-limited) angles.
+  AllocationResult allocate(const Eigen::Vector3d& s_B,
+                            const Eigen::Matrix<double, 8, 1>& zCommanded,
+                            const Eigen::Matrix<double, 8, 1>& alphaPrev, double dt = 0);
+
+  const VaneAllocationOptions& getOptions() const { return options_; }
+private:
+  VaneAllocationOptions options_;
+  VaneAllocator vane_;
+};
+
+}  // namespace sail

@@ -1,0 +1,246 @@
+// Vane allocation (Eq. 4) against an independent dense-grid search refined by a
+// derivative-free local method, plus seam handling and continuity of the angle history.
+#include "sail/control.h"
+#include "sail/vane_allocation.h"
+
+#include <gtest/gtest.h>
+#include <nlopt.hpp>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kHalfPi = kPi / 2;
+
+// Independent reference: 1-degree grid (181 x 181) over the box, then Nelder-Mead (no
+// gradient) from each of the best discrete local minima of that grid.
+class DenseReference {
+public:
+  explicit DenseReference(const sail::VaneAllocationOptions& o) : opt_(o) {
+    for (int i = 0; i < kG; ++i) angle_[i] = -kHalfPi + kPi * i / (kG - 1);
+    for (int i = 0; i < kG; ++i)
+      for (int j = 0; j < kG; ++j)
+        normal_.push_back(Eigen::Vector3d(std::sin(angle_[j]), -std::sin(angle_[i]) * std::cos(angle_[j]),
+                                          std::cos(angle_[i]) * std::cos(angle_[j])));
+  }
+
+  double cost(const Eigen::Vector3d& s, const Eigen::Vector2d& fc, double a1, double a2) const {
+    const Eigen::Vector3d f = sail::calcIdealVaneForce_K(s, a1, a2, opt_.pressure, opt_.vaneArea);
+    return opt_.w1 * std::pow(fc[0] - f[1], 2) + opt_.w2 * std::pow(fc[1] - f[2], 2);
+  }
+
+  double solve(const Eigen::Vector3d& s, const Eigen::Vector2d& fc) const {
+    const double F = 2 * opt_.pressure * opt_.vaneArea;
+    std::vector<double> J(normal_.size());
+    for (std::size_t k = 0; k < normal_.size(); ++k) {
+      const double c = s.dot(normal_[k]), g = c * std::abs(c);
+      J[k] = opt_.w1 * std::pow(fc[0] + F * g * normal_[k][1], 2) +
+             opt_.w2 * std::pow(fc[1] + F * g * normal_[k][2], 2);
+    }
+    std::vector<std::pair<double, int>> minima;
+    for (int i = 0; i < kG; ++i)
+      for (int j = 0; j < kG; ++j) {
+        bool isMin = true;
+        for (int di = -1; di <= 1; ++di)
+          for (int dj = -1; dj <= 1; ++dj) {
+            const int ii = i + di, jj = j + dj;
+            if (ii >= 0 && ii < kG && jj >= 0 && jj < kG && J[ii * kG + jj] < J[i * kG + j]) isMin = false;
+          }
+        if (isMin) minima.emplace_back(J[i * kG + j], i * kG + j);
+      }
+    std::sort(minima.begin(), minima.end());
+    double best = minima.front().first;
+    struct Data { const DenseReference* self; Eigen::Vector3d s; Eigen::Vector2d fc; };
+    Data d{this, s, fc};
+    for (std::size_t m = 0; m < std::min<std::size_t>(6, minima.size()); ++m) {
+      nlopt::opt nm(nlopt::LN_NELDERMEAD, 2);
+      nm.set_lower_bounds({-kHalfPi, -kHalfPi});
+      nm.set_upper_bounds({kHalfPi, kHalfPi});
+      nm.set_min_objective(
+          [](unsigned, const double* x, double*, void* p) {
+            auto* dd = static_cast<Data*>(p);
+            return dd->self->cost(dd->s, dd->fc, x[0], x[1]);
+          },
+          &d);
+      nm.set_xtol_abs(1e-13);
+      nm.set_maxeval(2000);
+      nm.set_initial_step(0.5 * kPi / (kG - 1));
+      const int idx = minima[m].second;
+      std::vector<double> x{angle_[idx / kG], angle_[idx % kG]};
+      double Jx = 0;
+      try {
+        nm.optimize(x, Jx);
+      } catch (const std::exception&) {
+        Jx = cost(s, fc, x[0], x[1]);
+      }
+      best = std::min(best, Jx);
+    }
+    return best;
+  }
+
+private:
+  static constexpr int kG = 181;
+  sail::VaneAllocationOptions opt_;
+  double angle_[kG];
+  std::vector<Eigen::Vector3d> normal_;
+};
+
+Eigen::Vector3d randomUnit(std::mt19937_64& rng) {
+  std::normal_distribution<double> n;
+  Eigen::Vector3d v(n(rng), n(rng), n(rng));
+  return v.normalized();
+}
+
+TEST(VaneAllocation, MatchesDenseGridOverRandomCases) {
+  const sail::VaneAllocationOptions opts;
+  sail::VaneAllocator alloc(opts);
+  const DenseReference ref(opts);
+  const double F = alloc.getMaxForce();
+  EXPECT_NEAR(F, 1.026e-3, 1e-9);  // 2 P A_v for the paper's vane (DESIGN.md section 4)
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int worse = 0, behind = 0, unreachable = 0;
+  double worst = -HUGE_VAL;
+  const int kCases = 10000;
+  for (int c = 0; c < kCases; ++c) {
+    const Eigen::Vector3d s = randomUnit(rng);
+    // A third of the demands are beyond the vane's force (unreachable).
+    const double scale = (c % 3 == 0) ? 1.6 * F : 0.7 * F;
+    const Eigen::Vector2d fc(scale * u(rng), scale * u(rng));
+    const Eigen::Vector2d prev(kHalfPi * u(rng), kHalfPi * u(rng));
+    const sail::VaneSolution sol = (c % 10 == 0) ? alloc.solveCold(s, fc) : alloc.solve(s, fc, prev);
+    const double Jref = ref.solve(s, fc);
+    ASSERT_LE(std::abs(sol.alpha[0]), kHalfPi);
+    ASSERT_LE(std::abs(sol.alpha[1]), kHalfPi);
+    ASSERT_NEAR(sol.cost, ref.cost(s, fc, sol.alpha[0], sol.alpha[1]), 1e-18);
+    ASSERT_NEAR((fc - sol.lateral - sol.residual).norm(), 0.0, 1e-18);
+    worst = std::max(worst, sol.cost - Jref);
+    if (sol.cost > Jref + 1e-12) {
+      ++worse;
+      ADD_FAILURE() << "case " << c << ": s = " << s.transpose() << ", fc = " << fc.transpose()
+                    << ", prev = " << prev.transpose() << ": cost " << sol.cost << " > reference "
+                    << Jref << " N^2";
+    }
+    behind += s[2] < 0;
+    unreachable += Jref > 1e-10 * F * F;
+  }
+  EXPECT_EQ(worse, 0);
+  EXPECT_GT(behind, kCases / 3);       // the Sun behind the vane is well represented
+  EXPECT_GT(unreachable, kCases / 5);  // and so are demands that cannot be met
+  RecordProperty("worst_excess_N2", std::to_string(worst));
+}
+
+TEST(VaneAllocation, SeamIsEquivalentAndMirrorIsFound) {
+  const sail::VaneAllocationOptions opts;
+  const Eigen::Vector3d s = Eigen::Vector3d(0.2, -0.5, 0.6).normalized();
+  for (double a2 : {-1.2, -0.3, 0.0, 0.7}) {
+    const Eigen::Vector3d fp = sail::calcIdealVaneForce_K(s, kHalfPi, a2, opts.pressure, opts.vaneArea);
+    const Eigen::Vector3d fm = sail::calcIdealVaneForce_K(s, -kHalfPi, -a2, opts.pressure, opts.vaneArea);
+    EXPECT_NEAR((fp - fm).norm(), 0.0, 1e-18);
+  }
+  // The demand is what the vane makes at (-pi/2 + 0.2, -0.3), the mirror of the point
+  // (pi/2 + 0.2, 0.3) just outside the box; warm start on the other side of the seam.
+  sail::VaneAllocator alloc(opts);
+  const Eigen::Vector3d f = sail::calcIdealVaneForce_K(s, -kHalfPi + 0.2, -0.3, opts.pressure, opts.vaneArea);
+  const sail::VaneSolution sol = alloc.solve(s, f.tail<2>(), Eigen::Vector2d(kHalfPi - 0.05, 0.3));
+  // The lateral force alone does not fix the angles (f1 is free), so only the cost and the
+  // side of the seam are checked: the solution is across the seam, near the mirror point.
+  EXPECT_LT(sol.cost, 1e-20);
+  EXPECT_LT(sol.alpha[0], -kHalfPi + 0.5);
+}
+
+// Angle history along a slowly rotating demand: no jumps between equivalent optima.
+void expectContinuous(const Eigen::Vector3d& s, double cx, double cy, double radius) {
+  const sail::VaneAllocationOptions opts;
+  sail::VaneAllocator alloc(opts);
+  const double F = alloc.getMaxForce();
+  Eigen::Vector2d prev = alloc.solveCold(s, F * Eigen::Vector2d(cx + radius, cy)).alpha;
+  double maxStep = 0;
+  const int kSteps = 3600;
+  for (int k = 1; k <= kSteps; ++k) {
+    const double th = 2 * kPi * k / kSteps;
+    const Eigen::Vector2d fc = F * Eigen::Vector2d(cx + radius * std::cos(th), cy + radius * std::sin(th));
+    const sail::VaneSolution sol = alloc.solve(s, fc, prev);
+    maxStep = std::max(maxStep, (sol.alpha - prev).norm());
+    prev = sol.alpha;
+  }
+  EXPECT_LT(maxStep, 0.02) << "largest angle step [rad] along the demand circle";
+}
+
+TEST(VaneAllocation, RotatingDemandGivesContinuousAngles) {
+  expectContinuous(Eigen::Vector3d::UnitZ(), 0.0, -0.5, 0.3);                       // paper: Sun on the normal
+  expectContinuous(Eigen::Vector3d(0.4, -0.3, 0.87).normalized(), 0.05, -0.3, 0.2);  // oblique Sun
+  expectContinuous(Eigen::Vector3d(0.3, 0.5, -0.8).normalized(), -0.05, -0.3, 0.15); // Sun behind
+}
+
+TEST(VaneAllocation, SlewLimitAndLag) {
+  sail::VaneAllocationOptions opts;
+  opts.slewRateLimit = 0.1;  // rad/s
+  sail::Allocator alloc(opts);
+  const double F = 2 * opts.pressure * opts.vaneArea;
+  Eigen::Matrix<double, 8, 1> z = Eigen::Matrix<double, 8, 1>::Constant(-0.4 * F);
+  z[0] = 0.3 * F;
+  const Eigen::Matrix<double, 8, 1> prev = Eigen::Matrix<double, 8, 1>::Zero();
+  const sail::AllocationResult r = alloc.allocate(Eigen::Vector3d::UnitZ(), z, prev, 0.1);
+  EXPECT_LE(r.alpha.cwiseAbs().maxCoeff(), 0.01 + 1e-15);
+  EXPECT_GT(r.alpha.cwiseAbs().maxCoeff(), 0.01 - 1e-15);
+  // Achieved forces are those of the limited angles.
+  const Eigen::Vector3d f1 = sail::calcIdealVaneForce_K(Eigen::Vector3d::UnitZ(), r.alpha[0], r.alpha[1],
+                                                        opts.pressure, opts.vaneArea);
+  EXPECT_NEAR((r.zAchieved.head<2>() - f1.tail<2>()).norm(), 0.0, 1e-18);
+  EXPECT_NEAR((r.residual - (z - r.zAchieved)).norm(), 0.0, 1e-18);
+
+  sail::VaneAllocationOptions lagOpts;
+  lagOpts.lagTimeConstant = 2.0;
+  sail::Allocator lagged(lagOpts), free(sail::VaneAllocationOptions{});
+  const sail::AllocationResult rf = free.allocate(Eigen::Vector3d::UnitZ(), z, prev, 0.1);
+  const sail::AllocationResult rl = lagged.allocate(Eigen::Vector3d::UnitZ(), z, prev, 0.1);
+  EXPECT_NEAR((rl.alpha - (1 - std::exp(-0.05)) * rf.alpha).norm(), 0.0, 1e-12);
+}
+
+TEST(VaneAllocation, RejectsBadOptionsAndInputs) {
+  sail::VaneAllocationOptions o;
+  o.w1 = 1.5;
+  EXPECT_THROW({
+    try { sail::VaneAllocator a(o); } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("w1"), std::string::npos);
+      throw;
+    }
+  }, std::invalid_argument);
+  o = {};
+  o.localAlgorithm = "bogus";
+  EXPECT_THROW(sail::VaneAllocator a(o), std::invalid_argument);
+  o = {};
+  o.gridSize = 2;
+  EXPECT_THROW(sail::VaneAllocator a(o), std::invalid_argument);
+  sail::VaneAllocator a;
+  EXPECT_THROW(a.solve(Eigen::Vector3d::Zero(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()),
+               std::invalid_argument);
+  sail::Allocator all;
+  EXPECT_THROW(all.allocate(Eigen::Vector3d::UnitZ(), Eigen::Matrix<double, 8, 1>::Zero(),
+                            Eigen::Matrix<double, 8, 1>::Zero(), -1.0),
+               std::invalid_argument);
+}
+
+TEST(VaneAllocation, LocalAlgorithmsAllMatchReference) {
+  for (const char* alg : {"mma", "lbfgs"}) {
+    sail::VaneAllocationOptions o;
+    o.localAlgorithm = alg;
+    sail::VaneAllocator alloc(o);
+    const DenseReference ref(o);
+    const double F = alloc.getMaxForce();
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int c = 0; c < 300; ++c) {
+      const Eigen::Vector3d s = randomUnit(rng);
+      const Eigen::Vector2d fc(F * u(rng), F * u(rng));
+      const sail::VaneSolution sol = alloc.solve(s, fc, Eigen::Vector2d(u(rng), u(rng)));
+      EXPECT_LE(sol.cost, ref.solve(s, fc) + 1e-12) << alg << " case " << c;
+    }
+  }
+}
+
+}  // namespace
