@@ -1,0 +1,156 @@
+// sail_analyze: linear closed-loop analysis of one controller on a modal model file
+// (paper Eq. 22, 26, 28, 32; docs/controllers.md).
+//
+//   sail_analyze --model FILE.h5 [--modes N] --controller attitude|av1|av2 [--json]
+//                [--k K] [--kprime KP] [--kv KV] [--no-eigenvalues]
+#include "sail/closed_loop_analysis.h"
+#include "sail/modal_model.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace {
+
+[[noreturn]] void usage(const std::string& msg) {
+  std::cerr << "sail_analyze: " << msg << "\n"
+            << "usage: sail_analyze --model FILE.h5 [--modes N] --controller attitude|av1|av2 [--json]\n"
+            << "                    [--k K] [--kprime KP] [--kv KV] [--no-eigenvalues]\n"
+            << "  --modes N     elastic modes kept (default: all in the file)\n"
+            << "  --k, --kprime gains k [N m] and k' [N m s/rad] (defaults 5 and 2500)\n"
+            << "  --kv          tip-velocity gain of av1/av2 [N s/m] (default k'/(2 L_b^2))\n";
+  std::exit(2);
+}
+
+double parseNumber(const std::string& opt, const std::string& v) {
+  try {
+    std::size_t pos = 0;
+    const double d = std::stod(v, &pos);
+    if (pos != v.size()) throw std::invalid_argument("trailing characters");
+    return d;
+  } catch (const std::exception&) {
+    usage(opt + " '" + v + "': expected a number");
+  }
+}
+
+std::vector<std::complex<double>> sortedByRealPart(const Eigen::VectorXcd& v) {
+  std::vector<std::complex<double>> s(v.data(), v.data() + v.size());
+  std::sort(s.begin(), s.end(), [](auto a, auto b) {
+    return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag();
+  });
+  return s;
+}
+
+nlohmann::json splitJson(const sail::DampingSplit& s) {
+  return {{"reassembly_error", s.reassemblyError},
+          {"positive_part_min_eig", s.P_minEig},
+          {"trajectory_term_max_eig", s.N_maxEig},
+          {"skew_part_symmetry_error", s.S_symmetryError}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string modelFile, controller;
+  int modes = -1;
+  bool json = false, eigenvalues = true;
+  sail::Gains gains;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") usage("help");
+    else if (a == "--model") modelFile = value();
+    else if (a == "--controller") controller = value();
+    else if (a == "--modes") {
+      const double n = parseNumber(a, value());
+      if (n != static_cast<int>(n) || n < 0) usage("--modes: expected an integer >= 0");
+      modes = static_cast<int>(n);
+    } else if (a == "--json") json = true;
+    else if (a == "--no-eigenvalues") eigenvalues = false;
+    else if (a == "--k") gains.k = parseNumber(a, value());
+    else if (a == "--kprime") gains.kPrime = parseNumber(a, value());
+    else if (a == "--kv") gains.kV = parseNumber(a, value());
+    else usage("unknown option '" + a + "'");
+  }
+  if (modelFile.empty()) usage("--model FILE.h5 is required");
+  if (controller.empty()) usage("--controller attitude|av1|av2 is required");
+  try {
+    const sail::ControllerType type = sail::parseControllerType(controller);
+    const sail::ModalModel model = sail::readModalModel(modelFile);
+    const sail::ControlModel cm = sail::ControlModel::fromModalModel(model, modes);
+    const sail::ClosedLoopAnalysis r = sail::analyzeClosedLoop(type, cm, gains);
+    const auto eig = sortedByRealPart(r.eigenvalues);
+    if (json) {
+      nlohmann::json j;
+      j["controller"] = sail::toString(type);
+      j["modes"] = r.modes;
+      j["model"] = modelFile;
+      j["k"] = gains.k;
+      j["k_prime"] = gains.kPrime;
+      j["k_v"] = r.kV;
+      j["max_real_attitude_elastic"] = r.maxRealAttitudeElastic;
+      j["max_real_trajectory"] = r.maxRealTrajectory;
+      j["max_real_all"] = r.maxRealAll;
+      j["trajectory_feedback_norm"] = r.trajectoryFeedbackNorm;
+      j["damping_sym_min_eig"] = r.dampingSymMinEig;
+      j["damping_sym_max_eig"] = r.dampingSymMaxEig;
+      j["damping_skew_norm"] = r.dampingSkewNorm;
+      j["stiffness_sym_min_eig"] = r.stiffnessSymMinEig;
+      j["stiffness_sym_max_eig"] = r.stiffnessSymMaxEig;
+      j["damping_sym_min_eig_all"] = r.dampingSymMinEigAll;
+      j["hub_coordinates"] = {{"damping_sym_min_eig", r.hubDampingSymMinEig},
+                              {"damping_sym_max_eig", r.hubDampingSymMaxEig},
+                              {"damping_sym_min_eig_all", r.hubDampingSymMinEigAll},
+                              {"eq28_split", splitJson(r.splitHub)}};
+      j["eq28_split_modal"] = splitJson(r.splitModal);
+      if (eigenvalues) {
+        nlohmann::json e = nlohmann::json::array();
+        for (const auto& z : eig) e.push_back({z.real(), z.imag()});
+        j["eigenvalues"] = e;
+      }
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::printf("closed-loop analysis: controller %s, %d modes, model %s\n",
+                  sail::toString(type).c_str(), r.modes, modelFile.c_str());
+      std::printf("gains: k = %g N m, k' = %g N m s/rad, k_v = %g N s/m\n", gains.k, gains.kPrime, r.kV);
+      std::printf("%-44s %14s\n", "quantity", "value");
+      auto row = [](const char* name, double v) { std::printf("%-44s %14.6e\n", name, v); };
+      row("max real part, attitude+elastic [1/s]", r.maxRealAttitudeElastic);
+      row("max real part, trajectory [1/s]", r.maxRealTrajectory);
+      row("max real part, all [1/s]", r.maxRealAll);
+      row("trajectory feedback norm", r.trajectoryFeedbackNorm);
+      row("damping sym. part min eig (att+el)", r.dampingSymMinEig);
+      row("damping sym. part max eig (att+el)", r.dampingSymMaxEig);
+      row("damping skew part max |entry| (att+el)", r.dampingSkewNorm);
+      row("stiffness sym. part min eig (att+el)", r.stiffnessSymMinEig);
+      row("stiffness sym. part max eig (att+el)", r.stiffnessSymMaxEig);
+      row("damping sym. part min eig (all)", r.dampingSymMinEigAll);
+      row("hub coords: damping sym min eig (att+el)", r.hubDampingSymMinEig);
+      row("hub coords: damping sym min eig (all)", r.hubDampingSymMinEigAll);
+      row("Eq. 28 split (hub) reassembly error", r.splitHub.reassemblyError);
+      row("Eq. 28 split (hub) P min eig", r.splitHub.P_minEig);
+      row("Eq. 28 split (hub) N max eig", r.splitHub.N_maxEig);
+      row("Eq. 28 split (modal) reassembly error", r.splitModal.reassemblyError);
+      if (eigenvalues) {
+        std::printf("\n%5s %16s %16s %12s %10s\n", "#", "Re [1/s]", "Im [rad/s]", "f [Hz]", "zeta");
+        for (std::size_t i = 0; i < eig.size(); ++i) {
+          const double w = std::abs(eig[i]);
+          std::printf("%5zu %16.8e %16.8e %12.6f %10.6f\n", i + 1, eig[i].real(), eig[i].imag(),
+                      eig[i].imag() / (2 * M_PI), w > 0 ? -eig[i].real() / w : 0.0);
+        }
+      }
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "sail_analyze: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
