@@ -1,1 +1,16 @@
-# fem_export component: library sail::fem_export (see cmake/SailTargets.cmake).
+# fem_export component: library sail::fem (sail description, mesh, elements, pre-stress,
+# free-free modes, modal-model export) and the fem_export command-line tool.
+# Spectra lives in src/fem_eigen.cpp only (slow to compile). No Simbody here.
+sail_add_library(NAME fem
+  SOURCES
+    src/sail_description.cpp
+    src/fem_elements.cpp
+    src/fem_structure.cpp
+    src/sail_fem.cpp
+    src/fem_eigen.cpp
+    src/fem_modal.cpp
+  PUBLIC_DEPS sail::modal_model Eigen3::Eigen
+  PRIVATE_DEPS yaml-cpp Spectra::Spectra)
+target_compile_definitions(sail_fem PRIVATE SAIL_VERSION="${PROJECT_VERSION}")
+
+sail_add_executable(NAME fem_export SOURCES src/fem_export_main.cpp DEPS sail::fem)

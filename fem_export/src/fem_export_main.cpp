@@ -1,0 +1,169 @@
+// fem_export: sail description (YAML) -> pre-stressed FEM -> free-free modes -> modal model
+// file (HDF5). See docs/fem_model.md and DESIGN.md section 5.
+#include "sail/fem_modal.h"
+#include "sail/modal_model.h"
+#include "sail/sail_description.h"
+#include "sail/sail_fem.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+const char* kUsage =
+    "usage: fem_export --sail FILE --out FILE.h5 [options]\n"
+    "\n"
+    "Builds the pre-stressed finite-element model of the square sail described by FILE (YAML,\n"
+    "see fem_export/sails/paper_150m.yaml), computes its free-free modes and writes the reduced\n"
+    "modal model (HDF5, docs/modal_model.md).\n"
+    "\n"
+    "options:\n"
+    "  --sail FILE          sail description (required)\n"
+    "  --out FILE.h5        output model file (required unless only --matrices is wanted)\n"
+    "  --modes N            number of elastic modes kept (default 100)\n"
+    "  --fmax HZ            keep every elastic mode up to HZ (implies --select fmax)\n"
+    "  --select MODE        count | fmax | participation (default count; participation ranks\n"
+    "                       modes by ||B_hat_k||/omega_k^2 of the vane forces and SRP loads)\n"
+    "  --pool N             candidate modes for --select participation (default max(3N, N+60))\n"
+    "  --static-correction  append inertia-relief static correction vectors (lateral vane\n"
+    "                       forces and membrane normal traction)\n"
+    "  --tension-field      drop compressive principal pre-stresses in the membrane K_sigma\n"
+    "  --matrices DIR       also write the full K and M (Matrix Market) to DIR/K.mtx, DIR/M.mtx\n"
+    "  --table N            print the first N modes (default 20)\n"
+    "  --help               this text\n";
+
+[[noreturn]] void usageError(const std::string& msg) {
+  std::cerr << "fem_export: " << msg << "\n(run fem_export --help for usage)\n";
+  std::exit(2);
+}
+
+int parseInt(const std::string& opt, const std::string& v, int lo) {
+  try {
+    size_t pos = 0;
+    const long x = std::stol(v, &pos);
+    if (pos != v.size() || x < lo || x > 1000000) throw std::invalid_argument("range");
+    return static_cast<int>(x);
+  } catch (const std::exception&) {
+    usageError(opt + " '" + v + "': expected an integer in [" + std::to_string(lo) + ", 1000000]");
+  }
+}
+
+double parsePositive(const std::string& opt, const std::string& v) {
+  try {
+    size_t pos = 0;
+    const double x = std::stod(v, &pos);
+    if (pos != v.size() || !(x > 0) || !std::isfinite(x)) throw std::invalid_argument("range");
+    return x;
+  } catch (const std::exception&) {
+    usageError(opt + " '" + v + "': expected a positive number");
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string sail_file, out_file, matrices_dir, select;
+  sail::ExportOptions opt;
+  int table = 20;
+  std::string cmd;
+  for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usageError(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      return 0;
+    } else if (a == "--sail") sail_file = value();
+    else if (a == "--out") out_file = value();
+    else if (a == "--modes") opt.modes = parseInt(a, value(), 1);
+    else if (a == "--fmax") opt.fmax = parsePositive(a, value());
+    else if (a == "--select") select = value();
+    else if (a == "--pool") opt.pool = parseInt(a, value(), 1);
+    else if (a == "--static-correction") opt.static_correction = true;
+    else if (a == "--tension-field") opt.tension_field = true;
+    else if (a == "--matrices") matrices_dir = value();
+    else if (a == "--table") table = parseInt(a, value(), 0);
+    else usageError("unknown option '" + a + "'");
+  }
+  if (sail_file.empty()) usageError("--sail FILE is required");
+  if (out_file.empty() && matrices_dir.empty()) usageError("--out FILE.h5 (or --matrices DIR) is required");
+  if (select.empty()) select = opt.fmax > 0 ? "fmax" : "count";
+  if (select == "count") opt.selection = sail::ModeSelection::Count;
+  else if (select == "fmax") opt.selection = sail::ModeSelection::Fmax;
+  else if (select == "participation") opt.selection = sail::ModeSelection::Participation;
+  else usageError("--select '" + select + "': expected count, fmax or participation");
+  if (opt.selection == sail::ModeSelection::Fmax && !(opt.fmax > 0)) usageError("--select fmax needs --fmax HZ");
+  opt.source_file = sail_file;
+  opt.command_line = cmd;
+
+  try {
+    const auto t0 = std::chrono::steady_clock::now();
+    const sail::SailDescription sail = sail::loadSailDescription(sail_file);
+    std::cerr << "sail: " << sail.name << " (" << sail_file << "), L_b = " << sail.boomLength() << " m, "
+              << sail.boom.elements << " elements per boom, " << sail.membrane.divisions
+              << " divisions per quadrant leg\n";
+    std::cerr << "building mesh and pre-stress...\n";
+    const sail::SailFem fem = sail::buildSailFem(sail);
+    const sail::PrestressReport& pr = fem.prestress;
+    std::fprintf(stderr,
+                 "pre-stress: c = %.6g N/m, corner forces %.4g N (hub) / %.4g N (tips), centroid von Mises "
+                 "%.6g Pa (%d elements)\n",
+                 pr.c, pr.corner_force[0], pr.corner_force[1], pr.centroid_von_mises, pr.centroid_elements);
+    std::fprintf(stderr,
+                 "pre-stress: boom axial force %.4g N (free-tip Euler load %.4g N); %.1f %% of membrane "
+                 "elements with a compressive minor principal stress (%.2f %% below -10 %%)\n",
+                 pr.boom_axial_force[0], pr.euler_load_free_tip, 100 * pr.compressive_fraction,
+                 100 * pr.compressive_over_10pct);
+    const sail::SailModalExport ex =
+        sail::exportSailModalModel(fem, opt, [](const std::string& m) { std::cerr << m << "\n"; });
+    const sail::ModalModelData& d = ex.data;
+    const sail::ExportReport& rep = ex.report;
+    std::fprintf(stderr, "mass %.7g kg, J = diag(%.8g, %.8g, %.8g) kg m^2, rigid-mode residual %.2e\n", d.mass,
+                 d.inertia(0, 0), d.inertia(1, 1), d.inertia(2, 2), rep.max_rigid_residual);
+
+    if (!matrices_dir.empty()) {
+      std::filesystem::create_directories(matrices_dir);
+      sail::writeMatrixMarket(ex.K, matrices_dir + "/K.mtx");
+      sail::writeMatrixMarket(ex.M, matrices_dir + "/M.mtx");
+      std::cerr << "matrices: " << matrices_dir << "/K.mtx, " << matrices_dir << "/M.mtx\n";
+    }
+
+    const int N = static_cast<int>(d.omega.size());
+    std::printf("%5s %12s  %-18s %8s %8s %8s %8s\n", "mode", "f [Hz]", "character", "memb", "inpl", "outpl",
+                "tors");
+    for (int k = 0; k < std::min(N, table); ++k) {
+      const auto& f = rep.energy_fractions[k];
+      std::printf("%5d %12.6f  %-18s %8.3f %8.3f %8.3f %8.3f\n", k + 1, d.omega[k] / (2 * M_PI),
+                  d.mode_character[k].c_str(), f[0], f[1], f[2], f[3]);
+    }
+    for (int i = 0; i < sail::kNumVanes; ++i) {
+      std::printf("vane %d drives most: ", i + 1);
+      for (size_t k = 0; k < rep.vane_top_modes[i].size(); ++k)
+        std::printf("%smode %d (%.4f Hz, %s)", k ? ", " : "", rep.vane_top_modes[i][k] + 1,
+                    d.omega[rep.vane_top_modes[i][k]] / (2 * M_PI), d.mode_character[rep.vane_top_modes[i][k]].c_str());
+      std::printf("\n");
+    }
+    if (!out_file.empty()) {
+      const sail::ModalModel model = sail::ModalModel::fromData(d, sail_file);
+      sail::writeModalModel(model, out_file);
+      std::cerr << "wrote " << out_file << " (" << N << " modes)\n";
+    }
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "timing: assembly %.3f s, eigen-solve %.3f s, total %.3f s\n", rep.assembly_seconds,
+                 rep.eigen_seconds, total);
+  } catch (const std::exception& e) {
+    std::cerr << "fem_export: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

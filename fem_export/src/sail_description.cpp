@@ -1,0 +1,274 @@
+#include "sail/sail_description.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace sail {
+
+double SailDescription::boomLength() const { return side / std::sqrt(2.0); }
+double SailDescription::vaneArea() const { return 0.5 * vane_leg * vane_leg; }
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string formatNumber(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+/// An interval with open or closed ends, printed as "(0, inf)" or "[1, 100000]".
+struct Range {
+  double lo;
+  double hi;
+  bool lo_open;
+  bool hi_open;
+  bool contains(double v) const {
+    if (!std::isfinite(v)) return false;
+    const bool lo_ok = lo_open ? v > lo : v >= lo;
+    const bool hi_ok = hi_open ? v < hi : v <= hi;
+    return lo_ok && hi_ok;
+  }
+  std::string str() const {
+    return std::string(lo_open ? "(" : "[") + formatNumber(lo) + ", " + formatNumber(hi) +
+           (hi_open ? ")" : "]");
+  }
+};
+
+const Range kPositive{0.0, kInf, true, true};
+const Range kNonNegative{0.0, kInf, false, true};
+const Range kPoisson{0.0, 0.5, true, true};
+const Range kCount{1.0, 100000.0, false, false};
+
+[[noreturn]] void fail(const std::string& source, const std::string& key,
+                       const std::string& value, const std::string& unit, const std::string& why) {
+  throw std::invalid_argument(source + ": key '" + key + "' = " + value + " [" + unit + "]: " + why);
+}
+
+void checkValue(const std::string& source, const std::string& key, double v,
+                const std::string& unit, const Range& r) {
+  if (!r.contains(v))
+    fail(source, key, formatNumber(v), unit, "out of the valid range " + r.str());
+}
+
+/// Reads one scalar key of a map, if present, into \p out.
+class MapReader {
+public:
+  MapReader(const YAML::Node& node, std::string prefix, std::string source,
+            std::set<std::string> allowed)
+      : node_(node), prefix_(std::move(prefix)), source_(std::move(source)),
+        allowed_(std::move(allowed)) {
+    if (!node_.IsMap())
+      throw std::invalid_argument(source_ + ": key '" + prefix_ + "' must be a map");
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.as<std::string>();
+      if (!allowed_.count(k)) {
+        std::string list;
+        for (const auto& a : allowed_) list += (list.empty() ? "" : ", ") + a;
+        throw std::invalid_argument(source_ + ": unknown key '" + full(k) +
+                                    "' (allowed here: " + list + ")");
+      }
+    }
+  }
+
+  std::string full(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
+  YAML::Node child(const std::string& k) const { return node_[k]; }
+  bool has(const std::string& k) const { return static_cast<bool>(node_[k]); }
+
+  void real(const std::string& k, double& out, const std::string& unit, const Range& r) const {
+    if (!has(k)) return;
+    const YAML::Node n = node_[k];
+    double v = 0;
+    try {
+      if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "not a scalar");
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(source_, full(k), text(n), unit, "not a number; valid range " + r.str());
+    }
+    checkValue(source_, full(k), v, unit, r);
+    out = v;
+  }
+
+  void integer(const std::string& k, int& out, const Range& r) const {
+    if (!has(k)) return;
+    const YAML::Node n = node_[k];
+    double v = 0;
+    try {
+      if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "not a scalar");
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(source_, full(k), text(n), "-", "not a number; valid range " + r.str());
+    }
+    if (std::floor(v) != v) fail(source_, full(k), text(n), "-", "not an integer; valid range " + r.str());
+    checkValue(source_, full(k), v, "-", r);
+    out = static_cast<int>(v);
+  }
+
+  void boolean(const std::string& k, bool& out) const {
+    if (!has(k)) return;
+    try {
+      out = node_[k].as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(source_, full(k), text(node_[k]), "-", "not a boolean; valid values true, false");
+    }
+  }
+
+  void string(const std::string& k, std::string& out) const {
+    if (!has(k)) return;
+    if (!node_[k].IsScalar()) fail(source_, full(k), text(node_[k]), "-", "not a string");
+    out = node_[k].as<std::string>();
+  }
+
+  void vector3(const std::string& k, Eigen::Vector3d& out, const std::string& unit,
+               const Range& r) const {
+    if (!has(k)) return;
+    const YAML::Node n = node_[k];
+    if (!n.IsSequence() || n.size() != 3)
+      fail(source_, full(k), text(n), unit, "expected a list of 3 numbers, each in " + r.str());
+    for (int i = 0; i < 3; ++i) {
+      double v = 0;
+      try {
+        v = n[i].as<double>();
+      } catch (const YAML::Exception&) {
+        fail(source_, full(k) + "[" + std::to_string(i) + "]", text(n[i]), unit,
+             "not a number; valid range " + r.str());
+      }
+      checkValue(source_, full(k) + "[" + std::to_string(i) + "]", v, unit, r);
+      out[i] = v;
+    }
+  }
+
+private:
+  static std::string text(const YAML::Node& n) {
+    if (n.IsScalar()) return "'" + n.Scalar() + "'";
+    YAML::Emitter e;
+    e << YAML::Flow << n;
+    return e.c_str();
+  }
+  YAML::Node node_;
+  std::string prefix_;
+  std::string source_;
+  std::set<std::string> allowed_;
+};
+
+}  // namespace
+
+void validateSailDescription(const SailDescription& s) {
+  const std::string& src = s.source_file;
+  checkValue(src, "sail.side", s.side, "m", kPositive);
+  checkValue(src, "boom.elements", s.boom.elements, "-", kCount);
+  checkValue(src, "boom.area", s.boom.area, "m^2", kPositive);
+  checkValue(src, "boom.second_moment", s.boom.second_moment, "m^4", kPositive);
+  checkValue(src, "boom.torsion_constant", s.boom.torsion_constant, "m^4", kPositive);
+  checkValue(src, "boom.youngs_modulus", s.boom.youngs_modulus, "Pa", kPositive);
+  checkValue(src, "boom.poisson_ratio", s.boom.poisson_ratio, "-", kPoisson);
+  checkValue(src, "boom.density", s.boom.density, "kg/m^3", kPositive);
+  checkValue(src, "membrane.divisions", s.membrane.divisions, "-", kCount);
+  checkValue(src, "membrane.thickness", s.membrane.thickness, "m", kPositive);
+  checkValue(src, "membrane.youngs_modulus", s.membrane.youngs_modulus, "Pa", kPositive);
+  checkValue(src, "membrane.poisson_ratio", s.membrane.poisson_ratio, "-", kPoisson);
+  checkValue(src, "membrane.density", s.membrane.density, "kg/m^3", kPositive);
+  checkValue(src, "pretension.centroid_von_mises", s.centroid_von_mises, "Pa", kPositive);
+  checkValue(src, "hub.mass", s.hub_mass, "kg", kPositive);
+  for (int i = 0; i < 3; ++i)
+    checkValue(src, "hub.inertia[" + std::to_string(i) + "]", s.hub_inertia[i], "kg m^2",
+               kPositive);
+  checkValue(src, "vanes.mass", s.vane_mass, "kg", kNonNegative);
+  for (int i = 0; i < 3; ++i)
+    checkValue(src, "vanes.inertia[" + std::to_string(i) + "]", s.vane_inertia[i], "kg m^2",
+               kNonNegative);
+  checkValue(src, "vanes.leg", s.vane_leg, "m", kPositive);
+  checkValue(src, "srp.pressure", s.srp_pressure, "N/m^2", kPositive);
+  // A vane longer than the boom, or a membrane thinner than a boom is long by 1e12, is a typo.
+  if (s.vane_leg > s.boomLength())
+    fail(src, "vanes.leg", formatNumber(s.vane_leg), "m",
+         "longer than the boom; valid range (0, " + formatNumber(s.boomLength()) + "]");
+}
+
+SailDescription parseSailDescription(const std::string& yaml_text, const std::string& source) {
+  SailDescription s;
+  s.source_file = source;
+  s.source_text = yaml_text;
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(source + ": not valid YAML: " + e.what());
+  }
+  if (root.IsNull()) {
+    validateSailDescription(s);
+    return s;
+  }
+  const MapReader top(root, "", source,
+                      {"name", "description", "sail", "boom", "membrane", "pretension", "hub",
+                       "vanes", "srp"});
+  top.string("name", s.name);
+  if (top.has("sail")) {
+    const MapReader r(top.child("sail"), "sail", source, {"side"});
+    r.real("side", s.side, "m", kPositive);
+  }
+  if (top.has("boom")) {
+    const MapReader r(top.child("boom"), "boom", source,
+                      {"elements", "area", "second_moment", "torsion_constant", "youngs_modulus",
+                       "poisson_ratio", "density"});
+    r.integer("elements", s.boom.elements, kCount);
+    r.real("area", s.boom.area, "m^2", kPositive);
+    r.real("second_moment", s.boom.second_moment, "m^4", kPositive);
+    s.boom.torsion_constant = 2.0 * s.boom.second_moment;  // thin tube unless given
+    r.real("torsion_constant", s.boom.torsion_constant, "m^4", kPositive);
+    r.real("youngs_modulus", s.boom.youngs_modulus, "Pa", kPositive);
+    r.real("poisson_ratio", s.boom.poisson_ratio, "-", kPoisson);
+    r.real("density", s.boom.density, "kg/m^3", kPositive);
+  }
+  if (top.has("membrane")) {
+    const MapReader r(top.child("membrane"), "membrane", source,
+                      {"divisions", "thickness", "youngs_modulus", "poisson_ratio", "density"});
+    r.integer("divisions", s.membrane.divisions, kCount);
+    r.real("thickness", s.membrane.thickness, "m", kPositive);
+    r.real("youngs_modulus", s.membrane.youngs_modulus, "Pa", kPositive);
+    r.real("poisson_ratio", s.membrane.poisson_ratio, "-", kPoisson);
+    r.real("density", s.membrane.density, "kg/m^3", kPositive);
+  }
+  if (top.has("pretension")) {
+    const MapReader r(top.child("pretension"), "pretension", source,
+                      {"centroid_von_mises", "tension_field"});
+    r.real("centroid_von_mises", s.centroid_von_mises, "Pa", kPositive);
+    r.boolean("tension_field", s.tension_field);
+  }
+  if (top.has("hub")) {
+    const MapReader r(top.child("hub"), "hub", source, {"mass", "inertia"});
+    r.real("mass", s.hub_mass, "kg", kPositive);
+    r.vector3("inertia", s.hub_inertia, "kg m^2", kPositive);
+  }
+  if (top.has("vanes")) {
+    const MapReader r(top.child("vanes"), "vanes", source, {"mass", "inertia", "leg"});
+    r.real("mass", s.vane_mass, "kg", kNonNegative);
+    r.vector3("inertia", s.vane_inertia, "kg m^2", kNonNegative);
+    r.real("leg", s.vane_leg, "m", kPositive);
+  }
+  if (top.has("srp")) {
+    const MapReader r(top.child("srp"), "srp", source, {"pressure"});
+    r.real("pressure", s.srp_pressure, "N/m^2", kPositive);
+  }
+  validateSailDescription(s);
+  return s;
+}
+
+SailDescription loadSailDescription(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open the sail description file");
+  std::ostringstream os;
+  os << in.rdbuf();
+  if (in.bad()) throw std::runtime_error(path + ": error reading the sail description file");
+  return parseSailDescription(os.str(), path);
+}
+
+}  // namespace sail

@@ -1,0 +1,320 @@
+#include "sail/sail_fem.h"
+
+#include <Eigen/SparseCholesky>
+
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+namespace sail {
+
+namespace {
+
+/// Structured mesh of one quadrant with n divisions per leg: grid point (a, b), a + b <= n,
+/// at hub + (a/n)(tip_j - hub) + (b/n)(tip_j+1 - hub).
+struct QuadrantGrid {
+  int n = 0;
+  std::vector<int> node;  // global node of grid point, index gridIndex(a, b)
+  int index(int a, int b) const { return a * (n + 1) - a * (a - 1) / 2 + b; }
+};
+
+/// Element stresses of one quadrant under unit corner-force scale (c = 1 N/m), in-plane
+/// static problem with the in-plane rigid motion removed by three supports (statically
+/// determinate, so they carry no load: the corner forces are self-equilibrated).
+std::vector<Eigen::Matrix2d> solveQuadrantUnitStress(const FeStructure& s,
+                                                     const std::vector<MembraneElement>& elems,
+                                                     const std::vector<int>& nodes,
+                                                     const std::array<int, 3>& corner,
+                                                     const Eigen::Vector2d& centroid) {
+  std::map<int, int> local;
+  for (int g : nodes) local.emplace(g, static_cast<int>(local.size()));
+  const int n = 2 * static_cast<int>(local.size());
+  std::vector<Eigen::Triplet<double>> trip;
+  std::vector<CstGeometry> geom;
+  geom.reserve(elems.size());
+  for (const MembraneElement& e : elems) {
+    const CstGeometry g = calcCstGeometry(s.position(e.n[0]).head<2>(),
+                                          s.position(e.n[1]).head<2>(), s.position(e.n[2]).head<2>());
+    geom.push_back(g);
+    const Matrix6d k = calcCstStiffness(g, e.E, e.nu, e.t);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+        for (int i = 0; i < 2; ++i)
+          for (int j = 0; j < 2; ++j)
+            trip.emplace_back(2 * local.at(e.n[a]) + i, 2 * local.at(e.n[b]) + j,
+                              k(2 * a + i, 2 * b + j));
+  }
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
+  for (int k = 0; k < 3; ++k)
+    f.segment<2>(2 * local.at(corner[k])) = s.position(corner[k]).head<2>() - centroid;
+  // Supports: both components at corner 0, and at corner 1 the component along which an
+  // in-plane rotation about corner 0 moves it most.
+  const Eigen::Vector2d r = s.position(corner[1]).head<2>() - s.position(corner[0]).head<2>();
+  const int c1 = std::abs(r.x()) > std::abs(r.y()) ? 1 : 0;
+  std::vector<bool> fixed(n, false);
+  fixed[2 * local.at(corner[0])] = fixed[2 * local.at(corner[0]) + 1] = true;
+  fixed[2 * local.at(corner[1]) + c1] = true;
+  std::vector<int> red(n, -1);
+  int nr = 0;
+  for (int i = 0; i < n; ++i)
+    if (!fixed[i]) red[i] = nr++;
+  std::vector<Eigen::Triplet<double>> rt;
+  rt.reserve(trip.size());
+  for (const auto& t : trip)
+    if (red[t.row()] >= 0 && red[t.col()] >= 0) rt.emplace_back(red[t.row()], red[t.col()], t.value());
+  SparseMatrixd K(nr, nr);
+  K.setFromTriplets(rt.begin(), rt.end());
+  Eigen::VectorXd fr(nr);
+  for (int i = 0; i < n; ++i)
+    if (red[i] >= 0) fr[red[i]] = f[i];
+  Eigen::SimplicialLDLT<SparseMatrixd> ldlt(K);
+  if (ldlt.info() != Eigen::Success)
+    throw std::runtime_error("pre-stress: in-plane quadrant stiffness factorisation failed");
+  const Eigen::VectorXd ur = ldlt.solve(fr);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i)
+    if (red[i] >= 0) u[i] = ur[red[i]];
+  std::vector<Eigen::Matrix2d> sig;
+  sig.reserve(elems.size());
+  for (size_t k = 0; k < elems.size(); ++k) {
+    const MembraneElement& e = elems[k];
+    Eigen::Matrix<double, 6, 1> ue;
+    for (int a = 0; a < 3; ++a) ue.segment<2>(2 * a) = u.segment<2>(2 * local.at(e.n[a]));
+    const Eigen::Vector3d sv = calcPlaneStressD(e.E, e.nu) * calcCstB(geom[k]) * ue;
+    Eigen::Matrix2d m;
+    m << sv[0], sv[2], sv[2], sv[1];
+    sig.push_back(m);
+  }
+  return sig;
+}
+
+bool triangleContains(const FeStructure& s, const MembraneElement& e, const Eigen::Vector2d& p) {
+  const Eigen::Vector2d a = s.position(e.n[0]).head<2>(), b = s.position(e.n[1]).head<2>(),
+                        c = s.position(e.n[2]).head<2>();
+  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); };
+  const double tol = -1e-12 * (b - a).squaredNorm();
+  return cross(b - a, p - a) >= tol && cross(c - b, p - b) >= tol && cross(a - c, p - c) >= tol;
+}
+
+}  // namespace
+
+SailFem buildSailFem(const SailDescription& sail) {
+  validateSailDescription(sail);
+  SailFem m;
+  m.sail = sail;
+  FeStructure& st = m.structure;
+  const double L = sail.boomLength();
+  m.boom_length = L;
+  const int nb = sail.boom.elements;
+  const int nd = sail.membrane.divisions;
+
+  m.boom_dir = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(-1, 0, 0),
+                Eigen::Vector3d(0, -1, 0)};
+  m.hub_node = st.addNode(Eigen::Vector3d::Zero(), true);
+  m.node_boom.push_back(0);
+  BeamSection sec;
+  sec.E = sail.boom.youngs_modulus;
+  sec.G = sail.boom.youngs_modulus / (2.0 * (1.0 + sail.boom.poisson_ratio));
+  sec.A = sail.boom.area;
+  sec.Iy = sec.Iz = sail.boom.second_moment;
+  sec.J = sail.boom.torsion_constant;
+  sec.rho = sail.boom.density;
+  m.boom_nodes.resize(4);
+  for (int i = 0; i < 4; ++i) {
+    m.boom_nodes[i].push_back(m.hub_node);
+    for (int k = 1; k <= nb; ++k) {
+      m.boom_nodes[i].push_back(st.addNode(L * k / nb * m.boom_dir[i], true));
+      m.node_boom.push_back(i + 1);
+    }
+    m.tip_node[i] = m.boom_nodes[i].back();
+    for (int k = 0; k < nb; ++k) {
+      BeamElement e;
+      e.n1 = m.boom_nodes[i][k];
+      e.n2 = m.boom_nodes[i][k + 1];
+      e.section = sec;
+      e.z_hint = Eigen::Vector3d::UnitZ();
+      st.addBeam(e);
+      m.boom_segments.push_back({e.n1, e.n2});
+    }
+  }
+
+  // Membrane quadrants: corners are the hub and tip nodes (translations shared by index).
+  std::array<QuadrantGrid, 4> grids;
+  std::array<std::vector<int>, 4> quad_elems;
+  for (int j = 0; j < 4; ++j) {
+    QuadrantGrid& q = grids[j];
+    q.n = nd;
+    q.node.assign((nd + 1) * (nd + 2) / 2, -1);
+    const int ta = m.tip_node[j], tb = m.tip_node[(j + 1) % 4];
+    const Eigen::Vector3d ea = st.position(ta) - st.position(m.hub_node);
+    const Eigen::Vector3d eb = st.position(tb) - st.position(m.hub_node);
+    for (int a = 0; a <= nd; ++a)
+      for (int b = 0; a + b <= nd; ++b) {
+        int node;
+        if (a == 0 && b == 0) node = m.hub_node;
+        else if (a == nd) node = ta;
+        else if (b == nd) node = tb;
+        else {
+          node = st.addNode(st.position(m.hub_node) + ea * (double(a) / nd) + eb * (double(b) / nd), false);
+          m.node_boom.push_back(-(j + 1));
+        }
+        q.node[q.index(a, b)] = node;
+      }
+    auto addTri = [&](int n0, int n1, int n2) {
+      MembraneElement e;
+      e.n[0] = n0;
+      e.n[1] = n1;
+      e.n[2] = n2;
+      e.E = sail.membrane.youngs_modulus;
+      e.nu = sail.membrane.poisson_ratio;
+      e.t = sail.membrane.thickness;
+      e.rho = sail.membrane.density;
+      quad_elems[j].push_back(static_cast<int>(st.membranes().size()));
+      st.addMembrane(e);
+      m.triangles.push_back({n0, n1, n2});
+      m.triangle_quadrant.push_back(j + 1);
+    };
+    for (int a = 0; a < nd; ++a)
+      for (int b = 0; a + b < nd; ++b) {
+        addTri(q.node[q.index(a, b)], q.node[q.index(a + 1, b)], q.node[q.index(a, b + 1)]);
+        if (a + b < nd - 1)
+          addTri(q.node[q.index(a + 1, b)], q.node[q.index(a + 1, b + 1)], q.node[q.index(a, b + 1)]);
+      }
+  }
+  for (const MembraneElement& e : st.membranes())
+    m.membrane_area += calcCstGeometry(st.position(e.n[0]).head<2>(), st.position(e.n[1]).head<2>(),
+                                       st.position(e.n[2]).head<2>()).area;
+
+  // s1: midpoint of quadrant 1's outer edge, grid point (n/2, n/2).
+  {
+    const QuadrantGrid& q = grids[0];
+    if (nd % 2 == 0) {
+      m.probe_s1 = {{q.node[q.index(nd / 2, nd / 2)], 1.0}};
+    } else {
+      m.probe_s1 = {{q.node[q.index(nd / 2, nd / 2 + 1)], 0.5}, {q.node[q.index(nd / 2 + 1, nd / 2)], 0.5}};
+    }
+    for (const auto& [node, w] : m.probe_s1) m.p_s1_B += w * st.position(node);
+  }
+
+  // --- Pre-stress step 1: one quadrant at a time, unit corner-force scale. ---------------
+  PrestressReport& pr = m.prestress;
+  const double target = sail.centroid_von_mises;
+  std::array<std::vector<Eigen::Matrix2d>, 4> unit_stress;
+  std::array<std::array<Eigen::Vector2d, 3>, 4> unit_corner_force;
+  std::array<double, 4> c_quad{};
+  for (int j = 0; j < 4; ++j) {
+    const std::array<int, 3> corner{m.hub_node, m.tip_node[j], m.tip_node[(j + 1) % 4]};
+    Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+    for (int k = 0; k < 3; ++k) centroid += st.position(corner[k]).head<2>() / 3.0;
+    std::vector<MembraneElement> elems;
+    for (int e : quad_elems[j]) elems.push_back(st.membranes()[e]);
+    std::vector<int> nodes = grids[j].node;
+    unit_stress[j] = solveQuadrantUnitStress(st, elems, nodes, corner, centroid);
+    for (int k = 0; k < 3; ++k) unit_corner_force[j][k] = st.position(corner[k]).head<2>() - centroid;
+
+    // Stress "at the centroid" (DESIGN.md section 5): area-weighted mean over the elements
+    // sharing the centroid node if there is one, else the element containing the centroid.
+    Eigen::Matrix2d sc = Eigen::Matrix2d::Zero();
+    int count = 0;
+    const QuadrantGrid& q = grids[j];
+    if (nd % 3 == 0) {
+      const int cn = q.node[q.index(nd / 3, nd / 3)];
+      double wsum = 0;
+      for (size_t k = 0; k < elems.size(); ++k) {
+        const MembraneElement& e = elems[k];
+        if (e.n[0] == cn || e.n[1] == cn || e.n[2] == cn) {
+          const double A = calcCstGeometry(st.position(e.n[0]).head<2>(), st.position(e.n[1]).head<2>(),
+                                           st.position(e.n[2]).head<2>()).area;
+          sc += A * unit_stress[j][k];
+          wsum += A;
+          ++count;
+        }
+      }
+      sc /= wsum;
+    } else {
+      for (size_t k = 0; k < elems.size(); ++k)
+        if (triangleContains(st, elems[k], centroid)) {
+          sc = unit_stress[j][k];
+          count = 1;
+          break;
+        }
+    }
+    if (count == 0) throw std::runtime_error("pre-stress: no element found at the quadrant centroid");
+    const double vm = calcVonMises(sc);
+    if (!(vm > 0)) throw std::runtime_error("pre-stress: zero stress at the quadrant centroid");
+    c_quad[j] = target / vm;
+    if (j == 0) {
+      pr.centroid_stress = c_quad[0] * sc;
+      pr.centroid_elements = count;
+    }
+  }
+  pr.c = c_quad[0];
+  pr.centroid_von_mises = calcVonMises(pr.centroid_stress);
+  for (int k = 0; k < 3; ++k) pr.corner_force[k] = pr.c * unit_corner_force[0][k].norm();
+
+  int n_comp = 0, n_comp10 = 0, n_elem = 0;
+  pr.min_principal_ratio = 1e300;
+  for (int j = 0; j < 4; ++j)
+    for (size_t k = 0; k < quad_elems[j].size(); ++k) {
+      const Eigen::Matrix2d sig = c_quad[j] * unit_stress[j][k];
+      st.updMembranes()[quad_elems[j][k]].sigma0 = sig;
+      const double smin = 0.5 * (sig(0, 0) + sig(1, 1)) -
+                          std::sqrt(0.25 * (sig(0, 0) - sig(1, 1)) * (sig(0, 0) - sig(1, 1)) + sig(0, 1) * sig(0, 1));
+      ++n_elem;
+      if (smin < 0) ++n_comp;
+      if (smin < -0.1 * target) ++n_comp10;
+      pr.min_principal_ratio = std::min(pr.min_principal_ratio, smin / target);
+    }
+  pr.compressive_fraction = double(n_comp) / n_elem;
+  pr.compressive_over_10pct = double(n_comp10) / n_elem;
+
+  // --- Pre-stress step 2: booms and hub under the reactions of the corner forces. --------
+  // Beam-only structure with the same beam nodes (indices 0..4 nb), hub clamped.
+  FeStructure beams;
+  for (int n = 0; n <= 4 * nb; ++n) beams.addNode(st.position(n), true);
+  for (const BeamElement& e : st.beams()) beams.addBeam(e);
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(beams.numDofs());
+  for (int j = 0; j < 4; ++j) {
+    const std::array<int, 3> corner{m.hub_node, m.tip_node[j], m.tip_node[(j + 1) % 4]};
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 2; ++c) f[beams.dof(corner[k], c)] -= c_quad[j] * unit_corner_force[j][k][c];
+  }
+  FeStructure::Parts elastic_only;
+  elastic_only.geometric = false;
+  const SparseMatrixd Kb = beams.assembleStiffness(elastic_only);
+  const int nf = beams.numDofs() - 6;  // hub DOFs 0..5 clamped
+  const SparseMatrixd Kff = Kb.bottomRightCorner(nf, nf);
+  Eigen::SimplicialLDLT<SparseMatrixd> ldlt(Kff);
+  if (ldlt.info() != Eigen::Success) throw std::runtime_error("pre-stress: boom stiffness factorisation failed");
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(beams.numDofs());
+  u.tail(nf) = ldlt.solve(f.tail(nf));
+  for (int i = 0; i < 4; ++i) pr.boom_axial_force[i] = 0;
+  for (size_t k = 0; k < st.beams().size(); ++k) {
+    BeamElement& e = st.updBeams()[k];
+    const Eigen::Vector3d d = st.position(e.n2) - st.position(e.n1);
+    const double Le = d.norm();
+    const Eigen::Vector3d du(u[beams.dof(e.n2, 0)] - u[beams.dof(e.n1, 0)],
+                             u[beams.dof(e.n2, 1)] - u[beams.dof(e.n1, 1)],
+                             u[beams.dof(e.n2, 2)] - u[beams.dof(e.n1, 2)]);
+    e.axial_force = e.section.E * e.section.A / Le * du.dot(d / Le);
+    pr.boom_axial_force[k / nb] += e.axial_force / nb;
+  }
+  pr.euler_load_free_tip = M_PI * M_PI * sec.E * sec.Iz / (4 * L * L);
+
+  // --- Lumped masses. ---------------------------------------------------------------------
+  PointMass hub;
+  hub.node = m.hub_node;
+  hub.mass = sail.hub_mass;
+  hub.inertia = sail.hub_inertia.asDiagonal();
+  st.addPointMass(hub);
+  for (int i = 0; i < 4; ++i) {
+    PointMass v;
+    v.node = m.tip_node[i];
+    v.mass = sail.vane_mass;
+    v.inertia = sail.vane_inertia.asDiagonal();
+    st.addPointMass(v);
+  }
+  return m;
+}
+
+}  // namespace sail
