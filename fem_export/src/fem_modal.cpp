@@ -88,6 +88,12 @@ RigidBodyProperties calcRigidBodyProperties(const FeStructure& s, const SparseMa
   // First moment S = integral of rho p: t_i^T M r_k = e_i . (e_k x S).
   const Eigen::Vector3d S(-G0(2, 4), G0(2, 3), G0(0, 4));
   rb.p_cm_B = S / rb.mass;
+  // Round-off of a symmetric structure is snapped to zero so that exported positions and
+  // B_Theta are exactly symmetric (1e-12 of the structure's size is far below any tolerance).
+  double size = 0;
+  for (int n = 0; n < s.numNodes(); ++n) size = std::max(size, s.position(n).norm());
+  for (int c = 0; c < 3; ++c)
+    if (std::abs(rb.p_cm_B[c]) < 1e-12 * size) rb.p_cm_B[c] = 0.0;
   const Eigen::MatrixXd R = s.calcRigidModes(rb.p_cm_B);
   const Eigen::MatrixXd G = R.transpose() * (M * R);
   rb.inertia = G.bottomRightCorner<3, 3>();
@@ -129,7 +135,8 @@ Eigen::MatrixXd rayleighRitz(const SparseMatrixd& K, const SparseMatrixd& M,
 }
 
 FreeFreeModes calcFreeFreeModes(const FeStructure& s, const SparseMatrixd& K,
-                                const SparseMatrixd& M, int num_elastic, double shift) {
+                                const SparseMatrixd& M, int num_elastic, double shift,
+                                bool relaxed_rigid) {
   FreeFreeModes out;
   out.rigid = calcRigidBodyProperties(s, M);
   const int n = s.numDofs();
@@ -145,7 +152,9 @@ FreeFreeModes calcFreeFreeModes(const FeStructure& s, const SparseMatrixd& K,
   const EigenPairs ep = solveLowestEigenpairs(K, M, num_elastic + 6, shift);
   out.eigen_seconds = ep.seconds;
   const double lmax = ep.lambda.cwiseAbs().maxCoeff();
-  const double tol = 1e-6 * lmax;
+  double tol = 1e-6 * lmax;
+  if (relaxed_rigid && ep.lambda.size() > 6 && std::abs(ep.lambda[5]) < 1e-2 * ep.lambda[6])
+    tol = std::abs(ep.lambda[5]);  // six lowest, separated by a factor 10 in frequency
   std::vector<int> zero, elastic;
   for (int k = 0; k < ep.lambda.size(); ++k) (std::abs(ep.lambda[k]) <= tol ? zero : elastic).push_back(k);
   if (zero.size() != 6) {
@@ -204,6 +213,16 @@ std::array<double, 5> calcEnergyFractions(const SailFem& fem, const SparseMatrix
     }
   }
   return f;
+}
+
+std::string classifyMode(const std::array<double, 5>& f) {
+  // The membranes carry 8 times the mass of booms and vanes together, so nearly every mode
+  // has most of its kinetic energy in the membrane; a mode counts as a boom mode when one boom
+  // group holds at least kBoomModeFraction of it.
+  int best = 1;
+  for (int g = 2; g < 5; ++g)
+    if (f[g] > f[best]) best = g;
+  return f[best] >= kBoomModeFraction ? modeCharacterNames()[best] : modeCharacterNames()[0];
 }
 
 std::string toYaml(const SailDescription& s) {
@@ -275,7 +294,7 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   for (;;) {
     say("eigen-solve: " + std::to_string(n_pool) + " elastic modes, shift-invert at sigma = " +
         std::to_string(shift) + " rad^2/s^2...");
-    ff = calcFreeFreeModes(s, K, M, n_pool, shift);
+    ff = calcFreeFreeModes(s, K, M, n_pool, shift, parts.tension_field);
     rep.eigen_seconds += ff.eigen_seconds;
     std::ostringstream os;
     os.precision(3);
@@ -399,9 +418,7 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   rep.energy_fractions.resize(N);
   for (int k = 0; k < N; ++k) {
     rep.energy_fractions[k] = calcEnergyFractions(fem, M, phi.col(k));
-    const auto& f = rep.energy_fractions[k];
-    const int best = static_cast<int>(std::max_element(f.begin(), f.end()) - f.begin());
-    d.mode_character[k] = is_corr[k] ? "static correction" : modeCharacterNames()[best];
+    d.mode_character[k] = is_corr[k] ? "static correction" : classifyMode(rep.energy_fractions[k]);
   }
   const Eigen::Vector3d& pcm = rb.p_cm_B;
   for (int i = 0; i < kNumVanes; ++i) {

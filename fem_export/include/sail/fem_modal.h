@@ -40,9 +40,13 @@ struct FreeFreeModes {
 };
 
 /// Lowest \p num_elastic elastic modes of K phi = omega^2 M phi (free-free). \p shift < 0, or 0
-/// for automatic. Throws std::runtime_error unless exactly six near-zero modes are found.
+/// for automatic. Throws std::runtime_error unless exactly six near-zero modes are found
+/// (|lambda| <= 1e-6 of the largest computed). \p relaxed_rigid accepts instead six lowest
+/// eigenvalues a factor 100 below the seventh: the tension-field K_sigma is no longer in
+/// equilibrium with the boom compression, so rigid rotations keep a small energy.
 FreeFreeModes calcFreeFreeModes(const FeStructure& s, const SparseMatrixd& K,
-                                const SparseMatrixd& M, int num_elastic, double shift = 0);
+                                const SparseMatrixd& M, int num_elastic, double shift = 0,
+                                bool relaxed_rigid = false);
 
 /// Rayleigh-Ritz on the span of \p basis: returns M-orthonormal vectors with diagonal
 /// projected K, eigenvalues ascending in \p lambda. Drops directions whose M-norm is below
@@ -58,6 +62,14 @@ std::array<double, 5> calcEnergyFractions(const SailFem& fem, const SparseMatrix
                                           const Eigen::VectorXd& phi);
 /// Names of the five groups of calcEnergyFractions.
 const std::array<std::string, 5>& modeCharacterNames();
+
+/// Kinetic-energy fraction of a boom group above which a mode is called a boom mode.
+inline constexpr double kBoomModeFraction = 0.05;
+
+/// Dominant character of a mode from its energy fractions: the largest boom group (in-plane,
+/// out-of-plane, torsion, axial) if it holds at least kBoomModeFraction of the kinetic
+/// energy, else "membrane" (docs/fem_model.md explains the threshold).
+std::string classifyMode(const std::array<double, 5>& fractions);
 
 /// How the retained modes are chosen (DESIGN.md section 5, "Mode density").
 enum class ModeSelection {
