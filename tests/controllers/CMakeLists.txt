@@ -9,3 +9,7 @@ if(TARGET sail_analyze)
     DEPS sail::control sail::modal_model nlohmann_json::nlohmann_json LABELS unit)
   add_dependencies(test_sail_analyze sail_analyze)
 endif()
+if(TARGET sail_controllers)
+  sail_add_test(NAME test_controller_handler SOURCES test_controller_handler.cpp
+    DEPS sail::controllers LABELS unit)
+endif()
