@@ -4,6 +4,7 @@
 sail_add_library(NAME render
   SOURCES
     src/camera.cpp
+    src/frame_reporter.cpp
     src/gl_draw.cpp
     src/image.cpp
     src/osmesa_context.cpp

@@ -3,3 +3,5 @@ sail_add_test(NAME test_render_state_history SOURCES test_state_history.cpp
   DEPS sail::render sail_hdf5 LABELS unit)
 sail_add_test(NAME test_render_renderer SOURCES test_renderer.cpp
   DEPS sail::render LABELS unit)
+sail_add_test(NAME test_render_frame_reporter SOURCES test_frame_reporter.cpp
+  DEPS sail::render LABELS unit)
