@@ -10,8 +10,14 @@ sail_add_library(NAME render
     src/osmesa_context.cpp
     src/overlay.cpp
     src/renderer.cpp
+    src/sail_view.cpp
     src/scene_builder.cpp
     src/state_history.cpp
-  PUBLIC_DEPS sail_simbody_deps Eigen3::Eigen
+  PUBLIC_DEPS sail::simbody_sail sail::modal_model sail_simbody_deps Eigen3::Eigen
   PRIVATE_DEPS PkgConfig::OSMESA PNG::PNG sail_hdf5)
 target_compile_definitions(sail_render PRIVATE GL_GLEXT_PROTOTYPES)
+
+# The library target is sail_render, so the CLI target has another name and the binary the
+# documented one, build/bin/sail_render.
+sail_add_executable(NAME sail_render_cli SOURCES src/sail_render_main.cpp DEPS sail::render)
+set_target_properties(sail_render_cli PROPERTIES OUTPUT_NAME sail_render)
