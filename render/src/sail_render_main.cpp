@@ -1,11 +1,6 @@
 // sail_render: renders a saved run (states.h5) to PNG frames (and an MP4 where ffmpeg is
 // installed), or a mode shape of a model file to a PNG or a short animated sequence.
 // Usage: sail_render --help.
-#include "sail/frame_reporter.h"
-#include "sail/renderer.h"
-#include "sail/sail_view.h"
-#include "sail/state_history.h"
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +10,11 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "sail/frame_reporter.h"
+#include "sail/renderer.h"
+#include "sail/sail_view.h"
+#include "sail/state_history.h"
 
 namespace {
 
@@ -44,7 +44,7 @@ struct UsageError : std::runtime_error {
 
 /// --key value and --flag arguments.
 class Args {
-public:
+ public:
   Args(int argc, char** argv, const std::set<std::string>& flags,
        const std::set<std::string>& keys) {
     for (int i = 1; i < argc; ++i) {
@@ -71,8 +71,8 @@ public:
     char* end = nullptr;
     const double v = std::strtod(s.c_str(), &end);
     if (end == s.c_str() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi)
-      throw UsageError(k + " = '" + s + "': expected a number in [" + std::to_string(lo) +
-                       ", " + std::to_string(hi) + "]");
+      throw UsageError(k + " = '" + s + "': expected a number in [" + std::to_string(lo) + ", " +
+                       std::to_string(hi) + "]");
     return v;
   }
   int integer(const std::string& k, int def, int lo, int hi) const {
@@ -81,7 +81,7 @@ public:
     return static_cast<int>(v);
   }
 
-private:
+ private:
   std::map<std::string, std::string> values_;
   std::set<std::string> flags_;
 };
@@ -156,8 +156,8 @@ int runHistory(const Args& args) {
                         view.makeOverlay(history.info.controller, history.info.scenario));
     sail::writePng(image, (frames / sail::makeFrameName(index)).string());
     if (index % 25 == 0 || index + 1 == total)
-      std::cerr << "sail_render: frame " << index + 1 << "/" << total << " (t = "
-                << history.time[i] << " s)\n";
+      std::cerr << "sail_render: frame " << index + 1 << "/" << total << " (t = " << history.time[i]
+                << " s)\n";
   }
   finishVideo(args, frames, "run.mp4");
   return 0;
@@ -171,8 +171,8 @@ int renderMode(const Args& args) {
   const sail::ModalModel model = sail::readModalModel(modelPath);
   const int k = args.integer("--mode", 1, 1, 1000000);
   if (k > model.numModes())
-    throw std::invalid_argument("--mode " + std::to_string(k) + ": " + modelPath + " has modes 1.." +
-                                std::to_string(model.numModes()));
+    throw std::invalid_argument("--mode " + std::to_string(k) + ": " + modelPath +
+                                " has modes 1.." + std::to_string(model.numModes()));
   const int width = args.integer("--width", 1280, 1, 8192);
   const int height = args.integer("--height", 720, 1, 8192);
   Eigen::VectorXd unit = Eigen::VectorXd::Zero(model.numModes());

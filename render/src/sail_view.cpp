@@ -1,10 +1,10 @@
 #include "sail/sail_view.h"
 
-#include "sail/colormap.h"
-
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+
+#include "sail/colormap.h"
 
 namespace sail {
 
@@ -38,6 +38,30 @@ void applyStateRecord(const FlexibleSail& sail, const StateRecord& r, SimTK::Sta
   sail.setEta(s, r.eta);
   sail.setEtaDot(s, r.etaDot);
   sail.setVaneAngles(s, r.alpha);
+}
+
+namespace {
+SimTK::Real checkedInterval(SimTK::Real interval) {
+  if (!(interval > 0) || !std::isfinite(interval))
+    throw std::invalid_argument("StateHistoryReporter: interval = " + std::to_string(interval) +
+                                " s must be finite and > 0");
+  return interval;
+}
+}  // namespace
+
+StateHistoryReporter::StateHistoryReporter(const FlexibleSail& sail, SimTK::Real interval,
+                                           const std::string& path, const StateHistoryInfo& info,
+                                           int rowsPerFlush)
+    : SimTK::PeriodicEventReporter(checkedInterval(interval)), sail_(sail) {
+  if (info.modes != sail.getNumModes())
+    throw std::invalid_argument(
+        "StateHistoryReporter(" + path + "): info.modes = " + std::to_string(info.modes) +
+        " but the sail has " + std::to_string(sail.getNumModes()) + " modes");
+  writer_ = std::make_unique<StateHistoryWriter>(path, info, rowsPerFlush);
+}
+
+void StateHistoryReporter::handleEvent(const SimTK::State& state) const {
+  writer_->append(captureStateRecord(sail_, state));
 }
 
 double calcSailSide(const ModalModel& model) {

@@ -317,20 +317,22 @@ void SceneBuilder::implementArrowGeometry(const SimTK::DecorativeArrow& g) {
   if (!(length > 0)) return;
   const SimTK::UnitVec3 dir(b - a);
   const double tip = std::clamp(g.getTipLength(), 0.0, length);
-  const double headR = 0.35 * tip;
-  const double shaftR = g.getLineThickness() > 0 ? 0.02 * length * g.getLineThickness()
-                                                 : std::max(0.12 * tip, 0.005 * length);
   const double shaft = length - tip;
   const SimTK::Rotation R = zTo(dir);
-  if (shaft > 0) {
-    LocalMesh m = makeCylinderY(shaftR, 0.5 * shaft, g.getResolution());
-    // Cylinder along y -> along z, centred at the shaft midpoint.
+  // Shaft: with a line thickness set it is a line of that many pixels (Simbody's meaning
+  // of line thickness); otherwise a cylinder of a tenth of the tip length in radius.
+  if (shaft > 0 && g.getLineThickness() > 0) {
+    addLines(g, {a, a + shaft * dir.asVec3()}, {colorOf(g, options_.defaultColor)},
+             options_.defaultLineWidth);
+  } else if (shaft > 0) {
     const SimTK::Mat33 rx(1, 0, 0, 0, 0, -1, 0, 1, 0);  // +90 deg about x: y -> z
     const SimTK::Rotation yToZ(rx, true);
-    addSurface(g, m, Transform(R * yToZ, a + 0.5 * shaft * dir.asVec3()));
+    addSurface(g, makeCylinderY(0.1 * tip, 0.5 * shaft, g.getResolution()),
+               Transform(R * yToZ, a + 0.5 * shaft * dir.asVec3()));
   }
   if (tip > 0)
-    addSurface(g, makeConeZ(headR, tip, g.getResolution()), Transform(R, a + shaft * dir.asVec3()));
+    addSurface(g, makeConeZ(0.35 * tip, tip, g.getResolution()),
+               Transform(R, a + shaft * dir.asVec3()));
 }
 
 void SceneBuilder::implementFrameGeometry(const SimTK::DecorativeFrame& g) {

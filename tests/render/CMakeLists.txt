@@ -5,3 +5,7 @@ sail_add_test(NAME test_render_renderer SOURCES test_renderer.cpp
   DEPS sail::render LABELS unit)
 sail_add_test(NAME test_render_frame_reporter SOURCES test_frame_reporter.cpp
   DEPS sail::render LABELS unit)
+# The sail tests also run the CLI binary (build/bin/sail_render).
+sail_add_test(NAME test_render_sail_view SOURCES test_sail_view.cpp
+  DEPS sail::render LABELS unit)
+add_dependencies(test_render_sail_view sail_render_cli)

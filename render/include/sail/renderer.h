@@ -7,12 +7,12 @@
 /// \par What is drawn
 /// Every DecorativeGeometry kind of Simbody 3.7: meshes (PolygonalMesh and mesh files, smooth
 /// vertex normals), lines, points, bricks, cylinders, circles, spheres, ellipsoids, tori,
-/// cones, arrows (cylinder shaft and cone head), frames (red/green/blue axes x/y/z unless a
-/// colour is set) and text (scene text as a screen-aligned label at its anchor point; screen
-/// text as caption lines). Each item's body (getBodyId() is a MobilizedBodyIndex), transform,
-/// scale factors, colour, opacity (translucent items drawn last, far to near, without depth
-/// writes), representation (points, wireframe, surface; Hide skips), resolution and line
-/// thickness are honoured.
+/// cones, arrows (cone head; shaft a line of the line thickness in px, or a cylinder when none is
+/// set), frames (red/green/blue axes x/y/z unless a colour is set) and text (scene text as a
+/// screen-aligned label at its anchor point; screen text as caption lines). Each item's body
+/// (getBodyId() is a MobilizedBodyIndex), transform, scale factors, colour, opacity (translucent
+/// items drawn last, far to near, without depth writes), representation (points, wireframe,
+/// surface; Hide skips), resolution and line thickness are honoured.
 
 #include <Simbody.h>
 
