@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "sail/frame_reporter.h"
 #include "sail/renderer.h"
 #include "sail/sail_view.h"
 #include "sail/synthetic_model.h"
