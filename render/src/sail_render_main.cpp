@@ -119,6 +119,8 @@ int runHistory(const Args& args) {
   const int width = args.integer("--width", 1280, 1, 8192);
   const int height = args.integer("--height", 720, 1, 8192);
   const sail::Camera::Mode mode = parseCamera(args.str("--camera", "track"));
+  args.number("--scale", 1, 1e-12, 1e12);
+  args.number("--fps", 25, 0.01, 1000);
 
   const sail::StateHistory history = sail::readStateHistory((runDir / "states.h5").string());
   if (history.numRows() == 0)
@@ -167,14 +169,20 @@ int renderMode(const Args& args) {
   if (!args.has("--mode")) throw UsageError("--model needs --mode K");
   if (!args.has("--out") && !args.has("--animate"))
     throw UsageError("--model needs --out FILE.png (and/or --animate --frames OUTDIR)");
+  // Every argument is checked before any file is read.
   const std::string modelPath = args.str("--model");
-  const sail::ModalModel model = sail::readModalModel(modelPath);
   const int k = args.integer("--mode", 1, 1, 1000000);
+  const int width = args.integer("--width", 1280, 1, 8192);
+  const int height = args.integer("--height", 720, 1, 8192);
+  const int steps = args.integer("--steps", 48, 2, 100000);
+  args.number("--scale", 1, 1e-12, 1e12);
+  args.number("--fps", 25, 0.01, 1000);
+  if (args.has("--animate") && !args.has("--frames"))
+    throw UsageError("--animate needs --frames OUTDIR");
+  const sail::ModalModel model = sail::readModalModel(modelPath);
   if (k > model.numModes())
     throw std::invalid_argument("--mode " + std::to_string(k) + ": " + modelPath +
                                 " has modes 1.." + std::to_string(model.numModes()));
-  const int width = args.integer("--width", 1280, 1, 8192);
-  const int height = args.integer("--height", 720, 1, 8192);
   Eigen::VectorXd unit = Eigen::VectorXd::Zero(model.numModes());
   unit[k - 1] = 1.0;
   const double maxDisp = sail::calcMaxNodalDisplacement(model, unit);
@@ -211,10 +219,8 @@ int renderMode(const Args& args) {
     std::cerr << "sail_render: wrote " << args.str("--out") << " (" << title << ")\n";
   }
   if (args.has("--animate")) {
-    if (!args.has("--frames")) throw UsageError("--animate needs --frames OUTDIR");
     const fs::path frames = args.str("--frames");
     fs::create_directories(frames);
-    const int steps = args.integer("--steps", 48, 2, 100000);
     for (int i = 0; i < steps; ++i) {
       sail::writePng(frame(std::sin(2 * SimTK::Pi * i / steps)),
                      (frames / sail::makeFrameName(i)).string());
