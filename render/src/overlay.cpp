@@ -1,14 +1,13 @@
 #include "sail/overlay.h"
 
+#include "sail/colormap.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
-#if __has_include("sail/colormap.h")
-#include "sail/colormap.h"
-#define SAIL_HAVE_PLUGIN_COLORMAP 1
-#endif
+
 
 namespace sail {
 namespace {
@@ -52,25 +51,8 @@ int autoScale(const Image& im, int requested) {
 }  // namespace
 
 Rgb calcLegendColor(double value, double vmin, double vmax) {
-#ifdef SAIL_HAVE_PLUGIN_COLORMAP
-  const auto c = calcDisplacementColor(value, vmin, vmax);
+  const Eigen::Vector3d c = calcDisplacementColor(value, vmin, vmax);
   return {c[0], c[1], c[2]};
-#else
-  // Diverging blue (vmin) - near white (middle) - red (vmax), piecewise linear in
-  // perceptually spaced stops (after Moreland's cool-warm map).
-  static const Rgb stops[5] = {{0.23, 0.30, 0.75},
-                               {0.55, 0.69, 1.00},
-                               {0.87, 0.87, 0.87},
-                               {0.96, 0.60, 0.48},
-                               {0.71, 0.02, 0.15}};
-  double t = vmax > vmin ? (value - vmin) / (vmax - vmin) : 0.5;
-  t = std::clamp(std::isfinite(t) ? t : 0.5, 0.0, 1.0) * 4.0;
-  const int i = std::min(3, static_cast<int>(t));
-  const double f = t - i;
-  return {stops[i][0] + f * (stops[i + 1][0] - stops[i][0]),
-          stops[i][1] + f * (stops[i + 1][1] - stops[i][1]),
-          stops[i][2] + f * (stops[i + 1][2] - stops[i][2])};
-#endif
 }
 
 std::array<int, 2> measureText(const std::string& text, int scale) {

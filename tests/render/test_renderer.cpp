@@ -429,7 +429,23 @@ TEST(Renderer, OverlayCaptionAndLegendDrawInTheirCorners) {
   // The bar's top is the vmax colour and its bottom the vmin colour of the colormap.
   const sail::Rgb top = sail::calcLegendColor(2.0, -0.5, 2.0);
   const sail::Rgb bottom = sail::calcLegendColor(-0.5, -0.5, 2.0);
-  EXPECT_NE(top, bottom);
+  ASSERT_NE(top, bottom);
+  auto firstRowOf = [&](const sail::Rgb& c, bool fromTop) {
+    for (int i = 0; i < legendImage.height; ++i) {
+      const int y = fromTop ? i : legendImage.height - 1 - i;
+      for (int x = 480; x < legendImage.width; ++x) {
+        const auto* p = legendImage.pixel(x, y);
+        if (p[0] == std::lround(255 * c[0]) && p[1] == std::lround(255 * c[1]) &&
+            p[2] == std::lround(255 * c[2]))
+          return y;
+      }
+    }
+    return -1;
+  };
+  const int topRow = firstRowOf(top, true), bottomRow = firstRowOf(bottom, false);
+  ASSERT_GE(topRow, 0);
+  ASSERT_GE(bottomRow, 0);
+  EXPECT_GT(bottomRow - topRow, 100);  // the bar is 45 % of 360 px tall
   lg.legend->vmin = 3.0;
   EXPECT_THROW(r.render(t.system, t.state, cam, lg), std::invalid_argument);
 }

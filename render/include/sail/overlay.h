@@ -21,8 +21,8 @@ using Rgb = std::array<double, 3>;
 using Colormap = std::function<Rgb(double value, double vmin, double vmax)>;
 
 /// The legend colormap used when none is given: sail::calcDisplacementColor of
-/// simbody_sail/include/sail/colormap.h when that header is available at build time, else
-/// a blue-white-red diverging map of the same shape (see docs/render.md).
+/// simbody_sail/include/sail/colormap.h (12 viridis bands), the map the sail's decorations
+/// use, so legend and membrane colours agree.
 Rgb calcLegendColor(double value, double vmin, double vmax);
 
 /// A vertical colour bar at the right edge of the frame.
