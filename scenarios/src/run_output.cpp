@@ -95,7 +95,7 @@ void ProgressBar::print(double t, bool force) {
   std::ostringstream line;
   line << label_ << " [" << std::string(filled, '#') << std::string(kWidth - filled, '.') << "] "
        << std::setw(3) << static_cast<int>(std::round(100 * frac)) << "%  t = " << std::fixed
-       << std::setprecision(0) << t << " / " << total_ << " s  "
+       << std::setprecision(total_ < 100 ? 1 : 0) << t << " / " << total_ << " s  "
        << std::setprecision(0) << (wall > 0 ? t / wall : 0.0) << " sim-s/s";
   std::cerr << (tty_ ? "\r" : "") << line.str() << (tty_ ? "" : "\n") << std::flush;
 }
@@ -144,7 +144,7 @@ std::string panel(const std::string& csv, const std::string& title, const std::s
 
 std::string header(int rows, int cols, int w, int h, const std::string& title) {
   std::ostringstream s;
-  s << "set terminal pngcairo size " << w << "," << h << " font 'Sans,9'\n"
+  s << "set terminal pngcairo noenhanced size " << w << "," << h << " font 'Sans,9'\n"
     << "set output outfile\nset datafile separator ','\nset datafile commentschars '#'\n"
     << "set datafile columnheaders\nset grid\nset key top right font 'Sans,8'\n"
     << "set xlabel 'time [s]'\nset multiplot layout " << rows << "," << cols << " title '"

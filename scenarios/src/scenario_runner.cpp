@@ -1,10 +1,12 @@
 #include "sail/scenario_runner.h"
 
-#include "sail/controller_handler.h"
 #include "sail/control.h"
+#include "sail/controllers.h"
+#include "sail/frame_reporter.h"
 #include "sail/flexible_sail.h"
 #include "sail/modal_model.h"
 #include "sail/run_output.h"
+#include "sail/sail_view.h"
 #include "sail/state_history.h"
 
 #include <Simbody.h>
@@ -136,9 +138,8 @@ public:
   };
 
   Recorder(double interval, const FlexibleSail& sail, const Eigen::Vector4d& q_d,
-           const SimTK::MobilizedBody::Free& body, CsvSeries* csv, StateHistoryWriter* states,
-           std::vector<Sample>* samples)
-      : SimTK::PeriodicEventReporter(interval), sail_(sail), q_d_(q_d), body_(body), csv_(csv),
+           CsvSeries* csv, StateHistoryWriter* states, std::vector<Sample>* samples)
+      : SimTK::PeriodicEventReporter(interval), sail_(sail), q_d_(q_d), csv_(csv),
         states_(states), samples_(samples) {}
 
   void handleEvent(const SimTK::State& s) const override { record(s); }
@@ -174,27 +175,28 @@ public:
                o.rigidKinetic + o.modalKinetic + o.modalStrain};
     samples_->push_back(smp);
 
-    if (states_) {
-      StateRecord r;
-      r.time = s.getTime();
-      const SimTK::Vector& q = body_.getQAsVector(s);
-      const SimTK::Vector& u = body_.getUAsVector(s);
-      for (int i = 0; i < 7; ++i) r.q[i] = q[i];
-      for (int i = 0; i < 6; ++i) r.u[i] = u[i];
-      r.eta = sail_.getEta(s);
-      r.etaDot = sail_.getEtaDot(s);
-      r.alpha = o.alpha;
-      states_->append(r);
-    }
+    if (states_) states_->append(captureStateRecord(sail_, s));
   }
 
 private:
   const FlexibleSail& sail_;
   Eigen::Vector4d q_d_;
-  const SimTK::MobilizedBody::Free& body_;
   CsvSeries* csv_;
   StateHistoryWriter* states_;
   std::vector<Sample>* samples_;  // owned by the run, outlives the System
+};
+
+// The controller, plus the peak vane rate over every update (the log would keep them all).
+class RecordingController : public CollocatedController {
+public:
+  RecordingController(const FlexibleSail& sail, const ControllerOptions& options, double* peak)
+      : CollocatedController(sail, options), peak_(peak) {}
+  void handleEvent(SimTK::State& state, SimTK::Real accuracy, bool& terminate) const override {
+    CollocatedController::handleEvent(state, accuracy, terminate);
+    *peak_ = std::max(*peak_, getLastUpdate().maxVaneRate);
+  }
+private:
+  double* peak_;  // owned by the run
 };
 
 void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::string& modelFile) {
@@ -256,6 +258,7 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
   std::unique_ptr<CsvSeries> csv;
   std::unique_ptr<StateHistoryWriter> states;
   std::vector<Recorder::Sample> samples;
+  double peakVaneRate = 0;  // [rad/s]
   try {
     if (c.modes > fileModel.numModes())
       throw std::invalid_argument(c.sourceFile + ": key 'model.modes': value " +
@@ -284,18 +287,39 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
     gains.kV = c.kV;
     r.kV = gains.effectiveKv(fileModel->boom_length);
     if (controller != "none") {
-      ControllerHandlerOptions ho;
-      ho.type = parseControllerType(controller);
-      ho.gains = gains;
-      ho.rate = c.controlRateHz;
-      ho.q_IB_desired = q_d;
-      ho.allocation.w1 = c.w1;
-      ho.allocation.w2 = c.w2;
-      ho.allocation.slewRateLimit = c.slewRateLimit;
-      ho.allocation.lagTimeConstant = c.lagTimeConstant;
-      ho.useEstimator = c.estimator;
-      ho.estimator.cutoffFrequency = c.estimatorCutoffHz;
-      system.addEventHandler(new ControllerHandler(sail, ho));
+      ControllerOptions co;
+      co.type = parseControllerType(controller);
+      co.gains = gains;
+      co.rate = c.controlRateHz;
+      co.q_IB_desired = q_d;
+      co.allocation.w1 = c.w1;
+      co.allocation.w2 = c.w2;
+      co.allocation.slewRateLimit = c.slewRateLimit;
+      co.allocation.lagTimeConstant = c.lagTimeConstant;
+      co.exactTrajectoryVelocity = !c.estimator;
+      co.estimator.cutoffFrequency = c.estimatorCutoffHz;
+      system.addEventHandler(new RecordingController(sail, co, &peakVaneRate));
+    }
+    if (c.frames) {
+      Camera cam = Camera::makeSailView(calcSailSide(fileModel),
+                                        c.camera == "body" ? Camera::Mode::FollowBody
+                                                           : Camera::Mode::TrackBody,
+                                        body.getMobilizedBodyIndex());
+      cam.setImageSize(c.frameWidth, c.frameHeight);
+      auto* frames = new FrameReporter(system, c.frameInterval, outDir + "/frames", cam);
+      const std::string name = c.name;
+      frames->setOverlayFunction([&sail, controller, name](const SimTK::State& st) {
+        Overlay ov;
+        const SailOutputs o = sail.calcOutputs(st);
+        std::ostringstream l1, l2;
+        l1 << std::fixed << std::setprecision(0) << "t = " << st.getTime() << " s   " << name
+           << " / " << controller;
+        l2 << std::fixed << std::setprecision(1) << "Euler x1-x2-x3 = (" << o.euler123[0] * kRadToDeg
+           << ", " << o.euler123[1] * kRadToDeg << ", " << o.euler123[2] * kRadToDeg << ") deg";
+        ov.caption = {l1.str(), l2.str()};
+        return ov;
+      });
+      system.addEventReporter(frames);
     }
 
     csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader(),
@@ -308,21 +332,19 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
       info.scenario = c.name;
       states = std::make_unique<StateHistoryWriter>(outDir + "/states.h5", info);
     }
-    auto* rec = new Recorder(c.outputInterval, sail, q_d, body, csv.get(), states.get(), &samples);
+    auto* rec = new Recorder(c.outputInterval, sail, q_d, csv.get(), states.get(), &samples);
     system.addEventReporter(rec);
 
     SimTK::State s = system.realizeTopology();
-    body.setQToFitRotation(s, SimTK::Rotation(SimTK::BodyRotationSequence, c.initialEuler[0],
-                                              SimTK::XAxis, c.initialEuler[1], SimTK::YAxis,
-                                              c.initialEuler[2], SimTK::ZAxis));
+    const SimTK::Rotation R_IB(SimTK::BodyRotationSequence, c.initialEuler[0], SimTK::XAxis,
+                               c.initialEuler[1], SimTK::YAxis, c.initialEuler[2], SimTK::ZAxis);
+    body.setQToFitRotation(s, R_IB);
     body.setUToFitAngularVelocity(
-        s, body.getBodyRotation(s) * SimTK::Vec3(c.initialRate_B[0], c.initialRate_B[1],
-                                                 c.initialRate_B[2]));
+        s, R_IB * SimTK::Vec3(c.initialRate_B[0], c.initialRate_B[1], c.initialRate_B[2]));
     std::unique_ptr<SimTK::Integrator> integ(makeIntegrator(c.integrator, system));
     integ->setAccuracy(c.accuracy);
     SimTK::TimeStepper ts(system, *integ);
-    ts.initialize(s);
-    rec->record(integ->getState());
+    ts.initialize(s);  // the reporters and the controller also fire at t = 0
 
     ProgressBar bar("  " + controller, c.duration);
     const double chunk = std::max(c.outputInterval, std::min(50.0, c.duration / 200.0));
@@ -350,6 +372,7 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
   // Publish what exists, whatever happened.
   try {
     fillMetrics(r, samples);
+    r.peakVaneRateDegS = peakVaneRate * kRadToDeg;
     if (!samples.empty()) r.simTime = std::max(r.simTime, samples.back().t);
     if (csv) csv->publish();
     if (states) states->close();

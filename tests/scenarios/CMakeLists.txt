@@ -1,3 +1,19 @@
 # Tests of scenarios/: one file per unit (see tests/CMakeLists.txt for sail_add_test).
 sail_add_test(NAME test_scenario_config SOURCES test_scenario_config.cpp test_run_output.cpp
   DEPS sail::scenario_config LABELS unit)
+
+# End-to-end runs need the real paper sail: the fixture exports it with 30 modes.
+add_test(NAME scenarios.export_model
+  COMMAND fem_export --sail ${PROJECT_SOURCE_DIR}/fem_export/sails/paper_150m.yaml --modes 30
+          --out ${PROJECT_BINARY_DIR}/tests/scenario_paper_30.h5)
+set_tests_properties(scenarios.export_model PROPERTIES FIXTURES_SETUP scenario_model
+                     LABELS integration)
+add_executable(test_scenario_run test_scenario_run.cpp)
+target_link_libraries(test_scenario_run PRIVATE sail::scenarios sail::modal_model sail::render
+                      nlohmann_json::nlohmann_json GTest::gtest_main sail_warnings)
+target_compile_definitions(test_scenario_run PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(test_scenario_run sail_run fem_export)
+set_target_properties(test_scenario_run PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+add_test(NAME scenarios.run COMMAND test_scenario_run WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+set_tests_properties(scenarios.run PROPERTIES FIXTURES_REQUIRED scenario_model
+                     LABELS integration TIMEOUT 600)

@@ -1,0 +1,220 @@
+// End-to-end scenario runs on the real paper sail (model exported by the ctest fixture
+// scenarios.export_model): outputs complete and parseable, overrides, the first control
+// interval against a hand calculation, and an interrupted run.
+#include "sail/modal_model.h"
+#include "sail/scenario_config.h"
+#include "sail/scenario_runner.h"
+#include "sail/state_history.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kModel = std::string(SAIL_BINARY_DIR) + "/tests/scenario_paper_30.h5";
+
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  int col(const std::string& name) const {
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+};
+
+Csv readCsv(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in) << path;
+  Csv csv;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream ss(line);
+    std::string cell;
+    std::vector<std::string> cells;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    if (csv.header.empty()) {
+      csv.header = cells;
+      continue;
+    }
+    EXPECT_EQ(cells.size(), csv.header.size()) << path << ": ragged row " << line;
+    std::vector<double> row;
+    for (const auto& c : cells) {
+      size_t used = 0;
+      row.push_back(std::stod(c, &used));
+      EXPECT_EQ(used, c.size()) << "not a number: " << c;
+    }
+    csv.rows.push_back(row);
+  }
+  return csv;
+}
+
+nlohmann::json readJson(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in) << path;
+  return nlohmann::json::parse(in);
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::path(SAIL_BINARY_DIR) / "tests" / "scenario_runs" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string scenarioText(const std::string& extra) {
+  return "name: test\nmodel: {file: " + kModel + ", modes: 30}\n" + extra;
+}
+
+}  // namespace
+
+TEST(ScenarioRun, OutputsAreCompleteAndParseable) {
+  const fs::path out = scratch("complete");
+  const auto c = sail::parseScenario(
+      scenarioText("controllers: [attitude, av2]\nsimulation: {duration_s: 20}\n"
+                   "output: {interval_s: 0.5, plots: false}\n"),
+      "complete.yaml", ".");
+  const auto results = sail::runScenario(c, out.string());
+  ASSERT_EQ(results.size(), 2u);
+  for (const auto& r : results) {
+    SCOPED_TRACE(r.controller);
+    EXPECT_EQ(r.status, "completed") << r.reason;
+    const fs::path dir = out / r.controller;
+    const Csv csv = readCsv((dir / "timeseries.csv").string());
+    ASSERT_EQ(csv.rows.size(), 41u);  // t = 0, 0.5, ..., 20
+    EXPECT_NEAR(csv.rows.back()[0], 20.0, 1e-9);
+    EXPECT_FALSE(fs::exists(dir / "timeseries.csv.partial"));
+    for (const char* name : {"alpha1_v1_deg", "alpha2_v4_deg", "hub_vel_e3_m_s", "hub_disp_e1_m",
+                             "omega1_deg_s", "euler3_deg", "b1_vel_e3_m_s", "b1_disp_e3_m",
+                             "s1_vel_e3_m_s", "s1_disp_e3_m", "z_cmd8_N", "z_ach8_N",
+                             "E_strain_J", "att_error_deg"})
+      csv.col(name);
+    const auto j = readJson((dir / "summary.json").string());
+    for (const char* key : {"controller", "modes", "sim_time_s", "wall_time_s",
+                            "final_attitude_error_deg", "settling_time_s", "peak_vane_rate_deg_s",
+                            "residual_vibration", "energy_drift_rel", "status"})
+      EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_EQ(j["controller"], r.controller);
+    EXPECT_EQ(j["modes"], 30);
+    EXPECT_DOUBLE_EQ(j["sim_time_s"].get<double>(), 20.0);
+    EXPECT_TRUE(j["residual_vibration"].contains("b1_tip_velocity_rms_m_s"));
+    EXPECT_TRUE(j["residual_vibration"].contains("s1_velocity_rms_m_s"));
+    // The principal error in the file equals the one recomputed from the Euler columns' end.
+    EXPECT_NEAR(j["final_attitude_error_deg"].get<double>(),
+                csv.rows.back()[csv.col("att_error_deg")], 1e-6);
+    // The vanes moved (the controller acted) and the peak rate is positive.
+    EXPECT_GT(j["peak_vane_rate_deg_s"].get<double>(), 0.0);
+    const sail::StateHistory h = sail::readStateHistory((dir / "states.h5").string());
+    EXPECT_EQ(h.numRows(), 41);
+    EXPECT_EQ(h.info.modes, 30);
+    EXPECT_EQ(h.info.controller, r.controller);
+    // states.h5 and the CSV agree on the vane angles.
+    EXPECT_NEAR(h.alpha(40, 0) * 180 / M_PI, csv.rows[40][csv.col("alpha1_v1_deg")], 1e-6);
+  }
+}
+
+// The first hold interval: from rest at the start attitude, the body's angular acceleration is
+// J^-1 T with T the torque of the vane forces (and membrane SRP) about the CM. Recompute T by
+// hand from the vane angles the run recorded, the ideal-reflector formula of DESIGN.md s. 6,
+// the boom-tip positions and K frames, and compare with omega(dt)/dt of the simulation.
+TEST(ScenarioRun, FirstControlIntervalMatchesHandCalculation) {
+  const fs::path out = scratch("first_interval");
+  // Sample at mid-period: the t = 0 row may precede the controller's first update, while the
+  // row at t = 0.05 s shows the angles held over the whole first period [0, 0.1) s.
+  const double dt = 0.05;
+  const auto c = sail::parseScenario(
+      scenarioText("controllers: [attitude]\nsimulation: {duration_s: 0.05, accuracy: 1.0e-10}\n"
+                   "output: {interval_s: 0.05, plots: false, states: false}\n"),
+      "first.yaml", ".");
+  const auto results = sail::runScenario(c, out.string());
+  ASSERT_EQ(results.at(0).status, "completed") << results.at(0).reason;
+  const Csv csv = readCsv((out / "attitude" / "timeseries.csv").string());
+  ASSERT_EQ(csv.rows.size(), 2u);
+  const auto& r1 = csv.rows[1];
+
+  const sail::ModalModel model = sail::readModalModel(kModel);
+  const double P = 4.56e-6, Av = model->vane_area;
+  const Eigen::Vector3d s_B(0, 0, 1);  // Sun along the initial normal, body not yet turned
+  Eigen::Vector3d T_B = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 4; ++i) {
+    const double a1 = r1[csv.col("alpha1_v" + std::to_string(i + 1) + "_deg")] * M_PI / 180;
+    const double a2 = r1[csv.col("alpha2_v" + std::to_string(i + 1) + "_deg")] * M_PI / 180;
+    // K_i: x outward along boom i, z = B z, y = z x x (DESIGN.md section 3).
+    const double ang = M_PI / 2 * i;
+    const Eigen::Vector3d x(std::cos(ang), std::sin(ang), 0), z(0, 0, 1);
+    Eigen::Matrix3d R_BK;
+    R_BK << x, z.cross(x), z;
+    const Eigen::Vector3d n_K(std::sin(a2), -std::sin(a1) * std::cos(a2), std::cos(a1) * std::cos(a2));
+    const Eigen::Vector3d s_K = R_BK.transpose() * s_B;
+    const double sn = s_K.dot(n_K);
+    const Eigen::Vector3d f_B = R_BK * (-2 * P * Av * sn * std::abs(sn) * n_K);
+    T_B += Eigen::Vector3d(model->p_tip_B.row(i).transpose()).cross(f_B);
+  }
+  // Membrane SRP (linear model t = -P (s.n) n, n = B z): torque = first moment x t.
+  T_B += model->area_first_moment.cross(Eigen::Vector3d(0, 0, -P));
+  const Eigen::Vector3d wdot = model->inertia.ldlt().solve(T_B);
+  ASSERT_GT(wdot.norm(), 1e-9);  // the controller does push
+  for (int k = 0; k < 3; ++k) {
+    const double w1 = r1[csv.col("omega" + std::to_string(k + 1) + "_deg_s")] * M_PI / 180;
+    // Constant torque over the interval; gyroscopic terms are O(w^2) ~ 1e-14 here.
+    EXPECT_NEAR(w1 / dt, wdot[k], 1e-6 * wdot.norm() + 1e-15) << "axis " << k + 1;
+  }
+}
+
+TEST(ScenarioRun, OverridesReachTheRun) {
+  const fs::path out = scratch("overrides");
+  const fs::path file = out / "s.yaml";
+  std::ofstream(file) << scenarioText("controllers: [av1]\noutput: {plots: false}\n");
+  const std::string cmd = std::string(SAIL_BINARY_DIR) + "/bin/sail_run " + file.string() +
+                          " --out " + (out / "run").string() +
+                          " --duration 3 --set output.interval_s=0.25 --set gains.k=2 > " +
+                          (out / "log.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const auto j = readJson((out / "run" / "av1" / "summary.json").string());
+  EXPECT_DOUBLE_EQ(j["sim_time_s"].get<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(j["gains"]["k_N_m"].get<double>(), 2.0);
+  EXPECT_EQ(readCsv((out / "run" / "av1" / "timeseries.csv").string()).rows.size(), 13u);
+  // A bad override is refused before anything runs, with exit code 2.
+  const std::string bad = std::string(SAIL_BINARY_DIR) + "/bin/sail_run " + file.string() +
+                          " --out " + (out / "bad").string() + " --set gains.kk=1 > /dev/null 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
+  EXPECT_FALSE(fs::exists(out / "bad"));
+}
+
+TEST(ScenarioRun, InterruptedRunLeavesValidFiles) {
+  const fs::path out = scratch("interrupt");
+  const fs::path file = out / "s.yaml";
+  std::ofstream(file) << scenarioText(
+      "controllers: [attitude, av1]\nsimulation: {duration_s: 1.0e6}\noutput: {plots: false}\n");
+  // SIGINT after 4 s of wall time, in the middle of the first (endless) run.
+  const std::string cmd = "timeout --preserve-status --signal=INT 4 " + std::string(SAIL_BINARY_DIR) +
+                          "/bin/sail_run " + file.string() + " --out " + (out / "run").string() +
+                          " > " + (out / "log.txt").string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 1);  // not completed
+  const fs::path dir = out / "run" / "attitude";
+  const auto j = readJson((dir / "summary.json").string());
+  EXPECT_EQ(j["status"], "interrupted");
+  EXPECT_TRUE(j.contains("reason"));
+  const Csv csv = readCsv((dir / "timeseries.csv").string());
+  EXPECT_GT(csv.rows.size(), 2u);
+  EXPECT_FALSE(fs::exists(dir / "timeseries.csv.partial"));
+  EXPECT_NEAR(j["sim_time_s"].get<double>(), csv.rows.back()[0], 1e-9);
+  const sail::StateHistory h = sail::readStateHistory((dir / "states.h5").string());
+  EXPECT_GT(h.numRows(), 0);
+  EXPECT_FALSE(fs::exists(out / "run" / "av1"));  // the remaining run did not start
+}
