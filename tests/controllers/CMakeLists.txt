@@ -13,3 +13,8 @@ if(TARGET sail_controllers)
   sail_add_test(NAME test_controller_handler SOURCES test_controller_handler.cpp
     DEPS sail::controllers LABELS unit)
 endif()
+sail_add_test(NAME test_controllers_real_model SOURCES test_controllers_real_model.cpp
+  DEPS sail::control sail::modal_model LABELS integration)
+if(TARGET fem_export)
+  add_dependencies(test_controllers_real_model fem_export)
+endif()
