@@ -1,12 +1,12 @@
 // Google Benchmark of the vane allocation (warm and cold) and of one controller update.
-#include "sail/control.h"
-#include "sail/vane_allocation.h"
-
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <random>
 #include <vector>
+
+#include "sail/control.h"
+#include "sail/vane_allocation.h"
 
 namespace {
 
@@ -80,8 +80,8 @@ BENCHMARK(BM_VaneSolveCold);
 // One full controller update without Simbody: sensors, law, 4-vane allocation (N = 20).
 void BM_ControllerUpdatePure(benchmark::State& state) {
   const int N = static_cast<int>(state.range(0));
-  sail::ControlModel m = sail::ControlModel::fromConventions(150 / std::sqrt(2.0), 390.5376,
-                                                             Eigen::Vector3d(196253.5, 196253.5, 390514.9).asDiagonal());
+  sail::ControlModel m = sail::ControlModel::fromConventions(
+      150 / std::sqrt(2.0), 390.5376, Eigen::Vector3d(196253.5, 196253.5, 390514.9).asDiagonal());
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g;
   m.omega = Eigen::VectorXd::LinSpaced(N, 0.06, 1.0);
@@ -91,7 +91,8 @@ void BM_ControllerUpdatePure(benchmark::State& state) {
   m.S_Theta = Eigen::MatrixXd::NullaryExpr(3, N, [&] { return 1e-4 * g(rng); });
   sail::Allocator alloc;
   sail::SensorInput in;
-  in.q_IB_desired = sail::calcQuaternionFromEuler123(Eigen::Vector3d(M_PI / 3, -M_PI / 3, -M_PI / 4));
+  in.q_IB_desired =
+      sail::calcQuaternionFromEuler123(Eigen::Vector3d(M_PI / 3, -M_PI / 3, -M_PI / 4));
   in.eta = Eigen::VectorXd::Constant(N, 1e-3);
   in.etaDot = Eigen::VectorXd::Constant(N, 1e-4);
   in.w_IB_B = Eigen::Vector3d(1e-4, -2e-4, 5e-5);
@@ -99,11 +100,14 @@ void BM_ControllerUpdatePure(benchmark::State& state) {
   Eigen::Matrix<double, 8, 1> alpha = Eigen::Matrix<double, 8, 1>::Zero();
   long k = 0;
   for (auto _ : state) {
-    in.q_IB = sail::calcQuaternionFromEuler123(Eigen::Vector3d(1e-4 * static_cast<double>(k), 0, 0));
+    in.q_IB =
+        sail::calcQuaternionFromEuler123(Eigen::Vector3d(1e-4 * static_cast<double>(k), 0, 0));
     ++k;
     const sail::Measurements meas = sail::calcMeasurements(m, in);
-    const sail::Vector8d z = sail::calcControlLaw(sail::ControllerType::Av2, m, gains, meas, in.v_IB_B);
-    const sail::AllocationResult r = alloc.allocate(Eigen::Vector3d(0.1, 0.2, 0.97).normalized(), z, alpha, 0.1);
+    const sail::Vector8d z =
+        sail::calcControlLaw(sail::ControllerType::Av2, m, gains, meas, in.v_IB_B);
+    const sail::AllocationResult r =
+        alloc.allocate(Eigen::Vector3d(0.1, 0.2, 0.97).normalized(), z, alpha, 0.1);
     alpha = r.alpha;
     benchmark::DoNotOptimize(alpha);
   }

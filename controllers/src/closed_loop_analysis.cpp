@@ -1,7 +1,6 @@
 #include "sail/closed_loop_analysis.h"
 
 #include <Eigen/Dense>
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -105,9 +104,12 @@ LinearFeedback probeLinearFeedback(ControllerType type, const ControlModel& mode
     }
     f.Kp.col(j) = -(zp - zm) / (2.0 * h);
     SensorInput in = zeroInput();
-    if (j < 3) in.v_IB_B[j] = 1.0;
-    else if (j < 6) in.w_IB_B[j - 3] = 1.0;
-    else in.etaDot[j - 6] = 1.0;
+    if (j < 3)
+      in.v_IB_B[j] = 1.0;
+    else if (j < 6)
+      in.w_IB_B[j - 3] = 1.0;
+    else
+      in.etaDot[j - 6] = 1.0;
     f.Kd.col(j) = -evalLaw(in);
   }
   return f;
@@ -201,19 +203,21 @@ ClosedLoopAnalysis analyzeClosedLoop(ControllerType type, const ControlModel& mo
 
   const SecondOrderSystem& s = a.modal;
   a.eigenvalues = calcQuadraticEigenvalues(s.M, s.D, s.K);
-  a.eigenvaluesAttitudeElastic = calcQuadraticEigenvalues(
-      s.M.bottomRightCorner(nae, nae), s.D.bottomRightCorner(nae, nae), s.K.bottomRightCorner(nae, nae));
+  a.eigenvaluesAttitudeElastic =
+      calcQuadraticEigenvalues(s.M.bottomRightCorner(nae, nae), s.D.bottomRightCorner(nae, nae),
+                               s.K.bottomRightCorner(nae, nae));
   a.eigenvaluesTrajectory = calcQuadraticEigenvalues(
       s.M.topLeftCorner(3, 3), s.D.topLeftCorner(3, 3), s.K.topLeftCorner(3, 3));
   a.maxRealAll = maxReal(a.eigenvalues);
   a.maxRealAttitudeElastic = maxReal(a.eigenvaluesAttitudeElastic);
   a.maxRealTrajectory = maxReal(a.eigenvaluesTrajectory);
-  a.trajectoryFeedbackNorm = std::max({maxAbs(s.D.bottomLeftCorner(nae, 3)),
-                                       maxAbs(s.K.bottomLeftCorner(nae, 3)),
-                                       maxAbs(s.M.bottomLeftCorner(nae, 3))});
+  a.trajectoryFeedbackNorm =
+      std::max({maxAbs(s.D.bottomLeftCorner(nae, 3)), maxAbs(s.K.bottomLeftCorner(nae, 3)),
+                maxAbs(s.M.bottomLeftCorner(nae, 3))});
 
   const Eigen::MatrixXd Dae = s.D.bottomRightCorner(nae, nae);
-  const Eigen::VectorXd eD = symEigenvalues(Dae), eK = symEigenvalues(s.K.bottomRightCorner(nae, nae));
+  const Eigen::VectorXd eD = symEigenvalues(Dae),
+                        eK = symEigenvalues(s.K.bottomRightCorner(nae, nae));
   const Eigen::VectorXd eDall = symEigenvalues(s.D);
   a.dampingSymMinEig = eD.minCoeff();
   a.dampingSymMaxEig = eD.maxCoeff();

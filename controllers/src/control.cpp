@@ -2,7 +2,6 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -17,8 +16,7 @@ std::string describeSize(Eigen::Index rows, Eigen::Index cols) {
   return os.str();
 }
 
-void requireSize(const char* what, const Eigen::MatrixXd& m, Eigen::Index rows,
-                 Eigen::Index cols) {
+void requireSize(const char* what, const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols) {
   if (m.rows() != rows || m.cols() != cols) {
     throw std::invalid_argument(std::string("ControlModel: ") + what + " is " +
                                 describeSize(m.rows(), m.cols()) + ", expected " +
@@ -71,9 +69,9 @@ Eigen::Matrix3d calcRotationFromQuaternion(const Eigen::Vector4d& qIn) {
   const Eigen::Vector4d q = qIn / qIn.norm();
   const double w = q[0], x = q[1], y = q[2], z = q[3];
   Eigen::Matrix3d R;
-  R << 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-      2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-      2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y);
+  R << 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y), 2 * (x * y + w * z),
+      1 - 2 * (x * x + z * z), 2 * (y * z - w * x), 2 * (x * z - w * y), 2 * (y * z + w * x),
+      1 - 2 * (x * x + y * y);
   return R;
 }
 
@@ -163,7 +161,8 @@ ControlModel ControlModel::fromConventions(double boomLength, double mass,
 
 void ControlModel::validate() const {
   if (!(mass > 0) || !std::isfinite(mass))
-    throw std::invalid_argument("ControlModel: mass = " + std::to_string(mass) + " kg, must be > 0");
+    throw std::invalid_argument("ControlModel: mass = " + std::to_string(mass) +
+                                " kg, must be > 0");
   if (!(boomLength > 0) || !std::isfinite(boomLength)) {
     throw std::invalid_argument("ControlModel: boomLength = " + std::to_string(boomLength) +
                                 " m, must be > 0");
@@ -201,13 +200,13 @@ Measurements calcMeasurements(const ControlModel& model, const SensorInput& in) 
   Measurements m;
   m.Ry = 2.0 * qe.tail<3>() + model.R * yElastic;
   m.Ry_dot = in.w_IB_B + model.R * yDotElastic;
-  m.y_dot = model.B_U.transpose() * in.v_IB_B + model.B_Theta.transpose() * in.w_IB_B +
-            yDotElastic;
+  m.y_dot = model.B_U.transpose() * in.v_IB_B + model.B_Theta.transpose() * in.w_IB_B + yDotElastic;
   m.v_hub_B = in.v_IB_B + model.S_U * in.etaDot;
   return m;
 }
 
-SensorNoise::SensorNoise(const SensorNoiseOptions& options) : options_(options), rng_(options.seed) {
+SensorNoise::SensorNoise(const SensorNoiseOptions& options)
+    : options_(options), rng_(options.seed) {
   const double sigmas[4] = {options.attitudeSigma, options.rateSigma, options.tipVelocitySigma,
                             options.hubVelocitySigma};
   const char* names[4] = {"attitudeSigma", "rateSigma", "tipVelocitySigma", "hubVelocitySigma"};
@@ -234,9 +233,12 @@ void SensorNoise::apply(Measurements& m) {
 
 std::string toString(ControllerType type) {
   switch (type) {
-    case ControllerType::Attitude: return "attitude";
-    case ControllerType::Av1: return "av1";
-    case ControllerType::Av2: return "av2";
+    case ControllerType::Attitude:
+      return "attitude";
+    case ControllerType::Av1:
+      return "av1";
+    case ControllerType::Av2:
+      return "av2";
   }
   return "?";
 }
@@ -245,8 +247,7 @@ ControllerType parseControllerType(const std::string& name) {
   if (name == "attitude") return ControllerType::Attitude;
   if (name == "av1") return ControllerType::Av1;
   if (name == "av2") return ControllerType::Av2;
-  throw std::invalid_argument("controller name '" + name +
-                              "' is not one of: attitude, av1, av2");
+  throw std::invalid_argument("controller name '" + name + "' is not one of: attitude, av1, av2");
 }
 
 double Gains::effectiveKv(double boomLength) const {
@@ -283,9 +284,12 @@ Vector8d calcAv2Law(const ControlModel& model, const Gains& gains, const Measure
 Vector8d calcControlLaw(ControllerType type, const ControlModel& model, const Gains& gains,
                         const Measurements& m, const Eigen::Vector3d& v_traj_B) {
   switch (type) {
-    case ControllerType::Attitude: return calcAttitudeLaw(model, gains, m);
-    case ControllerType::Av1: return calcAv1Law(model, gains, m);
-    case ControllerType::Av2: return calcAv2Law(model, gains, m, v_traj_B);
+    case ControllerType::Attitude:
+      return calcAttitudeLaw(model, gains, m);
+    case ControllerType::Av1:
+      return calcAv1Law(model, gains, m);
+    case ControllerType::Av2:
+      return calcAv2Law(model, gains, m, v_traj_B);
   }
   throw std::invalid_argument("calcControlLaw: unknown controller type");
 }
@@ -313,15 +317,15 @@ void TrajectoryVelocityEstimator::reset(const Eigen::Vector3d& v_hub_I) {
 Eigen::Vector3d TrajectoryVelocityEstimator::update(double dt, const Eigen::Vector3d& F_prev_I,
                                                     const Eigen::Vector3d& v_hub_I) {
   if (!(dt >= 0) || !std::isfinite(dt)) {
-    throw std::invalid_argument("TrajectoryVelocityEstimator::update: dt = " +
-                                std::to_string(dt) + " s, must be >= 0");
+    throw std::invalid_argument("TrajectoryVelocityEstimator::update: dt = " + std::to_string(dt) +
+                                " s, must be >= 0");
   }
   // Eq. 38, second line: the held force integrates exactly over the interval.
   vaneIntegral_I_ += dt / mass_ * F_prev_I;
   // Exact discretisation of the first-order low-pass x' = w_c (u - x) for a held input.
   const double a = 1.0 - std::exp(-2.0 * M_PI * options_.cutoffFrequency * dt);
-  const Eigen::Vector3d u = options_.complementary ? Eigen::Vector3d(v_hub_I - vaneIntegral_I_)
-                                                   : v_hub_I;
+  const Eigen::Vector3d u =
+      options_.complementary ? Eigen::Vector3d(v_hub_I - vaneIntegral_I_) : v_hub_I;
   lowPass_I_ += a * (u - lowPass_I_);
   return getEstimate_I();
 }

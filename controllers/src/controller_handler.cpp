@@ -1,8 +1,8 @@
-#include "sail/controllers.h"
-
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+
+#include "sail/controllers.h"
 
 namespace sail {
 
@@ -14,7 +14,8 @@ void ControllerOptions::validate() const {
   }
   const double n = q_IB_desired.norm();
   if (!(n > 0) || !std::isfinite(n))
-    throw std::invalid_argument("ControllerOptions: q_IB_desired must be a nonzero finite quaternion");
+    throw std::invalid_argument(
+        "ControllerOptions: q_IB_desired must be a nonzero finite quaternion");
   if (!(estimator.cutoffFrequency > 0) || !std::isfinite(estimator.cutoffFrequency)) {
     throw std::invalid_argument("ControllerOptions: estimator.cutoffFrequency = " +
                                 std::to_string(estimator.cutoffFrequency) + " Hz, must be > 0");
@@ -51,7 +52,8 @@ struct CollocatedController::Scratch {
   Eigen::Vector3d netVaneForceAfter_I = Eigen::Vector3d::Zero();  // at the last update
 };
 
-CollocatedController::CollocatedController(const FlexibleSail& sail, const ControllerOptions& options)
+CollocatedController::CollocatedController(const FlexibleSail& sail,
+                                           const ControllerOptions& options)
     : SimTK::PeriodicEventHandler(1.0 / checked(options).rate),
       sail_(sail),
       options_(options),
@@ -70,7 +72,8 @@ void CollocatedController::reset() const {
   scratch_ = std::make_unique<Scratch>(options_, sail_, model_.mass);
 }
 
-void CollocatedController::handleEvent(SimTK::State& state, SimTK::Real, bool& shouldTerminate) const {
+void CollocatedController::handleEvent(SimTK::State& state, SimTK::Real,
+                                       bool& shouldTerminate) const {
   shouldTerminate = false;
   update(state);
 }

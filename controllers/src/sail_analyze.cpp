@@ -3,27 +3,27 @@
 //
 //   sail_analyze --model FILE.h5 [--modes N] --controller attitude|av1|av2 [--json]
 //                [--k K] [--kprime KP] [--kv KV] [--no-eigenvalues]
-#include "sail/closed_loop_analysis.h"
-#include "sail/modal_model.h"
-
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "sail/closed_loop_analysis.h"
+#include "sail/modal_model.h"
+
 namespace {
 
 [[noreturn]] void usage(const std::string& msg) {
-  std::cerr << "sail_analyze: " << msg << "\n"
-            << "usage: sail_analyze --model FILE.h5 [--modes N] --controller attitude|av1|av2 [--json]\n"
-            << "                    [--k K] [--kprime KP] [--kv KV] [--no-eigenvalues]\n"
-            << "  --modes N     elastic modes kept (default: all in the file)\n"
-            << "  --k, --kprime gains k [N m] and k' [N m s/rad] (defaults 5 and 2500)\n"
-            << "  --kv          tip-velocity gain of av1/av2 [N s/m] (default k'/(2 L_b^2))\n";
+  std::cerr
+      << "sail_analyze: " << msg << "\n"
+      << "usage: sail_analyze --model FILE.h5 [--modes N] --controller attitude|av1|av2 [--json]\n"
+      << "                    [--k K] [--kprime KP] [--kv KV] [--no-eigenvalues]\n"
+      << "  --modes N     elastic modes kept (default: all in the file)\n"
+      << "  --k, --kprime gains k [N m] and k' [N m s/rad] (defaults 5 and 2500)\n"
+      << "  --kv          tip-velocity gain of av1/av2 [N s/m] (default k'/(2 L_b^2))\n";
   std::exit(2);
 }
 
@@ -66,19 +66,28 @@ int main(int argc, char** argv) {
       if (i + 1 >= argc) usage(a + " needs a value");
       return argv[++i];
     };
-    if (a == "--help" || a == "-h") usage("help");
-    else if (a == "--model") modelFile = value();
-    else if (a == "--controller") controller = value();
+    if (a == "--help" || a == "-h")
+      usage("help");
+    else if (a == "--model")
+      modelFile = value();
+    else if (a == "--controller")
+      controller = value();
     else if (a == "--modes") {
       const double n = parseNumber(a, value());
       if (n != static_cast<int>(n) || n < 0) usage("--modes: expected an integer >= 0");
       modes = static_cast<int>(n);
-    } else if (a == "--json") json = true;
-    else if (a == "--no-eigenvalues") eigenvalues = false;
-    else if (a == "--k") gains.k = parseNumber(a, value());
-    else if (a == "--kprime") gains.kPrime = parseNumber(a, value());
-    else if (a == "--kv") gains.kV = parseNumber(a, value());
-    else usage("unknown option '" + a + "'");
+    } else if (a == "--json")
+      json = true;
+    else if (a == "--no-eigenvalues")
+      eigenvalues = false;
+    else if (a == "--k")
+      gains.k = parseNumber(a, value());
+    else if (a == "--kprime")
+      gains.kPrime = parseNumber(a, value());
+    else if (a == "--kv")
+      gains.kV = parseNumber(a, value());
+    else
+      usage("unknown option '" + a + "'");
   }
   if (modelFile.empty()) usage("--model FILE.h5 is required");
   if (controller.empty()) usage("--controller attitude|av1|av2 is required");
@@ -120,7 +129,8 @@ int main(int argc, char** argv) {
     } else {
       std::printf("closed-loop analysis: controller %s, %d modes, model %s\n",
                   sail::toString(type).c_str(), r.modes, modelFile.c_str());
-      std::printf("gains: k = %g N m, k' = %g N m s/rad, k_v = %g N s/m\n", gains.k, gains.kPrime, r.kV);
+      std::printf("gains: k = %g N m, k' = %g N m s/rad, k_v = %g N s/m\n", gains.k, gains.kPrime,
+                  r.kV);
       std::printf("%-44s %14s\n", "quantity", "value");
       auto row = [](const char* name, double v) { std::printf("%-44s %14.6e\n", name, v); };
       row("max real part, attitude+elastic [1/s]", r.maxRealAttitudeElastic);

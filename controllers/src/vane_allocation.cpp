@@ -1,14 +1,13 @@
 #include "sail/vane_allocation.h"
 
-#include "sail/control.h"
-
 #include <Eigen/Geometry>
-#include <nlopt.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <nlopt.hpp>
 #include <stdexcept>
 #include <vector>
+
+#include "sail/control.h"
 
 namespace sail {
 
@@ -68,7 +67,7 @@ Eigen::Vector3d calcIdealVaneForce_K(const Eigen::Vector3d& s_K, double alpha1, 
 // The objective works in units of the largest vane force F = 2 P A_v, so that the cost is
 // O(1) and NLopt's absolute tolerances mean the same thing for every vane size.
 class VaneAllocator::Impl {
-public:
+ public:
   explicit Impl(const VaneAllocationOptions& o)
       : opt(o), F(2.0 * o.pressure * o.vaneArea), local(parseLocalAlgorithm(o.localAlgorithm), 2) {
     const std::vector<double> lo{-kHalfPi, -kHalfPi}, hi{kHalfPi, kHalfPi};
@@ -82,7 +81,8 @@ public:
     for (int i = 0; i < g; ++i) gridAngle.push_back(-kHalfPi + 2.0 * kHalfPi * i / (g - 1));
     for (int i = 0; i < g; ++i)
       for (int j = 0; j < g; ++j)
-        gridNormal.emplace_back(std::sin(gridAngle[j]), -std::sin(gridAngle[i]) * std::cos(gridAngle[j]),
+        gridNormal.emplace_back(std::sin(gridAngle[j]),
+                                -std::sin(gridAngle[i]) * std::cos(gridAngle[j]),
                                 std::cos(gridAngle[i]) * std::cos(gridAngle[j]));
     gridCost.resize(gridNormal.size());
   }
@@ -130,7 +130,8 @@ public:
     const double ns = s_K.norm();
     if (!(ns > 0) || !std::isfinite(ns))
       throw std::invalid_argument("VaneAllocator: Sun vector has zero or non-finite length");
-    if (!f_c.allFinite()) throw std::invalid_argument("VaneAllocator: commanded force is not finite");
+    if (!f_c.allFinite())
+      throw std::invalid_argument("VaneAllocator: commanded force is not finite");
     s = s_K / ns;
     fc2 = f_c[0] / F;
     fc3 = f_c[1] / F;
@@ -190,11 +191,12 @@ public:
         if (isMin) minima.push_back(i * g + j);
       }
     }
-    const std::size_t k = std::min<std::size_t>(minima.size(), static_cast<std::size_t>(opt.fallbackStarts));
-    std::partial_sort(minima.begin(), minima.begin() + static_cast<long>(k), minima.end(),
-                      [this](int a, int b) {
-                        return gridCost[static_cast<std::size_t>(a)] < gridCost[static_cast<std::size_t>(b)];
-                      });
+    const std::size_t k =
+        std::min<std::size_t>(minima.size(), static_cast<std::size_t>(opt.fallbackStarts));
+    std::partial_sort(
+        minima.begin(), minima.begin() + static_cast<long>(k), minima.end(), [this](int a, int b) {
+          return gridCost[static_cast<std::size_t>(a)] < gridCost[static_cast<std::size_t>(b)];
+        });
     minima.resize(k);
     return minima;
   }
@@ -215,8 +217,9 @@ public:
         if (gridCost[static_cast<std::size_t>(idx)] >= Jbest + opt.gridMargin) continue;
         bool beside = false;
         for (const Candidate& c : out)
-          beside = beside || (std::abs(c.a1 - a1) < 1.5 * spacing && std::abs(c.a2 - a2) < 1.5 * spacing &&
-                              c.J <= gridCost[static_cast<std::size_t>(idx)]);
+          beside = beside ||
+                   (std::abs(c.a1 - a1) < 1.5 * spacing && std::abs(c.a2 - a2) < 1.5 * spacing &&
+                    c.J <= gridCost[static_cast<std::size_t>(idx)]);
         if (beside) continue;
       }
       runLocalWithMirror(a1, a2, out);
@@ -251,7 +254,8 @@ public:
     const double s2 = std::sin(best->a2), c2 = std::cos(best->a2);
     const Eigen::Vector3d n(s2, -std::sin(best->a1) * c2, std::cos(best->a1) * c2);
     if (std::abs(s.dot(n)) > 0.1 || (fc2 == 0 && fc3 == 0)) return false;
-    const Eigen::Vector3d a = std::abs(s[0]) < 0.6 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d a =
+        std::abs(s[0]) < 0.6 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
     const Eigen::Vector3d e1 = s.cross(a).normalized(), e2 = s.cross(e1);
     constexpr double kLit = 0.1;
     const double side = std::sqrt(1.0 - kLit * kLit);
@@ -288,7 +292,8 @@ public:
     sol.f_K = calcIdealVaneForce_K(s, c.a1, c.a2, opt.pressure, opt.vaneArea);
     sol.lateral = sol.f_K.tail<2>();
     sol.residual = f_c - sol.lateral;
-    sol.cost = opt.w1 * sol.residual[0] * sol.residual[0] + opt.w2 * sol.residual[1] * sol.residual[1];
+    sol.cost =
+        opt.w1 * sol.residual[0] * sol.residual[0] + opt.w2 * sol.residual[1] * sol.residual[1];
     sol.evaluations = evaluations;
     sol.usedFallback = usedFallback;
     return sol;
@@ -321,8 +326,8 @@ double VaneAllocator::getMaxForce() const { return impl_->F; }
 
 double VaneAllocator::calcCost(const Eigen::Vector3d& s_K, const Eigen::Vector2d& f_c,
                                const Eigen::Vector2d& alpha) const {
-  const Eigen::Vector3d f =
-      calcIdealVaneForce_K(s_K.normalized(), alpha[0], alpha[1], impl_->opt.pressure, impl_->opt.vaneArea);
+  const Eigen::Vector3d f = calcIdealVaneForce_K(s_K.normalized(), alpha[0], alpha[1],
+                                                 impl_->opt.pressure, impl_->opt.vaneArea);
   const double e2 = f_c[0] - f[1], e3 = f_c[1] - f[2];
   return impl_->opt.w1 * e2 * e2 + impl_->opt.w2 * e3 * e3;
 }
@@ -330,7 +335,8 @@ double VaneAllocator::calcCost(const Eigen::Vector3d& s_K, const Eigen::Vector2d
 VaneSolution VaneAllocator::solve(const Eigen::Vector3d& s_K, const Eigen::Vector2d& f_c,
                                   const Eigen::Vector2d& alphaPrev) {
   Impl& m = *impl_;
-  if (!alphaPrev.allFinite()) throw std::invalid_argument("VaneAllocator: previous angles not finite");
+  if (!alphaPrev.allFinite())
+    throw std::invalid_argument("VaneAllocator: previous angles not finite");
   m.setProblem(s_K, f_c);
   m.evaluations = 0;
   m.cands.clear();
@@ -347,7 +353,8 @@ VaneSolution VaneAllocator::solve(const Eigen::Vector3d& s_K, const Eigen::Vecto
     fallback = m.runFallback(m.cands, false);
     fallback = m.runPlateauEscape(m.cands) || fallback;
   }
-  const Impl::Candidate c = Impl::choose(m.cands, alphaPrev[0], alphaPrev[1], m.opt.nearEqualTolerance);
+  const Impl::Candidate c =
+      Impl::choose(m.cands, alphaPrev[0], alphaPrev[1], m.opt.nearEqualTolerance);
   return m.finish(c, f_c, fallback);
 }
 
@@ -371,7 +378,8 @@ AllocationResult Allocator::allocate(const Eigen::Vector3d& s_B,
                                      const Eigen::Matrix<double, 8, 1>& zCommanded,
                                      const Eigen::Matrix<double, 8, 1>& alphaPrev, double dt) {
   if (!(dt >= 0) || !std::isfinite(dt))
-    throw std::invalid_argument("Allocator::allocate: dt = " + std::to_string(dt) + " s, must be >= 0");
+    throw std::invalid_argument("Allocator::allocate: dt = " + std::to_string(dt) +
+                                " s, must be >= 0");
   AllocationResult r;
   r.zCommanded = zCommanded;
   const double lagGain =
@@ -388,7 +396,8 @@ AllocationResult Allocator::allocate(const Eigen::Vector3d& s_B,
         const double maxStep = options_.slewRateLimit * dt;
         for (int k = 0; k < 2; ++k) a[k] = prev[k] + std::clamp(a[k] - prev[k], -maxStep, maxStep);
       }
-      sol.f_K = calcIdealVaneForce_K(s_K.normalized(), a[0], a[1], options_.pressure, options_.vaneArea);
+      sol.f_K =
+          calcIdealVaneForce_K(s_K.normalized(), a[0], a[1], options_.pressure, options_.vaneArea);
       sol.lateral = sol.f_K.tail<2>();
       sol.residual = fc - sol.lateral;
       sol.cost = options_.w1 * sol.residual[0] * sol.residual[0] +

@@ -1,13 +1,13 @@
 // Linear closed-loop analysis (Eq. 22, 26, 28, 32) on synthetic models built from the
 // K-frame conventions plus random modal rows: passivity of attitude and av2, the exact Eq. 28
 // split for all three, analytic rigid-body roots, and agreement with the implemented laws.
-#include "sail/closed_loop_analysis.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <random>
+
+#include "sail/closed_loop_analysis.h"
 
 namespace {
 
@@ -40,8 +40,10 @@ TEST(ClosedLoopAnalysis, FeedbackMatchesImplementedLaws) {
   for (ControllerType t : kAll) {
     const sail::LinearFeedback a = sail::calcLinearFeedback(t, m, {});
     const sail::LinearFeedback p = sail::probeLinearFeedback(t, m, {});
-    EXPECT_LE((a.Kp - p.Kp).cwiseAbs().maxCoeff(), 1e-7 * a.Kp.cwiseAbs().maxCoeff()) << sail::toString(t);
-    EXPECT_LE((a.Kd - p.Kd).cwiseAbs().maxCoeff(), 1e-12 * a.Kd.cwiseAbs().maxCoeff()) << sail::toString(t);
+    EXPECT_LE((a.Kp - p.Kp).cwiseAbs().maxCoeff(), 1e-7 * a.Kp.cwiseAbs().maxCoeff())
+        << sail::toString(t);
+    EXPECT_LE((a.Kd - p.Kd).cwiseAbs().maxCoeff(), 1e-12 * a.Kd.cwiseAbs().maxCoeff())
+        << sail::toString(t);
   }
 }
 
@@ -53,16 +55,20 @@ TEST(ClosedLoopAnalysis, RigidRootsAreAnalytic) {
   for (ControllerType t : kAll) {
     const sail::ClosedLoopAnalysis a = sail::analyzeClosedLoop(t, m, g);
     ASSERT_EQ(a.eigenvalues.size(), 12);
-    // Per axis: J s^2 + c s + k = 0 with c = k' (attitude) or k_v (B_Th B_Th^T)_ii = k_v L^2 (2, 2, 4).
-    const Eigen::Vector3d c = t == ControllerType::Attitude ? Eigen::Vector3d::Constant(2500.0)
-                                                             : Eigen::Vector3d(kv * 2 * kLb * kLb, kv * 2 * kLb * kLb,
-                                                                               kv * 4 * kLb * kLb);
+    // Per axis: J s^2 + c s + k = 0 with c = k' (attitude) or k_v (B_Th B_Th^T)_ii = k_v L^2 (2, 2,
+    // 4).
+    const Eigen::Vector3d c =
+        t == ControllerType::Attitude
+            ? Eigen::Vector3d::Constant(2500.0)
+            : Eigen::Vector3d(kv * 2 * kLb * kLb, kv * 2 * kLb * kLb, kv * 4 * kLb * kLb);
     for (int i = 0; i < 3; ++i) {
       for (int sgn = -1; sgn <= 1; sgn += 2) {
-        const std::complex<double> disc = std::sqrt(std::complex<double>(c[i] * c[i] - 4 * J[i] * 5.0));
+        const std::complex<double> disc =
+            std::sqrt(std::complex<double>(c[i] * c[i] - 4 * J[i] * 5.0));
         const std::complex<double> root = (-c[i] + double(sgn) * disc) / (2 * J[i]);
         double best = HUGE_VAL;
-        for (Eigen::Index k = 0; k < a.eigenvalues.size(); ++k) best = std::min(best, std::abs(a.eigenvalues[k] - root));
+        for (Eigen::Index k = 0; k < a.eigenvalues.size(); ++k)
+          best = std::min(best, std::abs(a.eigenvalues[k] - root));
         EXPECT_LT(best, 1e-9 * std::abs(root)) << sail::toString(t) << " axis " << i;
       }
     }
@@ -77,7 +83,8 @@ void checkPassivity(int N) {
     const sail::ClosedLoopAnalysis a = sail::analyzeClosedLoop(t, m);
     const double tol = roundOff(a);
     ASSERT_EQ(a.eigenvalues.size(), 2 * (6 + N));
-    ASSERT_EQ(a.eigenvaluesAttitudeElastic.size() + a.eigenvaluesTrajectory.size(), a.eigenvalues.size());
+    ASSERT_EQ(a.eigenvaluesAttitudeElastic.size() + a.eigenvaluesTrajectory.size(),
+              a.eigenvalues.size());
     // No law feeds the trajectory back (R B_U^T = 0 and E cancels the B_U rows), so the
     // spectrum is the union of the two subsystems'.
     EXPECT_LE(a.trajectoryFeedbackNorm, 1e-12);
@@ -127,7 +134,8 @@ TEST(ClosedLoopAnalysis, HubCoordinatesHaveTheSameSpectrum) {
       return s;
     };
     const auto s1 = sorted(a.eigenvalues), s2 = sorted(eh);
-    for (std::size_t i = 0; i < s1.size(); ++i) EXPECT_LT(std::abs(s1[i] - s2[i]), 1e-8) << sail::toString(t);
+    for (std::size_t i = 0; i < s1.size(); ++i)
+      EXPECT_LT(std::abs(s1[i] - s2[i]), 1e-8) << sail::toString(t);
   }
 }
 

@@ -1,12 +1,12 @@
 // Sensors, laws, quaternions and the estimator of sail::control against hand-computed values
 // and the identities of DESIGN.md section 3.
-#include "sail/control.h"
-
 #include <gtest/gtest.h>
-#include <Eigen/Geometry>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
+
+#include "sail/control.h"
 
 namespace {
 
@@ -56,7 +56,7 @@ TEST(ControlConventions, RAndFIdentities) {
   EXPECT_NEAR((m.R - R19).cwiseAbs().maxCoeff(), 0.0, 1e-17);
   // F = R^T turns a torque into forces that make exactly that torque (Eq. 21).
   EXPECT_NEAR((m.B_Theta * m.R.transpose() - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-14);
-  EXPECT_NEAR((m.R * m.B_U.transpose()).norm(), 0.0, 1e-16);     // R B_U^T = 0
+  EXPECT_NEAR((m.R * m.B_U.transpose()).norm(), 0.0, 1e-16);        // R B_U^T = 0
   EXPECT_NEAR((m.B_U * m.B_Theta.transpose()).norm(), 0.0, 1e-12);  // B_U B_Theta^T = 0
 }
 
@@ -64,13 +64,14 @@ TEST(ControlConventions, RAndFIdentities) {
 
 TEST(ControlQuaternion, HamiltonProduct) {
   const Eigen::Vector4d i(0, 1, 0, 0), j(0, 0, 1, 0), k(0, 0, 0, 1);
-  EXPECT_NEAR((sail::multiplyQuaternions(i, j) - k).norm(), 0.0, 1e-15);   // ij = k
-  EXPECT_NEAR((sail::multiplyQuaternions(j, i) + k).norm(), 0.0, 1e-15);   // ji = -k
+  EXPECT_NEAR((sail::multiplyQuaternions(i, j) - k).norm(), 0.0, 1e-15);  // ij = k
+  EXPECT_NEAR((sail::multiplyQuaternions(j, i) + k).norm(), 0.0, 1e-15);  // ji = -k
   EXPECT_NEAR((sail::multiplyQuaternions(i, i) + Eigen::Vector4d(1, 0, 0, 0)).norm(), 0.0, 1e-15);
   // R(a b) = R(a) R(b): quaternions compose like the rotations they map.
   const Eigen::Vector4d a = axisAngle({1, 2, 3}, 0.7), b = axisAngle({-1, 0.5, 2}, -1.1);
   EXPECT_NEAR((sail::calcRotationFromQuaternion(sail::multiplyQuaternions(a, b)) -
-               sail::calcRotationFromQuaternion(a) * sail::calcRotationFromQuaternion(b)).norm(),
+               sail::calcRotationFromQuaternion(a) * sail::calcRotationFromQuaternion(b))
+                  .norm(),
               0.0, 1e-14);
 }
 
@@ -90,9 +91,11 @@ TEST(ControlQuaternion, ErrorQuaternionKnownRotations) {
   EXPECT_NEAR((sail::calcErrorQuaternion(-qd, q) - e1).norm(), 0.0, 1e-15);
   EXPECT_NEAR((sail::calcErrorQuaternion(qd, -q) - e1).norm(), 0.0, 1e-15);
   // It is Eq. 23, i.e. R(q_e) = R(q_d)^T R(q), in the body frame.
-  EXPECT_NEAR((sail::calcRotationFromQuaternion(e1) - sail::calcRotationFromQuaternion(qd).transpose() *
-                                                          sail::calcRotationFromQuaternion(q)).norm(),
-              0.0, 1e-14);
+  EXPECT_NEAR(
+      (sail::calcRotationFromQuaternion(e1) -
+       sail::calcRotationFromQuaternion(qd).transpose() * sail::calcRotationFromQuaternion(q))
+          .norm(),
+      0.0, 1e-14);
   // Eq. 23 as the paper writes it (matrix form).
   const double etad = qd[0], eta = q[0];
   const Eigen::Vector3d epsd = qd.tail<3>(), eps = q.tail<3>();
@@ -115,8 +118,9 @@ TEST(ControlQuaternion, Euler123RoundTrip) {
   }
   // The paper's target attitude.
   const Eigen::Vector3d target(kPi / 3, -kPi / 3, -kPi / 4);
-  EXPECT_NEAR((sail::calcEuler123FromQuaternion(sail::calcQuaternionFromEuler123(target)) - target).norm(),
-              0.0, 1e-14);
+  EXPECT_NEAR(
+      (sail::calcEuler123FromQuaternion(sail::calcQuaternionFromEuler123(target)) - target).norm(),
+      0.0, 1e-14);
 }
 
 // --- sensors and laws ------------------------------------------------------------------------
@@ -170,14 +174,16 @@ TEST(ControlLaws, VibrationLawsHandComputedRigid) {
   EXPECT_NEAR((sail::calcAv1Law(m, g, meas) - expected).norm(), 0.0, 1e-15);
   EXPECT_NEAR((sail::calcAv2Law(m, g, meas, in.v_IB_B) - expected).norm(), 0.0, 1e-15);
   // av2 with a zero trajectory-velocity estimate feeds the whole y' back.
-  EXPECT_NEAR((sail::calcAv2Law(m, g, meas, Eigen::Vector3d::Zero()) + kv * yDot).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((sail::calcAv2Law(m, g, meas, Eigen::Vector3d::Zero()) + kv * yDot).norm(), 0.0,
+              1e-15);
   // An explicit k_v overrides the default.
   sail::Gains g2;
   g2.kV = 2500;
   EXPECT_NEAR((sail::calcAv1Law(m, g2, meas) - expected * 2500 / kv).norm(), 0.0, 1e-10);
   // Same rigid roll and pitch damping as the attitude law: k_v B_Th B_Th^T = k' diag(1, 1, 2).
   const Eigen::Matrix3d Dav = kv * m.B_Theta * m.B_Theta.transpose();
-  EXPECT_NEAR((Dav - 2500 * Eigen::Vector3d(1, 1, 2).asDiagonal().toDenseMatrix()).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((Dav - 2500 * Eigen::Vector3d(1, 1, 2).asDiagonal().toDenseMatrix()).norm(), 0.0,
+              1e-9);
 }
 
 TEST(ControlLaws, ElasticTermsMatchDesignForms) {
@@ -212,11 +218,14 @@ TEST(ControlLaws, ElasticTermsMatchDesignForms) {
   EXPECT_NEAR((sail::calcAttitudeLaw(m, g, meas) - zAtt).norm(), 0.0, 1e-13);
   const sail::Vector8d yt1 = m.B_Theta.transpose() * in.w_IB_B +
                              (b - m.B_U.transpose() * m.S_U.col(0)) * -0.2;  // DESIGN s. 7
-  EXPECT_NEAR((sail::calcAv1Law(m, g, meas) - (-5 * m.R.transpose() * Ry - kv * yt1)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((sail::calcAv1Law(m, g, meas) - (-5 * m.R.transpose() * Ry - kv * yt1)).norm(), 0.0,
+              1e-15);
   const sail::Vector8d yt2 = m.B_Theta.transpose() * in.w_IB_B + b * -0.2;  // Eq. 30
-  EXPECT_NEAR((sail::calcAv2Law(m, g, meas, in.v_IB_B) - (-5 * m.R.transpose() * Ry - kv * yt2)).norm(),
-              0.0, 1e-15);
-  for (auto t : {sail::ControllerType::Attitude, sail::ControllerType::Av1, sail::ControllerType::Av2}) {
+  EXPECT_NEAR(
+      (sail::calcAv2Law(m, g, meas, in.v_IB_B) - (-5 * m.R.transpose() * Ry - kv * yt2)).norm(),
+      0.0, 1e-15);
+  for (auto t :
+       {sail::ControllerType::Attitude, sail::ControllerType::Av1, sail::ControllerType::Av2}) {
     EXPECT_EQ(sail::parseControllerType(sail::toString(t)), t);
   }
 }
@@ -263,7 +272,7 @@ TEST(ControlSensors, NoiseIsSeededWithBias) {
     sail::Measurements ma, mb;
     a.apply(ma);
     b.apply(mb);
-    ASSERT_EQ(ma.Ry_dot, mb.Ry_dot);  // same seed, same sequence
+    ASSERT_EQ(ma.Ry_dot, mb.Ry_dot);            // same seed, same sequence
     EXPECT_EQ(ma.Ry, Eigen::Vector3d::Zero());  // other groups untouched
     sum += ma.Ry_dot[1];
     sum2 += ma.Ry_dot[1] * ma.Ry_dot[1];
@@ -295,7 +304,8 @@ TEST(ControlEstimator, ComplementaryFormIsExactForRigidMotion) {
   sail::TrajectoryVelocityEstimator lit(m, o);
   lit.reset(Eigen::Vector3d::Zero());
   Eigen::Vector3d e;
-  for (int k = 1; k <= 100; ++k) e = lit.update(dt, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX());
+  for (int k = 1; k <= 100; ++k)
+    e = lit.update(dt, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX());
   EXPECT_NEAR(e[0], 1 - std::exp(-2 * kPi * 0.01 * 10.0), 1e-14);
   EXPECT_THROW(sail::TrajectoryVelocityEstimator(0.0), std::invalid_argument);
   o.cutoffFrequency = 0;

@@ -1,13 +1,13 @@
 // The Simbody sample-and-hold controller on a FlexibleSail built from the plugin's synthetic
 // model: laws and allocation wired to the State, angles and z written, updates at k / rate.
+#include <Simbody.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
 #include "sail/controllers.h"
 #include "sail/srp.h"
 #include "sail/synthetic_model.h"
-
-#include <gtest/gtest.h>
-#include <Simbody.h>
-
-#include <cmath>
 
 namespace {
 
@@ -23,7 +23,8 @@ struct System {
   SimTK::State state;
 
   System(const sail::ModalModel& model, const sail::ControllerOptions& co)
-      : body(sail::FlexibleSail::makeSailBody(matter.updGround(), model)), sail(forces, body, model) {
+      : body(sail::FlexibleSail::makeSailBody(matter.updGround(), model)),
+        sail(forces, body, model) {
     controller = new sail::CollocatedController(sail, co);
     system.addEventHandler(controller);
     state = system.realizeTopology();
@@ -42,11 +43,13 @@ TEST(ControllerHandler, FrameAndForceConventionsMatchThePlugin) {
   const sail::IdealReflector ideal;
   const Eigen::Vector3d s = Eigen::Vector3d(0.3, -0.4, 0.8).normalized();
   for (int i = 1; i <= 4; ++i) {
-    EXPECT_NEAR((sail::calcR_BK_conventions(i) - sail::calcR_BK(i)).norm(), 0.0, 1e-15) << "vane " << i;
+    EXPECT_NEAR((sail::calcR_BK_conventions(i) - sail::calcR_BK(i)).norm(), 0.0, 1e-15)
+        << "vane " << i;
   }
   for (double a1 : {-1.5, -0.2, 0.0, 0.9})
     for (double a2 : {-1.2, 0.0, 0.4, 1.5707963267948966}) {
-      const Eigen::Vector3d f = 112.5 * ideal.calcTraction(sail::calcVaneNormal_K(a1, a2), s, 4.56e-6);
+      const Eigen::Vector3d f =
+          112.5 * ideal.calcTraction(sail::calcVaneNormal_K(a1, a2), s, 4.56e-6);
       EXPECT_NEAR((sail::calcIdealVaneForce_K(s, a1, a2, 4.56e-6, 112.5) - f).norm(), 0.0, 1e-18);
     }
 }
@@ -82,14 +85,15 @@ TEST(ControllerHandler, InitialUpdateWritesLawAndAllocation) {
 
 TEST(ControllerHandler, PeriodicUpdatesAtTheRightTimes) {
   const sail::ModalModel model = smallModel();
-  for (sail::ControllerType t : {sail::ControllerType::Attitude, sail::ControllerType::Av1,
-                                 sail::ControllerType::Av2}) {
+  for (sail::ControllerType t :
+       {sail::ControllerType::Attitude, sail::ControllerType::Av1, sail::ControllerType::Av2}) {
     sail::ControllerOptions co;
     co.type = t;
     co.rate = 10.0;
     co.keepLog = true;
     co.exactTrajectoryVelocity = false;  // av2 runs the estimator
-    co.q_IB_desired = sail::calcQuaternionFromEuler123(Eigen::Vector3d(kPi / 3, -kPi / 3, -kPi / 4));
+    co.q_IB_desired =
+        sail::calcQuaternionFromEuler123(Eigen::Vector3d(kPi / 3, -kPi / 3, -kPi / 4));
     System sys(model, co);
     SimTK::RungeKuttaMersonIntegrator integ(sys.system);
     integ.setAccuracy(1e-8);
@@ -109,7 +113,8 @@ TEST(ControllerHandler, PeriodicUpdatesAtTheRightTimes) {
     EXPECT_EQ(sys.sail.getCommandedForces(s), log.back().zCommanded);
     EXPECT_EQ(sys.controller->getNumUpdates(), 11);
     // Vane rate between the first two updates is the angle change over the period.
-    EXPECT_NEAR(log[1].maxVaneRate, (log[1].alpha - log[0].alpha).cwiseAbs().maxCoeff() / 0.1, 1e-9);
+    EXPECT_NEAR(log[1].maxVaneRate, (log[1].alpha - log[0].alpha).cwiseAbs().maxCoeff() / 0.1,
+                1e-9);
   }
 }
 

@@ -1,22 +1,21 @@
 // The paper sail exported by fem_export (integration): the identities of DESIGN.md section 3
 // and the closed-loop analysis of the three controllers with N = 20 and N = 100 modes.
-#include "sail/closed_loop_analysis.h"
-#include "sail/modal_model.h"
-
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <string>
 
-#include <unistd.h>
+#include "sail/closed_loop_analysis.h"
+#include "sail/modal_model.h"
 
 namespace {
 
 // Exports the paper sail once per test binary run (about a second), or uses $SAIL_TEST_MODEL.
 class PaperModel : public ::testing::Test {
-protected:
+ protected:
   static void SetUpTestSuite() {
     if (const char* env = std::getenv("SAIL_TEST_MODEL")) {
       path_ = env;
@@ -26,16 +25,19 @@ protected:
     const std::string sail = std::string(SAIL_SOURCE_DIR) + "/fem_export/sails/paper_150m.yaml";
     if (!std::ifstream(exe) || !std::ifstream(sail)) return;
     // One file per process: ctest runs the tests of this binary in parallel processes.
-    const std::string stem = std::string(SAIL_BINARY_DIR) + "/tests/ctrl_paper_model_" + std::to_string(getpid());
+    const std::string stem =
+        std::string(SAIL_BINARY_DIR) + "/tests/ctrl_paper_model_" + std::to_string(getpid());
     const std::string out = stem + ".h5";
-    const std::string cmd = exe + " --sail " + sail + " --out " + out + " --modes 100 --table 0 > " + stem + ".log 2>&1";
+    const std::string cmd = exe + " --sail " + sail + " --out " + out +
+                            " --modes 100 --table 0 > " + stem + ".log 2>&1";
     if (std::system(cmd.c_str()) == 0) path_ = out;
   }
   static void TearDownTestSuite() {
     if (!std::getenv("SAIL_TEST_MODEL") && !path_.empty()) std::remove(path_.c_str());
   }
   void SetUp() override {
-    if (path_.empty()) GTEST_SKIP() << "no fem_export binary or paper sail file; set SAIL_TEST_MODEL";
+    if (path_.empty())
+      GTEST_SKIP() << "no fem_export binary or paper sail file; set SAIL_TEST_MODEL";
   }
   static std::string path_;
 };
@@ -49,15 +51,16 @@ TEST_F(PaperModel, CollocationIdentities) {
   R19 << 0, 0, 0, 2, 0, 0, 0, -2, 0, -2, 0, 0, 0, 2, 0, 0, 1, 0, 1, 0, 1, 0, 1, 0;
   R19 /= 4 * L;
   EXPECT_LT((m.R - R19).cwiseAbs().maxCoeff(), 1e-12 / L);
-  EXPECT_LT((m.B_Theta * m.R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-12);  // F = R^T
-  EXPECT_LT((m.R * m.B_U.transpose()).cwiseAbs().maxCoeff(), 1e-14 / L);  // R B_U^T = 0
+  EXPECT_LT((m.B_Theta * m.R.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
+            1e-12);                                                             // F = R^T
+  EXPECT_LT((m.R * m.B_U.transpose()).cwiseAbs().maxCoeff(), 1e-14 / L);        // R B_U^T = 0
   EXPECT_LT((m.B_U * m.B_Theta.transpose()).cwiseAbs().maxCoeff(), 1e-12 * L);  // B_U B_Theta^T = 0
 }
 
 void checkModes(const std::string& path, int N) {
   const sail::ControlModel m = sail::ControlModel::fromModalModel(sail::readModalModel(path), N);
-  for (sail::ControllerType t : {sail::ControllerType::Attitude, sail::ControllerType::Av1,
-                                 sail::ControllerType::Av2}) {
+  for (sail::ControllerType t :
+       {sail::ControllerType::Attitude, sail::ControllerType::Av1, sail::ControllerType::Av2}) {
     SCOPED_TRACE(sail::toString(t) + " N = " + std::to_string(N));
     const sail::ClosedLoopAnalysis a = sail::analyzeClosedLoop(t, m);
     const double tol = 1e-9 * a.eigenvalues.cwiseAbs().maxCoeff();
@@ -71,9 +74,10 @@ void checkModes(const std::string& path, int N) {
       EXPECT_GE(a.dampingSymMinEig, -1e-12 * a.dampingSymMaxEig);
     }
     ::testing::Test::RecordProperty(sail::toString(t) + "_N" + std::to_string(N) + "_max_real",
-                   std::to_string(a.maxRealAll));
-    ::testing::Test::RecordProperty(sail::toString(t) + "_N" + std::to_string(N) + "_damping_sym_min_eig",
-                   std::to_string(a.dampingSymMinEig));
+                                    std::to_string(a.maxRealAll));
+    ::testing::Test::RecordProperty(
+        sail::toString(t) + "_N" + std::to_string(N) + "_damping_sym_min_eig",
+        std::to_string(a.dampingSymMinEig));
   }
 }
 

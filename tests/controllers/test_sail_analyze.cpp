@@ -1,25 +1,25 @@
 // ControlModel::fromModalModel and the sail_analyze CLI on a model file written by the
 // modal_model writer (the consistent test model of tests/modal_model/model_factory.h).
-#include "sail/closed_loop_analysis.h"
-#include "sail/modal_model.h"
-
-#include "../modal_model/model_factory.h"
-
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+
+#include "../modal_model/model_factory.h"
+#include "sail/closed_loop_analysis.h"
+#include "sail/modal_model.h"
 
 namespace {
 
 const std::string kBin = std::string(SAIL_BINARY_DIR) + "/bin/sail_analyze";
 
 std::string writeTestModel(int N) {
-  const std::string path = std::string(SAIL_BINARY_DIR) + "/tests/ctrl_analyze_model_" + std::to_string(N) + ".h5";
+  const std::string path =
+      std::string(SAIL_BINARY_DIR) + "/tests/ctrl_analyze_model_" + std::to_string(N) + ".h5";
   sail::writeModalModel(sail::ModalModel::fromData(sail::test::makeModelData(N), "factory"), path);
   return path;
 }
@@ -27,7 +27,8 @@ std::string writeTestModel(int N) {
 int run(const std::string& args, std::string& out) {
   // One output file per test: ctest runs the tests of this binary in parallel.
   const std::string outFile = std::string(SAIL_BINARY_DIR) + "/tests/ctrl_analyze_out_" +
-                              ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt";
+                              ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+                              ".txt";
   const int rc = std::system((kBin + " " + args + " > " + outFile + " 2>&1").c_str());
   std::ifstream in(outFile);
   std::stringstream ss;
@@ -37,7 +38,8 @@ int run(const std::string& args, std::string& out) {
 }
 
 TEST(ControlModelFromFile, LateralColumnsAndTruncation) {
-  const sail::ModalModel model = sail::ModalModel::fromData(sail::test::makeModelData(9), "factory");
+  const sail::ModalModel model =
+      sail::ModalModel::fromData(sail::test::makeModelData(9), "factory");
   const sail::ControlModel c = sail::ControlModel::fromModalModel(model, 6);
   EXPECT_EQ(c.numModes(), 6);
   EXPECT_EQ(c.B_U, model.lateralBU());
@@ -58,10 +60,12 @@ TEST(SailAnalyzeCli, JsonMatchesLibrary) {
   const std::string path = writeTestModel(20);
   for (const char* name : {"attitude", "av1", "av2"}) {
     std::string out;
-    ASSERT_EQ(run("--model " + path + " --modes 12 --controller " + name + " --json", out), 0) << out;
+    ASSERT_EQ(run("--model " + path + " --modes 12 --controller " + name + " --json", out), 0)
+        << out;
     const nlohmann::json j = nlohmann::json::parse(out);
-    const sail::ClosedLoopAnalysis a = sail::analyzeClosedLoop(
-        sail::parseControllerType(name), sail::ControlModel::fromModalModel(sail::readModalModel(path), 12));
+    const sail::ClosedLoopAnalysis a =
+        sail::analyzeClosedLoop(sail::parseControllerType(name),
+                                sail::ControlModel::fromModalModel(sail::readModalModel(path), 12));
     EXPECT_EQ(j.at("controller"), name);
     EXPECT_EQ(j.at("modes"), 12);
     auto same = [&](const char* key, double v) {

@@ -1,14 +1,15 @@
 // Vane allocation (Eq. 4) against an independent dense-grid search refined by a
 // derivative-free local method, plus seam handling and continuity of the angle history.
-#include "sail/control.h"
-#include "sail/vane_allocation.h"
-
 #include <gtest/gtest.h>
-#include <nlopt.hpp>
 
 #include <cmath>
+#include <nlopt.hpp>
 #include <random>
+#include <sstream>
 #include <vector>
+
+#include "sail/control.h"
+#include "sail/vane_allocation.h"
 
 namespace {
 
@@ -18,12 +19,13 @@ constexpr double kHalfPi = kPi / 2;
 // Independent reference: 1-degree grid (181 x 181) over the box, then Nelder-Mead (no
 // gradient) from each of the best discrete local minima of that grid.
 class DenseReference {
-public:
+ public:
   explicit DenseReference(const sail::VaneAllocationOptions& o) : opt_(o) {
     for (int i = 0; i < kG; ++i) angle_[i] = -kHalfPi + kPi * i / (kG - 1);
     for (int i = 0; i < kG; ++i)
       for (int j = 0; j < kG; ++j)
-        normal_.push_back(Eigen::Vector3d(std::sin(angle_[j]), -std::sin(angle_[i]) * std::cos(angle_[j]),
+        normal_.push_back(Eigen::Vector3d(std::sin(angle_[j]),
+                                          -std::sin(angle_[i]) * std::cos(angle_[j]),
                                           std::cos(angle_[i]) * std::cos(angle_[j])));
   }
 
@@ -47,13 +49,18 @@ public:
         for (int di = -1; di <= 1; ++di)
           for (int dj = -1; dj <= 1; ++dj) {
             const int ii = i + di, jj = j + dj;
-            if (ii >= 0 && ii < kG && jj >= 0 && jj < kG && J[ii * kG + jj] < J[i * kG + j]) isMin = false;
+            if (ii >= 0 && ii < kG && jj >= 0 && jj < kG && J[ii * kG + jj] < J[i * kG + j])
+              isMin = false;
           }
         if (isMin) minima.emplace_back(J[i * kG + j], i * kG + j);
       }
     std::sort(minima.begin(), minima.end());
     double best = minima.front().first;
-    struct Data { const DenseReference* self; Eigen::Vector3d s; Eigen::Vector2d fc; };
+    struct Data {
+      const DenseReference* self;
+      Eigen::Vector3d s;
+      Eigen::Vector2d fc;
+    };
     Data d{this, s, fc};
     for (std::size_t m = 0; m < std::min<std::size_t>(6, minima.size()); ++m) {
       nlopt::opt nm(nlopt::LN_NELDERMEAD, 2);
@@ -81,7 +88,7 @@ public:
     return best;
   }
 
-private:
+ private:
   static constexpr int kG = 181;
   sail::VaneAllocationOptions opt_;
   double angle_[kG];
@@ -111,7 +118,8 @@ TEST(VaneAllocation, MatchesDenseGridOverRandomCases) {
     const double scale = (c % 3 == 0) ? 1.6 * F : 0.7 * F;
     const Eigen::Vector2d fc(scale * u(rng), scale * u(rng));
     const Eigen::Vector2d prev(kHalfPi * u(rng), kHalfPi * u(rng));
-    const sail::VaneSolution sol = (c % 10 == 0) ? alloc.solveCold(s, fc) : alloc.solve(s, fc, prev);
+    const sail::VaneSolution sol =
+        (c % 10 == 0) ? alloc.solveCold(s, fc) : alloc.solve(s, fc, prev);
     const double Jref = ref.solve(s, fc);
     ASSERT_LE(std::abs(sol.alpha[0]), kHalfPi);
     ASSERT_LE(std::abs(sol.alpha[1]), kHalfPi);
@@ -130,21 +138,26 @@ TEST(VaneAllocation, MatchesDenseGridOverRandomCases) {
   EXPECT_EQ(worse, 0);
   EXPECT_GT(behind, kCases / 3);       // the Sun behind the vane is well represented
   EXPECT_GT(unreachable, kCases / 5);  // and so are demands that cannot be met
-  RecordProperty("worst_excess_N2", std::to_string(worst));
+  std::ostringstream os;
+  os << std::scientific << worst;
+  RecordProperty("worst_excess_N2", os.str());  // largest (cost - reference) [N^2]
 }
 
 TEST(VaneAllocation, SeamIsEquivalentAndMirrorIsFound) {
   const sail::VaneAllocationOptions opts;
   const Eigen::Vector3d s = Eigen::Vector3d(0.2, -0.5, 0.6).normalized();
   for (double a2 : {-1.2, -0.3, 0.0, 0.7}) {
-    const Eigen::Vector3d fp = sail::calcIdealVaneForce_K(s, kHalfPi, a2, opts.pressure, opts.vaneArea);
-    const Eigen::Vector3d fm = sail::calcIdealVaneForce_K(s, -kHalfPi, -a2, opts.pressure, opts.vaneArea);
+    const Eigen::Vector3d fp =
+        sail::calcIdealVaneForce_K(s, kHalfPi, a2, opts.pressure, opts.vaneArea);
+    const Eigen::Vector3d fm =
+        sail::calcIdealVaneForce_K(s, -kHalfPi, -a2, opts.pressure, opts.vaneArea);
     EXPECT_NEAR((fp - fm).norm(), 0.0, 1e-18);
   }
   // The demand is what the vane makes at (-pi/2 + 0.2, -0.3), the mirror of the point
   // (pi/2 + 0.2, 0.3) just outside the box; warm start on the other side of the seam.
   sail::VaneAllocator alloc(opts);
-  const Eigen::Vector3d f = sail::calcIdealVaneForce_K(s, -kHalfPi + 0.2, -0.3, opts.pressure, opts.vaneArea);
+  const Eigen::Vector3d f =
+      sail::calcIdealVaneForce_K(s, -kHalfPi + 0.2, -0.3, opts.pressure, opts.vaneArea);
   const sail::VaneSolution sol = alloc.solve(s, f.tail<2>(), Eigen::Vector2d(kHalfPi - 0.05, 0.3));
   // The lateral force alone does not fix the angles (f1 is free), so only the cost and the
   // side of the seam are checked: the solution is across the seam, near the mirror point.
@@ -162,7 +175,8 @@ void expectContinuous(const Eigen::Vector3d& s, double cx, double cy, double rad
   const int kSteps = 3600;
   for (int k = 1; k <= kSteps; ++k) {
     const double th = 2 * kPi * k / kSteps;
-    const Eigen::Vector2d fc = F * Eigen::Vector2d(cx + radius * std::cos(th), cy + radius * std::sin(th));
+    const Eigen::Vector2d fc =
+        F * Eigen::Vector2d(cx + radius * std::cos(th), cy + radius * std::sin(th));
     const sail::VaneSolution sol = alloc.solve(s, fc, prev);
     maxStep = std::max(maxStep, (sol.alpha - prev).norm());
     prev = sol.alpha;
@@ -171,9 +185,9 @@ void expectContinuous(const Eigen::Vector3d& s, double cx, double cy, double rad
 }
 
 TEST(VaneAllocation, RotatingDemandGivesContinuousAngles) {
-  expectContinuous(Eigen::Vector3d::UnitZ(), 0.0, -0.5, 0.3);                       // paper: Sun on the normal
-  expectContinuous(Eigen::Vector3d(0.4, -0.3, 0.87).normalized(), 0.05, -0.3, 0.2);  // oblique Sun
-  expectContinuous(Eigen::Vector3d(0.3, 0.5, -0.8).normalized(), -0.05, -0.3, 0.15); // Sun behind
+  expectContinuous(Eigen::Vector3d::UnitZ(), 0.0, -0.5, 0.3);  // paper: Sun on the normal
+  expectContinuous(Eigen::Vector3d(0.4, -0.3, 0.87).normalized(), 0.05, -0.3, 0.2);   // oblique Sun
+  expectContinuous(Eigen::Vector3d(0.3, 0.5, -0.8).normalized(), -0.05, -0.3, 0.15);  // Sun behind
 }
 
 TEST(VaneAllocation, SlewLimitAndLag) {
@@ -188,8 +202,8 @@ TEST(VaneAllocation, SlewLimitAndLag) {
   EXPECT_LE(r.alpha.cwiseAbs().maxCoeff(), 0.01 + 1e-15);
   EXPECT_GT(r.alpha.cwiseAbs().maxCoeff(), 0.01 - 1e-15);
   // Achieved forces are those of the limited angles.
-  const Eigen::Vector3d f1 = sail::calcIdealVaneForce_K(Eigen::Vector3d::UnitZ(), r.alpha[0], r.alpha[1],
-                                                        opts.pressure, opts.vaneArea);
+  const Eigen::Vector3d f1 = sail::calcIdealVaneForce_K(Eigen::Vector3d::UnitZ(), r.alpha[0],
+                                                        r.alpha[1], opts.pressure, opts.vaneArea);
   EXPECT_NEAR((r.zAchieved.head<2>() - f1.tail<2>()).norm(), 0.0, 1e-18);
   EXPECT_NEAR((r.residual - (z - r.zAchieved)).norm(), 0.0, 1e-18);
 
@@ -204,12 +218,16 @@ TEST(VaneAllocation, SlewLimitAndLag) {
 TEST(VaneAllocation, RejectsBadOptionsAndInputs) {
   sail::VaneAllocationOptions o;
   o.w1 = 1.5;
-  EXPECT_THROW({
-    try { sail::VaneAllocator a(o); } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("w1"), std::string::npos);
-      throw;
-    }
-  }, std::invalid_argument);
+  EXPECT_THROW(
+      {
+        try {
+          sail::VaneAllocator a(o);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("w1"), std::string::npos);
+          throw;
+        }
+      },
+      std::invalid_argument);
   o = {};
   o.localAlgorithm = "bogus";
   EXPECT_THROW(sail::VaneAllocator a(o), std::invalid_argument);

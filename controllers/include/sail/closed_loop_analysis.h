@@ -15,12 +15,11 @@
 /// Eq. 28 split of the controller damping B k_v (B - E)^T is
 /// P = k_v (B - E/2)(B - E/2)^T (PSD), N = -k_v/4 E E^T (NSD), S = k_v/2 (E B^T - B E^T) (skew).
 
-#include "sail/control.h"
-
 #include <Eigen/Core>
-
 #include <complex>
 #include <string>
+
+#include "sail/control.h"
 
 namespace sail {
 
@@ -39,13 +38,13 @@ struct LinearFeedback {
 
 /// The Eq. 28 split of a controller damping matrix Dc = P + N + S.
 struct DampingSplit {
-  Eigen::MatrixXd P;            ///< symmetric positive semi-definite part
-  Eigen::MatrixXd N;            ///< symmetric negative semi-definite trajectory term
-  Eigen::MatrixXd S;            ///< skew-symmetric coupling
-  double reassemblyError = 0;   ///< max |P + N + S - Dc| / max |Dc|
-  double P_minEig = 0;          ///< smallest eigenvalue of P
-  double N_maxEig = 0;          ///< largest eigenvalue of N
-  double S_symmetryError = 0;   ///< max |S + S^T| / max |Dc|
+  Eigen::MatrixXd P;           ///< symmetric positive semi-definite part
+  Eigen::MatrixXd N;           ///< symmetric negative semi-definite trajectory term
+  Eigen::MatrixXd S;           ///< skew-symmetric coupling
+  double reassemblyError = 0;  ///< max |P + N + S - Dc| / max |Dc|
+  double P_minEig = 0;         ///< smallest eigenvalue of P
+  double N_maxEig = 0;         ///< largest eigenvalue of N
+  double S_symmetryError = 0;  ///< max |S + S^T| / max |Dc|
 };
 
 /// Results of analyzeClosedLoop(); the JSON keys of sail_analyze in brackets.
@@ -53,28 +52,28 @@ struct ClosedLoopAnalysis {
   ControllerType controller = ControllerType::Attitude;
   int modes = 0;
   Gains gains;
-  double kV = 0;                          ///< [N s/m] k_v used
-  SecondOrderSystem modal;                ///< x = [U-hat, Theta-hat, eta]
-  SecondOrderSystem hub;                  ///< q = [U_hub, Theta_hub, eta]
-  Eigen::VectorXcd eigenvalues;           ///< [1/s] all 2(6+N)
+  double kV = 0;                                ///< [N s/m] k_v used
+  SecondOrderSystem modal;                      ///< x = [U-hat, Theta-hat, eta]
+  SecondOrderSystem hub;                        ///< q = [U_hub, Theta_hub, eta]
+  Eigen::VectorXcd eigenvalues;                 ///< [1/s] all 2(6+N)
   Eigen::VectorXcd eigenvaluesAttitudeElastic;  ///< of the (Theta-hat, eta) subsystem
   Eigen::VectorXcd eigenvaluesTrajectory;       ///< of the U-hat subsystem
-  double maxRealAll = 0;                  ///< [1/s]
-  double maxRealAttitudeElastic = 0;      ///< [1/s] (max_real_attitude_elastic)
-  double maxRealTrajectory = 0;           ///< [1/s] (max_real_trajectory)
+  double maxRealAll = 0;                        ///< [1/s]
+  double maxRealAttitudeElastic = 0;            ///< [1/s] (max_real_attitude_elastic)
+  double maxRealTrajectory = 0;                 ///< [1/s] (max_real_trajectory)
   /// max |entry| of the blocks through which U-hat, U-hat' feed back into the attitude and
   /// elastic rows (0: the trajectory is driven without feedback, Eq. 32-34).
   double trajectoryFeedbackNorm = 0;
-  double dampingSymMinEig = 0;            ///< (damping_sym_min_eig) over (Theta-hat, eta)
-  double dampingSymMaxEig = 0;            ///< (damping_sym_max_eig) over (Theta-hat, eta)
-  double stiffnessSymMinEig = 0;          ///< (stiffness_sym_min_eig) over (Theta-hat, eta)
-  double stiffnessSymMaxEig = 0;          ///< over (Theta-hat, eta)
-  double dampingSymMinEigAll = 0;         ///< (damping_sym_min_eig_all) over all coordinates
-  double dampingSkewNorm = 0;             ///< max |D - D^T| / 2 over (Theta-hat, eta)
+  double dampingSymMinEig = 0;     ///< (damping_sym_min_eig) over (Theta-hat, eta)
+  double dampingSymMaxEig = 0;     ///< (damping_sym_max_eig) over (Theta-hat, eta)
+  double stiffnessSymMinEig = 0;   ///< (stiffness_sym_min_eig) over (Theta-hat, eta)
+  double stiffnessSymMaxEig = 0;   ///< over (Theta-hat, eta)
+  double dampingSymMinEigAll = 0;  ///< (damping_sym_min_eig_all) over all coordinates
+  double dampingSkewNorm = 0;      ///< max |D - D^T| / 2 over (Theta-hat, eta)
   /// The same symmetric-part ranges in hub coordinates.
   double hubDampingSymMinEig = 0, hubDampingSymMaxEig = 0, hubDampingSymMinEigAll = 0;
-  DampingSplit splitModal;                ///< Eq. 28 split in modal coordinates
-  DampingSplit splitHub;                  ///< Eq. 28 split in hub coordinates (paper form)
+  DampingSplit splitModal;  ///< Eq. 28 split in modal coordinates
+  DampingSplit splitHub;    ///< Eq. 28 split in hub coordinates (paper form)
 };
 
 /// The coordinate change x = T q from hub to modal coordinates ((6+N) square).

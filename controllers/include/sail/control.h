@@ -9,13 +9,12 @@
 /// Conventions (DESIGN.md section 3): quaternions are (w, x, y, z), Hamilton product, q maps
 /// B components to I; z = [f2_v1 f3_v1 ... f2_v4 f3_v4] in boom-tip frame K_i components.
 
-#include "sail/modal_model.h"
-
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <random>
 #include <string>
+
+#include "sail/modal_model.h"
 
 namespace sail {
 
@@ -49,18 +48,18 @@ Eigen::Matrix3d calcRotationFromQuaternion(const Eigen::Vector4d& q);
 /// The collocated input/output matrices a controller needs, 8 lateral columns only
 /// (paper Eq. 9, 14-17; DESIGN.md section 7), with N elastic modes.
 struct ControlModel {
-  double mass = 0;                             ///< [kg] total mass m
+  double mass = 0;                                    ///< [kg] total mass m
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< [kg m^2] J about the CM in B
-  Eigen::VectorXd omega;                       ///< [rad/s] (N) natural frequencies
-  Eigen::VectorXd zeta;                        ///< [-] (N) modal damping ratios
-  Matrix3x8 B_U = Matrix3x8::Zero();           ///< [-] lateral B_U (net force per unit z)
-  Matrix3x8 B_Theta = Matrix3x8::Zero();       ///< [m] lateral B_Theta (torque per unit z)
-  Eigen::MatrixXd B_hat;                       ///< [kg^-1/2] (N x 8) lateral B_u-hat
-  Eigen::MatrixXd S_U;                         ///< [m kg^-1/2] (3 x N) hub translation rows
-  Eigen::MatrixXd S_Theta;                     ///< [rad kg^-1/2] (3 x N) hub rotation rows
-  Matrix3x8 R = Matrix3x8::Zero();             ///< [1/m] Eq. 19, (B_Th B_Th^T)^-1 B_Th
-  double boomLength = 0;                       ///< [m] L_b
-  double vaneArea = 0;                         ///< [m^2] A_v of one vane
+  Eigen::VectorXd omega;                              ///< [rad/s] (N) natural frequencies
+  Eigen::VectorXd zeta;                               ///< [-] (N) modal damping ratios
+  Matrix3x8 B_U = Matrix3x8::Zero();                  ///< [-] lateral B_U (net force per unit z)
+  Matrix3x8 B_Theta = Matrix3x8::Zero();              ///< [m] lateral B_Theta (torque per unit z)
+  Eigen::MatrixXd B_hat;                              ///< [kg^-1/2] (N x 8) lateral B_u-hat
+  Eigen::MatrixXd S_U;                                ///< [m kg^-1/2] (3 x N) hub translation rows
+  Eigen::MatrixXd S_Theta;                            ///< [rad kg^-1/2] (3 x N) hub rotation rows
+  Matrix3x8 R = Matrix3x8::Zero();                    ///< [1/m] Eq. 19, (B_Th B_Th^T)^-1 B_Th
+  double boomLength = 0;                              ///< [m] L_b
+  double vaneArea = 0;                                ///< [m^2] A_v of one vane
 
   int numModes() const { return static_cast<int>(omega.size()); }
 
@@ -87,33 +86,33 @@ Eigen::Matrix3d calcR_BK_conventions(int vane);
 
 /// The rigid and elastic state a controller samples (DESIGN.md section 7).
 struct SensorInput {
-  Eigen::Vector4d q_IB = Eigen::Vector4d(1, 0, 0, 0);  ///< current attitude (w, x, y, z)
+  Eigen::Vector4d q_IB = Eigen::Vector4d(1, 0, 0, 0);          ///< current attitude (w, x, y, z)
   Eigen::Vector4d q_IB_desired = Eigen::Vector4d(1, 0, 0, 0);  ///< target attitude q_d
-  Eigen::Vector3d w_IB_B = Eigen::Vector3d::Zero();    ///< [rad/s] angular velocity Omega_B
-  Eigen::Vector3d v_IB_B = Eigen::Vector3d::Zero();    ///< [m/s] CM velocity U-hat-dot, in B
-  Eigen::VectorXd eta;                                 ///< (N) modal coordinates
-  Eigen::VectorXd etaDot;                              ///< (N) modal rates
+  Eigen::Vector3d w_IB_B = Eigen::Vector3d::Zero();            ///< [rad/s] angular velocity Omega_B
+  Eigen::Vector3d v_IB_B = Eigen::Vector3d::Zero();  ///< [m/s] CM velocity U-hat-dot, in B
+  Eigen::VectorXd eta;                               ///< (N) modal coordinates
+  Eigen::VectorXd etaDot;                            ///< (N) modal rates
 };
 
 /// The collocated measurements (Eq. 7-10, 17, 23; DESIGN.md section 7).
 struct Measurements {
-  Eigen::Vector3d Ry = Eigen::Vector3d::Zero();     ///< [rad] R y = 2 eps_e + R B_hat^T eta
-  Eigen::Vector3d Ry_dot = Eigen::Vector3d::Zero(); ///< [rad/s] R y' = Omega_B + R B_hat^T eta'
-  Vector8d y_dot = Vector8d::Zero();                ///< [m/s] y' = B_U^T v + B_Th^T Omega + B_hat^T eta'
-  Eigen::Vector3d v_hub_B = Eigen::Vector3d::Zero(); ///< [m/s] hub velocity U-dot = v + S_U eta'
+  Eigen::Vector3d Ry = Eigen::Vector3d::Zero();      ///< [rad] R y = 2 eps_e + R B_hat^T eta
+  Eigen::Vector3d Ry_dot = Eigen::Vector3d::Zero();  ///< [rad/s] R y' = Omega_B + R B_hat^T eta'
+  Vector8d y_dot = Vector8d::Zero();  ///< [m/s] y' = B_U^T v + B_Th^T Omega + B_hat^T eta'
+  Eigen::Vector3d v_hub_B = Eigen::Vector3d::Zero();  ///< [m/s] hub velocity U-dot = v + S_U eta'
 };
 
 /// Gaussian noise and constant bias of each sensor group (all off by default).
 struct SensorNoiseOptions {
-  double attitudeSigma = 0;        ///< [rad] on each component of R y
-  double attitudeBias = 0;         ///< [rad] added to each component of R y
-  double rateSigma = 0;            ///< [rad/s] on each component of R y'
-  double rateBias = 0;             ///< [rad/s]
-  double tipVelocitySigma = 0;     ///< [m/s] on each component of y'
-  double tipVelocityBias = 0;      ///< [m/s]
-  double hubVelocitySigma = 0;     ///< [m/s] on each component of the hub velocity
-  double hubVelocityBias = 0;      ///< [m/s]
-  std::uint64_t seed = 1;          ///< random seed (runs are reproducible)
+  double attitudeSigma = 0;     ///< [rad] on each component of R y
+  double attitudeBias = 0;      ///< [rad] added to each component of R y
+  double rateSigma = 0;         ///< [rad/s] on each component of R y'
+  double rateBias = 0;          ///< [rad/s]
+  double tipVelocitySigma = 0;  ///< [m/s] on each component of y'
+  double tipVelocityBias = 0;   ///< [m/s]
+  double hubVelocitySigma = 0;  ///< [m/s] on each component of the hub velocity
+  double hubVelocityBias = 0;   ///< [m/s]
+  std::uint64_t seed = 1;       ///< random seed (runs are reproducible)
   bool enabled() const;
 };
 
@@ -123,12 +122,13 @@ Measurements calcMeasurements(const ControlModel& model, const SensorInput& in);
 
 /// Adds noise and bias to measurements; owns the random generator.
 class SensorNoise {
-public:
+ public:
   /// Throws std::invalid_argument for a negative sigma.
   explicit SensorNoise(const SensorNoiseOptions& options = {});
   void apply(Measurements& m);
   const SensorNoiseOptions& getOptions() const { return options_; }
-private:
+
+ private:
   SensorNoiseOptions options_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
@@ -146,8 +146,8 @@ ControllerType parseControllerType(const std::string& name);
 
 /// Controller gains (DESIGN.md sections 4 and 7, "Gains").
 struct Gains {
-  double k = 5.0;             ///< [N m] proportional attitude gain (all laws)
-  double kPrime = 2500.0;     ///< [N m s/rad] attitude law's derivative gain k' (Eq. 20)
+  double k = 5.0;          ///< [N m] proportional attitude gain (all laws)
+  double kPrime = 2500.0;  ///< [N m s/rad] attitude law's derivative gain k' (Eq. 20)
   /// [N s/m] tip-velocity gain of av1/av2 (Eq. 25, 31); <= 0 or NaN selects the default
   /// k'/(2 L_b^2), which gives the same rigid roll and pitch damping as the attitude law.
   double kV = -1.0;
@@ -190,7 +190,7 @@ struct EstimatorOptions {
 /// from a first-order low-pass filter of the hub velocity. Works in I components (so that a
 /// rotating B does not make a constant velocity look like a signal) and returns B components.
 class TrajectoryVelocityEstimator {
-public:
+ public:
   /// Throws std::invalid_argument for mass <= 0 or cut-off <= 0.
   TrajectoryVelocityEstimator(double mass, const EstimatorOptions& options = {});
   /// Sets U1 to \p v_hub_I and U2 to zero.
@@ -201,7 +201,8 @@ public:
   Eigen::Vector3d update(double dt, const Eigen::Vector3d& F_prev_I,
                          const Eigen::Vector3d& v_hub_I);
   Eigen::Vector3d getEstimate_I() const { return lowPass_I_ + vaneIntegral_I_; }
-private:
+
+ private:
   double mass_;
   EstimatorOptions options_;
   Eigen::Vector3d lowPass_I_ = Eigen::Vector3d::Zero();

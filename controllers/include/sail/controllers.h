@@ -12,49 +12,49 @@
 ///   alpha_{-1} = the State's initial angles (0: vanes face the Sun). Simbody's TimeStepper
 ///   fires the k = 0 event at the start time itself; update() runs one by hand.
 
-#include "sail/control.h"
-#include "sail/flexible_sail.h"
-#include "sail/vane_allocation.h"
-
 #include <Simbody.h>
 
 #include <memory>
 #include <vector>
 
+#include "sail/control.h"
+#include "sail/flexible_sail.h"
+#include "sail/vane_allocation.h"
+
 namespace sail {
 
 /// Options of a CollocatedController.
 struct ControllerOptions {
-  ControllerType type = ControllerType::Attitude;  ///< `attitude`, `av1` or `av2`
-  Gains gains;                                     ///< k, k', k_v (control.h)
+  ControllerType type = ControllerType::Attitude;              ///< `attitude`, `av1` or `av2`
+  Gains gains;                                                 ///< k, k', k_v (control.h)
   Eigen::Vector4d q_IB_desired = Eigen::Vector4d(1, 0, 0, 0);  ///< target attitude (w,x,y,z)
-  double rate = 10.0;                              ///< [Hz] update rate (> 0)
+  double rate = 10.0;                                          ///< [Hz] update rate (> 0)
   /// Allocation options; pressure and vaneArea are replaced by the sail's (nominal pressure
   /// of FlexibleSailOptions::sun, model vane_area), and demands are scaled by P(t)/P so that a
   /// varying Sun distance is honoured. The allocation assumes the ideal reflector.
   VaneAllocationOptions allocation;
-  SensorNoiseOptions noise;                        ///< sensor noise and bias (off)
+  SensorNoiseOptions noise;  ///< sensor noise and bias (off)
   /// av2 only: true uses the exact trajectory velocity U-hat-dot (the CM velocity); false
   /// uses TrajectoryVelocityEstimator (Eq. 36-38).
   bool exactTrajectoryVelocity = true;
-  EstimatorOptions estimator;                      ///< cut-off etc. of the estimator
-  bool keepLog = false;                            ///< keep every update in getLog()
+  EstimatorOptions estimator;  ///< cut-off etc. of the estimator
+  bool keepLog = false;        ///< keep every update in getLog()
   /// Throws std::invalid_argument naming the option, its value and the valid range.
   void validate() const;
 };
 
 /// What one controller update did (for outputs and tests).
 struct ControllerUpdate {
-  double time = 0;                  ///< [s] time of the update
-  Measurements measurements;        ///< sensor values used (after noise)
+  double time = 0;                                     ///< [s] time of the update
+  Measurements measurements;                           ///< sensor values used (after noise)
   Eigen::Vector3d v_traj_B = Eigen::Vector3d::Zero();  ///< [m/s] U-hat-dot used by av2
   LateralForces zCommanded = LateralForces::Zero();    ///< [N] law output z
   LateralForces zAchieved = LateralForces::Zero();     ///< [N] allocation's achieved z
   LateralForces residual = LateralForces::Zero();      ///< [N] zCommanded - zAchieved
   VaneAngles alpha = VaneAngles::Zero();               ///< [rad] angles written
-  double cost = 0;                  ///< [N^2] sum of the four Eq. 4 costs
-  double maxVaneRate = 0;           ///< [rad/s] max |alpha_k - alpha_{k-1}| / dt
-  int fallbacks = 0;                ///< vanes that needed the global fallback
+  double cost = 0;                                     ///< [N^2] sum of the four Eq. 4 costs
+  double maxVaneRate = 0;                              ///< [rad/s] max |alpha_k - alpha_{k-1}| / dt
+  int fallbacks = 0;                                   ///< vanes that needed the global fallback
 };
 
 /// Sample-and-hold collocated controller (Simbody PeriodicEventHandler). Give it to
@@ -63,7 +63,7 @@ struct ControllerUpdate {
 /// log) lives in the handler, not in the State: use one handler per simulation and call
 /// reset() before re-running from a new initial State.
 class CollocatedController : public SimTK::PeriodicEventHandler {
-public:
+ public:
   /// \p sail must outlive the handler. Throws std::invalid_argument for invalid options.
   CollocatedController(const FlexibleSail& sail, const ControllerOptions& options);
   ~CollocatedController() override;
@@ -87,7 +87,7 @@ public:
   /// Number of updates since construction or reset().
   long getNumUpdates() const;
 
-private:
+ private:
   struct Scratch;
   const FlexibleSail& sail_;
   ControllerOptions options_;

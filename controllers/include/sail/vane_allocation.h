@@ -18,7 +18,6 @@
 /// forces and the residual (vanes saturate at 2 P A_v = 1.026 mN for the paper's vane).
 
 #include <Eigen/Core>
-
 #include <memory>
 #include <string>
 
@@ -26,22 +25,22 @@ namespace sail {
 
 /// Options of the vane allocation.
 struct VaneAllocationOptions {
-  double pressure = 4.56e-6;         ///< [Pa] solar pressure P
-  double vaneArea = 112.5;           ///< [m^2] vane area A_v
-  double w1 = 0.5;                   ///< [-] weight of the f2 error (Eq. 4), in [0, 1]
-  double w2 = 0.5;                   ///< [-] weight of the f3 error (Eq. 4), in [0, 1]
+  double pressure = 4.56e-6;  ///< [Pa] solar pressure P
+  double vaneArea = 112.5;    ///< [m^2] vane area A_v
+  double w1 = 0.5;            ///< [-] weight of the f2 error (Eq. 4), in [0, 1]
+  double w2 = 0.5;            ///< [-] weight of the f3 error (Eq. 4), in [0, 1]
   /// Local method: "slsqp" (NLopt LD_SLSQP), "mma" (LD_MMA) or "lbfgs" (LD_LBFGS).
   std::string localAlgorithm = "slsqp";
-  int localMaxEvaluations = 100;     ///< [-] per local run
-  int gridSize = 13;                 ///< [-] coarse grid points per angle (>= 3), edges included
-  int fallbackStarts = 4;            ///< [-] best grid minima considered by the fallback (>= 1)
+  int localMaxEvaluations = 100;  ///< [-] per local run
+  int gridSize = 13;              ///< [-] coarse grid points per angle (>= 3), edges included
+  int fallbackStarts = 4;         ///< [-] best grid minima considered by the fallback (>= 1)
   /// [-] a grid minimum away from the candidates found so far is polished when its cost is
   /// below the best candidate's plus this fraction of (2 P A_v)^2 (grid values overestimate
   /// the minimum of their basin by up to about this much at 15 degree spacing).
   double gridMargin = 0.02;
-  int plateauStarts = 6;             ///< [-] restarts around a zero-force plateau (see .cpp)
-  bool useDirect = false;            ///< also run GN_DIRECT_L (then a polish) in the fallback
-  int directMaxEvaluations = 300;    ///< [-] GN_DIRECT_L budget
+  int plateauStarts = 6;           ///< [-] restarts around a zero-force plateau (see .cpp)
+  bool useDirect = false;          ///< also run GN_DIRECT_L (then a polish) in the fallback
+  int directMaxEvaluations = 300;  ///< [-] GN_DIRECT_L budget
   /// [-] candidates with cost within this fraction of (2 P A_v)^2 of the best are "equal"
   /// and the one nearest the previous angles is taken.
   double nearEqualTolerance = 1e-8;
@@ -56,25 +55,25 @@ struct VaneAllocationOptions {
 
 /// Result for one vane.
 struct VaneSolution {
-  Eigen::Vector2d alpha = Eigen::Vector2d::Zero();   ///< [rad] (alpha1, alpha2)
-  Eigen::Vector3d f_K = Eigen::Vector3d::Zero();     ///< [N] achieved force in K_i
-  Eigen::Vector2d lateral = Eigen::Vector2d::Zero(); ///< [N] achieved (f2, f3)
-  Eigen::Vector2d residual = Eigen::Vector2d::Zero();///< [N] commanded - achieved (f2, f3)
-  double cost = 0;                                   ///< [N^2] Eq. 4 cost at alpha
-  int evaluations = 0;                               ///< objective evaluations used
-  bool usedFallback = false;                         ///< the global fallback ran
+  Eigen::Vector2d alpha = Eigen::Vector2d::Zero();     ///< [rad] (alpha1, alpha2)
+  Eigen::Vector3d f_K = Eigen::Vector3d::Zero();       ///< [N] achieved force in K_i
+  Eigen::Vector2d lateral = Eigen::Vector2d::Zero();   ///< [N] achieved (f2, f3)
+  Eigen::Vector2d residual = Eigen::Vector2d::Zero();  ///< [N] commanded - achieved (f2, f3)
+  double cost = 0;                                     ///< [N^2] Eq. 4 cost at alpha
+  int evaluations = 0;                                 ///< objective evaluations used
+  bool usedFallback = false;                           ///< the global fallback ran
 };
 
 /// Result for the four vanes.
 struct AllocationResult {
-  Eigen::Matrix<double, 8, 1> alpha = Eigen::Matrix<double, 8, 1>::Zero();  ///< [rad]
+  Eigen::Matrix<double, 8, 1> alpha = Eigen::Matrix<double, 8, 1>::Zero();       ///< [rad]
   Eigen::Matrix<double, 8, 1> zCommanded = Eigen::Matrix<double, 8, 1>::Zero();  ///< [N]
   Eigen::Matrix<double, 8, 1> zAchieved = Eigen::Matrix<double, 8, 1>::Zero();   ///< [N]
   Eigen::Matrix<double, 8, 1> residual = Eigen::Matrix<double, 8, 1>::Zero();    ///< [N]
-  Eigen::Matrix<double, 12, 1> f_K = Eigen::Matrix<double, 12, 1>::Zero();  ///< [N] all comps
-  double cost = 0;        ///< [N^2] sum of the four Eq. 4 costs
-  int evaluations = 0;    ///< objective evaluations, all vanes
-  int fallbacks = 0;      ///< vanes that needed the global fallback
+  Eigen::Matrix<double, 12, 1> f_K = Eigen::Matrix<double, 12, 1>::Zero();       ///< [N] all comps
+  double cost = 0;      ///< [N^2] sum of the four Eq. 4 costs
+  int evaluations = 0;  ///< objective evaluations, all vanes
+  int fallbacks = 0;    ///< vanes that needed the global fallback
 };
 
 /// Force of an ideal double-sided reflector vane in its K frame [N], DESIGN.md section 6.
@@ -84,7 +83,7 @@ Eigen::Vector3d calcIdealVaneForce_K(const Eigen::Vector3d& s_K, double alpha1, 
 /// Eq. 4 for one vane. Keeps NLopt objects and the coarse grid; not thread-safe (use one per
 /// thread).
 class VaneAllocator {
-public:
+ public:
   /// Throws std::invalid_argument for invalid options.
   explicit VaneAllocator(const VaneAllocationOptions& options = {});
   ~VaneAllocator();
@@ -108,13 +107,14 @@ public:
   double getMaxForce() const;
 
   class Impl;
-private:
+
+ private:
   std::unique_ptr<Impl> impl_;
 };
 
 /// The four-vane allocation z -> alpha (Eq. 4, 5) with optional slew limit and lag.
 class Allocator {
-public:
+ public:
   explicit Allocator(const VaneAllocationOptions& options = {});
 
   /// Angles for the Sun unit vector \p s_B (body frame) and commanded \p zCommanded [N], from
@@ -126,7 +126,8 @@ public:
                             const Eigen::Matrix<double, 8, 1>& alphaPrev, double dt = 0);
 
   const VaneAllocationOptions& getOptions() const { return options_; }
-private:
+
+ private:
   VaneAllocationOptions options_;
   VaneAllocator vane_;
 };
