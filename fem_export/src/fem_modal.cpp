@@ -109,8 +109,15 @@ Eigen::MatrixXd rayleighRitz(const SparseMatrixd& K, const SparseMatrixd& M,
                              const Eigen::MatrixXd& basis, Eigen::VectorXd& lambda, double drop_tol) {
   // M-orthonormalise the basis by an eigen-decomposition of its Gram matrix (drops
   // dependent directions), then diagonalise K in that basis.
-  const Eigen::MatrixXd MB = M * basis;
-  Eigen::MatrixXd Gm = basis.transpose() * MB;
+  // Columns scaled to unit M-norm first, so that only true linear dependence is dropped
+  // (static deflections under different loads differ by orders of magnitude).
+  Eigen::MatrixXd Bn = basis;
+  for (int k = 0; k < Bn.cols(); ++k) {
+    const double nrm = std::sqrt(std::max(0.0, Bn.col(k).dot(M * Bn.col(k))));
+    if (nrm > 0) Bn.col(k) /= nrm;
+  }
+  const Eigen::MatrixXd MB = M * Bn;
+  Eigen::MatrixXd Gm = Bn.transpose() * MB;
   Gm = 0.5 * (Gm + Gm.transpose()).eval();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> gs(Gm);
   const double gmax = gs.eigenvalues().maxCoeff();
@@ -120,7 +127,7 @@ Eigen::MatrixXd rayleighRitz(const SparseMatrixd& K, const SparseMatrixd& M,
   Eigen::MatrixXd W(basis.cols(), keep.size());
   for (size_t k = 0; k < keep.size(); ++k)
     W.col(k) = gs.eigenvectors().col(keep[k]) / std::sqrt(gs.eigenvalues()[keep[k]]);
-  const Eigen::MatrixXd Q = basis * W;
+  const Eigen::MatrixXd Q = Bn * W;
   Eigen::MatrixXd Kr = Q.transpose() * (K * Q);
   Kr = 0.5 * (Kr + Kr.transpose()).eval();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Kr);
@@ -238,6 +245,7 @@ std::string toYaml(const SailDescription& s) {
      << "\n  youngs_modulus: " << s.membrane.youngs_modulus << "\n  poisson_ratio: " << s.membrane.poisson_ratio
      << "\n  density: " << s.membrane.density << "\n"
      << "pretension:\n  centroid_von_mises: " << s.centroid_von_mises
+     << "\n  corner_force_scale: " << s.corner_force_scale
      << "\n  tension_field: " << (s.tension_field ? "true" : "false") << "\n"
      << "hub:\n  mass: " << s.hub_mass << "\n  inertia: [" << s.hub_inertia[0] << ", " << s.hub_inertia[1]
      << ", " << s.hub_inertia[2] << "]\n"
@@ -379,7 +387,7 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
     // rigid components projected out (contraction |sigma| / (lambda_1 - sigma) per pass).
     Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n, F.cols());
     for (int it = 0; it < 6; ++it) {
-      X = ldlt.solve(F + shift * (M * X));
+      X = ldlt.solve(F - shift * (M * X));
       X -= Rm * (Rm.transpose() * (M * X));
     }
     X -= phi * (phi.transpose() * (M * X));

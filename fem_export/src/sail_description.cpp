@@ -177,6 +177,7 @@ void validateSailDescription(const SailDescription& s) {
   checkValue(src, "membrane.poisson_ratio", s.membrane.poisson_ratio, "-", kPoisson);
   checkValue(src, "membrane.density", s.membrane.density, "kg/m^3", kPositive);
   checkValue(src, "pretension.centroid_von_mises", s.centroid_von_mises, "Pa", kPositive);
+  checkValue(src, "pretension.corner_force_scale", s.corner_force_scale, "N/m", kNonNegative);
   checkValue(src, "hub.mass", s.hub_mass, "kg", kPositive);
   for (int i = 0; i < 3; ++i)
     checkValue(src, "hub.inertia[" + std::to_string(i) + "]", s.hub_inertia[i], "kg m^2",
@@ -239,8 +240,9 @@ SailDescription parseSailDescription(const std::string& yaml_text, const std::st
   }
   if (top.has("pretension")) {
     const MapReader r(top.child("pretension"), "pretension", source,
-                      {"centroid_von_mises", "tension_field"});
+                      {"centroid_von_mises", "corner_force_scale", "tension_field"});
     r.real("centroid_von_mises", s.centroid_von_mises, "Pa", kPositive);
+    r.real("corner_force_scale", s.corner_force_scale, "N/m", kNonNegative);
     r.boolean("tension_field", s.tension_field);
   }
   if (top.has("hub")) {

@@ -242,7 +242,7 @@ SailFem buildSailFem(const SailDescription& sail) {
     if (count == 0) throw std::runtime_error("pre-stress: no element found at the quadrant centroid");
     const double vm = calcVonMises(sc);
     if (!(vm > 0)) throw std::runtime_error("pre-stress: zero stress at the quadrant centroid");
-    c_quad[j] = target / vm;
+    c_quad[j] = sail.corner_force_scale > 0 ? sail.corner_force_scale : target / vm;
     if (j == 0) {
       pr.centroid_stress = c_quad[0] * sc;
       pr.centroid_elements = count;

@@ -37,6 +37,9 @@ struct SailDescription {
   BoomDescription boom;
   MembraneDescription membrane;
   double centroid_von_mises = 6895.0;  ///< [Pa] pre-stress target at the quadrant centroid
+  /// [N/m] if > 0, the corner-force scale c used directly instead of the centroid target
+  /// (mesh-convergence studies at a fixed load); 0: scale to centroid_von_mises.
+  double corner_force_scale = 0.0;
   bool tension_field = false;          ///< drop compressive principal stresses in K_sigma
   double hub_mass = 291.05;            ///< [kg] hub point mass
   Eigen::Vector3d hub_inertia{1014.35, 1014.35, 36.56};  ///< [kg m^2] diag about B axes

@@ -26,7 +26,7 @@ struct PrestressReport {
   double c = 0;  ///< [N/m] corner-force scale: F_k = c (v_k - centroid)
   std::array<double, 3> corner_force{};  ///< [N] |F_k| on quadrant 1: hub, tip 1, tip 2
   Eigen::Matrix2d centroid_stress = Eigen::Matrix2d::Zero();  ///< [Pa] quadrant 1, B axes
-  double centroid_von_mises = 0;          ///< [Pa] von Mises of centroid_stress (= target)
+  double centroid_von_mises = 0;          ///< [Pa] von Mises of centroid_stress (= target unless corner_force_scale is set)
   int centroid_elements = 0;              ///< elements averaged for the centroid stress
   std::array<double, 4> boom_axial_force{};  ///< [N] mean axial force per boom (< 0: compression)
   double euler_load_free_tip = 0;         ///< [N] pi^2 E I / (4 L_b^2)
