@@ -95,14 +95,14 @@ int main(int argc, char** argv) {
     else if (a == "--table") table = parseInt(a, value(), 0);
     else usageError("unknown option '" + a + "'");
   }
-  if (sail_file.empty()) usageError("--sail FILE is required");
-  if (out_file.empty() && matrices_dir.empty()) usageError("--out FILE.h5 (or --matrices DIR) is required");
   if (select.empty()) select = opt.fmax > 0 ? "fmax" : "count";
   if (select == "count") opt.selection = sail::ModeSelection::Count;
   else if (select == "fmax") opt.selection = sail::ModeSelection::Fmax;
   else if (select == "participation") opt.selection = sail::ModeSelection::Participation;
   else usageError("--select '" + select + "': expected count, fmax or participation");
   if (opt.selection == sail::ModeSelection::Fmax && !(opt.fmax > 0)) usageError("--select fmax needs --fmax HZ");
+  if (sail_file.empty()) usageError("--sail FILE is required");
+  if (out_file.empty() && matrices_dir.empty()) usageError("--out FILE.h5 (or --matrices DIR) is required");
   opt.source_file = sail_file;
   opt.command_line = cmd;
 
