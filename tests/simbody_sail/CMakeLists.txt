@@ -3,3 +3,5 @@ sail_add_test(NAME test_srp SOURCES test_srp.cpp DEPS sail::simbody_sail LABELS 
 sail_add_test(NAME test_colormap SOURCES test_colormap.cpp DEPS sail::simbody_sail LABELS unit)
 sail_add_test(NAME test_flexible_sail SOURCES test_flexible_sail.cpp
   DEPS sail::simbody_sail LABELS unit)
+sail_add_test(NAME test_flexible_sail_dynamics SOURCES test_flexible_sail_dynamics.cpp
+  DEPS sail::simbody_sail LABELS integration)
