@@ -5,3 +5,23 @@ sail_add_test(NAME test_flexible_sail SOURCES test_flexible_sail.cpp
   DEPS sail::simbody_sail LABELS unit)
 sail_add_test(NAME test_flexible_sail_dynamics SOURCES test_flexible_sail_dynamics.cpp
   DEPS sail::simbody_sail LABELS integration)
+
+# Tests on the real paper sail: the model file is written into the build tree by a ctest
+# fixture running fem_export (never committed); the FEM cross-check links sail::fem.
+if(TARGET fem_export AND TARGET sail_fem)
+  set(_paper_model ${CMAKE_CURRENT_BINARY_DIR}/paper_150m_100modes.h5)
+  add_test(NAME simbody_sail.export_paper_model
+    COMMAND fem_export --sail ${PROJECT_SOURCE_DIR}/fem_export/sails/paper_150m.yaml
+            --modes 100 --out ${_paper_model} --table 0)
+  set_tests_properties(simbody_sail.export_paper_model PROPERTIES
+    FIXTURES_SETUP simbody_sail_paper_model LABELS integration)
+  add_executable(test_paper_sail test_paper_sail.cpp)
+  target_link_libraries(test_paper_sail PRIVATE sail::simbody_sail sail::fem GTest::gtest_main
+    sail_warnings)
+  target_compile_definitions(test_paper_sail PRIVATE SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SAIL_PAPER_MODEL_FILE="${_paper_model}")
+  set_target_properties(test_paper_sail PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  gtest_discover_tests(test_paper_sail DISCOVERY_TIMEOUT 120
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
+    PROPERTIES LABELS integration FIXTURES_REQUIRED simbody_sail_paper_model)
+endif()
