@@ -25,3 +25,7 @@ if(TARGET fem_export AND TARGET sail_fem)
     WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
     PROPERTIES LABELS integration FIXTURES_REQUIRED simbody_sail_paper_model)
 endif()
+
+# The documented usage example (docs/simbody_plugin.md), kept compiling as a test.
+sail_add_test(NAME test_usage_example SOURCES test_usage_example.cpp usage_example.cpp
+  DEPS sail::simbody_sail LABELS unit)
