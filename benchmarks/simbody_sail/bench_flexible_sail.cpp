@@ -4,15 +4,15 @@
 //  - 10 000 s of free vibration (SRP off) with 100 modes, RK-Merson at two accuracies.
 // Synthetic models (synthetic_model.h) for the N sweep; with SAIL_MODEL_FILE=<model.h5> the
 // same cases also run on that file's model.
-#include "sail/flexible_sail.h"
-#include "sail/synthetic_model.h"
-
-#include <benchmark/benchmark.h>
 #include <Simbody.h>
+#include <benchmark/benchmark.h>
 
 #include <cstdlib>
 #include <memory>
 #include <string>
+
+#include "sail/flexible_sail.h"
+#include "sail/synthetic_model.h"
 
 namespace {
 
@@ -74,7 +74,11 @@ void derivative(benchmark::State& bs, const sail::ModalModel& model) {
 void BM_StateDerivative_Synthetic(benchmark::State& bs) {
   derivative(bs, syntheticModel(static_cast<int>(bs.range(0))));
 }
-BENCHMARK(BM_StateDerivative_Synthetic)->Arg(10)->Arg(50)->Arg(100)->Arg(300)
+BENCHMARK(BM_StateDerivative_Synthetic)
+    ->Arg(10)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(300)
     ->Unit(benchmark::kMicrosecond);
 
 // Reference point: the same realize on a bare free body with no force element.
@@ -82,9 +86,8 @@ void BM_StateDerivative_RigidBodyOnly(benchmark::State& bs) {
   SimTK::MultibodySystem system;
   SimTK::SimbodyMatterSubsystem matter(system);
   SimTK::GeneralForceSubsystem forces(system);
-  SimTK::MobilizedBody::Free body(matter.updGround(),
-                                  SimTK::Body::Rigid(SimTK::MassProperties(1, SimTK::Vec3(0),
-                                                                           SimTK::Inertia(1))));
+  SimTK::MobilizedBody::Free body(matter.updGround(), SimTK::Body::Rigid(SimTK::MassProperties(
+                                                          1, SimTK::Vec3(0), SimTK::Inertia(1))));
   SimTK::State s = system.realizeTopology();
   for (auto _ : bs) {
     s.invalidateAllCacheAtOrAbove(SimTK::Stage::Position);
@@ -115,7 +118,10 @@ void freeVibration(benchmark::State& bs, const sail::ModalModel& model, double a
 void BM_FreeVibration10000s_Synthetic100(benchmark::State& bs) {
   freeVibration(bs, syntheticModel(100), bs.range(0) == 6 ? 1e-6 : 1e-8);
 }
-BENCHMARK(BM_FreeVibration10000s_Synthetic100)->Arg(6)->Arg(8)->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_FreeVibration10000s_Synthetic100)
+    ->Arg(6)
+    ->Arg(8)
+    ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
 }  // namespace

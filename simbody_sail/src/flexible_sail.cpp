@@ -1,15 +1,14 @@
 #include "sail/flexible_sail.h"
 
-#include "sail/colormap.h"
-
 #include <Eigen/Dense>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "sail/colormap.h"
 
 namespace sail {
 
@@ -30,13 +29,13 @@ Eigen::Matrix3d toEigen(const SimTK::Rotation& R) {
 /// Loads that follow from the attitude, the time and the vane angles (not from eta): computed
 /// once per State change and shared by calcForce, the Z derivatives and the outputs.
 struct SailLoads {
-  double pressure = 0;        ///< [Pa]
-  Eigen::Vector3d s_B;        ///< Sun unit vector in B
-  Eigen::Vector3d t_B;        ///< [N/m^2] membrane traction in B (zero if membraneSrp is off)
-  VaneForces f_K;             ///< [N] vane forces in K_i components (zero if vaneForces is off)
-  Eigen::Vector3d F_B;        ///< [N] net force on the body, in B
-  Eigen::Vector3d M_B;        ///< [N m] torque about the CM, in B
-  Eigen::VectorXd Qeta;       ///< modal generalized force Q_hat t + B_hat f
+  double pressure = 0;   ///< [Pa]
+  Eigen::Vector3d s_B;   ///< Sun unit vector in B
+  Eigen::Vector3d t_B;   ///< [N/m^2] membrane traction in B (zero if membraneSrp is off)
+  VaneForces f_K;        ///< [N] vane forces in K_i components (zero if vaneForces is off)
+  Eigen::Vector3d F_B;   ///< [N] net force on the body, in B
+  Eigen::Vector3d M_B;   ///< [N m] torque about the CM, in B
+  Eigen::VectorXd Qeta;  ///< modal generalized force Q_hat t + B_hat f
 };
 
 using Vec8 = SimTK::Vec<8>;
@@ -55,10 +54,12 @@ std::string fmt(double v) {
 // =================================================================================================
 
 class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
-public:
+ public:
   Impl(SimTK::GeneralForceSubsystem& forces, const SimTK::MobilizedBody& body,
        const ModalModel& model, const FlexibleSailOptions& options)
-      : forces_(forces), body_(body), model_(selectModes(model, options.numModes)),
+      : forces_(forces),
+        body_(body),
+        model_(selectModes(model, options.numModes)),
         options_(options) {
     validate(model);
     if (!options_.vaneOptics) options_.vaneOptics = std::make_shared<IdealReflector>();
@@ -70,8 +71,11 @@ public:
     n_ = model_.numModes();
     omega2_ = d.omega.array().square().matrix();
     twoZetaOmega_ = d.zeta.size() == n_ ? Eigen::VectorXd(2.0 * d.zeta.array() * d.omega.array())
-                                         : Eigen::VectorXd::Zero(n_);
+                                        : Eigen::VectorXd::Zero(n_);
     J_ = d.inertia;
+    BUl_ = model_.lateralBU();
+    BThetal_ = model_.lateralBTheta();
+    BHatl_ = model_.lateralBhat();
     for (int i = 0; i < kNumVanes; ++i) {
       R_BK_[i] = calcR_BK(i + 1);
       p_tip_B_[i] = d.p_tip_B.row(i).transpose();
@@ -96,7 +100,8 @@ public:
   void realizeTopology(SimTK::State& s) const override {
     sub_ = forces_.getMySubsystemIndex();
     z0_ = forces_.allocateZ(s, SimTK::Vector(2 * n_, 0.0));
-    alphaIx_ = forces_.allocateDiscreteVariable(s, Stage::Dynamics, new SimTK::Value<Vec8>(Vec8(0)));
+    alphaIx_ =
+        forces_.allocateDiscreteVariable(s, Stage::Dynamics, new SimTK::Value<Vec8>(Vec8(0)));
     // Only outputs read the commanded forces: changing them invalidates nothing physical.
     zCmdIx_ = forces_.allocateDiscreteVariable(s, Stage::Report, new SimTK::Value<Vec8>(Vec8(0)));
     // The loads depend on time and attitude (Stage::Position) and on the vane angles, which
@@ -141,8 +146,9 @@ public:
     dEtaDot = L.Qeta - omega2_.cwiseProduct(eta) - twoZetaOmega_.cwiseProduct(etaDot);
   }
 
-  void calcDecorativeGeometryAndAppend(const SimTK::State& s, Stage stage,
-                                       SimTK::Array_<SimTK::DecorativeGeometry>& geom) const override;
+  void calcDecorativeGeometryAndAppend(
+      const SimTK::State& s, Stage stage,
+      SimTK::Array_<SimTK::DecorativeGeometry>& geom) const override;
 
   // ---- helpers used by the handle -------------------------------------------------------------
 
@@ -219,12 +225,12 @@ public:
 
   Eigen::Vector2d outOfPlaneRange(const Eigen::VectorXd& disp) const {
     if (disp.size() == 0) return Eigen::Vector2d::Zero();
-    const auto w = Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<3>>(
-        disp.data() + 2, disp.size() / 3);
+    const auto w = Eigen::Map<const Eigen::VectorXd, 0, Eigen::InnerStride<3>>(disp.data() + 2,
+                                                                               disp.size() / 3);
     return {w.minCoeff(), w.maxCoeff()};
   }
 
-private:
+ private:
   static ModalModel selectModes(const ModalModel& model, int numModes) {
     const int nAll = model.numModes();
     if (numModes == -1 || numModes == nAll) return model;
@@ -258,8 +264,7 @@ private:
     shape("S_s1", d.S_s1.rows(), d.S_s1.cols(), 3, n);
     if (model_.numNodes() > 0)
       shape("Phi_nodes", d.Phi_nodes.rows(), d.Phi_nodes.cols(), 3 * model_.numNodes(), n);
-    if (d.zeta.size() != 0 && d.zeta.size() != n)
-      shape("zeta", d.zeta.size(), 1, n, 1);
+    if (d.zeta.size() != 0 && d.zeta.size() != n) shape("zeta", d.zeta.size(), 1, n, 1);
     if (!(d.vane_area >= 0.0) || !std::isfinite(d.vane_area))
       throw std::invalid_argument(src + "dataset 'vane_area' = " + fmt(d.vane_area) +
                                   " m^2 must be finite and >= 0");
@@ -284,9 +289,9 @@ private:
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) maxDiff = std::max(maxDiff, std::abs(Jb(i, j) - d.inertia(i, j)));
     if (!(maxDiff <= 1e-9 * d.inertia.trace()))
-      throw std::invalid_argument("FlexibleSail: body inertia differs from the model's inertia by " +
-                                  fmt(maxDiff) + " kg m^2 ('" + full.source() +
-                                  "'); make the body with makeSailBody()");
+      throw std::invalid_argument(
+          "FlexibleSail: body inertia differs from the model's inertia by " + fmt(maxDiff) +
+          " kg m^2 ('" + full.source() + "'); make the body with makeSailBody()");
 
     // Options.
     if (!(options_.decorationScale >= 0.0) || !std::isfinite(options_.decorationScale))
@@ -343,9 +348,11 @@ private:
   ModalModel model_;
   FlexibleSailOptions options_;
   int n_ = 0;
-  Eigen::VectorXd omega2_;         ///< [rad^2/s^2] omega^2
-  Eigen::VectorXd twoZetaOmega_;   ///< [rad/s] 2 zeta omega
-  Eigen::Matrix3d J_;              ///< [kg m^2] inertia about the CM in B
+  Eigen::VectorXd omega2_;        ///< [rad^2/s^2] omega^2
+  Eigen::VectorXd twoZetaOmega_;  ///< [rad/s] 2 zeta omega
+  Eigen::Matrix3d J_;             ///< [kg m^2] inertia about the CM in B
+  Matrix3x8 BUl_, BThetal_;       ///< lateral columns of B_U [-], B_Theta [m]
+  Eigen::MatrixXd BHatl_;         ///< (N x 8) lateral columns of B_hat [kg^-1/2]
   std::array<Eigen::Matrix3d, kNumVanes> R_BK_;
   std::array<Eigen::Vector3d, kNumVanes> p_tip_B_;
   std::array<int, kNumVanes> tipNode_{};
@@ -381,7 +388,8 @@ void FlexibleSail::Impl::calcDecorativeGeometryAndAppend(
     std::vector<std::vector<int>> byBand(kDisplacementColorBands);
     for (int e = 0; e < d.triangles.rows(); ++e) {
       const double w = (disp[3 * d.triangles(e, 0) + 2] + disp[3 * d.triangles(e, 1) + 2] +
-                        disp[3 * d.triangles(e, 2) + 2]) / 3.0;
+                        disp[3 * d.triangles(e, 2) + 2]) /
+                       3.0;
       byBand[calcDisplacementBand(w, range[0], range[1])].push_back(e);
     }
     std::vector<int> vertexOf(nNodes, -1);
@@ -408,11 +416,11 @@ void FlexibleSail::Impl::calcDecorativeGeometryAndAppend(
   const SimTK::Vec3 boomColor(0.55, 0.55, 0.6);
   if (nNodes > 0 && d.boom_segments.rows() > 0) {
     for (int e = 0; e < d.boom_segments.rows(); ++e)
-      geom.push_back(SimTK::DecorativeLine(nodePos(d.boom_segments(e, 0)),
-                                           nodePos(d.boom_segments(e, 1)))
-                         .setLineThickness(3)
-                         .setColor(boomColor)
-                         .setBodyId(bodyId));
+      geom.push_back(
+          SimTK::DecorativeLine(nodePos(d.boom_segments(e, 0)), nodePos(d.boom_segments(e, 1)))
+              .setLineThickness(3)
+              .setColor(boomColor)
+              .setBodyId(bodyId));
   } else {
     for (int i = 0; i < kNumVanes; ++i)
       geom.push_back(SimTK::DecorativeLine(SimTK::Vec3(0), toVec3(p_tip_B_[i]))
@@ -427,11 +435,13 @@ void FlexibleSail::Impl::calcDecorativeGeometryAndAppend(
   const double leg = std::sqrt(2.0 * d.vane_area);
   for (int i = 0; i < kNumVanes; ++i) {
     Eigen::Vector3d tip = p_tip_B_[i];
-    if (tipNode_[i] >= 0) tip += scale * disp.segment<3>(3 * tipNode_[i]);
-    else if (i == 0) tip += scale * (d.S_b1_tip * mapEta(s));
-    const Eigen::Matrix3d R_KV =
-        (Eigen::AngleAxisd(alpha[2 * i], Eigen::Vector3d::UnitX()) *
-         Eigen::AngleAxisd(alpha[2 * i + 1], Eigen::Vector3d::UnitY())).toRotationMatrix();
+    if (tipNode_[i] >= 0)
+      tip += scale * disp.segment<3>(3 * tipNode_[i]);
+    else if (i == 0)
+      tip += scale * (d.S_b1_tip * mapEta(s));
+    const Eigen::Matrix3d R_KV = (Eigen::AngleAxisd(alpha[2 * i], Eigen::Vector3d::UnitX()) *
+                                  Eigen::AngleAxisd(alpha[2 * i + 1], Eigen::Vector3d::UnitY()))
+                                     .toRotationMatrix();
     const Eigen::Matrix3d R_BV = R_BK_[i] * R_KV;
     const Eigen::Vector3d a = R_BV * Eigen::Vector3d(1, 1, 0).normalized() * leg;
     const Eigen::Vector3d b = R_BV * Eigen::Vector3d(1, -1, 0).normalized() * leg;
@@ -544,9 +554,10 @@ Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> FlexibleSail::calcDefo
 
 SailOutputs FlexibleSail::calcOutputs(const SimTK::State& s) const {
   if (s.getSystemStage() < Stage::Velocity)
-    throw std::runtime_error("FlexibleSail::calcOutputs: the State must be realized to "
-                             "Stage::Velocity (it is at " +
-                             s.getSystemStage().getName() + ")");
+    throw std::runtime_error(
+        "FlexibleSail::calcOutputs: the State must be realized to "
+        "Stage::Velocity (it is at " +
+        s.getSystemStage().getName() + ")");
   const Impl& impl = getImpl();
   const ModalModelData& d = impl.model().data();
   const SimTK::MobilizedBody& b = impl.body();
@@ -589,9 +600,9 @@ SailOutputs FlexibleSail::calcOutputs(const SimTK::State& s) const {
   o.zCommanded = impl.getCommanded(s);
 
   // Collocated measurements (Eq. 10/17), lateral columns only.
-  const Matrix3x8 BU = impl.model().lateralBU();
-  const Matrix3x8 BT = impl.model().lateralBTheta();
-  const Eigen::MatrixXd Bl = impl.model().lateralBhat();
+  const Matrix3x8& BU = impl.BUl_;
+  const Matrix3x8& BT = impl.BThetal_;
+  const Eigen::MatrixXd& Bl = impl.BHatl_;
   Eigen::Vector3d eps(q[1], q[2], q[3]);
   if (q[0] < 0) eps = -eps;
   o.y = BU.transpose() * (R_IB.transpose() * o.p_IB_I) + BT.transpose() * (2.0 * eps) +

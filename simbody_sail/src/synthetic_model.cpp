@@ -1,15 +1,14 @@
 #include "sail/synthetic_model.h"
 
-#include "sail/srp.h"
-
 #include <Eigen/Dense>
-
 #include <cmath>
 #include <map>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <utility>
+
+#include "sail/srp.h"
 
 namespace sail {
 
@@ -38,8 +37,8 @@ ModalModel makeSyntheticSailModel(const SyntheticSailParams& p) {
   require(p.vaneArea > 0, "vaneArea must be > 0 m^2");
   require(p.omegaMin > 0 && p.omegaMax >= p.omegaMin, "need 0 < omegaMin <= omegaMax [rad/s]");
   require(p.zeta >= 0, "zeta must be >= 0");
-  require(p.meshDivisions >= 1, "meshDivisions = " + std::to_string(p.meshDivisions) +
-                                    " must be >= 1");
+  require(p.meshDivisions >= 1,
+          "meshDivisions = " + std::to_string(p.meshDivisions) + " must be >= 1");
   const int N = p.numModes;
   const double L = p.boomLength;
 
@@ -54,8 +53,8 @@ ModalModel makeSyntheticSailModel(const SyntheticSailParams& p) {
   // Frequencies, geometric spacing.
   d.omega.resize(N);
   for (int k = 0; k < N; ++k)
-    d.omega[k] = N == 1 ? p.omegaMin
-                        : p.omegaMin * std::pow(p.omegaMax / p.omegaMin, double(k) / (N - 1));
+    d.omega[k] =
+        N == 1 ? p.omegaMin : p.omegaMin * std::pow(p.omegaMax / p.omegaMin, double(k) / (N - 1));
   d.zeta = Eigen::VectorXd::Constant(N, p.zeta);
   d.mode_character.assign(N, "synthetic");
 

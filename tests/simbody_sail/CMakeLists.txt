@@ -29,3 +29,5 @@ endif()
 # The documented usage example (docs/simbody_plugin.md), kept compiling as a test.
 sail_add_test(NAME test_usage_example SOURCES test_usage_example.cpp usage_example.cpp
   DEPS sail::simbody_sail LABELS unit)
+sail_add_test(NAME test_model_file_input SOURCES test_model_file_input.cpp
+  DEPS sail::simbody_sail sail_hdf5 LABELS unit)

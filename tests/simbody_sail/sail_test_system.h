@@ -1,11 +1,11 @@
 #pragma once
 // A Simbody system with one FlexibleSail on a free body, shared by the simbody_sail tests.
 
-#include "sail/flexible_sail.h"
-
 #include <Simbody.h>
 
 #include <memory>
+
+#include "sail/flexible_sail.h"
 
 namespace sail::test {
 

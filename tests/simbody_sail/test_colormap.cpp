@@ -1,7 +1,7 @@
 // Tests of colormap.h: band edges, clamping, degenerate range, monotone luminance.
-#include "sail/colormap.h"
-
 #include <gtest/gtest.h>
+
+#include "sail/colormap.h"
 
 namespace sail {
 namespace {

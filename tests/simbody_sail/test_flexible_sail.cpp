@@ -1,18 +1,17 @@
 // Unit tests of the FlexibleSail force element on small synthetic models (synthetic_model.h):
 // construction checks, state access, SRP force and torque against closed forms, the modal
 // equation's right-hand side, outputs, decorations. Quick (a few seconds in Release).
-#include "sail/colormap.h"
-#include "sail/flexible_sail.h"
-#include "sail/synthetic_model.h"
-
-#include "sail_test_system.h"
-
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <string>
 #include <vector>
+
+#include "sail/colormap.h"
+#include "sail/flexible_sail.h"
+#include "sail/synthetic_model.h"
+#include "sail_test_system.h"
 
 namespace sail {
 namespace {
@@ -103,9 +102,9 @@ TEST(FlexibleSail, RejectsBodyWithOtherMassProperties) {
   SimTK::MultibodySystem system;
   SimTK::SimbodyMatterSubsystem matter(system);
   SimTK::GeneralForceSubsystem forces(system);
-  SimTK::MobilizedBody::Free heavy(matter.updGround(), SimTK::Body::Rigid(SimTK::MassProperties(
-                                                           500.0, SimTK::Vec3(0),
-                                                           SimTK::Inertia(1.0))));
+  SimTK::MobilizedBody::Free heavy(
+      matter.updGround(),
+      SimTK::Body::Rigid(SimTK::MassProperties(500.0, SimTK::Vec3(0), SimTK::Inertia(1.0))));
   expectThrowWith([&] { FlexibleSail(forces, heavy, model); }, "body mass 500");
   const double m = model->mass;
   SimTK::MobilizedBody::Free offset(
@@ -239,6 +238,22 @@ TEST(FlexibleSail, MembraneSrpMatchesClosedForm) {
   }
 }
 
+// A Sun turning in Ground with time: the loads follow the State's time (the loads cache is
+// invalidated with Stage::Time).
+TEST(FlexibleSail, TimeDependentSunIsFollowed) {
+  const ModalModel model = makeSyntheticSailModel(smallParams(2));
+  FlexibleSailOptions opt;
+  opt.vaneForces = false;
+  opt.sun.s_I_of_t = [](double t) { return sunAt(0.01 * t); };
+  SailSystem S(model, opt);
+  for (double t : {0.0, 50.0, 120.0}) {
+    S.state.setTime(t);
+    const Eigen::Vector3d F = bodyLoads_G(S).second;
+    EXPECT_NEAR(F.z(), -kP * model->area * std::cos(0.01 * t), 1e-12 * kP * model->area);
+    EXPECT_NEAR((S.sail.calcSunDirection_B(S.state) - sunAt(0.01 * t)).norm(), 0.0, 1e-15);
+  }
+}
+
 TEST(FlexibleSail, FlatPlateOpticsOptionIsUsed) {
   const ModalModel model = makeSyntheticSailModel(smallParams(2));
   FlexibleSailOptions opt;
@@ -317,7 +332,7 @@ TEST(FlexibleSail, SingleModeStepResponse) {
   double Q = -kP * model->Q_hat(0, 2);
   for (int i = 0; i < 4; ++i) Q += model->B_hat(0, 3 * i + 2) * (-2.0 * kP * model->vane_area);
   SimTK::RungeKuttaMersonIntegrator integ(S.system);
-  integ.setAccuracy(1e-12);  // absolute on |eta| < 1 (Simbody's z weights are 1)
+  integ.setAccuracy(1e-12);            // absolute on |eta| < 1 (Simbody's z weights are 1)
   integ.setAllowInterpolation(false);  // report states are integrated, not interpolated
   SimTK::TimeStepper ts(S.system, integ);
   ts.initialize(S.state);
@@ -363,8 +378,8 @@ TEST(FlexibleSail, OutputsAgreeWithSimbodyAndDefinitions) {
   const SimTK::Rotation R_GB(SimTK::BodyRotationSequence, 0.3, SimTK::XAxis, -0.4, SimTK::YAxis,
                              0.5, SimTK::ZAxis);
   S.body.setQToFitTransform(S.state, SimTK::Transform(R_GB, SimTK::Vec3(1, 2, 3)));
-  S.body.setUToFitVelocity(S.state, SimTK::SpatialVec(SimTK::Vec3(1e-3, -2e-3, 5e-4),
-                                                      SimTK::Vec3(0.1, 0.2, -0.3)));
+  S.body.setUToFitVelocity(
+      S.state, SimTK::SpatialVec(SimTK::Vec3(1e-3, -2e-3, 5e-4), SimTK::Vec3(0.1, 0.2, -0.3)));
   Eigen::VectorXd eta(4), etaDot(4);
   eta << 0.2, -0.1, 0.3, 0.05;
   etaDot << 0.01, 0.0, -0.02, 0.03;
@@ -393,11 +408,11 @@ TEST(FlexibleSail, OutputsAgreeWithSimbodyAndDefinitions) {
   EXPECT_NEAR((o.theta_hub_B - model->S_Theta * eta).norm(), 0.0, 1e-16);
   // Total b1-tip velocity: rigid v + w x p plus the elastic rate.
   const Eigen::Vector3d p_b1 = model->p_tip_B.row(0).transpose() + o.u_b1_B;
-  EXPECT_NEAR((o.v_b1_B - (o.v_IB_B + o.w_IB_B.cross(p_b1) + model->S_b1_tip * etaDot)).norm(),
-              0.0, 1e-14);
+  EXPECT_NEAR((o.v_b1_B - (o.v_IB_B + o.w_IB_B.cross(p_b1) + model->S_b1_tip * etaDot)).norm(), 0.0,
+              1e-14);
   // Collocated rate (Eq. 17); for boom 1 the f2, f3 columns read the tip's y, z velocity.
-  const Eigen::Vector3d v_tip1 = o.v_IB_B + o.w_IB_B.cross(model->p_tip_B.row(0).transpose()) +
-                                 model->S_b1_tip * etaDot;
+  const Eigen::Vector3d v_tip1 =
+      o.v_IB_B + o.w_IB_B.cross(model->p_tip_B.row(0).transpose()) + model->S_b1_tip * etaDot;
   EXPECT_NEAR(o.yDot[0], v_tip1.y(), 1e-12);
   EXPECT_NEAR(o.yDot[1], v_tip1.z(), 1e-12);
   EXPECT_NEAR((o.s_B - R_IB.transpose() * Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-15);
@@ -419,9 +434,9 @@ TEST(FlexibleSail, DeformedNodesAndDecorations) {
   const Eigen::VectorXd disp = model->Phi_nodes * eta;
   const auto nodes = S.sail.calcDeformedNodes_B(S.state, 20.0);
   for (int k = 0; k < model.numNodes(); ++k)
-    EXPECT_NEAR((nodes.row(k) - model->nodes.row(k) - 20.0 * disp.segment<3>(3 * k).transpose())
-                    .norm(),
-                0.0, 1e-12);
+    EXPECT_NEAR(
+        (nodes.row(k) - model->nodes.row(k) - 20.0 * disp.segment<3>(3 * k).transpose()).norm(),
+        0.0, 1e-12);
   const Eigen::Vector2d range = S.sail.calcOutOfPlaneRange(S.state);
   double zmin = 1e300, zmax = -1e300;
   for (int k = 0; k < model.numNodes(); ++k) {

@@ -2,15 +2,14 @@
 // (DESIGN.md section 9) on synthetic models: conservation of energy and angular momentum of
 // the unforced free-floating sail, torque-free axisymmetric precession, and every mode of a
 // multi-mode model under constant tip forces. Long runs (10 000 s): label `integration`.
-#include "sail/flexible_sail.h"
-#include "sail/synthetic_model.h"
-
-#include "sail_test_system.h"
-
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
+
+#include "sail/flexible_sail.h"
+#include "sail/synthetic_model.h"
+#include "sail_test_system.h"
 
 namespace sail {
 namespace {
@@ -44,11 +43,10 @@ Drift runUnforced(const ModalModel& model, double tEnd, double accuracy) {
   }
   S.sail.setEta(S.state, eta);
   S.sail.setEtaDot(S.state, etaDot);
-  S.body.setQToFitRotation(S.state, SimTK::Rotation(SimTK::BodyRotationSequence, 0.4,
-                                                    SimTK::XAxis, -0.3, SimTK::YAxis, 1.0,
-                                                    SimTK::ZAxis));
-  S.body.setUToFitVelocity(S.state, SimTK::SpatialVec(SimTK::Vec3(2e-3, -1e-3, 3e-3),
-                                                      SimTK::Vec3(0.01, 0.0, -0.02)));
+  S.body.setQToFitRotation(S.state, SimTK::Rotation(SimTK::BodyRotationSequence, 0.4, SimTK::XAxis,
+                                                    -0.3, SimTK::YAxis, 1.0, SimTK::ZAxis));
+  S.body.setUToFitVelocity(
+      S.state, SimTK::SpatialVec(SimTK::Vec3(2e-3, -1e-3, 3e-3), SimTK::Vec3(0.01, 0.0, -0.02)));
   SimTK::RungeKuttaMersonIntegrator integ(S.system);
   integ.setAccuracy(accuracy);
   SimTK::TimeStepper ts(S.system, integ);
@@ -103,8 +101,8 @@ TEST(FlexibleSailDynamics, TorqueFreeAxisymmetricPrecession) {
   SailSystem S(model, opt);
   const double Jt = p.inertiaDiag[0], J3 = p.inertiaDiag[2];
   const double w0 = 2e-3, w3 = 5e-3;
-  const SimTK::Rotation R0(SimTK::BodyRotationSequence, 0.2, SimTK::XAxis, 0.5, SimTK::YAxis,
-                           -0.3, SimTK::ZAxis);
+  const SimTK::Rotation R0(SimTK::BodyRotationSequence, 0.2, SimTK::XAxis, 0.5, SimTK::YAxis, -0.3,
+                           SimTK::ZAxis);
   S.body.setQToFitRotation(S.state, R0);
   S.body.setUToFitAngularVelocity(S.state, R0 * SimTK::Vec3(w0, 0, w3));
   SimTK::RungeKuttaMersonIntegrator integ(S.system);
@@ -158,8 +156,8 @@ TEST(FlexibleSailDynamics, AllModesFollowStepResponse) {
     const Eigen::ArrayXd expected = Q.array() * (1 - (w * t).cos()) / w.square();
     // Simbody controls the error of |z| < 1 absolutely: compare with the largest amplitude.
     const double amplitude = (2 * Q.array() / w.square()).abs().maxCoeff();
-    maxErr = std::max(maxErr,
-                      (S.sail.getEta(ts.getState()).array() - expected).abs().maxCoeff() / amplitude);
+    maxErr = std::max(
+        maxErr, (S.sail.getEta(ts.getState()).array() - expected).abs().maxCoeff() / amplitude);
   }
   std::printf("12 modes, step response over 2000 s: max error / amplitude %.3g\n", maxErr);
   EXPECT_LT(maxErr, 1e-6);

@@ -2,20 +2,19 @@
 // 100 modes, written into the build tree by the ctest fixture simbody_sail_paper_model):
 // conservation over 10 000 s, and the static b1-tip deflection under steady vane forces
 // against an inertia-relief static solve of the full finite-element model (sail::fem).
+#include <gtest/gtest.h>
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseLU>
+#include <cmath>
+#include <string>
+
 #include "sail/fem_modal.h"
 #include "sail/flexible_sail.h"
 #include "sail/modal_model.h"
 #include "sail/sail_description.h"
 #include "sail/sail_fem.h"
-
 #include "sail_test_system.h"
-
-#include <Eigen/SparseCholesky>
-#include <Eigen/SparseLU>
-#include <gtest/gtest.h>
-
-#include <cmath>
-#include <string>
 
 namespace sail {
 namespace {
@@ -56,11 +55,10 @@ TEST(PaperSail, UnforcedConservesEnergyAndMomentumOver10000s) {
   }
   S.sail.setEta(S.state, eta);
   S.sail.setEtaDot(S.state, etaDot);
-  S.body.setQToFitRotation(S.state, SimTK::Rotation(SimTK::BodyRotationSequence, 0.5,
-                                                    SimTK::XAxis, -0.4, SimTK::YAxis, 0.2,
-                                                    SimTK::ZAxis));
-  S.body.setUToFitVelocity(S.state, SimTK::SpatialVec(SimTK::Vec3(1e-3, 2e-3, -1.5e-3),
-                                                      SimTK::Vec3(0.0, 0.01, 0.0)));
+  S.body.setQToFitRotation(S.state, SimTK::Rotation(SimTK::BodyRotationSequence, 0.5, SimTK::XAxis,
+                                                    -0.4, SimTK::YAxis, 0.2, SimTK::ZAxis));
+  S.body.setUToFitVelocity(
+      S.state, SimTK::SpatialVec(SimTK::Vec3(1e-3, 2e-3, -1.5e-3), SimTK::Vec3(0.0, 0.01, 0.0)));
   SimTK::RungeKuttaMersonIntegrator integ(S.system);
   integ.setAccuracy(1e-11);
   SimTK::TimeStepper ts(S.system, integ);
@@ -81,8 +79,10 @@ TEST(PaperSail, UnforcedConservesEnergyAndMomentumOver10000s) {
     const Eigen::Vector3d H = toEigen(S.matter.calcSystemCentralMomentum(ts.getState())[0]);
     dH = std::max(dH, (H - H0).norm() / H0.norm());
   }
-  std::printf("paper sail, %d modes, 10000 s: energy %.3g, modal energy %.3g, momentum %.3g, "
-              "%d steps\n", N, dE, dEm, dH, integ.getNumStepsTaken());
+  std::printf(
+      "paper sail, %d modes, 10000 s: energy %.3g, modal energy %.3g, momentum %.3g, "
+      "%d steps\n",
+      N, dE, dEm, dH, integ.getNumStepsTaken());
   EXPECT_LT(dE, 1e-8);
   EXPECT_LT(dEm, 1e-8);
   EXPECT_LT(dH, 1e-8);
@@ -158,7 +158,7 @@ Eigen::Vector3d plugInSteadyTipDeflection(const ModalModel& model, bool simulate
 }
 
 class PaperSailVsFem : public ::testing::Test {
-protected:
+ protected:
   static void SetUpTestSuite() {
     fem_ = new SailFem(buildSailFem(
         loadSailDescription(std::string(SAIL_SOURCE_DIR) + "/fem_export/sails/paper_150m.yaml")));
@@ -187,8 +187,10 @@ TEST_F(PaperSailVsFem, StaticCorrectedModelMatchesInertiaReliefSolve) {
   const ModalModel model = ModalModel::fromData(exported_->data, "paper_150m + static correction");
   const Eigen::Vector3d uStatic = plugInSteadyTipDeflection(model, false);
   const Eigen::Vector3d uSim = plugInSteadyTipDeflection(model, true);
-  std::printf("b1 tip z deflection: FEM inertia relief %.6e m, modal+static correction %.6e m "
-              "(steady state of the simulation %.6e m)\n", uFem_.z(), uStatic.z(), uSim.z());
+  std::printf(
+      "b1 tip z deflection: FEM inertia relief %.6e m, modal+static correction %.6e m "
+      "(steady state of the simulation %.6e m)\n",
+      uFem_.z(), uStatic.z(), uSim.z());
   ASSERT_GT(std::abs(uFem_.z()), 1e-6);
   EXPECT_NEAR(uStatic.z(), uFem_.z(), 2e-5 * std::abs(uFem_.z()));
   EXPECT_NEAR(uSim.z(), uStatic.z(), 1e-6 * std::abs(uFem_.z()));
@@ -211,8 +213,10 @@ TEST_F(PaperSailVsFem, ModesAloneConvergeTowardsTheStaticSolve) {
   auto err = [](const Eigen::Vector3d& u) {
     return std::abs(u.z() - uFem_.z()) / std::abs(uFem_.z());
   };
-  std::printf("b1 tip z deflection, modes only: relative error 20 lowest %.3g, 100 lowest %.3g, "
-              "100 by participation %.3g\n", err(u20), err(u100), err(uPart));
+  std::printf(
+      "b1 tip z deflection, modes only: relative error 20 lowest %.3g, 100 lowest %.3g, "
+      "100 by participation %.3g\n",
+      err(u20), err(u100), err(uPart));
   EXPECT_LT(err(u100), err(u20));
   EXPECT_LT(err(u100), 0.5);
   EXPECT_LT(err(uPart), err(u100));

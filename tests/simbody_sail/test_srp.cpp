@@ -1,17 +1,17 @@
 // Tests of srp.h: optical models against McInnes' closed forms written independently here,
 // the vane normal against an explicit rotation product, and the boom-tip frames of DESIGN.md s. 3.
-#include "sail/srp.h"
-
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
+
+#include "sail/srp.h"
 
 namespace sail {
 namespace {
 
-constexpr double kP = 4.56e-6;   // [Pa]
-constexpr double kTol = 1e-18;   // [Pa] absolute; tractions are ~1e-5 Pa
+constexpr double kP = 4.56e-6;  // [Pa]
+constexpr double kTol = 1e-18;  // [Pa] absolute; tractions are ~1e-5 Pa
 
 // Sun in the x-z plane at angle th from +z (th > pi/2: behind the surface).
 Eigen::Vector3d sunAt(double th) { return {std::sin(th), 0.0, std::cos(th)}; }
@@ -106,9 +106,9 @@ TEST(FlatPlate, RejectsBadFractions) {
 TEST(VaneNormal, EqualsR1TimesR2TimesE3) {
   for (double a1 : {-1.5, -0.4, 0.0, 0.9, M_PI / 2})
     for (double a2 : {-M_PI / 2, -0.7, 0.0, 0.3, 1.2}) {
-      const Eigen::Vector3d expected = Eigen::AngleAxisd(a1, Eigen::Vector3d::UnitX()) *
-                                       (Eigen::AngleAxisd(a2, Eigen::Vector3d::UnitY()) *
-                                        Eigen::Vector3d::UnitZ());
+      const Eigen::Vector3d expected =
+          Eigen::AngleAxisd(a1, Eigen::Vector3d::UnitX()) *
+          (Eigen::AngleAxisd(a2, Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitZ());
       EXPECT_NEAR((calcVaneNormal_K(a1, a2) - expected).norm(), 0.0, 1e-15);
     }
 }

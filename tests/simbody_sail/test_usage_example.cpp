@@ -1,14 +1,13 @@
 // The documented usage example compiles, runs, and does what the documentation says; and the
 // documentation shows exactly the compiled code.
-#include "usage_example.h"
-
-#include "sail/synthetic_model.h"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include "sail/synthetic_model.h"
+#include "usage_example.h"
 
 namespace sail {
 namespace {
@@ -29,8 +28,8 @@ std::string between(const std::string& text, const std::string& begin, const std
 }
 
 TEST(UsageExample, DocumentationShowsTheCompiledCode) {
-  const std::string src = readFile(std::string(SAIL_SOURCE_DIR) +
-                                   "/tests/simbody_sail/usage_example.cpp");
+  const std::string src =
+      readFile(std::string(SAIL_SOURCE_DIR) + "/tests/simbody_sail/usage_example.cpp");
   const std::string doc = readFile(std::string(SAIL_SOURCE_DIR) + "/docs/simbody_plugin.md");
   const std::string code = between(src, "[usage-example-begin]", "[usage-example-end]");
   ASSERT_GT(code.size(), 500u);

@@ -3,9 +3,9 @@
 #include "usage_example.h"
 
 // [usage-example-begin]
-#include "sail/flexible_sail.h"
-
 #include <Simbody.h>
+
+#include "sail/flexible_sail.h"
 
 sail::SailOutputs runSailExample(const sail::ModalModel& model) {
   using namespace SimTK;

@@ -10,26 +10,26 @@
 /// u_k(tip i), S_b1_tip = u_k(tip 1), S_s1 = u_k(s1), S_U = u_k(hub), Phi_nodes = u_k(nodes),
 /// Q_hat = integral of u_k over the membranes. It is NOT the dynamics of a real sail.
 
-#include "sail/modal_model.h"
-
 #include <Eigen/Core>
+
+#include "sail/modal_model.h"
 
 namespace sail {
 
 /// Parameters of makeSyntheticSailModel (defaults: DESIGN.md section 4 rigid properties).
 struct SyntheticSailParams {
-  int numModes = 10;                        ///< [-] N >= 1
-  double boomLength = 106.06601717798213;   ///< [m] L_b = 150/sqrt(2)
-  double mass = 390.5376;                   ///< [kg]
+  int numModes = 10;                                          ///< [-] N >= 1
+  double boomLength = 106.06601717798213;                     ///< [m] L_b = 150/sqrt(2)
+  double mass = 390.5376;                                     ///< [kg]
   Eigen::Vector3d inertiaDiag{196253.5, 196253.5, 390514.9};  ///< [kg m^2] J about the CM
-  double vaneArea = 112.5;                  ///< [m^2] A_v of one vane
+  double vaneArea = 112.5;                                    ///< [m^2] A_v of one vane
   Eigen::Vector3d areaFirstMoment = Eigen::Vector3d::Zero();  ///< [m^3] membrane first moment
-  double omegaMin = 0.06;                   ///< [rad/s] lowest frequency
-  double omegaMax = 0.6;                    ///< [rad/s] highest frequency (geometric spacing)
-  double zeta = 0.0;                        ///< [-] damping ratio of every mode
-  double shapeScale = 0.05;                 ///< [m kg^-1/2] size of the mode-shape coefficients
-  int meshDivisions = 4;                    ///< [-] divisions per quadrant leg (>= 1)
-  unsigned seed = 1;                        ///< pseudo-random coefficients
+  double omegaMin = 0.06;                                     ///< [rad/s] lowest frequency
+  double omegaMax = 0.6;     ///< [rad/s] highest frequency (geometric spacing)
+  double zeta = 0.0;         ///< [-] damping ratio of every mode
+  double shapeScale = 0.05;  ///< [m kg^-1/2] size of the mode-shape coefficients
+  int meshDivisions = 4;     ///< [-] divisions per quadrant leg (>= 1)
+  unsigned seed = 1;         ///< pseudo-random coefficients
 };
 
 /// Builds and validates the model (ModalModel::fromData, source "<synthetic>").
