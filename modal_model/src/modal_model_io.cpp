@@ -7,6 +7,7 @@
 #include <H5Cpp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
@@ -23,6 +24,10 @@ using RowMajorXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::
 using RowMajorXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using Dims = std::vector<hsize_t>;
 
+/// Datasets up to this size [bytes] are stored compact, in their object header (the limit of
+/// compact storage is 64 KiB including the header).
+constexpr hsize_t kCompactBytes = 16 * 1024;
+
 constexpr const char* kDescription =
     "Reduced modal model of a flexible square solar sail with four tip vanes (sailsim). "
     "Frames, units and shapes: docs/modal_model.md and docs/frames.md. Matrices are row-major, "
@@ -37,11 +42,54 @@ constexpr const char* kText = "text";
 constexpr const char* kModeShape = "kg^-1/2";
 }  // namespace units
 
-H5::StrType vlenStringType() {
-  H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
+/// Strings are fixed-length, NUL-padded UTF-8 of exactly their byte length. Variable-length
+/// strings would live in HDF5's global heap, which has no checksum (a damaged heap crashed
+/// HDF5 1.10 in our corruption tests); fixed-length ones are ordinary raw data.
+H5::StrType fixedStringType(size_t bytes) {
+  H5::StrType t(H5::PredType::C_S1, std::max<size_t>(bytes, 1));  // HDF5 needs size >= 1
+  t.setStrpad(H5T_STR_NULLPAD);
   t.setCset(H5T_CSET_UTF8);
   return t;
 }
+
+/// While alive, the innermost message of the first failing HDF5 call is kept, so that our
+/// exception can say why (e.g. "truncated file: eof = ..."). Afterwards HDF5's automatic
+/// error printing stays off, as H5::Exception::dontPrint() leaves it: errors reach the user as
+/// our exceptions, not as HDF5 stack dumps (HDF5 1.10 also prints "infinite loop closing
+/// library" at exit after reading a file with a bad checksum when printing is on).
+/// HDF5's error state is per process in Debian's serial (not thread-safe) build: like every
+/// HDF5 call, readModalModel and writeModalModel must not run concurrently in two threads.
+class Hdf5ErrorCapture {
+ public:
+  Hdf5ErrorCapture() { H5Eset_auto2(H5E_DEFAULT, &Hdf5ErrorCapture::onError, this); }
+  ~Hdf5ErrorCapture() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+  Hdf5ErrorCapture(const Hdf5ErrorCapture&) = delete;
+  Hdf5ErrorCapture& operator=(const Hdf5ErrorCapture&) = delete;
+
+  /// Forgets earlier failures (those that were expected and handled).
+  void reset() { first_.clear(); }
+
+  /// The C++ API's message plus the HDF5 library's own reason, when there is one.
+  std::string detail(const H5::Exception& e) const {
+    std::string s = e.getDetailMsg();
+    if (!first_.empty()) s += " (HDF5: " + first_ + ")";
+    return s;
+  }
+
+ private:
+  static herr_t onError(hid_t stack, void* self) {
+    auto* c = static_cast<Hdf5ErrorCapture*>(self);
+    if (c->first_.empty()) H5Ewalk2(stack, H5E_WALK_UPWARD, &Hdf5ErrorCapture::walk, c);
+    return 0;
+  }
+  static herr_t walk(unsigned n, const H5E_error2_t* err, void* self) {
+    // Entry 0 of an upward walk is the innermost function, where the error was detected.
+    if (n == 0 && err && err->desc) static_cast<Hdf5ErrorCapture*>(self)->first_ = err->desc;
+    return 0;
+  }
+
+  std::string first_;
+};
 
 std::string dimsStr(const Dims& d) {
   if (d.empty()) return "() (scalar)";
@@ -70,9 +118,11 @@ class Writer {
   const std::string& current() const { return current_; }
 
   void stringAttribute(H5::H5Object& obj, const std::string& name, const std::string& value) {
-    const H5::StrType t = vlenStringType();
+    const H5::StrType t = fixedStringType(value.size());
     H5::Attribute a = obj.createAttribute(name, t, H5::DataSpace(H5S_SCALAR));
-    a.write(t, value);
+    std::vector<char> buf(t.getSize(), '\0');
+    std::copy(value.begin(), value.end(), buf.begin());
+    a.write(t, buf.data());
   }
 
   void real(const std::string& name, const double* row_major, const Dims& dims, const char* unit) {
@@ -107,12 +157,16 @@ class Writer {
   void strings(const std::string& name, const std::vector<std::string>& s, const Dims& dims,
                const char* unit) {
     current_ = name;
-    const H5::StrType t = vlenStringType();
-    H5::DataSet ds = file_.createDataSet(name, t, dataSpace(dims));
-    std::vector<const char*> ptrs;
-    ptrs.reserve(s.size());
-    for (const std::string& x : s) ptrs.push_back(x.c_str());
-    if (!ptrs.empty()) ds.write(ptrs.data(), t);
+    size_t len = 0;
+    for (const std::string& x : s) len = std::max(len, x.size());
+    const H5::StrType t = fixedStringType(len);
+    H5::DataSet ds =
+        file_.createDataSet(name, t, dataSpace(dims), creationProperties(dims, t.getSize()));
+    std::vector<char> buf(s.size() * t.getSize(), '\0');
+    for (size_t i = 0; i < s.size(); ++i)
+      std::copy(s[i].begin(), s[i].end(),
+                buf.begin() + static_cast<std::ptrdiff_t>(i * t.getSize()));
+    if (!buf.empty()) ds.write(buf.data(), t);
     stringAttribute(ds, "units", unit);
   }
 
@@ -122,10 +176,27 @@ class Writer {
     return H5::DataSpace(static_cast<int>(dims.size()), dims.data());
   }
 
+  /// Storage chosen so that HDF5 can detect corruption instead of parsing it: small datasets
+  /// live inside their (checksummed, version-2) object header; larger ones are one chunk with
+  /// a Fletcher-32 checksum. Empty datasets have no data to protect.
+  static H5::DSetCreatPropList creationProperties(const Dims& dims, size_t element_size) {
+    H5::DSetCreatPropList p;
+    const hsize_t n = numElements(dims);
+    if (n == 0) return p;
+    if (dims.empty() || n * element_size <= kCompactBytes) {
+      p.setLayout(H5D_COMPACT);
+    } else {
+      p.setChunk(static_cast<int>(dims.size()), dims.data());
+      p.setFletcher32();
+    }
+    return p;
+  }
+
   void write(const std::string& name, const void* buf, const Dims& dims,
              const H5::PredType& file_type, const H5::PredType& mem_type, const char* unit) {
     current_ = name;
-    H5::DataSet ds = file_.createDataSet(name, file_type, dataSpace(dims));
+    H5::DataSet ds = file_.createDataSet(name, file_type, dataSpace(dims),
+                                         creationProperties(dims, file_type.getSize()));
     if (numElements(dims) > 0) ds.write(buf, mem_type);
     stringAttribute(ds, "units", unit);
   }
@@ -209,13 +280,13 @@ class Reader {
                                 ", expected " + expected);
   }
 
-  bool has(const std::string& name) const {
-    if (H5Lexists(file_.getId(), name.c_str(), H5P_DEFAULT) <= 0) return false;
-    try {
-      return file_.childObjType(name) == H5O_TYPE_DATASET;
-    } catch (const H5::Exception&) {
-      return false;
-    }
+  /// Whether \p name is a dataset at the root. A link that exists but cannot be followed is
+  /// damage, not absence: that throws (and becomes a runtime_error naming the dataset).
+  bool has(const std::string& name) {
+    current_ = name;
+    const htri_t exists = H5Lexists(file_.getId(), name.c_str(), H5P_DEFAULT);
+    if (exists < 0) throw H5::FileIException("H5Lexists", "cannot look up the link");
+    return exists > 0 && file_.childObjType(name) == H5O_TYPE_DATASET;
   }
 
   /// Reads a floating-point dataset of the expected shape into a row-major buffer.
@@ -451,12 +522,16 @@ ModalModelData readAll(Reader& r) {
 }  // namespace
 
 void writeModalModel(const ModalModel& model, const std::string& path) {
-  H5::Exception::dontPrint();
+  const Hdf5ErrorCapture errors;
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   std::string stage = "creating the temporary file " + tmp;
   try {
     {
-      H5::H5File file(tmp, H5F_ACC_TRUNC);
+      // The 1.8 file format (readable by HDF5 >= 1.8, h5py, MATLAB R2011a+, Octave) has
+      // checksums on all metadata, so a damaged file fails cleanly rather than being parsed.
+      H5::FileAccPropList fapl;
+      fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+      H5::H5File file(tmp, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
       Writer w(file);
       try {
         writeAll(w, file, model.data());
@@ -473,7 +548,7 @@ void writeModalModel(const ModalModel& model, const std::string& path) {
   } catch (const H5::Exception& e) {
     std::remove(tmp.c_str());
     throw std::runtime_error(path + ": cannot write modal model: HDF5 error while " + stage + ": " +
-                             e.getDetailMsg());
+                             errors.detail(e));
   } catch (const std::exception& e) {
     std::remove(tmp.c_str());
     throw std::runtime_error(path + ": cannot write modal model: error while " + stage + ": " +
@@ -482,7 +557,7 @@ void writeModalModel(const ModalModel& model, const std::string& path) {
 }
 
 ModalModel readModalModel(const std::string& path) {
-  H5::Exception::dontPrint();
+  Hdf5ErrorCapture errors;
   namespace fs = std::filesystem;
   const std::string prefix = path + ": cannot read modal model: ";
   std::error_code ec;
@@ -507,18 +582,19 @@ ModalModel readModalModel(const std::string& path) {
   ModalModelData data;
   {
     std::unique_ptr<H5::H5File> file;
+    errors.reset();
     try {
       file = std::make_unique<H5::H5File>(path, H5F_ACC_RDONLY);
     } catch (const H5::Exception& e) {
       throw std::runtime_error(
-          prefix + "cannot open as HDF5 (truncated or corrupt file?): " + e.getDetailMsg());
+          prefix + "cannot open as HDF5 (truncated or corrupt file?): " + errors.detail(e));
     }
     Reader r(path, *file);
     try {
       data = readAll(r);
     } catch (const H5::Exception& e) {
       throw std::runtime_error(prefix + "HDF5 error while reading '" + r.current() +
-                               "' (truncated or corrupt file?): " + e.getDetailMsg());
+                               "' (truncated or corrupt file?): " + errors.detail(e));
     }
   }
   return ModalModel::fromData(std::move(data), path);

@@ -35,17 +35,19 @@ INTEGER = {"lateral_columns", "triangles", "triangle_quadrant", "boom_segments"}
 with h5py.File(path, "r") as f:
     assert f.attrs["schema_version"] == 1, f.attrs["schema_version"]
     for a in ("software", "created_utc", "source_file", "options", "description"):
-        assert isinstance(f.attrs[a], str), a
+        assert isinstance(f.attrs[a], bytes), a  # fixed-length UTF-8: .decode() gives str
+        f.attrs[a].decode("utf-8")
     assert set(f.keys()) == set(SHAPES), sorted(set(f.keys()) ^ set(SHAPES))
     for name, shape in SHAPES.items():
         ds = f[name]
         assert ds.shape == shape, (name, ds.shape, shape)
-        assert isinstance(ds.attrs["units"], str), name
+        assert isinstance(ds.attrs["units"], bytes), name
         if name in INTEGER:
             assert ds.dtype == np.int32, (name, ds.dtype)
         elif name not in ("mode_character", "sail_parameters"):
             assert ds.dtype == np.float64, (name, ds.dtype)
-    assert f["omega"].attrs["units"] == "rad/s"
+    assert f["omega"].attrs["units"].decode() == "rad/s"
+    assert h5py.check_string_dtype(f["mode_character"].dtype).encoding == "utf-8"
     assert f["mass"][()] == 390.5376
 
     B_hat = f["B_hat"][...]
@@ -65,8 +67,8 @@ with h5py.File(path, "r") as f:
     J = f["inertia"][...]
     assert np.array_equal(J, J.T) and J[0, 1] == 12.5 and J[0, 2] == -3.25
     assert list(f["triangles"][0]) == [0, 1, 2] and list(f["triangle_quadrant"][...]) == [1, 2, 3, 4]
-    modes = [s.decode() for s in f["mode_character"][...]]
+    modes = list(f["mode_character"].asstr()[...])
     assert modes[0] == "boom out-of-plane", modes
-    params = f["sail_parameters"][()].decode()
+    params = f["sail_parameters"].asstr()[()]
     assert "2.5 \u00b5m" in params, params
 print(f"ok: {path} reads as specified with h5py {h5py.__version__}")

@@ -7,6 +7,7 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -16,6 +17,13 @@
 
 #include "model_factory.h"
 #include "sail/modal_model.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+// HDF5 1.10.8 leaks about 400 bytes inside libhdf5 each time it rejects metadata with a bad
+// checksum (DamagedBytesAreDetectedNotParsed does that ~100 times). Not our allocation, and
+// not fixable from outside: tell LeakSanitizer to ignore leaks whose stack is inside libhdf5.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libhdf5"; }
+#endif
 
 namespace sail {
 namespace {
@@ -127,17 +135,19 @@ bool rawTypeIs(hid_t f, const char* name, hid_t type) {
   return eq;
 }
 
+/// Strings are fixed-length, NUL-padded UTF-8 (docs/modal_model.md).
 std::string rawStringAttribute(hid_t obj, const char* attr) {
   const hid_t a = H5Aopen(obj, attr, H5P_DEFAULT);
   const hid_t t = H5Aget_type(a);
-  EXPECT_TRUE(H5Tis_variable_str(t) > 0) << attr;
-  char* s = nullptr;
-  H5Aread(a, t, &s);
-  std::string out = s ? s : "";
-  H5free_memory(s);
+  EXPECT_EQ(H5Tget_class(t), H5T_STRING) << attr;
+  EXPECT_EQ(H5Tis_variable_str(t), 0) << attr;
+  EXPECT_EQ(H5Tget_strpad(t), H5T_STR_NULLPAD) << attr;
+  EXPECT_EQ(H5Tget_cset(t), H5T_CSET_UTF8) << attr;
+  std::vector<char> buf(H5Tget_size(t));
+  H5Aread(a, t, buf.data());
   H5Tclose(t);
   H5Aclose(a);
-  return out;
+  return std::string(buf.begin(), std::find(buf.begin(), buf.end(), '\0'));
 }
 
 TEST_F(ModalModelIo, SquareBhatIsStoredRowMajor) {
@@ -298,6 +308,41 @@ TEST_F(ModalModelIo, TruncatedFile) {
                   AllOf(HasSubstr(cut), HasSubstr("truncated or corrupt"))));
 }
 
+TEST_F(ModalModelIo, DamagedBytesAreDetectedNotParsed) {
+  // Overwrite 8 bytes with 0xFF at every 32nd offset of a valid file. Each read must either
+  // throw (runtime_error for damage HDF5 detects through its checksums, invalid_argument for
+  // damage that still parses) or return exactly the original model (the bytes were unused
+  // space). A crash, a hang or a silently different model fails the test.
+  const ModalModel original = ModalModel::fromData(makeModelData(5));
+  const std::string path = file("good.h5");
+  writeModalModel(original, path);
+  std::vector<char> bytes(fs::file_size(path));
+  std::ifstream(path, std::ios::binary)
+      .read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  const std::string damaged = file("damaged.h5");
+  int detected = 0, unchanged = 0;
+  for (size_t offset = 0; offset < bytes.size(); offset += 32) {
+    std::vector<char> b = bytes;
+    for (size_t i = offset; i < std::min(offset + 8, b.size()); ++i) b[i] = '\xff';
+    std::ofstream(damaged, std::ios::binary)
+        .write(b.data(), static_cast<std::streamsize>(b.size()));
+    try {
+      const ModalModel m = readModalModel(damaged);
+      SCOPED_TRACE("offset " + std::to_string(offset));
+      expectSameData(original.data(), m.data());
+      ++unchanged;
+    } catch (const std::runtime_error& e) {
+      EXPECT_THAT(e.what(), HasSubstr(damaged)) << offset;
+      ++detected;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), HasSubstr(damaged)) << offset;
+      ++detected;
+    }
+  }
+  // Most of the file is metadata and data: nearly every hit must be detected.
+  EXPECT_GT(detected, 3 * unchanged) << detected << " detected, " << unchanged << " unchanged";
+}
+
 TEST_F(ModalModelIo, HdfFileThatIsNotAModel) {
   const std::string path = file("other.h5");
   H5::H5File(path, H5F_ACC_TRUNC).close();
@@ -320,18 +365,40 @@ TEST_F(ModalModelIo, AbsentOptionalDatasets) {
   EXPECT_EQ(m->mode_character, std::vector<std::string>(5, "unknown"));
 }
 
-TEST_F(ModalModelIo, FixedLengthStringsAreRead) {
-  // MATLAB and h5py (numpy bytes) often write fixed-length strings.
-  const std::string path = file("fixed.h5");
+TEST_F(ModalModelIo, VariableLengthStringsAreRead) {
+  // We write fixed-length strings; h5py writes Python str as variable-length: read both.
+  const std::string path = file("vlen.h5");
   writeModalModel(ModalModel::fromData(makeModelData()), path);
   {
     H5::H5File f(path, H5F_ACC_RDWR);
+    const H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
     f.unlink("sail_parameters");
-    H5::StrType t(H5::PredType::C_S1, 16);
     f.createDataSet("sail_parameters", t, H5::DataSpace(H5S_SCALAR))
-        .write("side: 150\0\0\0\0\0\0", t);
+        .write(std::string("side: 150"), t);
+    f.unlink("mode_character");
+    const hsize_t n = 5;
+    const char* modes[5] = {"a", "", "ccc", "boom", "membrane"};
+    f.createDataSet("mode_character", t, H5::DataSpace(1, &n)).write(modes, t);
   }
-  EXPECT_EQ(readModalModel(path)->sail_parameters, "side: 150");
+  const ModalModel m = readModalModel(path);
+  EXPECT_EQ(m->sail_parameters, "side: 150");
+  EXPECT_EQ(m->mode_character, (std::vector<std::string>{"a", "", "ccc", "boom", "membrane"}));
+}
+
+TEST_F(ModalModelIo, StringsAreFixedLengthUtf8) {
+  const ModalModelData d = makeModelData();
+  const std::string path = file("strings.h5");
+  writeModalModel(ModalModel::fromData(d), path);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t ds = H5Dopen2(f, "mode_character", H5P_DEFAULT);
+  const hid_t t = H5Dget_type(ds);
+  EXPECT_EQ(H5Tis_variable_str(t), 0);
+  EXPECT_EQ(H5Tget_cset(t), H5T_CSET_UTF8);
+  EXPECT_EQ(H5Tget_size(t), std::string("membrane quadrant 2").size());  // the longest
+  H5Tclose(t);
+  H5Dclose(ds);
+  H5Fclose(f);
 }
 
 // ----- files edited after writing: one per kind of corruption ---------------------------------

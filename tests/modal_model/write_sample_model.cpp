@@ -1,11 +1,11 @@
 // Writes the test model of model_factory.h with index-coded B_hat and Phi_nodes entries, for
 // check_h5py.py: B_hat(r, c) = 100 r + c + 0.5 and Phi_nodes(3 i + k, j) = 10000 i + 100 k + j,
 // so that Python can check each element's position without knowing the C++ storage order.
-#include "model_factory.h"
-#include "sail/modal_model.h"
-
 #include <exception>
 #include <iostream>
+
+#include "model_factory.h"
+#include "sail/modal_model.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {
