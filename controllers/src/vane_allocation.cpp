@@ -47,6 +47,7 @@ void VaneAllocationOptions::validate() const {
   requireRange("gridSize", gridSize, 3, 1000, "");
   requireRange("fallbackStarts", fallbackStarts, 1, 100, "");
   requireRange("gridMargin", gridMargin, 0.0, 10.0, "");
+  requireRange("switchHysteresis", switchHysteresis, 0.0, 10.0, "");
   requireRange("plateauStarts", plateauStarts, 0, 100, "");
   requireRange("directMaxEvaluations", directMaxEvaluations, 1, 1e7, "");
   requireRange("nearEqualTolerance", nearEqualTolerance, 0.0, 1.0, "");
@@ -270,13 +271,13 @@ class VaneAllocator::Impl {
 
   // Among near-equal optima, the one nearest the reference angles.
   static Candidate choose(const std::vector<Candidate>& cands, double a1Ref, double a2Ref,
-                          double tol) {
+                          double tol, double relTol = 0.0) {
     double Jmin = HUGE_VAL;
     for (const Candidate& c : cands) Jmin = std::min(Jmin, c.J);
     const Candidate* pick = nullptr;
     double dBest = HUGE_VAL;
     for (const Candidate& c : cands) {
-      if (c.J > Jmin + tol) continue;
+      if (c.J > Jmin * (1.0 + relTol) + tol) continue;
       const double d = (c.a1 - a1Ref) * (c.a1 - a1Ref) + (c.a2 - a2Ref) * (c.a2 - a2Ref);
       if (d < dBest) {
         dBest = d;
@@ -354,7 +355,7 @@ VaneSolution VaneAllocator::solve(const Eigen::Vector3d& s_K, const Eigen::Vecto
     fallback = m.runPlateauEscape(m.cands) || fallback;
   }
   const Impl::Candidate c =
-      Impl::choose(m.cands, alphaPrev[0], alphaPrev[1], m.opt.nearEqualTolerance);
+      Impl::choose(m.cands, alphaPrev[0], alphaPrev[1], m.opt.nearEqualTolerance, m.opt.switchHysteresis);
   return m.finish(c, f_c, fallback);
 }
 

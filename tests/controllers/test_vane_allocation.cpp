@@ -243,6 +243,27 @@ TEST(VaneAllocation, RejectsBadOptionsAndInputs) {
                std::invalid_argument);
 }
 
+TEST(VaneAllocation, SwitchHysteresisKeepsNearerNearOptimalSolutions) {
+  sail::VaneAllocationOptions o;
+  sail::VaneAllocator exact(o);
+  o.switchHysteresis = 0.05;
+  sail::VaneAllocator sticky(o);
+  const DenseReference ref(o);
+  const double F = exact.getMaxForce();
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int c = 0; c < 300; ++c) {
+    const Eigen::Vector3d s = randomUnit(rng);
+    const Eigen::Vector2d fc(2 * F * u(rng), 2 * F * u(rng));
+    const Eigen::Vector2d prev(kHalfPi * u(rng), kHalfPi * u(rng));
+    const sail::VaneSolution a = exact.solve(s, fc, prev), b = sticky.solve(s, fc, prev);
+    EXPECT_LE(b.cost, 1.05 * ref.solve(s, fc) + 1e-12) << "case " << c;
+    EXPECT_LE((b.alpha - prev).norm(), (a.alpha - prev).norm() + 1e-9) << "case " << c;
+  }
+  o.switchHysteresis = -0.1;
+  EXPECT_THROW(sail::VaneAllocator bad(o), std::invalid_argument);
+}
+
 TEST(VaneAllocation, LocalAlgorithmsAllMatchReference) {
   for (const char* alg : {"mma", "lbfgs"}) {
     sail::VaneAllocationOptions o;

@@ -44,6 +44,10 @@ struct VaneAllocationOptions {
   /// [-] candidates with cost within this fraction of (2 P A_v)^2 of the best are "equal"
   /// and the one nearest the previous angles is taken.
   double nearEqualTolerance = 1e-8;
+  /// [-] hysteresis against basin switches: candidates whose cost is within this fraction of
+  /// the best cost (on top of nearEqualTolerance) also count as equal, so the nearest one is
+  /// kept unless another basin is better by more than this. 0 (default): always the optimum.
+  double switchHysteresis = 0.0;
   /// [rad/s] vane slew-rate limit on each angle; 0 = off (paper: off).
   double slewRateLimit = 0;
   /// [s] time constant of a first-order lag between command and vane angle; 0 = off.
