@@ -21,7 +21,7 @@ attitude:
   initial_euler_deg: [0, 0, 0]
   target_euler_deg: [60, -60, -45]
 simulation:
-  duration_s: 8000
+  duration_s: 10000
   integrator: rk_merson
   accuracy: 1.0e-6
 output:

@@ -62,7 +62,7 @@ std::uint64_t fnv1a(const std::string& bytes, std::uint64_t h = 1469598103934665
 
 std::string readFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open sail file");
+  if (!in) throw std::runtime_error(path + ": cannot open file");
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -402,8 +402,14 @@ std::string prepareModelFile(const ScenarioConfig& c) {
   const std::string text = readFile(c.sailFile);
   std::ostringstream opts;
   opts << "--modes " << c.exportModes << " --select " << c.exportSelect;
+  // The key covers the sail file, the options and the exporter itself, so a rebuilt
+  // fem_export (a changed model) never reuses a stale cached file.
+  const std::string tool = findTool("fem_export");
+  std::string toolBytes;
+  if (fs::exists(tool)) toolBytes = readFile(tool);
   std::ostringstream key;
-  key << std::hex << std::setw(16) << std::setfill('0') << fnv1a(opts.str(), fnv1a(text));
+  key << std::hex << std::setw(16) << std::setfill('0')
+      << fnv1a(toolBytes, fnv1a(opts.str(), fnv1a(text)));
   fs::create_directories(c.cacheDir);
   const std::string out = (fs::path(c.cacheDir) / (fs::path(c.sailFile).stem().string() + "-" +
                                                    key.str() + ".h5")).string();
@@ -412,7 +418,6 @@ std::string prepareModelFile(const ScenarioConfig& c) {
               << opts.str() << "')\n";
     return out;
   }
-  const std::string tool = findTool("fem_export");
   const std::string cmd = "'" + tool + "' --sail '" + c.sailFile + "' " + opts.str() + " --out '" +
                           out + "'";
   std::cerr << "model: exporting " << c.sailFile << " -> " << out << "\n  $ " << cmd << '\n';
