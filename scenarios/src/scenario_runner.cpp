@@ -186,17 +186,45 @@ private:
   std::vector<Sample>* samples_;  // owned by the run, outlives the System
 };
 
-// The controller, plus the peak vane rate over every update (the log would keep them all).
+// Vane motion statistics over every controller update.
+struct VaneRateStats {
+  double peakAngleRate = 0;  ///< [rad/s] max |alpha_k - alpha_{k-1}| / dt (parameter rate)
+  double peakPlaneRate = 0;  ///< [rad/s] max rotation rate of a vane's plane
+  double sumPlaneRate = 0;   ///< [rad/s] sum over updates of the largest vane's plane rate
+  long updates = 0;
+};
+
+// The controller, plus vane-rate statistics. The angle box has a seam: (+-pi/2, a2) and
+// (-+pi/2, -a2) are the same vane plane (normal reversed), so an allocation that crosses it
+// jumps by ~180 degrees in alpha1 while the double-sided vane hardly moves. The physical rate
+// is therefore measured as the rotation of the vane's plane, acos(|n_k . n_k-1|)/dt; the raw
+// parameter rate is kept as well.
 class RecordingController : public CollocatedController {
 public:
-  RecordingController(const FlexibleSail& sail, const ControllerOptions& options, double* peak)
-      : CollocatedController(sail, options), peak_(peak) {}
+  RecordingController(const FlexibleSail& sail, const ControllerOptions& options,
+                      VaneRateStats* stats)
+      : CollocatedController(sail, options), stats_(stats), dt_(1.0 / options.rate) {}
   void handleEvent(SimTK::State& state, SimTK::Real accuracy, bool& terminate) const override {
     CollocatedController::handleEvent(state, accuracy, terminate);
-    *peak_ = std::max(*peak_, getLastUpdate().maxVaneRate);
+    const ControllerUpdate& u = getLastUpdate();
+    if (stats_->updates > 0) {
+      stats_->peakAngleRate = std::max(stats_->peakAngleRate, u.maxVaneRate);
+      double worst = 0;
+      for (int v = 0; v < 4; ++v) {
+        const Eigen::Vector3d n = calcVaneNormal_K(u.alpha[2 * v], u.alpha[2 * v + 1]);
+        const Eigen::Vector3d n0 = calcVaneNormal_K(prev_[2 * v], prev_[2 * v + 1]);
+        worst = std::max(worst, std::acos(std::min(1.0, std::abs(n.dot(n0)))) / dt_);
+      }
+      stats_->peakPlaneRate = std::max(stats_->peakPlaneRate, worst);
+      stats_->sumPlaneRate += worst;
+    }
+    prev_ = u.alpha;
+    ++stats_->updates;
   }
 private:
-  double* peak_;  // owned by the run
+  VaneRateStats* stats_;  // owned by the run
+  double dt_;             // [s] update period
+  mutable VaneAngles prev_ = VaneAngles::Zero();
 };
 
 void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::string& modelFile) {
@@ -213,6 +241,11 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
   j["final_attitude_error_deg"] = r.finalAttitudeErrorDeg;
   j["settling_time_s"] = r.settlingTime;
   j["peak_vane_rate_deg_s"] = r.peakVaneRateDegS;
+  j["peak_vane_angle_rate_deg_s"] = r.peakVaneAngleRateDegS;
+  j["mean_vane_rate_deg_s"] = r.meanVaneRateDegS;
+  j["vane_rate_definition"] =
+      "rotation rate of the vane plane between successive commands, acos(|n_k.n_k-1|)/dt "
+      "(angle_rate: max |d alpha|/dt, which counts seam re-parameterisations as 180 deg jumps)";
   j["residual_vibration"] = {{"b1_tip_velocity_rms_m_s", r.b1TipVelocityRms},
                              {"s1_velocity_rms_m_s", r.s1VelocityRms},
                              {"window", "last 20 % of the run, elastic velocity magnitude"}};
@@ -258,7 +291,7 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
   std::unique_ptr<CsvSeries> csv;
   std::unique_ptr<StateHistoryWriter> states;
   std::vector<Recorder::Sample> samples;
-  double peakVaneRate = 0;  // [rad/s]
+  VaneRateStats vaneStats;
   try {
     if (c.modes > fileModel.numModes())
       throw std::invalid_argument(c.sourceFile + ": key 'model.modes': value " +
@@ -298,7 +331,7 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
       co.allocation.lagTimeConstant = c.lagTimeConstant;
       co.exactTrajectoryVelocity = !c.estimator;
       co.estimator.cutoffFrequency = c.estimatorCutoffHz;
-      system.addEventHandler(new RecordingController(sail, co, &peakVaneRate));
+      system.addEventHandler(new RecordingController(sail, co, &vaneStats));
     }
     if (c.frames) {
       Camera cam = Camera::makeSailView(calcSailSide(fileModel),
@@ -372,7 +405,10 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
   // Publish what exists, whatever happened.
   try {
     fillMetrics(r, samples);
-    r.peakVaneRateDegS = peakVaneRate * kRadToDeg;
+    r.peakVaneRateDegS = vaneStats.peakPlaneRate * kRadToDeg;
+    r.peakVaneAngleRateDegS = vaneStats.peakAngleRate * kRadToDeg;
+    if (vaneStats.updates > 1)
+      r.meanVaneRateDegS = vaneStats.sumPlaneRate / (vaneStats.updates - 1) * kRadToDeg;
     if (!samples.empty()) r.simTime = std::max(r.simTime, samples.back().t);
     if (csv) csv->publish();
     if (states) states->close();

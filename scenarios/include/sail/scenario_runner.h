@@ -22,7 +22,9 @@ struct RunSummary {
   double wallTime = 0;             ///< [s]
   double finalAttitudeErrorDeg = 0;  ///< [deg] principal angle of q_e at the end
   double settlingTime = 0;         ///< [s] last time the principal error exceeded 1 deg
-  double peakVaneRateDegS = 0;     ///< [deg/s] max |d alpha|/dt between successive commands
+  double peakVaneRateDegS = 0;     ///< [deg/s] max rotation rate of a vane plane between commands
+  double peakVaneAngleRateDegS = 0;  ///< [deg/s] max |d alpha|/dt (counts seam jumps)
+  double meanVaneRateDegS = 0;     ///< [deg/s] mean over updates of the fastest vane's plane rate
   double b1TipVelocityRms = 0;     ///< [m/s] RMS elastic b1-tip velocity, last 20 % of the run
   double s1VelocityRms = 0;        ///< [m/s] RMS elastic s1 velocity, last 20 %
   double energyDriftRel = 0;       ///< [-] (E_end - E_0)/E_0, only for unforced runs
