@@ -1,9 +1,9 @@
 #include "sail/fem_eigen.h"
 
-#include <Eigen/SparseCholesky>
 #include <Spectra/MatOp/SparseSymMatProd.h>
 #include <Spectra/SymGEigsShiftSolver.h>
 
+#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <chrono>
 #include <numeric>
@@ -17,7 +17,7 @@ namespace {
 /// y = (K - sigma M)^-1 x on a sparse LDL^T factorisation (the interface Spectra's
 /// shift-invert mode requires; about 20 % faster than its SparseLU default, TOOLCHAIN.md).
 class LdltShiftInvert {
-public:
+ public:
   using Scalar = double;
   LdltShiftInvert(const SparseMatrixd& K, const SparseMatrixd& M) : K_(K), M_(M) {}
   Eigen::Index rows() const { return K_.rows(); }
@@ -39,7 +39,7 @@ public:
     y.noalias() = ldlt_.solve(x);
   }
 
-private:
+ private:
   const SparseMatrixd& K_;
   const SparseMatrixd& M_;
   Eigen::SimplicialLDLT<SparseMatrixd, Eigen::Lower> ldlt_;

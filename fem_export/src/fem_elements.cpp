@@ -2,7 +2,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <stdexcept>
 
@@ -40,9 +39,9 @@ Matrix12d calcBeamStiffnessLocal(double L, const BeamSection& s) {
   addBar(K, s.E * s.A / L, -s.E * s.A / L, 0);
   addBar(K, s.G * s.J / L, -s.G * s.J / L, 3);
   Matrix4d b;
-  b << 12, 6 * L, -12, 6 * L,  //
+  b << 12, 6 * L, -12, 6 * L,               //
       6 * L, 4 * L * L, -6 * L, 2 * L * L,  //
-      -12, -6 * L, 12, -6 * L,  //
+      -12, -6 * L, 12, -6 * L,              //
       6 * L, 2 * L * L, -6 * L, 4 * L * L;
   b /= L * L * L;
   addPlane(K, s.E * s.Iz * b, 1, 5);
@@ -57,9 +56,9 @@ Matrix12d calcBeamMassLocal(double L, const BeamSection& s) {
   const double mt = s.rho * s.polar() * L;
   addBar(M, mt / 3.0, mt / 6.0, 3);
   Matrix4d b;
-  b << 156, 22 * L, 54, -13 * L,  //
+  b << 156, 22 * L, 54, -13 * L,              //
       22 * L, 4 * L * L, 13 * L, -3 * L * L,  //
-      54, 13 * L, 156, -22 * L,  //
+      54, 13 * L, 156, -22 * L,               //
       -13 * L, -3 * L * L, -22 * L, 4 * L * L;
   b *= m / 420.0;
   addPlane(M, b, 1, 5);
@@ -70,9 +69,9 @@ Matrix12d calcBeamMassLocal(double L, const BeamSection& s) {
 Matrix12d calcBeamGeometricStiffnessLocal(double L, double N, const BeamSection& s) {
   Matrix12d K = Matrix12d::Zero();
   Matrix4d b;
-  b << 36, 3 * L, -36, 3 * L,  //
+  b << 36, 3 * L, -36, 3 * L,            //
       3 * L, 4 * L * L, -3 * L, -L * L,  //
-      -36, -3 * L, 36, -3 * L,  //
+      -36, -3 * L, 36, -3 * L,           //
       3 * L, -L * L, -3 * L, 4 * L * L;
   b *= N / (30.0 * L);
   addPlane(K, b, 1, 5);

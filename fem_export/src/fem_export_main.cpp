@@ -1,10 +1,5 @@
 // fem_export: sail description (YAML) -> pre-stressed FEM -> free-free modes -> modal model
 // file (HDF5). See docs/fem_model.md and DESIGN.md section 5.
-#include "sail/fem_modal.h"
-#include "sail/modal_model.h"
-#include "sail/sail_description.h"
-#include "sail/sail_fem.h"
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +9,11 @@
 #include <iostream>
 #include <string>
 #include <vector>
+
+#include "sail/fem_modal.h"
+#include "sail/modal_model.h"
+#include "sail/sail_description.h"
+#include "sail/sail_fem.h"
 
 namespace {
 
@@ -83,53 +83,73 @@ int main(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       std::cout << kUsage;
       return 0;
-    } else if (a == "--sail") sail_file = value();
-    else if (a == "--out") out_file = value();
-    else if (a == "--modes") opt.modes = parseInt(a, value(), 1);
-    else if (a == "--fmax") opt.fmax = parsePositive(a, value());
-    else if (a == "--select") select = value();
-    else if (a == "--pool") opt.pool = parseInt(a, value(), 1);
-    else if (a == "--static-correction") opt.static_correction = true;
-    else if (a == "--tension-field") opt.tension_field = true;
-    else if (a == "--matrices") matrices_dir = value();
-    else if (a == "--table") table = parseInt(a, value(), 0);
-    else usageError("unknown option '" + a + "'");
+    } else if (a == "--sail")
+      sail_file = value();
+    else if (a == "--out")
+      out_file = value();
+    else if (a == "--modes")
+      opt.modes = parseInt(a, value(), 1);
+    else if (a == "--fmax")
+      opt.fmax = parsePositive(a, value());
+    else if (a == "--select")
+      select = value();
+    else if (a == "--pool")
+      opt.pool = parseInt(a, value(), 1);
+    else if (a == "--static-correction")
+      opt.static_correction = true;
+    else if (a == "--tension-field")
+      opt.tension_field = true;
+    else if (a == "--matrices")
+      matrices_dir = value();
+    else if (a == "--table")
+      table = parseInt(a, value(), 0);
+    else
+      usageError("unknown option '" + a + "'");
   }
   if (select.empty()) select = opt.fmax > 0 ? "fmax" : "count";
-  if (select == "count") opt.selection = sail::ModeSelection::Count;
-  else if (select == "fmax") opt.selection = sail::ModeSelection::Fmax;
-  else if (select == "participation") opt.selection = sail::ModeSelection::Participation;
-  else usageError("--select '" + select + "': expected count, fmax or participation");
-  if (opt.selection == sail::ModeSelection::Fmax && !(opt.fmax > 0)) usageError("--select fmax needs --fmax HZ");
+  if (select == "count")
+    opt.selection = sail::ModeSelection::Count;
+  else if (select == "fmax")
+    opt.selection = sail::ModeSelection::Fmax;
+  else if (select == "participation")
+    opt.selection = sail::ModeSelection::Participation;
+  else
+    usageError("--select '" + select + "': expected count, fmax or participation");
+  if (opt.selection == sail::ModeSelection::Fmax && !(opt.fmax > 0))
+    usageError("--select fmax needs --fmax HZ");
   if (sail_file.empty()) usageError("--sail FILE is required");
-  if (out_file.empty() && matrices_dir.empty()) usageError("--out FILE.h5 (or --matrices DIR) is required");
+  if (out_file.empty() && matrices_dir.empty())
+    usageError("--out FILE.h5 (or --matrices DIR) is required");
   opt.source_file = sail_file;
   opt.command_line = cmd;
 
   try {
     const auto t0 = std::chrono::steady_clock::now();
     const sail::SailDescription sail = sail::loadSailDescription(sail_file);
-    std::cerr << "sail: " << sail.name << " (" << sail_file << "), L_b = " << sail.boomLength() << " m, "
-              << sail.boom.elements << " elements per boom, " << sail.membrane.divisions
+    std::cerr << "sail: " << sail.name << " (" << sail_file << "), L_b = " << sail.boomLength()
+              << " m, " << sail.boom.elements << " elements per boom, " << sail.membrane.divisions
               << " divisions per quadrant leg\n";
     std::cerr << "building mesh and pre-stress...\n";
     const sail::SailFem fem = sail::buildSailFem(sail);
     const sail::PrestressReport& pr = fem.prestress;
-    std::fprintf(stderr,
-                 "pre-stress: c = %.6g N/m, corner forces %.4g N (hub) / %.4g N (tips), centroid von Mises "
-                 "%.6g Pa (%d elements)\n",
-                 pr.c, pr.corner_force[0], pr.corner_force[1], pr.centroid_von_mises, pr.centroid_elements);
-    std::fprintf(stderr,
-                 "pre-stress: boom axial force %.4g N (free-tip Euler load %.4g N); %.1f %% of membrane "
-                 "elements with a compressive minor principal stress (%.2f %% below -10 %%)\n",
-                 pr.boom_axial_force[0], pr.euler_load_free_tip, 100 * pr.compressive_fraction,
-                 100 * pr.compressive_over_10pct);
+    std::fprintf(
+        stderr,
+        "pre-stress: c = %.6g N/m, corner forces %.4g N (hub) / %.4g N (tips), centroid von Mises "
+        "%.6g Pa (%d elements)\n",
+        pr.c, pr.corner_force[0], pr.corner_force[1], pr.centroid_von_mises, pr.centroid_elements);
+    std::fprintf(
+        stderr,
+        "pre-stress: boom axial force %.4g N (free-tip Euler load %.4g N); %.1f %% of membrane "
+        "elements with a compressive minor principal stress (%.2f %% below -10 %%)\n",
+        pr.boom_axial_force[0], pr.euler_load_free_tip, 100 * pr.compressive_fraction,
+        100 * pr.compressive_over_10pct);
     const sail::SailModalExport ex =
         sail::exportSailModalModel(fem, opt, [](const std::string& m) { std::cerr << m << "\n"; });
     const sail::ModalModelData& d = ex.data;
     const sail::ExportReport& rep = ex.report;
-    std::fprintf(stderr, "mass %.7g kg, J = diag(%.8g, %.8g, %.8g) kg m^2, rigid-mode residual %.2e\n", d.mass,
-                 d.inertia(0, 0), d.inertia(1, 1), d.inertia(2, 2), rep.max_rigid_residual);
+    std::fprintf(stderr,
+                 "mass %.7g kg, J = diag(%.8g, %.8g, %.8g) kg m^2, rigid-mode residual %.2e\n",
+                 d.mass, d.inertia(0, 0), d.inertia(1, 1), d.inertia(2, 2), rep.max_rigid_residual);
 
     if (!matrices_dir.empty()) {
       std::filesystem::create_directories(matrices_dir);
@@ -139,8 +159,8 @@ int main(int argc, char** argv) {
     }
 
     const int N = static_cast<int>(d.omega.size());
-    std::printf("%5s %12s  %-18s %8s %8s %8s %8s\n", "mode", "f [Hz]", "character", "memb", "inpl", "outpl",
-                "tors");
+    std::printf("%5s %12s  %-18s %8s %8s %8s %8s\n", "mode", "f [Hz]", "character", "memb", "inpl",
+                "outpl", "tors");
     for (int k = 0; k < std::min(N, table); ++k) {
       const auto& f = rep.energy_fractions[k];
       std::printf("%5d %12.6f  %-18s %8.3f %8.3f %8.3f %8.3f\n", k + 1, d.omega[k] / (2 * M_PI),
@@ -150,7 +170,8 @@ int main(int argc, char** argv) {
       std::printf("vane %d drives most: ", i + 1);
       for (size_t k = 0; k < rep.vane_top_modes[i].size(); ++k)
         std::printf("%smode %d (%.4f Hz, %s)", k ? ", " : "", rep.vane_top_modes[i][k] + 1,
-                    d.omega[rep.vane_top_modes[i][k]] / (2 * M_PI), d.mode_character[rep.vane_top_modes[i][k]].c_str());
+                    d.omega[rep.vane_top_modes[i][k]] / (2 * M_PI),
+                    d.mode_character[rep.vane_top_modes[i][k]].c_str());
       std::printf("\n");
     }
     if (!out_file.empty()) {
@@ -158,9 +179,10 @@ int main(int argc, char** argv) {
       sail::writeModalModel(model, out_file);
       std::cerr << "wrote " << out_file << " (" << N << " modes)\n";
     }
-    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::fprintf(stderr, "timing: assembly %.3f s, eigen-solve %.3f s, total %.3f s\n", rep.assembly_seconds,
-                 rep.eigen_seconds, total);
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "timing: assembly %.3f s, eigen-solve %.3f s, total %.3f s\n",
+                 rep.assembly_seconds, rep.eigen_seconds, total);
   } catch (const std::exception& e) {
     std::cerr << "fem_export: error: " << e.what() << "\n";
     return 1;

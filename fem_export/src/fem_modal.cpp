@@ -1,20 +1,19 @@
 #include "sail/fem_modal.h"
 
-#include "sail/fem_eigen.h"
-
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/SparseCholesky>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
-#include <numeric>
 #include <iomanip>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
+
+#include "sail/fem_eigen.h"
 
 #ifndef SAIL_VERSION
 #define SAIL_VERSION "unknown"
@@ -60,7 +59,8 @@ Eigen::MatrixXd membraneTractionLoads(const SailFem& fem) {
   Eigen::MatrixXd F = Eigen::MatrixXd::Zero(s.numDofs(), 3);
   for (const MembraneElement& e : s.membranes()) {
     const double A = calcCstGeometry(s.position(e.n[0]).head<2>(), s.position(e.n[1]).head<2>(),
-                                     s.position(e.n[2]).head<2>()).area;
+                                     s.position(e.n[2]).head<2>())
+                         .area;
     for (int a = 0; a < 3; ++a)
       for (int c = 0; c < 3; ++c) F(s.dof(e.n[a], c), c) += A / 3.0;
   }
@@ -100,13 +100,15 @@ RigidBodyProperties calcRigidBodyProperties(const FeStructure& s, const SparseMa
   rb.inertia = 0.5 * (rb.inertia + rb.inertia.transpose()).eval();
   // M-orthonormal rigid basis: R L^-T with G = L L^T.
   Eigen::LLT<Eigen::MatrixXd> llt(G);
-  if (llt.info() != Eigen::Success) throw std::runtime_error("rigid-body properties: singular rigid mass");
+  if (llt.info() != Eigen::Success)
+    throw std::runtime_error("rigid-body properties: singular rigid mass");
   rb.rigid_modes = llt.matrixL().solve(R.transpose()).transpose();
   return rb;
 }
 
 Eigen::MatrixXd rayleighRitz(const SparseMatrixd& K, const SparseMatrixd& M,
-                             const Eigen::MatrixXd& basis, Eigen::VectorXd& lambda, double drop_tol) {
+                             const Eigen::MatrixXd& basis, Eigen::VectorXd& lambda,
+                             double drop_tol) {
   // M-orthonormalise the basis by an eigen-decomposition of its Gram matrix (drops
   // dependent directions), then diagonalise K in that basis.
   // Columns scaled to unit M-norm first, so that only true linear dependence is dropped
@@ -163,7 +165,8 @@ FreeFreeModes calcFreeFreeModes(const FeStructure& s, const SparseMatrixd& K,
   if (relaxed_rigid && ep.lambda.size() > 6 && std::abs(ep.lambda[5]) < 1e-2 * ep.lambda[6])
     tol = std::abs(ep.lambda[5]);  // six lowest, separated by a factor 10 in frequency
   std::vector<int> zero, elastic;
-  for (int k = 0; k < ep.lambda.size(); ++k) (std::abs(ep.lambda[k]) <= tol ? zero : elastic).push_back(k);
+  for (int k = 0; k < ep.lambda.size(); ++k)
+    (std::abs(ep.lambda[k]) <= tol ? zero : elastic).push_back(k);
   if (zero.size() != 6) {
     std::ostringstream os;
     os << "free-free modes: expected exactly 6 near-zero eigenvalues (|lambda| <= " << tol
@@ -238,17 +241,20 @@ std::string toYaml(const SailDescription& s) {
   os << "name: " << s.name << "\n"
      << "sail:\n  side: " << s.side << "\n"
      << "boom:\n  elements: " << s.boom.elements << "\n  area: " << s.boom.area
-     << "\n  second_moment: " << s.boom.second_moment << "\n  torsion_constant: " << s.boom.torsion_constant
-     << "\n  youngs_modulus: " << s.boom.youngs_modulus << "\n  poisson_ratio: " << s.boom.poisson_ratio
-     << "\n  density: " << s.boom.density << "\n"
-     << "membrane:\n  divisions: " << s.membrane.divisions << "\n  thickness: " << s.membrane.thickness
-     << "\n  youngs_modulus: " << s.membrane.youngs_modulus << "\n  poisson_ratio: " << s.membrane.poisson_ratio
-     << "\n  density: " << s.membrane.density << "\n"
+     << "\n  second_moment: " << s.boom.second_moment
+     << "\n  torsion_constant: " << s.boom.torsion_constant
+     << "\n  youngs_modulus: " << s.boom.youngs_modulus
+     << "\n  poisson_ratio: " << s.boom.poisson_ratio << "\n  density: " << s.boom.density << "\n"
+     << "membrane:\n  divisions: " << s.membrane.divisions
+     << "\n  thickness: " << s.membrane.thickness
+     << "\n  youngs_modulus: " << s.membrane.youngs_modulus
+     << "\n  poisson_ratio: " << s.membrane.poisson_ratio << "\n  density: " << s.membrane.density
+     << "\n"
      << "pretension:\n  centroid_von_mises: " << s.centroid_von_mises
      << "\n  corner_force_scale: " << s.corner_force_scale
      << "\n  tension_field: " << (s.tension_field ? "true" : "false") << "\n"
-     << "hub:\n  mass: " << s.hub_mass << "\n  inertia: [" << s.hub_inertia[0] << ", " << s.hub_inertia[1]
-     << ", " << s.hub_inertia[2] << "]\n"
+     << "hub:\n  mass: " << s.hub_mass << "\n  inertia: [" << s.hub_inertia[0] << ", "
+     << s.hub_inertia[1] << ", " << s.hub_inertia[2] << "]\n"
      << "vanes:\n  mass: " << s.vane_mass << "\n  inertia: [" << s.vane_inertia[0] << ", "
      << s.vane_inertia[1] << ", " << s.vane_inertia[2] << "]\n  leg: " << s.vane_leg << "\n"
      << "srp:\n  pressure: " << s.srp_pressure << "\n";
@@ -274,7 +280,8 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   if (opt.selection == ModeSelection::Fmax && !(opt.fmax > 0))
     throw std::invalid_argument("fmax = " + std::to_string(opt.fmax) + " Hz: must be > 0");
 
-  say("assembling K and M (" + std::to_string(n) + " DOFs, " + std::to_string(s.numNodes()) + " nodes)...");
+  say("assembling K and M (" + std::to_string(n) + " DOFs, " + std::to_string(s.numNodes()) +
+      " nodes)...");
   const auto t_asm = std::chrono::steady_clock::now();
   FeStructure::Parts parts;
   parts.tension_field = opt.tension_field || fem.sail.tension_field;
@@ -288,7 +295,8 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   // of the quadrant's size, f ~ sqrt(sigma/rho) / (2 L_b) (sets the scale, nothing else).
   double shift = opt.shift;
   if (shift == 0) {
-    const double f_char = std::sqrt(fem.sail.centroid_von_mises / fem.sail.membrane.density) / (2 * fem.boom_length);
+    const double f_char =
+        std::sqrt(fem.sail.centroid_von_mises / fem.sail.membrane.density) / (2 * fem.boom_length);
     shift = -0.1 * std::pow(2 * M_PI * f_char, 2);
   }
 
@@ -300,18 +308,19 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   n_pool = std::min(n_pool, n - 7);
   FreeFreeModes ff;
   for (;;) {
-    say("eigen-solve: " + std::to_string(n_pool) + " elastic modes, shift-invert at sigma = " +
-        std::to_string(shift) + " rad^2/s^2...");
+    say("eigen-solve: " + std::to_string(n_pool) +
+        " elastic modes, shift-invert at sigma = " + std::to_string(shift) + " rad^2/s^2...");
     ff = calcFreeFreeModes(s, K, M, n_pool, shift, parts.tension_field);
     rep.eigen_seconds += ff.eigen_seconds;
     std::ostringstream os;
     os.precision(3);
     os << "eigen-solve: " << std::fixed << ff.eigen_seconds << " s, f = " << std::setprecision(5)
-       << std::sqrt(ff.lambda[0]) / (2 * M_PI) << " ... " << std::sqrt(ff.lambda[ff.lambda.size() - 1]) / (2 * M_PI)
-       << " Hz";
+       << std::sqrt(ff.lambda[0]) / (2 * M_PI) << " ... "
+       << std::sqrt(ff.lambda[ff.lambda.size() - 1]) / (2 * M_PI) << " Hz";
     say(os.str());
     if (opt.selection != ModeSelection::Fmax) break;
-    if (std::sqrt(ff.lambda[ff.lambda.size() - 1]) / (2 * M_PI) > opt.fmax || n_pool >= n - 7) break;
+    if (std::sqrt(ff.lambda[ff.lambda.size() - 1]) / (2 * M_PI) > opt.fmax || n_pool >= n - 7)
+      break;
     n_pool = std::min(2 * n_pool, n - 7);
   }
   rep.near_zero = ff.near_zero;
@@ -326,7 +335,8 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
     }
     const Eigen::MatrixXd Rr = s.calcRigidModes(rb.p_cm_B);
     for (int k = 0; k < 6; ++k)
-      rep.max_rigid_residual = std::max(rep.max_rigid_residual, (K * Rr.col(k)).norm() / (knorm * Rr.col(k).norm()));
+      rep.max_rigid_residual =
+          std::max(rep.max_rigid_residual, (K * Rr.col(k)).norm() / (knorm * Rr.col(k).norm()));
   }
 
   std::array<Eigen::Matrix3d, 4> R_BK;
@@ -340,7 +350,8 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   } else if (opt.selection == ModeSelection::Fmax) {
     for (int k = 0; k < ff.lambda.size(); ++k)
       if (std::sqrt(ff.lambda[k]) / (2 * M_PI) <= opt.fmax) sel.push_back(k);
-    if (sel.empty()) throw std::runtime_error("no elastic mode below fmax = " + std::to_string(opt.fmax) + " Hz");
+    if (sel.empty())
+      throw std::runtime_error("no elastic mode below fmax = " + std::to_string(opt.fmax) + " Hz");
   } else {
     // Static modal response per unit load, ||B_hat_k|| / omega_k^2 for the vane forces and
     // ||Q_hat_k|| / omega_k^2 for the membrane traction, each normalised by its largest value
@@ -382,7 +393,8 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
     F -= M * (Rm * (Rm.transpose() * F));  // inertia relief: no rigid-body work
     const SparseMatrixd A = K - shift * M;
     Eigen::SimplicialLDLT<SparseMatrixd> ldlt(A);
-    if (ldlt.info() != Eigen::Success) throw std::runtime_error("static correction: factorisation failed");
+    if (ldlt.info() != Eigen::Success)
+      throw std::runtime_error("static correction: factorisation failed");
     // K x = F on the elastic subspace: (K - sigma M) x = F - sigma M x, iterated with the
     // rigid components projected out (contraction |sigma| / (lambda_1 - sigma) per pass).
     Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n, F.cols());
@@ -446,8 +458,10 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   d.area_first_moment.setZero();
   for (const MembraneElement& e : s.membranes()) {
     const double A = calcCstGeometry(s.position(e.n[0]).head<2>(), s.position(e.n[1]).head<2>(),
-                                     s.position(e.n[2]).head<2>()).area;
-    d.area_first_moment += A * ((s.position(e.n[0]) + s.position(e.n[1]) + s.position(e.n[2])) / 3.0 - pcm);
+                                     s.position(e.n[2]).head<2>())
+                         .area;
+    d.area_first_moment +=
+        A * ((s.position(e.n[0]) + s.position(e.n[1]) + s.position(e.n[2])) / 3.0 - pcm);
   }
   d.S_U.resize(3, N);
   d.S_Theta.resize(3, N);
@@ -484,8 +498,9 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   {
     std::ostringstream os;
     os << "modes=" << N << " selection="
-       << (opt.selection == ModeSelection::Count ? "count"
-                                                  : opt.selection == ModeSelection::Fmax ? "fmax" : "participation")
+       << (opt.selection == ModeSelection::Count  ? "count"
+           : opt.selection == ModeSelection::Fmax ? "fmax"
+                                                  : "participation")
        << " fmax=" << opt.fmax << " static_correction=" << (opt.static_correction ? 1 : 0)
        << " tension_field=" << (parts.tension_field ? 1 : 0) << " pool=" << ff.lambda.size()
        << " shift=" << shift;

@@ -1,7 +1,6 @@
 #include "sail/fem_structure.h"
 
 #include <Eigen/Geometry>
-
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -155,7 +154,8 @@ void writeMatrixMarket(const SparseMatrixd& A, const std::string& path) {
         std::fprintf(f, "%ld %ld %.17g\n", static_cast<long>(it.row() + 1),
                      static_cast<long>(it.col() + 1), it.value());
   const bool bad = std::ferror(f) != 0;
-  if (std::fclose(f) != 0 || bad) throw std::runtime_error(path + ": error writing Matrix Market file");
+  if (std::fclose(f) != 0 || bad)
+    throw std::runtime_error(path + ": error writing Matrix Market file");
 }
 
 }  // namespace sail

@@ -48,23 +48,25 @@ const Range kNonNegative{0.0, kInf, false, true};
 const Range kPoisson{0.0, 0.5, true, true};
 const Range kCount{1.0, 100000.0, false, false};
 
-[[noreturn]] void fail(const std::string& source, const std::string& key,
-                       const std::string& value, const std::string& unit, const std::string& why) {
-  throw std::invalid_argument(source + ": key '" + key + "' = " + value + " [" + unit + "]: " + why);
+[[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& value,
+                       const std::string& unit, const std::string& why) {
+  throw std::invalid_argument(source + ": key '" + key + "' = " + value + " [" + unit +
+                              "]: " + why);
 }
 
 void checkValue(const std::string& source, const std::string& key, double v,
                 const std::string& unit, const Range& r) {
-  if (!r.contains(v))
-    fail(source, key, formatNumber(v), unit, "out of the valid range " + r.str());
+  if (!r.contains(v)) fail(source, key, formatNumber(v), unit, "out of the valid range " + r.str());
 }
 
 /// Reads one scalar key of a map, if present, into \p out.
 class MapReader {
-public:
+ public:
   MapReader(const YAML::Node& node, std::string prefix, std::string source,
             std::set<std::string> allowed)
-      : node_(node), prefix_(std::move(prefix)), source_(std::move(source)),
+      : node_(node),
+        prefix_(std::move(prefix)),
+        source_(std::move(source)),
         allowed_(std::move(allowed)) {
     if (!node_.IsMap())
       throw std::invalid_argument(source_ + ": key '" + prefix_ + "' must be a map");
@@ -107,7 +109,8 @@ public:
     } catch (const YAML::Exception&) {
       fail(source_, full(k), text(n), "-", "not a number; valid range " + r.str());
     }
-    if (std::floor(v) != v) fail(source_, full(k), text(n), "-", "not an integer; valid range " + r.str());
+    if (std::floor(v) != v)
+      fail(source_, full(k), text(n), "-", "not an integer; valid range " + r.str());
     checkValue(source_, full(k), v, "-", r);
     out = static_cast<int>(v);
   }
@@ -146,7 +149,7 @@ public:
     }
   }
 
-private:
+ private:
   static std::string text(const YAML::Node& n) {
     if (n.IsScalar()) return "'" + n.Scalar() + "'";
     YAML::Emitter e;
@@ -208,9 +211,9 @@ SailDescription parseSailDescription(const std::string& yaml_text, const std::st
     validateSailDescription(s);
     return s;
   }
-  const MapReader top(root, "", source,
-                      {"name", "description", "sail", "boom", "membrane", "pretension", "hub",
-                       "vanes", "srp"});
+  const MapReader top(
+      root, "", source,
+      {"name", "description", "sail", "boom", "membrane", "pretension", "hub", "vanes", "srp"});
   top.string("name", s.name);
   if (top.has("sail")) {
     const MapReader r(top.child("sail"), "sail", source, {"side"});

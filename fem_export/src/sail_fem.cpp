@@ -1,7 +1,6 @@
 #include "sail/sail_fem.h"
 
 #include <Eigen/SparseCholesky>
-
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -33,8 +32,8 @@ std::vector<Eigen::Matrix2d> solveQuadrantUnitStress(const FeStructure& s,
   std::vector<CstGeometry> geom;
   geom.reserve(elems.size());
   for (const MembraneElement& e : elems) {
-    const CstGeometry g = calcCstGeometry(s.position(e.n[0]).head<2>(),
-                                          s.position(e.n[1]).head<2>(), s.position(e.n[2]).head<2>());
+    const CstGeometry g = calcCstGeometry(
+        s.position(e.n[0]).head<2>(), s.position(e.n[1]).head<2>(), s.position(e.n[2]).head<2>());
     geom.push_back(g);
     const Matrix6d k = calcCstStiffness(g, e.E, e.nu, e.t);
     for (int a = 0; a < 3; ++a)
@@ -61,7 +60,8 @@ std::vector<Eigen::Matrix2d> solveQuadrantUnitStress(const FeStructure& s,
   std::vector<Eigen::Triplet<double>> rt;
   rt.reserve(trip.size());
   for (const auto& t : trip)
-    if (red[t.row()] >= 0 && red[t.col()] >= 0) rt.emplace_back(red[t.row()], red[t.col()], t.value());
+    if (red[t.row()] >= 0 && red[t.col()] >= 0)
+      rt.emplace_back(red[t.row()], red[t.col()], t.value());
   SparseMatrixd K(nr, nr);
   K.setFromTriplets(rt.begin(), rt.end());
   Eigen::VectorXd fr(nr);
@@ -91,7 +91,9 @@ std::vector<Eigen::Matrix2d> solveQuadrantUnitStress(const FeStructure& s,
 bool triangleContains(const FeStructure& s, const MembraneElement& e, const Eigen::Vector2d& p) {
   const Eigen::Vector2d a = s.position(e.n[0]).head<2>(), b = s.position(e.n[1]).head<2>(),
                         c = s.position(e.n[2]).head<2>();
-  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); };
+  auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+    return u.x() * v.y() - u.y() * v.x();
+  };
   const double tol = -1e-12 * (b - a).squaredNorm();
   return cross(b - a, p - a) >= tol && cross(c - b, p - b) >= tol && cross(a - c, p - c) >= tol;
 }
@@ -151,11 +153,15 @@ SailFem buildSailFem(const SailDescription& sail) {
     for (int a = 0; a <= nd; ++a)
       for (int b = 0; a + b <= nd; ++b) {
         int node;
-        if (a == 0 && b == 0) node = m.hub_node;
-        else if (a == nd) node = ta;
-        else if (b == nd) node = tb;
+        if (a == 0 && b == 0)
+          node = m.hub_node;
+        else if (a == nd)
+          node = ta;
+        else if (b == nd)
+          node = tb;
         else {
-          node = st.addNode(st.position(m.hub_node) + ea * (double(a) / nd) + eb * (double(b) / nd), false);
+          node = st.addNode(st.position(m.hub_node) + ea * (double(a) / nd) + eb * (double(b) / nd),
+                            false);
           m.node_boom.push_back(-(j + 1));
         }
         q.node[q.index(a, b)] = node;
@@ -178,12 +184,14 @@ SailFem buildSailFem(const SailDescription& sail) {
       for (int b = 0; a + b < nd; ++b) {
         addTri(q.node[q.index(a, b)], q.node[q.index(a + 1, b)], q.node[q.index(a, b + 1)]);
         if (a + b < nd - 1)
-          addTri(q.node[q.index(a + 1, b)], q.node[q.index(a + 1, b + 1)], q.node[q.index(a, b + 1)]);
+          addTri(q.node[q.index(a + 1, b)], q.node[q.index(a + 1, b + 1)],
+                 q.node[q.index(a, b + 1)]);
       }
   }
   for (const MembraneElement& e : st.membranes())
     m.membrane_area += calcCstGeometry(st.position(e.n[0]).head<2>(), st.position(e.n[1]).head<2>(),
-                                       st.position(e.n[2]).head<2>()).area;
+                                       st.position(e.n[2]).head<2>())
+                           .area;
 
   // s1: midpoint of quadrant 1's outer edge, grid point (n/2, n/2).
   {
@@ -191,7 +199,8 @@ SailFem buildSailFem(const SailDescription& sail) {
     if (nd % 2 == 0) {
       m.probe_s1 = {{q.node[q.index(nd / 2, nd / 2)], 1.0}};
     } else {
-      m.probe_s1 = {{q.node[q.index(nd / 2, nd / 2 + 1)], 0.5}, {q.node[q.index(nd / 2 + 1, nd / 2)], 0.5}};
+      m.probe_s1 = {{q.node[q.index(nd / 2, nd / 2 + 1)], 0.5},
+                    {q.node[q.index(nd / 2 + 1, nd / 2)], 0.5}};
     }
     for (const auto& [node, w] : m.probe_s1) m.p_s1_B += w * st.position(node);
   }
@@ -210,7 +219,8 @@ SailFem buildSailFem(const SailDescription& sail) {
     for (int e : quad_elems[j]) elems.push_back(st.membranes()[e]);
     std::vector<int> nodes = grids[j].node;
     unit_stress[j] = solveQuadrantUnitStress(st, elems, nodes, corner, centroid);
-    for (int k = 0; k < 3; ++k) unit_corner_force[j][k] = st.position(corner[k]).head<2>() - centroid;
+    for (int k = 0; k < 3; ++k)
+      unit_corner_force[j][k] = st.position(corner[k]).head<2>() - centroid;
 
     // Stress "at the centroid" (DESIGN.md section 5): area-weighted mean over the elements
     // sharing the centroid node if there is one, else the element containing the centroid.
@@ -223,8 +233,10 @@ SailFem buildSailFem(const SailDescription& sail) {
       for (size_t k = 0; k < elems.size(); ++k) {
         const MembraneElement& e = elems[k];
         if (e.n[0] == cn || e.n[1] == cn || e.n[2] == cn) {
-          const double A = calcCstGeometry(st.position(e.n[0]).head<2>(), st.position(e.n[1]).head<2>(),
-                                           st.position(e.n[2]).head<2>()).area;
+          const double A =
+              calcCstGeometry(st.position(e.n[0]).head<2>(), st.position(e.n[1]).head<2>(),
+                              st.position(e.n[2]).head<2>())
+                  .area;
           sc += A * unit_stress[j][k];
           wsum += A;
           ++count;
@@ -239,7 +251,8 @@ SailFem buildSailFem(const SailDescription& sail) {
           break;
         }
     }
-    if (count == 0) throw std::runtime_error("pre-stress: no element found at the quadrant centroid");
+    if (count == 0)
+      throw std::runtime_error("pre-stress: no element found at the quadrant centroid");
     const double vm = calcVonMises(sc);
     if (!(vm > 0)) throw std::runtime_error("pre-stress: zero stress at the quadrant centroid");
     c_quad[j] = sail.corner_force_scale > 0 ? sail.corner_force_scale : target / vm;
@@ -259,7 +272,8 @@ SailFem buildSailFem(const SailDescription& sail) {
       const Eigen::Matrix2d sig = c_quad[j] * unit_stress[j][k];
       st.updMembranes()[quad_elems[j][k]].sigma0 = sig;
       const double smin = 0.5 * (sig(0, 0) + sig(1, 1)) -
-                          std::sqrt(0.25 * (sig(0, 0) - sig(1, 1)) * (sig(0, 0) - sig(1, 1)) + sig(0, 1) * sig(0, 1));
+                          std::sqrt(0.25 * (sig(0, 0) - sig(1, 1)) * (sig(0, 0) - sig(1, 1)) +
+                                    sig(0, 1) * sig(0, 1));
       ++n_elem;
       if (smin < 0) ++n_comp;
       if (smin < -0.1 * target) ++n_comp10;
@@ -277,7 +291,8 @@ SailFem buildSailFem(const SailDescription& sail) {
   for (int j = 0; j < 4; ++j) {
     const std::array<int, 3> corner{m.hub_node, m.tip_node[j], m.tip_node[(j + 1) % 4]};
     for (int k = 0; k < 3; ++k)
-      for (int c = 0; c < 2; ++c) f[beams.dof(corner[k], c)] -= c_quad[j] * unit_corner_force[j][k][c];
+      for (int c = 0; c < 2; ++c)
+        f[beams.dof(corner[k], c)] -= c_quad[j] * unit_corner_force[j][k][c];
   }
   FeStructure::Parts elastic_only;
   elastic_only.geometric = false;
@@ -285,7 +300,8 @@ SailFem buildSailFem(const SailDescription& sail) {
   const int nf = beams.numDofs() - 6;  // hub DOFs 0..5 clamped
   const SparseMatrixd Kff = Kb.bottomRightCorner(nf, nf);
   Eigen::SimplicialLDLT<SparseMatrixd> ldlt(Kff);
-  if (ldlt.info() != Eigen::Success) throw std::runtime_error("pre-stress: boom stiffness factorisation failed");
+  if (ldlt.info() != Eigen::Success)
+    throw std::runtime_error("pre-stress: boom stiffness factorisation failed");
   Eigen::VectorXd u = Eigen::VectorXd::Zero(beams.numDofs());
   u.tail(nf) = ldlt.solve(f.tail(nf));
   for (int i = 0; i < 4; ++i) pr.boom_axial_force[i] = 0;

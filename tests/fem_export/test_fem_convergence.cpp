@@ -6,13 +6,13 @@
 // centroid criterion of DESIGN.md section 5 on each mesh, whose definition changes with the
 // mesh (node average when divisions are a multiple of 3, the containing element otherwise) and
 // moves the membrane frequencies by several per cent on its own.
-#include "sail/fem_modal.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <vector>
+
+#include "sail/fem_modal.h"
 
 namespace {
 
@@ -42,7 +42,8 @@ TEST(FemConvergence, FixedPrestressMonotoneAndConverging) {
   for (int d : kDivisions) f.push_back(firstFrequencies(d, c30, 10));
   print("fixed c (30-division value)", f);
   for (int k = 0; k < 10; ++k) {
-    for (int m = 1; m < 4; ++m) EXPECT_LT(f[m][k], f[m - 1][k]) << "mode " << k + 1 << ", mesh " << m;
+    for (int m = 1; m < 4; ++m)
+      EXPECT_LT(f[m][k], f[m - 1][k]) << "mode " << k + 1 << ", mesh " << m;
     const double d1 = f[0][k] - f[1][k], d2 = f[1][k] - f[2][k], d3 = f[2][k] - f[3][k];
     EXPECT_LT(d2, d1) << "mode " << k + 1;
     EXPECT_LT(d3, d2) << "mode " << k + 1;

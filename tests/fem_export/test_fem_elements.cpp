@@ -1,15 +1,19 @@
 // Element matrices and assembly against analytic solutions (DESIGN.md section 9): free-free
 // uniform beam, cantilever under axial compression (exact transcendental frequency equation,
 // Euler load), uniformly pre-stressed rectangular membrane.
-#include "sail/fem_elements.h"
-#include "sail/fem_structure.h"
-
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
 #include <vector>
+
+#include "sail/fem_elements.h"
+#include "sail/fem_structure.h"
 
 namespace {
 
@@ -89,13 +93,14 @@ TEST(BeamElement, MatricesSymmetricAndRigidMotionsFree) {
 }
 
 TEST(BeamElement, TransformOfBoomAlongX2) {
-  const sail::Matrix12d T = sail::calcBeamTransform(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 2, 0),
-                                                    Eigen::Vector3d::UnitZ());
+  const sail::Matrix12d T = sail::calcBeamTransform(
+      Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 2, 0), Eigen::Vector3d::UnitZ());
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
   EXPECT_TRUE(R.row(0).isApprox(Eigen::RowVector3d(0, 1, 0)));
   EXPECT_TRUE(R.row(1).isApprox(Eigen::RowVector3d(-1, 0, 0)));  // y = z x x
   EXPECT_TRUE(R.row(2).isApprox(Eigen::RowVector3d(0, 0, 1)));
-  EXPECT_THROW(sail::calcBeamTransform(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 1), Eigen::Vector3d::UnitZ()),
+  EXPECT_THROW(sail::calcBeamTransform(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 1),
+                                       Eigen::Vector3d::UnitZ()),
                std::invalid_argument);
 }
 
@@ -126,7 +131,8 @@ double cantileverDeterminant(double omega, double L, const BeamSection& s, doubl
   const double p = P / (s.E * s.Iz), q = s.rho * s.A * omega * omega / (s.E * s.Iz);
   const double r = std::sqrt(p * p + 4 * q);
   const double a = std::sqrt(0.5 * (r - p)), b = std::sqrt(0.5 * (r + p));
-  const double ch = std::cosh(a * L), sh = std::sinh(a * L), cs = std::cos(b * L), sn = std::sin(b * L);
+  const double ch = std::cosh(a * L), sh = std::sinh(a * L), cs = std::cos(b * L),
+               sn = std::sin(b * L);
   const double a11 = a * a * ch + b * b * cs, a12 = a * a * sh + a * b * sn;
   const double A3 = a * a * a + p * a, B3 = b * b * b - p * b;
   const double a21 = A3 * sh - B3 * sn, a22 = A3 * ch + B3 * (a / b) * cs;
@@ -170,7 +176,8 @@ TEST(BeamElement, CantileverUnderCompressionTowardsEulerLoad) {
     return std::sqrt(denseEigenvalues(st.assembleStiffness(), st.assembleMass(), keep)[0]);
   };
   const double w0 = firstOmega(0.0);
-  const double w0_exact = 1.875104069 * 1.875104069 * std::sqrt(s.E * s.Iz / (s.rho * s.A * std::pow(L, 4)));
+  const double w0_exact =
+      1.875104069 * 1.875104069 * std::sqrt(s.E * s.Iz / (s.rho * s.A * std::pow(L, 4)));
   EXPECT_NEAR(w0 / w0_exact, 1.0, 1e-6);
   double prev = w0;
   for (double ratio : {0.25, 0.5, 0.75, 0.9, 0.99}) {
@@ -221,7 +228,8 @@ TEST(MembraneElement, CstBasics) {
 
 /// Out-of-plane frequencies of a rectangular membrane a x b under uniform tension sigma,
 /// fixed edges, nx x ny cells split along one diagonal.
-Eigen::VectorXd rectangularMembrane(double a, double b, int nx, int ny, double sigma, double rho, double t) {
+Eigen::VectorXd rectangularMembrane(double a, double b, int nx, int ny, double sigma, double rho,
+                                    double t) {
   FeStructure st;
   auto id = [&](int i, int j) { return i * (ny + 1) + j; };
   for (int i = 0; i <= nx; ++i)
@@ -255,7 +263,8 @@ TEST(MembraneElement, PrestressedRectangleFrequencies) {
   std::vector<double> exact;
   for (int m = 1; m <= 6; ++m)
     for (int n = 1; n <= 4; ++n)
-      exact.push_back(M_PI * std::sqrt(sigma / rho) * std::sqrt(std::pow(m / a, 2) + std::pow(n / b, 2)));
+      exact.push_back(M_PI * std::sqrt(sigma / rho) *
+                      std::sqrt(std::pow(m / a, 2) + std::pow(n / b, 2)));
   std::sort(exact.begin(), exact.end());
   const Eigen::VectorXd coarse = rectangularMembrane(a, b, 20, 10, sigma, rho, t);
   const Eigen::VectorXd fine = rectangularMembrane(a, b, 40, 20, sigma, rho, t);
@@ -270,7 +279,8 @@ TEST(MembraneElement, PrestressedRectangleFrequencies) {
 TEST(FeStructure, SharedNodeTranslationsAndRigidModes) {
   // A membrane triangle whose corners are beam nodes uses only their translations.
   FeStructure st;
-  const int n0 = st.addNode({0, 0, 0}, true), n1 = st.addNode({1, 0, 0}, true), n2 = st.addNode({0, 1, 0}, false);
+  const int n0 = st.addNode({0, 0, 0}, true), n1 = st.addNode({1, 0, 0}, true),
+            n2 = st.addNode({0, 1, 0}, false);
   sail::MembraneElement e;
   e.n[0] = n0;
   e.n[1] = n1;
@@ -291,7 +301,37 @@ TEST(FeStructure, SharedNodeTranslationsAndRigidModes) {
   // Translations: K r = 0 exactly, and the mass is rho t A.
   for (int k = 0; k < 3; ++k) EXPECT_LT((K * R.col(k)).norm(), 1e-12 * K.norm());
   EXPECT_NEAR(R.col(0).dot(M * R.col(0)), 1000 * 1e-3 * 0.5, 1e-12);
-  EXPECT_THROW(st.addBeam(BeamElement{n0, n2, tube(), 0.0, Eigen::Vector3d::UnitZ()}), std::invalid_argument);
+  EXPECT_THROW(st.addBeam(BeamElement{n0, n2, tube(), 0.0, Eigen::Vector3d::UnitZ()}),
+               std::invalid_argument);
+}
+
+TEST(FeStructure, MatrixMarketRoundTrip) {
+  const FeStructure st = straightBeam(2.0, 3, tube(), -1.0);
+  const sail::SparseMatrixd K = st.assembleStiffness();
+  const std::string path = std::string(SAIL_BINARY_DIR) + "/tests/fem_export_K.mtx";
+  sail::writeMatrixMarket(K, path);
+  std::ifstream in(path);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "%%MatrixMarket matrix coordinate real symmetric");
+  long rows = 0, cols = 0, nnz = 0;
+  in >> rows >> cols >> nnz;
+  EXPECT_EQ(rows, st.numDofs());
+  EXPECT_EQ(cols, st.numDofs());
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, cols);
+  for (long k = 0; k < nnz; ++k) {
+    long i = 0, j = 0;
+    double v = 0;
+    in >> i >> j >> v;
+    ASSERT_GE(i, j) << "lower triangle only";
+    A(i - 1, j - 1) = v;
+    A(j - 1, i - 1) = v;
+  }
+  EXPECT_LT((A - Eigen::MatrixXd(K)).cwiseAbs().maxCoeff(),
+            1e-15 * Eigen::MatrixXd(K).cwiseAbs().maxCoeff());
+  in.close();
+  std::remove(path.c_str());
+  EXPECT_THROW(sail::writeMatrixMarket(K, "/nonexistent/dir/K.mtx"), std::runtime_error);
 }
 
 }  // namespace

@@ -1,14 +1,14 @@
 // Free-free modes and the exported modal model (DESIGN.md sections 3, 5 and 9).
-#include "sail/fem_eigen.h"
-#include "sail/fem_modal.h"
-#include "sail/modal_model.h"
-
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 #include <set>
+
+#include "sail/fem_eigen.h"
+#include "sail/fem_modal.h"
+#include "sail/modal_model.h"
 
 namespace {
 
@@ -47,11 +47,13 @@ TEST(FreeFreeModes, SpectraAgreesWithDenseSolve) {
   const sail::SailFem f = smallSail();
   const sail::SparseMatrixd K = f.structure.assembleStiffness(), M = f.structure.assembleMass();
   const sail::FreeFreeModes ff = sail::calcFreeFreeModes(f.structure, K, M, 30, -1e-4);
-  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es{Eigen::MatrixXd(K), Eigen::MatrixXd(M)};
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es{Eigen::MatrixXd(K),
+                                                               Eigen::MatrixXd(M)};
   const Eigen::VectorXd lam = es.eigenvalues();
   // The dense solver resolves the zero eigenvalues only to about eps * lambda_max.
   for (int k = 0; k < 6; ++k) EXPECT_LT(std::abs(lam[k]), 1e-6 * lam[6]);
-  for (int k = 0; k < 30; ++k) EXPECT_NEAR(ff.lambda[k] / lam[6 + k], 1.0, 1e-6) << "mode " << k + 1;
+  for (int k = 0; k < 30; ++k)
+    EXPECT_NEAR(ff.lambda[k] / lam[6 + k], 1.0, 1e-6) << "mode " << k + 1;
 }
 
 TEST(FreeFreeModes, OrthonormalDiagonalAndFreeOfRigidMotion) {
@@ -141,13 +143,15 @@ TEST(ModalExport, OutputRowsConsistentWithNodalShapes) {
     moment += At * (a + b + c) / 3;
     for (int v = 0; v < 3; ++v) q += At / 3 * Phi.row(3 * d.triangles(t, v) + 2).transpose();
   }
-  EXPECT_LT((q - d.Q_hat.col(2)).cwiseAbs().maxCoeff(), 1e-10 * d.Q_hat.col(2).cwiseAbs().maxCoeff());
+  EXPECT_LT((q - d.Q_hat.col(2)).cwiseAbs().maxCoeff(),
+            1e-10 * d.Q_hat.col(2).cwiseAbs().maxCoeff());
   EXPECT_NEAR(d.area, 22500.0, 1e-8);
   EXPECT_NEAR(area, d.area, 1e-8);
   EXPECT_LT((moment - d.area_first_moment).norm(), 1e-8);
   EXPECT_LT(d.area_first_moment.norm(), 1e-8);
   // Mode characters come from the classifier's names.
-  const std::set<std::string> names(sail::modeCharacterNames().begin(), sail::modeCharacterNames().end());
+  const std::set<std::string> names(sail::modeCharacterNames().begin(),
+                                    sail::modeCharacterNames().end());
   for (const std::string& c : d.mode_character) EXPECT_TRUE(names.count(c)) << c;
   EXPECT_EQ(d.mode_character[0], "boom out-of-plane");
   EXPECT_EQ(d.mode_character[1], "membrane");
@@ -189,7 +193,8 @@ TEST(ModalExport, ParticipationSelectionReachesVaneDrivenModes) {
     }
   }
   bool found = false;
-  for (int k = 0; k < 8; ++k) found |= std::abs(sel.data.omega[k] / ref.data.omega[best] - 1) < 1e-9;
+  for (int k = 0; k < 8; ++k)
+    found |= std::abs(sel.data.omega[k] / ref.data.omega[best] - 1) < 1e-9;
   EXPECT_TRUE(found);
   EXPECT_GT(sel.data.omega[7], ref.data.omega[7] * (1 + 1e-9));
   for (int k = 1; k < 8; ++k) EXPECT_GT(sel.data.omega[k], sel.data.omega[k - 1]);
@@ -206,7 +211,8 @@ TEST(ModalExport, FmaxSelectionKeepsExactlyTheModesBelow) {
   o.fmax = fmax;
   const sail::SailModalExport sel = sail::exportSailModalModel(f, o);
   ASSERT_EQ(sel.data.omega.size(), 31);
-  EXPECT_LT((sel.data.omega - ref.data.omega.head(31)).cwiseAbs().maxCoeff(), 1e-9 * ref.data.omega[30]);
+  EXPECT_LT((sel.data.omega - ref.data.omega.head(31)).cwiseAbs().maxCoeff(),
+            1e-9 * ref.data.omega[30]);
 }
 
 TEST(ModalExport, StaticCorrectionRecoversStaticDeflection) {
@@ -214,7 +220,8 @@ TEST(ModalExport, StaticCorrectionRecoversStaticDeflection) {
   // dense solve versus 10 modes with and without static-correction vectors.
   const sail::SailFem f = smallSail();
   const sail::SparseMatrixd K = f.structure.assembleStiffness(), M = f.structure.assembleMass();
-  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es{Eigen::MatrixXd(K), Eigen::MatrixXd(M)};
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es{Eigen::MatrixXd(K),
+                                                               Eigen::MatrixXd(M)};
   const Eigen::MatrixXd Pall = es.eigenvectors().rightCols(K.rows() - 6);
   const Eigen::VectorXd lall = es.eigenvalues().tail(K.rows() - 6);
   const int tip = f.tip_node[0];
@@ -223,12 +230,14 @@ TEST(ModalExport, StaticCorrectionRecoversStaticDeflection) {
     Eigen::Vector3d u = Eigen::Vector3d::Zero();
     for (int k = 0; k < lall.size(); ++k)
       for (int c = 0; c < 3; ++c)
-        u[c] += Pall(f.structure.dof(node, c), k) * Pall(f.structure.dof(load_node, load_dir), k) / lall[k];
+        u[c] += Pall(f.structure.dof(node, c), k) * Pall(f.structure.dof(load_node, load_dir), k) /
+                lall[k];
     return u;
   };
   auto reduced = [&](const sail::ModalModelData& d, int col) {
     Eigen::Vector3d u = Eigen::Vector3d::Zero();
-    for (int k = 0; k < d.omega.size(); ++k) u += d.S_b1_tip.col(k) * d.B_hat(k, col) / std::pow(d.omega[k], 2);
+    for (int k = 0; k < d.omega.size(); ++k)
+      u += d.S_b1_tip.col(k) * d.B_hat(k, col) / std::pow(d.omega[k], 2);
     return u;
   };
   ExportOptions o;
@@ -240,7 +249,8 @@ TEST(ModalExport, StaticCorrectionRecoversStaticDeflection) {
   int n_corr = 0;
   for (const auto& c : corr.data.mode_character) n_corr += c == "static correction";
   EXPECT_EQ(n_corr, corr.data.omega.size() - 10);
-  for (int k = 1; k < corr.data.omega.size(); ++k) EXPECT_GE(corr.data.omega[k], corr.data.omega[k - 1]);
+  for (int k = 1; k < corr.data.omega.size(); ++k)
+    EXPECT_GE(corr.data.omega[k], corr.data.omega[k - 1]);
   // Vane 1 f3 (B z at tip 1) and vane 2 f2 (-B x at tip 2).
   const Eigen::Vector3d ex1 = exact(tip, tip, 2);
   const Eigen::Vector3d ex2 = -exact(tip, f.tip_node[1], 0);

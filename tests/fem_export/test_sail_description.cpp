@@ -1,12 +1,12 @@
 // Sail description parsing and validation: defaults are DESIGN.md section 4, every bad value
 // names file, key, value, unit and valid range.
-#include "sail/sail_description.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "sail/sail_description.h"
 
 namespace {
 
@@ -64,7 +64,8 @@ TEST(SailDescription, GroundSailParses) {
   EXPECT_EQ(s.membrane.divisions % 3, 0);
   // The tube section in the comments: A = 2 pi r t, I = pi r^3 t with r = 0.04, t = 0.25 mm.
   EXPECT_NEAR(s.boom.area, 2 * M_PI * 0.04 * 0.25e-3, 1e-3 * s.boom.area);
-  EXPECT_NEAR(s.boom.second_moment, M_PI * std::pow(0.04, 3) * 0.25e-3, 1e-3 * s.boom.second_moment);
+  EXPECT_NEAR(s.boom.second_moment, M_PI * std::pow(0.04, 3) * 0.25e-3,
+              1e-3 * s.boom.second_moment);
 }
 
 TEST(SailDescription, EmptyTextGivesDefaults) {

@@ -1,13 +1,12 @@
 // The paper sail's mesh, pre-stress, mass and inertia (DESIGN.md sections 4, 5 and 9).
-#include "sail/fem_modal.h"
-#include "sail/sail_fem.h"
-
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
-
 #include <cmath>
 #include <set>
+
+#include "sail/fem_modal.h"
+#include "sail/sail_fem.h"
 
 namespace {
 
@@ -87,7 +86,8 @@ TEST(SailFem, PrestressFigures) {
 
 TEST(SailFem, MassAndInertiaExact) {
   const sail::SailFem& f = paperSail();
-  const sail::RigidBodyProperties rb = sail::calcRigidBodyProperties(f.structure, f.structure.assembleMass());
+  const sail::RigidBodyProperties rb =
+      sail::calcRigidBodyProperties(f.structure, f.structure.assembleMass());
   const double L = f.boom_length;
   // DESIGN.md section 4: 390.5376 kg; J11 = J22 = 196 253.5, J33 = 390 514.9 kg m^2 for
   // hub + membranes + booms as line masses + vane point masses.
@@ -100,7 +100,8 @@ TEST(SailFem, MassAndInertiaExact) {
   EXPECT_NEAR(rb.inertia(2, 2), 390514.9, 1e-6 * 390514.9);
   // The same from closed-form integrals, tighter.
   const double rt = 1572 * 2.5e-6, mb = 1.08e-5 * 1908 * L;
-  const double J11 = 1014.35 + 4 * rt * std::pow(L, 4) / 12 + 2 * mb * L * L / 3 + 2 * 0.58 * L * L + torsion;
+  const double J11 =
+      1014.35 + 4 * rt * std::pow(L, 4) / 12 + 2 * mb * L * L / 3 + 2 * 0.58 * L * L + torsion;
   const double J33 = 36.56 + 4 * rt * std::pow(L, 4) / 6 + 4 * mb * L * L / 3 + 4 * 0.58 * L * L;
   EXPECT_NEAR(rb.inertia(0, 0), J11, 1e-10 * J11);
   EXPECT_NEAR(rb.inertia(2, 2), J33, 1e-10 * J33);

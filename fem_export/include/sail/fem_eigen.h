@@ -5,9 +5,9 @@
 /// K - sigma M is positive definite although K is singular) on a SimplicialLDLT factorisation.
 /// Kept in its own translation unit: Spectra is slow to compile (TOOLCHAIN.md).
 
-#include "sail/fem_structure.h"
-
 #include <Eigen/Core>
+
+#include "sail/fem_structure.h"
 
 namespace sail {
 

@@ -16,13 +16,13 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
 /// Section and material of a beam element.
 struct BeamSection {
-  double E = 0;        ///< [Pa] Young's modulus
-  double G = 0;        ///< [Pa] shear modulus
-  double A = 0;        ///< [m^2] area
-  double Iy = 0;       ///< [m^4] second moment about local y (bending in the x-z plane)
-  double Iz = 0;       ///< [m^4] second moment about local z (bending in the x-y plane)
-  double J = 0;        ///< [m^4] torsion constant
-  double rho = 0;      ///< [kg/m^3] density
+  double E = 0;    ///< [Pa] Young's modulus
+  double G = 0;    ///< [Pa] shear modulus
+  double A = 0;    ///< [m^2] area
+  double Iy = 0;   ///< [m^4] second moment about local y (bending in the x-z plane)
+  double Iz = 0;   ///< [m^4] second moment about local z (bending in the x-y plane)
+  double J = 0;    ///< [m^4] torsion constant
+  double rho = 0;  ///< [kg/m^3] density
   /// [m^4] polar second moment Iy + Iz, used for the torsional mass and geometric terms.
   double polar() const { return Iy + Iz; }
 };

@@ -5,23 +5,22 @@
 /// elastic modes M-orthonormalised against them; mode selection by count, frequency cut-off
 /// or input participation; optional static-correction vectors; all ModalModel datasets).
 
-#include "sail/fem_structure.h"
-#include "sail/modal_model.h"
-#include "sail/sail_fem.h"
-
 #include <Eigen/Core>
-
 #include <array>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "sail/fem_structure.h"
+#include "sail/modal_model.h"
+#include "sail/sail_fem.h"
+
 namespace sail {
 
 /// Rigid-body properties of a structure, computed from its mass matrix and exact rigid modes.
 struct RigidBodyProperties {
-  double mass = 0;                                  ///< [kg]
-  Eigen::Vector3d p_cm_B = Eigen::Vector3d::Zero();  ///< [m] centre of mass
+  double mass = 0;                                    ///< [kg]
+  Eigen::Vector3d p_cm_B = Eigen::Vector3d::Zero();   ///< [m] centre of mass
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< [kg m^2] about the CM, B axes
   Eigen::MatrixXd rigid_modes;  ///< (n x 6) exact rigid modes about the CM, M-orthonormal
 };
@@ -32,11 +31,11 @@ RigidBodyProperties calcRigidBodyProperties(const FeStructure& s, const SparseMa
 /// Elastic free-free modes.
 struct FreeFreeModes {
   RigidBodyProperties rigid;
-  Eigen::VectorXd lambda;       ///< [rad^2/s^2] omega^2 of the elastic modes, ascending
-  Eigen::MatrixXd phi;          ///< (n x N) elastic modes, M-orthonormal, M-orthogonal to rigid
-  Eigen::VectorXd near_zero;    ///< [rad^2/s^2] the six near-zero eigenvalues the solver found
-  double eigen_seconds = 0;     ///< [s] sparse eigen-solve time
-  double shift = 0;             ///< [rad^2/s^2] shift used
+  Eigen::VectorXd lambda;     ///< [rad^2/s^2] omega^2 of the elastic modes, ascending
+  Eigen::MatrixXd phi;        ///< (n x N) elastic modes, M-orthonormal, M-orthogonal to rigid
+  Eigen::VectorXd near_zero;  ///< [rad^2/s^2] the six near-zero eigenvalues the solver found
+  double eigen_seconds = 0;   ///< [s] sparse eigen-solve time
+  double shift = 0;           ///< [rad^2/s^2] shift used
 };
 
 /// Lowest \p num_elastic elastic modes of K phi = omega^2 M phi (free-free). \p shift < 0, or 0
@@ -80,26 +79,26 @@ enum class ModeSelection {
 
 /// Options of exportSailModalModel.
 struct ExportOptions {
-  int modes = 100;            ///< [-] N for Count and Participation
-  double fmax = 0;            ///< [Hz] cut-off for Fmax
+  int modes = 100;  ///< [-] N for Count and Participation
+  double fmax = 0;  ///< [Hz] cut-off for Fmax
   ModeSelection selection = ModeSelection::Count;
   bool static_correction = false;  ///< append inertia-relief attachment vectors
   bool tension_field = false;      ///< tension-field K_sigma (also on if the sail file says so)
-  int pool = 0;               ///< candidate modes for Participation (0: max(3 N, N + 60))
-  double shift = 0;           ///< [rad^2/s^2] eigen-solve shift (0: automatic)
-  std::string source_file;    ///< for provenance
-  std::string command_line;   ///< for provenance
+  int pool = 0;                    ///< candidate modes for Participation (0: max(3 N, N + 60))
+  double shift = 0;                ///< [rad^2/s^2] eigen-solve shift (0: automatic)
+  std::string source_file;         ///< for provenance
+  std::string command_line;        ///< for provenance
 };
 
 /// What the export measured, for the console and the tests.
 struct ExportReport {
   int dofs = 0;
   int nodes = 0;
-  double assembly_seconds = 0;   ///< [s] mesh, pre-stress and K, M assembly
-  double eigen_seconds = 0;      ///< [s] sparse eigen-solve(s)
-  double total_seconds = 0;      ///< [s]
-  double max_rigid_residual = 0; ///< max_k ||K r_k|| / (||K||_1 ||r_k||) over rigid modes
-  Eigen::VectorXd near_zero;     ///< [rad^2/s^2] the six near-zero eigenvalues
+  double assembly_seconds = 0;    ///< [s] mesh, pre-stress and K, M assembly
+  double eigen_seconds = 0;       ///< [s] sparse eigen-solve(s)
+  double total_seconds = 0;       ///< [s]
+  double max_rigid_residual = 0;  ///< max_k ||K r_k|| / (||K||_1 ||r_k||) over rigid modes
+  Eigen::VectorXd near_zero;      ///< [rad^2/s^2] the six near-zero eigenvalues
   std::vector<std::array<double, 5>> energy_fractions;  ///< per retained mode
   std::vector<bool> is_static_correction;               ///< per retained mode
   std::array<std::vector<int>, 4> vane_top_modes;       ///< per vane, 0-based, strongest first
@@ -108,10 +107,10 @@ struct ExportReport {
 
 /// Everything the export produced.
 struct SailModalExport {
-  ModalModelData data;   ///< validated by ModalModel::fromData before return
+  ModalModelData data;  ///< validated by ModalModel::fromData before return
   ExportReport report;
-  SparseMatrixd K;       ///< full stiffness used
-  SparseMatrixd M;       ///< full mass used
+  SparseMatrixd K;  ///< full stiffness used
+  SparseMatrixd M;  ///< full mass used
 };
 
 /// Builds K and M of \p fem, solves the free-free modes, selects them and fills every

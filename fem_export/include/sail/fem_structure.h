@@ -6,13 +6,12 @@
 /// elements by index, which is how the five-point connection is made: a membrane corner *is*
 /// the hub or boom-tip node and uses only its translations (DOF mapping, no penalty).
 
-#include "sail/fem_elements.h"
-
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
-
 #include <string>
 #include <vector>
+
+#include "sail/fem_elements.h"
 
 namespace sail {
 
@@ -20,32 +19,32 @@ using SparseMatrixd = Eigen::SparseMatrix<double>;
 
 /// Beam element between two nodes that both have rotations.
 struct BeamElement {
-  int n1 = 0, n2 = 0;          ///< node indices
-  BeamSection section;         ///< section and material
-  double axial_force = 0;      ///< [N] pre-stress axial force N (tension > 0)
+  int n1 = 0, n2 = 0;               ///< node indices
+  BeamSection section;              ///< section and material
+  double axial_force = 0;           ///< [N] pre-stress axial force N (tension > 0)
   Eigen::Vector3d z_hint{0, 0, 1};  ///< direction that fixes the local z axis
 };
 
 /// Membrane triangle in the x1-x2 plane (counter-clockwise about +x3).
 struct MembraneElement {
-  int n[3] = {0, 0, 0};     ///< node indices
-  double E = 0;             ///< [Pa] Young's modulus
-  double nu = 0;            ///< [-] Poisson's ratio
-  double t = 0;             ///< [m] thickness
-  double rho = 0;           ///< [kg/m^3] density
+  int n[3] = {0, 0, 0};                              ///< node indices
+  double E = 0;                                      ///< [Pa] Young's modulus
+  double nu = 0;                                     ///< [-] Poisson's ratio
+  double t = 0;                                      ///< [m] thickness
+  double rho = 0;                                    ///< [kg/m^3] density
   Eigen::Matrix2d sigma0 = Eigen::Matrix2d::Zero();  ///< [Pa] pre-stress in B x1-x2 axes
 };
 
 /// Lumped mass (and rotational inertia, for nodes with rotations) at a node.
 struct PointMass {
   int node = 0;
-  double mass = 0;                                     ///< [kg]
-  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();   ///< [kg m^2] about the node, B axes
+  double mass = 0;                                    ///< [kg]
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< [kg m^2] about the node, B axes
 };
 
 /// The structure. DOFs are numbered node by node in the order nodes were added.
 class FeStructure {
-public:
+ public:
   /// Adds a node at \p p_B [m]; \p rotations gives it 6 DOFs instead of 3. Returns its index.
   int addNode(const Eigen::Vector3d& p_B, bool rotations);
   void addBeam(const BeamElement& e);
@@ -67,8 +66,8 @@ public:
 
   /// Which stiffness parts to assemble.
   struct Parts {
-    bool elastic = true;      ///< K_E (beams, membrane in-plane)
-    bool geometric = true;    ///< K_sigma (beam axial force, membrane pre-stress)
+    bool elastic = true;         ///< K_E (beams, membrane in-plane)
+    bool geometric = true;       ///< K_sigma (beam axial force, membrane pre-stress)
     bool tension_field = false;  ///< use calcTensionFieldStress(sigma0) in K_sigma
   };
   /// Stiffness [N/m, N, N m] (full symmetric storage).
@@ -81,7 +80,7 @@ public:
   /// about x1, x2, x3 through p_ref), n_dofs x 6, exact (not normalised).
   Eigen::MatrixXd calcRigidModes(const Eigen::Vector3d& p_ref_B) const;
 
-private:
+ private:
   std::vector<Eigen::Vector3d> positions_;
   std::vector<int> first_dof_{0};
   int num_dofs_ = 0;

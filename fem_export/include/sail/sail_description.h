@@ -5,7 +5,6 @@
 /// (the defaults are the paper's 150 m sail, section 8.1); see docs/fem_model.md.
 
 #include <Eigen/Core>
-
 #include <string>
 
 namespace sail {
@@ -40,12 +39,12 @@ struct SailDescription {
   /// [N/m] if > 0, the corner-force scale c used directly instead of the centroid target
   /// (mesh-convergence studies at a fixed load); 0: scale to centroid_von_mises.
   double corner_force_scale = 0.0;
-  bool tension_field = false;          ///< drop compressive principal stresses in K_sigma
-  double hub_mass = 291.05;            ///< [kg] hub point mass
+  bool tension_field = false;  ///< drop compressive principal stresses in K_sigma
+  double hub_mass = 291.05;    ///< [kg] hub point mass
   Eigen::Vector3d hub_inertia{1014.35, 1014.35, 36.56};  ///< [kg m^2] diag about B axes
-  double vane_mass = 0.58;             ///< [kg] point mass at each boom tip
-  Eigen::Vector3d vane_inertia{0.0, 0.0, 0.0};  ///< [kg m^2] diag about B axes, at the tip
-  double vane_leg = 15.0;  ///< [m] legs of the right isosceles vane; A_v = leg^2 / 2
+  double vane_mass = 0.58;                               ///< [kg] point mass at each boom tip
+  Eigen::Vector3d vane_inertia{0.0, 0.0, 0.0};           ///< [kg m^2] diag about B axes, at the tip
+  double vane_leg = 15.0;         ///< [m] legs of the right isosceles vane; A_v = leg^2 / 2
   double srp_pressure = 4.56e-6;  ///< [N/m^2] P, used to weigh loads in mode selection
 
   std::string source_file = "<defaults>";  ///< file the description came from
