@@ -28,9 +28,11 @@ Camera Camera::makeSailView(double sailSide, Mode mode, SimTK::MobilizedBodyInde
   Camera c;
   c.setFieldOfView(35.0 * SimTK::Pi / 180.0);
   // From 35 deg above the sail plane, azimuth -62 deg (between booms 3 and 4 seen from the
-  // -x2 side): the square's four corners land between 24 % and 87 % of the image height
-  // and 24 % and 84 % of its width at 16:9, leaving room for caption and legend.
-  const double distance = 1.9 * sailSide;
+  // -x2 side). A camera turning with the body always sees the sail this way: 1.9 sides away
+  // the four corners land between 24 % and 84 % of the width and 22 % and 87 % of the height
+  // at 16:9. A Ground-oriented camera sees it at any attitude: 2.45 sides away the sail's
+  // bounding sphere (radius side / sqrt(2)) fits in the 35 deg field of view.
+  const double distance = (mode == Mode::FollowBody ? 1.9 : 2.45) * sailSide;
   const double elevation = 35.0 * SimTK::Pi / 180.0, azimuth = -62.0 * SimTK::Pi / 180.0;
   const SimTK::Vec3 dir(std::cos(elevation) * std::cos(azimuth),
                         std::cos(elevation) * std::sin(azimuth), std::sin(elevation));

@@ -132,9 +132,28 @@ TEST(Camera, InvalidParametersNameParameterValueAndRange) {
   EXPECT_THROW(sail::Renderer(sail::RenderOptions{5}), std::invalid_argument);
 }
 
+TEST(Camera, DefaultTrackingViewSeesTheSailAtAnyAttitude) {
+  const double side = 150, L = side / std::sqrt(2.0);
+  const sail::Camera cam = sail::Camera::makeSailView(side, sail::Camera::Mode::TrackBody);
+  const sail::CameraPose pose{cam.getPosition(), cam.getTarget(), cam.getUp()};  // body at 0
+  SimTK::Random::Uniform random(-1, 1);
+  random.setSeed(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    const SimTK::Rotation R(random.getValue() * SimTK::Pi,
+                            Vec3(random.getValue(), random.getValue(), random.getValue()));
+    for (const Vec3& tip : {Vec3(L, 0, 0), Vec3(0, L, 0), Vec3(-L, 0, 0), Vec3(0, -L, 0)}) {
+      const Vec3 px = cam.projectToPixel(pose, R * tip);
+      EXPECT_GT(px[0], 0);
+      EXPECT_LT(px[0], cam.getWidth());
+      EXPECT_GT(px[1], 0);
+      EXPECT_LT(px[1], cam.getHeight());
+    }
+  }
+}
+
 TEST(Camera, DefaultSailViewSeesTheWholeSail) {
   const double side = 150;
-  const sail::Camera cam = sail::Camera::makeSailView(side);
+  const sail::Camera cam = sail::Camera::makeSailView(side, sail::Camera::Mode::FollowBody);
   EXPECT_EQ(cam.getWidth(), 1280);
   EXPECT_EQ(cam.getHeight(), 720);
   const double L = side / std::sqrt(2.0);

@@ -128,7 +128,7 @@ TEST(SailView, SailLandsWhereTheCameraPutsIt) {
   EXPECT_NEAR(sail.cx, cx, 3.0);
   EXPECT_NEAR(sail.cy, cy, 3.0);
   EXPECT_FALSE(sail.touchesBorder);  // the whole sail is in view
-  EXPECT_GT(sail.xmax - sail.xmin, 0.5 * im.width);
+  EXPECT_GT(sail.xmax - sail.xmin, 0.4 * im.width);
 }
 
 TEST(SailView, VaneAngleChangesOnlyThatVanesPixels) {

@@ -33,7 +33,9 @@ class Camera {
   Camera();
 
   /// Oblique default view of a square sail of side \p sailSide [m] centred at the origin of
-  /// its frame with normal +z: the whole sail in view from above one corner quadrant.
+  /// its frame with normal +z, 35 deg above its plane: the whole sail in view. FollowBody
+  /// sits 1.9 sides away (the sail fills the frame); the Ground-oriented modes 2.45 sides away,
+  /// so that the sail stays in view whatever its attitude.
   static Camera makeSailView(double sailSide, Mode mode = Mode::FixedInGround,
                              SimTK::MobilizedBodyIndex body = SimTK::MobilizedBodyIndex(0));
 
