@@ -36,7 +36,10 @@ Camera Camera::makeSailView(double sailSide, Mode mode, SimTK::MobilizedBodyInde
   const double elevation = 35.0 * SimTK::Pi / 180.0, azimuth = -62.0 * SimTK::Pi / 180.0;
   const SimTK::Vec3 dir(std::cos(elevation) * std::cos(azimuth),
                         std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
-  c.setLookAt(distance * dir, SimTK::Vec3(0, 0, -0.06 * sailSide), SimTK::Vec3(0, 0, 1));
+  // The body-fixed view aims a little below the hub to centre the tilted square; the
+  // Ground-oriented views aim at the hub, the centre of the bounding sphere.
+  const double drop = mode == Mode::FollowBody ? 0.06 * sailSide : 0.0;
+  c.setLookAt(distance * dir, SimTK::Vec3(0, 0, -drop), SimTK::Vec3(0, 0, 1));
   c.setMode(mode, body);
   return c;
 }
