@@ -191,7 +191,8 @@ int renderMode(const Args& args) {
   if (!args.has("--scale")) scale = maxDisp > 0 ? 0.05 * side / maxDisp : 1.0;
 
   sail::SailView view(model, -1, scale);
-  const sail::Camera camera = view.makeCamera(sail::Camera::Mode::FixedInGround, width, height);
+  // The body sits at the origin unrotated: the tighter body-fixed framing shows the shape best.
+  const sail::Camera camera = view.makeCamera(sail::Camera::Mode::FollowBody, width, height);
   sail::Renderer renderer;
   const double f = model->omega[k - 1] / (2 * SimTK::Pi);
   std::string title = "mode " + std::to_string(k) + " of " + std::to_string(model.numModes());
