@@ -57,7 +57,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
  public:
   Impl(SimTK::GeneralForceSubsystem& forces, const SimTK::MobilizedBody& body,
        const ModalModel& model, const FlexibleSailOptions& options)
-      : forces_(forces),
+      : sub_(subsystemIndexOf(forces)),
         body_(body),
         model_(selectModes(model, options.numModes)),
         options_(options) {
@@ -98,12 +98,11 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   // ---- Simbody hooks ---------------------------------------------------------------------------
 
   void realizeTopology(SimTK::State& s) const override {
-    sub_ = forces_.getMySubsystemIndex();
-    z0_ = forces_.allocateZ(s, SimTK::Vector(2 * n_, 0.0));
+    z0_ = s.allocateZ(sub_, SimTK::Vector(2 * n_, 0.0));
     alphaIx_ =
-        forces_.allocateDiscreteVariable(s, Stage::Dynamics, new SimTK::Value<Vec8>(Vec8(0)));
+        s.allocateDiscreteVariable(sub_, Stage::Dynamics, new SimTK::Value<Vec8>(Vec8(0)));
     // Only outputs read the commanded forces: changing them invalidates nothing physical.
-    zCmdIx_ = forces_.allocateDiscreteVariable(s, Stage::Report, new SimTK::Value<Vec8>(Vec8(0)));
+    zCmdIx_ = s.allocateDiscreteVariable(sub_, Stage::Report, new SimTK::Value<Vec8>(Vec8(0)));
     // The loads depend on time and attitude (Stage::Position) and on the vane angles, which
     // invalidate only Stage::Dynamics: a plain Position-stage entry would survive an angle change.
     SailLoads init;
@@ -138,8 +137,8 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   // realizeDynamics hooks after all calcForce calls), and ZDot is a Dynamics-stage quantity.
   void realizeDynamics(const SimTK::State& s) const override {
     const SailLoads& L = getLoads(s);
-    const SimTK::Vector& z = forces_.getZ(s);
-    SimTK::Vector& zdot = forces_.updZDot(s);
+    const SimTK::Vector& z = s.getZ(sub_);
+    SimTK::Vector& zdot = s.updZDot(sub_);
     const Eigen::Map<const Eigen::VectorXd> eta(&z[z0_], n_), etaDot(&z[z0_] + n_, n_);
     Eigen::Map<Eigen::VectorXd> dEta(&zdot[z0_], n_), dEtaDot(&zdot[z0_] + n_, n_);
     dEta = etaDot;
@@ -158,10 +157,10 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   int numModes() const { return n_; }
 
   Eigen::Map<const Eigen::VectorXd> mapEta(const SimTK::State& s) const {
-    return Eigen::Map<const Eigen::VectorXd>(&forces_.getZ(s)[z0_], n_);
+    return Eigen::Map<const Eigen::VectorXd>(&s.getZ(sub_)[z0_], n_);
   }
   Eigen::Map<const Eigen::VectorXd> mapEtaDot(const SimTK::State& s) const {
-    return Eigen::Map<const Eigen::VectorXd>(&forces_.getZ(s)[z0_] + n_, n_);
+    return Eigen::Map<const Eigen::VectorXd>(&s.getZ(sub_)[z0_] + n_, n_);
   }
   void setEta(SimTK::State& s, const Eigen::VectorXd& v, bool rates) const {
     if (v.size() != n_)
@@ -171,13 +170,13 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     if (!v.allFinite())
       throw std::invalid_argument(std::string("FlexibleSail::") + (rates ? "setEtaDot" : "setEta") +
                                   ": non-finite value");
-    SimTK::Vector& z = forces_.updZ(s);
+    SimTK::Vector& z = s.updZ(sub_);
     Eigen::Map<Eigen::VectorXd> stored(&z[z0_] + (rates ? n_ : 0), n_);
     stored = v;
   }
 
   VaneAngles getAngles(const SimTK::State& s) const {
-    const Vec8& a = SimTK::Value<Vec8>::downcast(forces_.getDiscreteVariable(s, alphaIx_)).get();
+    const Vec8& a = SimTK::Value<Vec8>::downcast(s.getDiscreteVariable(sub_, alphaIx_)).get();
     return Eigen::Map<const VaneAngles>(&a[0]);
   }
   void setAngles(SimTK::State& s, const VaneAngles& alpha) const {
@@ -190,18 +189,18 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
         throw std::invalid_argument(msg.str());
       }
     }
-    Vec8& a = SimTK::Value<Vec8>::updDowncast(forces_.updDiscreteVariable(s, alphaIx_)).upd();
+    Vec8& a = SimTK::Value<Vec8>::updDowncast(s.updDiscreteVariable(sub_, alphaIx_)).upd();
     Eigen::Map<VaneAngles> stored(&a[0]);
     stored = alpha;
   }
   LateralForces getCommanded(const SimTK::State& s) const {
-    const Vec8& z = SimTK::Value<Vec8>::downcast(forces_.getDiscreteVariable(s, zCmdIx_)).get();
+    const Vec8& z = SimTK::Value<Vec8>::downcast(s.getDiscreteVariable(sub_, zCmdIx_)).get();
     return Eigen::Map<const LateralForces>(&z[0]);
   }
   void setCommanded(SimTK::State& s, const LateralForces& zc) const {
     if (!zc.allFinite())
       throw std::invalid_argument("FlexibleSail::setCommandedForces: non-finite force");
-    Vec8& z = SimTK::Value<Vec8>::updDowncast(forces_.updDiscreteVariable(s, zCmdIx_)).upd();
+    Vec8& z = SimTK::Value<Vec8>::updDowncast(s.updDiscreteVariable(sub_, zCmdIx_)).upd();
     Eigen::Map<LateralForces> stored(&z[0]);
     stored = zc;
   }
@@ -231,6 +230,14 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   }
 
  private:
+  static SimTK::SubsystemIndex subsystemIndexOf(const SimTK::GeneralForceSubsystem& forces) {
+    if (!forces.isInSystem())
+      throw std::invalid_argument(
+          "FlexibleSail: the GeneralForceSubsystem must belong to a System (construct it with "
+          "GeneralForceSubsystem forces(system)) before the force element is added");
+    return forces.getMySubsystemIndex();
+  }
+
   static ModalModel selectModes(const ModalModel& model, int numModes) {
     const int nAll = model.numModes();
     if (numModes == -1 || numModes == nAll) return model;
@@ -343,7 +350,9 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     }
   }
 
-  const SimTK::GeneralForceSubsystem& forces_;
+  // The force subsystem by index (the State API takes it), not by reference: the caller's
+  // GeneralForceSubsystem handle may go out of scope while its System lives on.
+  const SimTK::SubsystemIndex sub_;
   SimTK::MobilizedBody body_;
   ModalModel model_;
   FlexibleSailOptions options_;
@@ -358,7 +367,6 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   std::array<int, kNumVanes> tipNode_{};
 
   // Indices into the State, set in realizeTopology (Simbody's pattern for custom elements).
-  mutable SimTK::SubsystemIndex sub_;
   mutable SimTK::ZIndex z0_;
   mutable SimTK::DiscreteVariableIndex alphaIx_, zCmdIx_;
   mutable SimTK::CacheEntryIndex loadsIx_;

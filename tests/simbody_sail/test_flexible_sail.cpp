@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,30 @@ TEST(FlexibleSail, AllocatesModalStatesAndDefaults) {
   LateralForces z = LateralForces::LinSpaced(8, -1e-3, 1e-3);
   S.sail.setCommandedForces(S.state, z);
   EXPECT_EQ(S.sail.getCommandedForces(S.state), z);
+}
+
+// The GeneralForceSubsystem handle the element was made with may go out of scope (the System
+// owns the subsystem); the element must not keep a reference to that handle.
+TEST(FlexibleSail, SurvivesTheForceSubsystemHandle) {
+  const ModalModel model = makeSyntheticSailModel(smallParams(3));
+  struct Owner {
+    SimTK::MultibodySystem system;
+    SimTK::SimbodyMatterSubsystem matter{system};
+    SimTK::MobilizedBody::Free body;
+    std::unique_ptr<FlexibleSail> sail;
+    explicit Owner(const ModalModel& m) {
+      SimTK::GeneralForceSubsystem forces(system);  // a local handle
+      body = FlexibleSail::makeSailBody(matter.updGround(), m);
+      sail = std::make_unique<FlexibleSail>(forces, body, m);
+    }
+  } owner(model);
+  SimTK::State s = owner.system.realizeTopology();
+  owner.sail->setEta(s, Eigen::VectorXd::Constant(3, 0.1));
+  owner.system.realize(s, SimTK::Stage::Acceleration);
+  EXPECT_DOUBLE_EQ(s.getZDot()[3], owner.sail->calcModalForces(s)[0] -
+                                       std::pow(model->omega[0], 2) * 0.1);
+  SimTK::GeneralForceSubsystem detached;
+  expectThrowWith([&] { FlexibleSail(detached, owner.body, model); }, "must belong to a System");
 }
 
 TEST(FlexibleSail, TruncatesToRequestedModes) {
