@@ -99,8 +99,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
 
   void realizeTopology(SimTK::State& s) const override {
     z0_ = s.allocateZ(sub_, SimTK::Vector(2 * n_, 0.0));
-    alphaIx_ =
-        s.allocateDiscreteVariable(sub_, Stage::Dynamics, new SimTK::Value<Vec8>(Vec8(0)));
+    alphaIx_ = s.allocateDiscreteVariable(sub_, Stage::Dynamics, new SimTK::Value<Vec8>(Vec8(0)));
     // Only outputs read the commanded forces: changing them invalidates nothing physical.
     zCmdIx_ = s.allocateDiscreteVariable(sub_, Stage::Report, new SimTK::Value<Vec8>(Vec8(0)));
     // The loads depend on time and attitude (Stage::Position) and on the vane angles, which
@@ -291,10 +290,14 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
       throw std::invalid_argument("FlexibleSail: body mass centre (" + fmt(com[0]) + ", " +
                                   fmt(com[1]) + ", " + fmt(com[2]) +
                                   ") m must be at the body origin (the sail CM)");
-    const SimTK::Mat33 Jb = mp.getUnitInertia().toMat33() * m;
+    const SimTK::Inertia Jb = mp.calcInertia();  // about the body origin = the CM (checked)
+    const SimTK::Vec3 moments = Jb.getMoments(), products = Jb.getProducts();
+    const std::array<double, 6> diffs = {
+        moments[0] - d.inertia(0, 0),  moments[1] - d.inertia(1, 1),
+        moments[2] - d.inertia(2, 2),  products[0] - d.inertia(0, 1),
+        products[1] - d.inertia(0, 2), products[2] - d.inertia(1, 2)};
     double maxDiff = 0;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) maxDiff = std::max(maxDiff, std::abs(Jb(i, j) - d.inertia(i, j)));
+    for (double x : diffs) maxDiff = std::max(maxDiff, std::abs(x));
     if (!(maxDiff <= 1e-9 * d.inertia.trace()))
       throw std::invalid_argument(
           "FlexibleSail: body inertia differs from the model's inertia by " + fmt(maxDiff) +
