@@ -1,5 +1,6 @@
-# Free vibration of the unforced sail (no Sun, no control) from an initial spin: checks that
-# total energy stays constant (summary.json energy_drift_rel).
+# Free vibration of the unforced sail (no Sun, no control) from an initial spin and an initial
+# rate of every mode: checks that total energy stays constant (summary.json energy_drift_rel)
+# and shows the undamped modes ringing (plots/).
 name: free_vibration
 model:
   sail: ../../fem_export/sails/paper_150m.yaml
@@ -7,6 +8,7 @@ model:
   modes: 100
 controllers: [none]
 sun: {pressure_Pa: 0.0}
+dynamics: {initial_modal_rate: 0.01}   # [kg^1/2 m/s] eta_dot of every mode at t = 0
 attitude:
   initial_rate_deg_s: [0.01, -0.02, 0.005]
 simulation:

@@ -27,7 +27,7 @@ const std::map<std::string, std::vector<std::string>>& schema() {
       {"control", {"rate_hz"}},
       {"allocation", {"w1", "w2", "slew_rate_limit_deg_s", "lag_time_constant_s"}},
       {"sun", {"direction_I", "pressure_Pa"}},
-      {"dynamics", {"membrane_srp", "paper_linear"}},
+      {"dynamics", {"membrane_srp", "paper_linear", "initial_modal_rate"}},
       {"attitude", {"initial_euler_deg", "target_euler_deg", "initial_rate_deg_s"}},
       {"simulation", {"duration_s", "integrator", "accuracy"}},
       {"output", {"interval_s", "states", "plots"}},
@@ -309,6 +309,8 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   c.pressure = r.number("sun.pressure_Pa", c.pressure, 0, 1.0, false, "Pa");
   c.membraneSrp = r.boolean("dynamics.membrane_srp", c.membraneSrp);
   c.paperLinear = r.boolean("dynamics.paper_linear", c.paperLinear);
+  c.initialModalRate =
+      r.number("dynamics.initial_modal_rate", c.initialModalRate, -1e3, 1e3, false, "kg^1/2 m/s");
 
   c.initialEuler = r.vec3("attitude.initial_euler_deg", c.initialEuler / kDeg, -360, 360, "deg") * kDeg;
   c.targetEuler = r.vec3("attitude.target_euler_deg", c.targetEuler / kDeg, -360, 360, "deg") * kDeg;

@@ -374,6 +374,8 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
     body.setQToFitRotation(s, R_IB);
     body.setUToFitAngularVelocity(
         s, R_IB * SimTK::Vec3(c.initialRate_B[0], c.initialRate_B[1], c.initialRate_B[2]));
+    if (c.initialModalRate != 0.0 && c.modes > 0)
+      sail.setEtaDot(s, Eigen::VectorXd::Constant(c.modes, c.initialModalRate));
     std::unique_ptr<SimTK::Integrator> integ(makeIntegrator(c.integrator, system));
     integ->setAccuracy(c.accuracy);
     SimTK::TimeStepper ts(system, *integ);

@@ -44,6 +44,7 @@ struct ScenarioConfig {
   double pressure = 4.56e-6;           ///< [Pa] P
   bool membraneSrp = true;             ///< SRP on the membranes
   bool paperLinear = false;            ///< cancel the gyroscopic torque (DESIGN.md s. 7)
+  double initialModalRate = 0.0;       ///< [kg^1/2 m/s] initial eta_dot of every mode
 
   // --- attitude ------------------------------------------------------------------------
   Eigen::Vector3d initialEuler{0, 0, 0};   ///< [rad] x1-x2-x3 body-fixed
