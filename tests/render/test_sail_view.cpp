@@ -1,6 +1,7 @@
 // Tests of sail/sail_view.h with the plugin's decorations of a synthetic sail model: state
 // record round trip, where the sail lands in the frame (independent projection of the mesh),
 // vane pixels changing with the vane angle, the history reporter, and the sail_render CLI.
+#include <unistd.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -235,7 +236,9 @@ TEST(StateHistoryReporter, WritesTheRunAtTheInterval) {
 
 /// Runs the CLI; returns its exit status and puts its stderr into \p err.
 int runCli(const std::string& args, std::string& err) {
-  const fs::path log = fs::path(SAIL_BINARY_DIR) / "tests" / "render_tmp" / "cli_stderr.txt";
+  // One log per process: ctest runs the tests of this file in parallel processes.
+  const fs::path log = fs::path(SAIL_BINARY_DIR) / "tests" / "render_tmp" /
+                       ("cli_stderr_" + std::to_string(::getpid()) + ".txt");
   const std::string cmd = std::string(SAIL_BINARY_DIR) + "/bin/sail_render " + args + " 2> " +
                           log.string() + " > /dev/null";
   const int status = std::system(cmd.c_str());
