@@ -22,6 +22,7 @@ include(GNUInstallDirs)
 include(SailDependencies)   # find_package calls and the sail_simbody_deps workaround target
 include(SailTargets)        # sail_add_library(), warning flags, sanitizers
 
+add_subdirectory(common)
 add_subdirectory(modal_model)
 add_subdirectory(fem_export)
 add_subdirectory(simbody_sail)

@@ -9,7 +9,7 @@ sail_add_library(NAME fem
     src/sail_fem.cpp
     src/fem_eigen.cpp
     src/fem_modal.cpp
-  PUBLIC_DEPS sail::modal_model Eigen3::Eigen
+  PUBLIC_DEPS sail::modal_model sail::common Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp Spectra::Spectra)
 target_compile_definitions(sail_fem PRIVATE SAIL_VERSION="${PROJECT_VERSION}")
 

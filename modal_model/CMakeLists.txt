@@ -3,5 +3,5 @@
 # No Simbody here: fem_export uses this library without the plugin.
 sail_add_library(NAME modal_model
   SOURCES src/modal_model.cpp src/modal_model_io.cpp
-  PUBLIC_DEPS Eigen3::Eigen
+  PUBLIC_DEPS Eigen3::Eigen sail::common
   PRIVATE_DEPS sail_hdf5)

@@ -122,6 +122,20 @@ int main(int argc, char** argv) {
     usageError("--out FILE.h5 (or --matrices DIR) is required");
   opt.source_file = sail_file;
   opt.command_line = cmd;
+  {
+    // The output must never replace the input (or be a folder), and --sail must be a file.
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::is_directory(sail_file, ec))
+      usageError("--sail '" + sail_file + "' is a directory, expected a sail description file");
+    if (!out_file.empty()) {
+      if (fs::is_directory(out_file, ec))
+        usageError("--out '" + out_file + "' is a directory, expected a file name (e.g. m.h5)");
+      if (fs::exists(out_file, ec) && fs::equivalent(sail_file, out_file, ec))
+        usageError("--out '" + out_file + "' is the sail description given as --sail; "
+                   "refusing to overwrite the input");
+    }
+  }
 
   try {
     const auto t0 = std::chrono::steady_clock::now();
@@ -129,6 +143,9 @@ int main(int argc, char** argv) {
     std::cerr << "sail: " << sail.name << " (" << sail_file << "), L_b = " << sail.boomLength()
               << " m, " << sail.boom.elements << " elements per boom, " << sail.membrane.divisions
               << " divisions per quadrant leg\n";
+    if (!sail.defaults_used.empty())
+      std::cerr << "sail: defaults used (not given in " << sail_file
+                << "): " << sail::describeDefaultsUsed(sail) << "\n";
     std::cerr << "building mesh and pre-stress...\n";
     const sail::SailFem fem = sail::buildSailFem(sail);
     const sail::PrestressReport& pr = fem.prestress;

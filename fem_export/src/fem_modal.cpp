@@ -492,6 +492,7 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   for (size_t b = 0; b < fem.boom_segments.size(); ++b)
     for (int a = 0; a < 2; ++a) d.boom_segments(b, a) = fem.boom_segments[b][a];
   d.sail_parameters = fem.sail.source_text.empty() ? toYaml(fem.sail) : fem.sail.source_text;
+  d.sail_resolved = resolvedSailYaml(fem.sail);
   d.provenance.software = std::string("sailsim fem_export ") + SAIL_VERSION;
   d.provenance.created_utc = utcNow();
   d.provenance.source_file = opt.source_file.empty() ? fem.sail.source_file : opt.source_file;

@@ -1,8 +1,16 @@
 #include "sail/sail_description.h"
 
+#include "sail/errors.h"
+#include "sail/yaml_checks.h"
+
 #include <yaml-cpp/yaml.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -18,40 +26,24 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string formatNumber(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
-
-/// An interval with open or closed ends, printed as "(0, inf)" or "[1, 100000]".
-struct Range {
-  double lo;
-  double hi;
-  bool lo_open;
-  bool hi_open;
-  bool contains(double v) const {
-    if (!std::isfinite(v)) return false;
-    const bool lo_ok = lo_open ? v > lo : v >= lo;
-    const bool hi_ok = hi_open ? v < hi : v <= hi;
-    return lo_ok && hi_ok;
-  }
-  std::string str() const {
-    return std::string(lo_open ? "(" : "[") + formatNumber(lo) + ", " + formatNumber(hi) +
-           (hi_open ? ")" : "]");
-  }
-};
-
 const Range kPositive{0.0, kInf, true, true};
 const Range kNonNegative{0.0, kInf, false, true};
 const Range kPoisson{0.0, 0.5, true, true};
 const Range kCount{1.0, 100000.0, false, false};
 
+/// Shortest text that reads back as exactly \p v (for the resolved description in model files).
+std::string exactNumber(double v) {
+  char buf[40];
+  for (int prec = 10; prec <= 17; ++prec) {
+    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
 [[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& value,
                        const std::string& unit, const std::string& why) {
-  throw std::invalid_argument(source + ": key '" + key + "' = " + value + " [" + unit +
-                              "]: " + why);
+  throw InputError(source + ": key '" + key + "' = " + value + " [" + unit + "]: " + why);
 }
 
 void checkValue(const std::string& source, const std::string& key, double v,
@@ -69,13 +61,13 @@ class MapReader {
         source_(std::move(source)),
         allowed_(std::move(allowed)) {
     if (!node_.IsMap())
-      throw std::invalid_argument(source_ + ": key '" + prefix_ + "' must be a map");
+      throw InputError(source_ + ": key '" + prefix_ + "' must be a map");
     for (const auto& kv : node_) {
       const std::string k = kv.first.as<std::string>();
       if (!allowed_.count(k)) {
         std::string list;
         for (const auto& a : allowed_) list += (list.empty() ? "" : ", ") + a;
-        throw std::invalid_argument(source_ + ": unknown key '" + full(k) +
+        throw InputError(source_ + ": unknown key '" + full(k) +
                                     "' (allowed here: " + list + ")");
       }
     }
@@ -205,12 +197,19 @@ SailDescription parseSailDescription(const std::string& yaml_text, const std::st
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(source + ": not valid YAML: " + e.what());
+    throw InputError(source + ": not valid YAML: " + e.what());
   }
-  if (root.IsNull()) {
-    validateSailDescription(s);
-    return s;
-  }
+  checkYamlDuplicateKeys(yaml_text, source);
+  // An empty or comment-only file would otherwise build the paper sail without saying so.
+  if (!root || root.IsNull())
+    throw InputError(source +
+                     ": the sail description is empty (no keys, only comments or nothing); "
+                     "expected a mapping of sections (name, sail, boom, membrane, pretension, "
+                     "hub, vanes, srp), see fem_export/sails/paper_150m.yaml");
+  if (!root.IsMap())
+    throw InputError(source + ": the top level must be a mapping of sections (name, sail, boom, "
+                     "membrane, pretension, hub, vanes, srp), got " +
+                     (root.IsSequence() ? std::string("a list") : "the scalar '" + root.Scalar() + "'"));
   const MapReader top(
       root, "", source,
       {"name", "description", "sail", "boom", "membrane", "pretension", "hub", "vanes", "srp"});
@@ -264,15 +263,128 @@ SailDescription parseSailDescription(const std::string& yaml_text, const std::st
     r.real("pressure", s.srp_pressure, "N/m^2", kPositive);
   }
   validateSailDescription(s);
+  for (const SailEntry& e : sailDescriptionEntries(s)) {
+    const auto dot = e.key.find('.');
+    const YAML::Node sec = dot == std::string::npos ? root : root[e.key.substr(0, dot)];
+    const bool given = dot == std::string::npos ? static_cast<bool>(root[e.key])
+                                                : sec && sec.IsMap() && sec[e.key.substr(dot + 1)];
+    if (!given) s.defaults_used.push_back(e.key);
+  }
   return s;
+}
+
+std::vector<SailEntry> sailDescriptionEntries(const SailDescription& s) {
+  auto vec = [](const Eigen::Vector3d& v) {
+    return "[" + exactNumber(v[0]) + ", " + exactNumber(v[1]) + ", " + exactNumber(v[2]) + "]";
+  };
+  auto num = [](double v) { return exactNumber(v); };
+  return {
+      {"name", s.name, "-"},
+      {"sail.side", num(s.side), "m"},
+      {"boom.elements", std::to_string(s.boom.elements), "-"},
+      {"boom.area", num(s.boom.area), "m^2"},
+      {"boom.second_moment", num(s.boom.second_moment), "m^4"},
+      {"boom.torsion_constant", num(s.boom.torsion_constant), "m^4"},
+      {"boom.youngs_modulus", num(s.boom.youngs_modulus), "Pa"},
+      {"boom.poisson_ratio", num(s.boom.poisson_ratio), "-"},
+      {"boom.density", num(s.boom.density), "kg/m^3"},
+      {"membrane.divisions", std::to_string(s.membrane.divisions), "-"},
+      {"membrane.thickness", num(s.membrane.thickness), "m"},
+      {"membrane.youngs_modulus", num(s.membrane.youngs_modulus), "Pa"},
+      {"membrane.poisson_ratio", num(s.membrane.poisson_ratio), "-"},
+      {"membrane.density", num(s.membrane.density), "kg/m^3"},
+      {"pretension.centroid_von_mises", num(s.centroid_von_mises), "Pa"},
+      {"pretension.corner_force_scale", num(s.corner_force_scale), "N/m"},
+      {"pretension.tension_field", s.tension_field ? "true" : "false", "-"},
+      {"hub.mass", num(s.hub_mass), "kg"},
+      {"hub.inertia", vec(s.hub_inertia), "kg m^2"},
+      {"vanes.mass", num(s.vane_mass), "kg"},
+      {"vanes.inertia", vec(s.vane_inertia), "kg m^2"},
+      {"vanes.leg", num(s.vane_leg), "m"},
+      {"srp.pressure", num(s.srp_pressure), "N/m^2"},
+  };
+}
+
+std::string resolvedSailYaml(const SailDescription& s) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  std::string section;
+  for (const SailEntry& x : sailDescriptionEntries(s)) {
+    const auto dot = x.key.find('.');
+    if (dot == std::string::npos) {
+      e << YAML::Key << x.key << YAML::Value << x.value;
+      continue;
+    }
+    const std::string sec = x.key.substr(0, dot);
+    if (sec != section) {
+      if (!section.empty()) e << YAML::EndMap;
+      e << YAML::Key << sec << YAML::Value << YAML::BeginMap;
+      section = sec;
+    }
+    e << YAML::Key << x.key.substr(dot + 1) << YAML::Value;
+    if (!x.value.empty() && x.value[0] == '[')
+      e << YAML::Flow << YAML::Load(x.value);
+    else
+      e << x.value;
+  }
+  if (!section.empty()) e << YAML::EndMap;
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+std::string describeDefaultsUsed(const SailDescription& s) {
+  if (s.defaults_used.empty()) return "";
+  std::string out;
+  for (const SailEntry& e : sailDescriptionEntries(s))
+    for (const std::string& k : s.defaults_used)
+      if (k == e.key)
+        out += (out.empty() ? "" : ", ") + e.key + " = " + e.value +
+               (e.unit == "-" ? "" : " " + e.unit);
+  return out;
+}
+
+double estimateFemNodes(const SailDescription& s) {
+  const double nd = s.membrane.divisions;
+  // Four quadrant triangles of (nd+1)(nd+2)/2 grid points (edges shared with the booms) plus
+  // the boom nodes.
+  return 4.0 * (nd + 1.0) * (nd + 2.0) / 2.0 + 4.0 * s.boom.elements + 1.0;
+}
+
+double estimateFemMemoryBytes(const SailDescription& s) {
+  return kFemBytesPerNode * estimateFemNodes(s);
+}
+
+void checkFemFitsInMemory(const SailDescription& s, double available_bytes) {
+  const double need = estimateFemMemoryBytes(s);
+  if (need <= available_bytes) return;
+  auto gb = [](double b) { return formatNumber(std::round(b / 1e9 * 10) / 10) + " GB"; };
+  const bool membrane = 4.0 * s.membrane.divisions * s.membrane.divisions > s.boom.elements;
+  const std::string key = membrane ? "membrane.divisions" : "boom.elements";
+  const int value = membrane ? s.membrane.divisions : s.boom.elements;
+  throw InputError(s.source_file + ": key '" + key + "' = " + std::to_string(value) +
+                   ": the finite-element model would have about " +
+                   formatNumber(std::round(estimateFemNodes(s))) + " nodes and need about " +
+                   gb(need) + " of memory, more than the " + gb(available_bytes) +
+                   " this machine has; use fewer divisions (memory grows with divisions^2)");
+}
+
+double physicalMemoryBytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page = ::sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return std::numeric_limits<double>::infinity();
+  return static_cast<double>(pages) * static_cast<double>(page);
 }
 
 SailDescription loadSailDescription(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open the sail description file");
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw InputError(path + ": is a directory, expected a sail description file (YAML)");
+  if (!in) throw IoError(path + ": cannot open the sail description file");
   std::ostringstream os;
   os << in.rdbuf();
-  if (in.bad()) throw std::runtime_error(path + ": error reading the sail description file");
+  if (in.bad()) throw IoError(path + ": error reading the sail description file");
   return parseSailDescription(os.str(), path);
 }
 

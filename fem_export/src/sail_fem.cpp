@@ -102,6 +102,7 @@ bool triangleContains(const FeStructure& s, const MembraneElement& e, const Eige
 
 SailFem buildSailFem(const SailDescription& sail) {
   validateSailDescription(sail);
+  checkFemFitsInMemory(sail, physicalMemoryBytes());
   SailFem m;
   m.sail = sail;
   FeStructure& st = m.structure;

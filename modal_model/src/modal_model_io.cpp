@@ -260,6 +260,8 @@ void writeAll(Writer& w, H5::H5File& file, const ModalModelData& d) {
             {static_cast<hsize_t>(d.triangle_quadrant.size())}, "quadrant number 1..4");
   w.indexMatrix("boom_segments", d.boom_segments, units::kIndex);
   w.strings("sail_parameters", {d.sail_parameters}, {}, units::kText);
+  if (!d.sail_resolved.empty())
+    w.strings("sail_resolved", {d.sail_resolved}, {}, units::kText);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -516,6 +518,7 @@ ModalModelData readAll(Reader& r) {
     d.triangle_quadrant = Eigen::Map<const Eigen::VectorXi>(q.data(), T);
   }
   d.sail_parameters = r.strings("sail_parameters", {})[0];
+  if (r.has("sail_resolved")) d.sail_resolved = r.strings("sail_resolved", {})[0];  // optional
   return d;
 }
 

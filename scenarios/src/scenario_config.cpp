@@ -1,5 +1,7 @@
 #include "sail/scenario_config.h"
 
+#include "sail/yaml_checks.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -248,6 +250,7 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(sourceName + ": not valid YAML: " + e.what());
   }
+  checkYamlDuplicateKeys(yamlText, sourceName);  // yaml-cpp keeps the first silently
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw std::invalid_argument(sourceName + ": top level must be a mapping");
   for (const auto& ov : overrides) applyOverride(root, ov, sourceName);

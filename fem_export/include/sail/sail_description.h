@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 namespace sail {
 
@@ -49,6 +50,8 @@ struct SailDescription {
 
   std::string source_file = "<defaults>";  ///< file the description came from
   std::string source_text;                 ///< the YAML text as read
+  /// Keys (dotted, e.g. "boom.area") that the file did not give, so their defaults were used.
+  std::vector<std::string> defaults_used;
 
   /// [m] boom length L_b = side / sqrt(2) (DESIGN.md section 3).
   double boomLength() const;
@@ -57,13 +60,49 @@ struct SailDescription {
 };
 
 /// Parses and validates a sail description from YAML text. Missing keys keep the defaults of
-/// SailDescription; unknown keys and out-of-range values throw std::invalid_argument naming
-/// \p source, the key, the value, its unit and the valid range.
+/// SailDescription (listed in defaults_used); unknown keys, duplicate keys and out-of-range
+/// values throw InputError (a std::invalid_argument, sail/errors.h) naming \p source, the key,
+/// the value, its unit and the valid range. Empty, comment-only and non-mapping text is refused.
 SailDescription parseSailDescription(const std::string& yaml_text, const std::string& source);
 
-/// Reads \p path and parses it (parseSailDescription). Throws std::runtime_error if the file
-/// cannot be read.
+/// Reads \p path and parses it (parseSailDescription). Throws IoError (a std::runtime_error) if
+/// the file cannot be read, InputError if \p path is a directory.
 SailDescription loadSailDescription(const std::string& path);
+
+/// One resolved key of a sail description: dotted key, value as YAML text, unit ("-": none).
+struct SailEntry {
+  std::string key;
+  std::string value;
+  std::string unit;
+};
+
+/// Every key of the description with its value (given or default), in schema order. Numbers
+/// are written so that they read back exactly.
+std::vector<SailEntry> sailDescriptionEntries(const SailDescription& sail);
+
+/// The complete resolved description as a YAML document (every key, defaults included): what
+/// the model file records as `sail_resolved`, parseable by parseSailDescription.
+std::string resolvedSailYaml(const SailDescription& sail);
+
+/// "boom.area = 1.08e-05 m^2, ..." for the keys in sail.defaults_used; empty if none.
+std::string describeDefaultsUsed(const SailDescription& sail);
+
+/// [bytes] peak memory of fem_export per finite-element node (assembly, factorisation and
+/// eigenvectors), measured with /usr/bin/time on divisions 30..120 (docs/reliability.md).
+constexpr double kFemBytesPerNode = 6.0e3;
+
+/// Approximate number of finite-element nodes of the mesh of \p sail.
+double estimateFemNodes(const SailDescription& sail);
+
+/// [bytes] approximate peak memory building and solving the FEM of \p sail needs.
+double estimateFemMemoryBytes(const SailDescription& sail);
+
+/// Throws InputError naming membrane.divisions (or boom.elements), the node count and the
+/// memory it would need when that exceeds \p available_bytes.
+void checkFemFitsInMemory(const SailDescription& sail, double available_bytes);
+
+/// [bytes] physical memory of this machine (infinity if unknown).
+double physicalMemoryBytes();
 
 /// Checks every value of \p sail (the same checks as parsing); throws std::invalid_argument.
 void validateSailDescription(const SailDescription& sail);

@@ -93,6 +93,10 @@ struct ModalModelData {
 
   // --- provenance ----------------------------------------------------------------------
   std::string sail_parameters;  ///< the sail description used (YAML text, as read)
+  /// The complete resolved sail description (every key, defaults included, YAML), so a model
+  /// always says what it is even when its file left keys out. Empty in files written before
+  /// it existed.
+  std::string sail_resolved;
   Provenance provenance;
 };
 
