@@ -1,4 +1,4 @@
-# controllers component (DESIGN.md section 7, docs/controllers.md):
+# controllers component (docs/theory.md section 7, docs/controllers.md):
 #   sail::control      sensors, laws, estimator, vane allocation, linear analysis (no Simbody)
 #   sail::controllers  the Simbody periodic event handlers (needs sail::simbody_sail)
 #   sail_analyze       CLI of the linear closed-loop analysis (needs the model file reader)

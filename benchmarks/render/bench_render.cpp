@@ -1,5 +1,5 @@
 // Frames per second of sail::Renderer at 1280x720 on the paper's sail mesh (30 divisions per
-// quadrant leg: 3600 membrane triangles, DESIGN.md section 4), drawn from the FlexibleSail
+// quadrant leg: 3600 membrane triangles, docs/theory.md section 4), drawn from the FlexibleSail
 // decorations of a deformed state, with and without writing the PNG (level 1, no filter).
 #include "sail/renderer.h"
 #include "sail/sail_view.h"
@@ -40,7 +40,7 @@ void runRender(benchmark::State& st, bool png, int supersample) {
   options.supersample = supersample;
   sail::Renderer renderer(options);
   const sail::Camera camera = f.view->makeCamera(sail::Camera::Mode::FixedInGround, 1280, 720);
-  const sail::Overlay overlay = f.view->makeOverlay("attitude_pd", "bench");
+  const sail::Overlay overlay = f.view->makeOverlay("attitude", "bench");
   const std::string path =
       (std::filesystem::temp_directory_path() / "sail_bench_frame.png").string();
   renderer.render(f.view->updSystem(), f.view->updState(), camera, overlay);  // warm-up

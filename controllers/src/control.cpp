@@ -50,7 +50,7 @@ Eigen::Vector4d calcErrorQuaternion(const Eigen::Vector4d& q_d, const Eigen::Vec
     throw std::invalid_argument("calcErrorQuaternion: quaternion of zero or non-finite norm");
   Eigen::Vector4d qdInv(q_d[0], -q_d[1], -q_d[2], -q_d[3]);
   Eigen::Vector4d qe = multiplyQuaternions(qdInv / nd, q / nq);
-  if (qe[0] < 0) qe = -qe;  // short way round (DESIGN.md section 3)
+  if (qe[0] < 0) qe = -qe;  // short way round (docs/theory.md section 3)
   return qe / qe.norm();
 }
 

@@ -1,5 +1,5 @@
 # The paper's 150 m five-point connected square solar sail (section 8.1, Table 1) with the
-# values of DESIGN.md section 4. SI units throughout; the unit of each key is in its comment.
+# values of docs/theory.md section 4. SI units throughout; the unit of each key is in its comment.
 name: paper_150m
 description: 150 m square solar sail of the case study (section 8.1 of the paper)
 sail:

@@ -1,5 +1,5 @@
 // fem_export: sail description (YAML) -> pre-stressed FEM -> free-free modes -> modal model
-// file (HDF5). See docs/fem_model.md and DESIGN.md section 5.
+// file (HDF5). See docs/fem_model.md and docs/theory.md section 5.
 #include <chrono>
 #include <cmath>
 #include <cstdio>

@@ -326,7 +326,7 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   rep.near_zero = ff.near_zero;
   const RigidBodyProperties& rb = ff.rigid;
   {
-    // Rigid-body energy check with the pre-stress (DESIGN.md section 5).
+    // Rigid-body energy check with the pre-stress (docs/theory.md section 5).
     double knorm = 0;
     for (int k = 0; k < K.outerSize(); ++k) {
       double colsum = 0;

@@ -222,7 +222,7 @@ SailFem buildSailFem(const SailDescription& sail) {
     for (int k = 0; k < 3; ++k)
       unit_corner_force[j][k] = st.position(corner[k]).head<2>() - centroid;
 
-    // Stress "at the centroid" (DESIGN.md section 5): area-weighted mean over the elements
+    // Stress "at the centroid" (docs/theory.md section 5): area-weighted mean over the elements
     // sharing the centroid node if there is one, else the element containing the centroid.
     Eigen::Matrix2d sc = Eigen::Matrix2d::Zero();
     int count = 0;

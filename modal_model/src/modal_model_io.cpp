@@ -1,5 +1,5 @@
 /// \file modal_model_io.cpp
-/// HDF5 writer and reader of the modal model file (DESIGN.md section 5 "Storage", schema in
+/// HDF5 writer and reader of the modal model file (docs/theory.md section 5 "Storage", schema in
 /// docs/modal_model.md). Every dataset sits at the root under its ModalModelData field name;
 /// matrices are stored row-major with the shapes h5py shows, so a column-major Eigen matrix is
 /// copied into a row-major buffer before writing and mapped back after reading.

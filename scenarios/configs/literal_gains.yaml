@@ -1,5 +1,5 @@
 # The paper's single derivative gain k' = 2500 read literally as the av laws' tip-velocity gain
-# k_v = 2500 N s/m (DESIGN.md section 7, "Gains"): the rigid rotation is damped 45 000 times
+# k_v = 2500 N s/m (docs/theory.md section 7, "Gains"): the rigid rotation is damped 45 000 times
 # more than by the attitude law and the saturated sail creeps; the maneuver stalls.
 name: literal_gains
 model:

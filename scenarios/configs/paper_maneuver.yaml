@@ -10,7 +10,7 @@ controllers: [attitude, av1, av2]
 gains:
   k: 5.0            # [N m]
   k_prime: 2500.0   # [N m s/rad] attitude law
-  k_v: auto         # [N s/m] av laws: k'/(2 L_b^2) (DESIGN.md section 7, "Gains")
+  k_v: auto         # [N s/m] av laws: k'/(2 L_b^2) (docs/theory.md section 7, "Gains")
 control:
   rate_hz: 10
 allocation: {w1: 0.5, w2: 0.5}

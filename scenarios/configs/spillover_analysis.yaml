@@ -1,5 +1,5 @@
 # Linear closed-loop (spillover) analysis of the three controllers on the paper sail
-# (paper Eq. 22, 26-28, 32; DESIGN.md section 7): eigenvalues and the definiteness of the
+# (paper Eq. 22, 26-28, 32; docs/theory.md section 7): eigenvalues and the definiteness of the
 # controllers' damping and stiffness, with 20 modes and with model.modes.
 name: spillover_analysis
 model:

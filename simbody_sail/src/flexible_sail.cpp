@@ -120,7 +120,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     const SimTK::Vec3 F_G = R_GB * toVec3(L.F_B);
     if (options_.paperLinear) {
       // Simbody's rigid equations contain -w x (J w); adding +w x (J w) leaves the paper's
-      // linear J w' = T (DESIGN.md section 7).
+      // linear J w' = T (docs/theory.md section 7).
       const Eigen::Vector3d w_B = toEigen(~R_GB * body_.getBodyAngularVelocity(s));
       M_G += R_GB * toVec3(w_B.cross(J_ * w_B));
     }
@@ -325,7 +325,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     if (L.Qeta.size() != n_) L.Qeta.resize(n_);
 
     if (options_.membraneSrp) {
-      // Linearisation: the membrane normal is the undeformed B z (DESIGN.md section 6).
+      // Linearisation: the membrane normal is the undeformed B z (docs/theory.md section 6).
       L.t_B = options_.membraneOptics->calcTraction(Eigen::Vector3d::UnitZ(), L.s_B, L.pressure);
       L.F_B += d.area * L.t_B;
       L.M_B += d.area_first_moment.cross(L.t_B);

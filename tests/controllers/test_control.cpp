@@ -1,5 +1,5 @@
 // Sensors, laws, quaternions and the estimator of sail::control against hand-computed values
-// and the identities of DESIGN.md section 3.
+// and the identities of docs/theory.md section 3.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -28,7 +28,7 @@ Eigen::Matrix3d elementary(int axis, double a) {
   return Eigen::AngleAxisd(a, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
 }
 
-// --- conventions (DESIGN.md section 3) ----------------------------------------------------
+// --- conventions (docs/theory.md section 3) ----------------------------------------------------
 
 TEST(ControlConventions, BoomFramesMatchDesign) {
   const Eigen::Vector3d b2[4] = {Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitX(),
@@ -157,7 +157,7 @@ TEST(ControlLaws, VibrationLawsHandComputedRigid) {
   const sail::Gains g;
   const double kv = 2500 / (2 * kLb * kLb);
   EXPECT_NEAR(g.effectiveKv(kLb), kv, 1e-15);
-  EXPECT_NEAR(kv, 0.1111111111, 1e-9);  // DESIGN.md section 7
+  EXPECT_NEAR(kv, 0.1111111111, 1e-9);  // docs/theory.md section 7
   sail::SensorInput in;
   in.eta.resize(0);
   in.etaDot.resize(0);
@@ -188,7 +188,7 @@ TEST(ControlLaws, VibrationLawsHandComputedRigid) {
 
 TEST(ControlLaws, ElasticTermsMatchDesignForms) {
   // One-mode model with arbitrary B_hat and S_U rows; the expected values use the forms of
-  // DESIGN.md section 7 (y~' = B_Th^T w + (B_hat^T - B_U^T S_U) eta'), not the code's.
+  // docs/theory.md section 7 (y~' = B_Th^T w + (B_hat^T - B_U^T S_U) eta'), not the code's.
   sail::ControlModel m = paperRigid();
   m.omega = Eigen::VectorXd::Constant(1, 0.25);
   m.zeta = Eigen::VectorXd::Zero(1);
@@ -217,7 +217,7 @@ TEST(ControlLaws, ElasticTermsMatchDesignForms) {
   const sail::Vector8d zAtt = m.R.transpose() * (-5 * Ry - 2500 * (in.w_IB_B + m.R * b * -0.2));
   EXPECT_NEAR((sail::calcAttitudeLaw(m, g, meas) - zAtt).norm(), 0.0, 1e-13);
   const sail::Vector8d yt1 = m.B_Theta.transpose() * in.w_IB_B +
-                             (b - m.B_U.transpose() * m.S_U.col(0)) * -0.2;  // DESIGN s. 7
+                             (b - m.B_U.transpose() * m.S_U.col(0)) * -0.2;  // docs/theory.md section 7
   EXPECT_NEAR((sail::calcAv1Law(m, g, meas) - (-5 * m.R.transpose() * Ry - kv * yt1)).norm(), 0.0,
               1e-15);
   const sail::Vector8d yt2 = m.B_Theta.transpose() * in.w_IB_B + b * -0.2;  // Eq. 30

@@ -1,4 +1,4 @@
-// The paper sail exported by fem_export (integration): the identities of DESIGN.md section 3
+// The paper sail exported by fem_export (integration): the identities of docs/theory.md section 3
 // and the closed-loop analysis of the three controllers with N = 20 and N = 100 modes.
 #include <gtest/gtest.h>
 #include <unistd.h>

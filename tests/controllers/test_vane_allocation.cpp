@@ -106,7 +106,7 @@ TEST(VaneAllocation, MatchesDenseGridOverRandomCases) {
   sail::VaneAllocator alloc(opts);
   const DenseReference ref(opts);
   const double F = alloc.getMaxForce();
-  EXPECT_NEAR(F, 1.026e-3, 1e-9);  // 2 P A_v for the paper's vane (DESIGN.md section 4)
+  EXPECT_NEAR(F, 1.026e-3, 1e-9);  // 2 P A_v for the paper's vane (docs/theory.md section 4)
   std::mt19937_64 rng(12345);
   std::uniform_real_distribution<double> u(-1, 1);
   int worse = 0, behind = 0, unreachable = 0;

@@ -1,9 +1,9 @@
-// Mesh convergence of the paper sail's first 10 elastic frequencies (DESIGN.md section 9):
+// Mesh convergence of the paper sail's first 10 elastic frequencies (docs/theory.md section 9):
 // divisions 10, 20, 30, 40 per quadrant leg. Slow (integration label).
 //
 // Two studies: (a) at a fixed corner-force scale c (the 30-division value), which isolates the
 // discretisation: frequencies fall monotonically and the changes shrink; (b) with c from the
-// centroid criterion of DESIGN.md section 5 on each mesh, whose definition changes with the
+// centroid criterion of docs/theory.md section 5 on each mesh, whose definition changes with the
 // mesh (node average when divisions are a multiple of 3, the containing element otherwise) and
 // moves the membrane frequencies by several per cent on its own.
 #include <gtest/gtest.h>
@@ -57,11 +57,11 @@ TEST(FemConvergence, CentroidCriterionPerMesh) {
   for (int m = 0; m < 4; ++m) f.push_back(firstFrequencies(kDivisions[m], 0.0, 10, &c[m]));
   print("c from the centroid criterion on each mesh", f);
   std::printf("c [N/m]: %.6g %.6g %.6g %.6g\n", c[0], c[1], c[2], c[3]);
-  // DESIGN.md section 5: the definition moves c by up to about 13 % and the membrane
+  // docs/theory.md section 5: the definition moves c by up to about 13 % and the membrane
   // frequencies by up to about 7 %; the finest two meshes stay within that.
   for (int k = 0; k < 10; ++k) EXPECT_LT(std::abs(f[3][k] / f[2][k] - 1), 0.07) << "mode " << k + 1;
   // The 10-division mesh's containing element is far from the centroid (c 15 % low); from 20
-  // divisions on the spread is DESIGN.md's +-13 %.
+  // divisions on the spread is the +-13 % of docs/theory.md section 5.
   for (int m = 1; m < 4; ++m) EXPECT_LT(std::abs(c[m] / c[2] - 1), 0.13) << "mesh " << m;
 }
 

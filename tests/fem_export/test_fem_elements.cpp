@@ -1,4 +1,4 @@
-// Element matrices and assembly against analytic solutions (DESIGN.md section 9): free-free
+// Element matrices and assembly against analytic solutions (docs/theory.md section 9): free-free
 // uniform beam, cantilever under axial compression (exact transcendental frequency equation,
 // Euler load), uniformly pre-stressed rectangular membrane.
 #include <gtest/gtest.h>
@@ -258,7 +258,7 @@ Eigen::VectorXd rectangularMembrane(double a, double b, int nx, int ny, double s
 }
 
 TEST(MembraneElement, PrestressedRectangleFrequencies) {
-  // omega_mn = pi sqrt(sigma / rho) sqrt((m/a)^2 + (n/b)^2) (DESIGN.md section 9).
+  // omega_mn = pi sqrt(sigma / rho) sqrt((m/a)^2 + (n/b)^2) (docs/theory.md section 9).
   const double a = 2.0, b = 1.0, sigma = 6895.0, rho = 1572.0, t = 2.5e-6;
   std::vector<double> exact;
   for (int m = 1; m <= 6; ++m)

@@ -1,4 +1,4 @@
-// Free-free modes and the exported modal model (DESIGN.md sections 3, 5 and 9).
+// Free-free modes and the exported modal model (docs/theory.md section 3, 5 and 9).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -83,7 +83,7 @@ TEST(ModalExport, RigidBodyAndIdentities) {
   const sail::ModalModelData& d = paperExport().data;
   const double L = d.boom_length;
   EXPECT_NEAR(d.mass, 390.5376, 1e-6 * 390.5376);
-  // B_Theta lateral columns: DESIGN.md section 3.
+  // B_Theta lateral columns: docs/theory.md section 3.
   Eigen::Matrix<double, 3, 8> expect;
   expect << 0, 0, 0, 1, 0, 0, 0, -1,  //
       0, -1, 0, 0, 0, 1, 0, 0,        //

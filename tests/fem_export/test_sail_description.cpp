@@ -1,4 +1,4 @@
-// Sail description parsing and validation: defaults are DESIGN.md section 4, every bad value
+// Sail description parsing and validation: defaults are docs/theory.md section 4, every bad value
 // names file, key, value, unit and valid range.
 #include <gtest/gtest.h>
 
@@ -28,7 +28,7 @@ void expectContains(const std::string& msg, const std::string& part) {
 TEST(SailDescription, PaperFileEqualsDesignDefaults) {
   const sail::SailDescription s =
       sail::loadSailDescription(std::string(SAIL_SOURCE_DIR) + "/fem_export/sails/paper_150m.yaml");
-  const sail::SailDescription d;  // defaults: DESIGN.md section 4
+  const sail::SailDescription d;  // defaults: docs/theory.md section 4
   EXPECT_EQ(s.side, 150.0);
   EXPECT_NEAR(s.boomLength(), 150.0 / std::sqrt(2.0), 1e-12);
   EXPECT_EQ(s.boom.elements, 30);

@@ -1,4 +1,4 @@
-// The paper sail's mesh, pre-stress, mass and inertia (DESIGN.md sections 4, 5 and 9).
+// The paper sail's mesh, pre-stress, mass and inertia (docs/theory.md section 4, 5 and 9).
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -59,7 +59,7 @@ TEST(SailFem, PrestressFigures) {
   // Centroid von Mises equals the target by construction; six elements share the node.
   EXPECT_NEAR(p.centroid_von_mises, 6895.0, 1e-9 * 6895);
   EXPECT_EQ(p.centroid_elements, 6);
-  // The CST prototype of DESIGN.md section 5 gave c = 0.0146 N/m, 0.73 N and 1.15 N.
+  // The CST prototype of docs/theory.md section 5 gave c = 0.0146 N/m, 0.73 N and 1.15 N.
   EXPECT_NEAR(p.c, 0.0146, 0.0146 * 5e-3);
   EXPECT_NEAR(p.corner_force[0], 0.73, 0.73 * 5e-3);
   EXPECT_NEAR(p.corner_force[1], 1.15, 1.15 * 5e-3);
@@ -89,7 +89,7 @@ TEST(SailFem, MassAndInertiaExact) {
   const sail::RigidBodyProperties rb =
       sail::calcRigidBodyProperties(f.structure, f.structure.assembleMass());
   const double L = f.boom_length;
-  // DESIGN.md section 4: 390.5376 kg; J11 = J22 = 196 253.5, J33 = 390 514.9 kg m^2 for
+  // docs/theory.md section 4: 390.5376 kg; J11 = J22 = 196 253.5, J33 = 390 514.9 kg m^2 for
   // hub + membranes + booms as line masses + vane point masses.
   EXPECT_NEAR(rb.mass, 390.5376, 1e-6 * 390.5376);
   // The boom torsional inertia rho J_torsion L of the two booms along each in-plane axis is

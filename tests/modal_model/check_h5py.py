@@ -1,5 +1,5 @@
 """Reads a model file written by write_sample_model with h5py and checks what a Python user sees:
-the dataset list, shapes as DESIGN.md section 5 writes them, dtypes, units, the schema version,
+the dataset list, shapes as docs/theory.md section 5 writes them, dtypes, units, the schema version,
 index-coded elements (row-major storage) and R against the paper's Eq. 19.
 
 usage: check_h5py.py <write_sample_model executable> <output.h5>

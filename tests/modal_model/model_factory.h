@@ -1,7 +1,7 @@
 #pragma once
 /// \file model_factory.h
 /// A small, consistent modal model for the modal_model tests: the rigid-body figures of
-/// DESIGN.md section 4, tips on the four booms of DESIGN.md section 3, B_U and B_Theta built from
+/// docs/theory.md section 4, tips on the four booms of docs/theory.md section 3, B_U and B_Theta built from
 /// the tip positions and the K-frames (independently of the library), R from Eq. 19, and a
 /// 9-node mesh (hub, four tips, four boom midpoints; four quadrant triangles; eight boom
 /// segments). Modal quantities are deterministic pseudo-random numbers with full mantissas, so
@@ -16,9 +16,9 @@
 
 namespace sail::test {
 
-inline const double kBoomLength = 150.0 / std::sqrt(2.0);  ///< [m] L_b of DESIGN.md section 4
+inline const double kBoomLength = 150.0 / std::sqrt(2.0);  ///< [m] L_b of docs/theory.md section 4
 
-/// Outward direction d_i of boom i = 1..4 in B: +x1, +x2, -x1, -x2 (DESIGN.md section 3).
+/// Outward direction d_i of boom i = 1..4 in B: +x1, +x2, -x1, -x2 (docs/theory.md section 3).
 inline Eigen::Vector3d boomDirection_B(int i) {
   static const Eigen::Vector3d d[4] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
                                        -Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitY()};

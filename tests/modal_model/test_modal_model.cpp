@@ -1,4 +1,4 @@
-// Tests of modal_model.cpp: Eq. 19 and the identities of DESIGN.md section 3, the lateral views,
+// Tests of modal_model.cpp: Eq. 19 and the identities of docs/theory.md section 3, the lateral views,
 // truncation and every validation rule (one test per rule, message checked).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -21,7 +21,7 @@ using ::testing::HasSubstr;
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// The matrix pattern of DESIGN.md section 3: B_Theta_l = L_b * P.
+/// The matrix pattern of docs/theory.md section 3: B_Theta_l = L_b * P.
 Matrix3x8 designPattern() {
   Matrix3x8 P;
   P << 0, 0, 0, 1, 0, 0, 0, -1,  //
@@ -31,7 +31,7 @@ Matrix3x8 designPattern() {
 }
 
 TEST(ModalModel, KFrameBThetaMatchesDesignSection3) {
-  // The factory builds B_Theta from tips and K-frames; DESIGN.md states the result.
+  // The factory builds B_Theta from tips and K-frames; docs/theory.md section 3 states the result.
   const ModalModel m = ModalModel::fromData(makeModelData());
   const Matrix3x8 expected = kBoomLength * designPattern();
   EXPECT_LE((m.lateralBTheta() - expected).cwiseAbs().maxCoeff(), 1e-12 * kBoomLength);
@@ -79,7 +79,7 @@ TEST(ModalModel, LateralViewsSelectColumns) {
   const Eigen::MatrixXd Bl = m.lateralBhat();
   ASSERT_EQ(Bl.rows(), 5);
   ASSERT_EQ(Bl.cols(), 8);
-  const int lateral[8] = {1, 2, 4, 5, 7, 8, 10, 11};  // (f2, f3) of each vane, DESIGN.md s. 5
+  const int lateral[8] = {1, 2, 4, 5, 7, 8, 10, 11};  // (f2, f3) of each vane, docs/theory.md section 5
   for (int j = 0; j < 8; ++j) {
     EXPECT_EQ(Bl.col(j), d.B_hat.col(lateral[j])) << j;
     EXPECT_EQ(m.lateralBU().col(j), d.B_U.col(lateral[j])) << j;

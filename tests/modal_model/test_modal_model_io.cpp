@@ -176,7 +176,7 @@ TEST_F(ModalModelIo, SquareBhatIsStoredRowMajor) {
   // A non-square one: B_U (3 x 12), and the symmetric-free index arrays.
   EXPECT_EQ(rawDims(f, "B_U"), (std::vector<hsize_t>{3, 12}));
   const auto BU = rawRead<double>(f, "B_U", H5T_NATIVE_DOUBLE);
-  // Column 4 is vane 2's f2, along K2 y = z x (+x2) = -x1 (DESIGN.md section 3): row-major
+  // Column 4 is vane 2's f2, along K2 y = z x (+x2) = -x1 (docs/theory.md section 3): row-major
   // element [0][4] = -1, where a column-major buffer would hold B_U(1, 1) = K1 y . x2 = +1.
   EXPECT_EQ(BU[0 * 12 + 4], -1.0);
   for (int r = 0; r < 3; ++r)

@@ -436,7 +436,7 @@ TEST(Renderer, OverlayCaptionAndLegendDrawInTheirCorners) {
   TestSystem t;
   t.finish();
   sail::Overlay ov;
-  ov.caption = {"t = 3.0 s", "controller: attitude_pd"};
+  ov.caption = {"t = 3.0 s", "controller: attitude"};
   const Blob caption = findBlob(r.render(t.system, t.state, cam, ov), bg);
   EXPECT_LT(caption.xmax, 320);
   EXPECT_LT(caption.ymax, 120);

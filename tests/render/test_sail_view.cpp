@@ -173,16 +173,16 @@ TEST(SailView, OverlayCaptionAndLegendFollowTheState) {
   rec.eta = Eigen::VectorXd::Zero(6);
   rec.etaDot = Eigen::VectorXd::Zero(6);
   view.setRecord(rec);
-  sail::Overlay flat = view.makeOverlay("attitude_pd", "paper");
+  sail::Overlay flat = view.makeOverlay("attitude", "paper");
   EXPECT_FALSE(flat.legend.has_value());  // nothing to colour on a flat sail
   ASSERT_EQ(flat.caption.size(), 4u);
   EXPECT_EQ(flat.caption[0], "t = 42.0 s   scenario: paper");
   EXPECT_EQ(flat.caption[1], "Euler XYZ (body-fixed): 17.2, -11.5, 5.7 deg");
-  EXPECT_EQ(flat.caption[2], "controller: attitude_pd");
+  EXPECT_EQ(flat.caption[2], "controller: attitude");
   EXPECT_EQ(flat.caption[3], "deflection exaggerated x 25");
   rec.eta[0] = 1.0;
   view.setRecord(rec);
-  const sail::Overlay bent = view.makeOverlay("attitude_pd");
+  const sail::Overlay bent = view.makeOverlay("attitude");
   ASSERT_TRUE(bent.legend.has_value());
   // The legend range is the elastic out-of-plane range of the nodes (unscaled).
   const Eigen::VectorXd w = paperMeshModel()->Phi_nodes.col(0);

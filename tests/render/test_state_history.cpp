@@ -49,7 +49,7 @@ void expectRowEqual(const sail::StateRecord& a, const sail::StateRecord& b) {
 }
 
 sail::StateHistoryInfo makeInfo(int modes) {
-  return {"models/paper sail.h5", modes, "attitude_pd", "paper_maneuver"};
+  return {"models/paper sail.h5", modes, "attitude", "paper_maneuver"};
 }
 
 template <typename F>
@@ -73,7 +73,7 @@ TEST(StateHistory, RoundTripIsBitExact) {
   const sail::StateHistory h = sail::readStateHistory(path);
   EXPECT_EQ(h.info.modelFile, "models/paper sail.h5");
   EXPECT_EQ(h.info.modes, modes);
-  EXPECT_EQ(h.info.controller, "attitude_pd");
+  EXPECT_EQ(h.info.controller, "attitude");
   EXPECT_EQ(h.info.scenario, "paper_maneuver");
   ASSERT_EQ(h.numRows(), rows);
   EXPECT_EQ(h.eta.cols(), modes);

@@ -129,7 +129,7 @@ TEST(ScenarioRun, OutputsAreCompleteAndParseable) {
 
 // The first hold interval: from rest at the start attitude, the body's angular acceleration is
 // J^-1 T with T the torque of the vane forces (and membrane SRP) about the CM. Recompute T by
-// hand from the vane angles the run recorded, the ideal-reflector formula of DESIGN.md s. 6,
+// hand from the vane angles the run recorded, the ideal-reflector formula of docs/theory.md section 6,
 // the boom-tip positions and K frames, and compare with omega(dt)/dt of the simulation.
 TEST(ScenarioRun, FirstControlIntervalMatchesHandCalculation) {
   const fs::path out = scratch("first_interval");
@@ -153,7 +153,7 @@ TEST(ScenarioRun, FirstControlIntervalMatchesHandCalculation) {
   for (int i = 0; i < 4; ++i) {
     const double a1 = r1[csv.col("alpha1_v" + std::to_string(i + 1) + "_deg")] * M_PI / 180;
     const double a2 = r1[csv.col("alpha2_v" + std::to_string(i + 1) + "_deg")] * M_PI / 180;
-    // K_i: x outward along boom i, z = B z, y = z x x (DESIGN.md section 3).
+    // K_i: x outward along boom i, z = B z, y = z x x (docs/theory.md section 3).
     const double ang = M_PI / 2 * i;
     const Eigen::Vector3d x(std::cos(ang), std::sin(ang), 0), z(0, 0, 1);
     Eigen::Matrix3d R_BK;

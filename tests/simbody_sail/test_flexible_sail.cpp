@@ -347,7 +347,7 @@ TEST(FlexibleSail, ModalDerivativesAndStrainEnergy) {
 }
 
 // Constant tip forces on a single mode: eta(t) = Q (1 - cos w t) / w^2 with Q = b F (paper's
-// step response, DESIGN.md s. 9). Sun along +z and all vanes face it: each vane pushes
+// step response, docs/theory.md section 9). Sun along +z and all vanes face it: each vane pushes
 // -2 P A_v along z and the membrane -P; no torque, so the attitude and the loads stay fixed.
 TEST(FlexibleSail, SingleModeStepResponse) {
   SyntheticSailParams p = smallParams(1);

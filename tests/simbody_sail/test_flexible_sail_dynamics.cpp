@@ -1,5 +1,5 @@
 // Integration tests of the FlexibleSail dynamics against invariants and analytic solutions
-// (DESIGN.md section 9) on synthetic models: conservation of energy and angular momentum of
+// (docs/theory.md section 9) on synthetic models: conservation of energy and angular momentum of
 // the unforced free-floating sail, torque-free axisymmetric precession, and every mode of a
 // multi-mode model under constant tip forces. Long runs (10 000 s): label `integration`.
 #include <gtest/gtest.h>

@@ -34,7 +34,7 @@ TEST(PaperSail, ModelCarriesTheDesignMassProperties) {
   const ModalModel& m = paperModel();
   ASSERT_EQ(m.numModes(), 100);
   SailSystem S(m);
-  // DESIGN.md section 4: 390.5376 kg, J11 = J22 = 196 253.5, J33 = 390 514.9 kg m^2.
+  // docs/theory.md section 4: 390.5376 kg, J11 = J22 = 196 253.5, J33 = 390 514.9 kg m^2.
   const SimTK::MassProperties mp = S.body.getBody().getDefaultRigidBodyMassProperties();
   EXPECT_NEAR(mp.getMass(), 390.5376, 1e-3);
   const SimTK::Mat33 J = mp.calcInertia().toMat33();
@@ -198,7 +198,7 @@ TEST_F(PaperSailVsFem, StaticCorrectedModelMatchesInertiaReliefSolve) {
   EXPECT_NEAR(uStatic.y(), uFem_.y(), 1e-4 * std::abs(uFem_.z()));
 }
 
-// DESIGN.md section 5 "Mode density": the lowest modes are mostly membrane modes, so the
+// docs/theory.md section 5 "Mode density": the lowest modes are mostly membrane modes, so the
 // lowest N alone converge slowly on the tip flexibility; selection by input participation
 // converges faster. (Measured: 20 lowest 79 % short, 100 lowest 40 % short.)
 TEST_F(PaperSailVsFem, ModesAloneConvergeTowardsTheStaticSolve) {

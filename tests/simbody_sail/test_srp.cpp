@@ -1,5 +1,5 @@
 // Tests of srp.h: optical models against McInnes' closed forms written independently here,
-// the vane normal against an explicit rotation product, and the boom-tip frames of DESIGN.md s. 3.
+// the vane normal against an explicit rotation product, and the boom-tip frames of docs/theory.md section 3.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>

@@ -1,7 +1,7 @@
 #pragma once
 /// \file closed_loop_analysis.h
 /// Linear closed-loop analysis of the three collocated controllers (paper Eq. 22, 26, 32;
-/// DESIGN.md section 7): M x'' + D x' + K x = 0 with no saturation, in the unconstrained modal
+/// docs/theory.md section 7): M x'' + D x' + K x = 0 with no saturation, in the unconstrained modal
 /// coordinates x = [U-hat (3), Theta-hat (3), eta (N)] and, for the Eq. 28 discussion, in the
 /// paper's hub coordinates q = [U_hub, Theta_hub, eta] with U_hub = U-hat + S_U eta and
 /// Theta_hub = Theta-hat + S_Theta eta (x = T q, M_q = T^T M T, likewise D and K).

@@ -2,11 +2,11 @@
 /// \file control.h
 /// The paper's collocated sensors and control laws as pure functions (no Simbody): attitude
 /// error quaternion (Eq. 23), Euler angles, the collocated measurements (Eq. 7-10, 17 with the
-/// large-rotation replacement of DESIGN.md section 7), the three laws `attitude` (Eq. 18-21),
+/// large-rotation replacement of docs/theory.md section 7), the three laws `attitude` (Eq. 18-21),
 /// `av1` (Eq. 24-25) and `av2` (Eq. 29-31) and the trajectory-velocity estimator of av2
 /// (Eq. 36-38). See docs/controllers.md.
 ///
-/// Conventions (DESIGN.md section 3): quaternions are (w, x, y, z), Hamilton product, q maps
+/// Conventions (docs/theory.md section 3): quaternions are (w, x, y, z), Hamilton product, q maps
 /// B components to I; z = [f2_v1 f3_v1 ... f2_v4 f3_v4] in boom-tip frame K_i components.
 
 #include <Eigen/Core>
@@ -46,7 +46,7 @@ Eigen::Matrix3d calcRotationFromQuaternion(const Eigen::Vector4d& q);
 // --- the model seen by the controller --------------------------------------------------
 
 /// The collocated input/output matrices a controller needs, 8 lateral columns only
-/// (paper Eq. 9, 14-17; DESIGN.md section 7), with N elastic modes.
+/// (paper Eq. 9, 14-17; docs/theory.md section 7), with N elastic modes.
 struct ControlModel {
   double mass = 0;                                    ///< [kg] total mass m
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< [kg m^2] J about the CM in B
@@ -67,7 +67,7 @@ struct ControlModel {
   /// std::invalid_argument if numModes is outside [0, model.numModes()] (or -1).
   static ControlModel fromModalModel(const ModalModel& model, int numModes = -1);
 
-  /// The rigid part built from the K-frame conventions of DESIGN.md section 3 alone (point
+  /// The rigid part built from the K-frame conventions of docs/theory.md section 3 alone (point
   /// vanes at L_b d_i, mass \p mass, inertia \p inertia), with no elastic modes. Tests use it
   /// to check R, F = R^T, R B_U^T = 0 and B_U B_Theta^T = 0 independently of fem_export.
   static ControlModel fromConventions(double boomLength, double mass,
@@ -78,13 +78,13 @@ struct ControlModel {
 };
 
 /// Rotation taking K_i components to B components for vane i = 1..4, from the conventions of
-/// DESIGN.md section 3 (K x = d_i outward, K z = B z, K y = z x x). Equal to sail::calcR_BK
+/// docs/theory.md section 3 (K x = d_i outward, K z = B z, K y = z x x). Equal to sail::calcR_BK
 /// of srp.h (tested), repeated here so that this library needs no Simbody.
 Eigen::Matrix3d calcR_BK_conventions(int vane);
 
 // --- sensors ---------------------------------------------------------------------------
 
-/// The rigid and elastic state a controller samples (DESIGN.md section 7).
+/// The rigid and elastic state a controller samples (docs/theory.md section 7).
 struct SensorInput {
   Eigen::Vector4d q_IB = Eigen::Vector4d(1, 0, 0, 0);          ///< current attitude (w, x, y, z)
   Eigen::Vector4d q_IB_desired = Eigen::Vector4d(1, 0, 0, 0);  ///< target attitude q_d
@@ -94,7 +94,7 @@ struct SensorInput {
   Eigen::VectorXd etaDot;                            ///< (N) modal rates
 };
 
-/// The collocated measurements (Eq. 7-10, 17, 23; DESIGN.md section 7).
+/// The collocated measurements (Eq. 7-10, 17, 23; docs/theory.md section 7).
 struct Measurements {
   Eigen::Vector3d Ry = Eigen::Vector3d::Zero();      ///< [rad] R y = 2 eps_e + R B_hat^T eta
   Eigen::Vector3d Ry_dot = Eigen::Vector3d::Zero();  ///< [rad/s] R y' = Omega_B + R B_hat^T eta'
@@ -116,7 +116,7 @@ struct SensorNoiseOptions {
   bool enabled() const;
 };
 
-/// Noise-free measurements of \p in for \p model (large-rotation form, DESIGN.md s. 7).
+/// Noise-free measurements of \p in for \p model (large-rotation form, docs/theory.md section 7).
 /// Throws std::invalid_argument if eta or etaDot does not have N entries.
 Measurements calcMeasurements(const ControlModel& model, const SensorInput& in);
 
@@ -144,7 +144,7 @@ std::string toString(ControllerType type);
 /// Inverse of toString; throws std::invalid_argument listing the valid names.
 ControllerType parseControllerType(const std::string& name);
 
-/// Controller gains (DESIGN.md sections 4 and 7, "Gains").
+/// Controller gains (docs/theory.md section 4 and 7, "Gains").
 struct Gains {
   double k = 5.0;          ///< [N m] proportional attitude gain (all laws)
   double kPrime = 2500.0;  ///< [N m s/rad] attitude law's derivative gain k' (Eq. 20)

@@ -1,7 +1,7 @@
 #pragma once
 /// \file controllers.h
 /// The paper's collocated controllers as Simbody sample-and-hold event handlers
-/// (DESIGN.md section 7): every 1/rate seconds the handler reads the State through
+/// (docs/theory.md section 7): every 1/rate seconds the handler reads the State through
 /// FlexibleSail (calcOutputs, getEta, getEtaDot), runs sensors -> law -> allocation
 /// (control.h, vane_allocation.h) and writes the vane angles and the commanded forces z into
 /// the sail's discrete variables, where they are held until the next update.

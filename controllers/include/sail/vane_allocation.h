@@ -1,6 +1,6 @@
 #pragma once
 /// \file vane_allocation.h
-/// Vane control allocation (paper Eq. 4, DESIGN.md section 7): per vane, the angles
+/// Vane control allocation (paper Eq. 4, docs/theory.md section 7): per vane, the angles
 /// (alpha1, alpha2) in [-pi/2, pi/2]^2 that minimise w1 (f2c - f2)^2 + w2 (f3c - f3)^2 for the
 /// ideal double-sided reflector f_K = -2 P A_v (s_K.n)|s_K.n| n,
 /// n = (sin a2, -sin a1 cos a2, cos a1 cos a2). No Simbody dependency.
@@ -80,7 +80,7 @@ struct AllocationResult {
   int fallbacks = 0;    ///< vanes that needed the global fallback
 };
 
-/// Force of an ideal double-sided reflector vane in its K frame [N], DESIGN.md section 6.
+/// Force of an ideal double-sided reflector vane in its K frame [N], docs/theory.md section 6.
 Eigen::Vector3d calcIdealVaneForce_K(const Eigen::Vector3d& s_K, double alpha1, double alpha2,
                                      double pressure, double vaneArea);
 

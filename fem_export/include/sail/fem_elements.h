@@ -1,6 +1,6 @@
 #pragma once
 /// \file fem_elements.h
-/// Element matrices of the sail model (DESIGN.md section 5): the 3-D Euler-Bernoulli frame
+/// Element matrices of the sail model (docs/theory.md section 5): the 3-D Euler-Bernoulli frame
 /// element (12 DOF) with consistent mass and the geometric stiffness of its axial force, and
 /// the constant-strain membrane triangle (CST) with consistent mass and pre-stress stiffness.
 ///
@@ -60,7 +60,7 @@ Matrix6d calcCstStiffness(const CstGeometry& g, double E, double nu, double t);
 /// Consistent mass of one translation component: rho t A / 12 [[2 1 1],[1 2 1],[1 1 2]] [kg].
 Eigen::Matrix3d calcCstMass(const CstGeometry& g, double rho, double t);
 /// Pre-stress stiffness of one translation component: K_sigma = t A G^T sigma0 G [N/m]
-/// (DESIGN.md section 5), sigma0 the 2 x 2 in-plane stress [Pa].
+/// (docs/theory.md section 5), sigma0 the 2 x 2 in-plane stress [Pa].
 Eigen::Matrix3d calcCstGeometricStiffness(const CstGeometry& g, double t,
                                           const Eigen::Matrix2d& sigma0);
 /// Plane-stress von Mises value of a 2 x 2 stress [Pa].

@@ -1,7 +1,7 @@
 #pragma once
 /// \file fem_modal.h
 /// Free-free modal analysis of the sail model and its reduction to the ModalModel contract
-/// (DESIGN.md section 5: rigid modes about the CM swapped in for the six near-zero ones,
+/// (docs/theory.md section 5: rigid modes about the CM swapped in for the six near-zero ones,
 /// elastic modes M-orthonormalised against them; mode selection by count, frequency cut-off
 /// or input participation; optional static-correction vectors; all ModalModel datasets).
 
@@ -70,7 +70,7 @@ inline constexpr double kBoomModeFraction = 0.05;
 /// energy, else "membrane" (docs/fem_model.md explains the threshold).
 std::string classifyMode(const std::array<double, 5>& fractions);
 
-/// How the retained modes are chosen (DESIGN.md section 5, "Mode density").
+/// How the retained modes are chosen (docs/theory.md section 5, "Mode density").
 enum class ModeSelection {
   Count,          ///< the lowest N elastic modes
   Fmax,           ///< every elastic mode up to fmax

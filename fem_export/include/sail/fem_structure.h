@@ -2,7 +2,7 @@
 /// \file fem_structure.h
 /// A small linear finite-element structure: nodes with 3 (translation) or 6 (translation and
 /// rotation) DOFs, beam and membrane elements carrying their pre-stress, point masses; sparse
-/// assembly of K = K_E + K_sigma and M (DESIGN.md section 5). Nodes are shared between
+/// assembly of K = K_E + K_sigma and M (docs/theory.md section 5). Nodes are shared between
 /// elements by index, which is how the five-point connection is made: a membrane corner *is*
 /// the hub or boom-tip node and uses only its translations (DOF mapping, no penalty).
 

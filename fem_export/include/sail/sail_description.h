@@ -1,7 +1,7 @@
 #pragma once
 /// \file sail_description.h
 /// The sail description file (YAML) of fem_export: geometry, materials, sections, mesh,
-/// pre-tension target, lumped masses, vane size. Schema and defaults: DESIGN.md section 4
+/// pre-tension target, lumped masses, vane size. Schema and defaults: docs/theory.md section 4
 /// (the defaults are the paper's 150 m sail, section 8.1); see docs/fem_model.md.
 
 #include <Eigen/Core>
@@ -9,7 +9,7 @@
 
 namespace sail {
 
-/// Boom: thin-walled tube modelled as a 3-D Euler-Bernoulli beam (DESIGN.md section 5).
+/// Boom: thin-walled tube modelled as a 3-D Euler-Bernoulli beam (docs/theory.md section 5).
 struct BoomDescription {
   int elements = 30;                  ///< [-] beam elements per boom (>= 1)
   double area = 1.08e-5;              ///< [m^2] cross-section area A
@@ -20,7 +20,7 @@ struct BoomDescription {
   double density = 1908.0;            ///< [kg/m^3] rho
 };
 
-/// Membrane quadrants: constant-strain triangles (DESIGN.md section 5).
+/// Membrane quadrants: constant-strain triangles (docs/theory.md section 5).
 struct MembraneDescription {
   int divisions = 30;              ///< [-] mesh divisions per quadrant leg (>= 1)
   double thickness = 2.5e-6;       ///< [m] t
@@ -50,7 +50,7 @@ struct SailDescription {
   std::string source_file = "<defaults>";  ///< file the description came from
   std::string source_text;                 ///< the YAML text as read
 
-  /// [m] boom length L_b = side / sqrt(2) (DESIGN.md section 3).
+  /// [m] boom length L_b = side / sqrt(2) (docs/theory.md section 3).
   double boomLength() const;
   /// [m^2] area of one vane, leg^2 / 2.
   double vaneArea() const;

@@ -1,7 +1,7 @@
 #pragma once
 /// \file sail_fem.h
 /// The pre-stressed finite-element model of a square sail with four booms, four triangular
-/// membrane quadrants, a hub and four tip vanes (DESIGN.md sections 4 and 5).
+/// membrane quadrants, a hub and four tip vanes (docs/theory.md section 4 and 5).
 ///
 /// Geometry in B (origin at the hub, which is the CM of the undeformed symmetric sail): boom i
 /// runs from the hub along d_i (d1 = +x1, d2 = +x2, d3 = -x1, d4 = -x2) to its tip at L_b d_i;
@@ -20,7 +20,7 @@ namespace sail {
 /// A point of the mesh as a weighted sum of nodes (a node, or an edge midpoint).
 using NodeCombination = std::vector<std::pair<int, double>>;
 
-/// Pre-stress results (DESIGN.md section 5, "Pre-stress procedure").
+/// Pre-stress results (docs/theory.md section 5, "Pre-stress procedure").
 struct PrestressReport {
   double c = 0;                          ///< [N/m] corner-force scale: F_k = c (v_k - centroid)
   std::array<double, 3> corner_force{};  ///< [N] |F_k| on quadrant 1: hub, tip 1, tip 2
@@ -54,7 +54,7 @@ struct SailFem {
   PrestressReport prestress;
 };
 
-/// Builds the mesh, computes the pre-stress (both static problems of DESIGN.md section 5)
+/// Builds the mesh, computes the pre-stress (both static problems of docs/theory.md section 5)
 /// and fills the structure's elements with it. Throws std::invalid_argument on a bad sail.
 SailFem buildSailFem(const SailDescription& sail);
 

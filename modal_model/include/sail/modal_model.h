@@ -8,7 +8,7 @@
 /// unconstrained (mean-axis) modes S (Eq. 11-16): rigid translation U and rotation Theta of the
 /// body frame B (origin at the centre of mass of the undeformed sail) and N elastic modal
 /// coordinates eta with eta'' + 2 zeta omega eta' + omega^2 eta = Q_hat t + B_hat f (Eq. 15).
-/// See DESIGN.md section 5 and docs/modal_model.md for the file schema.
+/// See docs/theory.md section 5 and docs/modal_model.md for the file schema.
 ///
 /// All quantities are SI and expressed in B unless stated. Vane forces are ordered
 /// (f1, f2, f3) per vane i = 1..4 in boom-tip frame K_i components (K_i x = outward along boom

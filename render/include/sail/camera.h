@@ -1,7 +1,7 @@
 #pragma once
 /// \file camera.h
 /// A pinhole camera for the off-screen renderer: where it is, what it looks at, its vertical
-/// field of view and the image size, in one of three modes (DESIGN.md section 8).
+/// field of view and the image size, in one of three modes (docs/theory.md section 8).
 
 #include <Simbody.h>
 

@@ -1,6 +1,6 @@
 #pragma once
 /// \file renderer.h
-/// Off-screen renderer of Simbody DecorativeGeometry (DESIGN.md section 8): any Simbody
+/// Off-screen renderer of Simbody DecorativeGeometry (docs/theory.md section 8): any Simbody
 /// system, headless, to an RGBA Image and PNG. OSMesa (software GL, llvmpipe) with a 24-bit
 /// depth buffer, two-light shading and supersampling anti-aliasing.
 ///

@@ -1,6 +1,6 @@
 #pragma once
 /// \file sail_view.h
-/// Rendering the flexible sail (DESIGN.md section 8): a FlexibleSail system rebuilt from a
+/// Rendering the flexible sail (docs/theory.md section 8): a FlexibleSail system rebuilt from a
 /// model for rendering saved states (StateRecord of state_history.h) or mode shapes, its
 /// default camera, caption (time, Euler angles, controller, exaggeration) and legend
 /// (out-of-plane displacement, the plugin's colour map).

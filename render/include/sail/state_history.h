@@ -38,7 +38,7 @@ inline constexpr int kStateHistorySchemaVersion = 1;
 struct StateHistoryInfo {
   std::string modelFile;   ///< modal model file (.h5) the run used, as given
   int modes = 0;           ///< [-] number of modal coordinates N (>= 0)
-  std::string controller;  ///< controller name, e.g. "attitude_pd"
+  std::string controller;  ///< controller name, e.g. "attitude"
   std::string scenario;    ///< scenario name
 };
 

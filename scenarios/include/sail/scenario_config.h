@@ -1,6 +1,6 @@
 #pragma once
 /// \file scenario_config.h
-/// Scenario files (YAML): what to simulate and what to write (DESIGN.md section 8).
+/// Scenario files (YAML): what to simulate and what to write (docs/theory.md section 8).
 /// Every key is validated on load; unknown keys are rejected with the nearest valid key as a
 /// suggestion; `--set key=value` overrides are applied before validation.
 
@@ -43,7 +43,7 @@ struct ScenarioConfig {
   Eigen::Vector3d sunDirection_I{0, 0, 1};  ///< Sun unit vector in I
   double pressure = 4.56e-6;           ///< [Pa] P
   bool membraneSrp = true;             ///< SRP on the membranes
-  bool paperLinear = false;            ///< cancel the gyroscopic torque (DESIGN.md s. 7)
+  bool paperLinear = false;            ///< cancel the gyroscopic torque (docs/theory.md section 7)
   double initialModalRate = 0.0;       ///< [kg^1/2 m/s] initial eta_dot of every mode
 
   // --- attitude ------------------------------------------------------------------------

@@ -1,7 +1,7 @@
 #pragma once
 /// \file scenario_runner.h
 /// Runs a scenario: model (exported on demand and cached), Simbody system with the flexible
-/// sail, one run per controller, outputs in <out>/<controller>/ (DESIGN.md section 8):
+/// sail, one run per controller, outputs in <out>/<controller>/ (docs/theory.md section 8):
 /// timeseries.csv, summary.json, states.h5, plots/, frames/.
 
 #include "sail/scenario_config.h"

@@ -1,11 +1,9 @@
 #pragma once
 /// \file flexible_sail.h
 /// Public API of the Simbody plugin: a flexible square sail with four 2-DOF tip vanes, carried
-/// as a reduced modal model on one free Simbody MobilizedBody (DESIGN.md section 6).
-///
-/// CONTRACT NOTE (foundation): the declarations below are what controllers/, render/ and
-/// scenarios/ program against. The plugin may add to them; changing one means updating every
-/// user in the same commit.
+/// as a reduced modal model on one free Simbody MobilizedBody (docs/theory.md section 6).
+/// controllers/, render/ and scenarios/ program against these declarations: changing one
+/// means updating every user in the same commit.
 
 #include "sail/modal_model.h"
 #include "sail/srp.h"
@@ -35,7 +33,7 @@ struct FlexibleSailOptions {
   std::shared_ptr<const OpticalModel> membraneOptics;  ///< default: paper's linear normal model
   bool membraneSrp = true;           ///< apply SRP on the membranes (rigid resultant + Q_hat)
   bool vaneForces = true;            ///< apply the vane forces
-  bool paperLinear = false;          ///< cancel the gyroscopic torque w x J w (DESIGN.md s. 7)
+  bool paperLinear = false;          ///< cancel the gyroscopic torque w x J w (docs/theory.md section 7)
   double decorationScale = 1.0;      ///< [-] deflection exaggeration in calcDecorativeGeometry
 };
 
@@ -61,10 +59,9 @@ struct SailOutputs {
   VaneAngles alpha;                  ///< [rad] current vane angles
   VaneForces vaneForces_K;           ///< [N] achieved vane forces
   LateralForces zCommanded;          ///< [N] last commanded lateral forces (controller)
-  // --- added by the plugin (not in the foundation contract) -----------------------------
   /// [m] collocated displacement measurement (Eq. 10/17) with the rigid rotation taken as
   /// 2 eps (eps: vector part of q_IB, scalar part >= 0) and U = R_BI p_IB_I:
-  /// y = B_U_l^T U + B_Theta_l^T 2 eps + B_hat_l^T eta (DESIGN.md s. 7 large-rotation form).
+  /// y = B_U_l^T U + B_Theta_l^T 2 eps + B_hat_l^T eta (docs/theory.md section 7 large-rotation form).
   Eigen::Matrix<double, 8, 1> y;
   /// [m/s] collocated rate measurement (Eq. 17): y' = B_U_l^T v_IB_B + B_Theta_l^T w_IB_B
   /// + B_hat_l^T eta_dot.
@@ -76,7 +73,7 @@ struct SailOutputs {
 /// The flexible sail force element (Force::Custom handle). Owns 2N modal Z states (eta first,
 /// then eta_dot), 8 vane-angle discrete variables and the commanded-force discrete variable.
 /// \par Theory
-/// eta'' = -omega^2 eta - 2 zeta omega eta' + Q_hat t(s_B) + B_hat f (Eq. 15, DESIGN.md s. 6);
+/// eta'' = -omega^2 eta - 2 zeta omega eta' + Q_hat t(s_B) + B_hat f (Eq. 15, docs/theory.md section 6);
 /// the rigid body receives the vane forces at the tips and the membrane SRP resultant, with
 /// their torque about the CM, rotated to Ground.
 class FlexibleSail : public SimTK::Force::Custom {
@@ -116,7 +113,6 @@ public:
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> calcDeformedNodes_B(
       const SimTK::State& s, double scale = 1.0) const;
 
-  // --- added by the plugin (not in the foundation contract) ------------------------------
   /// Modal generalized force Q_hat t(s_B) + B_hat f (N) [kg^1/2 m/s^2] (Eq. 15 right side);
   /// needs Stage::Position.
   Eigen::VectorXd calcModalForces(const SimTK::State& s) const;

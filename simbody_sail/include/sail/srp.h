@@ -1,10 +1,9 @@
 #pragma once
 /// \file srp.h
-/// Solar radiation pressure: the Sun and flat-surface optical models (DESIGN.md section 6).
+/// Solar radiation pressure: the Sun and flat-surface optical models (docs/theory.md section 6).
 /// Pure functions of geometry; no Simbody dependency.
-///
-/// CONTRACT NOTE (foundation): used by simbody_sail and controllers (the allocation needs the
-/// vane force as a function of the angles). The plugin may add to it.
+/// Used by simbody_sail and by the controllers (the allocation needs the vane force as a
+/// function of the angles).
 
 #include <Eigen/Core>
 
@@ -64,7 +63,7 @@ struct SolarPressure {
 };
 
 /// Vane normal in its boom-tip frame K: n = R1(alpha1) R2(alpha2) e3 =
-/// (sin a2, -sin a1 cos a2, cos a1 cos a2) (DESIGN.md section 6).
+/// (sin a2, -sin a1 cos a2, cos a1 cos a2) (docs/theory.md section 6).
 Eigen::Vector3d calcVaneNormal_K(double alpha1, double alpha2);
 
 /// Rotation taking K_i components to B components, vane i = 1..4.

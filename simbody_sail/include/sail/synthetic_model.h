@@ -4,7 +4,7 @@
 /// for tests, benchmarks and examples of code that needs a ModalModel (no file, no fem_export).
 ///
 /// The geometry (booms, tips, s1, quadrant mesh) and the rigid mass properties are those of
-/// DESIGN.md section 4 by default. The "modes" are smooth cubic displacement fields u_k(p)
+/// docs/theory.md section 4 by default. The "modes" are smooth cubic displacement fields u_k(p)
 /// [m kg^-1/2] with pseudo-random coefficients; every modal matrix is evaluated from the same
 /// fields, so the model is internally consistent: B_hat column (vane i, axis c) = R_BK_i^T
 /// u_k(tip i), S_b1_tip = u_k(tip 1), S_s1 = u_k(s1), S_U = u_k(hub), Phi_nodes = u_k(nodes),
@@ -16,7 +16,7 @@
 
 namespace sail {
 
-/// Parameters of makeSyntheticSailModel (defaults: DESIGN.md section 4 rigid properties).
+/// Parameters of makeSyntheticSailModel (defaults: docs/theory.md section 4 rigid properties).
 struct SyntheticSailParams {
   int numModes = 10;                                          ///< [-] N >= 1
   double boomLength = 106.06601717798213;                     ///< [m] L_b = 150/sqrt(2)
