@@ -16,6 +16,8 @@ sail_add_library(NAME render
   PUBLIC_DEPS sail::simbody_sail sail::modal_model sail_simbody_deps Eigen3::Eigen
   PRIVATE_DEPS PkgConfig::OSMESA PNG::PNG sail_hdf5)
 target_compile_definitions(sail_render PRIVATE GL_GLEXT_PROTOTYPES)
+# The internal HDF5 helpers (fixed-length strings, scoped error capture) live in modal_model.
+target_include_directories(sail_render PRIVATE ${PROJECT_SOURCE_DIR}/modal_model/src)
 
 # The library target is sail_render, so the CLI target has another name and the binary the
 # documented one, build/bin/sail_render.

@@ -7,6 +7,7 @@ function(sail_add_test)
   cmake_parse_arguments(A "" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${A_NAME} ${A_SOURCES})
   target_link_libraries(${A_NAME} PRIVATE ${A_DEPS} GTest::gtest_main sail_warnings)
+  target_include_directories(${A_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${A_NAME} PRIVATE
     SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   set_target_properties(${A_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)

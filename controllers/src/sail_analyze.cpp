@@ -4,6 +4,7 @@
 //   sail_analyze --model FILE.h5 [--modes N] --controller attitude|av1|av2 [--json]
 //                [--k K] [--kprime KP] [--kv KV] [--no-eigenvalues]
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -36,6 +37,15 @@ double parseNumber(const std::string& opt, const std::string& v) {
   } catch (const std::exception&) {
     usage(opt + " '" + v + "': expected a number");
   }
+}
+
+/// A gain: finite and > 0 (nan, inf, 0 and negative values used to fall back to the default
+/// silently, or gave an open-loop "closed loop").
+double parseGain(const std::string& opt, const std::string& v) {
+  const double d = parseNumber(opt, v);
+  if (!std::isfinite(d) || !(d > 0))
+    usage(opt + " '" + v + "': expected a finite gain > 0, valid range (0, inf)");
+  return d;
 }
 
 std::vector<std::complex<double>> sortedByRealPart(const Eigen::VectorXcd& v) {
@@ -81,11 +91,11 @@ int main(int argc, char** argv) {
     else if (a == "--no-eigenvalues")
       eigenvalues = false;
     else if (a == "--k")
-      gains.k = parseNumber(a, value());
+      gains.k = parseGain(a, value());
     else if (a == "--kprime")
-      gains.kPrime = parseNumber(a, value());
+      gains.kPrime = parseGain(a, value());
     else if (a == "--kv")
-      gains.kV = parseNumber(a, value());
+      gains.kV = parseGain(a, value());
     else
       usage("unknown option '" + a + "'");
   }

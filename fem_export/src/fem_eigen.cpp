@@ -1,4 +1,5 @@
 #include "sail/fem_eigen.h"
+#include "sail/errors.h"
 
 #include <Spectra/MatOp/SparseSymMatProd.h>
 #include <Spectra/SymGEigsShiftSolver.h>
@@ -26,12 +27,12 @@ class LdltShiftInvert {
     const SparseMatrixd A = K_ - sigma * M_;
     ldlt_.compute(A);
     if (ldlt_.info() != Eigen::Success)
-      throw std::runtime_error("eigen-solve: LDL^T factorisation of K - sigma M failed (sigma = " +
-                               std::to_string(sigma) + ")");
+      throw NumericalError("eigen-solve: LDL^T factorisation of K - sigma M failed (sigma = " +
+                               formatNumber(sigma) + ")");
     const Eigen::VectorXd d = ldlt_.vectorD();
     if ((d.array() <= 0).any())
-      throw std::runtime_error("eigen-solve: K - sigma M is not positive definite (sigma = " +
-                               std::to_string(sigma) + "); is K indefinite?");
+      throw NumericalError("eigen-solve: K - sigma M is not positive definite (sigma = " +
+                               formatNumber(sigma) + "); is K indefinite?");
   }
   void perform_op(const Scalar* x_in, Scalar* y_out) const {
     Eigen::Map<const Eigen::VectorXd> x(x_in, rows());
@@ -67,7 +68,7 @@ EigenPairs solveLowestEigenpairs(const SparseMatrixd& K, const SparseMatrixd& M,
   solver.init();
   solver.compute(Spectra::SortRule::LargestMagn, 1000, 1e-12);
   if (solver.info() != Spectra::CompInfo::Successful)
-    throw std::runtime_error("eigen-solve: Spectra did not converge for " + std::to_string(nev) +
+    throw NumericalError("eigen-solve: Spectra did not converge for " + std::to_string(nev) +
                              " modes (" + std::to_string(solver.num_iterations()) + " restarts)");
   const Eigen::VectorXd lam = solver.eigenvalues();
   const Eigen::MatrixXd vec = solver.eigenvectors();

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sail/errors.h"
 #include "sail/fem_modal.h"
 #include "sail/modal_model.h"
 #include "sail/sail_description.h"
@@ -63,6 +64,32 @@ double parsePositive(const std::string& opt, const std::string& v) {
     return x;
   } catch (const std::exception&) {
     usageError(opt + " '" + v + "': expected a positive number");
+  }
+}
+
+/// exportSailModalModel, with a physical diagnosis added to a numerical failure: the usual
+/// cause of an indefinite stiffness (the eigen-solver's "not positive definite" or a wrong
+/// count of rigid-body modes) is booms that buckle under the membrane pre-tension.
+sail::SailModalExport exportWithDiagnosis(const sail::SailFem& fem, const sail::ExportOptions& opt) {
+  try {
+    return sail::exportSailModalModel(fem, opt,
+                                      [](const std::string& m) { std::cerr << m << "\n"; });
+  } catch (const std::invalid_argument&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    const sail::PrestressReport& pr = fem.prestress;
+    const double compression = -pr.boom_axial_force[0];
+    std::string why;
+    if (compression > pr.euler_load_free_tip)
+      why = "physical check failed: the boom compression " + sail::formatNumber(compression) +
+            " N exceeds the free-tip Euler load " + sail::formatNumber(pr.euler_load_free_tip) +
+            " N, so the booms buckle under the membrane pre-tension; raise boom.youngs_modulus "
+            "or boom.second_moment, or lower sail.side or pretension.centroid_von_mises";
+    else
+      why = "the stiffness and mass keys (boom.*, membrane.*, sail.side, pretension.*) give a "
+            "problem the eigen-solver cannot solve in double precision; check them for "
+            "implausible combinations";
+    throw sail::NumericalError(fem.sail.source_file + ": " + e.what() + "; " + why);
   }
 }
 
@@ -160,8 +187,7 @@ int main(int argc, char** argv) {
         "elements with a compressive minor principal stress (%.2f %% below -10 %%)\n",
         pr.boom_axial_force[0], pr.euler_load_free_tip, 100 * pr.compressive_fraction,
         100 * pr.compressive_over_10pct);
-    const sail::SailModalExport ex =
-        sail::exportSailModalModel(fem, opt, [](const std::string& m) { std::cerr << m << "\n"; });
+    const sail::SailModalExport ex = exportWithDiagnosis(fem, opt);
     const sail::ModalModelData& d = ex.data;
     const sail::ExportReport& rep = ex.report;
     std::fprintf(stderr,

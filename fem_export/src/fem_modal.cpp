@@ -1,4 +1,5 @@
 #include "sail/fem_modal.h"
+#include "sail/errors.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -278,7 +279,7 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
     throw std::invalid_argument("modes = " + std::to_string(opt.modes) + " out of range [1, " +
                                 std::to_string(n - 7) + "]");
   if (opt.selection == ModeSelection::Fmax && !(opt.fmax > 0))
-    throw std::invalid_argument("fmax = " + std::to_string(opt.fmax) + " Hz: must be > 0");
+    throw std::invalid_argument("fmax = " + formatNumber(opt.fmax) + " Hz: must be > 0");
 
   say("assembling K and M (" + std::to_string(n) + " DOFs, " + std::to_string(s.numNodes()) +
       " nodes)...");
@@ -309,7 +310,7 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   FreeFreeModes ff;
   for (;;) {
     say("eigen-solve: " + std::to_string(n_pool) +
-        " elastic modes, shift-invert at sigma = " + std::to_string(shift) + " rad^2/s^2...");
+        " elastic modes, shift-invert at sigma = " + formatNumber(shift) + " rad^2/s^2...");
     ff = calcFreeFreeModes(s, K, M, n_pool, shift, parts.tension_field);
     rep.eigen_seconds += ff.eigen_seconds;
     std::ostringstream os;
@@ -351,7 +352,7 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
     for (int k = 0; k < ff.lambda.size(); ++k)
       if (std::sqrt(ff.lambda[k]) / (2 * M_PI) <= opt.fmax) sel.push_back(k);
     if (sel.empty())
-      throw std::runtime_error("no elastic mode below fmax = " + std::to_string(opt.fmax) + " Hz");
+      throw std::runtime_error("no elastic mode below fmax = " + formatNumber(opt.fmax) + " Hz");
   } else {
     // Static modal response per unit load, ||B_hat_k|| / omega_k^2 for the vane forces and
     // ||Q_hat_k|| / omega_k^2 for the membrane traction, each normalised by its largest value

@@ -30,6 +30,12 @@ const Range kPositive{0.0, kInf, true, true};
 const Range kNonNegative{0.0, kInf, false, true};
 const Range kPoisson{0.0, 0.5, true, true};
 const Range kCount{1.0, 100000.0, false, false};
+// Physical plausibility (issue: 1e300 or 1e-300 passed the positivity checks and failed later
+// in the eigen-solver with messages naming no key). Wide enough for any real sail material.
+const Range kSide{0.0, 1.0e4, true, false};             // [m] up to a 10 km sail
+const Range kYoungs{1.0e3, 1.0e13, false, false};       // [Pa] soft foam .. 8x diamond
+const Range kDensity{1.0, 1.0e5, false, false};         // [kg/m^3] aerogel .. 4x osmium
+constexpr double kMaxPrestrain = 0.05;                  // [-] membranes yield at a few percent
 
 /// Shortest text that reads back as exactly \p v (for the resolved description in model files).
 std::string exactNumber(double v) {
@@ -158,19 +164,19 @@ class MapReader {
 
 void validateSailDescription(const SailDescription& s) {
   const std::string& src = s.source_file;
-  checkValue(src, "sail.side", s.side, "m", kPositive);
+  checkValue(src, "sail.side", s.side, "m", kSide);
   checkValue(src, "boom.elements", s.boom.elements, "-", kCount);
   checkValue(src, "boom.area", s.boom.area, "m^2", kPositive);
   checkValue(src, "boom.second_moment", s.boom.second_moment, "m^4", kPositive);
   checkValue(src, "boom.torsion_constant", s.boom.torsion_constant, "m^4", kPositive);
-  checkValue(src, "boom.youngs_modulus", s.boom.youngs_modulus, "Pa", kPositive);
+  checkValue(src, "boom.youngs_modulus", s.boom.youngs_modulus, "Pa", kYoungs);
   checkValue(src, "boom.poisson_ratio", s.boom.poisson_ratio, "-", kPoisson);
-  checkValue(src, "boom.density", s.boom.density, "kg/m^3", kPositive);
+  checkValue(src, "boom.density", s.boom.density, "kg/m^3", kDensity);
   checkValue(src, "membrane.divisions", s.membrane.divisions, "-", kCount);
   checkValue(src, "membrane.thickness", s.membrane.thickness, "m", kPositive);
-  checkValue(src, "membrane.youngs_modulus", s.membrane.youngs_modulus, "Pa", kPositive);
+  checkValue(src, "membrane.youngs_modulus", s.membrane.youngs_modulus, "Pa", kYoungs);
   checkValue(src, "membrane.poisson_ratio", s.membrane.poisson_ratio, "-", kPoisson);
-  checkValue(src, "membrane.density", s.membrane.density, "kg/m^3", kPositive);
+  checkValue(src, "membrane.density", s.membrane.density, "kg/m^3", kDensity);
   checkValue(src, "pretension.centroid_von_mises", s.centroid_von_mises, "Pa", kPositive);
   checkValue(src, "pretension.corner_force_scale", s.corner_force_scale, "N/m", kNonNegative);
   checkValue(src, "hub.mass", s.hub_mass, "kg", kPositive);
@@ -183,6 +189,14 @@ void validateSailDescription(const SailDescription& s) {
                kNonNegative);
   checkValue(src, "vanes.leg", s.vane_leg, "m", kPositive);
   checkValue(src, "srp.pressure", s.srp_pressure, "N/m^2", kPositive);
+  // The pre-stress target must be a stress the membrane can carry: strain sigma / E below
+  // kMaxPrestrain (the paper's 6895 Pa on 2.48 GPa is a strain of 2.8e-6).
+  if (s.centroid_von_mises > kMaxPrestrain * s.membrane.youngs_modulus)
+    fail(src, "pretension.centroid_von_mises", formatNumber(s.centroid_von_mises), "Pa",
+         "physical check failed: the pre-strain sigma / membrane.youngs_modulus = " +
+             formatNumber(s.centroid_von_mises / s.membrane.youngs_modulus) + " exceeds " +
+             formatNumber(kMaxPrestrain) + " (a membrane yields at a few percent); valid range (0, " +
+             formatNumber(kMaxPrestrain * s.membrane.youngs_modulus) + "] for this membrane");
   // A vane longer than the boom, or a membrane thinner than a boom is long by 1e12, is a typo.
   if (s.vane_leg > s.boomLength())
     fail(src, "vanes.leg", formatNumber(s.vane_leg), "m",
@@ -216,7 +230,7 @@ SailDescription parseSailDescription(const std::string& yaml_text, const std::st
   top.string("name", s.name);
   if (top.has("sail")) {
     const MapReader r(top.child("sail"), "sail", source, {"side"});
-    r.real("side", s.side, "m", kPositive);
+    r.real("side", s.side, "m", kSide);
   }
   if (top.has("boom")) {
     const MapReader r(top.child("boom"), "boom", source,
@@ -227,18 +241,18 @@ SailDescription parseSailDescription(const std::string& yaml_text, const std::st
     r.real("second_moment", s.boom.second_moment, "m^4", kPositive);
     s.boom.torsion_constant = 2.0 * s.boom.second_moment;  // thin tube unless given
     r.real("torsion_constant", s.boom.torsion_constant, "m^4", kPositive);
-    r.real("youngs_modulus", s.boom.youngs_modulus, "Pa", kPositive);
+    r.real("youngs_modulus", s.boom.youngs_modulus, "Pa", kYoungs);
     r.real("poisson_ratio", s.boom.poisson_ratio, "-", kPoisson);
-    r.real("density", s.boom.density, "kg/m^3", kPositive);
+    r.real("density", s.boom.density, "kg/m^3", kDensity);
   }
   if (top.has("membrane")) {
     const MapReader r(top.child("membrane"), "membrane", source,
                       {"divisions", "thickness", "youngs_modulus", "poisson_ratio", "density"});
     r.integer("divisions", s.membrane.divisions, kCount);
     r.real("thickness", s.membrane.thickness, "m", kPositive);
-    r.real("youngs_modulus", s.membrane.youngs_modulus, "Pa", kPositive);
+    r.real("youngs_modulus", s.membrane.youngs_modulus, "Pa", kYoungs);
     r.real("poisson_ratio", s.membrane.poisson_ratio, "-", kPoisson);
-    r.real("density", s.membrane.density, "kg/m^3", kPositive);
+    r.real("density", s.membrane.density, "kg/m^3", kDensity);
   }
   if (top.has("pretension")) {
     const MapReader r(top.child("pretension"), "pretension", source,

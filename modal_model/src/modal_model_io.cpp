@@ -15,6 +15,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "hdf5_util.h"
+#include "sail/errors.h"
 #include "sail/modal_model.h"
 
 namespace sail {
@@ -42,54 +44,8 @@ constexpr const char* kText = "text";
 constexpr const char* kModeShape = "kg^-1/2";
 }  // namespace units
 
-/// Strings are fixed-length, NUL-padded UTF-8 of exactly their byte length. Variable-length
-/// strings would live in HDF5's global heap, which has no checksum (a damaged heap crashed
-/// HDF5 1.10 in our corruption tests); fixed-length ones are ordinary raw data.
-H5::StrType fixedStringType(size_t bytes) {
-  H5::StrType t(H5::PredType::C_S1, std::max<size_t>(bytes, 1));  // HDF5 needs size >= 1
-  t.setStrpad(H5T_STR_NULLPAD);
-  t.setCset(H5T_CSET_UTF8);
-  return t;
-}
-
-/// While alive, the innermost message of the first failing HDF5 call is kept, so that our
-/// exception can say why (e.g. "truncated file: eof = ..."). Afterwards HDF5's automatic
-/// error printing stays off, as H5::Exception::dontPrint() leaves it: errors reach the user as
-/// our exceptions, not as HDF5 stack dumps (HDF5 1.10 also prints "infinite loop closing
-/// library" at exit after reading a file with a bad checksum when printing is on).
-/// HDF5's error state is per process in Debian's serial (not thread-safe) build: like every
-/// HDF5 call, readModalModel and writeModalModel must not run concurrently in two threads.
-class Hdf5ErrorCapture {
- public:
-  Hdf5ErrorCapture() { H5Eset_auto2(H5E_DEFAULT, &Hdf5ErrorCapture::onError, this); }
-  ~Hdf5ErrorCapture() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
-  Hdf5ErrorCapture(const Hdf5ErrorCapture&) = delete;
-  Hdf5ErrorCapture& operator=(const Hdf5ErrorCapture&) = delete;
-
-  /// Forgets earlier failures (those that were expected and handled).
-  void reset() { first_.clear(); }
-
-  /// The C++ API's message plus the HDF5 library's own reason, when there is one.
-  std::string detail(const H5::Exception& e) const {
-    std::string s = e.getDetailMsg();
-    if (!first_.empty()) s += " (HDF5: " + first_ + ")";
-    return s;
-  }
-
- private:
-  static herr_t onError(hid_t stack, void* self) {
-    auto* c = static_cast<Hdf5ErrorCapture*>(self);
-    if (c->first_.empty()) H5Ewalk2(stack, H5E_WALK_UPWARD, &Hdf5ErrorCapture::walk, c);
-    return 0;
-  }
-  static herr_t walk(unsigned n, const H5E_error2_t* err, void* self) {
-    // Entry 0 of an upward walk is the innermost function, where the error was detected.
-    if (n == 0 && err && err->desc) static_cast<Hdf5ErrorCapture*>(self)->first_ = err->desc;
-    return 0;
-  }
-
-  std::string first_;
-};
+using hdf5::fixedStringType;
+using Hdf5ErrorCapture = hdf5::ErrorCapture;
 
 std::string dimsStr(const Dims& d) {
   if (d.empty()) return "() (scalar)";
@@ -118,11 +74,7 @@ class Writer {
   const std::string& current() const { return current_; }
 
   void stringAttribute(H5::H5Object& obj, const std::string& name, const std::string& value) {
-    const H5::StrType t = fixedStringType(value.size());
-    H5::Attribute a = obj.createAttribute(name, t, H5::DataSpace(H5S_SCALAR));
-    std::vector<char> buf(t.getSize(), '\0');
-    std::copy(value.begin(), value.end(), buf.begin());
-    a.write(t, buf.data());
+    hdf5::writeStringAttribute(obj, name, value);
   }
 
   void real(const std::string& name, const double* row_major, const Dims& dims, const char* unit) {
@@ -278,7 +230,7 @@ class Reader {
 
   [[noreturn]] void bad(const std::string& name, const std::string& what, const std::string& got,
                         const std::string& expected) const {
-    throw std::invalid_argument(path_ + ": dataset '" + name + "': " + what + ", got " + got +
+    throw InputError(path_ + ": dataset '" + name + "': " + what + ", got " + got +
                                 ", expected " + expected);
   }
 
@@ -383,10 +335,7 @@ class Reader {
     if (a.getTypeClass() != H5T_STRING)
       throw std::invalid_argument(path_ + ": root attribute '" + name +
                                   "': wrong type, got a non-string attribute, expected a string");
-    const H5::StrType t = a.getStrType();
-    std::string s;
-    a.read(t, s);
-    return s;
+    return hdf5::readStringAttribute(a);
   }
 
   void checkSchemaVersion() {
@@ -525,16 +474,18 @@ ModalModelData readAll(Reader& r) {
 }  // namespace
 
 void writeModalModel(const ModalModel& model, const std::string& path) {
-  const Hdf5ErrorCapture errors;
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  std::string stage = "creating the temporary file " + tmp;
-  try {
-    {
+  // Built in memory (core driver), then written with plain write(2) calls to a temporary that
+  // is renamed: HDF5 never meets a full disk (hdf5_util.h says why), no reader ever sees a
+  // partial file and a failure leaves nothing behind.
+  std::vector<char> image;
+  {
+    const Hdf5ErrorCapture errors;
+    std::string stage = "creating the in-memory file";
+    try {
       // The 1.8 file format (readable by HDF5 >= 1.8, h5py, MATLAB R2011a+, Octave) has
       // checksums on all metadata, so a damaged file fails cleanly rather than being parsed.
-      H5::FileAccPropList fapl;
-      fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_LATEST);
-      H5::H5File file(tmp, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
+      H5::H5File file(path, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT,
+                      hdf5::inMemoryAccess());
       Writer w(file);
       try {
         writeAll(w, file, model.data());
@@ -542,21 +493,48 @@ void writeModalModel(const ModalModel& model, const std::string& path) {
         stage = "writing '" + w.current() + "'";
         throw;
       }
-      stage = "closing the temporary file " + tmp;
+      stage = "building the file image";
+      image = hdf5::fileImage(file);
       file.close();
+    } catch (const H5::Exception& e) {
+      throw IoError(path + ": cannot write modal model: HDF5 error while " + stage + ": " +
+                    errors.detail(e));
     }
-    stage = "renaming " + tmp + " to " + path;
-    if (std::rename(tmp.c_str(), path.c_str()) != 0)
-      throw std::system_error(errno, std::generic_category());
-  } catch (const H5::Exception& e) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write modal model: HDF5 error while " + stage + ": " +
-                             errors.detail(e));
-  } catch (const std::exception& e) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write modal model: error while " + stage + ": " +
-                             e.what());
   }
+  hdf5::writeFileAtomically(path, image, "modal model");
+}
+
+namespace {
+
+/// Reads and validates an open file; \p name is used in messages.
+ModalModel readOpenFile(H5::H5File& file, const std::string& name, Hdf5ErrorCapture& errors) {
+  const std::string prefix = name + ": cannot read modal model: ";
+  ModalModelData data;
+  Reader r(name, file);
+  try {
+    data = readAll(r);
+  } catch (const H5::Exception& e) {
+    throw IoError(prefix + "HDF5 error while reading '" + r.current() +
+                  "' (truncated or corrupt file?): " + errors.detail(e));
+  }
+  return ModalModel::fromData(std::move(data), name);
+}
+
+}  // namespace
+
+ModalModel readModalModelFromMemory(const std::string& bytes, const std::string& name) {
+  Hdf5ErrorCapture errors;
+  const std::string prefix = name + ": cannot read modal model: ";
+  if (bytes.empty()) throw IoError(prefix + "empty (0 bytes), expected an HDF5 file");
+  std::unique_ptr<H5::H5File> file;
+  try {
+    file = std::make_unique<H5::H5File>(name, H5F_ACC_RDONLY, H5::FileCreatPropList::DEFAULT,
+                                        hdf5::fileImageAccess(bytes.data(), bytes.size()));
+  } catch (const H5::Exception& e) {
+    throw IoError(prefix + "cannot open as HDF5 (not HDF5, truncated or corrupt?): " +
+                  errors.detail(e));
+  }
+  return readOpenFile(*file, name, errors);
 }
 
 ModalModel readModalModel(const std::string& path) {
@@ -565,12 +543,12 @@ ModalModel readModalModel(const std::string& path) {
   const std::string prefix = path + ": cannot read modal model: ";
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
-  if (!fs::exists(st)) throw std::runtime_error(prefix + "file does not exist");
-  if (!fs::is_regular_file(st)) throw std::runtime_error(prefix + "not a regular file");
+  if (!fs::exists(st)) throw IoError(prefix + "file does not exist");
+  if (!fs::is_regular_file(st)) throw IoError(prefix + "not a regular file");
   const auto size = fs::file_size(path, ec);
-  if (ec) throw std::runtime_error(prefix + "cannot get the file size: " + ec.message());
+  if (ec) throw IoError(prefix + "cannot get the file size: " + ec.message());
   if (size == 0)
-    throw std::runtime_error(prefix + "file is empty (0 bytes), expected an HDF5 file");
+    throw IoError(prefix + "file is empty (0 bytes), expected an HDF5 file");
 
   bool is_hdf5 = false;
   try {
@@ -579,28 +557,18 @@ ModalModel readModalModel(const std::string& path) {
     is_hdf5 = false;
   }
   if (!is_hdf5)
-    throw std::runtime_error(prefix + "not an HDF5 file (no HDF5 signature in its " +
+    throw IoError(prefix + "not an HDF5 file (no HDF5 signature in its " +
                              std::to_string(size) + " bytes)");
 
-  ModalModelData data;
-  {
-    std::unique_ptr<H5::H5File> file;
-    errors.reset();
-    try {
-      file = std::make_unique<H5::H5File>(path, H5F_ACC_RDONLY);
-    } catch (const H5::Exception& e) {
-      throw std::runtime_error(
-          prefix + "cannot open as HDF5 (truncated or corrupt file?): " + errors.detail(e));
-    }
-    Reader r(path, *file);
-    try {
-      data = readAll(r);
-    } catch (const H5::Exception& e) {
-      throw std::runtime_error(prefix + "HDF5 error while reading '" + r.current() +
-                               "' (truncated or corrupt file?): " + errors.detail(e));
-    }
+  std::unique_ptr<H5::H5File> file;
+  errors.reset();
+  try {
+    file = std::make_unique<H5::H5File>(path, H5F_ACC_RDONLY);
+  } catch (const H5::Exception& e) {
+    throw IoError(prefix + "cannot open as HDF5 (truncated or corrupt file?): " +
+                  errors.detail(e));
   }
-  return ModalModel::fromData(std::move(data), path);
+  return readOpenFile(*file, path, errors);
 }
 
 }  // namespace sail

@@ -2,7 +2,11 @@
 
 #include <png.h>
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
@@ -47,9 +51,15 @@ void writePng(const Image& image, const std::string& path, int compressionLevel)
   if (compressionLevel < 0 || compressionLevel > 9)
     throw std::invalid_argument("writePng(" + path + "): compressionLevel = " +
                                 std::to_string(compressionLevel) + " outside [0, 9]");
-  const std::string tmp = path + ".tmp";
+  {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+      throw std::invalid_argument("writePng(" + path + "): is a directory, expected a file name");
+  }
+  // Unique per process, removed on every failure: no "<path>.tmp" is ever left behind.
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   FilePtr file(std::fopen(tmp.c_str(), "wb"));
-  if (!file) throw std::runtime_error("writePng: cannot create " + tmp);
+  if (!file) throw std::runtime_error("writePng: cannot create " + tmp + ": " + std::strerror(errno));
   std::string error;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, pngError, pngWarning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
@@ -80,12 +90,19 @@ void writePng(const Image& image, const std::string& path, int compressionLevel)
     std::remove(tmp.c_str());
     throw std::runtime_error("writePng: write error on " + tmp);
   }
-  file.reset();
+  const int closed = std::fclose(file.release());
+  if (closed != 0) {
+    const int err = errno;
+    std::remove(tmp.c_str());
+    throw std::runtime_error("writePng: write error on " + tmp + ": " + std::strerror(err));
+  }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec)
+  if (ec) {
+    std::remove(tmp.c_str());
     throw std::runtime_error("writePng: cannot rename " + tmp + " to " + path + ": " +
                              ec.message());
+  }
 }
 
 Image readPng(const std::string& path) {

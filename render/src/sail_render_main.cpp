@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "sail/checksum.h"
+#include "sail/errors.h"
 #include "sail/frame_reporter.h"
 #include "sail/renderer.h"
 #include "sail/sail_view.h"
@@ -127,6 +129,17 @@ int runHistory(const Args& args) {
     throw std::runtime_error((runDir / "states.h5").string() + " has no saved states");
   const std::string modelPath =
       args.has("--model") ? args.str("--model") : resolveModel(history.info.modelFile, runDir);
+  if (!history.info.modelChecksum.empty()) {
+    // The run stored the model's checksum: a model file changed since (re-exported, or another
+    // model under the same name) would draw wrong shapes without any error.
+    const std::string now = sail::fileChecksum(modelPath);
+    if (now != history.info.modelChecksum)
+      throw sail::InputError(modelPath + " is not the model " + (runDir / "states.h5").string() +
+                             " was recorded with: its checksum is " + now + ", the run recorded " +
+                             history.info.modelChecksum +
+                             " (the model file changed since the run); re-run the scenario or "
+                             "pass the original model with --model FILE.h5");
+  }
   const sail::ModalModel model = sail::readModalModel(modelPath);
   if (model.numModes() < history.info.modes)
     throw std::runtime_error(modelPath + " has " + std::to_string(model.numModes()) +
@@ -240,6 +253,21 @@ int main(int argc, char** argv) {
     const Args args(argc, argv, {"--animate", "--no-mp4"},
                     {"--run", "--frames", "--every", "--width", "--height", "--scale", "--camera",
                      "--model", "--mode", "--out", "--steps", "--fps"});
+    if (args.has("--run") && args.has("--model") && args.has("--mode"))
+      throw UsageError("--run and --mode cannot be combined: --run renders a saved run, "
+                       "--model FILE.h5 --mode K renders a mode shape");
+    if (args.has("--run") && args.has("--mode"))
+      throw UsageError("--mode K belongs to --model FILE.h5 --mode K; it cannot be used with "
+                       "--run");
+    if (args.has("--run") && args.has("--out"))
+      throw UsageError("--out FILE.png belongs to --model FILE.h5 --mode K; --run writes frames "
+                       "to --frames OUTDIR");
+    if (args.has("--out")) {
+      std::error_code ec;
+      if (fs::is_directory(args.str("--out"), ec))
+        throw UsageError("--out '" + args.str("--out") +
+                         "' is a directory, expected a file name (e.g. mode.png)");
+    }
     if (args.has("--run")) return runHistory(args);
     if (args.has("--model")) return renderMode(args);
     throw UsageError("give --run DIR or --model FILE.h5");

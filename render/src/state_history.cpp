@@ -2,12 +2,18 @@
 
 #include <H5Cpp.h>
 
+#include <filesystem>
+
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <utility>
 #include <vector>
+
+#include "hdf5_util.h"
+#include "sail/checksum.h"
+#include "sail/errors.h"
 
 namespace sail {
 namespace {
@@ -23,10 +29,7 @@ std::string describe(const std::string& file, const std::string& what) {
 }
 
 void writeStringAttribute(H5::H5File& file, const char* name, const std::string& value) {
-  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
-  type.setCset(H5T_CSET_UTF8);
-  H5::Attribute a = file.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
-  a.write(type, value);
+  hdf5::writeStringAttribute(file, name, value);  // fixed-length: see hdf5_util.h
 }
 
 void writeIntAttribute(H5::H5File& file, const char* name, int value) {
@@ -50,16 +53,21 @@ class StateHistoryWriter::Impl {
     if (rowsPerFlush < 1)
       throw std::invalid_argument(
           "StateHistoryWriter: rowsPerFlush = " + std::to_string(rowsPerFlush) + " must be >= 1");
-    H5::Exception::dontPrint();
+    if (info_.modelChecksum.empty() && !info_.modelFile.empty()) {
+      std::error_code ec;
+      if (std::filesystem::is_regular_file(info_.modelFile, ec))
+        info_.modelChecksum = fileChecksum(info_.modelFile);
+    }
+    const hdf5::ErrorCapture errors;
     try {
       file_ = H5::H5File(path, H5F_ACC_TRUNC);
     } catch (const H5::Exception& e) {
-      throw std::runtime_error(
-          describe(path, "cannot create state history file (" + e.getDetailMsg() + ")"));
+      throw IoError(describe(path, "cannot create state history file (" + errors.detail(e) + ")"));
     }
     try {
       writeIntAttribute(file_, "schema_version", kStateHistorySchemaVersion);
       writeStringAttribute(file_, "model_file", info.modelFile);
+      writeStringAttribute(file_, "model_checksum", info_.modelChecksum);
       writeIntAttribute(file_, "modes", info.modes);
       writeStringAttribute(file_, "controller", info.controller);
       writeStringAttribute(file_, "scenario", info.scenario);
@@ -74,8 +82,7 @@ class StateHistoryWriter::Impl {
       for (const Column& c : columns_) createDataset(c);
       file_.flush(H5F_SCOPE_GLOBAL);
     } catch (const H5::Exception& e) {
-      throw std::runtime_error(
-          describe(path, "cannot write state history header (" + e.getDetailMsg() + ")"));
+      throw IoError(describe(path, "cannot write state history header (" + errors.detail(e) + ")"));
     }
     buffers_.resize(columns_.size());
   }
@@ -92,7 +99,7 @@ class StateHistoryWriter::Impl {
                         r.eta.allFinite() && r.etaDot.allFinite() && r.alpha.allFinite();
     if (!finite)
       throw std::invalid_argument(describe(path_, "row " + std::to_string(rows_) +
-                                                      " at t = " + std::to_string(r.time) +
+                                                      " at t = " + formatNumber(r.time) +
                                                       " s has a non-finite value"));
     auto put = [](std::vector<double>& b, const double* p, Eigen::Index k) {
       b.insert(b.end(), p, p + k);
@@ -110,6 +117,7 @@ class StateHistoryWriter::Impl {
   void flush() {
     if (closed_) return;
     const hsize_t newRows = static_cast<hsize_t>(rows_ - rowsOnDisk_);
+    const hdf5::ErrorCapture errors;
     try {
       if (newRows > 0) {
         for (std::size_t k = 0; k < columns_.size(); ++k) {
@@ -120,14 +128,20 @@ class StateHistoryWriter::Impl {
       }
       file_.flush(H5F_SCOPE_GLOBAL);
     } catch (const H5::Exception& e) {
-      throw std::runtime_error(describe(path_, "write failed (" + e.getDetailMsg() + ")"));
+      throw IoError(describe(path_, "write failed (" + errors.detail(e) + ")"));
     }
   }
 
   void close() {
     if (closed_) return;
     flush();
-    file_.close();
+    const hdf5::ErrorCapture errors;
+    try {
+      file_.close();
+    } catch (const H5::Exception& e) {
+      closed_ = true;
+      throw IoError(describe(path_, "close failed (" + errors.detail(e) + ")"));
+    }
     closed_ = true;
   }
 
@@ -199,17 +213,18 @@ namespace {
 class Reader {
  public:
   explicit Reader(const std::string& path) : path_(path) {
-    H5::Exception::dontPrint();
     std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) throw std::runtime_error(describe(path, "cannot open state history file"));
+    if (!f) throw IoError(describe(path, "cannot open state history file"));
     std::fclose(f);
     try {
       file_ = H5::H5File(path, H5F_ACC_RDONLY);
     } catch (const H5::Exception& e) {
-      throw std::runtime_error(
-          describe(path, "not a readable HDF5 file (truncated or corrupt?): " + e.getDetailMsg()));
+      throw IoError(
+          describe(path, "not a readable HDF5 file (truncated or corrupt?): " + errors_.detail(e)));
     }
   }
+
+  bool hasAttribute(const char* name) { return file_.attrExists(name); }
 
   int intAttribute(const char* name) {
     int v = 0;
@@ -219,7 +234,7 @@ class Reader {
       if (a.getTypeClass() != H5T_INTEGER) fail("attribute '", name, "' is not an integer");
       a.read(H5::PredType::NATIVE_INT, &v);
     } catch (const H5::Exception& e) {
-      fail("attribute '", name, "': " + e.getDetailMsg());
+      fail("attribute '", name, "': " + errors_.detail(e));
     }
     return v;
   }
@@ -229,12 +244,9 @@ class Reader {
       if (!file_.attrExists(name)) fail("attribute '", name, "' is missing");
       H5::Attribute a = file_.openAttribute(name);
       if (a.getTypeClass() != H5T_STRING) fail("attribute '", name, "' is not a string");
-      H5::StrType type = a.getStrType();
-      std::string v;
-      a.read(type, v);
-      return v;
+      return hdf5::readStringAttribute(a);
     } catch (const H5::Exception& e) {
-      fail("attribute '", name, "': " + e.getDetailMsg());
+      fail("attribute '", name, "': " + errors_.detail(e));
     }
     return {};
   }
@@ -278,16 +290,17 @@ class Reader {
           fail("dataset '", name, "' has a non-finite value at flat index " + std::to_string(i));
       return out;
     } catch (const H5::Exception& e) {
-      fail("dataset '", name, "': cannot read (" + e.getDetailMsg() + ")");
+      fail("dataset '", name, "': cannot read (" + errors_.detail(e) + ")");
     }
     return {};
   }
 
   [[noreturn]] void fail(const char* pre, const char* name, const std::string& post) const {
-    throw std::invalid_argument(describe(path_, std::string(pre) + name + post));
+    throw InputError(describe(path_, std::string(pre) + name + post));
   }
 
  private:
+  hdf5::ErrorCapture errors_;  // first member: captures from the open in the constructor on
   std::string path_;
   H5::H5File file_;
 };
@@ -315,6 +328,7 @@ StateHistory readStateHistory(const std::string& path) {
   h.info.modelFile = r.stringAttribute("model_file");
   h.info.controller = r.stringAttribute("controller");
   h.info.scenario = r.stringAttribute("scenario");
+  if (r.hasAttribute("model_checksum")) h.info.modelChecksum = r.stringAttribute("model_checksum");
 
   hsize_t rows = 0;
   std::vector<double> t = r.dataset("time", 0, &rows, -1);
@@ -323,8 +337,8 @@ StateHistory readStateHistory(const std::string& path) {
   for (long i = 1; i < T; ++i)
     if (h.time[i] < h.time[i - 1])
       r.fail("dataset '", "time",
-             "' decreases at row " + std::to_string(i) + " (" + std::to_string(h.time[i - 1]) +
-                 " -> " + std::to_string(h.time[i]) + " s)");
+             "' decreases at row " + std::to_string(i) + " (" + formatNumber(h.time[i - 1]) +
+                 " -> " + formatNumber(h.time[i]) + " s)");
   const hsize_t n = static_cast<hsize_t>(h.info.modes);
   fill(h.q, r.dataset("q", 7, &rows, T), T, 7);
   fill(h.u, r.dataset("u", 6, &rows, T), T, 6);
@@ -340,7 +354,7 @@ StateHistory readStateHistory(const std::string& path) {
     const double qn = h.q.row(i).head<4>().norm();
     if (std::abs(qn - 1.0) > 1e-6)
       r.fail("dataset '", "q",
-             "' row " + std::to_string(i) + ": quaternion norm " + std::to_string(qn) +
+             "' row " + std::to_string(i) + ": quaternion norm " + formatNumber(qn) +
                  ", expected 1 within 1e-6");
   }
   return h;

@@ -12,6 +12,7 @@
 #include "../modal_model/model_factory.h"
 #include "sail/closed_loop_analysis.h"
 #include "sail/modal_model.h"
+#include "scratch_dir.h"
 
 namespace {
 
@@ -19,16 +20,14 @@ const std::string kBin = std::string(SAIL_BINARY_DIR) + "/bin/sail_analyze";
 
 std::string writeTestModel(int N) {
   const std::string path =
-      std::string(SAIL_BINARY_DIR) + "/tests/ctrl_analyze_model_" + std::to_string(N) + ".h5";
+      sail::test::scratchFile("model_" + std::to_string(N) + ".h5");
   sail::writeModalModel(sail::ModalModel::fromData(sail::test::makeModelData(N), "factory"), path);
   return path;
 }
 
 int run(const std::string& args, std::string& out) {
   // One output file per test: ctest runs the tests of this binary in parallel.
-  const std::string outFile = std::string(SAIL_BINARY_DIR) + "/tests/ctrl_analyze_out_" +
-                              ::testing::UnitTest::GetInstance()->current_test_info()->name() +
-                              ".txt";
+  const std::string outFile = sail::test::scratchFile("out.txt");
   const int rc = std::system((kBin + " " + args + " > " + outFile + " 2>&1").c_str());
   std::ifstream in(outFile);
   std::stringstream ss;
@@ -95,6 +94,23 @@ TEST(SailAnalyzeCli, ErrorsNameTheProblem) {
   EXPECT_NE(out.find("/nonexistent/x.h5"), std::string::npos) << out;
   EXPECT_NE(run("--controller av1", out), 0);
   EXPECT_NE(out.find("--model"), std::string::npos) << out;
+}
+
+// Issue 10 item 13: a gain of nan, inf, 0 or -1 used to fall back silently to the default.
+TEST(SailAnalyzeCli, NonPositiveOrNonFiniteGainsRefused) {
+  const std::string path = writeTestModel(4);
+  for (const char* opt : {"--kv", "--k", "--kprime"})
+    for (const char* v : {"nan", "inf", "0", "-1", "-inf"}) {
+      std::string out;
+      EXPECT_EQ(run("--model " + path + " --controller av1 " + opt + " " + v, out), 2 << 8)
+          << opt << " " << v << ": " << out;
+      EXPECT_NE(out.find(std::string(opt) + " '" + v + "': expected a finite gain > 0"),
+                std::string::npos)
+          << out;
+    }
+  std::string out;
+  EXPECT_EQ(run("--model " + path + " --controller av1 --kv 0.5 --json", out), 0) << out;
+  EXPECT_EQ(nlohmann::json::parse(out).at("k_v").get<double>(), 0.5);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 
 #include "sail/fem_elements.h"
 #include "sail/fem_structure.h"
+#include "scratch_dir.h"
 
 namespace {
 
@@ -308,7 +309,7 @@ TEST(FeStructure, SharedNodeTranslationsAndRigidModes) {
 TEST(FeStructure, MatrixMarketRoundTrip) {
   const FeStructure st = straightBeam(2.0, 3, tube(), -1.0);
   const sail::SparseMatrixd K = st.assembleStiffness();
-  const std::string path = std::string(SAIL_BINARY_DIR) + "/tests/fem_export_K.mtx";
+  const std::string path = sail::test::scratchFile("K.mtx");
   sail::writeMatrixMarket(K, path);
   std::ifstream in(path);
   std::string header;

@@ -9,6 +9,7 @@
 #include "sail/fem_eigen.h"
 #include "sail/fem_modal.h"
 #include "sail/modal_model.h"
+#include "scratch_dir.h"
 
 namespace {
 
@@ -159,7 +160,7 @@ TEST(ModalExport, OutputRowsConsistentWithNodalShapes) {
 
 TEST(ModalExport, FileRoundTrip) {
   const sail::ModalModel m = sail::ModalModel::fromData(paperExport().data, "test");
-  const std::string path = std::string(SAIL_BINARY_DIR) + "/tests/fem_export_roundtrip.h5";
+  const std::string path = sail::test::scratchFile("roundtrip.h5");
   sail::writeModalModel(m, path);
   const sail::ModalModel r = sail::readModalModel(path);
   EXPECT_EQ(r.numModes(), m.numModes());

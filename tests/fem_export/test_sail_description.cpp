@@ -2,10 +2,12 @@
 // names file, key, value, unit and valid range.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include "sail/errors.h"
 #include "sail/sail_description.h"
 
 namespace {
@@ -68,10 +70,102 @@ TEST(SailDescription, GroundSailParses) {
               1e-3 * s.boom.second_moment);
 }
 
-TEST(SailDescription, EmptyTextGivesDefaults) {
-  const sail::SailDescription s = parseSailDescription("", "empty.yaml");
-  EXPECT_EQ(s.side, 150.0);
-  EXPECT_EQ(s.membrane.divisions, 30);
+// Issue 10 item 10: an empty, comment-only or non-mapping file would silently build the
+// paper sail; it is an error naming the file.
+TEST(SailDescription, EmptyCommentOnlyAndNonMappingRefused) {
+  for (const char* text : {"", "   \n\n", "# only a comment\n# side: 150\n", "~\n", "---\n"}) {
+    const std::string m = errorOf(text);
+    expectContains(m, "test.yaml: the sail description is empty");
+  }
+  expectContains(errorOf("- side: 150\n"), "top level must be a mapping");
+  expectContains(errorOf("- side: 150\n"), "got a list");
+  expectContains(errorOf("just words\n"), "got the scalar 'just words'");
+}
+
+// Missing sections keep their defaults, and the description says which ones those were.
+TEST(SailDescription, DefaultsUsedAreListed) {
+  const sail::SailDescription s = parseSailDescription("boom: {elements: 4}\n", "t.yaml");
+  const sail::SailDescription d;
+  EXPECT_EQ(s.boom.elements, 4);
+  EXPECT_EQ(s.side, d.side);
+  // Every key but boom.elements is a default: 23 keys in the schema minus one.
+  EXPECT_EQ(s.defaults_used.size(), sail::sailDescriptionEntries(s).size() - 1);
+  EXPECT_EQ(std::count(s.defaults_used.begin(), s.defaults_used.end(), "boom.elements"), 0);
+  EXPECT_EQ(std::count(s.defaults_used.begin(), s.defaults_used.end(), "hub.mass"), 1);
+  const std::string text = sail::describeDefaultsUsed(s);
+  expectContains(text, "hub.mass = 291.05 kg");
+  expectContains(text, "membrane.divisions = 30");
+  EXPECT_EQ(text.find("boom.elements"), std::string::npos) << text;
+  const sail::SailDescription paper =
+      sail::loadSailDescription(std::string(SAIL_SOURCE_DIR) + "/fem_export/sails/paper_150m.yaml");
+  // The paper file gives (nearly) every key; whatever it leaves out is listed, and is
+  // indeed absent from its text.
+  EXPECT_LE(paper.defaults_used.size(), 2u) << sail::describeDefaultsUsed(paper);
+  for (const std::string& k : paper.defaults_used)
+    EXPECT_EQ(paper.source_text.find(k.substr(k.find('.') + 1) + ":"), std::string::npos) << k;
+}
+
+// The resolved description (what the model file records) has every key and reads back to
+// exactly the same description, including values that need 17 digits.
+TEST(SailDescription, ResolvedYamlRoundTripsExactly) {
+  sail::SailDescription s =
+      parseSailDescription("name: 'odd: name'\nboom: {elements: 4, area: 0.1}\n", "t.yaml");
+  s.hub_inertia[2] = 1.0 / 3.0;
+  s.membrane.thickness = 2.5e-6 * (1 + 1e-15);
+  const std::string yaml = sail::resolvedSailYaml(s);
+  const sail::SailDescription r = parseSailDescription(yaml, "resolved.yaml");
+  EXPECT_TRUE(r.defaults_used.empty()) << sail::describeDefaultsUsed(r) << "\n" << yaml;
+  EXPECT_EQ(r.name, "odd: name");
+  EXPECT_EQ(r.boom.area, 0.1);
+  EXPECT_EQ(r.hub_inertia, s.hub_inertia);
+  EXPECT_EQ(r.membrane.thickness, s.membrane.thickness);
+  EXPECT_EQ(sail::resolvedSailYaml(r), yaml);
+}
+
+// Item 11: duplicate keys name both lines (yaml-cpp keeps the first silently).
+TEST(SailDescription, DuplicateKeysNameBothLines) {
+  std::string m = errorOf("name: a\nmembrane:\n  divisions: 6\n  thickness: 1e-6\n  divisions: 12\n");
+  expectContains(m, "test.yaml: duplicate key 'membrane.divisions' at line 5");
+  expectContains(m, "first given at line 3");
+  m = errorOf("boom: {elements: 4}\nname: x\nboom: {area: 1e-5}\n");
+  expectContains(m, "duplicate key 'boom' at line 3 (first given at line 1)");
+  m = errorOf("hub: {mass: 1, mass: 2}\n");
+  expectContains(m, "duplicate key 'hub.mass' at line 1 (first given at line 1)");
+  // The same key in two different sections is not a duplicate.
+  EXPECT_EQ(errorOf("boom: {density: 1000}\nmembrane: {density: 1000}\n"), "");
+}
+
+// Item 12: absurd magnitudes are refused at parse time, naming the key (they used to fail in
+// the eigen-solver with "TridiagEigen: eigen decomposition failed" or "found 11 near-zero
+// eigenvalues").
+TEST(SailDescription, PhysicallyAbsurdValuesNameTheKey) {
+  expectContains(errorOf("boom: {youngs_modulus: 1e300}"), "'boom.youngs_modulus' = 1e+300");
+  expectContains(errorOf("membrane: {youngs_modulus: 1e300}"), "'membrane.youngs_modulus'");
+  expectContains(errorOf("membrane: {density: 1e-300}"), "'membrane.density' = 1e-300");
+  expectContains(errorOf("boom: {density: 1e-300}"), "'boom.density' = 1e-300");
+  expectContains(errorOf("sail: {side: 1e9}"), "'sail.side' = 1000000000 [m]");
+  const std::string m = errorOf("pretension: {centroid_von_mises: 1e30}");
+  expectContains(m, "'pretension.centroid_von_mises' = 1e+30");
+  expectContains(m, "physical check failed");
+  EXPECT_EQ(errorOf("membrane: {youngs_modulus: 1e13, density: 1}"), "");
+}
+
+// Item 8: a mesh far beyond the machine's memory is refused with the memory it would need.
+TEST(SailDescription, MeshBeyondMemoryRefused) {
+  const sail::SailDescription s = parseSailDescription("membrane: {divisions: 100000}", "h.yaml");
+  EXPECT_GT(sail::estimateFemNodes(s), 1e10);
+  try {
+    sail::checkFemFitsInMemory(s, 64e9);
+    FAIL() << "no exception";
+  } catch (const sail::InputError& e) {
+    expectContains(e.what(), "h.yaml: key 'membrane.divisions' = 100000");
+    expectContains(e.what(), "GB of memory, more than the 64 GB");
+  }
+  // The estimate scales with the node count of the real mesh (2093 nodes at 30 divisions,
+  // printed by fem_export) to 1 %.
+  const sail::SailDescription paper;
+  EXPECT_NEAR(sail::estimateFemNodes(paper), 2093, 21);
+  EXPECT_NO_THROW(sail::checkFemFitsInMemory(paper, 1e9));
 }
 
 TEST(SailDescription, TorsionConstantDefaultsToTwiceI) {
@@ -85,7 +179,7 @@ TEST(SailDescription, NegativeSizeNamesFileKeyValueUnitRange) {
   expectContains(m, "'sail.side'");
   expectContains(m, "-3");
   expectContains(m, "[m]");
-  expectContains(m, "(0, inf)");
+  expectContains(m, "(0, 10000]");
 }
 
 TEST(SailDescription, PoissonRatioRange) {
@@ -135,6 +229,10 @@ TEST(SailDescription, OtherRangesAndTypes) {
   expectContains(errorOf("srp: {pressure: -1}"), "[N/m^2]");
   expectContains(errorOf("boom: 3"), "must be a map");
   expectContains(errorOf("sail: [1, 2"), "not valid YAML");
+}
+
+TEST(SailDescription, DirectoryIsInputError) {
+  EXPECT_THROW(sail::loadSailDescription(SAIL_SOURCE_DIR), sail::InputError);
 }
 
 TEST(SailDescription, MissingFileIsRuntimeError) {

@@ -11,11 +11,13 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "model_factory.h"
+#include "tmpfs_mount.h"
 #include "sail/modal_model.h"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -75,6 +77,7 @@ void expectSameData(const ModalModelData& a, const ModalModelData& b) {
   EXPECT_EQ(a.triangle_quadrant, b.triangle_quadrant);
   EXPECT_EQ(a.boom_segments, b.boom_segments);
   EXPECT_EQ(a.sail_parameters, b.sail_parameters);
+  EXPECT_EQ(a.sail_resolved, b.sail_resolved);
   EXPECT_EQ(a.provenance.software, b.provenance.software);
   EXPECT_EQ(a.provenance.created_utc, b.provenance.created_utc);
   EXPECT_EQ(a.provenance.source_file, b.provenance.source_file);
@@ -260,6 +263,60 @@ TEST_F(ModalModelIo, WriterFailureNamesFileAndCleansUp) {
               testing::ThrowsMessage<std::runtime_error>(
                   AllOf(HasSubstr(path), HasSubstr("cannot write modal model"))));
   EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+// Issue 10 item 2: a full disk used to crash HDF5 (SIGSEGV in H5F__close after a failed
+// H5Dclose) and leave "<path>.tmp-<pid>" behind. Now: IoError naming the path and "No space
+// left on device", no temporary, and an older file under the same name untouched.
+TEST_F(ModalModelIo, FullDiskIsACleanErrorAndKeepsTheOldFile) {
+  const std::string probe = file("probe.h5");
+  const ModalModel big = ModalModel::fromData(makeModelData(200));
+  writeModalModel(big, probe);
+  const auto big_size = fs::file_size(probe);
+  const ModalModel small = ModalModel::fromData(makeModelData(1));
+  writeModalModel(small, probe);
+  const auto small_size = fs::file_size(probe);
+  ASSERT_LT(2 * small_size + 8192, big_size) << "the test needs a big model 2x the small one";
+  // Room for the small model but not for the big one (tmpfs rounds up to 4 KiB pages).
+  test::TmpfsMount disk(dir_ / "full", static_cast<long>(small_size + big_size / 2));
+  if (!disk.ok()) GTEST_SKIP() << "cannot make a small disk: " << disk.why();
+  const std::string path = (disk.dir() / "m.h5").string();
+  writeModalModel(small, path);
+  EXPECT_THAT([&] { writeModalModel(big, path); },
+              testing::ThrowsMessage<IoError>(
+                  AllOf(HasSubstr(path), HasSubstr("No space left on device"))));
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(disk.dir())) {
+    ++entries;
+    EXPECT_EQ(e.path().filename(), "m.h5") << "left behind: " << e.path();
+  }
+  EXPECT_EQ(entries, 1);
+  EXPECT_EQ(readModalModel(path).numModes(), 1) << "the older file must be untouched";
+}
+
+// The reader from memory (HDF5 core driver, used by the fuzzer) sees exactly the file.
+TEST_F(ModalModelIo, ReadFromMemoryEqualsReadFromFile) {
+  const std::string path = file("mem.h5");
+  writeModalModel(ModalModel::fromData(makeModelData()), path);
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  expectSameData(readModalModel(path).data(), readModalModelFromMemory(bytes, "mem").data());
+  EXPECT_THAT([&] { readModalModelFromMemory("not hdf5 at all", "junk"); },
+              testing::ThrowsMessage<IoError>(HasSubstr("junk: cannot read modal model")));
+  EXPECT_THAT([&] { readModalModelFromMemory(bytes.substr(0, bytes.size() / 2), "half"); },
+              testing::ThrowsMessage<std::runtime_error>(HasSubstr("half: ")));
+}
+
+// Item 10: the complete resolved sail description travels with the model.
+TEST_F(ModalModelIo, ResolvedSailDescriptionRoundTrips) {
+  ModalModelData d = makeModelData();
+  d.sail_resolved = "name: x\nsail:\n  side: 150\n";
+  const std::string path = file("resolved.h5");
+  writeModalModel(ModalModel::fromData(d), path);
+  EXPECT_EQ(readModalModel(path)->sail_resolved, d.sail_resolved);
+  d.sail_resolved.clear();  // files written before the dataset existed read as empty
+  writeModalModel(ModalModel::fromData(d), path);
+  EXPECT_EQ(readModalModel(path)->sail_resolved, "");
 }
 
 // ----- files that are not model files -----------------------------------------------------------

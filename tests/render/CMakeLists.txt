@@ -9,3 +9,7 @@ sail_add_test(NAME test_render_frame_reporter SOURCES test_frame_reporter.cpp
 sail_add_test(NAME test_render_sail_view SOURCES test_sail_view.cpp
   DEPS sail::render LABELS unit)
 add_dependencies(test_render_sail_view sail_render_cli)
+# sail_render's refusals (issue 10 item 13), in their own file and scratch folders.
+sail_add_test(NAME test_render_cli_checks SOURCES test_render_cli_checks.cpp
+  DEPS sail::render LABELS unit)
+add_dependencies(test_render_cli_checks sail_render_cli)

@@ -9,17 +9,15 @@
 #include <string>
 
 #include "sail/renderer.h"
+#include "scratch_dir.h"
 
 namespace {
 
 using SimTK::Vec3;
 namespace fs = std::filesystem;
 
-std::string tempPath(const std::string& name) {
-  const fs::path dir = fs::path(SAIL_BINARY_DIR) / "tests" / "render_tmp";
-  fs::create_directories(dir);
-  return (dir / name).string();
-}
+// One scratch folder per test (tests/support/scratch_dir.h): ctest runs them in parallel.
+std::string tempPath(const std::string& name) { return sail::test::scratchFile(name); }
 
 template <typename F>
 std::string messageOf(F&& f) {

@@ -10,16 +10,14 @@
 #include <string>
 
 #include "sail/state_history.h"
+#include "scratch_dir.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string tempPath(const std::string& name) {
-  const fs::path dir = fs::path(SAIL_BINARY_DIR) / "tests" / "render_tmp";
-  fs::create_directories(dir);
-  return (dir / name).string();
-}
+// One scratch folder per test (tests/support/scratch_dir.h): ctest runs them in parallel.
+std::string tempPath(const std::string& name) { return sail::test::scratchFile(name); }
 
 /// A record whose every entry is a distinct function of (row, index), so a swapped row or
 /// column shows up in the comparison.

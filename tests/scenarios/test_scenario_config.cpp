@@ -1,6 +1,9 @@
 // Scenario file validation: defaults, every rule's message, overrides, path resolution.
 #include "sail/scenario_config.h"
 
+#include "sail/errors.h"
+#include "sail/yaml_checks.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -97,6 +100,29 @@ TEST(ScenarioConfig, ModelMustBeExactlyOneOfFileOrSail) {
 TEST(ScenarioConfig, MalformedYamlIsAClearError) {
   expectError("model: {sail: [unclosed\n", {"test.yaml", "not valid YAML"});
   expectError("- just\n- a list\n", {"test.yaml", "top level must be a mapping"});
+}
+
+// Issue 10 item 11: duplicate keys are an error naming both lines (yaml-cpp keeps the first).
+TEST(ScenarioConfig, DuplicateKeysNameBothLines) {
+  expectError("name: a\nmodel: {sail: s.yaml}\nsimulation:\n  duration_s: 10\n  duration_s: 20\n",
+              {"test.yaml", "duplicate key 'simulation.duration_s' at line 5",
+               "first given at line 4"});
+  expectError("model: {sail: s.yaml}\nname: a\nname: b\n",
+              {"duplicate key 'name' at line 3 (first given at line 2)"});
+  expectError("model: {sail: s.yaml, sail: t.yaml}\n",
+              {"duplicate key 'model.sail' at line 1 (first given at line 1)"});
+  // Keys inside a list of mappings are compared per mapping, not across the list; an alias
+  // is not expanded; the same key under two parents is fine.
+  EXPECT_NO_THROW(sail::checkYamlDuplicateKeys("l: [{a: 1}, {a: 2}]\n", "x"));
+  EXPECT_NO_THROW(sail::checkYamlDuplicateKeys("a: &x {b: 1}\nc: *x\nd: {b: 2}\n", "x"));
+  try {
+    sail::checkYamlDuplicateKeys("l:\n  - {a: 1}\n  - {b: 1, b: 2}\n", "x.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const sail::InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("x.yaml: duplicate key 'l[1].b' at line 3"));
+  }
+  // Invalid YAML is left to the caller's parser.
+  EXPECT_NO_THROW(sail::checkYamlDuplicateKeys("a: [1, 2\n", "x"));
 }
 
 TEST(ScenarioConfig, OverridesApplyBeforeValidation) {

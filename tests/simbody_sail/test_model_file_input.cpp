@@ -9,6 +9,7 @@
 #include "sail/flexible_sail.h"
 #include "sail/modal_model.h"
 #include "sail/synthetic_model.h"
+#include "scratch_dir.h"
 
 namespace sail {
 namespace {
@@ -35,7 +36,7 @@ TEST(ModelFileInput, WrongShapedDatasetRejectedWithFileAndDatasetName) {
   };
   for (const Case c : {Case{"B_hat", 4, 12}, Case{"Q_hat", 5, 2}, Case{"S_b1_tip", 3, 6}}) {
     const std::string path =
-        std::string(SAIL_BINARY_DIR) + "/tests/plugin_wrong_" + c.dataset + ".h5";
+        sail::test::scratchFile(std::string("wrong_") + c.dataset + ".h5");
     writeModalModel(model, path);
     ASSERT_NO_THROW(readModalModel(path)) << "the unmodified file must load";
     replaceDataset(path, c.dataset, c.rows, c.cols);

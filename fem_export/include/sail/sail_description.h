@@ -88,8 +88,9 @@ std::string resolvedSailYaml(const SailDescription& sail);
 std::string describeDefaultsUsed(const SailDescription& sail);
 
 /// [bytes] peak memory of fem_export per finite-element node (assembly, factorisation and
-/// eigenvectors), measured with /usr/bin/time on divisions 30..120 (docs/reliability.md).
-constexpr double kFemBytesPerNode = 6.0e3;
+/// eigenvectors, 100 modes): the slope of the peak RSS over divisions 30, 60, 90 measured with
+/// /usr/bin/time (docs/reliability.md).
+constexpr double kFemBytesPerNode = 1.8e4;
 
 /// Approximate number of finite-element nodes of the mesh of \p sail.
 double estimateFemNodes(const SailDescription& sail);

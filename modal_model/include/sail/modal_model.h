@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "sail/errors.h"
+
 namespace sail {
 
 /// Schema version written to and required from model files.
@@ -143,14 +145,20 @@ class ModalModel {
 /// "<source>: dataset '<name>': <what>, got <value>, expected <range>".
 void validateModalModel(const ModalModelData& data, const std::string& source);
 
-/// Writes \p model to an HDF5 file (schema in docs/modal_model.md). Writes to a temporary
-/// name beside \p path and renames, so no reader ever sees a partial file.
+/// Writes \p model to an HDF5 file (schema in docs/modal_model.md). The file is built in
+/// memory, written to a temporary name beside \p path, flushed and renamed, so no reader ever
+/// sees a partial file. Throws sail::IoError (a std::runtime_error) naming \p path and the
+/// reason (e.g. "No space left on device"); then neither \p path nor a temporary is changed.
 void writeModalModel(const ModalModel& model, const std::string& path);
 
-/// Reads and validates a model file. Throws std::runtime_error for I/O problems (missing,
-/// empty, not HDF5) and std::invalid_argument for content problems, always naming the file
-/// and, for content, the dataset.
+/// Reads and validates a model file. Throws sail::IoError (a std::runtime_error) for I/O
+/// problems (missing, empty, not HDF5, corrupt) and sail::InputError (a std::invalid_argument)
+/// for content problems, always naming the file and, for content, the dataset.
 ModalModel readModalModel(const std::string& path);
+
+/// readModalModel on the bytes of a model file held in memory (HDF5's core driver); \p name
+/// stands for the file in messages. Same checks and exceptions.
+ModalModel readModalModelFromMemory(const std::string& bytes, const std::string& name);
 
 /// The lateral-force matrix R of Eq. 19 from the lateral part of B_Theta:
 /// R = (B_Theta_l B_Theta_l^T)^-1 B_Theta_l.

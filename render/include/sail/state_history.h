@@ -16,7 +16,10 @@
 /// | `alpha`   | T x 8  | [rad] vane angles (a1_v1, a2_v1, ..., a1_v4, a2_v4)                |
 ///
 /// Root attributes: `model_file` (string, path of the modal model .h5 as given to the run),
-/// `modes` (int, N), `controller` (string), `scenario` (string), `schema_version` (int).
+/// `model_checksum` (string, "fnv1a64:<hex>" of that file's bytes, empty if unknown; absent in
+/// older files), `modes` (int, N), `controller` (string), `scenario` (string),
+/// `schema_version` (int). Strings are fixed-length UTF-8 (older files: variable-length, read
+/// as well).
 ///
 /// \par Crash safety
 /// Datasets are chunked and extendible along rows. The writer buffers rows and writes them
@@ -40,6 +43,10 @@ struct StateHistoryInfo {
   int modes = 0;           ///< [-] number of modal coordinates N (>= 0)
   std::string controller;  ///< controller name, e.g. "attitude"
   std::string scenario;    ///< scenario name
+  /// fileChecksum() (sail/checksum.h) of the model file when the run started; empty: unknown.
+  /// The writer computes it from modelFile when left empty and the file is readable; readers
+  /// of the run (sail_render) refuse a model file whose checksum differs.
+  std::string modelChecksum;
 };
 
 /// One saved instant.

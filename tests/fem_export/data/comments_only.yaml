@@ -1,0 +1,2 @@
+# A sail description with nothing but comments.
+# side: 150
