@@ -1,6 +1,10 @@
 find_package(GTest 1.12 REQUIRED CONFIG)
 include(GoogleTest)
 
+# Everything the tests labelled "unit" need, and nothing else: CI builds only this target
+# under the sanitizers (.ci/run).
+add_custom_target(sail_unit_tests)
+
 # sail_add_test(NAME <name> SOURCES ... DEPS ...): one GoogleTest executable, registered with
 # ctest test by test. Test data written by tests goes to the build tree.
 function(sail_add_test)
@@ -11,6 +15,9 @@ function(sail_add_test)
   target_compile_definitions(${A_NAME} PRIVATE
     SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   set_target_properties(${A_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  if("unit" IN_LIST A_LABELS)
+    add_dependencies(sail_unit_tests ${A_NAME})
+  endif()
   gtest_discover_tests(${A_NAME} DISCOVERY_TIMEOUT 120
     WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests PROPERTIES LABELS "${A_LABELS}")
 endfunction()
@@ -23,3 +30,5 @@ add_subdirectory(controllers)
 add_subdirectory(render)
 add_subdirectory(scenarios)
 add_subdirectory(downstream)
+# The unit-labelled CLI tests run these programs (tests/fem_export/CMakeLists.txt).
+add_dependencies(sail_unit_tests fem_export)
