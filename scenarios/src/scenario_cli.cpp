@@ -100,9 +100,9 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
   std::cout << "  controller  status       sim [s]  wall [s]  sim/wall  final err [deg]  "
                "settle [s]  b1 rms [mm/s]  s1 rms [mm/s]\n";
   for (const auto& r : results) {
-    allOk = allOk && r.status == "completed";
+    allOk = allOk && r.status == RunStatus::Completed;
     std::cout << "  " << std::left << std::setw(10) << r.controller << "  " << std::setw(11)
-              << r.status << std::right << std::fixed << std::setprecision(0) << std::setw(8)
+              << toString(r.status) << std::right << std::fixed << std::setprecision(0) << std::setw(8)
               << r.simTime << std::setprecision(1) << std::setw(10) << r.wallTime
               << std::setprecision(0) << std::setw(10)
               << (r.wallTime > 0 ? r.simTime / r.wallTime : 0.0) << std::setprecision(3)

@@ -221,6 +221,37 @@ void applyOverride(YAML::Node root, const Override& ov, const std::string& sourc
 
 }  // namespace
 
+namespace {
+const std::vector<std::pair<IntegratorType, std::string>>& integratorTable() {
+  static const std::vector<std::pair<IntegratorType, std::string>> t{
+      {IntegratorType::RkMerson, "rk_merson"}, {IntegratorType::Rk3, "rk3"},
+      {IntegratorType::Rk4, "rk4"},            {IntegratorType::Cpodes, "cpodes"},
+      {IntegratorType::Verlet, "verlet"}};
+  return t;
+}
+}  // namespace
+
+const std::string& toString(IntegratorType type) {
+  for (const auto& [t, name] : integratorTable())
+    if (t == type) return name;
+  throw std::logic_error("IntegratorType without a name");
+}
+
+const std::vector<std::string>& integratorNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& e : integratorTable()) v.push_back(e.second);
+    return v;
+  }();
+  return names;
+}
+
+IntegratorType parseIntegratorType(const std::string& name) {
+  for (const auto& [t, n] : integratorTable())
+    if (n == name) return t;
+  throw std::invalid_argument("integrator '" + name + "' is not one of " + joined(integratorNames()));
+}
+
 int editDistance(const std::string& a, const std::string& b) {
   std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
   for (size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<int>(j);
@@ -318,8 +349,8 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
       r.vec3("attitude.initial_rate_deg_s", c.initialRate_B / kDeg, -1e3, 1e3, "deg/s") * kDeg;
 
   c.duration = r.number("simulation.duration_s", c.duration, 0, 1e8, true, "s");
-  c.integrator = r.choice("simulation.integrator", c.integrator,
-                          {"rk_merson", "rk3", "rk4", "cpodes", "verlet"});
+  c.integrator = parseIntegratorType(
+      r.choice("simulation.integrator", toString(c.integrator), integratorNames()));
   c.accuracy = r.number("simulation.accuracy", c.accuracy, 0, 0.1, true, "");
 
   c.outputInterval = r.number("output.interval_s", c.outputInterval, 0, 1e6, true, "s");

@@ -7,6 +7,7 @@
 #include "sail/modal_model.h"
 #include "sail/run_output.h"
 #include "sail/sail_view.h"
+#include "sail/simulation.h"
 #include "sail/state_history.h"
 
 #include <Simbody.h>
@@ -33,23 +34,27 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
-volatile std::sig_atomic_t gInterrupt = 0;
-extern "C" void onSignal(int) { gInterrupt = 1; }
+extern "C" void onSignal(int) { requestInterrupt(); }
 
-// Installs SIGINT/SIGTERM handlers for its lifetime.
+// Installs SIGINT/SIGTERM handlers for its lifetime and restores the previous ones.
 class SignalGuard {
 public:
   SignalGuard() {
-    oldInt_ = std::signal(SIGINT, onSignal);
-    oldTerm_ = std::signal(SIGTERM, onSignal);
+    struct sigaction sa {};
+    sa.sa_handler = onSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &oldInt_);
+    sigaction(SIGTERM, &sa, &oldTerm_);
   }
   ~SignalGuard() {
-    std::signal(SIGINT, oldInt_);
-    std::signal(SIGTERM, oldTerm_);
+    sigaction(SIGINT, &oldInt_, nullptr);
+    sigaction(SIGTERM, &oldTerm_, nullptr);
   }
+  SignalGuard(const SignalGuard&) = delete;
+  SignalGuard& operator=(const SignalGuard&) = delete;
+
 private:
-  void (*oldInt_)(int);
-  void (*oldTerm_)(int);
+  struct sigaction oldInt_ {}, oldTerm_ {};
 };
 
 std::uint64_t fnv1a(const std::string& bytes, std::uint64_t h = 1469598103934665603ull) {
@@ -78,15 +83,6 @@ std::string findTool(const std::string& name) {
     if (fs::exists(bin)) return bin.string();
   }
   return name;  // rely on PATH
-}
-
-SimTK::Integrator* makeIntegrator(const std::string& name, const SimTK::MultibodySystem& system) {
-  if (name == "rk_merson") return new SimTK::RungeKuttaMersonIntegrator(system);
-  if (name == "rk3") return new SimTK::RungeKutta3Integrator(system);
-  if (name == "rk4") return new SimTK::RungeKuttaFeldbergIntegrator(system);
-  if (name == "cpodes") return new SimTK::CPodesIntegrator(system);
-  if (name == "verlet") return new SimTK::VerletIntegrator(system);
-  throw std::invalid_argument("integrator '" + name + "' is not one of rk_merson, rk3, rk4, cpodes, verlet");
 }
 
 std::vector<std::string> csvHeader() {
@@ -142,7 +138,10 @@ public:
       : SimTK::PeriodicEventReporter(interval), sail_(sail), q_d_(q_d), csv_(csv),
         states_(states), samples_(samples) {}
 
-  void handleEvent(const SimTK::State& s) const override { record(s); }
+  void handleEvent(const SimTK::State& s) const override {
+    if (checkInterrupt(s.getTime())) throw RunInterrupted(s.getTime());
+    record(s);
+  }
 
   void record(const SimTK::State& s) const {
     sail_.getBody().getMatterSubsystem().getSystem().realize(s, SimTK::Stage::Velocity);
@@ -186,52 +185,11 @@ private:
   std::vector<Sample>* samples_;  // owned by the run, outlives the System
 };
 
-// Vane motion statistics over every controller update.
-struct VaneRateStats {
-  double peakAngleRate = 0;  ///< [rad/s] max |alpha_k - alpha_{k-1}| / dt (parameter rate)
-  double peakPlaneRate = 0;  ///< [rad/s] max rotation rate of a vane's plane
-  double sumPlaneRate = 0;   ///< [rad/s] sum over updates of the largest vane's plane rate
-  long updates = 0;
-};
-
-// The controller, plus vane-rate statistics. The angle box has a seam: (+-pi/2, a2) and
-// (-+pi/2, -a2) are the same vane plane (normal reversed), so an allocation that crosses it
-// jumps by ~180 degrees in alpha1 while the double-sided vane hardly moves. The physical rate
-// is therefore measured as the rotation of the vane's plane, acos(|n_k . n_k-1|)/dt; the raw
-// parameter rate is kept as well.
-class RecordingController : public CollocatedController {
-public:
-  RecordingController(const FlexibleSail& sail, const ControllerOptions& options,
-                      VaneRateStats* stats)
-      : CollocatedController(sail, options), stats_(stats), dt_(1.0 / options.rate) {}
-  void handleEvent(SimTK::State& state, SimTK::Real accuracy, bool& terminate) const override {
-    CollocatedController::handleEvent(state, accuracy, terminate);
-    const ControllerUpdate& u = getLastUpdate();
-    if (stats_->updates > 0) {
-      stats_->peakAngleRate = std::max(stats_->peakAngleRate, u.maxVaneRate);
-      double worst = 0;
-      for (int v = 0; v < 4; ++v) {
-        const Eigen::Vector3d n = calcVaneNormal_K(u.alpha[2 * v], u.alpha[2 * v + 1]);
-        const Eigen::Vector3d n0 = calcVaneNormal_K(prev_[2 * v], prev_[2 * v + 1]);
-        worst = std::max(worst, std::acos(std::min(1.0, std::abs(n.dot(n0)))) / dt_);
-      }
-      stats_->peakPlaneRate = std::max(stats_->peakPlaneRate, worst);
-      stats_->sumPlaneRate += worst;
-    }
-    prev_ = u.alpha;
-    ++stats_->updates;
-  }
-private:
-  VaneRateStats* stats_;  // owned by the run
-  double dt_;             // [s] update period
-  mutable VaneAngles prev_ = VaneAngles::Zero();
-};
-
 void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::string& modelFile) {
   nlohmann::json j;
   j["scenario"] = c.name;
   j["controller"] = r.controller;
-  j["status"] = r.status;
+  j["status"] = toString(r.status);
   if (!r.reason.empty()) j["reason"] = r.reason;
   j["model_file"] = modelFile;
   j["modes"] = r.modes;
@@ -255,7 +213,7 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
     j["energy_drift_rel"] = nullptr;
   j["gains"] = {{"k_N_m", c.k}, {"k_prime_N_m_s_rad", c.kPrime}, {"k_v_N_s_m", r.kV}};
   j["control_rate_hz"] = c.controlRateHz;
-  j["integrator"] = c.integrator;
+  j["integrator"] = toString(c.integrator);
   j["accuracy"] = c.accuracy;
   j["target_euler_deg"] = {c.targetEuler[0] * kRadToDeg, c.targetEuler[1] * kRadToDeg,
                            c.targetEuler[2] * kRadToDeg};
@@ -279,6 +237,128 @@ void fillMetrics(RunSummary& r, const std::vector<Recorder::Sample>& samples) {
     r.energyDriftRel = (samples.back().energy - samples.front().energy) / samples.front().energy;
 }
 
+// Frames rendered during the run, with a caption; stops at an interrupt request.
+class CaptionedFrames : public FrameReporter {
+public:
+  using FrameReporter::FrameReporter;
+  void handleEvent(const SimTK::State& s) const override {
+    if (checkInterrupt(s.getTime())) throw RunInterrupted(s.getTime());
+    FrameReporter::handleEvent(s);
+  }
+};
+
+void addFrameReporter(Simulation& sim, const std::string& outDir) {
+  const ScenarioConfig& c = sim.getConfig();
+  const FlexibleSail& sail = sim.getSail();
+  Camera cam = Camera::makeSailView(calcSailSide(sail.getModel()),
+                                    c.camera == "body" ? Camera::Mode::FollowBody
+                                                       : Camera::Mode::TrackBody,
+                                    sim.getBody().getMobilizedBodyIndex());
+  cam.setImageSize(c.frameWidth, c.frameHeight);
+  auto* frames = new CaptionedFrames(sim.getSystem(), c.frameInterval, outDir + "/frames", cam);
+  const std::string name = c.name, controller = sim.getControllerName();
+  frames->setOverlayFunction([&sail, controller, name](const SimTK::State& st) {
+    Overlay ov;
+    const SailOutputs o = sail.calcOutputs(st);
+    std::ostringstream l1, l2;
+    l1 << std::fixed << std::setprecision(0) << "t = " << st.getTime() << " s   " << name
+       << " / " << controller;
+    l2 << std::fixed << std::setprecision(1) << "Euler x1-x2-x3 = (" << o.euler123[0] * kRadToDeg
+       << ", " << o.euler123[1] * kRadToDeg << ", " << o.euler123[2] * kRadToDeg << ") deg";
+    ov.caption = {l1.str(), l2.str()};
+    return ov;
+  });
+  sim.addEventReporter(frames);
+}
+
+// The files of one run while it is written.
+struct RunFiles {
+  std::unique_ptr<CsvSeries> csv;
+  std::unique_ptr<StateHistoryWriter> states;
+  std::vector<Recorder::Sample> samples;
+};
+
+void addRecorder(Simulation& sim, const std::string& modelFile, const std::string& outDir,
+                 RunFiles& files) {
+  const ScenarioConfig& c = sim.getConfig();
+  const std::string& controller = sim.getControllerName();
+  files.csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader(),
+                                          csvComments(c, controller, modelFile, c.modes));
+  if (c.writeStates) {
+    StateHistoryInfo info;
+    info.modelFile = fs::absolute(modelFile).string();
+    info.modes = c.modes;
+    info.controller = controller;
+    info.scenario = c.name;
+    files.states = std::make_unique<StateHistoryWriter>(outDir + "/states.h5", info);
+  }
+  sim.addEventReporter(new Recorder(c.outputInterval, sim.getSail(), sim.getTargetQuaternion(),
+                                    files.csv.get(), files.states.get(), &files.samples));
+}
+
+// Advances to the scenario's duration in chunks (progress bar, interrupt checks between
+// chunks; the Simulation also notices an interrupt inside the integrator loop).
+void integrate(Simulation& sim, RunSummary& r) {
+  const ScenarioConfig& c = sim.getConfig();
+  ProgressBar bar("  " + sim.getControllerName(), c.duration);
+  const double chunk = std::max(c.outputInterval, std::min(50.0, c.duration / 200.0));
+  double t = 0;
+  while (t < c.duration - 1e-9) {
+    const double next = std::min(c.duration, t + chunk);
+    if (sim.advanceTo(next) == RunStatus::Interrupted) {
+      r.status = RunStatus::Interrupted;
+      r.reason = "signal received at t = " + std::to_string(sim.time()) + " s";
+      break;
+    }
+    t = sim.time();
+    bar.update(t);
+  }
+  r.simTime = sim.time();
+  if (r.status == RunStatus::Running) r.status = RunStatus::Completed;
+  bar.finish(r.simTime, toString(r.status));
+}
+
+void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::string& modelFile,
+              const std::string& outDir, RunSummary& r, RunFiles& files) {
+  Simulation sim(c, fileModel, r.controller, modelFile);
+  r.modes = c.modes;
+  r.kV = sim.getEffectiveKv();
+  if (c.frames) addFrameReporter(sim, outDir);
+  addRecorder(sim, modelFile, outDir, files);
+  sim.initialize();
+  integrate(sim, r);
+  r.energyDriftMeaningful = sim.isUnforced();
+  const VaneRateStats& vs = sim.getVaneRateStats();
+  r.peakVaneRateDegS = vs.peakPlaneRate * kRadToDeg;
+  r.peakVaneAngleRateDegS = vs.peakAngleRate * kRadToDeg;
+  if (vs.updates > 1) r.meanVaneRateDegS = vs.sumPlaneRate / (vs.updates - 1) * kRadToDeg;
+}
+
+// Publishes what exists, whatever happened: metrics, the CSV, states.h5, summary.json, plots.
+void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary& r,
+                RunFiles& files) {
+  try {
+    fillMetrics(r, files.samples);
+    // An interrupted run stops between two rows; its files end at the last row.
+    if (!files.samples.empty())
+      r.simTime = r.status == RunStatus::Interrupted ? files.samples.back().t
+                                                     : std::max(r.simTime, files.samples.back().t);
+    if (files.csv) files.csv->publish();
+    if (files.states) files.states->close();
+  } catch (const std::exception& e) {
+    if (r.status == RunStatus::Completed) r.status = RunStatus::Failed;
+    r.reason += std::string(r.reason.empty() ? "" : "; ") + "output: " + e.what();
+  }
+  writeSummary(r, c, modelFile);
+  if (c.plots && files.csv && files.csv->rows() > 1) {
+    const std::string& outDir = r.outDir;
+    fs::create_directories(outDir + "/plots");
+    plotRunFigure(outDir + "/timeseries.csv", outDir + "/plots/figure_" + r.controller + ".png",
+                  "Scenario " + c.name + ": controller " + r.controller + " (" +
+                      std::to_string(c.modes) + " modes)");
+  }
+}
+
 RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
                   const std::string& modelFile, const std::string& controller,
                   const std::string& outDir) {
@@ -287,153 +367,24 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
   r.outDir = outDir;
   fs::create_directories(outDir);
   const auto wallStart = std::chrono::steady_clock::now();
-
-  std::unique_ptr<CsvSeries> csv;
-  std::unique_ptr<StateHistoryWriter> states;
-  std::vector<Recorder::Sample> samples;
-  VaneRateStats vaneStats;
+  RunFiles files;
   try {
-    if (c.modes > fileModel.numModes())
-      throw std::invalid_argument(c.sourceFile + ": key 'model.modes': value " +
-                                  std::to_string(c.modes) + " exceeds the " +
-                                  std::to_string(fileModel.numModes()) + " modes in " + modelFile);
-    r.modes = c.modes;
-
-    SimTK::MultibodySystem system;
-    SimTK::SimbodyMatterSubsystem matter(system);
-    SimTK::GeneralForceSubsystem forces(system);
-    SimTK::MobilizedBody::Free body = FlexibleSail::makeSailBody(matter.Ground(), fileModel);
-    FlexibleSailOptions opt;
-    opt.numModes = c.modes;
-    opt.sun.pressure = c.pressure;
-    opt.sun.s_I = c.sunDirection_I;
-    opt.membraneSrp = c.membraneSrp;
-    opt.vaneForces = controller != "none" || c.pressure > 0;
-    opt.paperLinear = c.paperLinear;
-    opt.decorationScale = c.deflectionScale;
-    FlexibleSail sail(forces, body, fileModel, opt);
-
-    const Eigen::Vector4d q_d = calcQuaternionFromEuler123(c.targetEuler);
-    Gains gains;
-    gains.k = c.k;
-    gains.kPrime = c.kPrime;
-    gains.kV = c.kV;
-    r.kV = gains.effectiveKv(fileModel->boom_length);
-    if (controller != "none") {
-      ControllerOptions co;
-      co.type = parseControllerType(controller);
-      co.gains = gains;
-      co.rate = c.controlRateHz;
-      co.q_IB_desired = q_d;
-      co.allocation.w1 = c.w1;
-      co.allocation.w2 = c.w2;
-      co.allocation.slewRateLimit = c.slewRateLimit;
-      co.allocation.lagTimeConstant = c.lagTimeConstant;
-      co.exactTrajectoryVelocity = !c.estimator;
-      co.estimator.cutoffFrequency = c.estimatorCutoffHz;
-      system.addEventHandler(new RecordingController(sail, co, &vaneStats));
-    }
-    if (c.frames) {
-      Camera cam = Camera::makeSailView(calcSailSide(fileModel),
-                                        c.camera == "body" ? Camera::Mode::FollowBody
-                                                           : Camera::Mode::TrackBody,
-                                        body.getMobilizedBodyIndex());
-      cam.setImageSize(c.frameWidth, c.frameHeight);
-      auto* frames = new FrameReporter(system, c.frameInterval, outDir + "/frames", cam);
-      const std::string name = c.name;
-      frames->setOverlayFunction([&sail, controller, name](const SimTK::State& st) {
-        Overlay ov;
-        const SailOutputs o = sail.calcOutputs(st);
-        std::ostringstream l1, l2;
-        l1 << std::fixed << std::setprecision(0) << "t = " << st.getTime() << " s   " << name
-           << " / " << controller;
-        l2 << std::fixed << std::setprecision(1) << "Euler x1-x2-x3 = (" << o.euler123[0] * kRadToDeg
-           << ", " << o.euler123[1] * kRadToDeg << ", " << o.euler123[2] * kRadToDeg << ") deg";
-        ov.caption = {l1.str(), l2.str()};
-        return ov;
-      });
-      system.addEventReporter(frames);
-    }
-
-    csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader(),
-                                      csvComments(c, controller, modelFile, c.modes));
-    if (c.writeStates) {
-      StateHistoryInfo info;
-      info.modelFile = fs::absolute(modelFile).string();
-      info.modes = c.modes;
-      info.controller = controller;
-      info.scenario = c.name;
-      states = std::make_unique<StateHistoryWriter>(outDir + "/states.h5", info);
-    }
-    auto* rec = new Recorder(c.outputInterval, sail, q_d, csv.get(), states.get(), &samples);
-    system.addEventReporter(rec);
-
-    SimTK::State s = system.realizeTopology();
-    const SimTK::Rotation R_IB(SimTK::BodyRotationSequence, c.initialEuler[0], SimTK::XAxis,
-                               c.initialEuler[1], SimTK::YAxis, c.initialEuler[2], SimTK::ZAxis);
-    body.setQToFitRotation(s, R_IB);
-    body.setUToFitAngularVelocity(
-        s, R_IB * SimTK::Vec3(c.initialRate_B[0], c.initialRate_B[1], c.initialRate_B[2]));
-    if (c.initialModalRate != 0.0 && c.modes > 0)
-      sail.setEtaDot(s, Eigen::VectorXd::Constant(c.modes, c.initialModalRate));
-    std::unique_ptr<SimTK::Integrator> integ(makeIntegrator(c.integrator, system));
-    integ->setAccuracy(c.accuracy);
-    SimTK::TimeStepper ts(system, *integ);
-    ts.initialize(s);  // the reporters and the controller also fire at t = 0
-
-    ProgressBar bar("  " + controller, c.duration);
-    const double chunk = std::max(c.outputInterval, std::min(50.0, c.duration / 200.0));
-    double t = 0;
-    while (t < c.duration - 1e-9) {
-      if (interruptRequested()) {
-        r.status = "interrupted";
-        r.reason = "signal received at t = " + std::to_string(t) + " s";
-        break;
-      }
-      const double next = std::min(c.duration, t + chunk);
-      ts.stepTo(next);
-      t = integ->getTime();
-      bar.update(t);
-    }
-    r.simTime = integ->getTime();
-    if (r.status == "running") r.status = "completed";
-    bar.finish(r.simTime, r.status);
-    r.energyDriftMeaningful = controller == "none" && c.pressure == 0.0;
+    simulate(c, fileModel, modelFile, outDir, r, files);
+  } catch (const RunInterrupted& e) {
+    r.status = RunStatus::Interrupted;
+    r.reason = std::string("signal received: ") + e.what();
   } catch (const std::exception& e) {
-    r.status = "failed";
+    r.status = RunStatus::Failed;
     r.reason = e.what();
     std::cerr << "  " << controller << ": FAILED: " << e.what() << '\n';
   }
-  // Publish what exists, whatever happened.
-  try {
-    fillMetrics(r, samples);
-    r.peakVaneRateDegS = vaneStats.peakPlaneRate * kRadToDeg;
-    r.peakVaneAngleRateDegS = vaneStats.peakAngleRate * kRadToDeg;
-    if (vaneStats.updates > 1)
-      r.meanVaneRateDegS = vaneStats.sumPlaneRate / (vaneStats.updates - 1) * kRadToDeg;
-    if (!samples.empty()) r.simTime = std::max(r.simTime, samples.back().t);
-    if (csv) csv->publish();
-    if (states) states->close();
-  } catch (const std::exception& e) {
-    if (r.status == "completed") r.status = "failed";
-    r.reason += std::string(r.reason.empty() ? "" : "; ") + "output: " + e.what();
-  }
   r.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
-  writeSummary(r, c, modelFile);
-  if (c.plots && csv && csv->rows() > 1) {
-    fs::create_directories(outDir + "/plots");
-    plotRunFigure(outDir + "/timeseries.csv", outDir + "/plots/figure_" + controller + ".png",
-                  "Scenario " + c.name + ": controller " + controller + " (" +
-                      std::to_string(c.modes) + " modes)");
-  }
+  publishRun(c, modelFile, r, files);
   return r;
 }
 
 }  // namespace
 
-bool interruptRequested() { return gInterrupt != 0; }
-void requestInterrupt() { gInterrupt = 1; }
-void clearInterrupt() { gInterrupt = 0; }
 
 std::string prepareModelFile(const ScenarioConfig& c) {
   if (!c.modelFile.empty()) return c.modelFile;

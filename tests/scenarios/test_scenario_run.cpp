@@ -92,7 +92,7 @@ TEST(ScenarioRun, OutputsAreCompleteAndParseable) {
   ASSERT_EQ(results.size(), 2u);
   for (const auto& r : results) {
     SCOPED_TRACE(r.controller);
-    EXPECT_EQ(r.status, "completed") << r.reason;
+    EXPECT_EQ(r.status, sail::RunStatus::Completed) << r.reason;
     const fs::path dir = out / r.controller;
     const Csv csv = readCsv((dir / "timeseries.csv").string());
     ASSERT_EQ(csv.rows.size(), 41u);  // t = 0, 0.5, ..., 20
@@ -141,7 +141,7 @@ TEST(ScenarioRun, FirstControlIntervalMatchesHandCalculation) {
                    "output: {interval_s: 0.05, plots: false, states: false}\n"),
       "first.yaml", ".");
   const auto results = sail::runScenario(c, out.string());
-  ASSERT_EQ(results.at(0).status, "completed") << results.at(0).reason;
+  ASSERT_EQ(results.at(0).status, sail::RunStatus::Completed) << results.at(0).reason;
   const Csv csv = readCsv((out / "attitude" / "timeseries.csv").string());
   ASSERT_EQ(csv.rows.size(), 2u);
   const auto& r1 = csv.rows[1];

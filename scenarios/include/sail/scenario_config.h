@@ -12,6 +12,15 @@
 
 namespace sail {
 
+/// The integrators a scenario may name (simulation.integrator); one name table.
+enum class IntegratorType { RkMerson, Rk3, Rk4, Cpodes, Verlet };
+/// "rk_merson", "rk3", "rk4", "cpodes", "verlet".
+const std::string& toString(IntegratorType type);
+/// Every name, in table order (for messages and docs).
+const std::vector<std::string>& integratorNames();
+/// The inverse of toString; throws std::invalid_argument naming the valid names.
+IntegratorType parseIntegratorType(const std::string& name);
+
 /// A validated scenario. Angles are stored in radians (the file holds degrees).
 struct ScenarioConfig {
   std::string name = "scenario";       ///< output sub-folder name
@@ -53,7 +62,7 @@ struct ScenarioConfig {
 
   // --- integration ---------------------------------------------------------------------
   double duration = 6000.0;            ///< [s]
-  std::string integrator = "rk_merson";  ///< rk_merson | rk3 | rk4 | cpodes | verlet
+  IntegratorType integrator = IntegratorType::RkMerson;  ///< simulation.integrator
   double accuracy = 1e-6;              ///< [-] integrator relative accuracy
 
   // --- output --------------------------------------------------------------------------

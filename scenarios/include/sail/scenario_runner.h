@@ -4,6 +4,7 @@
 /// sail, one run per controller, outputs in <out>/<controller>/ (DESIGN.md section 8):
 /// timeseries.csv, summary.json, states.h5, plots/, frames/.
 
+#include "sail/run_status.h"
 #include "sail/scenario_config.h"
 
 #include <string>
@@ -14,7 +15,7 @@ namespace sail {
 /// Outcome of one controller's run (also written to its summary.json).
 struct RunSummary {
   std::string controller;          ///< attitude | av1 | av2 | none
-  std::string status = "running";  ///< completed | interrupted | failed
+  RunStatus status = RunStatus::Running;  ///< completed | interrupted | failed at the end
   std::string reason;              ///< why, when not completed
   std::string outDir;              ///< <out>/<controller>
   int modes = 0;
@@ -42,10 +43,6 @@ std::string prepareModelFile(const ScenarioConfig& config);
 /// the remaining runs too. Never throws for a failing run: its summary says "failed".
 std::vector<RunSummary> runScenario(const ScenarioConfig& config, const std::string& outDir);
 
-/// True once SIGINT or SIGTERM was received by a running scenario (handlers are installed by
-/// runScenario for its duration). requestInterrupt() sets it (tests use it).
-bool interruptRequested();
-void requestInterrupt();
-void clearInterrupt();
+/// Interrupts: see run_status.h (interruptRequested, requestInterrupt, requestInterruptAt).
 
 }  // namespace sail

@@ -1,0 +1,293 @@
+#include "sail/simulation.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace sail {
+namespace {
+
+// The controller, plus vane-rate statistics. The angle box has a seam: (+-pi/2, a2) and
+// (-+pi/2, -a2) are the same vane plane (normal reversed), so an allocation that crosses it
+// jumps by ~180 degrees in alpha1 while the double-sided vane hardly moves. The physical rate
+// is therefore measured as the rotation of the vane's plane, acos(|n_k . n_k-1|)/dt; the raw
+// parameter rate is kept as well.
+class RecordingController : public CollocatedController {
+public:
+  RecordingController(const FlexibleSail& sail, const ControllerOptions& options,
+                      VaneRateStats* stats)
+      : CollocatedController(sail, options), stats_(stats), dt_(1.0 / options.rate) {}
+  void handleEvent(SimTK::State& state, SimTK::Real accuracy, bool& terminate) const override {
+    CollocatedController::handleEvent(state, accuracy, terminate);
+    const ControllerUpdate& u = getLastUpdate();
+    if (stats_->updates > 0) {
+      stats_->peakAngleRate = std::max(stats_->peakAngleRate, u.maxVaneRate);
+      double worst = 0;
+      for (int v = 0; v < 4; ++v) {
+        const Eigen::Vector3d n = calcVaneNormal_K(u.alpha[2 * v], u.alpha[2 * v + 1]);
+        const Eigen::Vector3d n0 = calcVaneNormal_K(prev_[2 * v], prev_[2 * v + 1]);
+        worst = std::max(worst, std::acos(std::min(1.0, std::abs(n.dot(n0)))) / dt_);
+      }
+      stats_->peakPlaneRate = std::max(stats_->peakPlaneRate, worst);
+      stats_->sumPlaneRate += worst;
+    }
+    prev_ = u.alpha;
+    ++stats_->updates;
+  }
+
+private:
+  VaneRateStats* stats_;  // owned by the Simulation
+  double dt_;             // [s] update period
+  mutable VaneAngles prev_ = VaneAngles::Zero();
+};
+
+// Names the first non-finite state variable of \p s (q, u of the free body, eta, eta_dot).
+std::string describeNonFinite(const SimTK::State& s, const FlexibleSail& sail) {
+  static const char* qNames[7] = {"attitude quaternion q0", "attitude quaternion q1",
+                                  "attitude quaternion q2", "attitude quaternion q3",
+                                  "position x1", "position x2", "position x3"};
+  static const char* uNames[6] = {"angular velocity w1", "angular velocity w2",
+                                  "angular velocity w3", "velocity v1", "velocity v2",
+                                  "velocity v3"};
+  const SimTK::Vector& q = s.getQ();
+  const SimTK::Vector& u = s.getU();
+  for (int i = 0; i < q.size(); ++i)
+    if (!std::isfinite(q[i])) return i < 7 ? qNames[i] : "generalized coordinate " + std::to_string(i);
+  for (int i = 0; i < u.size(); ++i)
+    if (!std::isfinite(u[i])) return i < 6 ? uNames[i] : "generalized speed " + std::to_string(i);
+  const Eigen::VectorXd eta = sail.getEta(s), etaDot = sail.getEtaDot(s);
+  for (int k = 0; k < eta.size(); ++k)
+    if (!std::isfinite(eta[k])) return "modal coordinate eta_" + std::to_string(k + 1);
+  for (int k = 0; k < etaDot.size(); ++k)
+    if (!std::isfinite(etaDot[k])) return "modal rate eta_dot_" + std::to_string(k + 1);
+  return "an auxiliary state variable";
+}
+
+// A force element that applies no force: evaluated at every derivative evaluation of the
+// integrator, it is the place where an interrupt request and non-finite state are noticed
+// whatever the integrator is doing (however small its steps).
+class RunWatch : public SimTK::Force::Custom::Implementation {
+public:
+  explicit RunWatch(const FlexibleSail& sail) : sail_(sail) {}
+  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>&,
+                 SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const override {
+    const double t = s.getTime();
+    if (checkInterrupt(t)) throw RunInterrupted(t);
+    const SimTK::Vector& y = s.getY();
+    for (int i = 0; i < y.size(); ++i) {
+      if (std::isfinite(y[i])) continue;
+      std::ostringstream m;
+      m << "the state became non-finite at t = " << t << " s: " << describeNonFinite(s, sail_)
+        << " is " << y[i] << " (the model or the step is unstable; see docs/reliability.md)";
+      throw NumericalFailure(m.str());
+    }
+  }
+  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
+
+private:
+  const FlexibleSail& sail_;
+};
+
+FlexibleSailOptions sailOptions(const ScenarioConfig& c, const std::string& controller) {
+  FlexibleSailOptions opt;
+  opt.numModes = c.modes;
+  opt.sun.pressure = c.pressure;
+  opt.sun.s_I = c.sunDirection_I;
+  opt.membraneSrp = c.membraneSrp;
+  opt.vaneForces = controller != "none" || c.pressure > 0;
+  opt.paperLinear = c.paperLinear;
+  opt.decorationScale = c.deflectionScale;
+  return opt;
+}
+
+ControllerOptions controllerOptions(const ScenarioConfig& c, const std::string& controller,
+                                    const Gains& gains, const Eigen::Vector4d& q_d) {
+  ControllerOptions co;
+  co.type = parseControllerType(controller);
+  co.gains = gains;
+  co.rate = c.controlRateHz;
+  co.q_IB_desired = q_d;
+  co.allocation.w1 = c.w1;
+  co.allocation.w2 = c.w2;
+  co.allocation.slewRateLimit = c.slewRateLimit;
+  co.allocation.lagTimeConstant = c.lagTimeConstant;
+  co.exactTrajectoryVelocity = !c.estimator;
+  co.estimator.cutoffFrequency = c.estimatorCutoffHz;
+  return co;
+}
+
+const ModalModel& checkedModel(const ScenarioConfig& c, const ModalModel& model,
+                               const std::string& modelName) {
+  if (c.modes > model.numModes())
+    throw std::invalid_argument(c.sourceFile + ": key 'model.modes': value " +
+                                std::to_string(c.modes) + " exceeds the " +
+                                std::to_string(model.numModes()) + " modes in " + modelName);
+  return model;
+}
+
+}  // namespace
+
+SimTK::Integrator* makeIntegrator(IntegratorType type, const SimTK::MultibodySystem& system) {
+  switch (type) {
+    case IntegratorType::RkMerson: return new SimTK::RungeKuttaMersonIntegrator(system);
+    case IntegratorType::Rk3: return new SimTK::RungeKutta3Integrator(system);
+    case IntegratorType::Rk4: return new SimTK::RungeKuttaFeldbergIntegrator(system);
+    case IntegratorType::Cpodes: return new SimTK::CPodesIntegrator(system);
+    case IntegratorType::Verlet: return new SimTK::VerletIntegrator(system);
+  }
+  throw std::logic_error("makeIntegrator: unknown IntegratorType");
+}
+
+class Simulation::Impl {
+public:
+  Impl(const ScenarioConfig& c, const ModalModel& model, const std::string& controller,
+       const std::string& modelName)
+      : config(c), controllerName(controller), matter(system), forces(system),
+        body(FlexibleSail::makeSailBody(matter.Ground(), checkedModel(c, model, modelName))),
+        sail(forces, body, model, sailOptions(c, controller)),
+        q_d(calcQuaternionFromEuler123(c.targetEuler)) {
+    if (controller != "none" && controller != "attitude" && controller != "av1" &&
+        controller != "av2")
+      throw std::invalid_argument("controller '" + controller +
+                                  "' is not one of attitude, av1, av2, none");
+    gains.k = c.k;
+    gains.kPrime = c.kPrime;
+    gains.kV = c.kV;
+    kV = gains.effectiveKv(model->boom_length);
+    SimTK::Force::Custom(forces, new RunWatch(sail));
+    if (controller != "none") {
+      auto* handler =
+          new RecordingController(sail, controllerOptions(c, controller, gains, q_d), &stats);
+      ctrl = handler;
+      system.addEventHandler(handler);
+    }
+  }
+
+  void initialize() {
+    SimTK::State s = system.realizeTopology();
+    const ScenarioConfig& c = config;
+    const SimTK::Rotation R_IB(SimTK::BodyRotationSequence, c.initialEuler[0], SimTK::XAxis,
+                               c.initialEuler[1], SimTK::YAxis, c.initialEuler[2], SimTK::ZAxis);
+    body.setQToFitRotation(s, R_IB);
+    body.setUToFitAngularVelocity(
+        s, R_IB * SimTK::Vec3(c.initialRate_B[0], c.initialRate_B[1], c.initialRate_B[2]));
+    if (c.initialModalRate != 0.0 && c.modes > 0)
+      sail.setEtaDot(s, Eigen::VectorXd::Constant(c.modes, c.initialModalRate));
+    if (modifier) modifier(s);
+    integ.reset(makeIntegrator(c.integrator, system));
+    integ->setAccuracy(c.accuracy);
+    stepper = std::make_unique<SimTK::TimeStepper>(system, *integ);
+    stepper->initialize(s);  // the reporters and the controller also fire at t = 0
+  }
+
+  ScenarioConfig config;
+  std::string controllerName;
+  SimTK::MultibodySystem system;
+  SimTK::SimbodyMatterSubsystem matter;
+  SimTK::GeneralForceSubsystem forces;
+  SimTK::MobilizedBody::Free body;
+  FlexibleSail sail;
+  Eigen::Vector4d q_d;
+  Gains gains;
+  double kV = 0;
+  VaneRateStats stats;
+  const RecordingController* ctrl = nullptr;  // owned by system
+  std::function<void(SimTK::State&)> modifier;
+  std::unique_ptr<SimTK::Integrator> integ;
+  std::unique_ptr<SimTK::TimeStepper> stepper;
+};
+
+Simulation::Simulation(const ScenarioConfig& config, const ModalModel& model,
+                       const std::string& controller, const std::string& modelName)
+    : impl_(std::make_unique<Impl>(config, model, controller, modelName)) {}
+
+Simulation::~Simulation() = default;
+
+void Simulation::addEventReporter(SimTK::ScheduledEventReporter* reporter) {
+  if (isInitialized()) throw std::logic_error("Simulation::addEventReporter after initialize()");
+  impl_->system.addEventReporter(reporter);
+}
+
+void Simulation::addEventReporter(SimTK::TriggeredEventReporter* reporter) {
+  if (isInitialized()) throw std::logic_error("Simulation::addEventReporter after initialize()");
+  impl_->system.addEventReporter(reporter);
+}
+
+void Simulation::addEventHandler(SimTK::ScheduledEventHandler* handler) {
+  if (isInitialized()) throw std::logic_error("Simulation::addEventHandler after initialize()");
+  impl_->system.addEventHandler(handler);
+}
+
+void Simulation::addEventHandler(SimTK::TriggeredEventHandler* handler) {
+  if (isInitialized()) throw std::logic_error("Simulation::addEventHandler after initialize()");
+  impl_->system.addEventHandler(handler);
+}
+
+void Simulation::setInitialStateModifier(std::function<void(SimTK::State&)> f) {
+  impl_->modifier = std::move(f);
+}
+
+void Simulation::initialize() {
+  if (isInitialized()) throw std::logic_error("Simulation::initialize called twice");
+  impl_->initialize();
+}
+
+bool Simulation::isInitialized() const { return impl_->stepper != nullptr; }
+
+RunStatus Simulation::advanceTo(double t) {
+  if (!isInitialized()) throw std::logic_error("Simulation::advanceTo before initialize()");
+  if (checkInterrupt(time())) return RunStatus::Interrupted;
+  try {
+    impl_->stepper->stepTo(t);
+  } catch (const RunInterrupted&) {
+    return RunStatus::Interrupted;
+  } catch (const std::exception&) {
+    // Simbody may wrap an exception thrown inside the integrator; an interrupt wins.
+    if (interruptRequested()) return RunStatus::Interrupted;
+    throw;
+  }
+  return checkInterrupt(time()) && time() < t ? RunStatus::Interrupted : RunStatus::Completed;
+}
+
+double Simulation::time() const {
+  if (!isInitialized()) return 0.0;
+  return impl_->integ->getTime();
+}
+
+const SimTK::State& Simulation::getState() const {
+  if (!isInitialized()) throw std::logic_error("Simulation::getState before initialize()");
+  return impl_->integ->getState();
+}
+
+void Simulation::modifyState(const std::function<void(SimTK::State&)>& f) {
+  if (!isInitialized()) throw std::logic_error("Simulation::modifyState before initialize()");
+  SimTK::State& s = impl_->integ->updAdvancedState();
+  const double t = s.getTime();
+  f(s);
+  if (s.getTime() != t) throw std::logic_error("Simulation::modifyState must not change the time");
+  impl_->integ->reinitialize(SimTK::Stage::Instance, false);
+}
+
+const ScenarioConfig& Simulation::getConfig() const { return impl_->config; }
+const std::string& Simulation::getControllerName() const { return impl_->controllerName; }
+const SimTK::MultibodySystem& Simulation::getSystem() const { return impl_->system; }
+SimTK::MultibodySystem& Simulation::updSystem() { return impl_->system; }
+const FlexibleSail& Simulation::getSail() const { return impl_->sail; }
+const SimTK::MobilizedBody::Free& Simulation::getBody() const { return impl_->body; }
+const CollocatedController* Simulation::getController() const { return impl_->ctrl; }
+const VaneRateStats& Simulation::getVaneRateStats() const { return impl_->stats; }
+const SimTK::Integrator& Simulation::getIntegrator() const {
+  if (!isInitialized()) throw std::logic_error("Simulation::getIntegrator before initialize()");
+  return *impl_->integ;
+}
+SimTK::Integrator& Simulation::updIntegrator() {
+  if (!isInitialized()) throw std::logic_error("Simulation::updIntegrator before initialize()");
+  return *impl_->integ;
+}
+const Eigen::Vector4d& Simulation::getTargetQuaternion() const { return impl_->q_d; }
+double Simulation::getEffectiveKv() const { return impl_->kV; }
+bool Simulation::isUnforced() const {
+  return impl_->controllerName == "none" && impl_->config.pressure == 0.0;
+}
+
+}  // namespace sail
