@@ -195,6 +195,7 @@ public:
   std::function<void(SimTK::State&)> modifier;
   std::unique_ptr<SimTK::Integrator> integ;
   std::unique_ptr<SimTK::TimeStepper> stepper;
+  bool needsRestart = false;  // the last advanceTo was interrupted inside a step
 };
 
 Simulation::Simulation(const ScenarioConfig& config, const ModalModel& model,
@@ -237,14 +238,23 @@ bool Simulation::isInitialized() const { return impl_->stepper != nullptr; }
 RunStatus Simulation::advanceTo(double t) {
   if (!isInitialized()) throw std::logic_error("Simulation::advanceTo before initialize()");
   if (checkInterrupt(time())) return RunStatus::Interrupted;
+  if (impl_->needsRestart) {
+    // The integrator gave up inside the interrupted step; restart it from the last State it
+    // reached (events due at exactly that time, e.g. a controller update, fire again).
+    const SimTK::State s = impl_->integ->getState();
+    impl_->stepper->initialize(s);
+    impl_->needsRestart = false;
+  }
   try {
     impl_->stepper->stepTo(t);
-  } catch (const RunInterrupted&) {
-    return RunStatus::Interrupted;
   } catch (const std::exception&) {
-    // Simbody may wrap an exception thrown inside the integrator; an interrupt wins.
-    if (interruptRequested()) return RunStatus::Interrupted;
-    throw;
+    // Simbody treats an exception inside a step as a failed step: it retries with smaller
+    // steps (each attempt throws at once) and then reports the step failure. An interrupt
+    // wins; the State stays the last one the integrator reached, and the integrator is
+    // re-armed so that the run can go on after clearInterrupt().
+    if (!interruptRequested()) throw;
+    impl_->needsRestart = true;
+    return RunStatus::Interrupted;
   }
   return checkInterrupt(time()) && time() < t ? RunStatus::Interrupted : RunStatus::Completed;
 }

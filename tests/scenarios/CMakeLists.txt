@@ -17,3 +17,12 @@ set_target_properties(test_scenario_run PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PR
 add_test(NAME scenarios.run COMMAND test_scenario_run WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 set_tests_properties(scenarios.run PROPERTIES FIXTURES_REQUIRED scenario_model
                      LABELS integration TIMEOUT 600)
+
+add_executable(test_simulation test_simulation.cpp)
+target_link_libraries(test_simulation PRIVATE sail::scenarios sail::modal_model GTest::gtest_main
+                      sail_warnings)
+target_compile_definitions(test_simulation PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+set_target_properties(test_simulation PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+add_test(NAME scenarios.simulation COMMAND test_simulation WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+set_tests_properties(scenarios.simulation PROPERTIES FIXTURES_REQUIRED scenario_model
+                     LABELS integration TIMEOUT 300)
