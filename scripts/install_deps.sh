@@ -11,6 +11,7 @@ PACKAGES=(
   gnuplot-nox                        # plots of scenario outputs
   python3-scipy python3-h5py         # benchmark reference (SciPy eigsh) and file-format checks
   ffmpeg                             # optional: MP4 from rendered frames
+  clang-14 libfuzzer-14-dev          # fuzz/: libFuzzer harnesses under ASan+UBSan (.ci/run)
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

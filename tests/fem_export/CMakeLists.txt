@@ -6,7 +6,7 @@ sail_add_test(NAME test_fem_modal SOURCES test_fem_modal.cpp DEPS sail::fem LABE
 sail_add_test(NAME test_fem_convergence SOURCES test_fem_convergence.cpp DEPS sail::fem LABELS integration)
 
 # Command-line behaviour: help, a successful small export, and failures that leave no file.
-# Every test has its own scratch folder (tests/scratch/<test name>, "@DIR@" in ARGS/OUT).
+# Every test has its own scratch folder (tests/scratch/<test name>, "%DIR%" in ARGS/OUT).
 set(_cli ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
 set(_sails ${PROJECT_SOURCE_DIR}/fem_export/sails)
 set(_data ${CMAKE_CURRENT_SOURCE_DIR}/data)
@@ -20,46 +20,46 @@ endfunction()
 sail_fem_cli_test(fem_export_cli_help ARGS --help
   OPTIONS -DEXPECT_RC=0 -DEXPECT_TEXT=--static-correction)
 sail_fem_cli_test(fem_export_cli_ground_sail
-  ARGS --sail ${_sails}/ground_20m.yaml --modes 20 --out @DIR@/m.h5
-  OPTIONS -DEXPECT_RC=0 "-DEXPECT_TEXT=pre-stress: c = " -DOUT=@DIR@/m.h5 -DEXPECT_OUT=yes)
-sail_fem_cli_test(fem_export_cli_missing_sail ARGS --sail ${_sails}/no_such.yaml --out @DIR@/m.h5
-  OPTIONS -DEXPECT_RC=nonzero -DEXPECT_TEXT=no_such.yaml -DOUT=@DIR@/m.h5 -DEXPECT_OUT=no)
+  ARGS --sail ${_sails}/ground_20m.yaml --modes 20 --out %DIR%/m.h5
+  OPTIONS -DEXPECT_RC=0 "-DEXPECT_TEXT=pre-stress: c = " -DOUT=%DIR%/m.h5 -DEXPECT_OUT=yes)
+sail_fem_cli_test(fem_export_cli_missing_sail ARGS --sail ${_sails}/no_such.yaml --out %DIR%/m.h5
+  OPTIONS -DEXPECT_RC=nonzero -DEXPECT_TEXT=no_such.yaml -DOUT=%DIR%/m.h5 -DEXPECT_OUT=no)
 sail_fem_cli_test(fem_export_cli_too_many_modes
-  ARGS --sail ${_sails}/ground_20m.yaml --modes 100000 --out @DIR@/m.h5
-  OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=out of range" -DOUT=@DIR@/m.h5 -DEXPECT_OUT=no)
+  ARGS --sail ${_sails}/ground_20m.yaml --modes 100000 --out %DIR%/m.h5
+  OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=out of range" -DOUT=%DIR%/m.h5 -DEXPECT_OUT=no)
 sail_fem_cli_test(fem_export_cli_bad_option ARGS --sail ${_sails}/ground_20m.yaml --select best
   OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=count, fmax or participation")
 # Issue 10 item 5: the output may not be the input, --sail may not be a directory, --out
 # may not be a directory.
-sail_fem_cli_test(fem_export_cli_out_is_input ARGS --sail @DIR@/input.yaml --out @DIR@/input.yaml
+sail_fem_cli_test(fem_export_cli_out_is_input ARGS --sail %DIR%/input.yaml --out %DIR%/input.yaml
   OPTIONS -DCOPY=${_data}/tiny_sail.yaml -DEXPECT_RC=nonzero
           "-DEXPECT_TEXT=is the sail description given as --sail")
 sail_fem_cli_test(fem_export_cli_out_is_input_other_spelling
-  ARGS --sail @DIR@/input.yaml --out @DIR@/./input.yaml
+  ARGS --sail %DIR%/input.yaml --out %DIR%/./input.yaml
   OPTIONS -DCOPY=${_data}/tiny_sail.yaml -DEXPECT_RC=nonzero "-DEXPECT_TEXT=refusing to overwrite")
-sail_fem_cli_test(fem_export_cli_sail_is_directory ARGS --sail @DIR@ --out @DIR@/m.h5
-  OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=is a directory" -DOUT=@DIR@/m.h5 -DEXPECT_OUT=no)
-sail_fem_cli_test(fem_export_cli_out_is_directory ARGS --sail ${_data}/tiny_sail.yaml --out @DIR@
+sail_fem_cli_test(fem_export_cli_sail_is_directory ARGS --sail %DIR% --out %DIR%/m.h5
+  OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=is a directory" -DOUT=%DIR%/m.h5 -DEXPECT_OUT=no)
+sail_fem_cli_test(fem_export_cli_out_is_directory ARGS --sail ${_data}/tiny_sail.yaml --out %DIR%
   OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=--out .* is a directory")
 # Item 10: a sail file that leaves sections out says which defaults it used; an empty one fails.
 sail_fem_cli_test(fem_export_cli_lists_defaults
-  ARGS --sail ${_data}/tiny_sail.yaml --modes 10 --out @DIR@/m.h5 --table 0
-  OPTIONS -DEXPECT_RC=0 "-DEXPECT_TEXT=defaults used .*hub.mass = 291.05 kg" -DOUT=@DIR@/m.h5
+  ARGS --sail ${_data}/tiny_sail.yaml --modes 10 --out %DIR%/m.h5 --table 0
+  OPTIONS -DEXPECT_RC=0 "-DEXPECT_TEXT=defaults used .*hub.mass = 291.05 kg" -DOUT=%DIR%/m.h5
           -DEXPECT_OUT=yes)
-sail_fem_cli_test(fem_export_cli_empty_sail ARGS --sail ${_data}/comments_only.yaml --out @DIR@/m.h5
+sail_fem_cli_test(fem_export_cli_empty_sail ARGS --sail ${_data}/comments_only.yaml --out %DIR%/m.h5
   OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=comments_only.yaml: the sail description is empty"
-          -DOUT=@DIR@/m.h5 -DEXPECT_OUT=no)
+          -DOUT=%DIR%/m.h5 -DEXPECT_OUT=no)
 # Item 11: duplicate keys name both lines.
 sail_fem_cli_test(fem_export_cli_duplicate_key
-  ARGS --sail ${_data}/duplicate_key.yaml --out @DIR@/m.h5
+  ARGS --sail ${_data}/duplicate_key.yaml --out %DIR%/m.h5
   OPTIONS -DEXPECT_RC=nonzero
           "-DEXPECT_TEXT=duplicate key 'membrane.divisions' at line 6 \\(first given at line 4\\)"
-          -DOUT=@DIR@/m.h5 -DEXPECT_OUT=no)
+          -DOUT=%DIR%/m.h5 -DEXPECT_OUT=no)
 # Item 8: far more divisions than memory: refused up front, naming the key and the memory.
 sail_fem_cli_test(fem_export_cli_divisions_beyond_memory
-  ARGS --sail ${_data}/huge_mesh.yaml --out @DIR@/m.h5
+  ARGS --sail ${_data}/huge_mesh.yaml --out %DIR%/m.h5
   OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=key 'membrane.divisions' = 100000: .* GB of memory"
-          -DOUT=@DIR@/m.h5 -DEXPECT_OUT=no)
+          -DOUT=%DIR%/m.h5 -DEXPECT_OUT=no)
 # The exporter under faults (full disk on a small tmpfs; skipped when mounting is impossible).
 sail_add_test(NAME test_fem_export_faults SOURCES test_fem_export_faults.cpp
   DEPS sail::modal_model LABELS unit)

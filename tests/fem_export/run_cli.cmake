@@ -1,18 +1,19 @@
+cmake_minimum_required(VERSION 3.22)
 # Runs fem_export with ARGS (a ;-list), checks the exit code against EXPECT_RC ("0" or
 # "nonzero"), that stdout+stderr contains EXPECT_TEXT (and not REJECT_TEXT), and whether OUT
 # exists afterwards (EXPECT_OUT "yes"/"no"). Invoked by ctest: cmake -DEXE=... -P run_cli.cmake
 #
 # DIR is the test's own scratch folder (emptied first; ctest runs tests in parallel, so no two
-# tests share a path); "@DIR@" in ARGS and OUT is replaced by it. COPY, if given, is copied to
+# tests share a path); "%DIR%" in ARGS and OUT is replaced by it. COPY, if given, is copied to
 # DIR/input.yaml first, and must still be byte-identical after the run.
 if(NOT DEFINED DIR)
   message(FATAL_ERROR "run_cli.cmake needs -DDIR=<the test's scratch folder>")
 endif()
 file(REMOVE_RECURSE "${DIR}")
 file(MAKE_DIRECTORY "${DIR}")
-string(REPLACE "@DIR@" "${DIR}" ARGS "${ARGS}")
+string(REPLACE "%DIR%" "${DIR}" ARGS "${ARGS}")
 if(DEFINED OUT)
-  string(REPLACE "@DIR@" "${DIR}" OUT "${OUT}")
+  string(REPLACE "%DIR%" "${DIR}" OUT "${OUT}")
 endif()
 if(DEFINED COPY)
   configure_file("${COPY}" "${DIR}/input.yaml" COPYONLY)
