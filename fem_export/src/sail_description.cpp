@@ -69,6 +69,12 @@ class MapReader {
     if (!node_.IsMap())
       throw InputError(source_ + ": key '" + prefix_ + "' must be a map");
     for (const auto& kv : node_) {
+      // A complex key ("? a: 1" or "[a, b]: 1") is not a name (found by fuzz/).
+      if (!kv.first.IsScalar())
+        throw InputError(source_ + ": " + (prefix_.empty() ? "top level" : "key '" + prefix_ + "'") +
+                         ": keys must be plain names; got a " +
+                         (kv.first.IsMap() ? "mapping" : kv.first.IsSequence() ? "list" : "null") +
+                         " as a key at line " + std::to_string(kv.first.Mark().line + 1));
       const std::string k = kv.first.as<std::string>();
       if (!allowed_.count(k)) {
         std::string list;
@@ -203,7 +209,21 @@ void validateSailDescription(const SailDescription& s) {
          "longer than the boom; valid range (0, " + formatNumber(s.boomLength()) + "]");
 }
 
+namespace {
+SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std::string& source);
+}  // namespace
+
 SailDescription parseSailDescription(const std::string& yaml_text, const std::string& source) {
+  try {
+    return parseSailDescriptionImpl(yaml_text, source);
+  } catch (const YAML::Exception& e) {
+    // Every access is checked; this is the net for a shape no check foresaw.
+    throw InputError(source + ": unexpected YAML structure: " + e.what());
+  }
+}
+
+namespace {
+SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std::string& source) {
   SailDescription s;
   s.source_file = source;
   s.source_text = yaml_text;
@@ -286,6 +306,7 @@ SailDescription parseSailDescription(const std::string& yaml_text, const std::st
   }
   return s;
 }
+}  // namespace
 
 std::vector<SailEntry> sailDescriptionEntries(const SailDescription& s) {
   auto vec = [](const Eigen::Vector3d& v) {

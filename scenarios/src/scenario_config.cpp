@@ -71,6 +71,12 @@ public:
         fail(section, "must be a mapping with keys " + joined(keys));
       if (!node) continue;
       for (const auto& kv : node) {
+        // A complex key ("? a: 1" or "[a, b]: 1") is not a name (found by fuzz/).
+        if (!kv.first.IsScalar())
+          fail(section.empty() ? "<top level>" : section,
+               "keys must be plain names; got a " +
+                   std::string(kv.first.IsMap() ? "mapping" : kv.first.IsSequence() ? "list" : "null") +
+                   " as a key at line " + std::to_string(kv.first.Mark().line + 1));
         const std::string key = kv.first.as<std::string>();
         if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
         const std::string full = section.empty() ? key : section + "." + key;

@@ -135,6 +135,12 @@ TEST(SailDescription, DuplicateKeysNameBothLines) {
   EXPECT_EQ(errorOf("boom: {density: 1000}\nmembrane: {density: 1000}\n"), "");
 }
 
+// A complex key used to escape as a yaml-cpp exception (found by fuzz/).
+TEST(SailDescription, ComplexKeysRefused) {
+  expectContains(errorOf("boom:\n  ? {a: 1}\n  : 2\n"), "key 'boom': keys must be plain names");
+  expectContains(errorOf("? [1, 2]\n: 3\n"), "top level: keys must be plain names; got a list");
+}
+
 // Item 12: absurd magnitudes are refused at parse time, naming the key (they used to fail in
 // the eigen-solver with "TridiagEigen: eigen decomposition failed" or "found 11 near-zero
 // eigenvalues").

@@ -121,6 +121,9 @@ TEST(ScenarioConfig, DuplicateKeysNameBothLines) {
   } catch (const sail::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("x.yaml: duplicate key 'l[1].b' at line 3"));
   }
+  // A complex key (a mapping as key) used to escape as a yaml-cpp exception (fuzz/ found it).
+  expectError("model: {sail: s.yaml}\nsimulation:\n? duration_s: 4000\n",
+              {"test.yaml", "key 'simulation'", "keys must be plain names", "line 3"});
   // Invalid YAML is left to the caller's parser.
   EXPECT_NO_THROW(sail::checkYamlDuplicateKeys("a: [1, 2\n", "x"));
 }
