@@ -6,7 +6,7 @@ sail_add_library(NAME scenario_config
   PRIVATE_DEPS yaml-cpp)
 
 sail_add_library(NAME scenarios
-  SOURCES src/scenario_runner.cpp src/scenario_cli.cpp
+  SOURCES src/scenario_runner.cpp src/scenario_cli.cpp src/run_metrics.cpp
   PUBLIC_DEPS sail::scenario_config
   PRIVATE_DEPS sail::controllers sail::simbody_sail sail::render nlohmann_json::nlohmann_json)
 target_compile_definitions(sail_scenarios PRIVATE SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -4,15 +4,27 @@ include(GoogleTest)
 # sail_add_test(NAME <name> SOURCES ... DEPS ...): one GoogleTest executable, registered with
 # ctest test by test. Test data written by tests goes to the build tree.
 function(sail_add_test)
-  cmake_parse_arguments(A "" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(A "" "NAME" "SOURCES;DEPS;LABELS;ENVIRONMENT" ${ARGN})
   add_executable(${A_NAME} ${A_SOURCES})
   target_link_libraries(${A_NAME} PRIVATE ${A_DEPS} GTest::gtest_main sail_warnings)
+  # sail_test_scratch.h: per-test, per-process scratch folders in the build tree.
+  target_include_directories(${A_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${A_NAME} PRIVATE
     SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   set_target_properties(${A_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  set(_props LABELS "${A_LABELS}")
+  if(A_ENVIRONMENT)
+    list(APPEND _props ENVIRONMENT "${A_ENVIRONMENT}")
+  endif()
   gtest_discover_tests(${A_NAME} DISCOVERY_TIMEOUT 120
-    WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests PROPERTIES LABELS "${A_LABELS}")
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests PROPERTIES ${_props})
 endfunction()
+
+# A regular file to point TMPDIR at (sail_add_test ENVIRONMENT): a test that writes to the
+# shared system temporary folder instead of its own build-tree folder then fails
+# (std::filesystem::temp_directory_path throws for a non-directory).
+set(SAIL_TEST_NO_TMPDIR ${PROJECT_BINARY_DIR}/tests/TMPDIR_is_not_a_directory)
+file(WRITE ${SAIL_TEST_NO_TMPDIR} "tests write into their own build-tree folder, not TMPDIR\n")
 
 add_subdirectory(toolchain)
 add_subdirectory(modal_model)

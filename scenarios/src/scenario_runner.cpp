@@ -5,6 +5,7 @@
 #include "sail/frame_reporter.h"
 #include "sail/flexible_sail.h"
 #include "sail/modal_model.h"
+#include "sail/run_metrics.h"
 #include "sail/run_output.h"
 #include "sail/sail_view.h"
 #include "sail/state_history.h"
@@ -133,9 +134,7 @@ double principalErrorDeg(const Eigen::Vector4d& q_d, const Eigen::Vector4d& q) {
 // Samples the run at the output interval: one CSV row and one states.h5 row per sample.
 class Recorder : public SimTK::PeriodicEventReporter {
 public:
-  struct Sample {
-    double t, errDeg, b1Speed, s1Speed, energy;
-  };
+  using Sample = RunSample;
 
   Recorder(double interval, const FlexibleSail& sail, const Eigen::Vector4d& q_d,
            CsvSeries* csv, StateHistoryWriter* states, std::vector<Sample>* samples)
@@ -260,23 +259,6 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
   j["target_euler_deg"] = {c.targetEuler[0] * kRadToDeg, c.targetEuler[1] * kRadToDeg,
                            c.targetEuler[2] * kRadToDeg};
   writeFileAtomically(r.outDir + "/summary.json", j.dump(2) + "\n");
-}
-
-void fillMetrics(RunSummary& r, const std::vector<Recorder::Sample>& samples) {
-  if (samples.empty()) return;
-  r.finalAttitudeErrorDeg = samples.back().errDeg;
-  r.settlingTime = 0;
-  for (const auto& s : samples)
-    if (s.errDeg > 1.0) r.settlingTime = s.t;
-  const double tEnd = samples.back().t;
-  const double tStart = samples.front().t + 0.8 * (tEnd - samples.front().t);
-  double sb = 0, ss = 0;
-  int n = 0;
-  for (const auto& s : samples)
-    if (s.t >= tStart) sb += s.b1Speed * s.b1Speed, ss += s.s1Speed * s.s1Speed, ++n;
-  if (n > 0) r.b1TipVelocityRms = std::sqrt(sb / n), r.s1VelocityRms = std::sqrt(ss / n);
-  if (r.energyDriftMeaningful && std::abs(samples.front().energy) > 0)
-    r.energyDriftRel = (samples.back().energy - samples.front().energy) / samples.front().energy;
 }
 
 RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
@@ -406,7 +388,7 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
   }
   // Publish what exists, whatever happened.
   try {
-    fillMetrics(r, samples);
+    fillRunMetrics(r, samples);
     r.peakVaneRateDegS = vaneStats.peakPlaneRate * kRadToDeg;
     r.peakVaneAngleRateDegS = vaneStats.peakAngleRate * kRadToDeg;
     if (vaneStats.updates > 1)

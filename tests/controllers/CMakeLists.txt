@@ -15,6 +15,4 @@ if(TARGET sail_controllers)
 endif()
 sail_add_test(NAME test_controllers_real_model SOURCES test_controllers_real_model.cpp
   DEPS sail::control sail::modal_model LABELS integration)
-if(TARGET fem_export)
-  add_dependencies(test_controllers_real_model fem_export)
-endif()
+add_dependencies(test_controllers_real_model fem_export)  # its export must succeed (no skip)

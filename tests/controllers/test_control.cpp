@@ -298,12 +298,31 @@ TEST(ControlEstimator, ComplementaryFormIsExactForRigidMotion) {
     const Eigen::Vector3d e = est.update(dt, F, v);
     ASSERT_NEAR((e - v).norm(), 0.0, 1e-15) << "step " << k;
   }
+  // Now add the constant SRP acceleration a (not seen by the vane integral): the low-pass
+  // part sees the ramp a t and lags it. Exact discretisation x_k+1 = x_k + A (u_k+1 - x_k),
+  // A = 1 - exp(-w_c dt): lag e_k = a dt (1 - A)/A (1 - (1 - A)^k), tending to
+  // a dt/(exp(w_c dt) - 1) = a/w_c - a dt/2 + O(dt^2), the ramp lag a/(2 pi f_c) of the
+  // continuous filter less half a sample.
+  const Eigen::Vector3d a(2e-4, -1e-4, -2.6e-4);
+  sail::TrajectoryVelocityEstimator drift(m, o);
+  drift.reset(v0);
+  const double wc = 2 * kPi * o.cutoffFrequency, A = 1 - std::exp(-wc * dt);
+  v = v0;
+  Eigen::Vector3d e = v0;
+  const int kSteps = 2000;  // 200 s = 12.6 time constants
+  for (int k = 1; k <= kSteps; ++k) {
+    v += dt * (F / m + a);
+    e = drift.update(dt, F, v);
+    const double lag = dt * (1 - A) / A * (1 - std::pow(1 - A, k));
+    ASSERT_NEAR((v - e - a * lag).norm(), 0.0, 1e-14) << "step " << k;
+  }
+  EXPECT_NEAR((v - e).norm(), a.norm() * (1 / wc - dt / 2), 1e-3 * a.norm() / wc);
+  EXPECT_NEAR((v - e).normalized().dot(a.normalized()), 1.0, 1e-12);
   // The literal form low-passes the whole hub velocity: a step in the hub velocity reaches the
   // estimate as 1 - exp(-2 pi f_c t).
   o.complementary = false;
   sail::TrajectoryVelocityEstimator lit(m, o);
   lit.reset(Eigen::Vector3d::Zero());
-  Eigen::Vector3d e;
   for (int k = 1; k <= 100; ++k)
     e = lit.update(dt, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX());
   EXPECT_NEAR(e[0], 1 - std::exp(-2 * kPi * 0.01 * 10.0), 1e-14);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "sail/closed_loop_analysis.h"
@@ -14,6 +15,9 @@
 namespace {
 
 // Exports the paper sail once per test binary run (about a second), or uses $SAIL_TEST_MODEL.
+// A failed export is a failure of every test here, never a skip: fem_export is always built
+// with the suite (CMake adds the dependency), so a missing binary or a failing export means a
+// broken fem_export, which must not turn these integration tests silently into no-ops.
 class PaperModel : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -23,24 +27,34 @@ class PaperModel : public ::testing::Test {
     }
     const std::string exe = std::string(SAIL_BINARY_DIR) + "/bin/fem_export";
     const std::string sail = std::string(SAIL_SOURCE_DIR) + "/fem_export/sails/paper_150m.yaml";
-    if (!std::ifstream(exe) || !std::ifstream(sail)) return;
     // One file per process: ctest runs the tests of this binary in parallel processes.
     const std::string stem =
         std::string(SAIL_BINARY_DIR) + "/tests/ctrl_paper_model_" + std::to_string(getpid());
     const std::string out = stem + ".h5";
+    const std::string log = stem + ".log";
     const std::string cmd = exe + " --sail " + sail + " --out " + out +
-                            " --modes 100 --table 0 > " + stem + ".log 2>&1";
-    if (std::system(cmd.c_str()) == 0) path_ = out;
+                            " --modes 100 --table 0 > " + log + " 2>&1";
+    const int rc = std::system(cmd.c_str());
+    if (rc == 0 && std::ifstream(out)) {
+      path_ = out;
+      std::remove(log.c_str());
+      return;
+    }
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    error_ = "model export failed (status " + std::to_string(rc) + "): " + cmd + "\n" + ss.str();
   }
   static void TearDownTestSuite() {
     if (!std::getenv("SAIL_TEST_MODEL") && !path_.empty()) std::remove(path_.c_str());
   }
   void SetUp() override {
-    if (path_.empty())
-      GTEST_SKIP() << "no fem_export binary or paper sail file; set SAIL_TEST_MODEL";
+    if (path_.empty()) FAIL() << error_;
   }
   static std::string path_;
+  static std::string error_;
 };
+std::string PaperModel::error_;
 std::string PaperModel::path_;
 
 TEST_F(PaperModel, CollocationIdentities) {

@@ -2,6 +2,7 @@
 // derivative-free local method, plus seam handling and continuity of the angle history.
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <cmath>
 #include <nlopt.hpp>
 #include <random>
@@ -163,6 +164,9 @@ TEST(VaneAllocation, SeamIsEquivalentAndMirrorIsFound) {
   // side of the seam are checked: the solution is across the seam, near the mirror point.
   EXPECT_LT(sol.cost, 1e-20);
   EXPECT_LT(sol.alpha[0], -kHalfPi + 0.5);
+  // Found by the mirrored restart of the warm local run, not by the grid fallback (which the
+  // allocator runs only when the local candidates leave the demand unmet).
+  EXPECT_FALSE(sol.usedFallback);
 }
 
 // Angle history along a slowly rotating demand: no jumps between equivalent optima.
@@ -283,3 +287,87 @@ TEST(VaneAllocation, LocalAlgorithmsAllMatchReference) {
 }
 
 }  // namespace
+
+// --- the four-vane allocation with the Sun off the sail normal ------------------------------
+
+// K_i frames written out by hand from DESIGN.md section 3 (K x = d_i outward along boom i,
+// K z = B z, K y = K z x K x): columns are K x, K y, K z in B components. Independent of
+// calcR_BK_conventions on purpose.
+Eigen::Matrix3d handR_BK(int vane) {
+  Eigen::Matrix3d R;
+  switch (vane) {
+    case 1:  // d1 = +x1: K y = +x2
+      R << 1, 0, 0, 0, 1, 0, 0, 0, 1;
+      break;
+    case 2:  // d2 = +x2: K y = z x x2 = -x1
+      R << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+      break;
+    case 3:  // d3 = -x1: K y = -x2
+      R << -1, 0, 0, 0, -1, 0, 0, 0, 1;
+      break;
+    default:  // d4 = -x2: K y = +x1
+      R << 0, 1, 0, -1, 0, 0, 0, 0, 1;
+      break;
+  }
+  return R;
+}
+
+// Allocator::allocate must hand each vane the Sun direction in that vane's own frame,
+// s_K = R_BK^T s_B. With s_B = +z (every other test) all four frames see the same s_K, so a
+// frame error is invisible there; with an oblique Sun vanes 2 and 4 (rotated +-90 degrees
+// about z, R_BK^T != R_BK) see different directions than vanes 1 and 3.
+TEST(VaneAllocation, AllocateUsesEachVaneFrameForObliqueSun) {
+  const sail::VaneAllocationOptions opts;
+  const double F = 2 * opts.pressure * opts.vaneArea;
+  // Oblique directions, the Sun behind the sail, and grazing ones close to the sail plane
+  // (there the vanes' best normals lie near the K x-y plane, i.e. near the seam |alpha1| = pi/2).
+  const std::vector<Eigen::Vector3d> suns{
+      Eigen::Vector3d(0.5, 0.0, 0.866), Eigen::Vector3d(0.0, 0.6, 0.8),
+      Eigen::Vector3d(0.4, -0.3, 0.866), Eigen::Vector3d(-0.7, 0.2, 0.5),
+      Eigen::Vector3d(0.3, 0.5, -0.8),   Eigen::Vector3d(0.1, 0.995, 0.02),
+      Eigen::Vector3d(-0.995, 0.05, 0.05), Eigen::Vector3d(0.69, -0.69, 0.2)};
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int nearSeam = 0, differ = 0;
+  for (std::size_t c = 0; c < suns.size(); ++c) {
+    const Eigen::Vector3d s_B = suns[c].normalized();
+    Eigen::Matrix<double, 8, 1> z, prev;
+    for (int j = 0; j < 8; ++j) z[j] = 0.4 * F * u(rng), prev[j] = 0.3 * u(rng);
+    sail::Allocator all(opts);
+    const sail::AllocationResult r = all.allocate(s_B, z, prev);
+    double cost = 0;
+    for (int i = 1; i <= 4; ++i) {
+      SCOPED_TRACE("case " + std::to_string(c) + ", vane " + std::to_string(i));
+      const Eigen::Matrix3d R = handR_BK(i);
+      ASSERT_NEAR((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-15);
+      ASSERT_NEAR(R.determinant(), 1.0, 1e-15);
+      const Eigen::Vector3d s_K = R.transpose() * s_B;
+      sail::VaneAllocator single(opts);  // fresh: same algorithm, same inputs, same answer
+      const sail::VaneSolution ref =
+          single.solve(s_K, z.segment<2>(2 * (i - 1)), prev.segment<2>(2 * (i - 1)));
+      const Eigen::Vector2d a = r.alpha.segment<2>(2 * (i - 1));
+      EXPECT_NEAR((a - ref.alpha).norm(), 0.0, 1e-12);
+      EXPECT_NEAR((r.zAchieved.segment<2>(2 * (i - 1)) - ref.lateral).norm(), 0.0, 1e-15);
+      // The achieved force is the ideal reflector's at the returned angles, with the Sun in
+      // this vane's frame (formula of DESIGN.md section 6 written out here).
+      const Eigen::Vector3d n(std::sin(a[1]), -std::sin(a[0]) * std::cos(a[1]),
+                              std::cos(a[0]) * std::cos(a[1]));
+      const double sn = s_K.dot(n);
+      const Eigen::Vector3d f_K = -F * sn * std::abs(sn) * n;
+      EXPECT_NEAR((r.f_K.segment<3>(3 * (i - 1)) - f_K).norm(), 0.0, 1e-15);
+      cost += ref.cost;
+      nearSeam += std::abs(std::abs(a[0]) - kHalfPi) < 0.2;
+      // The frame matters: the same demand with the Sun seen in vane 1's frame (= s_B) would
+      // give other angles for vanes 2 and 4.
+      if (i % 2 == 0) {
+        sail::VaneAllocator other(opts);
+        const sail::VaneSolution wrong =
+            other.solve(s_B, z.segment<2>(2 * (i - 1)), prev.segment<2>(2 * (i - 1)));
+        differ += (wrong.alpha - ref.alpha).norm() > 1e-6;
+      }
+    }
+    EXPECT_NEAR(r.cost, cost, 1e-18);
+  }
+  EXPECT_GT(nearSeam, 0);  // some vanes did end near the seam
+  EXPECT_GE(differ, 12);   // the oblique cases do tell the frames apart
+}

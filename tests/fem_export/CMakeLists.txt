@@ -25,3 +25,6 @@ add_test(NAME fem_export_cli_bad_option COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_
          "-DEXPECT_TEXT=count, fmax or participation" -P ${_cli})
 set_tests_properties(fem_export_cli_help fem_export_cli_ground_sail fem_export_cli_missing_sail
   fem_export_cli_too_many_modes fem_export_cli_bad_option PROPERTIES LABELS unit)
+# The paper sail against hand-computed mass properties and an independent CalculiX model.
+sail_add_test(NAME test_paper_sail_reference SOURCES test_paper_sail_reference.cpp DEPS sail::fem
+  LABELS unit)

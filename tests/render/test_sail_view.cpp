@@ -278,6 +278,48 @@ TEST(SailRenderCli, RendersARunAndAModeShape) {
   EXPECT_NE(err.find("mode 2 of 6"), std::string::npos) << err;
 }
 
+// Frames by content: each frame the CLI writes equals, pixel for pixel, an in-process render of
+// the same saved state with the same options (scale, camera mode, size, overlay), through the
+// public SailView/Renderer API; so the test follows changes of the default camera or legend
+// but catches a CLI that renders another row, another camera or another exaggeration.
+TEST(SailRenderCli, FramesEqualInProcessRenders) {
+  const fs::path run = makeRun("cli_pixels", 6.0, 1.0);  // 7 states, the sail spinning
+  const fs::path frames = run / "frames";
+  const double scale = 250.0;
+  std::string err;
+  ASSERT_EQ(runCli("--run " + run.string() + " --frames " + frames.string() +
+                       " --every 3 --width 240 --height 135 --no-mp4 --camera body --scale 250",
+                   err),
+            0)
+      << err;
+  const sail::StateHistory h = sail::readStateHistory((run / "states.h5").string());
+  ASSERT_EQ(h.numRows(), 7);
+  const sail::ModalModel model = sail::readModalModel((run / "model.h5").string());
+  sail::SailView view(model, h.info.modes, scale);
+  const sail::Camera camera = view.makeCamera(sail::Camera::Mode::FollowBody, 240, 135);
+  sail::Renderer renderer;
+  std::vector<sail::Image> rendered;
+  for (int i = 0, index = 0; i < h.numRows(); i += 3, ++index) {  // rows 0, 3, 6
+    SCOPED_TRACE("row " + std::to_string(i));
+    view.setRecord(h.row(i));
+    const sail::Image mine = renderer.render(view.updSystem(), view.updState(), camera,
+                                             view.makeOverlay(h.info.controller, h.info.scenario));
+    const sail::Image cli = sail::readPng((frames / sail::makeFrameName(index)).string());
+    ASSERT_EQ(cli.width, mine.width);
+    ASSERT_EQ(cli.height, mine.height);
+    ASSERT_EQ(cli.rgba.size(), mine.rgba.size());
+    std::size_t differing = 0;
+    for (std::size_t k = 0; k < mine.rgba.size(); ++k) differing += cli.rgba[k] != mine.rgba[k];
+    EXPECT_EQ(differing, 0u) << "bytes differing from the in-process render";
+    rendered.push_back(mine);
+  }
+  EXPECT_FALSE(fs::exists(frames / sail::makeFrameName(3)));
+  // The frames are of different states: the comparison above is not between blank images.
+  ASSERT_EQ(rendered.size(), 3u);
+  EXPECT_NE(rendered[0].rgba, rendered[1].rgba);
+  EXPECT_NE(rendered[1].rgba, rendered[2].rgba);
+}
+
 TEST(SailRenderCli, ErrorsAreClearAndNonZero) {
   const fs::path dir = freshDir("cli_errors");
   std::string err;

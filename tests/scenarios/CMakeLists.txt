@@ -1,6 +1,6 @@
 # Tests of scenarios/: one file per unit (see tests/CMakeLists.txt for sail_add_test).
 sail_add_test(NAME test_scenario_config SOURCES test_scenario_config.cpp test_run_output.cpp
-  DEPS sail::scenario_config LABELS unit)
+  DEPS sail::scenario_config LABELS unit ENVIRONMENT TMPDIR=${SAIL_TEST_NO_TMPDIR})
 
 # End-to-end runs need the real paper sail: the fixture exports it with 30 modes.
 add_test(NAME scenarios.export_model
@@ -17,3 +17,6 @@ set_target_properties(test_scenario_run PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PR
 add_test(NAME scenarios.run COMMAND test_scenario_run WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 set_tests_properties(scenarios.run PROPERTIES FIXTURES_REQUIRED scenario_model
                      LABELS integration TIMEOUT 600)
+
+# The summary metrics on synthetic samples (no model, no run).
+sail_add_test(NAME test_run_metrics SOURCES test_run_metrics.cpp DEPS sail::scenarios LABELS unit)

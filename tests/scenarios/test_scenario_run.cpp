@@ -76,6 +76,22 @@ fs::path scratch(const std::string& name) {
   return d;
 }
 
+// R_IB = R1(theta1) R2(theta2) R3(theta3), body-fixed x1-x2-x3 angles in degrees.
+Eigen::Matrix3d rotationFromEuler123Deg(const Eigen::Vector3d& deg) {
+  const Eigen::Vector3d r = deg * M_PI / 180;
+  return (Eigen::AngleAxisd(r[0], Eigen::Vector3d::UnitX()) *
+          Eigen::AngleAxisd(r[1], Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(r[2], Eigen::Vector3d::UnitZ()))
+      .toRotationMatrix();
+}
+
+// Rotation angle of R [deg]: atan2 of the sine (skew part) and the cosine (trace), well
+// conditioned at small and large angles alike.
+double principalAngleDeg(const Eigen::Matrix3d& R) {
+  const Eigen::Vector3d w(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
+  return std::atan2(0.5 * w.norm(), 0.5 * (R.trace() - 1)) * 180 / M_PI;
+}
+
 std::string scenarioText(const std::string& extra) {
   return "name: test\nmodel: {file: " + kModel + ", modes: 30}\n" + extra;
 }
@@ -113,9 +129,22 @@ TEST(ScenarioRun, OutputsAreCompleteAndParseable) {
     EXPECT_DOUBLE_EQ(j["sim_time_s"].get<double>(), 20.0);
     EXPECT_TRUE(j["residual_vibration"].contains("b1_tip_velocity_rms_m_s"));
     EXPECT_TRUE(j["residual_vibration"].contains("s1_velocity_rms_m_s"));
-    // The principal error in the file equals the one recomputed from the Euler columns' end.
-    EXPECT_NEAR(j["final_attitude_error_deg"].get<double>(),
-                csv.rows.back()[csv.col("att_error_deg")], 1e-6);
+    // The principal error, recomputed by hand from the Euler columns and the scenario's
+    // target (rotation matrices, not the code's quaternion functions), equals the
+    // att_error_deg column on every row and the summary's final value.
+    const Eigen::Matrix3d R_d = rotationFromEuler123Deg(c.targetEuler * 180 / M_PI);
+    for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+      const auto& row = csv.rows[k];
+      const Eigen::Matrix3d R = rotationFromEuler123Deg(Eigen::Vector3d(
+          row[csv.col("euler1_deg")], row[csv.col("euler2_deg")], row[csv.col("euler3_deg")]));
+      const double err = principalAngleDeg(R_d.transpose() * R);
+      EXPECT_NEAR(row[csv.col("att_error_deg")], err, 1e-5) << "row " << k;
+      if (k + 1 == csv.rows.size())
+        EXPECT_NEAR(j["final_attitude_error_deg"].get<double>(), err, 1e-5);
+    }
+    // The run starts at rest at the identity and the target is (60, -60, -45) deg away.
+    EXPECT_NEAR(csv.rows.front()[csv.col("att_error_deg")],
+                principalAngleDeg(R_d.transpose()), 1e-5);
     // The vanes moved (the controller acted) and the peak rate is positive.
     EXPECT_GT(j["peak_vane_rate_deg_s"].get<double>(), 0.0);
     const sail::StateHistory h = sail::readStateHistory((dir / "states.h5").string());

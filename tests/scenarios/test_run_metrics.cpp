@@ -1,0 +1,74 @@
+// The run metrics of summary.json (sail::fillRunMetrics) on synthetic samples whose settling
+// time, RMS and energy drift are known by construction.
+#include "sail/run_metrics.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+namespace {
+
+// Samples at t = 0, 1, ..., 1000 s.
+std::vector<sail::RunSample> makeSamples() {
+  std::vector<sail::RunSample> v;
+  for (int i = 0; i <= 1000; ++i) {
+    sail::RunSample s;
+    s.t = i;
+    s.errDeg = 30.0 * std::exp(-s.t / 100.0);  // crosses 1 deg at 100 ln 30 = 340.12 s
+    // Elastic speeds: large before the last 20 % of the run, known values inside it.
+    s.b1Speed = s.t < 800 ? 50.0 : 2.0;
+    s.s1Speed = s.t < 800 ? 70.0 : (i % 2 == 0 ? 3.0 : 4.0);
+    s.energy = 10.0 * (1 + 1e-6 * s.t);  // drifts by 1e-3 over 1000 s
+    v.push_back(s);
+  }
+  return v;
+}
+
+TEST(RunMetrics, SyntheticSamplesGiveTheKnownValues) {
+  const auto samples = makeSamples();
+  sail::RunSummary r;
+  r.energyDriftMeaningful = true;
+  sail::fillRunMetrics(r, samples);
+  EXPECT_DOUBLE_EQ(r.finalAttitudeErrorDeg, 30.0 * std::exp(-10.0));
+  // Last sample above 1 deg: floor(100 ln 30) = 340 s.
+  EXPECT_DOUBLE_EQ(r.settlingTime, std::floor(100 * std::log(30.0)));
+  // Window t >= 800 s: 201 samples, b1 constant 2; s1 3 on the 101 even, 4 on the 100 odd ones.
+  EXPECT_NEAR(r.b1TipVelocityRms, 2.0, 1e-14);
+  EXPECT_NEAR(r.s1VelocityRms, std::sqrt((101 * 9.0 + 100 * 16.0) / 201), 1e-14);
+  EXPECT_NEAR(r.energyDriftRel, 1e-3, 1e-14);
+}
+
+TEST(RunMetrics, SettlingIsTheLastExcursionAboveOneDegree) {
+  auto samples = makeSamples();
+  samples[600].errDeg = 1.5;  // a late excursion re-opens the settling time
+  samples[601].errDeg = 1.0;  // exactly 1 deg is settled
+  sail::RunSummary r;
+  sail::fillRunMetrics(r, samples);
+  EXPECT_DOUBLE_EQ(r.settlingTime, 600.0);
+  for (auto& s : samples) s.errDeg = 0.5;  // never above 1 deg
+  sail::fillRunMetrics(r, samples);
+  EXPECT_DOUBLE_EQ(r.settlingTime, 0.0);
+}
+
+TEST(RunMetrics, EnergyDriftOnlyWhenMeaningfulAndWindowFromTheFirstSample) {
+  auto samples = makeSamples();
+  sail::RunSummary r;
+  r.energyDriftMeaningful = false;  // a forced run: drift is not reported
+  sail::fillRunMetrics(r, samples);
+  EXPECT_EQ(r.energyDriftRel, 0.0);
+  // A run that starts at t = 500 s (window from 500 + 0.8 * 500 = 900 s): 101 samples.
+  std::vector<sail::RunSample> late(samples.begin() + 500, samples.end());
+  for (auto& s : late) s.s1Speed = s.t < 900 ? 70.0 : 5.0;
+  r.energyDriftMeaningful = true;
+  sail::fillRunMetrics(r, late);
+  EXPECT_NEAR(r.s1VelocityRms, 5.0, 1e-14);
+  EXPECT_NEAR(r.energyDriftRel, (1 + 1e-3) / (1 + 5e-4) - 1, 1e-14);
+  // No samples: nothing changes.
+  sail::RunSummary empty;
+  sail::fillRunMetrics(empty, {});
+  EXPECT_EQ(empty.settlingTime, 0.0);
+  EXPECT_EQ(empty.finalAttitudeErrorDeg, 0.0);
+}
+
+}  // namespace
