@@ -29,3 +29,14 @@ set_tests_properties(scenarios.simulation PROPERTIES FIXTURES_REQUIRED scenario_
 
 # The summary metrics on synthetic samples (no model, no run).
 sail_add_test(NAME test_run_metrics SOURCES test_run_metrics.cpp DEPS sail::scenarios LABELS unit)
+
+# Signals and interrupts at set simulated times (real sail_run child processes).
+add_executable(test_signals test_signals.cpp)
+target_link_libraries(test_signals PRIVATE sail::scenarios nlohmann_json::nlohmann_json
+                      GTest::gtest_main sail_warnings)
+target_include_directories(test_signals PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(test_signals PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(test_signals sail_run)
+set_target_properties(test_signals PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+gtest_discover_tests(test_signals DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
+  PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration TIMEOUT 900)

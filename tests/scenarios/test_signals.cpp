@@ -1,0 +1,204 @@
+// Interrupts without wall-clock timing, on the real paper sail (30-mode model of the
+// scenarios.export_model fixture):
+// - a real SIGTERM or SIGINT sent to sail_run once its time series has reached a set
+//   simulated time (the parent watches the rows, so the signal always lands mid-run, however
+//   loaded the machine): the run is published as interrupted, complete and consistent, and
+//   the remaining controllers do not start;
+// - an interrupt requested at a simulated time (requestInterruptAt) stops runScenario there;
+// - runScenario restores the SIGINT/SIGTERM handlers it found, also when it throws.
+#include "sail/run_status.h"
+#include "sail/scenario_config.h"
+#include "sail/scenario_runner.h"
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sail_test_scratch.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kModel = std::string(SAIL_BINARY_DIR) + "/tests/scenario_paper_30.h5";
+
+std::string scenarioText(const std::string& extra) {
+  return "name: signals\nmodel: {file: " + kModel + ", modes: 30}\n" + extra;
+}
+
+nlohmann::json readJson(const fs::path& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in) << path;
+  return nlohmann::json::parse(in);
+}
+
+// Times of the complete data rows of a time-series file (header and comments skipped).
+std::vector<double> rowTimes(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  std::vector<double> t;
+  std::size_t start = 0;
+  for (std::size_t nl; (nl = text.find('\n', start)) != std::string::npos; start = nl + 1) {
+    const std::string line = text.substr(start, nl - start);
+    if (line.empty() || !(std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-'))
+      continue;
+    t.push_back(std::stod(line.substr(0, line.find(','))));
+  }
+  return t;
+}
+
+// Largest simulated time written so far by any time series under \p dir (whatever name the
+// runner gives the file while it is being written).
+double progress(const fs::path& dir) {
+  double t = -1;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->path().filename().string().rfind("timeseries.csv", 0) != 0) continue;
+    for (double x : rowTimes(it->path())) t = std::max(t, x);
+  }
+  return t;
+}
+
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+void signalAtSimulatedTime(int sig, const std::string& name) {
+  const sail::test::ScratchDir dir(name);
+  const fs::path file = dir / "s.yaml";
+  // Endless first run, rows every 0.05 s (the series is flushed every 200 rows = 10 s).
+  std::ofstream(file) << scenarioText(
+      "controllers: [attitude, av1]\nsimulation: {duration_s: 1.0e6}\n"
+      "output: {interval_s: 0.05, plots: false}\n");
+  const fs::path out = dir / "run";
+  const pid_t pid = spawn({std::string(SAIL_BINARY_DIR) + "/bin/sail_run", file.string(), "--out",
+                           out.string()},
+                          dir / "log.txt");
+  ASSERT_GT(pid, 0);
+  const double tSignal = 20.0;  // [s] simulated
+  int status = 0;
+  bool exited = false;
+  // Safety net only (never reached on a working build): 10 min for 20 simulated seconds.
+  const auto giveUp = std::chrono::steady_clock::now() + std::chrono::minutes(10);
+  while (progress(out) < tSignal) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+    if (std::chrono::steady_clock::now() > giveUp) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      FAIL() << "sail_run made no progress to t = " << tSignal << " s";
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_FALSE(exited) << "sail_run ended before the signal; see " << (dir / "log.txt");
+  ASSERT_EQ(::kill(pid, sig), 0);
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  // Handled (not killed by the signal), reported as not completed: exit status 1.
+  ASSERT_TRUE(WIFEXITED(status)) << "terminated by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const fs::path run = out / "attitude";
+  const auto j = readJson(run / "summary.json");
+  EXPECT_EQ(j["status"], "interrupted");
+  EXPECT_TRUE(j.contains("reason"));
+  const std::vector<double> t = rowTimes(run / "timeseries.csv");
+  ASSERT_GT(t.size(), 2u);
+  EXPECT_GE(t.back(), tSignal);
+  EXPECT_NEAR(j["sim_time_s"].get<double>(), t.back(), 1e-9);
+  for (std::size_t k = 1; k + 1 < t.size(); ++k) ASSERT_NEAR(t[k] - t[k - 1], 0.05, 1e-9) << k;
+  EXPECT_LE(t.back() - t[t.size() - 2], 0.05 + 1e-9);
+  EXPECT_FALSE(fs::exists(run / "timeseries.csv.partial"));
+  EXPECT_FALSE(fs::exists(out / "av1"));  // the remaining run did not start
+}
+
+int gTestSignals = 0;
+extern "C" void testHandler(int) { ++gTestSignals; }
+
+struct Handlers {
+  struct sigaction intr {}, term {};
+};
+Handlers currentHandlers() {
+  Handlers h;
+  ::sigaction(SIGINT, nullptr, &h.intr);
+  ::sigaction(SIGTERM, nullptr, &h.term);
+  return h;
+}
+
+}  // namespace
+
+TEST(Signals, SigtermAtASimulatedTimeInterruptsTheRun) { signalAtSimulatedTime(SIGTERM, ""); }
+
+TEST(Signals, SigintAtASimulatedTimeInterruptsTheRun) { signalAtSimulatedTime(SIGINT, ""); }
+
+TEST(Signals, InterruptAtSimulatedTimeAndHandlersRestored) {
+  const sail::test::ScratchDir dir;
+  const Handlers before = currentHandlers();
+  struct sigaction mine {};
+  mine.sa_handler = testHandler;
+  sigemptyset(&mine.sa_mask);
+  ASSERT_EQ(::sigaction(SIGINT, &mine, nullptr), 0);
+  ASSERT_EQ(::sigaction(SIGTERM, &mine, nullptr), 0);
+
+  sail::clearInterrupt();
+  sail::requestInterruptAt(1.5);
+  const auto c = sail::parseScenario(
+      scenarioText("controllers: [attitude, av1]\nsimulation: {duration_s: 10}\n"
+                   "output: {interval_s: 0.25, plots: false, states: false}\n"),
+      "interrupt.yaml", ".");
+  const auto results = sail::runScenario(c, (dir / "run").string());
+  ASSERT_EQ(results.size(), 1u);  // av1 did not start
+  EXPECT_EQ(results[0].status, sail::RunStatus::Interrupted) << results[0].reason;
+  // Stopped inside the step that reached 1.5 s: the last row is the one at or before it.
+  EXPECT_GE(results[0].simTime, 1.25 - 1e-9);
+  EXPECT_LE(results[0].simTime, 1.5 + 1e-9);
+  const auto j = readJson(dir / "run" / "attitude" / "summary.json");
+  EXPECT_EQ(j["status"], "interrupted");
+  sail::clearInterrupt();
+
+  // Our handlers are back, and a signal now reaches them, not the runner's.
+  Handlers after = currentHandlers();
+  EXPECT_EQ(after.intr.sa_handler, testHandler);
+  EXPECT_EQ(after.term.sa_handler, testHandler);
+  ::raise(SIGTERM);
+  ::raise(SIGINT);
+  EXPECT_EQ(gTestSignals, 2);
+  EXPECT_FALSE(sail::interruptRequested());
+
+  // Also when the run throws (no such model file).
+  const auto bad = sail::parseScenario("name: bad\nmodel: {file: " + (dir / "none.h5").string() +
+                                           "}\ncontrollers: [attitude]\n",
+                                       "bad.yaml", ".");
+  EXPECT_ANY_THROW(sail::runScenario(bad, (dir / "bad").string()));
+  after = currentHandlers();
+  EXPECT_EQ(after.intr.sa_handler, testHandler);
+  EXPECT_EQ(after.term.sa_handler, testHandler);
+
+  ::sigaction(SIGINT, &before.intr, nullptr);
+  ::sigaction(SIGTERM, &before.term, nullptr);
+}
