@@ -206,7 +206,7 @@ Measurements calcMeasurements(const ControlModel& model, const SensorInput& in) 
 }
 
 SensorNoise::SensorNoise(const SensorNoiseOptions& options)
-    : options_(options), rng_(options.seed) {
+    : options_(options), rng_(seededState(options.seed)) {
   const double sigmas[4] = {options.attitudeSigma, options.rateSigma, options.tipVelocitySigma,
                             options.hubVelocitySigma};
   const char* names[4] = {"attitudeSigma", "rateSigma", "tipVelocitySigma", "hubVelocitySigma"};
@@ -218,10 +218,43 @@ SensorNoise::SensorNoise(const SensorNoiseOptions& options)
   }
 }
 
+NoiseGeneratorState SensorNoise::seededState(std::uint64_t seed) {
+  // splitmix64 expands the seed into the four words (never all zero).
+  NoiseGeneratorState st{};
+  std::uint64_t x = seed;
+  for (auto& w : st) {
+    std::uint64_t z = (x += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    w = z ^ (z >> 31);
+  }
+  return st;
+}
+
+std::uint64_t SensorNoise::next() {
+  auto rotl = [](std::uint64_t v, int k) { return (v << k) | (v >> (64 - k)); };
+  const std::uint64_t result = rotl(rng_[1] * 5, 7) * 9;
+  const std::uint64_t t = rng_[1] << 17;
+  rng_[2] ^= rng_[0];
+  rng_[3] ^= rng_[1];
+  rng_[1] ^= rng_[2];
+  rng_[0] ^= rng_[3];
+  rng_[2] ^= t;
+  rng_[3] = rotl(rng_[3], 45);
+  return result;
+}
+
+double SensorNoise::drawNormal() {
+  // Two uniforms on (0, 1] and [0, 1) from the top 53 bits; Box-Muller's cosine branch.
+  const double u1 = (static_cast<double>(next() >> 11) + 1.0) * 0x1.0p-53;
+  const double u2 = static_cast<double>(next() >> 11) * 0x1.0p-53;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
 void SensorNoise::apply(Measurements& m) {
   if (!options_.enabled()) return;
   auto perturb = [this](auto& v, double sigma, double bias) {
-    for (Eigen::Index i = 0; i < v.size(); ++i) v[i] += bias + sigma * normal_(rng_);
+    for (Eigen::Index i = 0; i < v.size(); ++i) v[i] += bias + sigma * drawNormal();
   };
   perturb(m.Ry, options_.attitudeSigma, options_.attitudeBias);
   perturb(m.Ry_dot, options_.rateSigma, options_.rateBias);

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 
@@ -38,6 +39,68 @@ ControllerOptions checked(const ControllerOptions& o) {
 
 }  // namespace
 
+// ---- the State element holding the controller's memory ------------------------------------
+
+/// Allocates the memory discrete variable (Simbody's pattern for custom elements: indices set in
+/// realizeTopology). It applies no force. The variable invalidates only Stage::Report: nothing
+/// in the dynamics reads it, so changing it costs the integrator nothing.
+class CollocatedController::MemoryElement final : public SimTK::Force::Custom::Implementation {
+ public:
+  MemoryElement(SimTK::SubsystemIndex sub, const SimTK::Vector& initial)
+      : sub_(sub), initial_(initial) {}
+  void calcForce(const SimTK::State&, SimTK::Vector_<SimTK::SpatialVec>&,
+                 SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const override {}
+  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
+  void realizeTopology(SimTK::State& s) const override {
+    ix_ = s.allocateDiscreteVariable(sub_, SimTK::Stage::Report,
+                                     new SimTK::Value<SimTK::Vector>(initial_));
+  }
+
+  // The variable was allocated above with this type: a static cast is exact (no RTTI lookup).
+  const SimTK::Vector& get(const SimTK::State& s) const {
+    return static_cast<const SimTK::Value<SimTK::Vector>&>(s.getDiscreteVariable(sub_, ix_)).get();
+  }
+  SimTK::Vector& upd(SimTK::State& s) const {
+    return static_cast<SimTK::Value<SimTK::Vector>&>(s.updDiscreteVariable(sub_, ix_)).upd();
+  }
+  bool allocated() const { return ix_.isValid(); }
+
+ private:
+  const SimTK::SubsystemIndex sub_;
+  const SimTK::Vector initial_;
+  mutable SimTK::DiscreteVariableIndex ix_;
+};
+
+namespace {
+
+using L = ControllerMemoryLayout;
+
+void storeGenerator(const NoiseGeneratorState& g, double* out) {
+  for (int w = 0; w < 4; ++w) {
+    out[2 * w] = static_cast<double>(g[static_cast<std::size_t>(w)] & 0xffffffffull);
+    out[2 * w + 1] = static_cast<double>(g[static_cast<std::size_t>(w)] >> 32);
+  }
+}
+
+NoiseGeneratorState loadGenerator(const double* in) {
+  NoiseGeneratorState g{};
+  for (int w = 0; w < 4; ++w)
+    g[static_cast<std::size_t>(w)] = static_cast<std::uint64_t>(in[2 * w]) |
+                                     (static_cast<std::uint64_t>(in[2 * w + 1]) << 32);
+  return g;
+}
+
+Eigen::Vector3d load3(const SimTK::Vector& m, int at) { return {m[at], m[at + 1], m[at + 2]}; }
+void store3(SimTK::Vector& m, int at, const Eigen::Vector3d& v) {
+  for (int i = 0; i < 3; ++i) m[at + i] = v[i];
+}
+
+}  // namespace
+
+// ---- handler ---------------------------------------------------------------------------------
+
+/// Calculators (allocator with its NLopt objects, estimator and noise objects loaded from and
+/// stored back to the State at every update) and reporting data. No memory across updates.
 struct CollocatedController::Scratch {
   Scratch(const ControllerOptions& o, const FlexibleSail& sail, double mass)
       : allocator(allocationFor(sail, o.allocation)), estimator(mass, o.estimator), noise(o.noise) {
@@ -49,8 +112,18 @@ struct CollocatedController::Scratch {
   ControllerUpdate last;
   std::vector<ControllerUpdate> log;
   long updates = 0;
-  Eigen::Vector3d netVaneForceAfter_I = Eigen::Vector3d::Zero();  // at the last update
 };
+
+namespace {
+
+// The sail's force subsystem, to which the memory element is added. The sail handle is const
+// because controllers only read it; the subsystem itself belongs to the caller's (non-const)
+// System, which must still be under construction (as for addEventHandler).
+SimTK::GeneralForceSubsystem& forceSubsystemOf(const FlexibleSail& sail) {
+  return const_cast<SimTK::GeneralForceSubsystem&>(sail.getForceSubsystem());
+}
+
+}  // namespace
 
 CollocatedController::CollocatedController(const FlexibleSail& sail,
                                            const ControllerOptions& options)
@@ -58,7 +131,17 @@ CollocatedController::CollocatedController(const FlexibleSail& sail,
       sail_(sail),
       options_(options),
       model_(ControlModel::fromModalModel(sail.getModel())),
-      scratch_(std::make_unique<Scratch>(options, sail, model_.mass)) {}
+      scratch_(std::make_unique<Scratch>(options, sail, model_.mass)) {
+  SimTK::GeneralForceSubsystem& forces = forceSubsystemOf(sail);
+  // Before the first update: no last time, no updates, estimator and force zero, the noise
+  // generator seeded.
+  SimTK::Vector initial(L::kSize, 0.0);
+  initial[L::kLastTime] = SimTK::NaN;
+  storeGenerator(SensorNoise::seededState(options.noise.seed), &initial[L::kNoise]);
+  auto* element = new MemoryElement(forces.getMySubsystemIndex(), initial);
+  SimTK::Force::Custom(forces, element);  // the subsystem owns the element
+  memory_ = element;
+}
 
 CollocatedController::~CollocatedController() = default;
 
@@ -67,6 +150,21 @@ const ControlModel& CollocatedController::getControlModel() const { return model
 const ControllerUpdate& CollocatedController::getLastUpdate() const { return scratch_->last; }
 const std::vector<ControllerUpdate>& CollocatedController::getLog() const { return scratch_->log; }
 long CollocatedController::getNumUpdates() const { return scratch_->updates; }
+
+SimTK::Vector CollocatedController::getMemory(const SimTK::State& state) const {
+  return memory_->get(state);
+}
+
+void CollocatedController::setMemory(SimTK::State& state, const SimTK::Vector& memory) const {
+  if (memory.size() != L::kSize)
+    throw std::invalid_argument("CollocatedController::setMemory: " + std::to_string(memory.size()) +
+                                " values, expected " + std::to_string(L::kSize));
+  memory_->upd(state) = memory;
+}
+
+long CollocatedController::getNumUpdates(const SimTK::State& state) const {
+  return static_cast<long>(memory_->get(state)[L::kUpdates]);
+}
 
 void CollocatedController::reset() const {
   scratch_ = std::make_unique<Scratch>(options_, sail_, model_.mass);
@@ -92,9 +190,14 @@ void CollocatedController::update(SimTK::State& state) const {
   Scratch& sc = *scratch_;
   if (state.getSystemStage() < SimTK::Stage::Velocity)
     sail_.getBody().getMatterSubsystem().getSystem().realize(state, SimTK::Stage::Velocity);
+  // The memory, read before anything writes to the State.
+  const SimTK::Vector mem = memory_->get(state);
+  const double tLast = mem[L::kLastTime];
+  const long updates = static_cast<long>(mem[L::kUpdates]);
+
   const SailOutputs o = sail_.calcOutputs(state);
   const double t = state.getTime();
-  const double dt = std::isnan(sc.last.time) ? 0.0 : t - sc.last.time;
+  const double dt = std::isnan(tLast) ? 0.0 : t - tLast;
   const Eigen::Matrix3d R_IB = calcRotationFromQuaternion(o.q_IB);
 
   SensorInput in;
@@ -107,18 +210,24 @@ void CollocatedController::update(SimTK::State& state) const {
   ControllerUpdate u;
   u.time = t;
   u.measurements = calcMeasurements(model_, in);
-  sc.noise.apply(u.measurements);
+  const bool noisy = options_.noise.enabled();
+  if (noisy) {
+    sc.noise.setGeneratorState(loadGenerator(&mem[L::kNoise]));
+    sc.noise.apply(u.measurements);
+  }
 
   // Trajectory velocity for av2: exact, or Eq. 36-38 with the vane force held over the last
   // interval taken as the mean of its values at both ends (trapezoid, in I).
   u.v_traj_B = o.v_IB_B;
-  if (options_.type == ControllerType::Av2 && !options_.exactTrajectoryVelocity) {
+  const bool estimating = options_.type == ControllerType::Av2 && !options_.exactTrajectoryVelocity;
+  if (estimating) {
     const Eigen::Vector3d v_hub_I = R_IB * u.measurements.v_hub_B;
-    if (sc.updates == 0) {
+    if (updates == 0) {
       sc.estimator.reset(v_hub_I);
     } else {
+      sc.estimator.setMemory(load3(mem, L::kLowPass), load3(mem, L::kVaneIntegral));
       const Eigen::Vector3d F_now_I = R_IB * netVaneForce_B(o.vaneForces_K);
-      sc.estimator.update(dt, 0.5 * (F_now_I + sc.netVaneForceAfter_I), v_hub_I);
+      sc.estimator.update(dt, 0.5 * (F_now_I + load3(mem, L::kNetForce)), v_hub_I);
     }
     u.v_traj_B = R_IB.transpose() * sc.estimator.getEstimate_I();
   }
@@ -126,7 +235,8 @@ void CollocatedController::update(SimTK::State& state) const {
   u.zCommanded = calcControlLaw(options_.type, model_, options_.gains, u.measurements, u.v_traj_B);
 
   // Allocation at the current pressure: the angles for demand z at pressure P(t) are those
-  // for z P0/P(t) at the nominal P0 the allocator was built with.
+  // for z P0/P(t) at the nominal P0 the allocator was built with. Warm start: the State's
+  // current angles.
   const VaneAngles alphaPrev = sail_.getVaneAngles(state);
   const double P0 = sc.allocator.getOptions().pressure;
   const double P = sail_.getOptions().sun.calcPressure(t);
@@ -146,14 +256,23 @@ void CollocatedController::update(SimTK::State& state) const {
   sail_.setVaneAngles(state, u.alpha);
   sail_.setCommandedForces(state, u.zCommanded);
 
-  // Net vane force right after the update, for the estimator's next interval.
-  VaneForces fK = VaneForces::Zero();
-  for (int i = 0; i < kNumVanes; ++i) {
-    const Eigen::Vector3d s_K = calcR_BK_conventions(i + 1).transpose() * o.s_B;
-    fK.segment<3>(3 * i) = calcIdealVaneForce_K(s_K, u.alpha[2 * i], u.alpha[2 * i + 1], P,
-                                                sc.allocator.getOptions().vaneArea);
+  // The memory for the next update.
+  SimTK::Vector& next = memory_->upd(state);
+  next[L::kLastTime] = t;
+  next[L::kUpdates] = static_cast<double>(updates + 1);
+  if (noisy) storeGenerator(sc.noise.getGeneratorState(), &next[L::kNoise]);
+  if (estimating) {
+    store3(next, L::kLowPass, sc.estimator.getLowPass_I());
+    store3(next, L::kVaneIntegral, sc.estimator.getVaneIntegral_I());
+    // Net vane force right after the update, for the estimator's next interval.
+    VaneForces fK = VaneForces::Zero();
+    for (int i = 0; i < kNumVanes; ++i) {
+      const Eigen::Vector3d s_K = calcR_BK_conventions(i + 1).transpose() * o.s_B;
+      fK.segment<3>(3 * i) = calcIdealVaneForce_K(s_K, u.alpha[2 * i], u.alpha[2 * i + 1], P,
+                                                  sc.allocator.getOptions().vaneArea);
+    }
+    store3(next, L::kNetForce, R_IB * netVaneForce_B(fK));
   }
-  sc.netVaneForceAfter_I = R_IB * netVaneForce_B(fK);
 
   sc.last = u;
   ++sc.updates;

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <vector>
 #include <random>
 
 #include "sail/control.h"
@@ -280,6 +281,23 @@ TEST(ControlSensors, NoiseIsSeededWithBias) {
   const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
   EXPECT_NEAR(mean, 3e-4, 5 * 1e-4 / std::sqrt(n));
   EXPECT_NEAR(sd, 1e-4, 0.05e-4);
+}
+
+// The generator state is the whole generator: restoring it mid-sequence continues the sequence.
+TEST(ControlSensors, GeneratorStateRestoresTheSequence) {
+  sail::SensorNoiseOptions o;
+  o.attitudeSigma = 1.0;
+  o.seed = 12345;
+  sail::SensorNoise a(o);
+  for (int i = 0; i < 37; ++i) a.drawNormal();
+  const sail::NoiseGeneratorState mid = a.getGeneratorState();
+  std::vector<double> next;
+  for (int i = 0; i < 50; ++i) next.push_back(a.drawNormal());
+  sail::SensorNoise b(o);
+  EXPECT_EQ(b.getGeneratorState(), sail::SensorNoise::seededState(12345));
+  b.setGeneratorState(mid);
+  for (int i = 0; i < 50; ++i) ASSERT_EQ(b.drawNormal(), next[static_cast<std::size_t>(i)]);
+  EXPECT_NE(sail::SensorNoise::seededState(1), sail::SensorNoise::seededState(2));
 }
 
 TEST(ControlEstimator, ComplementaryFormIsExactForRigidMotion) {

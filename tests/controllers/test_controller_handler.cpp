@@ -118,6 +118,73 @@ TEST(ControllerHandler, PeriodicUpdatesAtTheRightTimes) {
   }
 }
 
+// All the controller's memory is in the State: two continuations from the same saved State,
+// the second made by a handler whose scratch has already run far past that State, agree bit
+// for bit (av2 with the estimator and sensor noise, the most stateful configuration).
+TEST(ControllerHandler, MemoryLivesInTheState) {
+  const sail::ModalModel model = smallModel();
+  sail::ControllerOptions co;
+  co.type = sail::ControllerType::Av2;
+  co.exactTrajectoryVelocity = false;
+  co.noise.rateSigma = 1e-5;
+  co.noise.tipVelocitySigma = 1e-6;
+  co.noise.seed = 7;
+  co.q_IB_desired = sail::calcQuaternionFromEuler123(Eigen::Vector3d(0.3, -0.2, 0.1));
+  System sys(model, co);
+  SimTK::RungeKuttaMersonIntegrator integ(sys.system);
+  integ.setAccuracy(1e-8);
+  SimTK::TimeStepper ts(sys.system, integ);
+  ts.initialize(sys.state);
+  ts.stepTo(0.55);
+  const SimTK::State saved = integ.getState();
+  // Memory after the updates at 0, 0.1, ..., 0.5.
+  const SimTK::Vector m = sys.controller->getMemory(saved);
+  using L = sail::ControllerMemoryLayout;
+  ASSERT_EQ(m.size(), L::kSize);
+  EXPECT_EQ(sys.controller->getNumUpdates(saved), 6);
+  EXPECT_NEAR(m[L::kLastTime], 0.5, 1e-12);
+  for (int k = 0; k < 8; ++k) {  // the generator words are exact 32-bit integers
+    EXPECT_EQ(m[L::kNoise + k], std::floor(m[L::kNoise + k]));
+    EXPECT_LT(m[L::kNoise + k], 4294967296.0);
+  }
+  EXPECT_GT(Eigen::Vector3d(m[L::kVaneIntegral], m[L::kVaneIntegral + 1],
+                            m[L::kVaneIntegral + 2]).norm(), 0.0);
+
+  auto continueFrom = [&](const SimTK::State& s0) {
+    SimTK::RungeKuttaMersonIntegrator in2(sys.system);
+    in2.setAccuracy(1e-8);
+    SimTK::TimeStepper ts2(sys.system, in2);
+    ts2.initialize(s0);
+    ts2.stepTo(1.25);
+    return in2.getState();
+  };
+  const SimTK::State a = continueFrom(saved);
+  const sail::ControllerUpdate lastA = sys.controller->getLastUpdate();
+  const SimTK::State b = continueFrom(saved);  // the handler has now seen t = 1.2 already
+  const sail::ControllerUpdate lastB = sys.controller->getLastUpdate();
+  EXPECT_EQ(lastA.time, lastB.time);
+  EXPECT_EQ(lastA.zCommanded, lastB.zCommanded);
+  EXPECT_EQ(lastA.v_traj_B, lastB.v_traj_B);
+  EXPECT_EQ(sys.sail.getVaneAngles(a), sys.sail.getVaneAngles(b));
+  EXPECT_EQ(sys.controller->getMemory(a)[L::kUpdates], 13.0);
+  for (int k = 0; k < L::kSize; ++k)
+    EXPECT_EQ(sys.controller->getMemory(a)[k], sys.controller->getMemory(b)[k]) << "entry " << k;
+  for (int k = 0; k < a.getNY(); ++k) ASSERT_EQ(a.getY()[k], b.getY()[k]) << "y " << k;
+}
+
+// The memory variable invalidates only Stage::Report: writing it leaves the dynamics realized.
+TEST(ControllerHandler, MemoryInvalidatesOnlyReport) {
+  const sail::ModalModel model = smallModel();
+  System sys(model, sail::ControllerOptions{});
+  sys.system.realize(sys.state, SimTK::Stage::Acceleration);
+  SimTK::Vector m = sys.controller->getMemory(sys.state);
+  m[sail::ControllerMemoryLayout::kLastTime] = 3.0;
+  sys.controller->setMemory(sys.state, m);
+  EXPECT_EQ(sys.state.getSystemStage(), SimTK::Stage::Acceleration);
+  EXPECT_EQ(sys.controller->getMemory(sys.state)[sail::ControllerMemoryLayout::kLastTime], 3.0);
+  EXPECT_THROW(sys.controller->setMemory(sys.state, SimTK::Vector(3, 0.0)), std::invalid_argument);
+}
+
 TEST(ControllerHandler, RejectsBadOptions) {
   const sail::ModalModel model = smallModel();
   SimTK::MultibodySystem system;

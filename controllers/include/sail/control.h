@@ -11,7 +11,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <random>
+#include <array>
 #include <string>
 
 #include "sail/modal_model.h"
@@ -120,18 +120,32 @@ struct SensorNoiseOptions {
 /// Throws std::invalid_argument if eta or etaDot does not have N entries.
 Measurements calcMeasurements(const ControlModel& model, const SensorInput& in);
 
-/// Adds noise and bias to measurements; owns the random generator.
+/// Generator state of SensorNoise: xoshiro256** (Blackman & Vigna), four 64-bit words, so that
+/// a controller can keep it in a Simbody discrete variable (controllers.h) and a checkpoint can
+/// store it exactly.
+using NoiseGeneratorState = std::array<std::uint64_t, 4>;
+
+/// Adds noise and bias to measurements; owns the random generator (xoshiro256**, seeded with
+/// splitmix64 from the seed; normals by Box-Muller, one per pair of uniforms, no cached spare,
+/// so the four words are the whole generator state).
 class SensorNoise {
  public:
   /// Throws std::invalid_argument for a negative sigma.
   explicit SensorNoise(const SensorNoiseOptions& options = {});
   void apply(Measurements& m);
   const SensorNoiseOptions& getOptions() const { return options_; }
+  /// The generator state (changes with every draw).
+  const NoiseGeneratorState& getGeneratorState() const { return rng_; }
+  void setGeneratorState(const NoiseGeneratorState& state) { rng_ = state; }
+  /// The state a generator seeded with \p seed starts from.
+  static NoiseGeneratorState seededState(std::uint64_t seed);
+  /// One standard normal draw.
+  double drawNormal();
 
  private:
+  std::uint64_t next();
   SensorNoiseOptions options_;
-  std::mt19937_64 rng_;
-  std::normal_distribution<double> normal_{0.0, 1.0};
+  NoiseGeneratorState rng_{};
 };
 
 // --- control laws ----------------------------------------------------------------------
@@ -201,6 +215,14 @@ class TrajectoryVelocityEstimator {
   Eigen::Vector3d update(double dt, const Eigen::Vector3d& F_prev_I,
                          const Eigen::Vector3d& v_hub_I);
   Eigen::Vector3d getEstimate_I() const { return lowPass_I_ + vaneIntegral_I_; }
+  /// The estimator's memory: the low-pass output U1 and the vane-force integral U2 [m/s, in I]
+  /// (a controller keeps them in the Simbody State, controllers.h).
+  const Eigen::Vector3d& getLowPass_I() const { return lowPass_I_; }
+  const Eigen::Vector3d& getVaneIntegral_I() const { return vaneIntegral_I_; }
+  void setMemory(const Eigen::Vector3d& lowPass_I, const Eigen::Vector3d& vaneIntegral_I) {
+    lowPass_I_ = lowPass_I;
+    vaneIntegral_I_ = vaneIntegral_I;
+  }
 
  private:
   double mass_;

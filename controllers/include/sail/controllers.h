@@ -57,14 +57,35 @@ struct ControllerUpdate {
   int fallbacks = 0;                                   ///< vanes that needed the global fallback
 };
 
+/// The controller's memory as it is kept in the Simbody State: one discrete variable holding a
+/// SimTK::Vector of kSize numbers (a plain value type, so that a generic checkpoint can store
+/// it). Layout (all in I components where a frame applies):
+///   [kLastTime]            [s] time of the last update (NaN before the first)
+///   [kUpdates]             number of updates so far (an integer, exact in a double)
+///   [kLowPass .. +2]       [m/s] estimator low-pass output U1 (av2 with estimator)
+///   [kVaneIntegral .. +2]  [m/s] estimator vane-force integral U2
+///   [kNetForce .. +2]      [N] net vane force right after the last update
+///   [kNoise .. +7]         noise generator (xoshiro256**): four 64-bit words as eight 32-bit
+///                          halves (low half first), each an exact integer in a double
+/// The allocation's warm start is the previous vane angles, which the State already holds
+/// (FlexibleSail's vane-angle discrete variable); the allocator keeps no memory between calls.
+struct ControllerMemoryLayout {
+  static constexpr int kLastTime = 0, kUpdates = 1, kLowPass = 2, kVaneIntegral = 5,
+                       kNetForce = 8, kNoise = 11, kSize = 19;
+};
+
 /// Sample-and-hold collocated controller (Simbody PeriodicEventHandler). Give it to
 /// MultibodySystem::addEventHandler (which takes ownership) and keep the raw pointer to read
-/// the log. The handler's scratch (allocator warm-start data, estimator, noise generator,
-/// log) lives in the handler, not in the State: use one handler per simulation and call
-/// reset() before re-running from a new initial State.
+/// the log. Everything that the next update depends on (last update time, update count,
+/// estimator state, previous net vane force, noise generator) lives in a discrete variable of
+/// the State (ControllerMemoryLayout), allocated by a force-free element that the constructor
+/// adds to the sail's GeneralForceSubsystem; so a run can be continued from a saved State. The
+/// handler itself keeps only reporting data (the last update, the optional log, a call count).
 class CollocatedController : public SimTK::PeriodicEventHandler {
  public:
-  /// \p sail must outlive the handler. Throws std::invalid_argument for invalid options.
+  /// \p sail must outlive the handler, and its System must not have been realized yet (the
+  /// controller adds its State element to the sail's force subsystem). Throws
+  /// std::invalid_argument for invalid options.
   CollocatedController(const FlexibleSail& sail, const ControllerOptions& options);
   ~CollocatedController() override;
 
@@ -75,24 +96,35 @@ class CollocatedController : public SimTK::PeriodicEventHandler {
   /// vanes do not wait one period). Realizes \p state to Stage::Velocity first.
   void update(SimTK::State& state) const;
 
-  /// Forgets warm-start data, estimator state, log and the last update.
+  /// Forgets the log, the last update and the call count (reporting data). The controller's
+  /// memory is in the State: start from a fresh State (System::getDefaultState()) to forget it.
   void reset() const;
 
   const ControllerOptions& getOptions() const;
   const ControlModel& getControlModel() const;
-  /// The most recent update (time = NaN before the first).
+  /// The most recent update made by this handler object (time = NaN before the first).
   const ControllerUpdate& getLastUpdate() const;
   /// Every update, if ControllerOptions::keepLog.
   const std::vector<ControllerUpdate>& getLog() const;
-  /// Number of updates since construction or reset().
+  /// Number of updates made by this handler object since construction or reset().
   long getNumUpdates() const;
+
+  /// The controller's memory in \p state (ControllerMemoryLayout), and a setter (tests,
+  /// checkpoints). Need Stage::Topology.
+  SimTK::Vector getMemory(const SimTK::State& state) const;
+  void setMemory(SimTK::State& state, const SimTK::Vector& memory) const;
+  /// Number of updates recorded in \p state's memory.
+  long getNumUpdates(const SimTK::State& state) const;
+
+  class MemoryElement;
 
  private:
   struct Scratch;
   const FlexibleSail& sail_;
   ControllerOptions options_;
   ControlModel model_;
-  mutable std::unique_ptr<Scratch> scratch_;  // see the class comment
+  const MemoryElement* memory_ = nullptr;     // owned by the force subsystem
+  mutable std::unique_ptr<Scratch> scratch_;  // calculators and reporting data, no memory
 };
 
 }  // namespace sail
