@@ -139,7 +139,9 @@ class VaneAllocator::Impl {
   }
 
   Candidate runLocal(double a1, double a2) {
-    std::vector<double> x{std::clamp(a1, -kHalfPi, kHalfPi), std::clamp(a2, -kHalfPi, kHalfPi)};
+    x.resize(2);  // a member: no allocation per run
+    x[0] = std::clamp(a1, -kHalfPi, kHalfPi);
+    x[1] = std::clamp(a2, -kHalfPi, kHalfPi);
     bestJ = HUGE_VAL;
     double J = 0;
     try {
@@ -173,9 +175,9 @@ class VaneAllocator::Impl {
   }
 
   // The best few discrete local minima of the coarse grid, best first.
-  std::vector<int> gridMinima() {
+  const std::vector<int>& gridMinima() {
     const int g = opt.gridSize;
-    std::vector<int> minima;
+    minima.clear();  // a member: no allocation per call
     for (int i = 0; i < g; ++i) {
       for (int j = 0; j < g; ++j) {
         const double Jij = gridCost[static_cast<std::size_t>(i * g + j)];
@@ -312,6 +314,8 @@ class VaneAllocator::Impl {
   double bestJ = HUGE_VAL;
   double bestX[2] = {0, 0};
   std::vector<Candidate> cands;
+  std::vector<int> minima;
+  std::vector<double> x;
 };
 
 VaneAllocator::VaneAllocator(const VaneAllocationOptions& options) {

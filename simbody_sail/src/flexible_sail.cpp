@@ -175,7 +175,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   }
 
   VaneAngles getAngles(const SimTK::State& s) const {
-    const Vec8& a = SimTK::Value<Vec8>::downcast(s.getDiscreteVariable(sub_, alphaIx_)).get();
+    const Vec8& a = static_cast<const SimTK::Value<Vec8>&>(s.getDiscreteVariable(sub_, alphaIx_)).get();
     return Eigen::Map<const VaneAngles>(&a[0]);
   }
   void setAngles(SimTK::State& s, const VaneAngles& alpha) const {
@@ -188,18 +188,18 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
         throw std::invalid_argument(msg.str());
       }
     }
-    Vec8& a = SimTK::Value<Vec8>::updDowncast(s.updDiscreteVariable(sub_, alphaIx_)).upd();
+    Vec8& a = static_cast<SimTK::Value<Vec8>&>(s.updDiscreteVariable(sub_, alphaIx_)).upd();
     Eigen::Map<VaneAngles> stored(&a[0]);
     stored = alpha;
   }
   LateralForces getCommanded(const SimTK::State& s) const {
-    const Vec8& z = SimTK::Value<Vec8>::downcast(s.getDiscreteVariable(sub_, zCmdIx_)).get();
+    const Vec8& z = static_cast<const SimTK::Value<Vec8>&>(s.getDiscreteVariable(sub_, zCmdIx_)).get();
     return Eigen::Map<const LateralForces>(&z[0]);
   }
   void setCommanded(SimTK::State& s, const LateralForces& zc) const {
     if (!zc.allFinite())
       throw std::invalid_argument("FlexibleSail::setCommandedForces: non-finite force");
-    Vec8& z = SimTK::Value<Vec8>::updDowncast(s.updDiscreteVariable(sub_, zCmdIx_)).upd();
+    Vec8& z = static_cast<SimTK::Value<Vec8>&>(s.updDiscreteVariable(sub_, zCmdIx_)).upd();
     Eigen::Map<LateralForces> stored(&z[0]);
     stored = zc;
   }
@@ -208,11 +208,11 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   /// attitude or vane angles). Needs Stage::Position.
   const SailLoads& getLoads(const SimTK::State& s) const {
     if (!s.isCacheValueRealized(sub_, loadsIx_)) {
-      SailLoads& L = SimTK::Value<SailLoads>::updDowncast(s.updCacheEntry(sub_, loadsIx_)).upd();
+      SailLoads& L = static_cast<SimTK::Value<SailLoads>&>(s.updCacheEntry(sub_, loadsIx_)).upd();
       computeLoads(s, L);
       s.markCacheValueRealized(sub_, loadsIx_);
     }
-    return SimTK::Value<SailLoads>::downcast(s.getCacheEntry(sub_, loadsIx_)).get();
+    return static_cast<const SimTK::Value<SailLoads>&>(s.getCacheEntry(sub_, loadsIx_)).get();
   }
 
   /// Elastic nodal displacements Phi_nodes eta (3 * nodes) [m].
@@ -370,6 +370,8 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   std::array<int, kNumVanes> tipNode_{};
 
   // Indices into the State, set in realizeTopology (Simbody's pattern for custom elements).
+  // The entries are read with static_cast, not Value<T>::downcast (a dynamic_cast on every
+  // access, several per realization): this element allocated them with exactly these types.
   mutable SimTK::ZIndex z0_;
   mutable SimTK::DiscreteVariableIndex alphaIx_, zCmdIx_;
   mutable SimTK::CacheEntryIndex loadsIx_;
