@@ -134,13 +134,16 @@ public:
   };
 
   Recorder(double interval, const FlexibleSail& sail, const Eigen::Vector4d& q_d,
-           CsvSeries* csv, StateHistoryWriter* states, std::vector<Sample>* samples)
+           CsvSeries* csv, StateHistoryWriter* states, std::vector<Sample>* samples,
+           double* wallTime)
       : SimTK::PeriodicEventReporter(interval), sail_(sail), q_d_(q_d), csv_(csv),
-        states_(states), samples_(samples) {}
+        states_(states), samples_(samples), wallTime_(wallTime) {}
 
   void handleEvent(const SimTK::State& s) const override {
     if (checkInterrupt(s.getTime())) throw RunInterrupted(s.getTime());
+    const auto start = std::chrono::steady_clock::now();
     record(s);
+    *wallTime_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
   void record(const SimTK::State& s) const {
@@ -183,6 +186,7 @@ private:
   CsvSeries* csv_;
   StateHistoryWriter* states_;
   std::vector<Sample>* samples_;  // owned by the run, outlives the System
+  double* wallTime_;              // [s] time spent recording, owned by the run
 };
 
 void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::string& modelFile) {
@@ -217,6 +221,24 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
   j["accuracy"] = c.accuracy;
   j["target_euler_deg"] = {c.targetEuler[0] * kRadToDeg, c.targetEuler[1] * kRadToDeg,
                            c.targetEuler[2] * kRadToDeg};
+  const RunStatistics& st = r.statistics;
+  j["integrator_statistics"] = {
+      {"steps_taken", st.stepsTaken},
+      {"steps_attempted", st.stepsAttempted},
+      {"error_test_failures", st.errorTestFailures},
+      {"realizations", st.realizations},
+      {"events_handled", st.eventsHandled},
+      {"controller_updates", st.controllerUpdates},
+      {"wall_time_s",
+       {{"integration", st.integrationWallTime},
+        {"control", st.controlWallTime},
+        {"output", st.outputWallTime},
+        {"rendering", st.renderingWallTime},
+        {"definition",
+         "integration: advancing the State (Simbody's integrator, event machinery, force "
+         "evaluations) without the three others; control: the controller's updates; output: "
+         "CSV/states.h5 rows, then publishing files, summary and plots; rendering: frames "
+         "during the run"}}}};
   writeFileAtomically(r.outDir + "/summary.json", j.dump(2) + "\n");
 }
 
@@ -243,11 +265,15 @@ public:
   using FrameReporter::FrameReporter;
   void handleEvent(const SimTK::State& s) const override {
     if (checkInterrupt(s.getTime())) throw RunInterrupted(s.getTime());
+    const auto start = std::chrono::steady_clock::now();
     FrameReporter::handleEvent(s);
+    if (wallTime)
+      *wallTime += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
+  double* wallTime = nullptr;  // [s] time spent rendering, owned by the run
 };
 
-void addFrameReporter(Simulation& sim, const std::string& outDir) {
+void addFrameReporter(Simulation& sim, const std::string& outDir, double* wallTime) {
   const ScenarioConfig& c = sim.getConfig();
   const FlexibleSail& sail = sim.getSail();
   Camera cam = Camera::makeSailView(calcSailSide(sail.getModel()),
@@ -256,6 +282,7 @@ void addFrameReporter(Simulation& sim, const std::string& outDir) {
                                     sim.getBody().getMobilizedBodyIndex());
   cam.setImageSize(c.frameWidth, c.frameHeight);
   auto* frames = new CaptionedFrames(sim.getSystem(), c.frameInterval, outDir + "/frames", cam);
+  frames->wallTime = wallTime;
   const std::string name = c.name, controller = sim.getControllerName();
   frames->setOverlayFunction([&sail, controller, name](const SimTK::State& st) {
     Overlay ov;
@@ -276,6 +303,8 @@ struct RunFiles {
   std::unique_ptr<CsvSeries> csv;
   std::unique_ptr<StateHistoryWriter> states;
   std::vector<Recorder::Sample> samples;
+  double outputWallTime = 0;     // [s] recording rows during the run
+  double renderingWallTime = 0;  // [s] frames during the run
 };
 
 void addRecorder(Simulation& sim, const std::string& modelFile, const std::string& outDir,
@@ -293,13 +322,15 @@ void addRecorder(Simulation& sim, const std::string& modelFile, const std::strin
     files.states = std::make_unique<StateHistoryWriter>(outDir + "/states.h5", info);
   }
   sim.addEventReporter(new Recorder(c.outputInterval, sim.getSail(), sim.getTargetQuaternion(),
-                                    files.csv.get(), files.states.get(), &files.samples));
+                                    files.csv.get(), files.states.get(), &files.samples,
+                                    &files.outputWallTime));
 }
 
 // Advances to the scenario's duration in chunks (progress bar, interrupt checks between
 // chunks; the Simulation also notices an interrupt inside the integrator loop).
 void integrate(Simulation& sim, RunSummary& r) {
   const ScenarioConfig& c = sim.getConfig();
+  const auto start = std::chrono::steady_clock::now();
   ProgressBar bar("  " + sim.getControllerName(), c.duration);
   const double chunk = std::max(c.outputInterval, std::min(50.0, c.duration / 200.0));
   double t = 0;
@@ -314,8 +345,30 @@ void integrate(Simulation& sim, RunSummary& r) {
     bar.update(t);
   }
   r.simTime = sim.time();
+  r.statistics.integrationWallTime =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (r.status == RunStatus::Running) r.status = RunStatus::Completed;
   bar.finish(r.simTime, toString(r.status));
+}
+
+// Integrator statistics and the wall-time split (integrate() measured the whole advance).
+void collectStatistics(const Simulation& sim, const RunFiles& files, RunStatistics& st) {
+  if (sim.isInitialized()) {
+    const SimTK::Integrator& integ = sim.getIntegrator();
+    st.stepsTaken = integ.getNumStepsTaken();
+    st.stepsAttempted = integ.getNumStepsAttempted();
+    st.errorTestFailures = integ.getNumErrorTestFailures();
+    st.realizations = integ.getNumRealizations();
+  }
+  st.eventsHandled = sim.getSystem().getNumHandleEventCalls();
+  const VaneRateStats& vs = sim.getVaneRateStats();
+  st.controllerUpdates = vs.updates;
+  st.controlWallTime = vs.controlWallTime;
+  st.outputWallTime = files.outputWallTime;
+  st.renderingWallTime = files.renderingWallTime;
+  // The advance included the events; what remains is the integration proper.
+  st.integrationWallTime = std::max(0.0, st.integrationWallTime - st.controlWallTime -
+                                             st.outputWallTime - st.renderingWallTime);
 }
 
 void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::string& modelFile,
@@ -323,10 +376,16 @@ void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::s
   Simulation sim(c, fileModel, r.controller, modelFile);
   r.modes = c.modes;
   r.kV = sim.getEffectiveKv();
-  if (c.frames) addFrameReporter(sim, outDir);
+  if (c.frames) addFrameReporter(sim, outDir, &files.renderingWallTime);
   addRecorder(sim, modelFile, outDir, files);
   sim.initialize();
-  integrate(sim, r);
+  try {
+    integrate(sim, r);
+  } catch (...) {
+    collectStatistics(sim, files, r.statistics);
+    throw;
+  }
+  collectStatistics(sim, files, r.statistics);
   r.energyDriftMeaningful = sim.isUnforced();
   const VaneRateStats& vs = sim.getVaneRateStats();
   r.peakVaneRateDegS = vs.peakPlaneRate * kRadToDeg;
@@ -337,6 +396,11 @@ void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::s
 // Publishes what exists, whatever happened: metrics, the CSV, states.h5, summary.json, plots.
 void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary& r,
                 RunFiles& files) {
+  const auto start = std::chrono::steady_clock::now();
+  auto addOutputTime = [&] {
+    r.statistics.outputWallTime +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   try {
     fillMetrics(r, files.samples);
     // An interrupted run stops between two rows; its files end at the last row.
@@ -349,7 +413,6 @@ void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummar
     if (r.status == RunStatus::Completed) r.status = RunStatus::Failed;
     r.reason += std::string(r.reason.empty() ? "" : "; ") + "output: " + e.what();
   }
-  writeSummary(r, c, modelFile);
   if (c.plots && files.csv && files.csv->rows() > 1) {
     const std::string& outDir = r.outDir;
     fs::create_directories(outDir + "/plots");
@@ -357,6 +420,8 @@ void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummar
                   "Scenario " + c.name + ": controller " + r.controller + " (" +
                       std::to_string(c.modes) + " modes)");
   }
+  addOutputTime();
+  writeSummary(r, c, modelFile);
 }
 
 RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,

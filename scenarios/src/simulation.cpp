@@ -1,5 +1,6 @@
 #include "sail/simulation.h"
 
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -16,8 +17,11 @@ class RecordingController : public CollocatedController {
 public:
   RecordingController(const FlexibleSail& sail, const ControllerOptions& options,
                       VaneRateStats* stats)
-      : CollocatedController(sail, options), stats_(stats), dt_(1.0 / options.rate) {}
+      : CollocatedController(sail, options), sail_(sail), stats_(stats), dt_(1.0 / options.rate) {}
   void handleEvent(SimTK::State& state, SimTK::Real accuracy, bool& terminate) const override {
+    const auto start = std::chrono::steady_clock::now();
+    // The previous command is the State's vane angles (no memory in the handler).
+    const VaneAngles prev = sail_.getVaneAngles(state);
     CollocatedController::handleEvent(state, accuracy, terminate);
     const ControllerUpdate& u = getLastUpdate();
     if (stats_->updates > 0) {
@@ -25,20 +29,21 @@ public:
       double worst = 0;
       for (int v = 0; v < 4; ++v) {
         const Eigen::Vector3d n = calcVaneNormal_K(u.alpha[2 * v], u.alpha[2 * v + 1]);
-        const Eigen::Vector3d n0 = calcVaneNormal_K(prev_[2 * v], prev_[2 * v + 1]);
+        const Eigen::Vector3d n0 = calcVaneNormal_K(prev[2 * v], prev[2 * v + 1]);
         worst = std::max(worst, std::acos(std::min(1.0, std::abs(n.dot(n0)))) / dt_);
       }
       stats_->peakPlaneRate = std::max(stats_->peakPlaneRate, worst);
       stats_->sumPlaneRate += worst;
     }
-    prev_ = u.alpha;
     ++stats_->updates;
+    stats_->controlWallTime +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
 private:
+  const FlexibleSail& sail_;
   VaneRateStats* stats_;  // owned by the Simulation
   double dt_;             // [s] update period
-  mutable VaneAngles prev_ = VaneAngles::Zero();
 };
 
 // Names the first non-finite state variable of \p s (q, u of the free body, eta, eta_dot).
@@ -74,7 +79,12 @@ public:
     const double t = s.getTime();
     if (checkInterrupt(t)) throw RunInterrupted(t);
     const SimTK::Vector& y = s.getY();
-    for (int i = 0; i < y.size(); ++i) {
+    // One pass over the contiguous data (element access through SimTK::Vector is a virtual
+    // call per entry, at every derivative evaluation).
+    const int n = y.size();
+    const double* data = n > 0 && y.hasContiguousData() ? y.getContiguousScalarData() : nullptr;
+    if (data && Eigen::Map<const Eigen::VectorXd>(data, n).allFinite()) return;
+    for (int i = 0; i < n; ++i) {
       if (std::isfinite(y[i])) continue;
       std::ostringstream m;
       m << "the state became non-finite at t = " << t << " s: " << describeNonFinite(s, sail_)

@@ -13,6 +13,21 @@
 namespace sail {
 
 /// Outcome of one controller's run (also written to its summary.json).
+/// What the integrator did in one run, and where the wall time went (summary.json
+/// "integrator_statistics"; docs/performance.md explains how to read them).
+struct RunStatistics {
+  long stepsTaken = 0;         ///< successful integrator steps
+  long stepsAttempted = 0;     ///< steps tried (taken + rejected)
+  long errorTestFailures = 0;  ///< steps rejected by the error test
+  long realizations = 0;       ///< State realizations by the integrator (derivative evaluations)
+  long eventsHandled = 0;      ///< Simbody handleEvents calls (controller updates and restarts)
+  long controllerUpdates = 0;  ///< controller updates
+  double integrationWallTime = 0;  ///< [s] advancing the State, minus the three below
+  double controlWallTime = 0;      ///< [s] controller updates
+  double outputWallTime = 0;       ///< [s] recording rows, publishing files, summary and plots
+  double renderingWallTime = 0;    ///< [s] frames rendered during the run
+};
+
 struct RunSummary {
   std::string controller;          ///< attitude | av1 | av2 | none
   RunStatus status = RunStatus::Running;  ///< completed | interrupted | failed at the end
@@ -31,6 +46,7 @@ struct RunSummary {
   double energyDriftRel = 0;       ///< [-] (E_end - E_0)/E_0, only for unforced runs
   bool energyDriftMeaningful = false;
   double kV = 0;                   ///< [N s/m] tip-velocity gain used
+  RunStatistics statistics;        ///< integrator statistics and wall-time split
 };
 
 /// Returns the modal model file for \p config: model.file as is, or model.sail exported with

@@ -43,6 +43,7 @@ struct VaneRateStats {
   double peakPlaneRate = 0;  ///< [rad/s] max rotation rate of a vane's plane
   double sumPlaneRate = 0;   ///< [rad/s] sum over updates of the largest vane's plane rate
   long updates = 0;
+  double controlWallTime = 0;  ///< [s] wall time spent in the controller's updates
 };
 
 /// Creates the integrator named by \p type for \p system (caller owns it).
