@@ -218,3 +218,46 @@ TEST(ScenarioRun, InterruptedRunLeavesValidFiles) {
   EXPECT_GT(h.numRows(), 0);
   EXPECT_FALSE(fs::exists(out / "run" / "av1"));  // the remaining run did not start
 }
+
+// summary.json's integrator statistics obey the integrator's and the schedule's invariants:
+// one update per 1/rate (t_k = k/rate for k = 0..N-1: the run ends at t_N before the update
+// due there), at least one step per hold interval, attempts = steps +
+// rejections, a derivative evaluation per attempt at least, and the wall-time parts are
+// non-negative and add up to no more than the run's wall time.
+TEST(ScenarioRun, IntegratorStatisticsAreConsistent) {
+  const fs::path out = scratch("statistics");
+  const auto c = sail::parseScenario(
+      scenarioText("controllers: [attitude, none]\nsimulation: {duration_s: 20}\n"
+                   "control: {rate_hz: 10}\noutput: {interval_s: 1.0, plots: false}\n"),
+      "statistics.yaml", ".");
+  const auto results = sail::runScenario(c, out.string());
+  ASSERT_EQ(results.size(), 2u);
+  for (const auto& r : results) {
+    SCOPED_TRACE(r.controller);
+    ASSERT_EQ(r.status, sail::RunStatus::Completed) << r.reason;
+    const auto j = readJson((out / r.controller / "summary.json").string());
+    ASSERT_TRUE(j.contains("integrator_statistics"));
+    const auto& s = j["integrator_statistics"];
+    const long taken = s["steps_taken"], attempted = s["steps_attempted"];
+    const long rejected = s["error_test_failures"], realizations = s["realizations"];
+    const long events = s["events_handled"], updates = s["controller_updates"];
+    EXPECT_GT(taken, 0);
+    EXPECT_EQ(attempted, taken + rejected);
+    EXPECT_GE(realizations, attempted);
+    const bool controlled = r.controller != "none";
+    EXPECT_EQ(updates, controlled ? 200 : 0);  // t = 0, 0.1, ..., 19.9
+    if (controlled) {
+      EXPECT_GE(taken, 200);  // the integrator stops at every update (200 intervals)
+      EXPECT_GE(events, updates);
+    }
+    double parts = 0;
+    for (const char* k : {"integration", "control", "output", "rendering"}) {
+      const double w = s["wall_time_s"][k];
+      EXPECT_GE(w, 0.0) << k;
+      parts += w;
+    }
+    EXPECT_GT(s["wall_time_s"]["integration"].get<double>(), 0.0);
+    EXPECT_EQ(s["wall_time_s"]["control"].get<double>() > 0.0, controlled);
+    EXPECT_LE(parts, j["wall_time_s"].get<double>() + 1e-6);
+  }
+}
