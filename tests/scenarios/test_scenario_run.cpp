@@ -139,8 +139,9 @@ TEST(ScenarioRun, OutputsAreCompleteAndParseable) {
           row[csv.col("euler1_deg")], row[csv.col("euler2_deg")], row[csv.col("euler3_deg")]));
       const double err = principalAngleDeg(R_d.transpose() * R);
       EXPECT_NEAR(row[csv.col("att_error_deg")], err, 1e-5) << "row " << k;
-      if (k + 1 == csv.rows.size())
+      if (k + 1 == csv.rows.size()) {
         EXPECT_NEAR(j["final_attitude_error_deg"].get<double>(), err, 1e-5);
+      }
     }
     // The run starts at rest at the identity and the target is (60, -60, -45) deg away.
     EXPECT_NEAR(csv.rows.front()[csv.col("att_error_deg")],
