@@ -64,3 +64,6 @@ sail_fem_cli_test(fem_export_cli_divisions_beyond_memory
 sail_add_test(NAME test_fem_export_faults SOURCES test_fem_export_faults.cpp
   DEPS sail::modal_model LABELS unit)
 add_dependencies(test_fem_export_faults fem_export)
+# The paper sail against hand-computed mass properties and an independent CalculiX model.
+sail_add_test(NAME test_paper_sail_reference SOURCES test_paper_sail_reference.cpp DEPS sail::fem
+  LABELS unit)

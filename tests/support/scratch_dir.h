@@ -1,30 +1,28 @@
 #pragma once
 /// \file scratch_dir.h
-/// A scratch folder per test: ctest runs every GoogleTest case as its own process, in
-/// parallel, so no two tests may share a path. scratchDir() is
-/// SAIL_BINARY_DIR/tests/scratch/<Suite>.<Test>, emptied on first use in the process.
+/// The current test's scratch folder, the same folder on every call within one test (so
+/// helpers can ask for it repeatedly): the first call of a test makes it with
+/// sail::test::makeScratchDir() (tests/sail_test_scratch.h: <build>/tests/scratch/
+/// <Suite>.<Test>-<pid>, emptied), later calls of the same test return it.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <string>
 
+#include "sail_test_scratch.h"
+
 namespace sail::test {
 
 inline std::filesystem::path scratchDir() {
-  namespace fs = std::filesystem;
+  static std::string current;
+  static std::filesystem::path dir;
   const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::string name = info ? std::string(info->test_suite_name()) + "." + info->name()
-                                : std::string("no_test");
-  std::string safe;
-  for (char c : name) safe += (c == '/' ? '_' : c);  // parameterised tests have '/' in names
-  const fs::path dir = fs::path(SAIL_BINARY_DIR) / "tests" / "scratch" / safe;
-  static std::string cleaned;  // clean once per test (one process runs one test under ctest)
-  if (cleaned != safe) {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-    cleaned = safe;
+  const std::string key =
+      info ? std::string(info->test_suite_name()) + "." + info->name() : std::string("no_test");
+  if (key != current || !std::filesystem::is_directory(dir)) {
+    dir = makeScratchDir();
+    current = key;
   }
-  fs::create_directories(dir);
   return dir;
 }
 
