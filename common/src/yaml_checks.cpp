@@ -124,9 +124,11 @@ void checkYamlDuplicateKeys(const std::string& yaml_text, const std::string& sou
   std::istringstream in(yaml_text);
   DuplicateKeyFinder finder(source);
   try {
+    // The first document only, as YAML::Load reads. (Looping over HandleNextDocument can
+    // yield empty documents forever on some malformed text with yaml-cpp 0.7: found by
+    // fuzz_sail_description.)
     YAML::Parser parser(in);
-    while (parser.HandleNextDocument(finder)) {
-    }
+    parser.HandleNextDocument(finder);
   } catch (const YAML::Exception&) {
     // Not valid YAML: the caller's YAML::Load reports it with its own message.
   }

@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include "sail/errors.h"
 #include "sail/sail_description.h"
+#include "sail/yaml_checks.h"
 
 namespace {
 
@@ -139,6 +142,18 @@ TEST(SailDescription, DuplicateKeysNameBothLines) {
 TEST(SailDescription, ComplexKeysRefused) {
   expectContains(errorOf("boom:\n  ? {a: 1}\n  : 2\n"), "key 'boom': keys must be plain names");
   expectContains(errorOf("? [1, 2]\n: 3\n"), "top level: keys must be plain names; got a list");
+}
+
+// Text on which yaml-cpp's event parser returns empty documents forever: the duplicate-key
+// check reads the first document only, as YAML::Load does (found by fuzz/ as a timeout).
+TEST(SailDescription, EndlessEmptyDocumentsTerminate) {
+  std::ifstream in(std::string(SAIL_SOURCE_DIR) + "/fuzz/corpus/sail/found_endless_documents.yaml",
+                   std::ios::binary);
+  ASSERT_TRUE(in);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NO_THROW(sail::checkYamlDuplicateKeys(ss.str(), "x.yaml"));
+  errorOf(ss.str());  // any answer, as long as there is one
 }
 
 // Item 12: absurd magnitudes are refused at parse time, naming the key (they used to fail in

@@ -11,7 +11,8 @@ namespace sail {
 /// "<source>: duplicate key 'membrane.divisions' at line 7 (first given at line 3)". yaml-cpp
 /// keeps both entries and lookups silently return the first one. Lines are 1-based. Walks the
 /// parser's event stream, so anchors and aliases are never expanded (linear in the text size).
-/// Text that is not valid YAML is left to the caller's parser to report: this returns quietly.
+/// Checks the first document only (the one YAML::Load reads). Text that is not valid YAML is
+/// left to the caller's parser to report: this returns quietly.
 void checkYamlDuplicateKeys(const std::string& yaml_text, const std::string& source);
 
 }  // namespace sail
