@@ -9,8 +9,15 @@ sail_add_library(NAME fem
     src/sail_fem.cpp
     src/fem_eigen.cpp
     src/fem_modal.cpp
+    src/fem_calculix_deck.cpp
+    src/fem_calculix_files.cpp
+    src/fem_calculix_import.cpp
+    src/fem_compare.cpp
   PUBLIC_DEPS sail::modal_model Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp Spectra::Spectra)
 target_compile_definitions(sail_fem PRIVATE SAIL_VERSION="${PROJECT_VERSION}")
 
 sail_add_executable(NAME fem_export SOURCES src/fem_export_main.cpp DEPS sail::fem)
+sail_add_executable(NAME fem_import SOURCES src/fem_import_main.cpp DEPS sail::fem)
+sail_add_executable(NAME fem_compare SOURCES src/fem_compare_main.cpp
+  DEPS sail::fem PNG::PNG nlohmann_json::nlohmann_json)

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sail/fem_calculix.h"
 #include "sail/fem_modal.h"
 #include "sail/modal_model.h"
 #include "sail/sail_description.h"
@@ -37,6 +38,9 @@ const char* kUsage =
     "  --tension-field      drop compressive principal pre-stresses in the membrane K_sigma\n"
     "  --matrices DIR       also write the full K and M (Matrix Market) to DIR/K.mtx, DIR/M.mtx\n"
     "  --table N            print the first N modes (default 20)\n"
+    "  --solver S           builtin (default) | calculix: write the sail as a CalculiX deck,\n"
+    "                       run ccx and import it (docs/calculix.md; --modes only)\n"
+    "  --ccx-keep           keep the CalculiX deck and run folders (their paths are printed)\n"
     "  --help               this text\n";
 
 [[noreturn]] void usageError(const std::string& msg) {
@@ -66,12 +70,38 @@ double parsePositive(const std::string& opt, const std::string& v) {
   }
 }
 
+int runCalculix(const sail::SailFem& fem, const sail::ExportOptions& opt,
+                const std::string& sail_file, const std::string& out_file, int table, bool keep) {
+  sail::CalculixImportOptions io;
+  io.keep_scratch = keep;
+  io.software = "sailsim fem_export";
+  io.command_line = opt.command_line;
+  sail::CalculixImport im = sail::exportSailWithCalculix(
+      fem, opt.modes, sail::CalculixDeckOptions{}, io,
+      [](const std::string& m) { std::cerr << m << "\n"; });
+  const sail::ModalModelData& d = im.data;
+  for (const std::string& w : im.report.warnings) std::cerr << "warning: " << w << "\n";
+  std::fprintf(stderr, "calculix: %d rigid modes, elastic M-coupling to rigid motions %.2e\n",
+               im.report.rigid_modes, im.report.max_rigid_coupling);
+  std::fprintf(stderr, "mass %.7g kg, J = diag(%.8g, %.8g, %.8g) kg m^2 (%s)\n", d.mass,
+               d.inertia(0, 0), d.inertia(1, 1), d.inertia(2, 2), im.report.mass_source.c_str());
+  std::printf("%5s %12s\n", "mode", "f [Hz]");
+  for (int k = 0; k < std::min<int>(d.omega.size(), table); ++k)
+    std::printf("%5d %12.6f\n", k + 1, d.omega[k] / (2 * M_PI));
+  im.data.provenance.source_file = sail_file;
+  sail::writeModalModel(sail::ModalModel::fromData(im.data, sail_file), out_file);
+  std::cerr << "wrote " << out_file << " (" << d.omega.size() << " modes, CalculiX)\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string sail_file, out_file, matrices_dir, select;
   sail::ExportOptions opt;
   int table = 20;
+  std::string solver = "builtin";
+  bool ccx_keep = false;
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
   for (int i = 1; i < argc; ++i) {
@@ -103,6 +133,10 @@ int main(int argc, char** argv) {
       matrices_dir = value();
     else if (a == "--table")
       table = parseInt(a, value(), 0);
+    else if (a == "--solver")
+      solver = value();
+    else if (a == "--ccx-keep")
+      ccx_keep = true;
     else
       usageError("unknown option '" + a + "'");
   }
@@ -118,6 +152,11 @@ int main(int argc, char** argv) {
   if (opt.selection == sail::ModeSelection::Fmax && !(opt.fmax > 0))
     usageError("--select fmax needs --fmax HZ");
   if (sail_file.empty()) usageError("--sail FILE is required");
+  if (solver != "builtin" && solver != "calculix")
+    usageError("--solver '" + solver + "': expected builtin or calculix");
+  if (solver == "calculix" && (out_file.empty() || opt.selection != sail::ModeSelection::Count ||
+                               opt.static_correction || opt.tension_field || !matrices_dir.empty()))
+    usageError("--solver calculix needs --out and supports only --modes (count selection)");
   if (out_file.empty() && matrices_dir.empty())
     usageError("--out FILE.h5 (or --matrices DIR) is required");
   opt.source_file = sail_file;
@@ -143,6 +182,7 @@ int main(int argc, char** argv) {
         "elements with a compressive minor principal stress (%.2f %% below -10 %%)\n",
         pr.boom_axial_force[0], pr.euler_load_free_tip, 100 * pr.compressive_fraction,
         100 * pr.compressive_over_10pct);
+    if (solver == "calculix") return runCalculix(fem, opt, sail_file, out_file, table, ccx_keep);
     const sail::SailModalExport ex =
         sail::exportSailModalModel(fem, opt, [](const std::string& m) { std::cerr << m << "\n"; });
     const sail::ModalModelData& d = ex.data;

@@ -1,0 +1,622 @@
+// CalculiX results -> ModalModel contract (docs/calculix.md).
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Eigen/Dense>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <set>
+#include <algorithm>
+#include <array>
+#include <sstream>
+#include <stdexcept>
+
+#include "fem_calculix_deck_reader.h"
+#include "sail/fem_calculix.h"
+#include "sail/fem_modal.h"
+
+#ifndef SAIL_VERSION
+#define SAIL_VERSION "unknown"
+#endif
+
+namespace sail {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot read the file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string tailOf(const std::string& path, int lines) {
+  std::ifstream in(path);
+  std::vector<std::string> all;
+  std::string l;
+  while (std::getline(in, l)) all.push_back(l);
+  std::string out;
+  for (size_t k = all.size() > size_t(lines) ? all.size() - lines : 0; k < all.size(); ++k)
+    out += "  | " + all[k] + "\n";
+  return out;
+}
+
+/// Runs ccx on a copy of the deck in a fresh private folder; returns the result base path.
+std::string runCcx(const std::string& deck_text, const CalculixImportOptions& o,
+                   CalculixImportReport& rep) {
+  std::string parent = o.scratch_parent;
+  if (parent.empty()) parent = std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
+  fs::create_directories(parent);
+  std::string templ = (fs::path(parent) / "sail_ccx_XXXXXX").string();
+  std::vector<char> buf(templ.begin(), templ.end());
+  buf.push_back('\0');
+  if (!mkdtemp(buf.data())) throw std::runtime_error(parent + ": cannot create a scratch folder");
+  const std::string dir = buf.data();
+  rep.run_dir = dir;
+  { std::ofstream(dir + "/job.inp") << deck_text; }
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("cannot fork to run " + o.ccx);
+  if (pid == 0) {
+    if (chdir(dir.c_str()) != 0) _exit(126);
+    const int fd = open("ccx.log", O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, 1);
+      dup2(fd, 2);
+    }
+    setenv("OMP_NUM_THREADS", "1", 1);
+    setenv("CCX_NPROC_EQUATION_SOLVER", "1", 1);
+    execlp(o.ccx.c_str(), o.ccx.c_str(), "-i", "job", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  rep.ccx_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string log = dir + "/ccx.log";
+  const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 &&
+                  readText(log).find("Job finished") != std::string::npos;
+  if (!ok) {
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    throw std::runtime_error(
+        (code == 127 ? "cannot run '" + o.ccx + "' (not installed? Debian package calculix-ccx)"
+                     : "ccx failed (exit " + std::to_string(code) + ")") +
+        "; run folder kept: " + dir + "; end of " + log + ":\n" + tailOf(log, 15));
+  }
+  return dir + "/job";
+}
+
+/// Mass, first moment and second moment integral(p p^T dm) about the deck origin, from the
+/// element definitions (exact integrals of uniform triangles, lines and points).
+struct ElementMass {
+  double m = 0;
+  Eigen::Vector3d S = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+  std::vector<std::string> skipped;
+};
+
+void addTriangle(ElementMass& em, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                 const Eigen::Vector3d& c, double mu) {
+  const double A = 0.5 * (b - a).cross(c - a).norm();
+  const double m = mu * A;
+  const Eigen::Vector3d s = a + b + c;
+  em.m += m;
+  em.S += m * s / 3.0;
+  em.P += m / 12.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+}
+
+ElementMass calcElementMass(const ccx::Deck& d) {
+  ElementMass em;
+  std::map<int, double> elem_density;  // mass per area, per length, or mass
+  std::map<int, std::string> elem_kind;
+  for (const ccx::Section& s : d.sections) {
+    const auto it = d.elsets.find(s.elset);
+    if (it == d.elsets.end())
+      throw std::invalid_argument(d.path + ":" + std::to_string(s.line) + ": element set '" +
+                                  s.elset + "' is not defined");
+    double rho = 0;
+    if (s.kind != "MASS") {
+      if (!d.density.count(s.material))
+        throw std::invalid_argument(d.path + ":" + std::to_string(s.line) + ": material '" +
+                                    s.material + "' has no *DENSITY");
+      rho = d.density.at(s.material);
+    }
+    double w = 0;
+    const auto& v = s.values;
+    if (s.kind == "MASS") w = v.at(0);
+    else if (s.kind == "MEMBRANE" || s.kind == "SHELL") w = rho * v.at(0);
+    else if (s.shape == "PIPE") w = rho * M_PI * (v.at(0) * v.at(0) - std::pow(v.at(0) - v.at(1), 2));
+    else if (s.shape == "RECT") w = rho * v.at(0) * v.at(1);
+    else if (s.shape == "CIRC") w = rho * M_PI * v.at(0) * v.at(0);
+    else
+      throw std::invalid_argument(d.path + ":" + std::to_string(s.line) + ": beam SECTION=" +
+                                  s.shape + " not supported (PIPE, RECT, CIRC)");
+    for (int e : it->second) {
+      elem_density[e] = w;
+      elem_kind[e] = s.kind;
+    }
+  }
+  for (const ccx::Element& e : d.elements) {
+    const auto it = elem_density.find(e.id);
+    auto P = [&](int k) { return d.nodes.at(e.nodes[k]); };
+    if (it == elem_density.end()) {
+      if (e.type.rfind("SPRING", 0) != 0 && e.type.rfind("DASHPOT", 0) != 0)
+        em.skipped.push_back(e.type);
+      continue;
+    }
+    const double w = it->second;
+    if (e.type == "MASS") {
+      const Eigen::Vector3d p = P(0);
+      em.m += w;
+      em.S += w * p;
+      em.P += w * p * p.transpose();
+    } else if (ccx::isMembraneType(e.type)) {
+      addTriangle(em, P(0), P(1), P(2), w);
+      if (e.nodes.size() >= 4) addTriangle(em, P(0), P(2), P(3), w);
+    } else if (ccx::isBeamType(e.type)) {
+      const Eigen::Vector3d a = P(0), b = P(e.nodes.size() - 1), dd = b - a;
+      const double m = w * dd.norm();
+      em.m += m;
+      em.S += m * (a + 0.5 * dd);
+      em.P += m * (a * a.transpose() + 0.5 * (a * dd.transpose() + dd * a.transpose()) +
+                   dd * dd.transpose() / 3.0);
+    } else {
+      em.skipped.push_back(e.type);
+    }
+  }
+  return em;
+}
+
+Eigen::Matrix3d inertiaAbout(const Eigen::Matrix3d& P, double m, const Eigen::Vector3d& S,
+                             const Eigen::Vector3d& c) {
+  // J_c = trace(P_c) I - P_c with P_c = P - S c^T - c S^T + m c c^T.
+  const Eigen::Matrix3d Pc = P - S * c.transpose() - c * S.transpose() + m * c * c.transpose();
+  return Pc.trace() * Eigen::Matrix3d::Identity() - Pc;
+}
+
+const std::vector<int>& requireSet(const ccx::Deck& d, const std::string& name) {
+  const auto it = d.nsets.find(name);
+  if (it == d.nsets.end() || it->second.empty())
+    throw std::invalid_argument(d.path + ": node set '" + name +
+                                "' is missing or empty (the importer needs HUB and TIP1..TIP4)");
+  for (int n : it->second)
+    if (!d.nodes.count(n))
+      throw std::invalid_argument(d.path + ": node set '" + name + "' names undefined node " +
+                                  std::to_string(n));
+  return it->second;
+}
+
+std::string utcNow() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return b;
+}
+
+/// Everything read from the run, with the rigid modes separated.
+struct Results {
+  std::vector<double> lambda;  ///< SI, elastic
+  std::vector<int> elastic;    ///< mode indices (0-based) of the elastic modes kept
+  std::vector<int> rigid;
+  ccx::DatResults dat;
+  std::vector<std::map<int, Eigen::Vector3d>> frd;
+};
+
+Results readResults(const std::string& base, const ccx::Deck& d, const CalculixImportOptions& o,
+                    CalculixImportReport& rep) {
+  Results r;
+  r.dat = ccx::readDat(base + ".dat");
+  const int nm = static_cast<int>(r.dat.lambda.size());
+  rep.computed_modes = nm;
+  // Mode shapes: *NODE PRINT blocks of the .dat (7 digits, at the deck's own nodes even when
+  // ccx expands beams and membranes), else the .frd (6 digits; at the deck's nodes only for
+  // models without expanded-element knots).
+  if (static_cast<int>(r.dat.displacements.size()) == nm) {
+    r.frd = r.dat.displacements;
+  } else {
+    r.frd = ccx::readFrdModes(base + ".frd");
+  }
+  if (static_cast<int>(r.frd.size()) != nm)
+    throw std::runtime_error(base + ".frd: " + std::to_string(r.frd.size()) +
+                             " modal displacement blocks, but " + base + ".dat has " +
+                             std::to_string(nm) + " eigenvalues (add *NODE FILE / U to the " +
+                             "*FREQUENCY step)");
+  // Rigid modes: the r lowest (r <= 6) when they sit a factor 1/rigid_tol below the next one.
+  std::vector<int> order(nm);
+  for (int k = 0; k < nm; ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return std::abs(r.dat.lambda[a]) < std::abs(r.dat.lambda[b]);
+  });
+  int nr = 0;
+  for (int q = 1; q <= std::min(6, nm - 1); ++q)
+    if (std::abs(r.dat.lambda[order[q - 1]]) <= o.rigid_tol * std::abs(r.dat.lambda[order[q]]))
+      nr = q;
+  std::vector<bool> is_rigid(nm, false);
+  for (int q = 0; q < nr; ++q) is_rigid[order[q]] = true;
+  const double T2 = o.time_unit * o.time_unit;
+  for (int k = 0; k < nm; ++k) {
+    const double l = r.dat.lambda[k];
+    if (is_rigid[k]) {
+      r.rigid.push_back(k);
+    } else if (l <= 0) {
+      throw std::runtime_error(base + ".dat: mode " + std::to_string(k + 1) +
+                               " has a negative eigenvalue " + std::to_string(l) +
+                               " that is not a rigid mode (unstable pre-stress or numerical "
+                               "trouble)");
+    } else if (o.modes == 0 || static_cast<int>(r.elastic.size()) < o.modes) {
+      r.elastic.push_back(k);
+      r.lambda.push_back(l / T2);
+    }
+  }
+  if (r.rigid.size() > 6)
+    throw std::runtime_error(base + ".dat: " + std::to_string(r.rigid.size()) +
+                             " near-zero eigenvalues (more than 6 rigid modes: a mechanism?)");
+  if (o.modes > 0 && static_cast<int>(r.elastic.size()) < o.modes)
+    throw std::runtime_error(base + ".dat: only " + std::to_string(r.elastic.size()) +
+                             " elastic modes computed, " + std::to_string(o.modes) +
+                             " requested (raise the *FREQUENCY count on line " +
+                             std::to_string(d.frequency_step_line) + ")");
+  rep.rigid_modes = static_cast<int>(r.rigid.size());
+  rep.rigid_lambda.resize(r.rigid.size());
+  for (size_t k = 0; k < r.rigid.size(); ++k) rep.rigid_lambda[k] = r.dat.lambda[r.rigid[k]] / T2;
+  return r;
+}
+
+/// Mass, CM and inertia about the CM; fills the report's two estimates.
+void calcMassProperties(const ccx::Deck& d, const Results& r, const CalculixImportOptions& o,
+                        CalculixImportReport& rep, double& m, Eigen::Vector3d& cm,
+                        Eigen::Matrix3d& J) {
+  const ElementMass em = calcElementMass(d);
+  for (const std::string& t : em.skipped)
+    if (rep.warnings.empty() || rep.warnings.back().find(t) == std::string::npos)
+      rep.warnings.push_back("element type " + t + " has no mass in the element-mass sum");
+  rep.mass_elements = em.m;
+  if (em.m > 0) rep.inertia_elements = inertiaAbout(em.P, em.m, em.S, em.S / em.m);
+  const bool have_matrix = r.rigid.size() == 6 && r.dat.participation.size() == r.dat.lambda.size();
+  Eigen::Matrix<double, 6, 6> G = Eigen::Matrix<double, 6, 6>::Zero();
+  if (have_matrix) {
+    for (int k : r.rigid) G += r.dat.participation[k] * r.dat.participation[k].transpose();
+    rep.mass_matrix = G.topLeftCorner<3, 3>().trace() / 3;
+    const Eigen::Vector3d S(-G(2, 4), G(2, 3), G(0, 4));
+    const Eigen::Vector3d c = S / rep.mass_matrix;
+    const Eigen::Matrix3d JO = G.bottomRightCorner<3, 3>();
+    rep.inertia_matrix =
+        JO - rep.mass_matrix * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    for (int e : r.elastic)
+      for (int j = 0; j < 6; ++j)
+        rep.max_rigid_coupling = std::max(rep.max_rigid_coupling,
+                                          std::abs(r.dat.participation[e][j]) / std::sqrt(G(j, j)));
+  }
+  std::string src = o.mass_source;
+  if (src == "auto") src = have_matrix ? "matrix" : "elements";
+  if (src == "matrix" && !have_matrix)
+    throw std::runtime_error(d.path + ": mass source 'matrix' needs 6 rigid modes and the "
+                             "participation factors in the .dat (found " +
+                             std::to_string(r.rigid.size()) + " rigid modes)");
+  if (src != "matrix" && src != "elements")
+    throw std::invalid_argument("mass source '" + o.mass_source +
+                                "': expected matrix, elements or auto");
+  if (src == "matrix") {
+    rep.mass_source = "ccx mass matrix (participation factors of the 6 rigid modes)";
+    m = rep.mass_matrix;
+    cm = Eigen::Vector3d(-G(2, 4), G(2, 3), G(0, 4)) / m;
+    J = rep.inertia_matrix;
+  } else {
+    rep.mass_source = "element masses (exact integrals over the deck's elements)";
+    if (!(em.m > 0)) throw std::invalid_argument(d.path + ": the elements carry no mass");
+    m = em.m;
+    cm = em.S / em.m;
+    J = rep.inertia_elements;
+  }
+  double size = 0;
+  for (const auto& [id, p] : d.nodes) size = std::max(size, p.norm());
+  for (int c = 0; c < 3; ++c)
+    if (std::abs(cm[c]) < 1e-9 * size) cm[c] = 0.0;  // round-off of symmetric decks
+  J = 0.5 * (J + J.transpose()).eval();
+}
+
+/// Hub rotation per mode from a least-squares rigid fit to the HUB set's displacements.
+bool hubRotation(const ccx::Deck& d, const std::vector<int>& hub,
+                 const std::map<int, Eigen::Vector3d>& u, Eigen::Vector3d& theta) {
+  if (hub.size() < 3) return false;
+  const Eigen::Vector3d p0 = d.nodes.at(hub[0]);
+  Eigen::MatrixXd A(3 * hub.size(), 6);
+  Eigen::VectorXd b(3 * hub.size());
+  for (size_t i = 0; i < hub.size(); ++i) {
+    const Eigen::Vector3d r = d.nodes.at(hub[i]) - p0;
+    Eigen::Matrix3d rx;
+    rx << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+    A.block<3, 3>(3 * i, 0).setIdentity();
+    A.block<3, 3>(3 * i, 3) = -rx;  // theta x r = -r x theta
+    b.segment<3>(3 * i) = u.at(hub[i]);
+  }
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
+  if (qr.rank() < 6) return false;
+  theta = qr.solve(b).tail<3>();
+  return true;
+}
+
+}  // namespace
+
+namespace {
+
+void fillMesh(const ccx::Deck& d, const Results& r, const std::map<int, int>& index,
+              const Eigen::Vector3d& cm, const CalculixImportOptions& o, ModalModelData& md,
+              std::vector<std::array<int, 3>>& tri) {
+  const int N = static_cast<int>(r.elastic.size());
+  const int nn = static_cast<int>(d.nodes.size());
+  md.nodes.resize(nn, 3);
+  md.Phi_nodes = Eigen::MatrixXd::Zero(3 * nn, N);
+  for (const auto& [id, i] : index) md.nodes.row(i) = (d.nodes.at(id) - cm).transpose();
+  for (int k = 0; k < N; ++k) {
+    const auto& u = r.frd[r.elastic[k]];
+    for (const auto& [id, i] : index) {
+      const auto it = u.find(id);
+      if (it == u.end())
+        throw std::runtime_error(d.path + ": node " + std::to_string(id) +
+                                 " has no displacement in the results (the *FREQUENCY step "
+                                 "needs *NODE PRINT, NSET=<all nodes> / U; docs/calculix.md)");
+      md.Phi_nodes.block(3 * i, k, 3, 1) = it->second;
+    }
+  }
+  std::vector<std::string> sets = o.membrane_sets;
+  std::set<int> memb;
+  if (sets.empty()) {
+    for (const ccx::Element& e : d.elements)
+      if (ccx::isMembraneType(e.type)) memb.insert(e.id);
+  } else {
+    for (std::string s : sets) {
+      for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+      const auto it = d.elsets.find(s);
+      if (it == d.elsets.end())
+        throw std::invalid_argument(d.path + ": membrane element set '" + s + "' is not defined");
+      for (int e : it->second) {
+        if (!ccx::isMembraneType(d.elements[d.element_index.at(e)].type))
+          throw std::invalid_argument(d.path + ": element " + std::to_string(e) + " of set '" +
+                                      s + "' is not a membrane/shell element");
+        memb.insert(e);
+      }
+    }
+  }
+  if (memb.empty()) throw std::invalid_argument(d.path + ": no membrane elements (M3D3, M3D4, S3, S4)");
+  for (int id : memb) {
+    const ccx::Element& e = d.elements[d.element_index.at(id)];
+    tri.push_back({index.at(e.nodes[0]), index.at(e.nodes[1]), index.at(e.nodes[2])});
+    if (e.nodes.size() >= 4 && e.type != "M3D3" && e.type != "S3")
+      tri.push_back({index.at(e.nodes[0]), index.at(e.nodes[2]), index.at(e.nodes[3])});
+  }
+  md.triangles.resize(tri.size(), 3);
+  for (size_t t = 0; t < tri.size(); ++t)
+    for (int a = 0; a < 3; ++a) md.triangles(t, a) = tri[t][a];
+  std::vector<std::array<int, 2>> seg;
+  const auto booms = d.elsets.find("BOOMS");
+  for (const ccx::Element& e : d.elements) {
+    if (!ccx::isBeamType(e.type)) continue;
+    if (booms != d.elsets.end() &&
+        std::find(booms->second.begin(), booms->second.end(), e.id) == booms->second.end())
+      continue;
+    // B32: end, middle, end.
+    std::vector<int> order = e.nodes;
+    if (order.size() == 3) order = {e.nodes[0], e.nodes[1], e.nodes[2]};
+    for (size_t a = 0; a + 1 < order.size(); ++a) seg.push_back({index.at(order[a]), index.at(order[a + 1])});
+  }
+  md.boom_segments.resize(seg.size(), 2);
+  for (size_t s = 0; s < seg.size(); ++s)
+    for (int a = 0; a < 2; ++a) md.boom_segments(s, a) = seg[s][a];
+}
+
+void fillContract(const ccx::Deck& d, const Results& r, const CalculixImportOptions& o,
+                  double m, const Eigen::Vector3d& cm, const Eigen::Matrix3d& J,
+                  CalculixImportReport& rep, ModalModelData& md) {
+  const int N = static_cast<int>(r.elastic.size());
+  std::map<int, int> index;
+  for (const auto& [id, p] : d.nodes) index.emplace(id, static_cast<int>(index.size()));
+  md.mass = m;
+  md.inertia = J;
+  md.omega.resize(N);
+  for (int k = 0; k < N; ++k) md.omega[k] = std::sqrt(r.lambda[k]);
+  md.zeta = Eigen::VectorXd::Zero(N);
+  md.mode_character.assign(N, "calculix");
+  std::vector<std::array<int, 3>> tri;
+  fillMesh(d, r, index, cm, o, md, tri);
+  auto phiAt = [&](int id) -> Eigen::MatrixXd { return md.Phi_nodes.middleRows(3 * index.at(id), 3); };
+
+  const std::vector<int>& hub = requireSet(d, "HUB");
+  const Eigen::Vector3d p_hub = d.nodes.at(hub[0]);
+  double Lb = 0;
+  md.B_hat.resize(N, kNumVaneForces);
+  for (int i = 0; i < kNumVanes; ++i) {
+    const int tip = requireSet(d, "TIP" + std::to_string(i + 1))[0];
+    const Eigen::Vector3d p = d.nodes.at(tip);
+    Eigen::Vector3d x = p - p_hub;
+    x.z() = 0;
+    if (!(x.norm() > 0))
+      throw std::invalid_argument(d.path + ": TIP" + std::to_string(i + 1) +
+                                  " lies on the hub's x3 axis (no K frame)");
+    Lb += (p - p_hub).norm() / kNumVanes;
+    x.normalize();
+    Eigen::Matrix3d R;
+    R.col(0) = x;
+    R.col(2) = Eigen::Vector3d::UnitZ();
+    R.col(1) = R.col(2).cross(x);
+    md.p_tip_B.row(i) = (p - cm).transpose();
+    const Eigen::MatrixXd ph = phiAt(tip);
+    for (int c = 0; c < 3; ++c) {
+      md.B_U.col(3 * i + c) = R.col(c);
+      md.B_Theta.col(3 * i + c) = (p - cm).cross(R.col(c));
+      md.B_hat.col(3 * i + c) = ph.transpose() * R.col(c);
+    }
+    if (i == 0) md.S_b1_tip = ph;
+  }
+  Matrix3x8 BThl;
+  for (int k = 0; k < kNumLateral; ++k) BThl.col(k) = md.B_Theta.col(md.lateral_columns[k]);
+  md.R = calcR(BThl);
+  // Q_hat: consistent nodal loads of a unit traction, A/3 per vertex of each triangle.
+  md.Q_hat = Eigen::MatrixXd::Zero(N, 3);
+  md.area = 0;
+  md.area_first_moment.setZero();
+  md.triangle_quadrant.resize(tri.size());
+  std::array<double, 4> ang{};
+  for (int i = 0; i < 4; ++i) ang[i] = std::atan2(md.p_tip_B(i, 1) - (p_hub - cm).y(), md.p_tip_B(i, 0) - (p_hub - cm).x());
+  for (size_t t = 0; t < tri.size(); ++t) {
+    const Eigen::Vector3d a = md.nodes.row(tri[t][0]), b = md.nodes.row(tri[t][1]),
+                          c = md.nodes.row(tri[t][2]);
+    const double A = 0.5 * (b - a).cross(c - a).norm();
+    md.area += A;
+    const Eigen::Vector3d g = (a + b + c) / 3.0;
+    md.area_first_moment += A * g;
+    for (int v = 0; v < 3; ++v)
+      md.Q_hat += A / 3.0 * md.Phi_nodes.middleRows(3 * tri[t][v], 3).transpose();
+    // Quadrant: the sector between tip j and tip j+1 (counter-clockwise) holding the centroid.
+    const double th = std::atan2(g.y() - (p_hub - cm).y(), g.x() - (p_hub - cm).x());
+    int q = 1;
+    for (int j = 0; j < 4; ++j) {
+      const double span = std::remainder(ang[(j + 1) % 4] - ang[j] - M_PI, 2 * M_PI) + M_PI;
+      const double rel = std::remainder(th - ang[j] - M_PI, 2 * M_PI) + M_PI;
+      if (rel <= span) { q = j + 1; break; }
+    }
+    md.triangle_quadrant[t] = q;
+  }
+  md.S_U = phiAt(hub[0]);
+  md.S_Theta = Eigen::MatrixXd::Zero(3, N);
+  bool rot = true;
+  for (int k = 0; k < N && rot; ++k) {
+    Eigen::Vector3d th;
+    rot = hubRotation(d, hub, r.frd[r.elastic[k]], th);
+    if (rot) md.S_Theta.col(k) = th;
+  }
+  if (!rot) {
+    md.S_Theta.setZero();
+    rep.warnings.push_back("node set HUB has fewer than 3 non-collinear nodes: hub rotation "
+                           "S_Theta written as zeros");
+  }
+  const auto s1 = d.nsets.find("S1");
+  if (s1 != d.nsets.end() && !s1->second.empty()) {
+    md.S_s1 = Eigen::MatrixXd::Zero(3, N);
+    md.p_s1_B.setZero();
+    for (int id : s1->second) {
+      md.S_s1 += phiAt(id) / double(s1->second.size());
+      md.p_s1_B += (d.nodes.at(id) - cm) / double(s1->second.size());
+    }
+  } else {
+    const Eigen::Vector3d mid = 0.5 * (md.p_tip_B.row(0) + md.p_tip_B.row(1)).transpose();
+    int best = d.nodes.begin()->first;
+    for (const auto& [id, p] : d.nodes)
+      if ((p - cm - mid).norm() < (d.nodes.at(best) - cm - mid).norm()) best = id;
+    md.S_s1 = phiAt(best);
+    md.p_s1_B = d.nodes.at(best) - cm;
+    rep.warnings.push_back("no node set S1: s1 is node " + std::to_string(best) +
+                           ", the node nearest the midpoint of TIP1 and TIP2");
+  }
+  md.boom_length = Lb;
+  md.vane_area = o.vane_area;
+}
+
+}  // namespace
+
+CalculixImport importCalculix(const std::string& deck_path, const CalculixImportOptions& o,
+                              const std::function<void(const std::string&)>& log) {
+  auto say = [&](const std::string& s) { if (log) log(s); };
+  if (!(o.time_unit > 0) || !(o.thickness_scale > 0) || !(o.vane_area > 0) || o.modes < 0 ||
+      !(o.rigid_tol > 0))
+    throw std::invalid_argument("calculix import: time unit, thickness scale, vane area and "
+                                "rigid tolerance must be > 0, modes >= 0");
+  CalculixImport out;
+  CalculixImportReport& rep = out.report;
+  const std::string text = readText(deck_path);
+  const ccx::Deck d = ccx::parseDeck(text, deck_path);
+  rep.deck_nodes = static_cast<int>(d.nodes.size());
+  rep.deck_elements = static_cast<int>(d.elements.size());
+  requireSet(d, "HUB");
+  for (int i = 1; i <= 4; ++i) requireSet(d, "TIP" + std::to_string(i));
+  if (d.frequency_step_line == 0)
+    throw std::invalid_argument(deck_path + ": no *FREQUENCY step (the importer reads the modes "
+                                "of a *STEP ... *FREQUENCY ... *END STEP)");
+  if (d.static_step_line > 0 && !d.frequency_perturbation)
+    throw std::invalid_argument(deck_path + ":" + std::to_string(d.frequency_step_line) +
+                                ": the *FREQUENCY step follows a *STATIC pre-stress step but its "
+                                "*STEP card lacks PERTURBATION (the pre-stress would be ignored)");
+  std::string base = o.results_base;
+  if (base.empty()) {
+    say("running " + o.ccx + " on " + deck_path + " (" + std::to_string(rep.deck_nodes) +
+        " nodes, " + std::to_string(rep.deck_elements) + " elements)...");
+    base = runCcx(text, o, rep);
+    say("ccx: " + std::to_string(rep.ccx_seconds) + " s");
+  }
+  const Results r = readResults(base, d, o, rep);
+  double m = 0;
+  Eigen::Vector3d cm;
+  Eigen::Matrix3d J;
+  calcMassProperties(d, r, o, rep, m, cm, J);
+  fillContract(d, r, o, m, cm, J, rep, out.data);
+  ModalModelData& md = out.data;
+  md.sail_parameters = o.sail_parameters.empty() ? text : o.sail_parameters;
+  md.provenance.software = o.software + " " + SAIL_VERSION + " (CalculiX)";
+  md.provenance.created_utc = utcNow();
+  md.provenance.source_file = deck_path;
+  {
+    std::ostringstream os;
+    os << "solver=calculix modes=" << md.omega.size() << " time_unit=" << o.time_unit
+       << " thickness_scale=" << o.thickness_scale << " rigid_modes=" << rep.rigid_modes
+       << " mass_source=" << (rep.mass_source.rfind("ccx", 0) == 0 ? "matrix" : "elements");
+    if (!o.command_line.empty()) os << " command=\"" << o.command_line << "\"";
+    md.provenance.options = os.str();
+  }
+  validateModalModel(md, deck_path);
+  if (o.keep_scratch && !rep.run_dir.empty()) say("run folder kept: " + rep.run_dir);
+  if (!o.keep_scratch && o.results_base.empty() && !rep.run_dir.empty()) {
+    std::error_code ec;
+    fs::remove_all(rep.run_dir, ec);
+    rep.run_dir.clear();
+  }
+  return out;
+}
+
+CalculixImport exportSailWithCalculix(const SailFem& fem, int modes,
+                                      const CalculixDeckOptions& deck_options,
+                                      CalculixImportOptions io,
+                                      const std::function<void(const std::string&)>& log) {
+  CalculixDeckOptions dopt = deck_options;
+  dopt.frequencies = modes + 6;
+  const std::string deck = writeCalculixDeck(fem, dopt);
+  std::string parent = io.scratch_parent;
+  if (parent.empty()) parent = std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
+  fs::create_directories(parent);
+  std::string templ = (fs::path(parent) / "sail_deck_XXXXXX").string();
+  std::vector<char> buf(templ.begin(), templ.end());
+  buf.push_back('\0');
+  if (!mkdtemp(buf.data())) throw std::runtime_error(parent + ": cannot create a scratch folder");
+  const std::string dir = buf.data();
+  const std::string path = dir + "/" + fem.sail.name + ".inp";
+  { std::ofstream(path) << deck; }
+  if (log && io.keep_scratch) log("deck: " + path);
+  io.time_unit = dopt.time_unit;
+  io.thickness_scale = dopt.membrane_thickness / fem.sail.membrane.thickness;
+  io.vane_area = fem.sail.vaneArea();
+  io.modes = modes;
+  if (io.sail_parameters.empty())
+    io.sail_parameters = fem.sail.source_text.empty() ? toYaml(fem.sail) : fem.sail.source_text;
+  try {
+    CalculixImport out = importCalculix(path, io, log);
+    std::error_code ec;
+    if (!io.keep_scratch) fs::remove_all(dir, ec);
+    return out;
+  } catch (...) {
+    std::error_code ec;
+    if (!io.keep_scratch) fs::remove_all(dir, ec);
+    throw;
+  }
+}
+
+}  // namespace sail

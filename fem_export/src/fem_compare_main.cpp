@@ -1,0 +1,191 @@
+// fem_compare: two modal model files of the same sail, side by side (docs/fem_validation.md).
+#include <png.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "sail/fem_compare.h"
+#include "sail/modal_model.h"
+
+namespace {
+
+const char* kUsage =
+    "usage: fem_compare A.h5 B.h5 [options]\n"
+    "\n"
+    "Compares two modal models of the same structure: frequencies side by side (by order and\n"
+    "paired by MAC), the MAC matrix of the nodal mode shapes on the nodes they share (matched\n"
+    "by position), and the differences of B_hat and Q_hat of the paired modes.\n"
+    "\n"
+    "options:\n"
+    "  --modes N       compare the first N modes of each (default: all)\n"
+    "  --tol M         node matching distance [m] (default 1e-4 of the model radius)\n"
+    "  --json FILE     write the comparison as JSON ('-': standard output, no table)\n"
+    "  --png FILE      write the MAC matrix as a picture (rows A, columns B; black = 1)\n"
+    "  --help          this text\n";
+
+[[noreturn]] void usageError(const std::string& msg) {
+  std::cerr << "fem_compare: " << msg << "\n(run fem_compare --help for usage)\n";
+  std::exit(2);
+}
+
+/// Writes \p mac as a grey-scale PNG (value 1 black, 0 white), cells of \p px pixels; atomic.
+void writeMacPng(const Eigen::MatrixXd& mac, const std::string& path) {
+  const int px = std::max(1, std::min(12, 600 / std::max<int>(1, std::max(mac.rows(), mac.cols()))));
+  const int w = static_cast<int>(mac.cols()) * px, h = static_cast<int>(mac.rows()) * px;
+  const std::string tmp = path + ".tmp-" + std::to_string(getpid());
+  FILE* fp = std::fopen(tmp.c_str(), "wb");
+  if (!fp) throw std::runtime_error(path + ": cannot write the PNG");
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    std::fclose(fp);
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": PNG write failed");
+  }
+  png_init_io(png, fp);
+  png_set_IHDR(png, info, w, h, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  std::vector<png_byte> row(w);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x)
+      row[x] = static_cast<png_byte>(std::lround(255.0 * (1.0 - std::clamp(mac(y / px, x / px), 0.0, 1.0))));
+    png_write_row(png, row.data());
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  const bool ok = std::fclose(fp) == 0;
+  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": PNG write failed");
+  }
+}
+
+nlohmann::json toJson(const sail::ModelComparison& c, const std::string& a, const std::string& b) {
+  nlohmann::json j;
+  j["a"] = a;
+  j["b"] = b;
+  j["common_nodes"] = c.common_nodes;
+  j["max_match_distance_m"] = c.max_match_distance;
+  j["mass_kg"] = {c.mass_a, c.mass_b};
+  for (int k = 0; k < 3; ++k) j["inertia_diag_kg_m2"].push_back({c.inertia_a(k, k), c.inertia_b(k, k)});
+  for (int i = 0; i < c.f_a.size(); ++i) {
+    nlohmann::json m;
+    m["mode_a"] = i + 1;
+    m["f_a_hz"] = c.f_a[i];
+    if (i < c.f_b.size()) m["f_b_same_order_hz"] = c.f_b[i];
+    const int p = c.pair[i];
+    if (p >= 0) {
+      m["paired_mode_b"] = p + 1;
+      m["f_b_paired_hz"] = c.f_b[p];
+      m["rel_diff_paired"] = (c.f_b[p] - c.f_a[i]) / c.f_a[i];
+      m["mac"] = c.pair_mac[i];
+      m["bhat_diff"] = c.bhat_diff[i];
+      m["qhat_diff"] = c.qhat_diff[i];
+    }
+    j["modes"].push_back(m);
+  }
+  for (int i = 0; i < c.mac.rows(); ++i) {
+    std::vector<double> r(c.mac.cols());
+    for (int k = 0; k < c.mac.cols(); ++k) r[k] = c.mac(i, k);
+    j["mac"].push_back(r);
+  }
+  return j;
+}
+
+void printTable(const sail::ModelComparison& c) {
+  std::printf("common nodes %d (max distance %.3g m)\n", c.common_nodes, c.max_match_distance);
+  std::printf("mass %.7g / %.7g kg (%+.3e)\n", c.mass_a, c.mass_b, (c.mass_b - c.mass_a) / c.mass_a);
+  for (int k = 0; k < 3; ++k)
+    std::printf("J%d%d  %.9g / %.9g kg m^2 (%+.3e)\n", k + 1, k + 1, c.inertia_a(k, k),
+                c.inertia_b(k, k), (c.inertia_b(k, k) - c.inertia_a(k, k)) / c.inertia_a(k, k));
+  std::printf("%4s %11s %11s %9s | %4s %11s %9s %7s %9s %9s\n", "A", "f_A [Hz]", "f_B same#",
+              "diff", "B#", "f_B paired", "diff", "MAC", "dB_hat", "dQ_hat");
+  for (int i = 0; i < c.f_a.size(); ++i) {
+    std::printf("%4d %11.6f ", i + 1, c.f_a[i]);
+    if (i < c.f_b.size())
+      std::printf("%11.6f %+8.3f%% | ", c.f_b[i], 100 * (c.f_b[i] - c.f_a[i]) / c.f_a[i]);
+    else
+      std::printf("%11s %9s | ", "-", "-");
+    const int p = c.pair[i];
+    if (p >= 0)
+      std::printf("%4d %11.6f %+8.3f%% %7.4f %9.2e %9.2e\n", p + 1, c.f_b[p],
+                  100 * (c.f_b[p] - c.f_a[i]) / c.f_a[i], c.pair_mac[i], c.bhat_diff[i],
+                  c.qhat_diff[i]);
+    else
+      std::printf("%4s\n", "-");
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> files;
+  std::string json, png;
+  int modes = 0;
+  double tol = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usageError(a + " needs a value");
+      return argv[++i];
+    };
+    try {
+      if (a == "--help" || a == "-h") {
+        std::cout << kUsage;
+        return 0;
+      } else if (a == "--modes") {
+        const std::string v = value();
+        size_t pos = 0;
+        modes = std::stoi(v, &pos);
+        if (pos != v.size() || modes < 1) throw std::invalid_argument(v);
+      } else if (a == "--tol") {
+        const std::string v = value();
+        size_t pos = 0;
+        tol = std::stod(v, &pos);
+        if (pos != v.size() || !(tol > 0)) throw std::invalid_argument(v);
+      } else if (a == "--json") json = value();
+      else if (a == "--png") png = value();
+      else if (!a.empty() && a[0] == '-') usageError("unknown option '" + a + "'");
+      else files.push_back(a);
+    } catch (const std::invalid_argument&) {
+      usageError(a + ": expected a positive number");
+    } catch (const std::out_of_range&) {
+      usageError(a + ": expected a positive number");
+    }
+  }
+  if (files.size() != 2) usageError("expected two model files A.h5 B.h5");
+  try {
+    sail::ModalModel ma = sail::readModalModel(files[0]), mb = sail::readModalModel(files[1]);
+    if (modes > 0) {
+      ma = ma.truncated(std::min<int>(modes, ma.data().omega.size()));
+      mb = mb.truncated(std::min<int>(modes, mb.data().omega.size()));
+    }
+    const sail::ModelComparison c = sail::compareModalModels(ma.data(), mb.data(), tol);
+    if (json != "-") printTable(c);
+    if (!json.empty()) {
+      const std::string text = toJson(c, files[0], files[1]).dump(1) + "\n";
+      if (json == "-") {
+        std::cout << text;
+      } else {
+        const std::string tmp = json + ".tmp-" + std::to_string(getpid());
+        std::ofstream(tmp) << text;
+        std::filesystem::rename(tmp, json);
+      }
+    }
+    if (!png.empty()) writeMacPng(c.mac, png);
+  } catch (const std::exception& e) {
+    std::cerr << "fem_compare: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
