@@ -26,7 +26,11 @@ std::vector<int> matchNodes(const ModalModelData& a, const ModalModelData& b, do
     const auto [x, y, z] = cell(b.nodes.row(j).transpose());
     grid.emplace(key(x, y, z), j);
   }
+  // One-to-one: the nearest unused node of b; among equally near ones (coincident nodes,
+  // e.g. the free edges of neighbouring quadrants) the lowest index, so that two models with
+  // the same node order match coincident nodes in order.
   std::vector<int> m(a.nodes.rows(), -1);
+  std::vector<bool> used(b.nodes.rows(), false);
   max_dist = 0;
   for (int i = 0; i < a.nodes.rows(); ++i) {
     const Eigen::Vector3d p = a.nodes.row(i).transpose();
@@ -37,14 +41,19 @@ std::vector<int> matchNodes(const ModalModelData& a, const ModalModelData& b, do
         for (int dz = -1; dz <= 1; ++dz) {
           const auto range = grid.equal_range(key(x + dx, y + dy, z + dz));
           for (auto it = range.first; it != range.second; ++it) {
+            if (used[it->second]) continue;
             const double d = (b.nodes.row(it->second).transpose() - p).norm();
-            if (d <= best) {
-              best = d;
+            const bool tie = std::abs(d - best) <= 1e-9 * tol;
+            if ((d < best && !tie) || (d <= best && (m[i] < 0 || (tie && it->second < m[i])))) {
+              best = std::min(best, d);
               m[i] = it->second;
             }
           }
         }
-    if (m[i] >= 0) max_dist = std::max(max_dist, best);
+    if (m[i] >= 0) {
+      used[m[i]] = true;
+      max_dist = std::max(max_dist, best);
+    }
   }
   return m;
 }

@@ -40,7 +40,11 @@ const char* kUsage =
     "  --table N            print the first N modes (default 20)\n"
     "  --solver S           builtin (default) | calculix: write the sail as a CalculiX deck,\n"
     "                       run ccx and import it (docs/calculix.md; --modes only)\n"
+    "  --membrane-mass M    consistent (default) | one-point: the M3D3 mass matrix of CalculiX\n"
+    "                       (for comparisons with --solver calculix; docs/fem_validation.md)\n"
     "  --ccx-keep           keep the CalculiX deck and run folders (their paths are printed)\n"
+    "  --ccx-thickness M    equivalent membrane thickness t' of the deck (default 0.1 m)\n"
+    "  --ccx-corner-spring F  axial corner-spring stiffness / (E t) of the membrane (1e-3)\n"
     "  --help               this text\n";
 
 [[noreturn]] void usageError(const std::string& msg) {
@@ -71,13 +75,14 @@ double parsePositive(const std::string& opt, const std::string& v) {
 }
 
 int runCalculix(const sail::SailFem& fem, const sail::ExportOptions& opt,
+                const sail::CalculixDeckOptions& deck_opt,
                 const std::string& sail_file, const std::string& out_file, int table, bool keep) {
   sail::CalculixImportOptions io;
   io.keep_scratch = keep;
   io.software = "sailsim fem_export";
   io.command_line = opt.command_line;
   sail::CalculixImport im = sail::exportSailWithCalculix(
-      fem, opt.modes, sail::CalculixDeckOptions{}, io,
+      fem, opt.modes, deck_opt, io,
       [](const std::string& m) { std::cerr << m << "\n"; });
   const sail::ModalModelData& d = im.data;
   for (const std::string& w : im.report.warnings) std::cerr << "warning: " << w << "\n";
@@ -102,6 +107,7 @@ int main(int argc, char** argv) {
   int table = 20;
   std::string solver = "builtin";
   bool ccx_keep = false;
+  sail::CalculixDeckOptions deck_opt;
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
   for (int i = 1; i < argc; ++i) {
@@ -135,8 +141,17 @@ int main(int argc, char** argv) {
       table = parseInt(a, value(), 0);
     else if (a == "--solver")
       solver = value();
-    else if (a == "--ccx-keep")
+    else if (a == "--membrane-mass") {
+      const std::string m = value();
+      if (m != "consistent" && m != "one-point")
+        usageError("--membrane-mass '" + m + "': expected consistent or one-point");
+      opt.membrane_one_point_mass = m == "one-point";
+    } else if (a == "--ccx-keep")
       ccx_keep = true;
+    else if (a == "--ccx-thickness")
+      deck_opt.membrane_thickness = parsePositive(a, value());
+    else if (a == "--ccx-corner-spring")
+      deck_opt.corner_spring = parsePositive(a, value());
     else
       usageError("unknown option '" + a + "'");
   }
@@ -182,7 +197,7 @@ int main(int argc, char** argv) {
         "elements with a compressive minor principal stress (%.2f %% below -10 %%)\n",
         pr.boom_axial_force[0], pr.euler_load_free_tip, 100 * pr.compressive_fraction,
         100 * pr.compressive_over_10pct);
-    if (solver == "calculix") return runCalculix(fem, opt, sail_file, out_file, table, ccx_keep);
+    if (solver == "calculix") return runCalculix(fem, opt, deck_opt, sail_file, out_file, table, ccx_keep);
     const sail::SailModalExport ex =
         sail::exportSailModalModel(fem, opt, [](const std::string& m) { std::cerr << m << "\n"; });
     const sail::ModalModelData& d = ex.data;

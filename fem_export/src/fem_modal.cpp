@@ -286,7 +286,7 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   FeStructure::Parts parts;
   parts.tension_field = opt.tension_field || fem.sail.tension_field;
   ex.K = s.assembleStiffness(parts);
-  ex.M = s.assembleMass();
+  ex.M = s.assembleMass(opt.membrane_one_point_mass);
   rep.assembly_seconds = secondsSince(t_asm);
   const SparseMatrixd& K = ex.K;
   const SparseMatrixd& M = ex.M;
@@ -504,6 +504,7 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
        << " fmax=" << opt.fmax << " static_correction=" << (opt.static_correction ? 1 : 0)
        << " tension_field=" << (parts.tension_field ? 1 : 0) << " pool=" << ff.lambda.size()
        << " shift=" << shift;
+    if (opt.membrane_one_point_mass) os << " membrane_mass=one-point";
     if (!opt.command_line.empty()) os << " command=\"" << opt.command_line << "\"";
     d.provenance.options = os.str();
   }

@@ -100,7 +100,7 @@ SparseMatrixd FeStructure::assembleStiffness(const Parts& parts) const {
   return K;
 }
 
-SparseMatrixd FeStructure::assembleMass() const {
+SparseMatrixd FeStructure::assembleMass(bool membrane_one_point) const {
   Triplets trip;
   trip.reserve(144 * beams_.size() + 27 * membranes_.size() + 12 * masses_.size());
   for (const BeamElement& e : beams_) {
@@ -108,7 +108,10 @@ SparseMatrixd FeStructure::assembleMass() const {
     addBeamMatrix(*this, e, calcBeamMassLocal(L, e.section), trip);
   }
   for (const MembraneElement& e : membranes_) {
-    const Eigen::Matrix3d m = calcCstMass(geometryOf(*this, e), e.rho, e.t);
+    const CstGeometry g = geometryOf(*this, e);
+    const Eigen::Matrix3d m = membrane_one_point
+                                  ? Eigen::Matrix3d::Constant(e.rho * e.t * g.area / 9.0)
+                                  : calcCstMass(g, e.rho, e.t);
     for (int c = 0; c < 3; ++c) addPerComponent(*this, e, m, c, trip);
   }
   for (const PointMass& pm : masses_) {

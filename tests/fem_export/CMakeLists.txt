@@ -25,3 +25,7 @@ add_test(NAME fem_export_cli_bad_option COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_
          "-DEXPECT_TEXT=count, fmax or participation" -P ${_cli})
 set_tests_properties(fem_export_cli_help fem_export_cli_ground_sail fem_export_cli_missing_sail
   fem_export_cli_too_many_modes fem_export_cli_bad_option PROPERTIES LABELS unit)
+
+# CalculiX importer, deck writer and fem_compare; runs the real ccx (calculix-ccx) on small
+# decks (a few seconds in total).
+sail_add_test(NAME test_fem_calculix SOURCES test_fem_calculix.cpp DEPS sail::fem LABELS unit)

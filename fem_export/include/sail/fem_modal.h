@@ -86,6 +86,7 @@ struct ExportOptions {
   bool tension_field = false;      ///< tension-field K_sigma (also on if the sail file says so)
   int pool = 0;                    ///< candidate modes for Participation (0: max(3 N, N + 60))
   double shift = 0;                ///< [rad^2/s^2] eigen-solve shift (0: automatic)
+  bool membrane_one_point_mass = false;  ///< M3D3-like membrane mass (validation only)
   std::string source_file;         ///< for provenance
   std::string command_line;        ///< for provenance
 };

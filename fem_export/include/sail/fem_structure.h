@@ -74,7 +74,9 @@ class FeStructure {
   SparseMatrixd assembleStiffness(const Parts& parts) const;
   SparseMatrixd assembleStiffness() const { return assembleStiffness(Parts{}); }
   /// Consistent mass plus point masses [kg, kg m, kg m^2] (full symmetric storage).
-  SparseMatrixd assembleMass() const;
+  /// \p membrane_one_point: membrane mass integrated at the centroid only, rho t A / 9 in every
+  /// entry (the mass matrix of CalculiX's M3D3; docs/fem_validation.md), for comparisons.
+  SparseMatrixd assembleMass(bool membrane_one_point = false) const;
 
   /// The six rigid-body modes about \p p_ref_B (columns: translation x1, x2, x3, rotation
   /// about x1, x2, x3 through p_ref), n_dofs x 6, exact (not normalised).
