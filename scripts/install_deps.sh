@@ -11,6 +11,7 @@ PACKAGES=(
   gnuplot-nox                        # plots of scenario outputs
   python3-scipy python3-h5py         # benchmark reference (SciPy eigsh) and file-format checks
   ffmpeg                             # optional: MP4 from rendered frames
+  calculix-ccx                       # fem_import / fem_export --solver calculix and their tests
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

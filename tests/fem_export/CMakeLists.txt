@@ -29,3 +29,20 @@ set_tests_properties(fem_export_cli_help fem_export_cli_ground_sail fem_export_c
 # CalculiX importer, deck writer and fem_compare; runs the real ccx (calculix-ccx) on small
 # decks (a few seconds in total).
 sail_add_test(NAME test_fem_calculix SOURCES test_fem_calculix.cpp DEPS sail::fem LABELS unit)
+set(_data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(_ccx_out ${PROJECT_BINARY_DIR}/tests/fem_export_cli_calculix.h5)
+add_test(NAME fem_export_cli_calculix_small COMMAND ${CMAKE_COMMAND}
+         -DEXE=$<TARGET_FILE:fem_export>
+         "-DARGS=--sail;${_data}/small_calculix.yaml;--modes;6;--solver;calculix;--out;${_ccx_out}"
+         -DEXPECT_RC=0 "-DEXPECT_TEXT=6 rigid modes" -DOUT=${_ccx_out} -DEXPECT_OUT=yes -P ${_cli})
+set(_imp_out ${PROJECT_BINARY_DIR}/tests/fem_import_cli.h5)
+add_test(NAME fem_import_cli_help COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:fem_import>
+         -DARGS=--help -DEXPECT_RC=0 -DEXPECT_TEXT=--time-unit -P ${_cli})
+add_test(NAME fem_import_cli_missing_set COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:fem_import>
+         "-DARGS=--calculix;${_data}/no_tip_sets.inp;--out;${_imp_out}" -DEXPECT_RC=nonzero
+         "-DEXPECT_TEXT=node set 'TIP1' is missing" -DOUT=${_imp_out} -DEXPECT_OUT=no -P ${_cli})
+add_test(NAME fem_compare_cli_missing_file COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:fem_compare>
+         "-DARGS=${_data}/none_a.h5;${_data}/none_b.h5" -DEXPECT_RC=nonzero
+         -DEXPECT_TEXT=none_a.h5 -P ${_cli})
+set_tests_properties(fem_export_cli_calculix_small fem_import_cli_help fem_import_cli_missing_set
+  fem_compare_cli_missing_file PROPERTIES LABELS unit)
