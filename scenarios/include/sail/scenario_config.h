@@ -1,6 +1,6 @@
 #pragma once
 /// \file scenario_config.h
-/// Scenario files (YAML): what to simulate and what to write (DESIGN.md section 8).
+/// Scenario files (YAML): what to simulate and what to write (docs/theory.md section 8).
 /// Every key is validated on load; unknown keys are rejected with the nearest valid key as a
 /// suggestion; `--set key=value` overrides are applied before validation.
 
@@ -11,6 +11,15 @@
 #include <vector>
 
 namespace sail {
+
+/// The integrators a scenario may name (simulation.integrator); one name table.
+enum class IntegratorType { RkMerson, Rk3, Rk4, Cpodes, Verlet };
+/// "rk_merson", "rk3", "rk4", "cpodes", "verlet".
+const std::string& toString(IntegratorType type);
+/// Every name, in table order (for messages and docs).
+const std::vector<std::string>& integratorNames();
+/// The inverse of toString; throws std::invalid_argument naming the valid names.
+IntegratorType parseIntegratorType(const std::string& name);
 
 /// A validated scenario. Angles are stored in radians (the file holds degrees).
 struct ScenarioConfig {
@@ -43,7 +52,7 @@ struct ScenarioConfig {
   Eigen::Vector3d sunDirection_I{0, 0, 1};  ///< Sun unit vector in I
   double pressure = 4.56e-6;           ///< [Pa] P
   bool membraneSrp = true;             ///< SRP on the membranes
-  bool paperLinear = false;            ///< cancel the gyroscopic torque (DESIGN.md s. 7)
+  bool paperLinear = false;            ///< cancel the gyroscopic torque (docs/theory.md section 7)
   double initialModalRate = 0.0;       ///< [kg^1/2 m/s] initial eta_dot of every mode
 
   // --- attitude ------------------------------------------------------------------------
@@ -53,7 +62,7 @@ struct ScenarioConfig {
 
   // --- integration ---------------------------------------------------------------------
   double duration = 6000.0;            ///< [s]
-  std::string integrator = "rk_merson";  ///< rk_merson | rk3 | rk4 | cpodes | verlet
+  IntegratorType integrator = IntegratorType::RkMerson;  ///< simulation.integrator
   double accuracy = 1e-6;              ///< [-] integrator relative accuracy
 
   // --- output --------------------------------------------------------------------------
