@@ -13,6 +13,7 @@ sail_add_library(NAME fem
     src/fem_calculix_files.cpp
     src/fem_calculix_import.cpp
     src/fem_compare.cpp
+    src/fem_convergence.cpp
   PUBLIC_DEPS sail::modal_model Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp Spectra::Spectra)
 target_compile_definitions(sail_fem PRIVATE SAIL_VERSION="${PROJECT_VERSION}")

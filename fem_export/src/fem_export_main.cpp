@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "sail/fem_calculix.h"
+#include "sail/fem_convergence.h"
 #include "sail/fem_modal.h"
 #include "sail/modal_model.h"
 #include "sail/sail_description.h"
@@ -40,11 +41,16 @@ const char* kUsage =
     "  --table N            print the first N modes (default 20)\n"
     "  --solver S           builtin (default) | calculix: write the sail as a CalculiX deck,\n"
     "                       run ccx and import it (docs/calculix.md; --modes only)\n"
+    "  --convergence        mesh-convergence study instead of an export: n, 2n, 3n membrane\n"
+    "                       divisions at the fixed corner-force scale of the n mesh, modes\n"
+    "                       paired by MAC, Richardson limits; warns if the --modes kept modes\n"
+    "                       change by more than 1 % (docs/fem_validation.md)\n"
+    "  --levels L           meshes of the study: 2 (n, 2n) or 3 (default)\n"
     "  --membrane-mass M    consistent (default) | one-point: the M3D3 mass matrix of CalculiX\n"
     "                       (for comparisons with --solver calculix; docs/fem_validation.md)\n"
     "  --ccx-keep           keep the CalculiX deck and run folders (their paths are printed)\n"
     "  --ccx-thickness M    equivalent membrane thickness t' of the deck (default 0.1 m)\n"
-    "  --ccx-corner-spring F  axial corner-spring stiffness / (E t) of the membrane (1e-3)\n"
+    "  --ccx-corner-spring F  axial corner-spring stiffness / (E t) of the membrane (1e-4)\n"
     "  --help               this text\n";
 
 [[noreturn]] void usageError(const std::string& msg) {
@@ -107,6 +113,8 @@ int main(int argc, char** argv) {
   int table = 20;
   std::string solver = "builtin";
   bool ccx_keep = false;
+  bool convergence = false;
+  int levels = 3;
   sail::CalculixDeckOptions deck_opt;
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
@@ -141,6 +149,10 @@ int main(int argc, char** argv) {
       table = parseInt(a, value(), 0);
     else if (a == "--solver")
       solver = value();
+    else if (a == "--convergence")
+      convergence = true;
+    else if (a == "--levels")
+      levels = parseInt(a, value(), 2);
     else if (a == "--membrane-mass") {
       const std::string m = value();
       if (m != "consistent" && m != "one-point")
@@ -172,6 +184,19 @@ int main(int argc, char** argv) {
   if (solver == "calculix" && (out_file.empty() || opt.selection != sail::ModeSelection::Count ||
                                opt.static_correction || opt.tension_field || !matrices_dir.empty()))
     usageError("--solver calculix needs --out and supports only --modes (count selection)");
+  if (convergence) {
+    if (levels > 3) usageError("--levels " + std::to_string(levels) + ": expected 2 or 3");
+    try {
+      const sail::SailDescription sail = sail::loadSailDescription(sail_file);
+      const sail::ConvergenceStudy st = sail::runConvergenceStudy(
+          sail, opt.modes, levels, opt, 0.01, [](const std::string& m) { std::cerr << m << "\n"; });
+      std::cout << sail::formatConvergenceStudy(st);
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << "fem_export: error: " << e.what() << "\n";
+      return 1;
+    }
+  }
   if (out_file.empty() && matrices_dir.empty())
     usageError("--out FILE.h5 (or --matrices DIR) is required");
   opt.source_file = sail_file;

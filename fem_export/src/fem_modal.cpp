@@ -261,46 +261,33 @@ std::string toYaml(const SailDescription& s) {
   return os.str();
 }
 
-SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& opt,
-                                     const std::function<void(const std::string&)>& log) {
-  auto say = [&](const std::string& msg) {
-    if (log) log(msg);
-  };
-  const auto t_start = std::chrono::steady_clock::now();
-  SailModalExport ex;
-  ExportReport& rep = ex.report;
-  const FeStructure& s = fem.structure;
-  const int n = s.numDofs();
-  rep.dofs = n;
-  rep.nodes = s.numNodes();
+namespace {
 
+using Log = std::function<void(const std::string&)>;
+
+void checkExportOptions(const ExportOptions& opt, int n) {
   if (opt.selection != ModeSelection::Fmax && (opt.modes < 1 || opt.modes + 7 > n))
     throw std::invalid_argument("modes = " + std::to_string(opt.modes) + " out of range [1, " +
                                 std::to_string(n - 7) + "]");
   if (opt.selection == ModeSelection::Fmax && !(opt.fmax > 0))
     throw std::invalid_argument("fmax = " + std::to_string(opt.fmax) + " Hz: must be > 0");
+}
 
-  say("assembling K and M (" + std::to_string(n) + " DOFs, " + std::to_string(s.numNodes()) +
-      " nodes)...");
-  const auto t_asm = std::chrono::steady_clock::now();
-  FeStructure::Parts parts;
-  parts.tension_field = opt.tension_field || fem.sail.tension_field;
-  ex.K = s.assembleStiffness(parts);
-  ex.M = s.assembleMass(opt.membrane_one_point_mass);
-  rep.assembly_seconds = secondsSince(t_asm);
-  const SparseMatrixd& K = ex.K;
-  const SparseMatrixd& M = ex.M;
+/// Automatic shift: a tenth of the squared fundamental of a uniformly tensioned membrane of
+/// the quadrant's size, f ~ sqrt(sigma/rho) / (2 L_b) (sets the scale, nothing else).
+double exportShift(const SailFem& fem, const ExportOptions& opt) {
+  if (opt.shift != 0) return opt.shift;
+  const double f_char =
+      std::sqrt(fem.sail.centroid_von_mises / fem.sail.membrane.density) / (2 * fem.boom_length);
+  return -0.1 * std::pow(2 * M_PI * f_char, 2);
+}
 
-  // Automatic shift: a tenth of the squared fundamental of a uniformly tensioned membrane
-  // of the quadrant's size, f ~ sqrt(sigma/rho) / (2 L_b) (sets the scale, nothing else).
-  double shift = opt.shift;
-  if (shift == 0) {
-    const double f_char =
-        std::sqrt(fem.sail.centroid_von_mises / fem.sail.membrane.density) / (2 * fem.boom_length);
-    shift = -0.1 * std::pow(2 * M_PI * f_char, 2);
-  }
-
-  // --- Candidate modes. -----------------------------------------------------------------
+/// Candidate modes: the pool for the selection (repeated with twice as many modes until fmax
+/// is passed).
+FreeFreeModes solveCandidateModes(const SailFem& fem, const SparseMatrixd& K,
+                                  const SparseMatrixd& M, const ExportOptions& opt, double shift,
+                                  bool relaxed_rigid, ExportReport& rep, const Log& say) {
+  const int n = fem.structure.numDofs();
   int n_pool = opt.modes;
   if (opt.selection == ModeSelection::Participation)
     n_pool = opt.pool > 0 ? opt.pool : std::max(3 * opt.modes, opt.modes + 60);
@@ -310,7 +297,7 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   for (;;) {
     say("eigen-solve: " + std::to_string(n_pool) +
         " elastic modes, shift-invert at sigma = " + std::to_string(shift) + " rad^2/s^2...");
-    ff = calcFreeFreeModes(s, K, M, n_pool, shift, parts.tension_field);
+    ff = calcFreeFreeModes(fem.structure, K, M, n_pool, shift, relaxed_rigid);
     rep.eigen_seconds += ff.eigen_seconds;
     std::ostringstream os;
     os.precision(3);
@@ -323,27 +310,28 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
       break;
     n_pool = std::min(2 * n_pool, n - 7);
   }
-  rep.near_zero = ff.near_zero;
-  const RigidBodyProperties& rb = ff.rigid;
-  {
-    // Rigid-body energy check with the pre-stress (docs/theory.md section 5).
-    double knorm = 0;
-    for (int k = 0; k < K.outerSize(); ++k) {
-      double colsum = 0;
-      for (SparseMatrixd::InnerIterator it(K, k); it; ++it) colsum += std::abs(it.value());
-      knorm = std::max(knorm, colsum);
-    }
-    const Eigen::MatrixXd Rr = s.calcRigidModes(rb.p_cm_B);
-    for (int k = 0; k < 6; ++k)
-      rep.max_rigid_residual =
-          std::max(rep.max_rigid_residual, (K * Rr.col(k)).norm() / (knorm * Rr.col(k).norm()));
+  return ff;
+}
+
+/// Rigid-body energy check with the pre-stress (DESIGN.md section 5):
+/// max_k ||K r_k|| / (||K||_1 ||r_k||).
+double rigidResidual(const FeStructure& s, const SparseMatrixd& K, const Eigen::Vector3d& p_cm) {
+  double knorm = 0;
+  for (int k = 0; k < K.outerSize(); ++k) {
+    double colsum = 0;
+    for (SparseMatrixd::InnerIterator it(K, k); it; ++it) colsum += std::abs(it.value());
+    knorm = std::max(knorm, colsum);
   }
+  const Eigen::MatrixXd Rr = s.calcRigidModes(p_cm);
+  double r = 0;
+  for (int k = 0; k < 6; ++k)
+    r = std::max(r, (K * Rr.col(k)).norm() / (knorm * Rr.col(k).norm()));
+  return r;
+}
 
-  std::array<Eigen::Matrix3d, 4> R_BK;
-  const Eigen::MatrixXd Fv = vaneLoads(fem, R_BK);
-  const Eigen::MatrixXd Fs = membraneTractionLoads(fem);
-
-  // --- Selection. -----------------------------------------------------------------------
+/// Selection: indices into the candidate pool, ascending.
+std::vector<int> selectModes(const ExportOptions& opt, const FreeFreeModes& ff,
+                             const Eigen::MatrixXd& Fv, const Eigen::MatrixXd& Fs) {
   std::vector<int> sel;
   if (opt.selection == ModeSelection::Count) {
     for (int k = 0; k < opt.modes; ++k) sel.push_back(k);
@@ -372,64 +360,68 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
     sel.assign(order.begin(), order.begin() + std::min(opt.modes, np));
     std::sort(sel.begin(), sel.end());
   }
-  Eigen::MatrixXd phi(n, sel.size());
-  Eigen::VectorXd lambda(sel.size());
-  for (size_t k = 0; k < sel.size(); ++k) {
-    phi.col(k) = ff.phi.col(sel[k]);
-    lambda[k] = ff.lambda[sel[k]];
-  }
-  std::vector<bool> is_corr(sel.size(), false);
+  return sel;
+}
 
-  // --- Static correction (inertia-relief attachment) vectors. ---------------------------
-  if (opt.static_correction) {
-    // Load shapes: the 8 lateral vane forces and the membrane normal traction. Axial vane
-    // forces and in-plane tractions would add very stiff pseudo-modes (boom axial, membrane
-    // stretching) for little static deflection; they are left out on purpose.
-    Eigen::MatrixXd F(n, kNumLateral + 1);
-    const std::array<int, kNumLateral> lat{{1, 2, 4, 5, 7, 8, 10, 11}};
-    for (int k = 0; k < kNumLateral; ++k) F.col(k) = Fv.col(lat[k]);
-    F.col(kNumLateral) = Fs.col(2);
-    const Eigen::MatrixXd& Rm = rb.rigid_modes;
-    F -= M * (Rm * (Rm.transpose() * F));  // inertia relief: no rigid-body work
-    const SparseMatrixd A = K - shift * M;
-    Eigen::SimplicialLDLT<SparseMatrixd> ldlt(A);
-    if (ldlt.info() != Eigen::Success)
-      throw std::runtime_error("static correction: factorisation failed");
-    // K x = F on the elastic subspace: (K - sigma M) x = F - sigma M x, iterated with the
-    // rigid components projected out (contraction |sigma| / (lambda_1 - sigma) per pass).
-    Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n, F.cols());
-    for (int it = 0; it < 6; ++it) {
-      X = ldlt.solve(F - shift * (M * X));
-      X -= Rm * (Rm.transpose() * (M * X));
-    }
-    X -= phi * (phi.transpose() * (M * X));
-    X -= phi * (phi.transpose() * (M * X));
-    Eigen::VectorXd lx;
-    Eigen::MatrixXd Y = rayleighRitz(K, M, X, lx, 1e-6);
-    Y -= phi * (phi.transpose() * (M * Y));
-    Eigen::MatrixXd all(n, phi.cols() + Y.cols());
-    all << phi, Y;
-    Eigen::VectorXd lall(phi.cols() + Y.cols());
-    lall << lambda, lx;
-    std::vector<int> order(lall.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return lall[a] < lall[b]; });
-    phi.resize(n, order.size());
-    lambda.resize(order.size());
-    is_corr.assign(order.size(), false);
-    for (size_t k = 0; k < order.size(); ++k) {
-      phi.col(k) = all.col(order[k]);
-      lambda[k] = lall[order[k]];
-      is_corr[k] = order[k] >= static_cast<int>(sel.size());
-    }
-    say("static correction: " + std::to_string(Y.cols()) + " attachment vectors appended");
+/// Inertia-relief attachment vectors of the lateral vane forces and the membrane normal
+/// traction, merged with the kept modes by frequency (phi, lambda, is_corr updated).
+void appendStaticCorrection(const SparseMatrixd& K, const SparseMatrixd& M, double shift,
+                            const RigidBodyProperties& rb, const Eigen::MatrixXd& Fv,
+                            const Eigen::MatrixXd& Fs, Eigen::MatrixXd& phi,
+                            Eigen::VectorXd& lambda, std::vector<bool>& is_corr, const Log& say) {
+  const int n = static_cast<int>(phi.rows());
+  const int n_sel = static_cast<int>(phi.cols());
+  // Load shapes: the 8 lateral vane forces and the membrane normal traction. Axial vane
+  // forces and in-plane tractions would add very stiff pseudo-modes (boom axial, membrane
+  // stretching) for little static deflection; they are left out on purpose.
+  Eigen::MatrixXd F(n, kNumLateral + 1);
+  const std::array<int, kNumLateral> lat{{1, 2, 4, 5, 7, 8, 10, 11}};
+  for (int k = 0; k < kNumLateral; ++k) F.col(k) = Fv.col(lat[k]);
+  F.col(kNumLateral) = Fs.col(2);
+  const Eigen::MatrixXd& Rm = rb.rigid_modes;
+  F -= M * (Rm * (Rm.transpose() * F));  // inertia relief: no rigid-body work
+  const SparseMatrixd A = K - shift * M;
+  Eigen::SimplicialLDLT<SparseMatrixd> ldlt(A);
+  if (ldlt.info() != Eigen::Success)
+    throw std::runtime_error("static correction: factorisation failed");
+  // K x = F on the elastic subspace: (K - sigma M) x = F - sigma M x, iterated with the
+  // rigid components projected out (contraction |sigma| / (lambda_1 - sigma) per pass).
+  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n, F.cols());
+  for (int it = 0; it < 6; ++it) {
+    X = ldlt.solve(F - shift * (M * X));
+    X -= Rm * (Rm.transpose() * (M * X));
   }
-  normaliseSigns(phi);
+  X -= phi * (phi.transpose() * (M * X));
+  X -= phi * (phi.transpose() * (M * X));
+  Eigen::VectorXd lx;
+  Eigen::MatrixXd Y = rayleighRitz(K, M, X, lx, 1e-6);
+  Y -= phi * (phi.transpose() * (M * Y));
+  Eigen::MatrixXd all(n, phi.cols() + Y.cols());
+  all << phi, Y;
+  Eigen::VectorXd lall(phi.cols() + Y.cols());
+  lall << lambda, lx;
+  std::vector<int> order(lall.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return lall[a] < lall[b]; });
+  phi.resize(n, order.size());
+  lambda.resize(order.size());
+  is_corr.assign(order.size(), false);
+  for (size_t k = 0; k < order.size(); ++k) {
+    phi.col(k) = all.col(order[k]);
+    lambda[k] = lall[order[k]];
+    is_corr[k] = order[k] >= n_sel;
+  }
+  say("static correction: " + std::to_string(Y.cols()) + " attachment vectors appended");
+}
+
+/// Mass properties, frequencies, mode characters, vane matrices, R and the SRP loads.
+void fillModesAndInputs(const SailFem& fem, const SparseMatrixd& M, const RigidBodyProperties& rb,
+                        const Eigen::MatrixXd& phi, const Eigen::VectorXd& lambda,
+                        const std::vector<bool>& is_corr,
+                        const std::array<Eigen::Matrix3d, 4>& R_BK, const Eigen::MatrixXd& Fv,
+                        const Eigen::MatrixXd& Fs, ModalModelData& d, ExportReport& rep) {
+  const FeStructure& s = fem.structure;
   const int N = static_cast<int>(phi.cols());
-  rep.is_static_correction = is_corr;
-
-  // --- Fill the contract. ---------------------------------------------------------------
-  ModalModelData& d = ex.data;
   d.mass = rb.mass;
   d.inertia = rb.inertia;
   d.omega = lambda.cwiseSqrt();
@@ -463,6 +455,13 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
     d.area_first_moment +=
         A * ((s.position(e.n[0]) + s.position(e.n[1]) + s.position(e.n[2])) / 3.0 - pcm);
   }
+}
+
+/// Output rows (hub, boom-1 tip, s1), geometry and the mesh for rendering.
+void fillRowsAndMesh(const SailFem& fem, const Eigen::Vector3d& pcm, const Eigen::MatrixXd& phi,
+                     ModalModelData& d) {
+  const FeStructure& s = fem.structure;
+  const int N = static_cast<int>(phi.cols());
   d.S_U.resize(3, N);
   d.S_Theta.resize(3, N);
   d.S_b1_tip.resize(3, N);
@@ -491,25 +490,30 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   d.boom_segments.resize(fem.boom_segments.size(), 2);
   for (size_t b = 0; b < fem.boom_segments.size(); ++b)
     for (int a = 0; a < 2; ++a) d.boom_segments(b, a) = fem.boom_segments[b][a];
+}
+
+void fillProvenance(const SailFem& fem, const ExportOptions& opt, bool tension_field,
+                    int pool, double shift, ModalModelData& d) {
+  const int N = static_cast<int>(d.omega.size());
   d.sail_parameters = fem.sail.source_text.empty() ? toYaml(fem.sail) : fem.sail.source_text;
   d.provenance.software = std::string("sailsim fem_export ") + SAIL_VERSION;
   d.provenance.created_utc = utcNow();
   d.provenance.source_file = opt.source_file.empty() ? fem.sail.source_file : opt.source_file;
-  {
-    std::ostringstream os;
-    os << "modes=" << N << " selection="
-       << (opt.selection == ModeSelection::Count  ? "count"
-           : opt.selection == ModeSelection::Fmax ? "fmax"
-                                                  : "participation")
-       << " fmax=" << opt.fmax << " static_correction=" << (opt.static_correction ? 1 : 0)
-       << " tension_field=" << (parts.tension_field ? 1 : 0) << " pool=" << ff.lambda.size()
-       << " shift=" << shift;
-    if (opt.membrane_one_point_mass) os << " membrane_mass=one-point";
-    if (!opt.command_line.empty()) os << " command=\"" << opt.command_line << "\"";
-    d.provenance.options = os.str();
-  }
+  std::ostringstream os;
+  os << "modes=" << N << " selection="
+     << (opt.selection == ModeSelection::Count  ? "count"
+         : opt.selection == ModeSelection::Fmax ? "fmax"
+                                                : "participation")
+     << " fmax=" << opt.fmax << " static_correction=" << (opt.static_correction ? 1 : 0)
+     << " tension_field=" << (tension_field ? 1 : 0) << " pool=" << pool << " shift=" << shift;
+  if (opt.membrane_one_point_mass) os << " membrane_mass=one-point";
+  if (!opt.command_line.empty()) os << " command=\"" << opt.command_line << "\"";
+  d.provenance.options = os.str();
+}
 
-  // Which modes each vane drives most: static modal response per unit vane force.
+/// Which modes each vane drives most: static modal response per unit vane force.
+void rankVaneModes(const ModalModelData& d, const Eigen::VectorXd& lambda, ExportReport& rep) {
+  const int N = static_cast<int>(d.omega.size());
   for (int i = 0; i < kNumVanes; ++i) {
     std::vector<int> order(N);
     std::iota(order.begin(), order.end(), 0);
@@ -521,6 +525,61 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
       rep.vane_top_scores[i].push_back(sc[order[k]]);
     }
   }
+}
+
+}  // namespace
+
+SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& opt,
+                                     const std::function<void(const std::string&)>& log) {
+  auto say = [&](const std::string& msg) {
+    if (log) log(msg);
+  };
+  const auto t_start = std::chrono::steady_clock::now();
+  SailModalExport ex;
+  ExportReport& rep = ex.report;
+  const FeStructure& s = fem.structure;
+  const int n = s.numDofs();
+  rep.dofs = n;
+  rep.nodes = s.numNodes();
+  checkExportOptions(opt, n);
+
+  say("assembling K and M (" + std::to_string(n) + " DOFs, " + std::to_string(s.numNodes()) +
+      " nodes)...");
+  const auto t_asm = std::chrono::steady_clock::now();
+  FeStructure::Parts parts;
+  parts.tension_field = opt.tension_field || fem.sail.tension_field;
+  ex.K = s.assembleStiffness(parts);
+  ex.M = s.assembleMass(opt.membrane_one_point_mass);
+  rep.assembly_seconds = secondsSince(t_asm);
+
+  const double shift = exportShift(fem, opt);
+  const FreeFreeModes ff =
+      solveCandidateModes(fem, ex.K, ex.M, opt, shift, parts.tension_field, rep, say);
+  rep.near_zero = ff.near_zero;
+  const RigidBodyProperties& rb = ff.rigid;
+  rep.max_rigid_residual = rigidResidual(s, ex.K, rb.p_cm_B);
+
+  std::array<Eigen::Matrix3d, 4> R_BK;
+  const Eigen::MatrixXd Fv = vaneLoads(fem, R_BK);
+  const Eigen::MatrixXd Fs = membraneTractionLoads(fem);
+  const std::vector<int> sel = selectModes(opt, ff, Fv, Fs);
+  Eigen::MatrixXd phi(n, sel.size());
+  Eigen::VectorXd lambda(sel.size());
+  for (size_t k = 0; k < sel.size(); ++k) {
+    phi.col(k) = ff.phi.col(sel[k]);
+    lambda[k] = ff.lambda[sel[k]];
+  }
+  std::vector<bool> is_corr(sel.size(), false);
+  if (opt.static_correction)
+    appendStaticCorrection(ex.K, ex.M, shift, rb, Fv, Fs, phi, lambda, is_corr, say);
+  normaliseSigns(phi);
+  rep.is_static_correction = is_corr;
+
+  ModalModelData& d = ex.data;
+  fillModesAndInputs(fem, ex.M, rb, phi, lambda, is_corr, R_BK, Fv, Fs, d, rep);
+  fillRowsAndMesh(fem, rb.p_cm_B, phi, d);
+  fillProvenance(fem, opt, parts.tension_field, static_cast<int>(ff.lambda.size()), shift, d);
+  rankVaneModes(d, lambda, rep);
   validateModalModel(d, fem.sail.source_file);
   rep.total_seconds = secondsSince(t_start);
   return ex;

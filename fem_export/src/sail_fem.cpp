@@ -98,22 +98,10 @@ bool triangleContains(const FeStructure& s, const MembraneElement& e, const Eige
   return cross(b - a, p - a) >= tol && cross(c - b, p - b) >= tol && cross(a - c, p - c) >= tol;
 }
 
-}  // namespace
+using QuadrantGrids = std::array<QuadrantGrid, 4>;
+using QuadrantElements = std::array<std::vector<int>, 4>;
 
-SailFem buildSailFem(const SailDescription& sail) {
-  validateSailDescription(sail);
-  SailFem m;
-  m.sail = sail;
-  FeStructure& st = m.structure;
-  const double L = sail.boomLength();
-  m.boom_length = L;
-  const int nb = sail.boom.elements;
-  const int nd = sail.membrane.divisions;
-
-  m.boom_dir = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(-1, 0, 0),
-                Eigen::Vector3d(0, -1, 0)};
-  m.hub_node = st.addNode(Eigen::Vector3d::Zero(), true);
-  m.node_boom.push_back(0);
+BeamSection boomSection(const SailDescription& sail) {
   BeamSection sec;
   sec.E = sail.boom.youngs_modulus;
   sec.G = sail.boom.youngs_modulus / (2.0 * (1.0 + sail.boom.poisson_ratio));
@@ -121,6 +109,18 @@ SailFem buildSailFem(const SailDescription& sail) {
   sec.Iy = sec.Iz = sail.boom.second_moment;
   sec.J = sail.boom.torsion_constant;
   sec.rho = sail.boom.density;
+  return sec;
+}
+
+/// Hub node and the four booms (nodes 0 .. 4 nb, hub first).
+void addBooms(SailFem& m, const BeamSection& sec) {
+  FeStructure& st = m.structure;
+  const int nb = m.sail.boom.elements;
+  const double L = m.boom_length;
+  m.boom_dir = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(-1, 0, 0),
+                Eigen::Vector3d(0, -1, 0)};
+  m.hub_node = st.addNode(Eigen::Vector3d::Zero(), true);
+  m.node_boom.push_back(0);
   m.boom_nodes.resize(4);
   for (int i = 0; i < 4; ++i) {
     m.boom_nodes[i].push_back(m.hub_node);
@@ -139,10 +139,13 @@ SailFem buildSailFem(const SailDescription& sail) {
       m.boom_segments.push_back({e.n1, e.n2});
     }
   }
+}
 
-  // Membrane quadrants: corners are the hub and tip nodes (translations shared by index).
-  std::array<QuadrantGrid, 4> grids;
-  std::array<std::vector<int>, 4> quad_elems;
+/// Membrane quadrants: corners are the hub and tip nodes (translations shared by index).
+void addQuadrants(SailFem& m, QuadrantGrids& grids, QuadrantElements& quad_elems) {
+  FeStructure& st = m.structure;
+  const SailDescription& sail = m.sail;
+  const int nd = sail.membrane.divisions;
   for (int j = 0; j < 4; ++j) {
     QuadrantGrid& q = grids[j];
     q.n = nd;
@@ -192,85 +195,103 @@ SailFem buildSailFem(const SailDescription& sail) {
     m.membrane_area += calcCstGeometry(st.position(e.n[0]).head<2>(), st.position(e.n[1]).head<2>(),
                                        st.position(e.n[2]).head<2>())
                            .area;
+}
 
-  // s1: midpoint of quadrant 1's outer edge, grid point (n/2, n/2).
-  {
-    const QuadrantGrid& q = grids[0];
-    if (nd % 2 == 0) {
-      m.probe_s1 = {{q.node[q.index(nd / 2, nd / 2)], 1.0}};
-    } else {
-      m.probe_s1 = {{q.node[q.index(nd / 2, nd / 2 + 1)], 0.5},
-                    {q.node[q.index(nd / 2 + 1, nd / 2)], 0.5}};
-    }
-    for (const auto& [node, w] : m.probe_s1) m.p_s1_B += w * st.position(node);
+/// s1: midpoint of quadrant 1's outer edge, grid point (n/2, n/2).
+void setProbeS1(SailFem& m, const QuadrantGrid& q) {
+  const int nd = q.n;
+  if (nd % 2 == 0) {
+    m.probe_s1 = {{q.node[q.index(nd / 2, nd / 2)], 1.0}};
+  } else {
+    m.probe_s1 = {{q.node[q.index(nd / 2, nd / 2 + 1)], 0.5},
+                  {q.node[q.index(nd / 2 + 1, nd / 2)], 0.5}};
   }
+  for (const auto& [node, w] : m.probe_s1) m.p_s1_B += w * m.structure.position(node);
+}
 
-  // --- Pre-stress step 1: one quadrant at a time, unit corner-force scale. ---------------
+/// Stress "at the centroid" (DESIGN.md section 5): area-weighted mean over the elements
+/// sharing the centroid node if there is one, else the element containing the centroid.
+Eigen::Matrix2d centroidStress(const FeStructure& st, const std::vector<MembraneElement>& elems,
+                               const std::vector<Eigen::Matrix2d>& unit_stress,
+                               const QuadrantGrid& q, const Eigen::Vector2d& centroid,
+                               int& count) {
+  const int nd = q.n;
+  Eigen::Matrix2d sc = Eigen::Matrix2d::Zero();
+  count = 0;
+  if (nd % 3 == 0) {
+    const int cn = q.node[q.index(nd / 3, nd / 3)];
+    double wsum = 0;
+    for (size_t k = 0; k < elems.size(); ++k) {
+      const MembraneElement& e = elems[k];
+      if (e.n[0] == cn || e.n[1] == cn || e.n[2] == cn) {
+        const double A = calcCstGeometry(st.position(e.n[0]).head<2>(),
+                                         st.position(e.n[1]).head<2>(),
+                                         st.position(e.n[2]).head<2>())
+                             .area;
+        sc += A * unit_stress[k];
+        wsum += A;
+        ++count;
+      }
+    }
+    sc /= wsum;
+  } else {
+    for (size_t k = 0; k < elems.size(); ++k)
+      if (triangleContains(st, elems[k], centroid)) {
+        sc = unit_stress[k];
+        count = 1;
+        break;
+      }
+  }
+  if (count == 0) throw std::runtime_error("pre-stress: no element found at the quadrant centroid");
+  return sc;
+}
+
+/// Pre-stress step 1: one quadrant at a time, unit corner-force scale; c per quadrant.
+struct UnitPrestress {
+  std::array<std::vector<Eigen::Matrix2d>, 4> stress;
+  std::array<std::array<Eigen::Vector2d, 3>, 4> corner_force;
+  std::array<double, 4> c{};
+};
+
+UnitPrestress prestressStep1(SailFem& m, const QuadrantGrids& grids,
+                             const QuadrantElements& quad_elems) {
+  const FeStructure& st = m.structure;
   PrestressReport& pr = m.prestress;
-  const double target = sail.centroid_von_mises;
-  std::array<std::vector<Eigen::Matrix2d>, 4> unit_stress;
-  std::array<std::array<Eigen::Vector2d, 3>, 4> unit_corner_force;
-  std::array<double, 4> c_quad{};
+  UnitPrestress u;
   for (int j = 0; j < 4; ++j) {
     const std::array<int, 3> corner{m.hub_node, m.tip_node[j], m.tip_node[(j + 1) % 4]};
     Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
     for (int k = 0; k < 3; ++k) centroid += st.position(corner[k]).head<2>() / 3.0;
     std::vector<MembraneElement> elems;
     for (int e : quad_elems[j]) elems.push_back(st.membranes()[e]);
-    std::vector<int> nodes = grids[j].node;
-    unit_stress[j] = solveQuadrantUnitStress(st, elems, nodes, corner, centroid);
-    for (int k = 0; k < 3; ++k)
-      unit_corner_force[j][k] = st.position(corner[k]).head<2>() - centroid;
-
-    // Stress "at the centroid" (docs/theory.md section 5): area-weighted mean over the elements
-    // sharing the centroid node if there is one, else the element containing the centroid.
-    Eigen::Matrix2d sc = Eigen::Matrix2d::Zero();
+    u.stress[j] = solveQuadrantUnitStress(st, elems, grids[j].node, corner, centroid);
+    for (int k = 0; k < 3; ++k) u.corner_force[j][k] = st.position(corner[k]).head<2>() - centroid;
     int count = 0;
-    const QuadrantGrid& q = grids[j];
-    if (nd % 3 == 0) {
-      const int cn = q.node[q.index(nd / 3, nd / 3)];
-      double wsum = 0;
-      for (size_t k = 0; k < elems.size(); ++k) {
-        const MembraneElement& e = elems[k];
-        if (e.n[0] == cn || e.n[1] == cn || e.n[2] == cn) {
-          const double A =
-              calcCstGeometry(st.position(e.n[0]).head<2>(), st.position(e.n[1]).head<2>(),
-                              st.position(e.n[2]).head<2>())
-                  .area;
-          sc += A * unit_stress[j][k];
-          wsum += A;
-          ++count;
-        }
-      }
-      sc /= wsum;
-    } else {
-      for (size_t k = 0; k < elems.size(); ++k)
-        if (triangleContains(st, elems[k], centroid)) {
-          sc = unit_stress[j][k];
-          count = 1;
-          break;
-        }
-    }
-    if (count == 0)
-      throw std::runtime_error("pre-stress: no element found at the quadrant centroid");
+    const Eigen::Matrix2d sc = centroidStress(st, elems, u.stress[j], grids[j], centroid, count);
     const double vm = calcVonMises(sc);
     if (!(vm > 0)) throw std::runtime_error("pre-stress: zero stress at the quadrant centroid");
-    c_quad[j] = sail.corner_force_scale > 0 ? sail.corner_force_scale : target / vm;
+    u.c[j] = m.sail.corner_force_scale > 0 ? m.sail.corner_force_scale : m.sail.centroid_von_mises / vm;
     if (j == 0) {
-      pr.centroid_stress = c_quad[0] * sc;
+      pr.centroid_stress = u.c[0] * sc;
       pr.centroid_elements = count;
     }
   }
-  pr.c = c_quad[0];
+  pr.c = u.c[0];
   pr.centroid_von_mises = calcVonMises(pr.centroid_stress);
-  for (int k = 0; k < 3; ++k) pr.corner_force[k] = pr.c * unit_corner_force[0][k].norm();
+  for (int k = 0; k < 3; ++k) pr.corner_force[k] = pr.c * u.corner_force[0][k].norm();
+  return u;
+}
 
+/// Membrane pre-stress sigma0 = c sigma_unit and the compressive-stress statistics.
+void setMembranePrestress(SailFem& m, const QuadrantElements& quad_elems, const UnitPrestress& u) {
+  PrestressReport& pr = m.prestress;
+  const double target = m.sail.centroid_von_mises;
   int n_comp = 0, n_comp10 = 0, n_elem = 0;
   pr.min_principal_ratio = 1e300;
   for (int j = 0; j < 4; ++j)
     for (size_t k = 0; k < quad_elems[j].size(); ++k) {
-      const Eigen::Matrix2d sig = c_quad[j] * unit_stress[j][k];
-      st.updMembranes()[quad_elems[j][k]].sigma0 = sig;
+      const Eigen::Matrix2d sig = u.c[j] * u.stress[j][k];
+      m.structure.updMembranes()[quad_elems[j][k]].sigma0 = sig;
       const double smin = 0.5 * (sig(0, 0) + sig(1, 1)) -
                           std::sqrt(0.25 * (sig(0, 0) - sig(1, 1)) * (sig(0, 0) - sig(1, 1)) +
                                     sig(0, 1) * sig(0, 1));
@@ -281,9 +302,14 @@ SailFem buildSailFem(const SailDescription& sail) {
     }
   pr.compressive_fraction = double(n_comp) / n_elem;
   pr.compressive_over_10pct = double(n_comp10) / n_elem;
+}
 
-  // --- Pre-stress step 2: booms and hub under the reactions of the corner forces. --------
-  // Beam-only structure with the same beam nodes (indices 0..4 nb), hub clamped.
+/// Pre-stress step 2: booms and hub under the reactions of the corner forces. Beam-only
+/// structure with the same beam nodes (indices 0..4 nb), hub clamped; element axial forces.
+void prestressStep2(SailFem& m, const UnitPrestress& u, const BeamSection& sec) {
+  FeStructure& st = m.structure;
+  PrestressReport& pr = m.prestress;
+  const int nb = m.sail.boom.elements;
   FeStructure beams;
   for (int n = 0; n <= 4 * nb; ++n) beams.addNode(st.position(n), true);
   for (const BeamElement& e : st.beams()) beams.addBeam(e);
@@ -291,8 +317,7 @@ SailFem buildSailFem(const SailDescription& sail) {
   for (int j = 0; j < 4; ++j) {
     const std::array<int, 3> corner{m.hub_node, m.tip_node[j], m.tip_node[(j + 1) % 4]};
     for (int k = 0; k < 3; ++k)
-      for (int c = 0; c < 2; ++c)
-        f[beams.dof(corner[k], c)] -= c_quad[j] * unit_corner_force[j][k][c];
+      for (int c = 0; c < 2; ++c) f[beams.dof(corner[k], c)] -= u.c[j] * u.corner_force[j][k][c];
   }
   FeStructure::Parts elastic_only;
   elastic_only.geometric = false;
@@ -302,34 +327,54 @@ SailFem buildSailFem(const SailDescription& sail) {
   Eigen::SimplicialLDLT<SparseMatrixd> ldlt(Kff);
   if (ldlt.info() != Eigen::Success)
     throw std::runtime_error("pre-stress: boom stiffness factorisation failed");
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(beams.numDofs());
-  u.tail(nf) = ldlt.solve(f.tail(nf));
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(beams.numDofs());
+  x.tail(nf) = ldlt.solve(f.tail(nf));
   for (int i = 0; i < 4; ++i) pr.boom_axial_force[i] = 0;
   for (size_t k = 0; k < st.beams().size(); ++k) {
     BeamElement& e = st.updBeams()[k];
     const Eigen::Vector3d d = st.position(e.n2) - st.position(e.n1);
     const double Le = d.norm();
-    const Eigen::Vector3d du(u[beams.dof(e.n2, 0)] - u[beams.dof(e.n1, 0)],
-                             u[beams.dof(e.n2, 1)] - u[beams.dof(e.n1, 1)],
-                             u[beams.dof(e.n2, 2)] - u[beams.dof(e.n1, 2)]);
+    const Eigen::Vector3d du(x[beams.dof(e.n2, 0)] - x[beams.dof(e.n1, 0)],
+                             x[beams.dof(e.n2, 1)] - x[beams.dof(e.n1, 1)],
+                             x[beams.dof(e.n2, 2)] - x[beams.dof(e.n1, 2)]);
     e.axial_force = e.section.E * e.section.A / Le * du.dot(d / Le);
     pr.boom_axial_force[k / nb] += e.axial_force / nb;
   }
-  pr.euler_load_free_tip = M_PI * M_PI * sec.E * sec.Iz / (4 * L * L);
+  pr.euler_load_free_tip = M_PI * M_PI * sec.E * sec.Iz / (4 * m.boom_length * m.boom_length);
+}
 
-  // --- Lumped masses. ---------------------------------------------------------------------
+void addLumpedMasses(SailFem& m) {
   PointMass hub;
   hub.node = m.hub_node;
-  hub.mass = sail.hub_mass;
-  hub.inertia = sail.hub_inertia.asDiagonal();
-  st.addPointMass(hub);
+  hub.mass = m.sail.hub_mass;
+  hub.inertia = m.sail.hub_inertia.asDiagonal();
+  m.structure.addPointMass(hub);
   for (int i = 0; i < 4; ++i) {
     PointMass v;
     v.node = m.tip_node[i];
-    v.mass = sail.vane_mass;
-    v.inertia = sail.vane_inertia.asDiagonal();
-    st.addPointMass(v);
+    v.mass = m.sail.vane_mass;
+    v.inertia = m.sail.vane_inertia.asDiagonal();
+    m.structure.addPointMass(v);
   }
+}
+
+}  // namespace
+
+SailFem buildSailFem(const SailDescription& sail) {
+  validateSailDescription(sail);
+  SailFem m;
+  m.sail = sail;
+  m.boom_length = sail.boomLength();
+  const BeamSection sec = boomSection(sail);
+  addBooms(m, sec);
+  QuadrantGrids grids;
+  QuadrantElements quad_elems;
+  addQuadrants(m, grids, quad_elems);
+  setProbeS1(m, grids[0]);
+  const UnitPrestress u = prestressStep1(m, grids, quad_elems);
+  setMembranePrestress(m, quad_elems, u);
+  prestressStep2(m, u, sec);
+  addLumpedMasses(m);
   return m;
 }
 

@@ -27,7 +27,7 @@ struct CalculixDeckOptions {
   /// [-] stiffness of the axial corner springs along each corner force, as a fraction of the
   /// membrane's E t [N/m]; they take about this fraction of the corner force (pre-stress error)
   /// and keep the membrane's in-plane stiffening of the booms (docs/calculix.md).
-  double corner_spring = 1e-3;
+  double corner_spring = 1e-4;
 };
 
 /// The deck text for \p fem (node numbering: the FeStructure's nodes are 1..n in order, then
