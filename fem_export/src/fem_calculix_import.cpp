@@ -416,6 +416,77 @@ void fillMesh(const ccx::Deck& d, const Results& r, const std::map<int, int>& in
     for (int a = 0; a < 2; ++a) md.boom_segments(s, a) = seg[s][a];
 }
 
+/// Q_hat (consistent loads of a unit traction, A/3 per vertex), area, first moment and the
+/// quadrant of each triangle (the sector between tip j and tip j+1 holding its centroid).
+void fillSrpLoads(ModalModelData& md, const std::vector<std::array<int, 3>>& tri,
+                  const Eigen::Vector3d& hub_rel) {
+  const int N = static_cast<int>(md.omega.size());
+  md.Q_hat = Eigen::MatrixXd::Zero(N, 3);
+  md.area = 0;
+  md.area_first_moment.setZero();
+  md.triangle_quadrant.resize(tri.size());
+  std::array<double, 4> ang{};
+  for (int i = 0; i < 4; ++i) ang[i] = std::atan2(md.p_tip_B(i, 1) - hub_rel.y(), md.p_tip_B(i, 0) - hub_rel.x());
+  for (size_t t = 0; t < tri.size(); ++t) {
+    const Eigen::Vector3d a = md.nodes.row(tri[t][0]), b = md.nodes.row(tri[t][1]),
+                          c = md.nodes.row(tri[t][2]);
+    const double A = 0.5 * (b - a).cross(c - a).norm();
+    md.area += A;
+    const Eigen::Vector3d g = (a + b + c) / 3.0;
+    md.area_first_moment += A * g;
+    for (int v = 0; v < 3; ++v)
+      md.Q_hat += A / 3.0 * md.Phi_nodes.middleRows(3 * tri[t][v], 3).transpose();
+    // Quadrant: the sector between tip j and tip j+1 (counter-clockwise) holding the centroid.
+    const double th = std::atan2(g.y() - hub_rel.y(), g.x() - hub_rel.x());
+    int q = 1;
+    for (int j = 0; j < 4; ++j) {
+      const double span = std::remainder(ang[(j + 1) % 4] - ang[j] - M_PI, 2 * M_PI) + M_PI;
+      const double rel = std::remainder(th - ang[j] - M_PI, 2 * M_PI) + M_PI;
+      if (rel <= span) { q = j + 1; break; }
+    }
+    md.triangle_quadrant[t] = q;
+  }
+}
+
+/// Hub rows (rotation by a rigid fit to the HUB set), s1 rows.
+void fillOutputRows(const ccx::Deck& d, const Results& r, const std::vector<int>& hub,
+                    const Eigen::Vector3d& cm, const std::map<int, int>& index,
+                    CalculixImportReport& rep, ModalModelData& md) {
+  const int N = static_cast<int>(md.omega.size());
+  auto phiAt = [&](int id) -> Eigen::MatrixXd { return md.Phi_nodes.middleRows(3 * index.at(id), 3); };
+  md.S_U = phiAt(hub[0]);
+  md.S_Theta = Eigen::MatrixXd::Zero(3, N);
+  bool rot = true;
+  for (int k = 0; k < N && rot; ++k) {
+    Eigen::Vector3d th;
+    rot = hubRotation(d, hub, r.frd[r.elastic[k]], th);
+    if (rot) md.S_Theta.col(k) = th;
+  }
+  if (!rot) {
+    md.S_Theta.setZero();
+    rep.warnings.push_back("node set HUB has fewer than 3 non-collinear nodes: hub rotation "
+                           "S_Theta written as zeros");
+  }
+  const auto s1 = d.nsets.find("S1");
+  if (s1 != d.nsets.end() && !s1->second.empty()) {
+    md.S_s1 = Eigen::MatrixXd::Zero(3, N);
+    md.p_s1_B.setZero();
+    for (int id : s1->second) {
+      md.S_s1 += phiAt(id) / double(s1->second.size());
+      md.p_s1_B += (d.nodes.at(id) - cm) / double(s1->second.size());
+    }
+  } else {
+    const Eigen::Vector3d mid = 0.5 * (md.p_tip_B.row(0) + md.p_tip_B.row(1)).transpose();
+    int best = d.nodes.begin()->first;
+    for (const auto& [id, p] : d.nodes)
+      if ((p - cm - mid).norm() < (d.nodes.at(best) - cm - mid).norm()) best = id;
+    md.S_s1 = phiAt(best);
+    md.p_s1_B = d.nodes.at(best) - cm;
+    rep.warnings.push_back("no node set S1: s1 is node " + std::to_string(best) +
+                           ", the node nearest the midpoint of TIP1 and TIP2");
+  }
+}
+
 void fillContract(const ccx::Deck& d, const Results& r, const CalculixImportOptions& o,
                   double m, const Eigen::Vector3d& cm, const Eigen::Matrix3d& J,
                   CalculixImportReport& rep, ModalModelData& md) {
@@ -462,63 +533,8 @@ void fillContract(const ccx::Deck& d, const Results& r, const CalculixImportOpti
   Matrix3x8 BThl;
   for (int k = 0; k < kNumLateral; ++k) BThl.col(k) = md.B_Theta.col(md.lateral_columns[k]);
   md.R = calcR(BThl);
-  // Q_hat: consistent nodal loads of a unit traction, A/3 per vertex of each triangle.
-  md.Q_hat = Eigen::MatrixXd::Zero(N, 3);
-  md.area = 0;
-  md.area_first_moment.setZero();
-  md.triangle_quadrant.resize(tri.size());
-  std::array<double, 4> ang{};
-  for (int i = 0; i < 4; ++i) ang[i] = std::atan2(md.p_tip_B(i, 1) - (p_hub - cm).y(), md.p_tip_B(i, 0) - (p_hub - cm).x());
-  for (size_t t = 0; t < tri.size(); ++t) {
-    const Eigen::Vector3d a = md.nodes.row(tri[t][0]), b = md.nodes.row(tri[t][1]),
-                          c = md.nodes.row(tri[t][2]);
-    const double A = 0.5 * (b - a).cross(c - a).norm();
-    md.area += A;
-    const Eigen::Vector3d g = (a + b + c) / 3.0;
-    md.area_first_moment += A * g;
-    for (int v = 0; v < 3; ++v)
-      md.Q_hat += A / 3.0 * md.Phi_nodes.middleRows(3 * tri[t][v], 3).transpose();
-    // Quadrant: the sector between tip j and tip j+1 (counter-clockwise) holding the centroid.
-    const double th = std::atan2(g.y() - (p_hub - cm).y(), g.x() - (p_hub - cm).x());
-    int q = 1;
-    for (int j = 0; j < 4; ++j) {
-      const double span = std::remainder(ang[(j + 1) % 4] - ang[j] - M_PI, 2 * M_PI) + M_PI;
-      const double rel = std::remainder(th - ang[j] - M_PI, 2 * M_PI) + M_PI;
-      if (rel <= span) { q = j + 1; break; }
-    }
-    md.triangle_quadrant[t] = q;
-  }
-  md.S_U = phiAt(hub[0]);
-  md.S_Theta = Eigen::MatrixXd::Zero(3, N);
-  bool rot = true;
-  for (int k = 0; k < N && rot; ++k) {
-    Eigen::Vector3d th;
-    rot = hubRotation(d, hub, r.frd[r.elastic[k]], th);
-    if (rot) md.S_Theta.col(k) = th;
-  }
-  if (!rot) {
-    md.S_Theta.setZero();
-    rep.warnings.push_back("node set HUB has fewer than 3 non-collinear nodes: hub rotation "
-                           "S_Theta written as zeros");
-  }
-  const auto s1 = d.nsets.find("S1");
-  if (s1 != d.nsets.end() && !s1->second.empty()) {
-    md.S_s1 = Eigen::MatrixXd::Zero(3, N);
-    md.p_s1_B.setZero();
-    for (int id : s1->second) {
-      md.S_s1 += phiAt(id) / double(s1->second.size());
-      md.p_s1_B += (d.nodes.at(id) - cm) / double(s1->second.size());
-    }
-  } else {
-    const Eigen::Vector3d mid = 0.5 * (md.p_tip_B.row(0) + md.p_tip_B.row(1)).transpose();
-    int best = d.nodes.begin()->first;
-    for (const auto& [id, p] : d.nodes)
-      if ((p - cm - mid).norm() < (d.nodes.at(best) - cm - mid).norm()) best = id;
-    md.S_s1 = phiAt(best);
-    md.p_s1_B = d.nodes.at(best) - cm;
-    rep.warnings.push_back("no node set S1: s1 is node " + std::to_string(best) +
-                           ", the node nearest the midpoint of TIP1 and TIP2");
-  }
+  fillSrpLoads(md, tri, p_hub - cm);
+  fillOutputRows(d, r, hub, cm, index, rep, md);
   md.boom_length = Lb;
   md.vane_area = o.vane_area;
 }
