@@ -46,3 +46,6 @@ add_test(NAME fem_compare_cli_missing_file COMMAND ${CMAKE_COMMAND} -DEXE=$<TARG
          -DEXPECT_TEXT=none_a.h5 -P ${_cli})
 set_tests_properties(fem_export_cli_calculix_small fem_import_cli_help fem_import_cli_missing_set
   fem_compare_cli_missing_file PROPERTIES LABELS unit)
+# The paper sail against hand-computed mass properties and an independent CalculiX model.
+sail_add_test(NAME test_paper_sail_reference SOURCES test_paper_sail_reference.cpp DEPS sail::fem
+  LABELS unit)
