@@ -286,3 +286,22 @@ TEST(FemCompare, RichardsonRecoversOrderAndLimit) {
   // Two values with p = 2 given: exact for f = 3 - h^2.
   EXPECT_NEAR(sail::richardsonExtrapolate({1.0, 0.5}, {2.0, 2.75}, 2.0), 3.0, 1e-12);
 }
+
+TEST(CalculixMassMatrix, OnePointMembraneMassReproducesIndependentCalculixModel) {
+  // docs/fem_validation.md: the difference between the built-in model and CalculiX is mostly
+  // the membrane mass matrix. With ccx's one-point M3D3 mass the built-in paper sail gives the
+  // independent CalculiX model's first six frequencies (issue 13) to 5e-4, and its J comes out
+  // low by the triangles' own rotary inertia (0.031 %).
+  const sail::SailFem fem = sail::buildSailFem(sail::SailDescription{});
+  sail::ExportOptions o;
+  o.modes = 6;
+  o.membrane_one_point_mass = true;
+  const sail::SailModalExport ex = sail::exportSailModalModel(fem, o);
+  const double ccx[6] = {0.009114, 0.009935, 0.010843, 0.010983, 0.010985, 0.011242};
+  for (int k = 0; k < 6; ++k)
+    EXPECT_NEAR(ex.data.omega[k] / (2 * M_PI) / ccx[k], 1.0, 5e-4) << "mode " << k + 1;
+  o.membrane_one_point_mass = false;
+  const sail::SailModalExport consistent = sail::exportSailModalModel(fem, o);
+  EXPECT_NEAR(ex.data.mass / consistent.data.mass, 1.0, 1e-12);
+  EXPECT_NEAR(ex.data.inertia(2, 2) / consistent.data.inertia(2, 2), 1.0 - 3.1e-4, 2e-5);
+}
