@@ -16,6 +16,9 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 option(SAIL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SAIL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SAIL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The Python module `sailsim` (python/, docs/python.md): ON when pybind11 and a Python with its
+# headers are found (Debian: pybind11-dev, python3-dev); OFF skips it and its tests.
+option(SAIL_BUILD_PYTHON "Build the pybind11 Python module sailsim (needs pybind11)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
@@ -28,6 +31,9 @@ add_subdirectory(simbody_sail)
 add_subdirectory(controllers)
 add_subdirectory(render)
 add_subdirectory(scenarios)
+if(SAIL_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(SAIL_BUILD_TESTS)
   enable_testing()

@@ -11,6 +11,9 @@ PACKAGES=(
   gnuplot-nox                        # plots of scenario outputs
   python3-scipy python3-h5py         # benchmark reference (SciPy eigsh) and file-format checks
   ffmpeg                             # optional: MP4 from rendered frames
+  pybind11-dev python3-pybind11 python3-dev  # the Python module sailsim (python/, docs/python.md)
+  python3-numpy python3-pytest python3-yaml  # its arrays and its tests (pytest under ctest)
+  python3-matplotlib python3-pandas  # docs/python.md example plots; RunResult.to_pandas()
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
