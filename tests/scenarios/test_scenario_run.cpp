@@ -92,7 +92,7 @@ TEST(ScenarioRun, OutputsAreCompleteAndParseable) {
   ASSERT_EQ(results.size(), 2u);
   for (const auto& r : results) {
     SCOPED_TRACE(r.controller);
-    EXPECT_EQ(r.status, "completed") << r.reason;
+    EXPECT_EQ(r.status, sail::RunStatus::Completed) << r.reason;
     const fs::path dir = out / r.controller;
     const Csv csv = readCsv((dir / "timeseries.csv").string());
     ASSERT_EQ(csv.rows.size(), 41u);  // t = 0, 0.5, ..., 20
@@ -129,7 +129,7 @@ TEST(ScenarioRun, OutputsAreCompleteAndParseable) {
 
 // The first hold interval: from rest at the start attitude, the body's angular acceleration is
 // J^-1 T with T the torque of the vane forces (and membrane SRP) about the CM. Recompute T by
-// hand from the vane angles the run recorded, the ideal-reflector formula of DESIGN.md s. 6,
+// hand from the vane angles the run recorded, the ideal-reflector formula of docs/theory.md section 6,
 // the boom-tip positions and K frames, and compare with omega(dt)/dt of the simulation.
 TEST(ScenarioRun, FirstControlIntervalMatchesHandCalculation) {
   const fs::path out = scratch("first_interval");
@@ -141,7 +141,7 @@ TEST(ScenarioRun, FirstControlIntervalMatchesHandCalculation) {
                    "output: {interval_s: 0.05, plots: false, states: false}\n"),
       "first.yaml", ".");
   const auto results = sail::runScenario(c, out.string());
-  ASSERT_EQ(results.at(0).status, "completed") << results.at(0).reason;
+  ASSERT_EQ(results.at(0).status, sail::RunStatus::Completed) << results.at(0).reason;
   const Csv csv = readCsv((out / "attitude" / "timeseries.csv").string());
   ASSERT_EQ(csv.rows.size(), 2u);
   const auto& r1 = csv.rows[1];
@@ -153,7 +153,7 @@ TEST(ScenarioRun, FirstControlIntervalMatchesHandCalculation) {
   for (int i = 0; i < 4; ++i) {
     const double a1 = r1[csv.col("alpha1_v" + std::to_string(i + 1) + "_deg")] * M_PI / 180;
     const double a2 = r1[csv.col("alpha2_v" + std::to_string(i + 1) + "_deg")] * M_PI / 180;
-    // K_i: x outward along boom i, z = B z, y = z x x (DESIGN.md section 3).
+    // K_i: x outward along boom i, z = B z, y = z x x (docs/theory.md section 3).
     const double ang = M_PI / 2 * i;
     const Eigen::Vector3d x(std::cos(ang), std::sin(ang), 0), z(0, 0, 1);
     Eigen::Matrix3d R_BK;
