@@ -37,7 +37,8 @@ pybind11_add_module(_sailsim NO_EXTRAS  # no LTO: links stay quick on the shared
   src/py_models.cpp
   src/py_scenario.cpp
   src/py_analyze.cpp
-  src/py_run.cpp)
+  src/py_controller.cpp
+  src/py_simulation.cpp)
 target_link_libraries(_sailsim PRIVATE
   sail::fem sail::modal_model sail::control sail::controllers sail::scenarios
   sail::scenario_config sail::simbody_sail sail_simbody_deps nlohmann_json::nlohmann_json
@@ -76,7 +77,7 @@ if(SAIL_BUILD_TESTS)
   endif()
   set(_sail_py_model ${PROJECT_BINARY_DIR}/tests/scenario_paper_30.h5)  # scenarios fixture
   file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/tests/scratch)  # pytest creates --basetemp in it
-  foreach(name models scenario analyze run install)
+  foreach(name models scenario analyze run simulation controller install)
     set(test py.${name})
     set(scratch ${PROJECT_BINARY_DIR}/tests/scratch/${test})
     add_test(NAME ${test}
@@ -88,6 +89,6 @@ if(SAIL_BUILD_TESTS)
       LABELS "python" TIMEOUT 600)
   endforeach()
   # These run the real 150 m sail from the scenarios fixture's 30-mode model.
-  set_tests_properties(py.analyze py.run PROPERTIES
+  set_tests_properties(py.analyze py.run py.simulation py.controller PROPERTIES
     FIXTURES_REQUIRED scenario_model LABELS "python;integration")
 endif()

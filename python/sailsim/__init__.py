@@ -10,19 +10,26 @@ import shutil
 import tempfile
 
 from . import _sailsim
-from ._sailsim import Model, Scenario, analyze, export_model
+from ._sailsim import Model, Scenario, Sensors, Simulation, analyze, export_model
 from .results import RunResult, read_run
 
-__all__ = ["Model", "Scenario", "RunResult", "export_model", "analyze", "read_run", "run"]
+__all__ = ["Model", "Scenario", "Simulation", "Sensors", "RunResult", "export_model", "analyze",
+           "read_run", "run"]
 
 BUILTIN_CONTROLLERS = ("attitude", "av1", "av2", "none")
 
 
-def run(scenario, controller="av1", out=None, model=None, plots=None, states=None, progress=None):
+def run(scenario, controller="av1", out=None, model=None, plots=None, states=None, progress=None,
+        rate=None):
     """Runs one controller on a scenario and returns a RunResult.
 
-    scenario: a Scenario (or a scenario file name). controller: 'attitude', 'av1', 'av2' or
-    'none'. out: folder to write the run into (``out/<controller>/``, the files sail_run
+    scenario: a Scenario (or a scenario file name). controller: 'attitude', 'av1', 'av2',
+    'none', or a Python callable ``f(sensors) -> z`` called every 1/rate s (default: the
+    scenario's control.rate_hz) with a Sensors object; it returns 8 lateral forces z [N]
+    (handed to the built-in vane allocation), or ``{"alpha": 8 vane angles [rad]}``; its run
+    folder is ``out/python/``. progress: ``f(t, duration)`` called as the run advances. A Python
+    exception raised in the controller (or in progress) stops the run (summary status
+    'failed') and is re-raised here with its original traceback. out: folder to write the run into (``out/<controller>/``, the files sail_run
     writes); None runs in a temporary folder that is removed afterwards (the result is kept
     in memory). model: a Model with a file, used instead of the scenario's model. plots /
     states: write plots/*.png and states.h5 (default: as the scenario says when ``out`` is
@@ -33,8 +40,8 @@ def run(scenario, controller="av1", out=None, model=None, plots=None, states=Non
     """
     if not isinstance(scenario, Scenario):
         scenario = Scenario.load(scenario)
-    if not isinstance(controller, str):
-        raise TypeError("run: controller must be one of %s" % ", ".join(BUILTIN_CONTROLLERS))
+    if not isinstance(controller, str) and not callable(controller):
+        raise TypeError("run: controller must be one of %s or a callable" % ", ".join(BUILTIN_CONTROLLERS))
     tmp = None
     if out is None:
         tmp = tempfile.mkdtemp(prefix="sailsim-run-")
@@ -44,9 +51,9 @@ def run(scenario, controller="av1", out=None, model=None, plots=None, states=Non
     else:
         out_dir = os.fspath(out)
     try:
-        status, reason, run_dir = _sailsim._run_builtin(scenario, controller, out_dir, model,
-                                                        plots, states)
-        result = read_run(os.path.join(out_dir, controller), _series_optional=True)
+        status, reason, run_dir = _sailsim._run(scenario, controller, out_dir, model, plots,
+                                                states, progress, rate)
+        result = read_run(run_dir, _series_optional=True)
         if tmp is not None:
             result.directory = None
         return result

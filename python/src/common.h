@@ -84,6 +84,7 @@ std::vector<sail::Override> overridesFromDict(py::object overrides);
 void bindModels(py::module_& m);
 void bindScenario(py::module_& m);
 void bindAnalyze(py::module_& m);
-void bindRun(py::module_& m);
+void bindController(py::module_& m);
+void bindSimulation(py::module_& m);
 
 }  // namespace sailpy

@@ -38,5 +38,6 @@ PYBIND11_MODULE(_sailsim, m) {
   sailpy::bindModels(m);
   sailpy::bindScenario(m);
   sailpy::bindAnalyze(m);
-  sailpy::bindRun(m);
+  sailpy::bindController(m);
+  sailpy::bindSimulation(m);
 }

@@ -279,9 +279,8 @@ struct RunFiles {
 };
 
 void addRecorder(Simulation& sim, const std::string& modelFile, const std::string& outDir,
-                 RunFiles& files) {
+                 const std::string& controller, RunFiles& files) {
   const ScenarioConfig& c = sim.getConfig();
-  const std::string& controller = sim.getControllerName();
   files.csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader(),
                                           csvComments(c, controller, modelFile, c.modes));
   if (c.writeStates) {
@@ -298,9 +297,9 @@ void addRecorder(Simulation& sim, const std::string& modelFile, const std::strin
 
 // Advances to the scenario's duration in chunks (progress bar, interrupt checks between
 // chunks; the Simulation also notices an interrupt inside the integrator loop).
-void integrate(Simulation& sim, RunSummary& r) {
+void integrate(Simulation& sim, RunSummary& r, const RunHooks& hooks) {
   const ScenarioConfig& c = sim.getConfig();
-  ProgressBar bar("  " + sim.getControllerName(), c.duration);
+  ProgressBar bar("  " + r.controller, c.duration);
   const double chunk = std::max(c.outputInterval, std::min(50.0, c.duration / 200.0));
   double t = 0;
   while (t < c.duration - 1e-9) {
@@ -312,6 +311,7 @@ void integrate(Simulation& sim, RunSummary& r) {
     }
     t = sim.time();
     bar.update(t);
+    if (hooks.progress) hooks.progress(t);
   }
   r.simTime = sim.time();
   if (r.status == RunStatus::Running) r.status = RunStatus::Completed;
@@ -319,15 +319,17 @@ void integrate(Simulation& sim, RunSummary& r) {
 }
 
 void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::string& modelFile,
-              const std::string& outDir, RunSummary& r, RunFiles& files) {
-  Simulation sim(c, fileModel, r.controller, modelFile);
+              const std::string& outDir, const std::string& controller, RunSummary& r,
+              RunFiles& files, const RunHooks& hooks) {
+  Simulation sim(c, fileModel, controller, modelFile);
   r.modes = c.modes;
   r.kV = sim.getEffectiveKv();
   if (c.frames) addFrameReporter(sim, outDir);
-  addRecorder(sim, modelFile, outDir, files);
+  addRecorder(sim, modelFile, outDir, r.controller, files);
+  if (hooks.configure) hooks.configure(sim);
   sim.initialize();
-  integrate(sim, r);
-  r.energyDriftMeaningful = sim.isUnforced();
+  integrate(sim, r, hooks);
+  r.energyDriftMeaningful = sim.isUnforced() && !hooks.configure;
   const VaneRateStats& vs = sim.getVaneRateStats();
   r.peakVaneRateDegS = vs.peakPlaneRate * kRadToDeg;
   r.peakVaneAngleRateDegS = vs.peakAngleRate * kRadToDeg;
@@ -359,31 +361,31 @@ void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummar
   }
 }
 
-RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
-                  const std::string& modelFile, const std::string& controller,
-                  const std::string& outDir) {
+}  // namespace
+
+RunSummary runSingle(const ScenarioConfig& c, const ModalModel& fileModel,
+                     const std::string& modelFile, const std::string& controller,
+                     const std::string& outDir, const RunHooks& hooks) {
   RunSummary r;
-  r.controller = controller;
+  r.controller = hooks.controllerLabel.empty() ? controller : hooks.controllerLabel;
   r.outDir = outDir;
   fs::create_directories(outDir);
   const auto wallStart = std::chrono::steady_clock::now();
   RunFiles files;
   try {
-    simulate(c, fileModel, modelFile, outDir, r, files);
+    simulate(c, fileModel, modelFile, outDir, controller, r, files, hooks);
   } catch (const RunInterrupted& e) {
     r.status = RunStatus::Interrupted;
     r.reason = std::string("signal received: ") + e.what();
   } catch (const std::exception& e) {
     r.status = RunStatus::Failed;
     r.reason = e.what();
-    std::cerr << "  " << controller << ": FAILED: " << e.what() << '\n';
+    std::cerr << "  " << r.controller << ": FAILED: " << e.what() << '\n';
   }
   r.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
   publishRun(c, modelFile, r, files);
   return r;
 }
-
-}  // namespace
 
 
 std::string prepareModelFile(const ScenarioConfig& c) {
@@ -426,7 +428,7 @@ std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& 
     if (interruptRequested()) break;
     std::cerr << "run: scenario '" << c.name << "', controller '" << ctrl << "', " << c.modes
               << " modes, " << c.duration << " s\n";
-    results.push_back(runOne(c, model, modelFile, ctrl, (fs::path(outDir) / ctrl).string()));
+    results.push_back(runSingle(c, model, modelFile, ctrl, (fs::path(outDir) / ctrl).string()));
   }
   if (c.plots && results.size() > 1) {
     std::vector<std::string> csvs, labels;

@@ -4,9 +4,11 @@
 /// sail, one run per controller, outputs in <out>/<controller>/ (docs/theory.md section 8):
 /// timeseries.csv, summary.json, states.h5, plots/, frames/.
 
+#include "sail/modal_model.h"
 #include "sail/run_status.h"
 #include "sail/scenario_config.h"
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -42,6 +44,28 @@ std::string prepareModelFile(const ScenarioConfig& config);
 /// figure in \p outDir/plots/ when there are several. A run interrupted by SIGINT/SIGTERM stops
 /// the remaining runs too. Never throws for a failing run: its summary says "failed".
 std::vector<RunSummary> runScenario(const ScenarioConfig& config, const std::string& outDir);
+
+class Simulation;
+
+/// Extension points of runSingle() (the Python module uses them, python/src/py_simulation.cpp).
+struct RunHooks {
+  /// Called after the Simulation is built and before initialize(): add event handlers or
+  /// reporters (e.g. a controller written in Python, with the Simulation built as "none").
+  std::function<void(Simulation&)> configure;
+  /// Called after every chunk of the run with the simulated time [s].
+  std::function<void(double t)> progress;
+  /// The run's name in summary.json, the CSV comment and the progress bar when not empty
+  /// (e.g. "python"); the Simulation itself is built with runSingle's controller argument.
+  std::string controllerLabel;
+};
+
+/// One run of \p controller (attitude | av1 | av2 | none) into \p outDir, exactly as
+/// runScenario does it for each controller (same files, summary and plots), with \p hooks.
+/// Never throws for a failing run: its summary says "failed" with the reason. Installs no
+/// signal handlers (runScenario does).
+RunSummary runSingle(const ScenarioConfig& config, const ModalModel& model,
+                     const std::string& modelFile, const std::string& controller,
+                     const std::string& outDir, const RunHooks& hooks = {});
 
 /// Interrupts: see run_status.h (interruptRequested, requestInterrupt, requestInterruptAt).
 

@@ -1,0 +1,111 @@
+"""Controllers written in Python: the attitude law as a callback reproduces the built-in run;
+vane angles returned directly; exceptions stop the run and re-raise with their traceback;
+progress callbacks."""
+import json
+import traceback
+
+import numpy as np
+import pytest
+
+import sailsim
+from test_run import short_paper_scenario
+
+K, K_PRIME = 5.0, 2500.0
+
+
+def attitude_law(sensors):
+    """Eq. 20-21 (docs/controllers.md): T_c = -k R y - k' R y_dot, z = R^T T_c."""
+    R = sensors.R
+    return R.T @ (-K * sensors.Ry - K_PRIME * sensors.Ry_dot)
+
+
+# Tolerances of the comparison with the built-in law: the same law in NumPy instead of Eigen
+# differs in the last bits of z; the allocation (a local optimiser with tolerances) and the
+# integrator turn that into small differences that stay far below these.
+TOL = {"att_error_deg": 1e-6, "omega": 1e-8, "alpha": 1e-4, "z": 1e-9}
+
+
+def test_python_attitude_law_reproduces_the_builtin_run(tmp_path, paper_model_path):
+    path = short_paper_scenario(tmp_path, paper_model_path, modes=8, duration=60.0)
+    s = sailsim.Scenario.load(path)
+    ref = sailsim.run(s, controller="attitude")
+    res = sailsim.run(s, controller=attitude_law)
+    assert res.status == "completed" and res.summary["controller"] == "python"
+    assert res.columns == ref.columns and len(res) == len(ref)
+    for c in ref.columns:
+        tol = (TOL["att_error_deg"] if c == "att_error_deg" else TOL["omega"] if c.startswith("omega")
+               else TOL["alpha"] if c.startswith("alpha") else TOL["z"] if c.startswith("z_") else None)
+        if tol is not None:
+            np.testing.assert_allclose(res[c], ref[c], rtol=0, atol=tol, err_msg=c)
+    # the maneuver did something: the error fell
+    assert res["att_error_deg"][-1] < res["att_error_deg"][0] - 0.03
+
+
+def test_returned_vane_angles_are_applied(tmp_path, paper_model_path):
+    path = short_paper_scenario(tmp_path, paper_model_path, modes=4, duration=6.0)
+    angles = np.radians([5, -10, 15, -20, 25, -30, 35, -40])
+    res = sailsim.run(path, controller=lambda s: {"alpha": angles})
+    for v in range(4):
+        np.testing.assert_allclose(res["alpha1_v%d_deg" % (v + 1)][1:], np.degrees(angles[2 * v]), atol=1e-8)
+        np.testing.assert_allclose(res["alpha2_v%d_deg" % (v + 1)][1:], np.degrees(angles[2 * v + 1]), atol=1e-8)
+
+
+def test_simulation_with_a_callable_counts_calls(tmp_path, paper_model_path):
+    path = short_paper_scenario(tmp_path, paper_model_path, modes=4, duration=6.0)
+    seen = []
+
+    def law(s):
+        seen.append((s.t, s.index, s.eta.shape, s.y_dot.shape, s.q_IB.shape))
+        return np.zeros(8)
+
+    sim = sailsim.Simulation(sailsim.Model.load(paper_model_path), sailsim.Scenario.load(path), law, rate=5.0)
+    sim.advance_to(2.0)
+    # t = 0, 0.2, ..., 1.8 (the update due at 2.0 fires when the next step starts)
+    assert sim.controller == "python" and sim.python_calls == 10
+    assert [x[1] for x in seen] == list(range(10))
+    np.testing.assert_allclose([x[0] for x in seen], np.arange(10) * 0.2, atol=1e-12)
+    sim.advance_to(2.5)
+    assert sim.python_calls == 13
+    assert seen[0][2:] == ((4,), (8,), (4,))
+
+
+class ControllerBug(Exception):
+    pass
+
+
+def faulty_law(sensors):
+    if sensors.t > 1.0:
+        raise ControllerBug("gain table has no entry for t = %.1f" % sensors.t)
+    return np.zeros(8)
+
+
+def test_exception_stops_the_run_and_reraises_with_traceback(tmp_path, paper_model_path):
+    path = short_paper_scenario(tmp_path, paper_model_path, modes=4, duration=20.0)
+    with pytest.raises(ControllerBug, match="no entry for t = 1.1") as e:
+        sailsim.run(path, controller=faulty_law, out=tmp_path / "out")
+    frames = [f.name for f in traceback.extract_tb(e.value.__traceback__)]
+    assert "faulty_law" in frames
+    with open(tmp_path / "out" / "python" / "summary.json") as f:
+        summ = json.load(f)
+    assert summ["status"] == "failed" and "ControllerBug" in summ["reason"]
+    assert summ["sim_time_s"] < 2.0
+    # stepping: the same
+    sim = sailsim.Simulation(sailsim.Model.load(paper_model_path), sailsim.Scenario.load(path), faulty_law)
+    with pytest.raises(ControllerBug):
+        sim.advance_to(5.0)
+
+
+def test_bad_return_value(tmp_path, paper_model_path):
+    path = short_paper_scenario(tmp_path, paper_model_path, modes=4, duration=5.0)
+    with pytest.raises(ValueError, match="8 numbers"):
+        sailsim.run(path, controller=lambda s: [0.0] * 7)
+    with pytest.raises(ValueError, match="'z'.*'alpha'"):
+        sailsim.run(path, controller=lambda s: {"forces": 0})
+
+
+def test_progress_callback(tmp_path, paper_model_path):
+    path = short_paper_scenario(tmp_path, paper_model_path, modes=4, duration=20.0)
+    ts = []
+    res = sailsim.run(path, controller="av1", progress=lambda t, total: ts.append((t, total)))
+    assert res.status == "completed"
+    assert ts and ts[-1] == (20.0, 20.0) and all(b[0] > a[0] for a, b in zip(ts, ts[1:]))
