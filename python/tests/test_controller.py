@@ -19,10 +19,10 @@ def attitude_law(sensors):
     return R.T @ (-K * sensors.Ry - K_PRIME * sensors.Ry_dot)
 
 
-# Tolerances of the comparison with the built-in law: the same law in NumPy instead of Eigen
-# differs in the last bits of z; the allocation (a local optimiser with tolerances) and the
-# integrator turn that into small differences that stay far below these.
-TOL = {"att_error_deg": 1e-6, "omega": 1e-8, "alpha": 1e-4, "z": 1e-9}
+# Tolerance of the comparison with the built-in law: the same law in NumPy instead of Eigen may
+# differ in the last bits of z; through the allocation and the integrator that stayed below
+# the 10 significant digits of the time series (identical CSV text over 600 s, 8 modes).
+RTOL, ATOL = 1e-9, 1e-12
 
 
 def test_python_attitude_law_reproduces_the_builtin_run(tmp_path, paper_model_path):
@@ -33,10 +33,7 @@ def test_python_attitude_law_reproduces_the_builtin_run(tmp_path, paper_model_pa
     assert res.status == "completed" and res.summary["controller"] == "python"
     assert res.columns == ref.columns and len(res) == len(ref)
     for c in ref.columns:
-        tol = (TOL["att_error_deg"] if c == "att_error_deg" else TOL["omega"] if c.startswith("omega")
-               else TOL["alpha"] if c.startswith("alpha") else TOL["z"] if c.startswith("z_") else None)
-        if tol is not None:
-            np.testing.assert_allclose(res[c], ref[c], rtol=0, atol=tol, err_msg=c)
+        np.testing.assert_allclose(res[c], ref[c], rtol=RTOL, atol=ATOL, err_msg=c)
     # the maneuver did something: the error fell
     assert res["att_error_deg"][-1] < res["att_error_deg"][0] - 0.03
 
