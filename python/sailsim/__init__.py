@@ -20,7 +20,7 @@ BUILTIN_CONTROLLERS = ("attitude", "av1", "av2", "none")
 
 
 def run(scenario, controller="av1", out=None, model=None, plots=None, states=None, progress=None,
-        rate=None):
+        rate=None, verbose=False):
     """Runs one controller on a scenario and returns a RunResult.
 
     scenario: a Scenario (or a scenario file name). controller: 'attitude', 'av1', 'av2',
@@ -29,11 +29,12 @@ def run(scenario, controller="av1", out=None, model=None, plots=None, states=Non
     (handed to the built-in vane allocation), or ``{"alpha": 8 vane angles [rad]}``; its run
     folder is ``out/python/``. progress: ``f(t, duration)`` called as the run advances. A Python
     exception raised in the controller (or in progress) stops the run (summary status
-    'failed') and is re-raised here with its original traceback. out: folder to write the run into (``out/<controller>/``, the files sail_run
-    writes); None runs in a temporary folder that is removed afterwards (the result is kept
+    'failed') and is re-raised here with its original traceback. out: folder to write the
+    run into (``out/<controller>/``, the files sail_run writes); None runs in a temporary folder that is removed afterwards (the result is kept
     in memory). model: a Model with a file, used instead of the scenario's model. plots /
     states: write plots/*.png and states.h5 (default: as the scenario says when ``out`` is
-    given, off otherwise). The GIL is released while the simulation runs.
+    given, off otherwise). verbose: sail_run's progress bar on stderr. The GIL is released
+    while the simulation runs.
 
     A failed run is returned with ``result.status == 'failed'`` and the reason in
     ``result.summary['reason']``; bad input raises ValueError / OSError before anything runs.
@@ -52,7 +53,7 @@ def run(scenario, controller="av1", out=None, model=None, plots=None, states=Non
         out_dir = os.fspath(out)
     try:
         status, reason, run_dir = _sailsim._run(scenario, controller, out_dir, model, plots,
-                                                states, progress, rate)
+                                                states, progress, rate, verbose)
         result = read_run(run_dir, _series_optional=True)
         if tmp is not None:
             result.directory = None

@@ -136,7 +136,7 @@ private:
 // writes), with a Python controller and a progress callback hooked in.
 py::tuple runWithHooks(const PyScenario& s, py::object controller, const std::string& outDir,
                        py::object model, py::object plots, py::object writeStates,
-                       py::object progress, py::object rate) {
+                       py::object progress, py::object rate, bool verbose) {
   const std::string name = simulationControllerName(controller);
   const bool python = name == "none" && !py::isinstance<py::str>(controller);
   sail::ScenarioConfig c = s.config;
@@ -166,6 +166,7 @@ py::tuple runWithHooks(const PyScenario& s, py::object controller, const std::st
 
   auto box = std::make_shared<ErrorBox>();
   sail::RunHooks hooks;
+  hooks.quiet = !verbose;
   if (python) {
     hooks.controllerLabel = "python";
     hooks.configure = [&](sail::Simulation& sim) {
@@ -263,7 +264,7 @@ with the GIL released. Frames: B body (mean axes at the CM), I inertial; SI unit
   m.def("_run", &runWithHooks, py::arg("scenario"), py::arg("controller"), py::arg("out"),
         py::arg("model") = py::none(), py::arg("plots") = py::none(),
         py::arg("states") = py::none(), py::arg("progress") = py::none(),
-        py::arg("rate") = py::none());
+        py::arg("rate") = py::none(), py::arg("verbose") = false);
 }
 
 }  // namespace sailpy

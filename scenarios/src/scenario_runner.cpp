@@ -299,7 +299,8 @@ void addRecorder(Simulation& sim, const std::string& modelFile, const std::strin
 // chunks; the Simulation also notices an interrupt inside the integrator loop).
 void integrate(Simulation& sim, RunSummary& r, const RunHooks& hooks) {
   const ScenarioConfig& c = sim.getConfig();
-  ProgressBar bar("  " + r.controller, c.duration);
+  std::unique_ptr<ProgressBar> bar;
+  if (!hooks.quiet) bar = std::make_unique<ProgressBar>("  " + r.controller, c.duration);
   const double chunk = std::max(c.outputInterval, std::min(50.0, c.duration / 200.0));
   double t = 0;
   while (t < c.duration - 1e-9) {
@@ -310,12 +311,12 @@ void integrate(Simulation& sim, RunSummary& r, const RunHooks& hooks) {
       break;
     }
     t = sim.time();
-    bar.update(t);
+    if (bar) bar->update(t);
     if (hooks.progress) hooks.progress(t);
   }
   r.simTime = sim.time();
   if (r.status == RunStatus::Running) r.status = RunStatus::Completed;
-  bar.finish(r.simTime, toString(r.status));
+  if (bar) bar->finish(r.simTime, toString(r.status));
 }
 
 void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::string& modelFile,
@@ -380,7 +381,7 @@ RunSummary runSingle(const ScenarioConfig& c, const ModalModel& fileModel,
   } catch (const std::exception& e) {
     r.status = RunStatus::Failed;
     r.reason = e.what();
-    std::cerr << "  " << r.controller << ": FAILED: " << e.what() << '\n';
+    if (!hooks.quiet) std::cerr << "  " << r.controller << ": FAILED: " << e.what() << '\n';
   }
   r.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
   publishRun(c, modelFile, r, files);

@@ -57,6 +57,8 @@ struct RunHooks {
   /// The run's name in summary.json, the CSV comment and the progress bar when not empty
   /// (e.g. "python"); the Simulation itself is built with runSingle's controller argument.
   std::string controllerLabel;
+  /// No progress bar and no "FAILED" line on stderr (the caller reports).
+  bool quiet = false;
 };
 
 /// One run of \p controller (attitude | av1 | av2 | none) into \p outDir, exactly as
