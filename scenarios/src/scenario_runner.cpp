@@ -5,6 +5,7 @@
 #include "sail/frame_reporter.h"
 #include "sail/flexible_sail.h"
 #include "sail/modal_model.h"
+#include "sail/run_metrics.h"
 #include "sail/run_output.h"
 #include "sail/sail_view.h"
 #include "sail/simulation.h"
@@ -129,9 +130,7 @@ double principalErrorDeg(const Eigen::Vector4d& q_d, const Eigen::Vector4d& q) {
 // Samples the run at the output interval: one CSV row and one states.h5 row per sample.
 class Recorder : public SimTK::PeriodicEventReporter {
 public:
-  struct Sample {
-    double t, errDeg, b1Speed, s1Speed, energy;
-  };
+  using Sample = RunSample;
 
   Recorder(double interval, const FlexibleSail& sail, const Eigen::Vector4d& q_d,
            CsvSeries* csv, StateHistoryWriter* states, std::vector<Sample>* samples,
@@ -240,23 +239,6 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
          "CSV/states.h5 rows, then publishing files, summary and plots; rendering: frames "
          "during the run"}}}};
   writeFileAtomically(r.outDir + "/summary.json", j.dump(2) + "\n");
-}
-
-void fillMetrics(RunSummary& r, const std::vector<Recorder::Sample>& samples) {
-  if (samples.empty()) return;
-  r.finalAttitudeErrorDeg = samples.back().errDeg;
-  r.settlingTime = 0;
-  for (const auto& s : samples)
-    if (s.errDeg > 1.0) r.settlingTime = s.t;
-  const double tEnd = samples.back().t;
-  const double tStart = samples.front().t + 0.8 * (tEnd - samples.front().t);
-  double sb = 0, ss = 0;
-  int n = 0;
-  for (const auto& s : samples)
-    if (s.t >= tStart) sb += s.b1Speed * s.b1Speed, ss += s.s1Speed * s.s1Speed, ++n;
-  if (n > 0) r.b1TipVelocityRms = std::sqrt(sb / n), r.s1VelocityRms = std::sqrt(ss / n);
-  if (r.energyDriftMeaningful && std::abs(samples.front().energy) > 0)
-    r.energyDriftRel = (samples.back().energy - samples.front().energy) / samples.front().energy;
 }
 
 // Frames rendered during the run, with a caption; stops at an interrupt request.
@@ -405,7 +387,7 @@ void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummar
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
   try {
-    fillMetrics(r, files.samples);
+    fillRunMetrics(r, files.samples);
     // An interrupted run stops between two rows; its files end at the last row.
     if (!files.samples.empty())
       r.simTime = r.status == RunStatus::Interrupted ? files.samples.back().t
