@@ -96,6 +96,8 @@ with_overrides().)");
                           "[s] simulated duration.");
   c.def_property_readonly("output_interval", [](const PyScenario& s) { return s.config.outputInterval; },
                           "[s] sample interval of the time series.");
+  c.def_property_readonly("integrator", [](const PyScenario& s) { return sail::toString(s.config.integrator); },
+                          "simulation.integrator (rk_merson, rk3, rk4, cpodes, verlet).");
   c.def_property_readonly("accuracy", [](const PyScenario& s) { return s.config.accuracy; },
                           "[-] integrator relative accuracy.");
   c.def_property_readonly("pressure", [](const PyScenario& s) { return s.config.pressure; },

@@ -176,13 +176,16 @@ py::tuple runWithHooks(const PyScenario& s, py::object controller, const std::st
           sim.getTargetQuaternion(), hz, allocationOptions(c), controller, box));
     };
   }
+  // After every chunk: the progress callback, and Python's pending signals (Ctrl-C), which
+  // otherwise would wait for the end of the run. A raised exception interrupts the run and is
+  // re-raised below.
   std::shared_ptr<py::error_already_set> progressError;
-  if (!progress.is_none()) {
+  {
     hooks.progress = [&](double t) {
       py::gil_scoped_acquire gil;
       if (progressError) return;
       try {
-        progress(t, c.duration);
+        if (!progress.is_none()) progress(t, c.duration);
         if (PyErr_CheckSignals() != 0) throw py::error_already_set();
       } catch (py::error_already_set& e) {
         progressError = std::make_shared<py::error_already_set>(std::move(e));

@@ -106,3 +106,33 @@ def test_progress_callback(tmp_path, paper_model_path):
     res = sailsim.run(path, controller="av1", progress=lambda t, total: ts.append((t, total)))
     assert res.status == "completed"
     assert ts and ts[-1] == (20.0, 20.0) and all(b[0] > a[0] for a, b in zip(ts, ts[1:]))
+
+
+def test_ctrl_c_interrupts_a_run(tmp_path, paper_model_path):
+    """SIGINT (Ctrl-C) during a run: the run stops ('interrupted' for a built-in controller,
+    'failed' for a Python one, whose callback raised) and KeyboardInterrupt reaches the caller."""
+    import os
+    import signal
+    path = short_paper_scenario(tmp_path, paper_model_path, modes=4, duration=400.0)
+
+    def ctrl_c(t, total):
+        if t >= 100.0:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        sailsim.run(path, controller="av1", out=tmp_path / "a", progress=ctrl_c)
+    with open(tmp_path / "a" / "av1" / "summary.json") as f:
+        summ = json.load(f)
+    assert summ["status"] == "interrupted" and 100.0 <= summ["sim_time_s"] < 400.0
+
+    def law(s):
+        if s.t >= 3.0:
+            os.kill(os.getpid(), signal.SIGINT)
+        return np.zeros(8)
+
+    with pytest.raises(KeyboardInterrupt):
+        sailsim.run(path, controller=law, out=tmp_path / "b")
+    with open(tmp_path / "b" / "python" / "summary.json") as f:
+        assert json.load(f)["status"] == "failed"
+    # the next run is not affected
+    assert sailsim.run(path, controller="av1", progress=lambda t, n: None).status == "completed"

@@ -31,7 +31,7 @@ def test_from_dict_equals_load():
     a = sailsim.Scenario.load(PAPER_SCENARIO)
     b = sailsim.Scenario.from_dict(d, base_dir=os.path.dirname(PAPER_SCENARIO))
     for key in ("name", "modes", "controllers", "k", "k_prime", "k_v", "control_rate_hz",
-                "duration", "output_interval", "accuracy", "pressure", "target_euler_deg",
+                "duration", "output_interval", "accuracy", "integrator", "pressure", "target_euler_deg",
                 "initial_euler_deg", "sun_direction_I"):
         assert getattr(a, key) == getattr(b, key), key
     assert os.path.samefile(a.sail_file, b.sail_file)
