@@ -4,9 +4,13 @@
 // binary in parallel processes, and two suites may run in the same build tree at once, so no
 // two tests (nor two runs of one test) ever share a path. Nothing is written outside the build
 // tree (no /tmp: shared by every build tree and user). The folder is emptied on creation;
-// ScratchDir removes it again when the test passed, and keeps it for inspection otherwise.
+// ScratchDir removes it again when the test passed, and keeps it for inspection otherwise
+// (until the next run of the same test, which removes copies whose process has ended).
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <filesystem>
 #include <string>
@@ -25,8 +29,21 @@ inline std::filesystem::path makeScratchDir(const std::string& suffix = "") {
   for (char& c : name)
     if (c == '/') c = '_';  // parameterised tests
   if (!suffix.empty()) name += "." + suffix;
-  const std::filesystem::path d = std::filesystem::path(SAIL_BINARY_DIR) / "tests" / "scratch" /
-                                  (name + "-" + std::to_string(::getpid()));
+  const std::filesystem::path root = std::filesystem::path(SAIL_BINARY_DIR) / "tests" / "scratch";
+  const std::filesystem::path d = root / (name + "-" + std::to_string(::getpid()));
+  // Folders this test left in earlier runs (kept because they failed, or not removed) go when
+  // the process that made them is gone: at most one stale copy per test.
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string leaf = it->path().filename().string();
+    if (leaf.size() <= name.size() + 1 || leaf.compare(0, name.size() + 1, name + "-") != 0) continue;
+    const std::string pid = leaf.substr(name.size() + 1);
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (::kill(static_cast<pid_t>(std::stol(pid)), 0) != 0 && errno == ESRCH) {
+      std::error_code ignored;
+      std::filesystem::remove_all(it->path(), ignored);
+    }
+  }
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;

@@ -12,6 +12,7 @@ add_executable(test_scenario_run test_scenario_run.cpp)
 target_link_libraries(test_scenario_run PRIVATE sail::scenarios sail::modal_model sail::render
                       nlohmann_json::nlohmann_json GTest::gtest_main sail_warnings)
 target_compile_definitions(test_scenario_run PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_include_directories(test_scenario_run PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(test_scenario_run sail_run fem_export)
 set_target_properties(test_scenario_run PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 add_test(NAME scenarios.run COMMAND test_scenario_run WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests)

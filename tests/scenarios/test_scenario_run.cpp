@@ -5,6 +5,7 @@
 #include "sail/scenario_config.h"
 #include "sail/scenario_runner.h"
 #include "sail/state_history.h"
+#include "sail_test_scratch.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -69,12 +70,8 @@ nlohmann::json readJson(const std::string& path) {
   return nlohmann::json::parse(in);
 }
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::path(SAIL_BINARY_DIR) / "tests" / "scenario_runs" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+// The test's own folder, unique per test and per process (sail_test_scratch.h).
+fs::path scratch(const std::string& name) { return sail::test::makeScratchDir(name); }
 
 // R_IB = R1(theta1) R2(theta2) R3(theta3), body-fixed x1-x2-x3 angles in degrees.
 Eigen::Matrix3d rotationFromEuler123Deg(const Eigen::Vector3d& deg) {
