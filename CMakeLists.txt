@@ -20,6 +20,9 @@ option(SAIL_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only; implies SA
 if(SAIL_FUZZ)
   set(SAIL_SANITIZE ON CACHE BOOL "" FORCE)
 endif()
+# The Python module `sailsim` (python/, docs/python.md): ON when pybind11 and a Python with its
+# headers are found (Debian: pybind11-dev, python3-dev); OFF skips it and its tests.
+option(SAIL_BUILD_PYTHON "Build the pybind11 Python module sailsim (needs pybind11)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
@@ -33,6 +36,9 @@ add_subdirectory(simbody_sail)
 add_subdirectory(controllers)
 add_subdirectory(render)
 add_subdirectory(scenarios)
+if(SAIL_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(SAIL_BUILD_TESTS)
   enable_testing()

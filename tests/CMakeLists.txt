@@ -45,3 +45,8 @@ add_subdirectory(scenarios)
 add_subdirectory(downstream)
 # The unit-labelled CLI tests run these programs (tests/fem_export/CMakeLists.txt).
 add_dependencies(sail_unit_tests fem_export)
+foreach(_tool fem_import fem_compare)
+  if(TARGET ${_tool})
+    add_dependencies(sail_unit_tests ${_tool})
+  endif()
+endforeach()

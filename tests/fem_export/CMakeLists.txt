@@ -11,8 +11,11 @@ set(_cli ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
 set(_sails ${PROJECT_SOURCE_DIR}/fem_export/sails)
 set(_data ${CMAKE_CURRENT_SOURCE_DIR}/data)
 function(sail_fem_cli_test name)
-  cmake_parse_arguments(A "" "" "ARGS;OPTIONS" ${ARGN})
-  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:fem_export>
+  cmake_parse_arguments(A "" "EXE" "ARGS;OPTIONS" ${ARGN})
+  if(NOT A_EXE)
+    set(A_EXE fem_export)
+  endif()
+  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:${A_EXE}>
            "-DARGS=${A_ARGS}" -DDIR=${PROJECT_BINARY_DIR}/tests/scratch/${name} ${A_OPTIONS}
            -P ${_cli})
   set_tests_properties(${name} PROPERTIES LABELS unit)
@@ -64,6 +67,22 @@ sail_fem_cli_test(fem_export_cli_divisions_beyond_memory
 sail_add_test(NAME test_fem_export_faults SOURCES test_fem_export_faults.cpp
   DEPS sail::modal_model LABELS unit)
 add_dependencies(test_fem_export_faults fem_export)
+
+# CalculiX importer, deck writer and fem_compare; runs the real ccx (calculix-ccx) on small
+# decks (a few seconds in total).
+sail_add_test(NAME test_fem_calculix SOURCES test_fem_calculix.cpp DEPS sail::fem LABELS unit)
+sail_fem_cli_test(fem_export_cli_calculix_small
+  ARGS --sail ${_data}/small_calculix.yaml --modes 6 --solver calculix --out %DIR%/m.h5
+  OPTIONS -DEXPECT_RC=0 "-DEXPECT_TEXT=6 rigid modes" -DOUT=%DIR%/m.h5 -DEXPECT_OUT=yes)
+sail_fem_cli_test(fem_import_cli_help EXE fem_import ARGS --help
+  OPTIONS -DEXPECT_RC=0 -DEXPECT_TEXT=--time-unit)
+sail_fem_cli_test(fem_import_cli_missing_set EXE fem_import
+  ARGS --calculix ${_data}/no_tip_sets.inp --out %DIR%/m.h5
+  OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=node set 'TIP1' is missing" -DOUT=%DIR%/m.h5
+          -DEXPECT_OUT=no)
+sail_fem_cli_test(fem_compare_cli_missing_file EXE fem_compare
+  ARGS ${_data}/none_a.h5 ${_data}/none_b.h5
+  OPTIONS -DEXPECT_RC=nonzero -DEXPECT_TEXT=none_a.h5)
 # The paper sail against hand-computed mass properties and an independent CalculiX model.
 sail_add_test(NAME test_paper_sail_reference SOURCES test_paper_sail_reference.cpp DEPS sail::fem
   LABELS unit)
