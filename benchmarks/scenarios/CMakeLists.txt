@@ -1,4 +1,5 @@
-# Benchmarks of scenarios/ (see docs/performance.md).
-if(TARGET sail_controllers AND TARGET sail_modal_model)
-  sail_add_executable(NAME exp_interval SOURCES exp_interval.cpp DEPS sail::controllers sail::modal_model)
+# Benchmarks of scenarios/ (see docs/performance.md): where the time of a control interval goes.
+if(TARGET sail_scenarios)
+  sail_add_executable(NAME bench_control_interval SOURCES bench_control_interval.cpp
+    DEPS sail::scenarios sail::modal_model)
 endif()

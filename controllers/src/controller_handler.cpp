@@ -1,3 +1,4 @@
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -112,6 +113,7 @@ struct CollocatedController::Scratch {
   ControllerUpdate last;
   std::vector<ControllerUpdate> log;
   long updates = 0;
+  ControllerTimings timings;
 };
 
 namespace {
@@ -150,6 +152,7 @@ const ControlModel& CollocatedController::getControlModel() const { return model
 const ControllerUpdate& CollocatedController::getLastUpdate() const { return scratch_->last; }
 const std::vector<ControllerUpdate>& CollocatedController::getLog() const { return scratch_->log; }
 long CollocatedController::getNumUpdates() const { return scratch_->updates; }
+const ControllerTimings& CollocatedController::getTimings() const { return scratch_->timings; }
 
 SimTK::Vector CollocatedController::getMemory(const SimTK::State& state) const {
   return memory_->get(state);
@@ -188,6 +191,8 @@ Eigen::Vector3d netVaneForce_B(const VaneForces& f_K) {
 
 void CollocatedController::update(SimTK::State& state) const {
   Scratch& sc = *scratch_;
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point start = Clock::now();
   if (state.getSystemStage() < SimTK::Stage::Velocity)
     sail_.getBody().getMatterSubsystem().getSystem().realize(state, SimTK::Stage::Velocity);
   // The memory, read before anything writes to the State.
@@ -242,7 +247,9 @@ void CollocatedController::update(SimTK::State& state) const {
   const double P = sail_.getOptions().sun.calcPressure(t);
   if (P > 0) {
     const double scale = P0 / P;
+    const Clock::time_point allocStart = Clock::now();
     const AllocationResult r = sc.allocator.allocate(o.s_B, u.zCommanded * scale, alphaPrev, dt);
+    sc.timings.allocationSeconds += std::chrono::duration<double>(Clock::now() - allocStart).count();
     u.alpha = r.alpha;
     u.zAchieved = r.zAchieved / scale;
     u.cost = r.cost / (scale * scale);
@@ -277,6 +284,7 @@ void CollocatedController::update(SimTK::State& state) const {
   sc.last = u;
   ++sc.updates;
   if (options_.keepLog) sc.log.push_back(u);
+  sc.timings.totalSeconds += std::chrono::duration<double>(Clock::now() - start).count();
 }
 
 }  // namespace sail

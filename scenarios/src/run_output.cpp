@@ -86,7 +86,12 @@ void ProgressBar::finish(double t, const std::string& status) {
 void ProgressBar::print(double t, bool force) {
   const auto now = std::chrono::steady_clock::now();
   const double sinceLast = std::chrono::duration<double>(now - last_).count();
-  if (!force && sinceLast < (tty_ ? 0.2 : 5.0)) return;
+  // SAIL_PROGRESS_PERIOD_S: the parallel runner reads its children's progress from their logs.
+  static const double period = [] {
+    const char* p = std::getenv("SAIL_PROGRESS_PERIOD_S");
+    return p ? std::atof(p) : -1.0;
+  }();
+  if (!force && sinceLast < (period > 0 ? period : tty_ ? 0.2 : 5.0)) return;
   last_ = now;
   const double wall = std::chrono::duration<double>(now - start_).count();
   const double frac = total_ > 0 ? std::min(1.0, t / total_) : 1.0;

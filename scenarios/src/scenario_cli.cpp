@@ -1,5 +1,6 @@
 #include "sail/scenario_cli.h"
 
+#include "sail/parallel_runs.h"
 #include "sail/scenario_config.h"
 #include "sail/scenario_runner.h"
 
@@ -34,6 +35,9 @@ std::string findScenarioDir() {
 int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
   std::string file = d.builtinScenario, outDir;
   std::vector<Override> overrides;
+  std::vector<std::string> childArgs;  // the arguments a parallel run process repeats
+  int jobs = availableCores();
+  bool render = true;
   const std::vector<std::string> args(argv + 1, argv + argc);
   try {
     bool haveFile = !d.builtinScenario.empty();
@@ -50,21 +54,46 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
                   << "  --duration S       simulated time [s] (simulation.duration_s)\n"
                   << "  --set key=value    override any scenario key, e.g. --set gains.k=4,\n"
                   << "                     --set controllers=[av1] (value parsed as YAML)\n"
+                  << "  --jobs N           run up to N controllers at once as separate processes\n"
+                  << "                     (default: the number of cores, " << availableCores()
+                  << " here; 1: one after another in this process)\n"
+                  << "  --no-render        no frames/video after the runs\n"
                   << "Outputs per controller in <out>/<controller>/: timeseries.csv, summary.json,\n"
                   << "states.h5, plots/; see docs/scenarios.md.\n";
         return 0;
       } else if (a == "--out") {
         outDir = value();
+      } else if (a == "--jobs") {
+        const std::string v = value();
+        std::size_t used = 0;
+        int n = 0;
+        try {
+          n = std::stoi(v, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != v.size() || n < 1 || n > 256)
+          throw std::invalid_argument("--jobs: value '" + v + "' is not an integer in [1, 256]");
+        jobs = n;
+      } else if (a == "--no-render") {
+        render = false;
       } else if (a == "--modes") {
-        overrides.push_back({"model.modes", value()});
+        const std::string v = value();
+        childArgs.insert(childArgs.end(), {a, v});
+        overrides.push_back({"model.modes", v});
       } else if (a == "--duration") {
-        overrides.push_back({"simulation.duration_s", value()});
+        const std::string v = value();
+        childArgs.insert(childArgs.end(), {a, v});
+        overrides.push_back({"simulation.duration_s", v});
       } else if (a == "--set") {
-        overrides.push_back(parseOverride(value()));
+        const std::string v = value();
+        childArgs.insert(childArgs.end(), {a, v});
+        overrides.push_back(parseOverride(v));
       } else if (a.rfind("--", 0) == 0) {
         throw std::invalid_argument("unknown option '" + a + "' (see --help)");
       } else if (!haveFile) {
         file = a;
+        childArgs.insert(childArgs.begin(), a);
         haveFile = true;
       } else {
         throw std::invalid_argument("unexpected argument '" + a + "' (see --help)");
@@ -88,7 +117,12 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
 
   std::vector<RunSummary> results;
   try {
-    results = runScenario(config, outDir);
+    // Several controllers and more than one job: one process per controller (HDF5 is not
+    // thread-safe); otherwise one after another in this process.
+    if (jobs > 1 && config.controllers.size() > 1)
+      results = runControllersInParallel(config, outDir, childArgs, jobs);
+    else
+      results = runScenario(config, outDir);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
     return 2;
@@ -112,7 +146,9 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
     if (!r.reason.empty()) std::cout << "      reason: " << r.reason << '\n';
   }
 
-  if (!d.renderController.empty() && !interruptRequested()) {
+  // After all runs (sequential or parallel): frames of one run, then the comparison video
+  // (one call here, once, for all runs).
+  if (render && !d.renderController.empty() && !interruptRequested()) {
     for (const auto& r : results) {
       if (r.controller != d.renderController) continue;
       std::error_code ec;

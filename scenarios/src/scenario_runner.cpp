@@ -481,6 +481,19 @@ std::string prepareModelFile(const ScenarioConfig& c) {
   return out;
 }
 
+void plotControllerComparison(const ScenarioConfig& c, const std::vector<RunSummary>& results,
+                              const std::string& outDir) {
+  if (!c.plots || results.size() < 2) return;
+  std::vector<std::string> csvs, labels;
+  for (const auto& r : results)
+    if (fs::exists(r.outDir + "/timeseries.csv"))
+      csvs.push_back(r.outDir + "/timeseries.csv"), labels.push_back(r.controller);
+  fs::create_directories(outDir + "/plots");
+  if (csvs.size() > 1)
+    plotComparisonFigure(csvs, labels, outDir + "/plots/comparison.png",
+                         "Scenario " + c.name + ": controllers compared");
+}
+
 std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& outDir) {
   SignalGuard guard;
   const std::string modelFile = prepareModelFile(c);
@@ -493,16 +506,7 @@ std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& 
               << " modes, " << c.duration << " s\n";
     results.push_back(runOne(c, model, modelFile, ctrl, (fs::path(outDir) / ctrl).string()));
   }
-  if (c.plots && results.size() > 1) {
-    std::vector<std::string> csvs, labels;
-    for (const auto& r : results)
-      if (fs::exists(r.outDir + "/timeseries.csv"))
-        csvs.push_back(r.outDir + "/timeseries.csv"), labels.push_back(r.controller);
-    fs::create_directories(outDir + "/plots");
-    if (csvs.size() > 1)
-      plotComparisonFigure(csvs, labels, outDir + "/plots/comparison.png",
-                           "Scenario " + c.name + ": controllers compared");
-  }
+  plotControllerComparison(c, results, outDir);
   return results;
 }
 

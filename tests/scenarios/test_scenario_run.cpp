@@ -1,6 +1,7 @@
 // End-to-end scenario runs on the real paper sail (model exported by the ctest fixture
 // scenarios.export_model): outputs complete and parseable, overrides, the first control
 // interval against a hand calculation, and an interrupted run.
+#include "sail/control.h"
 #include "sail/modal_model.h"
 #include "sail/scenario_config.h"
 #include "sail/scenario_runner.h"
@@ -202,8 +203,8 @@ TEST(ScenarioRun, InterruptedRunLeavesValidFiles) {
       "controllers: [attitude, av1]\nsimulation: {duration_s: 1.0e6}\noutput: {plots: false}\n");
   // SIGINT after 4 s of wall time, in the middle of the first (endless) run.
   const std::string cmd = "timeout --preserve-status --signal=INT 4 " + std::string(SAIL_BINARY_DIR) +
-                          "/bin/sail_run " + file.string() + " --out " + (out / "run").string() +
-                          " > " + (out / "log.txt").string() + " 2>&1";
+                          "/bin/sail_run " + file.string() + " --jobs 1 --out " +
+                          (out / "run").string() + " > " + (out / "log.txt").string() + " 2>&1";
   const int rc = std::system(cmd.c_str());
   EXPECT_EQ(WEXITSTATUS(rc), 1);  // not completed
   const fs::path dir = out / "run" / "attitude";
@@ -217,6 +218,11 @@ TEST(ScenarioRun, InterruptedRunLeavesValidFiles) {
   const sail::StateHistory h = sail::readStateHistory((dir / "states.h5").string());
   EXPECT_GT(h.numRows(), 0);
   EXPECT_FALSE(fs::exists(out / "run" / "av1"));  // the remaining run did not start
+}
+
+// One default for the av2 estimator's cut-off in both layers (the library's and the scenarios').
+TEST(ScenarioRun, EstimatorCutoffDefaultsAgree) {
+  EXPECT_EQ(sail::ScenarioConfig{}.estimatorCutoffHz, sail::EstimatorOptions{}.cutoffFrequency);
 }
 
 // summary.json's integrator statistics obey the integrator's and the schedule's invariants:
@@ -259,5 +265,68 @@ TEST(ScenarioRun, IntegratorStatisticsAreConsistent) {
     EXPECT_GT(s["wall_time_s"]["integration"].get<double>(), 0.0);
     EXPECT_EQ(s["wall_time_s"]["control"].get<double>() > 0.0, controlled);
     EXPECT_LE(parts, j["wall_time_s"].get<double>() + 1e-6);
+  }
+}
+
+// --jobs 2 runs the controllers as parallel processes: the same files as one after another
+// (time series identical byte for byte, the same summaries but for the wall times), a combined
+// progress line, a log per run, and the comparison figure's inputs in place.
+TEST(ScenarioRun, ParallelProcessesGiveTheSameResults) {
+  const fs::path out = scratch("parallel");
+  const fs::path file = out / "s.yaml";
+  std::ofstream(file) << scenarioText(
+      "controllers: [attitude, av1]\nsimulation: {duration_s: 10}\noutput: {plots: false}\n");
+  auto run = [&](int jobs) {
+    const fs::path dir = out / ("jobs" + std::to_string(jobs));
+    const std::string cmd = std::string(SAIL_BINARY_DIR) + "/bin/sail_run " + file.string() +
+                            " --jobs " + std::to_string(jobs) + " --out " + dir.string() + " > " +
+                            (out / ("log" + std::to_string(jobs) + ".txt")).string() + " 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return dir;
+  };
+  const fs::path seq = run(1), par = run(2);
+  auto text = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    EXPECT_TRUE(in) << p;
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  for (const char* c : {"attitude", "av1"}) {
+    SCOPED_TRACE(c);
+    EXPECT_EQ(text(seq / c / "timeseries.csv"), text(par / c / "timeseries.csv"));
+    auto a = readJson((seq / c / "summary.json").string());
+    auto b = readJson((par / c / "summary.json").string());
+    EXPECT_EQ(b["status"], "completed");
+    for (auto* j : {&a, &b}) {  // wall-clock quantities differ by nature
+      j->erase("wall_time_s");
+      j->erase("sim_seconds_per_wall_second");
+      (*j)["integrator_statistics"].erase("wall_time_s");
+    }
+    EXPECT_EQ(a, b);
+    EXPECT_TRUE(fs::exists(par / c / "run.log"));
+  }
+  EXPECT_NE(text(out / "log2.txt").find("runs:"), std::string::npos);  // combined progress
+}
+
+// SIGINT to the parallel parent reaches every run: each publishes an interrupted summary and a
+// valid time series.
+TEST(ScenarioRun, ParallelInterruptReachesEveryRun) {
+  const fs::path out = scratch("parallel_interrupt");
+  const fs::path file = out / "s.yaml";
+  std::ofstream(file) << scenarioText(
+      "controllers: [attitude, av1]\nsimulation: {duration_s: 1.0e6}\noutput: {plots: false}\n");
+  const std::string cmd = "timeout --preserve-status --signal=INT 6 " +
+                          std::string(SAIL_BINARY_DIR) + "/bin/sail_run " + file.string() +
+                          " --jobs 2 --out " + (out / "run").string() + " > " +
+                          (out / "log.txt").string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 1);
+  for (const char* c : {"attitude", "av1"}) {
+    SCOPED_TRACE(c);
+    const fs::path dir = out / "run" / c;
+    const auto j = readJson((dir / "summary.json").string());
+    EXPECT_EQ(j["status"], "interrupted");
+    const Csv csv = readCsv((dir / "timeseries.csv").string());
+    EXPECT_GT(csv.rows.size(), 1u);
+    EXPECT_FALSE(fs::exists(dir / "timeseries.csv.partial"));
   }
 }

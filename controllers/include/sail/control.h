@@ -193,7 +193,9 @@ Vector8d calcControlLaw(ControllerType type, const ControlModel& model, const Ga
 
 /// Options of the av2 trajectory-velocity estimator.
 struct EstimatorOptions {
-  double cutoffFrequency = 0.002;  ///< [Hz] first-order low-pass cut-off f_c (> 0)
+  /// [Hz] first-order low-pass cut-off f_c (> 0). The same default as the scenarios'
+  /// `estimator.cutoff_hz` (ScenarioConfig::estimatorCutoffHz; a test keeps them equal).
+  double cutoffFrequency = 0.001;
   /// true: U-hat-dot_est = LP(U-dot_hub - U2) + U2 (complementary form: the filter sees the
   /// SRP-driven part U1 only, Eq. 37); false: LP(U-dot_hub) + U2 (the paper's words literally).
   bool complementary = true;

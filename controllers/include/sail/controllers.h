@@ -74,6 +74,12 @@ struct ControllerMemoryLayout {
                        kNetForce = 8, kNoise = 11, kSize = 19;
 };
 
+/// Where a controller's updates spent their time (wall clock; reporting data, not State).
+struct ControllerTimings {
+  double totalSeconds = 0;       ///< [s] all of update()
+  double allocationSeconds = 0;  ///< [s] the vane allocation inside it
+};
+
 /// Sample-and-hold collocated controller (Simbody PeriodicEventHandler). Give it to
 /// MultibodySystem::addEventHandler (which takes ownership) and keep the raw pointer to read
 /// the log. Everything that the next update depends on (last update time, update count,
@@ -108,6 +114,8 @@ class CollocatedController : public SimTK::PeriodicEventHandler {
   const std::vector<ControllerUpdate>& getLog() const;
   /// Number of updates made by this handler object since construction or reset().
   long getNumUpdates() const;
+  /// Time spent in the updates of this handler object since construction or reset().
+  const ControllerTimings& getTimings() const;
 
   /// The controller's memory in \p state (ControllerMemoryLayout), and a setter (tests,
   /// checkpoints). Need Stage::Topology.

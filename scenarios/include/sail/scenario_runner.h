@@ -59,6 +59,11 @@ std::string prepareModelFile(const ScenarioConfig& config);
 /// the remaining runs too. Never throws for a failing run: its summary says "failed".
 std::vector<RunSummary> runScenario(const ScenarioConfig& config, const std::string& outDir);
 
+/// The figure overlaying the runs of \p results in \p outDir/plots/comparison.png (when plots
+/// are on and there are at least two runs with a time series).
+void plotControllerComparison(const ScenarioConfig& config, const std::vector<RunSummary>& results,
+                              const std::string& outDir);
+
 /// Interrupts: see run_status.h (interruptRequested, requestInterrupt, requestInterruptAt).
 
 }  // namespace sail

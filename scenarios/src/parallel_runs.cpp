@@ -1,0 +1,237 @@
+#include "sail/parallel_runs.h"
+
+#include "sail/run_output.h"
+#include "sail/run_status.h"
+
+#include <nlohmann/json.hpp>
+#include <sched.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <chrono>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace fs = std::filesystem;
+
+namespace sail {
+namespace {
+
+volatile std::sig_atomic_t gForward = 0;
+extern "C" void onParentSignal(int sig) { gForward = sig; }
+
+struct Child {
+  std::string controller;
+  std::string runDir;
+  std::string log;
+  pid_t pid = -1;
+  bool started = false, done = false;
+  int exitCode = 0;
+};
+
+// The progress the child printed last ("...  45%  t = ..."), or "" before the first.
+std::string lastProgress(const std::string& log) {
+  std::ifstream in(log, std::ios::binary);
+  if (!in) return "";
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff from = std::max<std::streamoff>(0, size - 4096);
+  in.seekg(from);
+  std::string tail((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string best;
+  std::istringstream lines(tail);
+  std::string line;
+  while (std::getline(lines, line)) {
+    const auto pct = line.find("%  t = ");
+    if (pct == std::string::npos || pct < 3) continue;
+    best = line.substr(pct - 3, 4);  // e.g. " 45%"
+  }
+  return best;
+}
+
+pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(exe.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("cannot start a run process: ") + std::strerror(errno));
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      ::close(fd);
+    }
+    ::setenv("SAIL_PROGRESS_PERIOD_S", "0.5", 1);
+    ::execv(exe.c_str(), argv.data());
+    std::fprintf(stderr, "cannot execute %s: %s\n", exe.c_str(), std::strerror(errno));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+}  // namespace
+
+int availableCores() {
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof(set), &set) == 0) {
+    const int n = CPU_COUNT(&set);
+    if (n > 0) return n;
+  }
+  const unsigned n = std::thread::hardware_concurrency();
+  return n > 0 ? static_cast<int>(n) : 1;
+}
+
+RunSummary readRunSummary(const std::string& runDir) {
+  RunSummary r;
+  r.outDir = runDir;
+  const std::string path = runDir + "/summary.json";
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open file");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  r.controller = j.value("controller", "");
+  r.status = parseRunStatus(j.value("status", "failed"));
+  r.reason = j.value("reason", "");
+  r.modes = j.value("modes", 0);
+  r.simTime = j.value("sim_time_s", 0.0);
+  r.wallTime = j.value("wall_time_s", 0.0);
+  r.finalAttitudeErrorDeg = j.value("final_attitude_error_deg", 0.0);
+  r.settlingTime = j.value("settling_time_s", 0.0);
+  r.peakVaneRateDegS = j.value("peak_vane_rate_deg_s", 0.0);
+  r.peakVaneAngleRateDegS = j.value("peak_vane_angle_rate_deg_s", 0.0);
+  r.meanVaneRateDegS = j.value("mean_vane_rate_deg_s", 0.0);
+  if (j.contains("residual_vibration")) {
+    r.b1TipVelocityRms = j["residual_vibration"].value("b1_tip_velocity_rms_m_s", 0.0);
+    r.s1VelocityRms = j["residual_vibration"].value("s1_velocity_rms_m_s", 0.0);
+  }
+  return r;
+}
+
+std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
+                                                 const std::string& outDir,
+                                                 const std::vector<std::string>& childArgs,
+                                                 int jobs) {
+  // Export (or find) the model once, so that the children only read the cache.
+  prepareModelFile(config);
+  fs::create_directories(outDir);
+  std::error_code ec;
+  const std::string exe = fs::read_symlink("/proc/self/exe", ec).string();
+  if (ec) throw std::runtime_error("cannot find the running executable (/proc/self/exe)");
+
+  std::vector<Child> children;
+  for (const auto& c : config.controllers) {
+    Child ch;
+    ch.controller = c;
+    ch.runDir = (fs::path(outDir) / c).string();
+    ch.log = ch.runDir + "/run.log";
+    fs::create_directories(ch.runDir);
+    fs::remove(ch.runDir + "/summary.json", ec);  // never read back a stale summary
+    children.push_back(ch);
+  }
+  jobs = std::max(1, jobs);
+  std::cerr << "run: scenario '" << config.name << "', " << children.size()
+            << " controllers as parallel processes (--jobs " << jobs << "), " << config.modes
+            << " modes, " << config.duration << " s; logs in <out>/<controller>/run.log\n";
+
+  gForward = 0;
+  struct sigaction sa {}, oldInt {}, oldTerm {};
+  sa.sa_handler = onParentSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &oldInt);
+  sigaction(SIGTERM, &sa, &oldTerm);
+
+  const bool tty = ::isatty(2);
+  auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  std::size_t next = 0;
+  int running = 0;
+  bool forwarded = false;
+  try {
+    for (;;) {
+      while (running < jobs && next < children.size() && !gForward) {
+        Child& ch = children[next++];
+        std::vector<std::string> args = childArgs;
+        args.insert(args.end(), {"--out", outDir, "--set", "controllers=[" + ch.controller + "]",
+                                 "--jobs", "1", "--no-render"});
+        ch.pid = spawn(exe, args, ch.log);
+        ch.started = true;
+        ++running;
+      }
+      if (gForward && !forwarded) {
+        for (const Child& ch : children)
+          if (ch.started && !ch.done) ::kill(ch.pid, SIGTERM);
+        forwarded = true;
+      }
+      int status = 0;
+      const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+      if (pid > 0) {
+        for (Child& ch : children)
+          if (ch.pid == pid) {
+            ch.done = true;
+            ch.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+            --running;
+          }
+      }
+      const bool all = running == 0 && (next == children.size() || gForward);
+      const auto now = std::chrono::steady_clock::now();
+      if (all || now - last > std::chrono::milliseconds(tty ? 300 : 5000)) {
+        last = now;
+        std::ostringstream line;
+        line << "  runs:";
+        for (const Child& ch : children) {
+          line << "  " << ch.controller << ' ';
+          if (!ch.started) line << "waiting";
+          else if (ch.done) line << (ch.exitCode == 0 ? "done" : "exit " + std::to_string(ch.exitCode));
+          else {
+            const std::string p = lastProgress(ch.log);
+            line << (p.empty() ? "starting" : p);
+          }
+        }
+        std::cerr << (tty ? "\r" : "") << line.str() << (tty ? "   " : "\n") << std::flush;
+      }
+      if (all) break;
+      if (pid <= 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    if (tty) std::cerr << '\n';
+  } catch (...) {
+    for (const Child& ch : children)
+      if (ch.started && !ch.done) ::kill(ch.pid, SIGTERM), ::waitpid(ch.pid, nullptr, 0);
+    sigaction(SIGINT, &oldInt, nullptr);
+    sigaction(SIGTERM, &oldTerm, nullptr);
+    throw;
+  }
+  sigaction(SIGINT, &oldInt, nullptr);
+  sigaction(SIGTERM, &oldTerm, nullptr);
+  if (gForward) requestInterrupt();
+
+  std::vector<RunSummary> results;
+  for (const Child& ch : children) {
+    if (!ch.started) continue;  // interrupted before it started
+    RunSummary r;
+    try {
+      r = readRunSummary(ch.runDir);
+    } catch (const std::exception& e) {
+      r.controller = ch.controller;
+      r.outDir = ch.runDir;
+      r.status = RunStatus::Failed;
+      r.reason = "the run process exited with code " + std::to_string(ch.exitCode) +
+                 " without a summary (" + e.what() + "); see " + ch.log;
+    }
+    results.push_back(r);
+  }
+  plotControllerComparison(config, results, outDir);
+  return results;
+}
+
+}  // namespace sail
