@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
@@ -106,6 +107,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  setenv("SAIL_CONTROLLER_TIMINGS", "1", 1);  // the allocation/update split below
   const sail::ModalModel model = sail::readModalModel(modelFile);
   const std::string scenario =
       (std::filesystem::path(sail::findScenarioDir()) / "paper_maneuver.yaml").string();

@@ -1,4 +1,6 @@
-#include <chrono>
+#include <cstdlib>
+#include <ctime>
+#include <string>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -89,6 +91,13 @@ NoiseGeneratorState loadGenerator(const double* in) {
     g[static_cast<std::size_t>(w)] = static_cast<std::uint64_t>(in[2 * w]) |
                                      (static_cast<std::uint64_t>(in[2 * w + 1]) << 32);
   return g;
+}
+
+// CPU time of the calling thread [s] (not wall time: the machine may be shared).
+double threadCpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 Eigen::Vector3d load3(const SimTK::Vector& m, int at) { return {m[at], m[at + 1], m[at + 2]}; }
@@ -191,8 +200,13 @@ Eigen::Vector3d netVaneForce_B(const VaneForces& f_K) {
 
 void CollocatedController::update(SimTK::State& state) const {
   Scratch& sc = *scratch_;
-  using Clock = std::chrono::steady_clock;
-  const Clock::time_point start = Clock::now();
+  // Timings only when asked for (SAIL_CONTROLLER_TIMINGS=1, e.g. bench_control_interval): the
+  // thread CPU clock is a system call, a few per update would cost ~2 us per interval.
+  static const bool timed = [] {
+    const char* v = std::getenv("SAIL_CONTROLLER_TIMINGS");
+    return v && std::string(v) == "1";
+  }();
+  const double start = timed ? threadCpuSeconds() : 0.0;
   if (state.getSystemStage() < SimTK::Stage::Velocity)
     sail_.getBody().getMatterSubsystem().getSystem().realize(state, SimTK::Stage::Velocity);
   // The memory, read before anything writes to the State.
@@ -247,9 +261,9 @@ void CollocatedController::update(SimTK::State& state) const {
   const double P = sail_.getOptions().sun.calcPressure(t);
   if (P > 0) {
     const double scale = P0 / P;
-    const Clock::time_point allocStart = Clock::now();
+    const double allocStart = timed ? threadCpuSeconds() : 0.0;
     const AllocationResult r = sc.allocator.allocate(o.s_B, u.zCommanded * scale, alphaPrev, dt);
-    sc.timings.allocationSeconds += std::chrono::duration<double>(Clock::now() - allocStart).count();
+    if (timed) sc.timings.allocationSeconds += threadCpuSeconds() - allocStart;
     u.alpha = r.alpha;
     u.zAchieved = r.zAchieved / scale;
     u.cost = r.cost / (scale * scale);
@@ -284,7 +298,7 @@ void CollocatedController::update(SimTK::State& state) const {
   sc.last = u;
   ++sc.updates;
   if (options_.keepLog) sc.log.push_back(u);
-  sc.timings.totalSeconds += std::chrono::duration<double>(Clock::now() - start).count();
+  if (timed) sc.timings.totalSeconds += threadCpuSeconds() - start;
 }
 
 }  // namespace sail

@@ -74,7 +74,9 @@ struct ControllerMemoryLayout {
                        kNetForce = 8, kNoise = 11, kSize = 19;
 };
 
-/// Where a controller's updates spent their time (wall clock; reporting data, not State).
+/// Where a controller's updates spent their time (CPU time of the calling thread, so that a
+/// loaded machine does not inflate it; reporting data, not State). Recorded only when the
+/// environment variable SAIL_CONTROLLER_TIMINGS is 1 (zeros otherwise).
 struct ControllerTimings {
   double totalSeconds = 0;       ///< [s] all of update()
   double allocationSeconds = 0;  ///< [s] the vane allocation inside it
