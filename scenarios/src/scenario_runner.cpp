@@ -236,8 +236,8 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
         {"definition",
          "integration: advancing the State (Simbody's integrator, event machinery, force "
          "evaluations) without the three others; control: the controller's updates; output: "
-         "CSV/states.h5 rows, then publishing files, summary and plots; rendering: frames "
-         "during the run"}}}};
+         "CSV/states.h5 rows during the run, then publishing those files (plots, drawn after "
+         "the summary, are in none of them); rendering: frames during the run"}}}};
   writeFileAtomically(r.outDir + "/summary.json", j.dump(2) + "\n");
 }
 
@@ -379,9 +379,12 @@ void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::s
 void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary& r,
                 RunFiles& files) {
   const auto start = std::chrono::steady_clock::now();
+  // Publishing the data files counts as output and belongs to the run's wall time; the
+  // summary is written next, the plots after it (outside both).
   auto addOutputTime = [&] {
-    r.statistics.outputWallTime +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.statistics.outputWallTime += dt;
+    r.wallTime += dt;
   };
   try {
     fillRunMetrics(r, files.samples);
@@ -395,6 +398,8 @@ void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummar
     if (r.status == RunStatus::Completed) r.status = RunStatus::Failed;
     r.reason += std::string(r.reason.empty() ? "" : "; ") + "output: " + e.what();
   }
+  addOutputTime();
+  writeSummary(r, c, modelFile);
   if (c.plots && files.csv && files.csv->rows() > 1) {
     const std::string& outDir = r.outDir;
     fs::create_directories(outDir + "/plots");
@@ -402,8 +407,6 @@ void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummar
                   "Scenario " + c.name + ": controller " + r.controller + " (" +
                       std::to_string(c.modes) + " modes)");
   }
-  addOutputTime();
-  writeSummary(r, c, modelFile);
 }
 
 RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,

@@ -96,8 +96,9 @@ void signalAtSimulatedTime(int sig, const std::string& name) {
       "controllers: [attitude, av1]\nsimulation: {duration_s: 1.0e6}\n"
       "output: {interval_s: 0.05, plots: false}\n");
   const fs::path out = dir / "run";
-  const pid_t pid = spawn({std::string(SAIL_BINARY_DIR) + "/bin/sail_run", file.string(), "--out",
-                           out.string()},
+  // --jobs 1: the sequential path (the parallel one has its own test in test_scenario_run).
+  const pid_t pid = spawn({std::string(SAIL_BINARY_DIR) + "/bin/sail_run", file.string(), "--jobs",
+                           "1", "--out", out.string()},
                           dir / "log.txt");
   ASSERT_GT(pid, 0);
   const double tSignal = 20.0;  // [s] simulated

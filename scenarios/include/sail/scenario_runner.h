@@ -24,7 +24,7 @@ struct RunStatistics {
   long controllerUpdates = 0;  ///< controller updates
   double integrationWallTime = 0;  ///< [s] advancing the State, minus the three below
   double controlWallTime = 0;      ///< [s] controller updates
-  double outputWallTime = 0;       ///< [s] recording rows, publishing files, summary and plots
+  double outputWallTime = 0;       ///< [s] recording rows, publishing the data files (not plots)
   double renderingWallTime = 0;    ///< [s] frames rendered during the run
 };
 
