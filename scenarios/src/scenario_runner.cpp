@@ -290,9 +290,8 @@ struct RunFiles {
 };
 
 void addRecorder(Simulation& sim, const std::string& modelFile, const std::string& outDir,
-                 RunFiles& files) {
+                 const std::string& controller, RunFiles& files) {
   const ScenarioConfig& c = sim.getConfig();
-  const std::string& controller = sim.getControllerName();
   files.csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader(),
                                           csvComments(c, controller, modelFile, c.modes));
   if (c.writeStates) {
@@ -310,10 +309,11 @@ void addRecorder(Simulation& sim, const std::string& modelFile, const std::strin
 
 // Advances to the scenario's duration in chunks (progress bar, interrupt checks between
 // chunks; the Simulation also notices an interrupt inside the integrator loop).
-void integrate(Simulation& sim, RunSummary& r) {
+void integrate(Simulation& sim, RunSummary& r, const RunHooks& hooks) {
   const ScenarioConfig& c = sim.getConfig();
   const auto start = std::chrono::steady_clock::now();
-  ProgressBar bar("  " + sim.getControllerName(), c.duration);
+  std::unique_ptr<ProgressBar> bar;
+  if (!hooks.quiet) bar = std::make_unique<ProgressBar>("  " + r.controller, c.duration);
   const double chunk = std::max(c.outputInterval, std::min(50.0, c.duration / 200.0));
   double t = 0;
   while (t < c.duration - 1e-9) {
@@ -324,13 +324,14 @@ void integrate(Simulation& sim, RunSummary& r) {
       break;
     }
     t = sim.time();
-    bar.update(t);
+    if (bar) bar->update(t);
+    if (hooks.progress) hooks.progress(t);
   }
   r.simTime = sim.time();
   r.statistics.integrationWallTime =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (r.status == RunStatus::Running) r.status = RunStatus::Completed;
-  bar.finish(r.simTime, toString(r.status));
+  if (bar) bar->finish(r.simTime, toString(r.status));
 }
 
 // Integrator statistics and the wall-time split (integrate() measured the whole advance).
@@ -354,21 +355,23 @@ void collectStatistics(const Simulation& sim, const RunFiles& files, RunStatisti
 }
 
 void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::string& modelFile,
-              const std::string& outDir, RunSummary& r, RunFiles& files) {
-  Simulation sim(c, fileModel, r.controller, modelFile);
+              const std::string& outDir, const std::string& controller, RunSummary& r,
+              RunFiles& files, const RunHooks& hooks) {
+  Simulation sim(c, fileModel, controller, modelFile);
   r.modes = c.modes;
   r.kV = sim.getEffectiveKv();
   if (c.frames) addFrameReporter(sim, outDir, &files.renderingWallTime);
-  addRecorder(sim, modelFile, outDir, files);
+  addRecorder(sim, modelFile, outDir, r.controller, files);
+  if (hooks.configure) hooks.configure(sim);
   sim.initialize();
   try {
-    integrate(sim, r);
+    integrate(sim, r, hooks);
   } catch (...) {
     collectStatistics(sim, files, r.statistics);
     throw;
   }
   collectStatistics(sim, files, r.statistics);
-  r.energyDriftMeaningful = sim.isUnforced();
+  r.energyDriftMeaningful = sim.isUnforced() && !hooks.configure;
   const VaneRateStats& vs = sim.getVaneRateStats();
   r.peakVaneRateDegS = vs.peakPlaneRate * kRadToDeg;
   r.peakVaneAngleRateDegS = vs.peakAngleRate * kRadToDeg;
@@ -409,31 +412,31 @@ void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummar
   }
 }
 
-RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
-                  const std::string& modelFile, const std::string& controller,
-                  const std::string& outDir) {
+}  // namespace
+
+RunSummary runSingle(const ScenarioConfig& c, const ModalModel& fileModel,
+                     const std::string& modelFile, const std::string& controller,
+                     const std::string& outDir, const RunHooks& hooks) {
   RunSummary r;
-  r.controller = controller;
+  r.controller = hooks.controllerLabel.empty() ? controller : hooks.controllerLabel;
   r.outDir = outDir;
   fs::create_directories(outDir);
   const auto wallStart = std::chrono::steady_clock::now();
   RunFiles files;
   try {
-    simulate(c, fileModel, modelFile, outDir, r, files);
+    simulate(c, fileModel, modelFile, outDir, controller, r, files, hooks);
   } catch (const RunInterrupted& e) {
     r.status = RunStatus::Interrupted;
     r.reason = std::string("signal received: ") + e.what();
   } catch (const std::exception& e) {
     r.status = RunStatus::Failed;
     r.reason = e.what();
-    std::cerr << "  " << controller << ": FAILED: " << e.what() << '\n';
+    if (!hooks.quiet) std::cerr << "  " << r.controller << ": FAILED: " << e.what() << '\n';
   }
   r.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
   publishRun(c, modelFile, r, files);
   return r;
 }
-
-}  // namespace
 
 
 std::string prepareModelFile(const ScenarioConfig& c) {
@@ -489,7 +492,7 @@ std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& 
     if (interruptRequested()) break;
     std::cerr << "run: scenario '" << c.name << "', controller '" << ctrl << "', " << c.modes
               << " modes, " << c.duration << " s\n";
-    results.push_back(runOne(c, model, modelFile, ctrl, (fs::path(outDir) / ctrl).string()));
+    results.push_back(runSingle(c, model, modelFile, ctrl, (fs::path(outDir) / ctrl).string()));
   }
   plotControllerComparison(c, results, outDir);
   return results;
