@@ -19,13 +19,16 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 // The schema: every section and its keys. Order is the order of the docs.
 const std::map<std::string, std::vector<std::string>>& schema() {
   static const std::map<std::string, std::vector<std::string>> s{
-      {"", {"name", "model", "controllers", "gains", "estimator", "control", "allocation", "sun",
-            "dynamics", "attitude", "simulation", "output", "frames"}},
+      {"", {"name", "model", "controllers", "gains", "estimator", "control", "allocation", "sensors",
+            "sun", "dynamics", "attitude", "simulation", "output", "frames"}},
       {"model", {"file", "sail", "export_modes", "select", "cache_dir", "modes"}},
       {"gains", {"k", "k_prime", "k_v"}},
       {"estimator", {"enabled", "cutoff_hz"}},
       {"control", {"rate_hz"}},
       {"allocation", {"w1", "w2", "slew_rate_limit_deg_s", "lag_time_constant_s"}},
+      {"sensors", {"attitude_sigma_deg", "attitude_bias_deg", "rate_sigma_deg_s", "rate_bias_deg_s",
+                   "tip_velocity_sigma_m_s", "tip_velocity_bias_m_s", "hub_velocity_sigma_m_s",
+                   "hub_velocity_bias_m_s", "seed"}},
       {"sun", {"direction_I", "pressure_Pa"}},
       {"dynamics", {"membrane_srp", "paper_linear", "initial_modal_rate"}},
       {"attitude", {"initial_euler_deg", "target_euler_deg", "initial_rate_deg_s"}},
@@ -302,6 +305,23 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   c.slewRateLimit =
       r.number("allocation.slew_rate_limit_deg_s", 0.0, 0, 1e6, false, "deg/s") * kDeg;
   c.lagTimeConstant = r.number("allocation.lag_time_constant_s", 0.0, 0, 1e6, false, "s");
+
+  c.attitudeNoiseSigma = r.number("sensors.attitude_sigma_deg", 0.0, 0, 180, false, "deg") * kDeg;
+  c.attitudeNoiseBias = r.number("sensors.attitude_bias_deg", 0.0, -180, 180, false, "deg") * kDeg;
+  c.rateNoiseSigma = r.number("sensors.rate_sigma_deg_s", 0.0, 0, 1e3, false, "deg/s") * kDeg;
+  c.rateNoiseBias = r.number("sensors.rate_bias_deg_s", 0.0, -1e3, 1e3, false, "deg/s") * kDeg;
+  c.tipVelocityNoiseSigma = r.number("sensors.tip_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
+  c.tipVelocityNoiseBias = r.number("sensors.tip_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
+  c.hubVelocityNoiseSigma = r.number("sensors.hub_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
+  c.hubVelocityNoiseBias = r.number("sensors.hub_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
+  if (const YAML::Node n = r.find("sensors.seed")) {
+    try {
+      c.sensorSeed = n.as<std::uint64_t>();
+    } catch (const YAML::Exception&) {
+      r.fail("sensors.seed", "value '" + Reader::scalarText(n) +
+                                 "' is not an integer in [0, 18446744073709551615]");
+    }
+  }
 
   c.sunDirection_I = r.vec3("sun.direction_I", c.sunDirection_I, -1e9, 1e9, "");
   if (c.sunDirection_I.norm() < 1e-12) r.fail("sun.direction_I", "must not be the zero vector");

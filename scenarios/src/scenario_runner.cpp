@@ -331,6 +331,15 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
       co.allocation.lagTimeConstant = c.lagTimeConstant;
       co.exactTrajectoryVelocity = !c.estimator;
       co.estimator.cutoffFrequency = c.estimatorCutoffHz;
+      co.noise.attitudeSigma = c.attitudeNoiseSigma;
+      co.noise.attitudeBias = c.attitudeNoiseBias;
+      co.noise.rateSigma = c.rateNoiseSigma;
+      co.noise.rateBias = c.rateNoiseBias;
+      co.noise.tipVelocitySigma = c.tipVelocityNoiseSigma;
+      co.noise.tipVelocityBias = c.tipVelocityNoiseBias;
+      co.noise.hubVelocitySigma = c.hubVelocityNoiseSigma;
+      co.noise.hubVelocityBias = c.hubVelocityNoiseBias;
+      co.noise.seed = c.sensorSeed;
       system.addEventHandler(new RecordingController(sail, co, &vaneStats));
     }
     if (c.frames) {

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,6 +34,17 @@ struct ScenarioConfig {
   bool estimator = false;              ///< av2 uses the Eq. 36-38 velocity estimate
   double estimatorCutoffHz = 1e-3;     ///< [Hz] low-pass cut-off of the estimator
   double controlRateHz = 10.0;         ///< [Hz] sample-and-hold rate
+
+  // --- sensors (the controllers' seeded Gaussian noise and constant bias) ----------------
+  double attitudeNoiseSigma = 0;       ///< [rad] on each component of R y
+  double attitudeNoiseBias = 0;        ///< [rad]
+  double rateNoiseSigma = 0;           ///< [rad/s] on each component of R y'
+  double rateNoiseBias = 0;            ///< [rad/s]
+  double tipVelocityNoiseSigma = 0;    ///< [m/s] on each component of y'
+  double tipVelocityNoiseBias = 0;     ///< [m/s]
+  double hubVelocityNoiseSigma = 0;    ///< [m/s] on each component of the hub velocity
+  double hubVelocityNoiseBias = 0;     ///< [m/s]
+  std::uint64_t sensorSeed = 1;        ///< noise generator seed (runs are reproducible)
 
   // --- allocation ----------------------------------------------------------------------
   double w1 = 0.5, w2 = 0.5;           ///< [-] Eq. 4 weights
