@@ -28,6 +28,7 @@ add_subdirectory(simbody_sail)
 add_subdirectory(controllers)
 add_subdirectory(render)
 add_subdirectory(scenarios)
+add_subdirectory(studies)
 
 if(SAIL_BUILD_TESTS)
   enable_testing()

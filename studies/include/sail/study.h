@@ -1,0 +1,189 @@
+#pragma once
+/// \file study.h
+/// Design studies: parameter grids and Monte Carlo dispersions over scenario and sail keys,
+/// run as separate `sail_run` processes (locally on a process pool or as a Slurm job array),
+/// collected into study.csv / study.json / plots. See docs/monte_carlo.md.
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace sail::study {
+
+// --- seeds and random numbers ----------------------------------------------------------------
+
+/// SplitMix64 finaliser (a bijection on 64-bit integers with good avalanche).
+std::uint64_t mix64(std::uint64_t x);
+/// Seed of run (or sample) \p index of a study with master seed \p master.
+std::uint64_t deriveSeed(std::uint64_t master, std::uint64_t index);
+/// 64-bit FNV-1a of \p text (stable across platforms), used to give each key its own stream.
+std::uint64_t hashText(const std::string& text, std::uint64_t h = 1469598103934665603ull);
+
+/// A small, portable generator (SplitMix64 sequence) with its own uniform/normal draws, so a
+/// study's samples do not depend on the standard library's distribution implementations.
+class Random {
+public:
+  explicit Random(std::uint64_t seed) : state_(seed) {}
+  std::uint64_t next();
+  double uniform();        ///< in [0, 1) with 53 random bits
+  double uniformOpen();    ///< in (0, 1)
+  double normal();         ///< standard normal (Box-Muller)
+private:
+  std::uint64_t state_;
+  bool haveSpare_ = false;
+  double spare_ = 0;
+};
+
+// --- dispersions -----------------------------------------------------------------------------
+
+/// One dispersion of a key. Scalars are drawn directly; 3-vectors per component (each
+/// component from its own parameters) or, for `rotation`, as a rotation of exactly
+/// \p angleDeg about a uniformly random axis (Euler-angle keys: the attitude is rotated;
+/// direction keys: the direction is tilted by the angle in a uniformly random direction).
+struct Dispersion {
+  enum class Kind { Normal, Uniform, TruncatedNormal, Choice, Rotation };
+  std::string key;           ///< dotted path (scenario key, or sail.<sail description path>)
+  Kind kind = Kind::Normal;
+  bool relative = false;     ///< value = base * draw (mean defaults to 1) instead of absolute
+  bool meanFromBase = false; ///< no `mean` given (absolute): the base value is the mean
+  int dim = 1;               ///< 1 or 3 components
+  Eigen::Vector3d mean{0, 0, 0}, stddev{0, 0, 0}, low{0, 0, 0}, high{0, 0, 0};
+  std::vector<std::string> choices;  ///< YAML texts of the choice values
+  double angleDeg = 0;       ///< rotation angle
+  enum class VectorKind { None, Euler, Direction } vectorKind = VectorKind::None;
+};
+
+/// A drawn value: numbers (dim 1 or 3) or a YAML text (choice).
+struct Value {
+  std::vector<double> numbers;
+  std::string text;          ///< set for choice values (the YAML text)
+  std::string yaml() const;  ///< as YAML (numbers with 17 significant digits)
+};
+
+/// Draws \p d for a run with seed \p runSeed; \p base is the base value (numbers, may be empty
+/// when the dispersion gives its own mean). Each key gets its own stream (runSeed, key hash).
+Value draw(const Dispersion& d, std::uint64_t runSeed, const std::vector<double>& base);
+
+/// Euler x1-x2-x3 (body-fixed, radians) <-> rotation matrix R = Rx(a) Ry(b) Rz(c).
+Eigen::Matrix3d rotationFromEuler123(const Eigen::Vector3d& e);
+Eigen::Vector3d euler123FromRotation(const Eigen::Matrix3d& R);
+/// Angle [rad] of the rotation R_a^T R_b.
+double rotationAngle(const Eigen::Matrix3d& Ra, const Eigen::Matrix3d& Rb);
+
+// --- the study file --------------------------------------------------------------------------
+
+struct GridAxis {
+  std::string key;
+  std::vector<std::string> values;  ///< YAML texts
+};
+
+struct SlurmOptions {
+  int runsPerTask = 1;
+  std::string partition, time, mem;  ///< empty: the cluster's defaults
+  int throttle = 0;                  ///< max simultaneous array tasks (0: no limit)
+};
+
+struct StudyFile {
+  std::string path;            ///< as given
+  std::string text;            ///< file contents (fingerprinted)
+  std::string name;
+  std::string scenarioPath;    ///< base scenario, absolute
+  std::vector<std::pair<std::string, std::string>> set;  ///< fixed overrides (key, YAML text)
+  std::vector<GridAxis> grid;  ///< Cartesian product, first axis slowest
+  int mcRuns = 0;              ///< 0: no Monte Carlo (one sample per grid point)
+  std::uint64_t seed = 1;
+  bool paired = true;          ///< seeds from the sample index: grid points share draws
+  std::vector<Dispersion> dispersions;
+  bool keepFull = false;       ///< keep: full
+  double seriesInterval = 0;   ///< [s] decimated series step; 0: 1/200 of the duration
+  SlurmOptions slurm;
+};
+
+/// Reads and validates a study file; throws std::invalid_argument naming the file, the key,
+/// the value and the valid range.
+StudyFile loadStudy(const std::string& path);
+StudyFile parseStudy(const std::string& text, const std::string& path);
+
+// --- the plan --------------------------------------------------------------------------------
+
+struct PlannedRun {
+  int index = 0;
+  int gridPoint = 0;
+  int sample = 0;
+  std::uint64_t seed = 0;
+  std::vector<std::pair<std::string, Value>> values;  ///< grid + dispersed values, in order
+  std::string dir;             ///< absolute run folder
+  std::string invalid;         ///< non-empty: the resolved scenario/sail is invalid (why)
+};
+
+struct Plan {
+  std::string studyDir;        ///< absolute
+  std::string fingerprint;     ///< hash of study text + base scenario + base sail (hex)
+  int gridPoints = 1;
+  int samples = 1;
+  std::vector<std::string> columns;  ///< value keys in CSV order (vectors: key[0..2])
+  std::vector<std::string> gridKeys;
+  double seriesInterval = 0;   ///< [s]
+  double duration = 0;         ///< [s] of the base scenario (after set)
+  std::vector<PlannedRun> runs;
+};
+
+/// Expands the study into runs and writes every run folder's scenario.yaml (and sail.yaml where
+/// a sail key is set), plan.json, fingerprint and a copy of the study file into \p studyDir.
+/// A study folder made from a different study file (or base scenario/sail) is refused
+/// (std::runtime_error); the same one is reused (resume).
+Plan preparePlan(const StudyFile& study, const std::string& studyDir);
+/// Reads plan.json of an existing study folder.
+Plan readPlan(const std::string& studyDir);
+
+// --- running ---------------------------------------------------------------------------------
+
+/// The result of one run, stored as <run>/result.json when the run has finished (completed or
+/// failed); a run without result.json is missing (never run, interrupted, or running).
+struct RunResult {
+  int index = -1;
+  std::string status;          ///< completed | failed
+  std::string reason;
+  double wallTime = 0;         ///< [s] of the sail_run process
+  std::map<std::string, double> metrics;
+};
+
+/// The metrics of study.csv, in order (summary.json names).
+const std::vector<std::string>& metricNames();
+
+bool readResult(const std::string& runDir, RunResult& out);
+
+/// Runs \p runs (indices into the plan) on \p jobs processes; prints one progress line.
+/// Returns the number of runs that failed. Stops early (returns -1) on SIGINT/SIGTERM; runs
+/// interrupted then have no result and run again on resume.
+int runLocal(const Plan& plan, const std::vector<int>& runs, int jobs, bool keepFull,
+             bool quiet = false);
+/// Runs one run synchronously (for Slurm array tasks).
+bool runOneBlocking(const Plan& plan, int index, bool keepFull);
+/// Indices of runs without a result (and, with \p retryFailed, the failed ones).
+std::vector<int> pendingRuns(const Plan& plan, bool retryFailed);
+
+/// Path of a tool beside the running executable (or the bare name, found on PATH).
+std::string toolPath(const std::string& name);
+
+// --- collection ------------------------------------------------------------------------------
+
+struct Stats {
+  int n = 0;
+  double mean = 0, std = 0, min = 0, max = 0, p5 = 0, p50 = 0, p95 = 0;
+};
+/// Sample statistics; percentiles by linear interpolation between order statistics.
+Stats computeStats(std::vector<double> x);
+double percentile(std::vector<double> sortedX, double p);
+
+struct CollectTimes {
+  double read = 0, write = 0, plots = 0;  ///< [s]
+};
+/// Writes study.csv, study.json and (with \p plots) plots/ from the run folders. Returns the
+/// number of runs with a result.
+int collect(const std::string& studyDir, bool plots = true, CollectTimes* times = nullptr);
+
+}  // namespace sail::study

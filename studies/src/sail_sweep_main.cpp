@@ -1,0 +1,332 @@
+// sail_sweep: parameter sweeps and Monte Carlo studies (docs/monte_carlo.md).
+#include "sail/study.h"
+
+#include "sail/run_output.h"
+
+#include <nlohmann/json.hpp>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace sail::study;
+using sail::writeFileAtomically;
+
+namespace {
+
+const char* kUsage =
+    "usage: sail_sweep STUDY.yaml [--jobs N] [--executor local|slurm] [--out DIR]\n"
+    "                  [--retry-failed] [--no-plots] [--plan-only]\n"
+    "                  [--runs-per-task N] [--partition P] [--time T] [--mem M] [--throttle N] [--wait]\n"
+    "       sail_sweep status DIR\n"
+    "       sail_sweep collect DIR [--no-plots]\n"
+    "  --jobs N          local processes (default: all cores)\n"
+    "  --executor slurm  submit a job array (runs-per-task runs per task, % throttle) and a\n"
+    "                    dependent collect job; --wait returns when the collect job has ended\n"
+    "  --out DIR         study folder (default out/<study name>); a rerun resumes it\n"
+    "  --retry-failed    also rerun runs that failed\n";
+
+std::string shellQuote(const std::string& s) {
+  std::string o = "'";
+  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return o + "'";
+}
+
+std::string runCapture(const std::string& cmd, int& rc) {
+  std::string out;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) {
+    rc = -1;
+    return out;
+  }
+  char buf[4096];
+  size_t k;
+  while ((k = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, k);
+  const int st = ::pclose(p);
+  rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  return out;
+}
+
+double selfCpuSeconds() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+int statusMain(const std::string& dir) {
+  const Plan plan = readPlan(dir);
+  int completed = 0, failed = 0, running = 0, missing = 0;
+  for (const auto& r : plan.runs) {
+    RunResult res;
+    if (readResult(r.dir, res)) (res.status == "completed" ? completed : failed)++;
+    else if (fs::exists(r.dir + "/running")) ++running;
+    else ++missing;
+  }
+  std::cout << "study " << plan.studyDir << ": " << plan.runs.size() << " runs: " << completed
+            << " completed, " << failed << " failed, " << running << " running, " << missing
+            << " not run\n";
+  const fs::path jobs = fs::path(plan.studyDir) / "slurm" / "jobs.txt";
+  if (fs::exists(jobs)) {
+    std::ifstream in(jobs);
+    std::string line, ids;
+    while (std::getline(in, line)) {
+      std::istringstream ls(line);
+      std::string a, c;
+      ls >> a >> c;
+      if (!a.empty()) ids += (ids.empty() ? "" : ",") + a;
+      if (!c.empty()) ids += "," + c;
+    }
+    int rc = 0;
+    const std::string q = runCapture("squeue -h -o '%i %T %j' -j " + ids + " 2>/dev/null", rc);
+    std::cout << "slurm jobs " << ids << ": " << (rc != 0 ? "squeue unavailable or jobs finished"
+                                                       : (q.empty() ? "none queued or running" : "\n" + q))
+              << '\n';
+  }
+  if (fs::exists(plan.studyDir + "/study.csv")) std::cout << "collected: " << plan.studyDir << "/study.csv\n";
+  return 0;
+}
+
+int submitSlurm(const StudyFile& study, const Plan& plan, const std::vector<int>& pending,
+                SlurmOptions so, bool wait, bool plots) {
+  const fs::path sd = fs::path(plan.studyDir) / "slurm";
+  fs::create_directories(sd / "logs");
+  int k = 0;
+  while (fs::exists(sd / ("tasks-" + std::to_string(k) + ".txt"))) ++k;
+  const std::string tag = std::to_string(k);
+  const int per = std::max(1, so.runsPerTask);
+  const int tasks = (static_cast<int>(pending.size()) + per - 1) / per;
+  std::ostringstream tl;
+  for (int t = 0; t < tasks; ++t) {
+    for (int i = t * per; i < std::min<int>(pending.size(), (t + 1) * per); ++i)
+      tl << (i > t * per ? " " : "") << pending[i];
+    tl << '\n';
+  }
+  const std::string taskFile = (sd / ("tasks-" + tag + ".txt")).string();
+  writeFileAtomically(taskFile, tl.str());
+  const std::string self = toolPath("sail_sweep");
+  const std::string absSelf = fs::absolute(self).string();
+  std::ostringstream arr;
+  arr << "#!/bin/sh\n# array task of study '" << study.name << "' (submission " << tag << ")\n"
+      << "exec " << shellQuote(absSelf) << " run-task " << shellQuote(plan.studyDir) << " --tasks "
+      << shellQuote(taskFile) << " --task \"$SLURM_ARRAY_TASK_ID\"\n";
+  const std::string arrScript = (sd / ("array-" + tag + ".sh")).string();
+  writeFileAtomically(arrScript, arr.str());
+  std::ostringstream col;
+  col << "#!/bin/sh\nexec " << shellQuote(absSelf) << " collect " << shellQuote(plan.studyDir)
+      << (plots ? "" : " --no-plots") << "\n";
+  const std::string colScript = (sd / ("collect-" + tag + ".sh")).string();
+  writeFileAtomically(colScript, col.str());
+  fs::permissions(arrScript, fs::perms::owner_all, fs::perm_options::add);
+  fs::permissions(colScript, fs::perms::owner_all, fs::perm_options::add);
+
+  std::string common = " --chdir=" + shellQuote(plan.studyDir);
+  if (!so.partition.empty()) common += " --partition=" + shellQuote(so.partition);
+  if (!so.time.empty()) common += " --time=" + shellQuote(so.time);
+  if (!so.mem.empty()) common += " --mem=" + shellQuote(so.mem);
+  std::string array = "0-" + std::to_string(tasks - 1);
+  if (so.throttle > 0) array += "%" + std::to_string(so.throttle);
+  int rc = 0;
+  std::string jobId;
+  if (tasks > 0) {
+    const std::string cmd = "sbatch --parsable --job-name=" + shellQuote("sweep-" + study.name) +
+                            " --array=" + array + " --ntasks=1 --cpus-per-task=1" + common +
+                            " --output=" + shellQuote((sd / "logs" / "task-%A_%a.out").string()) +
+                            " " + shellQuote(arrScript);
+    std::cerr << "slurm: $ " << cmd << '\n';
+    jobId = runCapture(cmd, rc);
+    if (rc != 0 || jobId.empty()) {
+      std::cerr << "error: sbatch failed (exit " << rc << "): " << jobId << '\n';
+      return 1;
+    }
+    jobId = jobId.substr(0, jobId.find(';'));
+  }
+  const std::string dep = jobId.empty() ? "" : " --dependency=afterany:" + jobId;
+  const std::string ccmd = "sbatch --parsable --job-name=" + shellQuote("collect-" + study.name) +
+                           dep + " --ntasks=1" + common + (wait ? " --wait" : "") + " --output=" +
+                           shellQuote((sd / "logs" / "collect-%j.out").string()) + " " +
+                           shellQuote(colScript);
+  std::cerr << "slurm: $ " << ccmd << '\n';
+  {
+    std::ofstream j(sd / "jobs.txt", std::ios::app);
+    j << (jobId.empty() ? "-" : jobId) << '\n';
+  }
+  if (wait) std::cerr << "slurm: waiting for the collect job\n";
+  const std::string cid = runCapture(ccmd, rc);
+  if (rc != 0) {
+    std::cerr << "error: sbatch (collect) failed (exit " << rc << "): " << cid << '\n';
+    return 1;
+  }
+  std::cout << "submitted " << pending.size() << " runs as " << tasks << " array tasks (job "
+            << (jobId.empty() ? "-" : jobId) << ", " << per << " runs per task) and the collect job "
+            << cid << "; follow with: sail_sweep status " << plan.studyDir << '\n';
+  return 0;
+}
+
+int runTaskMain(const std::string& dir, const std::string& taskFile, int task) {
+  const Plan plan = readPlan(dir);
+  nlohmann::json pj = nlohmann::json::parse(std::ifstream(plan.studyDir + "/plan.json"));
+  const bool keepFull = pj.value("keep_full", false);
+  std::ifstream in(taskFile);
+  std::string line;
+  for (int i = 0; i <= task; ++i)
+    if (!std::getline(in, line)) {
+      std::cerr << "error: " << taskFile << ": no line for task " << task << '\n';
+      return 2;
+    }
+  std::istringstream ls(line);
+  int idx, bad = 0;
+  while (ls >> idx) {
+    RunResult res;
+    if (readResult(plan.runs.at(idx).dir, res)) continue;  // done meanwhile (resubmission)
+    std::cerr << "run-task " << task << ": run " << idx << '\n';
+    if (!runOneBlocking(plan, idx, keepFull)) ++bad;
+  }
+  std::cerr << "run-task " << task << ": done, " << bad << " failed\n";
+  return 0;  // failures are recorded in result.json; the task itself succeeded
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
+    std::cout << kUsage;
+    return args.empty() ? 2 : 0;
+  }
+  try {
+    if (args[0] == "status") {
+      if (args.size() != 2) throw std::invalid_argument("status needs the study folder");
+      return statusMain(args[1]);
+    }
+    if (args[0] == "collect") {
+      if (args.size() < 2) throw std::invalid_argument("collect needs the study folder");
+      const bool plots = !(args.size() > 2 && args[2] == "--no-plots");
+      CollectTimes t;
+      const int n = collect(args[1], plots, &t);
+      std::cout << "collected " << n << " run results into " << fs::absolute(args[1]).string()
+                << "/study.csv, study.json" << (plots ? ", plots/" : "") << " (read " << t.read
+                << " s, write " << t.write << " s, plots " << t.plots << " s)\n";
+      return 0;
+    }
+    if (args[0] == "run-task") {
+      std::string dir, taskFile;
+      int task = -1;
+      for (size_t i = 1; i < args.size(); ++i) {
+        if (args[i] == "--tasks" && i + 1 < args.size()) taskFile = args[++i];
+        else if (args[i] == "--task" && i + 1 < args.size()) task = std::stoi(args[++i]);
+        else dir = args[i];
+      }
+      if (dir.empty() || taskFile.empty() || task < 0)
+        throw std::invalid_argument("run-task DIR --tasks FILE --task K");
+      return runTaskMain(dir, taskFile, task);
+    }
+
+    std::string studyPath, out, executor = "local";
+    int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    bool retryFailed = false, plots = true, wait = false, planOnly = false;
+    SlurmOptions cli;
+    bool haveRpt = false, haveThrottle = false;
+    for (size_t i = 0; i < args.size(); ++i) {
+      const std::string& a = args[i];
+      auto value = [&]() -> std::string {
+        if (i + 1 >= args.size()) throw std::invalid_argument(a + " needs a value");
+        return args[++i];
+      };
+      auto intValue = [&](int lo) {
+        const std::string v = value();
+        size_t pos = 0;
+        int n = 0;
+        try {
+          n = std::stoi(v, &pos);
+        } catch (const std::exception&) {
+          pos = 0;
+        }
+        if (pos != v.size() || n < lo)
+          throw std::invalid_argument(a + ": value '" + v + "' must be an integer >= " + std::to_string(lo));
+        return n;
+      };
+      if (a == "--jobs") jobs = intValue(1);
+      else if (a == "--executor") {
+        executor = value();
+        if (executor != "local" && executor != "slurm")
+          throw std::invalid_argument("--executor: value '" + executor + "' is not one of local, slurm");
+      } else if (a == "--out") out = value();
+      else if (a == "--retry-failed") retryFailed = true;
+      else if (a == "--no-plots") plots = false;
+      else if (a == "--plan-only") planOnly = true;
+      else if (a == "--wait") wait = true;
+      else if (a == "--runs-per-task") cli.runsPerTask = intValue(1), haveRpt = true;
+      else if (a == "--throttle") cli.throttle = intValue(0), haveThrottle = true;
+      else if (a == "--partition") cli.partition = value();
+      else if (a == "--time") cli.time = value();
+      else if (a == "--mem") cli.mem = value();
+      else if (a.rfind("--", 0) == 0) throw std::invalid_argument("unknown option '" + a + "' (see --help)");
+      else if (studyPath.empty()) studyPath = a;
+      else throw std::invalid_argument("unexpected argument '" + a + "'");
+    }
+    if (studyPath.empty()) throw std::invalid_argument("no study file given");
+    StudyFile study;
+    Plan plan;
+    try {
+      study = loadStudy(studyPath);
+      if (out.empty()) out = (fs::path("out") / study.name).string();
+      plan = preparePlan(study, out);
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << '\n';
+      return 2;
+    }
+    const std::vector<int> pending = pendingRuns(plan, retryFailed);
+    std::cerr << "study '" << study.name << "': " << plan.runs.size() << " runs ("
+              << plan.gridPoints << " grid points x " << plan.samples << " samples), "
+              << pending.size() << " to run, folder " << plan.studyDir << '\n';
+    if (planOnly) return 0;
+    if (executor == "slurm") {
+      SlurmOptions so = study.slurm;
+      if (haveRpt) so.runsPerTask = cli.runsPerTask;
+      if (haveThrottle) so.throttle = cli.throttle;
+      if (!cli.partition.empty()) so.partition = cli.partition;
+      if (!cli.time.empty()) so.time = cli.time;
+      if (!cli.mem.empty()) so.mem = cli.mem;
+      return submitSlurm(study, plan, pending, so, wait, plots);
+    }
+    const double cpu0 = selfCpuSeconds();
+    const auto w0 = std::chrono::steady_clock::now();
+    const int failed = runLocal(plan, pending, jobs, study.keepFull);
+    const double runWall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    const double cpuRun = selfCpuSeconds() - cpu0;
+    if (failed < 0) {
+      std::cerr << "interrupted: finished runs are kept; rerun the same command to resume\n";
+      return 130;
+    }
+    CollectTimes t;
+    const double cpu1 = selfCpuSeconds();
+    const int n = collect(plan.studyDir, plots, &t);
+    const double cpuCollect = selfCpuSeconds() - cpu1;
+    std::cout << "study '" << study.name << "': " << n << "/" << plan.runs.size() << " runs with results, "
+              << failed << " of the " << pending.size() << " run now failed; results in "
+              << plan.studyDir << "/study.csv, study.json, plots/\n";
+    // The study's own cost (planning, process management, post-processing, collection), not
+    // the runs': CPU seconds of this process, excluding its children.
+    nlohmann::json ov{{"runs_executed", pending.size()},
+                      {"jobs", jobs},
+                      {"wall_s", runWall},
+                      {"sweep_cpu_s_running", cpuRun},
+                      {"sweep_cpu_s_collect", cpuCollect},
+                      {"collect_wall_s", t.read + t.write + t.plots},
+                      {"collect_plots_s", t.plots}};
+    writeFileAtomically(plan.studyDir + "/overhead.json", ov.dump(2) + "\n");
+    return failed > 0 ? 1 : 0;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n" << kUsage;
+    return 2;
+  }
+}

@@ -1,0 +1,457 @@
+// Collection: study.csv, study.json (statistics, per grid point, paired comparison), plots.
+#include "sail/study.h"
+
+#include "sail/run_output.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace sail::study {
+
+double percentile(std::vector<double> x, double p) {
+  if (x.empty()) return NAN;
+  std::sort(x.begin(), x.end());
+  const double pos = p / 100.0 * (x.size() - 1);
+  const size_t i = static_cast<size_t>(std::floor(pos));
+  if (i + 1 >= x.size()) return x.back();
+  return x[i] + (pos - i) * (x[i + 1] - x[i]);
+}
+
+Stats computeStats(std::vector<double> x) {
+  x.erase(std::remove_if(x.begin(), x.end(), [](double v) { return !std::isfinite(v); }), x.end());
+  Stats s;
+  s.n = static_cast<int>(x.size());
+  if (x.empty()) {
+    s.mean = s.std = s.min = s.max = s.p5 = s.p50 = s.p95 = NAN;
+    return s;
+  }
+  std::sort(x.begin(), x.end());
+  double sum = 0;
+  for (double v : x) sum += v;
+  s.mean = sum / s.n;
+  double ss = 0;
+  for (double v : x) ss += (v - s.mean) * (v - s.mean);
+  s.std = s.n > 1 ? std::sqrt(ss / (s.n - 1)) : 0.0;
+  s.min = x.front();
+  s.max = x.back();
+  s.p5 = percentile(x, 5);
+  s.p50 = percentile(x, 50);
+  s.p95 = percentile(x, 95);
+  return s;
+}
+
+namespace {
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "";
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char c : s) o += c == '"' ? std::string("\"\"") : (c == '\n' ? std::string(" ") : std::string(1, c));
+  return o + "\"";
+}
+
+nlohmann::json statsJson(const Stats& s) {
+  auto j = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"n", s.n},     {"mean", j(s.mean)}, {"std", j(s.std)}, {"min", j(s.min)},
+          {"max", j(s.max)}, {"p5", j(s.p5)},   {"p50", j(s.p50)}, {"p95", j(s.p95)}};
+}
+
+// Two-sided sign test p-value for k successes out of n (ties excluded by the caller).
+double signTestP(int k, int n) {
+  if (n == 0) return 1.0;
+  const int m = std::min(k, n - k);
+  double p = 0;
+  for (int i = 0; i <= m; ++i)
+    p += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) - n * std::log(2.0));
+  return std::min(1.0, 2 * p);
+}
+
+std::string groupLabel(const Plan& plan, const PlannedRun& r) {
+  std::string s;
+  for (size_t i = 0; i < plan.gridKeys.size() && i < r.values.size(); ++i) {
+    const std::string v = r.values[i].second.yaml();
+    s += (s.empty() ? "" : " ") + (plan.gridKeys[i] == "controllers" ? v : plan.gridKeys[i] + "=" + v);
+  }
+  return s.empty() ? "all" : s;
+}
+
+bool runGnuplot(const std::string& script, const std::string& png) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
+    std::cerr << "plots: gnuplot is not installed (apt-get install gnuplot-nox); skipping " << png << '\n';
+    return false;
+  }
+  const std::string gp = png + ".gp", tmp = png + ".tmp.png";
+  writeFileAtomically(gp, script);
+  const std::string cmd = "gnuplot -e \"outfile='" + tmp + "'\" '" + gp + "' 2> '" + png + ".log'";
+  std::error_code ec;
+  if (std::system(cmd.c_str()) != 0) {
+    std::cerr << "plots: gnuplot failed for " << png << " (see " << png << ".log)\n";
+    fs::remove(tmp, ec);
+    return false;
+  }
+  fs::rename(tmp, png, ec);
+  fs::remove(png + ".log", ec);
+  fs::remove(gp, ec);
+  return !ec;
+}
+
+std::string gpHeader(int rows, int cols, int w, int h, const std::string& title) {
+  std::ostringstream s;
+  s << "set terminal pngcairo noenhanced size " << w << "," << h << " font 'Sans,9'\n"
+    << "set output outfile\nset grid\nset key top right font 'Sans,8'\n"
+    << "set multiplot layout " << rows << "," << cols << " title '" << title << "' font 'Sans,12'\n";
+  return s.str();
+}
+
+struct MetricInfo {
+  std::string name, label;
+  double scale;
+  bool logScale;
+};
+
+const std::vector<MetricInfo>& plotMetrics() {
+  static const std::vector<MetricInfo> m{
+      {"final_attitude_error_deg", "final attitude error [deg]", 1.0, false},
+      {"settling_time_s", "settling time (error > 1 deg last) [s]", 1.0, false},
+      {"b1_tip_velocity_rms_m_s", "residual b1-tip velocity RMS [mm/s]", 1e3, false},
+      {"s1_velocity_rms_m_s", "residual s1 velocity RMS [mm/s]", 1e3, false},
+      {"mean_vane_rate_deg_s", "mean vane rate [deg/s]", 1.0, false},
+      {"peak_vane_rate_deg_s", "peak vane rate [deg/s]", 1.0, false}};
+  return m;
+}
+
+// Reads series.csv: time, attitude error and b1-tip elastic speed.
+bool readSeries(const std::string& path, std::vector<double>& t, std::vector<double>& err,
+                std::vector<double>& b1) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::string line;
+  std::vector<std::string> hdr;
+  int it = -1, ie = -1, ib = -1;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    if (hdr.empty()) {
+      hdr = cells;
+      for (size_t i = 0; i < hdr.size(); ++i) {
+        if (hdr[i] == "time_s") it = static_cast<int>(i);
+        if (hdr[i] == "att_error_deg") ie = static_cast<int>(i);
+        if (hdr[i] == "b1_vel_e1_m_s") ib = static_cast<int>(i);
+      }
+      if (it < 0 || ie < 0 || ib < 0) return false;
+      continue;
+    }
+    if (static_cast<int>(cells.size()) <= std::max({it, ie, ib + 2})) continue;
+    t.push_back(std::strtod(cells[it].c_str(), nullptr));
+    err.push_back(std::strtod(cells[ie].c_str(), nullptr));
+    double s2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double v = std::strtod(cells[ib + k].c_str(), nullptr);
+      s2 += v * v;
+    }
+    b1.push_back(std::sqrt(s2));
+  }
+  return !t.empty();
+}
+
+void makePlots(const Plan& plan, const std::vector<RunResult>& results,
+               const std::vector<bool>& have, const fs::path& plotDir) {
+  fs::create_directories(plotDir / "data");
+  const int G = plan.gridPoints;
+  std::vector<std::string> labels(G);
+  for (const auto& r : plan.runs) labels[r.gridPoint] = groupLabel(plan, r);
+  auto ok = [&](const PlannedRun& r) { return have[r.index] && results[r.index].status == "completed"; };
+
+  // Histograms per metric, one curve per grid point.
+  {
+    const auto& ms = plotMetrics();
+    std::string s = gpHeader(3, 2, 1400, 1300, "Study: metric histograms per grid point");
+    for (const auto& m : ms) {
+      double lo = INFINITY, hi = -INFINITY;
+      for (const auto& r : plan.runs)
+        if (ok(r)) {
+          const double v = results[r.index].metrics.at(m.name) * m.scale;
+          if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+        }
+      if (!std::isfinite(lo)) continue;
+      if (hi <= lo) hi = lo + std::max(1e-12, std::abs(lo) * 1e-6);
+      const int nb = 30;
+      std::vector<std::vector<int>> counts(G, std::vector<int>(nb, 0));
+      for (const auto& r : plan.runs)
+        if (ok(r)) {
+          const double v = results[r.index].metrics.at(m.name) * m.scale;
+          if (!std::isfinite(v)) continue;
+          const int b = std::min(nb - 1, static_cast<int>((v - lo) / (hi - lo) * nb));
+          ++counts[r.gridPoint][b];
+        }
+      std::ostringstream d;
+      for (int b = 0; b < nb; ++b) {
+        d << num(lo + (b + 0.5) * (hi - lo) / nb);
+        for (int g = 0; g < G; ++g) d << ' ' << counts[g][b];
+        d << '\n';
+      }
+      const std::string df = (plotDir / "data" / ("hist_" + m.name + ".dat")).string();
+      writeFileAtomically(df, d.str());
+      s += "set title '" + m.label + "'\nset xlabel '" + m.label + "'\nset ylabel 'runs'\nplot ";
+      for (int g = 0; g < G; ++g)
+        s += std::string(g ? ", " : "") + "'" + df + "' using 1:" + std::to_string(g + 2) +
+             " with histeps lw 2 title '" + labels[g] + "'";
+      s += "\n";
+    }
+    s += "unset multiplot\n";
+    runGnuplot(s, (plotDir / "histograms.png").string());
+  }
+
+  // Metrics versus each numeric parameter column.
+  {
+    std::ostringstream d;
+    std::vector<int> numericCols;
+    std::vector<std::string> colNames;
+    for (const auto& r : plan.runs) {
+      if (!ok(r)) continue;
+      d << r.gridPoint;
+      std::vector<double> cols;
+      for (const auto& [k, v] : r.values) {
+        if (v.numbers.empty()) cols.push_back(NAN);
+        for (double x : v.numbers) cols.push_back(x);
+      }
+      for (double x : cols) d << ' ' << (std::isfinite(x) ? num(x) : "NaN");
+      for (const auto& m : plotMetrics()) d << ' ' << num(results[r.index].metrics.at(m.name) * m.scale);
+      d << '\n';
+      if (colNames.empty()) {
+        for (const auto& [k, v] : r.values) {
+          if (v.numbers.empty()) colNames.push_back("");
+          else if (v.numbers.size() == 1) colNames.push_back(k);
+          else
+            for (int i = 0; i < static_cast<int>(v.numbers.size()); ++i)
+              colNames.push_back(k + "[" + std::to_string(i) + "]");
+        }
+      }
+    }
+    const std::string df = (plotDir / "data" / "scatter.dat").string();
+    writeFileAtomically(df, d.str());
+    const int nCols = static_cast<int>(colNames.size());
+    for (int c = 0; c < nCols; ++c) {
+      if (colNames[c].empty() || colNames[c] == "sensors.seed") continue;
+      std::string s = gpHeader(2, 2, 1400, 1000, "Study: metrics versus " + colNames[c]);
+      const int pc = c + 2;
+      for (int mi : {0, 1, 2, 3}) {
+        const auto& m = plotMetrics()[mi];
+        const int mc = 2 + nCols + mi;
+        s += "set title '" + m.label + "'\nset xlabel '" + colNames[c] + "'\nset ylabel ''\nplot ";
+        for (int g = 0; g < G; ++g)
+          s += std::string(g ? ", " : "") + "'" + df + "' using " + std::to_string(pc) + ":($1==" +
+               std::to_string(g) + " ? $" + std::to_string(mc) + " : 1/0) with points pt 7 ps 0.5 title '" +
+               labels[g] + "'";
+        s += "\n";
+      }
+      s += "unset multiplot\n";
+      std::string safe = colNames[c];
+      for (char& ch : safe)
+        if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '.') ch = '_';
+      runGnuplot(s, (plotDir / ("vs_" + safe + ".png")).string());
+    }
+  }
+
+  // Envelopes (5-50-95 % bands) of attitude error and b1-tip speed over time.
+  {
+    std::string s = gpHeader(1, 2, 1400, 550, "Study: 5-95 % envelope and median across runs");
+    std::vector<std::string> files(G);
+    for (int g = 0; g < G; ++g) {
+      std::map<long long, std::pair<std::vector<double>, std::vector<double>>> at;
+      for (const auto& r : plan.runs) {
+        if (r.gridPoint != g || !ok(r)) continue;
+        std::vector<double> t, e, b;
+        if (!readSeries(r.dir + "/series.csv", t, e, b)) continue;
+        for (size_t i = 0; i < t.size(); ++i) {
+          auto& slot = at[std::llround(t[i] * 1000)];
+          slot.first.push_back(e[i]);
+          slot.second.push_back(b[i] * 1e3);
+        }
+      }
+      std::ostringstream d;
+      for (const auto& [tk, v] : at)
+        d << num(tk / 1000.0) << ' ' << num(percentile(v.first, 5)) << ' ' << num(percentile(v.first, 50))
+          << ' ' << num(percentile(v.first, 95)) << ' ' << num(percentile(v.second, 5)) << ' '
+          << num(percentile(v.second, 50)) << ' ' << num(percentile(v.second, 95)) << ' ' << v.first.size() << '\n';
+      files[g] = (plotDir / "data" / ("envelope_" + std::to_string(g) + ".dat")).string();
+      writeFileAtomically(files[g], d.str());
+    }
+    auto panel = [&](const std::string& title, const std::string& ylabel, int c0, bool logy) {
+      std::string p = std::string(logy ? "set logscale y\n" : "unset logscale y\n") + "set title '" + title +
+                      "'\nset xlabel 'time [s]'\nset ylabel '" + ylabel + "'\nset style fill transparent solid 0.25 noborder\nplot ";
+      for (int g = 0; g < G; ++g)
+        p += std::string(g ? ", " : "") + "'" + files[g] + "' using 1:" + std::to_string(c0) + ":" +
+             std::to_string(c0 + 2) + " with filledcurves lc " + std::to_string(g + 1) + " notitle, '" +
+             files[g] + "' using 1:" + std::to_string(c0 + 1) + " with lines lw 2 lc " +
+             std::to_string(g + 1) + " title '" + labels[g] + " (median)'";
+      return p + "\n";
+    };
+    s += panel("principal attitude error", "[deg]", 2, false);
+    s += panel("b1-tip elastic speed", "[mm/s]", 5, true);
+    s += "unset multiplot\n";
+    runGnuplot(s, (plotDir / "envelope.png").string());
+  }
+}
+
+}  // namespace
+
+int collect(const std::string& studyDir, bool plots, CollectTimes* times) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Plan plan = readPlan(studyDir);
+  const size_t n = plan.runs.size();
+  std::vector<RunResult> results(n);
+  std::vector<bool> have(n, false);
+  int count = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (readResult(plan.runs[i].dir, results[i])) have[i] = true, ++count;
+  const auto t1 = std::chrono::steady_clock::now();
+
+  // study.csv
+  std::ostringstream csv;
+  csv << "index,sample,grid_point,seed";
+  for (const auto& c : plan.columns) csv << ',' << csvField(c);
+  csv << ",status,reason";
+  for (const auto& m : metricNames()) csv << ',' << m;
+  csv << ",wall_time_s\n";
+  for (size_t i = 0; i < n; ++i) {
+    const PlannedRun& r = plan.runs[i];
+    csv << r.index << ',' << r.sample << ',' << r.gridPoint << ',' << r.seed;
+    for (const auto& [k, v] : r.values) {
+      if (v.numbers.empty()) csv << ',' << csvField(v.text);
+      for (double x : v.numbers) csv << ',' << num(x);
+    }
+    const RunResult& res = results[i];
+    csv << ',' << (have[i] ? res.status : "missing") << ',' << csvField(have[i] ? res.reason : "");
+    for (const auto& m : metricNames()) {
+      const auto it = res.metrics.find(m);
+      csv << ',' << (have[i] && it != res.metrics.end() ? num(it->second) : "");
+    }
+    csv << ',' << (have[i] ? num(res.wallTime) : "") << '\n';
+  }
+  writeFileAtomically(plan.studyDir + "/study.csv", csv.str());
+
+  // study.json
+  auto metricStats = [&](const std::vector<int>& idx) {
+    nlohmann::json j;
+    for (const auto& m : metricNames()) {
+      std::vector<double> x;
+      for (int i : idx)
+        if (have[i] && results[i].status == "completed") x.push_back(results[i].metrics[m]);
+      j[m] = statsJson(computeStats(x));
+    }
+    std::vector<double> w;
+    for (int i : idx)
+      if (have[i]) w.push_back(results[i].wallTime);
+    j["wall_time_s"] = statsJson(computeStats(w));
+    return j;
+  };
+  auto counts = [&](const std::vector<int>& idx, nlohmann::json& j) {
+    int c = 0, f = 0, miss = 0;
+    for (int i : idx) {
+      if (!have[i]) ++miss;
+      else if (results[i].status == "completed") ++c;
+      else ++f;
+    }
+    j["runs"] = static_cast<int>(idx.size());
+    j["completed"] = c;
+    j["failed"] = f;
+    j["missing"] = miss;
+  };
+  nlohmann::json sj;
+  sj["study_dir"] = plan.studyDir;
+  sj["fingerprint"] = plan.fingerprint;
+  sj["grid_points"] = plan.gridPoints;
+  sj["samples_per_grid_point"] = plan.samples;
+  std::vector<int> all(n);
+  for (size_t i = 0; i < n; ++i) all[i] = static_cast<int>(i);
+  counts(all, sj);
+  sj["metrics"] = metricStats(all);
+  std::map<std::string, std::vector<std::string>> failures;
+  for (size_t i = 0; i < n; ++i)
+    if (have[i] && results[i].status != "completed")
+      sj["failures"].push_back({{"index", i}, {"reason", results[i].reason}});
+  if (plan.gridPoints > 1) {
+    for (int g = 0; g < plan.gridPoints; ++g) {
+      std::vector<int> idx;
+      for (size_t i = 0; i < n; ++i)
+        if (plan.runs[i].gridPoint == g) idx.push_back(static_cast<int>(i));
+      nlohmann::json gj;
+      gj["grid_point"] = g;
+      gj["label"] = groupLabel(plan, plan.runs[idx.front()]);
+      for (size_t k = 0; k < plan.gridKeys.size(); ++k)
+        gj["values"][plan.gridKeys[k]] = plan.runs[idx.front()].values[k].second.yaml();
+      counts(idx, gj);
+      gj["metrics"] = metricStats(idx);
+      sj["grid"].push_back(gj);
+    }
+    // Paired comparison on the same samples (same seeds when the study is paired): every grid
+    // point against grid point 0.
+    if (plan.samples > 1) {
+      for (int g = 1; g < plan.gridPoints; ++g) {
+        nlohmann::json pj;
+        pj["reference"] = groupLabel(plan, plan.runs[0]);
+        pj["other"] = groupLabel(plan, plan.runs[static_cast<size_t>(g) * plan.samples]);
+        for (const auto& m : metricNames()) {
+          if (m == "sim_time_s") continue;
+          std::vector<double> diff, ratio;
+          int less = 0, greater = 0;
+          for (int s = 0; s < plan.samples; ++s) {
+            const int a = s, b = g * plan.samples + s;
+            if (!have[a] || !have[b] || results[a].status != "completed" ||
+                results[b].status != "completed")
+              continue;
+            const double x = results[a].metrics[m], y = results[b].metrics[m];
+            if (!std::isfinite(x) || !std::isfinite(y)) continue;
+            diff.push_back(y - x);
+            if (x != 0) ratio.push_back(y / x);
+            if (y < x) ++less;
+            if (y > x) ++greater;
+          }
+          nlohmann::json mj;
+          mj["pairs"] = static_cast<int>(diff.size());
+          mj["difference_other_minus_reference"] = statsJson(computeStats(diff));
+          mj["ratio_other_over_reference"] = statsJson(computeStats(ratio));
+          mj["fraction_other_smaller"] = diff.empty() ? nlohmann::json(nullptr)
+                                                      : nlohmann::json(double(less) / diff.size());
+          mj["sign_test_p_two_sided"] = signTestP(less, less + greater);
+          pj["metrics"][m] = mj;
+        }
+        sj["paired"].push_back(pj);
+      }
+    }
+  }
+  writeFileAtomically(plan.studyDir + "/study.json", sj.dump(2) + "\n");
+  const auto t2 = std::chrono::steady_clock::now();
+  if (plots && count > 0) makePlots(plan, results, have, fs::path(plan.studyDir) / "plots");
+  const auto t3 = std::chrono::steady_clock::now();
+  if (times) {
+    times->read = std::chrono::duration<double>(t1 - t0).count();
+    times->write = std::chrono::duration<double>(t2 - t1).count();
+    times->plots = std::chrono::duration<double>(t3 - t2).count();
+  }
+  return count;
+}
+
+}  // namespace sail::study

@@ -1,0 +1,350 @@
+// Running a study's runs as sail_run processes: a local process pool, or one array task.
+#include "sail/study.h"
+
+#include "sail/run_output.h"
+
+#include <nlohmann/json.hpp>
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+namespace fs = std::filesystem;
+
+namespace sail::study {
+namespace {
+
+volatile std::sig_atomic_t gStop = 0;
+extern "C" void onStopSignal(int) { gStop = 1; }
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string hostName() {
+  char b[256] = {0};
+  ::gethostname(b, sizeof b - 1);
+  return b;
+}
+
+// The reason of a failed sail_run: its last "error:" line, else its last non-empty line.
+std::string reasonFromLog(const std::string& logPath) {
+  std::ifstream in(logPath);
+  std::string line, lastError, last;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    last = line;
+    if (line.rfind("error:", 0) == 0) lastError = line.substr(6);
+    const auto f = line.find("FAILED:");
+    if (f != std::string::npos) lastError = line.substr(f + 7);
+  }
+  std::string r = lastError.empty() ? last : lastError;
+  while (!r.empty() && r.front() == ' ') r.erase(r.begin());
+  return r;
+}
+
+// Keeps rows of timeseries.csv at multiples of dt (and the last row) in series.csv.
+void decimateSeries(const std::string& in, const std::string& out, double dt) {
+  std::ifstream f(in);
+  if (!f) return;
+  std::ostringstream o;
+  std::string line, lastRow;
+  bool header = false, lastKept = false;
+  double next = 0;
+  while (std::getline(f, line)) {
+    if (line.empty()) continue;
+    if (line[0] == '#') { o << line << '\n'; continue; }
+    if (!header) { o << "# decimated to every " << dt << " s by sail_sweep\n" << line << '\n'; header = true; continue; }
+    const double t = std::strtod(line.c_str(), nullptr);
+    if (t >= next - 1e-6 * dt) {
+      o << line << '\n';
+      while (next <= t + 1e-6 * dt) next += dt;
+      lastKept = true;
+    } else {
+      lastKept = false;
+    }
+    lastRow = line;
+  }
+  if (!lastKept && !lastRow.empty()) o << lastRow << '\n';
+  writeFileAtomically(out, o.str());
+}
+
+struct Finished {
+  bool haveResult = false;
+  RunResult result;
+};
+
+void writeResult(const PlannedRun& run, const RunResult& r) {
+  nlohmann::json j;
+  j["index"] = r.index;
+  j["status"] = r.status;
+  j["reason"] = r.reason;
+  j["wall_time_s"] = r.wallTime;
+  j["seed"] = run.seed;
+  j["host"] = hostName();
+  nlohmann::json m = nlohmann::json::object();
+  for (const auto& [k, v] : r.metrics) m[k] = v;
+  j["metrics"] = m;
+  writeFileAtomically(run.dir + "/result.json", j.dump(1) + "\n");
+}
+
+// Turns a finished sail_run process into a result (or none, if it was interrupted).
+Finished finishRun(const Plan& plan, const PlannedRun& run, int waitStatus, double wall,
+                   bool keepFull) {
+  Finished f;
+  std::error_code ec;
+  fs::remove(run.dir + "/running", ec);
+  if (WIFSIGNALED(waitStatus) && (gStop || WTERMSIG(waitStatus) == SIGINT ||
+                                  WTERMSIG(waitStatus) == SIGTERM))
+    return f;  // interrupted: no result, runs again on resume
+  RunResult& r = f.result;
+  r.index = run.index;
+  r.wallTime = wall;
+  const fs::path out = fs::path(run.dir) / "out";
+  fs::path summaryDir;
+  if (fs::is_directory(out))
+    for (const auto& e : fs::directory_iterator(out))
+      if (e.is_directory() && fs::exists(e.path() / "summary.json")) summaryDir = e.path();
+  nlohmann::json s;
+  bool haveSummary = false;
+  if (!summaryDir.empty()) {
+    try {
+      s = nlohmann::json::parse(readText((summaryDir / "summary.json").string()));
+      haveSummary = true;
+    } catch (const std::exception&) {
+    }
+  }
+  const int code = WIFEXITED(waitStatus) ? WEXITSTATUS(waitStatus) : -1;
+  if (haveSummary) {
+    const std::string st = s.value("status", "failed");
+    if (st == "interrupted" && gStop) return f;
+    r.status = st == "completed" && code == 0 ? "completed" : "failed";
+    r.reason = s.value("reason", "");
+    if (r.status == "failed" && r.reason.empty())
+      r.reason = "sail_run exit code " + std::to_string(code) + ": " + reasonFromLog(run.dir + "/run.log");
+    auto num = [&](const nlohmann::json& j, const char* k) {
+      return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN;
+    };
+    r.metrics["final_attitude_error_deg"] = num(s, "final_attitude_error_deg");
+    r.metrics["settling_time_s"] = num(s, "settling_time_s");
+    r.metrics["b1_tip_velocity_rms_m_s"] =
+        s.contains("residual_vibration") ? num(s["residual_vibration"], "b1_tip_velocity_rms_m_s") : NAN;
+    r.metrics["s1_velocity_rms_m_s"] =
+        s.contains("residual_vibration") ? num(s["residual_vibration"], "s1_velocity_rms_m_s") : NAN;
+    r.metrics["mean_vane_rate_deg_s"] = num(s, "mean_vane_rate_deg_s");
+    r.metrics["peak_vane_rate_deg_s"] = num(s, "peak_vane_rate_deg_s");
+    r.metrics["sim_time_s"] = num(s, "sim_time_s");
+    const fs::path ts = summaryDir / "timeseries.csv";
+    try {
+      decimateSeries(ts.string(), run.dir + "/series.csv", plan.seriesInterval);
+    } catch (const std::exception& e) {
+      r.reason += std::string(r.reason.empty() ? "" : "; ") + "series: " + e.what();
+    }
+    if (!keepFull) fs::remove(ts, ec);
+  } else {
+    r.status = "failed";
+    r.reason = (WIFSIGNALED(waitStatus)
+                    ? "sail_run killed by signal " + std::to_string(WTERMSIG(waitStatus))
+                    : "sail_run exit code " + std::to_string(code)) +
+               ": " + reasonFromLog(run.dir + "/run.log");
+  }
+  f.haveResult = true;
+  writeResult(run, r);
+  return f;
+}
+
+pid_t spawnRun(const PlannedRun& run, const std::string& tool) {
+  std::error_code ec;
+  fs::remove_all(fs::path(run.dir) / "out", ec);
+  writeFileAtomically(run.dir + "/running", hostName() + " " + std::to_string(::getpid()) + "\n");
+  const std::string log = run.dir + "/run.log";
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    if (::chdir(run.dir.c_str()) != 0) _exit(127);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      ::close(fd);
+    }
+    const int nul = ::open("/dev/null", O_RDONLY);
+    if (nul >= 0) ::dup2(nul, 0), ::close(nul);
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    const char* argv[] = {"sail_run", "scenario.yaml", "--out", "out", nullptr};
+    ::execv(tool.c_str(), const_cast<char* const*>(argv));
+    ::execvp("sail_run", const_cast<char* const*>(argv));
+    std::fprintf(stderr, "error: cannot execute %s: %s\n", tool.c_str(), std::strerror(errno));
+    _exit(127);
+  }
+  return pid;
+}
+
+void recordInvalid(const PlannedRun& run) {
+  RunResult r;
+  r.index = run.index;
+  r.status = "failed";
+  r.reason = run.invalid;
+  writeResult(run, r);
+}
+
+std::string hms(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = std::lround(s);
+  std::ostringstream o;
+  o << t / 3600 << ":" << std::setw(2) << std::setfill('0') << (t / 60) % 60 << ":"
+    << std::setw(2) << t % 60;
+  return o.str();
+}
+
+}  // namespace
+
+const std::vector<std::string>& metricNames() {
+  static const std::vector<std::string> m{"final_attitude_error_deg", "settling_time_s",
+                                          "b1_tip_velocity_rms_m_s", "s1_velocity_rms_m_s",
+                                          "mean_vane_rate_deg_s", "peak_vane_rate_deg_s",
+                                          "sim_time_s"};
+  return m;
+}
+
+std::string toolPath(const std::string& name) {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    for (const fs::path& p : {self.parent_path() / name, self.parent_path().parent_path() / "bin" / name})
+      if (fs::exists(p)) return p.string();
+  }
+  return name;
+}
+
+bool readResult(const std::string& runDir, RunResult& out) {
+  const std::string p = runDir + "/result.json";
+  std::ifstream in(p, std::ios::binary);
+  if (!in) return false;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    const nlohmann::json j = nlohmann::json::parse(ss.str());
+    out.index = j.at("index").get<int>();
+    out.status = j.at("status").get<std::string>();
+    out.reason = j.value("reason", "");
+    out.wallTime = j.value("wall_time_s", 0.0);
+    out.metrics.clear();
+    for (const auto& [k, v] : j.at("metrics").items())
+      out.metrics[k] = v.is_number() ? v.get<double>() : NAN;
+  } catch (const std::exception&) {
+    return false;
+  }
+  return true;
+}
+
+std::vector<int> pendingRuns(const Plan& plan, bool retryFailed) {
+  std::vector<int> v;
+  for (const auto& r : plan.runs) {
+    RunResult res;
+    if (!readResult(r.dir, res) || (retryFailed && res.status != "completed")) v.push_back(r.index);
+  }
+  return v;
+}
+
+bool runOneBlocking(const Plan& plan, int index, bool keepFull) {
+  const PlannedRun& run = plan.runs.at(index);
+  if (!run.invalid.empty()) {
+    recordInvalid(run);
+    return false;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = spawnRun(run, toolPath("sail_run"));
+  int st = 0;
+  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const Finished f = finishRun(plan, run, st, wall, keepFull);
+  return f.haveResult && f.result.status == "completed";
+}
+
+int runLocal(const Plan& plan, const std::vector<int>& runs, int jobs, bool keepFull, bool quiet) {
+  gStop = 0;
+  auto oldInt = std::signal(SIGINT, onStopSignal);
+  auto oldTerm = std::signal(SIGTERM, onStopSignal);
+  const std::string tool = toolPath("sail_run");
+  const bool tty = ::isatty(2);
+  const auto start = std::chrono::steady_clock::now();
+  struct Active {
+    int index;
+    std::chrono::steady_clock::time_point t0;
+  };
+  std::map<pid_t, Active> active;
+  size_t next = 0;
+  int done = 0, failed = 0;
+  const int total = static_cast<int>(runs.size());
+  auto last = start - std::chrono::seconds(60);
+  bool forwarded = false;
+  auto progress = [&](bool force) {
+    if (quiet) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && std::chrono::duration<double>(now - last).count() < (tty ? 0.5 : 10.0)) return;
+    last = now;
+    const double el = std::chrono::duration<double>(now - start).count();
+    const int remaining = total - done;
+    const double eta = done > 0 ? el / done * remaining : NAN;
+    std::ostringstream l;
+    l << "sweep: " << done << "/" << total << " done, " << failed << " failed, " << active.size()
+      << " running, elapsed " << hms(el) << ", ETA " << hms(eta);
+    std::cerr << (tty ? "\r" : "") << l.str() << (tty ? "   " : "\n") << std::flush;
+  };
+  while (true) {
+    while (!gStop && next < runs.size() && static_cast<int>(active.size()) < jobs) {
+      const PlannedRun& run = plan.runs.at(runs[next++]);
+      if (!run.invalid.empty()) {
+        recordInvalid(run);
+        ++done, ++failed;
+        continue;
+      }
+      active[spawnRun(run, tool)] = {run.index, std::chrono::steady_clock::now()};
+    }
+    if (gStop && !forwarded) {
+      for (const auto& [pid, a] : active) ::kill(pid, SIGTERM);
+      forwarded = true;
+    }
+    if (active.empty()) break;
+    int st = 0;
+    const pid_t pid = ::waitpid(-1, &st, WNOHANG);
+    if (pid > 0 && active.count(pid)) {
+      const Active a = active[pid];
+      active.erase(pid);
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - a.t0).count();
+      const Finished f = finishRun(plan, plan.runs.at(a.index), st, wall, keepFull);
+      if (f.haveResult) {
+        ++done;
+        if (f.result.status != "completed") ++failed;
+      }
+      progress(true);
+      continue;
+    }
+    progress(false);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  progress(true);
+  if (!quiet && tty) std::cerr << '\n';
+  std::signal(SIGINT, oldInt);
+  std::signal(SIGTERM, oldTerm);
+  return gStop ? -1 : failed;
+}
+
+}  // namespace sail::study
