@@ -1,0 +1,18 @@
+# Tests of studies/ (sail_sweep). Unit tests run without simulations; the CLI tests run small
+# studies on the real sail (coarse mesh, 6 modes, 100 s); the Slurm test needs a local cluster.
+sail_add_test(NAME test_study_unit SOURCES test_study_unit.cpp
+  DEPS sail::studies sail::scenario_config nlohmann_json::nlohmann_json LABELS unit)
+
+foreach(t test_study_cli test_study_slurm)
+  add_executable(${t} ${t}.cpp)
+  target_link_libraries(${t} PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main sail_warnings)
+  target_compile_definitions(${t} PRIVATE SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_dependencies(${t} sail_sweep sail_run fem_export)
+  set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+endforeach()
+gtest_discover_tests(test_study_cli DISCOVERY_TIMEOUT 120 TEST_PREFIX "studies."
+  WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests PROPERTIES LABELS integration TIMEOUT 600)
+add_test(NAME studies.slurm COMMAND test_study_slurm WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+set_tests_properties(studies.slurm PROPERTIES LABELS "integration;slurm" TIMEOUT 900)
+set_tests_properties(studies.slurm PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
