@@ -11,6 +11,8 @@ PACKAGES=(
   gnuplot-nox                        # plots of scenario outputs
   python3-scipy python3-h5py         # benchmark reference (SciPy eigsh) and file-format checks
   ffmpeg                             # optional: MP4 from rendered frames
+  slurm-wlm munge                    # optional: sail_sweep --executor slurm, scripts/local_slurm.sh, studies.slurm test
+  bc                                 # scripts/sweep_scaling.sh arithmetic
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -17,6 +18,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -259,6 +261,10 @@ std::vector<int> pendingRuns(const Plan& plan, bool retryFailed) {
     RunResult res;
     if (!readResult(r.dir, res) || (retryFailed && res.status != "completed")) v.push_back(r.index);
   }
+  std::stable_sort(v.begin(), v.end(), [&](int a, int b) {
+    const PlannedRun &x = plan.runs.at(a), &y = plan.runs.at(b);
+    return x.sample != y.sample ? x.sample < y.sample : x.gridPoint < y.gridPoint;
+  });
   return v;
 }
 
@@ -290,7 +296,6 @@ int runLocal(const Plan& plan, const std::vector<int>& runs, int jobs, bool keep
     std::chrono::steady_clock::time_point t0;
   };
   std::map<pid_t, Active> active;
-  size_t next = 0;
   int done = 0, failed = 0;
   const int total = static_cast<int>(runs.size());
   auto last = start - std::chrono::seconds(60);
@@ -308,15 +313,34 @@ int runLocal(const Plan& plan, const std::vector<int>& runs, int jobs, bool keep
       << " running, elapsed " << hms(el) << ", ETA " << hms(eta);
     std::cerr << (tty ? "\r" : "") << l.str() << (tty ? "   " : "\n") << std::flush;
   };
+  // Runs of one sail (paired samples share it) never start while the first run of that sail
+  // is still running: it exports the model into the cache, the others then read it.
+  std::vector<int> queue(runs.begin(), runs.end());
+  std::map<int, std::string> sailOf;
+  std::set<std::string> exporting, exported;
+  for (int i : runs) {
+    const std::string sp = plan.runs.at(i).dir + "/sail.yaml";
+    if (fs::exists(sp)) sailOf[i] = readText(sp);
+  }
   while (true) {
-    while (!gStop && next < runs.size() && static_cast<int>(active.size()) < jobs) {
-      const PlannedRun& run = plan.runs.at(runs[next++]);
+    for (auto it = queue.begin(); !gStop && it != queue.end() && static_cast<int>(active.size()) < jobs;) {
+      const PlannedRun& run = plan.runs.at(*it);
       if (!run.invalid.empty()) {
         recordInvalid(run);
         ++done, ++failed;
+        it = queue.erase(it);
         continue;
       }
+      const auto s = sailOf.find(run.index);
+      if (s != sailOf.end() && !exported.count(s->second)) {
+        if (exporting.count(s->second)) {
+          ++it;
+          continue;
+        }
+        exporting.insert(s->second);
+      }
       active[spawnRun(run, tool)] = {run.index, std::chrono::steady_clock::now()};
+      it = queue.erase(it);
     }
     if (gStop && !forwarded) {
       for (const auto& [pid, a] : active) ::kill(pid, SIGTERM);
@@ -328,6 +352,8 @@ int runLocal(const Plan& plan, const std::vector<int>& runs, int jobs, bool keep
     if (pid > 0 && active.count(pid)) {
       const Active a = active[pid];
       active.erase(pid);
+      if (const auto s = sailOf.find(a.index); s != sailOf.end() && exporting.erase(s->second))
+        exported.insert(s->second);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - a.t0).count();
       const Finished f = finishRun(plan, plan.runs.at(a.index), st, wall, keepFull);
       if (f.haveResult) {

@@ -202,7 +202,17 @@ Plan preparePlan(const StudyFile& study, const std::string& studyDirIn) {
 
   Plan plan;
   plan.studyDir = studyDir.string();
-  plan.fingerprint = hex16(hashText(baseSailText, hashText(scenarioText, hashText(study.text))));
+  // The fingerprint covers the content, not the comments or the layout: each file is hashed in
+  // its canonical YAML form.
+  auto canonical = [](const std::string& text) {
+    try {
+      return emit(YAML::Load(text));
+    } catch (const YAML::Exception&) {
+      return text;
+    }
+  };
+  plan.fingerprint = hex16(hashText(canonical(baseSailText),
+                                    hashText(canonical(scenarioText), hashText(canonical(study.text)))));
   for (const auto& g : grid) plan.gridKeys.push_back(g.key);
 
   // A study folder belongs to one study file.

@@ -170,3 +170,26 @@ TEST(StudyCli, DispersedSailIsExportedOncePerDistinctSail) {
   EXPECT_NE(sail.find("centroid_von_mises: " + t.rows[4][t.col("sail.pretension.centroid_von_mises")]),
             std::string::npos) << sail;
 }
+
+TEST(StudyCli, ConcurrentRunsOfOneSailExportItOnce) {
+  const fs::path d = scratch("cli_sail_concurrent");
+  // One sample, four controllers, four processes: all four runs share one dispersed sail.
+  writeText(d / "study.yaml",
+            "name: one_sail\nscenario: " + (fs::path(SAIL_SOURCE_DIR) / "scenarios/configs/paper_maneuver.yaml").string() +
+                "\nset: {" + std::string(kFastSet) + "}\n"
+                "grid:\n  controllers: [attitude, av1, av2, none]\n"
+                "monte_carlo:\n  runs: 1\n  seed: 8\n  dispersions:\n"
+                "    sail.vanes.leg: {dist: uniform, low: 14, high: 16}\n");
+  const Cmd r = sh(sweep() + " " + q(d / "study.yaml") + " --jobs 4 --out " + q(d / "out"));
+  ASSERT_EQ(r.rc, 0) << r.out;
+  int exports = 0;
+  for (int i = 0; i < 4; ++i)
+    exports += readText(d / "out" / "runs" / ("0000" + std::to_string(i)) / "run.log").find("model: exporting") !=
+               std::string::npos;
+  EXPECT_EQ(exports, 1);
+  int models = 0;
+  for (const auto& e : fs::directory_iterator(d / "out" / "cache")) models += e.path().extension() == ".h5";
+  EXPECT_EQ(models, 1);
+  const CsvTable t = readCsvTable(d / "out" / "study.csv");
+  for (const auto& row : t.rows) EXPECT_EQ(row[t.col("status")], "completed") << row[t.col("reason")];
+}

@@ -29,9 +29,9 @@ TEST(StudySlurm, ArrayOfTwoRunsPerTaskMatchesLocal) {
   EXPECT_NE(sl.out.find("--array=0-3%2"), std::string::npos) << sl.out;   // 8 runs, 2 per task
   EXPECT_NE(sl.out.find("--dependency=afterany:"), std::string::npos) << sl.out;
   EXPECT_NE(sl.out.find("--mem='500M'"), std::string::npos) << sl.out;
-  // Every task ran its two runs.
+  // Two runs per task, sample-major: both controllers of one sample in one task.
   const std::string tasks = readText(d / "slurm" / "slurm" / "tasks-0.txt");
-  EXPECT_EQ(tasks, "0 1\n2 3\n4 5\n6 7\n");
+  EXPECT_EQ(tasks, "0 4\n1 5\n2 6\n3 7\n");
   const CsvTable a = readCsvTable(d / "local" / "study.csv");
   const CsvTable b = readCsvTable(d / "slurm" / "study.csv");
   ASSERT_EQ(a.header, b.header);

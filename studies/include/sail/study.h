@@ -163,7 +163,9 @@ int runLocal(const Plan& plan, const std::vector<int>& runs, int jobs, bool keep
              bool quiet = false);
 /// Runs one run synchronously (for Slurm array tasks).
 bool runOneBlocking(const Plan& plan, int index, bool keepFull);
-/// Indices of runs without a result (and, with \p retryFailed, the failed ones).
+/// Indices of runs without a result (and, with \p retryFailed, the failed ones), sample-major
+/// (sample 0 at every grid point, then sample 1, ...): a partly run study stays paired, and the
+/// runs sharing a sample's sail follow each other.
 std::vector<int> pendingRuns(const Plan& plan, bool retryFailed);
 
 /// Path of a tool beside the running executable (or the bare name, found on PATH).
