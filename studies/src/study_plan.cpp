@@ -90,6 +90,25 @@ std::string emit(const YAML::Node& n) {
   return std::string(e.c_str()) + "\n";
 }
 
+// Style-independent text of a YAML node (flow or block, comments, quoting do not matter).
+std::string canonicalYaml(const YAML::Node& n) {
+  std::string s;
+  switch (n.Type()) {
+    case YAML::NodeType::Map:
+      s = "{";
+      for (const auto& kv : n) s += canonicalYaml(kv.first) + ":" + canonicalYaml(kv.second) + ",";
+      return s + "}";
+    case YAML::NodeType::Sequence:
+      s = "[";
+      for (const auto& x : n) s += canonicalYaml(x) + ",";
+      return s + "]";
+    case YAML::NodeType::Scalar:
+      return std::to_string(n.Scalar().size()) + ":" + n.Scalar();
+    default:
+      return "~";
+  }
+}
+
 // Resolves a path value given in a study (relative to the study file's folder).
 std::string absoluteFrom(const fs::path& dir, const std::string& p) {
   const fs::path fp(p);
@@ -206,7 +225,7 @@ Plan preparePlan(const StudyFile& study, const std::string& studyDirIn) {
   // its canonical YAML form.
   auto canonical = [](const std::string& text) {
     try {
-      return emit(YAML::Load(text));
+      return canonicalYaml(YAML::Load(text));
     } catch (const YAML::Exception&) {
       return text;
     }

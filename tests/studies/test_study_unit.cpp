@@ -336,6 +336,14 @@ TEST(StudyPlanTest, ChangedStudyFileIsRefused) {
   const StudyFile s = studyFromText(d, "monte_carlo: {runs: 2, seed: 1}\n");
   preparePlan(s, (d / "out").string());
   EXPECT_NO_THROW(preparePlan(loadStudy((d / "study.yaml").string()), (d / "out").string()));
+  // Comments and layout do not count: the fingerprint hashes the canonical YAML.
+  writeText(d / "study.yaml", "# a comment\nscenario: base.yaml\nmonte_carlo:\n  runs: 2\n  seed: 1\n");
+  EXPECT_NO_THROW(preparePlan(loadStudy((d / "study.yaml").string()), (d / "out").string()));
+  // A changed base scenario is refused too.
+  const std::string base = [&] { std::ifstream in(d / "base.yaml"); std::stringstream ss; ss << in.rdbuf(); return ss.str(); }();
+  writeText(d / "base.yaml", base + "control: {rate_hz: 2}\n");
+  EXPECT_THROW(preparePlan(loadStudy((d / "study.yaml").string()), (d / "out").string()), std::runtime_error);
+  writeText(d / "base.yaml", base);
   writeText(d / "study.yaml", "scenario: base.yaml\nmonte_carlo: {runs: 3, seed: 1}\n");
   try {
     preparePlan(loadStudy((d / "study.yaml").string()), (d / "out").string());
