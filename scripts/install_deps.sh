@@ -13,6 +13,9 @@ PACKAGES=(
   ffmpeg                             # optional: MP4 from rendered frames
   slurm-wlm munge                    # optional: sail_sweep --executor slurm, scripts/local_slurm.sh, studies.slurm test
   bc                                 # scripts/sweep_scaling.sh arithmetic
+  pybind11-dev python3-pybind11 python3-dev  # the Python module sailsim (python/, docs/python.md)
+  python3-numpy python3-pytest python3-yaml  # its arrays and its tests (pytest under ctest)
+  python3-matplotlib python3-pandas  # docs/python.md example plots; RunResult.to_pandas()
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

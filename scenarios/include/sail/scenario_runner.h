@@ -4,15 +4,32 @@
 /// sail, one run per controller, outputs in <out>/<controller>/ (docs/theory.md section 8):
 /// timeseries.csv, summary.json, states.h5, plots/, frames/.
 
+#include "sail/modal_model.h"
 #include "sail/run_status.h"
 #include "sail/scenario_config.h"
 
+#include <functional>
 #include <string>
 #include <vector>
 
 namespace sail {
 
 /// Outcome of one controller's run (also written to its summary.json).
+/// What the integrator did in one run, and where the wall time went (summary.json
+/// "integrator_statistics"; docs/performance.md explains how to read them).
+struct RunStatistics {
+  long stepsTaken = 0;         ///< successful integrator steps
+  long stepsAttempted = 0;     ///< steps tried (taken + rejected)
+  long errorTestFailures = 0;  ///< steps rejected by the error test
+  long realizations = 0;       ///< State realizations by the integrator (derivative evaluations)
+  long eventsHandled = 0;      ///< Simbody handleEvents calls (controller updates and restarts)
+  long controllerUpdates = 0;  ///< controller updates
+  double integrationWallTime = 0;  ///< [s] advancing the State, minus the three below
+  double controlWallTime = 0;      ///< [s] controller updates
+  double outputWallTime = 0;       ///< [s] recording rows, publishing files, summary and plots
+  double renderingWallTime = 0;    ///< [s] frames rendered during the run
+};
+
 struct RunSummary {
   std::string controller;          ///< attitude | av1 | av2 | none
   RunStatus status = RunStatus::Running;  ///< completed | interrupted | failed at the end
@@ -31,6 +48,7 @@ struct RunSummary {
   double energyDriftRel = 0;       ///< [-] (E_end - E_0)/E_0, only for unforced runs
   bool energyDriftMeaningful = false;
   double kV = 0;                   ///< [N s/m] tip-velocity gain used
+  RunStatistics statistics;        ///< integrator statistics and wall-time split
 };
 
 /// Returns the modal model file for \p config: model.file as is, or model.sail exported with
@@ -42,6 +60,30 @@ std::string prepareModelFile(const ScenarioConfig& config);
 /// figure in \p outDir/plots/ when there are several. A run interrupted by SIGINT/SIGTERM stops
 /// the remaining runs too. Never throws for a failing run: its summary says "failed".
 std::vector<RunSummary> runScenario(const ScenarioConfig& config, const std::string& outDir);
+
+class Simulation;
+
+/// Extension points of runSingle() (the Python module uses them, python/src/py_simulation.cpp).
+struct RunHooks {
+  /// Called after the Simulation is built and before initialize(): add event handlers or
+  /// reporters (e.g. a controller written in Python, with the Simulation built as "none").
+  std::function<void(Simulation&)> configure;
+  /// Called after every chunk of the run with the simulated time [s].
+  std::function<void(double t)> progress;
+  /// The run's name in summary.json, the CSV comment and the progress bar when not empty
+  /// (e.g. "python"); the Simulation itself is built with runSingle's controller argument.
+  std::string controllerLabel;
+  /// No progress bar and no "FAILED" line on stderr (the caller reports).
+  bool quiet = false;
+};
+
+/// One run of \p controller (attitude | av1 | av2 | none) into \p outDir, exactly as
+/// runScenario does it for each controller (same files, summary and plots), with \p hooks.
+/// Never throws for a failing run: its summary says "failed" with the reason. Installs no
+/// signal handlers (runScenario does).
+RunSummary runSingle(const ScenarioConfig& config, const ModalModel& model,
+                     const std::string& modelFile, const std::string& controller,
+                     const std::string& outDir, const RunHooks& hooks = {});
 
 /// Interrupts: see run_status.h (interruptRequested, requestInterrupt, requestInterruptAt).
 
