@@ -10,10 +10,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:-build}
 JOBS=${2:-$(nproc)}
-BIN=$(cd "$BUILD/bin" && pwd)
 SCRATCH=$(pwd)/$BUILD/scratch/sweep_scaling
 rm -rf "$SCRATCH"
-mkdir -p "$SCRATCH/cache"
+mkdir -p "$SCRATCH/cache" "$SCRATCH/bin"
+# A private copy of the tools, so that a rebuild during the measurement cannot mix binaries.
+cp "$BUILD/bin/sail_sweep" "$BUILD/bin/sail_run" "$BUILD/bin/fem_export" "$BUILD/bin/bench_study_collect" "$SCRATCH/bin/"
+BIN=$SCRATCH/bin
 
 # 20 runs of the paper maneuver (20 modes, 10 Hz control, 1000 s: about 1 s of CPU each), the
 # model exported once beforehand into a shared cache so that the runs measure simulation only.
