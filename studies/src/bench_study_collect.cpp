@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -55,10 +56,12 @@ int main(int argc, char** argv) {
   for (int pass = 0; pass < 2; ++pass) {
     CollectTimes t;
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     const int got = collect(dir.string(), false, &t);
+    const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << "collect pass " << pass + 1 << ": " << got << " run results -> study.csv + study.json in "
-              << s << " s (read " << t.read << " s, write " << t.write << " s)\n";
+              << s << " s wall, " << cpu << " s CPU (read " << t.read << " s, write " << t.write << " s)\n";
   }
   return 0;
 }
