@@ -49,3 +49,8 @@ set_tests_properties(fem_export_cli_calculix_small fem_import_cli_help fem_impor
 # The paper sail against hand-computed mass properties and an independent CalculiX model.
 sail_add_test(NAME test_paper_sail_reference SOURCES test_paper_sail_reference.cpp DEPS sail::fem
   LABELS unit)
+add_test(NAME fem_compare_cli_self COMMAND ${CMAKE_COMMAND} -DEXPORT=$<TARGET_FILE:fem_export>
+         -DCOMPARE=$<TARGET_FILE:fem_compare> -DSAIL=${_data}/small_calculix.yaml
+         -DDIR=${PROJECT_BINARY_DIR}/tests/scratch/fem_compare_cli_self
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/run_compare.cmake)
+set_tests_properties(fem_compare_cli_self PROPERTIES LABELS unit)
