@@ -123,6 +123,15 @@ ControllerOptions controllerOptions(const ScenarioConfig& c, const std::string& 
   co.allocation.lagTimeConstant = c.lagTimeConstant;
   co.exactTrajectoryVelocity = !c.estimator;
   co.estimator.cutoffFrequency = c.estimatorCutoffHz;
+  co.noise.attitudeSigma = c.attitudeNoiseSigma;
+  co.noise.attitudeBias = c.attitudeNoiseBias;
+  co.noise.rateSigma = c.rateNoiseSigma;
+  co.noise.rateBias = c.rateNoiseBias;
+  co.noise.tipVelocitySigma = c.tipVelocityNoiseSigma;
+  co.noise.tipVelocityBias = c.tipVelocityNoiseBias;
+  co.noise.hubVelocitySigma = c.hubVelocityNoiseSigma;
+  co.noise.hubVelocityBias = c.hubVelocityNoiseBias;
+  co.noise.seed = c.sensorSeed;
   return co;
 }
 
