@@ -42,6 +42,7 @@ add_subdirectory(simbody_sail)
 add_subdirectory(controllers)
 add_subdirectory(render)
 add_subdirectory(scenarios)
+add_subdirectory(studies)
 add_subdirectory(downstream)
 # The unit-labelled CLI tests run these programs (tests/fem_export/CMakeLists.txt).
 add_dependencies(sail_unit_tests fem_export)

@@ -236,8 +236,8 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
         {"definition",
          "integration: advancing the State (Simbody's integrator, event machinery, force "
          "evaluations) without the three others; control: the controller's updates; output: "
-         "CSV/states.h5 rows, then publishing files, summary and plots; rendering: frames "
-         "during the run"}}}};
+         "CSV/states.h5 rows during the run, then publishing those files (plots, drawn after "
+         "the summary, are in none of them); rendering: frames during the run"}}}};
   writeFileAtomically(r.outDir + "/summary.json", j.dump(2) + "\n");
 }
 
@@ -382,9 +382,12 @@ void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::s
 void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary& r,
                 RunFiles& files) {
   const auto start = std::chrono::steady_clock::now();
+  // Publishing the data files counts as output and belongs to the run's wall time; the
+  // summary is written next, the plots after it (outside both).
   auto addOutputTime = [&] {
-    r.statistics.outputWallTime +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.statistics.outputWallTime += dt;
+    r.wallTime += dt;
   };
   try {
     fillRunMetrics(r, files.samples);
@@ -398,6 +401,8 @@ void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummar
     if (r.status == RunStatus::Completed) r.status = RunStatus::Failed;
     r.reason += std::string(r.reason.empty() ? "" : "; ") + "output: " + e.what();
   }
+  addOutputTime();
+  writeSummary(r, c, modelFile);
   if (c.plots && files.csv && files.csv->rows() > 1) {
     const std::string& outDir = r.outDir;
     fs::create_directories(outDir + "/plots");
@@ -405,8 +410,6 @@ void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummar
                   "Scenario " + c.name + ": controller " + r.controller + " (" +
                       std::to_string(c.modes) + " modes)");
   }
-  addOutputTime();
-  writeSummary(r, c, modelFile);
 }
 
 }  // namespace
@@ -466,6 +469,19 @@ std::string prepareModelFile(const ScenarioConfig& c) {
   return out;
 }
 
+void plotControllerComparison(const ScenarioConfig& c, const std::vector<RunSummary>& results,
+                              const std::string& outDir) {
+  if (!c.plots || results.size() < 2) return;
+  std::vector<std::string> csvs, labels;
+  for (const auto& r : results)
+    if (fs::exists(r.outDir + "/timeseries.csv"))
+      csvs.push_back(r.outDir + "/timeseries.csv"), labels.push_back(r.controller);
+  fs::create_directories(outDir + "/plots");
+  if (csvs.size() > 1)
+    plotComparisonFigure(csvs, labels, outDir + "/plots/comparison.png",
+                         "Scenario " + c.name + ": controllers compared");
+}
+
 std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& outDir) {
   SignalGuard guard;
   const std::string modelFile = prepareModelFile(c);
@@ -478,16 +494,7 @@ std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& 
               << " modes, " << c.duration << " s\n";
     results.push_back(runSingle(c, model, modelFile, ctrl, (fs::path(outDir) / ctrl).string()));
   }
-  if (c.plots && results.size() > 1) {
-    std::vector<std::string> csvs, labels;
-    for (const auto& r : results)
-      if (fs::exists(r.outDir + "/timeseries.csv"))
-        csvs.push_back(r.outDir + "/timeseries.csv"), labels.push_back(r.controller);
-    fs::create_directories(outDir + "/plots");
-    if (csvs.size() > 1)
-      plotComparisonFigure(csvs, labels, outDir + "/plots/comparison.png",
-                           "Scenario " + c.name + ": controllers compared");
-  }
+  plotControllerComparison(c, results, outDir);
   return results;
 }
 
