@@ -247,9 +247,9 @@ ModalModel ModalModel::fromData(ModalModelData data, const std::string& source) 
 }
 
 ModalModel ModalModel::truncated(int n) const {
-  if (n < 1 || n > numModes())
+  if (n < 0 || n > numModes())  // 0: rigid body only (the mesh and rigid data stay)
     throw std::invalid_argument(source_ + ": truncated(n): mode count out of range, got " +
-                                std::to_string(n) + ", expected 1.." + std::to_string(numModes()));
+                                std::to_string(n) + ", expected 0.." + std::to_string(numModes()));
   ModalModelData d = *data_;
   d.omega = d.omega.head(n).eval();
   d.zeta = d.zeta.head(n).eval();

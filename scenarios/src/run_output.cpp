@@ -2,8 +2,10 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -18,13 +20,18 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot open for writing (" + tmp + ")");
+    if (!out)
+      throw std::runtime_error("cannot create " + tmp + ": " + std::strerror(errno));
+    errno = 0;
     out << text;
     out.flush();
+    out.close();
     if (!out) {
+      const int err = errno;
       std::error_code ec;
       fs::remove(tmp, ec);
-      throw std::runtime_error(path + ": write failed");
+      throw std::runtime_error("cannot write " + path + ": " +
+                               (err ? std::strerror(err) : "write failed"));
     }
   }
   std::error_code ec;
@@ -39,7 +46,8 @@ CsvSeries::CsvSeries(std::string path, std::vector<std::string> header,
                      const std::vector<std::string>& comments)
     : path_(std::move(path)), header_(std::move(header)) {
   out_.open(path_ + ".partial", std::ios::trunc);
-  if (!out_) throw std::runtime_error(path_ + ".partial: cannot open for writing");
+  if (!out_)
+    throw std::runtime_error("cannot create " + path_ + ".partial: " + std::strerror(errno));
   for (const auto& c : comments) out_ << "# " << c << '\n';
   for (size_t i = 0; i < header_.size(); ++i) out_ << (i ? "," : "") << header_[i];
   out_ << '\n';
@@ -48,28 +56,54 @@ CsvSeries::CsvSeries(std::string path, std::vector<std::string> header,
 
 CsvSeries::~CsvSeries() {
   try {
-    publish();
+    if (broken_)
+      discard();
+    else
+      publish();
   } catch (...) {
   }
+}
+
+void CsvSeries::check(const char* what) {
+  if (out_) return;
+  const int err = errno;
+  broken_ = true;
+  throw std::runtime_error(std::string("cannot ") + what + " " + path_ + ".partial: " +
+                           (err ? std::strerror(err) : "I/O error"));
+}
+
+void CsvSeries::discard() noexcept {
+  if (published_) return;
+  published_ = true;
+  out_.close();
+  std::error_code ec;
+  fs::remove(path_ + ".partial", ec);
 }
 
 void CsvSeries::append(const std::vector<double>& row) {
   if (row.size() != header_.size())
     throw std::invalid_argument(path_ + ": row has " + std::to_string(row.size()) +
                                 " values, expected " + std::to_string(header_.size()));
+  if (broken_ || published_) throw std::logic_error(path_ + ": append after a failure or publish");
+  errno = 0;
   for (size_t i = 0; i < row.size(); ++i) out_ << (i ? "," : "") << row[i];
   out_ << '\n';
   if (++rows_ % 200 == 0) out_.flush();
+  check("write");
 }
 
 void CsvSeries::publish() {
   if (published_) return;
-  published_ = true;
+  if (broken_) throw std::logic_error(path_ + ": publish after a failed write");
+  errno = 0;
   out_.flush();
+  check("write");
   out_.close();
+  check("close");
+  published_ = true;
   std::error_code ec;
   fs::rename(path_ + ".partial", path_, ec);
-  if (ec) throw std::runtime_error(path_ + ": rename failed: " + ec.message());
+  if (ec) throw std::runtime_error("cannot rename " + path_ + ".partial: " + ec.message());
 }
 
 ProgressBar::ProgressBar(std::string label, double total)

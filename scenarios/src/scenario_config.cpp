@@ -192,6 +192,18 @@ private:
   std::string source_, baseDir_;
 };
 
+// Refuses a scenario whose duration / interval implies more than \p limit samples.
+void checkWorkBound(const Reader& r, const std::string& key, double duration, double interval,
+                    double limit, const std::string& what) {
+  const double n = std::floor(duration / interval) + 1;
+  if (n <= limit) return;
+  std::ostringstream m;
+  m << "simulation.duration_s / " << key << " = " << duration << " s / " << interval
+    << " s would produce " << n << " " << what << ", more than the limit of " << limit
+    << " (docs/scenarios.md); use a larger interval or a shorter duration";
+  r.fail(key, m.str());
+}
+
 void applyOverride(YAML::Node root, const Override& ov, const std::string& source) {
   const auto& [key, value] = ov;
   YAML::Node parsed;
@@ -318,9 +330,14 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
       if (std::find(valid.begin(), valid.end(), x) == valid.end())
         r.fail("controllers", "value '" + x + "' is not one of " + joined(valid) +
                                   "; did you mean '" + nearest(x, valid) + "'?");
+    for (size_t i = 0; i < list.size(); ++i)
+      for (size_t j = 0; j < i; ++j)
+        if (list[i] == list[j])
+          r.fail("controllers", "'" + list[i] + "' is listed twice; each controller runs once "
+                                "(into <out>/" + list[i] + ")");
     c.controllers = list;
   }
-  c.k = r.number("gains.k", c.k, 0, 1e9, false, "N m");
+  c.k = r.number("gains.k", c.k, 0, 1e9, true, "N m");
   c.kPrime = r.number("gains.k_prime", c.kPrime, 0, 1e12, false, "N m s/rad");
   if (const YAML::Node n = r.find("gains.k_v"); n && !(n.IsScalar() && n.Scalar() == "auto"))
     c.kV = r.number("gains.k_v", c.kV, 0, 1e12, false, "N s/m");
@@ -357,12 +374,15 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   c.writeStates = r.boolean("output.states", c.writeStates);
   c.plots = r.boolean("output.plots", c.plots);
 
+  checkWorkBound(r, "output.interval_s", c.duration, c.outputInterval, kMaxOutputRows, "output rows");
+
   c.frames = r.boolean("frames.enabled", c.frames);
   c.frameInterval = r.number("frames.interval_s", c.frameInterval, 0, 1e8, true, "s");
   c.frameWidth = r.integer("frames.width", c.frameWidth, 16, 8192);
   c.frameHeight = r.integer("frames.height", c.frameHeight, 16, 8192);
   c.deflectionScale = r.number("frames.deflection_scale", c.deflectionScale, 0, 1e9, false, "");
   c.camera = r.choice("frames.camera", c.camera, {"fixed", "body"});
+  if (c.frames) checkWorkBound(r, "frames.interval_s", c.duration, c.frameInterval, kMaxFrames, "frames");
   return c;
 }
 

@@ -6,19 +6,27 @@
 #include "sail/flexible_sail.h"
 #include "sail/modal_model.h"
 #include "sail/run_output.h"
+#include "sail/model_cache.h"
+#include "sail/model_checks.h"
+#include "sail/run_folder.h"
 #include "sail/sail_view.h"
 #include "sail/simulation.h"
 #include "sail/state_history.h"
 
 #include <Simbody.h>
 #include <nlohmann/json.hpp>
+#include <sys/statvfs.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -56,34 +64,6 @@ public:
 private:
   struct sigaction oldInt_ {}, oldTerm_ {};
 };
-
-std::uint64_t fnv1a(const std::string& bytes, std::uint64_t h = 1469598103934665603ull) {
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string findTool(const std::string& name) {
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path beside = self.parent_path() / name;
-    if (fs::exists(beside)) return beside.string();
-    const fs::path bin = self.parent_path().parent_path() / "bin" / name;  // tests/ beside bin/
-    if (fs::exists(bin)) return bin.string();
-  }
-  return name;  // rely on PATH
-}
 
 std::vector<std::string> csvHeader() {
   std::vector<std::string> h{"time_s"};
@@ -126,17 +106,35 @@ double principalErrorDeg(const Eigen::Vector4d& q_d, const Eigen::Vector4d& q) {
   return 2.0 * std::acos(std::min(1.0, std::abs(qe[0]))) * kRadToDeg;
 }
 
+// One sample of the run, kept in memory for the summary's metrics.
+struct Sample {
+  double t, errDeg, b1Speed, s1Speed, energy;
+};
+
+// The files of one run while it is written, and whether a write to them failed.
+struct RunFiles {
+  std::unique_ptr<CsvSeries> csv;
+  std::unique_ptr<StateHistoryWriter> states;
+  std::vector<Sample> samples;
+  bool statesBroken = false;  // a write to states.h5 failed: never publish it
+};
+
+// " (No space left on device)" when the last failure was the disk's, for messages of
+// libraries that do not report errno (HDF5).
+std::string diskReason(const std::string& dir, int err) {
+  struct statvfs v {};
+  const bool full = ::statvfs(dir.c_str(), &v) == 0 && v.f_bavail == 0;
+  if (err == ENOSPC || err == EDQUOT || full) return std::string(": ") + std::strerror(ENOSPC);
+  if (err == EIO) return std::string(": ") + std::strerror(EIO);
+  return "";
+}
+
 // Samples the run at the output interval: one CSV row and one states.h5 row per sample.
 class Recorder : public SimTK::PeriodicEventReporter {
 public:
-  struct Sample {
-    double t, errDeg, b1Speed, s1Speed, energy;
-  };
-
-  Recorder(double interval, const FlexibleSail& sail, const Eigen::Vector4d& q_d,
-           CsvSeries* csv, StateHistoryWriter* states, std::vector<Sample>* samples)
-      : SimTK::PeriodicEventReporter(interval), sail_(sail), q_d_(q_d), csv_(csv),
-        states_(states), samples_(samples) {}
+  Recorder(double interval, const FlexibleSail& sail, const Eigen::Vector4d& q_d, RunFiles* files)
+      : SimTK::PeriodicEventReporter(interval), sail_(sail), q_d_(q_d), files_(files),
+        header_(csvHeader()) {}
 
   void handleEvent(const SimTK::State& s) const override {
     if (checkInterrupt(s.getTime())) throw RunInterrupted(s.getTime());
@@ -146,6 +144,34 @@ public:
   void record(const SimTK::State& s) const {
     sail_.getBody().getMatterSubsystem().getSystem().realize(s, SimTK::Stage::Velocity);
     const SailOutputs o = sail_.calcOutputs(s);
+    const std::vector<double> row = makeRow(s, o);
+    for (size_t i = 0; i < row.size(); ++i)
+      if (!std::isfinite(row[i])) {
+        std::ostringstream m;
+        m << "the state became non-finite at t = " << s.getTime() << " s: " << header_[i]
+          << " is " << row[i];
+        throw NumericalFailure(m.str());
+      }
+    files_->csv->append(row);
+    files_->samples.push_back({s.getTime(), row[kErrColumn], o.ud_b1_B.norm(), o.ud_s1_B.norm(),
+                               o.rigidKinetic + o.modalKinetic + o.modalStrain});
+    if (!files_->states) return;
+    try {
+      errno = 0;
+      files_->states->append(captureStateRecord(sail_, s));
+    } catch (const std::exception& e) {
+      const int err = errno;
+      files_->statesBroken = true;
+      const std::string path = files_->states->path();
+      throw std::runtime_error(std::string(e.what()) +
+                               diskReason(fs::path(path).parent_path().string(), err));
+    }
+  }
+
+private:
+  static constexpr size_t kErrColumn = 1 + 8 + 15;  // att_error_deg
+
+  std::vector<double> makeRow(const SimTK::State& s, const SailOutputs& o) const {
     const LateralForces zc = sail_.getCommandedForces(s);
     std::vector<double> row{s.getTime()};
     for (int a = 0; a < 2; ++a)
@@ -158,8 +184,7 @@ public:
     put(o.v_IB_B);
     put(o.w_IB_B, kRadToDeg);
     put(o.euler123, kRadToDeg);
-    const double err = principalErrorDeg(q_d_, o.q_IB);
-    row.push_back(err);
+    row.push_back(principalErrorDeg(q_d_, o.q_IB));
     put(o.ud_b1_B);
     put(o.u_b1_B);
     put(o.ud_s1_B);
@@ -168,24 +193,17 @@ public:
     static const int lateral[8] = {1, 2, 4, 5, 7, 8, 10, 11};
     for (int j = 0; j < 8; ++j) row.push_back(o.vaneForces_K[lateral[j]]);
     row.insert(row.end(), {o.rigidKinetic, o.modalKinetic, o.modalStrain});
-    csv_->append(row);
-
-    Sample smp{s.getTime(), err, o.ud_b1_B.norm(), o.ud_s1_B.norm(),
-               o.rigidKinetic + o.modalKinetic + o.modalStrain};
-    samples_->push_back(smp);
-
-    if (states_) states_->append(captureStateRecord(sail_, s));
+    return row;
   }
 
-private:
   const FlexibleSail& sail_;
   Eigen::Vector4d q_d_;
-  CsvSeries* csv_;
-  StateHistoryWriter* states_;
-  std::vector<Sample>* samples_;  // owned by the run, outlives the System
+  RunFiles* files_;  // owned by the run, outlives the System
+  std::vector<std::string> header_;
 };
 
-void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::string& modelFile) {
+void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::string& modelFile,
+                  const std::string& dir) {
   nlohmann::json j;
   j["scenario"] = c.name;
   j["controller"] = r.controller;
@@ -217,10 +235,10 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
   j["accuracy"] = c.accuracy;
   j["target_euler_deg"] = {c.targetEuler[0] * kRadToDeg, c.targetEuler[1] * kRadToDeg,
                            c.targetEuler[2] * kRadToDeg};
-  writeFileAtomically(r.outDir + "/summary.json", j.dump(2) + "\n");
+  writeFileAtomically(dir + "/summary.json", j.dump(2) + "\n");
 }
 
-void fillMetrics(RunSummary& r, const std::vector<Recorder::Sample>& samples) {
+void fillMetrics(RunSummary& r, const std::vector<Sample>& samples) {
   if (samples.empty()) return;
   r.finalAttitudeErrorDeg = samples.back().errDeg;
   r.settlingTime = 0;
@@ -271,12 +289,6 @@ void addFrameReporter(Simulation& sim, const std::string& outDir) {
   sim.addEventReporter(frames);
 }
 
-// The files of one run while it is written.
-struct RunFiles {
-  std::unique_ptr<CsvSeries> csv;
-  std::unique_ptr<StateHistoryWriter> states;
-  std::vector<Recorder::Sample> samples;
-};
 
 void addRecorder(Simulation& sim, const std::string& modelFile, const std::string& outDir,
                  RunFiles& files) {
@@ -292,8 +304,8 @@ void addRecorder(Simulation& sim, const std::string& modelFile, const std::strin
     info.scenario = c.name;
     files.states = std::make_unique<StateHistoryWriter>(outDir + "/states.h5", info);
   }
-  sim.addEventReporter(new Recorder(c.outputInterval, sim.getSail(), sim.getTargetQuaternion(),
-                                    files.csv.get(), files.states.get(), &files.samples));
+  sim.addEventReporter(
+      new Recorder(c.outputInterval, sim.getSail(), sim.getTargetQuaternion(), &files));
 }
 
 // Advances to the scenario's duration in chunks (progress bar, interrupt checks between
@@ -334,93 +346,149 @@ void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::s
   if (vs.updates > 1) r.meanVaneRateDegS = vs.sumPlaneRate / (vs.updates - 1) * kRadToDeg;
 }
 
-// Publishes what exists, whatever happened: metrics, the CSV, states.h5, summary.json, plots.
-void publishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary& r,
-                RunFiles& files) {
-  try {
-    fillMetrics(r, files.samples);
-    // An interrupted run stops between two rows; its files end at the last row.
-    if (!files.samples.empty())
-      r.simTime = r.status == RunStatus::Interrupted ? files.samples.back().t
-                                                     : std::max(r.simTime, files.samples.back().t);
-    if (files.csv) files.csv->publish();
-    if (files.states) files.states->close();
-  } catch (const std::exception& e) {
-    if (r.status == RunStatus::Completed) r.status = RunStatus::Failed;
-    r.reason += std::string(r.reason.empty() ? "" : "; ") + "output: " + e.what();
+// Closes the outputs: a file whose writes all succeeded is kept; a file with a failed write
+// (full disk, I/O error) is removed, so no torn row or unwritten rows are ever published.
+void closeOutputs(RunSummary& r, RunFiles& files, const std::string& dir) {
+  auto fail = [&](const std::string& what) {
+    r.status = RunStatus::Failed;
+    if (r.reason.find(what) == std::string::npos)
+      r.reason += std::string(r.reason.empty() ? "" : "; ") + what;
+  };
+  if (files.csv) {
+    try {
+      if (files.csv->broken())
+        files.csv->discard();
+      else
+        files.csv->publish();
+    } catch (const std::exception& e) {
+      files.csv->discard();
+      fail(std::string("output: ") + e.what());
+    }
   }
-  writeSummary(r, c, modelFile);
-  if (c.plots && files.csv && files.csv->rows() > 1) {
-    const std::string& outDir = r.outDir;
-    fs::create_directories(outDir + "/plots");
-    plotRunFigure(outDir + "/timeseries.csv", outDir + "/plots/figure_" + r.controller + ".png",
-                  "Scenario " + c.name + ": controller " + r.controller + " (" +
-                      std::to_string(c.modes) + " modes)");
+  if (files.states) {
+    std::string error;
+    try {
+      errno = 0;
+      files.states->close();
+    } catch (const std::exception& e) {
+      error = e.what() + diskReason(dir, errno);
+    } catch (...) {
+      error = files.states->path() + ": cannot close (HDF5 error)" + diskReason(dir, errno);
+    }
+    if (!error.empty()) fail("output: " + error);
+    if (!error.empty() || files.statesBroken) {
+      std::error_code ec;
+      fs::remove(files.states->path(), ec);
+    }
+  }
+  if (r.status == RunStatus::Failed && files.csv && fs::exists(dir + "/timeseries.csv") &&
+      files.statesBroken) {
+    // The CSV stays (all its rows are whole); states.h5 was removed: say so.
+    r.reason += " (states.h5 removed)";
   }
 }
 
+// Writes metrics, the outputs, summary.json and the plots into \p dir (the staging folder).
+// Returns false if summary.json could not be written (then nothing is to be published).
+bool finishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary& r,
+               RunFiles& files, const std::string& dir) {
+  fillMetrics(r, files.samples);
+  // An interrupted run stops between two rows; its files end at the last row.
+  if (!files.samples.empty())
+    r.simTime = r.status == RunStatus::Interrupted ? files.samples.back().t
+                                                   : std::max(r.simTime, files.samples.back().t);
+  closeOutputs(r, files, dir);
+  try {
+    writeSummary(r, c, modelFile, dir);
+  } catch (const std::exception& e) {
+    r.status = RunStatus::Failed;
+    r.reason += std::string(r.reason.empty() ? "" : "; ") + "summary: " + e.what();
+    return false;
+  }
+  if (c.plots && files.csv && !files.csv->broken() && files.csv->rows() > 1 &&
+      fs::exists(dir + "/timeseries.csv")) {
+    fs::create_directories(dir + "/plots");
+    plotRunFigure(dir + "/timeseries.csv", dir + "/plots/figure_" + r.controller + ".png",
+                  "Scenario " + c.name + ": controller " + r.controller + " (" +
+                      std::to_string(c.modes) + " modes)");
+  }
+  return true;
+}
+
+// One controller's run: written into a temporary folder beside <out>/<controller> and
+// published as a whole (run_folder.h), whatever its status; if even summary.json cannot be
+// written, nothing is published and an older result stays untouched.
 RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
                   const std::string& modelFile, const std::string& controller,
                   const std::string& outDir) {
   RunSummary r;
   r.controller = controller;
   r.outDir = outDir;
-  fs::create_directories(outDir);
+  StagedFolder stage(outDir);
   const auto wallStart = std::chrono::steady_clock::now();
   RunFiles files;
   try {
-    simulate(c, fileModel, modelFile, outDir, r, files);
+    simulate(c, fileModel, modelFile, stage.path(), r, files);
   } catch (const RunInterrupted& e) {
     r.status = RunStatus::Interrupted;
     r.reason = std::string("signal received: ") + e.what();
   } catch (const std::exception& e) {
     r.status = RunStatus::Failed;
     r.reason = e.what();
-    std::cerr << "  " << controller << ": FAILED: " << e.what() << '\n';
+  } catch (...) {
+    r.status = RunStatus::Failed;
+    r.reason = "unknown error (a library threw a non-standard exception)";
   }
   r.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
-  publishRun(c, modelFile, r, files);
+  const bool whole = finishRun(c, modelFile, r, files, stage.path());
+  if (r.status == RunStatus::Failed) std::cerr << "  " << controller << ": FAILED: " << r.reason << '\n';
+  if (!whole) {
+    stage.discard();
+    std::cerr << "error: nothing published in " << outDir << " (" << r.reason << ")\n";
+    return r;
+  }
+  try {
+    stage.publish();
+  } catch (const std::exception& e) {
+    r.status = RunStatus::Failed;
+    r.reason += std::string(r.reason.empty() ? "" : "; ") + e.what();
+    std::cerr << "error: " << e.what() << '\n';
+  }
   return r;
+}
+
+
+
+// Everything that can be checked before a run starts: the modes against the model and the
+// model's plausibility. Throws std::invalid_argument (sail_run exits with 2).
+void checkRunnable(const ScenarioConfig& c, const ModalModel& model, const std::string& modelFile) {
+  if (c.modes > model.numModes())
+    throw std::invalid_argument(c.sourceFile + ": key 'model.modes' (or --modes): value " +
+                                std::to_string(c.modes) + " exceeds the " +
+                                std::to_string(model.numModes()) + " modes in " + modelFile);
+  checkModelPlausibility(model, c.modes, modelFile);
+}
+
+void interruptAtFromEnvironment() {
+  const char* at = std::getenv("SAIL_INTERRUPT_AT_S");
+  if (!at || !*at) return;
+  char* end = nullptr;
+  const double t = std::strtod(at, &end);
+  if (end == at || *end != '\0' || !std::isfinite(t))
+    throw std::invalid_argument(std::string("SAIL_INTERRUPT_AT_S='") + at +
+                                "': expected a simulated time in seconds");
+  requestInterruptAt(t);
 }
 
 }  // namespace
 
-
-std::string prepareModelFile(const ScenarioConfig& c) {
-  if (!c.modelFile.empty()) return c.modelFile;
-  const std::string text = readFile(c.sailFile);
-  std::ostringstream opts;
-  opts << "--modes " << c.exportModes << " --select " << c.exportSelect;
-  // The key covers the sail file, the options and the exporter itself, so a rebuilt
-  // fem_export (a changed model) never reuses a stale cached file.
-  const std::string tool = findTool("fem_export");
-  std::string toolBytes;
-  if (fs::exists(tool)) toolBytes = readFile(tool);
-  std::ostringstream key;
-  key << std::hex << std::setw(16) << std::setfill('0')
-      << fnv1a(toolBytes, fnv1a(opts.str(), fnv1a(text)));
-  fs::create_directories(c.cacheDir);
-  const std::string out = (fs::path(c.cacheDir) / (fs::path(c.sailFile).stem().string() + "-" +
-                                                   key.str() + ".h5")).string();
-  if (fs::exists(out)) {
-    std::cerr << "model: using cached " << out << " (hash of " << c.sailFile << " and '"
-              << opts.str() << "')\n";
-    return out;
-  }
-  const std::string cmd = "'" + tool + "' --sail '" + c.sailFile + "' " + opts.str() + " --out '" +
-                          out + "'";
-  std::cerr << "model: exporting " << c.sailFile << " -> " << out << "\n  $ " << cmd << '\n';
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0 || !fs::exists(out))
-    throw std::runtime_error("model export failed (exit " + std::to_string(rc) + "): " + cmd);
-  return out;
-}
-
 std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& outDir) {
   SignalGuard guard;
+  interruptAtFromEnvironment();
   const std::string modelFile = prepareModelFile(c);
   const ModalModel model = readModalModel(modelFile);
-  fs::create_directories(outDir);
+  checkRunnable(c, model, modelFile);
+  OutputFolderLock lock(outDir);
   std::vector<RunSummary> results;
   for (const auto& ctrl : c.controllers) {
     if (interruptRequested()) break;

@@ -79,10 +79,14 @@ public:
       std::ostringstream m;
       m << "the state became non-finite at t = " << t << " s: " << describeNonFinite(s, sail_)
         << " is " << y[i] << " (the model or the step is unstable; see docs/reliability.md)";
+      failure = m.str();
       throw NumericalFailure(m.str());
     }
   }
   SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
+
+  /// The last non-finite state seen (Simbody retries a failed step with smaller ones first).
+  mutable std::string failure;
 
 private:
   const FlexibleSail& sail_;
@@ -154,7 +158,9 @@ public:
     gains.kPrime = c.kPrime;
     gains.kV = c.kV;
     kV = gains.effectiveKv(model->boom_length);
-    SimTK::Force::Custom(forces, new RunWatch(sail));
+    auto* w = new RunWatch(sail);
+    watch = w;
+    SimTK::Force::Custom(forces, w);
     if (controller != "none") {
       auto* handler =
           new RecordingController(sail, controllerOptions(c, controller, gains, q_d), &stats);
@@ -192,6 +198,7 @@ public:
   double kV = 0;
   VaneRateStats stats;
   const RecordingController* ctrl = nullptr;  // owned by system
+  const RunWatch* watch = nullptr;            // owned by the force subsystem
   std::function<void(SimTK::State&)> modifier;
   std::unique_ptr<SimTK::Integrator> integ;
   std::unique_ptr<SimTK::TimeStepper> stepper;
@@ -252,7 +259,11 @@ RunStatus Simulation::advanceTo(double t) {
     // steps (each attempt throws at once) and then reports the step failure. An interrupt
     // wins; the State stays the last one the integrator reached, and the integrator is
     // re-armed so that the run can go on after clearInterrupt().
-    if (!interruptRequested()) throw;
+    if (!interruptRequested()) {
+      // The integrator gave up because the state was non-finite: say so plainly.
+      if (!impl_->watch->failure.empty()) throw NumericalFailure(impl_->watch->failure);
+      throw;
+    }
     impl_->needsRestart = true;
     return RunStatus::Interrupted;
   }

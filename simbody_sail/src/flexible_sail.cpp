@@ -136,6 +136,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   // realizeDynamics hooks after all calcForce calls), and ZDot is a Dynamics-stage quantity.
   void realizeDynamics(const SimTK::State& s) const override {
     const SailLoads& L = getLoads(s);
+    if (n_ == 0) return;  // rigid body only: no modal states
     const SimTK::Vector& z = s.getZ(sub_);
     SimTK::Vector& zdot = s.updZDot(sub_);
     const Eigen::Map<const Eigen::VectorXd> eta(&z[z0_], n_), etaDot(&z[z0_] + n_, n_);
@@ -156,9 +157,11 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   int numModes() const { return n_; }
 
   Eigen::Map<const Eigen::VectorXd> mapEta(const SimTK::State& s) const {
+    if (n_ == 0) return Eigen::Map<const Eigen::VectorXd>(nullptr, 0);
     return Eigen::Map<const Eigen::VectorXd>(&s.getZ(sub_)[z0_], n_);
   }
   Eigen::Map<const Eigen::VectorXd> mapEtaDot(const SimTK::State& s) const {
+    if (n_ == 0) return Eigen::Map<const Eigen::VectorXd>(nullptr, 0);
     return Eigen::Map<const Eigen::VectorXd>(&s.getZ(sub_)[z0_] + n_, n_);
   }
   void setEta(SimTK::State& s, const Eigen::VectorXd& v, bool rates) const {
@@ -169,6 +172,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     if (!v.allFinite())
       throw std::invalid_argument(std::string("FlexibleSail::") + (rates ? "setEtaDot" : "setEta") +
                                   ": non-finite value");
+    if (n_ == 0) return;
     SimTK::Vector& z = s.updZ(sub_);
     Eigen::Map<Eigen::VectorXd> stored(&z[z0_] + (rates ? n_ : 0), n_);
     stored = v;
@@ -240,9 +244,9 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   static ModalModel selectModes(const ModalModel& model, int numModes) {
     const int nAll = model.numModes();
     if (numModes == -1 || numModes == nAll) return model;
-    if (numModes < 1 || numModes > nAll) {
+    if (numModes < 0 || numModes > nAll) {  // 0: rigid body only
       std::ostringstream msg;
-      msg << "FlexibleSailOptions::numModes = " << numModes << " is outside the valid range [1, "
+      msg << "FlexibleSailOptions::numModes = " << numModes << " is outside the valid range [0, "
           << nAll << "] (or -1 for all modes) of model '" << model.source() << "'";
       throw std::invalid_argument(msg.str());
     }

@@ -26,3 +26,21 @@ set_target_properties(test_simulation PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJ
 add_test(NAME scenarios.simulation COMMAND test_simulation WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 set_tests_properties(scenarios.simulation PROPERTIES FIXTURES_REQUIRED scenario_model
                      LABELS integration TIMEOUT 300)
+
+# Fault tests (issue 10): a small sail exported by a fixture, plus the paper sail.
+add_test(NAME scenarios.export_small_model
+  COMMAND fem_export --sail ${CMAKE_CURRENT_SOURCE_DIR}/data/s6.yaml --modes 20
+          --out ${PROJECT_BINARY_DIR}/tests/scenario_small_20.h5)
+set_tests_properties(scenarios.export_small_model PROPERTIES FIXTURES_SETUP scenario_small_model
+                     LABELS integration)
+add_executable(test_run_faults test_run_faults.cpp)
+target_link_libraries(test_run_faults PRIVATE sail::scenarios sail::modal_model sail::render
+                      nlohmann_json::nlohmann_json GTest::gmock GTest::gtest_main sail_warnings)
+target_compile_definitions(test_run_faults PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}"
+                           SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_run_faults sail_run fem_export)
+set_target_properties(test_run_faults PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+add_test(NAME scenarios.run_faults COMMAND test_run_faults WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+set_tests_properties(scenarios.run_faults PROPERTIES
+                     FIXTURES_REQUIRED "scenario_model;scenario_small_model"
+                     LABELS integration TIMEOUT 600)

@@ -65,7 +65,7 @@ TEST(ScenarioConfig, UnknownKeysAreRejectedWithASuggestion) {
 
 TEST(ScenarioConfig, OutOfRangeValuesNameKeyValueAndRange) {
   expectError(std::string(kMinimal) + "gains: {k: -5}\n",
-              {"test.yaml", "key 'gains.k'", "-5", "valid range [0, 1e+09]", "N m"});
+              {"test.yaml", "key 'gains.k'", "-5", "valid range (0, 1e+09]", "N m"});
   expectError(std::string(kMinimal) + "simulation: {duration_s: 0}\n",
               {"key 'simulation.duration_s'", "value 0", "(0, 1e+08]", "s"});
   expectError(std::string(kMinimal) + "allocation: {w1: 1.5}\n", {"allocation.w1", "1.5", "[0, 1]"});
@@ -127,4 +127,22 @@ TEST(ScenarioConfig, EditDistance) {
   EXPECT_EQ(sail::editDistance("kitten", "sitting"), 3);
   EXPECT_EQ(sail::editDistance("", "abc"), 3);
   EXPECT_EQ(sail::editDistance("same", "same"), 0);
+}
+
+// Issue 10 item 8: work bounds at validation, with the number of rows/frames named.
+TEST(ScenarioConfig, OutputRowsAndFramesAreBounded) {
+  expectError(std::string(kMinimal) + "simulation: {duration_s: 50}\noutput: {interval_s: 1.0e-9}\n",
+              {"output.interval_s", "would produce 5e+10 output rows", "limit of 1e+07"});
+  expectError(std::string(kMinimal) +
+                  "simulation: {duration_s: 100}\nframes: {enabled: true, interval_s: 1.0e-6}\n",
+              {"frames.interval_s", "would produce 1e+08 frames", "limit of 10000"});
+  // Frames not enabled: their interval is not a bound; and the paper maneuver is far inside.
+  EXPECT_NO_THROW(parse(std::string(kMinimal) + "frames: {interval_s: 1.0e-6}\n"));
+  EXPECT_NO_THROW(parse(std::string(kMinimal) + "simulation: {duration_s: 6000}\noutput: {interval_s: 0.01}\n"));
+}
+
+// Issue 10 item 12: duplicate controllers and a zero gain are refused naming the key.
+TEST(ScenarioConfig, DuplicateControllersAndZeroGainAreRefused) {
+  expectError(std::string(kMinimal) + "controllers: [av1, av1]\n", {"controllers", "'av1' is listed twice"});
+  expectError(std::string(kMinimal) + "gains: {k: 0}\n", {"gains.k", "value 0", "(0, 1e+09]"});
 }

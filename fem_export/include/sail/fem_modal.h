@@ -70,6 +70,10 @@ inline constexpr double kBoomModeFraction = 0.05;
 /// energy, else "membrane" (docs/fem_model.md explains the threshold).
 std::string classifyMode(const std::array<double, 5>& fractions);
 
+/// Version of the FEM and modal export as a whole: bump it with any change that alters the
+/// exported models, so that caches keyed on it (sail_run's model cache) export again.
+inline constexpr int kFemModelVersion = 1;
+
 /// How the retained modes are chosen (docs/theory.md section 5, "Mode density").
 enum class ModeSelection {
   Count,          ///< the lowest N elastic modes

@@ -112,7 +112,8 @@ class ModalModel {
   /// Number of mesh nodes.
   int numNodes() const { return static_cast<int>(data_->nodes.rows()); }
 
-  /// The first \p n modes only (1 <= n <= numModes()); everything else unchanged.
+  /// The first \p n modes only (0 <= n <= numModes(); 0: rigid body only); everything else
+  /// unchanged.
   ModalModel truncated(int n) const;
 
   /// B_hat restricted to the 8 lateral columns (N x 8), the paper's B_u-hat.

@@ -26,13 +26,20 @@ public:
   CsvSeries(const CsvSeries&) = delete;
   CsvSeries& operator=(const CsvSeries&) = delete;
 
-  /// Appends one row; throws std::invalid_argument if the size differs from the header's.
+  /// Appends one row; throws std::invalid_argument if the size differs from the header's and
+  /// std::runtime_error naming the file and the system's reason (e.g. "No space left on
+  /// device") if a write fails; the file is then broken() and never published.
   void append(const std::vector<double>& row);
   int rows() const { return rows_; }
   int columns() const { return static_cast<int>(header_.size()); }
   const std::string& path() const { return path_; }
-  /// Flushes, closes and renames; idempotent.
+  /// Flushes, closes and renames; idempotent. Throws std::runtime_error "cannot write <path>:
+  /// <system reason>" if the data did not reach the file (then the file is broken()).
   void publish();
+  /// Removes the ".partial" file (after a failure: a torn last row is never published).
+  void discard() noexcept;
+  /// True after a failed write: publish() is refused, the destructor discards.
+  bool broken() const { return broken_; }
 
 private:
   std::string path_;
@@ -40,6 +47,8 @@ private:
   std::ofstream out_;
   int rows_ = 0;
   bool published_ = false;
+  bool broken_ = false;
+  void check(const char* what);
 };
 
 /// Single-line progress bar on stderr: simulated time, percentage and speed (simulated

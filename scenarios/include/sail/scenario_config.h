@@ -12,6 +12,11 @@
 
 namespace sail {
 
+/// Work bounds checked at validation (issue 10 item 8): rows of timeseries.csv/states.h5 and
+/// rendered frames that duration_s / interval_s may imply.
+inline constexpr double kMaxOutputRows = 1e7;
+inline constexpr double kMaxFrames = 1e4;
+
 /// The integrators a scenario may name (simulation.integrator); one name table.
 enum class IntegratorType { RkMerson, Rk3, Rk4, Cpodes, Verlet };
 /// "rk_merson", "rk3", "rk4", "cpodes", "verlet".

@@ -4,6 +4,7 @@
 /// sail, one run per controller, outputs in <out>/<controller>/ (docs/theory.md section 8):
 /// timeseries.csv, summary.json, states.h5, plots/, frames/.
 
+#include "sail/model_cache.h"
 #include "sail/run_status.h"
 #include "sail/scenario_config.h"
 
@@ -33,13 +34,14 @@ struct RunSummary {
   double kV = 0;                   ///< [N s/m] tip-velocity gain used
 };
 
-/// Returns the modal model file for \p config: model.file as is, or model.sail exported with
-/// fem_export (found beside the running executable or on PATH) into the cache, keyed by a
-/// content hash of the sail file and the export options. Throws std::runtime_error on failure.
-std::string prepareModelFile(const ScenarioConfig& config);
+/// prepareModelFile (the model cache): see model_cache.h.
 
 /// Runs every controller of \p config, writing into \p outDir/<controller>/, plus a comparison
-/// figure in \p outDir/plots/ when there are several. A run interrupted by SIGINT/SIGTERM stops
+/// figure in \p outDir/plots/ when there are several. Before anything is written: the model is
+/// prepared (cache), read and checked (modes, plausibility: std::invalid_argument), and \p outDir
+/// is locked (std::runtime_error "output folder <dir> in use by pid N"). Each run is written
+/// into a temporary folder and published as a whole (completed, interrupted or failed), so a
+/// reader never sees a mixture with an older result. A run interrupted by SIGINT/SIGTERM stops
 /// the remaining runs too. Never throws for a failing run: its summary says "failed".
 std::vector<RunSummary> runScenario(const ScenarioConfig& config, const std::string& outDir);
 

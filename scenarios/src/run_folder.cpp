@@ -1,0 +1,128 @@
+#include "sail/run_folder.h"
+
+#include <fcntl.h>
+#include <stdio.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace sail {
+
+std::string describeSystemError(const std::string& what, const std::string& path, int err) {
+  return what + " " + path + ": " + std::strerror(err);
+}
+
+namespace {
+
+std::string readPid(int fd) {
+  char buf[32] = {};
+  const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+  std::string s = n > 0 ? std::string(buf, static_cast<size_t>(n)) : "";
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s.empty() ? "?" : s;
+}
+
+void removeLeftovers(const fs::path& parent, const std::string& name) {
+  std::error_code ec;
+  if (!fs::is_directory(parent, ec)) return;
+  const std::string tmp = "." + name + ".tmp-", old = "." + name + ".old-";
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind(tmp, 0) == 0 || n.rfind(old, 0) == 0) fs::remove_all(e.path(), ec);
+  }
+}
+
+}  // namespace
+
+OutputFolderLock::OutputFolderLock(const std::string& dir) : path_(dir + "/.sail_run.lock") {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create output folder " + dir + ": " + ec.message());
+  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error(describeSystemError("cannot open lock file", path_, errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    const std::string pid = readPid(fd_);
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK)
+      throw std::runtime_error("output folder " + dir + " in use by pid " + pid +
+                               " (another sail_run writes there; wait for it or choose another --out)");
+    throw std::runtime_error(describeSystemError("cannot lock", path_, err));
+  }
+  const std::string me = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
+    // The lock holds without the pid; a second run then reports pid "?".
+  }
+}
+
+OutputFolderLock::~OutputFolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the flock; the file stays (harmless, reused)
+}
+
+StagedFolder::StagedFolder(const std::string& finalDir) : final_(finalDir) {
+  const fs::path f(finalDir);
+  const fs::path parent = f.has_parent_path() ? f.parent_path() : fs::path(".");
+  const std::string name = f.filename().string();
+  removeLeftovers(parent, name);
+  tmp_ = (parent / ("." + name + ".tmp-" + std::to_string(::getpid()))).string();
+  std::error_code ec;
+  fs::remove_all(tmp_, ec);
+  fs::create_directories(tmp_, ec);
+  if (ec) throw std::runtime_error("cannot create run folder " + tmp_ + ": " + ec.message());
+}
+
+StagedFolder::~StagedFolder() {
+  if (!published_) discard();
+}
+
+void StagedFolder::publish() {
+  if (published_) return;
+  const fs::path f(final_);
+  const fs::path parent = f.has_parent_path() ? f.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (fs::exists(f, ec)) {
+    if (::renameat2(AT_FDCWD, tmp_.c_str(), AT_FDCWD, final_.c_str(), RENAME_EXCHANGE) == 0) {
+      // tmp_ now holds the old result.
+      fs::remove_all(tmp_, ec);
+      published_ = true;
+      return;
+    }
+    if (errno != EINVAL && errno != ENOSYS)
+      throw std::runtime_error(describeSystemError("cannot publish run folder " + tmp_ + " as",
+                                                   final_, errno));
+    // File system without RENAME_EXCHANGE: move the old one aside first (short window in
+    // which <name> is missing, never a mixture).
+    const std::string old =
+        (parent / ("." + f.filename().string() + ".old-" + std::to_string(::getpid()))).string();
+    if (::rename(final_.c_str(), old.c_str()) != 0)
+      throw std::runtime_error(describeSystemError("cannot move the old run folder", final_, errno));
+    if (::rename(tmp_.c_str(), final_.c_str()) != 0) {
+      const int err = errno;
+      ::rename(old.c_str(), final_.c_str());
+      throw std::runtime_error(describeSystemError("cannot publish run folder " + tmp_ + " as",
+                                                   final_, err));
+    }
+    fs::remove_all(old, ec);
+    published_ = true;
+    return;
+  }
+  if (::rename(tmp_.c_str(), final_.c_str()) != 0)
+    throw std::runtime_error(describeSystemError("cannot publish run folder " + tmp_ + " as",
+                                                 final_, errno));
+  published_ = true;
+}
+
+void StagedFolder::discard() noexcept {
+  std::error_code ec;
+  if (!published_ && !tmp_.empty()) fs::remove_all(tmp_, ec);
+}
+
+}  // namespace sail
