@@ -139,9 +139,10 @@ TEST(ModalModel, TruncatedKeepsLeadingModes) {
 
 TEST(ModalModel, TruncatedRejectsBadCount) {
   const ModalModel m = ModalModel::fromData(makeModelData(5), "src");
-  EXPECT_THAT([&] { m.truncated(0); },
+  EXPECT_THAT([&] { m.truncated(-1); },
               testing::ThrowsMessage<std::invalid_argument>(
-                  AllOf(HasSubstr("src"), HasSubstr("got 0"), HasSubstr("expected 1..5"))));
+                  AllOf(HasSubstr("src"), HasSubstr("got -1"), HasSubstr("expected 0..5"))));
+  EXPECT_EQ(m.truncated(0).numModes(), 0);  // rigid body only (issue 10 item 12)
   EXPECT_THAT([&] { m.truncated(6); },
               testing::ThrowsMessage<std::invalid_argument>(HasSubstr("got 6")));
 }

@@ -111,14 +111,14 @@ TEST(FlexibleSail, TruncatesToRequestedModes) {
   EXPECT_EQ(S.state.getNZ(), 6);
   EXPECT_EQ(S.sail.getModel()->B_hat, model->B_hat.topRows(3));
 
-  for (int bad : {0, 9, -2}) {
+  for (int bad : {9, -2}) {  // 0 is valid: rigid body only
     SimTK::MultibodySystem system;
     SimTK::SimbodyMatterSubsystem matter(system);
     SimTK::GeneralForceSubsystem forces(system);
     auto body = FlexibleSail::makeSailBody(matter.updGround(), model);
     FlexibleSailOptions o;
     o.numModes = bad;
-    expectThrowWith([&] { FlexibleSail(forces, body, model, o); }, "valid range [1, 8]");
+    expectThrowWith([&] { FlexibleSail(forces, body, model, o); }, "valid range [0, 8]");
   }
 }
 
