@@ -5,6 +5,7 @@
 #include "sail/frame_reporter.h"
 #include "sail/flexible_sail.h"
 #include "sail/modal_model.h"
+#include "sail/run_metrics.h"
 #include "sail/run_output.h"
 #include "sail/model_cache.h"
 #include "sail/model_checks.h"
@@ -106,10 +107,7 @@ double principalErrorDeg(const Eigen::Vector4d& q_d, const Eigen::Vector4d& q) {
   return 2.0 * std::acos(std::min(1.0, std::abs(qe[0]))) * kRadToDeg;
 }
 
-// One sample of the run, kept in memory for the summary's metrics.
-struct Sample {
-  double t, errDeg, b1Speed, s1Speed, energy;
-};
+using Sample = RunSample;  // one sample kept in memory for the summary's metrics
 
 // The files of one run while it is written, and whether a write to them failed.
 struct RunFiles {
@@ -261,23 +259,6 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
   writeFileAtomically(dir + "/summary.json", j.dump(2) + "\n");
 }
 
-void fillMetrics(RunSummary& r, const std::vector<Sample>& samples) {
-  if (samples.empty()) return;
-  r.finalAttitudeErrorDeg = samples.back().errDeg;
-  r.settlingTime = 0;
-  for (const auto& s : samples)
-    if (s.errDeg > 1.0) r.settlingTime = s.t;
-  const double tEnd = samples.back().t;
-  const double tStart = samples.front().t + 0.8 * (tEnd - samples.front().t);
-  double sb = 0, ss = 0;
-  int n = 0;
-  for (const auto& s : samples)
-    if (s.t >= tStart) sb += s.b1Speed * s.b1Speed, ss += s.s1Speed * s.s1Speed, ++n;
-  if (n > 0) r.b1TipVelocityRms = std::sqrt(sb / n), r.s1VelocityRms = std::sqrt(ss / n);
-  if (r.energyDriftMeaningful && std::abs(samples.front().energy) > 0)
-    r.energyDriftRel = (samples.back().energy - samples.front().energy) / samples.front().energy;
-}
-
 // Frames rendered during the run, with a caption; stops at an interrupt request.
 class CaptionedFrames : public FrameReporter {
 public:
@@ -319,9 +300,8 @@ void addFrameReporter(Simulation& sim, const std::string& outDir, double* wallTi
 
 
 void addRecorder(Simulation& sim, const std::string& modelFile, const std::string& outDir,
-                 RunFiles& files) {
+                 const std::string& controller, RunFiles& files) {
   const ScenarioConfig& c = sim.getConfig();
-  const std::string& controller = sim.getControllerName();
   files.csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader(),
                                           csvComments(c, controller, modelFile, c.modes));
   if (c.writeStates) {
@@ -338,10 +318,11 @@ void addRecorder(Simulation& sim, const std::string& modelFile, const std::strin
 
 // Advances to the scenario's duration in chunks (progress bar, interrupt checks between
 // chunks; the Simulation also notices an interrupt inside the integrator loop).
-void integrate(Simulation& sim, RunSummary& r) {
+void integrate(Simulation& sim, RunSummary& r, const RunHooks& hooks) {
   const ScenarioConfig& c = sim.getConfig();
   const auto start = std::chrono::steady_clock::now();
-  ProgressBar bar("  " + sim.getControllerName(), c.duration);
+  std::unique_ptr<ProgressBar> bar;
+  if (!hooks.quiet) bar = std::make_unique<ProgressBar>("  " + r.controller, c.duration);
   const double chunk = std::max(c.outputInterval, std::min(50.0, c.duration / 200.0));
   double t = 0;
   while (t < c.duration - 1e-9) {
@@ -352,13 +333,14 @@ void integrate(Simulation& sim, RunSummary& r) {
       break;
     }
     t = sim.time();
-    bar.update(t);
+    if (bar) bar->update(t);
+    if (hooks.progress) hooks.progress(t);
   }
   r.simTime = sim.time();
   r.statistics.integrationWallTime =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (r.status == RunStatus::Running) r.status = RunStatus::Completed;
-  bar.finish(r.simTime, toString(r.status));
+  if (bar) bar->finish(r.simTime, toString(r.status));
 }
 
 // Integrator statistics and the wall-time split (integrate() measured the whole advance).
@@ -382,21 +364,23 @@ void collectStatistics(const Simulation& sim, const RunFiles& files, RunStatisti
 }
 
 void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::string& modelFile,
-              const std::string& outDir, RunSummary& r, RunFiles& files) {
-  Simulation sim(c, fileModel, r.controller, modelFile);
+              const std::string& outDir, const std::string& controller, RunSummary& r,
+              RunFiles& files, const RunHooks& hooks) {
+  Simulation sim(c, fileModel, controller, modelFile);
   r.modes = c.modes;
   r.kV = sim.getEffectiveKv();
   if (c.frames) addFrameReporter(sim, outDir, &files.renderingWallTime);
-  addRecorder(sim, modelFile, outDir, files);
+  addRecorder(sim, modelFile, outDir, r.controller, files);
+  if (hooks.configure) hooks.configure(sim);
   sim.initialize();
   try {
-    integrate(sim, r);
+    integrate(sim, r, hooks);
   } catch (...) {
     collectStatistics(sim, files, r.statistics);
     throw;
   }
   collectStatistics(sim, files, r.statistics);
-  r.energyDriftMeaningful = sim.isUnforced();
+  r.energyDriftMeaningful = sim.isUnforced() && !hooks.configure;
   const VaneRateStats& vs = sim.getVaneRateStats();
   r.peakVaneRateDegS = vs.peakPlaneRate * kRadToDeg;
   r.peakVaneAngleRateDegS = vs.peakAngleRate * kRadToDeg;
@@ -450,7 +434,7 @@ void closeOutputs(RunSummary& r, RunFiles& files, const std::string& dir) {
 bool finishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary& r,
                RunFiles& files, const std::string& dir) {
   const auto start = std::chrono::steady_clock::now();
-  fillMetrics(r, files.samples);
+  fillRunMetrics(r, files.samples);
   // An interrupted run stops between two rows; its files end at the last row.
   if (!files.samples.empty())
     r.simTime = r.status == RunStatus::Interrupted ? files.samples.back().t
@@ -475,20 +459,22 @@ bool finishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary
   return true;
 }
 
+}  // namespace
+
 // One controller's run: written into a temporary folder beside <out>/<controller> and
 // published as a whole (run_folder.h), whatever its status; if even summary.json cannot be
 // written, nothing is published and an older result stays untouched.
-RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
-                  const std::string& modelFile, const std::string& controller,
-                  const std::string& outDir) {
+RunSummary runSingle(const ScenarioConfig& c, const ModalModel& fileModel,
+                     const std::string& modelFile, const std::string& controller,
+                     const std::string& outDir, const RunHooks& hooks) {
   RunSummary r;
-  r.controller = controller;
+  r.controller = hooks.controllerLabel.empty() ? controller : hooks.controllerLabel;
   r.outDir = outDir;
   StagedFolder stage(outDir);
   const auto wallStart = std::chrono::steady_clock::now();
   RunFiles files;
   try {
-    simulate(c, fileModel, modelFile, stage.path(), r, files);
+    simulate(c, fileModel, modelFile, stage.path(), controller, r, files, hooks);
   } catch (const RunInterrupted& e) {
     r.status = RunStatus::Interrupted;
     r.reason = std::string("signal received: ") + e.what();
@@ -501,7 +487,8 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
   }
   r.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
   const bool whole = finishRun(c, modelFile, r, files, stage.path());
-  if (r.status == RunStatus::Failed) std::cerr << "  " << controller << ": FAILED: " << r.reason << '\n';
+  if (r.status == RunStatus::Failed && !hooks.quiet)
+    std::cerr << "  " << r.controller << ": FAILED: " << r.reason << '\n';
   if (!whole) {
     stage.discard();
     std::cerr << "error: nothing published in " << outDir << " (" << r.reason << ")\n";
@@ -521,7 +508,7 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
 
 // Everything that can be checked before a run starts: the modes against the model and the
 // model's plausibility. Throws std::invalid_argument (sail_run exits with 2).
-void checkRunnable(const ScenarioConfig& c, const ModalModel& model, const std::string& modelFile) {
+static void checkRunnable(const ScenarioConfig& c, const ModalModel& model, const std::string& modelFile) {
   if (c.modes > model.numModes())
     throw std::invalid_argument(c.sourceFile + ": key 'model.modes' (or --modes): value " +
                                 std::to_string(c.modes) + " exceeds the " +
@@ -529,7 +516,7 @@ void checkRunnable(const ScenarioConfig& c, const ModalModel& model, const std::
   checkModelPlausibility(model, c.modes, modelFile);
 }
 
-void interruptAtFromEnvironment() {
+static void interruptAtFromEnvironment() {
   const char* at = std::getenv("SAIL_INTERRUPT_AT_S");
   if (!at || !*at) return;
   char* end = nullptr;
@@ -539,8 +526,6 @@ void interruptAtFromEnvironment() {
                                 "': expected a simulated time in seconds");
   requestInterruptAt(t);
 }
-
-}  // namespace
 
 std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& outDir) {
   SignalGuard guard;
@@ -554,7 +539,7 @@ std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& 
     if (interruptRequested()) break;
     std::cerr << "run: scenario '" << c.name << "', controller '" << ctrl << "', " << c.modes
               << " modes, " << c.duration << " s\n";
-    results.push_back(runOne(c, model, modelFile, ctrl, (fs::path(outDir) / ctrl).string()));
+    results.push_back(runSingle(c, model, modelFile, ctrl, (fs::path(outDir) / ctrl).string()));
   }
   if (c.plots && results.size() > 1) {
     std::vector<std::string> csvs, labels;
