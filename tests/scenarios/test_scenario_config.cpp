@@ -132,7 +132,7 @@ TEST(ScenarioConfig, EditDistance) {
 // Issue 10 item 8: work bounds at validation, with the number of rows/frames named.
 TEST(ScenarioConfig, OutputRowsAndFramesAreBounded) {
   expectError(std::string(kMinimal) + "simulation: {duration_s: 50}\noutput: {interval_s: 1.0e-9}\n",
-              {"output.interval_s", "would produce 5e+10 output rows", "limit of 1e+07"});
+              {"output.interval_s", "would produce 5e+10 output rows", "limit of 1e+08"});
   expectError(std::string(kMinimal) +
                   "simulation: {duration_s: 100}\nframes: {enabled: true, interval_s: 1.0e-6}\n",
               {"frames.interval_s", "would produce 1e+08 frames", "limit of 10000"});

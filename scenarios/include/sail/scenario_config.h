@@ -14,7 +14,7 @@ namespace sail {
 
 /// Work bounds checked at validation (issue 10 item 8): rows of timeseries.csv/states.h5 and
 /// rendered frames that duration_s / interval_s may imply.
-inline constexpr double kMaxOutputRows = 1e7;
+inline constexpr double kMaxOutputRows = 1e8;
 inline constexpr double kMaxFrames = 1e4;
 
 /// The integrators a scenario may name (simulation.integrator); one name table.
