@@ -32,13 +32,18 @@ Camera Camera::makeSailView(double sailSide, Mode mode, SimTK::MobilizedBodyInde
   // the four corners land between 24 % and 84 % of the width and 22 % and 87 % of the height
   // at 16:9. A Ground-oriented camera sees it at any attitude: 2.45 sides away the sail's
   // bounding sphere (radius side / sqrt(2)) fits in the 35 deg field of view.
-  const double distance = (mode == Mode::FollowBody ? 1.9 : 2.45) * sailSide;
-  const double elevation = 35.0 * SimTK::Pi / 180.0, azimuth = -62.0 * SimTK::Pi / 180.0;
+  // The chase camera looks from higher up (40 deg) so that its largest apparent tilt (25 deg)
+  // leaves the line of sight >= 15 deg off the sail plane.
+  const bool chase = mode == Mode::ChaseBody;
+  const double distance =
+      (mode == Mode::FollowBody ? 1.9 : chase ? 2.0 : 2.45) * sailSide;
+  const double elevation = (chase ? 40.0 : 35.0) * SimTK::Pi / 180.0,
+               azimuth = -62.0 * SimTK::Pi / 180.0;
   const SimTK::Vec3 dir(std::cos(elevation) * std::cos(azimuth),
                         std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
   // The body-fixed view aims a little below the hub to centre the tilted square; the
   // Ground-oriented views aim at the hub, the centre of the bounding sphere.
-  const double drop = mode == Mode::FollowBody ? 0.06 * sailSide : 0.0;
+  const double drop = mode == Mode::FollowBody ? 0.06 * sailSide : chase ? 0.04 * sailSide : 0.0;
   c.setLookAt(distance * dir, SimTK::Vec3(0, 0, -drop), SimTK::Vec3(0, 0, 1));
   c.setMode(mode, body);
   return c;
@@ -95,6 +100,27 @@ Camera& Camera::setMode(Mode mode, SimTK::MobilizedBodyIndex body) {
   return *this;
 }
 
+Camera& Camera::setChase(double lagFraction, double maxTilt) {
+  if (!(lagFraction >= 0 && lagFraction <= 1))
+    throw std::invalid_argument("Camera: chase lag fraction = " + std::to_string(lagFraction) +
+                                " outside [0, 1]");
+  if (!(maxTilt >= 0 && maxTilt <= SimTK::Pi / 2))
+    throw std::invalid_argument("Camera: chase max tilt = " + std::to_string(maxTilt) +
+                                " rad outside [0, pi/2] rad");
+  chaseLag_ = lagFraction;
+  chaseMaxTilt_ = maxTilt;
+  return *this;
+}
+
+SimTK::Rotation Camera::calcChaseRotation(const SimTK::Rotation& R_GB) const {
+  const SimTK::Vec4 aa = R_GB.convertRotationToAngleAxis();  // angle in [0, pi], unit axis
+  const double theta = aa[0];
+  const double g = chaseMaxTilt_ > 0 ? chaseMaxTilt_ * std::tanh(chaseLag_ * theta / chaseMaxTilt_)
+                                     : 0.0;
+  if (theta - g == 0) return SimTK::Rotation();
+  return SimTK::Rotation(theta - g, SimTK::UnitVec3(aa[1], aa[2], aa[3]));
+}
+
 CameraPose Camera::calcPose(const SimTK::SimbodyMatterSubsystem& matter,
                             const SimTK::State& state) const {
   if (mode_ == Mode::FixedInGround) return getGroundPose();
@@ -105,6 +131,11 @@ CameraPose Camera::calcPose(const SimTK::SimbodyMatterSubsystem& matter,
   if (mode_ == Mode::TrackBody) {
     const SimTK::Vec3& p = X_GB.p();
     return {p + position_, p + target_, up_};
+  }
+  if (mode_ == Mode::ChaseBody) {
+    const SimTK::Rotation R_GF = calcChaseRotation(X_GB.R());
+    const SimTK::Vec3& p = X_GB.p();
+    return {p + R_GF * position_, p + R_GF * target_, R_GF * up_};
   }
   return {X_GB * position_, X_GB * target_, X_GB.R() * up_};
 }

@@ -75,7 +75,8 @@ Image Renderer::renderGeometry(const SimTK::Array_<SimTK::DecorativeGeometry>& g
                                 "; body-fixed geometry or cameras need Position");
   detail::Scene scene;
   detail::SceneBuilder builder(matter, state, options_, scene);
-  for (const SimTK::DecorativeGeometry& g : geometry) g.implementGeometry(builder);
+  for (const SimTK::DecorativeGeometry& g : geometry)
+    if (!options_.skipGeometry || !options_.skipGeometry(g)) g.implementGeometry(builder);
   for (const ColoredMesh& m : extra) builder.addColoredMesh(m);
 
   const CameraPose pose = camera.calcPose(matter, state);
@@ -96,7 +97,11 @@ Image Renderer::renderGeometry(const SimTK::Array_<SimTK::DecorativeGeometry>& g
   Overlay all = overlay;
   if (options_.drawScreenText)
     all.caption.insert(all.caption.end(), scene.screenText.begin(), scene.screenText.end());
-  drawOverlay(image, all);
+  const SimTK::Rotation R_CG = Camera::calcX_CG(pose).R();
+  double R[9];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) R[3 * i + j] = R_CG[i][j];
+  drawOverlay(image, all, R);
   return image;
 }
 

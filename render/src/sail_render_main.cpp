@@ -5,13 +5,16 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <algorithm>
 #include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "sail/comparison.h"
 #include "sail/frame_reporter.h"
+#include "sail/gltf.h"
 #include "sail/renderer.h"
 #include "sail/sail_view.h"
 #include "sail/state_history.h"
@@ -22,18 +25,41 @@ namespace fs = std::filesystem;
 
 const char* kUsage = R"(usage:
   sail_render --run DIR --frames OUTDIR [--every K] [--width W] [--height H] [--scale S]
-              [--camera track|fixed|body] [--model FILE.h5] [--fps F] [--no-mp4]
+              [--camera chase|track|fixed|body] [--colors smooth|bands] [--model FILE.h5]
+              [--fps F] [--no-mp4]
       Renders every K-th state of DIR/states.h5 (default K = 1) to OUTDIR/frame_000000.png...
       and, where ffmpeg is on the PATH, OUTDIR/run.mp4. The model is the one named in the
       file (relative names are tried from the current directory, then from DIR) unless
       --model is given. --scale: deflection exaggeration (default: the largest displacement
-      of the whole run drawn as 3 % of the sail side). --camera: track (default; Ground-fixed
-      orientation, follows the centre of mass), fixed (in Ground), body (turns with the sail).
+      of the whole run drawn as 3 % of the sail side). --camera: chase (default; follows the
+      sail from an oblique direction in a frame that turns part of the way with it, at most
+      25 deg behind, so the face is always seen), track (Ground-fixed orientation, follows the
+      centre of mass), fixed (in Ground), body (turns with the sail). --colors: smooth
+      (default; per-vertex colours) or bands (the 12 bands of the legend).
   sail_render --model FILE.h5 --mode K --out FILE.png [--width W] [--height H] [--scale S]
-              [--animate --frames OUTDIR [--steps N] [--fps F] [--no-mp4]]
+              [--colors smooth|bands] [--animate --frames OUTDIR [--steps N] [--fps F] [--no-mp4]]
       Renders elastic mode K (1 = lowest) with eta_K = 1, exaggerated so that the largest
       displacement is 5 % of the sail side (or by --scale S). --animate also writes one
       period of eta_K = sin(2 pi i / N), N = --steps (default 48) frames.
+  sail_render --comparison DIR[,DIR...] [--frames OUTDIR] [--count N] [--jobs J]
+              [--labels A,B,...] [--width W] [--height H] [--scale S] [--colors smooth|bands]
+              [--supersample K] [--model FILE.h5] [--fps F] [--no-mp4]
+      Side-by-side video of runs of one maneuver (each DIR holds states.h5 and
+      timeseries.csv; a single DIR without states.h5 stands for its subfolders that have one):
+      each run's sail (chase camera) at the same time, strip charts of the principal
+      attitude error and the b1-tip elastic velocity with a moving time cursor. N frames
+      (default 84) evenly spaced over the shortest run, rendered by J processes (default:
+      one per CPU) to OUTDIR/frame_000000.png... (default OUTDIR: PARENT/comparison, PARENT
+      the folder of the first run) and OUTDIR/comparison.mp4 where ffmpeg is on the PATH.
+      Prints the rendering wall time.
+  sail_render --run DIR --gltf FILE.gltf [--html FILE.html] [--every K] [--scale S]
+              [--playback SECONDS] [--three-dir D]
+  sail_render --model FILE.h5 --mode K --gltf FILE.gltf [--html FILE.html] [--steps N]
+      Writes the run (every K-th state) or one period of the mode (N steps) as an animated
+      glTF 2.0 file (membranes and booms, displacement colours, one morph target per frame,
+      the attitude as a rotation animation; buffer embedded) and, with --html, a
+      self-contained viewer page (three.js from D, default Debian's libjs-three, inlined):
+      play/pause, time slider, orbit controls; FILE.html#t=0.5 opens it paused half-way.
   Image size defaults to 1280 x 720. Progress goes to stderr; errors exit with status 1,
   usage errors with status 2.
 )";
@@ -87,10 +113,19 @@ class Args {
 };
 
 sail::Camera::Mode parseCamera(const std::string& name) {
+  if (name == "chase") return sail::Camera::Mode::ChaseBody;
   if (name == "track") return sail::Camera::Mode::TrackBody;
   if (name == "fixed") return sail::Camera::Mode::FixedInGround;
   if (name == "body") return sail::Camera::Mode::FollowBody;
-  throw UsageError("--camera '" + name + "': expected track, fixed or body");
+  throw UsageError("--camera '" + name + "': expected chase, track, fixed or body");
+}
+
+sail::MembraneColoring parseColoring(const Args& args) {
+  try {
+    return sail::parseMembraneColoring(args.str("--colors", "smooth"));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--colors: ") + e.what());
+  }
 }
 
 std::string resolveModel(const std::string& name, const fs::path& runDir) {
@@ -111,14 +146,35 @@ void finishVideo(const Args& args, const fs::path& frames, const std::string& na
     std::cerr << "sail_render: wrote " << mp4.string() << "\n";
 }
 
+void checkGltfArgs(const Args& args) {
+  if (args.has("--html") && !args.has("--gltf")) throw UsageError("--html needs --gltf FILE.gltf");
+  args.number("--playback", 20, 0.1, 1e6);
+}
+
+void writeGltfAndViewer(const Args& args, const sail::ModalModel& model, int modes,
+                        const std::vector<sail::StateRecord>& frames, sail::GltfOptions opt) {
+  opt.playbackSeconds = args.number("--playback", 20, 0.1, 1e6);
+  const std::string gltf = args.str("--gltf");
+  sail::writeSailGltf(model, modes, frames, opt, gltf);
+  std::cerr << "sail_render: wrote " << gltf << " (" << frames.size() << " frames)\n";
+  if (args.has("--html")) {
+    sail::writeViewerHtml(gltf, args.str("--html"),
+                          args.str("--three-dir", sail::defaultThreeJsDir()));
+    std::cerr << "sail_render: wrote " << args.str("--html") << "\n";
+  }
+}
+
 int runHistory(const Args& args) {
   const fs::path runDir = args.str("--run");
-  if (!args.has("--frames")) throw UsageError("--run needs --frames OUTDIR");
+  checkGltfArgs(args);
+  if (!args.has("--frames") && !args.has("--gltf"))
+    throw UsageError("--run needs --frames OUTDIR and/or --gltf FILE.gltf");
   const fs::path frames = args.str("--frames");
   const int every = args.integer("--every", 1, 1, 1000000);
   const int width = args.integer("--width", 1280, 1, 8192);
   const int height = args.integer("--height", 720, 1, 8192);
-  const sail::Camera::Mode mode = parseCamera(args.str("--camera", "track"));
+  const sail::Camera::Mode mode = parseCamera(args.str("--camera", "chase"));
+  const sail::MembraneColoring coloring = parseColoring(args);
   args.number("--scale", 1, 1e-12, 1e12);
   args.number("--fps", 25, 0.01, 1000);
 
@@ -142,9 +198,29 @@ int runHistory(const Args& args) {
       maxDisp = std::max(maxDisp, sail::calcMaxNodalDisplacement(used, history.eta.row(i)));
     scale = maxDisp > 0 ? 0.03 * sail::calcSailSide(model) / maxDisp : 1.0;
   }
+  if (args.has("--gltf")) {
+    std::vector<sail::StateRecord> rows;
+    sail::GltfOptions opt;
+    opt.exaggeration = scale;
+    opt.title = "run " + runDir.filename().string() + ": " + history.info.scenario + " / " +
+                history.info.controller;
+    for (int i = 0; i < history.numRows(); i += every) {
+      rows.push_back(history.row(i));
+      const Eigen::Vector4d q = rows.back().q.head<4>();
+      const SimTK::Vec3 e = SimTK::Rotation(SimTK::Quaternion(q[0], q[1], q[2], q[3]))
+                                .convertRotationToBodyFixedXYZ() * (180.0 / SimTK::Pi);
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "t = %.1f s   Euler XYZ %.1f, %.1f, %.1f deg", history.time[i],
+                    e[0], e[1], e[2]);
+      opt.captions.push_back(buf);
+    }
+    writeGltfAndViewer(args, model, modes, rows, opt);
+    if (!args.has("--frames")) return 0;
+  }
   sail::SailView view(model, modes, scale);
+  view.setColoring(coloring);
   const sail::Camera camera = view.makeCamera(mode, width, height);
-  sail::Renderer renderer;
+  sail::Renderer renderer(sail::makeSailRenderOptions(view.getSail(), coloring));
   fs::create_directories(frames);
   const int total = (history.numRows() + every - 1) / every;
   std::cerr << "sail_render: " << total << " frames of " << (runDir / "states.h5").string()
@@ -154,8 +230,8 @@ int runHistory(const Args& args) {
   for (int i = 0; i < history.numRows(); i += every, ++index) {
     view.setRecord(history.row(i));
     const sail::Image image =
-        renderer.render(view.updSystem(), view.updState(), camera,
-                        view.makeOverlay(history.info.controller, history.info.scenario));
+        view.render(renderer, camera,
+                    view.makeOverlay(history.info.controller, history.info.scenario));
     sail::writePng(image, (frames / sail::makeFrameName(index)).string());
     if (index % 25 == 0 || index + 1 == total)
       std::cerr << "sail_render: frame " << index + 1 << "/" << total << " (t = " << history.time[i]
@@ -165,16 +241,86 @@ int runHistory(const Args& args) {
   return 0;
 }
 
+std::vector<std::string> splitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+int renderComparisonMode(const Args& args) {
+  std::vector<std::string> dirs = splitList(args.str("--comparison"));
+  sail::ComparisonOptions opt;
+  opt.width = args.integer("--width", 1280, 320, 8192);
+  opt.height = args.integer("--height", 720, 240, 8192);
+  opt.frames = args.integer("--count", 84, 2, 1000000);
+  opt.jobs = args.integer("--jobs", 0, 0, 256);
+  opt.supersample = args.integer("--supersample", 2, 1, 4);
+  opt.scale = args.number("--scale", 0, 1e-12, 1e12);
+  opt.fps = args.number("--fps", 12, 0.01, 1000);
+  opt.coloring = parseColoring(args);
+  opt.model = args.str("--model");
+  opt.mp4 = !args.has("--no-mp4");
+  for (const std::string& d : dirs)
+    if (d.empty()) throw UsageError("--comparison: empty folder name in '" + args.str("--comparison") + "'");
+  if (dirs.size() == 1 && !fs::exists(fs::path(dirs[0]) / "states.h5")) {
+    if (!fs::is_directory(dirs[0]))
+      throw std::runtime_error("--comparison " + dirs[0] + ": no such folder");
+    std::vector<std::string> subs;
+    for (const auto& e : fs::directory_iterator(dirs[0]))
+      if (e.is_directory() && fs::exists(e.path() / "states.h5")) subs.push_back(e.path().string());
+    std::sort(subs.begin(), subs.end());
+    if (subs.empty())
+      throw std::runtime_error("--comparison " + dirs[0] +
+                               ": neither it nor any subfolder holds a states.h5");
+    dirs = subs;
+  }
+  if (dirs.size() > 6) throw UsageError("--comparison: at most 6 runs, got " + std::to_string(dirs.size()));
+  std::vector<std::string> labels;
+  if (args.has("--labels")) {
+    labels = splitList(args.str("--labels"));
+    if (labels.size() != dirs.size())
+      throw UsageError("--labels has " + std::to_string(labels.size()) + " names for " +
+                       std::to_string(dirs.size()) + " runs");
+  }
+  std::vector<sail::ComparisonRun> runs;
+  for (std::size_t k = 0; k < dirs.size(); ++k)
+    runs.push_back({dirs[k], labels.empty() ? "" : labels[k]});
+  fs::path parent = fs::path(dirs[0]).lexically_normal();
+  if (parent.filename().empty()) parent = parent.parent_path();
+  const std::string frames = args.has("--frames") ? args.str("--frames")
+                                                  : (parent.parent_path() / "comparison").string();
+  std::cerr << "sail_render: comparison of " << runs.size() << " runs, " << opt.frames
+            << " frames to " << frames << "\n";
+  const sail::ComparisonResult r = sail::renderComparison(runs, frames, opt);
+  std::cout << "comparison: " << r.frames << " frames " << opt.width << "x" << opt.height
+            << " in " << r.renderSeconds << " s (reading + rendering + PNG)";
+  if (!r.mp4.empty()) std::cout << "; " << r.mp4 << " in " << r.mp4Seconds << " s";
+  std::cout << "\n";
+  return 0;
+}
+
 int renderMode(const Args& args) {
   if (!args.has("--mode")) throw UsageError("--model needs --mode K");
-  if (!args.has("--out") && !args.has("--animate"))
-    throw UsageError("--model needs --out FILE.png (and/or --animate --frames OUTDIR)");
+  checkGltfArgs(args);
+  if (!args.has("--out") && !args.has("--animate") && !args.has("--gltf"))
+    throw UsageError(
+        "--model needs --out FILE.png (and/or --animate --frames OUTDIR, --gltf FILE.gltf)");
   // Every argument is checked before any file is read.
   const std::string modelPath = args.str("--model");
   const int k = args.integer("--mode", 1, 1, 1000000);
   const int width = args.integer("--width", 1280, 1, 8192);
   const int height = args.integer("--height", 720, 1, 8192);
   const int steps = args.integer("--steps", 48, 2, 100000);
+  const sail::MembraneColoring coloring = parseColoring(args);
   args.number("--scale", 1, 1e-12, 1e12);
   args.number("--fps", 25, 0.01, 1000);
   if (args.has("--animate") && !args.has("--frames"))
@@ -191,9 +337,10 @@ int renderMode(const Args& args) {
   if (!args.has("--scale")) scale = maxDisp > 0 ? 0.05 * side / maxDisp : 1.0;
 
   sail::SailView view(model, -1, scale);
+  view.setColoring(coloring);
   // The body sits at the origin unrotated: the tighter body-fixed framing shows the shape best.
   const sail::Camera camera = view.makeCamera(sail::Camera::Mode::FollowBody, width, height);
-  sail::Renderer renderer;
+  sail::Renderer renderer(sail::makeSailRenderOptions(view.getSail(), coloring));
   const double f = model->omega[k - 1] / (2 * SimTK::Pi);
   std::string title = "mode " + std::to_string(k) + " of " + std::to_string(model.numModes());
   char buf[200];
@@ -211,10 +358,24 @@ int renderMode(const Args& args) {
     view.setRecord(r);
     sail::Overlay o;
     o.caption = {title, buf, "model: " + fs::path(modelPath).filename().string()};
-    const Eigen::Vector2d range = view.getSail().calcOutOfPlaneRange(view.updState());
-    if (range[1] > range[0]) o.legend = sail::Legend{range[0], range[1], "w elastic [m]", {}};
-    return renderer.render(view.updSystem(), view.updState(), camera, o);
+    o.legend = sail::makeDisplacementLegend(view.getSail(), view.updState(), coloring);
+    return view.render(renderer, camera, o);
   };
+  if (args.has("--gltf")) {
+    std::vector<sail::StateRecord> rows;
+    sail::GltfOptions opt;
+    opt.exaggeration = scale;
+    opt.title = title + "   (" + fs::path(modelPath).filename().string() + ")";
+    for (int i = 0; i <= steps; ++i) {
+      sail::StateRecord r;
+      r.time = f > 0 ? i / (f * steps) : double(i);
+      r.eta = std::sin(2 * SimTK::Pi * i / steps) * unit;
+      r.etaDot = Eigen::VectorXd::Zero(model.numModes());
+      rows.push_back(r);
+      opt.captions.push_back(buf);
+    }
+    writeGltfAndViewer(args, model, model.numModes(), rows, opt);
+  }
   if (args.has("--out")) {
     sail::writePng(frame(1.0), args.str("--out"));
     std::cerr << "sail_render: wrote " << args.str("--out") << " (" << title << ")\n";
@@ -239,10 +400,13 @@ int main(int argc, char** argv) {
   try {
     const Args args(argc, argv, {"--animate", "--no-mp4"},
                     {"--run", "--frames", "--every", "--width", "--height", "--scale", "--camera",
-                     "--model", "--mode", "--out", "--steps", "--fps"});
+                     "--model", "--mode", "--out", "--steps", "--fps", "--colors", "--comparison",
+                     "--count", "--jobs", "--labels", "--supersample", "--gltf", "--html",
+                     "--playback", "--three-dir"});
+    if (args.has("--comparison")) return renderComparisonMode(args);
     if (args.has("--run")) return runHistory(args);
     if (args.has("--model")) return renderMode(args);
-    throw UsageError("give --run DIR or --model FILE.h5");
+    throw UsageError("give --run DIR, --model FILE.h5 or --comparison DIRS");
   } catch (const UsageError& e) {
     if (*e.what()) std::cerr << "sail_render: " << e.what() << "\n";
     std::cerr << kUsage;

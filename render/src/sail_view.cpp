@@ -64,6 +64,112 @@ void StateHistoryReporter::handleEvent(const SimTK::State& state) const {
   writer_->append(captureStateRecord(sail_, state));
 }
 
+MembraneColoring parseMembraneColoring(const std::string& name) {
+  if (name == "smooth") return MembraneColoring::Smooth;
+  if (name == "bands") return MembraneColoring::Bands;
+  throw std::invalid_argument("membrane colouring '" + name + "': expected smooth or bands");
+}
+
+namespace {
+/// Finds out whether a decoration is a DecorativeMesh (the handles are not polymorphic).
+struct IsMesh : SimTK::DecorativeGeometryImplementation {
+  bool mesh = false;
+  void implementPointGeometry(const SimTK::DecorativePoint&) override {}
+  void implementLineGeometry(const SimTK::DecorativeLine&) override {}
+  void implementBrickGeometry(const SimTK::DecorativeBrick&) override {}
+  void implementCylinderGeometry(const SimTK::DecorativeCylinder&) override {}
+  void implementCircleGeometry(const SimTK::DecorativeCircle&) override {}
+  void implementSphereGeometry(const SimTK::DecorativeSphere&) override {}
+  void implementEllipsoidGeometry(const SimTK::DecorativeEllipsoid&) override {}
+  void implementFrameGeometry(const SimTK::DecorativeFrame&) override {}
+  void implementTextGeometry(const SimTK::DecorativeText&) override {}
+  void implementMeshGeometry(const SimTK::DecorativeMesh&) override { mesh = true; }
+  void implementMeshFileGeometry(const SimTK::DecorativeMeshFile&) override {}
+  void implementTorusGeometry(const SimTK::DecorativeTorus&) override {}
+  void implementArrowGeometry(const SimTK::DecorativeArrow&) override {}
+  void implementConeGeometry(const SimTK::DecorativeCone&) override {}
+};
+}  // namespace
+
+bool isBandedMembraneMesh(const FlexibleSail& sail, const SimTK::DecorativeGeometry& g) {
+  if (g.getBodyId() != static_cast<int>(sail.getBody().getMobilizedBodyIndex()) ||
+      g.getIndexOnBody() < 0 || g.getIndexOnBody() >= kDisplacementColorBands)
+    return false;
+  IsMesh probe;
+  g.implementGeometry(probe);
+  return probe.mesh;
+}
+
+ColoredMesh makeSmoothMembrane(const FlexibleSail& sail, const SimTK::State& s,
+                               const std::optional<Eigen::Vector2d>& givenRange) {
+  ColoredMesh m;
+  const ModalModel& model = sail.getModel();
+  const ModalModelData& d = model.data();
+  const int nNodes = model.numNodes();
+  if (nNodes == 0 || d.triangles.rows() == 0) return m;
+  const Eigen::VectorXd disp = d.Phi_nodes.leftCols(sail.getNumModes()) * sail.getEta(s);
+  const Eigen::Vector2d range = givenRange ? *givenRange : sail.calcOutOfPlaneRange(s);
+  const double scale = sail.getOptions().decorationScale;
+  const SimTK::Transform& X_GB = sail.getBody().getBodyTransform(s);
+  // Only the nodes the membrane triangles use (booms and hub nodes are drawn as lines).
+  std::vector<int> vertexOf(nNodes, -1);
+  m.triangles.reserve(d.triangles.rows());
+  for (int e = 0; e < d.triangles.rows(); ++e) {
+    std::array<int, 3> t{};
+    for (int c = 0; c < 3; ++c) {
+      const int k = d.triangles(e, c);
+      if (vertexOf[k] < 0) {
+        vertexOf[k] = static_cast<int>(m.p_G.size());
+        const SimTK::Vec3 p_B(d.nodes(k, 0) + scale * disp[3 * k],
+                              d.nodes(k, 1) + scale * disp[3 * k + 1],
+                              d.nodes(k, 2) + scale * disp[3 * k + 2]);
+        m.p_G.push_back(X_GB * p_B);
+        m.color.push_back(calcSmoothColor(disp[3 * k + 2], range[0], range[1]));
+      }
+      t[c] = vertexOf[k];
+    }
+    m.triangles.push_back(t);
+  }
+  return m;
+}
+
+std::optional<Legend> makeDisplacementLegend(const FlexibleSail& sail, const SimTK::State& s,
+                                             MembraneColoring coloring) {
+  const Eigen::Vector2d range = sail.calcOutOfPlaneRange(s);
+  if (!(range[1] > range[0])) return std::nullopt;
+  Legend lg{range[0], range[1], "w elastic [m]", {}};
+  if (coloring == MembraneColoring::Smooth) lg.colormap = calcSmoothColor;
+  return lg;
+}
+
+std::vector<TriadAxis> makeInertialTriad(const FlexibleSail& sail, const SimTK::State& s) {
+  const Eigen::Vector3d sun = sail.getOptions().sun.calcSunDirection_I(s.getTime());
+  return {{{1, 0, 0}, {0.95, 0.3, 0.3}, "X"},
+          {{0, 1, 0}, {0.35, 0.9, 0.35}, "Y"},
+          {{0, 0, 1}, {0.45, 0.6, 1.0}, "Z"},
+          {{sun[0], sun[1], sun[2]}, {1.0, 0.8, 0.0}, "Sun"}};
+}
+
+RenderOptions makeSailRenderOptions(const FlexibleSail& sail, MembraneColoring coloring,
+                                    RenderOptions base) {
+  if (coloring == MembraneColoring::Smooth) {
+    const FlexibleSail* p = &sail;
+    base.skipGeometry = [p](const SimTK::DecorativeGeometry& g) {
+      return isBandedMembraneMesh(*p, g);
+    };
+  }
+  return base;
+}
+
+std::vector<ColoredMesh> makeSailExtras(const FlexibleSail& sail, const SimTK::State& s,
+                                        MembraneColoring coloring) {
+  if (coloring != MembraneColoring::Smooth) return {};
+  std::vector<ColoredMesh> v;
+  v.push_back(makeSmoothMembrane(sail, s));
+  if (v.back().triangles.empty()) v.clear();
+  return v;
+}
+
 double calcSailSide(const ModalModel& model) {
   if (model->boom_length > 0) return std::sqrt(2.0) * model->boom_length;
   if (model.numNodes() == 0) return 1.0;
@@ -143,11 +249,14 @@ Overlay SailView::makeOverlay(const std::string& controller, const std::string& 
   o.caption.push_back(format("Euler XYZ (body-fixed): %.1f, %.1f, %.1f deg", e[0], e[1], e[2]));
   if (!controller.empty()) o.caption.push_back("controller: " + controller);
   o.caption.push_back(format("deflection exaggerated x %.4g", exaggeration_));
-  const Eigen::Vector2d range = p.sail->calcOutOfPlaneRange(p.state);
-  if (range[1] > range[0]) {
-    o.legend = Legend{range[0], range[1], "w elastic [m]", {}};
-  }
+  o.legend = makeDisplacementLegend(*p.sail, p.state, coloring_);
+  o.triad = makeInertialTriad(*p.sail, p.state);
   return o;
+}
+
+Image SailView::render(Renderer& renderer, const Camera& camera, const Overlay& overlay) {
+  return renderer.render(parts_->system, parts_->state, camera, overlay,
+                         makeSailExtras(*parts_->sail, parts_->state, coloring_));
 }
 
 }  // namespace sail

@@ -1,11 +1,13 @@
 // paper_maneuver [--modes N] [--duration S] [--out DIR] [--set key=value ...]: the paper's
-// maneuver (section 8.2) with the three controllers, then frames of one run.
+// maneuver (section 8.2) with the three controllers, then frames of one run and the
+// side-by-side comparison video.
 #include "sail/scenario_cli.h"
 
 int main(int argc, char** argv) {
   sail::ScenarioCliDefaults d;
   d.builtinScenario = "paper_maneuver.yaml";
   d.renderController = "av1";
+  d.comparisonVideo = true;  // <out>/comparison/comparison.mp4: the three controllers side by side
   d.usage = "paper_maneuver [--modes N] [--duration S] [--out DIR] [--set key=value ...]";
   return sail::scenarioMain(argc, argv, d);
 }

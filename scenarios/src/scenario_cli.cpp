@@ -1,5 +1,7 @@
 #include "sail/scenario_cli.h"
 
+#include "sail/comparison.h"
+
 #include "sail/scenario_config.h"
 #include "sail/scenario_runner.h"
 
@@ -30,6 +32,27 @@ std::string findScenarioDir() {
     if (fs::is_directory(c)) return c.string();
   throw std::runtime_error("cannot find the shipped scenario files (scenarios/configs)");
 }
+
+namespace {
+/// The comparison video of the runs that wrote their outputs (render/comparison.h).
+void writeComparisonVideo(const std::vector<RunSummary>& results, const std::string& outDir) {
+  std::vector<ComparisonRun> runs;
+  for (const auto& r : results)
+    if (fs::exists(fs::path(r.outDir) / "states.h5") &&
+        fs::exists(fs::path(r.outDir) / "timeseries.csv"))
+      runs.push_back({r.outDir, r.controller});
+  if (runs.empty()) return;
+  const std::string dir = (fs::path(outDir) / "comparison").string();
+  try {
+    const ComparisonResult c = renderComparison(runs, dir, ComparisonOptions{});
+    std::cout << "  comparison video: " << (c.mp4.empty() ? dir + " (PNG frames)" : c.mp4) << " ("
+              << c.frames << " frames rendered in " << std::fixed << std::setprecision(1)
+              << c.renderSeconds << " s)\n";
+  } catch (const std::exception& e) {
+    std::cout << "  (comparison video failed: " << e.what() << ")\n";
+  }
+}
+}  // namespace
 
 int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
   std::string file = d.builtinScenario, outDir;
@@ -128,6 +151,7 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
         std::cout << "  (rendering frames failed; see the messages above)\n";
     }
   }
+  if (d.comparisonVideo && !interruptRequested()) writeComparisonVideo(results, outDir);
   if (interruptRequested()) std::cout << "  interrupted: outputs hold the rows written so far\n";
   return allOk ? 0 : 1;
 }

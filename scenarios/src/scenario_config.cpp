@@ -331,7 +331,7 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   c.frameWidth = r.integer("frames.width", c.frameWidth, 16, 8192);
   c.frameHeight = r.integer("frames.height", c.frameHeight, 16, 8192);
   c.deflectionScale = r.number("frames.deflection_scale", c.deflectionScale, 0, 1e9, false, "");
-  c.camera = r.choice("frames.camera", c.camera, {"fixed", "body"});
+  c.camera = r.choice("frames.camera", c.camera, {"chase", "track", "fixed", "body"});
   return c;
 }
 

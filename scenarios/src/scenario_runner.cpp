@@ -334,12 +334,18 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
       system.addEventHandler(new RecordingController(sail, co, &vaneStats));
     }
     if (c.frames) {
-      Camera cam = Camera::makeSailView(calcSailSide(fileModel),
-                                        c.camera == "body" ? Camera::Mode::FollowBody
-                                                           : Camera::Mode::TrackBody,
-                                        body.getMobilizedBodyIndex());
+      const Camera::Mode mode = c.camera == "body"    ? Camera::Mode::FollowBody
+                                : c.camera == "track" ? Camera::Mode::TrackBody
+                                : c.camera == "fixed" ? Camera::Mode::FixedInGround
+                                                      : Camera::Mode::ChaseBody;
+      Camera cam = Camera::makeSailView(calcSailSide(fileModel), mode, body.getMobilizedBodyIndex());
       cam.setImageSize(c.frameWidth, c.frameHeight);
-      auto* frames = new FrameReporter(system, c.frameInterval, outDir + "/frames", cam);
+      // Smooth per-vertex membrane colours, the legend and the inertial triad (render/).
+      auto* frames = new FrameReporter(system, c.frameInterval, outDir + "/frames", cam,
+                                       makeSailRenderOptions(sail, MembraneColoring::Smooth));
+      frames->setExtraFunction([&sail](const SimTK::State& st) {
+        return makeSailExtras(sail, st, MembraneColoring::Smooth);
+      });
       const std::string name = c.name;
       frames->setOverlayFunction([&sail, controller, name](const SimTK::State& st) {
         Overlay ov;
@@ -350,6 +356,8 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
         l2 << std::fixed << std::setprecision(1) << "Euler x1-x2-x3 = (" << o.euler123[0] * kRadToDeg
            << ", " << o.euler123[1] * kRadToDeg << ", " << o.euler123[2] * kRadToDeg << ") deg";
         ov.caption = {l1.str(), l2.str()};
+        ov.legend = makeDisplacementLegend(sail, st, MembraneColoring::Smooth);
+        ov.triad = makeInertialTriad(sail, st);
         return ov;
       });
       system.addEventReporter(frames);

@@ -24,10 +24,18 @@ struct CameraPose {
 ///   sail stays in view and its rotation is seen).
 /// - FollowBody: position, target and up are in the body frame; the camera moves and turns
 ///   with the body (the sail looks still and its deformation is seen; the Sun turns).
+/// - ChaseBody: position, target and up are given in a chase frame F that turns with the body
+///   but only part of the way: if R_GB is a rotation by theta about the unit axis a, then
+///   R_GF = R(a, theta - g(theta)) with g(theta) = gMax tanh(c theta / gMax) (c = the chase
+///   lag fraction, gMax = the largest apparent tilt), so the sail seen from F is tilted by
+///   g(theta) <= gMax from its initial view: its face stays in view from an oblique camera
+///   while an inertial triad (Overlay::triad) and the Sun arrow show the full rotation. F
+///   translates with the body's origin. The default run camera (makeSailView).
+///   At theta = pi the axis of R_GB flips and the chase frame jumps.
 /// "Set explicitly" is FixedInGround with the pose updated by the caller before each frame.
 class Camera {
  public:
-  enum class Mode { FixedInGround, TrackBody, FollowBody };
+  enum class Mode { FixedInGround, TrackBody, FollowBody, ChaseBody };
 
   /// 1280x720, 40 deg vertical field of view, at (0, -10, 5) looking at the origin, z up.
   Camera();
@@ -35,7 +43,9 @@ class Camera {
   /// Oblique default view of a square sail of side \p sailSide [m] centred at the origin of
   /// its frame with normal +z, 35 deg above its plane: the whole sail in view. FollowBody
   /// sits 1.9 sides away (the sail fills the frame); the Ground-oriented modes 2.45 sides away,
-  /// so that the sail stays in view whatever its attitude.
+  /// so that the sail stays in view whatever its attitude. ChaseBody (the default run camera)
+  /// looks from 40 deg above the plane, 2.0 sides away, with c = 0.4 and gMax = 25 deg: the
+  /// line of sight stays >= 15 deg off the sail plane at any attitude.
   static Camera makeSailView(double sailSide, Mode mode = Mode::FixedInGround,
                              SimTK::MobilizedBodyIndex body = SimTK::MobilizedBodyIndex(0));
 
@@ -49,6 +59,13 @@ class Camera {
   Camera& setImageSize(int width, int height);
   /// Mode and, for the body modes, the body whose frame the pose is given in.
   Camera& setMode(Mode mode, SimTK::MobilizedBodyIndex body = SimTK::MobilizedBodyIndex(0));
+  /// ChaseBody parameters: \p lagFraction c [-] in [0, 1] (the apparent tilt per radian of
+  /// body rotation at small angles) and \p maxTilt gMax [rad] in [0, pi/2].
+  Camera& setChase(double lagFraction, double maxTilt);
+  double getChaseLagFraction() const { return chaseLag_; }
+  double getChaseMaxTilt() const { return chaseMaxTilt_; }
+  /// ChaseBody: the rotation R_GF of the chase frame for a body rotation R_GB.
+  SimTK::Rotation calcChaseRotation(const SimTK::Rotation& R_GB) const;
 
   const SimTK::Vec3& getPosition() const { return position_; }
   const SimTK::Vec3& getTarget() const { return target_; }
@@ -80,6 +97,7 @@ class Camera {
   int width_ = 1280, height_ = 720;
   Mode mode_ = Mode::FixedInGround;
   SimTK::MobilizedBodyIndex body_{0};
+  double chaseLag_ = 0.4, chaseMaxTilt_ = 25.0 * SimTK::Pi / 180.0;
 };
 
 }  // namespace sail

@@ -24,6 +24,17 @@ using Colormap = std::function<Rgb(double value, double vmin, double vmax)>;
 /// simbody_sail/include/sail/colormap.h (12 viridis bands), the map the sail's decorations
 /// use, so legend and membrane colours agree.
 Rgb calcLegendColor(double value, double vmin, double vmax);
+/// Continuous viridis (matplotlib, 17 samples linearly interpolated) of \p value over
+/// [vmin, vmax], clamped: the smooth per-vertex colours of the sail's membranes.
+Rgb calcSmoothColor(double value, double vmin, double vmax);
+
+/// A direction drawn in the axes gizmo (bottom-left corner): e.g. the inertial x, y, z axes
+/// and the Sun direction.
+struct TriadAxis {
+  std::array<double, 3> dir_G;  ///< direction in Ground (any length > 0)
+  Rgb color;
+  std::string label;  ///< drawn at the tip
+};
 
 /// A vertical colour bar at the right edge of the frame.
 struct Legend {
@@ -37,6 +48,10 @@ struct Legend {
 struct Overlay {
   std::vector<std::string> caption;  ///< lines, top-left, on a translucent panel
   std::optional<Legend> legend;      ///< colour bar, right edge
+  /// Axes gizmo, bottom left: each direction as the camera sees it (orthographic), so the
+  /// Ground axes turn on screen as the camera does. Empty: no gizmo.
+  std::vector<TriadAxis> triad;
+  std::string triadTitle = "inertial";  ///< text under the gizmo
   /// Glyph pixel size [px]; 0 = automatic (image height / 300, at least 1).
   int textScale = 0;
 };
@@ -47,7 +62,14 @@ struct Overlay {
 void drawText(Image& image, int x, int y, const std::string& text, int scale, const Rgb& color);
 /// Width and height [px] drawText uses for \p text.
 std::array<int, 2> measureText(const std::string& text, int scale);
-/// Draws caption and legend of \p overlay onto \p image.
-void drawOverlay(Image& image, const Overlay& overlay);
+/// Draws caption, legend and triad of \p overlay onto \p image. \p R_CG (row-major 3x3,
+/// Ground to camera: x right, y up, z towards the viewer) orients the triad; nullptr = identity.
+void drawOverlay(Image& image, const Overlay& overlay, const double* R_CG = nullptr);
+
+/// Screen boxes [x, y, width, height] (px) of the legend's value labels (top, bottom and, if
+/// drawn, zero) for \p legend on an image of \p width x \p height px at text scale \p scale:
+/// what drawOverlay draws, for tests that the labels never overlap.
+std::vector<std::array<int, 4>> calcLegendLabelBoxes(const Legend& legend, int width, int height,
+                                                     int scale);
 
 }  // namespace sail

@@ -17,6 +17,7 @@
 #include <Simbody.h>
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -37,6 +38,9 @@ struct RenderOptions {
   float defaultPointSize = 5.0f;           ///< [px] points
   double ambient = 0.32;                   ///< [-] ambient light level
   bool drawScreenText = true;              ///< screen DecorativeText as caption lines
+  /// Decorations for which this returns true are not drawn (empty: draw all); e.g. the
+  /// sail's banded membrane meshes when a smooth ColoredMesh replaces them.
+  std::function<bool(const SimTK::DecorativeGeometry&)> skipGeometry;
 };
 
 /// Triangles with per-vertex colours, in Ground: for content that Simbody decorations cannot

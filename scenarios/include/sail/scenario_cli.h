@@ -12,6 +12,9 @@ struct ScenarioCliDefaults {
   std::string builtinScenario;
   /// After the runs, render frames of this controller's run with sail_render (empty: none).
   std::string renderController;
+  /// After the runs, write the side-by-side video of all runs to <out>/comparison/
+  /// (frames and comparison.mp4; sail::renderComparison of render/comparison.h).
+  bool comparisonVideo = false;
   std::string usage = "sail_run SCENARIO.yaml [--out DIR] [--modes N] [--duration S] [--set key=value ...]";
 };
 

@@ -64,7 +64,7 @@ struct ScenarioConfig {
   double frameInterval = 100.0;        ///< [s]
   int frameWidth = 1280, frameHeight = 720;  ///< [px]
   double deflectionScale = 1000.0;     ///< [-] exaggeration of elastic displacement in frames
-  std::string camera = "fixed";        ///< fixed | body
+  std::string camera = "chase";        ///< chase | track | fixed | body (render/ camera modes)
 };
 
 /// One `--set key=value` override; key is a dotted path into the YAML (e.g. gains.k), value

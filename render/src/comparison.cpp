@@ -1,0 +1,513 @@
+#include "sail/comparison.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "sail/frame_reporter.h"
+#include "sail/renderer.h"
+#include "sail/state_history.h"
+
+namespace sail {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ---- CPU drawing helpers ------------------------------------------------------------------
+
+void blendPixel(Image& im, int x, int y, const Rgb& c, double a) {
+  if (x < 0 || y < 0 || x >= im.width || y >= im.height) return;
+  std::uint8_t* p = im.pixel(x, y);
+  for (int k = 0; k < 3; ++k)
+    p[k] = static_cast<std::uint8_t>(std::lround((1 - a) * p[k] + a * 255.0 * c[k]));
+}
+
+void fill(Image& im, int x0, int y0, int w, int h, const Rgb& c, double a = 1.0) {
+  for (int y = std::max(0, y0); y < std::min(im.height, y0 + h); ++y)
+    for (int x = std::max(0, x0); x < std::min(im.width, x0 + w); ++x) blendPixel(im, x, y, c, a);
+}
+
+/// A line of width \p w [px] from (x0, y0) to (x1, y1).
+void line(Image& im, double x0, double y0, double x1, double y1, const Rgb& c, int w = 2) {
+  const int steps = std::max(1, static_cast<int>(std::ceil(std::max(std::abs(x1 - x0),
+                                                                     std::abs(y1 - y0)))));
+  for (int k = 0; k <= steps; ++k) {
+    const double t = static_cast<double>(k) / steps;
+    fill(im, static_cast<int>(std::lround(x0 + t * (x1 - x0))) - w / 2,
+         static_cast<int>(std::lround(y0 + t * (y1 - y0))) - w / 2, w, w, c);
+  }
+}
+
+void blit(Image& dst, const Image& src, int x0, int y0) {
+  for (int y = 0; y < src.height; ++y) {
+    if (y0 + y < 0 || y0 + y >= dst.height) continue;
+    for (int x = 0; x < src.width; ++x) {
+      if (x0 + x < 0 || x0 + x >= dst.width) continue;
+      std::copy_n(src.pixel(x, y), 4, dst.pixel(x0 + x, y0 + y));
+    }
+  }
+}
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+const Rgb kRunColors[6] = {{1.0, 0.62, 0.2}, {0.3, 0.8, 1.0},  {0.95, 0.45, 0.95},
+                           {0.5, 0.95, 0.4}, {1.0, 0.35, 0.35}, {0.9, 0.9, 0.9}};
+
+// ---- inputs --------------------------------------------------------------------------------
+
+std::vector<std::string> splitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream is(line);
+  while (std::getline(is, cell, ',')) {
+    while (!cell.empty() && (cell.back() == '\r' || cell.back() == ' ')) cell.pop_back();
+    while (!cell.empty() && cell.front() == ' ') cell.erase(cell.begin());
+    out.push_back(cell);
+  }
+  return out;
+}
+
+std::string resolveModelPath(const std::string& name, const fs::path& runDir) {
+  if (fs::path(name).is_absolute() || fs::exists(name)) return name;
+  if (fs::exists(runDir / name)) return (runDir / name).string();
+  if (fs::exists(runDir / fs::path(name).filename()))
+    return (runDir / fs::path(name).filename()).string();
+  throw std::runtime_error("model file '" + name + "' named in " +
+                           (runDir / "states.h5").string() +
+                           " not found (tried it from the current directory and from " +
+                           runDir.string() + "); give the model file explicitly");
+}
+
+struct RunData {
+  std::string label;
+  StateHistory history;
+  std::vector<double> stateTime;  ///< history.time as a std::vector
+  ComparisonSeries series;
+};
+
+int nearestRow(const std::vector<double>& t, double time) {
+  const auto it = std::lower_bound(t.begin(), t.end(), time);
+  if (it == t.begin()) return 0;
+  if (it == t.end()) return static_cast<int>(t.size()) - 1;
+  const int i = static_cast<int>(it - t.begin());
+  return (time - t[i - 1] <= t[i] - time) ? i - 1 : i;
+}
+
+// ---- strip charts --------------------------------------------------------------------------
+
+struct ChartBox {
+  int x0, y0, x1, y1;  ///< plot area [px] in the chart image
+  double vmax;         ///< value at the top (bottom is 0)
+};
+
+struct Charts {
+  Image base;
+  ChartBox boxes[2];
+  double tEnd;
+  double xOf(double t) const {
+    return boxes[0].x0 + (boxes[0].x1 - boxes[0].x0) * std::clamp(t / tEnd, 0.0, 1.0);
+  }
+  double yOf(int c, double v) const {
+    const ChartBox& b = boxes[c];
+    return b.y1 - (b.y1 - b.y0) * std::clamp(v / b.vmax, 0.0, 1.0);
+  }
+};
+
+/// A "nice" upper axis limit >= v (1, 2, 2.5 or 5 times a power of ten).
+double niceCeil(double v) {
+  if (!(v > 0)) return 1;
+  const double p = std::pow(10.0, std::floor(std::log10(v)));
+  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+    if (m * p >= v * (1 - 1e-12)) return m * p;
+  return 10 * p;
+}
+
+Charts makeCharts(const std::vector<RunData>& runs, int width, int height, double tEnd,
+                  const Legend& legend) {
+  Charts ch;
+  ch.tEnd = tEnd;
+  ch.base = Image(width, height, 10, 12, 22);
+  const int s = std::max(1, height / 120);  // text scale (2 at 245 px)
+  const int legendW = 100 * s;
+  const int left = 44 * s, right = width - legendW - 10 * s;
+  const int top = 4 * s, bottom = height - 12 * s;
+  const int gap = 12 * s;
+  const int h = (bottom - top - gap) / 2;
+  const char* titles[2] = {"principal attitude error [deg]", "b1-tip elastic velocity [mm/s]"};
+  for (int c = 0; c < 2; ++c) {
+    double vmax = 0;
+    for (const RunData& r : runs) {
+      const auto& v = c == 0 ? r.series.attErrorDeg : r.series.b1VelMmS;
+      for (std::size_t i = 0; i < v.size(); ++i)
+        if (r.series.time[i] <= tEnd * (1 + 1e-12) && std::isfinite(v[i]))
+          vmax = std::max(vmax, v[i]);
+    }
+    ChartBox b{left, top + c * (h + gap), right, top + c * (h + gap) + h, niceCeil(vmax)};
+    ch.boxes[c] = b;
+    fill(ch.base, b.x0, b.y0, b.x1 - b.x0, b.y1 - b.y0, {0.06, 0.07, 0.12});
+    for (int g = 0; g <= 4; ++g) {  // grid
+      const int y = b.y1 - (b.y1 - b.y0) * g / 4;
+      fill(ch.base, b.x0, y, b.x1 - b.x0, 1, {0.3, 0.32, 0.4}, 0.6);
+    }
+    for (int g = 0; g <= 10; ++g) {
+      const int x = b.x0 + (b.x1 - b.x0) * g / 10;
+      fill(ch.base, x, b.y0, 1, b.y1 - b.y0, {0.3, 0.32, 0.4}, 0.4);
+    }
+    const std::string top = fmt("%g", b.vmax);
+    drawText(ch.base, b.x0 - measureText(top, s)[0] - 2 * s, b.y0 - 1, top, s, {0.85, 0.85, 0.85});
+    drawText(ch.base, b.x0 - measureText("0", s)[0] - 2 * s, b.y1 - 7 * s, "0", s,
+             {0.85, 0.85, 0.85});
+    drawText(ch.base, b.x0 + 4 * s, b.y0 + 2 * s, titles[c], s, {1, 1, 1});
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const RunData& r = runs[k];
+      const auto& v = c == 0 ? r.series.attErrorDeg : r.series.b1VelMmS;
+      // One vertex per pixel column: the min/max of the samples in it (no aliasing of spikes).
+      int lastX = -1;
+      double lo = 0, hi = 0, prevY = -1;
+      for (std::size_t i = 0; i <= v.size(); ++i) {
+        const bool end = i == v.size() || r.series.time[i] > tEnd * (1 + 1e-12);
+        const int x = end ? -2 : static_cast<int>(ch.xOf(r.series.time[i]));
+        if ((x != lastX || end) && lastX >= 0) {
+          const double y0 = ch.yOf(c, hi), y1 = ch.yOf(c, lo);
+          if (prevY >= 0) line(ch.base, lastX - 1, prevY, lastX, 0.5 * (y0 + y1), kRunColors[k], s);
+          line(ch.base, lastX, y0, lastX, y1, kRunColors[k], s);
+          prevY = 0.5 * (y0 + y1);
+        }
+        if (end) break;
+        if (x != lastX) {
+          lastX = x;
+          lo = hi = v[i];
+        } else {
+          lo = std::min(lo, v[i]);
+          hi = std::max(hi, v[i]);
+        }
+      }
+    }
+  }
+  // Run key in the first chart, top right.
+  int kx = ch.boxes[0].x1 - 4 * s;
+  for (std::size_t k = runs.size(); k-- > 0;) {
+    const int w = measureText(runs[k].label, s)[0];
+    kx -= w;
+    drawText(ch.base, kx, ch.boxes[0].y0 + 2 * s, runs[k].label, s, kRunColors[k]);
+    kx -= 8 * s;
+  }
+  // Time axis labels under the second chart.
+  const ChartBox& b = ch.boxes[1];
+  for (int g = 0; g <= 5; ++g) {
+    const double t = tEnd * g / 5;
+    std::string label = fmt("%.0f", t);
+    if (g == 5) label += " s";
+    const int w = measureText(label, s)[0];
+    const int x = b.x0 + (b.x1 - b.x0) * g / 5 - (g == 0 ? 0 : g == 5 ? w - 12 * s : w / 2);
+    drawText(ch.base, x, b.y1 + 2 * s, label, s, {0.85, 0.85, 0.85});
+  }
+  // The membrane colour legend at the right.
+  Image legendImage(legendW + 10 * s, height, 10, 12, 22);
+  Overlay o;
+  o.legend = legend;
+  o.textScale = s;
+  drawOverlay(legendImage, o);
+  blit(ch.base, legendImage, width - legendImage.width, 0);
+  return ch;
+}
+
+void drawCursor(Image& im, const Charts& ch, const std::vector<RunData>& runs, double t) {
+  const int s = std::max(1, im.height / 120);
+  const double x = ch.xOf(t);
+  for (int c = 0; c < 2; ++c) {
+    const ChartBox& b = ch.boxes[c];
+    fill(im, static_cast<int>(std::lround(x)) - s / 2, b.y0, std::max(1, s), b.y1 - b.y0,
+         {1, 1, 1}, 0.9);
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const RunData& r = runs[k];
+      if (r.series.time.empty()) continue;
+      const int i = nearestRow(r.series.time, t);
+      const double v = c == 0 ? r.series.attErrorDeg[i] : r.series.b1VelMmS[i];
+      const int y = static_cast<int>(std::lround(ch.yOf(c, v)));
+      fill(im, static_cast<int>(std::lround(x)) - 3 * s, y - 3 * s, 6 * s, 6 * s, {0, 0, 0});
+      fill(im, static_cast<int>(std::lround(x)) - 2 * s, y - 2 * s, 4 * s, 4 * s, kRunColors[k]);
+    }
+  }
+  const std::string label = fmt("t = %.0f s", t);
+  const int w = measureText(label, s)[0];
+  const int lx = std::min(static_cast<int>(x) + 4 * s, ch.boxes[1].x1 - w);
+  drawText(im, lx, ch.boxes[1].y0 + 2 * s, label, s, {1, 1, 1});
+}
+
+}  // namespace
+
+ComparisonSeries readComparisonSeries(const std::string& csvPath) {
+  std::ifstream in(csvPath);
+  if (!in) throw std::runtime_error(csvPath + ": cannot open (expected a run's timeseries.csv)");
+  std::string lineText;
+  std::vector<std::string> header;
+  while (std::getline(in, lineText)) {
+    if (lineText.empty() || lineText[0] == '#') continue;
+    header = splitCsv(lineText);
+    break;
+  }
+  if (header.empty()) throw std::runtime_error(csvPath + ": no header row");
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end())
+      throw std::runtime_error(csvPath + ": column '" + name + "' missing from the header");
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t ct = column("time_s"), ce = column("att_error_deg"),
+                    c1 = column("b1_vel_e1_m_s"), c2 = column("b1_vel_e2_m_s"),
+                    c3 = column("b1_vel_e3_m_s");
+  ComparisonSeries s;
+  int row = 0;
+  while (std::getline(in, lineText)) {
+    ++row;
+    if (lineText.empty() || lineText[0] == '#') continue;
+    const std::vector<std::string> cells = splitCsv(lineText);
+    auto num = [&](std::size_t c) {
+      if (c >= cells.size())
+        throw std::runtime_error(csvPath + ": data row " + std::to_string(row) + " has " +
+                                 std::to_string(cells.size()) + " cells, fewer than the header's " +
+                                 std::to_string(header.size()));
+      char* end = nullptr;
+      const double v = std::strtod(cells[c].c_str(), &end);
+      if (end == cells[c].c_str() || *end != '\0')
+        throw std::runtime_error(csvPath + ": data row " + std::to_string(row) + ", column '" +
+                                 header[c] + "': '" + cells[c] + "' is not a number");
+      return v;
+    };
+    const double t = num(ct);
+    if (!s.time.empty() && !(t >= s.time.back()))
+      throw std::runtime_error(csvPath + ": data row " + std::to_string(row) + ": time_s = " +
+                               cells[ct] + " decreases");
+    s.time.push_back(t);
+    s.attErrorDeg.push_back(num(ce));
+    s.b1VelMmS.push_back(1e3 * std::sqrt(num(c1) * num(c1) + num(c2) * num(c2) + num(c3) * num(c3)));
+  }
+  if (s.time.empty()) throw std::runtime_error(csvPath + ": no data rows");
+  return s;
+}
+
+Image composeComparisonFrame(const std::vector<Image>& panels, const Image& charts) {
+  int w = 0, h = panels.empty() ? 0 : panels[0].height;
+  for (const Image& p : panels) {
+    if (p.height != h)
+      throw std::invalid_argument("composeComparisonFrame: panels differ in height");
+    w += p.width;
+  }
+  if (w != charts.width)
+    throw std::invalid_argument("composeComparisonFrame: panels are " + std::to_string(w) +
+                                " px wide in total, the charts " + std::to_string(charts.width));
+  Image frame(w, h + charts.height);
+  int x = 0;
+  for (const Image& p : panels) {
+    blit(frame, p, x, 0);
+    x += p.width;
+  }
+  blit(frame, charts, 0, h);
+  return frame;
+}
+
+ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
+                                  const std::string& framesDir, const ComparisonOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto bad = [](const std::string& what, double v, const std::string& range) {
+    std::ostringstream os;
+    os << "renderComparison: " << what << " = " << v << " outside " << range;
+    throw std::invalid_argument(os.str());
+  };
+  if (runs.empty() || runs.size() > 6) bad("number of runs", double(runs.size()), "[1, 6]");
+  if (opt.width < 320 || opt.width > 8192) bad("width", opt.width, "[320, 8192] px");
+  if (opt.height < 240 || opt.height > 8192) bad("height", opt.height, "[240, 8192] px");
+  if (opt.frames < 2 || opt.frames > 1000000) bad("frames", opt.frames, "[2, 1000000]");
+  if (opt.jobs < 0 || opt.jobs > 256) bad("jobs", opt.jobs, "[0, 256]");
+  if (opt.supersample < 1 || opt.supersample > 4) bad("supersample", opt.supersample, "[1, 4]");
+  if (!(opt.scale >= 0) || !std::isfinite(opt.scale)) bad("scale", opt.scale, "[0, inf)");
+  if (!(opt.fps > 0) || !std::isfinite(opt.fps)) bad("fps", opt.fps, "(0, inf)");
+
+  // Every input is read and checked first.
+  std::vector<RunData> data;
+  for (const ComparisonRun& r : runs) {
+    RunData d;
+    const fs::path dir(r.dir);
+    d.history = readStateHistory((dir / "states.h5").string());
+    if (d.history.numRows() == 0)
+      throw std::runtime_error((dir / "states.h5").string() + " has no saved states");
+    d.stateTime.assign(d.history.time.data(), d.history.time.data() + d.history.time.size());
+    d.series = readComparisonSeries((dir / "timeseries.csv").string());
+    d.label = !r.label.empty() ? r.label
+              : !d.history.info.controller.empty() ? d.history.info.controller
+                                                   : dir.filename().string();
+    if (!data.empty() && d.history.info.modes != data[0].history.info.modes)
+      throw std::runtime_error((dir / "states.h5").string() + " has " +
+                               std::to_string(d.history.info.modes) + " modes, " +
+                               runs[0].dir + "/states.h5 " +
+                               std::to_string(data[0].history.info.modes) +
+                               "; the runs must share one model");
+    data.push_back(std::move(d));
+  }
+  const std::string modelPath =
+      !opt.model.empty() ? opt.model
+                         : resolveModelPath(data[0].history.info.modelFile, fs::path(runs[0].dir));
+  const ModalModel model = readModalModel(modelPath);
+  const int modes = data[0].history.info.modes > 0 ? data[0].history.info.modes : model.numModes();
+  if (model.numModes() < modes)
+    throw std::runtime_error(modelPath + " has " + std::to_string(model.numModes()) +
+                             " modes, fewer than the " + std::to_string(modes) + " of the runs");
+
+  double tEnd = 1e300;
+  for (const RunData& d : data)
+    tEnd = std::min({tEnd, d.stateTime.back(), d.series.time.back()});
+  if (!(tEnd > 0)) throw std::runtime_error("renderComparison: the runs span no time (t_end = 0)");
+  const int n = opt.frames;
+  std::vector<double> times(n);
+  for (int i = 0; i < n; ++i) times[i] = tEnd * i / (n - 1);
+  std::vector<std::vector<int>> rows(data.size(), std::vector<int>(n));
+  // One exaggeration and one colour range for every panel and frame.
+  double maxDisp = 0, maxW = 0;
+  const ModalModel& used = model;
+  for (std::size_t k = 0; k < data.size(); ++k)
+    for (int i = 0; i < n; ++i) {
+      const int row = nearestRow(data[k].stateTime, times[i]);
+      rows[k][i] = row;
+      if (used.numNodes() == 0 || modes == 0) continue;
+      const Eigen::VectorXd disp =
+          used->Phi_nodes.leftCols(modes) * data[k].history.eta.row(row).transpose();
+      for (int j = 0; j < used.numNodes(); ++j) {
+        maxDisp = std::max(maxDisp, disp.segment<3>(3 * j).norm());
+        maxW = std::max(maxW, std::abs(disp[3 * j + 2]));
+      }
+    }
+  const double side = calcSailSide(model);
+  const double scale = opt.scale > 0 ? opt.scale : maxDisp > 0 ? 0.03 * side / maxDisp : 1.0;
+  const Eigen::Vector2d range(-std::max(maxW, 1e-12), std::max(maxW, 1e-12));
+
+  // Layout: panels on top, charts (34 % of the height) below.
+  const int chartH = static_cast<int>(std::lround(0.34 * opt.height));
+  const int panelH = opt.height - chartH;
+  const int m = static_cast<int>(data.size());
+  std::vector<int> panelW(m, opt.width / m);
+  for (int k = 0; k < opt.width % m; ++k) ++panelW[k];
+  Legend legend{range[0], range[1], "w elastic [m]", {}};
+  if (opt.coloring == MembraneColoring::Smooth) legend.colormap = calcSmoothColor;
+  const Charts charts = makeCharts(data, opt.width, chartH, tEnd, legend);
+
+  fs::create_directories(framesDir);
+  for (const auto& e : fs::directory_iterator(framesDir)) {  // stale frames of an older video
+    const std::string name = e.path().filename().string();
+    if (name.rfind("frame_", 0) == 0 && e.path().extension() == ".png") fs::remove(e.path());
+  }
+
+  long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+  const int jobs = std::max(1, std::min(n, opt.jobs > 0 ? opt.jobs : static_cast<int>(std::max(1L, cpus))));
+
+  // The work of one process: frames i = first, first + jobs, ...
+  auto renderSlice = [&](int first) {
+    SailView view(model, modes, scale);
+    view.setColoring(opt.coloring);
+    RenderOptions ro = makeSailRenderOptions(view.getSail(), opt.coloring);
+    ro.supersample = opt.supersample;
+    Renderer renderer(ro);
+    std::vector<Camera> cams;
+    for (int k = 0; k < m; ++k) {
+      Camera c = view.makeCamera(Camera::Mode::ChaseBody, panelW[k], panelH);
+      // Keep the horizontal field of view of the 16:9 default on a narrower panel.
+      const double aspect = double(panelW[k]) / panelH;
+      const double tanH = std::tan(0.5 * c.getFieldOfView()) * (16.0 / 9.0);
+      c.setFieldOfView(std::min(2.0 * std::atan(tanH / aspect), 1.4));
+      cams.push_back(c);
+    }
+    const int s = std::max(1, panelH / 230);
+    for (int i = first; i < n; i += jobs) {
+      std::vector<Image> panels;
+      for (int k = 0; k < m; ++k) {
+        const StateRecord rec = data[k].history.row(rows[k][i]);
+        view.setRecord(rec);
+        Overlay o;
+        o.textScale = s;
+        const int si = nearestRow(data[k].series.time, times[i]);
+        o.caption = {data[k].label, fmt("error %.2f deg", data[k].series.attErrorDeg[si])};
+        o.triad = makeInertialTriad(view.getSail(), view.updState());
+        o.triadTitle = "";
+        std::vector<ColoredMesh> extra;
+        if (opt.coloring == MembraneColoring::Smooth)
+          extra.push_back(makeSmoothMembrane(view.getSail(), view.updState(), range));
+        Image p = renderer.render(view.updSystem(), view.updState(), cams[k], o, extra);
+        fill(p, 0, 0, p.width, 2 * s, kRunColors[k]);            // run colour on top
+        if (k > 0) fill(p, 0, 0, 1, p.height, {0.3, 0.3, 0.35});  // separator
+        panels.push_back(std::move(p));
+      }
+      Image chartsNow = charts.base;
+      drawCursor(chartsNow, charts, data, times[i]);
+      writePng(composeComparisonFrame(panels, chartsNow),
+               (fs::path(framesDir) / makeFrameName(i)).string());
+    }
+  };
+
+  if (jobs == 1) {
+    renderSlice(0);
+  } else {
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(nullptr);
+    std::vector<pid_t> children;
+    for (int j = 0; j < jobs; ++j) {
+      const pid_t pid = fork();
+      if (pid < 0) {
+        for (pid_t c : children) waitpid(c, nullptr, 0);
+        throw std::runtime_error("renderComparison: fork failed");
+      }
+      if (pid == 0) {
+        int code = 0;
+        try {
+          // Each process renders on one core; llvmpipe would otherwise start a thread per CPU
+          // in every process.
+          setenv("LP_NUM_THREADS", "1", 0);
+          renderSlice(j);
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "renderComparison: process %d: %s\n", j, e.what());
+          code = 1;
+        }
+        std::fflush(nullptr);
+        _exit(code);
+      }
+      children.push_back(pid);
+    }
+    int failed = 0;
+    for (pid_t c : children) {
+      int status = 0;
+      if (waitpid(c, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
+    }
+    if (failed)
+      throw std::runtime_error("renderComparison: " + std::to_string(failed) + " of " +
+                               std::to_string(jobs) + " rendering processes failed writing " +
+                               framesDir + " (see the messages above)");
+  }
+  ComparisonResult result;
+  result.frames = n;
+  result.scale = scale;
+  const auto t1 = std::chrono::steady_clock::now();
+  result.renderSeconds = std::chrono::duration<double>(t1 - t0).count();
+  if (opt.mp4) {
+    const std::string mp4 = (fs::path(framesDir) / "comparison.mp4").string();
+    if (assembleMp4(framesDir, mp4, opt.fps)) result.mp4 = mp4;
+    result.mp4Seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  }
+  return result;
+}
+
+}  // namespace sail

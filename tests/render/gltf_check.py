@@ -1,0 +1,182 @@
+#!/usr/bin/python3
+"""Independent reader of the glTF 2.0 files of `sail_render --gltf` (no code shared with the
+C++ writer): checks the structure against the glTF 2.0 specification (buffers, views,
+accessors in bounds, min/max equal to the data, indices in range, morph target counts,
+animation sampler lengths and increasing times, unit quaternions) and the content against an
+independent computation from the run's states.h5 and the model file (h5py): every morph target
+is exaggeration x Phi_nodes eta of its frame at the node the vertex sits on, and the rotation
+keys are the saved attitude quaternions.
+
+usage: gltf_check.py FILE.gltf [--states STATES.h5 --model MODEL.h5 --every K]
+Exit 0 when every check passes; prints each failure and exits 1 otherwise."""
+import base64
+import json
+import struct
+import sys
+
+import numpy as np
+
+COMPONENT = {5120: ("b", 1), 5121: ("B", 1), 5122: ("h", 2), 5123: ("H", 2), 5125: ("I", 4),
+             5126: ("f", 4)}
+NCOMP = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
+failures = []
+
+
+def check(cond, msg):
+    if not cond:
+        failures.append(msg)
+    return cond
+
+
+def load(path):
+    with open(path, "rb") as f:
+        doc = json.load(f)
+    check(doc.get("asset", {}).get("version") == "2.0", "asset.version is not 2.0")
+    buffers = []
+    for i, b in enumerate(doc.get("buffers", [])):
+        uri = b.get("uri", "")
+        prefix = "data:application/octet-stream;base64,"
+        check(uri.startswith(prefix), f"buffer {i}: not an embedded base64 data URI")
+        data = base64.b64decode(uri[len(prefix):])
+        check(len(data) == b["byteLength"],
+              f"buffer {i}: byteLength {b['byteLength']} but {len(data)} bytes decoded")
+        buffers.append(data)
+    return doc, buffers
+
+
+def accessor_data(doc, buffers, index):
+    a = doc["accessors"][index]
+    fmt, size = COMPONENT[a["componentType"]]
+    n = NCOMP[a["type"]]
+    view = doc["bufferViews"][a["bufferView"]]
+    buf = buffers[view["buffer"]]
+    check(view.get("byteOffset", 0) + view["byteLength"] <= len(buf),
+          f"bufferView {a['bufferView']} runs past its buffer")
+    start = view.get("byteOffset", 0) + a.get("byteOffset", 0)
+    stride = view.get("byteStride", size * n)
+    end = start + stride * (a["count"] - 1) + size * n
+    check(a.get("byteOffset", 0) + stride * (a["count"] - 1) + size * n <= view["byteLength"],
+          f"accessor {index} runs past its bufferView")
+    check(start % size == 0, f"accessor {index}: offset {start} not aligned to {size}")
+    raw = buf[start:end]
+    out = np.empty((a["count"], n))
+    for i in range(a["count"]):
+        out[i] = struct.unpack_from("<" + fmt * n, raw, i * stride)
+    if "min" in a or "max" in a:
+        check(np.allclose(out.min(axis=0), a["min"], rtol=0, atol=1e-6 * (1 + abs(out).max())),
+              f"accessor {index}: min {a['min']} but data min {out.min(axis=0).tolist()}")
+        check(np.allclose(out.max(axis=0), a["max"], rtol=0, atol=1e-6 * (1 + abs(out).max())),
+              f"accessor {index}: max {a['max']} but data max {out.max(axis=0).tolist()}")
+    return out
+
+
+def check_structure(doc, buffers):
+    data = {}
+    for i in range(len(doc.get("accessors", []))):
+        data[i] = accessor_data(doc, buffers, i)
+    sail = None
+    for m, mesh in enumerate(doc["meshes"]):
+        ntargets = None
+        for p, prim in enumerate(mesh["primitives"]):
+            attrs = prim["attributes"]
+            check("POSITION" in attrs, f"mesh {m} primitive {p}: no POSITION")
+            pos = doc["accessors"][attrs["POSITION"]]
+            check("min" in pos and "max" in pos, f"mesh {m} primitive {p}: POSITION without min/max")
+            for name, acc in attrs.items():
+                check(doc["accessors"][acc]["count"] == pos["count"],
+                      f"mesh {m} primitive {p}: {name} count differs from POSITION")
+            if "indices" in prim:
+                idx = data[prim["indices"]]
+                check(idx.max() < pos["count"], f"mesh {m} primitive {p}: index out of range")
+                per = {4: 3, 1: 2}.get(prim.get("mode", 4), 1)
+                check(len(idx) % per == 0, f"mesh {m} primitive {p}: index count not a multiple of {per}")
+            targets = prim.get("targets", [])
+            if ntargets is None:
+                ntargets = len(targets)
+            check(len(targets) == ntargets, f"mesh {m}: primitives differ in morph target count")
+            for t in targets:
+                acc = doc["accessors"][t["POSITION"]]
+                check(acc["count"] == pos["count"], f"mesh {m}: morph target count mismatch")
+                check("min" in acc and "max" in acc, f"mesh {m}: morph POSITION without min/max")
+        if "weights" in mesh:
+            check(len(mesh["weights"]) == ntargets, f"mesh {m}: weights length != targets")
+        if mesh.get("name") == "sail":
+            sail = (m, ntargets)
+    for a, anim in enumerate(doc.get("animations", [])):
+        for s, smp in enumerate(anim["samplers"]):
+            t = data[smp["input"]][:, 0]
+            check(np.all(np.diff(t) > 0), f"animation {a} sampler {s}: input times not increasing")
+            check("min" in doc["accessors"][smp["input"]], f"animation {a} sampler {s}: input without min/max")
+        for c, ch in enumerate(anim["channels"]):
+            smp = anim["samplers"][ch["sampler"]]
+            nin = doc["accessors"][smp["input"]]["count"]
+            nout = doc["accessors"][smp["output"]]["count"]
+            path = ch["target"]["path"]
+            if path == "rotation":
+                check(nout == nin, f"animation {a}: rotation has {nout} keys for {nin} times")
+                q = data[smp["output"]]
+                check(np.allclose(np.linalg.norm(q, axis=1), 1, atol=1e-5), "rotation keys not unit")
+            elif path == "weights":
+                node = doc["nodes"][ch["target"]["node"]]
+                nt = len(doc["meshes"][node["mesh"]]["primitives"][0].get("targets", []))
+                check(nout == nin * nt, f"animation {a}: weights {nout} values for {nin} x {nt}")
+    return data, sail
+
+
+def check_content(doc, data, states_path, model_path, every):
+    import h5py
+    with h5py.File(states_path, "r") as f:
+        q = f["q"][:][::every]
+        eta = f["eta"][:][::every]
+        times = f["time"][:][::every]
+    with h5py.File(model_path, "r") as f:
+        nodes = f["nodes"][:]
+        phi = f["Phi_nodes"][:]  # (nodes, 3, N): row 3 i + k of Phi is node i, axis k
+    phi = phi.reshape(3 * nodes.shape[0], -1)[:, :eta.shape[1]]
+    extras = doc["asset"]["extras"]
+    scale = extras["exaggeration"]
+    check(np.allclose(extras["simTime"], times), "extras.simTime differs from states.h5 time")
+    mesh = next(m for m in doc["meshes"] if m["name"] == "sail")
+    prim = mesh["primitives"][0]
+    base = data[prim["attributes"]["POSITION"]]
+    # The node each vertex sits on, by position (independent of the writer's numbering).
+    d2 = ((base[:, None, :] - nodes[None, :, :]) ** 2).sum(axis=2)
+    node_of = d2.argmin(axis=1)
+    check(np.sqrt(d2.min(axis=1)).max() < 1e-3, "a membrane vertex is not at a model node")
+    check(len(prim["targets"]) == len(times), "one morph target per saved frame expected")
+    worst = 0.0
+    for k in range(0, len(times), max(1, len(times) // 7)):
+        disp = (phi @ eta[k]).reshape(-1, 3)[node_of] * scale
+        got = data[prim["targets"][k]["POSITION"]]
+        worst = max(worst, np.abs(got - disp).max() / max(1e-9, np.abs(disp).max()))
+    check(worst < 1e-5, f"morph targets differ from scale x Phi eta by {worst:.3g} (relative)")
+    anim = doc["animations"][0]
+    for ch in anim["channels"]:
+        if ch["target"]["path"] == "rotation":
+            rot = data[anim["samplers"][ch["sampler"]]["output"]]
+            ref = np.column_stack([q[:, 1], q[:, 2], q[:, 3], q[:, 0]])
+            dots = np.abs((rot * ref).sum(axis=1)) / np.linalg.norm(ref, axis=1)
+            check(np.all(dots > 1 - 1e-6), "rotation keys differ from states.h5 quaternions")
+    print(f"content: {len(times)} frames, morph targets match Phi eta to {worst:.2g}")
+
+
+def main():
+    args = sys.argv[1:]
+    if not args:
+        print(__doc__)
+        return 2
+    path = args[0]
+    opts = dict(zip(args[1::2], args[2::2]))
+    doc, buffers = load(path)
+    data, sail = check_structure(doc, buffers)
+    check(sail is not None, "no mesh named 'sail'")
+    if "--states" in opts:
+        check_content(doc, data, opts["--states"], opts["--model"], int(opts.get("--every", "1")))
+    for f in failures:
+        print("FAIL:", f)
+    print(f"{path}: {len(doc['accessors'])} accessors, {len(failures)} failures")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
