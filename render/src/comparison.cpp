@@ -131,7 +131,7 @@ struct Charts {
 double niceCeil(double v) {
   if (!(v > 0)) return 1;
   const double p = std::pow(10.0, std::floor(std::log10(v)));
-  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+  for (double m : {1.0, 1.2, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0})
     if (m * p >= v * (1 - 1e-12)) return m * p;
   return 10 * p;
 }
@@ -175,20 +175,23 @@ Charts makeCharts(const std::vector<RunData>& runs, int width, int height, doubl
     for (std::size_t k = 0; k < runs.size(); ++k) {
       const RunData& r = runs[k];
       const auto& v = c == 0 ? r.series.attErrorDeg : r.series.b1VelMmS;
-      // One vertex per pixel column: the min/max of the samples in it (no aliasing of spikes).
+      // One vertex per pixel column: the min/max of the samples in it (no aliasing of
+      // spikes), joined to the previous column's vertex.
       int lastX = -1;
-      double lo = 0, hi = 0, prevY = -1;
-      for (std::size_t i = 0; i <= v.size(); ++i) {
-        const bool end = i == v.size() || r.series.time[i] > tEnd * (1 + 1e-12);
-        const int x = end ? -2 : static_cast<int>(ch.xOf(r.series.time[i]));
-        if ((x != lastX || end) && lastX >= 0) {
-          const double y0 = ch.yOf(c, hi), y1 = ch.yOf(c, lo);
-          if (prevY >= 0) line(ch.base, lastX - 1, prevY, lastX, 0.5 * (y0 + y1), kRunColors[k], s);
-          line(ch.base, lastX, y0, lastX, y1, kRunColors[k], s);
-          prevY = 0.5 * (y0 + y1);
-        }
-        if (end) break;
+      double lo = 0, hi = 0, prevX = -1, prevY = -1;
+      auto flush = [&]() {
+        const double y0 = ch.yOf(c, hi), y1 = ch.yOf(c, lo), mid = 0.5 * (y0 + y1);
+        if (prevX >= 0) line(ch.base, prevX, prevY, lastX, mid, kRunColors[k], s);
+        line(ch.base, lastX, y0, lastX, y1, kRunColors[k], s);
+        prevX = lastX;
+        prevY = mid;
+      };
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        if (r.series.time[i] > tEnd * (1 + 1e-12)) break;
+        if (!std::isfinite(v[i])) continue;
+        const int x = static_cast<int>(ch.xOf(r.series.time[i]));
         if (x != lastX) {
+          if (lastX >= 0) flush();
           lastX = x;
           lo = hi = v[i];
         } else {
@@ -196,6 +199,7 @@ Charts makeCharts(const std::vector<RunData>& runs, int width, int height, doubl
           hi = std::max(hi, v[i]);
         }
       }
+      if (lastX >= 0) flush();
     }
   }
   // Run key in the first chart, top right.
@@ -243,10 +247,13 @@ void drawCursor(Image& im, const Charts& ch, const std::vector<RunData>& runs, d
       fill(im, static_cast<int>(std::lround(x)) - 2 * s, y - 2 * s, 4 * s, 4 * s, kRunColors[k]);
     }
   }
+  // The time under the cursor, on the time axis row (over the tick labels).
   const std::string label = fmt("t = %.0f s", t);
-  const int w = measureText(label, s)[0];
-  const int lx = std::min(static_cast<int>(x) + 4 * s, ch.boxes[1].x1 - w);
-  drawText(im, lx, ch.boxes[1].y0 + 2 * s, label, s, {1, 1, 1});
+  const auto ts = measureText(label, s);
+  const int lx = std::clamp(static_cast<int>(x) - ts[0] / 2, 0, im.width - ts[0]);
+  const int ly = ch.boxes[1].y1 + s;
+  fill(im, lx - 2 * s, ly, ts[0] + 4 * s, ts[1] + s, {0.04, 0.05, 0.09});
+  drawText(im, lx, ly + s, label, s, {1, 1, 1});
 }
 
 }  // namespace
@@ -457,9 +464,10 @@ ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
     }
   };
 
-  if (jobs == 1) {
-    renderSlice(0);
-  } else {
+  {
+    // Always in child processes, also for one job: a process that has used llvmpipe (OSMesa)
+    // cannot create a working GL context in a forked child (its threads are not copied), so
+    // this process never makes one here.
     std::cout.flush();
     std::cerr.flush();
     std::fflush(nullptr);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -149,7 +150,7 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
   const int nf = static_cast<int>(frames.size());
 
   // Vertices of the two primitives: membrane nodes (used by triangles) and boom nodes.
-  std::vector<int> memNodes, boomNodes, memOf(model.numNodes(), -1), boomOf(model.numNodes(), -1);
+  std::vector<int> memNodes, boomNodes, memOf(model.numNodes(), -1);
   std::vector<std::uint32_t> triIdx, boomIdx;
   for (int e = 0; e < d.triangles.rows(); ++e)
     for (int c = 0; c < 3; ++c) {
@@ -160,15 +161,24 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
       }
       triIdx.push_back(static_cast<std::uint32_t>(memOf[k]));
     }
-  for (int e = 0; e < d.boom_segments.rows(); ++e)
-    for (int c = 0; c < 2; ++c) {
-      const int k = d.boom_segments(e, c);
-      if (boomOf[k] < 0) {
-        boomOf[k] = static_cast<int>(boomNodes.size());
+  // Booms as flat ribbons in the sail plane (three.js morphs triangle meshes, not lines):
+  // two vertices per segment end, at the node +- half a ribbon width across the segment.
+  const double ribbon = 0.004 * (d.boom_length > 0 ? d.boom_length : 1.0);
+  std::vector<std::array<double, 3>> boomOffset;
+  for (int e = 0; e < d.boom_segments.rows(); ++e) {
+    const int a = d.boom_segments(e, 0), c = d.boom_segments(e, 1);
+    const Eigen::Vector3d dir = (d.nodes.row(c) - d.nodes.row(a)).transpose();
+    Eigen::Vector3d across = dir.cross(Eigen::Vector3d::UnitZ());
+    if (across.norm() < 1e-12) across = Eigen::Vector3d::UnitX();
+    across = 0.5 * ribbon * across.normalized();
+    const std::uint32_t base = static_cast<std::uint32_t>(boomNodes.size());
+    for (int k : {a, c})
+      for (double side : {-1.0, 1.0}) {
         boomNodes.push_back(k);
+        boomOffset.push_back({side * across[0], side * across[1], side * across[2]});
       }
-      boomIdx.push_back(static_cast<std::uint32_t>(boomOf[k]));
-    }
+    boomIdx.insert(boomIdx.end(), {base, base + 1, base + 3, base, base + 3, base + 2});
+  }
   const bool booms = !boomIdx.empty();
 
   // Nodal displacements of every frame (unscaled) and the w range.
@@ -188,10 +198,12 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
   const double wRange = maxW > 0 ? maxW : 1e-12;
 
   Builder b;
-  auto positionsOf = [&](const std::vector<int>& nodes) {
+  auto positionsOf = [&](const std::vector<int>& nodes,
+                         const std::vector<std::array<double, 3>>* offset = nullptr) {
     std::vector<float> p;
-    for (int k : nodes)
-      for (int c = 0; c < 3; ++c) p.push_back(static_cast<float>(d.nodes(k, c)));
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+      for (int c = 0; c < 3; ++c)
+        p.push_back(static_cast<float>(d.nodes(nodes[i], c) + (offset ? (*offset)[i][c] : 0.0)));
     return p;
   };
   auto targetOf = [&](const std::vector<int>& nodes, int f) {
@@ -216,7 +228,10 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
   json boomAttr;
   int boomIndices = -1;
   if (booms) {
-    boomAttr = {{"POSITION", b.floats(positionsOf(boomNodes), 3, true, 34962)},
+    std::vector<float> boomNormal;
+    for (std::size_t k = 0; k < boomNodes.size(); ++k) boomNormal.insert(boomNormal.end(), {0.f, 0.f, 1.f});
+    boomAttr = {{"POSITION", b.floats(positionsOf(boomNodes, &boomOffset), 3, true, 34962)},
+                {"NORMAL", b.floats(boomNormal, 3, false, 34962)},
                 {"COLOR_0", b.floats(boomColor, 3, false, 34962)}};
     boomIndices = b.indices(boomIdx);
   }
@@ -288,8 +303,8 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
   sailPrims.push_back({{"attributes", memAttr}, {"indices", memIndices}, {"material", 0},
                        {"mode", 4}, {"targets", memTargets}});
   if (booms)
-    sailPrims.push_back({{"attributes", boomAttr}, {"indices", boomIndices}, {"material", 1},
-                         {"mode", 1}, {"targets", boomTargets}});
+    sailPrims.push_back({{"attributes", boomAttr}, {"indices", boomIndices}, {"material", 0},
+                         {"mode", 4}, {"targets", boomTargets}});
   std::vector<float> w0(nf, 0.f);
   w0[0] = 1.f;
   json meshes = json::array(

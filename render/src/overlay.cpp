@@ -175,7 +175,10 @@ void drawTriad(Image& image, const Overlay& overlay, const double* R, int s) {
     if (!(n > 0) || !std::isfinite(n))
       throw std::invalid_argument("Overlay triad axis '" + a.label +
                                   "': direction must be finite and non-zero");
-    double d[3] = {a.dir_G[0] / n, a.dir_G[1] / n, a.dir_G[2] / n}, c[3];
+    // Unit directions are drawn at full length; shorter ones (e.g. the Sun at 0.6, so that it
+    // and an axis along it are both seen) in proportion, longer ones clamped to full length.
+    const double len = std::min(1.0, n);
+    double d[3] = {len * a.dir_G[0] / n, len * a.dir_G[1] / n, len * a.dir_G[2] / n}, c[3];
     for (int i = 0; i < 3; ++i)
       c[i] = R ? R[3 * i] * d[0] + R[3 * i + 1] * d[1] + R[3 * i + 2] * d[2] : d[i];
     items.push_back({c[0], c[1], c[2], &a});

@@ -26,7 +26,7 @@ namespace fs = std::filesystem;
 const char* kUsage = R"(usage:
   sail_render --run DIR --frames OUTDIR [--every K] [--width W] [--height H] [--scale S]
               [--camera chase|track|fixed|body] [--colors smooth|bands] [--model FILE.h5]
-              [--fps F] [--no-mp4]
+              [--fps F] [--no-mp4] [--stats]
       Renders every K-th state of DIR/states.h5 (default K = 1) to OUTDIR/frame_000000.png...
       and, where ffmpeg is on the PATH, OUTDIR/run.mp4. The model is the one named in the
       file (relative names are tried from the current directory, then from DIR) unless
@@ -35,7 +35,9 @@ const char* kUsage = R"(usage:
       sail from an oblique direction in a frame that turns part of the way with it, at most
       25 deg behind, so the face is always seen), track (Ground-fixed orientation, follows the
       centre of mass), fixed (in Ground), body (turns with the sail). --colors: smooth
-      (default; per-vertex colours) or bands (the 12 bands of the legend).
+      (default; per-vertex colours) or bands (the 12 bands of the legend). --stats prints
+      the sail's frame coverage (non-background pixels without the overlay) and the smallest
+      angle between the line of sight and the sail plane over the frames.
   sail_render --model FILE.h5 --mode K --out FILE.png [--width W] [--height H] [--scale S]
               [--colors smooth|bands] [--animate --frames OUTDIR [--steps N] [--fps F] [--no-mp4]]
       Renders elastic mode K (1 = lowest) with eta_K = 1, exaggerated so that the largest
@@ -226,9 +228,40 @@ int runHistory(const Args& args) {
   std::cerr << "sail_render: " << total << " frames of " << (runDir / "states.h5").string()
             << " (model " << modelPath << ", " << modes << " modes, exaggeration x" << scale
             << ") to " << frames.string() << "\n";
+  // --stats: frame coverage (fraction of pixels that are not background, without the overlay)
+  // and the angle between the line of sight and the sail plane, over all frames.
+  const bool stats = args.has("--stats");
+  sail::Image background;
+  double minCover = 1, sumCover = 0, minSight = 90;
+  if (stats) {
+    view.setRecord(history.row(0));
+    background = renderer.renderGeometry({}, view.updSystem().getMatterSubsystem(),
+                                         view.updState(), camera);
+  }
   int index = 0;
   for (int i = 0; i < history.numRows(); i += every, ++index) {
     view.setRecord(history.row(i));
+    if (stats) {
+      const sail::Image bare = view.render(renderer, camera, sail::Overlay{});
+      long n = 0;
+      for (std::size_t p = 0; p < bare.rgba.size(); p += 4)
+        for (int c = 0; c < 3; ++c)
+          if (std::abs(int(bare.rgba[p + c]) - int(background.rgba[p + c])) > 6) {
+            ++n;
+            break;
+          }
+      const double cover = double(n) / (double(bare.width) * bare.height);
+      const sail::CameraPose pose =
+          camera.calcPose(view.updSystem().getMatterSubsystem(), view.updState());
+      const SimTK::Transform& X = view.getSail().getBody().getBodyTransform(view.updState());
+      const SimTK::UnitVec3 sight(X.p() - pose.p_GC);
+      const double angle =
+          std::asin(std::min(1.0, std::abs(~sight * (X.R() * SimTK::Vec3(0, 0, 1))))) * 180 /
+          SimTK::Pi;
+      minCover = std::min(minCover, cover);
+      sumCover += cover;
+      minSight = std::min(minSight, angle);
+    }
     const sail::Image image =
         view.render(renderer, camera,
                     view.makeOverlay(history.info.controller, history.info.scenario));
@@ -237,6 +270,10 @@ int runHistory(const Args& args) {
       std::cerr << "sail_render: frame " << index + 1 << "/" << total << " (t = " << history.time[i]
                 << " s)\n";
   }
+  if (stats)
+    std::cout << "frames: " << index << ", sail coverage min " << 100 * minCover << " %, mean "
+              << 100 * sumCover / std::max(1, index) << " %; line of sight >= " << minSight
+              << " deg off the sail plane\n";
   finishVideo(args, frames, "run.mp4");
   return 0;
 }
@@ -398,7 +435,7 @@ int renderMode(const Args& args) {
 
 int main(int argc, char** argv) {
   try {
-    const Args args(argc, argv, {"--animate", "--no-mp4"},
+    const Args args(argc, argv, {"--animate", "--no-mp4", "--stats"},
                     {"--run", "--frames", "--every", "--width", "--height", "--scale", "--camera",
                      "--model", "--mode", "--out", "--steps", "--fps", "--colors", "--comparison",
                      "--count", "--jobs", "--labels", "--supersample", "--gltf", "--html",

@@ -147,7 +147,7 @@ std::vector<TriadAxis> makeInertialTriad(const FlexibleSail& sail, const SimTK::
   return {{{1, 0, 0}, {0.95, 0.3, 0.3}, "X"},
           {{0, 1, 0}, {0.35, 0.9, 0.35}, "Y"},
           {{0, 0, 1}, {0.45, 0.6, 1.0}, "Z"},
-          {{sun[0], sun[1], sun[2]}, {1.0, 0.8, 0.0}, "Sun"}};
+          {{0.6 * sun[0], 0.6 * sun[1], 0.6 * sun[2]}, {1.0, 0.8, 0.0}, "Sun"}};
 }
 
 RenderOptions makeSailRenderOptions(const FlexibleSail& sail, MembraneColoring coloring,

@@ -139,16 +139,18 @@ def check_content(doc, data, states_path, model_path, every):
     mesh = next(m for m in doc["meshes"] if m["name"] == "sail")
     prim = mesh["primitives"][0]
     base = data[prim["attributes"]["POSITION"]]
-    # The node each vertex sits on, by position (independent of the writer's numbering).
+    # The nodes each vertex sits on, by position (independent of the writer's numbering;
+    # membrane and boom nodes may coincide, so every node at the vertex is a candidate).
     d2 = ((base[:, None, :] - nodes[None, :, :]) ** 2).sum(axis=2)
-    node_of = d2.argmin(axis=1)
     check(np.sqrt(d2.min(axis=1)).max() < 1e-3, "a membrane vertex is not at a model node")
+    cand = [np.nonzero(row < row.min() + 1e-8)[0] for row in d2]
     check(len(prim["targets"]) == len(times), "one morph target per saved frame expected")
     worst = 0.0
     for k in range(0, len(times), max(1, len(times) // 7)):
-        disp = (phi @ eta[k]).reshape(-1, 3)[node_of] * scale
+        disp = (phi @ eta[k]).reshape(-1, 3) * scale
         got = data[prim["targets"][k]["POSITION"]]
-        worst = max(worst, np.abs(got - disp).max() / max(1e-9, np.abs(disp).max()))
+        err = max(min(np.abs(got[v] - disp[c]).max() for c in cs) for v, cs in enumerate(cand))
+        worst = max(worst, err / max(1e-9, np.abs(disp).max()))
     check(worst < 1e-5, f"morph targets differ from scale x Phi eta by {worst:.3g} (relative)")
     anim = doc["animations"][0]
     for ch in anim["channels"]:

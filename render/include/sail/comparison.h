@@ -53,7 +53,10 @@ ComparisonSeries readComparisonSeries(const std::string& csvPath);
 /// T the shortest run's last saved time; each panel the run's saved state nearest t_i.
 /// Throws std::invalid_argument for bad options (naming the option, value and range) and
 /// std::runtime_error naming the file for unreadable inputs or a failed rendering process;
-/// every input is read and checked before any frame is written.
+/// every input is read and checked before any frame is written. The frames are rendered in
+/// forked child processes (also for jobs = 1); call this from a process that has not
+/// rendered with OSMesa itself, since llvmpipe's threads do not survive fork (a child would
+/// hang in its first GL call).
 ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
                                   const std::string& framesDir, const ComparisonOptions& options);
 

@@ -9,7 +9,8 @@
 ///   "inertial", LINES with COLOR_0) and the node "sail" (the body frame B at the CM).
 /// - Mesh "sail": primitive 0 the membranes (TRIANGLES; POSITION = undeformed node positions
 ///   in B [m], NORMAL, COLOR_0 = displacement colours of the most deformed frame), primitive 1
-///   the booms (LINES, grey). One morph target per frame (POSITION displacements =
+///   the booms (grey ribbons 0.4 % of a boom length wide in the sail plane, TRIANGLES: three.js
+///   morphs triangle meshes only). One morph target per frame (POSITION displacements =
 ///   exaggeration x Phi eta of that frame, in B), so the deformation is exact at every frame and
 ///   linearly blended between frames.
 /// - Animation "run": node "sail" rotation (the attitude quaternion, LINEAR = slerp) and its

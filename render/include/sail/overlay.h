@@ -31,7 +31,7 @@ Rgb calcSmoothColor(double value, double vmin, double vmax);
 /// A direction drawn in the axes gizmo (bottom-left corner): e.g. the inertial x, y, z axes
 /// and the Sun direction.
 struct TriadAxis {
-  std::array<double, 3> dir_G;  ///< direction in Ground (any length > 0)
+  std::array<double, 3> dir_G;  ///< direction in Ground; length 1 = full gizmo radius (< 1 shorter)
   Rgb color;
   std::string label;  ///< drawn at the tip
 };
