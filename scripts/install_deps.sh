@@ -11,6 +11,8 @@ PACKAGES=(
   gnuplot-nox                        # plots of scenario outputs
   python3-scipy python3-h5py         # benchmark reference (SciPy eigsh) and file-format checks
   ffmpeg                             # optional: MP4 from rendered frames
+  libjs-three                        # three.js r111 (+ GLTFLoader, OrbitControls) inlined by sail_render --html
+  chromium python3-pil               # browser test of the glTF viewer page (headless, software WebGL)
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
