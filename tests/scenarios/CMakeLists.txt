@@ -1,6 +1,6 @@
 # Tests of scenarios/: one file per unit (see tests/CMakeLists.txt for sail_add_test).
 sail_add_test(NAME test_scenario_config SOURCES test_scenario_config.cpp test_run_output.cpp
-  DEPS sail::scenario_config LABELS unit)
+  DEPS sail::scenario_config LABELS unit ENVIRONMENT TMPDIR=${SAIL_TEST_NO_TMPDIR})
 
 # End-to-end runs need the real paper sail: the fixture exports it with 30 modes.
 add_test(NAME scenarios.export_model
@@ -26,3 +26,17 @@ set_target_properties(test_simulation PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJ
 add_test(NAME scenarios.simulation COMMAND test_simulation WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 set_tests_properties(scenarios.simulation PROPERTIES FIXTURES_REQUIRED scenario_model
                      LABELS integration TIMEOUT 300)
+
+# The summary metrics on synthetic samples (no model, no run).
+sail_add_test(NAME test_run_metrics SOURCES test_run_metrics.cpp DEPS sail::scenarios LABELS unit)
+
+# Signals and interrupts at set simulated times (real sail_run child processes).
+add_executable(test_signals test_signals.cpp)
+target_link_libraries(test_signals PRIVATE sail::scenarios nlohmann_json::nlohmann_json
+                      GTest::gtest_main sail_warnings)
+target_include_directories(test_signals PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(test_signals PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(test_signals sail_run)
+set_target_properties(test_signals PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+gtest_discover_tests(test_signals DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
+  PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration TIMEOUT 900)
