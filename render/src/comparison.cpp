@@ -171,7 +171,6 @@ Charts makeCharts(const std::vector<RunData>& runs, int width, int height, doubl
     drawText(ch.base, b.x0 - measureText(top, s)[0] - 2 * s, b.y0 - 1, top, s, {0.85, 0.85, 0.85});
     drawText(ch.base, b.x0 - measureText("0", s)[0] - 2 * s, b.y1 - 7 * s, "0", s,
              {0.85, 0.85, 0.85});
-    drawText(ch.base, b.x0 + 4 * s, b.y0 + 2 * s, titles[c], s, {1, 1, 1});
     for (std::size_t k = 0; k < runs.size(); ++k) {
       const RunData& r = runs[k];
       const auto& v = c == 0 ? r.series.attErrorDeg : r.series.b1VelMmS;
@@ -201,6 +200,13 @@ Charts makeCharts(const std::vector<RunData>& runs, int width, int height, doubl
       }
       if (lastX >= 0) flush();
     }
+  }
+  // Chart titles over the curves, on a dark box.
+  for (int c = 0; c < 2; ++c) {
+    const auto ts = measureText(titles[c], s);
+    fill(ch.base, ch.boxes[c].x0 + 2 * s, ch.boxes[c].y0 + s, ts[0] + 4 * s, ts[1] + 2 * s,
+         {0.04, 0.05, 0.09}, 0.8);
+    drawText(ch.base, ch.boxes[c].x0 + 4 * s, ch.boxes[c].y0 + 2 * s, titles[c], s, {1, 1, 1});
   }
   // Run key in the first chart, top right.
   int kx = ch.boxes[0].x1 - 4 * s;
