@@ -297,13 +297,14 @@ TEST(SailRenderCli, FramesEqualInProcessRenders) {
   const sail::ModalModel model = sail::readModalModel((run / "model.h5").string());
   sail::SailView view(model, h.info.modes, scale);
   const sail::Camera camera = view.makeCamera(sail::Camera::Mode::FollowBody, 240, 135);
-  sail::Renderer renderer;
+  // The CLI's default colouring (smooth per-vertex membranes) through the same public API.
+  sail::Renderer renderer(sail::makeSailRenderOptions(view.getSail(), view.getColoring()));
   std::vector<sail::Image> rendered;
   for (int i = 0, index = 0; i < h.numRows(); i += 3, ++index) {  // rows 0, 3, 6
     SCOPED_TRACE("row " + std::to_string(i));
     view.setRecord(h.row(i));
-    const sail::Image mine = renderer.render(view.updSystem(), view.updState(), camera,
-                                             view.makeOverlay(h.info.controller, h.info.scenario));
+    const sail::Image mine =
+        view.render(renderer, camera, view.makeOverlay(h.info.controller, h.info.scenario));
     const sail::Image cli = sail::readPng((frames / sail::makeFrameName(index)).string());
     ASSERT_EQ(cli.width, mine.width);
     ASSERT_EQ(cli.height, mine.height);
