@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "sail/fem_calculix.h"
+#include "sail/fem_convergence.h"
 #include "sail/fem_modal.h"
 #include "sail/modal_model.h"
 #include "sail/sail_description.h"
@@ -37,6 +39,18 @@ const char* kUsage =
     "  --tension-field      drop compressive principal pre-stresses in the membrane K_sigma\n"
     "  --matrices DIR       also write the full K and M (Matrix Market) to DIR/K.mtx, DIR/M.mtx\n"
     "  --table N            print the first N modes (default 20)\n"
+    "  --solver S           builtin (default) | calculix: write the sail as a CalculiX deck,\n"
+    "                       run ccx and import it (docs/calculix.md; --modes only)\n"
+    "  --convergence        mesh-convergence study instead of an export: n, 2n, 3n membrane\n"
+    "                       divisions at the fixed corner-force scale of the n mesh, modes\n"
+    "                       paired by MAC, Richardson limits; warns if the --modes kept modes\n"
+    "                       change by more than 1 % (docs/fem_validation.md)\n"
+    "  --levels L           meshes of the study: 2 (n, 2n) or 3 (default)\n"
+    "  --membrane-mass M    consistent (default) | one-point: the M3D3 mass matrix of CalculiX\n"
+    "                       (for comparisons with --solver calculix; docs/fem_validation.md)\n"
+    "  --ccx-keep           keep the CalculiX deck and run folders (their paths are printed)\n"
+    "  --ccx-thickness M    equivalent membrane thickness t' of the deck (default 0.1 m)\n"
+    "  --ccx-corner-spring F  axial corner-spring stiffness / (E t) of the membrane (1e-4)\n"
     "  --help               this text\n";
 
 [[noreturn]] void usageError(const std::string& msg) {
@@ -66,12 +80,42 @@ double parsePositive(const std::string& opt, const std::string& v) {
   }
 }
 
+int runCalculix(const sail::SailFem& fem, const sail::ExportOptions& opt,
+                const sail::CalculixDeckOptions& deck_opt,
+                const std::string& sail_file, const std::string& out_file, int table, bool keep) {
+  sail::CalculixImportOptions io;
+  io.keep_scratch = keep;
+  io.software = "sailsim fem_export";
+  io.command_line = opt.command_line;
+  sail::CalculixImport im = sail::exportSailWithCalculix(
+      fem, opt.modes, deck_opt, io,
+      [](const std::string& m) { std::cerr << m << "\n"; });
+  const sail::ModalModelData& d = im.data;
+  for (const std::string& w : im.report.warnings) std::cerr << "warning: " << w << "\n";
+  std::fprintf(stderr, "calculix: %d rigid modes, elastic M-coupling to rigid motions %.2e\n",
+               im.report.rigid_modes, im.report.max_rigid_coupling);
+  std::fprintf(stderr, "mass %.7g kg, J = diag(%.8g, %.8g, %.8g) kg m^2 (%s)\n", d.mass,
+               d.inertia(0, 0), d.inertia(1, 1), d.inertia(2, 2), im.report.mass_source.c_str());
+  std::printf("%5s %12s\n", "mode", "f [Hz]");
+  for (int k = 0; k < std::min<int>(d.omega.size(), table); ++k)
+    std::printf("%5d %12.6f\n", k + 1, d.omega[k] / (2 * M_PI));
+  im.data.provenance.source_file = sail_file;
+  sail::writeModalModel(sail::ModalModel::fromData(im.data, sail_file), out_file);
+  std::cerr << "wrote " << out_file << " (" << d.omega.size() << " modes, CalculiX)\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string sail_file, out_file, matrices_dir, select;
   sail::ExportOptions opt;
   int table = 20;
+  std::string solver = "builtin";
+  bool ccx_keep = false;
+  bool convergence = false;
+  int levels = 3;
+  sail::CalculixDeckOptions deck_opt;
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
   for (int i = 1; i < argc; ++i) {
@@ -103,6 +147,23 @@ int main(int argc, char** argv) {
       matrices_dir = value();
     else if (a == "--table")
       table = parseInt(a, value(), 0);
+    else if (a == "--solver")
+      solver = value();
+    else if (a == "--convergence")
+      convergence = true;
+    else if (a == "--levels")
+      levels = parseInt(a, value(), 2);
+    else if (a == "--membrane-mass") {
+      const std::string m = value();
+      if (m != "consistent" && m != "one-point")
+        usageError("--membrane-mass '" + m + "': expected consistent or one-point");
+      opt.membrane_one_point_mass = m == "one-point";
+    } else if (a == "--ccx-keep")
+      ccx_keep = true;
+    else if (a == "--ccx-thickness")
+      deck_opt.membrane_thickness = parsePositive(a, value());
+    else if (a == "--ccx-corner-spring")
+      deck_opt.corner_spring = parsePositive(a, value());
     else
       usageError("unknown option '" + a + "'");
   }
@@ -118,6 +179,24 @@ int main(int argc, char** argv) {
   if (opt.selection == sail::ModeSelection::Fmax && !(opt.fmax > 0))
     usageError("--select fmax needs --fmax HZ");
   if (sail_file.empty()) usageError("--sail FILE is required");
+  if (solver != "builtin" && solver != "calculix")
+    usageError("--solver '" + solver + "': expected builtin or calculix");
+  if (solver == "calculix" && (out_file.empty() || opt.selection != sail::ModeSelection::Count ||
+                               opt.static_correction || opt.tension_field || !matrices_dir.empty()))
+    usageError("--solver calculix needs --out and supports only --modes (count selection)");
+  if (convergence) {
+    if (levels > 3) usageError("--levels " + std::to_string(levels) + ": expected 2 or 3");
+    try {
+      const sail::SailDescription sail = sail::loadSailDescription(sail_file);
+      const sail::ConvergenceStudy st = sail::runConvergenceStudy(
+          sail, opt.modes, levels, opt, 0.01, [](const std::string& m) { std::cerr << m << "\n"; });
+      std::cout << sail::formatConvergenceStudy(st);
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << "fem_export: error: " << e.what() << "\n";
+      return 1;
+    }
+  }
   if (out_file.empty() && matrices_dir.empty())
     usageError("--out FILE.h5 (or --matrices DIR) is required");
   opt.source_file = sail_file;
@@ -143,6 +222,7 @@ int main(int argc, char** argv) {
         "elements with a compressive minor principal stress (%.2f %% below -10 %%)\n",
         pr.boom_axial_force[0], pr.euler_load_free_tip, 100 * pr.compressive_fraction,
         100 * pr.compressive_over_10pct);
+    if (solver == "calculix") return runCalculix(fem, opt, deck_opt, sail_file, out_file, table, ccx_keep);
     const sail::SailModalExport ex =
         sail::exportSailModalModel(fem, opt, [](const std::string& m) { std::cerr << m << "\n"; });
     const sail::ModalModelData& d = ex.data;
