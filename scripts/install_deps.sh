@@ -13,6 +13,8 @@ PACKAGES=(
   ffmpeg                             # optional: MP4 from rendered frames
   libjs-three                        # three.js r111 (+ GLTFLoader, OrbitControls) inlined by sail_render --html
   chromium python3-pil               # browser test of the glTF viewer page (headless, software WebGL)
+  slurm-wlm munge                    # optional: sail_sweep --executor slurm, scripts/local_slurm.sh, studies.slurm test
+  bc                                 # scripts/sweep_scaling.sh arithmetic
   calculix-ccx                       # fem_import / fem_export --solver calculix and their tests
   pybind11-dev python3-pybind11 python3-dev  # the Python module sailsim (python/, docs/python.md)
   python3-numpy python3-pytest python3-yaml  # its arrays and its tests (pytest under ctest)

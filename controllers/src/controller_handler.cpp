@@ -1,3 +1,6 @@
+#include <cstdlib>
+#include <ctime>
+#include <string>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -90,6 +93,13 @@ NoiseGeneratorState loadGenerator(const double* in) {
   return g;
 }
 
+// CPU time of the calling thread [s] (not wall time: the machine may be shared).
+double threadCpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 Eigen::Vector3d load3(const SimTK::Vector& m, int at) { return {m[at], m[at + 1], m[at + 2]}; }
 void store3(SimTK::Vector& m, int at, const Eigen::Vector3d& v) {
   for (int i = 0; i < 3; ++i) m[at + i] = v[i];
@@ -112,6 +122,7 @@ struct CollocatedController::Scratch {
   ControllerUpdate last;
   std::vector<ControllerUpdate> log;
   long updates = 0;
+  ControllerTimings timings;
 };
 
 namespace {
@@ -150,6 +161,7 @@ const ControlModel& CollocatedController::getControlModel() const { return model
 const ControllerUpdate& CollocatedController::getLastUpdate() const { return scratch_->last; }
 const std::vector<ControllerUpdate>& CollocatedController::getLog() const { return scratch_->log; }
 long CollocatedController::getNumUpdates() const { return scratch_->updates; }
+const ControllerTimings& CollocatedController::getTimings() const { return scratch_->timings; }
 
 SimTK::Vector CollocatedController::getMemory(const SimTK::State& state) const {
   return memory_->get(state);
@@ -188,6 +200,13 @@ Eigen::Vector3d netVaneForce_B(const VaneForces& f_K) {
 
 void CollocatedController::update(SimTK::State& state) const {
   Scratch& sc = *scratch_;
+  // Timings only when asked for (SAIL_CONTROLLER_TIMINGS=1, e.g. bench_control_interval): the
+  // thread CPU clock is a system call, a few per update would cost ~2 us per interval.
+  static const bool timed = [] {
+    const char* v = std::getenv("SAIL_CONTROLLER_TIMINGS");
+    return v && std::string(v) == "1";
+  }();
+  const double start = timed ? threadCpuSeconds() : 0.0;
   if (state.getSystemStage() < SimTK::Stage::Velocity)
     sail_.getBody().getMatterSubsystem().getSystem().realize(state, SimTK::Stage::Velocity);
   // The memory, read before anything writes to the State.
@@ -242,7 +261,9 @@ void CollocatedController::update(SimTK::State& state) const {
   const double P = sail_.getOptions().sun.calcPressure(t);
   if (P > 0) {
     const double scale = P0 / P;
+    const double allocStart = timed ? threadCpuSeconds() : 0.0;
     const AllocationResult r = sc.allocator.allocate(o.s_B, u.zCommanded * scale, alphaPrev, dt);
+    if (timed) sc.timings.allocationSeconds += threadCpuSeconds() - allocStart;
     u.alpha = r.alpha;
     u.zAchieved = r.zAchieved / scale;
     u.cost = r.cost / (scale * scale);
@@ -277,6 +298,7 @@ void CollocatedController::update(SimTK::State& state) const {
   sc.last = u;
   ++sc.updates;
   if (options_.keepLog) sc.log.push_back(u);
+  if (timed) sc.timings.totalSeconds += threadCpuSeconds() - start;
 }
 
 }  // namespace sail

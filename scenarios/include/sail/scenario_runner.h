@@ -26,7 +26,7 @@ struct RunStatistics {
   long controllerUpdates = 0;  ///< controller updates
   double integrationWallTime = 0;  ///< [s] advancing the State, minus the three below
   double controlWallTime = 0;      ///< [s] controller updates
-  double outputWallTime = 0;       ///< [s] recording rows, publishing files, summary and plots
+  double outputWallTime = 0;       ///< [s] recording rows, publishing the data files (not plots)
   double renderingWallTime = 0;    ///< [s] frames rendered during the run
 };
 
@@ -60,6 +60,11 @@ std::string prepareModelFile(const ScenarioConfig& config);
 /// figure in \p outDir/plots/ when there are several. A run interrupted by SIGINT/SIGTERM stops
 /// the remaining runs too. Never throws for a failing run: its summary says "failed".
 std::vector<RunSummary> runScenario(const ScenarioConfig& config, const std::string& outDir);
+
+/// The figure overlaying the runs of \p results in \p outDir/plots/comparison.png (when plots
+/// are on and there are at least two runs with a time series).
+void plotControllerComparison(const ScenarioConfig& config, const std::vector<RunSummary>& results,
+                              const std::string& outDir);
 
 class Simulation;
 
