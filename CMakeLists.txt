@@ -16,6 +16,10 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 option(SAIL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SAIL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SAIL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SAIL_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only; implies SAIL_SANITIZE)" OFF)
+if(SAIL_FUZZ)
+  set(SAIL_SANITIZE ON CACHE BOOL "" FORCE)
+endif()
 # The Python module `sailsim` (python/, docs/python.md): ON when pybind11 and a Python with its
 # headers are found (Debian: pybind11-dev, python3-dev); OFF skips it and its tests.
 option(SAIL_BUILD_PYTHON "Build the pybind11 Python module sailsim (needs pybind11)" ON)
@@ -25,6 +29,7 @@ include(GNUInstallDirs)
 include(SailDependencies)   # find_package calls and the sail_simbody_deps workaround target
 include(SailTargets)        # sail_add_library(), warning flags, sanitizers
 
+add_subdirectory(common)
 add_subdirectory(modal_model)
 add_subdirectory(fem_export)
 add_subdirectory(simbody_sail)
@@ -42,6 +47,9 @@ if(SAIL_BUILD_TESTS)
 endif()
 if(SAIL_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(SAIL_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 include(SailInstall)

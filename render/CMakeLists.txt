@@ -22,6 +22,8 @@ set(SAIL_THREE_JS_DIR "/usr/share/javascript/three" CACHE PATH
   "three.js folder (build/three.min.js, examples/js/...) inlined by sail_render --html")
 target_compile_definitions(sail_render PRIVATE GL_GLEXT_PROTOTYPES
   SAIL_THREE_JS_DIR="${SAIL_THREE_JS_DIR}")
+# The internal HDF5 helpers (fixed-length strings, scoped error capture) live in modal_model.
+target_include_directories(sail_render PRIVATE ${PROJECT_SOURCE_DIR}/modal_model/src)
 
 # The library target is sail_render, so the CLI target has another name and the binary the
 # documented one, build/bin/sail_render.

@@ -19,6 +19,7 @@ PACKAGES=(
   pybind11-dev python3-pybind11 python3-dev  # the Python module sailsim (python/, docs/python.md)
   python3-numpy python3-pytest python3-yaml  # its arrays and its tests (pytest under ctest)
   python3-matplotlib python3-pandas  # docs/python.md example plots; RunResult.to_pandas()
+  clang-14 libfuzzer-14-dev          # fuzz/: libFuzzer harnesses under ASan+UBSan (.ci/run)
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

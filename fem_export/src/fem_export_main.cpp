@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sail/errors.h"
 #include "sail/fem_calculix.h"
 #include "sail/fem_convergence.h"
 #include "sail/fem_modal.h"
@@ -77,6 +78,32 @@ double parsePositive(const std::string& opt, const std::string& v) {
     return x;
   } catch (const std::exception&) {
     usageError(opt + " '" + v + "': expected a positive number");
+  }
+}
+
+/// exportSailModalModel, with a physical diagnosis added to a numerical failure: the usual
+/// cause of an indefinite stiffness (the eigen-solver's "not positive definite" or a wrong
+/// count of rigid-body modes) is booms that buckle under the membrane pre-tension.
+sail::SailModalExport exportWithDiagnosis(const sail::SailFem& fem, const sail::ExportOptions& opt) {
+  try {
+    return sail::exportSailModalModel(fem, opt,
+                                      [](const std::string& m) { std::cerr << m << "\n"; });
+  } catch (const std::invalid_argument&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    const sail::PrestressReport& pr = fem.prestress;
+    const double compression = -pr.boom_axial_force[0];
+    std::string why;
+    if (compression > pr.euler_load_free_tip)
+      why = "physical check failed: the boom compression " + sail::formatNumber(compression) +
+            " N exceeds the free-tip Euler load " + sail::formatNumber(pr.euler_load_free_tip) +
+            " N, so the booms buckle under the membrane pre-tension; raise boom.youngs_modulus "
+            "or boom.second_moment, or lower sail.side or pretension.centroid_von_mises";
+    else
+      why = "the stiffness and mass keys (boom.*, membrane.*, sail.side, pretension.*) give a "
+            "problem the eigen-solver cannot solve in double precision; check them for "
+            "implausible combinations";
+    throw sail::NumericalError(fem.sail.source_file + ": " + e.what() + "; " + why);
   }
 }
 
@@ -201,6 +228,20 @@ int main(int argc, char** argv) {
     usageError("--out FILE.h5 (or --matrices DIR) is required");
   opt.source_file = sail_file;
   opt.command_line = cmd;
+  {
+    // The output must never replace the input (or be a folder), and --sail must be a file.
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::is_directory(sail_file, ec))
+      usageError("--sail '" + sail_file + "' is a directory, expected a sail description file");
+    if (!out_file.empty()) {
+      if (fs::is_directory(out_file, ec))
+        usageError("--out '" + out_file + "' is a directory, expected a file name (e.g. m.h5)");
+      if (fs::exists(out_file, ec) && fs::equivalent(sail_file, out_file, ec))
+        usageError("--out '" + out_file + "' is the sail description given as --sail; "
+                   "refusing to overwrite the input");
+    }
+  }
 
   try {
     const auto t0 = std::chrono::steady_clock::now();
@@ -208,6 +249,9 @@ int main(int argc, char** argv) {
     std::cerr << "sail: " << sail.name << " (" << sail_file << "), L_b = " << sail.boomLength()
               << " m, " << sail.boom.elements << " elements per boom, " << sail.membrane.divisions
               << " divisions per quadrant leg\n";
+    if (!sail.defaults_used.empty())
+      std::cerr << "sail: defaults used (not given in " << sail_file
+                << "): " << sail::describeDefaultsUsed(sail) << "\n";
     std::cerr << "building mesh and pre-stress...\n";
     const sail::SailFem fem = sail::buildSailFem(sail);
     const sail::PrestressReport& pr = fem.prestress;
@@ -223,8 +267,7 @@ int main(int argc, char** argv) {
         pr.boom_axial_force[0], pr.euler_load_free_tip, 100 * pr.compressive_fraction,
         100 * pr.compressive_over_10pct);
     if (solver == "calculix") return runCalculix(fem, opt, deck_opt, sail_file, out_file, table, ccx_keep);
-    const sail::SailModalExport ex =
-        sail::exportSailModalModel(fem, opt, [](const std::string& m) { std::cerr << m << "\n"; });
+    const sail::SailModalExport ex = exportWithDiagnosis(fem, opt);
     const sail::ModalModelData& d = ex.data;
     const sail::ExportReport& rep = ex.report;
     std::fprintf(stderr,

@@ -1,4 +1,5 @@
 #include "sail/fem_modal.h"
+#include "sail/errors.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -270,7 +271,7 @@ void checkExportOptions(const ExportOptions& opt, int n) {
     throw std::invalid_argument("modes = " + std::to_string(opt.modes) + " out of range [1, " +
                                 std::to_string(n - 7) + "]");
   if (opt.selection == ModeSelection::Fmax && !(opt.fmax > 0))
-    throw std::invalid_argument("fmax = " + std::to_string(opt.fmax) + " Hz: must be > 0");
+    throw std::invalid_argument("fmax = " + formatNumber(opt.fmax) + " Hz: must be > 0");
 }
 
 /// Automatic shift: a tenth of the squared fundamental of a uniformly tensioned membrane of
@@ -296,7 +297,7 @@ FreeFreeModes solveCandidateModes(const SailFem& fem, const SparseMatrixd& K,
   FreeFreeModes ff;
   for (;;) {
     say("eigen-solve: " + std::to_string(n_pool) +
-        " elastic modes, shift-invert at sigma = " + std::to_string(shift) + " rad^2/s^2...");
+        " elastic modes, shift-invert at sigma = " + formatNumber(shift) + " rad^2/s^2...");
     ff = calcFreeFreeModes(fem.structure, K, M, n_pool, shift, relaxed_rigid);
     rep.eigen_seconds += ff.eigen_seconds;
     std::ostringstream os;
@@ -339,7 +340,7 @@ std::vector<int> selectModes(const ExportOptions& opt, const FreeFreeModes& ff,
     for (int k = 0; k < ff.lambda.size(); ++k)
       if (std::sqrt(ff.lambda[k]) / (2 * M_PI) <= opt.fmax) sel.push_back(k);
     if (sel.empty())
-      throw std::runtime_error("no elastic mode below fmax = " + std::to_string(opt.fmax) + " Hz");
+      throw std::runtime_error("no elastic mode below fmax = " + formatNumber(opt.fmax) + " Hz");
   } else {
     // Static modal response per unit load, ||B_hat_k|| / omega_k^2 for the vane forces and
     // ||Q_hat_k|| / omega_k^2 for the membrane traction, each normalised by its largest value
@@ -496,6 +497,7 @@ void fillProvenance(const SailFem& fem, const ExportOptions& opt, bool tension_f
                     int pool, double shift, ModalModelData& d) {
   const int N = static_cast<int>(d.omega.size());
   d.sail_parameters = fem.sail.source_text.empty() ? toYaml(fem.sail) : fem.sail.source_text;
+  d.sail_resolved = resolvedSailYaml(fem.sail);
   d.provenance.software = std::string("sailsim fem_export ") + SAIL_VERSION;
   d.provenance.created_utc = utcNow();
   d.provenance.source_file = opt.source_file.empty() ? fem.sail.source_file : opt.source_file;

@@ -1,8 +1,16 @@
 #include "sail/sail_description.h"
 
+#include "sail/errors.h"
+#include "sail/yaml_checks.h"
+
 #include <yaml-cpp/yaml.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -18,40 +26,30 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string formatNumber(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
-
-/// An interval with open or closed ends, printed as "(0, inf)" or "[1, 100000]".
-struct Range {
-  double lo;
-  double hi;
-  bool lo_open;
-  bool hi_open;
-  bool contains(double v) const {
-    if (!std::isfinite(v)) return false;
-    const bool lo_ok = lo_open ? v > lo : v >= lo;
-    const bool hi_ok = hi_open ? v < hi : v <= hi;
-    return lo_ok && hi_ok;
-  }
-  std::string str() const {
-    return std::string(lo_open ? "(" : "[") + formatNumber(lo) + ", " + formatNumber(hi) +
-           (hi_open ? ")" : "]");
-  }
-};
-
 const Range kPositive{0.0, kInf, true, true};
 const Range kNonNegative{0.0, kInf, false, true};
 const Range kPoisson{0.0, 0.5, true, true};
 const Range kCount{1.0, 100000.0, false, false};
+// Physical plausibility (issue: 1e300 or 1e-300 passed the positivity checks and failed later
+// in the eigen-solver with messages naming no key). Wide enough for any real sail material.
+const Range kSide{0.0, 1.0e4, true, false};             // [m] up to a 10 km sail
+const Range kYoungs{1.0e3, 1.0e13, false, false};       // [Pa] soft foam .. 8x diamond
+const Range kDensity{1.0, 1.0e5, false, false};         // [kg/m^3] aerogel .. 4x osmium
+constexpr double kMaxPrestrain = 0.05;                  // [-] membranes yield at a few percent
+
+/// Shortest text that reads back as exactly \p v (for the resolved description in model files).
+std::string exactNumber(double v) {
+  char buf[40];
+  for (int prec = 10; prec <= 17; ++prec) {
+    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
 
 [[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& value,
                        const std::string& unit, const std::string& why) {
-  throw std::invalid_argument(source + ": key '" + key + "' = " + value + " [" + unit +
-                              "]: " + why);
+  throw InputError(source + ": key '" + key + "' = " + value + " [" + unit + "]: " + why);
 }
 
 void checkValue(const std::string& source, const std::string& key, double v,
@@ -69,13 +67,19 @@ class MapReader {
         source_(std::move(source)),
         allowed_(std::move(allowed)) {
     if (!node_.IsMap())
-      throw std::invalid_argument(source_ + ": key '" + prefix_ + "' must be a map");
+      throw InputError(source_ + ": key '" + prefix_ + "' must be a map");
     for (const auto& kv : node_) {
+      // A complex key ("? a: 1" or "[a, b]: 1") is not a name (found by fuzz/).
+      if (!kv.first.IsScalar())
+        throw InputError(source_ + ": " + (prefix_.empty() ? "top level" : "key '" + prefix_ + "'") +
+                         ": keys must be plain names; got a " +
+                         (kv.first.IsMap() ? "mapping" : kv.first.IsSequence() ? "list" : "null") +
+                         " as a key at line " + std::to_string(kv.first.Mark().line + 1));
       const std::string k = kv.first.as<std::string>();
       if (!allowed_.count(k)) {
         std::string list;
         for (const auto& a : allowed_) list += (list.empty() ? "" : ", ") + a;
-        throw std::invalid_argument(source_ + ": unknown key '" + full(k) +
+        throw InputError(source_ + ": unknown key '" + full(k) +
                                     "' (allowed here: " + list + ")");
       }
     }
@@ -166,19 +170,19 @@ class MapReader {
 
 void validateSailDescription(const SailDescription& s) {
   const std::string& src = s.source_file;
-  checkValue(src, "sail.side", s.side, "m", kPositive);
+  checkValue(src, "sail.side", s.side, "m", kSide);
   checkValue(src, "boom.elements", s.boom.elements, "-", kCount);
   checkValue(src, "boom.area", s.boom.area, "m^2", kPositive);
   checkValue(src, "boom.second_moment", s.boom.second_moment, "m^4", kPositive);
   checkValue(src, "boom.torsion_constant", s.boom.torsion_constant, "m^4", kPositive);
-  checkValue(src, "boom.youngs_modulus", s.boom.youngs_modulus, "Pa", kPositive);
+  checkValue(src, "boom.youngs_modulus", s.boom.youngs_modulus, "Pa", kYoungs);
   checkValue(src, "boom.poisson_ratio", s.boom.poisson_ratio, "-", kPoisson);
-  checkValue(src, "boom.density", s.boom.density, "kg/m^3", kPositive);
+  checkValue(src, "boom.density", s.boom.density, "kg/m^3", kDensity);
   checkValue(src, "membrane.divisions", s.membrane.divisions, "-", kCount);
   checkValue(src, "membrane.thickness", s.membrane.thickness, "m", kPositive);
-  checkValue(src, "membrane.youngs_modulus", s.membrane.youngs_modulus, "Pa", kPositive);
+  checkValue(src, "membrane.youngs_modulus", s.membrane.youngs_modulus, "Pa", kYoungs);
   checkValue(src, "membrane.poisson_ratio", s.membrane.poisson_ratio, "-", kPoisson);
-  checkValue(src, "membrane.density", s.membrane.density, "kg/m^3", kPositive);
+  checkValue(src, "membrane.density", s.membrane.density, "kg/m^3", kDensity);
   checkValue(src, "pretension.centroid_von_mises", s.centroid_von_mises, "Pa", kPositive);
   checkValue(src, "pretension.corner_force_scale", s.corner_force_scale, "N/m", kNonNegative);
   checkValue(src, "hub.mass", s.hub_mass, "kg", kPositive);
@@ -191,13 +195,35 @@ void validateSailDescription(const SailDescription& s) {
                kNonNegative);
   checkValue(src, "vanes.leg", s.vane_leg, "m", kPositive);
   checkValue(src, "srp.pressure", s.srp_pressure, "N/m^2", kPositive);
+  // The pre-stress target must be a stress the membrane can carry: strain sigma / E below
+  // kMaxPrestrain (the paper's 6895 Pa on 2.48 GPa is a strain of 2.8e-6).
+  if (s.centroid_von_mises > kMaxPrestrain * s.membrane.youngs_modulus)
+    fail(src, "pretension.centroid_von_mises", formatNumber(s.centroid_von_mises), "Pa",
+         "physical check failed: the pre-strain sigma / membrane.youngs_modulus = " +
+             formatNumber(s.centroid_von_mises / s.membrane.youngs_modulus) + " exceeds " +
+             formatNumber(kMaxPrestrain) + " (a membrane yields at a few percent); valid range (0, " +
+             formatNumber(kMaxPrestrain * s.membrane.youngs_modulus) + "] for this membrane");
   // A vane longer than the boom, or a membrane thinner than a boom is long by 1e12, is a typo.
   if (s.vane_leg > s.boomLength())
     fail(src, "vanes.leg", formatNumber(s.vane_leg), "m",
          "longer than the boom; valid range (0, " + formatNumber(s.boomLength()) + "]");
 }
 
+namespace {
+SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std::string& source);
+}  // namespace
+
 SailDescription parseSailDescription(const std::string& yaml_text, const std::string& source) {
+  try {
+    return parseSailDescriptionImpl(yaml_text, source);
+  } catch (const YAML::Exception& e) {
+    // Every access is checked; this is the net for a shape no check foresaw.
+    throw InputError(source + ": unexpected YAML structure: " + e.what());
+  }
+}
+
+namespace {
+SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std::string& source) {
   SailDescription s;
   s.source_file = source;
   s.source_text = yaml_text;
@@ -205,19 +231,26 @@ SailDescription parseSailDescription(const std::string& yaml_text, const std::st
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(source + ": not valid YAML: " + e.what());
+    throw InputError(source + ": not valid YAML: " + e.what());
   }
-  if (root.IsNull()) {
-    validateSailDescription(s);
-    return s;
-  }
+  checkYamlDuplicateKeys(yaml_text, source);
+  // An empty or comment-only file would otherwise build the paper sail without saying so.
+  if (!root || root.IsNull())
+    throw InputError(source +
+                     ": the sail description is empty (no keys, only comments or nothing); "
+                     "expected a mapping of sections (name, sail, boom, membrane, pretension, "
+                     "hub, vanes, srp), see fem_export/sails/paper_150m.yaml");
+  if (!root.IsMap())
+    throw InputError(source + ": the top level must be a mapping of sections (name, sail, boom, "
+                     "membrane, pretension, hub, vanes, srp), got " +
+                     (root.IsSequence() ? std::string("a list") : "the scalar '" + root.Scalar() + "'"));
   const MapReader top(
       root, "", source,
       {"name", "description", "sail", "boom", "membrane", "pretension", "hub", "vanes", "srp"});
   top.string("name", s.name);
   if (top.has("sail")) {
     const MapReader r(top.child("sail"), "sail", source, {"side"});
-    r.real("side", s.side, "m", kPositive);
+    r.real("side", s.side, "m", kSide);
   }
   if (top.has("boom")) {
     const MapReader r(top.child("boom"), "boom", source,
@@ -228,18 +261,18 @@ SailDescription parseSailDescription(const std::string& yaml_text, const std::st
     r.real("second_moment", s.boom.second_moment, "m^4", kPositive);
     s.boom.torsion_constant = 2.0 * s.boom.second_moment;  // thin tube unless given
     r.real("torsion_constant", s.boom.torsion_constant, "m^4", kPositive);
-    r.real("youngs_modulus", s.boom.youngs_modulus, "Pa", kPositive);
+    r.real("youngs_modulus", s.boom.youngs_modulus, "Pa", kYoungs);
     r.real("poisson_ratio", s.boom.poisson_ratio, "-", kPoisson);
-    r.real("density", s.boom.density, "kg/m^3", kPositive);
+    r.real("density", s.boom.density, "kg/m^3", kDensity);
   }
   if (top.has("membrane")) {
     const MapReader r(top.child("membrane"), "membrane", source,
                       {"divisions", "thickness", "youngs_modulus", "poisson_ratio", "density"});
     r.integer("divisions", s.membrane.divisions, kCount);
     r.real("thickness", s.membrane.thickness, "m", kPositive);
-    r.real("youngs_modulus", s.membrane.youngs_modulus, "Pa", kPositive);
+    r.real("youngs_modulus", s.membrane.youngs_modulus, "Pa", kYoungs);
     r.real("poisson_ratio", s.membrane.poisson_ratio, "-", kPoisson);
-    r.real("density", s.membrane.density, "kg/m^3", kPositive);
+    r.real("density", s.membrane.density, "kg/m^3", kDensity);
   }
   if (top.has("pretension")) {
     const MapReader r(top.child("pretension"), "pretension", source,
@@ -264,15 +297,129 @@ SailDescription parseSailDescription(const std::string& yaml_text, const std::st
     r.real("pressure", s.srp_pressure, "N/m^2", kPositive);
   }
   validateSailDescription(s);
+  for (const SailEntry& e : sailDescriptionEntries(s)) {
+    const auto dot = e.key.find('.');
+    const YAML::Node sec = dot == std::string::npos ? root : root[e.key.substr(0, dot)];
+    const bool given = dot == std::string::npos ? static_cast<bool>(root[e.key])
+                                                : sec && sec.IsMap() && sec[e.key.substr(dot + 1)];
+    if (!given) s.defaults_used.push_back(e.key);
+  }
   return s;
+}
+}  // namespace
+
+std::vector<SailEntry> sailDescriptionEntries(const SailDescription& s) {
+  auto vec = [](const Eigen::Vector3d& v) {
+    return "[" + exactNumber(v[0]) + ", " + exactNumber(v[1]) + ", " + exactNumber(v[2]) + "]";
+  };
+  auto num = [](double v) { return exactNumber(v); };
+  return {
+      {"name", s.name, "-"},
+      {"sail.side", num(s.side), "m"},
+      {"boom.elements", std::to_string(s.boom.elements), "-"},
+      {"boom.area", num(s.boom.area), "m^2"},
+      {"boom.second_moment", num(s.boom.second_moment), "m^4"},
+      {"boom.torsion_constant", num(s.boom.torsion_constant), "m^4"},
+      {"boom.youngs_modulus", num(s.boom.youngs_modulus), "Pa"},
+      {"boom.poisson_ratio", num(s.boom.poisson_ratio), "-"},
+      {"boom.density", num(s.boom.density), "kg/m^3"},
+      {"membrane.divisions", std::to_string(s.membrane.divisions), "-"},
+      {"membrane.thickness", num(s.membrane.thickness), "m"},
+      {"membrane.youngs_modulus", num(s.membrane.youngs_modulus), "Pa"},
+      {"membrane.poisson_ratio", num(s.membrane.poisson_ratio), "-"},
+      {"membrane.density", num(s.membrane.density), "kg/m^3"},
+      {"pretension.centroid_von_mises", num(s.centroid_von_mises), "Pa"},
+      {"pretension.corner_force_scale", num(s.corner_force_scale), "N/m"},
+      {"pretension.tension_field", s.tension_field ? "true" : "false", "-"},
+      {"hub.mass", num(s.hub_mass), "kg"},
+      {"hub.inertia", vec(s.hub_inertia), "kg m^2"},
+      {"vanes.mass", num(s.vane_mass), "kg"},
+      {"vanes.inertia", vec(s.vane_inertia), "kg m^2"},
+      {"vanes.leg", num(s.vane_leg), "m"},
+      {"srp.pressure", num(s.srp_pressure), "N/m^2"},
+  };
+}
+
+std::string resolvedSailYaml(const SailDescription& s) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  std::string section;
+  for (const SailEntry& x : sailDescriptionEntries(s)) {
+    const auto dot = x.key.find('.');
+    if (dot == std::string::npos) {
+      e << YAML::Key << x.key << YAML::Value << x.value;
+      continue;
+    }
+    const std::string sec = x.key.substr(0, dot);
+    if (sec != section) {
+      if (!section.empty()) e << YAML::EndMap;
+      e << YAML::Key << sec << YAML::Value << YAML::BeginMap;
+      section = sec;
+    }
+    e << YAML::Key << x.key.substr(dot + 1) << YAML::Value;
+    if (!x.value.empty() && x.value[0] == '[')
+      e << YAML::Flow << YAML::Load(x.value);
+    else
+      e << x.value;
+  }
+  if (!section.empty()) e << YAML::EndMap;
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+std::string describeDefaultsUsed(const SailDescription& s) {
+  if (s.defaults_used.empty()) return "";
+  std::string out;
+  for (const SailEntry& e : sailDescriptionEntries(s))
+    for (const std::string& k : s.defaults_used)
+      if (k == e.key)
+        out += (out.empty() ? "" : ", ") + e.key + " = " + e.value +
+               (e.unit == "-" ? "" : " " + e.unit);
+  return out;
+}
+
+double estimateFemNodes(const SailDescription& s) {
+  const double nd = s.membrane.divisions;
+  // Four quadrant triangles of (nd+1)(nd+2)/2 grid points (edges shared with the booms) plus
+  // the boom nodes.
+  return 4.0 * (nd + 1.0) * (nd + 2.0) / 2.0 + 4.0 * s.boom.elements + 1.0;
+}
+
+double estimateFemMemoryBytes(const SailDescription& s) {
+  return kFemBytesPerNode * estimateFemNodes(s);
+}
+
+void checkFemFitsInMemory(const SailDescription& s, double available_bytes) {
+  const double need = estimateFemMemoryBytes(s);
+  if (need <= available_bytes) return;
+  auto gb = [](double b) { return formatNumber(std::round(b / 1e9 * 10) / 10) + " GB"; };
+  const bool membrane = 4.0 * s.membrane.divisions * s.membrane.divisions > s.boom.elements;
+  const std::string key = membrane ? "membrane.divisions" : "boom.elements";
+  const int value = membrane ? s.membrane.divisions : s.boom.elements;
+  throw InputError(s.source_file + ": key '" + key + "' = " + std::to_string(value) +
+                   ": the finite-element model would have about " +
+                   formatNumber(std::round(estimateFemNodes(s))) + " nodes and need about " +
+                   gb(need) + " of memory, more than the " + gb(available_bytes) +
+                   " this machine has; use fewer divisions (memory grows with divisions^2)");
+}
+
+double physicalMemoryBytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page = ::sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return std::numeric_limits<double>::infinity();
+  return static_cast<double>(pages) * static_cast<double>(page);
 }
 
 SailDescription loadSailDescription(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open the sail description file");
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw InputError(path + ": is a directory, expected a sail description file (YAML)");
+  if (!in) throw IoError(path + ": cannot open the sail description file");
   std::ostringstream os;
   os << in.rdbuf();
-  if (in.bad()) throw std::runtime_error(path + ": error reading the sail description file");
+  if (in.bad()) throw IoError(path + ": error reading the sail description file");
   return parseSailDescription(os.str(), path);
 }
 

@@ -362,6 +362,7 @@ void addLumpedMasses(SailFem& m) {
 
 SailFem buildSailFem(const SailDescription& sail) {
   validateSailDescription(sail);
+  checkFemFitsInMemory(sail, physicalMemoryBytes());
   SailFem m;
   m.sail = sail;
   m.boom_length = sail.boomLength();

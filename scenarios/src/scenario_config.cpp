@@ -1,5 +1,7 @@
 #include "sail/scenario_config.h"
 
+#include "sail/yaml_checks.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -72,6 +74,12 @@ public:
         fail(section, "must be a mapping with keys " + joined(keys));
       if (!node) continue;
       for (const auto& kv : node) {
+        // A complex key ("? a: 1" or "[a, b]: 1") is not a name (found by fuzz/).
+        if (!kv.first.IsScalar())
+          fail(section.empty() ? "<top level>" : section,
+               "keys must be plain names; got a " +
+                   std::string(kv.first.IsMap() ? "mapping" : kv.first.IsSequence() ? "list" : "null") +
+                   " as a key at line " + std::to_string(kv.first.Mark().line + 1));
         const std::string key = kv.first.as<std::string>();
         if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
         const std::string full = section.empty() ? key : section + "." + key;
@@ -282,6 +290,7 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(sourceName + ": not valid YAML: " + e.what());
   }
+  checkYamlDuplicateKeys(yamlText, sourceName);  // yaml-cpp keeps the first silently
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw std::invalid_argument(sourceName + ": top level must be a mapping");
   for (const auto& ov : overrides) applyOverride(root, ov, sourceName);

@@ -46,3 +46,7 @@ if(TARGET fem_export AND TARGET sail_fem)
   set_tests_properties(render.gltf_viewer PROPERTIES LABELS integration TIMEOUT 300
     FIXTURES_REQUIRED simbody_sail_paper_model)
 endif()
+# sail_render's refusals (issue 10 item 13), in their own file and scratch folders.
+sail_add_test(NAME test_render_cli_checks SOURCES test_render_cli_checks.cpp
+  DEPS sail::render LABELS unit)
+add_dependencies(test_render_cli_checks sail_render_cli)
