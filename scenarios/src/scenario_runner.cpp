@@ -276,12 +276,19 @@ public:
 void addFrameReporter(Simulation& sim, const std::string& outDir, double* wallTime) {
   const ScenarioConfig& c = sim.getConfig();
   const FlexibleSail& sail = sim.getSail();
-  Camera cam = Camera::makeSailView(calcSailSide(sail.getModel()),
-                                    c.camera == "body" ? Camera::Mode::FollowBody
-                                                       : Camera::Mode::TrackBody,
+  const Camera::Mode mode = c.camera == "body"    ? Camera::Mode::FollowBody
+                            : c.camera == "track" ? Camera::Mode::TrackBody
+                            : c.camera == "fixed" ? Camera::Mode::FixedInGround
+                                                  : Camera::Mode::ChaseBody;
+  Camera cam = Camera::makeSailView(calcSailSide(sail.getModel()), mode,
                                     sim.getBody().getMobilizedBodyIndex());
   cam.setImageSize(c.frameWidth, c.frameHeight);
-  auto* frames = new CaptionedFrames(sim.getSystem(), c.frameInterval, outDir + "/frames", cam);
+  // Smooth per-vertex membrane colours, the legend and the inertial triad (render/).
+  auto* frames = new CaptionedFrames(sim.getSystem(), c.frameInterval, outDir + "/frames", cam,
+                                     makeSailRenderOptions(sail, MembraneColoring::Smooth));
+  frames->setExtraFunction([&sail](const SimTK::State& st) {
+    return makeSailExtras(sail, st, MembraneColoring::Smooth);
+  });
   frames->wallTime = wallTime;
   const std::string name = c.name, controller = sim.getControllerName();
   frames->setOverlayFunction([&sail, controller, name](const SimTK::State& st) {
@@ -293,6 +300,8 @@ void addFrameReporter(Simulation& sim, const std::string& outDir, double* wallTi
     l2 << std::fixed << std::setprecision(1) << "Euler x1-x2-x3 = (" << o.euler123[0] * kRadToDeg
        << ", " << o.euler123[1] * kRadToDeg << ", " << o.euler123[2] * kRadToDeg << ") deg";
     ov.caption = {l1.str(), l2.str()};
+    ov.legend = makeDisplacementLegend(sail, st, MembraneColoring::Smooth);
+    ov.triad = makeInertialTriad(sail, st);
     return ov;
   });
   sim.addEventReporter(frames);
