@@ -7,6 +7,12 @@
 # Interpreter: Debian's /usr/bin/python3 by default (its numpy, scipy, h5py, pytest are the
 # Debian packages the module and its tests use; a `python3` earlier on the PATH may be another
 # interpreter without them). Pass -DPython_EXECUTABLE=... to choose another one.
+if(SAIL_SANITIZE)
+  # An ASan-instrumented extension cannot be imported by an uninstrumented interpreter (the
+  # sanitizer runtime must be loaded first), so the sanitizer build skips the module.
+  message(STATUS "sailsim Python module: off (SAIL_SANITIZE)")
+  return()
+endif()
 if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python_EXECUTABLE /usr/bin/python3)
 endif()
