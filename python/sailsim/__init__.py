@@ -19,6 +19,24 @@ __all__ = ["Model", "Scenario", "Simulation", "Sensors", "RunResult", "export_mo
 BUILTIN_CONTROLLERS = ("attitude", "av1", "av2", "none")
 
 
+def _ensure_fem_export_on_path():
+    """The runner exports a scenario's model.sail by running fem_export (found beside the
+    running executable or on the PATH); from Python the executable is the interpreter, so put
+    the project's bin/ on the PATH: build/bin beside build/python/, or <prefix>/bin for an
+    installed package (<prefix>/lib/pythonX.Y/site-packages/sailsim)."""
+    if shutil.which("fem_export"):
+        return
+    pkg = os.path.dirname(os.path.abspath(__file__))
+    for up in (2, 4):
+        d = pkg
+        for _ in range(up):
+            d = os.path.dirname(d)
+        cand = os.path.join(d, "bin")
+        if os.access(os.path.join(cand, "fem_export"), os.X_OK):
+            os.environ["PATH"] = cand + os.pathsep + os.environ.get("PATH", "")
+            return
+
+
 def run(scenario, controller="av1", out=None, model=None, plots=None, states=None, progress=None,
         rate=None, verbose=False):
     """Runs one controller on a scenario and returns a RunResult.
@@ -41,6 +59,8 @@ def run(scenario, controller="av1", out=None, model=None, plots=None, states=Non
     """
     if not isinstance(scenario, Scenario):
         scenario = Scenario.load(scenario)
+    if model is None and scenario.sail_file:
+        _ensure_fem_export_on_path()
     if not isinstance(controller, str) and not callable(controller):
         raise TypeError("run: controller must be one of %s or a callable" % ", ".join(BUILTIN_CONTROLLERS))
     tmp = None

@@ -77,3 +77,17 @@ def test_run_errors(tmp_path, paper_model_path):
     too_many = s.with_overrides({"model.modes": 31})
     res = sailsim.run(too_many, controller="av1")     # more modes than the file has
     assert res.status == "failed" and "model.modes" in res.summary["reason"]
+
+
+def test_scenario_with_a_sail_file_exports_the_model(tmp_path):
+    """model.sail: the runner exports the model into the cache (fem_export found from the
+    package's location) and runs it."""
+    from conftest import GROUND_SAIL
+    s = sailsim.Scenario.from_dict({
+        "model": {"sail": GROUND_SAIL, "export_modes": 4, "modes": 4, "cache_dir": str(tmp_path / "cache")},
+        "controllers": ["av1"], "simulation": {"duration_s": 4.0}, "output": {"plots": False}})
+    res = sailsim.run(s, controller="av1")
+    assert res.status == "completed", res.summary.get("reason")
+    cached = list((tmp_path / "cache").glob("ground_20m-*.h5"))
+    assert len(cached) == 1 and res.summary["model_file"] == str(cached[0])
+    assert sailsim.Model.load(str(cached[0])).modes == 4
