@@ -11,6 +11,8 @@ PACKAGES=(
   gnuplot-nox                        # plots of scenario outputs
   python3-scipy python3-h5py         # benchmark reference (SciPy eigsh) and file-format checks
   ffmpeg                             # optional: MP4 from rendered frames
+  slurm-wlm munge                    # optional: sail_sweep --executor slurm, scripts/local_slurm.sh, studies.slurm test
+  bc                                 # scripts/sweep_scaling.sh arithmetic
   calculix-ccx                       # fem_import / fem_export --solver calculix and their tests
   pybind11-dev python3-pybind11 python3-dev  # the Python module sailsim (python/, docs/python.md)
   python3-numpy python3-pytest python3-yaml  # its arrays and its tests (pytest under ctest)
