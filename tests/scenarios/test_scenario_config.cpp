@@ -123,7 +123,7 @@ TEST(ScenarioConfig, DuplicateKeysNameBothLines) {
   }
   // A complex key (a mapping as key) used to escape as a yaml-cpp exception (fuzz/ found it).
   expectError("model: {sail: s.yaml}\nsimulation:\n? duration_s: 4000\n",
-              {"test.yaml", "key 'simulation'", "keys must be plain names", "line 3"});
+              {"test.yaml", "keys must be plain names", "got a mapping as a key at line 3"});
   // Invalid YAML is left to the caller's parser.
   EXPECT_NO_THROW(sail::checkYamlDuplicateKeys("a: [1, 2\n", "x"));
 }
