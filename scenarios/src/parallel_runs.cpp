@@ -1,5 +1,6 @@
 #include "sail/parallel_runs.h"
 
+#include "sail/run_folder.h"
 #include "sail/run_output.h"
 #include "sail/run_status.h"
 
@@ -38,6 +39,8 @@ struct Child {
   pid_t pid = -1;
   bool started = false, done = false;
   int exitCode = 0;
+  bool hadOldSummary = false;                 // a previous result is in runDir
+  std::filesystem::file_time_type oldSummaryTime{};
 };
 
 // The progress the child printed last ("...  45%  t = ..."), or "" before the first.
@@ -60,7 +63,8 @@ std::string lastProgress(const std::string& log) {
   return best;
 }
 
-pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
+pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log,
+            const std::string& lockedOutDir) {
   std::vector<char*> argv;
   argv.push_back(const_cast<char*>(exe.c_str()));
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -75,6 +79,9 @@ pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const 
       ::close(fd);
     }
     ::setenv("SAIL_PROGRESS_PERIOD_S", "0.5", 1);
+    // The parent holds the output folder's lock for all its runs (each child writes only its
+    // own controller's folder); tell the child not to take it again.
+    ::setenv(kInheritedLockVariable, lockedOutDir.c_str(), 1);
     ::execv(exe.c_str(), argv.data());
     std::fprintf(stderr, "cannot execute %s: %s\n", exe.c_str(), std::strerror(errno));
     ::_exit(127);
@@ -130,14 +137,20 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
   const std::string exe = fs::read_symlink("/proc/self/exe", ec).string();
   if (ec) throw std::runtime_error("cannot find the running executable (/proc/self/exe)");
 
+  OutputFolderLock lock(outDir);  // one parallel job at a time in this folder
+  const std::string lockedOutDir = fs::absolute(outDir).lexically_normal().string();
   std::vector<Child> children;
   for (const auto& c : config.controllers) {
     Child ch;
     ch.controller = c;
     ch.runDir = (fs::path(outDir) / c).string();
-    ch.log = ch.runDir + "/run.log";
-    fs::create_directories(ch.runDir);
-    fs::remove(ch.runDir + "/summary.json", ec);  // never read back a stale summary
+    // The log is written beside the run folder (the child publishes its folder as a whole,
+    // replacing it) and moved into it when the child has finished.
+    ch.log = (fs::path(outDir) / ("." + c + ".run.log")).string();
+    // A child that dies before publishing leaves the older result in place: remember its
+    // summary's time so that it is never read back as this run's.
+    const fs::path old = fs::path(ch.runDir) / "summary.json";
+    if (fs::exists(old, ec)) ch.oldSummaryTime = fs::last_write_time(old, ec), ch.hadOldSummary = true;
     children.push_back(ch);
   }
   jobs = std::max(1, jobs);
@@ -164,7 +177,7 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
         std::vector<std::string> args = childArgs;
         args.insert(args.end(), {"--out", outDir, "--set", "controllers=[" + ch.controller + "]",
                                  "--jobs", "1", "--no-render"});
-        ch.pid = spawn(exe, args, ch.log);
+        ch.pid = spawn(exe, args, ch.log, lockedOutDir);
         ch.started = true;
         ++running;
       }
@@ -216,10 +229,17 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
   if (gForward) requestInterrupt();
 
   std::vector<RunSummary> results;
-  for (const Child& ch : children) {
+  for (Child& ch : children) {
     if (!ch.started) continue;  // interrupted before it started
+    if (fs::is_directory(ch.runDir, ec)) {
+      const std::string finalLog = ch.runDir + "/run.log";
+      if (std::rename(ch.log.c_str(), finalLog.c_str()) == 0) ch.log = finalLog;
+    }
     RunSummary r;
     try {
+      const fs::path sum = fs::path(ch.runDir) / "summary.json";
+      if (ch.hadOldSummary && fs::exists(sum, ec) && fs::last_write_time(sum, ec) == ch.oldSummaryTime)
+        throw std::runtime_error("only the previous run's summary is there");
       r = readRunSummary(ch.runDir);
     } catch (const std::exception& e) {
       r.controller = ch.controller;

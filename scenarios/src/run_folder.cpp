@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -40,6 +41,12 @@ void removeLeftovers(const fs::path& parent, const std::string& name) {
 }
 
 }  // namespace
+
+bool outputLockInherited(const std::string& dir) {
+  const char* held = std::getenv(kInheritedLockVariable);
+  if (!held || !*held) return false;
+  return fs::absolute(dir).lexically_normal().string() == held;
+}
 
 OutputFolderLock::OutputFolderLock(const std::string& dir) : path_(dir + "/.sail_run.lock") {
   std::error_code ec;

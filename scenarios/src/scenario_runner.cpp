@@ -33,6 +33,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -558,7 +559,8 @@ std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& 
   const std::string modelFile = prepareModelFile(c);
   const ModalModel model = readModalModel(modelFile);
   checkRunnable(c, model, modelFile);
-  OutputFolderLock lock(outDir);
+  std::optional<OutputFolderLock> lock;
+  if (!outputLockInherited(outDir)) lock.emplace(outDir);  // a parallel parent holds it otherwise
   std::vector<RunSummary> results;
   for (const auto& ctrl : c.controllers) {
     if (interruptRequested()) break;

@@ -12,6 +12,14 @@ namespace sail {
 /// owner's pid. Creates \p dir. A second process gets std::runtime_error
 /// "output folder <dir> in use by pid N". The kernel drops the lock when the process dies, so a
 /// killed run never leaves a stale lock.
+/// Environment variable by which a parallel parent (runControllersInParallel), which holds
+/// the lock of its output folder, tells its child runs not to take it again: its value is the
+/// absolute, normalised output folder.
+inline constexpr const char* kInheritedLockVariable = "SAIL_OUTPUT_LOCK_HELD";
+
+/// True if the lock of \p dir is held by this process's parent (kInheritedLockVariable).
+bool outputLockInherited(const std::string& dir);
+
 class OutputFolderLock {
 public:
   explicit OutputFolderLock(const std::string& dir);
