@@ -12,7 +12,7 @@ endif()
 sail_add_library(NAME control
   SOURCES src/control.cpp src/vane_allocation.cpp src/closed_loop_analysis.cpp
   PUBLIC_DEPS Eigen3::Eigen ${_sail_control_modal}
-  PRIVATE_DEPS NLopt::nlopt_cxx)
+  PRIVATE_DEPS NLopt::nlopt_cxx nlohmann_json::nlohmann_json)
 if(NOT TARGET sail_modal_model)
   target_include_directories(sail_control PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modal_model/include>)

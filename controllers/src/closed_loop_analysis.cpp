@@ -1,5 +1,9 @@
 #include "sail/closed_loop_analysis.h"
 
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -236,6 +240,56 @@ ClosedLoopAnalysis analyzeClosedLoop(ControllerType type, const ControlModel& mo
   a.splitHub = splitControllerDamping(type, model, gains, true);
   (void)n;
   return a;
+}
+
+std::vector<std::complex<double>> sortedByRealPart(const Eigen::VectorXcd& v) {
+  std::vector<std::complex<double>> s(v.data(), v.data() + v.size());
+  std::sort(s.begin(), s.end(), [](auto a, auto b) {
+    return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag();
+  });
+  return s;
+}
+
+namespace {
+nlohmann::json splitJson(const DampingSplit& s) {
+  return {{"reassembly_error", s.reassemblyError},
+          {"positive_part_min_eig", s.P_minEig},
+          {"trajectory_term_max_eig", s.N_maxEig},
+          {"skew_part_symmetry_error", s.S_symmetryError}};
+}
+}  // namespace
+
+std::string closedLoopReportJson(ControllerType type, const Gains& gains,
+                                 const ClosedLoopAnalysis& r, const std::string& modelName,
+                                 bool withEigenvalues) {
+  nlohmann::json j;
+  j["controller"] = toString(type);
+  j["modes"] = r.modes;
+  j["model"] = modelName;
+  j["k"] = gains.k;
+  j["k_prime"] = gains.kPrime;
+  j["k_v"] = r.kV;
+  j["max_real_attitude_elastic"] = r.maxRealAttitudeElastic;
+  j["max_real_trajectory"] = r.maxRealTrajectory;
+  j["max_real_all"] = r.maxRealAll;
+  j["trajectory_feedback_norm"] = r.trajectoryFeedbackNorm;
+  j["damping_sym_min_eig"] = r.dampingSymMinEig;
+  j["damping_sym_max_eig"] = r.dampingSymMaxEig;
+  j["damping_skew_norm"] = r.dampingSkewNorm;
+  j["stiffness_sym_min_eig"] = r.stiffnessSymMinEig;
+  j["stiffness_sym_max_eig"] = r.stiffnessSymMaxEig;
+  j["damping_sym_min_eig_all"] = r.dampingSymMinEigAll;
+  j["hub_coordinates"] = {{"damping_sym_min_eig", r.hubDampingSymMinEig},
+                          {"damping_sym_max_eig", r.hubDampingSymMaxEig},
+                          {"damping_sym_min_eig_all", r.hubDampingSymMinEigAll},
+                          {"eq28_split", splitJson(r.splitHub)}};
+  j["eq28_split_modal"] = splitJson(r.splitModal);
+  if (withEigenvalues) {
+    nlohmann::json e = nlohmann::json::array();
+    for (const auto& z : sortedByRealPart(r.eigenvalues)) e.push_back({z.real(), z.imag()});
+    j["eigenvalues"] = e;
+  }
+  return j.dump(2);
 }
 
 }  // namespace sail

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -46,21 +45,6 @@ double parseGain(const std::string& opt, const std::string& v) {
   if (!std::isfinite(d) || !(d > 0))
     usage(opt + " '" + v + "': expected a finite gain > 0, valid range (0, inf)");
   return d;
-}
-
-std::vector<std::complex<double>> sortedByRealPart(const Eigen::VectorXcd& v) {
-  std::vector<std::complex<double>> s(v.data(), v.data() + v.size());
-  std::sort(s.begin(), s.end(), [](auto a, auto b) {
-    return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag();
-  });
-  return s;
-}
-
-nlohmann::json splitJson(const sail::DampingSplit& s) {
-  return {{"reassembly_error", s.reassemblyError},
-          {"positive_part_min_eig", s.P_minEig},
-          {"trajectory_term_max_eig", s.N_maxEig},
-          {"skew_part_symmetry_error", s.S_symmetryError}};
 }
 
 }  // namespace
@@ -106,36 +90,9 @@ int main(int argc, char** argv) {
     const sail::ModalModel model = sail::readModalModel(modelFile);
     const sail::ControlModel cm = sail::ControlModel::fromModalModel(model, modes);
     const sail::ClosedLoopAnalysis r = sail::analyzeClosedLoop(type, cm, gains);
-    const auto eig = sortedByRealPart(r.eigenvalues);
+    const auto eig = sail::sortedByRealPart(r.eigenvalues);
     if (json) {
-      nlohmann::json j;
-      j["controller"] = sail::toString(type);
-      j["modes"] = r.modes;
-      j["model"] = modelFile;
-      j["k"] = gains.k;
-      j["k_prime"] = gains.kPrime;
-      j["k_v"] = r.kV;
-      j["max_real_attitude_elastic"] = r.maxRealAttitudeElastic;
-      j["max_real_trajectory"] = r.maxRealTrajectory;
-      j["max_real_all"] = r.maxRealAll;
-      j["trajectory_feedback_norm"] = r.trajectoryFeedbackNorm;
-      j["damping_sym_min_eig"] = r.dampingSymMinEig;
-      j["damping_sym_max_eig"] = r.dampingSymMaxEig;
-      j["damping_skew_norm"] = r.dampingSkewNorm;
-      j["stiffness_sym_min_eig"] = r.stiffnessSymMinEig;
-      j["stiffness_sym_max_eig"] = r.stiffnessSymMaxEig;
-      j["damping_sym_min_eig_all"] = r.dampingSymMinEigAll;
-      j["hub_coordinates"] = {{"damping_sym_min_eig", r.hubDampingSymMinEig},
-                              {"damping_sym_max_eig", r.hubDampingSymMaxEig},
-                              {"damping_sym_min_eig_all", r.hubDampingSymMinEigAll},
-                              {"eq28_split", splitJson(r.splitHub)}};
-      j["eq28_split_modal"] = splitJson(r.splitModal);
-      if (eigenvalues) {
-        nlohmann::json e = nlohmann::json::array();
-        for (const auto& z : eig) e.push_back({z.real(), z.imag()});
-        j["eigenvalues"] = e;
-      }
-      std::cout << j.dump(2) << "\n";
+      std::cout << sail::closedLoopReportJson(type, gains, r, modelFile, eigenvalues) << "\n";
     } else {
       std::printf("closed-loop analysis: controller %s, %d modes, model %s\n",
                   sail::toString(type).c_str(), r.modes, modelFile.c_str());

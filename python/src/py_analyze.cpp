@@ -10,15 +10,6 @@
 namespace sailpy {
 namespace {
 
-py::dict splitDict(const sail::DampingSplit& s) {
-  py::dict d;
-  d["reassembly_error"] = s.reassemblyError;
-  d["positive_part_min_eig"] = s.P_minEig;
-  d["trajectory_term_max_eig"] = s.N_maxEig;
-  d["skew_part_symmetry_error"] = s.S_symmetryError;
-  return d;
-}
-
 py::dict analyze(py::object modelObj, const std::string& controller, py::object modes, double k,
                  double kPrime, py::object kV, bool eigenvalues) {
   if (!py::isinstance<PyModel>(modelObj))
@@ -45,38 +36,13 @@ py::dict analyze(py::object modelObj, const std::string& controller, py::object 
     return 0;
   });
 
-  // The same keys and order as sail_analyze --json (controllers/src/sail_analyze.cpp); the
-  // eigenvalues sorted by real part, then imaginary part, descending, as there.
-  py::dict j;
-  j["controller"] = sail::toString(type);
-  j["modes"] = r.modes;
-  j["model"] = model.path.empty() ? model.model.source() : model.path;
-  j["k"] = gains.k;
-  j["k_prime"] = gains.kPrime;
-  j["k_v"] = r.kV;
-  j["max_real_attitude_elastic"] = r.maxRealAttitudeElastic;
-  j["max_real_trajectory"] = r.maxRealTrajectory;
-  j["max_real_all"] = r.maxRealAll;
-  j["trajectory_feedback_norm"] = r.trajectoryFeedbackNorm;
-  j["damping_sym_min_eig"] = r.dampingSymMinEig;
-  j["damping_sym_max_eig"] = r.dampingSymMaxEig;
-  j["damping_skew_norm"] = r.dampingSkewNorm;
-  j["stiffness_sym_min_eig"] = r.stiffnessSymMinEig;
-  j["stiffness_sym_max_eig"] = r.stiffnessSymMaxEig;
-  j["damping_sym_min_eig_all"] = r.dampingSymMinEigAll;
-  py::dict hub;
-  hub["damping_sym_min_eig"] = r.hubDampingSymMinEig;
-  hub["damping_sym_max_eig"] = r.hubDampingSymMaxEig;
-  hub["damping_sym_min_eig_all"] = r.hubDampingSymMinEigAll;
-  hub["eq28_split"] = splitDict(r.splitHub);
-  j["hub_coordinates"] = hub;
-  j["eq28_split_modal"] = splitDict(r.splitModal);
+  // The report of sail_analyze --json itself (one function serves both), as a dict; the
+  // eigenvalues, [re, im] pairs there, become a complex NumPy array in the same order.
+  const std::string model_name = model.path.empty() ? model.model.source() : model.path;
+  py::dict j = py::module_::import("json").attr("loads")(
+      sail::closedLoopReportJson(type, gains, r, model_name, false));
   if (eigenvalues) {
-    std::vector<std::complex<double>> s(r.eigenvalues.data(),
-                                        r.eigenvalues.data() + r.eigenvalues.size());
-    std::sort(s.begin(), s.end(), [](auto a, auto b) {
-      return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag();
-    });
+    const auto s = sail::sortedByRealPart(r.eigenvalues);
     py::array_t<std::complex<double>> e(static_cast<py::ssize_t>(s.size()));
     std::copy(s.begin(), s.end(), e.mutable_data());
     j["eigenvalues"] = e;

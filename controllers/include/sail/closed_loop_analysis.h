@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 #include <complex>
 #include <string>
+#include <vector>
 
 #include "sail/control.h"
 
@@ -102,6 +103,17 @@ DampingSplit splitControllerDamping(ControllerType type, const ControlModel& mod
 /// Throws std::invalid_argument for an invalid model or gains.
 ClosedLoopAnalysis analyzeClosedLoop(ControllerType type, const ControlModel& model,
                                      const Gains& gains = {});
+
+/// The eigenvalues sorted by real part, then imaginary part, descending (the order of the
+/// reports below).
+std::vector<std::complex<double>> sortedByRealPart(const Eigen::VectorXcd& eigenvalues);
+
+/// The report of `sail_analyze --json` (and of Python's sailsim.analyze) as JSON text:
+/// controller, modes, \p modelName, the gains used, every figure of \p r, the Eq. 28 splits
+/// and, if \p withEigenvalues, the eigenvalues as [re, im] pairs in sortedByRealPart order.
+std::string closedLoopReportJson(ControllerType type, const Gains& gains,
+                                 const ClosedLoopAnalysis& r, const std::string& modelName,
+                                 bool withEigenvalues);
 
 /// Eigenvalues [1/s] of M s^2 + D s + K via the first-order companion form.
 Eigen::VectorXcd calcQuadraticEigenvalues(const Eigen::MatrixXd& M, const Eigen::MatrixXd& D,
