@@ -1,4 +1,5 @@
 // CalculiX results -> ModalModel contract (docs/calculix.md).
+#include "utc_time.h"
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -193,15 +194,6 @@ const std::vector<int>& requireSet(const ccx::Deck& d, const std::string& name) 
       throw std::invalid_argument(d.path + ": node set '" + name + "' names undefined node " +
                                   std::to_string(n));
   return it->second;
-}
-
-std::string utcNow() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return b;
 }
 
 /// Everything read from the run, with the rigid modes separated.
@@ -579,7 +571,7 @@ CalculixImport importCalculix(const std::string& deck_path, const CalculixImport
   ModalModelData& md = out.data;
   md.sail_parameters = o.sail_parameters.empty() ? text : o.sail_parameters;
   md.provenance.software = o.software + " " + SAIL_VERSION + " (CalculiX)";
-  md.provenance.created_utc = utcNow();
+  md.provenance.created_utc = detail::utcNow();
   md.provenance.source_file = deck_path;
   {
     std::ostringstream os;

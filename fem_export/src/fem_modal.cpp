@@ -1,4 +1,5 @@
 #include "sail/fem_modal.h"
+#include "utc_time.h"
 #include "sail/errors.h"
 
 #include <Eigen/Cholesky>
@@ -66,15 +67,6 @@ Eigen::MatrixXd membraneTractionLoads(const SailFem& fem) {
       for (int c = 0; c < 3; ++c) F(s.dof(e.n[a], c), c) += A / 3.0;
   }
   return F;
-}
-
-std::string utcNow() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
 }
 
 }  // namespace
@@ -499,7 +491,7 @@ void fillProvenance(const SailFem& fem, const ExportOptions& opt, bool tension_f
   d.sail_parameters = fem.sail.source_text.empty() ? toYaml(fem.sail) : fem.sail.source_text;
   d.sail_resolved = resolvedSailYaml(fem.sail);
   d.provenance.software = std::string("sailsim fem_export ") + SAIL_VERSION;
-  d.provenance.created_utc = utcNow();
+  d.provenance.created_utc = detail::utcNow();
   d.provenance.source_file = opt.source_file.empty() ? fem.sail.source_file : opt.source_file;
   std::ostringstream os;
   os << "modes=" << N << " selection="
