@@ -110,6 +110,7 @@ class StateHistoryWriter::Impl {
     put(buffers_[3], r.etaDot.data(), n);
     put(buffers_[4], r.alpha.data(), 8);
     put(buffers_[5], &r.time, 1);
+    lastTime_ = r.time;
     ++rows_;
     if (rows_ - rowsOnDisk_ >= rowsPerFlush_) flush();
   }
@@ -143,12 +144,40 @@ class StateHistoryWriter::Impl {
       throw IoError(describe(path_, "close failed (" + errors.detail(e) + ")"));
     }
     closed_ = true;
+    verifyOnDisk();
   }
 
   int rows_ = 0;
+  double lastTime_ = 0;  // [s] time of the last appended row
   std::string path_;
 
  private:
+  // Reads the 'time' column back: HDF5 does not report every failed write (a full disk
+  // left zero-filled rows behind with every call returning success), so a file is trusted only
+  // if it holds every row appended, ending at the last time appended, never decreasing.
+  void verifyOnDisk() const {
+    const hdf5::ErrorCapture errors;
+    std::vector<double> t;
+    try {
+      H5::H5File f(path_, H5F_ACC_RDONLY);
+      H5::DataSet ds = f.openDataSet("time");
+      hsize_t dims[2] = {0, 0};
+      ds.getSpace().getSimpleExtentDims(dims);
+      t.resize(static_cast<std::size_t>(dims[0]));
+      if (!t.empty()) ds.read(t.data(), H5::PredType::NATIVE_DOUBLE);
+    } catch (const H5::Exception& e) {
+      throw IoError(describe(path_, "cannot read back what was written (" + errors.detail(e) +
+                                        "); the disk may be full"));
+    }
+    bool ok = static_cast<int>(t.size()) == rows_ && (t.empty() || t.back() == lastTime_);
+    for (std::size_t i = 1; ok && i < t.size(); ++i) ok = t[i] >= t[i - 1];
+    if (!ok)
+      throw IoError(describe(path_, "read back incomplete: " + std::to_string(t.size()) +
+                                        " rows on disk for " + std::to_string(rows_) +
+                                        " written, times not the ones written (the disk may be "
+                                        "full); the file cannot be trusted"));
+  }
+
   void createDataset(const Column& c) {
     const std::array<hsize_t, 2> dims{0, c.cols};
     const std::array<hsize_t, 2> maxDims{H5S_UNLIMITED, H5S_UNLIMITED};

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sched.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -69,9 +70,15 @@ pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const 
   argv.push_back(const_cast<char*>(exe.c_str()));
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error(std::string("cannot start a run process: ") + std::strerror(errno));
   if (pid == 0) {
+    // A parent killed outright (SIGKILL) cannot forward a signal, and its lock on the output
+    // folder is gone: its runs must stop too (each publishes 'interrupted'), or a new run in
+    // the same folder would take its leftovers for a killed run's and remove them.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::raise(SIGTERM);  // the parent died before prctl
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
       ::dup2(fd, 1);

@@ -253,10 +253,10 @@ protected:
   bool mounted_ = false;
 };
 
-// NOT DONE: on a 200 kB tmpfs HDF5 still reports no error for states.h5 (rows after 128 are
-// zero) and the run publishes it; the CSV and summary paths are checked. Enable when the
-// state-history writer reports the failed writes (relb's HDF5 helper, issue 14.6).
-TEST_F(FullDisk, DISABLED_RunFailsCleanlyAndPublishesNoTruncatedData) {
+// On a 200 kB tmpfs HDF5 reports no error for some failed writes of states.h5 (rows after 128
+// came out zero); the writer reads its time column back on close and the runner removes a file
+// that fails that check, so only whole files are published.
+TEST_F(FullDisk, RunFailsCleanlyAndPublishesNoTruncatedData) {
   writeFile(dir_ / "r.yaml", scenario(kSmall, 10, "controllers: [av1]\nsimulation: {duration_s: 50}\n"
                                                   "output: {interval_s: 5, plots: false}\n"));
   const int rc = run("sail_run " + (dir_ / "r.yaml").string() + " --out " + (mnt_ / "o").string() +
