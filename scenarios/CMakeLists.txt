@@ -15,6 +15,11 @@ target_compile_definitions(sail_scenarios PRIVATE SAIL_SOURCE_DIR="${PROJECT_SOU
 foreach(exe sail_run paper_maneuver free_vibration literal_gains)
   sail_add_executable(NAME ${exe} SOURCES src/${exe}_main.cpp DEPS sail::scenarios)
 endforeach()
+# The scenario programs run sail_render (frames) as a separate program: building one of them
+# builds it too (the main job builds only paper_maneuver and what it needs).
+foreach(exe sail_run paper_maneuver free_vibration literal_gains)
+  add_dependencies(${exe} sail_render_cli)
+endforeach()
 sail_add_executable(NAME spillover_analysis SOURCES src/spillover_analysis_main.cpp
   DEPS sail::scenarios sail::controllers nlohmann_json::nlohmann_json)
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sailsim/scenarios)

@@ -9,7 +9,7 @@ bash scripts/install_deps.sh
 # Only the executables the main job runs (the tests and benchmarks are built by scripts/test.sh):
 # the scenario runner, the exporter it calls for the model cache, and the frame renderer.
 # A tool that paper_maneuver calls after its runs (e.g. the comparison video) belongs here too.
-BUILD_TARGETS="${BUILD_TARGETS:-paper_maneuver fem_export sail_render}" bash scripts/build.sh
+BUILD_TARGETS="${BUILD_TARGETS:-paper_maneuver fem_export sail_render_cli}" bash scripts/build.sh
 BIN="${BUILD_DIR:-build}/bin"
 if [ -x "$BIN/paper_maneuver" ]; then
   exec "$BIN/paper_maneuver" "$@"
