@@ -1,5 +1,6 @@
 # controllers component (docs/theory.md section 7, docs/controllers.md):
-#   sail::control      sensors, laws, estimator, vane allocation, linear analysis (no Simbody)
+#   sail::control      sensors, laws, estimator, vane allocation, linear analysis (no Simbody;
+#                      frames, vane normal, optics and R from sail::geometry)
 #   sail::controllers  the Simbody periodic event handlers (needs sail::simbody_sail)
 #   sail_analyze       CLI of the linear closed-loop analysis (needs the model file reader)
 
@@ -11,7 +12,7 @@ endif()
 
 sail_add_library(NAME control
   SOURCES src/control.cpp src/vane_allocation.cpp src/closed_loop_analysis.cpp
-  PUBLIC_DEPS Eigen3::Eigen ${_sail_control_modal}
+  PUBLIC_DEPS sail::geometry Eigen3::Eigen ${_sail_control_modal}
   PRIVATE_DEPS NLopt::nlopt_cxx nlohmann_json::nlohmann_json)
 if(NOT TARGET sail_modal_model)
   target_include_directories(sail_control PUBLIC

@@ -14,7 +14,7 @@ sail_add_library(NAME fem
     src/fem_calculix_import.cpp
     src/fem_compare.cpp
     src/fem_convergence.cpp
-  PUBLIC_DEPS sail::modal_model sail::common Eigen3::Eigen
+  PUBLIC_DEPS sail::geometry sail::modal_model sail::common Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp Spectra::Spectra)
 target_compile_definitions(sail_fem PRIVATE SAIL_VERSION="${PROJECT_VERSION}")
 

@@ -26,11 +26,6 @@ void requireSize(const char* what, const Eigen::MatrixXd& m, Eigen::Index rows, 
     throw std::invalid_argument(std::string("ControlModel: ") + what + " has non-finite entries");
 }
 
-Matrix3x8 calcRFromBTheta(const Matrix3x8& B_Theta) {
-  const Eigen::Matrix3d G = B_Theta * B_Theta.transpose();
-  return G.ldlt().solve(B_Theta);
-}
-
 }  // namespace
 
 // --- quaternions -------------------------------------------------------------------------
@@ -85,22 +80,6 @@ Eigen::Vector3d calcEuler123FromQuaternion(const Eigen::Vector4d& q) {
 
 // --- ControlModel ------------------------------------------------------------------------
 
-Eigen::Matrix3d calcR_BK_conventions(int vane) {
-  if (vane < 1 || vane > kNumVanes) {
-    throw std::invalid_argument("calcR_BK_conventions: vane = " + std::to_string(vane) +
-                                " is outside the valid range [1, 4]");
-  }
-  // d1 = +x1, d2 = +x2, d3 = -x1, d4 = -x2; K x = d_i, K z = B z, K y = z x x.
-  static const double dx[4] = {1, 0, -1, 0};
-  static const double dy[4] = {0, 1, 0, -1};
-  const Eigen::Vector3d x(dx[vane - 1], dy[vane - 1], 0.0), z(0, 0, 1);
-  Eigen::Matrix3d R;
-  R.col(0) = x;
-  R.col(1) = z.cross(x);
-  R.col(2) = z;
-  return R;
-}
-
 ControlModel ControlModel::fromModalModel(const ModalModel& model, int numModes) {
   const ModalModelData& d = model.data();
   const int nAll = static_cast<int>(d.omega.size());
@@ -117,16 +96,16 @@ ControlModel ControlModel::fromModalModel(const ModalModel& model, int numModes)
   c.omega = d.omega.head(numModes);
   c.zeta = d.zeta.size() == nAll ? Eigen::VectorXd(d.zeta.head(numModes))
                                  : Eigen::VectorXd::Zero(numModes);
+  c.B_U = selectLateralColumns(d.B_U, d.lateral_columns);
+  c.B_Theta = selectLateralColumns(d.B_Theta, d.lateral_columns);
   c.B_hat.resize(numModes, kNumLateral);
   for (int j = 0; j < kNumLateral; ++j) {
     const int col = d.lateral_columns[static_cast<std::size_t>(j)];
-    c.B_U.col(j) = d.B_U.col(col);
-    c.B_Theta.col(j) = d.B_Theta.col(col);
     c.B_hat.col(j) = d.B_hat.block(0, col, numModes, 1);
   }
   c.S_U = d.S_U.leftCols(numModes);
   c.S_Theta = d.S_Theta.leftCols(numModes);
-  c.R = calcRFromBTheta(c.B_Theta);
+  c.R = calcR(c.B_Theta);
   c.boomLength = d.boom_length;
   c.vaneArea = d.vane_area;
   c.validate();
@@ -146,7 +125,7 @@ ControlModel ControlModel::fromConventions(double boomLength, double mass,
   c.S_U.resize(3, 0);
   c.S_Theta.resize(3, 0);
   for (int i = 1; i <= kNumVanes; ++i) {
-    const Eigen::Matrix3d R_BK = calcR_BK_conventions(i);
+    const Eigen::Matrix3d R_BK = calcR_BK(i);
     const Eigen::Vector3d p_tip_B = boomLength * R_BK.col(0);
     for (int j = 0; j < 2; ++j) {
       const Eigen::Vector3d f_B = R_BK.col(1 + j);
@@ -154,7 +133,7 @@ ControlModel ControlModel::fromConventions(double boomLength, double mass,
       c.B_Theta.col(2 * (i - 1) + j) = p_tip_B.cross(f_B);
     }
   }
-  c.R = calcRFromBTheta(c.B_Theta);
+  c.R = calcR(c.B_Theta);
   c.validate();
   return c;
 }
@@ -248,7 +227,7 @@ double SensorNoise::drawNormal() {
   // Two uniforms on (0, 1] and [0, 1) from the top 53 bits; Box-Muller's cosine branch.
   const double u1 = (static_cast<double>(next() >> 11) + 1.0) * 0x1.0p-53;
   const double u2 = static_cast<double>(next() >> 11) * 0x1.0p-53;
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
 }
 
 void SensorNoise::apply(Measurements& m) {
@@ -356,7 +335,7 @@ Eigen::Vector3d TrajectoryVelocityEstimator::update(double dt, const Eigen::Vect
   // Eq. 38, second line: the held force integrates exactly over the interval.
   vaneIntegral_I_ += dt / mass_ * F_prev_I;
   // Exact discretisation of the first-order low-pass x' = w_c (u - x) for a held input.
-  const double a = 1.0 - std::exp(-2.0 * M_PI * options_.cutoffFrequency * dt);
+  const double a = 1.0 - std::exp(-2.0 * kPi * options_.cutoffFrequency * dt);
   const Eigen::Vector3d u =
       options_.complementary ? Eigen::Vector3d(v_hub_I - vaneIntegral_I_) : v_hub_I;
   lowPass_I_ += a * (u - lowPass_I_);

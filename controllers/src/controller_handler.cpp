@@ -192,7 +192,7 @@ namespace {
 
 Eigen::Vector3d netVaneForce_B(const VaneForces& f_K) {
   Eigen::Vector3d F = Eigen::Vector3d::Zero();
-  for (int i = 0; i < kNumVanes; ++i) F += calcR_BK_conventions(i + 1) * f_K.segment<3>(3 * i);
+  for (int i = 0; i < kNumVanes; ++i) F += calcR_BK(i + 1) * f_K.segment<3>(3 * i);
   return F;
 }
 
@@ -288,7 +288,7 @@ void CollocatedController::update(SimTK::State& state) const {
     // Net vane force right after the update, for the estimator's next interval.
     VaneForces fK = VaneForces::Zero();
     for (int i = 0; i < kNumVanes; ++i) {
-      const Eigen::Vector3d s_K = calcR_BK_conventions(i + 1).transpose() * o.s_B;
+      const Eigen::Vector3d s_K = calcR_BK(i + 1).transpose() * o.s_B;
       fK.segment<3>(3 * i) = calcIdealVaneForce_K(s_K, u.alpha[2 * i], u.alpha[2 * i + 1], P,
                                                   sc.allocator.getOptions().vaneArea);
     }

@@ -7,13 +7,14 @@
 #include <stdexcept>
 #include <vector>
 
-#include "sail/control.h"
+#include "sail/geometry/frames.h"
+#include "sail/geometry/optics.h"
 
 namespace sail {
 
 namespace {
 
-constexpr double kHalfPi = 1.5707963267948966;
+constexpr double kHalfPi = kPi / 2;
 // A local result this close to alpha1 = +-pi/2 counts as "on the seam".
 constexpr double kEdgeTol = 1e-7;
 // Normalised cost below which a demand counts as met: (1e-10 of the largest force)^2.
@@ -56,14 +57,6 @@ void VaneAllocationOptions::validate() const {
   parseLocalAlgorithm(localAlgorithm);
 }
 
-Eigen::Vector3d calcIdealVaneForce_K(const Eigen::Vector3d& s_K, double alpha1, double alpha2,
-                                     double pressure, double vaneArea) {
-  const Eigen::Vector3d n(std::sin(alpha2), -std::sin(alpha1) * std::cos(alpha2),
-                          std::cos(alpha1) * std::cos(alpha2));
-  const double c = s_K.dot(n);
-  return -2.0 * pressure * vaneArea * c * std::abs(c) * n;
-}
-
 // ----------------------------------------------------------------------------------------
 // The objective works in units of the largest vane force F = 2 P A_v, so that the cost is
 // O(1) and NLopt's absolute tolerances mean the same thing for every vane size.
@@ -82,9 +75,7 @@ class VaneAllocator::Impl {
     for (int i = 0; i < g; ++i) gridAngle.push_back(-kHalfPi + 2.0 * kHalfPi * i / (g - 1));
     for (int i = 0; i < g; ++i)
       for (int j = 0; j < g; ++j)
-        gridNormal.emplace_back(std::sin(gridAngle[j]),
-                                -std::sin(gridAngle[i]) * std::cos(gridAngle[j]),
-                                std::cos(gridAngle[i]) * std::cos(gridAngle[j]));
+        gridNormal.push_back(calcVaneNormal_K(gridAngle[i], gridAngle[j]));
     gridCost.resize(gridNormal.size());
   }
 
@@ -92,7 +83,8 @@ class VaneAllocator::Impl {
     double a1, a2, J;
   };
 
-  // Normalised cost and gradient.
+  // Normalised cost and gradient. The normal n = calcVaneNormal_K(x) (frames.h) is written out
+  // here with its derivatives, which share the sines and cosines (the hot objective).
   double eval(const double* x, double* grad) {
     ++evaluations;
     const double s1 = std::sin(x[0]), c1 = std::cos(x[0]), s2 = std::sin(x[1]), c2 = std::cos(x[1]);
@@ -254,8 +246,7 @@ class VaneAllocator::Impl {
     const Candidate* best = &out.front();
     for (const Candidate& c : out)
       if (c.J < best->J) best = &c;
-    const double s2 = std::sin(best->a2), c2 = std::cos(best->a2);
-    const Eigen::Vector3d n(s2, -std::sin(best->a1) * c2, std::cos(best->a1) * c2);
+    const Eigen::Vector3d n = calcVaneNormal_K(best->a1, best->a2);
     if (std::abs(s.dot(n)) > 0.1 || (fc2 == 0 && fc3 == 0)) return false;
     const Eigen::Vector3d a =
         std::abs(s[0]) < 0.6 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
@@ -266,7 +257,8 @@ class VaneAllocator::Impl {
       const double phi = 2.0 * kHalfPi * 2.0 * k / opt.plateauStarts;
       Eigen::Vector3d m = kLit * s + side * (std::cos(phi) * e1 + std::sin(phi) * e2);
       if (m[2] < 0) m = -m;
-      runLocalWithMirror(std::atan2(-m[1], m[2]), std::asin(std::clamp(m[0], -1.0, 1.0)), out);
+      const Eigen::Vector2d a = calcVaneAngles_K(m);
+      runLocalWithMirror(a[0], a[1], out);
     }
     return true;
   }
@@ -390,7 +382,7 @@ AllocationResult Allocator::allocate(const Eigen::Vector3d& s_B,
   const double lagGain =
       options_.lagTimeConstant > 0 ? 1.0 - std::exp(-dt / options_.lagTimeConstant) : 1.0;
   for (int i = 0; i < kNumVanes; ++i) {
-    const Eigen::Vector3d s_K = calcR_BK_conventions(i + 1).transpose() * s_B;
+    const Eigen::Vector3d s_K = calcR_BK(i + 1).transpose() * s_B;
     const Eigen::Vector2d fc = zCommanded.segment<2>(2 * i);
     const Eigen::Vector2d prev = alphaPrev.segment<2>(2 * i);
     VaneSolution sol = vane_.solve(s_K, fc, prev);

@@ -21,6 +21,7 @@
 #include "fem_calculix_deck_reader.h"
 #include "sail/fem_calculix.h"
 #include "sail/fem_modal.h"
+#include "sail/geometry/frames.h"
 
 #ifndef SAIL_VERSION
 #define SAIL_VERSION "unknown"
@@ -509,10 +510,7 @@ void fillContract(const ccx::Deck& d, const Results& r, const CalculixImportOpti
                                   " lies on the hub's x3 axis (no K frame)");
     Lb += (p - p_hub).norm() / kNumVanes;
     x.normalize();
-    Eigen::Matrix3d R;
-    R.col(0) = x;
-    R.col(2) = Eigen::Vector3d::UnitZ();
-    R.col(1) = R.col(2).cross(x);
+    const Eigen::Matrix3d R = calcR_BK_ofBoom(x);
     md.p_tip_B.row(i) = (p - cm).transpose();
     const Eigen::MatrixXd ph = phiAt(tip);
     for (int c = 0; c < 3; ++c) {
@@ -522,9 +520,7 @@ void fillContract(const ccx::Deck& d, const Results& r, const CalculixImportOpti
     }
     if (i == 0) md.S_b1_tip = ph;
   }
-  Matrix3x8 BThl;
-  for (int k = 0; k < kNumLateral; ++k) BThl.col(k) = md.B_Theta.col(md.lateral_columns[k]);
-  md.R = calcR(BThl);
+  md.R = calcR(selectLateralColumns(md.B_Theta, md.lateral_columns));
   fillSrpLoads(md, tri, p_hub - cm);
   fillOutputRows(d, r, hub, cm, index, rep, md);
   md.boom_length = Lb;

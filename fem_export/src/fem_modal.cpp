@@ -1,6 +1,8 @@
 #include "sail/fem_modal.h"
 #include "utc_time.h"
 #include "sail/errors.h"
+#include "sail/geometry/constants.h"
+#include "sail/geometry/frames.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -43,12 +45,7 @@ Eigen::MatrixXd vaneLoads(const SailFem& fem, std::array<Eigen::Matrix3d, 4>& R_
   const FeStructure& s = fem.structure;
   Eigen::MatrixXd F = Eigen::MatrixXd::Zero(s.numDofs(), kNumVaneForces);
   for (int i = 0; i < kNumVanes; ++i) {
-    const Eigen::Vector3d x = fem.boom_dir[i];
-    const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
-    const Eigen::Vector3d y = z.cross(x);
-    R_BK[i].col(0) = x;
-    R_BK[i].col(1) = y;
-    R_BK[i].col(2) = z;
+    R_BK[i] = calcR_BK_ofBoom(fem.boom_dir[i]);
     for (int c = 0; c < 3; ++c)
       for (int a = 0; a < 3; ++a) F(s.dof(fem.tip_node[i], a), 3 * i + c) = R_BK[i](a, c);
   }
@@ -272,7 +269,7 @@ double exportShift(const SailFem& fem, const ExportOptions& opt) {
   if (opt.shift != 0) return opt.shift;
   const double f_char =
       std::sqrt(fem.sail.centroid_von_mises / fem.sail.membrane.density) / (2 * fem.boom_length);
-  return -0.1 * std::pow(2 * M_PI * f_char, 2);
+  return -0.1 * std::pow(2 * kPi * f_char, 2);
 }
 
 /// Candidate modes: the pool for the selection (repeated with twice as many modes until fmax
@@ -295,11 +292,11 @@ FreeFreeModes solveCandidateModes(const SailFem& fem, const SparseMatrixd& K,
     std::ostringstream os;
     os.precision(3);
     os << "eigen-solve: " << std::fixed << ff.eigen_seconds << " s, f = " << std::setprecision(5)
-       << std::sqrt(ff.lambda[0]) / (2 * M_PI) << " ... "
-       << std::sqrt(ff.lambda[ff.lambda.size() - 1]) / (2 * M_PI) << " Hz";
+       << std::sqrt(ff.lambda[0]) / (2 * kPi) << " ... "
+       << std::sqrt(ff.lambda[ff.lambda.size() - 1]) / (2 * kPi) << " Hz";
     say(os.str());
     if (opt.selection != ModeSelection::Fmax) break;
-    if (std::sqrt(ff.lambda[ff.lambda.size() - 1]) / (2 * M_PI) > opt.fmax || n_pool >= n - 7)
+    if (std::sqrt(ff.lambda[ff.lambda.size() - 1]) / (2 * kPi) > opt.fmax || n_pool >= n - 7)
       break;
     n_pool = std::min(2 * n_pool, n - 7);
   }
@@ -330,7 +327,7 @@ std::vector<int> selectModes(const ExportOptions& opt, const FreeFreeModes& ff,
     for (int k = 0; k < opt.modes; ++k) sel.push_back(k);
   } else if (opt.selection == ModeSelection::Fmax) {
     for (int k = 0; k < ff.lambda.size(); ++k)
-      if (std::sqrt(ff.lambda[k]) / (2 * M_PI) <= opt.fmax) sel.push_back(k);
+      if (std::sqrt(ff.lambda[k]) / (2 * kPi) <= opt.fmax) sel.push_back(k);
     if (sel.empty())
       throw std::runtime_error("no elastic mode below fmax = " + formatNumber(opt.fmax) + " Hz");
   } else {
@@ -368,8 +365,7 @@ void appendStaticCorrection(const SparseMatrixd& K, const SparseMatrixd& M, doub
   // forces and in-plane tractions would add very stiff pseudo-modes (boom axial, membrane
   // stretching) for little static deflection; they are left out on purpose.
   Eigen::MatrixXd F(n, kNumLateral + 1);
-  const std::array<int, kNumLateral> lat{{1, 2, 4, 5, 7, 8, 10, 11}};
-  for (int k = 0; k < kNumLateral; ++k) F.col(k) = Fv.col(lat[k]);
+  for (int k = 0; k < kNumLateral; ++k) F.col(k) = Fv.col(kLateralColumns[k]);
   F.col(kNumLateral) = Fs.col(2);
   const Eigen::MatrixXd& Rm = rb.rigid_modes;
   F -= M * (Rm * (Rm.transpose() * F));  // inertia relief: no rigid-body work
@@ -435,9 +431,7 @@ void fillModesAndInputs(const SailFem& fem, const SparseMatrixd& M, const RigidB
     }
   }
   d.B_hat = phi.transpose() * Fv;
-  Matrix3x8 BThl;
-  for (int k = 0; k < kNumLateral; ++k) BThl.col(k) = d.B_Theta.col(d.lateral_columns[k]);
-  d.R = calcR(BThl);
+  d.R = calcR(selectLateralColumns(d.B_Theta, d.lateral_columns));
   d.Q_hat = phi.transpose() * Fs;
   d.area = fem.membrane_area;
   d.area_first_moment.setZero();

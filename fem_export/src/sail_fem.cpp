@@ -1,4 +1,5 @@
 #include "sail/sail_fem.h"
+#include "sail/geometry/frames.h"
 
 #include <Eigen/SparseCholesky>
 #include <cmath>
@@ -117,8 +118,7 @@ void addBooms(SailFem& m, const BeamSection& sec) {
   FeStructure& st = m.structure;
   const int nb = m.sail.boom.elements;
   const double L = m.boom_length;
-  m.boom_dir = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(-1, 0, 0),
-                Eigen::Vector3d(0, -1, 0)};
+  for (int i = 0; i < kNumVanes; ++i) m.boom_dir[i] = calcBoomDirection_B(i + 1);
   m.hub_node = st.addNode(Eigen::Vector3d::Zero(), true);
   m.node_boom.push_back(0);
   m.boom_nodes.resize(4);

@@ -96,23 +96,6 @@ double maxAbs(const M& m) {
 
 }  // namespace
 
-Matrix3x8 calcR(const Matrix3x8& B_Theta_lateral) {
-  const Eigen::Matrix3d G = B_Theta_lateral * B_Theta_lateral.transpose();
-  // G is symmetric positive semi-definite; it is singular when the lateral vane forces cannot
-  // produce torque about some axis, and then Eq. 19 has no solution.
-  const Eigen::LDLT<Eigen::Matrix3d> ldlt(G);
-  const double scale = maxAbs(G);
-  const Eigen::Vector3d d = ldlt.vectorD();
-  if (!(scale > 0) || ldlt.info() != Eigen::Success || !(d.minCoeff() > 1e-12 * scale) ||
-      !B_Theta_lateral.allFinite()) {
-    throw std::invalid_argument(
-        "calcR: B_Theta_lateral * B_Theta_lateral^T is singular or not finite (the lateral vane "
-        "forces cannot produce torque about every axis), got smallest pivot " +
-        fmt(d.minCoeff()) + ", expected > 1e-12 * " + fmt(scale));
-  }
-  return ldlt.solve(B_Theta_lateral);
-}
-
 void validateModalModel(const ModalModelData& d, const std::string& source) {
   const Checker ck(source);
   const Eigen::Index N = d.omega.size();
@@ -179,8 +162,7 @@ void validateModalModel(const ModalModelData& d, const std::string& source) {
   }
   ck.finite("R", d.R);
   {
-    Matrix3x8 B_Theta_l;
-    for (int j = 0; j < kNumLateral; ++j) B_Theta_l.col(j) = d.B_Theta.col(d.lateral_columns[j]);
+    const Matrix3x8 B_Theta_l = selectLateralColumns(d.B_Theta, d.lateral_columns);
     const Eigen::FullPivLU<Eigen::Matrix3d> lu(B_Theta_l * B_Theta_l.transpose());
     if (lu.rank() < 3)
       ck.fail("B_Theta",
@@ -271,15 +253,11 @@ Eigen::MatrixXd ModalModel::lateralBhat() const {
 }
 
 Matrix3x8 ModalModel::lateralBU() const {
-  Matrix3x8 out;
-  for (int j = 0; j < kNumLateral; ++j) out.col(j) = data_->B_U.col(data_->lateral_columns[j]);
-  return out;
+  return selectLateralColumns(data_->B_U, data_->lateral_columns);
 }
 
 Matrix3x8 ModalModel::lateralBTheta() const {
-  Matrix3x8 out;
-  for (int j = 0; j < kNumLateral; ++j) out.col(j) = data_->B_Theta.col(data_->lateral_columns[j]);
-  return out;
+  return selectLateralColumns(data_->B_Theta, data_->lateral_columns);
 }
 
 }  // namespace sail

@@ -9,7 +9,7 @@
 namespace sailpy {
 namespace {
 
-constexpr double kDeg = 180.0 / M_PI;
+constexpr double kDeg = sail::kRadToDeg;
 
 PyScenario parse(std::string text, std::string source, std::string baseDir,
                  std::vector<sail::Override> overrides) {

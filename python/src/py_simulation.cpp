@@ -11,7 +11,7 @@
 namespace sailpy {
 namespace {
 
-constexpr double kDeg = 180.0 / M_PI;
+constexpr double kDeg = sail::kRadToDeg;
 
 sail::VaneAllocationOptions allocationOptions(const sail::ScenarioConfig& c) {
   sail::VaneAllocationOptions a;

@@ -6,10 +6,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sail/geometry/constants.h"
+
 namespace sail {
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586;
+constexpr double kTwoPi = 2 * kPi;
 
 [[noreturn]] void implausible(const std::string& source, const std::string& dataset,
                               const std::string& what) {

@@ -16,7 +16,7 @@
 namespace sail {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = kDegToRad;
 
 // The schema: every section and its keys. Order is the order of the docs.
 const std::map<std::string, std::vector<std::string>>& schema() {

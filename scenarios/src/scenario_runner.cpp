@@ -3,6 +3,7 @@
 #include "sail/control.h"
 #include "sail/controllers.h"
 #include "sail/frame_reporter.h"
+#include "sail/geometry/constants.h"
 #include "sail/flexible_sail.h"
 #include "sail/modal_model.h"
 #include "sail/run_metrics.h"
@@ -42,7 +43,6 @@ namespace fs = std::filesystem;
 namespace sail {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 extern "C" void onSignal(int) { requestInterrupt(); }
 
@@ -194,8 +194,7 @@ private:
     put(o.ud_s1_B);
     put(o.u_s1_B);
     for (int j = 0; j < 8; ++j) row.push_back(zc[j]);
-    static const int lateral[8] = {1, 2, 4, 5, 7, 8, 10, 11};
-    for (int j = 0; j < 8; ++j) row.push_back(o.vaneForces_K[lateral[j]]);
+    for (const int col : sail_.getModel()->lateral_columns) row.push_back(o.vaneForces_K[col]);
     row.insert(row.end(), {o.rigidKinetic, o.modalKinetic, o.modalStrain});
     return row;
   }

@@ -183,7 +183,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     return Eigen::Map<const VaneAngles>(&a[0]);
   }
   void setAngles(SimTK::State& s, const VaneAngles& alpha) const {
-    const double kLimit = SimTK::Pi / 2;
+    const double kLimit = kPi / 2;
     for (int k = 0; k < 8; ++k) {
       if (!(std::abs(alpha[k]) <= kLimit)) {
         std::ostringstream msg;

@@ -8,7 +8,7 @@
 #include <string>
 #include <utility>
 
-#include "sail/srp.h"
+#include "sail/geometry/frames.h"
 
 namespace sail {
 
@@ -47,7 +47,7 @@ ModalModel makeSyntheticSailModel(const SyntheticSailParams& p) {
   d.inertia = p.inertiaDiag.asDiagonal();
   d.boom_length = L;
   d.vane_area = p.vaneArea;
-  for (int i = 0; i < kNumVanes; ++i) d.p_tip_B.row(i) = (L * calcR_BK(i + 1).col(0)).transpose();
+  for (int i = 0; i < kNumVanes; ++i) d.p_tip_B.row(i) = (L * calcBoomDirection_B(i + 1)).transpose();
   d.p_s1_B = Eigen::Vector3d(L / 2, L / 2, 0);
 
   // Frequencies, geometric spacing.
@@ -150,9 +150,7 @@ ModalModel makeSyntheticSailModel(const SyntheticSailParams& p) {
     d.B_U.block<3, 3>(0, 3 * i) = R_BK;
     for (int c = 0; c < 3; ++c) d.B_Theta.col(3 * i + c) = tip.cross(R_BK.col(c));
   }
-  Matrix3x8 BTl;
-  for (int j = 0; j < kNumLateral; ++j) BTl.col(j) = d.B_Theta.col(d.lateral_columns[j]);
-  d.R = calcR(BTl);
+  d.R = calcR(selectLateralColumns(d.B_Theta, d.lateral_columns));
   d.provenance.software = "sailsim makeSyntheticSailModel";
   d.provenance.options = "numModes=" + std::to_string(N) + " seed=" + std::to_string(p.seed);
   return ModalModel::fromData(std::move(d), "<synthetic>");

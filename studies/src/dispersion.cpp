@@ -6,11 +6,12 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "sail/geometry/constants.h"
+
 namespace sail::study {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+constexpr double kDeg = kDegToRad;
 }  // namespace
 
 std::uint64_t mix64(std::uint64_t x) {

@@ -11,7 +11,7 @@
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using sail::kPi;
 const double kLb = 150.0 / std::sqrt(2.0);
 
 sail::ControlModel paperRigid() {
@@ -30,20 +30,6 @@ Eigen::Matrix3d elementary(int axis, double a) {
 }
 
 // --- conventions (docs/theory.md section 3) ----------------------------------------------------
-
-TEST(ControlConventions, BoomFramesMatchDesign) {
-  const Eigen::Vector3d b2[4] = {Eigen::Vector3d::UnitY(), -Eigen::Vector3d::UnitX(),
-                                 -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX()};
-  for (int i = 1; i <= 4; ++i) {
-    const Eigen::Matrix3d R = sail::calcR_BK_conventions(i);
-    EXPECT_NEAR((R.col(1) - b2[i - 1]).norm(), 0.0, 1e-15) << "vane " << i;
-    EXPECT_NEAR((R.col(2) - Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-15);
-    EXPECT_NEAR((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-15);
-    EXPECT_NEAR(R.determinant(), 1.0, 1e-15);
-  }
-  EXPECT_THROW(sail::calcR_BK_conventions(0), std::invalid_argument);
-  EXPECT_THROW(sail::calcR_BK_conventions(5), std::invalid_argument);
-}
 
 TEST(ControlConventions, RAndFIdentities) {
   const sail::ControlModel m = paperRigid();

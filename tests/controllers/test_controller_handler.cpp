@@ -7,12 +7,11 @@
 #include <random>
 
 #include "sail/controllers.h"
-#include "sail/srp.h"
 #include "sail/synthetic_model.h"
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using sail::kPi;
 
 struct System {
   SimTK::MultibodySystem system;
@@ -39,21 +38,6 @@ sail::ModalModel smallModel() {
   sail::SyntheticSailParams p;
   p.numModes = 4;
   return sail::makeSyntheticSailModel(p);
-}
-
-TEST(ControllerHandler, FrameAndForceConventionsMatchThePlugin) {
-  const sail::IdealReflector ideal;
-  const Eigen::Vector3d s = Eigen::Vector3d(0.3, -0.4, 0.8).normalized();
-  for (int i = 1; i <= 4; ++i) {
-    EXPECT_NEAR((sail::calcR_BK_conventions(i) - sail::calcR_BK(i)).norm(), 0.0, 1e-15)
-        << "vane " << i;
-  }
-  for (double a1 : {-1.5, -0.2, 0.0, 0.9})
-    for (double a2 : {-1.2, 0.0, 0.4, 1.5707963267948966}) {
-      const Eigen::Vector3d f =
-          112.5 * ideal.calcTraction(sail::calcVaneNormal_K(a1, a2), s, 4.56e-6);
-      EXPECT_NEAR((sail::calcIdealVaneForce_K(s, a1, a2, 4.56e-6, 112.5) - f).norm(), 0.0, 1e-18);
-    }
 }
 
 TEST(ControllerHandler, InitialUpdateWritesLawAndAllocation) {

@@ -14,7 +14,7 @@
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using sail::kPi;
 constexpr double kHalfPi = kPi / 2;
 
 // Independent reference: 1-degree grid (181 x 181) over the box, then Nelder-Mead (no
@@ -292,7 +292,7 @@ TEST(VaneAllocation, LocalAlgorithmsAllMatchReference) {
 
 // K_i frames written out by hand from DESIGN.md section 3 (K x = d_i outward along boom i,
 // K z = B z, K y = K z x K x): columns are K x, K y, K z in B components. Independent of
-// calcR_BK_conventions on purpose.
+// sail::calcR_BK on purpose.
 Eigen::Matrix3d handR_BK(int vane) {
   Eigen::Matrix3d R;
   switch (vane) {

@@ -14,6 +14,9 @@
 #include <array>
 #include <string>
 
+#include "sail/geometry/constants.h"
+#include "sail/geometry/frames.h"
+#include "sail/geometry/lateral.h"
 #include "sail/modal_model.h"
 
 namespace sail {
@@ -57,7 +60,7 @@ struct ControlModel {
   Eigen::MatrixXd B_hat;                              ///< [kg^-1/2] (N x 8) lateral B_u-hat
   Eigen::MatrixXd S_U;                                ///< [m kg^-1/2] (3 x N) hub translation rows
   Eigen::MatrixXd S_Theta;                            ///< [rad kg^-1/2] (3 x N) hub rotation rows
-  Matrix3x8 R = Matrix3x8::Zero();                    ///< [1/m] Eq. 19, (B_Th B_Th^T)^-1 B_Th
+  Matrix3x8 R = Matrix3x8::Zero();                    ///< [1/m] Eq. 19, calcR(B_Theta)
   double boomLength = 0;                              ///< [m] L_b
   double vaneArea = 0;                                ///< [m^2] A_v of one vane
 
@@ -71,16 +74,12 @@ struct ControlModel {
   /// vanes at L_b d_i, mass \p mass, inertia \p inertia), with no elastic modes. Tests use it
   /// to check R, F = R^T, R B_U^T = 0 and B_U B_Theta^T = 0 independently of fem_export.
   static ControlModel fromConventions(double boomLength, double mass,
-                                      const Eigen::Matrix3d& inertia, double vaneArea = 112.5);
+                                      const Eigen::Matrix3d& inertia,
+                                      double vaneArea = kPaperVaneArea);
 
   /// Checks shapes and finiteness; throws std::invalid_argument naming the member.
   void validate() const;
 };
-
-/// Rotation taking K_i components to B components for vane i = 1..4, from the conventions of
-/// docs/theory.md section 3 (K x = d_i outward, K z = B z, K y = z x x). Equal to sail::calcR_BK
-/// of srp.h (tested), repeated here so that this library needs no Simbody.
-Eigen::Matrix3d calcR_BK_conventions(int vane);
 
 // --- sensors ---------------------------------------------------------------------------
 

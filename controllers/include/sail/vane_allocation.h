@@ -3,7 +3,8 @@
 /// Vane control allocation (paper Eq. 4, docs/theory.md section 7): per vane, the angles
 /// (alpha1, alpha2) in [-pi/2, pi/2]^2 that minimise w1 (f2c - f2)^2 + w2 (f3c - f3)^2 for the
 /// ideal double-sided reflector f_K = -2 P A_v (s_K.n)|s_K.n| n,
-/// n = (sin a2, -sin a1 cos a2, cos a1 cos a2). No Simbody dependency.
+/// n = (sin a2, -sin a1 cos a2, cos a1 cos a2) (calcIdealVaneForce_K and calcVaneNormal_K of the
+/// geometry core, sail/geometry/optics.h and frames.h). No Simbody dependency.
 ///
 /// \par Algorithm
 /// (1) Local: NLopt gradient method (LD_SLSQP by default, analytic gradient) warm-started
@@ -21,12 +22,15 @@
 #include <memory>
 #include <string>
 
+#include "sail/geometry/constants.h"
+#include "sail/geometry/optics.h"
+
 namespace sail {
 
 /// Options of the vane allocation.
 struct VaneAllocationOptions {
-  double pressure = 4.56e-6;  ///< [Pa] solar pressure P
-  double vaneArea = 112.5;    ///< [m^2] vane area A_v
+  double pressure = kSolarPressure1AU;  ///< [Pa] solar pressure P
+  double vaneArea = kPaperVaneArea;     ///< [m^2] vane area A_v
   double w1 = 0.5;            ///< [-] weight of the f2 error (Eq. 4), in [0, 1]
   double w2 = 0.5;            ///< [-] weight of the f3 error (Eq. 4), in [0, 1]
   /// Local method: "slsqp" (NLopt LD_SLSQP), "mma" (LD_MMA) or "lbfgs" (LD_LBFGS).
@@ -79,10 +83,6 @@ struct AllocationResult {
   int evaluations = 0;  ///< objective evaluations, all vanes
   int fallbacks = 0;    ///< vanes that needed the global fallback
 };
-
-/// Force of an ideal double-sided reflector vane in its K frame [N], docs/theory.md section 6.
-Eigen::Vector3d calcIdealVaneForce_K(const Eigen::Vector3d& s_K, double alpha1, double alpha2,
-                                     double pressure, double vaneArea);
 
 /// Eq. 4 for one vane. Keeps NLopt objects and the coarse grid; not thread-safe (use one per
 /// thread).

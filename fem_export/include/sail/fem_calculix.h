@@ -40,7 +40,7 @@ std::string writeCalculixDeck(const SailFem& fem, const CalculixDeckOptions& opt
 struct CalculixImportOptions {
   double time_unit = 1.0;        ///< [s] the deck's time unit (frequencies / time_unit)
   double thickness_scale = 1.0;  ///< [-] t'/t of the deck's membranes (recorded only)
-  double vane_area = 112.5;      ///< [m^2] A_v written to the model
+  double vane_area = kPaperVaneArea;  ///< [m^2] A_v written to the model
   int modes = 0;                 ///< elastic modes kept (0: all that ccx computed)
   double rigid_tol = 1e-3;  ///< the r <= 6 lowest |lambda| are rigid if <= rigid_tol x the next
   std::string mass_source = "auto";  ///< "matrix", "elements" or "auto"

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "sail/geometry/constants.h"
+
 namespace sail {
 
 /// Boom: thin-walled tube modelled as a 3-D Euler-Bernoulli beam (docs/theory.md section 5).
@@ -46,7 +48,7 @@ struct SailDescription {
   double vane_mass = 0.58;                               ///< [kg] point mass at each boom tip
   Eigen::Vector3d vane_inertia{0.0, 0.0, 0.0};           ///< [kg m^2] diag about B axes, at the tip
   double vane_leg = 15.0;         ///< [m] legs of the right isosceles vane; A_v = leg^2 / 2
-  double srp_pressure = 4.56e-6;  ///< [N/m^2] P, used to weigh loads in mode selection
+  double srp_pressure = kSolarPressure1AU;  ///< [N/m^2] P, used to weigh loads in mode selection
 
   std::string source_file = "<defaults>";  ///< file the description came from
   std::string source_text;                 ///< the YAML text as read

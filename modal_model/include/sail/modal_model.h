@@ -21,19 +21,18 @@
 #include <vector>
 
 #include "sail/errors.h"
+#include "sail/geometry/constants.h"
+#include "sail/geometry/lateral.h"
 
 namespace sail {
 
 /// Schema version written to and required from model files.
 inline constexpr int kModalModelSchemaVersion = 1;
 
-/// Number of vanes, vane force components and lateral (control) columns.
-inline constexpr int kNumVanes = 4;
-inline constexpr int kNumVaneForces = 12;
-inline constexpr int kNumLateral = 8;
+// kNumVanes, kNumVaneForces, kNumLateral, kLateralColumns (sail/geometry/constants.h) and
+// Matrix3x12, Matrix3x8, selectLateralColumns, calcR (sail/geometry/lateral.h) come from the
+// geometry core.
 
-using Matrix3x12 = Eigen::Matrix<double, 3, kNumVaneForces>;
-using Matrix3x8 = Eigen::Matrix<double, 3, kNumLateral>;
 using Matrix4x3 = Eigen::Matrix<double, kNumVanes, 3, Eigen::RowMajor>;
 using IndexMatrixX3 = Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>;
 using IndexMatrixX2 = Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>;
@@ -63,7 +62,7 @@ struct ModalModelData {
   Matrix3x12 B_U = Matrix3x12::Zero();      ///< [-] net force in B per unit vane force
   Matrix3x12 B_Theta = Matrix3x12::Zero();  ///< [m] torque about CM in B per unit vane force
   Eigen::MatrixXd B_hat;                    ///< [kg^-1/2] (N x 12) modal participation
-  std::array<int, kNumLateral> lateral_columns{{1, 2, 4, 5, 7, 8, 10, 11}};  ///< 0-based
+  std::array<int, kNumLateral> lateral_columns = kLateralColumns;  ///< 0-based
   Matrix3x8 R = Matrix3x8::Zero();  ///< [1/m] (B_Theta_l B_Theta_l^T)^-1 B_Theta_l, Eq. 19
 
   // --- SRP on the membranes for unit traction along B axes ------------------------------
@@ -160,9 +159,5 @@ ModalModel readModalModel(const std::string& path);
 /// readModalModel on the bytes of a model file held in memory (HDF5's core driver); \p name
 /// stands for the file in messages. Same checks and exceptions.
 ModalModel readModalModelFromMemory(const std::string& bytes, const std::string& name);
-
-/// The lateral-force matrix R of Eq. 19 from the lateral part of B_Theta:
-/// R = (B_Theta_l B_Theta_l^T)^-1 B_Theta_l.
-Matrix3x8 calcR(const Matrix3x8& B_Theta_lateral);
 
 }  // namespace sail

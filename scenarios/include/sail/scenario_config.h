@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "sail/geometry/constants.h"
+
 namespace sail {
 
 /// Work bounds checked at validation (issue 10 item 8): rows of timeseries.csv/states.h5 and
@@ -67,14 +69,14 @@ struct ScenarioConfig {
 
   // --- environment ---------------------------------------------------------------------
   Eigen::Vector3d sunDirection_I{0, 0, 1};  ///< Sun unit vector in I
-  double pressure = 4.56e-6;           ///< [Pa] P
+  double pressure = kSolarPressure1AU;  ///< [Pa] P
   bool membraneSrp = true;             ///< SRP on the membranes
   bool paperLinear = false;            ///< cancel the gyroscopic torque (docs/theory.md section 7)
   double initialModalRate = 0.0;       ///< [kg^1/2 m/s] initial eta_dot of every mode
 
   // --- attitude ------------------------------------------------------------------------
   Eigen::Vector3d initialEuler{0, 0, 0};   ///< [rad] x1-x2-x3 body-fixed
-  Eigen::Vector3d targetEuler{M_PI / 3, -M_PI / 3, -M_PI / 4};  ///< [rad]
+  Eigen::Vector3d targetEuler{kPi / 3, -kPi / 3, -kPi / 4};  ///< [rad]
   Eigen::Vector3d initialRate_B{0, 0, 0};  ///< [rad/s] initial angular velocity in B
 
   // --- integration ---------------------------------------------------------------------

@@ -5,8 +5,9 @@
 /// controllers/, render/ and scenarios/ program against these declarations: changing one
 /// means updating every user in the same commit.
 
+#include "sail/geometry/frames.h"
+#include "sail/geometry/optics.h"
 #include "sail/modal_model.h"
-#include "sail/srp.h"
 
 #include <Simbody.h>
 #include <Eigen/Core>
@@ -28,7 +29,7 @@ using VaneForces = Eigen::Matrix<double, 12, 1>;
 /// Options of the sail force element.
 struct FlexibleSailOptions {
   int numModes = -1;                 ///< modes kept, -1 = all in the model
-  SolarPressure sun;                 ///< Sun direction in Ground and pressure (srp.h)
+  SolarPressure sun;                 ///< Sun direction in Ground and pressure (optics.h)
   std::shared_ptr<const OpticalModel> vaneOptics;      ///< default: ideal double-sided reflector
   std::shared_ptr<const OpticalModel> membraneOptics;  ///< default: paper's linear normal model
   bool membraneSrp = true;           ///< apply SRP on the membranes (rigid resultant + Q_hat)

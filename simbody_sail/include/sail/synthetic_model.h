@@ -22,7 +22,7 @@ struct SyntheticSailParams {
   double boomLength = 106.06601717798213;                     ///< [m] L_b = 150/sqrt(2)
   double mass = 390.5376;                                     ///< [kg]
   Eigen::Vector3d inertiaDiag{196253.5, 196253.5, 390514.9};  ///< [kg m^2] J about the CM
-  double vaneArea = 112.5;                                    ///< [m^2] A_v of one vane
+  double vaneArea = kPaperVaneArea;                           ///< [m^2] A_v of one vane
   Eigen::Vector3d areaFirstMoment = Eigen::Vector3d::Zero();  ///< [m^3] membrane first moment
   double omegaMin = 0.06;                                     ///< [rad/s] lowest frequency
   double omegaMax = 0.6;     ///< [rad/s] highest frequency (geometric spacing)

@@ -1,14 +1,14 @@
 #pragma once
-/// \file srp.h
+/// \file optics.h
 /// Solar radiation pressure: the Sun and flat-surface optical models (docs/theory.md section 6).
-/// Pure functions of geometry; no Simbody dependency.
-/// Used by simbody_sail and by the controllers (the allocation needs the vane force as a
-/// function of the angles).
+/// Pure functions of geometry; no Simbody. The plugin (FlexibleSail) applies them to the
+/// membranes and vanes; the controllers' allocation inverts the ideal vane force.
 
 #include <Eigen/Core>
 
 #include <functional>
-#include <memory>
+
+#include "sail/geometry/constants.h"
 
 namespace sail {
 
@@ -40,7 +40,8 @@ public:
 /// (rho_s + rho_d + absorbed = 1), Lambertian diffuse coefficient B_f = 2/3 (McInnes).
 class FlatPlate final : public OpticalModel {
 public:
-  /// Throws std::invalid_argument unless all fractions are in [0, 1] and sum to 1.
+  /// Throws sail::InputError (a std::invalid_argument) unless all fractions are in [0, 1] and
+  /// sum to 1.
   FlatPlate(double specular, double diffuse, double absorbed, bool doubleSided = true);
   Eigen::Vector3d calcTraction(const Eigen::Vector3d& n, const Eigen::Vector3d& s,
                                double P) const override;
@@ -51,7 +52,7 @@ private:
 
 /// Sun direction in Ground (I) and pressure, optionally time-dependent.
 struct SolarPressure {
-  double pressure = 4.56e-6;                               ///< [Pa] P at reference distance
+  double pressure = kSolarPressure1AU;                     ///< [Pa] P at reference distance
   Eigen::Vector3d s_I = Eigen::Vector3d::UnitZ();          ///< Sun unit vector in I
   /// Optional: Sun unit vector in I as a function of time [s]; overrides s_I when set.
   std::function<Eigen::Vector3d(double)> s_I_of_t;
@@ -62,11 +63,11 @@ struct SolarPressure {
   double calcPressure(double t) const;                     ///< [Pa]
 };
 
-/// Vane normal in its boom-tip frame K: n = R1(alpha1) R2(alpha2) e3 =
-/// (sin a2, -sin a1 cos a2, cos a1 cos a2) (docs/theory.md section 6).
-Eigen::Vector3d calcVaneNormal_K(double alpha1, double alpha2);
-
-/// Rotation taking K_i components to B components, vane i = 1..4.
-Eigen::Matrix3d calcR_BK(int vane);
+/// Force [N] in its K frame of an ideal double-sided reflector vane of area \p vaneArea [m^2]
+/// at angles (\p alpha1, \p alpha2) [rad], lit from the unit Sun vector \p s_K under pressure
+/// \p pressure [Pa]: f_K = -2 P A_v (s_K.n)|s_K.n| n with n = calcVaneNormal_K(alpha1, alpha2)
+/// (docs/theory.md section 6). The vane allocation's model.
+Eigen::Vector3d calcIdealVaneForce_K(const Eigen::Vector3d& s_K, double alpha1, double alpha2,
+                                     double pressure, double vaneArea);
 
 }  // namespace sail

@@ -1,10 +1,11 @@
-#include "sail/srp.h"
-
-#include <Eigen/Geometry>
+#include "sail/geometry/optics.h"
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+
+#include "sail/errors.h"
+#include "sail/geometry/frames.h"
 
 namespace sail {
 
@@ -25,7 +26,7 @@ FlatPlate::FlatPlate(double specular, double diffuse, double absorbed, bool doub
     if (!(v >= 0.0 && v <= 1.0)) {
       std::ostringstream msg;
       msg << "FlatPlate: " << name << " fraction = " << v << " is outside the valid range [0, 1]";
-      throw std::invalid_argument(msg.str());
+      throw InputError(msg.str());
     }
   };
   check("specular", specular);
@@ -35,7 +36,7 @@ FlatPlate::FlatPlate(double specular, double diffuse, double absorbed, bool doub
   if (std::abs(sum - 1.0) > 1e-9) {
     std::ostringstream msg;
     msg << "FlatPlate: specular + diffuse + absorbed = " << sum << ", must be 1";
-    throw std::invalid_argument(msg.str());
+    throw InputError(msg.str());
   }
 }
 
@@ -62,7 +63,7 @@ Eigen::Vector3d SolarPressure::calcSunDirection_I(double t) const {
   const Eigen::Vector3d s = s_I_of_t ? s_I_of_t(t) : s_I;
   const double norm = s.norm();
   if (!(norm > 0.0) || !std::isfinite(norm))
-    throw std::invalid_argument("SolarPressure: Sun direction has zero or non-finite length");
+    throw InputError("SolarPressure: Sun direction has zero or non-finite length");
   return s / norm;
 }
 
@@ -72,30 +73,16 @@ double SolarPressure::calcPressure(double t) const {
   if (!(r > 0.0) || !std::isfinite(r)) {
     std::ostringstream msg;
     msg << "SolarPressure: Sun distance " << r << " AU at t = " << t << " s must be > 0";
-    throw std::invalid_argument(msg.str());
+    throw InputError(msg.str());
   }
   return pressure / (r * r);
 }
 
-Eigen::Vector3d calcVaneNormal_K(double alpha1, double alpha2) {
-  return {std::sin(alpha2), -std::sin(alpha1) * std::cos(alpha2),
-          std::cos(alpha1) * std::cos(alpha2)};
-}
-
-Eigen::Matrix3d calcR_BK(int vane) {
-  if (vane < 1 || vane > 4) {
-    std::ostringstream msg;
-    msg << "calcR_BK: vane = " << vane << " is outside the valid range 1..4";
-    throw std::invalid_argument(msg.str());
-  }
-  static const double dirs[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
-  const Eigen::Vector3d x(dirs[vane - 1][0], dirs[vane - 1][1], 0.0);
-  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
-  Eigen::Matrix3d R_BK;
-  R_BK.col(0) = x;
-  R_BK.col(1) = z.cross(x);
-  R_BK.col(2) = z;
-  return R_BK;
+Eigen::Vector3d calcIdealVaneForce_K(const Eigen::Vector3d& s_K, double alpha1, double alpha2,
+                                     double pressure, double vaneArea) {
+  const Eigen::Vector3d n = calcVaneNormal_K(alpha1, alpha2);
+  const double c = s_K.dot(n);
+  return -2.0 * pressure * vaneArea * c * std::abs(c) * n;
 }
 
 }  // namespace sail

@@ -1,16 +1,18 @@
-// Tests of srp.h: optical models against McInnes' closed forms written independently here,
-// the vane normal against an explicit rotation product, and the boom-tip frames of docs/theory.md section 3.
+// Tests of sail/geometry/optics.h: optical models against McInnes' closed forms written
+// independently here, the Sun's direction and inverse-square pressure, and the ideal vane force.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "sail/srp.h"
+#include "sail/geometry/constants.h"
+#include "sail/geometry/frames.h"
+#include "sail/geometry/optics.h"
 
 namespace sail {
 namespace {
 
-constexpr double kP = 4.56e-6;  // [Pa]
+constexpr double kP = kSolarPressure1AU;  // [Pa]
 constexpr double kTol = 1e-18;  // [Pa] absolute; tractions are ~1e-5 Pa
 
 // Sun in the x-z plane at angle th from +z (th > pi/2: behind the surface).
@@ -19,7 +21,7 @@ Eigen::Vector3d sunAt(double th) { return {std::sin(th), 0.0, std::cos(th)}; }
 TEST(IdealReflector, NormalForceCosSquaredAwayFromSun) {
   const IdealReflector model;
   const Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
-  for (double th : {0.0, 0.3, 1.0, 1.5, M_PI / 2, 2.0, 2.8, M_PI}) {
+  for (double th : {0.0, 0.3, 1.0, 1.5, kPi / 2, 2.0, 2.8, kPi}) {
     const Eigen::Vector3d t = model.calcTraction(n, sunAt(th), kP);
     const double c = std::cos(th);
     // Magnitude 2 P cos^2, along -n when lit from the front, +n when lit from behind.
@@ -32,7 +34,7 @@ TEST(IdealReflector, NormalForceCosSquaredAwayFromSun) {
 TEST(LinearNormalPressure, LinearInCosine) {
   const LinearNormalPressure model;
   const Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
-  for (double th : {0.0, 0.7, M_PI / 2, 2.5}) {
+  for (double th : {0.0, 0.7, kPi / 2, 2.5}) {
     const Eigen::Vector3d t = model.calcTraction(n, sunAt(th), kP);
     EXPECT_NEAR((t - Eigen::Vector3d(0, 0, -kP * std::cos(th))).norm(), 0.0, kTol);
   }
@@ -63,7 +65,7 @@ TEST(FlatPlate, PureSpecularReducesToIdealReflector) {
   const FlatPlate plate(1.0, 0.0, 0.0);
   const IdealReflector ideal;
   const Eigen::Vector3d n = Eigen::Vector3d(0.1, 0.5, -0.8).normalized();
-  for (double th : {0.0, 0.5, 1.4, M_PI / 2, 1.8, 2.6, M_PI}) {
+  for (double th : {0.0, 0.5, 1.4, kPi / 2, 1.8, 2.6, kPi}) {
     for (double phi : {0.0, 1.0, 2.5}) {
       const Eigen::Vector3d s = Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitZ()) * sunAt(th);
       EXPECT_NEAR((plate.calcTraction(n, s, kP) - ideal.calcTraction(n, s, kP)).norm(), 0.0, kTol);
@@ -103,46 +105,51 @@ TEST(FlatPlate, RejectsBadFractions) {
   }
 }
 
-TEST(VaneNormal, EqualsR1TimesR2TimesE3) {
-  for (double a1 : {-1.5, -0.4, 0.0, 0.9, M_PI / 2})
-    for (double a2 : {-M_PI / 2, -0.7, 0.0, 0.3, 1.2}) {
-      const Eigen::Vector3d expected =
-          Eigen::AngleAxisd(a1, Eigen::Vector3d::UnitX()) *
-          (Eigen::AngleAxisd(a2, Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitZ());
-      EXPECT_NEAR((calcVaneNormal_K(a1, a2) - expected).norm(), 0.0, 1e-15);
-    }
-}
-
-TEST(BoomFrames, MatchDesignSection3) {
-  // b1 = d_i outward, b3 = x3, b2 = +x2, -x1, -x2, +x1 for booms 1..4.
-  const Eigen::Vector3d d[4] = {{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
-  const Eigen::Vector3d b2[4] = {{0, 1, 0}, {-1, 0, 0}, {0, -1, 0}, {1, 0, 0}};
-  for (int i = 1; i <= 4; ++i) {
-    const Eigen::Matrix3d R = calcR_BK(i);
-    EXPECT_NEAR((R.col(0) - d[i - 1]).norm(), 0.0, 1e-15);
-    EXPECT_NEAR((R.col(1) - b2[i - 1]).norm(), 0.0, 1e-15);
-    EXPECT_NEAR((R.col(2) - Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-15);
-    EXPECT_NEAR((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-15);
-    EXPECT_NEAR(R.determinant(), 1.0, 1e-15);
-  }
-  EXPECT_THROW(calcR_BK(0), std::invalid_argument);
-  EXPECT_THROW(calcR_BK(5), std::invalid_argument);
-}
-
 TEST(SolarPressure, DirectionAndInverseSquare) {
   SolarPressure sun;
   sun.s_I = Eigen::Vector3d(0, 3, 4);
   EXPECT_NEAR((sun.calcSunDirection_I(0) - Eigen::Vector3d(0, 0.6, 0.8)).norm(), 0.0, 1e-15);
-  EXPECT_DOUBLE_EQ(sun.calcPressure(10.0), 4.56e-6);
+  EXPECT_DOUBLE_EQ(sun.calcPressure(10.0), 4.56e-6);  // the paper's P is the default
   sun.distanceAU_of_t = [](double t) { return 1.0 + t; };
-  EXPECT_NEAR(sun.calcPressure(1.0), 4.56e-6 / 4.0, 1e-20);
+  EXPECT_NEAR(sun.calcPressure(1.0), kP / 4.0, 1e-20);
   sun.s_I_of_t = [](double t) { return Eigen::Vector3d(std::cos(t), std::sin(t), 0); };
-  EXPECT_NEAR((sun.calcSunDirection_I(M_PI / 2) - Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((sun.calcSunDirection_I(kPi / 2) - Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-15);
   sun.distanceAU_of_t = [](double) { return 0.0; };
   EXPECT_THROW(sun.calcPressure(0.0), std::invalid_argument);
   SolarPressure bad;
   bad.s_I.setZero();
   EXPECT_THROW(bad.calcSunDirection_I(0.0), std::invalid_argument);
+}
+
+// f_K = -2 P A (s.n)|s.n| n: the ideal reflector's traction times the area, the largest force
+// 2 P A along -s when the vane faces the Sun, and no force edge-on.
+TEST(IdealVaneForce, ClosedForms) {
+  const double A = kPaperVaneArea;
+  const IdealReflector ideal;
+  for (double a1 : {-1.2, 0.0, 0.5})
+    for (double a2 : {-0.9, 0.0, 0.3, kPi / 2}) {
+      const Eigen::Vector3d s = Eigen::Vector3d(0.3, -0.4, 0.7).normalized();
+      const Eigen::Vector3d f = calcIdealVaneForce_K(s, a1, a2, kP, A);
+      EXPECT_NEAR((f - A * ideal.calcTraction(calcVaneNormal_K(a1, a2), s, kP)).norm(), 0.0,
+                  1e-18);
+    }
+  // Facing the Sun (s = n): f = -2 P A s, front or back.
+  const Eigen::Vector3d n = calcVaneNormal_K(0.4, -0.2);
+  EXPECT_NEAR((calcIdealVaneForce_K(n, 0.4, -0.2, kP, A) + 2 * kP * A * n).norm(), 0.0, 1e-18);
+  EXPECT_NEAR((calcIdealVaneForce_K(-n, 0.4, -0.2, kP, A) - 2 * kP * A * n).norm(), 0.0, 1e-18);
+  // At 45 degrees: magnitude 2 P A cos^2(45 deg) = P A.
+  const Eigen::Vector3d s45(std::sin(kPi / 4), 0, std::cos(kPi / 4));
+  EXPECT_NEAR(calcIdealVaneForce_K(s45, 0, 0, kP, A).norm(), kP * A, 1e-18);
+  // Edge-on: the Sun in the vane plane.
+  EXPECT_NEAR(calcIdealVaneForce_K(Eigen::Vector3d::UnitX(), 0, 0, kP, A).norm(), 0.0, 1e-30);
+}
+
+TEST(Constants, PaperValues) {
+  // Hassanpour & Damaren (2019): P = 4.56e-6 N/m^2, vane legs 15 m (A_v = 15^2 / 2).
+  EXPECT_EQ(kSolarPressure1AU, 4.56e-6);
+  EXPECT_EQ(kPaperVaneArea, 0.5 * 15.0 * 15.0);
+  EXPECT_EQ(kPi, std::acos(-1.0));
+  EXPECT_EQ(kDegToRad * 180.0, kPi);
 }
 
 }  // namespace
