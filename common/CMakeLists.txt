@@ -1,6 +1,6 @@
 # common component: library sail::common, the small helpers every loader and tool shares:
-# the exception types and number formatting of error messages (sail/errors.h) and the YAML
-# checks yaml-cpp does not do (sail/yaml_checks.h). Depends on nothing of the project.
+# the exception types and number formatting of error messages (sail/common/errors.h) and the YAML
+# checks yaml-cpp does not do (sail/common/yaml_checks.h). Depends on nothing of the project.
 sail_add_library(NAME common
   SOURCES src/errors.cpp src/yaml_checks.cpp src/checksum.cpp
   PRIVATE_DEPS yaml-cpp)

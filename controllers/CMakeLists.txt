@@ -1,5 +1,6 @@
 # controllers component (docs/theory.md section 7, docs/controllers.md):
-#   sail::control      sensors, laws, estimator, vane allocation, linear analysis (no Simbody)
+#   sail::controllers_core  sensors, laws, estimator, vane allocation, linear analysis (no Simbody;
+#                           former name sail::control, kept as an alias)
 #   sail::controllers  the Simbody periodic event handlers (needs sail::simbody_sail)
 #   sail_analyze       CLI of the linear closed-loop analysis (needs the model file reader)
 
@@ -9,22 +10,23 @@ if(TARGET sail_modal_model)
   set(_sail_control_modal sail::modal_model)
 endif()
 
-sail_add_library(NAME control
+sail_add_library(NAME controllers_core
   SOURCES src/control.cpp src/vane_allocation.cpp src/closed_loop_analysis.cpp
   PUBLIC_DEPS Eigen3::Eigen ${_sail_control_modal}
   PRIVATE_DEPS NLopt::nlopt_cxx nlohmann_json::nlohmann_json)
+add_library(sail::control ALIAS sail_controllers_core)  # former name
 if(NOT TARGET sail_modal_model)
-  target_include_directories(sail_control PUBLIC
+  target_include_directories(sail_controllers_core PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modal_model/include>)
 endif()
 
 if(TARGET sail_modal_model)
   sail_add_executable(NAME sail_analyze SOURCES src/sail_analyze.cpp
-    DEPS sail::control sail::modal_model nlohmann_json::nlohmann_json)
+    DEPS sail::controllers_core sail::modal_model nlohmann_json::nlohmann_json)
 endif()
 
 if(TARGET sail_simbody_sail)
   sail_add_library(NAME controllers
     SOURCES src/controller_handler.cpp
-    PUBLIC_DEPS sail::control sail::simbody_sail)
+    PUBLIC_DEPS sail::controllers_core sail::simbody_sail)
 endif()

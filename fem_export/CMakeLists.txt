@@ -1,7 +1,7 @@
-# fem_export component: library sail::fem (sail description, mesh, elements, pre-stress,
+# fem_export component: library sail::fem_export (sail description, mesh, elements, pre-stress,
 # free-free modes, modal-model export) and the fem_export command-line tool.
 # Spectra lives in src/fem_eigen.cpp only (slow to compile). No Simbody here.
-sail_add_library(NAME fem
+sail_add_library(NAME fem_export
   SOURCES
     src/sail_description.cpp
     src/fem_elements.cpp
@@ -16,9 +16,10 @@ sail_add_library(NAME fem
     src/fem_convergence.cpp
   PUBLIC_DEPS sail::modal_model sail::common Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp Spectra::Spectra)
-target_compile_definitions(sail_fem PRIVATE SAIL_VERSION="${PROJECT_VERSION}")
+add_library(sail::fem ALIAS sail_fem_export)  # former name
+target_compile_definitions(sail_fem_export PRIVATE SAIL_VERSION="${PROJECT_VERSION}")
 
-sail_add_executable(NAME fem_export SOURCES src/fem_export_main.cpp DEPS sail::fem)
-sail_add_executable(NAME fem_import SOURCES src/fem_import_main.cpp DEPS sail::fem)
+sail_add_executable(NAME fem_export SOURCES src/fem_export_main.cpp DEPS sail::fem_export)
+sail_add_executable(NAME fem_import SOURCES src/fem_import_main.cpp DEPS sail::fem_export)
 sail_add_executable(NAME fem_compare SOURCES src/fem_compare_main.cpp
-  DEPS sail::fem PNG::PNG nlohmann_json::nlohmann_json)
+  DEPS sail::fem_export PNG::PNG nlohmann_json::nlohmann_json)

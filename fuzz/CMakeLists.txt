@@ -21,7 +21,7 @@ function(sail_add_fuzzer name)
 endfunction()
 
 sail_add_fuzzer(fuzz_scenario_config SOURCES fuzz_scenario_config.cpp DEPS sail::scenario_config)
-# The sail description parser alone (sail::fem would compile Spectra under ASan for nothing).
+# The sail description parser alone (sail::fem_export would compile Spectra under ASan for nothing).
 sail_add_fuzzer(fuzz_sail_description
   SOURCES fuzz_sail_description.cpp ${PROJECT_SOURCE_DIR}/fem_export/src/sail_description.cpp
   DEPS sail::common yaml-cpp Eigen3::Eigen)

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "sail/modal_model.h"
+#include "sail/modal_model/modal_model.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);

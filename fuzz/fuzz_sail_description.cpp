@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "sail/sail_description.h"
+#include "sail/fem_export/sail_description.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "model_factory.h"
-#include "sail/modal_model.h"
+#include "sail/modal_model/modal_model.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

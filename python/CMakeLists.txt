@@ -46,7 +46,7 @@ pybind11_add_module(_sailsim NO_EXTRAS  # no LTO: links stay quick on the shared
   src/py_controller.cpp
   src/py_simulation.cpp)
 target_link_libraries(_sailsim PRIVATE
-  sail::fem sail::modal_model sail::control sail::controllers sail::scenarios
+  sail::fem_export sail::modal_model sail::controllers_core sail::controllers sail::scenarios
   sail::scenario_config sail::simbody_sail sail_simbody_deps nlohmann_json::nlohmann_json
   sail_warnings)
 set_target_properties(_sailsim PROPERTIES

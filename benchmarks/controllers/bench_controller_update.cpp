@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "sail/controllers.h"
-#include "sail/synthetic_model.h"
+#include "sail/controllers/controllers.h"
+#include "sail/simbody_sail/synthetic_model.h"
 
 namespace {
 

@@ -5,8 +5,8 @@
 #include <random>
 #include <vector>
 
-#include "sail/control.h"
-#include "sail/vane_allocation.h"
+#include "sail/controllers/control.h"
+#include "sail/controllers/vane_allocation.h"
 
 namespace {
 

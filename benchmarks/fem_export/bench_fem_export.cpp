@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "sail/fem_eigen.h"
-#include "sail/fem_modal.h"
+#include "sail/fem_export/fem_eigen.h"
+#include "sail/fem_export/fem_modal.h"
 
 namespace {
 

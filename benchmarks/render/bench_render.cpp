@@ -1,9 +1,9 @@
 // Frames per second of sail::Renderer at 1280x720 on the paper's sail mesh (30 divisions per
 // quadrant leg: 3600 membrane triangles, docs/theory.md section 4), drawn from the FlexibleSail
 // decorations of a deformed state, with and without writing the PNG (level 1, no filter).
-#include "sail/renderer.h"
-#include "sail/sail_view.h"
-#include "sail/synthetic_model.h"
+#include "sail/render/renderer.h"
+#include "sail/render/sail_view.h"
+#include "sail/simbody_sail/synthetic_model.h"
 
 #include <benchmark/benchmark.h>
 

@@ -11,11 +11,11 @@
 //
 // usage: bench_control_interval MODEL.h5 [--modes 20,100] [--duration 500]
 //                               [--controllers attitude,av1] [--repeat 3]
-#include "sail/controllers.h"
-#include "sail/modal_model.h"
-#include "sail/scenario_cli.h"
-#include "sail/scenario_config.h"
-#include "sail/simulation.h"
+#include "sail/controllers/controllers.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/scenario_cli.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/simulation.h"
 
 #include <Simbody.h>
 

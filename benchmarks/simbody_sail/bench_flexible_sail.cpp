@@ -11,8 +11,8 @@
 #include <memory>
 #include <string>
 
-#include "sail/flexible_sail.h"
-#include "sail/synthetic_model.h"
+#include "sail/simbody_sail/flexible_sail.h"
+#include "sail/simbody_sail/synthetic_model.h"
 
 namespace {
 

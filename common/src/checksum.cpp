@@ -1,4 +1,4 @@
-#include "sail/checksum.h"
+#include "sail/common/checksum.h"
 
 #include <cerrno>
 #include <cstdint>
@@ -7,7 +7,7 @@
 #include <memory>
 #include <vector>
 
-#include "sail/errors.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 namespace {

@@ -1,4 +1,4 @@
-#include "sail/errors.h"
+#include "sail/common/errors.h"
 
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "sail/yaml_checks.h"
+#include "sail/common/yaml_checks.h"
 
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/exceptions.h>
@@ -9,7 +9,7 @@
 #include <sstream>
 #include <vector>
 
-#include "sail/errors.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 namespace {

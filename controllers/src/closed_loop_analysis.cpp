@@ -1,4 +1,4 @@
-#include "sail/closed_loop_analysis.h"
+#include "sail/controllers/closed_loop_analysis.h"
 
 #include <nlohmann/json.hpp>
 

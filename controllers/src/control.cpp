@@ -1,4 +1,4 @@
-#include "sail/control.h"
+#include "sail/controllers/control.h"
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>

@@ -6,7 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "sail/controllers.h"
+#include "sail/controllers/controllers.h"
 
 namespace sail {
 

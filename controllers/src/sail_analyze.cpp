@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "sail/closed_loop_analysis.h"
-#include "sail/modal_model.h"
+#include "sail/controllers/closed_loop_analysis.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace {
 

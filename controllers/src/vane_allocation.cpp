@@ -1,4 +1,4 @@
-#include "sail/vane_allocation.h"
+#include "sail/controllers/vane_allocation.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "sail/control.h"
+#include "sail/controllers/control.h"
 
 namespace sail {
 

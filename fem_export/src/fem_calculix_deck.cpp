@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sail/fem_calculix.h"
+#include "sail/fem_export/fem_calculix.h"
 
 namespace sail {
 

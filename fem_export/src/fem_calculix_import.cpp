@@ -19,8 +19,8 @@
 #include <stdexcept>
 
 #include "fem_calculix_deck_reader.h"
-#include "sail/fem_calculix.h"
-#include "sail/fem_modal.h"
+#include "sail/fem_export/fem_calculix.h"
+#include "sail/fem_export/fem_modal.h"
 
 #ifndef SAIL_VERSION
 #define SAIL_VERSION "unknown"

@@ -1,4 +1,4 @@
-#include "sail/fem_compare.h"
+#include "sail/fem_export/fem_compare.h"
 
 #include <algorithm>
 #include <cmath>

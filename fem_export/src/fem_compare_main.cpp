@@ -12,8 +12,8 @@
 #include <unistd.h>
 #include <vector>
 
-#include "sail/fem_compare.h"
-#include "sail/modal_model.h"
+#include "sail/fem_export/fem_compare.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace {
 

@@ -1,12 +1,12 @@
-#include "sail/fem_convergence.h"
+#include "sail/fem_export/fem_convergence.h"
 
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
-#include "sail/fem_compare.h"
-#include "sail/sail_fem.h"
+#include "sail/fem_export/fem_compare.h"
+#include "sail/fem_export/sail_fem.h"
 
 namespace sail {
 

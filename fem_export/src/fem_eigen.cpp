@@ -1,5 +1,5 @@
-#include "sail/fem_eigen.h"
-#include "sail/errors.h"
+#include "sail/fem_export/fem_eigen.h"
+#include "sail/common/errors.h"
 
 #include <Spectra/MatOp/SparseSymMatProd.h>
 #include <Spectra/SymGEigsShiftSolver.h>

@@ -1,4 +1,4 @@
-#include "sail/fem_elements.h"
+#include "sail/fem_export/fem_elements.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>

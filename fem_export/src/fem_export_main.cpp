@@ -10,13 +10,13 @@
 #include <string>
 #include <vector>
 
-#include "sail/errors.h"
-#include "sail/fem_calculix.h"
-#include "sail/fem_convergence.h"
-#include "sail/fem_modal.h"
-#include "sail/modal_model.h"
-#include "sail/sail_description.h"
-#include "sail/sail_fem.h"
+#include "sail/common/errors.h"
+#include "sail/fem_export/fem_calculix.h"
+#include "sail/fem_export/fem_convergence.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/fem_export/sail_description.h"
+#include "sail/fem_export/sail_fem.h"
 
 namespace {
 

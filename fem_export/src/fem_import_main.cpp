@@ -7,8 +7,8 @@
 #include <sstream>
 #include <string>
 
-#include "sail/fem_calculix.h"
-#include "sail/modal_model.h"
+#include "sail/fem_export/fem_calculix.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace {
 

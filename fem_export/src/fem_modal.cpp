@@ -1,6 +1,6 @@
-#include "sail/fem_modal.h"
+#include "sail/fem_export/fem_modal.h"
 #include "utc_time.h"
-#include "sail/errors.h"
+#include "sail/common/errors.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -15,7 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sail/fem_eigen.h"
+#include "sail/fem_export/fem_eigen.h"
 
 #ifndef SAIL_VERSION
 #define SAIL_VERSION "unknown"

@@ -1,4 +1,4 @@
-#include "sail/fem_structure.h"
+#include "sail/fem_export/fem_structure.h"
 
 #include <Eigen/Geometry>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "sail/sail_fem.h"
+#include "sail/fem_export/sail_fem.h"
 
 #include <Eigen/SparseCholesky>
 #include <cmath>

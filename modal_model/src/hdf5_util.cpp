@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "sail/errors.h"
+#include "sail/common/errors.h"
 
 // HDF5's metadata checksum (lookup3), exported by libhdf5 though not in its public headers.
 extern "C" std::uint32_t H5_checksum_metadata(const void* data, size_t len, std::uint32_t initval);

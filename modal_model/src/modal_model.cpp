@@ -2,7 +2,7 @@
 /// ModalModel construction, truncation, lateral views, Eq. 19 and the validation rules of
 /// docs/modal_model.md.
 
-#include "sail/modal_model.h"
+#include "sail/modal_model/modal_model.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>

@@ -16,8 +16,8 @@
 #include <system_error>
 
 #include "hdf5_util.h"
-#include "sail/errors.h"
-#include "sail/modal_model.h"
+#include "sail/common/errors.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace sail {
 namespace {

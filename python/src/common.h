@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "sail/modal_model.h"
-#include "sail/scenario_config.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/scenario_config.h"
 
 namespace sailpy {
 namespace py = pybind11;

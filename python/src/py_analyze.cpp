@@ -5,7 +5,7 @@
 #include <cmath>
 #include <complex>
 
-#include "sail/closed_loop_analysis.h"
+#include "sail/controllers/closed_loop_analysis.h"
 
 namespace sailpy {
 namespace {

@@ -11,9 +11,9 @@
 #include <memory>
 #include <optional>
 
-#include "sail/control.h"
-#include "sail/flexible_sail.h"
-#include "sail/vane_allocation.h"
+#include "sail/controllers/control.h"
+#include "sail/simbody_sail/flexible_sail.h"
+#include "sail/controllers/vane_allocation.h"
 
 namespace sailpy {
 

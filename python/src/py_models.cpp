@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "sail/fem_modal.h"
-#include "sail/sail_description.h"
-#include "sail/sail_fem.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/fem_export/sail_description.h"
+#include "sail/fem_export/sail_fem.h"
 
 namespace sailpy {
 namespace {

@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "sail/run_status.h"
-#include "sail/scenario_runner.h"
-#include "sail/simulation.h"
+#include "sail/scenarios/run_status.h"
+#include "sail/scenarios/scenario_runner.h"
+#include "sail/scenarios/simulation.h"
 
 namespace sailpy {
 namespace {

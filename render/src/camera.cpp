@@ -1,4 +1,4 @@
-#include "sail/camera.h"
+#include "sail/render/camera.h"
 
 #include <cmath>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "sail/comparison.h"
+#include "sail/render/comparison.h"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,9 +14,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sail/frame_reporter.h"
-#include "sail/renderer.h"
-#include "sail/state_history.h"
+#include "sail/render/frame_reporter.h"
+#include "sail/render/renderer.h"
+#include "sail/render/state_history.h"
 
 namespace sail {
 namespace {

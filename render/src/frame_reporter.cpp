@@ -1,4 +1,4 @@
-#include "sail/frame_reporter.h"
+#include "sail/render/frame_reporter.h"
 
 #include <spawn.h>
 #include <sys/stat.h>

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <memory>
 
-#include "sail/renderer.h"
+#include "sail/render/renderer.h"
 
 namespace sail {
 

@@ -1,4 +1,4 @@
-#include "sail/gltf.h"
+#include "sail/render/gltf.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sail/overlay.h"
+#include "sail/render/overlay.h"
 
 #ifndef SAIL_THREE_JS_DIR
 #define SAIL_THREE_JS_DIR "/usr/share/javascript/three"

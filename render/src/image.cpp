@@ -1,4 +1,4 @@
-#include "sail/image.h"
+#include "sail/render/image.h"
 
 #include <png.h>
 

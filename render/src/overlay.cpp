@@ -1,6 +1,6 @@
-#include "sail/overlay.h"
+#include "sail/render/overlay.h"
 
-#include "sail/colormap.h"
+#include "sail/simbody_sail/colormap.h"
 
 #include <algorithm>
 #include <cmath>

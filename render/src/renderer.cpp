@@ -1,4 +1,4 @@
-#include "sail/renderer.h"
+#include "sail/render/renderer.h"
 
 #include <algorithm>
 #include <stdexcept>

@@ -12,14 +12,14 @@
 #include <string>
 #include <vector>
 
-#include "sail/comparison.h"
-#include "sail/checksum.h"
-#include "sail/errors.h"
-#include "sail/frame_reporter.h"
-#include "sail/gltf.h"
-#include "sail/renderer.h"
-#include "sail/sail_view.h"
-#include "sail/state_history.h"
+#include "sail/render/comparison.h"
+#include "sail/common/checksum.h"
+#include "sail/common/errors.h"
+#include "sail/render/frame_reporter.h"
+#include "sail/render/gltf.h"
+#include "sail/render/renderer.h"
+#include "sail/render/sail_view.h"
+#include "sail/render/state_history.h"
 
 namespace {
 

@@ -1,10 +1,10 @@
-#include "sail/sail_view.h"
+#include "sail/render/sail_view.h"
 
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
-#include "sail/colormap.h"
+#include "sail/simbody_sail/colormap.h"
 
 namespace sail {
 

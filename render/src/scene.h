@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "sail/camera.h"
-#include "sail/overlay.h"
-#include "sail/renderer.h"
+#include "sail/render/camera.h"
+#include "sail/render/overlay.h"
+#include "sail/render/renderer.h"
 
 namespace sail::detail {
 

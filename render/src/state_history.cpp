@@ -1,4 +1,4 @@
-#include "sail/state_history.h"
+#include "sail/render/state_history.h"
 
 #include <H5Cpp.h>
 
@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "hdf5_util.h"
-#include "sail/checksum.h"
-#include "sail/errors.h"
+#include "sail/common/checksum.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 namespace {

@@ -1,6 +1,6 @@
 // literal_gains [--modes N] [--duration S] [--out DIR] [--set key=value ...]: shipped study, see
 // scenarios/configs/literal_gains.yaml.
-#include "sail/scenario_cli.h"
+#include "sail/scenarios/scenario_cli.h"
 
 int main(int argc, char** argv) {
   sail::ScenarioCliDefaults d;

@@ -3,13 +3,13 @@
 // the sail file's text, the export options and the model-format and FEM version numbers. A lock
 // per entry makes concurrent runs export once and never read a half-written file; a cached file
 // that does not read back (corrupt, truncated) is reported and exported again.
-#include "sail/model_cache.h"
+#include "sail/scenarios/model_cache.h"
 
-#include "sail/fem_modal.h"
-#include "sail/modal_model.h"
-#include "sail/run_folder.h"
-#include "sail/sail_description.h"
-#include "sail/sail_fem.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/run_folder.h"
+#include "sail/fem_export/sail_description.h"
+#include "sail/fem_export/sail_fem.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -114,10 +114,15 @@ std::string describeExportOptions(const ScenarioConfig& c) {
   return "modes " + std::to_string(c.exportModes) + ", select " + c.exportSelect;
 }
 
+ModelVersions currentModelVersions() { return {kModalModelSchemaVersion, kFemModelVersion}; }
+
 std::string modelCacheKey(const ScenarioConfig& c) {
+  return modelCacheKey(c, currentModelVersions());
+}
+
+std::string modelCacheKey(const ScenarioConfig& c, const ModelVersions& v) {
   std::ostringstream versions;
-  versions << "model-schema " << kModalModelSchemaVersion << "; fem " << kFemModelVersion << "; "
-           << describeExportOptions(c);
+  versions << "model-schema " << v.schema << "; fem " << v.fem << "; " << describeExportOptions(c);
   std::ostringstream key;
   key << std::hex << std::setw(16) << std::setfill('0')
       << fnv1a(readText(c.sailFile), fnv1a(versions.str()));

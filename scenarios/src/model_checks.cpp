@@ -1,4 +1,4 @@
-#include "sail/model_checks.h"
+#include "sail/scenarios/model_checks.h"
 
 #include <Eigen/Eigenvalues>
 

@@ -1,7 +1,7 @@
 // paper_maneuver [--modes N] [--duration S] [--out DIR] [--set key=value ...]: the paper's
 // maneuver (section 8.2) with the three controllers, then frames of one run and the
 // side-by-side comparison video.
-#include "sail/scenario_cli.h"
+#include "sail/scenarios/scenario_cli.h"
 
 int main(int argc, char** argv) {
   sail::ScenarioCliDefaults d;

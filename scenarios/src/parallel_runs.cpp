@@ -1,8 +1,8 @@
-#include "sail/parallel_runs.h"
+#include "sail/scenarios/parallel_runs.h"
 
-#include "sail/run_folder.h"
-#include "sail/run_output.h"
-#include "sail/run_status.h"
+#include "sail/scenarios/run_folder.h"
+#include "sail/scenarios/run_output.h"
+#include "sail/scenarios/run_status.h"
 
 #include <nlohmann/json.hpp>
 #include <sched.h>

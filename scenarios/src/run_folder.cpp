@@ -1,4 +1,4 @@
-#include "sail/run_folder.h"
+#include "sail/scenarios/run_folder.h"
 
 #include <fcntl.h>
 #include <stdio.h>

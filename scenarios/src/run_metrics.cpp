@@ -1,4 +1,4 @@
-#include "sail/run_metrics.h"
+#include "sail/scenarios/run_metrics.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "sail/run_output.h"
+#include "sail/scenarios/run_output.h"
 
 #include <unistd.h>
 

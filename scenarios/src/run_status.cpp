@@ -1,4 +1,4 @@
-#include "sail/run_status.h"
+#include "sail/scenarios/run_status.h"
 
 #include <atomic>
 #include <csignal>

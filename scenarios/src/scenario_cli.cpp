@@ -1,10 +1,10 @@
-#include "sail/scenario_cli.h"
+#include "sail/scenarios/scenario_cli.h"
 
-#include "sail/comparison.h"
+#include "sail/render/comparison.h"
 
-#include "sail/parallel_runs.h"
-#include "sail/scenario_config.h"
-#include "sail/scenario_runner.h"
+#include "sail/scenarios/parallel_runs.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
 
 #include <cstdlib>
 #include <filesystem>

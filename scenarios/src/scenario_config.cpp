@@ -1,6 +1,6 @@
-#include "sail/scenario_config.h"
+#include "sail/scenarios/scenario_config.h"
 
-#include "sail/yaml_checks.h"
+#include "sail/common/yaml_checks.h"
 
 #include <yaml-cpp/yaml.h>
 

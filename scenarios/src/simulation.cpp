@@ -1,4 +1,4 @@
-#include "sail/simulation.h"
+#include "sail/scenarios/simulation.h"
 
 #include <chrono>
 #include <cmath>

@@ -2,13 +2,13 @@
 // analysis of each controller (controllers/closed_loop_analysis.h) on the scenario's model,
 // with 20 modes and with model.modes; writes spillover.json, eigenvalues_<controller>.csv and
 // plots/eigenvalues.png to out/spillover_analysis/ and prints a table.
-#include "sail/closed_loop_analysis.h"
-#include "sail/control.h"
-#include "sail/modal_model.h"
-#include "sail/run_output.h"
-#include "sail/scenario_cli.h"
-#include "sail/scenario_config.h"
-#include "sail/scenario_runner.h"
+#include "sail/controllers/closed_loop_analysis.h"
+#include "sail/controllers/control.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/run_output.h"
+#include "sail/scenarios/scenario_cli.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
 
 #include <nlohmann/json.hpp>
 

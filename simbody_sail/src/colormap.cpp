@@ -1,4 +1,4 @@
-#include "sail/colormap.h"
+#include "sail/simbody_sail/colormap.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "sail/flexible_sail.h"
+#include "sail/simbody_sail/flexible_sail.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "sail/colormap.h"
+#include "sail/simbody_sail/colormap.h"
 
 namespace sail {
 

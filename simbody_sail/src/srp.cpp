@@ -1,4 +1,4 @@
-#include "sail/srp.h"
+#include "sail/simbody_sail/srp.h"
 
 #include <Eigen/Geometry>
 

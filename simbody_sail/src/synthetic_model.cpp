@@ -1,4 +1,4 @@
-#include "sail/synthetic_model.h"
+#include "sail/simbody_sail/synthetic_model.h"
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <string>
 #include <utility>
 
-#include "sail/srp.h"
+#include "sail/simbody_sail/srp.h"
 
 namespace sail {
 

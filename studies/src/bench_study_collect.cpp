@@ -1,9 +1,9 @@
 // bench_study_collect DIR [N]: writes a synthetic study of N run results (default 10 000) into
 // DIR (a scratch folder, wiped first) and times the collection into study.csv / study.json.
 // Plots are timed separately (they are optional: `sail_sweep collect DIR --no-plots`).
-#include "sail/study.h"
+#include "sail/studies/study.h"
 
-#include "sail/run_output.h"
+#include "sail/scenarios/run_output.h"
 
 #include <nlohmann/json.hpp>
 

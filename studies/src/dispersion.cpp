@@ -1,4 +1,4 @@
-#include "sail/study.h"
+#include "sail/studies/study.h"
 
 #include <Eigen/Geometry>
 

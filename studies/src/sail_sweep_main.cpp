@@ -1,7 +1,7 @@
 // sail_sweep: parameter sweeps and Monte Carlo studies (docs/monte_carlo.md).
-#include "sail/study.h"
+#include "sail/studies/study.h"
 
-#include "sail/run_output.h"
+#include "sail/scenarios/run_output.h"
 
 #include <nlohmann/json.hpp>
 #include <sys/resource.h>

@@ -1,7 +1,7 @@
 // Collection: study.csv, study.json (statistics, per grid point, paired comparison), plots.
-#include "sail/study.h"
+#include "sail/studies/study.h"
 
-#include "sail/run_output.h"
+#include "sail/scenarios/run_output.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,7 +1,7 @@
 // Running a study's runs as sail_run processes: a local process pool, or one array task.
-#include "sail/study.h"
+#include "sail/studies/study.h"
 
-#include "sail/run_output.h"
+#include "sail/scenarios/run_output.h"
 
 #include <nlohmann/json.hpp>
 #include <fcntl.h>

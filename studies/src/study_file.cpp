@@ -1,5 +1,5 @@
 // Study files: parsing and validation (docs/monte_carlo.md, "Study files").
-#include "sail/study.h"
+#include "sail/studies/study.h"
 
 #include <yaml-cpp/yaml.h>
 

@@ -1,9 +1,9 @@
 // Run planning: grid expansion, dispersion draws, resolved scenario/sail files per run.
-#include "sail/study.h"
+#include "sail/studies/study.h"
 
-#include "sail/run_output.h"
-#include "sail/sail_description.h"
-#include "sail/scenario_config.h"
+#include "sail/scenarios/run_output.h"
+#include "sail/fem_export/sail_description.h"
+#include "sail/scenarios/scenario_config.h"
 
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <random>
 
-#include "sail/closed_loop_analysis.h"
+#include "sail/controllers/closed_loop_analysis.h"
 
 namespace {
 

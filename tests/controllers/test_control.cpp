@@ -7,7 +7,7 @@
 #include <vector>
 #include <random>
 
-#include "sail/control.h"
+#include "sail/controllers/control.h"
 
 namespace {
 

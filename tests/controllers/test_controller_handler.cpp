@@ -6,9 +6,9 @@
 #include <cmath>
 #include <random>
 
-#include "sail/controllers.h"
-#include "sail/srp.h"
-#include "sail/synthetic_model.h"
+#include "sail/controllers/controllers.h"
+#include "sail/simbody_sail/srp.h"
+#include "sail/simbody_sail/synthetic_model.h"
 
 namespace {
 

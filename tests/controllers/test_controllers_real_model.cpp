@@ -9,8 +9,8 @@
 #include <sstream>
 #include <string>
 
-#include "sail/closed_loop_analysis.h"
-#include "sail/modal_model.h"
+#include "sail/controllers/closed_loop_analysis.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace {
 

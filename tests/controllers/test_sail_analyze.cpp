@@ -10,8 +10,8 @@
 #include <string>
 
 #include "../modal_model/model_factory.h"
-#include "sail/closed_loop_analysis.h"
-#include "sail/modal_model.h"
+#include "sail/controllers/closed_loop_analysis.h"
+#include "sail/modal_model/modal_model.h"
 #include "scratch_dir.h"
 
 namespace {

@@ -9,8 +9,8 @@
 #include <sstream>
 #include <vector>
 
-#include "sail/control.h"
-#include "sail/vane_allocation.h"
+#include "sail/controllers/control.h"
+#include "sail/controllers/vane_allocation.h"
 
 namespace {
 

@@ -1,9 +1,9 @@
 # Tests of fem_export/: one file per unit (see tests/CMakeLists.txt for sail_add_test).
-sail_add_test(NAME test_sail_description SOURCES test_sail_description.cpp DEPS sail::fem LABELS unit)
-sail_add_test(NAME test_fem_elements SOURCES test_fem_elements.cpp DEPS sail::fem LABELS unit)
-sail_add_test(NAME test_sail_fem SOURCES test_sail_fem.cpp DEPS sail::fem LABELS unit)
-sail_add_test(NAME test_fem_modal SOURCES test_fem_modal.cpp DEPS sail::fem LABELS unit)
-sail_add_test(NAME test_fem_convergence SOURCES test_fem_convergence.cpp DEPS sail::fem LABELS integration)
+sail_add_test(NAME test_sail_description SOURCES test_sail_description.cpp DEPS sail::fem_export LABELS unit)
+sail_add_test(NAME test_fem_elements SOURCES test_fem_elements.cpp DEPS sail::fem_export LABELS unit)
+sail_add_test(NAME test_sail_fem SOURCES test_sail_fem.cpp DEPS sail::fem_export LABELS unit)
+sail_add_test(NAME test_fem_modal SOURCES test_fem_modal.cpp DEPS sail::fem_export LABELS unit)
+sail_add_test(NAME test_fem_convergence SOURCES test_fem_convergence.cpp DEPS sail::fem_export LABELS integration)
 
 # Command-line behaviour: help, a successful small export, and failures that leave no file.
 # Every test has its own scratch folder (tests/scratch/<test name>, "%DIR%" in ARGS/OUT).
@@ -70,7 +70,7 @@ add_dependencies(test_fem_export_faults fem_export)
 
 # CalculiX importer, deck writer and fem_compare; runs the real ccx (calculix-ccx) on small
 # decks (a few seconds in total).
-sail_add_test(NAME test_fem_calculix SOURCES test_fem_calculix.cpp DEPS sail::fem LABELS unit)
+sail_add_test(NAME test_fem_calculix SOURCES test_fem_calculix.cpp DEPS sail::fem_export LABELS unit)
 sail_fem_cli_test(fem_export_cli_calculix_small
   ARGS --sail ${_data}/small_calculix.yaml --modes 6 --solver calculix --out %DIR%/m.h5
   OPTIONS -DEXPECT_RC=0 "-DEXPECT_TEXT=6 rigid modes" -DOUT=%DIR%/m.h5 -DEXPECT_OUT=yes)
@@ -84,7 +84,7 @@ sail_fem_cli_test(fem_compare_cli_missing_file EXE fem_compare
   ARGS ${_data}/none_a.h5 ${_data}/none_b.h5
   OPTIONS -DEXPECT_RC=nonzero -DEXPECT_TEXT=none_a.h5)
 # The paper sail against hand-computed mass properties and an independent CalculiX model.
-sail_add_test(NAME test_paper_sail_reference SOURCES test_paper_sail_reference.cpp DEPS sail::fem
+sail_add_test(NAME test_paper_sail_reference SOURCES test_paper_sail_reference.cpp DEPS sail::fem_export
   LABELS unit)
 add_test(NAME fem_compare_cli_self COMMAND ${CMAKE_COMMAND} -DEXPORT=$<TARGET_FILE:fem_export>
          -DCOMPARE=$<TARGET_FILE:fem_compare> -DSAIL=${_data}/small_calculix.yaml

@@ -9,10 +9,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "sail/fem_calculix.h"
-#include "sail/fem_compare.h"
-#include "sail/fem_modal.h"
-#include "sail/sail_fem.h"
+#include "sail/fem_export/fem_calculix.h"
+#include "sail/fem_export/fem_compare.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/fem_export/sail_fem.h"
 
 namespace fs = std::filesystem;
 

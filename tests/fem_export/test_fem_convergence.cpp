@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "sail/fem_modal.h"
+#include "sail/fem_export/fem_modal.h"
 
 namespace {
 

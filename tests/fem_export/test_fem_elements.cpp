@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "sail/fem_elements.h"
-#include "sail/fem_structure.h"
+#include "sail/fem_export/fem_elements.h"
+#include "sail/fem_export/fem_structure.h"
 #include "scratch_dir.h"
 
 namespace {

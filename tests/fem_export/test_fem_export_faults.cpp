@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "sail/modal_model.h"
+#include "sail/modal_model/modal_model.h"
 #include "scratch_dir.h"
 #include "tmpfs_mount.h"
 

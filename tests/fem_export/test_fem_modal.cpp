@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <set>
 
-#include "sail/fem_eigen.h"
-#include "sail/fem_modal.h"
-#include "sail/modal_model.h"
+#include "sail/fem_export/fem_eigen.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/modal_model/modal_model.h"
 #include "scratch_dir.h"
 
 namespace {

@@ -9,9 +9,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "sail/errors.h"
-#include "sail/sail_description.h"
-#include "sail/yaml_checks.h"
+#include "sail/common/errors.h"
+#include "sail/fem_export/sail_description.h"
+#include "sail/common/yaml_checks.h"
 
 namespace {
 

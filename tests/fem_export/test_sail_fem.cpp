@@ -5,8 +5,8 @@
 #include <cmath>
 #include <set>
 
-#include "sail/fem_modal.h"
-#include "sail/sail_fem.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/fem_export/sail_fem.h"
 
 namespace {
 

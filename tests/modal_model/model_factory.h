@@ -12,7 +12,7 @@
 #include <random>
 #include <string>
 
-#include "sail/modal_model.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace sail::test {
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "model_factory.h"
-#include "sail/modal_model.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace sail {
 namespace {

@@ -12,7 +12,7 @@ add_dependencies(test_render_sail_view sail_render_cli)
 
 # The run camera, triad, legend and smooth colours on the real paper sail: the model file of
 # the simbody_sail fixture (fem_export paper_150m.yaml, 100 modes, written into the build tree).
-if(TARGET fem_export AND TARGET sail_fem)
+if(TARGET fem_export AND TARGET sail_fem_export)
   add_executable(test_render_run_camera test_run_camera.cpp)
   target_link_libraries(test_render_run_camera PRIVATE sail::render GTest::gtest_main sail_warnings)
   target_compile_definitions(test_render_run_camera PRIVATE

@@ -1,4 +1,4 @@
-// Tests of sail/comparison.h on the real 150 m paper sail (the simbody_sail fixture's model):
+// Tests of sail/render/comparison.h on the real 150 m paper sail (the simbody_sail fixture's model):
 // three synthetic runs (states.h5 written by StateHistoryWriter, timeseries.csv with known
 // series) rendered side by side. Checks: frame count and size, stale frames removed, parallel
 // processes give byte-identical frames to one process, the time cursor moves across the charts
@@ -10,9 +10,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "sail/comparison.h"
-#include "sail/frame_reporter.h"
-#include "sail/state_history.h"
+#include "sail/render/comparison.h"
+#include "sail/render/frame_reporter.h"
+#include "sail/render/state_history.h"
 
 namespace {
 

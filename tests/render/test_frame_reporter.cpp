@@ -1,4 +1,4 @@
-// Tests of sail/frame_reporter.h: frames at the requested interval during a Simbody run, their
+// Tests of sail/render/frame_reporter.h: frames at the requested interval during a Simbody run, their
 // names and content, and MP4 assembly with and without ffmpeg on the PATH.
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "sail/frame_reporter.h"
+#include "sail/render/frame_reporter.h"
 
 namespace {
 

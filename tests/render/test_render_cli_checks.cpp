@@ -9,11 +9,11 @@
 #include <sstream>
 #include <string>
 
-#include "sail/checksum.h"
-#include "sail/image.h"
-#include "sail/modal_model.h"
-#include "sail/state_history.h"
-#include "sail/synthetic_model.h"
+#include "sail/common/checksum.h"
+#include "sail/render/image.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/render/state_history.h"
+#include "sail/simbody_sail/synthetic_model.h"
 #include "scratch_dir.h"
 
 namespace {

@@ -1,4 +1,4 @@
-// Tests of sail/renderer.h, sail/camera.h, sail/image.h, sail/overlay.h on generic Simbody
+// Tests of sail/render/renderer.h, sail/render/camera.h, sail/render/image.h, sail/render/overlay.h on generic Simbody
 // geometry. Expected pixel positions come from the pinhole projection of the camera
 // geometry (Camera::projectToPixel, checked here against a hand computation), compared with
 // where GL's rasterizer actually put the pixels.
@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <string>
 
-#include "sail/renderer.h"
+#include "sail/render/renderer.h"
 #include "scratch_dir.h"
 
 namespace {

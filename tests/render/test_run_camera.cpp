@@ -11,9 +11,9 @@
 #include <cmath>
 #include <random>
 
-#include "sail/colormap.h"
-#include "sail/renderer.h"
-#include "sail/sail_view.h"
+#include "sail/simbody_sail/colormap.h"
+#include "sail/render/renderer.h"
+#include "sail/render/sail_view.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Tests of sail/sail_view.h with the plugin's decorations of a synthetic sail model: state
+// Tests of sail/render/sail_view.h with the plugin's decorations of a synthetic sail model: state
 // record round trip, where the sail lands in the frame (independent projection of the mesh),
 // vane pixels changing with the vane angle, the history reporter, and the sail_render CLI.
 #include <unistd.h>
@@ -10,10 +10,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "sail/frame_reporter.h"
-#include "sail/renderer.h"
-#include "sail/sail_view.h"
-#include "sail/synthetic_model.h"
+#include "sail/render/frame_reporter.h"
+#include "sail/render/renderer.h"
+#include "sail/render/sail_view.h"
+#include "sail/simbody_sail/synthetic_model.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Tests of sail/state_history.h: round trip, crash safety, validation messages.
+// Tests of sail/render/state_history.h: round trip, crash safety, validation messages.
 #include <H5Cpp.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <string>
 
-#include "sail/state_history.h"
+#include "sail/render/state_history.h"
 #include "scratch_dir.h"
 
 namespace {

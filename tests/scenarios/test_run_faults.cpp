@@ -4,13 +4,13 @@
 // under build/tests/scratch/<test name>. The real 150 m paper sail (30-mode fixture model) is
 // used where a run matters; the small 6-division sail (fixture scenarios.export_small_model)
 // where a fault only needs a model.
-#include "sail/modal_model.h"
-#include "sail/model_cache.h"
-#include "sail/model_checks.h"
-#include "sail/scenario_config.h"
-#include "sail/scenario_runner.h"
-#include "sail/simulation.h"
-#include "sail/state_history.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/model_cache.h"
+#include "sail/scenarios/model_checks.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
+#include "sail/scenarios/simulation.h"
+#include "sail/render/state_history.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -278,7 +278,9 @@ TEST_F(FullDisk, RunFailsCleanlyAndPublishesNoTruncatedData) {
     if (fs::exists(r / "timeseries.csv")) csvRows = checkCompleteCsv(r / "timeseries.csv");
     if (fs::exists(r / "states.h5")) {
       const sail::StateHistory h = sail::readStateHistory((r / "states.h5").string());
-      if (csvRows >= 0) EXPECT_EQ(h.numRows(), csvRows);
+      if (csvRows >= 0) {
+        EXPECT_EQ(h.numRows(), csvRows);
+      }
       for (int i = 1; i < h.numRows(); ++i) EXPECT_GT(h.time(i), h.time(i - 1)) << "zero rows";
     }
   }
@@ -480,6 +482,13 @@ TEST(ModelCache, KeyCoversSailTextOptionsAndVersionsNotTheExporter) {
   EXPECT_EQ(sail::modelCacheKey(cfg("a.yaml", 12)), sail::modelCacheKey(cfg("a.yaml", 12)));
   EXPECT_NE(sail::modelCacheKey(cfg("a.yaml", 12)), sail::modelCacheKey(cfg("b.yaml", 12)));
   EXPECT_NE(sail::modelCacheKey(cfg("a.yaml", 12)), sail::modelCacheKey(cfg("a.yaml", 13)));
+  // A model written by another FEM version or another file-contract version is not reused.
+  const sail::ModelVersions now = sail::currentModelVersions();
+  EXPECT_EQ(sail::modelCacheKey(cfg("a.yaml", 12)), sail::modelCacheKey(cfg("a.yaml", 12), now));
+  EXPECT_NE(sail::modelCacheKey(cfg("a.yaml", 12), now),
+            sail::modelCacheKey(cfg("a.yaml", 12), {now.schema, now.fem + 1}));
+  EXPECT_NE(sail::modelCacheKey(cfg("a.yaml", 12), now),
+            sail::modelCacheKey(cfg("a.yaml", 12), {now.schema + 1, now.fem}));
 }
 
 TEST(ModelCache, ExportErrorGivesTheRealReason) {

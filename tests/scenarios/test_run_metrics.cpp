@@ -1,6 +1,6 @@
 // The run metrics of summary.json (sail::fillRunMetrics) on synthetic samples whose settling
 // time, RMS and energy drift are known by construction.
-#include "sail/run_metrics.h"
+#include "sail/scenarios/run_metrics.h"
 
 #include <gtest/gtest.h>
 

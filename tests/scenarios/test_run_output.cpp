@@ -1,5 +1,5 @@
 // Output plumbing: atomic publication of CSV series and files.
-#include "sail/run_output.h"
+#include "sail/scenarios/run_output.h"
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>

@@ -1,8 +1,8 @@
 // Scenario file validation: defaults, every rule's message, overrides, path resolution.
-#include "sail/scenario_config.h"
+#include "sail/scenarios/scenario_config.h"
 
-#include "sail/errors.h"
-#include "sail/yaml_checks.h"
+#include "sail/common/errors.h"
+#include "sail/common/yaml_checks.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,11 +1,11 @@
 // End-to-end scenario runs on the real paper sail (model exported by the ctest fixture
 // scenarios.export_model): outputs complete and parseable, overrides, the first control
 // interval against a hand calculation, and an interrupted run.
-#include "sail/control.h"
-#include "sail/modal_model.h"
-#include "sail/scenario_config.h"
-#include "sail/scenario_runner.h"
-#include "sail/state_history.h"
+#include "sail/controllers/control.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
+#include "sail/render/state_history.h"
 #include "sail_test_scratch.h"
 
 #include <gtest/gtest.h>

@@ -1,9 +1,9 @@
 // sail::Simulation on the real paper sail (30-mode model of the scenarios.export_model
 // fixture): stepping conserves energy when nothing drives the sail, modifyState reaches the
 // dynamics, and an interrupt requested at a simulated time stops advanceTo inside one call.
-#include "sail/modal_model.h"
-#include "sail/scenario_config.h"
-#include "sail/simulation.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/simulation.h"
 
 #include <gtest/gtest.h>
 

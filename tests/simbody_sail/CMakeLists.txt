@@ -7,8 +7,8 @@ sail_add_test(NAME test_flexible_sail_dynamics SOURCES test_flexible_sail_dynami
   DEPS sail::simbody_sail LABELS integration)
 
 # Tests on the real paper sail: the model file is written into the build tree by a ctest
-# fixture running fem_export (never committed); the FEM cross-check links sail::fem.
-if(TARGET fem_export AND TARGET sail_fem)
+# fixture running fem_export (never committed); the FEM cross-check links sail::fem_export.
+if(TARGET fem_export AND TARGET sail_fem_export)
   set(_paper_model ${CMAKE_CURRENT_BINARY_DIR}/paper_150m_100modes.h5)
   add_test(NAME simbody_sail.export_paper_model
     COMMAND fem_export --sail ${PROJECT_SOURCE_DIR}/fem_export/sails/paper_150m.yaml
@@ -16,7 +16,7 @@ if(TARGET fem_export AND TARGET sail_fem)
   set_tests_properties(simbody_sail.export_paper_model PROPERTIES
     FIXTURES_SETUP simbody_sail_paper_model LABELS integration)
   add_executable(test_paper_sail test_paper_sail.cpp)
-  target_link_libraries(test_paper_sail PRIVATE sail::simbody_sail sail::fem GTest::gtest_main
+  target_link_libraries(test_paper_sail PRIVATE sail::simbody_sail sail::fem_export GTest::gtest_main
     sail_warnings)
   target_compile_definitions(test_paper_sail PRIVATE SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SAIL_PAPER_MODEL_FILE="${_paper_model}")

@@ -5,7 +5,7 @@
 
 #include <memory>
 
-#include "sail/flexible_sail.h"
+#include "sail/simbody_sail/flexible_sail.h"
 
 namespace sail::test {
 

@@ -1,7 +1,7 @@
 // Tests of colormap.h: band edges, clamping, degenerate range, monotone luminance.
 #include <gtest/gtest.h>
 
-#include "sail/colormap.h"
+#include "sail/simbody_sail/colormap.h"
 
 namespace sail {
 namespace {

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "sail/colormap.h"
-#include "sail/flexible_sail.h"
-#include "sail/synthetic_model.h"
+#include "sail/simbody_sail/colormap.h"
+#include "sail/simbody_sail/flexible_sail.h"
+#include "sail/simbody_sail/synthetic_model.h"
 #include "sail_test_system.h"
 
 namespace sail {

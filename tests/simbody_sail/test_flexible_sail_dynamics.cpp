@@ -7,8 +7,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "sail/flexible_sail.h"
-#include "sail/synthetic_model.h"
+#include "sail/simbody_sail/flexible_sail.h"
+#include "sail/simbody_sail/synthetic_model.h"
 #include "sail_test_system.h"
 
 namespace sail {

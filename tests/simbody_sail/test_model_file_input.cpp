@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <string>
 
-#include "sail/flexible_sail.h"
-#include "sail/modal_model.h"
-#include "sail/synthetic_model.h"
+#include "sail/simbody_sail/flexible_sail.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/simbody_sail/synthetic_model.h"
 #include "scratch_dir.h"
 
 namespace sail {

@@ -9,11 +9,11 @@
 #include <cmath>
 #include <string>
 
-#include "sail/fem_modal.h"
-#include "sail/flexible_sail.h"
-#include "sail/modal_model.h"
-#include "sail/sail_description.h"
-#include "sail/sail_fem.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/simbody_sail/flexible_sail.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/fem_export/sail_description.h"
+#include "sail/fem_export/sail_fem.h"
 #include "sail_test_system.h"
 
 namespace sail {

@@ -5,7 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "sail/srp.h"
+#include "sail/simbody_sail/srp.h"
 
 namespace sail {
 namespace {

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <string>
 
-#include "sail/synthetic_model.h"
+#include "sail/simbody_sail/synthetic_model.h"
 #include "usage_example.h"
 
 namespace sail {

@@ -5,7 +5,7 @@
 // [usage-example-begin]
 #include <Simbody.h>
 
-#include "sail/flexible_sail.h"
+#include "sail/simbody_sail/flexible_sail.h"
 
 sail::SailOutputs runSailExample(const sail::ModalModel& model) {
   using namespace SimTK;

@@ -1,8 +1,8 @@
 // Unit tests of studies/: seeds, dispersion statistics against their distributions, study file
 // validation, grid expansion and resolved run files (no simulation runs).
-#include "sail/study.h"
+#include "sail/studies/study.h"
 
-#include "sail/scenario_config.h"
+#include "sail/scenarios/scenario_config.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -1,0 +1,111 @@
+#pragma once
+/// \file sail_description.h
+/// The sail description file (YAML) of fem_export: geometry, materials, sections, mesh,
+/// pre-tension target, lumped masses, vane size. Schema and defaults: docs/theory.md section 4
+/// (the defaults are the paper's 150 m sail, section 8.1); see docs/fem_model.md.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace sail {
+
+/// Boom: thin-walled tube modelled as a 3-D Euler-Bernoulli beam (docs/theory.md section 5).
+struct BoomDescription {
+  int elements = 30;                  ///< [-] beam elements per boom (>= 1)
+  double area = 1.08e-5;              ///< [m^2] cross-section area A
+  double second_moment = 2.83e-7;     ///< [m^4] second moment of area I (both bending axes)
+  double torsion_constant = 5.66e-7;  ///< [m^4] torsion constant J (thin tube: 2 I)
+  double youngs_modulus = 124e9;      ///< [Pa] E
+  double poisson_ratio = 0.30;        ///< [-] nu, 0 < nu < 0.5
+  double density = 1908.0;            ///< [kg/m^3] rho
+};
+
+/// Membrane quadrants: constant-strain triangles (docs/theory.md section 5).
+struct MembraneDescription {
+  int divisions = 30;              ///< [-] mesh divisions per quadrant leg (>= 1)
+  double thickness = 2.5e-6;       ///< [m] t
+  double youngs_modulus = 2.48e9;  ///< [Pa] E
+  double poisson_ratio = 0.34;     ///< [-] nu, 0 < nu < 0.5
+  double density = 1572.0;         ///< [kg/m^3] rho
+};
+
+/// Complete, validated sail description.
+struct SailDescription {
+  std::string name = "paper_150m";  ///< short name used in provenance
+  double side = 150.0;              ///< [m] square side; boom length L_b = side / sqrt(2)
+  BoomDescription boom;
+  MembraneDescription membrane;
+  double centroid_von_mises = 6895.0;  ///< [Pa] pre-stress target at the quadrant centroid
+  /// [N/m] if > 0, the corner-force scale c used directly instead of the centroid target
+  /// (mesh-convergence studies at a fixed load); 0: scale to centroid_von_mises.
+  double corner_force_scale = 0.0;
+  bool tension_field = false;  ///< drop compressive principal stresses in K_sigma
+  double hub_mass = 291.05;    ///< [kg] hub point mass
+  Eigen::Vector3d hub_inertia{1014.35, 1014.35, 36.56};  ///< [kg m^2] diag about B axes
+  double vane_mass = 0.58;                               ///< [kg] point mass at each boom tip
+  Eigen::Vector3d vane_inertia{0.0, 0.0, 0.0};           ///< [kg m^2] diag about B axes, at the tip
+  double vane_leg = 15.0;         ///< [m] legs of the right isosceles vane; A_v = leg^2 / 2
+  double srp_pressure = 4.56e-6;  ///< [N/m^2] P, used to weigh loads in mode selection
+
+  std::string source_file = "<defaults>";  ///< file the description came from
+  std::string source_text;                 ///< the YAML text as read
+  /// Keys (dotted, e.g. "boom.area") that the file did not give, so their defaults were used.
+  std::vector<std::string> defaults_used;
+
+  /// [m] boom length L_b = side / sqrt(2) (docs/theory.md section 3).
+  double boomLength() const;
+  /// [m^2] area of one vane, leg^2 / 2.
+  double vaneArea() const;
+};
+
+/// Parses and validates a sail description from YAML text. Missing keys keep the defaults of
+/// SailDescription (listed in defaults_used); unknown keys, duplicate keys and out-of-range
+/// values throw InputError (a std::invalid_argument, sail/common/errors.h) naming \p source, the key,
+/// the value, its unit and the valid range. Empty, comment-only and non-mapping text is refused.
+SailDescription parseSailDescription(const std::string& yaml_text, const std::string& source);
+
+/// Reads \p path and parses it (parseSailDescription). Throws IoError (a std::runtime_error) if
+/// the file cannot be read, InputError if \p path is a directory.
+SailDescription loadSailDescription(const std::string& path);
+
+/// One resolved key of a sail description: dotted key, value as YAML text, unit ("-": none).
+struct SailEntry {
+  std::string key;
+  std::string value;
+  std::string unit;
+};
+
+/// Every key of the description with its value (given or default), in schema order. Numbers
+/// are written so that they read back exactly.
+std::vector<SailEntry> sailDescriptionEntries(const SailDescription& sail);
+
+/// The complete resolved description as a YAML document (every key, defaults included): what
+/// the model file records as `sail_resolved`, parseable by parseSailDescription.
+std::string resolvedSailYaml(const SailDescription& sail);
+
+/// "boom.area = 1.08e-05 m^2, ..." for the keys in sail.defaults_used; empty if none.
+std::string describeDefaultsUsed(const SailDescription& sail);
+
+/// [bytes] peak memory of fem_export per finite-element node (assembly, factorisation and
+/// eigenvectors, 100 modes): the slope of the peak RSS over divisions 30, 60, 90 measured with
+/// /usr/bin/time (docs/reliability.md).
+constexpr double kFemBytesPerNode = 1.8e4;
+
+/// Approximate number of finite-element nodes of the mesh of \p sail.
+double estimateFemNodes(const SailDescription& sail);
+
+/// [bytes] approximate peak memory building and solving the FEM of \p sail needs.
+double estimateFemMemoryBytes(const SailDescription& sail);
+
+/// Throws InputError naming membrane.divisions (or boom.elements), the node count and the
+/// memory it would need when that exceeds \p available_bytes.
+void checkFemFitsInMemory(const SailDescription& sail, double available_bytes);
+
+/// [bytes] physical memory of this machine (infinity if unknown).
+double physicalMemoryBytes();
+
+/// Checks every value of \p sail (the same checks as parsing); throws std::invalid_argument.
+void validateSailDescription(const SailDescription& sail);
+
+}  // namespace sail

@@ -1,0 +1,35 @@
+#pragma once
+/// \file parallel_runs.h
+/// The controllers of one scenario as parallel processes (HDF5 is not thread-safe in Debian's
+/// build, so processes, not threads): each child is the running executable itself with the
+/// same arguments plus `--set controllers=[<name>] --jobs 1 --no-render`, writing into
+/// <out>/<name>/ exactly as a sequential run would, its console output in <out>/<name>/run.log.
+/// The parent shows one progress line for all runs, forwards SIGINT/SIGTERM to the children,
+/// reads their summary.json files back and draws the comparison figure.
+
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
+
+#include <string>
+#include <vector>
+
+namespace sail {
+
+/// Number of processors available to this process (at least 1).
+int availableCores();
+
+/// Runs every controller of \p config as its own process, at most \p jobs at a time.
+/// \p childArgs are the command-line arguments (without the program name) that select the
+/// scenario and its overrides; `--out`, `--set controllers=[...]`, `--jobs 1` and
+/// `--no-render` are appended. The model is prepared (exported into the cache) once, before
+/// the children start. Returns the summaries in the order of config.controllers; a child that
+/// died without a summary is reported as failed with the reason and its log file.
+std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
+                                                 const std::string& outDir,
+                                                 const std::vector<std::string>& childArgs,
+                                                 int jobs);
+
+/// Reads a run's summary.json back (the fields of RunSummary it holds).
+RunSummary readRunSummary(const std::string& runDir);
+
+}  // namespace sail

@@ -1,0 +1,97 @@
+#pragma once
+/// \file scenario_runner.h
+/// Runs a scenario: model (exported on demand and cached), Simbody system with the flexible
+/// sail, one run per controller, outputs in <out>/<controller>/ (docs/theory.md section 8):
+/// timeseries.csv, summary.json, states.h5, plots/, frames/.
+
+#include "sail/scenarios/model_cache.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/run_status.h"
+#include "sail/scenarios/scenario_config.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace sail {
+
+/// Outcome of one controller's run (also written to its summary.json).
+/// What the integrator did in one run, and where the wall time went (summary.json
+/// "integrator_statistics"; docs/performance.md explains how to read them).
+struct RunStatistics {
+  long stepsTaken = 0;         ///< successful integrator steps
+  long stepsAttempted = 0;     ///< steps tried (taken + rejected)
+  long errorTestFailures = 0;  ///< steps rejected by the error test
+  long realizations = 0;       ///< State realizations by the integrator (derivative evaluations)
+  long eventsHandled = 0;      ///< Simbody handleEvents calls (controller updates and restarts)
+  long controllerUpdates = 0;  ///< controller updates
+  double integrationWallTime = 0;  ///< [s] advancing the State, minus the three below
+  double controlWallTime = 0;      ///< [s] controller updates
+  double outputWallTime = 0;       ///< [s] recording rows, publishing the data files (not plots)
+  double renderingWallTime = 0;    ///< [s] frames rendered during the run
+};
+
+struct RunSummary {
+  std::string controller;          ///< attitude | av1 | av2 | none
+  RunStatus status = RunStatus::Running;  ///< completed | interrupted | failed at the end
+  std::string reason;              ///< why, when not completed
+  std::string outDir;              ///< <out>/<controller>
+  int modes = 0;
+  double simTime = 0;              ///< [s] simulated
+  double wallTime = 0;             ///< [s]
+  double finalAttitudeErrorDeg = 0;  ///< [deg] principal angle of q_e at the end
+  double settlingTime = 0;         ///< [s] last time the principal error exceeded 1 deg
+  double peakVaneRateDegS = 0;     ///< [deg/s] max rotation rate of a vane plane between commands
+  double peakVaneAngleRateDegS = 0;  ///< [deg/s] max |d alpha|/dt (counts seam jumps)
+  double meanVaneRateDegS = 0;     ///< [deg/s] mean over updates of the fastest vane's plane rate
+  double b1TipVelocityRms = 0;     ///< [m/s] RMS elastic b1-tip velocity, last 20 % of the run
+  double s1VelocityRms = 0;        ///< [m/s] RMS elastic s1 velocity, last 20 %
+  double energyDriftRel = 0;       ///< [-] (E_end - E_0)/E_0, only for unforced runs
+  bool energyDriftMeaningful = false;
+  double kV = 0;                   ///< [N s/m] tip-velocity gain used
+  RunStatistics statistics;        ///< integrator statistics and wall-time split
+};
+
+/// prepareModelFile (the model cache): see model_cache.h.
+
+/// Runs every controller of \p config, writing into \p outDir/<controller>/, plus a comparison
+/// figure in \p outDir/plots/ when there are several. Before anything is written: the model is
+/// prepared (cache), read and checked (modes, plausibility: std::invalid_argument), and \p outDir
+/// is locked (std::runtime_error "output folder <dir> in use by pid N"). Each run is written
+/// into a temporary folder and published as a whole (completed, interrupted or failed), so a
+/// reader never sees a mixture with an older result. A run interrupted by SIGINT/SIGTERM stops
+/// the remaining runs too. Never throws for a failing run: its summary says "failed".
+std::vector<RunSummary> runScenario(const ScenarioConfig& config, const std::string& outDir);
+
+/// The figure overlaying the runs of \p results in \p outDir/plots/comparison.png (when plots
+/// are on and there are at least two runs with a time series).
+void plotControllerComparison(const ScenarioConfig& config, const std::vector<RunSummary>& results,
+                              const std::string& outDir);
+
+class Simulation;
+
+/// Extension points of runSingle() (the Python module uses them, python/src/py_simulation.cpp).
+struct RunHooks {
+  /// Called after the Simulation is built and before initialize(): add event handlers or
+  /// reporters (e.g. a controller written in Python, with the Simulation built as "none").
+  std::function<void(Simulation&)> configure;
+  /// Called after every chunk of the run with the simulated time [s].
+  std::function<void(double t)> progress;
+  /// The run's name in summary.json, the CSV comment and the progress bar when not empty
+  /// (e.g. "python"); the Simulation itself is built with runSingle's controller argument.
+  std::string controllerLabel;
+  /// No progress bar and no "FAILED" line on stderr (the caller reports).
+  bool quiet = false;
+};
+
+/// One run of \p controller (attitude | av1 | av2 | none) into \p outDir, exactly as
+/// runScenario does it for each controller (same files, summary and plots), with \p hooks.
+/// Never throws for a failing run: its summary says "failed" with the reason. Installs no
+/// signal handlers (runScenario does).
+RunSummary runSingle(const ScenarioConfig& config, const ModalModel& model,
+                     const std::string& modelFile, const std::string& controller,
+                     const std::string& outDir, const RunHooks& hooks = {});
+
+/// Interrupts: see run_status.h (interruptRequested, requestInterrupt, requestInterruptAt).
+
+}  // namespace sail

@@ -1,0 +1,114 @@
+#pragma once
+/// \file simulation.h
+/// One simulation of a scenario: the Simbody system of the flexible sail built from a
+/// ScenarioConfig, a ModalModel and one controller, initialised to the scenario's initial
+/// conditions and advanced in time. sail_run (scenario_runner.cpp) adds its outputs to it; the
+/// Python bindings step it and read or change its State. See docs/simulation_api.md.
+///
+/// Life cycle:
+///   Simulation sim(config, model, "av1");   // system built, not yet initialised
+///   sim.addEventReporter(new MyReporter);   // optional: outputs (Simbody takes ownership)
+///   sim.initialize();                       // initial State; reporters/controller fire at t0
+///   while (sim.time() < T) sim.advanceTo(std::min(T, sim.time() + dt));
+///
+/// Interrupts (run_status.h) are noticed inside the integrator loop: a watch force checks the
+/// request at every force evaluation and throws RunInterrupted, which advanceTo() turns into
+/// RunStatus::Interrupted. The same watch stops the run with NumericalFailure when a state
+/// variable becomes non-finite, naming the time and the quantity.
+
+#include "sail/controllers/control.h"
+#include "sail/controllers/controllers.h"
+#include "sail/simbody_sail/flexible_sail.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/run_status.h"
+#include "sail/scenarios/scenario_config.h"
+
+#include <Simbody.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace sail {
+
+/// A state variable became NaN or infinite; what() names the time and the quantity.
+class NumericalFailure : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Vane motion statistics over every controller update (see RecordingController).
+struct VaneRateStats {
+  double peakAngleRate = 0;  ///< [rad/s] max |alpha_k - alpha_{k-1}| / dt (parameter rate)
+  double peakPlaneRate = 0;  ///< [rad/s] max rotation rate of a vane's plane
+  double sumPlaneRate = 0;   ///< [rad/s] sum over updates of the largest vane's plane rate
+  long updates = 0;
+  double controlWallTime = 0;  ///< [s] wall time spent in the controller's updates
+};
+
+/// Creates the integrator named by \p type for \p system (caller owns it).
+SimTK::Integrator* makeIntegrator(IntegratorType type, const SimTK::MultibodySystem& system);
+
+class Simulation {
+public:
+  /// Builds the system. \p controller: "attitude", "av1", "av2" or "none" (no handler).
+  /// Throws std::invalid_argument if config.modes exceeds the model's modes (naming
+  /// model.modes and \p modelName) or for a bad controller name.
+  Simulation(const ScenarioConfig& config, const ModalModel& model, const std::string& controller,
+             const std::string& modelName = "the model");
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  // --- before initialize() -------------------------------------------------------------
+  /// Adds an output (Simbody takes ownership). Only before initialize().
+  void addEventReporter(SimTK::ScheduledEventReporter* reporter);
+  void addEventReporter(SimTK::TriggeredEventReporter* reporter);
+  /// Adds an event handler (Simbody takes ownership). Only before initialize().
+  void addEventHandler(SimTK::ScheduledEventHandler* handler);
+  void addEventHandler(SimTK::TriggeredEventHandler* handler);
+  /// Called by initialize() on the initial State after the scenario's initial conditions were
+  /// set and before the integrator starts (e.g. to set other modal coordinates or angles).
+  void setInitialStateModifier(std::function<void(SimTK::State&)> f);
+
+  /// Realizes the topology, applies the initial attitude, rate and modal rate of the scenario,
+  /// creates the integrator and initialises the time stepper (the reporters and the controller
+  /// fire at t = 0). Only once.
+  void initialize();
+  bool isInitialized() const;
+
+  // --- after initialize() --------------------------------------------------------------
+  /// Advances to \p t [s] (>= time()). Returns Completed when \p t was reached, Interrupted
+  /// when an interrupt was requested (the State is then the last one the integrator reached).
+  /// Throws NumericalFailure for non-finite state and whatever the integrator or an output
+  /// throws (e.g. a full disk).
+  RunStatus advanceTo(double t);
+  double time() const;                  ///< [s] current simulated time
+  const SimTK::State& getState() const;  ///< the current State (realized to Velocity)
+  /// Changes the current State (e.g. vane angles with controller "none") and tells the
+  /// integrator so; \p f must not change the time or the topology.
+  void modifyState(const std::function<void(SimTK::State&)>& f);
+
+  // --- parts -----------------------------------------------------------------------------
+  const ScenarioConfig& getConfig() const;
+  const std::string& getControllerName() const;  ///< as given ("none" for no controller)
+  const SimTK::MultibodySystem& getSystem() const;
+  SimTK::MultibodySystem& updSystem();
+  const FlexibleSail& getSail() const;
+  const SimTK::MobilizedBody::Free& getBody() const;
+  /// The controller handler, or nullptr for "none".
+  const CollocatedController* getController() const;
+  const VaneRateStats& getVaneRateStats() const;  ///< filled by the controller's updates
+  const SimTK::Integrator& getIntegrator() const;  ///< only after initialize()
+  SimTK::Integrator& updIntegrator();
+  const Eigen::Vector4d& getTargetQuaternion() const;  ///< q_d (w, x, y, z) from the scenario
+  double getEffectiveKv() const;  ///< [N s/m] the tip-velocity gain the av laws use
+  /// True when total energy should be conserved (no controller, no Sun pressure).
+  bool isUnforced() const;
+
+private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sail
