@@ -26,6 +26,28 @@ function(sail_add_library)
   target_link_libraries(${tgt} PUBLIC ${A_PUBLIC_DEPS} PRIVATE ${A_PRIVATE_DEPS} $<BUILD_INTERFACE:sail_warnings>)
   set_property(GLOBAL APPEND PROPERTY SAIL_INSTALL_TARGETS ${tgt})
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  sail_install_former_include_paths()
+endfunction()
+
+# Public headers moved from sail/X.h to sail/<component>/X.h (issue 14 item 9). The installed
+# package also holds a forwarding header at each former path, so downstream code keeps compiling;
+# the compiler prints the new path. Once per folder (a folder may hold several libraries).
+function(sail_install_former_include_paths)
+  get_property(done GLOBAL PROPERTY SAIL_FORMER_INCLUDE_DIRS)
+  if(CMAKE_CURRENT_SOURCE_DIR IN_LIST done)
+    return()
+  endif()
+  set_property(GLOBAL APPEND PROPERTY SAIL_FORMER_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR})
+  file(GLOB headers RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/include/sail
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sail/*/*.h)
+  foreach(h IN LISTS headers)
+    get_filename_component(name ${h} NAME)
+    set(f ${PROJECT_BINARY_DIR}/former_include_paths/sail/${name})
+    file(WRITE ${f} "// Former path of sail/${h}, kept for downstream projects: include that.\n"
+                    "#pragma once\n#pragma message(\"sail/${name} moved to sail/${h}\")\n"
+                    "#include \"sail/${h}\"\n")
+    install(FILES ${f} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sail)
+  endforeach()
 endfunction()
 
 # sail_add_executable(NAME <name> SOURCES ... DEPS ...): written to build/bin/<name>.

@@ -1,8 +1,10 @@
 // Links two components by their former target names (sail::control, sail::fem), which the
-// installed package keeps as aliases of sail::controllers_core and sail::fem_export.
+// installed package keeps as aliases of sail::controllers_core and sail::fem_export, and
+// includes one header by its former path (sail/vane_allocation.h, now
+// sail/controllers/vane_allocation.h; the installed forwarding header prints a message).
 // Exit code 0 when both libraries answer: the side read back, and a zero-force allocation
 // with the Sun along the vane normal's K axis achieving (close to) zero lateral force.
-#include <sail/controllers/vane_allocation.h>
+#include <sail/vane_allocation.h>
 #include <sail/fem_export/sail_description.h>
 #include <cmath>
 #include <iostream>
