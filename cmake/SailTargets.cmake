@@ -12,10 +12,13 @@ if(SAIL_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-# sail_add_library(NAME <name> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# sail_add_library(NAME <name> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...]
+#                  [NO_FORMER_INCLUDE_PATHS])
 # Creates library sail_<name>, alias sail::<name>, public headers in <dir>/include.
+# NO_FORMER_INCLUDE_PATHS: a component born in the sail/<component>/X.h layout, whose headers
+# never had a sail/X.h path to forward.
 function(sail_add_library)
-  cmake_parse_arguments(A "" "NAME" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(A "NO_FORMER_INCLUDE_PATHS" "NAME" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   set(tgt sail_${A_NAME})
   add_library(${tgt} ${A_SOURCES})
   add_library(sail::${A_NAME} ALIAS ${tgt})
@@ -26,6 +29,30 @@ function(sail_add_library)
   target_link_libraries(${tgt} PUBLIC ${A_PUBLIC_DEPS} PRIVATE ${A_PRIVATE_DEPS} $<BUILD_INTERFACE:sail_warnings>)
   set_property(GLOBAL APPEND PROPERTY SAIL_INSTALL_TARGETS ${tgt})
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  if(NOT A_NO_FORMER_INCLUDE_PATHS)
+    sail_install_former_include_paths()
+  endif()
+endfunction()
+
+# Public headers moved from sail/X.h to sail/<component>/X.h (issue 14 item 9). The installed
+# package also holds a forwarding header at each former path, so downstream code keeps compiling;
+# the compiler prints the new path. Once per folder (a folder may hold several libraries).
+function(sail_install_former_include_paths)
+  get_property(done GLOBAL PROPERTY SAIL_FORMER_INCLUDE_DIRS)
+  if(CMAKE_CURRENT_SOURCE_DIR IN_LIST done)
+    return()
+  endif()
+  set_property(GLOBAL APPEND PROPERTY SAIL_FORMER_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR})
+  file(GLOB headers RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/include/sail
+    ${CMAKE_CURRENT_SOURCE_DIR}/include/sail/*/*.h)
+  foreach(h IN LISTS headers)
+    get_filename_component(name ${h} NAME)
+    set(f ${PROJECT_BINARY_DIR}/former_include_paths/sail/${name})
+    file(WRITE ${f} "// Former path of sail/${h}, kept for downstream projects: include that.\n"
+                    "#pragma once\n#pragma message(\"sail/${name} moved to sail/${h}\")\n"
+                    "#include \"sail/${h}\"\n")
+    install(FILES ${f} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sail)
+  endforeach()
 endfunction()
 
 # sail_add_executable(NAME <name> SOURCES ... DEPS ...): written to build/bin/<name>.

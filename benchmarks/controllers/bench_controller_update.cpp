@@ -5,8 +5,9 @@
 
 #include <cmath>
 
-#include "sail/controllers.h"
-#include "sail/synthetic_model.h"
+#include "sail/controllers/controllers.h"
+#include "sail/simbody_sail/synthetic_model.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -22,7 +23,7 @@ void BM_ControllerUpdateSimbody(benchmark::State& st) {
   sail::ControllerOptions co;
   co.type = static_cast<sail::ControllerType>(st.range(1));
   co.q_IB_desired =
-      sail::calcQuaternionFromEuler123(Eigen::Vector3d(M_PI / 3, -M_PI / 3, -M_PI / 4));
+      sail::calcQuaternionFromEuler123(Eigen::Vector3d(sail::kPi / 3, -sail::kPi / 3, -sail::kPi / 4));
   auto* controller = new sail::CollocatedController(sail, co);
   system.addEventHandler(controller);
   SimTK::State s = system.realizeTopology();

@@ -5,8 +5,9 @@
 #include <random>
 #include <vector>
 
-#include "sail/control.h"
-#include "sail/vane_allocation.h"
+#include "sail/controllers/control.h"
+#include "sail/controllers/vane_allocation.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -19,7 +20,7 @@ std::vector<Case> randomCases(int n, double scale) {
   std::mt19937_64 rng(42);
   std::normal_distribution<double> g;
   std::uniform_real_distribution<double> u(-1, 1);
-  const double F = 2 * 4.56e-6 * 112.5;
+  const double F = 2 * sail::kSolarPressure1AU * sail::kPaperVaneArea;
   std::vector<Case> cs;
   for (int i = 0; i < n; ++i)
     cs.push_back({Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized(),
@@ -92,7 +93,7 @@ void BM_ControllerUpdatePure(benchmark::State& state) {
   sail::Allocator alloc;
   sail::SensorInput in;
   in.q_IB_desired =
-      sail::calcQuaternionFromEuler123(Eigen::Vector3d(M_PI / 3, -M_PI / 3, -M_PI / 4));
+      sail::calcQuaternionFromEuler123(Eigen::Vector3d(sail::kPi / 3, -sail::kPi / 3, -sail::kPi / 4));
   in.eta = Eigen::VectorXd::Constant(N, 1e-3);
   in.etaDot = Eigen::VectorXd::Constant(N, 1e-4);
   in.w_IB_B = Eigen::Vector3d(1e-4, -2e-4, 5e-5);

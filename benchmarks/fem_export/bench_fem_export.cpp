@@ -18,8 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "sail/fem_eigen.h"
-#include "sail/fem_modal.h"
+#include "sail/fem_export/fem_eigen.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -124,7 +125,7 @@ int main(int argc, char** argv) {
   // The exporter's automatic shift for the paper sail: -0.1 (2 pi f)^2 with
   // f = sqrt(sigma/rho)/(2 L_b).
   const double L = 150 / std::sqrt(2.0);
-  const double sigma = -0.1 * std::pow(2 * M_PI * std::sqrt(6895.0 / 1572.0) / (2 * L), 2);
+  const double sigma = -0.1 * std::pow(2 * sail::kPi * std::sqrt(6895.0 / 1572.0) / (2 * L), 2);
 
   std::printf("paper sail, %d elastic modes (+6 rigid), shift %.4g rad^2/s^2\n", modes, sigma);
   std::printf(

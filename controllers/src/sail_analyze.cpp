@@ -11,8 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "sail/closed_loop_analysis.h"
-#include "sail/modal_model.h"
+#include "sail/controllers/closed_loop_analysis.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -121,7 +122,7 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < eig.size(); ++i) {
           const double w = std::abs(eig[i]);
           std::printf("%5zu %16.8e %16.8e %12.6f %10.6f\n", i + 1, eig[i].real(), eig[i].imag(),
-                      eig[i].imag() / (2 * M_PI), w > 0 ? -eig[i].real() / w : 0.0);
+                      eig[i].imag() / (2 * sail::kPi), w > 0 ? -eig[i].real() / w : 0.0);
         }
       }
     }

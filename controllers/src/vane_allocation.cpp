@@ -1,4 +1,4 @@
-#include "sail/vane_allocation.h"
+#include "sail/controllers/vane_allocation.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>

@@ -7,7 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sail/fem_calculix.h"
+#include "sail/fem_export/fem_calculix.h"
+#include "sail/geometry/constants.h"
 
 namespace sail {
 
@@ -87,7 +88,7 @@ void writeMembranes(std::ostream& os, const SailFem& fem, const DeckLayout& L, d
 
 /// Thin tube with the boom's A and I: outer radius and wall thickness.
 std::pair<double, double> pipeOf(double A, double I) {
-  const double s = 4 * I / A, d = A / M_PI;  // ro^2 + ri^2, ro^2 - ri^2
+  const double s = 4 * I / A, d = A / sail::kPi;  // ro^2 + ri^2, ro^2 - ri^2
   const double ro = std::sqrt(0.5 * (s + d)), ri = std::sqrt(0.5 * (s - d));
   return {ro, ro - ri};
 }

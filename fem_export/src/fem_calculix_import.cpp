@@ -19,9 +19,10 @@
 #include <stdexcept>
 
 #include "fem_calculix_deck_reader.h"
-#include "sail/fem_calculix.h"
-#include "sail/fem_modal.h"
+#include "sail/fem_export/fem_calculix.h"
+#include "sail/fem_export/fem_modal.h"
 #include "sail/geometry/frames.h"
+#include "sail/geometry/constants.h"
 
 #ifndef SAIL_VERSION
 #define SAIL_VERSION "unknown"
@@ -136,9 +137,9 @@ ElementMass calcElementMass(const ccx::Deck& d) {
     const auto& v = s.values;
     if (s.kind == "MASS") w = v.at(0);
     else if (s.kind == "MEMBRANE" || s.kind == "SHELL") w = rho * v.at(0);
-    else if (s.shape == "PIPE") w = rho * M_PI * (v.at(0) * v.at(0) - std::pow(v.at(0) - v.at(1), 2));
+    else if (s.shape == "PIPE") w = rho * sail::kPi * (v.at(0) * v.at(0) - std::pow(v.at(0) - v.at(1), 2));
     else if (s.shape == "RECT") w = rho * v.at(0) * v.at(1);
-    else if (s.shape == "CIRC") w = rho * M_PI * v.at(0) * v.at(0);
+    else if (s.shape == "CIRC") w = rho * sail::kPi * v.at(0) * v.at(0);
     else
       throw std::invalid_argument(d.path + ":" + std::to_string(s.line) + ": beam SECTION=" +
                                   s.shape + " not supported (PIPE, RECT, CIRC)");
@@ -433,8 +434,8 @@ void fillSrpLoads(ModalModelData& md, const std::vector<std::array<int, 3>>& tri
     const double th = std::atan2(g.y() - hub_rel.y(), g.x() - hub_rel.x());
     int q = 1;
     for (int j = 0; j < 4; ++j) {
-      const double span = std::remainder(ang[(j + 1) % 4] - ang[j] - M_PI, 2 * M_PI) + M_PI;
-      const double rel = std::remainder(th - ang[j] - M_PI, 2 * M_PI) + M_PI;
+      const double span = std::remainder(ang[(j + 1) % 4] - ang[j] - sail::kPi, 2 * sail::kPi) + sail::kPi;
+      const double rel = std::remainder(th - ang[j] - sail::kPi, 2 * sail::kPi) + sail::kPi;
       if (rel <= span) { q = j + 1; break; }
     }
     md.triangle_quadrant[t] = q;

@@ -1,4 +1,5 @@
-#include "sail/fem_compare.h"
+#include "sail/fem_export/fem_compare.h"
+#include "sail/geometry/constants.h"
 
 #include <algorithm>
 #include <cmath>
@@ -64,8 +65,8 @@ ModelComparison compareModalModels(const ModalModelData& a, const ModalModelData
                                    double tol) {
   ModelComparison c;
   const int na = static_cast<int>(a.omega.size()), nb = static_cast<int>(b.omega.size());
-  c.f_a = a.omega / (2 * M_PI);
-  c.f_b = b.omega / (2 * M_PI);
+  c.f_a = a.omega / (2 * sail::kPi);
+  c.f_b = b.omega / (2 * sail::kPi);
   c.mass_a = a.mass;
   c.mass_b = b.mass;
   c.inertia_a = a.inertia;

@@ -1,12 +1,13 @@
-#include "sail/fem_convergence.h"
+#include "sail/fem_export/fem_convergence.h"
 
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
 
-#include "sail/fem_compare.h"
-#include "sail/sail_fem.h"
+#include "sail/fem_export/fem_compare.h"
+#include "sail/fem_export/sail_fem.h"
+#include "sail/geometry/constants.h"
 
 namespace sail {
 
@@ -34,7 +35,7 @@ ConvergenceStudy runConvergenceStudy(SailDescription sail, int modes, int levels
   }
   st.f.assign(levels, Eigen::VectorXd::Constant(modes, NAN));
   st.mac.assign(levels, Eigen::VectorXd::Ones(modes));
-  st.f[0] = models[0].omega / (2 * M_PI);
+  st.f[0] = models[0].omega / (2 * sail::kPi);
   for (int L = 1; L < levels; ++L) {
     const ModelComparison c = compareModalModels(models[0], models[L]);
     for (int k = 0; k < modes; ++k)

@@ -10,13 +10,14 @@
 #include <string>
 #include <vector>
 
-#include "sail/errors.h"
-#include "sail/fem_calculix.h"
-#include "sail/fem_convergence.h"
-#include "sail/fem_modal.h"
-#include "sail/modal_model.h"
-#include "sail/sail_description.h"
-#include "sail/sail_fem.h"
+#include "sail/common/errors.h"
+#include "sail/fem_export/fem_calculix.h"
+#include "sail/fem_export/fem_convergence.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/fem_export/sail_description.h"
+#include "sail/fem_export/sail_fem.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -125,7 +126,7 @@ int runCalculix(const sail::SailFem& fem, const sail::ExportOptions& opt,
                d.inertia(0, 0), d.inertia(1, 1), d.inertia(2, 2), im.report.mass_source.c_str());
   std::printf("%5s %12s\n", "mode", "f [Hz]");
   for (int k = 0; k < std::min<int>(d.omega.size(), table); ++k)
-    std::printf("%5d %12.6f\n", k + 1, d.omega[k] / (2 * M_PI));
+    std::printf("%5d %12.6f\n", k + 1, d.omega[k] / (2 * sail::kPi));
   im.data.provenance.source_file = sail_file;
   sail::writeModalModel(sail::ModalModel::fromData(im.data, sail_file), out_file);
   std::cerr << "wrote " << out_file << " (" << d.omega.size() << " modes, CalculiX)\n";
@@ -286,14 +287,14 @@ int main(int argc, char** argv) {
                 "outpl", "tors");
     for (int k = 0; k < std::min(N, table); ++k) {
       const auto& f = rep.energy_fractions[k];
-      std::printf("%5d %12.6f  %-18s %8.3f %8.3f %8.3f %8.3f\n", k + 1, d.omega[k] / (2 * M_PI),
+      std::printf("%5d %12.6f  %-18s %8.3f %8.3f %8.3f %8.3f\n", k + 1, d.omega[k] / (2 * sail::kPi),
                   d.mode_character[k].c_str(), f[0], f[1], f[2], f[3]);
     }
     for (int i = 0; i < sail::kNumVanes; ++i) {
       std::printf("vane %d drives most: ", i + 1);
       for (size_t k = 0; k < rep.vane_top_modes[i].size(); ++k)
         std::printf("%smode %d (%.4f Hz, %s)", k ? ", " : "", rep.vane_top_modes[i][k] + 1,
-                    d.omega[rep.vane_top_modes[i][k]] / (2 * M_PI),
+                    d.omega[rep.vane_top_modes[i][k]] / (2 * sail::kPi),
                     d.mode_character[rep.vane_top_modes[i][k]].c_str());
       std::printf("\n");
     }

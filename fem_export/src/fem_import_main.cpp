@@ -7,8 +7,9 @@
 #include <sstream>
 #include <string>
 
-#include "sail/fem_calculix.h"
-#include "sail/modal_model.h"
+#include "sail/fem_export/fem_calculix.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -118,7 +119,7 @@ int main(int argc, char** argv) {
                  r.inertia_elements(2, 2));
     std::printf("%5s %12s\n", "mode", "f [Hz]");
     for (int k = 0; k < std::min<int>(d.omega.size(), 20); ++k)
-      std::printf("%5d %12.6f\n", k + 1, d.omega[k] / (2 * M_PI));
+      std::printf("%5d %12.6f\n", k + 1, d.omega[k] / (2 * sail::kPi));
     const sail::ModalModel model = sail::ModalModel::fromData(d, deck);
     sail::writeModalModel(model, out);
     std::cerr << "wrote " << out << " (" << d.omega.size() << " modes)\n";

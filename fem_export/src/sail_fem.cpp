@@ -1,5 +1,6 @@
-#include "sail/sail_fem.h"
+#include "sail/fem_export/sail_fem.h"
 #include "sail/geometry/frames.h"
+#include "sail/geometry/constants.h"
 
 #include <Eigen/SparseCholesky>
 #include <cmath>
@@ -340,7 +341,7 @@ void prestressStep2(SailFem& m, const UnitPrestress& u, const BeamSection& sec) 
     e.axial_force = e.section.E * e.section.A / Le * du.dot(d / Le);
     pr.boom_axial_force[k / nb] += e.axial_force / nb;
   }
-  pr.euler_load_free_tip = M_PI * M_PI * sec.E * sec.Iz / (4 * m.boom_length * m.boom_length);
+  pr.euler_load_free_tip = sail::kPi * sail::kPi * sec.E * sec.Iz / (4 * m.boom_length * m.boom_length);
 }
 
 void addLumpedMasses(SailFem& m) {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "sail/errors.h"
+#include "sail/common/errors.h"
 #include "sail/geometry/constants.h"
 
 namespace sail {

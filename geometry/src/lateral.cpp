@@ -2,7 +2,7 @@
 
 #include <Eigen/Cholesky>
 
-#include "sail/errors.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 

@@ -4,7 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sail/errors.h"
+#include "sail/common/errors.h"
 #include "sail/geometry/frames.h"
 
 namespace sail {

@@ -1,5 +1,6 @@
 // Python controllers (py_controller.h).
 #include "py_controller.h"
+#include "sail/geometry/constants.h"
 
 #include <cmath>
 
@@ -142,7 +143,7 @@ void PythonController::handleEvent(SimTK::State& s, SimTK::Real, bool& terminate
   lastTime_ = sn.t;
   if (angles) {
     for (int i = 0; i < 8; ++i)
-      if (std::abs(alpha[i]) > M_PI / 2)
+      if (std::abs(alpha[i]) > sail::kPi / 2)
         throw std::invalid_argument("Python controller: vane angle alpha[" + std::to_string(i) +
                                     "] = " + std::to_string(alpha[i]) +
                                     " rad is outside [-pi/2, pi/2]");

@@ -3,9 +3,10 @@
 
 #include <cmath>
 
-#include "sail/fem_modal.h"
-#include "sail/sail_description.h"
-#include "sail/sail_fem.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/fem_export/sail_description.h"
+#include "sail/fem_export/sail_fem.h"
+#include "sail/geometry/constants.h"
 
 namespace sailpy {
 namespace {
@@ -154,7 +155,7 @@ void bindModels(py::module_& m) {
         return std::vector<int>(s.model->lateral_columns.begin(), s.model->lateral_columns.end());
       }, "The 8 lateral columns (0-based) of the 12 vane force columns.");
   c.def_property_readonly("frequencies_hz", [](const PyModel& s) {
-        return py::array_t<double>(s.model->omega.size(), s.model->omega.data()).attr("__truediv__")(2 * M_PI);
+        return py::array_t<double>(s.model->omega.size(), s.model->omega.data()).attr("__truediv__")(2 * sail::kPi);
       }, "[Hz] (N) natural frequencies omega / 2 pi (a new array).");
 
   viewProperty(c, "omega", [](const Data& d, py::handle o) { return vectorView(d.omega, o); },

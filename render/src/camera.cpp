@@ -1,4 +1,5 @@
-#include "sail/camera.h"
+#include "sail/render/camera.h"
+#include "sail/geometry/constants.h"
 
 #include <cmath>
 #include <sstream>
@@ -19,14 +20,14 @@ bool finite(const SimTK::Vec3& v) {
 
 }  // namespace
 
-Camera::Camera() : fovY_(40.0 * SimTK::Pi / 180.0) {}
+Camera::Camera() : fovY_(40.0 * sail::kPi / 180.0) {}
 
 Camera Camera::makeSailView(double sailSide, Mode mode, SimTK::MobilizedBodyIndex body) {
   if (!(sailSide > 0) || !std::isfinite(sailSide))
     throw std::invalid_argument("Camera::makeSailView: sailSide = " + std::to_string(sailSide) +
                                 " m must be finite and > 0");
   Camera c;
-  c.setFieldOfView(35.0 * SimTK::Pi / 180.0);
+  c.setFieldOfView(35.0 * sail::kPi / 180.0);
   // From 35 deg above the sail plane, azimuth -62 deg (between booms 3 and 4 seen from the
   // -x2 side). A camera turning with the body always sees the sail this way: 1.9 sides away
   // the four corners land between 24 % and 84 % of the width and 22 % and 87 % of the height
@@ -37,8 +38,8 @@ Camera Camera::makeSailView(double sailSide, Mode mode, SimTK::MobilizedBodyInde
   const bool chase = mode == Mode::ChaseBody;
   const double distance =
       (mode == Mode::FollowBody ? 1.9 : chase ? 2.0 : 2.45) * sailSide;
-  const double elevation = (chase ? 40.0 : 35.0) * SimTK::Pi / 180.0,
-               azimuth = -62.0 * SimTK::Pi / 180.0;
+  const double elevation = (chase ? 40.0 : 35.0) * sail::kPi / 180.0,
+               azimuth = -62.0 * sail::kPi / 180.0;
   const SimTK::Vec3 dir(std::cos(elevation) * std::cos(azimuth),
                         std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
   // The body-fixed view aims a little below the hub to centre the tilted square; the
@@ -74,9 +75,9 @@ Camera& Camera::setLookAt(const SimTK::Vec3& position, const SimTK::Vec3& target
 }
 
 Camera& Camera::setFieldOfView(double fovY) {
-  if (!(fovY > 0 && fovY < SimTK::Pi))
+  if (!(fovY > 0 && fovY < sail::kPi))
     throw std::invalid_argument("Camera: field of view fovY = " + std::to_string(fovY) + " rad (" +
-                                std::to_string(fovY * 180 / SimTK::Pi) +
+                                std::to_string(fovY * 180 / sail::kPi) +
                                 " deg) outside (0, pi) rad, i.e. (0, 180) deg");
   fovY_ = fovY;
   return *this;
@@ -104,7 +105,7 @@ Camera& Camera::setChase(double lagFraction, double maxTilt) {
   if (!(lagFraction >= 0 && lagFraction <= 1))
     throw std::invalid_argument("Camera: chase lag fraction = " + std::to_string(lagFraction) +
                                 " outside [0, 1]");
-  if (!(maxTilt >= 0 && maxTilt <= SimTK::Pi / 2))
+  if (!(maxTilt >= 0 && maxTilt <= sail::kPi / 2))
     throw std::invalid_argument("Camera: chase max tilt = " + std::to_string(maxTilt) +
                                 " rad outside [0, pi/2] rad");
   chaseLag_ = lagFraction;

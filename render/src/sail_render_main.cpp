@@ -12,14 +12,15 @@
 #include <string>
 #include <vector>
 
-#include "sail/comparison.h"
-#include "sail/checksum.h"
-#include "sail/errors.h"
-#include "sail/frame_reporter.h"
-#include "sail/gltf.h"
-#include "sail/renderer.h"
-#include "sail/sail_view.h"
-#include "sail/state_history.h"
+#include "sail/render/comparison.h"
+#include "sail/common/checksum.h"
+#include "sail/common/errors.h"
+#include "sail/render/frame_reporter.h"
+#include "sail/render/gltf.h"
+#include "sail/render/renderer.h"
+#include "sail/render/sail_view.h"
+#include "sail/render/state_history.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -223,7 +224,7 @@ int runHistory(const Args& args) {
       rows.push_back(history.row(i));
       const Eigen::Vector4d q = rows.back().q.head<4>();
       const SimTK::Vec3 e = SimTK::Rotation(SimTK::Quaternion(q[0], q[1], q[2], q[3]))
-                                .convertRotationToBodyFixedXYZ() * (180.0 / SimTK::Pi);
+                                .convertRotationToBodyFixedXYZ() * (180.0 / sail::kPi);
       char buf[160];
       std::snprintf(buf, sizeof buf, "t = %.1f s   Euler XYZ %.1f, %.1f, %.1f deg", history.time[i],
                     e[0], e[1], e[2]);
@@ -270,7 +271,7 @@ int runHistory(const Args& args) {
       const SimTK::UnitVec3 sight(X.p() - pose.p_GC);
       const double angle =
           std::asin(std::min(1.0, std::abs(~sight * (X.R() * SimTK::Vec3(0, 0, 1))))) * 180 /
-          SimTK::Pi;
+          sail::kPi;
       minCover = std::min(minCover, cover);
       sumCover += cover;
       minSight = std::min(minSight, angle);
@@ -391,7 +392,7 @@ int renderMode(const Args& args) {
   // The body sits at the origin unrotated: the tighter body-fixed framing shows the shape best.
   const sail::Camera camera = view.makeCamera(sail::Camera::Mode::FollowBody, width, height);
   sail::Renderer renderer(sail::makeSailRenderOptions(view.getSail(), coloring));
-  const double f = model->omega[k - 1] / (2 * SimTK::Pi);
+  const double f = model->omega[k - 1] / (2 * sail::kPi);
   std::string title = "mode " + std::to_string(k) + " of " + std::to_string(model.numModes());
   char buf[200];
   std::snprintf(buf, sizeof buf, ": f = %.4g Hz", f);
@@ -419,7 +420,7 @@ int renderMode(const Args& args) {
     for (int i = 0; i <= steps; ++i) {
       sail::StateRecord r;
       r.time = f > 0 ? i / (f * steps) : double(i);
-      r.eta = std::sin(2 * SimTK::Pi * i / steps) * unit;
+      r.eta = std::sin(2 * sail::kPi * i / steps) * unit;
       r.etaDot = Eigen::VectorXd::Zero(model.numModes());
       rows.push_back(r);
       opt.captions.push_back(buf);
@@ -434,7 +435,7 @@ int renderMode(const Args& args) {
     const fs::path frames = args.str("--frames");
     fs::create_directories(frames);
     for (int i = 0; i < steps; ++i) {
-      sail::writePng(frame(std::sin(2 * SimTK::Pi * i / steps)),
+      sail::writePng(frame(std::sin(2 * sail::kPi * i / steps)),
                      (frames / sail::makeFrameName(i)).string());
       if (i % 12 == 0 || i + 1 == steps)
         std::cerr << "sail_render: frame " << i + 1 << "/" << steps << "\n";

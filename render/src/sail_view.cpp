@@ -1,10 +1,11 @@
-#include "sail/sail_view.h"
+#include "sail/render/sail_view.h"
 
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
-#include "sail/colormap.h"
+#include "sail/simbody_sail/colormap.h"
+#include "sail/geometry/constants.h"
 
 namespace sail {
 
@@ -245,7 +246,7 @@ Overlay SailView::makeOverlay(const std::string& controller, const std::string& 
   if (!scenario.empty()) line += "   scenario: " + scenario;
   o.caption.push_back(line);
   const SimTK::Vec3 e =
-      p.body.getBodyRotation(p.state).convertRotationToBodyFixedXYZ() * (180.0 / SimTK::Pi);
+      p.body.getBodyRotation(p.state).convertRotationToBodyFixedXYZ() * (180.0 / sail::kPi);
   o.caption.push_back(format("Euler XYZ (body-fixed): %.1f, %.1f, %.1f deg", e[0], e[1], e[2]));
   if (!controller.empty()) o.caption.push_back("controller: " + controller);
   o.caption.push_back(format("deflection exaggerated x %.4g", exaggeration_));

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "scene.h"
+#include "sail/geometry/constants.h"
 
 namespace sail::detail {
 namespace {
@@ -35,7 +36,7 @@ void revolve(LocalMesh& m, const std::vector<std::array<double, 4>>& profile, in
   const int base = static_cast<int>(m.p.size());
   const int rings = static_cast<int>(profile.size());
   for (int i = 0; i <= slices; ++i) {
-    const double a = 2 * SimTK::Pi * i / slices, c = std::cos(a), s = std::sin(a);
+    const double a = 2 * sail::kPi * i / slices, c = std::cos(a), s = std::sin(a);
     for (const auto& q : profile) {
       m.p.emplace_back(q[0] * c, q[0] * s, q[1]);
       m.n.emplace_back(q[2] * c, q[2] * s, q[3]);
@@ -69,7 +70,7 @@ LocalMesh makeSphere(double radius, double resolution) {
   const int stacks = segments(12, resolution), slices = 2 * stacks;
   std::vector<std::array<double, 4>> profile;
   for (int j = 0; j <= stacks; ++j) {
-    const double t = SimTK::Pi * j / stacks;  // from the south pole up
+    const double t = sail::kPi * j / stacks;  // from the south pole up
     profile.push_back({radius * std::sin(t), -radius * std::cos(t), std::sin(t), -std::cos(t)});
   }
   revolve(m, profile, slices);
@@ -109,7 +110,7 @@ LocalMesh makeTorus(double torusRadius, double tubeRadius, double resolution) {
   const int tube = segments(12, resolution), around = segments(32, resolution);
   std::vector<std::array<double, 4>> profile;
   for (int j = 0; j <= tube; ++j) {
-    const double t = 2 * SimTK::Pi * j / tube;
+    const double t = 2 * sail::kPi * j / tube;
     profile.push_back({torusRadius + tubeRadius * std::cos(t), tubeRadius * std::sin(t),
                        std::cos(t), std::sin(t)});
   }

@@ -1,4 +1,4 @@
-#include "sail/synthetic_model.h"
+#include "sail/simbody_sail/synthetic_model.h"
 
 #include <Eigen/Dense>
 #include <cmath>

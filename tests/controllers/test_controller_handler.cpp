@@ -6,8 +6,9 @@
 #include <cmath>
 #include <random>
 
-#include "sail/controllers.h"
-#include "sail/synthetic_model.h"
+#include "sail/controllers/controllers.h"
+#include "sail/simbody_sail/synthetic_model.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -66,7 +67,7 @@ TEST(ControllerHandler, InitialUpdateWritesLawAndAllocation) {
   EXPECT_NEAR((u.residual - (u.zCommanded - u.zAchieved)).norm(), 0.0, 1e-18);
   // k = 5 N m far exceeds what the vanes can do: saturated, residual reported.
   EXPECT_GT(u.residual.norm(), 1e-3);
-  EXPECT_LE(u.zAchieved.cwiseAbs().maxCoeff(), 2 * 4.56e-6 * 112.5 + 1e-15);
+  EXPECT_LE(u.zAchieved.cwiseAbs().maxCoeff(), 2 * sail::kSolarPressure1AU * sail::kPaperVaneArea + 1e-15);
 }
 
 TEST(ControllerHandler, PeriodicUpdatesAtTheRightTimes) {
@@ -209,7 +210,7 @@ Eigen::Matrix3d handR_BK(int vane) {
 // those an allocator built for the actual pressure finds for the same demand.
 TEST(ControllerHandler, PressureScalingAtTwoAu) {
   const sail::ModalModel model = smallModel();
-  const double P0 = 4.56e-6, Av = model->vane_area;
+  const double P0 = sail::kSolarPressure1AU, Av = model->vane_area;
   const double P = P0 / 4;  // 1/r^2 at 2 AU
   sail::FlexibleSailOptions so;
   so.sun.pressure = P0;

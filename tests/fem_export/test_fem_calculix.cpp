@@ -9,10 +9,11 @@
 #include <fstream>
 #include <sstream>
 
-#include "sail/fem_calculix.h"
-#include "sail/fem_compare.h"
-#include "sail/fem_modal.h"
-#include "sail/sail_fem.h"
+#include "sail/fem_export/fem_calculix.h"
+#include "sail/fem_export/fem_compare.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/fem_export/sail_fem.h"
+#include "sail/geometry/constants.h"
 
 namespace fs = std::filesystem;
 
@@ -100,7 +101,7 @@ TEST(CalculixImport, PrestressedSquareMembraneMatchesAnalytic) {
     EXPECT_NEAR(im.data.inertia(2, 2) / (rho * h * a * a * a * a / 6), 1.0, 1e-12);  // m a^2/6
     ASSERT_GE(im.data.omega.size(), 4);
     err.emplace_back();
-    for (int k = 0; k < 4; ++k) err.back().push_back(im.data.omega[k] / (2 * M_PI) / exact[k] - 1);
+    for (int k = 0; k < 4; ++k) err.back().push_back(im.data.omega[k] / (2 * sail::kPi) / exact[k] - 1);
     // Q_hat_z of the (1,1) mode = integral of phi_z dA, one sign over the plate: non-zero.
     EXPECT_GT(std::abs(im.data.Q_hat(0, 2)), 0.1 * a * a * std::abs(im.data.S_U(2, 0)));
     EXPECT_TRUE(im.report.run_dir.empty());  // scratch folder removed
@@ -154,12 +155,12 @@ TEST(CalculixImport, FreeFreeBoomCrossHasCantileverSaddleMode) {
   o.scratch_parent = dir;
   o.membrane_sets = {"PATCH"};
   const sail::CalculixImport im = sail::importCalculix(deck, o);
-  const double A = M_PI * (r * r - (r - t) * (r - t));
-  const double I = M_PI / 4 * (std::pow(r, 4) - std::pow(r - t, 4));
-  const double f_cant = 1.8751041 * 1.8751041 / (2 * M_PI * L * L) * std::sqrt(E * I / (rho * A));
+  const double A = sail::kPi * (r * r - (r - t) * (r - t));
+  const double I = sail::kPi / 4 * (std::pow(r, 4) - std::pow(r - t, 4));
+  const double f_cant = 1.8751041 * 1.8751041 / (2 * sail::kPi * L * L) * std::sqrt(E * I / (rho * A));
   double best = 1e9;
   for (int k = 0; k < im.data.omega.size(); ++k)
-    best = std::min(best, std::abs(im.data.omega[k] / (2 * M_PI) / f_cant - 1));
+    best = std::min(best, std::abs(im.data.omega[k] / (2 * sail::kPi) / f_cant - 1));
   EXPECT_LT(best, 2e-3) << "cantilever f = " << f_cant << " Hz";
   // The cross is free-free (the clamped patch is not attached): mass from ccx's mass matrix
   // (its PIPE section integration: 3e-8), element masses exact.
@@ -299,7 +300,7 @@ TEST(CalculixMassMatrix, OnePointMembraneMassReproducesIndependentCalculixModel)
   const sail::SailModalExport ex = sail::exportSailModalModel(fem, o);
   const double ccx[6] = {0.009114, 0.009935, 0.010843, 0.010983, 0.010985, 0.011242};
   for (int k = 0; k < 6; ++k)
-    EXPECT_NEAR(ex.data.omega[k] / (2 * M_PI) / ccx[k], 1.0, 5e-4) << "mode " << k + 1;
+    EXPECT_NEAR(ex.data.omega[k] / (2 * sail::kPi) / ccx[k], 1.0, 5e-4) << "mode " << k + 1;
   o.membrane_one_point_mass = false;
   const sail::SailModalExport consistent = sail::exportSailModalModel(fem, o);
   EXPECT_NEAR(ex.data.mass / consistent.data.mass, 1.0, 1e-12);

@@ -12,7 +12,8 @@
 #include <cstdio>
 #include <vector>
 
-#include "sail/fem_modal.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -24,7 +25,7 @@ Eigen::VectorXd firstFrequencies(int divisions, double c, int n, double* c_used 
   if (c_used) *c_used = f.prestress.c;
   const sail::SparseMatrixd K = f.structure.assembleStiffness(), M = f.structure.assembleMass();
   const sail::FreeFreeModes ff = sail::calcFreeFreeModes(f.structure, K, M, n, -1e-4);
-  return ff.lambda.cwiseSqrt() / (2 * M_PI);
+  return ff.lambda.cwiseSqrt() / (2 * sail::kPi);
 }
 
 void print(const char* title, const std::vector<Eigen::VectorXd>& f) {

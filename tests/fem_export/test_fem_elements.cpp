@@ -12,9 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "sail/fem_elements.h"
-#include "sail/fem_structure.h"
+#include "sail/fem_export/fem_elements.h"
+#include "sail/fem_export/fem_structure.h"
 #include "scratch_dir.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -168,7 +169,7 @@ double exactCantileverOmega(double L, const BeamSection& s, double P, double w_h
 TEST(BeamElement, CantileverUnderCompressionTowardsEulerLoad) {
   const BeamSection s = tube();
   const double L = 106.066;
-  const double Pcr = M_PI * M_PI * s.E * s.Iz / (4 * L * L);  // free-tip Euler load
+  const double Pcr = sail::kPi * sail::kPi * s.E * s.Iz / (4 * L * L);  // free-tip Euler load
   const int ne = 20;
   auto firstOmega = [&](double P) {
     const FeStructure st = straightBeam(L, ne, s, -P);
@@ -264,7 +265,7 @@ TEST(MembraneElement, PrestressedRectangleFrequencies) {
   std::vector<double> exact;
   for (int m = 1; m <= 6; ++m)
     for (int n = 1; n <= 4; ++n)
-      exact.push_back(M_PI * std::sqrt(sigma / rho) *
+      exact.push_back(sail::kPi * std::sqrt(sigma / rho) *
                       std::sqrt(std::pow(m / a, 2) + std::pow(n / b, 2)));
   std::sort(exact.begin(), exact.end());
   const Eigen::VectorXd coarse = rectangularMembrane(a, b, 20, 10, sigma, rho, t);

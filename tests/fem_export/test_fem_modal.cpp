@@ -6,10 +6,11 @@
 #include <cstdio>
 #include <set>
 
-#include "sail/fem_eigen.h"
-#include "sail/fem_modal.h"
-#include "sail/modal_model.h"
+#include "sail/fem_export/fem_eigen.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/modal_model/modal_model.h"
 #include "scratch_dir.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -206,7 +207,7 @@ TEST(ModalExport, FmaxSelectionKeepsExactlyTheModesBelow) {
   ExportOptions all;
   all.modes = 80;
   const sail::SailModalExport ref = sail::exportSailModalModel(f, all);
-  const double fmax = 0.5 * (ref.data.omega[30] + ref.data.omega[31]) / (2 * M_PI);
+  const double fmax = 0.5 * (ref.data.omega[30] + ref.data.omega[31]) / (2 * sail::kPi);
   ExportOptions o;
   o.selection = ModeSelection::Fmax;
   o.fmax = fmax;

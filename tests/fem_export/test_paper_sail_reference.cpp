@@ -10,9 +10,10 @@
 #include <cmath>
 #include <string>
 
-#include "sail/fem_modal.h"
-#include "sail/sail_description.h"
-#include "sail/sail_fem.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/fem_export/sail_description.h"
+#include "sail/fem_export/sail_fem.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -80,7 +81,7 @@ TEST(PaperSailReference, FirstFrequenciesMatchIndependentCalculix) {
   const double tol[6] = {0.002, 0.002, 0.015, 0.015, 0.015, 0.015};
   ASSERT_EQ(p.modes.lambda.size(), 6);
   for (int k = 0; k < 6; ++k) {
-    const double f = std::sqrt(p.modes.lambda[k]) / (2 * M_PI);
+    const double f = std::sqrt(p.modes.lambda[k]) / (2 * sail::kPi);
     EXPECT_NEAR(f / ccx[k], 1.0, tol[k]) << "elastic mode " << k + 1 << ": " << f << " Hz";
     RecordProperty("f" + std::to_string(k + 1) + "_Hz", std::to_string(f));
   }

@@ -9,9 +9,10 @@
 #include <stdexcept>
 #include <string>
 
-#include "sail/errors.h"
-#include "sail/sail_description.h"
-#include "sail/yaml_checks.h"
+#include "sail/common/errors.h"
+#include "sail/fem_export/sail_description.h"
+#include "sail/common/yaml_checks.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -54,7 +55,7 @@ TEST(SailDescription, PaperFileEqualsDesignDefaults) {
   EXPECT_EQ(s.hub_inertia, Eigen::Vector3d(1014.35, 1014.35, 36.56));
   EXPECT_EQ(s.vane_mass, 0.58);
   EXPECT_EQ(s.vaneArea(), 112.5);
-  EXPECT_EQ(s.srp_pressure, 4.56e-6);
+  EXPECT_EQ(s.srp_pressure, 4.56e-6);  // the paper's values (kPaperVaneArea, kSolarPressure1AU)
   // Same as the built-in defaults.
   EXPECT_EQ(s.boom.area, d.boom.area);
   EXPECT_EQ(s.membrane.divisions, d.membrane.divisions);
@@ -68,8 +69,8 @@ TEST(SailDescription, GroundSailParses) {
   EXPECT_EQ(s.side, 20.0);
   EXPECT_EQ(s.membrane.divisions % 3, 0);
   // The tube section in the comments: A = 2 pi r t, I = pi r^3 t with r = 0.04, t = 0.25 mm.
-  EXPECT_NEAR(s.boom.area, 2 * M_PI * 0.04 * 0.25e-3, 1e-3 * s.boom.area);
-  EXPECT_NEAR(s.boom.second_moment, M_PI * std::pow(0.04, 3) * 0.25e-3,
+  EXPECT_NEAR(s.boom.area, 2 * sail::kPi * 0.04 * 0.25e-3, 1e-3 * s.boom.area);
+  EXPECT_NEAR(s.boom.second_moment, sail::kPi * std::pow(0.04, 3) * 0.25e-3,
               1e-3 * s.boom.second_moment);
 }
 

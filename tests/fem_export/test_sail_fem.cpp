@@ -5,8 +5,9 @@
 #include <cmath>
 #include <set>
 
-#include "sail/fem_modal.h"
-#include "sail/sail_fem.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/fem_export/sail_fem.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -71,7 +72,7 @@ TEST(SailFem, PrestressFigures) {
   // quarter of the free-tip Euler load pi^2 E I / (4 L^2) (~7.7 N).
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(p.boom_axial_force[i], -4 * p.c * L / 3, 1e-9) << i;
   EXPECT_NEAR(p.boom_axial_force[0], -2.07, 0.01);
-  EXPECT_NEAR(p.euler_load_free_tip, M_PI * M_PI * 124e9 * 2.83e-7 / (4 * L * L), 1e-9);
+  EXPECT_NEAR(p.euler_load_free_tip, sail::kPi * sail::kPi * 124e9 * 2.83e-7 / (4 * L * L), 1e-9);
   EXPECT_NEAR(p.boom_axial_force[0] / -p.euler_load_free_tip, 0.27, 0.01);
   // About a quarter of the elements slightly compressive, below 10 % in all but 0.6 %.
   EXPECT_NEAR(p.compressive_fraction, 0.25, 0.05);

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <limits>
 
-#include "sail/errors.h"
+#include "sail/common/errors.h"
 #include "sail/geometry/constants.h"
 #include "sail/geometry/frames.h"
 #include "sail/geometry/lateral.h"

@@ -12,7 +12,8 @@
 #include <random>
 #include <string>
 
-#include "sail/modal_model.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/geometry/constants.h"
 
 namespace sail::test {
 
@@ -56,7 +57,7 @@ inline ModalModelData makeModelData(int N = 5, unsigned seed = 2026) {
   d.omega.resize(N);
   d.zeta.resize(N);
   for (int k = 0; k < N; ++k) {
-    d.omega[k] = 2 * M_PI * (0.0101 + 0.0037 * k);  // ascending, 0.01 Hz and up
+    d.omega[k] = 2 * sail::kPi * (0.0101 + 0.0037 * k);  // ascending, 0.01 Hz and up
     d.zeta[k] = 1e-3 * (k % 3);                     // includes zeros
     d.mode_character.push_back(k % 2 ? "membrane quadrant " + std::to_string(k % 4 + 1)
                                      : "boom out-of-plane");
@@ -89,7 +90,7 @@ inline ModalModelData makeModelData(int N = 5, unsigned seed = 2026) {
 
   d.p_s1_B << L / 2, L / 2, 0;
   d.boom_length = L;
-  d.vane_area = 112.5;
+  d.vane_area = kPaperVaneArea;
 
   d.nodes.resize(9, 3);
   d.nodes.row(0).setZero();

@@ -1,4 +1,4 @@
-// Tests of sail/comparison.h on the real 150 m paper sail (the simbody_sail fixture's model):
+// Tests of sail/render/comparison.h on the real 150 m paper sail (the simbody_sail fixture's model):
 // three synthetic runs (states.h5 written by StateHistoryWriter, timeseries.csv with known
 // series) rendered side by side. Checks: frame count and size, stale frames removed, parallel
 // processes give byte-identical frames to one process, the time cursor moves across the charts
@@ -10,9 +10,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "sail/comparison.h"
-#include "sail/frame_reporter.h"
-#include "sail/state_history.h"
+#include "sail/render/comparison.h"
+#include "sail/render/frame_reporter.h"
+#include "sail/render/state_history.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -42,7 +43,7 @@ void writeRun(const fs::path& dir, double finalDeg, double b1, double tEnd = kT)
     for (double t = 0; t <= tEnd + 1e-9; t += 2.0) {
       sail::StateRecord r;
       r.time = t;
-      const SimTK::Quaternion q(SimTK::Rotation(finalDeg * SimTK::Pi / 180 * t / kT,
+      const SimTK::Quaternion q(SimTK::Rotation(finalDeg * sail::kPi / 180 * t / kT,
                                                 SimTK::UnitVec3(1, 0, 0)));
       r.q << q[0], q[1], q[2], q[3], 0, 0, 0;
       r.eta = Eigen::VectorXd::Zero(kModes);

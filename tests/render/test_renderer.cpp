@@ -1,4 +1,4 @@
-// Tests of sail/renderer.h, sail/camera.h, sail/image.h, sail/overlay.h on generic Simbody
+// Tests of sail/render/renderer.h, sail/render/camera.h, sail/render/image.h, sail/render/overlay.h on generic Simbody
 // geometry. Expected pixel positions come from the pinhole projection of the camera
 // geometry (Camera::projectToPixel, checked here against a hand computation), compared with
 // where GL's rasterizer actually put the pixels.
@@ -8,8 +8,9 @@
 #include <filesystem>
 #include <string>
 
-#include "sail/renderer.h"
+#include "sail/render/renderer.h"
 #include "scratch_dir.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -79,7 +80,7 @@ Blob findBlob(const sail::Image& im, const sail::Image& background, int tol = 12
 sail::Camera makeCamera(int w = 320, int h = 240) {
   sail::Camera cam;
   cam.setImageSize(w, h)
-      .setFieldOfView(50.0 * SimTK::Pi / 180)
+      .setFieldOfView(50.0 * sail::kPi / 180)
       .setLookAt(Vec3(4, -6, 3), Vec3(0, 0, 0), Vec3(0, 0, 1));
   return cam;
 }
@@ -95,7 +96,7 @@ sail::Image renderEmpty(sail::Renderer& r, const sail::Camera& cam) {
 TEST(Camera, ProjectionMatchesHandComputation) {
   // Camera on the -y axis looking at the origin, z up: x_image = +x_G, up = +z_G.
   sail::Camera cam;
-  cam.setImageSize(400, 300).setFieldOfView(SimTK::Pi / 2).setLookAt(Vec3(0, -10, 0), Vec3(0));
+  cam.setImageSize(400, 300).setFieldOfView(sail::kPi / 2).setLookAt(Vec3(0, -10, 0), Vec3(0));
   const sail::CameraPose pose = cam.getGroundPose();
   // f = (h/2) / tan(45 deg) = 150 px; a point 2 m right and 1 m up at depth 10 m.
   const Vec3 px = cam.projectToPixel(pose, Vec3(2, 0, 1));
@@ -115,7 +116,7 @@ TEST(Camera, InvalidParametersNameParameterValueAndRange) {
   EXPECT_NE(messageOf([&] { cam.setImageSize(-5, 10); }).find("width = -5"), std::string::npos);
   EXPECT_NE(messageOf([&] { cam.setFieldOfView(0); }).find("outside (0, pi) rad"),
             std::string::npos);
-  EXPECT_NE(messageOf([&] { cam.setFieldOfView(SimTK::Pi); }).find("(0, 180) deg"),
+  EXPECT_NE(messageOf([&] { cam.setFieldOfView(sail::kPi); }).find("(0, 180) deg"),
             std::string::npos);
   EXPECT_THROW(cam.setFieldOfView(std::nan("")), std::invalid_argument);
   EXPECT_NE(messageOf([&] { cam.setLookAt(Vec3(1, 2, 3), Vec3(1, 2, 3)); }).find("must differ"),
@@ -137,7 +138,7 @@ TEST(Camera, DefaultTrackingViewSeesTheSailAtAnyAttitude) {
   SimTK::Random::Uniform random(-1, 1);
   random.setSeed(7);
   for (int trial = 0; trial < 200; ++trial) {
-    const SimTK::Rotation R(random.getValue() * SimTK::Pi,
+    const SimTK::Rotation R(random.getValue() * sail::kPi,
                             Vec3(random.getValue(), random.getValue(), random.getValue()));
     for (const Vec3& tip : {Vec3(L, 0, 0), Vec3(0, L, 0), Vec3(-L, 0, 0), Vec3(0, -L, 0)}) {
       const Vec3 px = cam.projectToPixel(pose, R * tip);
@@ -214,7 +215,7 @@ TEST(Renderer, BodyFixedGeometryFollowsTheBodyTransform) {
   TestSystem t;
   t.body.addBodyDecoration(SimTK::Transform(p_BS), SimTK::DecorativeSphere(0.12));
   t.finish();
-  t.body.setQToFitTransform(t.state, SimTK::Transform(SimTK::Rotation(SimTK::Pi / 2, SimTK::ZAxis),
+  t.body.setQToFitTransform(t.state, SimTK::Transform(SimTK::Rotation(sail::kPi / 2, SimTK::ZAxis),
                                                       Vec3(0.3, -0.2, 0.1)));
   t.system.realize(t.state, SimTK::Stage::Position);
   // Independent of Simbody: Rz(90 deg) (1, 0, 0.5) + (0.3, -0.2, 0.1) = (0.3, 0.8, 0.6).
@@ -291,9 +292,9 @@ sail::Image renderVane(sail::Renderer& r, const sail::Camera& cam, double angle)
   SimTK::SimbodyMatterSubsystem matter(system);
   matter.setShowDefaultGeometry(false);
   SimTK::MobilizedBody::Pin vane(
-      matter.Ground(), SimTK::Transform(SimTK::Rotation(SimTK::Pi / 2, SimTK::YAxis)),
+      matter.Ground(), SimTK::Transform(SimTK::Rotation(sail::kPi / 2, SimTK::YAxis)),
       SimTK::Body::Rigid(SimTK::MassProperties(1, Vec3(0), SimTK::Inertia(1))),
-      SimTK::Transform(SimTK::Rotation(SimTK::Pi / 2, SimTK::YAxis)));
+      SimTK::Transform(SimTK::Rotation(sail::kPi / 2, SimTK::YAxis)));
   vane.addBodyDecoration(
       SimTK::Transform(),
       SimTK::DecorativeBrick(Vec3(0.05, 1.2, 0.8)).setColor(Vec3(0.8, 0.8, 0.9)));

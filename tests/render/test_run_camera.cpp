@@ -11,9 +11,10 @@
 #include <cmath>
 #include <random>
 
-#include "sail/colormap.h"
-#include "sail/renderer.h"
-#include "sail/sail_view.h"
+#include "sail/simbody_sail/colormap.h"
+#include "sail/render/renderer.h"
+#include "sail/render/sail_view.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -24,7 +25,7 @@ const sail::ModalModel& paperModel() {
   return model;
 }
 
-const double kDeg = SimTK::Pi / 180.0;
+const double kDeg = sail::kPi / 180.0;
 
 /// The maneuver's target attitude R_GB (body-fixed XYZ Euler (60, -60, -45) deg).
 SimTK::Rotation targetAttitude() {

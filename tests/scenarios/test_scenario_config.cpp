@@ -1,8 +1,9 @@
 // Scenario file validation: defaults, every rule's message, overrides, path resolution.
-#include "sail/scenario_config.h"
+#include "sail/scenarios/scenario_config.h"
 
-#include "sail/errors.h"
-#include "sail/yaml_checks.h"
+#include "sail/common/errors.h"
+#include "sail/common/yaml_checks.h"
+#include "sail/geometry/constants.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -44,9 +45,9 @@ TEST(ScenarioConfig, DefaultsAreThePaperManeuver) {
   EXPECT_DOUBLE_EQ(c.w1, 0.5);
   EXPECT_DOUBLE_EQ(c.w2, 0.5);
   EXPECT_DOUBLE_EQ(c.pressure, 4.56e-6);
-  EXPECT_NEAR(c.targetEuler[0], M_PI / 3, 1e-15);
-  EXPECT_NEAR(c.targetEuler[1], -M_PI / 3, 1e-15);
-  EXPECT_NEAR(c.targetEuler[2], -M_PI / 4, 1e-15);
+  EXPECT_NEAR(c.targetEuler[0], sail::kPi / 3, 1e-15);
+  EXPECT_NEAR(c.targetEuler[1], -sail::kPi / 3, 1e-15);
+  EXPECT_NEAR(c.targetEuler[2], -sail::kPi / 4, 1e-15);
   EXPECT_DOUBLE_EQ(c.controlRateHz, 10.0);
   EXPECT_EQ(c.modes, 100);
 }
@@ -54,9 +55,9 @@ TEST(ScenarioConfig, DefaultsAreThePaperManeuver) {
 TEST(ScenarioConfig, DegreesInFileRadiansInCode) {
   const auto c = parse(std::string(kMinimal) +
                        "attitude: {target_euler_deg: [90, 0, -180], initial_rate_deg_s: [1, 0, 0]}\n");
-  EXPECT_NEAR(c.targetEuler[0], M_PI / 2, 1e-15);
-  EXPECT_NEAR(c.targetEuler[2], -M_PI, 1e-15);
-  EXPECT_NEAR(c.initialRate_B[0], M_PI / 180, 1e-15);
+  EXPECT_NEAR(c.targetEuler[0], sail::kPi / 2, 1e-15);
+  EXPECT_NEAR(c.targetEuler[2], -sail::kPi, 1e-15);
+  EXPECT_NEAR(c.initialRate_B[0], sail::kPi / 180, 1e-15);
 }
 
 TEST(ScenarioConfig, UnknownKeysAreRejectedWithASuggestion) {

@@ -1,12 +1,13 @@
 // End-to-end scenario runs on the real paper sail (model exported by the ctest fixture
 // scenarios.export_model): outputs complete and parseable, overrides, the first control
 // interval against a hand calculation, and an interrupted run.
-#include "sail/control.h"
-#include "sail/modal_model.h"
-#include "sail/scenario_config.h"
-#include "sail/scenario_runner.h"
-#include "sail/state_history.h"
+#include "sail/controllers/control.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
+#include "sail/render/state_history.h"
 #include "sail_test_scratch.h"
+#include "sail/geometry/constants.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -76,7 +77,7 @@ fs::path scratch(const std::string& name) { return sail::test::makeScratchDir(na
 
 // R_IB = R1(theta1) R2(theta2) R3(theta3), body-fixed x1-x2-x3 angles in degrees.
 Eigen::Matrix3d rotationFromEuler123Deg(const Eigen::Vector3d& deg) {
-  const Eigen::Vector3d r = deg * M_PI / 180;
+  const Eigen::Vector3d r = deg * sail::kPi / 180;
   return (Eigen::AngleAxisd(r[0], Eigen::Vector3d::UnitX()) *
           Eigen::AngleAxisd(r[1], Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(r[2], Eigen::Vector3d::UnitZ()))
@@ -87,7 +88,7 @@ Eigen::Matrix3d rotationFromEuler123Deg(const Eigen::Vector3d& deg) {
 // conditioned at small and large angles alike.
 double principalAngleDeg(const Eigen::Matrix3d& R) {
   const Eigen::Vector3d w(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
-  return std::atan2(0.5 * w.norm(), 0.5 * (R.trace() - 1)) * 180 / M_PI;
+  return std::atan2(0.5 * w.norm(), 0.5 * (R.trace() - 1)) * 180 / sail::kPi;
 }
 
 std::string scenarioText(const std::string& extra) {
@@ -130,7 +131,7 @@ TEST(ScenarioRun, OutputsAreCompleteAndParseable) {
     // The principal error, recomputed by hand from the Euler columns and the scenario's
     // target (rotation matrices, not the code's quaternion functions), equals the
     // att_error_deg column on every row and the summary's final value.
-    const Eigen::Matrix3d R_d = rotationFromEuler123Deg(c.targetEuler * 180 / M_PI);
+    const Eigen::Matrix3d R_d = rotationFromEuler123Deg(c.targetEuler * 180 / sail::kPi);
     for (std::size_t k = 0; k < csv.rows.size(); ++k) {
       const auto& row = csv.rows[k];
       const Eigen::Matrix3d R = rotationFromEuler123Deg(Eigen::Vector3d(
@@ -151,7 +152,7 @@ TEST(ScenarioRun, OutputsAreCompleteAndParseable) {
     EXPECT_EQ(h.info.modes, 30);
     EXPECT_EQ(h.info.controller, r.controller);
     // states.h5 and the CSV agree on the vane angles.
-    EXPECT_NEAR(h.alpha(40, 0) * 180 / M_PI, csv.rows[40][csv.col("alpha1_v1_deg")], 1e-6);
+    EXPECT_NEAR(h.alpha(40, 0) * 180 / sail::kPi, csv.rows[40][csv.col("alpha1_v1_deg")], 1e-6);
   }
 }
 
@@ -175,14 +176,14 @@ TEST(ScenarioRun, FirstControlIntervalMatchesHandCalculation) {
   const auto& r1 = csv.rows[1];
 
   const sail::ModalModel model = sail::readModalModel(kModel);
-  const double P = 4.56e-6, Av = model->vane_area;
+  const double P = sail::kSolarPressure1AU, Av = model->vane_area;
   const Eigen::Vector3d s_B(0, 0, 1);  // Sun along the initial normal, body not yet turned
   Eigen::Vector3d T_B = Eigen::Vector3d::Zero();
   for (int i = 0; i < 4; ++i) {
-    const double a1 = r1[csv.col("alpha1_v" + std::to_string(i + 1) + "_deg")] * M_PI / 180;
-    const double a2 = r1[csv.col("alpha2_v" + std::to_string(i + 1) + "_deg")] * M_PI / 180;
+    const double a1 = r1[csv.col("alpha1_v" + std::to_string(i + 1) + "_deg")] * sail::kPi / 180;
+    const double a2 = r1[csv.col("alpha2_v" + std::to_string(i + 1) + "_deg")] * sail::kPi / 180;
     // K_i: x outward along boom i, z = B z, y = z x x (docs/theory.md section 3).
-    const double ang = M_PI / 2 * i;
+    const double ang = sail::kPi / 2 * i;
     const Eigen::Vector3d x(std::cos(ang), std::sin(ang), 0), z(0, 0, 1);
     Eigen::Matrix3d R_BK;
     R_BK << x, z.cross(x), z;
@@ -197,7 +198,7 @@ TEST(ScenarioRun, FirstControlIntervalMatchesHandCalculation) {
   const Eigen::Vector3d wdot = model->inertia.ldlt().solve(T_B);
   ASSERT_GT(wdot.norm(), 1e-9);  // the controller does push
   for (int k = 0; k < 3; ++k) {
-    const double w1 = r1[csv.col("omega" + std::to_string(k + 1) + "_deg_s")] * M_PI / 180;
+    const double w1 = r1[csv.col("omega" + std::to_string(k + 1) + "_deg_s")] * sail::kPi / 180;
     // Constant torque over the interval; gyroscopic terms are O(w^2) ~ 1e-14 here.
     EXPECT_NEAR(w1 / dt, wdot[k], 1e-6 * wdot.norm() + 1e-15) << "axis " << k + 1;
   }

@@ -9,17 +9,18 @@
 #include <string>
 #include <vector>
 
-#include "sail/colormap.h"
-#include "sail/flexible_sail.h"
-#include "sail/synthetic_model.h"
+#include "sail/simbody_sail/colormap.h"
+#include "sail/simbody_sail/flexible_sail.h"
+#include "sail/simbody_sail/synthetic_model.h"
 #include "sail_test_system.h"
+#include "sail/geometry/constants.h"
 
 namespace sail {
 namespace {
 
 using test::SailSystem;
 
-constexpr double kP = 4.56e-6;  // [Pa]
+constexpr double kP = sail::kSolarPressure1AU;  // [Pa]
 
 Eigen::Vector3d toEigen(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
 
@@ -158,12 +159,12 @@ TEST(FlexibleSail, RejectsWrongShapedModelWithDatasetName) {
 TEST(FlexibleSail, VaneAngleBoundsChecked) {
   const ModalModel model = makeSyntheticSailModel(smallParams(2));
   SailSystem S(model);
-  VaneAngles a = VaneAngles::Constant(M_PI / 2);
-  a[3] = -M_PI / 2;
+  VaneAngles a = VaneAngles::Constant(sail::kPi / 2);
+  a[3] = -sail::kPi / 2;
   S.sail.setVaneAngles(S.state, a);  // the closed box is valid
   EXPECT_EQ(S.sail.getVaneAngles(S.state), a);
   VaneAngles bad = VaneAngles::Zero();
-  bad[5] = M_PI / 2 + 1e-9;
+  bad[5] = sail::kPi / 2 + 1e-9;
   expectThrowWith([&] { S.sail.setVaneAngles(S.state, bad); },
                   "alpha2 of vane 3 = 1.570796328 rad is outside the valid range [-pi/2, pi/2]");
   bad[5] = std::nan("");
@@ -183,7 +184,7 @@ TEST(FlexibleSail, VaneForceAndTorqueMatchClosedForm) {
     opt.sun.s_I = sunAt(th);
     SailSystem S(model, opt);
     VaneAngles a;
-    a << 0, beta, 0, M_PI / 2, M_PI / 2, 0, 0, M_PI / 2;
+    a << 0, beta, 0, sail::kPi / 2, sail::kPi / 2, 0, 0, sail::kPi / 2;
     S.sail.setVaneAngles(S.state, a);
     const auto [M_G, F_G] = bodyLoads_G(S);
 
@@ -245,7 +246,7 @@ TEST(FlexibleSail, MembraneSrpMatchesClosedForm) {
   SyntheticSailParams p = smallParams(5);
   p.areaFirstMoment = Eigen::Vector3d(40.0, -25.0, 0.0);  // an off-centre membrane [m^3]
   const ModalModel model = makeSyntheticSailModel(p);
-  for (double th : {0.0, 0.6, M_PI / 2, 2.4}) {
+  for (double th : {0.0, 0.6, sail::kPi / 2, 2.4}) {
     FlexibleSailOptions opt;
     opt.vaneForces = false;
     opt.sun.s_I = sunAt(th);

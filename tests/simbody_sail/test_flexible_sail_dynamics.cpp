@@ -7,9 +7,10 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "sail/flexible_sail.h"
-#include "sail/synthetic_model.h"
+#include "sail/simbody_sail/flexible_sail.h"
+#include "sail/simbody_sail/synthetic_model.h"
 #include "sail_test_system.h"
+#include "sail/geometry/constants.h"
 
 namespace sail {
 namespace {
@@ -129,7 +130,7 @@ TEST(FlexibleSailDynamics, TorqueFreeAxisymmetricPrecession) {
     maxR = std::max(maxR, (R_IB - RExp).norm());
   }
   std::printf("precession over 10000 s (%.1f turns): rate error %.3g, attitude error %.3g\n",
-              precession * 10000 / (2 * M_PI), maxW, maxR);
+              precession * 10000 / (2 * sail::kPi), maxW, maxR);
   EXPECT_LT(maxW, 1e-8);
   EXPECT_LT(maxR, 1e-7);
 }
@@ -141,7 +142,7 @@ TEST(FlexibleSailDynamics, AllModesFollowStepResponse) {
   p.numModes = 12;
   const ModalModel model = makeSyntheticSailModel(p);
   SailSystem S(model);
-  const double P = 4.56e-6;
+  const double P = sail::kSolarPressure1AU;
   Eigen::VectorXd Q = -P * model->Q_hat.col(2);
   for (int i = 0; i < 4; ++i) Q += model->B_hat.col(3 * i + 2) * (-2.0 * P * model->vane_area);
   SimTK::RungeKuttaMersonIntegrator integ(S.system);

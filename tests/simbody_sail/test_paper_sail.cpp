@@ -9,19 +9,20 @@
 #include <cmath>
 #include <string>
 
-#include "sail/fem_modal.h"
-#include "sail/flexible_sail.h"
-#include "sail/modal_model.h"
-#include "sail/sail_description.h"
-#include "sail/sail_fem.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/simbody_sail/flexible_sail.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/fem_export/sail_description.h"
+#include "sail/fem_export/sail_fem.h"
 #include "sail_test_system.h"
+#include "sail/geometry/constants.h"
 
 namespace sail {
 namespace {
 
 using test::SailSystem;
 
-constexpr double kP = 4.56e-6;  // [Pa]
+constexpr double kP = sail::kSolarPressure1AU;  // [Pa]
 
 const ModalModel& paperModel() {
   static const ModalModel model = readModalModel(SAIL_PAPER_MODEL_FILE);
@@ -135,7 +136,7 @@ Eigen::Vector3d plugInSteadyTipDeflection(const ModalModel& model, bool simulate
   const ModalModel damped = ModalModel::fromData(d, model.source() + " (zeta = 1)");
   SailSystem S(damped, opt);
   VaneAngles a;
-  a << 0, 0, 0, M_PI / 2, 0, 0, 0, M_PI / 2;
+  a << 0, 0, 0, sail::kPi / 2, 0, 0, 0, sail::kPi / 2;
   S.sail.setVaneAngles(S.state, a);
   if (simulate) {
     SimTK::RungeKuttaMersonIntegrator integ(S.system);
@@ -167,7 +168,7 @@ class PaperSailVsFem : public ::testing::Test {
     o.static_correction = true;
     exported_ = new SailModalExport(exportSailModalModel(*fem_, o));
     Eigen::VectorXd f = Eigen::VectorXd::Zero(fem_->structure.numDofs());
-    for (int i : {0, 2}) f[fem_->structure.dof(fem_->tip_node[i], 2)] = -2 * kP * 112.5;
+    for (int i : {0, 2}) f[fem_->structure.dof(fem_->tip_node[i], 2)] = -2 * kP * sail::kPaperVaneArea;
     const Eigen::VectorXd u = solveInertiaRelief(*fem_, exported_->K, exported_->M, f);
     for (int c = 0; c < 3; ++c) uFem_[c] = u[fem_->structure.dof(fem_->tip_node[0], c)];
   }

@@ -6,8 +6,9 @@
 #include <sstream>
 #include <string>
 
-#include "sail/synthetic_model.h"
+#include "sail/simbody_sail/synthetic_model.h"
 #include "usage_example.h"
+#include "sail/geometry/constants.h"
 
 namespace sail {
 namespace {
@@ -46,7 +47,7 @@ TEST(UsageExample, RunsAndSpinsUpAsTheVaneTorqueSays) {
   const ModalModel model = makeSyntheticSailModel(p);
   const SailOutputs out = runSailExample(model);
   EXPECT_DOUBLE_EQ(out.time, 100.0);
-  const double P = 4.56e-6, A = model->vane_area, L = model->boom_length;
+  const double P = sail::kSolarPressure1AU, A = model->vane_area, L = model->boom_length;
   const double F1z = -2 * P * A * std::pow(std::cos(0.3), 2) * std::cos(0.3);
   const double F3z = -2 * P * A;
   const double My = L * (F3z - F1z);

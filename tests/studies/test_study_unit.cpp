@@ -1,8 +1,9 @@
 // Unit tests of studies/: seeds, dispersion statistics against their distributions, study file
 // validation, grid expansion and resolved run files (no simulation runs).
-#include "sail/study.h"
+#include "sail/studies/study.h"
 
-#include "sail/scenario_config.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/geometry/constants.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -21,7 +22,7 @@ using namespace sail::study;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using sail::kPi;
 
 fs::path scratch(const std::string& name) {
   const fs::path p = fs::path(SAIL_BINARY_DIR) / "tests" / "scratch" / ("study_unit_" + name);

@@ -1,6 +1,6 @@
 // A separate project using the installed sailsim package: builds a one-mode model in memory,
 // puts it on a Simbody free body and integrates one second. Exit code 0 on success.
-#include <sail/flexible_sail.h>
+#include <sail/simbody_sail/flexible_sail.h>
 #include <cmath>
 #include <iostream>
 
@@ -21,9 +21,7 @@ int main() {
       d.B_Theta.col(3 * i + k) = Eigen::Vector3d(d.p_tip_B.row(i)).cross(R_BK.col(k));
     }
   }
-  Eigen::Matrix<double, 3, 8> BTl;
-  for (int j = 0; j < 8; ++j) BTl.col(j) = d.B_Theta.col(d.lateral_columns[j]);
-  d.R = sail::calcR(BTl);
+  d.R = sail::calcR(sail::selectLateralColumns(d.B_Theta, d.lateral_columns));
   d.B_hat = Eigen::MatrixXd::Zero(1, 12);
   d.Q_hat = Eigen::MatrixXd::Zero(1, 3);
   d.area = 1.0;
