@@ -92,6 +92,14 @@ void CsvSeries::append(const std::vector<double>& row) {
   check("write");
 }
 
+void CsvSeries::appendLine(const std::string& line) {
+  if (broken_ || published_) throw std::logic_error(path_ + ": append after a failure or publish");
+  errno = 0;
+  out_ << line << '\n';
+  if (++rows_ % 200 == 0) out_.flush();
+  check("write");
+}
+
 void CsvSeries::publish() {
   if (published_) return;
   if (broken_) throw std::logic_error(path_ + ": publish after a failed write");

@@ -56,7 +56,7 @@ void writeComparisonVideo(const std::vector<RunSummary>& results, const std::str
 }  // namespace
 
 int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
-  std::string file = d.builtinScenario, outDir;
+  std::string file = d.builtinScenario, outDir, resumeDir;
   std::vector<Override> overrides;
   std::vector<std::string> childArgs;  // the arguments a parallel run process repeats
   int jobs = availableCores();
@@ -81,6 +81,9 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
                   << "                     (default: the number of cores, " << availableCores()
                   << " here; 1: one after another in this process)\n"
                   << "  --no-render        no frames/video after the runs\n"
+                  << "  --resume DIR       continue the interrupted run DIR (<out>/<controller>) from\n"
+                  << "                     its checkpoint.json; give the scenario and options of the\n"
+                  << "                     original run (output.checkpoint_interval_s; docs/checkpoints.md)\n"
                   << "Outputs per controller in <out>/<controller>/: timeseries.csv, summary.json,\n"
                   << "states.h5, plots/; see docs/scenarios.md.\n";
         return 0;
@@ -98,6 +101,8 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
         if (used != v.size() || n < 1 || n > 256)
           throw std::invalid_argument("--jobs: value '" + v + "' is not an integer in [1, 256]");
         jobs = n;
+      } else if (a == "--resume") {
+        resumeDir = value();
       } else if (a == "--no-render") {
         render = false;
       } else if (a == "--modes") {
@@ -136,13 +141,23 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
     std::cerr << "error: " << e.what() << '\n';
     return 2;
   }
+  if (!resumeDir.empty()) {
+    if (!outDir.empty()) {
+      std::cerr << "error: --resume continues the run in its own folder; --out cannot be given\n";
+      return 2;
+    }
+    outDir = fs::path(resumeDir).lexically_normal().parent_path().string();
+    if (outDir.empty()) outDir = ".";
+  }
   if (outDir.empty()) outDir = (fs::path("out") / config.name).string();
 
   std::vector<RunSummary> results;
   try {
     // Several controllers and more than one job: one process per controller (HDF5 is not
     // thread-safe); otherwise one after another in this process.
-    if (jobs > 1 && config.controllers.size() > 1)
+    if (!resumeDir.empty())
+      results = {resumeRun(config, resumeDir)};
+    else if (jobs > 1 && config.controllers.size() > 1)
       results = runControllersInParallel(config, outDir, childArgs, jobs);
     else
       results = runScenario(config, outDir);

@@ -1,5 +1,6 @@
 #include "sail/scenario_config.h"
 
+#include "sail/errors.h"
 #include "sail/yaml_checks.h"
 
 #include <yaml-cpp/yaml.h>
@@ -35,7 +36,7 @@ const std::map<std::string, std::vector<std::string>>& schema() {
       {"dynamics", {"membrane_srp", "paper_linear", "initial_modal_rate"}},
       {"attitude", {"initial_euler_deg", "target_euler_deg", "initial_rate_deg_s"}},
       {"simulation", {"duration_s", "integrator", "accuracy"}},
-      {"output", {"interval_s", "states", "plots"}},
+      {"output", {"interval_s", "states", "plots", "checkpoint_interval_s"}},
       {"frames", {"enabled", "interval_s", "width", "height", "deflection_scale", "camera"}},
   };
   return s;
@@ -404,6 +405,16 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   c.plots = r.boolean("output.plots", c.plots);
 
   checkWorkBound(r, "output.interval_s", c.duration, c.outputInterval, kMaxOutputRows, "output rows");
+  if (const YAML::Node n = r.find("output.checkpoint_interval_s")) {
+    // 0 (or absent) = off; otherwise at least 1 s: each checkpoint rewrites the samples so far.
+    const double v = r.number("output.checkpoint_interval_s", 0.0, 0, 1e8, false, "s");
+    if (v != 0.0 && v < 1.0) {
+      std::ostringstream m;
+      m << "value " << v << " s is outside the valid range: 0 (off) or [1, 1e+08] s";
+      r.fail("output.checkpoint_interval_s", m.str());
+    }
+    c.checkpointInterval = v;
+  }
 
   c.frames = r.boolean("frames.enabled", c.frames);
   c.frameInterval = r.number("frames.interval_s", c.frameInterval, 0, 1e8, true, "s");
@@ -412,6 +423,11 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   c.deflectionScale = r.number("frames.deflection_scale", c.deflectionScale, 0, 1e9, false, "");
   c.camera = r.choice("frames.camera", c.camera, {"chase", "track", "fixed", "body"});
   if (c.frames) checkWorkBound(r, "frames.interval_s", c.duration, c.frameInterval, kMaxFrames, "frames");
+  if (c.frames && c.checkpointInterval > 0)
+    r.fail("frames.enabled", "value true cannot be combined with output.checkpoint_interval_s = " +
+                                 formatNumber(c.checkpointInterval) +
+                                 " s (frames rendered during a run are not resumable); render the "
+                                 "run afterwards with sail_render --run, or set frames.enabled: false");
   return c;
 }
 

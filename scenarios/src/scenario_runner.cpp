@@ -1,5 +1,7 @@
 #include "sail/scenario_runner.h"
 
+#include "sail/checkpoint.h"
+#include "sail/checksum.h"
 #include "sail/control.h"
 #include "sail/controllers.h"
 #include "sail/frame_reporter.h"
@@ -32,6 +34,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -110,6 +113,19 @@ double principalErrorDeg(const Eigen::Vector4d& q_d, const Eigen::Vector4d& q) {
 
 using Sample = RunSample;  // one sample kept in memory for the summary's metrics
 
+// Checkpoints of one run (checkpoint.h): the last restart point and when the next periodic
+// checkpoint is due. Off when interval == 0.
+struct CheckpointBook {
+  double interval = 0;             // [s] output.checkpoint_interval_s
+  double nextTime = 0;             // [s] the next periodic checkpoint is due at this time
+  std::optional<Checkpoint> latest;  // the last restart point (samples not yet copied)
+  bool due = false;                // latest is a periodic checkpoint not yet written
+  double writtenTime = -1;         // [s] time of the checkpoint last written (-1: none)
+  std::string modelFile, modelChecksum, scenarioChecksum;
+  // A resumed run: what it started from (nullptr for a fresh run).
+  const Checkpoint* resumedFrom = nullptr;
+};
+
 // The files of one run while it is written, and whether a write to them failed.
 struct RunFiles {
   std::unique_ptr<CsvSeries> csv;
@@ -118,6 +134,8 @@ struct RunFiles {
   bool statesBroken = false;     // a write to states.h5 failed: never publish it
   double outputWallTime = 0;     // [s] recording rows during the run
   double renderingWallTime = 0;  // [s] frames during the run
+  double skipRowsUntil = -std::numeric_limits<double>::infinity();  // [s] rows <= it exist (resume)
+  CheckpointBook checkpoints;
 };
 
 // " (No space left on device)" when the last failure was the disk's, for messages of
@@ -139,6 +157,8 @@ public:
 
   void handleEvent(const SimTK::State& s) const override {
     if (checkInterrupt(s.getTime())) throw RunInterrupted(s.getTime());
+    // A resumed run starts at its restart point, where the row of that time may exist.
+    if (s.getTime() <= files_->skipRowsUntil) return;
     const auto start = std::chrono::steady_clock::now();
     record(s);
     files_->outputWallTime +=
@@ -214,6 +234,7 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
   j["status"] = toString(r.status);
   if (!r.reason.empty()) j["reason"] = r.reason;
   j["model_file"] = modelFile;
+  if (r.resumes > 0) j["resumes"] = r.resumes;  // continued from a checkpoint this many times
   j["modes"] = r.modes;
   j["sim_time_s"] = r.simTime;
   j["wall_time_s"] = r.wallTime;
@@ -309,11 +330,39 @@ void addFrameReporter(Simulation& sim, const std::string& outDir, double* wallTi
 }
 
 
+// The data rows a resumed run starts with: the first \p rows rows of \p oldCsv, verbatim.
+void copyCsvRows(const std::string& oldCsv, int rows, const std::vector<std::string>& header,
+                 CsvSeries& csv) {
+  std::ifstream in(oldCsv);
+  if (!in) throw std::invalid_argument(oldCsv + ": cannot open (the checkpoint needs its rows)");
+  std::string expected;
+  for (size_t i = 0; i < header.size(); ++i) expected += (i ? "," : "") + header[i];
+  std::string line;
+  bool sawHeader = false;
+  int copied = 0;
+  while (copied < rows && std::getline(in, line)) {
+    if (!line.empty() && line[0] == '#') continue;
+    if (!sawHeader) {
+      if (line != expected)
+        throw std::invalid_argument(oldCsv + ": the header differs from this version's columns");
+      sawHeader = true;
+      continue;
+    }
+    csv.appendLine(line);
+    ++copied;
+  }
+  if (copied < rows)
+    throw std::invalid_argument(oldCsv + ": " + std::to_string(copied) + " data rows, the "
+                                "checkpoint needs the first " + std::to_string(rows));
+}
+
 void addRecorder(Simulation& sim, const std::string& modelFile, const std::string& outDir,
-                 const std::string& controller, RunFiles& files) {
+                 const std::string& controller, RunFiles& files, const std::string& resumeDir) {
   const ScenarioConfig& c = sim.getConfig();
   files.csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader(),
                                           csvComments(c, controller, modelFile, c.modes));
+  const Checkpoint* ck = files.checkpoints.resumedFrom;
+  if (ck) copyCsvRows(resumeDir + "/timeseries.csv", ck->csvRows, csvHeader(), *files.csv);
   if (c.writeStates) {
     StateHistoryInfo info;
     info.modelFile = fs::absolute(modelFile).string();
@@ -321,23 +370,107 @@ void addRecorder(Simulation& sim, const std::string& modelFile, const std::strin
     info.controller = controller;
     info.scenario = c.name;
     files.states = std::make_unique<StateHistoryWriter>(outDir + "/states.h5", info);
+    if (ck && ck->stateRows > 0) {
+      const StateHistory old = readStateHistory(resumeDir + "/states.h5");
+      if (old.numRows() < ck->stateRows)
+        throw std::invalid_argument(resumeDir + "/states.h5: " + std::to_string(old.numRows()) +
+                                    " rows, the checkpoint needs the first " +
+                                    std::to_string(ck->stateRows));
+      for (int i = 0; i < ck->stateRows; ++i) files.states->append(old.row(i));
+    }
+  }
+  if (ck) {
+    files.samples = ck->samples;
+    if (!ck->samples.empty()) files.skipRowsUntil = ck->samples.back().t;
   }
   sim.addEventReporter(
       new Recorder(c.outputInterval, sim.getSail(), sim.getTargetQuaternion(), &files));
 }
 
+// Integrator statistics of this process plus those of the run before its checkpoint.
+RunStatistics currentStatistics(const Simulation& sim, const RunFiles& files) {
+  RunStatistics st;
+  if (const Checkpoint* ck = files.checkpoints.resumedFrom) st = ck->statistics;
+  if (sim.isInitialized()) {
+    const SimTK::Integrator& integ = sim.getIntegrator();
+    st.stepsTaken += integ.getNumStepsTaken();
+    st.stepsAttempted += integ.getNumStepsAttempted();
+    st.errorTestFailures += integ.getNumErrorTestFailures();
+    st.realizations += integ.getNumRealizations();
+  }
+  st.eventsHandled += sim.getSystem().getNumHandleEventCalls();
+  return st;
+}
+
+// At a restart point (the State before the controller update at its time): remembers it as
+// the latest checkpoint, due for writing when a checkpoint interval has passed.
+void onRestartPoint(const Simulation& sim, const SimTK::State& s, RunSummary& r, RunFiles& files,
+                    double wallOffset, std::chrono::steady_clock::time_point wallStart) {
+  CheckpointBook& b = files.checkpoints;
+  Checkpoint ck;
+  ck.controller = r.controller;
+  ck.scenarioChecksum = b.scenarioChecksum;
+  ck.modelChecksum = b.modelChecksum;
+  ck.modelFile = b.modelFile;
+  ck.state = saveState(s);
+  ck.nextStepSize = sim.getIntegrator().getPredictedNextStepSize();
+  ck.csvRows = files.csv ? files.csv->rows() : 0;
+  ck.stateRows = files.states ? files.states->numRows() : 0;
+  ck.vaneStats = sim.getVaneRateStats();
+  ck.statistics = currentStatistics(sim, files);
+  ck.statistics.controlWallTime = sim.getVaneRateStats().controlWallTime;
+  ck.statistics.outputWallTime = files.outputWallTime;
+  ck.statistics.renderingWallTime = files.renderingWallTime;
+  ck.wallTime = wallOffset +
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+  ck.statistics.integrationWallTime = ck.wallTime;  // the whole advance so far (as integrate())
+  ck.resumes = r.resumes;
+  const double t = s.getTime();
+  if (t >= b.nextTime) {
+    b.due = true;
+    b.nextTime = (std::floor(t / b.interval) + 1) * b.interval;
+  }
+  ck.nextCheckpointTime = b.nextTime;
+  b.latest = std::move(ck);
+}
+
+// Writes the latest restart point as <dir>/checkpoint.json (atomically). A failed write
+// leaves the previous checkpoint; the run goes on (the message says so).
+void writeLatestCheckpoint(RunFiles& files, const std::string& dir) {
+  CheckpointBook& b = files.checkpoints;
+  b.due = false;
+  if (!b.latest || b.latest->state.time == b.writtenTime) return;
+  Checkpoint& ck = *b.latest;
+  ck.samples.assign(files.samples.begin(), files.samples.begin() + ck.csvRows);
+  try {
+    writeCheckpoint(dir + "/" + kCheckpointFile, ck);
+    b.writtenTime = ck.state.time;
+  } catch (const std::exception& e) {
+    std::cerr << "warning: checkpoint at t = " << ck.state.time << " s not written ("
+              << e.what() << "); the previous checkpoint stays\n";
+  }
+  ck.samples.clear();
+}
+
 // Advances to the scenario's duration in chunks (progress bar, interrupt checks between
 // chunks; the Simulation also notices an interrupt inside the integrator loop).
-void integrate(Simulation& sim, RunSummary& r, const RunHooks& hooks) {
+void integrate(Simulation& sim, RunSummary& r, RunFiles& files, const std::string& dir,
+               const RunHooks& hooks) {
   const ScenarioConfig& c = sim.getConfig();
   const auto start = std::chrono::steady_clock::now();
   std::unique_ptr<ProgressBar> bar;
   if (!hooks.quiet) bar = std::make_unique<ProgressBar>("  " + r.controller, c.duration);
   const double chunk = std::max(c.outputInterval, std::min(50.0, c.duration / 200.0));
-  double t = 0;
+  double t = sim.time();
+  // Chunk ends on a fixed grid k * chunk, also for a run resumed at some t: where a chunk
+  // ends matters to the integrator (a chunk end a rounding error before a controller update
+  // costs an extra step), so a resumed run must stop where the original did.
+  long k = static_cast<long>(std::floor(t / chunk)) + 1;
   while (t < c.duration - 1e-9) {
-    const double next = std::min(c.duration, t + chunk);
-    if (sim.advanceTo(next) == RunStatus::Interrupted) {
+    const double next = std::min(c.duration, static_cast<double>(k++) * chunk);
+    const RunStatus status = sim.advanceTo(next);
+    if (files.checkpoints.due) writeLatestCheckpoint(files, dir);
+    if (status == RunStatus::Interrupted) {
       r.status = RunStatus::Interrupted;
       r.reason = "signal received at t = " + std::to_string(sim.time()) + " s";
       break;
@@ -355,36 +488,49 @@ void integrate(Simulation& sim, RunSummary& r, const RunHooks& hooks) {
 
 // Integrator statistics and the wall-time split (integrate() measured the whole advance).
 void collectStatistics(const Simulation& sim, const RunFiles& files, RunStatistics& st) {
-  if (sim.isInitialized()) {
-    const SimTK::Integrator& integ = sim.getIntegrator();
-    st.stepsTaken = integ.getNumStepsTaken();
-    st.stepsAttempted = integ.getNumStepsAttempted();
-    st.errorTestFailures = integ.getNumErrorTestFailures();
-    st.realizations = integ.getNumRealizations();
-  }
-  st.eventsHandled = sim.getSystem().getNumHandleEventCalls();
+  const double advance = st.integrationWallTime;
+  st = currentStatistics(sim, files);
+  const Checkpoint* ck = files.checkpoints.resumedFrom;
   const VaneRateStats& vs = sim.getVaneRateStats();
   st.controllerUpdates = vs.updates;
-  st.controlWallTime = vs.controlWallTime;
-  st.outputWallTime = files.outputWallTime;
-  st.renderingWallTime = files.renderingWallTime;
+  st.controlWallTime = vs.controlWallTime;  // restored from the checkpoint, then accumulated
+  st.outputWallTime = files.outputWallTime + (ck ? ck->statistics.outputWallTime : 0.0);
+  st.renderingWallTime = files.renderingWallTime + (ck ? ck->statistics.renderingWallTime : 0.0);
   // The advance included the events; what remains is the integration proper.
-  st.integrationWallTime = std::max(0.0, st.integrationWallTime - st.controlWallTime -
+  const double before = ck ? ck->statistics.integrationWallTime : 0.0;
+  st.integrationWallTime = std::max(0.0, before + advance - st.controlWallTime -
                                              st.outputWallTime - st.renderingWallTime);
 }
 
 void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::string& modelFile,
               const std::string& outDir, const std::string& controller, RunSummary& r,
-              RunFiles& files, const RunHooks& hooks) {
+              RunFiles& files, const RunHooks& hooks, const std::string& resumeDir) {
   Simulation sim(c, fileModel, controller, modelFile);
   r.modes = c.modes;
   r.kV = sim.getEffectiveKv();
   if (c.frames) addFrameReporter(sim, outDir, &files.renderingWallTime);
-  addRecorder(sim, modelFile, outDir, r.controller, files);
+  addRecorder(sim, modelFile, outDir, r.controller, files, resumeDir);
   if (hooks.configure) hooks.configure(sim);
-  sim.initialize();
+  const Checkpoint* ck = files.checkpoints.resumedFrom;
+  if (c.checkpointInterval > 0) {
+    const double wallOffset = ck ? ck->wallTime : 0.0;
+    const auto wallStart = std::chrono::steady_clock::now();
+    sim.setRestartPointListener(
+        [&sim, &r, &files, wallOffset, wallStart](const SimTK::State& s) {
+          onRestartPoint(sim, s, r, files, wallOffset, wallStart);
+        },
+        c.checkpointInterval);
+  }
+  if (ck) {
+    const std::string source = resumeDir + "/" + kCheckpointFile;
+    sim.initializeFrom([&](SimTK::State& s) { restoreState(ck->state, s, source); },
+                       ck->nextStepSize, ck->vaneStats);
+    files.checkpoints.writtenTime = ck->state.time;  // not written again at that time
+  } else {
+    sim.initialize();
+  }
   try {
-    integrate(sim, r, hooks);
+    integrate(sim, r, files, outDir, hooks);
   } catch (...) {
     collectStatistics(sim, files, r.statistics);
     throw;
@@ -474,20 +620,31 @@ bool finishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary
 
 }  // namespace
 
-// One controller's run: written into a temporary folder beside <out>/<controller> and
-// published as a whole (run_folder.h), whatever its status; if even summary.json cannot be
-// written, nothing is published and an older result stays untouched.
-RunSummary runSingle(const ScenarioConfig& c, const ModalModel& fileModel,
-                     const std::string& modelFile, const std::string& controller,
-                     const std::string& outDir, const RunHooks& hooks) {
+namespace {
+
+// One run, fresh (resume == nullptr) or continued from \p resume (the checkpoint of the run in
+// \p resumeDir). See runSingle and resumeRun.
+RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel, const std::string& modelFile,
+                  const std::string& controller, const std::string& outDir, const RunHooks& hooks,
+                  const Checkpoint* resume, const std::string& resumeDir) {
   RunSummary r;
   r.controller = hooks.controllerLabel.empty() ? controller : hooks.controllerLabel;
   r.outDir = outDir;
   StagedFolder stage(outDir);
   const auto wallStart = std::chrono::steady_clock::now();
   RunFiles files;
+  CheckpointBook& book = files.checkpoints;
+  book.interval = c.checkpointInterval;
+  book.resumedFrom = resume;
+  r.resumes = resume ? resume->resumes + 1 : 0;
   try {
-    simulate(c, fileModel, modelFile, stage.path(), controller, r, files, hooks);
+    if (book.interval > 0) {
+      book.nextTime = resume ? resume->nextCheckpointTime : book.interval;
+      book.scenarioChecksum = scenarioChecksum(c);
+      book.modelFile = modelFile;
+      book.modelChecksum = resume ? resume->modelChecksum : fileChecksum(modelFile);
+    }
+    simulate(c, fileModel, modelFile, stage.path(), controller, r, files, hooks, resumeDir);
   } catch (const RunInterrupted& e) {
     r.status = RunStatus::Interrupted;
     r.reason = std::string("signal received: ") + e.what();
@@ -498,13 +655,29 @@ RunSummary runSingle(const ScenarioConfig& c, const ModalModel& fileModel,
     r.status = RunStatus::Failed;
     r.reason = "unknown error (a library threw a non-standard exception)";
   }
-  r.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+  if (book.interval > 0) {
+    if (r.status == RunStatus::Interrupted) writeLatestCheckpoint(files, stage.path());
+    if (r.status == RunStatus::Completed) {  // nothing to resume: no checkpoint
+      std::error_code ec;
+      fs::remove(stage.path() + "/" + kCheckpointFile, ec);
+    }
+  }
+  r.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count() +
+               (resume ? resume->wallTime : 0.0);
   const bool whole = finishRun(c, modelFile, r, files, stage.path());
   if (r.status == RunStatus::Failed && !hooks.quiet)
     std::cerr << "  " << r.controller << ": FAILED: " << r.reason << '\n';
-  if (!whole) {
+  // A resume replaces the interrupted run only by a better one: completed, or interrupted
+  // again at a later checkpoint. Otherwise the interrupted run stays as it was.
+  const bool progressed = !resume || r.status == RunStatus::Completed ||
+                          (r.status == RunStatus::Interrupted && book.writtenTime > resume->state.time);
+  if (!whole || !progressed) {
     stage.discard();
-    std::cerr << "error: nothing published in " << outDir << " (" << r.reason << ")\n";
+    if (!whole)
+      std::cerr << "error: nothing published in " << outDir << " (" << r.reason << ")\n";
+    else
+      std::cerr << "error: the resumed run " << toString(r.status) << " before its next "
+                << "checkpoint (" << r.reason << "); " << outDir << " is unchanged\n";
     return r;
   }
   try {
@@ -517,7 +690,16 @@ RunSummary runSingle(const ScenarioConfig& c, const ModalModel& fileModel,
   return r;
 }
 
+}  // namespace
 
+// One controller's run: written into a temporary folder beside <out>/<controller> and
+// published as a whole (run_folder.h), whatever its status; if even summary.json cannot be
+// written, nothing is published and an older result stays untouched.
+RunSummary runSingle(const ScenarioConfig& c, const ModalModel& fileModel,
+                     const std::string& modelFile, const std::string& controller,
+                     const std::string& outDir, const RunHooks& hooks) {
+  return runOne(c, fileModel, modelFile, controller, outDir, hooks, nullptr, "");
+}
 
 // Everything that can be checked before a run starts: the modes against the model and the
 // model's plausibility. Throws std::invalid_argument (sail_run exits with 2).
@@ -570,6 +752,67 @@ std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& 
   }
   plotControllerComparison(c, results, outDir);
   return results;
+}
+
+namespace {
+
+nlohmann::json readSummary(const std::string& runDir) {
+  const std::string path = runDir + "/summary.json";
+  std::ifstream in(path);
+  if (!in)
+    throw std::invalid_argument("--resume " + runDir + ": not a run folder (no summary.json; give "
+                                "<out>/<controller> of an interrupted sail_run)");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+}
+
+}  // namespace
+
+RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
+  std::string runDir = runDirIn;
+  while (runDir.size() > 1 && runDir.back() == '/') runDir.pop_back();
+  const nlohmann::json summary = readSummary(runDir);
+  const std::string status = summary.value("status", "");
+  if (status == toString(RunStatus::Completed))
+    throw std::invalid_argument("--resume " + runDir + ": the run completed (summary.json status "
+                                "'completed'); there is nothing to resume");
+  if (status != toString(RunStatus::Interrupted))
+    throw std::invalid_argument("--resume " + runDir + ": summary.json status is '" + status +
+                                "' (" + summary.value("reason", std::string("no reason given")) +
+                                "); only an interrupted run can be resumed: run it again");
+  const std::string ckPath = runDir + "/" + kCheckpointFile;
+  if (!fs::exists(ckPath))
+    throw std::invalid_argument("--resume " + runDir + ": no " + kCheckpointFile +
+                                " (the run had output.checkpoint_interval_s = 0); run it again");
+  const Checkpoint ck = readCheckpoint(ckPath);
+  const std::string sc = scenarioChecksum(c);
+  if (sc != ck.scenarioChecksum)
+    throw std::invalid_argument(
+        ckPath + ": written for another scenario (scenario checksum " + ck.scenarioChecksum +
+        ", scenario " + c.sourceFile + " gives " + sc +
+        "); resume with the scenario file and the --set/--modes/--duration options of the "
+        "original run");
+  const std::string modelFile = prepareModelFile(c);
+  const std::string mc = fileChecksum(modelFile);
+  if (mc != ck.modelChecksum)
+    throw std::invalid_argument(ckPath + ": written with another model file (model checksum " +
+                                ck.modelChecksum + " of " + ck.modelFile + "; " + modelFile +
+                                " now has " + mc + ")");
+  const ModalModel model = readModalModel(modelFile);
+  checkRunnable(c, model, modelFile);
+  SignalGuard guard;
+  interruptAtFromEnvironment();
+  const fs::path parent = fs::path(runDir).has_parent_path() ? fs::path(runDir).parent_path()
+                                                              : fs::path(".");
+  std::optional<OutputFolderLock> lock;
+  if (!outputLockInherited(parent.string())) lock.emplace(parent.string());
+  std::cerr << "resume: scenario '" << c.name << "', controller '" << ck.controller << "' from t = "
+            << ck.state.time << " s (" << ckPath << ") to " << c.duration << " s\n";
+  // The controller the Simulation is built with: the run's name, unless a label (python).
+  return runOne(c, model, modelFile, ck.controller, runDir, RunHooks{}, &ck, runDir);
 }
 
 }  // namespace sail

@@ -19,6 +19,7 @@ public:
                       VaneRateStats* stats)
       : CollocatedController(sail, options), sail_(sail), stats_(stats), dt_(1.0 / options.rate) {}
   void handleEvent(SimTK::State& state, SimTK::Real accuracy, bool& terminate) const override {
+    if (restartPoint) restartPoint(state);  // before the update: a restart point
     const auto start = std::chrono::steady_clock::now();
     // The previous command is the State's vane angles (no memory in the handler).
     const VaneAngles prev = sail_.getVaneAngles(state);
@@ -40,10 +41,26 @@ public:
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
+  std::function<void(const SimTK::State&)> restartPoint;  // checkpoint.h
+
 private:
   const FlexibleSail& sail_;
   VaneRateStats* stats_;  // owned by the Simulation
   double dt_;             // [s] update period
+};
+
+// Restart points of a run without a controller: a periodic event that changes nothing.
+class RestartPointEvent : public SimTK::PeriodicEventHandler {
+public:
+  RestartPointEvent(double period, std::function<void(const SimTK::State&)> f)
+      : SimTK::PeriodicEventHandler(period), f_(std::move(f)) {}
+  void handleEvent(SimTK::State& state, SimTK::Real, bool& terminate) const override {
+    terminate = false;
+    f_(state);
+  }
+
+private:
+  std::function<void(const SimTK::State&)> f_;
 };
 
 // Names the first non-finite state variable of \p s (q, u of the free body, eta, eta_dot).
@@ -77,7 +94,8 @@ public:
   void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>&,
                  SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const override {
     const double t = s.getTime();
-    if (checkInterrupt(t)) throw RunInterrupted(t);
+    // Not while the integrator initialises (it cannot be interrupted there; advanceTo is).
+    if (armed && checkInterrupt(t)) throw RunInterrupted(t);
     const SimTK::Vector& y = s.getY();
     // One pass over the contiguous data (element access through SimTK::Vector is a virtual
     // call per entry, at every derivative evaluation).
@@ -97,6 +115,7 @@ public:
 
   /// The last non-finite state seen (Simbody retries a failed step with smaller ones first).
   mutable std::string failure;
+  bool armed = false;  ///< interrupts are noticed (after the integrator's initialisation)
 
 private:
   const FlexibleSail& sail_;
@@ -203,6 +222,36 @@ public:
     integ->setAccuracy(c.accuracy);
     stepper = std::make_unique<SimTK::TimeStepper>(system, *integ);
     stepper->initialize(s);  // the reporters and the controller also fire at t = 0
+    watch->armed = true;
+  }
+
+  void initializeFrom(const std::function<void(SimTK::State&)>& restore, double stepSize,
+                      const VaneRateStats& saved) {
+    SimTK::State s = system.realizeTopology();
+    restore(s);
+    stats = saved;
+    watch->armed = false;
+    integ.reset(makeIntegrator(config.integrator, system));
+    integ->setAccuracy(config.accuracy);
+    // The step the original integrator would have tried next: an explicit Runge-Kutta
+    // integrator carries nothing else from one step to the next (docs/checkpoints.md).
+    integ->setInitialStepSize(stepSize);
+    stepper = std::make_unique<SimTK::TimeStepper>(system, *integ);
+    stepper->initialize(s);
+    // Integrator::initialize() always projects (ProjectOptions::ForceProjection): it
+    // renormalises the attitude quaternion, which the original run, whose quaternion was
+    // within the constraint tolerance, did not do at this time. Put the saved bits back.
+    SimTK::State& a = integ->updAdvancedState();
+    bool same = true;
+    for (int i = 0; i < s.getNQ() && same; ++i) same = a.getQ()[i] == s.getQ()[i];
+    for (int i = 0; i < s.getNU() && same; ++i) same = a.getU()[i] == s.getU()[i];
+    if (!same) {
+      a.updQ() = s.getQ();
+      a.updU() = s.getU();
+      system.realize(a, SimTK::Stage::Acceleration);
+      integ->reinitialize(SimTK::Stage::Position, false);
+    }
+    watch->armed = true;
   }
 
   ScenarioConfig config;
@@ -216,8 +265,8 @@ public:
   Gains gains;
   double kV = 0;
   VaneRateStats stats;
-  const RecordingController* ctrl = nullptr;  // owned by system
-  const RunWatch* watch = nullptr;            // owned by the force subsystem
+  RecordingController* ctrl = nullptr;  // owned by system
+  RunWatch* watch = nullptr;                  // owned by the force subsystem
   std::function<void(SimTK::State&)> modifier;
   std::unique_ptr<SimTK::Integrator> integ;
   std::unique_ptr<SimTK::TimeStepper> stepper;
@@ -252,6 +301,24 @@ void Simulation::addEventHandler(SimTK::TriggeredEventHandler* handler) {
 
 void Simulation::setInitialStateModifier(std::function<void(SimTK::State&)> f) {
   impl_->modifier = std::move(f);
+}
+
+void Simulation::setRestartPointListener(std::function<void(const SimTK::State&)> f,
+                                         double nonePeriod) {
+  if (isInitialized())
+    throw std::logic_error("Simulation::setRestartPointListener after initialize()");
+  if (impl_->ctrl) {
+    impl_->ctrl->restartPoint = std::move(f);
+  } else {
+    if (!(nonePeriod > 0)) throw std::invalid_argument("Simulation: restart-point period must be > 0");
+    impl_->system.addEventHandler(new RestartPointEvent(nonePeriod, std::move(f)));
+  }
+}
+
+void Simulation::initializeFrom(const std::function<void(SimTK::State&)>& restore,
+                                double stepSize, const VaneRateStats& stats) {
+  if (isInitialized()) throw std::logic_error("Simulation::initializeFrom after initialize()");
+  impl_->initializeFrom(restore, stepSize, stats);
 }
 
 void Simulation::initialize() {

@@ -30,6 +30,9 @@ public:
   /// std::runtime_error naming the file and the system's reason (e.g. "No space left on
   /// device") if a write fails; the file is then broken() and never published.
   void append(const std::vector<double>& row);
+  /// Appends one data row as text, verbatim (a resumed run copying the rows written before
+  /// its checkpoint, so that they are the same bytes). Throws like append().
+  void appendLine(const std::string& line);
   int rows() const { return rows_; }
   int columns() const { return static_cast<int>(header_.size()); }
   const std::string& path() const { return path_; }

@@ -15,7 +15,7 @@ struct ScenarioCliDefaults {
   /// After the runs, write the side-by-side video of all runs to <out>/comparison/
   /// (frames and comparison.mp4; sail::renderComparison of render/comparison.h).
   bool comparisonVideo = false;
-  std::string usage = "sail_run SCENARIO.yaml [--out DIR] [--modes N] [--duration S] [--set key=value ...]";
+  std::string usage = "sail_run SCENARIO.yaml [--out DIR] [--modes N] [--duration S] [--set key=value ...]\n       sail_run SCENARIO.yaml --resume OUT/CONTROLLER [same options as the run]";
 };
 
 /// Parses the arguments, runs the scenario, prints where the results are. Exit code 0 when

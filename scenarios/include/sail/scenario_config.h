@@ -86,6 +86,9 @@ struct ScenarioConfig {
   double outputInterval = 1.0;         ///< [s] timeseries and states.h5 sample interval
   bool writeStates = true;             ///< states.h5
   bool plots = true;                   ///< plots/*.png with gnuplot
+  /// [s] checkpoint.json every this much simulated time and at SIGINT/SIGTERM, for
+  /// `sail_run --resume` (docs/checkpoints.md); 0 = off.
+  double checkpointInterval = 0.0;
   bool frames = false;                 ///< rendered frames/ during the run
   double frameInterval = 100.0;        ///< [s]
   int frameWidth = 1280, frameHeight = 720;  ///< [px]

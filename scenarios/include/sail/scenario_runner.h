@@ -50,6 +50,7 @@ struct RunSummary {
   bool energyDriftMeaningful = false;
   double kV = 0;                   ///< [N s/m] tip-velocity gain used
   RunStatistics statistics;        ///< integrator statistics and wall-time split
+  int resumes = 0;                 ///< times the run was continued from a checkpoint
 };
 
 /// prepareModelFile (the model cache): see model_cache.h.
@@ -91,6 +92,17 @@ struct RunHooks {
 RunSummary runSingle(const ScenarioConfig& config, const ModalModel& model,
                      const std::string& modelFile, const std::string& controller,
                      const std::string& outDir, const RunHooks& hooks = {});
+
+/// Continues the interrupted run in \p runDir (a folder <out>/<controller> that runScenario
+/// published with status "interrupted") from its checkpoint.json, for \p config, the same
+/// scenario (with the same overrides) as the original run. Refuses (std::invalid_argument
+/// naming the folder or file and the reason; nothing is written) a folder without summary.json
+/// or checkpoint.json, a completed or failed run, a checkpoint of another scenario or model
+/// file (checksums). Writes the continued run into a temporary folder and publishes it in place
+/// of \p runDir when it completed, or when it was interrupted again at a later checkpoint; a
+/// resume that fails leaves \p runDir as it was. Installs the SIGINT/SIGTERM handlers and
+/// takes the lock of the parent folder as runScenario does. docs/checkpoints.md.
+RunSummary resumeRun(const ScenarioConfig& config, const std::string& runDir);
 
 /// Interrupts: see run_status.h (interruptRequested, requestInterrupt, requestInterruptAt).
 

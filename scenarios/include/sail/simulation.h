@@ -71,11 +71,24 @@ public:
   /// set and before the integrator starts (e.g. to set other modal coordinates or angles).
   void setInitialStateModifier(std::function<void(SimTK::State&)> f);
 
+  /// Restart points (checkpoint.h, docs/checkpoints.md): \p f is called with the State just
+  /// before every controller update (the integrator reached the update time; the update is
+  /// still to come). With controller "none" a do-nothing periodic event every \p nonePeriod
+  /// [s] provides them (it stops the integrator at those times, nothing else). Before
+  /// initialize() only.
+  void setRestartPointListener(std::function<void(const SimTK::State&)> f, double nonePeriod);
+
   /// Realizes the topology, applies the initial attitude, rate and modal rate of the scenario,
   /// creates the integrator and initialises the time stepper (the reporters and the controller
   /// fire at t = 0). Only once.
   void initialize();
   bool isInitialized() const;
+  /// Instead of initialize(): continues from a restart point. \p restore writes the saved
+  /// variables into the System's default State; the integrator starts with \p stepSize (the
+  /// original integrator's predicted next step) and the vane-rate statistics with \p stats.
+  /// The events due at the State's time fire first (the controller update there).
+  void initializeFrom(const std::function<void(SimTK::State&)>& restore, double stepSize,
+                      const VaneRateStats& stats);
 
   // --- after initialize() --------------------------------------------------------------
   /// Advances to \p t [s] (>= time()). Returns Completed when \p t was reached, Interrupted

@@ -1,0 +1,254 @@
+// Checkpoint and resume (docs/checkpoints.md) on the real 150 m paper sail (the 30-mode model
+// of the scenarios.export_model fixture, 6 modes kept, 20 s runs):
+// - a checkpoint's State round trip (file written and read back) restores every State
+//   variable bit for bit: time, q, u, z, vane angles and commands, controller memory;
+// - a run of T and a run interrupted at T/2 (requestInterruptAt: a simulated time, no wall
+//   clock) then resumed to T give byte-identical timeseries.csv, bit-identical states.h5 and
+//   the same summary.json (every key but wall times and the work counters of the restart),
+//   for av2 with the estimator and sensor noise (all controller memory) and for none;
+// - the refusals: a completed run, a run without checkpoint, another scenario, another model
+//   file; a resume interrupted before its next checkpoint leaves the interrupted run as it was.
+#include "sail/checkpoint.h"
+#include "sail/checksum.h"
+#include "sail/modal_model.h"
+#include "sail/run_status.h"
+#include "sail/scenario_config.h"
+#include "sail/scenario_runner.h"
+#include "sail/simulation.h"
+#include "sail/state_history.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "sail_test_scratch.h"
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+namespace {
+
+const std::string kModel = std::string(SAIL_BINARY_DIR) + "/tests/scenario_paper_30.h5";
+constexpr double kT = 20.0;  // [s] run length
+
+// av2 with the estimator and noise on every sensor: every entry of the controller memory moves.
+const char* kAv2 =
+    "controllers: [av2]\nestimator: {enabled: true, cutoff_hz: 0.01}\n"
+    "sensors: {attitude_sigma_deg: 0.01, rate_sigma_deg_s: 0.001, tip_velocity_sigma_m_s: 1.0e-4,"
+    " hub_velocity_sigma_m_s: 1.0e-4, seed: 7}\n"
+    "dynamics: {initial_modal_rate: 0.002}\n";
+const char* kNone =
+    "controllers: [none]\ndynamics: {initial_modal_rate: 0.002}\n"
+    "attitude: {initial_rate_deg_s: [0.01, -0.02, 0.005]}\n";
+
+sail::ScenarioConfig config(const std::string& extra, const std::string& model = kModel,
+                            const std::vector<sail::Override>& overrides = {}) {
+  return sail::parseScenario("name: ckpt\nmodel: {file: " + model + ", modes: 6}\n"
+                             "simulation: {duration_s: 20}\n"
+                             "output: {interval_s: 0.5, plots: false, checkpoint_interval_s: 4}\n" +
+                                 extra,
+                             "ckpt.yaml", ".", overrides);
+}
+
+std::string readText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+nlohmann::json readJson(const fs::path& p) { return nlohmann::json::parse(readText(p)); }
+
+// Runs \p c into \p out; with \p interruptAt > 0 stopped at that simulated time.
+sail::RunSummary run(const sail::ScenarioConfig& c, const fs::path& out, double interruptAt = -1) {
+  sail::clearInterrupt();
+  if (interruptAt > 0) sail::requestInterruptAt(interruptAt);
+  const auto results = sail::runScenario(c, out.string());
+  sail::clearInterrupt();
+  EXPECT_EQ(results.size(), 1u);
+  return results.empty() ? sail::RunSummary{} : results.front();
+}
+
+sail::RunSummary resume(const sail::ScenarioConfig& c, const fs::path& dir, double interruptAt = -1) {
+  sail::clearInterrupt();
+  if (interruptAt > 0) sail::requestInterruptAt(interruptAt);
+  const sail::RunSummary r = sail::resumeRun(c, dir.string());
+  sail::clearInterrupt();
+  return r;
+}
+
+// summary.json without what a restart changes by nature: wall times, the work counters that
+// include the restart's own work (realizations, handleEvents calls) and the resume count.
+nlohmann::json comparable(nlohmann::json j) {
+  j.erase("wall_time_s");
+  j.erase("sim_seconds_per_wall_second");
+  j.erase("resumes");
+  j["integrator_statistics"].erase("wall_time_s");
+  j["integrator_statistics"].erase("realizations");
+  j["integrator_statistics"].erase("events_handled");
+  return j;
+}
+
+// Every file of the folder with its bytes (for "unchanged" checks).
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> m;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) m[fs::relative(e.path(), dir).string()] = readText(e.path());
+  return m;
+}
+
+void expectSameHistories(const fs::path& a, const fs::path& b) {
+  const sail::StateHistory ha = sail::readStateHistory(a.string());
+  const sail::StateHistory hb = sail::readStateHistory(b.string());
+  ASSERT_EQ(ha.numRows(), hb.numRows());
+  EXPECT_TRUE((ha.time.array() == hb.time.array()).all());
+  EXPECT_TRUE((ha.q.array() == hb.q.array()).all());
+  EXPECT_TRUE((ha.u.array() == hb.u.array()).all());
+  EXPECT_TRUE((ha.eta.array() == hb.eta.array()).all());
+  EXPECT_TRUE((ha.etaDot.array() == hb.etaDot.array()).all());
+  EXPECT_TRUE((ha.alpha.array() == hb.alpha.array()).all());
+}
+
+// The interrupted-and-resumed run against the uninterrupted one.
+void checkResumeIsIdentical(const std::string& extra, const std::string& controller) {
+  const sail::test::ScratchDir dir;
+  const sail::ScenarioConfig c = config(extra);
+  const sail::RunSummary full = run(c, dir / "full");
+  ASSERT_EQ(full.status, sail::RunStatus::Completed) << full.reason;
+  EXPECT_FALSE(fs::exists(dir / "full" / controller / sail::kCheckpointFile));
+
+  const sail::RunSummary half = run(c, dir / "part", kT / 2);
+  ASSERT_EQ(half.status, sail::RunStatus::Interrupted) << half.reason;
+  const fs::path runDir = dir / "part" / controller;
+  const sail::Checkpoint ck = sail::readCheckpoint((runDir / sail::kCheckpointFile).string());
+  // The checkpoint at the interrupt is the last restart point before T/2, past the periodic
+  // one at 8 s.
+  EXPECT_GE(ck.state.time, 8.0);
+  EXPECT_LT(ck.state.time, kT / 2);
+
+  const sail::RunSummary resumed = resume(c, runDir);
+  ASSERT_EQ(resumed.status, sail::RunStatus::Completed) << resumed.reason;
+  EXPECT_EQ(resumed.resumes, 1);
+  EXPECT_FALSE(fs::exists(runDir / sail::kCheckpointFile));  // completed: nothing to resume
+
+  // Tolerance: none. Every byte of the time series and every bit of states.h5.
+  const fs::path a = dir / "full" / controller, b = runDir;
+  EXPECT_EQ(readText(a / "timeseries.csv"), readText(b / "timeseries.csv"));
+  expectSameHistories(a / "states.h5", b / "states.h5");
+  const nlohmann::json sa = readJson(a / "summary.json"), sb = readJson(b / "summary.json");
+  EXPECT_EQ(comparable(sa), comparable(sb)) << sa.dump(1) << "\n" << sb.dump(1);
+  EXPECT_EQ(sb["resumes"], 1);
+}
+
+}  // namespace
+
+// Round trip of a State through checkpoint.json: every variable comes back bit for bit.
+TEST(Checkpoint, StateRoundTripRestoresEveryVariable) {
+  const sail::test::ScratchDir dir;
+  const sail::ScenarioConfig c = config(kAv2);
+  const sail::ModalModel model = sail::readModalModel(kModel);
+  sail::Simulation sim(c, model, "av2", kModel);
+  sim.initialize();
+  ASSERT_EQ(sim.advanceTo(3.05), sail::RunStatus::Completed);
+  const SimTK::State& s = sim.getState();
+  sail::Checkpoint ck;
+  ck.controller = "av2";
+  ck.state = sail::saveState(s);
+  ck.nextStepSize = 0.01;
+  // Two sail variables (vane angles, commanded forces) and the controller memory.
+  EXPECT_EQ(ck.state.discrete.size(), 3u);
+  const fs::path file = dir / "checkpoint.json";
+  sail::writeCheckpoint(file.string(), ck);
+  const sail::Checkpoint back = sail::readCheckpoint(file.string());
+
+  sail::Simulation other(c, model, "av2", kModel);
+  SimTK::State r = other.getSystem().realizeTopology();
+  sail::restoreState(back.state, r, file.string());
+  EXPECT_EQ(std::memcmp(&r.getTime(), &s.getTime(), sizeof(double)), 0);
+  ASSERT_EQ(r.getNY(), s.getNY());
+  for (int i = 0; i < s.getNY(); ++i) EXPECT_EQ(r.getY()[i], s.getY()[i]) << "y[" << i << "]";
+  // Through the components' own accessors (independent of the checkpoint's enumeration).
+  EXPECT_EQ(other.getSail().getVaneAngles(r), sim.getSail().getVaneAngles(s));
+  EXPECT_EQ(other.getSail().getCommandedForces(r), sim.getSail().getCommandedForces(s));
+  const SimTK::Vector m1 = sim.getController()->getMemory(s), m2 = other.getController()->getMemory(r);
+  ASSERT_EQ(m1.size(), m2.size());
+  for (int i = 0; i < m1.size(); ++i)  // NaN-safe bitwise comparison
+    EXPECT_EQ(std::memcmp(&m1[i], &m2[i], sizeof(double)), 0) << "memory[" << i << "]";
+  EXPECT_GT(sim.getController()->getNumUpdates(r), 30);  // the memory is not the initial one
+  const sail::SavedState again = sail::saveState(r);
+  EXPECT_EQ(again.configuration, ck.state.configuration);
+
+  // A State of a different system is refused, naming the file.
+  sail::Simulation none(config(kNone), model, "none", kModel);
+  SimTK::State wrong = none.getSystem().realizeTopology();
+  try {
+    sail::restoreState(back.state, wrong, file.string());
+    FAIL() << "a State of another system was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr(file.string()));
+  }
+}
+
+TEST(Checkpoint, ResumedAv2RunIsIdentical) { checkResumeIsIdentical(kAv2, "av2"); }
+
+TEST(Checkpoint, ResumedUncontrolledRunIsIdentical) { checkResumeIsIdentical(kNone, "none"); }
+
+// What --resume refuses, and that a resume which does not get further leaves the run alone.
+TEST(Checkpoint, Refusals) {
+  const sail::test::ScratchDir dir;
+  // The model is copied so that it can be changed afterwards.
+  const fs::path model = dir / "model.h5";
+  fs::copy_file(kModel, model);
+  const sail::ScenarioConfig c = config(kNone, model.string());
+  auto refused = [&](const sail::ScenarioConfig& cfg, const fs::path& runDir) -> std::string {
+    try {
+      sail::resumeRun(cfg, runDir.string());
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "resume of " << runDir << " was not refused";
+    return "";
+  };
+
+  // A completed run.
+  ASSERT_EQ(run(c, dir / "done").status, sail::RunStatus::Completed);
+  EXPECT_THAT(refused(c, dir / "done" / "none"), HasSubstr("completed"));
+  // Not a run folder.
+  EXPECT_THAT(refused(c, dir / "nothing"), HasSubstr("no summary.json"));
+
+  // An interrupted run without checkpoints.
+  const sail::ScenarioConfig off = config(kNone, model.string(), {{"output.checkpoint_interval_s", "0"}});
+  ASSERT_EQ(run(off, dir / "off", 5).status, sail::RunStatus::Interrupted);
+  EXPECT_THAT(refused(off, dir / "off" / "none"), HasSubstr("no checkpoint.json"));
+
+  // An interrupted run with a checkpoint, resumed with another scenario or another model.
+  ASSERT_EQ(run(c, dir / "part", 5).status, sail::RunStatus::Interrupted);
+  const fs::path runDir = dir / "part" / "none";
+  const auto before = snapshot(runDir);
+  const std::string other =
+      refused(config(kNone, model.string(), {{"gains.k", "4"}}), runDir);
+  EXPECT_THAT(other, HasSubstr("another scenario"));
+  EXPECT_THAT(other, HasSubstr("checkpoint.json"));
+
+  // A resume interrupted at its own start gets no further: the run stays as it was.
+  const sail::Checkpoint ck = sail::readCheckpoint((runDir / sail::kCheckpointFile).string());
+  const sail::RunSummary again = resume(c, runDir, ck.state.time);
+  EXPECT_EQ(again.status, sail::RunStatus::Interrupted);
+  EXPECT_EQ(snapshot(runDir), before);
+
+  {  // The model file changed since.
+    std::ofstream out(model, std::ios::app | std::ios::binary);
+    out << "changed";
+  }
+  const std::string changed = refused(c, runDir);
+  EXPECT_THAT(changed, HasSubstr("another model file"));
+  EXPECT_THAT(changed, HasSubstr(model.string()));
+  EXPECT_EQ(snapshot(runDir), before);  // refusals write nothing
+}
