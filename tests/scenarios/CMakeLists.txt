@@ -51,7 +51,7 @@ sail_add_test(NAME test_run_metrics SOURCES test_run_metrics.cpp DEPS sail::scen
 
 # Signals and interrupts at set simulated times (real sail_run child processes).
 add_executable(test_signals test_signals.cpp)
-target_link_libraries(test_signals PRIVATE sail::scenarios nlohmann_json::nlohmann_json
+target_link_libraries(test_signals PRIVATE sail::scenarios sail::render nlohmann_json::nlohmann_json
                       GTest::gtest_main sail_warnings)
 target_include_directories(test_signals PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_signals PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")

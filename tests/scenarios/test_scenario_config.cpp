@@ -175,3 +175,20 @@ TEST(ScenarioConfig, DuplicateControllersAndZeroGainAreRefused) {
   expectError(std::string(kMinimal) + "controllers: [av1, av1]\n", {"controllers", "'av1' is listed twice"});
   expectError(std::string(kMinimal) + "gains: {k: 0}\n", {"gains.k", "value 0", "(0, 1e+09]"});
 }
+
+// output.checkpoint_interval_s (docs/checkpoints.md): 0 or absent = off, else [1, 1e8] s; not
+// with frames rendered during the run (those are not resumable).
+TEST(ScenarioConfig, CheckpointInterval) {
+  EXPECT_EQ(parse(kMinimal).checkpointInterval, 0.0);
+  EXPECT_EQ(parse(std::string(kMinimal) + "output: {checkpoint_interval_s: 0}\n").checkpointInterval, 0.0);
+  EXPECT_EQ(parse(std::string(kMinimal) + "output: {checkpoint_interval_s: 600}\n").checkpointInterval,
+            600.0);
+  expectError(std::string(kMinimal) + "output: {checkpoint_interval_s: -1}\n",
+              {"test.yaml", "output.checkpoint_interval_s", "-1", "[0, 1e+08]"});
+  expectError(std::string(kMinimal) + "output: {checkpoint_interval_s: 0.5}\n",
+              {"output.checkpoint_interval_s", "0.5", "0 (off) or [1, 1e+08] s"});
+  expectError(std::string(kMinimal) + "output: {checkpoint_interval_s: often}\n",
+              {"output.checkpoint_interval_s", "'often'", "not a number"});
+  expectError(std::string(kMinimal) + "output: {checkpoint_interval_s: 100}\nframes: {enabled: true}\n",
+              {"frames.enabled", "checkpoint_interval_s = 100", "not resumable"});
+}

@@ -9,6 +9,7 @@
 #include "sail/run_status.h"
 #include "sail/scenario_config.h"
 #include "sail/scenario_runner.h"
+#include "sail/state_history.h"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -138,6 +139,21 @@ void signalAtSimulatedTime(int sig, const std::string& name) {
   EXPECT_FALSE(fs::exists(out / "av1"));  // the remaining run did not start
 }
 
+std::string readText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// summary.json without what a restart changes by nature (docs/checkpoints.md).
+nlohmann::json comparableSummary(nlohmann::json j) {
+  for (const char* k : {"wall_time_s", "sim_seconds_per_wall_second", "resumes"}) j.erase(k);
+  for (const char* k : {"wall_time_s", "realizations", "events_handled"})
+    j["integrator_statistics"].erase(k);
+  return j;
+}
+
 int gTestSignals = 0;
 extern "C" void testHandler(int) { ++gTestSignals; }
 
@@ -156,6 +172,58 @@ Handlers currentHandlers() {
 TEST(Signals, SigtermAtASimulatedTimeInterruptsTheRun) { signalAtSimulatedTime(SIGTERM, ""); }
 
 TEST(Signals, SigintAtASimulatedTimeInterruptsTheRun) { signalAtSimulatedTime(SIGINT, ""); }
+
+// A real SIGTERM at an arbitrary point of an av1 run with checkpoints, then `sail_run
+// --resume`: the published run is byte for byte the uninterrupted one (time series, states.h5)
+// and its summary the same but for wall times and the restart's own work counters.
+TEST(Signals, SigtermThenResumeGivesTheUninterruptedRun) {
+  const sail::test::ScratchDir dir;
+  const fs::path file = dir / "s.yaml";
+  std::ofstream(file) << "name: resume\nmodel: {file: " << kModel << ", modes: 6}\n"
+                      << "controllers: [av1]\nsimulation: {duration_s: 2000}\n"
+                      << "output: {interval_s: 0.1, plots: false, checkpoint_interval_s: 100}\n";
+  const std::string exe = std::string(SAIL_BINARY_DIR) + "/bin/sail_run";
+  auto runToEnd = [&](const std::vector<std::string>& args, const fs::path& log) {
+    const pid_t pid = spawn(args, log);
+    int status = 0;
+    EXPECT_EQ(::waitpid(pid, &status, 0), pid);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  ASSERT_EQ(runToEnd({exe, file.string(), "--no-render", "--out", (dir / "full").string()},
+                     dir / "full.txt"), 0);
+  const fs::path out = dir / "part";
+  const pid_t pid = spawn({exe, file.string(), "--no-render", "--out", out.string()}, dir / "part.txt");
+  int status = 0;
+  while (progress(out) < 30.0) {  // signalled once 30 simulated seconds are on disk
+    ASSERT_NE(::waitpid(pid, &status, WNOHANG), pid) << "sail_run ended before the signal";
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const fs::path run = out / "av1";
+  ASSERT_EQ(readJson(run / "summary.json")["status"], "interrupted");
+  ASSERT_TRUE(fs::exists(run / "checkpoint.json"));
+  ASSERT_EQ(runToEnd({exe, file.string(), "--no-render", "--resume", run.string()}, dir / "res.txt"), 0)
+      << readText(dir / "res.txt");
+  EXPECT_EQ(readText(dir / "full" / "av1" / "timeseries.csv"), readText(run / "timeseries.csv"));
+  const sail::StateHistory ha = sail::readStateHistory((dir / "full" / "av1" / "states.h5").string());
+  const sail::StateHistory hb = sail::readStateHistory((run / "states.h5").string());
+  ASSERT_EQ(ha.numRows(), hb.numRows());
+  EXPECT_TRUE((ha.time.array() == hb.time.array()).all() && (ha.q.array() == hb.q.array()).all() &&
+              (ha.u.array() == hb.u.array()).all() && (ha.eta.array() == hb.eta.array()).all() &&
+              (ha.etaDot.array() == hb.etaDot.array()).all() &&
+              (ha.alpha.array() == hb.alpha.array()).all());
+  const auto a = readJson(dir / "full" / "av1" / "summary.json"), b = readJson(run / "summary.json");
+  EXPECT_EQ(comparableSummary(a), comparableSummary(b));
+  EXPECT_EQ(b["resumes"], 1);
+  // A second --resume of the completed run is refused (exit 2), and changes nothing.
+  const std::string csv = readText(run / "timeseries.csv");
+  EXPECT_EQ(runToEnd({exe, file.string(), "--resume", run.string()}, dir / "again.txt"), 2);
+  EXPECT_NE(readText(dir / "again.txt").find("completed"), std::string::npos);
+  EXPECT_EQ(readText(run / "timeseries.csv"), csv);
+}
 
 TEST(Signals, InterruptAtSimulatedTimeAndHandlersRestored) {
   const sail::test::ScratchDir dir;
