@@ -1,4 +1,4 @@
-#include "sail/scenario_config.h"
+#include "sail/scenarios/scenario_config.h"
 
 #include "sail/errors.h"
 #include "sail/yaml_checks.h"

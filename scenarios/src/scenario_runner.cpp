@@ -1,4 +1,4 @@
-#include "sail/scenario_runner.h"
+#include "sail/scenarios/scenario_runner.h"
 
 #include "sail/checkpoint.h"
 #include "sail/checksum.h"
