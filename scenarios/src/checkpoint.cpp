@@ -1,7 +1,7 @@
-#include "sail/checkpoint.h"
+#include "sail/scenarios/checkpoint.h"
 
-#include "sail/checksum.h"
-#include "sail/run_output.h"
+#include "sail/common/checksum.h"
+#include "sail/scenarios/run_output.h"
 
 #include <nlohmann/json.hpp>
 
@@ -199,7 +199,7 @@ SavedState saveState(const SimTK::State& s) {
       if (!storeValue(v, d))
         throw std::logic_error("checkpoint: discrete variable " + place(sub, ix) + " of type " +
                                std::string(v.getTypeName()) +
-                               " cannot be stored (teach sail/checkpoint.h its type)");
+                               " cannot be stored (teach sail/scenarios/checkpoint.h its type)");
       out.discrete.push_back(std::move(d));
     }
   }

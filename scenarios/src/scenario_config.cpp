@@ -1,7 +1,7 @@
 #include "sail/scenarios/scenario_config.h"
 
-#include "sail/errors.h"
-#include "sail/yaml_checks.h"
+#include "sail/common/errors.h"
+#include "sail/common/yaml_checks.h"
 
 #include <yaml-cpp/yaml.h>
 

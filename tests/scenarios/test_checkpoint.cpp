@@ -8,14 +8,14 @@
 //   for av2 with the estimator and sensor noise (all controller memory) and for none;
 // - the refusals: a completed run, a run without checkpoint, another scenario, another model
 //   file; a resume interrupted before its next checkpoint leaves the interrupted run as it was.
-#include "sail/checkpoint.h"
-#include "sail/checksum.h"
-#include "sail/modal_model.h"
-#include "sail/run_status.h"
-#include "sail/scenario_config.h"
-#include "sail/scenario_runner.h"
-#include "sail/simulation.h"
-#include "sail/state_history.h"
+#include "sail/scenarios/checkpoint.h"
+#include "sail/common/checksum.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/run_status.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
+#include "sail/scenarios/simulation.h"
+#include "sail/render/state_history.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

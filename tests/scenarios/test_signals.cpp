@@ -6,10 +6,10 @@
 //   the remaining controllers do not start;
 // - an interrupt requested at a simulated time (requestInterruptAt) stops runScenario there;
 // - runScenario restores the SIGINT/SIGTERM handlers it found, also when it throws.
-#include "sail/run_status.h"
-#include "sail/scenario_config.h"
-#include "sail/scenario_runner.h"
-#include "sail/state_history.h"
+#include "sail/scenarios/run_status.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
+#include "sail/render/state_history.h"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>

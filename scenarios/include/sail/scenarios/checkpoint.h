@@ -16,10 +16,10 @@
 /// written atomically (temporary name, then rename): a reader sees the previous checkpoint or
 /// the new one, never a torn one.
 
-#include "sail/run_metrics.h"
-#include "sail/scenario_config.h"
-#include "sail/scenario_runner.h"
-#include "sail/simulation.h"
+#include "sail/scenarios/run_metrics.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
+#include "sail/scenarios/simulation.h"
 
 #include <Simbody.h>
 
