@@ -1,5 +1,9 @@
 # cmake -P script: install, configure + build the downstream project, run it.
-file(REMOVE_RECURSE ${WORK_DIR})
+# Unique per run as well as per test: two suites in one build tree (or ctest --repeat) never
+# share it. Removed when the test passes, kept for inspection when it fails.
+string(RANDOM LENGTH 12 ALPHABET 0123456789abcdef _run)
+set(WORK_DIR "${WORK_DIR}/run-${_run}")
+file(MAKE_DIRECTORY "${WORK_DIR}")
 set(prefix ${WORK_DIR}/prefix)
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc)
@@ -13,3 +17,4 @@ run(${CMAKE_COMMAND} -S ${DOWNSTREAM_SOURCE} -B ${WORK_DIR}/build
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run(${WORK_DIR}/build/downstream_sail)
 run(${WORK_DIR}/build/downstream_former_names)
+file(REMOVE_RECURSE "${WORK_DIR}")

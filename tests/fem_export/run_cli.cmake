@@ -3,13 +3,16 @@ cmake_minimum_required(VERSION 3.22)
 # "nonzero"), that stdout+stderr contains EXPECT_TEXT (and not REJECT_TEXT), and whether OUT
 # exists afterwards (EXPECT_OUT "yes"/"no"). Invoked by ctest: cmake -DEXE=... -P run_cli.cmake
 #
-# DIR is the test's own scratch folder (emptied first; ctest runs tests in parallel, so no two
+# DIR is the test's own scratch folder (a fresh run-<random> folder inside it; ctest runs tests in parallel, so no two
 # tests share a path); "%DIR%" in ARGS and OUT is replaced by it. COPY, if given, is copied to
 # DIR/input.yaml first, and must still be byte-identical after the run.
 if(NOT DEFINED DIR)
   message(FATAL_ERROR "run_cli.cmake needs -DDIR=<the test's scratch folder>")
 endif()
-file(REMOVE_RECURSE "${DIR}")
+# Unique per run as well as per test: two suites in one build tree (or ctest --repeat) never
+# share it. Removed when the test passes, kept for inspection when it fails.
+string(RANDOM LENGTH 12 ALPHABET 0123456789abcdef _run)
+set(DIR "${DIR}/run-${_run}")
 file(MAKE_DIRECTORY "${DIR}")
 string(REPLACE "%DIR%" "${DIR}" ARGS "${ARGS}")
 if(DEFINED OUT)

@@ -1,7 +1,10 @@
 # fem_compare end to end: exports the small sail (fem_export), compares the file with itself
 # (--json, --png) and checks the table (MAC 1 on the diagonal) and that both files exist.
 # cmake -DEXPORT=... -DCOMPARE=... -DSAIL=... -DDIR=... -P run_compare.cmake
-file(REMOVE_RECURSE "${DIR}")
+# Unique per run as well as per test: two suites in one build tree (or ctest --repeat) never
+# share it. Removed when the test passes, kept for inspection when it fails.
+string(RANDOM LENGTH 12 ALPHABET 0123456789abcdef _run)
+set(DIR "${DIR}/run-${_run}")
 file(MAKE_DIRECTORY "${DIR}")
 execute_process(COMMAND ${EXPORT} --sail ${SAIL} --modes 6 --out ${DIR}/a.h5 --table 0
                 RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
@@ -25,3 +28,4 @@ file(READ "${DIR}/c.json" j)
 if(NOT j MATCHES "\"paired_mode_b\": 6")
   message(FATAL_ERROR "JSON lacks the pairing of mode 6:\n${j}")
 endif()
+file(REMOVE_RECURSE "${DIR}")

@@ -13,6 +13,7 @@ usage: viewer_test.py --sail-render BIN --model MODEL.h5 --scratch DIR --checker
 import argparse
 import os
 import shutil
+import tempfile
 import subprocess
 import sys
 
@@ -87,8 +88,10 @@ def main():
     ap.add_argument("--scratch", required=True)
     ap.add_argument("--checker", required=True)
     a = ap.parse_args()
-    shutil.rmtree(a.scratch, ignore_errors=True)
-    os.makedirs(a.scratch)
+    # A fresh folder per run inside the test's scratch folder (two suites in one build tree, or
+    # ctest --repeat, never share it); removed when the test passes.
+    os.makedirs(a.scratch, exist_ok=True)
+    a.scratch = tempfile.mkdtemp(prefix="run-", dir=a.scratch)
     run_dir = os.path.join(a.scratch, "run")
     os.makedirs(run_dir)
     modes = 10
@@ -132,6 +135,8 @@ def main():
     if "http://" in text.split('<script type="application/json"')[0] or "src=\"http" in text:
         print("FAIL: the page loads something from the network")
         ok = False
+    if ok:
+        shutil.rmtree(a.scratch, ignore_errors=True)
     return 0 if ok else 1
 
 
