@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 #include "sail/render/frame_reporter.h"
 
@@ -15,7 +16,9 @@ namespace fs = std::filesystem;
 using SimTK::Vec3;
 
 fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::path(SAIL_BINARY_DIR) / "tests" / "render_tmp" / name;
+  // Unique per test and per process (two suites in one build tree never share it).
+  const fs::path dir = fs::path(SAIL_BINARY_DIR) / "tests" / "render_tmp" /
+                       (name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }

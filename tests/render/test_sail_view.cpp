@@ -1,7 +1,6 @@
 // Tests of sail/render/sail_view.h with the plugin's decorations of a synthetic sail model: state
 // record round trip, where the sail lands in the frame (independent projection of the mesh),
 // vane pixels changing with the vane angle, the history reporter, and the sail_render CLI.
-#include <unistd.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unistd.h>
 
 #include "sail/render/frame_reporter.h"
 #include "sail/render/renderer.h"
@@ -21,7 +21,9 @@ namespace fs = std::filesystem;
 using SimTK::Vec3;
 
 fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::path(SAIL_BINARY_DIR) / "tests" / "render_tmp" / name;
+  // Unique per test and per process (two suites in one build tree never share it).
+  const fs::path dir = fs::path(SAIL_BINARY_DIR) / "tests" / "render_tmp" /
+                       (name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
