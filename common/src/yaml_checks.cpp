@@ -4,6 +4,7 @@
 #include <yaml-cpp/exceptions.h>
 #include <yaml-cpp/mark.h>
 #include <yaml-cpp/parser.h>
+#include <yaml-cpp/yaml.h>
 
 #include <map>
 #include <sstream>
@@ -131,6 +132,36 @@ void checkYamlDuplicateKeys(const std::string& yaml_text, const std::string& sou
     parser.HandleNextDocument(finder);
   } catch (const YAML::Exception&) {
     // Not valid YAML: the caller's YAML::Load reports it with its own message.
+  }
+}
+
+namespace {
+
+std::string canonicalNode(const YAML::Node& n) {
+  std::string s;
+  switch (n.Type()) {
+    case YAML::NodeType::Map:
+      s = "{";
+      for (const auto& kv : n) s += canonicalNode(kv.first) + ":" + canonicalNode(kv.second) + ",";
+      return s + "}";
+    case YAML::NodeType::Sequence:
+      s = "[";
+      for (const auto& x : n) s += canonicalNode(x) + ",";
+      return s + "]";
+    case YAML::NodeType::Scalar:  // length-prefixed: no scalar can imitate the punctuation
+      return std::to_string(n.Scalar().size()) + ":" + n.Scalar();
+    default:
+      return "~";
+  }
+}
+
+}  // namespace
+
+std::string canonicalYaml(const std::string& yaml_text) {
+  try {
+    return canonicalNode(YAML::Load(yaml_text));
+  } catch (const YAML::Exception&) {
+    return yaml_text;
   }
 }
 

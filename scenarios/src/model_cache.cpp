@@ -10,6 +10,7 @@
 #include "sail/scenarios/run_folder.h"
 #include "sail/fem_export/sail_description.h"
 #include "sail/fem_export/sail_fem.h"
+#include "sail/common/yaml_checks.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -125,7 +126,7 @@ std::string modelCacheKey(const ScenarioConfig& c, const ModelVersions& v) {
   versions << "model-schema " << v.schema << "; fem " << v.fem << "; " << describeExportOptions(c);
   std::ostringstream key;
   key << std::hex << std::setw(16) << std::setfill('0')
-      << fnv1a(readText(c.sailFile), fnv1a(versions.str()));
+      << fnv1a(canonicalYaml(readText(c.sailFile)), fnv1a(versions.str()));
   return key.str();
 }
 

@@ -4,6 +4,7 @@
 #include "sail/scenarios/run_output.h"
 #include "sail/fem_export/sail_description.h"
 #include "sail/scenarios/scenario_config.h"
+#include "sail/common/yaml_checks.h"
 
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
@@ -88,25 +89,6 @@ std::string emit(const YAML::Node& n) {
   YAML::Emitter e;
   e << n;
   return std::string(e.c_str()) + "\n";
-}
-
-// Style-independent text of a YAML node (flow or block, comments, quoting do not matter).
-std::string canonicalYaml(const YAML::Node& n) {
-  std::string s;
-  switch (n.Type()) {
-    case YAML::NodeType::Map:
-      s = "{";
-      for (const auto& kv : n) s += canonicalYaml(kv.first) + ":" + canonicalYaml(kv.second) + ",";
-      return s + "}";
-    case YAML::NodeType::Sequence:
-      s = "[";
-      for (const auto& x : n) s += canonicalYaml(x) + ",";
-      return s + "]";
-    case YAML::NodeType::Scalar:
-      return std::to_string(n.Scalar().size()) + ":" + n.Scalar();
-    default:
-      return "~";
-  }
 }
 
 // Resolves a path value given in a study (relative to the study file's folder).
@@ -223,15 +205,8 @@ Plan preparePlan(const StudyFile& study, const std::string& studyDirIn) {
   plan.studyDir = studyDir.string();
   // The fingerprint covers the content, not the comments or the layout: each file is hashed in
   // its canonical YAML form.
-  auto canonical = [](const std::string& text) {
-    try {
-      return canonicalYaml(YAML::Load(text));
-    } catch (const YAML::Exception&) {
-      return text;
-    }
-  };
-  plan.fingerprint = hex16(hashText(canonical(baseSailText),
-                                    hashText(canonical(scenarioText), hashText(canonical(study.text)))));
+  plan.fingerprint = hex16(hashText(
+      canonicalYaml(baseSailText), hashText(canonicalYaml(scenarioText), hashText(canonicalYaml(study.text)))));
   for (const auto& g : grid) plan.gridKeys.push_back(g.key);
 
   // A study folder belongs to one study file.

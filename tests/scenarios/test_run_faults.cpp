@@ -482,6 +482,12 @@ TEST(ModelCache, KeyCoversSailTextOptionsAndVersionsNotTheExporter) {
   EXPECT_EQ(sail::modelCacheKey(cfg("a.yaml", 12)), sail::modelCacheKey(cfg("a.yaml", 12)));
   EXPECT_NE(sail::modelCacheKey(cfg("a.yaml", 12)), sail::modelCacheKey(cfg("b.yaml", 12)));
   EXPECT_NE(sail::modelCacheKey(cfg("a.yaml", 12)), sail::modelCacheKey(cfg("a.yaml", 13)));
+  // The same sail written in another style, with a comment (sail_sweep writes the source path
+  // into one), is the same model; a changed value is not.
+  writeFile(d / "c.yaml", "# resolved from /somewhere/else\nmembrane:\n  divisions: 6\nboom: {elements: 6}\n");
+  writeFile(d / "e.yaml", "membrane: {divisions: 6}\nboom: {elements: 7}\n");
+  EXPECT_EQ(sail::modelCacheKey(cfg("a.yaml", 12)), sail::modelCacheKey(cfg("c.yaml", 12)));
+  EXPECT_NE(sail::modelCacheKey(cfg("a.yaml", 12)), sail::modelCacheKey(cfg("e.yaml", 12)));
   // A model written by another FEM version or another file-contract version is not reused.
   const sail::ModelVersions now = sail::currentModelVersions();
   EXPECT_EQ(sail::modelCacheKey(cfg("a.yaml", 12)), sail::modelCacheKey(cfg("a.yaml", 12), now));

@@ -15,4 +15,11 @@ namespace sail {
 /// left to the caller's parser to report: this returns quietly.
 void checkYamlDuplicateKeys(const std::string& yaml_text, const std::string& source);
 
+/// A text of \p yaml_text's first document that depends on its content only: comments, layout,
+/// block or flow style and quoting do not count; the order of the keys and every scalar's exact
+/// text do. Text that is not valid YAML is returned unchanged. Used wherever a YAML file is
+/// hashed to recognise it (the model cache key, a study's fingerprint), so that a comment (a
+/// path written by a tool, say) never makes an identical description look new.
+std::string canonicalYaml(const std::string& yaml_text);
+
 }  // namespace sail

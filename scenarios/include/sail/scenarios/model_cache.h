@@ -9,8 +9,9 @@
 namespace sail {
 
 /// Returns the modal model file for \p config: model.file as is, or model.sail exported
-/// in-process (sail::fem) into config.cacheDir as "<sail stem>-<key>.h5". The key hashes the
-/// sail file's text, the export options and the model-format / FEM version numbers
+/// in-process (sail::fem_export) into config.cacheDir as "<sail stem>-<key>.h5". The key hashes
+/// the sail file's content (its canonical YAML: comments and layout do not count), the export
+/// options and the model-format / FEM version numbers
 /// (kModalModelSchemaVersion, kFemModelVersion). An exclusive lock per entry serialises
 /// concurrent runs (one exports, the others wait and reuse it); an entry that does not read back
 /// is reported on stderr and exported again. Throws std::invalid_argument for a bad sail file,
