@@ -100,6 +100,13 @@ void CsvSeries::appendLine(const std::string& line) {
   check("write");
 }
 
+void CsvSeries::flush() {
+  if (broken_ || published_) return;
+  errno = 0;
+  out_.flush();
+  check("write");
+}
+
 void CsvSeries::publish() {
   if (published_) return;
   if (broken_) throw std::logic_error(path_ + ": publish after a failed write");

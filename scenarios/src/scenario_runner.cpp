@@ -19,6 +19,7 @@
 #include <Simbody.h>
 #include <nlohmann/json.hpp>
 #include <sys/statvfs.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -362,7 +363,12 @@ void addRecorder(Simulation& sim, const std::string& modelFile, const std::strin
   files.csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader(),
                                           csvComments(c, controller, modelFile, c.modes));
   const Checkpoint* ck = files.checkpoints.resumedFrom;
-  if (ck) copyCsvRows(resumeDir + "/timeseries.csv", ck->csvRows, csvHeader(), *files.csv);
+  if (ck) {
+    // A published run has timeseries.csv; the staging folder of a killed one the .partial.
+    std::string old = resumeDir + "/timeseries.csv";
+    if (!fs::exists(old)) old += ".partial";
+    copyCsvRows(old, ck->csvRows, csvHeader(), *files.csv);
+  }
   if (c.writeStates) {
     StateHistoryInfo info;
     info.modelFile = fs::absolute(modelFile).string();
@@ -443,6 +449,11 @@ void writeLatestCheckpoint(RunFiles& files, const std::string& dir) {
   Checkpoint& ck = *b.latest;
   ck.samples.assign(files.samples.begin(), files.samples.begin() + ck.csvRows);
   try {
+    // The rows the checkpoint counts are in the files before it exists, so that a run killed
+    // later (SIGKILL) can be resumed from its staging folder (the page cache outlives the
+    // process; no fsync: a power loss is not covered).
+    if (files.csv) files.csv->flush();
+    if (files.states) files.states->flush();
     writeCheckpoint(dir + "/" + kCheckpointFile, ck);
     b.writtenTime = ck.state.time;
   } catch (const std::exception& e) {
@@ -626,7 +637,9 @@ namespace {
 // \p resumeDir). See runSingle and resumeRun.
 RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel, const std::string& modelFile,
                   const std::string& controller, const std::string& outDir, const RunHooks& hooks,
-                  const Checkpoint* resume, const std::string& resumeDir) {
+                  const Checkpoint* resume, const std::string& resumeDir,
+                  bool* published = nullptr) {
+  if (published) *published = false;
   RunSummary r;
   r.controller = hooks.controllerLabel.empty() ? controller : hooks.controllerLabel;
   r.outDir = outDir;
@@ -682,6 +695,7 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel, const st
   }
   try {
     stage.publish();
+    if (published) *published = true;
   } catch (const std::exception& e) {
     r.status = RunStatus::Failed;
     r.reason += std::string(r.reason.empty() ? "" : "; ") + e.what();
@@ -771,9 +785,42 @@ nlohmann::json readSummary(const std::string& runDir) {
 
 }  // namespace
 
-RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
-  std::string runDir = runDirIn;
-  while (runDir.size() > 1 && runDir.back() == '/') runDir.pop_back();
+namespace {
+
+// The staging folder of a run into <parent>/<name> that was killed (SIGKILL, a crashed node)
+// after writing a checkpoint: ".<name>.tmp-<pid>" of a process that no longer exists, renamed
+// to ".<name>.killed-<pid>" so that the next run's clean-up (StagedFolder) keeps it; or such a
+// folder from an earlier attempt. The newest checkpoint wins. "" when there is none. The caller
+// holds the parent's lock, so no live run writes there.
+std::string findKilledRun(const fs::path& parent, const std::string& name) {
+  const std::string tmp = "." + name + ".tmp-", killed = "." + name + ".killed-";
+  std::string best;
+  fs::file_time_type bestTime{};
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    std::string leaf = e.path().filename().string();
+    fs::path dir = e.path();
+    const bool isTmp = leaf.rfind(tmp, 0) == 0, isKilled = leaf.rfind(killed, 0) == 0;
+    if (!isTmp && !isKilled) continue;
+    const std::string pid = leaf.substr(isTmp ? tmp.size() : killed.size());
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (!fs::exists(dir / kCheckpointFile)) continue;
+    if (isTmp) {
+      if (::kill(static_cast<pid_t>(std::stol(pid)), 0) == 0 || errno != ESRCH) continue;  // alive
+      const fs::path kept = parent / (killed + pid);
+      std::error_code rc;
+      fs::rename(dir, kept, rc);
+      if (rc) continue;
+      dir = kept;
+    }
+    const auto t = fs::last_write_time(dir / kCheckpointFile, ec);
+    if (best.empty() || t > bestTime) best = dir.string(), bestTime = t;
+  }
+  return best;
+}
+
+// The interrupted run's own folder as the resume's source; refuses what cannot be resumed.
+void checkResumable(const std::string& runDir) {
   const nlohmann::json summary = readSummary(runDir);
   const std::string status = summary.value("status", "");
   if (status == toString(RunStatus::Completed))
@@ -783,10 +830,26 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
     throw std::invalid_argument("--resume " + runDir + ": summary.json status is '" + status +
                                 "' (" + summary.value("reason", std::string("no reason given")) +
                                 "); only an interrupted run can be resumed: run it again");
-  const std::string ckPath = runDir + "/" + kCheckpointFile;
-  if (!fs::exists(ckPath))
+  if (!fs::exists(runDir + "/" + kCheckpointFile))
     throw std::invalid_argument("--resume " + runDir + ": no " + kCheckpointFile +
                                 " (the run had output.checkpoint_interval_s = 0); run it again");
+}
+
+}  // namespace
+
+RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
+  std::string runDir = runDirIn;
+  while (runDir.size() > 1 && runDir.back() == '/') runDir.pop_back();
+  const fs::path parent = fs::path(runDir).has_parent_path() ? fs::path(runDir).parent_path()
+                                                              : fs::path(".");
+  if (!fs::is_directory(parent)) readSummary(runDir);  // throws: not a run folder
+  // The lock first: a live run's staging folder is then never taken for a killed one's.
+  std::optional<OutputFolderLock> lock;
+  if (!outputLockInherited(parent.string())) lock.emplace(parent.string());
+  const std::string killed = findKilledRun(parent, fs::path(runDir).filename().string());
+  if (killed.empty()) checkResumable(runDir);
+  const std::string source = killed.empty() ? runDir : killed;
+  const std::string ckPath = source + "/" + kCheckpointFile;
   const Checkpoint ck = readCheckpoint(ckPath);
   const std::string sc = scenarioChecksum(c);
   if (sc != ck.scenarioChecksum)
@@ -805,14 +868,17 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
   checkRunnable(c, model, modelFile);
   SignalGuard guard;
   interruptAtFromEnvironment();
-  const fs::path parent = fs::path(runDir).has_parent_path() ? fs::path(runDir).parent_path()
-                                                              : fs::path(".");
-  std::optional<OutputFolderLock> lock;
-  if (!outputLockInherited(parent.string())) lock.emplace(parent.string());
   std::cerr << "resume: scenario '" << c.name << "', controller '" << ck.controller << "' from t = "
-            << ck.state.time << " s (" << ckPath << ") to " << c.duration << " s\n";
-  // The controller the Simulation is built with: the run's name, unless a label (python).
-  return runOne(c, model, modelFile, ck.controller, runDir, RunHooks{}, &ck, runDir);
+            << ck.state.time << " s (" << ckPath
+            << (killed.empty() ? "" : ", the staging folder of a killed run") << ") to "
+            << c.duration << " s\n";
+  bool published = false;
+  RunSummary r = runOne(c, model, modelFile, ck.controller, runDir, RunHooks{}, &ck, source, &published);
+  if (published && !killed.empty()) {  // its content now lives in runDir
+    std::error_code ec;
+    fs::remove_all(killed, ec);
+  }
+  return r;
 }
 
 }  // namespace sail

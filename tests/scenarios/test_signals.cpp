@@ -223,6 +223,31 @@ TEST(Signals, SigtermThenResumeGivesTheUninterruptedRun) {
   EXPECT_EQ(runToEnd({exe, file.string(), "--resume", run.string()}, dir / "again.txt"), 2);
   EXPECT_NE(readText(dir / "again.txt").find("completed"), std::string::npos);
   EXPECT_EQ(readText(run / "timeseries.csv"), csv);
+
+  // SIGKILL once a periodic checkpoint (100 s) exists: nothing is published, the staging
+  // folder keeps the checkpoint and the rows it counts; --resume continues from there.
+  const fs::path killedOut = dir / "killed";
+  const pid_t victim =
+      spawn({exe, file.string(), "--no-render", "--out", killedOut.string()}, dir / "killed.txt");
+  while (progress(killedOut) < 250.0) {  // two periodic checkpoints are behind
+    ASSERT_NE(::waitpid(victim, &status, WNOHANG), victim) << "sail_run ended before SIGKILL";
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(::kill(victim, SIGKILL), 0);
+  ASSERT_EQ(::waitpid(victim, &status, 0), victim);
+  EXPECT_FALSE(fs::exists(killedOut / "av1"));
+  ASSERT_EQ(runToEnd({exe, file.string(), "--no-render", "--resume", (killedOut / "av1").string()},
+                     dir / "res_killed.txt"), 0)
+      << readText(dir / "res_killed.txt");
+  EXPECT_NE(readText(dir / "res_killed.txt").find("killed run"), std::string::npos);
+  EXPECT_EQ(readText(dir / "full" / "av1" / "timeseries.csv"),
+            readText(killedOut / "av1" / "timeseries.csv"));
+  const sail::StateHistory hk = sail::readStateHistory((killedOut / "av1" / "states.h5").string());
+  ASSERT_EQ(ha.numRows(), hk.numRows());
+  EXPECT_TRUE((ha.q.array() == hk.q.array()).all() && (ha.eta.array() == hk.eta.array()).all());
+  EXPECT_EQ(comparableSummary(a), comparableSummary(readJson(killedOut / "av1" / "summary.json")));
+  for (const auto& e : fs::directory_iterator(killedOut))  // the killed run's folder is gone
+    EXPECT_EQ(e.path().filename().string().find(".av1."), std::string::npos) << e.path();
 }
 
 TEST(Signals, InterruptAtSimulatedTimeAndHandlersRestored) {

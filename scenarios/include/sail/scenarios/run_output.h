@@ -33,6 +33,9 @@ public:
   /// Appends one data row as text, verbatim (a resumed run copying the rows written before
   /// its checkpoint, so that they are the same bytes). Throws like append().
   void appendLine(const std::string& line);
+  /// Writes the buffered rows to the file (e.g. before a checkpoint that counts them); throws
+  /// like append().
+  void flush();
   int rows() const { return rows_; }
   int columns() const { return static_cast<int>(header_.size()); }
   const std::string& path() const { return path_; }
