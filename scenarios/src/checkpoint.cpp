@@ -206,6 +206,27 @@ SavedState saveState(const SimTK::State& s) {
   return out;
 }
 
+void updateSavedState(const SimTK::State& s, SavedState& saved) {
+  saved.time = s.getTime();
+  auto copy = [](const SimTK::Vector& v, std::vector<double>& out) {
+    out.resize(static_cast<size_t>(v.size()));
+    for (int i = 0; i < v.size(); ++i) out[static_cast<size_t>(i)] = v[i];
+  };
+  copy(s.getQ(), saved.q);
+  copy(s.getU(), saved.u);
+  copy(s.getZ(), saved.z);
+  for (SavedDiscreteVariable& d : saved.discrete) {
+    d.values.clear();
+    const std::string type = d.type;
+    if (!storeValue(s.getDiscreteVariable(SimTK::SubsystemIndex(d.subsystem),
+                                          SimTK::DiscreteVariableIndex(d.index)),
+                    d) ||
+        d.type != type)
+      throw std::logic_error("checkpoint: discrete variable " + place(d.subsystem, d.index) +
+                             " changed its type");
+  }
+}
+
 void restoreState(const SavedState& saved, SimTK::State& s, const std::string& source) {
   const SavedState layout = saveState(s);  // the places and types of this System's State
   if (layout.configuration != saved.configuration)

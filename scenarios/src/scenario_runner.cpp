@@ -120,6 +120,7 @@ struct CheckpointBook {
   double interval = 0;             // [s] output.checkpoint_interval_s
   double nextTime = 0;             // [s] the next periodic checkpoint is due at this time
   std::optional<Checkpoint> latest;  // the last restart point (samples not yet copied)
+  std::optional<SavedState> layout;  // the State's variables, filled once by saveState()
   bool due = false;                // latest is a periodic checkpoint not yet written
   double writtenTime = -1;         // [s] time of the checkpoint last written (-1: none)
   std::string modelFile, modelChecksum, scenarioChecksum;
@@ -418,7 +419,14 @@ void onRestartPoint(const Simulation& sim, const SimTK::State& s, RunSummary& r,
   ck.scenarioChecksum = b.scenarioChecksum;
   ck.modelChecksum = b.modelChecksum;
   ck.modelFile = b.modelFile;
-  ck.state = saveState(s);
+  // The State's layout once, then only its values (a copy at every controller update).
+  if (!b.layout) b.layout = saveState(s);
+  updateSavedState(s, *b.layout);
+  ck.state.time = b.layout->time;  // the configuration list is added when written
+  ck.state.q = b.layout->q;
+  ck.state.u = b.layout->u;
+  ck.state.z = b.layout->z;
+  ck.state.discrete = b.layout->discrete;
   ck.nextStepSize = sim.getIntegrator().getPredictedNextStepSize();
   ck.csvRows = files.csv ? files.csv->rows() : 0;
   ck.stateRows = files.states ? files.states->numRows() : 0;
@@ -448,6 +456,7 @@ void writeLatestCheckpoint(RunFiles& files, const std::string& dir) {
   if (!b.latest || b.latest->state.time == b.writtenTime) return;
   Checkpoint& ck = *b.latest;
   ck.samples.assign(files.samples.begin(), files.samples.begin() + ck.csvRows);
+  if (b.layout) ck.state.configuration = b.layout->configuration;
   try {
     // The rows the checkpoint counts are in the files before it exists, so that a run killed
     // later (SIGKILL) can be resumed from its staging folder (the page cache outlives the

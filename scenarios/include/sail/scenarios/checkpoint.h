@@ -56,6 +56,10 @@ struct SavedState {
 /// variable if a run-time discrete variable has a type the checkpoint cannot store.
 SavedState saveState(const SimTK::State& state);
 
+/// The same into \p saved, which saveState() filled from a State of the same System before:
+/// only the values are copied (no type names looked up), for a copy at every restart point.
+void updateSavedState(const SimTK::State& state, SavedState& saved);
+
 /// Writes \p saved into \p state, a State of the same System (e.g. from realizeTopology()).
 /// Throws std::invalid_argument (naming \p source and what differs) if the sizes, the places
 /// or the types do not match.
