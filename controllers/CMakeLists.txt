@@ -12,7 +12,7 @@ endif()
 
 sail_add_library(NAME controllers_core
   SOURCES src/control.cpp src/vane_allocation.cpp src/closed_loop_analysis.cpp
-  PUBLIC_DEPS Eigen3::Eigen ${_sail_control_modal}
+  PUBLIC_DEPS Eigen3::Eigen sail::common ${_sail_control_modal}
   PRIVATE_DEPS NLopt::nlopt_cxx nlohmann_json::nlohmann_json)
 add_library(sail::control ALIAS sail_controllers_core)  # former name
 if(NOT TARGET sail_modal_model)

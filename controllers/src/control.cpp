@@ -1,4 +1,5 @@
 #include "sail/controllers/control.h"
+#include "sail/common/errors.h"
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -18,12 +19,12 @@ std::string describeSize(Eigen::Index rows, Eigen::Index cols) {
 
 void requireSize(const char* what, const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols) {
   if (m.rows() != rows || m.cols() != cols) {
-    throw std::invalid_argument(std::string("ControlModel: ") + what + " is " +
-                                describeSize(m.rows(), m.cols()) + ", expected " +
-                                describeSize(rows, cols));
+    throw sail::InputError(std::string("ControlModel: ") + what + " is " +
+                           describeSize(m.rows(), m.cols()) + ", expected " +
+                           describeSize(rows, cols));
   }
   if (!m.allFinite())
-    throw std::invalid_argument(std::string("ControlModel: ") + what + " has non-finite entries");
+    throw sail::InputError(std::string("ControlModel: ") + what + " has non-finite entries");
 }
 
 Matrix3x8 calcRFromBTheta(const Matrix3x8& B_Theta) {
@@ -47,7 +48,7 @@ Eigen::Vector4d multiplyQuaternions(const Eigen::Vector4d& a, const Eigen::Vecto
 Eigen::Vector4d calcErrorQuaternion(const Eigen::Vector4d& q_d, const Eigen::Vector4d& q) {
   const double nd = q_d.norm(), nq = q.norm();
   if (!(nd > 0) || !(nq > 0) || !std::isfinite(nd) || !std::isfinite(nq))
-    throw std::invalid_argument("calcErrorQuaternion: quaternion of zero or non-finite norm");
+    throw sail::InputError("calcErrorQuaternion: quaternion of zero or non-finite norm");
   Eigen::Vector4d qdInv(q_d[0], -q_d[1], -q_d[2], -q_d[3]);
   Eigen::Vector4d qe = multiplyQuaternions(qdInv / nd, q / nq);
   if (qe[0] < 0) qe = -qe;  // short way round (docs/theory.md section 3)
@@ -87,8 +88,8 @@ Eigen::Vector3d calcEuler123FromQuaternion(const Eigen::Vector4d& q) {
 
 Eigen::Matrix3d calcR_BK_conventions(int vane) {
   if (vane < 1 || vane > kNumVanes) {
-    throw std::invalid_argument("calcR_BK_conventions: vane = " + std::to_string(vane) +
-                                " is outside the valid range [1, 4]");
+    throw sail::InputError("calcR_BK_conventions: vane = " + std::to_string(vane) +
+                           " is outside the valid range [1, 4]");
   }
   // d1 = +x1, d2 = +x2, d3 = -x1, d4 = -x2; K x = d_i, K z = B z, K y = z x x.
   static const double dx[4] = {1, 0, -1, 0};
@@ -106,10 +107,10 @@ ControlModel ControlModel::fromModalModel(const ModalModel& model, int numModes)
   const int nAll = static_cast<int>(d.omega.size());
   if (numModes == -1) numModes = nAll;
   if (numModes < 0 || numModes > nAll) {
-    throw std::invalid_argument("ControlModel::fromModalModel(" + model.source() +
-                                "): numModes = " + std::to_string(numModes) +
-                                " is outside the valid range [0, " + std::to_string(nAll) +
-                                "] (or -1 for all)");
+    throw sail::InputError("ControlModel::fromModalModel(" + model.source() +
+                           "): numModes = " + std::to_string(numModes) +
+                           " is outside the valid range [0, " + std::to_string(nAll) +
+                           "] (or -1 for all)");
   }
   ControlModel c;
   c.mass = d.mass;
@@ -161,11 +162,11 @@ ControlModel ControlModel::fromConventions(double boomLength, double mass,
 
 void ControlModel::validate() const {
   if (!(mass > 0) || !std::isfinite(mass))
-    throw std::invalid_argument("ControlModel: mass = " + std::to_string(mass) +
-                                " kg, must be > 0");
+    throw sail::InputError("ControlModel: mass = " + std::to_string(mass) +
+                           " kg, must be > 0");
   if (!(boomLength > 0) || !std::isfinite(boomLength)) {
-    throw std::invalid_argument("ControlModel: boomLength = " + std::to_string(boomLength) +
-                                " m, must be > 0");
+    throw sail::InputError("ControlModel: boomLength = " + std::to_string(boomLength) +
+                           " m, must be > 0");
   }
   const Eigen::Index n = omega.size();
   requireSize("inertia", inertia, 3, 3);
@@ -190,9 +191,9 @@ bool SensorNoiseOptions::enabled() const {
 Measurements calcMeasurements(const ControlModel& model, const SensorInput& in) {
   const Eigen::Index n = model.numModes();
   if (in.eta.size() != n || in.etaDot.size() != n) {
-    throw std::invalid_argument("calcMeasurements: eta has " + std::to_string(in.eta.size()) +
-                                " and etaDot " + std::to_string(in.etaDot.size()) +
-                                " entries, expected N = " + std::to_string(n));
+    throw sail::InputError("calcMeasurements: eta has " + std::to_string(in.eta.size()) +
+                           " and etaDot " + std::to_string(in.etaDot.size()) +
+                           " entries, expected N = " + std::to_string(n));
   }
   const Eigen::Vector4d qe = calcErrorQuaternion(in.q_IB_desired, in.q_IB);
   const Vector8d yElastic = model.B_hat.transpose() * in.eta;
@@ -212,8 +213,8 @@ SensorNoise::SensorNoise(const SensorNoiseOptions& options)
   const char* names[4] = {"attitudeSigma", "rateSigma", "tipVelocitySigma", "hubVelocitySigma"};
   for (int i = 0; i < 4; ++i) {
     if (!(sigmas[i] >= 0) || !std::isfinite(sigmas[i])) {
-      throw std::invalid_argument(std::string("SensorNoiseOptions: ") + names[i] + " = " +
-                                  std::to_string(sigmas[i]) + ", must be >= 0");
+      throw sail::InputError(std::string("SensorNoiseOptions: ") + names[i] + " = " +
+                             std::to_string(sigmas[i]) + ", must be >= 0");
     }
   }
 }
@@ -280,7 +281,7 @@ ControllerType parseControllerType(const std::string& name) {
   if (name == "attitude") return ControllerType::Attitude;
   if (name == "av1") return ControllerType::Av1;
   if (name == "av2") return ControllerType::Av2;
-  throw std::invalid_argument("controller name '" + name + "' is not one of: attitude, av1, av2");
+  throw sail::InputError("controller name '" + name + "' is not one of: attitude, av1, av2");
 }
 
 double Gains::effectiveKv(double boomLength) const {
@@ -290,10 +291,10 @@ double Gains::effectiveKv(double boomLength) const {
 
 void Gains::validate() const {
   if (!(k > 0) || !std::isfinite(k))
-    throw std::invalid_argument("Gains: k = " + std::to_string(k) + " N m, must be > 0");
+    throw sail::InputError("Gains: k = " + std::to_string(k) + " N m, must be > 0");
   if (!(kPrime > 0) || !std::isfinite(kPrime))
-    throw std::invalid_argument("Gains: kPrime = " + std::to_string(kPrime) +
-                                " N m s/rad, must be > 0");
+    throw sail::InputError("Gains: kPrime = " + std::to_string(kPrime) +
+                           " N m s/rad, must be > 0");
 }
 
 Vector8d calcAttitudeLaw(const ControlModel& model, const Gains& gains, const Measurements& m) {
@@ -324,7 +325,7 @@ Vector8d calcControlLaw(ControllerType type, const ControlModel& model, const Ga
     case ControllerType::Av2:
       return calcAv2Law(model, gains, m, v_traj_B);
   }
-  throw std::invalid_argument("calcControlLaw: unknown controller type");
+  throw sail::InputError("calcControlLaw: unknown controller type");
 }
 
 // --- estimator ---------------------------------------------------------------------------
@@ -333,12 +334,12 @@ TrajectoryVelocityEstimator::TrajectoryVelocityEstimator(double mass,
                                                          const EstimatorOptions& options)
     : mass_(mass), options_(options) {
   if (!(mass > 0) || !std::isfinite(mass)) {
-    throw std::invalid_argument("TrajectoryVelocityEstimator: mass = " + std::to_string(mass) +
-                                " kg, must be > 0");
+    throw sail::InputError("TrajectoryVelocityEstimator: mass = " + std::to_string(mass) +
+                           " kg, must be > 0");
   }
   if (!(options.cutoffFrequency > 0) || !std::isfinite(options.cutoffFrequency)) {
-    throw std::invalid_argument("TrajectoryVelocityEstimator: cutoffFrequency = " +
-                                std::to_string(options.cutoffFrequency) + " Hz, must be > 0");
+    throw sail::InputError("TrajectoryVelocityEstimator: cutoffFrequency = " +
+                           std::to_string(options.cutoffFrequency) + " Hz, must be > 0");
   }
 }
 
@@ -350,8 +351,8 @@ void TrajectoryVelocityEstimator::reset(const Eigen::Vector3d& v_hub_I) {
 Eigen::Vector3d TrajectoryVelocityEstimator::update(double dt, const Eigen::Vector3d& F_prev_I,
                                                     const Eigen::Vector3d& v_hub_I) {
   if (!(dt >= 0) || !std::isfinite(dt)) {
-    throw std::invalid_argument("TrajectoryVelocityEstimator::update: dt = " + std::to_string(dt) +
-                                " s, must be >= 0");
+    throw sail::InputError("TrajectoryVelocityEstimator::update: dt = " + std::to_string(dt) +
+                           " s, must be >= 0");
   }
   // Eq. 38, second line: the held force integrates exactly over the interval.
   vaneIntegral_I_ += dt / mass_ * F_prev_I;

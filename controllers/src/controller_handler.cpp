@@ -7,22 +7,23 @@
 #include <stdexcept>
 
 #include "sail/controllers/controllers.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 
 void ControllerOptions::validate() const {
   gains.validate();
   if (!(rate > 0) || !std::isfinite(rate)) {
-    throw std::invalid_argument("ControllerOptions: rate = " + std::to_string(rate) +
-                                " Hz, must be > 0");
+    throw sail::InputError("ControllerOptions: rate = " + std::to_string(rate) +
+                           " Hz, must be > 0");
   }
   const double n = q_IB_desired.norm();
   if (!(n > 0) || !std::isfinite(n))
-    throw std::invalid_argument(
+    throw sail::InputError(
         "ControllerOptions: q_IB_desired must be a nonzero finite quaternion");
   if (!(estimator.cutoffFrequency > 0) || !std::isfinite(estimator.cutoffFrequency)) {
-    throw std::invalid_argument("ControllerOptions: estimator.cutoffFrequency = " +
-                                std::to_string(estimator.cutoffFrequency) + " Hz, must be > 0");
+    throw sail::InputError("ControllerOptions: estimator.cutoffFrequency = " +
+                           std::to_string(estimator.cutoffFrequency) + " Hz, must be > 0");
   }
 }
 
@@ -169,8 +170,8 @@ SimTK::Vector CollocatedController::getMemory(const SimTK::State& state) const {
 
 void CollocatedController::setMemory(SimTK::State& state, const SimTK::Vector& memory) const {
   if (memory.size() != L::kSize)
-    throw std::invalid_argument("CollocatedController::setMemory: " + std::to_string(memory.size()) +
-                                " values, expected " + std::to_string(L::kSize));
+    throw sail::InputError("CollocatedController::setMemory: " + std::to_string(memory.size()) +
+                           " values, expected " + std::to_string(L::kSize));
   memory_->upd(state) = memory;
 }
 

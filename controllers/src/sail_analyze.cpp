@@ -13,6 +13,7 @@
 
 #include "sail/controllers/closed_loop_analysis.h"
 #include "sail/modal_model/modal_model.h"
+#include "sail/common/errors.h"
 
 namespace {
 
@@ -31,7 +32,7 @@ double parseNumber(const std::string& opt, const std::string& v) {
   try {
     std::size_t pos = 0;
     const double d = std::stod(v, &pos);
-    if (pos != v.size()) throw std::invalid_argument("trailing characters");
+    if (pos != v.size()) throw sail::InputError("trailing characters");
     return d;
   } catch (const std::exception&) {
     usage(opt + " '" + v + "': expected a number");

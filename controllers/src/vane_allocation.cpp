@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sail/controllers/control.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 
@@ -21,9 +22,9 @@ constexpr double kMetCost = 1e-20;
 
 void requireRange(const char* name, double v, double lo, double hi, const char* unit) {
   if (!(v >= lo && v <= hi) || !std::isfinite(v)) {
-    throw std::invalid_argument(std::string("VaneAllocationOptions: ") + name + " = " +
-                                std::to_string(v) + " " + unit + " is outside the valid range [" +
-                                std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw sail::InputError(std::string("VaneAllocationOptions: ") + name + " = " +
+                           std::to_string(v) + " " + unit + " is outside the valid range [" +
+                           std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
 }
 
@@ -31,8 +32,8 @@ nlopt::algorithm parseLocalAlgorithm(const std::string& name) {
   if (name == "slsqp") return nlopt::LD_SLSQP;
   if (name == "mma") return nlopt::LD_MMA;
   if (name == "lbfgs") return nlopt::LD_LBFGS;
-  throw std::invalid_argument("VaneAllocationOptions: localAlgorithm = '" + name +
-                              "' is not one of: slsqp, mma, lbfgs");
+  throw sail::InputError("VaneAllocationOptions: localAlgorithm = '" + name +
+                         "' is not one of: slsqp, mma, lbfgs");
 }
 
 }  // namespace
@@ -42,7 +43,7 @@ void VaneAllocationOptions::validate() const {
   requireRange("vaneArea", vaneArea, 1e-300, 1e12, "m^2");
   requireRange("w1", w1, 0.0, 1.0, "");
   requireRange("w2", w2, 0.0, 1.0, "");
-  if (!(w1 + w2 > 0)) throw std::invalid_argument("VaneAllocationOptions: w1 + w2 must be > 0");
+  if (!(w1 + w2 > 0)) throw sail::InputError("VaneAllocationOptions: w1 + w2 must be > 0");
   requireRange("localMaxEvaluations", localMaxEvaluations, 1, 1e6, "");
   requireRange("gridSize", gridSize, 3, 1000, "");
   requireRange("fallbackStarts", fallbackStarts, 1, 100, "");
@@ -130,9 +131,9 @@ class VaneAllocator::Impl {
   void setProblem(const Eigen::Vector3d& s_K, const Eigen::Vector2d& f_c) {
     const double ns = s_K.norm();
     if (!(ns > 0) || !std::isfinite(ns))
-      throw std::invalid_argument("VaneAllocator: Sun vector has zero or non-finite length");
+      throw sail::InputError("VaneAllocator: Sun vector has zero or non-finite length");
     if (!f_c.allFinite())
-      throw std::invalid_argument("VaneAllocator: commanded force is not finite");
+      throw sail::InputError("VaneAllocator: commanded force is not finite");
     s = s_K / ns;
     fc2 = f_c[0] / F;
     fc3 = f_c[1] / F;
@@ -341,7 +342,7 @@ VaneSolution VaneAllocator::solve(const Eigen::Vector3d& s_K, const Eigen::Vecto
                                   const Eigen::Vector2d& alphaPrev) {
   Impl& m = *impl_;
   if (!alphaPrev.allFinite())
-    throw std::invalid_argument("VaneAllocator: previous angles not finite");
+    throw sail::InputError("VaneAllocator: previous angles not finite");
   m.setProblem(s_K, f_c);
   m.evaluations = 0;
   m.cands.clear();
@@ -383,8 +384,8 @@ AllocationResult Allocator::allocate(const Eigen::Vector3d& s_B,
                                      const Eigen::Matrix<double, 8, 1>& zCommanded,
                                      const Eigen::Matrix<double, 8, 1>& alphaPrev, double dt) {
   if (!(dt >= 0) || !std::isfinite(dt))
-    throw std::invalid_argument("Allocator::allocate: dt = " + std::to_string(dt) +
-                                " s, must be >= 0");
+    throw sail::InputError("Allocator::allocate: dt = " + std::to_string(dt) +
+                           " s, must be >= 0");
   AllocationResult r;
   r.zCommanded = zCommanded;
   const double lagGain =

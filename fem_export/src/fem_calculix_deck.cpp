@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "sail/fem_export/fem_calculix.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 
@@ -126,7 +127,7 @@ std::vector<int> writeHub(std::ostream& os, const SailFem& fem, DeckLayout& L, d
   const Eigen::Vector3d m_axis = mk / (4 * a * a);  // [kg] at each end of axis k
   const double m_centre = sd.hub_mass - 2 * m_axis.sum();
   if ((mk.array() < 0).any() || m_centre < 0)
-    throw std::invalid_argument(
+    throw sail::InputError(
         "calculix deck: hub.inertia violates the triangle inequality (no point-mass model)");
   std::array<Eigen::Vector3d, 3> e{Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
                                    Eigen::Vector3d::UnitZ()};
@@ -176,7 +177,7 @@ std::vector<int> writeHub(std::ostream& os, const SailFem& fem, DeckLayout& L, d
 void writeVanesAndConnections(std::ostream& os, const SailFem& fem, const DeckLayout& L,
                               double fs, const CalculixDeckOptions& o, int& elem) {
   if (fem.sail.vane_inertia.squaredNorm() > 0)
-    throw std::invalid_argument("calculix deck: vanes.inertia must be 0 (point masses only)");
+    throw sail::InputError("calculix deck: vanes.inertia must be 0 (point masses only)");
   for (int i = 0; i < 4; ++i)
     os << "*ELEMENT, TYPE=MASS, ELSET=MVANE" << i + 1 << "\n"
        << elem++ << ", " << fem.tip_node[i] + 1 << "\n*MASS, ELSET=MVANE" << i + 1 << "\n"
@@ -262,8 +263,8 @@ void writeSteps(std::ostream& os, const SailFem& fem, const DeckLayout& L, doubl
 std::string writeCalculixDeck(const SailFem& fem, const CalculixDeckOptions& o) {
   if (!(o.time_unit > 0) || !(o.membrane_thickness > 0) || o.frequencies < 7 ||
       fem.sail.membrane.divisions < 2)
-    throw std::invalid_argument("calculix deck: time unit and thickness must be > 0, at least 7 "
-                                "frequencies requested and membrane.divisions >= 2");
+    throw sail::InputError("calculix deck: time unit and thickness must be > 0, at least 7 "
+                           "frequencies requested and membrane.divisions >= 2");
   const double fs = o.time_unit * o.time_unit;  // force, stress and E scale of the deck
   std::ostringstream os;
   os << "*HEADING\nsailsim " << fem.sail.name << ": time unit " << num(o.time_unit)

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include "sail/common/errors.h"
 
 #include "fem_calculix_deck_reader.h"
 
@@ -53,7 +54,7 @@ std::vector<Card> splitCards(const std::string& text, const std::string& path) {
       Card c;
       c.line = ln;
       auto f = splitComma(l.substr(1));
-      if (f.empty()) throw std::invalid_argument(path + ":" + std::to_string(ln) + ": empty keyword");
+      if (f.empty()) throw sail::InputError(path + ":" + std::to_string(ln) + ": empty keyword");
       c.keyword = upper(f[0]);
       for (size_t k = 1; k < f.size(); ++k) {
         const auto eq = f[k].find('=');
@@ -63,12 +64,12 @@ std::vector<Card> splitCards(const std::string& text, const std::string& path) {
           c.params[upper(trim(f[k].substr(0, eq)))] = trim(f[k].substr(eq + 1));
       }
       if (c.keyword == "INCLUDE")
-        throw std::invalid_argument(path + ":" + std::to_string(ln) +
-                                    ": *INCLUDE is not supported by the importer; inline the file");
+        throw sail::InputError(path + ":" + std::to_string(ln) +
+                               ": *INCLUDE is not supported by the importer; inline the file");
       cards.push_back(std::move(c));
     } else {
       if (cards.empty())
-        throw std::invalid_argument(path + ":" + std::to_string(ln) + ": data line before any keyword");
+        throw sail::InputError(path + ":" + std::to_string(ln) + ": data line before any keyword");
       cards.back().data.emplace_back(ln, splitComma(l));
     }
   }
@@ -79,26 +80,26 @@ double toDouble(const std::string& s, const std::string& path, int line) {
   try {
     size_t pos = 0;
     const double x = std::stod(s, &pos);
-    if (pos != s.size()) throw std::invalid_argument("");
+    if (pos != s.size()) throw sail::InputError("");
     return x;
   } catch (const std::exception&) {
-    throw std::invalid_argument(path + ":" + std::to_string(line) + ": '" + s +
-                                "' is not a number");
+    throw sail::InputError(path + ":" + std::to_string(line) + ": '" + s +
+                           "' is not a number");
   }
 }
 
 int toInt(const std::string& s, const std::string& path, int line) {
   const double x = toDouble(s, path, line);
-  if (x != std::floor(x)) throw std::invalid_argument(path + ":" + std::to_string(line) +
-                                                      ": '" + s + "' is not an integer");
+  if (x != std::floor(x)) throw sail::InputError(path + ":" + std::to_string(line) +
+                                                 ": '" + s + "' is not an integer");
   return static_cast<int>(x);
 }
 
 std::string param(const Card& c, const std::string& name, const std::string& path) {
   const auto it = c.params.find(name);
   if (it == c.params.end() || it->second.empty())
-    throw std::invalid_argument(path + ":" + std::to_string(c.line) + ": *" + c.keyword +
-                                " needs " + name + "=");
+    throw sail::InputError(path + ":" + std::to_string(c.line) + ": *" + c.keyword +
+                           " needs " + name + "=");
   return it->second;
 }
 
@@ -109,10 +110,10 @@ void readSetCard(const Card& c, std::map<std::string, std::vector<int>>& sets,
   const bool gen = c.params.count("GENERATE") > 0;
   for (const auto& [ln, f] : c.data) {
     if (gen) {
-      if (f.size() < 2) throw std::invalid_argument(path + ":" + std::to_string(ln) + ": GENERATE needs first, last[, step]");
+      if (f.size() < 2) throw sail::InputError(path + ":" + std::to_string(ln) + ": GENERATE needs first, last[, step]");
       const int a = toInt(f[0], path, ln), b = toInt(f[1], path, ln);
       const int inc = f.size() > 2 ? toInt(f[2], path, ln) : 1;
-      if (inc <= 0) throw std::invalid_argument(path + ":" + std::to_string(ln) + ": GENERATE step must be > 0");
+      if (inc <= 0) throw sail::InputError(path + ":" + std::to_string(ln) + ": GENERATE step must be > 0");
       for (int k = a; k <= b; k += inc) s.push_back(k);
       continue;
     }
@@ -121,8 +122,8 @@ void readSetCard(const Card& c, std::map<std::string, std::vector<int>>& sets,
       if (std::isalpha(static_cast<unsigned char>(x[0]))) {
         const auto it = sets.find(upper(x));
         if (it == sets.end())
-          throw std::invalid_argument(path + ":" + std::to_string(ln) + ": set '" + x +
-                                      "' used before it is defined");
+          throw sail::InputError(path + ":" + std::to_string(ln) + ": set '" + x +
+                                 "' used before it is defined");
         const std::vector<int> other = it->second;
         s.insert(s.end(), other.begin(), other.end());
       } else {
@@ -152,7 +153,7 @@ Deck parseDeck(const std::string& text, const std::string& path) {
     const std::string& k = c.keyword;
     if (k == "NODE" && !in_step) {
       for (const auto& [ln, f] : c.data) {
-        if (f.size() < 3) throw std::invalid_argument(path + ":" + std::to_string(ln) + ": *NODE line needs id, x, y[, z]");
+        if (f.size() < 3) throw sail::InputError(path + ":" + std::to_string(ln) + ": *NODE line needs id, x, y[, z]");
         const int id = toInt(f[0], path, ln);
         Eigen::Vector3d p(toDouble(f[1], path, ln), toDouble(f[2], path, ln),
                           f.size() > 3 ? toDouble(f[3], path, ln) : 0.0);
@@ -170,9 +171,9 @@ Deck parseDeck(const std::string& text, const std::string& path) {
         for (size_t a = 1; a < f.size(); ++a) e.nodes.push_back(toInt(f[a], path, ln));
         for (int n : e.nodes)
           if (!d.nodes.count(n))
-            throw std::invalid_argument(path + ":" + std::to_string(ln) + ": element " +
-                                        std::to_string(e.id) + " uses undefined node " +
-                                        std::to_string(n));
+            throw sail::InputError(path + ":" + std::to_string(ln) + ": element " +
+                                   std::to_string(e.id) + " uses undefined node " +
+                                   std::to_string(n));
         d.element_index[e.id] = d.elements.size();
         if (!elset.empty()) d.elsets[elset].push_back(e.id);
         d.elements.push_back(std::move(e));
@@ -185,7 +186,7 @@ Deck parseDeck(const std::string& text, const std::string& path) {
       material = upper(param(c, "NAME", path));
     } else if (k == "DENSITY") {
       if (c.data.empty() || c.data[0].second.empty())
-        throw std::invalid_argument(path + ":" + std::to_string(c.line) + ": *DENSITY needs a value");
+        throw sail::InputError(path + ":" + std::to_string(c.line) + ": *DENSITY needs a value");
       d.density[material] = toDouble(c.data[0].second[0], path, c.data[0].first);
     } else if (k == "MEMBRANE SECTION" || k == "SHELL SECTION" || k == "BEAM SECTION" ||
                k == "MASS") {
@@ -196,7 +197,7 @@ Deck parseDeck(const std::string& text, const std::string& path) {
       if (s.kind == "BEAM") s.shape = upper(param(c, "SECTION", path));
       s.line = c.line;
       if (c.data.empty())
-        throw std::invalid_argument(path + ":" + std::to_string(c.line) + ": *" + k + " needs a data line");
+        throw sail::InputError(path + ":" + std::to_string(c.line) + ": *" + k + " needs a data line");
       for (const std::string& x : c.data[0].second) s.values.push_back(toDouble(x, path, c.data[0].first));
       d.sections.push_back(s);
     } else if (k == "STEP") {
@@ -218,7 +219,7 @@ Deck parseDeck(const std::string& text, const std::string& path) {
 
 DatResults readDat(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open the ccx result file");
+  if (!in) throw sail::IoError(path + ": cannot open the ccx result file");
   DatResults r;
   std::string line;
   int section = 0;  // 1 eigenvalues, 2 participation
@@ -275,13 +276,13 @@ DatResults readDat(const std::string& path) {
     }
   }
   if (r.lambda.empty())
-    throw std::runtime_error(path + ": no eigenvalue output (did the *FREQUENCY step run?)");
+    throw sail::IoError(path + ": no eigenvalue output (did the *FREQUENCY step run?)");
   return r;
 }
 
 std::vector<std::map<int, Eigen::Vector3d>> readFrdModes(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open the ccx result file");
+  if (!in) throw sail::IoError(path + ": cannot open the ccx result file");
   std::vector<std::map<int, Eigen::Vector3d>> modes;
   std::string line;
   bool modal = false, in_disp = false;
@@ -304,14 +305,14 @@ std::vector<std::map<int, Eigen::Vector3d>> readFrdModes(const std::string& path
     }
     if (line.rfind(" -1", 0) != 0) continue;
     if (line.size() < 49)
-      throw std::runtime_error(path + ":" + std::to_string(ln) + ": short displacement record");
+      throw sail::IoError(path + ":" + std::to_string(ln) + ": short displacement record");
     try {
       const int id = std::stoi(line.substr(3, 10));
       modes.back()[id] = Eigen::Vector3d(std::stod(line.substr(13, 12)),
                                          std::stod(line.substr(25, 12)),
                                          std::stod(line.substr(37, 12)));
     } catch (const std::exception&) {
-      throw std::runtime_error(path + ":" + std::to_string(ln) + ": unreadable displacement record");
+      throw sail::IoError(path + ":" + std::to_string(ln) + ": unreadable displacement record");
     }
   }
   return modes;

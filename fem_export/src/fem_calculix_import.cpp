@@ -21,6 +21,7 @@
 #include "fem_calculix_deck_reader.h"
 #include "sail/fem_export/fem_calculix.h"
 #include "sail/fem_export/fem_modal.h"
+#include "sail/common/errors.h"
 
 #ifndef SAIL_VERSION
 #define SAIL_VERSION "unknown"
@@ -34,7 +35,7 @@ namespace {
 
 std::string readText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot read the file");
+  if (!in) throw sail::IoError(path + ": cannot read the file");
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -60,7 +61,7 @@ std::string runCcx(const std::string& deck_text, const CalculixImportOptions& o,
   std::string templ = (fs::path(parent) / "sail_ccx_XXXXXX").string();
   std::vector<char> buf(templ.begin(), templ.end());
   buf.push_back('\0');
-  if (!mkdtemp(buf.data())) throw std::runtime_error(parent + ": cannot create a scratch folder");
+  if (!mkdtemp(buf.data())) throw sail::IoError(parent + ": cannot create a scratch folder");
   const std::string dir = buf.data();
   rep.run_dir = dir;
   { std::ofstream(dir + "/job.inp") << deck_text; }
@@ -88,7 +89,7 @@ std::string runCcx(const std::string& deck_text, const CalculixImportOptions& o,
                   readText(log).find("Job finished") != std::string::npos;
   if (!ok) {
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    throw std::runtime_error(
+    throw sail::IoError(
         (code == 127 ? "cannot run '" + o.ccx + "' (not installed? Debian package calculix-ccx)"
                      : "ccx failed (exit " + std::to_string(code) + ")") +
         "; run folder kept: " + dir + "; end of " + log + ":\n" + tailOf(log, 15));
@@ -122,13 +123,13 @@ ElementMass calcElementMass(const ccx::Deck& d) {
   for (const ccx::Section& s : d.sections) {
     const auto it = d.elsets.find(s.elset);
     if (it == d.elsets.end())
-      throw std::invalid_argument(d.path + ":" + std::to_string(s.line) + ": element set '" +
-                                  s.elset + "' is not defined");
+      throw sail::InputError(d.path + ":" + std::to_string(s.line) + ": element set '" +
+                             s.elset + "' is not defined");
     double rho = 0;
     if (s.kind != "MASS") {
       if (!d.density.count(s.material))
-        throw std::invalid_argument(d.path + ":" + std::to_string(s.line) + ": material '" +
-                                    s.material + "' has no *DENSITY");
+        throw sail::InputError(d.path + ":" + std::to_string(s.line) + ": material '" +
+                               s.material + "' has no *DENSITY");
       rho = d.density.at(s.material);
     }
     double w = 0;
@@ -139,8 +140,8 @@ ElementMass calcElementMass(const ccx::Deck& d) {
     else if (s.shape == "RECT") w = rho * v.at(0) * v.at(1);
     else if (s.shape == "CIRC") w = rho * M_PI * v.at(0) * v.at(0);
     else
-      throw std::invalid_argument(d.path + ":" + std::to_string(s.line) + ": beam SECTION=" +
-                                  s.shape + " not supported (PIPE, RECT, CIRC)");
+      throw sail::InputError(d.path + ":" + std::to_string(s.line) + ": beam SECTION=" +
+                             s.shape + " not supported (PIPE, RECT, CIRC)");
     for (int e : it->second) {
       elem_density[e] = w;
       elem_kind[e] = s.kind;
@@ -187,12 +188,12 @@ Eigen::Matrix3d inertiaAbout(const Eigen::Matrix3d& P, double m, const Eigen::Ve
 const std::vector<int>& requireSet(const ccx::Deck& d, const std::string& name) {
   const auto it = d.nsets.find(name);
   if (it == d.nsets.end() || it->second.empty())
-    throw std::invalid_argument(d.path + ": node set '" + name +
-                                "' is missing or empty (the importer needs HUB and TIP1..TIP4)");
+    throw sail::InputError(d.path + ": node set '" + name +
+                           "' is missing or empty (the importer needs HUB and TIP1..TIP4)");
   for (int n : it->second)
     if (!d.nodes.count(n))
-      throw std::invalid_argument(d.path + ": node set '" + name + "' names undefined node " +
-                                  std::to_string(n));
+      throw sail::InputError(d.path + ": node set '" + name + "' names undefined node " +
+                             std::to_string(n));
   return it->second;
 }
 
@@ -220,10 +221,10 @@ Results readResults(const std::string& base, const ccx::Deck& d, const CalculixI
     r.frd = ccx::readFrdModes(base + ".frd");
   }
   if (static_cast<int>(r.frd.size()) != nm)
-    throw std::runtime_error(base + ".frd: " + std::to_string(r.frd.size()) +
-                             " modal displacement blocks, but " + base + ".dat has " +
-                             std::to_string(nm) + " eigenvalues (add *NODE FILE / U to the " +
-                             "*FREQUENCY step)");
+    throw sail::NumericalError(base + ".frd: " + std::to_string(r.frd.size()) +
+                               " modal displacement blocks, but " + base + ".dat has " +
+                               std::to_string(nm) + " eigenvalues (add *NODE FILE / U to the " +
+                               "*FREQUENCY step)");
   // Rigid modes: the r lowest (r <= 6) when they sit a factor 1/rigid_tol below the next one.
   std::vector<int> order(nm);
   for (int k = 0; k < nm; ++k) order[k] = k;
@@ -242,23 +243,23 @@ Results readResults(const std::string& base, const ccx::Deck& d, const CalculixI
     if (is_rigid[k]) {
       r.rigid.push_back(k);
     } else if (l <= 0) {
-      throw std::runtime_error(base + ".dat: mode " + std::to_string(k + 1) +
-                               " has a negative eigenvalue " + std::to_string(l) +
-                               " that is not a rigid mode (unstable pre-stress or numerical "
-                               "trouble)");
+      throw sail::NumericalError(base + ".dat: mode " + std::to_string(k + 1) +
+                                 " has a negative eigenvalue " + std::to_string(l) +
+                                 " that is not a rigid mode (unstable pre-stress or numerical "
+                                 "trouble)");
     } else if (o.modes == 0 || static_cast<int>(r.elastic.size()) < o.modes) {
       r.elastic.push_back(k);
       r.lambda.push_back(l / T2);
     }
   }
   if (r.rigid.size() > 6)
-    throw std::runtime_error(base + ".dat: " + std::to_string(r.rigid.size()) +
-                             " near-zero eigenvalues (more than 6 rigid modes: a mechanism?)");
+    throw sail::NumericalError(base + ".dat: " + std::to_string(r.rigid.size()) +
+                               " near-zero eigenvalues (more than 6 rigid modes: a mechanism?)");
   if (o.modes > 0 && static_cast<int>(r.elastic.size()) < o.modes)
-    throw std::runtime_error(base + ".dat: only " + std::to_string(r.elastic.size()) +
-                             " elastic modes computed, " + std::to_string(o.modes) +
-                             " requested (raise the *FREQUENCY count on line " +
-                             std::to_string(d.frequency_step_line) + ")");
+    throw sail::NumericalError(base + ".dat: only " + std::to_string(r.elastic.size()) +
+                               " elastic modes computed, " + std::to_string(o.modes) +
+                               " requested (raise the *FREQUENCY count on line " +
+                               std::to_string(d.frequency_step_line) + ")");
   rep.rigid_modes = static_cast<int>(r.rigid.size());
   rep.rigid_lambda.resize(r.rigid.size());
   for (size_t k = 0; k < r.rigid.size(); ++k) rep.rigid_lambda[k] = r.dat.lambda[r.rigid[k]] / T2;
@@ -293,12 +294,12 @@ void calcMassProperties(const ccx::Deck& d, const Results& r, const CalculixImpo
   std::string src = o.mass_source;
   if (src == "auto") src = have_matrix ? "matrix" : "elements";
   if (src == "matrix" && !have_matrix)
-    throw std::runtime_error(d.path + ": mass source 'matrix' needs 6 rigid modes and the "
-                             "participation factors in the .dat (found " +
-                             std::to_string(r.rigid.size()) + " rigid modes)");
+    throw sail::NumericalError(d.path + ": mass source 'matrix' needs 6 rigid modes and the "
+                               "participation factors in the .dat (found " +
+                               std::to_string(r.rigid.size()) + " rigid modes)");
   if (src != "matrix" && src != "elements")
-    throw std::invalid_argument("mass source '" + o.mass_source +
-                                "': expected matrix, elements or auto");
+    throw sail::InputError("mass source '" + o.mass_source +
+                           "': expected matrix, elements or auto");
   if (src == "matrix") {
     rep.mass_source = "ccx mass matrix (participation factors of the 6 rigid modes)";
     m = rep.mass_matrix;
@@ -306,7 +307,7 @@ void calcMassProperties(const ccx::Deck& d, const Results& r, const CalculixImpo
     J = rep.inertia_matrix;
   } else {
     rep.mass_source = "element masses (exact integrals over the deck's elements)";
-    if (!(em.m > 0)) throw std::invalid_argument(d.path + ": the elements carry no mass");
+    if (!(em.m > 0)) throw sail::InputError(d.path + ": the elements carry no mass");
     m = em.m;
     cm = em.S / em.m;
     J = rep.inertia_elements;
@@ -356,9 +357,9 @@ void fillMesh(const ccx::Deck& d, const Results& r, const std::map<int, int>& in
     for (const auto& [id, i] : index) {
       const auto it = u.find(id);
       if (it == u.end())
-        throw std::runtime_error(d.path + ": node " + std::to_string(id) +
-                                 " has no displacement in the results (the *FREQUENCY step "
-                                 "needs *NODE PRINT, NSET=<all nodes> / U; docs/calculix.md)");
+        throw sail::IoError(d.path + ": node " + std::to_string(id) +
+                            " has no displacement in the results (the *FREQUENCY step "
+                            "needs *NODE PRINT, NSET=<all nodes> / U; docs/calculix.md)");
       md.Phi_nodes.block(3 * i, k, 3, 1) = it->second;
     }
   }
@@ -372,16 +373,16 @@ void fillMesh(const ccx::Deck& d, const Results& r, const std::map<int, int>& in
       for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
       const auto it = d.elsets.find(s);
       if (it == d.elsets.end())
-        throw std::invalid_argument(d.path + ": membrane element set '" + s + "' is not defined");
+        throw sail::InputError(d.path + ": membrane element set '" + s + "' is not defined");
       for (int e : it->second) {
         if (!ccx::isMembraneType(d.elements[d.element_index.at(e)].type))
-          throw std::invalid_argument(d.path + ": element " + std::to_string(e) + " of set '" +
-                                      s + "' is not a membrane/shell element");
+          throw sail::InputError(d.path + ": element " + std::to_string(e) + " of set '" +
+                                 s + "' is not a membrane/shell element");
         memb.insert(e);
       }
     }
   }
-  if (memb.empty()) throw std::invalid_argument(d.path + ": no membrane elements (M3D3, M3D4, S3, S4)");
+  if (memb.empty()) throw sail::InputError(d.path + ": no membrane elements (M3D3, M3D4, S3, S4)");
   for (int id : memb) {
     const ccx::Element& e = d.elements[d.element_index.at(id)];
     tri.push_back({index.at(e.nodes[0]), index.at(e.nodes[1]), index.at(e.nodes[2])});
@@ -505,8 +506,8 @@ void fillContract(const ccx::Deck& d, const Results& r, const CalculixImportOpti
     Eigen::Vector3d x = p - p_hub;
     x.z() = 0;
     if (!(x.norm() > 0))
-      throw std::invalid_argument(d.path + ": TIP" + std::to_string(i + 1) +
-                                  " lies on the hub's x3 axis (no K frame)");
+      throw sail::InputError(d.path + ": TIP" + std::to_string(i + 1) +
+                             " lies on the hub's x3 axis (no K frame)");
     Lb += (p - p_hub).norm() / kNumVanes;
     x.normalize();
     Eigen::Matrix3d R;
@@ -538,8 +539,8 @@ CalculixImport importCalculix(const std::string& deck_path, const CalculixImport
   auto say = [&](const std::string& s) { if (log) log(s); };
   if (!(o.time_unit > 0) || !(o.thickness_scale > 0) || !(o.vane_area > 0) || o.modes < 0 ||
       !(o.rigid_tol > 0))
-    throw std::invalid_argument("calculix import: time unit, thickness scale, vane area and "
-                                "rigid tolerance must be > 0, modes >= 0");
+    throw sail::InputError("calculix import: time unit, thickness scale, vane area and "
+                           "rigid tolerance must be > 0, modes >= 0");
   CalculixImport out;
   CalculixImportReport& rep = out.report;
   const std::string text = readText(deck_path);
@@ -549,12 +550,12 @@ CalculixImport importCalculix(const std::string& deck_path, const CalculixImport
   requireSet(d, "HUB");
   for (int i = 1; i <= 4; ++i) requireSet(d, "TIP" + std::to_string(i));
   if (d.frequency_step_line == 0)
-    throw std::invalid_argument(deck_path + ": no *FREQUENCY step (the importer reads the modes "
-                                "of a *STEP ... *FREQUENCY ... *END STEP)");
+    throw sail::InputError(deck_path + ": no *FREQUENCY step (the importer reads the modes "
+                           "of a *STEP ... *FREQUENCY ... *END STEP)");
   if (d.static_step_line > 0 && !d.frequency_perturbation)
-    throw std::invalid_argument(deck_path + ":" + std::to_string(d.frequency_step_line) +
-                                ": the *FREQUENCY step follows a *STATIC pre-stress step but its "
-                                "*STEP card lacks PERTURBATION (the pre-stress would be ignored)");
+    throw sail::InputError(deck_path + ":" + std::to_string(d.frequency_step_line) +
+                           ": the *FREQUENCY step follows a *STATIC pre-stress step but its "
+                           "*STEP card lacks PERTURBATION (the pre-stress would be ignored)");
   std::string base = o.results_base;
   if (base.empty()) {
     say("running " + o.ccx + " on " + deck_path + " (" + std::to_string(rep.deck_nodes) +
@@ -604,7 +605,7 @@ CalculixImport exportSailWithCalculix(const SailFem& fem, int modes,
   std::string templ = (fs::path(parent) / "sail_deck_XXXXXX").string();
   std::vector<char> buf(templ.begin(), templ.end());
   buf.push_back('\0');
-  if (!mkdtemp(buf.data())) throw std::runtime_error(parent + ": cannot create a scratch folder");
+  if (!mkdtemp(buf.data())) throw sail::IoError(parent + ": cannot create a scratch folder");
   const std::string dir = buf.data();
   const std::string path = dir + "/" + fem.sail.name + ".inp";
   { std::ofstream(path) << deck; }

@@ -1,4 +1,5 @@
 #include "sail/fem_export/fem_compare.h"
+#include "sail/common/errors.h"
 
 #include <algorithm>
 #include <cmath>
@@ -85,9 +86,9 @@ ModelComparison compareModalModels(const ModalModelData& a, const ModalModelData
     }
   c.common_nodes = static_cast<int>(ia.size());
   if (c.common_nodes < 3)
-    throw std::invalid_argument("fem_compare: only " + std::to_string(c.common_nodes) +
-                                " nodes match within " + std::to_string(tol) +
-                                " m (are the models of the same structure, in the same frame?)");
+    throw sail::InputError("fem_compare: only " + std::to_string(c.common_nodes) +
+                           " nodes match within " + std::to_string(tol) +
+                           " m (are the models of the same structure, in the same frame?)");
   Eigen::MatrixXd Pa(3 * ia.size(), na), Pb(3 * ia.size(), nb);
   for (size_t i = 0; i < ia.size(); ++i) {
     Pa.middleRows(3 * i, 3) = a.Phi_nodes.middleRows(3 * ia[i], 3);
@@ -137,7 +138,7 @@ ModelComparison compareModalModels(const ModalModelData& a, const ModalModelData
 double richardsonExtrapolate(const std::vector<double>& h, const std::vector<double>& f,
                              double p_default, double* p_out) {
   if (h.size() != f.size() || h.size() < 2)
-    throw std::invalid_argument("richardsonExtrapolate: need 2 or 3 (h, f) values");
+    throw sail::InputError("richardsonExtrapolate: need 2 or 3 (h, f) values");
   double p = p_default;
   const size_t n = h.size();
   if (n >= 3) {

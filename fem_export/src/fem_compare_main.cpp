@@ -14,6 +14,7 @@
 
 #include "sail/fem_export/fem_compare.h"
 #include "sail/modal_model/modal_model.h"
+#include "sail/common/errors.h"
 
 namespace {
 
@@ -42,14 +43,14 @@ void writeMacPng(const Eigen::MatrixXd& mac, const std::string& path) {
   const int w = static_cast<int>(mac.cols()) * px, h = static_cast<int>(mac.rows()) * px;
   const std::string tmp = path + ".tmp-" + std::to_string(getpid());
   FILE* fp = std::fopen(tmp.c_str(), "wb");
-  if (!fp) throw std::runtime_error(path + ": cannot write the PNG");
+  if (!fp) throw sail::IoError(path + ": cannot write the PNG");
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info || setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
     std::fclose(fp);
     std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": PNG write failed");
+    throw sail::IoError(path + ": PNG write failed");
   }
   png_init_io(png, fp);
   png_set_IHDR(png, info, w, h, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
@@ -66,7 +67,7 @@ void writeMacPng(const Eigen::MatrixXd& mac, const std::string& path) {
   const bool ok = std::fclose(fp) == 0;
   if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": PNG write failed");
+    throw sail::IoError(path + ": PNG write failed");
   }
 }
 
@@ -147,12 +148,12 @@ int main(int argc, char** argv) {
         const std::string v = value();
         size_t pos = 0;
         modes = std::stoi(v, &pos);
-        if (pos != v.size() || modes < 1) throw std::invalid_argument(v);
+        if (pos != v.size() || modes < 1) throw sail::InputError(v);
       } else if (a == "--tol") {
         const std::string v = value();
         size_t pos = 0;
         tol = std::stod(v, &pos);
-        if (pos != v.size() || !(tol > 0)) throw std::invalid_argument(v);
+        if (pos != v.size() || !(tol > 0)) throw sail::InputError(v);
       } else if (a == "--json") json = value();
       else if (a == "--png") png = value();
       else if (!a.empty() && a[0] == '-') usageError("unknown option '" + a + "'");

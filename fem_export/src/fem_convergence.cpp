@@ -7,6 +7,7 @@
 
 #include "sail/fem_export/fem_compare.h"
 #include "sail/fem_export/sail_fem.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 
@@ -14,8 +15,8 @@ ConvergenceStudy runConvergenceStudy(SailDescription sail, int modes, int levels
                                      const ExportOptions& base, double tol,
                                      const std::function<void(const std::string&)>& log) {
   if (levels < 2 || levels > 3)
-    throw std::invalid_argument("convergence: levels = " + std::to_string(levels) +
-                                " out of range [2, 3]");
+    throw sail::InputError("convergence: levels = " + std::to_string(levels) +
+                           " out of range [2, 3]");
   ConvergenceStudy st;
   st.tol = tol;
   const int n = sail.membrane.divisions;

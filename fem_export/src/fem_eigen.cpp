@@ -53,11 +53,11 @@ EigenPairs solveLowestEigenpairs(const SparseMatrixd& K, const SparseMatrixd& M,
   const auto t0 = std::chrono::steady_clock::now();
   const int n = static_cast<int>(K.rows());
   if (K.cols() != n || M.rows() != n || M.cols() != n)
-    throw std::invalid_argument("eigen-solve: K and M must be square and of the same size");
-  if (!(sigma < 0)) throw std::invalid_argument("eigen-solve: the shift must be negative");
+    throw sail::InputError("eigen-solve: K and M must be square and of the same size");
+  if (!(sigma < 0)) throw sail::InputError("eigen-solve: the shift must be negative");
   if (nev < 1 || nev >= n)
-    throw std::invalid_argument("eigen-solve: number of modes " + std::to_string(nev) +
-                                " out of range [1, " + std::to_string(n - 1) + "]");
+    throw sail::InputError("eigen-solve: number of modes " + std::to_string(nev) +
+                           " out of range [1, " + std::to_string(n - 1) + "]");
   if (ncv <= 0) ncv = std::max(2 * nev + 1, nev + 40);
   ncv = std::min(ncv, n);
   LdltShiftInvert op(K, M);

@@ -1,4 +1,5 @@
 #include "sail/fem_export/fem_elements.h"
+#include "sail/common/errors.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -85,11 +86,11 @@ Matrix12d calcBeamTransform(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2
                             const Eigen::Vector3d& z_hint) {
   const Eigen::Vector3d d = p2 - p1;
   const double L = d.norm();
-  if (!(L > 0)) throw std::invalid_argument("calcBeamTransform: zero-length beam element");
+  if (!(L > 0)) throw sail::InputError("calcBeamTransform: zero-length beam element");
   const Eigen::Vector3d x = d / L;
   Eigen::Vector3d z = z_hint - z_hint.dot(x) * x;
   if (z.norm() < 1e-9 * z_hint.norm() || z_hint.norm() == 0)
-    throw std::invalid_argument("calcBeamTransform: z hint parallel to the element axis");
+    throw sail::InputError("calcBeamTransform: z hint parallel to the element axis");
   z.normalize();
   const Eigen::Vector3d y = z.cross(x);
   Eigen::Matrix3d R;
@@ -107,8 +108,8 @@ CstGeometry calcCstGeometry(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1
   const double twoA = (p1.x() - p0.x()) * (p2.y() - p0.y()) - (p2.x() - p0.x()) * (p1.y() - p0.y());
   const double scale = (p1 - p0).squaredNorm() + (p2 - p0).squaredNorm();
   if (!(twoA > 1e-12 * scale))
-    throw std::invalid_argument("calcCstGeometry: degenerate or clockwise triangle (2A = " +
-                                std::to_string(twoA) + " m^2)");
+    throw sail::InputError("calcCstGeometry: degenerate or clockwise triangle (2A = " +
+                           std::to_string(twoA) + " m^2)");
   g.area = 0.5 * twoA;
   const Eigen::Vector2d p[3] = {p0, p1, p2};
   for (int a = 0; a < 3; ++a) {

@@ -63,7 +63,7 @@ int parseInt(const std::string& opt, const std::string& v, int lo) {
   try {
     size_t pos = 0;
     const long x = std::stol(v, &pos);
-    if (pos != v.size() || x < lo || x > 1000000) throw std::invalid_argument("range");
+    if (pos != v.size() || x < lo || x > 1000000) throw sail::InputError("range");
     return static_cast<int>(x);
   } catch (const std::exception&) {
     usageError(opt + " '" + v + "': expected an integer in [" + std::to_string(lo) + ", 1000000]");
@@ -74,7 +74,7 @@ double parsePositive(const std::string& opt, const std::string& v) {
   try {
     size_t pos = 0;
     const double x = std::stod(v, &pos);
-    if (pos != v.size() || !(x > 0) || !std::isfinite(x)) throw std::invalid_argument("range");
+    if (pos != v.size() || !(x > 0) || !std::isfinite(x)) throw sail::InputError("range");
     return x;
   } catch (const std::exception&) {
     usageError(opt + " '" + v + "': expected a positive number");

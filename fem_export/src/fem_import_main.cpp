@@ -9,6 +9,7 @@
 
 #include "sail/fem_export/fem_calculix.h"
 #include "sail/modal_model/modal_model.h"
+#include "sail/common/errors.h"
 
 namespace {
 
@@ -49,7 +50,7 @@ double parseNumber(const std::string& opt, const std::string& v, bool allow_zero
     size_t pos = 0;
     const double x = std::stod(v, &pos);
     if (pos != v.size() || !std::isfinite(x) || x < 0 || (!allow_zero && x == 0))
-      throw std::invalid_argument("range");
+      throw sail::InputError("range");
     return x;
   } catch (const std::exception&) {
     usageError(opt + " '" + v + "': expected a " + (allow_zero ? "non-negative" : "positive") +

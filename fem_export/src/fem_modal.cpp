@@ -77,7 +77,7 @@ RigidBodyProperties calcRigidBodyProperties(const FeStructure& s, const SparseMa
   const Eigen::MatrixXd MR0 = M * R0;
   const Eigen::MatrixXd G0 = R0.transpose() * MR0;
   rb.mass = G0(0, 0);
-  if (!(rb.mass > 0)) throw std::runtime_error("rigid-body properties: non-positive mass");
+  if (!(rb.mass > 0)) throw sail::NumericalError("rigid-body properties: non-positive mass");
   // First moment S = integral of rho p: t_i^T M r_k = e_i . (e_k x S).
   const Eigen::Vector3d S(-G0(2, 4), G0(2, 3), G0(0, 4));
   rb.p_cm_B = S / rb.mass;
@@ -94,7 +94,7 @@ RigidBodyProperties calcRigidBodyProperties(const FeStructure& s, const SparseMa
   // M-orthonormal rigid basis: R L^-T with G = L L^T.
   Eigen::LLT<Eigen::MatrixXd> llt(G);
   if (llt.info() != Eigen::Success)
-    throw std::runtime_error("rigid-body properties: singular rigid mass");
+    throw sail::NumericalError("rigid-body properties: singular rigid mass");
   rb.rigid_modes = llt.matrixL().solve(R.transpose()).transpose();
   return rb;
 }
@@ -143,9 +143,9 @@ FreeFreeModes calcFreeFreeModes(const FeStructure& s, const SparseMatrixd& K,
   out.rigid = calcRigidBodyProperties(s, M);
   const int n = s.numDofs();
   if (num_elastic < 1 || num_elastic + 6 >= n)
-    throw std::invalid_argument("free-free modes: number of elastic modes " +
-                                std::to_string(num_elastic) + " out of range [1, " +
-                                std::to_string(n - 7) + "]");
+    throw sail::InputError("free-free modes: number of elastic modes " +
+                           std::to_string(num_elastic) + " out of range [1, " +
+                           std::to_string(n - 7) + "]");
   if (shift == 0) {
     // Without a scale from the caller: a small fraction of the mean diagonal ratio.
     shift = -1e-9 * (K.diagonal().sum() / M.diagonal().sum());
@@ -165,7 +165,7 @@ FreeFreeModes calcFreeFreeModes(const FeStructure& s, const SparseMatrixd& K,
     os << "free-free modes: expected exactly 6 near-zero eigenvalues (|lambda| <= " << tol
        << " rad^2/s^2), found " << zero.size() << "; lowest eigenvalues:";
     for (int k = 0; k < std::min<int>(10, ep.lambda.size()); ++k) os << ' ' << ep.lambda[k];
-    throw std::runtime_error(os.str());
+    throw sail::NumericalError(os.str());
   }
   out.near_zero.resize(6);
   for (int k = 0; k < 6; ++k) out.near_zero[k] = ep.lambda[zero[k]];
@@ -176,7 +176,7 @@ FreeFreeModes calcFreeFreeModes(const FeStructure& s, const SparseMatrixd& K,
   E -= Rm * (Rm.transpose() * (M * E));
   out.phi = rayleighRitz(K, M, E, out.lambda);
   if ((out.lambda.array() <= 0).any())
-    throw std::runtime_error("free-free modes: a non-positive elastic eigenvalue (K indefinite?)");
+    throw sail::NumericalError("free-free modes: a non-positive elastic eigenvalue (K indefinite?)");
   normaliseSigns(out.phi);
   return out;
 }
@@ -260,10 +260,10 @@ using Log = std::function<void(const std::string&)>;
 
 void checkExportOptions(const ExportOptions& opt, int n) {
   if (opt.selection != ModeSelection::Fmax && (opt.modes < 1 || opt.modes + 7 > n))
-    throw std::invalid_argument("modes = " + std::to_string(opt.modes) + " out of range [1, " +
-                                std::to_string(n - 7) + "]");
+    throw sail::InputError("modes = " + std::to_string(opt.modes) + " out of range [1, " +
+                           std::to_string(n - 7) + "]");
   if (opt.selection == ModeSelection::Fmax && !(opt.fmax > 0))
-    throw std::invalid_argument("fmax = " + formatNumber(opt.fmax) + " Hz: must be > 0");
+    throw sail::InputError("fmax = " + formatNumber(opt.fmax) + " Hz: must be > 0");
 }
 
 /// Automatic shift: a tenth of the squared fundamental of a uniformly tensioned membrane of
@@ -332,7 +332,7 @@ std::vector<int> selectModes(const ExportOptions& opt, const FreeFreeModes& ff,
     for (int k = 0; k < ff.lambda.size(); ++k)
       if (std::sqrt(ff.lambda[k]) / (2 * M_PI) <= opt.fmax) sel.push_back(k);
     if (sel.empty())
-      throw std::runtime_error("no elastic mode below fmax = " + formatNumber(opt.fmax) + " Hz");
+      throw sail::NumericalError("no elastic mode below fmax = " + formatNumber(opt.fmax) + " Hz");
   } else {
     // Static modal response per unit load, ||B_hat_k|| / omega_k^2 for the vane forces and
     // ||Q_hat_k|| / omega_k^2 for the membrane traction, each normalised by its largest value
@@ -376,7 +376,7 @@ void appendStaticCorrection(const SparseMatrixd& K, const SparseMatrixd& M, doub
   const SparseMatrixd A = K - shift * M;
   Eigen::SimplicialLDLT<SparseMatrixd> ldlt(A);
   if (ldlt.info() != Eigen::Success)
-    throw std::runtime_error("static correction: factorisation failed");
+    throw sail::NumericalError("static correction: factorisation failed");
   // K x = F on the elastic subspace: (K - sigma M) x = F - sigma M x, iterated with the
   // rigid components projected out (contraction |sigma| / (lambda_1 - sigma) per pass).
   Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n, F.cols());

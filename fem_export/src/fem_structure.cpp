@@ -1,4 +1,5 @@
 #include "sail/fem_export/fem_structure.h"
+#include "sail/common/errors.h"
 
 #include <Eigen/Geometry>
 #include <cstdio>
@@ -17,22 +18,22 @@ int FeStructure::addNode(const Eigen::Vector3d& p_B, bool rotations) {
 void FeStructure::addBeam(const BeamElement& e) {
   if (e.n1 < 0 || e.n2 < 0 || e.n1 >= numNodes() || e.n2 >= numNodes() || !hasRotations(e.n1) ||
       !hasRotations(e.n2))
-    throw std::invalid_argument("FeStructure::addBeam: nodes must exist and have rotations");
+    throw sail::InputError("FeStructure::addBeam: nodes must exist and have rotations");
   beams_.push_back(e);
 }
 
 void FeStructure::addMembrane(const MembraneElement& e) {
   for (int a = 0; a < 3; ++a)
     if (e.n[a] < 0 || e.n[a] >= numNodes())
-      throw std::invalid_argument("FeStructure::addMembrane: node index out of range");
+      throw sail::InputError("FeStructure::addMembrane: node index out of range");
   membranes_.push_back(e);
 }
 
 void FeStructure::addPointMass(const PointMass& m) {
   if (m.node < 0 || m.node >= numNodes())
-    throw std::invalid_argument("FeStructure::addPointMass: node index out of range");
+    throw sail::InputError("FeStructure::addPointMass: node index out of range");
   if (!m.inertia.isZero() && !hasRotations(m.node))
-    throw std::invalid_argument("FeStructure::addPointMass: inertia on a node without rotations");
+    throw sail::InputError("FeStructure::addPointMass: inertia on a node without rotations");
   masses_.push_back(m);
 }
 
@@ -144,7 +145,7 @@ Eigen::MatrixXd FeStructure::calcRigidModes(const Eigen::Vector3d& p_ref_B) cons
 
 void writeMatrixMarket(const SparseMatrixd& A, const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error(path + ": cannot open for writing");
+  if (!f) throw sail::IoError(path + ": cannot open for writing");
   long nnz = 0;
   for (int k = 0; k < A.outerSize(); ++k)
     for (SparseMatrixd::InnerIterator it(A, k); it; ++it)
@@ -158,7 +159,7 @@ void writeMatrixMarket(const SparseMatrixd& A, const std::string& path) {
                      static_cast<long>(it.col() + 1), it.value());
   const bool bad = std::ferror(f) != 0;
   if (std::fclose(f) != 0 || bad)
-    throw std::runtime_error(path + ": error writing Matrix Market file");
+    throw sail::IoError(path + ": error writing Matrix Market file");
 }
 
 }  // namespace sail

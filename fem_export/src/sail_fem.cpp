@@ -1,4 +1,5 @@
 #include "sail/fem_export/sail_fem.h"
+#include "sail/common/errors.h"
 
 #include <Eigen/SparseCholesky>
 #include <cmath>
@@ -69,7 +70,7 @@ std::vector<Eigen::Matrix2d> solveQuadrantUnitStress(const FeStructure& s,
     if (red[i] >= 0) fr[red[i]] = f[i];
   Eigen::SimplicialLDLT<SparseMatrixd> ldlt(K);
   if (ldlt.info() != Eigen::Success)
-    throw std::runtime_error("pre-stress: in-plane quadrant stiffness factorisation failed");
+    throw sail::NumericalError("pre-stress: in-plane quadrant stiffness factorisation failed");
   const Eigen::VectorXd ur = ldlt.solve(fr);
   Eigen::VectorXd u = Eigen::VectorXd::Zero(n);
   for (int i = 0; i < n; ++i)
@@ -242,7 +243,7 @@ Eigen::Matrix2d centroidStress(const FeStructure& st, const std::vector<Membrane
         break;
       }
   }
-  if (count == 0) throw std::runtime_error("pre-stress: no element found at the quadrant centroid");
+  if (count == 0) throw sail::NumericalError("pre-stress: no element found at the quadrant centroid");
   return sc;
 }
 
@@ -269,7 +270,7 @@ UnitPrestress prestressStep1(SailFem& m, const QuadrantGrids& grids,
     int count = 0;
     const Eigen::Matrix2d sc = centroidStress(st, elems, u.stress[j], grids[j], centroid, count);
     const double vm = calcVonMises(sc);
-    if (!(vm > 0)) throw std::runtime_error("pre-stress: zero stress at the quadrant centroid");
+    if (!(vm > 0)) throw sail::NumericalError("pre-stress: zero stress at the quadrant centroid");
     u.c[j] = m.sail.corner_force_scale > 0 ? m.sail.corner_force_scale : m.sail.centroid_von_mises / vm;
     if (j == 0) {
       pr.centroid_stress = u.c[0] * sc;
@@ -326,7 +327,7 @@ void prestressStep2(SailFem& m, const UnitPrestress& u, const BeamSection& sec) 
   const SparseMatrixd Kff = Kb.bottomRightCorner(nf, nf);
   Eigen::SimplicialLDLT<SparseMatrixd> ldlt(Kff);
   if (ldlt.info() != Eigen::Success)
-    throw std::runtime_error("pre-stress: boom stiffness factorisation failed");
+    throw sail::NumericalError("pre-stress: boom stiffness factorisation failed");
   Eigen::VectorXd x = Eigen::VectorXd::Zero(beams.numDofs());
   x.tail(nf) = ldlt.solve(f.tail(nf));
   for (int i = 0; i < 4; ++i) pr.boom_axial_force[i] = 0;

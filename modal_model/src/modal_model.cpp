@@ -3,6 +3,7 @@
 /// docs/modal_model.md.
 
 #include "sail/modal_model/modal_model.h"
+#include "sail/common/errors.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -44,8 +45,8 @@ class Checker {
 
   [[noreturn]] void fail(const std::string& name, const std::string& what, const std::string& got,
                          const std::string& expected) const {
-    throw std::invalid_argument(source_ + ": dataset '" + name + "': " + what + ", got " + got +
-                                ", expected " + expected);
+    throw sail::InputError(source_ + ": dataset '" + name + "': " + what + ", got " + got +
+                           ", expected " + expected);
   }
 
   template <class M>
@@ -105,7 +106,7 @@ Matrix3x8 calcR(const Matrix3x8& B_Theta_lateral) {
   const Eigen::Vector3d d = ldlt.vectorD();
   if (!(scale > 0) || ldlt.info() != Eigen::Success || !(d.minCoeff() > 1e-12 * scale) ||
       !B_Theta_lateral.allFinite()) {
-    throw std::invalid_argument(
+    throw sail::InputError(
         "calcR: B_Theta_lateral * B_Theta_lateral^T is singular or not finite (the lateral vane "
         "forces cannot produce torque about every axis), got smallest pivot " +
         fmt(d.minCoeff()) + ", expected > 1e-12 * " + fmt(scale));
@@ -248,8 +249,8 @@ ModalModel ModalModel::fromData(ModalModelData data, const std::string& source) 
 
 ModalModel ModalModel::truncated(int n) const {
   if (n < 0 || n > numModes())  // 0: rigid body only (the mesh and rigid data stay)
-    throw std::invalid_argument(source_ + ": truncated(n): mode count out of range, got " +
-                                std::to_string(n) + ", expected 0.." + std::to_string(numModes()));
+    throw sail::InputError(source_ + ": truncated(n): mode count out of range, got " +
+                           std::to_string(n) + ", expected 0.." + std::to_string(numModes()));
   ModalModelData d = *data_;
   d.omega = d.omega.head(n).eval();
   d.zeta = d.zeta.head(n).eval();

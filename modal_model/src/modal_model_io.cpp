@@ -333,8 +333,8 @@ class Reader {
     if (!root.attrExists(name)) return {};
     H5::Attribute a = root.openAttribute(name);
     if (a.getTypeClass() != H5T_STRING)
-      throw std::invalid_argument(path_ + ": root attribute '" + name +
-                                  "': wrong type, got a non-string attribute, expected a string");
+      throw sail::InputError(path_ + ": root attribute '" + name +
+                             "': wrong type, got a non-string attribute, expected a string");
     return hdf5::readStringAttribute(a);
   }
 
@@ -343,19 +343,19 @@ class Reader {
     H5::Group root = file_.openGroup("/");
     const std::string where = path_ + ": root attribute 'schema_version': ";
     if (!root.attrExists("schema_version"))
-      throw std::invalid_argument(where + "missing, got no attribute, expected the integer " +
-                                  std::to_string(kModalModelSchemaVersion) +
-                                  " (is this a sailsim modal model file?)");
+      throw sail::InputError(where + "missing, got no attribute, expected the integer " +
+                             std::to_string(kModalModelSchemaVersion) +
+                             " (is this a sailsim modal model file?)");
     H5::Attribute a = root.openAttribute("schema_version");
     if (a.getTypeClass() != H5T_INTEGER || a.getSpace().getSimpleExtentNpoints() != 1)
-      throw std::invalid_argument(where +
-                                  "wrong type, got a non-integer or non-scalar attribute, "
-                                  "expected a scalar integer");
+      throw sail::InputError(where +
+                             "wrong type, got a non-integer or non-scalar attribute, "
+                             "expected a scalar integer");
     int v = 0;
     a.read(H5::PredType::NATIVE_INT, &v);
     if (v != kModalModelSchemaVersion)
-      throw std::invalid_argument(where + "unsupported schema version, got " + std::to_string(v) +
-                                  ", expected " + std::to_string(kModalModelSchemaVersion));
+      throw sail::InputError(where + "unsupported schema version, got " + std::to_string(v) +
+                             ", expected " + std::to_string(kModalModelSchemaVersion));
   }
 
  private:

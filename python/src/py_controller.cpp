@@ -2,6 +2,7 @@
 #include "py_controller.h"
 
 #include <cmath>
+#include "sail/common/errors.h"
 
 namespace sailpy {
 namespace {
@@ -143,9 +144,9 @@ void PythonController::handleEvent(SimTK::State& s, SimTK::Real, bool& terminate
   if (angles) {
     for (int i = 0; i < 8; ++i)
       if (std::abs(alpha[i]) > M_PI / 2)
-        throw std::invalid_argument("Python controller: vane angle alpha[" + std::to_string(i) +
-                                    "] = " + std::to_string(alpha[i]) +
-                                    " rad is outside [-pi/2, pi/2]");
+        throw sail::InputError("Python controller: vane angle alpha[" + std::to_string(i) +
+                               "] = " + std::to_string(alpha[i]) +
+                               " rad is outside [-pi/2, pi/2]");
     sail_.setVaneAngles(s, alpha);
   } else {
     command_.apply(s, z, dt);

@@ -1,4 +1,5 @@
 #include "sail/render/camera.h"
+#include "sail/common/errors.h"
 
 #include <cmath>
 #include <sstream>
@@ -23,8 +24,8 @@ Camera::Camera() : fovY_(40.0 * SimTK::Pi / 180.0) {}
 
 Camera Camera::makeSailView(double sailSide, Mode mode, SimTK::MobilizedBodyIndex body) {
   if (!(sailSide > 0) || !std::isfinite(sailSide))
-    throw std::invalid_argument("Camera::makeSailView: sailSide = " + std::to_string(sailSide) +
-                                " m must be finite and > 0");
+    throw sail::InputError("Camera::makeSailView: sailSide = " + std::to_string(sailSide) +
+                           " m must be finite and > 0");
   Camera c;
   c.setFieldOfView(35.0 * SimTK::Pi / 180.0);
   // From 35 deg above the sail plane, azimuth -62 deg (between booms 3 and 4 seen from the
@@ -52,16 +53,16 @@ Camera Camera::makeSailView(double sailSide, Mode mode, SimTK::MobilizedBodyInde
 void Camera::checkPose(const SimTK::Vec3& position, const SimTK::Vec3& target,
                        const SimTK::Vec3& up) {
   if (!finite(position) || !finite(target) || !finite(up))
-    throw std::invalid_argument("Camera: position " + str(position) + ", target " + str(target) +
-                                " and up " + str(up) + " must be finite");
+    throw sail::InputError("Camera: position " + str(position) + ", target " + str(target) +
+                           " and up " + str(up) + " must be finite");
   const SimTK::Vec3 view = target - position;
   if (view.norm() <= 1e-9 * std::max(1.0, position.norm()))
-    throw std::invalid_argument("Camera: position " + str(position) + " m equals target " +
-                                str(target) + " m; they must differ");
+    throw sail::InputError("Camera: position " + str(position) + " m equals target " +
+                           str(target) + " m; they must differ");
   if (up.norm() == 0 || (view % up).norm() <= 1e-9 * view.norm() * up.norm())
-    throw std::invalid_argument("Camera: up " + str(up) +
-                                " must be non-zero and not parallel to target - position " +
-                                str(view));
+    throw sail::InputError("Camera: up " + str(up) +
+                           " must be non-zero and not parallel to target - position " +
+                           str(view));
 }
 
 Camera& Camera::setLookAt(const SimTK::Vec3& position, const SimTK::Vec3& target,
@@ -75,9 +76,9 @@ Camera& Camera::setLookAt(const SimTK::Vec3& position, const SimTK::Vec3& target
 
 Camera& Camera::setFieldOfView(double fovY) {
   if (!(fovY > 0 && fovY < SimTK::Pi))
-    throw std::invalid_argument("Camera: field of view fovY = " + std::to_string(fovY) + " rad (" +
-                                std::to_string(fovY * 180 / SimTK::Pi) +
-                                " deg) outside (0, pi) rad, i.e. (0, 180) deg");
+    throw sail::InputError("Camera: field of view fovY = " + std::to_string(fovY) + " rad (" +
+                           std::to_string(fovY * 180 / SimTK::Pi) +
+                           " deg) outside (0, pi) rad, i.e. (0, 180) deg");
   fovY_ = fovY;
   return *this;
 }
@@ -85,8 +86,8 @@ Camera& Camera::setFieldOfView(double fovY) {
 Camera& Camera::setImageSize(int width, int height) {
   for (auto [name, v] : {std::pair<const char*, int>{"width", width}, {"height", height}})
     if (v < 1 || v > 8192)
-      throw std::invalid_argument(std::string("Camera: image ") + name + " = " + std::to_string(v) +
-                                  " px outside [1, 8192]");
+      throw sail::InputError(std::string("Camera: image ") + name + " = " + std::to_string(v) +
+                             " px outside [1, 8192]");
   width_ = width;
   height_ = height;
   return *this;
@@ -94,7 +95,7 @@ Camera& Camera::setImageSize(int width, int height) {
 
 Camera& Camera::setMode(Mode mode, SimTK::MobilizedBodyIndex body) {
   if (!body.isValid())
-    throw std::invalid_argument("Camera: body index is invalid; use a MobilizedBodyIndex >= 0");
+    throw sail::InputError("Camera: body index is invalid; use a MobilizedBodyIndex >= 0");
   mode_ = mode;
   body_ = body;
   return *this;
@@ -102,11 +103,11 @@ Camera& Camera::setMode(Mode mode, SimTK::MobilizedBodyIndex body) {
 
 Camera& Camera::setChase(double lagFraction, double maxTilt) {
   if (!(lagFraction >= 0 && lagFraction <= 1))
-    throw std::invalid_argument("Camera: chase lag fraction = " + std::to_string(lagFraction) +
-                                " outside [0, 1]");
+    throw sail::InputError("Camera: chase lag fraction = " + std::to_string(lagFraction) +
+                           " outside [0, 1]");
   if (!(maxTilt >= 0 && maxTilt <= SimTK::Pi / 2))
-    throw std::invalid_argument("Camera: chase max tilt = " + std::to_string(maxTilt) +
-                                " rad outside [0, pi/2] rad");
+    throw sail::InputError("Camera: chase max tilt = " + std::to_string(maxTilt) +
+                           " rad outside [0, pi/2] rad");
   chaseLag_ = lagFraction;
   chaseMaxTilt_ = maxTilt;
   return *this;
@@ -125,8 +126,8 @@ CameraPose Camera::calcPose(const SimTK::SimbodyMatterSubsystem& matter,
                             const SimTK::State& state) const {
   if (mode_ == Mode::FixedInGround) return getGroundPose();
   if (body_ >= matter.getNumBodies())
-    throw std::invalid_argument("Camera: body index " + std::to_string(int(body_)) +
-                                " outside [0, " + std::to_string(matter.getNumBodies()) + ")");
+    throw sail::InputError("Camera: body index " + std::to_string(int(body_)) +
+                           " outside [0, " + std::to_string(matter.getNumBodies()) + ")");
   const SimTK::Transform& X_GB = matter.getMobilizedBody(body_).getBodyTransform(state);
   if (mode_ == Mode::TrackBody) {
     const SimTK::Vec3& p = X_GB.p();

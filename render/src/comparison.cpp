@@ -17,6 +17,7 @@
 #include "sail/render/frame_reporter.h"
 #include "sail/render/renderer.h"
 #include "sail/render/state_history.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 namespace {
@@ -86,10 +87,10 @@ std::string resolveModelPath(const std::string& name, const fs::path& runDir) {
   if (fs::exists(runDir / name)) return (runDir / name).string();
   if (fs::exists(runDir / fs::path(name).filename()))
     return (runDir / fs::path(name).filename()).string();
-  throw std::runtime_error("model file '" + name + "' named in " +
-                           (runDir / "states.h5").string() +
-                           " not found (tried it from the current directory and from " +
-                           runDir.string() + "); give the model file explicitly");
+  throw sail::IoError("model file '" + name + "' named in " +
+                      (runDir / "states.h5").string() +
+                      " not found (tried it from the current directory and from " +
+                      runDir.string() + "); give the model file explicitly");
 }
 
 struct RunData {
@@ -266,7 +267,7 @@ void drawCursor(Image& im, const Charts& ch, const std::vector<RunData>& runs, d
 
 ComparisonSeries readComparisonSeries(const std::string& csvPath) {
   std::ifstream in(csvPath);
-  if (!in) throw std::runtime_error(csvPath + ": cannot open (expected a run's timeseries.csv)");
+  if (!in) throw sail::IoError(csvPath + ": cannot open (expected a run's timeseries.csv)");
   std::string lineText;
   std::vector<std::string> header;
   while (std::getline(in, lineText)) {
@@ -274,11 +275,11 @@ ComparisonSeries readComparisonSeries(const std::string& csvPath) {
     header = splitCsv(lineText);
     break;
   }
-  if (header.empty()) throw std::runtime_error(csvPath + ": no header row");
+  if (header.empty()) throw sail::IoError(csvPath + ": no header row");
   auto column = [&](const std::string& name) {
     const auto it = std::find(header.begin(), header.end(), name);
     if (it == header.end())
-      throw std::runtime_error(csvPath + ": column '" + name + "' missing from the header");
+      throw sail::IoError(csvPath + ": column '" + name + "' missing from the header");
     return static_cast<std::size_t>(it - header.begin());
   };
   const std::size_t ct = column("time_s"), ce = column("att_error_deg"),
@@ -292,25 +293,25 @@ ComparisonSeries readComparisonSeries(const std::string& csvPath) {
     const std::vector<std::string> cells = splitCsv(lineText);
     auto num = [&](std::size_t c) {
       if (c >= cells.size())
-        throw std::runtime_error(csvPath + ": data row " + std::to_string(row) + " has " +
-                                 std::to_string(cells.size()) + " cells, fewer than the header's " +
-                                 std::to_string(header.size()));
+        throw sail::IoError(csvPath + ": data row " + std::to_string(row) + " has " +
+                            std::to_string(cells.size()) + " cells, fewer than the header's " +
+                            std::to_string(header.size()));
       char* end = nullptr;
       const double v = std::strtod(cells[c].c_str(), &end);
       if (end == cells[c].c_str() || *end != '\0')
-        throw std::runtime_error(csvPath + ": data row " + std::to_string(row) + ", column '" +
-                                 header[c] + "': '" + cells[c] + "' is not a number");
+        throw sail::IoError(csvPath + ": data row " + std::to_string(row) + ", column '" +
+                            header[c] + "': '" + cells[c] + "' is not a number");
       return v;
     };
     const double t = num(ct);
     if (!s.time.empty() && !(t >= s.time.back()))
-      throw std::runtime_error(csvPath + ": data row " + std::to_string(row) + ": time_s = " +
-                               cells[ct] + " decreases");
+      throw sail::IoError(csvPath + ": data row " + std::to_string(row) + ": time_s = " +
+                          cells[ct] + " decreases");
     s.time.push_back(t);
     s.attErrorDeg.push_back(num(ce));
     s.b1VelMmS.push_back(1e3 * std::sqrt(num(c1) * num(c1) + num(c2) * num(c2) + num(c3) * num(c3)));
   }
-  if (s.time.empty()) throw std::runtime_error(csvPath + ": no data rows");
+  if (s.time.empty()) throw sail::IoError(csvPath + ": no data rows");
   return s;
 }
 
@@ -318,12 +319,12 @@ Image composeComparisonFrame(const std::vector<Image>& panels, const Image& char
   int w = 0, h = panels.empty() ? 0 : panels[0].height;
   for (const Image& p : panels) {
     if (p.height != h)
-      throw std::invalid_argument("composeComparisonFrame: panels differ in height");
+      throw sail::InputError("composeComparisonFrame: panels differ in height");
     w += p.width;
   }
   if (w != charts.width)
-    throw std::invalid_argument("composeComparisonFrame: panels are " + std::to_string(w) +
-                                " px wide in total, the charts " + std::to_string(charts.width));
+    throw sail::InputError("composeComparisonFrame: panels are " + std::to_string(w) +
+                           " px wide in total, the charts " + std::to_string(charts.width));
   Image frame(w, h + charts.height);
   int x = 0;
   for (const Image& p : panels) {
@@ -340,7 +341,7 @@ ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
   auto bad = [](const std::string& what, double v, const std::string& range) {
     std::ostringstream os;
     os << "renderComparison: " << what << " = " << v << " outside " << range;
-    throw std::invalid_argument(os.str());
+    throw sail::InputError(os.str());
   };
   if (runs.empty() || runs.size() > 6) bad("number of runs", double(runs.size()), "[1, 6]");
   if (opt.width < 320 || opt.width > 8192) bad("width", opt.width, "[320, 8192] px");
@@ -358,18 +359,18 @@ ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
     const fs::path dir(r.dir);
     d.history = readStateHistory((dir / "states.h5").string());
     if (d.history.numRows() == 0)
-      throw std::runtime_error((dir / "states.h5").string() + " has no saved states");
+      throw sail::IoError((dir / "states.h5").string() + " has no saved states");
     d.stateTime.assign(d.history.time.data(), d.history.time.data() + d.history.time.size());
     d.series = readComparisonSeries((dir / "timeseries.csv").string());
     d.label = !r.label.empty() ? r.label
               : !d.history.info.controller.empty() ? d.history.info.controller
                                                    : dir.filename().string();
     if (!data.empty() && d.history.info.modes != data[0].history.info.modes)
-      throw std::runtime_error((dir / "states.h5").string() + " has " +
-                               std::to_string(d.history.info.modes) + " modes, " +
-                               runs[0].dir + "/states.h5 " +
-                               std::to_string(data[0].history.info.modes) +
-                               "; the runs must share one model");
+      throw sail::IoError((dir / "states.h5").string() + " has " +
+                          std::to_string(d.history.info.modes) + " modes, " +
+                          runs[0].dir + "/states.h5 " +
+                          std::to_string(data[0].history.info.modes) +
+                          "; the runs must share one model");
     data.push_back(std::move(d));
   }
   const std::string modelPath =
@@ -378,13 +379,13 @@ ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
   const ModalModel model = readModalModel(modelPath);
   const int modes = data[0].history.info.modes > 0 ? data[0].history.info.modes : model.numModes();
   if (model.numModes() < modes)
-    throw std::runtime_error(modelPath + " has " + std::to_string(model.numModes()) +
-                             " modes, fewer than the " + std::to_string(modes) + " of the runs");
+    throw sail::IoError(modelPath + " has " + std::to_string(model.numModes()) +
+                        " modes, fewer than the " + std::to_string(modes) + " of the runs");
 
   double tEnd = 1e300;
   for (const RunData& d : data)
     tEnd = std::min({tEnd, d.stateTime.back(), d.series.time.back()});
-  if (!(tEnd > 0)) throw std::runtime_error("renderComparison: the runs span no time (t_end = 0)");
+  if (!(tEnd > 0)) throw sail::IoError("renderComparison: the runs span no time (t_end = 0)");
   const int n = opt.frames;
   std::vector<double> times(n);
   for (int i = 0; i < n; ++i) times[i] = tEnd * i / (n - 1);
@@ -506,9 +507,9 @@ ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
       if (waitpid(c, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
     }
     if (failed)
-      throw std::runtime_error("renderComparison: " + std::to_string(failed) + " of " +
-                               std::to_string(jobs) + " rendering processes failed writing " +
-                               framesDir + " (see the messages above)");
+      throw sail::IoError("renderComparison: " + std::to_string(failed) + " of " +
+                          std::to_string(jobs) + " rendering processes failed writing " +
+                          framesDir + " (see the messages above)");
   }
   ComparisonResult result;
   result.frames = n;

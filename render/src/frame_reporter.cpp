@@ -1,4 +1,5 @@
 #include "sail/render/frame_reporter.h"
+#include "sail/common/errors.h"
 
 #include <spawn.h>
 #include <sys/stat.h>
@@ -27,8 +28,8 @@ namespace {
 // Checked before the base class sees it (Simbody's own check throws a SimTK exception).
 SimTK::Real checkedInterval(SimTK::Real interval) {
   if (!(interval > 0) || !std::isfinite(interval))
-    throw std::invalid_argument("FrameReporter: interval = " + std::to_string(interval) +
-                                " s must be finite and > 0");
+    throw sail::InputError("FrameReporter: interval = " + std::to_string(interval) +
+                           " s must be finite and > 0");
   return interval;
 }
 }  // namespace
@@ -43,8 +44,8 @@ FrameReporter::FrameReporter(const SimTK::MultibodySystem& system, SimTK::Real i
   std::error_code ec;
   std::filesystem::create_directories(directory, ec);
   if (ec || !std::filesystem::is_directory(directory))
-    throw std::runtime_error("FrameReporter: cannot create frame directory '" + directory +
-                             "': " + ec.message());
+    throw sail::IoError("FrameReporter: cannot create frame directory '" + directory +
+                        "': " + ec.message());
   renderer_ = std::make_unique<Renderer>(options);
 }
 
@@ -85,11 +86,11 @@ bool isOnPath(const std::string& program) {
 
 bool assembleMp4(const std::string& framesDir, const std::string& mp4Path, double fps) {
   if (!(fps > 0) || !std::isfinite(fps))
-    throw std::invalid_argument("assembleMp4: fps = " + std::to_string(fps) +
-                                " must be finite and > 0");
+    throw sail::InputError("assembleMp4: fps = " + std::to_string(fps) +
+                           " must be finite and > 0");
   const std::string first = (std::filesystem::path(framesDir) / makeFrameName(0)).string();
   if (!std::filesystem::exists(first))
-    throw std::invalid_argument("assembleMp4: no " + first + " (frames must start at 0)");
+    throw sail::InputError("assembleMp4: no " + first + " (frames must start at 0)");
   if (!isOnPath("ffmpeg")) {
     std::cerr << "sail: ffmpeg is not on the PATH; no MP4 made, the PNG frames are kept in "
               << framesDir << "\n";
@@ -111,11 +112,11 @@ bool assembleMp4(const std::string& framesDir, const std::string& mp4Path, doubl
   std::string command;
   for (const std::string& a : args) command += (command.empty() ? "" : " ") + a;
   if (posix_spawnp(&pid, "ffmpeg", nullptr, nullptr, argv.data(), environ) != 0)
-    throw std::runtime_error("assembleMp4: cannot start '" + command + "'");
+    throw sail::IoError("assembleMp4: cannot start '" + command + "'");
   int status = 0;
   if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw std::runtime_error("assembleMp4: '" + command + "' failed (exit status " +
-                             std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+    throw sail::IoError("assembleMp4: '" + command + "' failed (exit status " +
+                        std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
   return true;
 }
 

@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "sail/render/overlay.h"
+#include "sail/common/errors.h"
 
 #ifndef SAIL_THREE_JS_DIR
 #define SAIL_THREE_JS_DIR "/usr/share/javascript/three"
@@ -99,12 +100,12 @@ void writeAtomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".partial";
   {
     std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error(path + ": cannot write (" + tmp + ")");
+    if (!out) throw sail::IoError(path + ": cannot write (" + tmp + ")");
     out << text;
     out.close();
     if (!out) {
       fs::remove(tmp);
-      throw std::runtime_error(path + ": write failed");
+      throw sail::IoError(path + ": write failed");
     }
   }
   fs::rename(tmp, path);
@@ -112,7 +113,7 @@ void writeAtomically(const std::string& path, const std::string& text) {
 
 std::string readText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot read");
+  if (!in) throw sail::IoError(path + ": cannot read");
   std::ostringstream os;
   os << in.rdbuf();
   return os.str();
@@ -126,27 +127,27 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
                    const GltfOptions& opt, const std::string& path) {
   const ModalModelData& d = model.data();
   if (model.numNodes() == 0 || d.triangles.rows() == 0)
-    throw std::invalid_argument("writeSailGltf(" + path + "): model '" + model.source() +
-                                "' has no mesh (nodes and triangles) to draw");
+    throw sail::InputError("writeSailGltf(" + path + "): model '" + model.source() +
+                           "' has no mesh (nodes and triangles) to draw");
   if (modes < 0 || modes > model.numModes())
-    throw std::invalid_argument("writeSailGltf(" + path + "): modes = " + std::to_string(modes) +
-                                " outside [0, " + std::to_string(model.numModes()) + "]");
-  if (frames.empty()) throw std::invalid_argument("writeSailGltf(" + path + "): no frames");
+    throw sail::InputError("writeSailGltf(" + path + "): modes = " + std::to_string(modes) +
+                           " outside [0, " + std::to_string(model.numModes()) + "]");
+  if (frames.empty()) throw sail::InputError("writeSailGltf(" + path + "): no frames");
   if (!(opt.exaggeration > 0) || !std::isfinite(opt.exaggeration))
-    throw std::invalid_argument("writeSailGltf(" + path + "): exaggeration = " +
-                                std::to_string(opt.exaggeration) + " must be finite and > 0");
+    throw sail::InputError("writeSailGltf(" + path + "): exaggeration = " +
+                           std::to_string(opt.exaggeration) + " must be finite and > 0");
   if (!(opt.playbackSeconds > 0) || !std::isfinite(opt.playbackSeconds))
-    throw std::invalid_argument("writeSailGltf(" + path + "): playbackSeconds = " +
-                                std::to_string(opt.playbackSeconds) + " must be finite and > 0");
+    throw sail::InputError("writeSailGltf(" + path + "): playbackSeconds = " +
+                           std::to_string(opt.playbackSeconds) + " must be finite and > 0");
   if (!opt.captions.empty() && opt.captions.size() != frames.size())
-    throw std::invalid_argument("writeSailGltf(" + path + "): " +
-                                std::to_string(opt.captions.size()) + " captions for " +
-                                std::to_string(frames.size()) + " frames");
+    throw sail::InputError("writeSailGltf(" + path + "): " +
+                           std::to_string(opt.captions.size()) + " captions for " +
+                           std::to_string(frames.size()) + " frames");
   for (std::size_t f = 0; f < frames.size(); ++f)
     if (frames[f].eta.size() != modes)
-      throw std::invalid_argument("writeSailGltf(" + path + "): frame " + std::to_string(f) +
-                                  " has " + std::to_string(frames[f].eta.size()) +
-                                  " modal coordinates, expected " + std::to_string(modes));
+      throw sail::InputError("writeSailGltf(" + path + "): frame " + std::to_string(f) +
+                             " has " + std::to_string(frames[f].eta.size()) +
+                             " modal coordinates, expected " + std::to_string(modes));
   const int nf = static_cast<int>(frames.size());
 
   // Vertices of the two primitives: membrane nodes (used by triangles) and boom nodes.
@@ -260,7 +261,7 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
   const double sn = std::sqrt(opt.sun_I[0] * opt.sun_I[0] + opt.sun_I[1] * opt.sun_I[1] +
                               opt.sun_I[2] * opt.sun_I[2]);
   if (!(sn > 0) || !std::isfinite(sn))
-    throw std::invalid_argument("writeSailGltf(" + path + "): Sun direction must be non-zero");
+    throw sail::InputError("writeSailGltf(" + path + "): Sun direction must be non-zero");
   const float sx = float(1.5 * opt.sun_I[0] / sn), sy = float(1.5 * opt.sun_I[1] / sn),
               sz = float(1.5 * opt.sun_I[2] / sn);
   const float axes[4][6] = {{1, 0, 0, 0.95f, 0.3f, 0.3f}, {0, 1, 0, 0.35f, 0.9f, 0.35f},
@@ -282,13 +283,13 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
                 : (nf > 1 ? opt.playbackSeconds * f / (nf - 1) : 0.0));
   for (int f = 1; f < nf; ++f)
     if (!(times[f] > times[f - 1]))
-      throw std::invalid_argument("writeSailGltf(" + path + "): frame times must increase (frame " +
-                                  std::to_string(f) + ")");
+      throw sail::InputError("writeSailGltf(" + path + "): frame times must increase (frame " +
+                             std::to_string(f) + ")");
   Eigen::Vector4d prev(1, 0, 0, 0);
   for (int f = 0; f < nf; ++f) {
     Eigen::Vector4d q = frames[f].q.head<4>();  // (w, x, y, z)
     const double n = q.norm();
-    if (!(n > 0)) throw std::invalid_argument("writeSailGltf(" + path + "): zero quaternion");
+    if (!(n > 0)) throw sail::InputError("writeSailGltf(" + path + "): zero quaternion");
     q /= n;
     if (q.dot(prev) < 0) q = -q;  // same hemisphere: LINEAR is the short slerp
     prev = q;

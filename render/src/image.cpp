@@ -1,4 +1,5 @@
 #include "sail/render/image.h"
+#include "sail/common/errors.h"
 
 #include <png.h>
 
@@ -45,27 +46,27 @@ void pngWarning(png_structp, png_const_charp) {}
 void writePng(const Image& image, const std::string& path, int compressionLevel) {
   if (image.width <= 0 || image.height <= 0 ||
       image.rgba.size() != static_cast<std::size_t>(image.width) * image.height * 4)
-    throw std::invalid_argument("writePng(" + path + "): image is empty or inconsistent (" +
-                                std::to_string(image.width) + " x " + std::to_string(image.height) +
-                                ")");
+    throw sail::InputError("writePng(" + path + "): image is empty or inconsistent (" +
+                           std::to_string(image.width) + " x " + std::to_string(image.height) +
+                           ")");
   if (compressionLevel < 0 || compressionLevel > 9)
-    throw std::invalid_argument("writePng(" + path + "): compressionLevel = " +
-                                std::to_string(compressionLevel) + " outside [0, 9]");
+    throw sail::InputError("writePng(" + path + "): compressionLevel = " +
+                           std::to_string(compressionLevel) + " outside [0, 9]");
   {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec))
-      throw std::invalid_argument("writePng(" + path + "): is a directory, expected a file name");
+      throw sail::InputError("writePng(" + path + "): is a directory, expected a file name");
   }
   // Unique per process, removed on every failure: no "<path>.tmp" is ever left behind.
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   FilePtr file(std::fopen(tmp.c_str(), "wb"));
-  if (!file) throw std::runtime_error("writePng: cannot create " + tmp + ": " + std::strerror(errno));
+  if (!file) throw sail::IoError("writePng: cannot create " + tmp + ": " + std::strerror(errno));
   std::string error;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, pngError, pngWarning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!info) {
     png_destroy_write_struct(&png, nullptr);
-    throw std::runtime_error("writePng(" + path + "): libpng initialisation failed");
+    throw sail::IoError("writePng(" + path + "): libpng initialisation failed");
   }
   std::vector<png_bytep> rows(static_cast<std::size_t>(image.height));
   for (int y = 0; y < image.height; ++y)
@@ -74,7 +75,7 @@ void writePng(const Image& image, const std::string& path, int compressionLevel)
     png_destroy_write_struct(&png, &info);
     file.reset();
     std::remove(tmp.c_str());
-    throw std::runtime_error("writePng(" + path + "): " + error);
+    throw sail::IoError("writePng(" + path + "): " + error);
   }
   png_init_io(png, file.get());
   png_set_compression_level(png, compressionLevel);
@@ -88,41 +89,41 @@ void writePng(const Image& image, const std::string& path, int compressionLevel)
   if (std::fflush(file.get()) != 0 || std::ferror(file.get())) {
     file.reset();
     std::remove(tmp.c_str());
-    throw std::runtime_error("writePng: write error on " + tmp);
+    throw sail::IoError("writePng: write error on " + tmp);
   }
   const int closed = std::fclose(file.release());
   if (closed != 0) {
     const int err = errno;
     std::remove(tmp.c_str());
-    throw std::runtime_error("writePng: write error on " + tmp + ": " + std::strerror(err));
+    throw sail::IoError("writePng: write error on " + tmp + ": " + std::strerror(err));
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::remove(tmp.c_str());
-    throw std::runtime_error("writePng: cannot rename " + tmp + " to " + path + ": " +
-                             ec.message());
+    throw sail::IoError("writePng: cannot rename " + tmp + " to " + path + ": " +
+                        ec.message());
   }
 }
 
 Image readPng(const std::string& path) {
   FilePtr file(std::fopen(path.c_str(), "rb"));
-  if (!file) throw std::runtime_error("readPng: cannot open " + path);
+  if (!file) throw sail::IoError("readPng: cannot open " + path);
   png_byte sig[8] = {};
   if (std::fread(sig, 1, 8, file.get()) != 8 || png_sig_cmp(sig, 0, 8) != 0)
-    throw std::runtime_error("readPng: " + path + " is not a PNG file");
+    throw sail::IoError("readPng: " + path + " is not a PNG file");
   std::string error;
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, pngError, pngWarning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!info) {
     png_destroy_read_struct(&png, nullptr, nullptr);
-    throw std::runtime_error("readPng(" + path + "): libpng initialisation failed");
+    throw sail::IoError("readPng(" + path + "): libpng initialisation failed");
   }
   Image image;
   std::vector<png_bytep> rows;
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_read_struct(&png, &info, nullptr);
-    throw std::runtime_error("readPng(" + path + "): " + error);
+    throw sail::IoError("readPng(" + path + "): " + error);
   }
   png_init_io(png, file.get());
   png_set_sig_bytes(png, 8);
@@ -136,7 +137,7 @@ Image readPng(const std::string& path) {
   image.height = static_cast<int>(png_get_image_height(png, info));
   if (png_get_rowbytes(png, info) != static_cast<std::size_t>(image.width) * 4) {
     png_destroy_read_struct(&png, &info, nullptr);
-    throw std::runtime_error("readPng(" + path + "): unexpected row layout");
+    throw sail::IoError("readPng(" + path + "): unexpected row layout");
   }
   image.rgba.resize(static_cast<std::size_t>(image.width) * image.height * 4);
   rows.resize(static_cast<std::size_t>(image.height));

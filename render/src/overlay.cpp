@@ -1,6 +1,7 @@
 #include "sail/render/overlay.h"
 
 #include "sail/simbody_sail/colormap.h"
+#include "sail/common/errors.h"
 
 #include <algorithm>
 #include <cmath>
@@ -80,7 +81,7 @@ std::array<int, 2> measureText(const std::string& text, int scale) {
 
 void drawText(Image& image, int x, int y, const std::string& text, int scale, const Rgb& color) {
   if (scale < 1)
-    throw std::invalid_argument("drawText: scale = " + std::to_string(scale) + " px must be >= 1");
+    throw sail::InputError("drawText: scale = " + std::to_string(scale) + " px must be >= 1");
   // Outline pass then glyph pass; the outline is the glyph dilated by one pixel.
   for (int pass = 0; pass < 2; ++pass) {
     for (std::size_t i = 0; i < text.size(); ++i) {
@@ -118,8 +119,8 @@ bool overlaps(const std::array<int, 4>& a, const std::array<int, 4>& b, int gap)
 
 LegendLayout layoutLegend(const Legend& lg, int width, int height, int s) {
   if (!(lg.vmax > lg.vmin) || !std::isfinite(lg.vmin) || !std::isfinite(lg.vmax))
-    throw std::invalid_argument("Legend: vmin = " + formatValue(lg.vmin) +
-                                ", vmax = " + formatValue(lg.vmax) + ": need finite vmin < vmax");
+    throw sail::InputError("Legend: vmin = " + formatValue(lg.vmin) +
+                           ", vmax = " + formatValue(lg.vmax) + ": need finite vmin < vmax");
   const int lineH = (kGlyphH + kLineGap) * s;
   const int margin = 6 * s;
   LegendLayout L;
@@ -173,8 +174,8 @@ void drawTriad(Image& image, const Overlay& overlay, const double* R, int s) {
     const double n = std::sqrt(a.dir_G[0] * a.dir_G[0] + a.dir_G[1] * a.dir_G[1] +
                                a.dir_G[2] * a.dir_G[2]);
     if (!(n > 0) || !std::isfinite(n))
-      throw std::invalid_argument("Overlay triad axis '" + a.label +
-                                  "': direction must be finite and non-zero");
+      throw sail::InputError("Overlay triad axis '" + a.label +
+                             "': direction must be finite and non-zero");
     // Unit directions are drawn at full length; shorter ones (e.g. the Sun at 0.6, so that it
     // and an axis along it are both seen) in proportion, longer ones clamped to full length.
     const double len = std::min(1.0, n);

@@ -1,4 +1,5 @@
 #include "sail/render/renderer.h"
+#include "sail/common/errors.h"
 
 #include <algorithm>
 #include <stdexcept>
@@ -34,13 +35,13 @@ Image downsample(const std::uint8_t* src, int w, int h, int k) {
 
 Renderer::Renderer(const RenderOptions& options) : options_(options) {
   if (options.supersample < 1 || options.supersample > 4)
-    throw std::invalid_argument(
+    throw sail::InputError(
         "RenderOptions: supersample = " + std::to_string(options.supersample) + " outside [1, 4]");
   if (!(options.ambient >= 0 && options.ambient <= 1))
-    throw std::invalid_argument("RenderOptions: ambient = " + std::to_string(options.ambient) +
-                                " outside [0, 1]");
+    throw sail::InputError("RenderOptions: ambient = " + std::to_string(options.ambient) +
+                           " outside [0, 1]");
   if (!(options.defaultLineWidth > 0) || !(options.defaultPointSize > 0))
-    throw std::invalid_argument(
+    throw sail::InputError(
         "RenderOptions: defaultLineWidth and defaultPointSize [px] must "
         "be > 0");
   context_ = makeOffscreenContext();
@@ -52,9 +53,9 @@ Image Renderer::render(const SimTK::MultibodySystem& system, const SimTK::State&
                        const Camera& camera, const Overlay& overlay,
                        const std::vector<ColoredMesh>& extra) {
   if (state.getSystemStage() < SimTK::Stage::Position)
-    throw std::invalid_argument("Renderer::render: state realized to stage " +
-                                state.getSystemStage().getName() +
-                                "; realize it to Position or later");
+    throw sail::InputError("Renderer::render: state realized to stage " +
+                           state.getSystemStage().getName() +
+                           "; realize it to Position or later");
   SimTK::Array_<SimTK::DecorativeGeometry> geometry;
   for (SimTK::Stage stage = SimTK::Stage::Topology; stage <= state.getSystemStage(); ++stage)
     system.calcDecorativeGeometryAndAppend(state, stage, geometry);
@@ -70,9 +71,9 @@ Image Renderer::renderGeometry(const SimTK::Array_<SimTK::DecorativeGeometry>& g
       std::any_of(geometry.begin(), geometry.end(),
                   [](const SimTK::DecorativeGeometry& g) { return g.getBodyId() != 0; });
   if (needsPositions && state.getSystemStage() < SimTK::Stage::Position)
-    throw std::invalid_argument("Renderer: state realized to stage " +
-                                state.getSystemStage().getName() +
-                                "; body-fixed geometry or cameras need Position");
+    throw sail::InputError("Renderer: state realized to stage " +
+                           state.getSystemStage().getName() +
+                           "; body-fixed geometry or cameras need Position");
   detail::Scene scene;
   detail::SceneBuilder builder(matter, state, options_, scene);
   for (const SimTK::DecorativeGeometry& g : geometry)

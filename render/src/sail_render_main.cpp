@@ -138,9 +138,9 @@ std::string resolveModel(const std::string& name, const fs::path& runDir) {
   if (fs::exists(beside)) return beside.string();
   const fs::path sameDir = runDir / fs::path(name).filename();
   if (fs::exists(sameDir)) return sameDir.string();
-  throw std::runtime_error("model file '" + name + "' named in " + (runDir / "states.h5").string() +
-                           " not found (tried it from the current directory and from " +
-                           runDir.string() + "); pass --model FILE.h5");
+  throw sail::IoError("model file '" + name + "' named in " + (runDir / "states.h5").string() +
+                      " not found (tried it from the current directory and from " +
+                      runDir.string() + "); pass --model FILE.h5");
 }
 
 void finishVideo(const Args& args, const fs::path& frames, const std::string& name) {
@@ -184,7 +184,7 @@ int runHistory(const Args& args) {
 
   const sail::StateHistory history = sail::readStateHistory((runDir / "states.h5").string());
   if (history.numRows() == 0)
-    throw std::runtime_error((runDir / "states.h5").string() + " has no saved states");
+    throw sail::IoError((runDir / "states.h5").string() + " has no saved states");
   const std::string modelPath =
       args.has("--model") ? args.str("--model") : resolveModel(history.info.modelFile, runDir);
   if (!history.info.modelChecksum.empty()) {
@@ -200,9 +200,9 @@ int runHistory(const Args& args) {
   }
   const sail::ModalModel model = sail::readModalModel(modelPath);
   if (model.numModes() < history.info.modes)
-    throw std::runtime_error(modelPath + " has " + std::to_string(model.numModes()) +
-                             " modes, fewer than the " + std::to_string(history.info.modes) +
-                             " of " + (runDir / "states.h5").string());
+    throw sail::IoError(modelPath + " has " + std::to_string(model.numModes()) +
+                        " modes, fewer than the " + std::to_string(history.info.modes) +
+                        " of " + (runDir / "states.h5").string());
   const int modes = history.info.modes > 0 ? history.info.modes : model.numModes();
 
   double scale = args.number("--scale", 0, 1e-12, 1e12);
@@ -323,14 +323,14 @@ int renderComparisonMode(const Args& args) {
     if (d.empty()) throw UsageError("--comparison: empty folder name in '" + args.str("--comparison") + "'");
   if (dirs.size() == 1 && !fs::exists(fs::path(dirs[0]) / "states.h5")) {
     if (!fs::is_directory(dirs[0]))
-      throw std::runtime_error("--comparison " + dirs[0] + ": no such folder");
+      throw sail::IoError("--comparison " + dirs[0] + ": no such folder");
     std::vector<std::string> subs;
     for (const auto& e : fs::directory_iterator(dirs[0]))
       if (e.is_directory() && fs::exists(e.path() / "states.h5")) subs.push_back(e.path().string());
     std::sort(subs.begin(), subs.end());
     if (subs.empty())
-      throw std::runtime_error("--comparison " + dirs[0] +
-                               ": neither it nor any subfolder holds a states.h5");
+      throw sail::IoError("--comparison " + dirs[0] +
+                          ": neither it nor any subfolder holds a states.h5");
     dirs = subs;
   }
   if (dirs.size() > 6) throw UsageError("--comparison: at most 6 runs, got " + std::to_string(dirs.size()));
@@ -377,8 +377,8 @@ int renderMode(const Args& args) {
     throw UsageError("--animate needs --frames OUTDIR");
   const sail::ModalModel model = sail::readModalModel(modelPath);
   if (k > model.numModes())
-    throw std::invalid_argument("--mode " + std::to_string(k) + ": " + modelPath +
-                                " has modes 1.." + std::to_string(model.numModes()));
+    throw sail::InputError("--mode " + std::to_string(k) + ": " + modelPath +
+                           " has modes 1.." + std::to_string(model.numModes()));
   Eigen::VectorXd unit = Eigen::VectorXd::Zero(model.numModes());
   unit[k - 1] = 1.0;
   const double maxDisp = sail::calcMaxNodalDisplacement(model, unit);

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "sail/simbody_sail/colormap.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 
@@ -14,9 +15,9 @@ StateRecord captureStateRecord(const FlexibleSail& sail, const SimTK::State& s) 
   const SimTK::Vector& q = sail.getBody().getQAsVector(s);
   const SimTK::Vector& u = sail.getBody().getUAsVector(s);
   if (q.size() != 7 || u.size() != 6)
-    throw std::invalid_argument("captureStateRecord: the sail body has " +
-                                std::to_string(q.size()) + " q and " + std::to_string(u.size()) +
-                                " u; expected a quaternion Free mobilizer (7 q, 6 u)");
+    throw sail::InputError("captureStateRecord: the sail body has " +
+                           std::to_string(q.size()) + " q and " + std::to_string(u.size()) +
+                           " u; expected a quaternion Free mobilizer (7 q, 6 u)");
   for (int k = 0; k < 7; ++k) r.q[k] = q[k];
   for (int k = 0; k < 6; ++k) r.u[k] = u[k];
   r.eta = sail.getEta(s);
@@ -27,8 +28,8 @@ StateRecord captureStateRecord(const FlexibleSail& sail, const SimTK::State& s) 
 
 void applyStateRecord(const FlexibleSail& sail, const StateRecord& r, SimTK::State& s) {
   if (r.eta.size() != sail.getNumModes() || r.etaDot.size() != sail.getNumModes())
-    throw std::invalid_argument("applyStateRecord: record has " + std::to_string(r.eta.size()) +
-                                " modes, the sail " + std::to_string(sail.getNumModes()));
+    throw sail::InputError("applyStateRecord: record has " + std::to_string(r.eta.size()) +
+                           " modes, the sail " + std::to_string(sail.getNumModes()));
   s.setTime(r.time);
   SimTK::Vector q(7), u(6);
   for (int k = 0; k < 7; ++k) q[k] = r.q[k];
@@ -43,8 +44,8 @@ void applyStateRecord(const FlexibleSail& sail, const StateRecord& r, SimTK::Sta
 namespace {
 SimTK::Real checkedInterval(SimTK::Real interval) {
   if (!(interval > 0) || !std::isfinite(interval))
-    throw std::invalid_argument("StateHistoryReporter: interval = " + std::to_string(interval) +
-                                " s must be finite and > 0");
+    throw sail::InputError("StateHistoryReporter: interval = " + std::to_string(interval) +
+                           " s must be finite and > 0");
   return interval;
 }
 }  // namespace
@@ -54,7 +55,7 @@ StateHistoryReporter::StateHistoryReporter(const FlexibleSail& sail, SimTK::Real
                                            int rowsPerFlush)
     : SimTK::PeriodicEventReporter(checkedInterval(interval)), sail_(sail) {
   if (info.modes != sail.getNumModes())
-    throw std::invalid_argument(
+    throw sail::InputError(
         "StateHistoryReporter(" + path + "): info.modes = " + std::to_string(info.modes) +
         " but the sail has " + std::to_string(sail.getNumModes()) + " modes");
   writer_ = std::make_unique<StateHistoryWriter>(path, info, rowsPerFlush);
@@ -67,7 +68,7 @@ void StateHistoryReporter::handleEvent(const SimTK::State& state) const {
 MembraneColoring parseMembraneColoring(const std::string& name) {
   if (name == "smooth") return MembraneColoring::Smooth;
   if (name == "bands") return MembraneColoring::Bands;
-  throw std::invalid_argument("membrane colouring '" + name + "': expected smooth or bands");
+  throw sail::InputError("membrane colouring '" + name + "': expected smooth or bands");
 }
 
 namespace {
@@ -199,8 +200,8 @@ struct SailView::Parts {
 SailView::SailView(const ModalModel& model, int numModes, double exaggeration)
     : parts_(std::make_unique<Parts>()), exaggeration_(exaggeration) {
   if (!(exaggeration > 0) || !std::isfinite(exaggeration))
-    throw std::invalid_argument("SailView: exaggeration = " + std::to_string(exaggeration) +
-                                " must be finite and > 0");
+    throw sail::InputError("SailView: exaggeration = " + std::to_string(exaggeration) +
+                           " must be finite and > 0");
   Parts& p = *parts_;
   p.matter.setShowDefaultGeometry(false);
   p.body = FlexibleSail::makeSailBody(p.matter.updGround(), model);

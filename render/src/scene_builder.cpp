@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include "sail/common/errors.h"
 
 #include "scene.h"
 
@@ -150,8 +151,8 @@ LocalMesh makeBrick(const Vec3& h) {
 Transform SceneBuilder::calcX_GD(const SimTK::DecorativeGeometry& g) const {
   const int id = g.getBodyId();
   if (id < 0 || id >= matter_.getNumBodies())
-    throw std::invalid_argument("Renderer: decoration body id " + std::to_string(id) +
-                                " outside [0, " + std::to_string(matter_.getNumBodies()) + ")");
+    throw sail::InputError("Renderer: decoration body id " + std::to_string(id) +
+                           " outside [0, " + std::to_string(matter_.getNumBodies()) + ")");
   if (id == 0) return g.getTransform();
   const Transform& X_GB =
       matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(id)).getBodyTransform(state_);
@@ -395,26 +396,26 @@ void SceneBuilder::implementMeshFileGeometry(const SimTK::DecorativeMeshFile& g)
   } catch (const std::invalid_argument&) {
     throw;
   } catch (const std::exception& e) {
-    throw std::runtime_error("Renderer: DecorativeMeshFile '" + g.getMeshFile() +
-                             "' cannot be loaded: " + e.what());
+    throw sail::IoError("Renderer: DecorativeMeshFile '" + g.getMeshFile() +
+                        "' cannot be loaded: " + e.what());
   }
 }
 
 void SceneBuilder::addColoredMesh(const ColoredMesh& mesh) {
   if (mesh.color.size() != mesh.p_G.size())
-    throw std::invalid_argument("ColoredMesh: " + std::to_string(mesh.color.size()) +
-                                " colours for " + std::to_string(mesh.p_G.size()) +
-                                " vertices; need one per vertex");
+    throw sail::InputError("ColoredMesh: " + std::to_string(mesh.color.size()) +
+                           " colours for " + std::to_string(mesh.p_G.size()) +
+                           " vertices; need one per vertex");
   if (!(mesh.opacity >= 0 && mesh.opacity <= 1))
-    throw std::invalid_argument("ColoredMesh: opacity = " + std::to_string(mesh.opacity) +
-                                " outside [0, 1]");
+    throw sail::InputError("ColoredMesh: opacity = " + std::to_string(mesh.opacity) +
+                           " outside [0, 1]");
   const int nv = static_cast<int>(mesh.p_G.size());
   std::vector<Vec3> n(mesh.p_G.size(), Vec3(0));
   for (const auto& t : mesh.triangles) {
     for (int q : t)
       if (q < 0 || q >= nv)
-        throw std::invalid_argument("ColoredMesh: vertex index " + std::to_string(q) +
-                                    " outside [0, " + std::to_string(nv) + ")");
+        throw sail::InputError("ColoredMesh: vertex index " + std::to_string(q) +
+                               " outside [0, " + std::to_string(nv) + ")");
     const Vec3 fn =
         (mesh.p_G[static_cast<std::size_t>(t[1])] - mesh.p_G[static_cast<std::size_t>(t[0])]) %
         (mesh.p_G[static_cast<std::size_t>(t[2])] - mesh.p_G[static_cast<std::size_t>(t[0])]);

@@ -48,10 +48,10 @@ class StateHistoryWriter::Impl {
   Impl(const std::string& path, const StateHistoryInfo& info, int rowsPerFlush)
       : path_(path), info_(info), rowsPerFlush_(rowsPerFlush) {
     if (info.modes < 0)
-      throw std::invalid_argument("StateHistoryWriter: modes = " + std::to_string(info.modes) +
-                                  " must be >= 0");
+      throw sail::InputError("StateHistoryWriter: modes = " + std::to_string(info.modes) +
+                             " must be >= 0");
     if (rowsPerFlush < 1)
-      throw std::invalid_argument(
+      throw sail::InputError(
           "StateHistoryWriter: rowsPerFlush = " + std::to_string(rowsPerFlush) + " must be >= 1");
     if (info_.modelChecksum.empty() && !info_.modelFile.empty()) {
       std::error_code ec;
@@ -91,16 +91,16 @@ class StateHistoryWriter::Impl {
     if (closed_) throw std::logic_error(describe(path_, "append() after close()"));
     const auto n = static_cast<Eigen::Index>(info_.modes);
     if (r.eta.size() != n || r.etaDot.size() != n)
-      throw std::invalid_argument(describe(
+      throw sail::InputError(describe(
           path_, "row " + std::to_string(rows_) + ": eta has " + std::to_string(r.eta.size()) +
                      " and eta_dot " + std::to_string(r.etaDot.size()) +
                      " entries, expected modes = " + std::to_string(n)));
     const bool finite = std::isfinite(r.time) && r.q.allFinite() && r.u.allFinite() &&
                         r.eta.allFinite() && r.etaDot.allFinite() && r.alpha.allFinite();
     if (!finite)
-      throw std::invalid_argument(describe(path_, "row " + std::to_string(rows_) +
-                                                      " at t = " + formatNumber(r.time) +
-                                                      " s has a non-finite value"));
+      throw sail::InputError(describe(path_, "row " + std::to_string(rows_) +
+                                                 " at t = " + formatNumber(r.time) +
+                                                 " s has a non-finite value"));
     auto put = [](std::vector<double>& b, const double* p, Eigen::Index k) {
       b.insert(b.end(), p, p + k);
     };

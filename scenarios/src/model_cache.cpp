@@ -11,6 +11,7 @@
 #include "sail/fem_export/sail_description.h"
 #include "sail/fem_export/sail_fem.h"
 #include "sail/common/yaml_checks.h"
+#include "sail/common/errors.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -39,9 +40,9 @@ std::uint64_t fnv1a(const std::string& bytes, std::uint64_t h = 1469598103934665
 }
 
 std::string readText(const std::string& path) {
-  if (fs::is_directory(path)) throw std::invalid_argument(path + ": is a directory, not a sail file");
+  if (fs::is_directory(path)) throw sail::InputError(path + ": is a directory, not a sail file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot open sail file");
+  if (!in) throw sail::InputError(path + ": cannot open sail file");
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -52,11 +53,11 @@ class EntryLock {
 public:
   explicit EntryLock(const std::string& entry) : path_(entry + ".lock") {
     fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw std::runtime_error(describeSystemError("cannot open cache lock", path_, errno));
+    if (fd_ < 0) throw sail::IoError(describeSystemError("cannot open cache lock", path_, errno));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       std::cerr << "model: another run is exporting " << entry << "; waiting for it\n";
       while (::flock(fd_, LOCK_EX) != 0)
-        if (errno != EINTR) throw std::runtime_error(describeSystemError("cannot lock", path_, errno));
+        if (errno != EINTR) throw sail::IoError(describeSystemError("cannot lock", path_, errno));
     }
   }
   ~EntryLock() { ::close(fd_); }
@@ -104,8 +105,8 @@ void exportInto(const ScenarioConfig& c, const std::string& out) {
   } catch (const std::exception& e) {
     std::error_code ec;
     fs::remove(out + ".tmp-" + std::to_string(::getpid()), ec);
-    throw std::runtime_error("model export of " + c.sailFile + " into the cache failed: " +
-                             e.what());
+    throw sail::IoError("model export of " + c.sailFile + " into the cache failed: " +
+                        e.what());
   }
 }
 
@@ -135,7 +136,7 @@ std::string prepareModelFile(const ScenarioConfig& c) {
   const std::string key = modelCacheKey(c);
   std::error_code ec;
   fs::create_directories(c.cacheDir, ec);
-  if (ec) throw std::runtime_error("cannot create the model cache " + c.cacheDir + ": " + ec.message());
+  if (ec) throw sail::IoError("cannot create the model cache " + c.cacheDir + ": " + ec.message());
   const std::string out =
       (fs::path(c.cacheDir) / (fs::path(c.sailFile).stem().string() + "-" + key + ".h5")).string();
   EntryLock lock(out);

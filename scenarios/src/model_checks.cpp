@@ -1,4 +1,5 @@
 #include "sail/scenarios/model_checks.h"
+#include "sail/common/errors.h"
 
 #include <Eigen/Eigenvalues>
 
@@ -13,8 +14,8 @@ constexpr double kTwoPi = 6.283185307179586;
 
 [[noreturn]] void implausible(const std::string& source, const std::string& dataset,
                               const std::string& what) {
-  throw std::invalid_argument(source + ": implausible model: dataset '" + dataset + "': " + what +
-                              " (see docs/reliability.md, \"Runs and outputs\")");
+  throw sail::InputError(source + ": implausible model: dataset '" + dataset + "': " + what +
+                         " (see docs/reliability.md, \"Runs and outputs\")");
 }
 
 // Largest |entry| of the first \p modes columns (or rows, when \p byRow) of \p a.

@@ -3,6 +3,7 @@
 #include "sail/scenarios/run_folder.h"
 #include "sail/scenarios/run_output.h"
 #include "sail/scenarios/run_status.h"
+#include "sail/common/errors.h"
 
 #include <nlohmann/json.hpp>
 #include <sched.h>
@@ -113,7 +114,7 @@ RunSummary readRunSummary(const std::string& runDir) {
   r.outDir = runDir;
   const std::string path = runDir + "/summary.json";
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open file");
+  if (!in) throw sail::IoError(path + ": cannot open file");
   const nlohmann::json j = nlohmann::json::parse(in);
   r.controller = j.value("controller", "");
   r.status = parseRunStatus(j.value("status", "failed"));
@@ -142,7 +143,7 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
   fs::create_directories(outDir);
   std::error_code ec;
   const std::string exe = fs::read_symlink("/proc/self/exe", ec).string();
-  if (ec) throw std::runtime_error("cannot find the running executable (/proc/self/exe)");
+  if (ec) throw sail::IoError("cannot find the running executable (/proc/self/exe)");
 
   OutputFolderLock lock(outDir);  // one parallel job at a time in this folder
   const std::string lockedOutDir = fs::absolute(outDir).lexically_normal().string();
@@ -246,7 +247,7 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
     try {
       const fs::path sum = fs::path(ch.runDir) / "summary.json";
       if (ch.hadOldSummary && fs::exists(sum, ec) && fs::last_write_time(sum, ec) == ch.oldSummaryTime)
-        throw std::runtime_error("only the previous run's summary is there");
+        throw sail::IoError("only the previous run's summary is there");
       r = readRunSummary(ch.runDir);
     } catch (const std::exception& e) {
       r.controller = ch.controller;

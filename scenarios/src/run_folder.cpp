@@ -1,4 +1,5 @@
 #include "sail/scenarios/run_folder.h"
+#include "sail/common/errors.h"
 
 #include <fcntl.h>
 #include <stdio.h>
@@ -51,18 +52,18 @@ bool outputLockInherited(const std::string& dir) {
 OutputFolderLock::OutputFolderLock(const std::string& dir) : path_(dir + "/.sail_run.lock") {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create output folder " + dir + ": " + ec.message());
+  if (ec) throw sail::IoError("cannot create output folder " + dir + ": " + ec.message());
   fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error(describeSystemError("cannot open lock file", path_, errno));
+  if (fd_ < 0) throw sail::IoError(describeSystemError("cannot open lock file", path_, errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
     const std::string pid = readPid(fd_);
     ::close(fd_);
     fd_ = -1;
     if (err == EWOULDBLOCK)
-      throw std::runtime_error("output folder " + dir + " in use by pid " + pid +
-                               " (another sail_run writes there; wait for it or choose another --out)");
-    throw std::runtime_error(describeSystemError("cannot lock", path_, err));
+      throw sail::IoError("output folder " + dir + " in use by pid " + pid +
+                          " (another sail_run writes there; wait for it or choose another --out)");
+    throw sail::IoError(describeSystemError("cannot lock", path_, err));
   }
   const std::string me = std::to_string(::getpid()) + "\n";
   if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
@@ -83,7 +84,7 @@ StagedFolder::StagedFolder(const std::string& finalDir) : final_(finalDir) {
   std::error_code ec;
   fs::remove_all(tmp_, ec);
   fs::create_directories(tmp_, ec);
-  if (ec) throw std::runtime_error("cannot create run folder " + tmp_ + ": " + ec.message());
+  if (ec) throw sail::IoError("cannot create run folder " + tmp_ + ": " + ec.message());
 }
 
 StagedFolder::~StagedFolder() {
@@ -103,27 +104,27 @@ void StagedFolder::publish() {
       return;
     }
     if (errno != EINVAL && errno != ENOSYS)
-      throw std::runtime_error(describeSystemError("cannot publish run folder " + tmp_ + " as",
-                                                   final_, errno));
+      throw sail::IoError(describeSystemError("cannot publish run folder " + tmp_ + " as",
+                                              final_, errno));
     // File system without RENAME_EXCHANGE: move the old one aside first (short window in
     // which <name> is missing, never a mixture).
     const std::string old =
         (parent / ("." + f.filename().string() + ".old-" + std::to_string(::getpid()))).string();
     if (::rename(final_.c_str(), old.c_str()) != 0)
-      throw std::runtime_error(describeSystemError("cannot move the old run folder", final_, errno));
+      throw sail::IoError(describeSystemError("cannot move the old run folder", final_, errno));
     if (::rename(tmp_.c_str(), final_.c_str()) != 0) {
       const int err = errno;
       ::rename(old.c_str(), final_.c_str());
-      throw std::runtime_error(describeSystemError("cannot publish run folder " + tmp_ + " as",
-                                                   final_, err));
+      throw sail::IoError(describeSystemError("cannot publish run folder " + tmp_ + " as",
+                                              final_, err));
     }
     fs::remove_all(old, ec);
     published_ = true;
     return;
   }
   if (::rename(tmp_.c_str(), final_.c_str()) != 0)
-    throw std::runtime_error(describeSystemError("cannot publish run folder " + tmp_ + " as",
-                                                 final_, errno));
+    throw sail::IoError(describeSystemError("cannot publish run folder " + tmp_ + " as",
+                                            final_, errno));
   published_ = true;
 }
 

@@ -1,4 +1,5 @@
 #include "sail/scenarios/run_output.h"
+#include "sail/common/errors.h"
 
 #include <unistd.h>
 
@@ -21,7 +22,7 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out)
-      throw std::runtime_error("cannot create " + tmp + ": " + std::strerror(errno));
+      throw sail::IoError("cannot create " + tmp + ": " + std::strerror(errno));
     errno = 0;
     out << text;
     out.flush();
@@ -30,15 +31,15 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
       const int err = errno;
       std::error_code ec;
       fs::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + path + ": " +
-                               (err ? std::strerror(err) : "write failed"));
+      throw sail::IoError("cannot write " + path + ": " +
+                          (err ? std::strerror(err) : "write failed"));
     }
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) {
     fs::remove(tmp, ec);
-    throw std::runtime_error(path + ": rename failed: " + ec.message());
+    throw sail::IoError(path + ": rename failed: " + ec.message());
   }
 }
 
@@ -47,7 +48,7 @@ CsvSeries::CsvSeries(std::string path, std::vector<std::string> header,
     : path_(std::move(path)), header_(std::move(header)) {
   out_.open(path_ + ".partial", std::ios::trunc);
   if (!out_)
-    throw std::runtime_error("cannot create " + path_ + ".partial: " + std::strerror(errno));
+    throw sail::IoError("cannot create " + path_ + ".partial: " + std::strerror(errno));
   for (const auto& c : comments) out_ << "# " << c << '\n';
   for (size_t i = 0; i < header_.size(); ++i) out_ << (i ? "," : "") << header_[i];
   out_ << '\n';
@@ -68,8 +69,8 @@ void CsvSeries::check(const char* what) {
   if (out_) return;
   const int err = errno;
   broken_ = true;
-  throw std::runtime_error(std::string("cannot ") + what + " " + path_ + ".partial: " +
-                           (err ? std::strerror(err) : "I/O error"));
+  throw sail::IoError(std::string("cannot ") + what + " " + path_ + ".partial: " +
+                      (err ? std::strerror(err) : "I/O error"));
 }
 
 void CsvSeries::discard() noexcept {
@@ -82,8 +83,8 @@ void CsvSeries::discard() noexcept {
 
 void CsvSeries::append(const std::vector<double>& row) {
   if (row.size() != header_.size())
-    throw std::invalid_argument(path_ + ": row has " + std::to_string(row.size()) +
-                                " values, expected " + std::to_string(header_.size()));
+    throw sail::InputError(path_ + ": row has " + std::to_string(row.size()) +
+                           " values, expected " + std::to_string(header_.size()));
   if (broken_ || published_) throw std::logic_error(path_ + ": append after a failure or publish");
   errno = 0;
   for (size_t i = 0; i < row.size(); ++i) out_ << (i ? "," : "") << row[i];
@@ -103,7 +104,7 @@ void CsvSeries::publish() {
   published_ = true;
   std::error_code ec;
   fs::rename(path_ + ".partial", path_, ec);
-  if (ec) throw std::runtime_error("cannot rename " + path_ + ".partial: " + ec.message());
+  if (ec) throw sail::IoError("cannot rename " + path_ + ".partial: " + ec.message());
 }
 
 ProgressBar::ProgressBar(std::string label, double total)

@@ -1,4 +1,5 @@
 #include "sail/scenarios/run_status.h"
+#include "sail/common/errors.h"
 
 #include <atomic>
 #include <csignal>
@@ -42,7 +43,7 @@ RunStatus parseRunStatus(const std::string& name) {
     if (n == name) return s;
     valid += (valid.empty() ? "" : ", ") + n;
   }
-  throw std::invalid_argument("run status '" + name + "' is not one of " + valid);
+  throw sail::InputError("run status '" + name + "' is not one of " + valid);
 }
 
 RunInterrupted::RunInterrupted(double t) : std::runtime_error(interruptMessage(t)), t_(t) {}

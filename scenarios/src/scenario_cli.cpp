@@ -5,6 +5,7 @@
 #include "sail/scenarios/parallel_runs.h"
 #include "sail/scenarios/scenario_config.h"
 #include "sail/scenarios/scenario_runner.h"
+#include "sail/common/errors.h"
 
 #include <cstdlib>
 #include <filesystem>
@@ -31,7 +32,7 @@ std::string findScenarioDir() {
 #endif
   for (const auto& c : candidates)
     if (fs::is_directory(c)) return c.string();
-  throw std::runtime_error("cannot find the shipped scenario files (scenarios/configs)");
+  throw sail::IoError("cannot find the shipped scenario files (scenarios/configs)");
 }
 
 namespace {
@@ -67,7 +68,7 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
     for (size_t i = 0; i < args.size(); ++i) {
       const std::string& a = args[i];
       auto value = [&]() -> std::string {
-        if (i + 1 >= args.size()) throw std::invalid_argument(a + " needs a value");
+        if (i + 1 >= args.size()) throw sail::InputError(a + " needs a value");
         return args[++i];
       };
       if (a == "--help" || a == "-h") {
@@ -96,7 +97,7 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
           used = 0;
         }
         if (used != v.size() || n < 1 || n > 256)
-          throw std::invalid_argument("--jobs: value '" + v + "' is not an integer in [1, 256]");
+          throw sail::InputError("--jobs: value '" + v + "' is not an integer in [1, 256]");
         jobs = n;
       } else if (a == "--no-render") {
         render = false;
@@ -113,16 +114,16 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
         childArgs.insert(childArgs.end(), {a, v});
         overrides.push_back(parseOverride(v));
       } else if (a.rfind("--", 0) == 0) {
-        throw std::invalid_argument("unknown option '" + a + "' (see --help)");
+        throw sail::InputError("unknown option '" + a + "' (see --help)");
       } else if (!haveFile) {
         file = a;
         childArgs.insert(childArgs.begin(), a);
         haveFile = true;
       } else {
-        throw std::invalid_argument("unexpected argument '" + a + "' (see --help)");
+        throw sail::InputError("unexpected argument '" + a + "' (see --help)");
       }
     }
-    if (!haveFile) throw std::invalid_argument("no scenario file given (see --help)");
+    if (!haveFile) throw sail::InputError("no scenario file given (see --help)");
     if (!d.builtinScenario.empty()) file = (fs::path(findScenarioDir()) / file).string();
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\nusage: " << d.usage << '\n';

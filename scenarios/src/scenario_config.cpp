@@ -1,6 +1,7 @@
 #include "sail/scenarios/scenario_config.h"
 
 #include "sail/common/yaml_checks.h"
+#include "sail/common/errors.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -63,11 +64,11 @@ public:
       : root_(root), source_(std::move(source)), baseDir_(std::move(baseDir)) {}
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw std::invalid_argument(source_ + ": key '" + key + "': " + what);
+    throw sail::InputError(source_ + ": key '" + key + "': " + what);
   }
 
   void checkKeys() const {
-    if (!root_.IsMap()) throw std::invalid_argument(source_ + ": top level must be a mapping");
+    if (!root_.IsMap()) throw sail::InputError(source_ + ": top level must be a mapping");
     for (const auto& [section, keys] : schema()) {
       const YAML::Node node = section.empty() ? root_ : root_[section];
       if (!section.empty() && node && !node.IsMap())
@@ -221,21 +222,21 @@ void applyOverride(YAML::Node root, const Override& ov, const std::string& sourc
   try {
     parsed = YAML::Load(value);
   } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(source + ": --set " + key + "=" + value +
-                                ": value is not valid YAML (" + e.what() + ")");
+    throw sail::InputError(source + ": --set " + key + "=" + value +
+                           ": value is not valid YAML (" + e.what() + ")");
   }
   const auto dot = key.find('.');
   const std::string section = dot == std::string::npos ? "" : key.substr(0, dot);
   const std::string leaf = dot == std::string::npos ? key : key.substr(dot + 1);
   const auto& sch = schema();
   if (!section.empty() && !sch.count(section))
-    throw std::invalid_argument(source + ": --set " + key + ": unknown section '" + section +
-                                "'; did you mean '" + nearest(section, sch.at("")) + "'?");
+    throw sail::InputError(source + ": --set " + key + ": unknown section '" + section +
+                           "'; did you mean '" + nearest(section, sch.at("")) + "'?");
   const auto& keys = sch.at(section);
   if (std::find(keys.begin(), keys.end(), leaf) == keys.end())
-    throw std::invalid_argument(source + ": --set " + key + ": unknown key; did you mean '" +
-                                (section.empty() ? "" : section + ".") + nearest(leaf, keys) +
-                                "'?");
+    throw sail::InputError(source + ": --set " + key + ": unknown key; did you mean '" +
+                           (section.empty() ? "" : section + ".") + nearest(leaf, keys) +
+                           "'?");
   if (section.empty())
     root[leaf] = parsed;
   else
@@ -272,7 +273,7 @@ const std::vector<std::string>& integratorNames() {
 IntegratorType parseIntegratorType(const std::string& name) {
   for (const auto& [t, n] : integratorTable())
     if (n == name) return t;
-  throw std::invalid_argument("integrator '" + name + "' is not one of " + joined(integratorNames()));
+  throw sail::InputError("integrator '" + name + "' is not one of " + joined(integratorNames()));
 }
 
 int editDistance(const std::string& a, const std::string& b) {
@@ -290,7 +291,7 @@ int editDistance(const std::string& a, const std::string& b) {
 Override parseOverride(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw std::invalid_argument("--set '" + text + "': expected key=value (e.g. gains.k=4)");
+    throw sail::InputError("--set '" + text + "': expected key=value (e.g. gains.k=4)");
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
@@ -300,11 +301,11 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   try {
     root = YAML::Load(yamlText);
   } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(sourceName + ": not valid YAML: " + e.what());
+    throw sail::InputError(sourceName + ": not valid YAML: " + e.what());
   }
   checkYamlDuplicateKeys(yamlText, sourceName);  // yaml-cpp keeps the first silently
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  if (!root.IsMap()) throw std::invalid_argument(sourceName + ": top level must be a mapping");
+  if (!root.IsMap()) throw sail::InputError(sourceName + ": top level must be a mapping");
   for (const auto& ov : overrides) applyOverride(root, ov, sourceName);
 
   const Reader r(root, sourceName, baseDir);
@@ -417,7 +418,7 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
 
 ScenarioConfig loadScenario(const std::string& path, const std::vector<Override>& overrides) {
   std::ifstream in(path);
-  if (!in) throw std::invalid_argument(path + ": cannot open scenario file");
+  if (!in) throw sail::InputError(path + ": cannot open scenario file");
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string dir = std::filesystem::path(path).parent_path().string();

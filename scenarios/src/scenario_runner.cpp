@@ -13,6 +13,7 @@
 #include "sail/render/sail_view.h"
 #include "sail/scenarios/simulation.h"
 #include "sail/render/state_history.h"
+#include "sail/common/errors.h"
 
 #include <Simbody.h>
 #include <nlohmann/json.hpp>
@@ -167,8 +168,8 @@ public:
       const int err = errno;
       files_->statesBroken = true;
       const std::string path = files_->states->path();
-      throw std::runtime_error(std::string(e.what()) +
-                               diskReason(fs::path(path).parent_path().string(), err));
+      throw sail::IoError(std::string(e.what()) +
+                          diskReason(fs::path(path).parent_path().string(), err));
     }
   }
 
@@ -523,9 +524,9 @@ RunSummary runSingle(const ScenarioConfig& c, const ModalModel& fileModel,
 // model's plausibility. Throws std::invalid_argument (sail_run exits with 2).
 static void checkRunnable(const ScenarioConfig& c, const ModalModel& model, const std::string& modelFile) {
   if (c.modes > model.numModes())
-    throw std::invalid_argument(c.sourceFile + ": key 'model.modes' (or --modes): value " +
-                                std::to_string(c.modes) + " exceeds the " +
-                                std::to_string(model.numModes()) + " modes in " + modelFile);
+    throw sail::InputError(c.sourceFile + ": key 'model.modes' (or --modes): value " +
+                           std::to_string(c.modes) + " exceeds the " +
+                           std::to_string(model.numModes()) + " modes in " + modelFile);
   checkModelPlausibility(model, c.modes, modelFile);
 }
 
@@ -535,8 +536,8 @@ static void interruptAtFromEnvironment() {
   char* end = nullptr;
   const double t = std::strtod(at, &end);
   if (end == at || *end != '\0' || !std::isfinite(t))
-    throw std::invalid_argument(std::string("SAIL_INTERRUPT_AT_S='") + at +
-                                "': expected a simulated time in seconds");
+    throw sail::InputError(std::string("SAIL_INTERRUPT_AT_S='") + at +
+                           "': expected a simulated time in seconds");
   requestInterruptAt(t);
 }
 

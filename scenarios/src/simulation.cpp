@@ -1,4 +1,5 @@
 #include "sail/scenarios/simulation.h"
+#include "sail/common/errors.h"
 
 #include <chrono>
 #include <cmath>
@@ -142,9 +143,9 @@ ControllerOptions controllerOptions(const ScenarioConfig& c, const std::string& 
 const ModalModel& checkedModel(const ScenarioConfig& c, const ModalModel& model,
                                const std::string& modelName) {
   if (c.modes > model.numModes())
-    throw std::invalid_argument(c.sourceFile + ": key 'model.modes': value " +
-                                std::to_string(c.modes) + " exceeds the " +
-                                std::to_string(model.numModes()) + " modes in " + modelName);
+    throw sail::InputError(c.sourceFile + ": key 'model.modes': value " +
+                           std::to_string(c.modes) + " exceeds the " +
+                           std::to_string(model.numModes()) + " modes in " + modelName);
   return model;
 }
 
@@ -171,8 +172,8 @@ public:
         q_d(calcQuaternionFromEuler123(c.targetEuler)) {
     if (controller != "none" && controller != "attitude" && controller != "av1" &&
         controller != "av2")
-      throw std::invalid_argument("controller '" + controller +
-                                  "' is not one of attitude, av1, av2, none");
+      throw sail::InputError("controller '" + controller +
+                             "' is not one of attitude, av1, av2, none");
     gains.k = c.k;
     gains.kPrime = c.kPrime;
     gains.kV = c.kV;

@@ -9,6 +9,7 @@
 #include "sail/scenarios/scenario_cli.h"
 #include "sail/scenarios/scenario_config.h"
 #include "sail/scenarios/scenario_runner.h"
+#include "sail/common/errors.h"
 
 #include <nlohmann/json.hpp>
 
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       auto value = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
+        if (i + 1 >= argc) throw sail::InputError(a + " needs a value");
         return argv[++i];
       };
       if (a == "--help" || a == "-h") {
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
       } else if (a == "--set") {
         overrides.push_back(sail::parseOverride(value()));
       } else {
-        throw std::invalid_argument("unknown argument '" + a + "' (see --help)");
+        throw sail::InputError("unknown argument '" + a + "' (see --help)");
       }
     }
     const sail::ScenarioConfig c = sail::loadScenario(

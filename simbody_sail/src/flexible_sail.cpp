@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sail/simbody_sail/colormap.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 
@@ -166,12 +167,12 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   }
   void setEta(SimTK::State& s, const Eigen::VectorXd& v, bool rates) const {
     if (v.size() != n_)
-      throw std::invalid_argument(std::string("FlexibleSail::") + (rates ? "setEtaDot" : "setEta") +
-                                  ": expected " + std::to_string(n_) + " values, got " +
-                                  std::to_string(v.size()));
+      throw sail::InputError(std::string("FlexibleSail::") + (rates ? "setEtaDot" : "setEta") +
+                             ": expected " + std::to_string(n_) + " values, got " +
+                             std::to_string(v.size()));
     if (!v.allFinite())
-      throw std::invalid_argument(std::string("FlexibleSail::") + (rates ? "setEtaDot" : "setEta") +
-                                  ": non-finite value");
+      throw sail::InputError(std::string("FlexibleSail::") + (rates ? "setEtaDot" : "setEta") +
+                             ": non-finite value");
     if (n_ == 0) return;
     SimTK::Vector& z = s.updZ(sub_);
     Eigen::Map<Eigen::VectorXd> stored(&z[z0_] + (rates ? n_ : 0), n_);
@@ -189,7 +190,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
         std::ostringstream msg;
         msg << "FlexibleSail::setVaneAngles: alpha" << (k % 2 + 1) << " of vane " << (k / 2 + 1)
             << " = " << fmt(alpha[k]) << " rad is outside the valid range [-pi/2, pi/2] rad";
-        throw std::invalid_argument(msg.str());
+        throw sail::InputError(msg.str());
       }
     }
     Vec8& a = static_cast<SimTK::Value<Vec8>&>(s.updDiscreteVariable(sub_, alphaIx_)).upd();
@@ -202,7 +203,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   }
   void setCommanded(SimTK::State& s, const LateralForces& zc) const {
     if (!zc.allFinite())
-      throw std::invalid_argument("FlexibleSail::setCommandedForces: non-finite force");
+      throw sail::InputError("FlexibleSail::setCommandedForces: non-finite force");
     Vec8& z = static_cast<SimTK::Value<Vec8>&>(s.updDiscreteVariable(sub_, zCmdIx_)).upd();
     Eigen::Map<LateralForces> stored(&z[0]);
     stored = zc;
@@ -235,7 +236,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
  private:
   static SimTK::SubsystemIndex subsystemIndexOf(const SimTK::GeneralForceSubsystem& forces) {
     if (!forces.isInSystem())
-      throw std::invalid_argument(
+      throw sail::InputError(
           "FlexibleSail: the GeneralForceSubsystem must belong to a System (construct it with "
           "GeneralForceSubsystem forces(system)) before the force element is added");
     return forces.getMySubsystemIndex();
@@ -248,7 +249,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
       std::ostringstream msg;
       msg << "FlexibleSailOptions::numModes = " << numModes << " is outside the valid range [0, "
           << nAll << "] (or -1 for all modes) of model '" << model.source() << "'";
-      throw std::invalid_argument(msg.str());
+      throw sail::InputError(msg.str());
     }
     return model.truncated(numModes);
   }
@@ -263,7 +264,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
         std::ostringstream msg;
         msg << src << "dataset '" << name << "' has shape " << rows << "x" << cols << ", expected "
             << er << "x" << ec;
-        throw std::invalid_argument(msg.str());
+        throw sail::InputError(msg.str());
       }
     };
     shape("B_hat", d.B_hat.rows(), d.B_hat.cols(), n, kNumVaneForces);
@@ -276,24 +277,24 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
       shape("Phi_nodes", d.Phi_nodes.rows(), d.Phi_nodes.cols(), 3 * model_.numNodes(), n);
     if (d.zeta.size() != 0 && d.zeta.size() != n) shape("zeta", d.zeta.size(), 1, n, 1);
     if (!(d.vane_area >= 0.0) || !std::isfinite(d.vane_area))
-      throw std::invalid_argument(src + "dataset 'vane_area' = " + fmt(d.vane_area) +
-                                  " m^2 must be finite and >= 0");
+      throw sail::InputError(src + "dataset 'vane_area' = " + fmt(d.vane_area) +
+                             " m^2 must be finite and >= 0");
     if (!(d.area >= 0.0) || !std::isfinite(d.area))
-      throw std::invalid_argument(src + "dataset 'area' = " + fmt(d.area) +
-                                  " m^2 must be finite and >= 0");
+      throw sail::InputError(src + "dataset 'area' = " + fmt(d.area) +
+                             " m^2 must be finite and >= 0");
 
     // The body must carry the model's rigid mass properties, about its origin (the CM).
     const SimTK::MassProperties mp = body_.getBody().getDefaultRigidBodyMassProperties();
     const double m = mp.getMass();
     if (!(std::abs(m - d.mass) <= 1e-9 * d.mass))
-      throw std::invalid_argument("FlexibleSail: body mass " + fmt(m) +
-                                  " kg differs from the model's mass " + fmt(d.mass) + " kg ('" +
-                                  full.source() + "'); make the body with makeSailBody()");
+      throw sail::InputError("FlexibleSail: body mass " + fmt(m) +
+                             " kg differs from the model's mass " + fmt(d.mass) + " kg ('" +
+                             full.source() + "'); make the body with makeSailBody()");
     const SimTK::Vec3 com = mp.getMassCenter();
     if (com.norm() > 1e-9 * std::max(1.0, d.boom_length))
-      throw std::invalid_argument("FlexibleSail: body mass centre (" + fmt(com[0]) + ", " +
-                                  fmt(com[1]) + ", " + fmt(com[2]) +
-                                  ") m must be at the body origin (the sail CM)");
+      throw sail::InputError("FlexibleSail: body mass centre (" + fmt(com[0]) + ", " +
+                             fmt(com[1]) + ", " + fmt(com[2]) +
+                             ") m must be at the body origin (the sail CM)");
     const SimTK::Inertia Jb = mp.calcInertia();  // about the body origin = the CM (checked)
     const SimTK::Vec3 moments = Jb.getMoments(), products = Jb.getProducts();
     const std::array<double, 6> diffs = {
@@ -303,19 +304,19 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     double maxDiff = 0;
     for (double x : diffs) maxDiff = std::max(maxDiff, std::abs(x));
     if (!(maxDiff <= 1e-9 * d.inertia.trace()))
-      throw std::invalid_argument(
+      throw sail::InputError(
           "FlexibleSail: body inertia differs from the model's inertia by " + fmt(maxDiff) +
           " kg m^2 ('" + full.source() + "'); make the body with makeSailBody()");
 
     // Options.
     if (!(options_.decorationScale >= 0.0) || !std::isfinite(options_.decorationScale))
-      throw std::invalid_argument("FlexibleSailOptions::decorationScale = " +
-                                  fmt(options_.decorationScale) + " must be finite and >= 0");
+      throw sail::InputError("FlexibleSailOptions::decorationScale = " +
+                             fmt(options_.decorationScale) + " must be finite and >= 0");
     if (!(options_.sun.pressure >= 0.0) || !std::isfinite(options_.sun.pressure))
-      throw std::invalid_argument("FlexibleSailOptions::sun.pressure = " +
-                                  fmt(options_.sun.pressure) + " Pa must be finite and >= 0");
+      throw sail::InputError("FlexibleSailOptions::sun.pressure = " +
+                             fmt(options_.sun.pressure) + " Pa must be finite and >= 0");
     if (!options_.sun.s_I_of_t && !(options_.sun.s_I.norm() > 0.0))
-      throw std::invalid_argument("FlexibleSailOptions::sun.s_I must be a nonzero vector");
+      throw sail::InputError("FlexibleSailOptions::sun.s_I must be a nonzero vector");
   }
 
   void computeLoads(const SimTK::State& s, SailLoads& L) const {

@@ -1,4 +1,5 @@
 #include "sail/simbody_sail/srp.h"
+#include "sail/common/errors.h"
 
 #include <Eigen/Geometry>
 
@@ -25,7 +26,7 @@ FlatPlate::FlatPlate(double specular, double diffuse, double absorbed, bool doub
     if (!(v >= 0.0 && v <= 1.0)) {
       std::ostringstream msg;
       msg << "FlatPlate: " << name << " fraction = " << v << " is outside the valid range [0, 1]";
-      throw std::invalid_argument(msg.str());
+      throw sail::InputError(msg.str());
     }
   };
   check("specular", specular);
@@ -35,7 +36,7 @@ FlatPlate::FlatPlate(double specular, double diffuse, double absorbed, bool doub
   if (std::abs(sum - 1.0) > 1e-9) {
     std::ostringstream msg;
     msg << "FlatPlate: specular + diffuse + absorbed = " << sum << ", must be 1";
-    throw std::invalid_argument(msg.str());
+    throw sail::InputError(msg.str());
   }
 }
 
@@ -62,7 +63,7 @@ Eigen::Vector3d SolarPressure::calcSunDirection_I(double t) const {
   const Eigen::Vector3d s = s_I_of_t ? s_I_of_t(t) : s_I;
   const double norm = s.norm();
   if (!(norm > 0.0) || !std::isfinite(norm))
-    throw std::invalid_argument("SolarPressure: Sun direction has zero or non-finite length");
+    throw sail::InputError("SolarPressure: Sun direction has zero or non-finite length");
   return s / norm;
 }
 
@@ -72,7 +73,7 @@ double SolarPressure::calcPressure(double t) const {
   if (!(r > 0.0) || !std::isfinite(r)) {
     std::ostringstream msg;
     msg << "SolarPressure: Sun distance " << r << " AU at t = " << t << " s must be > 0";
-    throw std::invalid_argument(msg.str());
+    throw sail::InputError(msg.str());
   }
   return pressure / (r * r);
 }
@@ -86,7 +87,7 @@ Eigen::Matrix3d calcR_BK(int vane) {
   if (vane < 1 || vane > 4) {
     std::ostringstream msg;
     msg << "calcR_BK: vane = " << vane << " is outside the valid range 1..4";
-    throw std::invalid_argument(msg.str());
+    throw sail::InputError(msg.str());
   }
   static const double dirs[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
   const Eigen::Vector3d x(dirs[vane - 1][0], dirs[vane - 1][1], 0.0);

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "sail/simbody_sail/srp.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 
@@ -24,7 +25,7 @@ Eigen::Matrix<double, kBasis, 1> basis(const Eigen::Vector3d& p, double L) {
 }
 
 void require(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument("makeSyntheticSailModel: " + what);
+  if (!ok) throw sail::InputError("makeSyntheticSailModel: " + what);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 #include "sail/studies/study.h"
+#include "sail/common/errors.h"
 
 #include <Eigen/Geometry>
 
@@ -121,7 +122,7 @@ double drawScalar(const Dispersion& d, int i, Random& rng, double base) {
         x = mean + sd * rng.normal();
         if (x >= d.low[i] && x <= d.high[i]) break;
         if (k > 1000000)
-          throw std::runtime_error(d.key + ": truncated normal rejection did not converge");
+          throw sail::NumericalError(d.key + ": truncated normal rejection did not converge");
       }
       break;
     }
@@ -142,7 +143,7 @@ Value draw(const Dispersion& d, std::uint64_t runSeed, const std::vector<double>
     return v;
   }
   if (d.kind == Dispersion::Kind::Rotation) {
-    if (base.size() != 3) throw std::invalid_argument(d.key + ": rotation needs a 3-vector base");
+    if (base.size() != 3) throw sail::InputError(d.key + ": rotation needs a 3-vector base");
     const Eigen::Vector3d b(base[0], base[1], base[2]);
     const double angle = d.angleDeg * kDeg;
     if (d.vectorKind == Dispersion::VectorKind::Euler) {

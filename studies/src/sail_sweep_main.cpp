@@ -2,6 +2,7 @@
 #include "sail/studies/study.h"
 
 #include "sail/scenarios/run_output.h"
+#include "sail/common/errors.h"
 
 #include <nlohmann/json.hpp>
 #include <sys/resource.h>
@@ -204,11 +205,11 @@ int main(int argc, char** argv) {
   }
   try {
     if (args[0] == "status") {
-      if (args.size() != 2) throw std::invalid_argument("status needs the study folder");
+      if (args.size() != 2) throw sail::InputError("status needs the study folder");
       return statusMain(args[1]);
     }
     if (args[0] == "collect") {
-      if (args.size() < 2) throw std::invalid_argument("collect needs the study folder");
+      if (args.size() < 2) throw sail::InputError("collect needs the study folder");
       const bool plots = !(args.size() > 2 && args[2] == "--no-plots");
       CollectTimes t;
       const int n = collect(args[1], plots, &t);
@@ -226,7 +227,7 @@ int main(int argc, char** argv) {
         else dir = args[i];
       }
       if (dir.empty() || taskFile.empty() || task < 0)
-        throw std::invalid_argument("run-task DIR --tasks FILE --task K");
+        throw sail::InputError("run-task DIR --tasks FILE --task K");
       return runTaskMain(dir, taskFile, task);
     }
 
@@ -238,7 +239,7 @@ int main(int argc, char** argv) {
     for (size_t i = 0; i < args.size(); ++i) {
       const std::string& a = args[i];
       auto value = [&]() -> std::string {
-        if (i + 1 >= args.size()) throw std::invalid_argument(a + " needs a value");
+        if (i + 1 >= args.size()) throw sail::InputError(a + " needs a value");
         return args[++i];
       };
       auto intValue = [&](int lo) {
@@ -251,14 +252,14 @@ int main(int argc, char** argv) {
           pos = 0;
         }
         if (pos != v.size() || n < lo)
-          throw std::invalid_argument(a + ": value '" + v + "' must be an integer >= " + std::to_string(lo));
+          throw sail::InputError(a + ": value '" + v + "' must be an integer >= " + std::to_string(lo));
         return n;
       };
       if (a == "--jobs") jobs = intValue(1);
       else if (a == "--executor") {
         executor = value();
         if (executor != "local" && executor != "slurm")
-          throw std::invalid_argument("--executor: value '" + executor + "' is not one of local, slurm");
+          throw sail::InputError("--executor: value '" + executor + "' is not one of local, slurm");
       } else if (a == "--out") out = value();
       else if (a == "--retry-failed") retryFailed = true;
       else if (a == "--no-plots") plots = false;
@@ -269,11 +270,11 @@ int main(int argc, char** argv) {
       else if (a == "--partition") cli.partition = value();
       else if (a == "--time") cli.time = value();
       else if (a == "--mem") cli.mem = value();
-      else if (a.rfind("--", 0) == 0) throw std::invalid_argument("unknown option '" + a + "' (see --help)");
+      else if (a.rfind("--", 0) == 0) throw sail::InputError("unknown option '" + a + "' (see --help)");
       else if (studyPath.empty()) studyPath = a;
-      else throw std::invalid_argument("unexpected argument '" + a + "'");
+      else throw sail::InputError("unexpected argument '" + a + "'");
     }
-    if (studyPath.empty()) throw std::invalid_argument("no study file given");
+    if (studyPath.empty()) throw sail::InputError("no study file given");
     StudyFile study;
     Plan plan;
     try {

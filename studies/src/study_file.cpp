@@ -1,5 +1,6 @@
 // Study files: parsing and validation (docs/monte_carlo.md, "Study files").
 #include "sail/studies/study.h"
+#include "sail/common/errors.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -26,7 +27,7 @@ class StudyReader {
 public:
   explicit StudyReader(std::string source) : source_(std::move(source)) {}
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw std::invalid_argument(source_ + ": key '" + key + "': " + what);
+    throw sail::InputError(source_ + ": key '" + key + "': " + what);
   }
   void onlyKeys(const YAML::Node& n, const std::string& where,
                 const std::vector<std::string>& valid) const {
@@ -193,9 +194,9 @@ StudyFile parseStudy(const std::string& text, const std::string& path) {
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(path + ": not valid YAML: " + e.what());
+    throw sail::InputError(path + ": not valid YAML: " + e.what());
   }
-  if (!root.IsMap()) throw std::invalid_argument(path + ": top level must be a mapping");
+  if (!root.IsMap()) throw sail::InputError(path + ": top level must be a mapping");
   r.onlyKeys(root, "", {"name", "scenario", "set", "grid", "monte_carlo", "keep",
                         "series_interval_s", "slurm"});
   StudyFile s;
@@ -273,7 +274,7 @@ StudyFile parseStudy(const std::string& text, const std::string& path) {
 
 StudyFile loadStudy(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::invalid_argument(path + ": cannot open study file");
+  if (!in) throw sail::InputError(path + ": cannot open study file");
   std::stringstream ss;
   ss << in.rdbuf();
   return parseStudy(ss.str(), path);

@@ -5,6 +5,7 @@
 #include "sail/fem_export/sail_description.h"
 #include "sail/scenarios/scenario_config.h"
 #include "sail/common/yaml_checks.h"
+#include "sail/common/errors.h"
 
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
@@ -23,7 +24,7 @@ namespace {
 
 std::string readText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot open file");
+  if (!in) throw sail::InputError(path + ": cannot open file");
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -136,9 +137,9 @@ Plan preparePlan(const StudyFile& study, const std::string& studyDirIn) {
   try {
     base = YAML::Load(scenarioText);
   } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(study.scenarioPath + ": not valid YAML: " + e.what());
+    throw sail::InputError(study.scenarioPath + ": not valid YAML: " + e.what());
   }
-  if (!base.IsMap()) throw std::invalid_argument(study.scenarioPath + ": top level must be a mapping");
+  if (!base.IsMap()) throw sail::InputError(study.scenarioPath + ": top level must be a mapping");
   for (const char* k : {"file", "sail"})
     if (base["model"] && base["model"][k])
       base["model"][k] = absoluteFrom(scenarioDir, base["model"][k].as<std::string>());
@@ -195,8 +196,8 @@ Plan preparePlan(const StudyFile& study, const std::string& studyDirIn) {
   }
   if (usesSail) {
     if (baseSailText.empty())
-      throw std::invalid_argument(study.path + ": sail.* keys need a base scenario with model.sail "
-                                  "(a sail description), not model.file");
+      throw sail::InputError(study.path + ": sail.* keys need a base scenario with model.sail "
+                             "(a sail description), not model.file");
     baseSail = YAML::Load(baseSailText);
     for (const auto& [k, v] : sailSet) setDotted(baseSail, sailParts(k), YAML::Load(v));
   }
@@ -216,7 +217,7 @@ Plan preparePlan(const StudyFile& study, const std::string& studyDirIn) {
     std::string old = readText(fpFile.string());
     while (!old.empty() && (old.back() == '\n' || old.back() == ' ')) old.pop_back();
     if (old != plan.fingerprint)
-      throw std::runtime_error(
+      throw sail::InputError(
           studyDir.string() + " holds results of a different study (fingerprint " + old +
           ", this study file " + study.path + " with its base scenario and sail: " +
           plan.fingerprint + "); the study file, the base scenario or the sail changed since. "
@@ -238,7 +239,7 @@ Plan preparePlan(const StudyFile& study, const std::string& studyDirIn) {
     probe = parseScenario(emit(p), study.scenarioPath + " (with the study's set and grid)",
                           scenarioDir.string());
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(study.path + ": " + e.what());
+    throw sail::InputError(study.path + ": " + e.what());
   }
   plan.duration = probe.duration;
   plan.seriesInterval = study.seriesInterval > 0 ? study.seriesInterval : std::max(probe.outputInterval, probe.duration / 200.0);
@@ -287,9 +288,9 @@ Plan preparePlan(const StudyFile& study, const std::string& studyDirIn) {
         }
         if ((d.meanFromBase || d.relative) && d.kind != Dispersion::Kind::Rotation &&
             d.kind != Dispersion::Kind::Choice && static_cast<int>(baseVal.size()) != d.dim)
-          throw std::invalid_argument(study.path + ": key 'monte_carlo.dispersions." + d.key +
-                                      "': the base scenario/sail has no numeric value for it (" +
-                                      std::to_string(d.dim) + " number(s)); give 'mean'");
+          throw sail::InputError(study.path + ": key 'monte_carlo.dispersions." + d.key +
+                                 "': the base scenario/sail has no numeric value for it (" +
+                                 std::to_string(d.dim) + " number(s)); give 'mean'");
         const Value v = draw(d, run.seed, baseVal);
         if (sk) setDotted(sail, sailParts(d.key), YAML::Load(v.yaml()));
         else applyScenarioValue(node, d.key, v.yaml());
@@ -382,12 +383,12 @@ Plan readPlan(const std::string& studyDirIn) {
   const fs::path studyDir = fs::absolute(studyDirIn).lexically_normal();
   const fs::path pf = studyDir / "plan.json";
   if (!fs::exists(pf))
-    throw std::invalid_argument(studyDir.string() + ": not a study folder (no plan.json)");
+    throw sail::InputError(studyDir.string() + ": not a study folder (no plan.json)");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(readText(pf.string()));
   } catch (const std::exception& e) {
-    throw std::invalid_argument(pf.string() + ": " + e.what());
+    throw sail::InputError(pf.string() + ": " + e.what());
   }
   Plan p;
   p.studyDir = studyDir.string();

@@ -3,6 +3,7 @@
 #include "sail/studies/study.h"
 
 #include "sail/scenarios/scenario_config.h"
+#include "sail/common/errors.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -342,13 +343,14 @@ TEST(StudyPlanTest, ChangedStudyFileIsRefused) {
   // A changed base scenario is refused too.
   const std::string base = [&] { std::ifstream in(d / "base.yaml"); std::stringstream ss; ss << in.rdbuf(); return ss.str(); }();
   writeText(d / "base.yaml", base + "control: {rate_hz: 2}\n");
-  EXPECT_THROW(preparePlan(loadStudy((d / "study.yaml").string()), (d / "out").string()), std::runtime_error);
+  EXPECT_THROW(preparePlan(loadStudy((d / "study.yaml").string()), (d / "out").string()),
+               sail::InputError);  // the user must choose another --out
   writeText(d / "base.yaml", base);
   writeText(d / "study.yaml", "scenario: base.yaml\nmonte_carlo: {runs: 3, seed: 1}\n");
   try {
     preparePlan(loadStudy((d / "study.yaml").string()), (d / "out").string());
     FAIL() << "a changed study file was accepted";
-  } catch (const std::runtime_error& e) {
+  } catch (const sail::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("different study"), std::string::npos) << e.what();
   }
 }
