@@ -2,6 +2,7 @@
 
 #include "sail/common/checksum.h"
 #include "sail/scenarios/run_output.h"
+#include "sail/common/errors.h"
 
 #include <nlohmann/json.hpp>
 
@@ -38,7 +39,7 @@ class Reader {
 public:
   explicit Reader(std::string source) : source_(std::move(source)) {}
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw std::invalid_argument(source_ + ": key '" + key + "': " + what);
+    throw sail::InputError(source_ + ": key '" + key + "': " + what);
   }
   const json& at(const json& j, const std::string& parent, const std::string& key) const {
     const std::string full = parent.empty() ? key : parent + "." + key;
@@ -109,13 +110,13 @@ void loadValue(const SavedDiscreteVariable& d, SimTK::AbstractValue& v, const st
                const std::string& source) {
   auto sizeCheck = [&](size_t n) {
     if (d.values.size() != n)
-      throw std::invalid_argument(source + ": discrete variable " + where + " (" + d.type +
-                                  ") has " + std::to_string(d.values.size()) +
-                                  " values, the model's has " + std::to_string(n));
+      throw sail::InputError(source + ": discrete variable " + where + " (" + d.type +
+                             ") has " + std::to_string(d.values.size()) +
+                             " values, the model's has " + std::to_string(n));
   };
   auto typeFail = [&]() {
-    throw std::invalid_argument(source + ": discrete variable " + where + " is a " + d.type +
-                                " in the checkpoint but a " + v.getTypeName() + " in the model");
+    throw sail::InputError(source + ": discrete variable " + where + " is a " + d.type +
+                           " in the checkpoint but a " + v.getTypeName() + " in the model");
   };
   if (d.type == "Vec8") {
     if (!SimTK::Value<SimTK::Vec8>::isA(v)) typeFail();
@@ -145,8 +146,8 @@ void loadValue(const SavedDiscreteVariable& d, SimTK::AbstractValue& v, const st
     sizeCheck(1);
     SimTK::Value<bool>::updDowncast(v).upd() = d.values[0] != 0.0;
   } else {
-    throw std::invalid_argument(source + ": discrete variable " + where + ": unknown type '" +
-                                d.type + "'");
+    throw sail::InputError(source + ": discrete variable " + where + ": unknown type '" +
+                           d.type + "'");
   }
 }
 
@@ -163,8 +164,8 @@ std::vector<double> toStd(const SimTK::Vector& v) {
 void fromStd(const std::vector<double>& in, SimTK::Vector& v, const std::string& what,
              const std::string& source) {
   if (static_cast<int>(in.size()) != v.size())
-    throw std::invalid_argument(source + ": " + what + " has " + std::to_string(in.size()) +
-                                " entries, the model's State has " + std::to_string(v.size()));
+    throw sail::InputError(source + ": " + what + " has " + std::to_string(in.size()) +
+                           " entries, the model's State has " + std::to_string(v.size()));
   for (int i = 0; i < v.size(); ++i) v[i] = in[static_cast<size_t>(i)];
 }
 
@@ -209,12 +210,12 @@ SavedState saveState(const SimTK::State& s) {
 void restoreState(const SavedState& saved, SimTK::State& s, const std::string& source) {
   const SavedState layout = saveState(s);  // the places and types of this System's State
   if (layout.configuration != saved.configuration)
-    throw std::invalid_argument(source + ": the State's configuration variables differ from "
-                                "the model's (another Simbody or another system layout)");
+    throw sail::InputError(source + ": the State's configuration variables differ from "
+                           "the model's (another Simbody or another system layout)");
   if (layout.discrete.size() != saved.discrete.size())
-    throw std::invalid_argument(source + ": " + std::to_string(saved.discrete.size()) +
-                                " discrete variables, the model's State has " +
-                                std::to_string(layout.discrete.size()));
+    throw sail::InputError(source + ": " + std::to_string(saved.discrete.size()) +
+                           " discrete variables, the model's State has " +
+                           std::to_string(layout.discrete.size()));
   s.setTime(saved.time);
   fromStd(saved.q, s.updQ(), "q", source);
   fromStd(saved.u, s.updU(), "u", source);
@@ -222,8 +223,8 @@ void restoreState(const SavedState& saved, SimTK::State& s, const std::string& s
   for (size_t k = 0; k < saved.discrete.size(); ++k) {
     const SavedDiscreteVariable& d = saved.discrete[k];
     if (d.subsystem != layout.discrete[k].subsystem || d.index != layout.discrete[k].index)
-      throw std::invalid_argument(source + ": discrete variable " + place(d.subsystem, d.index) +
-                                  " is not where the model's State has one");
+      throw sail::InputError(source + ": discrete variable " + place(d.subsystem, d.index) +
+                             " is not where the model's State has one");
     const SimTK::SubsystemIndex si(d.subsystem);
     const SimTK::DiscreteVariableIndex di(d.index);
     loadValue(d, s.updDiscreteVariable(si, di), place(d.subsystem, d.index), source);
@@ -309,12 +310,12 @@ void writeCheckpoint(const std::string& path, const Checkpoint& ck) {
 
 Checkpoint readCheckpoint(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open checkpoint: " + std::strerror(errno));
+  if (!in) throw sail::IoError(path + ": cannot open checkpoint: " + std::strerror(errno));
   json j;
   try {
     j = json::parse(in);
   } catch (const json::exception& e) {
-    throw std::invalid_argument(path + ": not a checkpoint (JSON: " + std::string(e.what()) + ")");
+    throw sail::InputError(path + ": not a checkpoint (JSON: " + std::string(e.what()) + ")");
   }
   const Reader r(path);
   Checkpoint ck;

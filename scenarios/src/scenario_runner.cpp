@@ -336,7 +336,7 @@ void addFrameReporter(Simulation& sim, const std::string& outDir, double* wallTi
 void copyCsvRows(const std::string& oldCsv, int rows, const std::vector<std::string>& header,
                  CsvSeries& csv) {
   std::ifstream in(oldCsv);
-  if (!in) throw std::invalid_argument(oldCsv + ": cannot open (the checkpoint needs its rows)");
+  if (!in) throw sail::InputError(oldCsv + ": cannot open (the checkpoint needs its rows)");
   std::string expected;
   for (size_t i = 0; i < header.size(); ++i) expected += (i ? "," : "") + header[i];
   std::string line;
@@ -346,7 +346,7 @@ void copyCsvRows(const std::string& oldCsv, int rows, const std::vector<std::str
     if (!line.empty() && line[0] == '#') continue;
     if (!sawHeader) {
       if (line != expected)
-        throw std::invalid_argument(oldCsv + ": the header differs from this version's columns");
+        throw sail::InputError(oldCsv + ": the header differs from this version's columns");
       sawHeader = true;
       continue;
     }
@@ -354,8 +354,8 @@ void copyCsvRows(const std::string& oldCsv, int rows, const std::vector<std::str
     ++copied;
   }
   if (copied < rows)
-    throw std::invalid_argument(oldCsv + ": " + std::to_string(copied) + " data rows, the "
-                                "checkpoint needs the first " + std::to_string(rows));
+    throw sail::InputError(oldCsv + ": " + std::to_string(copied) + " data rows, the "
+                           "checkpoint needs the first " + std::to_string(rows));
 }
 
 void addRecorder(Simulation& sim, const std::string& modelFile, const std::string& outDir,
@@ -380,9 +380,9 @@ void addRecorder(Simulation& sim, const std::string& modelFile, const std::strin
     if (ck && ck->stateRows > 0) {
       const StateHistory old = readStateHistory(resumeDir + "/states.h5");
       if (old.numRows() < ck->stateRows)
-        throw std::invalid_argument(resumeDir + "/states.h5: " + std::to_string(old.numRows()) +
-                                    " rows, the checkpoint needs the first " +
-                                    std::to_string(ck->stateRows));
+        throw sail::InputError(resumeDir + "/states.h5: " + std::to_string(old.numRows()) +
+                               " rows, the checkpoint needs the first " +
+                               std::to_string(ck->stateRows));
       for (int i = 0; i < ck->stateRows; ++i) files.states->append(old.row(i));
     }
   }
@@ -775,12 +775,12 @@ nlohmann::json readSummary(const std::string& runDir) {
   const std::string path = runDir + "/summary.json";
   std::ifstream in(path);
   if (!in)
-    throw std::invalid_argument("--resume " + runDir + ": not a run folder (no summary.json; give "
-                                "<out>/<controller> of an interrupted sail_run)");
+    throw sail::InputError("--resume " + runDir + ": not a run folder (no summary.json; give "
+                           "<out>/<controller> of an interrupted sail_run)");
   try {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(path + ": not valid JSON (" + std::string(e.what()) + ")");
+    throw sail::InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
   }
 }
 
@@ -825,15 +825,15 @@ void checkResumable(const std::string& runDir) {
   const nlohmann::json summary = readSummary(runDir);
   const std::string status = summary.value("status", "");
   if (status == toString(RunStatus::Completed))
-    throw std::invalid_argument("--resume " + runDir + ": the run completed (summary.json status "
-                                "'completed'); there is nothing to resume");
+    throw sail::InputError("--resume " + runDir + ": the run completed (summary.json status "
+                           "'completed'); there is nothing to resume");
   if (status != toString(RunStatus::Interrupted))
-    throw std::invalid_argument("--resume " + runDir + ": summary.json status is '" + status +
-                                "' (" + summary.value("reason", std::string("no reason given")) +
-                                "); only an interrupted run can be resumed: run it again");
+    throw sail::InputError("--resume " + runDir + ": summary.json status is '" + status +
+                           "' (" + summary.value("reason", std::string("no reason given")) +
+                           "); only an interrupted run can be resumed: run it again");
   if (!fs::exists(runDir + "/" + kCheckpointFile))
-    throw std::invalid_argument("--resume " + runDir + ": no " + kCheckpointFile +
-                                " (the run had output.checkpoint_interval_s = 0); run it again");
+    throw sail::InputError("--resume " + runDir + ": no " + kCheckpointFile +
+                           " (the run had output.checkpoint_interval_s = 0); run it again");
 }
 
 }  // namespace
@@ -854,7 +854,7 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
   const Checkpoint ck = readCheckpoint(ckPath);
   const std::string sc = scenarioChecksum(c);
   if (sc != ck.scenarioChecksum)
-    throw std::invalid_argument(
+    throw sail::InputError(
         ckPath + ": written for another scenario (scenario checksum " + ck.scenarioChecksum +
         ", scenario " + c.sourceFile + " gives " + sc +
         "); resume with the scenario file and the --set/--modes/--duration options of the "
@@ -862,9 +862,9 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
   const std::string modelFile = prepareModelFile(c);
   const std::string mc = fileChecksum(modelFile);
   if (mc != ck.modelChecksum)
-    throw std::invalid_argument(ckPath + ": written with another model file (model checksum " +
-                                ck.modelChecksum + " of " + ck.modelFile + "; " + modelFile +
-                                " now has " + mc + ")");
+    throw sail::InputError(ckPath + ": written with another model file (model checksum " +
+                           ck.modelChecksum + " of " + ck.modelFile + "; " + modelFile +
+                           " now has " + mc + ")");
   const ModalModel model = readModalModel(modelFile);
   checkRunnable(c, model, modelFile);
   SignalGuard guard;

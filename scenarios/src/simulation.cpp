@@ -311,7 +311,7 @@ void Simulation::setRestartPointListener(std::function<void(const SimTK::State&)
   if (impl_->ctrl) {
     impl_->ctrl->restartPoint = std::move(f);
   } else {
-    if (!(nonePeriod > 0)) throw std::invalid_argument("Simulation: restart-point period must be > 0");
+    if (!(nonePeriod > 0)) throw sail::InputError("Simulation: restart-point period must be > 0");
     impl_->system.addEventHandler(new RestartPointEvent(nonePeriod, std::move(f)));
   }
 }
