@@ -881,6 +881,10 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
             << ck.state.time << " s (" << ckPath
             << (killed.empty() ? "" : ", the staging folder of a killed run") << ") to "
             << c.duration << " s\n";
+  if (c.integrator == IntegratorType::Cpodes)
+    std::cerr << "note: simulation.integrator cpodes restarts its multistep history: the resumed "
+                 "run agrees with an uninterrupted one to the integrator's accuracy, not bit for "
+                 "bit (docs/checkpoints.md)\n";
   bool published = false;
   RunSummary r = runOne(c, model, modelFile, ck.controller, runDir, RunHooks{}, &ck, source, &published);
   if (published && !killed.empty()) {  // its content now lives in runDir
