@@ -42,7 +42,7 @@ int runCli(const std::string& args, std::string& out) {
 
 /// A states.h5 of three rest states recorded with \p model_path (its checksum is stored).
 void writeRun(const fs::path& dir, const std::string& model_path, int modes) {
-  sail::StateHistoryWriter w((dir / "states.h5").string(), {model_path, modes, "none", "checks"});
+  sail::StateHistoryWriter w((dir / "states.h5").string(), {model_path, modes, "none", "checks", ""});
   for (int i = 0; i < 3; ++i) {
     sail::StateRecord r;
     r.time = i;

@@ -127,7 +127,9 @@ TEST(Camera, InvalidParametersNameParameterValueAndRange) {
   // A failed setter leaves the camera as it was.
   EXPECT_EQ(cam.getWidth(), 1280);
   EXPECT_EQ(cam.getHeight(), 720);
-  EXPECT_THROW(sail::Renderer(sail::RenderOptions{5}), std::invalid_argument);
+  sail::RenderOptions tooFine;
+  tooFine.supersample = 5;  // valid: 1..4
+  EXPECT_THROW(sail::Renderer{tooFine}, std::invalid_argument);
 }
 
 TEST(Camera, DefaultTrackingViewSeesTheSailAtAnyAttitude) {

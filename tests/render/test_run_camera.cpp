@@ -160,7 +160,9 @@ TEST(RunCamera, ChaseTiltIsBoundedAtAnyAttitude) {
     const SimTK::Rotation R(theta, SimTK::UnitVec3(1, 2, 3));
     const double tilt = (~cam.calcChaseRotation(R) * R).convertRotationToAngleAxis()[0];
     EXPECT_NEAR(tilt, gMax * std::tanh(c * theta / gMax), 1e-12);
-    if (theta == 0.01) EXPECT_NEAR(tilt, c * theta, 1e-6);
+    if (theta == 0.01) {
+      EXPECT_NEAR(tilt, c * theta, 1e-6);
+    }
   }
   EXPECT_THROW(sail::Camera().setChase(1.5, 0.2), std::invalid_argument);
   EXPECT_THROW(sail::Camera().setChase(0.5, 2.0), std::invalid_argument);

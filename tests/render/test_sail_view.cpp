@@ -208,7 +208,7 @@ fs::path makeRun(const std::string& name, double duration, double interval) {
   sail::FlexibleSail sail(forces, body, paperMeshModel());
   auto* reporter =
       new sail::StateHistoryReporter(sail, interval, (dir / "states.h5").string(),
-                                     {"model.h5", sail.getNumModes(), "none", "spin test"}, 4);
+                                     {"model.h5", sail.getNumModes(), "none", "spin test", ""}, 4);
   system.addEventReporter(reporter);
   SimTK::State s = system.realizeTopology();
   body.setUToFitAngularVelocity(s, Vec3(0.01, -0.02, 0.03));

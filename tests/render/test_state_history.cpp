@@ -47,7 +47,7 @@ void expectRowEqual(const sail::StateRecord& a, const sail::StateRecord& b) {
 }
 
 sail::StateHistoryInfo makeInfo(int modes) {
-  return {"models/paper sail.h5", modes, "attitude", "paper_maneuver"};
+  return {"models/paper sail.h5", modes, "attitude", "paper_maneuver", ""};
 }
 
 template <typename F>
