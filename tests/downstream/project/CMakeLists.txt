@@ -6,4 +6,4 @@ add_executable(downstream_sail main.cpp)
 target_link_libraries(downstream_sail PRIVATE sail::simbody_sail)
 # The former names of two components stay usable (issue 14 item 9 renamed them).
 add_executable(downstream_former_names former_names.cpp)
-target_link_libraries(downstream_former_names PRIVATE sail::control sail::fem)
+target_link_libraries(downstream_former_names PRIVATE sail::control sail::fem)  # former names
