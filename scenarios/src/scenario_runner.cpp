@@ -16,6 +16,7 @@
 #include "sail/render/sail_view.h"
 #include "sail/scenarios/simulation.h"
 #include "sail/render/state_history.h"
+#include "sail/common/errors.h"
 
 #include <Simbody.h>
 #include <nlohmann/json.hpp>
@@ -189,8 +190,8 @@ public:
       const int err = errno;
       files_->statesBroken = true;
       const std::string path = files_->states->path();
-      throw std::runtime_error(std::string(e.what()) +
-                               diskReason(fs::path(path).parent_path().string(), err));
+      throw sail::IoError(std::string(e.what()) +
+                          diskReason(fs::path(path).parent_path().string(), err));
     }
   }
 
@@ -335,7 +336,7 @@ void addFrameReporter(Simulation& sim, const std::string& outDir, double* wallTi
 void copyCsvRows(const std::string& oldCsv, int rows, const std::vector<std::string>& header,
                  CsvSeries& csv) {
   std::ifstream in(oldCsv);
-  if (!in) throw std::invalid_argument(oldCsv + ": cannot open (the checkpoint needs its rows)");
+  if (!in) throw sail::InputError(oldCsv + ": cannot open (the checkpoint needs its rows)");
   std::string expected;
   for (size_t i = 0; i < header.size(); ++i) expected += (i ? "," : "") + header[i];
   std::string line;
@@ -345,7 +346,7 @@ void copyCsvRows(const std::string& oldCsv, int rows, const std::vector<std::str
     if (!line.empty() && line[0] == '#') continue;
     if (!sawHeader) {
       if (line != expected)
-        throw std::invalid_argument(oldCsv + ": the header differs from this version's columns");
+        throw sail::InputError(oldCsv + ": the header differs from this version's columns");
       sawHeader = true;
       continue;
     }
@@ -353,8 +354,8 @@ void copyCsvRows(const std::string& oldCsv, int rows, const std::vector<std::str
     ++copied;
   }
   if (copied < rows)
-    throw std::invalid_argument(oldCsv + ": " + std::to_string(copied) + " data rows, the "
-                                "checkpoint needs the first " + std::to_string(rows));
+    throw sail::InputError(oldCsv + ": " + std::to_string(copied) + " data rows, the "
+                           "checkpoint needs the first " + std::to_string(rows));
 }
 
 void addRecorder(Simulation& sim, const std::string& modelFile, const std::string& outDir,
@@ -379,9 +380,9 @@ void addRecorder(Simulation& sim, const std::string& modelFile, const std::strin
     if (ck && ck->stateRows > 0) {
       const StateHistory old = readStateHistory(resumeDir + "/states.h5");
       if (old.numRows() < ck->stateRows)
-        throw std::invalid_argument(resumeDir + "/states.h5: " + std::to_string(old.numRows()) +
-                                    " rows, the checkpoint needs the first " +
-                                    std::to_string(ck->stateRows));
+        throw sail::InputError(resumeDir + "/states.h5: " + std::to_string(old.numRows()) +
+                               " rows, the checkpoint needs the first " +
+                               std::to_string(ck->stateRows));
       for (int i = 0; i < ck->stateRows; ++i) files.states->append(old.row(i));
     }
   }
@@ -727,9 +728,9 @@ RunSummary runSingle(const ScenarioConfig& c, const ModalModel& fileModel,
 // model's plausibility. Throws std::invalid_argument (sail_run exits with 2).
 static void checkRunnable(const ScenarioConfig& c, const ModalModel& model, const std::string& modelFile) {
   if (c.modes > model.numModes())
-    throw std::invalid_argument(c.sourceFile + ": key 'model.modes' (or --modes): value " +
-                                std::to_string(c.modes) + " exceeds the " +
-                                std::to_string(model.numModes()) + " modes in " + modelFile);
+    throw sail::InputError(c.sourceFile + ": key 'model.modes' (or --modes): value " +
+                           std::to_string(c.modes) + " exceeds the " +
+                           std::to_string(model.numModes()) + " modes in " + modelFile);
   checkModelPlausibility(model, c.modes, modelFile);
 }
 
@@ -739,8 +740,8 @@ static void interruptAtFromEnvironment() {
   char* end = nullptr;
   const double t = std::strtod(at, &end);
   if (end == at || *end != '\0' || !std::isfinite(t))
-    throw std::invalid_argument(std::string("SAIL_INTERRUPT_AT_S='") + at +
-                                "': expected a simulated time in seconds");
+    throw sail::InputError(std::string("SAIL_INTERRUPT_AT_S='") + at +
+                           "': expected a simulated time in seconds");
   requestInterruptAt(t);
 }
 
@@ -782,12 +783,12 @@ nlohmann::json readSummary(const std::string& runDir) {
   const std::string path = runDir + "/summary.json";
   std::ifstream in(path);
   if (!in)
-    throw std::invalid_argument("--resume " + runDir + ": not a run folder (no summary.json; give "
-                                "<out>/<controller> of an interrupted sail_run)");
+    throw sail::InputError("--resume " + runDir + ": not a run folder (no summary.json; give "
+                           "<out>/<controller> of an interrupted sail_run)");
   try {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(path + ": not valid JSON (" + std::string(e.what()) + ")");
+    throw sail::InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
   }
 }
 
@@ -832,15 +833,15 @@ void checkResumable(const std::string& runDir) {
   const nlohmann::json summary = readSummary(runDir);
   const std::string status = summary.value("status", "");
   if (status == toString(RunStatus::Completed))
-    throw std::invalid_argument("--resume " + runDir + ": the run completed (summary.json status "
-                                "'completed'); there is nothing to resume");
+    throw sail::InputError("--resume " + runDir + ": the run completed (summary.json status "
+                           "'completed'); there is nothing to resume");
   if (status != toString(RunStatus::Interrupted))
-    throw std::invalid_argument("--resume " + runDir + ": summary.json status is '" + status +
-                                "' (" + summary.value("reason", std::string("no reason given")) +
-                                "); only an interrupted run can be resumed: run it again");
+    throw sail::InputError("--resume " + runDir + ": summary.json status is '" + status +
+                           "' (" + summary.value("reason", std::string("no reason given")) +
+                           "); only an interrupted run can be resumed: run it again");
   if (!fs::exists(runDir + "/" + kCheckpointFile))
-    throw std::invalid_argument("--resume " + runDir + ": no " + kCheckpointFile +
-                                " (the run had output.checkpoint_interval_s = 0); run it again");
+    throw sail::InputError("--resume " + runDir + ": no " + kCheckpointFile +
+                           " (the run had output.checkpoint_interval_s = 0); run it again");
 }
 
 }  // namespace
@@ -861,7 +862,7 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
   const Checkpoint ck = readCheckpoint(ckPath);
   const std::string sc = scenarioChecksum(c);
   if (sc != ck.scenarioChecksum)
-    throw std::invalid_argument(
+    throw sail::InputError(
         ckPath + ": written for another scenario (scenario checksum " + ck.scenarioChecksum +
         ", scenario " + c.sourceFile + " gives " + sc +
         "); resume with the scenario file and the --set/--modes/--duration options of the "
@@ -869,9 +870,9 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
   const std::string modelFile = prepareModelFile(c);
   const std::string mc = fileChecksum(modelFile);
   if (mc != ck.modelChecksum)
-    throw std::invalid_argument(ckPath + ": written with another model file (model checksum " +
-                                ck.modelChecksum + " of " + ck.modelFile + "; " + modelFile +
-                                " now has " + mc + ")");
+    throw sail::InputError(ckPath + ": written with another model file (model checksum " +
+                           ck.modelChecksum + " of " + ck.modelFile + "; " + modelFile +
+                           " now has " + mc + ")");
   const ModalModel model = readModalModel(modelFile);
   checkRunnable(c, model, modelFile);
   SignalGuard guard;
@@ -880,6 +881,10 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
             << ck.state.time << " s (" << ckPath
             << (killed.empty() ? "" : ", the staging folder of a killed run") << ") to "
             << c.duration << " s\n";
+  if (c.integrator == IntegratorType::Cpodes)
+    std::cerr << "note: simulation.integrator cpodes restarts its multistep history: the resumed "
+                 "run agrees with an uninterrupted one to the integrator's accuracy, not bit for "
+                 "bit (docs/checkpoints.md)\n";
   bool published = false;
   RunSummary r = runOne(c, model, modelFile, ck.controller, runDir, RunHooks{}, &ck, source, &published);
   if (published && !killed.empty()) {  // its content now lives in runDir
