@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sail/errors.h"
 #include "sail/fem_calculix.h"
 
 namespace sail {
@@ -260,6 +261,14 @@ void writeSteps(std::ostream& os, const SailFem& fem, const DeckLayout& L, doubl
 }  // namespace
 
 std::string writeCalculixDeck(const SailFem& fem, const CalculixDeckOptions& o) {
+  // The deck's corner ties (docs/calculix.md) carry nothing in the static step, which is what
+  // keeps the membrane pre-stress exact; cords anchored at the corners would need them to carry
+  // the cord tension. Not written: refused rather than silently left out.
+  if (fem.sail.edge_cord.enabled)
+    throw InputError(fem.sail.source_file +
+                     ": key 'edge_cord.enabled' = true: the CalculiX deck writer "
+                     "(fem_export --solver calculix) does not write edge cords; valid value "
+                     "false for this solver (use the built-in solver for sails with cords)");
   if (!(o.time_unit > 0) || !(o.membrane_thickness > 0) || o.frequencies < 7 ||
       fem.sail.membrane.divisions < 2)
     throw std::invalid_argument("calculix deck: time unit and thickness must be > 0, at least 7 "

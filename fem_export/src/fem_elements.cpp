@@ -164,4 +164,18 @@ Eigen::Matrix2d calcTensionFieldStress(const Eigen::Matrix2d& sigma) {
   return es.eigenvectors() * l.asDiagonal() * es.eigenvectors().transpose();
 }
 
+Matrix6d calcCableStiffness(double L, double EA, double N, const Eigen::Vector3d& e) {
+  const Eigen::Matrix3d k = EA / L * e * e.transpose() + N / L * Eigen::Matrix3d::Identity();
+  Matrix6d K;
+  K << k, -k, -k, k;
+  return K;
+}
+
+Matrix6d calcCableMass(double L, double mu) {
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  Matrix6d M;
+  M << 2 * I, I, I, 2 * I;
+  return mu * L / 6.0 * M;
+}
+
 }  // namespace sail

@@ -98,7 +98,8 @@ sail::SailModalExport exportWithDiagnosis(const sail::SailFem& fem, const sail::
       why = "physical check failed: the boom compression " + sail::formatNumber(compression) +
             " N exceeds the free-tip Euler load " + sail::formatNumber(pr.euler_load_free_tip) +
             " N, so the booms buckle under the membrane pre-tension; raise boom.youngs_modulus "
-            "or boom.second_moment, or lower sail.side or pretension.centroid_von_mises";
+            "or boom.second_moment, or lower sail.side or pretension.centroid_von_mises" +
+            std::string(fem.sail.edge_cord.enabled ? " or edge_cord.tension" : "");
     else
       why = "the stiffness and mass keys (boom.*, membrane.*, sail.side, pretension.*) give a "
             "problem the eigen-solver cannot solve in double precision; check them for "
@@ -266,6 +267,12 @@ int main(int argc, char** argv) {
         "elements with a compressive minor principal stress (%.2f %% below -10 %%)\n",
         pr.boom_axial_force[0], pr.euler_load_free_tip, 100 * pr.compressive_fraction,
         100 * pr.compressive_over_10pct);
+    if (sail.edge_cord.enabled)
+      std::fprintf(stderr,
+                   "pre-stress: edge cords (%s edges, %zu elements), pre-tension %.6g N, element "
+                   "tensions %.6g .. %.6g N\n",
+                   sail.edge_cord.edges.c_str(), fem.structure.cables().size(),
+                   sail.edge_cord.tension, pr.cord_tension_min, pr.cord_tension_max);
     if (solver == "calculix") return runCalculix(fem, opt, deck_opt, sail_file, out_file, table, ccx_keep);
     const sail::SailModalExport ex = exportWithDiagnosis(fem, opt);
     const sail::ModalModelData& d = ex.data;

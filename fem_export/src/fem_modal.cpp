@@ -245,7 +245,13 @@ std::string toYaml(const SailDescription& s) {
      << "\n"
      << "pretension:\n  centroid_von_mises: " << s.centroid_von_mises
      << "\n  corner_force_scale: " << s.corner_force_scale
-     << "\n  tension_field: " << (s.tension_field ? "true" : "false") << "\n"
+     << "\n  tension_field: " << (s.tension_field ? "true" : "false") << "\n";
+  if (s.edge_cord.enabled)
+    os << "edge_cord:\n  enabled: true\n  edges: " << s.edge_cord.edges
+       << "\n  tension: " << s.edge_cord.tension << "\n  area: " << s.edge_cord.area
+       << "\n  youngs_modulus: " << s.edge_cord.youngs_modulus
+       << "\n  density: " << s.edge_cord.density << "\n";
+  os
      << "hub:\n  mass: " << s.hub_mass << "\n  inertia: [" << s.hub_inertia[0] << ", "
      << s.hub_inertia[1] << ", " << s.hub_inertia[2] << "]\n"
      << "vanes:\n  mass: " << s.vane_mass << "\n  inertia: [" << s.vane_inertia[0] << ", "

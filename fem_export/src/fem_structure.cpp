@@ -36,6 +36,12 @@ void FeStructure::addPointMass(const PointMass& m) {
   masses_.push_back(m);
 }
 
+void FeStructure::addCable(const CableElement& e) {
+  if (e.n1 < 0 || e.n2 < 0 || e.n1 >= numNodes() || e.n2 >= numNodes() || e.n1 == e.n2)
+    throw std::invalid_argument("FeStructure::addCable: nodes must exist and differ");
+  cables_.push_back(e);
+}
+
 namespace {
 
 using Triplets = std::vector<Eigen::Triplet<double>>;
@@ -56,6 +62,18 @@ void addBeamMatrix(const FeStructure& s, const BeamElement& e, const Matrix12d& 
   }
   for (int i = 0; i < 12; ++i)
     for (int j = 0; j < 12; ++j)
+      if (k(i, j) != 0.0) out.emplace_back(dofs[i], dofs[j], k(i, j));
+}
+
+/// Adds a cable's 6x6 matrix on the translations of its two nodes.
+void addCableMatrix(const FeStructure& s, const CableElement& e, const Matrix6d& k, Triplets& out) {
+  int dofs[6];
+  for (int c = 0; c < 3; ++c) {
+    dofs[c] = s.dof(e.n1, c);
+    dofs[3 + c] = s.dof(e.n2, c);
+  }
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
       if (k(i, j) != 0.0) out.emplace_back(dofs[i], dofs[j], k(i, j));
 }
 
@@ -94,6 +112,13 @@ SparseMatrixd FeStructure::assembleStiffness(const Parts& parts) const {
       for (int c = 0; c < 3; ++c) addPerComponent(*this, e, kg, c, trip);
     }
   }
+  for (const CableElement& e : cables_) {
+    const Eigen::Vector3d d = position(e.n2) - position(e.n1);
+    const double L = d.norm();
+    const Matrix6d k = calcCableStiffness(L, parts.elastic ? e.EA : 0.0,
+                                          parts.geometric ? e.tension : 0.0, d / L);
+    addCableMatrix(*this, e, k, trip);
+  }
   SparseMatrixd K(num_dofs_, num_dofs_);
   K.setFromTriplets(trip.begin(), trip.end());
   K.makeCompressed();
@@ -114,6 +139,9 @@ SparseMatrixd FeStructure::assembleMass(bool membrane_one_point) const {
                                   : calcCstMass(g, e.rho, e.t);
     for (int c = 0; c < 3; ++c) addPerComponent(*this, e, m, c, trip);
   }
+  for (const CableElement& e : cables_)
+    addCableMatrix(*this, e,
+                   calcCableMass((position(e.n2) - position(e.n1)).norm(), e.mu), trip);
   for (const PointMass& pm : masses_) {
     for (int c = 0; c < 3; ++c) trip.emplace_back(dof(pm.node, c), dof(pm.node, c), pm.mass);
     if (hasRotations(pm.node))

@@ -35,6 +35,8 @@ const Range kCount{1.0, 100000.0, false, false};
 const Range kSide{0.0, 1.0e4, true, false};             // [m] up to a 10 km sail
 const Range kYoungs{1.0e3, 1.0e13, false, false};       // [Pa] soft foam .. 8x diamond
 const Range kDensity{1.0, 1.0e5, false, false};         // [kg/m^3] aerogel .. 4x osmium
+const Range kCordTension{0.0, 1.0e6, true, false};     // [N] up to a 100 t cable
+const Range kCordArea{0.0, 1.0, true, false};          // [m^2] up to a 1 m^2 cable
 constexpr double kMaxPrestrain = 0.05;                  // [-] membranes yield at a few percent
 
 /// Shortest text that reads back as exactly \p v (for the resolved description in model files).
@@ -185,6 +187,13 @@ void validateSailDescription(const SailDescription& s) {
   checkValue(src, "membrane.density", s.membrane.density, "kg/m^3", kDensity);
   checkValue(src, "pretension.centroid_von_mises", s.centroid_von_mises, "Pa", kPositive);
   checkValue(src, "pretension.corner_force_scale", s.corner_force_scale, "N/m", kNonNegative);
+  // Checked also when the cords are off, so that a typo does not wait for the day they are on.
+  if (s.edge_cord.edges != "outer" && s.edge_cord.edges != "all")
+    fail(src, "edge_cord.edges", "'" + s.edge_cord.edges + "'", "-", "valid values outer, all");
+  checkValue(src, "edge_cord.tension", s.edge_cord.tension, "N", kCordTension);
+  checkValue(src, "edge_cord.area", s.edge_cord.area, "m^2", kCordArea);
+  checkValue(src, "edge_cord.youngs_modulus", s.edge_cord.youngs_modulus, "Pa", kYoungs);
+  checkValue(src, "edge_cord.density", s.edge_cord.density, "kg/m^3", kDensity);
   checkValue(src, "hub.mass", s.hub_mass, "kg", kPositive);
   for (int i = 0; i < 3; ++i)
     checkValue(src, "hub.inertia[" + std::to_string(i) + "]", s.hub_inertia[i], "kg m^2",
@@ -246,7 +255,8 @@ SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std
                      (root.IsSequence() ? std::string("a list") : "the scalar '" + root.Scalar() + "'"));
   const MapReader top(
       root, "", source,
-      {"name", "description", "sail", "boom", "membrane", "pretension", "hub", "vanes", "srp"});
+      {"name", "description", "sail", "boom", "membrane", "pretension", "edge_cord", "hub", "vanes",
+       "srp"});
   top.string("name", s.name);
   if (top.has("sail")) {
     const MapReader r(top.child("sail"), "sail", source, {"side"});
@@ -281,6 +291,16 @@ SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std
     r.real("corner_force_scale", s.corner_force_scale, "N/m", kNonNegative);
     r.boolean("tension_field", s.tension_field);
   }
+  if (top.has("edge_cord")) {
+    const MapReader r(top.child("edge_cord"), "edge_cord", source,
+                      {"enabled", "edges", "tension", "area", "youngs_modulus", "density"});
+    r.boolean("enabled", s.edge_cord.enabled);
+    r.string("edges", s.edge_cord.edges);
+    r.real("tension", s.edge_cord.tension, "N", kCordTension);
+    r.real("area", s.edge_cord.area, "m^2", kCordArea);
+    r.real("youngs_modulus", s.edge_cord.youngs_modulus, "Pa", kYoungs);
+    r.real("density", s.edge_cord.density, "kg/m^3", kDensity);
+  }
   if (top.has("hub")) {
     const MapReader r(top.child("hub"), "hub", source, {"mass", "inertia"});
     r.real("mass", s.hub_mass, "kg", kPositive);
@@ -313,7 +333,7 @@ std::vector<SailEntry> sailDescriptionEntries(const SailDescription& s) {
     return "[" + exactNumber(v[0]) + ", " + exactNumber(v[1]) + ", " + exactNumber(v[2]) + "]";
   };
   auto num = [](double v) { return exactNumber(v); };
-  return {
+  std::vector<SailEntry> out{
       {"name", s.name, "-"},
       {"sail.side", num(s.side), "m"},
       {"boom.elements", std::to_string(s.boom.elements), "-"},
@@ -331,13 +351,27 @@ std::vector<SailEntry> sailDescriptionEntries(const SailDescription& s) {
       {"pretension.centroid_von_mises", num(s.centroid_von_mises), "Pa"},
       {"pretension.corner_force_scale", num(s.corner_force_scale), "N/m"},
       {"pretension.tension_field", s.tension_field ? "true" : "false", "-"},
+  };
+  // The edge-cord section only when the cords are on: a sail without them resolves (and so
+  // writes its model file and cache entry) exactly as before the option existed.
+  if (s.edge_cord.enabled) {
+    const EdgeCordDescription& c = s.edge_cord;
+    out.insert(out.end(), {{"edge_cord.enabled", "true", "-"},
+                           {"edge_cord.edges", c.edges, "-"},
+                           {"edge_cord.tension", num(c.tension), "N"},
+                           {"edge_cord.area", num(c.area), "m^2"},
+                           {"edge_cord.youngs_modulus", num(c.youngs_modulus), "Pa"},
+                           {"edge_cord.density", num(c.density), "kg/m^3"}});
+  }
+  out.insert(out.end(), {
       {"hub.mass", num(s.hub_mass), "kg"},
       {"hub.inertia", vec(s.hub_inertia), "kg m^2"},
       {"vanes.mass", num(s.vane_mass), "kg"},
       {"vanes.inertia", vec(s.vane_inertia), "kg m^2"},
       {"vanes.leg", num(s.vane_leg), "m"},
       {"srp.pressure", num(s.srp_pressure), "N/m^2"},
-  };
+  });
+  return out;
 }
 
 std::string resolvedSailYaml(const SailDescription& s) {

@@ -1,5 +1,7 @@
 #include "sail/sail_fem.h"
 
+#include "sail/errors.h"
+
 #include <Eigen/SparseCholesky>
 #include <cmath>
 #include <map>
@@ -20,11 +22,15 @@ struct QuadrantGrid {
 /// Element stresses of one quadrant under unit corner-force scale (c = 1 N/m), in-plane
 /// static problem with the in-plane rigid motion removed by three supports (statically
 /// determinate, so they carry no load: the corner forces are self-equilibrated).
+/// The quadrant's edge cords (if any) add their axial stiffness to the in-plane problem;
+/// \p cable_force returns their axial forces under the unit load.
 std::vector<Eigen::Matrix2d> solveQuadrantUnitStress(const FeStructure& s,
                                                      const std::vector<MembraneElement>& elems,
+                                                     const std::vector<CableElement>& cables,
                                                      const std::vector<int>& nodes,
                                                      const std::array<int, 3>& corner,
-                                                     const Eigen::Vector2d& centroid) {
+                                                     const Eigen::Vector2d& centroid,
+                                                     std::vector<double>& cable_force) {
   std::map<int, int> local;
   for (int g : nodes) local.emplace(g, static_cast<int>(local.size()));
   const int n = 2 * static_cast<int>(local.size());
@@ -42,6 +48,18 @@ std::vector<Eigen::Matrix2d> solveQuadrantUnitStress(const FeStructure& s,
           for (int j = 0; j < 2; ++j)
             trip.emplace_back(2 * local.at(e.n[a]) + i, 2 * local.at(e.n[b]) + j,
                               k(2 * a + i, 2 * b + j));
+  }
+  for (const CableElement& c : cables) {
+    const Eigen::Vector2d d = s.position(c.n2).head<2>() - s.position(c.n1).head<2>();
+    const Eigen::Matrix2d k = c.EA / d.norm() * d * d.transpose() / d.squaredNorm();
+    const int ia = 2 * local.at(c.n1), ib = 2 * local.at(c.n2);
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) {
+        trip.emplace_back(ia + i, ia + j, k(i, j));
+        trip.emplace_back(ib + i, ib + j, k(i, j));
+        trip.emplace_back(ia + i, ib + j, -k(i, j));
+        trip.emplace_back(ib + i, ia + j, -k(i, j));
+      }
   }
   Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
   for (int k = 0; k < 3; ++k)
@@ -84,6 +102,12 @@ std::vector<Eigen::Matrix2d> solveQuadrantUnitStress(const FeStructure& s,
     Eigen::Matrix2d m;
     m << sv[0], sv[2], sv[2], sv[1];
     sig.push_back(m);
+  }
+  cable_force.clear();
+  for (const CableElement& c : cables) {
+    const Eigen::Vector2d d = s.position(c.n2).head<2>() - s.position(c.n1).head<2>();
+    const Eigen::Vector2d du = u.segment<2>(2 * local.at(c.n2)) - u.segment<2>(2 * local.at(c.n1));
+    cable_force.push_back(c.EA / d.norm() * du.dot(d / d.norm()));
   }
   return sig;
 }
@@ -197,6 +221,45 @@ void addQuadrants(SailFem& m, QuadrantGrids& grids, QuadrantElements& quad_elems
                            .area;
 }
 
+/// Edge cords (sail.edge_cord): one cable element per membrane edge segment of the outer edge
+/// (tip j to tip j+1) of each quadrant, and with edges "all" also of its two edges beside the
+/// booms (hub to tip j, hub to tip j+1; on the quadrant's own edge nodes, as the membrane).
+/// The tension is set by the pre-stress (setMembranePrestress).
+void addCords(SailFem& m, const QuadrantGrids& grids) {
+  const EdgeCordDescription& cd = m.sail.edge_cord;
+  if (!cd.enabled) return;
+  const int nd = m.sail.membrane.divisions;
+  for (int j = 0; j < 4; ++j) {
+    const QuadrantGrid& q = grids[j];
+    // Each edge as a list of grid points (a, b) from one corner to the other.
+    std::vector<std::vector<std::pair<int, int>>> edges(1);
+    for (int a = nd; a >= 0; --a) edges[0].push_back({a, nd - a});  // tip j -> tip j+1
+    if (cd.allEdges()) {
+      edges.emplace_back();
+      edges.emplace_back();
+      for (int k = 0; k <= nd; ++k) {
+        edges[1].push_back({k, 0});  // hub -> tip j
+        edges[2].push_back({0, k});  // hub -> tip j+1
+      }
+    }
+    for (const auto& edge : edges) {
+      const std::array<int, 2> ends{q.node[q.index(edge.front().first, edge.front().second)],
+                                    q.node[q.index(edge.back().first, edge.back().second)]};
+      for (size_t k = 0; k + 1 < edge.size(); ++k) {
+        CableElement c;
+        c.n1 = q.node[q.index(edge[k].first, edge[k].second)];
+        c.n2 = q.node[q.index(edge[k + 1].first, edge[k + 1].second)];
+        c.EA = cd.youngs_modulus * cd.area;
+        c.mu = cd.density * cd.area;
+        c.tension = cd.tension;
+        m.structure.addCable(c);
+        m.cord_quadrant.push_back(j + 1);
+        m.cord_ends.push_back(ends);
+      }
+    }
+  }
+}
+
 /// s1: midpoint of quadrant 1's outer edge, grid point (n/2, n/2).
 void setProbeS1(SailFem& m, const QuadrantGrid& q) {
   const int nd = q.n;
@@ -249,6 +312,8 @@ Eigen::Matrix2d centroidStress(const FeStructure& st, const std::vector<Membrane
 /// Pre-stress step 1: one quadrant at a time, unit corner-force scale; c per quadrant.
 struct UnitPrestress {
   std::array<std::vector<Eigen::Matrix2d>, 4> stress;
+  std::array<std::vector<int>, 4> cables;           ///< indices into structure.cables()
+  std::array<std::vector<double>, 4> cable_force;   ///< [N] per unit c, same order
   std::array<std::array<Eigen::Vector2d, 3>, 4> corner_force;
   std::array<double, 4> c{};
 };
@@ -264,7 +329,14 @@ UnitPrestress prestressStep1(SailFem& m, const QuadrantGrids& grids,
     for (int k = 0; k < 3; ++k) centroid += st.position(corner[k]).head<2>() / 3.0;
     std::vector<MembraneElement> elems;
     for (int e : quad_elems[j]) elems.push_back(st.membranes()[e]);
-    u.stress[j] = solveQuadrantUnitStress(st, elems, grids[j].node, corner, centroid);
+    std::vector<CableElement> cables;
+    for (size_t k = 0; k < st.cables().size(); ++k)
+      if (m.cord_quadrant[k] == j + 1) {
+        cables.push_back(st.cables()[k]);
+        u.cables[j].push_back(static_cast<int>(k));
+      }
+    u.stress[j] = solveQuadrantUnitStress(st, elems, cables, grids[j].node, corner, centroid,
+                                          u.cable_force[j]);
     for (int k = 0; k < 3; ++k) u.corner_force[j][k] = st.position(corner[k]).head<2>() - centroid;
     int count = 0;
     const Eigen::Matrix2d sc = centroidStress(st, elems, u.stress[j], grids[j], centroid, count);
@@ -302,6 +374,37 @@ void setMembranePrestress(SailFem& m, const QuadrantElements& quad_elems, const 
     }
   pr.compressive_fraction = double(n_comp) / n_elem;
   pr.compressive_over_10pct = double(n_comp10) / n_elem;
+  // Cords: tension = T0 + c N_unit, N_unit what the unit corner loads add through the cord
+  // stiffness; the pre-tension T0 of each cord is set so that its mean tension (equal-length
+  // elements) is the edge_cord.tension asked for.
+  m.cord_pretension.assign(m.structure.cables().size(), 0.0);
+  pr.cord_tension_min = pr.cord_tension_max = 0;
+  bool first = true;
+  for (int j = 0; j < 4; ++j) {
+    std::map<std::array<int, 2>, std::pair<double, int>> sum;  // per cord: sum of N, count
+    for (size_t k = 0; k < u.cables[j].size(); ++k) {
+      auto& acc = sum[m.cord_ends[u.cables[j][k]]];
+      acc.first += u.c[j] * u.cable_force[j][k];
+      acc.second += 1;
+    }
+    for (size_t k = 0; k < u.cables[j].size(); ++k) {
+      const auto& acc = sum.at(m.cord_ends[u.cables[j][k]]);
+      const double t0 = m.sail.edge_cord.tension - acc.first / acc.second;
+      CableElement& c = m.structure.updCables()[u.cables[j][k]];
+      m.cord_pretension[u.cables[j][k]] = t0;
+      c.tension = t0 + u.c[j] * u.cable_force[j][k];
+      pr.cord_tension_min = first ? c.tension : std::min(pr.cord_tension_min, c.tension);
+      pr.cord_tension_max = first ? c.tension : std::max(pr.cord_tension_max, c.tension);
+      first = false;
+    }
+  }
+  if (!first && !(pr.cord_tension_min > 0))
+    throw InputError(m.sail.source_file + ": key 'edge_cord.tension' = " +
+                     formatNumber(m.sail.edge_cord.tension) +
+                     " [N]: the cords' tension varies along them by the corner loads they share, "
+                     "and falls to " + formatNumber(pr.cord_tension_min) +
+                     " N; a cord must stay in tension: raise edge_cord.tension above " +
+                     formatNumber(m.sail.edge_cord.tension - pr.cord_tension_min));
 }
 
 /// Pre-stress step 2: booms and hub under the reactions of the corner forces. Beam-only
@@ -318,6 +421,20 @@ void prestressStep2(SailFem& m, const UnitPrestress& u, const BeamSection& sec) 
     const std::array<int, 3> corner{m.hub_node, m.tip_node[j], m.tip_node[(j + 1) % 4]};
     for (int k = 0; k < 3; ++k)
       for (int c = 0; c < 2; ++c) f[beams.dof(corner[k], c)] -= u.c[j] * u.corner_force[j][k][c];
+  }
+  // Each cord pulls the two corners it is anchored at towards each other with its pre-tension
+  // T0 (what the corner loads add to it is inside the corner forces above).
+  for (size_t k = 0; k < st.cables().size(); ++k) {
+    const double T = m.cord_pretension[k];
+    const CableElement& c = st.cables()[k];
+    const auto& [a, b] = m.cord_ends[k];
+    const Eigen::Vector3d d = st.position(b) - st.position(a);
+    // Count each cord once, at its first element (the one starting at corner a).
+    if (c.n1 != a) continue;
+    for (int i = 0; i < 3; ++i) {
+      f[beams.dof(a, i)] += T * d[i] / d.norm();
+      f[beams.dof(b, i)] -= T * d[i] / d.norm();
+    }
   }
   FeStructure::Parts elastic_only;
   elastic_only.geometric = false;
@@ -371,6 +488,7 @@ SailFem buildSailFem(const SailDescription& sail) {
   QuadrantGrids grids;
   QuadrantElements quad_elems;
   addQuadrants(m, grids, quad_elems);
+  addCords(m, grids);
   setProbeS1(m, grids[0]);
   const UnitPrestress u = prestressStep1(m, grids, quad_elems);
   setMembranePrestress(m, quad_elems, u);

@@ -41,6 +41,15 @@ Matrix12d calcBeamGeometricStiffnessLocal(double L, double N, const BeamSection&
 Matrix12d calcBeamTransform(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
                             const Eigen::Vector3d& z_hint);
 
+/// Pre-tensioned cable (truss) element between two translation-only nodes, DOF order
+/// (u1 x, y, z, u2 x, y, z) in global axes. Stiffness: axial E A / L along the unit vector
+/// \p e (node 1 to node 2) plus the geometric stiffness (N / L) [I -I; -I I] of the tension N
+/// [N] (all three components, the same Green-Lagrange form as the membrane's K_sigma, so a
+/// taut string's transverse stiffness is N / L) [N/m].
+Matrix6d calcCableStiffness(double L, double EA, double N, const Eigen::Vector3d& e);
+/// Consistent mass of a cable of \p mu [kg/m]: mu L / 6 [2 I, I; I, 2 I] [kg].
+Matrix6d calcCableMass(double L, double mu);
+
 /// Geometry of a CST in the x1-x2 plane.
 struct CstGeometry {
   double area = 0;                   ///< [m^2] (> 0 for counter-clockwise nodes)

@@ -35,6 +35,14 @@ struct MembraneElement {
   Eigen::Matrix2d sigma0 = Eigen::Matrix2d::Zero();  ///< [Pa] pre-stress in B x1-x2 axes
 };
 
+/// Pre-tensioned cable between two nodes (their translations; either may have rotations).
+struct CableElement {
+  int n1 = 0, n2 = 0;  ///< node indices
+  double EA = 0;       ///< [N] axial stiffness E A
+  double mu = 0;       ///< [kg/m] mass per length rho A
+  double tension = 0;  ///< [N] pre-stress tension N (> 0)
+};
+
 /// Lumped mass (and rotational inertia, for nodes with rotations) at a node.
 struct PointMass {
   int node = 0;
@@ -50,6 +58,7 @@ class FeStructure {
   void addBeam(const BeamElement& e);
   void addMembrane(const MembraneElement& e);
   void addPointMass(const PointMass& m);
+  void addCable(const CableElement& e);
 
   int numNodes() const { return static_cast<int>(positions_.size()); }
   int numDofs() const { return num_dofs_; }
@@ -63,11 +72,13 @@ class FeStructure {
   const std::vector<MembraneElement>& membranes() const { return membranes_; }
   std::vector<MembraneElement>& updMembranes() { return membranes_; }
   const std::vector<PointMass>& pointMasses() const { return masses_; }
+  const std::vector<CableElement>& cables() const { return cables_; }
+  std::vector<CableElement>& updCables() { return cables_; }
 
   /// Which stiffness parts to assemble.
   struct Parts {
     bool elastic = true;         ///< K_E (beams, membrane in-plane)
-    bool geometric = true;       ///< K_sigma (beam axial force, membrane pre-stress)
+    bool geometric = true;       ///< K_sigma (beam axial force, membrane pre-stress, cable tension)
     bool tension_field = false;  ///< use calcTensionFieldStress(sigma0) in K_sigma
   };
   /// Stiffness [N/m, N, N m] (full symmetric storage).
@@ -89,6 +100,7 @@ class FeStructure {
   std::vector<BeamElement> beams_;
   std::vector<MembraneElement> membranes_;
   std::vector<PointMass> masses_;
+  std::vector<CableElement> cables_;
 };
 
 /// Writes a symmetric sparse matrix in Matrix Market coordinate format ("symmetric", lower

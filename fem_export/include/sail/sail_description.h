@@ -30,6 +30,23 @@ struct MembraneDescription {
   double density = 1572.0;         ///< [kg/m^3] rho
 };
 
+/// Edge cords (docs/fem_validation.md, "Edge cords"): pre-tensioned cables sewn along the free
+/// edges of each membrane quadrant and anchored at its corners (boom tips, hub), modelled as
+/// truss elements on the membrane edge nodes (axial stiffness E A / L, geometric stiffness of
+/// the cord tension, consistent mass). The booms carry the cord tension into the hub. Off by
+/// default; when off, nothing of the model changes and the resolved description omits the
+/// section (so existing model files and cache keys stay as they were).
+struct EdgeCordDescription {
+  bool enabled = false;         ///< add the cords
+  std::string edges = "outer";  ///< "outer": tip-to-tip edge of each quadrant; "all": also the
+                                ///< two quadrant edges beside the booms (not joined to them)
+  double tension = 0.5;         ///< [N] cord pre-tension T (before the corner loads stretch it)
+  double area = 7.854e-7;       ///< [m^2] cord cross-section (1 mm diameter)
+  double youngs_modulus = 65e9; ///< [Pa] E (liquid-crystal polymer fibre such as Vectran)
+  double density = 1400.0;      ///< [kg/m^3] rho
+  bool allEdges() const { return edges == "all"; }
+};
+
 /// Complete, validated sail description.
 struct SailDescription {
   std::string name = "paper_150m";  ///< short name used in provenance
@@ -41,6 +58,7 @@ struct SailDescription {
   /// (mesh-convergence studies at a fixed load); 0: scale to centroid_von_mises.
   double corner_force_scale = 0.0;
   bool tension_field = false;  ///< drop compressive principal stresses in K_sigma
+  EdgeCordDescription edge_cord;  ///< section `edge_cord` (off by default)
   double hub_mass = 291.05;    ///< [kg] hub point mass
   Eigen::Vector3d hub_inertia{1014.35, 1014.35, 36.56};  ///< [kg m^2] diag about B axes
   double vane_mass = 0.58;                               ///< [kg] point mass at each boom tip

@@ -33,6 +33,9 @@ struct PrestressReport {
   double compressive_fraction = 0;           ///< fraction of membrane elements with sigma_min < 0
   double compressive_over_10pct = 0;         ///< fraction with sigma_min < -0.1 * target
   double min_principal_ratio = 0;            ///< min over elements of sigma_min / target
+  double cord_tension_min = 0;  ///< [N] smallest edge-cord element tension (0: no cords;
+                                ///< each cord's mean tension is edge_cord.tension)
+  double cord_tension_max = 0;  ///< [N] largest edge-cord element tension (0: no cords)
 };
 
 /// The assembled sail model and the bookkeeping needed to export it.
@@ -48,6 +51,14 @@ struct SailFem {
   std::vector<std::array<int, 3>> triangles;      ///< membrane elements' nodes
   std::vector<int> triangle_quadrant;             ///< 1..4
   std::vector<std::array<int, 2>> boom_segments;  ///< beam elements' nodes
+  /// Edge cords (sail.edge_cord): per cable element of structure.cables(), its quadrant 1..4
+  /// and the corner nodes its cord runs between (the corners take the cord tension).
+  std::vector<int> cord_quadrant;
+  std::vector<std::array<int, 2>> cord_ends;
+  /// [N] per cable element, the pre-tension T0 of its cord: the cord's element tensions are
+  /// T0 plus what the corner loads add, and their mean is edge_cord.tension. The corners (and
+  /// so the booms) take T0 along each cord.
+  std::vector<double> cord_pretension;
   NodeCombination probe_s1;                       ///< the point s1 = (L_b/2, L_b/2, 0)
   Eigen::Vector3d p_s1_B = Eigen::Vector3d::Zero();
   double membrane_area = 0;  ///< [m^2]
@@ -55,7 +66,11 @@ struct SailFem {
 };
 
 /// Builds the mesh, computes the pre-stress (both static problems of docs/theory.md section 5)
-/// and fills the structure's elements with it. Throws std::invalid_argument on a bad sail.
+/// and fills the structure's elements with it. With edge cords (docs/fem_validation.md) the
+/// cords are truss elements on the quadrant edge nodes: in step 1 they stiffen the in-plane
+/// problem (a cord pre-tensioned to T along a straight edge is self-equilibrated with the
+/// corner reactions T along the edge, so T itself strains nothing), their tension is T plus
+/// what the corner loads add, and in step 2 the booms also carry the cord tensions. Throws std::invalid_argument on a bad sail.
 SailFem buildSailFem(const SailDescription& sail);
 
 }  // namespace sail
