@@ -164,8 +164,11 @@ Eigen::Matrix2d calcTensionFieldStress(const Eigen::Matrix2d& sigma) {
   return es.eigenvectors() * l.asDiagonal() * es.eigenvectors().transpose();
 }
 
-Matrix6d calcCableStiffness(double L, double EA, double N, const Eigen::Vector3d& e) {
-  const Eigen::Matrix3d k = EA / L * e * e.transpose() + N / L * Eigen::Matrix3d::Identity();
+Matrix6d calcCableStiffness(double L, double EA, double N, const Eigen::Vector3d& e,
+                            bool transverse_only) {
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d k =
+      EA / L * e * e.transpose() + N / L * (transverse_only ? I - e * e.transpose() : I);
   Matrix6d K;
   K << k, -k, -k, k;
   return K;

@@ -269,9 +269,10 @@ int main(int argc, char** argv) {
         100 * pr.compressive_over_10pct);
     if (sail.edge_cord.enabled)
       std::fprintf(stderr,
-                   "pre-stress: edge cords (%s edges, %zu elements), pre-tension %.6g N, element "
+                   "pre-stress: edge cords (%s edges, %s, %zu elements), tension %.6g N, element "
                    "tensions %.6g .. %.6g N\n",
-                   sail.edge_cord.edges.c_str(), fem.structure.cables().size(),
+                   sail.edge_cord.edges.c_str(), sail.edge_cord.attachment.c_str(),
+                   fem.structure.cables().size(),
                    sail.edge_cord.tension, pr.cord_tension_min, pr.cord_tension_max);
     if (solver == "calculix") return runCalculix(fem, opt, deck_opt, sail_file, out_file, table, ccx_keep);
     const sail::SailModalExport ex = exportWithDiagnosis(fem, opt);

@@ -116,7 +116,7 @@ SparseMatrixd FeStructure::assembleStiffness(const Parts& parts) const {
     const Eigen::Vector3d d = position(e.n2) - position(e.n1);
     const double L = d.norm();
     const Matrix6d k = calcCableStiffness(L, parts.elastic ? e.EA : 0.0,
-                                          parts.geometric ? e.tension : 0.0, d / L);
+                                          parts.geometric ? e.tension : 0.0, d / L, e.sliding);
     addCableMatrix(*this, e, k, trip);
   }
   SparseMatrixd K(num_dofs_, num_dofs_);

@@ -190,6 +190,9 @@ void validateSailDescription(const SailDescription& s) {
   // Checked also when the cords are off, so that a typo does not wait for the day they are on.
   if (s.edge_cord.edges != "outer" && s.edge_cord.edges != "all")
     fail(src, "edge_cord.edges", "'" + s.edge_cord.edges + "'", "-", "valid values outer, all");
+  if (s.edge_cord.attachment != "bonded" && s.edge_cord.attachment != "sliding")
+    fail(src, "edge_cord.attachment", "'" + s.edge_cord.attachment + "'", "-",
+         "valid values bonded, sliding");
   checkValue(src, "edge_cord.tension", s.edge_cord.tension, "N", kCordTension);
   checkValue(src, "edge_cord.area", s.edge_cord.area, "m^2", kCordArea);
   checkValue(src, "edge_cord.youngs_modulus", s.edge_cord.youngs_modulus, "Pa", kYoungs);
@@ -293,9 +296,11 @@ SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std
   }
   if (top.has("edge_cord")) {
     const MapReader r(top.child("edge_cord"), "edge_cord", source,
-                      {"enabled", "edges", "tension", "area", "youngs_modulus", "density"});
+                      {"enabled", "edges", "attachment", "tension", "area", "youngs_modulus",
+                       "density"});
     r.boolean("enabled", s.edge_cord.enabled);
     r.string("edges", s.edge_cord.edges);
+    r.string("attachment", s.edge_cord.attachment);
     r.real("tension", s.edge_cord.tension, "N", kCordTension);
     r.real("area", s.edge_cord.area, "m^2", kCordArea);
     r.real("youngs_modulus", s.edge_cord.youngs_modulus, "Pa", kYoungs);
@@ -358,6 +363,7 @@ std::vector<SailEntry> sailDescriptionEntries(const SailDescription& s) {
     const EdgeCordDescription& c = s.edge_cord;
     out.insert(out.end(), {{"edge_cord.enabled", "true", "-"},
                            {"edge_cord.edges", c.edges, "-"},
+                           {"edge_cord.attachment", c.attachment, "-"},
                            {"edge_cord.tension", num(c.tension), "N"},
                            {"edge_cord.area", num(c.area), "m^2"},
                            {"edge_cord.youngs_modulus", num(c.youngs_modulus), "Pa"},

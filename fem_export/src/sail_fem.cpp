@@ -249,7 +249,8 @@ void addCords(SailFem& m, const QuadrantGrids& grids) {
         CableElement c;
         c.n1 = q.node[q.index(edge[k].first, edge[k].second)];
         c.n2 = q.node[q.index(edge[k + 1].first, edge[k + 1].second)];
-        c.EA = cd.youngs_modulus * cd.area;
+        c.EA = cd.sliding() ? 0.0 : cd.youngs_modulus * cd.area;  // sliding: constant force
+        c.sliding = cd.sliding();
         c.mu = cd.density * cd.area;
         c.tension = cd.tension;
         m.structure.addCable(c);

@@ -64,6 +64,21 @@ sail_fem_cli_test(fem_export_cli_divisions_beyond_memory
   ARGS --sail ${_data}/huge_mesh.yaml --out %DIR%/m.h5
   OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=key 'membrane.divisions' = 100000: .* GB of memory"
           -DOUT=%DIR%/m.h5 -DEXPECT_OUT=no)
+# Edge cords (docs/fem_validation.md): an export with cords, a bad value named with its key and
+# range (no file written), and the CalculiX deck writer refusing them (no file written).
+sail_fem_cli_test(fem_export_cli_edge_cord
+  ARGS --sail ${_data}/edge_cord_small.yaml --modes 8 --out %DIR%/m.h5 --table 0
+  OPTIONS -DEXPECT_RC=0 "-DEXPECT_TEXT=edge cords \\(outer edges, bonded, 12 elements\\), tension 0.5 N"
+          -DOUT=%DIR%/m.h5 -DEXPECT_OUT=yes)
+sail_fem_cli_test(fem_export_cli_edge_cord_bad
+  ARGS --sail ${_data}/edge_cord_bad.yaml --out %DIR%/m.h5
+  OPTIONS -DEXPECT_RC=nonzero
+          "-DEXPECT_TEXT=edge_cord_bad.yaml: key 'edge_cord.tension' = -2 \\[N\\]: out of the valid range \\(0, 1000000"
+          -DOUT=%DIR%/m.h5 -DEXPECT_OUT=no)
+sail_fem_cli_test(fem_export_cli_edge_cord_calculix
+  ARGS --sail ${_data}/edge_cord_small.yaml --modes 6 --solver calculix --out %DIR%/m.h5
+  OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=does not write edge cords" -DOUT=%DIR%/m.h5
+          -DEXPECT_OUT=no)
 # The exporter under faults (full disk on a small tmpfs; skipped when mounting is impossible).
 sail_add_test(NAME test_fem_export_faults SOURCES test_fem_export_faults.cpp
   DEPS sail::modal_model LABELS unit)

@@ -85,6 +85,28 @@ TEST(EdgeCord, CableElementsGiveTautStringFrequencies) {
   EXPECT_NEAR(f_ax / f_axial, 1.0, 5e-3);
   // Mass: mu L in each direction.
   EXPECT_NEAR(M.block(0, 0, 3 * (n + 1), 3 * (n + 1)).sum() / 3, mu * L, 1e-12 * mu * L);
+
+  // A sliding cord (EA = 0, transverse geometric stiffness only): the same string modes, and
+  // no stiffness at all against motion along the cord.
+  for (sail::CableElement& c : s.updCables()) {
+    c.EA = 0;
+    c.sliding = true;
+  }
+  const Eigen::MatrixXd Ks = Eigen::MatrixXd(s.assembleStiffness());
+  Eigen::VectorXd along = Eigen::VectorXd::Zero(Ks.rows());
+  for (int k = 0; k <= n; ++k)
+    along.segment<3>(3 * k) = std::sin(M_PI * k / n) * dir;  // any motion along the cord
+  EXPECT_LT((Ks * along).norm(), 1e-12 * T / (L / n));
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> ess(Ks.block(3, 3, nf, nf),
+                                                                M.block(3, 3, nf, nf));
+  ASSERT_EQ(ess.info(), Eigen::Success);
+  int zero = 0;
+  for (int i = 0; i < nf; ++i) zero += std::abs(ess.eigenvalues()[i]) < 1e-9;
+  EXPECT_EQ(zero, n - 1);  // the axial motions of the n - 1 free nodes
+  for (int k = 1; k <= 4; ++k)
+    EXPECT_NEAR(std::sqrt(ess.eigenvalues()[n - 1 + 2 * (k - 1)]) / (2 * M_PI) / (k * f_string),
+                1.0, 5e-3)
+        << "sliding, transverse mode " << k;
 }
 
 TEST(EdgeCord, ValidationNamesFileKeyValueAndRange) {
@@ -92,6 +114,9 @@ TEST(EdgeCord, ValidationNamesFileKeyValueAndRange) {
   EXPECT_NE(e.find("cord_test.yaml"), std::string::npos) << e;
   EXPECT_NE(e.find("'edge_cord.edges' = 'sideways'"), std::string::npos) << e;
   EXPECT_NE(e.find("valid values outer, all"), std::string::npos) << e;
+  e = errorOf("edge_cord: {enabled: true, attachment: glued}\n");
+  EXPECT_NE(e.find("'edge_cord.attachment' = 'glued'"), std::string::npos) << e;
+  EXPECT_NE(e.find("valid values bonded, sliding"), std::string::npos) << e;
   e = errorOf("edge_cord: {enabled: true, tension: -1}\n");
   EXPECT_NE(e.find("'edge_cord.tension' = -1 [N]"), std::string::npos) << e;
   EXPECT_NE(e.find("valid range (0, 1000000]"), std::string::npos) << e;
@@ -111,12 +136,14 @@ TEST(EdgeCord, ValidationNamesFileKeyValueAndRange) {
   EXPECT_NE(e.find("'edge_cord.tension' = 0 [N]"), std::string::npos) << e;
   // Values given are kept; the resolved description records them and reads back.
   const sail::SailDescription s =
-      smallSail("edge_cord: {enabled: true, edges: all, tension: 1.25, area: 2e-6}\n");
+      smallSail("edge_cord: {enabled: true, edges: all, attachment: sliding, tension: 1.25, "
+                "area: 2e-6}\n");
   EXPECT_TRUE(s.edge_cord.enabled);
   EXPECT_TRUE(s.edge_cord.allEdges());
   const sail::SailDescription back = sail::parseSailDescription(sail::resolvedSailYaml(s), "r");
   EXPECT_TRUE(back.edge_cord.enabled);
   EXPECT_EQ(back.edge_cord.edges, "all");
+  EXPECT_EQ(back.edge_cord.attachment, "sliding");
   EXPECT_EQ(back.edge_cord.tension, 1.25);
   EXPECT_EQ(back.edge_cord.area, 2e-6);
   EXPECT_EQ(back.edge_cord.youngs_modulus, s.edge_cord.youngs_modulus);
@@ -161,11 +188,14 @@ Eigen::VectorXd requiredNodalForces(const sail::SailFem& f) {
   return r;
 }
 
-void checkEquilibrium(const std::string& edges, size_t cables_per_quadrant) {
-  SCOPED_TRACE("edges " + edges);
+void checkEquilibrium(const std::string& edges, const std::string& attachment,
+                      size_t cables_per_quadrant) {
+  SCOPED_TRACE("edges " + edges + ", " + attachment);
   const double T = 0.8;
-  const sail::SailFem f = sail::buildSailFem(
-      smallSail("edge_cord: {enabled: true, edges: " + edges + ", tension: 0.8}\n"));
+  const bool sliding = attachment == "sliding";
+  const sail::SailFem f = sail::buildSailFem(smallSail(
+      "edge_cord: {enabled: true, edges: " + edges + ", attachment: " + attachment +
+      ", tension: 0.8}\n"));
   const sail::FeStructure& s = f.structure;
   ASSERT_EQ(s.cables().size(), 4 * cables_per_quadrant);
   const double c = f.prestress.c;
@@ -204,8 +234,10 @@ void checkEquilibrium(const std::string& edges, size_t cables_per_quadrant) {
     double mean = 0;
     for (double x : t) mean += x / t.size();
     EXPECT_NEAR(mean, T, 1e-12 * T);
-    EXPECT_GT(*std::min_element(t.begin(), t.end()), 0.2 * T);
-    EXPECT_LT(*std::max_element(t.begin(), t.end()), 1.8 * T);
+    // A sliding cord has the tension T everywhere (the constant-force spring holds it).
+    const double band = sliding ? 1e-14 : 0.8;
+    EXPECT_GT(*std::min_element(t.begin(), t.end()), (1 - band) * T);
+    EXPECT_LT(*std::max_element(t.begin(), t.end()), (1 + band) * T);
   }
   // The booms take the corner loads and the cord pre-tensions: minus the load on the tip,
   // along boom i, is the axial force of each of its elements.
@@ -225,8 +257,24 @@ void checkEquilibrium(const std::string& edges, size_t cables_per_quadrant) {
   EXPECT_LT(KR.cwiseAbs().maxCoeff(), 1e-9 * k_scale);
 }
 
-TEST(EdgeCord, PrestressIsInEquilibriumOuterEdges) { checkEquilibrium("outer", 6); }
-TEST(EdgeCord, PrestressIsInEquilibriumAllEdges) { checkEquilibrium("all", 18); }
+TEST(EdgeCord, PrestressIsInEquilibriumOuterEdges) { checkEquilibrium("outer", "bonded", 6); }
+TEST(EdgeCord, PrestressIsInEquilibriumAllEdges) { checkEquilibrium("all", "bonded", 18); }
+TEST(EdgeCord, PrestressIsInEquilibriumSliding) { checkEquilibrium("outer", "sliding", 6); }
+
+// A sliding cord takes none of the corner loads: the membrane stress is that of the sail
+// without cords, to round-off.
+TEST(EdgeCord, SlidingCordLeavesTheMembraneStress) {
+  const sail::SailFem a = sail::buildSailFem(smallSail(""));
+  const sail::SailFem b = sail::buildSailFem(
+      smallSail("edge_cord: {enabled: true, edges: all, attachment: sliding, tension: 0.8}\n"));
+  ASSERT_EQ(a.structure.membranes().size(), b.structure.membranes().size());
+  double worst = 0;
+  for (size_t k = 0; k < a.structure.membranes().size(); ++k)
+    worst = std::max(worst, (a.structure.membranes()[k].sigma0 - b.structure.membranes()[k].sigma0)
+                                .cwiseAbs()
+                                .maxCoeff());
+  EXPECT_LT(worst, 1e-9 * a.sail.centroid_von_mises);
+}
 
 TEST(EdgeCord, MassGrowsByTheCordsAndTheModelExports) {
   const sail::SailDescription plain = smallSail("");

@@ -45,8 +45,11 @@ Matrix12d calcBeamTransform(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2
 /// (u1 x, y, z, u2 x, y, z) in global axes. Stiffness: axial E A / L along the unit vector
 /// \p e (node 1 to node 2) plus the geometric stiffness (N / L) [I -I; -I I] of the tension N
 /// [N] (all three components, the same Green-Lagrange form as the membrane's K_sigma, so a
-/// taut string's transverse stiffness is N / L) [N/m].
-Matrix6d calcCableStiffness(double L, double EA, double N, const Eigen::Vector3d& e);
+/// taut string's transverse stiffness is N / L) [N/m]. \p transverse_only: the geometric part
+/// (N / L) (I - e e^T) of a cord that slides along its nodes (its length change, not the
+/// stretch of a material line, is what the tension works on).
+Matrix6d calcCableStiffness(double L, double EA, double N, const Eigen::Vector3d& e,
+                            bool transverse_only = false);
 /// Consistent mass of a cable of \p mu [kg/m]: mu L / 6 [2 I, I; I, 2 I] [kg].
 Matrix6d calcCableMass(double L, double mu);
 

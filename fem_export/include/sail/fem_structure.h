@@ -41,6 +41,7 @@ struct CableElement {
   double EA = 0;       ///< [N] axial stiffness E A
   double mu = 0;       ///< [kg/m] mass per length rho A
   double tension = 0;  ///< [N] pre-stress tension N (> 0)
+  bool sliding = false;  ///< geometric stiffness transverse only (calcCableStiffness)
 };
 
 /// Lumped mass (and rotational inertia, for nodes with rotations) at a node.

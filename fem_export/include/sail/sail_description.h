@@ -40,11 +40,17 @@ struct EdgeCordDescription {
   bool enabled = false;         ///< add the cords
   std::string edges = "outer";  ///< "outer": tip-to-tip edge of each quadrant; "all": also the
                                 ///< two quadrant edges beside the booms (not joined to them)
-  double tension = 0.5;         ///< [N] cord pre-tension T (before the corner loads stretch it)
+  /// "bonded": sewn to every edge node, so it stretches with the membrane edge and shares the
+  /// corner loads (its tension varies along it; T is its mean); "sliding": runs in a sleeve and
+  /// is tensioned by a constant-force spring at a corner, so it has tension T everywhere, no
+  /// axial stiffness, and pulls the edge only sideways (out of plane and in-plane normal).
+  std::string attachment = "bonded";
+  double tension = 0.5;         ///< [N] cord tension T (bonded: mean tension in the pre-stress)
   double area = 7.854e-7;       ///< [m^2] cord cross-section (1 mm diameter)
   double youngs_modulus = 65e9; ///< [Pa] E (liquid-crystal polymer fibre such as Vectran)
   double density = 1400.0;      ///< [kg/m^3] rho
   bool allEdges() const { return edges == "all"; }
+  bool sliding() const { return attachment == "sliding"; }
 };
 
 /// Complete, validated sail description.
