@@ -8,7 +8,7 @@
 #include <stdexcept>
 
 #include "sail/errors.h"
-#include "sail/fem_calculix.h"
+#include "sail/fem_export/fem_calculix.h"
 
 namespace sail {
 
