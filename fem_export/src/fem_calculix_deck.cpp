@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sail/errors.h"
+#include "sail/common/errors.h"
 #include "sail/fem_export/fem_calculix.h"
 
 namespace sail {

@@ -1,6 +1,6 @@
 #include "sail/fem_export/sail_fem.h"
 
-#include "sail/errors.h"
+#include "sail/common/errors.h"
 
 #include <Eigen/SparseCholesky>
 #include <cmath>

@@ -12,12 +12,12 @@
 #include <stdexcept>
 #include <string>
 
-#include "sail/fem_calculix.h"
-#include "sail/fem_elements.h"
-#include "sail/fem_modal.h"
-#include "sail/fem_structure.h"
-#include "sail/sail_description.h"
-#include "sail/sail_fem.h"
+#include "sail/fem_export/fem_calculix.h"
+#include "sail/fem_export/fem_elements.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/fem_export/fem_structure.h"
+#include "sail/fem_export/sail_description.h"
+#include "sail/fem_export/sail_fem.h"
 
 namespace {
 
