@@ -28,6 +28,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -495,6 +496,23 @@ TEST(ModelCache, KeyCoversSailTextOptionsAndVersionsNotTheExporter) {
             sail::modelCacheKey(cfg("a.yaml", 12), {now.schema, now.fem + 1}));
   EXPECT_NE(sail::modelCacheKey(cfg("a.yaml", 12), now),
             sail::modelCacheKey(cfg("a.yaml", 12), {now.schema + 1, now.fem}));
+}
+
+// Issue 13: the edge cords are part of the sail file, so switching them on or changing one of
+// their values is another cache entry.
+TEST(ModelCache, KeyCoversTheEdgeCords) {
+  const fs::path d = scratch();
+  const std::string base = "membrane: {divisions: 6}\nboom: {elements: 6}\n";
+  writeFile(d / "none.yaml", base);
+  writeFile(d / "on.yaml", base + "edge_cord: {enabled: true, tension: 0.5}\n");
+  writeFile(d / "t.yaml", base + "edge_cord: {enabled: true, tension: 0.6}\n");
+  writeFile(d / "sl.yaml", base + "edge_cord: {enabled: true, tension: 0.5, attachment: sliding}\n");
+  auto key = [&](const std::string& sail) {
+    return sail::modelCacheKey(sail::parseScenario(
+        "model: {sail: " + (d / sail).string() + ", export_modes: 12, modes: 4}\n", "s.yaml", "."));
+  };
+  const std::set<std::string> keys{key("none.yaml"), key("on.yaml"), key("t.yaml"), key("sl.yaml")};
+  EXPECT_EQ(keys.size(), 4u);
 }
 
 TEST(ModelCache, ExportErrorGivesTheRealReason) {
