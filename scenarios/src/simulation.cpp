@@ -1,4 +1,5 @@
 #include "sail/scenarios/simulation.h"
+#include "sail/common/errors.h"
 
 #include <chrono>
 #include <cmath>
@@ -161,9 +162,9 @@ ControllerOptions controllerOptions(const ScenarioConfig& c, const std::string& 
 const ModalModel& checkedModel(const ScenarioConfig& c, const ModalModel& model,
                                const std::string& modelName) {
   if (c.modes > model.numModes())
-    throw std::invalid_argument(c.sourceFile + ": key 'model.modes': value " +
-                                std::to_string(c.modes) + " exceeds the " +
-                                std::to_string(model.numModes()) + " modes in " + modelName);
+    throw sail::InputError(c.sourceFile + ": key 'model.modes': value " +
+                           std::to_string(c.modes) + " exceeds the " +
+                           std::to_string(model.numModes()) + " modes in " + modelName);
   return model;
 }
 
@@ -190,8 +191,8 @@ public:
         q_d(calcQuaternionFromEuler123(c.targetEuler)) {
     if (controller != "none" && controller != "attitude" && controller != "av1" &&
         controller != "av2")
-      throw std::invalid_argument("controller '" + controller +
-                                  "' is not one of attitude, av1, av2, none");
+      throw sail::InputError("controller '" + controller +
+                             "' is not one of attitude, av1, av2, none");
     gains.k = c.k;
     gains.kPrime = c.kPrime;
     gains.kV = c.kV;
@@ -310,7 +311,7 @@ void Simulation::setRestartPointListener(std::function<void(const SimTK::State&)
   if (impl_->ctrl) {
     impl_->ctrl->restartPoint = std::move(f);
   } else {
-    if (!(nonePeriod > 0)) throw std::invalid_argument("Simulation: restart-point period must be > 0");
+    if (!(nonePeriod > 0)) throw sail::InputError("Simulation: restart-point period must be > 0");
     impl_->system.addEventHandler(new RestartPointEvent(nonePeriod, std::move(f)));
   }
 }
