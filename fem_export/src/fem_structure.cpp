@@ -39,7 +39,7 @@ void FeStructure::addPointMass(const PointMass& m) {
 
 void FeStructure::addCable(const CableElement& e) {
   if (e.n1 < 0 || e.n2 < 0 || e.n1 >= numNodes() || e.n2 >= numNodes() || e.n1 == e.n2)
-    throw std::invalid_argument("FeStructure::addCable: nodes must exist and differ");
+    throw sail::InputError("FeStructure::addCable: nodes must exist and differ");
   cables_.push_back(e);
 }
 

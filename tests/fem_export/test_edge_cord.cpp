@@ -13,6 +13,7 @@
 #include <string>
 
 #include "sail/fem_export/fem_calculix.h"
+#include "sail/geometry/constants.h"
 #include "sail/fem_export/fem_elements.h"
 #include "sail/fem_export/fem_modal.h"
 #include "sail/fem_export/fem_structure.h"
@@ -62,7 +63,7 @@ TEST(EdgeCord, CableElementsGiveTautStringFrequencies) {
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K.block(3, 3, nf, nf),
                                                                M.block(3, 3, nf, nf));
   ASSERT_EQ(es.info(), Eigen::Success);
-  const Eigen::VectorXd f = es.eigenvalues().cwiseSqrt() / (2 * M_PI);
+  const Eigen::VectorXd f = es.eigenvalues().cwiseSqrt() / (2 * sail::kPi);
   const double f_string = 1.0 / (2 * L) * std::sqrt(T / mu);
   const double f_axial = 1.0 / (2 * L) * std::sqrt((EA + T) / mu);
   // Consistent-mass linear elements converge from above with relative error
@@ -95,7 +96,7 @@ TEST(EdgeCord, CableElementsGiveTautStringFrequencies) {
   const Eigen::MatrixXd Ks = Eigen::MatrixXd(s.assembleStiffness());
   Eigen::VectorXd along = Eigen::VectorXd::Zero(Ks.rows());
   for (int k = 0; k <= n; ++k)
-    along.segment<3>(3 * k) = std::sin(M_PI * k / n) * dir;  // any motion along the cord
+    along.segment<3>(3 * k) = std::sin(sail::kPi * k / n) * dir;  // any motion along the cord
   EXPECT_LT((Ks * along).norm(), 1e-12 * T / (L / n));
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> ess(Ks.block(3, 3, nf, nf),
                                                                 M.block(3, 3, nf, nf));
@@ -104,7 +105,7 @@ TEST(EdgeCord, CableElementsGiveTautStringFrequencies) {
   for (int i = 0; i < nf; ++i) zero += std::abs(ess.eigenvalues()[i]) < 1e-9;
   EXPECT_EQ(zero, n - 1);  // the axial motions of the n - 1 free nodes
   for (int k = 1; k <= 4; ++k)
-    EXPECT_NEAR(std::sqrt(ess.eigenvalues()[n - 1 + 2 * (k - 1)]) / (2 * M_PI) / (k * f_string),
+    EXPECT_NEAR(std::sqrt(ess.eigenvalues()[n - 1 + 2 * (k - 1)]) / (2 * sail::kPi) / (k * f_string),
                 1.0, 5e-3)
         << "sliding, transverse mode " << k;
 }
