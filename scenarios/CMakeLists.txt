@@ -2,7 +2,7 @@
 # the executables of the shipped studies.
 sail_add_library(NAME scenario_config
   SOURCES src/scenario_config.cpp src/run_output.cpp
-  PUBLIC_DEPS Eigen3::Eigen sail::geometry sail::common
+  PUBLIC_DEPS Eigen3::Eigen sail::geometry sail::controllers_core sail::common
   PRIVATE_DEPS yaml-cpp)
 
 sail_add_library(NAME scenarios

@@ -244,23 +244,25 @@ void SensorNoise::apply(Measurements& m) {
 
 // --- laws --------------------------------------------------------------------------------
 
+const std::vector<std::pair<ControllerType, std::string>>& controllerTypeNames() {
+  static const std::vector<std::pair<ControllerType, std::string>> table{
+      {ControllerType::Attitude, "attitude"}, {ControllerType::Av1, "av1"}, {ControllerType::Av2, "av2"}};
+  return table;
+}
+
 std::string toString(ControllerType type) {
-  switch (type) {
-    case ControllerType::Attitude:
-      return "attitude";
-    case ControllerType::Av1:
-      return "av1";
-    case ControllerType::Av2:
-      return "av2";
-  }
-  return "?";
+  for (const auto& [t, name] : controllerTypeNames())
+    if (t == type) return name;
+  throw std::logic_error("ControllerType without a name");
 }
 
 ControllerType parseControllerType(const std::string& name) {
-  if (name == "attitude") return ControllerType::Attitude;
-  if (name == "av1") return ControllerType::Av1;
-  if (name == "av2") return ControllerType::Av2;
-  throw sail::InputError("controller name '" + name + "' is not one of: attitude, av1, av2");
+  std::string valid;
+  for (const auto& [t, n] : controllerTypeNames()) {
+    if (n == name) return t;
+    valid += (valid.empty() ? "" : ", ") + n;
+  }
+  throw sail::InputError("controller name '" + name + "' is not one of: " + valid);
 }
 
 double Gains::effectiveKv(double boomLength) const {

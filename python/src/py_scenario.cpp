@@ -48,6 +48,16 @@ py::tuple vec3(const Eigen::Vector3d& v, double scale = 1.0) {
 
 }  // namespace
 
+// The docstring of Scenario.integrator, from the one table of integrator names.
+static const std::string& integratorDoc() {
+  static const std::string doc = [] {
+    std::string d = "simulation.integrator (";
+    for (const auto& n : sail::integratorNames()) d += (d.back() == '(' ? "" : ", ") + n;
+    return d + ").";
+  }();
+  return doc;
+}
+
 void bindScenario(py::module_& m) {
   py::class_<PyScenario> c(m, "Scenario", R"(A validated scenario (the YAML files of sail_run, docs/scenarios.md).
 
@@ -84,7 +94,14 @@ with_overrides().)");
                           "model.sail (resolved), or ''.");
   c.def_property_readonly("modes", [](const PyScenario& s) { return s.config.modes; },
                           "Elastic modes kept in the simulation.");
-  c.def_property_readonly("controllers", [](const PyScenario& s) { return s.config.controllers; });
+  c.def_property_readonly(
+      "controllers",
+      [](const PyScenario& s) {
+        std::vector<std::string> names;
+        for (const auto& rc : s.config.controllers) names.push_back(sail::toString(rc));
+        return names;
+      },
+      "Controller names, one run each (attitude, av1, av2, none).");
   c.def_property_readonly("k", [](const PyScenario& s) { return s.config.k; }, "[N m] gain k.");
   c.def_property_readonly("k_prime", [](const PyScenario& s) { return s.config.kPrime; },
                           "[N m s/rad] gain k'.");
@@ -97,7 +114,7 @@ with_overrides().)");
   c.def_property_readonly("output_interval", [](const PyScenario& s) { return s.config.outputInterval; },
                           "[s] sample interval of the time series.");
   c.def_property_readonly("integrator", [](const PyScenario& s) { return sail::toString(s.config.integrator); },
-                          "simulation.integrator (rk_merson, rk3, rk4, cpodes, verlet).");
+                          integratorDoc().c_str());
   c.def_property_readonly("accuracy", [](const PyScenario& s) { return s.config.accuracy; },
                           "[-] integrator relative accuracy.");
   c.def_property_readonly("pressure", [](const PyScenario& s) { return s.config.pressure; },

@@ -22,16 +22,16 @@ sail::VaneAllocationOptions allocationOptions(const sail::ScenarioConfig& c) {
   return a;
 }
 
-// Checks the controller argument; returns the name the C++ Simulation is built with.
-std::string simulationControllerName(py::handle controller) {
+// Checks the controller argument; returns the controller the C++ Simulation is built with
+// (std::nullopt for "none" and for a Python callable, which drives the vanes itself).
+sail::RunController simulationController(py::handle controller) {
   if (py::isinstance<py::str>(controller)) {
     const std::string name = controller.cast<std::string>();
-    if (name != "none") translateErrors([&] { return sail::parseControllerType(name); });
-    return name;
+    return translateErrors([&] { return sail::parseRunController(name); });
   }
   if (!PyCallable_Check(controller.ptr()))
     throw py::type_error("controller must be 'attitude', 'av1', 'av2', 'none' or a callable");
-  return "none";
+  return std::nullopt;
 }
 
 class PySimulation {
@@ -39,10 +39,12 @@ public:
   PySimulation(const PyModel& model, const PyScenario& scenario, py::object controller,
                py::object rate)
       : model_(model.model), config_(scenario.config) {
-    const std::string name = simulationControllerName(controller);
-    label_ = PyCallable_Check(controller.ptr()) && !py::isinstance<py::str>(controller) ? "python" : name;
+    const sail::RunController rc = simulationController(controller);
+    label_ = PyCallable_Check(controller.ptr()) && !py::isinstance<py::str>(controller)
+                 ? "python"
+                 : sail::toString(rc);
     translateErrors([&] {
-      sim_ = std::make_unique<sail::Simulation>(config_, model_, name,
+      sim_ = std::make_unique<sail::Simulation>(config_, model_, rc,
                                                 model.path.empty() ? model.model.source() : model.path);
       return 0;
     });
@@ -137,8 +139,8 @@ private:
 py::tuple runWithHooks(const PyScenario& s, py::object controller, const std::string& outDir,
                        py::object model, py::object plots, py::object writeStates,
                        py::object progress, py::object rate, bool verbose) {
-  const std::string name = simulationControllerName(controller);
-  const bool python = name == "none" && !py::isinstance<py::str>(controller);
+  const sail::RunController rc = simulationController(controller);
+  const bool python = !py::isinstance<py::str>(controller);
   sail::ScenarioConfig c = s.config;
   if (!plots.is_none()) c.plots = plots.cast<bool>();
   if (!writeStates.is_none()) c.writeStates = writeStates.cast<bool>();
@@ -193,11 +195,11 @@ py::tuple runWithHooks(const PyScenario& s, py::object controller, const std::st
       }
     };
   }
-  const std::string label = python ? "python" : name;
+  const std::string label = python ? "python" : sail::toString(rc);
   sail::RunSummary r;
   {
     py::gil_scoped_release nogil;
-    r = sail::runSingle(c, *mm, modelFile, name, outDir + "/" + label, hooks);
+    r = sail::runSingle(c, *mm, modelFile, rc, outDir + "/" + label, hooks);
   }
   if (box->error) box->rethrow();  // the system is gone; the box kept the original exception
   if (progressError) {

@@ -262,10 +262,11 @@ std::string scenarioChecksum(const ScenarioConfig& c) {
     << "\nmodes=" << c.modes << "\nk=" << hex(c.k) << "\nk_prime=" << hex(c.kPrime)
     << "\nk_v=" << hex(c.kV) << "\nestimator=" << c.estimator
     << "\ncutoff=" << hex(c.estimatorCutoffHz) << "\nrate=" << hex(c.controlRateHz)
-    << "\nnoise=" << hex(c.attitudeNoiseSigma) << "," << hex(c.attitudeNoiseBias) << ","
-    << hex(c.rateNoiseSigma) << "," << hex(c.rateNoiseBias) << "," << hex(c.tipVelocityNoiseSigma)
-    << "," << hex(c.tipVelocityNoiseBias) << "," << hex(c.hubVelocityNoiseSigma) << ","
-    << hex(c.hubVelocityNoiseBias) << "\nseed=" << c.sensorSeed << "\nw=" << hex(c.w1) << ","
+    << "\nnoise=" << hex(c.sensors.attitudeSigma) << "," << hex(c.sensors.attitudeBias) << ","
+    << hex(c.sensors.rateSigma) << "," << hex(c.sensors.rateBias) << ","
+    << hex(c.sensors.tipVelocitySigma) << "," << hex(c.sensors.tipVelocityBias) << ","
+    << hex(c.sensors.hubVelocitySigma) << "," << hex(c.sensors.hubVelocityBias)
+    << "\nseed=" << c.sensors.seed << "\nw=" << hex(c.w1) << ","
     << hex(c.w2) << "\nslew=" << hex(c.slewRateLimit) << "\nlag=" << hex(c.lagTimeConstant)
     << "\nsun=" << v3(c.sunDirection_I) << "\npressure=" << hex(c.pressure)
     << "\nmembrane_srp=" << c.membraneSrp << "\npaper_linear=" << c.paperLinear

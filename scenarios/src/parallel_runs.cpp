@@ -148,7 +148,8 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
   OutputFolderLock lock(outDir);  // one parallel job at a time in this folder
   const std::string lockedOutDir = fs::absolute(outDir).lexically_normal().string();
   std::vector<Child> children;
-  for (const auto& c : config.controllers) {
+  for (const RunController& rc : config.controllers) {
+    const std::string c = toString(rc);
     Child ch;
     ch.controller = c;
     ch.runDir = (fs::path(outDir) / c).string();

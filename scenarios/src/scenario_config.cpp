@@ -277,6 +277,27 @@ IntegratorType parseIntegratorType(const std::string& name) {
   throw sail::InputError("integrator '" + name + "' is not one of " + joined(integratorNames()));
 }
 
+std::string toString(const RunController& controller) {
+  return controller ? toString(*controller) : "none";
+}
+
+const std::vector<std::string>& runControllerNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& e : controllerTypeNames()) v.push_back(e.second);
+    v.push_back("none");
+    return v;
+  }();
+  return names;
+}
+
+RunController parseRunController(const std::string& name) {
+  if (name == "none") return std::nullopt;
+  for (const auto& [t, n] : controllerTypeNames())
+    if (n == name) return t;
+  throw sail::InputError("controller '" + name + "' is not one of " + joined(runControllerNames()));
+}
+
 int editDistance(const std::string& a, const std::string& b) {
   std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
   for (size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<int>(j);
@@ -332,14 +353,14 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
 
   if (const YAML::Node n = root["controllers"]) {
     std::vector<std::string> list;
+    const std::vector<std::string>& valid = runControllerNames();
     if (n.IsScalar())
       list.push_back(n.as<std::string>());
     else if (n.IsSequence())
       for (const auto& x : n) list.push_back(Reader::scalarText(x));
     else
-      r.fail("controllers", "must be a name or a list of names (attitude, av1, av2, none)");
+      r.fail("controllers", "must be a name or a list of names (" + joined(valid) + ")");
     if (list.empty()) r.fail("controllers", "the list is empty; give at least one controller");
-    const std::vector<std::string> valid{"attitude", "av1", "av2", "none"};
     for (const auto& x : list)
       if (std::find(valid.begin(), valid.end(), x) == valid.end())
         r.fail("controllers", "value '" + x + "' is not one of " + joined(valid) +
@@ -349,7 +370,8 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
         if (list[i] == list[j])
           r.fail("controllers", "'" + list[i] + "' is listed twice; each controller runs once "
                                 "(into <out>/" + list[i] + ")");
-    c.controllers = list;
+    c.controllers.clear();
+    for (const auto& x : list) c.controllers.push_back(parseRunController(x));
   }
   c.k = r.number("gains.k", c.k, 0, 1e9, true, "N m");
   c.kPrime = r.number("gains.k_prime", c.kPrime, 0, 1e12, false, "N m s/rad");
@@ -365,17 +387,17 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
       r.number("allocation.slew_rate_limit_deg_s", 0.0, 0, 1e6, false, "deg/s") * kDeg;
   c.lagTimeConstant = r.number("allocation.lag_time_constant_s", 0.0, 0, 1e6, false, "s");
 
-  c.attitudeNoiseSigma = r.number("sensors.attitude_sigma_deg", 0.0, 0, 180, false, "deg") * kDeg;
-  c.attitudeNoiseBias = r.number("sensors.attitude_bias_deg", 0.0, -180, 180, false, "deg") * kDeg;
-  c.rateNoiseSigma = r.number("sensors.rate_sigma_deg_s", 0.0, 0, 1e3, false, "deg/s") * kDeg;
-  c.rateNoiseBias = r.number("sensors.rate_bias_deg_s", 0.0, -1e3, 1e3, false, "deg/s") * kDeg;
-  c.tipVelocityNoiseSigma = r.number("sensors.tip_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
-  c.tipVelocityNoiseBias = r.number("sensors.tip_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
-  c.hubVelocityNoiseSigma = r.number("sensors.hub_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
-  c.hubVelocityNoiseBias = r.number("sensors.hub_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
+  c.sensors.attitudeSigma = r.number("sensors.attitude_sigma_deg", 0.0, 0, 180, false, "deg") * kDeg;
+  c.sensors.attitudeBias = r.number("sensors.attitude_bias_deg", 0.0, -180, 180, false, "deg") * kDeg;
+  c.sensors.rateSigma = r.number("sensors.rate_sigma_deg_s", 0.0, 0, 1e3, false, "deg/s") * kDeg;
+  c.sensors.rateBias = r.number("sensors.rate_bias_deg_s", 0.0, -1e3, 1e3, false, "deg/s") * kDeg;
+  c.sensors.tipVelocitySigma = r.number("sensors.tip_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
+  c.sensors.tipVelocityBias = r.number("sensors.tip_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
+  c.sensors.hubVelocitySigma = r.number("sensors.hub_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
+  c.sensors.hubVelocityBias = r.number("sensors.hub_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
   if (const YAML::Node n = r.find("sensors.seed")) {
     try {
-      c.sensorSeed = n.as<std::uint64_t>();
+      c.sensors.seed = n.as<std::uint64_t>();
     } catch (const YAML::Exception&) {
       r.fail("sensors.seed", "value '" + Reader::scalarText(n) +
                                  "' is not an integer in [0, 18446744073709551615]");

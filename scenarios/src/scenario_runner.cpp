@@ -523,7 +523,7 @@ void collectStatistics(const Simulation& sim, const RunFiles& files, RunStatisti
 }
 
 void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::string& modelFile,
-              const std::string& outDir, const std::string& controller, RunSummary& r,
+              const std::string& outDir, const RunController& controller, RunSummary& r,
               RunFiles& files, const RunHooks& hooks, const std::string& resumeDir) {
   Simulation sim(c, fileModel, controller, modelFile);
   r.modes = c.modes;
@@ -645,12 +645,12 @@ namespace {
 // One run, fresh (resume == nullptr) or continued from \p resume (the checkpoint of the run in
 // \p resumeDir). See runSingle and resumeRun.
 RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel, const std::string& modelFile,
-                  const std::string& controller, const std::string& outDir, const RunHooks& hooks,
+                  const RunController& controller, const std::string& outDir, const RunHooks& hooks,
                   const Checkpoint* resume, const std::string& resumeDir,
                   bool* published = nullptr) {
   if (published) *published = false;
   RunSummary r;
-  r.controller = hooks.controllerLabel.empty() ? controller : hooks.controllerLabel;
+  r.controller = hooks.controllerLabel.empty() ? toString(controller) : hooks.controllerLabel;
   r.outDir = outDir;
   StagedFolder stage(outDir);
   const auto wallStart = std::chrono::steady_clock::now();
@@ -719,7 +719,7 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel, const st
 // published as a whole (run_folder.h), whatever its status; if even summary.json cannot be
 // written, nothing is published and an older result stays untouched.
 RunSummary runSingle(const ScenarioConfig& c, const ModalModel& fileModel,
-                     const std::string& modelFile, const std::string& controller,
+                     const std::string& modelFile, const RunController& controller,
                      const std::string& outDir, const RunHooks& hooks) {
   return runOne(c, fileModel, modelFile, controller, outDir, hooks, nullptr, "");
 }
@@ -767,11 +767,12 @@ std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& 
   std::optional<OutputFolderLock> lock;
   if (!outputLockInherited(outDir)) lock.emplace(outDir);  // a parallel parent holds it otherwise
   std::vector<RunSummary> results;
-  for (const auto& ctrl : c.controllers) {
+  for (const RunController& ctrl : c.controllers) {
     if (interruptRequested()) break;
-    std::cerr << "run: scenario '" << c.name << "', controller '" << ctrl << "', " << c.modes
+    const std::string name = toString(ctrl);
+    std::cerr << "run: scenario '" << c.name << "', controller '" << name << "', " << c.modes
               << " modes, " << c.duration << " s\n";
-    results.push_back(runSingle(c, model, modelFile, ctrl, (fs::path(outDir) / ctrl).string()));
+    results.push_back(runSingle(c, model, modelFile, ctrl, (fs::path(outDir) / name).string()));
   }
   plotControllerComparison(c, results, outDir);
   return results;
@@ -886,7 +887,8 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
                  "run agrees with an uninterrupted one to the integrator's accuracy, not bit for "
                  "bit (docs/checkpoints.md)\n";
   bool published = false;
-  RunSummary r = runOne(c, model, modelFile, ck.controller, runDir, RunHooks{}, &ck, source, &published);
+  RunSummary r = runOne(c, model, modelFile, parseRunController(ck.controller), runDir, RunHooks{},
+                        &ck, source, &published);
   if (published && !killed.empty()) {  // its content now lives in runDir
     std::error_code ec;
     fs::remove_all(killed, ec);

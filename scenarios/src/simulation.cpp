@@ -122,22 +122,22 @@ private:
   const FlexibleSail& sail_;
 };
 
-FlexibleSailOptions sailOptions(const ScenarioConfig& c, const std::string& controller) {
+FlexibleSailOptions sailOptions(const ScenarioConfig& c, const RunController& controller) {
   FlexibleSailOptions opt;
   opt.numModes = c.modes;
   opt.sun.pressure = c.pressure;
   opt.sun.s_I = c.sunDirection_I;
   opt.membraneSrp = c.membraneSrp;
-  opt.vaneForces = controller != "none" || c.pressure > 0;
+  opt.vaneForces = controller.has_value() || c.pressure > 0;
   opt.paperLinear = c.paperLinear;
   opt.decorationScale = c.deflectionScale;
   return opt;
 }
 
-ControllerOptions controllerOptions(const ScenarioConfig& c, const std::string& controller,
+ControllerOptions controllerOptions(const ScenarioConfig& c, ControllerType controller,
                                     const Gains& gains, const Eigen::Vector4d& q_d) {
   ControllerOptions co;
-  co.type = parseControllerType(controller);
+  co.type = controller;
   co.gains = gains;
   co.rate = c.controlRateHz;
   co.q_IB_desired = q_d;
@@ -147,15 +147,7 @@ ControllerOptions controllerOptions(const ScenarioConfig& c, const std::string& 
   co.allocation.lagTimeConstant = c.lagTimeConstant;
   co.exactTrajectoryVelocity = !c.estimator;
   co.estimator.cutoffFrequency = c.estimatorCutoffHz;
-  co.noise.attitudeSigma = c.attitudeNoiseSigma;
-  co.noise.attitudeBias = c.attitudeNoiseBias;
-  co.noise.rateSigma = c.rateNoiseSigma;
-  co.noise.rateBias = c.rateNoiseBias;
-  co.noise.tipVelocitySigma = c.tipVelocityNoiseSigma;
-  co.noise.tipVelocityBias = c.tipVelocityNoiseBias;
-  co.noise.hubVelocitySigma = c.hubVelocityNoiseSigma;
-  co.noise.hubVelocityBias = c.hubVelocityNoiseBias;
-  co.noise.seed = c.sensorSeed;
+  co.noise = c.sensors;
   return co;
 }
 
@@ -183,16 +175,13 @@ SimTK::Integrator* makeIntegrator(IntegratorType type, const SimTK::MultibodySys
 
 class Simulation::Impl {
 public:
-  Impl(const ScenarioConfig& c, const ModalModel& model, const std::string& controller,
+  Impl(const ScenarioConfig& c, const ModalModel& model, const RunController& controller,
        const std::string& modelName)
-      : config(c), controllerName(controller), matter(system), forces(system),
+      : config(c), controller(controller), controllerName(toString(controller)), matter(system),
+        forces(system),
         body(FlexibleSail::makeSailBody(matter.Ground(), checkedModel(c, model, modelName))),
         sail(forces, body, model, sailOptions(c, controller)),
         q_d(calcQuaternionFromEuler123(c.targetEuler)) {
-    if (controller != "none" && controller != "attitude" && controller != "av1" &&
-        controller != "av2")
-      throw sail::InputError("controller '" + controller +
-                             "' is not one of attitude, av1, av2, none");
     gains.k = c.k;
     gains.kPrime = c.kPrime;
     gains.kV = c.kV;
@@ -200,9 +189,9 @@ public:
     auto* w = new RunWatch(sail);
     watch = w;
     SimTK::Force::Custom(forces, w);
-    if (controller != "none") {
+    if (controller) {
       auto* handler =
-          new RecordingController(sail, controllerOptions(c, controller, gains, q_d), &stats);
+          new RecordingController(sail, controllerOptions(c, *controller, gains, q_d), &stats);
       ctrl = handler;
       system.addEventHandler(handler);
     }
@@ -256,6 +245,7 @@ public:
   }
 
   ScenarioConfig config;
+  RunController controller;
   std::string controllerName;
   SimTK::MultibodySystem system;
   SimTK::SimbodyMatterSubsystem matter;
@@ -275,8 +265,11 @@ public:
 };
 
 Simulation::Simulation(const ScenarioConfig& config, const ModalModel& model,
-                       const std::string& controller, const std::string& modelName)
+                       const RunController& controller, const std::string& modelName)
     : impl_(std::make_unique<Impl>(config, model, controller, modelName)) {}
+Simulation::Simulation(const ScenarioConfig& config, const ModalModel& model,
+                       const std::string& controller, const std::string& modelName)
+    : Simulation(config, model, parseRunController(controller), modelName) {}
 
 Simulation::~Simulation() = default;
 
@@ -378,6 +371,7 @@ void Simulation::modifyState(const std::function<void(SimTK::State&)>& f) {
 
 const ScenarioConfig& Simulation::getConfig() const { return impl_->config; }
 const std::string& Simulation::getControllerName() const { return impl_->controllerName; }
+const RunController& Simulation::getRunController() const { return impl_->controller; }
 const SimTK::MultibodySystem& Simulation::getSystem() const { return impl_->system; }
 SimTK::MultibodySystem& Simulation::updSystem() { return impl_->system; }
 const FlexibleSail& Simulation::getSail() const { return impl_->sail; }
@@ -395,7 +389,7 @@ SimTK::Integrator& Simulation::updIntegrator() {
 const Eigen::Vector4d& Simulation::getTargetQuaternion() const { return impl_->q_d; }
 double Simulation::getEffectiveKv() const { return impl_->kV; }
 bool Simulation::isUnforced() const {
-  return impl_->controllerName == "none" && impl_->config.pressure == 0.0;
+  return !impl_->controller && impl_->config.pressure == 0.0;
 }
 
 }  // namespace sail

@@ -62,9 +62,10 @@ int main(int argc, char** argv) {
     std::cout << "controller  modes  max Re (att+elastic)  max Re (trajectory)  D_sym eig range "
                  "(att+el)        K_sym min eig  D_sym min (all)  Eq.28 reassembly\n";
     std::vector<std::string> csvs, labels;
-    for (const auto& name : c.controllers) {
-      if (name == "none") continue;
-      const sail::ControllerType type = sail::parseControllerType(name);
+    for (const sail::RunController& rc : c.controllers) {
+      if (!rc) continue;  // "none": nothing to analyse
+      const sail::ControllerType type = *rc;
+      const std::string name = sail::toString(type);
       for (int n : modeCounts) {
         const sail::ControlModel cm = sail::ControlModel::fromModalModel(model, n);
         const sail::ClosedLoopAnalysis a = sail::analyzeClosedLoop(type, cm, gains);

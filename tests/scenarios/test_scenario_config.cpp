@@ -38,7 +38,9 @@ void expectError(const std::string& text, const std::vector<std::string>& pieces
 TEST(ScenarioConfig, DefaultsAreThePaperManeuver) {
   const auto c = parse(kMinimal);
   EXPECT_EQ(c.sailFile, "/base/sails/s.yaml");
-  EXPECT_EQ(c.controllers, (std::vector<std::string>{"attitude", "av1", "av2"}));
+  EXPECT_EQ(c.controllers, (std::vector<sail::RunController>{sail::ControllerType::Attitude,
+                                                             sail::ControllerType::Av1,
+                                                             sail::ControllerType::Av2}));
   EXPECT_DOUBLE_EQ(c.k, 5.0);
   EXPECT_DOUBLE_EQ(c.kPrime, 2500.0);
   EXPECT_LT(c.kV, 0.0);  // "auto": k'/(2 L_b^2) once the model is known
@@ -135,7 +137,7 @@ TEST(ScenarioConfig, OverridesApplyBeforeValidation) {
                                   sail::parseOverride("simulation.duration_s=12.5"),
                                   sail::parseOverride("name=quick")});
   EXPECT_DOUBLE_EQ(c.k, 4.0);
-  EXPECT_EQ(c.controllers, std::vector<std::string>{"av2"});
+  EXPECT_EQ(c.controllers, std::vector<sail::RunController>{sail::ControllerType::Av2});
   EXPECT_DOUBLE_EQ(c.duration, 12.5);
   EXPECT_EQ(c.name, "quick");
   expectError(kMinimal, {"--set gains.kk", "did you mean 'gains.k'"}, {{"gains.kk", "1"}});
@@ -192,4 +194,37 @@ TEST(ScenarioConfig, CheckpointInterval) {
               {"output.checkpoint_interval_s", "'often'", "not a number"});
   expectError(std::string(kMinimal) + "output: {checkpoint_interval_s: 100}\nframes: {enabled: true}\n",
               {"frames.enabled", "checkpoint_interval_s = 100", "not resumable"});
+}
+
+// Issue 14 item 5: controller names come from one table and are parsed once, in the loader,
+// into RunController (std::nullopt = "none"); everything after the loader works with the enum.
+TEST(ScenarioConfig, ControllerNamesAreParsedOnceFromOneTable) {
+  const std::vector<std::string>& names = sail::runControllerNames();
+  ASSERT_EQ(names.size(), sail::controllerTypeNames().size() + 1);
+  EXPECT_EQ(names.back(), "none");
+  std::vector<sail::RunController> parsed;
+  for (const std::string& n : names) {
+    const sail::RunController rc = sail::parseRunController(n);
+    EXPECT_EQ(sail::toString(rc), n);  // prints back as the name it was parsed from
+    for (const auto& earlier : parsed) EXPECT_NE(rc, earlier) << n << " parses like another name";
+    parsed.push_back(rc);
+  }
+  EXPECT_FALSE(sail::parseRunController("none").has_value());
+  for (const auto& [type, name] : sail::controllerTypeNames()) {
+    EXPECT_EQ(sail::parseControllerType(name), type);
+    EXPECT_EQ(sail::toString(type), name);
+  }
+  // The scenario's list, in file order, as enums.
+  const sail::ScenarioConfig c = parse(std::string(kMinimal) + "controllers: [av2, none, attitude]\n");
+  EXPECT_EQ(c.controllers, (std::vector<sail::RunController>{sail::ControllerType::Av2, std::nullopt,
+                                                             sail::ControllerType::Attitude}));
+  // A bad name names every valid one, both in a file and at the C++ edge.
+  expectError(std::string(kMinimal) + "controllers: pid\n", {"controllers", "'pid'", "attitude, av1, av2, none"});
+  EXPECT_THROW(sail::parseRunController("pid"), sail::InputError);
+  try {
+    sail::parseRunController("Av1");
+  } catch (const sail::InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("attitude, av1, av2, none"));
+  }
+  EXPECT_THROW(sail::parseControllerType("none"), sail::InputError);  // not a law
 }

@@ -306,10 +306,10 @@ TEST(StudyPlanTest, GridExpansionCountsAndPairing) {
     // The resolved scenario is valid and holds the run's values.
     const sail::ScenarioConfig c = sail::loadScenario(r.dir + "/scenario.yaml");
     ASSERT_EQ(c.controllers.size(), 1u);
-    EXPECT_EQ(c.controllers[0], r.values[0].second.yaml());
+    EXPECT_EQ(sail::toString(c.controllers[0]), r.values[0].second.yaml());
     EXPECT_DOUBLE_EQ(c.k, r.values[1].second.numbers[0]);
     EXPECT_DOUBLE_EQ(c.controlRateHz, r.values[2].second.numbers[0]);
-    EXPECT_EQ(c.sensorSeed, r.seed);
+    EXPECT_EQ(c.sensors.seed, r.seed);
     EXPECT_FALSE(c.writeStates);
   }
   EXPECT_EQ(combos.size(), 18u);

@@ -13,6 +13,8 @@
 #include <cstdint>
 #include <array>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "sail/geometry/constants.h"
 #include "sail/geometry/frames.h"
@@ -152,9 +154,12 @@ class SensorNoise {
 /// The three controllers, named `attitude`, `av1`, `av2` throughout the project.
 enum class ControllerType { Attitude, Av1, Av2 };
 
+/// The one table of the controllers' names, in the order attitude, av1, av2. Every parser and
+/// printer of a controller name (scenario files, CLIs, Python, output folders) uses it.
+const std::vector<std::pair<ControllerType, std::string>>& controllerTypeNames();
 /// "attitude", "av1", "av2".
 std::string toString(ControllerType type);
-/// Inverse of toString; throws std::invalid_argument listing the valid names.
+/// Inverse of toString; throws sail::InputError listing the valid names.
 ControllerType parseControllerType(const std::string& name);
 
 /// Controller gains (docs/theory.md section 4 and 7, "Gains").

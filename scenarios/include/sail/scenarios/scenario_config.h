@@ -7,10 +7,12 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "sail/controllers/control.h"
 #include "sail/geometry/constants.h"
 
 namespace sail {
@@ -29,6 +31,17 @@ const std::vector<std::string>& integratorNames();
 /// The inverse of toString; throws std::invalid_argument naming the valid names.
 IntegratorType parseIntegratorType(const std::string& name);
 
+/// The controller of one run: one of the three laws, or std::nullopt for `none` (no controller
+/// handler: the vanes hold their angles, or the caller's own controller moves them). Parsed once,
+/// where a name enters (scenario file, CLI, Python); printed back for folders, CSV and JSON.
+using RunController = std::optional<ControllerType>;
+/// "attitude", "av1", "av2" or "none".
+std::string toString(const RunController& controller);
+/// Every name a run may take, in table order: controllerTypeNames() then "none".
+const std::vector<std::string>& runControllerNames();
+/// The inverse of toString; throws sail::InputError naming the valid names.
+RunController parseRunController(const std::string& name);
+
 /// A validated scenario. Angles are stored in radians (the file holds degrees).
 struct ScenarioConfig {
   std::string name = "scenario";       ///< output sub-folder name
@@ -43,7 +56,8 @@ struct ScenarioConfig {
   int modes = 100;                     ///< elastic modes kept in the simulation
 
   // --- controllers ---------------------------------------------------------------------
-  std::vector<std::string> controllers{"attitude", "av1", "av2"};  ///< one run each
+  std::vector<RunController> controllers{ControllerType::Attitude, ControllerType::Av1,
+                                         ControllerType::Av2};  ///< one run each
   double k = 5.0;                      ///< [N m] proportional gain (Eq. 20)
   double kPrime = 2500.0;              ///< [N m s/rad] attitude-law derivative gain
   double kV = -1.0;                    ///< [N s/m] av-law tip-velocity gain; < 0: k'/(2 L_b^2)
@@ -52,15 +66,7 @@ struct ScenarioConfig {
   double controlRateHz = 10.0;         ///< [Hz] sample-and-hold rate
 
   // --- sensors (the controllers' seeded Gaussian noise and constant bias) ----------------
-  double attitudeNoiseSigma = 0;       ///< [rad] on each component of R y
-  double attitudeNoiseBias = 0;        ///< [rad]
-  double rateNoiseSigma = 0;           ///< [rad/s] on each component of R y'
-  double rateNoiseBias = 0;            ///< [rad/s]
-  double tipVelocityNoiseSigma = 0;    ///< [m/s] on each component of y'
-  double tipVelocityNoiseBias = 0;     ///< [m/s]
-  double hubVelocityNoiseSigma = 0;    ///< [m/s] on each component of the hub velocity
-  double hubVelocityNoiseBias = 0;     ///< [m/s]
-  std::uint64_t sensorSeed = 1;        ///< noise generator seed (runs are reproducible)
+  SensorNoiseOptions sensors;          ///< sensors.*: angles in rad, rates in rad/s, m/s
 
   // --- allocation ----------------------------------------------------------------------
   double w1 = 0.5, w2 = 0.5;           ///< [-] Eq. 4 weights

@@ -85,12 +85,12 @@ struct RunHooks {
   bool quiet = false;
 };
 
-/// One run of \p controller (attitude | av1 | av2 | none) into \p outDir, exactly as
+/// One run of \p controller (std::nullopt: none) into \p outDir, exactly as
 /// runScenario does it for each controller (same files, summary and plots), with \p hooks.
 /// Never throws for a failing run: its summary says "failed" with the reason. Installs no
 /// signal handlers (runScenario does).
 RunSummary runSingle(const ScenarioConfig& config, const ModalModel& model,
-                     const std::string& modelFile, const std::string& controller,
+                     const std::string& modelFile, const RunController& controller,
                      const std::string& outDir, const RunHooks& hooks = {});
 
 /// Continues the interrupted run in \p runDir (a folder <out>/<controller> that runScenario

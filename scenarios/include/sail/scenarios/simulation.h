@@ -51,9 +51,13 @@ SimTK::Integrator* makeIntegrator(IntegratorType type, const SimTK::MultibodySys
 
 class Simulation {
 public:
-  /// Builds the system. \p controller: "attitude", "av1", "av2" or "none" (no handler).
-  /// Throws std::invalid_argument if config.modes exceeds the model's modes (naming
-  /// model.modes and \p modelName) or for a bad controller name.
+  /// Builds the system with \p controller's handler (std::nullopt: none). Throws
+  /// sail::InputError if config.modes exceeds the model's modes (naming model.modes and
+  /// \p modelName).
+  Simulation(const ScenarioConfig& config, const ModalModel& model, const RunController& controller,
+             const std::string& modelName = "the model");
+  /// The same for a controller name ("attitude", "av1", "av2" or "none"), parsed with
+  /// parseRunController (a bad name is a sail::InputError listing the valid ones).
   Simulation(const ScenarioConfig& config, const ModalModel& model, const std::string& controller,
              const std::string& modelName = "the model");
   ~Simulation();
@@ -104,7 +108,8 @@ public:
 
   // --- parts -----------------------------------------------------------------------------
   const ScenarioConfig& getConfig() const;
-  const std::string& getControllerName() const;  ///< as given ("none" for no controller)
+  const std::string& getControllerName() const;  ///< toString(getRunController())
+  const RunController& getRunController() const;  ///< std::nullopt for no controller
   const SimTK::MultibodySystem& getSystem() const;
   SimTK::MultibodySystem& updSystem();
   const FlexibleSail& getSail() const;
