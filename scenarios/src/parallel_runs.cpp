@@ -45,6 +45,15 @@ struct Child {
   std::filesystem::file_time_type oldSummaryTime{};
 };
 
+// A follow-up process (FollowUpTask) and its state in the scheduler.
+struct FollowUp {
+  FollowUpTask* task = nullptr;
+  const Child* after = nullptr;  // the run it follows
+  pid_t pid = -1;
+  bool started = false, done = false;
+  bool ready() const { return !started && after && after->done && after->exitCode == 0; }
+};
+
 // The progress the child printed last ("...  45%  t = ..."), or "" before the first.
 std::string lastProgress(const std::string& log) {
   std::ifstream in(log, std::ios::binary);
@@ -61,6 +70,20 @@ std::string lastProgress(const std::string& log) {
     const auto pct = line.find("%  t = ");
     if (pct == std::string::npos || pct < 3) continue;
     best = line.substr(pct - 3, 4);  // e.g. " 45%"
+  }
+  return best;
+}
+
+// The last "frame N/M" a renderer printed ("sail_render: frame 26/167 (t = ...)"), or "".
+std::string lastFrameProgress(const std::string& log) {
+  std::ifstream in(log, std::ios::binary);
+  if (!in) return "";
+  std::string line, best;
+  while (std::getline(in, line)) {
+    const auto at = line.find(": frame ");
+    if (at == std::string::npos) continue;
+    const auto end = line.find(' ', at + 8);
+    best = line.substr(at + 8, end == std::string::npos ? std::string::npos : end - at - 8);
   }
   return best;
 }
@@ -137,7 +160,7 @@ RunSummary readRunSummary(const std::string& runDir) {
 std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
                                                  const std::string& outDir,
                                                  const std::vector<std::string>& childArgs,
-                                                 int jobs) {
+                                                 int jobs, std::vector<FollowUpTask>* followUpTasks) {
   // Export (or find) the model once, so that the children only read the cache.
   prepareModelFile(config);
   fs::create_directories(outDir);
@@ -162,6 +185,21 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
     if (fs::exists(old, ec)) ch.oldSummaryTime = fs::last_write_time(old, ec), ch.hadOldSummary = true;
     children.push_back(ch);
   }
+  std::vector<FollowUp> followUps;
+  if (followUpTasks)
+    for (FollowUpTask& t : *followUpTasks) {
+      t.exitCode = -1;
+      FollowUp f;
+      f.task = &t;
+      for (const Child& ch : children)
+        if (ch.controller == t.controller) f.after = &ch;
+      followUps.push_back(f);
+    }
+  auto readyFollowUp = [&]() -> FollowUp* {
+    for (FollowUp& f : followUps)
+      if (f.ready()) return &f;
+    return nullptr;
+  };
   jobs = std::max(1, jobs);
   std::cerr << "run: scenario '" << config.name << "', " << children.size()
             << " controllers as parallel processes (--jobs " << jobs << "), " << config.modes
@@ -181,31 +219,48 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
   bool forwarded = false;
   try {
     for (;;) {
-      while (running < jobs && next < children.size() && !gForward) {
-        Child& ch = children[next++];
-        std::vector<std::string> args = childArgs;
-        args.insert(args.end(), {"--out", outDir, "--set", "controllers=[" + ch.controller + "]",
-                                 "--jobs", "1", "--no-render"});
-        ch.pid = spawn(exe, args, ch.log, lockedOutDir);
-        ch.started = true;
+      // Runs first (they are the long part); a follow-up takes a slot that no run needs.
+      while (running < jobs && !gForward) {
+        if (next < children.size()) {
+          Child& ch = children[next++];
+          std::vector<std::string> args = childArgs;
+          args.insert(args.end(), {"--out", outDir, "--set", "controllers=[" + ch.controller + "]",
+                                   "--jobs", "1", "--no-render"});
+          ch.pid = spawn(exe, args, ch.log, lockedOutDir);
+          ch.started = true;
+        } else if (FollowUp* f = readyFollowUp()) {
+          f->pid = spawn(f->task->exe, f->task->args, f->task->log, lockedOutDir);
+          f->started = true;
+        } else {
+          break;
+        }
         ++running;
       }
       if (gForward && !forwarded) {
         for (const Child& ch : children)
           if (ch.started && !ch.done) ::kill(ch.pid, SIGTERM);
+        for (const FollowUp& f : followUps)
+          if (f.started && !f.done) ::kill(f.pid, SIGTERM);
         forwarded = true;
       }
       int status = 0;
       const pid_t pid = ::waitpid(-1, &status, WNOHANG);
       if (pid > 0) {
+        const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
         for (Child& ch : children)
           if (ch.pid == pid) {
             ch.done = true;
-            ch.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+            ch.exitCode = code;
+            --running;
+          }
+        for (FollowUp& f : followUps)
+          if (f.pid == pid) {
+            f.done = true;
+            f.task->exitCode = code;
             --running;
           }
       }
-      const bool all = running == 0 && (next == children.size() || gForward);
+      const bool all = running == 0 && (gForward || (next == children.size() && !readyFollowUp()));
       const auto now = std::chrono::steady_clock::now();
       if (all || now - last > std::chrono::milliseconds(tty ? 300 : 5000)) {
         last = now;
@@ -220,6 +275,15 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
             line << (p.empty() ? "starting" : p);
           }
         }
+        for (const FollowUp& f : followUps) {
+          if (!f.started) continue;
+          line << "  " << f.task->label << ' ';
+          if (f.done) line << (f.task->exitCode == 0 ? "done" : "exit " + std::to_string(f.task->exitCode));
+          else {
+            const std::string p = lastFrameProgress(f.task->log);
+            line << (p.empty() ? "starting" : p);
+          }
+        }
         std::cerr << (tty ? "\r" : "") << line.str() << (tty ? "   " : "\n") << std::flush;
       }
       if (all) break;
@@ -229,6 +293,8 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
   } catch (...) {
     for (const Child& ch : children)
       if (ch.started && !ch.done) ::kill(ch.pid, SIGTERM), ::waitpid(ch.pid, nullptr, 0);
+    for (const FollowUp& f : followUps)
+      if (f.started && !f.done) ::kill(f.pid, SIGTERM), ::waitpid(f.pid, nullptr, 0);
     sigaction(SIGINT, &oldInt, nullptr);
     sigaction(SIGTERM, &oldTerm, nullptr);
     throw;

@@ -7,6 +7,11 @@
 #include "sail/scenarios/scenario_runner.h"
 #include "sail/common/errors.h"
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <iomanip>
@@ -36,6 +41,33 @@ std::string findScenarioDir() {
 }
 
 namespace {
+
+// sail_render beside the running executable (the build's bin/ or the install's), else on PATH.
+std::string sailRenderExecutable() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("sail_render") : (self.parent_path() / "sail_render").string();
+}
+
+// sail_render's arguments for the frames of the run in \p runDir (every 60th saved state).
+std::vector<std::string> frameRenderArgs(const std::string& runDir) {
+  return {"--run", runDir, "--frames", runDir + "/frames", "--every", "60"};
+}
+
+// Runs \p exe with \p args (no shell: any path works), its output on ours, and waits.
+// Returns its exit code, 128 + the signal that ended it, or 127 if it could not start.
+int runAndWait(const std::string& exe, const std::vector<std::string>& args) {
+  std::vector<char*> argv{const_cast<char*>(exe.c_str())};
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  if (::posix_spawnp(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return 127;
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return 127;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
 /// The comparison video of the runs that wrote their outputs (render/comparison.h).
 void writeComparisonVideo(const std::vector<RunSummary>& results, const std::string& outDir) {
   std::vector<ComparisonRun> runs;
@@ -56,117 +88,150 @@ void writeComparisonVideo(const std::vector<RunSummary>& results, const std::str
 }
 }  // namespace
 
-int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
-  std::string file = d.builtinScenario, outDir, resumeDir;
+namespace {
+
+// The command line of scenarioMain, parsed.
+struct CliArgs {
+  std::string file, outDir, resumeDir;
   std::vector<Override> overrides;
   std::vector<std::string> childArgs;  // the arguments a parallel run process repeats
   int jobs = availableCores();
   bool render = true;
-  const std::vector<std::string> args(argv + 1, argv + argc);
+  std::string framesOf;  // the controller whose run gets frames ("" = none)
+  bool help = false;
+};
+
+void printHelp(const ScenarioCliDefaults& d) {
+  std::cout << "usage: " << d.usage << "\n\n"
+            << "  --out DIR          output folder (default out/<scenario name>)\n"
+            << "  --modes N          elastic modes kept (model.modes)\n"
+            << "  --duration S       simulated time [s] (simulation.duration_s)\n"
+            << "  --set key=value    override any scenario key, e.g. --set gains.k=4,\n"
+            << "                     --set controllers=[av1] (value parsed as YAML)\n"
+            << "  --jobs N           run up to N controllers at once as separate processes\n"
+            << "                     (default: the number of cores, " << availableCores()
+            << " here; 1: one after another in this process)\n"
+            << "  --frames-of NAME   render frames of controller NAME's run with sail_render\n"
+            << "                     (into <out>/NAME/frames; with --jobs > 1 as soon as that run\n"
+            << "                     completes, beside the remaining runs)"
+            << (d.renderController.empty() ? "" : "; default " + d.renderController) << "\n"
+            << "  --no-render        no frames/video after the runs\n"
+            << "  --resume DIR       continue the interrupted run DIR (<out>/<controller>) from\n"
+            << "                     its checkpoint.json; give the scenario and options of the\n"
+            << "                     original run (output.checkpoint_interval_s; docs/checkpoints.md)\n"
+            << "Outputs per controller in <out>/<controller>/: timeseries.csv, summary.json,\n"
+            << "states.h5, plots/; see docs/scenarios.md.\n";
+}
+
+int parseJobs(const std::string& v) {
+  std::size_t used = 0;
+  int n = 0;
   try {
-    bool haveFile = !d.builtinScenario.empty();
-    for (size_t i = 0; i < args.size(); ++i) {
-      const std::string& a = args[i];
-      auto value = [&]() -> std::string {
-        if (i + 1 >= args.size()) throw sail::InputError(a + " needs a value");
-        return args[++i];
-      };
-      if (a == "--help" || a == "-h") {
-        std::cout << "usage: " << d.usage << "\n\n"
-                  << "  --out DIR          output folder (default out/<scenario name>)\n"
-                  << "  --modes N          elastic modes kept (model.modes)\n"
-                  << "  --duration S       simulated time [s] (simulation.duration_s)\n"
-                  << "  --set key=value    override any scenario key, e.g. --set gains.k=4,\n"
-                  << "                     --set controllers=[av1] (value parsed as YAML)\n"
-                  << "  --jobs N           run up to N controllers at once as separate processes\n"
-                  << "                     (default: the number of cores, " << availableCores()
-                  << " here; 1: one after another in this process)\n"
-                  << "  --no-render        no frames/video after the runs\n"
-                  << "  --resume DIR       continue the interrupted run DIR (<out>/<controller>) from\n"
-                  << "                     its checkpoint.json; give the scenario and options of the\n"
-                  << "                     original run (output.checkpoint_interval_s; docs/checkpoints.md)\n"
-                  << "Outputs per controller in <out>/<controller>/: timeseries.csv, summary.json,\n"
-                  << "states.h5, plots/; see docs/scenarios.md.\n";
-        return 0;
-      } else if (a == "--out") {
-        outDir = value();
-      } else if (a == "--jobs") {
-        const std::string v = value();
-        std::size_t used = 0;
-        int n = 0;
-        try {
-          n = std::stoi(v, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used != v.size() || n < 1 || n > 256)
-          throw sail::InputError("--jobs: value '" + v + "' is not an integer in [1, 256]");
-        jobs = n;
-      } else if (a == "--resume") {
-        resumeDir = value();
-      } else if (a == "--no-render") {
-        render = false;
-      } else if (a == "--modes") {
-        const std::string v = value();
-        childArgs.insert(childArgs.end(), {a, v});
-        overrides.push_back({"model.modes", v});
-      } else if (a == "--duration") {
-        const std::string v = value();
-        childArgs.insert(childArgs.end(), {a, v});
-        overrides.push_back({"simulation.duration_s", v});
-      } else if (a == "--set") {
-        const std::string v = value();
-        childArgs.insert(childArgs.end(), {a, v});
-        overrides.push_back(parseOverride(v));
-      } else if (a.rfind("--", 0) == 0) {
-        throw sail::InputError("unknown option '" + a + "' (see --help)");
-      } else if (!haveFile) {
-        file = a;
-        childArgs.insert(childArgs.begin(), a);
-        haveFile = true;
-      } else {
-        throw sail::InputError("unexpected argument '" + a + "' (see --help)");
-      }
+    n = std::stoi(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != v.size() || n < 1 || n > 256)
+    throw sail::InputError("--jobs: value '" + v + "' is not an integer in [1, 256]");
+  return n;
+}
+
+// Throws InputError for a bad option or a missing scenario file.
+CliArgs parseCli(const std::vector<std::string>& args, const ScenarioCliDefaults& d) {
+  CliArgs c;
+  c.file = d.builtinScenario;
+  c.framesOf = d.renderController;
+  bool haveFile = !d.builtinScenario.empty();
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw sail::InputError(a + " needs a value");
+      return args[++i];
+    };
+    // Options that select the scenario and its overrides are repeated by each run process.
+    auto repeated = [&](const std::string& key, const std::string& v) {
+      c.childArgs.insert(c.childArgs.end(), {a, v});
+      c.overrides.push_back(key.empty() ? parseOverride(v) : Override{key, v});
+    };
+    if (a == "--help" || a == "-h") {
+      c.help = true;
+      return c;
+    } else if (a == "--out") {
+      c.outDir = value();
+    } else if (a == "--jobs") {
+      c.jobs = parseJobs(value());
+    } else if (a == "--resume") {
+      c.resumeDir = value();
+    } else if (a == "--no-render") {
+      c.render = false;
+    } else if (a == "--frames-of") {
+      c.framesOf = toString(parseRunController(value()));
+    } else if (a == "--modes") {
+      repeated("model.modes", value());
+    } else if (a == "--duration") {
+      repeated("simulation.duration_s", value());
+    } else if (a == "--set") {
+      repeated("", value());
+    } else if (a.rfind("--", 0) == 0) {
+      throw sail::InputError("unknown option '" + a + "' (see --help)");
+    } else if (!haveFile) {
+      c.file = a;
+      c.childArgs.insert(c.childArgs.begin(), a);
+      haveFile = true;
+    } else {
+      throw sail::InputError("unexpected argument '" + a + "' (see --help)");
     }
-    if (!haveFile) throw sail::InputError("no scenario file given (see --help)");
-    if (!d.builtinScenario.empty()) file = (fs::path(findScenarioDir()) / file).string();
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\nusage: " << d.usage << '\n';
-    return 2;
   }
+  if (!haveFile) throw sail::InputError("no scenario file given (see --help)");
+  if (!d.builtinScenario.empty()) c.file = (fs::path(findScenarioDir()) / c.file).string();
+  return c;
+}
 
-  ScenarioConfig config;
-  try {
-    config = loadScenario(file, overrides);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << '\n';
-    return 2;
+// The checks that need the scenario; fills in the output folder. Throws InputError.
+void resolveOutputs(CliArgs& a, const ScenarioConfig& config) {
+  if (!a.resumeDir.empty()) {
+    if (!a.outDir.empty())
+      throw sail::InputError("--resume continues the run in its own folder; --out cannot be given");
+    a.outDir = fs::path(a.resumeDir).lexically_normal().parent_path().string();
+    if (a.outDir.empty()) a.outDir = ".";
   }
-  if (!resumeDir.empty()) {
-    if (!outDir.empty()) {
-      std::cerr << "error: --resume continues the run in its own folder; --out cannot be given\n";
-      return 2;
+  if (a.outDir.empty()) a.outDir = (fs::path("out") / config.name).string();
+  if (!a.render || a.framesOf.empty() || !a.resumeDir.empty()) {
+    a.framesOf.clear();
+    return;
+  }
+  bool listed = false;
+  for (const RunController& rc : config.controllers) listed = listed || toString(rc) == a.framesOf;
+  if (!listed) {
+    std::string names;
+    for (const RunController& rc : config.controllers) names += (names.empty() ? "" : ", ") + toString(rc);
+    throw sail::InputError("--frames-of: controller '" + a.framesOf +
+                           "' is not one of the scenario's controllers (" + names + ")");
+  }
+}
+
+// The runs: a resume, parallel processes, or one after another in this process. With parallel
+// processes the frames of a.framesOf are made as soon as that run completes, in a free slot
+// beside the remaining runs (the main job: during the third run on two cores); \p frames then
+// says how that went.
+std::vector<RunSummary> runAll(const ScenarioConfig& config, const CliArgs& a,
+                               std::vector<FollowUpTask>& frames) {
+  if (!a.resumeDir.empty()) return {resumeRun(config, a.resumeDir)};
+  if (a.jobs > 1 && config.controllers.size() > 1) {
+    if (!a.framesOf.empty()) {
+      const std::string runDir = (fs::path(a.outDir) / a.framesOf).string();
+      frames.push_back({a.framesOf, "frames(" + a.framesOf + ")", sailRenderExecutable(),
+                        frameRenderArgs(runDir),
+                        (fs::path(a.outDir) / ("." + a.framesOf + ".render.log")).string()});
     }
-    outDir = fs::path(resumeDir).lexically_normal().parent_path().string();
-    if (outDir.empty()) outDir = ".";
+    return runControllersInParallel(config, a.outDir, a.childArgs, a.jobs, &frames);
   }
-  if (outDir.empty()) outDir = (fs::path("out") / config.name).string();
+  return runScenario(config, a.outDir);
+}
 
-  std::vector<RunSummary> results;
-  try {
-    // Several controllers and more than one job: one process per controller (HDF5 is not
-    // thread-safe); otherwise one after another in this process.
-    if (!resumeDir.empty())
-      results = {resumeRun(config, resumeDir)};
-    else if (jobs > 1 && config.controllers.size() > 1)
-      results = runControllersInParallel(config, outDir, childArgs, jobs);
-    else
-      results = runScenario(config, outDir);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << '\n';
-    return 2;
-  }
-
+// The results table; true when every run completed.
+bool printResults(const ScenarioConfig& config, const std::string& outDir,
+                  const std::vector<RunSummary>& results) {
   bool allOk = !results.empty();
   std::cout << "\nscenario '" << config.name << "': results in " << fs::absolute(outDir).string()
             << "\n";
@@ -184,26 +249,65 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
               << 1e3 * r.b1TipVelocityRms << std::setw(15) << 1e3 * r.s1VelocityRms << '\n';
     if (!r.reason.empty()) std::cout << "      reason: " << r.reason << '\n';
   }
+  return allOk;
+}
 
-  // After all runs (sequential or parallel): frames of one run, then the comparison video
-  // (one call here, once, for all runs).
-  if (render && !d.renderController.empty() && !interruptRequested()) {
-    for (const auto& r : results) {
-      if (r.controller != d.renderController) continue;
+// The frames of \p controller's run, unless they were rendered during the parallel runs
+// (\p frames says how that went; its log moves into the run folder as render.log).
+void renderFramesAfterRuns(const std::string& controller, const std::vector<RunSummary>& results,
+                           std::vector<FollowUpTask>& frames) {
+  for (const auto& r : results) {
+    if (r.controller != controller) continue;
+    bool ok = false;
+    if (!frames.empty() && frames[0].exitCode >= 0) {
+      const std::string log = r.outDir + "/render.log";
       std::error_code ec;
-      const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-      const fs::path tool = ec ? fs::path("sail_render") : self.parent_path() / "sail_render";
-      const std::string framesDir = r.outDir + "/frames";
-      const std::string cmd = "'" + tool.string() + "' --run '" + r.outDir + "' --frames '" +
-                              framesDir + "' --every 60";
-      std::cerr << "render: " << cmd << '\n';
-      if (std::system(cmd.c_str()) == 0)
-        std::cout << "  frames of the " << r.controller << " run: " << framesDir << '\n';
-      else
-        std::cout << "  (rendering frames failed; see the messages above)\n";
+      fs::rename(frames[0].log, log, ec);
+      ok = frames[0].exitCode == 0;
+      if (!ok)
+        std::cout << "  (rendering frames failed with exit code " << frames[0].exitCode << "; see "
+                  << (ec ? frames[0].log : log) << ")\n";
+    } else {  // sequential runs, or the run did not complete: render now
+      const std::vector<std::string> args = frameRenderArgs(r.outDir);
+      std::cerr << "render: " << sailRenderExecutable();
+      for (const std::string& a : args) std::cerr << ' ' << a;
+      std::cerr << '\n';
+      ok = runAndWait(sailRenderExecutable(), args) == 0;
+      if (!ok) std::cout << "  (rendering frames failed; see the messages above)\n";
     }
+    if (ok) std::cout << "  frames of the " << r.controller << " run: " << r.outDir << "/frames\n";
   }
-  if (d.comparisonVideo && !interruptRequested()) writeComparisonVideo(results, outDir);
+}
+
+}  // namespace
+
+int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
+  CliArgs a;
+  try {
+    a = parseCli(std::vector<std::string>(argv + 1, argv + argc), d);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\nusage: " << d.usage << '\n';
+    return 2;
+  }
+  if (a.help) {
+    printHelp(d);
+    return 0;
+  }
+  ScenarioConfig config;
+  std::vector<RunSummary> results;
+  std::vector<FollowUpTask> frames;  // frames rendered during the parallel runs
+  try {
+    config = loadScenario(a.file, a.overrides);
+    resolveOutputs(a, config);
+    results = runAll(config, a, frames);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 2;
+  }
+  const bool allOk = printResults(config, a.outDir, results);
+  // After all runs: the frames of one run, then the comparison video (once, for all runs).
+  if (!a.framesOf.empty() && !interruptRequested()) renderFramesAfterRuns(a.framesOf, results, frames);
+  if (a.render && d.comparisonVideo && !interruptRequested()) writeComparisonVideo(results, a.outDir);
   if (interruptRequested()) std::cout << "  interrupted: outputs hold the rows written so far\n";
   return allOk ? 0 : 1;
 }

@@ -14,6 +14,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -333,6 +334,66 @@ TEST(ScenarioRun, ParallelProcessesGiveTheSameResults) {
     EXPECT_TRUE(fs::exists(par / c / "run.log"));
   }
   EXPECT_NE(text(out / "log2.txt").find("runs:"), std::string::npos);  // combined progress
+}
+
+// --frames-of NAME renders that run's frames with sail_render. With --jobs 2 and three
+// controllers it happens in the free slot as soon as that run completes (beside the third run):
+// the frames are the same bytes as sail_render makes of the finished run by hand, the
+// renderer's log ends in the run folder, nothing is left beside it. With --jobs 1 the frames
+// are made after the runs, the same bytes again. A name that is not one of the scenario's
+// controllers is refused before anything runs.
+TEST(ScenarioRun, FramesOfOneRunDuringTheRemainingRuns) {
+  const fs::path out = scratch("frames_of");
+  const fs::path file = out / "s.yaml";
+  std::ofstream(file) << scenarioText(
+      "controllers: [attitude, av1, av2]\nsimulation: {duration_s: 10}\n"
+      "output: {interval_s: 0.1, plots: false}\n");
+  const std::string bin = std::string(SAIL_BINARY_DIR) + "/bin/";
+  auto run = [&](const std::string& options, const std::string& name) {
+    const std::string cmd = bin + "sail_run " + file.string() + " " + options + " --out " +
+                            (out / name).string() + " > " + (out / (name + ".txt")).string() + " 2>&1";
+    return WEXITSTATUS(std::system(cmd.c_str()));
+  };
+  auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  auto frames = [](const fs::path& dir) {
+    std::vector<fs::path> v;
+    if (fs::is_directory(dir))
+      for (const auto& e : fs::directory_iterator(dir))
+        if (e.path().extension() == ".png") v.push_back(e.path());
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  ASSERT_EQ(run("--jobs 2 --frames-of av1", "par"), 0);
+  const fs::path runDir = out / "par" / "av1";
+  const std::vector<fs::path> made = frames(runDir / "frames");
+  // 101 saved states (0.1 s over 10 s), every 60th: rows 0 and 60.
+  ASSERT_EQ(made.size(), 2u);
+  EXPECT_TRUE(fs::exists(runDir / "render.log"));
+  EXPECT_FALSE(fs::exists(out / "par" / ".av1.render.log"));
+  EXPECT_TRUE(frames(out / "par" / "attitude" / "frames").empty());  // only the run asked for
+  const std::string cmd = bin + "sail_render --run " + runDir.string() + " --frames " +
+                          (out / "by_hand").string() + " --every 60 > " +
+                          (out / "by_hand.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::vector<fs::path> byHand = frames(out / "by_hand");
+  ASSERT_EQ(byHand.size(), made.size());
+  for (std::size_t i = 0; i < made.size(); ++i)
+    EXPECT_EQ(bytes(made[i]), bytes(byHand[i])) << made[i];
+  ASSERT_EQ(run("--jobs 1 --frames-of av1", "seq"), 0);
+  const std::vector<fs::path> seq = frames(out / "seq" / "av1" / "frames");
+  ASSERT_EQ(seq.size(), made.size());
+  for (std::size_t i = 0; i < made.size(); ++i) EXPECT_EQ(bytes(made[i]), bytes(seq[i])) << seq[i];
+  // Refused before any run: not a controller, or not one of this scenario's.
+  EXPECT_EQ(run("--frames-of pid", "bad1"), 2);
+  EXPECT_NE(bytes(out / "bad1.txt").find("attitude, av1, av2, none"), std::string::npos);
+  EXPECT_EQ(run("--frames-of none", "bad2"), 2);
+  EXPECT_NE(bytes(out / "bad2.txt").find("not one of the scenario's controllers (attitude, av1, av2)"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(out / "bad1"));
+  EXPECT_FALSE(fs::exists(out / "bad2"));
 }
 
 // SIGINT to the parallel parent reaches every run: each publishes an interrupted summary and a
