@@ -9,8 +9,11 @@ cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-60}
 RUNS=${2:-0}
 BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
+# -O1 with line tables only: libFuzzer's recommended optimisation, and a quick build in CI.
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang-14 \
   -DCMAKE_CXX_COMPILER=clang++-14 -DSAIL_FUZZ=ON -DSAIL_BUILD_TESTS=OFF \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
   -DSAIL_BUILD_BENCHMARKS=OFF > "$BUILD_DIR.configure.log" 2>&1 || { cat "$BUILD_DIR.configure.log"; exit 1; }
 cmake --build "$BUILD_DIR" -j "${JOBS:-$(nproc)}" --target sail_fuzzers
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1   # HDF5 1.10 leaks on corrupt input
