@@ -102,6 +102,16 @@ Eigen::Vector3d randomUnit(std::mt19937_64& rng) {
   return v.normalized();
 }
 
+// Random cases of MatchesDenseGridOverRandomCases. Under AddressSanitizer (CI's second pass,
+// which looks for memory and undefined-behaviour errors, at -O1) the same code paths run on a
+// fifth of them: that test alone took 75 s there, the critical path of the pass; the release
+// pass checks all 10 000 against the dense grid.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kRandomCases = 2000;
+#else
+constexpr int kRandomCases = 10000;
+#endif
+
 TEST(VaneAllocation, MatchesDenseGridOverRandomCases) {
   const sail::VaneAllocationOptions opts;
   sail::VaneAllocator alloc(opts);
@@ -112,8 +122,7 @@ TEST(VaneAllocation, MatchesDenseGridOverRandomCases) {
   std::uniform_real_distribution<double> u(-1, 1);
   int worse = 0, behind = 0, unreachable = 0;
   double worst = -HUGE_VAL;
-  const int kCases = 10000;
-  for (int c = 0; c < kCases; ++c) {
+  for (int c = 0; c < kRandomCases; ++c) {
     const Eigen::Vector3d s = randomUnit(rng);
     // A third of the demands are beyond the vane's force (unreachable).
     const double scale = (c % 3 == 0) ? 1.6 * F : 0.7 * F;
@@ -137,8 +146,8 @@ TEST(VaneAllocation, MatchesDenseGridOverRandomCases) {
     unreachable += Jref > 1e-10 * F * F;
   }
   EXPECT_EQ(worse, 0);
-  EXPECT_GT(behind, kCases / 3);       // the Sun behind the vane is well represented
-  EXPECT_GT(unreachable, kCases / 5);  // and so are demands that cannot be met
+  EXPECT_GT(behind, kRandomCases / 3);       // the Sun behind the vane is well represented
+  EXPECT_GT(unreachable, kRandomCases / 5);  // and so are demands that cannot be met
   std::ostringstream os;
   os << std::scientific << worst;
   RecordProperty("worst_excess_N2", os.str());  // largest (cost - reference) [N^2]
