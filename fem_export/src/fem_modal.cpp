@@ -310,7 +310,7 @@ FreeFreeModes solveCandidateModes(const SailFem& fem, const SparseMatrixd& K,
   return ff;
 }
 
-/// Rigid-body energy check with the pre-stress (DESIGN.md section 5):
+/// Rigid-body energy check with the pre-stress (docs/theory.md section 5):
 /// max_k ||K r_k|| / (||K||_1 ||r_k||).
 double rigidResidual(const FeStructure& s, const SparseMatrixd& K, const Eigen::Vector3d& p_cm) {
   double knorm = 0;

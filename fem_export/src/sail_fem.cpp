@@ -275,7 +275,7 @@ void setProbeS1(SailFem& m, const QuadrantGrid& q) {
   for (const auto& [node, w] : m.probe_s1) m.p_s1_B += w * m.structure.position(node);
 }
 
-/// Stress "at the centroid" (DESIGN.md section 5): area-weighted mean over the elements
+/// Stress "at the centroid" (docs/theory.md section 5): area-weighted mean over the elements
 /// sharing the centroid node if there is one, else the element containing the centroid.
 Eigen::Matrix2d centroidStress(const FeStructure& st, const std::vector<MembraneElement>& elems,
                                const std::vector<Eigen::Matrix2d>& unit_stress,

@@ -196,7 +196,7 @@ TEST(ControllerHandler, RejectsBadOptions) {
 
 namespace {
 
-// K_i frames by hand (DESIGN.md section 3): columns K x = d_i, K y = z x d_i, K z = B z.
+// K_i frames by hand (docs/theory.md section 3): columns K x = d_i, K y = z x d_i, K z = B z.
 Eigen::Matrix3d handR_BK(int vane) {
   const double ang = kPi / 2 * (vane - 1);
   const Eigen::Vector3d x(std::cos(ang), std::sin(ang), 0), z(0, 0, 1);

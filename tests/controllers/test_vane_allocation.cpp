@@ -299,7 +299,7 @@ TEST(VaneAllocation, LocalAlgorithmsAllMatchReference) {
 
 // --- the four-vane allocation with the Sun off the sail normal ------------------------------
 
-// K_i frames written out by hand from DESIGN.md section 3 (K x = d_i outward along boom i,
+// K_i frames written out by hand from docs/theory.md section 3 (K x = d_i outward along boom i,
 // K z = B z, K y = K z x K x): columns are K x, K y, K z in B components. Independent of
 // sail::calcR_BK on purpose.
 Eigen::Matrix3d handR_BK(int vane) {
@@ -358,7 +358,7 @@ TEST(VaneAllocation, AllocateUsesEachVaneFrameForObliqueSun) {
       EXPECT_NEAR((a - ref.alpha).norm(), 0.0, 1e-12);
       EXPECT_NEAR((r.zAchieved.segment<2>(2 * (i - 1)) - ref.lateral).norm(), 0.0, 1e-15);
       // The achieved force is the ideal reflector's at the returned angles, with the Sun in
-      // this vane's frame (formula of DESIGN.md section 6 written out here).
+      // this vane's frame (formula of docs/theory.md section 6 written out here).
       const Eigen::Vector3d n(std::sin(a[1]), -std::sin(a[0]) * std::cos(a[1]),
                               std::cos(a[0]) * std::cos(a[1]));
       const double sn = s_K.dot(n);

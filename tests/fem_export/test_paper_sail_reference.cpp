@@ -41,7 +41,7 @@ const PaperFem& paperFem() {
 TEST(PaperSailReference, MassPropertiesFromGeometryByHand) {
   const PaperFem& p = paperFem();
   const sail::SailDescription& d = p.d;
-  // The YAML is the paper's sail (DESIGN.md section 4); the hand values use these numbers.
+  // The YAML is the paper's sail (docs/theory.md section 4); the hand values use these numbers.
   ASSERT_EQ(d.side, 150.0);
   const double a = d.side, L = a / std::sqrt(2.0);
   const double mBoom = d.boom.density * d.boom.area * L;               // one boom
@@ -53,7 +53,7 @@ TEST(PaperSailReference, MassPropertiesFromGeometryByHand) {
                      mFilm * a * a / 12 + 4 * d.vane_inertia[0];
   const double J33 = d.hub_inertia[2] + 4 * mVane * L * L + 4 * mBoom * L * L / 3 +
                      mFilm * a * a / 6 + 4 * d.vane_inertia[2];
-  // The figures of DESIGN.md section 4, recomputed: 390.5376 kg, 196 253.5, 390 514.9 kg m^2.
+  // The figures of docs/theory.md section 4, recomputed: 390.5376 kg, 196 253.5, 390 514.9 kg m^2.
   EXPECT_NEAR(m, 390.5376, 1e-3);
   EXPECT_NEAR(J11, 196253.5, 1.0);
   EXPECT_NEAR(J33, 390514.9, 1.0);
