@@ -195,6 +195,148 @@ int runTaskMain(const std::string& dir, const std::string& taskFile, int task) {
   return 0;  // failures are recorded in result.json; the task itself succeeded
 }
 
+int collectMain(const std::vector<std::string>& args) {
+  if (args.size() < 2) throw sail::InputError("collect needs the study folder");
+  const bool plots = !(args.size() > 2 && args[2] == "--no-plots");
+  CollectTimes t;
+  const int n = collect(args[1], plots, &t);
+  std::cout << "collected " << n << " run results into " << fs::absolute(args[1]).string()
+            << "/study.csv, study.json" << (plots ? ", plots/" : "") << " (read " << t.read
+            << " s, write " << t.write << " s, plots " << t.plots << " s)\n";
+  return 0;
+}
+
+int runTaskCli(const std::vector<std::string>& args) {
+  std::string dir, taskFile;
+  int task = -1;
+  for (size_t i = 1; i < args.size(); ++i) {
+    if (args[i] == "--tasks" && i + 1 < args.size()) taskFile = args[++i];
+    else if (args[i] == "--task" && i + 1 < args.size()) task = std::stoi(args[++i]);
+    else dir = args[i];
+  }
+  if (dir.empty() || taskFile.empty() || task < 0)
+    throw sail::InputError("run-task DIR --tasks FILE --task K");
+  return runTaskMain(dir, taskFile, task);
+}
+
+// Options of `sail_sweep STUDY.yaml ...`.
+struct SweepOptions {
+  std::string studyPath, out, executor = "local";
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  bool retryFailed = false, plots = true, wait = false, planOnly = false;
+  SlurmOptions cli;  // Slurm options given on the command line (override the study file's)
+  bool haveRpt = false, haveThrottle = false;
+};
+
+SweepOptions parseSweepArgs(const std::vector<std::string>& args) {
+  SweepOptions o;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw sail::InputError(a + " needs a value");
+      return args[++i];
+    };
+    auto intValue = [&](int lo) {
+      const std::string v = value();
+      size_t pos = 0;
+      int n = 0;
+      try {
+        n = std::stoi(v, &pos);
+      } catch (const std::exception&) {
+        pos = 0;
+      }
+      if (pos != v.size() || n < lo)
+        throw sail::InputError(a + ": value '" + v + "' must be an integer >= " + std::to_string(lo));
+      return n;
+    };
+    if (a == "--jobs") o.jobs = intValue(1);
+    else if (a == "--executor") {
+      o.executor = value();
+      if (o.executor != "local" && o.executor != "slurm")
+        throw sail::InputError("--executor: value '" + o.executor + "' is not one of local, slurm");
+    } else if (a == "--out") o.out = value();
+    else if (a == "--retry-failed") o.retryFailed = true;
+    else if (a == "--no-plots") o.plots = false;
+    else if (a == "--plan-only") o.planOnly = true;
+    else if (a == "--wait") o.wait = true;
+    else if (a == "--runs-per-task") o.cli.runsPerTask = intValue(1), o.haveRpt = true;
+    else if (a == "--throttle") o.cli.throttle = intValue(0), o.haveThrottle = true;
+    else if (a == "--partition") o.cli.partition = value();
+    else if (a == "--time") o.cli.time = value();
+    else if (a == "--mem") o.cli.mem = value();
+    else if (a.rfind("--", 0) == 0) throw sail::InputError("unknown option '" + a + "' (see --help)");
+    else if (o.studyPath.empty()) o.studyPath = a;
+    else throw sail::InputError("unexpected argument '" + a + "'");
+  }
+  if (o.studyPath.empty()) throw sail::InputError("no study file given");
+  return o;
+}
+
+// The study file's Slurm options with the command line's on top.
+SlurmOptions slurmOptions(const StudyFile& study, const SweepOptions& o) {
+  SlurmOptions so = study.slurm;
+  if (o.haveRpt) so.runsPerTask = o.cli.runsPerTask;
+  if (o.haveThrottle) so.throttle = o.cli.throttle;
+  if (!o.cli.partition.empty()) so.partition = o.cli.partition;
+  if (!o.cli.time.empty()) so.time = o.cli.time;
+  if (!o.cli.mem.empty()) so.mem = o.cli.mem;
+  return so;
+}
+
+// Runs the pending runs here, collects, and records the study's own cost in overhead.json.
+int runStudyLocally(const StudyFile& study, const Plan& plan, const std::vector<int>& pending,
+                    const SweepOptions& o) {
+  const double cpu0 = selfCpuSeconds();
+  const auto w0 = std::chrono::steady_clock::now();
+  const int failed = runLocal(plan, pending, o.jobs, study.keepFull);
+  const double runWall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  const double cpuRun = selfCpuSeconds() - cpu0;
+  if (failed < 0) {
+    std::cerr << "interrupted: finished runs are kept; rerun the same command to resume\n";
+    return 130;
+  }
+  CollectTimes t;
+  const double cpu1 = selfCpuSeconds();
+  const int n = collect(plan.studyDir, o.plots, &t);
+  const double cpuCollect = selfCpuSeconds() - cpu1;
+  std::cout << "study '" << study.name << "': " << n << "/" << plan.runs.size() << " runs with results, "
+            << failed << " of the " << pending.size() << " run now failed; results in "
+            << plan.studyDir << "/study.csv, study.json, plots/\n";
+  // The study's own cost (planning, process management, post-processing, collection), not
+  // the runs': CPU seconds of this process, excluding its children.
+  nlohmann::json ov{{"runs_executed", pending.size()},
+                    {"jobs", o.jobs},
+                    {"wall_s", runWall},
+                    {"sweep_cpu_s_running", cpuRun},
+                    {"sweep_cpu_s_collect", cpuCollect},
+                    {"collect_wall_s", t.read + t.write + t.plots},
+                    {"collect_plots_s", t.plots}};
+  writeFileAtomically(plan.studyDir + "/overhead.json", ov.dump(2) + "\n");
+  return failed > 0 ? 1 : 0;
+}
+
+int studyMain(const std::vector<std::string>& args) {
+  SweepOptions o = parseSweepArgs(args);
+  StudyFile study;
+  Plan plan;
+  try {
+    study = loadStudy(o.studyPath);
+    if (o.out.empty()) o.out = (fs::path("out") / study.name).string();
+    plan = preparePlan(study, o.out);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 2;
+  }
+  const std::vector<int> pending = pendingRuns(plan, o.retryFailed);
+  std::cerr << "study '" << study.name << "': " << plan.runs.size() << " runs ("
+            << plan.gridPoints << " grid points x " << plan.samples << " samples), "
+            << pending.size() << " to run, folder " << plan.studyDir << '\n';
+  if (o.planOnly) return 0;
+  if (o.executor == "slurm")
+    return submitSlurm(study, plan, pending, slurmOptions(study, o), o.wait, o.plots);
+  return runStudyLocally(study, plan, pending, o);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -208,124 +350,9 @@ int main(int argc, char** argv) {
       if (args.size() != 2) throw sail::InputError("status needs the study folder");
       return statusMain(args[1]);
     }
-    if (args[0] == "collect") {
-      if (args.size() < 2) throw sail::InputError("collect needs the study folder");
-      const bool plots = !(args.size() > 2 && args[2] == "--no-plots");
-      CollectTimes t;
-      const int n = collect(args[1], plots, &t);
-      std::cout << "collected " << n << " run results into " << fs::absolute(args[1]).string()
-                << "/study.csv, study.json" << (plots ? ", plots/" : "") << " (read " << t.read
-                << " s, write " << t.write << " s, plots " << t.plots << " s)\n";
-      return 0;
-    }
-    if (args[0] == "run-task") {
-      std::string dir, taskFile;
-      int task = -1;
-      for (size_t i = 1; i < args.size(); ++i) {
-        if (args[i] == "--tasks" && i + 1 < args.size()) taskFile = args[++i];
-        else if (args[i] == "--task" && i + 1 < args.size()) task = std::stoi(args[++i]);
-        else dir = args[i];
-      }
-      if (dir.empty() || taskFile.empty() || task < 0)
-        throw sail::InputError("run-task DIR --tasks FILE --task K");
-      return runTaskMain(dir, taskFile, task);
-    }
-
-    std::string studyPath, out, executor = "local";
-    int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    bool retryFailed = false, plots = true, wait = false, planOnly = false;
-    SlurmOptions cli;
-    bool haveRpt = false, haveThrottle = false;
-    for (size_t i = 0; i < args.size(); ++i) {
-      const std::string& a = args[i];
-      auto value = [&]() -> std::string {
-        if (i + 1 >= args.size()) throw sail::InputError(a + " needs a value");
-        return args[++i];
-      };
-      auto intValue = [&](int lo) {
-        const std::string v = value();
-        size_t pos = 0;
-        int n = 0;
-        try {
-          n = std::stoi(v, &pos);
-        } catch (const std::exception&) {
-          pos = 0;
-        }
-        if (pos != v.size() || n < lo)
-          throw sail::InputError(a + ": value '" + v + "' must be an integer >= " + std::to_string(lo));
-        return n;
-      };
-      if (a == "--jobs") jobs = intValue(1);
-      else if (a == "--executor") {
-        executor = value();
-        if (executor != "local" && executor != "slurm")
-          throw sail::InputError("--executor: value '" + executor + "' is not one of local, slurm");
-      } else if (a == "--out") out = value();
-      else if (a == "--retry-failed") retryFailed = true;
-      else if (a == "--no-plots") plots = false;
-      else if (a == "--plan-only") planOnly = true;
-      else if (a == "--wait") wait = true;
-      else if (a == "--runs-per-task") cli.runsPerTask = intValue(1), haveRpt = true;
-      else if (a == "--throttle") cli.throttle = intValue(0), haveThrottle = true;
-      else if (a == "--partition") cli.partition = value();
-      else if (a == "--time") cli.time = value();
-      else if (a == "--mem") cli.mem = value();
-      else if (a.rfind("--", 0) == 0) throw sail::InputError("unknown option '" + a + "' (see --help)");
-      else if (studyPath.empty()) studyPath = a;
-      else throw sail::InputError("unexpected argument '" + a + "'");
-    }
-    if (studyPath.empty()) throw sail::InputError("no study file given");
-    StudyFile study;
-    Plan plan;
-    try {
-      study = loadStudy(studyPath);
-      if (out.empty()) out = (fs::path("out") / study.name).string();
-      plan = preparePlan(study, out);
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << '\n';
-      return 2;
-    }
-    const std::vector<int> pending = pendingRuns(plan, retryFailed);
-    std::cerr << "study '" << study.name << "': " << plan.runs.size() << " runs ("
-              << plan.gridPoints << " grid points x " << plan.samples << " samples), "
-              << pending.size() << " to run, folder " << plan.studyDir << '\n';
-    if (planOnly) return 0;
-    if (executor == "slurm") {
-      SlurmOptions so = study.slurm;
-      if (haveRpt) so.runsPerTask = cli.runsPerTask;
-      if (haveThrottle) so.throttle = cli.throttle;
-      if (!cli.partition.empty()) so.partition = cli.partition;
-      if (!cli.time.empty()) so.time = cli.time;
-      if (!cli.mem.empty()) so.mem = cli.mem;
-      return submitSlurm(study, plan, pending, so, wait, plots);
-    }
-    const double cpu0 = selfCpuSeconds();
-    const auto w0 = std::chrono::steady_clock::now();
-    const int failed = runLocal(plan, pending, jobs, study.keepFull);
-    const double runWall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-    const double cpuRun = selfCpuSeconds() - cpu0;
-    if (failed < 0) {
-      std::cerr << "interrupted: finished runs are kept; rerun the same command to resume\n";
-      return 130;
-    }
-    CollectTimes t;
-    const double cpu1 = selfCpuSeconds();
-    const int n = collect(plan.studyDir, plots, &t);
-    const double cpuCollect = selfCpuSeconds() - cpu1;
-    std::cout << "study '" << study.name << "': " << n << "/" << plan.runs.size() << " runs with results, "
-              << failed << " of the " << pending.size() << " run now failed; results in "
-              << plan.studyDir << "/study.csv, study.json, plots/\n";
-    // The study's own cost (planning, process management, post-processing, collection), not
-    // the runs': CPU seconds of this process, excluding its children.
-    nlohmann::json ov{{"runs_executed", pending.size()},
-                      {"jobs", jobs},
-                      {"wall_s", runWall},
-                      {"sweep_cpu_s_running", cpuRun},
-                      {"sweep_cpu_s_collect", cpuCollect},
-                      {"collect_wall_s", t.read + t.write + t.plots},
-                      {"collect_plots_s", t.plots}};
-    writeFileAtomically(plan.studyDir + "/overhead.json", ov.dump(2) + "\n");
-    return failed > 0 ? 1 : 0;
+    if (args[0] == "collect") return collectMain(args);
+    if (args[0] == "run-task") return runTaskCli(args);
+    return studyMain(args);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n" << kUsage;
     return 2;

@@ -175,144 +175,314 @@ bool readSeries(const std::string& path, std::vector<double>& t, std::vector<dou
   return !t.empty();
 }
 
-void makePlots(const Plan& plan, const std::vector<RunResult>& results,
-               const std::vector<bool>& have, const fs::path& plotDir) {
-  fs::create_directories(plotDir / "data");
-  const int G = plan.gridPoints;
-  std::vector<std::string> labels(G);
-  for (const auto& r : plan.runs) labels[r.gridPoint] = groupLabel(plan, r);
-  auto ok = [&](const PlannedRun& r) { return have[r.index] && results[r.index].status == "completed"; };
+// What the plots are made from: the runs, their results, one label per grid point.
+struct PlotInputs {
+  const Plan& plan;
+  const std::vector<RunResult>& results;
+  const std::vector<bool>& have;
+  const fs::path& plotDir;
+  std::vector<std::string> labels;
+  bool ok(const PlannedRun& r) const { return have[r.index] && results[r.index].status == "completed"; }
+};
 
-  // Histograms per metric, one curve per grid point.
-  {
-    const auto& ms = plotMetrics();
-    std::string s = gpHeader(3, 2, 1400, 1300, "Study: metric histograms per grid point");
-    for (const auto& m : ms) {
-      double lo = INFINITY, hi = -INFINITY;
-      for (const auto& r : plan.runs)
-        if (ok(r)) {
-          const double v = results[r.index].metrics.at(m.name) * m.scale;
-          if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-        }
-      if (!std::isfinite(lo)) continue;
-      if (hi <= lo) hi = lo + std::max(1e-12, std::abs(lo) * 1e-6);
-      const int nb = 30;
-      std::vector<std::vector<int>> counts(G, std::vector<int>(nb, 0));
-      for (const auto& r : plan.runs)
-        if (ok(r)) {
-          const double v = results[r.index].metrics.at(m.name) * m.scale;
-          if (!std::isfinite(v)) continue;
-          const int b = std::min(nb - 1, static_cast<int>((v - lo) / (hi - lo) * nb));
-          ++counts[r.gridPoint][b];
-        }
-      std::ostringstream d;
-      for (int b = 0; b < nb; ++b) {
-        d << num(lo + (b + 0.5) * (hi - lo) / nb);
-        for (int g = 0; g < G; ++g) d << ' ' << counts[g][b];
-        d << '\n';
+// Histograms per metric, one curve per grid point.
+void plotHistograms(const PlotInputs& in) {
+  const Plan& plan = in.plan;
+  const auto& results = in.results;
+  const fs::path& plotDir = in.plotDir;
+  const auto& labels = in.labels;
+  const int G = plan.gridPoints;
+  auto ok = [&](const PlannedRun& r) { return in.ok(r); };
+  const auto& ms = plotMetrics();
+  std::string s = gpHeader(3, 2, 1400, 1300, "Study: metric histograms per grid point");
+  for (const auto& m : ms) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (const auto& r : plan.runs)
+      if (ok(r)) {
+        const double v = results[r.index].metrics.at(m.name) * m.scale;
+        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
       }
-      const std::string df = (plotDir / "data" / ("hist_" + m.name + ".dat")).string();
-      writeFileAtomically(df, d.str());
-      s += "set title '" + m.label + "'\nset xlabel '" + m.label + "'\nset ylabel 'runs'\nplot ";
+    if (!std::isfinite(lo)) continue;
+    if (hi <= lo) hi = lo + std::max(1e-12, std::abs(lo) * 1e-6);
+    const int nb = 30;
+    std::vector<std::vector<int>> counts(G, std::vector<int>(nb, 0));
+    for (const auto& r : plan.runs)
+      if (ok(r)) {
+        const double v = results[r.index].metrics.at(m.name) * m.scale;
+        if (!std::isfinite(v)) continue;
+        const int b = std::min(nb - 1, static_cast<int>((v - lo) / (hi - lo) * nb));
+        ++counts[r.gridPoint][b];
+      }
+    std::ostringstream d;
+    for (int b = 0; b < nb; ++b) {
+      d << num(lo + (b + 0.5) * (hi - lo) / nb);
+      for (int g = 0; g < G; ++g) d << ' ' << counts[g][b];
+      d << '\n';
+    }
+    const std::string df = (plotDir / "data" / ("hist_" + m.name + ".dat")).string();
+    writeFileAtomically(df, d.str());
+    s += "set title '" + m.label + "'\nset xlabel '" + m.label + "'\nset ylabel 'runs'\nplot ";
+    for (int g = 0; g < G; ++g)
+      s += std::string(g ? ", " : "") + "'" + df + "' using 1:" + std::to_string(g + 2) +
+           " with histeps lw 2 title '" + labels[g] + "'";
+    s += "\n";
+  }
+  s += "unset multiplot\n";
+  runGnuplot(s, (plotDir / "histograms.png").string());
+}
+
+// Metrics versus each numeric parameter column.
+void plotMetricsVersusParameters(const PlotInputs& in) {
+  const Plan& plan = in.plan;
+  const auto& results = in.results;
+  const fs::path& plotDir = in.plotDir;
+  const auto& labels = in.labels;
+  const int G = plan.gridPoints;
+  auto ok = [&](const PlannedRun& r) { return in.ok(r); };
+  std::ostringstream d;
+  std::vector<int> numericCols;
+  std::vector<std::string> colNames;
+  for (const auto& r : plan.runs) {
+    if (!ok(r)) continue;
+    d << r.gridPoint;
+    std::vector<double> cols;
+    for (const auto& [k, v] : r.values) {
+      if (v.numbers.empty()) cols.push_back(NAN);
+      for (double x : v.numbers) cols.push_back(x);
+    }
+    for (double x : cols) d << ' ' << (std::isfinite(x) ? num(x) : "NaN");
+    for (const auto& m : plotMetrics()) d << ' ' << num(results[r.index].metrics.at(m.name) * m.scale);
+    d << '\n';
+    if (colNames.empty()) {
+      for (const auto& [k, v] : r.values) {
+        if (v.numbers.empty()) colNames.push_back("");
+        else if (v.numbers.size() == 1) colNames.push_back(k);
+        else
+          for (int i = 0; i < static_cast<int>(v.numbers.size()); ++i)
+            colNames.push_back(k + "[" + std::to_string(i) + "]");
+      }
+    }
+  }
+  const std::string df = (plotDir / "data" / "scatter.dat").string();
+  writeFileAtomically(df, d.str());
+  const int nCols = static_cast<int>(colNames.size());
+  for (int c = 0; c < nCols; ++c) {
+    if (colNames[c].empty() || colNames[c] == "sensors.seed") continue;
+    std::string s = gpHeader(2, 2, 1400, 1000, "Study: metrics versus " + colNames[c]);
+    const int pc = c + 2;
+    for (int mi : {0, 1, 2, 3}) {
+      const auto& m = plotMetrics()[mi];
+      const int mc = 2 + nCols + mi;
+      s += "set title '" + m.label + "'\nset xlabel '" + colNames[c] + "'\nset ylabel ''\nplot ";
       for (int g = 0; g < G; ++g)
-        s += std::string(g ? ", " : "") + "'" + df + "' using 1:" + std::to_string(g + 2) +
-             " with histeps lw 2 title '" + labels[g] + "'";
+        s += std::string(g ? ", " : "") + "'" + df + "' using " + std::to_string(pc) + ":($1==" +
+             std::to_string(g) + " ? $" + std::to_string(mc) + " : 1/0) with points pt 7 ps 0.5 title '" +
+             labels[g] + "'";
       s += "\n";
     }
     s += "unset multiplot\n";
-    runGnuplot(s, (plotDir / "histograms.png").string());
+    std::string safe = colNames[c];
+    for (char& ch : safe)
+      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '.') ch = '_';
+    runGnuplot(s, (plotDir / ("vs_" + safe + ".png")).string());
   }
+}
 
-  // Metrics versus each numeric parameter column.
-  {
-    std::ostringstream d;
-    std::vector<int> numericCols;
-    std::vector<std::string> colNames;
+// Envelopes (5-50-95 % bands) of attitude error and b1-tip speed over time.
+void plotEnvelopes(const PlotInputs& in) {
+  const Plan& plan = in.plan;
+  const fs::path& plotDir = in.plotDir;
+  const auto& labels = in.labels;
+  const int G = plan.gridPoints;
+  auto ok = [&](const PlannedRun& r) { return in.ok(r); };
+  std::string s = gpHeader(1, 2, 1400, 550, "Study: 5-95 % envelope and median across runs");
+  std::vector<std::string> files(G);
+  for (int g = 0; g < G; ++g) {
+    std::map<long long, std::pair<std::vector<double>, std::vector<double>>> at;
     for (const auto& r : plan.runs) {
-      if (!ok(r)) continue;
-      d << r.gridPoint;
-      std::vector<double> cols;
-      for (const auto& [k, v] : r.values) {
-        if (v.numbers.empty()) cols.push_back(NAN);
-        for (double x : v.numbers) cols.push_back(x);
-      }
-      for (double x : cols) d << ' ' << (std::isfinite(x) ? num(x) : "NaN");
-      for (const auto& m : plotMetrics()) d << ' ' << num(results[r.index].metrics.at(m.name) * m.scale);
-      d << '\n';
-      if (colNames.empty()) {
-        for (const auto& [k, v] : r.values) {
-          if (v.numbers.empty()) colNames.push_back("");
-          else if (v.numbers.size() == 1) colNames.push_back(k);
-          else
-            for (int i = 0; i < static_cast<int>(v.numbers.size()); ++i)
-              colNames.push_back(k + "[" + std::to_string(i) + "]");
-        }
+      if (r.gridPoint != g || !ok(r)) continue;
+      std::vector<double> t, e, b;
+      if (!readSeries(r.dir + "/series.csv", t, e, b)) continue;
+      for (size_t i = 0; i < t.size(); ++i) {
+        auto& slot = at[std::llround(t[i] * 1000)];
+        slot.first.push_back(e[i]);
+        slot.second.push_back(b[i] * 1e3);
       }
     }
-    const std::string df = (plotDir / "data" / "scatter.dat").string();
-    writeFileAtomically(df, d.str());
-    const int nCols = static_cast<int>(colNames.size());
-    for (int c = 0; c < nCols; ++c) {
-      if (colNames[c].empty() || colNames[c] == "sensors.seed") continue;
-      std::string s = gpHeader(2, 2, 1400, 1000, "Study: metrics versus " + colNames[c]);
-      const int pc = c + 2;
-      for (int mi : {0, 1, 2, 3}) {
-        const auto& m = plotMetrics()[mi];
-        const int mc = 2 + nCols + mi;
-        s += "set title '" + m.label + "'\nset xlabel '" + colNames[c] + "'\nset ylabel ''\nplot ";
-        for (int g = 0; g < G; ++g)
-          s += std::string(g ? ", " : "") + "'" + df + "' using " + std::to_string(pc) + ":($1==" +
-               std::to_string(g) + " ? $" + std::to_string(mc) + " : 1/0) with points pt 7 ps 0.5 title '" +
-               labels[g] + "'";
-        s += "\n";
-      }
-      s += "unset multiplot\n";
-      std::string safe = colNames[c];
-      for (char& ch : safe)
-        if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '.') ch = '_';
-      runGnuplot(s, (plotDir / ("vs_" + safe + ".png")).string());
-    }
+    std::ostringstream d;
+    for (const auto& [tk, v] : at)
+      d << num(tk / 1000.0) << ' ' << num(percentile(v.first, 5)) << ' ' << num(percentile(v.first, 50))
+        << ' ' << num(percentile(v.first, 95)) << ' ' << num(percentile(v.second, 5)) << ' '
+        << num(percentile(v.second, 50)) << ' ' << num(percentile(v.second, 95)) << ' ' << v.first.size() << '\n';
+    files[g] = (plotDir / "data" / ("envelope_" + std::to_string(g) + ".dat")).string();
+    writeFileAtomically(files[g], d.str());
   }
+  auto panel = [&](const std::string& title, const std::string& ylabel, int c0, bool logy) {
+    std::string p = std::string(logy ? "set logscale y\n" : "unset logscale y\n") + "set title '" + title +
+                    "'\nset xlabel 'time [s]'\nset ylabel '" + ylabel + "'\nset style fill transparent solid 0.25 noborder\nplot ";
+    for (int g = 0; g < G; ++g)
+      p += std::string(g ? ", " : "") + "'" + files[g] + "' using 1:" + std::to_string(c0) + ":" +
+           std::to_string(c0 + 2) + " with filledcurves lc " + std::to_string(g + 1) + " notitle, '" +
+           files[g] + "' using 1:" + std::to_string(c0 + 1) + " with lines lw 2 lc " +
+           std::to_string(g + 1) + " title '" + labels[g] + " (median)'";
+    return p + "\n";
+  };
+  s += panel("principal attitude error", "[deg]", 2, false);
+  s += panel("b1-tip elastic speed", "[mm/s]", 5, true);
+  s += "unset multiplot\n";
+  runGnuplot(s, (plotDir / "envelope.png").string());
+}
 
-  // Envelopes (5-50-95 % bands) of attitude error and b1-tip speed over time.
-  {
-    std::string s = gpHeader(1, 2, 1400, 550, "Study: 5-95 % envelope and median across runs");
-    std::vector<std::string> files(G);
-    for (int g = 0; g < G; ++g) {
-      std::map<long long, std::pair<std::vector<double>, std::vector<double>>> at;
-      for (const auto& r : plan.runs) {
-        if (r.gridPoint != g || !ok(r)) continue;
-        std::vector<double> t, e, b;
-        if (!readSeries(r.dir + "/series.csv", t, e, b)) continue;
-        for (size_t i = 0; i < t.size(); ++i) {
-          auto& slot = at[std::llround(t[i] * 1000)];
-          slot.first.push_back(e[i]);
-          slot.second.push_back(b[i] * 1e3);
-        }
-      }
-      std::ostringstream d;
-      for (const auto& [tk, v] : at)
-        d << num(tk / 1000.0) << ' ' << num(percentile(v.first, 5)) << ' ' << num(percentile(v.first, 50))
-          << ' ' << num(percentile(v.first, 95)) << ' ' << num(percentile(v.second, 5)) << ' '
-          << num(percentile(v.second, 50)) << ' ' << num(percentile(v.second, 95)) << ' ' << v.first.size() << '\n';
-      files[g] = (plotDir / "data" / ("envelope_" + std::to_string(g) + ".dat")).string();
-      writeFileAtomically(files[g], d.str());
+void makePlots(const Plan& plan, const std::vector<RunResult>& results,
+               const std::vector<bool>& have, const fs::path& plotDir) {
+  fs::create_directories(plotDir / "data");
+  PlotInputs in{plan, results, have, plotDir, std::vector<std::string>(plan.gridPoints)};
+  for (const auto& r : plan.runs) in.labels[r.gridPoint] = groupLabel(plan, r);
+  plotHistograms(in);
+  plotMetricsVersusParameters(in);
+  plotEnvelopes(in);
+}
+
+// The study's runs with the results read so far (have[i]: run i has a result).
+struct Collected {
+  const Plan& plan;
+  std::vector<RunResult>& results;  // not const: metric look-ups below insert missing ones as 0
+  const std::vector<bool>& have;
+};
+
+// study.csv: one row per run with its values, status and metrics.
+std::string studyCsv(const Collected& c) {
+  const Plan& plan = c.plan;
+  std::ostringstream csv;
+  csv << "index,sample,grid_point,seed";
+  for (const auto& col : plan.columns) csv << ',' << csvField(col);
+  csv << ",status,reason";
+  for (const auto& m : metricNames()) csv << ',' << m;
+  csv << ",wall_time_s\n";
+  for (size_t i = 0; i < plan.runs.size(); ++i) {
+    const PlannedRun& r = plan.runs[i];
+    csv << r.index << ',' << r.sample << ',' << r.gridPoint << ',' << r.seed;
+    for (const auto& [k, v] : r.values) {
+      if (v.numbers.empty()) csv << ',' << csvField(v.text);
+      for (double x : v.numbers) csv << ',' << num(x);
     }
-    auto panel = [&](const std::string& title, const std::string& ylabel, int c0, bool logy) {
-      std::string p = std::string(logy ? "set logscale y\n" : "unset logscale y\n") + "set title '" + title +
-                      "'\nset xlabel 'time [s]'\nset ylabel '" + ylabel + "'\nset style fill transparent solid 0.25 noborder\nplot ";
-      for (int g = 0; g < G; ++g)
-        p += std::string(g ? ", " : "") + "'" + files[g] + "' using 1:" + std::to_string(c0) + ":" +
-             std::to_string(c0 + 2) + " with filledcurves lc " + std::to_string(g + 1) + " notitle, '" +
-             files[g] + "' using 1:" + std::to_string(c0 + 1) + " with lines lw 2 lc " +
-             std::to_string(g + 1) + " title '" + labels[g] + " (median)'";
-      return p + "\n";
-    };
-    s += panel("principal attitude error", "[deg]", 2, false);
-    s += panel("b1-tip elastic speed", "[mm/s]", 5, true);
-    s += "unset multiplot\n";
-    runGnuplot(s, (plotDir / "envelope.png").string());
+    const RunResult& res = c.results[i];
+    const bool have = c.have[i];
+    csv << ',' << (have ? res.status : "missing") << ',' << csvField(have ? res.reason : "");
+    for (const auto& m : metricNames()) {
+      const auto it = res.metrics.find(m);
+      csv << ',' << (have && it != res.metrics.end() ? num(it->second) : "");
+    }
+    csv << ',' << (have ? num(res.wallTime) : "") << '\n';
   }
+  return csv.str();
+}
+
+// Statistics of every metric over the completed runs among idx, and of the wall time over all
+// finished ones.
+nlohmann::json metricStats(const Collected& c, const std::vector<int>& idx) {
+  nlohmann::json j;
+  for (const auto& m : metricNames()) {
+    std::vector<double> x;
+    for (int i : idx)
+      if (c.have[i] && c.results[i].status == "completed") x.push_back(c.results[i].metrics[m]);
+    j[m] = statsJson(computeStats(x));
+  }
+  std::vector<double> w;
+  for (int i : idx)
+    if (c.have[i]) w.push_back(c.results[i].wallTime);
+  j["wall_time_s"] = statsJson(computeStats(w));
+  return j;
+}
+
+// Run counts by status among idx.
+void addCounts(const Collected& c, const std::vector<int>& idx, nlohmann::json& j) {
+  int done = 0, f = 0, miss = 0;
+  for (int i : idx) {
+    if (!c.have[i]) ++miss;
+    else if (c.results[i].status == "completed") ++done;
+    else ++f;
+  }
+  j["runs"] = static_cast<int>(idx.size());
+  j["completed"] = done;
+  j["failed"] = f;
+  j["missing"] = miss;
+}
+
+// Per grid point: its label, values, counts and statistics.
+nlohmann::json gridPointJson(const Collected& c, int g) {
+  const Plan& plan = c.plan;
+  std::vector<int> idx;
+  for (size_t i = 0; i < plan.runs.size(); ++i)
+    if (plan.runs[i].gridPoint == g) idx.push_back(static_cast<int>(i));
+  nlohmann::json gj;
+  gj["grid_point"] = g;
+  gj["label"] = groupLabel(plan, plan.runs[idx.front()]);
+  for (size_t k = 0; k < plan.gridKeys.size(); ++k)
+    gj["values"][plan.gridKeys[k]] = plan.runs[idx.front()].values[k].second.yaml();
+  addCounts(c, idx, gj);
+  gj["metrics"] = metricStats(c, idx);
+  return gj;
+}
+
+// Paired comparison on the same samples (same seeds when the study is paired): grid point g
+// against grid point 0.
+nlohmann::json pairedJson(const Collected& c, int g) {
+  const Plan& plan = c.plan;
+  auto& results = c.results;
+  nlohmann::json pj;
+  pj["reference"] = groupLabel(plan, plan.runs[0]);
+  pj["other"] = groupLabel(plan, plan.runs[static_cast<size_t>(g) * plan.samples]);
+  for (const auto& m : metricNames()) {
+    if (m == "sim_time_s") continue;
+    std::vector<double> diff, ratio;
+    int less = 0, greater = 0;
+    for (int s = 0; s < plan.samples; ++s) {
+      const int a = s, b = g * plan.samples + s;
+      if (!c.have[a] || !c.have[b] || results[a].status != "completed" ||
+          results[b].status != "completed")
+        continue;
+      const double x = results[a].metrics[m], y = results[b].metrics[m];
+      if (!std::isfinite(x) || !std::isfinite(y)) continue;
+      diff.push_back(y - x);
+      if (x != 0) ratio.push_back(y / x);
+      if (y < x) ++less;
+      if (y > x) ++greater;
+    }
+    nlohmann::json mj;
+    mj["pairs"] = static_cast<int>(diff.size());
+    mj["difference_other_minus_reference"] = statsJson(computeStats(diff));
+    mj["ratio_other_over_reference"] = statsJson(computeStats(ratio));
+    mj["fraction_other_smaller"] = diff.empty() ? nlohmann::json(nullptr)
+                                                : nlohmann::json(double(less) / diff.size());
+    mj["sign_test_p_two_sided"] = signTestP(less, less + greater);
+    pj["metrics"][m] = mj;
+  }
+  return pj;
+}
+
+// study.json: counts, statistics, failures, per grid point and paired comparisons.
+nlohmann::json studyJson(const Collected& c) {
+  const Plan& plan = c.plan;
+  const size_t n = plan.runs.size();
+  nlohmann::json sj;
+  sj["study_dir"] = plan.studyDir;
+  sj["fingerprint"] = plan.fingerprint;
+  sj["grid_points"] = plan.gridPoints;
+  sj["samples_per_grid_point"] = plan.samples;
+  std::vector<int> all(n);
+  for (size_t i = 0; i < n; ++i) all[i] = static_cast<int>(i);
+  addCounts(c, all, sj);
+  sj["metrics"] = metricStats(c, all);
+  for (size_t i = 0; i < n; ++i)
+    if (c.have[i] && c.results[i].status != "completed")
+      sj["failures"].push_back({{"index", i}, {"reason", c.results[i].reason}});
+  if (plan.gridPoints > 1) {
+    for (int g = 0; g < plan.gridPoints; ++g) sj["grid"].push_back(gridPointJson(c, g));
+    if (plan.samples > 1)
+      for (int g = 1; g < plan.gridPoints; ++g) sj["paired"].push_back(pairedJson(c, g));
+  }
+  return sj;
 }
 
 }  // namespace
@@ -328,121 +498,9 @@ int collect(const std::string& studyDir, bool plots, CollectTimes* times) {
     if (readResult(plan.runs[i].dir, results[i])) have[i] = true, ++count;
   const auto t1 = std::chrono::steady_clock::now();
 
-  // study.csv
-  std::ostringstream csv;
-  csv << "index,sample,grid_point,seed";
-  for (const auto& c : plan.columns) csv << ',' << csvField(c);
-  csv << ",status,reason";
-  for (const auto& m : metricNames()) csv << ',' << m;
-  csv << ",wall_time_s\n";
-  for (size_t i = 0; i < n; ++i) {
-    const PlannedRun& r = plan.runs[i];
-    csv << r.index << ',' << r.sample << ',' << r.gridPoint << ',' << r.seed;
-    for (const auto& [k, v] : r.values) {
-      if (v.numbers.empty()) csv << ',' << csvField(v.text);
-      for (double x : v.numbers) csv << ',' << num(x);
-    }
-    const RunResult& res = results[i];
-    csv << ',' << (have[i] ? res.status : "missing") << ',' << csvField(have[i] ? res.reason : "");
-    for (const auto& m : metricNames()) {
-      const auto it = res.metrics.find(m);
-      csv << ',' << (have[i] && it != res.metrics.end() ? num(it->second) : "");
-    }
-    csv << ',' << (have[i] ? num(res.wallTime) : "") << '\n';
-  }
-  writeFileAtomically(plan.studyDir + "/study.csv", csv.str());
-
-  // study.json
-  auto metricStats = [&](const std::vector<int>& idx) {
-    nlohmann::json j;
-    for (const auto& m : metricNames()) {
-      std::vector<double> x;
-      for (int i : idx)
-        if (have[i] && results[i].status == "completed") x.push_back(results[i].metrics[m]);
-      j[m] = statsJson(computeStats(x));
-    }
-    std::vector<double> w;
-    for (int i : idx)
-      if (have[i]) w.push_back(results[i].wallTime);
-    j["wall_time_s"] = statsJson(computeStats(w));
-    return j;
-  };
-  auto counts = [&](const std::vector<int>& idx, nlohmann::json& j) {
-    int c = 0, f = 0, miss = 0;
-    for (int i : idx) {
-      if (!have[i]) ++miss;
-      else if (results[i].status == "completed") ++c;
-      else ++f;
-    }
-    j["runs"] = static_cast<int>(idx.size());
-    j["completed"] = c;
-    j["failed"] = f;
-    j["missing"] = miss;
-  };
-  nlohmann::json sj;
-  sj["study_dir"] = plan.studyDir;
-  sj["fingerprint"] = plan.fingerprint;
-  sj["grid_points"] = plan.gridPoints;
-  sj["samples_per_grid_point"] = plan.samples;
-  std::vector<int> all(n);
-  for (size_t i = 0; i < n; ++i) all[i] = static_cast<int>(i);
-  counts(all, sj);
-  sj["metrics"] = metricStats(all);
-  std::map<std::string, std::vector<std::string>> failures;
-  for (size_t i = 0; i < n; ++i)
-    if (have[i] && results[i].status != "completed")
-      sj["failures"].push_back({{"index", i}, {"reason", results[i].reason}});
-  if (plan.gridPoints > 1) {
-    for (int g = 0; g < plan.gridPoints; ++g) {
-      std::vector<int> idx;
-      for (size_t i = 0; i < n; ++i)
-        if (plan.runs[i].gridPoint == g) idx.push_back(static_cast<int>(i));
-      nlohmann::json gj;
-      gj["grid_point"] = g;
-      gj["label"] = groupLabel(plan, plan.runs[idx.front()]);
-      for (size_t k = 0; k < plan.gridKeys.size(); ++k)
-        gj["values"][plan.gridKeys[k]] = plan.runs[idx.front()].values[k].second.yaml();
-      counts(idx, gj);
-      gj["metrics"] = metricStats(idx);
-      sj["grid"].push_back(gj);
-    }
-    // Paired comparison on the same samples (same seeds when the study is paired): every grid
-    // point against grid point 0.
-    if (plan.samples > 1) {
-      for (int g = 1; g < plan.gridPoints; ++g) {
-        nlohmann::json pj;
-        pj["reference"] = groupLabel(plan, plan.runs[0]);
-        pj["other"] = groupLabel(plan, plan.runs[static_cast<size_t>(g) * plan.samples]);
-        for (const auto& m : metricNames()) {
-          if (m == "sim_time_s") continue;
-          std::vector<double> diff, ratio;
-          int less = 0, greater = 0;
-          for (int s = 0; s < plan.samples; ++s) {
-            const int a = s, b = g * plan.samples + s;
-            if (!have[a] || !have[b] || results[a].status != "completed" ||
-                results[b].status != "completed")
-              continue;
-            const double x = results[a].metrics[m], y = results[b].metrics[m];
-            if (!std::isfinite(x) || !std::isfinite(y)) continue;
-            diff.push_back(y - x);
-            if (x != 0) ratio.push_back(y / x);
-            if (y < x) ++less;
-            if (y > x) ++greater;
-          }
-          nlohmann::json mj;
-          mj["pairs"] = static_cast<int>(diff.size());
-          mj["difference_other_minus_reference"] = statsJson(computeStats(diff));
-          mj["ratio_other_over_reference"] = statsJson(computeStats(ratio));
-          mj["fraction_other_smaller"] = diff.empty() ? nlohmann::json(nullptr)
-                                                      : nlohmann::json(double(less) / diff.size());
-          mj["sign_test_p_two_sided"] = signTestP(less, less + greater);
-          pj["metrics"][m] = mj;
-        }
-        sj["paired"].push_back(pj);
-      }
-    }
-  }
-  writeFileAtomically(plan.studyDir + "/study.json", sj.dump(2) + "\n");
+  const Collected c{plan, results, have};
+  writeFileAtomically(plan.studyDir + "/study.csv", studyCsv(c));
+  writeFileAtomically(plan.studyDir + "/study.json", studyJson(c).dump(2) + "\n");
   const auto t2 = std::chrono::steady_clock::now();
   if (plots && count > 0) makePlots(plan, results, have, fs::path(plan.studyDir) / "plots");
   const auto t3 = std::chrono::steady_clock::now();

@@ -284,90 +284,132 @@ bool runOneBlocking(const Plan& plan, int index, bool keepFull) {
   return f.haveResult && f.result.status == "completed";
 }
 
-int runLocal(const Plan& plan, const std::vector<int>& runs, int jobs, bool keepFull, bool quiet) {
-  gStop = 0;
-  auto oldInt = std::signal(SIGINT, onStopSignal);
-  auto oldTerm = std::signal(SIGTERM, onStopSignal);
-  const std::string tool = toolPath("sail_run");
-  const bool tty = ::isatty(2);
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+// Local execution: at most `jobs` child sail_run processes, with progress on stderr.
+class LocalRunner {
+public:
+  LocalRunner(const Plan& plan, const std::vector<int>& runs, int jobs, bool keepFull, bool quiet)
+      : plan_(plan), jobs_(jobs), keepFull_(keepFull), quiet_(quiet), tool_(toolPath("sail_run")),
+        tty_(::isatty(2)), start_(std::chrono::steady_clock::now()),
+        total_(static_cast<int>(runs.size())), last_(start_ - std::chrono::seconds(60)),
+        queue_(runs.begin(), runs.end()) {
+    for (int i : runs) {
+      const std::string sp = plan.runs.at(i).dir + "/sail.yaml";
+      if (fs::exists(sp)) sailOf_[i] = readText(sp);
+    }
+  }
+
+  // Runs the queue to its end (or until a stop signal); returns the number of failed runs.
+  int run() {
+    bool forwarded = false;
+    while (true) {
+      startRuns();
+      if (gStop && !forwarded) {
+        for (const auto& [pid, a] : active_) ::kill(pid, SIGTERM);
+        forwarded = true;
+      }
+      if (active_.empty()) break;
+      int st = 0;
+      const pid_t pid = ::waitpid(-1, &st, WNOHANG);
+      if (pid > 0 && active_.count(pid)) {
+        reap(pid, st);
+        progress(true);
+        continue;
+      }
+      progress(false);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    progress(true);
+    if (!quiet_ && tty_) std::cerr << '\n';
+    return failed_;
+  }
+
+private:
   struct Active {
     int index;
     std::chrono::steady_clock::time_point t0;
   };
-  std::map<pid_t, Active> active;
-  int done = 0, failed = 0;
-  const int total = static_cast<int>(runs.size());
-  auto last = start - std::chrono::seconds(60);
-  bool forwarded = false;
-  auto progress = [&](bool force) {
-    if (quiet) return;
+
+  void progress(bool force) {
+    if (quiet_) return;
     const auto now = std::chrono::steady_clock::now();
-    if (!force && std::chrono::duration<double>(now - last).count() < (tty ? 0.5 : 10.0)) return;
-    last = now;
-    const double el = std::chrono::duration<double>(now - start).count();
-    const int remaining = total - done;
-    const double eta = done > 0 ? el / done * remaining : NAN;
+    if (!force && std::chrono::duration<double>(now - last_).count() < (tty_ ? 0.5 : 10.0)) return;
+    last_ = now;
+    const double el = std::chrono::duration<double>(now - start_).count();
+    const int remaining = total_ - done_;
+    const double eta = done_ > 0 ? el / done_ * remaining : NAN;
     std::ostringstream l;
-    l << "sweep: " << done << "/" << total << " done, " << failed << " failed, " << active.size()
+    l << "sweep: " << done_ << "/" << total_ << " done, " << failed_ << " failed, " << active_.size()
       << " running, elapsed " << hms(el) << ", ETA " << hms(eta);
-    std::cerr << (tty ? "\r" : "") << l.str() << (tty ? "   " : "\n") << std::flush;
-  };
-  // Runs of one sail (paired samples share it) never start while the first run of that sail
-  // is still running: it exports the model into the cache, the others then read it.
-  std::vector<int> queue(runs.begin(), runs.end());
-  std::map<int, std::string> sailOf;
-  std::set<std::string> exporting, exported;
-  for (int i : runs) {
-    const std::string sp = plan.runs.at(i).dir + "/sail.yaml";
-    if (fs::exists(sp)) sailOf[i] = readText(sp);
+    std::cerr << (tty_ ? "\r" : "") << l.str() << (tty_ ? "   " : "\n") << std::flush;
   }
-  while (true) {
-    for (auto it = queue.begin(); !gStop && it != queue.end() && static_cast<int>(active.size()) < jobs;) {
-      const PlannedRun& run = plan.runs.at(*it);
+
+  // Starts queued runs while slots are free. Runs of one sail (paired samples share it) never
+  // start while the first run of that sail is still running: it exports the model into the
+  // cache, the others then read it.
+  void startRuns() {
+    for (auto it = queue_.begin(); !gStop && it != queue_.end() && static_cast<int>(active_.size()) < jobs_;) {
+      const PlannedRun& run = plan_.runs.at(*it);
       if (!run.invalid.empty()) {
         recordInvalid(run);
-        ++done, ++failed;
-        it = queue.erase(it);
+        ++done_, ++failed_;
+        it = queue_.erase(it);
         continue;
       }
-      const auto s = sailOf.find(run.index);
-      if (s != sailOf.end() && !exported.count(s->second)) {
-        if (exporting.count(s->second)) {
+      const auto s = sailOf_.find(run.index);
+      if (s != sailOf_.end() && !exported_.count(s->second)) {
+        if (exporting_.count(s->second)) {
           ++it;
           continue;
         }
-        exporting.insert(s->second);
+        exporting_.insert(s->second);
       }
-      active[spawnRun(run, tool)] = {run.index, std::chrono::steady_clock::now()};
-      it = queue.erase(it);
+      active_[spawnRun(run, tool_)] = {run.index, std::chrono::steady_clock::now()};
+      it = queue_.erase(it);
     }
-    if (gStop && !forwarded) {
-      for (const auto& [pid, a] : active) ::kill(pid, SIGTERM);
-      forwarded = true;
-    }
-    if (active.empty()) break;
-    int st = 0;
-    const pid_t pid = ::waitpid(-1, &st, WNOHANG);
-    if (pid > 0 && active.count(pid)) {
-      const Active a = active[pid];
-      active.erase(pid);
-      if (const auto s = sailOf.find(a.index); s != sailOf.end() && exporting.erase(s->second))
-        exported.insert(s->second);
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - a.t0).count();
-      const Finished f = finishRun(plan, plan.runs.at(a.index), st, wall, keepFull);
-      if (f.haveResult) {
-        ++done;
-        if (f.result.status != "completed") ++failed;
-      }
-      progress(true);
-      continue;
-    }
-    progress(false);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  progress(true);
-  if (!quiet && tty) std::cerr << '\n';
+
+  // A child ended: record its result.
+  void reap(pid_t pid, int st) {
+    const Active a = active_[pid];
+    active_.erase(pid);
+    if (const auto s = sailOf_.find(a.index); s != sailOf_.end() && exporting_.erase(s->second))
+      exported_.insert(s->second);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - a.t0).count();
+    const Finished f = finishRun(plan_, plan_.runs.at(a.index), st, wall, keepFull_);
+    if (f.haveResult) {
+      ++done_;
+      if (f.result.status != "completed") ++failed_;
+    }
+  }
+
+  const Plan& plan_;
+  const int jobs_;
+  const bool keepFull_, quiet_;
+  const std::string tool_;
+  const bool tty_;
+  const std::chrono::steady_clock::time_point start_;
+  std::map<pid_t, Active> active_;
+  int done_ = 0, failed_ = 0;
+  const int total_;
+  std::chrono::steady_clock::time_point last_;
+  std::vector<int> queue_;
+  std::map<int, std::string> sailOf_;
+  std::set<std::string> exporting_, exported_;
+};
+
+}  // namespace
+
+int runLocal(const Plan& plan, const std::vector<int>& runs, int jobs, bool keepFull, bool quiet) {
+  gStop = 0;
+  auto oldInt = std::signal(SIGINT, onStopSignal);
+  auto oldTerm = std::signal(SIGTERM, onStopSignal);
+  int failed = 0;
+  {
+    LocalRunner runner(plan, runs, jobs, keepFull, quiet);
+    failed = runner.run();
+  }
   std::signal(SIGINT, oldInt);
   std::signal(SIGTERM, oldTerm);
   return gStop ? -1 : failed;

@@ -83,6 +83,105 @@ bool isVectorKey(const std::string& key) {
          key == "attitude.initial_rate_deg_s" || key == "sun.direction_I";
 }
 
+// One dispersion's YAML node being read: checks which parameters its 'dist' needs or forbids.
+struct DistNode {
+  const StudyReader& r;
+  const YAML::Node& n;
+  const std::string& where;
+  const std::string& dist;
+  void require(const std::vector<std::string>& keys) const {
+    for (const auto& k : keys)
+      if (!n[k]) r.fail(where, "dist '" + dist + "' needs '" + k + "'");
+  }
+  void forbid(const std::vector<std::string>& keys) const {
+    for (const auto& k : keys)
+      if (n[k]) r.fail(where + "." + k, "not a parameter of dist '" + dist + "'");
+  }
+};
+
+void parseNormal(const DistNode& p, Dispersion& d, int& dim) {
+  const StudyReader& r = p.r;
+  const YAML::Node& n = p.n;
+  const std::string& where = p.where;
+  const bool normal = p.dist == "normal";
+  d.kind = normal ? Dispersion::Kind::Normal : Dispersion::Kind::TruncatedNormal;
+  p.require({"std"});
+  p.forbid({"values", "angle_deg"});
+  if (normal) p.forbid({"low", "high"}); else p.require({"low", "high"});
+  d.stddev = r.numberOrVec(n["std"], where + ".std", dim);
+  if (n["mean"]) {
+    d.mean = r.numberOrVec(n["mean"], where + ".mean", dim);
+  } else if (d.relative) {
+    d.mean.setConstant(1.0);
+  } else {
+    d.meanFromBase = true;
+  }
+  if (!normal) {
+    d.low = r.numberOrVec(n["low"], where + ".low", dim);
+    d.high = r.numberOrVec(n["high"], where + ".high", dim);
+  }
+  for (int i = 0; i < 3; ++i)
+    if (!(d.stddev[i] >= 0))
+      r.fail(where + ".std", "value " + std::to_string(d.stddev[i]) + " must be >= 0");
+}
+
+void parseUniform(const DistNode& p, Dispersion& d, int& dim) {
+  d.kind = Dispersion::Kind::Uniform;
+  p.require({"low", "high"});
+  p.forbid({"mean", "std", "values", "angle_deg"});
+  d.low = p.r.numberOrVec(p.n["low"], p.where + ".low", dim);
+  d.high = p.r.numberOrVec(p.n["high"], p.where + ".high", dim);
+}
+
+void parseChoice(const DistNode& p, Dispersion& d) {
+  d.kind = Dispersion::Kind::Choice;
+  p.require({"values"});
+  p.forbid({"mean", "std", "low", "high", "angle_deg", "relative"});
+  if (!p.n["values"].IsSequence() || p.n["values"].size() == 0)
+    p.r.fail(p.where + ".values", "must be a non-empty list");
+  for (const auto& v : p.n["values"]) d.choices.push_back(flowText(v));
+}
+
+void parseRotation(const DistNode& p, const std::string& key, Dispersion& d) {
+  d.kind = Dispersion::Kind::Rotation;
+  p.require({"angle_deg"});
+  p.forbid({"mean", "std", "low", "high", "values", "relative"});
+  if (key == "sun.direction_I")
+    d.vectorKind = Dispersion::VectorKind::Direction;
+  else if (key.size() > 10 && key.compare(key.size() - 10, 10, "_euler_deg") == 0)
+    d.vectorKind = Dispersion::VectorKind::Euler;
+  else
+    p.r.fail(p.where, "dist 'rotation' applies to Euler-angle keys (attitude.*_euler_deg) and "
+                      "directions (sun.direction_I), not to '" + key + "'");
+  d.angleDeg = p.r.number(p.n["angle_deg"], p.where + ".angle_deg");
+  if (d.angleDeg < 0 || d.angleDeg > 180)
+    p.r.fail(p.where + ".angle_deg", "value " + std::to_string(d.angleDeg) +
+                                         " deg is outside the valid range [0, 180] deg");
+}
+
+// The dimension of a numeric dispersion (vector keys are 3) and its [low, high] windows.
+void checkNumericDispersion(const StudyReader& r, const std::string& where, const std::string& key,
+                            Dispersion& d, int& dim) {
+  if (isVectorKey(key)) dim = 3;
+  else if (dim == 3)
+    r.fail(where, "'" + key + "' is a scalar key; give scalar parameters");
+  if (d.kind == Dispersion::Kind::Normal) return;
+  for (int i = 0; i < dim; ++i) {
+    if (!(d.low[i] <= d.high[i]))
+      r.fail(where + ".low", "low " + std::to_string(d.low[i]) + " exceeds high " +
+                                 std::to_string(d.high[i]));
+    if (d.kind == Dispersion::Kind::TruncatedNormal && !d.meanFromBase) {
+      // Keep rejection sampling cheap: the window must hold a reasonable probability.
+      const double a = (d.low[i] - d.mean[i]) / std::max(d.stddev[i], 1e-300);
+      const double b = (d.high[i] - d.mean[i]) / std::max(d.stddev[i], 1e-300);
+      const double mass = 0.5 * (std::erfc(-b / std::sqrt(2.0)) - std::erfc(-a / std::sqrt(2.0)));
+      if (!(mass > 1e-3))
+        r.fail(where, "the truncation window [low, high] holds only " +
+                          std::to_string(mass) + " of the normal's probability (need > 0.001)");
+    }
+  }
+}
+
 Dispersion parseDispersion(const StudyReader& r, const std::string& key, const YAML::Node& n) {
   const std::string where = "monte_carlo.dispersions." + key;
   if (!n.IsMap()) r.fail(where, "must be a mapping with 'dist' (normal, uniform, "
@@ -91,15 +190,7 @@ Dispersion parseDispersion(const StudyReader& r, const std::string& key, const Y
   Dispersion d;
   d.key = key;
   const std::string dist = n["dist"] ? n["dist"].as<std::string>() : "";
-  const std::vector<std::string> needs_none;
-  auto require = [&](const std::vector<std::string>& keys) {
-    for (const auto& k : keys)
-      if (!n[k]) r.fail(where, "dist '" + dist + "' needs '" + k + "'");
-  };
-  auto forbid = [&](const std::vector<std::string>& keys) {
-    for (const auto& k : keys)
-      if (n[k]) r.fail(where + "." + k, "not a parameter of dist '" + dist + "'");
-  };
+  const DistNode p{r, n, where, dist};
   if (n["relative"]) {
     try {
       d.relative = n["relative"].as<bool>();
@@ -107,83 +198,76 @@ Dispersion parseDispersion(const StudyReader& r, const std::string& key, const Y
       r.fail(where + ".relative", "value '" + flowText(n["relative"]) + "' is not true/false");
     }
   }
-  const bool vec = isVectorKey(key);
   int dim = 1;
   if (dist == "normal" || dist == "truncated_normal") {
-    d.kind = dist == "normal" ? Dispersion::Kind::Normal : Dispersion::Kind::TruncatedNormal;
-    require({"std"});
-    forbid({"values", "angle_deg"});
-    if (dist == "normal") forbid({"low", "high"}); else require({"low", "high"});
-    d.stddev = r.numberOrVec(n["std"], where + ".std", dim);
-    if (n["mean"]) {
-      d.mean = r.numberOrVec(n["mean"], where + ".mean", dim);
-    } else if (d.relative) {
-      d.mean.setConstant(1.0);
-    } else {
-      d.meanFromBase = true;
-    }
-    if (dist == "truncated_normal") {
-      d.low = r.numberOrVec(n["low"], where + ".low", dim);
-      d.high = r.numberOrVec(n["high"], where + ".high", dim);
-    }
-    for (int i = 0; i < 3; ++i)
-      if (!(d.stddev[i] >= 0))
-        r.fail(where + ".std", "value " + std::to_string(d.stddev[i]) + " must be >= 0");
+    parseNormal(p, d, dim);
   } else if (dist == "uniform") {
-    d.kind = Dispersion::Kind::Uniform;
-    require({"low", "high"});
-    forbid({"mean", "std", "values", "angle_deg"});
-    d.low = r.numberOrVec(n["low"], where + ".low", dim);
-    d.high = r.numberOrVec(n["high"], where + ".high", dim);
+    parseUniform(p, d, dim);
   } else if (dist == "choice") {
-    d.kind = Dispersion::Kind::Choice;
-    require({"values"});
-    forbid({"mean", "std", "low", "high", "angle_deg", "relative"});
-    if (!n["values"].IsSequence() || n["values"].size() == 0)
-      r.fail(where + ".values", "must be a non-empty list");
-    for (const auto& v : n["values"]) d.choices.push_back(flowText(v));
+    parseChoice(p, d);
   } else if (dist == "rotation") {
-    d.kind = Dispersion::Kind::Rotation;
-    require({"angle_deg"});
-    forbid({"mean", "std", "low", "high", "values", "relative"});
-    if (key == "sun.direction_I")
-      d.vectorKind = Dispersion::VectorKind::Direction;
-    else if (key.size() > 10 && key.compare(key.size() - 10, 10, "_euler_deg") == 0)
-      d.vectorKind = Dispersion::VectorKind::Euler;
-    else
-      r.fail(where, "dist 'rotation' applies to Euler-angle keys (attitude.*_euler_deg) and "
-                    "directions (sun.direction_I), not to '" + key + "'");
-    d.angleDeg = r.number(n["angle_deg"], where + ".angle_deg");
-    if (d.angleDeg < 0 || d.angleDeg > 180)
-      r.fail(where + ".angle_deg", "value " + std::to_string(d.angleDeg) +
-                                       " deg is outside the valid range [0, 180] deg");
+    parseRotation(p, key, d);
     dim = 3;
   } else {
     r.fail(where + ".dist", "value '" + dist + "' is not one of normal, uniform, "
                             "truncated_normal, choice, rotation");
   }
-  if (d.kind != Dispersion::Kind::Choice && d.kind != Dispersion::Kind::Rotation) {
-    if (vec) dim = 3;
-    else if (dim == 3)
-      r.fail(where, "'" + key + "' is a scalar key; give scalar parameters");
-    if (d.kind != Dispersion::Kind::Normal)
-      for (int i = 0; i < dim; ++i) {
-        if (!(d.low[i] <= d.high[i]))
-          r.fail(where + ".low", "low " + std::to_string(d.low[i]) + " exceeds high " +
-                                     std::to_string(d.high[i]));
-        if (d.kind == Dispersion::Kind::TruncatedNormal && !d.meanFromBase) {
-          // Keep rejection sampling cheap: the window must hold a reasonable probability.
-          const double a = (d.low[i] - d.mean[i]) / std::max(d.stddev[i], 1e-300);
-          const double b = (d.high[i] - d.mean[i]) / std::max(d.stddev[i], 1e-300);
-          const double mass = 0.5 * (std::erfc(-b / std::sqrt(2.0)) - std::erfc(-a / std::sqrt(2.0)));
-          if (!(mass > 1e-3))
-            r.fail(where, "the truncation window [low, high] holds only " +
-                              std::to_string(mass) + " of the normal's probability (need > 0.001)");
-        }
-      }
-  }
+  if (d.kind != Dispersion::Kind::Choice && d.kind != Dispersion::Kind::Rotation)
+    checkNumericDispersion(r, where, key, d, dim);
   d.dim = dim;
   return d;
+}
+
+void parseScenarioKey(const StudyReader& r, const YAML::Node& root, const std::string& path,
+                      StudyFile& s) {
+  if (!root["scenario"] || !root["scenario"].IsScalar())
+    r.fail("scenario", "missing: give the base scenario file (relative to the study file)");
+  const fs::path dir = fs::absolute(fs::path(path)).parent_path();
+  const fs::path sp = root["scenario"].as<std::string>();
+  s.scenarioPath = (sp.is_absolute() ? sp : (dir / sp)).lexically_normal().string();
+  if (!fs::exists(s.scenarioPath))
+    r.fail("scenario", "file '" + s.scenarioPath + "' does not exist");
+}
+
+void parseGrid(const StudyReader& r, const YAML::Node& n, StudyFile& s) {
+  if (!n.IsMap()) r.fail("grid", "must be a mapping of dotted keys to lists of values");
+  for (const auto& kv : n) {
+    GridAxis a;
+    a.key = kv.first.as<std::string>();
+    if (!kv.second.IsSequence() || kv.second.size() == 0)
+      r.fail("grid." + a.key, "must be a non-empty list of values");
+    for (const auto& v : kv.second) a.values.push_back(flowText(v));
+    s.grid.push_back(a);
+  }
+}
+
+void parseMonteCarlo(const StudyReader& r, const YAML::Node& mc, StudyFile& s) {
+  r.onlyKeys(mc, "monte_carlo", {"runs", "seed", "paired", "dispersions"});
+  if (!mc["runs"]) r.fail("monte_carlo.runs", "missing: give the number of runs");
+  s.mcRuns = static_cast<int>(r.integer(mc["runs"], "monte_carlo.runs", 1, 10000000));
+  if (mc["seed"]) {
+    try {
+      s.seed = mc["seed"].as<std::uint64_t>();
+    } catch (const YAML::Exception&) {
+      r.fail("monte_carlo.seed", "value '" + flowText(mc["seed"]) +
+                                     "' is not an integer in [0, 2^64 - 1]");
+    }
+  }
+  if (mc["paired"]) s.paired = mc["paired"].as<bool>();
+  if (const YAML::Node ds = mc["dispersions"]) {
+    if (!ds.IsMap()) r.fail("monte_carlo.dispersions", "must be a mapping of keys");
+    for (const auto& kv : ds) s.dispersions.push_back(parseDispersion(r, kv.first.as<std::string>(), kv.second));
+  }
+}
+
+void parseSlurm(const StudyReader& r, const YAML::Node& n, StudyFile& s) {
+  r.onlyKeys(n, "slurm", {"runs_per_task", "partition", "time", "mem", "throttle"});
+  if (n["runs_per_task"])
+    s.slurm.runsPerTask = static_cast<int>(r.integer(n["runs_per_task"], "slurm.runs_per_task", 1, 100000));
+  if (n["throttle"]) s.slurm.throttle = static_cast<int>(r.integer(n["throttle"], "slurm.throttle", 0, 100000));
+  if (n["partition"]) s.slurm.partition = n["partition"].as<std::string>();
+  if (n["time"]) s.slurm.time = n["time"].as<std::string>();
+  if (n["mem"]) s.slurm.mem = n["mem"].as<std::string>();
 }
 
 }  // namespace
@@ -205,48 +289,13 @@ StudyFile parseStudy(const std::string& text, const std::string& path) {
   s.name = root["name"] ? root["name"].as<std::string>() : fs::path(path).stem().string();
   if (s.name.empty() || s.name.find('/') != std::string::npos)
     r.fail("name", "value '" + s.name + "' must be a non-empty folder name without '/'");
-  if (!root["scenario"] || !root["scenario"].IsScalar())
-    r.fail("scenario", "missing: give the base scenario file (relative to the study file)");
-  const fs::path dir = fs::absolute(fs::path(path)).parent_path();
-  {
-    const fs::path sp = root["scenario"].as<std::string>();
-    s.scenarioPath = (sp.is_absolute() ? sp : (dir / sp)).lexically_normal().string();
-    if (!fs::exists(s.scenarioPath))
-      r.fail("scenario", "file '" + s.scenarioPath + "' does not exist");
-  }
+  parseScenarioKey(r, root, path, s);
   if (const YAML::Node n = root["set"]) {
     if (!n.IsMap()) r.fail("set", "must be a mapping of dotted keys to values");
     for (const auto& kv : n) s.set.push_back({kv.first.as<std::string>(), flowText(kv.second)});
   }
-  if (const YAML::Node n = root["grid"]) {
-    if (!n.IsMap()) r.fail("grid", "must be a mapping of dotted keys to lists of values");
-    for (const auto& kv : n) {
-      GridAxis a;
-      a.key = kv.first.as<std::string>();
-      if (!kv.second.IsSequence() || kv.second.size() == 0)
-        r.fail("grid." + a.key, "must be a non-empty list of values");
-      for (const auto& v : kv.second) a.values.push_back(flowText(v));
-      s.grid.push_back(a);
-    }
-  }
-  if (const YAML::Node mc = root["monte_carlo"]) {
-    r.onlyKeys(mc, "monte_carlo", {"runs", "seed", "paired", "dispersions"});
-    if (!mc["runs"]) r.fail("monte_carlo.runs", "missing: give the number of runs");
-    s.mcRuns = static_cast<int>(r.integer(mc["runs"], "monte_carlo.runs", 1, 10000000));
-    if (mc["seed"]) {
-      try {
-        s.seed = mc["seed"].as<std::uint64_t>();
-      } catch (const YAML::Exception&) {
-        r.fail("monte_carlo.seed", "value '" + flowText(mc["seed"]) +
-                                       "' is not an integer in [0, 2^64 - 1]");
-      }
-    }
-    if (mc["paired"]) s.paired = mc["paired"].as<bool>();
-    if (const YAML::Node ds = mc["dispersions"]) {
-      if (!ds.IsMap()) r.fail("monte_carlo.dispersions", "must be a mapping of keys");
-      for (const auto& kv : ds) s.dispersions.push_back(parseDispersion(r, kv.first.as<std::string>(), kv.second));
-    }
-  }
+  if (const YAML::Node n = root["grid"]) parseGrid(r, n, s);
+  if (const YAML::Node mc = root["monte_carlo"]) parseMonteCarlo(r, mc, s);
   for (const auto& d : s.dispersions)
     for (const auto& g : s.grid)
       if (g.key == d.key) r.fail("grid." + d.key, "is also dispersed in monte_carlo.dispersions");
@@ -260,15 +309,7 @@ StudyFile parseStudy(const std::string& text, const std::string& path) {
     s.seriesInterval = r.number(n, "series_interval_s");
     if (!(s.seriesInterval > 0)) r.fail("series_interval_s", "value must be > 0 s");
   }
-  if (const YAML::Node n = root["slurm"]) {
-    r.onlyKeys(n, "slurm", {"runs_per_task", "partition", "time", "mem", "throttle"});
-    if (n["runs_per_task"])
-      s.slurm.runsPerTask = static_cast<int>(r.integer(n["runs_per_task"], "slurm.runs_per_task", 1, 100000));
-    if (n["throttle"]) s.slurm.throttle = static_cast<int>(r.integer(n["throttle"], "slurm.throttle", 0, 100000));
-    if (n["partition"]) s.slurm.partition = n["partition"].as<std::string>();
-    if (n["time"]) s.slurm.time = n["time"].as<std::string>();
-    if (n["mem"]) s.slurm.mem = n["mem"].as<std::string>();
-  }
+  if (const YAML::Node n = root["slurm"]) parseSlurm(r, n, s);
   return s;
 }
 
