@@ -134,9 +134,8 @@ int runCalculix(const sail::SailFem& fem, const sail::ExportOptions& opt,
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The command line of fem_export.
+struct CliOptions {
   std::string sail_file, out_file, matrices_dir, select;
   sail::ExportOptions opt;
   int table = 20;
@@ -145,8 +144,14 @@ int main(int argc, char** argv) {
   bool convergence = false;
   int levels = 3;
   sail::CalculixDeckOptions deck_opt;
-  std::string cmd;
-  for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
+  std::string cmd;    // the command line, recorded in the model file
+  bool help = false;  // --help was given (parsing stopped there)
+};
+
+CliOptions parseArgs(int argc, char** argv) {
+  CliOptions o;
+  sail::ExportOptions& opt = o.opt;
+  for (int i = 0; i < argc; ++i) o.cmd += (i ? " " : "") + std::string(argv[i]);
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -154,18 +159,18 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      return 0;
+      o.help = true;
+      return o;
     } else if (a == "--sail")
-      sail_file = value();
+      o.sail_file = value();
     else if (a == "--out")
-      out_file = value();
+      o.out_file = value();
     else if (a == "--modes")
       opt.modes = parseInt(a, value(), 1);
     else if (a == "--fmax")
       opt.fmax = parsePositive(a, value());
     else if (a == "--select")
-      select = value();
+      o.select = value();
     else if (a == "--pool")
       opt.pool = parseInt(a, value(), 1);
     else if (a == "--static-correction")
@@ -173,151 +178,187 @@ int main(int argc, char** argv) {
     else if (a == "--tension-field")
       opt.tension_field = true;
     else if (a == "--matrices")
-      matrices_dir = value();
+      o.matrices_dir = value();
     else if (a == "--table")
-      table = parseInt(a, value(), 0);
+      o.table = parseInt(a, value(), 0);
     else if (a == "--solver")
-      solver = value();
+      o.solver = value();
     else if (a == "--convergence")
-      convergence = true;
+      o.convergence = true;
     else if (a == "--levels")
-      levels = parseInt(a, value(), 2);
+      o.levels = parseInt(a, value(), 2);
     else if (a == "--membrane-mass") {
       const std::string m = value();
       if (m != "consistent" && m != "one-point")
         usageError("--membrane-mass '" + m + "': expected consistent or one-point");
       opt.membrane_one_point_mass = m == "one-point";
     } else if (a == "--ccx-keep")
-      ccx_keep = true;
+      o.ccx_keep = true;
     else if (a == "--ccx-thickness")
-      deck_opt.membrane_thickness = parsePositive(a, value());
+      o.deck_opt.membrane_thickness = parsePositive(a, value());
     else if (a == "--ccx-corner-spring")
-      deck_opt.corner_spring = parsePositive(a, value());
+      o.deck_opt.corner_spring = parsePositive(a, value());
     else
       usageError("unknown option '" + a + "'");
   }
-  if (select.empty()) select = opt.fmax > 0 ? "fmax" : "count";
-  if (select == "count")
+  return o;
+}
+
+// The mode selection, --sail and the solver's constraints.
+void checkOptions(CliOptions& o) {
+  sail::ExportOptions& opt = o.opt;
+  if (o.select.empty()) o.select = opt.fmax > 0 ? "fmax" : "count";
+  if (o.select == "count")
     opt.selection = sail::ModeSelection::Count;
-  else if (select == "fmax")
+  else if (o.select == "fmax")
     opt.selection = sail::ModeSelection::Fmax;
-  else if (select == "participation")
+  else if (o.select == "participation")
     opt.selection = sail::ModeSelection::Participation;
   else
-    usageError("--select '" + select + "': expected count, fmax or participation");
+    usageError("--select '" + o.select + "': expected count, fmax or participation");
   if (opt.selection == sail::ModeSelection::Fmax && !(opt.fmax > 0))
     usageError("--select fmax needs --fmax HZ");
-  if (sail_file.empty()) usageError("--sail FILE is required");
-  if (solver != "builtin" && solver != "calculix")
-    usageError("--solver '" + solver + "': expected builtin or calculix");
-  if (solver == "calculix" && (out_file.empty() || opt.selection != sail::ModeSelection::Count ||
-                               opt.static_correction || opt.tension_field || !matrices_dir.empty()))
+  if (o.sail_file.empty()) usageError("--sail FILE is required");
+  if (o.solver != "builtin" && o.solver != "calculix")
+    usageError("--solver '" + o.solver + "': expected builtin or calculix");
+  if (o.solver == "calculix" && (o.out_file.empty() || opt.selection != sail::ModeSelection::Count ||
+                                 opt.static_correction || opt.tension_field || !o.matrices_dir.empty()))
     usageError("--solver calculix needs --out and supports only --modes (count selection)");
-  if (convergence) {
-    if (levels > 3) usageError("--levels " + std::to_string(levels) + ": expected 2 or 3");
-    try {
-      const sail::SailDescription sail = sail::loadSailDescription(sail_file);
-      const sail::ConvergenceStudy st = sail::runConvergenceStudy(
-          sail, opt.modes, levels, opt, 0.01, [](const std::string& m) { std::cerr << m << "\n"; });
-      std::cout << sail::formatConvergenceStudy(st);
-      return 0;
-    } catch (const std::exception& e) {
-      std::cerr << "fem_export: error: " << e.what() << "\n";
-      return 1;
-    }
-  }
-  if (out_file.empty() && matrices_dir.empty())
-    usageError("--out FILE.h5 (or --matrices DIR) is required");
-  opt.source_file = sail_file;
-  opt.command_line = cmd;
-  {
-    // The output must never replace the input (or be a folder), and --sail must be a file.
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    if (fs::is_directory(sail_file, ec))
-      usageError("--sail '" + sail_file + "' is a directory, expected a sail description file");
-    if (!out_file.empty()) {
-      if (fs::is_directory(out_file, ec))
-        usageError("--out '" + out_file + "' is a directory, expected a file name (e.g. m.h5)");
-      if (fs::exists(out_file, ec) && fs::equivalent(sail_file, out_file, ec))
-        usageError("--out '" + out_file + "' is the sail description given as --sail; "
-                   "refusing to overwrite the input");
-    }
-  }
+}
 
+int runConvergence(const CliOptions& o) {
+  if (o.levels > 3) usageError("--levels " + std::to_string(o.levels) + ": expected 2 or 3");
   try {
-    const auto t0 = std::chrono::steady_clock::now();
-    const sail::SailDescription sail = sail::loadSailDescription(sail_file);
-    std::cerr << "sail: " << sail.name << " (" << sail_file << "), L_b = " << sail.boomLength()
-              << " m, " << sail.boom.elements << " elements per boom, " << sail.membrane.divisions
-              << " divisions per quadrant leg\n";
-    if (!sail.defaults_used.empty())
-      std::cerr << "sail: defaults used (not given in " << sail_file
-                << "): " << sail::describeDefaultsUsed(sail) << "\n";
-    std::cerr << "building mesh and pre-stress...\n";
-    const sail::SailFem fem = sail::buildSailFem(sail);
-    const sail::PrestressReport& pr = fem.prestress;
-    std::fprintf(
-        stderr,
-        "pre-stress: c = %.6g N/m, corner forces %.4g N (hub) / %.4g N (tips), centroid von Mises "
-        "%.6g Pa (%d elements)\n",
-        pr.c, pr.corner_force[0], pr.corner_force[1], pr.centroid_von_mises, pr.centroid_elements);
-    std::fprintf(
-        stderr,
-        "pre-stress: boom axial force %.4g N (free-tip Euler load %.4g N); %.1f %% of membrane "
-        "elements with a compressive minor principal stress (%.2f %% below -10 %%)\n",
-        pr.boom_axial_force[0], pr.euler_load_free_tip, 100 * pr.compressive_fraction,
-        100 * pr.compressive_over_10pct);
-    if (sail.edge_cord.enabled)
-      std::fprintf(stderr,
-                   "pre-stress: edge cords (%s edges, %s, %zu elements), tension %.6g N, element "
-                   "tensions %.6g .. %.6g N\n",
-                   sail.edge_cord.edges.c_str(), sail.edge_cord.attachment.c_str(),
-                   fem.structure.cables().size(),
-                   sail.edge_cord.tension, pr.cord_tension_min, pr.cord_tension_max);
-    if (solver == "calculix") return runCalculix(fem, opt, deck_opt, sail_file, out_file, table, ccx_keep);
-    const sail::SailModalExport ex = exportWithDiagnosis(fem, opt);
-    const sail::ModalModelData& d = ex.data;
-    const sail::ExportReport& rep = ex.report;
-    std::fprintf(stderr,
-                 "mass %.7g kg, J = diag(%.8g, %.8g, %.8g) kg m^2, rigid-mode residual %.2e\n",
-                 d.mass, d.inertia(0, 0), d.inertia(1, 1), d.inertia(2, 2), rep.max_rigid_residual);
-
-    if (!matrices_dir.empty()) {
-      std::filesystem::create_directories(matrices_dir);
-      sail::writeMatrixMarket(ex.K, matrices_dir + "/K.mtx");
-      sail::writeMatrixMarket(ex.M, matrices_dir + "/M.mtx");
-      std::cerr << "matrices: " << matrices_dir << "/K.mtx, " << matrices_dir << "/M.mtx\n";
-    }
-
-    const int N = static_cast<int>(d.omega.size());
-    std::printf("%5s %12s  %-18s %8s %8s %8s %8s\n", "mode", "f [Hz]", "character", "memb", "inpl",
-                "outpl", "tors");
-    for (int k = 0; k < std::min(N, table); ++k) {
-      const auto& f = rep.energy_fractions[k];
-      std::printf("%5d %12.6f  %-18s %8.3f %8.3f %8.3f %8.3f\n", k + 1, d.omega[k] / (2 * sail::kPi),
-                  d.mode_character[k].c_str(), f[0], f[1], f[2], f[3]);
-    }
-    for (int i = 0; i < sail::kNumVanes; ++i) {
-      std::printf("vane %d drives most: ", i + 1);
-      for (size_t k = 0; k < rep.vane_top_modes[i].size(); ++k)
-        std::printf("%smode %d (%.4f Hz, %s)", k ? ", " : "", rep.vane_top_modes[i][k] + 1,
-                    d.omega[rep.vane_top_modes[i][k]] / (2 * sail::kPi),
-                    d.mode_character[rep.vane_top_modes[i][k]].c_str());
-      std::printf("\n");
-    }
-    if (!out_file.empty()) {
-      const sail::ModalModel model = sail::ModalModel::fromData(d, sail_file);
-      sail::writeModalModel(model, out_file);
-      std::cerr << "wrote " << out_file << " (" << N << " modes)\n";
-    }
-    const double total =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::fprintf(stderr, "timing: assembly %.3f s, eigen-solve %.3f s, total %.3f s\n",
-                 rep.assembly_seconds, rep.eigen_seconds, total);
+    const sail::SailDescription sail = sail::loadSailDescription(o.sail_file);
+    const sail::ConvergenceStudy st = sail::runConvergenceStudy(
+        sail, o.opt.modes, o.levels, o.opt, 0.01, [](const std::string& m) { std::cerr << m << "\n"; });
+    std::cout << sail::formatConvergenceStudy(st);
+    return 0;
   } catch (const std::exception& e) {
     std::cerr << "fem_export: error: " << e.what() << "\n";
     return 1;
   }
+}
+
+// The output must never replace the input (or be a folder), and --sail must be a file.
+void checkOutputPaths(const CliOptions& o) {
+  if (o.out_file.empty() && o.matrices_dir.empty())
+    usageError("--out FILE.h5 (or --matrices DIR) is required");
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(o.sail_file, ec))
+    usageError("--sail '" + o.sail_file + "' is a directory, expected a sail description file");
+  if (!o.out_file.empty()) {
+    if (fs::is_directory(o.out_file, ec))
+      usageError("--out '" + o.out_file + "' is a directory, expected a file name (e.g. m.h5)");
+    if (fs::exists(o.out_file, ec) && fs::equivalent(o.sail_file, o.out_file, ec))
+      usageError("--out '" + o.out_file + "' is the sail description given as --sail; "
+                 "refusing to overwrite the input");
+  }
+}
+
+void printPrestress(const sail::SailDescription& sail, const sail::SailFem& fem) {
+  const sail::PrestressReport& pr = fem.prestress;
+  std::fprintf(
+      stderr,
+      "pre-stress: c = %.6g N/m, corner forces %.4g N (hub) / %.4g N (tips), centroid von Mises "
+      "%.6g Pa (%d elements)\n",
+      pr.c, pr.corner_force[0], pr.corner_force[1], pr.centroid_von_mises, pr.centroid_elements);
+  std::fprintf(
+      stderr,
+      "pre-stress: boom axial force %.4g N (free-tip Euler load %.4g N); %.1f %% of membrane "
+      "elements with a compressive minor principal stress (%.2f %% below -10 %%)\n",
+      pr.boom_axial_force[0], pr.euler_load_free_tip, 100 * pr.compressive_fraction,
+      100 * pr.compressive_over_10pct);
+  if (sail.edge_cord.enabled)
+    std::fprintf(stderr,
+                 "pre-stress: edge cords (%s edges, %s, %zu elements), tension %.6g N, element "
+                 "tensions %.6g .. %.6g N\n",
+                 sail.edge_cord.edges.c_str(), sail.edge_cord.attachment.c_str(),
+                 fem.structure.cables().size(),
+                 sail.edge_cord.tension, pr.cord_tension_min, pr.cord_tension_max);
+}
+
+// The first `table` modes with their energy fractions, and the modes each vane drives most.
+void printModeTable(const sail::ModalModelData& d, const sail::ExportReport& rep, int table) {
+  const int N = static_cast<int>(d.omega.size());
+  std::printf("%5s %12s  %-18s %8s %8s %8s %8s\n", "mode", "f [Hz]", "character", "memb", "inpl",
+              "outpl", "tors");
+  for (int k = 0; k < std::min(N, table); ++k) {
+    const auto& f = rep.energy_fractions[k];
+    std::printf("%5d %12.6f  %-18s %8.3f %8.3f %8.3f %8.3f\n", k + 1, d.omega[k] / (2 * sail::kPi),
+                d.mode_character[k].c_str(), f[0], f[1], f[2], f[3]);
+  }
+  for (int i = 0; i < sail::kNumVanes; ++i) {
+    std::printf("vane %d drives most: ", i + 1);
+    for (size_t k = 0; k < rep.vane_top_modes[i].size(); ++k)
+      std::printf("%smode %d (%.4f Hz, %s)", k ? ", " : "", rep.vane_top_modes[i][k] + 1,
+                  d.omega[rep.vane_top_modes[i][k]] / (2 * sail::kPi),
+                  d.mode_character[rep.vane_top_modes[i][k]].c_str());
+    std::printf("\n");
+  }
+}
+
+int exportModel(const CliOptions& o) {
+  const std::string& sail_file = o.sail_file;
+  const std::string& out_file = o.out_file;
+  const std::string& matrices_dir = o.matrices_dir;
+  const auto t0 = std::chrono::steady_clock::now();
+  const sail::SailDescription sail = sail::loadSailDescription(sail_file);
+  std::cerr << "sail: " << sail.name << " (" << sail_file << "), L_b = " << sail.boomLength()
+            << " m, " << sail.boom.elements << " elements per boom, " << sail.membrane.divisions
+            << " divisions per quadrant leg\n";
+  if (!sail.defaults_used.empty())
+    std::cerr << "sail: defaults used (not given in " << sail_file
+              << "): " << sail::describeDefaultsUsed(sail) << "\n";
+  std::cerr << "building mesh and pre-stress...\n";
+  const sail::SailFem fem = sail::buildSailFem(sail);
+  printPrestress(sail, fem);
+  if (o.solver == "calculix")
+    return runCalculix(fem, o.opt, o.deck_opt, sail_file, out_file, o.table, o.ccx_keep);
+  const sail::SailModalExport ex = exportWithDiagnosis(fem, o.opt);
+  const sail::ModalModelData& d = ex.data;
+  const sail::ExportReport& rep = ex.report;
+  std::fprintf(stderr,
+               "mass %.7g kg, J = diag(%.8g, %.8g, %.8g) kg m^2, rigid-mode residual %.2e\n",
+               d.mass, d.inertia(0, 0), d.inertia(1, 1), d.inertia(2, 2), rep.max_rigid_residual);
+
+  if (!matrices_dir.empty()) {
+    std::filesystem::create_directories(matrices_dir);
+    sail::writeMatrixMarket(ex.K, matrices_dir + "/K.mtx");
+    sail::writeMatrixMarket(ex.M, matrices_dir + "/M.mtx");
+    std::cerr << "matrices: " << matrices_dir << "/K.mtx, " << matrices_dir << "/M.mtx\n";
+  }
+  printModeTable(d, rep, o.table);
+  if (!out_file.empty()) {
+    const sail::ModalModel model = sail::ModalModel::fromData(d, sail_file);
+    sail::writeModalModel(model, out_file);
+    std::cerr << "wrote " << out_file << " (" << d.omega.size() << " modes)\n";
+  }
+  const double total =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::fprintf(stderr, "timing: assembly %.3f s, eigen-solve %.3f s, total %.3f s\n",
+               rep.assembly_seconds, rep.eigen_seconds, total);
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CliOptions o = parseArgs(argc, argv);
+  if (o.help) {
+    std::cout << kUsage;
+    return 0;
+  }
+  checkOptions(o);
+  if (o.convergence) return runConvergence(o);
+  checkOutputPaths(o);
+  o.opt.source_file = o.sail_file;
+  o.opt.command_line = o.cmd;
+  try {
+    return exportModel(o);
+  } catch (const std::exception& e) {
+    std::cerr << "fem_export: error: " << e.what() << "\n";
+    return 1;
+  }
 }
