@@ -169,24 +169,11 @@ void writeGltfAndViewer(const Args& args, const sail::ModalModel& model, int mod
   }
 }
 
-int runHistory(const Args& args) {
-  const fs::path runDir = args.str("--run");
-  checkGltfArgs(args);
-  if (!args.has("--frames") && !args.has("--gltf"))
-    throw UsageError("--run needs --frames OUTDIR and/or --gltf FILE.gltf");
-  const fs::path frames = args.str("--frames");
-  const int every = args.integer("--every", 1, 1, 1000000);
-  const int width = args.integer("--width", 1280, 1, 8192);
-  const int height = args.integer("--height", 720, 1, 8192);
-  const sail::Camera::Mode mode = parseCamera(args.str("--camera", "chase"));
-  const sail::MembraneColoring coloring = parseColoring(args);
-  args.number("--scale", 1, 1e-12, 1e12);
-  args.number("--fps", 25, 0.01, 1000);
-
-  const sail::StateHistory history = sail::readStateHistory((runDir / "states.h5").string());
-  if (history.numRows() == 0)
-    throw sail::IoError((runDir / "states.h5").string() + " has no saved states");
-  const std::string modelPath =
+// The model a run was recorded with (--model, or the one named in states.h5), checked against
+// the run's checksum and mode count.
+sail::ModalModel loadRunModel(const Args& args, const fs::path& runDir,
+                              const sail::StateHistory& history, std::string& modelPath) {
+  modelPath =
       args.has("--model") ? args.str("--model") : resolveModel(history.info.modelFile, runDir);
   if (!history.info.modelChecksum.empty()) {
     // The run stored the model's checksum: a model file changed since (re-exported, or another
@@ -199,13 +186,17 @@ int runHistory(const Args& args) {
                              " (the model file changed since the run); re-run the scenario or "
                              "pass the original model with --model FILE.h5");
   }
-  const sail::ModalModel model = sail::readModalModel(modelPath);
+  sail::ModalModel model = sail::readModalModel(modelPath);
   if (model.numModes() < history.info.modes)
     throw sail::IoError(modelPath + " has " + std::to_string(model.numModes()) +
                         " modes, fewer than the " + std::to_string(history.info.modes) +
                         " of " + (runDir / "states.h5").string());
-  const int modes = history.info.modes > 0 ? history.info.modes : model.numModes();
+  return model;
+}
 
+// --scale, or the largest displacement of the whole run drawn as 3 % of the sail side.
+double runExaggeration(const Args& args, const sail::ModalModel& model, int modes,
+                       const sail::StateHistory& history, int every) {
   double scale = args.number("--scale", 0, 1e-12, 1e12);
   if (!args.has("--scale")) {
     double maxDisp = 0;
@@ -214,25 +205,69 @@ int runHistory(const Args& args) {
       maxDisp = std::max(maxDisp, sail::calcMaxNodalDisplacement(used, history.eta.row(i)));
     scale = maxDisp > 0 ? 0.03 * sail::calcSailSide(model) / maxDisp : 1.0;
   }
-  if (args.has("--gltf")) {
-    std::vector<sail::StateRecord> rows;
-    sail::GltfOptions opt;
-    opt.exaggeration = scale;
-    opt.title = "run " + runDir.filename().string() + ": " + history.info.scenario + " / " +
-                history.info.controller;
-    for (int i = 0; i < history.numRows(); i += every) {
-      rows.push_back(history.row(i));
-      const Eigen::Vector4d q = rows.back().q.head<4>();
-      const SimTK::Vec3 e = SimTK::Rotation(SimTK::Quaternion(q[0], q[1], q[2], q[3]))
-                                .convertRotationToBodyFixedXYZ() * (180.0 / sail::kPi);
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "t = %.1f s   Euler XYZ %.1f, %.1f, %.1f deg", history.time[i],
-                    e[0], e[1], e[2]);
-      opt.captions.push_back(buf);
-    }
-    writeGltfAndViewer(args, model, modes, rows, opt);
-    if (!args.has("--frames")) return 0;
+  return scale;
+}
+
+void writeRunGltf(const Args& args, const sail::ModalModel& model, int modes,
+                  const sail::StateHistory& history, int every, double scale,
+                  const fs::path& runDir) {
+  std::vector<sail::StateRecord> rows;
+  sail::GltfOptions opt;
+  opt.exaggeration = scale;
+  opt.title = "run " + runDir.filename().string() + ": " + history.info.scenario + " / " +
+              history.info.controller;
+  for (int i = 0; i < history.numRows(); i += every) {
+    rows.push_back(history.row(i));
+    const Eigen::Vector4d q = rows.back().q.head<4>();
+    const SimTK::Vec3 e = SimTK::Rotation(SimTK::Quaternion(q[0], q[1], q[2], q[3]))
+                              .convertRotationToBodyFixedXYZ() * (180.0 / sail::kPi);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "t = %.1f s   Euler XYZ %.1f, %.1f, %.1f deg", history.time[i],
+                  e[0], e[1], e[2]);
+    opt.captions.push_back(buf);
   }
+  writeGltfAndViewer(args, model, modes, rows, opt);
+}
+
+// --stats: frame coverage (fraction of pixels that are not background, without the overlay)
+// and the angle between the line of sight and the sail plane, over all frames.
+struct FrameStats {
+  sail::Image background;
+  double minCover = 1, sumCover = 0, minSight = 90;
+
+  void add(sail::SailView& view, sail::Renderer& renderer, const sail::Camera& camera) {
+    const sail::Image bare = view.render(renderer, camera, sail::Overlay{});
+    long n = 0;
+    for (std::size_t p = 0; p < bare.rgba.size(); p += 4)
+      for (int c = 0; c < 3; ++c)
+        if (std::abs(int(bare.rgba[p + c]) - int(background.rgba[p + c])) > 6) {
+          ++n;
+          break;
+        }
+    const double cover = double(n) / (double(bare.width) * bare.height);
+    const sail::CameraPose pose =
+        camera.calcPose(view.updSystem().getMatterSubsystem(), view.updState());
+    const SimTK::Transform& X = view.getSail().getBody().getBodyTransform(view.updState());
+    const SimTK::UnitVec3 sight(X.p() - pose.p_GC);
+    const double angle =
+        std::asin(std::min(1.0, std::abs(~sight * (X.R() * SimTK::Vec3(0, 0, 1))))) * 180 /
+        sail::kPi;
+    minCover = std::min(minCover, cover);
+    sumCover += cover;
+    minSight = std::min(minSight, angle);
+  }
+};
+
+// Renders every `every`-th state to frames/frame_NNNNNN.png (and the video).
+void renderRunFrames(const Args& args, const sail::ModalModel& model, int modes, double scale,
+                     const sail::StateHistory& history, const fs::path& runDir,
+                     const std::string& modelPath) {
+  const fs::path frames = args.str("--frames");
+  const int every = args.integer("--every", 1, 1, 1000000);
+  const int width = args.integer("--width", 1280, 1, 8192);
+  const int height = args.integer("--height", 720, 1, 8192);
+  const sail::Camera::Mode mode = parseCamera(args.str("--camera", "chase"));
+  const sail::MembraneColoring coloring = parseColoring(args);
   sail::SailView view(model, modes, scale);
   view.setColoring(coloring);
   const sail::Camera camera = view.makeCamera(mode, width, height);
@@ -242,40 +277,17 @@ int runHistory(const Args& args) {
   std::cerr << "sail_render: " << total << " frames of " << (runDir / "states.h5").string()
             << " (model " << modelPath << ", " << modes << " modes, exaggeration x" << scale
             << ") to " << frames.string() << "\n";
-  // --stats: frame coverage (fraction of pixels that are not background, without the overlay)
-  // and the angle between the line of sight and the sail plane, over all frames.
   const bool stats = args.has("--stats");
-  sail::Image background;
-  double minCover = 1, sumCover = 0, minSight = 90;
+  FrameStats st;
   if (stats) {
     view.setRecord(history.row(0));
-    background = renderer.renderGeometry({}, view.updSystem().getMatterSubsystem(),
-                                         view.updState(), camera);
+    st.background = renderer.renderGeometry({}, view.updSystem().getMatterSubsystem(),
+                                            view.updState(), camera);
   }
   int index = 0;
   for (int i = 0; i < history.numRows(); i += every, ++index) {
     view.setRecord(history.row(i));
-    if (stats) {
-      const sail::Image bare = view.render(renderer, camera, sail::Overlay{});
-      long n = 0;
-      for (std::size_t p = 0; p < bare.rgba.size(); p += 4)
-        for (int c = 0; c < 3; ++c)
-          if (std::abs(int(bare.rgba[p + c]) - int(background.rgba[p + c])) > 6) {
-            ++n;
-            break;
-          }
-      const double cover = double(n) / (double(bare.width) * bare.height);
-      const sail::CameraPose pose =
-          camera.calcPose(view.updSystem().getMatterSubsystem(), view.updState());
-      const SimTK::Transform& X = view.getSail().getBody().getBodyTransform(view.updState());
-      const SimTK::UnitVec3 sight(X.p() - pose.p_GC);
-      const double angle =
-          std::asin(std::min(1.0, std::abs(~sight * (X.R() * SimTK::Vec3(0, 0, 1))))) * 180 /
-          sail::kPi;
-      minCover = std::min(minCover, cover);
-      sumCover += cover;
-      minSight = std::min(minSight, angle);
-    }
+    if (stats) st.add(view, renderer, camera);
     const sail::Image image =
         view.render(renderer, camera,
                     view.makeOverlay(history.info.controller, history.info.scenario));
@@ -285,10 +297,38 @@ int runHistory(const Args& args) {
                 << " s)\n";
   }
   if (stats)
-    std::cout << "frames: " << index << ", sail coverage min " << 100 * minCover << " %, mean "
-              << 100 * sumCover / std::max(1, index) << " %; line of sight >= " << minSight
+    std::cout << "frames: " << index << ", sail coverage min " << 100 * st.minCover << " %, mean "
+              << 100 * st.sumCover / std::max(1, index) << " %; line of sight >= " << st.minSight
               << " deg off the sail plane\n";
   finishVideo(args, frames, "run.mp4");
+}
+
+int runHistory(const Args& args) {
+  const fs::path runDir = args.str("--run");
+  checkGltfArgs(args);
+  if (!args.has("--frames") && !args.has("--gltf"))
+    throw UsageError("--run needs --frames OUTDIR and/or --gltf FILE.gltf");
+  // Every argument is checked before any file is read.
+  const int every = args.integer("--every", 1, 1, 1000000);
+  args.integer("--width", 1280, 1, 8192);
+  args.integer("--height", 720, 1, 8192);
+  parseCamera(args.str("--camera", "chase"));
+  parseColoring(args);
+  args.number("--scale", 1, 1e-12, 1e12);
+  args.number("--fps", 25, 0.01, 1000);
+
+  const sail::StateHistory history = sail::readStateHistory((runDir / "states.h5").string());
+  if (history.numRows() == 0)
+    throw sail::IoError((runDir / "states.h5").string() + " has no saved states");
+  std::string modelPath;
+  const sail::ModalModel model = loadRunModel(args, runDir, history, modelPath);
+  const int modes = history.info.modes > 0 ? history.info.modes : model.numModes();
+  const double scale = runExaggeration(args, model, modes, history, every);
+  if (args.has("--gltf")) {
+    writeRunGltf(args, model, modes, history, every, scale, runDir);
+    if (!args.has("--frames")) return 0;
+  }
+  renderRunFrames(args, model, modes, scale, history, runDir, modelPath);
   return 0;
 }
 
@@ -359,6 +399,37 @@ int renderComparisonMode(const Args& args) {
   return 0;
 }
 
+// "mode k of N: f = ... Hz (character)".
+std::string modeTitle(const sail::ModalModel& model, int k, double f) {
+  std::string title = "mode " + std::to_string(k) + " of " + std::to_string(model.numModes());
+  char buf[200];
+  std::snprintf(buf, sizeof buf, ": f = %.4g Hz", f);
+  title += buf;
+  if (static_cast<int>(model->mode_character.size()) > k - 1 &&
+      !model->mode_character[k - 1].empty())
+    title += " (" + model->mode_character[k - 1] + ")";
+  return title;
+}
+
+// One period of the mode (steps + 1 states) as an animated glTF (and viewer page).
+void writeModeGltf(const Args& args, const sail::ModalModel& model, const Eigen::VectorXd& unit,
+                   double f, int steps, double scale, const std::string& title,
+                   const std::string& caption, const std::string& modelPath) {
+  std::vector<sail::StateRecord> rows;
+  sail::GltfOptions opt;
+  opt.exaggeration = scale;
+  opt.title = title + "   (" + fs::path(modelPath).filename().string() + ")";
+  for (int i = 0; i <= steps; ++i) {
+    sail::StateRecord r;
+    r.time = f > 0 ? i / (f * steps) : double(i);
+    r.eta = std::sin(2 * sail::kPi * i / steps) * unit;
+    r.etaDot = Eigen::VectorXd::Zero(model.numModes());
+    rows.push_back(r);
+    opt.captions.push_back(caption);
+  }
+  writeGltfAndViewer(args, model, model.numModes(), rows, opt);
+}
+
 int renderMode(const Args& args) {
   if (!args.has("--mode")) throw UsageError("--model needs --mode K");
   checkGltfArgs(args);
@@ -393,13 +464,8 @@ int renderMode(const Args& args) {
   const sail::Camera camera = view.makeCamera(sail::Camera::Mode::FollowBody, width, height);
   sail::Renderer renderer(sail::makeSailRenderOptions(view.getSail(), coloring));
   const double f = model->omega[k - 1] / (2 * sail::kPi);
-  std::string title = "mode " + std::to_string(k) + " of " + std::to_string(model.numModes());
+  const std::string title = modeTitle(model, k, f);
   char buf[200];
-  std::snprintf(buf, sizeof buf, ": f = %.4g Hz", f);
-  title += buf;
-  if (static_cast<int>(model->mode_character.size()) > k - 1 &&
-      !model->mode_character[k - 1].empty())
-    title += " (" + model->mode_character[k - 1] + ")";
   std::snprintf(buf, sizeof buf, "deflection x %.4g: largest displacement %.3g m shown as %.3g m",
                 scale, maxDisp, scale * maxDisp);
   auto frame = [&](double amplitude) {
@@ -412,21 +478,7 @@ int renderMode(const Args& args) {
     o.legend = sail::makeDisplacementLegend(view.getSail(), view.updState(), coloring);
     return view.render(renderer, camera, o);
   };
-  if (args.has("--gltf")) {
-    std::vector<sail::StateRecord> rows;
-    sail::GltfOptions opt;
-    opt.exaggeration = scale;
-    opt.title = title + "   (" + fs::path(modelPath).filename().string() + ")";
-    for (int i = 0; i <= steps; ++i) {
-      sail::StateRecord r;
-      r.time = f > 0 ? i / (f * steps) : double(i);
-      r.eta = std::sin(2 * sail::kPi * i / steps) * unit;
-      r.etaDot = Eigen::VectorXd::Zero(model.numModes());
-      rows.push_back(r);
-      opt.captions.push_back(buf);
-    }
-    writeGltfAndViewer(args, model, model.numModes(), rows, opt);
-  }
+  if (args.has("--gltf")) writeModeGltf(args, model, unit, f, steps, scale, title, buf, modelPath);
   if (args.has("--out")) {
     sail::writePng(frame(1.0), args.str("--out"));
     std::cerr << "sail_render: wrote " << args.str("--out") << " (" << title << ")\n";
