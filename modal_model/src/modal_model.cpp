@@ -95,32 +95,24 @@ double maxAbs(const M& m) {
   return m.size() == 0 ? 0.0 : m.cwiseAbs().maxCoeff();
 }
 
-}  // namespace
-
-void validateModalModel(const ModalModelData& d, const std::string& source) {
-  const Checker ck(source);
-  const Eigen::Index N = d.omega.size();
-  const Eigen::Index n_nodes = d.nodes.rows();
-  const Eigen::Index T = d.triangles.rows();
-
-  // --- rigid body -----------------------------------------------------------------------
+void checkRigidBody(const Checker& ck, const ModalModelData& d) {
   ck.scalarFinite("mass", d.mass);
   ck.positive("mass", d.mass);
   ck.finite("inertia", d.inertia);
-  {
-    const double asym = maxAbs(d.inertia - d.inertia.transpose());
-    const double scale = maxAbs(d.inertia);
-    if (asym > kSymmetryRelTol * scale)
-      ck.fail("inertia", "not symmetric", "max |J - J^T| = " + fmt(asym),
-              "<= " + fmt(kSymmetryRelTol) + " * max |J| = " + fmt(kSymmetryRelTol * scale));
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d.inertia, Eigen::EigenvaluesOnly);
-    const double lmin = es.eigenvalues().minCoeff();
-    if (!(lmin > 0))
-      ck.fail("inertia", "not positive definite", "smallest eigenvalue " + fmt(lmin) + " kg m^2",
-              "> 0");
-  }
+  const double asym = maxAbs(d.inertia - d.inertia.transpose());
+  const double scale = maxAbs(d.inertia);
+  if (asym > kSymmetryRelTol * scale)
+    ck.fail("inertia", "not symmetric", "max |J - J^T| = " + fmt(asym),
+            "<= " + fmt(kSymmetryRelTol) + " * max |J| = " + fmt(kSymmetryRelTol * scale));
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d.inertia, Eigen::EigenvaluesOnly);
+  const double lmin = es.eigenvalues().minCoeff();
+  if (!(lmin > 0))
+    ck.fail("inertia", "not positive definite", "smallest eigenvalue " + fmt(lmin) + " kg m^2",
+            "> 0");
+}
 
-  // --- modes ----------------------------------------------------------------------------
+void checkModes(const Checker& ck, const ModalModelData& d) {
+  const Eigen::Index N = d.omega.size();
   ck.finite("omega", d.omega);
   for (Eigen::Index k = 0; k < N; ++k) {
     if (!(d.omega[k] > 0))
@@ -142,51 +134,51 @@ void validateModalModel(const ModalModelData& d, const std::string& source) {
   if (!d.mode_character.empty() && static_cast<Eigen::Index>(d.mode_character.size()) != N)
     ck.fail("mode_character", "wrong size", "(" + std::to_string(d.mode_character.size()) + ")",
             "(" + std::to_string(N) + ") or empty");
+}
 
-  // --- vane inputs ----------------------------------------------------------------------
+void checkVaneInputs(const Checker& ck, const ModalModelData& d) {
+  const Eigen::Index N = d.omega.size();
   ck.finite("B_U", d.B_U);
   ck.finite("B_Theta", d.B_Theta);
   ck.shape("B_hat", d.B_hat, N, kNumVaneForces);
   ck.finite("B_hat", d.B_hat);
-  {
-    std::array<bool, kNumVaneForces> used{};
-    for (int j = 0; j < kNumLateral; ++j) {
-      const int c = d.lateral_columns[j];
-      if (c < 0 || c >= kNumVaneForces)
-        ck.fail("lateral_columns", "index out of range at [" + std::to_string(j) + "]",
-                std::to_string(c), "0.." + std::to_string(kNumVaneForces - 1));
-      if (used[c])
-        ck.fail("lateral_columns", "column repeated at [" + std::to_string(j) + "]",
-                std::to_string(c), "8 distinct columns");
-      used[c] = true;
-    }
+  std::array<bool, kNumVaneForces> used{};
+  for (int j = 0; j < kNumLateral; ++j) {
+    const int c = d.lateral_columns[j];
+    if (c < 0 || c >= kNumVaneForces)
+      ck.fail("lateral_columns", "index out of range at [" + std::to_string(j) + "]",
+              std::to_string(c), "0.." + std::to_string(kNumVaneForces - 1));
+    if (used[c])
+      ck.fail("lateral_columns", "column repeated at [" + std::to_string(j) + "]",
+              std::to_string(c), "8 distinct columns");
+    used[c] = true;
   }
   ck.finite("R", d.R);
-  {
-    const Matrix3x8 B_Theta_l = selectLateralColumns(d.B_Theta, d.lateral_columns);
-    const Eigen::FullPivLU<Eigen::Matrix3d> lu(B_Theta_l * B_Theta_l.transpose());
-    if (lu.rank() < 3)
-      ck.fail("B_Theta",
-              "lateral columns cannot produce torque about every axis, so R (Eq. 19) "
-              "does not exist: B_Theta_l B_Theta_l^T is singular",
-              "rank " + std::to_string(lu.rank()), "rank 3");
-    const Matrix3x8 R_expected = calcR(B_Theta_l);
-    const double err = maxAbs(d.R - R_expected);
-    const double scale = maxAbs(R_expected);
-    if (err > kRRelTol * scale)
-      ck.fail("R", "inconsistent with (B_Theta_l B_Theta_l^T)^-1 B_Theta_l (Eq. 19)",
-              "max deviation " + fmt(err) + " 1/m",
-              "<= " + fmt(kRRelTol) + " * max |R| = " + fmt(kRRelTol * scale));
-  }
+  const Matrix3x8 B_Theta_l = selectLateralColumns(d.B_Theta, d.lateral_columns);
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(B_Theta_l * B_Theta_l.transpose());
+  if (lu.rank() < 3)
+    ck.fail("B_Theta",
+            "lateral columns cannot produce torque about every axis, so R (Eq. 19) "
+            "does not exist: B_Theta_l B_Theta_l^T is singular",
+            "rank " + std::to_string(lu.rank()), "rank 3");
+  const Matrix3x8 R_expected = calcR(B_Theta_l);
+  const double err = maxAbs(d.R - R_expected);
+  const double scale = maxAbs(R_expected);
+  if (err > kRRelTol * scale)
+    ck.fail("R", "inconsistent with (B_Theta_l B_Theta_l^T)^-1 B_Theta_l (Eq. 19)",
+            "max deviation " + fmt(err) + " 1/m",
+            "<= " + fmt(kRRelTol) + " * max |R| = " + fmt(kRRelTol * scale));
+}
 
-  // --- SRP ------------------------------------------------------------------------------
+// SRP, output rows and geometry.
+void checkSrpOutputsGeometry(const Checker& ck, const ModalModelData& d) {
+  const Eigen::Index N = d.omega.size();
   ck.shape("Q_hat", d.Q_hat, N, 3);
   ck.finite("Q_hat", d.Q_hat);
   ck.scalarFinite("area", d.area);
   ck.positive("area", d.area);
   ck.finite("area_first_moment", d.area_first_moment);
 
-  // --- output rows ----------------------------------------------------------------------
   ck.shape("S_U", d.S_U, 3, N);
   ck.finite("S_U", d.S_U);
   ck.shape("S_Theta", d.S_Theta, 3, N);
@@ -196,15 +188,18 @@ void validateModalModel(const ModalModelData& d, const std::string& source) {
   ck.shape("S_s1", d.S_s1, 3, N);
   ck.finite("S_s1", d.S_s1);
 
-  // --- geometry -------------------------------------------------------------------------
   ck.finite("p_tip_B", d.p_tip_B);
   ck.finite("p_s1_B", d.p_s1_B);
   ck.scalarFinite("boom_length", d.boom_length);
   ck.positive("boom_length", d.boom_length);
   ck.scalarFinite("vane_area", d.vane_area);
   ck.positive("vane_area", d.vane_area);
+}
 
-  // --- mesh -----------------------------------------------------------------------------
+void checkMesh(const Checker& ck, const ModalModelData& d) {
+  const Eigen::Index N = d.omega.size();
+  const Eigen::Index n_nodes = d.nodes.rows();
+  const Eigen::Index T = d.triangles.rows();
   ck.finite("nodes", d.nodes);
   ck.shape("Phi_nodes", d.Phi_nodes, 3 * n_nodes, N);
   ck.finite("Phi_nodes", d.Phi_nodes);
@@ -217,6 +212,17 @@ void validateModalModel(const ModalModelData& d, const std::string& source) {
             "(" + std::to_string(d.triangle_quadrant.size()) + ")",
             "(" + std::to_string(T) + "), one per triangle");
   ck.indicesInRange("triangle_quadrant", d.triangle_quadrant, 1, 5, "1..4");
+}
+
+}  // namespace
+
+void validateModalModel(const ModalModelData& d, const std::string& source) {
+  const Checker ck(source);
+  checkRigidBody(ck, d);
+  checkModes(ck, d);
+  checkVaneInputs(ck, d);
+  checkSrpOutputsGeometry(ck, d);
+  checkMesh(ck, d);
 }
 
 ModalModel ModalModel::fromData(ModalModelData data, const std::string& source) {
