@@ -112,8 +112,10 @@ PyModel exportModel(py::object sail, int modes, const std::string& select, py::o
 
 }  // namespace
 
-void bindModels(py::module_& m) {
-  py::class_<PyModel> c(m, "Model", kModelDoc);
+namespace {
+
+// Model.load, save, truncated and repr.
+void bindModelMethods(py::class_<PyModel>& c) {
   c.def_static("load", &loadModel, py::arg("path"),
                "Reads and validates a modal model file (.h5 written by fem_export or "
                "export_model). Raises OSError if it cannot be read and ValueError naming the "
@@ -128,6 +130,15 @@ void bindModels(py::module_& m) {
   c.def("truncated", [](const PyModel& self, int n) {
         return translateErrors([&] { return PyModel{self.model.truncated(n), ""}; });
       }, py::arg("n"), "The first n elastic modes only (1 <= n <= modes).");
+  c.def("__repr__", [](const PyModel& s) {
+    return "<sailsim.Model " + std::to_string(s.model.numModes()) + " modes, " +
+           std::to_string(s.model.numNodes()) + " nodes, mass " + std::to_string(s.model->mass) +
+           " kg, from " + s.model.source() + ">";
+  });
+}
+
+// Counts, scalars, names and provenance.
+void bindModelScalars(py::class_<PyModel>& c) {
   c.def_property_readonly("modes", [](const PyModel& s) { return s.model.numModes(); },
                           "Number N of elastic modes.");
   c.def_property_readonly("num_nodes", [](const PyModel& s) { return s.model.numNodes(); },
@@ -158,6 +169,10 @@ void bindModels(py::module_& m) {
         return py::array_t<double>(s.model->omega.size(), s.model->omega.data()).attr("__truediv__")(2 * sail::kPi);
       }, "[Hz] (N) natural frequencies omega / 2 pi (a new array).");
 
+}
+
+// The model's matrices as read-only NumPy views.
+void bindModelArrays(py::class_<PyModel>& c) {
   viewProperty(c, "omega", [](const Data& d, py::handle o) { return vectorView(d.omega, o); },
                "[rad/s] (N) natural frequencies, ascending.");
   viewProperty(c, "zeta", [](const Data& d, py::handle o) { return vectorView(d.zeta, o); },
@@ -206,11 +221,15 @@ void bindModels(py::module_& m) {
   viewProperty(c, "boom_segments",
                [](const Data& d, py::handle o) { return matrixView(d.boom_segments, o); },
                "(S, 2) int32 node indices (0-based) of the boom elements.");
-  c.def("__repr__", [](const PyModel& s) {
-    return "<sailsim.Model " + std::to_string(s.model.numModes()) + " modes, " +
-           std::to_string(s.model.numNodes()) + " nodes, mass " + std::to_string(s.model->mass) +
-           " kg, from " + s.model.source() + ">";
-  });
+}
+
+}  // namespace
+
+void bindModels(py::module_& m) {
+  py::class_<PyModel> c(m, "Model", kModelDoc);
+  bindModelMethods(c);
+  bindModelScalars(c);
+  bindModelArrays(c);
 
   m.def("export_model", &exportModel, py::arg("sail"), py::arg("modes") = 100,
         py::arg("select") = "", py::arg("fmax") = py::none(), py::arg("out") = py::none(),
