@@ -22,6 +22,108 @@
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// One row of the printed table.
+void printRow(const std::string& name, int n, const sail::ClosedLoopAnalysis& a) {
+  std::cout << std::left << std::setw(10) << name << std::right << std::setw(7) << n
+            << std::scientific << std::setprecision(3) << std::setw(22)
+            << a.maxRealAttitudeElastic << std::setw(21) << a.maxRealTrajectory
+            << "  [" << a.dampingSymMinEig << ", " << a.dampingSymMaxEig << "]"
+            << std::setw(16) << a.stiffnessSymMinEig << std::setw(17)
+            << a.dampingSymMinEigAll << std::setw(18) << a.splitModal.reassemblyError
+            << std::defaultfloat << '\n';
+}
+
+nlohmann::json analysisJson(const std::string& name, int n, const sail::ClosedLoopAnalysis& a) {
+  return {{"controller", name},
+          {"modes", n},
+          {"k_v_N_s_m", a.kV},
+          {"max_real_all", a.maxRealAll},
+          {"max_real_attitude_elastic", a.maxRealAttitudeElastic},
+          {"max_real_trajectory", a.maxRealTrajectory},
+          {"damping_sym_min_eig", a.dampingSymMinEig},
+          {"damping_sym_max_eig", a.dampingSymMaxEig},
+          {"stiffness_sym_min_eig", a.stiffnessSymMinEig},
+          {"damping_sym_min_eig_all", a.dampingSymMinEigAll},
+          {"damping_skew_norm", a.dampingSkewNorm},
+          {"eq28_split_modal",
+           {{"reassembly_error", a.splitModal.reassemblyError},
+            {"P_min_eig", a.splitModal.P_minEig},
+            {"N_max_eig", a.splitModal.N_maxEig}}},
+          {"eq28_split_hub",
+           {{"reassembly_error", a.splitHub.reassemblyError},
+            {"P_min_eig", a.splitHub.P_minEig},
+            {"N_max_eig", a.splitHub.N_maxEig}}}};
+}
+
+void writeEigenvalueCsv(const std::string& csvPath, const sail::ClosedLoopAnalysis& a) {
+  std::ostringstream csv;
+  csv << "real_1_s,imag_1_s\n" << std::setprecision(12);
+  for (int i = 0; i < a.eigenvalues.size(); ++i)
+    csv << a.eigenvalues[i].real() << ',' << a.eigenvalues[i].imag() << '\n';
+  sail::writeFileAtomically(csvPath, csv.str());
+}
+
+// Eigenvalue map (gnuplot; skipped when it is missing).
+void plotEigenvalues(const std::string& outDir, int modes, const std::vector<std::string>& csvs,
+                     const std::vector<std::string>& labels) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0 || csvs.empty()) return;
+  std::ostringstream gp;
+  gp << "set terminal pngcairo noenhanced size 1200,700 font 'Sans,10'\nset output '"
+     << outDir << "/plots/eigenvalues.png'\nset datafile separator ','\n"
+     << "set datafile columnheaders\nset grid\nset xlabel 'real part [1/s]'\n"
+     << "set ylabel 'imaginary part [rad/s]'\nset title 'Closed-loop eigenvalues, "
+     << modes << " modes (all in the left half-plane or on the axis)'\nplot ";
+  const char* pts[] = {"7", "6", "2"};
+  for (size_t i = 0; i < csvs.size(); ++i)
+    gp << (i ? ", " : "") << "'" << csvs[i] << "' using 1:2 with points pt " << pts[i % 3]
+       << " ps 0.8 title '" << labels[i] << "'";
+  gp << "\n";
+  sail::writeFileAtomically(outDir + "/plots/eigenvalues.gp", gp.str());
+  if (std::system(("gnuplot '" + outDir + "/plots/eigenvalues.gp'").c_str()) != 0)
+    std::cerr << "plots: gnuplot failed\n";
+}
+
+// Analyses each controller with 20 modes and with model.modes; writes the files, prints the
+// table.
+void analyse(const sail::ScenarioConfig& c, const std::string& outDir) {
+  const std::string modelFile = sail::prepareModelFile(c);
+  const sail::ModalModel model = sail::readModalModel(modelFile);
+  sail::Gains gains;
+  gains.k = c.k;
+  gains.kPrime = c.kPrime;
+  gains.kV = c.kV;
+
+  std::vector<int> modeCounts{std::min(20, c.modes)};
+  if (c.modes != modeCounts[0]) modeCounts.push_back(c.modes);
+  nlohmann::json all = nlohmann::json::array();
+  std::cout << "controller  modes  max Re (att+elastic)  max Re (trajectory)  D_sym eig range "
+               "(att+el)        K_sym min eig  D_sym min (all)  Eq.28 reassembly\n";
+  std::vector<std::string> csvs, labels;
+  for (const sail::RunController& rc : c.controllers) {
+    if (!rc) continue;  // "none": nothing to analyse
+    const sail::ControllerType type = *rc;
+    const std::string name = sail::toString(type);
+    for (int n : modeCounts) {
+      const sail::ControlModel cm = sail::ControlModel::fromModalModel(model, n);
+      const sail::ClosedLoopAnalysis a = sail::analyzeClosedLoop(type, cm, gains);
+      printRow(name, n, a);
+      all.push_back(analysisJson(name, n, a));
+      if (n == modeCounts.back()) {
+        const std::string csvPath = outDir + "/eigenvalues_" + name + ".csv";
+        writeEigenvalueCsv(csvPath, a);
+        csvs.push_back(csvPath);
+        labels.push_back(name);
+      }
+    }
+  }
+  sail::writeFileAtomically(outDir + "/spillover.json", all.dump(2) + "\n");
+  plotEigenvalues(outDir, modeCounts.back(), csvs, labels);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   std::string outDir;
   std::vector<sail::Override> overrides;
@@ -49,83 +151,7 @@ int main(int argc, char** argv) {
         (fs::path(sail::findScenarioDir()) / "spillover_analysis.yaml").string(), overrides);
     if (outDir.empty()) outDir = (fs::path("out") / c.name).string();
     fs::create_directories(outDir + "/plots");
-    const std::string modelFile = sail::prepareModelFile(c);
-    const sail::ModalModel model = sail::readModalModel(modelFile);
-    sail::Gains gains;
-    gains.k = c.k;
-    gains.kPrime = c.kPrime;
-    gains.kV = c.kV;
-
-    std::vector<int> modeCounts{std::min(20, c.modes)};
-    if (c.modes != modeCounts[0]) modeCounts.push_back(c.modes);
-    nlohmann::json all = nlohmann::json::array();
-    std::cout << "controller  modes  max Re (att+elastic)  max Re (trajectory)  D_sym eig range "
-                 "(att+el)        K_sym min eig  D_sym min (all)  Eq.28 reassembly\n";
-    std::vector<std::string> csvs, labels;
-    for (const sail::RunController& rc : c.controllers) {
-      if (!rc) continue;  // "none": nothing to analyse
-      const sail::ControllerType type = *rc;
-      const std::string name = sail::toString(type);
-      for (int n : modeCounts) {
-        const sail::ControlModel cm = sail::ControlModel::fromModalModel(model, n);
-        const sail::ClosedLoopAnalysis a = sail::analyzeClosedLoop(type, cm, gains);
-        std::cout << std::left << std::setw(10) << name << std::right << std::setw(7) << n
-                  << std::scientific << std::setprecision(3) << std::setw(22)
-                  << a.maxRealAttitudeElastic << std::setw(21) << a.maxRealTrajectory
-                  << "  [" << a.dampingSymMinEig << ", " << a.dampingSymMaxEig << "]"
-                  << std::setw(16) << a.stiffnessSymMinEig << std::setw(17)
-                  << a.dampingSymMinEigAll << std::setw(18) << a.splitModal.reassemblyError
-                  << std::defaultfloat << '\n';
-        nlohmann::json j{{"controller", name},
-                         {"modes", n},
-                         {"k_v_N_s_m", a.kV},
-                         {"max_real_all", a.maxRealAll},
-                         {"max_real_attitude_elastic", a.maxRealAttitudeElastic},
-                         {"max_real_trajectory", a.maxRealTrajectory},
-                         {"damping_sym_min_eig", a.dampingSymMinEig},
-                         {"damping_sym_max_eig", a.dampingSymMaxEig},
-                         {"stiffness_sym_min_eig", a.stiffnessSymMinEig},
-                         {"damping_sym_min_eig_all", a.dampingSymMinEigAll},
-                         {"damping_skew_norm", a.dampingSkewNorm},
-                         {"eq28_split_modal",
-                          {{"reassembly_error", a.splitModal.reassemblyError},
-                           {"P_min_eig", a.splitModal.P_minEig},
-                           {"N_max_eig", a.splitModal.N_maxEig}}},
-                         {"eq28_split_hub",
-                          {{"reassembly_error", a.splitHub.reassemblyError},
-                           {"P_min_eig", a.splitHub.P_minEig},
-                           {"N_max_eig", a.splitHub.N_maxEig}}}};
-        all.push_back(j);
-        if (n == modeCounts.back()) {
-          const std::string csvPath = outDir + "/eigenvalues_" + name + ".csv";
-          std::ostringstream csv;
-          csv << "real_1_s,imag_1_s\n" << std::setprecision(12);
-          for (int i = 0; i < a.eigenvalues.size(); ++i)
-            csv << a.eigenvalues[i].real() << ',' << a.eigenvalues[i].imag() << '\n';
-          sail::writeFileAtomically(csvPath, csv.str());
-          csvs.push_back(csvPath);
-          labels.push_back(name);
-        }
-      }
-    }
-    sail::writeFileAtomically(outDir + "/spillover.json", all.dump(2) + "\n");
-    // Eigenvalue map (gnuplot; skipped with a message when it is missing).
-    if (std::system("command -v gnuplot > /dev/null 2>&1") == 0 && !csvs.empty()) {
-      std::ostringstream gp;
-      gp << "set terminal pngcairo noenhanced size 1200,700 font 'Sans,10'\nset output '"
-         << outDir << "/plots/eigenvalues.png'\nset datafile separator ','\n"
-         << "set datafile columnheaders\nset grid\nset xlabel 'real part [1/s]'\n"
-         << "set ylabel 'imaginary part [rad/s]'\nset title 'Closed-loop eigenvalues, "
-         << modeCounts.back() << " modes (all in the left half-plane or on the axis)'\nplot ";
-      const char* pts[] = {"7", "6", "2"};
-      for (size_t i = 0; i < csvs.size(); ++i)
-        gp << (i ? ", " : "") << "'" << csvs[i] << "' using 1:2 with points pt " << pts[i % 3]
-           << " ps 0.8 title '" << labels[i] << "'";
-      gp << "\n";
-      sail::writeFileAtomically(outDir + "/plots/eigenvalues.gp", gp.str());
-      if (std::system(("gnuplot '" + outDir + "/plots/eigenvalues.gp'").c_str()) != 0)
-        std::cerr << "plots: gnuplot failed\n";
-    }
+    analyse(c, outDir);
     std::cout << "\nresults in " << fs::absolute(outDir).string() << "\n";
     return 0;
   } catch (const std::exception& e) {
