@@ -197,6 +197,71 @@ Eigen::Vector3d netVaneForce_B(const VaneForces& f_K) {
   return F;
 }
 
+// The helpers below are called once per update from CollocatedController::update (the hot path
+// of every controlled run): inline, in this file, no allocation.
+
+inline SensorInput sensorInputOf(const SailOutputs& o, const Eigen::Vector4d& q_IB_desired,
+                                 const FlexibleSail& sail, const SimTK::State& state) {
+  SensorInput in;
+  in.q_IB = o.q_IB;
+  in.q_IB_desired = q_IB_desired;
+  in.w_IB_B = o.w_IB_B;
+  in.v_IB_B = o.v_IB_B;
+  in.eta = sail.getEta(state);
+  in.etaDot = sail.getEtaDot(state);
+  return in;
+}
+
+// Trajectory velocity for av2 by Eq. 36-38, with the vane force held over the last interval
+// taken as the mean of its values at both ends (trapezoid, in I). The estimator's memory comes
+// from the State.
+inline Eigen::Vector3d estimateTrajectoryVelocity_B(TrajectoryVelocityEstimator& estimator,
+                                                    const SimTK::Vector& mem, long updates,
+                                                    double dt, const Eigen::Matrix3d& R_IB,
+                                                    const Eigen::Vector3d& v_hub_B,
+                                                    const VaneForces& vaneForces_K) {
+  const Eigen::Vector3d v_hub_I = R_IB * v_hub_B;
+  if (updates == 0) {
+    estimator.reset(v_hub_I);
+  } else {
+    estimator.setMemory(load3(mem, L::kLowPass), load3(mem, L::kVaneIntegral));
+    const Eigen::Vector3d F_now_I = R_IB * netVaneForce_B(vaneForces_K);
+    estimator.update(dt, 0.5 * (F_now_I + load3(mem, L::kNetForce)), v_hub_I);
+  }
+  return R_IB.transpose() * estimator.getEstimate_I();
+}
+
+// Allocation at the current pressure P (> 0): the angles for demand z at pressure P are those
+// for z P0/P at the nominal P0 the allocator was built with. Warm start: alphaPrev.
+inline void allocateAtPressure(Allocator& allocator, double P, const Eigen::Vector3d& s_B,
+                               const VaneAngles& alphaPrev, double dt, bool timed,
+                               ControllerTimings& timings, ControllerUpdate& u) {
+  const double P0 = allocator.getOptions().pressure;
+  const double scale = P0 / P;
+  const double allocStart = timed ? threadCpuSeconds() : 0.0;
+  const AllocationResult r = allocator.allocate(s_B, u.zCommanded * scale, alphaPrev, dt);
+  if (timed) timings.allocationSeconds += threadCpuSeconds() - allocStart;
+  u.alpha = r.alpha;
+  u.zAchieved = r.zAchieved / scale;
+  u.cost = r.cost / (scale * scale);
+  u.fallbacks = r.fallbacks;
+}
+
+// The estimator's memory for its next interval, with the net vane force (in I) right after the
+// update.
+inline void storeEstimatorMemory(SimTK::Vector& next, const TrajectoryVelocityEstimator& estimator,
+                                 const Eigen::Vector3d& s_B, const VaneAngles& alpha, double P,
+                                 double vaneArea, const Eigen::Matrix3d& R_IB) {
+  store3(next, L::kLowPass, estimator.getLowPass_I());
+  store3(next, L::kVaneIntegral, estimator.getVaneIntegral_I());
+  VaneForces fK = VaneForces::Zero();
+  for (int i = 0; i < kNumVanes; ++i) {
+    const Eigen::Vector3d s_K = calcR_BK(i + 1).transpose() * s_B;
+    fK.segment<3>(3 * i) = calcIdealVaneForce_K(s_K, alpha[2 * i], alpha[2 * i + 1], P, vaneArea);
+  }
+  store3(next, L::kNetForce, R_IB * netVaneForce_B(fK));
+}
+
 }  // namespace
 
 void CollocatedController::update(SimTK::State& state) const {
@@ -220,58 +285,30 @@ void CollocatedController::update(SimTK::State& state) const {
   const double dt = std::isnan(tLast) ? 0.0 : t - tLast;
   const Eigen::Matrix3d R_IB = calcRotationFromQuaternion(o.q_IB);
 
-  SensorInput in;
-  in.q_IB = o.q_IB;
-  in.q_IB_desired = options_.q_IB_desired;
-  in.w_IB_B = o.w_IB_B;
-  in.v_IB_B = o.v_IB_B;
-  in.eta = sail_.getEta(state);
-  in.etaDot = sail_.getEtaDot(state);
   ControllerUpdate u;
   u.time = t;
-  u.measurements = calcMeasurements(model_, in);
+  u.measurements = calcMeasurements(model_, sensorInputOf(o, options_.q_IB_desired, sail_, state));
   const bool noisy = options_.noise.enabled();
   if (noisy) {
     sc.noise.setGeneratorState(loadGenerator(&mem[L::kNoise]));
     sc.noise.apply(u.measurements);
   }
 
-  // Trajectory velocity for av2: exact, or Eq. 36-38 with the vane force held over the last
-  // interval taken as the mean of its values at both ends (trapezoid, in I).
+  // Trajectory velocity for av2: exact, or estimated.
   u.v_traj_B = o.v_IB_B;
   const bool estimating = options_.type == ControllerType::Av2 && !options_.exactTrajectoryVelocity;
-  if (estimating) {
-    const Eigen::Vector3d v_hub_I = R_IB * u.measurements.v_hub_B;
-    if (updates == 0) {
-      sc.estimator.reset(v_hub_I);
-    } else {
-      sc.estimator.setMemory(load3(mem, L::kLowPass), load3(mem, L::kVaneIntegral));
-      const Eigen::Vector3d F_now_I = R_IB * netVaneForce_B(o.vaneForces_K);
-      sc.estimator.update(dt, 0.5 * (F_now_I + load3(mem, L::kNetForce)), v_hub_I);
-    }
-    u.v_traj_B = R_IB.transpose() * sc.estimator.getEstimate_I();
-  }
+  if (estimating)
+    u.v_traj_B = estimateTrajectoryVelocity_B(sc.estimator, mem, updates, dt, R_IB,
+                                              u.measurements.v_hub_B, o.vaneForces_K);
 
   u.zCommanded = calcControlLaw(options_.type, model_, options_.gains, u.measurements, u.v_traj_B);
 
-  // Allocation at the current pressure: the angles for demand z at pressure P(t) are those
-  // for z P0/P(t) at the nominal P0 the allocator was built with. Warm start: the State's
-  // current angles.
   const VaneAngles alphaPrev = sail_.getVaneAngles(state);
-  const double P0 = sc.allocator.getOptions().pressure;
   const double P = sail_.getOptions().sun.calcPressure(t);
-  if (P > 0) {
-    const double scale = P0 / P;
-    const double allocStart = timed ? threadCpuSeconds() : 0.0;
-    const AllocationResult r = sc.allocator.allocate(o.s_B, u.zCommanded * scale, alphaPrev, dt);
-    if (timed) sc.timings.allocationSeconds += threadCpuSeconds() - allocStart;
-    u.alpha = r.alpha;
-    u.zAchieved = r.zAchieved / scale;
-    u.cost = r.cost / (scale * scale);
-    u.fallbacks = r.fallbacks;
-  } else {
+  if (P > 0)
+    allocateAtPressure(sc.allocator, P, o.s_B, alphaPrev, dt, timed, sc.timings, u);
+  else
     u.alpha = alphaPrev;  // no light: the vanes can do nothing
-  }
   u.residual = u.zCommanded - u.zAchieved;
   u.maxVaneRate = dt > 0 ? (u.alpha - alphaPrev).cwiseAbs().maxCoeff() / dt : 0.0;
 
@@ -283,18 +320,9 @@ void CollocatedController::update(SimTK::State& state) const {
   next[L::kLastTime] = t;
   next[L::kUpdates] = static_cast<double>(updates + 1);
   if (noisy) storeGenerator(sc.noise.getGeneratorState(), &next[L::kNoise]);
-  if (estimating) {
-    store3(next, L::kLowPass, sc.estimator.getLowPass_I());
-    store3(next, L::kVaneIntegral, sc.estimator.getVaneIntegral_I());
-    // Net vane force right after the update, for the estimator's next interval.
-    VaneForces fK = VaneForces::Zero();
-    for (int i = 0; i < kNumVanes; ++i) {
-      const Eigen::Vector3d s_K = calcR_BK(i + 1).transpose() * o.s_B;
-      fK.segment<3>(3 * i) = calcIdealVaneForce_K(s_K, u.alpha[2 * i], u.alpha[2 * i + 1], P,
-                                                  sc.allocator.getOptions().vaneArea);
-    }
-    store3(next, L::kNetForce, R_IB * netVaneForce_B(fK));
-  }
+  if (estimating)
+    storeEstimatorMemory(next, sc.estimator, o.s_B, u.alpha, P, sc.allocator.getOptions().vaneArea,
+                         R_IB);
 
   sc.last = u;
   ++sc.updates;
