@@ -235,10 +235,9 @@ SailDescription parseSailDescription(const std::string& yaml_text, const std::st
 }
 
 namespace {
-SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std::string& source) {
-  SailDescription s;
-  s.source_file = source;
-  s.source_text = yaml_text;
+
+// The document as a mapping of sections (a clear error for an empty file, a list or a scalar).
+YAML::Node loadSailYaml(const std::string& yaml_text, const std::string& source) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -256,11 +255,11 @@ SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std
     throw InputError(source + ": the top level must be a mapping of sections (name, sail, boom, "
                      "membrane, pretension, hub, vanes, srp), got " +
                      (root.IsSequence() ? std::string("a list") : "the scalar '" + root.Scalar() + "'"));
-  const MapReader top(
-      root, "", source,
-      {"name", "description", "sail", "boom", "membrane", "pretension", "edge_cord", "hub", "vanes",
-       "srp"});
-  top.string("name", s.name);
+  return root;
+}
+
+// The structural sections: sail, boom, membrane, pretension, edge_cord.
+void readStructure(const MapReader& top, const std::string& source, SailDescription& s) {
   if (top.has("sail")) {
     const MapReader r(top.child("sail"), "sail", source, {"side"});
     r.real("side", s.side, "m", kSide);
@@ -306,6 +305,10 @@ SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std
     r.real("youngs_modulus", s.edge_cord.youngs_modulus, "Pa", kYoungs);
     r.real("density", s.edge_cord.density, "kg/m^3", kDensity);
   }
+}
+
+// The rigid parts and the environment: hub, vanes, srp.
+void readMassesAndSrp(const MapReader& top, const std::string& source, SailDescription& s) {
   if (top.has("hub")) {
     const MapReader r(top.child("hub"), "hub", source, {"mass", "inertia"});
     r.real("mass", s.hub_mass, "kg", kPositive);
@@ -321,7 +324,10 @@ SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std
     const MapReader r(top.child("srp"), "srp", source, {"pressure"});
     r.real("pressure", s.srp_pressure, "N/m^2", kPositive);
   }
-  validateSailDescription(s);
+}
+
+// The keys the document did not give (their defaults were used).
+void recordDefaultsUsed(const YAML::Node& root, SailDescription& s) {
   for (const SailEntry& e : sailDescriptionEntries(s)) {
     const auto dot = e.key.find('.');
     const YAML::Node sec = dot == std::string::npos ? root : root[e.key.substr(0, dot)];
@@ -329,6 +335,22 @@ SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std
                                                 : sec && sec.IsMap() && sec[e.key.substr(dot + 1)];
     if (!given) s.defaults_used.push_back(e.key);
   }
+}
+
+SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std::string& source) {
+  SailDescription s;
+  s.source_file = source;
+  s.source_text = yaml_text;
+  const YAML::Node root = loadSailYaml(yaml_text, source);
+  const MapReader top(
+      root, "", source,
+      {"name", "description", "sail", "boom", "membrane", "pretension", "edge_cord", "hub", "vanes",
+       "srp"});
+  top.string("name", s.name);
+  readStructure(top, source, s);
+  readMassesAndSrp(top, source, s);
+  validateSailDescription(s);
+  recordDefaultsUsed(root, s);
   return s;
 }
 }  // namespace
