@@ -98,39 +98,10 @@ double runScipy(const Built& b, int nev, double sigma, Eigen::VectorXd& lam, dou
   return t;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  std::vector<int> divisions{30, 60, 120}, dense{10, 20};
-  int modes = 100;
-  bool scipy = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--divisions" && i + 1 < argc)
-      divisions = parseList(argv[++i]);
-    else if (a == "--dense" && i + 1 < argc)
-      dense = parseList(argv[++i]);
-    else if (a == "--modes" && i + 1 < argc)
-      modes = std::atoi(argv[++i]);
-    else if (a == "--no-scipy")
-      scipy = false;
-    else {
-      std::fprintf(stderr,
-                   "usage: bench_fem_export [--divisions 30,60,120] [--dense 10,20] [--modes N] "
-                   "[--no-scipy]\n");
-      return 2;
-    }
-  }
-  const int nev = modes + 6;
-  // The exporter's automatic shift for the paper sail: -0.1 (2 pi f)^2 with
-  // f = sqrt(sigma/rho)/(2 L_b).
-  const double L = 150 / std::sqrt(2.0);
-  const double sigma = -0.1 * std::pow(2 * sail::kPi * std::sqrt(6895.0 / 1572.0) / (2 * L), 2);
-
-  std::printf("paper sail, %d elastic modes (+6 rigid), shift %.4g rad^2/s^2\n", modes, sigma);
-  std::printf(
-      "(wall time on a shared machine is noisy: CPU times are shown beside it, and the ratio is\n"
-      " given for both)\n");
+// Sparse shift-invert against SciPy's eigsh on meshes of `divisions`, with the growth exponent
+// of the eigen-solve time.
+void compareWithScipy(const std::vector<int>& divisions, int modes, int nev, double sigma,
+                      bool scipy) {
   std::printf("%5s %8s %10s %16s %10s %16s %14s %11s\n", "div", "DOFs", "assem [s]",
               "eigen wall/cpu", "peak [MB]", "scipy wall/cpu", "ratio wall/cpu", "max |dlam|");
   double prev_dofs = 0, prev_t = 0;
@@ -168,7 +139,10 @@ int main(int argc, char** argv) {
       "(ratio = our eigen-solve time / SciPy eigsh shift-invert time; max |dlam| = largest "
       "relative\n"
       " difference of the elastic eigenvalues between the two)\n\n");
+}
 
+// Sparse shift-invert against Eigen's dense generalized solver on the small meshes `dense`.
+void compareWithDense(const std::vector<int>& dense, int modes, int nev, double sigma) {
   std::printf("%5s %8s %12s %12s %8s %12s\n", "div", "DOFs", "sparse cpu[s]", "dense cpu[s]",
               "ratio", "max |dlam|");
   for (int d : dense) {
@@ -189,5 +163,42 @@ int main(int argc, char** argv) {
   std::printf(
       "(ratio = sparse shift-invert time / dense generalized eigen-solve time, Eigen, eigenvalues "
       "only)\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<int> divisions{30, 60, 120}, dense{10, 20};
+  int modes = 100;
+  bool scipy = true;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--divisions" && i + 1 < argc)
+      divisions = parseList(argv[++i]);
+    else if (a == "--dense" && i + 1 < argc)
+      dense = parseList(argv[++i]);
+    else if (a == "--modes" && i + 1 < argc)
+      modes = std::atoi(argv[++i]);
+    else if (a == "--no-scipy")
+      scipy = false;
+    else {
+      std::fprintf(stderr,
+                   "usage: bench_fem_export [--divisions 30,60,120] [--dense 10,20] [--modes N] "
+                   "[--no-scipy]\n");
+      return 2;
+    }
+  }
+  const int nev = modes + 6;
+  // The exporter's automatic shift for the paper sail: -0.1 (2 pi f)^2 with
+  // f = sqrt(sigma/rho)/(2 L_b).
+  const double L = 150 / std::sqrt(2.0);
+  const double sigma = -0.1 * std::pow(2 * sail::kPi * std::sqrt(6895.0 / 1572.0) / (2 * L), 2);
+
+  std::printf("paper sail, %d elastic modes (+6 rigid), shift %.4g rad^2/s^2\n", modes, sigma);
+  std::printf(
+      "(wall time on a shared machine is noisy: CPU times are shown beside it, and the ratio is\n"
+      " given for both)\n");
+  compareWithScipy(divisions, modes, nev, sigma, scipy);
+  compareWithDense(dense, modes, nev, sigma);
   return 0;
 }
