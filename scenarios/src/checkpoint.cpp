@@ -330,6 +330,76 @@ void writeCheckpoint(const std::string& path, const Checkpoint& ck) {
   writeFileAtomically(path, j.dump(1) + "\n");
 }
 
+namespace {
+
+SavedState readSavedState(const Reader& r, const json& st) {
+  SavedState s;
+  s.time = r.real(r.at(st, "state", "time"), "state.time");
+  s.q = r.reals(r.at(st, "state", "q"), "state.q");
+  s.u = r.reals(r.at(st, "state", "u"), "state.u");
+  s.z = r.reals(r.at(st, "state", "z"), "state.z");
+  const json& disc = r.at(st, "state", "discrete");
+  if (!disc.is_array()) r.fail("state.discrete", "expected a list");
+  for (size_t k = 0; k < disc.size(); ++k) {
+    const std::string key = "state.discrete[" + std::to_string(k) + "]";
+    SavedDiscreteVariable d;
+    d.subsystem = static_cast<int>(r.integer(r.at(disc[k], key, "subsystem"), key + ".subsystem"));
+    d.index = static_cast<int>(r.integer(r.at(disc[k], key, "index"), key + ".index"));
+    d.type = r.text(r.at(disc[k], key, "type"), key + ".type");
+    d.values = r.reals(r.at(disc[k], key, "values"), key + ".values");
+    s.discrete.push_back(std::move(d));
+  }
+  const json& conf = r.at(st, "state", "configuration");
+  if (!conf.is_array()) r.fail("state.configuration", "expected a list");
+  for (size_t k = 0; k < conf.size(); ++k)
+    s.configuration.push_back(r.text(conf[k], "state.configuration[" + std::to_string(k) + "]"));
+  return s;
+}
+
+void readSamples(const Reader& r, const json& j, Checkpoint& ck) {
+  const json& samples = r.at(j, "", "samples");
+  if (!samples.is_array()) r.fail("samples", "expected a list");
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const std::string key = "samples[" + std::to_string(k) + "]";
+    const std::vector<double> x = r.reals(samples[k], key);
+    if (x.size() != 5) r.fail(key, "expected 5 values (t, error, b1, s1, energy)");
+    ck.samples.push_back({x[0], x[1], x[2], x[3], x[4]});
+  }
+  if (static_cast<int>(ck.samples.size()) != ck.csvRows)
+    r.fail("samples", std::to_string(ck.samples.size()) + " samples but csv_rows = " +
+                          std::to_string(ck.csvRows));
+}
+
+VaneRateStats readVaneStats(const Reader& r, const json& v) {
+  VaneRateStats vs;
+  vs.peakAngleRate = r.real(r.at(v, "vane_stats", "peak_angle_rate"), "vane_stats.peak_angle_rate");
+  vs.peakPlaneRate = r.real(r.at(v, "vane_stats", "peak_plane_rate"), "vane_stats.peak_plane_rate");
+  vs.sumPlaneRate = r.real(r.at(v, "vane_stats", "sum_plane_rate"), "vane_stats.sum_plane_rate");
+  vs.updates = r.integer(r.at(v, "vane_stats", "updates"), "vane_stats.updates");
+  vs.controlWallTime =
+      r.real(r.at(v, "vane_stats", "control_wall_time"), "vane_stats.control_wall_time");
+  return vs;
+}
+
+RunStatistics readStatistics(const Reader& r, const json& s) {
+  auto count = [&](const char* k) { return r.integer(r.at(s, "statistics", k), std::string("statistics.") + k); };
+  auto seconds = [&](const char* k) { return r.real(r.at(s, "statistics", k), std::string("statistics.") + k); };
+  RunStatistics rs;
+  rs.stepsTaken = count("steps_taken");
+  rs.stepsAttempted = count("steps_attempted");
+  rs.errorTestFailures = count("error_test_failures");
+  rs.realizations = count("realizations");
+  rs.eventsHandled = count("events_handled");
+  rs.controllerUpdates = count("controller_updates");
+  rs.integrationWallTime = seconds("integration_wall_time");
+  rs.controlWallTime = seconds("control_wall_time");
+  rs.outputWallTime = seconds("output_wall_time");
+  rs.renderingWallTime = seconds("rendering_wall_time");
+  return rs;
+}
+
+}  // namespace
+
 Checkpoint readCheckpoint(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw sail::IoError(path + ": cannot open checkpoint: " + std::strerror(errno));
@@ -349,61 +419,13 @@ Checkpoint readCheckpoint(const std::string& path) {
   ck.scenarioChecksum = r.text(r.at(j, "", "scenario_checksum"), "scenario_checksum");
   ck.modelFile = r.text(r.at(j, "", "model_file"), "model_file");
   ck.modelChecksum = r.text(r.at(j, "", "model_checksum"), "model_checksum");
-  const json& st = r.at(j, "", "state");
-  ck.state.time = r.real(r.at(st, "state", "time"), "state.time");
-  ck.state.q = r.reals(r.at(st, "state", "q"), "state.q");
-  ck.state.u = r.reals(r.at(st, "state", "u"), "state.u");
-  ck.state.z = r.reals(r.at(st, "state", "z"), "state.z");
-  const json& disc = r.at(st, "state", "discrete");
-  if (!disc.is_array()) r.fail("state.discrete", "expected a list");
-  for (size_t k = 0; k < disc.size(); ++k) {
-    const std::string key = "state.discrete[" + std::to_string(k) + "]";
-    SavedDiscreteVariable d;
-    d.subsystem = static_cast<int>(r.integer(r.at(disc[k], key, "subsystem"), key + ".subsystem"));
-    d.index = static_cast<int>(r.integer(r.at(disc[k], key, "index"), key + ".index"));
-    d.type = r.text(r.at(disc[k], key, "type"), key + ".type");
-    d.values = r.reals(r.at(disc[k], key, "values"), key + ".values");
-    ck.state.discrete.push_back(std::move(d));
-  }
-  const json& conf = r.at(st, "state", "configuration");
-  if (!conf.is_array()) r.fail("state.configuration", "expected a list");
-  for (size_t k = 0; k < conf.size(); ++k)
-    ck.state.configuration.push_back(r.text(conf[k], "state.configuration[" + std::to_string(k) + "]"));
+  ck.state = readSavedState(r, r.at(j, "", "state"));
   ck.nextStepSize = r.real(r.at(j, "", "next_step_size"), "next_step_size");
   ck.csvRows = static_cast<int>(r.integer(r.at(j, "", "csv_rows"), "csv_rows"));
   ck.stateRows = static_cast<int>(r.integer(r.at(j, "", "state_rows"), "state_rows"));
-  const json& samples = r.at(j, "", "samples");
-  if (!samples.is_array()) r.fail("samples", "expected a list");
-  for (size_t k = 0; k < samples.size(); ++k) {
-    const std::string key = "samples[" + std::to_string(k) + "]";
-    const std::vector<double> x = r.reals(samples[k], key);
-    if (x.size() != 5) r.fail(key, "expected 5 values (t, error, b1, s1, energy)");
-    ck.samples.push_back({x[0], x[1], x[2], x[3], x[4]});
-  }
-  if (static_cast<int>(ck.samples.size()) != ck.csvRows)
-    r.fail("samples", std::to_string(ck.samples.size()) + " samples but csv_rows = " +
-                          std::to_string(ck.csvRows));
-  const json& v = r.at(j, "", "vane_stats");
-  ck.vaneStats.peakAngleRate = r.real(r.at(v, "vane_stats", "peak_angle_rate"), "vane_stats.peak_angle_rate");
-  ck.vaneStats.peakPlaneRate = r.real(r.at(v, "vane_stats", "peak_plane_rate"), "vane_stats.peak_plane_rate");
-  ck.vaneStats.sumPlaneRate = r.real(r.at(v, "vane_stats", "sum_plane_rate"), "vane_stats.sum_plane_rate");
-  ck.vaneStats.updates = r.integer(r.at(v, "vane_stats", "updates"), "vane_stats.updates");
-  ck.vaneStats.controlWallTime =
-      r.real(r.at(v, "vane_stats", "control_wall_time"), "vane_stats.control_wall_time");
-  const json& s = r.at(j, "", "statistics");
-  auto count = [&](const char* k) { return r.integer(r.at(s, "statistics", k), std::string("statistics.") + k); };
-  auto seconds = [&](const char* k) { return r.real(r.at(s, "statistics", k), std::string("statistics.") + k); };
-  RunStatistics& rs = ck.statistics;
-  rs.stepsTaken = count("steps_taken");
-  rs.stepsAttempted = count("steps_attempted");
-  rs.errorTestFailures = count("error_test_failures");
-  rs.realizations = count("realizations");
-  rs.eventsHandled = count("events_handled");
-  rs.controllerUpdates = count("controller_updates");
-  rs.integrationWallTime = seconds("integration_wall_time");
-  rs.controlWallTime = seconds("control_wall_time");
-  rs.outputWallTime = seconds("output_wall_time");
-  rs.renderingWallTime = seconds("rendering_wall_time");
+  readSamples(r, j, ck);
+  ck.vaneStats = readVaneStats(r, r.at(j, "", "vane_stats"));
+  ck.statistics = readStatistics(r, r.at(j, "", "statistics"));
   ck.wallTime = r.real(r.at(j, "", "wall_time"), "wall_time");
   ck.resumes = static_cast<int>(r.integer(r.at(j, "", "resumes"), "resumes"));
   ck.nextCheckpointTime = r.real(r.at(j, "", "next_checkpoint_time"), "next_checkpoint_time");
