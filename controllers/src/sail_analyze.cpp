@@ -49,13 +49,15 @@ double parseGain(const std::string& opt, const std::string& v) {
   return d;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct CliOptions {
   std::string modelFile, controller;
   int modes = -1;
   bool json = false, eigenvalues = true;
   sail::Gains gains;
+};
+
+CliOptions parseArgs(int argc, char** argv) {
+  CliOptions o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -65,68 +67,79 @@ int main(int argc, char** argv) {
     if (a == "--help" || a == "-h")
       usage("help");
     else if (a == "--model")
-      modelFile = value();
+      o.modelFile = value();
     else if (a == "--controller")
-      controller = value();
+      o.controller = value();
     else if (a == "--modes") {
       const double n = parseNumber(a, value());
       if (n != static_cast<int>(n) || n < 0) usage("--modes: expected an integer >= 0");
-      modes = static_cast<int>(n);
+      o.modes = static_cast<int>(n);
     } else if (a == "--json")
-      json = true;
+      o.json = true;
     else if (a == "--no-eigenvalues")
-      eigenvalues = false;
+      o.eigenvalues = false;
     else if (a == "--k")
-      gains.k = parseGain(a, value());
+      o.gains.k = parseGain(a, value());
     else if (a == "--kprime")
-      gains.kPrime = parseGain(a, value());
+      o.gains.kPrime = parseGain(a, value());
     else if (a == "--kv")
-      gains.kV = parseGain(a, value());
+      o.gains.kV = parseGain(a, value());
     else
       usage("unknown option '" + a + "'");
   }
-  if (modelFile.empty()) usage("--model FILE.h5 is required");
-  if (controller.empty()) usage("--controller attitude|av1|av2 is required");
-  try {
-    const sail::ControllerType type = sail::parseControllerType(controller);
-    const sail::ModalModel model = sail::readModalModel(modelFile);
-    const sail::ControlModel cm = sail::ControlModel::fromModalModel(model, modes);
-    const sail::ClosedLoopAnalysis r = sail::analyzeClosedLoop(type, cm, gains);
+  if (o.modelFile.empty()) usage("--model FILE.h5 is required");
+  if (o.controller.empty()) usage("--controller attitude|av1|av2 is required");
+  return o;
+}
+
+// The analysis as a table (and the eigenvalues sorted by real part).
+void printReport(const CliOptions& o, sail::ControllerType type, const sail::ClosedLoopAnalysis& r) {
+  std::printf("closed-loop analysis: controller %s, %d modes, model %s\n",
+              sail::toString(type).c_str(), r.modes, o.modelFile.c_str());
+  std::printf("gains: k = %g N m, k' = %g N m s/rad, k_v = %g N s/m\n", o.gains.k, o.gains.kPrime,
+              r.kV);
+  std::printf("%-44s %14s\n", "quantity", "value");
+  auto row = [](const char* name, double v) { std::printf("%-44s %14.6e\n", name, v); };
+  row("max real part, attitude+elastic [1/s]", r.maxRealAttitudeElastic);
+  row("max real part, trajectory [1/s]", r.maxRealTrajectory);
+  row("max real part, all [1/s]", r.maxRealAll);
+  row("trajectory feedback norm", r.trajectoryFeedbackNorm);
+  row("damping sym. part min eig (att+el)", r.dampingSymMinEig);
+  row("damping sym. part max eig (att+el)", r.dampingSymMaxEig);
+  row("damping skew part max |entry| (att+el)", r.dampingSkewNorm);
+  row("stiffness sym. part min eig (att+el)", r.stiffnessSymMinEig);
+  row("stiffness sym. part max eig (att+el)", r.stiffnessSymMaxEig);
+  row("damping sym. part min eig (all)", r.dampingSymMinEigAll);
+  row("hub coords: damping sym min eig (att+el)", r.hubDampingSymMinEig);
+  row("hub coords: damping sym min eig (all)", r.hubDampingSymMinEigAll);
+  row("Eq. 28 split (hub) reassembly error", r.splitHub.reassemblyError);
+  row("Eq. 28 split (hub) P min eig", r.splitHub.P_minEig);
+  row("Eq. 28 split (hub) N max eig", r.splitHub.N_maxEig);
+  row("Eq. 28 split (modal) reassembly error", r.splitModal.reassemblyError);
+  if (o.eigenvalues) {
     const auto eig = sail::sortedByRealPart(r.eigenvalues);
-    if (json) {
-      std::cout << sail::closedLoopReportJson(type, gains, r, modelFile, eigenvalues) << "\n";
-    } else {
-      std::printf("closed-loop analysis: controller %s, %d modes, model %s\n",
-                  sail::toString(type).c_str(), r.modes, modelFile.c_str());
-      std::printf("gains: k = %g N m, k' = %g N m s/rad, k_v = %g N s/m\n", gains.k, gains.kPrime,
-                  r.kV);
-      std::printf("%-44s %14s\n", "quantity", "value");
-      auto row = [](const char* name, double v) { std::printf("%-44s %14.6e\n", name, v); };
-      row("max real part, attitude+elastic [1/s]", r.maxRealAttitudeElastic);
-      row("max real part, trajectory [1/s]", r.maxRealTrajectory);
-      row("max real part, all [1/s]", r.maxRealAll);
-      row("trajectory feedback norm", r.trajectoryFeedbackNorm);
-      row("damping sym. part min eig (att+el)", r.dampingSymMinEig);
-      row("damping sym. part max eig (att+el)", r.dampingSymMaxEig);
-      row("damping skew part max |entry| (att+el)", r.dampingSkewNorm);
-      row("stiffness sym. part min eig (att+el)", r.stiffnessSymMinEig);
-      row("stiffness sym. part max eig (att+el)", r.stiffnessSymMaxEig);
-      row("damping sym. part min eig (all)", r.dampingSymMinEigAll);
-      row("hub coords: damping sym min eig (att+el)", r.hubDampingSymMinEig);
-      row("hub coords: damping sym min eig (all)", r.hubDampingSymMinEigAll);
-      row("Eq. 28 split (hub) reassembly error", r.splitHub.reassemblyError);
-      row("Eq. 28 split (hub) P min eig", r.splitHub.P_minEig);
-      row("Eq. 28 split (hub) N max eig", r.splitHub.N_maxEig);
-      row("Eq. 28 split (modal) reassembly error", r.splitModal.reassemblyError);
-      if (eigenvalues) {
-        std::printf("\n%5s %16s %16s %12s %10s\n", "#", "Re [1/s]", "Im [rad/s]", "f [Hz]", "zeta");
-        for (std::size_t i = 0; i < eig.size(); ++i) {
-          const double w = std::abs(eig[i]);
-          std::printf("%5zu %16.8e %16.8e %12.6f %10.6f\n", i + 1, eig[i].real(), eig[i].imag(),
-                      eig[i].imag() / (2 * sail::kPi), w > 0 ? -eig[i].real() / w : 0.0);
-        }
-      }
+    std::printf("\n%5s %16s %16s %12s %10s\n", "#", "Re [1/s]", "Im [rad/s]", "f [Hz]", "zeta");
+    for (std::size_t i = 0; i < eig.size(); ++i) {
+      const double w = std::abs(eig[i]);
+      std::printf("%5zu %16.8e %16.8e %12.6f %10.6f\n", i + 1, eig[i].real(), eig[i].imag(),
+                  eig[i].imag() / (2 * sail::kPi), w > 0 ? -eig[i].real() / w : 0.0);
     }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const CliOptions o = parseArgs(argc, argv);
+  try {
+    const sail::ControllerType type = sail::parseControllerType(o.controller);
+    const sail::ModalModel model = sail::readModalModel(o.modelFile);
+    const sail::ControlModel cm = sail::ControlModel::fromModalModel(model, o.modes);
+    const sail::ClosedLoopAnalysis r = sail::analyzeClosedLoop(type, cm, o.gains);
+    if (o.json)
+      std::cout << sail::closedLoopReportJson(type, o.gains, r, o.modelFile, o.eigenvalues) << "\n";
+    else
+      printReport(o, type, r);
   } catch (const std::exception& e) {
     std::cerr << "sail_analyze: " << e.what() << "\n";
     return 1;
