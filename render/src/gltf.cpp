@@ -119,12 +119,8 @@ std::string readText(const std::string& path) {
   return os.str();
 }
 
-}  // namespace
-
-std::string defaultThreeJsDir() { return SAIL_THREE_JS_DIR; }
-
-void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRecord>& frames,
-                   const GltfOptions& opt, const std::string& path) {
+void checkGltfInputs(const ModalModel& model, int modes, const std::vector<StateRecord>& frames,
+                     const GltfOptions& opt, const std::string& path) {
   const ModalModelData& d = model.data();
   if (model.numNodes() == 0 || d.triangles.rows() == 0)
     throw sail::InputError("writeSailGltf(" + path + "): model '" + model.source() +
@@ -148,114 +144,148 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
       throw sail::InputError("writeSailGltf(" + path + "): frame " + std::to_string(f) +
                              " has " + std::to_string(frames[f].eta.size()) +
                              " modal coordinates, expected " + std::to_string(modes));
-  const int nf = static_cast<int>(frames.size());
+}
 
-  // Vertices of the two primitives: membrane nodes (used by triangles) and boom nodes.
-  std::vector<int> memNodes, boomNodes, memOf(model.numNodes(), -1);
+// Vertices of the two primitives: membrane nodes (used by triangles) and boom nodes.
+struct SailVertices {
+  std::vector<int> memNodes, boomNodes;
   std::vector<std::uint32_t> triIdx, boomIdx;
+  std::vector<std::array<double, 3>> boomOffset;  // [m] of each boom vertex from its node
+};
+
+SailVertices sailVertices(const ModalModelData& d, int numNodes) {
+  SailVertices v;
+  std::vector<int> memOf(numNodes, -1);
   for (int e = 0; e < d.triangles.rows(); ++e)
     for (int c = 0; c < 3; ++c) {
       const int k = d.triangles(e, c);
       if (memOf[k] < 0) {
-        memOf[k] = static_cast<int>(memNodes.size());
-        memNodes.push_back(k);
+        memOf[k] = static_cast<int>(v.memNodes.size());
+        v.memNodes.push_back(k);
       }
-      triIdx.push_back(static_cast<std::uint32_t>(memOf[k]));
+      v.triIdx.push_back(static_cast<std::uint32_t>(memOf[k]));
     }
   // Booms as flat ribbons in the sail plane (three.js morphs triangle meshes, not lines):
   // two vertices per segment end, at the node +- half a ribbon width across the segment.
   const double ribbon = 0.004 * (d.boom_length > 0 ? d.boom_length : 1.0);
-  std::vector<std::array<double, 3>> boomOffset;
   for (int e = 0; e < d.boom_segments.rows(); ++e) {
     const int a = d.boom_segments(e, 0), c = d.boom_segments(e, 1);
     const Eigen::Vector3d dir = (d.nodes.row(c) - d.nodes.row(a)).transpose();
     Eigen::Vector3d across = dir.cross(Eigen::Vector3d::UnitZ());
     if (across.norm() < 1e-12) across = Eigen::Vector3d::UnitX();
     across = 0.5 * ribbon * across.normalized();
-    const std::uint32_t base = static_cast<std::uint32_t>(boomNodes.size());
+    const std::uint32_t base = static_cast<std::uint32_t>(v.boomNodes.size());
     for (int k : {a, c})
       for (double side : {-1.0, 1.0}) {
-        boomNodes.push_back(k);
-        boomOffset.push_back({side * across[0], side * across[1], side * across[2]});
+        v.boomNodes.push_back(k);
+        v.boomOffset.push_back({side * across[0], side * across[1], side * across[2]});
       }
-    boomIdx.insert(boomIdx.end(), {base, base + 1, base + 3, base, base + 3, base + 2});
+    v.boomIdx.insert(v.boomIdx.end(), {base, base + 1, base + 3, base, base + 3, base + 2});
   }
-  const bool booms = !boomIdx.empty();
+  return v;
+}
 
-  // Nodal displacements of every frame (unscaled) and the w range.
-  std::vector<Eigen::VectorXd> disp(nf);
+// Nodal displacements of every frame (unscaled) and the out-of-plane range of the membrane.
+struct FrameDisplacements {
+  std::vector<Eigen::VectorXd> disp;
+  double wRange = 0;     // [m] largest |w| over the frames (1e-12 if none)
+  int mostDeformed = 0;  // the frame where it occurs
+};
+
+FrameDisplacements frameDisplacements(const ModalModel& model, int modes,
+                                      const std::vector<StateRecord>& frames,
+                                      const std::vector<int>& memNodes) {
+  const ModalModelData& d = model.data();
+  const int nf = static_cast<int>(frames.size());
+  FrameDisplacements fd;
+  fd.disp.resize(nf);
   double maxW = 0;
-  int mostDeformed = 0;
   for (int f = 0; f < nf; ++f) {
-    disp[f] = modes > 0 ? Eigen::VectorXd(d.Phi_nodes.leftCols(modes) * frames[f].eta)
-                        : Eigen::VectorXd::Zero(3 * model.numNodes());
+    fd.disp[f] = modes > 0 ? Eigen::VectorXd(d.Phi_nodes.leftCols(modes) * frames[f].eta)
+                           : Eigen::VectorXd::Zero(3 * model.numNodes());
     double m = 0;
-    for (int k : memNodes) m = std::max(m, std::abs(disp[f][3 * k + 2]));
+    for (int k : memNodes) m = std::max(m, std::abs(fd.disp[f][3 * k + 2]));
     if (m > maxW) {
       maxW = m;
-      mostDeformed = f;
+      fd.mostDeformed = f;
     }
   }
-  const double wRange = maxW > 0 ? maxW : 1e-12;
+  fd.wRange = maxW > 0 ? maxW : 1e-12;
+  return fd;
+}
 
-  Builder b;
-  auto positionsOf = [&](const std::vector<int>& nodes,
-                         const std::vector<std::array<double, 3>>* offset = nullptr) {
-    std::vector<float> p;
-    for (std::size_t i = 0; i < nodes.size(); ++i)
-      for (int c = 0; c < 3; ++c)
-        p.push_back(static_cast<float>(d.nodes(nodes[i], c) + (offset ? (*offset)[i][c] : 0.0)));
-    return p;
-  };
-  auto targetOf = [&](const std::vector<int>& nodes, int f) {
-    std::vector<float> p;
+std::vector<float> positionsOf(const ModalModelData& d, const std::vector<int>& nodes,
+                               const std::vector<std::array<double, 3>>* offset = nullptr) {
+  std::vector<float> p;
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      p.push_back(static_cast<float>(d.nodes(nodes[i], c) + (offset ? (*offset)[i][c] : 0.0)));
+  return p;
+}
+
+// Morph targets: all frames of a primitive in one buffer view.
+json addMorphTargets(Builder& b, const std::vector<int>& nodes, const FrameDisplacements& fd,
+                     double exaggeration) {
+  const int nf = static_cast<int>(fd.disp.size());
+  json list = json::array();
+  const std::size_t bytes = nodes.size() * 3 * sizeof(float);
+  std::vector<std::vector<float>> all(nf);
+  for (int f = 0; f < nf; ++f)
     for (int k : nodes)
       for (int c = 0; c < 3; ++c)
-        p.push_back(static_cast<float>(opt.exaggeration * disp[f][3 * k + c]));
-    return p;
-  };
+        all[f].push_back(static_cast<float>(exaggeration * fd.disp[f][3 * k + c]));
+  std::size_t first = 0;
+  for (int f = 0; f < nf; ++f) {
+    const std::size_t at = b.append(all[f].data(), bytes);
+    if (f == 0) first = at;
+  }
+  const int view = b.view(first, bytes * nf, 34962);
+  for (int f = 0; f < nf; ++f)
+    list.push_back({{"POSITION", b.floatsInView(view, bytes * f, all[f], 3, true)}});
+  return list;
+}
+
+// The membrane and boom primitives of the sail mesh (attributes, indices, morph targets).
+json addSailPrimitives(Builder& b, const ModalModelData& d, const SailVertices& v,
+                       const FrameDisplacements& fd, double exaggeration) {
+  const bool booms = !v.boomIdx.empty();
   std::vector<float> memColor, memNormal, boomColor;
-  for (int k : memNodes) {
-    const Rgb c = calcSmoothColor(disp[mostDeformed][3 * k + 2], -wRange, wRange);
+  for (int k : v.memNodes) {
+    const Rgb c = calcSmoothColor(fd.disp[fd.mostDeformed][3 * k + 2], -fd.wRange, fd.wRange);
     memColor.insert(memColor.end(), {float(c[0]), float(c[1]), float(c[2])});
     memNormal.insert(memNormal.end(), {0.f, 0.f, 1.f});
   }
-  for (std::size_t k = 0; k < boomNodes.size(); ++k) boomColor.insert(boomColor.end(), {0.62f, 0.62f, 0.68f});
+  for (std::size_t k = 0; k < v.boomNodes.size(); ++k) boomColor.insert(boomColor.end(), {0.62f, 0.62f, 0.68f});
 
-  json memAttr = {{"POSITION", b.floats(positionsOf(memNodes), 3, true, 34962)},
+  json memAttr = {{"POSITION", b.floats(positionsOf(d, v.memNodes), 3, true, 34962)},
                   {"NORMAL", b.floats(memNormal, 3, false, 34962)},
                   {"COLOR_0", b.floats(memColor, 3, false, 34962)}};
-  const int memIndices = b.indices(triIdx);
+  const int memIndices = b.indices(v.triIdx);
   json boomAttr;
   int boomIndices = -1;
   if (booms) {
     std::vector<float> boomNormal;
-    for (std::size_t k = 0; k < boomNodes.size(); ++k) boomNormal.insert(boomNormal.end(), {0.f, 0.f, 1.f});
-    boomAttr = {{"POSITION", b.floats(positionsOf(boomNodes, &boomOffset), 3, true, 34962)},
+    for (std::size_t k = 0; k < v.boomNodes.size(); ++k) boomNormal.insert(boomNormal.end(), {0.f, 0.f, 1.f});
+    boomAttr = {{"POSITION", b.floats(positionsOf(d, v.boomNodes, &v.boomOffset), 3, true, 34962)},
                 {"NORMAL", b.floats(boomNormal, 3, false, 34962)},
                 {"COLOR_0", b.floats(boomColor, 3, false, 34962)}};
-    boomIndices = b.indices(boomIdx);
+    boomIndices = b.indices(v.boomIdx);
   }
-  // Morph targets: all frames of a primitive in one buffer view.
-  auto targets = [&](const std::vector<int>& nodes) {
-    json list = json::array();
-    const std::size_t bytes = nodes.size() * 3 * sizeof(float);
-    std::vector<std::vector<float>> all(nf);
-    for (int f = 0; f < nf; ++f) all[f] = targetOf(nodes, f);
-    std::size_t first = 0;
-    for (int f = 0; f < nf; ++f) {
-      const std::size_t at = b.append(all[f].data(), bytes);
-      if (f == 0) first = at;
-    }
-    const int view = b.view(first, bytes * nf, 34962);
-    for (int f = 0; f < nf; ++f)
-      list.push_back({{"POSITION", b.floatsInView(view, bytes * f, all[f], 3, true)}});
-    return list;
-  };
-  json memTargets = targets(memNodes);
-  json boomTargets = booms ? targets(boomNodes) : json::array();
+  json memTargets = addMorphTargets(b, v.memNodes, fd, exaggeration);
+  json boomTargets = booms ? addMorphTargets(b, v.boomNodes, fd, exaggeration) : json::array();
+  json sailPrims = json::array();
+  sailPrims.push_back({{"attributes", memAttr}, {"indices", memIndices}, {"material", 0},
+                       {"mode", 4}, {"targets", memTargets}});
+  if (booms)
+    sailPrims.push_back({{"attributes", boomAttr}, {"indices", boomIndices}, {"material", 0},
+                         {"mode", 4}, {"targets", boomTargets}});
+  return sailPrims;
+}
 
-  // Inertial triad (x red, y green, z blue, 0.4 boom lengths) and the Sun direction (yellow).
+// Inertial triad (x red, y green, z blue, 0.4 boom lengths) and the Sun direction (yellow):
+// the accessors of its positions and colours.
+std::pair<int, int> addTriad(Builder& b, const ModalModelData& d, const GltfOptions& opt,
+                             const std::string& path) {
   const double L = d.boom_length > 0 ? d.boom_length : 1.0;
   std::vector<float> triadPos, triadCol;
   const double sn = std::sqrt(opt.sun_I[0] * opt.sun_I[0] + opt.sun_I[1] * opt.sun_I[1] +
@@ -273,8 +303,17 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
   }
   const int triadPosAcc = b.floats(triadPos, 3, true, 34962);
   const int triadColAcc = b.floats(triadCol, 3, false, 34962);
+  return {triadPosAcc, triadColAcc};
+}
 
-  // Animation samplers.
+// Animation samplers' accessors: key times, attitude (x, y, z, w), morph weights.
+struct AnimationAccessors {
+  int time, rotation, weights;
+};
+
+AnimationAccessors addAnimation(Builder& b, const std::vector<StateRecord>& frames,
+                                const GltfOptions& opt, const std::string& path) {
+  const int nf = static_cast<int>(frames.size());
   const double t0 = frames.front().time, t1 = frames.back().time;
   std::vector<float> times(nf), rot, weights;
   for (int f = 0; f < nf; ++f)
@@ -299,26 +338,27 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
   const int timeAcc = b.floats(times, 1, true);
   const int rotAcc = b.floats(rot, 4, false);
   const int weightAcc = b.floats(weights, 1, false);
+  return {timeAcc, rotAcc, weightAcc};
+}
 
-  json sailPrims = json::array();
-  sailPrims.push_back({{"attributes", memAttr}, {"indices", memIndices}, {"material", 0},
-                       {"mode", 4}, {"targets", memTargets}});
-  if (booms)
-    sailPrims.push_back({{"attributes", boomAttr}, {"indices", boomIndices}, {"material", 0},
-                         {"mode", 4}, {"targets", boomTargets}});
+// The glTF document: scene graph, meshes, materials, the animation and the embedded buffer.
+json gltfDocument(const Builder& b, const json& sailPrims, std::pair<int, int> triad,
+                  const AnimationAccessors& anim, const std::vector<StateRecord>& frames,
+                  const GltfOptions& opt, double wRange) {
+  const int nf = static_cast<int>(frames.size());
   std::vector<float> w0(nf, 0.f);
   w0[0] = 1.f;
   json meshes = json::array(
       {{{"name", "sail"}, {"primitives", sailPrims}, {"weights", w0}},
        {{"name", "inertial"},
         {"primitives",
-         {{{"attributes", {{"POSITION", triadPosAcc}, {"COLOR_0", triadColAcc}}},
+         {{{"attributes", {{"POSITION", triad.first}, {"COLOR_0", triad.second}}},
            {"material", 1},
            {"mode", 1}}}}}});
   json simTimes = json::array();
   for (const auto& fr : frames) simTimes.push_back(fr.time);
   const Eigen::Vector4d q0 = frames.front().q.head<4>().normalized();
-  json doc = {
+  return {
       {"asset",
        {{"version", "2.0"},
         {"generator", "sailsim sail_render"},
@@ -347,8 +387,8 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
       {"animations",
        {{{"name", "run"},
          {"samplers",
-          {{{"input", timeAcc}, {"output", rotAcc}, {"interpolation", "LINEAR"}},
-           {{"input", timeAcc}, {"output", weightAcc}, {"interpolation", "LINEAR"}}}},
+          {{{"input", anim.time}, {"output", anim.rotation}, {"interpolation", "LINEAR"}},
+           {{"input", anim.time}, {"output", anim.weights}, {"interpolation", "LINEAR"}}}},
          {"channels",
           {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "rotation"}}}},
            {{"sampler", 1}, {"target", {{"node", 1}, {"path", "weights"}}}}}}}}},
@@ -357,26 +397,29 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
       {"buffers",
        {{{"byteLength", b.bin.size()},
          {"uri", "data:application/octet-stream;base64," + base64(b.bin)}}}}};
-  writeAtomically(path, doc.dump());
 }
 
-void writeViewerHtml(const std::string& gltfPath, const std::string& htmlPath,
-                     const std::string& threeDir) {
-  const fs::path dir(threeDir);
-  const std::string three = readText((dir / "build" / "three.min.js").string());
-  const std::string loader = readText((dir / "examples/js/loaders/GLTFLoader.js").string());
-  const std::string orbit = readText((dir / "examples/js/controls/OrbitControls.js").string());
-  std::string gltf = readText(gltfPath);
-  // Inside a <script> element only "</" could end it early; JSON never needs it unescaped.
-  for (std::size_t at = 0; (at = gltf.find("</", at)) != std::string::npos; at += 3)
-    gltf.replace(at, 2, "<\\/");
-  json viridis = json::array();
-  for (int i = 0; i <= 16; ++i) {
-    const Rgb c = calcSmoothColor(i / 16.0, 0, 1);
-    viridis.push_back({c[0], c[1], c[2]});
-  }
-  std::ostringstream h;
-  h << R"(<!DOCTYPE html>
+}  // namespace
+
+std::string defaultThreeJsDir() { return SAIL_THREE_JS_DIR; }
+
+void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRecord>& frames,
+                   const GltfOptions& opt, const std::string& path) {
+  checkGltfInputs(model, modes, frames, opt, path);
+  const ModalModelData& d = model.data();
+  const SailVertices v = sailVertices(d, model.numNodes());
+  const FrameDisplacements fd = frameDisplacements(model, modes, frames, v.memNodes);
+  Builder b;
+  const json sailPrims = addSailPrimitives(b, d, v, fd, opt.exaggeration);
+  const std::pair<int, int> triad = addTriad(b, d, opt, path);
+  const AnimationAccessors anim = addAnimation(b, frames, opt, path);
+  writeAtomically(path, gltfDocument(b, sailPrims, triad, anim, frames, opt, fd.wRange).dump());
+}
+
+namespace {
+
+// The viewer page up to the embedded glTF (which follows in a <script type="application/json">).
+const char* const kViewerHead = R"(<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>sailsim viewer</title>
 <style>
  html,body{margin:0;height:100%;background:#05070f;color:#ddd;font:14px sans-serif;overflow:hidden}
@@ -388,11 +431,10 @@ void writeViewerHtml(const std::string& gltfPath, const std::string& htmlPath,
 <div id="info"></div>
 <div id="bar"><button id="play">pause</button>
 <input id="slider" type="range" min="0" max="1000" value="0"><span id="time"></span></div>
-<script type="application/json" id="gltf">)"
-    << gltf << "</script>\n<script>\n" << three << "\n</script>\n<script>\n" << loader
-    << "\n</script>\n<script>\n" << orbit << "\n</script>\n<script>\nconst VIRIDIS = "
-    << viridis.dump() << ";\n"
-    << R"(
+<script type="application/json" id="gltf">)";
+
+// The viewer's own script (after three.js, its loaders and the colour table VIRIDIS).
+const char* const kViewerScript = R"(
 // sailsim viewer: plays the glTF animation, recolours the membranes by the blended
 // out-of-plane displacement each frame, a slider sets the time, #t=F (0..1) a fixed time.
 const renderer = new THREE.WebGLRenderer({antialias: true, preserveDrawingBuffer: true});
@@ -490,6 +532,29 @@ function animate() {
 animate();
 </script></body></html>
 )";
+
+}  // namespace
+
+void writeViewerHtml(const std::string& gltfPath, const std::string& htmlPath,
+                     const std::string& threeDir) {
+  const fs::path dir(threeDir);
+  const std::string three = readText((dir / "build" / "three.min.js").string());
+  const std::string loader = readText((dir / "examples/js/loaders/GLTFLoader.js").string());
+  const std::string orbit = readText((dir / "examples/js/controls/OrbitControls.js").string());
+  std::string gltf = readText(gltfPath);
+  // Inside a <script> element only "</" could end it early; JSON never needs it unescaped.
+  for (std::size_t at = 0; (at = gltf.find("</", at)) != std::string::npos; at += 3)
+    gltf.replace(at, 2, "<\\/");
+  json viridis = json::array();
+  for (int i = 0; i <= 16; ++i) {
+    const Rgb c = calcSmoothColor(i / 16.0, 0, 1);
+    viridis.push_back({c[0], c[1], c[2]});
+  }
+  std::ostringstream h;
+  h << kViewerHead << gltf << "</script>\n<script>\n" << three << "\n</script>\n<script>\n"
+    << loader << "\n</script>\n<script>\n" << orbit << "\n</script>\n<script>\nconst VIRIDIS = "
+    << viridis.dump() << ";\n"
+    << kViewerScript;
   writeAtomically(htmlPath, h.str());
 }
 

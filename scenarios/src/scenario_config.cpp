@@ -317,6 +317,144 @@ Override parseOverride(const std::string& text) {
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
+namespace {
+
+// model.*: the model file or the sail description, and the modes.
+void readModel(const Reader& r, ScenarioConfig& c) {
+  c.modelFile = r.path("model.file");
+  c.sailFile = r.path("model.sail");
+  if (c.modelFile.empty() == c.sailFile.empty())
+    r.fail("model", "give exactly one of model.file (a modal model .h5) or model.sail (a sail "
+                    "description exported on demand)");
+  c.exportModes = r.integer("model.export_modes", c.exportModes, 1, 2000);
+  c.exportSelect = r.choice("model.select", c.exportSelect, {"count", "participation"});
+  c.cacheDir = r.text("model.cache_dir", c.cacheDir);
+  c.modes = r.integer("model.modes", std::min(c.modes, c.exportModes), 0, 2000);
+  if (!c.sailFile.empty() && c.modes > c.exportModes)
+    r.fail("model.modes", "value " + std::to_string(c.modes) + " exceeds model.export_modes = " +
+                              std::to_string(c.exportModes));
+}
+
+// controllers: a name or a list of distinct names.
+void readControllers(const Reader& r, const YAML::Node& n, ScenarioConfig& c) {
+  std::vector<std::string> list;
+  const std::vector<std::string>& valid = runControllerNames();
+  if (n.IsScalar())
+    list.push_back(n.as<std::string>());
+  else if (n.IsSequence())
+    for (const auto& x : n) list.push_back(Reader::scalarText(x));
+  else
+    r.fail("controllers", "must be a name or a list of names (" + joined(valid) + ")");
+  if (list.empty()) r.fail("controllers", "the list is empty; give at least one controller");
+  for (const auto& x : list)
+    if (std::find(valid.begin(), valid.end(), x) == valid.end())
+      r.fail("controllers", "value '" + x + "' is not one of " + joined(valid) +
+                                "; did you mean '" + nearest(x, valid) + "'?");
+  for (size_t i = 0; i < list.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (list[i] == list[j])
+        r.fail("controllers", "'" + list[i] + "' is listed twice; each controller runs once "
+                              "(into <out>/" + list[i] + ")");
+  c.controllers.clear();
+  for (const auto& x : list) c.controllers.push_back(parseRunController(x));
+}
+
+// gains.*, estimator.*, control.*, allocation.*.
+void readControl(const Reader& r, ScenarioConfig& c) {
+  c.k = r.number("gains.k", c.k, 0, 1e9, true, "N m");
+  c.kPrime = r.number("gains.k_prime", c.kPrime, 0, 1e12, false, "N m s/rad");
+  if (const YAML::Node n = r.find("gains.k_v"); n && !(n.IsScalar() && n.Scalar() == "auto"))
+    c.kV = r.number("gains.k_v", c.kV, 0, 1e12, false, "N s/m");
+  c.estimator = r.boolean("estimator.enabled", c.estimator);
+  c.estimatorCutoffHz = r.number("estimator.cutoff_hz", c.estimatorCutoffHz, 0, 1e3, true, "Hz");
+  c.controlRateHz = r.number("control.rate_hz", c.controlRateHz, 0, 1e4, true, "Hz");
+  c.w1 = r.number("allocation.w1", c.w1, 0, 1, false, "");
+  c.w2 = r.number("allocation.w2", c.w2, 0, 1, false, "");
+  if (c.w1 + c.w2 <= 0) r.fail("allocation.w1", "w1 + w2 must be > 0");
+  c.slewRateLimit =
+      r.number("allocation.slew_rate_limit_deg_s", 0.0, 0, 1e6, false, "deg/s") * kDeg;
+  c.lagTimeConstant = r.number("allocation.lag_time_constant_s", 0.0, 0, 1e6, false, "s");
+}
+
+// sensors.*: noise and bias of each measurement, and the seed.
+void readSensors(const Reader& r, ScenarioConfig& c) {
+  c.sensors.attitudeSigma = r.number("sensors.attitude_sigma_deg", 0.0, 0, 180, false, "deg") * kDeg;
+  c.sensors.attitudeBias = r.number("sensors.attitude_bias_deg", 0.0, -180, 180, false, "deg") * kDeg;
+  c.sensors.rateSigma = r.number("sensors.rate_sigma_deg_s", 0.0, 0, 1e3, false, "deg/s") * kDeg;
+  c.sensors.rateBias = r.number("sensors.rate_bias_deg_s", 0.0, -1e3, 1e3, false, "deg/s") * kDeg;
+  c.sensors.tipVelocitySigma = r.number("sensors.tip_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
+  c.sensors.tipVelocityBias = r.number("sensors.tip_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
+  c.sensors.hubVelocitySigma = r.number("sensors.hub_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
+  c.sensors.hubVelocityBias = r.number("sensors.hub_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
+  if (const YAML::Node n = r.find("sensors.seed")) {
+    try {
+      c.sensors.seed = n.as<std::uint64_t>();
+    } catch (const YAML::Exception&) {
+      r.fail("sensors.seed", "value '" + Reader::scalarText(n) +
+                                 "' is not an integer in [0, 18446744073709551615]");
+    }
+  }
+}
+
+// sun.*, dynamics.* and attitude.*.
+void readSunDynamicsAttitude(const Reader& r, ScenarioConfig& c) {
+  c.sunDirection_I = r.vec3("sun.direction_I", c.sunDirection_I, -1e9, 1e9, "");
+  if (c.sunDirection_I.norm() < 1e-12) r.fail("sun.direction_I", "must not be the zero vector");
+  c.sunDirection_I.normalize();
+  c.pressure = r.number("sun.pressure_Pa", c.pressure, 0, 1.0, false, "Pa");
+  c.membraneSrp = r.boolean("dynamics.membrane_srp", c.membraneSrp);
+  c.paperLinear = r.boolean("dynamics.paper_linear", c.paperLinear);
+  c.initialModalRate =
+      r.number("dynamics.initial_modal_rate", c.initialModalRate, -1e3, 1e3, false, "kg^1/2 m/s");
+
+  c.initialEuler = r.vec3("attitude.initial_euler_deg", c.initialEuler / kDeg, -360, 360, "deg") * kDeg;
+  c.targetEuler = r.vec3("attitude.target_euler_deg", c.targetEuler / kDeg, -360, 360, "deg") * kDeg;
+  c.initialRate_B =
+      r.vec3("attitude.initial_rate_deg_s", c.initialRate_B / kDeg, -1e3, 1e3, "deg/s") * kDeg;
+}
+
+// simulation.* and output.*.
+void readSimulationOutput(const Reader& r, ScenarioConfig& c) {
+  c.duration = r.number("simulation.duration_s", c.duration, 0, 1e8, true, "s");
+  c.integrator = parseIntegratorType(
+      r.choice("simulation.integrator", toString(c.integrator), integratorNames()));
+  c.accuracy = r.number("simulation.accuracy", c.accuracy, 0, 0.1, true, "");
+
+  c.outputInterval = r.number("output.interval_s", c.outputInterval, 0, 1e6, true, "s");
+  c.writeStates = r.boolean("output.states", c.writeStates);
+  c.plots = r.boolean("output.plots", c.plots);
+
+  checkWorkBound(r, "output.interval_s", c.duration, c.outputInterval, kMaxOutputRows, "output rows");
+  if (const YAML::Node n = r.find("output.checkpoint_interval_s")) {
+    // 0 (or absent) = off; otherwise at least 1 s: each checkpoint rewrites the samples so far.
+    const double v = r.number("output.checkpoint_interval_s", 0.0, 0, 1e8, false, "s");
+    if (v != 0.0 && v < 1.0) {
+      std::ostringstream m;
+      m << "value " << v << " s is outside the valid range: 0 (off) or [1, 1e+08] s";
+      r.fail("output.checkpoint_interval_s", m.str());
+    }
+    c.checkpointInterval = v;
+  }
+}
+
+// frames.*: frames rendered during the run.
+void readFrames(const Reader& r, ScenarioConfig& c) {
+  c.frames = r.boolean("frames.enabled", c.frames);
+  c.frameInterval = r.number("frames.interval_s", c.frameInterval, 0, 1e8, true, "s");
+  c.frameWidth = r.integer("frames.width", c.frameWidth, 16, 8192);
+  c.frameHeight = r.integer("frames.height", c.frameHeight, 16, 8192);
+  c.deflectionScale = r.number("frames.deflection_scale", c.deflectionScale, 0, 1e9, false, "");
+  c.camera = r.choice("frames.camera", c.camera, {"chase", "track", "fixed", "body"});
+  if (c.frames) checkWorkBound(r, "frames.interval_s", c.duration, c.frameInterval, kMaxFrames, "frames");
+  if (c.frames && c.checkpointInterval > 0)
+    r.fail("frames.enabled", "value true cannot be combined with output.checkpoint_interval_s = " +
+                                 formatNumber(c.checkpointInterval) +
+                                 " s (frames rendered during a run are not resumable); render the "
+                                 "run afterwards with sail_render --run, or set frames.enabled: false");
+}
+
+}  // namespace
+
 ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sourceName,
                              const std::string& baseDir, const std::vector<Override>& overrides) {
   YAML::Node root;
@@ -338,119 +476,13 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   if (c.name.empty() || c.name.find('/') != std::string::npos || c.name == "." || c.name == "..")
     r.fail("name", "value '" + c.name + "' must be a non-empty folder name without '/'");
 
-  c.modelFile = r.path("model.file");
-  c.sailFile = r.path("model.sail");
-  if (c.modelFile.empty() == c.sailFile.empty())
-    r.fail("model", "give exactly one of model.file (a modal model .h5) or model.sail (a sail "
-                    "description exported on demand)");
-  c.exportModes = r.integer("model.export_modes", c.exportModes, 1, 2000);
-  c.exportSelect = r.choice("model.select", c.exportSelect, {"count", "participation"});
-  c.cacheDir = r.text("model.cache_dir", c.cacheDir);
-  c.modes = r.integer("model.modes", std::min(c.modes, c.exportModes), 0, 2000);
-  if (!c.sailFile.empty() && c.modes > c.exportModes)
-    r.fail("model.modes", "value " + std::to_string(c.modes) + " exceeds model.export_modes = " +
-                              std::to_string(c.exportModes));
-
-  if (const YAML::Node n = root["controllers"]) {
-    std::vector<std::string> list;
-    const std::vector<std::string>& valid = runControllerNames();
-    if (n.IsScalar())
-      list.push_back(n.as<std::string>());
-    else if (n.IsSequence())
-      for (const auto& x : n) list.push_back(Reader::scalarText(x));
-    else
-      r.fail("controllers", "must be a name or a list of names (" + joined(valid) + ")");
-    if (list.empty()) r.fail("controllers", "the list is empty; give at least one controller");
-    for (const auto& x : list)
-      if (std::find(valid.begin(), valid.end(), x) == valid.end())
-        r.fail("controllers", "value '" + x + "' is not one of " + joined(valid) +
-                                  "; did you mean '" + nearest(x, valid) + "'?");
-    for (size_t i = 0; i < list.size(); ++i)
-      for (size_t j = 0; j < i; ++j)
-        if (list[i] == list[j])
-          r.fail("controllers", "'" + list[i] + "' is listed twice; each controller runs once "
-                                "(into <out>/" + list[i] + ")");
-    c.controllers.clear();
-    for (const auto& x : list) c.controllers.push_back(parseRunController(x));
-  }
-  c.k = r.number("gains.k", c.k, 0, 1e9, true, "N m");
-  c.kPrime = r.number("gains.k_prime", c.kPrime, 0, 1e12, false, "N m s/rad");
-  if (const YAML::Node n = r.find("gains.k_v"); n && !(n.IsScalar() && n.Scalar() == "auto"))
-    c.kV = r.number("gains.k_v", c.kV, 0, 1e12, false, "N s/m");
-  c.estimator = r.boolean("estimator.enabled", c.estimator);
-  c.estimatorCutoffHz = r.number("estimator.cutoff_hz", c.estimatorCutoffHz, 0, 1e3, true, "Hz");
-  c.controlRateHz = r.number("control.rate_hz", c.controlRateHz, 0, 1e4, true, "Hz");
-  c.w1 = r.number("allocation.w1", c.w1, 0, 1, false, "");
-  c.w2 = r.number("allocation.w2", c.w2, 0, 1, false, "");
-  if (c.w1 + c.w2 <= 0) r.fail("allocation.w1", "w1 + w2 must be > 0");
-  c.slewRateLimit =
-      r.number("allocation.slew_rate_limit_deg_s", 0.0, 0, 1e6, false, "deg/s") * kDeg;
-  c.lagTimeConstant = r.number("allocation.lag_time_constant_s", 0.0, 0, 1e6, false, "s");
-
-  c.sensors.attitudeSigma = r.number("sensors.attitude_sigma_deg", 0.0, 0, 180, false, "deg") * kDeg;
-  c.sensors.attitudeBias = r.number("sensors.attitude_bias_deg", 0.0, -180, 180, false, "deg") * kDeg;
-  c.sensors.rateSigma = r.number("sensors.rate_sigma_deg_s", 0.0, 0, 1e3, false, "deg/s") * kDeg;
-  c.sensors.rateBias = r.number("sensors.rate_bias_deg_s", 0.0, -1e3, 1e3, false, "deg/s") * kDeg;
-  c.sensors.tipVelocitySigma = r.number("sensors.tip_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
-  c.sensors.tipVelocityBias = r.number("sensors.tip_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
-  c.sensors.hubVelocitySigma = r.number("sensors.hub_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
-  c.sensors.hubVelocityBias = r.number("sensors.hub_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
-  if (const YAML::Node n = r.find("sensors.seed")) {
-    try {
-      c.sensors.seed = n.as<std::uint64_t>();
-    } catch (const YAML::Exception&) {
-      r.fail("sensors.seed", "value '" + Reader::scalarText(n) +
-                                 "' is not an integer in [0, 18446744073709551615]");
-    }
-  }
-
-  c.sunDirection_I = r.vec3("sun.direction_I", c.sunDirection_I, -1e9, 1e9, "");
-  if (c.sunDirection_I.norm() < 1e-12) r.fail("sun.direction_I", "must not be the zero vector");
-  c.sunDirection_I.normalize();
-  c.pressure = r.number("sun.pressure_Pa", c.pressure, 0, 1.0, false, "Pa");
-  c.membraneSrp = r.boolean("dynamics.membrane_srp", c.membraneSrp);
-  c.paperLinear = r.boolean("dynamics.paper_linear", c.paperLinear);
-  c.initialModalRate =
-      r.number("dynamics.initial_modal_rate", c.initialModalRate, -1e3, 1e3, false, "kg^1/2 m/s");
-
-  c.initialEuler = r.vec3("attitude.initial_euler_deg", c.initialEuler / kDeg, -360, 360, "deg") * kDeg;
-  c.targetEuler = r.vec3("attitude.target_euler_deg", c.targetEuler / kDeg, -360, 360, "deg") * kDeg;
-  c.initialRate_B =
-      r.vec3("attitude.initial_rate_deg_s", c.initialRate_B / kDeg, -1e3, 1e3, "deg/s") * kDeg;
-
-  c.duration = r.number("simulation.duration_s", c.duration, 0, 1e8, true, "s");
-  c.integrator = parseIntegratorType(
-      r.choice("simulation.integrator", toString(c.integrator), integratorNames()));
-  c.accuracy = r.number("simulation.accuracy", c.accuracy, 0, 0.1, true, "");
-
-  c.outputInterval = r.number("output.interval_s", c.outputInterval, 0, 1e6, true, "s");
-  c.writeStates = r.boolean("output.states", c.writeStates);
-  c.plots = r.boolean("output.plots", c.plots);
-
-  checkWorkBound(r, "output.interval_s", c.duration, c.outputInterval, kMaxOutputRows, "output rows");
-  if (const YAML::Node n = r.find("output.checkpoint_interval_s")) {
-    // 0 (or absent) = off; otherwise at least 1 s: each checkpoint rewrites the samples so far.
-    const double v = r.number("output.checkpoint_interval_s", 0.0, 0, 1e8, false, "s");
-    if (v != 0.0 && v < 1.0) {
-      std::ostringstream m;
-      m << "value " << v << " s is outside the valid range: 0 (off) or [1, 1e+08] s";
-      r.fail("output.checkpoint_interval_s", m.str());
-    }
-    c.checkpointInterval = v;
-  }
-
-  c.frames = r.boolean("frames.enabled", c.frames);
-  c.frameInterval = r.number("frames.interval_s", c.frameInterval, 0, 1e8, true, "s");
-  c.frameWidth = r.integer("frames.width", c.frameWidth, 16, 8192);
-  c.frameHeight = r.integer("frames.height", c.frameHeight, 16, 8192);
-  c.deflectionScale = r.number("frames.deflection_scale", c.deflectionScale, 0, 1e9, false, "");
-  c.camera = r.choice("frames.camera", c.camera, {"chase", "track", "fixed", "body"});
-  if (c.frames) checkWorkBound(r, "frames.interval_s", c.duration, c.frameInterval, kMaxFrames, "frames");
-  if (c.frames && c.checkpointInterval > 0)
-    r.fail("frames.enabled", "value true cannot be combined with output.checkpoint_interval_s = " +
-                                 formatNumber(c.checkpointInterval) +
-                                 " s (frames rendered during a run are not resumable); render the "
-                                 "run afterwards with sail_render --run, or set frames.enabled: false");
+  readModel(r, c);
+  if (const YAML::Node n = root["controllers"]) readControllers(r, n, c);
+  readControl(r, c);
+  readSensors(r, c);
+  readSunDynamicsAttitude(r, c);
+  readSimulationOutput(r, c);
+  readFrames(r, c);
   return c;
 }
 
