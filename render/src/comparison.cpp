@@ -137,6 +137,94 @@ double niceCeil(double v) {
   return 10 * p;
 }
 
+// One run's curve in chart c: one vertex per pixel column, the min/max of the samples in it (no
+// aliasing of spikes), joined to the previous column's vertex.
+void drawCurve(Charts& ch, int c, const RunData& r, const Rgb& color, int s) {
+  const double tEnd = ch.tEnd;
+  const auto& v = c == 0 ? r.series.attErrorDeg : r.series.b1VelMmS;
+  int lastX = -1;
+  double lo = 0, hi = 0, prevX = -1, prevY = -1;
+  auto flush = [&]() {
+    const double y0 = ch.yOf(c, hi), y1 = ch.yOf(c, lo), mid = 0.5 * (y0 + y1);
+    if (prevX >= 0) line(ch.base, prevX, prevY, lastX, mid, color, s);
+    line(ch.base, lastX, y0, lastX, y1, color, s);
+    prevX = lastX;
+    prevY = mid;
+  };
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (r.series.time[i] > tEnd * (1 + 1e-12)) break;
+    if (!std::isfinite(v[i])) continue;
+    const int x = static_cast<int>(ch.xOf(r.series.time[i]));
+    if (x != lastX) {
+      if (lastX >= 0) flush();
+      lastX = x;
+      lo = hi = v[i];
+    } else {
+      lo = std::min(lo, v[i]);
+      hi = std::max(hi, v[i]);
+    }
+  }
+  if (lastX >= 0) flush();
+}
+
+// Chart c (0: attitude error, 1: b1-tip velocity): its box, grid, value labels and curves.
+void drawChart(Charts& ch, int c, const std::vector<RunData>& runs, int left, int right, int top,
+               int h, int gap, int s) {
+  const double tEnd = ch.tEnd;
+  double vmax = 0;
+  for (const RunData& r : runs) {
+    const auto& v = c == 0 ? r.series.attErrorDeg : r.series.b1VelMmS;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (r.series.time[i] <= tEnd * (1 + 1e-12) && std::isfinite(v[i]))
+        vmax = std::max(vmax, v[i]);
+  }
+  ChartBox b{left, top + c * (h + gap), right, top + c * (h + gap) + h, niceCeil(vmax)};
+  ch.boxes[c] = b;
+  fill(ch.base, b.x0, b.y0, b.x1 - b.x0, b.y1 - b.y0, {0.06, 0.07, 0.12});
+  for (int g = 0; g <= 4; ++g) {  // grid
+    const int y = b.y1 - (b.y1 - b.y0) * g / 4;
+    fill(ch.base, b.x0, y, b.x1 - b.x0, 1, {0.3, 0.32, 0.4}, 0.6);
+  }
+  for (int g = 0; g <= 10; ++g) {
+    const int x = b.x0 + (b.x1 - b.x0) * g / 10;
+    fill(ch.base, x, b.y0, 1, b.y1 - b.y0, {0.3, 0.32, 0.4}, 0.4);
+  }
+  const std::string topLabel = fmt("%g", b.vmax);
+  drawText(ch.base, b.x0 - measureText(topLabel, s)[0] - 2 * s, b.y0 - 1, topLabel, s,
+           {0.85, 0.85, 0.85});
+  drawText(ch.base, b.x0 - measureText("0", s)[0] - 2 * s, b.y1 - 7 * s, "0", s,
+           {0.85, 0.85, 0.85});
+  for (std::size_t k = 0; k < runs.size(); ++k) drawCurve(ch, c, runs[k], kRunColors[k], s);
+}
+
+// Chart titles over the curves (on a dark box), the run key in the first chart (top right) and
+// the time axis labels under the second.
+void drawChartLabels(Charts& ch, const std::vector<RunData>& runs, int s) {
+  const char* titles[2] = {"principal attitude error [deg]", "b1-tip elastic velocity [mm/s]"};
+  for (int c = 0; c < 2; ++c) {
+    const auto ts = measureText(titles[c], s);
+    fill(ch.base, ch.boxes[c].x0 + 2 * s, ch.boxes[c].y0 + s, ts[0] + 4 * s, ts[1] + 2 * s,
+         {0.04, 0.05, 0.09}, 0.8);
+    drawText(ch.base, ch.boxes[c].x0 + 4 * s, ch.boxes[c].y0 + 2 * s, titles[c], s, {1, 1, 1});
+  }
+  int kx = ch.boxes[0].x1 - 4 * s;
+  for (std::size_t k = runs.size(); k-- > 0;) {
+    const int w = measureText(runs[k].label, s)[0];
+    kx -= w;
+    drawText(ch.base, kx, ch.boxes[0].y0 + 2 * s, runs[k].label, s, kRunColors[k]);
+    kx -= 8 * s;
+  }
+  const ChartBox& b = ch.boxes[1];
+  for (int g = 0; g <= 5; ++g) {
+    const double t = ch.tEnd * g / 5;
+    std::string label = fmt("%.0f", t);
+    if (g == 5) label += " s";
+    const int w = measureText(label, s)[0];
+    const int x = b.x0 + (b.x1 - b.x0) * g / 5 - (g == 0 ? 0 : g == 5 ? w - 12 * s : w / 2);
+    drawText(ch.base, x, b.y1 + 2 * s, label, s, {0.85, 0.85, 0.85});
+  }
+}
+
 Charts makeCharts(const std::vector<RunData>& runs, int width, int height, double tEnd,
                   const Legend& legend) {
   Charts ch;
@@ -148,85 +236,8 @@ Charts makeCharts(const std::vector<RunData>& runs, int width, int height, doubl
   const int top = 4 * s, bottom = height - 12 * s;
   const int gap = 12 * s;
   const int h = (bottom - top - gap) / 2;
-  const char* titles[2] = {"principal attitude error [deg]", "b1-tip elastic velocity [mm/s]"};
-  for (int c = 0; c < 2; ++c) {
-    double vmax = 0;
-    for (const RunData& r : runs) {
-      const auto& v = c == 0 ? r.series.attErrorDeg : r.series.b1VelMmS;
-      for (std::size_t i = 0; i < v.size(); ++i)
-        if (r.series.time[i] <= tEnd * (1 + 1e-12) && std::isfinite(v[i]))
-          vmax = std::max(vmax, v[i]);
-    }
-    ChartBox b{left, top + c * (h + gap), right, top + c * (h + gap) + h, niceCeil(vmax)};
-    ch.boxes[c] = b;
-    fill(ch.base, b.x0, b.y0, b.x1 - b.x0, b.y1 - b.y0, {0.06, 0.07, 0.12});
-    for (int g = 0; g <= 4; ++g) {  // grid
-      const int y = b.y1 - (b.y1 - b.y0) * g / 4;
-      fill(ch.base, b.x0, y, b.x1 - b.x0, 1, {0.3, 0.32, 0.4}, 0.6);
-    }
-    for (int g = 0; g <= 10; ++g) {
-      const int x = b.x0 + (b.x1 - b.x0) * g / 10;
-      fill(ch.base, x, b.y0, 1, b.y1 - b.y0, {0.3, 0.32, 0.4}, 0.4);
-    }
-    const std::string top = fmt("%g", b.vmax);
-    drawText(ch.base, b.x0 - measureText(top, s)[0] - 2 * s, b.y0 - 1, top, s, {0.85, 0.85, 0.85});
-    drawText(ch.base, b.x0 - measureText("0", s)[0] - 2 * s, b.y1 - 7 * s, "0", s,
-             {0.85, 0.85, 0.85});
-    for (std::size_t k = 0; k < runs.size(); ++k) {
-      const RunData& r = runs[k];
-      const auto& v = c == 0 ? r.series.attErrorDeg : r.series.b1VelMmS;
-      // One vertex per pixel column: the min/max of the samples in it (no aliasing of
-      // spikes), joined to the previous column's vertex.
-      int lastX = -1;
-      double lo = 0, hi = 0, prevX = -1, prevY = -1;
-      auto flush = [&]() {
-        const double y0 = ch.yOf(c, hi), y1 = ch.yOf(c, lo), mid = 0.5 * (y0 + y1);
-        if (prevX >= 0) line(ch.base, prevX, prevY, lastX, mid, kRunColors[k], s);
-        line(ch.base, lastX, y0, lastX, y1, kRunColors[k], s);
-        prevX = lastX;
-        prevY = mid;
-      };
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        if (r.series.time[i] > tEnd * (1 + 1e-12)) break;
-        if (!std::isfinite(v[i])) continue;
-        const int x = static_cast<int>(ch.xOf(r.series.time[i]));
-        if (x != lastX) {
-          if (lastX >= 0) flush();
-          lastX = x;
-          lo = hi = v[i];
-        } else {
-          lo = std::min(lo, v[i]);
-          hi = std::max(hi, v[i]);
-        }
-      }
-      if (lastX >= 0) flush();
-    }
-  }
-  // Chart titles over the curves, on a dark box.
-  for (int c = 0; c < 2; ++c) {
-    const auto ts = measureText(titles[c], s);
-    fill(ch.base, ch.boxes[c].x0 + 2 * s, ch.boxes[c].y0 + s, ts[0] + 4 * s, ts[1] + 2 * s,
-         {0.04, 0.05, 0.09}, 0.8);
-    drawText(ch.base, ch.boxes[c].x0 + 4 * s, ch.boxes[c].y0 + 2 * s, titles[c], s, {1, 1, 1});
-  }
-  // Run key in the first chart, top right.
-  int kx = ch.boxes[0].x1 - 4 * s;
-  for (std::size_t k = runs.size(); k-- > 0;) {
-    const int w = measureText(runs[k].label, s)[0];
-    kx -= w;
-    drawText(ch.base, kx, ch.boxes[0].y0 + 2 * s, runs[k].label, s, kRunColors[k]);
-    kx -= 8 * s;
-  }
-  // Time axis labels under the second chart.
-  const ChartBox& b = ch.boxes[1];
-  for (int g = 0; g <= 5; ++g) {
-    const double t = tEnd * g / 5;
-    std::string label = fmt("%.0f", t);
-    if (g == 5) label += " s";
-    const int w = measureText(label, s)[0];
-    const int x = b.x0 + (b.x1 - b.x0) * g / 5 - (g == 0 ? 0 : g == 5 ? w - 12 * s : w / 2);
-    drawText(ch.base, x, b.y1 + 2 * s, label, s, {0.85, 0.85, 0.85});
-  }
+  for (int c = 0; c < 2; ++c) drawChart(ch, c, runs, left, right, top, h, gap, s);
+  drawChartLabels(ch, runs, s);
   // The membrane colour legend at the right.
   Image legendImage(legendW + 10 * s, height, 10, 12, 22);
   Overlay o;
@@ -335,9 +346,9 @@ Image composeComparisonFrame(const std::vector<Image>& panels, const Image& char
   return frame;
 }
 
-ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
-                                  const std::string& framesDir, const ComparisonOptions& opt) {
-  const auto t0 = std::chrono::steady_clock::now();
+namespace {
+
+void checkComparisonOptions(const std::vector<ComparisonRun>& runs, const ComparisonOptions& opt) {
   auto bad = [](const std::string& what, double v, const std::string& range) {
     std::ostringstream os;
     os << "renderComparison: " << what << " = " << v << " outside " << range;
@@ -351,8 +362,10 @@ ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
   if (opt.supersample < 1 || opt.supersample > 4) bad("supersample", opt.supersample, "[1, 4]");
   if (!(opt.scale >= 0) || !std::isfinite(opt.scale)) bad("scale", opt.scale, "[0, inf)");
   if (!(opt.fps > 0) || !std::isfinite(opt.fps)) bad("fps", opt.fps, "(0, inf)");
+}
 
-  // Every input is read and checked first.
+// Every run's states.h5 and timeseries.csv, read and checked (one model for all).
+std::vector<RunData> readComparisonRuns(const std::vector<ComparisonRun>& runs) {
   std::vector<RunData> data;
   for (const ComparisonRun& r : runs) {
     RunData d;
@@ -373,30 +386,37 @@ ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
                           "; the runs must share one model");
     data.push_back(std::move(d));
   }
-  const std::string modelPath =
-      !opt.model.empty() ? opt.model
-                         : resolveModelPath(data[0].history.info.modelFile, fs::path(runs[0].dir));
-  const ModalModel model = readModalModel(modelPath);
-  const int modes = data[0].history.info.modes > 0 ? data[0].history.info.modes : model.numModes();
-  if (model.numModes() < modes)
-    throw sail::IoError(modelPath + " has " + std::to_string(model.numModes()) +
-                        " modes, fewer than the " + std::to_string(modes) + " of the runs");
+  return data;
+}
 
+// What every frame shows: its time, each run's state row, one exaggeration and one colour range
+// for every panel and frame.
+struct FramePlan {
+  double tEnd = 0;
+  std::vector<double> times;
+  std::vector<std::vector<int>> rows;  // [run][frame]
+  double scale = 1;
+  Eigen::Vector2d range;  // [m] w colour range
+};
+
+FramePlan planFrames(const std::vector<RunData>& data, const ModalModel& model, int modes,
+                     const ComparisonOptions& opt) {
+  FramePlan fp;
   double tEnd = 1e300;
   for (const RunData& d : data)
     tEnd = std::min({tEnd, d.stateTime.back(), d.series.time.back()});
   if (!(tEnd > 0)) throw sail::IoError("renderComparison: the runs span no time (t_end = 0)");
+  fp.tEnd = tEnd;
   const int n = opt.frames;
-  std::vector<double> times(n);
-  for (int i = 0; i < n; ++i) times[i] = tEnd * i / (n - 1);
-  std::vector<std::vector<int>> rows(data.size(), std::vector<int>(n));
-  // One exaggeration and one colour range for every panel and frame.
+  fp.times.resize(n);
+  for (int i = 0; i < n; ++i) fp.times[i] = tEnd * i / (n - 1);
+  fp.rows.assign(data.size(), std::vector<int>(n));
   double maxDisp = 0, maxW = 0;
   const ModalModel& used = model;
   for (std::size_t k = 0; k < data.size(); ++k)
     for (int i = 0; i < n; ++i) {
-      const int row = nearestRow(data[k].stateTime, times[i]);
-      rows[k][i] = row;
+      const int row = nearestRow(data[k].stateTime, fp.times[i]);
+      fp.rows[k][i] = row;
       if (used.numNodes() == 0 || modes == 0) continue;
       const Eigen::VectorXd disp =
           used->Phi_nodes.leftCols(modes) * data[k].history.eta.row(row).transpose();
@@ -406,8 +426,146 @@ ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
       }
     }
   const double side = calcSailSide(model);
-  const double scale = opt.scale > 0 ? opt.scale : maxDisp > 0 ? 0.03 * side / maxDisp : 1.0;
-  const Eigen::Vector2d range(-std::max(maxW, 1e-12), std::max(maxW, 1e-12));
+  fp.scale = opt.scale > 0 ? opt.scale : maxDisp > 0 ? 0.03 * side / maxDisp : 1.0;
+  fp.range = Eigen::Vector2d(-std::max(maxW, 1e-12), std::max(maxW, 1e-12));
+  return fp;
+}
+
+void removeStaleFrames(const std::string& framesDir) {
+  fs::create_directories(framesDir);
+  for (const auto& e : fs::directory_iterator(framesDir)) {  // stale frames of an older video
+    const std::string name = e.path().filename().string();
+    if (name.rfind("frame_", 0) == 0 && e.path().extension() == ".png") fs::remove(e.path());
+  }
+}
+
+// Everything a rendering process needs.
+struct ComparisonJob {
+  const ModalModel& model;
+  int modes;
+  const ComparisonOptions& opt;
+  const std::vector<RunData>& data;
+  const FramePlan& plan;
+  const Charts& charts;
+  std::vector<int> panelW;
+  int panelH;
+  int jobs;
+  std::string framesDir;
+};
+
+// The chase camera of each panel, keeping the horizontal field of view of the 16:9 default on a
+// narrower panel.
+std::vector<Camera> panelCameras(SailView& view, const ComparisonJob& job) {
+  std::vector<Camera> cams;
+  for (std::size_t k = 0; k < job.panelW.size(); ++k) {
+    Camera c = view.makeCamera(Camera::Mode::ChaseBody, job.panelW[k], job.panelH);
+    const double aspect = double(job.panelW[k]) / job.panelH;
+    const double tanH = std::tan(0.5 * c.getFieldOfView()) * (16.0 / 9.0);
+    c.setFieldOfView(std::min(2.0 * std::atan(tanH / aspect), 1.4));
+    cams.push_back(c);
+  }
+  return cams;
+}
+
+// The work of one process: frames i = first, first + jobs, ...
+void renderSlice(const ComparisonJob& job, int first) {
+  const ComparisonOptions& opt = job.opt;
+  const auto& data = job.data;
+  const int m = static_cast<int>(data.size());
+  const int n = static_cast<int>(job.plan.times.size());
+  SailView view(job.model, job.modes, job.plan.scale);
+  view.setColoring(opt.coloring);
+  RenderOptions ro = makeSailRenderOptions(view.getSail(), opt.coloring);
+  ro.supersample = opt.supersample;
+  Renderer renderer(ro);
+  const std::vector<Camera> cams = panelCameras(view, job);
+  const int s = std::max(1, job.panelH / 230);
+  for (int i = first; i < n; i += job.jobs) {
+    const double t = job.plan.times[i];
+    std::vector<Image> panels;
+    for (int k = 0; k < m; ++k) {
+      const StateRecord rec = data[k].history.row(job.plan.rows[k][i]);
+      view.setRecord(rec);
+      Overlay o;
+      o.textScale = s;
+      const int si = nearestRow(data[k].series.time, t);
+      o.caption = {data[k].label, fmt("error %.2f deg", data[k].series.attErrorDeg[si])};
+      o.triad = makeInertialTriad(view.getSail(), view.updState());
+      o.triadTitle = "";
+      std::vector<ColoredMesh> extra;
+      if (opt.coloring == MembraneColoring::Smooth)
+        extra.push_back(makeSmoothMembrane(view.getSail(), view.updState(), job.plan.range));
+      Image p = renderer.render(view.updSystem(), view.updState(), cams[k], o, extra);
+      fill(p, 0, 0, p.width, 2 * s, kRunColors[k]);            // run colour on top
+      if (k > 0) fill(p, 0, 0, 1, p.height, {0.3, 0.3, 0.35});  // separator
+      panels.push_back(std::move(p));
+    }
+    Image chartsNow = job.charts.base;
+    drawCursor(chartsNow, job.charts, data, t);
+    writePng(composeComparisonFrame(panels, chartsNow),
+             (fs::path(job.framesDir) / makeFrameName(i)).string());
+  }
+}
+
+// Always in child processes, also for one job: a process that has used llvmpipe (OSMesa)
+// cannot create a working GL context in a forked child (its threads are not copied), so this
+// process never makes one here.
+void renderInChildProcesses(const ComparisonJob& job) {
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  std::vector<pid_t> children;
+  for (int j = 0; j < job.jobs; ++j) {
+    const pid_t pid = fork();
+    if (pid < 0) {
+      for (pid_t c : children) waitpid(c, nullptr, 0);
+      throw std::runtime_error("renderComparison: fork failed");
+    }
+    if (pid == 0) {
+      int code = 0;
+      try {
+        // Each process renders on one core; llvmpipe would otherwise start a thread per CPU
+        // in every process.
+        setenv("LP_NUM_THREADS", "1", 0);
+        renderSlice(job, j);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "renderComparison: process %d: %s\n", j, e.what());
+        code = 1;
+      }
+      std::fflush(nullptr);
+      _exit(code);
+    }
+    children.push_back(pid);
+  }
+  int failed = 0;
+  for (pid_t c : children) {
+    int status = 0;
+    if (waitpid(c, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
+  }
+  if (failed)
+    throw sail::IoError("renderComparison: " + std::to_string(failed) + " of " +
+                        std::to_string(job.jobs) + " rendering processes failed writing " +
+                        job.framesDir + " (see the messages above)");
+}
+
+}  // namespace
+
+ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
+                                  const std::string& framesDir, const ComparisonOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  checkComparisonOptions(runs, opt);
+  // Every input is read and checked first.
+  const std::vector<RunData> data = readComparisonRuns(runs);
+  const std::string modelPath =
+      !opt.model.empty() ? opt.model
+                         : resolveModelPath(data[0].history.info.modelFile, fs::path(runs[0].dir));
+  const ModalModel model = readModalModel(modelPath);
+  const int modes = data[0].history.info.modes > 0 ? data[0].history.info.modes : model.numModes();
+  if (model.numModes() < modes)
+    throw sail::IoError(modelPath + " has " + std::to_string(model.numModes()) +
+                        " modes, fewer than the " + std::to_string(modes) + " of the runs");
+  const FramePlan plan = planFrames(data, model, modes, opt);
+  const int n = opt.frames;
 
   // Layout: panels on top, charts (34 % of the height) below.
   const int chartH = static_cast<int>(std::lround(0.34 * opt.height));
@@ -415,105 +573,18 @@ ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
   const int m = static_cast<int>(data.size());
   std::vector<int> panelW(m, opt.width / m);
   for (int k = 0; k < opt.width % m; ++k) ++panelW[k];
-  Legend legend{range[0], range[1], "w elastic [m]", {}};
+  Legend legend{plan.range[0], plan.range[1], "w elastic [m]", {}};
   if (opt.coloring == MembraneColoring::Smooth) legend.colormap = calcSmoothColor;
-  const Charts charts = makeCharts(data, opt.width, chartH, tEnd, legend);
+  const Charts charts = makeCharts(data, opt.width, chartH, plan.tEnd, legend);
 
-  fs::create_directories(framesDir);
-  for (const auto& e : fs::directory_iterator(framesDir)) {  // stale frames of an older video
-    const std::string name = e.path().filename().string();
-    if (name.rfind("frame_", 0) == 0 && e.path().extension() == ".png") fs::remove(e.path());
-  }
-
+  removeStaleFrames(framesDir);
   long cpus = sysconf(_SC_NPROCESSORS_ONLN);
   const int jobs = std::max(1, std::min(n, opt.jobs > 0 ? opt.jobs : static_cast<int>(std::max(1L, cpus))));
+  renderInChildProcesses({model, modes, opt, data, plan, charts, panelW, panelH, jobs, framesDir});
 
-  // The work of one process: frames i = first, first + jobs, ...
-  auto renderSlice = [&](int first) {
-    SailView view(model, modes, scale);
-    view.setColoring(opt.coloring);
-    RenderOptions ro = makeSailRenderOptions(view.getSail(), opt.coloring);
-    ro.supersample = opt.supersample;
-    Renderer renderer(ro);
-    std::vector<Camera> cams;
-    for (int k = 0; k < m; ++k) {
-      Camera c = view.makeCamera(Camera::Mode::ChaseBody, panelW[k], panelH);
-      // Keep the horizontal field of view of the 16:9 default on a narrower panel.
-      const double aspect = double(panelW[k]) / panelH;
-      const double tanH = std::tan(0.5 * c.getFieldOfView()) * (16.0 / 9.0);
-      c.setFieldOfView(std::min(2.0 * std::atan(tanH / aspect), 1.4));
-      cams.push_back(c);
-    }
-    const int s = std::max(1, panelH / 230);
-    for (int i = first; i < n; i += jobs) {
-      std::vector<Image> panels;
-      for (int k = 0; k < m; ++k) {
-        const StateRecord rec = data[k].history.row(rows[k][i]);
-        view.setRecord(rec);
-        Overlay o;
-        o.textScale = s;
-        const int si = nearestRow(data[k].series.time, times[i]);
-        o.caption = {data[k].label, fmt("error %.2f deg", data[k].series.attErrorDeg[si])};
-        o.triad = makeInertialTriad(view.getSail(), view.updState());
-        o.triadTitle = "";
-        std::vector<ColoredMesh> extra;
-        if (opt.coloring == MembraneColoring::Smooth)
-          extra.push_back(makeSmoothMembrane(view.getSail(), view.updState(), range));
-        Image p = renderer.render(view.updSystem(), view.updState(), cams[k], o, extra);
-        fill(p, 0, 0, p.width, 2 * s, kRunColors[k]);            // run colour on top
-        if (k > 0) fill(p, 0, 0, 1, p.height, {0.3, 0.3, 0.35});  // separator
-        panels.push_back(std::move(p));
-      }
-      Image chartsNow = charts.base;
-      drawCursor(chartsNow, charts, data, times[i]);
-      writePng(composeComparisonFrame(panels, chartsNow),
-               (fs::path(framesDir) / makeFrameName(i)).string());
-    }
-  };
-
-  {
-    // Always in child processes, also for one job: a process that has used llvmpipe (OSMesa)
-    // cannot create a working GL context in a forked child (its threads are not copied), so
-    // this process never makes one here.
-    std::cout.flush();
-    std::cerr.flush();
-    std::fflush(nullptr);
-    std::vector<pid_t> children;
-    for (int j = 0; j < jobs; ++j) {
-      const pid_t pid = fork();
-      if (pid < 0) {
-        for (pid_t c : children) waitpid(c, nullptr, 0);
-        throw std::runtime_error("renderComparison: fork failed");
-      }
-      if (pid == 0) {
-        int code = 0;
-        try {
-          // Each process renders on one core; llvmpipe would otherwise start a thread per CPU
-          // in every process.
-          setenv("LP_NUM_THREADS", "1", 0);
-          renderSlice(j);
-        } catch (const std::exception& e) {
-          std::fprintf(stderr, "renderComparison: process %d: %s\n", j, e.what());
-          code = 1;
-        }
-        std::fflush(nullptr);
-        _exit(code);
-      }
-      children.push_back(pid);
-    }
-    int failed = 0;
-    for (pid_t c : children) {
-      int status = 0;
-      if (waitpid(c, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
-    }
-    if (failed)
-      throw sail::IoError("renderComparison: " + std::to_string(failed) + " of " +
-                          std::to_string(jobs) + " rendering processes failed writing " +
-                          framesDir + " (see the messages above)");
-  }
   ComparisonResult result;
   result.frames = n;
-  result.scale = scale;
+  result.scale = plan.scale;
   const auto t1 = std::chrono::steady_clock::now();
   result.renderSeconds = std::chrono::duration<double>(t1 - t0).count();
   if (opt.mp4) {
