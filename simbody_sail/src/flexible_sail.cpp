@@ -234,6 +234,15 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   }
 
  private:
+  // Decorations: the deformed node k, drawn with options_.decorationScale.
+  SimTK::Vec3 decoratedNode(const Eigen::VectorXd& disp, int k) const;
+  void appendMembranes(const Eigen::VectorXd& disp, int bodyId,
+                       SimTK::Array_<SimTK::DecorativeGeometry>& geom) const;
+  void appendBooms(const Eigen::VectorXd& disp, int bodyId,
+                   SimTK::Array_<SimTK::DecorativeGeometry>& geom) const;
+  void appendVanes(const SimTK::State& s, const Eigen::VectorXd& disp, int bodyId,
+                   SimTK::Array_<SimTK::DecorativeGeometry>& geom) const;
+
   static SimTK::SubsystemIndex subsystemIndexOf(const SimTK::GeneralForceSubsystem& forces) {
     if (!forces.isInSystem())
       throw sail::InputError(
@@ -388,57 +397,58 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
 // Decorations (Stage::Position): deformed membranes banded by out-of-plane displacement, booms,
 // vanes at their angles and the Sun direction, all in B attached to the sail body.
 // -------------------------------------------------------------------------------------------------
-void FlexibleSail::Impl::calcDecorativeGeometryAndAppend(
-    const SimTK::State& s, Stage stage, SimTK::Array_<SimTK::DecorativeGeometry>& geom) const {
-  if (stage != Stage::Position) return;
+SimTK::Vec3 FlexibleSail::Impl::decoratedNode(const Eigen::VectorXd& disp, int k) const {
   const ModalModelData& d = model_.data();
-  const int bodyId = body_.getMobilizedBodyIndex();
   const double scale = options_.decorationScale;
-  const int nNodes = model_.numNodes();
-  const Eigen::VectorXd disp = calcNodalDisplacements(s);
-  auto nodePos = [&](int k) -> SimTK::Vec3 {
-    return SimTK::Vec3(d.nodes(k, 0) + scale * disp[3 * k], d.nodes(k, 1) + scale * disp[3 * k + 1],
-                       d.nodes(k, 2) + scale * disp[3 * k + 2]);
-  };
+  return SimTK::Vec3(d.nodes(k, 0) + scale * disp[3 * k], d.nodes(k, 1) + scale * disp[3 * k + 1],
+                     d.nodes(k, 2) + scale * disp[3 * k + 2]);
+}
 
-  if (nNodes > 0 && d.triangles.rows() > 0) {
-    const Eigen::Vector2d range = outOfPlaneRange(disp);
-    std::vector<std::vector<int>> byBand(kDisplacementColorBands);
-    for (int e = 0; e < d.triangles.rows(); ++e) {
-      const double w = (disp[3 * d.triangles(e, 0) + 2] + disp[3 * d.triangles(e, 1) + 2] +
-                        disp[3 * d.triangles(e, 2) + 2]) /
-                       3.0;
-      byBand[calcDisplacementBand(w, range[0], range[1])].push_back(e);
-    }
-    std::vector<int> vertexOf(nNodes, -1);
-    for (int b = 0; b < kDisplacementColorBands; ++b) {
-      if (byBand[b].empty()) continue;
-      SimTK::PolygonalMesh mesh;
-      std::fill(vertexOf.begin(), vertexOf.end(), -1);
-      SimTK::Array_<int> face(3);
-      for (int e : byBand[b]) {
-        for (int c = 0; c < 3; ++c) {
-          const int k = d.triangles(e, c);
-          if (vertexOf[k] < 0) vertexOf[k] = mesh.addVertex(nodePos(k));
-          face[c] = vertexOf[k];
-        }
-        mesh.addFace(face);
-      }
-      geom.push_back(SimTK::DecorativeMesh(mesh)
-                         .setColor(toVec3(calcBandColor(b)))
-                         .setBodyId(bodyId)
-                         .setIndexOnBody(b));
-    }
+// One mesh per displacement colour band, of the triangles whose mean w falls in it.
+void FlexibleSail::Impl::appendMembranes(const Eigen::VectorXd& disp, int bodyId,
+                                         SimTK::Array_<SimTK::DecorativeGeometry>& geom) const {
+  const ModalModelData& d = model_.data();
+  const Eigen::Vector2d range = outOfPlaneRange(disp);
+  std::vector<std::vector<int>> byBand(kDisplacementColorBands);
+  for (int e = 0; e < d.triangles.rows(); ++e) {
+    const double w = (disp[3 * d.triangles(e, 0) + 2] + disp[3 * d.triangles(e, 1) + 2] +
+                      disp[3 * d.triangles(e, 2) + 2]) /
+                     3.0;
+    byBand[calcDisplacementBand(w, range[0], range[1])].push_back(e);
   }
+  std::vector<int> vertexOf(model_.numNodes(), -1);
+  for (int b = 0; b < kDisplacementColorBands; ++b) {
+    if (byBand[b].empty()) continue;
+    SimTK::PolygonalMesh mesh;
+    std::fill(vertexOf.begin(), vertexOf.end(), -1);
+    SimTK::Array_<int> face(3);
+    for (int e : byBand[b]) {
+      for (int c = 0; c < 3; ++c) {
+        const int k = d.triangles(e, c);
+        if (vertexOf[k] < 0) vertexOf[k] = mesh.addVertex(decoratedNode(disp, k));
+        face[c] = vertexOf[k];
+      }
+      mesh.addFace(face);
+    }
+    geom.push_back(SimTK::DecorativeMesh(mesh)
+                       .setColor(toVec3(calcBandColor(b)))
+                       .setBodyId(bodyId)
+                       .setIndexOnBody(b));
+  }
+}
 
+// Booms: the deformed boom elements, or straight hub-to-tip lines for a model without them.
+void FlexibleSail::Impl::appendBooms(const Eigen::VectorXd& disp, int bodyId,
+                                     SimTK::Array_<SimTK::DecorativeGeometry>& geom) const {
+  const ModalModelData& d = model_.data();
   const SimTK::Vec3 boomColor(0.55, 0.55, 0.6);
-  if (nNodes > 0 && d.boom_segments.rows() > 0) {
+  if (model_.numNodes() > 0 && d.boom_segments.rows() > 0) {
     for (int e = 0; e < d.boom_segments.rows(); ++e)
-      geom.push_back(
-          SimTK::DecorativeLine(nodePos(d.boom_segments(e, 0)), nodePos(d.boom_segments(e, 1)))
-              .setLineThickness(3)
-              .setColor(boomColor)
-              .setBodyId(bodyId));
+      geom.push_back(SimTK::DecorativeLine(decoratedNode(disp, d.boom_segments(e, 0)),
+                                           decoratedNode(disp, d.boom_segments(e, 1)))
+                         .setLineThickness(3)
+                         .setColor(boomColor)
+                         .setBodyId(bodyId));
   } else {
     for (int i = 0; i < kNumVanes; ++i)
       geom.push_back(SimTK::DecorativeLine(SimTK::Vec3(0), toVec3(p_tip_B_[i]))
@@ -446,9 +456,15 @@ void FlexibleSail::Impl::calcDecorativeGeometryAndAppend(
                          .setColor(boomColor)
                          .setBodyId(bodyId));
   }
+}
 
-  // Vanes: right isosceles triangles of area A_v, right angle at the (deformed) boom tip, legs
-  // at +-45 deg from the vane x axis in the vane plane, V = K R1(alpha1) R2(alpha2).
+// Vanes: right isosceles triangles of area A_v, right angle at the (deformed) boom tip, legs
+// at +-45 deg from the vane x axis in the vane plane, V = K R1(alpha1) R2(alpha2).
+void FlexibleSail::Impl::appendVanes(const SimTK::State& s, const Eigen::VectorXd& disp,
+                                     int bodyId,
+                                     SimTK::Array_<SimTK::DecorativeGeometry>& geom) const {
+  const ModalModelData& d = model_.data();
+  const double scale = options_.decorationScale;
   const VaneAngles alpha = getAngles(s);
   const double leg = std::sqrt(2.0 * d.vane_area);
   for (int i = 0; i < kNumVanes; ++i) {
@@ -474,6 +490,17 @@ void FlexibleSail::Impl::calcDecorativeGeometryAndAppend(
                        .setBodyId(bodyId)
                        .setIndexOnBody(kDisplacementColorBands + i));
   }
+}
+
+void FlexibleSail::Impl::calcDecorativeGeometryAndAppend(
+    const SimTK::State& s, Stage stage, SimTK::Array_<SimTK::DecorativeGeometry>& geom) const {
+  if (stage != Stage::Position) return;
+  const ModalModelData& d = model_.data();
+  const int bodyId = body_.getMobilizedBodyIndex();
+  const Eigen::VectorXd disp = calcNodalDisplacements(s);
+  if (model_.numNodes() > 0 && d.triangles.rows() > 0) appendMembranes(disp, bodyId, geom);
+  appendBooms(disp, bodyId, geom);
+  appendVanes(s, disp, bodyId, geom);
 
   // Sun: an arrow from the CM towards the Sun, half a boom long.
   const double L = d.boom_length > 0 ? d.boom_length : 1.0;
