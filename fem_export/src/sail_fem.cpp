@@ -22,23 +22,13 @@ struct QuadrantGrid {
   int index(int a, int b) const { return a * (n + 1) - a * (a - 1) / 2 + b; }
 };
 
-/// Element stresses of one quadrant under unit corner-force scale (c = 1 N/m), in-plane
-/// static problem with the in-plane rigid motion removed by three supports (statically
-/// determinate, so they carry no load: the corner forces are self-equilibrated).
-/// The quadrant's edge cords (if any) add their axial stiffness to the in-plane problem;
-/// \p cable_force returns their axial forces under the unit load.
-std::vector<Eigen::Matrix2d> solveQuadrantUnitStress(const FeStructure& s,
-                                                     const std::vector<MembraneElement>& elems,
-                                                     const std::vector<CableElement>& cables,
-                                                     const std::vector<int>& nodes,
-                                                     const std::array<int, 3>& corner,
-                                                     const Eigen::Vector2d& centroid,
-                                                     std::vector<double>& cable_force) {
-  std::map<int, int> local;
-  for (int g : nodes) local.emplace(g, static_cast<int>(local.size()));
-  const int n = 2 * static_cast<int>(local.size());
+/// In-plane stiffness triplets of a quadrant's membrane elements (their CST geometry in \p geom)
+/// and edge cords, in the local numbering \p local (2 DOFs per node).
+std::vector<Eigen::Triplet<double>> assembleInPlaneStiffness(
+    const FeStructure& s, const std::vector<MembraneElement>& elems,
+    const std::vector<CableElement>& cables, const std::map<int, int>& local,
+    std::vector<CstGeometry>& geom) {
   std::vector<Eigen::Triplet<double>> trip;
-  std::vector<CstGeometry> geom;
   geom.reserve(elems.size());
   for (const MembraneElement& e : elems) {
     const CstGeometry g = calcCstGeometry(
@@ -64,11 +54,21 @@ std::vector<Eigen::Matrix2d> solveQuadrantUnitStress(const FeStructure& s,
         trip.emplace_back(ib + i, ia + j, -k(i, j));
       }
   }
+  return trip;
+}
+
+/// Displacements under the unit corner forces (from the centroid to each corner), with three
+/// supports: both components at corner 0, and at corner 1 the component along which an
+/// in-plane rotation about corner 0 moves it most.
+Eigen::VectorXd solveUnitCornerLoad(const FeStructure& s,
+                                    const std::vector<Eigen::Triplet<double>>& trip,
+                                    const std::map<int, int>& local,
+                                    const std::array<int, 3>& corner,
+                                    const Eigen::Vector2d& centroid) {
+  const int n = 2 * static_cast<int>(local.size());
   Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
   for (int k = 0; k < 3; ++k)
     f.segment<2>(2 * local.at(corner[k])) = s.position(corner[k]).head<2>() - centroid;
-  // Supports: both components at corner 0, and at corner 1 the component along which an
-  // in-plane rotation about corner 0 moves it most.
   const Eigen::Vector2d r = s.position(corner[1]).head<2>() - s.position(corner[0]).head<2>();
   const int c1 = std::abs(r.x()) > std::abs(r.y()) ? 1 : 0;
   std::vector<bool> fixed(n, false);
@@ -95,6 +95,27 @@ std::vector<Eigen::Matrix2d> solveQuadrantUnitStress(const FeStructure& s,
   Eigen::VectorXd u = Eigen::VectorXd::Zero(n);
   for (int i = 0; i < n; ++i)
     if (red[i] >= 0) u[i] = ur[red[i]];
+  return u;
+}
+
+/// Element stresses of one quadrant under unit corner-force scale (c = 1 N/m), in-plane
+/// static problem with the in-plane rigid motion removed by three supports (statically
+/// determinate, so they carry no load: the corner forces are self-equilibrated).
+/// The quadrant's edge cords (if any) add their axial stiffness to the in-plane problem;
+/// \p cable_force returns their axial forces under the unit load.
+std::vector<Eigen::Matrix2d> solveQuadrantUnitStress(const FeStructure& s,
+                                                     const std::vector<MembraneElement>& elems,
+                                                     const std::vector<CableElement>& cables,
+                                                     const std::vector<int>& nodes,
+                                                     const std::array<int, 3>& corner,
+                                                     const Eigen::Vector2d& centroid,
+                                                     std::vector<double>& cable_force) {
+  std::map<int, int> local;
+  for (int g : nodes) local.emplace(g, static_cast<int>(local.size()));
+  std::vector<CstGeometry> geom;
+  const std::vector<Eigen::Triplet<double>> trip =
+      assembleInPlaneStiffness(s, elems, cables, local, geom);
+  const Eigen::VectorXd u = solveUnitCornerLoad(s, trip, local, corner, centroid);
   std::vector<Eigen::Matrix2d> sig;
   sig.reserve(elems.size());
   for (size_t k = 0; k < elems.size(); ++k) {
