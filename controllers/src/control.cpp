@@ -141,10 +141,10 @@ ControlModel ControlModel::fromConventions(double boomLength, double mass,
 
 void ControlModel::validate() const {
   if (!(mass > 0) || !std::isfinite(mass))
-    throw sail::InputError("ControlModel: mass = " + std::to_string(mass) +
+    throw sail::InputError("ControlModel: mass = " + sail::formatNumber(mass) +
                            " kg, must be > 0");
   if (!(boomLength > 0) || !std::isfinite(boomLength)) {
-    throw sail::InputError("ControlModel: boomLength = " + std::to_string(boomLength) +
+    throw sail::InputError("ControlModel: boomLength = " + sail::formatNumber(boomLength) +
                            " m, must be > 0");
   }
   const Eigen::Index n = omega.size();
@@ -193,7 +193,7 @@ SensorNoise::SensorNoise(const SensorNoiseOptions& options)
   for (int i = 0; i < 4; ++i) {
     if (!(sigmas[i] >= 0) || !std::isfinite(sigmas[i])) {
       throw sail::InputError(std::string("SensorNoiseOptions: ") + names[i] + " = " +
-                             std::to_string(sigmas[i]) + ", must be >= 0");
+                             sail::formatNumber(sigmas[i]) + ", must be >= 0");
     }
   }
 }
@@ -272,9 +272,9 @@ double Gains::effectiveKv(double boomLength) const {
 
 void Gains::validate() const {
   if (!(k > 0) || !std::isfinite(k))
-    throw sail::InputError("Gains: k = " + std::to_string(k) + " N m, must be > 0");
+    throw sail::InputError("Gains: k = " + sail::formatNumber(k) + " N m, must be > 0");
   if (!(kPrime > 0) || !std::isfinite(kPrime))
-    throw sail::InputError("Gains: kPrime = " + std::to_string(kPrime) +
+    throw sail::InputError("Gains: kPrime = " + sail::formatNumber(kPrime) +
                            " N m s/rad, must be > 0");
 }
 
@@ -315,12 +315,12 @@ TrajectoryVelocityEstimator::TrajectoryVelocityEstimator(double mass,
                                                          const EstimatorOptions& options)
     : mass_(mass), options_(options) {
   if (!(mass > 0) || !std::isfinite(mass)) {
-    throw sail::InputError("TrajectoryVelocityEstimator: mass = " + std::to_string(mass) +
+    throw sail::InputError("TrajectoryVelocityEstimator: mass = " + sail::formatNumber(mass) +
                            " kg, must be > 0");
   }
   if (!(options.cutoffFrequency > 0) || !std::isfinite(options.cutoffFrequency)) {
     throw sail::InputError("TrajectoryVelocityEstimator: cutoffFrequency = " +
-                           std::to_string(options.cutoffFrequency) + " Hz, must be > 0");
+                           sail::formatNumber(options.cutoffFrequency) + " Hz, must be > 0");
   }
 }
 
@@ -332,7 +332,7 @@ void TrajectoryVelocityEstimator::reset(const Eigen::Vector3d& v_hub_I) {
 Eigen::Vector3d TrajectoryVelocityEstimator::update(double dt, const Eigen::Vector3d& F_prev_I,
                                                     const Eigen::Vector3d& v_hub_I) {
   if (!(dt >= 0) || !std::isfinite(dt)) {
-    throw sail::InputError("TrajectoryVelocityEstimator::update: dt = " + std::to_string(dt) +
+    throw sail::InputError("TrajectoryVelocityEstimator::update: dt = " + sail::formatNumber(dt) +
                            " s, must be >= 0");
   }
   // Eq. 38, second line: the held force integrates exactly over the interval.

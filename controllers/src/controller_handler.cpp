@@ -14,7 +14,7 @@ namespace sail {
 void ControllerOptions::validate() const {
   gains.validate();
   if (!(rate > 0) || !std::isfinite(rate)) {
-    throw sail::InputError("ControllerOptions: rate = " + std::to_string(rate) +
+    throw sail::InputError("ControllerOptions: rate = " + sail::formatNumber(rate) +
                            " Hz, must be > 0");
   }
   const double n = q_IB_desired.norm();
@@ -23,7 +23,7 @@ void ControllerOptions::validate() const {
         "ControllerOptions: q_IB_desired must be a nonzero finite quaternion");
   if (!(estimator.cutoffFrequency > 0) || !std::isfinite(estimator.cutoffFrequency)) {
     throw sail::InputError("ControllerOptions: estimator.cutoffFrequency = " +
-                           std::to_string(estimator.cutoffFrequency) + " Hz, must be > 0");
+                           sail::formatNumber(estimator.cutoffFrequency) + " Hz, must be > 0");
   }
 }
 

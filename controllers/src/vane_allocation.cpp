@@ -25,8 +25,8 @@ constexpr double kMetCost = 1e-20;
 void requireRange(const char* name, double v, double lo, double hi, const char* unit) {
   if (!(v >= lo && v <= hi) || !std::isfinite(v)) {
     throw sail::InputError(std::string("VaneAllocationOptions: ") + name + " = " +
-                           std::to_string(v) + " " + unit + " is outside the valid range [" +
-                           std::to_string(lo) + ", " + std::to_string(hi) + "]");
+                           sail::formatNumber(v) + " " + unit + " is outside the valid range [" +
+                           sail::formatNumber(lo) + ", " + sail::formatNumber(hi) + "]");
   }
 }
 
@@ -377,7 +377,7 @@ AllocationResult Allocator::allocate(const Eigen::Vector3d& s_B,
                                      const Eigen::Matrix<double, 8, 1>& zCommanded,
                                      const Eigen::Matrix<double, 8, 1>& alphaPrev, double dt) {
   if (!(dt >= 0) || !std::isfinite(dt))
-    throw sail::InputError("Allocator::allocate: dt = " + std::to_string(dt) +
+    throw sail::InputError("Allocator::allocate: dt = " + sail::formatNumber(dt) +
                            " s, must be >= 0");
   AllocationResult r;
   r.zCommanded = zCommanded;

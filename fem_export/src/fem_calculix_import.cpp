@@ -246,7 +246,7 @@ Results readResults(const std::string& base, const ccx::Deck& d, const CalculixI
       r.rigid.push_back(k);
     } else if (l <= 0) {
       throw sail::NumericalError(base + ".dat: mode " + std::to_string(k + 1) +
-                                 " has a negative eigenvalue " + std::to_string(l) +
+                                 " has a negative eigenvalue " + sail::formatNumber(l) +
                                  " that is not a rigid mode (unstable pre-stress or numerical "
                                  "trouble)");
     } else if (o.modes == 0 || static_cast<int>(r.elastic.size()) < o.modes) {
@@ -558,7 +558,7 @@ CalculixImport importCalculix(const std::string& deck_path, const CalculixImport
     say("running " + o.ccx + " on " + deck_path + " (" + std::to_string(rep.deck_nodes) +
         " nodes, " + std::to_string(rep.deck_elements) + " elements)...");
     base = runCcx(text, o, rep);
-    say("ccx: " + std::to_string(rep.ccx_seconds) + " s");
+    say("ccx: " + sail::formatNumber(rep.ccx_seconds) + " s");
   }
   const Results r = readResults(base, d, o, rep);
   double m = 0;

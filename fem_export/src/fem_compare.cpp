@@ -88,7 +88,7 @@ ModelComparison compareModalModels(const ModalModelData& a, const ModalModelData
   c.common_nodes = static_cast<int>(ia.size());
   if (c.common_nodes < 3)
     throw sail::InputError("fem_compare: only " + std::to_string(c.common_nodes) +
-                           " nodes match within " + std::to_string(tol) +
+                           " nodes match within " + sail::formatNumber(tol) +
                            " m (are the models of the same structure, in the same frame?)");
   Eigen::MatrixXd Pa(3 * ia.size(), na), Pb(3 * ia.size(), nb);
   for (size_t i = 0; i < ia.size(); ++i) {

@@ -27,7 +27,7 @@ ConvergenceStudy runConvergenceStudy(SailDescription sail, int modes, int levels
   for (int L = 1; L <= levels; ++L) {
     sail.membrane.divisions = L * n;
     st.divisions.push_back(L * n);
-    if (log) log("convergence: " + std::to_string(L * n) + " divisions at c = " + std::to_string(st.c) + " N/m...");
+    if (log) log("convergence: " + std::to_string(L * n) + " divisions at c = " + sail::formatNumber(st.c) + " N/m...");
     ExportOptions o = base;
     o.selection = ModeSelection::Count;
     o.static_correction = false;

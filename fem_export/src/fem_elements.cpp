@@ -109,7 +109,7 @@ CstGeometry calcCstGeometry(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1
   const double scale = (p1 - p0).squaredNorm() + (p2 - p0).squaredNorm();
   if (!(twoA > 1e-12 * scale))
     throw sail::InputError("calcCstGeometry: degenerate or clockwise triangle (2A = " +
-                           std::to_string(twoA) + " m^2)");
+                           sail::formatNumber(twoA) + " m^2)");
   g.area = 0.5 * twoA;
   const Eigen::Vector2d p[3] = {p0, p1, p2};
   for (int a = 0; a < 3; ++a) {

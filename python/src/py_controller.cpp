@@ -29,7 +29,7 @@ Eigen::Matrix<double, N, 1> fixedVector(py::handle h, const char* what) {
     v[i] = a.data()[i];
     if (!std::isfinite(v[i]))
       throw py::value_error(std::string("Python controller: ") + what + "[" + std::to_string(i) +
-                            "] = " + std::to_string(v[i]) + " is not finite");
+                            "] = " + sail::formatNumber(v[i]) + " is not finite");
   }
   return v;
 }
@@ -136,7 +136,7 @@ void PythonController::handleEvent(SimTK::State& s, SimTK::Real, bool& terminate
       // Stops the run (status failed, reason = the Python message); the caller re-raises the
       // original exception with its traceback.
       const std::string what = box_->error->what();
-      throw std::runtime_error("Python controller raised at t = " + std::to_string(sn.t) +
+      throw std::runtime_error("Python controller raised at t = " + sail::formatNumber(sn.t) +
                                " s: " + what);
     }
   }
@@ -146,7 +146,7 @@ void PythonController::handleEvent(SimTK::State& s, SimTK::Real, bool& terminate
     for (int i = 0; i < 8; ++i)
       if (std::abs(alpha[i]) > sail::kPi / 2)
         throw sail::InputError("Python controller: vane angle alpha[" + std::to_string(i) +
-                               "] = " + std::to_string(alpha[i]) +
+                               "] = " + sail::formatNumber(alpha[i]) +
                                " rad is outside [-pi/2, pi/2]");
     sail_.setVaneAngles(s, alpha);
   } else {

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "sail/common/errors.h"
 #include "sail/fem_export/fem_modal.h"
 #include "sail/fem_export/sail_description.h"
 #include "sail/fem_export/sail_fem.h"
@@ -132,7 +133,7 @@ void bindModelMethods(py::class_<PyModel>& c) {
       }, py::arg("n"), "The first n elastic modes only (1 <= n <= modes).");
   c.def("__repr__", [](const PyModel& s) {
     return "<sailsim.Model " + std::to_string(s.model.numModes()) + " modes, " +
-           std::to_string(s.model.numNodes()) + " nodes, mass " + std::to_string(s.model->mass) +
+           std::to_string(s.model.numNodes()) + " nodes, mass " + sail::formatNumber(s.model->mass) +
            " kg, from " + s.model.source() + ">";
   });
 }

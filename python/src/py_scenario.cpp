@@ -1,5 +1,6 @@
 // sailsim.Scenario: scenario files (docs/scenarios.md), validated exactly as sail_run does.
 #include "common.h"
+#include "sail/common/errors.h"
 
 #include <cmath>
 #include <filesystem>
@@ -127,7 +128,7 @@ with_overrides().)");
                           "[deg] target body-fixed x1-x2-x3 Euler angles.");
   c.def("__repr__", [](const PyScenario& s) {
     return "<sailsim.Scenario '" + s.config.name + "' from " + s.sourceName + ", " +
-           std::to_string(s.config.modes) + " modes, " + std::to_string(s.config.duration) + " s>";
+           std::to_string(s.config.modes) + " modes, " + sail::formatNumber(s.config.duration) + " s>";
   });
 }
 

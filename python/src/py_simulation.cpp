@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "sail/common/errors.h"
 #include "sail/scenarios/run_status.h"
 #include "sail/scenarios/scenario_runner.h"
 #include "sail/scenarios/simulation.h"
@@ -51,7 +52,7 @@ public:
     if (label_ == "python") {
       const double hz = rate.is_none() ? config_.controlRateHz : rate.cast<double>();
       if (!(hz > 0) || !std::isfinite(hz))
-        throw py::value_error("Simulation: rate = " + std::to_string(hz) + " Hz: must be > 0");
+        throw py::value_error("Simulation: rate = " + sail::formatNumber(hz) + " Hz: must be > 0");
       pyController_ = new PythonController(
           sim_->getSail(), sail::ControlModel::fromModalModel(sim_->getSail().getModel()),
           sim_->getTargetQuaternion(), hz, allocationOptions(config_), controller, box_);
@@ -74,8 +75,8 @@ public:
 
   std::string advanceTo(double t) {
     if (!(t >= sim_->time()))
-      throw py::value_error("advance_to: t = " + std::to_string(t) + " s is before the current time " +
-                            std::to_string(sim_->time()) + " s");
+      throw py::value_error("advance_to: t = " + sail::formatNumber(t) + " s is before the current time " +
+                            sail::formatNumber(sim_->time()) + " s");
     sail::RunStatus st = sail::RunStatus::Completed;
     try {
       py::gil_scoped_release nogil;
@@ -164,7 +165,7 @@ py::tuple runWithHooks(const PyScenario& s, py::object controller, const std::st
   }
   double hz = rate.is_none() ? c.controlRateHz : rate.cast<double>();
   if (python && (!(hz > 0) || !std::isfinite(hz)))
-    throw py::value_error("run: rate = " + std::to_string(hz) + " Hz: must be > 0");
+    throw py::value_error("run: rate = " + sail::formatNumber(hz) + " Hz: must be > 0");
 
   auto box = std::make_shared<ErrorBox>();
   sail::RunHooks hooks;

@@ -25,7 +25,7 @@ Camera::Camera() : fovY_(40.0 * sail::kPi / 180.0) {}
 
 Camera Camera::makeSailView(double sailSide, Mode mode, SimTK::MobilizedBodyIndex body) {
   if (!(sailSide > 0) || !std::isfinite(sailSide))
-    throw sail::InputError("Camera::makeSailView: sailSide = " + std::to_string(sailSide) +
+    throw sail::InputError("Camera::makeSailView: sailSide = " + sail::formatNumber(sailSide) +
                            " m must be finite and > 0");
   Camera c;
   c.setFieldOfView(35.0 * sail::kPi / 180.0);
@@ -77,8 +77,8 @@ Camera& Camera::setLookAt(const SimTK::Vec3& position, const SimTK::Vec3& target
 
 Camera& Camera::setFieldOfView(double fovY) {
   if (!(fovY > 0 && fovY < sail::kPi))
-    throw sail::InputError("Camera: field of view fovY = " + std::to_string(fovY) + " rad (" +
-                           std::to_string(fovY * 180 / sail::kPi) +
+    throw sail::InputError("Camera: field of view fovY = " + sail::formatNumber(fovY) + " rad (" +
+                           sail::formatNumber(fovY * 180 / sail::kPi) +
                            " deg) outside (0, pi) rad, i.e. (0, 180) deg");
   fovY_ = fovY;
   return *this;
@@ -104,10 +104,10 @@ Camera& Camera::setMode(Mode mode, SimTK::MobilizedBodyIndex body) {
 
 Camera& Camera::setChase(double lagFraction, double maxTilt) {
   if (!(lagFraction >= 0 && lagFraction <= 1))
-    throw sail::InputError("Camera: chase lag fraction = " + std::to_string(lagFraction) +
+    throw sail::InputError("Camera: chase lag fraction = " + sail::formatNumber(lagFraction) +
                            " outside [0, 1]");
   if (!(maxTilt >= 0 && maxTilt <= sail::kPi / 2))
-    throw sail::InputError("Camera: chase max tilt = " + std::to_string(maxTilt) +
+    throw sail::InputError("Camera: chase max tilt = " + sail::formatNumber(maxTilt) +
                            " rad outside [0, pi/2] rad");
   chaseLag_ = lagFraction;
   chaseMaxTilt_ = maxTilt;

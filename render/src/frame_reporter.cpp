@@ -28,7 +28,7 @@ namespace {
 // Checked before the base class sees it (Simbody's own check throws a SimTK exception).
 SimTK::Real checkedInterval(SimTK::Real interval) {
   if (!(interval > 0) || !std::isfinite(interval))
-    throw sail::InputError("FrameReporter: interval = " + std::to_string(interval) +
+    throw sail::InputError("FrameReporter: interval = " + sail::formatNumber(interval) +
                            " s must be finite and > 0");
   return interval;
 }
@@ -86,7 +86,7 @@ bool isOnPath(const std::string& program) {
 
 bool assembleMp4(const std::string& framesDir, const std::string& mp4Path, double fps) {
   if (!(fps > 0) || !std::isfinite(fps))
-    throw sail::InputError("assembleMp4: fps = " + std::to_string(fps) +
+    throw sail::InputError("assembleMp4: fps = " + sail::formatNumber(fps) +
                            " must be finite and > 0");
   const std::string first = (std::filesystem::path(framesDir) / makeFrameName(0)).string();
   if (!std::filesystem::exists(first))

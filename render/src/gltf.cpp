@@ -131,10 +131,10 @@ void checkGltfInputs(const ModalModel& model, int modes, const std::vector<State
   if (frames.empty()) throw sail::InputError("writeSailGltf(" + path + "): no frames");
   if (!(opt.exaggeration > 0) || !std::isfinite(opt.exaggeration))
     throw sail::InputError("writeSailGltf(" + path + "): exaggeration = " +
-                           std::to_string(opt.exaggeration) + " must be finite and > 0");
+                           sail::formatNumber(opt.exaggeration) + " must be finite and > 0");
   if (!(opt.playbackSeconds > 0) || !std::isfinite(opt.playbackSeconds))
     throw sail::InputError("writeSailGltf(" + path + "): playbackSeconds = " +
-                           std::to_string(opt.playbackSeconds) + " must be finite and > 0");
+                           sail::formatNumber(opt.playbackSeconds) + " must be finite and > 0");
   if (!opt.captions.empty() && opt.captions.size() != frames.size())
     throw sail::InputError("writeSailGltf(" + path + "): " +
                            std::to_string(opt.captions.size()) + " captions for " +

@@ -38,7 +38,7 @@ Renderer::Renderer(const RenderOptions& options) : options_(options) {
     throw sail::InputError(
         "RenderOptions: supersample = " + std::to_string(options.supersample) + " outside [1, 4]");
   if (!(options.ambient >= 0 && options.ambient <= 1))
-    throw sail::InputError("RenderOptions: ambient = " + std::to_string(options.ambient) +
+    throw sail::InputError("RenderOptions: ambient = " + sail::formatNumber(options.ambient) +
                            " outside [0, 1]");
   if (!(options.defaultLineWidth > 0) || !(options.defaultPointSize > 0))
     throw sail::InputError(

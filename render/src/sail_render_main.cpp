@@ -102,8 +102,8 @@ class Args {
     char* end = nullptr;
     const double v = std::strtod(s.c_str(), &end);
     if (end == s.c_str() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi)
-      throw UsageError(k + " = '" + s + "': expected a number in [" + std::to_string(lo) + ", " +
-                       std::to_string(hi) + "]");
+      throw UsageError(k + " = '" + s + "': expected a number in [" + sail::formatNumber(lo) + ", " +
+                       sail::formatNumber(hi) + "]");
     return v;
   }
   int integer(const std::string& k, int def, int lo, int hi) const {

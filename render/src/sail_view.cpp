@@ -45,7 +45,7 @@ void applyStateRecord(const FlexibleSail& sail, const StateRecord& r, SimTK::Sta
 namespace {
 SimTK::Real checkedInterval(SimTK::Real interval) {
   if (!(interval > 0) || !std::isfinite(interval))
-    throw sail::InputError("StateHistoryReporter: interval = " + std::to_string(interval) +
+    throw sail::InputError("StateHistoryReporter: interval = " + sail::formatNumber(interval) +
                            " s must be finite and > 0");
   return interval;
 }
@@ -201,7 +201,7 @@ struct SailView::Parts {
 SailView::SailView(const ModalModel& model, int numModes, double exaggeration)
     : parts_(std::make_unique<Parts>()), exaggeration_(exaggeration) {
   if (!(exaggeration > 0) || !std::isfinite(exaggeration))
-    throw sail::InputError("SailView: exaggeration = " + std::to_string(exaggeration) +
+    throw sail::InputError("SailView: exaggeration = " + sail::formatNumber(exaggeration) +
                            " must be finite and > 0");
   Parts& p = *parts_;
   p.matter.setShowDefaultGeometry(false);

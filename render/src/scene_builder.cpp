@@ -408,7 +408,7 @@ void SceneBuilder::addColoredMesh(const ColoredMesh& mesh) {
                            " colours for " + std::to_string(mesh.p_G.size()) +
                            " vertices; need one per vertex");
   if (!(mesh.opacity >= 0 && mesh.opacity <= 1))
-    throw sail::InputError("ColoredMesh: opacity = " + std::to_string(mesh.opacity) +
+    throw sail::InputError("ColoredMesh: opacity = " + sail::formatNumber(mesh.opacity) +
                            " outside [0, 1]");
   const int nv = static_cast<int>(mesh.p_G.size());
   std::vector<Vec3> n(mesh.p_G.size(), Vec3(0));

@@ -122,7 +122,7 @@ void parseNormal(const DistNode& p, Dispersion& d, int& dim) {
   }
   for (int i = 0; i < 3; ++i)
     if (!(d.stddev[i] >= 0))
-      r.fail(where + ".std", "value " + std::to_string(d.stddev[i]) + " must be >= 0");
+      r.fail(where + ".std", "value " + sail::formatNumber(d.stddev[i]) + " must be >= 0");
 }
 
 void parseUniform(const DistNode& p, Dispersion& d, int& dim) {
@@ -155,7 +155,7 @@ void parseRotation(const DistNode& p, const std::string& key, Dispersion& d) {
                       "directions (sun.direction_I), not to '" + key + "'");
   d.angleDeg = p.r.number(p.n["angle_deg"], p.where + ".angle_deg");
   if (d.angleDeg < 0 || d.angleDeg > 180)
-    p.r.fail(p.where + ".angle_deg", "value " + std::to_string(d.angleDeg) +
+    p.r.fail(p.where + ".angle_deg", "value " + sail::formatNumber(d.angleDeg) +
                                          " deg is outside the valid range [0, 180] deg");
 }
 
@@ -168,8 +168,8 @@ void checkNumericDispersion(const StudyReader& r, const std::string& where, cons
   if (d.kind == Dispersion::Kind::Normal) return;
   for (int i = 0; i < dim; ++i) {
     if (!(d.low[i] <= d.high[i]))
-      r.fail(where + ".low", "low " + std::to_string(d.low[i]) + " exceeds high " +
-                                 std::to_string(d.high[i]));
+      r.fail(where + ".low", "low " + sail::formatNumber(d.low[i]) + " exceeds high " +
+                                 sail::formatNumber(d.high[i]));
     if (d.kind == Dispersion::Kind::TruncatedNormal && !d.meanFromBase) {
       // Keep rejection sampling cheap: the window must hold a reasonable probability.
       const double a = (d.low[i] - d.mean[i]) / std::max(d.stddev[i], 1e-300);
@@ -177,7 +177,7 @@ void checkNumericDispersion(const StudyReader& r, const std::string& where, cons
       const double mass = 0.5 * (std::erfc(-b / std::sqrt(2.0)) - std::erfc(-a / std::sqrt(2.0)));
       if (!(mass > 1e-3))
         r.fail(where, "the truncation window [low, high] holds only " +
-                          std::to_string(mass) + " of the normal's probability (need > 0.001)");
+                          sail::formatNumber(mass) + " of the normal's probability (need > 0.001)");
     }
   }
 }

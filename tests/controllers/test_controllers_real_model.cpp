@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "sail/common/errors.h"
 #include "sail/controllers/closed_loop_analysis.h"
 #include "sail/modal_model/modal_model.h"
 
@@ -88,10 +89,10 @@ void checkModes(const std::string& path, int N) {
       EXPECT_GE(a.dampingSymMinEig, -1e-12 * a.dampingSymMaxEig);
     }
     ::testing::Test::RecordProperty(sail::toString(t) + "_N" + std::to_string(N) + "_max_real",
-                                    std::to_string(a.maxRealAll));
+                                    sail::formatNumber(a.maxRealAll));
     ::testing::Test::RecordProperty(
         sail::toString(t) + "_N" + std::to_string(N) + "_damping_sym_min_eig",
-        std::to_string(a.dampingSymMinEig));
+        sail::formatNumber(a.dampingSymMinEig));
   }
 }
 

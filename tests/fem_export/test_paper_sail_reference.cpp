@@ -10,6 +10,7 @@
 #include <cmath>
 #include <string>
 
+#include "sail/common/errors.h"
 #include "sail/fem_export/fem_modal.h"
 #include "sail/fem_export/sail_description.h"
 #include "sail/fem_export/sail_fem.h"
@@ -83,7 +84,7 @@ TEST(PaperSailReference, FirstFrequenciesMatchIndependentCalculix) {
   for (int k = 0; k < 6; ++k) {
     const double f = std::sqrt(p.modes.lambda[k]) / (2 * sail::kPi);
     EXPECT_NEAR(f / ccx[k], 1.0, tol[k]) << "elastic mode " << k + 1 << ": " << f << " Hz";
-    RecordProperty("f" + std::to_string(k + 1) + "_Hz", std::to_string(f));
+    RecordProperty("f" + std::to_string(k + 1) + "_Hz", sail::formatNumber(f));
   }
   // Modes 4 and 5 are an antisymmetric pair (the square's symmetry): equal frequencies.
   EXPECT_NEAR(p.modes.lambda[3] / p.modes.lambda[4], 1.0, 1e-6);

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "sail/common/errors.h"
 #include "sail/simbody_sail/flexible_sail.h"
 #include "sail/simbody_sail/synthetic_model.h"
 #include "sail_test_system.h"
@@ -81,9 +82,9 @@ TEST(FlexibleSailDynamics, UnforcedSailConservesEnergyAndMomentum20Modes) {
   p.numModes = 20;
   p.inertiaDiag = Eigen::Vector3d(196253.5, 190000.0, 380000.0);  // asymmetric: tumbling
   const Drift d = runUnforced(makeSyntheticSailModel(p), 10000.0, 1e-11);
-  RecordProperty("energy_drift", std::to_string(d.energy));
-  RecordProperty("modal_energy_drift", std::to_string(d.modalEnergy));
-  RecordProperty("momentum_drift", std::to_string(d.momentum));
+  RecordProperty("energy_drift", sail::formatNumber(d.energy));
+  RecordProperty("modal_energy_drift", sail::formatNumber(d.modalEnergy));
+  RecordProperty("momentum_drift", sail::formatNumber(d.momentum));
   std::printf("20 modes, 10000 s: energy %.3g, modal energy %.3g, momentum %.3g\n", d.energy,
               d.modalEnergy, d.momentum);
   EXPECT_LT(d.energy, 1e-8);

@@ -273,6 +273,13 @@ TEST(StudyFileTest, RejectsBadInputNamingKeyAndValue) {
   EXPECT_NE(err("monte_carlo: {runs: 2, dispersions: {gains.k: {dist: uniform, low: 2, high: 1}}}\n")
                 .find("exceeds high"),
             std::string::npos);
+  // Values are printed as given (%.10g), not as std::to_string's "0.000000".
+  const std::string tiny =
+      err("monte_carlo: {runs: 2, dispersions: {gains.k: {dist: uniform, low: 2e-300, high: 1e-300}}}\n");
+  EXPECT_NE(tiny.find("low 2e-300 exceeds high 1e-300"), std::string::npos) << tiny;
+  const std::string negStd =
+      err("monte_carlo: {runs: 2, dispersions: {gains.k: {dist: normal, mean: 1, std: -1e-300}}}\n");
+  EXPECT_NE(negStd.find("value -1e-300 must be >= 0"), std::string::npos) << negStd;
   EXPECT_NE(err("monte_carlo: {runs: 2, dispersions: {gains.k: {dist: rotation, angle_deg: 3}}}\n")
                 .find("rotation"),
             std::string::npos);
