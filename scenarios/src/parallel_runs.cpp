@@ -157,153 +157,171 @@ RunSummary readRunSummary(const std::string& runDir) {
   return r;
 }
 
-std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
-                                                 const std::string& outDir,
-                                                 const std::vector<std::string>& childArgs,
-                                                 int jobs, std::vector<FollowUpTask>* followUpTasks) {
-  // Export (or find) the model once, so that the children only read the cache.
-  prepareModelFile(config);
-  fs::create_directories(outDir);
-  std::error_code ec;
-  const std::string exe = fs::read_symlink("/proc/self/exe", ec).string();
-  if (ec) throw sail::IoError("cannot find the running executable (/proc/self/exe)");
+namespace {
 
-  OutputFolderLock lock(outDir);  // one parallel job at a time in this folder
-  const std::string lockedOutDir = fs::absolute(outDir).lexically_normal().string();
+// One child per controller, its log beside its run folder (the child publishes its folder as
+// a whole, replacing it; the log moves into it when the child has finished).
+std::vector<Child> planChildren(const ScenarioConfig& config, const std::string& outDir) {
   std::vector<Child> children;
+  std::error_code ec;
   for (const RunController& rc : config.controllers) {
     const std::string c = toString(rc);
     Child ch;
     ch.controller = c;
     ch.runDir = (fs::path(outDir) / c).string();
-    // The log is written beside the run folder (the child publishes its folder as a whole,
-    // replacing it) and moved into it when the child has finished.
     ch.log = (fs::path(outDir) / ("." + c + ".run.log")).string();
     // A child that dies before publishing leaves the older result in place: remember its
     // summary's time so that it is never read back as this run's.
     const fs::path old = fs::path(ch.runDir) / "summary.json";
-    if (fs::exists(old, ec)) ch.oldSummaryTime = fs::last_write_time(old, ec), ch.hadOldSummary = true;
+    if (fs::exists(old, ec)) {
+      ch.oldSummaryTime = fs::last_write_time(old, ec);
+      ch.hadOldSummary = true;
+    }
     children.push_back(ch);
   }
-  std::vector<FollowUp> followUps;
-  if (followUpTasks)
-    for (FollowUpTask& t : *followUpTasks) {
+  return children;
+}
+
+// The run processes and their follow-ups, at most `jobs` at a time (runs first), with one
+// progress line for all and SIGINT/SIGTERM forwarded to every started process.
+class Scheduler {
+ public:
+  Scheduler(std::vector<Child>& children, std::vector<FollowUpTask>* tasks, int jobs,
+            std::string exe, std::vector<std::string> childArgs, std::string outDir,
+            std::string lockedOutDir)
+      : children_(children), jobs_(std::max(1, jobs)), exe_(std::move(exe)),
+        childArgs_(std::move(childArgs)), outDir_(std::move(outDir)),
+        lockedOutDir_(std::move(lockedOutDir)), tty_(::isatty(2)) {
+    if (!tasks) return;
+    for (FollowUpTask& t : *tasks) {
       t.exitCode = -1;
       FollowUp f;
       f.task = &t;
-      for (const Child& ch : children)
+      for (const Child& ch : children_)
         if (ch.controller == t.controller) f.after = &ch;
-      followUps.push_back(f);
+      followUps_.push_back(f);
     }
-  auto readyFollowUp = [&]() -> FollowUp* {
-    for (FollowUp& f : followUps)
-      if (f.ready()) return &f;
-    return nullptr;
-  };
-  jobs = std::max(1, jobs);
-  std::cerr << "run: scenario '" << config.name << "', " << children.size()
-            << " controllers as parallel processes (--jobs " << jobs << "), " << config.modes
-            << " modes, " << config.duration << " s; logs in <out>/<controller>/run.log\n";
+  }
 
-  gForward = 0;
-  struct sigaction sa {}, oldInt {}, oldTerm {};
-  sa.sa_handler = onParentSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, &oldInt);
-  sigaction(SIGTERM, &sa, &oldTerm);
-
-  const bool tty = ::isatty(2);
-  auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
-  std::size_t next = 0;
-  int running = 0;
-  bool forwarded = false;
-  try {
+  // Until every process has ended (or, after a signal, every started one).
+  void run() {
+    auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
     for (;;) {
-      // Runs first (they are the long part); a follow-up takes a slot that no run needs.
-      while (running < jobs && !gForward) {
-        if (next < children.size()) {
-          Child& ch = children[next++];
-          std::vector<std::string> args = childArgs;
-          args.insert(args.end(), {"--out", outDir, "--set", "controllers=[" + ch.controller + "]",
-                                   "--jobs", "1", "--no-render"});
-          ch.pid = spawn(exe, args, ch.log, lockedOutDir);
-          ch.started = true;
-        } else if (FollowUp* f = readyFollowUp()) {
-          f->pid = spawn(f->task->exe, f->task->args, f->task->log, lockedOutDir);
-          f->started = true;
-        } else {
-          break;
-        }
-        ++running;
-      }
-      if (gForward && !forwarded) {
-        for (const Child& ch : children)
-          if (ch.started && !ch.done) ::kill(ch.pid, SIGTERM);
-        for (const FollowUp& f : followUps)
-          if (f.started && !f.done) ::kill(f.pid, SIGTERM);
-        forwarded = true;
-      }
-      int status = 0;
-      const pid_t pid = ::waitpid(-1, &status, WNOHANG);
-      if (pid > 0) {
-        const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        for (Child& ch : children)
-          if (ch.pid == pid) {
-            ch.done = true;
-            ch.exitCode = code;
-            --running;
-          }
-        for (FollowUp& f : followUps)
-          if (f.pid == pid) {
-            f.done = true;
-            f.task->exitCode = code;
-            --running;
-          }
-      }
-      const bool all = running == 0 && (gForward || (next == children.size() && !readyFollowUp()));
+      startWhatFits();
+      if (gForward && !forwarded_) forwardSignal();
+      const pid_t pid = reapOne();
+      const bool all = running_ == 0 && (gForward || (next_ == children_.size() && !ready()));
       const auto now = std::chrono::steady_clock::now();
-      if (all || now - last > std::chrono::milliseconds(tty ? 300 : 5000)) {
+      if (all || now - last > std::chrono::milliseconds(tty_ ? 300 : 5000)) {
         last = now;
-        std::ostringstream line;
-        line << "  runs:";
-        for (const Child& ch : children) {
-          line << "  " << ch.controller << ' ';
-          if (!ch.started) line << "waiting";
-          else if (ch.done) line << (ch.exitCode == 0 ? "done" : "exit " + std::to_string(ch.exitCode));
-          else {
-            const std::string p = lastProgress(ch.log);
-            line << (p.empty() ? "starting" : p);
-          }
-        }
-        for (const FollowUp& f : followUps) {
-          if (!f.started) continue;
-          line << "  " << f.task->label << ' ';
-          if (f.done) line << (f.task->exitCode == 0 ? "done" : "exit " + std::to_string(f.task->exitCode));
-          else {
-            const std::string p = lastFrameProgress(f.task->log);
-            line << (p.empty() ? "starting" : p);
-          }
-        }
-        std::cerr << (tty ? "\r" : "") << line.str() << (tty ? "   " : "\n") << std::flush;
+        std::cerr << (tty_ ? "\r" : "") << progressLine() << (tty_ ? "   " : "\n") << std::flush;
       }
       if (all) break;
       if (pid <= 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
-    if (tty) std::cerr << '\n';
-  } catch (...) {
-    for (const Child& ch : children)
-      if (ch.started && !ch.done) ::kill(ch.pid, SIGTERM), ::waitpid(ch.pid, nullptr, 0);
-    for (const FollowUp& f : followUps)
-      if (f.started && !f.done) ::kill(f.pid, SIGTERM), ::waitpid(f.pid, nullptr, 0);
-    sigaction(SIGINT, &oldInt, nullptr);
-    sigaction(SIGTERM, &oldTerm, nullptr);
-    throw;
+    if (tty_) std::cerr << '\n';
   }
-  sigaction(SIGINT, &oldInt, nullptr);
-  sigaction(SIGTERM, &oldTerm, nullptr);
-  if (gForward) requestInterrupt();
 
+  // After an exception: stops and waits for every process still running.
+  void stopAll() {
+    for (const Child& ch : children_)
+      if (ch.started && !ch.done) ::kill(ch.pid, SIGTERM), ::waitpid(ch.pid, nullptr, 0);
+    for (const FollowUp& f : followUps_)
+      if (f.started && !f.done) ::kill(f.pid, SIGTERM), ::waitpid(f.pid, nullptr, 0);
+  }
+
+ private:
+  FollowUp* ready() {
+    for (FollowUp& f : followUps_)
+      if (f.ready()) return &f;
+    return nullptr;
+  }
+
+  // Runs first (they are the long part); a follow-up takes a slot that no run needs.
+  void startWhatFits() {
+    while (running_ < jobs_ && !gForward) {
+      if (next_ < children_.size()) {
+        Child& ch = children_[next_++];
+        std::vector<std::string> args = childArgs_;
+        args.insert(args.end(), {"--out", outDir_, "--set", "controllers=[" + ch.controller + "]",
+                                 "--jobs", "1", "--no-render"});
+        ch.pid = spawn(exe_, args, ch.log, lockedOutDir_);
+        ch.started = true;
+      } else if (FollowUp* f = ready()) {
+        f->pid = spawn(f->task->exe, f->task->args, f->task->log, lockedOutDir_);
+        f->started = true;
+      } else {
+        return;
+      }
+      ++running_;
+    }
+  }
+
+  void forwardSignal() {
+    for (const Child& ch : children_)
+      if (ch.started && !ch.done) ::kill(ch.pid, SIGTERM);
+    for (const FollowUp& f : followUps_)
+      if (f.started && !f.done) ::kill(f.pid, SIGTERM);
+    forwarded_ = true;
+  }
+
+  // Collects one ended process if there is one; returns its pid (<= 0: none ended).
+  pid_t reapOne() {
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    if (pid <= 0) return pid;
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    for (Child& ch : children_)
+      if (ch.pid == pid) {
+        ch.done = true;
+        ch.exitCode = code;
+        --running_;
+      }
+    for (FollowUp& f : followUps_)
+      if (f.pid == pid) {
+        f.done = true;
+        f.task->exitCode = code;
+        --running_;
+      }
+    return pid;
+  }
+
+  // "  runs:  attitude done  av1  45%  av2 waiting  frames(av1) 3/10".
+  std::string progressLine() const {
+    std::ostringstream line;
+    line << "  runs:";
+    auto state = [&](bool started, bool done, int code, const std::string& p) {
+      if (!started) return std::string("waiting");
+      if (done) return code == 0 ? std::string("done") : "exit " + std::to_string(code);
+      return p.empty() ? std::string("starting") : p;
+    };
+    for (const Child& ch : children_)
+      line << "  " << ch.controller << ' '
+           << state(ch.started, ch.done, ch.exitCode,
+                    ch.started && !ch.done ? lastProgress(ch.log) : "");
+    for (const FollowUp& f : followUps_)
+      if (f.started)
+        line << "  " << f.task->label << ' '
+             << state(true, f.done, f.task->exitCode, f.done ? "" : lastFrameProgress(f.task->log));
+    return line.str();
+  }
+
+  std::vector<Child>& children_;
+  std::vector<FollowUp> followUps_;
+  const int jobs_;
+  const std::string exe_;
+  const std::vector<std::string> childArgs_;
+  const std::string outDir_, lockedOutDir_;
+  const bool tty_;
+  std::size_t next_ = 0;
+  int running_ = 0;
+  bool forwarded_ = false;
+};
+
+// The children's summaries, in order; a child without a fresh summary is a failed run.
+std::vector<RunSummary> collectSummaries(std::vector<Child>& children) {
   std::vector<RunSummary> results;
+  std::error_code ec;
   for (Child& ch : children) {
     if (!ch.started) continue;  // interrupted before it started
     if (fs::is_directory(ch.runDir, ec)) {
@@ -325,6 +343,50 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
     }
     results.push_back(r);
   }
+  return results;
+}
+
+}  // namespace
+
+std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
+                                                 const std::string& outDir,
+                                                 const std::vector<std::string>& childArgs,
+                                                 int jobs, std::vector<FollowUpTask>* followUpTasks) {
+  // Export (or find) the model once, so that the children only read the cache.
+  prepareModelFile(config);
+  fs::create_directories(outDir);
+  std::error_code ec;
+  const std::string exe = fs::read_symlink("/proc/self/exe", ec).string();
+  if (ec) throw sail::IoError("cannot find the running executable (/proc/self/exe)");
+
+  OutputFolderLock lock(outDir);  // one parallel job at a time in this folder
+  std::vector<Child> children = planChildren(config, outDir);
+  Scheduler scheduler(children, followUpTasks, jobs, exe, childArgs, outDir,
+                      fs::absolute(outDir).lexically_normal().string());
+  std::cerr << "run: scenario '" << config.name << "', " << children.size()
+            << " controllers as parallel processes (--jobs " << std::max(1, jobs) << "), "
+            << config.modes << " modes, " << config.duration
+            << " s; logs in <out>/<controller>/run.log\n";
+
+  gForward = 0;
+  struct sigaction sa {}, oldInt {}, oldTerm {};
+  sa.sa_handler = onParentSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &oldInt);
+  sigaction(SIGTERM, &sa, &oldTerm);
+  try {
+    scheduler.run();
+  } catch (...) {
+    scheduler.stopAll();
+    sigaction(SIGINT, &oldInt, nullptr);
+    sigaction(SIGTERM, &oldTerm, nullptr);
+    throw;
+  }
+  sigaction(SIGINT, &oldInt, nullptr);
+  sigaction(SIGTERM, &oldTerm, nullptr);
+  if (gForward) requestInterrupt();
+
+  std::vector<RunSummary> results = collectSummaries(children);
   plotControllerComparison(config, results, outDir);
   return results;
 }

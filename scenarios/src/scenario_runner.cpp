@@ -492,7 +492,7 @@ void integrate(Simulation& sim, RunSummary& r, RunFiles& files, const std::strin
     if (files.checkpoints.due) writeLatestCheckpoint(files, dir);
     if (status == RunStatus::Interrupted) {
       r.status = RunStatus::Interrupted;
-      r.reason = "signal received at t = " + std::to_string(sim.time()) + " s";
+      r.reason = "signal received at t = " + sail::formatNumber(sim.time()) + " s";
       break;
     }
     t = sim.time();
