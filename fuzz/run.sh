@@ -18,8 +18,10 @@ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=
 cmake --build "$BUILD_DIR" -j "${JOBS:-$(nproc)}" --target sail_fuzzers
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1   # HDF5 1.10 leaks on corrupt input
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-status=0
-for name in scenario sail model; do
+# One fuzzer per core at a time (each still gets its SECONDS of one core to itself); results are
+# printed in a fixed order once all have finished.
+fuzz_one() {
+  local name=$1 exe work findings log
   case $name in
     scenario) exe=fuzz_scenario_config ;;
     sail) exe=fuzz_sail_description ;;
@@ -32,16 +34,34 @@ for name in scenario sail model; do
   else
     cp fuzz/corpus/$name/* "$work/"
   fi
-  limit=(-max_total_time="$SECONDS_EACH")
+  local limit=(-max_total_time="$SECONDS_EACH")
   [ "$RUNS" -gt 0 ] && limit=(-runs="$RUNS")
   log="$BUILD_DIR/fuzz_$name.log"
-  if "$BUILD_DIR/bin/$exe" "${limit[@]}" -print_final_stats=1 -rss_limit_mb=2048 \
-       -artifact_prefix="$findings/" "$work" > "$log" 2>&1; then
-    result=ok
-  else
-    result=FAILED; status=1; tail -40 "$log"
-  fi
+  "$BUILD_DIR/bin/$exe" "${limit[@]}" -print_final_stats=1 -rss_limit_mb=2048 \
+    -artifact_prefix="$findings/" "$work" > "$log" 2>&1
+}
+report() {
+  local name=$1 rc=$2 exe log runs result=ok
+  case $name in
+    scenario) exe=fuzz_scenario_config ;;
+    sail) exe=fuzz_sail_description ;;
+    model) exe=fuzz_model_reader ;;
+  esac
+  log="$BUILD_DIR/fuzz_$name.log"
+  if [ "$rc" -ne 0 ]; then result=FAILED; status=1; tail -40 "$log"; fi
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo '?')
   echo "fuzz: $exe: $result, $runs executions in ${SECONDS_EACH} s limit ($log)"
+}
+status=0
+names=(scenario sail model)
+declare -A pids rcs
+slots=${JOBS:-$(nproc)}
+for name in "${names[@]}"; do
+  while [ "$(jobs -rp | wc -l)" -ge "$slots" ]; do wait -n || true; done
+  fuzz_one "$name" & pids[$name]=$!
 done
+for name in "${names[@]}"; do
+  if wait "${pids[$name]}"; then rcs[$name]=0; else rcs[$name]=$?; fi
+done
+for name in "${names[@]}"; do report "$name" "${rcs[$name]}"; done
 exit $status
