@@ -13,7 +13,7 @@ target_link_libraries(test_scenario_run PRIVATE sail::scenarios sail::modal_mode
                       nlohmann_json::nlohmann_json GTest::gtest_main sail_warnings)
 target_compile_definitions(test_scenario_run PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_include_directories(test_scenario_run PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-add_dependencies(test_scenario_run sail_run fem_export sail_render_cli)
+add_dependencies(test_scenario_run sail_run paper_maneuver fem_export sail_render_cli)
 set_target_properties(test_scenario_run PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 add_test(NAME scenarios.run COMMAND test_scenario_run WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 set_tests_properties(scenarios.run PROPERTIES FIXTURES_REQUIRED scenario_model

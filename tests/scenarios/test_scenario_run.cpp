@@ -396,6 +396,36 @@ TEST(ScenarioRun, FramesOfOneRunDuringTheRemainingRuns) {
   EXPECT_FALSE(fs::exists(out / "bad2"));
 }
 
+// paper_maneuver with parallel runs: the comparison video is made once, by the parent, after
+// all runs; no run process makes it (each used to render the whole video into the shared
+// comparison/ folder as it finished). The frames of av1 are there too.
+TEST(ScenarioRun, MainJobMakesTheComparisonVideoOnce) {
+  const fs::path out = scratch("main_job_video");
+  const std::string cmd = std::string(SAIL_BINARY_DIR) + "/bin/paper_maneuver --set \"model={file: " +
+                          kModel + ", modes: 10}\" --duration 20 --jobs 2 --out " +
+                          (out / "run").string() + " > " + (out / "log.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  auto text = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string log = text(out / "log.txt");
+  std::size_t videos = 0;
+  for (std::size_t at = log.find("comparison video:"); at != std::string::npos;
+       at = log.find("comparison video:", at + 1))
+    ++videos;
+  EXPECT_EQ(videos, 1u) << log;
+  for (const char* c : {"attitude", "av1", "av2"}) {
+    SCOPED_TRACE(c);
+    const std::string runLog = text(out / "run" / c / "run.log");
+    EXPECT_FALSE(runLog.empty());
+    EXPECT_EQ(runLog.find("comparison"), std::string::npos) << runLog;
+  }
+  EXPECT_TRUE(fs::exists(out / "run" / "comparison" / "frame_000000.png"));
+  EXPECT_TRUE(fs::exists(out / "run" / "av1" / "frames"));
+  EXPECT_TRUE(fs::exists(out / "run" / "av1" / "render.log"));
+}
+
 // SIGINT to the parallel parent reaches every run: each publishes an interrupted summary and a
 // valid time series.
 TEST(ScenarioRun, ParallelInterruptReachesEveryRun) {
