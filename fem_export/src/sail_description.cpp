@@ -49,6 +49,22 @@ std::string exactNumber(double v) {
   return buf;
 }
 
+// \p v with control characters written as \xNN (for messages).
+std::string printable(const std::string& v) {
+  std::string o;
+  for (const char ch : v) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      o += buf;
+    } else {
+      o += ch;
+    }
+  }
+  return o;
+}
+
 [[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& value,
                        const std::string& unit, const std::string& why) {
   throw InputError(source + ": key '" + key + "' = " + value + " [" + unit + "]: " + why);
@@ -130,10 +146,24 @@ class MapReader {
     }
   }
 
+  // One line of printable text: a control character (a carriage return, a tab, ...) would not
+  // survive the round trip through the resolved YAML that model files record (the fuzzer found
+  // a name ending in "\r") and has no place in a name that ends up in file names and titles.
   void string(const std::string& k, std::string& out) const {
     if (!has(k)) return;
     if (!node_[k].IsScalar()) fail(source_, full(k), text(node_[k]), "-", "not a string");
-    out = node_[k].as<std::string>();
+    const std::string v = node_[k].as<std::string>();
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const unsigned char c = static_cast<unsigned char>(v[i]);
+      if (c < 0x20 || c == 0x7f) {
+        char code[8];
+        std::snprintf(code, sizeof code, "0x%02x", c);
+        fail(source_, full(k), "'" + printable(v) + "'", "-",
+             std::string("contains the control character ") + code + " at position " +
+                 std::to_string(i + 1) + "; a name is one line of printable text");
+      }
+    }
+    out = v;
   }
 
   void vector3(const std::string& k, Eigen::Vector3d& out, const std::string& unit,

@@ -473,8 +473,13 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   ScenarioConfig c;
   c.sourceFile = sourceName;
   c.name = r.text("name", c.name);
-  if (c.name.empty() || c.name.find('/') != std::string::npos || c.name == "." || c.name == "..")
-    r.fail("name", "value '" + c.name + "' must be a non-empty folder name without '/'");
+  const bool control = std::any_of(c.name.begin(), c.name.end(), [](char ch) {
+    return static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) == 0x7f;
+  });
+  if (c.name.empty() || c.name.find('/') != std::string::npos || c.name == "." || c.name == ".." ||
+      control)
+    r.fail("name", "value '" + c.name + "' must be a non-empty folder name without '/'" +
+                       (control ? " and without control characters (tab, carriage return, ...)" : ""));
 
   readModel(r, c);
   if (const YAML::Node n = root["controllers"]) readControllers(r, n, c);

@@ -145,6 +145,30 @@ TEST(SailDescription, ComplexKeysRefused) {
   expectContains(errorOf("? [1, 2]\n: 3\n"), "top level: keys must be plain names; got a list");
 }
 
+// A name with a control character is refused naming the key, the character and its position
+// (found by fuzz/: a name ending in a carriage return did not survive the round trip through
+// the resolved YAML that model files record). Printable names round-trip, spaces and all.
+TEST(SailDescription, ControlCharactersInTheNameRefused) {
+  std::ifstream in(std::string(SAIL_SOURCE_DIR) + "/fuzz/corpus/sail/found_carriage_return_name.yaml",
+                   std::ios::binary);
+  ASSERT_TRUE(in);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string found = errorOf(ss.str());
+  expectContains(found, "key 'name'");
+  expectContains(found, "control character 0x0d at position 11");
+  expectContains(errorOf("name: \"a\\tb\"\n"), "control character 0x09 at position 2");
+  expectContains(errorOf("name: \"a\\tb\"\n"), "'a\\x09b'");
+  for (const std::string name : {"paper 150 m  ", " lead", "x: y # z", "sail-\u00e9t\u00e9"}) {
+    SCOPED_TRACE(name);
+    const sail::SailDescription s = sail::parseSailDescription("name: \"" + name + "\"\n", "n.yaml");
+    EXPECT_EQ(s.name, name);
+    const sail::SailDescription r = sail::parseSailDescription(sail::resolvedSailYaml(s), "r.yaml");
+    EXPECT_EQ(r.name, name);
+    EXPECT_EQ(sail::resolvedSailYaml(r), sail::resolvedSailYaml(s));
+  }
+}
+
 // Text on which yaml-cpp's event parser returns empty documents forever: the duplicate-key
 // check reads the first document only, as YAML::Load does (found by fuzz/ as a timeout).
 TEST(SailDescription, EndlessEmptyDocumentsTerminate) {

@@ -228,3 +228,11 @@ TEST(ScenarioConfig, ControllerNamesAreParsedOnceFromOneTable) {
   }
   EXPECT_THROW(sail::parseControllerType("none"), sail::InputError);  // not a law
 }
+
+// The scenario's name is a folder name: no '/', no control character.
+TEST(ScenarioConfig, NameIsAFolderName) {
+  expectError(std::string(kMinimal) + "name: a/b\n", {"name", "'a/b'", "without '/'"});
+  expectError(std::string(kMinimal) + "name: \"a\\rb\"\n", {"name", "without control characters"});
+  expectError(std::string(kMinimal) + "name: \"a\\tb\"\n", {"name", "without control characters"});
+  EXPECT_EQ(parse(std::string(kMinimal) + "name: \"my run 2\"\n").name, "my run 2");
+}
