@@ -223,6 +223,7 @@ TEST(ScenarioConfig, ControllerNamesAreParsedOnceFromOneTable) {
   EXPECT_THROW(sail::parseRunController("pid"), sail::InputError);
   try {
     sail::parseRunController("Av1");
+    ADD_FAILURE() << "'Av1' (wrong case) was accepted";
   } catch (const sail::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("attitude, av1, av2, none"));
   }
