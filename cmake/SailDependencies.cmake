@@ -20,6 +20,16 @@ if(NOT TARGET sail_hdf5)
   target_compile_definitions(sail_hdf5 INTERFACE ${HDF5_DEFINITIONS})
 endif()
 
+# gmsh's C++ API (Debian libgmsh-dev ships no CMake config file): the meshes of the scalloped
+# sail family (fem_export/src/scallop.cpp).
+find_library(GMSH_LIB gmsh REQUIRED)
+find_path(GMSH_INC gmsh.h REQUIRED)
+if(NOT TARGET sail_gmsh)
+  add_library(sail_gmsh INTERFACE)
+  target_link_libraries(sail_gmsh INTERFACE ${GMSH_LIB})
+  target_include_directories(sail_gmsh SYSTEM INTERFACE ${GMSH_INC})
+endif()
+
 # Debian's libSimTK*.so.3.7 was built without -DNDEBUG, and Simbody's StateImpl.h has data
 # members that exist only when NDEBUG is undefined. A translation unit that includes Simbody
 # with -DNDEBUG (the Release default) gets a different object layout and crashes in

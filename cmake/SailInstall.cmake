@@ -2,7 +2,7 @@
 # link sail::simbody_sail (or any sail:: component).
 include(CMakePackageConfigHelpers)
 get_property(_sail_targets GLOBAL PROPERTY SAIL_INSTALL_TARGETS)
-install(TARGETS ${_sail_targets} sail_hdf5 sail_simbody_deps sail_warnings
+install(TARGETS ${_sail_targets} sail_hdf5 sail_gmsh sail_simbody_deps sail_warnings
         EXPORT sailsimTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -7,6 +7,8 @@ sail_add_library(NAME fem_export
     src/fem_elements.cpp
     src/fem_structure.cpp
     src/sail_fem.cpp
+    src/scallop.cpp
+    src/scallop_mesh.cpp
     src/fem_eigen.cpp
     src/fem_modal.cpp
     src/fem_calculix_deck.cpp
@@ -15,7 +17,7 @@ sail_add_library(NAME fem_export
     src/fem_compare.cpp
     src/fem_convergence.cpp
   PUBLIC_DEPS sail::geometry sail::modal_model sail::common Eigen3::Eigen
-  PRIVATE_DEPS yaml-cpp Spectra::Spectra)
+  PRIVATE_DEPS yaml-cpp Spectra::Spectra sail_gmsh)
 add_library(sail::fem ALIAS sail_fem_export)  # former name
 target_compile_definitions(sail_fem_export PRIVATE SAIL_VERSION="${PROJECT_VERSION}")
 

@@ -24,6 +24,7 @@ sail_add_fuzzer(fuzz_scenario_config SOURCES fuzz_scenario_config.cpp DEPS sail:
 # The sail description parser alone (sail::fem_export would compile Spectra under ASan for nothing).
 sail_add_fuzzer(fuzz_sail_description
   SOURCES fuzz_sail_description.cpp ${PROJECT_SOURCE_DIR}/fem_export/src/sail_description.cpp
+          ${PROJECT_SOURCE_DIR}/fem_export/src/scallop.cpp
   DEPS sail::common sail::geometry yaml-cpp Eigen3::Eigen)
 target_include_directories(fuzz_sail_description PRIVATE ${PROJECT_SOURCE_DIR}/fem_export/include
   ${PROJECT_SOURCE_DIR}/modal_model/include)

@@ -16,6 +16,7 @@ PACKAGES=(
   slurm-wlm munge                    # optional: sail_sweep --executor slurm, scripts/local_slurm.sh, studies.slurm test
   bc                                 # scripts/sweep_scaling.sh arithmetic
   calculix-ccx                       # fem_import / fem_export --solver calculix and their tests
+  libgmsh-dev                        # gmsh C++ API: meshes of the scalloped sail family (docs/fem_model.md)
   pybind11-dev python3-pybind11 python3-dev  # the Python module sailsim (python/, docs/python.md)
   python3-numpy python3-pytest python3-yaml  # its arrays and its tests (pytest under ctest)
   python3-matplotlib python3-pandas  # docs/python.md example plots; RunResult.to_pandas()

@@ -257,7 +257,24 @@ void checkOutputPaths(const CliOptions& o) {
   }
 }
 
+/// The scalloped family's imposed state against the exact one (docs/fem_model.md).
+void printScallopedPrestress(const sail::SailFem& fem) {
+  const sail::PrestressReport& pr = fem.prestress;
+  std::fprintf(stderr,
+               "pre-stress (scalloped, imposed): membrane stress %.6g Pa in every element; cord "
+               "tensions %.6g .. %.6g N (exact sigma t R: %.6g N outer, %.6g N beside the "
+               "booms); equilibrium residual %.2g\n",
+               pr.membrane_stress, pr.cord_tension_min, pr.cord_tension_max,
+               pr.outer_cord_tension_exact, pr.boom_cord_tension_exact, pr.equilibrium_residual);
+  std::fprintf(stderr,
+               "pre-stress: corner forces %.4g N (hub) / %.4g N (tips) per quadrant; boom axial "
+               "force %.4g N (exact cords: %.4g N; free-tip Euler load %.4g N)\n",
+               pr.corner_force[0], pr.corner_force[1], pr.boom_axial_force[0],
+               -pr.boom_compression_exact, pr.euler_load_free_tip);
+}
+
 void printPrestress(const sail::SailDescription& sail, const sail::SailFem& fem) {
+  if (sail.scalloped()) return printScallopedPrestress(fem);
   const sail::PrestressReport& pr = fem.prestress;
   std::fprintf(
       stderr,
@@ -306,8 +323,12 @@ int exportModel(const CliOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const sail::SailDescription sail = sail::loadSailDescription(sail_file);
   std::cerr << "sail: " << sail.name << " (" << sail_file << "), L_b = " << sail.boomLength()
-            << " m, " << sail.boom.elements << " elements per boom, " << sail.membrane.divisions
-            << " divisions per quadrant leg\n";
+            << " m, " << sail.boom.elements << " elements per boom, "
+            << (sail.scalloped() ? "scalloped edges, gmsh mesh at element size " +
+                                       sail::formatNumber(sail.membrane.element_size) + " m"
+                                 : std::to_string(sail.membrane.divisions) +
+                                       " divisions per quadrant leg")
+            << "\n";
   if (!sail.defaults_used.empty())
     std::cerr << "sail: defaults used (not given in " << sail_file
               << "): " << sail::describeDefaultsUsed(sail) << "\n";

@@ -235,14 +235,28 @@ std::string toYaml(const SailDescription& s) {
      << "\n  torsion_constant: " << s.boom.torsion_constant
      << "\n  youngs_modulus: " << s.boom.youngs_modulus
      << "\n  poisson_ratio: " << s.boom.poisson_ratio << "\n  density: " << s.boom.density << "\n"
-     << "membrane:\n  divisions: " << s.membrane.divisions
-     << "\n  thickness: " << s.membrane.thickness
+     << "membrane:\n"
+     << (s.scalloped() ? "  edges: scalloped\n  element_size: " : "  divisions: ");
+  if (s.scalloped())
+    os << s.membrane.element_size;
+  else
+    os << s.membrane.divisions;
+  os << "\n  thickness: " << s.membrane.thickness
      << "\n  youngs_modulus: " << s.membrane.youngs_modulus
      << "\n  poisson_ratio: " << s.membrane.poisson_ratio << "\n  density: " << s.membrane.density
-     << "\n"
-     << "pretension:\n  centroid_von_mises: " << s.centroid_von_mises
-     << "\n  corner_force_scale: " << s.corner_force_scale
-     << "\n  tension_field: " << (s.tension_field ? "true" : "false") << "\n";
+     << "\n";
+  if (s.scalloped())
+    os << "scallop:\n  boom_sag_ratio: " << s.scallop.boom_sag_ratio
+       << "\n  outer_sag_ratio: " << s.scallop.outer_sag_ratio << "\n  "
+       << (s.scallop.cord_tension > 0 ? "cord_tension: " : "stress: ")
+       << (s.scallop.cord_tension > 0 ? s.scallop.cord_tension : s.scallop.stress)
+       << "\n  cord_area: " << s.scallop.cord_area
+       << "\n  cord_youngs_modulus: " << s.scallop.cord_youngs_modulus
+       << "\n  cord_density: " << s.scallop.cord_density << "\n";
+  else
+    os << "pretension:\n  centroid_von_mises: " << s.centroid_von_mises
+       << "\n  corner_force_scale: " << s.corner_force_scale
+       << "\n  tension_field: " << (s.tension_field ? "true" : "false") << "\n";
   if (s.edge_cord.enabled)
     os << "edge_cord:\n  enabled: true\n  edges: " << s.edge_cord.edges
        << "\n  attachment: " << s.edge_cord.attachment
@@ -274,8 +288,9 @@ void checkExportOptions(const ExportOptions& opt, int n) {
 /// the quadrant's size, f ~ sqrt(sigma/rho) / (2 L_b) (sets the scale, nothing else).
 double exportShift(const SailFem& fem, const ExportOptions& opt) {
   if (opt.shift != 0) return opt.shift;
-  const double f_char =
-      std::sqrt(fem.sail.centroid_von_mises / fem.sail.membrane.density) / (2 * fem.boom_length);
+  const double stress =
+      fem.sail.scalloped() ? fem.prestress.centroid_von_mises : fem.sail.centroid_von_mises;
+  const double f_char = std::sqrt(stress / fem.sail.membrane.density) / (2 * fem.boom_length);
   return -0.1 * std::pow(2 * kPi * f_char, 2);
 }
 

@@ -1,4 +1,5 @@
 #include "sail/fem_export/sail_description.h"
+#include "sail/fem_export/scallop.h"
 
 #include "sail/common/errors.h"
 #include "sail/common/yaml_checks.h"
@@ -20,6 +21,10 @@
 namespace sail {
 
 double SailDescription::boomLength() const { return side / std::sqrt(2.0); }
+
+const char* toString(MembraneEdges e) {
+  return e == MembraneEdges::Scalloped ? "scalloped" : "straight";
+}
 double SailDescription::vaneArea() const { return 0.5 * vane_leg * vane_leg; }
 
 namespace {
@@ -37,6 +42,7 @@ const Range kYoungs{1.0e3, 1.0e13, false, false};       // [Pa] soft foam .. 8x 
 const Range kDensity{1.0, 1.0e5, false, false};         // [kg/m^3] aerogel .. 4x osmium
 const Range kCordTension{0.0, 1.0e6, true, false};     // [N] up to a 100 t cable
 const Range kCordArea{0.0, 1.0, true, false};          // [m^2] up to a 1 m^2 cable
+const Range kSagRatio{0.0, 0.25, true, false};         // [-] up to a quarter of the chord
 constexpr double kMaxPrestrain = 0.05;                  // [-] membranes yield at a few percent
 
 /// Shortest text that reads back as exactly \p v (for the resolved description in model files).
@@ -198,6 +204,70 @@ class MapReader {
   std::set<std::string> allowed_;
 };
 
+/// The largest sag ratio of one edge kind that leaves kMinScallopCornerAngle at every corner,
+/// the other kept (bisection on the corner angles of calcScallopLoads).
+double maxSagRatio(SailDescription s, bool outer) {
+  double lo = 0, hi = kSagRatio.hi;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (outer ? s.scallop.outer_sag_ratio : s.scallop.boom_sag_ratio) = mid;
+    const ScallopLoads l = calcScallopLoads(s);
+    (std::min(l.tip_corner_angle, l.hub_corner_angle) >= kMinScallopCornerAngle ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+/// The scalloped family's own checks: arcs that cross (or leave slivers at the corners), a
+/// stress the membrane cannot carry, booms that buckle under the cords' pull.
+void validateScallop(const SailDescription& s) {
+  const std::string& src = s.source_file;
+  const ScallopDescription& c = s.scallop;
+  checkValue(src, "membrane.element_size", s.membrane.element_size, "m",
+             Range{0.0, s.side / 8, true, false});
+  checkValue(src, "scallop.boom_sag_ratio", c.boom_sag_ratio, "-", kSagRatio);
+  checkValue(src, "scallop.outer_sag_ratio", c.outer_sag_ratio, "-", kSagRatio);
+  checkValue(src, "scallop.stress", c.stress, "Pa", kPositive);
+  checkValue(src, "scallop.cord_tension", c.cord_tension, "N", Range{0.0, kCordTension.hi, false, false});
+  checkValue(src, "scallop.cord_area", c.cord_area, "m^2", kCordArea);
+  checkValue(src, "scallop.cord_youngs_modulus", c.cord_youngs_modulus, "Pa", kYoungs);
+  checkValue(src, "scallop.cord_density", c.cord_density, "kg/m^3", kDensity);
+  if (s.edge_cord.enabled)
+    fail(src, "edge_cord.enabled", "true", "-",
+         "the scalloped family has its own cords on every arc (section scallop); edge_cord "
+         "belongs to the straight family");
+  const ScallopLoads l = calcScallopLoads(s);
+  const double deg = 180 / kPi;
+  if (std::min(l.tip_corner_angle, l.hub_corner_angle) < kMinScallopCornerAngle) {
+    const bool tip = l.tip_corner_angle <= l.hub_corner_angle;
+    const bool outer = tip && c.outer_sag_ratio >= c.boom_sag_ratio;
+    fail(src, outer ? "scallop.outer_sag_ratio" : "scallop.boom_sag_ratio",
+         formatNumber(outer ? c.outer_sag_ratio : c.boom_sag_ratio), "-",
+         std::string("the arcs cross: they leave ") + (tip ? "each boom tip" : "the hub") +
+             " into the membrane and only " + formatNumber(std::round((tip ? l.tip_corner_angle : l.hub_corner_angle) * deg * 10) / 10) +
+             " deg of the " + (tip ? "45" : "90") + " deg corner is left (at least " +
+             formatNumber(std::round(kMinScallopCornerAngle * deg)) + " deg must be); valid range (0, " +
+             formatNumber(maxSagRatio(s, outer)) + "] with the other sag ratio as given");
+  }
+  const std::string skey = c.cord_tension > 0 ? "scallop.cord_tension" : "scallop.stress";
+  const double sval = c.cord_tension > 0 ? c.cord_tension : c.stress;
+  const std::string sunit = c.cord_tension > 0 ? "N" : "Pa";
+  if (l.stress > kMaxPrestrain * s.membrane.youngs_modulus)
+    fail(src, skey, formatNumber(sval), sunit,
+         "physical check failed: the membrane stress " + formatNumber(l.stress) +
+             " Pa is a pre-strain of " + formatNumber(l.stress / s.membrane.youngs_modulus) +
+             ", above " + formatNumber(kMaxPrestrain) + " (a membrane yields at a few percent)");
+  if (l.boom_compression >= l.euler_load_free_tip)
+    fail(src, skey, formatNumber(sval), sunit,
+         "physical check failed: the four cords that meet at each boom tip (" +
+             formatNumber(l.outer_cord_tension) + " N outer, " + formatNumber(l.boom_cord_tension) +
+             " N beside the booms, at a membrane stress of " + formatNumber(l.stress) +
+             " Pa) compress each boom with " + formatNumber(l.boom_compression) +
+             " N, at or above its free-tip Euler load pi^2 E I / (4 L_b^2) = " +
+             formatNumber(l.euler_load_free_tip) + " N: the booms buckle; valid range (0, " +
+             formatNumber(sval * l.euler_load_free_tip / l.boom_compression) +
+             ") for these booms and sag ratios (deeper sags lower the cord tensions)");
+}
+
 }  // namespace
 
 void validateSailDescription(const SailDescription& s) {
@@ -210,7 +280,7 @@ void validateSailDescription(const SailDescription& s) {
   checkValue(src, "boom.youngs_modulus", s.boom.youngs_modulus, "Pa", kYoungs);
   checkValue(src, "boom.poisson_ratio", s.boom.poisson_ratio, "-", kPoisson);
   checkValue(src, "boom.density", s.boom.density, "kg/m^3", kDensity);
-  checkValue(src, "membrane.divisions", s.membrane.divisions, "-", kCount);
+  if (!s.scalloped()) checkValue(src, "membrane.divisions", s.membrane.divisions, "-", kCount);
   checkValue(src, "membrane.thickness", s.membrane.thickness, "m", kPositive);
   checkValue(src, "membrane.youngs_modulus", s.membrane.youngs_modulus, "Pa", kYoungs);
   checkValue(src, "membrane.poisson_ratio", s.membrane.poisson_ratio, "-", kPoisson);
@@ -249,6 +319,7 @@ void validateSailDescription(const SailDescription& s) {
   if (s.vane_leg > s.boomLength())
     fail(src, "vanes.leg", formatNumber(s.vane_leg), "m",
          "longer than the boom; valid range (0, " + formatNumber(s.boomLength()) + "]");
+  if (s.scalloped()) validateScallop(s);
 }
 
 namespace {
@@ -288,6 +359,48 @@ YAML::Node loadSailYaml(const std::string& yaml_text, const std::string& source)
   return root;
 }
 
+// membrane.edges: straight (default) or scalloped; the keys of the other family are refused.
+void readMembraneEdges(const MapReader& r, const std::string& source, SailDescription& s) {
+  std::string edges = toString(s.membrane.edges);
+  r.string("edges", edges);
+  if (edges == "scalloped")
+    s.membrane.edges = MembraneEdges::Scalloped;
+  else if (edges != "straight")
+    fail(source, "membrane.edges", "'" + edges + "'", "-", "valid values straight, scalloped");
+  const bool scal = s.scalloped();
+  if (scal && r.has("divisions"))
+    fail(source, "membrane.divisions", "given", "-",
+         "membrane.edges is scalloped, whose gmsh mesh is set by membrane.element_size [m]; "
+         "membrane.divisions belongs to the straight family");
+  if (!scal && r.has("element_size"))
+    fail(source, "membrane.element_size", "given", "m",
+         "belongs to the scalloped family (membrane.edges: scalloped); the straight family's "
+         "mesh is set by membrane.divisions");
+}
+
+// Section scallop (membrane.edges: scalloped only).
+void readScallop(const MapReader& top, const std::string& source, SailDescription& s) {
+  if (!top.has("scallop")) return;
+  if (!s.scalloped())
+    throw InputError(source + ": section 'scallop' is given but membrane.edges is straight; "
+                     "set membrane.edges: scalloped or remove the section");
+  const MapReader r(top.child("scallop"), "scallop", source,
+                    {"boom_sag_ratio", "outer_sag_ratio", "stress", "cord_tension", "cord_area",
+                     "cord_youngs_modulus", "cord_density"});
+  ScallopDescription& c = s.scallop;
+  r.real("boom_sag_ratio", c.boom_sag_ratio, "-", kSagRatio);
+  r.real("outer_sag_ratio", c.outer_sag_ratio, "-", kSagRatio);
+  if (r.has("stress") && r.has("cord_tension"))
+    fail(source, "scallop.cord_tension", "given", "N",
+         "give either scallop.stress (the membrane stress) or scallop.cord_tension (the outer "
+         "cords' tension, which sets it), not both");
+  r.real("stress", c.stress, "Pa", kPositive);
+  r.real("cord_tension", c.cord_tension, "N", kCordTension);
+  r.real("cord_area", c.cord_area, "m^2", kCordArea);
+  r.real("cord_youngs_modulus", c.cord_youngs_modulus, "Pa", kYoungs);
+  r.real("cord_density", c.cord_density, "kg/m^3", kDensity);
+}
+
 // The structural sections: sail, boom, membrane, pretension, edge_cord.
 void readStructure(const MapReader& top, const std::string& source, SailDescription& s) {
   if (top.has("sail")) {
@@ -309,13 +422,20 @@ void readStructure(const MapReader& top, const std::string& source, SailDescript
   }
   if (top.has("membrane")) {
     const MapReader r(top.child("membrane"), "membrane", source,
-                      {"divisions", "thickness", "youngs_modulus", "poisson_ratio", "density"});
+                      {"edges", "divisions", "element_size", "thickness", "youngs_modulus",
+                       "poisson_ratio", "density"});
+    readMembraneEdges(r, source, s);
     r.integer("divisions", s.membrane.divisions, kCount);
+    r.real("element_size", s.membrane.element_size, "m", kPositive);
     r.real("thickness", s.membrane.thickness, "m", kPositive);
     r.real("youngs_modulus", s.membrane.youngs_modulus, "Pa", kYoungs);
     r.real("poisson_ratio", s.membrane.poisson_ratio, "-", kPoisson);
     r.real("density", s.membrane.density, "kg/m^3", kDensity);
   }
+  if (top.has("pretension") && s.scalloped())
+    throw InputError(source + ": section 'pretension' is given but membrane.edges is scalloped, "
+                     "whose pre-stress is the uniform scallop.stress (or scallop.cord_tension); "
+                     "remove the section");
   if (top.has("pretension")) {
     const MapReader r(top.child("pretension"), "pretension", source,
                       {"centroid_von_mises", "corner_force_scale", "tension_field"});
@@ -374,10 +494,11 @@ SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std
   const YAML::Node root = loadSailYaml(yaml_text, source);
   const MapReader top(
       root, "", source,
-      {"name", "description", "sail", "boom", "membrane", "pretension", "edge_cord", "hub", "vanes",
-       "srp"});
+      {"name", "description", "sail", "boom", "membrane", "pretension", "edge_cord", "scallop", "hub",
+       "vanes", "srp"});
   top.string("name", s.name);
   readStructure(top, source, s);
+  readScallop(top, source, s);
   readMassesAndSrp(top, source, s);
   validateSailDescription(s);
   recordDefaultsUsed(root, s);
@@ -400,15 +521,37 @@ std::vector<SailEntry> sailDescriptionEntries(const SailDescription& s) {
       {"boom.youngs_modulus", num(s.boom.youngs_modulus), "Pa"},
       {"boom.poisson_ratio", num(s.boom.poisson_ratio), "-"},
       {"boom.density", num(s.boom.density), "kg/m^3"},
-      {"membrane.divisions", std::to_string(s.membrane.divisions), "-"},
+  };
+  // A straight-edged sail resolves exactly as before the scalloped family existed.
+  if (s.scalloped())
+    out.insert(out.end(), {{"membrane.edges", "scalloped", "-"},
+                           {"membrane.element_size", num(s.membrane.element_size), "m"}});
+  else
+    out.push_back({"membrane.divisions", std::to_string(s.membrane.divisions), "-"});
+  out.insert(out.end(), {
       {"membrane.thickness", num(s.membrane.thickness), "m"},
       {"membrane.youngs_modulus", num(s.membrane.youngs_modulus), "Pa"},
       {"membrane.poisson_ratio", num(s.membrane.poisson_ratio), "-"},
       {"membrane.density", num(s.membrane.density), "kg/m^3"},
-      {"pretension.centroid_von_mises", num(s.centroid_von_mises), "Pa"},
-      {"pretension.corner_force_scale", num(s.corner_force_scale), "N/m"},
-      {"pretension.tension_field", s.tension_field ? "true" : "false", "-"},
-  };
+  });
+  if (s.scalloped()) {
+    const ScallopDescription& c = s.scallop;
+    out.insert(out.end(), {{"scallop.boom_sag_ratio", num(c.boom_sag_ratio), "-"},
+                           {"scallop.outer_sag_ratio", num(c.outer_sag_ratio), "-"}});
+    if (c.cord_tension > 0)
+      out.push_back({"scallop.cord_tension", num(c.cord_tension), "N"});
+    else
+      out.push_back({"scallop.stress", num(c.stress), "Pa"});
+    out.insert(out.end(), {{"scallop.cord_area", num(c.cord_area), "m^2"},
+                           {"scallop.cord_youngs_modulus", num(c.cord_youngs_modulus), "Pa"},
+                           {"scallop.cord_density", num(c.cord_density), "kg/m^3"}});
+  } else {
+    out.insert(out.end(), {
+        {"pretension.centroid_von_mises", num(s.centroid_von_mises), "Pa"},
+        {"pretension.corner_force_scale", num(s.corner_force_scale), "N/m"},
+        {"pretension.tension_field", s.tension_field ? "true" : "false", "-"},
+    });
+  }
   // The edge-cord section only when the cords are on: a sail without them resolves (and so
   // writes its model file and cache entry) exactly as before the option existed.
   if (s.edge_cord.enabled) {
@@ -471,6 +614,12 @@ std::string describeDefaultsUsed(const SailDescription& s) {
 }
 
 double estimateFemNodes(const SailDescription& s) {
+  if (s.scalloped()) {
+    // Equilateral triangles of side h: area sqrt(3)/4 h^2, about two triangles per node.
+    const double h = s.membrane.element_size;
+    return calcScallopLoads(s).membrane_area / (std::sqrt(3.0) / 4 * h * h) / 2 +
+           4.0 * s.boom.elements + 1.0;
+  }
   const double nd = s.membrane.divisions;
   // Four quadrant triangles of (nd+1)(nd+2)/2 grid points (edges shared with the booms) plus
   // the boom nodes.
@@ -485,14 +634,21 @@ void checkFemFitsInMemory(const SailDescription& s, double available_bytes) {
   const double need = estimateFemMemoryBytes(s);
   if (need <= available_bytes) return;
   auto gb = [](double b) { return formatNumber(std::round(b / 1e9 * 10) / 10) + " GB"; };
-  const bool membrane = 4.0 * s.membrane.divisions * s.membrane.divisions > s.boom.elements;
-  const std::string key = membrane ? "membrane.divisions" : "boom.elements";
-  const int value = membrane ? s.membrane.divisions : s.boom.elements;
-  throw InputError(s.source_file + ": key '" + key + "' = " + std::to_string(value) +
+  const bool membrane = s.scalloped()
+                            ? estimateFemNodes(s) > 8.0 * s.boom.elements
+                            : 4.0 * s.membrane.divisions * s.membrane.divisions > s.boom.elements;
+  const std::string key = !membrane ? "boom.elements"
+                          : s.scalloped() ? "membrane.element_size" : "membrane.divisions";
+  const std::string value = !membrane ? std::to_string(s.boom.elements)
+                            : s.scalloped() ? formatNumber(s.membrane.element_size)
+                                            : std::to_string(s.membrane.divisions);
+  throw InputError(s.source_file + ": key '" + key + "' = " + value +
                    ": the finite-element model would have about " +
                    formatNumber(std::round(estimateFemNodes(s))) + " nodes and need about " +
                    gb(need) + " of memory, more than the " + gb(available_bytes) +
-                   " this machine has; use fewer divisions (memory grows with divisions^2)");
+                   " this machine has; " +
+                   (s.scalloped() ? "use a larger element size (memory grows with 1 / h^2)"
+                                  : "use fewer divisions (memory grows with divisions^2)"));
 }
 
 double physicalMemoryBytes() {

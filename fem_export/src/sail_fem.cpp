@@ -1,4 +1,5 @@
 #include "sail/fem_export/sail_fem.h"
+#include "sail/fem_export/scallop.h"
 #include "sail/geometry/frames.h"
 #include "sail/geometry/constants.h"
 #include "sail/common/errors.h"
@@ -431,35 +432,22 @@ void setMembranePrestress(SailFem& m, const QuadrantElements& quad_elems, const 
                      formatNumber(m.sail.edge_cord.tension - pr.cord_tension_min));
 }
 
-/// Pre-stress step 2: booms and hub under the reactions of the corner forces. Beam-only
-/// structure with the same beam nodes (indices 0..4 nb), hub clamped; element axial forces.
-void prestressStep2(SailFem& m, const UnitPrestress& u, const BeamSection& sec) {
+/// The booms alone (the structure's beam nodes 0..4 nb, hub first, and its beams).
+FeStructure boomStructure(const SailFem& m) {
+  const FeStructure& st = m.structure;
+  FeStructure beams;
+  for (int n = 0; n <= 4 * m.sail.boom.elements; ++n) beams.addNode(st.position(n), true);
+  for (const BeamElement& e : st.beams()) beams.addBeam(e);
+  return beams;
+}
+
+/// The booms' static problem under the loads \p f on boomStructure(m), hub clamped: every beam
+/// element's axial force, the mean per boom and the free-tip Euler load into the report.
+void solveBoomAxialForces(SailFem& m, const FeStructure& beams, const Eigen::VectorXd& f,
+                          const BeamSection& sec) {
   FeStructure& st = m.structure;
   PrestressReport& pr = m.prestress;
   const int nb = m.sail.boom.elements;
-  FeStructure beams;
-  for (int n = 0; n <= 4 * nb; ++n) beams.addNode(st.position(n), true);
-  for (const BeamElement& e : st.beams()) beams.addBeam(e);
-  Eigen::VectorXd f = Eigen::VectorXd::Zero(beams.numDofs());
-  for (int j = 0; j < 4; ++j) {
-    const std::array<int, 3> corner{m.hub_node, m.tip_node[j], m.tip_node[(j + 1) % 4]};
-    for (int k = 0; k < 3; ++k)
-      for (int c = 0; c < 2; ++c) f[beams.dof(corner[k], c)] -= u.c[j] * u.corner_force[j][k][c];
-  }
-  // Each cord pulls the two corners it is anchored at towards each other with its pre-tension
-  // T0 (what the corner loads add to it is inside the corner forces above).
-  for (size_t k = 0; k < st.cables().size(); ++k) {
-    const double T = m.cord_pretension[k];
-    const CableElement& c = st.cables()[k];
-    const auto& [a, b] = m.cord_ends[k];
-    const Eigen::Vector3d d = st.position(b) - st.position(a);
-    // Count each cord once, at its first element (the one starting at corner a).
-    if (c.n1 != a) continue;
-    for (int i = 0; i < 3; ++i) {
-      f[beams.dof(a, i)] += T * d[i] / d.norm();
-      f[beams.dof(b, i)] -= T * d[i] / d.norm();
-    }
-  }
   FeStructure::Parts elastic_only;
   elastic_only.geometric = false;
   const SparseMatrixd Kb = beams.assembleStiffness(elastic_only);
@@ -484,6 +472,34 @@ void prestressStep2(SailFem& m, const UnitPrestress& u, const BeamSection& sec) 
   pr.euler_load_free_tip = sail::kPi * sail::kPi * sec.E * sec.Iz / (4 * m.boom_length * m.boom_length);
 }
 
+/// Pre-stress step 2: booms and hub under the reactions of the corner forces. Beam-only
+/// structure with the same beam nodes (indices 0..4 nb), hub clamped; element axial forces.
+void prestressStep2(SailFem& m, const UnitPrestress& u, const BeamSection& sec) {
+  FeStructure& st = m.structure;
+  const FeStructure beams = boomStructure(m);
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(beams.numDofs());
+  for (int j = 0; j < 4; ++j) {
+    const std::array<int, 3> corner{m.hub_node, m.tip_node[j], m.tip_node[(j + 1) % 4]};
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 2; ++c) f[beams.dof(corner[k], c)] -= u.c[j] * u.corner_force[j][k][c];
+  }
+  // Each cord pulls the two corners it is anchored at towards each other with its pre-tension
+  // T0 (what the corner loads add to it is inside the corner forces above).
+  for (size_t k = 0; k < st.cables().size(); ++k) {
+    const double T = m.cord_pretension[k];
+    const CableElement& c = st.cables()[k];
+    const auto& [a, b] = m.cord_ends[k];
+    const Eigen::Vector3d d = st.position(b) - st.position(a);
+    // Count each cord once, at its first element (the one starting at corner a).
+    if (c.n1 != a) continue;
+    for (int i = 0; i < 3; ++i) {
+      f[beams.dof(a, i)] += T * d[i] / d.norm();
+      f[beams.dof(b, i)] -= T * d[i] / d.norm();
+    }
+  }
+  solveBoomAxialForces(m, beams, f, sec);
+}
+
 void addLumpedMasses(SailFem& m) {
   PointMass hub;
   hub.node = m.hub_node;
@@ -499,6 +515,147 @@ void addLumpedMasses(SailFem& m) {
   }
 }
 
+// ---- Scalloped family (docs/fem_model.md, "Two sail families") ----------------------------
+
+/// (x, y) turned by j quarter turns about x3, exactly (no trigonometry: the four quadrants are
+/// exact images of each other).
+Eigen::Vector2d quarterTurns(const Eigen::Vector2d& p, int j) {
+  switch (j % 4) {
+    case 1: return {-p.y(), p.x()};
+    case 2: return {-p.x(), -p.y()};
+    case 3: return {p.y(), -p.x()};
+    default: return p;
+  }
+}
+
+/// The four quadrants from quadrant 1's gmsh mesh: membranes at sigma I, and per arc segment a
+/// cable at the tension that balances the membrane exactly (equal chords of angle theta on a
+/// circle of radius R: sigma t R cos(theta / 2)).
+void addScallopedQuadrants(SailFem& m, const QuadrantMesh& q, double sigma) {
+  FeStructure& st = m.structure;
+  const SailDescription& sail = m.sail;
+  const std::array<EdgeArc, 3> arcs = calcQuadrantArcs(sail);
+  const ScallopDescription& sc = sail.scallop;
+  Eigen::Matrix2d sig0 = sigma * Eigen::Matrix2d::Identity();
+  for (int j = 0; j < 4; ++j) {
+    std::vector<int> node(q.nodes.size(), -1);
+    node[q.corner[0]] = m.hub_node;
+    node[q.corner[1]] = m.tip_node[j];
+    node[q.corner[2]] = m.tip_node[(j + 1) % 4];
+    for (size_t i = 0; i < q.nodes.size(); ++i) {
+      if (node[i] >= 0) continue;
+      const Eigen::Vector2d p = quarterTurns(q.nodes[i], j);
+      node[i] = st.addNode(Eigen::Vector3d(p.x(), p.y(), 0), false);
+      m.node_boom.push_back(-(j + 1));
+    }
+    for (const auto& t : q.triangles) {
+      MembraneElement e;
+      for (int a = 0; a < 3; ++a) e.n[a] = node[t[a]];
+      e.E = sail.membrane.youngs_modulus;
+      e.nu = sail.membrane.poisson_ratio;
+      e.t = sail.membrane.thickness;
+      e.rho = sail.membrane.density;
+      e.sigma0 = sig0;
+      st.addMembrane(e);
+      m.triangles.push_back({e.n[0], e.n[1], e.n[2]});
+      m.triangle_quadrant.push_back(j + 1);
+    }
+    for (int k = 0; k < 3; ++k) {
+      const std::vector<int>& an = q.arc_nodes[k];
+      const double theta = 2 * arcs[k].half_angle / (an.size() - 1);
+      for (size_t s = 0; s + 1 < an.size(); ++s) {
+        CableElement c;
+        c.n1 = node[an[s]];
+        c.n2 = node[an[s + 1]];
+        c.EA = sc.cord_youngs_modulus * sc.cord_area;
+        c.mu = sc.cord_density * sc.cord_area;
+        c.tension = sigma * sail.membrane.thickness * arcs[k].radius * std::cos(0.5 * theta);
+        st.addCable(c);
+        m.cord_quadrant.push_back(j + 1);
+        m.cord_ends.push_back({node[an.front()], node[an.back()]});
+        m.cord_arc.push_back(k);
+      }
+    }
+    if (j == 0) {
+      const std::vector<int>& outer = q.arc_nodes[1];
+      m.probe_s1 = {{node[outer[outer.size() / 2]], 1.0}};
+      m.p_s1_B = st.position(m.probe_s1[0].first);
+    }
+  }
+  for (const MembraneElement& e : st.membranes())
+    m.membrane_area += calcCstGeometry(st.position(e.n[0]).head<2>(), st.position(e.n[1]).head<2>(),
+                                       st.position(e.n[2]).head<2>())
+                           .area;
+}
+
+/// In-plane internal forces of the membranes (t A B^T sigma0) and cords (+-N e) per node [N],
+/// of quadrant \p quadrant (1..4) only, or of all four (0).
+std::vector<Eigen::Vector2d> membraneCordInternalForces(const SailFem& m, int quadrant) {
+  const FeStructure& st = m.structure;
+  std::vector<Eigen::Vector2d> f(st.numNodes(), Eigen::Vector2d::Zero());
+  for (size_t k = 0; k < st.membranes().size(); ++k) {
+    if (quadrant && m.triangle_quadrant[k] != quadrant) continue;
+    const MembraneElement& e = st.membranes()[k];
+    const CstGeometry g = calcCstGeometry(st.position(e.n[0]).head<2>(),
+                                          st.position(e.n[1]).head<2>(),
+                                          st.position(e.n[2]).head<2>());
+    for (int a = 0; a < 3; ++a) f[e.n[a]] += e.t * g.area * e.sigma0 * g.grad.col(a);
+  }
+  for (size_t k = 0; k < st.cables().size(); ++k) {
+    if (quadrant && m.cord_quadrant[k] != quadrant) continue;
+    const CableElement& c = st.cables()[k];
+    const Eigen::Vector2d d = st.position(c.n2).head<2>() - st.position(c.n1).head<2>();
+    f[c.n1] -= c.tension * d / d.norm();
+    f[c.n2] += c.tension * d / d.norm();
+  }
+  return f;
+}
+
+/// Step 2 for the scalloped family: the corners take what membrane and cords pull with (their
+/// internal forces there), the booms carry it; the report of the imposed state.
+void prestressScalloped(SailFem& m, double sigma, const BeamSection& sec) {
+  const FeStructure& st = m.structure;
+  PrestressReport& pr = m.prestress;
+  const std::vector<Eigen::Vector2d> fint = membraneCordInternalForces(m, 0);
+  const std::vector<Eigen::Vector2d> fint1 = membraneCordInternalForces(m, 1);
+  const FeStructure beams = boomStructure(m);
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(beams.numDofs());
+  std::vector<bool> corner(st.numNodes(), false);
+  corner[m.hub_node] = true;
+  for (int i = 0; i < 4; ++i) corner[m.tip_node[i]] = true;
+  double seg = 0, residual = 0;
+  for (const CableElement& c : st.cables()) seg += (st.position(c.n2) - st.position(c.n1)).norm();
+  seg /= st.cables().size();
+  for (int n = 0; n < st.numNodes(); ++n) {
+    if (corner[n]) {
+      // The membrane and cords need f_int applied at the corner; the boom node gets -f_int.
+      for (int c = 0; c < 2; ++c) f[beams.dof(n, c)] -= fint[n][c];
+    } else if (n > 4 * m.sail.boom.elements) {
+      residual = std::max(residual, fint[n].norm());
+    }
+  }
+  solveBoomAxialForces(m, beams, f, sec);
+  const ScallopLoads exact = calcScallopLoads(m.sail);
+  pr.c = 0;
+  pr.centroid_stress = sigma * Eigen::Matrix2d::Identity();
+  pr.centroid_von_mises = calcVonMises(pr.centroid_stress);
+  pr.centroid_elements = 0;
+  pr.corner_force = {fint1[m.hub_node].norm(), fint1[m.tip_node[0]].norm(),
+                     fint1[m.tip_node[1]].norm()};
+  pr.compressive_fraction = pr.compressive_over_10pct = 0;
+  pr.min_principal_ratio = 1;
+  pr.membrane_stress = sigma;
+  pr.outer_cord_tension_exact = exact.outer_cord_tension;
+  pr.boom_cord_tension_exact = exact.boom_cord_tension;
+  pr.boom_compression_exact = exact.boom_compression;
+  pr.equilibrium_residual = residual / (sigma * m.sail.membrane.thickness * seg);
+  pr.cord_tension_min = pr.cord_tension_max = st.cables().front().tension;
+  for (const CableElement& c : st.cables()) {
+    pr.cord_tension_min = std::min(pr.cord_tension_min, c.tension);
+    pr.cord_tension_max = std::max(pr.cord_tension_max, c.tension);
+  }
+}
+
 }  // namespace
 
 SailFem buildSailFem(const SailDescription& sail) {
@@ -509,6 +666,14 @@ SailFem buildSailFem(const SailDescription& sail) {
   m.boom_length = sail.boomLength();
   const BeamSection sec = boomSection(sail);
   addBooms(m, sec);
+  if (sail.scalloped()) {
+    const double sigma = calcScallopStress(sail);
+    addScallopedQuadrants(m, meshScallopedQuadrant(sail), sigma);
+    prestressScalloped(m, sigma, sec);
+    addLumpedMasses(m);
+    return m;
+  }
+
   QuadrantGrids grids;
   QuadrantElements quad_elems;
   addQuadrants(m, grids, quad_elems);

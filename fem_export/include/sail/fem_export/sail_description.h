@@ -23,9 +23,20 @@ struct BoomDescription {
   double density = 1908.0;            ///< [kg/m^3] rho
 };
 
+/// Shape of the membrane quadrants' edges (docs/fem_model.md, "Two sail families").
+enum class MembraneEdges {
+  Straight,   ///< the paper's family: straight free edges, structured mesh, corner-force pre-stress
+  Scalloped,  ///< circular-arc edges with edge cords, gmsh mesh, uniform imposed pre-stress
+};
+
+/// "straight" or "scalloped".
+const char* toString(MembraneEdges e);
+
 /// Membrane quadrants: constant-strain triangles (docs/theory.md section 5).
 struct MembraneDescription {
-  int divisions = 30;              ///< [-] mesh divisions per quadrant leg (>= 1)
+  MembraneEdges edges = MembraneEdges::Straight;  ///< key membrane.edges
+  int divisions = 30;              ///< [-] mesh divisions per quadrant leg (>= 1; straight only)
+  double element_size = 4.0;       ///< [m] target triangle size h of the gmsh mesh (scalloped only)
   double thickness = 2.5e-6;       ///< [m] t
   double youngs_modulus = 2.48e9;  ///< [Pa] E
   double poisson_ratio = 0.34;     ///< [-] nu, 0 < nu < 0.5
@@ -55,6 +66,21 @@ struct EdgeCordDescription {
   bool sliding() const { return attachment == "sliding"; }
 };
 
+/// Scalloped edges (section `scallop`, with membrane.edges: scalloped; docs/fem_model.md): each
+/// edge of a quadrant is a circular arc through its two corners, sagging into the membrane by
+/// sag_ratio x chord, and carries an edge cord. Under a uniform isotropic membrane stress sigma
+/// a cord of radius R has tension T = sigma t R (exact equilibrium); the corners take the two
+/// cord tensions that meet there, and the booms carry them.
+struct ScallopDescription {
+  double boom_sag_ratio = 0.03;   ///< [-] sag / chord of the two edges beside the booms
+  double outer_sag_ratio = 0.05;  ///< [-] sag / chord of the outer (tip-to-tip) edge
+  double stress = 1000.0;         ///< [Pa] uniform membrane stress sigma (unless cord_tension)
+  double cord_tension = 0.0;      ///< [N] if > 0: the outer cords' tension, sigma = T / (t R_outer)
+  double cord_area = 1.963e-7;    ///< [m^2] cord cross-section (0.5 mm diameter)
+  double cord_youngs_modulus = 65e9;  ///< [Pa] E (liquid-crystal polymer fibre such as Vectran)
+  double cord_density = 1400.0;       ///< [kg/m^3] rho
+};
+
 /// Complete, validated sail description.
 struct SailDescription {
   std::string name = "paper_150m";  ///< short name used in provenance
@@ -67,6 +93,7 @@ struct SailDescription {
   double corner_force_scale = 0.0;
   bool tension_field = false;  ///< drop compressive principal stresses in K_sigma
   EdgeCordDescription edge_cord;  ///< section `edge_cord` (off by default)
+  ScallopDescription scallop;     ///< section `scallop` (membrane.edges: scalloped only)
   double hub_mass = 291.05;    ///< [kg] hub point mass
   Eigen::Vector3d hub_inertia{1014.35, 1014.35, 36.56};  ///< [kg m^2] diag about B axes
   double vane_mass = 0.58;                               ///< [kg] point mass at each boom tip
@@ -83,6 +110,8 @@ struct SailDescription {
   double boomLength() const;
   /// [m^2] area of one vane, leg^2 / 2.
   double vaneArea() const;
+  /// True for the scalloped family (membrane.edges: scalloped).
+  bool scalloped() const { return membrane.edges == MembraneEdges::Scalloped; }
 };
 
 /// Parses and validates a sail description from YAML text. Missing keys keep the defaults of

@@ -36,6 +36,14 @@ struct PrestressReport {
   double cord_tension_min = 0;  ///< [N] smallest edge-cord element tension (0: no cords;
                                 ///< each cord's mean tension is edge_cord.tension)
   double cord_tension_max = 0;  ///< [N] largest edge-cord element tension (0: no cords)
+  // Scalloped family (sail.scalloped()): the imposed uniform state and its exact values.
+  double membrane_stress = 0;          ///< [Pa] sigma imposed in every membrane element
+  double outer_cord_tension_exact = 0; ///< [N] sigma t R of the outer arcs (continuous arc)
+  double boom_cord_tension_exact = 0;  ///< [N] sigma t R of the arcs beside the booms
+  double boom_compression_exact = 0;   ///< [N] each boom's compression from the exact cords
+  /// [-] largest nodal force imbalance of membrane plus cords away from the corners, over
+  /// sigma t times the mean arc segment (0 for an exact discrete equilibrium, up to round-off)
+  double equilibrium_residual = 0;
 };
 
 /// The assembled sail model and the bookkeeping needed to export it.
@@ -59,7 +67,12 @@ struct SailFem {
   /// T0 plus what the corner loads add, and their mean is edge_cord.tension. The corners (and
   /// so the booms) take T0 along each cord.
   std::vector<double> cord_pretension;
-  NodeCombination probe_s1;                       ///< the point s1 = (L_b/2, L_b/2, 0)
+  /// Scalloped family: per cable element, which arc of its quadrant it lies on (0: beside
+  /// the quadrant's first boom, 1: outer, 2: beside its second boom); empty otherwise.
+  std::vector<int> cord_arc;
+  /// The point s1: the middle of quadrant 1's outer edge, (L_b/2, L_b/2, 0) for straight edges,
+  /// the middle of the outer arc (on its cord) for scalloped ones.
+  NodeCombination probe_s1;
   Eigen::Vector3d p_s1_B = Eigen::Vector3d::Zero();
   double membrane_area = 0;  ///< [m^2]
   PrestressReport prestress;
@@ -70,7 +83,13 @@ struct SailFem {
 /// cords are truss elements on the quadrant edge nodes: in step 1 they stiffen the in-plane
 /// problem (a cord pre-tensioned to T along a straight edge is self-equilibrated with the
 /// corner reactions T along the edge, so T itself strains nothing), their tension is T plus
-/// what the corner loads add, and in step 2 the booms also carry the cord tensions. Throws std::invalid_argument on a bad sail.
+/// what the corner loads add, and in step 2 the booms also carry the cord tensions.
+/// Scalloped sails (sail.scalloped(), docs/fem_model.md): quadrant 1 meshed by gmsh and turned
+/// into the other three; the pre-stress is imposed, not solved: sigma I in every membrane
+/// element and, on each arc segment, the tension that balances the membrane's nodal forces
+/// exactly (sigma t R cos(theta/2) for equal chords of angle theta); the corners take what the
+/// membrane and cords pull with, and the booms carry it (step 2 as for straight edges).
+/// Throws InputError on a bad sail.
 SailFem buildSailFem(const SailDescription& sail);
 
 }  // namespace sail
