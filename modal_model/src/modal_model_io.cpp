@@ -133,6 +133,7 @@ class Writer {
   /// a Fletcher-32 checksum. Empty datasets have no data to protect.
   static H5::DSetCreatPropList creationProperties(const Dims& dims, size_t element_size) {
     H5::DSetCreatPropList p;
+    H5Pset_obj_track_times(p.getId(), false);
     const hsize_t n = numElements(dims);
     if (n == 0) return p;
     if (dims.empty() || n * element_size <= kCompactBytes) {
@@ -484,8 +485,10 @@ void writeModalModel(const ModalModel& model, const std::string& path) {
     try {
       // The 1.8 file format (readable by HDF5 >= 1.8, h5py, MATLAB R2011a+, Octave) has
       // checksums on all metadata, so a damaged file fails cleanly rather than being parsed.
-      H5::H5File file(path, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT,
-                      hdf5::inMemoryAccess());
+      // No object time stamps (root group and datasets): the same model gives the same bytes.
+      H5::FileCreatPropList fcpl;
+      H5Pset_obj_track_times(fcpl.getId(), false);
+      H5::H5File file(path, H5F_ACC_TRUNC, fcpl, hdf5::inMemoryAccess());
       Writer w(file);
       try {
         writeAll(w, file, model.data());

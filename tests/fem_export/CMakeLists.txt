@@ -3,6 +3,7 @@ sail_add_test(NAME test_sail_description SOURCES test_sail_description.cpp DEPS 
 sail_add_test(NAME test_fem_elements SOURCES test_fem_elements.cpp DEPS sail::fem_export LABELS unit)
 sail_add_test(NAME test_sail_fem SOURCES test_sail_fem.cpp DEPS sail::fem_export LABELS unit)
 sail_add_test(NAME test_edge_cord SOURCES test_edge_cord.cpp DEPS sail::fem_export LABELS unit)
+sail_add_test(NAME test_scallop SOURCES test_scallop.cpp DEPS sail::fem_export LABELS unit)
 sail_add_test(NAME test_fem_modal SOURCES test_fem_modal.cpp DEPS sail::fem_export LABELS unit)
 sail_add_test(NAME test_fem_convergence SOURCES test_fem_convergence.cpp DEPS sail::fem_export LABELS integration)
 
@@ -107,3 +108,10 @@ add_test(NAME fem_compare_cli_self COMMAND ${CMAKE_COMMAND} -DEXPORT=$<TARGET_FI
          -DDIR=${PROJECT_BINARY_DIR}/tests/scratch/fem_compare_cli_self
          -P ${CMAKE_CURRENT_SOURCE_DIR}/run_compare.cmake)
 set_tests_properties(fem_compare_cli_self PROPERTIES LABELS unit)
+# Issue 22: the scalloped family's gmsh mesh is deterministic: the same file, the same bytes.
+add_test(NAME fem_export_cli_scalloped_deterministic
+  COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:fem_export>
+          -DSAIL=${_sails}/scalloped_150m.yaml
+          -DDIR=${PROJECT_BINARY_DIR}/tests/scratch/fem_export_cli_scalloped_deterministic
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/run_deterministic.cmake)
+set_tests_properties(fem_export_cli_scalloped_deterministic PROPERTIES LABELS unit)
