@@ -1,6 +1,8 @@
 # common component: library sail::common, the small helpers every loader and tool shares:
 # the exception types and number formatting of error messages (sail/common/errors.h) and the YAML
-# checks yaml-cpp does not do (sail/common/yaml_checks.h). Depends on nothing of the project.
+# checks yaml-cpp does not do (sail/common/yaml_checks.h), file checksums, folder-name rules
+# (sail/common/names.h) and folder locks (sail/common/folder_lock.h). Depends on nothing of the
+# project.
 sail_add_library(NAME common
-  SOURCES src/errors.cpp src/yaml_checks.cpp src/checksum.cpp
+  SOURCES src/errors.cpp src/yaml_checks.cpp src/checksum.cpp src/names.cpp src/folder_lock.cpp
   PRIVATE_DEPS yaml-cpp)

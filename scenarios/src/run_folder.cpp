@@ -23,14 +23,6 @@ std::string describeSystemError(const std::string& what, const std::string& path
 
 namespace {
 
-std::string readPid(int fd) {
-  char buf[32] = {};
-  const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
-  std::string s = n > 0 ? std::string(buf, static_cast<size_t>(n)) : "";
-  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
-  return s.empty() ? "?" : s;
-}
-
 void removeLeftovers(const fs::path& parent, const std::string& name) {
   std::error_code ec;
   if (!fs::is_directory(parent, ec)) return;
@@ -49,31 +41,11 @@ bool outputLockInherited(const std::string& dir) {
   return fs::absolute(dir).lexically_normal().string() == held;
 }
 
-OutputFolderLock::OutputFolderLock(const std::string& dir) : path_(dir + "/.sail_run.lock") {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw sail::IoError("cannot create output folder " + dir + ": " + ec.message());
-  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw sail::IoError(describeSystemError("cannot open lock file", path_, errno));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    const std::string pid = readPid(fd_);
-    ::close(fd_);
-    fd_ = -1;
-    if (err == EWOULDBLOCK)
-      throw sail::IoError("output folder " + dir + " in use by pid " + pid +
-                          " (another sail_run writes there; wait for it or choose another --out)");
-    throw sail::IoError(describeSystemError("cannot lock", path_, err));
-  }
-  const std::string me = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
-    // The lock holds without the pid; a second run then reports pid "?".
-  }
-}
+OutputFolderLock::OutputFolderLock(const std::string& dir)
+    : lock_(dir, ".sail_run.lock", "output folder",
+            "another sail_run writes there; wait for it or choose another --out") {}
 
-OutputFolderLock::~OutputFolderLock() {
-  if (fd_ >= 0) ::close(fd_);  // releases the flock; the file stays (harmless, reused)
-}
+OutputFolderLock::~OutputFolderLock() = default;
 
 StagedFolder::StagedFolder(const std::string& finalDir) : final_(finalDir) {
   const fs::path f(finalDir);

@@ -1,6 +1,7 @@
 #include "sail/scenarios/scenario_config.h"
 
 #include "sail/common/errors.h"
+#include "sail/common/names.h"
 #include "sail/common/yaml_checks.h"
 #include "sail/common/errors.h"
 
@@ -473,13 +474,8 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   ScenarioConfig c;
   c.sourceFile = sourceName;
   c.name = r.text("name", c.name);
-  const bool control = std::any_of(c.name.begin(), c.name.end(), [](char ch) {
-    return static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) == 0x7f;
-  });
-  if (c.name.empty() || c.name.find('/') != std::string::npos || c.name == "." || c.name == ".." ||
-      control)
-    r.fail("name", "value '" + c.name + "' must be a non-empty folder name without '/'" +
-                       (control ? " and without control characters (tab, carriage return, ...)" : ""));
+  if (const std::string why = folderNameProblem(c.name); !why.empty())
+    r.fail("name", "value '" + oneLine(c.name) + "' must be " + kFolderNameRules + ": " + why);
 
   readModel(r, c);
   if (const YAML::Node n = root["controllers"]) readControllers(r, n, c);

@@ -6,12 +6,14 @@
 
 #include <string>
 
+#include "sail/common/folder_lock.h"
+
 namespace sail {
 
 /// Exclusive lock on an output folder: flock(2) on "<dir>/.sail_run.lock", which holds the
 /// owner's pid. Creates \p dir. A second process gets std::runtime_error
 /// "output folder <dir> in use by pid N". The kernel drops the lock when the process dies, so a
-/// killed run never leaves a stale lock.
+/// killed run never leaves a stale lock. (The locking itself is sail::FolderLock, common/.)
 /// Environment variable by which a parallel parent (runControllersInParallel), which holds
 /// the lock of its output folder, tells its child runs not to take it again: its value is the
 /// absolute, normalised output folder.
@@ -26,11 +28,10 @@ public:
   ~OutputFolderLock();
   OutputFolderLock(const OutputFolderLock&) = delete;
   OutputFolderLock& operator=(const OutputFolderLock&) = delete;
-  const std::string& path() const { return path_; }
+  const std::string& path() const { return lock_.path(); }
 
 private:
-  std::string path_;
-  int fd_ = -1;
+  FolderLock lock_;
 };
 
 /// A folder written at "<parent>/.<name>.tmp-<pid>" and published as "<parent>/<name>" in one
