@@ -1,6 +1,8 @@
 // Study files: parsing and validation (docs/monte_carlo.md, "Study files").
 #include "sail/studies/study.h"
 #include "sail/common/errors.h"
+#include "sail/common/names.h"
+#include "sail/common/yaml_checks.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -18,9 +20,16 @@ namespace {
 
 std::string flowText(const YAML::Node& n) {
   if (n.IsScalar()) return n.Scalar();
+  if (!n.IsDefined() || n.IsNull()) return "~";
   YAML::Emitter e;
   e << YAML::Flow << n;
   return e.c_str();
+}
+
+std::string joinedList(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
 }
 
 class StudyReader {
@@ -31,15 +40,45 @@ public:
   }
   void onlyKeys(const YAML::Node& n, const std::string& where,
                 const std::vector<std::string>& valid) const {
-    if (!n.IsMap()) fail(where, "must be a mapping");
+    if (!n.IsMap())
+      fail(where.empty() ? "<top level>" : where,
+           "value '" + flowText(n) + "' must be a mapping with keys " + joinedList(valid));
     for (const auto& kv : n) {
-      const std::string k = kv.first.as<std::string>();
-      if (std::find(valid.begin(), valid.end(), k) == valid.end()) {
-        std::string list;
-        for (const auto& v : valid) list += (list.empty() ? "" : ", ") + v;
-        fail(where.empty() ? k : where + "." + k, "unknown key (valid: " + list + ")");
+      const std::string k = keyName(kv.first, where);
+      if (std::find(valid.begin(), valid.end(), k) == valid.end())
+        fail(where.empty() ? k : where + "." + k, "unknown key (valid: " + joinedList(valid) + ")");
+    }
+  }
+  // A mapping key: a plain name (a list or mapping as a key is refused, as in scenarios).
+  std::string keyName(const YAML::Node& k, const std::string& where) const {
+    if (!k.IsScalar())
+      fail(where.empty() ? "<top level>" : where,
+           "keys must be plain names; got '" + flowText(k) + "' as a key at line " +
+               std::to_string(k.Mark().line + 1));
+    return k.Scalar();
+  }
+  // A single value (not a list or mapping), as text.
+  std::string text(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar())
+      fail(key, "value '" + flowText(n) + "' must be a single value, not a list or mapping");
+    return n.Scalar();
+  }
+  // One of \p valid.
+  std::string oneOf(const YAML::Node& n, const std::string& key,
+                    const std::vector<std::string>& valid) const {
+    const std::string v = n.IsScalar() ? n.Scalar() : flowText(n);
+    if (!n.IsScalar() || std::find(valid.begin(), valid.end(), v) == valid.end())
+      fail(key, "value '" + v + "' is not one of " + joinedList(valid));
+    return v;
+  }
+  bool boolean(const YAML::Node& n, const std::string& key) const {
+    if (n.IsScalar()) {
+      try {
+        return n.as<bool>();
+      } catch (const YAML::Exception&) {
       }
     }
+    fail(key, "value '" + flowText(n) + "' is not one of true, false");
   }
   double number(const YAML::Node& n, const std::string& key) const {
     try {
@@ -189,15 +228,12 @@ Dispersion parseDispersion(const StudyReader& r, const std::string& key, const Y
   r.onlyKeys(n, where, {"dist", "mean", "std", "low", "high", "values", "angle_deg", "relative"});
   Dispersion d;
   d.key = key;
-  const std::string dist = n["dist"] ? n["dist"].as<std::string>() : "";
+  static const std::vector<std::string> kDists{"normal", "uniform", "truncated_normal", "choice",
+                                               "rotation"};
+  if (!n["dist"]) r.fail(where + ".dist", "missing: give one of " + joinedList(kDists));
+  const std::string dist = r.oneOf(n["dist"], where + ".dist", kDists);
   const DistNode p{r, n, where, dist};
-  if (n["relative"]) {
-    try {
-      d.relative = n["relative"].as<bool>();
-    } catch (const YAML::Exception&) {
-      r.fail(where + ".relative", "value '" + flowText(n["relative"]) + "' is not true/false");
-    }
-  }
+  if (n["relative"]) d.relative = r.boolean(n["relative"], where + ".relative");
   int dim = 1;
   if (dist == "normal" || dist == "truncated_normal") {
     parseNormal(p, d, dim);
@@ -223,7 +259,7 @@ void parseScenarioKey(const StudyReader& r, const YAML::Node& root, const std::s
   if (!root["scenario"] || !root["scenario"].IsScalar())
     r.fail("scenario", "missing: give the base scenario file (relative to the study file)");
   const fs::path dir = fs::absolute(fs::path(path)).parent_path();
-  const fs::path sp = root["scenario"].as<std::string>();
+  const fs::path sp = r.text(root["scenario"], "scenario");
   s.scenarioPath = (sp.is_absolute() ? sp : (dir / sp)).lexically_normal().string();
   if (!fs::exists(s.scenarioPath))
     r.fail("scenario", "file '" + s.scenarioPath + "' does not exist");
@@ -233,10 +269,20 @@ void parseGrid(const StudyReader& r, const YAML::Node& n, StudyFile& s) {
   if (!n.IsMap()) r.fail("grid", "must be a mapping of dotted keys to lists of values");
   for (const auto& kv : n) {
     GridAxis a;
-    a.key = kv.first.as<std::string>();
+    a.key = r.keyName(kv.first, "grid");
     if (!kv.second.IsSequence() || kv.second.size() == 0)
       r.fail("grid." + a.key, "must be a non-empty list of values");
-    for (const auto& v : kv.second) a.values.push_back(flowText(v));
+    for (const auto& v : kv.second) {
+      const std::string t = flowText(v);
+      // A value given twice would make two identical grid points (and a meaningless pairing).
+      if (std::find(a.values.begin(), a.values.end(), t) != a.values.end())
+        r.fail("grid." + a.key, "value '" + t + "' is listed twice; each value may appear once");
+      a.values.push_back(t);
+    }
+    for (const auto& [k, v] : s.set)
+      if (k == a.key)
+        r.fail("grid." + a.key, "is also given in 'set' (the grid would replace it); give it in "
+                                "one place");
     s.grid.push_back(a);
   }
 }
@@ -247,16 +293,26 @@ void parseMonteCarlo(const StudyReader& r, const YAML::Node& mc, StudyFile& s) {
   s.mcRuns = static_cast<int>(r.integer(mc["runs"], "monte_carlo.runs", 1, 10000000));
   if (mc["seed"]) {
     try {
+      const std::string t = mc["seed"].IsScalar() ? mc["seed"].Scalar() : "";
+      if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos)
+        throw YAML::Exception(YAML::Mark(), "not an unsigned integer");
       s.seed = mc["seed"].as<std::uint64_t>();
     } catch (const YAML::Exception&) {
       r.fail("monte_carlo.seed", "value '" + flowText(mc["seed"]) +
                                      "' is not an integer in [0, 2^64 - 1]");
     }
   }
-  if (mc["paired"]) s.paired = mc["paired"].as<bool>();
+  if (mc["paired"]) s.paired = r.boolean(mc["paired"], "monte_carlo.paired");
   if (const YAML::Node ds = mc["dispersions"]) {
     if (!ds.IsMap()) r.fail("monte_carlo.dispersions", "must be a mapping of keys");
-    for (const auto& kv : ds) s.dispersions.push_back(parseDispersion(r, kv.first.as<std::string>(), kv.second));
+    for (const auto& kv : ds) {
+      const std::string key = r.keyName(kv.first, "monte_carlo.dispersions");
+      for (const auto& [k, v] : s.set)
+        if (k == key)
+          r.fail("monte_carlo.dispersions." + key,
+                 "is also given in 'set' (the draw would replace it); give it in one place");
+      s.dispersions.push_back(parseDispersion(r, key, kv.second));
+    }
   }
 }
 
@@ -265,9 +321,9 @@ void parseSlurm(const StudyReader& r, const YAML::Node& n, StudyFile& s) {
   if (n["runs_per_task"])
     s.slurm.runsPerTask = static_cast<int>(r.integer(n["runs_per_task"], "slurm.runs_per_task", 1, 100000));
   if (n["throttle"]) s.slurm.throttle = static_cast<int>(r.integer(n["throttle"], "slurm.throttle", 0, 100000));
-  if (n["partition"]) s.slurm.partition = n["partition"].as<std::string>();
-  if (n["time"]) s.slurm.time = n["time"].as<std::string>();
-  if (n["mem"]) s.slurm.mem = n["mem"].as<std::string>();
+  if (n["partition"]) s.slurm.partition = r.text(n["partition"], "slurm.partition");
+  if (n["time"]) s.slurm.time = r.text(n["time"], "slurm.time");
+  if (n["mem"]) s.slurm.mem = r.text(n["mem"], "slurm.mem");
 }
 
 }  // namespace
@@ -280,31 +336,34 @@ StudyFile parseStudy(const std::string& text, const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw sail::InputError(path + ": not valid YAML: " + e.what());
   }
+  // yaml-cpp keeps the first of two equal keys silently (monte_carlo: {runs: 2, runs: 50} ran
+  // 2 runs; a key listed twice in grid lost its second list): refused, naming both lines.
+  checkYamlDuplicateKeys(text, path);
   if (!root.IsMap()) throw sail::InputError(path + ": top level must be a mapping");
   r.onlyKeys(root, "", {"name", "scenario", "set", "grid", "monte_carlo", "keep",
                         "series_interval_s", "slurm"});
   StudyFile s;
   s.path = path;
   s.text = text;
-  s.name = root["name"] ? root["name"].as<std::string>() : fs::path(path).stem().string();
-  if (s.name.empty() || s.name.find('/') != std::string::npos)
-    r.fail("name", "value '" + s.name + "' must be a non-empty folder name without '/'");
+  // The name is a folder name (out/<name>) and appears in every run's scenario file: the
+  // scenario's rules (no '/', not '.' or '..', no control characters: a newline would start
+  // a new line in the generated files).
+  s.name = root["name"] ? r.text(root["name"], "name") : fs::path(path).stem().string();
+  if (const std::string why = folderNameProblem(s.name); !why.empty())
+    r.fail("name", "value '" + oneLine(s.name) + "'" +
+                       (root["name"] ? "" : " (not given: the study file's name)") +
+                       " must be " + kFolderNameRules + ": " + why);
   parseScenarioKey(r, root, path, s);
   if (const YAML::Node n = root["set"]) {
     if (!n.IsMap()) r.fail("set", "must be a mapping of dotted keys to values");
-    for (const auto& kv : n) s.set.push_back({kv.first.as<std::string>(), flowText(kv.second)});
+    for (const auto& kv : n) s.set.push_back({r.keyName(kv.first, "set"), flowText(kv.second)});
   }
   if (const YAML::Node n = root["grid"]) parseGrid(r, n, s);
   if (const YAML::Node mc = root["monte_carlo"]) parseMonteCarlo(r, mc, s);
   for (const auto& d : s.dispersions)
     for (const auto& g : s.grid)
       if (g.key == d.key) r.fail("grid." + d.key, "is also dispersed in monte_carlo.dispersions");
-  if (const YAML::Node n = root["keep"]) {
-    const std::string k = n.as<std::string>();
-    if (k != "summary" && k != "full")
-      r.fail("keep", "value '" + k + "' is not one of summary, full");
-    s.keepFull = k == "full";
-  }
+  if (const YAML::Node n = root["keep"]) s.keepFull = r.oneOf(n, "keep", {"summary", "full"}) == "full";
   if (const YAML::Node n = root["series_interval_s"]) {
     s.seriesInterval = r.number(n, "series_interval_s");
     if (!(s.seriesInterval > 0)) r.fail("series_interval_s", "value must be > 0 s");
