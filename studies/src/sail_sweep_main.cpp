@@ -10,6 +10,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -25,7 +26,7 @@ namespace {
 
 const char* kUsage =
     "usage: sail_sweep STUDY.yaml [--jobs N] [--executor local|slurm] [--out DIR]\n"
-    "                  [--retry-failed] [--no-plots] [--plan-only]\n"
+    "                  [--retry-failed] [--no-plots] [--plan-only] [--allow-large]\n"
     "                  [--runs-per-task N] [--partition P] [--time T] [--mem M] [--throttle N] [--wait]\n"
     "       sail_sweep status DIR\n"
     "       sail_sweep collect DIR [--no-plots]\n"
@@ -33,7 +34,9 @@ const char* kUsage =
     "  --executor slurm  submit a job array (runs-per-task runs per task, % throttle) and a\n"
     "                    dependent collect job; --wait returns when the collect job has ended\n"
     "  --out DIR         study folder (default out/<study name>); a rerun resumes it\n"
-    "  --retry-failed    also rerun runs that failed\n";
+    "  --retry-failed    also rerun runs that failed\n"
+    "  --plan-only       write the plan and the run folders, run nothing\n"
+    "  --allow-large     accept plans of more than 100000 runs (at most 10000000)\n";
 
 std::string shellQuote(const std::string& s) {
   std::string o = "'";
@@ -65,16 +68,21 @@ double selfCpuSeconds() {
 
 int statusMain(const std::string& dir) {
   const Plan plan = readPlan(dir);
-  int completed = 0, failed = 0, running = 0, missing = 0;
+  int completed = 0, failed = 0, running = 0, missing = 0, unreadable = 0;
+  std::vector<std::string> notes;
   for (const auto& r : plan.runs) {
     RunResult res;
-    if (readResult(r.dir, res)) (res.status == "completed" ? completed : failed)++;
-    else if (fs::exists(r.dir + "/running")) ++running;
+    std::string why;
+    const ResultState st = readResultFile(r.dir, r.index, res, &why);
+    if (st == ResultState::Ok) (res.status == "completed" ? completed : failed)++;
+    else if (!runBusy(plan, r.index).empty()) ++running;
+    else if (st == ResultState::Unreadable) ++unreadable, notes.push_back("run " + std::to_string(r.index) + ": " + why);
     else ++missing;
   }
   std::cout << "study " << plan.studyDir << ": " << plan.runs.size() << " runs: " << completed
             << " completed, " << failed << " failed, " << running << " running, " << missing
-            << " not run\n";
+            << " not run, " << unreadable << " with an unreadable result\n";
+  for (const auto& n : notes) std::cout << "  unreadable: " << n << '\n';
   const fs::path jobs = fs::path(plan.studyDir) / "slurm" / "jobs.txt";
   if (fs::exists(jobs)) {
     std::ifstream in(jobs);
@@ -174,6 +182,14 @@ int submitSlurm(const StudyFile& study, const Plan& plan, const std::vector<int>
 
 int runTaskMain(const std::string& dir, const std::string& taskFile, int task) {
   const Plan plan = readPlan(dir);
+  // A task may start long after the submission: the model and sail files must still be the
+  // ones the study was planned with.
+  try {
+    checkInputsUnchanged(dir);
+  } catch (const sail::InputError& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 2;
+  }
   nlohmann::json pj = nlohmann::json::parse(std::ifstream(plan.studyDir + "/plan.json"));
   const bool keepFull = pj.value("keep_full", false);
   std::ifstream in(taskFile);
@@ -186,10 +202,24 @@ int runTaskMain(const std::string& dir, const std::string& taskFile, int task) {
   std::istringstream ls(line);
   int idx, bad = 0;
   while (ls >> idx) {
+    if (idx < 0 || idx >= static_cast<int>(plan.runs.size())) {
+      std::cerr << "error: " << taskFile << ": run " << idx << " is not a run of the study (0.."
+                << plan.runs.size() - 1 << ")\n";
+      return 2;
+    }
     RunResult res;
     if (readResult(plan.runs.at(idx).dir, res)) continue;  // done meanwhile (resubmission)
+    if (const std::string busy = runBusy(plan, idx); !busy.empty()) {
+      std::cerr << "run-task " << task << ": " << busy << '\n';
+      continue;
+    }
     std::cerr << "run-task " << task << ": run " << idx << '\n';
     if (!runOneBlocking(plan, idx, keepFull)) ++bad;
+    if (stopRequested()) {
+      std::cerr << "run-task " << task << ": interrupted; the interrupted run has no result and "
+                   "runs again when the study is submitted again\n";
+      return 130;
+    }
   }
   std::cerr << "run-task " << task << ": done, " << bad << " failed\n";
   return 0;  // failures are recorded in result.json; the task itself succeeded
@@ -199,10 +229,16 @@ int collectMain(const std::vector<std::string>& args) {
   if (args.size() < 2) throw sail::InputError("collect needs the study folder");
   const bool plots = !(args.size() > 2 && args[2] == "--no-plots");
   CollectTimes t;
-  const int n = collect(args[1], plots, &t);
+  int unreadable = 0;
+  const int n = collect(args[1], plots, &t, &unreadable);
   std::cout << "collected " << n << " run results into " << fs::absolute(args[1]).string()
             << "/study.csv, study.json" << (plots ? ", plots/" : "") << " (read " << t.read
             << " s, write " << t.write << " s, plots " << t.plots << " s)\n";
+  if (unreadable > 0) {
+    std::cerr << "collect: " << unreadable << " result file(s) unreadable (listed above; status "
+              << "'unreadable' in study.csv); rerun the study to run them again\n";
+    return 1;
+  }
   return 0;
 }
 
@@ -223,7 +259,7 @@ int runTaskCli(const std::vector<std::string>& args) {
 struct SweepOptions {
   std::string studyPath, out, executor = "local";
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  bool retryFailed = false, plots = true, wait = false, planOnly = false;
+  bool retryFailed = false, plots = true, wait = false, planOnly = false, allowLarge = false;
   SlurmOptions cli;  // Slurm options given on the command line (override the study file's)
   bool haveRpt = false, haveThrottle = false;
 };
@@ -258,6 +294,7 @@ SweepOptions parseSweepArgs(const std::vector<std::string>& args) {
     else if (a == "--retry-failed") o.retryFailed = true;
     else if (a == "--no-plots") o.plots = false;
     else if (a == "--plan-only") o.planOnly = true;
+    else if (a == "--allow-large") o.allowLarge = true;
     else if (a == "--wait") o.wait = true;
     else if (a == "--runs-per-task") o.cli.runsPerTask = intValue(1), o.haveRpt = true;
     else if (a == "--throttle") o.cli.throttle = intValue(0), o.haveThrottle = true;
@@ -297,7 +334,8 @@ int runStudyLocally(const StudyFile& study, const Plan& plan, const std::vector<
   }
   CollectTimes t;
   const double cpu1 = selfCpuSeconds();
-  const int n = collect(plan.studyDir, o.plots, &t);
+  int unreadable = 0;
+  const int n = collect(plan.studyDir, o.plots, &t, &unreadable);
   const double cpuCollect = selfCpuSeconds() - cpu1;
   std::cout << "study '" << study.name << "': " << n << "/" << plan.runs.size() << " runs with results, "
             << failed << " of the " << pending.size() << " run now failed; results in "
@@ -312,29 +350,49 @@ int runStudyLocally(const StudyFile& study, const Plan& plan, const std::vector<
                     {"collect_wall_s", t.read + t.write + t.plots},
                     {"collect_plots_s", t.plots}};
   writeFileAtomically(plan.studyDir + "/overhead.json", ov.dump(2) + "\n");
-  return failed > 0 ? 1 : 0;
+  return failed > 0 || unreadable > 0 ? 1 : 0;
 }
 
 int studyMain(const std::vector<std::string>& args) {
   SweepOptions o = parseSweepArgs(args);
   StudyFile study;
   Plan plan;
+  // The study folder is locked for the whole invocation (planning, running or submitting),
+  // and only once the plan is accepted: a refused plan writes nothing, not even the folder.
+  std::optional<StudyLock> lock;
   try {
     study = loadStudy(o.studyPath);
     if (o.out.empty()) o.out = (fs::path("out") / study.name).string();
-    plan = preparePlan(study, o.out);
+    PlanOptions po;
+    po.allowLarge = o.allowLarge;
+    plan = planStudy(study, o.out, po);
+    lock.emplace(plan.studyDir);
+    writePlan(study, plan);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
     return 2;
   }
-  const std::vector<int> pending = pendingRuns(plan, o.retryFailed);
+  const PendingRuns pending = findPendingRuns(plan, o.retryFailed);
+  for (const auto& u : pending.unreadable)
+    std::cerr << "note: " << u << "; running it again\n";
+  for (const auto& b : pending.busy) std::cerr << "warning: " << b.why << '\n';
   std::cerr << "study '" << study.name << "': " << plan.runs.size() << " runs ("
             << plan.gridPoints << " grid points x " << plan.samples << " samples), "
-            << pending.size() << " to run, folder " << plan.studyDir << '\n';
+            << pending.runs.size() << " to run";
+  if (!pending.busy.empty())
+    std::cerr << " (" << pending.busy.size() << " skipped: being run by another process)";
+  std::cerr << ", folder " << plan.studyDir << " (about " << bytesText(static_cast<double>(plan.estimatedBytes))
+            << " of disk for all runs)\n";
   if (o.planOnly) return 0;
-  if (o.executor == "slurm")
-    return submitSlurm(study, plan, pending, slurmOptions(study, o), o.wait, o.plots);
-  return runStudyLocally(study, plan, pending, o);
+  int rc = o.executor == "slurm"
+               ? submitSlurm(study, plan, pending.runs, slurmOptions(study, o), o.wait, o.plots)
+               : runStudyLocally(study, plan, pending.runs, o);
+  if (rc == 0 && !pending.busy.empty()) {
+    std::cerr << "sail_sweep: " << pending.busy.size() << " run(s) were skipped because another "
+              << "process runs them (listed above); rerun the same command when they have ended\n";
+    rc = 1;
+  }
+  return rc;
 }
 
 }  // namespace

@@ -191,7 +191,7 @@ void plotHistograms(const PlotInputs& in) {
   const auto& results = in.results;
   const fs::path& plotDir = in.plotDir;
   const auto& labels = in.labels;
-  const int G = plan.gridPoints;
+  const int G = static_cast<int>(plan.gridPoints);  // <= kMaxRuns (planStudy)
   auto ok = [&](const PlannedRun& r) { return in.ok(r); };
   const auto& ms = plotMetrics();
   std::string s = gpHeader(3, 2, 1400, 1300, "Study: metric histograms per grid point");
@@ -237,7 +237,7 @@ void plotMetricsVersusParameters(const PlotInputs& in) {
   const auto& results = in.results;
   const fs::path& plotDir = in.plotDir;
   const auto& labels = in.labels;
-  const int G = plan.gridPoints;
+  const int G = static_cast<int>(plan.gridPoints);  // <= kMaxRuns (planStudy)
   auto ok = [&](const PlannedRun& r) { return in.ok(r); };
   std::ostringstream d;
   std::vector<int> numericCols;
@@ -293,7 +293,7 @@ void plotEnvelopes(const PlotInputs& in) {
   const Plan& plan = in.plan;
   const fs::path& plotDir = in.plotDir;
   const auto& labels = in.labels;
-  const int G = plan.gridPoints;
+  const int G = static_cast<int>(plan.gridPoints);  // <= kMaxRuns (planStudy)
   auto ok = [&](const PlannedRun& r) { return in.ok(r); };
   std::string s = gpHeader(1, 2, 1400, 550, "Study: 5-95 % envelope and median across runs");
   std::vector<std::string> files(G);
@@ -336,7 +336,7 @@ void plotEnvelopes(const PlotInputs& in) {
 void makePlots(const Plan& plan, const std::vector<RunResult>& results,
                const std::vector<bool>& have, const fs::path& plotDir) {
   fs::create_directories(plotDir / "data");
-  PlotInputs in{plan, results, have, plotDir, std::vector<std::string>(plan.gridPoints)};
+  PlotInputs in{plan, results, have, plotDir, std::vector<std::string>(static_cast<size_t>(plan.gridPoints))};
   for (const auto& r : plan.runs) in.labels[r.gridPoint] = groupLabel(plan, r);
   plotHistograms(in);
   plotMetricsVersusParameters(in);
@@ -348,6 +348,7 @@ struct Collected {
   const Plan& plan;
   std::vector<RunResult>& results;  // not const: metric look-ups below insert missing ones as 0
   const std::vector<bool>& have;
+  const std::vector<std::string>& unreadable;  // non-empty: result.json unreadable (why)
 };
 
 // study.csv: one row per run with its values, status and metrics.
@@ -368,7 +369,9 @@ std::string studyCsv(const Collected& c) {
     }
     const RunResult& res = c.results[i];
     const bool have = c.have[i];
-    csv << ',' << (have ? res.status : "missing") << ',' << csvField(have ? res.reason : "");
+    const std::string& bad = c.unreadable[i];
+    csv << ',' << (have ? res.status : bad.empty() ? "missing" : "unreadable") << ','
+        << csvField(have ? res.reason : bad);
     for (const auto& m : metricNames()) {
       const auto it = res.metrics.find(m);
       csv << ',' << (have && it != res.metrics.end() ? num(it->second) : "");
@@ -397,15 +400,16 @@ nlohmann::json metricStats(const Collected& c, const std::vector<int>& idx) {
 
 // Run counts by status among idx.
 void addCounts(const Collected& c, const std::vector<int>& idx, nlohmann::json& j) {
-  int done = 0, f = 0, miss = 0;
+  int done = 0, f = 0, miss = 0, bad = 0;
   for (int i : idx) {
-    if (!c.have[i]) ++miss;
+    if (!c.have[i]) (c.unreadable[i].empty() ? miss : bad)++;
     else if (c.results[i].status == "completed") ++done;
     else ++f;
   }
   j["runs"] = static_cast<int>(idx.size());
   j["completed"] = done;
   j["failed"] = f;
+  j["unreadable"] = bad;
   j["missing"] = miss;
 }
 
@@ -438,7 +442,7 @@ nlohmann::json pairedJson(const Collected& c, int g) {
     std::vector<double> diff, ratio;
     int less = 0, greater = 0;
     for (int s = 0; s < plan.samples; ++s) {
-      const int a = s, b = g * plan.samples + s;
+      const int a = s, b = static_cast<int>(g * plan.samples + s);
       if (!c.have[a] || !c.have[b] || results[a].status != "completed" ||
           results[b].status != "completed")
         continue;
@@ -477,6 +481,9 @@ nlohmann::json studyJson(const Collected& c) {
   for (size_t i = 0; i < n; ++i)
     if (c.have[i] && c.results[i].status != "completed")
       sj["failures"].push_back({{"index", i}, {"reason", c.results[i].reason}});
+  for (size_t i = 0; i < n; ++i)
+    if (!c.unreadable[i].empty())
+      sj["unreadable_results"].push_back({{"index", i}, {"reason", c.unreadable[i]}});
   if (plan.gridPoints > 1) {
     for (int g = 0; g < plan.gridPoints; ++g) sj["grid"].push_back(gridPointJson(c, g));
     if (plan.samples > 1)
@@ -487,18 +494,29 @@ nlohmann::json studyJson(const Collected& c) {
 
 }  // namespace
 
-int collect(const std::string& studyDir, bool plots, CollectTimes* times) {
+int collect(const std::string& studyDir, bool plots, CollectTimes* times, int* unreadableCount) {
   const auto t0 = std::chrono::steady_clock::now();
   const Plan plan = readPlan(studyDir);
   const size_t n = plan.runs.size();
   std::vector<RunResult> results(n);
   std::vector<bool> have(n, false);
-  int count = 0;
-  for (size_t i = 0; i < n; ++i)
-    if (readResult(plan.runs[i].dir, results[i])) have[i] = true, ++count;
+  std::vector<std::string> unreadable(n);
+  int count = 0, bad = 0;
+  for (size_t i = 0; i < n; ++i) {
+    switch (readResultFile(plan.runs[i].dir, plan.runs[i].index, results[i], &unreadable[i])) {
+      case ResultState::Ok: have[i] = true, ++count; break;
+      case ResultState::Unreadable:
+        ++bad;
+        std::cerr << "collect: run " << plan.runs[i].index << ": unreadable result: " << unreadable[i]
+                  << "; the run is listed as 'unreadable' (a rerun of the study runs it again)\n";
+        break;
+      case ResultState::Missing: break;
+    }
+  }
+  if (unreadableCount) *unreadableCount = bad;
   const auto t1 = std::chrono::steady_clock::now();
 
-  const Collected c{plan, results, have};
+  const Collected c{plan, results, have, unreadable};
   writeFileAtomically(plan.studyDir + "/study.csv", studyCsv(c));
   writeFileAtomically(plan.studyDir + "/study.json", studyJson(c).dump(2) + "\n");
   const auto t2 = std::chrono::steady_clock::now();

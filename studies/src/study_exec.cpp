@@ -5,8 +5,11 @@
 
 #include <nlohmann/json.hpp>
 #include <fcntl.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <algorithm>
 #include <chrono>
@@ -41,6 +44,108 @@ std::string hostName() {
   char b[256] = {0};
   ::gethostname(b, sizeof b - 1);
   return b;
+}
+
+std::string bootId() {
+  std::string id = readText("/proc/sys/kernel/random/boot_id");
+  while (!id.empty() && (id.back() == '\n' || id.back() == ' ')) id.pop_back();
+  return id;
+}
+
+// --- running markers ---------------------------------------------------------------------------
+//
+// <run>/running, written when a run starts and removed when its process has been reaped:
+// {"host", "boot_id", "sail_sweep_pid", "sail_sweep_start", "sail_run_pid", "sail_run_start"}
+// (start: the process's start time in clock ticks after boot, /proc/<pid>/stat field 22, so
+// that a pid used again by another process does not look like the run). Older sail_sweep
+// versions wrote "<host> <pid>".
+
+// The start time of a live process (0 if it is gone, a zombie, or /proc cannot tell).
+unsigned long long processStart(long pid) {
+  if (pid <= 0) return 0;
+  const std::string stat = readText("/proc/" + std::to_string(pid) + "/stat");
+  const auto close = stat.rfind(')');
+  if (close == std::string::npos) return 0;
+  std::istringstream in(stat.substr(close + 1));
+  std::string state;
+  in >> state;
+  if (state == "Z" || state == "X" || state == "x") return 0;  // ended, not yet reaped
+  std::string field;
+  for (int i = 4; i <= 21 && in >> field; ++i) {
+  }
+  unsigned long long start = 0;
+  in >> start;
+  return start == 0 ? 1 : start;
+}
+
+// The process \p pid is alive and (when \p start is known) the same one that was recorded.
+bool processAlive(long pid, unsigned long long start) {
+  const unsigned long long now = processStart(pid);
+  if (now == 0) return false;
+  return start == 0 || now == start;
+}
+
+struct Marker {
+  std::string host, boot;
+  long sweepPid = 0, runPid = 0;
+  unsigned long long sweepStart = 0, runStart = 0;
+};
+
+bool readMarker(const std::string& path, Marker& m) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string t = ss.str();
+  try {
+    const nlohmann::json j = nlohmann::json::parse(t);
+    m.host = j.value("host", "");
+    m.boot = j.value("boot_id", "");
+    m.sweepPid = j.value("sail_sweep_pid", 0L);
+    m.sweepStart = j.value("sail_sweep_start", 0ULL);
+    m.runPid = j.value("sail_run_pid", 0L);
+    m.runStart = j.value("sail_run_start", 0ULL);
+    return true;
+  } catch (const std::exception&) {
+  }
+  std::istringstream old(t);  // "<host> <pid>" of older versions
+  old >> m.host >> m.sweepPid;
+  return !m.host.empty();
+}
+
+void writeMarker(const std::string& runDir, pid_t child) {
+  nlohmann::json j{{"host", hostName()},
+                   {"boot_id", bootId()},
+                   {"sail_sweep_pid", static_cast<long>(::getpid())},
+                   {"sail_sweep_start", processStart(::getpid())}};
+  if (child > 0) {
+    j["sail_run_pid"] = static_cast<long>(child);
+    j["sail_run_start"] = processStart(child);
+  }
+  writeFileAtomically(runDir + "/running", j.dump() + "\n");
+}
+
+// Why the run of \p runDir is busy ("" if its marker is absent or stale).
+std::string busyReason(const PlannedRun& run, const std::string& studyDir) {
+  const std::string marker = run.dir + "/running";
+  Marker m;
+  if (!readMarker(marker, m)) return "";
+  const std::string which =
+      "run " + std::to_string(run.index) + " (" + fs::path(run.dir).lexically_relative(studyDir).string() + ")";
+  if (m.host != hostName())
+    return which + " has a running marker of host " + m.host + " (sail_sweep pid " +
+           std::to_string(m.sweepPid) + "), which cannot be checked from " + hostName() +
+           "; skipped. If that run is no longer running, remove " + marker + " and run again";
+  if (!m.boot.empty() && m.boot != bootId()) return "";  // written before a reboot
+  if (m.runPid > 0 && processAlive(m.runPid, m.runStart))
+    return which + " is being run by sail_run pid " + std::to_string(m.runPid) +
+           (processAlive(m.sweepPid, m.sweepStart)
+                ? " of sail_sweep pid " + std::to_string(m.sweepPid)
+                : " (its sail_sweep, pid " + std::to_string(m.sweepPid) + ", is gone)") +
+           "; skipped, it runs again on a later resume if it does not finish";
+  if (processAlive(m.sweepPid, m.sweepStart))
+    return which + " is being run by sail_sweep pid " + std::to_string(m.sweepPid) + "; skipped";
+  return "";
 }
 
 // The reason of a failed sail_run: its last "error:" line, else its last non-empty line.
@@ -172,11 +277,18 @@ Finished finishRun(const Plan& plan, const PlannedRun& run, int waitStatus, doub
 pid_t spawnRun(const PlannedRun& run, const std::string& tool) {
   std::error_code ec;
   fs::remove_all(fs::path(run.dir) / "out", ec);
-  writeFileAtomically(run.dir + "/running", hostName() + " " + std::to_string(::getpid()) + "\n");
+  // The marker names this process before the child exists and both after, so that a resume
+  // never takes a run for abandoned while either lives.
+  writeMarker(run.dir, 0);
   const std::string log = run.dir + "/run.log";
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
   if (pid == 0) {
+    // Killed outright (SIGKILL), sail_sweep cannot stop its runs: the kernel does, with
+    // SIGTERM (sail_run then publishes 'interrupted'), so no run goes on beside a resume.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) _exit(128 + SIGTERM);  // the parent died before prctl
     if (::chdir(run.dir.c_str()) != 0) _exit(127);
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
@@ -194,6 +306,7 @@ pid_t spawnRun(const PlannedRun& run, const std::string& tool) {
     std::fprintf(stderr, "error: cannot execute %s: %s\n", tool.c_str(), std::strerror(errno));
     _exit(127);
   }
+  writeMarker(run.dir, pid);
   return pid;
 }
 
@@ -234,39 +347,94 @@ std::string toolPath(const std::string& name) {
   return name;
 }
 
-bool readResult(const std::string& runDir, RunResult& out) {
+ResultState readResultFile(const std::string& runDir, int expectedIndex, RunResult& out,
+                           std::string* why) {
   const std::string p = runDir + "/result.json";
+  std::error_code ec;
+  if (!fs::exists(p, ec)) return ResultState::Missing;
+  const auto bad = [&](const std::string& reason) {
+    if (why) *why = p + ": " + reason;
+    return ResultState::Unreadable;
+  };
   std::ifstream in(p, std::ios::binary);
-  if (!in) return false;
+  if (!in) return bad(std::string("cannot be read: ") + std::strerror(errno));
   std::stringstream ss;
   ss << in.rdbuf();
+  const std::string text = ss.str();
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    return bad("is empty (" + std::to_string(text.size()) + " bytes)");
+  nlohmann::json j;
   try {
-    const nlohmann::json j = nlohmann::json::parse(ss.str());
-    out.index = j.at("index").get<int>();
-    out.status = j.at("status").get<std::string>();
-    out.reason = j.value("reason", "");
-    out.wallTime = j.value("wall_time_s", 0.0);
-    out.metrics.clear();
-    for (const auto& [k, v] : j.at("metrics").items())
-      out.metrics[k] = v.is_number() ? v.get<double>() : NAN;
-  } catch (const std::exception&) {
-    return false;
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    return bad(std::string("not valid JSON (") + e.what() + ")");
   }
-  return true;
+  if (!j.is_object()) return bad("not a JSON object");
+  if (!j.contains("index") || !j["index"].is_number_integer())
+    return bad("key 'index' is missing or not an integer");
+  if (expectedIndex >= 0 && j["index"].get<long long>() != expectedIndex)
+    return bad("key 'index' = " + j["index"].dump() + ", but this is the folder of run " +
+               std::to_string(expectedIndex));
+  if (!j.contains("status") || !j["status"].is_string() ||
+      (j["status"] != "completed" && j["status"] != "failed"))
+    return bad("key 'status' = " + (j.contains("status") ? j["status"].dump() : std::string("(missing)")) +
+               " is not one of completed, failed");
+  if (!j.contains("metrics") || !j["metrics"].is_object())
+    return bad("key 'metrics' is missing or not an object");
+  if (j.contains("reason") && !j["reason"].is_string()) return bad("key 'reason' is not a text");
+  if (j.contains("wall_time_s") && !j["wall_time_s"].is_number())
+    return bad("key 'wall_time_s' is not a number");
+  out.index = j["index"].get<int>();
+  out.status = j["status"].get<std::string>();
+  out.reason = j.value("reason", "");
+  out.wallTime = j.value("wall_time_s", 0.0);
+  out.metrics.clear();
+  for (const auto& [k, v] : j["metrics"].items()) out.metrics[k] = v.is_number() ? v.get<double>() : NAN;
+  return ResultState::Ok;
 }
 
-std::vector<int> pendingRuns(const Plan& plan, bool retryFailed) {
-  std::vector<int> v;
+bool readResult(const std::string& runDir, RunResult& out) {
+  return readResultFile(runDir, -1, out) == ResultState::Ok;
+}
+
+std::vector<BusyRun> busyRuns(const Plan& plan) {
+  std::vector<BusyRun> v;
+  for (const auto& r : plan.runs)
+    if (std::string why = busyReason(r, plan.studyDir); !why.empty()) v.push_back({r.index, why});
+  return v;
+}
+
+std::string runBusy(const Plan& plan, int index) {
+  return busyReason(plan.runs.at(index), plan.studyDir);
+}
+
+PendingRuns findPendingRuns(const Plan& plan, bool retryFailed) {
+  PendingRuns p;
   for (const auto& r : plan.runs) {
     RunResult res;
-    if (!readResult(r.dir, res) || (retryFailed && res.status != "completed")) v.push_back(r.index);
+    std::string why;
+    const ResultState st = readResultFile(r.dir, r.index, res, &why);
+    if (st == ResultState::Ok && !(retryFailed && res.status != "completed")) continue;
+    if (std::string busy = busyReason(r, plan.studyDir); !busy.empty()) {
+      p.busy.push_back({r.index, busy});
+      continue;
+    }
+    if (st == ResultState::Unreadable)
+      p.unreadable.push_back("run " + std::to_string(r.index) + ": " + why);
+    p.runs.push_back(r.index);
   }
-  std::stable_sort(v.begin(), v.end(), [&](int a, int b) {
+  std::stable_sort(p.runs.begin(), p.runs.end(), [&](int a, int b) {
     const PlannedRun &x = plan.runs.at(a), &y = plan.runs.at(b);
     return x.sample != y.sample ? x.sample < y.sample : x.gridPoint < y.gridPoint;
   });
-  return v;
+  return p;
 }
+
+std::vector<int> pendingRuns(const Plan& plan, bool retryFailed) {
+  return findPendingRuns(plan, retryFailed).runs;
+}
+
+bool stopRequested() { return gStop != 0; }
 
 bool runOneBlocking(const Plan& plan, int index, bool keepFull) {
   const PlannedRun& run = plan.runs.at(index);
@@ -274,14 +442,28 @@ bool runOneBlocking(const Plan& plan, int index, bool keepFull) {
     recordInvalid(run);
     return false;
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  const pid_t pid = spawnRun(run, toolPath("sail_run"));
-  int st = 0;
-  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  // SIGINT/SIGTERM (Ctrl-C, scancel, a Slurm time limit) are passed on to the run, which is
+  // interrupted and reaped: its running marker goes, and it runs again on resubmission.
+  struct sigaction sa {}, oldInt{}, oldTerm{};
+  sa.sa_handler = onStopSignal;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, &oldInt);
+  ::sigaction(SIGTERM, &sa, &oldTerm);
+  bool ok = false;
+  if (!gStop) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const pid_t pid = spawnRun(run, toolPath("sail_run"));
+    int st = 0;
+    bool forwarded = false;
+    while (::waitpid(pid, &st, 0) < 0 && errno == EINTR)
+      if (gStop && !forwarded) ::kill(pid, SIGTERM), forwarded = true;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const Finished f = finishRun(plan, run, st, wall, keepFull);
+    ok = f.haveResult && f.result.status == "completed";
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const Finished f = finishRun(plan, run, st, wall, keepFull);
-  return f.haveResult && f.result.status == "completed";
+  ::sigaction(SIGINT, &oldInt, nullptr);
+  ::sigaction(SIGTERM, &oldTerm, nullptr);
+  return ok;
 }
 
 namespace {

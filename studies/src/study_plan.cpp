@@ -4,13 +4,19 @@
 #include "sail/scenarios/run_output.h"
 #include "sail/fem_export/sail_description.h"
 #include "sail/scenarios/scenario_config.h"
-#include "sail/common/yaml_checks.h"
+#include "sail/common/checksum.h"
 #include "sail/common/errors.h"
+#include "sail/common/names.h"
+#include "sail/common/yaml_checks.h"
 
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <sys/statvfs.h>
+
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -137,6 +143,8 @@ void applyScenarioValue(YAML::Node& node, const std::string& key, const std::str
   setDotted(node, splitDots(key), v);
 }
 
+}  // namespace
+
 // What every run of the study starts from: the base scenario with the study's fixed overrides,
 // the grid axes and the base sail.
 struct PlanBase {
@@ -149,7 +157,13 @@ struct PlanBase {
   bool usesSail = false;
   std::string baseSailPath, baseSailText;
   YAML::Node baseSail;
+  // From the probe of the base scenario (for the size estimate).
+  double outputInterval = 1;
+  int modes = 0;
+  bool writeStates = false, plots = false;
 };
+
+namespace {
 
 // The base scenario, with its model paths made absolute (relative to the scenario's folder).
 YAML::Node loadBaseScenario(const StudyFile& study, const PlanBase& pb) {
@@ -159,9 +173,12 @@ YAML::Node loadBaseScenario(const StudyFile& study, const PlanBase& pb) {
   } catch (const YAML::Exception& e) {
     throw sail::InputError(study.scenarioPath + ": not valid YAML: " + e.what());
   }
+  // The runs' scenario files are emitted from this node: a key given twice in the base would
+  // silently lose its second value there.
+  checkYamlDuplicateKeys(pb.scenarioText, study.scenarioPath);
   if (!base.IsMap()) throw sail::InputError(study.scenarioPath + ": top level must be a mapping");
   for (const char* k : {"file", "sail"})
-    if (base["model"] && base["model"][k])
+    if (base["model"] && base["model"][k] && base["model"][k].IsScalar())
       base["model"][k] = absoluteFrom(pb.scenarioDir, base["model"][k].as<std::string>());
   return base;
 }
@@ -194,7 +211,7 @@ void addGridAxes(const StudyFile& study, PlanBase& pb) {
     if (!c) a.values = {"attitude", "av1", "av2"};
     else if (c.IsScalar()) a.values = {c.Scalar()};
     else
-      for (const auto& x : c) a.values.push_back(x.as<std::string>());
+      for (const auto& x : c) a.values.push_back(x.IsScalar() ? x.Scalar() : "?");
     if (a.values.size() > 1) pb.grid.insert(pb.grid.begin(), a);
     else pb.base["controllers"] = YAML::Node(a.values.empty() ? "attitude" : a.values[0]);
   }
@@ -207,7 +224,7 @@ void loadBaseSail(const StudyFile& study, PlanBase& pb) {
   pb.usesSail = !pb.sailSet.empty();
   for (const auto& g : pb.grid) pb.usesSail |= isSailKey(g.key);
   for (const auto& d : study.dispersions) pb.usesSail |= isSailKey(d.key);
-  if (pb.base["model"] && pb.base["model"]["sail"]) {
+  if (pb.base["model"] && pb.base["model"]["sail"] && pb.base["model"]["sail"].IsScalar()) {
     pb.baseSailPath = pb.base["model"]["sail"].as<std::string>();
     if (fs::exists(pb.baseSailPath)) pb.baseSailText = readText(pb.baseSailPath);
   }
@@ -215,41 +232,242 @@ void loadBaseSail(const StudyFile& study, PlanBase& pb) {
     if (pb.baseSailText.empty())
       throw sail::InputError(study.path + ": sail.* keys need a base scenario with model.sail "
                              "(a sail description), not model.file");
-    pb.baseSail = YAML::Load(pb.baseSailText);
+    try {
+      pb.baseSail = YAML::Load(pb.baseSailText);
+    } catch (const YAML::Exception& e) {
+      throw sail::InputError(pb.baseSailPath + ": not valid YAML: " + e.what());
+    }
+    checkYamlDuplicateKeys(pb.baseSailText, pb.baseSailPath);
     for (const auto& [k, v] : pb.sailSet) setDotted(pb.baseSail, sailParts(k), YAML::Load(v));
   }
 }
 
-PlanBase preparePlanBase(const StudyFile& study, const std::string& studyDirIn) {
-  PlanBase pb;
-  pb.studyDir = fs::absolute(studyDirIn).lexically_normal();
-  pb.studyFileDir = fs::absolute(fs::path(study.path)).parent_path();
-  pb.scenarioDir = fs::path(study.scenarioPath).parent_path();
-  pb.scenarioText = readText(study.scenarioPath);
-  pb.base = loadBaseScenario(study, pb);
-  applyFixedOverrides(study, pb);
-  addGridAxes(study, pb);
-  loadBaseSail(study, pb);
+std::shared_ptr<PlanBase> preparePlanBase(const StudyFile& study, const std::string& studyDirIn) {
+  auto pb = std::make_shared<PlanBase>();
+  pb->studyDir = fs::absolute(studyDirIn).lexically_normal();
+  pb->studyFileDir = fs::absolute(fs::path(study.path)).parent_path();
+  pb->scenarioDir = fs::path(study.scenarioPath).parent_path();
+  pb->scenarioText = readText(study.scenarioPath);
+  pb->base = loadBaseScenario(study, *pb);
+  applyFixedOverrides(study, *pb);
+  addGridAxes(study, *pb);
+  loadBaseSail(study, *pb);
   return pb;
 }
 
-// A study folder belongs to one study file.
-void checkFingerprint(const StudyFile& study, const fs::path& studyDir, const fs::path& fpFile,
-                      const std::string& fingerprint) {
-  if (!fs::exists(fpFile)) return;
-  std::string old = readText(fpFile.string());
-  while (!old.empty() && (old.back() == '\n' || old.back() == ' ')) old.pop_back();
-  if (old != fingerprint)
-    throw sail::InputError(
-        studyDir.string() + " holds results of a different study (fingerprint " + old +
-        ", this study file " + study.path + " with its base scenario and sail: " +
-        fingerprint + "); the study file, the base scenario or the sail changed since. "
-        "Use another --out folder, or delete the folder to start over.");
+// --- the model and sail files the runs use ------------------------------------------------------
+
+constexpr const char* kModelFile = "model file";
+constexpr const char* kSailFile = "sail file";
+
+std::string contentChecksum(const std::string& kind, const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return "absent";
+  if (!fs::is_regular_file(path, ec)) return "not a regular file";
+  // A sail description counts by its content (comments and layout do not), as in the model
+  // cache's key; a model file by its bytes.
+  if (kind == kSailFile) return sail::bytesChecksum(canonicalYaml(readText(path)));
+  return sail::fileChecksum(path);
+}
+
+void addInput(std::vector<InputFile>& v, const std::string& kind, const std::string& path) {
+  for (const auto& f : v)
+    if (f.kind == kind && f.path == path) return;
+  v.push_back({kind, path, contentChecksum(kind, path)});
+}
+
+// model.file / model.sail of the base (after `set`), of every grid value and choice dispersion
+// of those keys; the base sail of sail.* keys is the base's model.sail.
+std::vector<InputFile> inputFiles(const StudyFile& study, const PlanBase& pb) {
+  std::vector<InputFile> v;
+  const auto kindOf = [](const std::string& key) { return key == "model.file" ? kModelFile : kSailFile; };
+  if (const YAML::Node m = pb.base["model"]) {
+    if (m["file"] && m["file"].IsScalar()) addInput(v, kModelFile, m["file"].Scalar());
+    if (m["sail"] && m["sail"].IsScalar()) addInput(v, kSailFile, m["sail"].Scalar());
+  }
+  const auto addValue = [&](const std::string& key, const std::string& text) {
+    YAML::Node n;
+    try {
+      n = YAML::Load(text);
+    } catch (const YAML::Exception&) {
+      return;
+    }
+    if (n.IsScalar()) addInput(v, kindOf(key), absoluteFrom(pb.studyFileDir, n.Scalar()));
+  };
+  for (const auto& g : pb.grid)
+    if (g.key == "model.file" || g.key == "model.sail")
+      for (const auto& t : g.values) addValue(g.key, t);
+  for (const auto& d : study.dispersions)
+    if ((d.key == "model.file" || d.key == "model.sail") && d.kind == Dispersion::Kind::Choice)
+      for (const auto& t : d.choices) addValue(d.key, t);
+  return v;
+}
+
+nlohmann::json inputsJson(const std::vector<InputFile>& inputs) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& f : inputs) j.push_back({{"kind", f.kind}, {"path", f.path}, {"checksum", f.checksum}});
+  return j;
+}
+
+std::vector<InputFile> readInputsJson(const fs::path& file) {
+  std::vector<InputFile> v;
+  try {
+    for (const auto& e : nlohmann::json::parse(readText(file.string())))
+      v.push_back({e.at("kind").get<std::string>(), e.at("path").get<std::string>(),
+                   e.at("checksum").get<std::string>()});
+  } catch (const nlohmann::json::exception& e) {
+    throw sail::InputError(file.string() + ": unreadable (" + e.what() +
+                           "); it records the checksums of the study's model and sail files");
+  }
+  return v;
+}
+
+// Throws if a recorded input's content differs from \p now's.
+void compareInputs(const fs::path& studyDir, const std::vector<InputFile>& recorded,
+                   const std::vector<InputFile>& now) {
+  for (const auto& r : recorded)
+    for (const auto& n : now) {
+      if (n.kind != r.kind || n.path != r.path || n.checksum == r.checksum) continue;
+      throw sail::InputError(
+          studyDir.string() + ": the " + r.kind + " " + oneLine(r.path) +
+          " changed since this study folder was made (content checksum " + r.checksum +
+          " then, " + n.checksum + " now): the runs done so far used the old file, and runs "
+          "made now would be presented beside them as if only the study's values differed. "
+          "Restore the file, or use another --out folder (or delete the folder to start over).");
+    }
+}
+
+// A study folder belongs to one study file, base scenario and sail (fingerprint) and to one
+// content of each model and sail file (inputs.json). Reads only.
+void checkStudyFolder(const StudyFile& study, const Plan& plan) {
+  const fs::path studyDir = plan.studyDir;
+  // The files first: their message names the file (the base sail is in both).
+  const fs::path inputs = studyDir / "inputs.json";
+  if (fs::exists(inputs)) compareInputs(studyDir, readInputsJson(inputs), plan.inputs);
+  const fs::path fpFile = studyDir / "fingerprint";
+  if (fs::exists(fpFile)) {
+    std::string old = readText(fpFile.string());
+    while (!old.empty() && (old.back() == '\n' || old.back() == ' ')) old.pop_back();
+    if (old != plan.fingerprint)
+      throw sail::InputError(
+          studyDir.string() + " holds results of a different study (fingerprint " + old +
+          ", this study file " + study.path + " with its base scenario and sail: " +
+          plan.fingerprint + "); the study file, the base scenario or the sail changed since. "
+          "Use another --out folder, or delete the folder to start over.");
+  }
+}
+
+// --- size of the plan -----------------------------------------------------------------------------
+
+// Disk one run folder takes, in allocated bytes (4 KiB blocks), measured on 2026-12-16 on runs of
+// the paper maneuver (6 and 20 modes, 100 s and 1000 s, keep: summary and full; docs/
+// monte_carlo.md, "Size of a study"): three folders and five small files of one block each
+// (scenario.yaml, run.log, result.json, out/<controller>/summary.json, the lock), sail.yaml when
+// a sail key is used, series.csv by its rows (56 columns, 830 bytes a row; its comments and
+// last block about one block more); with keep: full also timeseries.csv (830 bytes a row),
+// states.h5 (25 kB, then 96 bytes a row and 20 per mode and row) and the run's figure (up to
+// 350 kB). The estimates were within 3 % of the measured folders.
+constexpr double kBlock = 4096;
+constexpr double kRunFixedBytes = 8 * kBlock;
+constexpr double kSailFileBytes = kBlock;
+constexpr double kSeriesRowBytes = 830;
+constexpr double kTimeseriesRowBytes = 830;
+constexpr double kStatesFixedBytes = 25000;
+constexpr double kStatesRowBytesBase = 96;
+constexpr double kStatesRowBytesPerMode = 20;
+constexpr double kPlotsBytes = 350000;
+
+double estimateRunBytes(const StudyFile& study, const PlanBase& pb, const Plan& plan) {
+  double b = kRunFixedBytes + (pb.usesSail ? kSailFileBytes : 0.0);
+  const double seriesRows = std::floor(plan.duration / std::max(plan.seriesInterval, 1e-9)) + 2;
+  b += seriesRows * kSeriesRowBytes + kBlock;
+  if (study.keepFull) {
+    const double rows = std::floor(plan.duration / std::max(pb.outputInterval, 1e-9)) + 1;
+    b += rows * kTimeseriesRowBytes + kBlock;
+    if (pb.writeStates)
+      b += kStatesFixedBytes + rows * (kStatesRowBytesBase + kStatesRowBytesPerMode * pb.modes);
+    if (pb.plots) b += kPlotsBytes;
+  }
+  return b;
+}
+
+}  // namespace
+
+std::string bytesText(double b) {
+  const char* units[] = {"bytes", "kB", "MB", "GB", "TB", "PB", "EB"};
+  int u = 0;
+  while (b >= 1000 && u < 6) b /= 1000, ++u;
+  char buf[48];
+  std::snprintf(buf, sizeof buf, u == 0 ? "%.0f %s" : "%.3g %s", b, units[u]);
+  return buf;
+}
+
+namespace {
+
+// The nearest existing folder of \p p (the study folder may not exist yet).
+fs::path existingAncestor(fs::path p) {
+  std::error_code ec;
+  while (!p.empty() && !fs::exists(p, ec) && p != p.parent_path()) p = p.parent_path();
+  return p.empty() ? fs::path(".") : p;
+}
+
+// Counts runs in 64 bits (three grid axes of 1300 values are 2.2e9 grid points) and refuses
+// plans above the bound, or larger than the free disk space, before anything is expanded.
+void checkPlanSize(const StudyFile& study, const PlanBase& pb, Plan& plan, const PlanOptions& opt) {
+  std::int64_t gp = 1;
+  bool overflow = false;
+  std::string axes;
+  for (const auto& g : pb.grid) {
+    const auto n = static_cast<std::int64_t>(g.values.size());
+    overflow |= __builtin_mul_overflow(gp, n, &gp);
+    axes += (axes.empty() ? "" : " x ") + std::to_string(n);
+  }
+  plan.gridPoints = overflow ? std::numeric_limits<std::int64_t>::max() : gp;
+  plan.samples = std::max(1, study.mcRuns);
+  std::int64_t runs = 0;
+  overflow |= __builtin_mul_overflow(plan.gridPoints, plan.samples, &runs);
+  const double perRun = estimateRunBytes(study, pb, plan);
+  const double runsD = overflow ? static_cast<double>(plan.gridPoints) * plan.samples
+                                : static_cast<double>(runs);
+  const double total = runsD * perRun;
+  plan.estimatedBytes = total >= 9.2e18 ? std::numeric_limits<std::int64_t>::max()
+                                        : static_cast<std::int64_t>(total);
+  const std::int64_t limit = opt.allowLarge ? kMaxRuns : kDefaultRunLimit;
+  char runsText[64];
+  std::snprintf(runsText, sizeof runsText, overflow ? "%.4g" : "%.0f", runsD);
+  const std::string what =
+      study.path + ": the plan has " + (axes.empty() ? std::string("1") : axes) +
+      " grid point" + (axes.empty() || axes == "1" ? "" : "s") + " x " +
+      std::to_string(plan.samples) + " sample" + (plan.samples == 1 ? "" : "s") + " = " +
+      runsText + " runs, and the study folder would take about " + bytesText(total) +
+      " of disk (about " + bytesText(perRun) + " per run with keep: " +
+      (study.keepFull ? "full" : "summary") + ")";
+  if (overflow || runs > limit) {
+    if (!opt.allowLarge)
+      throw sail::InputError(what + ": more than the limit of " + std::to_string(kDefaultRunLimit) +
+                             " runs. Reduce the grid or monte_carlo.runs, or pass --allow-large "
+                             "(up to " + std::to_string(kMaxRuns) + " runs)");
+    throw sail::InputError(what + ": more than " + std::to_string(kMaxRuns) +
+                           " runs, the most sail_sweep plans, also with --allow-large. Reduce "
+                           "the grid or monte_carlo.runs, or split the study");
+  }
+  // A new study folder must fit on its disk.
+  if (!fs::exists(pb.studyDir / "fingerprint")) {
+    const fs::path at = existingAncestor(pb.studyDir);
+    struct statvfs sv {};
+    if (::statvfs(at.c_str(), &sv) == 0) {
+      const double avail = static_cast<double>(sv.f_bavail) * sv.f_frsize;
+      if (total > avail)
+        throw sail::InputError(what + ", but only " + bytesText(avail) + " are free on the file "
+                               "system of " + at.string() + ". Free space, choose another "
+                               "--out, or reduce the study");
+    }
+  }
 }
 
 // Probe: the base with fixed overrides must be a valid scenario (study-level errors). Sets the
 // plan's duration and series interval.
-void probeBaseScenario(const StudyFile& study, const PlanBase& pb, Plan& plan) {
+void probeBaseScenario(const StudyFile& study, PlanBase& pb, Plan& plan) {
   ScenarioConfig probe;
   try {
     YAML::Node p = YAML::Clone(pb.base);
@@ -263,6 +481,10 @@ void probeBaseScenario(const StudyFile& study, const PlanBase& pb, Plan& plan) {
   }
   plan.duration = probe.duration;
   plan.seriesInterval = study.seriesInterval > 0 ? study.seriesInterval : std::max(probe.outputInterval, probe.duration / 200.0);
+  pb.outputInterval = probe.outputInterval;
+  pb.modes = probe.modes;
+  pb.writeStates = probe.writeStates;
+  pb.plots = probe.plots;
 }
 
 // Sets the run's grid values, its seed and its dispersed values in its scenario and sail.
@@ -311,63 +533,77 @@ std::string invalidRunMessage(const PlannedRun& run, const std::string& invalid)
   return "invalid value in run " + std::to_string(run.index) + " (" + vals + "): " + invalid;
 }
 
-// Writes the run folder's sail.yaml (when a sail key is used) and scenario.yaml; a run whose
-// resolved files do not parse is marked invalid (why) rather than refused.
-void writeRunFiles(const StudyFile& study, const PlanBase& pb, PlannedRun& run, YAML::Node& node,
-                   const YAML::Node& sail) {
-  fs::create_directories(run.dir);
-  std::string invalid;
+// The texts of a run folder's files (sail.yaml only when a sail key is used).
+struct RunFiles {
+  std::string sailPath, sailText, scenarioPath, scenarioText;
+};
+
+RunFiles runFiles(const StudyFile& study, const PlanBase& pb, const PlannedRun& run,
+                  YAML::Node& node, const YAML::Node& sail) {
+  RunFiles f;
   if (pb.usesSail) {
-    const std::string sailPath = run.dir + "/sail.yaml";
-    // No run-specific text: identical sails must hash identically in the model cache.
-    const std::string sailText = "# sail resolved by sail_sweep from " + pb.baseSailPath + "\n" + emit(sail);
-    try {
-      parseSailDescription(sailText, sailPath);
-    } catch (const std::exception& e) {
-      invalid = e.what();
-    }
-    writeFileAtomically(sailPath, sailText);
-    setDotted(node, {"model", "sail"}, YAML::Node(sailPath));
+    f.sailPath = run.dir + "/sail.yaml";
+    // No run-specific text: identical sails must hash identically in the model cache. The
+    // comment is one line whatever the path holds (oneLine): no text can become a YAML key.
+    f.sailText = "# sail resolved by sail_sweep from " + oneLine(pb.baseSailPath) + "\n" + emit(sail);
+    setDotted(node, {"model", "sail"}, YAML::Node(f.sailPath));
   }
-  const std::string scenPath = run.dir + "/scenario.yaml";
-  const std::string scenText = "# run " + std::to_string(run.index) + " of study '" +
-                               study.name + "', seed " + std::to_string(run.seed) +
-                               "; rerun alone: sail_run " + scenPath + "\n" + emit(node);
-  if (invalid.empty()) {
-    try {
-      parseScenario(scenText, scenPath, run.dir);
-    } catch (const std::exception& e) {
-      invalid = e.what();
-    }
-  }
-  if (!invalid.empty()) run.invalid = invalidRunMessage(run, invalid);
-  writeFileAtomically(scenPath, scenText);
+  f.scenarioPath = run.dir + "/scenario.yaml";
+  f.scenarioText = "# run " + std::to_string(run.index) + " of study '" + oneLine(study.name) +
+                   "', seed " + std::to_string(run.seed) + "; rerun alone: sail_run " +
+                   oneLine(f.scenarioPath) + "\n" + emit(node);
+  return f;
 }
 
-// One run: grid point g (mixed radix, last axis fastest), sample m.
-PlannedRun planRun(const StudyFile& study, const PlanBase& pb, const Plan& plan, int g, int m,
-                   int width) {
+// Why the run's resolved files are invalid ("" if they are valid): such a run is recorded as
+// failed with that reason rather than refused.
+std::string checkRunFiles(const PlannedRun& run, const RunFiles& f) {
+  std::string invalid;
+  if (!f.sailPath.empty()) {
+    try {
+      parseSailDescription(f.sailText, f.sailPath);
+    } catch (const std::exception& e) {
+      invalid = e.what();
+    }
+  }
+  if (invalid.empty()) {
+    try {
+      parseScenario(f.scenarioText, f.scenarioPath, fs::path(f.scenarioPath).parent_path().string());
+    } catch (const std::exception& e) {
+      invalid = e.what();
+    }
+  }
+  return invalid.empty() ? "" : invalidRunMessage(run, invalid);
+}
+
+// One run: grid point g (mixed radix, last axis fastest), sample m; its scenario and sail nodes.
+PlannedRun resolveRun(const StudyFile& study, const PlanBase& pb, const Plan& plan, std::int64_t g,
+                      std::int64_t m, int width, YAML::Node& node, YAML::Node& sail) {
   const auto& grid = pb.grid;
   std::vector<int> idx(grid.size());
-  int rest = g;
+  std::int64_t rest = g;
   for (int a = static_cast<int>(grid.size()) - 1; a >= 0; --a) {
-    idx[a] = rest % static_cast<int>(grid[a].values.size());
-    rest /= static_cast<int>(grid[a].values.size());
+    const auto n = static_cast<std::int64_t>(grid[a].values.size());
+    idx[a] = static_cast<int>(rest % n);
+    rest /= n;
   }
   PlannedRun run;
-  run.index = g * plan.samples + m;
-  run.gridPoint = g;
-  run.sample = m;
+  run.index = static_cast<int>(g * plan.samples + m);  // < kMaxRuns (checkPlanSize)
+  run.gridPoint = static_cast<int>(g);
+  run.sample = static_cast<int>(m);
   run.seed = deriveSeed(study.seed, static_cast<std::uint64_t>(study.paired ? m : run.index));
   char name[32];
   std::snprintf(name, sizeof name, "%0*d", width, run.index);
   run.dir = (pb.studyDir / "runs" / name).string();
 
-  YAML::Node node = YAML::Clone(pb.base);
-  YAML::Node sail = pb.usesSail ? YAML::Clone(pb.baseSail) : YAML::Node();
+  node = YAML::Clone(pb.base);
+  sail = pb.usesSail ? YAML::Clone(pb.baseSail) : YAML::Node();
   applyRunValues(study, pb, idx, run, node, sail);
-  writeRunFiles(study, pb, run, node, sail);
   return run;
+}
+
+int runNameWidth(const Plan& plan) {
+  return std::max(5, static_cast<int>(std::to_string(plan.gridPoints * plan.samples).size()));
 }
 
 // plan.json: the plan with every run's folder, seed and values.
@@ -403,51 +639,101 @@ void writePlanJson(const StudyFile& study, const Plan& plan, const std::vector<s
   writeFileAtomically((studyDir / "plan.json").string(), j.dump(1) + "\n");
 }
 
+std::vector<std::string> valueKeysOf(const StudyFile& study, const PlanBase& pb) {
+  std::vector<std::string> keys;
+  for (const auto& g : pb.grid) keys.push_back(g.key);
+  for (const auto& d : study.dispersions) keys.push_back(d.key);
+  return keys;
+}
+
 }  // namespace
 
-Plan preparePlan(const StudyFile& study, const std::string& studyDirIn) {
-  const PlanBase pb = preparePlanBase(study, studyDirIn);
-  const fs::path& studyDir = pb.studyDir;
+StudyLock::StudyLock(const std::string& studyDir)
+    : sail::FolderLock(studyDir, ".sail_sweep.lock", "study folder",
+                       "another sail_sweep plans, runs or submits this study; wait for it to "
+                       "end or choose another --out") {}
 
+Plan planStudy(const StudyFile& study, const std::string& studyDirIn, const PlanOptions& opt) {
+  const std::shared_ptr<PlanBase> pb = preparePlanBase(study, studyDirIn);
   Plan plan;
-  plan.studyDir = studyDir.string();
+  plan.studyDir = pb->studyDir.string();
   // The fingerprint covers the content, not the comments or the layout: each file is hashed in
   // its canonical YAML form.
   plan.fingerprint = hex16(hashText(
-      canonicalYaml(pb.baseSailText), hashText(canonicalYaml(pb.scenarioText), hashText(canonicalYaml(study.text)))));
-  for (const auto& g : pb.grid) plan.gridKeys.push_back(g.key);
+      canonicalYaml(pb->baseSailText), hashText(canonicalYaml(pb->scenarioText), hashText(canonicalYaml(study.text)))));
+  plan.inputs = inputFiles(study, *pb);
+  for (const auto& g : pb->grid) plan.gridKeys.push_back(g.key);
+  checkStudyFolder(study, plan);
 
-  fs::create_directories(studyDir);
-  const fs::path fpFile = studyDir / "fingerprint";
-  checkFingerprint(study, studyDir, fpFile, plan.fingerprint);
+  probeBaseScenario(study, *pb, plan);
+  checkPlanSize(study, *pb, plan, opt);  // before anything is expanded
 
-  plan.gridPoints = 1;
-  for (const auto& g : pb.grid) plan.gridPoints *= static_cast<int>(g.values.size());
-  plan.samples = std::max(1, study.mcRuns);
-  const int width = std::max(5, static_cast<int>(std::to_string(plan.gridPoints * plan.samples).size()));
-
-  probeBaseScenario(study, pb, plan);
-
-  // Value columns in order: grid keys, then dispersed keys.
-  std::vector<std::string> valueKeys;
-  for (const auto& g : pb.grid) valueKeys.push_back(g.key);
-  for (const auto& d : study.dispersions) valueKeys.push_back(d.key);
-
-  fs::create_directories(studyDir / "runs");
-  for (int g = 0; g < plan.gridPoints; ++g)
-    for (int m = 0; m < plan.samples; ++m) plan.runs.push_back(planRun(study, pb, plan, g, m, width));
-  for (const auto& k : valueKeys) {
-    const Value& v0 = plan.runs.front().values[&k - valueKeys.data()].second;
+  const int width = runNameWidth(plan);
+  plan.runs.reserve(static_cast<size_t>(plan.gridPoints * plan.samples));
+  for (std::int64_t g = 0; g < plan.gridPoints; ++g)
+    for (std::int64_t m = 0; m < plan.samples; ++m) {
+      YAML::Node node, sail;
+      PlannedRun run = resolveRun(study, *pb, plan, g, m, width, node, sail);
+      run.invalid = checkRunFiles(run, runFiles(study, *pb, run, node, sail));
+      plan.runs.push_back(std::move(run));
+    }
+  // Value columns in order: grid keys, then dispersed keys (vectors: key[0..2]).
+  const std::vector<std::string> valueKeys = valueKeysOf(study, *pb);
+  for (size_t i = 0; i < valueKeys.size(); ++i) {
+    const Value& v0 = plan.runs.front().values[i].second;
     if (v0.numbers.size() == 3)
-      for (int i = 0; i < 3; ++i) plan.columns.push_back(k + "[" + std::to_string(i) + "]");
+      for (int c = 0; c < 3; ++c) plan.columns.push_back(valueKeys[i] + "[" + std::to_string(c) + "]");
     else
-      plan.columns.push_back(k);
+      plan.columns.push_back(valueKeys[i]);
   }
-
-  writePlanJson(study, plan, valueKeys, studyDir);
-  writeFileAtomically((studyDir / "study.yaml").string(), study.text);
-  if (!fs::exists(fpFile)) writeFileAtomically(fpFile.string(), plan.fingerprint + "\n");
+  plan.base = pb;
   return plan;
+}
+
+void writePlan(const StudyFile& study, const Plan& plan) {
+  if (!plan.base) throw std::logic_error("writePlan needs a plan made by planStudy");
+  const PlanBase& pb = *plan.base;
+  const fs::path studyDir = plan.studyDir;
+  checkStudyFolder(study, plan);  // again, now under the study folder's lock
+  fs::create_directories(studyDir / "runs");
+  const fs::path fpFile = studyDir / "fingerprint", inputsFile = studyDir / "inputs.json";
+  const bool olderFolder = fs::exists(fpFile) && !fs::exists(inputsFile);
+  if (!fs::exists(fpFile)) writeFileAtomically(fpFile.string(), plan.fingerprint + "\n");
+  if (!fs::exists(inputsFile)) {
+    if (olderFolder && !plan.inputs.empty())
+      std::cerr << "note: " << inputsFile.string() << ": recording the content checksums of the "
+                << "study's model and sail files from now on (this folder was made by an older "
+                   "sail_sweep, which did not record them)\n";
+    writeFileAtomically(inputsFile.string(), inputsJson(plan.inputs).dump(1) + "\n");
+  }
+  const int width = runNameWidth(plan);
+  for (const PlannedRun& r : plan.runs) {
+    YAML::Node node, sail;
+    resolveRun(study, pb, plan, r.gridPoint, r.sample, width, node, sail);
+    const RunFiles f = runFiles(study, pb, r, node, sail);
+    fs::create_directories(r.dir);
+    if (!f.sailPath.empty()) writeFileAtomically(f.sailPath, f.sailText);
+    writeFileAtomically(f.scenarioPath, f.scenarioText);
+  }
+  writePlanJson(study, plan, valueKeysOf(study, pb), studyDir);
+  writeFileAtomically((studyDir / "study.yaml").string(), study.text);
+}
+
+Plan preparePlan(const StudyFile& study, const std::string& studyDir, const PlanOptions& opt) {
+  Plan plan = planStudy(study, studyDir, opt);
+  const StudyLock lock(plan.studyDir);
+  writePlan(study, plan);
+  return plan;
+}
+
+void checkInputsUnchanged(const std::string& studyDirIn) {
+  const fs::path studyDir = fs::absolute(studyDirIn).lexically_normal();
+  const fs::path inputs = studyDir / "inputs.json";
+  if (!fs::exists(inputs)) return;
+  const std::vector<InputFile> recorded = readInputsJson(inputs);
+  std::vector<InputFile> now;
+  for (const auto& r : recorded) now.push_back({r.kind, r.path, contentChecksum(r.kind, r.path)});
+  compareInputs(studyDir, recorded, now);
 }
 
 Plan readPlan(const std::string& studyDirIn) {
@@ -464,8 +750,8 @@ Plan readPlan(const std::string& studyDirIn) {
   Plan p;
   p.studyDir = studyDir.string();
   p.fingerprint = j.at("fingerprint").get<std::string>();
-  p.gridPoints = j.at("grid_points").get<int>();
-  p.samples = j.at("samples").get<int>();
+  p.gridPoints = j.at("grid_points").get<std::int64_t>();
+  p.samples = j.at("samples").get<std::int64_t>();
   p.gridKeys = j.at("grid_keys").get<std::vector<std::string>>();
   p.columns = j.at("columns").get<std::vector<std::string>>();
   p.seriesInterval = j.at("series_interval_s").get<double>();
@@ -484,6 +770,7 @@ Plan readPlan(const std::string& studyDirIn) {
     if (jr.contains("invalid")) r.invalid = jr["invalid"].get<std::string>();
     p.runs.push_back(std::move(r));
   }
+  if (fs::exists(studyDir / "inputs.json")) p.inputs = readInputsJson(studyDir / "inputs.json");
   return p;
 }
 
