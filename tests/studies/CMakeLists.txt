@@ -2,8 +2,12 @@
 # studies on the real sail (coarse mesh, 6 modes, 100 s); the Slurm test needs a local cluster.
 sail_add_test(NAME test_study_unit SOURCES test_study_unit.cpp
   DEPS sail::studies sail::scenario_config nlohmann_json::nlohmann_json LABELS unit)
+# The third fault campaign's study cases (issue 27): study files, plan sizes, names, the
+# folder lock, model and sail files in the fingerprint, running markers, unreadable results.
+sail_add_test(NAME test_study_faults SOURCES test_study_faults.cpp
+  DEPS sail::studies sail::scenario_config nlohmann_json::nlohmann_json LABELS unit)
 
-foreach(t test_study_cli test_study_slurm)
+foreach(t test_study_cli test_study_faults_cli test_study_slurm)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main sail_warnings)
   target_compile_definitions(${t} PRIVATE SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -13,6 +17,8 @@ foreach(t test_study_cli test_study_slurm)
 endforeach()
 gtest_discover_tests(test_study_cli DISCOVERY_TIMEOUT 120 TEST_PREFIX "studies."
   WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests PROPERTIES LABELS integration TIMEOUT 600)
+gtest_discover_tests(test_study_faults_cli DISCOVERY_TIMEOUT 120 TEST_PREFIX "studies."
+  WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests PROPERTIES LABELS integration TIMEOUT 900)
 add_test(NAME studies.slurm COMMAND test_study_slurm WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 set_tests_properties(studies.slurm PROPERTIES LABELS "integration;slurm" TIMEOUT 900)
 set_tests_properties(studies.slurm PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

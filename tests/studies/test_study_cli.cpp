@@ -7,6 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <sstream>
+
+#include <sys/stat.h>
 
 using namespace studytest;
 
@@ -33,6 +36,21 @@ TEST(StudyCli, RunsCollectsAndRerunReproduces) {
   EXPECT_TRUE(fs::exists(run1 / "series.csv"));
   EXPECT_FALSE(fs::exists(run1 / "out" / "attitude" / "timeseries.csv"));
   EXPECT_FALSE(fs::exists(run1 / "out" / "attitude" / "states.h5"));
+  // The disk estimate printed with the plan (the bound of docs/monte_carlo.md is stated in it)
+  // is within 25 % of what the run folders take (allocated blocks).
+  const auto at = r.out.find(" (about ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  std::istringstream est(r.out.substr(at + 8));
+  double estimate = 0;
+  std::string unit;
+  est >> estimate >> unit;
+  estimate *= unit == "kB" ? 1e3 : unit == "MB" ? 1e6 : 1.0;
+  double used = 0;
+  for (const auto& e : fs::recursive_directory_iterator(d / "out" / "runs")) {
+    struct stat sb {};
+    if (::lstat(e.path().c_str(), &sb) == 0) used += 512.0 * sb.st_blocks;
+  }
+  EXPECT_NEAR(estimate, used, 0.25 * used) << r.out;
 
   // Rerun run 1 alone with sail_run from another folder: the same numbers.
   const Cmd rr = sh("cd " + q(d) + " && " + q(bin("sail_run")) + " " + q(run1 / "scenario.yaml") +
