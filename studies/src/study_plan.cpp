@@ -366,7 +366,8 @@ void checkStudyFolder(const StudyFile& study, const Plan& plan) {
 // a sail key is used, series.csv by its rows (56 columns, 830 bytes a row; its comments and
 // last block about one block more); with keep: full also timeseries.csv (830 bytes a row),
 // states.h5 (25 kB, then 96 bytes a row and 20 per mode and row) and the run's figure (up to
-// 350 kB). The estimates were within 3 % of the measured folders.
+// 350 kB). The estimates were within 3 % of the measured folders (84.1 kB against 81.9 kB,
+// 1.25 MB against 1.24 MB).
 constexpr double kBlock = 4096;
 constexpr double kRunFixedBytes = 8 * kBlock;
 constexpr double kSailFileBytes = kBlock;
