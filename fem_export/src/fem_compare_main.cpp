@@ -22,12 +22,15 @@ const char* kUsage =
     "usage: fem_compare A.h5 B.h5 [options]\n"
     "\n"
     "Compares two modal models of the same structure: frequencies side by side (by order and\n"
-    "paired by MAC), the MAC matrix of the nodal mode shapes on the nodes they share (matched\n"
-    "by position), and the differences of B_hat and Q_hat of the paired modes.\n"
+    "paired by MAC), the MAC matrix of the nodal mode shapes on common points (A's nodes: B's\n"
+    "nodes matched by position, or B's shapes interpolated in its membrane triangles when the\n"
+    "meshes are not nested), the differences of B_hat and Q_hat of the paired modes, and the\n"
+    "clusters of degenerate modes of each model compared as subspaces (principal angles).\n"
     "\n"
     "options:\n"
     "  --modes N       compare the first N modes of each (default: all)\n"
     "  --tol M         node matching distance [m] (default 1e-4 of the model radius)\n"
+    "  --cluster-tol R relative frequency gap below which modes form one cluster (1e-6)\n"
     "  --json FILE     write the comparison as JSON ('-': standard output, no table)\n"
     "  --png FILE      write the MAC matrix as a picture (rows A, columns B; black = 1)\n"
     "  --help          this text\n";
@@ -71,12 +74,42 @@ void writeMacPng(const Eigen::MatrixXd& mac, const std::string& path) {
   }
 }
 
+/// One line per cluster of A (modes 1-based): partner cluster of B, cosines, subspace MAC.
+nlohmann::json clustersJson(const sail::ModelComparison& c) {
+  nlohmann::json out = nlohmann::json::array();
+  auto modes = [](const sail::ModeCluster& k) {
+    std::vector<int> m;
+    for (int i = 0; i < k.size; ++i) m.push_back(k.first + i + 1);
+    return m;
+  };
+  for (size_t i = 0; i < c.clusters_a.size(); ++i) {
+    const sail::ModeCluster& k = c.clusters_a[i];
+    const sail::ClusterPair& p = c.cluster_pairs[i];
+    nlohmann::json e;
+    e["modes_a"] = modes(k);
+    e["f_a_hz"] = c.f_a[k.first];
+    if (p.cluster_b >= 0) {
+      const sail::ModeCluster& kb = c.clusters_b[p.cluster_b];
+      e["modes_b"] = modes(kb);
+      e["f_b_hz"] = c.f_b[kb.first];
+      e["cosines"] = std::vector<double>(p.cosines.data(), p.cosines.data() + p.cosines.size());
+      e["subspace_mac"] = p.subspace_mac;
+    }
+    out.push_back(e);
+  }
+  return out;
+}
+
 nlohmann::json toJson(const sail::ModelComparison& c, const std::string& a, const std::string& b) {
   nlohmann::json j;
   j["a"] = a;
   j["b"] = b;
   j["common_nodes"] = c.common_nodes;
+  j["matched_nodes"] = c.matched_nodes;
+  j["interpolated_nodes"] = c.interpolated_nodes;
   j["max_match_distance_m"] = c.max_match_distance;
+  j["max_interpolation_distance_m"] = c.max_interpolation_distance;
+  j["cluster_tol"] = c.cluster_tol;
   j["mass_kg"] = {c.mass_a, c.mass_b};
   for (int k = 0; k < 3; ++k) j["inertia_diag_kg_m2"].push_back({c.inertia_a(k, k), c.inertia_b(k, k)});
   for (int i = 0; i < c.f_a.size(); ++i) {
@@ -93,8 +126,11 @@ nlohmann::json toJson(const sail::ModelComparison& c, const std::string& a, cons
       m["bhat_diff"] = c.bhat_diff[i];
       m["qhat_diff"] = c.qhat_diff[i];
     }
+    m["cluster"] = c.cluster_of_a[i] + 1;
+    if (!std::isnan(c.subspace_mac[i])) m["subspace_mac"] = c.subspace_mac[i];
     j["modes"].push_back(m);
   }
+  j["clusters"] = clustersJson(c);
   for (int i = 0; i < c.mac.rows(); ++i) {
     std::vector<double> r(c.mac.cols());
     for (int k = 0; k < c.mac.cols(); ++k) r[k] = c.mac(i, k);
@@ -103,14 +139,42 @@ nlohmann::json toJson(const sail::ModelComparison& c, const std::string& a, cons
   return j;
 }
 
+void printClusters(const sail::ModelComparison& c) {
+  std::printf("clusters (relative gap < %.3g) compared as subspaces:\n", c.cluster_tol);
+  std::printf("%-9s %11s | %-9s %11s %9s  %s\n", "A modes", "f_A [Hz]", "B modes", "f_B [Hz]",
+              "sub-MAC", "cosines");
+  auto range = [](const sail::ModeCluster& k) {
+    return k.size == 1 ? std::to_string(k.first + 1)
+                       : std::to_string(k.first + 1) + "-" + std::to_string(k.first + k.size);
+  };
+  for (size_t i = 0; i < c.clusters_a.size(); ++i) {
+    const sail::ModeCluster& k = c.clusters_a[i];
+    const sail::ClusterPair& p = c.cluster_pairs[i];
+    if (k.size == 1 && p.cluster_b >= 0 && c.clusters_b[p.cluster_b].size == 1) continue;
+    std::printf("%-9s %11.6f | ", range(k).c_str(), c.f_a[k.first]);
+    if (p.cluster_b < 0) {
+      std::printf("-\n");
+      continue;
+    }
+    const sail::ModeCluster& kb = c.clusters_b[p.cluster_b];
+    std::printf("%-9s %11.6f %9.6f ", range(kb).c_str(), c.f_b[kb.first], p.subspace_mac);
+    for (Eigen::Index m = 0; m < p.cosines.size(); ++m) std::printf(" %.6f", p.cosines[m]);
+    std::printf("\n");
+  }
+  std::printf("(single modes paired with single modes: their subspace MAC is the MAC above)\n");
+}
+
 void printTable(const sail::ModelComparison& c) {
-  std::printf("common nodes %d (max distance %.3g m)\n", c.common_nodes, c.max_match_distance);
+  std::printf("common points %d: %d nodes matched (max distance %.3g m), %d membrane nodes "
+              "interpolated in B's triangles (max distance to B's mesh %.3g m)\n",
+              c.common_nodes, c.matched_nodes, c.max_match_distance, c.interpolated_nodes,
+              c.max_interpolation_distance);
   std::printf("mass %.7g / %.7g kg (%+.3e)\n", c.mass_a, c.mass_b, (c.mass_b - c.mass_a) / c.mass_a);
   for (int k = 0; k < 3; ++k)
     std::printf("J%d%d  %.9g / %.9g kg m^2 (%+.3e)\n", k + 1, k + 1, c.inertia_a(k, k),
                 c.inertia_b(k, k), (c.inertia_b(k, k) - c.inertia_a(k, k)) / c.inertia_a(k, k));
-  std::printf("%4s %11s %11s %9s | %4s %11s %9s %7s %9s %9s\n", "A", "f_A [Hz]", "f_B same#",
-              "diff", "B#", "f_B paired", "diff", "MAC", "dB_hat", "dQ_hat");
+  std::printf("%4s %11s %11s %9s | %4s %11s %9s %7s %9s %9s %8s\n", "A", "f_A [Hz]", "f_B same#",
+              "diff", "B#", "f_B paired", "diff", "MAC", "dB_hat", "dQ_hat", "sub-MAC");
   for (int i = 0; i < c.f_a.size(); ++i) {
     std::printf("%4d %11.6f ", i + 1, c.f_a[i]);
     if (i < c.f_b.size())
@@ -119,12 +183,13 @@ void printTable(const sail::ModelComparison& c) {
       std::printf("%11s %9s | ", "-", "-");
     const int p = c.pair[i];
     if (p >= 0)
-      std::printf("%4d %11.6f %+8.3f%% %7.4f %9.2e %9.2e\n", p + 1, c.f_b[p],
+      std::printf("%4d %11.6f %+8.3f%% %7.4f %9.2e %9.2e %8.4f\n", p + 1, c.f_b[p],
                   100 * (c.f_b[p] - c.f_a[i]) / c.f_a[i], c.pair_mac[i], c.bhat_diff[i],
-                  c.qhat_diff[i]);
+                  c.qhat_diff[i], c.subspace_mac[i]);
     else
       std::printf("%4s\n", "-");
   }
+  printClusters(c);
 }
 
 }  // namespace
@@ -133,7 +198,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> files;
   std::string json, png;
   int modes = 0;
-  double tol = 0;
+  sail::CompareOptions opt;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -149,11 +214,12 @@ int main(int argc, char** argv) {
         size_t pos = 0;
         modes = std::stoi(v, &pos);
         if (pos != v.size() || modes < 1) throw sail::InputError(v);
-      } else if (a == "--tol") {
+      } else if (a == "--tol" || a == "--cluster-tol") {
         const std::string v = value();
         size_t pos = 0;
-        tol = std::stod(v, &pos);
-        if (pos != v.size() || !(tol > 0)) throw sail::InputError(v);
+        const double x = std::stod(v, &pos);
+        if (pos != v.size() || !(x > 0) || !std::isfinite(x)) throw sail::InputError(v);
+        (a == "--tol" ? opt.match_tol : opt.cluster_tol) = x;
       } else if (a == "--json") json = value();
       else if (a == "--png") png = value();
       else if (!a.empty() && a[0] == '-') usageError("unknown option '" + a + "'");
@@ -171,7 +237,7 @@ int main(int argc, char** argv) {
       ma = ma.truncated(std::min<int>(modes, ma.data().omega.size()));
       mb = mb.truncated(std::min<int>(modes, mb.data().omega.size()));
     }
-    const sail::ModelComparison c = sail::compareModalModels(ma.data(), mb.data(), tol);
+    const sail::ModelComparison c = sail::compareModalModels(ma.data(), mb.data(), opt);
     if (json != "-") printTable(c);
     if (!json.empty()) {
       const std::string text = toJson(c, files[0], files[1]).dump(1) + "\n";

@@ -214,6 +214,50 @@ void checkMesh(const Checker& ck, const ModalModelData& d) {
   ck.indicesInRange("triangle_quadrant", d.triangle_quadrant, 1, 5, "1..4");
 }
 
+// NaN is allowed ("not measurable"); anything else must be finite and inside [lo, hi].
+void checkOptionalValues(const Checker& ck, const std::string& name, const Eigen::VectorXd& v,
+                         double lo, double hi, const std::string& expected) {
+  for (Eigen::Index k = 0; k < v.size(); ++k)
+    if (!std::isnan(v[k]) && !(v[k] >= lo && v[k] <= hi))
+      ck.fail(name, "element " + std::to_string(k) + " out of range", fmt(v[k]), expected);
+}
+
+// The optional mesh-convergence verdict (group /convergence): shapes against N and L, flags
+// 0/1, a converged mode has measured values.
+void checkConvergence(const Checker& ck, const ModalModelData& d) {
+  if (!d.convergence) return;
+  const ModeConvergence& c = *d.convergence;
+  const Eigen::Index N = d.omega.size(), L = c.mesh_parameter.size();
+  if (c.family != "straight" && c.family != "scalloped")
+    ck.fail("convergence/family", "unknown mesh family", "'" + c.family + "'",
+            "'straight' or 'scalloped'");
+  if (L < 2 || L > 3)
+    ck.fail("convergence/mesh_parameter", "wrong size", "(" + std::to_string(L) + ")",
+            "(2) or (3), one per mesh level");
+  ck.finite("convergence/mesh_parameter", c.mesh_parameter);
+  for (Eigen::Index l = 0; l < L; ++l) ck.positive("convergence/mesh_parameter", c.mesh_parameter[l]);
+  ck.shape("convergence/converged", c.converged, N, 1);
+  ck.indicesInRange("convergence/converged", c.converged, 0, 2, "0 or 1");
+  ck.shape("convergence/relative_change", c.relative_change, N, 1);
+  ck.shape("convergence/extrapolated_error", c.extrapolated_error, N, 1);
+  ck.shape("convergence/observed_order", c.observed_order, N, 1);
+  ck.shape("convergence/subspace_mac", c.subspace_mac, N, 1);
+  ck.shape("convergence/frequency", c.frequency, N, L);
+  const double inf = std::numeric_limits<double>::infinity();
+  checkOptionalValues(ck, "convergence/relative_change", c.relative_change, -inf, inf,
+                      "a finite number or NaN");
+  checkOptionalValues(ck, "convergence/extrapolated_error", c.extrapolated_error, 0, inf,
+                      ">= 0 or NaN");
+  checkOptionalValues(ck, "convergence/observed_order", c.observed_order, 0, inf, ">= 0 or NaN");
+  checkOptionalValues(ck, "convergence/subspace_mac", c.subspace_mac, 0, 1, "in [0, 1] or NaN");
+  for (Eigen::Index l = 0; l < c.frequency.cols(); ++l)
+    checkOptionalValues(ck, "convergence/frequency", c.frequency.col(l), 0, inf, ">= 0 or NaN");
+  for (Eigen::Index k = 0; k < N; ++k)
+    if (c.converged[k] == 1 && (std::isnan(c.relative_change[k]) || std::isnan(c.subspace_mac[k])))
+      ck.fail("convergence/converged", "element " + std::to_string(k) + " is 1 (converged)",
+              "a NaN relative_change or subspace_mac", "measured values for a converged mode");
+}
+
 }  // namespace
 
 void validateModalModel(const ModalModelData& d, const std::string& source) {
@@ -223,6 +267,7 @@ void validateModalModel(const ModalModelData& d, const std::string& source) {
   checkVaneInputs(ck, d);
   checkSrpOutputsGeometry(ck, d);
   checkMesh(ck, d);
+  checkConvergence(ck, d);
 }
 
 ModalModel ModalModel::fromData(ModalModelData data, const std::string& source) {
@@ -250,7 +295,19 @@ ModalModel ModalModel::truncated(int n) const {
   d.S_b1_tip = d.S_b1_tip.leftCols(n).eval();
   d.S_s1 = d.S_s1.leftCols(n).eval();
   d.Phi_nodes = d.Phi_nodes.leftCols(n).eval();
+  if (d.convergence) d.convergence = d.convergence->truncated(n);
   return fromData(std::move(d), source_);
+}
+
+ModeConvergence ModeConvergence::truncated(int n) const {
+  ModeConvergence c = *this;
+  c.converged = converged.head(n).eval();
+  c.relative_change = relative_change.head(n).eval();
+  c.extrapolated_error = extrapolated_error.head(n).eval();
+  c.observed_order = observed_order.head(n).eval();
+  c.subspace_mac = subspace_mac.head(n).eval();
+  c.frequency = frequency.topRows(n).eval();
+  return c;
 }
 
 Eigen::MatrixXd ModalModel::lateralBhat() const {

@@ -85,6 +85,11 @@ class Writer {
     write(name, row_major, dims, H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT, unit);
   }
 
+  /// 0/1 flags, stored as uint8 (HDF5 converts from int on writing).
+  void flags(const std::string& name, const int* values, const Dims& dims, const char* unit) {
+    write(name, values, dims, H5::PredType::STD_U8LE, H5::PredType::NATIVE_INT, unit);
+  }
+
   void scalar(const std::string& name, double v, const char* unit) { real(name, &v, {}, unit); }
 
   template <class M>
@@ -157,6 +162,23 @@ class Writer {
   std::string current_;
 };
 
+/// The optional group /convergence (docs/modal_model.md): the verdict of fem_export
+/// --convergence on each mode.
+void writeConvergence(Writer& w, H5::H5File& file, const ModeConvergence& c) {
+  H5::Group g = file.createGroup("convergence");
+  w.stringAttribute(g, "family", c.family);
+  w.stringAttribute(g, "criterion", c.criterion);
+  const bool straight = c.family == "straight";
+  w.vector("convergence/mesh_parameter", c.mesh_parameter, straight ? "divisions" : "m");
+  w.flags("convergence/converged", c.converged.data(), {static_cast<hsize_t>(c.converged.size())},
+          "1: converged, 0: not");
+  w.vector("convergence/relative_change", c.relative_change, units::kNone);
+  w.vector("convergence/extrapolated_error", c.extrapolated_error, units::kNone);
+  w.vector("convergence/observed_order", c.observed_order, units::kNone);
+  w.vector("convergence/subspace_mac", c.subspace_mac, units::kNone);
+  w.matrix("convergence/frequency", c.frequency, "Hz");
+}
+
 void writeAll(Writer& w, H5::H5File& file, const ModalModelData& d) {
   const hsize_t N = static_cast<hsize_t>(d.omega.size());
   const hsize_t n_nodes = static_cast<hsize_t>(d.nodes.rows());
@@ -214,6 +236,7 @@ void writeAll(Writer& w, H5::H5File& file, const ModalModelData& d) {
   w.strings("sail_parameters", {d.sail_parameters}, {}, units::kText);
   if (!d.sail_resolved.empty())
     w.strings("sail_resolved", {d.sail_resolved}, {}, units::kText);
+  if (d.convergence) writeConvergence(w, file, *d.convergence);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -241,6 +264,28 @@ class Reader {
     const htri_t exists = H5Lexists(file_.getId(), name.c_str(), H5P_DEFAULT);
     if (exists < 0) throw H5::FileIException("H5Lexists", "cannot look up the link");
     return exists > 0 && file_.childObjType(name) == H5O_TYPE_DATASET;
+  }
+
+  /// Whether \p name is a group at the root (damage throws, as in has()).
+  bool hasGroup(const std::string& name) {
+    current_ = name;
+    const htri_t exists = H5Lexists(file_.getId(), name.c_str(), H5P_DEFAULT);
+    if (exists < 0) throw H5::FileIException("H5Lexists", "cannot look up the link");
+    return exists > 0 && file_.childObjType(name) == H5O_TYPE_GROUP;
+  }
+
+  /// A string attribute of the root group \p group; required.
+  std::string groupStringAttribute(const std::string& group, const std::string& name) {
+    current_ = group + " attribute " + name;
+    H5::Group g = file_.openGroup(group);
+    if (!g.attrExists(name))
+      throw sail::InputError(path_ + ": group '" + group + "': attribute '" + name +
+                             "' missing, got no attribute, expected a string");
+    H5::Attribute a = g.openAttribute(name);
+    if (a.getTypeClass() != H5T_STRING)
+      throw sail::InputError(path_ + ": group '" + group + "': attribute '" + name +
+                             "': wrong type, got a non-string attribute, expected a string");
+    return hdf5::readStringAttribute(a);
   }
 
   /// Reads a floating-point dataset of the expected shape into a row-major buffer.
@@ -410,6 +455,25 @@ class Reader {
   std::string current_;
 };
 
+/// The optional group /convergence; its values are checked by validateModalModel.
+ModeConvergence readConvergence(Reader& r, long long N) {
+  ModeConvergence c;
+  c.family = r.groupStringAttribute("convergence", "family");
+  c.criterion = r.groupStringAttribute("convergence", "criterion");
+  Dims dims;
+  const std::vector<double> mp = r.real("convergence/mesh_parameter", {kAny}, &dims);
+  c.mesh_parameter = Eigen::Map<const Eigen::VectorXd>(mp.data(), static_cast<Eigen::Index>(dims[0]));
+  const long long L = c.mesh_parameter.size();
+  const std::vector<int> flags = r.integer("convergence/converged", {N});
+  c.converged = Eigen::Map<const Eigen::VectorXi>(flags.data(), static_cast<Eigen::Index>(N));
+  r.vector("convergence/relative_change", N, c.relative_change);
+  r.vector("convergence/extrapolated_error", N, c.extrapolated_error);
+  r.vector("convergence/observed_order", N, c.observed_order);
+  r.vector("convergence/subspace_mac", N, c.subspace_mac);
+  r.matrix("convergence/frequency", N, L, c.frequency);
+  return c;
+}
+
 ModalModelData readAll(Reader& r) {
   ModalModelData d;
   r.checkSchemaVersion();
@@ -468,6 +532,7 @@ ModalModelData readAll(Reader& r) {
   }
   d.sail_parameters = r.strings("sail_parameters", {})[0];
   if (r.has("sail_resolved")) d.sail_resolved = r.strings("sail_resolved", {})[0];  // optional
+  if (r.hasGroup("convergence")) d.convergence = readConvergence(r, N);  // optional
   return d;
 }
 

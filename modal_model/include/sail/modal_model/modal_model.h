@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,28 @@ struct Provenance {
   std::string created_utc;  ///< ISO 8601 time of export
   std::string source_file;  ///< sail description file name (as given)
   std::string options;      ///< exporter options, one line (modes, selection, ...)
+};
+
+/// The mesh-convergence verdict of each mode (fem_export --convergence --out; the optional group
+/// `/convergence` of the file, docs/modal_model.md): the model's modes were compared with the
+/// same sail on finer meshes, and each was judged converged or not. Per-mode vectors have N
+/// entries (the model's modes, in order); L is the number of mesh levels (2 or 3), the model's
+/// own mesh first. NaN in a per-mode value means "not measurable" (the mode had no partner on a
+/// finer mesh, or no order could be observed).
+struct ModeConvergence {
+  std::string family;              ///< "straight" (membrane.divisions) or "scalloped" (element size)
+  Eigen::VectorXd mesh_parameter;  ///< (L) divisions (straight) or element size [m] (scalloped)
+  std::string criterion;           ///< the rule that decided `converged`, in words
+  Eigen::VectorXi converged;       ///< (N) 1: converged, 0: not
+  Eigen::VectorXd relative_change;     ///< (N) (f_L - f_{L-1}) / f_{L-1}, the last two levels
+  Eigen::VectorXd extrapolated_error;  ///< (N) |f_L - f_extrapolated| / f_extrapolated (Richardson)
+  Eigen::VectorXd observed_order;      ///< (N) order p fitted from three levels (NaN with two)
+  Eigen::VectorXd subspace_mac;        ///< (N) of the mode's cluster against the finest mesh
+  Eigen::MatrixXd frequency;           ///< [Hz] (N x L) the paired frequency on each level
+
+  int levels() const { return static_cast<int>(mesh_parameter.size()); }
+  /// The first \p n modes only (per-mode rows; the levels stay).
+  ModeConvergence truncated(int n) const;
 };
 
 /// Plain data of a modal model. Build one, then hand it to ModalModel::fromData(), which
@@ -99,6 +122,9 @@ struct ModalModelData {
   /// it existed.
   std::string sail_resolved;
   Provenance provenance;
+
+  // --- optional: mesh-convergence verdict (fem_export --convergence --out) --------------
+  std::optional<ModeConvergence> convergence;  ///< absent in files written without it
 };
 
 /// Immutable, validated modal model. Cheap to copy (shared data).
