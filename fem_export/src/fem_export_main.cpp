@@ -43,11 +43,15 @@ const char* kUsage =
     "  --table N            print the first N modes (default 20)\n"
     "  --solver S           builtin (default) | calculix: write the sail as a CalculiX deck,\n"
     "                       run ccx and import it (docs/calculix.md; --modes only)\n"
-    "  --convergence        mesh-convergence study instead of an export: n, 2n, 3n membrane\n"
-    "                       divisions at the fixed corner-force scale of the n mesh, modes\n"
-    "                       paired by MAC, Richardson limits; warns if the --modes kept modes\n"
-    "                       change by more than 1 % (docs/fem_validation.md)\n"
-    "  --levels L           meshes of the study: 2 (n, 2n) or 3 (default)\n"
+    "  --convergence        mesh-convergence study instead of an export: straight edges n, 2n,\n"
+    "                       3n membrane divisions at the fixed corner-force scale of the n mesh;\n"
+    "                       scalloped edges element sizes h, h/2, h/4; modes compared on common\n"
+    "                       points (degenerate clusters as subspaces), Richardson limits and\n"
+    "                       orders, and a verdict per mode ranked by its participation in the\n"
+    "                       vane inputs and measured outputs (docs/fem_validation.md); with\n"
+    "                       --out, writes the base mesh's model with the verdict\n"
+    "  --levels L           meshes of the study: 2 or 3 (default)\n"
+    "  --cluster-tol R      relative frequency gap inside a cluster of degenerate modes (1e-6)\n"
     "  --membrane-mass M    consistent (default) | one-point: the M3D3 mass matrix of CalculiX\n"
     "                       (for comparisons with --solver calculix; docs/fem_validation.md)\n"
     "  --ccx-keep           keep the CalculiX deck and run folders (their paths are printed)\n"
@@ -143,6 +147,7 @@ struct CliOptions {
   bool ccx_keep = false;
   bool convergence = false;
   int levels = 3;
+  double cluster_tol = sail::kDefaultClusterTol;
   sail::CalculixDeckOptions deck_opt;
   std::string cmd;    // the command line, recorded in the model file
   bool help = false;  // --help was given (parsing stopped there)
@@ -187,6 +192,8 @@ CliOptions parseArgs(int argc, char** argv) {
       o.convergence = true;
     else if (a == "--levels")
       o.levels = parseInt(a, value(), 2);
+    else if (a == "--cluster-tol")
+      o.cluster_tol = parsePositive(a, value());
     else if (a == "--membrane-mass") {
       const std::string m = value();
       if (m != "consistent" && m != "one-point")
@@ -230,9 +237,25 @@ int runConvergence(const CliOptions& o) {
   if (o.levels > 3) usageError("--levels " + std::to_string(o.levels) + ": expected 2 or 3");
   try {
     const sail::SailDescription sail = sail::loadSailDescription(o.sail_file);
+    sail::ExportOptions opt = o.opt;
+    opt.source_file = o.sail_file;
+    opt.command_line = o.cmd;
     const sail::ConvergenceStudy st = sail::runConvergenceStudy(
-        sail, o.opt.modes, o.levels, o.opt, 0.01, [](const std::string& m) { std::cerr << m << "\n"; });
+        sail, opt.modes, o.levels, opt, sail::kConvergenceTol,
+        [](const std::string& m) { std::cerr << m << "\n"; }, o.cluster_tol);
     std::cout << sail::formatConvergenceStudy(st);
+    for (double r : st.rigid_ratio)
+      if (!(r < sail::kMaxRigidFrequencyRatio))
+        throw sail::NumericalError("a rigid-mode frequency is " + sail::formatNumber(r) +
+                                   " of the first elastic one (must be < 1e-3): the pre-stress "
+                                   "is not self-equilibrated; no model written");
+    if (!o.out_file.empty()) {
+      sail::ModalModelData d = st.base;
+      d.convergence = sail::toModeConvergence(st);
+      sail::writeModalModel(sail::ModalModel::fromData(std::move(d), o.sail_file), o.out_file);
+      std::cerr << "wrote " << o.out_file << " (" << st.base.omega.size()
+                << " modes of the base mesh, with the convergence verdict)\n";
+    }
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "fem_export: error: " << e.what() << "\n";
@@ -351,8 +374,9 @@ int main(int argc, char** argv) {
     return 0;
   }
   checkOptions(o);
-  if (o.convergence) return runConvergence(o);
+  if (o.convergence && o.out_file.empty()) return runConvergence(o);
   checkOutputPaths(o);
+  if (o.convergence) return runConvergence(o);
   o.opt.source_file = o.sail_file;
   o.opt.command_line = o.cmd;
   try {

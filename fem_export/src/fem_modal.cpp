@@ -551,6 +551,7 @@ SailModalExport exportSailModalModel(const SailFem& fem, const ExportOptions& op
   const FreeFreeModes ff =
       solveCandidateModes(fem, ex.K, ex.M, opt, shift, parts.tension_field, rep, say);
   rep.near_zero = ff.near_zero;
+  rep.shift = shift;
   const RigidBodyProperties& rb = ff.rigid;
   rep.max_rigid_residual = rigidResidual(s, ex.K, rb.p_cm_B);
 

@@ -4,6 +4,7 @@ sail_add_test(NAME test_fem_elements SOURCES test_fem_elements.cpp DEPS sail::fe
 sail_add_test(NAME test_sail_fem SOURCES test_sail_fem.cpp DEPS sail::fem_export LABELS unit)
 sail_add_test(NAME test_edge_cord SOURCES test_edge_cord.cpp DEPS sail::fem_export LABELS unit)
 sail_add_test(NAME test_fem_modal SOURCES test_fem_modal.cpp DEPS sail::fem_export LABELS unit)
+sail_add_test(NAME test_fem_compare SOURCES test_fem_compare.cpp DEPS sail::fem_export LABELS unit)
 sail_add_test(NAME test_fem_convergence SOURCES test_fem_convergence.cpp DEPS sail::fem_export LABELS integration)
 
 # Command-line behaviour: help, a successful small export, and failures that leave no file.

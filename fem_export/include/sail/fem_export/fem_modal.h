@@ -104,6 +104,7 @@ struct ExportReport {
   double total_seconds = 0;       ///< [s]
   double max_rigid_residual = 0;  ///< max_k ||K r_k|| / (||K||_1 ||r_k||) over rigid modes
   Eigen::VectorXd near_zero;      ///< [rad^2/s^2] the six near-zero eigenvalues
+  double shift = 0;               ///< [rad^2/s^2] eigen-solve shift used (automatic or given)
   std::vector<std::array<double, 5>> energy_fractions;  ///< per retained mode
   std::vector<bool> is_static_correction;               ///< per retained mode
   std::array<std::vector<int>, 4> vane_top_modes;       ///< per vane, 0-based, strongest first
