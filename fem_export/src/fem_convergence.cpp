@@ -17,10 +17,22 @@ namespace {
 
 using Log = std::function<void(const std::string&)>;
 
-/// The sail of each level and the mesh parameters: straight edges n, 2n, 3n divisions at the
-/// base mesh's corner-force scale.
+/// The sail of each level and the mesh parameters. Straight edges: n, 2n, 3n divisions at the
+/// base mesh's corner-force scale. Scalloped edges: element sizes h, h/2, h/4 (the imposed
+/// uniform pre-stress does not depend on the mesh, so nothing needs holding fixed).
 std::vector<SailDescription> levelSails(SailDescription sail, int levels, ConvergenceStudy& st) {
   std::vector<SailDescription> out;
+  st.scalloped = sail.scalloped();
+  if (st.scalloped) {
+    const double h = sail.membrane.element_size;
+    for (int L = 0; L < levels; ++L) {
+      sail.membrane.element_size = h / (1 << L);
+      st.mesh_parameter.push_back(sail.membrane.element_size);
+      st.h.push_back(1.0 / (1 << L));
+      out.push_back(sail);
+    }
+    return out;
+  }
   const int n = sail.membrane.divisions;
   if (!(sail.corner_force_scale > 0)) sail.corner_force_scale = buildSailFem(sail).prestress.c;
   st.c = sail.corner_force_scale;
