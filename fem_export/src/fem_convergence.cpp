@@ -262,11 +262,12 @@ ModeConvergence toModeConvergence(const ConvergenceStudy& s) {
 
 namespace {
 
-/// The observed order with two decimals, "-" when none was observed.
+/// The observed order with two decimals, "-" when none was observed, in parentheses when the
+/// fit hit a bound of richardsonExtrapolate ([0.25, 4]: no order visible).
 std::string formatOrder(double p) {
   if (std::isnan(p)) return "-";
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", p);
+  std::snprintf(buf, sizeof buf, p <= 0.25 || p >= 4 ? "(%.2f)" : "%.2f", p);
   return buf;
 }
 
@@ -313,7 +314,7 @@ std::string formatTable(const ConvergenceStudy& s) {
     std::snprintf(buf, sizeof buf, " %8s", ("d" + std::to_string(L)).c_str());
     os << buf;
   }
-  os << "   f_extrap     p  subMAC\n";
+  os << "   f_extrap      p  subMAC\n";
   for (int k = 0; k < s.f[0].size(); ++k) {
     std::snprintf(buf, sizeof buf, "%5d", k + 1);
     os << buf;
@@ -325,7 +326,7 @@ std::string formatTable(const ConvergenceStudy& s) {
       std::snprintf(buf, sizeof buf, " %+7.2f%%", 100 * (s.f[L][k] - s.f[L - 1][k]) / s.f[L - 1][k]);
       os << buf;
     }
-    std::snprintf(buf, sizeof buf, " %10.6f %5s %7.4f\n", s.f_extrapolated[k],
+    std::snprintf(buf, sizeof buf, " %10.6f %6s %7.4f\n", s.f_extrapolated[k],
                   formatOrder(s.order[k]).c_str(), s.mac[levels - 1][k]);
     os << buf;
   }
@@ -346,11 +347,11 @@ std::string formatVerdict(const ConvergenceStudy& s) {
   os << "verdict per mode, ranked by participation (input: ||B_hat_k|| of the 12 vane forces; "
         "output: the measured rows, 8 lateral tip velocities B_hat_l,k and hub velocity S_U,k; "
         "cluster RMS, / max)\n";
-  os << " rank mode    f1 [Hz]  input output   change     p extrap_err  subMAC  verdict\n";
+  os << " rank mode    f1 [Hz]  input output   change      p extrap_err  subMAC  verdict\n";
   std::vector<int> by_rank(modes);
   for (int k = 0; k < modes; ++k) by_rank[s.rank[k] - 1] = k;
   for (int k : by_rank) {
-    std::snprintf(buf, sizeof buf, "%5d %4d %10.6f %6.3f %6.3f %+7.2f%% %5s %9.3f%% %7.4f  %s\n",
+    std::snprintf(buf, sizeof buf, "%5d %4d %10.6f %6.3f %6.3f %+7.2f%% %6s %9.3f%% %7.4f  %s\n",
                   s.rank[k], k + 1, s.f[0][k], s.input_participation[k], s.output_participation[k],
                   100 * s.relative_change[k], formatOrder(s.order[k]).c_str(),
                   100 * s.extrapolated_error[k], s.mac.back()[k],

@@ -228,6 +228,12 @@ private:
   std::vector<std::string> header_;
 };
 
+nlohmann::json modeConvergenceJson(const ModeConvergenceSummary& m) {
+  return {{"converged", m.converged},     {"not_converged", m.notConverged},
+          {"source", m.source},           {"family", m.family},
+          {"mesh_levels", m.levels},      {"criterion", m.criterion}};
+}
+
 void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::string& modelFile,
                   const std::string& dir) {
   nlohmann::json j;
@@ -238,6 +244,7 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
   j["model_file"] = modelFile;
   if (r.resumes > 0) j["resumes"] = r.resumes;  // continued from a checkpoint this many times
   j["modes"] = r.modes;
+  if (r.modeConvergence) j["mode_convergence"] = modeConvergenceJson(*r.modeConvergence);
   j["sim_time_s"] = r.simTime;
   j["wall_time_s"] = r.wallTime;
   j["sim_seconds_per_wall_second"] = r.wallTime > 0 ? r.simTime / r.wallTime : 0.0;
@@ -660,6 +667,7 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel, const st
   book.resumedFrom = resume;
   r.resumes = resume ? resume->resumes + 1 : 0;
   try {
+    r.modeConvergence = summarizeModeConvergence(fileModel, c.modes, modelFile);
     if (book.interval > 0) {
       book.nextTime = resume ? resume->nextCheckpointTime : book.interval;
       book.scenarioChecksum = scenarioChecksum(c);
@@ -714,6 +722,24 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel, const st
 }
 
 }  // namespace
+
+std::optional<ModeConvergenceSummary> summarizeModeConvergence(const ModalModel& model, int modes,
+                                                               const std::string& modelFile) {
+  if (!model->convergence) return std::nullopt;
+  const ModeConvergence& v = *model->convergence;
+  ModeConvergenceSummary s;
+  for (int k = 0; k < std::min(modes, model.numModes()); ++k)
+    (v.converged[k] ? s.converged : s.notConverged).push_back(k + 1);
+  s.family = v.family;
+  s.levels.assign(v.mesh_parameter.data(), v.mesh_parameter.data() + v.mesh_parameter.size());
+  s.criterion = v.criterion;
+  std::ostringstream levels;
+  for (size_t i = 0; i < s.levels.size(); ++i) levels << (i ? ", " : "") << s.levels[i];
+  s.source = modelFile + ": group /convergence (fem_export --convergence, " + v.family +
+             " edges, " + std::to_string(v.levels()) + " meshes: " + levels.str() +
+             (v.family == "straight" ? " divisions)" : " m element size)");
+  return s;
+}
 
 // One controller's run: written into a temporary folder beside <out>/<controller> and
 // published as a whole (run_folder.h), whatever its status; if even summary.json cannot be

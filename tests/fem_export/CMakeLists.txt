@@ -5,6 +5,8 @@ sail_add_test(NAME test_sail_fem SOURCES test_sail_fem.cpp DEPS sail::fem_export
 sail_add_test(NAME test_edge_cord SOURCES test_edge_cord.cpp DEPS sail::fem_export LABELS unit)
 sail_add_test(NAME test_fem_modal SOURCES test_fem_modal.cpp DEPS sail::fem_export LABELS unit)
 sail_add_test(NAME test_fem_compare SOURCES test_fem_compare.cpp DEPS sail::fem_export LABELS unit)
+sail_add_test(NAME test_fem_convergence_verdict SOURCES test_fem_convergence_verdict.cpp
+  DEPS sail::fem_export LABELS unit)
 sail_add_test(NAME test_fem_convergence SOURCES test_fem_convergence.cpp DEPS sail::fem_export LABELS integration)
 
 # Command-line behaviour: help, a successful small export, and failures that leave no file.
@@ -80,6 +82,20 @@ sail_fem_cli_test(fem_export_cli_edge_cord_calculix
   ARGS --sail ${_data}/edge_cord_small.yaml --modes 6 --solver calculix --out %DIR%/m.h5
   OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=does not write edge cords" -DOUT=%DIR%/m.h5
           -DEXPECT_OUT=no)
+# Convergence study (docs/fem_validation.md): the verdict written with the base model; both
+# families; --levels out of range is a usage error.
+sail_fem_cli_test(fem_export_cli_convergence_out
+  ARGS --sail ${_data}/tiny_sail.yaml --modes 6 --convergence --out %DIR%/m.h5
+  OPTIONS -DEXPECT_RC=0 "-DEXPECT_TEXT=converged modes:.*with the convergence verdict"
+          -DOUT=%DIR%/m.h5 -DEXPECT_OUT=yes)
+sail_fem_cli_test(fem_export_cli_convergence_scalloped
+  ARGS --sail ${_data}/scalloped_coarse.yaml --modes 6 --convergence --levels 3
+  OPTIONS -DEXPECT_RC=0
+          "-DEXPECT_TEXT=scalloped edges .*element size 16 m, element size 8 m, element size 4 m.*< 1e-3: ok.*\\(ok\\)"
+          "-DREJECT_TEXT=NOT below")
+sail_fem_cli_test(fem_export_cli_convergence_levels
+  ARGS --sail ${_data}/tiny_sail.yaml --convergence --levels 4
+  OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=--levels 4: expected 2 or 3")
 # The exporter under faults (full disk on a small tmpfs; skipped when mounting is impossible).
 sail_add_test(NAME test_fem_export_faults SOURCES test_fem_export_faults.cpp
   DEPS sail::modal_model LABELS unit)

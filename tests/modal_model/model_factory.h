@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -117,6 +118,36 @@ inline ModalModelData makeModelData(int N = 5, unsigned seed = 2026) {
   d.provenance.source_file = "sail.yaml";
   d.provenance.options = "modes=" + std::to_string(N) + " selection=count";
   return d;
+}
+
+/// A mesh-convergence verdict for a model with \p N modes (N >= 2): three straight-family levels,
+/// pseudo-random values with full mantissas, mode 1 converged, the last mode without a partner
+/// on the finest mesh (NaN values, not converged).
+inline ModeConvergence makeConvergence(int N, unsigned seed = 2027) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  ModeConvergence c;
+  c.family = "straight";
+  c.mesh_parameter = Eigen::Vector3d(30, 60, 90);
+  c.criterion = "test criterion: change < 1 % and a plausible order";
+  c.converged = Eigen::VectorXi::Zero(N);
+  c.relative_change.resize(N);
+  c.extrapolated_error.resize(N);
+  c.observed_order.resize(N);
+  c.subspace_mac.resize(N);
+  c.frequency.resize(N, 3);
+  for (int k = 0; k < N; ++k) {
+    c.converged[k] = k % 2 == 0 && k + 1 < N ? 1 : 0;
+    c.relative_change[k] = -0.05 * u(rng);
+    c.extrapolated_error[k] = 0.1 * u(rng);
+    c.observed_order[k] = 0.25 + 3.75 * u(rng);
+    c.subspace_mac[k] = u(rng);
+    for (int l = 0; l < 3; ++l) c.frequency(k, l) = 0.01 + 0.01 * u(rng);
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  c.relative_change[N - 1] = c.extrapolated_error[N - 1] = c.observed_order[N - 1] = nan;
+  c.subspace_mac[N - 1] = c.frequency(N - 1, 2) = nan;
+  return c;
 }
 
 }  // namespace sail::test

@@ -137,6 +137,23 @@ TEST(ModalModel, TruncatedKeepsLeadingModes) {
   EXPECT_EQ(full.truncated(5)->B_hat, d.B_hat);
 }
 
+TEST(ModalModel, TruncatedKeepsTheLeadingModesOfTheConvergenceVerdict) {
+  ModalModelData d = makeModelData(5);
+  d.convergence = test::makeConvergence(5);
+  const ModalModel t = ModalModel::fromData(d).truncated(3);
+  ASSERT_TRUE(t->convergence.has_value());
+  const ModeConvergence &c = *t->convergence, &full = *d.convergence;
+  EXPECT_EQ(c.converged, full.converged.head(3));
+  EXPECT_EQ(c.relative_change, full.relative_change.head(3));
+  EXPECT_EQ(c.extrapolated_error, full.extrapolated_error.head(3));
+  EXPECT_EQ(c.observed_order, full.observed_order.head(3));
+  EXPECT_EQ(c.subspace_mac, full.subspace_mac.head(3));
+  EXPECT_EQ(c.frequency, full.frequency.topRows(3));
+  EXPECT_EQ(c.mesh_parameter, full.mesh_parameter);  // the levels stay
+  EXPECT_EQ(c.family, full.family);
+  EXPECT_EQ(ModalModel::fromData(d).truncated(0)->convergence->converged.size(), 0);
+}
+
 TEST(ModalModel, TruncatedRejectsBadCount) {
   const ModalModel m = ModalModel::fromData(makeModelData(5), "src");
   EXPECT_THAT([&] { m.truncated(-1); },
@@ -287,6 +304,47 @@ const std::vector<Rule> kRules = {
      [](auto& d) { d.triangle_quadrant.conservativeResize(3); },
      {"'triangle_quadrant'", "got (3)", "expected (4)"}},
 };
+
+// The optional mesh-convergence verdict (group /convergence), present in these cases.
+ModalModelData& withVerdict(ModalModelData& d) {
+  d.convergence = test::makeConvergence(static_cast<int>(d.omega.size()));
+  return d;
+}
+
+const std::vector<Rule> kConvergenceRules = {
+    {"ConvergedSize",
+     [](auto& d) { withVerdict(d).convergence->converged.conservativeResize(4); },
+     {"'convergence/converged'", "got (4 x 1)", "expected (5 x 1)"}},
+    {"ConvergedNotAFlag",
+     [](auto& d) { withVerdict(d).convergence->converged[1] = 2; },
+     {"'convergence/converged'", "got 2", "expected 0 or 1"}},
+    {"ConvergedWithoutMeasurement",
+     [](auto& d) {
+       withVerdict(d).convergence->converged[4] = 1;  // its values are NaN
+     },
+     {"'convergence/converged'", "element 4", "NaN", "measured values"}},
+    {"SubspaceMacAboveOne",
+     [](auto& d) { withVerdict(d).convergence->subspace_mac[0] = 1.5; },
+     {"'convergence/subspace_mac'", "got 1.5", "[0, 1]"}},
+    {"ExtrapolatedErrorNegative",
+     [](auto& d) { withVerdict(d).convergence->extrapolated_error[2] = -0.1; },
+     {"'convergence/extrapolated_error'", "got -0.1"}},
+    {"FrequencyShape",
+     [](auto& d) { withVerdict(d).convergence->frequency.conservativeResize(5, 2); },
+     {"'convergence/frequency'", "got (5 x 2)", "expected (5 x 3)"}},
+    {"OneLevel",
+     [](auto& d) { withVerdict(d).convergence->mesh_parameter.conservativeResize(1); },
+     {"'convergence/mesh_parameter'", "got (1)", "expected (2) or (3)"}},
+    {"LevelNotPositive",
+     [](auto& d) { withVerdict(d).convergence->mesh_parameter[1] = 0; },
+     {"'convergence/mesh_parameter'", "not positive"}},
+    {"UnknownFamily",
+     [](auto& d) { withVerdict(d).convergence->family = "curved"; },
+     {"'convergence/family'", "got 'curved'", "'straight' or 'scalloped'"}},
+};
+
+INSTANTIATE_TEST_SUITE_P(ConvergenceRules, ValidationRule, ::testing::ValuesIn(kConvergenceRules),
+                         [](const auto& info) { return info.param.name; });
 
 INSTANTIATE_TEST_SUITE_P(AllRules, ValidationRule, ::testing::ValuesIn(kRules),
                          [](const auto& info) { return info.param.name; });

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -151,6 +152,67 @@ std::string rawStringAttribute(hid_t obj, const char* attr) {
   H5Tclose(t);
   H5Aclose(a);
   return std::string(buf.begin(), std::find(buf.begin(), buf.end(), '\0'));
+}
+
+/// Bit-exact equality, NaN included (operator== says NaN != NaN).
+template <class M>
+void expectSameBits(const M& a, const M& b, const char* what) {
+  ASSERT_EQ(a.rows(), b.rows()) << what;
+  ASSERT_EQ(a.cols(), b.cols()) << what;
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(typename M::Scalar) * a.size()), 0) << what;
+}
+
+TEST_F(ModalModelIo, ConvergenceVerdictRoundTripsAndIsOptional) {
+  ModalModelData d = makeModelData(5);
+  const ModalModel plain = ModalModel::fromData(d);
+  d.convergence = test::makeConvergence(5);
+  const ModalModel m = ModalModel::fromData(d);
+  writeModalModel(m, file("v.h5"));
+  writeModalModel(plain, file("plain.h5"));
+  const ModalModel r = readModalModel(file("v.h5"));
+  expectSameData(m.data(), r.data());
+  ASSERT_TRUE(r->convergence.has_value());
+  const ModeConvergence &a = *m->convergence, &b = *r->convergence;
+  EXPECT_EQ(a.family, b.family);
+  EXPECT_EQ(a.criterion, b.criterion);
+  EXPECT_EQ(a.converged, b.converged);
+  expectSameBits(a.mesh_parameter, b.mesh_parameter, "mesh_parameter");
+  expectSameBits(a.relative_change, b.relative_change, "relative_change");
+  expectSameBits(a.extrapolated_error, b.extrapolated_error, "extrapolated_error");
+  expectSameBits(a.observed_order, b.observed_order, "observed_order");
+  expectSameBits(a.subspace_mac, b.subspace_mac, "subspace_mac");
+  expectSameBits(a.frequency, b.frequency, "frequency");
+  // A file without the group (every file written before it existed) reads without it.
+  EXPECT_FALSE(readModalModel(file("plain.h5"))->convergence.has_value());
+  // The layout: group /convergence, flags as uint8, frequencies (N x L) row-major, attributes.
+  const hid_t f = H5Fopen(file("v.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  EXPECT_TRUE(rawTypeIs(f, "convergence/converged", H5T_STD_U8LE));
+  EXPECT_EQ(rawDims(f, "convergence/frequency"), (std::vector<hsize_t>{5, 3}));
+  EXPECT_EQ(rawRead<double>(f, "convergence/frequency", H5T_NATIVE_DOUBLE)[1], a.frequency(0, 1));
+  const hid_t g = H5Gopen2(f, "convergence", H5P_DEFAULT);
+  EXPECT_EQ(rawStringAttribute(g, "family"), "straight");
+  H5Gclose(g);
+  H5Fclose(f);
+}
+
+TEST_F(ModalModelIo, ConvergenceVerdictOfTheWrongShapeIsRefused) {
+  ModalModelData d = makeModelData(5);
+  d.convergence = test::makeConvergence(5);
+  const std::string path = file("bad.h5");
+  writeModalModel(ModalModel::fromData(d), path);
+  {
+    H5::H5File h(path, H5F_ACC_RDWR);
+    h.unlink("convergence/relative_change");
+    const hsize_t n = 4;
+    const std::vector<double> v(n, 0.0);
+    h.createDataSet("convergence/relative_change", H5::PredType::IEEE_F64LE, H5::DataSpace(1, &n))
+        .write(v.data(), H5::PredType::NATIVE_DOUBLE);
+  }
+  EXPECT_THAT([&] { readModalModel(path); },
+              testing::ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr(path), HasSubstr("'convergence/relative_change'"),
+                        HasSubstr("got (4)"), HasSubstr("expected (5)"))));
 }
 
 TEST_F(ModalModelIo, SquareBhatIsStoredRowMajor) {

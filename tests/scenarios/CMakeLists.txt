@@ -46,6 +46,11 @@ set_tests_properties(scenarios.run_faults PROPERTIES
                      FIXTURES_REQUIRED "scenario_model;scenario_small_model"
                      LABELS integration TIMEOUT 600)
 
+# summary.json's mode_convergence: a small sail's convergence study gives the model file, a 2 s
+# run of it records the verdict on its modes (in-process, about a second).
+sail_add_test(NAME test_mode_convergence_summary SOURCES test_mode_convergence_summary.cpp
+  DEPS sail::scenarios sail::fem_export nlohmann_json::nlohmann_json LABELS unit)
+
 # The summary metrics on synthetic samples (no model, no run).
 sail_add_test(NAME test_run_metrics SOURCES test_run_metrics.cpp DEPS sail::scenarios LABELS unit)
 

@@ -10,6 +10,7 @@
 #include "sail/scenarios/scenario_config.h"
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,23 @@ struct RunStatistics {
   double renderingWallTime = 0;    ///< [s] frames rendered during the run
 };
 
+/// Which of a run's modes the model file's mesh-convergence verdict (its optional /convergence
+/// group, written by fem_export --convergence --out) judged converged: summary.json
+/// "mode_convergence" (docs/scenarios.md).
+struct ModeConvergenceSummary {
+  std::vector<int> converged;     ///< 1-based numbers of the run's modes judged converged
+  std::vector<int> notConverged;  ///< the others
+  std::string source;             ///< the model file and what made the verdict
+  std::string family;             ///< "straight" or "scalloped"
+  std::vector<double> levels;     ///< mesh parameter per level (divisions or element size [m])
+  std::string criterion;          ///< the rule, as the file states it
+};
+
+/// The verdict on the first \p modes modes of \p model (read from \p modelFile); std::nullopt
+/// when the model carries none.
+std::optional<ModeConvergenceSummary> summarizeModeConvergence(const ModalModel& model, int modes,
+                                                               const std::string& modelFile);
+
 struct RunSummary {
   std::string controller;          ///< attitude | av1 | av2 | none
   RunStatus status = RunStatus::Running;  ///< completed | interrupted | failed at the end
@@ -51,6 +69,7 @@ struct RunSummary {
   double kV = 0;                   ///< [N s/m] tip-velocity gain used
   RunStatistics statistics;        ///< integrator statistics and wall-time split
   int resumes = 0;                 ///< times the run was continued from a checkpoint
+  std::optional<ModeConvergenceSummary> modeConvergence;  ///< when the model file has a verdict
 };
 
 /// prepareModelFile (the model cache): see model_cache.h.
