@@ -166,7 +166,14 @@ class Writer {
 /// The optional group /convergence (docs/modal_model.md): the verdict of fem_export
 /// --convergence on each mode.
 void writeConvergence(Writer& w, H5::H5File& file, const ModeConvergence& c) {
-  H5::Group g = file.createGroup("convergence");
+  // No object time stamps, as for the root group and the datasets (the same bytes each time).
+  const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+  H5Pset_obj_track_times(gcpl, false);
+  const hid_t gid = H5Gcreate2(file.getId(), "convergence", H5P_DEFAULT, gcpl, H5P_DEFAULT);
+  H5Pclose(gcpl);
+  if (gid < 0) throw H5::GroupIException("H5Gcreate2", "cannot create the group convergence");
+  H5::Group g(gid);
+  H5Idec_ref(gid);  // g holds its own reference
   w.stringAttribute(g, "family", c.family);
   w.stringAttribute(g, "criterion", c.criterion);
   const bool straight = c.family == "straight";
