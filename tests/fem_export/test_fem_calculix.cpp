@@ -250,7 +250,9 @@ TEST(FemCompare, IdenticalAndPermutedModels) {
   }
   EXPECT_EQ(same.common_nodes, a.nodes.rows());
   // B: modes 1 and 2 swapped, mode 3 sign-flipped, nodes sorted by x (stable, so that
-  // coincident nodes, e.g. neighbouring quadrants' free edges, keep their order).
+  // coincident nodes, e.g. neighbouring quadrants' free edges, keep their order), with the
+  // triangles and boom segments renumbered to follow their nodes (the matching keeps boom and
+  // membrane nodes, and the quadrants, apart).
   sail::ModalModelData b = a;
   const std::vector<int> perm{1, 0, 2, 3, 4, 5, 6, 7};
   const int nn = static_cast<int>(a.nodes.rows());
@@ -268,7 +270,14 @@ TEST(FemCompare, IdenticalAndPermutedModels) {
       b.Phi_nodes.block(3 * i, k, 3, 1) = s * a.Phi_nodes.block(3 * order[i], perm[k], 3, 1);
     }
   }
+  std::vector<int> renumber(nn);
+  for (int i = 0; i < nn; ++i) renumber[order[i]] = i;
+  for (Eigen::Index t = 0; t < b.triangles.rows(); ++t)
+    for (int k = 0; k < 3; ++k) b.triangles(t, k) = renumber[a.triangles(t, k)];
+  for (Eigen::Index e = 0; e < b.boom_segments.rows(); ++e)
+    for (int k = 0; k < 2; ++k) b.boom_segments(e, k) = renumber[a.boom_segments(e, k)];
   const sail::ModelComparison c = sail::compareModalModels(a, b);
+  EXPECT_EQ(c.matched_nodes, nn);
   for (int k = 0; k < 8; ++k) {
     EXPECT_EQ(c.pair[k], perm[k]);
     EXPECT_NEAR(c.pair_mac[k], 1.0, 1e-12);
