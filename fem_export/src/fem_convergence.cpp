@@ -74,7 +74,6 @@ std::vector<ModalModelData> exportLevels(const std::vector<SailDescription>& sai
     o.selection = ModeSelection::Count;
     o.static_correction = false;
     o.modes = L == 0 ? modes : modes + 20;  // spare modes so that reordered ones still pair
-    if (L > 0) o.shift = 0;
     SailModalExport ex = exportSailModalModel(buildSailFem(sails[L]), o);
     st.rigid_ratio.push_back(rigidRatio(ex.report, ex.data));
     if (L == 0) st.shift = ex.report.shift;
