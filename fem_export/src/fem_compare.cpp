@@ -60,6 +60,26 @@ std::vector<int> matchNodes(const ModalModelData& a, const ModalModelData& b, do
   return m;
 }
 
+/// ModelComparison::group_first and group_mac (after the pairing).
+void fillDegenerateGroups(ModelComparison& c) {
+  const int na = static_cast<int>(c.f_a.size());
+  c.group_first.assign(na, 0);
+  c.group_mac.assign(na, 0.0);
+  for (int i0 = 0; i0 < na;) {
+    int i1 = i0 + 1;
+    while (i1 < na && std::abs(c.f_a[i1] - c.f_a[i0]) <= kDegenerateFrequencyTol * c.f_a[i0]) ++i1;
+    double sum = 0;
+    for (int i = i0; i < i1; ++i)
+      for (int k = i0; k < i1; ++k)
+        if (c.pair[k] >= 0) sum += c.mac(i, c.pair[k]);
+    for (int i = i0; i < i1; ++i) {
+      c.group_first[i] = i0;
+      c.group_mac[i] = sum / (i1 - i0);
+    }
+    i0 = i1;
+  }
+}
+
 }  // namespace
 
 ModelComparison compareModalModels(const ModalModelData& a, const ModalModelData& b,
@@ -133,6 +153,7 @@ ModelComparison compareModalModels(const ModalModelData& a, const ModalModelData
     c.bhat_diff[i] = (a.B_hat.row(i) - s * b.B_hat.row(j)).norm() / bmax;
     c.qhat_diff[i] = (a.Q_hat.row(i) - s * b.Q_hat.row(j)).norm() / qmax;
   }
+  fillDegenerateGroups(c);
   return c;
 }
 

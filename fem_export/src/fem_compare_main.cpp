@@ -93,6 +93,8 @@ nlohmann::json toJson(const sail::ModelComparison& c, const std::string& a, cons
       m["bhat_diff"] = c.bhat_diff[i];
       m["qhat_diff"] = c.qhat_diff[i];
     }
+    m["group_first_mode_a"] = c.group_first[i] + 1;
+    m["group_mac"] = c.group_mac[i];
     j["modes"].push_back(m);
   }
   for (int i = 0; i < c.mac.rows(); ++i) {
@@ -124,6 +126,13 @@ void printTable(const sail::ModelComparison& c) {
                   c.qhat_diff[i]);
     else
       std::printf("%4s\n", "-");
+  }
+  for (int i = 0; i < c.f_a.size(); ++i) {
+    if (c.group_first[i] != i || i + 1 >= c.f_a.size() || c.group_first[i + 1] != i) continue;
+    int last = i;
+    while (last + 1 < c.f_a.size() && c.group_first[last + 1] == i) ++last;
+    std::printf("degenerate modes %d-%d of A (frequencies within %.0e): subspace MAC %.4f\n",
+                i + 1, last + 1, sail::kDegenerateFrequencyTol, c.group_mac[i]);
   }
 }
 

@@ -11,6 +11,9 @@
 
 namespace sail {
 
+/// [-] relative frequency difference below which consecutive modes of A form a group.
+inline constexpr double kDegenerateFrequencyTol = 1e-5;
+
 struct ModelComparison {
   Eigen::VectorXd f_a, f_b;  ///< [Hz]
   Eigen::MatrixXd mac;       ///< (N_a x N_b) modal assurance criterion on the common nodes
@@ -18,6 +21,13 @@ struct ModelComparison {
   std::vector<double> pair_mac;
   std::vector<double> bhat_diff;  ///< |B_hat_a,k - s B_hat_b,j| / max_k |B_hat_a,k| (s: sign)
   std::vector<double> qhat_diff;  ///< same for Q_hat
+  /// Degenerate groups: consecutive modes of A whose frequencies agree to
+  /// kDegenerateFrequencyTol (e.g. the pairs of a C4-symmetric sail, which each solver turns
+  /// arbitrarily inside their plane). Per mode of A: the first mode of its group and the
+  /// group's subspace MAC, (1 / n) sum over the group's modes i and their paired modes j of
+  /// MAC(i, j) (1 when B's paired modes span the same subspace; a single mode: its MAC).
+  std::vector<int> group_first;
+  std::vector<double> group_mac;
   int common_nodes = 0;           ///< nodes of A with a node of B within the tolerance
   double max_match_distance = 0;  ///< [m]
   double mass_a = 0, mass_b = 0;
