@@ -12,6 +12,7 @@ sail_add_library(NAME fem_export
     src/fem_eigen.cpp
     src/fem_modal.cpp
     src/fem_calculix_deck.cpp
+    src/fem_calculix_deck_scalloped.cpp
     src/fem_calculix_files.cpp
     src/fem_calculix_import.cpp
     src/fem_compare.cpp

@@ -1,5 +1,7 @@
 // The built-in sail description as a CalculiX deck (docs/calculix.md, "The deck that
-// fem_export --solver calculix writes").
+// fem_export --solver calculix writes"): the parts both families share, and the straight
+// family's deck (corner loads in the pre-stress step). The scalloped family's deck is in
+// fem_calculix_deck_scalloped.cpp.
 #include <array>
 #include <cmath>
 #include <iomanip>
@@ -7,74 +9,70 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fem_calculix_deck_parts.h"
 #include "sail/common/errors.h"
 #include "sail/fem_export/fem_calculix.h"
 #include "sail/geometry/constants.h"
-#include "sail/common/errors.h"
 
 namespace sail {
 
+namespace ccxdeck {
+
 namespace {
 
-/// Numbering and bookkeeping of the deck.
-struct DeckLayout {
-  int n_fe = 0;                               ///< FeStructure nodes: ids 1..n_fe
-  std::array<std::array<int, 3>, 4> corner{};  ///< per quadrant: membrane copies of hub, tip j, j+1
-  std::array<std::array<int, 3>, 4> corner_of{};  ///< the structure node of each copy (0-based)
-  std::vector<int> boom_mid;                   ///< per beam element: mid-side node id
-  int next_node = 0;
-  int next_elem = 0;
-};
-
-std::string num(double x) {
+std::string withPrecision(double x, int digits) {
   std::ostringstream os;
-  os << std::setprecision(17) << x;
+  os << std::setprecision(digits) << x;
   std::string t = os.str();
   if (t.find_first_of(".eEn") == std::string::npos) t += ".";  // ccx reads integers as int
   return t;
 }
 
-void writeNodes(std::ostream& os, const SailFem& fem, DeckLayout& L) {
-  const FeStructure& s = fem.structure;
-  L.n_fe = s.numNodes();
-  os << "*NODE, NSET=NALL\n";
-  auto node = [&](int id, const Eigen::Vector3d& p) {
-    os << id << ", " << num(p.x()) << ", " << num(p.y()) << ", " << num(p.z()) << "\n";
-  };
-  for (int n = 0; n < s.numNodes(); ++n) node(n + 1, s.position(n));
-  L.next_node = s.numNodes() + 1;
-  for (int j = 0; j < 4; ++j) {
-    const std::array<int, 3> c{fem.hub_node, fem.tip_node[j], fem.tip_node[(j + 1) % 4]};
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (int k = 0; k < 3; ++k) centroid += s.position(c[k]) / 3.0;
-    for (int k = 0; k < 3; ++k) {
-      L.corner[j][k] = L.next_node++;
-      L.corner_of[j][k] = c[k];
-      // Offset 1e-5 L_b outward along the corner force: the axial spring needs a direction.
-      const Eigen::Vector3d a = (s.position(c[k]) - centroid).normalized();
-      node(L.corner[j][k], s.position(c[k]) + 1e-5 * fem.boom_length * a);
-    }
-  }
-  for (const BeamElement& e : s.beams()) {
-    L.boom_mid.push_back(L.next_node);
-    node(L.next_node++, 0.5 * (s.position(e.n1) + s.position(e.n2)));
-  }
+void writeMaterialOrtho(std::ostream& os, const std::string& name, double E, double G,
+                        double rho, NumFormat num) {
+  os << "*MATERIAL, NAME=" << name << "\n*ELASTIC, TYPE=ENGINEERING CONSTANTS\n"
+     << num(E) << ", " << num(E) << ", " << num(E) << ", 0., 0., 0., " << num(G) << ", "
+     << num(G) << "\n"
+     << num(G) << ", 0.\n*DENSITY\n"
+     << num(rho) << "\n";
 }
 
-/// Membrane node of a triangle vertex: the quadrant's corner copy, or the node itself.
+}  // namespace
+
+std::string num(double x) { return withPrecision(x, 17); }
+
+std::string num20(double x) {
+  for (int digits = 17; digits > 6; --digits) {
+    const std::string t = withPrecision(x, digits);
+    if (t.size() <= 20) return t;
+  }
+  return withPrecision(x, 6);
+}
+
+std::array<int, 3> quadrantCorners(const SailFem& fem, int j) {
+  return {fem.hub_node, fem.tip_node[j], fem.tip_node[(j + 1) % 4]};
+}
+
+void writeNodeLine(std::ostream& os, int id, const Eigen::Vector3d& p, NumFormat num) {
+  os << id << ", " << num(p.x()) << ", " << num(p.y()) << ", " << num(p.z()) << "\n";
+}
+
 int membraneNode(const DeckLayout& L, int quadrant, int n) {
   for (int k = 0; k < 3; ++k)
     if (L.corner_of[quadrant][k] == n) return L.corner[quadrant][k];
   return n + 1;
 }
 
-void writeMembranes(std::ostream& os, const SailFem& fem, const DeckLayout& L, double fs,
-                    const CalculixDeckOptions& o, int& elem) {
+std::vector<int> writeMembranes(std::ostream& os, const SailFem& fem, const DeckLayout& L,
+                                double fs, const CalculixDeckOptions& o, int& elem,
+                                NumFormat num) {
   const MembraneDescription& md = fem.sail.membrane;
+  std::vector<int> id(fem.triangles.size(), 0);
   for (int j = 0; j < 4; ++j) {
     os << "*ELEMENT, TYPE=M3D3, ELSET=Q" << j + 1 << "\n";
     for (size_t t = 0; t < fem.triangles.size(); ++t) {
       if (fem.triangle_quadrant[t] != j + 1) continue;
+      id[t] = elem;
       os << elem++;
       for (int a = 0; a < 3; ++a) os << ", " << membraneNode(L, j, fem.triangles[t][a]);
       os << "\n";
@@ -86,42 +84,36 @@ void writeMembranes(std::ostream& os, const SailFem& fem, const DeckLayout& L, d
      << num(md.youngs_modulus * r * fs) << ", " << num(md.poisson_ratio) << "\n*DENSITY\n"
      << num(md.density * r) << "\n";
   os << "*MEMBRANE SECTION, ELSET=MEMBRANE, MATERIAL=FILM\n" << num(o.membrane_thickness) << "\n";
+  return id;
 }
 
-/// Thin tube with the boom's A and I: outer radius and wall thickness.
 std::pair<double, double> pipeOf(double A, double I) {
   const double s = 4 * I / A, d = A / sail::kPi;  // ro^2 + ri^2, ro^2 - ri^2
   const double ro = std::sqrt(0.5 * (s + d)), ri = std::sqrt(0.5 * (s - d));
   return {ro, ro - ri};
 }
 
-void writeMaterialOrtho(std::ostream& os, const std::string& name, double E, double G,
-                        double rho) {
-  os << "*MATERIAL, NAME=" << name << "\n*ELASTIC, TYPE=ENGINEERING CONSTANTS\n"
-     << num(E) << ", " << num(E) << ", " << num(E) << ", 0., 0., 0., " << num(G) << ", "
-     << num(G) << "\n"
-     << num(G) << ", 0.\n*DENSITY\n"
-     << num(rho) << "\n";
-}
-
-void writeBooms(std::ostream& os, const SailFem& fem, const DeckLayout& L, double fs, int& elem) {
+std::vector<int> writeBooms(std::ostream& os, const SailFem& fem, const DeckLayout& L, double fs,
+                            int& elem, NumFormat num) {
   const BoomDescription& b = fem.sail.boom;
   os << "*ELEMENT, TYPE=B32R, ELSET=BOOMS\n";
   const auto& beams = fem.structure.beams();
-  for (size_t k = 0; k < beams.size(); ++k)
+  std::vector<int> id;
+  for (size_t k = 0; k < beams.size(); ++k) {
+    id.push_back(elem);
     os << elem++ << ", " << beams[k].n1 + 1 << ", " << L.boom_mid[k] << ", " << beams[k].n2 + 1
        << "\n";
+  }
   const double G = b.youngs_modulus / (2 * (1 + b.poisson_ratio));
-  writeMaterialOrtho(os, "BOOM", b.youngs_modulus * fs, G * fs, b.density);
+  writeMaterialOrtho(os, "BOOM", b.youngs_modulus * fs, G * fs, b.density, num);
   const auto [ro, tw] = pipeOf(b.area, b.second_moment);
   os << "*BEAM SECTION, ELSET=BOOMS, MATERIAL=BOOM, SECTION=PIPE\n"
      << num(ro) << ", " << num(tw) << "\n0., 0., 1.\n";
+  return id;
 }
 
-/// Hub: a point mass at the hub node plus six point masses on stiff spokes that give the
-/// hub inertia (ccx 2.20 has no rotary inertia card). Returns the spoke end nodes.
 std::vector<int> writeHub(std::ostream& os, const SailFem& fem, DeckLayout& L, double fs,
-                          int& elem) {
+                          int& elem, NumFormat num) {
   const SailDescription& sd = fem.sail;
   const Eigen::Vector3d I = sd.hub_inertia;
   const double a = std::max(1.0, std::sqrt(2 * I.sum() / sd.hub_mass));  // [m] spoke length
@@ -145,11 +137,9 @@ std::vector<int> writeHub(std::ostream& os, const SailFem& fem, DeckLayout& L, d
     for (int sgn : {1, -1}) {
       const Eigen::Vector3d pe = hub + sgn * a * e[k], pm = hub + 0.5 * sgn * a * e[k];
       mids.push_back(L.next_node);
-      nodes << L.next_node++ << ", " << num(pm.x()) << ", " << num(pm.y()) << ", " << num(pm.z())
-            << "\n";
+      writeNodeLine(nodes, L.next_node++, pm, num);
       ends.push_back(L.next_node);
-      nodes << L.next_node++ << ", " << num(pe.x()) << ", " << num(pe.y()) << ", " << num(pe.z())
-            << "\n";
+      writeNodeLine(nodes, L.next_node++, pe, num);
     }
   os << nodes.str();
   for (int k = 0; k < 3; ++k) {
@@ -160,7 +150,8 @@ std::vector<int> writeHub(std::ostream& os, const SailFem& fem, DeckLayout& L, d
   }
   const BoomDescription& b = sd.boom;
   const double G = b.youngs_modulus / (2 * (1 + b.poisson_ratio));
-  writeMaterialOrtho(os, "SPOKE", 100 * b.youngs_modulus * fs, 100 * G * fs, 1e-6 * b.density);
+  writeMaterialOrtho(os, "SPOKE", 100 * b.youngs_modulus * fs, 100 * G * fs, 1e-6 * b.density,
+                     num);
   const auto [ro, tw] = pipeOf(b.area, b.second_moment);
   os << "*BEAM SECTION, ELSET=SPOKESXY, MATERIAL=SPOKE, SECTION=PIPE\n"
      << num(ro) << ", " << num(tw) << "\n0., 0., 1.\n";
@@ -176,14 +167,63 @@ std::vector<int> writeHub(std::ostream& os, const SailFem& fem, DeckLayout& L, d
   return ends;
 }
 
-void writeVanesAndConnections(std::ostream& os, const SailFem& fem, const DeckLayout& L,
-                              double fs, const CalculixDeckOptions& o, int& elem) {
+void writeVaneMasses(std::ostream& os, const SailFem& fem, int& elem, NumFormat num) {
   if (fem.sail.vane_inertia.squaredNorm() > 0)
     throw sail::InputError("calculix deck: vanes.inertia must be 0 (point masses only)");
   for (int i = 0; i < 4; ++i)
     os << "*ELEMENT, TYPE=MASS, ELSET=MVANE" << i + 1 << "\n"
        << elem++ << ", " << fem.tip_node[i] + 1 << "\n*MASS, ELSET=MVANE" << i + 1 << "\n"
        << num(fem.sail.vane_mass) << "\n";
+}
+
+void writeSets(std::ostream& os, const SailFem& fem, const DeckLayout& L,
+               const std::vector<int>& spoke_ends) {
+  os << "*NSET, NSET=HUB\n" << fem.hub_node + 1;
+  for (int n : spoke_ends) os << ", " << n;
+  os << "\n";
+  for (int i = 0; i < 4; ++i) os << "*NSET, NSET=TIP" << i + 1 << "\n" << fem.tip_node[i] + 1 << "\n";
+  os << "*NSET, NSET=S1\n";
+  for (size_t k = 0; k < fem.probe_s1.size(); ++k)
+    os << (k ? ", " : "") << fem.probe_s1[k].first + 1;
+  os << "\n*NSET, NSET=MEMBINNER\n";
+  int count = 0;
+  for (int n = 0; n < L.n_fe; ++n)
+    if (fem.node_boom[n] < 0) os << (count++ ? (count % 8 == 1 ? ",\n" : ", ") : "") << n + 1;
+  os << "\n";
+}
+
+}  // namespace ccxdeck
+
+namespace {
+
+using namespace ccxdeck;
+
+void writeNodes(std::ostream& os, const SailFem& fem, DeckLayout& L) {
+  const FeStructure& s = fem.structure;
+  L.n_fe = s.numNodes();
+  os << "*NODE, NSET=NALL\n";
+  for (int n = 0; n < s.numNodes(); ++n) writeNodeLine(os, n + 1, s.position(n), num);
+  L.next_node = s.numNodes() + 1;
+  for (int j = 0; j < 4; ++j) {
+    const std::array<int, 3> c = quadrantCorners(fem, j);
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) centroid += s.position(c[k]) / 3.0;
+    for (int k = 0; k < 3; ++k) {
+      L.corner[j][k] = L.next_node++;
+      L.corner_of[j][k] = c[k];
+      // Offset 1e-5 L_b outward along the corner force: the axial spring needs a direction.
+      const Eigen::Vector3d a = (s.position(c[k]) - centroid).normalized();
+      writeNodeLine(os, L.corner[j][k], s.position(c[k]) + 1e-5 * fem.boom_length * a, num);
+    }
+  }
+  for (const BeamElement& e : s.beams()) {
+    L.boom_mid.push_back(L.next_node);
+    writeNodeLine(os, L.next_node++, 0.5 * (s.position(e.n1) + s.position(e.n2)), num);
+  }
+}
+
+void writeConnections(std::ostream& os, const SailFem& fem, const DeckLayout& L,
+                      double fs, const CalculixDeckOptions& o, int& elem) {
   // The five-point connection (docs/calculix.md): each membrane corner copy follows its
   // structure node out of plane and in the in-plane direction perpendicular to its corner
   // force. The three perpendicular lines of a quadrant are not concurrent, so these ties are
@@ -216,22 +256,6 @@ void writeVanesAndConnections(std::ostream& os, const SailFem& fem, const DeckLa
   }
 }
 
-void writeSets(std::ostream& os, const SailFem& fem, const DeckLayout& L,
-               const std::vector<int>& spoke_ends) {
-  os << "*NSET, NSET=HUB\n" << fem.hub_node + 1;
-  for (int n : spoke_ends) os << ", " << n;
-  os << "\n";
-  for (int i = 0; i < 4; ++i) os << "*NSET, NSET=TIP" << i + 1 << "\n" << fem.tip_node[i] + 1 << "\n";
-  os << "*NSET, NSET=S1\n";
-  for (size_t k = 0; k < fem.probe_s1.size(); ++k)
-    os << (k ? ", " : "") << fem.probe_s1[k].first + 1;
-  os << "\n*NSET, NSET=MEMBINNER\n";
-  int count = 0;
-  for (int n = 0; n < L.n_fe; ++n)
-    if (fem.node_boom[n] < 0) os << (count++ ? (count % 8 == 1 ? ",\n" : ", ") : "") << n + 1;
-  os << "\n";
-}
-
 void writeSteps(std::ostream& os, const SailFem& fem, const DeckLayout& L, double fs,
                 const CalculixDeckOptions& o) {
   const FeStructure& s = fem.structure;
@@ -260,9 +284,16 @@ void writeSteps(std::ostream& os, const SailFem& fem, const DeckLayout& L, doubl
      << o.frequencies << "\n*BOUNDARY, OP=NEW\n*NODE PRINT, NSET=NALL\nU\n*END STEP\n";
 }
 
-}  // namespace
+void checkDeckOptions(const SailFem& fem, const CalculixDeckOptions& o) {
+  const bool divisions_ok = fem.sail.scalloped() || fem.sail.membrane.divisions >= 2;
+  if (!(o.time_unit > 0) || !(o.membrane_thickness > 0) || o.frequencies < 7 || !divisions_ok)
+    throw sail::InputError("calculix deck: time unit and thickness must be > 0, at least 7 "
+                           "frequencies requested and membrane.divisions >= 2");
+}
 
-std::string writeCalculixDeck(const SailFem& fem, const CalculixDeckOptions& o) {
+/// The straight family's deck: corner copies with determinate ties and soft springs, corner
+/// loads in a linear static step (docs/calculix.md).
+std::string writeStraightDeck(const SailFem& fem, const CalculixDeckOptions& o) {
   // The deck's corner ties (docs/calculix.md) carry nothing in the static step, which is what
   // keeps the membrane pre-stress exact; cords anchored at the corners would need them to carry
   // the cord tension. Not written: refused rather than silently left out.
@@ -271,10 +302,6 @@ std::string writeCalculixDeck(const SailFem& fem, const CalculixDeckOptions& o) 
                      ": key 'edge_cord.enabled' = true: the CalculiX deck writer "
                      "(fem_export --solver calculix) does not write edge cords; valid value "
                      "false for this solver (use the built-in solver for sails with cords)");
-  if (!(o.time_unit > 0) || !(o.membrane_thickness > 0) || o.frequencies < 7 ||
-      fem.sail.membrane.divisions < 2)
-    throw sail::InputError("calculix deck: time unit and thickness must be > 0, at least 7 "
-                           "frequencies requested and membrane.divisions >= 2");
   const double fs = o.time_unit * o.time_unit;  // force, stress and E scale of the deck
   std::ostringstream os;
   os << "*HEADING\nsailsim " << fem.sail.name << ": time unit " << num(o.time_unit)
@@ -283,13 +310,21 @@ std::string writeCalculixDeck(const SailFem& fem, const CalculixDeckOptions& o) 
   DeckLayout L;
   writeNodes(os, fem, L);
   int elem = 1;
-  writeMembranes(os, fem, L, fs, o, elem);
-  writeBooms(os, fem, L, fs, elem);
-  const std::vector<int> ends = writeHub(os, fem, L, fs, elem);
-  writeVanesAndConnections(os, fem, L, fs, o, elem);
+  writeMembranes(os, fem, L, fs, o, elem, num);
+  writeBooms(os, fem, L, fs, elem, num);
+  const std::vector<int> ends = writeHub(os, fem, L, fs, elem, num);
+  writeVaneMasses(os, fem, elem, num);
+  writeConnections(os, fem, L, fs, o, elem);
   writeSets(os, fem, L, ends);
   writeSteps(os, fem, L, fs, o);
   return os.str();
+}
+
+}  // namespace
+
+std::string writeCalculixDeck(const SailFem& fem, const CalculixDeckOptions& o) {
+  checkDeckOptions(fem, o);
+  return fem.sail.scalloped() ? ccxdeck::writeScallopedDeck(fem, o) : writeStraightDeck(fem, o);
 }
 
 }  // namespace sail

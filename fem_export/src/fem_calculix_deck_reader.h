@@ -9,6 +9,8 @@
 
 namespace sail::ccx {
 
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
 struct Element {
   int id = 0;
   std::string type;  ///< upper case, e.g. M3D3, B32R, MASS, SPRING2
@@ -16,7 +18,7 @@ struct Element {
 };
 
 struct Section {
-  std::string kind;      ///< MEMBRANE, SHELL, BEAM, MASS
+  std::string kind;      ///< MEMBRANE, SHELL, BEAM, MASS, SOLID (with a data line: trusses' area)
   std::string elset, material, shape;  ///< shape: PIPE, RECT, CIRC (beams)
   std::vector<double> values;          ///< first data line
   int line = 0;
@@ -35,6 +37,8 @@ struct Deck {
   bool frequency_perturbation = false;
   int static_step_line = 0;     ///< line of a *STATIC before the *FREQUENCY step
   int frequency_count = 0;      ///< number of eigenvalues requested
+  /// *INITIAL CONDITIONS, TYPE=STRESS: (element, integration point) -> xx, yy, zz, xy, xz, yz.
+  std::map<std::pair<int, int>, Vector6> initial_stress;
 };
 
 /// Parses \p text (file \p path). Throws std::invalid_argument "<path>:<line>: ...".
@@ -45,6 +49,10 @@ struct DatResults {
   std::vector<Eigen::Matrix<double, 6, 1>> participation;  ///< per mode (empty if absent)
   /// *NODE PRINT U blocks of the frequency step, in order: node id -> (u1, u2, u3).
   std::vector<std::map<int, Eigen::Vector3d>> displacements;
+  /// Before the eigenvalue output (the pre-stress step): the largest |u| of its *NODE PRINT U
+  /// blocks (-1: none) and its *EL PRINT S values, (element, integration point) -> stress.
+  double static_max_displacement = -1;
+  std::map<std::pair<int, int>, Vector6> static_stress;
 };
 DatResults readDat(const std::string& path);
 
@@ -53,5 +61,6 @@ std::vector<std::map<int, Eigen::Vector3d>> readFrdModes(const std::string& path
 
 bool isMembraneType(const std::string& type);
 bool isBeamType(const std::string& type);
+bool isTrussType(const std::string& type);
 
 }  // namespace sail::ccx

@@ -141,6 +141,42 @@ bool isMembraneType(const std::string& t) {
 bool isBeamType(const std::string& t) {
   return t == "B31" || t == "B31R" || t == "B32" || t == "B32R";
 }
+bool isTrussType(const std::string& t) { return t == "T3D2" || t == "T3D3" || t == "T2D2"; }
+
+namespace {
+
+/// *INITIAL CONDITIONS, TYPE=STRESS data lines: element, integration point, six components.
+void readInitialStress(const Card& c, Deck& d, const std::string& path) {
+  const auto type = c.params.find("TYPE");
+  if (type == c.params.end() || upper(type->second) != "STRESS" || c.params.count("USER")) return;
+  for (const auto& [ln, f] : c.data) {
+    if (f.size() < 8)
+      throw sail::InputError(path + ":" + std::to_string(ln) + ": *INITIAL CONDITIONS, "
+                             "TYPE=STRESS needs element, integration point and six components");
+    Vector6 v;
+    for (int a = 0; a < 6; ++a) v[a] = toDouble(f[2 + a], path, ln);
+    d.initial_stress[{toInt(f[0], path, ln), toInt(f[1], path, ln)}] = v;
+  }
+}
+
+/// A section card (*MEMBRANE/SHELL/BEAM/SOLID SECTION, *MASS); a *SOLID SECTION without a
+/// data line (3-D solids) is not needed for masses and is skipped.
+void readSection(const Card& c, Deck& d, const std::string& path) {
+  const std::string& k = c.keyword;
+  Section s;
+  s.kind = k.substr(0, k.find(' '));
+  if (s.kind == "SOLID" && c.data.empty()) return;
+  s.elset = upper(param(c, "ELSET", path));
+  if (s.kind != "MASS") s.material = upper(param(c, "MATERIAL", path));
+  if (s.kind == "BEAM") s.shape = upper(param(c, "SECTION", path));
+  s.line = c.line;
+  if (c.data.empty())
+    throw sail::InputError(path + ":" + std::to_string(c.line) + ": *" + k + " needs a data line");
+  for (const std::string& x : c.data[0].second) s.values.push_back(toDouble(x, path, c.data[0].first));
+  d.sections.push_back(s);
+}
+
+}  // namespace
 
 Deck parseDeck(const std::string& text, const std::string& path) {
   Deck d;
@@ -189,17 +225,10 @@ Deck parseDeck(const std::string& text, const std::string& path) {
         throw sail::InputError(path + ":" + std::to_string(c.line) + ": *DENSITY needs a value");
       d.density[material] = toDouble(c.data[0].second[0], path, c.data[0].first);
     } else if (k == "MEMBRANE SECTION" || k == "SHELL SECTION" || k == "BEAM SECTION" ||
-               k == "MASS") {
-      Section s;
-      s.kind = k.substr(0, k.find(' '));
-      s.elset = upper(param(c, "ELSET", path));
-      if (s.kind != "MASS") s.material = upper(param(c, "MATERIAL", path));
-      if (s.kind == "BEAM") s.shape = upper(param(c, "SECTION", path));
-      s.line = c.line;
-      if (c.data.empty())
-        throw sail::InputError(path + ":" + std::to_string(c.line) + ": *" + k + " needs a data line");
-      for (const std::string& x : c.data[0].second) s.values.push_back(toDouble(x, path, c.data[0].first));
-      d.sections.push_back(s);
+               k == "SOLID SECTION" || k == "MASS") {
+      readSection(c, d, path);
+    } else if (k == "INITIAL CONDITIONS" && !in_step) {
+      readInitialStress(c, d, path);
     } else if (k == "STEP") {
       in_step = true;
       step_perturbation = c.params.count("PERTURBATION") > 0;
@@ -217,14 +246,28 @@ Deck parseDeck(const std::string& text, const std::string& path) {
   return d;
 }
 
+namespace {
+
+double maxDisplacement(const std::vector<std::map<int, Eigen::Vector3d>>& blocks) {
+  double m = blocks.empty() ? -1.0 : 0.0;
+  for (const auto& b : blocks)
+    for (const auto& [id, u] : b) m = std::max(m, u.norm());
+  return m;
+}
+
+}  // namespace
+
 DatResults readDat(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw sail::IoError(path + ": cannot open the ccx result file");
   DatResults r;
   std::string line;
-  int section = 0;  // 1 eigenvalues, 2 participation
+  int section = 0;  // 1 eigenvalues, 2 participation, 3 displacements, 4 stresses
+  bool in_modes = false, seen_stress = false;
   while (std::getline(in, line)) {
     if (line.find("E I G E N V A L U E   O U T P U T") != std::string::npos) {
+      if (!in_modes) r.static_max_displacement = maxDisplacement(r.displacements);
+      in_modes = true;
       section = 1;
       r.lambda.clear();
       r.participation.clear();
@@ -234,6 +277,23 @@ DatResults readDat(const std::string& path) {
     if (line.find("displacements (vx,vy,vz) for set") != std::string::npos) {
       section = 3;
       r.displacements.emplace_back();
+      continue;
+    }
+    if (line.find("stresses (elem, integ.pnt.,sxx,syy,szz,sxy,sxz,syz)") != std::string::npos) {
+      section = in_modes ? 0 : 4;
+      seen_stress = false;
+      continue;
+    }
+    if (section == 4) {
+      std::istringstream ls(line);
+      long e = 0, p = 0;
+      Vector6 v;
+      if (ls >> e >> p >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5]) {
+        r.static_stress[{static_cast<int>(e), static_cast<int>(p)}] = v;
+        seen_stress = true;
+      } else if (seen_stress) {
+        section = 0;
+      }
       continue;
     }
     if (section == 3) {
@@ -275,6 +335,7 @@ DatResults readDat(const std::string& path) {
       r.participation.push_back(p);
     }
   }
+  if (!in_modes) r.static_max_displacement = maxDisplacement(r.displacements);
   if (r.lambda.empty())
     throw sail::IoError(path + ": no eigenvalue output (did the *FREQUENCY step run?)");
   return r;

@@ -138,6 +138,7 @@ ElementMass calcElementMass(const ccx::Deck& d) {
     const auto& v = s.values;
     if (s.kind == "MASS") w = v.at(0);
     else if (s.kind == "MEMBRANE" || s.kind == "SHELL") w = rho * v.at(0);
+    else if (s.kind == "SOLID") w = rho * v.at(0);  // trusses: mass per length rho A
     else if (s.shape == "PIPE") w = rho * sail::kPi * (v.at(0) * v.at(0) - std::pow(v.at(0) - v.at(1), 2));
     else if (s.shape == "RECT") w = rho * v.at(0) * v.at(1);
     else if (s.shape == "CIRC") w = rho * sail::kPi * v.at(0) * v.at(0);
@@ -163,10 +164,10 @@ ElementMass calcElementMass(const ccx::Deck& d) {
       em.m += w;
       em.S += w * p;
       em.P += w * p * p.transpose();
-    } else if (ccx::isMembraneType(e.type)) {
+    } else if (ccx::isMembraneType(e.type) && elem_kind[e.id] != "SOLID") {
       addTriangle(em, P(0), P(1), P(2), w);
       if (e.nodes.size() >= 4) addTriangle(em, P(0), P(2), P(3), w);
-    } else if (ccx::isBeamType(e.type)) {
+    } else if (ccx::isBeamType(e.type) || (ccx::isTrussType(e.type) && elem_kind[e.id] == "SOLID")) {
       const Eigen::Vector3d a = P(0), b = P(e.nodes.size() - 1), dd = b - a;
       const double m = w * dd.norm();
       em.m += m;
@@ -266,6 +267,22 @@ Results readResults(const std::string& base, const ccx::Deck& d, const CalculixI
   rep.rigid_lambda.resize(r.rigid.size());
   for (size_t k = 0; k < r.rigid.size(); ++k) rep.rigid_lambda[k] = r.dat.lambda[r.rigid[k]] / T2;
   return r;
+}
+
+/// The static step against the deck's initial stresses (docs/calculix.md): every printed
+/// point that has one; a warning when the largest relative change exceeds 1e-5.
+void checkPrestress(const ccx::Deck& d, const ccx::DatResults& dat, CalculixImportReport& rep) {
+  rep.static_max_displacement = dat.static_max_displacement;
+  for (const auto& [key, s0] : d.initial_stress) {
+    const auto it = dat.static_stress.find(key);
+    if (it == dat.static_stress.end() || !(s0.norm() > 0)) continue;
+    ++rep.prestress_points;
+    rep.prestress_change = std::max(rep.prestress_change, (it->second - s0).norm() / s0.norm());
+  }
+  if (rep.prestress_points > 0 && rep.prestress_change > 1e-5)
+    rep.warnings.push_back("the static step changed the initial stresses by up to " +
+                           sail::formatNumber(rep.prestress_change) +
+                           " (relative): the deck's pre-stress is not in equilibrium");
 }
 
 /// Mass, CM and inertia about the CM; fills the report's two estimates.
@@ -561,6 +578,7 @@ CalculixImport importCalculix(const std::string& deck_path, const CalculixImport
     say("ccx: " + sail::formatNumber(rep.ccx_seconds) + " s");
   }
   const Results r = readResults(base, d, o, rep);
+  checkPrestress(d, r.dat, rep);
   double m = 0;
   Eigen::Vector3d cm;
   Eigen::Matrix3d J;

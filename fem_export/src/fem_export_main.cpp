@@ -123,6 +123,12 @@ int runCalculix(const sail::SailFem& fem, const sail::ExportOptions& opt,
   for (const std::string& w : im.report.warnings) std::cerr << "warning: " << w << "\n";
   std::fprintf(stderr, "calculix: %d rigid modes, elastic M-coupling to rigid motions %.2e\n",
                im.report.rigid_modes, im.report.max_rigid_coupling);
+  if (im.report.prestress_points > 0)
+    std::fprintf(stderr,
+                 "calculix pre-stress step: %d initial-stress points, largest change %.2e "
+                 "(relative), largest displacement %.2e m\n",
+                 im.report.prestress_points, im.report.prestress_change,
+                 im.report.static_max_displacement);
   std::fprintf(stderr, "mass %.7g kg, J = diag(%.8g, %.8g, %.8g) kg m^2 (%s)\n", d.mass,
                d.inertia(0, 0), d.inertia(1, 1), d.inertia(2, 2), im.report.mass_source.c_str());
   std::printf("%5s %12s\n", "mode", "f [Hz]");

@@ -113,6 +113,11 @@ int main(int argc, char** argv) {
                    "rigid modes: largest |lambda| %.3g rad^2/s^2; elastic modes' M-coupling to "
                    "the rigid motions at most %.2e (|phi^T M r| / |r|_M)\n",
                    r.rigid_lambda.cwiseAbs().maxCoeff(), r.max_rigid_coupling);
+    if (r.prestress_points > 0)
+      std::fprintf(stderr,
+                   "pre-stress step: %d initial-stress points, largest change %.2e (relative), "
+                   "largest displacement %.2e m\n",
+                   r.prestress_points, r.prestress_change, r.static_max_displacement);
     std::fprintf(stderr, "mass %.7g kg, J = diag(%.8g, %.8g, %.8g) kg m^2 from %s\n", d.mass,
                  d.inertia(0, 0), d.inertia(1, 1), d.inertia(2, 2), r.mass_source.c_str());
     std::fprintf(stderr, "element masses: %.7g kg, J = diag(%.8g, %.8g, %.8g) kg m^2\n",

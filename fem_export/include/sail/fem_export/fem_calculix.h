@@ -3,8 +3,10 @@
 /// CalculiX (ccx 2.20) as a second finite-element solver (docs/calculix.md):
 /// - writeCalculixDeck: the built-in sail description as a ccx input deck (B32R booms,
 ///   M3D3 membranes at an equivalent thickness, hub and vane point masses, the two-step
-///   pre-stress: a linear *STATIC step with self-equilibrated corner loads, then
-///   *STEP, PERTURBATION + *FREQUENCY);
+///   pre-stress: a linear *STATIC step, then *STEP, PERTURBATION + *FREQUENCY). Straight
+///   sails: self-equilibrated corner loads in the static step. Scalloped sails: the imposed
+///   pre-stress as initial stresses (membranes, booms) and preloaded SPRINGA cords, which the
+///   static step leaves unchanged;
 /// - importCalculix: runs ccx on a deck in a private scratch folder (or reads the .dat/.frd of
 ///   a run already made) and fills the ModalModel contract, in SI.
 
@@ -31,9 +33,10 @@ struct CalculixDeckOptions {
 };
 
 /// The deck text for \p fem (node numbering: the FeStructure's nodes are 1..n in order, then
-/// the membrane corner nodes, boom mid-side nodes and hub spoke nodes). Throws
-/// std::invalid_argument for what the deck cannot represent (vane inertia, hub inertia
-/// violating the triangle inequality).
+/// the membrane corner nodes, boom mid-side nodes and hub spoke nodes). Throws InputError for
+/// what the deck cannot represent (vane inertia, hub inertia violating the triangle
+/// inequality, edge cords of a straight sail) and NumericalError for a scalloped sail whose
+/// imposed pre-stress is out of equilibrium.
 std::string writeCalculixDeck(const SailFem& fem, const CalculixDeckOptions& options);
 
 /// Options of importCalculix.
@@ -66,6 +69,14 @@ struct CalculixImportReport {
   Eigen::Matrix3d inertia_matrix = Eigen::Matrix3d::Zero();  ///< [kg m^2] about the CM
   double mass_elements = 0;        ///< [kg] from element masses (exact integrals)
   Eigen::Matrix3d inertia_elements = Eigen::Matrix3d::Zero();
+  /// The pre-stress step of a deck with *INITIAL CONDITIONS, TYPE=STRESS (docs/calculix.md):
+  /// the integration points whose static-step stress (*EL PRINT S) was compared with the
+  /// initial one, and the largest change |S - S0| / |S0| among them (Frobenius norms; ccx
+  /// prints 7 digits, so ~1e-6 is "unchanged").
+  int prestress_points = 0;
+  double prestress_change = 0;
+  /// [m] largest displacement of the static step's *NODE PRINT U (-1: none printed).
+  double static_max_displacement = -1;
   double ccx_seconds = 0;          ///< [s] wall time of the ccx run
   std::string run_dir;             ///< scratch folder (empty if removed)
   std::vector<std::string> warnings;
