@@ -607,12 +607,12 @@ CalculixImport importCalculix(const std::string& deck_path, const CalculixImport
   return out;
 }
 
-CalculixImport exportSailWithCalculix(const SailFem& fem, int modes,
-                                      const CalculixDeckOptions& deck_options,
-                                      CalculixImportOptions io,
-                                      const std::function<void(const std::string&)>& log) {
-  CalculixDeckOptions dopt = deck_options;
-  dopt.frequencies = modes + 6;
+namespace {
+
+/// One deck of \p fem written into a fresh private folder, ccx run on it and imported.
+CalculixImport runSailDeck(const SailFem& fem, int modes, const CalculixDeckOptions& dopt,
+                           CalculixImportOptions io,
+                           const std::function<void(const std::string&)>& log) {
   const std::string deck = writeCalculixDeck(fem, dopt);
   std::string parent = io.scratch_parent;
   if (parent.empty()) parent = std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
@@ -625,6 +625,7 @@ CalculixImport exportSailWithCalculix(const SailFem& fem, int modes,
   const std::string path = dir + "/" + fem.sail.name + ".inp";
   { std::ofstream(path) << deck; }
   if (log && io.keep_scratch) log("deck: " + path);
+  io.scratch_parent = dir;  // the ccx run folder too goes with the deck's (also on errors)
   io.time_unit = dopt.time_unit;
   io.thickness_scale = dopt.membrane_thickness / fem.sail.membrane.thickness;
   io.vane_area = fem.sail.vaneArea();
@@ -641,6 +642,41 @@ CalculixImport exportSailWithCalculix(const SailFem& fem, int modes,
     if (!io.keep_scratch) fs::remove_all(dir, ec);
     throw;
   }
+}
+
+}  // namespace
+
+CalculixImport exportSailWithCalculix(const SailFem& fem, int modes,
+                                      const CalculixDeckOptions& deck_options,
+                                      CalculixImportOptions io,
+                                      const std::function<void(const std::string&)>& log) {
+  CalculixDeckOptions dopt = deck_options;
+  dopt.frequencies = modes + 6;
+  if (!fem.sail.scalloped()) return runSailDeck(fem, modes, dopt, io, log);
+  // Scalloped decks (docs/calculix.md, "A ccx 2.20 degeneracy"): on rare meshes ccx's
+  // expansion of one M3D3 at a given equivalent thickness spoils a rigid mode (a tie that a
+  // 1e-9 m change of one node breaks). A free-free sail has exactly 6; otherwise the deck is
+  // run once more at 0.9 t', on which nothing physical depends.
+  std::string failure;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    try {
+      CalculixImport out = runSailDeck(fem, modes, dopt, io, log);
+      if (out.report.rigid_modes == 6) {
+        if (!failure.empty()) out.report.warnings.push_back(failure);
+        return out;
+      }
+      failure = std::to_string(out.report.rigid_modes) + " rigid modes instead of 6";
+    } catch (const NumericalError& e) {
+      failure = e.what();
+    }
+    failure = "ccx at equivalent thickness " + formatNumber(dopt.membrane_thickness) +
+              " m: " + failure + "; rerun at " + formatNumber(0.9 * dopt.membrane_thickness) +
+              " m";
+    if (attempt == 0 && log) log("warning: " + failure);
+    dopt.membrane_thickness *= 0.9;
+  }
+  throw NumericalError(fem.sail.source_file + ": CalculiX found no 6 rigid modes at two "
+                       "equivalent thicknesses (" + failure + "); try --ccx-thickness");
 }
 
 }  // namespace sail

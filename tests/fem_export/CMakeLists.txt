@@ -85,11 +85,17 @@ sail_add_test(NAME test_fem_export_faults SOURCES test_fem_export_faults.cpp
 add_dependencies(test_fem_export_faults fem_export)
 
 # CalculiX importer, deck writer and fem_compare; runs the real ccx (calculix-ccx) on small
-# decks (a few seconds in total).
+# decks (a few seconds in total; test_fem_calculix_prestress: the scalloped family's imposed
+# pre-stress, ~30 s).
 sail_add_test(NAME test_fem_calculix SOURCES test_fem_calculix.cpp DEPS sail::fem_export LABELS unit)
+sail_add_test(NAME test_fem_calculix_prestress SOURCES test_fem_calculix_prestress.cpp DEPS sail::fem_export LABELS unit)
 sail_fem_cli_test(fem_export_cli_calculix_small
   ARGS --sail ${_data}/small_calculix.yaml --modes 6 --solver calculix --out %DIR%/m.h5
   OPTIONS -DEXPECT_RC=0 "-DEXPECT_TEXT=6 rigid modes" -DOUT=%DIR%/m.h5 -DEXPECT_OUT=yes)
+sail_fem_cli_test(fem_export_cli_calculix_scalloped
+  ARGS --sail ${_data}/scalloped_small.yaml --modes 6 --solver calculix --out %DIR%/m.h5
+  OPTIONS -DEXPECT_RC=0 "-DEXPECT_TEXT=calculix pre-stress step: 928 initial-stress points"
+          -DOUT=%DIR%/m.h5 -DEXPECT_OUT=yes)
 sail_fem_cli_test(fem_import_cli_help EXE fem_import ARGS --help
   OPTIONS -DEXPECT_RC=0 -DEXPECT_TEXT=--time-unit)
 sail_fem_cli_test(fem_import_cli_missing_set EXE fem_import
