@@ -188,6 +188,12 @@ TEST(CalculixImposedPrestress, StaticStepChangesAnUnbalancedImposedState) {
 
 namespace {
 
+/// Mode k of A against B: its MAC with its paired mode, or for a cluster of (near-)equal
+/// frequencies (the C4 pairs) the subspace MAC of the cluster.
+double shapeAgreement(const sail::ModelComparison& c, int k) {
+  return c.clusters_a[c.cluster_of_a[k]].size > 1 ? c.subspace_mac[k] : c.pair_mac[k];
+}
+
 /// The scalloped family at a coarse mesh (15 m triangles, 6 boom elements): ~200 nodes.
 sail::SailFem smallScallopedSail() {
   return sail::buildSailFem(sail::parseSailDescription(
@@ -225,15 +231,16 @@ TEST(CalculixScallopedSail, DeckAgreesWithBuiltinModelWithOnePointMembraneMass) 
   // First 20 elastic modes: paired by MAC within 0.05 %; single modes MAC > 0.99, the C4
   // pairs (each solver turns them arbitrarily) as subspaces.
   const sail::ModelComparison c = sail::compareModalModels(builtin.data, cx.data);
-  int groups = 0;
+  int pairs = 0;
   for (int k = 0; k < 20; ++k) {
     ASSERT_GE(c.pair[k], 0);
     EXPECT_NEAR(c.f_b[c.pair[k]] / c.f_a[k], 1.0, 5e-4) << "mode " << k + 1;
     EXPECT_NEAR(c.f_b[k] / c.f_a[k], 1.0, 5e-4) << "mode " << k + 1 << " (same order)";
-    EXPECT_GT(c.group_mac[k], 0.99) << "mode " << k + 1;
-    if (c.group_first[k] != k) ++groups;
+    EXPECT_GT(shapeAgreement(c, k), 0.99) << "mode " << k + 1;
+    if (c.clusters_a[c.cluster_of_a[k]].size > 1 && c.clusters_a[c.cluster_of_a[k]].first == k)
+      ++pairs;
   }
-  EXPECT_GE(groups, 4);  // C4 pairs among the first 20
+  EXPECT_GE(pairs, 4);  // C4 pairs among the first 20
 }
 
 TEST(CalculixScallopedSail, DeckNumbersFitCalculixFieldsAndEquilibriumIsChecked) {
@@ -293,7 +300,7 @@ TEST(CalculixScallopedSail, ShippedElementSizeAgreesWithBuiltinModel) {
   const sail::ModelComparison c = sail::compareModalModels(builtin.data, cx.data);
   for (int k = 0; k < 10; ++k) {
     EXPECT_NEAR(c.f_b[c.pair[k]] / c.f_a[k], 1.0, 5e-4) << "mode " << k + 1;
-    EXPECT_GT(c.group_mac[k], 0.99) << "mode " << k + 1;
+    EXPECT_GT(shapeAgreement(c, k), 0.99) << "mode " << k + 1;
   }
   EXPECT_TRUE(fs::is_empty(dir));  // deck and run folders removed, also the first attempt's
 }
