@@ -93,14 +93,19 @@ void writeCords(std::ostream& os, const SailFem& fem, const DeckLayout& L, doubl
   os << "*ELSET, ELSET=CORDS\n";
   for (int k = 1; k <= set; ++k) os << (k > 1 ? (k % 8 == 1 ? ",\n" : ", ") : "") << "CORD" << k;
   os << "\n";
-  std::map<double, std::vector<int>> by_mass;
-  for (const auto& [n, m] : node_mass) by_mass[m].push_back(n);
+  // Point masses grouped by value to 12 digits (written with the first node's value).
+  std::map<double, std::pair<double, std::vector<int>>> by_mass;
+  for (const auto& [n, m] : node_mass) {
+    auto& g = by_mass[round12(m)];
+    if (g.second.empty()) g.first = m;
+    g.second.push_back(n);
+  }
   set = 0;
-  for (const auto& [m, nodes] : by_mass) {
+  for (const auto& [key, g] : by_mass) {
     const std::string name = "MCORD" + std::to_string(++set);
     os << "*ELEMENT, TYPE=MASS, ELSET=" << name << "\n";
-    for (int n : nodes) os << elem++ << ", " << n << "\n";
-    os << "*MASS, ELSET=" << name << "\n" << num20(m) << "\n";
+    for (int n : g.second) os << elem++ << ", " << n << "\n";
+    os << "*MASS, ELSET=" << name << "\n" << num20(g.first) << "\n";
   }
 }
 

@@ -55,7 +55,8 @@ const char* kUsage =
     "  --membrane-mass M    consistent (default) | one-point: the M3D3 mass matrix of CalculiX\n"
     "                       (for comparisons with --solver calculix; docs/fem_validation.md)\n"
     "  --ccx-keep           keep the CalculiX deck and run folders (their paths are printed)\n"
-    "  --ccx-thickness M    equivalent membrane thickness t' of the deck (default 0.1 m)\n"
+    "  --ccx-thickness M    equivalent membrane thickness t' of the deck (default 0.1 m; a\n"
+    "                       scalloped sail's run without 6 rigid modes is redone at 0.9 t')\n"
     "  --ccx-corner-spring F  axial corner-spring stiffness / (E t) of the membrane (1e-4)\n"
     "  --help               this text\n";
 
