@@ -248,6 +248,23 @@ Deck parseDeck(const std::string& text, const std::string& path) {
 
 namespace {
 
+/// The whitespace-separated numbers of \p line (empty if any token is not a number).
+std::vector<double> numbersOf(const std::string& line) {
+  std::istringstream ls(line);
+  std::vector<double> v;
+  std::string tok;
+  while (ls >> tok) {
+    try {
+      size_t pos = 0;
+      v.push_back(std::stod(tok, &pos));
+      if (pos != tok.size()) return {};
+    } catch (const std::exception&) {
+      return {};
+    }
+  }
+  return v;
+}
+
 double maxDisplacement(const std::vector<std::map<int, Eigen::Vector3d>>& blocks) {
   double m = blocks.empty() ? -1.0 : 0.0;
   for (const auto& b : blocks)
@@ -314,19 +331,7 @@ DatResults readDat(const std::string& path) {
       continue;
     }
     if (section == 0) continue;
-    std::istringstream ls(line);
-    std::vector<double> v;
-    std::string tok;
-    while (ls >> tok) {
-      try {
-        size_t pos = 0;
-        v.push_back(std::stod(tok, &pos));
-        if (pos != tok.size()) { v.clear(); break; }
-      } catch (const std::exception&) {
-        v.clear();
-        break;
-      }
-    }
+    const std::vector<double> v = numbersOf(line);
     if (section == 1 && v.size() >= 4 && static_cast<int>(v[0]) == int(r.lambda.size()) + 1)
       r.lambda.push_back(v[1]);
     if (section == 2 && v.size() == 7) {
