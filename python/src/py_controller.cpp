@@ -34,6 +34,13 @@ Eigen::Matrix<double, N, 1> fixedVector(py::handle h, const char* what) {
   return v;
 }
 
+// The lateral model a Sensors object shares with its controller (always set by handleEvent;
+// a Sensors made otherwise has none).
+const sail::ControlModel& lateralModel(const Sensors& s) {
+  if (!s.model) throw py::value_error("Sensors: no lateral model (only a controller's Sensors have R, B_U, boom_length)");
+  return *s.model;
+}
+
 }  // namespace
 
 VaneCommand::VaneCommand(const sail::FlexibleSail& sail, const sail::VaneAllocationOptions& options)
@@ -61,7 +68,8 @@ PythonController::PythonController(const sail::FlexibleSail& sail, const sail::C
                                    const Eigen::Vector4d& q_d, double rateHz,
                                    const sail::VaneAllocationOptions& allocation,
                                    py::object callback, std::shared_ptr<ErrorBox> box)
-    : SimTK::PeriodicEventHandler(1.0 / rateHz), sail_(sail), model_(model), q_d_(q_d),
+    : SimTK::PeriodicEventHandler(1.0 / rateHz), sail_(sail),
+      model_(std::make_shared<const sail::ControlModel>(model)), q_d_(q_d),
       period_(1.0 / rateHz), command_(sail, allocation),
       callback_(new py::object(std::move(callback))), box_(std::move(box)) {}
 
@@ -91,7 +99,7 @@ void PythonController::handleEvent(SimTK::State& s, SimTK::Real, bool& terminate
   in.v_IB_B = o.v_IB_B;
   in.eta = sail_.getEta(s);
   in.etaDot = sail_.getEtaDot(s);
-  sn.m = sail::calcMeasurements(model_, in);
+  sn.m = sail::calcMeasurements(*model_, in);
   sn.v_traj_B = o.v_IB_B;
   sn.q_IB = o.q_IB;
   sn.q_d = q_d_;
@@ -100,7 +108,7 @@ void PythonController::handleEvent(SimTK::State& s, SimTK::Real, bool& terminate
   sn.eta = std::move(in.eta);
   sn.etaDot = std::move(in.etaDot);
   sn.alpha = sail_.getVaneAngles(s);
-  sn.model = &model_;
+  sn.model = model_;  // shared: a Sensors kept by Python outlives the handler safely
   sn.index = box_->calls;
   const double dt = lastTime_ < 0 ? 0.0 : sn.t - lastTime_;
 
@@ -163,7 +171,8 @@ v_hub_B [m/s] (3); v_traj_B [m/s] (3) the exact trajectory (CM) velocity that av
 and the state behind them: t [s], q_IB and q_d (w, x, y, z), w_IB_B [rad/s] (3), s_B (Sun unit
 vector in B), eta [kg^1/2 m] and eta_dot (N), alpha [rad] (8, the vane angles held now), R
 [1/m] (3, 8) and B_U (3, 8) lateral matrices, boom_length [m], index (update number from 0).
-Arrays are fresh copies.)")
+Arrays are fresh copies. A Sensors object kept after its simulation (or run) is gone stays
+valid: it holds its own values and shares the lateral model with its controller.)")
       .def_readonly("t", &Sensors::t)
       .def_property_readonly("Ry", [](const Sensors& s) { return s.m.Ry; })
       .def_property_readonly("Ry_dot", [](const Sensors& s) { return s.m.Ry_dot; })
@@ -178,9 +187,9 @@ Arrays are fresh copies.)")
       .def_readonly("eta_dot", &Sensors::etaDot)
       .def_readonly("alpha", &Sensors::alpha)
       .def_readonly("index", &Sensors::index)
-      .def_property_readonly("R", [](const Sensors& s) { return Eigen::MatrixXd(s.model->R); })
-      .def_property_readonly("B_U", [](const Sensors& s) { return Eigen::MatrixXd(s.model->B_U); })
-      .def_property_readonly("boom_length", [](const Sensors& s) { return s.model->boomLength; });
+      .def_property_readonly("R", [](const Sensors& s) { return Eigen::MatrixXd(lateralModel(s).R); })
+      .def_property_readonly("B_U", [](const Sensors& s) { return Eigen::MatrixXd(lateralModel(s).B_U); })
+      .def_property_readonly("boom_length", [](const Sensors& s) { return lateralModel(s).boomLength; });
 }
 
 }  // namespace sailpy

@@ -17,7 +17,10 @@
 
 namespace sailpy {
 
-/// What the Python callable receives (attributes copied into NumPy arrays on access).
+/// What the Python callable receives (attributes copied into NumPy arrays on access). A
+/// Sensors object may be kept by Python beyond its simulation: it owns everything it reads
+/// (the lateral model is shared with the controller that made it, so it stays alive as long
+/// as either does).
 struct Sensors {
   double t = 0;                                      ///< [s]
   sail::Measurements m;                              ///< Ry, Ry_dot, y_dot, v_hub_B
@@ -28,7 +31,7 @@ struct Sensors {
   Eigen::Vector3d s_B = Eigen::Vector3d::UnitZ();
   Eigen::VectorXd eta, etaDot;
   sail::VaneAngles alpha = sail::VaneAngles::Zero();  ///< [rad] current (held) vane angles
-  const sail::ControlModel* model = nullptr;
+  std::shared_ptr<const sail::ControlModel> model;  ///< R, B_U, boom length (shared)
   long index = 0;  ///< update number, 0 at the first
 };
 
@@ -69,7 +72,7 @@ public:
 
 private:
   const sail::FlexibleSail& sail_;
-  sail::ControlModel model_;
+  std::shared_ptr<const sail::ControlModel> model_;  // shared with the Sensors it hands out
   Eigen::Vector4d q_d_;
   double period_;
   mutable VaneCommand command_;

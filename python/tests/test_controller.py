@@ -1,6 +1,7 @@
 """Controllers written in Python: the attitude law as a callback reproduces the built-in run;
 vane angles returned directly; exceptions stop the run and re-raise with their traceback;
 progress callbacks."""
+import gc
 import json
 import traceback
 
@@ -136,3 +137,52 @@ def test_ctrl_c_interrupts_a_run(tmp_path, paper_model_path):
         assert json.load(f)["status"] == "failed"
     # the next run is not affected
     assert sailsim.run(path, controller="av1", progress=lambda t, n: None).status == "completed"
+
+
+def test_sensors_kept_after_their_simulation_is_gone(tmp_path, paper_model_path):
+    """A Sensors object kept beyond its simulation (issue 27 item 12) read freed memory
+    (boom_length 6e-154, R entries 1e277): it now shares the controller's lateral model."""
+    path = short_paper_scenario(tmp_path, paper_model_path, modes=4, duration=3.0)
+    model = sailsim.Model.load(paper_model_path)
+    scenario = sailsim.Scenario.load(path)
+    kept = []
+
+    def law(s):
+        kept.append(s)
+        return np.zeros(8)
+
+    def read(s):
+        return (s.boom_length, s.R.copy(), s.B_U.copy(), s.Ry.copy(), s.eta.copy(), s.t)
+
+    sim = sailsim.Simulation(model, scenario, law)
+    sim.advance_to(1.0)
+    seen = [read(s) for s in kept]
+    assert seen[0][0] == model.boom_length
+    np.testing.assert_allclose(seen[0][1], model.R, rtol=1e-12, atol=0)
+    del sim, law
+    gc.collect()
+    # Freed memory gets reused: more simulations with Python controllers, then gone again.
+    for _ in range(3):
+        other = sailsim.Simulation(model, scenario, lambda s: np.ones(8) * 1e-6)
+        other.advance_to(0.5)
+        del other
+        gc.collect()
+    for s, before in zip(kept, seen):
+        after = read(s)
+        assert after[0] == before[0] == model.boom_length
+        for a, b in zip(after[1:5], before[1:5]):
+            np.testing.assert_array_equal(a, b)
+        assert after[5] == before[5]
+
+    # The same for sensors kept from sailsim.run(), whose system is gone when it returns.
+    kept_run = []
+    res = sailsim.run(scenario, controller=lambda s: kept_run.append(s) or np.zeros(8))
+    assert res.status == "completed" and len(kept_run) > 10
+    gc.collect()
+    other = sailsim.Simulation(model, scenario, lambda s: np.zeros(8))
+    other.advance_to(0.5)
+    del other
+    gc.collect()
+    assert all(s.boom_length == model.boom_length for s in kept_run)
+    np.testing.assert_array_equal(kept_run[-1].R, seen[0][1])
+    np.testing.assert_array_equal(kept_run[-1].B_U, seen[0][2])
