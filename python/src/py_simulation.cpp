@@ -14,6 +14,11 @@ namespace {
 
 constexpr double kDeg = sail::kRadToDeg;
 
+// Python's pending signals (Ctrl-C) are checked this often while advance_to integrates with
+// the GIL released: every 100 derivative evaluations of the integrator (the GIL is taken just
+// for the check).
+constexpr int kSignalCheckEvaluations = 100;
+
 sail::VaneAllocationOptions allocationOptions(const sail::ScenarioConfig& c) {
   sail::VaneAllocationOptions a;
   a.w1 = c.w1;
@@ -59,6 +64,17 @@ public:
       sim_->addEventHandler(pyController_);  // Simbody owns it
     }
     command_ = std::make_unique<VaneCommand>(sim_->getSail(), allocationOptions(config_));
+    // Ctrl-C while advance_to integrates: the integrator loop asks Python for its signals; a
+    // raised KeyboardInterrupt stops advance_to (the State is where the integrator was) and
+    // is re-raised there.
+    sim_->setStopPoll(
+        [this] {
+          py::gil_scoped_acquire gil;
+          if (PyErr_CheckSignals() == 0) return false;
+          signal_ = std::make_shared<py::error_already_set>();  // takes the raised exception
+          return true;
+        },
+        kSignalCheckEvaluations);
     translateErrors([&] {
       py::gil_scoped_release nogil;
       sim_->initialize();
@@ -74,6 +90,10 @@ public:
   }
 
   std::string advanceTo(double t) {
+    if (!std::isfinite(t))
+      throw py::value_error("advance_to: t = " + sail::formatNumber(t) +
+                            " s is not a finite time; give the end time [s], >= the current "
+                            "time " + sail::formatNumber(sim_->time()) + " s");
     if (!(t >= sim_->time()))
       throw py::value_error("advance_to: t = " + sail::formatNumber(t) + " s is before the current time " +
                             sail::formatNumber(sim_->time()) + " s");
@@ -86,6 +106,12 @@ public:
       translateErrors([&]() -> int { throw; });
     }
     raisePythonError();
+    if (signal_) {  // KeyboardInterrupt (or what a SIGINT handler raised) while integrating
+      std::shared_ptr<py::error_already_set> e = std::move(signal_);
+      signal_.reset();
+      e->restore();
+      throw py::error_already_set();
+    }
     return sail::toString(st);
   }
 
@@ -131,6 +157,7 @@ private:
   PythonController* pyController_ = nullptr;  // owned by the Simbody system
   std::shared_ptr<ErrorBox> box_ = std::make_shared<ErrorBox>();
   std::unique_ptr<VaneCommand> command_;
+  std::shared_ptr<py::error_already_set> signal_;  // raised by a signal handler while stepping
   std::string label_;
   double lastCommand_ = -1;
 };
@@ -226,8 +253,11 @@ with the GIL released. Frames: B body (mean axes at the CM), I inertial; SI unit
       .def(py::init<const PyModel&, const PyScenario&, py::object, py::object>(), py::arg("model"),
            py::arg("scenario"), py::arg("controller") = "none", py::arg("rate") = py::none())
       .def("advance_to", &PySimulation::advanceTo, py::arg("t"),
-           "Integrates to t [s]; returns 'completed' or 'interrupted'. A Python controller's "
-           "exception is re-raised with its traceback; non-finite states raise RuntimeError.")
+           "Integrates to t [s] (finite, >= time; else ValueError); returns 'completed' or "
+           "'interrupted'. Ctrl-C stops it within milliseconds with KeyboardInterrupt (the "
+           "simulation stays where the integrator was and can be advanced again). A Python "
+           "controller's exception is re-raised with its traceback; non-finite states raise "
+           "RuntimeError.")
       .def_property_readonly("time", [](PySimulation& s) { return s.sim().time(); }, "[s] simulated time.")
       .def_property_readonly("controller", &PySimulation::label)
       .def_property_readonly("python_calls", &PySimulation::pythonCalls,

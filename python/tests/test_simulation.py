@@ -1,5 +1,10 @@
 """sailsim.Simulation: stepping from Python reproduces sail_run's time series; setting vane
 angles and lateral forces; invariants; errors."""
+import math
+import os
+import signal
+import threading
+
 import numpy as np
 import pytest
 
@@ -91,3 +96,51 @@ def test_errors(tmp_path, paper_model_path):
         sim.advance_to(0.5)
     with pytest.raises(TypeError):
         sailsim.Simulation(model, s, 42)
+
+
+@pytest.mark.parametrize("t", [float("inf"), float("-inf"), float("nan")])
+def test_non_finite_end_times_are_refused(tmp_path, paper_model_path, t):
+    """advance_to(inf) used to run forever (issue 27 item 13): every non-finite time is a
+    ValueError naming the value, and the simulation stays where it was."""
+    model = sailsim.Model.load(paper_model_path)
+    s = sailsim.Scenario.load(short_paper_scenario(tmp_path, paper_model_path, modes=4))
+    sim = sailsim.Simulation(model, s, "av1")
+    sim.advance_to(0.5)
+    with pytest.raises(ValueError, match=r"advance_to: t = %s s is not a finite time" % ("nan" if math.isnan(t) else t)):
+        sim.advance_to(t)
+    assert sim.time == 0.5
+    assert sim.advance_to(1.0) == "completed"
+
+
+def test_ctrl_c_stops_a_long_advance_to(tmp_path, paper_model_path):
+    """SIGINT while advance_to integrates with the GIL released (issue 27 item 13): it was
+    noticed only when advance_to returned. Now the integrator loop checks Python's signals
+    (PyErr_CheckSignals every 100 derivative evaluations): KeyboardInterrupt comes out of the
+    call long before the end time, and the simulation can go on from where it stopped.
+    The end time is far beyond what the machine integrates in the test's time (10^6 s of a
+    10 Hz av1 run, 4 modes, take several minutes on an idle core; the signal is sent 0.5 s
+    after the call starts), so the bound is not a timing race."""
+    model = sailsim.Model.load(paper_model_path)
+    s = sailsim.Scenario.load(short_paper_scenario(tmp_path, paper_model_path, modes=4, duration=1e6))
+    sim = sailsim.Simulation(model, s, "av1")
+    sim.advance_to(1.0)
+    sent = threading.Event()
+
+    def ctrl_c():
+        os.kill(os.getpid(), signal.SIGINT)
+        sent.set()
+
+    timer = threading.Timer(0.5, ctrl_c)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            sim.advance_to(1e6)
+    finally:
+        timer.cancel()
+        timer.join()
+    assert sent.is_set()
+    stopped = sim.time
+    assert 1.0 < stopped < 1e6
+    # The interrupted simulation continues.
+    assert sim.advance_to(stopped + 2.0) == "completed"
+    assert sim.time == stopped + 2.0

@@ -97,6 +97,13 @@ public:
     const double t = s.getTime();
     // Not while the integrator initialises (it cannot be interrupted there; advanceTo is).
     if (armed && checkInterrupt(t)) throw RunInterrupted(t);
+    // The caller's stop poll (setStopPoll), every pollEvery-th evaluation inside advanceTo;
+    // once it asked to stop, every evaluation throws (Simbody retries a failed step with
+    // smaller ones).
+    if (polling && (stopRequested || (poll && ++sincePoll >= pollEvery && pollNow()))) {
+      stopRequested = true;
+      throw RunInterrupted(t);
+    }
     const SimTK::Vector& y = s.getY();
     // One pass over the contiguous data (element access through SimTK::Vector is a virtual
     // call per entry, at every derivative evaluation).
@@ -117,8 +124,17 @@ public:
   /// The last non-finite state seen (Simbody retries a failed step with smaller ones first).
   mutable std::string failure;
   bool armed = false;  ///< interrupts are noticed (after the integrator's initialisation)
+  std::function<bool()> poll;  ///< Simulation::setStopPoll
+  int pollEvery = 1;
+  mutable int sincePoll = 0;
+  mutable bool stopRequested = false;  ///< the poll asked to stop (in this advanceTo)
+  bool polling = false;  ///< inside advanceTo (not while the State is modified from outside)
 
 private:
+  bool pollNow() const {
+    sincePoll = 0;
+    return poll();
+  }
   const FlexibleSail& sail_;
 };
 
@@ -322,24 +338,46 @@ void Simulation::initialize() {
 
 bool Simulation::isInitialized() const { return impl_->stepper != nullptr; }
 
+void Simulation::setStopPoll(std::function<bool()> poll, int everyEvaluations) {
+  if (everyEvaluations < 1)
+    throw sail::InputError("Simulation::setStopPoll: everyEvaluations = " +
+                           std::to_string(everyEvaluations) + " must be >= 1");
+  impl_->watch->poll = std::move(poll);
+  impl_->watch->pollEvery = everyEvaluations;
+  impl_->watch->sincePoll = 0;
+}
+
 RunStatus Simulation::advanceTo(double t) {
   if (!isInitialized()) throw std::logic_error("Simulation::advanceTo before initialize()");
+  if (!std::isfinite(t))
+    throw sail::InputError("Simulation::advanceTo: t = " + sail::formatNumber(t) +
+                           " s is not a finite time");
   if (checkInterrupt(time())) return RunStatus::Interrupted;
-  if (impl_->needsRestart) {
-    // The integrator gave up inside the interrupted step; restart it from the last State it
-    // reached (events due at exactly that time, e.g. a controller update, fire again).
-    const SimTK::State s = impl_->integ->getState();
-    impl_->stepper->initialize(s);
-    impl_->needsRestart = false;
-  }
+  RunWatch& watch = *impl_->watch;
+  watch.stopRequested = false;
+  watch.polling = true;
+  struct PollingOff {
+    RunWatch& w;
+    ~PollingOff() {
+      w.polling = false;
+      w.stopRequested = false;
+    }
+  } pollingOff{watch};
   try {
+    if (impl_->needsRestart) {
+      // The integrator gave up inside the interrupted step; restart it from the last State it
+      // reached (events due at exactly that time, e.g. a controller update, fire again).
+      const SimTK::State s = impl_->integ->getState();
+      impl_->needsRestart = false;
+      impl_->stepper->initialize(s);
+    }
     impl_->stepper->stepTo(t);
   } catch (const std::exception&) {
     // Simbody treats an exception inside a step as a failed step: it retries with smaller
     // steps (each attempt throws at once) and then reports the step failure. An interrupt
-    // wins; the State stays the last one the integrator reached, and the integrator is
-    // re-armed so that the run can go on after clearInterrupt().
-    if (!interruptRequested()) {
+    // (or the stop poll) wins; the State stays the last one the integrator reached, and the
+    // integrator is re-armed so that the run can go on after clearInterrupt().
+    if (!interruptRequested() && !watch.stopRequested) {
       // The integrator gave up because the state was non-finite: say so plainly.
       if (!impl_->watch->failure.empty()) throw NumericalFailure(impl_->watch->failure);
       throw;

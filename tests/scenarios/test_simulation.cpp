@@ -1,13 +1,17 @@
 // sail::Simulation on the real paper sail (30-mode model of the scenarios.export_model
 // fixture): stepping conserves energy when nothing drives the sail, modifyState reaches the
-// dynamics, and an interrupt requested at a simulated time stops advanceTo inside one call.
+// dynamics, and an interrupt requested at a simulated time, or a stop poll, stops advanceTo
+// inside one call.
+#include "sail/common/errors.h"
 #include "sail/modal_model/modal_model.h"
 #include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/run_status.h"
 #include "sail/scenarios/simulation.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace {
@@ -76,4 +80,46 @@ TEST(Simulation, InterruptAtSimulatedTimeStopsInsideOneCall) {
   sail::clearInterrupt();
   EXPECT_EQ(sim.advanceTo(4.0), sail::RunStatus::Completed);  // and it can go on
   EXPECT_DOUBLE_EQ(sim.time(), 4.0);
+}
+
+// setStopPoll (the Python module's Ctrl-C check, issue 27 item 13): the poll is asked inside
+// one advanceTo(1e6) call, and when it says stop the call returns Interrupted at once; the
+// simulation then goes on. A poll that never stops changes nothing: the same State bit for bit
+// as a run without one. A non-finite end time is refused.
+TEST(Simulation, StopPollStopsInsideOneCallAndChangesNothingOtherwise) {
+  const auto c = config("controllers: [av1]\n");
+  const sail::ModalModel model = sail::readModalModel(kModel);
+  sail::clearInterrupt();
+
+  sail::Simulation plain(c, model, "av1", kModel), polled(c, model, "av1", kModel);
+  long calls = 0;
+  polled.setStopPoll([&] { return ++calls < 0; }, 7);  // never stops
+  plain.initialize();
+  polled.initialize();
+  ASSERT_EQ(plain.advanceTo(5.0), sail::RunStatus::Completed);
+  ASSERT_EQ(polled.advanceTo(5.0), sail::RunStatus::Completed);
+  EXPECT_GT(calls, 10);
+  ASSERT_EQ(plain.getState().getNY(), polled.getState().getNY());
+  for (int i = 0; i < plain.getState().getNY(); ++i)
+    EXPECT_EQ(plain.getState().getY()[i], polled.getState().getY()[i]) << "y[" << i << "]";
+  EXPECT_EQ(plain.getIntegrator().getNumStepsTaken(), polled.getIntegrator().getNumStepsTaken());
+
+  // Stop at the 50th poll (every 10 evaluations): far before 1e6 s, inside the one call.
+  sail::Simulation sim(c, model, "av1", kModel);
+  sim.initialize();
+  calls = 0;
+  sim.setStopPoll([&] { return ++calls >= 50; }, 10);
+  EXPECT_EQ(sim.advanceTo(1e6), sail::RunStatus::Interrupted);
+  EXPECT_EQ(calls, 50);
+  const double stopped = sim.time();
+  EXPECT_GT(stopped, 0.0);
+  EXPECT_LT(stopped, 100.0);  // 500 evaluations: a few tens of seconds of av1 at most
+  sim.setStopPoll(nullptr, 1);
+  EXPECT_EQ(sim.advanceTo(stopped + 1.0), sail::RunStatus::Completed);  // and it can go on
+  EXPECT_DOUBLE_EQ(sim.time(), stopped + 1.0);
+
+  for (const double t : {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                         std::numeric_limits<double>::quiet_NaN()})
+    EXPECT_THROW(sim.advanceTo(t), sail::InputError) << t;
+  EXPECT_DOUBLE_EQ(sim.time(), stopped + 1.0);
 }

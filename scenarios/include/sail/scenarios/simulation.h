@@ -94,8 +94,17 @@ public:
   void initializeFrom(const std::function<void(SimTK::State&)>& restore, double stepSize,
                       const VaneRateStats& stats);
 
+  /// A stop request that is not a signal to this process, e.g. Python's Ctrl-C
+  /// (PyErr_CheckSignals): \p poll is called from inside the integrator loop at every
+  /// \p everyEvaluations-th derivative evaluation (whatever the step sizes) and returns true to
+  /// stop. advanceTo() then returns RunStatus::Interrupted with the State the integrator last
+  /// reached, and a later advanceTo() goes on from there. The poll reads nothing of the State
+  /// and changes nothing: a run that is not stopped is the same with and without it. An empty
+  /// \p poll removes it. Any time.
+  void setStopPoll(std::function<bool()> poll, int everyEvaluations);
+
   // --- after initialize() --------------------------------------------------------------
-  /// Advances to \p t [s] (>= time()). Returns Completed when \p t was reached, Interrupted
+  /// Advances to \p t [s] (>= time(), finite: a non-finite \p t is a sail::InputError). Returns Completed when \p t was reached, Interrupted
   /// when an interrupt was requested (the State is then the last one the integrator reached).
   /// Throws NumericalFailure for non-finite state and whatever the integrator or an output
   /// throws (e.g. a full disk).
