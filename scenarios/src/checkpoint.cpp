@@ -280,11 +280,27 @@ std::string scenarioChecksum(const ScenarioConfig& c) {
   return bytesChecksum(t.str());
 }
 
+namespace {
+
+// The checksum of a checkpoint's content: the compact text of the document without its
+// "checksum" entry. nlohmann::json keeps objects sorted by key and dumps every value in one
+// way (all numbers in a checkpoint are integers; doubles are strings), so the text depends on
+// the content only, not on the file's layout.
+std::string contentChecksum(json document) {
+  document.erase("checksum");
+  return bytesChecksum(document.dump());
+}
+
+}  // namespace
+
 void writeCheckpoint(const std::string& path, const Checkpoint& ck) {
   json j;
-  j["format"] = "sailsim checkpoint (docs/checkpoints.md); doubles are C99 hex floats";
-  j["format_version"] = ck.formatVersion;
+  j["format"] =
+      "sailsim checkpoint (docs/checkpoints.md); doubles are C99 hex floats; 'checksum' is "
+      "the FNV-1a 64 hash of the compact JSON text (sorted keys) without 'checksum'";
+  j["format_version"] = kCheckpointFormatVersion;
   j["controller"] = ck.controller;
+  j["scenario"] = ck.scenarioName;
   j["scenario_checksum"] = ck.scenarioChecksum;
   j["model_file"] = ck.modelFile;
   j["model_checksum"] = ck.modelChecksum;
@@ -327,6 +343,7 @@ void writeCheckpoint(const std::string& path, const Checkpoint& ck) {
   j["wall_time"] = hex(ck.wallTime);
   j["resumes"] = ck.resumes;
   j["next_checkpoint_time"] = hex(ck.nextCheckpointTime);
+  j["checksum"] = contentChecksum(j);
   writeFileAtomically(path, j.dump(1) + "\n");
 }
 
@@ -411,10 +428,38 @@ Checkpoint readCheckpoint(const std::string& path) {
   }
   const Reader r(path);
   Checkpoint ck;
+  // The content checksum first: nothing of a changed or damaged file is believed (its format
+  // version neither: a file that has the entry is checked whatever its version says).
+  if (j.is_object() && j.contains("checksum")) {
+    const std::string recorded = r.text(j.at("checksum"), "checksum");
+    std::string actual;
+    try {
+      actual = contentChecksum(j);
+    } catch (const json::exception& e) {  // e.g. a string that is not UTF-8 any more
+      r.fail("checksum", std::string("the content cannot be checked (") + e.what() + ")");
+    }
+    if (actual != recorded)
+      r.fail("checksum",
+             "the file records " + recorded + " but its content gives " + actual +
+                 ": the checkpoint was changed or damaged after it was written, and a resume "
+                 "from it would not continue the original run; nothing was resumed. Resume "
+                 "from an intact copy of this checkpoint.json, or run the scenario again "
+                 "without --resume");
+  }
   ck.formatVersion = static_cast<int>(r.integer(r.at(j, "", "format_version"), "format_version"));
-  if (ck.formatVersion != kCheckpointFormatVersion)
-    r.fail("format_version", "value " + std::to_string(ck.formatVersion) + " is not the supported " +
-                                 std::to_string(kCheckpointFormatVersion));
+  if (ck.formatVersion != kCheckpointFormatVersion && ck.formatVersion != 1)
+    r.fail("format_version", "value " + std::to_string(ck.formatVersion) +
+                                 " is not a supported version (1 or " +
+                                 std::to_string(kCheckpointFormatVersion) + ")");
+  ck.verified = ck.formatVersion >= 2;
+  if (ck.verified) {
+    if (!j.contains("checksum"))
+      r.fail("checksum", "missing: a checkpoint of format_version " +
+                             std::to_string(ck.formatVersion) +
+                             " carries the checksum of its content, so this one was changed "
+                             "after it was written; nothing was resumed");
+    ck.scenarioName = r.text(r.at(j, "", "scenario"), "scenario");
+  }
   ck.controller = r.text(r.at(j, "", "controller"), "controller");
   ck.scenarioChecksum = r.text(r.at(j, "", "scenario_checksum"), "scenario_checksum");
   ck.modelFile = r.text(r.at(j, "", "model_file"), "model_file");

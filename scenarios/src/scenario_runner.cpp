@@ -124,7 +124,7 @@ struct CheckpointBook {
   std::optional<SavedState> layout;  // the State's variables, filled once by saveState()
   bool due = false;                // latest is a periodic checkpoint not yet written
   double writtenTime = -1;         // [s] time of the checkpoint last written (-1: none)
-  std::string modelFile, modelChecksum, scenarioChecksum;
+  std::string modelFile, modelChecksum, scenarioChecksum, scenarioName;
   // A resumed run: what it started from (nullptr for a fresh run).
   const Checkpoint* resumedFrom = nullptr;
 };
@@ -417,6 +417,7 @@ void onRestartPoint(const Simulation& sim, const SimTK::State& s, RunSummary& r,
   Checkpoint ck;
   ck.controller = r.controller;
   ck.scenarioChecksum = b.scenarioChecksum;
+  ck.scenarioName = b.scenarioName;
   ck.modelChecksum = b.modelChecksum;
   ck.modelFile = b.modelFile;
   // The State's layout once, then only its values (a copy at every controller update).
@@ -663,6 +664,7 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel, const st
     if (book.interval > 0) {
       book.nextTime = resume ? resume->nextCheckpointTime : book.interval;
       book.scenarioChecksum = scenarioChecksum(c);
+      book.scenarioName = c.name;
       book.modelFile = modelFile;
       book.modelChecksum = resume ? resume->modelChecksum : fileChecksum(modelFile);
     }
@@ -845,6 +847,52 @@ void checkResumable(const std::string& runDir) {
                            " (the run had output.checkpoint_interval_s = 0); run it again");
 }
 
+// The run folder's own name: "<out>/<controller>" gives "<controller>" (also when written
+// "<out>/<controller>/." or relative to the working directory).
+std::string runFolderName(const std::string& runDir) {
+  fs::path p = fs::absolute(runDir).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  return p.filename().string();
+}
+
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+// A checkpoint resumes only the run it was written by: its controller is the run folder's name
+// (<out>/<controller>), and its scenario is the scenario given; the folder's summary.json
+// (\p summary, when the folder itself is the source) must say the same. A checkpoint copied
+// from another controller's folder would otherwise continue that controller's run and publish
+// it under this folder's name.
+void checkCheckpointBelongs(const Checkpoint& ck, const std::string& ckPath,
+                            const ScenarioConfig& c, const std::string& runDir,
+                            const nlohmann::json* summary) {
+  const std::string folder = runFolderName(runDir);
+  auto field = [&](const char* key) -> std::string {
+    if (!summary || !summary->contains(key) || !(*summary)[key].is_string()) return "";
+    return (*summary)[key].get<std::string>();
+  };
+  const std::string sumController = field("controller"), sumScenario = field("scenario");
+  const bool agree = ck.controller == folder &&
+                     (ck.scenarioName.empty() || ck.scenarioName == c.name) &&
+                     (sumController.empty() || sumController == folder) &&
+                     (sumScenario.empty() || sumScenario == c.name);
+  if (agree) return;
+  std::string where = "the folder " + runDir + " is the run folder of controller " + quoted(folder);
+  if (summary)
+    where += " (its summary.json: controller " +
+             (sumController.empty() ? std::string("not given") : quoted(sumController)) +
+             ", scenario " + (sumScenario.empty() ? std::string("not given") : quoted(sumScenario)) +
+             ")";
+  const fs::path own = fs::path(runDir).parent_path() / ck.controller;
+  throw sail::InputError(
+      ckPath + ": the checkpoint, its folder and the scenario do not agree: the checkpoint is of "
+      "controller " + quoted(ck.controller) + ", scenario " +
+      (ck.scenarioName.empty() ? std::string("not recorded (format_version 1)")
+                               : quoted(ck.scenarioName)) +
+      "; " + where + "; the scenario file " + c.sourceFile + " is scenario " + quoted(c.name) +
+      ". A checkpoint resumes only in the folder of its own run (" + own.string() +
+      ", with its own scenario): put it back there, or run the scenario again without --resume");
+}
+
 }  // namespace
 
 RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
@@ -860,7 +908,12 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
   if (killed.empty()) checkResumable(runDir);
   const std::string source = killed.empty() ? runDir : killed;
   const std::string ckPath = source + "/" + kCheckpointFile;
-  const Checkpoint ck = readCheckpoint(ckPath);
+  const Checkpoint ck = readCheckpoint(ckPath);  // refuses a changed or damaged one (checksum)
+  // The folder's summary.json is compared only when the folder itself is the source (a killed
+  // run's staging folder continues a run whose summary.json may be an older run's).
+  std::optional<nlohmann::json> summary;
+  if (killed.empty()) summary = readSummary(runDir);
+  checkCheckpointBelongs(ck, ckPath, c, runDir, summary ? &*summary : nullptr);
   const std::string sc = scenarioChecksum(c);
   if (sc != ck.scenarioChecksum)
     throw sail::InputError(
@@ -878,6 +931,11 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
   checkRunnable(c, model, modelFile);
   SignalGuard guard;
   interruptAtFromEnvironment();
+  if (!ck.verified)
+    std::cerr << "warning: " << ckPath << " was written before checkpoints carried a checksum "
+              << "of their content (format_version " << ck.formatVersion << "): it is resumed, "
+              << "but a changed or damaged file cannot be detected; if in doubt, run the "
+              << "scenario again without --resume (docs/checkpoints.md)\n";
   std::cerr << "resume: scenario '" << c.name << "', controller '" << ck.controller << "' from t = "
             << ck.state.time << " s (" << ckPath
             << (killed.empty() ? "" : ", the staging folder of a killed run") << ") to "

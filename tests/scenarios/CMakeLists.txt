@@ -61,12 +61,14 @@ gtest_discover_tests(test_signals DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJ
   PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration TIMEOUT 900)
 
 # Checkpoint and resume (docs/checkpoints.md): State round trip, resumed runs identical to
-# uninterrupted ones, refusals; in-process runs on the paper sail (6 modes, 20 s).
+# uninterrupted ones, refusals (damaged checkpoints, another run's checkpoint, also through
+# sail_run); in-process runs on the paper sail (6 modes, 20 s).
 add_executable(test_checkpoint test_checkpoint.cpp)
 target_link_libraries(test_checkpoint PRIVATE sail::scenarios sail::modal_model sail::render
                       nlohmann_json::nlohmann_json GTest::gmock GTest::gtest_main sail_warnings)
 target_include_directories(test_checkpoint PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_checkpoint PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(test_checkpoint sail_run)  # the refusals through sail_run (exit 2)
 set_target_properties(test_checkpoint PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 gtest_discover_tests(test_checkpoint DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
   PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration TIMEOUT 600)

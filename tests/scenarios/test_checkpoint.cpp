@@ -7,7 +7,12 @@
 //   the same summary.json (every key but wall times and the work counters of the restart),
 //   for av2 with the estimator and sensor noise (all controller memory) and for none;
 // - the refusals: a completed run, a run without checkpoint, another scenario, another model
-//   file; a resume interrupted before its next checkpoint leaves the interrupted run as it was.
+//   file; a resume interrupted before its next checkpoint leaves the interrupted run as it was;
+// - issue 27 items 8-9: a checkpoint with one hex digit changed is refused (its content
+//   checksum), also through sail_run (exit 2), and the folder stays byte for byte; a version 1
+//   checkpoint (before the checksum) still resumes bit for bit, with a warning; a checkpoint in
+//   another controller's folder, or resumed with a scenario of another name, is refused naming
+//   the checkpoint's controller and scenario, the folder and the scenario file's name.
 #include "sail/scenarios/checkpoint.h"
 #include "sail/common/checksum.h"
 #include "sail/modal_model/modal_model.h"
@@ -21,6 +26,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
+
+#include <cctype>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -48,13 +57,46 @@ const char* kNone =
     "controllers: [none]\ndynamics: {initial_modal_rate: 0.002}\n"
     "attitude: {initial_rate_deg_s: [0.01, -0.02, 0.005]}\n";
 
+std::string scenarioText(const std::string& extra, const std::string& model = kModel,
+                         const std::string& name = "ckpt") {
+  return "name: " + name + "\nmodel: {file: " + model + ", modes: 6}\n"
+         "simulation: {duration_s: 20}\n"
+         "output: {interval_s: 0.5, plots: false, checkpoint_interval_s: 4}\n" + extra;
+}
+
 sail::ScenarioConfig config(const std::string& extra, const std::string& model = kModel,
-                            const std::vector<sail::Override>& overrides = {}) {
-  return sail::parseScenario("name: ckpt\nmodel: {file: " + model + ", modes: 6}\n"
-                             "simulation: {duration_s: 20}\n"
-                             "output: {interval_s: 0.5, plots: false, checkpoint_interval_s: 4}\n" +
-                                 extra,
-                             "ckpt.yaml", ".", overrides);
+                            const std::vector<sail::Override>& overrides = {},
+                            const std::string& name = "ckpt") {
+  return sail::parseScenario(scenarioText(extra, model, name), "ckpt.yaml", ".", overrides);
+}
+
+void writeText(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << text;
+  ASSERT_TRUE(out.good()) << p;
+}
+
+// sail_run with \p args (already quoted); its exit status, its output in \p log.
+int sailRun(const std::string& args, const fs::path& log) {
+  const std::string cmd = "'" + std::string(SAIL_BINARY_DIR) + "/bin/sail_run' " + args + " > '" +
+                          log.string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+// The message of the std::invalid_argument that resumeRun(\p c, \p runDir) throws ("" and a
+// test failure if it resumes).
+std::string resumeRefusal(const sail::ScenarioConfig& c, const fs::path& runDir) {
+  sail::clearInterrupt();
+  try {
+    sail::resumeRun(c, runDir.string());
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "resume of " << runDir << " was not refused";
+  return "";
 }
 
 std::string readText(const fs::path& p) {
@@ -251,4 +293,171 @@ TEST(Checkpoint, Refusals) {
   EXPECT_THAT(changed, HasSubstr("another model file"));
   EXPECT_THAT(changed, HasSubstr(model.string()));
   EXPECT_EQ(snapshot(runDir), before);  // refusals write nothing
+}
+
+namespace {
+
+// \p text with one hex digit of the first mantissa in state.u changed (a bit of the angular
+// velocity at the restart point): still JSON, still a valid hex float, another number.
+std::string withOneHexDigitChanged(std::string text) {
+  const std::size_t u = text.find("\"u\":");
+  EXPECT_NE(u, std::string::npos);
+  const std::size_t p = text.find("\"0x1.", u);
+  EXPECT_NE(p, std::string::npos);
+  char& digit = text[p + 5];
+  EXPECT_TRUE(std::isxdigit(static_cast<unsigned char>(digit))) << text.substr(p, 24);
+  digit = digit == '3' ? '4' : '3';
+  return text;
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t p = text.find(from);
+  EXPECT_NE(p, std::string::npos) << from;
+  if (p != std::string::npos) text.replace(p, from.size(), to);
+  return text;
+}
+
+}  // namespace
+
+// Issue 27 item 8: one hex digit changed in checkpoint.json used to resume and complete with
+// another answer. The checkpoint carries the checksum of its content; a changed one is refused
+// (also by sail_run: exit 2), naming the file and both checksums, and the folder stays as it was.
+TEST(Checkpoint, DamagedCheckpointIsRefused) {
+  const sail::test::ScratchDir dir;
+  const sail::ScenarioConfig c = config(kNone);
+  ASSERT_EQ(run(c, dir / "part", 10).status, sail::RunStatus::Interrupted);
+  const fs::path runDir = dir / "part" / "none", file = runDir / sail::kCheckpointFile;
+  const std::string original = readText(file);
+  const nlohmann::json j = nlohmann::json::parse(original);
+  EXPECT_EQ(j["format_version"], 2);
+  EXPECT_EQ(j["scenario"], "ckpt");
+  const std::string checksum = j.value("checksum", "");
+  EXPECT_THAT(checksum, ::testing::StartsWith("fnv1a64:"));
+
+  // The checksum is of the content, not of the layout: the same document indented otherwise
+  // reads the same.
+  writeText(dir / "relaid.json", j.dump(4));
+  const sail::Checkpoint relaid = sail::readCheckpoint((dir / "relaid.json").string());
+  const sail::Checkpoint intact = sail::readCheckpoint(file.string());
+  EXPECT_TRUE(intact.verified);
+  EXPECT_EQ(relaid.state.u, intact.state.u);
+
+  const fs::path yaml = dir / "ckpt.yaml";
+  writeText(yaml, scenarioText(kNone));
+  auto expectRefused = [&](const std::string& damaged, const std::string& what) {
+    SCOPED_TRACE(what);
+    writeText(file, damaged);
+    const auto before = snapshot(runDir);
+    const std::string m = resumeRefusal(c, runDir);
+    EXPECT_THAT(m, HasSubstr(file.string()));
+    EXPECT_THAT(m, HasSubstr("key 'checksum': the file records " + checksum + " but its content gives fnv1a64:"));
+    EXPECT_THAT(m, HasSubstr("changed or damaged"));
+    EXPECT_EQ(snapshot(runDir), before);
+    EXPECT_EQ(sailRun(q(yaml) + " --no-render --resume " + q(runDir), dir / "cli.txt"), 2);
+    const std::string log = readText(dir / "cli.txt");
+    EXPECT_THAT(log, HasSubstr(file.string() + ": key 'checksum'"));
+    EXPECT_EQ(snapshot(runDir), before);
+  };
+  expectRefused(withOneHexDigitChanged(original), "one hex digit of state.u");
+  expectRefused(replaced(original, "\"csv_rows\": " + std::to_string(intact.csvRows),
+                         "\"csv_rows\": " + std::to_string(intact.csvRows - 1)),
+                "csv_rows");
+  // Claiming the format without checksum does not get past the check either.
+  expectRefused(replaced(original, "\"format_version\": 2", "\"format_version\": 1"),
+                "format_version 2 -> 1");
+  // A version 2 file without its checksum.
+  {
+    nlohmann::json k = j;
+    k.erase("checksum");
+    writeText(file, k.dump(1));
+    EXPECT_THAT(resumeRefusal(c, runDir), HasSubstr("key 'checksum': missing"));
+  }
+
+  // The intact file resumes and completes.
+  writeText(file, original);
+  const sail::RunSummary r = resume(c, runDir);
+  EXPECT_EQ(r.status, sail::RunStatus::Completed) << r.reason;
+}
+
+// Checkpoints written before the checksum existed (format_version 1, no "checksum" and no
+// "scenario") still resume bit for bit, with a warning that they cannot be verified.
+TEST(Checkpoint, FormatOneCheckpointResumesWithAWarning) {
+  const sail::test::ScratchDir dir;
+  const sail::ScenarioConfig c = config(kNone);
+  ASSERT_EQ(run(c, dir / "full").status, sail::RunStatus::Completed);
+  ASSERT_EQ(run(c, dir / "part", kT / 2).status, sail::RunStatus::Interrupted);
+  const fs::path runDir = dir / "part" / "none", file = runDir / sail::kCheckpointFile;
+  nlohmann::json j = readJson(file);
+  j.erase("checksum");
+  j.erase("scenario");
+  j["format_version"] = 1;
+  j["format"] = "sailsim checkpoint (docs/checkpoints.md); doubles are C99 hex floats";
+  writeText(file, j.dump(1) + "\n");
+  EXPECT_FALSE(sail::readCheckpoint(file.string()).verified);
+
+  ::testing::internal::CaptureStderr();
+  const sail::RunSummary r = resume(c, runDir);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  ASSERT_EQ(r.status, sail::RunStatus::Completed) << r.reason;
+  EXPECT_THAT(err, HasSubstr("warning: " + file.string() + " was written before checkpoints "
+                             "carried a checksum"));
+  EXPECT_EQ(readText(dir / "full" / "none" / "timeseries.csv"), readText(runDir / "timeseries.csv"));
+  // Other versions are refused, naming the supported ones.
+  j["format_version"] = 7;
+  writeText(dir / "v7.json", j.dump(1));
+  try {
+    sail::readCheckpoint((dir / "v7.json").string());
+    ADD_FAILURE() << "version 7 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("key 'format_version': value 7 is not a supported version (1 or 2)"));
+  }
+}
+
+// Issue 27 item 9: av1's checkpoint copied into the attitude folder resumed as a "completed"
+// attitude run that was av1's. The checkpoint's controller, the folder (its name and its
+// summary.json) and the scenario's name must agree; the message names all three.
+TEST(Checkpoint, CheckpointOfAnotherRunIsRefused) {
+  const sail::test::ScratchDir dir;
+  const sail::ScenarioConfig av1 = config("controllers: [av1]\n");
+  const sail::ScenarioConfig att = config("controllers: [attitude]\n");
+  const fs::path out = dir / "out";
+  ASSERT_EQ(run(av1, out, 5).status, sail::RunStatus::Interrupted);
+  ASSERT_EQ(run(att, out, 5).status, sail::RunStatus::Interrupted);
+  ASSERT_TRUE(fs::exists(out / "av1" / sail::kCheckpointFile));
+  const fs::path attDir = out / "attitude";
+
+  // av1's checkpoint in the attitude folder.
+  fs::copy_file(out / "av1" / sail::kCheckpointFile, attDir / sail::kCheckpointFile,
+                fs::copy_options::overwrite_existing);
+  const auto before = snapshot(attDir);
+  const std::string m = resumeRefusal(att, attDir);
+  EXPECT_THAT(m, HasSubstr((attDir / sail::kCheckpointFile).string()));
+  EXPECT_THAT(m, HasSubstr("the checkpoint is of controller 'av1', scenario 'ckpt'"));
+  EXPECT_THAT(m, HasSubstr("the folder " + attDir.string() + " is the run folder of controller "
+                           "'attitude' (its summary.json: controller 'attitude', scenario 'ckpt')"));
+  EXPECT_THAT(m, HasSubstr("the scenario file ckpt.yaml is scenario 'ckpt'"));
+  EXPECT_THAT(m, HasSubstr((out / "av1").string()));
+  EXPECT_EQ(snapshot(attDir), before);
+  const fs::path yaml = dir / "ckpt.yaml";
+  writeText(yaml, scenarioText("controllers: [attitude]\n"));
+  EXPECT_EQ(sailRun(q(yaml) + " --no-render --resume " + q(attDir), dir / "cli.txt"), 2);
+  EXPECT_THAT(readText(dir / "cli.txt"), HasSubstr("the checkpoint is of controller 'av1'"));
+  EXPECT_EQ(snapshot(attDir), before);
+
+  // The whole av1 folder copied in place of the attitude one: summary.json and checkpoint say
+  // av1, the folder's name says attitude.
+  fs::remove_all(attDir);
+  fs::copy(out / "av1", attDir, fs::copy_options::recursive);
+  const auto copied = snapshot(attDir);
+  EXPECT_THAT(resumeRefusal(att, attDir),
+              HasSubstr("(its summary.json: controller 'av1', scenario 'ckpt')"));
+  EXPECT_EQ(snapshot(attDir), copied);
+
+  // The right folder with a scenario of another name (every other key the same).
+  const sail::ScenarioConfig renamed = config("controllers: [av1]\n", kModel, {}, "other");
+  const auto av1Before = snapshot(out / "av1");
+  const std::string n = resumeRefusal(renamed, out / "av1");
+  EXPECT_THAT(n, HasSubstr("the checkpoint is of controller 'av1', scenario 'ckpt'"));
+  EXPECT_THAT(n, HasSubstr("is scenario 'other'"));
+  EXPECT_EQ(snapshot(out / "av1"), av1Before);
 }

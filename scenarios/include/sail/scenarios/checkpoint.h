@@ -14,7 +14,10 @@
 /// Format: JSON, every double as a C99 hexadecimal float string ("0x1.921fb54442d18p+1", also
 /// "nan", "inf"), so that the values read back are the bits that were written. The file is
 /// written atomically (temporary name, then rename): a reader sees the previous checkpoint or
-/// the new one, never a torn one.
+/// the new one, never a torn one. The file carries the checksum of its own content (entry
+/// "checksum": bytesChecksum() of the compact JSON text of the document without that entry,
+/// keys sorted, so that the file's layout does not matter, its content does): a changed or
+/// damaged checkpoint is refused.
 
 #include "sail/scenarios/run_metrics.h"
 #include "sail/scenarios/scenario_config.h"
@@ -28,8 +31,10 @@
 
 namespace sail {
 
-/// Version of the checkpoint.json layout; readers refuse other versions.
-inline constexpr int kCheckpointFormatVersion = 1;
+/// Version of the checkpoint.json layout written. 2: the content checksum ("checksum") and the
+/// scenario's name ("scenario"). readCheckpoint also reads version 1 (no checksum: its content
+/// cannot be verified; Checkpoint::verified is false) and refuses every other version.
+inline constexpr int kCheckpointFormatVersion = 2;
 
 /// One discrete variable of the State that a checkpoint restores: its place, its value type
 /// ("Vec8", "Vector", "Real", "int", "bool", "Vec3") and its values.
@@ -68,7 +73,11 @@ void restoreState(const SavedState& saved, SimTK::State& state, const std::strin
 /// Everything a resumed run needs.
 struct Checkpoint {
   int formatVersion = kCheckpointFormatVersion;
-  std::string controller;        ///< the run's name (summary.json "controller")
+  /// Read back: the file's content checksum matched (false only for a version 1 file, which
+  /// has none).
+  bool verified = true;
+  std::string controller;        ///< the run's name (summary.json "controller", the folder's)
+  std::string scenarioName;      ///< the scenario's name ("" in a version 1 file)
   std::string scenarioChecksum;  ///< scenarioChecksum() of the resolved scenario
   std::string modelFile;         ///< the model file the run used
   std::string modelChecksum;     ///< fileChecksum() of it
@@ -94,7 +103,8 @@ std::string scenarioChecksum(const ScenarioConfig& c);
 void writeCheckpoint(const std::string& path, const Checkpoint& ck);
 
 /// Reads \p path. Throws std::invalid_argument naming the file and the key for a missing or
-/// malformed entry or another format version, std::runtime_error if it cannot be read.
+/// malformed entry, another format version, or content that does not match the file's
+/// checksum (both checksums in the message); std::runtime_error if it cannot be read.
 Checkpoint readCheckpoint(const std::string& path);
 
 /// The file name of the checkpoint in a run folder.
