@@ -72,7 +72,7 @@ void restoreState(const SavedState& saved, SimTK::State& state, const std::strin
 
 /// Everything a resumed run needs.
 struct Checkpoint {
-  int formatVersion = kCheckpointFormatVersion;
+  int formatVersion = kCheckpointFormatVersion;  ///< as read (written: always the current one)
   /// Read back: the file's content checksum matched (false only for a version 1 file, which
   /// has none).
   bool verified = true;
