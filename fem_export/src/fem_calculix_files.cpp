@@ -77,23 +77,39 @@ std::vector<Card> splitCards(const std::string& text, const std::string& path) {
 }
 
 double toDouble(const std::string& s, const std::string& path, int line) {
+  double x = 0;
   try {
     size_t pos = 0;
-    const double x = std::stod(s, &pos);
+    x = std::stod(s, &pos);
     if (pos != s.size()) throw sail::InputError("");
-    return x;
   } catch (const std::exception&) {
     throw sail::InputError(path + ":" + std::to_string(line) + ": '" + s +
                            "' is not a number");
   }
+  // ccx reads nan and inf too, and then spins at 100 % CPU: refuse them here.
+  if (!std::isfinite(x))
+    throw sail::InputError(path + ":" + std::to_string(line) + ": '" + s +
+                           "' is not a finite number");
+  return x;
 }
+
+/// Largest id, count or number of a deck (ccx stores them as 32-bit integers).
+constexpr double kCcxMaxInt = 2147483647.0;
 
 int toInt(const std::string& s, const std::string& path, int line) {
   const double x = toDouble(s, path, line);
   if (x != std::floor(x)) throw sail::InputError(path + ":" + std::to_string(line) +
                                                  ": '" + s + "' is not an integer");
+  if (std::abs(x) > kCcxMaxInt)
+    throw sail::InputError(path + ":" + std::to_string(line) + ": '" + s +
+                           "' is out of range: CalculiX's ids and counts are 32-bit integers, "
+                           "valid range [-2147483647, 2147483647]");
   return static_cast<int>(x);
 }
+
+/// Members one *NSET/*ELSET, GENERATE line may produce (a deck of ten million nodes is far
+/// beyond what the importer is for; the limit keeps a typo from exhausting memory).
+constexpr long long kMaxGenerated = 10000000;
 
 std::string param(const Card& c, const std::string& name, const std::string& path) {
   const auto it = c.params.find(name);
@@ -114,7 +130,14 @@ void readSetCard(const Card& c, std::map<std::string, std::vector<int>>& sets,
       const int a = toInt(f[0], path, ln), b = toInt(f[1], path, ln);
       const int inc = f.size() > 2 ? toInt(f[2], path, ln) : 1;
       if (inc <= 0) throw sail::InputError(path + ":" + std::to_string(ln) + ": GENERATE step must be > 0");
-      for (int k = a; k <= b; k += inc) s.push_back(k);
+      const long long count = b < a ? 0 : (static_cast<long long>(b) - a) / inc + 1;
+      if (count > kMaxGenerated)
+        throw sail::InputError(path + ":" + std::to_string(ln) + ": GENERATE from " +
+                               std::to_string(a) + " to " + std::to_string(b) + " step " +
+                               std::to_string(inc) + " gives " + std::to_string(count) +
+                               " members, more than the " + std::to_string(kMaxGenerated) +
+                               " one line may generate");
+      for (long long k = a; k <= b; k += inc) s.push_back(static_cast<int>(k));
       continue;
     }
     for (const std::string& x : f) {

@@ -1,8 +1,12 @@
 // CalculiX results -> ModalModel contract (docs/calculix.md).
 #include "utc_time.h"
 #include <fcntl.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
+#include <thread>
 
 #include <Eigen/Dense>
 #include <chrono>
@@ -54,6 +58,85 @@ std::string tailOf(const std::string& path, int lines) {
   return out;
 }
 
+/// The signal (SIGINT, SIGTERM, SIGHUP) that arrived while ccx ran, 0 if none.
+volatile std::sig_atomic_t g_ccx_signal = 0;
+extern "C" void onSignalDuringCcx(int sig) { g_ccx_signal = sig; }
+
+/// Installs onSignalDuringCcx for the signals that end a run and restores the previous
+/// handlers when it goes out of scope.
+class CcxSignalGuard {
+ public:
+  CcxSignalGuard() {
+    g_ccx_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = onSignalDuringCcx;
+    sigemptyset(&sa.sa_mask);
+    for (size_t k = 0; k < kSignals.size(); ++k) sigaction(kSignals[k], &sa, &old_[k]);
+  }
+  ~CcxSignalGuard() {
+    for (size_t k = 0; k < kSignals.size(); ++k) sigaction(kSignals[k], &old_[k], nullptr);
+  }
+  CcxSignalGuard(const CcxSignalGuard&) = delete;
+  CcxSignalGuard& operator=(const CcxSignalGuard&) = delete;
+
+ private:
+  static constexpr std::array<int, 3> kSignals{SIGINT, SIGTERM, SIGHUP};
+  std::array<struct sigaction, 3> old_{};
+};
+
+/// Starts ccx in \p dir (no shell: argv), its output in ccx.log; it dies with this process.
+pid_t startCcx(const std::string& dir, const CalculixImportOptions& o) {
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw sail::IoError("cannot fork to run " + o.ccx);
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(125);
+    if (chdir(dir.c_str()) != 0) _exit(126);
+    const int fd = open("ccx.log", O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, 1);
+      dup2(fd, 2);
+    }
+    setenv("OMP_NUM_THREADS", "1", 1);
+    setenv("CCX_NPROC_EQUATION_SOLVER", "1", 1);
+    execlp(o.ccx.c_str(), o.ccx.c_str(), "-i", "job", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+/// Waits for ccx; on a signal or past the time limit stops it (SIGTERM, then SIGKILL),
+/// removes \p dir and throws (a signal is raised again once the folder is gone).
+int waitForCcx(pid_t pid, const std::string& dir, const CalculixImportOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  int status = 0;
+  for (;;) {
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid || (r < 0 && errno != EINTR)) return status;
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const int sig = g_ccx_signal;
+    if (sig != 0 || t > o.ccx_time_limit) {
+      kill(pid, SIGTERM);
+      for (int k = 0; k < 40 && waitpid(pid, &status, WNOHANG) == 0; ++k)
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+      if (sig != 0) {
+        signal(sig, SIG_DFL);
+        raise(sig);
+      }
+      throw sail::IoError("ccx ran longer than its time limit of " +
+                          formatNumber(o.ccx_time_limit) + " s and was stopped (run folder " +
+                          dir + " removed); a deck with non-finite or huge numbers can make ccx "
+                          "spin, otherwise raise the limit");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
 /// Runs ccx on a copy of the deck in a fresh private folder; returns the result base path.
 std::string runCcx(const std::string& deck_text, const CalculixImportOptions& o,
                    CalculixImportReport& rep) {
@@ -68,22 +151,11 @@ std::string runCcx(const std::string& deck_text, const CalculixImportOptions& o,
   rep.run_dir = dir;
   { std::ofstream(dir + "/job.inp") << deck_text; }
   const auto t0 = std::chrono::steady_clock::now();
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("cannot fork to run " + o.ccx);
-  if (pid == 0) {
-    if (chdir(dir.c_str()) != 0) _exit(126);
-    const int fd = open("ccx.log", O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-    }
-    setenv("OMP_NUM_THREADS", "1", 1);
-    setenv("CCX_NPROC_EQUATION_SOLVER", "1", 1);
-    execlp(o.ccx.c_str(), o.ccx.c_str(), "-i", "job", static_cast<char*>(nullptr));
-    _exit(127);
-  }
   int status = 0;
-  waitpid(pid, &status, 0);
+  {
+    const CcxSignalGuard guard;
+    status = waitForCcx(startCcx(dir, o), dir, o);
+  }
   rep.ccx_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string log = dir + "/ccx.log";

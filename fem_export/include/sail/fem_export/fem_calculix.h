@@ -48,6 +48,9 @@ struct CalculixImportOptions {
   double rigid_tol = 1e-3;  ///< the r <= 6 lowest |lambda| are rigid if <= rigid_tol x the next
   std::string mass_source = "auto";  ///< "matrix", "elements" or "auto"
   std::string ccx = "ccx";           ///< executable
+  /// [s] wall-time limit of the ccx run: past it ccx is stopped and the import fails, naming
+  /// the limit (a deck that makes ccx spin must not hang the caller).
+  double ccx_time_limit = 3600;
   std::string scratch_parent;        ///< parent of the private run folder ("": TMPDIR or /tmp)
   bool keep_scratch = false;         ///< keep the run folder
   std::string results_base;  ///< read BASE.dat / BASE.frd of an existing run instead of running
