@@ -1,7 +1,11 @@
 #include "sail/render/comparison.h"
 
+#include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <algorithm>
 #include <chrono>
@@ -17,6 +21,7 @@
 #include "sail/render/frame_reporter.h"
 #include "sail/render/renderer.h"
 #include "sail/render/state_history.h"
+#include "sail/common/child_process.h"
 #include "sail/common/errors.h"
 
 namespace sail {
@@ -431,11 +436,25 @@ FramePlan planFrames(const std::vector<RunData>& data, const ModalModel& model, 
   return fp;
 }
 
+// Frames (and their temporaries) of an older video, and temporaries of a killed encoder.
 void removeStaleFrames(const std::string& framesDir) {
   fs::create_directories(framesDir);
-  for (const auto& e : fs::directory_iterator(framesDir)) {  // stale frames of an older video
+  for (const auto& e : fs::directory_iterator(framesDir)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("frame_", 0) == 0 && e.path().extension() == ".png") fs::remove(e.path());
+    const bool frame = name.rfind("frame_", 0) == 0 && e.path().extension() == ".png";
+    const bool frameTmp = name.rfind("frame_", 0) == 0 && name.find(".png.tmp-") != std::string::npos;
+    const bool videoTmp = name.rfind(".comparison.mp4.tmp-", 0) == 0;
+    if (frame || frameTmp || videoTmp) fs::remove(e.path());
+  }
+}
+
+// The temporaries of frames whose writer was stopped (writePng's "<frame>.tmp-<pid>").
+void removeFrameTemporaries(const std::string& framesDir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(framesDir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("frame_", 0) == 0 && name.find(".png.tmp-") != std::string::npos)
+      fs::remove(e.path(), ec);
   }
 }
 
@@ -510,18 +529,29 @@ void renderSlice(const ComparisonJob& job, int first) {
 // Always in child processes, also for one job: a process that has used llvmpipe (OSMesa)
 // cannot create a working GL context in a forked child (its threads are not copied), so this
 // process never makes one here.
+//
+// The children die with this process: PR_SET_PDEATHSIG (SIGKILL) when it is killed outright,
+// and SIGINT/SIGTERM that reach it while they render are passed on to them (SignalCatcher);
+// it waits for every child, removes the temporaries of frames they were writing and throws
+// InterruptedError. No renderer is ever left writing frames for a job that has ended.
 void renderInChildProcesses(const ComparisonJob& job) {
   std::cout.flush();
   std::cerr.flush();
   std::fflush(nullptr);
   std::vector<pid_t> children;
-  for (int j = 0; j < job.jobs; ++j) {
+  SignalCatcher signals;  // before the first fork: no signal is missed
+  const pid_t parent = ::getpid();
+  for (int j = 0; j < job.jobs && !signals.caught(); ++j) {
     const pid_t pid = fork();
     if (pid < 0) {
-      for (pid_t c : children) waitpid(c, nullptr, 0);
+      for (pid_t c : children) ::kill(c, SIGTERM), waitpid(c, nullptr, 0);
       throw std::runtime_error("renderComparison: fork failed");
     }
     if (pid == 0) {
+      ::signal(SIGINT, SIG_DFL);
+      ::signal(SIGTERM, SIG_DFL);
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() != parent) _exit(1);  // the job ended before prctl
       int code = 0;
       try {
         // Each process renders on one core; llvmpipe would otherwise start a thread per CPU
@@ -536,11 +566,22 @@ void renderInChildProcesses(const ComparisonJob& job) {
       _exit(code);
     }
     children.push_back(pid);
+    signals.forwardTo(pid);
   }
   int failed = 0;
   for (pid_t c : children) {
     int status = 0;
-    if (waitpid(c, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
+    pid_t r;
+    while ((r = waitpid(c, &status, 0)) < 0 && errno == EINTR) {
+    }
+    if (r < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
+  }
+  if (signals.caught()) {
+    removeFrameTemporaries(job.framesDir);
+    throw InterruptedError(signals.caught(),
+                           "renderComparison: interrupted by " + signalName(signals.caught()) +
+                               " while rendering the frames in " + job.framesDir +
+                               "; the rendering processes were stopped, no video made");
   }
   if (failed)
     throw sail::IoError("renderComparison: " + std::to_string(failed) + " of " +

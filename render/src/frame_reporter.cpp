@@ -1,20 +1,18 @@
 #include "sail/render/frame_reporter.h"
+#include "sail/common/child_process.h"
 #include "sail/common/errors.h"
 
-#include <spawn.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
-#include <sstream>
 #include <stdexcept>
-
-extern char** environ;
 
 namespace sail {
 
@@ -70,53 +68,90 @@ void FrameReporter::handleEvent(const SimTK::State& state) const {
   ++frames_;
 }
 
-bool isOnPath(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  if (!path) return false;
-  std::stringstream dirs(path);
-  std::string dir;
-  while (std::getline(dirs, dir, ':')) {
-    if (dir.empty()) dir = ".";
-    const std::string candidate = dir + "/" + program;
-    if (::access(candidate.c_str(), X_OK) == 0 && !std::filesystem::is_directory(candidate))
-      return true;
-  }
-  return false;
+bool isOnPath(const std::string& program) { return !sail::findOnPath(program).empty(); }
+
+namespace {
+
+// An MP4 file as ffmpeg's mp4 muxer writes it: non-empty, starting with an 'ftyp' box.
+std::string checkMp4File(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return "ffmpeg wrote no file";
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "cannot open what ffmpeg wrote";
+  char head[8] = {};
+  in.read(head, sizeof head);
+  if (in.gcount() == 0) return "it is empty (0 bytes)";
+  if (in.gcount() < 8 || std::memcmp(head + 4, "ftyp", 4) != 0)
+    return "it does not start with an MP4 'ftyp' box";
+  return "";
 }
+
+void fsyncFile(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace
 
 bool assembleMp4(const std::string& framesDir, const std::string& mp4Path, double fps) {
   if (!(fps > 0) || !std::isfinite(fps))
     throw sail::InputError("assembleMp4: fps = " + sail::formatNumber(fps) +
                            " must be finite and > 0");
-  const std::string first = (std::filesystem::path(framesDir) / makeFrameName(0)).string();
-  if (!std::filesystem::exists(first))
+  namespace fs = std::filesystem;
+  const std::string first = (fs::path(framesDir) / makeFrameName(0)).string();
+  if (!fs::exists(first))
     throw sail::InputError("assembleMp4: no " + first + " (frames must start at 0)");
-  if (!isOnPath("ffmpeg")) {
+  const std::string ffmpeg = sail::findOnPath("ffmpeg");
+  if (ffmpeg.empty()) {
     std::cerr << "sail: ffmpeg is not on the PATH; no MP4 made, the PNG frames are kept in "
               << framesDir << "\n";
     return false;
   }
-  const std::string pattern = (std::filesystem::path(framesDir) / "frame_%06d.png").string();
+  // ffmpeg runs in the frames folder with a relative input pattern, so no part of a path the
+  // user chose is ever read as a pattern ('%' in a folder name) or a protocol ("x:"), and it
+  // writes to a temporary name in the video's folder: the video is published by rename only
+  // when ffmpeg exited 0 and wrote an MP4. An older video of that name stays until then.
+  const fs::path out = fs::absolute(mp4Path);
+  const fs::path tmp =
+      out.parent_path() / ("." + out.filename().string() + ".tmp-" + std::to_string(::getpid()));
   char rate[32];
   std::snprintf(rate, sizeof rate, "%g", fps);
   // yuv420p for players; the pad filter makes odd frame sizes even, as H.264 needs.
-  std::vector<std::string> args = {
-      "ffmpeg", "-y",      "-loglevel", "error",   "-framerate",
-      rate,     "-i",      pattern,     "-vf",     "pad=ceil(iw/2)*2:ceil(ih/2)*2",
-      "-c:v",   "libx264", "-pix_fmt",  "yuv420p", "-crf",
-      "20",     mp4Path};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  std::string command;
-  for (const std::string& a : args) command += (command.empty() ? "" : " ") + a;
-  if (posix_spawnp(&pid, "ffmpeg", nullptr, nullptr, argv.data(), environ) != 0)
-    throw sail::IoError("assembleMp4: cannot start '" + command + "'");
-  int status = 0;
-  if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw sail::IoError("assembleMp4: '" + command + "' failed (exit status " +
-                        std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+  const std::vector<std::string> args = {
+      ffmpeg,  "-nostdin", "-y",       "-loglevel", "error",   "-framerate",
+      rate,    "-i",       "frame_%06d.png",        "-vf",     "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+      "-c:v",  "libx264",  "-pix_fmt", "yuv420p",   "-crf",    "20",
+      "-f",    "mp4",      "file:" + tmp.string()};
+  sail::ChildOptions options;
+  options.workingDirectory = framesDir;
+  std::error_code ec;
+  sail::ChildResult r;
+  try {
+    r = sail::runChild(args, options);
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
+  }
+  std::string problem;
+  if (!r.succeeded()) problem = "ffmpeg " + r.describe();
+  else problem = checkMp4File(tmp.string());
+  if (!problem.empty()) {
+    fs::remove(tmp, ec);
+    const std::string what = "assembleMp4: " + mp4Path + " not made (" + problem + ")" +
+                             (fs::exists(out, ec) ? "; the older video there is left as it was"
+                                                  : "");
+    if (r.interrupted) throw sail::InterruptedError(r.interrupted, what);
+    throw sail::IoError(what);
+  }
+  fsyncFile(tmp.string());
+  if (::rename(tmp.c_str(), out.c_str()) != 0) {
+    const int err = errno;
+    fs::remove(tmp, ec);
+    throw sail::IoError("assembleMp4: cannot rename " + tmp.string() + " to " + mp4Path + ": " +
+                        std::strerror(err));
+  }
   return true;
 }
 

@@ -46,6 +46,10 @@ if(TARGET fem_export AND TARGET sail_fem_export)
   set_tests_properties(render.gltf_viewer PROPERTIES LABELS integration TIMEOUT 300
     FIXTURES_REQUIRED simbody_sail_paper_model)
 endif()
+# Videos that lie about their state (issue 27 items 14, 15): failed, interrupted and
+# oddly named encodes; the PNG completeness check and child processes without a shell.
+sail_add_test(NAME test_render_video_faults SOURCES test_video_faults.cpp
+  DEPS sail::render LABELS unit)
 # sail_render's refusals (issue 10 item 13), in their own file and scratch folders.
 sail_add_test(NAME test_render_cli_checks SOURCES test_render_cli_checks.cpp
   DEPS sail::render LABELS unit)

@@ -68,9 +68,15 @@ std::string makeFrameName(int index);
 bool isOnPath(const std::string& program);
 
 /// Assembles `<framesDir>/frame_%06d.png` into an H.264 MP4 at \p fps [1/s] with ffmpeg.
-/// Returns false (and writes a note to stderr that the frames are kept) when ffmpeg is not
-/// on the PATH; throws std::runtime_error naming the command if ffmpeg fails, and
-/// std::invalid_argument for fps <= 0 or a directory without frame_000000.png.
+/// ffmpeg runs in \p framesDir with the relative pattern `frame_%06d.png` (no path is ever a
+/// pattern: `%`, spaces and quotes in folder names are fine) and writes a temporary file
+/// beside \p mp4Path, which is renamed to \p mp4Path only when ffmpeg exited 0 and wrote an
+/// MP4; an older file at \p mp4Path is untouched until then. Returns false (and writes a note
+/// to stderr that the frames are kept) when ffmpeg is not on the PATH. Throws
+/// sail::InterruptedError when SIGINT/SIGTERM reached this process during the encoding (the
+/// signal is passed on to ffmpeg, the temporary removed), sail::IoError naming the video and
+/// ffmpeg's exit status when it failed (nothing published), and std::invalid_argument for
+/// fps <= 0 or a directory without frame_000000.png.
 bool assembleMp4(const std::string& framesDir, const std::string& mp4Path, double fps = 25.0);
 
 }  // namespace sail
