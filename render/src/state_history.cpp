@@ -60,7 +60,13 @@ class StateHistoryWriter::Impl {
     }
     const hdf5::ErrorCapture errors;
     try {
-      file_ = H5::H5File(path, H5F_ACC_TRUNC);
+      // The 1.8 file format: checksums on the superblock and the object headers (the default,
+      // earliest format has none), readable by HDF5 >= 1.8 and h5py; the datasets' chunks
+      // carry Fletcher-32 checksums (createDataset). A damaged file fails to read instead of
+      // being rendered.
+      H5::FileAccPropList fapl;
+      fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_V18);
+      file_ = H5::H5File(path, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
     } catch (const H5::Exception& e) {
       throw IoError(describe(path, "cannot create state history file (" + errors.detail(e) + ")"));
     }
@@ -185,6 +191,7 @@ class StateHistoryWriter::Impl {
     H5::DataSpace space(c.rank, dims.data(), maxDims.data());
     H5::DSetCreatPropList props;
     props.setChunk(c.rank, chunk.data());
+    props.setFletcher32();  // every chunk checksummed: readers detect a changed byte
     file_.createDataSet(c.name, H5::PredType::NATIVE_DOUBLE, space, props);
   }
 
@@ -313,7 +320,16 @@ class Reader {
       const std::array<hsize_t, 2> count{rows, cols};
       space.selectHyperslab(H5S_SELECT_SET, count.data(), offset.data());
       H5::DataSpace mem(wantRank, count.data());
-      ds.read(out.data(), H5::PredType::NATIVE_DOUBLE, mem, space);
+      try {
+        ds.read(out.data(), H5::PredType::NATIVE_DOUBLE, mem, space);
+      } catch (const H5::Exception& e) {
+        const std::string why = errors_.detail(e);
+        if (why.find("checksum") != std::string::npos)
+          throw IoError(describe(path_, std::string("dataset '") + name +
+                                            "': checksum mismatch, the data on disk is damaged (" +
+                                            why + "); run the scenario again to rewrite it"));
+        throw;
+      }
       for (std::size_t i = 0; i < out.size(); ++i)
         if (!std::isfinite(out[i]))
           fail("dataset '", name, "' has a non-finite value at flat index " + std::to_string(i));

@@ -5,10 +5,13 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
+#include "sail/common/errors.h"
 #include "sail/render/state_history.h"
 #include "scratch_dir.h"
 
@@ -214,6 +217,162 @@ TEST(StateHistory, RowOutOfRange) {
   const sail::StateHistory h = sail::readStateHistory(path);
   EXPECT_THROW(h.row(1), std::out_of_range);
   EXPECT_THROW(h.row(-1), std::out_of_range);
+}
+
+// ---- checksums (issue 27 item 18) ---------------------------------------------------------
+
+// Every dataset of a new file is chunked with the Fletcher-32 filter.
+TEST(StateHistory, DatasetsCarryFletcher32Checksums) {
+  const std::string path = tempPath("filters.h5");
+  {
+    sail::StateHistoryWriter w(path, makeInfo(3), 4);
+    for (int i = 0; i < 10; ++i) w.append(makeRecord(i, 3));
+  }
+  H5::H5File f(path, H5F_ACC_RDONLY);
+  for (const char* name : {"time", "q", "u", "eta", "eta_dot", "alpha"}) {
+    SCOPED_TRACE(name);
+    const H5::DSetCreatPropList p = f.openDataSet(name).getCreatePlist();
+    EXPECT_EQ(p.getLayout(), H5D_CHUNKED);
+    unsigned flags = 0;
+    size_t n = 0;
+    char fname[64];
+    EXPECT_GE(H5Pget_filter_by_id2(p.getId(), H5Z_FILTER_FLETCHER32, &flags, &n, nullptr,
+                                   sizeof fname, fname, nullptr),
+              0);
+  }
+}
+
+// Where the 8 bytes of \p value (a double written unfiltered into a chunk) are in the file.
+std::uint64_t offsetOf(const std::string& path, double value) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string needle(reinterpret_cast<const char*>(&value), sizeof value);
+  const auto at = b.find(needle);
+  return at == std::string::npos ? 0 : at;
+}
+
+void flipByte(const std::string& path, std::uint64_t at) {
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekg(static_cast<std::streamoff>(at));
+  char c = 0;
+  f.get(c);
+  f.seekp(static_cast<std::streamoff>(at));
+  f.put(static_cast<char>(c ^ 0x04));
+}
+
+// One changed byte in the vane angles (the campaign's case: angles 0.31 rad off, rendered
+// without complaint) is refused, naming the file, the dataset and the checksum.
+TEST(StateHistory, ChangedByteInADatasetIsRefusedNamingIt) {
+  const std::string path = tempPath("flipped.h5");
+  {
+    sail::StateHistoryWriter w(path, makeInfo(4), 16);
+    for (int i = 0; i < 100; ++i) w.append(makeRecord(i, 4));
+  }
+  // A value found only in that dataset (makeRecord): vane angle 3 of row 7, eta_2 of row 9,
+  // the time of row 37.
+  const std::pair<const char*, double> cases[] = {{"alpha", makeRecord(7, 4).alpha[2]},
+                                                  {"eta", makeRecord(9, 4).eta[1]},
+                                                  {"time", makeRecord(37, 4).time}};
+  for (const auto& [name, value] : cases) {
+    SCOPED_TRACE(name);
+    const std::string copy = tempPath(std::string("flipped_") + name + ".h5");
+    fs::copy_file(path, copy, fs::copy_options::overwrite_existing);
+    const std::uint64_t at = offsetOf(copy, value);
+    ASSERT_GT(at, 0u);
+    flipByte(copy, at + 3);  // inside the dataset's data
+    const std::string msg = messageOf([&] { sail::readStateHistory(copy); });
+    EXPECT_NE(msg.find(copy), std::string::npos) << msg;
+    EXPECT_NE(msg.find(std::string("dataset '") + name + "'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("checksum"), std::string::npos) << msg;
+    EXPECT_THROW(sail::readStateHistory(copy), sail::IoError);
+  }
+  EXPECT_EQ(sail::readStateHistory(path).numRows(), 100);  // the original is fine
+}
+
+// One byte in a thousand flipped anywhere in the file (data or metadata): the read fails
+// cleanly, in a child process so that a crash inside HDF5 would be seen as one.
+TEST(StateHistory, OneByteInAThousandFlippedIsRefused) {
+  const std::string path = tempPath("sparse_flips.h5");
+  {
+    sail::StateHistoryWriter w(path, makeInfo(10), 16);
+    for (int i = 0; i < 400; ++i) w.append(makeRecord(i, 10));
+  }
+  const auto size = fs::file_size(path);
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    SCOPED_TRACE(seed);
+    const std::string copy = tempPath("sparse_flips_" + std::to_string(seed) + ".h5");
+    fs::copy_file(path, copy, fs::copy_options::overwrite_existing);
+    std::uint64_t x = seed * 0x9E3779B97F4A7C15ull;
+    for (std::uintmax_t k = 0; k < size / 1000; ++k) {
+      x ^= x << 13, x ^= x >> 7, x ^= x << 17;  // xorshift: the same bytes on every run
+      flipByte(copy, x % size);
+    }
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      int code = 0;  // read without complaint
+      try {
+        sail::readStateHistory(copy);
+      } catch (const std::exception&) {
+        code = 3;
+      }
+      _exit(code);
+    }
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "the reader crashed (signal " << WTERMSIG(status) << ")";
+    EXPECT_EQ(WEXITSTATUS(status), 3) << "a damaged file was read without complaint";
+  }
+}
+
+// A file written before the checksums (no filter, the earliest file format) still loads.
+TEST(StateHistory, FilesWithoutChecksumsStillLoad) {
+  const std::string path = tempPath("old_format.h5");
+  const int modes = 2, rows = 5;
+  {
+    H5::H5File f(path, H5F_ACC_TRUNC);
+    auto intAttr = [&](const char* n, int v) {
+      f.createAttribute(n, H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR))
+          .write(H5::PredType::NATIVE_INT, &v);
+    };
+    auto strAttr = [&](const char* n, const std::string& v) {
+      const H5::StrType t(H5::PredType::C_S1, std::max<size_t>(1, v.size()));
+      f.createAttribute(n, t, H5::DataSpace(H5S_SCALAR)).write(t, v.c_str());
+    };
+    intAttr("schema_version", sail::kStateHistorySchemaVersion);
+    strAttr("model_file", "models/paper sail.h5");
+    intAttr("modes", modes);
+    strAttr("controller", "attitude");
+    strAttr("scenario", "paper_maneuver");
+    auto dataset = [&](const char* n, int rank, hsize_t cols, const std::vector<double>& v) {
+      const hsize_t dims[2] = {static_cast<hsize_t>(rows), cols};
+      const hsize_t maxDims[2] = {H5S_UNLIMITED, H5S_UNLIMITED};
+      const hsize_t chunk[2] = {64, cols};
+      H5::DSetCreatPropList p;
+      p.setChunk(rank, chunk);
+      f.createDataSet(n, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(rank, dims, maxDims), p)
+          .write(v.data(), H5::PredType::NATIVE_DOUBLE);
+    };
+    std::vector<double> t, q, u, eta, etaDot, alpha;
+    for (int i = 0; i < rows; ++i) {
+      const sail::StateRecord r = makeRecord(i, modes);
+      t.push_back(r.time);
+      q.insert(q.end(), r.q.data(), r.q.data() + 7);
+      u.insert(u.end(), r.u.data(), r.u.data() + 6);
+      eta.insert(eta.end(), r.eta.data(), r.eta.data() + modes);
+      etaDot.insert(etaDot.end(), r.etaDot.data(), r.etaDot.data() + modes);
+      alpha.insert(alpha.end(), r.alpha.data(), r.alpha.data() + 8);
+    }
+    dataset("q", 2, 7, q);
+    dataset("u", 2, 6, u);
+    dataset("eta", 2, modes, eta);
+    dataset("eta_dot", 2, modes, etaDot);
+    dataset("alpha", 2, 8, alpha);
+    dataset("time", 1, 1, t);
+  }
+  const sail::StateHistory h = sail::readStateHistory(path);
+  ASSERT_EQ(h.numRows(), rows);
+  for (int i = 0; i < rows; ++i) expectRowEqual(h.row(i), makeRecord(i, modes));
 }
 
 }  // namespace
