@@ -3,6 +3,7 @@
 #include "sail/scenarios/run_folder.h"
 #include "sail/scenarios/run_output.h"
 #include "sail/scenarios/run_status.h"
+#include "sail/scenarios/scenario_runner.h"
 #include "sail/common/errors.h"
 
 #include <nlohmann/json.hpp>
@@ -22,6 +23,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -351,7 +353,8 @@ std::vector<RunSummary> collectSummaries(std::vector<Child>& children) {
 std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
                                                  const std::string& outDir,
                                                  const std::vector<std::string>& childArgs,
-                                                 int jobs, std::vector<FollowUpTask>* followUpTasks) {
+                                                 int jobs, std::vector<FollowUpTask>* followUpTasks,
+                                                 std::vector<std::string>* failedOutputs) {
   // Export (or find) the model once, so that the children only read the cache.
   prepareModelFile(config);
   fs::create_directories(outDir);
@@ -359,8 +362,10 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
   const std::string exe = fs::read_symlink("/proc/self/exe", ec).string();
   if (ec) throw sail::IoError("cannot find the running executable (/proc/self/exe)");
 
-  OutputFolderLock lock(outDir);  // one parallel job at a time in this folder
+  std::optional<OutputFolderLock> lock;  // one parallel job at a time in this folder
+  if (!outputLockInherited(outDir)) lock.emplace(outDir);
   std::vector<Child> children = planChildren(config, outDir);
+  removeJobOutputs(outDir);
   Scheduler scheduler(children, followUpTasks, jobs, exe, childArgs, outDir,
                       fs::absolute(outDir).lexically_normal().string());
   std::cerr << "run: scenario '" << config.name << "', " << children.size()
@@ -387,7 +392,11 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
   if (gForward) requestInterrupt();
 
   std::vector<RunSummary> results = collectSummaries(children);
-  plotControllerComparison(config, results, outDir);
+  const FigureOutcome fig = plotControllerComparison(config, results, outDir);
+  if (fig.failed()) {
+    if (failedOutputs) failedOutputs->push_back(fig.message);
+    else std::cerr << "plots: " << fig.message << '\n';
+  }
   return results;
 }
 

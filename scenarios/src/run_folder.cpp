@@ -10,6 +10,7 @@
 #include <cstring>
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -43,10 +44,28 @@ void removeLeftovers(const fs::path& parent, const std::string& name) {
 
 }  // namespace
 
+namespace {
+
+std::string normalFolder(const std::string& dir) {
+  std::string s = fs::absolute(dir).lexically_normal().string();
+  while (s.size() > 1 && s.back() == '/') s.pop_back();
+  return s;
+}
+
+// The output folders this process holds the lock of (an OutputFolderLock alive).
+std::multiset<std::string>& heldHere() {
+  static std::multiset<std::string> held;
+  return held;
+}
+
+}  // namespace
+
 bool outputLockInherited(const std::string& dir) {
+  const std::string me = normalFolder(dir);
+  if (heldHere().count(me)) return true;
   const char* held = std::getenv(kInheritedLockVariable);
   if (!held || !*held) return false;
-  return fs::absolute(dir).lexically_normal().string() == held;
+  return me == normalFolder(held);
 }
 
 OutputFolderLock::OutputFolderLock(const std::string& dir) : path_(dir + "/.sail_run.lock") {
@@ -69,10 +88,16 @@ OutputFolderLock::OutputFolderLock(const std::string& dir) : path_(dir + "/.sail
   if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
     // The lock holds without the pid; a second run then reports pid "?".
   }
+  folder_ = normalFolder(dir);
+  heldHere().insert(folder_);
 }
 
 OutputFolderLock::~OutputFolderLock() {
-  if (fd_ >= 0) ::close(fd_);  // releases the flock; the file stays (harmless, reused)
+  if (fd_ >= 0) {
+    ::close(fd_);  // releases the flock; the file stays (harmless, reused)
+    const auto it = heldHere().find(folder_);
+    if (it != heldHere().end()) heldHere().erase(it);
+  }
 }
 
 StagedFolder::StagedFolder(const std::string& finalDir) : final_(finalDir) {

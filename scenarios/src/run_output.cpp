@@ -1,6 +1,9 @@
 #include "sail/scenarios/run_output.h"
+#include "sail/common/child_process.h"
 #include "sail/common/errors.h"
+#include "sail/common/png_check.h"
 
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -9,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iomanip>
+#include <iterator>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
@@ -157,41 +161,116 @@ void ProgressBar::print(double t, bool force) {
 
 namespace {
 
-bool haveGnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
-
-bool runGnuplot(const std::string& script, const std::string& pngPath) {
-  if (!haveGnuplot()) {
-    std::cerr << "plots: gnuplot is not installed (apt-get install gnuplot-nox); skipping "
-              << pngPath << '\n';
-    return false;
-  }
-  const std::string scriptPath = pngPath + ".gp";
-  writeFileAtomically(scriptPath, script);
-  const std::string tmpPng = pngPath + ".tmp.png";
-  const std::string cmd = "gnuplot -e \"outfile='" + tmpPng + "'\" '" + scriptPath + "' 2> '" +
-                          pngPath + ".log'";
-  const int rc = std::system(cmd.c_str());
-  std::error_code ec;
-  if (rc != 0) {
-    std::cerr << "plots: gnuplot failed for " << pngPath << " (see " << pngPath << ".log)\n";
-    fs::remove(tmpPng, ec);
-    return false;
-  }
-  fs::rename(tmpPng, pngPath, ec);
-  fs::remove(pngPath + ".log", ec);
-  fs::remove(scriptPath, ec);
-  return !ec;
+// The last lines of a child's log (its error messages), at most ~600 characters.
+std::string logTail(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  if (text.size() > 600) text = "..." + text.substr(text.size() - 600);
+  for (char& c : text)
+    if (c == '\n') c = ' ';
+  return text;
 }
+
+std::string freeSpace(const fs::path& dir) {
+  struct statvfs st {};
+  if (::statvfs(dir.c_str(), &st) != 0) return "";
+  const unsigned long long bytes =
+      static_cast<unsigned long long>(st.f_bavail) * static_cast<unsigned long long>(st.f_frsize);
+  return "; " + std::to_string(bytes) + " bytes free on its file system" +
+         (bytes < (1u << 20) ? " (the disk is full?)" : "");
+}
+
+}  // namespace
+
+std::string gnuplotString(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) {
+    if (c == '\'') out += "''";  // gnuplot's escape inside single quotes
+    else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) out += ' ';
+    else out += c;
+  }
+  return out + "'";
+}
+
+std::string gnuplotFileName(const std::string& file, const std::string& pngPath) {
+  const fs::path from = fs::absolute(fs::path(pngPath)).lexically_normal().parent_path();
+  const fs::path rel = fs::absolute(fs::path(file)).lexically_normal().lexically_relative(from);
+  const std::string r = rel.empty() ? fs::absolute(file).string() : rel.string();
+  for (char c : r)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F)
+      throw sail::InputError("gnuplot: the file name " + file + " contains a control character");
+  return gnuplotString(r);
+}
+
+FigureOutcome drawGnuplotFigure(const std::string& script, const std::string& pngPath) {
+  FigureOutcome o;
+  o.path = pngPath;
+  const std::string gnuplot = findOnPath("gnuplot");
+  if (gnuplot.empty()) {
+    o.status = FigureStatus::Skipped;
+    o.message = "gnuplot is not installed (apt-get install gnuplot-nox)";
+    std::cerr << "plots: " << o.message << "; skipping " << pngPath << '\n';
+    return o;
+  }
+  // gnuplot runs in the figure's folder and sees only names this function made up (the
+  // script, the temporary PNG) and names relative to that folder (gnuplotFileName): no part
+  // of a user's path is ever gnuplot code. It writes a temporary PNG, published by rename
+  // only when gnuplot exited 0 and the PNG is complete (sail/common/png_check.h).
+  const fs::path png = fs::absolute(fs::path(pngPath));
+  const fs::path dir = png.parent_path();
+  const std::string leaf = png.filename().string(), pid = std::to_string(::getpid());
+  const std::string tmpLeaf = "." + leaf + ".tmp-" + pid, scriptLeaf = "." + leaf + ".gp-" + pid,
+                    logLeaf = "." + leaf + ".log-" + pid;
+  std::error_code ec;
+  std::string problem;
+  try {
+    writeFileAtomically((dir / scriptLeaf).string(), script);
+    ChildOptions options;
+    options.workingDirectory = dir.string();
+    options.outputFile = (dir / logLeaf).string();
+    const ChildResult r =
+        runChild({gnuplot, "-e", "outfile=" + gnuplotString(tmpLeaf), scriptLeaf}, options);
+    if (!r.succeeded()) {
+      const std::string log = logTail((dir / logLeaf).string());
+      problem = "gnuplot " + r.describe() + (log.empty() ? "" : ": " + log);
+    } else {
+      const std::string bad = checkPngFile((dir / tmpLeaf).string());
+      if (!bad.empty()) problem = "gnuplot wrote an incomplete PNG (" + bad + ")" + freeSpace(dir);
+    }
+    if (r.interrupted && problem.empty()) problem = "interrupted by " + signalName(r.interrupted);
+  } catch (const std::exception& e) {
+    problem = e.what();
+  }
+  fs::remove(dir / scriptLeaf, ec);
+  fs::remove(dir / logLeaf, ec);
+  if (problem.empty() && ::rename((dir / tmpLeaf).c_str(), png.c_str()) != 0)
+    problem = std::string("cannot rename the temporary PNG to it: ") + std::strerror(errno);
+  if (problem.empty()) {
+    o.status = FigureStatus::Drawn;
+    return o;
+  }
+  fs::remove(dir / tmpLeaf, ec);
+  // An older figure of that name shows other data than the files beside it now.
+  const bool hadOld = fs::remove(png, ec);
+  o.status = FigureStatus::Failed;
+  o.message = "figure " + pngPath + " failed: " + problem +
+              (hadOld ? "; the older figure of that name was removed" : "");
+  return o;
+}
+
+namespace {
 
 // Columns are addressed by name through gnuplot's column("name") (header row, `set datafile
 // columnheaders`), so the script does not depend on column order.
+// \p csv is a gnuplot string (gnuplotFileName).
 std::string panel(const std::string& csv, const std::string& title, const std::string& ylabel,
                   const std::vector<std::pair<std::string, std::string>>& series,
                   double yscale = 1.0) {
   std::ostringstream p;
-  p << "set title '" << title << "'\nset ylabel '" << ylabel << "'\nplot ";
+  p << "set title " << gnuplotString(title) << "\nset ylabel " << gnuplotString(ylabel) << "\nplot ";
   for (size_t i = 0; i < series.size(); ++i)
-    p << (i ? ", " : "") << "'" << csv << "' using 1:(column('" << series[i].first << "')*"
+    p << (i ? ", " : "") << csv << " using 1:(column('" << series[i].first << "')*"
       << yscale << ") with lines lw 1.5 title '" << series[i].second << "'";
   p << "\n";
   return p.str();
@@ -202,16 +281,27 @@ std::string header(int rows, int cols, int w, int h, const std::string& title) {
   s << "set terminal pngcairo noenhanced size " << w << "," << h << " font 'Sans,9'\n"
     << "set output outfile\nset datafile separator ','\nset datafile commentschars '#'\n"
     << "set datafile columnheaders\nset grid\nset key top right font 'Sans,8'\n"
-    << "set xlabel 'time [s]'\nset multiplot layout " << rows << "," << cols << " title '"
-    << title << "' font 'Sans,12'\n";
+    << "set xlabel 'time [s]'\nset multiplot layout " << rows << "," << cols << " title "
+    << gnuplotString(title) << " font 'Sans,12'\n";
   return s.str();
 }
 
 }  // namespace
 
-bool plotRunFigure(const std::string& csvPath, const std::string& pngPath,
-                   const std::string& title) {
-  const std::string& c = csvPath;
+namespace {
+
+// A figure whose script could not even be made (a file name gnuplot cannot be given).
+FigureOutcome scriptFailed(const std::string& pngPath, const std::exception& e) {
+  FigureOutcome o;
+  o.path = pngPath;
+  o.status = FigureStatus::Failed;
+  o.message = "figure " + pngPath + " failed: " + e.what();
+  return o;
+}
+
+FigureOutcome drawRunFigure(const std::string& csvPath, const std::string& pngPath,
+                            const std::string& title) {
+  const std::string c = gnuplotFileName(csvPath, pngPath);
   std::string s = header(5, 2, 1400, 1800, title);
   auto vaneSeries = [](const std::string& a) {
     std::vector<std::pair<std::string, std::string>> v;
@@ -235,21 +325,21 @@ bool plotRunFigure(const std::string& csvPath, const std::string& pngPath,
   s += panel(c, "(i) s1 translational velocity (elastic, B)", "[mm/s]", xyz("s1_vel_e", "m_s"), 1e3);
   s += panel(c, "(j) s1 translational displacement (elastic, B)", "[mm]", xyz("s1_disp_e", "m"), 1e3);
   s += "unset multiplot\n";
-  return runGnuplot(s, pngPath);
+  return drawGnuplotFigure(s, pngPath);
 }
 
-bool plotComparisonFigure(const std::vector<std::string>& csvPaths,
-                          const std::vector<std::string>& labels, const std::string& pngPath,
-                          const std::string& title) {
+FigureOutcome drawComparisonFigure(const std::vector<std::string>& csvPaths,
+                                   const std::vector<std::string>& labels,
+                                   const std::string& pngPath, const std::string& title) {
   std::string s = header(2, 2, 1400, 900, title);
   auto overlay = [&](const std::string& ttl, const std::string& ylabel, const std::string& col,
                      double scale, bool logy) {
     std::ostringstream p;
     p << (logy ? "set logscale y\n" : "unset logscale y\n");
-    p << "set title '" << ttl << "'\nset ylabel '" << ylabel << "'\nplot ";
+    p << "set title " << gnuplotString(ttl) << "\nset ylabel " << gnuplotString(ylabel) << "\nplot ";
     for (size_t i = 0; i < csvPaths.size(); ++i)
-      p << (i ? ", " : "") << "'" << csvPaths[i] << "' using 1:(abs(column('" << col << "'))*"
-        << scale << ") with lines lw 1.5 title '" << labels[i] << "'";
+      p << (i ? ", " : "") << gnuplotFileName(csvPaths[i], pngPath) << " using 1:(abs(column('"
+        << col << "'))*" << scale << ") with lines lw 1.5 title " << gnuplotString(labels[i]);
     p << "\n";
     return p.str();
   };
@@ -258,7 +348,28 @@ bool plotComparisonFigure(const std::vector<std::string>& csvPaths,
   s += overlay("|b1-tip elastic velocity| x3", "[mm/s]", "b1_vel_e3_m_s", 1e3, true);
   s += overlay("|s1 elastic velocity| x3", "[mm/s]", "s1_vel_e3_m_s", 1e3, true);
   s += "unset multiplot\n";
-  return runGnuplot(s, pngPath);
+  return drawGnuplotFigure(s, pngPath);
+}
+
+}  // namespace
+
+FigureOutcome plotRunFigure(const std::string& csvPath, const std::string& pngPath,
+                            const std::string& title) {
+  try {
+    return drawRunFigure(csvPath, pngPath, title);
+  } catch (const std::exception& e) {
+    return scriptFailed(pngPath, e);
+  }
+}
+
+FigureOutcome plotComparisonFigure(const std::vector<std::string>& csvPaths,
+                                   const std::vector<std::string>& labels,
+                                   const std::string& pngPath, const std::string& title) {
+  try {
+    return drawComparisonFigure(csvPaths, labels, pngPath, title);
+  } catch (const std::exception& e) {
+    return scriptFailed(pngPath, e);
+  }
 }
 
 }  // namespace sail

@@ -2,20 +2,19 @@
 
 #include "sail/render/comparison.h"
 
+#include "sail/common/child_process.h"
 #include "sail/scenarios/parallel_runs.h"
+#include "sail/scenarios/run_folder.h"
 #include "sail/scenarios/scenario_config.h"
 #include "sail/scenarios/scenario_runner.h"
 #include "sail/common/errors.h"
-
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,36 +53,53 @@ std::vector<std::string> frameRenderArgs(const std::string& runDir) {
   return {"--run", runDir, "--frames", runDir + "/frames", "--every", "60"};
 }
 
-// Runs \p exe with \p args (no shell: any path works), its output on ours, and waits.
-// Returns its exit code, 128 + the signal that ended it, or 127 if it could not start.
+// Runs \p exe with \p args (no shell: any path works), its output on ours, and waits; it dies
+// with this process, and SIGINT/SIGTERM reaching this process are passed on to it (then the
+// job is interrupted). Returns its exit code, 128 + the signal that ended it, or 127 if it
+// could not start.
 int runAndWait(const std::string& exe, const std::vector<std::string>& args) {
-  std::vector<char*> argv{const_cast<char*>(exe.c_str())};
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  if (::posix_spawnp(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return 127;
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) return 127;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  std::vector<std::string> argv{exe};
+  argv.insert(argv.end(), args.begin(), args.end());
+  try {
+    const ChildResult r = runChild(argv);
+    if (r.interrupted) requestInterrupt();
+    return r.termSignal ? 128 + r.termSignal : r.exitCode;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 127;
+  }
 }
 
-/// The comparison video of the runs that wrote their outputs (render/comparison.h).
-void writeComparisonVideo(const std::vector<RunSummary>& results, const std::string& outDir) {
+/// The comparison video of the runs that wrote their outputs (render/comparison.h), made in a
+/// staging folder and published as <out>/comparison as a whole (frames and video) when it was
+/// made completely. Returns "" or why it failed (an interruption also requests the job's
+/// interrupt).
+std::string writeComparisonVideo(const std::vector<RunSummary>& results, const std::string& outDir) {
   std::vector<ComparisonRun> runs;
   for (const auto& r : results)
     if (fs::exists(fs::path(r.outDir) / "states.h5") &&
         fs::exists(fs::path(r.outDir) / "timeseries.csv"))
       runs.push_back({r.outDir, r.controller});
-  if (runs.empty()) return;
+  if (runs.empty()) return "";
   const std::string dir = (fs::path(outDir) / "comparison").string();
+  // SIGINT/SIGTERM while it is made (reading, rendering, encoding) stop it: nothing published.
+  const SignalCatcher signals;
   try {
-    const ComparisonResult c = renderComparison(runs, dir, ComparisonOptions{});
-    std::cout << "  comparison video: " << (c.mp4.empty() ? dir + " (PNG frames)" : c.mp4) << " ("
+    StagedFolder stage(dir);
+    const ComparisonResult c = renderComparison(runs, stage.path(), ComparisonOptions{});
+    if (signals.caught())
+      throw InterruptedError(signals.caught(), "interrupted by " + signalName(signals.caught()));
+    stage.publish();
+    std::cout << "  comparison video: "
+              << (c.mp4.empty() ? dir + " (PNG frames)" : dir + "/comparison.mp4") << " ("
               << c.frames << " frames rendered in " << std::fixed << std::setprecision(1)
               << c.renderSeconds << " s)\n";
+    return "";
+  } catch (const InterruptedError& e) {
+    requestInterrupt();
+    return std::string("comparison video not made: ") + e.what();
   } catch (const std::exception& e) {
-    std::cout << "  (comparison video failed: " << e.what() << ")\n";
+    return std::string("comparison video failed: ") + e.what();
   }
 }
 }  // namespace
@@ -215,7 +231,7 @@ void resolveOutputs(CliArgs& a, const ScenarioConfig& config) {
 // beside the remaining runs (the main job: during the third run on two cores); \p frames then
 // says how that went.
 std::vector<RunSummary> runAll(const ScenarioConfig& config, const CliArgs& a,
-                               std::vector<FollowUpTask>& frames) {
+                               std::vector<FollowUpTask>& frames, std::vector<std::string>& failed) {
   if (!a.resumeDir.empty()) return {resumeRun(config, a.resumeDir)};
   if (a.jobs > 1 && config.controllers.size() > 1) {
     if (!a.framesOf.empty()) {
@@ -224,9 +240,9 @@ std::vector<RunSummary> runAll(const ScenarioConfig& config, const CliArgs& a,
                         frameRenderArgs(runDir),
                         (fs::path(a.outDir) / ("." + a.framesOf + ".render.log")).string()});
     }
-    return runControllersInParallel(config, a.outDir, a.childArgs, a.jobs, &frames);
+    return runControllersInParallel(config, a.outDir, a.childArgs, a.jobs, &frames, &failed);
   }
-  return runScenario(config, a.outDir);
+  return runScenario(config, a.outDir, &failed);
 }
 
 // The results table; true when every run completed.
@@ -253,30 +269,34 @@ bool printResults(const ScenarioConfig& config, const std::string& outDir,
 }
 
 // The frames of \p controller's run, unless they were rendered during the parallel runs
-// (\p frames says how that went; its log moves into the run folder as render.log).
-void renderFramesAfterRuns(const std::string& controller, const std::vector<RunSummary>& results,
-                           std::vector<FollowUpTask>& frames) {
+// (\p frames says how that went; its log moves into the run folder as render.log). Returns ""
+// or why they failed.
+std::string renderFramesAfterRuns(const std::string& controller,
+                                  const std::vector<RunSummary>& results,
+                                  std::vector<FollowUpTask>& frames) {
   for (const auto& r : results) {
     if (r.controller != controller) continue;
-    bool ok = false;
     if (!frames.empty() && frames[0].exitCode >= 0) {
       const std::string log = r.outDir + "/render.log";
       std::error_code ec;
       fs::rename(frames[0].log, log, ec);
-      ok = frames[0].exitCode == 0;
-      if (!ok)
-        std::cout << "  (rendering frames failed with exit code " << frames[0].exitCode << "; see "
-                  << (ec ? frames[0].log : log) << ")\n";
+      if (frames[0].exitCode != 0)
+        return "rendering the frames (and run.mp4) of the " + r.controller +
+               " run failed with exit code " + std::to_string(frames[0].exitCode) + "; see " +
+               (ec ? frames[0].log : log);
     } else {  // sequential runs, or the run did not complete: render now
       const std::vector<std::string> args = frameRenderArgs(r.outDir);
       std::cerr << "render: " << sailRenderExecutable();
       for (const std::string& a : args) std::cerr << ' ' << a;
       std::cerr << '\n';
-      ok = runAndWait(sailRenderExecutable(), args) == 0;
-      if (!ok) std::cout << "  (rendering frames failed; see the messages above)\n";
+      const int code = runAndWait(sailRenderExecutable(), args);
+      if (code != 0)
+        return "rendering the frames (and run.mp4) of the " + r.controller +
+               " run failed with exit code " + std::to_string(code) + " (see the messages above)";
     }
-    if (ok) std::cout << "  frames of the " << r.controller << " run: " << r.outDir << "/frames\n";
+    std::cout << "  frames of the " << r.controller << " run: " << r.outDir << "/frames\n";
   }
+  return "";
 }
 
 }  // namespace
@@ -296,20 +316,38 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
   ScenarioConfig config;
   std::vector<RunSummary> results;
   std::vector<FollowUpTask> frames;  // frames rendered during the parallel runs
+  std::vector<std::string> failed;   // outputs of the job (not of one run) that failed
   try {
     config = loadScenario(a.file, a.overrides);
     resolveOutputs(a, config);
-    results = runAll(config, a, frames);
+    results = runAll(config, a, frames, failed);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
     return 2;
   }
   const bool allOk = printResults(config, a.outDir, results);
-  // After all runs: the frames of one run, then the comparison video (once, for all runs).
-  if (!a.framesOf.empty() && !interruptRequested()) renderFramesAfterRuns(a.framesOf, results, frames);
-  if (a.render && d.comparisonVideo && !interruptRequested()) writeComparisonVideo(results, a.outDir);
+  // After all runs: the frames of one run, then the comparison video (once, for all runs),
+  // holding the output folder's lock as the runs did.
+  const bool post = (!a.framesOf.empty() || (a.render && d.comparisonVideo)) && !interruptRequested();
+  if (post) {
+    std::optional<OutputFolderLock> lock;
+    try {
+      if (!outputLockInherited(a.outDir)) lock.emplace(a.outDir);
+      if (!a.framesOf.empty() && !interruptRequested()) {
+        const std::string why = renderFramesAfterRuns(a.framesOf, results, frames);
+        if (!why.empty()) failed.push_back(why);
+      }
+      if (a.render && d.comparisonVideo && !interruptRequested()) {
+        const std::string why = writeComparisonVideo(results, a.outDir);
+        if (!why.empty()) failed.push_back(why);
+      }
+    } catch (const std::exception& e) {
+      failed.push_back(std::string("frames and comparison video not made: ") + e.what());
+    }
+  }
+  for (const std::string& f : failed) std::cout << "  FAILED output: " << f << '\n';
   if (interruptRequested()) std::cout << "  interrupted: outputs hold the rows written so far\n";
-  return allOk ? 0 : 1;
+  return allOk && failed.empty() && !interruptRequested() ? 0 : 1;
 }
 
 }  // namespace sail

@@ -621,19 +621,39 @@ bool finishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   r.statistics.outputWallTime += dt;
   r.wallTime += dt;
+  // The figure before the summary, so that the summary can say it failed: a figure gnuplot
+  // could not write whole (a full disk) is a failed output like a CSV write that failed; the
+  // data files stay (they are whole), the figure is not published.
+  if (c.plots && files.csv && !files.csv->broken() && files.csv->rows() > 1 &&
+      fs::exists(dir + "/timeseries.csv")) {
+    std::error_code ec;
+    fs::create_directories(dir + "/plots", ec);
+    const std::string png = dir + "/plots/figure_" + r.controller + ".png";
+    const FigureOutcome fig =
+        ec ? FigureOutcome{FigureStatus::Failed, png,
+                           "figure " + png + " failed: cannot create " + dir + "/plots: " +
+                               ec.message()}
+           : plotRunFigure(dir + "/timeseries.csv", png,
+                           "Scenario " + c.name + ": controller " + r.controller + " (" +
+                               std::to_string(c.modes) + " modes)");
+    if (fig.failed()) {
+      // Named by its published place, not the staging folder's.
+      std::string msg = fig.message;
+      const std::string stage = dir + "/", published = r.outDir + "/";
+      for (std::size_t at; (at = msg.find(stage)) != std::string::npos;)
+        msg.replace(at, stage.size(), published);
+      if (fs::is_empty(dir + "/plots", ec)) fs::remove(dir + "/plots", ec);
+      // An interrupted run stays interrupted (it can be resumed); its reason says it too.
+      if (r.status == RunStatus::Completed) r.status = RunStatus::Failed;
+      r.reason += std::string(r.reason.empty() ? "" : "; ") + "output: " + msg;
+    }
+  }
   try {
     writeSummary(r, c, modelFile, dir);
   } catch (const std::exception& e) {
     r.status = RunStatus::Failed;
     r.reason += std::string(r.reason.empty() ? "" : "; ") + "summary: " + e.what();
     return false;
-  }
-  if (c.plots && files.csv && !files.csv->broken() && files.csv->rows() > 1 &&
-      fs::exists(dir + "/timeseries.csv")) {
-    fs::create_directories(dir + "/plots");
-    plotRunFigure(dir + "/timeseries.csv", dir + "/plots/figure_" + r.controller + ".png",
-                  "Scenario " + c.name + ": controller " + r.controller + " (" +
-                      std::to_string(c.modes) + " modes)");
   }
   return true;
 }
@@ -745,20 +765,44 @@ static void interruptAtFromEnvironment() {
   requestInterruptAt(t);
 }
 
-void plotControllerComparison(const ScenarioConfig& c, const std::vector<RunSummary>& results,
-                              const std::string& outDir) {
-  if (!c.plots || results.size() < 2) return;
+FigureOutcome plotControllerComparison(const ScenarioConfig& c,
+                                       const std::vector<RunSummary>& results,
+                                       const std::string& outDir) {
+  const std::string png = outDir + "/plots/comparison.png";
+  FigureOutcome none{FigureStatus::Skipped, png, ""};
+  if (!c.plots || results.size() < 2) return none;
   std::vector<std::string> csvs, labels;
   for (const auto& r : results)
     if (fs::exists(r.outDir + "/timeseries.csv"))
       csvs.push_back(r.outDir + "/timeseries.csv"), labels.push_back(r.controller);
-  fs::create_directories(outDir + "/plots");
-  if (csvs.size() > 1)
-    plotComparisonFigure(csvs, labels, outDir + "/plots/comparison.png",
-                         "Scenario " + c.name + ": controllers compared");
+  if (csvs.size() < 2) return none;
+  std::error_code ec;
+  fs::create_directories(outDir + "/plots", ec);
+  if (ec) {
+    return FigureOutcome{FigureStatus::Failed, png,
+                         "figure " + png + " failed: cannot create " + outDir + "/plots: " +
+                             ec.message()};
+  }
+  return plotComparisonFigure(csvs, labels, png, "Scenario " + c.name + ": controllers compared");
 }
 
-std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& outDir) {
+void removeJobOutputs(const std::string& outDir) {
+  // Outputs that derive from all the runs of <out>: once a run is redone they show other runs
+  // than the folders beside them (a rerun with other gains, interrupted, used to leave the old
+  // comparison video beside the new runs).
+  std::error_code ec;
+  std::vector<std::string> removed;
+  for (const fs::path& p : {fs::path(outDir) / "comparison", fs::path(outDir) / "plots" / "comparison.png"})
+    if (fs::exists(p, ec) && fs::remove_all(p, ec) > 0 && !ec) removed.push_back(p.string());
+  if (!removed.empty()) {
+    std::cerr << "run: removed the outputs of the earlier runs that the new runs replace:";
+    for (const std::string& r : removed) std::cerr << ' ' << r;
+    std::cerr << '\n';
+  }
+}
+
+std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& outDir,
+                                    std::vector<std::string>* failedOutputs) {
   SignalGuard guard;
   interruptAtFromEnvironment();
   const std::string modelFile = prepareModelFile(c);
@@ -766,6 +810,7 @@ std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& 
   checkRunnable(c, model, modelFile);
   std::optional<OutputFolderLock> lock;
   if (!outputLockInherited(outDir)) lock.emplace(outDir);  // a parallel parent holds it otherwise
+  if (!interruptRequested()) removeJobOutputs(outDir);
   std::vector<RunSummary> results;
   for (const RunController& ctrl : c.controllers) {
     if (interruptRequested()) break;
@@ -774,7 +819,11 @@ std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& 
               << " modes, " << c.duration << " s\n";
     results.push_back(runSingle(c, model, modelFile, ctrl, (fs::path(outDir) / name).string()));
   }
-  plotControllerComparison(c, results, outDir);
+  const FigureOutcome fig = plotControllerComparison(c, results, outDir);
+  if (fig.failed()) {
+    if (failedOutputs) failedOutputs->push_back(fig.message);
+    else std::cerr << "plots: " << fig.message << '\n';
+  }
   return results;
 }
 
@@ -886,6 +935,7 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
     std::cerr << "note: simulation.integrator cpodes restarts its multistep history: the resumed "
                  "run agrees with an uninterrupted one to the integrator's accuracy, not bit for "
                  "bit (docs/checkpoints.md)\n";
+  removeJobOutputs(parent.string());
   bool published = false;
   RunSummary r = runOne(c, model, modelFile, parseRunController(ck.controller), runDir, RunHooks{},
                         &ck, source, &published);

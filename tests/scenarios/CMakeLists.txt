@@ -70,3 +70,17 @@ target_compile_definitions(test_checkpoint PRIVATE SAIL_BINARY_DIR="${PROJECT_BI
 set_target_properties(test_checkpoint PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 gtest_discover_tests(test_checkpoint DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
   PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration TIMEOUT 600)
+
+# Videos and figures of a job (issue 27 items 14-17): failed, interrupted, oddly named, on a
+# nearly full disk; renderers that must die with the job (real paper_maneuver, sail_run and
+# sail_render processes).
+add_executable(test_output_faults test_output_faults.cpp)
+target_link_libraries(test_output_faults PRIVATE sail::render nlohmann_json::nlohmann_json
+                      GTest::gmock GTest::gtest_main sail_warnings)
+target_include_directories(test_output_faults PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_output_faults PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}"
+                           SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_output_faults sail_run paper_maneuver sail_render_cli fem_export)
+set_target_properties(test_output_faults PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+gtest_discover_tests(test_output_faults DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
+  PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration TIMEOUT 900)

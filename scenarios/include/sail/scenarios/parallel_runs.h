@@ -38,12 +38,15 @@ struct FollowUpTask {
 /// died without a summary is reported as failed with the reason and its log file.
 /// \p followUps (optional) are started as their runs complete, within the same \p jobs slots
 /// (runs take precedence); a follow-up whose run did not complete never starts. SIGINT/SIGTERM
-/// are forwarded to them too.
+/// are forwarded to them too. Takes the lock of \p outDir (unless this process or its parent
+/// holds it) and removes the earlier runs' joint outputs (removeJobOutputs) before the runs
+/// start; a comparison figure that failed is added to \p failedOutputs.
 std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
                                                  const std::string& outDir,
                                                  const std::vector<std::string>& childArgs,
                                                  int jobs,
-                                                 std::vector<FollowUpTask>* followUps = nullptr);
+                                                 std::vector<FollowUpTask>* followUps = nullptr,
+                                                 std::vector<std::string>* failedOutputs = nullptr);
 
 /// Reads a run's summary.json back (the fields of RunSummary it holds).
 RunSummary readRunSummary(const std::string& runDir);

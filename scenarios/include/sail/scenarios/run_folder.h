@@ -17,7 +17,8 @@ namespace sail {
 /// absolute, normalised output folder.
 inline constexpr const char* kInheritedLockVariable = "SAIL_OUTPUT_LOCK_HELD";
 
-/// True if the lock of \p dir is held by this process's parent (kInheritedLockVariable).
+/// True if the lock of \p dir is held by this process (an OutputFolderLock alive: a job that
+/// holds it for its whole length, runs and videos) or by its parent (kInheritedLockVariable).
 bool outputLockInherited(const std::string& dir);
 
 class OutputFolderLock {
@@ -30,6 +31,7 @@ public:
 
 private:
   std::string path_;
+  std::string folder_;  // absolute, normalised
   int fd_ = -1;
 };
 

@@ -73,15 +73,44 @@ private:
   bool tty_;
 };
 
-/// Runs gnuplot on a generated script to draw the paper-style figure (panels a-j, like the
-/// paper's Figs. 4-6) of one run from its timeseries.csv into \p pngPath. Returns false (and
-/// prints why) when gnuplot is not installed or fails; never throws for plotting problems.
-bool plotRunFigure(const std::string& csvPath, const std::string& pngPath,
-                   const std::string& title);
+/// What became of a figure.
+enum class FigureStatus {
+  Drawn,    ///< complete PNG published at its path
+  Skipped,  ///< gnuplot is not installed (not a failure: a note on stderr)
+  Failed,   ///< gnuplot failed or wrote an incomplete PNG: nothing published under its name
+};
+
+struct FigureOutcome {
+  FigureStatus status = FigureStatus::Failed;
+  std::string path;     ///< the figure's PNG path
+  std::string message;  ///< why it was skipped or failed ("figure <path> failed: <reason>")
+  bool failed() const { return status == FigureStatus::Failed; }
+};
+
+/// \p text as a gnuplot single-quoted string: quotes doubled, control characters as spaces.
+std::string gnuplotString(const std::string& text);
+
+/// \p file as seen from the folder of \p pngPath (where drawGnuplotFigure runs gnuplot), as a
+/// gnuplot string: relative to that folder, so the user's part of the paths (shared by both)
+/// never enters the script. Throws std::invalid_argument if it holds a control character.
+std::string gnuplotFileName(const std::string& file, const std::string& pngPath);
+
+/// Runs gnuplot (no shell, in the folder of \p pngPath) on \p script, which must `set output
+/// outfile`, and publishes the PNG at \p pngPath by rename only when gnuplot exited 0 and the
+/// PNG is complete (signature, every chunk's CRC, IEND last: sail/common/png_check.h). On a
+/// failure nothing is published, an older file at \p pngPath is removed (it would show other
+/// data than the files beside it) and the reason is returned for the caller to report. Never
+/// throws.
+FigureOutcome drawGnuplotFigure(const std::string& script, const std::string& pngPath);
+
+/// The paper-style figure (panels a-j, like the paper's Figs. 4-6) of one run from its
+/// timeseries.csv into \p pngPath (drawGnuplotFigure). Never throws.
+FigureOutcome plotRunFigure(const std::string& csvPath, const std::string& pngPath,
+                            const std::string& title);
 
 /// One figure overlaying several runs (attitude error, rates, b1-tip and s1 velocity).
-bool plotComparisonFigure(const std::vector<std::string>& csvPaths,
-                          const std::vector<std::string>& labels, const std::string& pngPath,
-                          const std::string& title);
+FigureOutcome plotComparisonFigure(const std::vector<std::string>& csvPaths,
+                                   const std::vector<std::string>& labels,
+                                   const std::string& pngPath, const std::string& title);
 
 }  // namespace sail

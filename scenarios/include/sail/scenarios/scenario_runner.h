@@ -6,6 +6,7 @@
 
 #include "sail/scenarios/model_cache.h"
 #include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/run_output.h"
 #include "sail/scenarios/run_status.h"
 #include "sail/scenarios/scenario_config.h"
 
@@ -58,16 +59,26 @@ struct RunSummary {
 /// Runs every controller of \p config, writing into \p outDir/<controller>/, plus a comparison
 /// figure in \p outDir/plots/ when there are several. Before anything is written: the model is
 /// prepared (cache), read and checked (modes, plausibility: std::invalid_argument), and \p outDir
-/// is locked (std::runtime_error "output folder <dir> in use by pid N"). Each run is written
-/// into a temporary folder and published as a whole (completed, interrupted or failed), so a
-/// reader never sees a mixture with an older result. A run interrupted by SIGINT/SIGTERM stops
-/// the remaining runs too. Never throws for a failing run: its summary says "failed".
-std::vector<RunSummary> runScenario(const ScenarioConfig& config, const std::string& outDir);
+/// is locked (std::runtime_error "output folder <dir> in use by pid N"). Then the outputs of
+/// the earlier runs in \p outDir that derive from all of them are removed (removeJobOutputs).
+/// Each run is written into a temporary folder and published as a whole (completed,
+/// interrupted or failed), so a reader never sees a mixture with an older result. A run
+/// interrupted by SIGINT/SIGTERM stops the remaining runs too. Never throws for a failing run:
+/// its summary says "failed". A comparison figure that failed is added to \p failedOutputs.
+std::vector<RunSummary> runScenario(const ScenarioConfig& config, const std::string& outDir,
+                                    std::vector<std::string>* failedOutputs = nullptr);
 
 /// The figure overlaying the runs of \p results in \p outDir/plots/comparison.png (when plots
-/// are on and there are at least two runs with a time series).
-void plotControllerComparison(const ScenarioConfig& config, const std::vector<RunSummary>& results,
-                              const std::string& outDir);
+/// are on and there are at least two runs with a time series; else Skipped). Never throws.
+FigureOutcome plotControllerComparison(const ScenarioConfig& config,
+                                       const std::vector<RunSummary>& results,
+                                       const std::string& outDir);
+
+/// Removes what derives from all the runs of a job in \p outDir (`<outDir>/comparison/`, the
+/// comparison video and its frames, and `<outDir>/plots/comparison.png`), noting it on stderr:
+/// called when runs are (re)done there, before the first one is published, so that those
+/// outputs never show other runs than the folders beside them. The caller holds the lock.
+void removeJobOutputs(const std::string& outDir);
 
 class Simulation;
 
