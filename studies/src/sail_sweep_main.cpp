@@ -35,6 +35,19 @@ const char* kUsage =
     "  --out DIR         study folder (default out/<study name>); a rerun resumes it\n"
     "  --retry-failed    also rerun runs that failed\n";
 
+// A command-line mistake: the message, then the usage text, exit 2.
+struct UsageError : sail::InputError {
+  using sail::InputError::InputError;
+};
+
+// A file or folder that could not be read or written (disk full, permissions, ...): exit 1
+// with the message (it names the file and the system's reason), never the usage text.
+bool isIoFailure(const std::exception& e) {
+  return dynamic_cast<const sail::IoError*>(&e) ||
+         dynamic_cast<const std::filesystem::filesystem_error*>(&e) ||
+         dynamic_cast<const std::ios_base::failure*>(&e);
+}
+
 std::string shellQuote(const std::string& s) {
   std::string o = "'";
   for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -196,7 +209,7 @@ int runTaskMain(const std::string& dir, const std::string& taskFile, int task) {
 }
 
 int collectMain(const std::vector<std::string>& args) {
-  if (args.size() < 2) throw sail::InputError("collect needs the study folder");
+  if (args.size() < 2) throw UsageError("collect needs the study folder");
   const bool plots = !(args.size() > 2 && args[2] == "--no-plots");
   CollectTimes t;
   const int n = collect(args[1], plots, &t);
@@ -215,7 +228,7 @@ int runTaskCli(const std::vector<std::string>& args) {
     else dir = args[i];
   }
   if (dir.empty() || taskFile.empty() || task < 0)
-    throw sail::InputError("run-task DIR --tasks FILE --task K");
+    throw UsageError("run-task DIR --tasks FILE --task K");
   return runTaskMain(dir, taskFile, task);
 }
 
@@ -316,7 +329,12 @@ int runStudyLocally(const StudyFile& study, const Plan& plan, const std::vector<
 }
 
 int studyMain(const std::vector<std::string>& args) {
-  SweepOptions o = parseSweepArgs(args);
+  SweepOptions o;
+  try {
+    o = parseSweepArgs(args);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
   StudyFile study;
   Plan plan;
   try {
@@ -325,7 +343,7 @@ int studyMain(const std::vector<std::string>& args) {
     plan = preparePlan(study, o.out);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
-    return 2;
+    return isIoFailure(e) ? 1 : 2;  // writing the plan failed (a full disk): not bad input
   }
   const std::vector<int> pending = pendingRuns(plan, o.retryFailed);
   std::cerr << "study '" << study.name << "': " << plan.runs.size() << " runs ("
@@ -345,16 +363,24 @@ int main(int argc, char** argv) {
     std::cout << kUsage;
     return args.empty() ? 2 : 0;
   }
+  // Exit codes: 0 done; 1 a run or figure failed, or a file could not be read or written;
+  // 2 a usage error (with the usage text) or a bad study file or folder; 130 interrupted.
   try {
     if (args[0] == "status") {
-      if (args.size() != 2) throw sail::InputError("status needs the study folder");
+      if (args.size() != 2) throw UsageError("status needs the study folder");
       return statusMain(args[1]);
     }
     if (args[0] == "collect") return collectMain(args);
     if (args[0] == "run-task") return runTaskCli(args);
     return studyMain(args);
-  } catch (const std::exception& e) {
+  } catch (const UsageError& e) {
     std::cerr << "error: " << e.what() << "\n" << kUsage;
     return 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 1;
   }
 }

@@ -1,6 +1,7 @@
 // Collection: study.csv, study.json (statistics, per grid point, paired comparison), plots.
 #include "sail/studies/study.h"
 
+#include "sail/common/errors.h"
 #include "sail/scenarios/run_output.h"
 
 #include <nlohmann/json.hpp>
@@ -93,31 +94,20 @@ std::string groupLabel(const Plan& plan, const PlannedRun& r) {
   return s.empty() ? "all" : s;
 }
 
-bool runGnuplot(const std::string& script, const std::string& png) {
-  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
-    std::cerr << "plots: gnuplot is not installed (apt-get install gnuplot-nox); skipping " << png << '\n';
-    return false;
-  }
-  const std::string gp = png + ".gp", tmp = png + ".tmp.png";
-  writeFileAtomically(gp, script);
-  const std::string cmd = "gnuplot -e \"outfile='" + tmp + "'\" '" + gp + "' 2> '" + png + ".log'";
-  std::error_code ec;
-  if (std::system(cmd.c_str()) != 0) {
-    std::cerr << "plots: gnuplot failed for " << png << " (see " << png << ".log)\n";
-    fs::remove(tmp, ec);
-    return false;
-  }
-  fs::rename(tmp, png, ec);
-  fs::remove(png + ".log", ec);
-  fs::remove(gp, ec);
-  return !ec;
+// The shared figure runner (no shell, complete PNGs only: sail/scenarios/run_output.h); a
+// failed figure is recorded in \p failures.
+void runGnuplot(const std::string& script, const std::string& png,
+                std::vector<std::string>& failures) {
+  const sail::FigureOutcome o = sail::drawGnuplotFigure(script, png);
+  if (o.failed()) failures.push_back(o.message);
 }
 
 std::string gpHeader(int rows, int cols, int w, int h, const std::string& title) {
   std::ostringstream s;
   s << "set terminal pngcairo noenhanced size " << w << "," << h << " font 'Sans,9'\n"
     << "set output outfile\nset grid\nset key top right font 'Sans,8'\n"
-    << "set multiplot layout " << rows << "," << cols << " title '" << title << "' font 'Sans,12'\n";
+    << "set multiplot layout " << rows << "," << cols << " title " << sail::gnuplotString(title)
+    << " font 'Sans,12'\n";
   return s.str();
 }
 
@@ -182,6 +172,7 @@ struct PlotInputs {
   const std::vector<bool>& have;
   const fs::path& plotDir;
   std::vector<std::string> labels;
+  std::vector<std::string>* failures;  // figures that failed
   bool ok(const PlannedRun& r) const { return have[r.index] && results[r.index].status == "completed"; }
 };
 
@@ -194,6 +185,7 @@ void plotHistograms(const PlotInputs& in) {
   const int G = plan.gridPoints;
   auto ok = [&](const PlannedRun& r) { return in.ok(r); };
   const auto& ms = plotMetrics();
+  const std::string png = (plotDir / "histograms.png").string();
   std::string s = gpHeader(3, 2, 1400, 1300, "Study: metric histograms per grid point");
   for (const auto& m : ms) {
     double lo = INFINITY, hi = -INFINITY;
@@ -223,12 +215,12 @@ void plotHistograms(const PlotInputs& in) {
     writeFileAtomically(df, d.str());
     s += "set title '" + m.label + "'\nset xlabel '" + m.label + "'\nset ylabel 'runs'\nplot ";
     for (int g = 0; g < G; ++g)
-      s += std::string(g ? ", " : "") + "'" + df + "' using 1:" + std::to_string(g + 2) +
-           " with histeps lw 2 title '" + labels[g] + "'";
+      s += std::string(g ? ", " : "") + sail::gnuplotFileName(df, png) + " using 1:" +
+           std::to_string(g + 2) + " with histeps lw 2 title " + sail::gnuplotString(labels[g]);
     s += "\n";
   }
   s += "unset multiplot\n";
-  runGnuplot(s, (plotDir / "histograms.png").string());
+  runGnuplot(s, png, *in.failures);
 }
 
 // Metrics versus each numeric parameter column.
@@ -268,23 +260,25 @@ void plotMetricsVersusParameters(const PlotInputs& in) {
   const int nCols = static_cast<int>(colNames.size());
   for (int c = 0; c < nCols; ++c) {
     if (colNames[c].empty() || colNames[c] == "sensors.seed") continue;
+    std::string safe = colNames[c];
+    for (char& ch : safe)
+      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '.') ch = '_';
+    const std::string png = (plotDir / ("vs_" + safe + ".png")).string();
     std::string s = gpHeader(2, 2, 1400, 1000, "Study: metrics versus " + colNames[c]);
     const int pc = c + 2;
     for (int mi : {0, 1, 2, 3}) {
       const auto& m = plotMetrics()[mi];
       const int mc = 2 + nCols + mi;
-      s += "set title '" + m.label + "'\nset xlabel '" + colNames[c] + "'\nset ylabel ''\nplot ";
+      s += "set title '" + m.label + "'\nset xlabel " + sail::gnuplotString(colNames[c]) +
+           "\nset ylabel ''\nplot ";
       for (int g = 0; g < G; ++g)
-        s += std::string(g ? ", " : "") + "'" + df + "' using " + std::to_string(pc) + ":($1==" +
-             std::to_string(g) + " ? $" + std::to_string(mc) + " : 1/0) with points pt 7 ps 0.5 title '" +
-             labels[g] + "'";
+        s += std::string(g ? ", " : "") + sail::gnuplotFileName(df, png) + " using " +
+             std::to_string(pc) + ":($1==" + std::to_string(g) + " ? $" + std::to_string(mc) +
+             " : 1/0) with points pt 7 ps 0.5 title " + sail::gnuplotString(labels[g]);
       s += "\n";
     }
     s += "unset multiplot\n";
-    std::string safe = colNames[c];
-    for (char& ch : safe)
-      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '.') ch = '_';
-    runGnuplot(s, (plotDir / ("vs_" + safe + ".png")).string());
+    runGnuplot(s, png, *in.failures);
   }
 }
 
@@ -317,30 +311,36 @@ void plotEnvelopes(const PlotInputs& in) {
     files[g] = (plotDir / "data" / ("envelope_" + std::to_string(g) + ".dat")).string();
     writeFileAtomically(files[g], d.str());
   }
+  const std::string png = (plotDir / "envelope.png").string();
   auto panel = [&](const std::string& title, const std::string& ylabel, int c0, bool logy) {
     std::string p = std::string(logy ? "set logscale y\n" : "unset logscale y\n") + "set title '" + title +
                     "'\nset xlabel 'time [s]'\nset ylabel '" + ylabel + "'\nset style fill transparent solid 0.25 noborder\nplot ";
-    for (int g = 0; g < G; ++g)
-      p += std::string(g ? ", " : "") + "'" + files[g] + "' using 1:" + std::to_string(c0) + ":" +
-           std::to_string(c0 + 2) + " with filledcurves lc " + std::to_string(g + 1) + " notitle, '" +
-           files[g] + "' using 1:" + std::to_string(c0 + 1) + " with lines lw 2 lc " +
-           std::to_string(g + 1) + " title '" + labels[g] + " (median)'";
+    for (int g = 0; g < G; ++g) {
+      const std::string f = sail::gnuplotFileName(files[g], png);
+      p += std::string(g ? ", " : "") + f + " using 1:" + std::to_string(c0) + ":" +
+           std::to_string(c0 + 2) + " with filledcurves lc " + std::to_string(g + 1) + " notitle, " +
+           f + " using 1:" + std::to_string(c0 + 1) + " with lines lw 2 lc " +
+           std::to_string(g + 1) + " title " + sail::gnuplotString(labels[g] + " (median)");
+    }
     return p + "\n";
   };
   s += panel("principal attitude error", "[deg]", 2, false);
   s += panel("b1-tip elastic speed", "[mm/s]", 5, true);
   s += "unset multiplot\n";
-  runGnuplot(s, (plotDir / "envelope.png").string());
+  runGnuplot(s, png, *in.failures);
 }
 
-void makePlots(const Plan& plan, const std::vector<RunResult>& results,
-               const std::vector<bool>& have, const fs::path& plotDir) {
+// The study's figures; returns those that failed ("figure <png> failed: <reason>").
+std::vector<std::string> makePlots(const Plan& plan, const std::vector<RunResult>& results,
+                                   const std::vector<bool>& have, const fs::path& plotDir) {
   fs::create_directories(plotDir / "data");
-  PlotInputs in{plan, results, have, plotDir, std::vector<std::string>(plan.gridPoints)};
+  std::vector<std::string> failures;
+  PlotInputs in{plan, results, have, plotDir, std::vector<std::string>(plan.gridPoints), &failures};
   for (const auto& r : plan.runs) in.labels[r.gridPoint] = groupLabel(plan, r);
   plotHistograms(in);
   plotMetricsVersusParameters(in);
   plotEnvelopes(in);
+  return failures;
 }
 
 // The study's runs with the results read so far (have[i]: run i has a result).
@@ -502,12 +502,18 @@ int collect(const std::string& studyDir, bool plots, CollectTimes* times) {
   writeFileAtomically(plan.studyDir + "/study.csv", studyCsv(c));
   writeFileAtomically(plan.studyDir + "/study.json", studyJson(c).dump(2) + "\n");
   const auto t2 = std::chrono::steady_clock::now();
-  if (plots && count > 0) makePlots(plan, results, have, fs::path(plan.studyDir) / "plots");
+  std::vector<std::string> failedFigures;
+  if (plots && count > 0) failedFigures = makePlots(plan, results, have, fs::path(plan.studyDir) / "plots");
   const auto t3 = std::chrono::steady_clock::now();
   if (times) {
     times->read = std::chrono::duration<double>(t1 - t0).count();
     times->write = std::chrono::duration<double>(t2 - t1).count();
     times->plots = std::chrono::duration<double>(t3 - t2).count();
+  }
+  if (!failedFigures.empty()) {  // study.csv and study.json are written; the figures are not
+    std::string what;
+    for (const std::string& f : failedFigures) what += (what.empty() ? "" : "; ") + f;
+    throw sail::IoError(what);
   }
   return count;
 }

@@ -185,7 +185,10 @@ struct CollectTimes {
   double read = 0, write = 0, plots = 0;  ///< [s]
 };
 /// Writes study.csv, study.json and (with \p plots) plots/ from the run folders. Returns the
-/// number of runs with a result.
+/// number of runs with a result. A figure that failed (gnuplot's error, or an incomplete PNG on
+/// a full disk) is not published; after the other figures, sail::IoError names each failed one
+/// (study.csv and study.json are written then). I/O failures throw sail::IoError or
+/// std::filesystem::filesystem_error naming the file.
 int collect(const std::string& studyDir, bool plots = true, CollectTimes* times = nullptr);
 
 }  // namespace sail::study
