@@ -65,24 +65,25 @@ void writeEigenvalueCsv(const std::string& csvPath, const sail::ClosedLoopAnalys
   sail::writeFileAtomically(csvPath, csv.str());
 }
 
-// Eigenvalue map (gnuplot; skipped when it is missing).
-void plotEigenvalues(const std::string& outDir, int modes, const std::vector<std::string>& csvs,
-                     const std::vector<std::string>& labels) {
-  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0 || csvs.empty()) return;
+// Eigenvalue map (gnuplot without a shell, complete PNGs only: run_output.h; skipped when it
+// is missing). Returns "" or why the figure failed.
+std::string plotEigenvalues(const std::string& outDir, int modes, const std::vector<std::string>& csvs,
+                            const std::vector<std::string>& labels) {
+  if (csvs.empty()) return "";
+  const std::string png = outDir + "/plots/eigenvalues.png";
   std::ostringstream gp;
-  gp << "set terminal pngcairo noenhanced size 1200,700 font 'Sans,10'\nset output '"
-     << outDir << "/plots/eigenvalues.png'\nset datafile separator ','\n"
+  gp << "set terminal pngcairo noenhanced size 1200,700 font 'Sans,10'\nset output outfile\n"
+     << "set datafile separator ','\n"
      << "set datafile columnheaders\nset grid\nset xlabel 'real part [1/s]'\n"
      << "set ylabel 'imaginary part [rad/s]'\nset title 'Closed-loop eigenvalues, "
      << modes << " modes (all in the left half-plane or on the axis)'\nplot ";
   const char* pts[] = {"7", "6", "2"};
   for (size_t i = 0; i < csvs.size(); ++i)
-    gp << (i ? ", " : "") << "'" << csvs[i] << "' using 1:2 with points pt " << pts[i % 3]
-       << " ps 0.8 title '" << labels[i] << "'";
+    gp << (i ? ", " : "") << sail::gnuplotFileName(csvs[i], png) << " using 1:2 with points pt "
+       << pts[i % 3] << " ps 0.8 title " << sail::gnuplotString(labels[i]);
   gp << "\n";
-  sail::writeFileAtomically(outDir + "/plots/eigenvalues.gp", gp.str());
-  if (std::system(("gnuplot '" + outDir + "/plots/eigenvalues.gp'").c_str()) != 0)
-    std::cerr << "plots: gnuplot failed\n";
+  const sail::FigureOutcome o = sail::drawGnuplotFigure(gp.str(), png);
+  return o.failed() ? o.message : "";
 }
 
 // Analyses each controller with 20 modes and with model.modes; writes the files, prints the
@@ -119,7 +120,8 @@ void analyse(const sail::ScenarioConfig& c, const std::string& outDir) {
     }
   }
   sail::writeFileAtomically(outDir + "/spillover.json", all.dump(2) + "\n");
-  plotEigenvalues(outDir, modeCounts.back(), csvs, labels);
+  const std::string failed = plotEigenvalues(outDir, modeCounts.back(), csvs, labels);
+  if (!failed.empty()) throw sail::IoError(failed);
 }
 
 }  // namespace
@@ -154,8 +156,11 @@ int main(int argc, char** argv) {
     analyse(c, outDir);
     std::cout << "\nresults in " << fs::absolute(outDir).string() << "\n";
     return 0;
-  } catch (const std::exception& e) {
+  } catch (const std::invalid_argument& e) {
     std::cerr << "error: " << e.what() << '\n';
     return 2;
+  } catch (const std::exception& e) {  // a file or figure that could not be written
+    std::cerr << "error: " << e.what() << '\n';
+    return 1;
   }
 }
