@@ -85,10 +85,22 @@ SignalCatcher::SignalCatcher() {
 }
 
 SignalCatcher::~SignalCatcher() {
+  // This scope's children are gone (waited for): no handler may signal their pids again.
+  gForwardCount = firstForward_;
+  for (int i = firstForward_; i < kMaxForward; ++i) gForward[i] = 0;
   ::sigaction(SIGINT, &oldInt_, nullptr);
   ::sigaction(SIGTERM, &oldTerm_, nullptr);
-  for (int i = firstForward_; i < gForwardCount; ++i) gForward[i] = 0;
-  gForwardCount = firstForward_;
+  // A handler the program had (a run's interrupt request) learns of the signal too: a Ctrl-C
+  // while a figure is drawn still stops the run. The default action is not taken: the caller
+  // reports the interruption itself (InterruptedError).
+  if (const int sig = gCaught) {
+    const struct sigaction& old = sig == SIGINT ? oldInt_ : oldTerm_;
+    if (old.sa_flags & SA_SIGINFO) {
+      if (old.sa_sigaction) old.sa_sigaction(sig, nullptr, nullptr);
+    } else if (old.sa_handler != SIG_DFL && old.sa_handler != SIG_IGN && old.sa_handler) {
+      old.sa_handler(sig);
+    }
+  }
   --gDepth;
 }
 

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <signal.h>
+
+#include <csignal>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -194,6 +196,34 @@ TEST(ChildProcess, ArgumentsArePassedAsDataAndFailuresNamed) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("No such file or directory"), std::string::npos) << e.what();
   }
+}
+
+volatile std::sig_atomic_t gProgramHandlerSaw = 0;
+extern "C" void programHandler(int sig) { gProgramHandlerSaw = sig; }
+
+// A signal caught while a child ran reaches the handler the program had before (a run's
+// interrupt request), after the child; it neither ends the process nor is lost.
+TEST(ChildProcess, CaughtSignalReachesTheProgramsHandlerAfterwards) {
+  struct sigaction sa {}, old {};
+  sa.sa_handler = programHandler;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGTERM, &sa, &old);
+  gProgramHandlerSaw = 0;
+  const sail::ChildResult r = sail::runChild({"sh", "-c", "kill -TERM $PPID; exec sleep 600"});
+  EXPECT_EQ(r.interrupted, SIGTERM);
+  EXPECT_EQ(r.termSignal, SIGTERM);  // passed on to the child
+  EXPECT_FALSE(r.succeeded());
+  EXPECT_EQ(gProgramHandlerSaw, SIGTERM);
+  {
+    const sail::SignalCatcher outer;
+    {
+      const sail::SignalCatcher inner;
+      ::raise(SIGTERM);
+      EXPECT_EQ(inner.caught(), SIGTERM);
+    }
+    EXPECT_EQ(outer.caught(), SIGTERM);
+  }
+  ::sigaction(SIGTERM, &old, nullptr);
 }
 
 // The check the figures are published by (sail/common/png_check.h): a PNG cut anywhere, with a

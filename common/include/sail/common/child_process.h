@@ -35,8 +35,10 @@ std::string signalName(int signal);
 std::string findOnPath(const std::string& program);
 
 /// While alive, SIGINT and SIGTERM do not end the process: the first one received is kept
-/// (caught()). The previous handlers are restored when it ends. Not for nesting with other
-/// handlers of these signals in other threads.
+/// (caught()). The previous handlers are restored when it ends, and a previous handler that
+/// is a function is then called with the caught signal (a run's interrupt request still sees
+/// a Ctrl-C that came while gnuplot drew a figure); a default action is not taken. Not for
+/// use from several threads at once.
 class SignalCatcher {
  public:
   SignalCatcher();
