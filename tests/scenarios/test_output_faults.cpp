@@ -197,11 +197,17 @@ TEST(OutputFaults, RerunRemovesTheEarlierJobsComparison) {
   ASSERT_TRUE(fs::exists(out / "comparison" / "frame_000000.png"));
   // Runs that only end when interrupted.
   const pid_t job = start(mainJob(out, {"--set", "gains.k=4", "--duration", "1.0e6"}), d / "rerun.txt");
+  // Both first runs have begun writing (a run that has not begun when the job is stopped
+  // keeps its older result, by design).
   auto running = [&] {
-    for (const auto& e : fs::directory_iterator(out))
-      if (e.path().filename().string().rfind(".av1.tmp-", 0) == 0 && fs::exists(e.path() / "states.h5"))
-        return true;
-    return false;
+    int begun = 0;
+    for (const auto& e : fs::directory_iterator(out)) {
+      const std::string n = e.path().filename().string();
+      if ((n.rfind(".attitude.tmp-", 0) == 0 || n.rfind(".av1.tmp-", 0) == 0) &&
+          fs::exists(e.path() / "states.h5"))
+        ++begun;
+    }
+    return begun == 2;
   };
   while (!running()) {
     int st = 0;
