@@ -84,8 +84,16 @@ std::string writeComparisonVideo(const std::vector<RunSummary>& results, const s
   const std::string dir = (fs::path(outDir) / "comparison").string();
   // SIGINT/SIGTERM while it is made (reading, rendering, encoding) stop it: nothing published.
   const SignalCatcher signals;
+  std::string staging;
+  // Messages name the published place, not the staging folder (which is gone by then).
+  auto published = [&](std::string msg) {
+    for (std::size_t at; !staging.empty() && (at = msg.find(staging)) != std::string::npos;)
+      msg.replace(at, staging.size(), dir);
+    return msg;
+  };
   try {
     StagedFolder stage(dir);
+    staging = stage.path();
     const ComparisonResult c = renderComparison(runs, stage.path(), ComparisonOptions{});
     if (signals.caught())
       throw InterruptedError(signals.caught(), "interrupted by " + signalName(signals.caught()));
@@ -97,9 +105,9 @@ std::string writeComparisonVideo(const std::vector<RunSummary>& results, const s
     return "";
   } catch (const InterruptedError& e) {
     requestInterrupt();
-    return std::string("comparison video not made: ") + e.what();
+    return published(std::string("comparison video not made: ") + e.what());
   } catch (const std::exception& e) {
-    return std::string("comparison video failed: ") + e.what();
+    return published(std::string("comparison video failed: ") + e.what());
   }
 }
 }  // namespace

@@ -179,6 +179,7 @@ TEST(OutputFaults, FailedVideoFailsTheJob) {
   EXPECT_EQ(rc, 1) << log;
   EXPECT_THAT(log, HasSubstr("FAILED output: comparison video failed"));
   EXPECT_THAT(log, HasSubstr("ffmpeg exit status 1"));
+  EXPECT_THAT(log, HasSubstr((out / "comparison" / "comparison.mp4").string() + " not made"));
   EXPECT_THAT(log, HasSubstr("FAILED output: rendering the frames (and run.mp4) of the av1 run failed"));
   EXPECT_FALSE(fs::exists(out / "comparison"));
   EXPECT_FALSE(fs::exists(out / "av1" / "frames" / "run.mp4"));
