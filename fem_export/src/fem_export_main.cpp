@@ -55,7 +55,8 @@ const char* kUsage =
     "  --membrane-mass M    consistent (default) | one-point: the M3D3 mass matrix of CalculiX\n"
     "                       (for comparisons with --solver calculix; docs/fem_validation.md)\n"
     "  --ccx-keep           keep the CalculiX deck and run folders (their paths are printed)\n"
-    "  --ccx-thickness M    equivalent membrane thickness t' of the deck (default 0.1 m)\n"
+    "  --ccx-thickness M    equivalent membrane thickness t' of the deck (default 0.1 m; a\n"
+    "                       scalloped sail's run without 6 rigid modes is redone at 0.9 t')\n"
     "  --ccx-corner-spring F  axial corner-spring stiffness / (E t) of the membrane (1e-4)\n"
     "  --help               this text\n";
 
@@ -127,6 +128,12 @@ int runCalculix(const sail::SailFem& fem, const sail::ExportOptions& opt,
   for (const std::string& w : im.report.warnings) std::cerr << "warning: " << w << "\n";
   std::fprintf(stderr, "calculix: %d rigid modes, elastic M-coupling to rigid motions %.2e\n",
                im.report.rigid_modes, im.report.max_rigid_coupling);
+  if (im.report.prestress_points > 0)
+    std::fprintf(stderr,
+                 "calculix pre-stress step: %d initial-stress points, largest change %.2e "
+                 "(relative), largest displacement %.2e m\n",
+                 im.report.prestress_points, im.report.prestress_change,
+                 im.report.static_max_displacement);
   std::fprintf(stderr, "mass %.7g kg, J = diag(%.8g, %.8g, %.8g) kg m^2 (%s)\n", d.mass,
                d.inertia(0, 0), d.inertia(1, 1), d.inertia(2, 2), im.report.mass_source.c_str());
   std::printf("%5s %12s\n", "mode", "f [Hz]");
