@@ -19,7 +19,8 @@ namespace sail {
 /// absolute, normalised output folder.
 inline constexpr const char* kInheritedLockVariable = "SAIL_OUTPUT_LOCK_HELD";
 
-/// True if the lock of \p dir is held by this process's parent (kInheritedLockVariable).
+/// True if the lock of \p dir is held by this process (an OutputFolderLock alive: a job that
+/// holds it for its whole length, runs and videos) or by its parent (kInheritedLockVariable).
 bool outputLockInherited(const std::string& dir);
 
 class OutputFolderLock {
@@ -32,6 +33,7 @@ public:
 
 private:
   FolderLock lock_;
+  std::string folder_;  // absolute, normalised (the locks this process holds)
 };
 
 /// A folder written at "<parent>/.<name>.tmp-<pid>" and published as "<parent>/<name>" in one

@@ -273,7 +273,10 @@ struct CollectTimes {
 /// Writes study.csv, study.json and (with \p plots) plots/ from the run folders. Returns the
 /// number of runs with a result. A result.json that cannot be read gives the run the status
 /// "unreadable" with the file and the reason (study.csv, study.json's "unreadable" list), each
-/// also printed on stderr, and counts in \p unreadable.
+/// also printed on stderr, and counts in \p unreadable. A figure that failed (gnuplot's error,
+/// or an incomplete PNG on a full disk) is not published; after the other figures,
+/// sail::IoError names each failed one (study.csv and study.json are written then). I/O
+/// failures throw sail::IoError or std::filesystem::filesystem_error naming the file.
 int collect(const std::string& studyDir, bool plots = true, CollectTimes* times = nullptr,
             int* unreadable = nullptr);
 
