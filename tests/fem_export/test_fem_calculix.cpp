@@ -2,13 +2,18 @@
 // Analytic cases go through the importer on hand-written decks; the sail goes through
 // fem_export's deck writer and is compared with the built-in model.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "sail/common/errors.h"
 #include "sail/fem_export/fem_calculix.h"
 #include "sail/fem_export/fem_compare.h"
 #include "sail/fem_export/fem_modal.h"
@@ -314,4 +319,147 @@ TEST(CalculixMassMatrix, OnePointMembraneMassReproducesIndependentCalculixModel)
   const sail::SailModalExport consistent = sail::exportSailModalModel(fem, o);
   EXPECT_NEAR(ex.data.mass / consistent.data.mass, 1.0, 1e-12);
   EXPECT_NEAR(ex.data.inertia(2, 2) / consistent.data.inertia(2, 2), 1.0 - 3.1e-4, 2e-5);
+}
+
+// Issue 27 items 10-11: decks that would make ccx spin or overflow, and a ccx that does not end.
+namespace {
+
+/// A stand-in for ccx that records its pid in $SAIL_FAKE_CCX_PID and sleeps (a ccx that spins).
+std::string fakeSpinningCcx(const std::string& dir) {
+  const std::string p = writeFile(dir, "spinning_ccx",
+                                  "#!/bin/sh\necho $$ > \"$SAIL_FAKE_CCX_PID\"\nexec sleep 60\n");
+  fs::permissions(p, fs::perms::owner_all);
+  return p;
+}
+
+bool processGone(pid_t pid) {
+  for (int k = 0; k < 100; ++k) {
+    if (kill(pid, 0) != 0 && errno == ESRCH) return true;
+    usleep(20000);
+  }
+  return false;
+}
+
+int countScratchFolders(const std::string& dir) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().rfind("sail_ccx_", 0) == 0) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST(FemCalculixFaults, NonFiniteNumbersAreRefusedWithTheirLine) {
+  const std::string dir = scratch("faults_nonfinite");
+  const std::string good = squareMembraneDeck(2, 100.0, 0.01, 1000, 1e7);
+  for (const std::string bad : {"nan", "inf", "-inf", "1e999"}) {
+    std::string t = good;
+    const size_t at = t.find("*NODE");
+    const size_t line_start = t.find('\n', at) + 1;
+    const size_t comma = t.find(',', line_start);
+    t.replace(comma + 1, t.find(',', comma + 1) - comma - 1, " " + bad);
+    const int line = static_cast<int>(std::count(t.begin(), t.begin() + line_start, '\n')) + 1;
+    const std::string p = writeFile(dir, "bad.inp", t);
+    sail::CalculixImportOptions o;
+    o.scratch_parent = dir;
+    o.ccx = "no_such_ccx_program";  // refused before ccx would run
+    try {
+      sail::importCalculix(p, o);
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const sail::InputError& e) {
+      const std::string msg = e.what();
+      const bool named = msg.find(p + ":" + std::to_string(line) + ": '" + bad + "' is not a") !=
+                         std::string::npos;
+      EXPECT_TRUE(named) << msg;
+    }
+  }
+  EXPECT_EQ(countScratchFolders(dir), 0);
+}
+
+TEST(FemCalculixFaults, IdsBeyond32BitsAndHugeGeneratedSetsAreRefused) {
+  const std::string dir = scratch("faults_ids");
+  const std::string good = squareMembraneDeck(2, 100.0, 0.01, 1000, 1e7);
+  sail::CalculixImportOptions o;
+  o.scratch_parent = dir;
+  o.ccx = "no_such_ccx_program";
+  auto errorOf = [&](const std::string& text) {
+    try {
+      sail::importCalculix(writeFile(dir, "bad.inp", text), o);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string t = good;
+  t.insert(t.find("*ELEMENT"), "*NODE, NSET=NALL\n7000000000, 0, 0, 0\n");
+  EXPECT_NE(errorOf(t).find("'7000000000' is out of range: CalculiX's ids and counts are 32-bit "
+                            "integers, valid range [-2147483647, 2147483647]"),
+            std::string::npos)
+      << errorOf(t);
+  // Up to the largest int: counted in 64 bits, read (then refused as undefined nodes, not
+  // looping forever); a range of 2e9 members is refused naming its line.
+  t = good;
+  t.insert(t.find("*ELEMENT"), "*NSET, NSET=BIG, GENERATE\n2147483000, 2147483647\n");
+  std::string e = errorOf(t);
+  EXPECT_EQ(e.find("GENERATE"), std::string::npos) << e;
+  t = good;
+  t.insert(t.find("*ELEMENT"), "*NSET, NSET=BIG, GENERATE\n1, 2000000000\n");
+  e = errorOf(t);
+  EXPECT_NE(e.find("GENERATE from 1 to 2000000000 step 1 gives 2000000000 members, more than the "
+                   "10000000 one line may generate"),
+            std::string::npos)
+      << e;
+}
+
+TEST(FemCalculixFaults, TimeLimitStopsCcx) {
+  const std::string dir = scratch("faults_time_limit");
+  const std::string deck = writeFile(dir, "sq.inp", squareMembraneDeck(2, 100.0, 0.01, 1000, 1e7));
+  setenv("SAIL_FAKE_CCX_PID", (dir + "/ccx.pid").c_str(), 1);
+  sail::CalculixImportOptions o;
+  o.scratch_parent = dir;
+  o.ccx = fakeSpinningCcx(dir);
+  o.ccx_time_limit = 0.5;
+  try {
+    sail::importCalculix(deck, o);
+    ADD_FAILURE() << "no error";
+  } catch (const sail::IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("time limit of 0.5 s"), std::string::npos) << e.what();
+  }
+  std::ifstream in(dir + "/ccx.pid");
+  pid_t pid = 0;
+  ASSERT_TRUE(in >> pid);
+  EXPECT_TRUE(processGone(pid));
+  EXPECT_EQ(countScratchFolders(dir), 0);
+}
+
+TEST(FemCalculixFaults, SignalStopsCcxAndRemovesItsFolder) {
+  const std::string dir = scratch("faults_signal");
+  const std::string deck = writeFile(dir, "sq.inp", squareMembraneDeck(2, 100.0, 0.01, 1000, 1e7));
+  const std::string pidfile = dir + "/ccx.pid";
+  const std::string ccx = fakeSpinningCcx(dir);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    setenv("SAIL_FAKE_CCX_PID", pidfile.c_str(), 1);
+    sail::CalculixImportOptions o;
+    o.scratch_parent = dir;
+    o.ccx = ccx;
+    try {
+      sail::importCalculix(deck, o);
+    } catch (...) {
+    }
+    _exit(3);  // not reached when the signal ends the process
+  }
+  std::ifstream in;
+  for (int k = 0; k < 500 && !fs::exists(pidfile); ++k) usleep(20000);
+  usleep(100000);
+  kill(child, SIGTERM);
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << "status " << status;
+  in.open(pidfile);
+  pid_t pid = 0;
+  ASSERT_TRUE(in >> pid);
+  EXPECT_TRUE(processGone(pid));
+  EXPECT_EQ(countScratchFolders(dir), 0);
 }
