@@ -37,7 +37,7 @@ FolderLock::FolderLock(const std::string& dir, const std::string& lockFile,
     ::close(fd_);
     fd_ = -1;
     if (err == EWOULDBLOCK)
-      throw IoError(what + " " + dir + " in use by pid " + pid + " (" + hint + ")");
+      throw FolderInUseError(what + " " + dir + " in use by pid " + pid + " (" + hint + ")");
     throw IoError("cannot lock " + path_ + ": " + std::strerror(err));
   }
   const std::string me = std::to_string(::getpid()) + "\n";

@@ -46,6 +46,7 @@ struct UsageError : sail::InputError {
 // A file or folder that could not be read or written (disk full, permissions, ...): exit 1
 // with the message (it names the file and the system's reason), never the usage text.
 bool isIoFailure(const std::exception& e) {
+  if (dynamic_cast<const sail::FolderInUseError*>(&e)) return false;  // a refused invocation
   return dynamic_cast<const sail::IoError*>(&e) ||
          dynamic_cast<const std::filesystem::filesystem_error*>(&e) ||
          dynamic_cast<const std::ios_base::failure*>(&e);
@@ -435,6 +436,9 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << "\n" << kUsage;
     return 2;
   } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 2;
+  } catch (const sail::FolderInUseError& e) {  // another sail_sweep holds the study folder
     std::cerr << "error: " << e.what() << '\n';
     return 2;
   } catch (const std::exception& e) {

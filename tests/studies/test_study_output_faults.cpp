@@ -62,13 +62,15 @@ TEST(StudyOutputFaults, FullDiskIsAnIoFailureNotAUsageError) {
   const fs::path d = scratch("full_disk_exit_code");
   writeStudy(d, "study.yaml", 1, "");
   {
-    // Too small for the plan itself.
+    // Too small for the plan itself: a new study that cannot fit is refused before anything
+    // is written (issue 27 item 2), naming the free space, without the usage text.
     sail::test::TmpfsMount m(d / "tiny", 8 * 1024);
     if (!m.ok()) GTEST_SKIP() << m.why();
     const Cmd r = sh(sweep() + " " + q(d / "study.yaml") + " --jobs 2 --out " + q(m.dir() / "s"));
-    EXPECT_EQ(r.rc, 1) << r.out;
-    EXPECT_NE(r.out.find("No space left on device"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find((m.dir() / "s").string()), std::string::npos) << r.out;
+    EXPECT_EQ(r.rc, 2) << r.out;
+    EXPECT_NE(r.out.find("are free on the file system of " + m.dir().string()), std::string::npos)
+        << r.out;
+    EXPECT_FALSE(fs::exists(m.dir() / "s"));
     EXPECT_EQ(r.out.find("usage:"), std::string::npos) << r.out;
   }
   {

@@ -27,6 +27,13 @@ class IoError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A folder that another process holds the lock of (sail::FolderLock): an IoError, which the
+/// command-line tools report as a refused invocation (exit 2), not as a failed one.
+class FolderInUseError : public IoError {
+ public:
+  using IoError::IoError;
+};
+
 /// A numerical computation or a physical plausibility check on its result failed.
 class NumericalError : public std::runtime_error {
  public:
