@@ -1,5 +1,4 @@
-# All third-party packages, found once. See docs/toolchain.md (and TOOLCHAIN notes) for why each
-# call looks the way it does.
+# All third-party packages, found once. The comments at a call say why it looks the way it does.
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED CONFIG)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)

@@ -52,7 +52,7 @@ target_link_libraries(_sailsim PRIVATE
 set_target_properties(_sailsim PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${SAIL_PYTHON_BUILD_DIR}/sailsim
   CXX_VISIBILITY_PRESET hidden)
-# Simbody headers are included (py_run.cpp): sail_simbody_deps adds -UNDEBUG (TOOLCHAIN.md).
+# Simbody headers are included (py_run.cpp): sail_simbody_deps adds -UNDEBUG (README, "Build, test, install").
 
 # The pure-Python part, copied beside the compiled module.
 set(_sail_py_sources __init__.py results.py)

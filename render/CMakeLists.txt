@@ -1,6 +1,6 @@
 # render component: library sail::render (see cmake/SailTargets.cmake) and the sail_render CLI.
 # OpenGL comes from libOSMesa alone (PkgConfig::OSMESA): linking libGL as well gives black
-# frames (TOOLCHAIN notes).
+# frames (docs/render.md).
 sail_add_library(NAME render
   SOURCES
     src/camera.cpp

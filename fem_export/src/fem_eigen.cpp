@@ -16,7 +16,7 @@ namespace sail {
 namespace {
 
 /// y = (K - sigma M)^-1 x on a sparse LDL^T factorisation (the interface Spectra's
-/// shift-invert mode requires; about 20 % faster than its SparseLU default, TOOLCHAIN.md).
+/// shift-invert mode requires; about 20 % faster than its SparseLU default, measured).
 class LdltShiftInvert {
  public:
   using Scalar = double;

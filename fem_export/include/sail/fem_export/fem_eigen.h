@@ -3,7 +3,7 @@
 /// Sparse generalized symmetric eigen-solve K phi = lambda M phi for the lowest modes of a
 /// free-free structure: Spectra's shift-invert Lanczos with a negative shift sigma (so that
 /// K - sigma M is positive definite although K is singular) on a SimplicialLDLT factorisation.
-/// Kept in its own translation unit: Spectra is slow to compile (TOOLCHAIN.md).
+/// Kept in its own translation unit: Spectra is slow to compile.
 
 #include <Eigen/Core>
 
