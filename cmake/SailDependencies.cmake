@@ -10,6 +10,7 @@ find_package(PNG REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED CONFIG)   # target nlohmann_json::nlohmann_json
+find_package(CLI11 2.1 REQUIRED CONFIG)            # header-only; the command lines (sail::cli)
 
 # HDF5's C++ API as one imported target (FindHDF5 gives HDF5::HDF5 for C plus a list for C++).
 if(NOT TARGET sail_hdf5)

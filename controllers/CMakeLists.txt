@@ -23,7 +23,7 @@ endif()
 
 if(TARGET sail_modal_model)
   sail_add_executable(NAME sail_analyze SOURCES src/sail_analyze.cpp
-    DEPS sail::controllers_core sail::modal_model nlohmann_json::nlohmann_json)
+    DEPS sail::controllers_core sail::modal_model sail::cli nlohmann_json::nlohmann_json)
 endif()
 
 if(TARGET sail_simbody_sail)

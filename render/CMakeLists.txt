@@ -27,5 +27,5 @@ target_include_directories(sail_render PRIVATE ${PROJECT_SOURCE_DIR}/modal_model
 
 # The library target is sail_render, so the CLI target has another name and the binary the
 # documented one, build/bin/sail_render.
-sail_add_executable(NAME sail_render_cli SOURCES src/sail_render_main.cpp DEPS sail::render)
+sail_add_executable(NAME sail_render_cli SOURCES src/sail_render_main.cpp DEPS sail::render sail::cli)
 set_target_properties(sail_render_cli PROPERTIES OUTPUT_NAME sail_render)

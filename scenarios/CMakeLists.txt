@@ -10,7 +10,7 @@ sail_add_library(NAME scenarios
           src/parallel_runs.cpp src/run_folder.cpp src/model_cache.cpp src/model_checks.cpp
           src/checkpoint.cpp
   PUBLIC_DEPS sail::scenario_config sail::controllers sail::simbody_sail
-  PRIVATE_DEPS sail::render sail::fem_export nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS sail::render sail::fem_export sail::cli nlohmann_json::nlohmann_json)
 target_compile_definitions(sail_scenarios PRIVATE SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 foreach(exe sail_run paper_maneuver free_vibration literal_gains)
@@ -22,5 +22,5 @@ foreach(exe sail_run paper_maneuver free_vibration literal_gains)
   add_dependencies(${exe} sail_render_cli)
 endforeach()
 sail_add_executable(NAME spillover_analysis SOURCES src/spillover_analysis_main.cpp
-  DEPS sail::scenarios sail::controllers nlohmann_json::nlohmann_json)
+  DEPS sail::scenarios sail::controllers sail::cli nlohmann_json::nlohmann_json)
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sailsim/scenarios)

@@ -8,6 +8,7 @@ PACKAGES=(
   libhdf5-dev libyaml-cpp-dev libpng-dev libosmesa6-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev                 # JSON output (summary.json, sail_analyze --json)
+  libcli11-dev                       # the command line of every executable (docs/command_line.md)
   gnuplot-nox                        # plots of scenario outputs
   python3-scipy python3-h5py         # benchmark reference (SciPy eigsh) and file-format checks
   ffmpeg                             # optional: MP4 from rendered frames

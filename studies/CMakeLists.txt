@@ -6,7 +6,7 @@ sail_add_library(NAME studies
   PUBLIC_DEPS Eigen3::Eigen sail::common
   PRIVATE_DEPS sail::scenario_config sail::fem_export yaml-cpp nlohmann_json::nlohmann_json)
 sail_add_executable(NAME sail_sweep SOURCES src/sail_sweep_main.cpp
-  DEPS sail::studies sail::scenario_config nlohmann_json::nlohmann_json)
+  DEPS sail::studies sail::scenario_config sail::cli nlohmann_json::nlohmann_json)
 sail_add_executable(NAME bench_study_collect SOURCES src/bench_study_collect.cpp
-  DEPS sail::studies sail::scenario_config nlohmann_json::nlohmann_json)
+  DEPS sail::studies sail::scenario_config sail::cli nlohmann_json::nlohmann_json)
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sailsim/studies)

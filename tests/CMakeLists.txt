@@ -45,6 +45,7 @@ add_subdirectory(render)
 add_subdirectory(scenarios)
 add_subdirectory(studies)
 add_subdirectory(downstream)
+add_subdirectory(cli)
 # The unit-labelled CLI tests run these programs (tests/fem_export/CMakeLists.txt).
 add_dependencies(sail_unit_tests fem_export)
 foreach(_tool fem_import fem_compare)

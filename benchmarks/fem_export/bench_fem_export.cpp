@@ -14,10 +14,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "sail/common/cli.h"
 #include "sail/fem_export/fem_eigen.h"
 #include "sail/fem_export/fem_modal.h"
 #include "sail/geometry/constants.h"
@@ -39,15 +41,6 @@ double peakMemoryMB() {
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   return ru.ru_maxrss / 1024.0;  // Linux: kilobytes
-}
-
-std::vector<int> parseList(const std::string& s) {
-  std::vector<int> v;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) v.push_back(std::stoi(item));
-  return v;
 }
 
 struct Built {
@@ -170,24 +163,21 @@ void compareWithDense(const std::vector<int>& dense, int modes, int nev, double 
 int main(int argc, char** argv) {
   std::vector<int> divisions{30, 60, 120}, dense{10, 20};
   int modes = 100;
-  bool scipy = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--divisions" && i + 1 < argc)
-      divisions = parseList(argv[++i]);
-    else if (a == "--dense" && i + 1 < argc)
-      dense = parseList(argv[++i]);
-    else if (a == "--modes" && i + 1 < argc)
-      modes = std::atoi(argv[++i]);
-    else if (a == "--no-scipy")
-      scipy = false;
-    else {
-      std::fprintf(stderr,
-                   "usage: bench_fem_export [--divisions 30,60,120] [--dense 10,20] [--modes N] "
-                   "[--no-scipy]\n");
-      return 2;
-    }
-  }
+  bool noScipy = false;
+  sail::cli::Tool tool("bench_fem_export",
+                       "bench_fem_export [--divisions 30,60,120] [--dense 10,20] [--modes N] [--no-scipy]",
+                       "Cost of the export versus mesh size, and its ratio to SciPy's eigsh and to a "
+                       "dense solve.");
+  CLI::App& app = tool.app();
+  const CLI::Validator count = sail::cli::integerIn({1, 1e6});
+  app.add_option("--divisions", divisions, "membrane divisions of the sparse cases")
+      ->delimiter(',')->allow_extra_args(false)->check(count)->option_text("N,N,...");
+  app.add_option("--dense", dense, "membrane divisions of the dense comparison")
+      ->delimiter(',')->allow_extra_args(false)->check(count)->option_text("N,N,...");
+  app.add_option("--modes", modes, "elastic modes (default 100)")->check(count)->option_text("N");
+  app.add_flag("--no-scipy", noScipy, "skip the SciPy comparison");
+  if (const std::optional<int> rc = tool.parse(argc, argv)) return *rc;
+  const bool scipy = !noScipy;
   const int nev = modes + 6;
   // The exporter's automatic shift for the paper sail: -0.1 (2 pi f)^2 with
   // f = sqrt(sigma/rho)/(2 L_b).

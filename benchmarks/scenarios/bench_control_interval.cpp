@@ -11,6 +11,7 @@
 //
 // usage: bench_control_interval MODEL.h5 [--modes 20,100] [--duration 500]
 //                               [--controllers attitude,av1] [--repeat 3]
+#include "sail/common/cli.h"
 #include "sail/controllers/controllers.h"
 #include "sail/modal_model/modal_model.h"
 #include "sail/scenarios/scenario_cli.h"
@@ -26,6 +27,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -36,14 +38,6 @@ double cpuSeconds() {
   timespec t;
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string x;
-  while (std::getline(ss, x, ',')) out.push_back(x);
-  return out;
 }
 
 // A periodic handler that does nothing (or rewrites the angles unchanged).
@@ -87,26 +81,24 @@ Result runOnce(const sail::ScenarioConfig& c, const sail::ModalModel& model, con
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) == "--help") {
-    std::cerr << "usage: bench_control_interval MODEL.h5 [--modes 20,100] [--duration 500] "
-                 "[--controllers attitude,av1] [--repeat 3]\n";
-    return argc < 2 ? 2 : 0;
-  }
-  const std::string modelFile = argv[1];
+  sail::cli::Tool tool("bench_control_interval",
+                       "bench_control_interval MODEL.h5 [--modes 20,100] [--duration 500] "
+                       "[--controllers attitude,av1] [--repeat 3]",
+                       "Where the time of a control interval goes (docs/performance.md).");
+  CLI::App& app = tool.app();
+  std::string modelFile;
   std::vector<std::string> modes{"20", "100"}, controllers{"attitude", "av1"};
   std::string duration = "500";
   int repeat = 3;
-  for (int i = 2; i + 1 < argc; i += 2) {
-    const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--modes") modes = split(v);
-    else if (a == "--duration") duration = v;
-    else if (a == "--controllers") controllers = split(v);
-    else if (a == "--repeat") repeat = std::max(1, std::stoi(v));
-    else {
-      std::cerr << "unknown option " << a << '\n';
-      return 2;
-    }
-  }
+  app.add_option("model", modelFile, "modal model file")->required()->option_text("MODEL.h5");
+  app.add_option("--modes", modes, "mode counts (default 20,100)")
+      ->delimiter(',')->allow_extra_args(false)->option_text("N,N,...");
+  app.add_option("--duration", duration, "simulated time [s] (default 500)")->option_text("S");
+  app.add_option("--controllers", controllers, "controllers (default attitude,av1)")
+      ->delimiter(',')->allow_extra_args(false)->option_text("A,B,...");
+  app.add_option("--repeat", repeat, "interleaved repeats, best taken (default 3)")
+      ->check(sail::cli::integerIn({1, 1000}))->option_text("N");
+  if (const std::optional<int> rc = tool.parse(argc, argv)) return *rc;
   setenv("SAIL_CONTROLLER_TIMINGS", "1", 1);  // the allocation/update split below
   const sail::ModalModel model = sail::readModalModel(modelFile);
   const std::string scenario =

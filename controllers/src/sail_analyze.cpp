@@ -2,7 +2,7 @@
 // (paper Eq. 22, 26, 28, 32; docs/controllers.md).
 //
 //   sail_analyze --model FILE.h5 [--modes N] --controller attitude|av1|av2 [--json]
-//                [--k K] [--kprime KP] [--kv KV] [--no-eigenvalues]
+//                [--k K] [--kprime KP] [--kv KV] [--no-eigenvalues]   (sail_analyze --help)
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,40 +14,10 @@
 #include "sail/controllers/closed_loop_analysis.h"
 #include "sail/modal_model/modal_model.h"
 #include "sail/geometry/constants.h"
+#include "sail/common/cli.h"
 #include "sail/common/errors.h"
 
 namespace {
-
-[[noreturn]] void usage(const std::string& msg) {
-  std::cerr
-      << "sail_analyze: " << msg << "\n"
-      << "usage: sail_analyze --model FILE.h5 [--modes N] --controller attitude|av1|av2 [--json]\n"
-      << "                    [--k K] [--kprime KP] [--kv KV] [--no-eigenvalues]\n"
-      << "  --modes N     elastic modes kept (default: all in the file)\n"
-      << "  --k, --kprime gains k [N m] and k' [N m s/rad] (defaults 5 and 2500)\n"
-      << "  --kv          tip-velocity gain of av1/av2 [N s/m] (default k'/(2 L_b^2))\n";
-  std::exit(2);
-}
-
-double parseNumber(const std::string& opt, const std::string& v) {
-  try {
-    std::size_t pos = 0;
-    const double d = std::stod(v, &pos);
-    if (pos != v.size()) throw sail::InputError("trailing characters");
-    return d;
-  } catch (const std::exception&) {
-    usage(opt + " '" + v + "': expected a number");
-  }
-}
-
-/// A gain: finite and > 0 (nan, inf, 0 and negative values used to fall back to the default
-/// silently, or gave an open-loop "closed loop").
-double parseGain(const std::string& opt, const std::string& v) {
-  const double d = parseNumber(opt, v);
-  if (!std::isfinite(d) || !(d > 0))
-    usage(opt + " '" + v + "': expected a finite gain > 0, valid range (0, inf)");
-  return d;
-}
 
 struct CliOptions {
   std::string modelFile, controller;
@@ -56,40 +26,24 @@ struct CliOptions {
   sail::Gains gains;
 };
 
-CliOptions parseArgs(int argc, char** argv) {
-  CliOptions o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h")
-      usage("help");
-    else if (a == "--model")
-      o.modelFile = value();
-    else if (a == "--controller")
-      o.controller = value();
-    else if (a == "--modes") {
-      const double n = parseNumber(a, value());
-      if (n != static_cast<int>(n) || n < 0) usage("--modes: expected an integer >= 0");
-      o.modes = static_cast<int>(n);
-    } else if (a == "--json")
-      o.json = true;
-    else if (a == "--no-eigenvalues")
-      o.eigenvalues = false;
-    else if (a == "--k")
-      o.gains.k = parseGain(a, value());
-    else if (a == "--kprime")
-      o.gains.kPrime = parseGain(a, value());
-    else if (a == "--kv")
-      o.gains.kV = parseGain(a, value());
-    else
-      usage("unknown option '" + a + "'");
-  }
-  if (o.modelFile.empty()) usage("--model FILE.h5 is required");
-  if (o.controller.empty()) usage("--controller attitude|av1|av2 is required");
-  return o;
+// The options of sail_analyze into \p o (docs/command_line.md).
+void addOptions(CLI::App& app, CliOptions& o) {
+  // A gain: finite and > 0 (nan, inf, 0 and negative values used to fall back to the default
+  // silently, or gave an open-loop "closed loop").
+  const CLI::Validator gain = sail::cli::numberIn({0, INFINITY, true, true},
+                                                  "a finite gain > 0, valid range (0, inf)");
+  app.add_option("--model", o.modelFile, "modal model file")->required()->option_text("FILE.h5");
+  app.add_option("--controller", o.controller, "the controller analysed")
+      ->required()->option_text("attitude|av1|av2");
+  app.add_option("--modes", o.modes, "elastic modes kept (default: all in the file)")
+      ->check(sail::cli::integerIn({0, 1e9}))->option_text("N");
+  app.add_flag("--json", o.json, "the report as JSON on standard output instead of the table");
+  app.add_flag("!--no-eigenvalues", o.eigenvalues, "leave the eigenvalues out of the report");
+  app.add_option("--k", o.gains.k, "gain k [N m] (default 5)")->check(gain)->option_text("K");
+  app.add_option("--kprime", o.gains.kPrime, "gain k' [N m s/rad] (default 2500)")
+      ->check(gain)->option_text("KP");
+  app.add_option("--kv", o.gains.kV, "tip-velocity gain of av1/av2 [N s/m] (default k'/(2 L_b^2))")
+      ->check(gain)->option_text("KV");
 }
 
 // The analysis as a table (and the eigenvalues sorted by real part).
@@ -127,10 +81,7 @@ void printReport(const CliOptions& o, sail::ControllerType type, const sail::Clo
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  const CliOptions o = parseArgs(argc, argv);
+int analyze(const CliOptions& o) {
   try {
     const sail::ControllerType type = sail::parseControllerType(o.controller);
     const sail::ModalModel model = sail::readModalModel(o.modelFile);
@@ -145,4 +96,18 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sail::cli::Tool tool("sail_analyze",
+                       "sail_analyze --model FILE.h5 --controller attitude|av1|av2 [--modes N] "
+                       "[--json]\n                    [--k K] [--kprime KP] [--kv KV] "
+                       "[--no-eigenvalues]",
+                       "Linear closed-loop analysis of one controller on a modal model file "
+                       "(paper Eq. 22, 26, 28, 32;\ndocs/controllers.md).");
+  CliOptions o;
+  addOptions(tool.app(), o);
+  return tool.run(argc, argv, [&] { return analyze(o); });
 }

@@ -14,31 +14,17 @@
 
 #include "sail/fem_export/fem_compare.h"
 #include "sail/modal_model/modal_model.h"
+#include "sail/common/cli.h"
 #include "sail/common/errors.h"
 
 namespace {
 
-const char* kUsage =
-    "usage: fem_compare A.h5 B.h5 [options]\n"
-    "\n"
+const char* kDescription =
     "Compares two modal models of the same structure: frequencies side by side (by order and\n"
     "paired by MAC), the MAC matrix of the nodal mode shapes on common points (A's nodes: B's\n"
     "nodes matched by position, or B's shapes interpolated in its membrane triangles when the\n"
     "meshes are not nested), the differences of B_hat and Q_hat of the paired modes, and the\n"
-    "clusters of degenerate modes of each model compared as subspaces (principal angles).\n"
-    "\n"
-    "options:\n"
-    "  --modes N       compare the first N modes of each (default: all)\n"
-    "  --tol M         node matching distance [m] (default 1e-4 of the model radius)\n"
-    "  --cluster-tol R relative frequency gap below which modes form one cluster (1e-6)\n"
-    "  --json FILE     write the comparison as JSON ('-': standard output, no table)\n"
-    "  --png FILE      write the MAC matrix as a picture (rows A, columns B; black = 1)\n"
-    "  --help          this text\n";
-
-[[noreturn]] void usageError(const std::string& msg) {
-  std::cerr << "fem_compare: " << msg << "\n(run fem_compare --help for usage)\n";
-  std::exit(2);
-}
+    "clusters of degenerate modes of each model compared as subspaces (principal angles).";
 
 /// Writes \p mac as a grey-scale PNG (value 1 black, 0 white), cells of \p px pixels; atomic.
 void writeMacPng(const Eigen::MatrixXd& mac, const std::string& path) {
@@ -192,45 +178,9 @@ void printTable(const sail::ModelComparison& c) {
   printClusters(c);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  std::vector<std::string> files;
-  std::string json, png;
-  int modes = 0;
-  sail::CompareOptions opt;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usageError(a + " needs a value");
-      return argv[++i];
-    };
-    try {
-      if (a == "--help" || a == "-h") {
-        std::cout << kUsage;
-        return 0;
-      } else if (a == "--modes") {
-        const std::string v = value();
-        size_t pos = 0;
-        modes = std::stoi(v, &pos);
-        if (pos != v.size() || modes < 1) throw sail::InputError(v);
-      } else if (a == "--tol" || a == "--cluster-tol") {
-        const std::string v = value();
-        size_t pos = 0;
-        const double x = std::stod(v, &pos);
-        if (pos != v.size() || !(x > 0) || !std::isfinite(x)) throw sail::InputError(v);
-        (a == "--tol" ? opt.match_tol : opt.cluster_tol) = x;
-      } else if (a == "--json") json = value();
-      else if (a == "--png") png = value();
-      else if (!a.empty() && a[0] == '-') usageError("unknown option '" + a + "'");
-      else files.push_back(a);
-    } catch (const std::invalid_argument&) {
-      usageError(a + ": expected a positive number");
-    } catch (const std::out_of_range&) {
-      usageError(a + ": expected a positive number");
-    }
-  }
-  if (files.size() != 2) usageError("expected two model files A.h5 B.h5");
+// The comparison of files[0] and files[1]: table and/or JSON, and the MAC picture.
+int compare(const std::vector<std::string>& files, int modes, const sail::CompareOptions& opt,
+            const std::string& json, const std::string& png) {
   try {
     sail::ModalModel ma = sail::readModalModel(files[0]), mb = sail::readModalModel(files[1]);
     if (modes > 0) {
@@ -255,4 +205,33 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sail::cli::Tool tool("fem_compare", "fem_compare A.h5 B.h5 [options]", kDescription);
+  CLI::App& app = tool.app();
+  std::vector<std::string> files;
+  std::string json, png;
+  int modes = 0;
+  sail::CompareOptions opt;
+  const sail::Range positive{0, INFINITY, true, true};
+  app.add_option("models", files, "the two modal model files")->required()->expected(2);
+  app.add_option("--modes", modes, "compare the first N modes of each (default: all)")
+      ->check(sail::cli::integerIn({1, 1e9}))->option_text("N");
+  app.add_option("--tol", opt.match_tol, "node matching distance [m] (default 1e-4 of the model radius)")
+      ->check(sail::cli::numberIn(positive))->option_text("M");
+  app.add_option("--cluster-tol", opt.cluster_tol,
+                 "relative frequency gap below which modes form one cluster (1e-6)")
+      ->check(sail::cli::numberIn(positive))->option_text("R");
+  app.add_option("--json", json,
+                 "write the comparison as JSON to FILE ('-' or no FILE: standard output, no table)")
+      ->expected(0, 1)->option_text("[FILE]");
+  app.add_option("--png", png, "write the MAC matrix as a picture (rows A, columns B; black = 1)")
+      ->option_text("FILE");
+  return tool.run(argc, argv, [&] {
+    if (app.count("--json") && json.empty()) json = "-";
+    return compare(files, modes, opt, json, png);
+  });
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sail/common/cli.h"
 #include "sail/common/errors.h"
 #include "sail/fem_export/fem_calculix.h"
 #include "sail/fem_export/fem_convergence.h"
@@ -21,71 +22,10 @@
 
 namespace {
 
-const char* kUsage =
-    "usage: fem_export --sail FILE --out FILE.h5 [options]\n"
-    "\n"
+const char* kDescription =
     "Builds the pre-stressed finite-element model of the square sail described by FILE (YAML,\n"
     "see fem_export/sails/paper_150m.yaml), computes its free-free modes and writes the reduced\n"
-    "modal model (HDF5, docs/modal_model.md).\n"
-    "\n"
-    "options:\n"
-    "  --sail FILE          sail description (required)\n"
-    "  --out FILE.h5        output model file (required unless only --matrices is wanted)\n"
-    "  --modes N            number of elastic modes kept (default 100)\n"
-    "  --fmax HZ            keep every elastic mode up to HZ (implies --select fmax)\n"
-    "  --select MODE        count | fmax | participation (default count; participation ranks\n"
-    "                       modes by ||B_hat_k||/omega_k^2 of the vane forces and SRP loads)\n"
-    "  --pool N             candidate modes for --select participation (default max(3N, N+60))\n"
-    "  --static-correction  append inertia-relief static correction vectors (lateral vane\n"
-    "                       forces and membrane normal traction)\n"
-    "  --tension-field      drop compressive principal pre-stresses in the membrane K_sigma\n"
-    "  --matrices DIR       also write the full K and M (Matrix Market) to DIR/K.mtx, DIR/M.mtx\n"
-    "  --table N            print the first N modes (default 20)\n"
-    "  --solver S           builtin (default) | calculix: write the sail as a CalculiX deck,\n"
-    "                       run ccx and import it (docs/calculix.md; --modes only)\n"
-    "  --convergence        mesh-convergence study instead of an export: straight edges n, 2n,\n"
-    "                       3n membrane divisions at the fixed corner-force scale of the n mesh;\n"
-    "                       scalloped edges element sizes h, h/2, h/4; modes compared on common\n"
-    "                       points (degenerate clusters as subspaces), Richardson limits and\n"
-    "                       orders, and a verdict per mode ranked by its participation in the\n"
-    "                       vane inputs and measured outputs (docs/fem_validation.md); with\n"
-    "                       --out, writes the base mesh's model with the verdict\n"
-    "  --levels L           meshes of the study: 2 or 3 (default)\n"
-    "  --cluster-tol R      relative frequency gap inside a cluster of degenerate modes (1e-6)\n"
-    "  --membrane-mass M    consistent (default) | one-point: the M3D3 mass matrix of CalculiX\n"
-    "                       (for comparisons with --solver calculix; docs/fem_validation.md)\n"
-    "  --ccx-keep           keep the CalculiX deck and run folders (their paths are printed)\n"
-    "  --ccx-thickness M    equivalent membrane thickness t' of the deck (default 0.1 m; a\n"
-    "                       scalloped sail's run without 6 rigid modes is redone at 0.9 t')\n"
-    "  --ccx-corner-spring F  axial corner-spring stiffness / (E t) of the membrane (1e-4)\n"
-    "  --help               this text\n";
-
-[[noreturn]] void usageError(const std::string& msg) {
-  std::cerr << "fem_export: " << msg << "\n(run fem_export --help for usage)\n";
-  std::exit(2);
-}
-
-int parseInt(const std::string& opt, const std::string& v, int lo) {
-  try {
-    size_t pos = 0;
-    const long x = std::stol(v, &pos);
-    if (pos != v.size() || x < lo || x > 1000000) throw sail::InputError("range");
-    return static_cast<int>(x);
-  } catch (const std::exception&) {
-    usageError(opt + " '" + v + "': expected an integer in [" + std::to_string(lo) + ", 1000000]");
-  }
-}
-
-double parsePositive(const std::string& opt, const std::string& v) {
-  try {
-    size_t pos = 0;
-    const double x = std::stod(v, &pos);
-    if (pos != v.size() || !(x > 0) || !std::isfinite(x)) throw sail::InputError("range");
-    return x;
-  } catch (const std::exception&) {
-    usageError(opt + " '" + v + "': expected a positive number");
-  }
-}
+    "modal model (HDF5, docs/modal_model.md).";
 
 /// exportSailModalModel, with a physical diagnosis added to a numerical failure: the usual
 /// cause of an indefinite stiffness (the eigen-solver's "not positive definite" or a wrong
@@ -156,66 +96,65 @@ struct CliOptions {
   int levels = 3;
   double cluster_tol = sail::kDefaultClusterTol;
   sail::CalculixDeckOptions deck_opt;
-  std::string cmd;    // the command line, recorded in the model file
-  bool help = false;  // --help was given (parsing stopped there)
+  std::string membrane_mass = "consistent";
+  std::string cmd;  // the command line, recorded in the model file
 };
 
-CliOptions parseArgs(int argc, char** argv) {
-  CliOptions o;
+void addConvergenceOptions(CLI::App& app, CliOptions& o) {
+  app.add_flag("--convergence", o.convergence,
+               "mesh-convergence study instead of an export: straight edges n, 2n, 3n membrane "
+               "divisions at the fixed corner-force scale of the n mesh; scalloped edges element "
+               "sizes h, h/2, h/4; modes compared on common points (degenerate clusters as "
+               "subspaces), Richardson limits and orders, and a verdict per mode ranked by its "
+               "participation in the vane inputs and measured outputs (docs/fem_validation.md); "
+               "with --out, writes the base mesh's model with the verdict");
+  app.add_option("--levels", o.levels, "meshes of the study: 2 or 3 (default)")
+      ->check(sail::cli::integerIn({2, 1e6}))->option_text("L");
+  app.add_option("--cluster-tol", o.cluster_tol,
+                 "relative frequency gap inside a cluster of degenerate modes (1e-6)")
+      ->check(sail::cli::numberIn({0, INFINITY, true, true}, "a positive number"))->option_text("R");
+}
+
+// The options of fem_export into \p o (docs/command_line.md).
+void addOptions(CLI::App& app, CliOptions& o) {
   sail::ExportOptions& opt = o.opt;
-  for (int i = 0; i < argc; ++i) o.cmd += (i ? " " : "") + std::string(argv[i]);
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usageError(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      o.help = true;
-      return o;
-    } else if (a == "--sail")
-      o.sail_file = value();
-    else if (a == "--out")
-      o.out_file = value();
-    else if (a == "--modes")
-      opt.modes = parseInt(a, value(), 1);
-    else if (a == "--fmax")
-      opt.fmax = parsePositive(a, value());
-    else if (a == "--select")
-      o.select = value();
-    else if (a == "--pool")
-      opt.pool = parseInt(a, value(), 1);
-    else if (a == "--static-correction")
-      opt.static_correction = true;
-    else if (a == "--tension-field")
-      opt.tension_field = true;
-    else if (a == "--matrices")
-      o.matrices_dir = value();
-    else if (a == "--table")
-      o.table = parseInt(a, value(), 0);
-    else if (a == "--solver")
-      o.solver = value();
-    else if (a == "--convergence")
-      o.convergence = true;
-    else if (a == "--levels")
-      o.levels = parseInt(a, value(), 2);
-    else if (a == "--cluster-tol")
-      o.cluster_tol = parsePositive(a, value());
-    else if (a == "--membrane-mass") {
-      const std::string m = value();
-      if (m != "consistent" && m != "one-point")
-        usageError("--membrane-mass '" + m + "': expected consistent or one-point");
-      opt.membrane_one_point_mass = m == "one-point";
-    } else if (a == "--ccx-keep")
-      o.ccx_keep = true;
-    else if (a == "--ccx-thickness")
-      o.deck_opt.membrane_thickness = parsePositive(a, value());
-    else if (a == "--ccx-corner-spring")
-      o.deck_opt.corner_spring = parsePositive(a, value());
-    else
-      usageError("unknown option '" + a + "'");
-  }
-  return o;
+  const CLI::Validator positive = sail::cli::numberIn({0, INFINITY, true, true}, "a positive number");
+  app.add_option("--sail", o.sail_file, "sail description (YAML)")->option_text("FILE");
+  app.add_option("--out", o.out_file, "output model file (required unless only --matrices is wanted)")
+      ->option_text("FILE.h5");
+  app.add_option("--modes", opt.modes, "number of elastic modes kept (default 100)")
+      ->check(sail::cli::integerIn({1, 1e6}))->option_text("N");
+  app.add_option("--fmax", opt.fmax, "keep every elastic mode up to HZ (implies --select fmax)")
+      ->check(positive)->option_text("HZ");
+  app.add_option("--select", o.select,
+                 "count | fmax | participation (default count; participation ranks modes by "
+                 "||B_hat_k||/omega_k^2 of the vane forces and SRP loads)")->option_text("MODE");
+  app.add_option("--pool", opt.pool, "candidate modes for --select participation (default max(3N, N+60))")
+      ->check(sail::cli::integerIn({1, 1e6}))->option_text("N");
+  app.add_flag("--static-correction", opt.static_correction,
+               "append inertia-relief static correction vectors (lateral vane forces and "
+               "membrane normal traction)");
+  app.add_flag("--tension-field", opt.tension_field,
+               "drop compressive principal pre-stresses in the membrane K_sigma");
+  app.add_option("--matrices", o.matrices_dir, "also write the full K and M (Matrix Market) to "
+                 "DIR/K.mtx, DIR/M.mtx")->option_text("DIR");
+  app.add_option("--table", o.table, "print the first N modes (default 20)")
+      ->check(sail::cli::integerIn({0, 1e6}))->option_text("N");
+  app.add_option("--solver", o.solver,
+                 "builtin (default) | calculix: write the sail as a CalculiX deck, run ccx and "
+                 "import it (docs/calculix.md; --modes only)")->option_text("S");
+  addConvergenceOptions(app, o);
+  app.add_option("--membrane-mass", o.membrane_mass,
+                 "consistent (default) | one-point: the M3D3 mass matrix of CalculiX (for "
+                 "comparisons with --solver calculix; docs/fem_validation.md)")
+      ->check(sail::cli::oneOf({"consistent", "one-point"}))->option_text("M");
+  app.add_flag("--ccx-keep", o.ccx_keep, "keep the CalculiX deck and run folders (their paths are printed)");
+  app.add_option("--ccx-thickness", o.deck_opt.membrane_thickness,
+                 "equivalent membrane thickness t' of the deck (default 0.1 m; a scalloped sail's "
+                 "run without 6 rigid modes is redone at 0.9 t')")->check(positive)->option_text("M");
+  app.add_option("--ccx-corner-spring", o.deck_opt.corner_spring,
+                 "axial corner-spring stiffness / (E t) of the membrane (1e-4)")
+      ->check(positive)->option_text("F");
 }
 
 // The mode selection, --sail and the solver's constraints.
@@ -229,19 +168,19 @@ void checkOptions(CliOptions& o) {
   else if (o.select == "participation")
     opt.selection = sail::ModeSelection::Participation;
   else
-    usageError("--select '" + o.select + "': expected count, fmax or participation");
+    throw sail::cli::UsageError("--select '" + o.select + "': expected count, fmax or participation");
   if (opt.selection == sail::ModeSelection::Fmax && !(opt.fmax > 0))
-    usageError("--select fmax needs --fmax HZ");
-  if (o.sail_file.empty()) usageError("--sail FILE is required");
+    throw sail::cli::UsageError("--select fmax needs --fmax HZ");
+  if (o.sail_file.empty()) throw sail::cli::UsageError("--sail FILE is required");
   if (o.solver != "builtin" && o.solver != "calculix")
-    usageError("--solver '" + o.solver + "': expected builtin or calculix");
+    throw sail::cli::UsageError("--solver '" + o.solver + "': expected builtin or calculix");
   if (o.solver == "calculix" && (o.out_file.empty() || opt.selection != sail::ModeSelection::Count ||
                                  opt.static_correction || opt.tension_field || !o.matrices_dir.empty()))
-    usageError("--solver calculix needs --out and supports only --modes (count selection)");
+    throw sail::cli::UsageError("--solver calculix needs --out and supports only --modes (count selection)");
 }
 
 int runConvergence(const CliOptions& o) {
-  if (o.levels > 3) usageError("--levels " + std::to_string(o.levels) + ": expected 2 or 3");
+  if (o.levels > 3) throw sail::cli::UsageError("--levels " + std::to_string(o.levels) + ": expected 2 or 3");
   try {
     const sail::SailDescription sail = sail::loadSailDescription(o.sail_file);
     sail::ExportOptions opt = o.opt;
@@ -273,16 +212,16 @@ int runConvergence(const CliOptions& o) {
 // The output must never replace the input (or be a folder), and --sail must be a file.
 void checkOutputPaths(const CliOptions& o) {
   if (o.out_file.empty() && o.matrices_dir.empty())
-    usageError("--out FILE.h5 (or --matrices DIR) is required");
+    throw sail::cli::UsageError("--out FILE.h5 (or --matrices DIR) is required");
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::is_directory(o.sail_file, ec))
-    usageError("--sail '" + o.sail_file + "' is a directory, expected a sail description file");
+    throw sail::cli::UsageError("--sail '" + o.sail_file + "' is a directory, expected a sail description file");
   if (!o.out_file.empty()) {
     if (fs::is_directory(o.out_file, ec))
-      usageError("--out '" + o.out_file + "' is a directory, expected a file name (e.g. m.h5)");
+      throw sail::cli::UsageError("--out '" + o.out_file + "' is a directory, expected a file name (e.g. m.h5)");
     if (fs::exists(o.out_file, ec) && fs::equivalent(o.sail_file, o.out_file, ec))
-      usageError("--out '" + o.out_file + "' is the sail description given as --sail; "
+      throw sail::cli::UsageError("--out '" + o.out_file + "' is the sail description given as --sail; "
                  "refusing to overwrite the input");
   }
 }
@@ -393,14 +332,8 @@ int exportModel(const CliOptions& o) {
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CliOptions o = parseArgs(argc, argv);
-  if (o.help) {
-    std::cout << kUsage;
-    return 0;
-  }
+int run(CliOptions& o) {
+  o.opt.membrane_one_point_mass = o.membrane_mass == "one-point";
   checkOptions(o);
   if (o.convergence && o.out_file.empty()) return runConvergence(o);
   checkOutputPaths(o);
@@ -413,4 +346,16 @@ int main(int argc, char** argv) {
     std::cerr << "fem_export: error: " << e.what() << "\n";
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sail::cli::Tool tool("fem_export", "fem_export --sail FILE --out FILE.h5 [options]", kDescription);
+  CliOptions o;
+  addOptions(tool.app(), o);
+  return tool.run(argc, argv, [&] {
+    o.cmd = tool.commandLine();
+    return run(o);
+  });
 }

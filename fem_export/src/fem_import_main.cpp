@@ -1,5 +1,6 @@
 // fem_import: a CalculiX deck (or an existing run's .dat/.frd) -> modal model file (HDF5).
 // See docs/calculix.md.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -10,98 +11,59 @@
 #include "sail/fem_export/fem_calculix.h"
 #include "sail/modal_model/modal_model.h"
 #include "sail/geometry/constants.h"
+#include "sail/common/cli.h"
 #include "sail/common/errors.h"
 
 namespace {
 
-const char* kUsage =
-    "usage: fem_import --calculix DECK.inp --out MODEL.h5 [options]\n"
-    "\n"
+const char* kDescription =
     "Runs ccx (CalculiX 2.20) on DECK.inp in a private scratch folder, or reads the results\n"
     "of a run already made (--results BASE: BASE.dat and BASE.frd), and writes the modal model\n"
     "contract (docs/modal_model.md) in SI units. Deck requirements: docs/calculix.md.\n"
     "A deck with *INITIAL CONDITIONS, TYPE=STRESS whose static step prints S (and U) gets\n"
-    "its imposed pre-stress checked against that step (printed; a warning if it changed).\n"
-    "\n"
-    "options:\n"
-    "  --calculix DECK.inp   the deck (required: sets, elements and steps are read from it)\n"
-    "  --out MODEL.h5        output model file (required; written atomically)\n"
-    "  --results BASE        use BASE.dat / BASE.frd instead of running ccx\n"
-    "  --time-unit S         seconds per deck time unit (default 1; 100 for the decks that\n"
-    "                        fem_export --solver calculix writes)\n"
-    "  --thickness-scale F   t'/t of an equivalent-thickness membrane (recorded; with\n"
-    "                        E' = E t/t' and rho' = rho t/t' no result depends on it)\n"
-    "  --modes N             elastic modes kept (default: all that ccx computed)\n"
-    "  --vane-area M2        vane area A_v written to the model (default 112.5)\n"
-    "  --membrane-sets A,B   element sets loaded by SRP (default: all membrane elements)\n"
-    "  --mass-source S       matrix | elements | auto (default auto: the ccx mass matrix when\n"
-    "                        the deck is free-free, else the element masses)\n"
-    "  --rigid-tol X         the r <= 6 lowest modes are rigid when their |lambda| is below\n"
-    "                        X times the next one's (default 1e-3)\n"
-    "  --ccx PROGRAM         CalculiX executable (default ccx)\n"
-    "  --scratch DIR         parent of the private run folder (default $TMPDIR or /tmp)\n"
-    "  --keep                keep the run folder\n"
-    "  --help                this text\n";
+    "its imposed pre-stress checked against that step (printed; a warning if it changed).";
 
-[[noreturn]] void usageError(const std::string& msg) {
-  std::cerr << "fem_import: " << msg << "\n(run fem_import --help for usage)\n";
-  std::exit(2);
+// The options of fem_import into \p o, \p deck and \p out (docs/command_line.md).
+void addOptions(CLI::App& app, sail::CalculixImportOptions& o, std::string& deck,
+                std::string& out) {
+  const sail::Range positive{0, INFINITY, true, true};
+  app.add_option("--calculix", deck, "the deck (sets, elements and steps are read from it)")
+      ->required()->option_text("DECK.inp");
+  app.add_option("--out", out, "output model file (written atomically)")
+      ->required()->option_text("MODEL.h5");
+  app.add_option("--results", o.results_base, "use BASE.dat / BASE.frd instead of running ccx")
+      ->option_text("BASE");
+  app.add_option("--time-unit", o.time_unit,
+                 "seconds per deck time unit (default 1; 100 for the decks that fem_export "
+                 "--solver calculix writes)")
+      ->check(sail::cli::numberIn(positive))->option_text("S");
+  app.add_option("--thickness-scale", o.thickness_scale,
+                 "t'/t of an equivalent-thickness membrane (recorded; with E' = E t/t' and "
+                 "rho' = rho t/t' no result depends on it)")
+      ->check(sail::cli::numberIn(positive))->option_text("F");
+  app.add_option("--modes", o.modes, "elastic modes kept (default: all that ccx computed)")
+      ->check(sail::cli::integerIn({0, 1e6}))->option_text("N");
+  app.add_option("--vane-area", o.vane_area, "vane area A_v written to the model (default 112.5)")
+      ->check(sail::cli::numberIn(positive))->option_text("M2");
+  app.add_option("--membrane-sets", o.membrane_sets,
+                 "element sets loaded by SRP (default: all membrane elements)")
+      ->delimiter(',')->allow_extra_args(false)->option_text("A,B");
+  app.add_option("--mass-source", o.mass_source,
+                 "matrix | elements | auto (default auto: the ccx mass matrix when the deck is "
+                 "free-free, else the element masses)")
+      ->check(sail::cli::oneOf({"matrix", "elements", "auto"}))->option_text("S");
+  app.add_option("--rigid-tol", o.rigid_tol,
+                 "the r <= 6 lowest modes are rigid when their |lambda| is below X times the "
+                 "next one's (default 1e-3)")
+      ->check(sail::cli::numberIn(positive))->option_text("X");
+  app.add_option("--ccx", o.ccx, "CalculiX executable (default ccx)")->option_text("PROGRAM");
+  app.add_option("--scratch", o.scratch_parent,
+                 "parent of the private run folder (default $TMPDIR or /tmp)")->option_text("DIR");
+  app.add_flag("--ccx-keep", o.keep_scratch, "keep the run folder (its path is printed)");
 }
 
-double parseNumber(const std::string& opt, const std::string& v, bool allow_zero) {
-  try {
-    size_t pos = 0;
-    const double x = std::stod(v, &pos);
-    if (pos != v.size() || !std::isfinite(x) || x < 0 || (!allow_zero && x == 0))
-      throw sail::InputError("range");
-    return x;
-  } catch (const std::exception&) {
-    usageError(opt + " '" + v + "': expected a " + (allow_zero ? "non-negative" : "positive") +
-               " number");
-  }
-}
-
-}  // namespace
-
-int main(int argc, char** argv) {
-  std::string deck, out;
-  sail::CalculixImportOptions o;
-  for (int i = 0; i < argc; ++i) o.command_line += (i ? " " : "") + std::string(argv[i]);
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usageError(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      return 0;
-    } else if (a == "--calculix") deck = value();
-    else if (a == "--out") out = value();
-    else if (a == "--results") o.results_base = value();
-    else if (a == "--time-unit") o.time_unit = parseNumber(a, value(), false);
-    else if (a == "--thickness-scale") o.thickness_scale = parseNumber(a, value(), false);
-    else if (a == "--modes") {
-      const double m = parseNumber(a, value(), true);
-      if (m != std::floor(m) || m > 1e6) usageError("--modes: expected an integer in [0, 1000000]");
-      o.modes = static_cast<int>(m);
-    } else if (a == "--vane-area") o.vane_area = parseNumber(a, value(), false);
-    else if (a == "--membrane-sets") {
-      std::stringstream ss(value());
-      std::string s;
-      while (std::getline(ss, s, ',')) if (!s.empty()) o.membrane_sets.push_back(s);
-    } else if (a == "--mass-source") {
-      o.mass_source = value();
-      if (o.mass_source != "matrix" && o.mass_source != "elements" && o.mass_source != "auto")
-        usageError("--mass-source '" + o.mass_source + "': expected matrix, elements or auto");
-    } else if (a == "--rigid-tol") o.rigid_tol = parseNumber(a, value(), false);
-    else if (a == "--ccx") o.ccx = value();
-    else if (a == "--scratch") o.scratch_parent = value();
-    else if (a == "--keep") o.keep_scratch = true;
-    else usageError("unknown option '" + a + "'");
-  }
-  if (deck.empty()) usageError("--calculix DECK.inp is required");
-  if (out.empty()) usageError("--out MODEL.h5 is required");
+int importModel(const std::string& deck, const std::string& out,
+                const sail::CalculixImportOptions& o) {
   try {
     const sail::CalculixImport im =
         sail::importCalculix(deck, o, [](const std::string& m) { std::cerr << m << "\n"; });
@@ -136,4 +98,21 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sail::cli::Tool tool("fem_import", "fem_import --calculix DECK.inp --out MODEL.h5 [options]",
+                       kDescription);
+  std::string deck, out;
+  sail::CalculixImportOptions o;
+  addOptions(tool.app(), o, deck, out);
+  tool.deprecate("--keep", "--ccx-keep");
+  return tool.run(argc, argv, [&] {
+    o.command_line = tool.commandLine();
+    o.membrane_sets.erase(std::remove(o.membrane_sets.begin(), o.membrane_sets.end(), ""),
+                          o.membrane_sets.end());
+    return importModel(deck, out, o);
+  });
 }

@@ -1,19 +1,19 @@
 // sail_render: renders a saved run (states.h5) to PNG frames (and an MP4 where ffmpeg is
 // installed), or a mode shape of a model file to a PNG or a short animated sequence.
-// Usage: sail_render --help.
+// Usage: sail_render --help (the options are registered in class Args below).
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <algorithm>
 #include <map>
-#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "sail/render/comparison.h"
 #include "sail/common/checksum.h"
+#include "sail/common/cli.h"
 #include "sail/common/errors.h"
 #include "sail/render/frame_reporter.h"
 #include "sail/render/gltf.h"
@@ -26,7 +26,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char* kUsage = R"(usage:
+const char* kUsage =
+    "sail_render --run DIR --frames OUTDIR [options]\n"
+    "       sail_render --model FILE.h5 --mode K --out FILE.png [options]\n"
+    "       sail_render --comparison DIR[,DIR...] [options]\n"
+    "       sail_render --run DIR --gltf FILE.gltf [--html FILE.html] [options]";
+
+const char* kDescription = R"(Modes:
   sail_render --run DIR --frames OUTDIR [--every K] [--width W] [--height H] [--scale S]
               [--camera chase|track|fixed|body] [--colors smooth|bands] [--model FILE.h5]
               [--fps F] [--no-mp4] [--stats]
@@ -66,38 +72,52 @@ const char* kUsage = R"(usage:
       self-contained viewer page (three.js from D, default Debian's libjs-three, inlined):
       play/pause, time slider, orbit controls; FILE.html#t=0.5 opens it paused half-way.
   Image size defaults to 1280 x 720. Progress goes to stderr; errors exit with status 1,
-  usage errors with status 2.
-)";
+  usage errors with status 2.)";
 
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using sail::cli::UsageError;
 
-/// --key value and --flag arguments.
+/// The options given, as text: which ones apply, and their ranges, depend on the mode (--run,
+/// --model or --comparison), so they are checked here after parsing.
 class Args {
  public:
-  Args(int argc, char** argv, const std::set<std::string>& flags,
-       const std::set<std::string>& keys) {
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      if (a == "--help" || a == "-h") throw UsageError("");
-      if (flags.count(a)) {
-        flags_.insert(a);
-      } else if (keys.count(a)) {
-        if (i + 1 >= argc) throw UsageError(a + " needs a value");
-        values_[a] = argv[++i];
-      } else {
-        throw UsageError("unknown argument '" + a + "'");
-      }
-    }
+  /// Registers every option of sail_render on \p app; read them after app's parse.
+  explicit Args(CLI::App& app) : app_(app) {
+    const char* flags[][2] = {
+        {"--animate", "--model: also write one period of the mode to --frames OUTDIR"},
+        {"--no-mp4", "no MP4 (the PNG frames only)"},
+        {"--stats", "--run: print the sail's frame coverage and the smallest sight angle"}};
+    const char* keys[][3] = {
+        {"--run", "DIR", "render the saved run DIR/states.h5"},
+        {"--model", "FILE.h5", "the model file (a mode shape; for --run, instead of the one named in the run)"},
+        {"--comparison", "DIR[,DIR...]", "side-by-side video of runs of one maneuver"},
+        {"--frames", "OUTDIR", "folder of the PNG frames (and the MP4)"},
+        {"--out", "FILE.png", "--model: the picture of the mode"},
+        {"--mode", "K", "--model: elastic mode K (1 = lowest)"},
+        {"--every", "K", "--run: every K-th saved state (default 1)"},
+        {"--width", "W", "image width (default 1280)"},
+        {"--height", "H", "image height (default 720)"},
+        {"--scale", "S", "deflection exaggeration (default: automatic)"},
+        {"--camera", "chase|track|fixed|body", "--run: the camera (default chase)"},
+        {"--colors", "smooth|bands", "membrane colours (default smooth)"},
+        {"--fps", "F", "frame rate of the MP4"},
+        {"--steps", "N", "--model --animate / --gltf: frames per period (default 48)"},
+        {"--count", "N", "--comparison: frames (default 84)"},
+        {"--jobs", "J", "--comparison: rendering processes (default: one per CPU)"},
+        {"--labels", "A,B,...", "--comparison: the runs' names"},
+        {"--supersample", "K", "--comparison: supersampling (default 2)"},
+        {"--gltf", "FILE.gltf", "write the run or the mode as an animated glTF 2.0 file"},
+        {"--html", "FILE.html", "with --gltf: a self-contained viewer page"},
+        {"--playback", "SECONDS", "with --gltf: playback duration (default 20)"},
+        {"--three-dir", "D", "with --html: the three.js folder (default Debian's libjs-three)"}};
+    for (const auto& f : flags) app.add_flag(f[0], f[1]);
+    for (const auto& k : keys) app.add_option(k[0], values_[k[0]], k[2])->option_text(k[1]);
   }
-  bool has(const std::string& k) const { return values_.count(k) || flags_.count(k); }
+  bool has(const std::string& k) const { return app_.count(k) > 0; }
   std::string str(const std::string& k, const std::string& def = "") const {
-    const auto it = values_.find(k);
-    return it == values_.end() ? def : it->second;
+    return has(k) ? values_.at(k) : def;
   }
   double number(const std::string& k, double def, double lo, double hi) const {
-    if (!values_.count(k)) return def;
+    if (!has(k)) return def;
     const std::string& s = values_.at(k);
     char* end = nullptr;
     const double v = std::strtod(s.c_str(), &end);
@@ -113,8 +133,8 @@ class Args {
   }
 
  private:
+  const CLI::App& app_;
   std::map<std::string, std::string> values_;
-  std::set<std::string> flags_;
 };
 
 sail::Camera::Mode parseCamera(const std::string& name) {
@@ -497,40 +517,41 @@ int renderMode(const Args& args) {
   return 0;
 }
 
+// The mode the options select, after the checks that need no file.
+int dispatch(const Args& args) {
+  if (args.has("--run") && args.has("--model") && args.has("--mode"))
+    throw UsageError("--run and --mode cannot be combined: --run renders a saved run, "
+                     "--model FILE.h5 --mode K renders a mode shape");
+  if (args.has("--run") && args.has("--mode"))
+    throw UsageError("--mode K belongs to --model FILE.h5 --mode K; it cannot be used with --run");
+  if (args.has("--run") && args.has("--out"))
+    throw UsageError("--out FILE.png belongs to --model FILE.h5 --mode K; --run writes frames "
+                     "to --frames OUTDIR");
+  if (args.has("--out")) {
+    std::error_code ec;
+    if (fs::is_directory(args.str("--out"), ec))
+      throw UsageError("--out '" + args.str("--out") +
+                       "' is a directory, expected a file name (e.g. mode.png)");
+  }
+  if (args.has("--comparison")) return renderComparisonMode(args);
+  if (args.has("--run")) return runHistory(args);
+  if (args.has("--model")) return renderMode(args);
+  throw UsageError("give --run DIR, --model FILE.h5 or --comparison DIRS");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    const Args args(argc, argv, {"--animate", "--no-mp4", "--stats"},
-                    {"--run", "--frames", "--every", "--width", "--height", "--scale", "--camera",
-                     "--model", "--mode", "--out", "--steps", "--fps", "--colors", "--comparison",
-                     "--count", "--jobs", "--labels", "--supersample", "--gltf", "--html",
-                     "--playback", "--three-dir"});
-    if (args.has("--run") && args.has("--model") && args.has("--mode"))
-      throw UsageError("--run and --mode cannot be combined: --run renders a saved run, "
-                       "--model FILE.h5 --mode K renders a mode shape");
-    if (args.has("--run") && args.has("--mode"))
-      throw UsageError("--mode K belongs to --model FILE.h5 --mode K; it cannot be used with "
-                       "--run");
-    if (args.has("--run") && args.has("--out"))
-      throw UsageError("--out FILE.png belongs to --model FILE.h5 --mode K; --run writes frames "
-                       "to --frames OUTDIR");
-    if (args.has("--out")) {
-      std::error_code ec;
-      if (fs::is_directory(args.str("--out"), ec))
-        throw UsageError("--out '" + args.str("--out") +
-                         "' is a directory, expected a file name (e.g. mode.png)");
+  sail::cli::Tool tool("sail_render", kUsage, kDescription);
+  const Args args(tool.app());
+  return tool.run(argc, argv, [&] {
+    try {
+      return dispatch(args);
+    } catch (const UsageError&) {
+      throw;
+    } catch (const std::exception& e) {
+      std::cerr << "sail_render: error: " << e.what() << "\n";
+      return 1;
     }
-    if (args.has("--comparison")) return renderComparisonMode(args);
-    if (args.has("--run")) return runHistory(args);
-    if (args.has("--model")) return renderMode(args);
-    throw UsageError("give --run DIR, --model FILE.h5 or --comparison DIRS");
-  } catch (const UsageError& e) {
-    if (*e.what()) std::cerr << "sail_render: " << e.what() << "\n";
-    std::cerr << kUsage;
-    return *e.what() ? 2 : 0;
-  } catch (const std::exception& e) {
-    std::cerr << "sail_render: error: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

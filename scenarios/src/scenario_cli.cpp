@@ -7,6 +7,7 @@
 #include "sail/scenarios/run_folder.h"
 #include "sail/scenarios/scenario_config.h"
 #include "sail/scenarios/scenario_runner.h"
+#include "sail/common/cli.h"
 #include "sail/common/errors.h"
 
 #include <cerrno>
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -120,95 +122,64 @@ struct CliArgs {
   std::vector<Override> overrides;
   std::vector<std::string> childArgs;  // the arguments a parallel run process repeats
   int jobs = availableCores();
+  bool noRender = false;
   bool render = true;
   std::string framesOf;  // the controller whose run gets frames ("" = none)
-  bool help = false;
+  std::vector<std::string> modes, durations, sets;  // as given, in parse order below
 };
 
-void printHelp(const ScenarioCliDefaults& d) {
-  std::cout << "usage: " << d.usage << "\n\n"
-            << "  --out DIR          output folder (default out/<scenario name>)\n"
-            << "  --modes N          elastic modes kept (model.modes)\n"
-            << "  --duration S       simulated time [s] (simulation.duration_s)\n"
-            << "  --set key=value    override any scenario key, e.g. --set gains.k=4,\n"
-            << "                     --set controllers=[av1] (value parsed as YAML)\n"
-            << "  --jobs N           run up to N controllers at once as separate processes\n"
-            << "                     (default: the number of cores, " << availableCores()
-            << " here; 1: one after another in this process)\n"
-            << "  --frames-of NAME   render frames of controller NAME's run with sail_render\n"
-            << "                     (into <out>/NAME/frames; with --jobs > 1 as soon as that run\n"
-            << "                     completes, beside the remaining runs)"
-            << (d.renderController.empty() ? "" : "; default " + d.renderController) << "\n"
-            << "  --no-render        no frames/video after the runs\n"
-            << "  --resume DIR       continue the interrupted run DIR (<out>/<controller>) from\n"
-            << "                     its checkpoint.json; give the scenario and options of the\n"
-            << "                     original run (output.checkpoint_interval_s; docs/checkpoints.md)\n"
-            << "Outputs per controller in <out>/<controller>/: timeseries.csv, summary.json,\n"
-            << "states.h5, plots/; see docs/scenarios.md.\n";
+// The options of the scenario executables into \p c (docs/command_line.md).
+void addOptions(CLI::App& app, CliArgs& c, const ScenarioCliDefaults& d) {
+  if (d.builtinScenario.empty())
+    app.add_option("scenario", c.file, "the scenario file (YAML, docs/scenarios.md)")
+        ->required()->option_text("SCENARIO.yaml");
+  app.add_option("--out", c.outDir, "output folder (default out/<scenario name>)")->option_text("DIR");
+  app.add_option("--modes", c.modes, "elastic modes kept (model.modes)")
+      ->allow_extra_args(false)->option_text("N");
+  app.add_option("--duration", c.durations, "simulated time [s] (simulation.duration_s)")
+      ->allow_extra_args(false)->option_text("S");
+  app.add_option("--set", c.sets, "override any scenario key, e.g. --set gains.k=4, "
+                 "--set controllers=[av1] (value parsed as YAML); repeatable")
+      ->allow_extra_args(false)->option_text("key=value");
+  app.add_option("--jobs", c.jobs, "run up to N controllers at once as separate processes "
+                 "(default: the number of cores, " + std::to_string(availableCores()) +
+                 " here; 1: one after another in this process)")
+      ->check(cli::integerIn({1, 256}))->option_text("N");
+  app.add_option("--frames-of", c.framesOf,
+                 "render frames of controller NAME's run with sail_render (into "
+                 "<out>/NAME/frames; with --jobs > 1 as soon as that run completes, beside the "
+                 "remaining runs)" + (d.renderController.empty() ? "" : "; default " + d.renderController))
+      ->option_text("NAME");
+  app.add_flag("--no-render", c.noRender, "no frames/video after the runs");
+  app.add_option("--resume", c.resumeDir,
+                 "continue the interrupted run DIR (<out>/<controller>) from its checkpoint.json; "
+                 "give the scenario and options of the original run "
+                 "(output.checkpoint_interval_s; docs/checkpoints.md)")->option_text("DIR");
+  app.footer("Outputs per controller in <out>/<controller>/: timeseries.csv, summary.json,\n"
+             "states.h5, plots/; see docs/scenarios.md.");
 }
 
-int parseJobs(const std::string& v) {
-  std::size_t used = 0;
-  int n = 0;
-  try {
-    n = std::stoi(v, &used);
-  } catch (const std::exception&) {
-    used = 0;
+// The overrides (--modes, --duration, --set in the order given: a later one wins) and the
+// arguments each run process repeats. Throws InputError for a bad --set or --frames-of.
+void finishArgs(const CLI::App& app, CliArgs& c, const ScenarioCliDefaults& d) {
+  std::map<std::string, std::size_t> used;
+  for (const CLI::Option* o : app.parse_order()) {
+    const std::string name = o->get_name();
+    const std::string key = name == "--modes" ? "model.modes"
+                            : name == "--duration" ? "simulation.duration_s" : "";
+    if (name != "--modes" && name != "--duration" && name != "--set") continue;
+    const std::string v = o->results().at(used[name]++);
+    c.childArgs.insert(c.childArgs.end(), {name, v});
+    c.overrides.push_back(key.empty() ? parseOverride(v) : Override{key, v});
   }
-  if (used != v.size() || n < 1 || n > 256)
-    throw sail::InputError("--jobs: value '" + v + "' is not an integer in [1, 256]");
-  return n;
-}
-
-// Throws InputError for a bad option or a missing scenario file.
-CliArgs parseCli(const std::vector<std::string>& args, const ScenarioCliDefaults& d) {
-  CliArgs c;
-  c.file = d.builtinScenario;
-  c.framesOf = d.renderController;
-  bool haveFile = !d.builtinScenario.empty();
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw sail::InputError(a + " needs a value");
-      return args[++i];
-    };
-    // Options that select the scenario and its overrides are repeated by each run process.
-    auto repeated = [&](const std::string& key, const std::string& v) {
-      c.childArgs.insert(c.childArgs.end(), {a, v});
-      c.overrides.push_back(key.empty() ? parseOverride(v) : Override{key, v});
-    };
-    if (a == "--help" || a == "-h") {
-      c.help = true;
-      return c;
-    } else if (a == "--out") {
-      c.outDir = value();
-    } else if (a == "--jobs") {
-      c.jobs = parseJobs(value());
-    } else if (a == "--resume") {
-      c.resumeDir = value();
-    } else if (a == "--no-render") {
-      c.render = false;
-    } else if (a == "--frames-of") {
-      c.framesOf = toString(parseRunController(value()));
-    } else if (a == "--modes") {
-      repeated("model.modes", value());
-    } else if (a == "--duration") {
-      repeated("simulation.duration_s", value());
-    } else if (a == "--set") {
-      repeated("", value());
-    } else if (a.rfind("--", 0) == 0) {
-      throw sail::InputError("unknown option '" + a + "' (see --help)");
-    } else if (!haveFile) {
-      c.file = a;
-      c.childArgs.insert(c.childArgs.begin(), a);
-      haveFile = true;
-    } else {
-      throw sail::InputError("unexpected argument '" + a + "' (see --help)");
-    }
+  c.render = !c.noRender;
+  if (c.framesOf.empty()) c.framesOf = d.renderController;
+  else c.framesOf = toString(parseRunController(c.framesOf));
+  if (d.builtinScenario.empty()) {
+    c.childArgs.insert(c.childArgs.begin(), c.file);
+  } else {
+    c.file = (fs::path(findScenarioDir()) / d.builtinScenario).string();
   }
-  if (!haveFile) throw sail::InputError("no scenario file given (see --help)");
-  if (!d.builtinScenario.empty()) c.file = (fs::path(findScenarioDir()) / c.file).string();
-  return c;
 }
 
 // The checks that need the scenario; fills in the output folder. Throws InputError.
@@ -310,16 +281,14 @@ std::string renderFramesAfterRuns(const std::string& controller,
 }  // namespace
 
 int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
+  cli::Tool tool(d.name, d.usage, d.description);
   CliArgs a;
+  addOptions(tool.app(), a, d);
+  if (const std::optional<int> rc = tool.parse(argc, argv)) return *rc;
   try {
-    a = parseCli(std::vector<std::string>(argv + 1, argv + argc), d);
+    finishArgs(tool.app(), a, d);
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\nusage: " << d.usage << '\n';
-    return 2;
-  }
-  if (a.help) {
-    printHelp(d);
-    return 0;
+    return tool.usageError(e.what());
   }
   ScenarioConfig config;
   std::vector<RunSummary> results;

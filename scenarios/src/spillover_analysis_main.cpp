@@ -9,6 +9,7 @@
 #include "sail/scenarios/scenario_cli.h"
 #include "sail/scenarios/scenario_config.h"
 #include "sail/scenarios/scenario_runner.h"
+#include "sail/common/cli.h"
 #include "sail/common/errors.h"
 
 #include <nlohmann/json.hpp>
@@ -18,6 +19,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -127,28 +129,28 @@ void analyse(const sail::ScenarioConfig& c, const std::string& outDir) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  sail::cli::Tool tool("spillover_analysis",
+                       "spillover_analysis [--modes N] [--out DIR] [--set key=value ...]",
+                       "The linear closed-loop analysis of each controller on the model of\n"
+                       "scenarios/configs/spillover_analysis.yaml, with 20 modes and with model.modes:\n"
+                       "spillover.json, eigenvalues_<controller>.csv and plots/eigenvalues.png in the\n"
+                       "output folder, and a table.");
+  CLI::App& app = tool.app();
   std::string outDir;
-  std::vector<sail::Override> overrides;
+  std::vector<std::string> modes, sets;
+  app.add_option("--out", outDir, "output folder (default out/spillover_analysis)")->option_text("DIR");
+  app.add_option("--modes", modes, "elastic modes kept (model.modes)")
+      ->allow_extra_args(false)->option_text("N");
+  app.add_option("--set", sets, "override any scenario key (value parsed as YAML); repeatable")
+      ->allow_extra_args(false)->option_text("key=value");
+  if (const std::optional<int> rc = tool.parse(argc, argv)) return *rc;
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      auto value = [&]() -> std::string {
-        if (i + 1 >= argc) throw sail::InputError(a + " needs a value");
-        return argv[++i];
-      };
-      if (a == "--help" || a == "-h") {
-        std::cout << "usage: spillover_analysis [--modes N] [--out DIR] [--set key=value ...]\n";
-        return 0;
-      } else if (a == "--out") {
-        outDir = value();
-      } else if (a == "--modes") {
-        overrides.push_back({"model.modes", value()});
-      } else if (a == "--set") {
-        overrides.push_back(sail::parseOverride(value()));
-      } else {
-        throw sail::InputError("unknown argument '" + a + "' (see --help)");
-      }
-    }
+    // --modes and --set in the order given (a later one wins).
+    std::vector<sail::Override> overrides;
+    std::size_t m = 0, k = 0;
+    for (const CLI::Option* o : app.parse_order())
+      if (o->get_name() == "--modes") overrides.push_back({"model.modes", modes.at(m++)});
+      else if (o->get_name() == "--set") overrides.push_back(sail::parseOverride(sets.at(k++)));
     const sail::ScenarioConfig c = sail::loadScenario(
         (fs::path(sail::findScenarioDir()) / "spillover_analysis.yaml").string(), overrides);
     if (outDir.empty()) outDir = (fs::path("out") / c.name).string();

@@ -4,6 +4,7 @@
 #include "sail/studies/study.h"
 
 #include "sail/scenarios/run_output.h"
+#include "sail/common/cli.h"
 
 #include <nlohmann/json.hpp>
 
@@ -16,14 +17,10 @@
 namespace fs = std::filesystem;
 using namespace sail::study;
 
-int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::cerr << "usage: bench_study_collect SCRATCH_DIR [N]\n";
-    return 2;
-  }
-  const fs::path dir = fs::absolute(argv[1]);
-  const int n = argc > 2 ? std::atoi(argv[2]) : 10000;
-  if (n < 2) return 2;
+namespace {
+
+// Writes the synthetic study of \p n results into \p dir and collects it twice.
+int benchCollect(const fs::path& dir, int n) {
   fs::remove_all(dir);
   fs::create_directories(dir / "runs");
   nlohmann::json plan;
@@ -64,4 +61,17 @@ int main(int argc, char** argv) {
               << s << " s wall, " << cpu << " s CPU (read " << t.read << " s, write " << t.write << " s)\n";
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sail::cli::Tool tool("bench_study_collect", "bench_study_collect SCRATCH_DIR [N]",
+                       "Writes a synthetic study of N run results (default 10000) into SCRATCH_DIR "
+                       "(wiped first)\nand times the collection into study.csv / study.json.");
+  std::string dir;
+  int n = 10000;
+  tool.app().add_option("dir", dir, "scratch folder (wiped first)")->required()->option_text("SCRATCH_DIR");
+  tool.app().add_option("n", n, "run results")->check(sail::cli::integerIn({2, 1e8}))->option_text("N");
+  return tool.run(argc, argv, [&] { return benchCollect(fs::absolute(dir), n); });
 }

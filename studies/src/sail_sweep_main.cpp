@@ -2,6 +2,7 @@
 #include "sail/studies/study.h"
 
 #include "sail/scenarios/run_output.h"
+#include "sail/common/cli.h"
 #include "sail/common/errors.h"
 
 #include <nlohmann/json.hpp>
@@ -25,23 +26,13 @@ using sail::writeFileAtomically;
 namespace {
 
 const char* kUsage =
-    "usage: sail_sweep STUDY.yaml [--jobs N] [--executor local|slurm] [--out DIR]\n"
+    "sail_sweep STUDY.yaml [--jobs N] [--executor local|slurm] [--out DIR]\n"
     "                  [--retry-failed] [--no-plots] [--plan-only] [--allow-large]\n"
     "                  [--runs-per-task N] [--partition P] [--time T] [--mem M] [--throttle N] [--wait]\n"
     "       sail_sweep status DIR\n"
-    "       sail_sweep collect DIR [--no-plots]\n"
-    "  --jobs N          local processes (default: all cores)\n"
-    "  --executor slurm  submit a job array (runs-per-task runs per task, % throttle) and a\n"
-    "                    dependent collect job; --wait returns when the collect job has ended\n"
-    "  --out DIR         study folder (default out/<study name>); a rerun resumes it\n"
-    "  --retry-failed    also rerun runs that failed\n"
-    "  --plan-only       write the plan and the run folders, run nothing\n"
-    "  --allow-large     accept plans of more than 100000 runs (at most 10000000)\n";
+    "       sail_sweep collect DIR [--no-plots]";
 
-// A command-line mistake: the message, then the usage text, exit 2.
-struct UsageError : sail::InputError {
-  using sail::InputError::InputError;
-};
+using sail::cli::UsageError;  // a command-line mistake: the message, the usage, exit 2
 
 // A file or folder that could not be read or written (disk full, permissions, ...): exit 1
 // with the message (it names the file and the system's reason), never the usage text.
@@ -239,13 +230,11 @@ int runTaskMain(const std::string& dir, const std::string& taskFile, int task) {
   return 0;  // failures are recorded in result.json; the task itself succeeded
 }
 
-int collectMain(const std::vector<std::string>& args) {
-  if (args.size() < 2) throw UsageError("collect needs the study folder");
-  const bool plots = !(args.size() > 2 && args[2] == "--no-plots");
+int collectMain(const std::string& dir, bool plots) {
   CollectTimes t;
   int unreadable = 0;
-  const int n = collect(args[1], plots, &t, &unreadable);
-  std::cout << "collected " << n << " run results into " << fs::absolute(args[1]).string()
+  const int n = collect(dir, plots, &t, &unreadable);
+  std::cout << "collected " << n << " run results into " << fs::absolute(dir).string()
             << "/study.csv, study.json" << (plots ? ", plots/" : "") << " (read " << t.read
             << " s, write " << t.write << " s, plots " << t.plots << " s)\n";
   if (unreadable > 0) {
@@ -256,71 +245,38 @@ int collectMain(const std::vector<std::string>& args) {
   return 0;
 }
 
-int runTaskCli(const std::vector<std::string>& args) {
-  std::string dir, taskFile;
-  int task = -1;
-  for (size_t i = 1; i < args.size(); ++i) {
-    if (args[i] == "--tasks" && i + 1 < args.size()) taskFile = args[++i];
-    else if (args[i] == "--task" && i + 1 < args.size()) task = std::stoi(args[++i]);
-    else dir = args[i];
-  }
-  if (dir.empty() || taskFile.empty() || task < 0)
-    throw UsageError("run-task DIR --tasks FILE --task K");
-  return runTaskMain(dir, taskFile, task);
-}
-
 // Options of `sail_sweep STUDY.yaml ...`.
 struct SweepOptions {
   std::string studyPath, out, executor = "local";
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  bool retryFailed = false, plots = true, wait = false, planOnly = false, allowLarge = false;
+  bool retryFailed = false, noPlots = false, wait = false, planOnly = false, allowLarge = false;
   SlurmOptions cli;  // Slurm options given on the command line (override the study file's)
   bool haveRpt = false, haveThrottle = false;
 };
 
-SweepOptions parseSweepArgs(const std::vector<std::string>& args) {
-  SweepOptions o;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw sail::InputError(a + " needs a value");
-      return args[++i];
-    };
-    auto intValue = [&](int lo) {
-      const std::string v = value();
-      size_t pos = 0;
-      int n = 0;
-      try {
-        n = std::stoi(v, &pos);
-      } catch (const std::exception&) {
-        pos = 0;
-      }
-      if (pos != v.size() || n < lo)
-        throw sail::InputError(a + ": value '" + v + "' must be an integer >= " + std::to_string(lo));
-      return n;
-    };
-    if (a == "--jobs") o.jobs = intValue(1);
-    else if (a == "--executor") {
-      o.executor = value();
-      if (o.executor != "local" && o.executor != "slurm")
-        throw sail::InputError("--executor: value '" + o.executor + "' is not one of local, slurm");
-    } else if (a == "--out") o.out = value();
-    else if (a == "--retry-failed") o.retryFailed = true;
-    else if (a == "--no-plots") o.plots = false;
-    else if (a == "--plan-only") o.planOnly = true;
-    else if (a == "--allow-large") o.allowLarge = true;
-    else if (a == "--wait") o.wait = true;
-    else if (a == "--runs-per-task") o.cli.runsPerTask = intValue(1), o.haveRpt = true;
-    else if (a == "--throttle") o.cli.throttle = intValue(0), o.haveThrottle = true;
-    else if (a == "--partition") o.cli.partition = value();
-    else if (a == "--time") o.cli.time = value();
-    else if (a == "--mem") o.cli.mem = value();
-    else if (a.rfind("--", 0) == 0) throw sail::InputError("unknown option '" + a + "' (see --help)");
-    else if (o.studyPath.empty()) o.studyPath = a;
-    else throw sail::InputError("unexpected argument '" + a + "'");
-  }
-  if (o.studyPath.empty()) throw sail::InputError("no study file given");
-  return o;
+// The options of `sail_sweep STUDY.yaml ...` into \p o (docs/command_line.md).
+void addSweepOptions(CLI::App& app, SweepOptions& o) {
+  app.add_option("study", o.studyPath, "the study file (docs/monte_carlo.md)")->option_text("STUDY.yaml");
+  app.add_option("--jobs", o.jobs, "local processes (default: all cores)")
+      ->check(sail::cli::integerIn({1, 1e6}))->option_text("N");
+  app.add_option("--executor", o.executor,
+                 "local, or slurm: submit a job array (runs-per-task runs per task, throttle) and "
+                 "a dependent collect job")
+      ->check(sail::cli::oneOf({"local", "slurm"}))->option_text("local|slurm");
+  app.add_option("--out", o.out, "study folder (default out/<study name>); a rerun resumes it")
+      ->option_text("DIR");
+  app.add_flag("--retry-failed", o.retryFailed, "also rerun runs that failed");
+  app.add_flag("--no-plots", o.noPlots, "no plots in the collection");
+  app.add_flag("--plan-only", o.planOnly, "write the plan and the run folders, run nothing");
+  app.add_flag("--allow-large", o.allowLarge, "accept plans of more than 100000 runs (at most 10000000)");
+  app.add_flag("--wait", o.wait, "slurm: return when the collect job has ended");
+  app.add_option("--runs-per-task", o.cli.runsPerTask, "slurm: runs per array task")
+      ->check(sail::cli::integerIn({1, 1e9}))->option_text("N");
+  app.add_option("--throttle", o.cli.throttle, "slurm: most array tasks at once (0: no limit)")
+      ->check(sail::cli::integerIn({0, 1e9}))->option_text("N");
+  app.add_option("--partition", o.cli.partition, "slurm: partition")->option_text("P");
+  app.add_option("--time", o.cli.time, "slurm: time limit per task")->option_text("T");
+  app.add_option("--mem", o.cli.mem, "slurm: memory per task")->option_text("M");
 }
 
 // The study file's Slurm options with the command line's on top.
@@ -349,7 +305,7 @@ int runStudyLocally(const StudyFile& study, const Plan& plan, const std::vector<
   CollectTimes t;
   const double cpu1 = selfCpuSeconds();
   int unreadable = 0;
-  const int n = collect(plan.studyDir, o.plots, &t, &unreadable);
+  const int n = collect(plan.studyDir, !o.noPlots, &t, &unreadable);
   const double cpuCollect = selfCpuSeconds() - cpu1;
   std::cout << "study '" << study.name << "': " << n << "/" << plan.runs.size() << " runs with results, "
             << failed << " of the " << pending.size() << " run now failed; results in "
@@ -367,13 +323,8 @@ int runStudyLocally(const StudyFile& study, const Plan& plan, const std::vector<
   return failed > 0 || unreadable > 0 ? 1 : 0;
 }
 
-int studyMain(const std::vector<std::string>& args) {
-  SweepOptions o;
-  try {
-    o = parseSweepArgs(args);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+int studyMain(SweepOptions& o) {
+  if (o.studyPath.empty()) throw UsageError("no study file given");
   StudyFile study;
   Plan plan;
   // The study folder is locked for the whole invocation (planning, running or submitting),
@@ -404,7 +355,7 @@ int studyMain(const std::vector<std::string>& args) {
             << " of disk for all runs)\n";
   if (o.planOnly) return 0;
   int rc = o.executor == "slurm"
-               ? submitSlurm(study, plan, pending.runs, slurmOptions(study, o), o.wait, o.plots)
+               ? submitSlurm(study, plan, pending.runs, slurmOptions(study, o), o.wait, !o.noPlots)
                : runStudyLocally(study, plan, pending.runs, o);
   if (rc == 0 && !pending.busy.empty()) {
     std::cerr << "sail_sweep: " << pending.busy.size() << " run(s) were skipped because another "
@@ -414,27 +365,20 @@ int studyMain(const std::vector<std::string>& args) {
   return rc;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-    std::cout << kUsage;
-    return args.empty() ? 2 : 0;
-  }
-  // Exit codes: 0 done; 1 a run or figure failed, or a file could not be read or written;
-  // 2 a usage error (with the usage text) or a bad study file or folder; 130 interrupted.
+// The subcommand given, or the study; exit codes: 0 done; 1 a run or figure failed, or a file
+// could not be read or written; 2 a usage error (with the usage) or a bad study file or folder;
+// 130 interrupted.
+int dispatch(const CLI::App& app, SweepOptions& o, const std::string& dir, bool noPlots,
+             const std::string& taskFile, int task) {
   try {
-    if (args[0] == "status") {
-      if (args.size() != 2) throw UsageError("status needs the study folder");
-      return statusMain(args[1]);
-    }
-    if (args[0] == "collect") return collectMain(args);
-    if (args[0] == "run-task") return runTaskCli(args);
-    return studyMain(args);
-  } catch (const UsageError& e) {
-    std::cerr << "error: " << e.what() << "\n" << kUsage;
-    return 2;
+    if (app.got_subcommand("status")) return statusMain(dir);
+    if (app.got_subcommand("collect")) return collectMain(dir, !noPlots);
+    if (app.got_subcommand("run-task")) return runTaskMain(dir, taskFile, task);
+    o.haveRpt = app.count("--runs-per-task") > 0;
+    o.haveThrottle = app.count("--throttle") > 0;
+    return studyMain(o);
+  } catch (const UsageError&) {
+    throw;
   } catch (const std::invalid_argument& e) {
     std::cerr << "error: " << e.what() << '\n';
     return 2;
@@ -445,4 +389,28 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << '\n';
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  sail::cli::Tool tool("sail_sweep", kUsage, "Parameter sweeps and Monte Carlo studies (docs/monte_carlo.md).");
+  CLI::App& app = tool.app();
+  SweepOptions o;
+  addSweepOptions(app, o);
+  std::string dir, taskFile;
+  bool noPlots = false;
+  int task = -1;
+  CLI::App* status = app.add_subcommand("status", "sail_sweep status DIR: the runs' states");
+  status->add_option("dir", dir, "the study folder")->required()->option_text("DIR");
+  CLI::App* collect = app.add_subcommand("collect", "sail_sweep collect DIR: study.csv, study.json, plots/");
+  collect->add_option("dir", dir, "the study folder")->required()->option_text("DIR");
+  collect->add_flag("--no-plots", noPlots, "no plots");
+  // The array task of a Slurm submission (written into its script by sail_sweep itself).
+  CLI::App* runTask = app.add_subcommand("run-task", "")->group("");
+  runTask->add_option("dir", dir)->required();
+  runTask->add_option("--tasks", taskFile)->required();
+  runTask->add_option("--task", task)->required()->check(sail::cli::integerIn({0, 1e9}));
+  app.require_subcommand(0, 1);
+  return tool.run(argc, argv, [&] { return dispatch(app, o, dir, noPlots, taskFile, task); });
 }

@@ -330,7 +330,7 @@ TEST(SailRenderCli, ErrorsAreClearAndNonZero) {
       runCli("--run " + (dir / "nothing").string() + " --frames " + (dir / "f").string(), err), 1);
   EXPECT_NE(err.find("states.h5"), std::string::npos) << err;
   EXPECT_EQ(runCli("--bogus", err), 2);
-  EXPECT_NE(err.find("unknown argument '--bogus'"), std::string::npos) << err;
+  EXPECT_NE(err.find("unknown option '--bogus'"), std::string::npos) << err;
   EXPECT_EQ(runCli("--model x.h5 --mode 0 --out y.png", err), 2);
   EXPECT_NE(err.find("--mode = '0'"), std::string::npos) << err;
   sail::writeModalModel(paperMeshModel(), (dir / "m.h5").string());
