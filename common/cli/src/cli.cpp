@@ -76,6 +76,7 @@ bool parseDouble(const std::string& v, double& x) {
 Tool::Tool(std::string name, std::string usage, std::string description)
     : name_(std::move(name)), usage_(std::move(usage)), app_("", name_) {
   app_.formatter(std::make_shared<Formatter>(usage_, std::move(description)));
+  app_.set_help_flag("-h,--help", "print this help and exit");
   app_.set_version_flag("--version", name_ + " " + versionString(),
                         "print the version and the git revision of this build");
   app_.allow_extras();  // reported by parse() in the project's words
