@@ -9,8 +9,12 @@
 //   <ctrl>    the controller (attitude, av1, ...)
 // and prints sim-s per CPU-s, the ratio to "none", and the per-interval breakdown.
 //
+// The integrator is the scenario's default for each case (rk3 for the controlled ones: tick,
+// hold and the controllers; rk_merson for none; docs/scenarios.md) unless --integrator names one.
+// scripts/bench_instructions.py counts the instructions of the same cases under callgrind.
+//
 // usage: bench_control_interval MODEL.h5 [--modes 20,100] [--duration 500]
-//                               [--controllers attitude,av1] [--repeat 3]
+//                               [--controllers attitude,av1] [--repeat 3] [--integrator NAME]
 #include "sail/controllers/controllers.h"
 #include "sail/modal_model/modal_model.h"
 #include "sail/scenarios/scenario_cli.h"
@@ -62,6 +66,7 @@ class Tick : public SimTK::PeriodicEventHandler {
 struct Result {
   double cpu = 1e300;  // [s] best of the repeats
   long steps = 0, realizations = 0, updates = 0;
+  std::string integrator;
   sail::ControllerTimings timings;
 };
 
@@ -75,6 +80,7 @@ Result runOnce(const sail::ScenarioConfig& c, const sail::ModalModel& model, con
   sim.advanceTo(c.duration);
   Result r;
   r.cpu = cpuSeconds() - t0;
+  r.integrator = sail::toString(sim.getIntegratorType());
   r.steps = sim.getIntegrator().getNumStepsTaken();
   r.realizations = sim.getIntegrator().getNumRealizations();
   if (sim.getController()) {
@@ -89,12 +95,12 @@ Result runOnce(const sail::ScenarioConfig& c, const sail::ModalModel& model, con
 int main(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]) == "--help") {
     std::cerr << "usage: bench_control_interval MODEL.h5 [--modes 20,100] [--duration 500] "
-                 "[--controllers attitude,av1] [--repeat 3]\n";
+                 "[--controllers attitude,av1] [--repeat 3] [--integrator NAME]\n";
     return argc < 2 ? 2 : 0;
   }
   const std::string modelFile = argv[1];
   std::vector<std::string> modes{"20", "100"}, controllers{"attitude", "av1"};
-  std::string duration = "500";
+  std::string duration = "500", integrator;
   int repeat = 3;
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
@@ -102,6 +108,7 @@ int main(int argc, char** argv) {
     else if (a == "--duration") duration = v;
     else if (a == "--controllers") controllers = split(v);
     else if (a == "--repeat") repeat = std::max(1, std::stoi(v));
+    else if (a == "--integrator") integrator = v;
     else {
       std::cerr << "unknown option " << a << '\n';
       return 2;
@@ -114,12 +121,13 @@ int main(int argc, char** argv) {
   std::vector<std::string> cases{"none", "tick", "hold"};
   cases.insert(cases.end(), controllers.begin(), controllers.end());
 
-  std::printf("paper maneuver, %s s simulated, rk_merson 1e-6, 10 Hz; process CPU time, best of %d "
+  std::printf("paper maneuver, %s s simulated, accuracy 1e-6, 10 Hz; process CPU time, best of %d "
               "interleaved repeats\n", duration.c_str(), repeat);
   for (const std::string& m : modes) {
-    const sail::ScenarioConfig c = sail::loadScenario(
-        scenario, {{"model.file", modelFile}, {"model.sail", "''"}, {"model.modes", m},
-                   {"simulation.duration_s", duration}});
+    std::vector<sail::Override> set{{"model.file", modelFile}, {"model.sail", "''"},
+                                    {"model.modes", m}, {"simulation.duration_s", duration}};
+    if (!integrator.empty()) set.emplace_back("simulation.integrator", integrator);
+    const sail::ScenarioConfig c = sail::loadScenario(scenario, set);
     std::map<std::string, Result> best;
     for (int k = 0; k < repeat; ++k)
       for (const std::string& what : cases) {
@@ -129,11 +137,12 @@ int main(int argc, char** argv) {
       }
     const double T = c.duration, intervals = T * c.controlRateHz;
     const Result& none = best["none"];
-    std::printf("\n%s modes\n  %-9s %12s %10s %8s %12s %14s\n", m.c_str(), "case", "sim-s/CPU-s",
-                "vs none", "steps", "realizations", "us/interval*");
+    std::printf("\n%s modes\n  %-9s %-11s %12s %10s %8s %12s %14s\n", m.c_str(), "case",
+                "integrator", "sim-s/CPU-s", "vs none", "steps", "realizations", "us/interval*");
     for (const std::string& what : cases) {
       const Result& r = best[what];
-      std::printf("  %-9s %12.0f %10.2f %8ld %12ld %14.1f\n", what.c_str(), T / r.cpu,
+      std::printf("  %-9s %-11s %12.0f %10.2f %8ld %12ld %14.1f\n", what.c_str(),
+                  r.integrator.c_str(), T / r.cpu,
                   none.cpu / r.cpu, r.steps, r.realizations,
                   1e6 * (r.cpu - none.cpu) / intervals);
     }

@@ -54,7 +54,8 @@ static const std::string& integratorDoc() {
   static const std::string doc = [] {
     std::string d = "simulation.integrator (";
     for (const auto& n : sail::integratorNames()) d += (d.back() == '(' ? "" : ", ") + n;
-    return d + ").";
+    return d + ", or 'default' when the scenario does not give it: rk3 for a controlled run, "
+               "rk_merson otherwise).";
   }();
   return doc;
 }
@@ -114,7 +115,7 @@ with_overrides().)");
                           "[s] simulated duration.");
   c.def_property_readonly("output_interval", [](const PyScenario& s) { return s.config.outputInterval; },
                           "[s] sample interval of the time series.");
-  c.def_property_readonly("integrator", [](const PyScenario& s) { return sail::toString(s.config.integrator); },
+  c.def_property_readonly("integrator", [](const PyScenario& s) { return sail::integratorSetting(s.config); },
                           integratorDoc().c_str());
   c.def_property_readonly("accuracy", [](const PyScenario& s) { return s.config.accuracy; },
                           "[-] integrator relative accuracy.");

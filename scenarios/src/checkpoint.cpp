@@ -273,7 +273,7 @@ std::string scenarioChecksum(const ScenarioConfig& c) {
     << "\ninitial_modal_rate=" << hex(c.initialModalRate)
     << "\ninitial_euler=" << v3(c.initialEuler) << "\ntarget_euler=" << v3(c.targetEuler)
     << "\ninitial_rate=" << v3(c.initialRate_B) << "\nduration=" << hex(c.duration)
-    << "\nintegrator=" << toString(c.integrator) << "\naccuracy=" << hex(c.accuracy)
+    << "\nintegrator=" << integratorSetting(c) << "\naccuracy=" << hex(c.accuracy)
     << "\noutput_interval=" << hex(c.outputInterval) << "\nstates=" << c.writeStates
     << "\ncheckpoint_interval=" << hex(c.checkpointInterval) << "\nframes=" << c.frames
     << "\n";

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -64,6 +65,8 @@ class Reader {
 public:
   Reader(const YAML::Node& root, std::string source, std::string baseDir)
       : root_(root), source_(std::move(source)), baseDir_(std::move(baseDir)) {}
+
+  const std::string& source() const { return source_; }
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
     throw sail::InputError(source_ + ": key '" + key + "': " + what);
@@ -248,10 +251,18 @@ void applyOverride(YAML::Node root, const Override& ov, const std::string& sourc
 }  // namespace
 
 namespace {
+// `rk4` was the name of Simbody's Runge-Kutta-Feldberg integrator (not a classical RK4); the
+// spelling is accepted for one release. \p where: "file: key 'simulation.integrator': " or "".
+void warnDeprecatedRk4(const std::string& where) {
+  std::cerr << "warning: " << where
+            << "integrator 'rk4' is deprecated: it is Simbody's Runge-Kutta-Feldberg integrator, "
+               "now called 'rk_feldberg'; 'rk4' will be removed in the next release\n";
+}
+
 const std::vector<std::pair<IntegratorType, std::string>>& integratorTable() {
   static const std::vector<std::pair<IntegratorType, std::string>> t{
       {IntegratorType::RkMerson, "rk_merson"}, {IntegratorType::Rk3, "rk3"},
-      {IntegratorType::Rk4, "rk4"},            {IntegratorType::Cpodes, "cpodes"},
+      {IntegratorType::RkFeldberg, "rk_feldberg"}, {IntegratorType::Cpodes, "cpodes"},
       {IntegratorType::Verlet, "verlet"}};
   return t;
 }
@@ -275,7 +286,20 @@ const std::vector<std::string>& integratorNames() {
 IntegratorType parseIntegratorType(const std::string& name) {
   for (const auto& [t, n] : integratorTable())
     if (n == name) return t;
+  if (name == "rk4") {
+    warnDeprecatedRk4("");
+    return IntegratorType::RkFeldberg;
+  }
   throw sail::InputError("integrator '" + name + "' is not one of " + joined(integratorNames()));
+}
+
+IntegratorType runIntegrator(const ScenarioConfig& config, bool controlled) {
+  if (config.integrator) return *config.integrator;
+  return controlled ? IntegratorType::Rk3 : IntegratorType::RkMerson;
+}
+
+std::string integratorSetting(const ScenarioConfig& config) {
+  return config.integrator ? toString(*config.integrator) : "default";
 }
 
 std::string toString(const RunController& controller) {
@@ -417,8 +441,15 @@ void readSunDynamicsAttitude(const Reader& r, ScenarioConfig& c) {
 // simulation.* and output.*.
 void readSimulationOutput(const Reader& r, ScenarioConfig& c) {
   c.duration = r.number("simulation.duration_s", c.duration, 0, 1e8, true, "s");
-  c.integrator = parseIntegratorType(
-      r.choice("simulation.integrator", toString(c.integrator), integratorNames()));
+  if (r.find("simulation.integrator")) {  // absent: the run's default (runIntegrator)
+    const std::string v = r.text("simulation.integrator", "");
+    if (v == "rk4") {
+      warnDeprecatedRk4(r.source() + ": key 'simulation.integrator': ");
+      c.integrator = IntegratorType::RkFeldberg;
+    } else {
+      c.integrator = parseIntegratorType(r.choice("simulation.integrator", v, integratorNames()));
+    }
+  }
   c.accuracy = r.number("simulation.accuracy", c.accuracy, 0, 0.1, true, "");
 
   c.outputInterval = r.number("output.interval_s", c.outputInterval, 0, 1e6, true, "s");

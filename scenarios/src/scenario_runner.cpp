@@ -265,7 +265,7 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
     j["energy_drift_rel"] = nullptr;
   j["gains"] = {{"k_N_m", c.k}, {"k_prime_N_m_s_rad", c.kPrime}, {"k_v_N_s_m", r.kV}};
   j["control_rate_hz"] = c.controlRateHz;
-  j["integrator"] = toString(c.integrator);
+  j["integrator"] = toString(r.integrator);
   j["accuracy"] = c.accuracy;
   j["target_euler_deg"] = {c.targetEuler[0] * kRadToDeg, c.targetEuler[1] * kRadToDeg,
                            c.targetEuler[2] * kRadToDeg};
@@ -557,6 +557,7 @@ void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::s
   } else {
     sim.initialize();
   }
+  r.integrator = sim.getIntegratorType();  // after hooks.configure, which may add a handler
   try {
     integrate(sim, r, files, outDir, hooks);
   } catch (...) {
@@ -1015,7 +1016,7 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
             << ck.state.time << " s (" << ckPath
             << (killed.empty() ? "" : ", the staging folder of a killed run") << ") to "
             << c.duration << " s\n";
-  if (c.integrator == IntegratorType::Cpodes)
+  if (c.integrator == IntegratorType::Cpodes)  // cpodes is never a default
     std::cerr << "note: simulation.integrator cpodes restarts its multistep history: the resumed "
                  "run agrees with an uninterrupted one to the integrator's accuracy, not bit for "
                  "bit (docs/checkpoints.md)\n";

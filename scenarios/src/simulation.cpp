@@ -182,7 +182,7 @@ SimTK::Integrator* makeIntegrator(IntegratorType type, const SimTK::MultibodySys
   switch (type) {
     case IntegratorType::RkMerson: return new SimTK::RungeKuttaMersonIntegrator(system);
     case IntegratorType::Rk3: return new SimTK::RungeKutta3Integrator(system);
-    case IntegratorType::Rk4: return new SimTK::RungeKuttaFeldbergIntegrator(system);
+    case IntegratorType::RkFeldberg: return new SimTK::RungeKuttaFeldbergIntegrator(system);
     case IntegratorType::Cpodes: return new SimTK::CPodesIntegrator(system);
     case IntegratorType::Verlet: return new SimTK::VerletIntegrator(system);
   }
@@ -224,7 +224,7 @@ public:
     if (c.initialModalRate != 0.0 && c.modes > 0)
       sail.setEtaDot(s, Eigen::VectorXd::Constant(c.modes, c.initialModalRate));
     if (modifier) modifier(s);
-    integ.reset(makeIntegrator(c.integrator, system));
+    integ.reset(makeIntegrator(integratorType(), system));
     integ->setAccuracy(c.accuracy);
     stepper = std::make_unique<SimTK::TimeStepper>(system, *integ);
     stepper->initialize(s);  // the reporters and the controller also fire at t = 0
@@ -237,7 +237,7 @@ public:
     restore(s);
     stats = saved;
     watch->armed = false;
-    integ.reset(makeIntegrator(config.integrator, system));
+    integ.reset(makeIntegrator(integratorType(), system));
     integ->setAccuracy(config.accuracy);
     // The step the original integrator would have tried next: an explicit Runge-Kutta
     // integrator carries nothing else from one step to the next (docs/checkpoints.md).
@@ -260,8 +260,15 @@ public:
     watch->armed = true;
   }
 
+  // A run is controlled when the integrator stops at every update: the built-in controller or
+  // an event handler the caller added (e.g. a Python controller).
+  IntegratorType integratorType() const {
+    return runIntegrator(config, controller.has_value() || addedHandlers > 0);
+  }
+
   ScenarioConfig config;
   RunController controller;
+  int addedHandlers = 0;  // event handlers added through Simulation::addEventHandler
   std::string controllerName;
   SimTK::MultibodySystem system;
   SimTK::SimbodyMatterSubsystem matter;
@@ -302,11 +309,13 @@ void Simulation::addEventReporter(SimTK::TriggeredEventReporter* reporter) {
 void Simulation::addEventHandler(SimTK::ScheduledEventHandler* handler) {
   if (isInitialized()) throw std::logic_error("Simulation::addEventHandler after initialize()");
   impl_->system.addEventHandler(handler);
+  ++impl_->addedHandlers;
 }
 
 void Simulation::addEventHandler(SimTK::TriggeredEventHandler* handler) {
   if (isInitialized()) throw std::logic_error("Simulation::addEventHandler after initialize()");
   impl_->system.addEventHandler(handler);
+  ++impl_->addedHandlers;
 }
 
 void Simulation::setInitialStateModifier(std::function<void(SimTK::State&)> f) {
@@ -426,6 +435,8 @@ SimTK::Integrator& Simulation::updIntegrator() {
 }
 const Eigen::Vector4d& Simulation::getTargetQuaternion() const { return impl_->q_d; }
 double Simulation::getEffectiveKv() const { return impl_->kV; }
+IntegratorType Simulation::getIntegratorType() const { return impl_->integratorType(); }
+
 bool Simulation::isUnforced() const {
   return !impl_->controller && impl_->config.pressure == 0.0;
 }

@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 using sail::parseScenario;
@@ -236,4 +237,44 @@ TEST(ScenarioConfig, NameIsAFolderName) {
   expectError(std::string(kMinimal) + "name: \"a\\rb\"\n", {"name", "without control characters"});
   expectError(std::string(kMinimal) + "name: \"a\\tb\"\n", {"name", "without control characters"});
   EXPECT_EQ(parse(std::string(kMinimal) + "name: \"my run 2\"\n").name, "my run 2");
+}
+
+// simulation.integrator (issue 28): absent, a controlled run gets rk3 and a run without a
+// controller rk_merson; a given integrator is honoured either way.
+TEST(ScenarioConfig, IntegratorDefaultDependsOnControlAndAGivenOneIsHonoured) {
+  const auto d = parse(kMinimal);
+  EXPECT_FALSE(d.integrator.has_value());
+  EXPECT_EQ(sail::integratorSetting(d), "default");
+  EXPECT_EQ(sail::runIntegrator(d, true), sail::IntegratorType::Rk3);
+  EXPECT_EQ(sail::runIntegrator(d, false), sail::IntegratorType::RkMerson);
+  for (const std::string name : {"rk_merson", "rk3", "rk_feldberg", "cpodes", "verlet"}) {
+    const auto c = parse(std::string(kMinimal) + "simulation: {integrator: " + name + "}\n");
+    ASSERT_TRUE(c.integrator.has_value()) << name;
+    EXPECT_EQ(sail::toString(*c.integrator), name);
+    EXPECT_EQ(sail::integratorSetting(c), name);
+    EXPECT_EQ(sail::runIntegrator(c, true), *c.integrator) << name;
+    EXPECT_EQ(sail::runIntegrator(c, false), *c.integrator) << name;
+  }
+  const auto o = parse(kMinimal, {{"simulation.integrator", "rk_merson"}});
+  EXPECT_EQ(sail::runIntegrator(o, true), sail::IntegratorType::RkMerson);
+  expectError(std::string(kMinimal) + "simulation: {integrator: rk5}\n",
+              {"test.yaml", "simulation.integrator", "'rk5'", "rk_merson, rk3, rk_feldberg"});
+}
+
+// `rk4` was the name of Simbody's Runge-Kutta-Feldberg integrator: it still works for one
+// release, as rk_feldberg, with a warning naming the file, the key and the new name.
+TEST(ScenarioConfig, Rk4IsADeprecatedSpellingOfRkFeldberg) {
+  ::testing::internal::CaptureStderr();
+  const auto c = parse(std::string(kMinimal) + "simulation: {integrator: rk4}\n");
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  ASSERT_TRUE(c.integrator.has_value());
+  EXPECT_EQ(*c.integrator, sail::IntegratorType::RkFeldberg);
+  EXPECT_EQ(sail::toString(*c.integrator), "rk_feldberg");
+  EXPECT_THAT(err, AllOf(HasSubstr("test.yaml"), HasSubstr("simulation.integrator"),
+                         HasSubstr("'rk4' is deprecated"), HasSubstr("'rk_feldberg'")));
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(sail::parseIntegratorType("rk4"), sail::IntegratorType::RkFeldberg);
+  EXPECT_THAT(::testing::internal::GetCapturedStderr(), HasSubstr("'rk4' is deprecated"));
+  const auto& names = sail::integratorNames();
+  EXPECT_EQ(std::find(names.begin(), names.end(), "rk4"), names.end());  // not advertised
 }

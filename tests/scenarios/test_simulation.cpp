@@ -123,3 +123,55 @@ TEST(Simulation, StopPollStopsInsideOneCallAndChangesNothingOtherwise) {
     EXPECT_THROW(sim.advanceTo(t), sail::InputError) << t;
   EXPECT_DOUBLE_EQ(sim.time(), stopped + 1.0);
 }
+
+namespace {
+// A 10 Hz handler that does nothing: the integrator stops at every update, as for a controller
+// written outside the library (e.g. a Python callable).
+class NoOpTick : public SimTK::PeriodicEventHandler {
+public:
+  NoOpTick() : PeriodicEventHandler(0.1) {}
+  void handleEvent(SimTK::State&, SimTK::Real, bool& terminate) const override { terminate = false; }
+};
+}  // namespace
+
+// The default integrator (issue 28, docs/scenarios.md): rk3 when the run is controlled (a
+// controller, or an event handler added to the Simulation), rk_merson otherwise; a given
+// simulation.integrator is honoured either way. Checked on the integrator Simbody runs.
+TEST(Simulation, ControlledRunsDefaultToRk3AndAGivenIntegratorIsHonoured) {
+  const sail::ModalModel model = sail::readModalModel(kModel);
+  auto method = [&](const std::string& extra, const std::string& controller, bool tick) {
+    sail::Simulation sim(config(extra), model, controller, kModel);
+    if (tick) sim.addEventHandler(new NoOpTick);
+    sim.initialize();
+    EXPECT_EQ(sim.getIntegrator().getMethodName(),
+              sim.getIntegratorType() == sail::IntegratorType::Rk3 ? std::string("RungeKutta3")
+                                                                   : std::string("RungeKuttaMerson"));
+    return sail::toString(sim.getIntegratorType());
+  };
+  EXPECT_EQ(method("", "av1", false), "rk3");
+  EXPECT_EQ(method("", "attitude", false), "rk3");
+  EXPECT_EQ(method("", "none", false), "rk_merson");
+  EXPECT_EQ(method("", "none", true), "rk3");
+  EXPECT_EQ(method("simulation: {integrator: rk_merson}\n", "av1", false), "rk_merson");
+  EXPECT_EQ(method("simulation: {integrator: rk3}\n", "none", false), "rk3");
+}
+
+// RK3 against RK-Merson on a controlled run (av1, 8 modes, 30 s = 300 intervals, accuracy
+// 1e-6 for both): the two integrators' States agree to the accuracy asked for. Independent
+// check of the default switch; the paper maneuver's metrics are compared by
+// scripts/compare_integrators.sh (docs/paper_reproduction.md).
+TEST(Simulation, Rk3AgreesWithRkMersonOnAControlledRun) {
+  const sail::ModalModel model = sail::readModalModel(kModel);
+  auto run = [&](const std::string& integrator) {
+    sail::Simulation sim(config("simulation: {integrator: " + integrator + "}\n"), model, "av1", kModel);
+    sim.initialize();
+    EXPECT_EQ(sim.advanceTo(30.0), sail::RunStatus::Completed);
+    sim.getSystem().realize(sim.getState(), SimTK::Stage::Velocity);
+    return sim.getSail().calcOutputs(sim.getState());
+  };
+  const auto a = run("rk3"), b = run("rk_merson");
+  ASSERT_GT(b.w_IB_B.norm(), 1e-7);  // the maneuver has started: a non-trivial comparison
+  EXPECT_LT((a.w_IB_B - b.w_IB_B).norm(), 1e-6 * b.w_IB_B.norm());
+  ASSERT_GT(b.ud_b1_B.norm(), 1e-6);
+  EXPECT_LT((a.ud_b1_B - b.ud_b1_B).norm(), 1e-4 * b.ud_b1_B.norm());
+}

@@ -22,13 +22,16 @@ namespace sail {
 inline constexpr double kMaxOutputRows = 1e8;
 inline constexpr double kMaxFrames = 1e4;
 
-/// The integrators a scenario may name (simulation.integrator); one name table.
-enum class IntegratorType { RkMerson, Rk3, Rk4, Cpodes, Verlet };
-/// "rk_merson", "rk3", "rk4", "cpodes", "verlet".
+/// The integrators a scenario may name (simulation.integrator); one name table. RkFeldberg is
+/// Simbody's Runge-Kutta-Feldberg (formerly called `rk4`, still accepted with a deprecation
+/// warning for one release).
+enum class IntegratorType { RkMerson, Rk3, RkFeldberg, Cpodes, Verlet };
+/// "rk_merson", "rk3", "rk_feldberg", "cpodes", "verlet".
 const std::string& toString(IntegratorType type);
-/// Every name, in table order (for messages and docs).
+/// Every valid name, in table order (for messages and docs); the deprecated `rk4` is not listed.
 const std::vector<std::string>& integratorNames();
-/// The inverse of toString; throws std::invalid_argument naming the valid names.
+/// The inverse of toString; throws sail::InputError naming the valid names. The deprecated
+/// spelling "rk4" gives RkFeldberg and prints a deprecation warning on std::cerr.
 IntegratorType parseIntegratorType(const std::string& name);
 
 /// The controller of one run: one of the three laws, or std::nullopt for `none` (no controller
@@ -41,6 +44,16 @@ std::string toString(const RunController& controller);
 const std::vector<std::string>& runControllerNames();
 /// The inverse of toString; throws sail::InputError naming the valid names.
 RunController parseRunController(const std::string& name);
+
+struct ScenarioConfig;
+/// The integrator a run uses: `simulation.integrator` whenever the scenario gives it; otherwise
+/// rk3 for a controlled run (a controller or any other event handler stops the integrator at
+/// every update, so each step is at most one control interval and RK3's cheaper step wins at
+/// the same accuracy; docs/performance.md, issue 28) and rk_merson for a run without one (the
+/// integrator chooses long steps, where RK-Merson's higher order pays; docs/scenarios.md).
+IntegratorType runIntegrator(const ScenarioConfig& config, bool controlled);
+/// The text of simulation.integrator for messages and checksums: its name, or "default".
+std::string integratorSetting(const ScenarioConfig& config);
 
 /// A validated scenario. Angles are stored in radians (the file holds degrees).
 struct ScenarioConfig {
@@ -87,7 +100,9 @@ struct ScenarioConfig {
 
   // --- integration ---------------------------------------------------------------------
   double duration = 6000.0;            ///< [s]
-  IntegratorType integrator = IntegratorType::RkMerson;  ///< simulation.integrator
+  /// simulation.integrator as given; std::nullopt (the key absent): the default of the run,
+  /// which depends on whether it is controlled (runIntegrator).
+  std::optional<IntegratorType> integrator;
   double accuracy = 1e-6;              ///< [-] integrator relative accuracy
 
   // --- output --------------------------------------------------------------------------

@@ -68,6 +68,7 @@ struct RunSummary {
   double energyDriftRel = 0;       ///< [-] (E_end - E_0)/E_0, only for unforced runs
   bool energyDriftMeaningful = false;
   double kV = 0;                   ///< [N s/m] tip-velocity gain used
+  IntegratorType integrator = IntegratorType::RkMerson;  ///< the integrator the run used
   RunStatistics statistics;        ///< integrator statistics and wall-time split
   int resumes = 0;                 ///< times the run was continued from a checkpoint
   std::optional<ModeConvergenceSummary> modeConvergence;  ///< when the model file has a verdict

@@ -68,7 +68,8 @@ public:
   /// Adds an output (Simbody takes ownership). Only before initialize().
   void addEventReporter(SimTK::ScheduledEventReporter* reporter);
   void addEventReporter(SimTK::TriggeredEventReporter* reporter);
-  /// Adds an event handler (Simbody takes ownership). Only before initialize().
+  /// Adds an event handler (Simbody takes ownership). Only before initialize(). A handler makes
+  /// the run a controlled one for the default integrator (runIntegrator).
   void addEventHandler(SimTK::ScheduledEventHandler* handler);
   void addEventHandler(SimTK::TriggeredEventHandler* handler);
   /// Called by initialize() on the initial State after the scenario's initial conditions were
@@ -128,6 +129,9 @@ public:
   const VaneRateStats& getVaneRateStats() const;  ///< filled by the controller's updates
   const SimTK::Integrator& getIntegrator() const;  ///< only after initialize()
   SimTK::Integrator& updIntegrator();
+  /// The integrator initialize() creates: runIntegrator(config, controlled), controlled = a
+  /// controller or an event handler added with addEventHandler (final once initialized).
+  IntegratorType getIntegratorType() const;
   const Eigen::Vector4d& getTargetQuaternion() const;  ///< q_d (w, x, y, z) from the scenario
   double getEffectiveKv() const;  ///< [N s/m] the tip-velocity gain the av laws use
   /// True when total energy should be conserved (no controller, no Sun pressure).
