@@ -9,6 +9,7 @@ exceeds --tolerance (default 0.1 %), 0 otherwise.
 
 usage: scripts/compare_integrators.py [--modes 20,100] [--duration 10000] [--jobs 2]
                                       [--out out/compare_integrators] [--tolerance 1e-3]
+                                      [--scenario scenarios/configs/paper_maneuver.yaml]
                                       [--set key=value ...]
 Any --set is passed to every run (e.g. --set model.file=cache/models/paper_150m-<hash>.h5).
 """
@@ -31,7 +32,7 @@ INTEGRATORS = ["rk_merson", "rk3"]
 def run(args, modes, integrator):
     """One sail_run of the three controllers; returns {controller: summary}."""
     out = pathlib.Path(args.out) / f"{modes}modes_{integrator}"
-    argv = [str(ROOT / "build" / "bin" / "sail_run"), str(ROOT / "scenarios" / "configs" / "paper_maneuver.yaml"),
+    argv = [str(ROOT / "build" / "bin" / "sail_run"), args.scenario,
             "--out", str(out), "--modes", str(modes), "--duration", str(args.duration),
             "--jobs", str(args.jobs), "--no-render",
             "--set", "simulation.integrator=" + integrator,
@@ -63,6 +64,7 @@ def main():
     p.add_argument("--out", default=str(ROOT / "out" / "compare_integrators"))
     p.add_argument("--tolerance", type=float, default=1e-3)
     p.add_argument("--set", action="append", default=[])
+    p.add_argument("--scenario", default=str(ROOT / "scenarios" / "configs" / "paper_maneuver.yaml"))
     args = p.parse_args()
 
     worst, rows = 0.0, []
