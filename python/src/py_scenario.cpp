@@ -54,8 +54,8 @@ static const std::string& integratorDoc() {
   static const std::string doc = [] {
     std::string d = "simulation.integrator (";
     for (const auto& n : sail::integratorNames()) d += (d.back() == '(' ? "" : ", ") + n;
-    return d + ", or 'default' when the scenario does not give it: rk3 for a controlled run, "
-               "rk_merson otherwise).";
+    return d + ", or 'default' when the scenario does not give it: rk3 for a run controlled "
+               "at 5 Hz or faster, rk_merson otherwise).";
   }();
   return doc;
 }

@@ -24,7 +24,7 @@ attitude:
   target_euler_deg: [60, -60, -45]
 simulation:
   duration_s: 10000
-  # integrator: not given, so each controlled run uses rk3 (docs/scenarios.md)
+  # integrator: not given, so each run controlled at 10 Hz uses rk3 (docs/scenarios.md)
   accuracy: 1.0e-6
 output:
   interval_s: 2.0

@@ -295,7 +295,8 @@ IntegratorType parseIntegratorType(const std::string& name) {
 
 IntegratorType runIntegrator(const ScenarioConfig& config, bool controlled) {
   if (config.integrator) return *config.integrator;
-  return controlled ? IntegratorType::Rk3 : IntegratorType::RkMerson;
+  return controlled && config.controlRateHz >= kRk3MinControlRateHz ? IntegratorType::Rk3
+                                                                     : IntegratorType::RkMerson;
 }
 
 std::string integratorSetting(const ScenarioConfig& config) {

@@ -239,14 +239,19 @@ TEST(ScenarioConfig, NameIsAFolderName) {
   EXPECT_EQ(parse(std::string(kMinimal) + "name: \"my run 2\"\n").name, "my run 2");
 }
 
-// simulation.integrator (issue 28): absent, a controlled run gets rk3 and a run without a
-// controller rk_merson; a given integrator is honoured either way.
+// simulation.integrator (issue 28): absent, a run controlled at >= 5 Hz gets rk3 and any other
+// run rk_merson; a given integrator is honoured either way.
 TEST(ScenarioConfig, IntegratorDefaultDependsOnControlAndAGivenOneIsHonoured) {
   const auto d = parse(kMinimal);
   EXPECT_FALSE(d.integrator.has_value());
   EXPECT_EQ(sail::integratorSetting(d), "default");
   EXPECT_EQ(sail::runIntegrator(d, true), sail::IntegratorType::Rk3);
   EXPECT_EQ(sail::runIntegrator(d, false), sail::IntegratorType::RkMerson);
+  // Below 5 Hz RK3 would take several steps per interval: controlled runs keep rk_merson.
+  const auto slow = parse(std::string(kMinimal) + "control: {rate_hz: 2}\n");
+  EXPECT_EQ(sail::runIntegrator(slow, true), sail::IntegratorType::RkMerson);
+  const auto five = parse(std::string(kMinimal) + "control: {rate_hz: 5}\n");
+  EXPECT_EQ(sail::runIntegrator(five, true), sail::IntegratorType::Rk3);
   for (const std::string name : {"rk_merson", "rk3", "rk_feldberg", "cpodes", "verlet"}) {
     const auto c = parse(std::string(kMinimal) + "simulation: {integrator: " + name + "}\n");
     ASSERT_TRUE(c.integrator.has_value()) << name;

@@ -280,6 +280,8 @@ TEST(ScenarioRun, IntegratorStatisticsAreConsistent) {
     EXPECT_EQ(attempted, taken + rejected);
     EXPECT_GE(realizations, attempted);
     const bool controlled = r.controller != "none";
+    // The default integrator of each run (docs/scenarios.md): rk3 controlled, rk_merson not.
+    EXPECT_EQ(j["integrator"], controlled ? "rk3" : "rk_merson");
     EXPECT_EQ(updates, controlled ? 200 : 0);  // t = 0, 0.1, ..., 19.9
     if (controlled) {
       EXPECT_GE(taken, 200);  // the integrator stops at every update (200 intervals)

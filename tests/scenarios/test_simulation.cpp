@@ -135,8 +135,8 @@ public:
 }  // namespace
 
 // The default integrator (issue 28, docs/scenarios.md): rk3 when the run is controlled (a
-// controller, or an event handler added to the Simulation), rk_merson otherwise; a given
-// simulation.integrator is honoured either way. Checked on the integrator Simbody runs.
+// controller, or an event handler added to the Simulation) at >= 5 Hz, rk_merson otherwise; a
+// given simulation.integrator is honoured either way. Checked on the integrator Simbody runs.
 TEST(Simulation, ControlledRunsDefaultToRk3AndAGivenIntegratorIsHonoured) {
   const sail::ModalModel model = sail::readModalModel(kModel);
   auto method = [&](const std::string& extra, const std::string& controller, bool tick) {
@@ -154,6 +154,7 @@ TEST(Simulation, ControlledRunsDefaultToRk3AndAGivenIntegratorIsHonoured) {
   EXPECT_EQ(method("", "none", true), "rk3");
   EXPECT_EQ(method("simulation: {integrator: rk_merson}\n", "av1", false), "rk_merson");
   EXPECT_EQ(method("simulation: {integrator: rk3}\n", "none", false), "rk3");
+  EXPECT_EQ(method("control: {rate_hz: 1}\n", "av1", false), "rk_merson");  // below 5 Hz
 }
 
 // RK3 against RK-Merson on a controlled run (av1, 8 modes, 30 s = 300 intervals, accuracy

@@ -46,11 +46,16 @@ const std::vector<std::string>& runControllerNames();
 RunController parseRunController(const std::string& name);
 
 struct ScenarioConfig;
+/// The lowest control.rate_hz at which a controlled run defaults to rk3: from 5 Hz up RK3 takes
+/// one step per control interval at accuracy 1e-6 on the paper maneuver; at 2 Hz it needs 1.3
+/// and at 1 Hz 2.3 steps per interval, slower than RK-Merson (docs/paper_reproduction.md).
+inline constexpr double kRk3MinControlRateHz = 5.0;
 /// The integrator a run uses: `simulation.integrator` whenever the scenario gives it; otherwise
-/// rk3 for a controlled run (a controller or any other event handler stops the integrator at
-/// every update, so each step is at most one control interval and RK3's cheaper step wins at
-/// the same accuracy; docs/performance.md, issue 28) and rk_merson for a run without one (the
-/// integrator chooses long steps, where RK-Merson's higher order pays; docs/scenarios.md).
+/// rk3 for a run controlled at control.rate_hz >= kRk3MinControlRateHz (a controller or any
+/// other event handler stops the integrator at every update, so each step is at most one
+/// control interval and RK3's cheaper step wins at the same accuracy; docs/performance.md,
+/// issue 28) and rk_merson for the others (the integrator chooses longer steps, where
+/// RK-Merson's higher order pays; docs/scenarios.md).
 IntegratorType runIntegrator(const ScenarioConfig& config, bool controlled);
 /// The text of simulation.integrator for messages and checksums: its name, or "default".
 std::string integratorSetting(const ScenarioConfig& config);
