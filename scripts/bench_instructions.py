@@ -146,9 +146,11 @@ def model_file(args, prefix):
         if not args.no_build:
             build(ROOT, ROOT / "build", ["fem_export"], prefix)
         m.parent.mkdir(parents=True, exist_ok=True)
-        subprocess.run([str(ROOT / "build" / "bin" / "fem_export"), "--sail",
-                        str(ROOT / "fem_export" / "sails" / "paper_150m.yaml"), "--modes", "100",
-                        "--out", str(m)], check=True, stdout=subprocess.DEVNULL)
+        r = subprocess.run([str(ROOT / "build" / "bin" / "fem_export"), "--sail",
+                            str(ROOT / "fem_export" / "sails" / "paper_150m.yaml"), "--modes", "100",
+                            "--out", str(m)], capture_output=True, text=True)
+        if r.returncode != 0:
+            sys.exit(f"bench_instructions: fem_export failed:\n{r.stderr}")
     return m
 
 
