@@ -43,25 +43,27 @@ sail::RunController simulationController(py::handle controller) {
 class PySimulation {
 public:
   PySimulation(const PyModel& model, const PyScenario& scenario, py::object controller,
-               py::object rate)
+               py::object rate, py::object name, py::object memory)
       : model_(model.model), config_(scenario.config) {
     const sail::RunController rc = simulationController(controller);
-    label_ = PyCallable_Check(controller.ptr()) && !py::isinstance<py::str>(controller)
-                 ? "python"
-                 : sail::toString(rc);
+    const bool python = !py::isinstance<py::str>(controller);
+    label_ = python ? pythonControllerName(controller, name) : sail::toString(rc);
+    const Eigen::VectorXd initial =
+        python ? pythonControllerMemory(memory, label_) : Eigen::VectorXd();
     translateErrors([&] {
       sim_ = std::make_unique<sail::Simulation>(config_, model_, rc,
                                                 model.path.empty() ? model.model.source() : model.path);
       return 0;
     });
-    if (label_ == "python") {
+    if (python) {
       const double hz = rate.is_none() ? config_.controlRateHz : rate.cast<double>();
       if (!(hz > 0) || !std::isfinite(hz))
         throw py::value_error("Simulation: rate = " + sail::formatNumber(hz) + " Hz: must be > 0");
       pyController_ = new PythonController(
           sim_->getSail(), sail::ControlModel::fromModalModel(sim_->getSail().getModel()),
-          sim_->getTargetQuaternion(), hz, allocationOptions(config_), controller, box_);
-      sim_->addEventHandler(pyController_);  // Simbody owns it
+          sim_->getTargetQuaternion(), hz, allocationOptions(config_), controller, box_, initial,
+          label_);
+      sim_->addController(pyController_);  // Simbody owns it
     }
     command_ = std::make_unique<VaneCommand>(sim_->getSail(), allocationOptions(config_));
     // Ctrl-C while advance_to integrates: the integrator loop asks Python for its signals; a
@@ -75,11 +77,13 @@ public:
           return true;
         },
         kSignalCheckEvaluations);
-    translateErrors([&] {
+    try {
       py::gil_scoped_release nogil;
-      sim_->initialize();
-      return 0;
-    });
+      sim_->initialize();  // the Python controller's first update (t = 0)
+    } catch (const std::exception&) {
+      raisePythonError();  // its own exception, with its traceback
+      translateErrors([&]() -> int { throw; });
+    }
     raisePythonError();
   }
 
@@ -144,7 +148,10 @@ public:
 
   sail::Simulation& sim() { return *sim_; }
   const std::string& label() const { return label_; }
-  long pythonCalls() const { return box_->calls; }
+  long pythonCalls() const { return pyController_ ? pyController_->getNumUpdates(state()) : 0; }
+  Eigen::VectorXd memory() const {
+    return pyController_ ? pyController_->getUserMemory(state()) : Eigen::VectorXd();
+  }
 
 private:
   void raisePythonError() {
@@ -162,79 +169,107 @@ private:
   double lastCommand_ = -1;
 };
 
-// sailsim.run() for every controller kind: the runner's own single run (the files sail_run
-// writes), with a Python controller and a progress callback hooked in.
-py::tuple runWithHooks(const PyScenario& s, py::object controller, const std::string& outDir,
-                       py::object model, py::object plots, py::object writeStates,
-                       py::object progress, py::object rate, bool verbose) {
-  const sail::RunController rc = simulationController(controller);
-  const bool python = !py::isinstance<py::str>(controller);
-  sail::ScenarioConfig c = s.config;
-  if (!plots.is_none()) c.plots = plots.cast<bool>();
-  if (!writeStates.is_none()) c.writeStates = writeStates.cast<bool>();
-  std::string modelFile;
-  std::optional<sail::ModalModel> mm;
+// The model file and model of a run: \p model's (a loaded Model with a file) or the scenario's
+// (exported on demand into the model cache).
+std::pair<std::string, sail::ModalModel> runModel(const sail::ScenarioConfig& c, py::object model) {
   if (!model.is_none()) {
     const PyModel& m = model.cast<const PyModel&>();
     if (m.path.empty())
       throw py::value_error("run: the model has no file (save it first with Model.save(path))");
-    modelFile = m.path;
-    mm = m.model;
-  } else {
-    modelFile = translateErrors([&] {
-      py::gil_scoped_release nogil;
-      return sail::prepareModelFile(c);
-    });
-    mm = translateErrors([&] {
-      py::gil_scoped_release nogil;
-      return sail::readModalModel(modelFile);
-    });
+    return {m.path, m.model};
   }
-  double hz = rate.is_none() ? c.controlRateHz : rate.cast<double>();
+  std::string modelFile = translateErrors([&] {
+    py::gil_scoped_release nogil;
+    return sail::prepareModelFile(c);
+  });
+  sail::ModalModel mm = translateErrors([&] {
+    py::gil_scoped_release nogil;
+    return sail::readModalModel(modelFile);
+  });
+  return {modelFile, std::move(mm)};
+}
+
+// After every chunk: the progress callback, and Python's pending signals (Ctrl-C), which
+// otherwise would wait for the end of the run. A raised exception interrupts the run (kept in
+// \p error, re-raised by the caller).
+std::function<void(double)> progressHook(py::object progress, double duration,
+                                         std::shared_ptr<py::error_already_set>& error) {
+  return [progress, duration, &error](double t) {
+    py::gil_scoped_acquire gil;
+    if (error) return;
+    try {
+      if (!progress.is_none()) progress(t, duration);
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    } catch (py::error_already_set& e) {
+      error = std::make_shared<py::error_already_set>(std::move(e));
+      sail::requestInterrupt();
+    }
+  };
+}
+
+// What sailsim.run() gets besides the scenario and the controller.
+struct RunArgs {
+  std::string outDir;
+  py::object model, plots, writeStates, progress, rate, name, memory;
+  bool verbose = false, resume = false;
+};
+
+// sailsim.run() for every controller kind: the runner's own single run (the files sail_run
+// writes), with a Python controller and a progress callback hooked in; or, with resume, the
+// continuation of the interrupted run in <out>/<name> from its checkpoint.
+py::tuple runWithHooks(const PyScenario& s, py::object controller, const RunArgs& a) {
+  const sail::RunController rc = simulationController(controller);
+  const bool python = !py::isinstance<py::str>(controller);
+  const std::string label = python ? pythonControllerName(controller, a.name) : sail::toString(rc);
+  const Eigen::VectorXd initial =
+      python ? pythonControllerMemory(a.memory, label) : Eigen::VectorXd();
+  sail::ScenarioConfig c = s.config;
+  if (!a.plots.is_none()) c.plots = a.plots.cast<bool>();
+  if (!a.writeStates.is_none()) c.writeStates = a.writeStates.cast<bool>();
+  const std::pair<std::string, sail::ModalModel> model = runModel(c, a.model);
+  const std::string& modelFile = model.first;
+  double hz = a.rate.is_none() ? c.controlRateHz : a.rate.cast<double>();
   if (python && (!(hz > 0) || !std::isfinite(hz)))
     throw py::value_error("run: rate = " + sail::formatNumber(hz) + " Hz: must be > 0");
 
   auto box = std::make_shared<ErrorBox>();
+  box->signalsInterrupt = true;
   sail::RunHooks hooks;
-  hooks.quiet = !verbose;
+  hooks.quiet = !a.verbose;
   if (python) {
-    hooks.controllerLabel = "python";
+    hooks.controllerLabel = label;
     hooks.configure = [&](sail::Simulation& sim) {
       py::gil_scoped_acquire gil;
-      sim.addEventHandler(new PythonController(
+      sim.addController(new PythonController(
           sim.getSail(), sail::ControlModel::fromModalModel(sim.getSail().getModel()),
-          sim.getTargetQuaternion(), hz, allocationOptions(c), controller, box));
+          sim.getTargetQuaternion(), hz, allocationOptions(c), controller, box, initial, label));
     };
   }
-  // After every chunk: the progress callback, and Python's pending signals (Ctrl-C), which
-  // otherwise would wait for the end of the run. A raised exception interrupts the run and is
-  // re-raised below.
   std::shared_ptr<py::error_already_set> progressError;
-  {
-    hooks.progress = [&](double t) {
-      py::gil_scoped_acquire gil;
-      if (progressError) return;
-      try {
-        if (!progress.is_none()) progress(t, c.duration);
-        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-      } catch (py::error_already_set& e) {
-        progressError = std::make_shared<py::error_already_set>(std::move(e));
-        sail::requestInterrupt();
-      }
-    };
-  }
-  const std::string label = python ? "python" : sail::toString(rc);
+  hooks.progress = progressHook(a.progress, c.duration, progressError);
+  const std::string runDir = a.outDir + "/" + label;
   sail::RunSummary r;
-  {
+  bool published = true;
+  if (a.resume) {
+    r = translateErrors([&] {
+      py::gil_scoped_release nogil;
+      return sail::resumeRun(c, runDir, rc, hooks, modelFile, &published);
+    });
+  } else {
     py::gil_scoped_release nogil;
-    r = sail::runSingle(c, *mm, modelFile, rc, outDir + "/" + label, hooks);
+    r = sail::runSingle(c, model.second, modelFile, rc, runDir, hooks);
   }
   if (box->error) box->rethrow();  // the system is gone; the box kept the original exception
-  if (progressError) {
+  for (auto* e : {&progressError, &box->signal}) {  // Ctrl-C: KeyboardInterrupt
+    if (!*e) continue;
     sail::clearInterrupt();
-    progressError->restore();
+    (*e)->restore();
     throw py::error_already_set();
   }
+  if (!published)
+    throw std::runtime_error("run(resume=True): the continued run " + sail::toString(r.status) +
+                             " before its next checkpoint (" + r.reason + "); " + runDir +
+                             " is unchanged");
   return py::make_tuple(sail::toString(r.status), r.reason, r.outDir);
 }
 
@@ -246,12 +281,15 @@ void bindSimulation(py::module_& m) {
 Simulation(model, scenario, controller='none', rate=None): the flexible sail of `model` (a
 Model) with the scenario's environment, initial conditions, integrator and gains, and a
 controller: 'attitude', 'av1', 'av2', 'none' (the vanes hold what you set) or a Python
-callable f(sensors) -> 8 lateral forces z [N] (or {'z': ...} / {'alpha': 8 angles [rad]}),
-called every 1/rate s (default: the scenario's control.rate_hz) with a Sensors object. The
+callable f(sensors) -> 8 lateral forces z [N] (or {'z': ...} / {'alpha': 8 angles [rad]}, with
+'memory': ... when it declared memory=), named name= (default docs/python.md), called every 1/rate s (default: the scenario's control.rate_hz) with a Sensors object. The
 simulation starts initialised at t = 0 (the controller has run once). advance_to(t) integrates
 with the GIL released. Frames: B body (mean axes at the CM), I inertial; SI units.)")
-      .def(py::init<const PyModel&, const PyScenario&, py::object, py::object>(), py::arg("model"),
-           py::arg("scenario"), py::arg("controller") = "none", py::arg("rate") = py::none())
+      .def(py::init<const PyModel&, const PyScenario&, py::object, py::object, py::object,
+                    py::object>(),
+           py::arg("model"), py::arg("scenario"), py::arg("controller") = "none",
+           py::arg("rate") = py::none(), py::kw_only(), py::arg("name") = py::none(),
+           py::arg("memory") = py::none())
       .def("advance_to", &PySimulation::advanceTo, py::arg("t"),
            "Integrates to t [s] (finite, >= time; else ValueError); returns 'completed' or "
            "'interrupted'. Ctrl-C stops it within milliseconds with KeyboardInterrupt (the "
@@ -261,7 +299,10 @@ with the GIL released. Frames: B body (mean axes at the CM), I inertial; SI unit
       .def_property_readonly("time", [](PySimulation& s) { return s.sim().time(); }, "[s] simulated time.")
       .def_property_readonly("controller", &PySimulation::label)
       .def_property_readonly("python_calls", &PySimulation::pythonCalls,
-                             "Number of Python controller calls so far.")
+                             "Number of Python controller calls so far (from the State).")
+      .def_property_readonly("memory", &PySimulation::memory,
+                             "The Python controller's own memory (memory=) as the State holds it "
+                             "now: what it returned at its last update (empty without memory=).")
       .def_property_readonly("quaternion", [](PySimulation& s) { return Eigen::Vector4d(s.outputs().q_IB); },
                              "(4,) attitude quaternion (w, x, y, z) taking B to I.")
       .def_property_readonly("angular_velocity", [](PySimulation& s) { return Eigen::Vector3d(s.outputs().w_IB_B); },
@@ -297,10 +338,24 @@ with the GIL released. Frames: B body (mean axes at the CM), I inertial; SI unit
            py::arg("z"), "Commands 8 lateral forces z [N]: the controllers' allocation (Eq. 4) "
            "picks the vane angles for the current Sun; returns the achieved forces [N].");
 
-  m.def("_run", &runWithHooks, py::arg("scenario"), py::arg("controller"), py::arg("out"),
+  m.def("_run",
+        [](const PyScenario& s, py::object controller, const std::string& out, py::object model,
+           py::object plots, py::object states, py::object progress, py::object rate,
+           bool verbose, py::object name, py::object memory, bool resume) {
+          RunArgs a{out, model, plots, states, progress, rate, name, memory, verbose, resume};
+          return runWithHooks(s, std::move(controller), a);
+        },
+        py::arg("scenario"), py::arg("controller"), py::arg("out"),
         py::arg("model") = py::none(), py::arg("plots") = py::none(),
         py::arg("states") = py::none(), py::arg("progress") = py::none(),
-        py::arg("rate") = py::none(), py::arg("verbose") = false);
+        py::arg("rate") = py::none(), py::arg("verbose") = false, py::arg("name") = py::none(),
+        py::arg("memory") = py::none(), py::arg("resume") = false);
+  m.def("_controller_name", [](py::object controller, py::object name) {
+          if (py::isinstance<py::str>(controller)) return controller.cast<std::string>();
+          return pythonControllerName(controller, name);
+        }, py::arg("controller"), py::arg("name") = py::none(),
+        "The run folder name of a controller: a built-in one's name, or a Python controller's "
+        "(name=, its 'name' attribute, or derived from its class; docs/python.md).");
 }
 
 }  // namespace sailpy

@@ -110,8 +110,10 @@ def test_progress_callback(tmp_path, paper_model_path):
 
 
 def test_ctrl_c_interrupts_a_run(tmp_path, paper_model_path):
-    """SIGINT (Ctrl-C) during a run: the run stops ('interrupted' for a built-in controller,
-    'failed' for a Python one, whose callback raised) and KeyboardInterrupt reaches the caller."""
+    """SIGINT (Ctrl-C) during a run: the run stops as 'interrupted' (also when it arrives
+    inside a Python controller's call, which then raises KeyboardInterrupt: issue 23 item 7,
+    so that the run is checkpointed; it used to be 'failed') and KeyboardInterrupt reaches the
+    caller."""
     import os
     import signal
     path = short_paper_scenario(tmp_path, paper_model_path, modes=4, duration=400.0)
@@ -134,7 +136,8 @@ def test_ctrl_c_interrupts_a_run(tmp_path, paper_model_path):
     with pytest.raises(KeyboardInterrupt):
         sailsim.run(path, controller=law, out=tmp_path / "b")
     with open(tmp_path / "b" / "python" / "summary.json") as f:
-        assert json.load(f)["status"] == "failed"
+        summ = json.load(f)
+    assert summ["status"] == "interrupted" and summ["sim_time_s"] < 400.0
     # the next run is not affected
     assert sailsim.run(path, controller="av1", progress=lambda t, n: None).status == "completed"
 

@@ -970,64 +970,125 @@ void checkCheckpointBelongs(const Checkpoint& ck, const std::string& ckPath,
 
 }  // namespace
 
-RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDirIn) {
-  std::string runDir = runDirIn;
-  while (runDir.size() > 1 && runDir.back() == '/') runDir.pop_back();
-  const fs::path parent = fs::path(runDir).has_parent_path() ? fs::path(runDir).parent_path()
-                                                              : fs::path(".");
-  if (!fs::is_directory(parent)) readSummary(runDir);  // throws: not a run folder
-  // The lock first: a live run's staging folder is then never taken for a killed one's.
+namespace {
+
+// What a resume continues from, after every refusal was checked (resumeRun).
+struct ResumeSource {
+  std::string runDir;  // <out>/<controller>, without trailing '/'
+  fs::path parent;
   std::optional<OutputFolderLock> lock;
-  if (!outputLockInherited(parent.string())) lock.emplace(parent.string());
-  const std::string killed = findKilledRun(parent, fs::path(runDir).filename().string());
-  if (killed.empty()) checkResumable(runDir);
-  const std::string source = killed.empty() ? runDir : killed;
-  const std::string ckPath = source + "/" + kCheckpointFile;
-  const Checkpoint ck = readCheckpoint(ckPath);  // refuses a changed or damaged one (checksum)
+  std::string killed;  // the staging folder of a killed run, or ""
+  std::string source;  // the folder holding the checkpoint
+  std::string ckPath;
+  Checkpoint ck;
+  std::string modelFile;
+};
+
+// Takes the lock of the run folder's parent, finds the checkpoint (the folder's or a killed
+// run's) and refuses what cannot be resumed (resumeRun); \p modelFile "" is the scenario's.
+void findResumeSource(const ScenarioConfig& c, const std::string& runDirIn,
+                      const std::string& modelFile, ResumeSource& rs) {
+  rs.runDir = runDirIn;
+  while (rs.runDir.size() > 1 && rs.runDir.back() == '/') rs.runDir.pop_back();
+  const std::string& runDir = rs.runDir;
+  rs.parent = fs::path(runDir).has_parent_path() ? fs::path(runDir).parent_path() : fs::path(".");
+  if (!fs::is_directory(rs.parent)) readSummary(runDir);  // throws: not a run folder
+  // The lock first: a live run's staging folder is then never taken for a killed one's.
+  if (!outputLockInherited(rs.parent.string())) rs.lock.emplace(rs.parent.string());
+  rs.killed = findKilledRun(rs.parent, fs::path(runDir).filename().string());
+  if (rs.killed.empty()) checkResumable(runDir);
+  rs.source = rs.killed.empty() ? runDir : rs.killed;
+  rs.ckPath = rs.source + "/" + kCheckpointFile;
+  rs.ck = readCheckpoint(rs.ckPath);  // refuses a changed or damaged one (checksum)
+  const Checkpoint& ck = rs.ck;
   // The folder's summary.json is compared only when the folder itself is the source (a killed
   // run's staging folder continues a run whose summary.json may be an older run's).
   std::optional<nlohmann::json> summary;
-  if (killed.empty()) summary = readSummary(runDir);
-  checkCheckpointBelongs(ck, ckPath, c, runDir, summary ? &*summary : nullptr);
+  if (rs.killed.empty()) summary = readSummary(runDir);
+  checkCheckpointBelongs(ck, rs.ckPath, c, runDir, summary ? &*summary : nullptr);
   const std::string sc = scenarioChecksum(c);
   if (sc != ck.scenarioChecksum)
     throw sail::InputError(
-        ckPath + ": written for another scenario (scenario checksum " + ck.scenarioChecksum +
+        rs.ckPath + ": written for another scenario (scenario checksum " + ck.scenarioChecksum +
         ", scenario " + c.sourceFile + " gives " + sc +
         "); resume with the scenario file and the --set/--modes/--duration options of the "
         "original run");
-  const std::string modelFile = prepareModelFile(c);
-  const std::string mc = fileChecksum(modelFile);
+  rs.modelFile = modelFile.empty() ? prepareModelFile(c) : modelFile;
+  const std::string mc = fileChecksum(rs.modelFile);
   if (mc != ck.modelChecksum)
-    throw sail::InputError(ckPath + ": written with another model file (model checksum " +
-                           ck.modelChecksum + " of " + ck.modelFile + "; " + modelFile +
+    throw sail::InputError(rs.ckPath + ": written with another model file (model checksum " +
+                           ck.modelChecksum + " of " + ck.modelFile + "; " + rs.modelFile +
                            " now has " + mc + ")");
-  const ModalModel model = readModalModel(modelFile);
-  checkRunnable(c, model, modelFile);
-  SignalGuard guard;
-  interruptAtFromEnvironment();
+}
+
+// The controller a checkpoint names, for a resume without hooks: a built-in one.
+RunController builtinControllerOf(const ResumeSource& rs) {
+  try {
+    return parseRunController(rs.ck.controller);
+  } catch (const std::exception&) {
+    throw sail::InputError(
+        rs.ckPath + ": the checkpoint is of controller '" + rs.ck.controller +
+        "', which is not a built-in controller (attitude, av1, av2, none): a run with a "
+        "controller written in Python resumes from Python with the same controller, "
+        "sailsim.run(scenario, controller=..., out=..., resume=True) (docs/python.md)");
+  }
+}
+
+// Resumes from \p rs (checked) with \p controller and \p hooks.
+RunSummary resumeFrom(const ScenarioConfig& c, ResumeSource& rs, const RunController& controller,
+                      const RunHooks& hooks, bool* publishedOut) {
+  const ModalModel model = readModalModel(rs.modelFile);
+  checkRunnable(c, model, rs.modelFile);
+  const Checkpoint& ck = rs.ck;
   if (!ck.verified)
-    std::cerr << "warning: " << ckPath << " was written before checkpoints carried a checksum "
-              << "of their content (format_version " << ck.formatVersion << "): it is resumed, "
-              << "but a changed or damaged file cannot be detected; if in doubt, run the "
-              << "scenario again without --resume (docs/checkpoints.md)\n";
-  std::cerr << "resume: scenario '" << c.name << "', controller '" << ck.controller << "' from t = "
-            << ck.state.time << " s (" << ckPath
-            << (killed.empty() ? "" : ", the staging folder of a killed run") << ") to "
-            << c.duration << " s\n";
+    std::cerr << "warning: " << rs.ckPath << " was written before checkpoints carried a "
+              << "checksum of their content (format_version " << ck.formatVersion << "): it is "
+              << "resumed, but a changed or damaged file cannot be detected; if in doubt, run "
+              << "the scenario again without --resume (docs/checkpoints.md)\n";
+  if (!hooks.quiet)
+    std::cerr << "resume: scenario '" << c.name << "', controller '" << ck.controller
+              << "' from t = " << ck.state.time << " s (" << rs.ckPath
+              << (rs.killed.empty() ? "" : ", the staging folder of a killed run") << ") to "
+              << c.duration << " s\n";
   if (c.integrator == IntegratorType::Cpodes)
     std::cerr << "note: simulation.integrator cpodes restarts its multistep history: the resumed "
                  "run agrees with an uninterrupted one to the integrator's accuracy, not bit for "
                  "bit (docs/checkpoints.md)\n";
-  removeJobOutputs(parent.string());
+  removeJobOutputs(rs.parent.string());
   bool published = false;
-  RunSummary r = runOne(c, model, modelFile, parseRunController(ck.controller), runDir, RunHooks{},
-                        &ck, source, &published);
-  if (published && !killed.empty()) {  // its content now lives in runDir
+  RunSummary r = runOne(c, model, rs.modelFile, controller, rs.runDir, hooks, &ck, rs.source,
+                        &published);
+  if (published && !rs.killed.empty()) {  // its content now lives in runDir
     std::error_code ec;
-    fs::remove_all(killed, ec);
+    fs::remove_all(rs.killed, ec);
   }
+  if (publishedOut) *publishedOut = published;
   return r;
+}
+
+}  // namespace
+
+RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDir) {
+  ResumeSource rs;
+  findResumeSource(c, runDir, "", rs);
+  const RunController controller = builtinControllerOf(rs);
+  SignalGuard guard;
+  interruptAtFromEnvironment();
+  return resumeFrom(c, rs, controller, RunHooks{}, nullptr);
+}
+
+RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDir,
+                     const RunController& controller, const RunHooks& hooks,
+                     const std::string& modelFile, bool* published) {
+  if (published) *published = false;
+  ResumeSource rs;
+  findResumeSource(c, runDir, modelFile, rs);
+  const std::string name = hooks.controllerLabel.empty() ? toString(controller)
+                                                         : hooks.controllerLabel;
+  if (rs.ck.controller != name)
+    throw sail::InputError(rs.ckPath + ": the checkpoint is of controller '" + rs.ck.controller +
+                           "', not of '" + name + "': resume it with its own controller");
+  return resumeFrom(c, rs, controller, hooks, published);
 }
 
 }  // namespace sail

@@ -273,6 +273,7 @@ public:
   double kV = 0;
   VaneRateStats stats;
   RecordingController* ctrl = nullptr;  // owned by system
+  ExternalController* external = nullptr;  // owned by system (addController)
   RunWatch* watch = nullptr;                  // owned by the force subsystem
   std::function<void(SimTK::State&)> modifier;
   std::unique_ptr<SimTK::Integrator> integ;
@@ -309,6 +310,17 @@ void Simulation::addEventHandler(SimTK::TriggeredEventHandler* handler) {
   impl_->system.addEventHandler(handler);
 }
 
+void Simulation::addController(ExternalController* controller) {
+  std::unique_ptr<ExternalController> owned(controller);  // deleted if refused
+  if (isInitialized()) throw std::logic_error("Simulation::addController after initialize()");
+  if (impl_->ctrl || impl_->external)
+    throw std::logic_error("Simulation::addController: the simulation has a controller already (" +
+                           (impl_->ctrl ? impl_->controllerName : std::string("an external one")) +
+                           ")");
+  impl_->system.addEventHandler(owned.release());
+  impl_->external = controller;
+}
+
 void Simulation::setInitialStateModifier(std::function<void(SimTK::State&)> f) {
   impl_->modifier = std::move(f);
 }
@@ -319,6 +331,8 @@ void Simulation::setRestartPointListener(std::function<void(const SimTK::State&)
     throw std::logic_error("Simulation::setRestartPointListener after initialize()");
   if (impl_->ctrl) {
     impl_->ctrl->restartPoint = std::move(f);
+  } else if (impl_->external) {
+    impl_->external->restartPoint = std::move(f);
   } else {
     if (!(nonePeriod > 0)) throw sail::InputError("Simulation: restart-point period must be > 0");
     impl_->system.addEventHandler(new RestartPointEvent(nonePeriod, std::move(f)));

@@ -132,7 +132,21 @@ RunSummary runSingle(const ScenarioConfig& config, const ModalModel& model,
 /// of \p runDir when it completed, or when it was interrupted again at a later checkpoint; a
 /// resume that fails leaves \p runDir as it was. Installs the SIGINT/SIGTERM handlers and
 /// takes the lock of the parent folder as runScenario does. docs/checkpoints.md.
+/// A checkpoint of a controller that is not built in (a Python controller's) is refused,
+/// naming the way to resume it (the overload below, from Python).
 RunSummary resumeRun(const ScenarioConfig& config, const std::string& runDir);
+
+/// The same for a run made by runSingle() with \p controller and \p hooks (e.g. a controller
+/// written in Python: \p controller std::nullopt, hooks.configure adds it, hooks.controllerLabel
+/// is its name): the checkpoint must be of that name (else std::invalid_argument), the hooks
+/// are used as runSingle uses them. \p modelFile: the model file of the original run ("": the
+/// scenario's, prepareModelFile). Installs no signal handlers (like runSingle); takes the lock
+/// of the parent folder. \p published (optional): set to whether the continued run replaced
+/// \p runDir (false: a resume that failed or was interrupted before its next checkpoint, and
+/// \p runDir is as it was).
+RunSummary resumeRun(const ScenarioConfig& config, const std::string& runDir,
+                     const RunController& controller, const RunHooks& hooks,
+                     const std::string& modelFile = "", bool* published = nullptr);
 
 /// Interrupts: see run_status.h (interruptRequested, requestInterrupt, requestInterruptAt).
 

@@ -46,6 +46,18 @@ struct VaneRateStats {
   double controlWallTime = 0;  ///< [s] wall time spent in the controller's updates
 };
 
+/// A controller added to a Simulation from outside (e.g. one written in Python, added by
+/// RunHooks::configure to a Simulation built with controller "none") that gives the run its
+/// restart points (docs/checkpoints.md), as the built-in controllers do: its handleEvent calls
+/// restartPoint(state), when set, before it changes anything. Its memory must live in the
+/// State (discrete variables), so that a run can be resumed from a checkpoint.
+class ExternalController : public SimTK::PeriodicEventHandler {
+public:
+  using SimTK::PeriodicEventHandler::PeriodicEventHandler;
+  /// Set by Simulation::setRestartPointListener; called with the State just before an update.
+  std::function<void(const SimTK::State&)> restartPoint;
+};
+
 /// Creates the integrator named by \p type for \p system (caller owns it).
 SimTK::Integrator* makeIntegrator(IntegratorType type, const SimTK::MultibodySystem& system);
 
@@ -71,14 +83,19 @@ public:
   /// Adds an event handler (Simbody takes ownership). Only before initialize().
   void addEventHandler(SimTK::ScheduledEventHandler* handler);
   void addEventHandler(SimTK::TriggeredEventHandler* handler);
+  /// Adds \p controller (Simbody takes ownership) as the run's controller: with controller
+  /// "none" it provides the restart points (setRestartPointListener). Only before
+  /// initialize() and before setRestartPointListener(), at most one, and only to a Simulation
+  /// built with controller "none" (std::logic_error otherwise; \p controller is then deleted).
+  void addController(ExternalController* controller);
   /// Called by initialize() on the initial State after the scenario's initial conditions were
   /// set and before the integrator starts (e.g. to set other modal coordinates or angles).
   void setInitialStateModifier(std::function<void(SimTK::State&)> f);
 
   /// Restart points (checkpoint.h, docs/checkpoints.md): \p f is called with the State just
   /// before every controller update (the integrator reached the update time; the update is
-  /// still to come). With controller "none" a do-nothing periodic event every \p nonePeriod
-  /// [s] provides them (it stops the integrator at those times, nothing else). Before
+  /// still to come), also of an ExternalController (addController). With controller "none"
+  /// and no ExternalController a do-nothing periodic event every \p nonePeriod [s] provides them (it stops the integrator at those times, nothing else). Before
   /// initialize() only.
   void setRestartPointListener(std::function<void(const SimTK::State&)> f, double nonePeriod);
 
