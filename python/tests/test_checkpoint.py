@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import sailsim
+from conftest import run_tool
 from test_run import short_paper_scenario
 
 K, K_PRIME, K_I = 5.0, 2500.0, 0.05
@@ -61,11 +62,13 @@ class AttributePiLaw:
         return x.R.T @ (-K * x.Ry - K_PRIME * x.Ry_dot - K_I * self.integral)
 
 
+OVERRIDES = {"output.checkpoint_interval_s": 2.0, "output.interval_s": 0.5, "output.states": True}
+
+
 @pytest.fixture
 def scenario(tmp_path, paper_model_path):
     path = short_paper_scenario(tmp_path, paper_model_path, modes=4, duration=DURATION)
-    return sailsim.Scenario.load(path).with_overrides(
-        {"output.checkpoint_interval_s": 2.0, "output.interval_s": 0.5, "output.states": True})
+    return sailsim.Scenario.load(path).with_overrides(OVERRIDES)
 
 
 def stop_at(t_stop):
@@ -159,10 +162,17 @@ def test_controller_memory_is_checkpointed(tmp_path, scenario):
     assert not np.array_equal(a["att_error_deg"], b["att_error_deg"])
 
 
-def test_resume_refuses_another_controller_setup(tmp_path, scenario):
+def test_resume_refuses_another_controller_setup(tmp_path, scenario, paper_model_path):
     interrupted_run(scenario, PiLaw(), tmp_path / "cut", memory=3)
     folder = tmp_path / "cut" / "pi_law"
     before = {p: (folder / p).read_bytes() for p in os.listdir(folder) if (folder / p).is_file()}
+    # sail_run cannot run Python code: it refuses (exit 2) and says how to resume
+    path = short_paper_scenario(tmp_path, paper_model_path, modes=4, duration=DURATION)
+    sets = sum((["--set", "%s=%s" % (k, str(v).lower())] for k, v in OVERRIDES.items()), [])
+    cli = run_tool(["sail_run", path, "--resume", str(folder)] + sets)
+    assert cli.returncode == 2, cli.stderr
+    assert "controller 'pi_law', which is not a built-in controller" in cli.stderr
+    assert "resume=True" in cli.stderr
     with pytest.raises(RuntimeError, match="rate 10 Hz, this controller runs at 5 Hz"):
         sailsim.run(scenario, PiLaw(), out=tmp_path / "cut", memory=3, rate=5.0, resume=True)
     with pytest.raises(RuntimeError, match="is unchanged"):
