@@ -309,7 +309,8 @@ std::string snakeCase(const std::string& in) {
     const bool upper = std::isupper(c) != 0;
     if (upper && i > 0 && !out.empty() && out.back() != '_') {
       const unsigned char p = static_cast<unsigned char>(in[i - 1]);
-      const bool nextLower = i + 1 < in.size() && std::islower(static_cast<unsigned char>(in[i + 1]));
+      const bool nextLower =
+          i + 1 < in.size() && std::islower(static_cast<unsigned char>(in[i + 1]));
       if (std::islower(p) || std::isdigit(p) || (std::isupper(p) && nextLower)) out += '_';
     }
     out += std::isalnum(c) ? static_cast<char>(std::tolower(c)) : '_';

@@ -282,7 +282,8 @@ Simulation(model, scenario, controller='none', rate=None): the flexible sail of 
 Model) with the scenario's environment, initial conditions, integrator and gains, and a
 controller: 'attitude', 'av1', 'av2', 'none' (the vanes hold what you set) or a Python
 callable f(sensors) -> 8 lateral forces z [N] (or {'z': ...} / {'alpha': 8 angles [rad]}, with
-'memory': ... when it declared memory=), named name= (default docs/python.md), called every 1/rate s (default: the scenario's control.rate_hz) with a Sensors object. The
+'memory': ... when it declared memory=), named name= (default docs/python.md), called every
+1/rate s (default: the scenario's control.rate_hz) with a Sensors object. The
 simulation starts initialised at t = 0 (the controller has run once). advance_to(t) integrates
 with the GIL released. Frames: B body (mean axes at the CM), I inertial; SI units.)")
       .def(py::init<const PyModel&, const PyScenario&, py::object, py::object, py::object,

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -122,4 +123,45 @@ TEST(Simulation, StopPollStopsInsideOneCallAndChangesNothingOtherwise) {
                          std::numeric_limits<double>::quiet_NaN()})
     EXPECT_THROW(sim.advanceTo(t), sail::InputError) << t;
   EXPECT_DOUBLE_EQ(sim.time(), stopped + 1.0);
+}
+
+namespace {
+
+// An external controller that only counts its updates and the restart points it reported.
+class CountingController : public sail::ExternalController {
+public:
+  CountingController(double period, std::vector<double>* updates)
+      : sail::ExternalController(period), updates_(updates) {}
+  void handleEvent(SimTK::State& s, SimTK::Real, bool& terminate) const override {
+    terminate = false;
+    if (restartPoint) restartPoint(s);
+    updates_->push_back(s.getTime());
+  }
+
+private:
+  std::vector<double>* updates_;
+};
+
+}  // namespace
+
+// addController: an ExternalController's updates are the restart points (no do-nothing event
+// at the nonePeriod); refused once the simulation has a controller, or after initialize().
+TEST(Simulation, ExternalControllerGivesTheRestartPoints) {
+  const auto c = config("controllers: [none]\n");
+  const sail::ModalModel model = sail::readModalModel(kModel);
+  sail::Simulation sim(c, model, "none", kModel);
+  std::vector<double> updates, restarts;
+  sim.addController(new CountingController(0.25, &updates));
+  sim.setRestartPointListener([&](const SimTK::State& s) { restarts.push_back(s.getTime()); },
+                              0.4);  // would give 0, 0.4, 0.8 without the external controller
+  EXPECT_THROW(sim.addController(new CountingController(0.1, &updates)), std::logic_error);
+  sim.initialize();
+  ASSERT_EQ(sim.advanceTo(1.1), sail::RunStatus::Completed);
+  const std::vector<double> expected{0.0, 0.25, 0.5, 0.75, 1.0};
+  EXPECT_EQ(updates, expected);
+  EXPECT_EQ(restarts, expected);
+  EXPECT_THROW(sim.addController(new CountingController(0.1, &updates)), std::logic_error);
+
+  sail::Simulation builtin(config("controllers: [av1]\n"), model, "av1", kModel);
+  EXPECT_THROW(builtin.addController(new CountingController(0.1, &updates)), std::logic_error);
 }

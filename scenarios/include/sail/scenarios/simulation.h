@@ -95,7 +95,8 @@ public:
   /// Restart points (checkpoint.h, docs/checkpoints.md): \p f is called with the State just
   /// before every controller update (the integrator reached the update time; the update is
   /// still to come), also of an ExternalController (addController). With controller "none"
-  /// and no ExternalController a do-nothing periodic event every \p nonePeriod [s] provides them (it stops the integrator at those times, nothing else). Before
+  /// and no ExternalController a do-nothing periodic event every \p nonePeriod [s] provides
+  /// them (it stops the integrator at those times, nothing else). Before
   /// initialize() only.
   void setRestartPointListener(std::function<void(const SimTK::State&)> f, double nonePeriod);
 
