@@ -175,13 +175,18 @@ Measurements calcMeasurements(const ControlModel& model, const SensorInput& in) 
                            " entries, expected N = " + std::to_string(n));
   }
   const Eigen::Vector4d qe = calcErrorQuaternion(in.q_IB_desired, in.q_IB);
-  const Vector8d yElastic = model.B_hat.transpose() * in.eta;
-  const Vector8d yDotElastic = model.B_hat.transpose() * in.etaDot;
+  // The products with the (dynamic-size) modal matrices go straight into fixed-size vectors:
+  // no temporaries on the heap (this runs at every controller update).
+  Vector8d yElastic, yDotElastic;
+  Eigen::Vector3d hubElastic;
+  yElastic.noalias() = model.B_hat.transpose() * in.eta;
+  yDotElastic.noalias() = model.B_hat.transpose() * in.etaDot;
+  hubElastic.noalias() = model.S_U * in.etaDot;
   Measurements m;
   m.Ry = 2.0 * qe.tail<3>() + model.R * yElastic;
   m.Ry_dot = in.w_IB_B + model.R * yDotElastic;
   m.y_dot = model.B_U.transpose() * in.v_IB_B + model.B_Theta.transpose() * in.w_IB_B + yDotElastic;
-  m.v_hub_B = in.v_IB_B + model.S_U * in.etaDot;
+  m.v_hub_B = in.v_IB_B + hubElastic;
   return m;
 }
 

@@ -120,6 +120,7 @@ struct CollocatedController::Scratch {
   Allocator allocator;
   TrajectoryVelocityEstimator estimator;
   SensorNoise noise;
+  SensorInput input;  // its eta, etaDot keep their size: no allocation per update
   ControllerUpdate last;
   std::vector<ControllerUpdate> log;
   long updates = 0;
@@ -200,15 +201,15 @@ Eigen::Vector3d netVaneForce_B(const VaneForces& f_K) {
 // The helpers below are called once per update from CollocatedController::update (the hot path
 // of every controlled run): inline, in this file, no allocation.
 
-inline SensorInput sensorInputOf(const SailOutputs& o, const Eigen::Vector4d& q_IB_desired,
-                                 const FlexibleSail& sail, const SimTK::State& state) {
-  SensorInput in;
+inline const SensorInput& sensorInputOf(const SailOutputs& o, const Eigen::Vector4d& q_IB_desired,
+                                        const FlexibleSail& sail, const SimTK::State& state,
+                                        SensorInput& in) {
   in.q_IB = o.q_IB;
   in.q_IB_desired = q_IB_desired;
   in.w_IB_B = o.w_IB_B;
   in.v_IB_B = o.v_IB_B;
-  in.eta = sail.getEta(state);
-  in.etaDot = sail.getEtaDot(state);
+  in.eta = sail.mapEta(state);  // same size after the first update: a copy, no allocation
+  in.etaDot = sail.mapEtaDot(state);
   return in;
 }
 
@@ -245,6 +246,7 @@ inline void allocateAtPressure(Allocator& allocator, double P, const Eigen::Vect
   u.zAchieved = r.zAchieved / scale;
   u.cost = r.cost / (scale * scale);
   u.fallbacks = r.fallbacks;
+  u.closedFormVanes = r.closedFormVanes;
 }
 
 // The estimator's memory for its next interval, with the net vane force (in I) right after the
@@ -275,19 +277,21 @@ void CollocatedController::update(SimTK::State& state) const {
   const double start = timed ? threadCpuSeconds() : 0.0;
   if (state.getSystemStage() < SimTK::Stage::Velocity)
     sail_.getBody().getMatterSubsystem().getSystem().realize(state, SimTK::Stage::Velocity);
-  // The memory, read before anything writes to the State.
-  const SimTK::Vector mem = memory_->get(state);
+  // The memory, by reference into the State's discrete variable (no copy); everything read from
+  // it is read before the update writes to it below.
+  const SimTK::Vector& mem = memory_->get(state);
   const double tLast = mem[L::kLastTime];
   const long updates = static_cast<long>(mem[L::kUpdates]);
 
-  const SailOutputs o = sail_.calcOutputs(state);
+  const SailOutputs o = sail_.calcRigidOutputs(state);  // the modal rows come from sensors below
   const double t = state.getTime();
   const double dt = std::isnan(tLast) ? 0.0 : t - tLast;
   const Eigen::Matrix3d R_IB = calcRotationFromQuaternion(o.q_IB);
 
   ControllerUpdate u;
   u.time = t;
-  u.measurements = calcMeasurements(model_, sensorInputOf(o, options_.q_IB_desired, sail_, state));
+  u.measurements =
+      calcMeasurements(model_, sensorInputOf(o, options_.q_IB_desired, sail_, state, sc.input));
   const bool noisy = options_.noise.enabled();
   if (noisy) {
     sc.noise.setGeneratorState(loadGenerator(&mem[L::kNoise]));

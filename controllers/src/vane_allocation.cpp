@@ -21,6 +21,10 @@ constexpr double kHalfPi = kPi / 2;
 constexpr double kEdgeTol = 1e-7;
 // Normalised cost below which a demand counts as met: (1e-10 of the largest force)^2.
 constexpr double kMetCost = 1e-20;
+// Closed form: iterations of its 1-D and 2-D solvers, and the largest certified excess over
+// the global minimum of the cost accepted [normalised, units of (2 P A_v)^2].
+constexpr int kClosedFormIterations = 40;
+constexpr double kCertifiedGap = 1e-13;
 
 void requireRange(const char* name, double v, double lo, double hi, const char* unit) {
   if (!(v >= lo && v <= hi) || !std::isfinite(v)) {
@@ -36,6 +40,60 @@ nlopt::algorithm parseLocalAlgorithm(const std::string& name) {
   if (name == "lbfgs") return nlopt::LD_LBFGS;
   throw sail::InputError("VaneAllocationOptions: localAlgorithm = '" + name +
                          "' is not one of: slsqp, mma, lbfgs");
+}
+
+// ---- closed form (docs/theory.md section 7, "Closed-form allocation") ---------------------
+// In units of F = 2 P A_v the reachable forces of one vane are f = -(s.n)|s.n| n over unit n;
+// with the sign of n free (n and -n give the same force) this is f = -cos^2(t) n with
+// t = angle(n, s) in [0, pi/2]: the surface r = cos^2 t about -s, which bounds a convex solid
+// (r = cos^2 t is a convex polar curve: r^2 + 2 r'^2 - r r'' = 3 cos^2 t (2 - cos^2 t) >= 0).
+// Its projection R on the lateral (f2, f3) plane is therefore convex, and the Eq. 4 cost is a
+// convex quadratic of the lateral force p: every local minimum over R is global, and a point
+// p* of R is optimal to within 2 delta, delta = h_R(e) - e.p*, e = W (f_c - p*) (the cost's
+// descent direction), h_R(v) = max_{p in R} v.p (support function): J(p) >= J(p*) - 2 delta
+// for all p in R. h_R has a closed form (supportPoint), so the certificate is exact.
+
+// Support point of R in the lateral direction (u2, u3): the n maximising v.f, v = (0, u2, u3).
+// With a = v.s, b = |v - a s|, the maximiser lies in the plane of s and v, n = cos t s +
+// sin t w (w the unit vector of -(v - a s)), and maximises cos^2 t (b sin t - a cos t):
+// tan t = (3a + sqrt(9a^2 + 8b^2)) / (4b), written without cancellation for either sign of a.
+struct SupportPoint {
+  Eigen::Vector3d n;  ///< normal (s.n >= 0)
+  Eigen::Vector3d f;  ///< force in units of F
+};
+
+SupportPoint supportPoint(const Eigen::Vector3d& s, double u2, double u3) {
+  const Eigen::Vector3d v(0.0, u2, u3);
+  const double a = v.dot(s);
+  Eigen::Vector3d w = a * s - v;  // -(v - a s)
+  const double b = w.norm();
+  const double r = std::sqrt(9.0 * a * a + 8.0 * b * b);
+  double ct, st;  // (cos t, sin t), up to a common positive factor
+  if (a >= 0) {
+    ct = 4.0 * b;
+    st = 3.0 * a + r;
+  } else {
+    ct = r - 3.0 * a;
+    st = 2.0 * b;
+  }
+  const double len = std::sqrt(ct * ct + st * st);  // O(1) values: no overflow
+  ct /= len;
+  st /= len;
+  if (b > 0) {
+    w /= b;
+  } else {  // v along s: any w perpendicular to s (the force is 0 or -s either way)
+    w = s.unitOrthogonal();
+  }
+  SupportPoint sp;
+  sp.n = ct * s + st * w;
+  sp.f = -(ct * ct) * sp.n;
+  return sp;
+}
+
+// The Eq. 4 residual in units of F, weighted: e = W (f_c - p).
+inline Eigen::Vector2d weightedError(double w1, double w2, double fc2, double fc3, double p2,
+                                     double p3) {
+  return {w1 * (fc2 - p2), w2 * (fc3 - p3)};
 }
 
 }  // namespace
@@ -283,6 +341,159 @@ class VaneAllocator::Impl {
     return *pick;
   }
 
+  // ---- closed form (see the comment above supportPoint) -------------------------------------
+
+  // Lateral force (f2, f3) [F] at the angles, and its Jacobian d(f2, f3)/d(alpha1, alpha2).
+  Eigen::Vector2d lateralAt(double a1, double a2, Eigen::Matrix2d* jac) const {
+    const double s1 = std::sin(a1), c1 = std::cos(a1), s2 = std::sin(a2), c2 = std::cos(a2);
+    const double n2 = -s1 * c2, n3 = c1 * c2;
+    const double c = s[0] * s2 + s[1] * n2 + s[2] * n3;
+    const double g = c * std::abs(c);
+    if (jac) {
+      const double dn2_1 = -c1 * c2, dn3_1 = -s1 * c2;
+      const double dn1_2 = c2, dn2_2 = s1 * s2, dn3_2 = -c1 * s2;
+      const double dc1 = s[1] * dn2_1 + s[2] * dn3_1;
+      const double dc2 = s[0] * dn1_2 + s[1] * dn2_2 + s[2] * dn3_2;
+      const double two_ac = 2.0 * std::abs(c);
+      (*jac) << -(two_ac * dc1 * n2 + g * dn2_1), -(two_ac * dc2 * n2 + g * dn2_2),
+          -(two_ac * dc1 * n3 + g * dn3_1), -(two_ac * dc2 * n3 + g * dn3_2);
+    }
+    return {-g * n2, -g * n3};
+  }
+
+  double costOf(const Eigen::Vector2d& p) const {
+    const double e2 = fc2 - p[0], e3 = fc3 - p[1];
+    return opt.w1 * e2 * e2 + opt.w2 * e3 * e3;
+  }
+
+  // 2 delta of the certificate: the cost at the reachable lateral force p exceeds the global
+  // minimum by at most this [normalised].
+  double optimalityGap(const Eigen::Vector2d& p) const {
+    const Eigen::Vector2d e = weightedError(opt.w1, opt.w2, fc2, fc3, p[0], p[1]);
+    const double ne = e.norm();
+    if (ne == 0) return 0;
+    const SupportPoint sp = supportPoint(s, e[0] / ne, e[1] / ne);
+    return 2.0 * (e.dot(sp.f.tail<2>()) - e.dot(p));
+  }
+
+  // r(psi) = u x W (f_c - p(u)) and lambda = u . W (f_c - p(u)) at the support point p(u) of
+  // the direction u = (cos psi, sin psi); e = W (f_c - p(u)).
+  double saturationResidual(double psi, SupportPoint& sp, double& lambda, Eigen::Vector2d& e) {
+    const double u2 = std::cos(psi), u3 = std::sin(psi);
+    sp = supportPoint(s, u2, u3);
+    ++evaluations;
+    e = weightedError(opt.w1, opt.w2, fc2, fc3, sp.f[1], sp.f[2]);
+    lambda = u2 * e[0] + u3 * e[1];
+    return u2 * e[1] - u3 * e[0];
+  }
+
+  // Saturated demand: the direction u (angle psi) at which W (f_c - p(u)) points along +u, a
+  // root of r(psi) where r decreases. Bracketed from the direction of the error at the
+  // previous force p0 (steps doubling away from it, downhill in r), then the Illinois variant
+  // of regula falsi. True if it converged with lambda > 0 (the demand beyond R); \p out is
+  // then the support point.
+  bool solveSaturated(const Eigen::Vector2d& p0, SupportPoint& out) {
+    Eigen::Vector2d e = weightedError(opt.w1, opt.w2, fc2, fc3, p0[0], p0[1]);
+    double a = std::atan2(e[1], e[0]), lambda = 0;
+    double ra = saturationResidual(a, out, lambda, e);
+    if (ra == 0) return lambda > 0;
+    // First step: the angle between u and the error there (small near the answer).
+    double h = std::atan2(std::abs(ra), lambda);
+    h = std::clamp(h, 1e-8, 0.5);
+    const double dir = ra > 0 ? 1.0 : -1.0;
+    double b = a, rb = ra, travel = 0;
+    for (;;) {  // bracket: r changes sign between a and b
+      b = a + dir * h;
+      rb = saturationResidual(b, out, lambda, e);
+      travel += h;
+      if (rb == 0 || (rb > 0) != (ra > 0)) break;
+      if (travel > 2.0 * kPi) return false;
+      a = b;
+      ra = rb;
+      h *= 2.0;
+    }
+    for (int it = 0; it < kClosedFormIterations && rb != 0 && std::abs(b - a) > 1e-12; ++it) {
+      const double c = b - rb * (b - a) / (rb - ra);
+      const double rc = saturationResidual(c, out, lambda, e);
+      if ((rc > 0) != (rb > 0)) {
+        a = b;
+        ra = rb;
+      } else {
+        ra *= 0.5;  // Illinois: the retained end's value halved
+      }
+      const double moved = std::abs(c - b);
+      b = c;
+      rb = rc;
+      if (moved < 1e-12) break;
+    }
+    return lambda > 0;
+  }
+
+  // Met demand: Newton's method on (f2, f3)(alpha) = f_c from the previous angles, crossing
+  // the seam through the symmetries n(a1, a2 -+ pi) = -n and n(a1 -+ pi, -a2) = -n (same
+  // force). True if the cost reached round-off level.
+  bool solveMet(double a1, double a2, Candidate& out) {
+    double Jbest = HUGE_VAL;
+    int extra = 0;
+    for (int it = 0; it < kClosedFormIterations && extra < 2; ++it) {
+      Eigen::Matrix2d jac;
+      const Eigen::Vector2d r = lateralAt(a1, a2, &jac) - Eigen::Vector2d(fc2, fc3);
+      ++evaluations;
+      const double J = opt.w1 * r[0] * r[0] + opt.w2 * r[1] * r[1];
+      if (J < Jbest) {
+        Jbest = J;
+        out = {a1, a2, J};
+      }
+      if (Jbest <= kMetCost) ++extra;  // two more steps to round-off, keeping the best
+      const double det = jac.determinant();
+      if (!(std::abs(det) > 1e-14)) break;
+      Eigen::Vector2d d(-(jac(1, 1) * r[0] - jac(0, 1) * r[1]) / det,
+                        -(-jac(1, 0) * r[0] + jac(0, 0) * r[1]) / det);
+      if (d.norm() > 0.5) d *= 0.5 / d.norm();
+      a1 += d[0];
+      a2 += d[1];
+      if (a2 > kHalfPi) a2 -= kPi;
+      else if (a2 < -kHalfPi) a2 += kPi;
+      if (a1 > kHalfPi || a1 < -kHalfPi) {
+        a1 += a1 > 0 ? -kPi : kPi;
+        a2 = -a2;
+      }
+    }
+    return Jbest <= kMetCost;
+  }
+
+  // The box angles of normal n (either sign); on the seam (n3 = 0) the representation nearer
+  // the previous angles.
+  static Candidate anglesOf(Eigen::Vector3d n, const Eigen::Vector2d& prev) {
+    if (n[2] < 0) n = -n;
+    Eigen::Vector2d a = calcVaneAngles_K(n);
+    a[0] = std::clamp(a[0], -kHalfPi, kHalfPi);
+    if (n[2] < 1e-14) {
+      const Eigen::Vector2d m(-a[0], -a[1]);
+      if ((m - prev).squaredNorm() < (a - prev).squaredNorm()) a = m;
+    }
+    return {a[0], a[1], 0.0};
+  }
+
+  // The closed-form allocation: the held angles if they meet the demand, else the certified
+  // saturated optimum, else a met demand by Newton; false if none applies (then NLopt).
+  bool solveClosedForm(const Eigen::Vector2d& prev, Candidate& out) {
+    const Eigen::Vector2d p0 = lateralAt(prev[0], prev[1], nullptr);
+    ++evaluations;
+    const double J0 = costOf(p0);
+    if (J0 <= kMetCost) {
+      out = {prev[0], prev[1], J0};
+      return true;
+    }
+    SupportPoint sp;
+    if (solveSaturated(p0, sp) && optimalityGap(sp.f.tail<2>()) <= kCertifiedGap) {
+      out = anglesOf(sp.n, prev);
+      out.J = costOf(lateralAt(out.a1, out.a2, nullptr));
+      return true;
+    }
+    return solveMet(prev[0], prev[1], out);
+  }
+
   VaneSolution finish(const Candidate& c, const Eigen::Vector2d& f_c, bool usedFallback) const {
     VaneSolution sol;
     sol.alpha = {c.a1, c.a2};
@@ -338,6 +549,16 @@ VaneSolution VaneAllocator::solve(const Eigen::Vector3d& s_K, const Eigen::Vecto
     throw sail::InputError("VaneAllocator: previous angles not finite");
   m.setProblem(s_K, f_c);
   m.evaluations = 0;
+  if (m.opt.closedForm && m.opt.switchHysteresis == 0) {
+    Impl::Candidate c{};
+    const Eigen::Vector2d prev(std::clamp(alphaPrev[0], -kHalfPi, kHalfPi),
+                               std::clamp(alphaPrev[1], -kHalfPi, kHalfPi));
+    if (m.solveClosedForm(prev, c)) {
+      VaneSolution sol = m.finish(c, f_c, false);
+      sol.closedForm = true;
+      return sol;
+    }
+  }
   m.cands.clear();
   m.runLocalWithMirror(alphaPrev[0], alphaPrev[1], m.cands);
   if (std::abs(std::abs(alphaPrev[0]) - kHalfPi) < kEdgeTol)
@@ -409,6 +630,7 @@ AllocationResult Allocator::allocate(const Eigen::Vector3d& s_B,
     r.cost += sol.cost;
     r.evaluations += sol.evaluations;
     r.fallbacks += sol.usedFallback ? 1 : 0;
+    r.closedFormVanes += sol.closedForm ? 1 : 0;
   }
   return r;
 }

@@ -76,7 +76,14 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     J_ = d.inertia;
     BUl_ = model_.lateralBU();
     BThetal_ = model_.lateralBTheta();
-    BHatl_ = model_.lateralBhat();
+    // Contiguous blocks for the per-realization and per-output products (one matrix-vector
+    // product each instead of several, no temporaries).
+    loadColumns_.resize(n_, 3 + kNumVaneForces);
+    outputRows_.resize(kOutputRows, n_);
+    if (n_ > 0) {
+      loadColumns_ << d.Q_hat, d.B_hat;
+      outputRows_ << d.S_U, d.S_Theta, d.S_b1_tip, d.S_s1, model_.lateralBhat().transpose();
+    }
     for (int i = 0; i < kNumVanes; ++i) {
       R_BK_[i] = calcR_BK(i + 1);
       p_tip_B_[i] = d.p_tip_B.row(i).transpose();
@@ -343,10 +350,8 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
       L.t_B = options_.membraneOptics->calcTraction(Eigen::Vector3d::UnitZ(), L.s_B, L.pressure);
       L.F_B += d.area * L.t_B;
       L.M_B += d.area_first_moment.cross(L.t_B);
-      L.Qeta.noalias() = d.Q_hat * L.t_B;
     } else {
       L.t_B.setZero();
-      L.Qeta.setZero();
     }
 
     if (options_.vaneForces) {
@@ -361,10 +366,13 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
         L.F_B += f_B;
         L.M_B += p_tip_B_[i].cross(f_B);
       }
-      L.Qeta.noalias() += d.B_hat * L.f_K;
     } else {
       L.f_K.setZero();
     }
+    // Q_hat t + B_hat f as one product over the contiguous [Q_hat, B_hat].
+    Eigen::Matrix<double, 3 + kNumVaneForces, 1> loads;
+    loads << L.t_B, L.f_K;
+    L.Qeta.noalias() = loadColumns_ * loads;
   }
 
   // The force subsystem by index (the State API takes it), not by reference: the caller's
@@ -378,7 +386,11 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   Eigen::VectorXd twoZetaOmega_;  ///< [rad/s] 2 zeta omega
   Eigen::Matrix3d J_;             ///< [kg m^2] inertia about the CM in B
   Matrix3x8 BUl_, BThetal_;       ///< lateral columns of B_U [-], B_Theta [m]
-  Eigen::MatrixXd BHatl_;         ///< (N x 8) lateral columns of B_hat [kg^-1/2]
+  /// (N x 15) [Q_hat, B_hat]: the modal force is loadColumns_ (t_B; f_K).
+  Eigen::MatrixXd loadColumns_;
+  /// (20 x N) [S_U; S_Theta; S_b1_tip; S_s1; lateral B_hat^T]: the outputs' modal rows.
+  static constexpr int kOutputRows = 20;
+  Eigen::Matrix<double, kOutputRows, Eigen::Dynamic> outputRows_;
   std::array<Eigen::Matrix3d, kNumVanes> R_BK_;
   std::array<Eigen::Vector3d, kNumVanes> p_tip_B_;
   std::array<int, kNumVanes> tipNode_{};
@@ -538,6 +550,12 @@ const SimTK::MobilizedBody& FlexibleSail::getBody() const { return getImpl().bod
 const FlexibleSailOptions& FlexibleSail::getOptions() const { return getImpl().options(); }
 
 Eigen::VectorXd FlexibleSail::getEta(const SimTK::State& s) const { return getImpl().mapEta(s); }
+Eigen::Map<const Eigen::VectorXd> FlexibleSail::mapEta(const SimTK::State& s) const {
+  return getImpl().mapEta(s);
+}
+Eigen::Map<const Eigen::VectorXd> FlexibleSail::mapEtaDot(const SimTK::State& s) const {
+  return getImpl().mapEtaDot(s);
+}
 Eigen::VectorXd FlexibleSail::getEtaDot(const SimTK::State& s) const {
   return getImpl().mapEtaDot(s);
 }
@@ -597,7 +615,7 @@ Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> FlexibleSail::calcDefo
   return p;
 }
 
-SailOutputs FlexibleSail::calcOutputs(const SimTK::State& s) const {
+SailOutputs FlexibleSail::calcRigidOutputs(const SimTK::State& s) const {
   if (s.getSystemStage() < Stage::Velocity)
     throw std::runtime_error(
         "FlexibleSail::calcOutputs: the State must be realized to "
@@ -607,8 +625,6 @@ SailOutputs FlexibleSail::calcOutputs(const SimTK::State& s) const {
   const ModalModelData& d = impl.model().data();
   const SimTK::MobilizedBody& b = impl.body();
   const SailLoads& L = impl.getLoads(s);
-  const auto eta = impl.mapEta(s);
-  const auto etaDot = impl.mapEtaDot(s);
 
   SailOutputs o;
   o.time = s.getTime();
@@ -620,41 +636,56 @@ SailOutputs FlexibleSail::calcOutputs(const SimTK::State& s) const {
   o.q_IB = Eigen::Vector4d(q[0], q[1], q[2], q[3]);
   o.w_IB_B = R_IB.transpose() * toEigen(b.getBodyAngularVelocity(s));
   o.euler123 = toEigen(R_GB.convertRotationToBodyFixedXYZ());
+  o.s_B = L.s_B;
+  o.rigidKinetic = 0.5 * d.mass * o.v_IB_B.squaredNorm() + 0.5 * o.w_IB_B.dot(d.inertia * o.w_IB_B);
+  o.H_I = R_IB * (d.inertia * o.w_IB_B);
+  o.alpha = impl.getAngles(s);
+  o.vaneForces_K = L.f_K;
+  o.zCommanded = impl.getCommanded(s);
+  o.force_B = L.F_B;
+  o.torque_B = L.M_B;
+  return o;
+}
 
-  o.u_hub_B = d.S_U * eta;
-  o.ud_hub_B = d.S_U * etaDot;
-  o.theta_hub_B = d.S_Theta * eta;
-  o.w_hub_B = d.S_Theta * etaDot;
-  o.u_b1_B = d.S_b1_tip * eta;
-  o.ud_b1_B = d.S_b1_tip * etaDot;
-  o.u_s1_B = d.S_s1 * eta;
-  o.ud_s1_B = d.S_s1 * etaDot;
+SailOutputs FlexibleSail::calcOutputs(const SimTK::State& s) const {
+  SailOutputs o = calcRigidOutputs(s);
+  const Impl& impl = getImpl();
+  const ModalModelData& d = impl.model().data();
+  const auto eta = impl.mapEta(s);
+  const auto etaDot = impl.mapEtaDot(s);
+  const Eigen::Matrix3d R_IB = toEigen(impl.body().getBodyRotation(s));
+
+  // All modal rows at once: column 0 from eta, column 1 from etaDot.
+  Eigen::Matrix<double, Impl::kOutputRows, 2> rows;
+  if (impl.numModes() > 0) {
+    rows.col(0).noalias() = impl.outputRows_ * eta;
+    rows.col(1).noalias() = impl.outputRows_ * etaDot;
+  } else {
+    rows.setZero();
+  }
+  o.u_hub_B = rows.block<3, 1>(0, 0);
+  o.ud_hub_B = rows.block<3, 1>(0, 1);
+  o.theta_hub_B = rows.block<3, 1>(3, 0);
+  o.w_hub_B = rows.block<3, 1>(3, 1);
+  o.u_b1_B = rows.block<3, 1>(6, 0);
+  o.ud_b1_B = rows.block<3, 1>(6, 1);
+  o.u_s1_B = rows.block<3, 1>(9, 0);
+  o.ud_s1_B = rows.block<3, 1>(9, 1);
   const Eigen::Vector3d p_b1 = d.p_tip_B.row(0).transpose() + o.u_b1_B;
   const Eigen::Vector3d p_s1 = d.p_s1_B + o.u_s1_B;
   o.v_b1_B = o.v_IB_B + o.w_IB_B.cross(p_b1) + o.ud_b1_B;
   o.v_s1_B = o.v_IB_B + o.w_IB_B.cross(p_s1) + o.ud_s1_B;
-  o.s_B = L.s_B;
-
-  o.rigidKinetic = 0.5 * d.mass * o.v_IB_B.squaredNorm() + 0.5 * o.w_IB_B.dot(d.inertia * o.w_IB_B);
   o.modalKinetic = 0.5 * etaDot.squaredNorm();
   o.modalStrain = impl.calcPotentialEnergy(s);
-  o.H_I = R_IB * (d.inertia * o.w_IB_B);
-
-  o.alpha = impl.getAngles(s);
-  o.vaneForces_K = L.f_K;
-  o.zCommanded = impl.getCommanded(s);
 
   // Collocated measurements (Eq. 10/17), lateral columns only.
   const Matrix3x8& BU = impl.BUl_;
   const Matrix3x8& BT = impl.BThetal_;
-  const Eigen::MatrixXd& Bl = impl.BHatl_;
-  Eigen::Vector3d eps(q[1], q[2], q[3]);
-  if (q[0] < 0) eps = -eps;
+  Eigen::Vector3d eps = o.q_IB.tail<3>();
+  if (o.q_IB[0] < 0) eps = -eps;
   o.y = BU.transpose() * (R_IB.transpose() * o.p_IB_I) + BT.transpose() * (2.0 * eps) +
-        Bl.transpose() * eta;
-  o.yDot = BU.transpose() * o.v_IB_B + BT.transpose() * o.w_IB_B + Bl.transpose() * etaDot;
-  o.force_B = L.F_B;
-  o.torque_B = L.M_B;
+        rows.block<kNumLateral, 1>(12, 0);
+  o.yDot = BU.transpose() * o.v_IB_B + BT.transpose() * o.w_IB_B + rows.block<kNumLateral, 1>(12, 1);
   return o;
 }
 

@@ -12,6 +12,9 @@ endif()
 if(TARGET sail_controllers)
   sail_add_test(NAME test_controller_handler SOURCES test_controller_handler.cpp
     DEPS sail::controllers LABELS unit)
+  # Replaces malloc in its own executable to count the update's heap allocations.
+  sail_add_test(NAME test_controller_allocations SOURCES test_controller_allocations.cpp
+    DEPS sail::controllers LABELS unit)
 endif()
 sail_add_test(NAME test_controllers_real_model SOURCES test_controllers_real_model.cpp
   DEPS sail::controllers_core sail::modal_model LABELS integration)

@@ -11,6 +11,7 @@
 
 #include "sail/controllers/control.h"
 #include "sail/controllers/vane_allocation.h"
+#include "sail/geometry/frames.h"
 
 namespace {
 
@@ -153,6 +154,94 @@ TEST(VaneAllocation, MatchesDenseGridOverRandomCases) {
   RecordProperty("worst_excess_N2", os.str());  // largest (cost - reference) [N^2]
 }
 
+// What the paper's defaults (w1 = w2, the Sun near the sail normal) hide, against the same
+// dense reference: unequal and one-sided weights, oblique and grazing Sun directions (Sun in
+// the vane's x-y plane: the saturated optimum then lies on the seam alpha1 = +-pi/2), warm
+// starts on the seam, and mostly saturated demands. The closed form must be taken for the
+// saturated cases (else this would only test NLopt) and must never be worse than the NLopt
+// algorithm it replaces.
+TEST(VaneAllocation, ClosedFormMatchesDenseGridForUnequalWeightsSeamAndSaturation) {
+  std::mt19937_64 rng(2828);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const std::vector<std::pair<double, double>> weights{{0.8, 0.2}, {0.1, 0.9}, {1.0, 0.0},
+                                                       {0.0, 1.0}, {0.5, 0.5}};
+  int saturated = 0, closedSaturated = 0, onSeam = 0, cases = 0;
+  for (const auto& [w1, w2] : weights) {
+    sail::VaneAllocationOptions opts;
+    opts.w1 = w1;
+    opts.w2 = w2;
+    sail::VaneAllocator alloc(opts);
+    opts.closedForm = false;
+    sail::VaneAllocator nlopt(opts);
+    const DenseReference ref(opts);
+    const double F = alloc.getMaxForce();
+    for (int c = 0; c < 120; ++c, ++cases) {
+      Eigen::Vector3d s = randomUnit(rng);
+      if (c % 4 == 1) s[2] = 0;                   // grazing: the Sun in the vane's x-y plane
+      if (c % 4 == 2) s = Eigen::Vector3d(0.3 * u(rng), 0.2 * u(rng), 1.0);  // near the normal
+      s.normalize();
+      const double scale = (c % 5 == 0) ? 0.4 * F : 1.8 * F;  // mostly beyond the vane's force
+      Eigen::Vector2d fc(scale * u(rng), scale * u(rng));
+      if (c % 8 == 1) fc[1] = 0;  // demand along K y with a grazing Sun: the seam
+      Eigen::Vector2d prev(kHalfPi * u(rng), kHalfPi * u(rng));
+      if (c % 3 == 0) prev[0] = (c % 2 ? 1 : -1) * kHalfPi;  // warm start on the seam
+      const sail::VaneSolution sol = alloc.solve(s, fc, prev);
+      const sail::VaneSolution old = nlopt.solve(s, fc, prev);
+      const double Jref = ref.solve(s, fc);
+      SCOPED_TRACE("w = (" + std::to_string(w1) + ", " + std::to_string(w2) + "), case " +
+                   std::to_string(c));
+      ASSERT_LE(std::abs(sol.alpha[0]), kHalfPi);
+      ASSERT_LE(std::abs(sol.alpha[1]), kHalfPi);
+      ASSERT_NEAR(sol.cost, ref.cost(s, fc, sol.alpha[0], sol.alpha[1]), 1e-18);
+      EXPECT_LE(sol.cost, Jref + 1e-12) << "s = " << s.transpose() << ", fc = " << fc.transpose()
+                                        << ", prev = " << prev.transpose();
+      EXPECT_LE(sol.cost, old.cost + 1e-15 * F * F) << "worse than the NLopt algorithm";
+      EXPECT_FALSE(old.closedForm);
+      const bool sat = Jref > 1e-6 * F * F;
+      saturated += sat;
+      closedSaturated += sat && sol.closedForm;
+      onSeam += sat && std::abs(std::abs(sol.alpha[0]) - kHalfPi) < 1e-6;
+    }
+  }
+  EXPECT_GT(saturated, cases / 2);
+  // One-sided weights (w1 or w2 = 0) leave a segment of optima, where the certificate may still
+  // hold or NLopt takes over; elsewhere the closed form is the rule.
+  EXPECT_GE(closedSaturated, 0.9 * saturated) << closedSaturated << " of " << saturated;
+  EXPECT_GT(onSeam, 10);  // optima on the seam were exercised
+}
+
+// The closed form's ordinary case: a saturated vane along a slowly turning demand, warm-started
+// from its own previous answer, as in a maneuver: always closed form, optimal, and the vane
+// plane turns continuously (the angles themselves jump by about pi where the normal crosses
+// the seam, (pi/2, a2) and (-pi/2, -a2) being the same plane).
+TEST(VaneAllocation, SaturatedWarmStartsStayClosedFormAndOptimal) {
+  sail::VaneAllocationOptions opts;
+  opts.w1 = 0.7;
+  opts.w2 = 0.3;
+  sail::VaneAllocator alloc(opts);
+  const DenseReference ref(opts);
+  const double F = alloc.getMaxForce();
+  const Eigen::Vector3d s = Eigen::Vector3d(0.45, -0.35, 0.82).normalized();
+  Eigen::Vector2d prev = Eigen::Vector2d::Zero();
+  double maxStep = 0;
+  Eigen::Vector3d nPrev = sail::calcVaneNormal_K(0, 0);
+  for (int k = 0; k < 360; ++k) {
+    const double th = 2 * kPi * k / 360;
+    const Eigen::Vector2d fc = 1.5 * F * Eigen::Vector2d(std::cos(th), std::sin(th));
+    const sail::VaneSolution sol = alloc.solve(s, fc, prev);
+    EXPECT_TRUE(sol.closedForm) << "step " << k;
+    if (k % 10 == 0) {
+      EXPECT_LE(sol.cost, ref.solve(s, fc) + 1e-12) << "step " << k;
+    }
+    const Eigen::Vector3d n = sail::calcVaneNormal_K(sol.alpha[0], sol.alpha[1]);
+    if (k > 0) maxStep = std::max(maxStep, std::min((n - nPrev).norm(), (n + nPrev).norm()));
+    EXPECT_LT(sol.evaluations, 20) << "step " << k;
+    prev = sol.alpha;
+    nPrev = n;
+  }
+  EXPECT_LT(maxStep, 0.1) << "largest turn of the vane plane between steps";
+}
+
 TEST(VaneAllocation, SeamIsEquivalentAndMirrorIsFound) {
   const sail::VaneAllocationOptions opts;
   const Eigen::Vector3d s = Eigen::Vector3d(0.2, -0.5, 0.6).normalized();
@@ -257,7 +346,10 @@ TEST(VaneAllocation, RejectsBadOptionsAndInputs) {
 }
 
 TEST(VaneAllocation, SwitchHysteresisKeepsNearerNearOptimalSolutions) {
+  // Hysteresis chooses among the NLopt path's candidates (it bypasses the closed form); compare
+  // with the same path without it.
   sail::VaneAllocationOptions o;
+  o.closedForm = false;
   sail::VaneAllocator exact(o);
   o.switchHysteresis = 0.05;
   sail::VaneAllocator sticky(o);

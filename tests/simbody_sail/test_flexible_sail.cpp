@@ -432,6 +432,45 @@ TEST(FlexibleSail, OutputsAgreeWithSimbodyAndDefinitions) {
   EXPECT_NEAR((o.u_b1_B - model->S_b1_tip * eta).norm(), 0.0, 1e-16);
   EXPECT_NEAR((o.ud_s1_B - model->S_s1 * etaDot).norm(), 0.0, 1e-16);
   EXPECT_NEAR((o.theta_hub_B - model->S_Theta * eta).norm(), 0.0, 1e-16);
+  // All eight modal output rows (computed as one stacked product inside the plugin).
+  EXPECT_NEAR((o.u_hub_B - model->S_U * eta).norm(), 0.0, 1e-16);
+  EXPECT_NEAR((o.ud_hub_B - model->S_U * etaDot).norm(), 0.0, 1e-16);
+  EXPECT_NEAR((o.w_hub_B - model->S_Theta * etaDot).norm(), 0.0, 1e-16);
+  EXPECT_NEAR((o.ud_b1_B - model->S_b1_tip * etaDot).norm(), 0.0, 1e-16);
+  EXPECT_NEAR((o.u_s1_B - model->S_s1 * eta).norm(), 0.0, 1e-16);
+  // Collocated displacement (Eq. 10) written out: B_U^T R_IB^T p + B_Theta^T 2 eps + B_l^T eta.
+  {
+    const Eigen::MatrixXd Bl = model.lateralBhat();
+    Eigen::Vector3d eps = o.q_IB.tail<3>();
+    if (o.q_IB[0] < 0) eps = -eps;
+    const Eigen::Matrix<double, 8, 1> y = model.lateralBU().transpose() *
+                                              (R_IB.transpose() * o.p_IB_I) +
+                                          model.lateralBTheta().transpose() * (2.0 * eps) +
+                                          Bl.transpose() * eta;
+    EXPECT_NEAR((o.y - y).norm(), 0.0, 1e-13);
+    const Eigen::Matrix<double, 8, 1> yDot = model.lateralBU().transpose() * o.v_IB_B +
+                                             model.lateralBTheta().transpose() * o.w_IB_B +
+                                             Bl.transpose() * etaDot;
+    EXPECT_NEAR((o.yDot - yDot).norm(), 0.0, 1e-14);
+  }
+  // The rigid part alone (what the controllers read) is the same numbers.
+  {
+    const SailOutputs r = S.sail.calcRigidOutputs(S.state);
+    EXPECT_EQ(r.time, o.time);
+    EXPECT_EQ(r.q_IB, o.q_IB);
+    EXPECT_EQ(r.w_IB_B, o.w_IB_B);
+    EXPECT_EQ(r.v_IB_B, o.v_IB_B);
+    EXPECT_EQ(r.p_IB_I, o.p_IB_I);
+    EXPECT_EQ(r.euler123, o.euler123);
+    EXPECT_EQ(r.s_B, o.s_B);
+    EXPECT_EQ(r.H_I, o.H_I);
+    EXPECT_EQ(r.rigidKinetic, o.rigidKinetic);
+    EXPECT_EQ(r.vaneForces_K, o.vaneForces_K);
+    EXPECT_EQ(r.force_B, o.force_B);
+    EXPECT_EQ(r.torque_B, o.torque_B);
+    EXPECT_EQ(r.alpha, o.alpha);
+    EXPECT_EQ(r.zCommanded, o.zCommanded);
+  }
   // Total b1-tip velocity: rigid v + w x p plus the elastic rate.
   const Eigen::Vector3d p_b1 = model->p_tip_B.row(0).transpose() + o.u_b1_B;
   EXPECT_NEAR((o.v_b1_B - (o.v_IB_B + o.w_IB_B.cross(p_b1) + model->S_b1_tip * etaDot)).norm(), 0.0,

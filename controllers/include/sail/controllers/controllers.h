@@ -55,6 +55,7 @@ struct ControllerUpdate {
   double cost = 0;                                     ///< [N^2] sum of the four Eq. 4 costs
   double maxVaneRate = 0;                              ///< [rad/s] max |alpha_k - alpha_{k-1}| / dt
   int fallbacks = 0;                                   ///< vanes that needed the global fallback
+  int closedFormVanes = 0;  ///< vanes allocated in closed form (VaneAllocationOptions::closedForm)
 };
 
 /// The controller's memory as it is kept in the Simbody State: one discrete variable holding a

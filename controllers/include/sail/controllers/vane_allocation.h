@@ -7,6 +7,12 @@
 /// geometry core, sail/geometry/optics.h and frames.h). No Simbody dependency.
 ///
 /// \par Algorithm
+/// (0) Closed form (VaneAllocationOptions::closedForm, the usual path, no NLopt and no heap
+/// allocation): the lateral forces one vane can make form a convex set whose support function
+/// is known in closed form, so a demand beyond it (a saturated vane) has a unique optimum on
+/// its boundary, found by a 1-D secant search over the boundary's normal direction and
+/// accepted only with a certificate of global optimality (docs/theory.md section 7); a
+/// demand inside it is met by Newton's method from the previous angles. Otherwise:
 /// (1) Local: NLopt gradient method (LD_SLSQP by default, analytic gradient) warm-started
 /// from the previous angles; if it stops on the seam alpha1 = +-pi/2 it is restarted from the
 /// mirrored point (-+pi/2, -alpha2), which has the same normal up to sign and so the same force.
@@ -52,6 +58,13 @@ struct VaneAllocationOptions {
   /// the best cost (on top of nearEqualTolerance) also count as equal, so the nearest one is
   /// kept unless another basin is better by more than this. 0 (default): always the optimum.
   double switchHysteresis = 0.0;
+  /// Solve in closed form first (vane_allocation.cpp): the held angles if they meet the
+  /// demand; for a demand beyond the vane's force set, the optimum on the set's boundary from
+  /// the closed-form support function, accepted only with a certificate that its cost is
+  /// within 1e-13 (2 P A_v)^2 of the global minimum (the lateral force set is convex); for a
+  /// reachable demand, Newton's method from the previous angles. When none of these succeeds
+  /// (or with switchHysteresis > 0) the NLopt algorithm below runs. false: always NLopt.
+  bool closedForm = true;
   /// [rad/s] vane slew-rate limit on each angle; 0 = off (paper: off).
   double slewRateLimit = 0;
   /// [s] time constant of a first-order lag between command and vane angle; 0 = off.
@@ -70,6 +83,7 @@ struct VaneSolution {
   double cost = 0;                                     ///< [N^2] Eq. 4 cost at alpha
   int evaluations = 0;                                 ///< objective evaluations used
   bool usedFallback = false;                           ///< the global fallback ran
+  bool closedForm = false;  ///< solved in closed form (VaneAllocationOptions::closedForm)
 };
 
 /// Result for the four vanes.
@@ -82,6 +96,7 @@ struct AllocationResult {
   double cost = 0;      ///< [N^2] sum of the four Eq. 4 costs
   int evaluations = 0;  ///< objective evaluations, all vanes
   int fallbacks = 0;    ///< vanes that needed the global fallback
+  int closedFormVanes = 0;  ///< vanes solved in closed form (no NLopt)
 };
 
 /// Eq. 4 for one vane. Keeps NLopt objects and the coarse grid; not thread-safe (use one per

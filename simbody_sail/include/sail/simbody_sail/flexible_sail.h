@@ -96,6 +96,10 @@ public:
   // --- state ---------------------------------------------------------------------------
   Eigen::VectorXd getEta(const SimTK::State& s) const;      ///< (N) modal coordinates
   Eigen::VectorXd getEtaDot(const SimTK::State& s) const;   ///< (N) modal rates
+  /// The same as views into the State (no copy, no allocation); valid while \p s lives and
+  /// its Z are not resized.
+  Eigen::Map<const Eigen::VectorXd> mapEta(const SimTK::State& s) const;
+  Eigen::Map<const Eigen::VectorXd> mapEtaDot(const SimTK::State& s) const;
   void setEta(SimTK::State& s, const Eigen::VectorXd& eta) const;
   void setEtaDot(SimTK::State& s, const Eigen::VectorXd& etaDot) const;
   VaneAngles getVaneAngles(const SimTK::State& s) const;
@@ -108,6 +112,10 @@ public:
   /// Achieved vane forces in K_i components for the current angles and Sun.
   VaneForces calcVaneForces(const SimTK::State& s) const;
   SailOutputs calcOutputs(const SimTK::State& s) const;       ///< needs Stage::Velocity
+  /// The outputs that need no modal product (time, p, v, q, omega, Euler angles, s_B, rigid
+  /// kinetic energy, H, angles, vane forces, z, net force and torque), the others left zero:
+  /// what a controller reads at every update, at a fraction of calcOutputs' cost.
+  SailOutputs calcRigidOutputs(const SimTK::State& s) const;
   /// Total energy: rigid kinetic + modal kinetic + strain [J].
   double calcTotalEnergy(const SimTK::State& s) const;
   /// Deformed node positions in B, elastic part scaled by \p scale (nodes x 3) [m].
