@@ -10,7 +10,7 @@
 /// (0) Closed form (VaneAllocationOptions::closedForm, the usual path, no NLopt and no heap
 /// allocation): the lateral forces one vane can make form a convex set whose support function
 /// is known in closed form, so a demand beyond it (a saturated vane) has a unique optimum on
-/// its boundary, found by a 1-D secant search over the boundary's normal direction and
+/// its boundary, found by a bracketed 1-D root search over the boundary's normal direction and
 /// accepted only with a certificate of global optimality (docs/theory.md section 7); a
 /// demand inside it is met by Newton's method from the previous angles. Otherwise:
 /// (1) Local: NLopt gradient method (LD_SLSQP by default, analytic gradient) warm-started
