@@ -30,6 +30,7 @@ include(SailDependencies)   # find_package calls and the sail_simbody_deps worka
 include(SailTargets)        # sail_add_library(), warning flags, sanitizers
 
 add_subdirectory(common)
+add_subdirectory(hdf5)
 add_subdirectory(geometry)
 add_subdirectory(modal_model)
 add_subdirectory(fem_export)

@@ -3,6 +3,6 @@
 # No Simbody here: fem_export uses this library without the plugin. The vane-force layout
 # (kNumVanes, kLateralColumns, ...) and R (Eq. 19) come from sail::geometry.
 sail_add_library(NAME modal_model
-  SOURCES src/modal_model.cpp src/modal_model_io.cpp src/hdf5_util.cpp
+  SOURCES src/modal_model.cpp src/modal_model_io.cpp
   PUBLIC_DEPS Eigen3::Eigen sail::geometry sail::common
-  PRIVATE_DEPS sail_hdf5)
+  PRIVATE_DEPS sail::hdf5_util)

@@ -16,14 +16,12 @@ sail_add_library(NAME render
     src/scene_builder.cpp
     src/state_history.cpp
   PUBLIC_DEPS sail::simbody_sail sail::modal_model sail_simbody_deps Eigen3::Eigen
-  PRIVATE_DEPS PkgConfig::OSMESA PNG::PNG sail_hdf5 nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS PkgConfig::OSMESA PNG::PNG sail::hdf5_util nlohmann_json::nlohmann_json)
 # three.js for the HTML viewer (sail_render --html): Debian's libjs-three by default.
 set(SAIL_THREE_JS_DIR "/usr/share/javascript/three" CACHE PATH
   "three.js folder (build/three.min.js, examples/js/...) inlined by sail_render --html")
 target_compile_definitions(sail_render PRIVATE GL_GLEXT_PROTOTYPES
   SAIL_THREE_JS_DIR="${SAIL_THREE_JS_DIR}")
-# The internal HDF5 helpers (fixed-length strings, scoped error capture) live in modal_model.
-target_include_directories(sail_render PRIVATE ${PROJECT_SOURCE_DIR}/modal_model/src)
 
 # The library target is sail_render, so the CLI target has another name and the binary the
 # documented one, build/bin/sail_render.

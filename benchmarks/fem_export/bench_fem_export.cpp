@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "sail/common/child_process.h"
+#include "sail/common/errors.h"
 #include "sail/fem_export/fem_eigen.h"
 #include "sail/fem_export/fem_modal.h"
 #include "sail/geometry/constants.h"
@@ -77,22 +79,23 @@ double runScipy(const Built& b, int nev, double sigma, Eigen::VectorXd& lam, dou
   const std::string script = std::string(SAIL_SOURCE_DIR) + "/benchmarks/fem_export/scipy_eigsh.py";
   char sig[64];
   std::snprintf(sig, sizeof sig, "%.17g", sigma);
-  const std::string cmd = "/usr/bin/python3 " + script + " " + (dir / "K.mtx").string() + " " +
-                          (dir / "M.mtx").string() + " " + std::to_string(nev) + " " + sig;
-  FILE* p = popen(cmd.c_str(), "r");
+  sail::ProcessOptions o;
+  o.captureOutput = true;
   double t = -1;
-  if (p) {
-    std::string out;
-    char buf[4096];
-    while (std::fgets(buf, sizeof buf, p)) out += buf;
-    if (pclose(p) == 0) {
-      std::stringstream ss(out);
+  try {
+    const sail::ProcessResult r = sail::runProcess(
+        {"/usr/bin/python3", script, (dir / "K.mtx").string(), (dir / "M.mtx").string(),
+         std::to_string(nev), sig},
+        o);
+    if (r.succeeded()) {
+      std::stringstream ss(r.output);
       ss >> t >> cpu;
       std::vector<double> v;
       double x;
       while (ss >> x) v.push_back(x);
       lam = Eigen::Map<Eigen::VectorXd>(v.data(), v.size());
     }
+  } catch (const sail::IoError&) {  // no python3: no SciPy column
   }
   std::filesystem::remove_all(dir);
   return t;

@@ -1,7 +1,6 @@
 // CalculiX results -> ModalModel contract (docs/calculix.md).
 #include "utc_time.h"
 #include <fcntl.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -28,6 +27,8 @@
 #include "sail/geometry/frames.h"
 #include "sail/geometry/constants.h"
 #include "sail/common/errors.h"
+#include "sail/common/child_process.h"
+#include "sail/common/files.h"
 
 #ifndef SAIL_VERSION
 #define SAIL_VERSION "unknown"
@@ -38,14 +39,6 @@ namespace sail {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw sail::IoError(path + ": cannot read the file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string tailOf(const std::string& path, int lines) {
   std::ifstream in(path);
@@ -86,24 +79,17 @@ class CcxSignalGuard {
 
 /// Starts ccx in \p dir (no shell: argv), its output in ccx.log; it dies with this process.
 pid_t startCcx(const std::string& dir, const CalculixImportOptions& o) {
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) throw sail::IoError("cannot fork to run " + o.ccx);
-  if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (getppid() != parent) _exit(125);
-    if (chdir(dir.c_str()) != 0) _exit(126);
-    const int fd = open("ccx.log", O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-    }
-    setenv("OMP_NUM_THREADS", "1", 1);
-    setenv("CCX_NPROC_EQUATION_SOLVER", "1", 1);
-    execlp(o.ccx.c_str(), o.ccx.c_str(), "-i", "job", static_cast<char*>(nullptr));
-    _exit(127);
+  ProcessOptions p;
+  p.workingDirectory = dir;
+  p.outputFile = dir + "/ccx.log";
+  p.deathSignal = SIGKILL;
+  p.environment = {"OMP_NUM_THREADS=1", "CCX_NPROC_EQUATION_SOLVER=1"};
+  try {
+    return startProcess({o.ccx, "-i", "job"}, p);
+  } catch (const IoError& e) {
+    throw IoError(std::string(e.what()) + " (not installed? Debian package calculix-ccx); "
+                  "run folder kept: " + dir);
   }
-  return pid;
 }
 
 /// Waits for ccx; on a signal or past the time limit stops it (SIGTERM, then SIGKILL),
@@ -149,7 +135,7 @@ std::string runCcx(const std::string& deck_text, const CalculixImportOptions& o,
   if (!mkdtemp(buf.data())) throw sail::IoError(parent + ": cannot create a scratch folder");
   const std::string dir = buf.data();
   rep.run_dir = dir;
-  { std::ofstream(dir + "/job.inp") << deck_text; }
+  writeFileAtomically(dir + "/job.inp", deck_text, "the ccx input");
   const auto t0 = std::chrono::steady_clock::now();
   int status = 0;
   {
@@ -695,7 +681,7 @@ CalculixImport runSailDeck(const SailFem& fem, int modes, const CalculixDeckOpti
   if (!mkdtemp(buf.data())) throw sail::IoError(parent + ": cannot create a scratch folder");
   const std::string dir = buf.data();
   const std::string path = dir + "/" + fem.sail.name + ".inp";
-  { std::ofstream(path) << deck; }
+  writeFileAtomically(path, deck, "the deck");
   if (log && io.keep_scratch) log("deck: " + path);
   io.scratch_parent = dir;  // the ccx run folder too goes with the deck's (also on errors)
   io.time_unit = dopt.time_unit;

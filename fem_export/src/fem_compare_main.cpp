@@ -15,6 +15,7 @@
 #include "sail/fem_export/fem_compare.h"
 #include "sail/modal_model/modal_model.h"
 #include "sail/common/errors.h"
+#include "sail/common/files.h"
 
 namespace {
 
@@ -40,22 +41,24 @@ const char* kUsage =
   std::exit(2);
 }
 
-/// Writes \p mac as a grey-scale PNG (value 1 black, 0 white), cells of \p px pixels; atomic.
+void appendPngBytes(png_structp png, png_bytep data, png_size_t n) {
+  auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + n);
+}
+
+/// Writes \p mac as a grey-scale PNG (value 1 black, 0 white), cells of \p px pixels: encoded
+/// in memory, then published whole (sail::writeFileAtomically).
 void writeMacPng(const Eigen::MatrixXd& mac, const std::string& path) {
   const int px = std::max(1, std::min(12, 600 / std::max<int>(1, std::max(mac.rows(), mac.cols()))));
   const int w = static_cast<int>(mac.cols()) * px, h = static_cast<int>(mac.rows()) * px;
-  const std::string tmp = path + ".tmp-" + std::to_string(getpid());
-  FILE* fp = std::fopen(tmp.c_str(), "wb");
-  if (!fp) throw sail::IoError(path + ": cannot write the PNG");
+  std::vector<unsigned char> bytes;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info || setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    std::fclose(fp);
-    std::remove(tmp.c_str());
-    throw sail::IoError(path + ": PNG write failed");
+    throw sail::IoError(path + ": PNG encoding failed");
   }
-  png_init_io(png, fp);
+  png_set_write_fn(png, &bytes, appendPngBytes, nullptr);
   png_set_IHDR(png, info, w, h, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
@@ -67,11 +70,7 @@ void writeMacPng(const Eigen::MatrixXd& mac, const std::string& path) {
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  const bool ok = std::fclose(fp) == 0;
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw sail::IoError(path + ": PNG write failed");
-  }
+  sail::writeFileAtomically(path, bytes, "the PNG");
 }
 
 /// One line per cluster of A (modes 1-based): partner cluster of B, cosines, subspace MAC.
@@ -244,9 +243,7 @@ int main(int argc, char** argv) {
       if (json == "-") {
         std::cout << text;
       } else {
-        const std::string tmp = json + ".tmp-" + std::to_string(getpid());
-        std::ofstream(tmp) << text;
-        std::filesystem::rename(tmp, json);
+        sail::writeFileAtomically(json, text, "the comparison");
       }
     }
     if (!png.empty()) writeMacPng(c.mac, png);

@@ -1,5 +1,6 @@
 #include "sail/fem_export/fem_structure.h"
 #include "sail/common/errors.h"
+#include "sail/common/files.h"
 
 #include <Eigen/Geometry>
 #include <cstdio>
@@ -172,22 +173,22 @@ Eigen::MatrixXd FeStructure::calcRigidModes(const Eigen::Vector3d& p_ref_B) cons
 }
 
 void writeMatrixMarket(const SparseMatrixd& A, const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw sail::IoError(path + ": cannot open for writing");
   long nnz = 0;
   for (int k = 0; k < A.outerSize(); ++k)
     for (SparseMatrixd::InnerIterator it(A, k); it; ++it)
       if (it.row() >= it.col()) ++nnz;
-  std::fprintf(f, "%%%%MatrixMarket matrix coordinate real symmetric\n%ld %ld %ld\n",
-               static_cast<long>(A.rows()), static_cast<long>(A.cols()), nnz);
+  std::string text = "%%MatrixMarket matrix coordinate real symmetric\n" +
+                     std::to_string(A.rows()) + " " + std::to_string(A.cols()) + " " +
+                     std::to_string(nnz) + "\n";
+  char line[96];
   for (int k = 0; k < A.outerSize(); ++k)
     for (SparseMatrixd::InnerIterator it(A, k); it; ++it)
-      if (it.row() >= it.col())
-        std::fprintf(f, "%ld %ld %.17g\n", static_cast<long>(it.row() + 1),
-                     static_cast<long>(it.col() + 1), it.value());
-  const bool bad = std::ferror(f) != 0;
-  if (std::fclose(f) != 0 || bad)
-    throw sail::IoError(path + ": error writing Matrix Market file");
+      if (it.row() >= it.col()) {
+        std::snprintf(line, sizeof line, "%ld %ld %.17g\n", static_cast<long>(it.row() + 1),
+                      static_cast<long>(it.col() + 1), it.value());
+        text += line;
+      }
+  writeFileAtomically(path, text, "the Matrix Market file");
 }
 
 }  // namespace sail

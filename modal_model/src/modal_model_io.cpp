@@ -15,7 +15,8 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "hdf5_util.h"
+#include "sail/hdf5/hdf5_util.h"
+#include "sail/common/files.h"
 #include "sail/common/errors.h"
 #include "sail/modal_model/modal_model.h"
 
@@ -576,7 +577,7 @@ void writeModalModel(const ModalModel& model, const std::string& path) {
                     errors.detail(e));
     }
   }
-  hdf5::writeFileAtomically(path, image, "modal model");
+  writeFileAtomically(path, image, "modal model");
 }
 
 namespace {

@@ -526,6 +526,26 @@ void renderSlice(const ComparisonJob& job, int first) {
   }
 }
 
+struct SliceTask {
+  const ComparisonJob* job = nullptr;
+  int slice = 0;
+};
+
+// The body of a rendering process (sail::startWorker): its exit status.
+int renderSliceProcess(void* data) {
+  const SliceTask& t = *static_cast<const SliceTask*>(data);
+  try {
+    // Each process renders on one core; llvmpipe would otherwise start a thread per CPU in
+    // every process.
+    setenv("LP_NUM_THREADS", "1", 0);
+    renderSlice(*t.job, t.slice);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "renderComparison: process %d: %s\n", t.slice, e.what());
+    return 1;
+  }
+  return 0;
+}
+
 // Always in child processes, also for one job: a process that has used llvmpipe (OSMesa)
 // cannot create a working GL context in a forked child (its threads are not copied), so this
 // process never makes one here.
@@ -540,30 +560,17 @@ void renderInChildProcesses(const ComparisonJob& job) {
   std::fflush(nullptr);
   std::vector<pid_t> children;
   SignalCatcher signals;  // before the first fork: no signal is missed
-  const pid_t parent = ::getpid();
+  std::vector<SliceTask> tasks(static_cast<size_t>(job.jobs));
+  sail::ProcessOptions options;
+  options.deathSignal = SIGKILL;
   for (int j = 0; j < job.jobs && !signals.caught(); ++j) {
-    const pid_t pid = fork();
-    if (pid < 0) {
+    tasks[static_cast<size_t>(j)] = {&job, j};
+    pid_t pid = -1;
+    try {
+      pid = sail::startWorker(renderSliceProcess, &tasks[static_cast<size_t>(j)], options);
+    } catch (...) {
       for (pid_t c : children) ::kill(c, SIGTERM), waitpid(c, nullptr, 0);
-      throw std::runtime_error("renderComparison: fork failed");
-    }
-    if (pid == 0) {
-      ::signal(SIGINT, SIG_DFL);
-      ::signal(SIGTERM, SIG_DFL);
-      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-      if (::getppid() != parent) _exit(1);  // the job ended before prctl
-      int code = 0;
-      try {
-        // Each process renders on one core; llvmpipe would otherwise start a thread per CPU
-        // in every process.
-        setenv("LP_NUM_THREADS", "1", 0);
-        renderSlice(job, j);
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "renderComparison: process %d: %s\n", j, e.what());
-        code = 1;
-      }
-      std::fflush(nullptr);
-      _exit(code);
+      throw;
     }
     children.push_back(pid);
     signals.forwardTo(pid);

@@ -1,5 +1,6 @@
 #include "sail/render/frame_reporter.h"
 #include "sail/common/child_process.h"
+#include "sail/common/files.h"
 #include "sail/common/errors.h"
 
 #include <fcntl.h>
@@ -68,8 +69,6 @@ void FrameReporter::handleEvent(const SimTK::State& state) const {
   ++frames_;
 }
 
-bool isOnPath(const std::string& program) { return !sail::findOnPath(program).empty(); }
-
 namespace {
 
 // An MP4 file as ffmpeg's mp4 muxer writes it: non-empty, starting with an 'ftyp' box.
@@ -86,13 +85,6 @@ std::string checkMp4File(const std::string& path) {
   return "";
 }
 
-void fsyncFile(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return;
-  ::fsync(fd);
-  ::close(fd);
-}
-
 }  // namespace
 
 bool assembleMp4(const std::string& framesDir, const std::string& mp4Path, double fps) {
@@ -103,7 +95,7 @@ bool assembleMp4(const std::string& framesDir, const std::string& mp4Path, doubl
   const std::string first = (fs::path(framesDir) / makeFrameName(0)).string();
   if (!fs::exists(first))
     throw sail::InputError("assembleMp4: no " + first + " (frames must start at 0)");
-  const std::string ffmpeg = sail::findOnPath("ffmpeg");
+  const std::string ffmpeg = sail::findProgram("ffmpeg");
   if (ffmpeg.empty()) {
     std::cerr << "sail: ffmpeg is not on the PATH; no MP4 made, the PNG frames are kept in "
               << framesDir << "\n";
@@ -124,12 +116,12 @@ bool assembleMp4(const std::string& framesDir, const std::string& mp4Path, doubl
       rate,    "-i",       "frame_%06d.png",        "-vf",     "pad=ceil(iw/2)*2:ceil(ih/2)*2",
       "-c:v",  "libx264",  "-pix_fmt", "yuv420p",   "-crf",    "20",
       "-f",    "mp4",      "file:" + tmp.string()};
-  sail::ChildOptions options;
+  sail::ProcessOptions options;
   options.workingDirectory = framesDir;
   std::error_code ec;
-  sail::ChildResult r;
+  sail::ProcessResult r;
   try {
-    r = sail::runChild(args, options);
+    r = sail::runProcess(args, options);
   } catch (...) {
     fs::remove(tmp, ec);
     throw;
@@ -145,13 +137,7 @@ bool assembleMp4(const std::string& framesDir, const std::string& mp4Path, doubl
     if (r.interrupted) throw sail::InterruptedError(r.interrupted, what);
     throw sail::IoError(what);
   }
-  fsyncFile(tmp.string());
-  if (::rename(tmp.c_str(), out.c_str()) != 0) {
-    const int err = errno;
-    fs::remove(tmp, ec);
-    throw sail::IoError("assembleMp4: cannot rename " + tmp.string() + " to " + mp4Path + ": " +
-                        std::strerror(err));
-  }
+  sail::publishFile(tmp.string(), out.string());
   return true;
 }
 

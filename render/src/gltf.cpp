@@ -14,6 +14,7 @@
 
 #include "sail/render/overlay.h"
 #include "sail/common/errors.h"
+#include "sail/common/files.h"
 
 #ifndef SAIL_THREE_JS_DIR
 #define SAIL_THREE_JS_DIR "/usr/share/javascript/three"
@@ -97,26 +98,7 @@ struct Builder {
 void writeAtomically(const std::string& path, const std::string& text) {
   const fs::path p(path);
   if (p.has_parent_path()) fs::create_directories(p.parent_path());
-  const std::string tmp = path + ".partial";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw sail::IoError(path + ": cannot write (" + tmp + ")");
-    out << text;
-    out.close();
-    if (!out) {
-      fs::remove(tmp);
-      throw sail::IoError(path + ": write failed");
-    }
-  }
-  fs::rename(tmp, path);
-}
-
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw sail::IoError(path + ": cannot read");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
+  sail::writeFileAtomically(path, text);
 }
 
 void checkGltfInputs(const ModalModel& model, int modes, const std::vector<StateRecord>& frames,

@@ -1,5 +1,6 @@
 #include "sail/render/image.h"
 #include "sail/common/errors.h"
+#include "sail/common/files.h"
 
 #include <png.h>
 
@@ -41,6 +42,11 @@ using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 
 void pngWarning(png_structp, png_const_charp) {}
 
+void appendBytes(png_structp png, png_bytep data, png_size_t n) {
+  auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + n);
+}
+
 }  // namespace
 
 void writePng(const Image& image, const std::string& path, int compressionLevel) {
@@ -57,10 +63,9 @@ void writePng(const Image& image, const std::string& path, int compressionLevel)
     if (std::filesystem::is_directory(path, ec))
       throw sail::InputError("writePng(" + path + "): is a directory, expected a file name");
   }
-  // Unique per process, removed on every failure: no "<path>.tmp" is ever left behind.
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  FilePtr file(std::fopen(tmp.c_str(), "wb"));
-  if (!file) throw sail::IoError("writePng: cannot create " + tmp + ": " + std::strerror(errno));
+  // Encoded in memory, then published whole (sail/common/files.h): no reader ever sees a
+  // partial frame, and a failure (full disk) leaves no temporary behind.
+  std::vector<unsigned char> bytes;
   std::string error;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, pngError, pngWarning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
@@ -73,11 +78,9 @@ void writePng(const Image& image, const std::string& path, int compressionLevel)
     rows[static_cast<std::size_t>(y)] = const_cast<png_bytep>(image.pixel(0, y));
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    file.reset();
-    std::remove(tmp.c_str());
     throw sail::IoError("writePng(" + path + "): " + error);
   }
-  png_init_io(png, file.get());
+  png_set_write_fn(png, &bytes, appendBytes, nullptr);
   png_set_compression_level(png, compressionLevel);
   png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
   png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
@@ -86,24 +89,7 @@ void writePng(const Image& image, const std::string& path, int compressionLevel)
   png_set_rows(png, info, rows.data());
   png_write_png(png, info, PNG_TRANSFORM_IDENTITY, nullptr);
   png_destroy_write_struct(&png, &info);
-  if (std::fflush(file.get()) != 0 || std::ferror(file.get())) {
-    file.reset();
-    std::remove(tmp.c_str());
-    throw sail::IoError("writePng: write error on " + tmp);
-  }
-  const int closed = std::fclose(file.release());
-  if (closed != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    throw sail::IoError("writePng: write error on " + tmp + ": " + std::strerror(err));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw sail::IoError("writePng: cannot rename " + tmp + " to " + path + ": " +
-                        ec.message());
-  }
+  writeFileAtomically(path, bytes, "the PNG");
 }
 
 Image readPng(const std::string& path) {

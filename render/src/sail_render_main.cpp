@@ -15,6 +15,7 @@
 #include "sail/render/comparison.h"
 #include "sail/common/checksum.h"
 #include "sail/common/errors.h"
+#include "sail/common/files.h"
 #include "sail/render/frame_reporter.h"
 #include "sail/render/gltf.h"
 #include "sail/render/renderer.h"
@@ -258,11 +259,10 @@ struct FrameStats {
   }
 };
 
-// Renders every `every`-th state to frames/frame_NNNNNN.png (and the video).
-void renderRunFrames(const Args& args, const sail::ModalModel& model, int modes, double scale,
-                     const sail::StateHistory& history, const fs::path& runDir,
-                     const std::string& modelPath) {
-  const fs::path frames = args.str("--frames");
+// Renders every `every`-th state to \p frames/frame_NNNNNN.png (and the video).
+void renderRunFramesInto(const Args& args, const sail::ModalModel& model, int modes, double scale,
+                         const sail::StateHistory& history, const fs::path& runDir,
+                         const std::string& modelPath, const fs::path& frames) {
   const int every = args.integer("--every", 1, 1, 1000000);
   const int width = args.integer("--width", 1280, 1, 8192);
   const int height = args.integer("--height", 720, 1, 8192);
@@ -301,6 +301,26 @@ void renderRunFrames(const Args& args, const sail::ModalModel& model, int modes,
               << 100 * st.sumCover / std::max(1, index) << " %; line of sight >= " << st.minSight
               << " deg off the sail plane\n";
   finishVideo(args, frames, "run.mp4");
+}
+
+// The frames (and video) are rendered into a temporary folder beside --frames and published
+// as a whole by rename (sail::publishFile) when they are all there: a renderer that fails or
+// is stopped never leaves a partial frames folder (a killed one leaves "<frames>.tmp-<pid>-N",
+// which the job that started it removes). An older frames folder stays until then.
+void renderRunFrames(const Args& args, const sail::ModalModel& model, int modes, double scale,
+                     const sail::StateHistory& history, const fs::path& runDir,
+                     const std::string& modelPath) {
+  const fs::path frames = fs::path(args.str("--frames")).lexically_normal();
+  const fs::path leaf = frames.filename().empty() ? frames.parent_path() : frames;
+  if (leaf.has_parent_path()) fs::create_directories(leaf.parent_path());
+  const std::string tmp = sail::temporaryPathFor(leaf.string());
+  try {
+    renderRunFramesInto(args, model, modes, scale, history, runDir, modelPath, tmp);
+    sail::publishFile(tmp, leaf.string(), "the frames");
+  } catch (...) {
+    sail::removeQuietly(tmp);
+    throw;
+  }
 }
 
 int runHistory(const Args& args) {

@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "hdf5_util.h"
+#include "sail/hdf5/hdf5_util.h"
 #include "sail/common/checksum.h"
 #include "sail/common/errors.h"
 

@@ -12,6 +12,7 @@
 #include "sail/fem_export/sail_fem.h"
 #include "sail/common/yaml_checks.h"
 #include "sail/common/errors.h"
+#include "sail/common/files.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -39,13 +40,10 @@ std::uint64_t fnv1a(const std::string& bytes, std::uint64_t h = 1469598103934665
   return h;
 }
 
-std::string readText(const std::string& path) {
+std::string readSailFile(const std::string& path) {
   if (fs::is_directory(path)) throw sail::InputError(path + ": is a directory, not a sail file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw sail::InputError(path + ": cannot open sail file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  if (!fs::exists(path)) throw sail::InputError(path + ": cannot open sail file (no such file)");
+  return sail::readText(path);
 }
 
 // Blocking exclusive flock on <entry>.lock for the lifetime of the object.
@@ -103,8 +101,6 @@ void exportInto(const ScenarioConfig& c, const std::string& out) {
         fem, exportOptions(c), [](const std::string& m) { std::cerr << "  " << m << '\n'; });
     writeModalModel(ModalModel::fromData(ex.data, c.sailFile), out);
   } catch (const std::exception& e) {
-    std::error_code ec;
-    fs::remove(out + ".tmp-" + std::to_string(::getpid()), ec);
     throw sail::IoError("model export of " + c.sailFile + " into the cache failed: " +
                         e.what());
   }
@@ -127,7 +123,7 @@ std::string modelCacheKey(const ScenarioConfig& c, const ModelVersions& v) {
   versions << "model-schema " << v.schema << "; fem " << v.fem << "; " << describeExportOptions(c);
   std::ostringstream key;
   key << std::hex << std::setw(16) << std::setfill('0')
-      << fnv1a(canonicalYaml(readText(c.sailFile)), fnv1a(versions.str()));
+      << fnv1a(canonicalYaml(readSailFile(c.sailFile)), fnv1a(versions.str()));
   return key.str();
 }
 

@@ -4,12 +4,12 @@
 #include "sail/scenarios/run_output.h"
 #include "sail/scenarios/run_status.h"
 #include "sail/scenarios/scenario_runner.h"
+#include "sail/common/child_process.h"
 #include "sail/common/errors.h"
 
 #include <nlohmann/json.hpp>
 #include <sched.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -92,34 +92,19 @@ std::string lastFrameProgress(const std::string& log) {
 
 pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log,
             const std::string& lockedOutDir) {
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(exe.c_str()));
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("cannot start a run process: ") + std::strerror(errno));
-  if (pid == 0) {
-    // A parent killed outright (SIGKILL) cannot forward a signal, and its lock on the output
-    // folder is gone: its runs must stop too (each publishes 'interrupted'), or a new run in
-    // the same folder would take its leftovers for a killed run's and remove them.
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) ::raise(SIGTERM);  // the parent died before prctl
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-      ::close(fd);
-    }
-    ::setenv("SAIL_PROGRESS_PERIOD_S", "0.5", 1);
-    // The parent holds the output folder's lock for all its runs (each child writes only its
-    // own controller's folder); tell the child not to take it again.
-    ::setenv(kInheritedLockVariable, lockedOutDir.c_str(), 1);
-    ::execv(exe.c_str(), argv.data());
-    std::fprintf(stderr, "cannot execute %s: %s\n", exe.c_str(), std::strerror(errno));
-    ::_exit(127);
-  }
-  return pid;
+  std::vector<std::string> argv{exe};
+  argv.insert(argv.end(), args.begin(), args.end());
+  ProcessOptions o;
+  o.outputFile = log;
+  // A parent killed outright (SIGKILL) cannot forward a signal, and its lock on the output
+  // folder is gone: its runs must stop too (each publishes 'interrupted'), or a new run in
+  // the same folder would take its leftovers for a killed run's and remove them.
+  o.deathSignal = SIGTERM;
+  // The parent holds the output folder's lock for all its runs (each child writes only its
+  // own controller's folder); tell the child not to take it again.
+  o.environment = {"SAIL_PROGRESS_PERIOD_S=0.5",
+                   std::string(kInheritedLockVariable) + "=" + lockedOutDir};
+  return startProcess(argv, o);
 }
 
 }  // namespace

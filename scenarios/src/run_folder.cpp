@@ -1,5 +1,6 @@
 #include "sail/scenarios/run_folder.h"
 #include "sail/common/errors.h"
+#include "sail/common/files.h"
 
 #include <fcntl.h>
 #include <stdio.h>
@@ -90,38 +91,8 @@ StagedFolder::~StagedFolder() {
 
 void StagedFolder::publish() {
   if (published_) return;
-  const fs::path f(final_);
-  const fs::path parent = f.has_parent_path() ? f.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (fs::exists(f, ec)) {
-    if (::renameat2(AT_FDCWD, tmp_.c_str(), AT_FDCWD, final_.c_str(), RENAME_EXCHANGE) == 0) {
-      // tmp_ now holds the old result.
-      fs::remove_all(tmp_, ec);
-      published_ = true;
-      return;
-    }
-    if (errno != EINVAL && errno != ENOSYS)
-      throw sail::IoError(describeSystemError("cannot publish run folder " + tmp_ + " as",
-                                              final_, errno));
-    // File system without RENAME_EXCHANGE: move the old one aside first (short window in
-    // which <name> is missing, never a mixture).
-    const std::string old =
-        (parent / ("." + f.filename().string() + ".old-" + std::to_string(::getpid()))).string();
-    if (::rename(final_.c_str(), old.c_str()) != 0)
-      throw sail::IoError(describeSystemError("cannot move the old run folder", final_, errno));
-    if (::rename(tmp_.c_str(), final_.c_str()) != 0) {
-      const int err = errno;
-      ::rename(old.c_str(), final_.c_str());
-      throw sail::IoError(describeSystemError("cannot publish run folder " + tmp_ + " as",
-                                              final_, err));
-    }
-    fs::remove_all(old, ec);
-    published_ = true;
-    return;
-  }
-  if (::rename(tmp_.c_str(), final_.c_str()) != 0)
-    throw sail::IoError(describeSystemError("cannot publish run folder " + tmp_ + " as",
-                                            final_, errno));
+  // Exchanged with an older folder in one step where the file system can (sail::publishFile).
+  publishFile(tmp_, final_, "run folder");
   published_ = true;
 }
 

@@ -21,32 +21,6 @@ namespace fs = std::filesystem;
 
 namespace sail {
 
-void writeFileAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw sail::IoError("cannot create " + tmp + ": " + std::strerror(errno));
-    errno = 0;
-    out << text;
-    out.flush();
-    out.close();
-    if (!out) {
-      const int err = errno;
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw sail::IoError("cannot write " + path + ": " +
-                          (err ? std::strerror(err) : "write failed"));
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw sail::IoError(path + ": rename failed: " + ec.message());
-  }
-}
-
 CsvSeries::CsvSeries(std::string path, std::vector<std::string> header,
                      const std::vector<std::string>& comments)
     : path_(std::move(path)), header_(std::move(header)) {
@@ -121,9 +95,7 @@ void CsvSeries::publish() {
   out_.close();
   check("close");
   published_ = true;
-  std::error_code ec;
-  fs::rename(path_ + ".partial", path_, ec);
-  if (ec) throw sail::IoError("cannot rename " + path_ + ".partial: " + ec.message());
+  publishFile(path_ + ".partial", path_);
 }
 
 ProgressBar::ProgressBar(std::string label, double total)
@@ -206,31 +178,31 @@ std::string gnuplotFileName(const std::string& file, const std::string& pngPath)
 FigureOutcome drawGnuplotFigure(const std::string& script, const std::string& pngPath) {
   FigureOutcome o;
   o.path = pngPath;
-  const std::string gnuplot = findOnPath("gnuplot");
+  const std::string gnuplot = findProgram("gnuplot");
   if (gnuplot.empty()) {
     o.status = FigureStatus::Skipped;
     o.message = "gnuplot is not installed (apt-get install gnuplot-nox)";
     std::cerr << "plots: " << o.message << "; skipping " << pngPath << '\n';
     return o;
   }
-  // gnuplot runs in the figure's folder and sees only names this function made up (the
-  // script, the temporary PNG) and names relative to that folder (gnuplotFileName): no part
-  // of a user's path is ever gnuplot code. It writes a temporary PNG, published by rename
+  // gnuplot runs in the figure's folder, reads the script from its stdin and sees only names
+  // this function made up (the temporary PNG, as the variable outfile) and names relative to
+  // that folder (gnuplotFileName): no part of a user's path is ever gnuplot code. It writes a temporary PNG, published by rename
   // only when gnuplot exited 0 and the PNG is complete (sail/common/png_check.h).
   const fs::path png = fs::absolute(fs::path(pngPath));
   const fs::path dir = png.parent_path();
   const std::string leaf = png.filename().string(), pid = std::to_string(::getpid());
-  const std::string tmpLeaf = "." + leaf + ".tmp-" + pid, scriptLeaf = "." + leaf + ".gp-" + pid,
-                    logLeaf = "." + leaf + ".log-" + pid;
+  const std::string tmpLeaf = "." + leaf + ".tmp-" + pid, logLeaf = "." + leaf + ".log-" + pid;
   std::error_code ec;
   std::string problem;
   try {
-    writeFileAtomically((dir / scriptLeaf).string(), script);
-    ChildOptions options;
+    ProcessOptions options;
     options.workingDirectory = dir.string();
     options.outputFile = (dir / logLeaf).string();
-    const ChildResult r =
-        runChild({gnuplot, "-e", "outfile=" + gnuplotString(tmpLeaf), scriptLeaf}, options);
+    options.useStdinText = true;  // the script, read by gnuplot from its stdin ("-")
+    options.stdinText = script;
+    const ProcessResult r =
+        runProcess({gnuplot, "-e", "outfile=" + gnuplotString(tmpLeaf), "-"}, options);
     if (!r.succeeded()) {
       const std::string log = logTail((dir / logLeaf).string());
       problem = "gnuplot " + r.describe() + (log.empty() ? "" : ": " + log);
@@ -242,10 +214,14 @@ FigureOutcome drawGnuplotFigure(const std::string& script, const std::string& pn
   } catch (const std::exception& e) {
     problem = e.what();
   }
-  fs::remove(dir / scriptLeaf, ec);
   fs::remove(dir / logLeaf, ec);
-  if (problem.empty() && ::rename((dir / tmpLeaf).c_str(), png.c_str()) != 0)
-    problem = std::string("cannot rename the temporary PNG to it: ") + std::strerror(errno);
+  if (problem.empty()) {
+    try {
+      publishFile((dir / tmpLeaf).string(), png.string());
+    } catch (const IoError& e) {
+      problem = e.what();
+    }
+  }
   if (problem.empty()) {
     o.status = FigureStatus::Drawn;
     return o;

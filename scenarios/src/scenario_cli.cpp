@@ -3,6 +3,7 @@
 #include "sail/render/comparison.h"
 
 #include "sail/common/child_process.h"
+#include "sail/common/files.h"
 #include "sail/scenarios/parallel_runs.h"
 #include "sail/scenarios/run_folder.h"
 #include "sail/scenarios/scenario_config.h"
@@ -48,6 +49,14 @@ std::string sailRenderExecutable() {
   return ec ? std::string("sail_render") : (self.parent_path() / "sail_render").string();
 }
 
+// What a stopped or killed sail_render left in \p runDir: its temporary frames folders
+// ("frames.tmp-<pid>-N", sail/common/files.h); the frames folder itself is only ever whole.
+void removeFrameTemporaries(const std::string& runDir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(runDir, ec))
+    if (e.path().filename().string().rfind("frames.tmp-", 0) == 0) removeQuietly(e.path().string());
+}
+
 // sail_render's arguments for the frames of the run in \p runDir (every 60th saved state).
 std::vector<std::string> frameRenderArgs(const std::string& runDir) {
   return {"--run", runDir, "--frames", runDir + "/frames", "--every", "60"};
@@ -61,7 +70,7 @@ int runAndWait(const std::string& exe, const std::vector<std::string>& args) {
   std::vector<std::string> argv{exe};
   argv.insert(argv.end(), args.begin(), args.end());
   try {
-    const ChildResult r = runChild(argv);
+    const ProcessResult r = runProcess(argv);
     if (r.interrupted) requestInterrupt();
     return r.termSignal ? 128 + r.termSignal : r.exitCode;
   } catch (const std::exception& e) {
@@ -284,27 +293,50 @@ std::string renderFramesAfterRuns(const std::string& controller,
                                   std::vector<FollowUpTask>& frames) {
   for (const auto& r : results) {
     if (r.controller != controller) continue;
+    if (r.status != RunStatus::Completed) {
+      // Frames of a run that failed would show a maneuver that did not happen as planned.
+      std::cout << "  frames of the " << r.controller << " run: not rendered, the run "
+                << toString(r.status) << (r.reason.empty() ? "" : " (" + r.reason + ")") << '\n';
+      continue;
+    }
+    int code = 0;
+    std::string see = " (see the messages above)";
     if (!frames.empty() && frames[0].exitCode >= 0) {
       const std::string log = r.outDir + "/render.log";
       std::error_code ec;
       fs::rename(frames[0].log, log, ec);
-      if (frames[0].exitCode != 0)
-        return "rendering the frames (and run.mp4) of the " + r.controller +
-               " run failed with exit code " + std::to_string(frames[0].exitCode) + "; see " +
-               (ec ? frames[0].log : log);
-    } else {  // sequential runs, or the run did not complete: render now
+      code = frames[0].exitCode;
+      see = "; see " + (ec ? frames[0].log : log);
+    } else {  // sequential runs: render now
       const std::vector<std::string> args = frameRenderArgs(r.outDir);
       std::cerr << "render: " << sailRenderExecutable();
       for (const std::string& a : args) std::cerr << ' ' << a;
       std::cerr << '\n';
-      const int code = runAndWait(sailRenderExecutable(), args);
-      if (code != 0)
-        return "rendering the frames (and run.mp4) of the " + r.controller +
-               " run failed with exit code " + std::to_string(code) + " (see the messages above)";
+      code = runAndWait(sailRenderExecutable(), args);
+    }
+    if (code != 0) {
+      removeFrameTemporaries(r.outDir);
+      return "rendering the frames (and run.mp4) of the " + r.controller +
+             " run failed with exit code " + std::to_string(code) + see +
+             "; no frames folder published";
     }
     std::cout << "  frames of the " << r.controller << " run: " << r.outDir << "/frames\n";
   }
   return "";
+}
+
+// The planned runs that did not start (a signal came first): named, so that the job can say
+// so and exit non-zero; a job is complete only when every planned run completed.
+std::vector<std::string> runsNotStarted(const ScenarioConfig& config,
+                                        const std::vector<RunSummary>& results) {
+  std::vector<std::string> missing;
+  for (const RunController& c : config.controllers) {
+    const std::string name = toString(c);
+    bool ran = false;
+    for (const RunSummary& r : results) ran = ran || r.controller == name;
+    if (!ran) missing.push_back(name);
+  }
+  return missing;
 }
 
 }  // namespace
@@ -333,7 +365,13 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
     std::cerr << "error: " << e.what() << '\n';
     return 2;
   }
-  const bool allOk = printResults(config, a.outDir, results);
+  bool allOk = printResults(config, a.outDir, results);
+  if (a.resumeDir.empty()) {
+    const std::vector<std::string> missing = runsNotStarted(config, results);
+    for (const std::string& m : missing)
+      std::cout << "  " << m << ": not run (the job was stopped before it started)\n";
+    allOk = allOk && missing.empty();
+  }
   // After all runs: the frames of one run, then the comparison video (once, for all runs),
   // holding the output folder's lock as the runs did.
   const bool post = (!a.framesOf.empty() || (a.render && d.comparisonVideo)) && !interruptRequested();

@@ -3,6 +3,7 @@
 
 #include "sail/scenarios/run_output.h"
 #include "sail/common/errors.h"
+#include "sail/common/child_process.h"
 
 #include <nlohmann/json.hpp>
 #include <sys/resource.h>
@@ -58,20 +59,31 @@ std::string shellQuote(const std::string& s) {
   return o + "'";
 }
 
-std::string runCapture(const std::string& cmd, int& rc) {
+// Runs \p argv (no shell) and returns its standard output without the trailing newline;
+// \p rc is its exit status (-1: it could not start or was killed). Its stderr is ours, or
+// discarded when \p quiet.
+std::string runCapture(const std::vector<std::string>& argv, int& rc, bool quiet = false) {
+  sail::ProcessOptions o;
+  o.captureOutput = true;
+  o.stdinFromNull = true;
+  o.discardOutput = quiet;
   std::string out;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) {
+  try {
+    const sail::ProcessResult r = sail::runProcess(argv, o);
+    rc = r.termSignal || r.interrupted ? -1 : r.exitCode;
+    out = r.output;
+  } catch (const sail::IoError& e) {
     rc = -1;
-    return out;
+    if (!quiet) std::cerr << "error: " << e.what() << '\n';
   }
-  char buf[4096];
-  size_t k;
-  while ((k = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, k);
-  const int st = ::pclose(p);
-  rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
   return out;
+}
+
+std::string shown(const std::vector<std::string>& argv) {
+  std::string s;
+  for (const std::string& a : argv) s += (s.empty() ? "" : " ") + shellQuote(a);
+  return s;
 }
 
 double selfCpuSeconds() {
@@ -109,7 +121,7 @@ int statusMain(const std::string& dir) {
       if (!c.empty()) ids += "," + c;
     }
     int rc = 0;
-    const std::string q = runCapture("squeue -h -o '%i %T %j' -j " + ids + " 2>/dev/null", rc);
+    const std::string q = runCapture({"squeue", "-h", "-o", "%i %T %j", "-j", ids}, rc, true);
     std::cout << "slurm jobs " << ids << ": " << (rc != 0 ? "squeue unavailable or jobs finished"
                                                        : (q.empty() ? "none queued or running" : "\n" + q))
               << '\n';
@@ -151,20 +163,20 @@ int submitSlurm(const StudyFile& study, const Plan& plan, const std::vector<int>
   fs::permissions(arrScript, fs::perms::owner_all, fs::perm_options::add);
   fs::permissions(colScript, fs::perms::owner_all, fs::perm_options::add);
 
-  std::string common = " --chdir=" + shellQuote(plan.studyDir);
-  if (!so.partition.empty()) common += " --partition=" + shellQuote(so.partition);
-  if (!so.time.empty()) common += " --time=" + shellQuote(so.time);
-  if (!so.mem.empty()) common += " --mem=" + shellQuote(so.mem);
+  std::vector<std::string> common{"--chdir=" + plan.studyDir};
+  if (!so.partition.empty()) common.push_back("--partition=" + so.partition);
+  if (!so.time.empty()) common.push_back("--time=" + so.time);
+  if (!so.mem.empty()) common.push_back("--mem=" + so.mem);
   std::string array = "0-" + std::to_string(tasks - 1);
   if (so.throttle > 0) array += "%" + std::to_string(so.throttle);
   int rc = 0;
   std::string jobId;
   if (tasks > 0) {
-    const std::string cmd = "sbatch --parsable --job-name=" + shellQuote("sweep-" + study.name) +
-                            " --array=" + array + " --ntasks=1 --cpus-per-task=1" + common +
-                            " --output=" + shellQuote((sd / "logs" / "task-%A_%a.out").string()) +
-                            " " + shellQuote(arrScript);
-    std::cerr << "slurm: $ " << cmd << '\n';
+    std::vector<std::string> cmd{"sbatch", "--parsable", "--job-name=sweep-" + study.name,
+                                 "--array=" + array, "--ntasks=1", "--cpus-per-task=1"};
+    cmd.insert(cmd.end(), common.begin(), common.end());
+    cmd.insert(cmd.end(), {"--output=" + (sd / "logs" / "task-%A_%a.out").string(), arrScript});
+    std::cerr << "slurm: $ " << shown(cmd) << '\n';
     jobId = runCapture(cmd, rc);
     if (rc != 0 || jobId.empty()) {
       std::cerr << "error: sbatch failed (exit " << rc << "): " << jobId << '\n';
@@ -172,12 +184,13 @@ int submitSlurm(const StudyFile& study, const Plan& plan, const std::vector<int>
     }
     jobId = jobId.substr(0, jobId.find(';'));
   }
-  const std::string dep = jobId.empty() ? "" : " --dependency=afterany:" + jobId;
-  const std::string ccmd = "sbatch --parsable --job-name=" + shellQuote("collect-" + study.name) +
-                           dep + " --ntasks=1" + common + (wait ? " --wait" : "") + " --output=" +
-                           shellQuote((sd / "logs" / "collect-%j.out").string()) + " " +
-                           shellQuote(colScript);
-  std::cerr << "slurm: $ " << ccmd << '\n';
+  std::vector<std::string> ccmd{"sbatch", "--parsable", "--job-name=collect-" + study.name};
+  if (!jobId.empty()) ccmd.push_back("--dependency=afterany:" + jobId);
+  ccmd.push_back("--ntasks=1");
+  ccmd.insert(ccmd.end(), common.begin(), common.end());
+  if (wait) ccmd.push_back("--wait");
+  ccmd.insert(ccmd.end(), {"--output=" + (sd / "logs" / "collect-%j.out").string(), colScript});
+  std::cerr << "slurm: $ " << shown(ccmd) << '\n';
   {
     std::ofstream j(sd / "jobs.txt", std::ios::app);
     j << (jobId.empty() ? "-" : jobId) << '\n';

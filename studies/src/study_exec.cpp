@@ -2,10 +2,11 @@
 #include "sail/studies/study.h"
 
 #include "sail/scenarios/run_output.h"
+#include "sail/common/child_process.h"
+#include "sail/common/errors.h"
 
 #include <nlohmann/json.hpp>
 #include <fcntl.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -33,11 +34,13 @@ namespace {
 volatile std::sig_atomic_t gStop = 0;
 extern "C" void onStopSignal(int) { gStop = 1; }
 
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// The text of \p path, "" when it cannot be read (a process that has ended, no boot id).
+std::string readTextOrEmpty(const std::string& path) {
+  try {
+    return readText(path);
+  } catch (const IoError&) {
+    return "";
+  }
 }
 
 std::string hostName() {
@@ -47,7 +50,7 @@ std::string hostName() {
 }
 
 std::string bootId() {
-  std::string id = readText("/proc/sys/kernel/random/boot_id");
+  std::string id = readTextOrEmpty("/proc/sys/kernel/random/boot_id");
   while (!id.empty() && (id.back() == '\n' || id.back() == ' ')) id.pop_back();
   return id;
 }
@@ -63,7 +66,7 @@ std::string bootId() {
 // The start time of a live process (0 if it is gone, a zombie, or /proc cannot tell).
 unsigned long long processStart(long pid) {
   if (pid <= 0) return 0;
-  const std::string stat = readText("/proc/" + std::to_string(pid) + "/stat");
+  const std::string stat = readTextOrEmpty("/proc/" + std::to_string(pid) + "/stat");
   const auto close = stat.rfind(')');
   if (close == std::string::npos) return 0;
   std::istringstream in(stat.substr(close + 1));
@@ -280,32 +283,15 @@ pid_t spawnRun(const PlannedRun& run, const std::string& tool) {
   // The marker names this process before the child exists and both after, so that a resume
   // never takes a run for abandoned while either lives.
   writeMarker(run.dir, 0);
-  const std::string log = run.dir + "/run.log";
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
-  if (pid == 0) {
-    // Killed outright (SIGKILL), sail_sweep cannot stop its runs: the kernel does, with
-    // SIGTERM (sail_run then publishes 'interrupted'), so no run goes on beside a resume.
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) _exit(128 + SIGTERM);  // the parent died before prctl
-    if (::chdir(run.dir.c_str()) != 0) _exit(127);
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-      ::close(fd);
-    }
-    const int nul = ::open("/dev/null", O_RDONLY);
-    if (nul >= 0) ::dup2(nul, 0), ::close(nul);
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
-    const char* argv[] = {"sail_run", "scenario.yaml", "--out", "out", nullptr};
-    ::execv(tool.c_str(), const_cast<char* const*>(argv));
-    ::execvp("sail_run", const_cast<char* const*>(argv));
-    std::fprintf(stderr, "error: cannot execute %s: %s\n", tool.c_str(), std::strerror(errno));
-    _exit(127);
-  }
+  ProcessOptions o;
+  o.workingDirectory = run.dir;
+  o.outputFile = run.dir + "/run.log";
+  o.stdinFromNull = true;
+  // Killed outright (SIGKILL), sail_sweep cannot stop its runs: the kernel does, with
+  // SIGTERM (sail_run then publishes 'interrupted'), so no run goes on beside a resume.
+  o.deathSignal = SIGTERM;
+  const std::string program = findProgram(tool).empty() ? "sail_run" : tool;
+  const pid_t pid = startProcess({program, "scenario.yaml", "--out", "out"}, o);
   writeMarker(run.dir, pid);
   return pid;
 }

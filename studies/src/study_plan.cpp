@@ -28,12 +28,10 @@ namespace fs = std::filesystem;
 namespace sail::study {
 namespace {
 
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw sail::InputError(path + ": cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// A file the user named: missing is bad input (exit 2), unreadable an I/O error.
+std::string readUserFile(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw sail::InputError(path + ": cannot open file (no such file)");
+  return sail::readText(path);
 }
 
 std::vector<std::string> splitDots(const std::string& key) {
@@ -226,7 +224,7 @@ void loadBaseSail(const StudyFile& study, PlanBase& pb) {
   for (const auto& d : study.dispersions) pb.usesSail |= isSailKey(d.key);
   if (pb.base["model"] && pb.base["model"]["sail"] && pb.base["model"]["sail"].IsScalar()) {
     pb.baseSailPath = pb.base["model"]["sail"].as<std::string>();
-    if (fs::exists(pb.baseSailPath)) pb.baseSailText = readText(pb.baseSailPath);
+    if (fs::exists(pb.baseSailPath)) pb.baseSailText = readUserFile(pb.baseSailPath);
   }
   if (pb.usesSail) {
     if (pb.baseSailText.empty())
@@ -247,7 +245,7 @@ std::shared_ptr<PlanBase> preparePlanBase(const StudyFile& study, const std::str
   pb->studyDir = fs::absolute(studyDirIn).lexically_normal();
   pb->studyFileDir = fs::absolute(fs::path(study.path)).parent_path();
   pb->scenarioDir = fs::path(study.scenarioPath).parent_path();
-  pb->scenarioText = readText(study.scenarioPath);
+  pb->scenarioText = readUserFile(study.scenarioPath);
   pb->base = loadBaseScenario(study, *pb);
   applyFixedOverrides(study, *pb);
   addGridAxes(study, *pb);
@@ -266,7 +264,7 @@ std::string contentChecksum(const std::string& kind, const std::string& path) {
   if (!fs::is_regular_file(path, ec)) return "not a regular file";
   // A sail description counts by its content (comments and layout do not), as in the model
   // cache's key; a model file by its bytes.
-  if (kind == kSailFile) return sail::bytesChecksum(canonicalYaml(readText(path)));
+  if (kind == kSailFile) return sail::bytesChecksum(canonicalYaml(readUserFile(path)));
   return sail::fileChecksum(path);
 }
 
@@ -312,7 +310,7 @@ nlohmann::json inputsJson(const std::vector<InputFile>& inputs) {
 std::vector<InputFile> readInputsJson(const fs::path& file) {
   std::vector<InputFile> v;
   try {
-    for (const auto& e : nlohmann::json::parse(readText(file.string())))
+    for (const auto& e : nlohmann::json::parse(readUserFile(file.string())))
       v.push_back({e.at("kind").get<std::string>(), e.at("path").get<std::string>(),
                    e.at("checksum").get<std::string>()});
   } catch (const nlohmann::json::exception& e) {
@@ -346,7 +344,7 @@ void checkStudyFolder(const StudyFile& study, const Plan& plan) {
   if (fs::exists(inputs)) compareInputs(studyDir, readInputsJson(inputs), plan.inputs);
   const fs::path fpFile = studyDir / "fingerprint";
   if (fs::exists(fpFile)) {
-    std::string old = readText(fpFile.string());
+    std::string old = readUserFile(fpFile.string());
     while (!old.empty() && (old.back() == '\n' || old.back() == ' ')) old.pop_back();
     if (old != plan.fingerprint)
       throw sail::InputError(
@@ -744,7 +742,7 @@ Plan readPlan(const std::string& studyDirIn) {
     throw sail::InputError(studyDir.string() + ": not a study folder (no plan.json)");
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(readText(pf.string()));
+    j = nlohmann::json::parse(readUserFile(pf.string()));
   } catch (const std::exception& e) {
     throw sail::InputError(pf.string() + ": " + e.what());
   }

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "sail/render/frame_reporter.h"
+#include "sail/common/child_process.h"
 
 namespace {
 
@@ -111,7 +112,7 @@ TEST(AssembleMp4, WithoutFfmpegKeepsFramesAndReturnsFalse) {
   const fs::path empty = freshDir("empty_path_dir");
   fs::create_directories(empty);
   setenv("PATH", empty.c_str(), 1);
-  EXPECT_FALSE(sail::isOnPath("ffmpeg"));
+  EXPECT_TRUE(sail::findProgram("ffmpeg").empty());
   testing::internal::CaptureStderr();
   const bool made = sail::assembleMp4(dir.string(), (dir / "out.mp4").string(), 10);
   const std::string err = testing::internal::GetCapturedStderr();
@@ -125,7 +126,7 @@ TEST(AssembleMp4, WithoutFfmpegKeepsFramesAndReturnsFalse) {
 }
 
 TEST(AssembleMp4, WithFfmpegMakesAVideo) {
-  if (!sail::isOnPath("ffmpeg")) GTEST_SKIP() << "ffmpeg not installed";
+  if (sail::findProgram("ffmpeg").empty()) GTEST_SKIP() << "ffmpeg not installed";
   const fs::path dir = freshDir("frames_ffmpeg");
   writeFrames(dir, 5);
   const fs::path mp4 = dir / "run.mp4";

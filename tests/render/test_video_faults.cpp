@@ -73,7 +73,7 @@ class FakeFfmpeg {
 const char* kOutputOfLastArgument = "for a; do out=$a; done; out=${out#file:}";
 
 TEST(VideoFaults, PercentSpacesAndQuotesInFolderNamesAreNoPattern) {
-  if (!sail::isOnPath("ffmpeg")) GTEST_SKIP() << "ffmpeg is not installed";
+  if (sail::findProgram("ffmpeg").empty()) GTEST_SKIP() << "ffmpeg is not installed";
   const fs::path dir = sail::test::scratchDir() / "out 100% \"q\" 'x' %d $(y)" / "frames";
   writeFrames(dir, 6);
   const fs::path mp4 = dir / "run.mp4";
@@ -170,28 +170,27 @@ TEST(VideoFaults, InterruptedEncodeKeepsTheOlderVideo) {
 TEST(ChildProcess, ArgumentsArePassedAsDataAndFailuresNamed) {
   const fs::path d = sail::test::scratchDir();
   const fs::path out = d / "out.txt";
-  sail::ChildOptions o;
+  sail::ProcessOptions o;
   o.outputFile = out.string();
   o.workingDirectory = (d / "a dir 'with' %s").string();
   fs::create_directories(o.workingDirectory);
-  const sail::ChildResult r = sail::runChild({"sh", "-c", "pwd; printf '%s|' \"$@\"", "sh",
-                                              "$(touch x)", "a b", "'q'", "%d\nz"},
-                                             o);
+  const sail::ProcessResult r = sail::runProcess(
+      {"sh", "-c", "pwd; printf '%s|' \"$@\"", "sh", "$(touch x)", "a b", "'q'", "%d\nz"}, o);
   EXPECT_TRUE(r.succeeded()) << r.describe();
   EXPECT_EQ(bytes(out), o.workingDirectory + "\n$(touch x)|a b|'q'|%d\nz|");
   EXPECT_FALSE(fs::exists(fs::path(o.workingDirectory) / "x"));
-  EXPECT_EQ(sail::runChild({"sh", "-c", "exit 3"}).exitCode, 3);
-  EXPECT_EQ(sail::runChild({"sh", "-c", "kill -9 $$"}).termSignal, SIGKILL);
+  EXPECT_EQ(sail::runProcess({"sh", "-c", "exit 3"}).exitCode, 3);
+  EXPECT_EQ(sail::runProcess({"sh", "-c", "kill -9 $$"}).termSignal, SIGKILL);
   try {
-    sail::runChild({"no-such-program-sail"});
+    sail::runProcess({"no-such-program-sail"});
     ADD_FAILURE() << "a missing program was started";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("not found on the PATH"), std::string::npos) << e.what();
   }
-  sail::ChildOptions bad;
+  sail::ProcessOptions bad;
   bad.workingDirectory = (d / "missing").string();
   try {
-    sail::runChild({"sh", "-c", "true"}, bad);
+    sail::runProcess({"sh", "-c", "true"}, bad);
     ADD_FAILURE() << "a missing working directory was accepted";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("No such file or directory"), std::string::npos) << e.what();
@@ -209,7 +208,7 @@ TEST(ChildProcess, CaughtSignalReachesTheProgramsHandlerAfterwards) {
   sigemptyset(&sa.sa_mask);
   ::sigaction(SIGTERM, &sa, &old);
   gProgramHandlerSaw = 0;
-  const sail::ChildResult r = sail::runChild({"sh", "-c", "kill -TERM $PPID; exec sleep 600"});
+  const sail::ProcessResult r = sail::runProcess({"sh", "-c", "kill -TERM $PPID; exec sleep 600"});
   EXPECT_EQ(r.interrupted, SIGTERM);
   EXPECT_EQ(r.termSignal, SIGTERM);  // passed on to the child
   EXPECT_FALSE(r.succeeded());

@@ -64,9 +64,6 @@ class FrameReporter : public SimTK::PeriodicEventReporter {
 /// Name of frame \p index: "frame_000123.png".
 std::string makeFrameName(int index);
 
-/// True if an executable named \p program is found in one of the PATH directories.
-bool isOnPath(const std::string& program);
-
 /// Assembles `<framesDir>/frame_%06d.png` into an H.264 MP4 at \p fps [1/s] with ffmpeg.
 /// ffmpeg runs in \p framesDir with the relative pattern `frame_%06d.png` (no path is ever a
 /// pattern: `%`, spaces and quotes in folder names are fine) and writes a temporary file

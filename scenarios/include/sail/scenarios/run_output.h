@@ -9,10 +9,9 @@
 #include <string>
 #include <vector>
 
-namespace sail {
+#include "sail/common/files.h"  // writeFileAtomically, used with these
 
-/// Writes \p text to \p path atomically (temporary name in the same folder, then rename).
-void writeFileAtomically(const std::string& path, const std::string& text);
+namespace sail {
 
 /// A CSV file written row by row to "<path>.partial" and flushed regularly; publish() renames
 /// it to \p path, so a reader never sees a half-written file, and a run that fails or is
@@ -95,12 +94,12 @@ std::string gnuplotString(const std::string& text);
 /// never enters the script. Throws std::invalid_argument if it holds a control character.
 std::string gnuplotFileName(const std::string& file, const std::string& pngPath);
 
-/// Runs gnuplot (no shell, in the folder of \p pngPath) on \p script, which must `set output
-/// outfile`, and publishes the PNG at \p pngPath by rename only when gnuplot exited 0 and the
-/// PNG is complete (signature, every chunk's CRC, IEND last: sail/common/png_check.h). On a
-/// failure nothing is published, an older file at \p pngPath is removed (it would show other
-/// data than the files beside it) and the reason is returned for the caller to report. Never
-/// throws.
+/// Runs gnuplot (no shell, in the folder of \p pngPath) on \p script, given on its stdin,
+/// which must `set output outfile`, and publishes the PNG at \p pngPath by rename only when
+/// gnuplot exited 0 and the PNG is complete (signature, every chunk's CRC, IEND last:
+/// sail/common/png_check.h). On a failure nothing is published, an older file at \p pngPath
+/// is removed (it would show other data than the files beside it) and the reason is returned
+/// for the caller to report. Never throws.
 FigureOutcome drawGnuplotFigure(const std::string& script, const std::string& pngPath);
 
 /// The paper-style figure (panels a-j, like the paper's Figs. 4-6) of one run from its

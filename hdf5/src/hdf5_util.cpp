@@ -1,4 +1,4 @@
-#include "hdf5_util.h"
+#include "sail/hdf5/hdf5_util.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -123,42 +123,6 @@ std::vector<char> fileImage(H5::H5File& file) {
       buf[covered + static_cast<size_t>(i)] = static_cast<char>((sum >> (8 * i)) & 0xff);
   }
   return buf;
-}
-
-void writeFileAtomically(const std::string& path, const std::vector<char>& bytes,
-                         const std::string& what) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  auto fail = [&](const std::string& stage, int err) {
-    ::unlink(tmp.c_str());
-    throw IoError(path + ": cannot write " + what + ": " + stage + ": " + std::strerror(err));
-  };
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    const int err = errno;
-    throw IoError(path + ": cannot write " + what + ": creating the temporary file " + tmp +
-                  ": " + std::strerror(err));
-  }
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int err = n < 0 ? errno : ENOSPC;
-      ::close(fd);
-      fail("writing the temporary file " + tmp + " (" + std::to_string(done) + " of " +
-               std::to_string(bytes.size()) + " bytes written)",
-           err);
-    }
-    done += static_cast<size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    const int err = errno;
-    ::close(fd);
-    fail("flushing the temporary file " + tmp, err);
-  }
-  if (::close(fd) != 0) fail("closing the temporary file " + tmp, errno);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    fail("renaming " + tmp + " to " + path, errno);
 }
 
 }  // namespace sail::hdf5

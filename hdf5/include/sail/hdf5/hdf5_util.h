@@ -1,7 +1,8 @@
 #pragma once
 /// \file hdf5_util.h
-/// Internal HDF5 helpers shared by the model file (modal_model_io.cpp) and the state history
-/// (render/src/state_history.cpp), with the lessons of both applied once:
+/// HDF5 helpers shared by the model file (modal_model_io.cpp) and the state history
+/// (render/src/state_history.cpp), library sail::hdf5_util, with the lessons of both applied
+/// once:
 ///
 /// - Strings are fixed-length, NUL-padded UTF-8 (fixedStringType). Variable-length strings
 ///   live in HDF5's global heap, which has no checksum (a damaged heap crashed HDF5 1.10 in
@@ -10,7 +11,7 @@
 ///   at random places: our exceptions carry HDF5's innermost reason and no HDF5 stack dump
 ///   reaches the user.
 /// - Whole files (the model) are built in memory with the core driver and written to disk by
-///   writeFileAtomically: HDF5 never sees a disk error. HDF5 1.10 crashes (SIGSEGV in
+///   sail::writeFileAtomically (sail/common/files.h): HDF5 never sees a disk error. HDF5 1.10 crashes (SIGSEGV in
 ///   H5F__close) closing a file after a failed write on a full disk; this way a full disk is
 ///   an ordinary write(2) error, the temporary is removed and nothing is published.
 ///
@@ -68,11 +69,5 @@ H5::FileAccPropList fileImageAccess(const void* data, size_t size);
 
 /// The bytes of an open in-memory file (flushed first).
 std::vector<char> fileImage(H5::H5File& file);
-
-/// Writes \p bytes to "<path>.tmp-<pid>", fsyncs and renames it to \p path. On any error
-/// removes the temporary and throws IoError "<path>: cannot write <what>: <reason with
-/// strerror, e.g. No space left on device>"; \p path is never touched then.
-void writeFileAtomically(const std::string& path, const std::vector<char>& bytes,
-                         const std::string& what);
 
 }  // namespace sail::hdf5

@@ -1,0 +1,4 @@
+# The platform layer of sail::common (issue 23 items 1-2): reading and publishing files,
+# child processes without a shell. Small and quick (a 64 KiB tmpfs for the full disk, skipped
+# with the reason when mounting is not possible).
+sail_add_test(NAME test_platform SOURCES test_platform.cpp DEPS sail::common GTest::gmock LABELS unit)
