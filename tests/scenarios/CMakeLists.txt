@@ -87,7 +87,8 @@ target_link_libraries(test_output_faults PRIVATE sail::render nlohmann_json::nlo
 target_include_directories(test_output_faults PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_output_faults PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}"
                            SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_output_faults sail_run paper_maneuver sail_render_cli fem_export)
+add_dependencies(test_output_faults sail_run paper_maneuver sail_render_cli fem_export
+                 spillover_analysis sail_sweep)
 set_target_properties(test_output_faults PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 gtest_discover_tests(test_output_faults DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
   PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration TIMEOUT 900)

@@ -4,6 +4,7 @@
 // mounts small tmpfs file systems (skipped with the reason when it cannot, i.e. not root); the
 // failing ffmpeg is a stand-in script first on the PATH. No timing is asserted: the tests wait
 // for files to appear and for processes to end.
+#include "sail/common/child_process.h"
 #include "sail/render/state_history.h"
 #include "tmpfs_mount.h"
 
@@ -22,6 +23,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <string>
 #include <vector>
@@ -50,9 +52,7 @@ std::string slurp(const fs::path& p) {
 
 nlohmann::json readJson(const fs::path& p) { return nlohmann::json::parse(slurp(p)); }
 
-bool onPath(const std::string& program) {
-  return std::system(("command -v " + program + " > /dev/null 2>&1").c_str()) == 0;
-}
+bool onPath(const std::string& program) { return !sail::findProgram(program).empty(); }
 
 // Starts kBin + argv[0] with the other arguments (no shell), its output in \p log, \p env
 // added ("NAME=value"); returns its pid.
@@ -148,6 +148,19 @@ fs::path stagingComparison(const fs::path& out) {
   return {};
 }
 
+// A folder name that is shell and gnuplot code in several ways (issue 23 item 2): spaces,
+// both quotes, '%', "$(...)", backticks, a newline and non-ASCII characters.
+const std::string kOddName = "o 100% 'q' \"d\" %d $(touch PWNED) `touch PWNED` \u00fc\u20ac\n2";
+
+// No command in a folder name was run: no file PWNED anywhere below \p d, in the tests' or
+// the current folder.
+void expectNothingRun(const fs::path& d) {
+  for (const auto& e : fs::recursive_directory_iterator(d))
+    EXPECT_NE(e.path().filename(), "PWNED") << e.path();
+  EXPECT_FALSE(fs::exists(fs::path(SAIL_BINARY_DIR) / "tests" / "PWNED"));
+  EXPECT_FALSE(fs::exists("PWNED"));
+}
+
 }  // namespace
 
 // Item 15 (and the figures' file names): a '%', spaces, quotes and "$(...)" in --out. Both
@@ -155,15 +168,14 @@ fs::path stagingComparison(const fs::path& out) {
 TEST(OutputFaults, OddOutFolderGetsBothVideosAndEveryFigure) {
   if (!onPath("ffmpeg") || !onPath("gnuplot")) GTEST_SKIP() << "needs ffmpeg and gnuplot";
   const fs::path d = scratch();
-  const fs::path out = d / "o 100% 'q' \"d\" %d $(touch x)";
+  const fs::path out = d / kOddName;
   ASSERT_EQ(run(mainJob(out), d / "log.txt"), 0) << slurp(d / "log.txt");
   EXPECT_TRUE(isMp4(out / "av1" / "frames" / "run.mp4"));
   EXPECT_TRUE(isMp4(out / "comparison" / "comparison.mp4"));
   EXPECT_TRUE(wholePng(out / "plots" / "comparison.png"));
   for (const char* c : {"attitude", "av1", "av2"})
     EXPECT_TRUE(wholePng(out / c / "plots" / ("figure_" + std::string(c) + ".png"))) << c;
-  EXPECT_FALSE(fs::exists(d / "x"));
-  EXPECT_FALSE(fs::exists(fs::path(SAIL_BINARY_DIR) / "tests" / "x"));
+  expectNothingRun(d);
   EXPECT_THAT(leftovers(out), ::testing::IsEmpty());
 }
 
@@ -355,4 +367,195 @@ TEST(OutputFaults, FigureThatDoesNotFitFailsTheRun) {
   EXPECT_EQ(sail::readStateHistory((r / "states.h5").string()).numRows(), 21);
   EXPECT_THAT(slurp(r / "timeseries.csv"), HasSubstr("\n20,"));  // the last row, whole
   EXPECT_THAT(leftovers(small.dir()), ::testing::IsEmpty());
+}
+
+namespace {
+
+// A short run of one controller on the fixture model (20 s, 6 modes): seconds.
+fs::path writeShortScenario(const fs::path& d, const std::string& controllers = "[av1]") {
+  std::ofstream(d / "s.yaml") << "name: r\nmodel: {file: " << kPaper30
+                              << ", modes: 6}\ncontrollers: " << controllers
+                              << "\nsimulation: {duration_s: 20}\n";
+  return d / "s.yaml";
+}
+
+// Waits until \p ready() holds while \p pid runs; fails naming \p log if it ended first.
+::testing::AssertionResult runsUntil(pid_t pid, const std::function<bool()>& ready,
+                                     const fs::path& log) {
+  while (!ready()) {
+    int st = 0;
+    if (::waitpid(pid, &st, WNOHANG) != 0)
+      return ::testing::AssertionFailure() << "it ended first: " << slurp(log);
+    ::usleep(1000);
+  }
+  return ::testing::AssertionSuccess();
+}
+
+std::vector<fs::path> pngsBelow(const fs::path& dir) {
+  std::vector<fs::path> v;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().extension() == ".png") v.push_back(e.path());
+  return v;
+}
+
+}  // namespace
+
+// Issue 23 item 2: the odd folder name of OddOutFolderGetsBothVideosAndEveryFigure through
+// sail_run, spillover_analysis and sail_sweep (gnuplot, the run processes, sail_sweep's
+// children): every figure is made and complete, nothing in the name is run.
+TEST(PlatformPaths, OddOutFoldersGetTheirFiguresAndRunNothing) {
+  if (!onPath("gnuplot")) GTEST_SKIP() << "needs gnuplot";
+  const fs::path d = scratch(), odd = d / kOddName;
+  const fs::path s = writeShortScenario(d);
+  ASSERT_EQ(run({"sail_run", s.string(), "--no-render", "--out", (odd / "run").string()},
+                d / "run.txt"),
+            0)
+      << slurp(d / "run.txt");
+  EXPECT_TRUE(wholePng(odd / "run" / "av1" / "plots" / "figure_av1.png"));
+
+  ASSERT_EQ(run({"spillover_analysis", "--set", "model={file: " + kPaper30 + ", modes: 6}", "--out",
+                 (odd / "spill").string()},
+                d / "spill.txt"),
+            0)
+      << slurp(d / "spill.txt");
+  EXPECT_TRUE(wholePng(odd / "spill" / "plots" / "eigenvalues.png"));
+
+  std::ofstream(d / "study.yaml") << "name: odd\nscenario: " << s.string()
+                                  << "\ngrid:\n  controllers: [av1]\n"
+                                     "monte_carlo:\n  runs: 2\n  seed: 3\n  dispersions:\n"
+                                     "    sensors.attitude_sigma_deg: {dist: uniform, low: 0, "
+                                     "high: 0.01}\n";
+  ASSERT_EQ(run({"sail_sweep", (d / "study.yaml").string(), "--jobs", "2", "--out",
+                 (odd / "sweep").string()},
+                d / "sweep.txt"),
+            0)
+      << slurp(d / "sweep.txt");
+  const std::vector<fs::path> figures = pngsBelow(odd / "sweep");
+  EXPECT_GE(figures.size(), 3u) << slurp(d / "sweep.txt");  // the runs' and the study's
+  for (const fs::path& p : figures) EXPECT_TRUE(wholePng(p)) << p;
+  EXPECT_TRUE(fs::exists(odd / "sweep" / "study.csv"));
+  expectNothingRun(d);
+  EXPECT_THAT(leftovers(odd), ::testing::IsEmpty());
+}
+
+// Issue 23, open fault: a job stopped before its last runs start exits 1 (as an interrupted
+// job does, docs/reliability.md) and names the runs that did not run; none of them has a
+// result folder.
+TEST(PlatformFaults, JobStoppedBeforeItsLastRunsExitsOneAndNamesThem) {
+  const fs::path d = scratch(), out = d / "o";
+  const pid_t job = start(mainJob(out, {"--jobs", "1", "--no-render"}), d / "log.txt");
+  // Until the first run is published.
+  ASSERT_TRUE(runsUntil(job, [&] { return fs::exists(out / "attitude" / "summary.json"); },
+                        d / "log.txt"));
+  ::kill(job, SIGTERM);
+  const int rc = waitExit(job);
+  const std::string log = slurp(d / "log.txt");
+  EXPECT_EQ(rc, 1) << log;
+  EXPECT_THAT(log, HasSubstr("av2: not run (the job was stopped before it started)"));
+  EXPECT_FALSE(fs::exists(out / "av2"));
+  EXPECT_THAT(leftovers(out), ::testing::IsEmpty());
+}
+
+// Issue 23, open fault: a run on a full disk leaves a run folder only with a summary that
+// says how it ended, or nothing; never a states.h5 alone. The disk sizes are fractions of
+// what the run needs (measured first on a large tmpfs).
+TEST(PlatformFaults, FullDiskLeavesAFailedRunOrNothing) {
+  const fs::path d = scratch();
+  const fs::path s = writeShortScenario(d);
+  const auto used = [](const fs::path& p) {
+    struct statvfs st {};
+    ::statvfs(p.c_str(), &st);
+    return static_cast<std::uintmax_t>(st.f_blocks - st.f_bfree) * st.f_frsize;
+  };
+  std::uintmax_t total = 0;
+  {
+    sail::test::TmpfsMount big(d / "big", 64 << 20);
+    if (!big.ok()) GTEST_SKIP() << big.why();
+    ASSERT_EQ(run({"sail_run", s.string(), "--no-render", "--out", (big.dir() / "o").string()},
+                  d / "big.txt"),
+              0)
+        << slurp(d / "big.txt");
+    total = used(big.dir());
+  }
+  // 16 KiB: the state history's first flush fails. HDF5 1.10 then still crashes when it shuts
+  // down at exit (SIGSEGV in H5F__close_cb, exit 139), after the run has reported its failure
+  // and removed its staging folder: no exit status is asserted, only what is left.
+  for (int k = 0; k <= 5; ++k) {
+    const std::uintmax_t pages = k == 0 ? 4 : std::max<std::uintmax_t>(total * k / 6 / 4096, 2);
+    const long size = static_cast<long>(pages * 4096);
+    SCOPED_TRACE("tmpfs of " + std::to_string(size) + " bytes of " + std::to_string(total));
+    sail::test::TmpfsMount disk(d / ("disk" + std::to_string(k)), size);
+    ASSERT_TRUE(disk.ok()) << disk.why();
+    const fs::path r = disk.dir() / "o" / "av1";
+    const fs::path logFile = d / ("run" + std::to_string(k) + ".txt");
+    const int rc = run({"sail_run", s.string(), "--no-render", "--out", (disk.dir() / "o").string()},
+                       logFile);
+    const std::string log = slurp(logFile);
+    EXPECT_NE(rc, 0) << log;
+    if (fs::exists(r)) {
+      ASSERT_TRUE(fs::exists(r / "summary.json")) << "a run folder that says nothing: " << log;
+      const auto j = readJson(r / "summary.json");
+      EXPECT_EQ(j["status"], "failed") << log;
+      EXPECT_FALSE(j["reason"].get<std::string>().empty());
+      if (fs::exists(r / "states.h5")) {
+        EXPECT_NO_THROW(sail::readStateHistory((r / "states.h5").string()));
+      }
+    } else {
+      EXPECT_THAT(log, HasSubstr("No space left on device"));
+    }
+    EXPECT_THAT(leftovers(disk.dir()), ::testing::IsEmpty());
+  }
+}
+
+// Issue 23, open fault: a frame renderer that fails (here ffmpeg, after every frame is drawn)
+// or is killed leaves no frames folder, and the job removes what a killed one left.
+TEST(PlatformFaults, FailedOrKilledFrameRendererPublishesNoFramesFolder) {
+  const fs::path d = scratch(), out = d / "o";
+  const fs::path s = writeShortScenario(d);
+  const std::string path = fakeFfmpegPath(d / "bin", "exit 1");
+  const int rc = run({"sail_run", s.string(), "--frames-of", "av1", "--out", out.string()},
+                     d / "log.txt", {path});
+  const std::string log = slurp(d / "log.txt");
+  EXPECT_EQ(rc, 1) << log;
+  EXPECT_THAT(log, HasSubstr("no frames folder published"));
+  EXPECT_EQ(readJson(out / "av1" / "summary.json")["status"], "completed");
+  EXPECT_FALSE(fs::exists(out / "av1" / "frames"));
+  EXPECT_THAT(leftovers(out), ::testing::IsEmpty());
+
+  // Killed outright while drawing: only its temporary folder is there, never "frames".
+  const fs::path frames = out / "av1" / "frames";
+  const pid_t pid = start({"sail_render", "--run", (out / "av1").string(), "--frames", frames.string(),
+                           "--every", "1", "--width", "320", "--height", "240", "--no-mp4"},
+                          d / "render.txt");
+  auto tmpFolder = [&] {
+    for (const auto& e : fs::directory_iterator(out / "av1"))
+      if (e.path().filename().string().rfind("frames.tmp-", 0) == 0 &&
+          fs::exists(e.path() / "frame_000001.png"))
+        return true;
+    return false;
+  };
+  ASSERT_TRUE(runsUntil(pid, tmpFolder, d / "render.txt"));
+  ::kill(pid, SIGKILL);
+  EXPECT_EQ(waitExit(pid), 128 + SIGKILL);
+  EXPECT_FALSE(fs::exists(frames));
+}
+
+// Issue 23, open fault: the run of the --frames-of controller failed (gnuplot, a stand-in that
+// exits 1, fails its figure): its frames are not rendered after the runs, the job says why.
+TEST(PlatformFaults, FailedRunOfFramesOfIsNotRendered) {
+  const fs::path d = scratch(), out = d / "o";
+  const fs::path s = writeShortScenario(d, "[attitude, av1]");
+  fs::create_directories(d / "bin");
+  std::ofstream(d / "bin" / "gnuplot") << "#!/bin/sh\nexit 1\n";
+  fs::permissions(d / "bin" / "gnuplot", fs::perms::owner_all);
+  const std::string path =
+      "PATH=" + (d / "bin").string() + ":" + (std::getenv("PATH") ? std::getenv("PATH") : "");
+  const int rc = run({"sail_run", s.string(), "--jobs", "2", "--frames-of", "av1", "--out", out.string()},
+                     d / "log.txt", {path});
+  const std::string log = slurp(d / "log.txt");
+  EXPECT_EQ(rc, 1) << log;
+  EXPECT_EQ(readJson(out / "av1" / "summary.json")["status"], "failed") << log;
+  EXPECT_THAT(log, HasSubstr("frames of the av1 run: not rendered, the run failed"));
+  EXPECT_FALSE(fs::exists(out / "av1" / "frames"));
+  EXPECT_THAT(log, ::testing::Not(HasSubstr("sail_render: ")));
 }
