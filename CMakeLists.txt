@@ -31,6 +31,7 @@ include(SailTargets)        # sail_add_library(), warning flags, sanitizers
 
 add_subdirectory(common)
 add_subdirectory(geometry)
+add_subdirectory(mission)
 add_subdirectory(modal_model)
 add_subdirectory(fem_export)
 add_subdirectory(simbody_sail)

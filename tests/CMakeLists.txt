@@ -37,6 +37,7 @@ file(WRITE ${SAIL_TEST_NO_TMPDIR} "tests write into their own build-tree folder,
 
 add_subdirectory(toolchain)
 add_subdirectory(geometry)
+add_subdirectory(mission)
 add_subdirectory(modal_model)
 add_subdirectory(fem_export)
 add_subdirectory(simbody_sail)

@@ -1,0 +1,5 @@
+# Tests of mission/: orbits against Kepler's invariants and closed forms, the minimum-time
+# transfer against the published answer and an independent direct method (NLopt).
+sail_add_test(NAME test_orbit SOURCES test_orbit.cpp DEPS sail::mission LABELS unit)
+sail_add_test(NAME test_min_time_transfer SOURCES test_min_time_transfer.cpp
+  DEPS sail::mission NLopt::nlopt_cxx LABELS unit)
