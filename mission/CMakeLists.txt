@@ -9,4 +9,4 @@ sail_add_library(NAME mission NO_FORMER_INCLUDE_PATHS
   PUBLIC_DEPS Eigen3::Eigen sail::common)
 
 sail_add_executable(NAME sail_transfer SOURCES src/sail_transfer_main.cpp
-  DEPS sail::mission sail::cli nlohmann_json::nlohmann_json)
+  DEPS sail::mission sail::cli sail::scenarios nlohmann_json::nlohmann_json)

@@ -14,6 +14,7 @@
 #include "sail/common/files.h"
 #include "sail/mission/min_time_transfer.h"
 #include "sail/mission/orbit.h"
+#include "sail/scenarios/run_output.h"
 
 namespace {
 
@@ -25,7 +26,7 @@ constexpr double kPublishedTime = 6.9925;
 constexpr double kPublishedAngle = 4.3223;
 
 struct Options {
-  std::string benchmark, json, profile;
+  std::string benchmark, json, profile, plot;
   double accel_mm_s2 = NAN, from = NAN, to = NAN;
 };
 
@@ -44,6 +45,49 @@ void addOptions(CLI::App& app, Options& o) {
                  "the optimal profile table (CSV) into FILE (default: beside --json, "
                  "<json stem>_profile.csv)")
       ->option_text("FILE.csv");
+  app.add_option("--plot", o.plot,
+                 "a figure (PNG): the transfer in the ecliptic plane with the sail drawn along "
+                 "it, and the cone angle over time (needs gnuplot and a profile file)")
+      ->option_text("FILE.png");
+}
+
+/// The figure of the transfer: the path in the ecliptic plane with the sail's trace (the line
+/// of the membrane, perpendicular to its normal) every 1/16 of the way, the departure and
+/// arrival circles; and the cone angle over time.
+sail::FigureOutcome plotTransfer(const sail::mission::PlanarTransferProblem& p,
+                                 const std::string& profile, const std::string& png,
+                                 const std::string& title) {
+  const std::string data = sail::gnuplotFileName(profile, png);
+  const int every = 25;  // of the 400 rows: 16 sails along the way
+  std::string s =
+      "set terminal pngcairo size 1400,640 font 'Sans,11'\nset output outfile\n"
+      "set datafile separator ','\nset multiplot layout 1,2 title " +
+      sail::gnuplotString(title) +
+      "\nd2r = pi/180\n"
+      "set size ratio -1\nset xlabel 'x [AU]'\nset ylabel 'y [AU]'\nset grid\n"
+      "set key outside bottom center horizontal\nset parametric\nset trange [0:2*pi]\n"
+      "set title 'transfer in the ecliptic plane (Sun at the origin, sail traces every " +
+      std::to_string(every) + " samples)'\n"
+      "L = 0.08\n"
+      "px(r,t) = r*cos(t*d2r)\npy(r,t) = r*sin(t*d2r)\n"
+      // The membrane's trace: perpendicular to the normal, at theta + cone from the x axis.
+      "sx(t,c) = -L*sin((t+c)*d2r)\nsy(t,c) = L*cos((t+c)*d2r)\n"
+      "plot " + std::to_string(p.r0) + "*cos(t), " + std::to_string(p.r0) +
+      "*sin(t) lc rgb '#3070c0' dt 2 title 'departure orbit', " + std::to_string(p.rf) +
+      "*cos(t), " + std::to_string(p.rf) +
+      "*sin(t) lc rgb '#c04020' dt 2 title 'arrival orbit', " + data +
+      " using (px($3,$6)):(py($3,$6)) with lines lw 2 lc rgb 'black' title 'sail path', " +
+      data + " every " + std::to_string(every) +
+      " using (px($3,$6)-sx($6,$7)/2):(py($3,$6)-sy($6,$7)/2):(sx($6,$7)):(sy($6,$7)) "
+      "with vectors nohead lw 3 lc rgb '#208020' title 'sail (edge-on)', "
+      "'+' using (0):(0) every ::0::0 with points pt 7 ps 2 lc rgb '#e0a000' title 'Sun'\n"
+      "unset parametric\nset size noratio\nset autoscale\n"
+      "set title 'cone angle (positive: tilted towards the motion)'\n"
+      "set xlabel 'time since departure [days]'\nset ylabel 'cone angle [deg]'\n"
+      "set key inside top right\n"
+      "plot " + data + " using 2:7 with lines lw 2 lc rgb 'black' title 'optimal cone angle', "
+      "0 with lines lc rgb 'gray' notitle\nunset multiplot\n";
+  return sail::drawGnuplotFigure(s, png);
 }
 
 sail::mission::PlanarTransferProblem problemOf(const Options& o) {
@@ -55,6 +99,8 @@ sail::mission::PlanarTransferProblem problemOf(const Options& o) {
   if (!o.benchmark.empty()) return {kBenchmarkAccel, 1.0, kBenchmarkTo};
   if (std::isnan(o.accel_mm_s2) || std::isnan(o.from) || std::isnan(o.to))
     throw UsageError("--sail-accel, --from and --to go together: give all three");
+  if (!o.plot.empty() && o.profile.empty() && o.json.empty())
+    throw UsageError("--plot draws the profile table: give --profile FILE.csv or --json FILE");
   const double accel = o.accel_mm_s2 * 1e-3 / sail::mission::canonicalAcceleration_m_s2();
   return {accel, o.from, o.to};
 }
@@ -105,6 +151,13 @@ int solve(const Options& o) {
   if (!profile.empty())
     sail::writeFileAtomically(profile, sail::mission::transferProfileCsv(s), "transfer profile");
   const nlohmann::ordered_json j = report(o, p, s, profile);
+  if (!o.plot.empty()) {
+    const sail::FigureOutcome f = plotTransfer(
+        p, profile, o.plot,
+        o.benchmark.empty() ? "minimum-time transfer" : "Kelley's Earth-Mars minimum-time transfer");
+    if (f.status != sail::FigureStatus::Drawn) std::cerr << "sail_transfer: " << f.message << "\n";
+    if (f.failed()) return 1;
+  }
   if (!o.json.empty()) sail::writeFileAtomically(o.json, j.dump(2) + "\n", "transfer result");
   std::printf("time of flight %.6f (%.2f days), transfer angle %.6f rad, residual %.1e\n",
               s.time_of_flight, j["time_of_flight_days"].get<double>(), s.transfer_angle,
