@@ -36,6 +36,7 @@ set(SAIL_TEST_NO_TMPDIR ${PROJECT_BINARY_DIR}/tests/TMPDIR_is_not_a_directory)
 file(WRITE ${SAIL_TEST_NO_TMPDIR} "tests write into their own build-tree folder, not TMPDIR\n")
 
 add_subdirectory(toolchain)
+add_subdirectory(common)
 add_subdirectory(geometry)
 add_subdirectory(modal_model)
 add_subdirectory(fem_export)

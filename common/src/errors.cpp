@@ -25,11 +25,30 @@ std::string Range::str() const {
          (hi_open ? ")" : "]");
 }
 
+std::string inputMessage(const std::string& source, const std::string& entry,
+                         const std::string& name, const std::string& value,
+                         const std::string& unit, const std::string& why) {
+  return source + ": " + entry + " '" + name + "'" + (value.empty() ? "" : " = " + value) +
+         (unit.empty() ? "" : " [" + unit + "]") + ": " + why;
+}
+
 void checkRange(const std::string& source, const std::string& key, double v, const Range& r,
                 const std::string& unit) {
-  if (r.contains(v)) return;
-  throw InputError(source + ": key '" + key + "' = " + formatNumber(v) +
-                   (unit.empty() ? "" : " [" + unit + "]") + ": out of the valid range " + r.str());
+  InputChecker(source).checkRange(key, v, r, unit);
+}
+
+void InputChecker::fail(const std::string& name, const std::string& why) const {
+  throw InputError(inputMessage(source_, entry_, name, "", "", why));
+}
+
+void InputChecker::fail(const std::string& name, const std::string& value,
+                        const std::string& unit, const std::string& why) const {
+  throw InputError(inputMessage(source_, entry_, name, value, unit, why));
+}
+
+void InputChecker::checkRange(const std::string& name, double v, const Range& r,
+                              const std::string& unit) const {
+  if (!r.contains(v)) fail(name, formatNumber(v), unit, "out of the valid range " + r.str());
 }
 
 }  // namespace sail
