@@ -15,7 +15,7 @@ sail_add_library(NAME controllers_core
   SOURCES src/control.cpp src/vane_allocation.cpp src/closed_loop_analysis.cpp
   PUBLIC_DEPS sail::geometry Eigen3::Eigen sail::common ${_sail_control_modal}
   PRIVATE_DEPS NLopt::nlopt_cxx nlohmann_json::nlohmann_json)
-add_library(sail::control ALIAS sail_controllers_core)  # former name
+add_library(sail::control ALIAS sail_controllers_core)  # former name, deprecated (README): removed in the next release
 if(NOT TARGET sail_modal_model)
   target_include_directories(sail_controllers_core PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/modal_model/include>)

@@ -19,7 +19,7 @@ sail_add_library(NAME fem_export
     src/fem_convergence.cpp
   PUBLIC_DEPS sail::geometry sail::modal_model sail::common Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp Spectra::Spectra sail_gmsh)
-add_library(sail::fem ALIAS sail_fem_export)  # former name
+add_library(sail::fem ALIAS sail_fem_export)  # former name, deprecated (README): removed in the next release
 target_compile_definitions(sail_fem_export PRIVATE SAIL_VERSION="${PROJECT_VERSION}")
 
 sail_add_executable(NAME fem_export SOURCES src/fem_export_main.cpp DEPS sail::fem_export)

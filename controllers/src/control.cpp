@@ -1,4 +1,5 @@
 #include "sail/controllers/control.h"
+#include "sail/common/choices.h"
 #include "sail/common/errors.h"
 
 #include <Eigen/Dense>
@@ -257,12 +258,12 @@ std::string toString(ControllerType type) {
 }
 
 ControllerType parseControllerType(const std::string& name) {
-  std::string valid;
+  std::vector<std::string> valid;
   for (const auto& [t, n] : controllerTypeNames()) {
     if (n == name) return t;
-    valid += (valid.empty() ? "" : ", ") + n;
+    valid.push_back(n);
   }
-  throw sail::InputError("controller name '" + name + "' is not one of: " + valid);
+  throw sail::InputError("controller name " + sail::notOneOf(name, valid));
 }
 
 double Gains::effectiveKv(double boomLength) const {

@@ -41,7 +41,7 @@ struct Deck {
   std::map<std::pair<int, int>, Vector6> initial_stress;
 };
 
-/// Parses \p text (file \p path). Throws std::invalid_argument "<path>:<line>: ...".
+/// Parses \p text (file \p path). Throws sail::InputError "<path>:<line>: ...".
 Deck parseDeck(const std::string& text, const std::string& path);
 
 struct DatResults {

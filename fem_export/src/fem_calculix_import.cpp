@@ -382,16 +382,13 @@ void calcMassProperties(const ccx::Deck& d, const Results& r, const CalculixImpo
         rep.max_rigid_coupling = std::max(rep.max_rigid_coupling,
                                           std::abs(r.dat.participation[e][j]) / std::sqrt(G(j, j)));
   }
-  std::string src = o.mass_source;
-  if (src == "auto") src = have_matrix ? "matrix" : "elements";
-  if (src == "matrix" && !have_matrix)
+  MassSource src = o.mass_source;
+  if (src == MassSource::Auto) src = have_matrix ? MassSource::Matrix : MassSource::Elements;
+  if (src == MassSource::Matrix && !have_matrix)
     throw sail::NumericalError(d.path + ": mass source 'matrix' needs 6 rigid modes and the "
                                "participation factors in the .dat (found " +
                                std::to_string(r.rigid.size()) + " rigid modes)");
-  if (src != "matrix" && src != "elements")
-    throw sail::InputError("mass source '" + o.mass_source +
-                           "': expected matrix, elements or auto");
-  if (src == "matrix") {
+  if (src == MassSource::Matrix) {
     rep.mass_source = "ccx mass matrix (participation factors of the 6 rigid modes)";
     m = rep.mass_matrix;
     cm = Eigen::Vector3d(-G(2, 4), G(2, 3), G(0, 4)) / m;

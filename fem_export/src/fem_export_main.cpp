@@ -150,7 +150,7 @@ struct CliOptions {
   std::string sail_file, out_file, matrices_dir, select;
   sail::ExportOptions opt;
   int table = 20;
-  std::string solver = "builtin";
+  sail::FemSolver solver = sail::FemSolver::Builtin;
   bool ccx_keep = false;
   bool convergence = false;
   int levels = 3;
@@ -193,8 +193,11 @@ CliOptions parseArgs(int argc, char** argv) {
       o.matrices_dir = value();
     else if (a == "--table")
       o.table = parseInt(a, value(), 0);
-    else if (a == "--solver")
-      o.solver = value();
+    else if (a == "--solver") {
+      const std::string v = value();
+      if (const auto solver = sail::femSolvers().find(v)) o.solver = *solver;
+      else usageError("--solver: " + sail::notOneOf(v, sail::femSolvers().names()));
+    }
     else if (a == "--convergence")
       o.convergence = true;
     else if (a == "--levels")
@@ -222,20 +225,14 @@ CliOptions parseArgs(int argc, char** argv) {
 void checkOptions(CliOptions& o) {
   sail::ExportOptions& opt = o.opt;
   if (o.select.empty()) o.select = opt.fmax > 0 ? "fmax" : "count";
-  if (o.select == "count")
-    opt.selection = sail::ModeSelection::Count;
-  else if (o.select == "fmax")
-    opt.selection = sail::ModeSelection::Fmax;
-  else if (o.select == "participation")
-    opt.selection = sail::ModeSelection::Participation;
+  if (const auto sel = sail::modeSelections().find(o.select))
+    opt.selection = *sel;
   else
-    usageError("--select '" + o.select + "': expected count, fmax or participation");
+    usageError("--select: " + sail::notOneOf(o.select, sail::modeSelections().names()));
   if (opt.selection == sail::ModeSelection::Fmax && !(opt.fmax > 0))
     usageError("--select fmax needs --fmax HZ");
   if (o.sail_file.empty()) usageError("--sail FILE is required");
-  if (o.solver != "builtin" && o.solver != "calculix")
-    usageError("--solver '" + o.solver + "': expected builtin or calculix");
-  if (o.solver == "calculix" && (o.out_file.empty() || opt.selection != sail::ModeSelection::Count ||
+  if (o.solver == sail::FemSolver::Calculix && (o.out_file.empty() || opt.selection != sail::ModeSelection::Count ||
                                  opt.static_correction || opt.tension_field || !o.matrices_dir.empty()))
     usageError("--solver calculix needs --out and supports only --modes (count selection)");
 }
@@ -321,7 +318,8 @@ void printPrestress(const sail::SailDescription& sail, const sail::SailFem& fem)
     std::fprintf(stderr,
                  "pre-stress: edge cords (%s edges, %s, %zu elements), tension %.6g N, element "
                  "tensions %.6g .. %.6g N\n",
-                 sail.edge_cord.edges.c_str(), sail.edge_cord.attachment.c_str(),
+                 sail::cordEdgesNames().name(sail.edge_cord.edges).c_str(),
+                 sail::cordAttachmentNames().name(sail.edge_cord.attachment).c_str(),
                  fem.structure.cables().size(),
                  sail.edge_cord.tension, pr.cord_tension_min, pr.cord_tension_max);
 }
@@ -365,7 +363,7 @@ int exportModel(const CliOptions& o) {
   std::cerr << "building mesh and pre-stress...\n";
   const sail::SailFem fem = sail::buildSailFem(sail);
   printPrestress(sail, fem);
-  if (o.solver == "calculix")
+  if (o.solver == sail::FemSolver::Calculix)
     return runCalculix(fem, o.opt, o.deck_opt, sail_file, out_file, o.table, o.ccx_keep);
   const sail::SailModalExport ex = exportWithDiagnosis(fem, o.opt);
   const sail::ModalModelData& d = ex.data;

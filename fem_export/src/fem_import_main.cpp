@@ -91,9 +91,9 @@ int main(int argc, char** argv) {
       std::string s;
       while (std::getline(ss, s, ',')) if (!s.empty()) o.membrane_sets.push_back(s);
     } else if (a == "--mass-source") {
-      o.mass_source = value();
-      if (o.mass_source != "matrix" && o.mass_source != "elements" && o.mass_source != "auto")
-        usageError("--mass-source '" + o.mass_source + "': expected matrix, elements or auto");
+      const std::string v = value();
+      if (const auto m = sail::massSources().find(v)) o.mass_source = *m;
+      else usageError("--mass-source: " + sail::notOneOf(v, sail::massSources().names()));
     } else if (a == "--rigid-tol") o.rigid_tol = parseNumber(a, value(), false);
     else if (a == "--ccx") o.ccx = value();
     else if (a == "--scratch") o.scratch_parent = value();

@@ -258,8 +258,8 @@ std::string toYaml(const SailDescription& s) {
        << "\n  corner_force_scale: " << s.corner_force_scale
        << "\n  tension_field: " << (s.tension_field ? "true" : "false") << "\n";
   if (s.edge_cord.enabled)
-    os << "edge_cord:\n  enabled: true\n  edges: " << s.edge_cord.edges
-       << "\n  attachment: " << s.edge_cord.attachment
+    os << "edge_cord:\n  enabled: true\n  edges: " << cordEdgesNames().name(s.edge_cord.edges)
+       << "\n  attachment: " << cordAttachmentNames().name(s.edge_cord.attachment)
        << "\n  tension: " << s.edge_cord.tension << "\n  area: " << s.edge_cord.area
        << "\n  youngs_modulus: " << s.edge_cord.youngs_modulus
        << "\n  density: " << s.edge_cord.density << "\n";

@@ -1,6 +1,7 @@
 #include "sail/fem_export/sail_description.h"
 #include "sail/fem_export/scallop.h"
 
+#include "sail/common/choices.h"
 #include "sail/common/errors.h"
 #include "sail/common/yaml_checks.h"
 
@@ -22,8 +23,20 @@ namespace sail {
 
 double SailDescription::boomLength() const { return side / std::sqrt(2.0); }
 
-const char* toString(MembraneEdges e) {
-  return e == MembraneEdges::Scalloped ? "scalloped" : "straight";
+const ChoiceTable<MembraneEdges>& membraneEdgesNames() {
+  static const ChoiceTable<MembraneEdges> t{{MembraneEdges::Straight, "straight"},
+                                            {MembraneEdges::Scalloped, "scalloped"}};
+  return t;
+}
+const char* toString(MembraneEdges e) { return membraneEdgesNames().name(e).c_str(); }
+const ChoiceTable<CordEdges>& cordEdgesNames() {
+  static const ChoiceTable<CordEdges> t{{CordEdges::Outer, "outer"}, {CordEdges::All, "all"}};
+  return t;
+}
+const ChoiceTable<CordAttachment>& cordAttachmentNames() {
+  static const ChoiceTable<CordAttachment> t{{CordAttachment::Bonded, "bonded"},
+                                             {CordAttachment::Sliding, "sliding"}};
+  return t;
 }
 double SailDescription::vaneArea() const { return 0.5 * vane_leg * vane_leg; }
 
@@ -71,14 +84,16 @@ std::string printable(const std::string& v) {
   return o;
 }
 
+// Every message: "<file>: key '<key>' = <value> [<unit>]: <why>" (InputChecker; unit "-" for a
+// number without unit, as the resolved description writes it).
 [[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& value,
                        const std::string& unit, const std::string& why) {
-  throw InputError(source + ": key '" + key + "' = " + value + " [" + unit + "]: " + why);
+  InputChecker(source).fail(key, value, unit, why);
 }
 
 void checkValue(const std::string& source, const std::string& key, double v,
                 const std::string& unit, const Range& r) {
-  if (!r.contains(v)) fail(source, key, formatNumber(v), unit, "out of the valid range " + r.str());
+  InputChecker(source).checkRange(key, v, r, unit);
 }
 
 /// Reads one scalar key of a map, if present, into \p out.
@@ -170,6 +185,20 @@ class MapReader {
       }
     }
     out = v;
+  }
+
+  // One of the names of \p table ("did you mean" for a near miss).
+  template <class E>
+  void choice(const std::string& k, E& out, const ChoiceTable<E>& table) const {
+    if (!has(k)) return;
+    std::string v;
+    string(k, v);
+    if (const auto e = table.find(v)) {
+      out = *e;
+      return;
+    }
+    fail(source_, full(k), "'" + v + "'", "-",
+         "valid values " + joinNames(table.names()) + didYouMean(v, table.names()));
   }
 
   void vector3(const std::string& k, Eigen::Vector3d& out, const std::string& unit,
@@ -287,12 +316,6 @@ void validateSailDescription(const SailDescription& s) {
   checkValue(src, "membrane.density", s.membrane.density, "kg/m^3", kDensity);
   checkValue(src, "pretension.centroid_von_mises", s.centroid_von_mises, "Pa", kPositive);
   checkValue(src, "pretension.corner_force_scale", s.corner_force_scale, "N/m", kNonNegative);
-  // Checked also when the cords are off, so that a typo does not wait for the day they are on.
-  if (s.edge_cord.edges != "outer" && s.edge_cord.edges != "all")
-    fail(src, "edge_cord.edges", "'" + s.edge_cord.edges + "'", "-", "valid values outer, all");
-  if (s.edge_cord.attachment != "bonded" && s.edge_cord.attachment != "sliding")
-    fail(src, "edge_cord.attachment", "'" + s.edge_cord.attachment + "'", "-",
-         "valid values bonded, sliding");
   checkValue(src, "edge_cord.tension", s.edge_cord.tension, "N", kCordTension);
   checkValue(src, "edge_cord.area", s.edge_cord.area, "m^2", kCordArea);
   checkValue(src, "edge_cord.youngs_modulus", s.edge_cord.youngs_modulus, "Pa", kYoungs);
@@ -361,12 +384,7 @@ YAML::Node loadSailYaml(const std::string& yaml_text, const std::string& source)
 
 // membrane.edges: straight (default) or scalloped; the keys of the other family are refused.
 void readMembraneEdges(const MapReader& r, const std::string& source, SailDescription& s) {
-  std::string edges = toString(s.membrane.edges);
-  r.string("edges", edges);
-  if (edges == "scalloped")
-    s.membrane.edges = MembraneEdges::Scalloped;
-  else if (edges != "straight")
-    fail(source, "membrane.edges", "'" + edges + "'", "-", "valid values straight, scalloped");
+  r.choice("edges", s.membrane.edges, membraneEdgesNames());
   const bool scal = s.scalloped();
   if (scal && r.has("divisions"))
     fail(source, "membrane.divisions", "given", "-",
@@ -448,8 +466,10 @@ void readStructure(const MapReader& top, const std::string& source, SailDescript
                       {"enabled", "edges", "attachment", "tension", "area", "youngs_modulus",
                        "density"});
     r.boolean("enabled", s.edge_cord.enabled);
-    r.string("edges", s.edge_cord.edges);
-    r.string("attachment", s.edge_cord.attachment);
+    // Read (and checked) also when the cords are off, so that a typo does not wait for the day
+    // they are on.
+    r.choice("edges", s.edge_cord.edges, cordEdgesNames());
+    r.choice("attachment", s.edge_cord.attachment, cordAttachmentNames());
     r.real("tension", s.edge_cord.tension, "N", kCordTension);
     r.real("area", s.edge_cord.area, "m^2", kCordArea);
     r.real("youngs_modulus", s.edge_cord.youngs_modulus, "Pa", kYoungs);
@@ -557,8 +577,8 @@ std::vector<SailEntry> sailDescriptionEntries(const SailDescription& s) {
   if (s.edge_cord.enabled) {
     const EdgeCordDescription& c = s.edge_cord;
     out.insert(out.end(), {{"edge_cord.enabled", "true", "-"},
-                           {"edge_cord.edges", c.edges, "-"},
-                           {"edge_cord.attachment", c.attachment, "-"},
+                           {"edge_cord.edges", cordEdgesNames().name(c.edges), "-"},
+                           {"edge_cord.attachment", cordAttachmentNames().name(c.attachment), "-"},
                            {"edge_cord.tension", num(c.tension), "N"},
                            {"edge_cord.area", num(c.area), "m^2"},
                            {"edge_cord.youngs_modulus", num(c.youngs_modulus), "Pa"},

@@ -37,22 +37,21 @@ std::string shapeStr(Eigen::Index r, Eigen::Index c) {
   return s.str();
 }
 
-/// Collects the source name so that every rule reports in one format:
-/// "<source>: dataset '<name>': <what>, got <value/shape>, expected <range/shape>".
-class Checker {
+/// Every rule reports in InputChecker's format:
+/// "<source>: dataset '<name>' = <value/shape>: <what>, expected <range/shape>".
+class Checker : public InputChecker {
  public:
-  explicit Checker(const std::string& source) : source_(source) {}
+  explicit Checker(const std::string& source) : InputChecker(source, "dataset") {}
 
-  [[noreturn]] void fail(const std::string& name, const std::string& what, const std::string& got,
-                         const std::string& expected) const {
-    throw sail::InputError(source_ + ": dataset '" + name + "': " + what + ", got " + got +
-                           ", expected " + expected);
+  [[noreturn]] void bad(const std::string& name, const std::string& what, const std::string& got,
+                        const std::string& expected) const {
+    fail(name, got, "", what + ", expected " + expected);
   }
 
   template <class M>
   void shape(const std::string& name, const M& m, Eigen::Index rows, Eigen::Index cols) const {
     if (m.rows() != rows || m.cols() != cols)
-      fail(name, "wrong shape", shapeStr(m.rows(), m.cols()), shapeStr(rows, cols));
+      bad(name, "wrong shape", shapeStr(m.rows(), m.cols()), shapeStr(rows, cols));
   }
 
   template <class M>
@@ -62,16 +61,16 @@ class Checker {
         if (!std::isfinite(m(r, c))) {
           std::ostringstream where;
           where << "non-finite value at [" << r << "," << c << "]";
-          fail(name, where.str(), fmt(m(r, c)), "a finite number");
+          bad(name, where.str(), fmt(m(r, c)), "a finite number");
         }
   }
 
   void positive(const std::string& name, double v) const {
-    if (!(v > 0)) fail(name, "not positive", fmt(v), "> 0");
+    if (!(v > 0)) bad(name, "not positive", fmt(v), "> 0");
   }
 
   void scalarFinite(const std::string& name, double v) const {
-    if (!std::isfinite(v)) fail(name, "non-finite value", fmt(v), "a finite number");
+    if (!std::isfinite(v)) bad(name, "non-finite value", fmt(v), "a finite number");
   }
 
   template <class M>
@@ -82,12 +81,10 @@ class Checker {
         if (m(r, c) < lo || m(r, c) >= hi_exclusive) {
           std::ostringstream where;
           where << "index out of range at [" << r << "," << c << "]";
-          fail(name, where.str(), std::to_string(m(r, c)), expected);
+          bad(name, where.str(), std::to_string(m(r, c)), expected);
         }
   }
 
- private:
-  std::string source_;
 };
 
 template <class M>
@@ -102,12 +99,12 @@ void checkRigidBody(const Checker& ck, const ModalModelData& d) {
   const double asym = maxAbs(d.inertia - d.inertia.transpose());
   const double scale = maxAbs(d.inertia);
   if (asym > kSymmetryRelTol * scale)
-    ck.fail("inertia", "not symmetric", "max |J - J^T| = " + fmt(asym),
+    ck.bad("inertia", "not symmetric", "max |J - J^T| = " + fmt(asym),
             "<= " + fmt(kSymmetryRelTol) + " * max |J| = " + fmt(kSymmetryRelTol * scale));
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d.inertia, Eigen::EigenvaluesOnly);
   const double lmin = es.eigenvalues().minCoeff();
   if (!(lmin > 0))
-    ck.fail("inertia", "not positive definite", "smallest eigenvalue " + fmt(lmin) + " kg m^2",
+    ck.bad("inertia", "not positive definite", "smallest eigenvalue " + fmt(lmin) + " kg m^2",
             "> 0");
 }
 
@@ -116,23 +113,23 @@ void checkModes(const Checker& ck, const ModalModelData& d) {
   ck.finite("omega", d.omega);
   for (Eigen::Index k = 0; k < N; ++k) {
     if (!(d.omega[k] > 0))
-      ck.fail("omega", "element " + std::to_string(k) + " not positive", fmt(d.omega[k]) + " rad/s",
+      ck.bad("omega", "element " + std::to_string(k) + " not positive", fmt(d.omega[k]) + " rad/s",
               "> 0");
     if (k > 0 && d.omega[k] < d.omega[k - 1])
-      ck.fail("omega", "not ascending at element " + std::to_string(k),
+      ck.bad("omega", "not ascending at element " + std::to_string(k),
               fmt(d.omega[k]) + " after " + fmt(d.omega[k - 1]), ">= " + fmt(d.omega[k - 1]));
   }
   if (d.zeta.size() != 0) {
     if (d.zeta.size() != N)
-      ck.fail("zeta", "wrong size", "(" + std::to_string(d.zeta.size()) + ")",
+      ck.bad("zeta", "wrong size", "(" + std::to_string(d.zeta.size()) + ")",
               "(" + std::to_string(N) + ") or empty (undamped)");
     ck.finite("zeta", d.zeta);
     for (Eigen::Index k = 0; k < N; ++k)
       if (!(d.zeta[k] >= 0))
-        ck.fail("zeta", "element " + std::to_string(k) + " negative", fmt(d.zeta[k]), ">= 0");
+        ck.bad("zeta", "element " + std::to_string(k) + " negative", fmt(d.zeta[k]), ">= 0");
   }
   if (!d.mode_character.empty() && static_cast<Eigen::Index>(d.mode_character.size()) != N)
-    ck.fail("mode_character", "wrong size", "(" + std::to_string(d.mode_character.size()) + ")",
+    ck.bad("mode_character", "wrong size", "(" + std::to_string(d.mode_character.size()) + ")",
             "(" + std::to_string(N) + ") or empty");
 }
 
@@ -146,10 +143,10 @@ void checkVaneInputs(const Checker& ck, const ModalModelData& d) {
   for (int j = 0; j < kNumLateral; ++j) {
     const int c = d.lateral_columns[j];
     if (c < 0 || c >= kNumVaneForces)
-      ck.fail("lateral_columns", "index out of range at [" + std::to_string(j) + "]",
+      ck.bad("lateral_columns", "index out of range at [" + std::to_string(j) + "]",
               std::to_string(c), "0.." + std::to_string(kNumVaneForces - 1));
     if (used[c])
-      ck.fail("lateral_columns", "column repeated at [" + std::to_string(j) + "]",
+      ck.bad("lateral_columns", "column repeated at [" + std::to_string(j) + "]",
               std::to_string(c), "8 distinct columns");
     used[c] = true;
   }
@@ -157,7 +154,7 @@ void checkVaneInputs(const Checker& ck, const ModalModelData& d) {
   const Matrix3x8 B_Theta_l = selectLateralColumns(d.B_Theta, d.lateral_columns);
   const Eigen::FullPivLU<Eigen::Matrix3d> lu(B_Theta_l * B_Theta_l.transpose());
   if (lu.rank() < 3)
-    ck.fail("B_Theta",
+    ck.bad("B_Theta",
             "lateral columns cannot produce torque about every axis, so R (Eq. 19) "
             "does not exist: B_Theta_l B_Theta_l^T is singular",
             "rank " + std::to_string(lu.rank()), "rank 3");
@@ -165,7 +162,7 @@ void checkVaneInputs(const Checker& ck, const ModalModelData& d) {
   const double err = maxAbs(d.R - R_expected);
   const double scale = maxAbs(R_expected);
   if (err > kRRelTol * scale)
-    ck.fail("R", "inconsistent with (B_Theta_l B_Theta_l^T)^-1 B_Theta_l (Eq. 19)",
+    ck.bad("R", "inconsistent with (B_Theta_l B_Theta_l^T)^-1 B_Theta_l (Eq. 19)",
             "max deviation " + fmt(err) + " 1/m",
             "<= " + fmt(kRRelTol) + " * max |R| = " + fmt(kRRelTol * scale));
 }
@@ -208,7 +205,7 @@ void checkMesh(const Checker& ck, const ModalModelData& d) {
   ck.indicesInRange("triangles", d.triangles, 0, static_cast<int>(n_nodes), node_range);
   ck.indicesInRange("boom_segments", d.boom_segments, 0, static_cast<int>(n_nodes), node_range);
   if (d.triangle_quadrant.size() != T)
-    ck.fail("triangle_quadrant", "wrong size",
+    ck.bad("triangle_quadrant", "wrong size",
             "(" + std::to_string(d.triangle_quadrant.size()) + ")",
             "(" + std::to_string(T) + "), one per triangle");
   ck.indicesInRange("triangle_quadrant", d.triangle_quadrant, 1, 5, "1..4");
@@ -219,7 +216,7 @@ void checkOptionalValues(const Checker& ck, const std::string& name, const Eigen
                          double lo, double hi, const std::string& expected) {
   for (Eigen::Index k = 0; k < v.size(); ++k)
     if (!std::isnan(v[k]) && !(v[k] >= lo && v[k] <= hi))
-      ck.fail(name, "element " + std::to_string(k) + " out of range", fmt(v[k]), expected);
+      ck.bad(name, "element " + std::to_string(k) + " out of range", fmt(v[k]), expected);
 }
 
 // The optional mesh-convergence verdict (group /convergence): shapes against N and L, flags
@@ -229,10 +226,10 @@ void checkConvergence(const Checker& ck, const ModalModelData& d) {
   const ModeConvergence& c = *d.convergence;
   const Eigen::Index N = d.omega.size(), L = c.mesh_parameter.size();
   if (c.family != "straight" && c.family != "scalloped")
-    ck.fail("convergence/family", "unknown mesh family", "'" + c.family + "'",
+    ck.bad("convergence/family", "unknown mesh family", "'" + c.family + "'",
             "'straight' or 'scalloped'");
   if (L < 2 || L > 3)
-    ck.fail("convergence/mesh_parameter", "wrong size", "(" + std::to_string(L) + ")",
+    ck.bad("convergence/mesh_parameter", "wrong size", "(" + std::to_string(L) + ")",
             "(2) or (3), one per mesh level");
   ck.finite("convergence/mesh_parameter", c.mesh_parameter);
   for (Eigen::Index l = 0; l < L; ++l) ck.positive("convergence/mesh_parameter", c.mesh_parameter[l]);
@@ -254,7 +251,7 @@ void checkConvergence(const Checker& ck, const ModalModelData& d) {
     checkOptionalValues(ck, "convergence/frequency", c.frequency.col(l), 0, inf, ">= 0 or NaN");
   for (Eigen::Index k = 0; k < N; ++k)
     if (c.converged[k] == 1 && (std::isnan(c.relative_change[k]) || std::isnan(c.subspace_mac[k])))
-      ck.fail("convergence/converged", "element " + std::to_string(k) + " is 1 (converged)",
+      ck.bad("convergence/converged", "element " + std::to_string(k) + " is 1 (converged)",
               "a NaN relative_change or subspace_mac", "measured values for a converged mode");
 }
 

@@ -253,20 +253,21 @@ void writeAll(Writer& w, H5::H5File& file, const ModalModelData& d) {
 
 constexpr long long kAny = -1;  // a dimension that is not known in advance
 
-class Reader {
+class Reader : public InputChecker {
  public:
-  Reader(const std::string& path, H5::H5File& file) : path_(path), file_(file) {}
+  Reader(const std::string& path, H5::H5File& file)
+      : InputChecker(path, "dataset"), path_(path), file_(file) {}
 
   const std::string& current() const { return current_; }
 
+  // "<file>: dataset '<name>' = <got>: <what>, expected <expected>" (InputChecker's format).
   [[noreturn]] void bad(const std::string& name, const std::string& what, const std::string& got,
                         const std::string& expected) const {
-    throw InputError(path_ + ": dataset '" + name + "': " + what + ", got " + got +
-                                ", expected " + expected);
+    fail(name, got, "", what + ", expected " + expected);
   }
 
   /// Whether \p name is a dataset at the root. A link that exists but cannot be followed is
-  /// damage, not absence: that throws (and becomes a runtime_error naming the dataset).
+  /// damage, not absence: that throws (and becomes an IoError naming the dataset).
   bool has(const std::string& name) {
     current_ = name;
     const htri_t exists = H5Lexists(file_.getId(), name.c_str(), H5P_DEFAULT);
@@ -414,7 +415,7 @@ class Reader {
  private:
   H5::DataSet open(const std::string& name) {
     current_ = name;
-    if (!has(name)) bad(name, "missing", "no such dataset at the file root", "a dataset");
+    if (!has(name)) fail(name, "missing: no such dataset at the file root");
     return file_.openDataSet(name);
   }
 

@@ -55,7 +55,7 @@ sail::LateralForces VaneCommand::apply(SimTK::State& s, const sail::LateralForce
   if (P > 0) {
     const double scale = P0 / P;
     const sail::AllocationResult r =
-        allocator_.allocate(sail_.calcSunDirection_B(s), z * scale, alphaPrev, dt);
+        allocator_.allocate(sail_.getSunDirection_B(s), z * scale, alphaPrev, dt);
     alpha = r.alpha;
     achieved = r.zAchieved / scale;
   }
@@ -144,7 +144,7 @@ void PythonController::handleEvent(SimTK::State& s, SimTK::Real, bool& terminate
       // Stops the run (status failed, reason = the Python message); the caller re-raises the
       // original exception with its traceback.
       const std::string what = box_->error->what();
-      throw std::runtime_error("Python controller raised at t = " + sail::formatNumber(sn.t) +
+      throw sail::CallbackError("Python controller raised at t = " + sail::formatNumber(sn.t) +
                                " s: " + what);
     }
   }

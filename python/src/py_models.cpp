@@ -64,16 +64,12 @@ PyModel exportModel(py::object sail, int modes, const std::string& select, py::o
       throw py::value_error("export_model: fmax = " + py::str(fmax).cast<std::string>() +
                             ": expected a positive number [Hz]");
   }
-  std::string sel = select.empty() ? (opt.fmax > 0 ? "fmax" : "count") : select;
-  if (sel == "count")
-    opt.selection = sail::ModeSelection::Count;
-  else if (sel == "fmax")
-    opt.selection = sail::ModeSelection::Fmax;
-  else if (sel == "participation")
-    opt.selection = sail::ModeSelection::Participation;
+  const std::string sel = select.empty() ? (opt.fmax > 0 ? "fmax" : "count") : select;
+  if (const auto s = sail::modeSelections().find(sel))
+    opt.selection = *s;
   else
-    throw py::value_error("export_model: select '" + sel +
-                          "': expected count, fmax or participation");
+    throw py::value_error("export_model: select " +
+                          sail::notOneOf(sel, sail::modeSelections().names()));
   if (opt.selection == sail::ModeSelection::Fmax && !(opt.fmax > 0))
     throw py::value_error("export_model: select 'fmax' needs fmax=HZ");
   if (pool < 0) throw py::value_error("export_model: pool = " + std::to_string(pool) + ": expected >= 0");

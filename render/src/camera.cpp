@@ -114,8 +114,8 @@ Camera& Camera::setChase(double lagFraction, double maxTilt) {
   return *this;
 }
 
-SimTK::Rotation Camera::calcChaseRotation(const SimTK::Rotation& R_GB) const {
-  const SimTK::Vec4 aa = R_GB.convertRotationToAngleAxis();  // angle in [0, pi], unit axis
+SimTK::Rotation Camera::calcChaseRotation(const SimTK::Rotation& R_IB) const {
+  const SimTK::Vec4 aa = R_IB.convertRotationToAngleAxis();  // angle in [0, pi], unit axis
   const double theta = aa[0];
   const double g = chaseMaxTilt_ > 0 ? chaseMaxTilt_ * std::tanh(chaseLag_ * theta / chaseMaxTilt_)
                                      : 0.0;
@@ -129,35 +129,35 @@ CameraPose Camera::calcPose(const SimTK::SimbodyMatterSubsystem& matter,
   if (body_ >= matter.getNumBodies())
     throw sail::InputError("Camera: body index " + std::to_string(int(body_)) +
                            " outside [0, " + std::to_string(matter.getNumBodies()) + ")");
-  const SimTK::Transform& X_GB = matter.getMobilizedBody(body_).getBodyTransform(state);
+  const SimTK::Transform& X_IB = matter.getMobilizedBody(body_).getBodyTransform(state);
   if (mode_ == Mode::TrackBody) {
-    const SimTK::Vec3& p = X_GB.p();
+    const SimTK::Vec3& p = X_IB.p();
     return {p + position_, p + target_, up_};
   }
   if (mode_ == Mode::ChaseBody) {
-    const SimTK::Rotation R_GF = calcChaseRotation(X_GB.R());
-    const SimTK::Vec3& p = X_GB.p();
-    return {p + R_GF * position_, p + R_GF * target_, R_GF * up_};
+    const SimTK::Rotation R_IF = calcChaseRotation(X_IB.R());
+    const SimTK::Vec3& p = X_IB.p();
+    return {p + R_IF * position_, p + R_IF * target_, R_IF * up_};
   }
-  return {X_GB * position_, X_GB * target_, X_GB.R() * up_};
+  return {X_IB * position_, X_IB * target_, X_IB.R() * up_};
 }
 
-SimTK::Transform Camera::calcX_CG(const CameraPose& pose) {
-  checkPose(pose.p_GC, pose.p_GT, pose.up_G);
+SimTK::Transform Camera::calcX_CI(const CameraPose& pose) {
+  checkPose(pose.p_IC, pose.p_IT, pose.up_I);
   // Camera frame C: z backwards (from target to eye), y up, x = y cross z to the right.
-  const SimTK::UnitVec3 z_G(pose.p_GC - pose.p_GT);
-  const SimTK::UnitVec3 x_G(pose.up_G % z_G);
-  const SimTK::Vec3 y_G = z_G % x_G;
-  SimTK::Mat33 R_GC;
-  R_GC.col(0) = x_G.asVec3();
-  R_GC.col(1) = y_G;
-  R_GC.col(2) = z_G.asVec3();
-  const SimTK::Transform X_GC(SimTK::Rotation(R_GC, true), pose.p_GC);
-  return ~X_GC;
+  const SimTK::UnitVec3 z_I(pose.p_IC - pose.p_IT);
+  const SimTK::UnitVec3 x_I(pose.up_I % z_I);
+  const SimTK::Vec3 y_I = z_I % x_I;
+  SimTK::Mat33 R_IC;
+  R_IC.col(0) = x_I.asVec3();
+  R_IC.col(1) = y_I;
+  R_IC.col(2) = z_I.asVec3();
+  const SimTK::Transform X_IC(SimTK::Rotation(R_IC, true), pose.p_IC);
+  return ~X_IC;
 }
 
-SimTK::Vec3 Camera::projectToPixel(const CameraPose& pose, const SimTK::Vec3& p_GP) const {
-  const SimTK::Vec3 p_C = calcX_CG(pose) * p_GP;
+SimTK::Vec3 Camera::projectToPixel(const CameraPose& pose, const SimTK::Vec3& p_IP) const {
+  const SimTK::Vec3 p_C = calcX_CI(pose) * p_IP;
   const double depth = -p_C[2];
   const double f = 0.5 * height_ / std::tan(0.5 * fovY_);  // focal length [px]
   const double x = 0.5 * width_ + f * p_C[0] / depth;

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstring>
 
 #include <algorithm>
 #include <chrono>
@@ -545,7 +546,8 @@ void renderInChildProcesses(const ComparisonJob& job) {
     const pid_t pid = fork();
     if (pid < 0) {
       for (pid_t c : children) ::kill(c, SIGTERM), waitpid(c, nullptr, 0);
-      throw std::runtime_error("renderComparison: fork failed");
+      throw IoError(std::string("renderComparison: cannot start a rendering process: ") +
+                    std::strerror(errno));
     }
     if (pid == 0) {
       ::signal(SIGINT, SIG_DFL);

@@ -17,7 +17,7 @@ class Renderer::Context {
   virtual const std::uint8_t* makeCurrent(int width, int height) = 0;
 };
 
-/// Creates the default off-screen context. Throws std::runtime_error if GL is unavailable.
+/// Creates the default off-screen context. Throws sail::IoError if GL is unavailable.
 std::unique_ptr<Renderer::Context> makeOffscreenContext();
 
 }  // namespace sail

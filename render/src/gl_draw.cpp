@@ -13,11 +13,11 @@ namespace sail::detail {
 namespace {
 
 /// Near and far clip distances that enclose every vertex (24-bit depth: keep far/near small).
-std::array<double, 2> calcClipRange(const Scene& scene, const SimTK::Transform& X_CG) {
+std::array<double, 2> calcClipRange(const Scene& scene, const SimTK::Transform& X_CI) {
   double dmin = std::numeric_limits<double>::infinity(), dmax = 0;
   for (const Batch& b : scene.batches)
     for (const Vertex& v : b.v) {
-      const double d = -(X_CG * SimTK::Vec3(v.p[0], v.p[1], v.p[2]))[2];
+      const double d = -(X_CI * SimTK::Vec3(v.p[0], v.p[1], v.p[2]))[2];
       dmin = std::min(dmin, d);
       dmax = std::max(dmax, d);
     }
@@ -35,11 +35,11 @@ void loadPerspective(double fovY, double aspect, double n, double f) {
   glLoadMatrixd(m);
 }
 
-void loadView(const SimTK::Transform& X_CG) {
+void loadView(const SimTK::Transform& X_CI) {
   GLdouble m[16];
   for (int c = 0; c < 3; ++c)
-    for (int r = 0; r < 3; ++r) m[4 * c + r] = X_CG.R()[r][c];
-  for (int r = 0; r < 3; ++r) m[12 + r] = X_CG.p()[r];
+    for (int r = 0; r < 3; ++r) m[4 * c + r] = X_CI.R()[r][c];
+  for (int r = 0; r < 3; ++r) m[12 + r] = X_CI.p()[r];
   m[3] = m[7] = m[11] = 0;
   m[15] = 1;
   glMatrixMode(GL_MODELVIEW);
@@ -136,12 +136,12 @@ void drawScene(const Scene& scene, const Camera& camera, const CameraPose& pose,
   drawBackground(options);
   glClear(GL_DEPTH_BUFFER_BIT);
 
-  const SimTK::Transform X_CG = Camera::calcX_CG(pose);
-  const auto clip = calcClipRange(scene, X_CG);
+  const SimTK::Transform X_CI = Camera::calcX_CI(pose);
+  const auto clip = calcClipRange(scene, X_CI);
   setupLights(options);
   loadPerspective(camera.getFieldOfView(), double(camera.getWidth()) / camera.getHeight(), clip[0],
                   clip[1]);
-  loadView(X_CG);
+  loadView(X_CI);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LEQUAL);
   glDepthMask(GL_TRUE);
@@ -160,7 +160,7 @@ void drawScene(const Scene& scene, const Camera& camera, const CameraPose& pose,
     SimTK::Vec3 c(0);
     for (const Vertex& v : b.v) c += SimTK::Vec3(v.p[0], v.p[1], v.p[2]);
     c /= static_cast<double>(b.v.size());
-    translucent.emplace_back((X_CG * c)[2], &b);  // more negative z = farther
+    translucent.emplace_back((X_CI * c)[2], &b);  // more negative z = farther
   }
   if (!translucent.empty()) {
     std::stable_sort(translucent.begin(), translucent.end(),

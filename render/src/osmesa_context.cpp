@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gl_context.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 namespace {
@@ -16,7 +17,7 @@ class OsMesaContext final : public Renderer::Context {
  public:
   OsMesaContext() {
     ctx_ = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
-    if (!ctx_) throw std::runtime_error("Renderer: OSMesaCreateContextExt(RGBA, depth 24) failed");
+    if (!ctx_) throw IoError("Renderer: OSMesaCreateContextExt(RGBA, depth 24) failed");
   }
   ~OsMesaContext() override { OSMesaDestroyContext(ctx_); }
 
@@ -24,12 +25,12 @@ class OsMesaContext final : public Renderer::Context {
     const std::size_t bytes = static_cast<std::size_t>(width) * height * 4;
     if (buffer_.size() != bytes) buffer_.assign(bytes, 0);
     if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, width, height))
-      throw std::runtime_error("Renderer: OSMesaMakeCurrent failed for " + std::to_string(width) +
+      throw IoError("Renderer: OSMesaMakeCurrent failed for " + std::to_string(width) +
                                " x " + std::to_string(height) + " px");
     GLint depthBits = 0;
     glGetIntegerv(GL_DEPTH_BITS, &depthBits);
     if (depthBits < 24)
-      throw std::runtime_error("Renderer: OSMesa context has " + std::to_string(depthBits) +
+      throw IoError("Renderer: OSMesa context has " + std::to_string(depthBits) +
                                " depth bits, need 24");
     return buffer_.data();
   }

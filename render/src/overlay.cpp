@@ -171,15 +171,15 @@ void drawTriad(Image& image, const Overlay& overlay, const double* R, int s) {
   };
   std::vector<Item> items;
   for (const TriadAxis& a : overlay.triad) {
-    const double n = std::sqrt(a.dir_G[0] * a.dir_G[0] + a.dir_G[1] * a.dir_G[1] +
-                               a.dir_G[2] * a.dir_G[2]);
+    const double n = std::sqrt(a.dir_I[0] * a.dir_I[0] + a.dir_I[1] * a.dir_I[1] +
+                               a.dir_I[2] * a.dir_I[2]);
     if (!(n > 0) || !std::isfinite(n))
       throw sail::InputError("Overlay triad axis '" + a.label +
                              "': direction must be finite and non-zero");
     // Unit directions are drawn at full length; shorter ones (e.g. the Sun at 0.6, so that it
     // and an axis along it are both seen) in proportion, longer ones clamped to full length.
     const double len = std::min(1.0, n);
-    double d[3] = {len * a.dir_G[0] / n, len * a.dir_G[1] / n, len * a.dir_G[2] / n}, c[3];
+    double d[3] = {len * a.dir_I[0] / n, len * a.dir_I[1] / n, len * a.dir_I[2] / n}, c[3];
     for (int i = 0; i < 3; ++i)
       c[i] = R ? R[3 * i] * d[0] + R[3 * i + 1] * d[1] + R[3 * i + 2] * d[2] : d[i];
     items.push_back({c[0], c[1], c[2], &a});
@@ -224,7 +224,7 @@ std::vector<std::array<int, 4>> calcLegendLabelBoxes(const Legend& legend, int w
   return boxes;
 }
 
-void drawOverlay(Image& image, const Overlay& overlay, const double* R_CG) {
+void drawOverlay(Image& image, const Overlay& overlay, const double* R_CI) {
   const int s = autoScale(image, overlay.textScale);
   const int lineH = (kGlyphH + kLineGap) * s;
   const int margin = 6 * s;
@@ -256,7 +256,7 @@ void drawOverlay(Image& image, const Overlay& overlay, const double* R_CG) {
       if (L.zeroLabel) drawText(image, L.zeroLabelX, L.zeroLabelY, "0", s, {1.0, 1.0, 1.0});
     }
   }
-  if (!overlay.triad.empty()) drawTriad(image, overlay, R_CG, s);
+  if (!overlay.triad.empty()) drawTriad(image, overlay, R_CI, s);
 }
 
 }  // namespace sail

@@ -91,17 +91,17 @@ Image Renderer::renderGeometry(const SimTK::Array_<SimTK::DecorativeGeometry>& g
   // Screen-space items after the 3-D pass: scene-text labels, then caption and legend.
   const int s = overlay.textScale > 0 ? overlay.textScale : std::max(1, h / 300);
   for (const detail::Label& label : scene.labels) {
-    const SimTK::Vec3 px = camera.projectToPixel(pose, label.p_G);
+    const SimTK::Vec3 px = camera.projectToPixel(pose, label.p_I);
     if (px[2] > 0)
       drawText(image, static_cast<int>(px[0]), static_cast<int>(px[1]), label.text, s, label.color);
   }
   Overlay all = overlay;
   if (options_.drawScreenText)
     all.caption.insert(all.caption.end(), scene.screenText.begin(), scene.screenText.end());
-  const SimTK::Rotation R_CG = Camera::calcX_CG(pose).R();
+  const SimTK::Rotation R_CI = Camera::calcX_CI(pose).R();
   double R[9];
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) R[3 * i + j] = R_CG[i][j];
+    for (int j = 0; j < 3; ++j) R[3 * i + j] = R_CI[i][j];
   drawOverlay(image, all, R);
   return image;
 }

@@ -69,9 +69,7 @@ const char* kUsage = R"(usage:
   usage errors with status 2.
 )";
 
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using sail::UsageError;  // an InputError; caught before the other failures (exit 2, not 1)
 
 /// --key value and --flag arguments.
 class Args {
@@ -118,17 +116,14 @@ class Args {
 };
 
 sail::Camera::Mode parseCamera(const std::string& name) {
-  if (name == "chase") return sail::Camera::Mode::ChaseBody;
-  if (name == "track") return sail::Camera::Mode::TrackBody;
-  if (name == "fixed") return sail::Camera::Mode::FixedInGround;
-  if (name == "body") return sail::Camera::Mode::FollowBody;
-  throw UsageError("--camera '" + name + "': expected chase, track, fixed or body");
+  if (const auto mode = sail::cameraModes().find(name)) return *mode;
+  throw UsageError("--camera: " + sail::notOneOf(name, sail::cameraModes().names()));
 }
 
 sail::MembraneColoring parseColoring(const Args& args) {
   try {
     return sail::parseMembraneColoring(args.str("--colors", "smooth"));
-  } catch (const std::invalid_argument& e) {
+  } catch (const sail::InputError& e) {
     throw UsageError(std::string("--colors: ") + e.what());
   }
 }
@@ -248,7 +243,7 @@ struct FrameStats {
     const sail::CameraPose pose =
         camera.calcPose(view.updSystem().getMatterSubsystem(), view.updState());
     const SimTK::Transform& X = view.getSail().getBody().getBodyTransform(view.updState());
-    const SimTK::UnitVec3 sight(X.p() - pose.p_GC);
+    const SimTK::UnitVec3 sight(X.p() - pose.p_IC);
     const double angle =
         std::asin(std::min(1.0, std::abs(~sight * (X.R() * SimTK::Vec3(0, 0, 1))))) * 180 /
         sail::kPi;

@@ -6,6 +6,7 @@
 
 #include "sail/simbody_sail/colormap.h"
 #include "sail/geometry/constants.h"
+#include "sail/common/choices.h"
 #include "sail/common/errors.h"
 
 namespace sail {
@@ -67,9 +68,9 @@ void StateHistoryReporter::handleEvent(const SimTK::State& state) const {
 }
 
 MembraneColoring parseMembraneColoring(const std::string& name) {
-  if (name == "smooth") return MembraneColoring::Smooth;
-  if (name == "bands") return MembraneColoring::Bands;
-  throw sail::InputError("membrane colouring '" + name + "': expected smooth or bands");
+  static const ChoiceTable<MembraneColoring> names{{MembraneColoring::Smooth, "smooth"},
+                                                   {MembraneColoring::Bands, "bands"}};
+  return names.parse(name, "membrane colouring");
 }
 
 namespace {
@@ -112,7 +113,7 @@ ColoredMesh makeSmoothMembrane(const FlexibleSail& sail, const SimTK::State& s,
   const Eigen::VectorXd disp = d.Phi_nodes.leftCols(sail.getNumModes()) * sail.getEta(s);
   const Eigen::Vector2d range = givenRange ? *givenRange : sail.calcOutOfPlaneRange(s);
   const double scale = sail.getOptions().decorationScale;
-  const SimTK::Transform& X_GB = sail.getBody().getBodyTransform(s);
+  const SimTK::Transform& X_IB = sail.getBody().getBodyTransform(s);
   // Only the nodes the membrane triangles use (booms and hub nodes are drawn as lines).
   std::vector<int> vertexOf(nNodes, -1);
   m.triangles.reserve(d.triangles.rows());
@@ -121,11 +122,11 @@ ColoredMesh makeSmoothMembrane(const FlexibleSail& sail, const SimTK::State& s,
     for (int c = 0; c < 3; ++c) {
       const int k = d.triangles(e, c);
       if (vertexOf[k] < 0) {
-        vertexOf[k] = static_cast<int>(m.p_G.size());
+        vertexOf[k] = static_cast<int>(m.p_I.size());
         const SimTK::Vec3 p_B(d.nodes(k, 0) + scale * disp[3 * k],
                               d.nodes(k, 1) + scale * disp[3 * k + 1],
                               d.nodes(k, 2) + scale * disp[3 * k + 2]);
-        m.p_G.push_back(X_GB * p_B);
+        m.p_I.push_back(X_IB * p_B);
         m.color.push_back(calcSmoothColor(disp[3 * k + 2], range[0], range[1]));
       }
       t[c] = vertexOf[k];

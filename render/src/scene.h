@@ -35,7 +35,7 @@ struct Batch {
 
 /// Text anchored at a Ground point, drawn in screen space over the frame.
 struct Label {
-  SimTK::Vec3 p_G;
+  SimTK::Vec3 p_I;
   std::string text;
   Rgb color;
 };
@@ -53,7 +53,7 @@ struct LocalMesh {
 };
 
 /// Fills a Scene from DecorativeGeometry, placing each item with its body's transform from
-/// the State (X_GD = X_GB * X_BD, as Simbody's Visualizer does) and applying scale factors,
+/// the State (X_ID = X_IB * X_BD, as Simbody's Visualizer does) and applying scale factors,
 /// colour, opacity and representation.
 class SceneBuilder : public SimTK::DecorativeGeometryImplementation {
  public:
@@ -80,7 +80,7 @@ class SceneBuilder : public SimTK::DecorativeGeometryImplementation {
   void addColoredMesh(const ColoredMesh& mesh);
 
  private:
-  SimTK::Transform calcX_GD(const SimTK::DecorativeGeometry& g) const;
+  SimTK::Transform calcX_ID(const SimTK::DecorativeGeometry& g) const;
   static SimTK::Vec3 scaleOf(const SimTK::DecorativeGeometry& g);
   std::array<std::uint8_t, 4> colorOf(const SimTK::DecorativeGeometry& g,
                                       const Rgb& fallback) const;

@@ -149,15 +149,15 @@ LocalMesh makeBrick(const Vec3& h) {
 
 // ---- common placement --------------------------------------------------------------------
 
-Transform SceneBuilder::calcX_GD(const SimTK::DecorativeGeometry& g) const {
+Transform SceneBuilder::calcX_ID(const SimTK::DecorativeGeometry& g) const {
   const int id = g.getBodyId();
   if (id < 0 || id >= matter_.getNumBodies())
     throw sail::InputError("Renderer: decoration body id " + std::to_string(id) +
                            " outside [0, " + std::to_string(matter_.getNumBodies()) + ")");
   if (id == 0) return g.getTransform();
-  const Transform& X_GB =
+  const Transform& X_IB =
       matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(id)).getBodyTransform(state_);
-  return X_GB * g.getTransform();
+  return X_IB * g.getTransform();
 }
 
 Vec3 SceneBuilder::scaleOf(const SimTK::DecorativeGeometry& g) {
@@ -184,10 +184,10 @@ void SceneBuilder::addSurface(const SimTK::DecorativeGeometry& g, const LocalMes
                               const Transform& X_DL) {
   const auto rep = g.getRepresentation();
   if (rep == SimTK::DecorativeGeometry::Hide) return;
-  const Transform X_GD = calcX_GD(g);
+  const Transform X_ID = calcX_ID(g);
   const Vec3 s = scaleOf(g);
   const auto color = colorOf(g, options_.defaultColor);
-  // Positions: p_G = X_GD (s .* (X_DL p_L)); normals with the inverse-transpose of the scale.
+  // Positions: p_I = X_ID (s .* (X_DL p_L)); normals with the inverse-transpose of the scale.
   std::vector<Vertex> v(m.p.size());
   for (std::size_t i = 0; i < m.p.size(); ++i) {
     const Vec3 p_D = X_DL * m.p[i];
@@ -196,7 +196,7 @@ void SceneBuilder::addSurface(const SimTK::DecorativeGeometry& g, const LocalMes
     Vec3 ns(n_D[0] / s[0], n_D[1] / s[1], n_D[2] / s[2]);
     const double len = ns.norm();
     if (len > 0) ns /= len;
-    v[i] = makeVertex(X_GD * ps, X_GD.R() * ns, color);
+    v[i] = makeVertex(X_ID * ps, X_ID.R() * ns, color);
   }
   Batch b;
   b.transparent = color[3] < 255;
@@ -243,7 +243,7 @@ void SceneBuilder::addLines(const SimTK::DecorativeGeometry& g, const std::vecto
                             const std::vector<std::array<std::uint8_t, 4>>& colors,
                             float defaultWidth) {
   if (g.getRepresentation() == SimTK::DecorativeGeometry::Hide) return;
-  const Transform X_GD = calcX_GD(g);
+  const Transform X_ID = calcX_ID(g);
   const Vec3 s = scaleOf(g);
   Batch b;
   b.kind = Batch::Kind::Lines;
@@ -253,7 +253,7 @@ void SceneBuilder::addLines(const SimTK::DecorativeGeometry& g, const std::vecto
     const Vec3 ps(p_D[i][0] * s[0], p_D[i][1] * s[1], p_D[i][2] * s[2]);
     const auto& c = colors[i / 2 < colors.size() ? i / 2 : colors.size() - 1];
     b.transparent = b.transparent || c[3] < 255;
-    b.v.push_back(makeVertex(X_GD * ps, Vec3(0), c));
+    b.v.push_back(makeVertex(X_ID * ps, Vec3(0), c));
   }
   scene_.batches.push_back(std::move(b));
 }
@@ -262,7 +262,7 @@ void SceneBuilder::addLines(const SimTK::DecorativeGeometry& g, const std::vecto
 
 void SceneBuilder::implementPointGeometry(const SimTK::DecorativePoint& g) {
   if (g.getRepresentation() == SimTK::DecorativeGeometry::Hide) return;
-  const Transform X_GD = calcX_GD(g);
+  const Transform X_ID = calcX_ID(g);
   const Vec3 s = scaleOf(g), p = g.getPoint();
   Batch b;
   b.kind = Batch::Kind::Points;
@@ -271,7 +271,7 @@ void SceneBuilder::implementPointGeometry(const SimTK::DecorativePoint& g) {
                                     : options_.defaultPointSize;
   const auto c = colorOf(g, options_.defaultColor);
   b.transparent = c[3] < 255;
-  b.v.push_back(makeVertex(X_GD * Vec3(p[0] * s[0], p[1] * s[1], p[2] * s[2]), Vec3(0), c));
+  b.v.push_back(makeVertex(X_ID * Vec3(p[0] * s[0], p[1] * s[1], p[2] * s[2]), Vec3(0), c));
   scene_.batches.push_back(std::move(b));
 }
 
@@ -358,7 +358,7 @@ void SceneBuilder::implementTextGeometry(const SimTK::DecorativeText& g) {
   }
   const Vec3& c = g.getColor();
   const Rgb rgb = c[0] < 0 ? Rgb{1.0, 1.0, 1.0} : Rgb{c[0], c[1], c[2]};
-  scene_.labels.push_back({calcX_GD(g).p(), g.getText(), rgb});
+  scene_.labels.push_back({calcX_ID(g).p(), g.getText(), rgb});
 }
 
 void SceneBuilder::addPolygonalMesh(const SimTK::DecorativeGeometry& g,
@@ -403,23 +403,23 @@ void SceneBuilder::implementMeshFileGeometry(const SimTK::DecorativeMeshFile& g)
 }
 
 void SceneBuilder::addColoredMesh(const ColoredMesh& mesh) {
-  if (mesh.color.size() != mesh.p_G.size())
+  if (mesh.color.size() != mesh.p_I.size())
     throw sail::InputError("ColoredMesh: " + std::to_string(mesh.color.size()) +
-                           " colours for " + std::to_string(mesh.p_G.size()) +
+                           " colours for " + std::to_string(mesh.p_I.size()) +
                            " vertices; need one per vertex");
   if (!(mesh.opacity >= 0 && mesh.opacity <= 1))
     throw sail::InputError("ColoredMesh: opacity = " + sail::formatNumber(mesh.opacity) +
                            " outside [0, 1]");
-  const int nv = static_cast<int>(mesh.p_G.size());
-  std::vector<Vec3> n(mesh.p_G.size(), Vec3(0));
+  const int nv = static_cast<int>(mesh.p_I.size());
+  std::vector<Vec3> n(mesh.p_I.size(), Vec3(0));
   for (const auto& t : mesh.triangles) {
     for (int q : t)
       if (q < 0 || q >= nv)
         throw sail::InputError("ColoredMesh: vertex index " + std::to_string(q) +
                                " outside [0, " + std::to_string(nv) + ")");
     const Vec3 fn =
-        (mesh.p_G[static_cast<std::size_t>(t[1])] - mesh.p_G[static_cast<std::size_t>(t[0])]) %
-        (mesh.p_G[static_cast<std::size_t>(t[2])] - mesh.p_G[static_cast<std::size_t>(t[0])]);
+        (mesh.p_I[static_cast<std::size_t>(t[1])] - mesh.p_I[static_cast<std::size_t>(t[0])]) %
+        (mesh.p_I[static_cast<std::size_t>(t[2])] - mesh.p_I[static_cast<std::size_t>(t[0])]);
     for (int q : t) n[static_cast<std::size_t>(q)] += fn;
   }
   Batch b;
@@ -431,7 +431,7 @@ void SceneBuilder::addColoredMesh(const ColoredMesh& mesh) {
       const auto i = static_cast<std::size_t>(q);
       const double len = n[i].norm();
       const Rgb& c = mesh.color[i];
-      b.v.push_back(makeVertex(mesh.p_G[i], len > 0 ? n[i] / len : Vec3(0, 0, 1),
+      b.v.push_back(makeVertex(mesh.p_I[i], len > 0 ? n[i] / len : Vec3(0, 0, 1),
                                {toByte(c[0]), toByte(c[1]), toByte(c[2]), a}));
     }
   if (!b.v.empty()) scene_.batches.push_back(std::move(b));

@@ -265,24 +265,24 @@ class Reader {
   int intAttribute(const char* name) {
     int v = 0;
     try {
-      if (!file_.attrExists(name)) fail("attribute '", name, "' is missing");
+      if (!file_.attrExists(name)) attribute.fail(name, "missing");
       H5::Attribute a = file_.openAttribute(name);
-      if (a.getTypeClass() != H5T_INTEGER) fail("attribute '", name, "' is not an integer");
+      if (a.getTypeClass() != H5T_INTEGER) attribute.fail(name, "not an integer");
       a.read(H5::PredType::NATIVE_INT, &v);
     } catch (const H5::Exception& e) {
-      fail("attribute '", name, "': " + errors_.detail(e));
+      attribute.fail(name, errors_.detail(e));
     }
     return v;
   }
 
   std::string stringAttribute(const char* name) {
     try {
-      if (!file_.attrExists(name)) fail("attribute '", name, "' is missing");
+      if (!file_.attrExists(name)) attribute.fail(name, "missing");
       H5::Attribute a = file_.openAttribute(name);
-      if (a.getTypeClass() != H5T_STRING) fail("attribute '", name, "' is not a string");
+      if (a.getTypeClass() != H5T_STRING) attribute.fail(name, "not a string");
       return hdf5::readStringAttribute(a);
     } catch (const H5::Exception& e) {
-      fail("attribute '", name, "': " + errors_.detail(e));
+      attribute.fail(name, errors_.detail(e));
     }
     return {};
   }
@@ -291,25 +291,22 @@ class Reader {
   /// must have at least that many rows and exactly keepRows are returned.
   std::vector<double> dataset(const char* name, hsize_t cols, hsize_t* rowsOut, long keepRows) {
     try {
-      if (!file_.nameExists(name)) fail("dataset '", name, "' is missing");
+      if (!file_.nameExists(name)) data.fail(name, "missing");
       H5::DataSet ds = file_.openDataSet(name);
       H5::DataSpace space = ds.getSpace();
       const int rank = space.getSimpleExtentNdims();
       const int wantRank = cols == 0 ? 1 : 2;
       if (rank != wantRank)
-        fail("dataset '", name,
-             "' has rank " + std::to_string(rank) + ", expected " + std::to_string(wantRank));
+        data.fail(name, "has rank " + std::to_string(rank) + ", expected " + std::to_string(wantRank));
       std::array<hsize_t, 2> dims{0, 0};
       space.getSimpleExtentDims(dims.data());
       if (wantRank == 2 && dims[1] != cols)
-        fail("dataset '", name,
-             "' has " + std::to_string(dims[1]) + " columns, expected " + std::to_string(cols));
+        data.fail(name, "has " + std::to_string(dims[1]) + " columns, expected " + std::to_string(cols));
       hsize_t rows = dims[0];
       if (keepRows >= 0) {
         if (rows < static_cast<hsize_t>(keepRows))
-          fail("dataset '", name,
-               "' has " + std::to_string(rows) + " rows, fewer than 'time' (" +
-                   std::to_string(keepRows) + ")");
+          data.fail(name, "has " + std::to_string(rows) + " rows, fewer than 'time' (" +
+                              std::to_string(keepRows) + ")");
         rows = static_cast<hsize_t>(keepRows);
       }
       *rowsOut = rows;
@@ -332,22 +329,24 @@ class Reader {
       }
       for (std::size_t i = 0; i < out.size(); ++i)
         if (!std::isfinite(out[i]))
-          fail("dataset '", name, "' has a non-finite value at flat index " + std::to_string(i));
+          data.fail(name, "has a non-finite value at flat index " + std::to_string(i));
       return out;
     } catch (const H5::Exception& e) {
-      fail("dataset '", name, "': cannot read (" + errors_.detail(e) + ")");
+      data.fail(name, "cannot read (" + errors_.detail(e) + ")");
     }
     return {};
-  }
-
-  [[noreturn]] void fail(const char* pre, const char* name, const std::string& post) const {
-    throw InputError(describe(path_, std::string(pre) + name + post));
   }
 
  private:
   hdf5::ErrorCapture errors_;  // first member: captures from the open in the constructor on
   std::string path_;
   H5::H5File file_;
+
+ public:
+  /// The reports on attributes and datasets (InputChecker's format); after path_, which they
+  /// are made from.
+  const InputChecker attribute{path_, "attribute"};
+  const InputChecker data{path_, "dataset"};
 };
 
 template <typename M>
@@ -362,14 +361,13 @@ StateHistory readStateHistory(const std::string& path) {
   Reader r(path);
   const int version = r.intAttribute("schema_version");
   if (version != kStateHistorySchemaVersion)
-    r.fail("attribute '", "schema_version",
-           "' = " + std::to_string(version) + ", expected " +
-               std::to_string(kStateHistorySchemaVersion));
+    r.attribute.fail("schema_version", std::to_string(version), "",
+                     "unsupported version, expected " + std::to_string(kStateHistorySchemaVersion));
   StateHistory h;
   h.path = path;
   h.info.modes = r.intAttribute("modes");
   if (h.info.modes < 0)
-    r.fail("attribute '", "modes", "' = " + std::to_string(h.info.modes) + " must be >= 0");
+    r.attribute.fail("modes", std::to_string(h.info.modes), "", "must be >= 0");
   h.info.modelFile = r.stringAttribute("model_file");
   h.info.controller = r.stringAttribute("controller");
   h.info.scenario = r.stringAttribute("scenario");
@@ -381,9 +379,8 @@ StateHistory readStateHistory(const std::string& path) {
   h.time = Eigen::Map<const Eigen::VectorXd>(t.data(), T);
   for (long i = 1; i < T; ++i)
     if (h.time[i] < h.time[i - 1])
-      r.fail("dataset '", "time",
-             "' decreases at row " + std::to_string(i) + " (" + formatNumber(h.time[i - 1]) +
-                 " -> " + formatNumber(h.time[i]) + " s)");
+      r.data.fail("time", "decreases at row " + std::to_string(i) + " (" +
+                              formatNumber(h.time[i - 1]) + " -> " + formatNumber(h.time[i]) + " s)");
   const hsize_t n = static_cast<hsize_t>(h.info.modes);
   fill(h.q, r.dataset("q", 7, &rows, T), T, 7);
   fill(h.u, r.dataset("u", 6, &rows, T), T, 6);
@@ -398,9 +395,8 @@ StateHistory readStateHistory(const std::string& path) {
   for (long i = 0; i < T; ++i) {
     const double qn = h.q.row(i).head<4>().norm();
     if (std::abs(qn - 1.0) > 1e-6)
-      r.fail("dataset '", "q",
-             "' row " + std::to_string(i) + ": quaternion norm " + formatNumber(qn) +
-                 ", expected 1 within 1e-6");
+      r.data.fail("q", "row " + std::to_string(i) + ": quaternion norm " + formatNumber(qn) +
+                           ", expected 1 within 1e-6");
   }
   return h;
 }

@@ -35,12 +35,9 @@ json hexArray(const std::vector<double>& v) {
 }
 
 // Reads a document while naming the file and the key of anything wrong in it.
-class Reader {
+class Reader : public InputChecker {
 public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw sail::InputError(source_ + ": key '" + key + "': " + what);
-  }
+  explicit Reader(std::string source) : InputChecker(std::move(source)) {}
   const json& at(const json& j, const std::string& parent, const std::string& key) const {
     const std::string full = parent.empty() ? key : parent + "." + key;
     if (!j.is_object() || !j.contains(key)) fail(full, "missing");
@@ -70,9 +67,6 @@ public:
     if (!j.is_string()) fail(key, "expected a string, got " + j.dump());
     return j.get<std::string>();
   }
-
-private:
-  std::string source_;
 };
 
 // ---- discrete variables ---------------------------------------------------------------
@@ -258,7 +252,7 @@ std::string scenarioChecksum(const ScenarioConfig& c) {
   // controllers (the checkpoint names its run), plots (figures are drawn at the end).
   std::ostringstream t;
   auto v3 = [&](const Eigen::Vector3d& v) { return hex(v[0]) + "," + hex(v[1]) + "," + hex(v[2]); };
-  t << "name=" << c.name << "\nexport_modes=" << c.exportModes << "\nselect=" << c.exportSelect
+  t << "name=" << c.name << "\nexport_modes=" << c.exportModes << "\nselect=" << exportSelections().name(c.exportSelect)
     << "\nmodes=" << c.modes << "\nk=" << hex(c.k) << "\nk_prime=" << hex(c.kPrime)
     << "\nk_v=" << hex(c.kV) << "\nestimator=" << c.estimator
     << "\ncutoff=" << hex(c.estimatorCutoffHz) << "\nrate=" << hex(c.controlRateHz)

@@ -72,7 +72,10 @@ private:
 ExportOptions exportOptions(const ScenarioConfig& c) {
   ExportOptions o;
   o.modes = c.exportModes;
-  o.selection = c.exportSelect == "participation" ? ModeSelection::Participation : ModeSelection::Count;
+  switch (c.exportSelect) {
+    case ExportSelection::Count: o.selection = ModeSelection::Count; break;
+    case ExportSelection::Participation: o.selection = ModeSelection::Participation; break;
+  }
   o.source_file = c.sailFile;
   o.command_line = "sail_run model cache: " + describeExportOptions(c);
   return o;
@@ -113,7 +116,7 @@ void exportInto(const ScenarioConfig& c, const std::string& out) {
 }  // namespace
 
 std::string describeExportOptions(const ScenarioConfig& c) {
-  return "modes " + std::to_string(c.exportModes) + ", select " + c.exportSelect;
+  return "modes " + std::to_string(c.exportModes) + ", select " + exportSelections().name(c.exportSelect);
 }
 
 ModelVersions currentModelVersions() { return {kModalModelSchemaVersion, kFemModelVersion}; }

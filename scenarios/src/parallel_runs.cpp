@@ -98,7 +98,7 @@ pid_t spawn(const std::string& exe, const std::vector<std::string>& args, const 
   argv.push_back(nullptr);
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("cannot start a run process: ") + std::strerror(errno));
+  if (pid < 0) throw IoError(std::string("cannot start a run process: ") + std::strerror(errno));
   if (pid == 0) {
     // A parent killed outright (SIGKILL) cannot forward a signal, and its lock on the output
     // folder is gone: its runs must stop too (each publishes 'interrupted'), or a new run in

@@ -11,15 +11,6 @@
 namespace sail {
 namespace {
 
-const std::vector<std::pair<RunStatus, std::string>>& statusTable() {
-  static const std::vector<std::pair<RunStatus, std::string>> t{
-      {RunStatus::Running, "running"},
-      {RunStatus::Completed, "completed"},
-      {RunStatus::Interrupted, "interrupted"},
-      {RunStatus::Failed, "failed"}};
-  return t;
-}
-
 volatile std::sig_atomic_t gInterrupt = 0;
 std::atomic<double> gInterruptAt{std::numeric_limits<double>::infinity()};
 
@@ -30,21 +21,6 @@ std::string interruptMessage(double t) {
 }
 
 }  // namespace
-
-const std::string& toString(RunStatus status) {
-  for (const auto& [s, name] : statusTable())
-    if (s == status) return name;
-  throw std::logic_error("RunStatus without a name");
-}
-
-RunStatus parseRunStatus(const std::string& name) {
-  std::string valid;
-  for (const auto& [s, n] : statusTable()) {
-    if (n == name) return s;
-    valid += (valid.empty() ? "" : ", ") + n;
-  }
-  throw sail::InputError("run status '" + name + "' is not one of " + valid);
-}
 
 RunInterrupted::RunInterrupted(double t) : std::runtime_error(interruptMessage(t)), t_(t) {}
 

@@ -1,9 +1,9 @@
 #include "sail/scenarios/scenario_config.h"
 
+#include "sail/common/choices.h"
 #include "sail/common/errors.h"
 #include "sail/common/names.h"
 #include "sail/common/yaml_checks.h"
-#include "sail/common/errors.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -44,33 +44,23 @@ const std::map<std::string, std::vector<std::string>>& schema() {
   return s;
 }
 
-std::string nearest(const std::string& key, const std::vector<std::string>& valid) {
-  std::string best;
-  int bestD = 1 << 30;
-  for (const auto& v : valid) {
-    const int d = editDistance(key, v);
-    if (d < bestD) bestD = d, best = v;
-  }
-  return best;
+std::string joined(const std::vector<std::string>& v) { return joinNames(v); }
+
+// "; did you mean 'section.key'?" for a near miss of a key of \p section.
+std::string keyHint(const std::string& section, const std::string& key,
+                    const std::vector<std::string>& keys) {
+  const auto near = nearMiss(key, keys);
+  return near ? "; did you mean '" + (section.empty() ? "" : section + ".") + *near + "'?" : "";
 }
 
-std::string joined(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
-}
-
-class Reader {
+// Reports through InputChecker: "<file>: key '<key>' = <value> [<unit>]: <why>".
+class Reader : public InputChecker {
 public:
   Reader(const YAML::Node& root, std::string source, std::string baseDir)
-      : root_(root), source_(std::move(source)), baseDir_(std::move(baseDir)) {}
-
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw sail::InputError(source_ + ": key '" + key + "': " + what);
-  }
+      : InputChecker(std::move(source)), root_(root), baseDir_(std::move(baseDir)) {}
 
   void checkKeys() const {
-    if (!root_.IsMap()) throw sail::InputError(source_ + ": top level must be a mapping");
+    if (!root_.IsMap()) throw sail::InputError(source() + ": top level must be a mapping");
     for (const auto& [section, keys] : schema()) {
       const YAML::Node node = section.empty() ? root_ : root_[section];
       if (!section.empty() && node && !node.IsMap())
@@ -86,9 +76,7 @@ public:
         const std::string key = kv.first.as<std::string>();
         if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
         const std::string full = section.empty() ? key : section + "." + key;
-        fail(full, "unknown key; did you mean '" +
-                       (section.empty() ? "" : section + ".") + nearest(key, keys) +
-                       "'? (valid: " + joined(keys) + ")");
+        fail(full, "unknown key" + keyHint(section, key, keys) + " (valid: " + joined(keys) + ")");
       }
     }
   }
@@ -105,19 +93,14 @@ public:
                 const std::string& unit) const {
     const YAML::Node n = find(key);
     if (!n) return def;
+    const Range range{lo, hi, loOpen, false};
     double v;
     try {
       v = n.as<double>();
     } catch (const YAML::Exception&) {
-      fail(key, "value '" + scalarText(n) + "' is not a number");
+      fail(key, "'" + scalarText(n) + "'", unit, "not a number; valid range " + range.str());
     }
-    const bool okLo = loOpen ? v > lo : v >= lo;
-    if (!std::isfinite(v) || !okLo || v > hi) {
-      std::ostringstream m;
-      m << "value " << v << " " << unit << " is outside the valid range " << (loOpen ? "(" : "[")
-        << lo << ", " << hi << "]" << (unit.empty() ? "" : " " + unit);
-      fail(key, m.str());
-    }
+    checkRange(key, v, range, unit);
     return v;
   }
 
@@ -128,11 +111,10 @@ public:
     try {
       v = n.as<int>();
     } catch (const YAML::Exception&) {
-      fail(key, "value '" + scalarText(n) + "' is not an integer");
+      fail(key, "'" + scalarText(n) + "'", "",
+           "not an integer; valid range " + Range{double(lo), double(hi)}.str());
     }
-    if (v < lo || v > hi)
-      fail(key, "value " + std::to_string(v) + " is outside the valid range [" +
-                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    checkRange(key, v, Range{double(lo), double(hi)});
     return v;
   }
 
@@ -142,7 +124,7 @@ public:
     try {
       return n.as<bool>();
     } catch (const YAML::Exception&) {
-      fail(key, "value '" + scalarText(n) + "' is not a boolean (true/false)");
+      fail(key, "'" + scalarText(n) + "'", "", "not a boolean; valid values true, false");
     }
   }
 
@@ -153,13 +135,12 @@ public:
     return n.as<std::string>();
   }
 
-  std::string choice(const std::string& key, const std::string& def,
-                     const std::vector<std::string>& valid) const {
-    const std::string v = text(key, def);
-    if (std::find(valid.begin(), valid.end(), v) == valid.end())
-      fail(key, "value '" + v + "' is not one of " + joined(valid) + "; did you mean '" +
-                    nearest(v, valid) + "'?");
-    return v;
+  // The enum named by \p key (default \p def), parsed through its one name table.
+  template <class E>
+  E choice(const std::string& key, E def, const ChoiceTable<E>& table) const {
+    const YAML::Node n = find(key);
+    if (!n) return def;
+    return table.parse(text(key, ""), source() + ": key '" + key + "'");
   }
 
   Eigen::Vector3d vec3(const std::string& key, const Eigen::Vector3d& def, double lo,
@@ -175,12 +156,7 @@ public:
         fail(key, "element " + std::to_string(i) + " ('" + scalarText(n[i]) +
                       "') is not a number");
       }
-      if (!std::isfinite(v[i]) || v[i] < lo || v[i] > hi) {
-        std::ostringstream m;
-        m << "element " << i << " = " << v[i] << " is outside the valid range [" << lo << ", "
-          << hi << "] " << unit;
-        fail(key, m.str());
-      }
+      checkRange(key + "[" + std::to_string(i) + "]", v[i], Range{lo, hi}, unit);
     }
     return v;
   }
@@ -203,7 +179,7 @@ public:
 
 private:
   YAML::Node root_;
-  std::string source_, baseDir_;
+  std::string baseDir_;
 };
 
 // Refuses a scenario whose duration / interval implies more than \p limit samples.
@@ -232,13 +208,12 @@ void applyOverride(YAML::Node root, const Override& ov, const std::string& sourc
   const std::string leaf = dot == std::string::npos ? key : key.substr(dot + 1);
   const auto& sch = schema();
   if (!section.empty() && !sch.count(section))
-    throw sail::InputError(source + ": --set " + key + ": unknown section '" + section +
-                           "'; did you mean '" + nearest(section, sch.at("")) + "'?");
+    throw sail::InputError(source + ": --set " + key + ": unknown section '" + section + "'" +
+                           didYouMean(section, sch.at("")));
   const auto& keys = sch.at(section);
   if (std::find(keys.begin(), keys.end(), leaf) == keys.end())
-    throw sail::InputError(source + ": --set " + key + ": unknown key; did you mean '" +
-                           (section.empty() ? "" : section + ".") + nearest(leaf, keys) +
-                           "'?");
+    throw sail::InputError(source + ": --set " + key + ": unknown key" +
+                           keyHint(section, leaf, keys) + " (valid: " + joined(keys) + ")");
   if (section.empty())
     root[leaf] = parsed;
   else
@@ -247,35 +222,26 @@ void applyOverride(YAML::Node root, const Override& ov, const std::string& sourc
 
 }  // namespace
 
-namespace {
-const std::vector<std::pair<IntegratorType, std::string>>& integratorTable() {
-  static const std::vector<std::pair<IntegratorType, std::string>> t{
+const ChoiceTable<IntegratorType>& integratorTypes() {
+  static const ChoiceTable<IntegratorType> t{
       {IntegratorType::RkMerson, "rk_merson"}, {IntegratorType::Rk3, "rk3"},
       {IntegratorType::Rk4, "rk4"},            {IntegratorType::Cpodes, "cpodes"},
       {IntegratorType::Verlet, "verlet"}};
   return t;
 }
-}  // namespace
 
-const std::string& toString(IntegratorType type) {
-  for (const auto& [t, name] : integratorTable())
-    if (t == type) return name;
-  throw std::logic_error("IntegratorType without a name");
-}
+const std::string& toString(IntegratorType type) { return integratorTypes().name(type); }
 
-const std::vector<std::string>& integratorNames() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> v;
-    for (const auto& e : integratorTable()) v.push_back(e.second);
-    return v;
-  }();
-  return names;
-}
+const std::vector<std::string>& integratorNames() { return integratorTypes().names(); }
 
 IntegratorType parseIntegratorType(const std::string& name) {
-  for (const auto& [t, n] : integratorTable())
-    if (n == name) return t;
-  throw sail::InputError("integrator '" + name + "' is not one of " + joined(integratorNames()));
+  return integratorTypes().parse(name, "integrator");
+}
+
+const ExportSelections& exportSelections() {
+  static const ExportSelections t{{ExportSelection::Count, "count"},
+                                  {ExportSelection::Participation, "participation"}};
+  return t;
 }
 
 std::string toString(const RunController& controller) {
@@ -296,19 +262,7 @@ RunController parseRunController(const std::string& name) {
   if (name == "none") return std::nullopt;
   for (const auto& [t, n] : controllerTypeNames())
     if (n == name) return t;
-  throw sail::InputError("controller '" + name + "' is not one of " + joined(runControllerNames()));
-}
-
-int editDistance(const std::string& a, const std::string& b) {
-  std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<int>(j);
-  for (size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = static_cast<int>(i);
-    for (size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
+  throw sail::InputError("controller " + notOneOf(name, runControllerNames()));
 }
 
 Override parseOverride(const std::string& text) {
@@ -328,7 +282,7 @@ void readModel(const Reader& r, ScenarioConfig& c) {
     r.fail("model", "give exactly one of model.file (a modal model .h5) or model.sail (a sail "
                     "description exported on demand)");
   c.exportModes = r.integer("model.export_modes", c.exportModes, 1, 2000);
-  c.exportSelect = r.choice("model.select", c.exportSelect, {"count", "participation"});
+  c.exportSelect = r.choice("model.select", c.exportSelect, exportSelections());
   c.cacheDir = r.text("model.cache_dir", c.cacheDir);
   c.modes = r.integer("model.modes", std::min(c.modes, c.exportModes), 0, 2000);
   if (!c.sailFile.empty() && c.modes > c.exportModes)
@@ -349,8 +303,7 @@ void readControllers(const Reader& r, const YAML::Node& n, ScenarioConfig& c) {
   if (list.empty()) r.fail("controllers", "the list is empty; give at least one controller");
   for (const auto& x : list)
     if (std::find(valid.begin(), valid.end(), x) == valid.end())
-      r.fail("controllers", "value '" + x + "' is not one of " + joined(valid) +
-                                "; did you mean '" + nearest(x, valid) + "'?");
+      r.fail("controllers", notOneOf(x, valid));
   for (size_t i = 0; i < list.size(); ++i)
     for (size_t j = 0; j < i; ++j)
       if (list[i] == list[j])
@@ -417,8 +370,7 @@ void readSunDynamicsAttitude(const Reader& r, ScenarioConfig& c) {
 // simulation.* and output.*.
 void readSimulationOutput(const Reader& r, ScenarioConfig& c) {
   c.duration = r.number("simulation.duration_s", c.duration, 0, 1e8, true, "s");
-  c.integrator = parseIntegratorType(
-      r.choice("simulation.integrator", toString(c.integrator), integratorNames()));
+  c.integrator = r.choice("simulation.integrator", c.integrator, integratorTypes());
   c.accuracy = r.number("simulation.accuracy", c.accuracy, 0, 0.1, true, "");
 
   c.outputInterval = r.number("output.interval_s", c.outputInterval, 0, 1e6, true, "s");
@@ -445,7 +397,7 @@ void readFrames(const Reader& r, ScenarioConfig& c) {
   c.frameWidth = r.integer("frames.width", c.frameWidth, 16, 8192);
   c.frameHeight = r.integer("frames.height", c.frameHeight, 16, 8192);
   c.deflectionScale = r.number("frames.deflection_scale", c.deflectionScale, 0, 1e9, false, "");
-  c.camera = r.choice("frames.camera", c.camera, {"chase", "track", "fixed", "body"});
+  c.camera = r.choice("frames.camera", c.camera, cameraModes());
   if (c.frames) checkWorkBound(r, "frames.interval_s", c.duration, c.frameInterval, kMaxFrames, "frames");
   if (c.frames && c.checkpointInterval > 0)
     r.fail("frames.enabled", "value true cannot be combined with output.checkpoint_interval_s = " +

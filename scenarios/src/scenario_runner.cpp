@@ -307,11 +307,7 @@ public:
 void addFrameReporter(Simulation& sim, const std::string& outDir, double* wallTime) {
   const ScenarioConfig& c = sim.getConfig();
   const FlexibleSail& sail = sim.getSail();
-  const Camera::Mode mode = c.camera == "body"    ? Camera::Mode::FollowBody
-                            : c.camera == "track" ? Camera::Mode::TrackBody
-                            : c.camera == "fixed" ? Camera::Mode::FixedInGround
-                                                  : Camera::Mode::ChaseBody;
-  Camera cam = Camera::makeSailView(calcSailSide(sail.getModel()), mode,
+  Camera cam = Camera::makeSailView(calcSailSide(sail.getModel()), c.camera,
                                     sim.getBody().getMobilizedBodyIndex());
   cam.setImageSize(c.frameWidth, c.frameHeight);
   // Smooth per-vertex membrane colours, the legend and the inertial triad (render/).

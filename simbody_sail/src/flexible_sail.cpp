@@ -116,16 +116,16 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& bodyForces,
                  SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const override {
     const SailLoads& L = getLoads(s);
-    const SimTK::Rotation& R_GB = body_.getBodyRotation(s);
-    SimTK::Vec3 M_G = R_GB * toVec3(L.M_B);
-    const SimTK::Vec3 F_G = R_GB * toVec3(L.F_B);
+    const SimTK::Rotation& R_IB = body_.getBodyRotation(s);
+    SimTK::Vec3 M_I = R_IB * toVec3(L.M_B);
+    const SimTK::Vec3 F_I = R_IB * toVec3(L.F_B);
     if (options_.paperLinear) {
       // Simbody's rigid equations contain -w x (J w); adding +w x (J w) leaves the paper's
       // linear J w' = T (docs/theory.md section 7).
-      const Eigen::Vector3d w_B = toEigen(~R_GB * body_.getBodyAngularVelocity(s));
-      M_G += R_GB * toVec3(w_B.cross(J_ * w_B));
+      const Eigen::Vector3d w_B = toEigen(~R_IB * body_.getBodyAngularVelocity(s));
+      M_I += R_IB * toVec3(w_B.cross(J_ * w_B));
     }
-    bodyForces[body_.getMobilizedBodyIndex()] += SimTK::SpatialVec(M_G, F_G);
+    bodyForces[body_.getMobilizedBodyIndex()] += SimTK::SpatialVec(M_I, F_I);
   }
 
   SimTK::Real calcPotentialEnergy(const SimTK::State& s) const override {
@@ -331,9 +331,9 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   void computeLoads(const SimTK::State& s, SailLoads& L) const {
     const ModalModelData& d = model_.data();
     const double t = s.getTime();
-    const SimTK::Rotation& R_GB = body_.getBodyRotation(s);
+    const SimTK::Rotation& R_IB = body_.getBodyRotation(s);
     L.pressure = options_.sun.calcPressure(t);
-    L.s_B = toEigen(~R_GB * toVec3(options_.sun.calcSunDirection_I(t)));
+    L.s_B = toEigen(~R_IB * toVec3(options_.sun.calcSunDirection_I(t)));
     L.F_B.setZero();
     L.M_B.setZero();
     if (L.Qeta.size() != n_) L.Qeta.resize(n_);
@@ -560,13 +560,13 @@ void FlexibleSail::setCommandedForces(SimTK::State& s, const LateralForces& z) c
   getImpl().setCommanded(s, z);
 }
 
-VaneForces FlexibleSail::calcVaneForces(const SimTK::State& s) const {
+VaneForces FlexibleSail::getVaneForces(const SimTK::State& s) const {
   return getImpl().getLoads(s).f_K;
 }
-Eigen::VectorXd FlexibleSail::calcModalForces(const SimTK::State& s) const {
+Eigen::VectorXd FlexibleSail::getModalForces(const SimTK::State& s) const {
   return getImpl().getLoads(s).Qeta;
 }
-Eigen::Vector3d FlexibleSail::calcSunDirection_B(const SimTK::State& s) const {
+Eigen::Vector3d FlexibleSail::getSunDirection_B(const SimTK::State& s) const {
   return getImpl().getLoads(s).s_B;
 }
 Eigen::Vector2d FlexibleSail::calcOutOfPlaneRange(const SimTK::State& s) const {
@@ -599,7 +599,7 @@ Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> FlexibleSail::calcDefo
 
 SailOutputs FlexibleSail::calcOutputs(const SimTK::State& s) const {
   if (s.getSystemStage() < Stage::Velocity)
-    throw std::runtime_error(
+    throw std::logic_error(
         "FlexibleSail::calcOutputs: the State must be realized to "
         "Stage::Velocity (it is at " +
         s.getSystemStage().getName() + ")");
@@ -612,14 +612,14 @@ SailOutputs FlexibleSail::calcOutputs(const SimTK::State& s) const {
 
   SailOutputs o;
   o.time = s.getTime();
-  const SimTK::Rotation& R_GB = b.getBodyRotation(s);
-  const Eigen::Matrix3d R_IB = toEigen(R_GB);
+  const SimTK::Rotation& rot_IB = b.getBodyRotation(s);
+  const Eigen::Matrix3d R_IB = toEigen(rot_IB);
   o.p_IB_I = toEigen(b.getBodyOriginLocation(s));
   o.v_IB_B = R_IB.transpose() * toEigen(b.getBodyOriginVelocity(s));
-  const SimTK::Quaternion q = R_GB.convertRotationToQuaternion();
+  const SimTK::Quaternion q = rot_IB.convertRotationToQuaternion();
   o.q_IB = Eigen::Vector4d(q[0], q[1], q[2], q[3]);
   o.w_IB_B = R_IB.transpose() * toEigen(b.getBodyAngularVelocity(s));
-  o.euler123 = toEigen(R_GB.convertRotationToBodyFixedXYZ());
+  o.euler123 = toEigen(rot_IB.convertRotationToBodyFixedXYZ());
 
   o.u_hub_B = d.S_U * eta;
   o.ud_hub_B = d.S_U * etaDot;

@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
                             {"seed", deriveSeed(1, i % (n / 2))}, {"dir", "runs/" + std::string(name)},
                             {"values", {i < n / 2 ? "attitude" : "av1", 5 + rng.normal(),
                                         {60 + rng.normal(), -60 + rng.normal(), -45 + rng.normal()}}}});
-    nlohmann::json r{{"index", i}, {"status", "completed"}, {"reason", ""}, {"wall_time_s", 10 + rng.uniform()}};
+    nlohmann::json r{{"index", i}, {"status", sail::toString(sail::RunStatus::Completed)}, {"reason", ""}, {"wall_time_s", 10 + rng.uniform()}};
     for (const auto& m : metricNames()) r["metrics"][m] = rng.uniform();
     sail::writeFileAtomically((rd / "result.json").string(), r.dump(1) + "\n");
   }

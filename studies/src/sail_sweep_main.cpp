@@ -38,10 +38,8 @@ const char* kUsage =
     "  --plan-only       write the plan and the run folders, run nothing\n"
     "  --allow-large     accept plans of more than 100000 runs (at most 10000000)\n";
 
-// A command-line mistake: the message, then the usage text, exit 2.
-struct UsageError : sail::InputError {
-  using sail::InputError::InputError;
-};
+// A command-line mistake (sail/common/errors.h): the message, then the usage text, exit 2.
+using sail::UsageError;
 
 // A file or folder that could not be read or written (disk full, permissions, ...): exit 1
 // with the message (it names the file and the system's reason), never the usage text.
@@ -88,7 +86,7 @@ int statusMain(const std::string& dir) {
     RunResult res;
     std::string why;
     const ResultState st = readResultFile(r.dir, r.index, res, &why);
-    if (st == ResultState::Ok) (res.status == "completed" ? completed : failed)++;
+    if (st == ResultState::Ok) (res.status == sail::RunStatus::Completed ? completed : failed)++;
     else if (!runBusy(plan, r.index).empty()) ++running;
     else if (st == ResultState::Unreadable) ++unreadable, notes.push_back("run " + std::to_string(r.index) + ": " + why);
     else ++missing;
@@ -271,7 +269,8 @@ int runTaskCli(const std::vector<std::string>& args) {
 
 // Options of `sail_sweep STUDY.yaml ...`.
 struct SweepOptions {
-  std::string studyPath, out, executor = "local";
+  std::string studyPath, out;
+  Executor executor = Executor::Local;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool retryFailed = false, plots = true, wait = false, planOnly = false, allowLarge = false;
   SlurmOptions cli;  // Slurm options given on the command line (override the study file's)
@@ -301,9 +300,7 @@ SweepOptions parseSweepArgs(const std::vector<std::string>& args) {
     };
     if (a == "--jobs") o.jobs = intValue(1);
     else if (a == "--executor") {
-      o.executor = value();
-      if (o.executor != "local" && o.executor != "slurm")
-        throw sail::InputError("--executor: value '" + o.executor + "' is not one of local, slurm");
+      o.executor = executors().parse(value(), "--executor");
     } else if (a == "--out") o.out = value();
     else if (a == "--retry-failed") o.retryFailed = true;
     else if (a == "--no-plots") o.plots = false;
@@ -403,7 +400,7 @@ int studyMain(const std::vector<std::string>& args) {
   std::cerr << ", folder " << plan.studyDir << " (about " << bytesText(static_cast<double>(plan.estimatedBytes))
             << " of disk for all runs)\n";
   if (o.planOnly) return 0;
-  int rc = o.executor == "slurm"
+  int rc = o.executor == Executor::Slurm
                ? submitSlurm(study, plan, pending.runs, slurmOptions(study, o), o.wait, o.plots)
                : runStudyLocally(study, plan, pending.runs, o);
   if (rc == 0 && !pending.busy.empty()) {

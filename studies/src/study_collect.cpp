@@ -173,7 +173,7 @@ struct PlotInputs {
   const fs::path& plotDir;
   std::vector<std::string> labels;
   std::vector<std::string>* failures;  // figures that failed
-  bool ok(const PlannedRun& r) const { return have[r.index] && results[r.index].status == "completed"; }
+  bool ok(const PlannedRun& r) const { return have[r.index] && results[r.index].status == RunStatus::Completed; }
 };
 
 // Histograms per metric, one curve per grid point.
@@ -371,7 +371,7 @@ std::string studyCsv(const Collected& c) {
     const RunResult& res = c.results[i];
     const bool have = c.have[i];
     const std::string& bad = c.unreadable[i];
-    csv << ',' << (have ? res.status : bad.empty() ? "missing" : "unreadable") << ','
+    csv << ',' << (have ? toString(res.status) : bad.empty() ? "missing" : "unreadable") << ','
         << csvField(have ? res.reason : bad);
     for (const auto& m : metricNames()) {
       const auto it = res.metrics.find(m);
@@ -389,7 +389,7 @@ nlohmann::json metricStats(const Collected& c, const std::vector<int>& idx) {
   for (const auto& m : metricNames()) {
     std::vector<double> x;
     for (int i : idx)
-      if (c.have[i] && c.results[i].status == "completed") x.push_back(c.results[i].metrics[m]);
+      if (c.have[i] && c.results[i].status == RunStatus::Completed) x.push_back(c.results[i].metrics[m]);
     j[m] = statsJson(computeStats(x));
   }
   std::vector<double> w;
@@ -404,7 +404,7 @@ void addCounts(const Collected& c, const std::vector<int>& idx, nlohmann::json& 
   int done = 0, f = 0, miss = 0, bad = 0;
   for (int i : idx) {
     if (!c.have[i]) (c.unreadable[i].empty() ? miss : bad)++;
-    else if (c.results[i].status == "completed") ++done;
+    else if (c.results[i].status == RunStatus::Completed) ++done;
     else ++f;
   }
   j["runs"] = static_cast<int>(idx.size());
@@ -444,8 +444,8 @@ nlohmann::json pairedJson(const Collected& c, int g) {
     int less = 0, greater = 0;
     for (int s = 0; s < plan.samples; ++s) {
       const int a = s, b = static_cast<int>(g * plan.samples + s);
-      if (!c.have[a] || !c.have[b] || results[a].status != "completed" ||
-          results[b].status != "completed")
+      if (!c.have[a] || !c.have[b] || results[a].status != RunStatus::Completed ||
+          results[b].status != RunStatus::Completed)
         continue;
       const double x = results[a].metrics[m], y = results[b].metrics[m];
       if (!std::isfinite(x) || !std::isfinite(y)) continue;
@@ -480,7 +480,7 @@ nlohmann::json studyJson(const Collected& c) {
   addCounts(c, all, sj);
   sj["metrics"] = metricStats(c, all);
   for (size_t i = 0; i < n; ++i)
-    if (c.have[i] && c.results[i].status != "completed")
+    if (c.have[i] && c.results[i].status != RunStatus::Completed)
       sj["failures"].push_back({{"index", i}, {"reason", c.results[i].reason}});
   for (size_t i = 0; i < n; ++i)
     if (!c.unreadable[i].empty())

@@ -198,7 +198,7 @@ struct Finished {
 void writeResult(const PlannedRun& run, const RunResult& r) {
   nlohmann::json j;
   j["index"] = r.index;
-  j["status"] = r.status;
+  j["status"] = toString(r.status);
   j["reason"] = r.reason;
   j["wall_time_s"] = r.wallTime;
   j["seed"] = run.seed;
@@ -237,11 +237,11 @@ Finished finishRun(const Plan& plan, const PlannedRun& run, int waitStatus, doub
   }
   const int code = WIFEXITED(waitStatus) ? WEXITSTATUS(waitStatus) : -1;
   if (haveSummary) {
-    const std::string st = s.value("status", "failed");
-    if (st == "interrupted" && gStop) return f;
-    r.status = st == "completed" && code == 0 ? "completed" : "failed";
+    const std::optional<RunStatus> st = runStatuses().find(s.value("status", toString(RunStatus::Failed)));
+    if (st == RunStatus::Interrupted && gStop) return f;
+    r.status = st == RunStatus::Completed && code == 0 ? RunStatus::Completed : RunStatus::Failed;
     r.reason = s.value("reason", "");
-    if (r.status == "failed" && r.reason.empty())
+    if (r.status == RunStatus::Failed && r.reason.empty())
       r.reason = "sail_run exit code " + std::to_string(code) + ": " + reasonFromLog(run.dir + "/run.log");
     auto num = [&](const nlohmann::json& j, const char* k) {
       return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN;
@@ -263,7 +263,7 @@ Finished finishRun(const Plan& plan, const PlannedRun& run, int waitStatus, doub
     }
     if (!keepFull) fs::remove(ts, ec);
   } else {
-    r.status = "failed";
+    r.status = RunStatus::Failed;
     r.reason = (WIFSIGNALED(waitStatus)
                     ? "sail_run killed by signal " + std::to_string(WTERMSIG(waitStatus))
                     : "sail_run exit code " + std::to_string(code)) +
@@ -283,7 +283,7 @@ pid_t spawnRun(const PlannedRun& run, const std::string& tool) {
   const std::string log = run.dir + "/run.log";
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid < 0) throw sail::IoError(std::string("cannot start a run process (fork): ") + std::strerror(errno));
   if (pid == 0) {
     // Killed outright (SIGKILL), sail_sweep cannot stop its runs: the kernel does, with
     // SIGTERM (sail_run then publishes 'interrupted'), so no run goes on beside a resume.
@@ -313,7 +313,7 @@ pid_t spawnRun(const PlannedRun& run, const std::string& tool) {
 void recordInvalid(const PlannedRun& run) {
   RunResult r;
   r.index = run.index;
-  r.status = "failed";
+  r.status = RunStatus::Failed;
   r.reason = run.invalid;
   writeResult(run, r);
 }
@@ -375,17 +375,24 @@ ResultState readResultFile(const std::string& runDir, int expectedIndex, RunResu
   if (expectedIndex >= 0 && j["index"].get<long long>() != expectedIndex)
     return bad("key 'index' = " + j["index"].dump() + ", but this is the folder of run " +
                std::to_string(expectedIndex));
-  if (!j.contains("status") || !j["status"].is_string() ||
-      (j["status"] != "completed" && j["status"] != "failed"))
+  // A finished run is completed or failed (RunStatus names).
+  const std::vector<std::string> finished{toString(RunStatus::Completed), toString(RunStatus::Failed)};
+  const std::optional<RunStatus> status = j.contains("status") && j["status"].is_string()
+                                              ? runStatuses().find(j["status"].get<std::string>())
+                                              : std::nullopt;
+  if (status != RunStatus::Completed && status != RunStatus::Failed)
     return bad("key 'status' = " + (j.contains("status") ? j["status"].dump() : std::string("(missing)")) +
-               " is not one of completed, failed");
+               " is not one of " + joinNames(finished) +
+               (j.contains("status") && j["status"].is_string()
+                    ? didYouMean(j["status"].get<std::string>(), finished)
+                    : ""));
   if (!j.contains("metrics") || !j["metrics"].is_object())
     return bad("key 'metrics' is missing or not an object");
   if (j.contains("reason") && !j["reason"].is_string()) return bad("key 'reason' is not a text");
   if (j.contains("wall_time_s") && !j["wall_time_s"].is_number())
     return bad("key 'wall_time_s' is not a number");
   out.index = j["index"].get<int>();
-  out.status = j["status"].get<std::string>();
+  out.status = *status;
   out.reason = j.value("reason", "");
   out.wallTime = j.value("wall_time_s", 0.0);
   out.metrics.clear();
@@ -414,7 +421,7 @@ PendingRuns findPendingRuns(const Plan& plan, bool retryFailed) {
     RunResult res;
     std::string why;
     const ResultState st = readResultFile(r.dir, r.index, res, &why);
-    if (st == ResultState::Ok && !(retryFailed && res.status != "completed")) continue;
+    if (st == ResultState::Ok && !(retryFailed && res.status != RunStatus::Completed)) continue;
     if (std::string busy = busyReason(r, plan.studyDir); !busy.empty()) {
       p.busy.push_back({r.index, busy});
       continue;
@@ -459,7 +466,7 @@ bool runOneBlocking(const Plan& plan, int index, bool keepFull) {
       if (gStop && !forwarded) ::kill(pid, SIGTERM), forwarded = true;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const Finished f = finishRun(plan, run, st, wall, keepFull);
-    ok = f.haveResult && f.result.status == "completed";
+    ok = f.haveResult && f.result.status == RunStatus::Completed;
   }
   ::sigaction(SIGINT, &oldInt, nullptr);
   ::sigaction(SIGTERM, &oldTerm, nullptr);
@@ -562,7 +569,7 @@ private:
     const Finished f = finishRun(plan_, plan_.runs.at(a.index), st, wall, keepFull_);
     if (f.haveResult) {
       ++done_;
-      if (f.result.status != "completed") ++failed_;
+      if (f.result.status != RunStatus::Completed) ++failed_;
     }
   }
 

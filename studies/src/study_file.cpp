@@ -1,5 +1,6 @@
 // Study files: parsing and validation (docs/monte_carlo.md, "Study files").
 #include "sail/studies/study.h"
+#include "sail/common/choices.h"
 #include "sail/common/errors.h"
 #include "sail/common/names.h"
 #include "sail/common/yaml_checks.h"
@@ -32,12 +33,10 @@ std::string joinedList(const std::vector<std::string>& v) {
   return s;
 }
 
-class StudyReader {
+// Reports through InputChecker: "<file>: key '<key>' = <value> [<unit>]: <why>".
+class StudyReader : public sail::InputChecker {
 public:
-  explicit StudyReader(std::string source) : source_(std::move(source)) {}
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw sail::InputError(source_ + ": key '" + key + "': " + what);
-  }
+  explicit StudyReader(std::string source) : InputChecker(std::move(source)) {}
   void onlyKeys(const YAML::Node& n, const std::string& where,
                 const std::vector<std::string>& valid) const {
     if (!n.IsMap())
@@ -68,7 +67,7 @@ public:
                     const std::vector<std::string>& valid) const {
     const std::string v = n.IsScalar() ? n.Scalar() : flowText(n);
     if (!n.IsScalar() || std::find(valid.begin(), valid.end(), v) == valid.end())
-      fail(key, "value '" + v + "' is not one of " + joinedList(valid));
+      fail(key, "'" + v + "'", "", "not one of " + joinedList(valid) + didYouMean(v, valid));
     return v;
   }
   bool boolean(const YAML::Node& n, const std::string& key) const {
@@ -78,15 +77,15 @@ public:
       } catch (const YAML::Exception&) {
       }
     }
-    fail(key, "value '" + flowText(n) + "' is not one of true, false");
+    fail(key, "'" + flowText(n) + "'", "", "not a boolean; valid values true, false");
   }
   double number(const YAML::Node& n, const std::string& key) const {
     try {
       const double v = n.as<double>();
-      if (!std::isfinite(v)) fail(key, "value '" + flowText(n) + "' is not finite");
+      if (!std::isfinite(v)) fail(key, "'" + flowText(n) + "'", "", "not a finite number");
       return v;
     } catch (const YAML::Exception&) {
-      fail(key, "value '" + flowText(n) + "' is not a number");
+      fail(key, "'" + flowText(n) + "'", "", "not a number");
     }
   }
   long long integer(const YAML::Node& n, const std::string& key, long long lo,
@@ -95,11 +94,12 @@ public:
     try {
       v = n.as<long long>();
     } catch (const YAML::Exception&) {
-      fail(key, "value '" + flowText(n) + "' is not an integer");
+      fail(key, "'" + flowText(n) + "'", "",
+           "not an integer; valid range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
     if (v < lo || v > hi)
-      fail(key, "value " + std::to_string(v) + " is outside the valid range [" +
-                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      fail(key, std::to_string(v), "",
+           "out of the valid range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return v;
   }
   // A number or a list of 3 numbers, as a 3-vector (dim is set to 3 by a list).
@@ -112,9 +112,6 @@ public:
     const double v = number(n, key);
     return {v, v, v};
   }
-
-private:
-  std::string source_;
 };
 
 bool isVectorKey(const std::string& key) {

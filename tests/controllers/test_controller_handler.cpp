@@ -59,7 +59,7 @@ TEST(ControllerHandler, InitialUpdateWritesLawAndAllocation) {
   EXPECT_EQ(sys.sail.getVaneAngles(sys.state), u.alpha);
   EXPECT_EQ(sys.sail.getCommandedForces(sys.state), u.zCommanded);
   // The plugin's vane forces at those angles are the allocation's achieved forces.
-  const sail::VaneForces f = sys.sail.calcVaneForces(sys.state);
+  const sail::VaneForces f = sys.sail.getVaneForces(sys.state);
   for (int i = 0; i < 4; ++i) {
     EXPECT_NEAR(f[3 * i + 1], u.zAchieved[2 * i], 1e-15);
     EXPECT_NEAR(f[3 * i + 2], u.zAchieved[2 * i + 1], 1e-15);
@@ -232,8 +232,8 @@ TEST(ControllerHandler, PressureScalingAtTwoAu) {
 
   // The plugin's vane forces at the written angles, at the actual pressure.
   sys.system.realize(sys.state, SimTK::Stage::Velocity);
-  const sail::VaneForces f = sys.sail.calcVaneForces(sys.state);
-  const Eigen::Vector3d s_B = sys.sail.calcSunDirection_B(sys.state);
+  const sail::VaneForces f = sys.sail.getVaneForces(sys.state);
+  const Eigen::Vector3d s_B = sys.sail.getSunDirection_B(sys.state);
   sail::VaneAllocationOptions ao;
   ao.pressure = P;
   ao.vaneArea = Av;

@@ -36,7 +36,7 @@ sail_fem_cli_test(fem_export_cli_too_many_modes
   ARGS --sail ${_sails}/ground_20m.yaml --modes 100000 --out %DIR%/m.h5
   OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=out of range" -DOUT=%DIR%/m.h5 -DEXPECT_OUT=no)
 sail_fem_cli_test(fem_export_cli_bad_option ARGS --sail ${_sails}/ground_20m.yaml --select best
-  OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=count, fmax or participation")
+  OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=is not one of count, fmax, participation")
 # Issue 10 item 5: the output may not be the input, --sail may not be a directory, --out
 # may not be a directory.
 sail_fem_cli_test(fem_export_cli_out_is_input ARGS --sail %DIR%/input.yaml --out %DIR%/input.yaml

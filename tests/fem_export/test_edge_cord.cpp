@@ -115,6 +115,8 @@ TEST(EdgeCord, ValidationNamesFileKeyValueAndRange) {
   EXPECT_NE(e.find("cord_test.yaml"), std::string::npos) << e;
   EXPECT_NE(e.find("'edge_cord.edges' = 'sideways'"), std::string::npos) << e;
   EXPECT_NE(e.find("valid values outer, all"), std::string::npos) << e;
+  e = errorOf("edge_cord: {enabled: true, edges: al}\n");
+  EXPECT_NE(e.find("valid values outer, all; did you mean 'all'?"), std::string::npos) << e;
   e = errorOf("edge_cord: {enabled: true, attachment: glued}\n");
   EXPECT_NE(e.find("'edge_cord.attachment' = 'glued'"), std::string::npos) << e;
   EXPECT_NE(e.find("valid values bonded, sliding"), std::string::npos) << e;
@@ -143,8 +145,8 @@ TEST(EdgeCord, ValidationNamesFileKeyValueAndRange) {
   EXPECT_TRUE(s.edge_cord.allEdges());
   const sail::SailDescription back = sail::parseSailDescription(sail::resolvedSailYaml(s), "r");
   EXPECT_TRUE(back.edge_cord.enabled);
-  EXPECT_EQ(back.edge_cord.edges, "all");
-  EXPECT_EQ(back.edge_cord.attachment, "sliding");
+  EXPECT_EQ(back.edge_cord.edges, sail::CordEdges::All);
+  EXPECT_EQ(back.edge_cord.attachment, sail::CordAttachment::Sliding);
   EXPECT_EQ(back.edge_cord.tension, 1.25);
   EXPECT_EQ(back.edge_cord.area, 2e-6);
   EXPECT_EQ(back.edge_cord.youngs_modulus, s.edge_cord.youngs_modulus);

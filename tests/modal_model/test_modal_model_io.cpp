@@ -212,7 +212,7 @@ TEST_F(ModalModelIo, ConvergenceVerdictOfTheWrongShapeIsRefused) {
   EXPECT_THAT([&] { readModalModel(path); },
               testing::ThrowsMessage<std::invalid_argument>(
                   AllOf(HasSubstr(path), HasSubstr("'convergence/relative_change'"),
-                        HasSubstr("got (4)"), HasSubstr("expected (5)"))));
+                        HasSubstr("= (4)"), HasSubstr("expected (5)"))));
 }
 
 TEST_F(ModalModelIo, SquareBhatIsStoredRowMajor) {
@@ -587,47 +587,47 @@ const std::vector<Corruption> kCorruptions = {
        replaceReal(f, "B_hat", {5, 11}, 0.0);
      },
      false,
-     {"dataset 'B_hat'", "wrong shape", "got (5 x 11)", "expected (5 x 12)"}},
+     {"dataset 'B_hat'", "wrong shape", "= (5 x 11)", "expected (5 x 12)"}},
     {"BhatTransposed",
      [](auto& f) {
        replaceReal(f, "B_hat", {12, 5}, 0.0);
      },
      false,
-     {"dataset 'B_hat'", "got (12 x 5)", "expected (5 x 12)"}},
+     {"dataset 'B_hat'", "= (12 x 5)", "expected (5 x 12)"}},
     {"MassNotScalar",
      [](auto& f) { replaceReal(f, "mass", {1}, 390.0); },
      false,
-     {"dataset 'mass'", "wrong rank", "got 1-d (1)", "expected 0-d () (scalar)"}},
+     {"dataset 'mass'", "wrong rank", "= 1-d (1)", "expected 0-d () (scalar)"}},
     {"PhiNodesWrongShape",
      [](auto& f) {
        replaceReal(f, "Phi_nodes", {9, 3, 4}, 0.0);
      },
      false,
-     {"dataset 'Phi_nodes'", "got (9 x 3 x 4)", "expected (9 x 3 x 5)"}},
+     {"dataset 'Phi_nodes'", "= (9 x 3 x 4)", "expected (9 x 3 x 5)"}},
     {"PhiNodesFlat",
      [](auto& f) {
        replaceReal(f, "Phi_nodes", {27, 5}, 0.0);
      },
      false,
-     {"dataset 'Phi_nodes'", "wrong rank", "got 2-d (27 x 5)", "expected 3-d (9 x 3 x 5)"}},
+     {"dataset 'Phi_nodes'", "wrong rank", "= 2-d (27 x 5)", "expected 3-d (9 x 3 x 5)"}},
     {"NodesWrongColumns",
      [](auto& f) {
        replaceReal(f, "nodes", {9, 2}, 0.0);
      },
      false,
-     {"dataset 'nodes'", "got (9 x 2)", "expected (any x 3)"}},
+     {"dataset 'nodes'", "= (9 x 2)", "expected (any x 3)"}},
     {"OmegaNaN",
      [](auto& f) { setElement(f, "omega", 2, kNaN); },
      false,
-     {"dataset 'omega'", "got nan"}},
+     {"dataset 'omega'", "= nan"}},
     {"OmegaNegative",
      [](auto& f) { setElement(f, "omega", 0, -0.25); },
      false,
-     {"dataset 'omega'", "not positive", "got -0.25"}},
+     {"dataset 'omega'", "not positive", "= -0.25"}},
     {"OmegaDescending",
      [](auto& f) { setElement(f, "omega", 4, 0.01); },
      false,
-     {"dataset 'omega'", "not ascending at element 4", "got 0.01"}},
+     {"dataset 'omega'", "not ascending at element 4", "= 0.01"}},
     {"InertiaAsymmetric",
      [](auto& f) { setElement(f, "inertia", 1, 100.0); },
      false,
@@ -635,7 +635,7 @@ const std::vector<Corruption> kCorruptions = {
     {"MassNegative",
      [](auto& f) { replaceReal(f, "mass", {}, -1.0); },
      false,
-     {"dataset 'mass'", "got -1", "> 0"}},
+     {"dataset 'mass'", "= -1", "> 0"}},
     {"RInconsistent",
      [](auto& f) { setElement(f, "R", 3, 1.0); },
      false,
@@ -643,7 +643,7 @@ const std::vector<Corruption> kCorruptions = {
     {"QhatInfinite",
      [](auto& f) { setElement(f, "Q_hat", 7, std::numeric_limits<double>::infinity()); },
      false,
-     {"dataset 'Q_hat'", "[2,1]", "got inf"}},
+     {"dataset 'Q_hat'", "[2,1]", "= inf"}},
     {"MissingDataset", [](auto& f) { f.unlink("Q_hat"); }, false, {"dataset 'Q_hat'", "missing"}},
     {"DatasetIsAGroup",
      [](auto& f) {
@@ -657,7 +657,7 @@ const std::vector<Corruption> kCorruptions = {
        replaceReal(f, "triangles", {4, 3}, 1.0);
      },
      false,
-     {"dataset 'triangles'", "wrong type", "got floating point", "expected integer"}},
+     {"dataset 'triangles'", "wrong type", "= floating point", "expected integer"}},
     {"OmegaAsInteger",
      [](auto& f) {
        f.unlink("omega");
@@ -667,7 +667,7 @@ const std::vector<Corruption> kCorruptions = {
            .write(v, H5::PredType::NATIVE_INT);
      },
      false,
-     {"dataset 'omega'", "wrong type", "got integer", "expected floating point"}},
+     {"dataset 'omega'", "wrong type", "= integer", "expected floating point"}},
     {"SailParametersNotString",
      [](auto& f) { replaceReal(f, "sail_parameters", {}, 1.0); },
      false,
@@ -681,7 +681,7 @@ const std::vector<Corruption> kCorruptions = {
        ds.write(v.data(), H5::PredType::NATIVE_INT);
      },
      false,
-     {"dataset 'triangles'", "[1,2]", "got 42", "expected 0..8"}},
+     {"dataset 'triangles'", "[1,2]", "= 42", "expected 0..8"}},
     {"LateralColumnsOutOfRange",
      [](auto& f) {
        H5::DataSet ds = f.openDataSet("lateral_columns");
@@ -689,7 +689,7 @@ const std::vector<Corruption> kCorruptions = {
        ds.write(v, H5::PredType::NATIVE_INT);
      },
      false,
-     {"dataset 'lateral_columns'", "got 12", "expected 0..11"}},
+     {"dataset 'lateral_columns'", "= 12", "expected 0..11"}},
     {"NullDataspace",
      [](auto& f) {
        f.unlink("area");

@@ -94,7 +94,7 @@ sail::Image renderEmpty(sail::Renderer& r, const sail::Camera& cam) {
 // ---- camera ------------------------------------------------------------------------------
 
 TEST(Camera, ProjectionMatchesHandComputation) {
-  // Camera on the -y axis looking at the origin, z up: x_image = +x_G, up = +z_G.
+  // Camera on the -y axis looking at the origin, z up: x_image = +x_I, up = +z_I.
   sail::Camera cam;
   cam.setImageSize(400, 300).setFieldOfView(sail::kPi / 2).setLookAt(Vec3(0, -10, 0), Vec3(0));
   const sail::CameraPose pose = cam.getGroundPose();
@@ -221,9 +221,9 @@ TEST(Renderer, BodyFixedGeometryFollowsTheBodyTransform) {
                                                       Vec3(0.3, -0.2, 0.1)));
   t.system.realize(t.state, SimTK::Stage::Position);
   // Independent of Simbody: Rz(90 deg) (1, 0, 0.5) + (0.3, -0.2, 0.1) = (0.3, 0.8, 0.6).
-  const Vec3 p_GS(0.3, 0.8, 0.6);
+  const Vec3 p_IS(0.3, 0.8, 0.6);
   const Blob b = findBlob(r.render(t.system, t.state, cam), background);
-  const Vec3 px = cam.projectToPixel(cam.getGroundPose(), p_GS);
+  const Vec3 px = cam.projectToPixel(cam.getGroundPose(), p_IS);
   EXPECT_NEAR(b.cx, px[0], 1.0);
   EXPECT_NEAR(b.cy, px[1], 1.0);
 }
@@ -260,8 +260,8 @@ TEST(Renderer, TrackBodyCameraKeepsGroundOrientation) {
   t.body.setQToFitTransform(t.state, SimTK::Transform(Vec3(100, -50, 20)));
   t.system.realize(t.state, SimTK::Stage::Position);
   const sail::CameraPose pose = cam.calcPose(t.matter, t.state);
-  EXPECT_NEAR((pose.p_GT - Vec3(100, -50, 20)).norm(), 0, 1e-12);
-  EXPECT_NEAR((pose.p_GC - Vec3(104, -56, 23)).norm(), 0, 1e-12);
+  EXPECT_NEAR((pose.p_IT - Vec3(100, -50, 20)).norm(), 0, 1e-12);
+  EXPECT_NEAR((pose.p_IC - Vec3(104, -56, 23)).norm(), 0, 1e-12);
   const Blob b = findBlob(r.render(t.system, t.state, cam), renderEmpty(r, makeCamera(200, 150)));
   EXPECT_NEAR(b.cx, 100.0, 1.0);  // the target is the image centre
   EXPECT_NEAR(b.cy, 75.0, 1.0);
@@ -417,7 +417,7 @@ TEST(Renderer, ColoredMeshDrawsPerVertexColours) {
   TestSystem t;
   t.finish();
   sail::ColoredMesh m;
-  m.p_G = {Vec3(-2, -2, 0), Vec3(2, -2, 0), Vec3(2, 2, 0), Vec3(-2, 2, 0)};
+  m.p_I = {Vec3(-2, -2, 0), Vec3(2, -2, 0), Vec3(2, 2, 0), Vec3(-2, 2, 0)};
   m.color = {{1, 0, 0}, {1, 0, 0}, {0, 0, 1}, {0, 0, 1}};
   m.triangles = {{0, 1, 2}, {0, 2, 3}};
   const sail::Image im = r.renderGeometry({}, t.matter, t.state, cam, {}, {m});

@@ -27,7 +27,7 @@ const sail::ModalModel& paperModel() {
 
 const double kDeg = sail::kPi / 180.0;
 
-/// The maneuver's target attitude R_GB (body-fixed XYZ Euler (60, -60, -45) deg).
+/// The maneuver's target attitude R_IB (body-fixed XYZ Euler (60, -60, -45) deg).
 SimTK::Rotation targetAttitude() {
   SimTK::Rotation R;
   R.setRotationToBodyFixedXYZ(Vec3(60 * kDeg, -60 * kDeg, -45 * kDeg));
@@ -78,17 +78,17 @@ ViewCheck checkView(sail::SailView& view, sail::Renderer& renderer, const sail::
   const sail::Image frame = view.render(renderer, cam, sail::Overlay{});
   const SimTK::SimbodyMatterSubsystem& matter = view.updSystem().getMatterSubsystem();
   const sail::CameraPose pose = cam.calcPose(matter, view.updState());
-  const SimTK::Transform& X_GB = view.getSail().getBody().getBodyTransform(view.updState());
-  const Vec3 n_G = X_GB.R() * Vec3(0, 0, 1);
-  const SimTK::UnitVec3 sight(X_GB.p() - pose.p_GC);
+  const SimTK::Transform& X_IB = view.getSail().getBody().getBodyTransform(view.updState());
+  const Vec3 n_I = X_IB.R() * Vec3(0, 0, 1);
+  const SimTK::UnitVec3 sight(X_IB.p() - pose.p_IC);
   ViewCheck v;
   v.coverage = coverage(frame, background);
-  v.sightDeg = std::asin(std::min(1.0, std::abs(~sight * n_G))) / kDeg;
+  v.sightDeg = std::asin(std::min(1.0, std::abs(~sight * n_I))) / kDeg;
   // Boom tips: the corners of the diagonal-boom square sail, at boom length on +-x, +-y.
   const double L = paperModel()->boom_length;
   v.cornersInFrame = true;
   for (const Vec3& tip_B : {Vec3(L, 0, 0), Vec3(-L, 0, 0), Vec3(0, L, 0), Vec3(0, -L, 0)}) {
-    const Vec3 px = cam.projectToPixel(pose, X_GB * tip_B);
+    const Vec3 px = cam.projectToPixel(pose, X_IB * tip_B);
     v.cornersInFrame = v.cornersInFrame && px[2] > 0 && px[0] >= 0 && px[0] <= cam.getWidth() &&
                        px[1] >= 0 && px[1] <= cam.getHeight();
   }
@@ -148,11 +148,11 @@ TEST(RunCamera, ChaseTiltIsBoundedAtAnyAttitude) {
   std::mt19937 rng(7);
   std::normal_distribution<double> g;
   for (int i = 0; i < 2000; ++i) {
-    const SimTK::Rotation R_GB(SimTK::Quaternion(g(rng), g(rng), g(rng), g(rng)));
-    const SimTK::Rotation R_GF = cam.calcChaseRotation(R_GB);
-    const double tilt = (~R_GF * R_GB).convertRotationToAngleAxis()[0];
+    const SimTK::Rotation R_IB(SimTK::Quaternion(g(rng), g(rng), g(rng), g(rng)));
+    const SimTK::Rotation R_IF = cam.calcChaseRotation(R_IB);
+    const double tilt = (~R_IF * R_IB).convertRotationToAngleAxis()[0];
     ASSERT_LE(tilt, cam.getChaseMaxTilt() + 1e-12);
-    const double sight = std::asin(std::abs(~(R_GF * sight_F) * (R_GB * Vec3(0, 0, 1)))) / kDeg;
+    const double sight = std::asin(std::abs(~(R_IF * sight_F) * (R_IB * Vec3(0, 0, 1)))) / kDeg;
     ASSERT_GE(sight, 15.0 - 1e-9);
   }
   // The tilt is gMax tanh(c theta / gMax): c theta at small angles, gMax at large ones.
@@ -200,7 +200,7 @@ TEST(RunCamera, TriadShowsTheInertialAxesAsTheCameraSeesThem) {
   o.triad = {{{1, 0, 0}, {1, 0, 0}, "X"}, {{0, 1, 0}, {0, 1, 0}, "Y"}};
   o.triadTitle = "";
   const int box = blank.height / 2;
-  // Camera 1: R_CG = identity.
+  // Camera 1: R_CI = identity.
   const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   sail::Image a = blank;
   sail::drawOverlay(a, o, I);
@@ -255,19 +255,19 @@ TEST(RunCamera, SmoothMembraneMatchesThePluginMeshAndBands) {
                                                    geometry);
   int bandMeshes = 0, vertices = 0;
   const sail::ColoredMesh smooth = sail::makeSmoothMembrane(view.getSail(), view.updState());
-  const SimTK::Transform& X_GB = view.getSail().getBody().getBodyTransform(view.updState());
+  const SimTK::Transform& X_IB = view.getSail().getBody().getBodyTransform(view.updState());
   std::vector<Vec3> plugin;
   for (const SimTK::DecorativeGeometry& g : geometry) {
     if (!sail::isBandedMembraneMesh(view.getSail(), g)) continue;
     ++bandMeshes;
     const SimTK::PolygonalMesh& m = static_cast<const SimTK::DecorativeMesh&>(g).getMesh();
-    for (int v = 0; v < m.getNumVertices(); ++v) plugin.push_back(X_GB * m.getVertexPosition(v));
+    for (int v = 0; v < m.getNumVertices(); ++v) plugin.push_back(X_IB * m.getVertexPosition(v));
   }
   EXPECT_GE(bandMeshes, 6);  // a deformed sail spans many bands
   // Every plugin vertex is a smooth-mesh vertex (nodes shared by bands appear more than once).
   for (const Vec3& p : plugin) {
     double best = 1e30;
-    for (const Vec3& q : smooth.p_G) best = std::min(best, (p - q).norm());
+    for (const Vec3& q : smooth.p_I) best = std::min(best, (p - q).norm());
     ++vertices;
     ASSERT_LT(best, 1e-6);
     if (vertices > 400) break;  // a sample keeps the test fast

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "sail/common/errors.h"
 #include "sail/render/frame_reporter.h"
 #include "sail/render/renderer.h"
 #include "sail/render/sail_view.h"
@@ -338,6 +339,27 @@ TEST(SailRenderCli, ErrorsAreClearAndNonZero) {
   EXPECT_NE(err.find("has modes 1..6"), std::string::npos) << err;
   EXPECT_EQ(runCli("--run " + dir.string() + " --frames f --width 9000", err), 2);
   EXPECT_NE(err.find("--width"), std::string::npos) << err;
+}
+
+// The camera mode and the colouring are enums with one name table each
+// (sail/geometry/camera_mode.h, parseMembraneColoring): a near miss is a usage error with
+// "did you mean".
+TEST(SailRenderCli, ChoicesSuggestTheNearestName) {
+  const fs::path dir = freshDir("cli_choices");
+  std::string err;
+  EXPECT_EQ(runCli("--run " + dir.string() + " --frames " + (dir / "f").string() +
+                       " --camera chace", err),
+            2);
+  EXPECT_NE(err.find("'chace' is not one of chase, track, fixed, body; did you mean 'chase'?"),
+            std::string::npos)
+      << err;
+  EXPECT_EQ(sail::parseMembraneColoring("bands"), sail::MembraneColoring::Bands);
+  try {
+    sail::parseMembraneColoring("band");
+    ADD_FAILURE() << "no exception";
+  } catch (const sail::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean 'bands'?"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -71,9 +71,9 @@ TEST(ScenarioConfig, UnknownKeysAreRejectedWithASuggestion) {
 
 TEST(ScenarioConfig, OutOfRangeValuesNameKeyValueAndRange) {
   expectError(std::string(kMinimal) + "gains: {k: -5}\n",
-              {"test.yaml", "key 'gains.k'", "-5", "valid range (0, 1e+09]", "N m"});
+              {"test.yaml", "key 'gains.k'", "-5", "valid range (0, 1000000000]", "N m"});
   expectError(std::string(kMinimal) + "simulation: {duration_s: 0}\n",
-              {"key 'simulation.duration_s'", "value 0", "(0, 1e+08]", "s"});
+              {"key 'simulation.duration_s' = 0 [s]", "(0, 100000000]"});
   expectError(std::string(kMinimal) + "allocation: {w1: 1.5}\n", {"allocation.w1", "1.5", "[0, 1]"});
   expectError(std::string(kMinimal) + "control: {rate_hz: .nan}\n", {"control.rate_hz", "nan"});
   expectError(std::string(kMinimal) + "frames: {width: 5}\n", {"frames.width", "5", "[16, 8192]"});
@@ -155,10 +155,28 @@ TEST(ScenarioConfig, MissingFileIsAClearError) {
   }
 }
 
-TEST(ScenarioConfig, EditDistance) {
-  EXPECT_EQ(sail::editDistance("kitten", "sitting"), 3);
-  EXPECT_EQ(sail::editDistance("", "abc"), 3);
-  EXPECT_EQ(sail::editDistance("same", "same"), 0);
+// Choices are enums parsed once, here (sail/common/choices.h): the names map to the values,
+// and a near miss gets "did you mean".
+TEST(ScenarioConfig, ChoicesAreEnumsWithDidYouMean) {
+  const std::string m = kMinimal;
+  EXPECT_EQ(parse(m).camera, sail::CameraMode::ChaseBody);
+  EXPECT_EQ(parse(m + "frames: {camera: track}\n").camera, sail::CameraMode::TrackBody);
+  EXPECT_EQ(parse(m + "frames: {camera: fixed}\n").camera, sail::CameraMode::FixedInGround);
+  EXPECT_EQ(parse(m + "frames: {camera: body}\n").camera, sail::CameraMode::FollowBody);
+  EXPECT_EQ(parse("model: {sail: s.yaml, select: participation}\n").exportSelect,
+            sail::ExportSelection::Participation);
+  expectError(m + "frames: {camera: chace}\n",
+              {"test.yaml: key 'frames.camera': 'chace' is not one of chase, track, fixed, body; "
+               "did you mean 'chase'?"});
+  expectError("model: {sail: s.yaml, select: participaton}\n",
+              {"key 'model.select'", "did you mean 'participation'?"});
+  // Far from every name: the valid names, no guess.
+  try {
+    parse(m + "frames: {camera: orbit}\n");
+    ADD_FAILURE() << "no exception";
+  } catch (const sail::InputError& e) {
+    EXPECT_EQ(std::string(e.what()).find("did you mean"), std::string::npos) << e.what();
+  }
 }
 
 // Issue 10 item 8: work bounds at validation, with the number of rows/frames named.
@@ -176,7 +194,7 @@ TEST(ScenarioConfig, OutputRowsAndFramesAreBounded) {
 // Issue 10 item 12: duplicate controllers and a zero gain are refused naming the key.
 TEST(ScenarioConfig, DuplicateControllersAndZeroGainAreRefused) {
   expectError(std::string(kMinimal) + "controllers: [av1, av1]\n", {"controllers", "'av1' is listed twice"});
-  expectError(std::string(kMinimal) + "gains: {k: 0}\n", {"gains.k", "value 0", "(0, 1e+09]"});
+  expectError(std::string(kMinimal) + "gains: {k: 0}\n", {"gains.k", "= 0", "(0, 1000000000]"});
 }
 
 // output.checkpoint_interval_s (docs/checkpoints.md): 0 or absent = off, else [1, 1e8] s; not
@@ -187,7 +205,7 @@ TEST(ScenarioConfig, CheckpointInterval) {
   EXPECT_EQ(parse(std::string(kMinimal) + "output: {checkpoint_interval_s: 600}\n").checkpointInterval,
             600.0);
   expectError(std::string(kMinimal) + "output: {checkpoint_interval_s: -1}\n",
-              {"test.yaml", "output.checkpoint_interval_s", "-1", "[0, 1e+08]"});
+              {"test.yaml", "output.checkpoint_interval_s", "-1", "[0, 100000000]"});
   expectError(std::string(kMinimal) + "output: {checkpoint_interval_s: 0.5}\n",
               {"output.checkpoint_interval_s", "0.5", "0 (off) or [1, 1e+08] s"});
   expectError(std::string(kMinimal) + "output: {checkpoint_interval_s: often}\n",

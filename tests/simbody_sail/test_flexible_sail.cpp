@@ -28,7 +28,7 @@ Eigen::Vector3d toEigen(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
 Eigen::Vector3d sunAt(double th) { return {std::sin(th), 0.0, std::cos(th)}; }
 
 // Net spatial force Simbody received for the sail body: (torque about the CM, force), in Ground.
-std::pair<Eigen::Vector3d, Eigen::Vector3d> bodyLoads_G(SailSystem& S) {
+std::pair<Eigen::Vector3d, Eigen::Vector3d> bodyLoads_I(SailSystem& S) {
   S.system.realize(S.state, SimTK::Stage::Dynamics);
   const SimTK::SpatialVec& F =
       S.system.getRigidBodyForces(S.state, SimTK::Stage::Dynamics)[S.body.getMobilizedBodyIndex()];
@@ -96,7 +96,7 @@ TEST(FlexibleSail, SurvivesTheForceSubsystemHandle) {
   SimTK::State s = owner.system.realizeTopology();
   owner.sail->setEta(s, Eigen::VectorXd::Constant(3, 0.1));
   owner.system.realize(s, SimTK::Stage::Acceleration);
-  EXPECT_DOUBLE_EQ(s.getZDot()[3], owner.sail->calcModalForces(s)[0] -
+  EXPECT_DOUBLE_EQ(s.getZDot()[3], owner.sail->getModalForces(s)[0] -
                                        std::pow(model->omega[0], 2) * 0.1);
   SimTK::GeneralForceSubsystem detached;
   expectThrowWith([&] { FlexibleSail(detached, owner.body, model); }, "must belong to a System");
@@ -186,16 +186,16 @@ TEST(FlexibleSail, VaneForceAndTorqueMatchClosedForm) {
     VaneAngles a;
     a << 0, beta, 0, sail::kPi / 2, sail::kPi / 2, 0, 0, sail::kPi / 2;
     S.sail.setVaneAngles(S.state, a);
-    const auto [M_G, F_G] = bodyLoads_G(S);
+    const auto [M_I, F_I] = bodyLoads_I(S);
 
     const Eigen::Vector3d n(std::sin(beta), 0, std::cos(beta));
     const double c = std::cos(th - beta);
     const Eigen::Vector3d F = (c >= 0 ? -1.0 : 1.0) * 2.0 * kP * A * c * c * n;
     const Eigen::Vector3d M(0, -L * F.z(), L * F.y());
     const double tolF = 1e-12 * 2 * kP * A, tolM = tolF * L;
-    EXPECT_NEAR((F_G - F).norm(), 0.0, tolF) << "th = " << th;
-    EXPECT_NEAR((M_G - M).norm(), 0.0, tolM) << "th = " << th;
-    const VaneForces f = S.sail.calcVaneForces(S.state);
+    EXPECT_NEAR((F_I - F).norm(), 0.0, tolF) << "th = " << th;
+    EXPECT_NEAR((M_I - M).norm(), 0.0, tolM) << "th = " << th;
+    const VaneForces f = S.sail.getVaneForces(S.state);
     EXPECT_NEAR((f.segment<3>(0) - F).norm(), 0.0, tolF);  // K1 = B
     EXPECT_NEAR(f.segment<9>(3).norm(), 0.0, tolF) << "edge-on vanes carry no force";
   }
@@ -216,7 +216,7 @@ TEST(FlexibleSail, LoadsFollowAttitudeAndGeneralAngles) {
   VaneAngles a;
   a << 0.3, -0.5, -1.2, 0.8, 1.5, 0.1, -0.2, -1.4;
   S.sail.setVaneAngles(S.state, a);
-  const auto [M_G, F_G] = bodyLoads_G(S);
+  const auto [M_I, F_I] = bodyLoads_I(S);
 
   const Eigen::Vector3d s_B = R_IB.transpose() * opt.sun.s_I;
   Eigen::Vector3d F_B = Eigen::Vector3d::Zero(), M_B = Eigen::Vector3d::Zero();
@@ -235,10 +235,10 @@ TEST(FlexibleSail, LoadsFollowAttitudeAndGeneralAngles) {
   F_B += model->area * t;
   Q += model->Q_hat * t;
   const double tol = 1e-12 * (2 * kP * model->area);
-  EXPECT_NEAR((F_G - R_IB * F_B).norm(), 0.0, tol);
-  EXPECT_NEAR((M_G - R_IB * M_B).norm(), 0.0, tol * model->boom_length);
-  EXPECT_NEAR((S.sail.calcModalForces(S.state) - Q).norm(), 0.0, 1e-12 * Q.norm());
-  EXPECT_NEAR((S.sail.calcSunDirection_B(S.state) - s_B).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((F_I - R_IB * F_B).norm(), 0.0, tol);
+  EXPECT_NEAR((M_I - R_IB * M_B).norm(), 0.0, tol * model->boom_length);
+  EXPECT_NEAR((S.sail.getModalForces(S.state) - Q).norm(), 0.0, 1e-12 * Q.norm());
+  EXPECT_NEAR((S.sail.getSunDirection_B(S.state) - s_B).norm(), 0.0, 1e-15);
 }
 
 // Membrane: t = -P (s.z) z over the area, torque first_moment x t; Q_hat t drives the modes.
@@ -252,15 +252,15 @@ TEST(FlexibleSail, MembraneSrpMatchesClosedForm) {
     opt.sun.s_I = sunAt(th);
     opt.sun.distanceAU_of_t = [](double) { return 2.0; };  // P / 4
     SailSystem S(model, opt);
-    const auto [M_G, F_G] = bodyLoads_G(S);
+    const auto [M_I, F_I] = bodyLoads_I(S);
     const double P = kP / 4.0;
     const Eigen::Vector3d t(0, 0, -P * std::cos(th));
     const double tol = 1e-12 * kP * model->area;
-    EXPECT_NEAR((F_G - model->area * t).norm(), 0.0, tol) << "th = " << th;
-    EXPECT_NEAR((M_G - p.areaFirstMoment.cross(t)).norm(), 0.0, tol * 100) << "th = " << th;
-    EXPECT_NEAR((S.sail.calcModalForces(S.state) - model->Q_hat.col(2) * t.z()).norm(), 0.0,
+    EXPECT_NEAR((F_I - model->area * t).norm(), 0.0, tol) << "th = " << th;
+    EXPECT_NEAR((M_I - p.areaFirstMoment.cross(t)).norm(), 0.0, tol * 100) << "th = " << th;
+    EXPECT_NEAR((S.sail.getModalForces(S.state) - model->Q_hat.col(2) * t.z()).norm(), 0.0,
                 1e-12 * kP * model->Q_hat.norm());
-    EXPECT_EQ(S.sail.calcVaneForces(S.state).norm(), 0.0) << "vanes are off";
+    EXPECT_EQ(S.sail.getVaneForces(S.state).norm(), 0.0) << "vanes are off";
   }
 }
 
@@ -274,9 +274,9 @@ TEST(FlexibleSail, TimeDependentSunIsFollowed) {
   SailSystem S(model, opt);
   for (double t : {0.0, 50.0, 120.0}) {
     S.state.setTime(t);
-    const Eigen::Vector3d F = bodyLoads_G(S).second;
+    const Eigen::Vector3d F = bodyLoads_I(S).second;
     EXPECT_NEAR(F.z(), -kP * model->area * std::cos(0.01 * t), 1e-12 * kP * model->area);
-    EXPECT_NEAR((S.sail.calcSunDirection_B(S.state) - sunAt(0.01 * t)).norm(), 0.0, 1e-15);
+    EXPECT_NEAR((S.sail.getSunDirection_B(S.state) - sunAt(0.01 * t)).norm(), 0.0, 1e-15);
   }
 }
 
@@ -287,33 +287,33 @@ TEST(FlexibleSail, FlatPlateOpticsOptionIsUsed) {
   opt.vaneOptics = std::make_shared<FlatPlate>(0.0, 0.0, 1.0);  // black vanes
   opt.sun.s_I = sunAt(0.5);
   SailSystem S(model, opt);
-  const auto [M_G, F_G] = bodyLoads_G(S);
+  const auto [M_I, F_I] = bodyLoads_I(S);
   // Four absorbing vanes facing +z: each takes P A cos(th) along the light (-s).
   const Eigen::Vector3d F = -4.0 * kP * model->vane_area * std::cos(0.5) * sunAt(0.5);
-  EXPECT_NEAR((F_G - F).norm(), 0.0, 1e-12 * F.norm());
+  EXPECT_NEAR((F_I - F).norm(), 0.0, 1e-12 * F.norm());
 }
 
 TEST(FlexibleSail, AngleChangeInvalidatesLoads) {
   const ModalModel model = makeSyntheticSailModel(smallParams(3));
   SailSystem S(model);
-  const Eigen::Vector3d F0 = bodyLoads_G(S).second;
+  const Eigen::Vector3d F0 = bodyLoads_I(S).second;
   VaneAngles a = VaneAngles::Zero();
   a[0] = 1.0;
   S.sail.setVaneAngles(S.state, a);
   EXPECT_LT(S.state.getSystemStage(), SimTK::Stage::Dynamics);
   EXPECT_GE(S.state.getSystemStage(), SimTK::Stage::Position) << "angles invalidate Dynamics only";
-  const Eigen::Vector3d F1 = bodyLoads_G(S).second;
+  const Eigen::Vector3d F1 = bodyLoads_I(S).second;
   EXPECT_GT((F1 - F0).norm(), 1e-6) << "stale cached vane forces";
   // Same as a fresh state with these angles.
   SailSystem fresh(model);
   fresh.sail.setVaneAngles(fresh.state, a);
-  EXPECT_NEAR((bodyLoads_G(fresh).second - F1).norm(), 0.0, 1e-18);
+  EXPECT_NEAR((bodyLoads_I(fresh).second - F1).norm(), 0.0, 1e-18);
   // A copied state carries the dependency too.
   SimTK::State copy = S.state;
   a[0] = -0.5;
   S.sail.setVaneAngles(copy, a);
   S.system.realize(copy, SimTK::Stage::Dynamics);
-  EXPECT_NEAR(S.sail.calcVaneForces(copy)[1],
+  EXPECT_NEAR(S.sail.getVaneForces(copy)[1],
               model->vane_area * IdealReflector().calcTraction(calcVaneNormal_K(-0.5, 0),
                                                                Eigen::Vector3d::UnitZ(), kP)[1],
               1e-18);
@@ -334,7 +334,7 @@ TEST(FlexibleSail, ModalDerivativesAndStrainEnergy) {
   S.system.realize(S.state, SimTK::Stage::Acceleration);
   const SimTK::Vector& zdot = S.state.getZDot();
   const Eigen::ArrayXd w = model->omega.array();
-  const Eigen::VectorXd Q = S.sail.calcModalForces(S.state);
+  const Eigen::VectorXd Q = S.sail.getModalForces(S.state);
   const Eigen::VectorXd acc =
       (Q.array() - w.square() * eta.array() - 2 * 0.02 * w * etaDot.array()).matrix();
   for (int k = 0; k < 5; ++k) {
@@ -401,9 +401,9 @@ TEST(FlexibleSail, PaperLinearCancelsGyroscopicTorque) {
 TEST(FlexibleSail, OutputsAgreeWithSimbodyAndDefinitions) {
   const ModalModel model = makeSyntheticSailModel(smallParams(4));
   SailSystem S(model);
-  const SimTK::Rotation R_GB(SimTK::BodyRotationSequence, 0.3, SimTK::XAxis, -0.4, SimTK::YAxis,
+  const SimTK::Rotation rot_IB(SimTK::BodyRotationSequence, 0.3, SimTK::XAxis, -0.4, SimTK::YAxis,
                              0.5, SimTK::ZAxis);
-  S.body.setQToFitTransform(S.state, SimTK::Transform(R_GB, SimTK::Vec3(1, 2, 3)));
+  S.body.setQToFitTransform(S.state, SimTK::Transform(rot_IB, SimTK::Vec3(1, 2, 3)));
   S.body.setUToFitVelocity(
       S.state, SimTK::SpatialVec(SimTK::Vec3(1e-3, -2e-3, 5e-4), SimTK::Vec3(0.1, 0.2, -0.3)));
   Eigen::VectorXd eta(4), etaDot(4);
@@ -411,7 +411,7 @@ TEST(FlexibleSail, OutputsAgreeWithSimbodyAndDefinitions) {
   etaDot << 0.01, 0.0, -0.02, 0.03;
   S.sail.setEta(S.state, eta);
   S.sail.setEtaDot(S.state, etaDot);
-  EXPECT_THROW(S.sail.calcOutputs(S.state), std::runtime_error);  // not realized
+  EXPECT_THROW(S.sail.calcOutputs(S.state), std::logic_error);  // not realized: a caller's bug
   S.system.realize(S.state, SimTK::Stage::Velocity);
   const SailOutputs o = S.sail.calcOutputs(S.state);
 
@@ -419,7 +419,7 @@ TEST(FlexibleSail, OutputsAgreeWithSimbodyAndDefinitions) {
   const Eigen::Quaterniond q(o.q_IB[0], o.q_IB[1], o.q_IB[2], o.q_IB[3]);
   const Eigen::Matrix3d R_IB = q.toRotationMatrix();
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) EXPECT_NEAR(R_IB(i, j), R_GB[i][j], 1e-14);
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(R_IB(i, j), rot_IB[i][j], 1e-14);
   EXPECT_NEAR((o.p_IB_I - Eigen::Vector3d(1, 2, 3)).norm(), 0.0, 1e-14);
   EXPECT_NEAR((R_IB * o.v_IB_B - Eigen::Vector3d(0.1, 0.2, -0.3)).norm(), 0.0, 1e-14);
   EXPECT_NEAR((R_IB * o.w_IB_B - Eigen::Vector3d(1e-3, -2e-3, 5e-4)).norm(), 0.0, 1e-16);
@@ -532,7 +532,7 @@ TEST(FlexibleSail, DeformedNodesAndDecorations) {
   ASSERT_EQ(seen.arrows.size(), 1u);
   const Eigen::Vector3d dir =
       toEigen(seen.arrows[0]->getEndPoint() - seen.arrows[0]->getStartPoint()).normalized();
-  EXPECT_NEAR((dir - S.sail.calcSunDirection_B(S.state)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((dir - S.sail.getSunDirection_B(S.state)).norm(), 0.0, 1e-12);
   EXPECT_EQ(seen.other, 0);
   const int meshes = static_cast<int>(seen.meshes.size());
   const int lines = static_cast<int>(seen.lines.size());

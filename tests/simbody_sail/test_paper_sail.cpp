@@ -147,11 +147,11 @@ Eigen::Vector3d plugInSteadyTipDeflection(const ModalModel& model, bool simulate
     S.state = ts.getState();
   } else {
     S.system.realize(S.state, SimTK::Stage::Position);
-    S.sail.setEta(S.state, S.sail.calcModalForces(S.state).cwiseQuotient(
+    S.sail.setEta(S.state, S.sail.getModalForces(S.state).cwiseQuotient(
                                damped->omega.array().square().matrix()));
   }
   S.system.realize(S.state, SimTK::Stage::Velocity);
-  const VaneForces f = S.sail.calcVaneForces(S.state);
+  const VaneForces f = S.sail.getVaneForces(S.state);
   EXPECT_NEAR(f[2], -2 * kP * model->vane_area, 1e-15);
   EXPECT_NEAR(f[8], -2 * kP * model->vane_area, 1e-15);
   EXPECT_NEAR(f[5], 0.0, 1e-18);

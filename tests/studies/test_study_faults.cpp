@@ -371,6 +371,10 @@ TEST(StudyFaults, UnreadableResultsAreNamedWithTheReason) {
   EXPECT_HAS(why, "key 'index' = 0, but this is the folder of run 3");
   EXPECT_EQ(readResultFile(p.runs[4].dir, 4, r, &why), ResultState::Unreadable);
   EXPECT_HAS(why, "key 'status' = \"maybe\" is not one of completed, failed");
+  writeText(p.runs[4].dir + "/result.json", "{\"index\": 4, \"status\": \"complted\", \"metrics\": {}}");
+  EXPECT_EQ(readResultFile(p.runs[4].dir, 4, r, &why), ResultState::Unreadable);
+  EXPECT_HAS(why, "is not one of completed, failed; did you mean 'completed'?");
+  writeText(p.runs[4].dir + "/result.json", "{\"index\": 4, \"status\": \"maybe\", \"metrics\": {}}");
   EXPECT_EQ(readResultFile(p.runs[5].dir, 5, r, &why), ResultState::Missing);
 
   int unreadable = 0;

@@ -2,6 +2,7 @@
 // installed package keeps as aliases of sail::controllers_core and sail::fem_export, and
 // includes one header by its former path (sail/vane_allocation.h, now
 // sail/controllers/vane_allocation.h; the installed forwarding header prints a message).
+// Deprecated (README): kept for one release, then removed together with this program.
 // Exit code 0 when both libraries answer: the side read back, and a zero-force allocation
 // with the Sun along the vane normal's K axis achieving (close to) zero lateral force.
 #include <sail/vane_allocation.h>

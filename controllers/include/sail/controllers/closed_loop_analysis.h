@@ -100,7 +100,7 @@ DampingSplit splitControllerDamping(ControllerType type, const ControlModel& mod
                                     const Gains& gains, bool hubCoordinates);
 
 /// Full analysis: eigenvalues, subsystem spectra, symmetric-part ranges, Eq. 28 splits.
-/// Throws std::invalid_argument for an invalid model or gains.
+/// Throws sail::InputError for an invalid model or gains.
 ClosedLoopAnalysis analyzeClosedLoop(ControllerType type, const ControlModel& model,
                                      const Gains& gains = {});
 

@@ -69,7 +69,7 @@ struct ControlModel {
   int numModes() const { return static_cast<int>(omega.size()); }
 
   /// The lateral matrices of \p model with its first \p numModes modes (-1: all). Throws
-  /// std::invalid_argument if numModes is outside [0, model.numModes()] (or -1).
+  /// sail::InputError if numModes is outside [0, model.numModes()] (or -1).
   static ControlModel fromModalModel(const ModalModel& model, int numModes = -1);
 
   /// The rigid part built from the K-frame conventions of docs/theory.md section 3 alone (point
@@ -79,7 +79,7 @@ struct ControlModel {
                                       const Eigen::Matrix3d& inertia,
                                       double vaneArea = kPaperVaneArea);
 
-  /// Checks shapes and finiteness; throws std::invalid_argument naming the member.
+  /// Checks shapes and finiteness; throws sail::InputError naming the member.
   void validate() const;
 };
 
@@ -118,7 +118,7 @@ struct SensorNoiseOptions {
 };
 
 /// Noise-free measurements of \p in for \p model (large-rotation form, docs/theory.md section 7).
-/// Throws std::invalid_argument if eta or etaDot does not have N entries.
+/// Throws sail::InputError if eta or etaDot does not have N entries.
 Measurements calcMeasurements(const ControlModel& model, const SensorInput& in);
 
 /// Generator state of SensorNoise: xoshiro256** (Blackman & Vigna), four 64-bit words, so that
@@ -131,7 +131,7 @@ using NoiseGeneratorState = std::array<std::uint64_t, 4>;
 /// so the four words are the whole generator state).
 class SensorNoise {
  public:
-  /// Throws std::invalid_argument for a negative sigma.
+  /// Throws sail::InputError for a negative sigma.
   explicit SensorNoise(const SensorNoiseOptions& options = {});
   void apply(Measurements& m);
   const SensorNoiseOptions& getOptions() const { return options_; }
@@ -172,7 +172,7 @@ struct Gains {
 
   /// k_v actually used for a boom length \p L_b [m].
   double effectiveKv(double boomLength) const;
-  /// Throws std::invalid_argument unless k > 0 and k' > 0 (finite).
+  /// Throws sail::InputError unless k > 0 and k' > 0 (finite).
   void validate() const;
 };
 
@@ -211,7 +211,7 @@ struct EstimatorOptions {
 /// rotating B does not make a constant velocity look like a signal) and returns B components.
 class TrajectoryVelocityEstimator {
  public:
-  /// Throws std::invalid_argument for mass <= 0 or cut-off <= 0.
+  /// Throws sail::InputError for mass <= 0 or cut-off <= 0.
   TrajectoryVelocityEstimator(double mass, const EstimatorOptions& options = {});
   /// Sets U1 to \p v_hub_I and U2 to zero.
   void reset(const Eigen::Vector3d& v_hub_I = Eigen::Vector3d::Zero());

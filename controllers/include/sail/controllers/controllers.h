@@ -39,7 +39,7 @@ struct ControllerOptions {
   bool exactTrajectoryVelocity = true;
   EstimatorOptions estimator;  ///< cut-off etc. of the estimator
   bool keepLog = false;        ///< keep every update in getLog()
-  /// Throws std::invalid_argument naming the option, its value and the valid range.
+  /// Throws sail::InputError naming the option, its value and the valid range.
   void validate() const;
 };
 
@@ -93,7 +93,7 @@ class CollocatedController : public SimTK::PeriodicEventHandler {
  public:
   /// \p sail must outlive the handler, and its System must not have been realized yet (the
   /// controller adds its State element to the sail's force subsystem). Throws
-  /// std::invalid_argument for invalid options.
+  /// sail::InputError for invalid options.
   CollocatedController(const FlexibleSail& sail, const ControllerOptions& options);
   ~CollocatedController() override;
 

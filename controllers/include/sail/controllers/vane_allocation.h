@@ -57,7 +57,7 @@ struct VaneAllocationOptions {
   /// [s] time constant of a first-order lag between command and vane angle; 0 = off.
   double lagTimeConstant = 0;
 
-  /// Throws std::invalid_argument naming the option, its value and the valid range.
+  /// Throws sail::InputError naming the option, its value and the valid range.
   void validate() const;
 };
 
@@ -88,7 +88,7 @@ struct AllocationResult {
 /// thread).
 class VaneAllocator {
  public:
-  /// Throws std::invalid_argument for invalid options.
+  /// Throws sail::InputError for invalid options.
   explicit VaneAllocator(const VaneAllocationOptions& options = {});
   ~VaneAllocator();
   VaneAllocator(VaneAllocator&&) noexcept;

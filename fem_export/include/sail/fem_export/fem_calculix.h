@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "sail/common/choices.h"
 #include "sail/modal_model/modal_model.h"
 #include "sail/fem_export/sail_fem.h"
 
@@ -39,6 +40,17 @@ struct CalculixDeckOptions {
 /// imposed pre-stress is out of equilibrium.
 std::string writeCalculixDeck(const SailFem& fem, const CalculixDeckOptions& options);
 
+/// Where importCalculix takes the mass, centre of mass and inertia from: ccx's mass matrix
+/// through the participation factors of the 6 rigid modes (Matrix), the integrals over the
+/// deck's elements (Elements), or Matrix when the .dat has them, else Elements (Auto).
+enum class MassSource { Auto, Matrix, Elements };
+/// The names "auto", "matrix", "elements" (fem_import --mass-source).
+inline const ChoiceTable<MassSource>& massSources() {
+  static const ChoiceTable<MassSource> t{
+      {MassSource::Auto, "auto"}, {MassSource::Matrix, "matrix"}, {MassSource::Elements, "elements"}};
+  return t;
+}
+
 /// Options of importCalculix.
 struct CalculixImportOptions {
   double time_unit = 1.0;        ///< [s] the deck's time unit (frequencies / time_unit)
@@ -46,7 +58,7 @@ struct CalculixImportOptions {
   double vane_area = kPaperVaneArea;  ///< [m^2] A_v written to the model
   int modes = 0;                 ///< elastic modes kept (0: all that ccx computed)
   double rigid_tol = 1e-3;  ///< the r <= 6 lowest |lambda| are rigid if <= rigid_tol x the next
-  std::string mass_source = "auto";  ///< "matrix", "elements" or "auto"
+  MassSource mass_source = MassSource::Auto;  ///< massSources() names
   std::string ccx = "ccx";           ///< executable
   /// [s] wall-time limit of the ccx run: past it ccx is stopped and the import fails, naming
   /// the limit (a deck that makes ccx spin must not hang the caller).
@@ -91,7 +103,7 @@ struct CalculixImport {
 };
 
 /// Runs ccx on \p deck_path (unless options.results_base is set) and imports the results.
-/// Errors (std::invalid_argument for the deck, std::runtime_error for ccx and files) name
+/// Errors (sail::InputError for the deck, sail::IoError for ccx and files) name
 /// the file and line, the missing set or the step.
 CalculixImport importCalculix(const std::string& deck_path, const CalculixImportOptions& options,
                               const std::function<void(const std::string&)>& log = {});

@@ -117,7 +117,7 @@ struct ModelComparison {
 /// Compares \p a and \p b on their common points (evaluateOnCommonPoints). Modes are paired
 /// one-to-one, greedily by decreasing MAC; clusters of each model (clusterModes) are paired
 /// one-to-one, greedily by decreasing sum of squared cosines over the larger size, and compared
-/// by principal angles. Throws std::invalid_argument if fewer than 3 points are common. For
+/// by principal angles. Throws sail::InputError if fewer than 3 points are common. For
 /// identical or nested meshes (every node of A matched) the MAC, pairs and B_hat/Q_hat
 /// differences are those of matching by position alone.
 ModelComparison compareModalModels(const ModalModelData& a, const ModalModelData& b,

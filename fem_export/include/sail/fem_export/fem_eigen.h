@@ -20,7 +20,7 @@ struct EigenPairs {
 };
 
 /// The \p nev eigenpairs nearest to \p sigma (< 0), i.e. the lowest ones. \p ncv is the
-/// Lanczos subspace size (0: min(n, max(2 nev + 1, nev + 40))). Throws std::runtime_error if
+/// Lanczos subspace size (0: min(n, max(2 nev + 1, nev + 40))). Throws sail::NumericalError if
 /// the factorisation fails or the solver does not converge.
 EigenPairs solveLowestEigenpairs(const SparseMatrixd& K, const SparseMatrixd& M, int nev,
                                  double sigma, int ncv = 0);

@@ -59,7 +59,7 @@ struct CstGeometry {
   Eigen::Matrix<double, 2, 3> grad;  ///< [1/m] shape-function gradients: grad(i, a) = dN_a/dx_i
 };
 
-/// Area and gradients of the triangle (x_a, y_a), a = 0..2. Throws std::invalid_argument if
+/// Area and gradients of the triangle (x_a, y_a), a = 0..2. Throws sail::InputError if
 /// the triangle is degenerate or clockwise.
 CstGeometry calcCstGeometry(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
                             const Eigen::Vector2d& p2);

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "sail/common/choices.h"
 #include "sail/fem_export/fem_structure.h"
 #include "sail/modal_model/modal_model.h"
 #include "sail/fem_export/sail_fem.h"
@@ -39,7 +40,7 @@ struct FreeFreeModes {
 };
 
 /// Lowest \p num_elastic elastic modes of K phi = omega^2 M phi (free-free). \p shift < 0, or 0
-/// for automatic. Throws std::runtime_error unless exactly six near-zero modes are found
+/// for automatic. Throws sail::NumericalError unless exactly six near-zero modes are found
 /// (|lambda| <= 1e-6 of the largest computed). \p relaxed_rigid accepts instead six lowest
 /// eigenvalues a factor 100 below the seventh: the tension-field K_sigma is no longer in
 /// equilibrium with the boom compression, so rigid rotations keep a small energy.
@@ -80,6 +81,23 @@ enum class ModeSelection {
   Fmax,           ///< every elastic mode up to fmax
   Participation,  ///< the N modes with the largest input participation ||B_hat_k|| / omega_k^2
 };
+
+/// The names of the selections: "count", "fmax", "participation" (fem_export --select).
+inline const ChoiceTable<ModeSelection>& modeSelections() {
+  static const ChoiceTable<ModeSelection> t{{ModeSelection::Count, "count"},
+                                            {ModeSelection::Fmax, "fmax"},
+                                            {ModeSelection::Participation, "participation"}};
+  return t;
+}
+
+/// The finite-element solver of fem_export (--solver): the built-in one (Builtin, "builtin")
+/// or CalculiX (Calculix, "calculix"; docs/calculix.md).
+enum class FemSolver { Builtin, Calculix };
+inline const ChoiceTable<FemSolver>& femSolvers() {
+  static const ChoiceTable<FemSolver> t{{FemSolver::Builtin, "builtin"},
+                                        {FemSolver::Calculix, "calculix"}};
+  return t;
+}
 
 /// Options of exportSailModalModel.
 struct ExportOptions {

@@ -105,7 +105,7 @@ class FeStructure {
 };
 
 /// Writes a symmetric sparse matrix in Matrix Market coordinate format ("symmetric", lower
-/// triangle, 1-based). Throws std::runtime_error on I/O failure.
+/// triangle, 1-based). Throws sail::IoError on I/O failure.
 void writeMatrixMarket(const SparseMatrixd& A, const std::string& path);
 
 }  // namespace sail

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sail/common/choices.h"
 #include "sail/geometry/constants.h"
 
 namespace sail {
@@ -29,8 +30,24 @@ enum class MembraneEdges {
   Scalloped,  ///< circular-arc edges with edge cords, gmsh mesh, uniform imposed pre-stress
 };
 
+/// The names "straight", "scalloped" (key membrane.edges).
+const ChoiceTable<MembraneEdges>& membraneEdgesNames();
 /// "straight" or "scalloped".
 const char* toString(MembraneEdges e);
+
+/// Which membrane edges carry edge cords (key edge_cord.edges): the tip-to-tip edge of each
+/// quadrant (Outer, "outer"), or also the two quadrant edges beside the booms (All, "all"; not
+/// joined to the booms).
+enum class CordEdges { Outer, All };
+const ChoiceTable<CordEdges>& cordEdgesNames();
+
+/// How an edge cord is held (key edge_cord.attachment). Bonded ("bonded"): sewn to every edge
+/// node, so it stretches with the membrane edge and shares the corner loads (its tension varies
+/// along it; T is its mean). Sliding ("sliding"): runs in a sleeve and is tensioned by a
+/// constant-force spring at a corner, so it has tension T everywhere, no axial stiffness, and
+/// pulls the edge only sideways (out of plane and in-plane normal).
+enum class CordAttachment { Bonded, Sliding };
+const ChoiceTable<CordAttachment>& cordAttachmentNames();
 
 /// Membrane quadrants: constant-strain triangles (docs/theory.md section 5).
 struct MembraneDescription {
@@ -51,19 +68,14 @@ struct MembraneDescription {
 /// section (so existing model files and cache keys stay as they were).
 struct EdgeCordDescription {
   bool enabled = false;         ///< add the cords
-  std::string edges = "outer";  ///< "outer": tip-to-tip edge of each quadrant; "all": also the
-                                ///< two quadrant edges beside the booms (not joined to them)
-  /// "bonded": sewn to every edge node, so it stretches with the membrane edge and shares the
-  /// corner loads (its tension varies along it; T is its mean); "sliding": runs in a sleeve and
-  /// is tensioned by a constant-force spring at a corner, so it has tension T everywhere, no
-  /// axial stiffness, and pulls the edge only sideways (out of plane and in-plane normal).
-  std::string attachment = "bonded";
+  CordEdges edges = CordEdges::Outer;                 ///< key edge_cord.edges
+  CordAttachment attachment = CordAttachment::Bonded;  ///< key edge_cord.attachment
   double tension = 0.5;         ///< [N] cord tension T (bonded: mean tension in the pre-stress)
   double area = 7.854e-7;       ///< [m^2] cord cross-section (1 mm diameter)
   double youngs_modulus = 65e9; ///< [Pa] E (liquid-crystal polymer fibre such as Vectran)
   double density = 1400.0;      ///< [kg/m^3] rho
-  bool allEdges() const { return edges == "all"; }
-  bool sliding() const { return attachment == "sliding"; }
+  bool allEdges() const { return edges == CordEdges::All; }
+  bool sliding() const { return attachment == CordAttachment::Sliding; }
 };
 
 /// Scalloped edges (section `scallop`, with membrane.edges: scalloped; docs/fem_model.md): each
@@ -160,7 +172,7 @@ void checkFemFitsInMemory(const SailDescription& sail, double available_bytes);
 /// [bytes] physical memory of this machine (infinity if unknown).
 double physicalMemoryBytes();
 
-/// Checks every value of \p sail (the same checks as parsing); throws std::invalid_argument.
+/// Checks every value of \p sail (the same checks as parsing); throws sail::InputError.
 void validateSailDescription(const SailDescription& sail);
 
 }  // namespace sail

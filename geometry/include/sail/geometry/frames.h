@@ -11,7 +11,7 @@
 namespace sail {
 
 /// Outward unit direction d_i of boom \p vane = 1..4 in B. Throws sail::InputError (a
-/// std::invalid_argument) naming the value and the valid range 1..4 otherwise.
+/// sail::InputError) naming the value and the valid range 1..4 otherwise.
 Eigen::Vector3d calcBoomDirection_B(int vane);
 
 /// Rotation taking K_i components to B components for \p vane = 1..4: the columns are

@@ -132,7 +132,7 @@ class ModalModel {
  public:
   /// Validates \p data (see validateModalModel) and takes it. An empty zeta becomes zeros
   /// (undamped) and an empty mode_character becomes "unknown" for every mode. Throws
-  /// std::invalid_argument naming \p source and the offending dataset.
+  /// sail::InputError naming \p source and the offending dataset.
   static ModalModel fromData(ModalModelData data, const std::string& source = "<memory>");
 
   const ModalModelData& data() const { return *data_; }
@@ -167,7 +167,7 @@ class ModalModel {
 /// values, mass > 0, inertia symmetric (relative 1e-9) positive definite, omega > 0 and
 /// non-decreasing, zeta >= 0, index ranges, boom_length, vane_area, area > 0, R equal to
 /// calcR(lateral B_Theta) to 1e-9 relative); the full list is in docs/modal_model.md. An empty
-/// zeta or mode_character is accepted (fromData fills them). Throws std::invalid_argument
+/// zeta or mode_character is accepted (fromData fills them). Throws sail::InputError
 /// "<source>: dataset '<name>': <what>, got <value>, expected <range>".
 void validateModalModel(const ModalModelData& data, const std::string& source);
 

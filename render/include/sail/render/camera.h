@@ -5,17 +5,18 @@
 
 #include <Simbody.h>
 #include "sail/geometry/constants.h"
+#include "sail/geometry/camera_mode.h"
 
 namespace sail {
 
 /// Camera pose resolved in Ground for one State.
 struct CameraPose {
-  SimTK::Vec3 p_GC;  ///< [m] camera (eye) position in Ground
-  SimTK::Vec3 p_GT;  ///< [m] target point in Ground
-  SimTK::Vec3 up_G;  ///< [-] approximate up direction in Ground (not necessarily unit)
+  SimTK::Vec3 p_IC;  ///< [m] camera (eye) position in Ground
+  SimTK::Vec3 p_IT;  ///< [m] target point in Ground
+  SimTK::Vec3 up_I;  ///< [-] approximate up direction in Ground (not necessarily unit)
 };
 
-/// A perspective camera. Every setter validates and throws std::invalid_argument naming the
+/// A perspective camera. Every setter validates and throws sail::InputError naming the
 /// parameter, its value and the valid range.
 ///
 /// Modes:
@@ -26,17 +27,18 @@ struct CameraPose {
 /// - FollowBody: position, target and up are in the body frame; the camera moves and turns
 ///   with the body (the sail looks still and its deformation is seen; the Sun turns).
 /// - ChaseBody: position, target and up are given in a chase frame F that turns with the body
-///   but only part of the way: if R_GB is a rotation by theta about the unit axis a, then
-///   R_GF = R(a, theta - g(theta)) with g(theta) = gMax tanh(c theta / gMax) (c = the chase
+///   but only part of the way: if R_IB is a rotation by theta about the unit axis a, then
+///   R_IF = R(a, theta - g(theta)) with g(theta) = gMax tanh(c theta / gMax) (c = the chase
 ///   lag fraction, gMax = the largest apparent tilt), so the sail seen from F is tilted by
 ///   g(theta) <= gMax from its initial view: its face stays in view from an oblique camera
 ///   while an inertial triad (Overlay::triad) and the Sun arrow show the full rotation. F
 ///   translates with the body's origin. The default run camera (makeSailView).
-///   At theta = pi the axis of R_GB flips and the chase frame jumps.
+///   At theta = pi the axis of R_IB flips and the chase frame jumps.
 /// "Set explicitly" is FixedInGround with the pose updated by the caller before each frame.
 class Camera {
  public:
-  enum class Mode { FixedInGround, TrackBody, FollowBody, ChaseBody };
+  /// The modes and their names: sail/geometry/camera_mode.h (cameraModes()).
+  using Mode = CameraMode;
 
   /// 1280x720, 40 deg vertical field of view, at (0, -10, 5) looking at the origin, z up.
   Camera();
@@ -65,8 +67,8 @@ class Camera {
   Camera& setChase(double lagFraction, double maxTilt);
   double getChaseLagFraction() const { return chaseLag_; }
   double getChaseMaxTilt() const { return chaseMaxTilt_; }
-  /// ChaseBody: the rotation R_GF of the chase frame for a body rotation R_GB.
-  SimTK::Rotation calcChaseRotation(const SimTK::Rotation& R_GB) const;
+  /// ChaseBody: the rotation R_IF of the chase frame for a body rotation R_IB.
+  SimTK::Rotation calcChaseRotation(const SimTK::Rotation& R_IB) const;
 
   const SimTK::Vec3& getPosition() const { return position_; }
   const SimTK::Vec3& getTarget() const { return target_; }
@@ -82,13 +84,17 @@ class Camera {
   /// The pose as given (Ground coordinates; valid for FixedInGround).
   CameraPose getGroundPose() const { return {position_, target_, up_}; }
 
-  /// Ground-to-camera transform X_CG for a pose: camera frame x right, y up, z backwards
+  /// Ground-to-camera transform X_CI for a pose: camera frame x right, y up, z backwards
   /// (OpenGL eye coordinates).
-  static SimTK::Transform calcX_CG(const CameraPose& pose);
+  static SimTK::Transform calcX_CI(const CameraPose& pose);
+  /// The name before Ground was called I everywhere (docs/frames.md); kept for one release.
+  [[deprecated("use calcX_CI")]] static SimTK::Transform calcX_CG(const CameraPose& pose) {
+    return calcX_CI(pose);
+  }
   /// Where a Ground point lands in the image [px], x to the right from the left edge, y down
   /// from the top edge, pixel centres at half-integers. Third entry: distance in front of
   /// the camera [m] (negative: behind it).
-  SimTK::Vec3 projectToPixel(const CameraPose& pose, const SimTK::Vec3& p_GP) const;
+  SimTK::Vec3 projectToPixel(const CameraPose& pose, const SimTK::Vec3& p_IP) const;
 
  private:
   static void checkPose(const SimTK::Vec3& position, const SimTK::Vec3& target,

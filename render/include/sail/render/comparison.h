@@ -42,7 +42,7 @@ struct ComparisonResult {
 
 /// The time series the strip charts show, read from a run's `timeseries.csv`: `time_s`,
 /// `att_error_deg` and |(b1_vel_e1_m_s, b1_vel_e2_m_s, b1_vel_e3_m_s)|. Throws
-/// std::runtime_error naming the file and the missing column or bad row.
+/// sail::IoError naming the file and the missing column or bad row.
 struct ComparisonSeries {
   std::vector<double> time, attErrorDeg, b1VelMmS;
 };
@@ -51,8 +51,8 @@ ComparisonSeries readComparisonSeries(const std::string& csvPath);
 /// Renders the comparison of \p runs (1..6) into \p framesDir (created; frame_%06d.png) and,
 /// if requested, `<framesDir>/comparison.mp4`. Frame i shows time t_i = i T / (frames - 1),
 /// T the shortest run's last saved time; each panel the run's saved state nearest t_i.
-/// Throws std::invalid_argument for bad options (naming the option, value and range) and
-/// std::runtime_error naming the file for unreadable inputs or a failed rendering process;
+/// Throws sail::InputError for bad options (naming the option, value and range) and
+/// sail::IoError naming the file for unreadable inputs or a failed rendering process;
 /// every input is read and checked before any frame is written. The frames are rendered in
 /// forked child processes (also for jobs = 1); call this from a process that has not
 /// rendered with OSMesa itself, since llvmpipe's threads do not survive fork (a child would
@@ -62,7 +62,7 @@ ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
 
 /// Composes one comparison frame from ready parts (exposed for tests): the sail panels are
 /// placed left to right on the top, the chart image below. Panel and chart sizes must add up
-/// to the frame (std::invalid_argument otherwise).
+/// to the frame (sail::InputError otherwise).
 Image composeComparisonFrame(const std::vector<Image>& panels, const Image& charts);
 
 }  // namespace sail

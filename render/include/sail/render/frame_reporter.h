@@ -28,7 +28,7 @@ class FrameReporter : public SimTK::PeriodicEventReporter {
   using ExtraFunction = std::function<std::vector<ColoredMesh>(const SimTK::State&)>;
 
   /// \p interval [s] > 0 of simulation time between frames. \p directory is created if
-  /// missing (std::runtime_error naming it if that fails). std::invalid_argument for a bad
+  /// missing (sail::IoError naming it if that fails). sail::InputError for a bad
   /// interval.
   FrameReporter(const SimTK::MultibodySystem& system, SimTK::Real interval,
                 const std::string& directory, const Camera& camera,
@@ -75,7 +75,7 @@ bool isOnPath(const std::string& program);
 /// to stderr that the frames are kept) when ffmpeg is not on the PATH. Throws
 /// sail::InterruptedError when SIGINT/SIGTERM reached this process during the encoding (the
 /// signal is passed on to ffmpeg, the temporary removed), sail::IoError naming the video and
-/// ffmpeg's exit status when it failed (nothing published), and std::invalid_argument for
+/// ffmpeg's exit status when it failed (nothing published), and sail::InputError for
 /// fps <= 0 or a directory without frame_000000.png.
 bool assembleMp4(const std::string& framesDir, const std::string& mp4Path, double fps = 25.0);
 

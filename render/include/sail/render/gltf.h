@@ -39,7 +39,7 @@ struct GltfOptions {
 };
 
 /// Writes \p frames (>= 1 states of a sail of \p model with \p modes modes; eta sizes must be
-/// \p modes) as an animated glTF 2.0 file to \p path (atomically). std::invalid_argument
+/// \p modes) as an animated glTF 2.0 file to \p path (atomically). sail::InputError
 /// naming the problem for bad input (no mesh, sizes, options).
 void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRecord>& frames,
                    const GltfOptions& options, const std::string& path);
@@ -49,7 +49,7 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
 /// Debian's libjs-three: build/three.min.js, examples/js/loaders/GLTFLoader.js,
 /// examples/js/controls/OrbitControls.js) and inlined. Controls: play/pause, a time slider,
 /// orbit (drag), zoom (wheel). URL hash `#t=F` (F in [0, 1]) shows that fraction of the
-/// animation, paused. Throws std::runtime_error naming a missing file.
+/// animation, paused. Throws sail::IoError naming a missing file.
 void writeViewerHtml(const std::string& gltfPath, const std::string& htmlPath,
                      const std::string& threeDir);
 

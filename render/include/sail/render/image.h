@@ -27,12 +27,12 @@ struct Image {
 /// Writes \p image as an 8-bit RGBA PNG. \p compressionLevel 0..9 (zlib); the default 1 with
 /// PNG filtering off is about 8 ms for 1280x720 (level 6 costs 45-70 ms). Writes to a
 /// temporary file beside \p path and renames it, so a reader never sees a partial frame.
-/// Throws std::invalid_argument for an empty image or a bad level, std::runtime_error
+/// Throws sail::InputError for an empty image or a bad level, sail::IoError
 /// naming the file for I/O failures.
 void writePng(const Image& image, const std::string& path, int compressionLevel = 1);
 
 /// Reads any PNG (palette, grey, 16-bit are converted) as 8-bit RGBA. Throws
-/// std::runtime_error naming the file if it is missing or not a valid PNG.
+/// sail::IoError naming the file if it is missing or not a valid PNG.
 Image readPng(const std::string& path);
 
 }  // namespace sail

@@ -31,7 +31,7 @@ Rgb calcSmoothColor(double value, double vmin, double vmax);
 /// A direction drawn in the axes gizmo (bottom-left corner): e.g. the inertial x, y, z axes
 /// and the Sun direction.
 struct TriadAxis {
-  std::array<double, 3> dir_G;  ///< direction in Ground; length 1 = full gizmo radius (< 1 shorter)
+  std::array<double, 3> dir_I;  ///< direction in Ground; length 1 = full gizmo radius (< 1 shorter)
   Rgb color;
   std::string label;  ///< drawn at the tip
 };
@@ -62,9 +62,9 @@ struct Overlay {
 void drawText(Image& image, int x, int y, const std::string& text, int scale, const Rgb& color);
 /// Width and height [px] drawText uses for \p text.
 std::array<int, 2> measureText(const std::string& text, int scale);
-/// Draws caption, legend and triad of \p overlay onto \p image. \p R_CG (row-major 3x3,
+/// Draws caption, legend and triad of \p overlay onto \p image. \p R_CI (row-major 3x3,
 /// Ground to camera: x right, y up, z towards the viewer) orients the triad; nullptr = identity.
-void drawOverlay(Image& image, const Overlay& overlay, const double* R_CG = nullptr);
+void drawOverlay(Image& image, const Overlay& overlay, const double* R_CI = nullptr);
 
 /// Screen boxes [x, y, width, height] (px) of the legend's value labels (top, bottom and, if
 /// drawn, zero) for \p legend on an image of \p width x \p height px at text scale \p scale:

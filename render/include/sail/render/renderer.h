@@ -46,7 +46,7 @@ struct RenderOptions {
 /// Triangles with per-vertex colours, in Ground: for content that Simbody decorations cannot
 /// express (a PolygonalMesh has one colour), e.g. a membrane coloured by displacement.
 struct ColoredMesh {
-  std::vector<SimTK::Vec3> p_G;               ///< [m] vertex positions in Ground
+  std::vector<SimTK::Vec3> p_I;               ///< [m] vertex positions in Ground
   std::vector<Rgb> color;                     ///< per vertex
   std::vector<std::array<int, 3>> triangles;  ///< 0-based vertex indices
   double opacity = 1;                         ///< [-] in [0, 1]

@@ -24,7 +24,7 @@ namespace sail {
 /// The state of \p sail in \p s (Stage::Velocity for u) as a history row.
 StateRecord captureStateRecord(const FlexibleSail& sail, const SimTK::State& s);
 /// Puts \p record into \p s (Q, U, eta, eta_dot, vane angles, time). Throws
-/// std::invalid_argument if its mode count is not the sail's.
+/// sail::InputError if its mode count is not the sail's.
 void applyStateRecord(const FlexibleSail& sail, const StateRecord& record, SimTK::State& s);
 
 /// Appends the sail's state to a states.h5 at a fixed interval of simulation time during a
@@ -56,7 +56,8 @@ enum class MembraneColoring {
   Smooth,  ///< per-vertex continuous viridis (calcSmoothColor), interpolated across triangles
   Bands    ///< the plugin's 12 flat bands (one DecorativeMesh per band)
 };
-/// "smooth" or "bands" -> MembraneColoring; std::invalid_argument naming the value otherwise.
+/// "smooth" or "bands" -> MembraneColoring; sail::InputError naming the value otherwise (with
+/// "did you mean" for a near miss).
 MembraneColoring parseMembraneColoring(const std::string& name);
 
 /// True for the plugin's banded membrane meshes of \p sail (DecorativeMesh on the sail body

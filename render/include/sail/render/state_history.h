@@ -70,7 +70,7 @@ struct StateRecord {
 class StateHistoryWriter {
  public:
   /// Creates \p path. \p rowsPerFlush (>= 1) rows are buffered between writes+flushes.
-  /// Throws std::invalid_argument for bad \p info or \p rowsPerFlush, std::runtime_error
+  /// Throws sail::InputError for bad \p info or \p rowsPerFlush, sail::IoError
   /// naming the file if it cannot be created.
   StateHistoryWriter(const std::string& path, const StateHistoryInfo& info, int rowsPerFlush = 16);
   ~StateHistoryWriter();
@@ -80,7 +80,7 @@ class StateHistoryWriter {
   StateHistoryWriter& operator=(const StateHistoryWriter&) = delete;
 
   /// Buffers one row; writes and flushes the batch when it is full. Throws
-  /// std::invalid_argument if eta/etaDot do not have N entries or a value is not finite,
+  /// sail::InputError if eta/etaDot do not have N entries or a value is not finite,
   /// std::logic_error after close().
   void append(const StateRecord& record);
   /// Writes the buffered rows and flushes the file.
@@ -116,7 +116,7 @@ struct StateHistory {
 /// Reads and validates a state history file: schema version, attribute presence, dataset
 /// ranks and column counts (q 7, u 6, alpha 8, eta and eta_dot N = `modes`), at least as many
 /// rows in every dataset as in `time`, finite values, non-decreasing time. Throws
-/// std::runtime_error (file missing or not HDF5) or std::invalid_argument (content), both
+/// sail::IoError (file missing or not HDF5) or sail::InputError (content), both
 /// naming the file and, for content, the dataset or attribute.
 StateHistory readStateHistory(const std::string& path);
 

@@ -66,7 +66,7 @@ SavedState saveState(const SimTK::State& state);
 void updateSavedState(const SimTK::State& state, SavedState& saved);
 
 /// Writes \p saved into \p state, a State of the same System (e.g. from realizeTopology()).
-/// Throws std::invalid_argument (naming \p source and what differs) if the sizes, the places
+/// Throws sail::InputError (naming \p source and what differs) if the sizes, the places
 /// or the types do not match.
 void restoreState(const SavedState& saved, SimTK::State& state, const std::string& source);
 
@@ -98,13 +98,13 @@ struct Checkpoint {
 /// (everything but the source file name and output-only options: plots, frames).
 std::string scenarioChecksum(const ScenarioConfig& c);
 
-/// Writes \p ck to \p path atomically. Throws std::runtime_error naming the file and the
+/// Writes \p ck to \p path atomically. Throws sail::IoError naming the file and the
 /// system's reason (the previous file is then unchanged).
 void writeCheckpoint(const std::string& path, const Checkpoint& ck);
 
-/// Reads \p path. Throws std::invalid_argument naming the file and the key for a missing or
+/// Reads \p path. Throws sail::InputError naming the file and the key for a missing or
 /// malformed entry, another format version, or content that does not match the file's
-/// checksum (both checksums in the message); std::runtime_error if it cannot be read.
+/// checksum (both checksums in the message); sail::IoError if it cannot be read.
 Checkpoint readCheckpoint(const std::string& path);
 
 /// The file name of the checkpoint in a run folder.

@@ -14,8 +14,8 @@ namespace sail {
 /// options and the model-format / FEM version numbers
 /// (kModalModelSchemaVersion, kFemModelVersion). An exclusive lock per entry serialises
 /// concurrent runs (one exports, the others wait and reuse it); an entry that does not read back
-/// is reported on stderr and exported again. Throws std::invalid_argument for a bad sail file,
-/// std::runtime_error "model export of <file> into the cache failed: <reason>" otherwise.
+/// is reported on stderr and exported again. Throws sail::InputError for a bad sail file,
+/// sail::IoError "model export of <file> into the cache failed: <reason>" otherwise.
 std::string prepareModelFile(const ScenarioConfig& config);
 
 /// The version numbers that the cache key covers: a model written under other versions is

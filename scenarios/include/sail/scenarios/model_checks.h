@@ -21,7 +21,7 @@ struct PlausibilityLimits {
   double minEffectiveMassFraction = 1e-6;
 };
 
-/// Throws std::invalid_argument "<source>: implausible model: dataset '<name>' ..." naming the
+/// Throws sail::InputError "<source>: implausible model: dataset '<name>' ..." naming the
 /// mode, the value and the bound, for the first \p modes modes.
 void checkModelPlausibility(const ModalModel& model, int modes, const std::string& source,
                             const PlausibilityLimits& limits = {});

@@ -11,7 +11,7 @@
 namespace sail {
 
 /// Exclusive lock on an output folder: flock(2) on "<dir>/.sail_run.lock", which holds the
-/// owner's pid. Creates \p dir. A second process gets std::runtime_error
+/// owner's pid. Creates \p dir. A second process gets sail::IoError
 /// "output folder <dir> in use by pid N". The kernel drops the lock when the process dies, so a
 /// killed run never leaves a stale lock. (The locking itself is sail::FolderLock, common/.)
 /// Environment variable by which a parallel parent (runControllersInParallel), which holds
@@ -51,7 +51,7 @@ public:
 
   const std::string& path() const { return tmp_; }          ///< where to write
   const std::string& finalPath() const { return final_; }  ///< where it is published
-  /// Publishes the folder; throws std::runtime_error (naming the paths and the system's
+  /// Publishes the folder; throws sail::IoError (naming the paths and the system's
   /// reason) if that fails, leaving the old folder in place.
   void publish();
   /// Removes the temporary folder (idempotent; never throws).

@@ -26,8 +26,8 @@ public:
   CsvSeries(const CsvSeries&) = delete;
   CsvSeries& operator=(const CsvSeries&) = delete;
 
-  /// Appends one row; throws std::invalid_argument if the size differs from the header's and
-  /// std::runtime_error naming the file and the system's reason (e.g. "No space left on
+  /// Appends one row; throws sail::InputError if the size differs from the header's and
+  /// sail::IoError naming the file and the system's reason (e.g. "No space left on
   /// device") if a write fails; the file is then broken() and never published.
   void append(const std::vector<double>& row);
   /// Appends one data row as text, verbatim (a resumed run copying the rows written before
@@ -39,7 +39,7 @@ public:
   int rows() const { return rows_; }
   int columns() const { return static_cast<int>(header_.size()); }
   const std::string& path() const { return path_; }
-  /// Flushes, closes and renames; idempotent. Throws std::runtime_error "cannot write <path>:
+  /// Flushes, closes and renames; idempotent. Throws sail::IoError "cannot write <path>:
   /// <system reason>" if the data did not reach the file (then the file is broken()).
   void publish();
   /// Removes the ".partial" file (after a failure: a torn last row is never published).
@@ -92,7 +92,7 @@ std::string gnuplotString(const std::string& text);
 
 /// \p file as seen from the folder of \p pngPath (where drawGnuplotFigure runs gnuplot), as a
 /// gnuplot string: relative to that folder, so the user's part of the paths (shared by both)
-/// never enters the script. Throws std::invalid_argument if it holds a control character.
+/// never enters the script. Throws sail::InputError if it holds a control character.
 std::string gnuplotFileName(const std::string& file, const std::string& pngPath);
 
 /// Runs gnuplot (no shell, in the folder of \p pngPath) on \p script, which must `set output

@@ -3,6 +3,9 @@
 /// The outcome of a run (one name table) and the process-wide interrupt request that SIGINT,
 /// SIGTERM or a test sets. Light header: no Simbody.
 
+#include "sail/common/choices.h"
+#include "sail/common/errors.h"
+
 #include <stdexcept>
 #include <string>
 
@@ -16,10 +19,22 @@ enum class RunStatus {
   Failed,       ///< "failed": an error stopped it; summary.json "reason" says which
 };
 
-/// "running", "completed", "interrupted", "failed".
-const std::string& toString(RunStatus status);
-/// The inverse of toString; throws std::invalid_argument naming the valid names.
-RunStatus parseRunStatus(const std::string& name);
+/// The names "running", "completed", "interrupted", "failed" (summary.json of a run, and
+/// result.json of a study's run, which is completed or failed). Header-only, so that the
+/// studies, which do not link the runner, name the same enum.
+inline const ChoiceTable<RunStatus>& runStatuses() {
+  static const ChoiceTable<RunStatus> t{{RunStatus::Running, "running"},
+                                        {RunStatus::Completed, "completed"},
+                                        {RunStatus::Interrupted, "interrupted"},
+                                        {RunStatus::Failed, "failed"}};
+  return t;
+}
+/// runStatuses().name(status).
+inline const std::string& toString(RunStatus status) { return runStatuses().name(status); }
+/// The inverse of toString; throws sail::InputError naming the valid names.
+inline RunStatus parseRunStatus(const std::string& name) {
+  return runStatuses().parse(name, "run status");
+}
 
 /// Thrown inside the integrator loop (by the Simulation's watch force, the output reporters or
 /// the frame reporter) when an interrupt was requested; Simulation::advanceTo turns it into

@@ -12,7 +12,9 @@
 #include <utility>
 #include <vector>
 
+#include "sail/common/choices.h"
 #include "sail/controllers/control.h"
+#include "sail/geometry/camera_mode.h"
 #include "sail/geometry/constants.h"
 
 namespace sail {
@@ -24,12 +26,21 @@ inline constexpr double kMaxFrames = 1e4;
 
 /// The integrators a scenario may name (simulation.integrator); one name table.
 enum class IntegratorType { RkMerson, Rk3, Rk4, Cpodes, Verlet };
-/// "rk_merson", "rk3", "rk4", "cpodes", "verlet".
+/// The names: "rk_merson", "rk3", "rk4", "cpodes", "verlet".
+const ChoiceTable<IntegratorType>& integratorTypes();
+/// integratorTypes().name(type).
 const std::string& toString(IntegratorType type);
 /// Every name, in table order (for messages and docs).
 const std::vector<std::string>& integratorNames();
-/// The inverse of toString; throws std::invalid_argument naming the valid names.
+/// The inverse of toString; throws sail::InputError naming the valid names (and the near miss).
 IntegratorType parseIntegratorType(const std::string& name);
+
+/// How fem_export picks the modes of a model exported on demand (model.select; fem_export
+/// --select): the lowest ones (count) or those of the largest participation.
+enum class ExportSelection { Count, Participation };
+using ExportSelections = ChoiceTable<ExportSelection>;
+/// "count", "participation" (the fem_export --select names).
+const ExportSelections& exportSelections();
 
 /// The controller of one run: one of the three laws, or std::nullopt for `none` (no controller
 /// handler: the vanes hold their angles, or the caller's own controller moves them). Parsed once,
@@ -51,7 +62,7 @@ struct ScenarioConfig {
   std::string modelFile;               ///< a modal model .h5; or
   std::string sailFile;                ///< a sail description exported on demand (cached)
   int exportModes = 100;               ///< modes fem_export computes for the cache
-  std::string exportSelect = "count";  ///< fem_export mode selection
+  ExportSelection exportSelect = ExportSelection::Count;  ///< model.select (fem_export --select)
   std::string cacheDir = "cache/models";  ///< where exported models are kept
   int modes = 100;                     ///< elastic modes kept in the simulation
 
@@ -101,18 +112,18 @@ struct ScenarioConfig {
   double frameInterval = 100.0;        ///< [s]
   int frameWidth = 1280, frameHeight = 720;  ///< [px]
   double deflectionScale = 1000.0;     ///< [-] exaggeration of elastic displacement in frames
-  std::string camera = "chase";        ///< chase | track | fixed | body (render/ camera modes)
+  CameraMode camera = CameraMode::ChaseBody;  ///< frames.camera (cameraModes() names)
 };
 
 /// One `--set key=value` override; key is a dotted path into the YAML (e.g. gains.k), value
 /// is parsed as YAML (so `[av1, av2]` is a list).
 using Override = std::pair<std::string, std::string>;
 
-/// Parses "key=value"; throws std::invalid_argument if there is no '=' or the key is empty.
+/// Parses "key=value"; throws sail::InputError if there is no '=' or the key is empty.
 Override parseOverride(const std::string& text);
 
 /// Loads, overrides and validates a scenario file. Relative paths in the file are resolved
-/// against the file's directory. Throws std::invalid_argument with "<file>: key '<key>': ..."
+/// against the file's directory. Throws sail::InputError with "<file>: key '<key>': ..."
 /// naming the value and the valid range (and a "did you mean" for unknown keys).
 ScenarioConfig loadScenario(const std::string& path, const std::vector<Override>& overrides = {});
 
@@ -122,7 +133,5 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
                              const std::string& baseDir,
                              const std::vector<Override>& overrides = {});
 
-/// Levenshtein distance, for "did you mean" suggestions.
-int editDistance(const std::string& a, const std::string& b);
 
 }  // namespace sail

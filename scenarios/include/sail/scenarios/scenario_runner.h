@@ -77,8 +77,8 @@ struct RunSummary {
 
 /// Runs every controller of \p config, writing into \p outDir/<controller>/, plus a comparison
 /// figure in \p outDir/plots/ when there are several. Before anything is written: the model is
-/// prepared (cache), read and checked (modes, plausibility: std::invalid_argument), and \p outDir
-/// is locked (std::runtime_error "output folder <dir> in use by pid N"). Then the outputs of
+/// prepared (cache), read and checked (modes, plausibility: sail::InputError), and \p outDir
+/// is locked (sail::FolderInUseError "output folder <dir> in use by pid N"). Then the outputs of
 /// the earlier runs in \p outDir that derive from all of them are removed (removeJobOutputs).
 /// Each run is written into a temporary folder and published as a whole (completed,
 /// interrupted or failed), so a reader never sees a mixture with an older result. A run
@@ -125,7 +125,7 @@ RunSummary runSingle(const ScenarioConfig& config, const ModalModel& model,
 
 /// Continues the interrupted run in \p runDir (a folder <out>/<controller> that runScenario
 /// published with status "interrupted") from its checkpoint.json, for \p config, the same
-/// scenario (with the same overrides) as the original run. Refuses (std::invalid_argument
+/// scenario (with the same overrides) as the original run. Refuses (sail::InputError
 /// naming the folder or file and the reason; nothing is written) a folder without summary.json
 /// or checkpoint.json, a completed or failed run, a checkpoint of another scenario or model
 /// file (checksums). Writes the continued run into a temporary folder and publishes it in place

@@ -99,14 +99,17 @@ public:
   void setEta(SimTK::State& s, const Eigen::VectorXd& eta) const;
   void setEtaDot(SimTK::State& s, const Eigen::VectorXd& etaDot) const;
   VaneAngles getVaneAngles(const SimTK::State& s) const;
-  /// Checks |alpha| <= pi/2 (throws std::invalid_argument otherwise).
+  /// Checks |alpha| <= pi/2 (throws sail::InputError otherwise).
   void setVaneAngles(SimTK::State& s, const VaneAngles& alpha) const;
   LateralForces getCommandedForces(const SimTK::State& s) const;
   void setCommandedForces(SimTK::State& s, const LateralForces& z) const;
 
   // --- outputs (pure functions of the State) -------------------------------------------
-  /// Achieved vane forces in K_i components for the current angles and Sun.
-  VaneForces calcVaneForces(const SimTK::State& s) const;
+  // As in Simbody: get* returns what the realization already computed and cached in the State
+  // (the loads of Stage::Position); calc* computes on each call.
+  /// Achieved vane forces in K_i components for the current angles and Sun (cached at
+  /// Stage::Position).
+  VaneForces getVaneForces(const SimTK::State& s) const;
   SailOutputs calcOutputs(const SimTK::State& s) const;       ///< needs Stage::Velocity
   /// Total energy: rigid kinetic + modal kinetic + strain [J].
   double calcTotalEnergy(const SimTK::State& s) const;
@@ -115,14 +118,27 @@ public:
       const SimTK::State& s, double scale = 1.0) const;
 
   /// Modal generalized force Q_hat t(s_B) + B_hat f (N) [kg^1/2 m/s^2] (Eq. 15 right side);
-  /// needs Stage::Position.
-  Eigen::VectorXd calcModalForces(const SimTK::State& s) const;
+  /// cached at Stage::Position.
+  Eigen::VectorXd getModalForces(const SimTK::State& s) const;
   /// Smallest and largest out-of-plane (B z) elastic displacement of the mesh nodes [m],
   /// unscaled; (0, 0) for a model without mesh. The decorations colour the membranes over
   /// this range with sail::calcDisplacementColor (colormap.h), so a legend can use it.
   Eigen::Vector2d calcOutOfPlaneRange(const SimTK::State& s) const;
-  /// Sun unit vector in B at the State's time and attitude (Stage::Position).
-  Eigen::Vector3d calcSunDirection_B(const SimTK::State& s) const;
+  /// Sun unit vector in B at the State's time and attitude (cached at Stage::Position).
+  Eigen::Vector3d getSunDirection_B(const SimTK::State& s) const;
+
+  /// The names before get/calc followed Simbody's use; kept for one release (README).
+  [[deprecated("use getVaneForces")]] VaneForces calcVaneForces(const SimTK::State& s) const {
+    return getVaneForces(s);
+  }
+  [[deprecated("use getModalForces")]] Eigen::VectorXd calcModalForces(
+      const SimTK::State& s) const {
+    return getModalForces(s);
+  }
+  [[deprecated("use getSunDirection_B")]] Eigen::Vector3d calcSunDirection_B(
+      const SimTK::State& s) const {
+    return getSunDirection_B(s);
+  }
 
   class Impl;
 private:

@@ -33,7 +33,7 @@ struct SyntheticSailParams {
 };
 
 /// Builds and validates the model (ModalModel::fromData, source "<synthetic>").
-/// Throws std::invalid_argument for a parameter out of range (named, with the range).
+/// Throws sail::InputError for a parameter out of range (named, with the range).
 ModalModel makeSyntheticSailModel(const SyntheticSailParams& params = {});
 
 }  // namespace sail

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "sail/common/folder_lock.h"
+#include "sail/scenarios/run_status.h"
 
 namespace sail::study {
 
@@ -82,6 +83,14 @@ struct GridAxis {
   std::string key;
   std::vector<std::string> values;  ///< YAML texts
 };
+
+/// Where a study's runs execute (sail_sweep --executor): child processes of sail_sweep
+/// (Local, "local") or a Slurm job array (Slurm, "slurm").
+enum class Executor { Local, Slurm };
+inline const ChoiceTable<Executor>& executors() {
+  static const ChoiceTable<Executor> t{{Executor::Local, "local"}, {Executor::Slurm, "slurm"}};
+  return t;
+}
 
 struct SlurmOptions {
   int runsPerTask = 1;
@@ -199,7 +208,7 @@ Plan readPlan(const std::string& studyDir);
 /// whose result.json cannot be read is unreadable (readResult says why).
 struct RunResult {
   int index = -1;
-  std::string status;          ///< completed | failed
+  RunStatus status = RunStatus::Failed;  ///< Completed or Failed (result.json "status")
   std::string reason;
   double wallTime = 0;         ///< [s] of the sail_run process
   std::map<std::string, double> metrics;
