@@ -106,7 +106,7 @@ class MapReader {
         source_(std::move(source)),
         allowed_(std::move(allowed)) {
     if (!node_.IsMap())
-      throw InputError(source_ + ": key '" + prefix_ + "' must be a map");
+      InputChecker(source_).fail(prefix_, "must be a map");
     for (const auto& kv : node_) {
       // A complex key ("? a: 1" or "[a, b]: 1") is not a name (found by fuzz/).
       if (!kv.first.IsScalar())
@@ -662,13 +662,14 @@ void checkFemFitsInMemory(const SailDescription& s, double available_bytes) {
   const std::string value = !membrane ? std::to_string(s.boom.elements)
                             : s.scalloped() ? formatNumber(s.membrane.element_size)
                                             : std::to_string(s.membrane.divisions);
-  throw InputError(s.source_file + ": key '" + key + "' = " + value +
-                   ": the finite-element model would have about " +
-                   formatNumber(std::round(estimateFemNodes(s))) + " nodes and need about " +
-                   gb(need) + " of memory, more than the " + gb(available_bytes) +
-                   " this machine has; " +
-                   (s.scalloped() ? "use a larger element size (memory grows with 1 / h^2)"
-                                  : "use fewer divisions (memory grows with divisions^2)"));
+  InputChecker(s.source_file)
+      .fail(key, value, "",
+            "the finite-element model would have about " +
+                formatNumber(std::round(estimateFemNodes(s))) + " nodes and need about " +
+                gb(need) + " of memory, more than the " + gb(available_bytes) +
+                " this machine has; " +
+                (s.scalloped() ? "use a larger element size (memory grows with 1 / h^2)"
+                               : "use fewer divisions (memory grows with divisions^2)"));
 }
 
 double physicalMemoryBytes() {

@@ -344,8 +344,8 @@ void readSensors(const Reader& r, ScenarioConfig& c) {
     try {
       c.sensors.seed = n.as<std::uint64_t>();
     } catch (const YAML::Exception&) {
-      r.fail("sensors.seed", "value '" + Reader::scalarText(n) +
-                                 "' is not an integer in [0, 18446744073709551615]");
+      r.fail("sensors.seed", "'" + Reader::scalarText(n) + "'", "",
+             "not an integer; valid range [0, 18446744073709551615]");
     }
   }
 }
@@ -427,7 +427,8 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   c.sourceFile = sourceName;
   c.name = r.text("name", c.name);
   if (const std::string why = folderNameProblem(c.name); !why.empty())
-    r.fail("name", "value '" + oneLine(c.name) + "' must be " + kFolderNameRules + ": " + why);
+    r.fail("name", "'" + oneLine(c.name) + "'", "",
+           std::string("must be ") + kFolderNameRules + ": " + why);
 
   readModel(r, c);
   if (const YAML::Node n = root["controllers"]) readControllers(r, n, c);

@@ -41,7 +41,7 @@ public:
                 const std::vector<std::string>& valid) const {
     if (!n.IsMap())
       fail(where.empty() ? "<top level>" : where,
-           "value '" + flowText(n) + "' must be a mapping with keys " + joinedList(valid));
+           "'" + flowText(n) + "'", "", "must be a mapping with keys " + joinedList(valid));
     for (const auto& kv : n) {
       const std::string k = keyName(kv.first, where);
       if (std::find(valid.begin(), valid.end(), k) == valid.end())
@@ -59,7 +59,7 @@ public:
   // A single value (not a list or mapping), as text.
   std::string text(const YAML::Node& n, const std::string& key) const {
     if (!n.IsScalar())
-      fail(key, "value '" + flowText(n) + "' must be a single value, not a list or mapping");
+      fail(key, "'" + flowText(n) + "'", "", "must be a single value, not a list or mapping");
     return n.Scalar();
   }
   // One of \p valid.
@@ -295,8 +295,8 @@ void parseMonteCarlo(const StudyReader& r, const YAML::Node& mc, StudyFile& s) {
         throw YAML::Exception(YAML::Mark(), "not an unsigned integer");
       s.seed = mc["seed"].as<std::uint64_t>();
     } catch (const YAML::Exception&) {
-      r.fail("monte_carlo.seed", "value '" + flowText(mc["seed"]) +
-                                     "' is not an integer in [0, 2^64 - 1]");
+      r.fail("monte_carlo.seed", "'" + flowText(mc["seed"]) + "'", "",
+             "not an integer; valid range [0, 2^64 - 1]");
     }
   }
   if (mc["paired"]) s.paired = r.boolean(mc["paired"], "monte_carlo.paired");
@@ -347,9 +347,9 @@ StudyFile parseStudy(const std::string& text, const std::string& path) {
   // a new line in the generated files).
   s.name = root["name"] ? r.text(root["name"], "name") : fs::path(path).stem().string();
   if (const std::string why = folderNameProblem(s.name); !why.empty())
-    r.fail("name", "value '" + oneLine(s.name) + "'" +
-                       (root["name"] ? "" : " (not given: the study file's name)") +
-                       " must be " + kFolderNameRules + ": " + why);
+    r.fail("name", "'" + oneLine(s.name) + "'", "",
+           std::string(root["name"] ? "" : "(not given: the study file's name) ") + "must be " +
+               kFolderNameRules + ": " + why);
   parseScenarioKey(r, root, path, s);
   if (const YAML::Node n = root["set"]) {
     if (!n.IsMap()) r.fail("set", "must be a mapping of dotted keys to values");

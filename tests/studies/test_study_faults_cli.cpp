@@ -125,7 +125,7 @@ TEST(StudyFaultsCli, RefusedPlansExitTwoAndWriteNothing) {
   writeText(d / "dots.yaml", "name: \"..\"\nscenario: base.yaml\n");
   r = sh("cd " + q(d / "work") + " && " + sweep() + " ../dots.yaml --plan-only");
   EXPECT_EQ(r.rc, 2) << r.out;
-  EXPECT_HAS(r.out, "key 'name': value '..' must be a non-empty folder name");
+  EXPECT_HAS(r.out, "key 'name' = '..': must be a non-empty folder name");
   EXPECT_EQ(readText(d / "work" / "study.yaml"), "the user's own file\n");
   EXPECT_FALSE(fs::exists(d / "work" / "out"));
   EXPECT_FALSE(fs::exists(d / "work" / "plan.json"));
