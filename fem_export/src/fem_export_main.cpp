@@ -90,7 +90,7 @@ struct CliOptions {
   std::string sail_file, out_file, matrices_dir, select;
   sail::ExportOptions opt;
   int table = 20;
-  std::string solver = "builtin";
+  sail::FemSolver solver = sail::FemSolver::Builtin;
   bool ccx_keep = false;
   bool convergence = false;
   int levels = 3;
@@ -140,9 +140,9 @@ void addOptions(CLI::App& app, CliOptions& o) {
                  "DIR/K.mtx, DIR/M.mtx")->option_text("DIR");
   app.add_option("--table", o.table, "print the first N modes (default 20)")
       ->check(sail::cli::integerIn({0, 1e6}))->option_text("N");
-  app.add_option("--solver", o.solver,
-                 "builtin (default) | calculix: write the sail as a CalculiX deck, run ccx and "
-                 "import it (docs/calculix.md; --modes only)")->option_text("S");
+  sail::cli::addChoice(app, "--solver", o.solver, sail::femSolvers(),
+                       "builtin (default) | calculix: write the sail as a CalculiX deck, run ccx "
+                       "and import it (docs/calculix.md; --modes only)")->option_text("S");
   addConvergenceOptions(app, o);
   app.add_option("--membrane-mass", o.membrane_mass,
                  "consistent (default) | one-point: the M3D3 mass matrix of CalculiX (for "
@@ -161,20 +161,14 @@ void addOptions(CLI::App& app, CliOptions& o) {
 void checkOptions(CliOptions& o) {
   sail::ExportOptions& opt = o.opt;
   if (o.select.empty()) o.select = opt.fmax > 0 ? "fmax" : "count";
-  if (o.select == "count")
-    opt.selection = sail::ModeSelection::Count;
-  else if (o.select == "fmax")
-    opt.selection = sail::ModeSelection::Fmax;
-  else if (o.select == "participation")
-    opt.selection = sail::ModeSelection::Participation;
+  if (const auto sel = sail::modeSelections().find(o.select))
+    opt.selection = *sel;
   else
-    throw sail::cli::UsageError("--select '" + o.select + "': expected count, fmax or participation");
+    throw sail::cli::UsageError("--select: " + sail::notOneOf(o.select, sail::modeSelections().names()));
   if (opt.selection == sail::ModeSelection::Fmax && !(opt.fmax > 0))
     throw sail::cli::UsageError("--select fmax needs --fmax HZ");
   if (o.sail_file.empty()) throw sail::cli::UsageError("--sail FILE is required");
-  if (o.solver != "builtin" && o.solver != "calculix")
-    throw sail::cli::UsageError("--solver '" + o.solver + "': expected builtin or calculix");
-  if (o.solver == "calculix" && (o.out_file.empty() || opt.selection != sail::ModeSelection::Count ||
+  if (o.solver == sail::FemSolver::Calculix && (o.out_file.empty() || opt.selection != sail::ModeSelection::Count ||
                                  opt.static_correction || opt.tension_field || !o.matrices_dir.empty()))
     throw sail::cli::UsageError("--solver calculix needs --out and supports only --modes (count selection)");
 }
@@ -260,7 +254,8 @@ void printPrestress(const sail::SailDescription& sail, const sail::SailFem& fem)
     std::fprintf(stderr,
                  "pre-stress: edge cords (%s edges, %s, %zu elements), tension %.6g N, element "
                  "tensions %.6g .. %.6g N\n",
-                 sail.edge_cord.edges.c_str(), sail.edge_cord.attachment.c_str(),
+                 sail::cordEdgesNames().name(sail.edge_cord.edges).c_str(),
+                 sail::cordAttachmentNames().name(sail.edge_cord.attachment).c_str(),
                  fem.structure.cables().size(),
                  sail.edge_cord.tension, pr.cord_tension_min, pr.cord_tension_max);
 }
@@ -304,7 +299,7 @@ int exportModel(const CliOptions& o) {
   std::cerr << "building mesh and pre-stress...\n";
   const sail::SailFem fem = sail::buildSailFem(sail);
   printPrestress(sail, fem);
-  if (o.solver == "calculix")
+  if (o.solver == sail::FemSolver::Calculix)
     return runCalculix(fem, o.opt, o.deck_opt, sail_file, out_file, o.table, o.ccx_keep);
   const sail::SailModalExport ex = exportWithDiagnosis(fem, o.opt);
   const sail::ModalModelData& d = ex.data;

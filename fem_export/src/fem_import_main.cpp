@@ -48,10 +48,9 @@ void addOptions(CLI::App& app, sail::CalculixImportOptions& o, std::string& deck
   app.add_option("--membrane-sets", o.membrane_sets,
                  "element sets loaded by SRP (default: all membrane elements)")
       ->delimiter(',')->allow_extra_args(false)->option_text("A,B");
-  app.add_option("--mass-source", o.mass_source,
-                 "matrix | elements | auto (default auto: the ccx mass matrix when the deck is "
-                 "free-free, else the element masses)")
-      ->check(sail::cli::oneOf({"matrix", "elements", "auto"}))->option_text("S");
+  sail::cli::addChoice(app, "--mass-source", o.mass_source, sail::massSources(),
+                       "matrix | elements | auto (default auto: the ccx mass matrix when the "
+                       "deck is free-free, else the element masses)")->option_text("S");
   app.add_option("--rigid-tol", o.rigid_tol,
                  "the r <= 6 lowest modes are rigid when their |lambda| is below X times the "
                  "next one's (default 1e-3)")

@@ -58,7 +58,7 @@ sail::LateralForces VaneCommand::apply(SimTK::State& s, const sail::LateralForce
   if (P > 0) {
     const double scale = P0 / P;
     const sail::AllocationResult r =
-        allocator_.allocate(sail_.calcSunDirection_B(s), z * scale, alphaPrev, dt);
+        allocator_.allocate(sail_.getSunDirection_B(s), z * scale, alphaPrev, dt);
     alpha = r.alpha;
     achieved = r.zAchieved / scale;
   }
@@ -251,8 +251,8 @@ PythonController::Reply PythonController::call(const Sensors& sn) const {
     box_->error = std::make_shared<py::error_already_set>();
   }
   if (box_->error)
-    throw std::runtime_error("Python controller raised at t = " + sail::formatNumber(sn.t) +
-                             " s: " + box_->error->what());
+    throw sail::CallbackError("Python controller raised at t = " + sail::formatNumber(sn.t) +
+                              " s: " + box_->error->what());
   return out;
 }
 

@@ -75,7 +75,7 @@ const char* kDescription = R"(Modes:
   Image size defaults to 1280 x 720. Progress goes to stderr; errors exit with status 1,
   usage errors with status 2.)";
 
-using sail::cli::UsageError;
+using sail::UsageError;  // an InputError; caught before the other failures (exit 2, not 1)
 
 /// The options given, as text: which ones apply, and their ranges, depend on the mode (--run,
 /// --model or --comparison), so they are checked here after parsing.
@@ -139,17 +139,14 @@ class Args {
 };
 
 sail::Camera::Mode parseCamera(const std::string& name) {
-  if (name == "chase") return sail::Camera::Mode::ChaseBody;
-  if (name == "track") return sail::Camera::Mode::TrackBody;
-  if (name == "fixed") return sail::Camera::Mode::FixedInGround;
-  if (name == "body") return sail::Camera::Mode::FollowBody;
-  throw UsageError("--camera '" + name + "': expected chase, track, fixed or body");
+  if (const auto mode = sail::cameraModes().find(name)) return *mode;
+  throw UsageError("--camera: " + sail::notOneOf(name, sail::cameraModes().names()));
 }
 
 sail::MembraneColoring parseColoring(const Args& args) {
   try {
     return sail::parseMembraneColoring(args.str("--colors", "smooth"));
-  } catch (const std::invalid_argument& e) {
+  } catch (const sail::InputError& e) {
     throw UsageError(std::string("--colors: ") + e.what());
   }
 }
@@ -269,7 +266,7 @@ struct FrameStats {
     const sail::CameraPose pose =
         camera.calcPose(view.updSystem().getMatterSubsystem(), view.updState());
     const SimTK::Transform& X = view.getSail().getBody().getBodyTransform(view.updState());
-    const SimTK::UnitVec3 sight(X.p() - pose.p_GC);
+    const SimTK::UnitVec3 sight(X.p() - pose.p_IC);
     const double angle =
         std::asin(std::min(1.0, std::abs(~sight * (X.R() * SimTK::Vec3(0, 0, 1))))) * 180 /
         sail::kPi;

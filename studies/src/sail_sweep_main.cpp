@@ -33,7 +33,8 @@ const char* kUsage =
     "       sail_sweep status DIR\n"
     "       sail_sweep collect DIR [--no-plots]";
 
-using sail::cli::UsageError;  // a command-line mistake: the message, the usage, exit 2
+// A command-line mistake (sail/common/errors.h): the message, then the usage text, exit 2.
+using sail::UsageError;
 
 // A file or folder that could not be read or written (disk full, permissions, ...): exit 1
 // with the message (it names the file and the system's reason), never the usage text.
@@ -91,7 +92,7 @@ int statusMain(const std::string& dir) {
     RunResult res;
     std::string why;
     const ResultState st = readResultFile(r.dir, r.index, res, &why);
-    if (st == ResultState::Ok) (res.status == "completed" ? completed : failed)++;
+    if (st == ResultState::Ok) (res.status == sail::RunStatus::Completed ? completed : failed)++;
     else if (!runBusy(plan, r.index).empty()) ++running;
     else if (st == ResultState::Unreadable) ++unreadable, notes.push_back("run " + std::to_string(r.index) + ": " + why);
     else ++missing;
@@ -260,7 +261,8 @@ int collectMain(const std::string& dir, bool plots) {
 
 // Options of `sail_sweep STUDY.yaml ...`.
 struct SweepOptions {
-  std::string studyPath, out, executor = "local";
+  std::string studyPath, out;
+  Executor executor = Executor::Local;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool retryFailed = false, noPlots = false, wait = false, planOnly = false, allowLarge = false;
   SlurmOptions cli;  // Slurm options given on the command line (override the study file's)
@@ -272,10 +274,9 @@ void addSweepOptions(CLI::App& app, SweepOptions& o) {
   app.add_option("study", o.studyPath, "the study file (docs/monte_carlo.md)")->option_text("STUDY.yaml");
   app.add_option("--jobs", o.jobs, "local processes (default: all cores)")
       ->check(sail::cli::integerIn({1, 1e6}))->option_text("N");
-  app.add_option("--executor", o.executor,
-                 "local, or slurm: submit a job array (runs-per-task runs per task, throttle) and "
-                 "a dependent collect job")
-      ->check(sail::cli::oneOf({"local", "slurm"}))->option_text("local|slurm");
+  sail::cli::addChoice(app, "--executor", o.executor, executors(),
+                       "local, or slurm: submit a job array (runs-per-task runs per task, "
+                       "throttle) and a dependent collect job")->option_text("local|slurm");
   app.add_option("--out", o.out, "study folder (default out/<study name>); a rerun resumes it")
       ->option_text("DIR");
   app.add_flag("--retry-failed", o.retryFailed, "also rerun runs that failed");
@@ -367,7 +368,7 @@ int studyMain(SweepOptions& o) {
   std::cerr << ", folder " << plan.studyDir << " (about " << bytesText(static_cast<double>(plan.estimatedBytes))
             << " of disk for all runs)\n";
   if (o.planOnly) return 0;
-  int rc = o.executor == "slurm"
+  int rc = o.executor == Executor::Slurm
                ? submitSlurm(study, plan, pending.runs, slurmOptions(study, o), o.wait, !o.noPlots)
                : runStudyLocally(study, plan, pending.runs, o);
   if (rc == 0 && !pending.busy.empty()) {

@@ -14,6 +14,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "sail/common/choices.h"
 #include "sail/common/errors.h"
 
 #include <functional>
@@ -28,10 +29,7 @@ inline constexpr int kUsageExit = 2;
 
 /// A command-line mistake found after parsing (options that contradict each other, a value
 /// that needs the input to be checked): Tool::run reports it like a parse error, exit 2.
-class UsageError : public InputError {
- public:
-  using InputError::InputError;
-};
+using UsageError = sail::UsageError;
 
 /// One executable's command line.
 class Tool {
@@ -77,6 +75,24 @@ CLI::Validator numberIn(const Range& r, const std::string& expected = "");
 
 /// A CLI11 check: the value is an integer inside \p r ("'<value>': expected an integer in <r>").
 CLI::Validator integerIn(const Range& r);
+
+/// An option whose value is one of the names of \p table (sail/common/choices.h), stored as
+/// the enum in \p target; another name is a usage error "'x' is not one of a, b, c; did you
+/// mean 'b'?". \p table must outlive the parse (the tables are function-local statics).
+template <class E>
+CLI::Option* addChoice(CLI::App& app, const std::string& name, E& target,
+                       const ChoiceTable<E>& table, const std::string& help) {
+  const ChoiceTable<E>* t = &table;
+  return app.add_option_function<std::string>(
+      name,
+      [&target, t, name](const std::string& v) {
+        if (const std::optional<E> e = t->find(v))
+          target = *e;
+        else
+          throw CLI::ValidationError(name, notOneOf(v, t->names()));
+      },
+      help);
+}
 
 /// A CLI11 check: the value is one of \p choices ("'<value>': expected a, b or c").
 CLI::Validator oneOf(const std::vector<std::string>& choices);
