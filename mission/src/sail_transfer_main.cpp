@@ -12,6 +12,7 @@
 #include "sail/common/cli.h"
 #include "sail/common/errors.h"
 #include "sail/common/files.h"
+#include "sail/common/version.h"
 #include "sail/mission/min_time_transfer.h"
 #include "sail/mission/orbit.h"
 #include "sail/scenarios/run_output.h"
