@@ -142,7 +142,11 @@ void addOptions(CLI::App& app, CliArgs& c, const ScenarioCliDefaults& d) {
   if (d.builtinScenario.empty())
     app.add_option("scenario", c.file, "the scenario file (YAML, docs/scenarios.md)")
         ->required()->option_text("SCENARIO.yaml");
-  app.add_option("--out", c.outDir, "output folder (default out/<scenario name>)")->option_text("DIR");
+  // A single-valued option given twice: the later one wins, as with --set (scripts append
+  // options to a command line they were given).
+  const auto last = CLI::MultiOptionPolicy::TakeLast;
+  app.add_option("--out", c.outDir, "output folder (default out/<scenario name>)")
+      ->multi_option_policy(last)->option_text("DIR");
   app.add_option("--modes", c.modes, "elastic modes kept (model.modes)")
       ->allow_extra_args(false)->option_text("N");
   app.add_option("--duration", c.durations, "simulated time [s] (simulation.duration_s)")
@@ -153,7 +157,7 @@ void addOptions(CLI::App& app, CliArgs& c, const ScenarioCliDefaults& d) {
   app.add_option("--jobs", c.jobs, "run up to N controllers at once as separate processes "
                  "(default: the number of cores, " + std::to_string(availableCores()) +
                  " here; 1: one after another in this process)")
-      ->check(cli::integerIn({1, 256}))->option_text("N");
+      ->check(cli::integerIn({1, 256}))->multi_option_policy(last)->option_text("N");
   app.add_option("--frames-of", c.framesOf,
                  "render frames of controller NAME's run with sail_render (into "
                  "<out>/NAME/frames; with --jobs > 1 as soon as that run completes, beside the "

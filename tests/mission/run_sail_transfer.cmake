@@ -22,7 +22,7 @@ foreach(pair "time_of_flight_canonical;6.9925" "transfer_angle_rad;4.3223")
   list(GET pair 0 k)
   list(GET pair 1 want)
   # |got/want - 1| < 1e-3, in integer micro-units (CMake has no floating point).
-  string(REGEX REPLACE "^([0-9]+)\\.([0-9]{6}).*" "\\1\\2" got_u "${${k}}")
+  string(REGEX REPLACE "^([0-9]+)\\.([0-9][0-9][0-9][0-9][0-9][0-9]).*" "\\1\\2" got_u "${${k}}")
   string(REPLACE "." "" want_u "${want}00")
   math(EXPR diff "${got_u} - ${want_u}")
   if(diff LESS 0)
