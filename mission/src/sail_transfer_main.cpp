@@ -56,20 +56,22 @@ void addOptions(CLI::App& app, Options& o) {
 /// of the membrane, perpendicular to its normal) every 1/16 of the way, the departure and
 /// arrival circles; and the cone angle over time.
 sail::FigureOutcome plotTransfer(const sail::mission::PlanarTransferProblem& p,
+                                 const sail::mission::PlanarTransferSolution& s,
                                  const std::string& profile, const std::string& png,
                                  const std::string& title) {
+  const double days = s.time_of_flight * sail::mission::canonicalTime_s() / sail::mission::kDay;
   const std::string data = sail::gnuplotFileName(profile, png);
   const int every = 25;  // of the 400 rows: 16 sails along the way
-  std::string s =
+  std::string g =
       "set terminal pngcairo size 1400,640 font 'Sans,11'\nset output outfile\n"
       "set datafile separator ','\nset multiplot layout 1,2 title " +
       sail::gnuplotString(title) +
       "\nd2r = pi/180\n"
       "set size ratio -1\nset xlabel 'x [AU]'\nset ylabel 'y [AU]'\nset grid\n"
       "set key outside bottom center horizontal\nset parametric\nset trange [0:2*pi]\n"
-      "set title 'transfer in the ecliptic plane (Sun at the origin, sail traces every " +
-      std::to_string(every) + " samples)'\n"
-      "L = 0.08\n"
+      "set title 'transfer in the ecliptic plane (Sun at the origin; the sail edge-on every " +
+      sail::formatNumber(std::round(every * days / (s.profile.size() - 1))) + " days)'\n"
+      "L = 0.16\n"
       "px(r,t) = r*cos(t*d2r)\npy(r,t) = r*sin(t*d2r)\n"
       // The membrane's trace: perpendicular to the normal, at theta + cone from the x axis.
       "sx(t,c) = -L*sin((t+c)*d2r)\nsy(t,c) = L*cos((t+c)*d2r)\n"
@@ -88,7 +90,7 @@ sail::FigureOutcome plotTransfer(const sail::mission::PlanarTransferProblem& p,
       "set key inside top right\n"
       "plot " + data + " using 2:7 with lines lw 2 lc rgb 'black' title 'optimal cone angle', "
       "0 with lines lc rgb 'gray' notitle\nunset multiplot\n";
-  return sail::drawGnuplotFigure(s, png);
+  return sail::drawGnuplotFigure(g, png);
 }
 
 sail::mission::PlanarTransferProblem problemOf(const Options& o) {
@@ -154,7 +156,7 @@ int solve(const Options& o) {
   const nlohmann::ordered_json j = report(o, p, s, profile);
   if (!o.plot.empty()) {
     const sail::FigureOutcome f = plotTransfer(
-        p, profile, o.plot,
+        p, s, profile, o.plot,
         o.benchmark.empty() ? "minimum-time transfer" : "Kelley's Earth-Mars minimum-time transfer");
     if (f.status != sail::FigureStatus::Drawn) std::cerr << "sail_transfer: " << f.message << "\n";
     if (f.failed()) return 1;
