@@ -11,7 +11,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-
 #include <filesystem>
 #include <string>
 
@@ -36,7 +35,8 @@ inline std::filesystem::path makeScratchDir(const std::string& suffix = "") {
   std::error_code ec;
   for (std::filesystem::directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string leaf = it->path().filename().string();
-    if (leaf.size() <= name.size() + 1 || leaf.compare(0, name.size() + 1, name + "-") != 0) continue;
+    if (leaf.size() <= name.size() + 1 || leaf.compare(0, name.size() + 1, name + "-") != 0)
+      continue;
     const std::string pid = leaf.substr(name.size() + 1);
     if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
     if (::kill(static_cast<pid_t>(std::stol(pid)), 0) != 0 && errno == ESRCH) {

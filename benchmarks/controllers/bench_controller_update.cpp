@@ -7,8 +7,8 @@
 #include <cmath>
 
 #include "sail/controllers/controllers.h"
-#include "sail/simbody_sail/synthetic_model.h"
 #include "sail/geometry/constants.h"
+#include "sail/simbody_sail/synthetic_model.h"
 
 namespace {
 
@@ -27,8 +27,8 @@ void runControllerUpdate(benchmark::State& st, bool closedForm) {
   sail::ControllerOptions co;
   co.type = static_cast<sail::ControllerType>(st.range(1));
   co.allocation.closedForm = closedForm;
-  co.q_IB_desired =
-      sail::calcQuaternionFromEuler123(Eigen::Vector3d(sail::kPi / 3, -sail::kPi / 3, -sail::kPi / 4));
+  co.q_IB_desired = sail::calcQuaternionFromEuler123(
+      Eigen::Vector3d(sail::kPi / 3, -sail::kPi / 3, -sail::kPi / 4));
   auto* controller = new sail::CollocatedController(sail, co);
   system.addEventHandler(controller);
   SimTK::State s = system.realizeTopology();

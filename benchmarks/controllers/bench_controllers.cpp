@@ -92,8 +92,8 @@ void BM_ControllerUpdatePure(benchmark::State& state) {
   m.S_Theta = Eigen::MatrixXd::NullaryExpr(3, N, [&] { return 1e-4 * g(rng); });
   sail::Allocator alloc;
   sail::SensorInput in;
-  in.q_IB_desired =
-      sail::calcQuaternionFromEuler123(Eigen::Vector3d(sail::kPi / 3, -sail::kPi / 3, -sail::kPi / 4));
+  in.q_IB_desired = sail::calcQuaternionFromEuler123(
+      Eigen::Vector3d(sail::kPi / 3, -sail::kPi / 3, -sail::kPi / 4));
   in.eta = Eigen::VectorXd::Constant(N, 1e-3);
   in.etaDot = Eigen::VectorXd::Constant(N, 1e-4);
   in.w_IB_B = Eigen::Vector3d(1e-4, -2e-4, 5e-5);

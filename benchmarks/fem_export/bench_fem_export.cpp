@@ -76,10 +76,10 @@ double runScipy(const Built& b, int nev, double sigma, Eigen::VectorXd& lam, dou
   o.captureOutput = true;
   double t = -1;
   try {
-    const sail::ProcessResult r = sail::runProcess(
-        {"/usr/bin/python3", script, (dir / "K.mtx").string(), (dir / "M.mtx").string(),
-         std::to_string(nev), sig},
-        o);
+    const sail::ProcessResult r =
+        sail::runProcess({"/usr/bin/python3", script, (dir / "K.mtx").string(),
+                          (dir / "M.mtx").string(), std::to_string(nev), sig},
+                         o);
     if (r.succeeded()) {
       std::stringstream ss(r.output);
       ss >> t >> cpu;
@@ -167,16 +167,23 @@ int main(int argc, char** argv) {
   std::vector<int> divisions{30, 60, 120}, dense{10, 20};
   int modes = 100;
   bool noScipy = false;
-  sail::cli::Tool tool("bench_fem_export",
-                       "bench_fem_export [--divisions 30,60,120] [--dense 10,20] [--modes N] [--no-scipy]",
-                       "Cost of the export versus mesh size, and its ratio to SciPy's eigsh and to a "
-                       "dense solve.");
+  sail::cli::Tool tool(
+      "bench_fem_export",
+      "bench_fem_export [--divisions 30,60,120] [--dense 10,20] [--modes N] [--no-scipy]",
+      "Cost of the export versus mesh size, and its ratio to SciPy's eigsh and to a "
+      "dense solve.");
   CLI::App& app = tool.app();
   const CLI::Validator count = sail::cli::integerIn({1, 1e6});
   app.add_option("--divisions", divisions, "membrane divisions of the sparse cases")
-      ->delimiter(',')->allow_extra_args(false)->check(count)->option_text("N,N,...");
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->check(count)
+      ->option_text("N,N,...");
   app.add_option("--dense", dense, "membrane divisions of the dense comparison")
-      ->delimiter(',')->allow_extra_args(false)->check(count)->option_text("N,N,...");
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->check(count)
+      ->option_text("N,N,...");
   app.add_option("--modes", modes, "elastic modes (default 100)")->check(count)->option_text("N");
   app.add_flag("--no-scipy", noScipy, "skip the SciPy comparison");
   if (const std::optional<int> rc = tool.parse(argc, argv)) return *rc;

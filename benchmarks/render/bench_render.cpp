@@ -1,25 +1,26 @@
 // Frames per second of sail::Renderer at 1280x720 on the paper's sail mesh (30 divisions per
 // quadrant leg: 3600 membrane triangles, docs/theory.md section 4), drawn from the FlexibleSail
 // decorations of a deformed state, with and without writing the PNG (level 1, no filter).
-#include "sail/render/renderer.h"
-#include "sail/render/sail_view.h"
-#include "sail/simbody_sail/synthetic_model.h"
-
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+
+#include "sail/render/renderer.h"
+#include "sail/render/sail_view.h"
+#include "sail/simbody_sail/synthetic_model.h"
 
 namespace {
 
 struct Fixture {
   sail::ModalModel model;
   std::unique_ptr<sail::SailView> view;
-  Fixture() : model([] {
-    sail::SyntheticSailParams p;
-    p.numModes = 10;
-    p.meshDivisions = 30;
-    return sail::makeSyntheticSailModel(p);
-  }()) {
+  Fixture()
+      : model([] {
+          sail::SyntheticSailParams p;
+          p.numModes = 10;
+          p.meshDivisions = 30;
+          return sail::makeSyntheticSailModel(p);
+        }()) {
     view = std::make_unique<sail::SailView>(model, -1, 20.0);
     sail::StateRecord r;
     r.eta = Eigen::VectorXd::LinSpaced(model.numModes(), 1.0, -0.5);
@@ -49,8 +50,8 @@ void runRender(benchmark::State& st, bool png, int supersample) {
     if (png) sail::writePng(im, path);
     benchmark::DoNotOptimize(im.rgba.data());
   }
-  st.counters["fps"] = benchmark::Counter(static_cast<double>(st.iterations()),
-                                          benchmark::Counter::kIsRate);
+  st.counters["fps"] =
+      benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
   st.counters["triangles"] = static_cast<double>(f.model->triangles.rows());
 }
 

@@ -15,13 +15,6 @@
 //
 // usage: bench_control_interval MODEL.h5 [--modes 20,100] [--duration 500]
 //                               [--controllers attitude,av1] [--repeat 3] [--integrator NAME]
-#include "sail/common/cli.h"
-#include "sail/controllers/controllers.h"
-#include "sail/modal_model/modal_model.h"
-#include "sail/scenarios/scenario_cli.h"
-#include "sail/scenarios/scenario_config.h"
-#include "sail/scenarios/simulation.h"
-
 #include <Simbody.h>
 
 #include <algorithm>
@@ -35,6 +28,13 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "sail/common/cli.h"
+#include "sail/controllers/controllers.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/scenario_cli.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/simulation.h"
 
 namespace {
 
@@ -64,7 +64,8 @@ struct Result {
   sail::ControllerTimings timings;
 };
 
-Result runOnce(const sail::ScenarioConfig& c, const sail::ModalModel& model, const std::string& what) {
+Result runOnce(const sail::ScenarioConfig& c, const sail::ModalModel& model,
+               const std::string& what) {
   const bool isController = what != "none" && what != "tick" && what != "hold";
   sail::Simulation sim(c, model, isController ? what : "none");
   if (what == "tick") sim.addEventHandler(new Tick(1.0 / c.controlRateHz, nullptr));
@@ -98,12 +99,17 @@ int main(int argc, char** argv) {
   int repeat = 3;
   app.add_option("model", modelFile, "modal model file")->required()->option_text("MODEL.h5");
   app.add_option("--modes", modes, "mode counts (default 20,100)")
-      ->delimiter(',')->allow_extra_args(false)->option_text("N,N,...");
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->option_text("N,N,...");
   app.add_option("--duration", duration, "simulated time [s] (default 500)")->option_text("S");
   app.add_option("--controllers", controllers, "controllers (default attitude,av1)")
-      ->delimiter(',')->allow_extra_args(false)->option_text("A,B,...");
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->option_text("A,B,...");
   app.add_option("--repeat", repeat, "interleaved repeats, best taken (default 3)")
-      ->check(sail::cli::integerIn({1, 1000}))->option_text("N");
+      ->check(sail::cli::integerIn({1, 1000}))
+      ->option_text("N");
   app.add_option("--integrator", integrator,
                  "integrator of every case (default: the scenario's default per case)")
       ->option_text("NAME");
@@ -115,11 +121,15 @@ int main(int argc, char** argv) {
   std::vector<std::string> cases{"none", "tick", "hold"};
   cases.insert(cases.end(), controllers.begin(), controllers.end());
 
-  std::printf("paper maneuver, %s s simulated, accuracy 1e-6, 10 Hz; process CPU time, best of %d "
-              "interleaved repeats\n", duration.c_str(), repeat);
+  std::printf(
+      "paper maneuver, %s s simulated, accuracy 1e-6, 10 Hz; process CPU time, best of %d "
+      "interleaved repeats\n",
+      duration.c_str(), repeat);
   for (const std::string& m : modes) {
-    std::vector<sail::Override> set{{"model.file", modelFile}, {"model.sail", "''"},
-                                    {"model.modes", m}, {"simulation.duration_s", duration}};
+    std::vector<sail::Override> set{{"model.file", modelFile},
+                                    {"model.sail", "''"},
+                                    {"model.modes", m},
+                                    {"simulation.duration_s", duration}};
     if (!integrator.empty()) set.emplace_back("simulation.integrator", integrator);
     const sail::ScenarioConfig c = sail::loadScenario(scenario, set);
     std::map<std::string, Result> best;
@@ -136,8 +146,7 @@ int main(int argc, char** argv) {
     for (const std::string& what : cases) {
       const Result& r = best[what];
       std::printf("  %-9s %-11s %12.0f %10.2f %8ld %12ld %14.1f\n", what.c_str(),
-                  r.integrator.c_str(), T / r.cpu,
-                  none.cpu / r.cpu, r.steps, r.realizations,
+                  r.integrator.c_str(), T / r.cpu, none.cpu / r.cpu, r.steps, r.realizations,
                   1e6 * (r.cpu - none.cpu) / intervals);
     }
     std::printf("  * CPU time per 0.1 s interval above the 'none' floor\n");
@@ -148,14 +157,15 @@ int main(int argc, char** argv) {
       const double perInterval = 1e6 * (r.cpu - none.cpu) / intervals;
       const double update = r.updates ? 1e6 * r.timings.totalSeconds / r.updates : 0;
       const double alloc = r.updates ? 1e6 * r.timings.allocationSeconds / r.updates : 0;
-      std::printf("  %s per-interval breakdown [us]: total %.1f = allocation %.1f + sensors/law/"
-                  "state I/O %.1f + event handling and integrator restart %.1f + extra integration"
-                  " %.1f\n",
-                  ctrl.c_str(), perInterval, alloc, update - alloc,
-                  1e6 * (hold.cpu - none.cpu) / intervals,
-                  perInterval - update - 1e6 * (hold.cpu - none.cpu) / intervals);
-      std::printf("    (of the event handling: %.1f us is Simbody's stop at a no-op event, 'tick')\n",
-                  1e6 * (tick.cpu - none.cpu) / intervals);
+      std::printf(
+          "  %s per-interval breakdown [us]: total %.1f = allocation %.1f + sensors/law/"
+          "state I/O %.1f + event handling and integrator restart %.1f + extra integration"
+          " %.1f\n",
+          ctrl.c_str(), perInterval, alloc, update - alloc, 1e6 * (hold.cpu - none.cpu) / intervals,
+          perInterval - update - 1e6 * (hold.cpu - none.cpu) / intervals);
+      std::printf(
+          "    (of the event handling: %.1f us is Simbody's stop at a no-op event, 'tick')\n",
+          1e6 * (tick.cpu - none.cpu) / intervals);
     }
   }
   return 0;

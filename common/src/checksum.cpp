@@ -47,7 +47,8 @@ std::string fileChecksum(const std::string& path) {
 }
 
 std::string bytesChecksum(const std::string& bytes) {
-  return format(update(kOffset, reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size()));
+  return format(
+      update(kOffset, reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace sail

@@ -1,7 +1,5 @@
 #include "sail/common/child_process.h"
 
-#include "sail/common/errors.h"
-
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/mman.h>
@@ -11,11 +9,13 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
-#include <chrono>
 #include <sstream>
 #include <thread>
+
+#include "sail/common/errors.h"
 
 extern char** environ;
 
@@ -43,17 +43,28 @@ bool isExecutableFile(const std::string& path) {
 
 std::string signalName(int signal) {
   switch (signal) {
-    case SIGINT: return "SIGINT";
-    case SIGTERM: return "SIGTERM";
-    case SIGKILL: return "SIGKILL";
-    case SIGHUP: return "SIGHUP";
-    case SIGQUIT: return "SIGQUIT";
-    case SIGSEGV: return "SIGSEGV";
-    case SIGABRT: return "SIGABRT";
-    case SIGBUS: return "SIGBUS";
-    case SIGPIPE: return "SIGPIPE";
-    case SIGXFSZ: return "SIGXFSZ";
-    default: return "signal " + std::to_string(signal);
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGKILL:
+      return "SIGKILL";
+    case SIGHUP:
+      return "SIGHUP";
+    case SIGQUIT:
+      return "SIGQUIT";
+    case SIGSEGV:
+      return "SIGSEGV";
+    case SIGABRT:
+      return "SIGABRT";
+    case SIGBUS:
+      return "SIGBUS";
+    case SIGPIPE:
+      return "SIGPIPE";
+    case SIGXFSZ:
+      return "SIGXFSZ";
+    default:
+      return "signal " + std::to_string(signal);
   }
 }
 
@@ -153,7 +164,8 @@ struct ChildSetup {
 int openOrThrow(const std::string& name, const std::string& what, const std::string& path,
                 int flags) {
   const int fd = ::open(path.c_str(), flags | O_CLOEXEC, 0644);
-  if (fd < 0) cannotStart(name, "cannot open its " + what + " " + path + ": " + std::strerror(errno));
+  if (fd < 0)
+    cannotStart(name, "cannot open its " + what + " " + path + ": " + std::strerror(errno));
   return fd;
 }
 
@@ -176,11 +188,15 @@ int textFd(const std::string& name, const std::string& text) {
 }
 
 void openStreams(ChildSetup& c, const ProcessOptions& o) {
-  if (o.stdinFromNull) c.inFd = openOrThrow(c.name, "input", "/dev/null", O_RDONLY);
-  else if (!o.stdinFile.empty()) c.inFd = openOrThrow(c.name, "input file", o.stdinFile, O_RDONLY);
-  else if (o.useStdinText) c.inFd = textFd(c.name, o.stdinText);
+  if (o.stdinFromNull)
+    c.inFd = openOrThrow(c.name, "input", "/dev/null", O_RDONLY);
+  else if (!o.stdinFile.empty())
+    c.inFd = openOrThrow(c.name, "input file", o.stdinFile, O_RDONLY);
+  else if (o.useStdinText)
+    c.inFd = textFd(c.name, o.stdinText);
   int fd = -1;
-  if (o.discardOutput) fd = openOrThrow(c.name, "output", "/dev/null", O_WRONLY);
+  if (o.discardOutput)
+    fd = openOrThrow(c.name, "output", "/dev/null", O_WRONLY);
   else if (!o.outputFile.empty())
     fd = openOrThrow(c.name, "output file", o.outputFile,
                      O_WRONLY | O_CREAT | (o.appendOutput ? O_APPEND : O_TRUNC));
@@ -215,7 +231,8 @@ pid_t spawn(const ChildSetup& c, const ProcessOptions& o, int (*body)(void*), vo
     int err;
   };
   int report[2];
-  if (::pipe2(report, O_CLOEXEC) != 0) cannotStart(c.name, std::string("pipe: ") + std::strerror(errno));
+  if (::pipe2(report, O_CLOEXEC) != 0)
+    cannotStart(c.name, std::string("pipe: ") + std::strerror(errno));
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {

@@ -1,8 +1,8 @@
 #include "sail/common/choices.h"
 
-#include "sail/common/names.h"
-
 #include <algorithm>
+
+#include "sail/common/names.h"
 
 namespace sail {
 

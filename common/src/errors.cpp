@@ -26,8 +26,8 @@ std::string Range::str() const {
 }
 
 std::string inputMessage(const std::string& source, const std::string& entry,
-                         const std::string& name, const std::string& value,
-                         const std::string& unit, const std::string& why) {
+                         const std::string& name, const std::string& value, const std::string& unit,
+                         const std::string& why) {
   return source + ": " + entry + " '" + name + "'" + (value.empty() ? "" : " = " + value) +
          (unit.empty() ? "" : " [" + unit + "]") + ": " + why;
 }
@@ -41,8 +41,8 @@ void InputChecker::fail(const std::string& name, const std::string& why) const {
   throw InputError(inputMessage(source_, entry_, name, "", "", why));
 }
 
-void InputChecker::fail(const std::string& name, const std::string& value,
-                        const std::string& unit, const std::string& why) const {
+void InputChecker::fail(const std::string& name, const std::string& value, const std::string& unit,
+                        const std::string& why) const {
   throw InputError(inputMessage(source_, entry_, name, value, unit, why));
 }
 

@@ -1,7 +1,5 @@
 #include "sail/common/files.h"
 
-#include "sail/common/errors.h"
-
 #include <fcntl.h>
 #include <stdio.h>  // renameat2, RENAME_EXCHANGE
 #include <sys/stat.h>
@@ -12,6 +10,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+
+#include "sail/common/errors.h"
 
 namespace fs = std::filesystem;
 
@@ -57,8 +57,9 @@ void writeBytes(const std::string& path, const char* data, size_t size, const st
       const int err = n < 0 ? errno : ENOSPC;
       ::close(fd);
       ::unlink(tmp.c_str());
-      fail(path, what, "writing the temporary file " + tmp + " (" + std::to_string(done) + " of " +
-                     std::to_string(size) + " bytes written)",
+      fail(path, what,
+           "writing the temporary file " + tmp + " (" + std::to_string(done) + " of " +
+               std::to_string(size) + " bytes written)",
            err);
     }
     done += static_cast<size_t>(n);

@@ -23,8 +23,8 @@ std::string readPid(int fd) {
 
 }  // namespace
 
-FolderLock::FolderLock(const std::string& dir, const std::string& lockFile,
-                       const std::string& what, const std::string& hint)
+FolderLock::FolderLock(const std::string& dir, const std::string& lockFile, const std::string& what,
+                       const std::string& hint)
     : path_(dir + "/" + lockFile) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

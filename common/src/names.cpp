@@ -12,9 +12,12 @@ bool isControl(char c) {
 
 std::string escape(char c) {
   switch (c) {
-    case '\n': return "\\n";
-    case '\r': return "\\r";
-    case '\t': return "\\t";
+    case '\n':
+      return "\\n";
+    case '\r':
+      return "\\r";
+    case '\t':
+      return "\\t";
     default: {
       char b[8];
       std::snprintf(b, sizeof b, "\\x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
@@ -43,8 +46,10 @@ std::string oneLine(const std::string& text) {
   std::string out;
   out.reserve(text.size());
   for (char c : text) {
-    if (isControl(c)) out += escape(c);
-    else out += c;
+    if (isControl(c))
+      out += escape(c);
+    else
+      out += c;
   }
   return out;
 }

@@ -46,8 +46,9 @@ std::string checkPngFile(const std::string& path) {
   bool first = true;
   while (at < b.size()) {
     if (b.size() - at < 12)
-      return "truncated: " + std::to_string(b.size() - at) + " bytes after the last whole chunk at byte " +
-             std::to_string(at) + " (" + std::to_string(b.size()) + " bytes in all), no IEND chunk";
+      return "truncated: " + std::to_string(b.size() - at) +
+             " bytes after the last whole chunk at byte " + std::to_string(at) + " (" +
+             std::to_string(b.size()) + " bytes in all), no IEND chunk";
     const std::uint32_t len = be32(&b[at]);
     const std::string type(reinterpret_cast<const char*>(&b[at + 4]), 4);
     if (len > 0x7FFFFFFFu || b.size() - at - 12 < len)
@@ -60,8 +61,7 @@ std::string checkPngFile(const std::string& path) {
       return "CRC mismatch in chunk '" + type + "' at byte " + std::to_string(at);
     at += 12 + std::size_t(len);
     if (type == "IEND") {
-      if (at != b.size())
-        return std::to_string(b.size() - at) + " bytes after the IEND chunk";
+      if (at != b.size()) return std::to_string(b.size() - at) + " bytes after the IEND chunk";
       return "";
     }
   }

@@ -1,12 +1,9 @@
 #include "sail/controllers/closed_loop_analysis.h"
 
-#include <nlohmann/json.hpp>
-
-#include <algorithm>
-
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 
 namespace sail {

@@ -1,12 +1,13 @@
 #include "sail/controllers/control.h"
-#include "sail/common/choices.h"
-#include "sail/common/errors.h"
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+
+#include "sail/common/choices.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 
@@ -87,10 +88,9 @@ ControlModel ControlModel::fromModalModel(const ModalModel& model, int numModes)
   const int nAll = static_cast<int>(d.omega.size());
   if (numModes == -1) numModes = nAll;
   if (numModes < 0 || numModes > nAll) {
-    throw sail::InputError("ControlModel::fromModalModel(" + model.source() +
-                           "): numModes = " + std::to_string(numModes) +
-                           " is outside the valid range [0, " + std::to_string(nAll) +
-                           "] (or -1 for all)");
+    throw sail::InputError("ControlModel::fromModalModel(" + model.source() + "): numModes = " +
+                           std::to_string(numModes) + " is outside the valid range [0, " +
+                           std::to_string(nAll) + "] (or -1 for all)");
   }
   ControlModel c;
   c.mass = d.mass;
@@ -142,8 +142,7 @@ ControlModel ControlModel::fromConventions(double boomLength, double mass,
 
 void ControlModel::validate() const {
   if (!(mass > 0) || !std::isfinite(mass))
-    throw sail::InputError("ControlModel: mass = " + sail::formatNumber(mass) +
-                           " kg, must be > 0");
+    throw sail::InputError("ControlModel: mass = " + sail::formatNumber(mass) + " kg, must be > 0");
   if (!(boomLength > 0) || !std::isfinite(boomLength)) {
     throw sail::InputError("ControlModel: boomLength = " + sail::formatNumber(boomLength) +
                            " m, must be > 0");
@@ -252,7 +251,9 @@ void SensorNoise::apply(Measurements& m) {
 
 const std::vector<std::pair<ControllerType, std::string>>& controllerTypeNames() {
   static const std::vector<std::pair<ControllerType, std::string>> table{
-      {ControllerType::Attitude, "attitude"}, {ControllerType::Av1, "av1"}, {ControllerType::Av2, "av2"}};
+      {ControllerType::Attitude, "attitude"},
+      {ControllerType::Av1, "av1"},
+      {ControllerType::Av2, "av2"}};
   return table;
 }
 

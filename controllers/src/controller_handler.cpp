@@ -1,13 +1,13 @@
-#include <cstdlib>
-#include <ctime>
-#include <string>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <ctime>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
-#include "sail/controllers/controllers.h"
 #include "sail/common/errors.h"
+#include "sail/controllers/controllers.h"
 
 namespace sail {
 
@@ -19,8 +19,7 @@ void ControllerOptions::validate() const {
   }
   const double n = q_IB_desired.norm();
   if (!(n > 0) || !std::isfinite(n))
-    throw sail::InputError(
-        "ControllerOptions: q_IB_desired must be a nonzero finite quaternion");
+    throw sail::InputError("ControllerOptions: q_IB_desired must be a nonzero finite quaternion");
   if (!(estimator.cutoffFrequency > 0) || !std::isfinite(estimator.cutoffFrequency)) {
     throw sail::InputError("ControllerOptions: estimator.cutoffFrequency = " +
                            sail::formatNumber(estimator.cutoffFrequency) + " Hz, must be > 0");
@@ -89,8 +88,8 @@ void storeGenerator(const NoiseGeneratorState& g, double* out) {
 NoiseGeneratorState loadGenerator(const double* in) {
   NoiseGeneratorState g{};
   for (int w = 0; w < 4; ++w)
-    g[static_cast<std::size_t>(w)] = static_cast<std::uint64_t>(in[2 * w]) |
-                                     (static_cast<std::uint64_t>(in[2 * w + 1]) << 32);
+    g[static_cast<std::size_t>(w)] =
+        static_cast<std::uint64_t>(in[2 * w]) | (static_cast<std::uint64_t>(in[2 * w + 1]) << 32);
   return g;
 }
 

@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "sail/controllers/closed_loop_analysis.h"
-#include "sail/modal_model/modal_model.h"
-#include "sail/geometry/constants.h"
 #include "sail/common/cli.h"
 #include "sail/common/errors.h"
+#include "sail/controllers/closed_loop_analysis.h"
+#include "sail/geometry/constants.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace {
 
@@ -30,24 +30,29 @@ struct CliOptions {
 void addOptions(CLI::App& app, CliOptions& o) {
   // A gain: finite and > 0 (nan, inf, 0 and negative values used to fall back to the default
   // silently, or gave an open-loop "closed loop").
-  const CLI::Validator gain = sail::cli::numberIn({0, INFINITY, true, true},
-                                                  "a finite gain > 0, valid range (0, inf)");
+  const CLI::Validator gain =
+      sail::cli::numberIn({0, INFINITY, true, true}, "a finite gain > 0, valid range (0, inf)");
   app.add_option("--model", o.modelFile, "modal model file")->required()->option_text("FILE.h5");
   app.add_option("--controller", o.controller, "the controller analysed")
-      ->required()->option_text("attitude|av1|av2");
+      ->required()
+      ->option_text("attitude|av1|av2");
   app.add_option("--modes", o.modes, "elastic modes kept (default: all in the file)")
-      ->check(sail::cli::integerIn({0, 1e9}))->option_text("N");
+      ->check(sail::cli::integerIn({0, 1e9}))
+      ->option_text("N");
   app.add_flag("--json", o.json, "the report as JSON on standard output instead of the table");
   app.add_flag("!--no-eigenvalues", o.eigenvalues, "leave the eigenvalues out of the report");
   app.add_option("--k", o.gains.k, "gain k [N m] (default 5)")->check(gain)->option_text("K");
   app.add_option("--kprime", o.gains.kPrime, "gain k' [N m s/rad] (default 2500)")
-      ->check(gain)->option_text("KP");
+      ->check(gain)
+      ->option_text("KP");
   app.add_option("--kv", o.gains.kV, "tip-velocity gain of av1/av2 [N s/m] (default k'/(2 L_b^2))")
-      ->check(gain)->option_text("KV");
+      ->check(gain)
+      ->option_text("KV");
 }
 
 // The analysis as a table (and the eigenvalues sorted by real part).
-void printReport(const CliOptions& o, sail::ControllerType type, const sail::ClosedLoopAnalysis& r) {
+void printReport(const CliOptions& o, sail::ControllerType type,
+                 const sail::ClosedLoopAnalysis& r) {
   std::printf("closed-loop analysis: controller %s, %d modes, model %s\n",
               sail::toString(type).c_str(), r.modes, o.modelFile.c_str());
   std::printf("gains: k = %g N m, k' = %g N m s/rad, k_v = %g N s/m\n", o.gains.k, o.gains.kPrime,

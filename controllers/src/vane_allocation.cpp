@@ -7,10 +7,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "sail/common/errors.h"
+#include "sail/controllers/control.h"
 #include "sail/geometry/frames.h"
 #include "sail/geometry/optics.h"
-#include "sail/controllers/control.h"
-#include "sail/common/errors.h"
 
 namespace sail {
 
@@ -183,8 +183,7 @@ class VaneAllocator::Impl {
     const double ns = s_K.norm();
     if (!(ns > 0) || !std::isfinite(ns))
       throw sail::InputError("VaneAllocator: Sun vector has zero or non-finite length");
-    if (!f_c.allFinite())
-      throw sail::InputError("VaneAllocator: commanded force is not finite");
+    if (!f_c.allFinite()) throw sail::InputError("VaneAllocator: commanded force is not finite");
     s = s_K / ns;
     fc2 = f_c[0] / F;
     fc3 = f_c[1] / F;
@@ -452,8 +451,10 @@ class VaneAllocator::Impl {
       if (d.norm() > 0.5) d *= 0.5 / d.norm();
       a1 += d[0];
       a2 += d[1];
-      if (a2 > kHalfPi) a2 -= kPi;
-      else if (a2 < -kHalfPi) a2 += kPi;
+      if (a2 > kHalfPi)
+        a2 -= kPi;
+      else if (a2 < -kHalfPi)
+        a2 += kPi;
       if (a1 > kHalfPi || a1 < -kHalfPi) {
         a1 += a1 > 0 ? -kPi : kPi;
         a2 = -a2;
@@ -545,8 +546,7 @@ double VaneAllocator::calcCost(const Eigen::Vector3d& s_K, const Eigen::Vector2d
 VaneSolution VaneAllocator::solve(const Eigen::Vector3d& s_K, const Eigen::Vector2d& f_c,
                                   const Eigen::Vector2d& alphaPrev) {
   Impl& m = *impl_;
-  if (!alphaPrev.allFinite())
-    throw sail::InputError("VaneAllocator: previous angles not finite");
+  if (!alphaPrev.allFinite()) throw sail::InputError("VaneAllocator: previous angles not finite");
   m.setProblem(s_K, f_c);
   m.evaluations = 0;
   if (m.opt.closedForm && m.opt.switchHysteresis == 0) {
@@ -573,8 +573,8 @@ VaneSolution VaneAllocator::solve(const Eigen::Vector3d& s_K, const Eigen::Vecto
     fallback = m.runFallback(m.cands, false);
     fallback = m.runPlateauEscape(m.cands) || fallback;
   }
-  const Impl::Candidate c =
-      Impl::choose(m.cands, alphaPrev[0], alphaPrev[1], m.opt.nearEqualTolerance, m.opt.switchHysteresis);
+  const Impl::Candidate c = Impl::choose(m.cands, alphaPrev[0], alphaPrev[1],
+                                         m.opt.nearEqualTolerance, m.opt.switchHysteresis);
   return m.finish(c, f_c, fallback);
 }
 

@@ -28,11 +28,11 @@ std::string withPrecision(double x, int digits) {
   return t;
 }
 
-void writeMaterialOrtho(std::ostream& os, const std::string& name, double E, double G,
-                        double rho, NumFormat num) {
+void writeMaterialOrtho(std::ostream& os, const std::string& name, double E, double G, double rho,
+                        NumFormat num) {
   os << "*MATERIAL, NAME=" << name << "\n*ELASTIC, TYPE=ENGINEERING CONSTANTS\n"
-     << num(E) << ", " << num(E) << ", " << num(E) << ", 0., 0., 0., " << num(G) << ", "
-     << num(G) << "\n"
+     << num(E) << ", " << num(E) << ", " << num(E) << ", 0., 0., 0., " << num(G) << ", " << num(G)
+     << "\n"
      << num(G) << ", 0.\n*DENSITY\n"
      << num(rho) << "\n";
 }
@@ -64,8 +64,7 @@ int membraneNode(const DeckLayout& L, int quadrant, int n) {
 }
 
 std::vector<int> writeMembranes(std::ostream& os, const SailFem& fem, const DeckLayout& L,
-                                double fs, const CalculixDeckOptions& o, int& elem,
-                                NumFormat num) {
+                                double fs, const CalculixDeckOptions& o, int& elem, NumFormat num) {
   const MembraneDescription& md = fem.sail.membrane;
   std::vector<int> id(fem.triangles.size(), 0);
   for (int j = 0; j < 4; ++j) {
@@ -112,8 +111,8 @@ std::vector<int> writeBooms(std::ostream& os, const SailFem& fem, const DeckLayo
   return id;
 }
 
-std::vector<int> writeHub(std::ostream& os, const SailFem& fem, DeckLayout& L, double fs,
-                          int& elem, NumFormat num) {
+std::vector<int> writeHub(std::ostream& os, const SailFem& fem, DeckLayout& L, double fs, int& elem,
+                          NumFormat num) {
   const SailDescription& sd = fem.sail;
   const Eigen::Vector3d I = sd.hub_inertia;
   const double a = std::max(1.0, std::sqrt(2 * I.sum() / sd.hub_mass));  // [m] spoke length
@@ -145,13 +144,12 @@ std::vector<int> writeHub(std::ostream& os, const SailFem& fem, DeckLayout& L, d
   for (int k = 0; k < 3; ++k) {
     os << "*ELEMENT, TYPE=B32R, ELSET=" << (k < 2 ? "SPOKESXY" : "SPOKESZ") << "\n";
     for (int s = 0; s < 2; ++s)
-      os << elem++ << ", " << fem.hub_node + 1 << ", " << mids[2 * k + s] << ", "
-         << ends[2 * k + s] << "\n";
+      os << elem++ << ", " << fem.hub_node + 1 << ", " << mids[2 * k + s] << ", " << ends[2 * k + s]
+         << "\n";
   }
   const BoomDescription& b = sd.boom;
   const double G = b.youngs_modulus / (2 * (1 + b.poisson_ratio));
-  writeMaterialOrtho(os, "SPOKE", 100 * b.youngs_modulus * fs, 100 * G * fs, 1e-6 * b.density,
-                     num);
+  writeMaterialOrtho(os, "SPOKE", 100 * b.youngs_modulus * fs, 100 * G * fs, 1e-6 * b.density, num);
   const auto [ro, tw] = pipeOf(b.area, b.second_moment);
   os << "*BEAM SECTION, ELSET=SPOKESXY, MATERIAL=SPOKE, SECTION=PIPE\n"
      << num(ro) << ", " << num(tw) << "\n0., 0., 1.\n";
@@ -181,7 +179,8 @@ void writeSets(std::ostream& os, const SailFem& fem, const DeckLayout& L,
   os << "*NSET, NSET=HUB\n" << fem.hub_node + 1;
   for (int n : spoke_ends) os << ", " << n;
   os << "\n";
-  for (int i = 0; i < 4; ++i) os << "*NSET, NSET=TIP" << i + 1 << "\n" << fem.tip_node[i] + 1 << "\n";
+  for (int i = 0; i < 4; ++i)
+    os << "*NSET, NSET=TIP" << i + 1 << "\n" << fem.tip_node[i] + 1 << "\n";
   os << "*NSET, NSET=S1\n";
   for (size_t k = 0; k < fem.probe_s1.size(); ++k)
     os << (k ? ", " : "") << fem.probe_s1[k].first + 1;
@@ -222,8 +221,8 @@ void writeNodes(std::ostream& os, const SailFem& fem, DeckLayout& L) {
   }
 }
 
-void writeConnections(std::ostream& os, const SailFem& fem, const DeckLayout& L,
-                      double fs, const CalculixDeckOptions& o, int& elem) {
+void writeConnections(std::ostream& os, const SailFem& fem, const DeckLayout& L, double fs,
+                      const CalculixDeckOptions& o, int& elem) {
   // The five-point connection (docs/calculix.md): each membrane corner copy follows its
   // structure node out of plane and in the in-plane direction perpendicular to its corner
   // force. The three perpendicular lines of a quadrant are not concurrent, so these ties are
@@ -249,9 +248,10 @@ void writeConnections(std::ostream& os, const SailFem& fem, const DeckLayout& L,
       const Eigen::Vector3d a = (s.position(L.corner_of[j][k]) - centroid).normalized();
       const Eigen::Vector2d e(-a.y(), a.x());
       const int d = std::abs(e.x()) >= std::abs(e.y()) ? 0 : 1;  // dependent DOF first
-      os << "4\n" << m << ", " << d + 1 << ", " << num(e[d]) << ", " << m << ", " << 2 - d
-         << ", " << num(e[1 - d]) << ", " << b << ", " << d + 1 << ", " << num(-e[d]) << ", "
-         << b << ", " << 2 - d << ", " << num(-e[1 - d]) << "\n";
+      os << "4\n"
+         << m << ", " << d + 1 << ", " << num(e[d]) << ", " << m << ", " << 2 - d << ", "
+         << num(e[1 - d]) << ", " << b << ", " << d + 1 << ", " << num(-e[d]) << ", " << b << ", "
+         << 2 - d << ", " << num(-e[1 - d]) << "\n";
     }
   }
 }
@@ -287,8 +287,9 @@ void writeSteps(std::ostream& os, const SailFem& fem, const DeckLayout& L, doubl
 void checkDeckOptions(const SailFem& fem, const CalculixDeckOptions& o) {
   const bool divisions_ok = fem.sail.scalloped() || fem.sail.membrane.divisions >= 2;
   if (!(o.time_unit > 0) || !(o.membrane_thickness > 0) || o.frequencies < 7 || !divisions_ok)
-    throw sail::InputError("calculix deck: time unit and thickness must be > 0, at least 7 "
-                           "frequencies requested and membrane.divisions >= 2");
+    throw sail::InputError(
+        "calculix deck: time unit and thickness must be > 0, at least 7 "
+        "frequencies requested and membrane.divisions >= 2");
 }
 
 /// The straight family's deck: corner copies with determinate ties and soft springs, corner

@@ -27,10 +27,10 @@ std::string num20(double x);
 
 /// Numbering and bookkeeping of the deck.
 struct DeckLayout {
-  int n_fe = 0;                               ///< FeStructure nodes: ids 1..n_fe
+  int n_fe = 0;                                ///< FeStructure nodes: ids 1..n_fe
   std::array<std::array<int, 3>, 4> corner{};  ///< per quadrant: membrane copies of hub, tip j, j+1
   std::array<std::array<int, 3>, 4> corner_of{};  ///< the structure node of each copy (0-based)
-  std::vector<int> boom_mid;                   ///< per beam element: mid-side node id
+  std::vector<int> boom_mid;                      ///< per beam element: mid-side node id
   int next_node = 0;
   int next_elem = 0;
 };
@@ -60,8 +60,8 @@ std::vector<int> writeBooms(std::ostream& os, const SailFem& fem, const DeckLayo
 
 /// Hub: a point mass at the hub node plus six point masses on stiff spokes that give the
 /// hub inertia (ccx 2.20 has no rotary inertia card). Returns the spoke end nodes.
-std::vector<int> writeHub(std::ostream& os, const SailFem& fem, DeckLayout& L, double fs,
-                          int& elem, NumFormat f);
+std::vector<int> writeHub(std::ostream& os, const SailFem& fem, DeckLayout& L, double fs, int& elem,
+                          NumFormat f);
 
 /// Vane point masses at the tips (sets MVANE1..4). Throws InputError for vane inertia.
 void writeVaneMasses(std::ostream& os, const SailFem& fem, int& elem, NumFormat f);

@@ -18,7 +18,7 @@ struct Element {
 };
 
 struct Section {
-  std::string kind;      ///< MEMBRANE, SHELL, BEAM, MASS, SOLID (with a data line: trusses' area)
+  std::string kind;  ///< MEMBRANE, SHELL, BEAM, MASS, SOLID (with a data line: trusses' area)
   std::string elset, material, shape;  ///< shape: PIPE, RECT, CIRC (beams)
   std::vector<double> values;          ///< first data line
   int line = 0;
@@ -28,15 +28,15 @@ struct Deck {
   std::string path;
   std::map<int, Eigen::Vector3d> nodes;
   std::vector<Element> elements;
-  std::map<int, size_t> element_index;              ///< id -> index in elements
-  std::map<std::string, std::vector<int>> nsets;    ///< upper-case name -> node ids (as written)
-  std::map<std::string, std::vector<int>> elsets;   ///< upper-case name -> element ids
-  std::map<std::string, double> density;            ///< material -> density
+  std::map<int, size_t> element_index;             ///< id -> index in elements
+  std::map<std::string, std::vector<int>> nsets;   ///< upper-case name -> node ids (as written)
+  std::map<std::string, std::vector<int>> elsets;  ///< upper-case name -> element ids
+  std::map<std::string, double> density;           ///< material -> density
   std::vector<Section> sections;
   int frequency_step_line = 0;  ///< line of *FREQUENCY (0: none)
   bool frequency_perturbation = false;
-  int static_step_line = 0;     ///< line of a *STATIC before the *FREQUENCY step
-  int frequency_count = 0;      ///< number of eigenvalues requested
+  int static_step_line = 0;  ///< line of a *STATIC before the *FREQUENCY step
+  int frequency_count = 0;   ///< number of eigenvalues requested
   /// *INITIAL CONDITIONS, TYPE=STRESS: (element, integration point) -> xx, yy, zz, xy, xz, yz.
   std::map<std::pair<int, int>, Vector6> initial_stress;
 };
@@ -45,7 +45,7 @@ struct Deck {
 Deck parseDeck(const std::string& text, const std::string& path);
 
 struct DatResults {
-  std::vector<double> lambda;                ///< eigenvalues (deck units)
+  std::vector<double> lambda;                              ///< eigenvalues (deck units)
   std::vector<Eigen::Matrix<double, 6, 1>> participation;  ///< per mode (empty if absent)
   /// *NODE PRINT U blocks of the frequency step, in order: node id -> (u1, u2, u3).
   std::vector<std::map<int, Eigen::Vector3d>> displacements;

@@ -144,8 +144,8 @@ double imposedResidual(const SailFem& fem) {
   const FeStructure& s = fem.structure;
   std::vector<Eigen::Vector3d> f(s.numNodes(), Eigen::Vector3d::Zero());
   for (const MembraneElement& e : s.membranes()) {
-    const CstGeometry g = calcCstGeometry(s.position(e.n[0]).head<2>(),
-                                          s.position(e.n[1]).head<2>(), s.position(e.n[2]).head<2>());
+    const CstGeometry g = calcCstGeometry(
+        s.position(e.n[0]).head<2>(), s.position(e.n[1]).head<2>(), s.position(e.n[2]).head<2>());
     for (int a = 0; a < 3; ++a) f[e.n[a]].head<2>() += e.t * g.area * e.sigma0 * g.grad.col(a);
   }
   auto axial = [&](int n1, int n2, double N) {
@@ -177,11 +177,14 @@ void writeScallopedSteps(std::ostream& os, const SailFem& fem, const CalculixDec
 std::string writeScallopedDeck(const SailFem& fem, const CalculixDeckOptions& o) {
   double scale = 0;  // [N] the largest imposed member force
   for (const CableElement& c : fem.structure.cables()) scale = std::max(scale, c.tension);
-  for (const BeamElement& b : fem.structure.beams()) scale = std::max(scale, std::abs(b.axial_force));
+  for (const BeamElement& b : fem.structure.beams())
+    scale = std::max(scale, std::abs(b.axial_force));
   const double residual = imposedResidual(fem);
   if (!(residual <= 1e-9 * scale))
-    throw NumericalError(fem.sail.source_file + ": the imposed pre-stress is out of equilibrium "
-                         "by " + formatNumber(residual) + " N (largest member force " +
+    throw NumericalError(fem.sail.source_file +
+                         ": the imposed pre-stress is out of equilibrium "
+                         "by " +
+                         formatNumber(residual) + " N (largest member force " +
                          formatNumber(scale) + " N); the CalculiX static step would change it");
   const double fs = o.time_unit * o.time_unit;  // force, stress and E scale of the deck
   std::ostringstream os;

@@ -4,9 +4,9 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include "sail/common/errors.h"
 
 #include "fem_calculix_deck_reader.h"
+#include "sail/common/errors.h"
 
 namespace sail::ccx {
 
@@ -83,8 +83,7 @@ double toDouble(const std::string& s, const std::string& path, int line) {
     x = std::stod(s, &pos);
     if (pos != s.size()) throw sail::InputError("");
   } catch (const std::exception&) {
-    throw sail::InputError(path + ":" + std::to_string(line) + ": '" + s +
-                           "' is not a number");
+    throw sail::InputError(path + ":" + std::to_string(line) + ": '" + s + "' is not a number");
   }
   // ccx reads nan and inf too, and then spins at 100 % CPU: refuse them here.
   if (!std::isfinite(x))
@@ -98,8 +97,8 @@ constexpr double kCcxMaxInt = 2147483647.0;
 
 int toInt(const std::string& s, const std::string& path, int line) {
   const double x = toDouble(s, path, line);
-  if (x != std::floor(x)) throw sail::InputError(path + ":" + std::to_string(line) +
-                                                 ": '" + s + "' is not an integer");
+  if (x != std::floor(x))
+    throw sail::InputError(path + ":" + std::to_string(line) + ": '" + s + "' is not an integer");
   if (std::abs(x) > kCcxMaxInt)
     throw sail::InputError(path + ":" + std::to_string(line) + ": '" + s +
                            "' is out of range: CalculiX's ids and counts are 32-bit integers, "
@@ -114,8 +113,8 @@ constexpr long long kMaxGenerated = 10000000;
 std::string param(const Card& c, const std::string& name, const std::string& path) {
   const auto it = c.params.find(name);
   if (it == c.params.end() || it->second.empty())
-    throw sail::InputError(path + ":" + std::to_string(c.line) + ": *" + c.keyword +
-                           " needs " + name + "=");
+    throw sail::InputError(path + ":" + std::to_string(c.line) + ": *" + c.keyword + " needs " +
+                           name + "=");
   return it->second;
 }
 
@@ -126,17 +125,19 @@ void readSetCard(const Card& c, std::map<std::string, std::vector<int>>& sets,
   const bool gen = c.params.count("GENERATE") > 0;
   for (const auto& [ln, f] : c.data) {
     if (gen) {
-      if (f.size() < 2) throw sail::InputError(path + ":" + std::to_string(ln) + ": GENERATE needs first, last[, step]");
+      if (f.size() < 2)
+        throw sail::InputError(path + ":" + std::to_string(ln) +
+                               ": GENERATE needs first, last[, step]");
       const int a = toInt(f[0], path, ln), b = toInt(f[1], path, ln);
       const int inc = f.size() > 2 ? toInt(f[2], path, ln) : 1;
-      if (inc <= 0) throw sail::InputError(path + ":" + std::to_string(ln) + ": GENERATE step must be > 0");
+      if (inc <= 0)
+        throw sail::InputError(path + ":" + std::to_string(ln) + ": GENERATE step must be > 0");
       const long long count = b < a ? 0 : (static_cast<long long>(b) - a) / inc + 1;
       if (count > kMaxGenerated)
-        throw sail::InputError(path + ":" + std::to_string(ln) + ": GENERATE from " +
-                               std::to_string(a) + " to " + std::to_string(b) + " step " +
-                               std::to_string(inc) + " gives " + std::to_string(count) +
-                               " members, more than the " + std::to_string(kMaxGenerated) +
-                               " one line may generate");
+        throw sail::InputError(
+            path + ":" + std::to_string(ln) + ": GENERATE from " + std::to_string(a) + " to " +
+            std::to_string(b) + " step " + std::to_string(inc) + " gives " + std::to_string(count) +
+            " members, more than the " + std::to_string(kMaxGenerated) + " one line may generate");
       for (long long k = a; k <= b; k += inc) s.push_back(static_cast<int>(k));
       continue;
     }
@@ -174,7 +175,8 @@ void readInitialStress(const Card& c, Deck& d, const std::string& path) {
   if (type == c.params.end() || upper(type->second) != "STRESS" || c.params.count("USER")) return;
   for (const auto& [ln, f] : c.data) {
     if (f.size() < 8)
-      throw sail::InputError(path + ":" + std::to_string(ln) + ": *INITIAL CONDITIONS, "
+      throw sail::InputError(path + ":" + std::to_string(ln) +
+                             ": *INITIAL CONDITIONS, "
                              "TYPE=STRESS needs element, integration point and six components");
     Vector6 v;
     for (int a = 0; a < 6; ++a) v[a] = toDouble(f[2 + a], path, ln);
@@ -195,7 +197,8 @@ void readSection(const Card& c, Deck& d, const std::string& path) {
   s.line = c.line;
   if (c.data.empty())
     throw sail::InputError(path + ":" + std::to_string(c.line) + ": *" + k + " needs a data line");
-  for (const std::string& x : c.data[0].second) s.values.push_back(toDouble(x, path, c.data[0].first));
+  for (const std::string& x : c.data[0].second)
+    s.values.push_back(toDouble(x, path, c.data[0].first));
   d.sections.push_back(s);
 }
 
@@ -212,7 +215,9 @@ Deck parseDeck(const std::string& text, const std::string& path) {
     const std::string& k = c.keyword;
     if (k == "NODE" && !in_step) {
       for (const auto& [ln, f] : c.data) {
-        if (f.size() < 3) throw sail::InputError(path + ":" + std::to_string(ln) + ": *NODE line needs id, x, y[, z]");
+        if (f.size() < 3)
+          throw sail::InputError(path + ":" + std::to_string(ln) +
+                                 ": *NODE line needs id, x, y[, z]");
         const int id = toInt(f[0], path, ln);
         Eigen::Vector3d p(toDouble(f[1], path, ln), toDouble(f[2], path, ln),
                           f.size() > 3 ? toDouble(f[3], path, ln) : 0.0);
@@ -340,8 +345,10 @@ DatResults readDat(const std::string& path) {
       std::istringstream ls(line);
       long id = 0;
       double a = 0, b = 0, c = 0;
-      if (ls >> id >> a >> b >> c) r.displacements.back()[static_cast<int>(id)] = {a, b, c};
-      else if (!r.displacements.back().empty()) section = 0;
+      if (ls >> id >> a >> b >> c)
+        r.displacements.back()[static_cast<int>(id)] = {a, b, c};
+      else if (!r.displacements.back().empty())
+        section = 0;
       continue;
     }
     if (line.find("P A R T I C I P A T I O N   F A C T O R S") != std::string::npos) {
@@ -397,9 +404,9 @@ std::vector<std::map<int, Eigen::Vector3d>> readFrdModes(const std::string& path
       throw sail::IoError(path + ":" + std::to_string(ln) + ": short displacement record");
     try {
       const int id = std::stoi(line.substr(3, 10));
-      modes.back()[id] = Eigen::Vector3d(std::stod(line.substr(13, 12)),
-                                         std::stod(line.substr(25, 12)),
-                                         std::stod(line.substr(37, 12)));
+      modes.back()[id] =
+          Eigen::Vector3d(std::stod(line.substr(13, 12)), std::stod(line.substr(25, 12)),
+                          std::stod(line.substr(37, 12)));
     } catch (const std::exception&) {
       throw sail::IoError(path + ":" + std::to_string(ln) + ": unreadable displacement record");
     }

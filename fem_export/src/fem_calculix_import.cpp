@@ -1,34 +1,33 @@
 // CalculiX results -> ModalModel contract (docs/calculix.md).
-#include "utc_time.h"
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <csignal>
-#include <thread>
-
 #include <Eigen/Dense>
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <set>
-#include <algorithm>
-#include <array>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "fem_calculix_deck_reader.h"
+#include "sail/common/child_process.h"
+#include "sail/common/errors.h"
+#include "sail/common/files.h"
 #include "sail/fem_export/fem_calculix.h"
 #include "sail/fem_export/fem_modal.h"
-#include "sail/geometry/frames.h"
 #include "sail/geometry/constants.h"
-#include "sail/common/errors.h"
-#include "sail/common/child_process.h"
-#include "sail/common/files.h"
+#include "sail/geometry/frames.h"
+#include "utc_time.h"
 
 #ifndef SAIL_VERSION
 #define SAIL_VERSION "unknown"
@@ -87,8 +86,10 @@ pid_t startCcx(const std::string& dir, const CalculixImportOptions& o) {
   try {
     return startProcess({o.ccx, "-i", "job"}, p);
   } catch (const IoError& e) {
-    throw IoError(std::string(e.what()) + " (not installed? Debian package calculix-ccx); "
-                  "run folder kept: " + dir);
+    throw IoError(std::string(e.what()) +
+                  " (not installed? Debian package calculix-ccx); "
+                  "run folder kept: " +
+                  dir);
   }
 }
 
@@ -115,8 +116,8 @@ int waitForCcx(pid_t pid, const std::string& dir, const CalculixImportOptions& o
         raise(sig);
       }
       throw sail::IoError("ccx ran longer than its time limit of " +
-                          formatNumber(o.ccx_time_limit) + " s and was stopped (run folder " +
-                          dir + " removed); a deck with non-finite or huge numbers can make ccx "
+                          formatNumber(o.ccx_time_limit) + " s and was stopped (run folder " + dir +
+                          " removed); a deck with non-finite or huge numbers can make ccx "
                           "spin, otherwise raise the limit");
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -142,8 +143,7 @@ std::string runCcx(const std::string& deck_text, const CalculixImportOptions& o,
     const CcxSignalGuard guard;
     status = waitForCcx(startCcx(dir, o), dir, o);
   }
-  rep.ccx_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rep.ccx_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string log = dir + "/ccx.log";
   const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 &&
                   readText(log).find("Job finished") != std::string::npos;
@@ -173,7 +173,8 @@ void addTriangle(ElementMass& em, const Eigen::Vector3d& a, const Eigen::Vector3
   const Eigen::Vector3d s = a + b + c;
   em.m += m;
   em.S += m * s / 3.0;
-  em.P += m / 12.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+  em.P +=
+      m / 12.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
 }
 
 ElementMass calcElementMass(const ccx::Deck& d) {
@@ -183,26 +184,32 @@ ElementMass calcElementMass(const ccx::Deck& d) {
   for (const ccx::Section& s : d.sections) {
     const auto it = d.elsets.find(s.elset);
     if (it == d.elsets.end())
-      throw sail::InputError(d.path + ":" + std::to_string(s.line) + ": element set '" +
-                             s.elset + "' is not defined");
+      throw sail::InputError(d.path + ":" + std::to_string(s.line) + ": element set '" + s.elset +
+                             "' is not defined");
     double rho = 0;
     if (s.kind != "MASS") {
       if (!d.density.count(s.material))
-        throw sail::InputError(d.path + ":" + std::to_string(s.line) + ": material '" +
-                               s.material + "' has no *DENSITY");
+        throw sail::InputError(d.path + ":" + std::to_string(s.line) + ": material '" + s.material +
+                               "' has no *DENSITY");
       rho = d.density.at(s.material);
     }
     double w = 0;
     const auto& v = s.values;
-    if (s.kind == "MASS") w = v.at(0);
-    else if (s.kind == "MEMBRANE" || s.kind == "SHELL") w = rho * v.at(0);
-    else if (s.kind == "SOLID") w = rho * v.at(0);  // trusses: mass per length rho A
-    else if (s.shape == "PIPE") w = rho * sail::kPi * (v.at(0) * v.at(0) - std::pow(v.at(0) - v.at(1), 2));
-    else if (s.shape == "RECT") w = rho * v.at(0) * v.at(1);
-    else if (s.shape == "CIRC") w = rho * sail::kPi * v.at(0) * v.at(0);
+    if (s.kind == "MASS")
+      w = v.at(0);
+    else if (s.kind == "MEMBRANE" || s.kind == "SHELL")
+      w = rho * v.at(0);
+    else if (s.kind == "SOLID")
+      w = rho * v.at(0);  // trusses: mass per length rho A
+    else if (s.shape == "PIPE")
+      w = rho * sail::kPi * (v.at(0) * v.at(0) - std::pow(v.at(0) - v.at(1), 2));
+    else if (s.shape == "RECT")
+      w = rho * v.at(0) * v.at(1);
+    else if (s.shape == "CIRC")
+      w = rho * sail::kPi * v.at(0) * v.at(0);
     else
-      throw sail::InputError(d.path + ":" + std::to_string(s.line) + ": beam SECTION=" +
-                             s.shape + " not supported (PIPE, RECT, CIRC)");
+      throw sail::InputError(d.path + ":" + std::to_string(s.line) + ": beam SECTION=" + s.shape +
+                             " not supported (PIPE, RECT, CIRC)");
     for (int e : it->second) {
       elem_density[e] = w;
       elem_kind[e] = s.kind;
@@ -225,7 +232,8 @@ ElementMass calcElementMass(const ccx::Deck& d) {
     } else if (ccx::isMembraneType(e.type) && elem_kind[e.id] != "SOLID") {
       addTriangle(em, P(0), P(1), P(2), w);
       if (e.nodes.size() >= 4) addTriangle(em, P(0), P(2), P(3), w);
-    } else if (ccx::isBeamType(e.type) || (ccx::isTrussType(e.type) && elem_kind[e.id] == "SOLID")) {
+    } else if (ccx::isBeamType(e.type) ||
+               (ccx::isTrussType(e.type) && elem_kind[e.id] == "SOLID")) {
       const Eigen::Vector3d a = P(0), b = P(e.nodes.size() - 1), dd = b - a;
       const double m = w * dd.norm();
       em.m += m;
@@ -371,7 +379,8 @@ void calcMassProperties(const ccx::Deck& d, const Results& r, const CalculixImpo
   MassSource src = o.mass_source;
   if (src == MassSource::Auto) src = have_matrix ? MassSource::Matrix : MassSource::Elements;
   if (src == MassSource::Matrix && !have_matrix)
-    throw sail::NumericalError(d.path + ": mass source 'matrix' needs 6 rigid modes and the "
+    throw sail::NumericalError(d.path +
+                               ": mass source 'matrix' needs 6 rigid modes and the "
                                "participation factors in the .dat (found " +
                                std::to_string(r.rigid.size()) + " rigid modes)");
   if (src == MassSource::Matrix) {
@@ -450,8 +459,8 @@ void fillMesh(const ccx::Deck& d, const Results& r, const std::map<int, int>& in
         throw sail::InputError(d.path + ": membrane element set '" + s + "' is not defined");
       for (int e : it->second) {
         if (!ccx::isMembraneType(d.elements[d.element_index.at(e)].type))
-          throw sail::InputError(d.path + ": element " + std::to_string(e) + " of set '" +
-                                 s + "' is not a membrane/shell element");
+          throw sail::InputError(d.path + ": element " + std::to_string(e) + " of set '" + s +
+                                 "' is not a membrane/shell element");
         memb.insert(e);
       }
     }
@@ -476,7 +485,8 @@ void fillMesh(const ccx::Deck& d, const Results& r, const std::map<int, int>& in
     // B32: end, middle, end.
     std::vector<int> order = e.nodes;
     if (order.size() == 3) order = {e.nodes[0], e.nodes[1], e.nodes[2]};
-    for (size_t a = 0; a + 1 < order.size(); ++a) seg.push_back({index.at(order[a]), index.at(order[a + 1])});
+    for (size_t a = 0; a + 1 < order.size(); ++a)
+      seg.push_back({index.at(order[a]), index.at(order[a + 1])});
   }
   md.boom_segments.resize(seg.size(), 2);
   for (size_t s = 0; s < seg.size(); ++s)
@@ -493,7 +503,8 @@ void fillSrpLoads(ModalModelData& md, const std::vector<std::array<int, 3>>& tri
   md.area_first_moment.setZero();
   md.triangle_quadrant.resize(tri.size());
   std::array<double, 4> ang{};
-  for (int i = 0; i < 4; ++i) ang[i] = std::atan2(md.p_tip_B(i, 1) - hub_rel.y(), md.p_tip_B(i, 0) - hub_rel.x());
+  for (int i = 0; i < 4; ++i)
+    ang[i] = std::atan2(md.p_tip_B(i, 1) - hub_rel.y(), md.p_tip_B(i, 0) - hub_rel.x());
   for (size_t t = 0; t < tri.size(); ++t) {
     const Eigen::Vector3d a = md.nodes.row(tri[t][0]), b = md.nodes.row(tri[t][1]),
                           c = md.nodes.row(tri[t][2]);
@@ -507,9 +518,13 @@ void fillSrpLoads(ModalModelData& md, const std::vector<std::array<int, 3>>& tri
     const double th = std::atan2(g.y() - hub_rel.y(), g.x() - hub_rel.x());
     int q = 1;
     for (int j = 0; j < 4; ++j) {
-      const double span = std::remainder(ang[(j + 1) % 4] - ang[j] - sail::kPi, 2 * sail::kPi) + sail::kPi;
+      const double span =
+          std::remainder(ang[(j + 1) % 4] - ang[j] - sail::kPi, 2 * sail::kPi) + sail::kPi;
       const double rel = std::remainder(th - ang[j] - sail::kPi, 2 * sail::kPi) + sail::kPi;
-      if (rel <= span) { q = j + 1; break; }
+      if (rel <= span) {
+        q = j + 1;
+        break;
+      }
     }
     md.triangle_quadrant[t] = q;
   }
@@ -520,7 +535,9 @@ void fillOutputRows(const ccx::Deck& d, const Results& r, const std::vector<int>
                     const Eigen::Vector3d& cm, const std::map<int, int>& index,
                     CalculixImportReport& rep, ModalModelData& md) {
   const int N = static_cast<int>(md.omega.size());
-  auto phiAt = [&](int id) -> Eigen::MatrixXd { return md.Phi_nodes.middleRows(3 * index.at(id), 3); };
+  auto phiAt = [&](int id) -> Eigen::MatrixXd {
+    return md.Phi_nodes.middleRows(3 * index.at(id), 3);
+  };
   md.S_U = phiAt(hub[0]);
   md.S_Theta = Eigen::MatrixXd::Zero(3, N);
   bool rot = true;
@@ -531,8 +548,9 @@ void fillOutputRows(const ccx::Deck& d, const Results& r, const std::vector<int>
   }
   if (!rot) {
     md.S_Theta.setZero();
-    rep.warnings.push_back("node set HUB has fewer than 3 non-collinear nodes: hub rotation "
-                           "S_Theta written as zeros");
+    rep.warnings.push_back(
+        "node set HUB has fewer than 3 non-collinear nodes: hub rotation "
+        "S_Theta written as zeros");
   }
   const auto s1 = d.nsets.find("S1");
   if (s1 != d.nsets.end() && !s1->second.empty()) {
@@ -554,9 +572,9 @@ void fillOutputRows(const ccx::Deck& d, const Results& r, const std::vector<int>
   }
 }
 
-void fillContract(const ccx::Deck& d, const Results& r, const CalculixImportOptions& o,
-                  double m, const Eigen::Vector3d& cm, const Eigen::Matrix3d& J,
-                  CalculixImportReport& rep, ModalModelData& md) {
+void fillContract(const ccx::Deck& d, const Results& r, const CalculixImportOptions& o, double m,
+                  const Eigen::Vector3d& cm, const Eigen::Matrix3d& J, CalculixImportReport& rep,
+                  ModalModelData& md) {
   const int N = static_cast<int>(r.elastic.size());
   std::map<int, int> index;
   for (const auto& [id, p] : d.nodes) index.emplace(id, static_cast<int>(index.size()));
@@ -568,7 +586,9 @@ void fillContract(const ccx::Deck& d, const Results& r, const CalculixImportOpti
   md.mode_character.assign(N, "calculix");
   std::vector<std::array<int, 3>> tri;
   fillMesh(d, r, index, cm, o, md, tri);
-  auto phiAt = [&](int id) -> Eigen::MatrixXd { return md.Phi_nodes.middleRows(3 * index.at(id), 3); };
+  auto phiAt = [&](int id) -> Eigen::MatrixXd {
+    return md.Phi_nodes.middleRows(3 * index.at(id), 3);
+  };
 
   const std::vector<int>& hub = requireSet(d, "HUB");
   const Eigen::Vector3d p_hub = d.nodes.at(hub[0]);
@@ -605,11 +625,14 @@ void fillContract(const ccx::Deck& d, const Results& r, const CalculixImportOpti
 
 CalculixImport importCalculix(const std::string& deck_path, const CalculixImportOptions& o,
                               const std::function<void(const std::string&)>& log) {
-  auto say = [&](const std::string& s) { if (log) log(s); };
+  auto say = [&](const std::string& s) {
+    if (log) log(s);
+  };
   if (!(o.time_unit > 0) || !(o.thickness_scale > 0) || !(o.vane_area > 0) || o.modes < 0 ||
       !(o.rigid_tol > 0))
-    throw sail::InputError("calculix import: time unit, thickness scale, vane area and "
-                           "rigid tolerance must be > 0, modes >= 0");
+    throw sail::InputError(
+        "calculix import: time unit, thickness scale, vane area and "
+        "rigid tolerance must be > 0, modes >= 0");
   CalculixImport out;
   CalculixImportReport& rep = out.report;
   const std::string text = readText(deck_path);
@@ -619,7 +642,8 @@ CalculixImport importCalculix(const std::string& deck_path, const CalculixImport
   requireSet(d, "HUB");
   for (int i = 1; i <= 4; ++i) requireSet(d, "TIP" + std::to_string(i));
   if (d.frequency_step_line == 0)
-    throw sail::InputError(deck_path + ": no *FREQUENCY step (the importer reads the modes "
+    throw sail::InputError(deck_path +
+                           ": no *FREQUENCY step (the importer reads the modes "
                            "of a *STEP ... *FREQUENCY ... *END STEP)");
   if (d.static_step_line > 0 && !d.frequency_perturbation)
     throw sail::InputError(deck_path + ":" + std::to_string(d.frequency_step_line) +
@@ -725,13 +749,14 @@ CalculixImport exportSailWithCalculix(const SailFem& fem, int modes,
       failure = e.what();
     }
     failure = "ccx at equivalent thickness " + formatNumber(dopt.membrane_thickness) +
-              " m: " + failure + "; rerun at " + formatNumber(0.9 * dopt.membrane_thickness) +
-              " m";
+              " m: " + failure + "; rerun at " + formatNumber(0.9 * dopt.membrane_thickness) + " m";
     if (attempt == 0 && log) log("warning: " + failure);
     dopt.membrane_thickness *= 0.9;
   }
-  throw NumericalError(fem.sail.source_file + ": CalculiX found no 6 rigid modes at two "
-                       "equivalent thicknesses (" + failure + "); try --ccx-thickness");
+  throw NumericalError(fem.sail.source_file +
+                       ": CalculiX found no 6 rigid modes at two "
+                       "equivalent thicknesses (" +
+                       failure + "); try --ccx-thickness");
 }
 
 }  // namespace sail

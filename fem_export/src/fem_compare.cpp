@@ -1,6 +1,4 @@
 #include "sail/fem_export/fem_compare.h"
-#include "sail/geometry/constants.h"
-#include "sail/common/errors.h"
 
 #include <Eigen/SVD>
 #include <algorithm>
@@ -11,6 +9,9 @@
 #include <string>
 #include <tuple>
 #include <unordered_map>
+
+#include "sail/common/errors.h"
+#include "sail/geometry/constants.h"
 
 namespace sail {
 
@@ -138,11 +139,14 @@ TriangleLocator::TriangleLocator(const ModalModelData& m, int quadrant) : m_(&m)
   if (tris_.empty()) return;
   const Eigen::Vector2d ext = (hi - lo_).cwiseMax(1e-12);
   // About two triangles per cell, at most 1000 x 1000 cells.
-  cell_ = std::max(std::sqrt(2.0 * ext.x() * ext.y() / tris_.size()), std::max(ext.x(), ext.y()) / 1000);
+  cell_ = std::max(std::sqrt(2.0 * ext.x() * ext.y() / tris_.size()),
+                   std::max(ext.x(), ext.y()) / 1000);
   nx_ = std::max(1, static_cast<int>(std::ceil(ext.x() / cell_)));
   ny_ = std::max(1, static_cast<int>(std::ceil(ext.y() / cell_)));
   grid_.assign(static_cast<size_t>(nx_) * ny_, {});
-  auto clampCell = [](double v, int n) { return std::clamp(static_cast<int>(std::floor(v)), 0, n - 1); };
+  auto clampCell = [](double v, int n) {
+    return std::clamp(static_cast<int>(std::floor(v)), 0, n - 1);
+  };
   for (int t : tris_) {
     Eigen::Vector2d tlo = Eigen::Vector2d::Constant(1e300), thi = -tlo;
     for (int k = 0; k < 3; ++k) {
@@ -150,14 +154,17 @@ TriangleLocator::TriangleLocator(const ModalModelData& m, int quadrant) : m_(&m)
       tlo = tlo.cwiseMin(p);
       thi = thi.cwiseMax(p);
     }
-    const int x0 = clampCell((tlo.x() - lo_.x()) / cell_, nx_), x1 = clampCell((thi.x() - lo_.x()) / cell_, nx_);
-    const int y0 = clampCell((tlo.y() - lo_.y()) / cell_, ny_), y1 = clampCell((thi.y() - lo_.y()) / cell_, ny_);
+    const int x0 = clampCell((tlo.x() - lo_.x()) / cell_, nx_),
+              x1 = clampCell((thi.x() - lo_.x()) / cell_, nx_);
+    const int y0 = clampCell((tlo.y() - lo_.y()) / cell_, ny_),
+              y1 = clampCell((thi.y() - lo_.y()) / cell_, ny_);
     for (int x = x0; x <= x1; ++x)
       for (int y = y0; y <= y1; ++y) grid_[static_cast<size_t>(y) * nx_ + x].push_back(t);
   }
 }
 
-MeshLocation TriangleLocator::nearest(const Eigen::Vector3d& p, const std::vector<int>& candidates) const {
+MeshLocation TriangleLocator::nearest(const Eigen::Vector3d& p,
+                                      const std::vector<int>& candidates) const {
   MeshLocation best;
   best.distance = std::numeric_limits<double>::infinity();
   for (int t : candidates) {
@@ -182,8 +189,7 @@ MeshLocation TriangleLocator::locate(const Eigen::Vector3d& p) const {
   return nearest(p, tris_);  // outside the quadrant's polygon: the nearest of all its triangles
 }
 
-CommonPoints evaluateOnCommonPoints(const ModalModelData& a, const ModalModelData& b,
-                                    double tol) {
+CommonPoints evaluateOnCommonPoints(const ModalModelData& a, const ModalModelData& b, double tol) {
   if (tol <= 0) tol = defaultMatchTol(a, b);
   CommonPoints cp;
   const std::vector<int> m = matchNodes(a, b, tol, cp.max_match_distance);
@@ -202,7 +208,8 @@ CommonPoints evaluateOnCommonPoints(const ModalModelData& a, const ModalModelDat
       if (at.triangle < 0) continue;
       pb.middleRows(row, 3).setZero();
       for (int k = 0; k < 3; ++k)
-        pb.middleRows(row, 3) += at.weights[k] * b.Phi_nodes.middleRows(3 * b.triangles(at.triangle, k), 3);
+        pb.middleRows(row, 3) +=
+            at.weights[k] * b.Phi_nodes.middleRows(3 * b.triangles(at.triangle, k), 3);
       cp.max_interpolation_distance = std::max(cp.max_interpolation_distance, at.distance);
       ++cp.interpolated;
     } else {
@@ -245,9 +252,8 @@ void pairModes(ModelComparison& c) {
   all.reserve(size_t(na) * nb);
   for (int i = 0; i < na; ++i)
     for (int j = 0; j < nb; ++j) all.emplace_back(c.mac(i, j), i, j);
-  std::sort(all.begin(), all.end(), [](const auto& x, const auto& y) {
-    return std::get<0>(x) > std::get<0>(y);
-  });
+  std::sort(all.begin(), all.end(),
+            [](const auto& x, const auto& y) { return std::get<0>(x) > std::get<0>(y); });
   c.pair.assign(na, -1);
   c.pair_mac.assign(na, 0.0);
   std::vector<bool> used(nb, false);
@@ -294,9 +300,8 @@ void pairClusters(const CommonPoints& cp, ModelComparison& c) {
       const int larger = std::max(c.clusters_a[i].size, c.clusters_b[j].size);
       all.emplace_back(cosines[i][j].squaredNorm() / larger, i, j);
     }
-  std::stable_sort(all.begin(), all.end(), [](const auto& x, const auto& y) {
-    return std::get<0>(x) > std::get<0>(y);
-  });
+  std::stable_sort(all.begin(), all.end(),
+                   [](const auto& x, const auto& y) { return std::get<0>(x) > std::get<0>(y); });
   c.cluster_pairs.assign(ca, ClusterPair{});
   std::vector<bool> used(cb, false);
   for (const auto& [v, i, j] : all) {
@@ -322,8 +327,7 @@ void pairClusters(const CommonPoints& cp, ModelComparison& c) {
 
 }  // namespace
 
-ModelComparison compareModalModels(const ModalModelData& a, const ModalModelData& b,
-                                   double tol) {
+ModelComparison compareModalModels(const ModalModelData& a, const ModalModelData& b, double tol) {
   CompareOptions o;
   o.match_tol = tol;
   return compareModalModels(a, b, o);
@@ -395,8 +399,10 @@ double richardsonExtrapolate(const std::vector<double>& h, const std::vector<dou
                (std::pow(h[n - 2], q) - std::pow(h[n - 1], q));
       };
       double lo = 0.25, hi = 4.0;  // ratio increases with q for h descending
-      if (target <= ratio(lo)) p = lo;
-      else if (target >= ratio(hi)) p = hi;
+      if (target <= ratio(lo))
+        p = lo;
+      else if (target >= ratio(hi))
+        p = hi;
       else {
         for (int it = 0; it < 100; ++it) {
           const double mid = 0.5 * (lo + hi);

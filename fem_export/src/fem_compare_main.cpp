@@ -1,5 +1,6 @@
 // fem_compare: two modal model files of the same sail, side by side (docs/fem_validation.md).
 #include <png.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -9,14 +10,13 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
-#include "sail/fem_export/fem_compare.h"
-#include "sail/modal_model/modal_model.h"
 #include "sail/common/cli.h"
 #include "sail/common/errors.h"
 #include "sail/common/files.h"
+#include "sail/fem_export/fem_compare.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace {
 
@@ -35,7 +35,8 @@ void appendPngBytes(png_structp png, png_bytep data, png_size_t n) {
 /// Writes \p mac as a grey-scale PNG (value 1 black, 0 white), cells of \p px pixels: encoded
 /// in memory, then published whole (sail::writeFileAtomically).
 void writeMacPng(const Eigen::MatrixXd& mac, const std::string& path) {
-  const int px = std::max(1, std::min(12, 600 / std::max<int>(1, std::max(mac.rows(), mac.cols()))));
+  const int px =
+      std::max(1, std::min(12, 600 / std::max<int>(1, std::max(mac.rows(), mac.cols()))));
   const int w = static_cast<int>(mac.cols()) * px, h = static_cast<int>(mac.rows()) * px;
   std::vector<unsigned char> bytes;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
@@ -51,7 +52,8 @@ void writeMacPng(const Eigen::MatrixXd& mac, const std::string& path) {
   std::vector<png_byte> row(w);
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x)
-      row[x] = static_cast<png_byte>(std::lround(255.0 * (1.0 - std::clamp(mac(y / px, x / px), 0.0, 1.0))));
+      row[x] = static_cast<png_byte>(
+          std::lround(255.0 * (1.0 - std::clamp(mac(y / px, x / px), 0.0, 1.0))));
     png_write_row(png, row.data());
   }
   png_write_end(png, nullptr);
@@ -96,7 +98,8 @@ nlohmann::json toJson(const sail::ModelComparison& c, const std::string& a, cons
   j["max_interpolation_distance_m"] = c.max_interpolation_distance;
   j["cluster_tol"] = c.cluster_tol;
   j["mass_kg"] = {c.mass_a, c.mass_b};
-  for (int k = 0; k < 3; ++k) j["inertia_diag_kg_m2"].push_back({c.inertia_a(k, k), c.inertia_b(k, k)});
+  for (int k = 0; k < 3; ++k)
+    j["inertia_diag_kg_m2"].push_back({c.inertia_a(k, k), c.inertia_b(k, k)});
   for (int i = 0; i < c.f_a.size(); ++i) {
     nlohmann::json m;
     m["mode_a"] = i + 1;
@@ -150,11 +153,13 @@ void printClusters(const sail::ModelComparison& c) {
 }
 
 void printTable(const sail::ModelComparison& c) {
-  std::printf("common points %d: %d nodes matched (max distance %.3g m), %d membrane nodes "
-              "interpolated in B's triangles (max distance to B's mesh %.3g m)\n",
-              c.common_nodes, c.matched_nodes, c.max_match_distance, c.interpolated_nodes,
-              c.max_interpolation_distance);
-  std::printf("mass %.7g / %.7g kg (%+.3e)\n", c.mass_a, c.mass_b, (c.mass_b - c.mass_a) / c.mass_a);
+  std::printf(
+      "common points %d: %d nodes matched (max distance %.3g m), %d membrane nodes "
+      "interpolated in B's triangles (max distance to B's mesh %.3g m)\n",
+      c.common_nodes, c.matched_nodes, c.max_match_distance, c.interpolated_nodes,
+      c.max_interpolation_distance);
+  std::printf("mass %.7g / %.7g kg (%+.3e)\n", c.mass_a, c.mass_b,
+              (c.mass_b - c.mass_a) / c.mass_a);
   for (int k = 0; k < 3; ++k)
     std::printf("J%d%d  %.9g / %.9g kg m^2 (%+.3e)\n", k + 1, k + 1, c.inertia_a(k, k),
                 c.inertia_b(k, k), (c.inertia_b(k, k) - c.inertia_a(k, k)) / c.inertia_a(k, k));
@@ -216,15 +221,20 @@ int main(int argc, char** argv) {
   const sail::Range positive{0, INFINITY, true, true};
   app.add_option("models", files, "the two modal model files")->required()->expected(2);
   app.add_option("--modes", modes, "compare the first N modes of each (default: all)")
-      ->check(sail::cli::integerIn({1, 1e9}))->option_text("N");
-  app.add_option("--tol", opt.match_tol, "node matching distance [m] (default 1e-4 of the model radius)")
-      ->check(sail::cli::numberIn(positive))->option_text("M");
+      ->check(sail::cli::integerIn({1, 1e9}))
+      ->option_text("N");
+  app.add_option("--tol", opt.match_tol,
+                 "node matching distance [m] (default 1e-4 of the model radius)")
+      ->check(sail::cli::numberIn(positive))
+      ->option_text("M");
   app.add_option("--cluster-tol", opt.cluster_tol,
                  "relative frequency gap below which modes form one cluster (1e-6)")
-      ->check(sail::cli::numberIn(positive))->option_text("R");
+      ->check(sail::cli::numberIn(positive))
+      ->option_text("R");
   app.add_option("--json", json,
                  "write the comparison as JSON to FILE ('-' or no FILE: standard output, no table)")
-      ->expected(0, 1)->option_text("[FILE]");
+      ->expected(0, 1)
+      ->option_text("[FILE]");
   app.add_option("--png", png, "write the MAC matrix as a picture (rows A, columns B; black = 1)")
       ->option_text("FILE");
   return tool.run(argc, argv, [&] {

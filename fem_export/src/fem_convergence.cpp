@@ -116,7 +116,8 @@ void extrapolateModes(ConvergenceStudy& st) {
     st.f_extrapolated[k] = richardsonExtrapolate(st.h, f, 2.0, &p);
     if (levels == 3 && (f[0] - f[1]) * (f[1] - f[2]) > 0) st.order[k] = p;
     st.relative_change[k] = (f[levels - 1] - f[levels - 2]) / f[levels - 2];
-    st.extrapolated_error[k] = std::abs(f[levels - 1] - st.f_extrapolated[k]) / st.f_extrapolated[k];
+    st.extrapolated_error[k] =
+        std::abs(f[levels - 1] - st.f_extrapolated[k]) / st.f_extrapolated[k];
     if (!(std::abs(st.relative_change[k]) <= st.tol)) st.unconverged.push_back(k);
   }
 }
@@ -152,7 +153,8 @@ std::string whyNotConverged(const ConvergenceStudy& st, int k) {
   const int levels = static_cast<int>(st.f.size());
   char buf[128];
   for (int L = 1; L < levels; ++L) {
-    if (std::isnan(st.f[L][k]) || std::isnan(st.mac[L][k])) return "no partner on level " + std::to_string(L + 1);
+    if (std::isnan(st.f[L][k]) || std::isnan(st.mac[L][k]))
+      return "no partner on level " + std::to_string(L + 1);
     if (!(st.mac[L][k] >= kMinPairSubspaceMac)) {
       std::snprintf(buf, sizeof buf, "subspace MAC %.3f on level %d", st.mac[L][k], L + 1);
       return buf;
@@ -185,7 +187,9 @@ void judgeModes(ConvergenceStudy& st) {
   calcModeParticipation(st.base, st.clusters, st.input_participation, st.output_participation);
   std::vector<int> order(modes);
   std::iota(order.begin(), order.end(), 0);
-  auto score = [&](int k) { return std::max(st.input_participation[k], st.output_participation[k]); };
+  auto score = [&](int k) {
+    return std::max(st.input_participation[k], st.output_participation[k]);
+  };
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return score(a) > score(b); });
   st.rank.assign(modes, 0);
   for (int r = 0; r < modes; ++r) st.rank[order[r]] = r + 1;
@@ -238,8 +242,8 @@ ConvergenceStudy runConvergenceStudy(SailDescription sail, int modes, int levels
 ModeConvergence toModeConvergence(const ConvergenceStudy& s) {
   ModeConvergence c;
   c.family = s.scalloped ? "scalloped" : "straight";
-  c.mesh_parameter = Eigen::Map<const Eigen::VectorXd>(s.mesh_parameter.data(),
-                                                       static_cast<Eigen::Index>(s.mesh_parameter.size()));
+  c.mesh_parameter = Eigen::Map<const Eigen::VectorXd>(
+      s.mesh_parameter.data(), static_cast<Eigen::Index>(s.mesh_parameter.size()));
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "fem_export --convergence: paired on every finer level with cluster subspace MAC "
@@ -273,7 +277,8 @@ std::string formatOrder(double p) {
 std::string formatChecks(const ConvergenceStudy& s) {
   std::ostringstream os;
   char buf[512];
-  os << "mesh convergence, " << (s.scalloped ? "scalloped edges (imposed uniform pre-stress)" : "straight edges");
+  os << "mesh convergence, "
+     << (s.scalloped ? "scalloped edges (imposed uniform pre-stress)" : "straight edges");
   if (!s.scalloped) {
     std::snprintf(buf, sizeof buf, " at fixed c = %.7g N/m", s.c);
     os << buf;
@@ -294,7 +299,8 @@ std::string formatChecks(const ConvergenceStudy& s) {
                 "%.2e and min subspace MAC %.10f%s\n",
                 s.shift, s.shift_other, s.shift_max_frequency_diff, s.shift_min_subspace_mac,
                 s.shift_max_frequency_diff < 1e-8 && s.shift_min_subspace_mac > 1 - 1e-8
-                    ? " (ok)" : " (NOT independent to 1e-8)");
+                    ? " (ok)"
+                    : " (NOT independent to 1e-8)");
   os << buf;
   return os.str();
 }
@@ -322,7 +328,8 @@ std::string formatTable(const ConvergenceStudy& s) {
       os << buf;
     }
     for (int L = 1; L < levels; ++L) {
-      std::snprintf(buf, sizeof buf, " %+7.2f%%", 100 * (s.f[L][k] - s.f[L - 1][k]) / s.f[L - 1][k]);
+      std::snprintf(buf, sizeof buf, " %+7.2f%%",
+                    100 * (s.f[L][k] - s.f[L - 1][k]) / s.f[L - 1][k]);
       os << buf;
     }
     std::snprintf(buf, sizeof buf, " %10.6f %6s %7.4f\n", s.f_extrapolated[k],
@@ -359,8 +366,8 @@ std::string formatVerdict(const ConvergenceStudy& s) {
   }
   std::string yes, no;
   for (int k = 0; k < modes; ++k) (s.converged[k] ? yes : no) += " " + std::to_string(k + 1);
-  os << "converged modes:" << (yes.empty() ? " none" : yes) << "\nnot converged:"
-     << (no.empty() ? " none" : no) << "\n";
+  os << "converged modes:" << (yes.empty() ? " none" : yes)
+     << "\nnot converged:" << (no.empty() ? " none" : no) << "\n";
   return os.str();
 }
 

@@ -1,5 +1,4 @@
 #include "sail/fem_export/fem_eigen.h"
-#include "sail/common/errors.h"
 
 #include <Spectra/MatOp/SparseSymMatProd.h>
 #include <Spectra/SymGEigsShiftSolver.h>
@@ -10,6 +9,8 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+
+#include "sail/common/errors.h"
 
 namespace sail {
 
@@ -28,11 +29,11 @@ class LdltShiftInvert {
     ldlt_.compute(A);
     if (ldlt_.info() != Eigen::Success)
       throw NumericalError("eigen-solve: LDL^T factorisation of K - sigma M failed (sigma = " +
-                               formatNumber(sigma) + ")");
+                           formatNumber(sigma) + ")");
     const Eigen::VectorXd d = ldlt_.vectorD();
     if ((d.array() <= 0).any())
       throw NumericalError("eigen-solve: K - sigma M is not positive definite (sigma = " +
-                               formatNumber(sigma) + "); is K indefinite?");
+                           formatNumber(sigma) + "); is K indefinite?");
   }
   void perform_op(const Scalar* x_in, Scalar* y_out) const {
     Eigen::Map<const Eigen::VectorXd> x(x_in, rows());
@@ -69,7 +70,7 @@ EigenPairs solveLowestEigenpairs(const SparseMatrixd& K, const SparseMatrixd& M,
   solver.compute(Spectra::SortRule::LargestMagn, 1000, 1e-12);
   if (solver.info() != Spectra::CompInfo::Successful)
     throw NumericalError("eigen-solve: Spectra did not converge for " + std::to_string(nev) +
-                             " modes (" + std::to_string(solver.num_iterations()) + " restarts)");
+                         " modes (" + std::to_string(solver.num_iterations()) + " restarts)");
   const Eigen::VectorXd lam = solver.eigenvalues();
   const Eigen::MatrixXd vec = solver.eigenvectors();
   std::vector<int> order(lam.size());

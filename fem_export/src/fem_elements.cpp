@@ -1,10 +1,11 @@
 #include "sail/fem_export/fem_elements.h"
-#include "sail/common/errors.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
 #include <stdexcept>
+
+#include "sail/common/errors.h"
 
 namespace sail {
 

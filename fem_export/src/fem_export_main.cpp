@@ -15,10 +15,10 @@
 #include "sail/fem_export/fem_calculix.h"
 #include "sail/fem_export/fem_convergence.h"
 #include "sail/fem_export/fem_modal.h"
-#include "sail/modal_model/modal_model.h"
 #include "sail/fem_export/sail_description.h"
 #include "sail/fem_export/sail_fem.h"
 #include "sail/geometry/constants.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace {
 
@@ -30,7 +30,8 @@ const char* kDescription =
 /// exportSailModalModel, with a physical diagnosis added to a numerical failure: the usual
 /// cause of an indefinite stiffness (the eigen-solver's "not positive definite" or a wrong
 /// count of rigid-body modes) is booms that buckle under the membrane pre-tension.
-sail::SailModalExport exportWithDiagnosis(const sail::SailFem& fem, const sail::ExportOptions& opt) {
+sail::SailModalExport exportWithDiagnosis(const sail::SailFem& fem,
+                                          const sail::ExportOptions& opt) {
   try {
     return sail::exportSailModalModel(fem, opt,
                                       [](const std::string& m) { std::cerr << m << "\n"; });
@@ -47,23 +48,23 @@ sail::SailModalExport exportWithDiagnosis(const sail::SailFem& fem, const sail::
             "or boom.second_moment, or lower sail.side or pretension.centroid_von_mises" +
             std::string(fem.sail.edge_cord.enabled ? " or edge_cord.tension" : "");
     else
-      why = "the stiffness and mass keys (boom.*, membrane.*, sail.side, pretension.*) give a "
-            "problem the eigen-solver cannot solve in double precision; check them for "
-            "implausible combinations";
+      why =
+          "the stiffness and mass keys (boom.*, membrane.*, sail.side, pretension.*) give a "
+          "problem the eigen-solver cannot solve in double precision; check them for "
+          "implausible combinations";
     throw sail::NumericalError(fem.sail.source_file + ": " + e.what() + "; " + why);
   }
 }
 
 int runCalculix(const sail::SailFem& fem, const sail::ExportOptions& opt,
-                const sail::CalculixDeckOptions& deck_opt,
-                const std::string& sail_file, const std::string& out_file, int table, bool keep) {
+                const sail::CalculixDeckOptions& deck_opt, const std::string& sail_file,
+                const std::string& out_file, int table, bool keep) {
   sail::CalculixImportOptions io;
   io.keep_scratch = keep;
   io.software = "sailsim fem_export";
   io.command_line = opt.command_line;
   sail::CalculixImport im = sail::exportSailWithCalculix(
-      fem, opt.modes, deck_opt, io,
-      [](const std::string& m) { std::cerr << m << "\n"; });
+      fem, opt.modes, deck_opt, io, [](const std::string& m) { std::cerr << m << "\n"; });
   const sail::ModalModelData& d = im.data;
   for (const std::string& w : im.report.warnings) std::cerr << "warning: " << w << "\n";
   std::fprintf(stderr, "calculix: %d rigid modes, elastic M-coupling to rigid motions %.2e\n",
@@ -109,52 +110,70 @@ void addConvergenceOptions(CLI::App& app, CliOptions& o) {
                "participation in the vane inputs and measured outputs (docs/fem_validation.md); "
                "with --out, writes the base mesh's model with the verdict");
   app.add_option("--levels", o.levels, "meshes of the study: 2 or 3 (default)")
-      ->check(sail::cli::integerIn({2, 1e6}))->option_text("L");
+      ->check(sail::cli::integerIn({2, 1e6}))
+      ->option_text("L");
   app.add_option("--cluster-tol", o.cluster_tol,
                  "relative frequency gap inside a cluster of degenerate modes (1e-6)")
-      ->check(sail::cli::numberIn({0, INFINITY, true, true}, "a positive number"))->option_text("R");
+      ->check(sail::cli::numberIn({0, INFINITY, true, true}, "a positive number"))
+      ->option_text("R");
 }
 
 // The options of fem_export into \p o (docs/command_line.md).
 void addOptions(CLI::App& app, CliOptions& o) {
   sail::ExportOptions& opt = o.opt;
-  const CLI::Validator positive = sail::cli::numberIn({0, INFINITY, true, true}, "a positive number");
+  const CLI::Validator positive =
+      sail::cli::numberIn({0, INFINITY, true, true}, "a positive number");
   app.add_option("--sail", o.sail_file, "sail description (YAML)")->option_text("FILE");
-  app.add_option("--out", o.out_file, "output model file (required unless only --matrices is wanted)")
+  app.add_option("--out", o.out_file,
+                 "output model file (required unless only --matrices is wanted)")
       ->option_text("FILE.h5");
   app.add_option("--modes", opt.modes, "number of elastic modes kept (default 100)")
-      ->check(sail::cli::integerIn({1, 1e6}))->option_text("N");
+      ->check(sail::cli::integerIn({1, 1e6}))
+      ->option_text("N");
   app.add_option("--fmax", opt.fmax, "keep every elastic mode up to HZ (implies --select fmax)")
-      ->check(positive)->option_text("HZ");
+      ->check(positive)
+      ->option_text("HZ");
   app.add_option("--select", o.select,
                  "count | fmax | participation (default count; participation ranks modes by "
-                 "||B_hat_k||/omega_k^2 of the vane forces and SRP loads)")->option_text("MODE");
-  app.add_option("--pool", opt.pool, "candidate modes for --select participation (default max(3N, N+60))")
-      ->check(sail::cli::integerIn({1, 1e6}))->option_text("N");
+                 "||B_hat_k||/omega_k^2 of the vane forces and SRP loads)")
+      ->option_text("MODE");
+  app.add_option("--pool", opt.pool,
+                 "candidate modes for --select participation (default max(3N, N+60))")
+      ->check(sail::cli::integerIn({1, 1e6}))
+      ->option_text("N");
   app.add_flag("--static-correction", opt.static_correction,
                "append inertia-relief static correction vectors (lateral vane forces and "
                "membrane normal traction)");
   app.add_flag("--tension-field", opt.tension_field,
                "drop compressive principal pre-stresses in the membrane K_sigma");
-  app.add_option("--matrices", o.matrices_dir, "also write the full K and M (Matrix Market) to "
-                 "DIR/K.mtx, DIR/M.mtx")->option_text("DIR");
+  app.add_option("--matrices", o.matrices_dir,
+                 "also write the full K and M (Matrix Market) to "
+                 "DIR/K.mtx, DIR/M.mtx")
+      ->option_text("DIR");
   app.add_option("--table", o.table, "print the first N modes (default 20)")
-      ->check(sail::cli::integerIn({0, 1e6}))->option_text("N");
+      ->check(sail::cli::integerIn({0, 1e6}))
+      ->option_text("N");
   sail::cli::addChoice(app, "--solver", o.solver, sail::femSolvers(),
                        "builtin (default) | calculix: write the sail as a CalculiX deck, run ccx "
-                       "and import it (docs/calculix.md; --modes only)")->option_text("S");
+                       "and import it (docs/calculix.md; --modes only)")
+      ->option_text("S");
   addConvergenceOptions(app, o);
   app.add_option("--membrane-mass", o.membrane_mass,
                  "consistent (default) | one-point: the M3D3 mass matrix of CalculiX (for "
                  "comparisons with --solver calculix; docs/fem_validation.md)")
-      ->check(sail::cli::oneOf({"consistent", "one-point"}))->option_text("M");
-  app.add_flag("--ccx-keep", o.ccx_keep, "keep the CalculiX deck and run folders (their paths are printed)");
+      ->check(sail::cli::oneOf({"consistent", "one-point"}))
+      ->option_text("M");
+  app.add_flag("--ccx-keep", o.ccx_keep,
+               "keep the CalculiX deck and run folders (their paths are printed)");
   app.add_option("--ccx-thickness", o.deck_opt.membrane_thickness,
                  "equivalent membrane thickness t' of the deck (default 0.1 m; a scalloped sail's "
-                 "run without 6 rigid modes is redone at 0.9 t')")->check(positive)->option_text("M");
+                 "run without 6 rigid modes is redone at 0.9 t')")
+      ->check(positive)
+      ->option_text("M");
   app.add_option("--ccx-corner-spring", o.deck_opt.corner_spring,
                  "axial corner-spring stiffness / (E t) of the membrane (1e-4)")
-      ->check(positive)->option_text("F");
+      ->check(positive)
+      ->option_text("F");
 }
 
 // The mode selection, --sail and the solver's constraints.
@@ -164,17 +183,21 @@ void checkOptions(CliOptions& o) {
   if (const auto sel = sail::modeSelections().find(o.select))
     opt.selection = *sel;
   else
-    throw sail::cli::UsageError("--select: " + sail::notOneOf(o.select, sail::modeSelections().names()));
+    throw sail::cli::UsageError("--select: " +
+                                sail::notOneOf(o.select, sail::modeSelections().names()));
   if (opt.selection == sail::ModeSelection::Fmax && !(opt.fmax > 0))
     throw sail::cli::UsageError("--select fmax needs --fmax HZ");
   if (o.sail_file.empty()) throw sail::cli::UsageError("--sail FILE is required");
-  if (o.solver == sail::FemSolver::Calculix && (o.out_file.empty() || opt.selection != sail::ModeSelection::Count ||
-                                 opt.static_correction || opt.tension_field || !o.matrices_dir.empty()))
-    throw sail::cli::UsageError("--solver calculix needs --out and supports only --modes (count selection)");
+  if (o.solver == sail::FemSolver::Calculix &&
+      (o.out_file.empty() || opt.selection != sail::ModeSelection::Count || opt.static_correction ||
+       opt.tension_field || !o.matrices_dir.empty()))
+    throw sail::cli::UsageError(
+        "--solver calculix needs --out and supports only --modes (count selection)");
 }
 
 int runConvergence(const CliOptions& o) {
-  if (o.levels > 3) throw sail::cli::UsageError("--levels " + std::to_string(o.levels) + ": expected 2 or 3");
+  if (o.levels > 3)
+    throw sail::cli::UsageError("--levels " + std::to_string(o.levels) + ": expected 2 or 3");
   try {
     const sail::SailDescription sail = sail::loadSailDescription(o.sail_file);
     sail::ExportOptions opt = o.opt;
@@ -210,13 +233,16 @@ void checkOutputPaths(const CliOptions& o) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::is_directory(o.sail_file, ec))
-    throw sail::cli::UsageError("--sail '" + o.sail_file + "' is a directory, expected a sail description file");
+    throw sail::cli::UsageError("--sail '" + o.sail_file +
+                                "' is a directory, expected a sail description file");
   if (!o.out_file.empty()) {
     if (fs::is_directory(o.out_file, ec))
-      throw sail::cli::UsageError("--out '" + o.out_file + "' is a directory, expected a file name (e.g. m.h5)");
+      throw sail::cli::UsageError("--out '" + o.out_file +
+                                  "' is a directory, expected a file name (e.g. m.h5)");
     if (fs::exists(o.out_file, ec) && fs::equivalent(o.sail_file, o.out_file, ec))
-      throw sail::cli::UsageError("--out '" + o.out_file + "' is the sail description given as --sail; "
-                 "refusing to overwrite the input");
+      throw sail::cli::UsageError("--out '" + o.out_file +
+                                  "' is the sail description given as --sail; "
+                                  "refusing to overwrite the input");
   }
 }
 
@@ -256,8 +282,8 @@ void printPrestress(const sail::SailDescription& sail, const sail::SailFem& fem)
                  "tensions %.6g .. %.6g N\n",
                  sail::cordEdgesNames().name(sail.edge_cord.edges).c_str(),
                  sail::cordAttachmentNames().name(sail.edge_cord.attachment).c_str(),
-                 fem.structure.cables().size(),
-                 sail.edge_cord.tension, pr.cord_tension_min, pr.cord_tension_max);
+                 fem.structure.cables().size(), sail.edge_cord.tension, pr.cord_tension_min,
+                 pr.cord_tension_max);
 }
 
 // The first `table` modes with their energy fractions, and the modes each vane drives most.
@@ -288,10 +314,10 @@ int exportModel(const CliOptions& o) {
   const sail::SailDescription sail = sail::loadSailDescription(sail_file);
   std::cerr << "sail: " << sail.name << " (" << sail_file << "), L_b = " << sail.boomLength()
             << " m, " << sail.boom.elements << " elements per boom, "
-            << (sail.scalloped() ? "scalloped edges, gmsh mesh at element size " +
-                                       sail::formatNumber(sail.membrane.element_size) + " m"
-                                 : std::to_string(sail.membrane.divisions) +
-                                       " divisions per quadrant leg")
+            << (sail.scalloped()
+                    ? "scalloped edges, gmsh mesh at element size " +
+                          sail::formatNumber(sail.membrane.element_size) + " m"
+                    : std::to_string(sail.membrane.divisions) + " divisions per quadrant leg")
             << "\n";
   if (!sail.defaults_used.empty())
     std::cerr << "sail: defaults used (not given in " << sail_file
@@ -320,8 +346,7 @@ int exportModel(const CliOptions& o) {
     sail::writeModalModel(model, out_file);
     std::cerr << "wrote " << out_file << " (" << d.omega.size() << " modes)\n";
   }
-  const double total =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::fprintf(stderr, "timing: assembly %.3f s, eigen-solve %.3f s, total %.3f s\n",
                rep.assembly_seconds, rep.eigen_seconds, total);
   return 0;
@@ -346,7 +371,8 @@ int run(CliOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  sail::cli::Tool tool("fem_export", "fem_export --sail FILE --out FILE.h5 [options]", kDescription);
+  sail::cli::Tool tool("fem_export", "fem_export --sail FILE --out FILE.h5 [options]",
+                       kDescription);
   CliOptions o;
   addOptions(tool.app(), o);
   return tool.run(argc, argv, [&] {

@@ -8,11 +8,11 @@
 #include <sstream>
 #include <string>
 
-#include "sail/fem_export/fem_calculix.h"
-#include "sail/modal_model/modal_model.h"
-#include "sail/geometry/constants.h"
 #include "sail/common/cli.h"
 #include "sail/common/errors.h"
+#include "sail/fem_export/fem_calculix.h"
+#include "sail/geometry/constants.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace {
 
@@ -28,36 +28,47 @@ void addOptions(CLI::App& app, sail::CalculixImportOptions& o, std::string& deck
                 std::string& out) {
   const sail::Range positive{0, INFINITY, true, true};
   app.add_option("--calculix", deck, "the deck (sets, elements and steps are read from it)")
-      ->required()->option_text("DECK.inp");
+      ->required()
+      ->option_text("DECK.inp");
   app.add_option("--out", out, "output model file (written atomically)")
-      ->required()->option_text("MODEL.h5");
+      ->required()
+      ->option_text("MODEL.h5");
   app.add_option("--results", o.results_base, "use BASE.dat / BASE.frd instead of running ccx")
       ->option_text("BASE");
   app.add_option("--time-unit", o.time_unit,
                  "seconds per deck time unit (default 1; 100 for the decks that fem_export "
                  "--solver calculix writes)")
-      ->check(sail::cli::numberIn(positive))->option_text("S");
+      ->check(sail::cli::numberIn(positive))
+      ->option_text("S");
   app.add_option("--thickness-scale", o.thickness_scale,
                  "t'/t of an equivalent-thickness membrane (recorded; with E' = E t/t' and "
                  "rho' = rho t/t' no result depends on it)")
-      ->check(sail::cli::numberIn(positive))->option_text("F");
+      ->check(sail::cli::numberIn(positive))
+      ->option_text("F");
   app.add_option("--modes", o.modes, "elastic modes kept (default: all that ccx computed)")
-      ->check(sail::cli::integerIn({0, 1e6}))->option_text("N");
+      ->check(sail::cli::integerIn({0, 1e6}))
+      ->option_text("N");
   app.add_option("--vane-area", o.vane_area, "vane area A_v written to the model (default 112.5)")
-      ->check(sail::cli::numberIn(positive))->option_text("M2");
+      ->check(sail::cli::numberIn(positive))
+      ->option_text("M2");
   app.add_option("--membrane-sets", o.membrane_sets,
                  "element sets loaded by SRP (default: all membrane elements)")
-      ->delimiter(',')->allow_extra_args(false)->option_text("A,B");
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->option_text("A,B");
   sail::cli::addChoice(app, "--mass-source", o.mass_source, sail::massSources(),
                        "matrix | elements | auto (default auto: the ccx mass matrix when the "
-                       "deck is free-free, else the element masses)")->option_text("S");
+                       "deck is free-free, else the element masses)")
+      ->option_text("S");
   app.add_option("--rigid-tol", o.rigid_tol,
                  "the r <= 6 lowest modes are rigid when their |lambda| is below X times the "
                  "next one's (default 1e-3)")
-      ->check(sail::cli::numberIn(positive))->option_text("X");
+      ->check(sail::cli::numberIn(positive))
+      ->option_text("X");
   app.add_option("--ccx", o.ccx, "CalculiX executable (default ccx)")->option_text("PROGRAM");
   app.add_option("--scratch", o.scratch_parent,
-                 "parent of the private run folder (default $TMPDIR or /tmp)")->option_text("DIR");
+                 "parent of the private run folder (default $TMPDIR or /tmp)")
+      ->option_text("DIR");
   app.add_flag("--ccx-keep", o.keep_scratch, "keep the run folder (its path is printed)");
 }
 

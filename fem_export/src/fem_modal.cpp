@@ -1,8 +1,4 @@
 #include "sail/fem_export/fem_modal.h"
-#include "utc_time.h"
-#include "sail/common/errors.h"
-#include "sail/geometry/constants.h"
-#include "sail/geometry/frames.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -17,7 +13,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sail/common/errors.h"
 #include "sail/fem_export/fem_eigen.h"
+#include "sail/geometry/constants.h"
+#include "sail/geometry/frames.h"
+#include "utc_time.h"
 
 #ifndef SAIL_VERSION
 #define SAIL_VERSION "unknown"
@@ -173,7 +173,8 @@ FreeFreeModes calcFreeFreeModes(const FeStructure& s, const SparseMatrixd& K,
   E -= Rm * (Rm.transpose() * (M * E));
   out.phi = rayleighRitz(K, M, E, out.lambda);
   if ((out.lambda.array() <= 0).any())
-    throw sail::NumericalError("free-free modes: a non-positive elastic eigenvalue (K indefinite?)");
+    throw sail::NumericalError(
+        "free-free modes: a non-positive elastic eigenvalue (K indefinite?)");
   normaliseSigns(out.phi);
   return out;
 }
@@ -263,8 +264,7 @@ std::string toYaml(const SailDescription& s) {
        << "\n  tension: " << s.edge_cord.tension << "\n  area: " << s.edge_cord.area
        << "\n  youngs_modulus: " << s.edge_cord.youngs_modulus
        << "\n  density: " << s.edge_cord.density << "\n";
-  os
-     << "hub:\n  mass: " << s.hub_mass << "\n  inertia: [" << s.hub_inertia[0] << ", "
+  os << "hub:\n  mass: " << s.hub_mass << "\n  inertia: [" << s.hub_inertia[0] << ", "
      << s.hub_inertia[1] << ", " << s.hub_inertia[2] << "]\n"
      << "vanes:\n  mass: " << s.vane_mass << "\n  inertia: [" << s.vane_inertia[0] << ", "
      << s.vane_inertia[1] << ", " << s.vane_inertia[2] << "]\n  leg: " << s.vane_leg << "\n"
@@ -318,8 +318,7 @@ FreeFreeModes solveCandidateModes(const SailFem& fem, const SparseMatrixd& K,
        << std::sqrt(ff.lambda[ff.lambda.size() - 1]) / (2 * kPi) << " Hz";
     say(os.str());
     if (opt.selection != ModeSelection::Fmax) break;
-    if (std::sqrt(ff.lambda[ff.lambda.size() - 1]) / (2 * kPi) > opt.fmax || n_pool >= n - 7)
-      break;
+    if (std::sqrt(ff.lambda[ff.lambda.size() - 1]) / (2 * kPi) > opt.fmax || n_pool >= n - 7) break;
     n_pool = std::min(2 * n_pool, n - 7);
   }
   return ff;
@@ -336,8 +335,7 @@ double rigidResidual(const FeStructure& s, const SparseMatrixd& K, const Eigen::
   }
   const Eigen::MatrixXd Rr = s.calcRigidModes(p_cm);
   double r = 0;
-  for (int k = 0; k < 6; ++k)
-    r = std::max(r, (K * Rr.col(k)).norm() / (knorm * Rr.col(k).norm()));
+  for (int k = 0; k < 6; ++k) r = std::max(r, (K * Rr.col(k)).norm() / (knorm * Rr.col(k).norm()));
   return r;
 }
 
@@ -501,8 +499,8 @@ void fillRowsAndMesh(const SailFem& fem, const Eigen::Vector3d& pcm, const Eigen
     for (int a = 0; a < 2; ++a) d.boom_segments(b, a) = fem.boom_segments[b][a];
 }
 
-void fillProvenance(const SailFem& fem, const ExportOptions& opt, bool tension_field,
-                    int pool, double shift, ModalModelData& d) {
+void fillProvenance(const SailFem& fem, const ExportOptions& opt, bool tension_field, int pool,
+                    double shift, ModalModelData& d) {
   const int N = static_cast<int>(d.omega.size());
   d.sail_parameters = fem.sail.source_text.empty() ? toYaml(fem.sail) : fem.sail.source_text;
   d.sail_resolved = resolvedSailYaml(fem.sail);

@@ -1,11 +1,12 @@
 #include "sail/fem_export/fem_structure.h"
-#include "sail/common/errors.h"
-#include "sail/common/files.h"
 
 #include <Eigen/Geometry>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
+
+#include "sail/common/errors.h"
+#include "sail/common/files.h"
 
 namespace sail {
 
@@ -142,8 +143,7 @@ SparseMatrixd FeStructure::assembleMass(bool membrane_one_point) const {
     for (int c = 0; c < 3; ++c) addPerComponent(*this, e, m, c, trip);
   }
   for (const CableElement& e : cables_)
-    addCableMatrix(*this, e,
-                   calcCableMass((position(e.n2) - position(e.n1)).norm(), e.mu), trip);
+    addCableMatrix(*this, e, calcCableMass((position(e.n2) - position(e.n1)).norm(), e.mu), trip);
   for (const PointMass& pm : masses_) {
     for (int c = 0; c < 3; ++c) trip.emplace_back(dof(pm.node, c), dof(pm.node, c), pm.mass);
     if (hasRotations(pm.node))

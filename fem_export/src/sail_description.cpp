@@ -1,13 +1,7 @@
 #include "sail/fem_export/sail_description.h"
-#include "sail/fem_export/scallop.h"
-
-#include "sail/common/choices.h"
-#include "sail/common/errors.h"
-#include "sail/common/yaml_checks.h"
-
-#include <yaml-cpp/yaml.h>
 
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdio>
@@ -18,6 +12,11 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+
+#include "sail/common/choices.h"
+#include "sail/common/errors.h"
+#include "sail/common/yaml_checks.h"
+#include "sail/fem_export/scallop.h"
 
 namespace sail {
 
@@ -50,13 +49,13 @@ const Range kPoisson{0.0, 0.5, true, true};
 const Range kCount{1.0, 100000.0, false, false};
 // Physical plausibility (issue: 1e300 or 1e-300 passed the positivity checks and failed later
 // in the eigen-solver with messages naming no key). Wide enough for any real sail material.
-const Range kSide{0.0, 1.0e4, true, false};             // [m] up to a 10 km sail
-const Range kYoungs{1.0e3, 1.0e13, false, false};       // [Pa] soft foam .. 8x diamond
-const Range kDensity{1.0, 1.0e5, false, false};         // [kg/m^3] aerogel .. 4x osmium
-const Range kCordTension{0.0, 1.0e6, true, false};     // [N] up to a 100 t cable
-const Range kCordArea{0.0, 1.0, true, false};          // [m^2] up to a 1 m^2 cable
-const Range kSagRatio{0.0, 0.25, true, false};         // [-] up to a quarter of the chord
-constexpr double kMaxPrestrain = 0.05;                  // [-] membranes yield at a few percent
+const Range kSide{0.0, 1.0e4, true, false};         // [m] up to a 10 km sail
+const Range kYoungs{1.0e3, 1.0e13, false, false};   // [Pa] soft foam .. 8x diamond
+const Range kDensity{1.0, 1.0e5, false, false};     // [kg/m^3] aerogel .. 4x osmium
+const Range kCordTension{0.0, 1.0e6, true, false};  // [N] up to a 100 t cable
+const Range kCordArea{0.0, 1.0, true, false};       // [m^2] up to a 1 m^2 cable
+const Range kSagRatio{0.0, 0.25, true, false};      // [-] up to a quarter of the chord
+constexpr double kMaxPrestrain = 0.05;              // [-] membranes yield at a few percent
 
 /// Shortest text that reads back as exactly \p v (for the resolved description in model files).
 std::string exactNumber(double v) {
@@ -105,21 +104,22 @@ class MapReader {
         prefix_(std::move(prefix)),
         source_(std::move(source)),
         allowed_(std::move(allowed)) {
-    if (!node_.IsMap())
-      InputChecker(source_).fail(prefix_, "must be a map");
+    if (!node_.IsMap()) InputChecker(source_).fail(prefix_, "must be a map");
     for (const auto& kv : node_) {
       // A complex key ("? a: 1" or "[a, b]: 1") is not a name (found by fuzz/).
       if (!kv.first.IsScalar())
-        throw InputError(source_ + ": " + (prefix_.empty() ? "top level" : "key '" + prefix_ + "'") +
+        throw InputError(source_ + ": " +
+                         (prefix_.empty() ? "top level" : "key '" + prefix_ + "'") +
                          ": keys must be plain names; got a " +
-                         (kv.first.IsMap() ? "mapping" : kv.first.IsSequence() ? "list" : "null") +
+                         (kv.first.IsMap()        ? "mapping"
+                          : kv.first.IsSequence() ? "list"
+                                                  : "null") +
                          " as a key at line " + std::to_string(kv.first.Mark().line + 1));
       const std::string k = kv.first.as<std::string>();
       if (!allowed_.count(k)) {
         std::string list;
         for (const auto& a : allowed_) list += (list.empty() ? "" : ", ") + a;
-        throw InputError(source_ + ": unknown key '" + full(k) +
-                                    "' (allowed here: " + list + ")");
+        throw InputError(source_ + ": unknown key '" + full(k) + "' (allowed here: " + list + ")");
       }
     }
   }
@@ -256,7 +256,8 @@ void validateScallop(const SailDescription& s) {
   checkValue(src, "scallop.boom_sag_ratio", c.boom_sag_ratio, "-", kSagRatio);
   checkValue(src, "scallop.outer_sag_ratio", c.outer_sag_ratio, "-", kSagRatio);
   checkValue(src, "scallop.stress", c.stress, "Pa", kPositive);
-  checkValue(src, "scallop.cord_tension", c.cord_tension, "N", Range{0.0, kCordTension.hi, false, false});
+  checkValue(src, "scallop.cord_tension", c.cord_tension, "N",
+             Range{0.0, kCordTension.hi, false, false});
   checkValue(src, "scallop.cord_area", c.cord_area, "m^2", kCordArea);
   checkValue(src, "scallop.cord_youngs_modulus", c.cord_youngs_modulus, "Pa", kYoungs);
   checkValue(src, "scallop.cord_density", c.cord_density, "kg/m^3", kDensity);
@@ -272,10 +273,13 @@ void validateScallop(const SailDescription& s) {
     fail(src, outer ? "scallop.outer_sag_ratio" : "scallop.boom_sag_ratio",
          formatNumber(outer ? c.outer_sag_ratio : c.boom_sag_ratio), "-",
          std::string("the arcs cross: they leave ") + (tip ? "each boom tip" : "the hub") +
-             " into the membrane and only " + formatNumber(std::round((tip ? l.tip_corner_angle : l.hub_corner_angle) * deg * 10) / 10) +
+             " into the membrane and only " +
+             formatNumber(std::round((tip ? l.tip_corner_angle : l.hub_corner_angle) * deg * 10) /
+                          10) +
              " deg of the " + (tip ? "45" : "90") + " deg corner is left (at least " +
-             formatNumber(std::round(kMinScallopCornerAngle * deg)) + " deg must be); valid range (0, " +
-             formatNumber(maxSagRatio(s, outer)) + "] with the other sag ratio as given");
+             formatNumber(std::round(kMinScallopCornerAngle * deg)) +
+             " deg must be); valid range (0, " + formatNumber(maxSagRatio(s, outer)) +
+             "] with the other sag ratio as given");
   }
   const std::string skey = c.cord_tension > 0 ? "scallop.cord_tension" : "scallop.stress";
   const double sval = c.cord_tension > 0 ? c.cord_tension : c.stress;
@@ -336,7 +340,8 @@ void validateSailDescription(const SailDescription& s) {
     fail(src, "pretension.centroid_von_mises", formatNumber(s.centroid_von_mises), "Pa",
          "physical check failed: the pre-strain sigma / membrane.youngs_modulus = " +
              formatNumber(s.centroid_von_mises / s.membrane.youngs_modulus) + " exceeds " +
-             formatNumber(kMaxPrestrain) + " (a membrane yields at a few percent); valid range (0, " +
+             formatNumber(kMaxPrestrain) +
+             " (a membrane yields at a few percent); valid range (0, " +
              formatNumber(kMaxPrestrain * s.membrane.youngs_modulus) + "] for this membrane");
   // A vane longer than the boom, or a membrane thinner than a boom is long by 1e12, is a typo.
   if (s.vane_leg > s.boomLength())
@@ -376,9 +381,11 @@ YAML::Node loadSailYaml(const std::string& yaml_text, const std::string& source)
                      "expected a mapping of sections (name, sail, boom, membrane, pretension, "
                      "hub, vanes, srp), see fem_export/sails/paper_150m.yaml");
   if (!root.IsMap())
-    throw InputError(source + ": the top level must be a mapping of sections (name, sail, boom, "
-                     "membrane, pretension, hub, vanes, srp), got " +
-                     (root.IsSequence() ? std::string("a list") : "the scalar '" + root.Scalar() + "'"));
+    throw InputError(
+        source +
+        ": the top level must be a mapping of sections (name, sail, boom, "
+        "membrane, pretension, hub, vanes, srp), got " +
+        (root.IsSequence() ? std::string("a list") : "the scalar '" + root.Scalar() + "'"));
   return root;
 }
 
@@ -400,7 +407,8 @@ void readMembraneEdges(const MapReader& r, const std::string& source, SailDescri
 void readScallop(const MapReader& top, const std::string& source, SailDescription& s) {
   if (!top.has("scallop")) return;
   if (!s.scalloped())
-    throw InputError(source + ": section 'scallop' is given but membrane.edges is straight; "
+    throw InputError(source +
+                     ": section 'scallop' is given but membrane.edges is straight; "
                      "set membrane.edges: scalloped or remove the section");
   const MapReader r(top.child("scallop"), "scallop", source,
                     {"boom_sag_ratio", "outer_sag_ratio", "stress", "cord_tension", "cord_area",
@@ -451,7 +459,8 @@ void readStructure(const MapReader& top, const std::string& source, SailDescript
     r.real("density", s.membrane.density, "kg/m^3", kDensity);
   }
   if (top.has("pretension") && s.scalloped())
-    throw InputError(source + ": section 'pretension' is given but membrane.edges is scalloped, "
+    throw InputError(source +
+                     ": section 'pretension' is given but membrane.edges is scalloped, "
                      "whose pre-stress is the uniform scallop.stress (or scallop.cord_tension); "
                      "remove the section");
   if (top.has("pretension")) {
@@ -462,9 +471,9 @@ void readStructure(const MapReader& top, const std::string& source, SailDescript
     r.boolean("tension_field", s.tension_field);
   }
   if (top.has("edge_cord")) {
-    const MapReader r(top.child("edge_cord"), "edge_cord", source,
-                      {"enabled", "edges", "attachment", "tension", "area", "youngs_modulus",
-                       "density"});
+    const MapReader r(
+        top.child("edge_cord"), "edge_cord", source,
+        {"enabled", "edges", "attachment", "tension", "area", "youngs_modulus", "density"});
     r.boolean("enabled", s.edge_cord.enabled);
     // Read (and checked) also when the cords are off, so that a typo does not wait for the day
     // they are on.
@@ -512,10 +521,9 @@ SailDescription parseSailDescriptionImpl(const std::string& yaml_text, const std
   s.source_file = source;
   s.source_text = yaml_text;
   const YAML::Node root = loadSailYaml(yaml_text, source);
-  const MapReader top(
-      root, "", source,
-      {"name", "description", "sail", "boom", "membrane", "pretension", "edge_cord", "scallop", "hub",
-       "vanes", "srp"});
+  const MapReader top(root, "", source,
+                      {"name", "description", "sail", "boom", "membrane", "pretension", "edge_cord",
+                       "scallop", "hub", "vanes", "srp"});
   top.string("name", s.name);
   readStructure(top, source, s);
   readScallop(top, source, s);
@@ -549,11 +557,11 @@ std::vector<SailEntry> sailDescriptionEntries(const SailDescription& s) {
   else
     out.push_back({"membrane.divisions", std::to_string(s.membrane.divisions), "-"});
   out.insert(out.end(), {
-      {"membrane.thickness", num(s.membrane.thickness), "m"},
-      {"membrane.youngs_modulus", num(s.membrane.youngs_modulus), "Pa"},
-      {"membrane.poisson_ratio", num(s.membrane.poisson_ratio), "-"},
-      {"membrane.density", num(s.membrane.density), "kg/m^3"},
-  });
+                            {"membrane.thickness", num(s.membrane.thickness), "m"},
+                            {"membrane.youngs_modulus", num(s.membrane.youngs_modulus), "Pa"},
+                            {"membrane.poisson_ratio", num(s.membrane.poisson_ratio), "-"},
+                            {"membrane.density", num(s.membrane.density), "kg/m^3"},
+                        });
   if (s.scalloped()) {
     const ScallopDescription& c = s.scallop;
     out.insert(out.end(), {{"scallop.boom_sag_ratio", num(c.boom_sag_ratio), "-"},
@@ -567,10 +575,10 @@ std::vector<SailEntry> sailDescriptionEntries(const SailDescription& s) {
                            {"scallop.cord_density", num(c.cord_density), "kg/m^3"}});
   } else {
     out.insert(out.end(), {
-        {"pretension.centroid_von_mises", num(s.centroid_von_mises), "Pa"},
-        {"pretension.corner_force_scale", num(s.corner_force_scale), "N/m"},
-        {"pretension.tension_field", s.tension_field ? "true" : "false", "-"},
-    });
+                              {"pretension.centroid_von_mises", num(s.centroid_von_mises), "Pa"},
+                              {"pretension.corner_force_scale", num(s.corner_force_scale), "N/m"},
+                              {"pretension.tension_field", s.tension_field ? "true" : "false", "-"},
+                          });
   }
   // The edge-cord section only when the cords are on: a sail without them resolves (and so
   // writes its model file and cache entry) exactly as before the option existed.
@@ -585,13 +593,13 @@ std::vector<SailEntry> sailDescriptionEntries(const SailDescription& s) {
                            {"edge_cord.density", num(c.density), "kg/m^3"}});
   }
   out.insert(out.end(), {
-      {"hub.mass", num(s.hub_mass), "kg"},
-      {"hub.inertia", vec(s.hub_inertia), "kg m^2"},
-      {"vanes.mass", num(s.vane_mass), "kg"},
-      {"vanes.inertia", vec(s.vane_inertia), "kg m^2"},
-      {"vanes.leg", num(s.vane_leg), "m"},
-      {"srp.pressure", num(s.srp_pressure), "N/m^2"},
-  });
+                            {"hub.mass", num(s.hub_mass), "kg"},
+                            {"hub.inertia", vec(s.hub_inertia), "kg m^2"},
+                            {"vanes.mass", num(s.vane_mass), "kg"},
+                            {"vanes.inertia", vec(s.vane_inertia), "kg m^2"},
+                            {"vanes.leg", num(s.vane_leg), "m"},
+                            {"srp.pressure", num(s.srp_pressure), "N/m^2"},
+                        });
   return out;
 }
 
@@ -657,9 +665,10 @@ void checkFemFitsInMemory(const SailDescription& s, double available_bytes) {
   const bool membrane = s.scalloped()
                             ? estimateFemNodes(s) > 8.0 * s.boom.elements
                             : 4.0 * s.membrane.divisions * s.membrane.divisions > s.boom.elements;
-  const std::string key = !membrane ? "boom.elements"
-                          : s.scalloped() ? "membrane.element_size" : "membrane.divisions";
-  const std::string value = !membrane ? std::to_string(s.boom.elements)
+  const std::string key = !membrane       ? "boom.elements"
+                          : s.scalloped() ? "membrane.element_size"
+                                          : "membrane.divisions";
+  const std::string value = !membrane       ? std::to_string(s.boom.elements)
                             : s.scalloped() ? formatNumber(s.membrane.element_size)
                                             : std::to_string(s.membrane.divisions);
   InputChecker(s.source_file)

@@ -1,15 +1,14 @@
 #include "sail/fem_export/sail_fem.h"
-#include "sail/fem_export/scallop.h"
-#include "sail/geometry/frames.h"
-#include "sail/geometry/constants.h"
-#include "sail/common/errors.h"
-
-#include "sail/common/errors.h"
 
 #include <Eigen/SparseCholesky>
 #include <cmath>
 #include <map>
 #include <stdexcept>
+
+#include "sail/common/errors.h"
+#include "sail/fem_export/scallop.h"
+#include "sail/geometry/constants.h"
+#include "sail/geometry/frames.h"
 
 namespace sail {
 
@@ -301,8 +300,7 @@ void setProbeS1(SailFem& m, const QuadrantGrid& q) {
 /// sharing the centroid node if there is one, else the element containing the centroid.
 Eigen::Matrix2d centroidStress(const FeStructure& st, const std::vector<MembraneElement>& elems,
                                const std::vector<Eigen::Matrix2d>& unit_stress,
-                               const QuadrantGrid& q, const Eigen::Vector2d& centroid,
-                               int& count) {
+                               const QuadrantGrid& q, const Eigen::Vector2d& centroid, int& count) {
   const int nd = q.n;
   Eigen::Matrix2d sc = Eigen::Matrix2d::Zero();
   count = 0;
@@ -312,10 +310,10 @@ Eigen::Matrix2d centroidStress(const FeStructure& st, const std::vector<Membrane
     for (size_t k = 0; k < elems.size(); ++k) {
       const MembraneElement& e = elems[k];
       if (e.n[0] == cn || e.n[1] == cn || e.n[2] == cn) {
-        const double A = calcCstGeometry(st.position(e.n[0]).head<2>(),
-                                         st.position(e.n[1]).head<2>(),
-                                         st.position(e.n[2]).head<2>())
-                             .area;
+        const double A =
+            calcCstGeometry(st.position(e.n[0]).head<2>(), st.position(e.n[1]).head<2>(),
+                            st.position(e.n[2]).head<2>())
+                .area;
         sc += A * unit_stress[k];
         wsum += A;
         ++count;
@@ -330,15 +328,16 @@ Eigen::Matrix2d centroidStress(const FeStructure& st, const std::vector<Membrane
         break;
       }
   }
-  if (count == 0) throw sail::NumericalError("pre-stress: no element found at the quadrant centroid");
+  if (count == 0)
+    throw sail::NumericalError("pre-stress: no element found at the quadrant centroid");
   return sc;
 }
 
 /// Pre-stress step 1: one quadrant at a time, unit corner-force scale; c per quadrant.
 struct UnitPrestress {
   std::array<std::vector<Eigen::Matrix2d>, 4> stress;
-  std::array<std::vector<int>, 4> cables;           ///< indices into structure.cables()
-  std::array<std::vector<double>, 4> cable_force;   ///< [N] per unit c, same order
+  std::array<std::vector<int>, 4> cables;          ///< indices into structure.cables()
+  std::array<std::vector<double>, 4> cable_force;  ///< [N] per unit c, same order
   std::array<std::array<Eigen::Vector2d, 3>, 4> corner_force;
   std::array<double, 4> c{};
 };
@@ -367,7 +366,8 @@ UnitPrestress prestressStep1(SailFem& m, const QuadrantGrids& grids,
     const Eigen::Matrix2d sc = centroidStress(st, elems, u.stress[j], grids[j], centroid, count);
     const double vm = calcVonMises(sc);
     if (!(vm > 0)) throw sail::NumericalError("pre-stress: zero stress at the quadrant centroid");
-    u.c[j] = m.sail.corner_force_scale > 0 ? m.sail.corner_force_scale : m.sail.centroid_von_mises / vm;
+    u.c[j] =
+        m.sail.corner_force_scale > 0 ? m.sail.corner_force_scale : m.sail.centroid_von_mises / vm;
     if (j == 0) {
       pr.centroid_stress = u.c[0] * sc;
       pr.centroid_elements = count;
@@ -424,10 +424,11 @@ void setMembranePrestress(SailFem& m, const QuadrantElements& quad_elems, const 
     }
   }
   if (!first && !(pr.cord_tension_min > 0))
-    throw InputError(m.sail.source_file + ": key 'edge_cord.tension' = " +
-                     formatNumber(m.sail.edge_cord.tension) +
+    throw InputError(m.sail.source_file +
+                     ": key 'edge_cord.tension' = " + formatNumber(m.sail.edge_cord.tension) +
                      " [N]: the cords' tension varies along them by the corner loads they share, "
-                     "and falls to " + formatNumber(pr.cord_tension_min) +
+                     "and falls to " +
+                     formatNumber(pr.cord_tension_min) +
                      " N; a cord must stay in tension: raise edge_cord.tension above " +
                      formatNumber(m.sail.edge_cord.tension - pr.cord_tension_min));
 }
@@ -469,7 +470,8 @@ void solveBoomAxialForces(SailFem& m, const FeStructure& beams, const Eigen::Vec
     e.axial_force = e.section.E * e.section.A / Le * du.dot(d / Le);
     pr.boom_axial_force[k / nb] += e.axial_force / nb;
   }
-  pr.euler_load_free_tip = sail::kPi * sail::kPi * sec.E * sec.Iz / (4 * m.boom_length * m.boom_length);
+  pr.euler_load_free_tip =
+      sail::kPi * sail::kPi * sec.E * sec.Iz / (4 * m.boom_length * m.boom_length);
 }
 
 /// Pre-stress step 2: booms and hub under the reactions of the corner forces. Beam-only
@@ -521,10 +523,14 @@ void addLumpedMasses(SailFem& m) {
 /// exact images of each other).
 Eigen::Vector2d quarterTurns(const Eigen::Vector2d& p, int j) {
   switch (j % 4) {
-    case 1: return {-p.y(), p.x()};
-    case 2: return {-p.x(), -p.y()};
-    case 3: return {p.y(), -p.x()};
-    default: return p;
+    case 1:
+      return {-p.y(), p.x()};
+    case 2:
+      return {-p.x(), -p.y()};
+    case 3:
+      return {p.y(), -p.x()};
+    default:
+      return p;
   }
 }
 
@@ -596,9 +602,9 @@ std::vector<Eigen::Vector2d> membraneCordInternalForces(const SailFem& m, int qu
   for (size_t k = 0; k < st.membranes().size(); ++k) {
     if (quadrant && m.triangle_quadrant[k] != quadrant) continue;
     const MembraneElement& e = st.membranes()[k];
-    const CstGeometry g = calcCstGeometry(st.position(e.n[0]).head<2>(),
-                                          st.position(e.n[1]).head<2>(),
-                                          st.position(e.n[2]).head<2>());
+    const CstGeometry g =
+        calcCstGeometry(st.position(e.n[0]).head<2>(), st.position(e.n[1]).head<2>(),
+                        st.position(e.n[2]).head<2>());
     for (int a = 0; a < 3; ++a) f[e.n[a]] += e.t * g.area * e.sigma0 * g.grad.col(a);
   }
   for (size_t k = 0; k < st.cables().size(); ++k) {

@@ -82,8 +82,8 @@ ScallopLoads calcScallopLoads(const SailDescription& sail) {
   l.boom_cord_tension = st * arcs[0].radius;
   // Tip 1: the outer cord and the cord beside boom 1 pull it along their tangents; quadrant 4
   // pulls it as the mirror image, so the boom takes twice the component along -d1.
-  const Eigen::Vector2d pull =
-      l.outer_cord_tension * arcs[1].tangentAtStart() + l.boom_cord_tension * arcs[0].tangentAtEnd();
+  const Eigen::Vector2d pull = l.outer_cord_tension * arcs[1].tangentAtStart() +
+                               l.boom_cord_tension * arcs[0].tangentAtEnd();
   l.boom_compression = 2 * pull.dot(Eigen::Vector2d(-1, 0));
   const double L = sail.boomLength();
   l.euler_load_free_tip =

@@ -88,7 +88,8 @@ QuadrantMesh readQuadrantMesh(const std::array<EdgeArc, 3>& arcs, const std::arr
     std::vector<std::pair<double, int>> along;  // (angle from a, node)
     for (std::size_t t : ctags) {
       const int n = index.at(t);
-      along.emplace_back(std::abs(signedAngle(arcs[k].a - arcs[k].center, q.nodes[n] - arcs[k].center)), n);
+      along.emplace_back(
+          std::abs(signedAngle(arcs[k].a - arcs[k].center, q.nodes[n] - arcs[k].center)), n);
     }
     std::sort(along.begin(), along.end());
     const int segs = static_cast<int>(along.size()) + 1;
@@ -125,12 +126,16 @@ QuadrantMesh meshScallopedQuadrant(const SailDescription& sail) {
     gmsh::model::mesh::generate(2);
     q = readQuadrantMesh(arcs, curve);
   } catch (const std::exception& e) {
-    throw NumericalError(sail.source_file + ": gmsh could not mesh the scalloped quadrant at "
-                         "membrane.element_size = " + formatNumber(h) + " m: " + e.what());
+    throw NumericalError(sail.source_file +
+                         ": gmsh could not mesh the scalloped quadrant at "
+                         "membrane.element_size = " +
+                         formatNumber(h) + " m: " + e.what());
   }
   if (q.triangles.empty())
-    throw NumericalError(sail.source_file + ": gmsh made no triangles for the scalloped quadrant "
-                         "at membrane.element_size = " + formatNumber(h) + " m");
+    throw NumericalError(sail.source_file +
+                         ": gmsh made no triangles for the scalloped quadrant "
+                         "at membrane.element_size = " +
+                         formatNumber(h) + " m");
   return q;
 }
 

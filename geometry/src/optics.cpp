@@ -56,7 +56,8 @@ Eigen::Vector3d FlatPlate::calcTraction(const Eigen::Vector3d& n, const Eigen::V
     c = -c;
   }
   constexpr double kLambertian = 2.0 / 3.0;
-  return -P * c * ((absorbed_ + diffuse_) * s + (2.0 * specular_ * c + kLambertian * diffuse_) * nLit);
+  return -P * c *
+         ((absorbed_ + diffuse_) * s + (2.0 * specular_ * c + kLambertian * diffuse_) * nLit);
 }
 
 Eigen::Vector3d SolarPressure::calcSunDirection_I(double t) const {

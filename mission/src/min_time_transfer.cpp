@@ -153,8 +153,8 @@ void checkProblem(const PlanarTransferProblem& p, const TransferSolverOptions& o
   checkRange(src, "r0", p.r0, Range{0.05, 100, true, false}, "AU");
   checkRange(src, "rf", p.rf, Range{0.05, 100, true, false}, "AU");
   if (std::abs(p.rf / p.r0 - 1) < 1e-6)
-    throw InputError(std::string(src) + ": rf = " + formatNumber(p.rf) + " AU equals r0 = " +
-                     formatNumber(p.r0) + " AU: nothing to transfer");
+    throw InputError(std::string(src) + ": rf = " + formatNumber(p.rf) +
+                     " AU equals r0 = " + formatNumber(p.r0) + " AU: nothing to transfer");
   checkRange("transfer solver", "steps", o.steps, Range{100, 1e7});
   checkRange("transfer solver", "profile_samples", o.profile_samples, Range{2, 1e6});
 }
@@ -179,7 +179,8 @@ void fillSolution(const PlanarTransferProblem& p, const Z& z, const TransferSolv
   const int every = std::max(1, o.steps / (o.profile_samples - 1));
   auto sample = [&](double t) {
     s.profile.push_back({t, y[0], y[1], y[2], y[3], optimalConeAngle(y[5], y[6])});
-    s.hamiltonian_spread = std::max(s.hamiltonian_spread, std::abs(1 + lambdaDotF(y, p.sail_accel)));
+    s.hamiltonian_spread =
+        std::max(s.hamiltonian_spread, std::abs(1 + lambdaDotF(y, p.sail_accel)));
   };
   sample(0);
   for (int k = 1; k <= o.steps; ++k) {

@@ -88,13 +88,11 @@ Eigen::Vector3d sailNormalFromConeClock(const CartesianState& s, double cone, do
   const Eigen::Vector3d rHat = s.r.normalized();
   const Eigen::Vector3d hHat = s.r.cross(s.v).normalized();
   const Eigen::Vector3d tHat = hHat.cross(rHat);
-  return std::cos(cone) * rHat +
-         std::sin(cone) * (std::cos(clock) * hHat + std::sin(clock) * tHat);
+  return std::cos(cone) * rHat + std::sin(cone) * (std::cos(clock) * hHat + std::sin(clock) * tHat);
 }
 
-CartesianState propagatePointMassSail(const CartesianState& s0, double mu, double a_c,
-                                      double r_ref, const SteeringLaw& law, double duration,
-                                      int steps) {
+CartesianState propagatePointMassSail(const CartesianState& s0, double mu, double a_c, double r_ref,
+                                      const SteeringLaw& law, double duration, int steps) {
   checkRange("point-mass propagation", "steps", steps, Range{1, 1e9});
   using V6 = Eigen::Matrix<double, 6, 1>;
   const auto f = [&](double t, const V6& y) {

@@ -33,14 +33,18 @@ struct Options {
 
 void addOptions(CLI::App& app, Options& o) {
   app.add_option("--benchmark", o.benchmark, "a case with a published answer")
-      ->check(sail::cli::oneOf({"earth-mars-min-time"}))->option_text("earth-mars-min-time");
+      ->check(sail::cli::oneOf({"earth-mars-min-time"}))
+      ->option_text("earth-mars-min-time");
   app.add_option("--sail-accel", o.accel_mm_s2,
                  "characteristic acceleration at 1 AU [mm/s^2] (facing the Sun)")
-      ->check(sail::cli::numberIn({0, 59.3, true, false}))->option_text("MM_S2");
+      ->check(sail::cli::numberIn({0, 59.3, true, false}))
+      ->option_text("MM_S2");
   app.add_option("--from", o.from, "radius of the circular departure orbit [AU]")
-      ->check(sail::cli::numberIn({0.05, 100, true, false}))->option_text("R0_AU");
+      ->check(sail::cli::numberIn({0.05, 100, true, false}))
+      ->option_text("R0_AU");
   app.add_option("--to", o.to, "radius of the circular arrival orbit [AU]")
-      ->check(sail::cli::numberIn({0.05, 100, true, false}))->option_text("RF_AU");
+      ->check(sail::cli::numberIn({0.05, 100, true, false}))
+      ->option_text("RF_AU");
   app.add_option("--json", o.json, "the result as JSON into FILE")->option_text("FILE");
   app.add_option("--profile", o.profile,
                  "the optimal profile table (CSV) into FILE (default: beside --json, "
@@ -70,16 +74,17 @@ sail::FigureOutcome plotTransfer(const sail::mission::PlanarTransferProblem& p,
       "set size ratio -1\nset xlabel 'x [AU]'\nset ylabel 'y [AU]'\nset grid\n"
       "set key outside bottom center horizontal\nset parametric\nset trange [0:2*pi]\n"
       "set title 'transfer in the ecliptic plane (Sun at the origin; the sail edge-on every " +
-      sail::formatNumber(std::round(every * days / (s.profile.size() - 1))) + " days)'\n"
+      sail::formatNumber(std::round(every * days / (s.profile.size() - 1))) +
+      " days)'\n"
       "L = 0.16\n"
       "px(r,t) = r*cos(t*d2r)\npy(r,t) = r*sin(t*d2r)\n"
       // The membrane's trace: perpendicular to the normal, at theta + cone from the x axis.
       "sx(t,c) = -L*sin((t+c)*d2r)\nsy(t,c) = L*cos((t+c)*d2r)\n"
-      "plot " + std::to_string(p.r0) + "*cos(t), " + std::to_string(p.r0) +
+      "plot " +
+      std::to_string(p.r0) + "*cos(t), " + std::to_string(p.r0) +
       "*sin(t) lc rgb '#3070c0' dt 2 title 'departure orbit', " + std::to_string(p.rf) +
-      "*cos(t), " + std::to_string(p.rf) +
-      "*sin(t) lc rgb '#c04020' dt 2 title 'arrival orbit', " + data +
-      " using (px($3,$6)):(py($3,$6)) with lines lw 2 lc rgb 'black' title 'sail path', " +
+      "*cos(t), " + std::to_string(p.rf) + "*sin(t) lc rgb '#c04020' dt 2 title 'arrival orbit', " +
+      data + " using (px($3,$6)):(py($3,$6)) with lines lw 2 lc rgb 'black' title 'sail path', " +
       data + " every " + std::to_string(every) +
       " using (px($3,$6)-sx($6,$7)/2):(py($3,$6)-sy($6,$7)/2):(sx($6,$7)):(sy($6,$7)) "
       "with vectors nohead lw 3 lc rgb '#208020' title 'sail (edge-on)', "
@@ -88,7 +93,9 @@ sail::FigureOutcome plotTransfer(const sail::mission::PlanarTransferProblem& p,
       "set title 'cone angle (positive: tilted towards the motion)'\n"
       "set xlabel 'time since departure [days]'\nset ylabel 'cone angle [deg]'\n"
       "set key inside top right\n"
-      "plot " + data + " using 2:7 with lines lw 2 lc rgb 'black' title 'optimal cone angle', "
+      "plot " +
+      data +
+      " using 2:7 with lines lw 2 lc rgb 'black' title 'optimal cone angle', "
       "0 with lines lc rgb 'gray' notitle\nunset multiplot\n";
   return sail::drawGnuplotFigure(g, png);
 }
@@ -97,8 +104,9 @@ sail::mission::PlanarTransferProblem problemOf(const Options& o) {
   using sail::cli::UsageError;
   const bool custom = !std::isnan(o.accel_mm_s2) || !std::isnan(o.from) || !std::isnan(o.to);
   if (o.benchmark.empty() == !custom)
-    throw UsageError("give either --benchmark earth-mars-min-time or all of --sail-accel, "
-                     "--from and --to");
+    throw UsageError(
+        "give either --benchmark earth-mars-min-time or all of --sail-accel, "
+        "--from and --to");
   if (!o.benchmark.empty()) return {kBenchmarkAccel, 1.0, kBenchmarkTo};
   if (std::isnan(o.accel_mm_s2) || std::isnan(o.from) || std::isnan(o.to))
     throw UsageError("--sail-accel, --from and --to go together: give all three");
@@ -136,12 +144,11 @@ nlohmann::ordered_json report(const Options& o, const sail::mission::PlanarTrans
   j["step_refinement_change"] = s.step_refinement_change;
   j["newton_iterations"] = s.newton_iterations;
   if (!o.benchmark.empty())
-    j["published"] = {
-        {"source", "Kelley (1962) as worked in Bryson, Dynamic Optimization (1999)"},
-        {"time_of_flight_canonical", kPublishedTime},
-        {"transfer_angle_rad", kPublishedAngle},
-        {"time_relative_difference", s.time_of_flight / kPublishedTime - 1},
-        {"angle_relative_difference", s.transfer_angle / kPublishedAngle - 1}};
+    j["published"] = {{"source", "Kelley (1962) as worked in Bryson, Dynamic Optimization (1999)"},
+                      {"time_of_flight_canonical", kPublishedTime},
+                      {"transfer_angle_rad", kPublishedAngle},
+                      {"time_relative_difference", s.time_of_flight / kPublishedTime - 1},
+                      {"angle_relative_difference", s.transfer_angle / kPublishedAngle - 1}};
   j["version"] = sail::versionString();
   return j;
 }
@@ -155,9 +162,10 @@ int solve(const Options& o) {
     sail::writeFileAtomically(profile, sail::mission::transferProfileCsv(s), "transfer profile");
   const nlohmann::ordered_json j = report(o, p, s, profile);
   if (!o.plot.empty()) {
-    const sail::FigureOutcome f = plotTransfer(
-        p, s, profile, o.plot,
-        o.benchmark.empty() ? "minimum-time transfer" : "Kelley's Earth-Mars minimum-time transfer");
+    const sail::FigureOutcome f =
+        plotTransfer(p, s, profile, o.plot,
+                     o.benchmark.empty() ? "minimum-time transfer"
+                                         : "Kelley's Earth-Mars minimum-time transfer");
     if (f.status != sail::FigureStatus::Drawn) std::cerr << "sail_transfer: " << f.message << "\n";
     if (f.failed()) return 1;
   }

@@ -3,7 +3,6 @@
 /// docs/modal_model.md.
 
 #include "sail/modal_model/modal_model.h"
-#include "sail/common/errors.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -14,6 +13,8 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+
+#include "sail/common/errors.h"
 
 namespace sail {
 namespace {
@@ -84,7 +85,6 @@ class Checker : public InputChecker {
           bad(name, where.str(), std::to_string(m(r, c)), expected);
         }
   }
-
 };
 
 template <class M>
@@ -100,12 +100,12 @@ void checkRigidBody(const Checker& ck, const ModalModelData& d) {
   const double scale = maxAbs(d.inertia);
   if (asym > kSymmetryRelTol * scale)
     ck.bad("inertia", "not symmetric", "max |J - J^T| = " + fmt(asym),
-            "<= " + fmt(kSymmetryRelTol) + " * max |J| = " + fmt(kSymmetryRelTol * scale));
+           "<= " + fmt(kSymmetryRelTol) + " * max |J| = " + fmt(kSymmetryRelTol * scale));
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(d.inertia, Eigen::EigenvaluesOnly);
   const double lmin = es.eigenvalues().minCoeff();
   if (!(lmin > 0))
     ck.bad("inertia", "not positive definite", "smallest eigenvalue " + fmt(lmin) + " kg m^2",
-            "> 0");
+           "> 0");
 }
 
 void checkModes(const Checker& ck, const ModalModelData& d) {
@@ -114,15 +114,15 @@ void checkModes(const Checker& ck, const ModalModelData& d) {
   for (Eigen::Index k = 0; k < N; ++k) {
     if (!(d.omega[k] > 0))
       ck.bad("omega", "element " + std::to_string(k) + " not positive", fmt(d.omega[k]) + " rad/s",
-              "> 0");
+             "> 0");
     if (k > 0 && d.omega[k] < d.omega[k - 1])
       ck.bad("omega", "not ascending at element " + std::to_string(k),
-              fmt(d.omega[k]) + " after " + fmt(d.omega[k - 1]), ">= " + fmt(d.omega[k - 1]));
+             fmt(d.omega[k]) + " after " + fmt(d.omega[k - 1]), ">= " + fmt(d.omega[k - 1]));
   }
   if (d.zeta.size() != 0) {
     if (d.zeta.size() != N)
       ck.bad("zeta", "wrong size", "(" + std::to_string(d.zeta.size()) + ")",
-              "(" + std::to_string(N) + ") or empty (undamped)");
+             "(" + std::to_string(N) + ") or empty (undamped)");
     ck.finite("zeta", d.zeta);
     for (Eigen::Index k = 0; k < N; ++k)
       if (!(d.zeta[k] >= 0))
@@ -130,7 +130,7 @@ void checkModes(const Checker& ck, const ModalModelData& d) {
   }
   if (!d.mode_character.empty() && static_cast<Eigen::Index>(d.mode_character.size()) != N)
     ck.bad("mode_character", "wrong size", "(" + std::to_string(d.mode_character.size()) + ")",
-            "(" + std::to_string(N) + ") or empty");
+           "(" + std::to_string(N) + ") or empty");
 }
 
 void checkVaneInputs(const Checker& ck, const ModalModelData& d) {
@@ -144,10 +144,10 @@ void checkVaneInputs(const Checker& ck, const ModalModelData& d) {
     const int c = d.lateral_columns[j];
     if (c < 0 || c >= kNumVaneForces)
       ck.bad("lateral_columns", "index out of range at [" + std::to_string(j) + "]",
-              std::to_string(c), "0.." + std::to_string(kNumVaneForces - 1));
+             std::to_string(c), "0.." + std::to_string(kNumVaneForces - 1));
     if (used[c])
-      ck.bad("lateral_columns", "column repeated at [" + std::to_string(j) + "]",
-              std::to_string(c), "8 distinct columns");
+      ck.bad("lateral_columns", "column repeated at [" + std::to_string(j) + "]", std::to_string(c),
+             "8 distinct columns");
     used[c] = true;
   }
   ck.finite("R", d.R);
@@ -155,16 +155,16 @@ void checkVaneInputs(const Checker& ck, const ModalModelData& d) {
   const Eigen::FullPivLU<Eigen::Matrix3d> lu(B_Theta_l * B_Theta_l.transpose());
   if (lu.rank() < 3)
     ck.bad("B_Theta",
-            "lateral columns cannot produce torque about every axis, so R (Eq. 19) "
-            "does not exist: B_Theta_l B_Theta_l^T is singular",
-            "rank " + std::to_string(lu.rank()), "rank 3");
+           "lateral columns cannot produce torque about every axis, so R (Eq. 19) "
+           "does not exist: B_Theta_l B_Theta_l^T is singular",
+           "rank " + std::to_string(lu.rank()), "rank 3");
   const Matrix3x8 R_expected = calcR(B_Theta_l);
   const double err = maxAbs(d.R - R_expected);
   const double scale = maxAbs(R_expected);
   if (err > kRRelTol * scale)
     ck.bad("R", "inconsistent with (B_Theta_l B_Theta_l^T)^-1 B_Theta_l (Eq. 19)",
-            "max deviation " + fmt(err) + " 1/m",
-            "<= " + fmt(kRRelTol) + " * max |R| = " + fmt(kRRelTol * scale));
+           "max deviation " + fmt(err) + " 1/m",
+           "<= " + fmt(kRRelTol) + " * max |R| = " + fmt(kRRelTol * scale));
 }
 
 // SRP, output rows and geometry.
@@ -206,8 +206,8 @@ void checkMesh(const Checker& ck, const ModalModelData& d) {
   ck.indicesInRange("boom_segments", d.boom_segments, 0, static_cast<int>(n_nodes), node_range);
   if (d.triangle_quadrant.size() != T)
     ck.bad("triangle_quadrant", "wrong size",
-            "(" + std::to_string(d.triangle_quadrant.size()) + ")",
-            "(" + std::to_string(T) + "), one per triangle");
+           "(" + std::to_string(d.triangle_quadrant.size()) + ")",
+           "(" + std::to_string(T) + "), one per triangle");
   ck.indicesInRange("triangle_quadrant", d.triangle_quadrant, 1, 5, "1..4");
 }
 
@@ -227,12 +227,13 @@ void checkConvergence(const Checker& ck, const ModalModelData& d) {
   const Eigen::Index N = d.omega.size(), L = c.mesh_parameter.size();
   if (c.family != "straight" && c.family != "scalloped")
     ck.bad("convergence/family", "unknown mesh family", "'" + c.family + "'",
-            "'straight' or 'scalloped'");
+           "'straight' or 'scalloped'");
   if (L < 2 || L > 3)
     ck.bad("convergence/mesh_parameter", "wrong size", "(" + std::to_string(L) + ")",
-            "(2) or (3), one per mesh level");
+           "(2) or (3), one per mesh level");
   ck.finite("convergence/mesh_parameter", c.mesh_parameter);
-  for (Eigen::Index l = 0; l < L; ++l) ck.positive("convergence/mesh_parameter", c.mesh_parameter[l]);
+  for (Eigen::Index l = 0; l < L; ++l)
+    ck.positive("convergence/mesh_parameter", c.mesh_parameter[l]);
   ck.shape("convergence/converged", c.converged, N, 1);
   ck.indicesInRange("convergence/converged", c.converged, 0, 2, "0 or 1");
   ck.shape("convergence/relative_change", c.relative_change, N, 1);
@@ -252,7 +253,7 @@ void checkConvergence(const Checker& ck, const ModalModelData& d) {
   for (Eigen::Index k = 0; k < N; ++k)
     if (c.converged[k] == 1 && (std::isnan(c.relative_change[k]) || std::isnan(c.subspace_mac[k])))
       ck.bad("convergence/converged", "element " + std::to_string(k) + " is 1 (converged)",
-              "a NaN relative_change or subspace_mac", "measured values for a converged mode");
+             "a NaN relative_change or subspace_mac", "measured values for a converged mode");
 }
 
 }  // namespace

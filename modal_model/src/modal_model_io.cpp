@@ -15,9 +15,9 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "sail/hdf5/hdf5_util.h"
-#include "sail/common/files.h"
 #include "sail/common/errors.h"
+#include "sail/common/files.h"
+#include "sail/hdf5/hdf5_util.h"
 #include "sail/modal_model/modal_model.h"
 
 namespace sail {
@@ -243,8 +243,7 @@ void writeAll(Writer& w, H5::H5File& file, const ModalModelData& d) {
             {static_cast<hsize_t>(d.triangle_quadrant.size())}, "quadrant number 1..4");
   w.indexMatrix("boom_segments", d.boom_segments, units::kIndex);
   w.strings("sail_parameters", {d.sail_parameters}, {}, units::kText);
-  if (!d.sail_resolved.empty())
-    w.strings("sail_resolved", {d.sail_resolved}, {}, units::kText);
+  if (!d.sail_resolved.empty()) w.strings("sail_resolved", {d.sail_resolved}, {}, units::kText);
   if (d.convergence) writeConvergence(w, file, *d.convergence);
 }
 
@@ -472,7 +471,8 @@ ModeConvergence readConvergence(Reader& r, long long N) {
   c.criterion = r.groupStringAttribute("convergence", "criterion");
   Dims dims;
   const std::vector<double> mp = r.real("convergence/mesh_parameter", {kAny}, &dims);
-  c.mesh_parameter = Eigen::Map<const Eigen::VectorXd>(mp.data(), static_cast<Eigen::Index>(dims[0]));
+  c.mesh_parameter =
+      Eigen::Map<const Eigen::VectorXd>(mp.data(), static_cast<Eigen::Index>(dims[0]));
   const long long L = c.mesh_parameter.size();
   const std::vector<int> flags = r.integer("convergence/converged", {N});
   c.converged = Eigen::Map<const Eigen::VectorXi>(flags.data(), static_cast<Eigen::Index>(N));
@@ -542,7 +542,7 @@ ModalModelData readAll(Reader& r) {
   }
   d.sail_parameters = r.strings("sail_parameters", {})[0];
   if (r.has("sail_resolved")) d.sail_resolved = r.strings("sail_resolved", {})[0];  // optional
-  if (r.hasGroup("convergence")) d.convergence = readConvergence(r, N);  // optional
+  if (r.hasGroup("convergence")) d.convergence = readConvergence(r, N);             // optional
   return d;
 }
 
@@ -608,8 +608,8 @@ ModalModel readModalModelFromMemory(const std::string& bytes, const std::string&
     file = std::make_unique<H5::H5File>(name, H5F_ACC_RDONLY, H5::FileCreatPropList::DEFAULT,
                                         hdf5::fileImageAccess(bytes.data(), bytes.size()));
   } catch (const H5::Exception& e) {
-    throw IoError(prefix + "cannot open as HDF5 (not HDF5, truncated or corrupt?): " +
-                  errors.detail(e));
+    throw IoError(prefix +
+                  "cannot open as HDF5 (not HDF5, truncated or corrupt?): " + errors.detail(e));
   }
   return readOpenFile(*file, name, errors);
 }
@@ -624,8 +624,7 @@ ModalModel readModalModel(const std::string& path) {
   if (!fs::is_regular_file(st)) throw IoError(prefix + "not a regular file");
   const auto size = fs::file_size(path, ec);
   if (ec) throw IoError(prefix + "cannot get the file size: " + ec.message());
-  if (size == 0)
-    throw IoError(prefix + "file is empty (0 bytes), expected an HDF5 file");
+  if (size == 0) throw IoError(prefix + "file is empty (0 bytes), expected an HDF5 file");
 
   bool is_hdf5 = false;
   try {
@@ -634,16 +633,15 @@ ModalModel readModalModel(const std::string& path) {
     is_hdf5 = false;
   }
   if (!is_hdf5)
-    throw IoError(prefix + "not an HDF5 file (no HDF5 signature in its " +
-                             std::to_string(size) + " bytes)");
+    throw IoError(prefix + "not an HDF5 file (no HDF5 signature in its " + std::to_string(size) +
+                  " bytes)");
 
   std::unique_ptr<H5::H5File> file;
   errors.reset();
   try {
     file = std::make_unique<H5::H5File>(path, H5F_ACC_RDONLY);
   } catch (const H5::Exception& e) {
-    throw IoError(prefix + "cannot open as HDF5 (truncated or corrupt file?): " +
-                  errors.detail(e));
+    throw IoError(prefix + "cannot open as HDF5 (truncated or corrupt file?): " + errors.detail(e));
   }
   return readOpenFile(*file, path, errors);
 }

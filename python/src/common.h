@@ -51,14 +51,14 @@ template <class M>
 py::array matrixView(const M& m, py::handle owner) {
   using T = typename M::Scalar;
   const py::ssize_t s = sizeof(T);
-  return readonlyView<T>(m.data(), {m.rows(), m.cols()},
-                         {m.rowStride() * s, m.colStride() * s}, owner);
+  return readonlyView<T>(m.data(), {m.rows(), m.cols()}, {m.rowStride() * s, m.colStride() * s},
+                         owner);
 }
 template <class V>
 py::array vectorView(const V& v, py::handle owner) {
   using T = typename V::Scalar;
-  return readonlyView<T>(v.data(), {v.size()}, {static_cast<py::ssize_t>(sizeof(T) * v.innerStride())},
-                         owner);
+  return readonlyView<T>(v.data(), {v.size()},
+                         {static_cast<py::ssize_t>(sizeof(T) * v.innerStride())}, owner);
 }
 
 /// The model as held by Python objects (shared, immutable).
@@ -70,9 +70,9 @@ struct PyModel {
 /// A validated scenario plus what is needed to re-derive it with other overrides.
 struct PyScenario {
   sail::ScenarioConfig config;
-  std::string yamlText;   ///< the YAML it was parsed from
-  std::string sourceName; ///< file name or "<dict>"
-  std::string baseDir;    ///< for relative paths
+  std::string yamlText;    ///< the YAML it was parsed from
+  std::string sourceName;  ///< file name or "<dict>"
+  std::string baseDir;     ///< for relative paths
   std::vector<sail::Override> overrides;
 };
 

@@ -1,9 +1,9 @@
 // The compiled part of the sailsim package (python/sailsim/__init__.py re-exports it).
-#include "common.h"
-
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+
+#include "common.h"
 
 namespace sailpy {
 
@@ -11,8 +11,9 @@ void requireReadableFile(const std::string& path, const std::string& what) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     const int err = errno ? errno : ENOENT;
-    py::object exc = py::module_::import("builtins").attr("OSError")(
-        err, path + ": " + what + " (" + std::strerror(err) + ")");
+    py::object exc =
+        py::module_::import("builtins")
+            .attr("OSError")(err, path + ": " + what + " (" + std::strerror(err) + ")");
     PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(exc.ptr())), exc.ptr());
     throw py::error_already_set();
   }
@@ -34,7 +35,8 @@ std::vector<sail::Override> overridesFromDict(py::object overrides) {
 }  // namespace sailpy
 
 PYBIND11_MODULE(_sailsim, m) {
-  m.doc() = "sailsim: flexible solar sail with tip vanes on Simbody (compiled part; see docs/python.md)";
+  m.doc() =
+      "sailsim: flexible solar sail with tip vanes on Simbody (compiled part; see docs/python.md)";
   sailpy::bindModels(m);
   sailpy::bindScenario(m);
   sailpy::bindAnalyze(m);

@@ -1,10 +1,9 @@
 // sailsim.analyze: the linear closed-loop analysis of sail_analyze --json, as a dict.
-#include "common.h"
-
 #include <algorithm>
 #include <cmath>
 #include <complex>
 
+#include "common.h"
 #include "sail/controllers/closed_loop_analysis.h"
 
 namespace sailpy {
@@ -19,7 +18,8 @@ py::dict analyze(py::object modelObj, const std::string& controller, py::object 
   int n = -1;
   if (!modes.is_none()) {
     n = modes.cast<int>();
-    if (n < 0) throw py::value_error("analyze: modes = " + std::to_string(n) + ": expected an integer >= 0");
+    if (n < 0)
+      throw py::value_error("analyze: modes = " + std::to_string(n) + ": expected an integer >= 0");
   }
   sail::Gains gains;
   gains.k = k;

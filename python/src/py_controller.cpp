@@ -1,11 +1,12 @@
 // Python controllers (py_controller.h).
 #include "py_controller.h"
-#include "sail/geometry/constants.h"
 
 #include <cctype>
 #include <cmath>
 #include <limits>
+
 #include "sail/common/errors.h"
+#include "sail/geometry/constants.h"
 #include "sail/scenarios/run_status.h"
 
 namespace sailpy {
@@ -40,7 +41,9 @@ Eigen::Matrix<double, N, 1> fixedVector(py::handle h, const char* what) {
 // The lateral model a Sensors object shares with its controller (always set by handleEvent;
 // a Sensors made otherwise has none).
 const sail::ControlModel& lateralModel(const Sensors& s) {
-  if (!s.model) throw py::value_error("Sensors: no lateral model (only a controller's Sensors have R, B_U, boom_length)");
+  if (!s.model)
+    throw py::value_error(
+        "Sensors: no lateral model (only a controller's Sensors have R, B_U, boom_length)");
   return *s.model;
 }
 
@@ -73,7 +76,7 @@ sail::LateralForces VaneCommand::apply(SimTK::State& s, const sail::LateralForce
 /// force-free element of the sail's force subsystem, index set in realizeTopology. The
 /// variable invalidates only Stage::Report: nothing in the dynamics reads it.
 class PythonMemoryElement final : public SimTK::Force::Custom::Implementation {
-public:
+ public:
   PythonMemoryElement(SimTK::SubsystemIndex sub, SimTK::Vector initial)
       : sub_(sub), initial_(std::move(initial)) {}
   void calcForce(const SimTK::State&, SimTK::Vector_<SimTK::SpatialVec>&,
@@ -91,7 +94,7 @@ public:
     return static_cast<SimTK::Value<SimTK::Vector>&>(s.updDiscreteVariable(sub_, ix_)).upd();
   }
 
-private:
+ private:
   const SimTK::SubsystemIndex sub_;
   const SimTK::Vector initial_;
   mutable SimTK::DiscreteVariableIndex ix_;
@@ -125,14 +128,19 @@ PythonController::PythonController(const sail::FlexibleSail& sail, const sail::C
                                    const sail::VaneAllocationOptions& allocation,
                                    py::object callback, std::shared_ptr<ErrorBox> box,
                                    const Eigen::VectorXd& memory, std::string name)
-    : sail::ExternalController(1.0 / rateHz), sail_(sail),
-      model_(std::make_shared<const sail::ControlModel>(model)), q_d_(q_d), rateHz_(rateHz),
-      userSize_(static_cast<int>(memory.size())), name_(std::move(name)),
-      command_(sail, allocation), callback_(new py::object(std::move(callback))),
+    : sail::ExternalController(1.0 / rateHz),
+      sail_(sail),
+      model_(std::make_shared<const sail::ControlModel>(model)),
+      q_d_(q_d),
+      rateHz_(rateHz),
+      userSize_(static_cast<int>(memory.size())),
+      name_(std::move(name)),
+      command_(sail, allocation),
+      callback_(new py::object(std::move(callback))),
       box_(std::move(box)) {
   auto& forces = const_cast<SimTK::GeneralForceSubsystem&>(sail.getForceSubsystem());
-  auto* element = new PythonMemoryElement(forces.getMySubsystemIndex(),
-                                          initialMemory(rateHz, memory));
+  auto* element =
+      new PythonMemoryElement(forces.getMySubsystemIndex(), initialMemory(rateHz, memory));
   SimTK::Force::Custom(forces, element);  // the subsystem owns it
   memory_ = element;
 }
@@ -194,7 +202,8 @@ namespace {
 // The returned "memory": \p n finite numbers.
 Eigen::VectorXd userMemory(py::handle h, int n, const std::string& name) {
   if (n == 0)
-    throw py::value_error("Python controller '" + name + "': returned 'memory' but declared "
+    throw py::value_error("Python controller '" + name +
+                          "': returned 'memory' but declared "
                           "none; give memory= (its initial value) to run() / Simulation()");
   auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(h);
   if (!a || a.ndim() > 1 || a.size() != n)
@@ -229,8 +238,9 @@ PythonController::Reply PythonController::call(const Sensors& sn) const {
       } else if (d.contains("z")) {
         out.z = fixedVector<8>(d["z"], "the returned 'z'");
       } else {
-        throw py::value_error("Python controller: a returned dict needs the key 'z' (8 lateral "
-                              "forces [N]) or 'alpha' (8 vane angles [rad])");
+        throw py::value_error(
+            "Python controller: a returned dict needs the key 'z' (8 lateral "
+            "forces [N]) or 'alpha' (8 vane angles [rad])");
       }
       if (d.contains("memory")) out.memory = userMemory(d["memory"], userSize_, name_);
     } else {
@@ -277,9 +287,8 @@ void PythonController::handleEvent(SimTK::State& s, SimTK::Real, bool& terminate
   if (r.angles) {
     for (int i = 0; i < 8; ++i)
       if (std::abs(r.alpha[i]) > sail::kPi / 2)
-        throw sail::InputError("Python controller: vane angle alpha[" + std::to_string(i) +
-                               "] = " + sail::formatNumber(r.alpha[i]) +
-                               " rad is outside [-pi/2, pi/2]");
+        throw sail::InputError("Python controller: vane angle alpha[" + std::to_string(i) + "] = " +
+                               sail::formatNumber(r.alpha[i]) + " rad is outside [-pi/2, pi/2]");
     sail_.setVaneAngles(s, r.alpha);
   } else {
     command_.apply(s, r.z, dt);
@@ -320,13 +329,16 @@ std::string snakeCase(const std::string& in) {
 
 void checkName(const std::string& n) {
   const bool ok = !n.empty() && n.size() <= 100 && n[0] != '.' &&
-                  n.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                      "0123456789_-.") == std::string::npos;
+                  n.find_first_not_of(
+                      "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                      "0123456789_-.") == std::string::npos;
   if (!ok)
-    throw py::value_error("controller name '" + n + "': a name is 1 to 100 letters, digits, "
+    throw py::value_error("controller name '" + n +
+                          "': a name is 1 to 100 letters, digits, "
                           "'_', '-' or '.', not starting with '.' (it names the run folder)");
   if (isBuiltinName(n))
-    throw py::value_error("controller name '" + n + "' is a built-in controller's (attitude, "
+    throw py::value_error("controller name '" + n +
+                          "' is a built-in controller's (attitude, "
                           "av1, av2, none); give the Python controller another name");
 }
 
@@ -353,13 +365,12 @@ std::string pythonControllerName(py::handle controller, py::handle name) {
 Eigen::VectorXd pythonControllerMemory(py::handle memory, const std::string& name) {
   py::object m = py::reinterpret_borrow<py::object>(memory);
   if (m.is_none()) return Eigen::VectorXd();
-  const std::string what = "Python controller '" + name + "': memory = " +
-                           py::str(py::repr(m)).cast<std::string>();
+  const std::string what =
+      "Python controller '" + name + "': memory = " + py::str(py::repr(m)).cast<std::string>();
   if (py::isinstance<py::bool_>(m)) throw py::value_error(what + ": give None, a size or numbers");
   if (py::isinstance<py::int_>(m)) {
     const long n = m.cast<long>();
-    if (n < 0 || n > 1000000)
-      throw py::value_error(what + ": a size is 0 to 1000000 numbers");
+    if (n < 0 || n > 1000000) throw py::value_error(what + ": a size is 0 to 1000000 numbers");
     return Eigen::VectorXd::Zero(n);
   }
   auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(m);
@@ -402,9 +413,12 @@ valid: it holds its own values and shares the lateral model with its controller.
       .def_readonly("alpha", &Sensors::alpha)
       .def_readonly("index", &Sensors::index)
       .def_readonly("memory", &Sensors::memory)
-      .def_property_readonly("R", [](const Sensors& s) { return Eigen::MatrixXd(lateralModel(s).R); })
-      .def_property_readonly("B_U", [](const Sensors& s) { return Eigen::MatrixXd(lateralModel(s).B_U); })
-      .def_property_readonly("boom_length", [](const Sensors& s) { return lateralModel(s).boomLength; });
+      .def_property_readonly("R",
+                             [](const Sensors& s) { return Eigen::MatrixXd(lateralModel(s).R); })
+      .def_property_readonly("B_U",
+                             [](const Sensors& s) { return Eigen::MatrixXd(lateralModel(s).B_U); })
+      .def_property_readonly("boom_length",
+                             [](const Sensors& s) { return lateralModel(s).boomLength; });
 }
 
 }  // namespace sailpy

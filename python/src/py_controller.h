@@ -10,17 +10,16 @@
 // the last update time, the update count, the rate, and the memory the Python controller
 // declared (memory=) and returns; so a Python-controlled run checkpoints and resumes bit for bit
 // (docs/checkpoints.md, docs/python.md). The handler keeps no memory across updates.
-#include "common.h"
-
 #include <Simbody.h>
 
 #include <memory>
 #include <optional>
 
+#include "common.h"
 #include "sail/controllers/control.h"
+#include "sail/controllers/vane_allocation.h"
 #include "sail/scenarios/simulation.h"
 #include "sail/simbody_sail/flexible_sail.h"
-#include "sail/controllers/vane_allocation.h"
 
 namespace sailpy {
 
@@ -29,8 +28,8 @@ namespace sailpy {
 /// (the lateral model is shared with the controller that made it, so it stays alive as long
 /// as either does).
 struct Sensors {
-  double t = 0;                                      ///< [s]
-  sail::Measurements m;                              ///< Ry, Ry_dot, y_dot, v_hub_B
+  double t = 0;                                        ///< [s]
+  sail::Measurements m;                                ///< Ry, Ry_dot, y_dot, v_hub_B
   Eigen::Vector3d v_traj_B = Eigen::Vector3d::Zero();  ///< [m/s] exact trajectory velocity
   Eigen::Vector4d q_IB = Eigen::Vector4d(1, 0, 0, 0);
   Eigen::Vector4d q_d = Eigen::Vector4d(1, 0, 0, 0);
@@ -38,8 +37,8 @@ struct Sensors {
   Eigen::Vector3d s_B = Eigen::Vector3d::UnitZ();
   Eigen::VectorXd eta, etaDot;
   sail::VaneAngles alpha = sail::VaneAngles::Zero();  ///< [rad] current (held) vane angles
-  std::shared_ptr<const sail::ControlModel> model;  ///< R, B_U, boom length (shared)
-  long index = 0;  ///< update number, 0 at the first
+  std::shared_ptr<const sail::ControlModel> model;    ///< R, B_U, boom length (shared)
+  long index = 0;                                     ///< update number, 0 at the first
   Eigen::VectorXd memory;  ///< the controller's own memory (memory=), as returned last time
 };
 
@@ -54,14 +53,14 @@ struct PythonMemoryLayout {
 
 /// Lateral forces -> vane angles with the controller's allocation (pressure scaled to P(t)).
 class VaneCommand {
-public:
+ public:
   VaneCommand(const sail::FlexibleSail& sail, const sail::VaneAllocationOptions& options);
   /// Allocates \p z [N] at the State's time, Sun and current angles, writes the angles and the
   /// commanded forces into \p s; returns the achieved forces [N]. \p dt: time since the last
   /// command (slew limit / lag only).
   sail::LateralForces apply(SimTK::State& s, const sail::LateralForces& z, double dt);
 
-private:
+ private:
   const sail::FlexibleSail& sail_;
   sail::Allocator allocator_;
 };
@@ -96,7 +95,7 @@ Eigen::VectorXd pythonControllerMemory(py::handle memory, const std::string& nam
 class PythonMemoryElement;
 
 class PythonController : public sail::ExternalController {
-public:
+ public:
   /// \p callback(sensors) returns 8 lateral forces z [N] (a sequence or {"z": ...}) or
   /// {"alpha": 8 vane angles [rad]}, and with a declared memory optionally {"memory": ...}.
   /// \p memory: the initial value of the controller's own memory (its size is the memory's
@@ -105,8 +104,7 @@ public:
   PythonController(const sail::FlexibleSail& sail, const sail::ControlModel& model,
                    const Eigen::Vector4d& q_d, double rateHz,
                    const sail::VaneAllocationOptions& allocation, py::object callback,
-                   std::shared_ptr<ErrorBox> box, const Eigen::VectorXd& memory,
-                   std::string name);
+                   std::shared_ptr<ErrorBox> box, const Eigen::VectorXd& memory, std::string name);
   ~PythonController() override;
   void handleEvent(SimTK::State& s, SimTK::Real accuracy, bool& terminate) const override;
 
@@ -114,7 +112,7 @@ public:
   long getNumUpdates(const SimTK::State& s) const;
   Eigen::VectorXd getUserMemory(const SimTK::State& s) const;
 
-private:
+ private:
   struct Reply;
   Sensors sense(SimTK::State& s) const;
   Reply call(const Sensors& sn) const;  // takes the GIL
@@ -127,7 +125,7 @@ private:
   int userSize_;
   std::string name_;
   mutable VaneCommand command_;  // no memory: the allocator's warm start is the State's angles
-  py::object* callback_;  // deleted with the GIL held
+  py::object* callback_;         // deleted with the GIL held
   std::shared_ptr<ErrorBox> box_;
   const PythonMemoryElement* memory_ = nullptr;  // owned by the sail's force subsystem
 };

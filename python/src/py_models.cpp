@@ -1,8 +1,7 @@
 // sailsim.Model and sailsim.export_model: the modal model files (docs/modal_model.md).
-#include "common.h"
-
 #include <cmath>
 
+#include "common.h"
 #include "sail/common/errors.h"
 #include "sail/fem_export/fem_modal.h"
 #include "sail/fem_export/sail_description.h"
@@ -72,7 +71,8 @@ PyModel exportModel(py::object sail, int modes, const std::string& select, py::o
                           sail::notOneOf(sel, sail::modeSelections().names()));
   if (opt.selection == sail::ModeSelection::Fmax && !(opt.fmax > 0))
     throw py::value_error("export_model: select 'fmax' needs fmax=HZ");
-  if (pool < 0) throw py::value_error("export_model: pool = " + std::to_string(pool) + ": expected >= 0");
+  if (pool < 0)
+    throw py::value_error("export_model: pool = " + std::to_string(pool) + ": expected >= 0");
   opt.pool = pool;
   opt.static_correction = staticCorrection;
   opt.tension_field = tensionField;
@@ -117,107 +117,147 @@ void bindModelMethods(py::class_<PyModel>& c) {
                "Reads and validates a modal model file (.h5 written by fem_export or "
                "export_model). Raises OSError if it cannot be read and ValueError naming the "
                "file and the dataset for invalid content.");
-  c.def("save", [](const PyModel& self, const std::string& path) {
+  c.def(
+      "save",
+      [](const PyModel& self, const std::string& path) {
         translateErrors([&] {
           py::gil_scoped_release nogil;
           sail::writeModalModel(self.model, path);
           return 0;
         });
-      }, py::arg("path"), "Writes the model to an HDF5 file (atomically: temporary name, then rename).");
-  c.def("truncated", [](const PyModel& self, int n) {
+      },
+      py::arg("path"),
+      "Writes the model to an HDF5 file (atomically: temporary name, then rename).");
+  c.def(
+      "truncated",
+      [](const PyModel& self, int n) {
         return translateErrors([&] { return PyModel{self.model.truncated(n), ""}; });
-      }, py::arg("n"), "The first n elastic modes only (1 <= n <= modes).");
+      },
+      py::arg("n"), "The first n elastic modes only (1 <= n <= modes).");
   c.def("__repr__", [](const PyModel& s) {
     return "<sailsim.Model " + std::to_string(s.model.numModes()) + " modes, " +
-           std::to_string(s.model.numNodes()) + " nodes, mass " + sail::formatNumber(s.model->mass) +
-           " kg, from " + s.model.source() + ">";
+           std::to_string(s.model.numNodes()) + " nodes, mass " +
+           sail::formatNumber(s.model->mass) + " kg, from " + s.model.source() + ">";
   });
 }
 
 // Counts, scalars, names and provenance.
 void bindModelScalars(py::class_<PyModel>& c) {
-  c.def_property_readonly("modes", [](const PyModel& s) { return s.model.numModes(); },
-                          "Number N of elastic modes.");
-  c.def_property_readonly("num_nodes", [](const PyModel& s) { return s.model.numNodes(); },
-                          "Number of mesh nodes.");
-  c.def_property_readonly("path", [](const PyModel& s) { return s.path; },
-                          "File the model was read from or written to ('' if none).");
-  c.def_property_readonly("source", [](const PyModel& s) { return s.model.source(); },
-                          "Where the model came from (file name, sail file or '<memory>').");
-  c.def_property_readonly("mass", [](const PyModel& s) { return s.model->mass; },
-                          "[kg] total mass m.");
-  c.def_property_readonly("boom_length", [](const PyModel& s) { return s.model->boom_length; },
-                          "[m] boom length L_b.");
-  c.def_property_readonly("vane_area", [](const PyModel& s) { return s.model->vane_area; },
-                          "[m^2] area A_v of one vane.");
-  c.def_property_readonly("area", [](const PyModel& s) { return s.model->area; },
-                          "[m^2] total membrane area.");
-  c.def_property_readonly("mode_character",
-                          [](const PyModel& s) { return s.model->mode_character; },
-                          "(N) list of str: what each mode is ('membrane', 'boom out-of-plane', ...).");
-  c.def_property_readonly("sail_parameters", [](const PyModel& s) { return s.model->sail_parameters; },
-                          "The sail description the model was built from (YAML text).");
-  c.def_property_readonly("provenance", [](const PyModel& s) { return provenanceDict(s.model->provenance); },
-                          "dict: software, created_utc, source_file, options.");
-  c.def_property_readonly("lateral_columns", [](const PyModel& s) {
+  c.def_property_readonly(
+      "modes", [](const PyModel& s) { return s.model.numModes(); }, "Number N of elastic modes.");
+  c.def_property_readonly(
+      "num_nodes", [](const PyModel& s) { return s.model.numNodes(); }, "Number of mesh nodes.");
+  c.def_property_readonly(
+      "path", [](const PyModel& s) { return s.path; },
+      "File the model was read from or written to ('' if none).");
+  c.def_property_readonly(
+      "source", [](const PyModel& s) { return s.model.source(); },
+      "Where the model came from (file name, sail file or '<memory>').");
+  c.def_property_readonly(
+      "mass", [](const PyModel& s) { return s.model->mass; }, "[kg] total mass m.");
+  c.def_property_readonly(
+      "boom_length", [](const PyModel& s) { return s.model->boom_length; }, "[m] boom length L_b.");
+  c.def_property_readonly(
+      "vane_area", [](const PyModel& s) { return s.model->vane_area; },
+      "[m^2] area A_v of one vane.");
+  c.def_property_readonly(
+      "area", [](const PyModel& s) { return s.model->area; }, "[m^2] total membrane area.");
+  c.def_property_readonly(
+      "mode_character", [](const PyModel& s) { return s.model->mode_character; },
+      "(N) list of str: what each mode is ('membrane', 'boom out-of-plane', ...).");
+  c.def_property_readonly(
+      "sail_parameters", [](const PyModel& s) { return s.model->sail_parameters; },
+      "The sail description the model was built from (YAML text).");
+  c.def_property_readonly(
+      "provenance", [](const PyModel& s) { return provenanceDict(s.model->provenance); },
+      "dict: software, created_utc, source_file, options.");
+  c.def_property_readonly(
+      "lateral_columns",
+      [](const PyModel& s) {
         return std::vector<int>(s.model->lateral_columns.begin(), s.model->lateral_columns.end());
-      }, "The 8 lateral columns (0-based) of the 12 vane force columns.");
-  c.def_property_readonly("frequencies_hz", [](const PyModel& s) {
-        return py::array_t<double>(s.model->omega.size(), s.model->omega.data()).attr("__truediv__")(2 * sail::kPi);
-      }, "[Hz] (N) natural frequencies omega / 2 pi (a new array).");
-
+      },
+      "The 8 lateral columns (0-based) of the 12 vane force columns.");
+  c.def_property_readonly(
+      "frequencies_hz",
+      [](const PyModel& s) {
+        return py::array_t<double>(s.model->omega.size(), s.model->omega.data())
+            .attr("__truediv__")(2 * sail::kPi);
+      },
+      "[Hz] (N) natural frequencies omega / 2 pi (a new array).");
 }
 
 // The model's matrices as read-only NumPy views.
 void bindModelArrays(py::class_<PyModel>& c) {
-  viewProperty(c, "omega", [](const Data& d, py::handle o) { return vectorView(d.omega, o); },
-               "[rad/s] (N) natural frequencies, ascending.");
-  viewProperty(c, "zeta", [](const Data& d, py::handle o) { return vectorView(d.zeta, o); },
-               "[-] (N) modal damping ratios.");
-  viewProperty(c, "inertia", [](const Data& d, py::handle o) { return matrixView(d.inertia, o); },
-               "[kg m^2] (3, 3) inertia J about the CM in B.");
-  viewProperty(c, "B_U", [](const Data& d, py::handle o) { return matrixView(d.B_U, o); },
-               "[-] (3, 12) net force in B per unit vane force component (Eq. 9).");
-  viewProperty(c, "B_Theta", [](const Data& d, py::handle o) { return matrixView(d.B_Theta, o); },
-               "[m] (3, 12) torque about the CM in B per unit vane force component (Eq. 9).");
-  viewProperty(c, "B_hat", [](const Data& d, py::handle o) { return matrixView(d.B_hat, o); },
-               "[kg^-1/2] (N, 12) modal participation of the vane forces (Eq. 15-16).");
-  viewProperty(c, "R", [](const Data& d, py::handle o) { return matrixView(d.R, o); },
-               "[1/m] (3, 8) (B_Theta_l B_Theta_l^T)^-1 B_Theta_l (Eq. 19).");
-  viewProperty(c, "Q_hat", [](const Data& d, py::handle o) { return matrixView(d.Q_hat, o); },
-               "[m^2 kg^-1/2] (N, 3) modal load per Pa of traction along each B axis.");
-  viewProperty(c, "area_first_moment",
-               [](const Data& d, py::handle o) { return vectorView(d.area_first_moment, o); },
-               "[m^3] (3,) integral of p_B dA over the membrane.");
-  viewProperty(c, "S_U", [](const Data& d, py::handle o) { return matrixView(d.S_U, o); },
-               "[kg^-1/2] (3, N) hub translation per unit eta, in B.");
-  viewProperty(c, "S_Theta", [](const Data& d, py::handle o) { return matrixView(d.S_Theta, o); },
-               "[rad m^-1 kg^-1/2] (3, N) hub rotation per unit eta, in B.");
-  viewProperty(c, "S_b1_tip", [](const Data& d, py::handle o) { return matrixView(d.S_b1_tip, o); },
-               "[kg^-1/2] (3, N) boom-1 tip elastic translation per unit eta, in B.");
-  viewProperty(c, "S_s1", [](const Data& d, py::handle o) { return matrixView(d.S_s1, o); },
-               "[kg^-1/2] (3, N) elastic translation of point s1 per unit eta, in B.");
-  viewProperty(c, "p_tip_B", [](const Data& d, py::handle o) { return matrixView(d.p_tip_B, o); },
-               "[m] (4, 3) undeformed boom tip (vane) positions in B, row i = vane i+1.");
-  viewProperty(c, "p_s1_B", [](const Data& d, py::handle o) { return vectorView(d.p_s1_B, o); },
-               "[m] (3,) point s1 in B.");
-  viewProperty(c, "nodes", [](const Data& d, py::handle o) { return matrixView(d.nodes, o); },
-               "[m] (nodes, 3) undeformed mesh node coordinates in B.");
-  viewProperty(c, "mode_shapes", [](const Data& d, py::handle o) {
+  viewProperty(
+      c, "omega", [](const Data& d, py::handle o) { return vectorView(d.omega, o); },
+      "[rad/s] (N) natural frequencies, ascending.");
+  viewProperty(
+      c, "zeta", [](const Data& d, py::handle o) { return vectorView(d.zeta, o); },
+      "[-] (N) modal damping ratios.");
+  viewProperty(
+      c, "inertia", [](const Data& d, py::handle o) { return matrixView(d.inertia, o); },
+      "[kg m^2] (3, 3) inertia J about the CM in B.");
+  viewProperty(
+      c, "B_U", [](const Data& d, py::handle o) { return matrixView(d.B_U, o); },
+      "[-] (3, 12) net force in B per unit vane force component (Eq. 9).");
+  viewProperty(
+      c, "B_Theta", [](const Data& d, py::handle o) { return matrixView(d.B_Theta, o); },
+      "[m] (3, 12) torque about the CM in B per unit vane force component (Eq. 9).");
+  viewProperty(
+      c, "B_hat", [](const Data& d, py::handle o) { return matrixView(d.B_hat, o); },
+      "[kg^-1/2] (N, 12) modal participation of the vane forces (Eq. 15-16).");
+  viewProperty(
+      c, "R", [](const Data& d, py::handle o) { return matrixView(d.R, o); },
+      "[1/m] (3, 8) (B_Theta_l B_Theta_l^T)^-1 B_Theta_l (Eq. 19).");
+  viewProperty(
+      c, "Q_hat", [](const Data& d, py::handle o) { return matrixView(d.Q_hat, o); },
+      "[m^2 kg^-1/2] (N, 3) modal load per Pa of traction along each B axis.");
+  viewProperty(
+      c, "area_first_moment",
+      [](const Data& d, py::handle o) { return vectorView(d.area_first_moment, o); },
+      "[m^3] (3,) integral of p_B dA over the membrane.");
+  viewProperty(
+      c, "S_U", [](const Data& d, py::handle o) { return matrixView(d.S_U, o); },
+      "[kg^-1/2] (3, N) hub translation per unit eta, in B.");
+  viewProperty(
+      c, "S_Theta", [](const Data& d, py::handle o) { return matrixView(d.S_Theta, o); },
+      "[rad m^-1 kg^-1/2] (3, N) hub rotation per unit eta, in B.");
+  viewProperty(
+      c, "S_b1_tip", [](const Data& d, py::handle o) { return matrixView(d.S_b1_tip, o); },
+      "[kg^-1/2] (3, N) boom-1 tip elastic translation per unit eta, in B.");
+  viewProperty(
+      c, "S_s1", [](const Data& d, py::handle o) { return matrixView(d.S_s1, o); },
+      "[kg^-1/2] (3, N) elastic translation of point s1 per unit eta, in B.");
+  viewProperty(
+      c, "p_tip_B", [](const Data& d, py::handle o) { return matrixView(d.p_tip_B, o); },
+      "[m] (4, 3) undeformed boom tip (vane) positions in B, row i = vane i+1.");
+  viewProperty(
+      c, "p_s1_B", [](const Data& d, py::handle o) { return vectorView(d.p_s1_B, o); },
+      "[m] (3,) point s1 in B.");
+  viewProperty(
+      c, "nodes", [](const Data& d, py::handle o) { return matrixView(d.nodes, o); },
+      "[m] (nodes, 3) undeformed mesh node coordinates in B.");
+  viewProperty(
+      c, "mode_shapes",
+      [](const Data& d, py::handle o) {
         // Phi_nodes is (3 nodes x N), column-major: element (3 i + k, j) at (3 i + k) + j 3 nodes.
         const py::ssize_t s = sizeof(double), rows = d.Phi_nodes.rows();
         return readonlyView<double>(d.Phi_nodes.data(), {rows / 3, 3, d.Phi_nodes.cols()},
                                     {3 * s, s, rows * s}, o);
-      }, "[kg^-1/2] (nodes, 3, N) nodal mode shapes: [i, k, j] = translation of node i along "
-         "B axis k per unit eta_j (the file's Phi_nodes).");
-  viewProperty(c, "triangles", [](const Data& d, py::handle o) { return matrixView(d.triangles, o); },
-               "(T, 3) int32 node indices (0-based) of the membrane triangles.");
-  viewProperty(c, "triangle_quadrant",
-               [](const Data& d, py::handle o) { return vectorView(d.triangle_quadrant, o); },
-               "(T,) int32 quadrant 1..4 of each triangle.");
-  viewProperty(c, "boom_segments",
-               [](const Data& d, py::handle o) { return matrixView(d.boom_segments, o); },
-               "(S, 2) int32 node indices (0-based) of the boom elements.");
+      },
+      "[kg^-1/2] (nodes, 3, N) nodal mode shapes: [i, k, j] = translation of node i along "
+      "B axis k per unit eta_j (the file's Phi_nodes).");
+  viewProperty(
+      c, "triangles", [](const Data& d, py::handle o) { return matrixView(d.triangles, o); },
+      "(T, 3) int32 node indices (0-based) of the membrane triangles.");
+  viewProperty(
+      c, "triangle_quadrant",
+      [](const Data& d, py::handle o) { return vectorView(d.triangle_quadrant, o); },
+      "(T,) int32 quadrant 1..4 of each triangle.");
+  viewProperty(
+      c, "boom_segments",
+      [](const Data& d, py::handle o) { return matrixView(d.boom_segments, o); },
+      "(S, 2) int32 node indices (0-based) of the boom elements.");
 }
 
 }  // namespace
@@ -230,8 +270,7 @@ void bindModels(py::module_& m) {
 
   m.def("export_model", &exportModel, py::arg("sail"), py::arg("modes") = 100,
         py::arg("select") = "", py::arg("fmax") = py::none(), py::arg("out") = py::none(),
-        py::arg("static_correction") = false, py::arg("tension_field") = false,
-        py::arg("pool") = 0,
+        py::arg("static_correction") = false, py::arg("tension_field") = false, py::arg("pool") = 0,
         R"(Builds the pre-stressed FEM of a sail and exports its modal model (what fem_export does).
 
 sail: a sail description file (YAML, e.g. fem_export/sails/paper_150m.yaml) or a dict with the

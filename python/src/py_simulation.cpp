@@ -1,9 +1,8 @@
 // sailsim.Simulation: one run stepped from Python (sail::Simulation, scenarios/simulation.h),
 // and the runs of sailsim.run() with a Python controller or a progress callback.
-#include "py_controller.h"
-
 #include <cmath>
 
+#include "py_controller.h"
 #include "sail/common/errors.h"
 #include "sail/scenarios/run_status.h"
 #include "sail/scenarios/scenario_runner.h"
@@ -41,7 +40,7 @@ sail::RunController simulationController(py::handle controller) {
 }
 
 class PySimulation {
-public:
+ public:
   PySimulation(const PyModel& model, const PyScenario& scenario, py::object controller,
                py::object rate, py::object name, py::object memory)
       : model_(model.model), config_(scenario.config) {
@@ -51,8 +50,8 @@ public:
     const Eigen::VectorXd initial =
         python ? pythonControllerMemory(memory, label_) : Eigen::VectorXd();
     translateErrors([&] {
-      sim_ = std::make_unique<sail::Simulation>(config_, model_, rc,
-                                                model.path.empty() ? model.model.source() : model.path);
+      sim_ = std::make_unique<sail::Simulation>(
+          config_, model_, rc, model.path.empty() ? model.model.source() : model.path);
       return 0;
     });
     if (python) {
@@ -97,10 +96,12 @@ public:
     if (!std::isfinite(t))
       throw py::value_error("advance_to: t = " + sail::formatNumber(t) +
                             " s is not a finite time; give the end time [s], >= the current "
-                            "time " + sail::formatNumber(sim_->time()) + " s");
-    if (!(t >= sim_->time()))
-      throw py::value_error("advance_to: t = " + sail::formatNumber(t) + " s is before the current time " +
+                            "time " +
                             sail::formatNumber(sim_->time()) + " s");
+    if (!(t >= sim_->time()))
+      throw py::value_error("advance_to: t = " + sail::formatNumber(t) +
+                            " s is before the current time " + sail::formatNumber(sim_->time()) +
+                            " s");
     sail::RunStatus st = sail::RunStatus::Completed;
     try {
       py::gil_scoped_release nogil;
@@ -153,7 +154,7 @@ public:
     return pyController_ ? pyController_->getUserMemory(state()) : Eigen::VectorXd();
   }
 
-private:
+ private:
   void raisePythonError() {
     if (box_->error) box_->rethrow();
   }
@@ -297,66 +298,98 @@ with the GIL released. Frames: B body (mean axes at the CM), I inertial; SI unit
            "simulation stays where the integrator was and can be advanced again). A Python "
            "controller's exception is re-raised with its traceback; non-finite states raise "
            "RuntimeError.")
-      .def_property_readonly("time", [](PySimulation& s) { return s.sim().time(); }, "[s] simulated time.")
+      .def_property_readonly(
+          "time", [](PySimulation& s) { return s.sim().time(); }, "[s] simulated time.")
       .def_property_readonly("controller", &PySimulation::label)
       .def_property_readonly("python_calls", &PySimulation::pythonCalls,
                              "Number of Python controller calls so far (from the State).")
       .def_property_readonly("memory", &PySimulation::memory,
                              "The Python controller's own memory (memory=) as the State holds it "
                              "now: what it returned at its last update (empty without memory=).")
-      .def_property_readonly("quaternion", [](PySimulation& s) { return Eigen::Vector4d(s.outputs().q_IB); },
-                             "(4,) attitude quaternion (w, x, y, z) taking B to I.")
-      .def_property_readonly("angular_velocity", [](PySimulation& s) { return Eigen::Vector3d(s.outputs().w_IB_B); },
-                             "[rad/s] (3,) angular velocity of B in I, B components.")
-      .def_property_readonly("euler_deg", [](PySimulation& s) { return Eigen::Vector3d(s.outputs().euler123 * kDeg); },
-                             "[deg] (3,) body-fixed x1-x2-x3 Euler angles.")
-      .def_property_readonly("attitude_error_deg", [](PySimulation& s) {
-            const Eigen::Vector4d qe = sail::calcErrorQuaternion(s.sim().getTargetQuaternion(), s.outputs().q_IB);
+      .def_property_readonly(
+          "quaternion", [](PySimulation& s) { return Eigen::Vector4d(s.outputs().q_IB); },
+          "(4,) attitude quaternion (w, x, y, z) taking B to I.")
+      .def_property_readonly(
+          "angular_velocity", [](PySimulation& s) { return Eigen::Vector3d(s.outputs().w_IB_B); },
+          "[rad/s] (3,) angular velocity of B in I, B components.")
+      .def_property_readonly(
+          "euler_deg", [](PySimulation& s) { return Eigen::Vector3d(s.outputs().euler123 * kDeg); },
+          "[deg] (3,) body-fixed x1-x2-x3 Euler angles.")
+      .def_property_readonly(
+          "attitude_error_deg",
+          [](PySimulation& s) {
+            const Eigen::Vector4d qe =
+                sail::calcErrorQuaternion(s.sim().getTargetQuaternion(), s.outputs().q_IB);
             return 2.0 * std::acos(std::min(1.0, std::abs(qe[0]))) * kDeg;
-          }, "[deg] principal angle of the error quaternion q_d^-1 q.")
-      .def_property_readonly("eta", [](PySimulation& s) { return s.sim().getSail().getEta(s.state()); },
-                             "[kg^1/2 m] (N,) modal coordinates.")
-      .def_property_readonly("eta_dot", [](PySimulation& s) { return s.sim().getSail().getEtaDot(s.state()); },
-                             "[kg^1/2 m/s] (N,) modal rates.")
-      .def_property_readonly("vane_angles", [](PySimulation& s) { return sail::VaneAngles(s.sim().getSail().getVaneAngles(s.state())); },
-                             "[rad] (8,) (alpha1, alpha2) of vanes 1..4.")
-      .def_property_readonly("commanded_forces", [](PySimulation& s) { return sail::LateralForces(s.sim().getSail().getCommandedForces(s.state())); },
-                             "[N] (8,) last commanded lateral forces z.")
-      .def_property_readonly("tip_velocity", [](PySimulation& s) { return Eigen::Vector3d(s.outputs().ud_b1_B); },
-                             "[m/s] (3,) elastic velocity of the boom-1 tip, in B.")
-      .def_property_readonly("s1_velocity", [](PySimulation& s) { return Eigen::Vector3d(s.outputs().ud_s1_B); },
-                             "[m/s] (3,) elastic velocity of point s1, in B.")
-      .def_property_readonly("cm_velocity", [](PySimulation& s) { return Eigen::Vector3d(s.outputs().v_IB_B); },
-                             "[m/s] (3,) velocity of the CM, in B.")
-      .def_property_readonly("energy", [](PySimulation& s) {
+          },
+          "[deg] principal angle of the error quaternion q_d^-1 q.")
+      .def_property_readonly(
+          "eta", [](PySimulation& s) { return s.sim().getSail().getEta(s.state()); },
+          "[kg^1/2 m] (N,) modal coordinates.")
+      .def_property_readonly(
+          "eta_dot", [](PySimulation& s) { return s.sim().getSail().getEtaDot(s.state()); },
+          "[kg^1/2 m/s] (N,) modal rates.")
+      .def_property_readonly(
+          "vane_angles",
+          [](PySimulation& s) {
+            return sail::VaneAngles(s.sim().getSail().getVaneAngles(s.state()));
+          },
+          "[rad] (8,) (alpha1, alpha2) of vanes 1..4.")
+      .def_property_readonly(
+          "commanded_forces",
+          [](PySimulation& s) {
+            return sail::LateralForces(s.sim().getSail().getCommandedForces(s.state()));
+          },
+          "[N] (8,) last commanded lateral forces z.")
+      .def_property_readonly(
+          "tip_velocity", [](PySimulation& s) { return Eigen::Vector3d(s.outputs().ud_b1_B); },
+          "[m/s] (3,) elastic velocity of the boom-1 tip, in B.")
+      .def_property_readonly(
+          "s1_velocity", [](PySimulation& s) { return Eigen::Vector3d(s.outputs().ud_s1_B); },
+          "[m/s] (3,) elastic velocity of point s1, in B.")
+      .def_property_readonly(
+          "cm_velocity", [](PySimulation& s) { return Eigen::Vector3d(s.outputs().v_IB_B); },
+          "[m/s] (3,) velocity of the CM, in B.")
+      .def_property_readonly(
+          "energy",
+          [](PySimulation& s) {
             const sail::SailOutputs o = s.outputs();
             return py::make_tuple(o.rigidKinetic, o.modalKinetic, o.modalStrain);
-          }, "[J] (rigid kinetic, modal kinetic, strain).")
-      .def("set_vane_angles", [](PySimulation& s, const sail::VaneAngles& a) { s.setVaneAngles(a); },
-           py::arg("alpha"), "Sets the 8 vane angles [rad] (|alpha| <= pi/2), held until changed "
-           "(a built-in or Python controller overwrites them at its next update).")
-      .def("set_lateral_forces", [](PySimulation& s, const sail::LateralForces& z) { return s.setLateralForces(z); },
-           py::arg("z"), "Commands 8 lateral forces z [N]: the controllers' allocation (Eq. 4) "
-           "picks the vane angles for the current Sun; returns the achieved forces [N].");
+          },
+          "[J] (rigid kinetic, modal kinetic, strain).")
+      .def(
+          "set_vane_angles", [](PySimulation& s, const sail::VaneAngles& a) { s.setVaneAngles(a); },
+          py::arg("alpha"),
+          "Sets the 8 vane angles [rad] (|alpha| <= pi/2), held until changed "
+          "(a built-in or Python controller overwrites them at its next update).")
+      .def(
+          "set_lateral_forces",
+          [](PySimulation& s, const sail::LateralForces& z) { return s.setLateralForces(z); },
+          py::arg("z"),
+          "Commands 8 lateral forces z [N]: the controllers' allocation (Eq. 4) "
+          "picks the vane angles for the current Sun; returns the achieved forces [N].");
 
-  m.def("_run",
-        [](const PyScenario& s, py::object controller, const std::string& out, py::object model,
-           py::object plots, py::object states, py::object progress, py::object rate,
-           bool verbose, py::object name, py::object memory, bool resume) {
-          RunArgs a{out, model, plots, states, progress, rate, name, memory, verbose, resume};
-          return runWithHooks(s, std::move(controller), a);
-        },
-        py::arg("scenario"), py::arg("controller"), py::arg("out"),
-        py::arg("model") = py::none(), py::arg("plots") = py::none(),
-        py::arg("states") = py::none(), py::arg("progress") = py::none(),
-        py::arg("rate") = py::none(), py::arg("verbose") = false, py::arg("name") = py::none(),
-        py::arg("memory") = py::none(), py::arg("resume") = false);
-  m.def("_controller_name", [](py::object controller, py::object name) {
-          if (py::isinstance<py::str>(controller)) return controller.cast<std::string>();
-          return pythonControllerName(controller, name);
-        }, py::arg("controller"), py::arg("name") = py::none(),
-        "The run folder name of a controller: a built-in one's name, or a Python controller's "
-        "(name=, its 'name' attribute, or derived from its class; docs/python.md).");
+  m.def(
+      "_run",
+      [](const PyScenario& s, py::object controller, const std::string& out, py::object model,
+         py::object plots, py::object states, py::object progress, py::object rate, bool verbose,
+         py::object name, py::object memory, bool resume) {
+        RunArgs a{out, model, plots, states, progress, rate, name, memory, verbose, resume};
+        return runWithHooks(s, std::move(controller), a);
+      },
+      py::arg("scenario"), py::arg("controller"), py::arg("out"), py::arg("model") = py::none(),
+      py::arg("plots") = py::none(), py::arg("states") = py::none(),
+      py::arg("progress") = py::none(), py::arg("rate") = py::none(), py::arg("verbose") = false,
+      py::arg("name") = py::none(), py::arg("memory") = py::none(), py::arg("resume") = false);
+  m.def(
+      "_controller_name",
+      [](py::object controller, py::object name) {
+        if (py::isinstance<py::str>(controller)) return controller.cast<std::string>();
+        return pythonControllerName(controller, name);
+      },
+      py::arg("controller"), py::arg("name") = py::none(),
+      "The run folder name of a controller: a built-in one's name, or a Python controller's "
+      "(name=, its 'name' attribute, or derived from its class; docs/python.md).");
 }
 
 }  // namespace sailpy

@@ -1,10 +1,11 @@
 #include "sail/render/camera.h"
-#include "sail/geometry/constants.h"
-#include "sail/common/errors.h"
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+
+#include "sail/common/errors.h"
+#include "sail/geometry/constants.h"
 
 namespace sail {
 namespace {
@@ -37,8 +38,7 @@ Camera Camera::makeSailView(double sailSide, Mode mode, SimTK::MobilizedBodyInde
   // The chase camera looks from higher up (40 deg) so that its largest apparent tilt (25 deg)
   // leaves the line of sight >= 15 deg off the sail plane.
   const bool chase = mode == Mode::ChaseBody;
-  const double distance =
-      (mode == Mode::FollowBody ? 1.9 : chase ? 2.0 : 2.45) * sailSide;
+  const double distance = (mode == Mode::FollowBody ? 1.9 : chase ? 2.0 : 2.45) * sailSide;
   const double elevation = (chase ? 40.0 : 35.0) * sail::kPi / 180.0,
                azimuth = -62.0 * sail::kPi / 180.0;
   const SimTK::Vec3 dir(std::cos(elevation) * std::cos(azimuth),
@@ -58,12 +58,11 @@ void Camera::checkPose(const SimTK::Vec3& position, const SimTK::Vec3& target,
                            " and up " + str(up) + " must be finite");
   const SimTK::Vec3 view = target - position;
   if (view.norm() <= 1e-9 * std::max(1.0, position.norm()))
-    throw sail::InputError("Camera: position " + str(position) + " m equals target " +
-                           str(target) + " m; they must differ");
+    throw sail::InputError("Camera: position " + str(position) + " m equals target " + str(target) +
+                           " m; they must differ");
   if (up.norm() == 0 || (view % up).norm() <= 1e-9 * view.norm() * up.norm())
     throw sail::InputError("Camera: up " + str(up) +
-                           " must be non-zero and not parallel to target - position " +
-                           str(view));
+                           " must be non-zero and not parallel to target - position " + str(view));
 }
 
 Camera& Camera::setLookAt(const SimTK::Vec3& position, const SimTK::Vec3& target,
@@ -117,8 +116,8 @@ Camera& Camera::setChase(double lagFraction, double maxTilt) {
 SimTK::Rotation Camera::calcChaseRotation(const SimTK::Rotation& R_IB) const {
   const SimTK::Vec4 aa = R_IB.convertRotationToAngleAxis();  // angle in [0, pi], unit axis
   const double theta = aa[0];
-  const double g = chaseMaxTilt_ > 0 ? chaseMaxTilt_ * std::tanh(chaseLag_ * theta / chaseMaxTilt_)
-                                     : 0.0;
+  const double g =
+      chaseMaxTilt_ > 0 ? chaseMaxTilt_ * std::tanh(chaseLag_ * theta / chaseMaxTilt_) : 0.0;
   if (theta - g == 0) return SimTK::Rotation();
   return SimTK::Rotation(theta - g, SimTK::UnitVec3(aa[1], aa[2], aa[3]));
 }
@@ -127,8 +126,8 @@ CameraPose Camera::calcPose(const SimTK::SimbodyMatterSubsystem& matter,
                             const SimTK::State& state) const {
   if (mode_ == Mode::FixedInGround) return getGroundPose();
   if (body_ >= matter.getNumBodies())
-    throw sail::InputError("Camera: body index " + std::to_string(int(body_)) +
-                           " outside [0, " + std::to_string(matter.getNumBodies()) + ")");
+    throw sail::InputError("Camera: body index " + std::to_string(int(body_)) + " outside [0, " +
+                           std::to_string(matter.getNumBodies()) + ")");
   const SimTK::Transform& X_IB = matter.getMobilizedBody(body_).getBodyTransform(state);
   if (mode_ == Mode::TrackBody) {
     const SimTK::Vec3& p = X_IB.p();

@@ -5,25 +5,24 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cerrno>
-#include <cstring>
-
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
 
+#include "sail/common/child_process.h"
+#include "sail/common/errors.h"
 #include "sail/render/frame_reporter.h"
 #include "sail/render/renderer.h"
 #include "sail/render/state_history.h"
-#include "sail/common/child_process.h"
-#include "sail/common/errors.h"
 
 namespace sail {
 namespace {
@@ -46,8 +45,8 @@ void fill(Image& im, int x0, int y0, int w, int h, const Rgb& c, double a = 1.0)
 
 /// A line of width \p w [px] from (x0, y0) to (x1, y1).
 void line(Image& im, double x0, double y0, double x1, double y1, const Rgb& c, int w = 2) {
-  const int steps = std::max(1, static_cast<int>(std::ceil(std::max(std::abs(x1 - x0),
-                                                                     std::abs(y1 - y0)))));
+  const int steps =
+      std::max(1, static_cast<int>(std::ceil(std::max(std::abs(x1 - x0), std::abs(y1 - y0)))));
   for (int k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) / steps;
     fill(im, static_cast<int>(std::lround(x0 + t * (x1 - x0))) - w / 2,
@@ -71,7 +70,7 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
-const Rgb kRunColors[6] = {{1.0, 0.62, 0.2}, {0.3, 0.8, 1.0},  {0.95, 0.45, 0.95},
+const Rgb kRunColors[6] = {{1.0, 0.62, 0.2}, {0.3, 0.8, 1.0},   {0.95, 0.45, 0.95},
                            {0.5, 0.95, 0.4}, {1.0, 0.35, 0.35}, {0.9, 0.9, 0.9}};
 
 // ---- inputs --------------------------------------------------------------------------------
@@ -93,8 +92,7 @@ std::string resolveModelPath(const std::string& name, const fs::path& runDir) {
   if (fs::exists(runDir / name)) return (runDir / name).string();
   if (fs::exists(runDir / fs::path(name).filename()))
     return (runDir / fs::path(name).filename()).string();
-  throw sail::IoError("model file '" + name + "' named in " +
-                      (runDir / "states.h5").string() +
+  throw sail::IoError("model file '" + name + "' named in " + (runDir / "states.h5").string() +
                       " not found (tried it from the current directory and from " +
                       runDir.string() + "); give the model file explicitly");
 }
@@ -259,8 +257,8 @@ void drawCursor(Image& im, const Charts& ch, const std::vector<RunData>& runs, d
   const double x = ch.xOf(t);
   for (int c = 0; c < 2; ++c) {
     const ChartBox& b = ch.boxes[c];
-    fill(im, static_cast<int>(std::lround(x)) - s / 2, b.y0, std::max(1, s), b.y1 - b.y0,
-         {1, 1, 1}, 0.9);
+    fill(im, static_cast<int>(std::lround(x)) - s / 2, b.y0, std::max(1, s), b.y1 - b.y0, {1, 1, 1},
+         0.9);
     for (std::size_t k = 0; k < runs.size(); ++k) {
       const RunData& r = runs[k];
       if (r.series.time.empty()) continue;
@@ -322,11 +320,12 @@ ComparisonSeries readComparisonSeries(const std::string& csvPath) {
     };
     const double t = num(ct);
     if (!s.time.empty() && !(t >= s.time.back()))
-      throw sail::IoError(csvPath + ": data row " + std::to_string(row) + ": time_s = " +
-                          cells[ct] + " decreases");
+      throw sail::IoError(csvPath + ": data row " + std::to_string(row) +
+                          ": time_s = " + cells[ct] + " decreases");
     s.time.push_back(t);
     s.attErrorDeg.push_back(num(ce));
-    s.b1VelMmS.push_back(1e3 * std::sqrt(num(c1) * num(c1) + num(c2) * num(c2) + num(c3) * num(c3)));
+    s.b1VelMmS.push_back(1e3 *
+                         std::sqrt(num(c1) * num(c1) + num(c2) * num(c2) + num(c3) * num(c3)));
   }
   if (s.time.empty()) throw sail::IoError(csvPath + ": no data rows");
   return s;
@@ -335,8 +334,7 @@ ComparisonSeries readComparisonSeries(const std::string& csvPath) {
 Image composeComparisonFrame(const std::vector<Image>& panels, const Image& charts) {
   int w = 0, h = panels.empty() ? 0 : panels[0].height;
   for (const Image& p : panels) {
-    if (p.height != h)
-      throw sail::InputError("composeComparisonFrame: panels differ in height");
+    if (p.height != h) throw sail::InputError("composeComparisonFrame: panels differ in height");
     w += p.width;
   }
   if (w != charts.width)
@@ -381,14 +379,13 @@ std::vector<RunData> readComparisonRuns(const std::vector<ComparisonRun>& runs) 
       throw sail::IoError((dir / "states.h5").string() + " has no saved states");
     d.stateTime.assign(d.history.time.data(), d.history.time.data() + d.history.time.size());
     d.series = readComparisonSeries((dir / "timeseries.csv").string());
-    d.label = !r.label.empty() ? r.label
+    d.label = !r.label.empty()                     ? r.label
               : !d.history.info.controller.empty() ? d.history.info.controller
                                                    : dir.filename().string();
     if (!data.empty() && d.history.info.modes != data[0].history.info.modes)
       throw sail::IoError((dir / "states.h5").string() + " has " +
-                          std::to_string(d.history.info.modes) + " modes, " +
-                          runs[0].dir + "/states.h5 " +
-                          std::to_string(data[0].history.info.modes) +
+                          std::to_string(d.history.info.modes) + " modes, " + runs[0].dir +
+                          "/states.h5 " + std::to_string(data[0].history.info.modes) +
                           "; the runs must share one model");
     data.push_back(std::move(d));
   }
@@ -409,8 +406,7 @@ FramePlan planFrames(const std::vector<RunData>& data, const ModalModel& model, 
                      const ComparisonOptions& opt) {
   FramePlan fp;
   double tEnd = 1e300;
-  for (const RunData& d : data)
-    tEnd = std::min({tEnd, d.stateTime.back(), d.series.time.back()});
+  for (const RunData& d : data) tEnd = std::min({tEnd, d.stateTime.back(), d.series.time.back()});
   if (!(tEnd > 0)) throw sail::IoError("renderComparison: the runs span no time (t_end = 0)");
   fp.tEnd = tEnd;
   const int n = opt.frames;
@@ -443,7 +439,8 @@ void removeStaleFrames(const std::string& framesDir) {
   for (const auto& e : fs::directory_iterator(framesDir)) {
     const std::string name = e.path().filename().string();
     const bool frame = name.rfind("frame_", 0) == 0 && e.path().extension() == ".png";
-    const bool frameTmp = name.rfind("frame_", 0) == 0 && name.find(".png.tmp-") != std::string::npos;
+    const bool frameTmp =
+        name.rfind("frame_", 0) == 0 && name.find(".png.tmp-") != std::string::npos;
     const bool videoTmp = name.rfind(".comparison.mp4.tmp-", 0) == 0;
     if (frame || frameTmp || videoTmp) fs::remove(e.path());
   }
@@ -516,7 +513,7 @@ void renderSlice(const ComparisonJob& job, int first) {
       if (opt.coloring == MembraneColoring::Smooth)
         extra.push_back(makeSmoothMembrane(view.getSail(), view.updState(), job.plan.range));
       Image p = renderer.render(view.updSystem(), view.updState(), cams[k], o, extra);
-      fill(p, 0, 0, p.width, 2 * s, kRunColors[k]);            // run colour on top
+      fill(p, 0, 0, p.width, 2 * s, kRunColors[k]);             // run colour on top
       if (k > 0) fill(p, 0, 0, 1, p.height, {0.3, 0.3, 0.35});  // separator
       panels.push_back(std::move(p));
     }
@@ -628,7 +625,8 @@ ComparisonResult renderComparison(const std::vector<ComparisonRun>& runs,
 
   removeStaleFrames(framesDir);
   long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-  const int jobs = std::max(1, std::min(n, opt.jobs > 0 ? opt.jobs : static_cast<int>(std::max(1L, cpus))));
+  const int jobs =
+      std::max(1, std::min(n, opt.jobs > 0 ? opt.jobs : static_cast<int>(std::max(1L, cpus))));
   renderInChildProcesses({model, modes, opt, data, plan, charts, panelW, panelH, jobs, framesDir});
 
   ComparisonResult result;

@@ -1,7 +1,4 @@
 #include "sail/render/frame_reporter.h"
-#include "sail/common/child_process.h"
-#include "sail/common/files.h"
-#include "sail/common/errors.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -14,6 +11,10 @@
 #include <fstream>
 #include <iostream>
 #include <stdexcept>
+
+#include "sail/common/child_process.h"
+#include "sail/common/errors.h"
+#include "sail/common/files.h"
 
 namespace sail {
 
@@ -111,11 +112,26 @@ bool assembleMp4(const std::string& framesDir, const std::string& mp4Path, doubl
   char rate[32];
   std::snprintf(rate, sizeof rate, "%g", fps);
   // yuv420p for players; the pad filter makes odd frame sizes even, as H.264 needs.
-  const std::vector<std::string> args = {
-      ffmpeg,  "-nostdin", "-y",       "-loglevel", "error",   "-framerate",
-      rate,    "-i",       "frame_%06d.png",        "-vf",     "pad=ceil(iw/2)*2:ceil(ih/2)*2",
-      "-c:v",  "libx264",  "-pix_fmt", "yuv420p",   "-crf",    "20",
-      "-f",    "mp4",      "file:" + tmp.string()};
+  const std::vector<std::string> args = {ffmpeg,
+                                         "-nostdin",
+                                         "-y",
+                                         "-loglevel",
+                                         "error",
+                                         "-framerate",
+                                         rate,
+                                         "-i",
+                                         "frame_%06d.png",
+                                         "-vf",
+                                         "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                         "-c:v",
+                                         "libx264",
+                                         "-pix_fmt",
+                                         "yuv420p",
+                                         "-crf",
+                                         "20",
+                                         "-f",
+                                         "mp4",
+                                         "file:" + tmp.string()};
   sail::ProcessOptions options;
   options.workingDirectory = framesDir;
   std::error_code ec;
@@ -127,13 +143,15 @@ bool assembleMp4(const std::string& framesDir, const std::string& mp4Path, doubl
     throw;
   }
   std::string problem;
-  if (!r.succeeded()) problem = "ffmpeg " + r.describe();
-  else problem = checkMp4File(tmp.string());
+  if (!r.succeeded())
+    problem = "ffmpeg " + r.describe();
+  else
+    problem = checkMp4File(tmp.string());
   if (!problem.empty()) {
     fs::remove(tmp, ec);
-    const std::string what = "assembleMp4: " + mp4Path + " not made (" + problem + ")" +
-                             (fs::exists(out, ec) ? "; the older video there is left as it was"
-                                                  : "");
+    const std::string what =
+        "assembleMp4: " + mp4Path + " not made (" + problem + ")" +
+        (fs::exists(out, ec) ? "; the older video there is left as it was" : "");
     if (r.interrupted) throw sail::InterruptedError(r.interrupted, what);
     throw sail::IoError(what);
   }

@@ -1,5 +1,6 @@
 #include "sail/render/gltf.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -7,14 +8,13 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 
-#include "sail/render/overlay.h"
 #include "sail/common/errors.h"
 #include "sail/common/files.h"
+#include "sail/render/overlay.h"
 
 #ifndef SAIL_THREE_JS_DIR
 #define SAIL_THREE_JS_DIR "/usr/share/javascript/three"
@@ -68,8 +68,10 @@ struct Builder {
   int floatsInView(int viewIndex, std::size_t byteOffset, const std::vector<float>& v, int comps,
                    bool minmax) {
     static const char* types[] = {"", "SCALAR", "VEC2", "VEC3", "VEC4"};
-    json a = {{"bufferView", viewIndex}, {"componentType", 5126},
-              {"count", v.size() / comps}, {"type", types[comps]}};
+    json a = {{"bufferView", viewIndex},
+              {"componentType", 5126},
+              {"count", v.size() / comps},
+              {"type", types[comps]}};
     if (byteOffset) a["byteOffset"] = byteOffset;
     if (minmax) {
       std::vector<float> lo(comps, std::numeric_limits<float>::max()),
@@ -89,8 +91,12 @@ struct Builder {
     const int bv = view(at, v.size() * 4, 34963);
     std::uint32_t lo = v.empty() ? 0 : *std::min_element(v.begin(), v.end());
     std::uint32_t hi = v.empty() ? 0 : *std::max_element(v.begin(), v.end());
-    accessors.push_back({{"bufferView", bv}, {"componentType", 5125}, {"count", v.size()},
-                         {"type", "SCALAR"}, {"min", {lo}}, {"max", {hi}}});
+    accessors.push_back({{"bufferView", bv},
+                         {"componentType", 5125},
+                         {"count", v.size()},
+                         {"type", "SCALAR"},
+                         {"min", {lo}},
+                         {"max", {hi}}});
     return static_cast<int>(accessors.size()) - 1;
   }
 };
@@ -118,13 +124,12 @@ void checkGltfInputs(const ModalModel& model, int modes, const std::vector<State
     throw sail::InputError("writeSailGltf(" + path + "): playbackSeconds = " +
                            sail::formatNumber(opt.playbackSeconds) + " must be finite and > 0");
   if (!opt.captions.empty() && opt.captions.size() != frames.size())
-    throw sail::InputError("writeSailGltf(" + path + "): " +
-                           std::to_string(opt.captions.size()) + " captions for " +
-                           std::to_string(frames.size()) + " frames");
+    throw sail::InputError("writeSailGltf(" + path + "): " + std::to_string(opt.captions.size()) +
+                           " captions for " + std::to_string(frames.size()) + " frames");
   for (std::size_t f = 0; f < frames.size(); ++f)
     if (frames[f].eta.size() != modes)
-      throw sail::InputError("writeSailGltf(" + path + "): frame " + std::to_string(f) +
-                             " has " + std::to_string(frames[f].eta.size()) +
+      throw sail::InputError("writeSailGltf(" + path + "): frame " + std::to_string(f) + " has " +
+                             std::to_string(frames[f].eta.size()) +
                              " modal coordinates, expected " + std::to_string(modes));
 }
 
@@ -237,7 +242,8 @@ json addSailPrimitives(Builder& b, const ModalModelData& d, const SailVertices& 
     memColor.insert(memColor.end(), {float(c[0]), float(c[1]), float(c[2])});
     memNormal.insert(memNormal.end(), {0.f, 0.f, 1.f});
   }
-  for (std::size_t k = 0; k < v.boomNodes.size(); ++k) boomColor.insert(boomColor.end(), {0.62f, 0.62f, 0.68f});
+  for (std::size_t k = 0; k < v.boomNodes.size(); ++k)
+    boomColor.insert(boomColor.end(), {0.62f, 0.62f, 0.68f});
 
   json memAttr = {{"POSITION", b.floats(positionsOf(d, v.memNodes), 3, true, 34962)},
                   {"NORMAL", b.floats(memNormal, 3, false, 34962)},
@@ -247,7 +253,8 @@ json addSailPrimitives(Builder& b, const ModalModelData& d, const SailVertices& 
   int boomIndices = -1;
   if (booms) {
     std::vector<float> boomNormal;
-    for (std::size_t k = 0; k < v.boomNodes.size(); ++k) boomNormal.insert(boomNormal.end(), {0.f, 0.f, 1.f});
+    for (std::size_t k = 0; k < v.boomNodes.size(); ++k)
+      boomNormal.insert(boomNormal.end(), {0.f, 0.f, 1.f});
     boomAttr = {{"POSITION", b.floats(positionsOf(d, v.boomNodes, &v.boomOffset), 3, true, 34962)},
                 {"NORMAL", b.floats(boomNormal, 3, false, 34962)},
                 {"COLOR_0", b.floats(boomColor, 3, false, 34962)}};
@@ -256,11 +263,17 @@ json addSailPrimitives(Builder& b, const ModalModelData& d, const SailVertices& 
   json memTargets = addMorphTargets(b, v.memNodes, fd, exaggeration);
   json boomTargets = booms ? addMorphTargets(b, v.boomNodes, fd, exaggeration) : json::array();
   json sailPrims = json::array();
-  sailPrims.push_back({{"attributes", memAttr}, {"indices", memIndices}, {"material", 0},
-                       {"mode", 4}, {"targets", memTargets}});
+  sailPrims.push_back({{"attributes", memAttr},
+                       {"indices", memIndices},
+                       {"material", 0},
+                       {"mode", 4},
+                       {"targets", memTargets}});
   if (booms)
-    sailPrims.push_back({{"attributes", boomAttr}, {"indices", boomIndices}, {"material", 0},
-                         {"mode", 4}, {"targets", boomTargets}});
+    sailPrims.push_back({{"attributes", boomAttr},
+                         {"indices", boomIndices},
+                         {"material", 0},
+                         {"mode", 4},
+                         {"targets", boomTargets}});
   return sailPrims;
 }
 
@@ -276,8 +289,10 @@ std::pair<int, int> addTriad(Builder& b, const ModalModelData& d, const GltfOpti
     throw sail::InputError("writeSailGltf(" + path + "): Sun direction must be non-zero");
   const float sx = float(1.5 * opt.sun_I[0] / sn), sy = float(1.5 * opt.sun_I[1] / sn),
               sz = float(1.5 * opt.sun_I[2] / sn);
-  const float axes[4][6] = {{1, 0, 0, 0.95f, 0.3f, 0.3f}, {0, 1, 0, 0.35f, 0.9f, 0.35f},
-                            {0, 0, 1, 0.45f, 0.6f, 1.0f}, {sx, sy, sz, 1.0f, 0.8f, 0.0f}};
+  const float axes[4][6] = {{1, 0, 0, 0.95f, 0.3f, 0.3f},
+                            {0, 1, 0, 0.35f, 0.9f, 0.35f},
+                            {0, 0, 1, 0.45f, 0.6f, 1.0f},
+                            {sx, sy, sz, 1.0f, 0.8f, 0.0f}};
   for (const auto& a : axes) {
     const float len = static_cast<float>(0.45 * L);
     triadPos.insert(triadPos.end(), {0, 0, 0, len * a[0], len * a[1], len * a[2]});
@@ -299,9 +314,8 @@ AnimationAccessors addAnimation(Builder& b, const std::vector<StateRecord>& fram
   const double t0 = frames.front().time, t1 = frames.back().time;
   std::vector<float> times(nf), rot, weights;
   for (int f = 0; f < nf; ++f)
-    times[f] = static_cast<float>(
-        t1 > t0 ? opt.playbackSeconds * (frames[f].time - t0) / (t1 - t0)
-                : (nf > 1 ? opt.playbackSeconds * f / (nf - 1) : 0.0));
+    times[f] = static_cast<float>(t1 > t0 ? opt.playbackSeconds * (frames[f].time - t0) / (t1 - t0)
+                                          : (nf > 1 ? opt.playbackSeconds * f / (nf - 1) : 0.0));
   for (int f = 1; f < nf; ++f)
     if (!(times[f] > times[f - 1]))
       throw sail::InputError("writeSailGltf(" + path + "): frame times must increase (frame " +
@@ -330,55 +344,54 @@ json gltfDocument(const Builder& b, const json& sailPrims, std::pair<int, int> t
   const int nf = static_cast<int>(frames.size());
   std::vector<float> w0(nf, 0.f);
   w0[0] = 1.f;
-  json meshes = json::array(
-      {{{"name", "sail"}, {"primitives", sailPrims}, {"weights", w0}},
-       {{"name", "inertial"},
-        {"primitives",
-         {{{"attributes", {{"POSITION", triad.first}, {"COLOR_0", triad.second}}},
-           {"material", 1},
-           {"mode", 1}}}}}});
+  json meshes =
+      json::array({{{"name", "sail"}, {"primitives", sailPrims}, {"weights", w0}},
+                   {{"name", "inertial"},
+                    {"primitives",
+                     {{{"attributes", {{"POSITION", triad.first}, {"COLOR_0", triad.second}}},
+                       {"material", 1},
+                       {"mode", 1}}}}}});
   json simTimes = json::array();
   for (const auto& fr : frames) simTimes.push_back(fr.time);
   const Eigen::Vector4d q0 = frames.front().q.head<4>().normalized();
-  return {
-      {"asset",
-       {{"version", "2.0"},
-        {"generator", "sailsim sail_render"},
-        {"extras",
-         {{"title", opt.title},
-          {"simTime", simTimes},
-          {"playbackSeconds", opt.playbackSeconds},
-          {"exaggeration", opt.exaggeration},
-          {"wRange", {-wRange, wRange}},
-          {"captions", opt.captions}}}}},
-      {"scene", 0},
-      {"scenes", {{{"nodes", {0}}}}},
-      {"nodes",
-       {{{"name", "Ground (z up)"},
-         {"rotation", {-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)}},
-         {"children", {1, 2}}},
-        {{"name", "sail"}, {"mesh", 0}, {"rotation", {q0[1], q0[2], q0[3], q0[0]}}},
-        {{"name", "inertial"}, {"mesh", 1}}}},
-      {"meshes", meshes},
-      {"materials",
-       {{{"name", "membrane"},
-         {"doubleSided", true},
-         {"pbrMetallicRoughness", {{"metallicFactor", 0.0}, {"roughnessFactor", 0.8}}}},
-        {{"name", "lines"},
-         {"pbrMetallicRoughness", {{"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}}},
-      {"animations",
-       {{{"name", "run"},
-         {"samplers",
-          {{{"input", anim.time}, {"output", anim.rotation}, {"interpolation", "LINEAR"}},
-           {{"input", anim.time}, {"output", anim.weights}, {"interpolation", "LINEAR"}}}},
-         {"channels",
-          {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "rotation"}}}},
-           {{"sampler", 1}, {"target", {{"node", 1}, {"path", "weights"}}}}}}}}},
-      {"accessors", b.accessors},
-      {"bufferViews", b.bufferViews},
-      {"buffers",
-       {{{"byteLength", b.bin.size()},
-         {"uri", "data:application/octet-stream;base64," + base64(b.bin)}}}}};
+  return {{"asset",
+           {{"version", "2.0"},
+            {"generator", "sailsim sail_render"},
+            {"extras",
+             {{"title", opt.title},
+              {"simTime", simTimes},
+              {"playbackSeconds", opt.playbackSeconds},
+              {"exaggeration", opt.exaggeration},
+              {"wRange", {-wRange, wRange}},
+              {"captions", opt.captions}}}}},
+          {"scene", 0},
+          {"scenes", {{{"nodes", {0}}}}},
+          {"nodes",
+           {{{"name", "Ground (z up)"},
+             {"rotation", {-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)}},
+             {"children", {1, 2}}},
+            {{"name", "sail"}, {"mesh", 0}, {"rotation", {q0[1], q0[2], q0[3], q0[0]}}},
+            {{"name", "inertial"}, {"mesh", 1}}}},
+          {"meshes", meshes},
+          {"materials",
+           {{{"name", "membrane"},
+             {"doubleSided", true},
+             {"pbrMetallicRoughness", {{"metallicFactor", 0.0}, {"roughnessFactor", 0.8}}}},
+            {{"name", "lines"},
+             {"pbrMetallicRoughness", {{"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}}},
+          {"animations",
+           {{{"name", "run"},
+             {"samplers",
+              {{{"input", anim.time}, {"output", anim.rotation}, {"interpolation", "LINEAR"}},
+               {{"input", anim.time}, {"output", anim.weights}, {"interpolation", "LINEAR"}}}},
+             {"channels",
+              {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "rotation"}}}},
+               {{"sampler", 1}, {"target", {{"node", 1}, {"path", "weights"}}}}}}}}},
+          {"accessors", b.accessors},
+          {"bufferViews", b.bufferViews},
+          {"buffers",
+           {{{"byteLength", b.bin.size()},
+             {"uri", "data:application/octet-stream;base64," + base64(b.bin)}}}}};
 }
 
 }  // namespace
@@ -533,9 +546,10 @@ void writeViewerHtml(const std::string& gltfPath, const std::string& htmlPath,
     viridis.push_back({c[0], c[1], c[2]});
   }
   std::ostringstream h;
-  h << kViewerHead << gltf << "</script>\n<script>\n" << three << "\n</script>\n<script>\n"
-    << loader << "\n</script>\n<script>\n" << orbit << "\n</script>\n<script>\nconst VIRIDIS = "
-    << viridis.dump() << ";\n"
+  h << kViewerHead << gltf << "</script>\n<script>\n"
+    << three << "\n</script>\n<script>\n"
+    << loader << "\n</script>\n<script>\n"
+    << orbit << "\n</script>\n<script>\nconst VIRIDIS = " << viridis.dump() << ";\n"
     << kViewerScript;
   writeAtomically(htmlPath, h.str());
 }

@@ -1,9 +1,6 @@
 #include "sail/render/image.h"
-#include "sail/common/errors.h"
-#include "sail/common/files.h"
 
 #include <png.h>
-
 #include <unistd.h>
 
 #include <cerrno>
@@ -12,6 +9,9 @@
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
+
+#include "sail/common/errors.h"
+#include "sail/common/files.h"
 
 namespace sail {
 

@@ -25,13 +25,13 @@ class OsMesaContext final : public Renderer::Context {
     const std::size_t bytes = static_cast<std::size_t>(width) * height * 4;
     if (buffer_.size() != bytes) buffer_.assign(bytes, 0);
     if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, width, height))
-      throw IoError("Renderer: OSMesaMakeCurrent failed for " + std::to_string(width) +
-                               " x " + std::to_string(height) + " px");
+      throw IoError("Renderer: OSMesaMakeCurrent failed for " + std::to_string(width) + " x " +
+                    std::to_string(height) + " px");
     GLint depthBits = 0;
     glGetIntegerv(GL_DEPTH_BITS, &depthBits);
     if (depthBits < 24)
       throw IoError("Renderer: OSMesa context has " + std::to_string(depthBits) +
-                               " depth bits, need 24");
+                    " depth bits, need 24");
     return buffer_.data();
   }
 

@@ -1,14 +1,12 @@
 #include "sail/render/overlay.h"
 
-#include "sail/simbody_sail/colormap.h"
-#include "sail/common/errors.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
-
+#include "sail/common/errors.h"
+#include "sail/simbody_sail/colormap.h"
 
 namespace sail {
 namespace {
@@ -128,8 +126,8 @@ LegendLayout layoutLegend(const Legend& lg, int width, int height, int s) {
   L.barH = std::max(20, height * 45 / 100);
   L.top = formatValue(lg.vmax);
   L.bottom = formatValue(lg.vmin);
-  const int labelW = std::max({measureText(L.top, s)[0], measureText(L.bottom, s)[0],
-                               measureText("0", s)[0] + 2 * s});
+  const int labelW = std::max(
+      {measureText(L.top, s)[0], measureText(L.bottom, s)[0], measureText("0", s)[0] + 2 * s});
   const int titleW = measureText(lg.label, s)[0];
   L.panelW = std::max(L.barW + 3 * s + labelW, titleW) + 2 * margin;
   L.panelX = width - L.panelW - margin;
@@ -171,8 +169,8 @@ void drawTriad(Image& image, const Overlay& overlay, const double* R, int s) {
   };
   std::vector<Item> items;
   for (const TriadAxis& a : overlay.triad) {
-    const double n = std::sqrt(a.dir_I[0] * a.dir_I[0] + a.dir_I[1] * a.dir_I[1] +
-                               a.dir_I[2] * a.dir_I[2]);
+    const double n =
+        std::sqrt(a.dir_I[0] * a.dir_I[0] + a.dir_I[1] * a.dir_I[1] + a.dir_I[2] * a.dir_I[2]);
     if (!(n > 0) || !std::isfinite(n))
       throw sail::InputError("Overlay triad axis '" + a.label +
                              "': direction must be finite and non-zero");

@@ -1,10 +1,10 @@
 #include "sail/render/renderer.h"
-#include "sail/common/errors.h"
 
 #include <algorithm>
 #include <stdexcept>
 
 #include "gl_context.h"
+#include "sail/common/errors.h"
 #include "scene.h"
 
 namespace sail {
@@ -35,8 +35,8 @@ Image downsample(const std::uint8_t* src, int w, int h, int k) {
 
 Renderer::Renderer(const RenderOptions& options) : options_(options) {
   if (options.supersample < 1 || options.supersample > 4)
-    throw sail::InputError(
-        "RenderOptions: supersample = " + std::to_string(options.supersample) + " outside [1, 4]");
+    throw sail::InputError("RenderOptions: supersample = " + std::to_string(options.supersample) +
+                           " outside [1, 4]");
   if (!(options.ambient >= 0 && options.ambient <= 1))
     throw sail::InputError("RenderOptions: ambient = " + sail::formatNumber(options.ambient) +
                            " outside [0, 1]");
@@ -54,8 +54,7 @@ Image Renderer::render(const SimTK::MultibodySystem& system, const SimTK::State&
                        const std::vector<ColoredMesh>& extra) {
   if (state.getSystemStage() < SimTK::Stage::Position)
     throw sail::InputError("Renderer::render: state realized to stage " +
-                           state.getSystemStage().getName() +
-                           "; realize it to Position or later");
+                           state.getSystemStage().getName() + "; realize it to Position or later");
   SimTK::Array_<SimTK::DecorativeGeometry> geometry;
   for (SimTK::Stage stage = SimTK::Stage::Topology; stage <= state.getSystemStage(); ++stage)
     system.calcDecorativeGeometryAndAppend(state, stage, geometry);
@@ -71,8 +70,7 @@ Image Renderer::renderGeometry(const SimTK::Array_<SimTK::DecorativeGeometry>& g
       std::any_of(geometry.begin(), geometry.end(),
                   [](const SimTK::DecorativeGeometry& g) { return g.getBodyId() != 0; });
   if (needsPositions && state.getSystemStage() < SimTK::Stage::Position)
-    throw sail::InputError("Renderer: state realized to stage " +
-                           state.getSystemStage().getName() +
+    throw sail::InputError("Renderer: state realized to stage " + state.getSystemStage().getName() +
                            "; body-fixed geometry or cameras need Position");
   detail::Scene scene;
   detail::SceneBuilder builder(matter, state, options_, scene);

@@ -1,27 +1,27 @@
 // sail_render: renders a saved run (states.h5) to PNG frames (and an MP4 where ffmpeg is
 // installed), or a mode shape of a model file to a PNG or a short animated sequence.
 // Usage: sail_render --help (the options are registered in class Args below).
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
-#include <algorithm>
 #include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "sail/render/comparison.h"
 #include "sail/common/checksum.h"
 #include "sail/common/cli.h"
 #include "sail/common/errors.h"
 #include "sail/common/files.h"
+#include "sail/geometry/constants.h"
+#include "sail/render/comparison.h"
 #include "sail/render/frame_reporter.h"
 #include "sail/render/gltf.h"
 #include "sail/render/renderer.h"
 #include "sail/render/sail_view.h"
 #include "sail/render/state_history.h"
-#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -89,7 +89,8 @@ class Args {
         {"--stats", "--run: print the sail's frame coverage and the smallest sight angle"}};
     const char* keys[][3] = {
         {"--run", "DIR", "render the saved run DIR/states.h5"},
-        {"--model", "FILE.h5", "the model file (a mode shape; for --run, instead of the one named in the run)"},
+        {"--model", "FILE.h5",
+         "the model file (a mode shape; for --run, instead of the one named in the run)"},
         {"--comparison", "DIR[,DIR...]", "side-by-side video of runs of one maneuver"},
         {"--frames", "OUTDIR", "folder of the PNG frames (and the MP4)"},
         {"--out", "FILE.png", "--model: the picture of the mode"},
@@ -123,8 +124,8 @@ class Args {
     char* end = nullptr;
     const double v = std::strtod(s.c_str(), &end);
     if (end == s.c_str() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi)
-      throw UsageError(k + " = '" + s + "': expected a number in [" + sail::formatNumber(lo) + ", " +
-                       sail::formatNumber(hi) + "]");
+      throw UsageError(k + " = '" + s + "': expected a number in [" + sail::formatNumber(lo) +
+                       ", " + sail::formatNumber(hi) + "]");
     return v;
   }
   int integer(const std::string& k, int def, int lo, int hi) const {
@@ -207,8 +208,8 @@ sail::ModalModel loadRunModel(const Args& args, const fs::path& runDir,
   sail::ModalModel model = sail::readModalModel(modelPath);
   if (model.numModes() < history.info.modes)
     throw sail::IoError(modelPath + " has " + std::to_string(model.numModes()) +
-                        " modes, fewer than the " + std::to_string(history.info.modes) +
-                        " of " + (runDir / "states.h5").string());
+                        " modes, fewer than the " + std::to_string(history.info.modes) + " of " +
+                        (runDir / "states.h5").string());
   return model;
 }
 
@@ -237,8 +238,9 @@ void writeRunGltf(const Args& args, const sail::ModalModel& model, int modes,
   for (int i = 0; i < history.numRows(); i += every) {
     rows.push_back(history.row(i));
     const Eigen::Vector4d q = rows.back().q.head<4>();
-    const SimTK::Vec3 e = SimTK::Rotation(SimTK::Quaternion(q[0], q[1], q[2], q[3]))
-                              .convertRotationToBodyFixedXYZ() * (180.0 / sail::kPi);
+    const SimTK::Vec3 e =
+        SimTK::Rotation(SimTK::Quaternion(q[0], q[1], q[2], q[3])).convertRotationToBodyFixedXYZ() *
+        (180.0 / sail::kPi);
     char buf[160];
     std::snprintf(buf, sizeof buf, "t = %.1f s   Euler XYZ %.1f, %.1f, %.1f deg", history.time[i],
                   e[0], e[1], e[2]);
@@ -298,16 +300,15 @@ void renderRunFramesInto(const Args& args, const sail::ModalModel& model, int mo
   FrameStats st;
   if (stats) {
     view.setRecord(history.row(0));
-    st.background = renderer.renderGeometry({}, view.updSystem().getMatterSubsystem(),
-                                            view.updState(), camera);
+    st.background =
+        renderer.renderGeometry({}, view.updSystem().getMatterSubsystem(), view.updState(), camera);
   }
   int index = 0;
   for (int i = 0; i < history.numRows(); i += every, ++index) {
     view.setRecord(history.row(i));
     if (stats) st.add(view, renderer, camera);
-    const sail::Image image =
-        view.render(renderer, camera,
-                    view.makeOverlay(history.info.controller, history.info.scenario));
+    const sail::Image image = view.render(
+        renderer, camera, view.makeOverlay(history.info.controller, history.info.scenario));
     sail::writePng(image, (frames / sail::makeFrameName(index)).string());
     if (index % 25 == 0 || index + 1 == total)
       std::cerr << "sail_render: frame " << index + 1 << "/" << total << " (t = " << history.time[i]
@@ -398,7 +399,8 @@ int renderComparisonMode(const Args& args) {
   opt.model = args.str("--model");
   opt.mp4 = !args.has("--no-mp4");
   for (const std::string& d : dirs)
-    if (d.empty()) throw UsageError("--comparison: empty folder name in '" + args.str("--comparison") + "'");
+    if (d.empty())
+      throw UsageError("--comparison: empty folder name in '" + args.str("--comparison") + "'");
   if (dirs.size() == 1 && !fs::exists(fs::path(dirs[0]) / "states.h5")) {
     if (!fs::is_directory(dirs[0]))
       throw sail::IoError("--comparison " + dirs[0] + ": no such folder");
@@ -411,7 +413,8 @@ int renderComparisonMode(const Args& args) {
                           ": neither it nor any subfolder holds a states.h5");
     dirs = subs;
   }
-  if (dirs.size() > 6) throw UsageError("--comparison: at most 6 runs, got " + std::to_string(dirs.size()));
+  if (dirs.size() > 6)
+    throw UsageError("--comparison: at most 6 runs, got " + std::to_string(dirs.size()));
   std::vector<std::string> labels;
   if (args.has("--labels")) {
     labels = splitList(args.str("--labels"));
@@ -424,13 +427,13 @@ int renderComparisonMode(const Args& args) {
     runs.push_back({dirs[k], labels.empty() ? "" : labels[k]});
   fs::path parent = fs::path(dirs[0]).lexically_normal();
   if (parent.filename().empty()) parent = parent.parent_path();
-  const std::string frames = args.has("--frames") ? args.str("--frames")
-                                                  : (parent.parent_path() / "comparison").string();
+  const std::string frames =
+      args.has("--frames") ? args.str("--frames") : (parent.parent_path() / "comparison").string();
   std::cerr << "sail_render: comparison of " << runs.size() << " runs, " << opt.frames
             << " frames to " << frames << "\n";
   const sail::ComparisonResult r = sail::renderComparison(runs, frames, opt);
-  std::cout << "comparison: " << r.frames << " frames " << opt.width << "x" << opt.height
-            << " in " << r.renderSeconds << " s (reading + rendering + PNG)";
+  std::cout << "comparison: " << r.frames << " frames " << opt.width << "x" << opt.height << " in "
+            << r.renderSeconds << " s (reading + rendering + PNG)";
   if (!r.mp4.empty()) std::cout << "; " << r.mp4 << " in " << r.mp4Seconds << " s";
   std::cout << "\n";
   return 0;
@@ -486,8 +489,8 @@ int renderMode(const Args& args) {
     throw UsageError("--animate needs --frames OUTDIR");
   const sail::ModalModel model = sail::readModalModel(modelPath);
   if (k > model.numModes())
-    throw sail::InputError("--mode " + std::to_string(k) + ": " + modelPath +
-                           " has modes 1.." + std::to_string(model.numModes()));
+    throw sail::InputError("--mode " + std::to_string(k) + ": " + modelPath + " has modes 1.." +
+                           std::to_string(model.numModes()));
   Eigen::VectorXd unit = Eigen::VectorXd::Zero(model.numModes());
   unit[k - 1] = 1.0;
   const double maxDisp = sail::calcMaxNodalDisplacement(model, unit);
@@ -537,13 +540,15 @@ int renderMode(const Args& args) {
 // The mode the options select, after the checks that need no file.
 int dispatch(const Args& args) {
   if (args.has("--run") && args.has("--model") && args.has("--mode"))
-    throw UsageError("--run and --mode cannot be combined: --run renders a saved run, "
-                     "--model FILE.h5 --mode K renders a mode shape");
+    throw UsageError(
+        "--run and --mode cannot be combined: --run renders a saved run, "
+        "--model FILE.h5 --mode K renders a mode shape");
   if (args.has("--run") && args.has("--mode"))
     throw UsageError("--mode K belongs to --model FILE.h5 --mode K; it cannot be used with --run");
   if (args.has("--run") && args.has("--out"))
-    throw UsageError("--out FILE.png belongs to --model FILE.h5 --mode K; --run writes frames "
-                     "to --frames OUTDIR");
+    throw UsageError(
+        "--out FILE.png belongs to --model FILE.h5 --mode K; --run writes frames "
+        "to --frames OUTDIR");
   if (args.has("--out")) {
     std::error_code ec;
     if (fs::is_directory(args.str("--out"), ec))

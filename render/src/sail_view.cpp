@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "sail/simbody_sail/colormap.h"
-#include "sail/geometry/constants.h"
 #include "sail/common/choices.h"
 #include "sail/common/errors.h"
+#include "sail/geometry/constants.h"
+#include "sail/simbody_sail/colormap.h"
 
 namespace sail {
 
@@ -17,8 +17,8 @@ StateRecord captureStateRecord(const FlexibleSail& sail, const SimTK::State& s) 
   const SimTK::Vector& q = sail.getBody().getQAsVector(s);
   const SimTK::Vector& u = sail.getBody().getUAsVector(s);
   if (q.size() != 7 || u.size() != 6)
-    throw sail::InputError("captureStateRecord: the sail body has " +
-                           std::to_string(q.size()) + " q and " + std::to_string(u.size()) +
+    throw sail::InputError("captureStateRecord: the sail body has " + std::to_string(q.size()) +
+                           " q and " + std::to_string(u.size()) +
                            " u; expected a quaternion Free mobilizer (7 q, 6 u)");
   for (int k = 0; k < 7; ++k) r.q[k] = q[k];
   for (int k = 0; k < 6; ++k) r.u[k] = u[k];
@@ -57,9 +57,9 @@ StateHistoryReporter::StateHistoryReporter(const FlexibleSail& sail, SimTK::Real
                                            int rowsPerFlush)
     : SimTK::PeriodicEventReporter(checkedInterval(interval)), sail_(sail) {
   if (info.modes != sail.getNumModes())
-    throw sail::InputError(
-        "StateHistoryReporter(" + path + "): info.modes = " + std::to_string(info.modes) +
-        " but the sail has " + std::to_string(sail.getNumModes()) + " modes");
+    throw sail::InputError("StateHistoryReporter(" + path +
+                           "): info.modes = " + std::to_string(info.modes) + " but the sail has " +
+                           std::to_string(sail.getNumModes()) + " modes");
   writer_ = std::make_unique<StateHistoryWriter>(path, info, rowsPerFlush);
 }
 

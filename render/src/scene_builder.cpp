@@ -2,10 +2,10 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include "sail/common/errors.h"
 
-#include "scene.h"
+#include "sail/common/errors.h"
 #include "sail/geometry/constants.h"
+#include "scene.h"
 
 namespace sail::detail {
 namespace {
@@ -152,8 +152,8 @@ LocalMesh makeBrick(const Vec3& h) {
 Transform SceneBuilder::calcX_ID(const SimTK::DecorativeGeometry& g) const {
   const int id = g.getBodyId();
   if (id < 0 || id >= matter_.getNumBodies())
-    throw sail::InputError("Renderer: decoration body id " + std::to_string(id) +
-                           " outside [0, " + std::to_string(matter_.getNumBodies()) + ")");
+    throw sail::InputError("Renderer: decoration body id " + std::to_string(id) + " outside [0, " +
+                           std::to_string(matter_.getNumBodies()) + ")");
   if (id == 0) return g.getTransform();
   const Transform& X_IB =
       matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(id)).getBodyTransform(state_);
@@ -404,9 +404,8 @@ void SceneBuilder::implementMeshFileGeometry(const SimTK::DecorativeMeshFile& g)
 
 void SceneBuilder::addColoredMesh(const ColoredMesh& mesh) {
   if (mesh.color.size() != mesh.p_I.size())
-    throw sail::InputError("ColoredMesh: " + std::to_string(mesh.color.size()) +
-                           " colours for " + std::to_string(mesh.p_I.size()) +
-                           " vertices; need one per vertex");
+    throw sail::InputError("ColoredMesh: " + std::to_string(mesh.color.size()) + " colours for " +
+                           std::to_string(mesh.p_I.size()) + " vertices; need one per vertex");
   if (!(mesh.opacity >= 0 && mesh.opacity <= 1))
     throw sail::InputError("ColoredMesh: opacity = " + sail::formatNumber(mesh.opacity) +
                            " outside [0, 1]");
@@ -415,8 +414,8 @@ void SceneBuilder::addColoredMesh(const ColoredMesh& mesh) {
   for (const auto& t : mesh.triangles) {
     for (int q : t)
       if (q < 0 || q >= nv)
-        throw sail::InputError("ColoredMesh: vertex index " + std::to_string(q) +
-                               " outside [0, " + std::to_string(nv) + ")");
+        throw sail::InputError("ColoredMesh: vertex index " + std::to_string(q) + " outside [0, " +
+                               std::to_string(nv) + ")");
     const Vec3 fn =
         (mesh.p_I[static_cast<std::size_t>(t[1])] - mesh.p_I[static_cast<std::size_t>(t[0])]) %
         (mesh.p_I[static_cast<std::size_t>(t[2])] - mesh.p_I[static_cast<std::size_t>(t[0])]);

@@ -2,18 +2,17 @@
 
 #include <H5Cpp.h>
 
-#include <filesystem>
-
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 #include <utility>
 #include <vector>
 
-#include "sail/hdf5/hdf5_util.h"
 #include "sail/common/checksum.h"
 #include "sail/common/errors.h"
+#include "sail/hdf5/hdf5_util.h"
 
 namespace sail {
 namespace {
@@ -51,8 +50,8 @@ class StateHistoryWriter::Impl {
       throw sail::InputError("StateHistoryWriter: modes = " + std::to_string(info.modes) +
                              " must be >= 0");
     if (rowsPerFlush < 1)
-      throw sail::InputError(
-          "StateHistoryWriter: rowsPerFlush = " + std::to_string(rowsPerFlush) + " must be >= 1");
+      throw sail::InputError("StateHistoryWriter: rowsPerFlush = " + std::to_string(rowsPerFlush) +
+                             " must be >= 1");
     if (info_.modelChecksum.empty() && !info_.modelFile.empty()) {
       std::error_code ec;
       if (std::filesystem::is_regular_file(info_.modelFile, ec))
@@ -297,11 +296,13 @@ class Reader {
       const int rank = space.getSimpleExtentNdims();
       const int wantRank = cols == 0 ? 1 : 2;
       if (rank != wantRank)
-        data.fail(name, "has rank " + std::to_string(rank) + ", expected " + std::to_string(wantRank));
+        data.fail(name,
+                  "has rank " + std::to_string(rank) + ", expected " + std::to_string(wantRank));
       std::array<hsize_t, 2> dims{0, 0};
       space.getSimpleExtentDims(dims.data());
       if (wantRank == 2 && dims[1] != cols)
-        data.fail(name, "has " + std::to_string(dims[1]) + " columns, expected " + std::to_string(cols));
+        data.fail(name,
+                  "has " + std::to_string(dims[1]) + " columns, expected " + std::to_string(cols));
       hsize_t rows = dims[0];
       if (keepRows >= 0) {
         if (rows < static_cast<hsize_t>(keepRows))
@@ -366,8 +367,7 @@ StateHistory readStateHistory(const std::string& path) {
   StateHistory h;
   h.path = path;
   h.info.modes = r.intAttribute("modes");
-  if (h.info.modes < 0)
-    r.attribute.fail("modes", std::to_string(h.info.modes), "", "must be >= 0");
+  if (h.info.modes < 0) r.attribute.fail("modes", std::to_string(h.info.modes), "", "must be >= 0");
   h.info.modelFile = r.stringAttribute("model_file");
   h.info.controller = r.stringAttribute("controller");
   h.info.scenario = r.stringAttribute("scenario");
@@ -380,7 +380,8 @@ StateHistory readStateHistory(const std::string& path) {
   for (long i = 1; i < T; ++i)
     if (h.time[i] < h.time[i - 1])
       r.data.fail("time", "decreases at row " + std::to_string(i) + " (" +
-                              formatNumber(h.time[i - 1]) + " -> " + formatNumber(h.time[i]) + " s)");
+                              formatNumber(h.time[i - 1]) + " -> " + formatNumber(h.time[i]) +
+                              " s)");
   const hsize_t n = static_cast<hsize_t>(h.info.modes);
   fill(h.q, r.dataset("q", 7, &rows, T), T, 7);
   fill(h.u, r.dataset("u", 6, &rows, T), T, 6);

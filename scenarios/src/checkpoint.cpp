@@ -1,19 +1,18 @@
 #include "sail/scenarios/checkpoint.h"
 
-#include "sail/common/checksum.h"
-#include "sail/scenarios/run_output.h"
-#include "sail/common/errors.h"
-
-#include <nlohmann/json.hpp>
-
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+
+#include "sail/common/checksum.h"
+#include "sail/common/errors.h"
+#include "sail/scenarios/run_output.h"
 
 namespace sail {
 namespace {
@@ -36,7 +35,7 @@ json hexArray(const std::vector<double>& v) {
 
 // Reads a document while naming the file and the key of anything wrong in it.
 class Reader : public InputChecker {
-public:
+ public:
   explicit Reader(std::string source) : InputChecker(std::move(source)) {}
   const json& at(const json& j, const std::string& parent, const std::string& key) const {
     const std::string full = parent.empty() ? key : parent + "." + key;
@@ -56,7 +55,8 @@ public:
     if (!j.is_array()) fail(key, "expected a list of hexadecimal float strings");
     std::vector<double> v;
     v.reserve(j.size());
-    for (size_t i = 0; i < j.size(); ++i) v.push_back(real(j[i], key + "[" + std::to_string(i) + "]"));
+    for (size_t i = 0; i < j.size(); ++i)
+      v.push_back(real(j[i], key + "[" + std::to_string(i) + "]"));
     return v;
   }
   long integer(const json& j, const std::string& key) const {
@@ -104,9 +104,9 @@ void loadValue(const SavedDiscreteVariable& d, SimTK::AbstractValue& v, const st
                const std::string& source) {
   auto sizeCheck = [&](size_t n) {
     if (d.values.size() != n)
-      throw sail::InputError(source + ": discrete variable " + where + " (" + d.type +
-                             ") has " + std::to_string(d.values.size()) +
-                             " values, the model's has " + std::to_string(n));
+      throw sail::InputError(source + ": discrete variable " + where + " (" + d.type + ") has " +
+                             std::to_string(d.values.size()) + " values, the model's has " +
+                             std::to_string(n));
   };
   auto typeFail = [&]() {
     throw sail::InputError(source + ": discrete variable " + where + " is a " + d.type +
@@ -140,8 +140,8 @@ void loadValue(const SavedDiscreteVariable& d, SimTK::AbstractValue& v, const st
     sizeCheck(1);
     SimTK::Value<bool>::updDowncast(v).upd() = d.values[0] != 0.0;
   } else {
-    throw sail::InputError(source + ": discrete variable " + where + ": unknown type '" +
-                           d.type + "'");
+    throw sail::InputError(source + ": discrete variable " + where + ": unknown type '" + d.type +
+                           "'");
   }
 }
 
@@ -225,7 +225,8 @@ void updateSavedState(const SimTK::State& s, SavedState& saved) {
 void restoreState(const SavedState& saved, SimTK::State& s, const std::string& source) {
   const SavedState layout = saveState(s);  // the places and types of this System's State
   if (layout.configuration != saved.configuration)
-    throw sail::InputError(source + ": the State's configuration variables differ from "
+    throw sail::InputError(source +
+                           ": the State's configuration variables differ from "
                            "the model's (another Simbody or another system layout)");
   if (layout.discrete.size() != saved.discrete.size())
     throw sail::InputError(source + ": " + std::to_string(saved.discrete.size()) +
@@ -252,15 +253,15 @@ std::string scenarioChecksum(const ScenarioConfig& c) {
   // controllers (the checkpoint names its run), plots (figures are drawn at the end).
   std::ostringstream t;
   auto v3 = [&](const Eigen::Vector3d& v) { return hex(v[0]) + "," + hex(v[1]) + "," + hex(v[2]); };
-  t << "name=" << c.name << "\nexport_modes=" << c.exportModes << "\nselect=" << exportSelections().name(c.exportSelect)
-    << "\nmodes=" << c.modes << "\nk=" << hex(c.k) << "\nk_prime=" << hex(c.kPrime)
-    << "\nk_v=" << hex(c.kV) << "\nestimator=" << c.estimator
-    << "\ncutoff=" << hex(c.estimatorCutoffHz) << "\nrate=" << hex(c.controlRateHz)
-    << "\nnoise=" << hex(c.sensors.attitudeSigma) << "," << hex(c.sensors.attitudeBias) << ","
-    << hex(c.sensors.rateSigma) << "," << hex(c.sensors.rateBias) << ","
-    << hex(c.sensors.tipVelocitySigma) << "," << hex(c.sensors.tipVelocityBias) << ","
-    << hex(c.sensors.hubVelocitySigma) << "," << hex(c.sensors.hubVelocityBias)
-    << "\nseed=" << c.sensors.seed << "\nw=" << hex(c.w1) << ","
+  t << "name=" << c.name << "\nexport_modes=" << c.exportModes
+    << "\nselect=" << exportSelections().name(c.exportSelect) << "\nmodes=" << c.modes
+    << "\nk=" << hex(c.k) << "\nk_prime=" << hex(c.kPrime) << "\nk_v=" << hex(c.kV)
+    << "\nestimator=" << c.estimator << "\ncutoff=" << hex(c.estimatorCutoffHz)
+    << "\nrate=" << hex(c.controlRateHz) << "\nnoise=" << hex(c.sensors.attitudeSigma) << ","
+    << hex(c.sensors.attitudeBias) << "," << hex(c.sensors.rateSigma) << ","
+    << hex(c.sensors.rateBias) << "," << hex(c.sensors.tipVelocitySigma) << ","
+    << hex(c.sensors.tipVelocityBias) << "," << hex(c.sensors.hubVelocitySigma) << ","
+    << hex(c.sensors.hubVelocityBias) << "\nseed=" << c.sensors.seed << "\nw=" << hex(c.w1) << ","
     << hex(c.w2) << "\nslew=" << hex(c.slewRateLimit) << "\nlag=" << hex(c.lagTimeConstant)
     << "\nsun=" << v3(c.sunDirection_I) << "\npressure=" << hex(c.pressure)
     << "\nmembrane_srp=" << c.membraneSrp << "\npaper_linear=" << c.paperLinear
@@ -269,8 +270,7 @@ std::string scenarioChecksum(const ScenarioConfig& c) {
     << "\ninitial_rate=" << v3(c.initialRate_B) << "\nduration=" << hex(c.duration)
     << "\nintegrator=" << integratorSetting(c) << "\naccuracy=" << hex(c.accuracy)
     << "\noutput_interval=" << hex(c.outputInterval) << "\nstates=" << c.writeStates
-    << "\ncheckpoint_interval=" << hex(c.checkpointInterval) << "\nframes=" << c.frames
-    << "\n";
+    << "\ncheckpoint_interval=" << hex(c.checkpointInterval) << "\nframes=" << c.frames << "\n";
   return bytesChecksum(t.str());
 }
 
@@ -306,8 +306,10 @@ void writeCheckpoint(const std::string& path, const Checkpoint& ck) {
   st["z"] = hexArray(s.z);
   st["discrete"] = json::array();
   for (const auto& d : s.discrete)
-    st["discrete"].push_back(
-        {{"subsystem", d.subsystem}, {"index", d.index}, {"type", d.type}, {"values", hexArray(d.values)}});
+    st["discrete"].push_back({{"subsystem", d.subsystem},
+                              {"index", d.index},
+                              {"type", d.type},
+                              {"values", hexArray(d.values)}});
   st["configuration"] = s.configuration;
   j["state"] = st;
   j["next_step_size"] = hex(ck.nextStepSize);
@@ -377,8 +379,8 @@ void readSamples(const Reader& r, const json& j, Checkpoint& ck) {
     ck.samples.push_back({x[0], x[1], x[2], x[3], x[4]});
   }
   if (static_cast<int>(ck.samples.size()) != ck.csvRows)
-    r.fail("samples", std::to_string(ck.samples.size()) + " samples but csv_rows = " +
-                          std::to_string(ck.csvRows));
+    r.fail("samples", std::to_string(ck.samples.size()) +
+                          " samples but csv_rows = " + std::to_string(ck.csvRows));
 }
 
 VaneRateStats readVaneStats(const Reader& r, const json& v) {
@@ -393,8 +395,12 @@ VaneRateStats readVaneStats(const Reader& r, const json& v) {
 }
 
 RunStatistics readStatistics(const Reader& r, const json& s) {
-  auto count = [&](const char* k) { return r.integer(r.at(s, "statistics", k), std::string("statistics.") + k); };
-  auto seconds = [&](const char* k) { return r.real(r.at(s, "statistics", k), std::string("statistics.") + k); };
+  auto count = [&](const char* k) {
+    return r.integer(r.at(s, "statistics", k), std::string("statistics.") + k);
+  };
+  auto seconds = [&](const char* k) {
+    return r.real(r.at(s, "statistics", k), std::string("statistics.") + k);
+  };
   RunStatistics rs;
   rs.stepsTaken = count("steps_taken");
   rs.stepsAttempted = count("steps_attempted");
@@ -468,8 +474,7 @@ Checkpoint readCheckpoint(const std::string& path) {
   ck.wallTime = r.real(r.at(j, "", "wall_time"), "wall_time");
   ck.resumes = static_cast<int>(r.integer(r.at(j, "", "resumes"), "resumes"));
   ck.nextCheckpointTime = r.real(r.at(j, "", "next_checkpoint_time"), "next_checkpoint_time");
-  if (!std::isfinite(ck.state.time) || ck.csvRows < 0 || ck.stateRows < 0 ||
-      !(ck.nextStepSize > 0))
+  if (!std::isfinite(ck.state.time) || ck.csvRows < 0 || ck.stateRows < 0 || !(ck.nextStepSize > 0))
     r.fail("state.time", "the checkpoint's time, row counts or step size are not valid");
   return ck;
 }

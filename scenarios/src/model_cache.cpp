@@ -5,15 +5,6 @@
 // that does not read back (corrupt, truncated) is reported and exported again.
 #include "sail/scenarios/model_cache.h"
 
-#include "sail/fem_export/fem_modal.h"
-#include "sail/modal_model/modal_model.h"
-#include "sail/scenarios/run_folder.h"
-#include "sail/fem_export/sail_description.h"
-#include "sail/fem_export/sail_fem.h"
-#include "sail/common/yaml_checks.h"
-#include "sail/common/errors.h"
-#include "sail/common/files.h"
-
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
@@ -26,6 +17,15 @@
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
+
+#include "sail/common/errors.h"
+#include "sail/common/files.h"
+#include "sail/common/yaml_checks.h"
+#include "sail/fem_export/fem_modal.h"
+#include "sail/fem_export/sail_description.h"
+#include "sail/fem_export/sail_fem.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/run_folder.h"
 
 namespace fs = std::filesystem;
 
@@ -48,7 +48,7 @@ std::string readSailFile(const std::string& path) {
 
 // Blocking exclusive flock on <entry>.lock for the lifetime of the object.
 class EntryLock {
-public:
+ public:
   explicit EntryLock(const std::string& entry) : path_(entry + ".lock") {
     fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0) throw sail::IoError(describeSystemError("cannot open cache lock", path_, errno));
@@ -62,7 +62,7 @@ public:
   EntryLock(const EntryLock&) = delete;
   EntryLock& operator=(const EntryLock&) = delete;
 
-private:
+ private:
   std::string path_;
   int fd_ = -1;
 };
@@ -71,8 +71,12 @@ ExportOptions exportOptions(const ScenarioConfig& c) {
   ExportOptions o;
   o.modes = c.exportModes;
   switch (c.exportSelect) {
-    case ExportSelection::Count: o.selection = ModeSelection::Count; break;
-    case ExportSelection::Participation: o.selection = ModeSelection::Participation; break;
+    case ExportSelection::Count:
+      o.selection = ModeSelection::Count;
+      break;
+    case ExportSelection::Participation:
+      o.selection = ModeSelection::Participation;
+      break;
   }
   o.source_file = c.sailFile;
   o.command_line = "sail_run model cache: " + describeExportOptions(c);
@@ -104,15 +108,15 @@ void exportInto(const ScenarioConfig& c, const std::string& out) {
         fem, exportOptions(c), [](const std::string& m) { std::cerr << "  " << m << '\n'; });
     writeModalModel(ModalModel::fromData(ex.data, c.sailFile), out);
   } catch (const std::exception& e) {
-    throw sail::IoError("model export of " + c.sailFile + " into the cache failed: " +
-                        e.what());
+    throw sail::IoError("model export of " + c.sailFile + " into the cache failed: " + e.what());
   }
 }
 
 }  // namespace
 
 std::string describeExportOptions(const ScenarioConfig& c) {
-  return "modes " + std::to_string(c.exportModes) + ", select " + exportSelections().name(c.exportSelect);
+  return "modes " + std::to_string(c.exportModes) + ", select " +
+         exportSelections().name(c.exportSelect);
 }
 
 ModelVersions currentModelVersions() { return {kModalModelSchemaVersion, kFemModelVersion}; }

@@ -1,12 +1,11 @@
 #include "sail/scenarios/model_checks.h"
-#include "sail/common/errors.h"
 
 #include <Eigen/Eigenvalues>
-
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
+#include "sail/common/errors.h"
 #include "sail/geometry/constants.h"
 
 namespace sail {
@@ -47,8 +46,9 @@ void checkModelPlausibility(const ModalModel& model, int modes, const std::strin
   const double traceBound = 2.0 * d.mass * rMax * rMax * 1.01;
   if (rMax > 0 && d.inertia.trace() > traceBound) {
     std::ostringstream m;
-    m << "trace of the inertia " << d.inertia.trace() << " kg m^2 exceeds 2 m r_max^2 = "
-      << traceBound / 1.01 << " kg m^2 (m = " << d.mass << " kg, r_max = " << rMax << " m)";
+    m << "trace of the inertia " << d.inertia.trace()
+      << " kg m^2 exceeds 2 m r_max^2 = " << traceBound / 1.01 << " kg m^2 (m = " << d.mass
+      << " kg, r_max = " << rMax << " m)";
     implausible(source, "inertia", m.str());
   }
   for (int k = 0; k < modes; ++k) {
@@ -62,8 +62,8 @@ void checkModelPlausibility(const ModalModel& model, int modes, const std::strin
     const double z = d.zeta.size() > k ? d.zeta[k] : 0.0;
     if (!(z >= 0.0 && z <= lim.maxDampingRatio)) {
       std::ostringstream m;
-      m << "mode " << k + 1 << ": damping ratio " << z << " is outside [0, "
-        << lim.maxDampingRatio << "]";
+      m << "mode " << k + 1 << ": damping ratio " << z << " is outside [0, " << lim.maxDampingRatio
+        << "]";
       implausible(source, "zeta", m.str());
     }
   }

@@ -6,7 +6,9 @@
 int main(int argc, char** argv) {
   sail::ScenarioCliDefaults d;
   d.name = "paper_maneuver";
-  d.description = "The paper's maneuver (section 8.2, scenarios/configs/paper_maneuver.yaml) with the three\ncontrollers, then frames of one run and the side-by-side comparison video.";
+  d.description =
+      "The paper's maneuver (section 8.2, scenarios/configs/paper_maneuver.yaml) with the "
+      "three\ncontrollers, then frames of one run and the side-by-side comparison video.";
   d.builtinScenario = "paper_maneuver.yaml";
   d.renderController = "av1";
   d.comparisonVideo = true;  // <out>/comparison/comparison.mp4: the three controllers side by side

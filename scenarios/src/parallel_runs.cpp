@@ -1,32 +1,32 @@
 #include "sail/scenarios/parallel_runs.h"
 
-#include "sail/scenarios/run_folder.h"
-#include "sail/scenarios/run_output.h"
-#include "sail/scenarios/run_status.h"
-#include "sail/scenarios/scenario_runner.h"
-#include "sail/common/child_process.h"
-#include "sail/common/errors.h"
-
-#include <nlohmann/json.hpp>
+#include <fcntl.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <chrono>
 #include <cstring>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+
+#include "sail/common/child_process.h"
+#include "sail/common/errors.h"
+#include "sail/scenarios/run_folder.h"
+#include "sail/scenarios/run_output.h"
+#include "sail/scenarios/run_status.h"
+#include "sail/scenarios/scenario_runner.h"
 
 namespace fs = std::filesystem;
 
@@ -43,7 +43,7 @@ struct Child {
   pid_t pid = -1;
   bool started = false, done = false;
   int exitCode = 0;
-  bool hadOldSummary = false;                 // a previous result is in runDir
+  bool hadOldSummary = false;  // a previous result is in runDir
   std::filesystem::file_time_type oldSummaryTime{};
 };
 
@@ -176,9 +176,13 @@ class Scheduler {
   Scheduler(std::vector<Child>& children, std::vector<FollowUpTask>* tasks, int jobs,
             std::string exe, std::vector<std::string> childArgs, std::string outDir,
             std::string lockedOutDir)
-      : children_(children), jobs_(std::max(1, jobs)), exe_(std::move(exe)),
-        childArgs_(std::move(childArgs)), outDir_(std::move(outDir)),
-        lockedOutDir_(std::move(lockedOutDir)), tty_(::isatty(2)) {
+      : children_(children),
+        jobs_(std::max(1, jobs)),
+        exe_(std::move(exe)),
+        childArgs_(std::move(childArgs)),
+        outDir_(std::move(outDir)),
+        lockedOutDir_(std::move(lockedOutDir)),
+        tty_(::isatty(2)) {
     if (!tasks) return;
     for (FollowUpTask& t : *tasks) {
       t.exitCode = -1;
@@ -318,7 +322,8 @@ std::vector<RunSummary> collectSummaries(std::vector<Child>& children) {
     RunSummary r;
     try {
       const fs::path sum = fs::path(ch.runDir) / "summary.json";
-      if (ch.hadOldSummary && fs::exists(sum, ec) && fs::last_write_time(sum, ec) == ch.oldSummaryTime)
+      if (ch.hadOldSummary && fs::exists(sum, ec) &&
+          fs::last_write_time(sum, ec) == ch.oldSummaryTime)
         throw sail::IoError("only the previous run's summary is there");
       r = readRunSummary(ch.runDir);
     } catch (const std::exception& e) {
@@ -359,7 +364,8 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
             << " s; logs in <out>/<controller>/run.log\n";
 
   gForward = 0;
-  struct sigaction sa {}, oldInt {}, oldTerm {};
+  struct sigaction sa {
+  }, oldInt{}, oldTerm{};
   sa.sa_handler = onParentSignal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, &oldInt);
@@ -379,8 +385,10 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
   std::vector<RunSummary> results = collectSummaries(children);
   const FigureOutcome fig = plotControllerComparison(config, results, outDir);
   if (fig.failed()) {
-    if (failedOutputs) failedOutputs->push_back(fig.message);
-    else std::cerr << "plots: " << fig.message << '\n';
+    if (failedOutputs)
+      failedOutputs->push_back(fig.message);
+    else
+      std::cerr << "plots: " << fig.message << '\n';
   }
   return results;
 }

@@ -1,6 +1,4 @@
 #include "sail/scenarios/run_folder.h"
-#include "sail/common/errors.h"
-#include "sail/common/files.h"
 
 #include <fcntl.h>
 #include <stdio.h>
@@ -8,12 +6,15 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <set>
 #include <stdexcept>
 #include <string>
+
+#include "sail/common/errors.h"
+#include "sail/common/files.h"
 
 namespace fs = std::filesystem;
 

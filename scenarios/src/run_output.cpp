@@ -1,7 +1,4 @@
 #include "sail/scenarios/run_output.h"
-#include "sail/common/child_process.h"
-#include "sail/common/errors.h"
-#include "sail/common/png_check.h"
 
 #include <sys/statvfs.h>
 #include <unistd.h>
@@ -12,10 +9,14 @@
 #include <cstring>
 #include <filesystem>
 #include <iomanip>
-#include <iterator>
 #include <iostream>
+#include <iterator>
 #include <sstream>
 #include <stdexcept>
+
+#include "sail/common/child_process.h"
+#include "sail/common/errors.h"
+#include "sail/common/png_check.h"
 
 namespace fs = std::filesystem;
 
@@ -25,8 +26,7 @@ CsvSeries::CsvSeries(std::string path, std::vector<std::string> header,
                      const std::vector<std::string>& comments)
     : path_(std::move(path)), header_(std::move(header)) {
   out_.open(path_ + ".partial", std::ios::trunc);
-  if (!out_)
-    throw sail::IoError("cannot create " + path_ + ".partial: " + std::strerror(errno));
+  if (!out_) throw sail::IoError("cannot create " + path_ + ".partial: " + std::strerror(errno));
   for (const auto& c : comments) out_ << "# " << c << '\n';
   for (size_t i = 0; i < header_.size(); ++i) out_ << (i ? "," : "") << header_[i];
   out_ << '\n';
@@ -47,8 +47,8 @@ void CsvSeries::check(const char* what) {
   if (out_) return;
   const int err = errno;
   broken_ = true;
-  throw sail::IoError(std::string("cannot ") + what + " " + path_ + ".partial: " +
-                      (err ? std::strerror(err) : "I/O error"));
+  throw sail::IoError(std::string("cannot ") + what + " " + path_ +
+                      ".partial: " + (err ? std::strerror(err) : "I/O error"));
 }
 
 void CsvSeries::discard() noexcept {
@@ -99,8 +99,11 @@ void CsvSeries::publish() {
 }
 
 ProgressBar::ProgressBar(std::string label, double total)
-    : label_(std::move(label)), total_(total), start_(std::chrono::steady_clock::now()),
-      last_(start_ - std::chrono::seconds(1)), tty_(::isatty(2)) {}
+    : label_(std::move(label)),
+      total_(total),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_ - std::chrono::seconds(1)),
+      tty_(::isatty(2)) {}
 
 void ProgressBar::update(double t) { print(t, false); }
 
@@ -158,9 +161,12 @@ std::string freeSpace(const fs::path& dir) {
 std::string gnuplotString(const std::string& text) {
   std::string out = "'";
   for (char c : text) {
-    if (c == '\'') out += "''";  // gnuplot's escape inside single quotes
-    else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) out += ' ';
-    else out += c;
+    if (c == '\'')
+      out += "''";  // gnuplot's escape inside single quotes
+    else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F)
+      out += ' ';
+    else
+      out += c;
   }
   return out + "'";
 }
@@ -187,8 +193,9 @@ FigureOutcome drawGnuplotFigure(const std::string& script, const std::string& pn
   }
   // gnuplot runs in the figure's folder, reads the script from its stdin and sees only names
   // this function made up (the temporary PNG, as the variable outfile) and names relative to
-  // that folder (gnuplotFileName): no part of a user's path is ever gnuplot code. It writes a temporary PNG, published by rename
-  // only when gnuplot exited 0 and the PNG is complete (sail/common/png_check.h).
+  // that folder (gnuplotFileName): no part of a user's path is ever gnuplot code. It writes a
+  // temporary PNG, published by rename only when gnuplot exited 0 and the PNG is complete
+  // (sail/common/png_check.h).
   const fs::path png = fs::absolute(fs::path(pngPath));
   const fs::path dir = png.parent_path();
   const std::string leaf = png.filename().string(), pid = std::to_string(::getpid());
@@ -244,10 +251,11 @@ std::string panel(const std::string& csv, const std::string& title, const std::s
                   const std::vector<std::pair<std::string, std::string>>& series,
                   double yscale = 1.0) {
   std::ostringstream p;
-  p << "set title " << gnuplotString(title) << "\nset ylabel " << gnuplotString(ylabel) << "\nplot ";
+  p << "set title " << gnuplotString(title) << "\nset ylabel " << gnuplotString(ylabel)
+    << "\nplot ";
   for (size_t i = 0; i < series.size(); ++i)
-    p << (i ? ", " : "") << csv << " using 1:(column('" << series[i].first << "')*"
-      << yscale << ") with lines lw 1.5 title '" << series[i].second << "'";
+    p << (i ? ", " : "") << csv << " using 1:(column('" << series[i].first << "')*" << yscale
+      << ") with lines lw 1.5 title '" << series[i].second << "'";
   p << "\n";
   return p.str();
 }
@@ -281,25 +289,33 @@ FigureOutcome drawRunFigure(const std::string& csvPath, const std::string& pngPa
   std::string s = header(5, 2, 1400, 1800, title);
   auto vaneSeries = [](const std::string& a) {
     std::vector<std::pair<std::string, std::string>> v;
-    for (int i = 1; i <= 4; ++i) v.push_back({a + "_v" + std::to_string(i) + "_deg", "vane " + std::to_string(i)});
+    for (int i = 1; i <= 4; ++i)
+      v.push_back({a + "_v" + std::to_string(i) + "_deg", "vane " + std::to_string(i)});
     return v;
   };
   auto xyz = [](const std::string& base, const std::string& unit) {
     std::vector<std::pair<std::string, std::string>> v;
-    for (int i = 1; i <= 3; ++i) v.push_back({base + std::to_string(i) + "_" + unit, "x" + std::to_string(i)});
+    for (int i = 1; i <= 3; ++i)
+      v.push_back({base + std::to_string(i) + "_" + unit, "x" + std::to_string(i)});
     return v;
   };
   s += panel(c, "(a) first vane angle alpha1", "alpha1 [deg]", vaneSeries("alpha1"));
   s += panel(c, "(b) second vane angle alpha2", "alpha2 [deg]", vaneSeries("alpha2"));
-  s += panel(c, "(c) hub translational velocity (elastic, B)", "[mm/s]", xyz("hub_vel_e", "m_s"), 1e3);
-  s += panel(c, "(d) hub translational displacement (elastic, B)", "[mm]", xyz("hub_disp_e", "m"), 1e3);
+  s += panel(c, "(c) hub translational velocity (elastic, B)", "[mm/s]", xyz("hub_vel_e", "m_s"),
+             1e3);
+  s += panel(c, "(d) hub translational displacement (elastic, B)", "[mm]", xyz("hub_disp_e", "m"),
+             1e3);
   s += panel(c, "(e) rotational velocity at the centre (B)", "[deg/s]", xyz("omega", "deg_s"));
   s += panel(c, "(f) Euler angles x1-x2-x3", "[deg]",
              {{"euler1_deg", "theta1"}, {"euler2_deg", "theta2"}, {"euler3_deg", "theta3"}});
-  s += panel(c, "(g) b1-tip translational velocity (elastic, B)", "[mm/s]", xyz("b1_vel_e", "m_s"), 1e3);
-  s += panel(c, "(h) b1-tip translational displacement (elastic, B)", "[mm]", xyz("b1_disp_e", "m"), 1e3);
-  s += panel(c, "(i) s1 translational velocity (elastic, B)", "[mm/s]", xyz("s1_vel_e", "m_s"), 1e3);
-  s += panel(c, "(j) s1 translational displacement (elastic, B)", "[mm]", xyz("s1_disp_e", "m"), 1e3);
+  s += panel(c, "(g) b1-tip translational velocity (elastic, B)", "[mm/s]", xyz("b1_vel_e", "m_s"),
+             1e3);
+  s += panel(c, "(h) b1-tip translational displacement (elastic, B)", "[mm]", xyz("b1_disp_e", "m"),
+             1e3);
+  s +=
+      panel(c, "(i) s1 translational velocity (elastic, B)", "[mm/s]", xyz("s1_vel_e", "m_s"), 1e3);
+  s += panel(c, "(j) s1 translational displacement (elastic, B)", "[mm]", xyz("s1_disp_e", "m"),
+             1e3);
   s += "unset multiplot\n";
   return drawGnuplotFigure(s, pngPath);
 }
@@ -312,7 +328,8 @@ FigureOutcome drawComparisonFigure(const std::vector<std::string>& csvPaths,
                      double scale, bool logy) {
     std::ostringstream p;
     p << (logy ? "set logscale y\n" : "unset logscale y\n");
-    p << "set title " << gnuplotString(ttl) << "\nset ylabel " << gnuplotString(ylabel) << "\nplot ";
+    p << "set title " << gnuplotString(ttl) << "\nset ylabel " << gnuplotString(ylabel)
+      << "\nplot ";
     for (size_t i = 0; i < csvPaths.size(); ++i)
       p << (i ? ", " : "") << gnuplotFileName(csvPaths[i], pngPath) << " using 1:(abs(column('"
         << col << "'))*" << scale << ") with lines lw 1.5 title " << gnuplotString(labels[i]);

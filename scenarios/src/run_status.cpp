@@ -1,5 +1,4 @@
 #include "sail/scenarios/run_status.h"
-#include "sail/common/errors.h"
 
 #include <atomic>
 #include <csignal>
@@ -7,6 +6,8 @@
 #include <sstream>
 #include <utility>
 #include <vector>
+
+#include "sail/common/errors.h"
 
 namespace sail {
 namespace {

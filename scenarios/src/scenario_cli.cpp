@@ -1,16 +1,5 @@
 #include "sail/scenarios/scenario_cli.h"
 
-#include "sail/render/comparison.h"
-
-#include "sail/common/child_process.h"
-#include "sail/common/files.h"
-#include "sail/scenarios/parallel_runs.h"
-#include "sail/scenarios/run_folder.h"
-#include "sail/scenarios/scenario_config.h"
-#include "sail/scenarios/scenario_runner.h"
-#include "sail/common/cli.h"
-#include "sail/common/errors.h"
-
 #include <cerrno>
 #include <cstdlib>
 #include <filesystem>
@@ -20,6 +9,16 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "sail/common/child_process.h"
+#include "sail/common/cli.h"
+#include "sail/common/errors.h"
+#include "sail/common/files.h"
+#include "sail/render/comparison.h"
+#include "sail/scenarios/parallel_runs.h"
+#include "sail/scenarios/run_folder.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
 
 namespace fs = std::filesystem;
 
@@ -85,7 +84,8 @@ int runAndWait(const std::string& exe, const std::vector<std::string>& args) {
 /// staging folder and published as <out>/comparison as a whole (frames and video) when it was
 /// made completely. Returns "" or why it failed (an interruption also requests the job's
 /// interrupt).
-std::string writeComparisonVideo(const std::vector<RunSummary>& results, const std::string& outDir) {
+std::string writeComparisonVideo(const std::vector<RunSummary>& results,
+                                 const std::string& outDir) {
   std::vector<ComparisonRun> runs;
   for (const auto& r : results)
     if (fs::exists(fs::path(r.outDir) / "states.h5") &&
@@ -141,35 +141,48 @@ struct CliArgs {
 void addOptions(CLI::App& app, CliArgs& c, const ScenarioCliDefaults& d) {
   if (d.builtinScenario.empty())
     app.add_option("scenario", c.file, "the scenario file (YAML, docs/scenarios.md)")
-        ->required()->option_text("SCENARIO.yaml");
+        ->required()
+        ->option_text("SCENARIO.yaml");
   // A single-valued option given twice: the later one wins, as with --set (scripts append
   // options to a command line they were given).
   const auto last = CLI::MultiOptionPolicy::TakeLast;
   app.add_option("--out", c.outDir, "output folder (default out/<scenario name>)")
-      ->multi_option_policy(last)->option_text("DIR");
+      ->multi_option_policy(last)
+      ->option_text("DIR");
   app.add_option("--modes", c.modes, "elastic modes kept (model.modes)")
-      ->allow_extra_args(false)->option_text("N");
+      ->allow_extra_args(false)
+      ->option_text("N");
   app.add_option("--duration", c.durations, "simulated time [s] (simulation.duration_s)")
-      ->allow_extra_args(false)->option_text("S");
-  app.add_option("--set", c.sets, "override any scenario key, e.g. --set gains.k=4, "
+      ->allow_extra_args(false)
+      ->option_text("S");
+  app.add_option("--set", c.sets,
+                 "override any scenario key, e.g. --set gains.k=4, "
                  "--set controllers=[av1] (value parsed as YAML); repeatable")
-      ->allow_extra_args(false)->option_text("key=value");
-  app.add_option("--jobs", c.jobs, "run up to N controllers at once as separate processes "
-                 "(default: the number of cores, " + std::to_string(availableCores()) +
-                 " here; 1: one after another in this process)")
-      ->check(cli::integerIn({1, 256}))->multi_option_policy(last)->option_text("N");
+      ->allow_extra_args(false)
+      ->option_text("key=value");
+  app.add_option("--jobs", c.jobs,
+                 "run up to N controllers at once as separate processes "
+                 "(default: the number of cores, " +
+                     std::to_string(availableCores()) +
+                     " here; 1: one after another in this process)")
+      ->check(cli::integerIn({1, 256}))
+      ->multi_option_policy(last)
+      ->option_text("N");
   app.add_option("--frames-of", c.framesOf,
                  "render frames of controller NAME's run with sail_render (into "
                  "<out>/NAME/frames; with --jobs > 1 as soon as that run completes, beside the "
-                 "remaining runs)" + (d.renderController.empty() ? "" : "; default " + d.renderController))
+                 "remaining runs)" +
+                     (d.renderController.empty() ? "" : "; default " + d.renderController))
       ->option_text("NAME");
   app.add_flag("--no-render", c.noRender, "no frames/video after the runs");
   app.add_option("--resume", c.resumeDir,
                  "continue the interrupted run DIR (<out>/<controller>) from its checkpoint.json; "
                  "give the scenario and options of the original run "
-                 "(output.checkpoint_interval_s; docs/checkpoints.md)")->option_text("DIR");
-  app.footer("Outputs per controller in <out>/<controller>/: timeseries.csv, summary.json,\n"
-             "states.h5, plots/; see docs/scenarios.md.");
+                 "(output.checkpoint_interval_s; docs/checkpoints.md)")
+      ->option_text("DIR");
+  app.footer(
+      "Outputs per controller in <out>/<controller>/: timeseries.csv, summary.json,\n"
+      "states.h5, plots/; see docs/scenarios.md.");
 }
 
 // The overrides (--modes, --duration, --set in the order given: a later one wins) and the
@@ -178,16 +191,19 @@ void finishArgs(const CLI::App& app, CliArgs& c, const ScenarioCliDefaults& d) {
   std::map<std::string, std::size_t> used;
   for (const CLI::Option* o : app.parse_order()) {
     const std::string name = o->get_name();
-    const std::string key = name == "--modes" ? "model.modes"
-                            : name == "--duration" ? "simulation.duration_s" : "";
+    const std::string key = name == "--modes"      ? "model.modes"
+                            : name == "--duration" ? "simulation.duration_s"
+                                                   : "";
     if (name != "--modes" && name != "--duration" && name != "--set") continue;
     const std::string v = o->results().at(used[name]++);
     c.childArgs.insert(c.childArgs.end(), {name, v});
     c.overrides.push_back(key.empty() ? parseOverride(v) : Override{key, v});
   }
   c.render = !c.noRender;
-  if (c.framesOf.empty()) c.framesOf = d.renderController;
-  else c.framesOf = toString(parseRunController(c.framesOf));
+  if (c.framesOf.empty())
+    c.framesOf = d.renderController;
+  else
+    c.framesOf = toString(parseRunController(c.framesOf));
   if (d.builtinScenario.empty()) {
     c.childArgs.insert(c.childArgs.begin(), c.file);
   } else {
@@ -212,7 +228,8 @@ void resolveOutputs(CliArgs& a, const ScenarioConfig& config) {
   for (const RunController& rc : config.controllers) listed = listed || toString(rc) == a.framesOf;
   if (!listed) {
     std::string names;
-    for (const RunController& rc : config.controllers) names += (names.empty() ? "" : ", ") + toString(rc);
+    for (const RunController& rc : config.controllers)
+      names += (names.empty() ? "" : ", ") + toString(rc);
     throw sail::InputError("--frames-of: controller '" + a.framesOf +
                            "' is not one of the scenario's controllers (" + names + ")");
   }
@@ -223,7 +240,8 @@ void resolveOutputs(CliArgs& a, const ScenarioConfig& config) {
 // beside the remaining runs (the main job: during the third run on two cores); \p frames then
 // says how that went.
 std::vector<RunSummary> runAll(const ScenarioConfig& config, const CliArgs& a,
-                               std::vector<FollowUpTask>& frames, std::vector<std::string>& failed) {
+                               std::vector<FollowUpTask>& frames,
+                               std::vector<std::string>& failed) {
   if (!a.resumeDir.empty()) return {resumeRun(config, a.resumeDir)};
   if (a.jobs > 1 && config.controllers.size() > 1) {
     if (!a.framesOf.empty()) {
@@ -248,13 +266,13 @@ bool printResults(const ScenarioConfig& config, const std::string& outDir,
   for (const auto& r : results) {
     allOk = allOk && r.status == RunStatus::Completed;
     std::cout << "  " << std::left << std::setw(10) << r.controller << "  " << std::setw(11)
-              << toString(r.status) << std::right << std::fixed << std::setprecision(0) << std::setw(8)
-              << r.simTime << std::setprecision(1) << std::setw(10) << r.wallTime
+              << toString(r.status) << std::right << std::fixed << std::setprecision(0)
+              << std::setw(8) << r.simTime << std::setprecision(1) << std::setw(10) << r.wallTime
               << std::setprecision(0) << std::setw(10)
               << (r.wallTime > 0 ? r.simTime / r.wallTime : 0.0) << std::setprecision(3)
               << std::setw(17) << r.finalAttitudeErrorDeg << std::setprecision(0) << std::setw(12)
-              << r.settlingTime << std::setprecision(4) << std::setw(15)
-              << 1e3 * r.b1TipVelocityRms << std::setw(15) << 1e3 * r.s1VelocityRms << '\n';
+              << r.settlingTime << std::setprecision(4) << std::setw(15) << 1e3 * r.b1TipVelocityRms
+              << std::setw(15) << 1e3 * r.s1VelocityRms << '\n';
     if (!r.reason.empty()) std::cout << "      reason: " << r.reason << '\n';
   }
   return allOk;
@@ -347,7 +365,8 @@ int scenarioMain(int argc, char** argv, const ScenarioCliDefaults& d) {
   }
   // After all runs: the frames of one run, then the comparison video (once, for all runs),
   // holding the output folder's lock as the runs did.
-  const bool post = (!a.framesOf.empty() || (a.render && d.comparisonVideo)) && !interruptRequested();
+  const bool post =
+      (!a.framesOf.empty() || (a.render && d.comparisonVideo)) && !interruptRequested();
   if (post) {
     std::optional<OutputFolderLock> lock;
     try {

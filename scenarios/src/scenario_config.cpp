@@ -1,10 +1,5 @@
 #include "sail/scenarios/scenario_config.h"
 
-#include "sail/common/choices.h"
-#include "sail/common/errors.h"
-#include "sail/common/names.h"
-#include "sail/common/yaml_checks.h"
-
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -17,6 +12,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sail/common/choices.h"
+#include "sail/common/errors.h"
+#include "sail/common/names.h"
+#include "sail/common/yaml_checks.h"
+
 namespace sail {
 namespace {
 
@@ -25,16 +25,18 @@ constexpr double kDeg = kDegToRad;
 // The schema: every section and its keys. Order is the order of the docs.
 const std::map<std::string, std::vector<std::string>>& schema() {
   static const std::map<std::string, std::vector<std::string>> s{
-      {"", {"name", "model", "controllers", "gains", "estimator", "control", "allocation", "sensors",
-            "sun", "dynamics", "attitude", "simulation", "output", "frames"}},
+      {"",
+       {"name", "model", "controllers", "gains", "estimator", "control", "allocation", "sensors",
+        "sun", "dynamics", "attitude", "simulation", "output", "frames"}},
       {"model", {"file", "sail", "export_modes", "select", "cache_dir", "modes"}},
       {"gains", {"k", "k_prime", "k_v"}},
       {"estimator", {"enabled", "cutoff_hz"}},
       {"control", {"rate_hz"}},
       {"allocation", {"w1", "w2", "slew_rate_limit_deg_s", "lag_time_constant_s"}},
-      {"sensors", {"attitude_sigma_deg", "attitude_bias_deg", "rate_sigma_deg_s", "rate_bias_deg_s",
-                   "tip_velocity_sigma_m_s", "tip_velocity_bias_m_s", "hub_velocity_sigma_m_s",
-                   "hub_velocity_bias_m_s", "seed"}},
+      {"sensors",
+       {"attitude_sigma_deg", "attitude_bias_deg", "rate_sigma_deg_s", "rate_bias_deg_s",
+        "tip_velocity_sigma_m_s", "tip_velocity_bias_m_s", "hub_velocity_sigma_m_s",
+        "hub_velocity_bias_m_s", "seed"}},
       {"sun", {"direction_I", "pressure_Pa"}},
       {"dynamics", {"membrane_srp", "paper_linear", "initial_modal_rate"}},
       {"attitude", {"initial_euler_deg", "target_euler_deg", "initial_rate_deg_s"}},
@@ -56,7 +58,7 @@ std::string keyHint(const std::string& section, const std::string& key,
 
 // Reports through InputChecker: "<file>: key '<key>' = <value> [<unit>]: <why>".
 class Reader : public InputChecker {
-public:
+ public:
   Reader(const YAML::Node& root, std::string source, std::string baseDir)
       : InputChecker(std::move(source)), root_(root), baseDir_(std::move(baseDir)) {}
 
@@ -72,7 +74,9 @@ public:
         if (!kv.first.IsScalar())
           fail(section.empty() ? "<top level>" : section,
                "keys must be plain names; got a " +
-                   std::string(kv.first.IsMap() ? "mapping" : kv.first.IsSequence() ? "list" : "null") +
+                   std::string(kv.first.IsMap()        ? "mapping"
+                               : kv.first.IsSequence() ? "list"
+                                                       : "null") +
                    " as a key at line " + std::to_string(kv.first.Mark().line + 1));
         const std::string key = kv.first.as<std::string>();
         if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
@@ -144,8 +148,8 @@ public:
     return table.parse(text(key, ""), source() + ": key '" + key + "'");
   }
 
-  Eigen::Vector3d vec3(const std::string& key, const Eigen::Vector3d& def, double lo,
-                       double hi, const std::string& unit) const {
+  Eigen::Vector3d vec3(const std::string& key, const Eigen::Vector3d& def, double lo, double hi,
+                       const std::string& unit) const {
     const YAML::Node n = find(key);
     if (!n) return def;
     if (!n.IsSequence() || n.size() != 3) fail(key, "must be a list of 3 numbers [" + unit + "]");
@@ -154,8 +158,7 @@ public:
       try {
         v[i] = n[i].as<double>();
       } catch (const YAML::Exception&) {
-        fail(key, "element " + std::to_string(i) + " ('" + scalarText(n[i]) +
-                      "') is not a number");
+        fail(key, "element " + std::to_string(i) + " ('" + scalarText(n[i]) + "') is not a number");
       }
       checkRange(key + "[" + std::to_string(i) + "]", v[i], Range{lo, hi}, unit);
     }
@@ -166,7 +169,8 @@ public:
     const std::string p = text(key, "");
     if (p.empty()) return p;
     const std::filesystem::path fp(p);
-    return fp.is_absolute() ? p : (std::filesystem::path(baseDir_) / fp).lexically_normal().string();
+    return fp.is_absolute() ? p
+                            : (std::filesystem::path(baseDir_) / fp).lexically_normal().string();
   }
 
   static std::string scalarText(const YAML::Node& n) {
@@ -178,7 +182,7 @@ public:
 
   const YAML::Node& root() const { return root_; }
 
-private:
+ private:
   YAML::Node root_;
   std::string baseDir_;
 };
@@ -201,8 +205,8 @@ void applyOverride(YAML::Node root, const Override& ov, const std::string& sourc
   try {
     parsed = YAML::Load(value);
   } catch (const YAML::Exception& e) {
-    throw sail::InputError(source + ": --set " + key + "=" + value +
-                           ": value is not valid YAML (" + e.what() + ")");
+    throw sail::InputError(source + ": --set " + key + "=" + value + ": value is not valid YAML (" +
+                           e.what() + ")");
   }
   const auto dot = key.find('.');
   const std::string section = dot == std::string::npos ? "" : key.substr(0, dot);
@@ -235,10 +239,11 @@ void warnDeprecatedRk4(const std::string& where) {
 }  // namespace
 
 const ChoiceTable<IntegratorType>& integratorTypes() {
-  static const ChoiceTable<IntegratorType> t{
-      {IntegratorType::RkMerson, "rk_merson"}, {IntegratorType::Rk3, "rk3"},
-      {IntegratorType::RkFeldberg, "rk_feldberg"}, {IntegratorType::Cpodes, "cpodes"},
-      {IntegratorType::Verlet, "verlet"}};
+  static const ChoiceTable<IntegratorType> t{{IntegratorType::RkMerson, "rk_merson"},
+                                             {IntegratorType::Rk3, "rk3"},
+                                             {IntegratorType::RkFeldberg, "rk_feldberg"},
+                                             {IntegratorType::Cpodes, "cpodes"},
+                                             {IntegratorType::Verlet, "verlet"}};
   return t;
 }
 
@@ -263,7 +268,7 @@ const ExportSelections& exportSelections() {
 IntegratorType runIntegrator(const ScenarioConfig& config, bool controlled) {
   if (config.integrator) return *config.integrator;
   return controlled && config.controlRateHz >= kRk3MinControlRateHz ? IntegratorType::Rk3
-                                                                     : IntegratorType::RkMerson;
+                                                                    : IntegratorType::RkMerson;
 }
 
 std::string integratorSetting(const ScenarioConfig& config) {
@@ -305,15 +310,16 @@ void readModel(const Reader& r, ScenarioConfig& c) {
   c.modelFile = r.path("model.file");
   c.sailFile = r.path("model.sail");
   if (c.modelFile.empty() == c.sailFile.empty())
-    r.fail("model", "give exactly one of model.file (a modal model .h5) or model.sail (a sail "
-                    "description exported on demand)");
+    r.fail("model",
+           "give exactly one of model.file (a modal model .h5) or model.sail (a sail "
+           "description exported on demand)");
   c.exportModes = r.integer("model.export_modes", c.exportModes, 1, 2000);
   c.exportSelect = r.choice("model.select", c.exportSelect, exportSelections());
   c.cacheDir = r.text("model.cache_dir", c.cacheDir);
   c.modes = r.integer("model.modes", std::min(c.modes, c.exportModes), 0, 2000);
   if (!c.sailFile.empty() && c.modes > c.exportModes)
-    r.fail("model.modes", "value " + std::to_string(c.modes) + " exceeds model.export_modes = " +
-                              std::to_string(c.exportModes));
+    r.fail("model.modes", "value " + std::to_string(c.modes) +
+                              " exceeds model.export_modes = " + std::to_string(c.exportModes));
 }
 
 // controllers: a name or a list of distinct names.
@@ -333,8 +339,10 @@ void readControllers(const Reader& r, const YAML::Node& n, ScenarioConfig& c) {
   for (size_t i = 0; i < list.size(); ++i)
     for (size_t j = 0; j < i; ++j)
       if (list[i] == list[j])
-        r.fail("controllers", "'" + list[i] + "' is listed twice; each controller runs once "
-                              "(into <out>/" + list[i] + ")");
+        r.fail("controllers", "'" + list[i] +
+                                  "' is listed twice; each controller runs once "
+                                  "(into <out>/" +
+                                  list[i] + ")");
   c.controllers.clear();
   for (const auto& x : list) c.controllers.push_back(parseRunController(x));
 }
@@ -358,14 +366,20 @@ void readControl(const Reader& r, ScenarioConfig& c) {
 
 // sensors.*: noise and bias of each measurement, and the seed.
 void readSensors(const Reader& r, ScenarioConfig& c) {
-  c.sensors.attitudeSigma = r.number("sensors.attitude_sigma_deg", 0.0, 0, 180, false, "deg") * kDeg;
-  c.sensors.attitudeBias = r.number("sensors.attitude_bias_deg", 0.0, -180, 180, false, "deg") * kDeg;
+  c.sensors.attitudeSigma =
+      r.number("sensors.attitude_sigma_deg", 0.0, 0, 180, false, "deg") * kDeg;
+  c.sensors.attitudeBias =
+      r.number("sensors.attitude_bias_deg", 0.0, -180, 180, false, "deg") * kDeg;
   c.sensors.rateSigma = r.number("sensors.rate_sigma_deg_s", 0.0, 0, 1e3, false, "deg/s") * kDeg;
   c.sensors.rateBias = r.number("sensors.rate_bias_deg_s", 0.0, -1e3, 1e3, false, "deg/s") * kDeg;
-  c.sensors.tipVelocitySigma = r.number("sensors.tip_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
-  c.sensors.tipVelocityBias = r.number("sensors.tip_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
-  c.sensors.hubVelocitySigma = r.number("sensors.hub_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
-  c.sensors.hubVelocityBias = r.number("sensors.hub_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
+  c.sensors.tipVelocitySigma =
+      r.number("sensors.tip_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
+  c.sensors.tipVelocityBias =
+      r.number("sensors.tip_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
+  c.sensors.hubVelocitySigma =
+      r.number("sensors.hub_velocity_sigma_m_s", 0.0, 0, 1e3, false, "m/s");
+  c.sensors.hubVelocityBias =
+      r.number("sensors.hub_velocity_bias_m_s", 0.0, -1e3, 1e3, false, "m/s");
   if (const YAML::Node n = r.find("sensors.seed")) {
     try {
       c.sensors.seed = n.as<std::uint64_t>();
@@ -387,8 +401,10 @@ void readSunDynamicsAttitude(const Reader& r, ScenarioConfig& c) {
   c.initialModalRate =
       r.number("dynamics.initial_modal_rate", c.initialModalRate, -1e3, 1e3, false, "kg^1/2 m/s");
 
-  c.initialEuler = r.vec3("attitude.initial_euler_deg", c.initialEuler / kDeg, -360, 360, "deg") * kDeg;
-  c.targetEuler = r.vec3("attitude.target_euler_deg", c.targetEuler / kDeg, -360, 360, "deg") * kDeg;
+  c.initialEuler =
+      r.vec3("attitude.initial_euler_deg", c.initialEuler / kDeg, -360, 360, "deg") * kDeg;
+  c.targetEuler =
+      r.vec3("attitude.target_euler_deg", c.targetEuler / kDeg, -360, 360, "deg") * kDeg;
   c.initialRate_B =
       r.vec3("attitude.initial_rate_deg_s", c.initialRate_B / kDeg, -1e3, 1e3, "deg/s") * kDeg;
 }
@@ -411,7 +427,8 @@ void readSimulationOutput(const Reader& r, ScenarioConfig& c) {
   c.writeStates = r.boolean("output.states", c.writeStates);
   c.plots = r.boolean("output.plots", c.plots);
 
-  checkWorkBound(r, "output.interval_s", c.duration, c.outputInterval, kMaxOutputRows, "output rows");
+  checkWorkBound(r, "output.interval_s", c.duration, c.outputInterval, kMaxOutputRows,
+                 "output rows");
   if (const YAML::Node n = r.find("output.checkpoint_interval_s")) {
     // 0 (or absent) = off; otherwise at least 1 s: each checkpoint rewrites the samples so far.
     const double v = r.number("output.checkpoint_interval_s", 0.0, 0, 1e8, false, "s");
@@ -432,12 +449,14 @@ void readFrames(const Reader& r, ScenarioConfig& c) {
   c.frameHeight = r.integer("frames.height", c.frameHeight, 16, 8192);
   c.deflectionScale = r.number("frames.deflection_scale", c.deflectionScale, 0, 1e9, false, "");
   c.camera = r.choice("frames.camera", c.camera, cameraModes());
-  if (c.frames) checkWorkBound(r, "frames.interval_s", c.duration, c.frameInterval, kMaxFrames, "frames");
+  if (c.frames)
+    checkWorkBound(r, "frames.interval_s", c.duration, c.frameInterval, kMaxFrames, "frames");
   if (c.frames && c.checkpointInterval > 0)
-    r.fail("frames.enabled", "value true cannot be combined with output.checkpoint_interval_s = " +
-                                 formatNumber(c.checkpointInterval) +
-                                 " s (frames rendered during a run are not resumable); render the "
-                                 "run afterwards with sail_render --run, or set frames.enabled: false");
+    r.fail("frames.enabled",
+           "value true cannot be combined with output.checkpoint_interval_s = " +
+               formatNumber(c.checkpointInterval) +
+               " s (frames rendered during a run are not resumable); render the "
+               "run afterwards with sail_render --run, or set frames.enabled: false");
 }
 
 }  // namespace

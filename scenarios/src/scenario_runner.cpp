@@ -1,59 +1,57 @@
 #include "sail/scenarios/scenario_runner.h"
 
-#include "sail/scenarios/checkpoint.h"
-#include "sail/common/checksum.h"
-#include "sail/controllers/control.h"
-#include "sail/controllers/controllers.h"
-#include "sail/render/frame_reporter.h"
-#include "sail/geometry/constants.h"
-#include "sail/simbody_sail/flexible_sail.h"
-#include "sail/modal_model/modal_model.h"
-#include "sail/scenarios/run_metrics.h"
-#include "sail/scenarios/run_output.h"
-#include "sail/scenarios/model_cache.h"
-#include "sail/scenarios/model_checks.h"
-#include "sail/scenarios/run_folder.h"
-#include "sail/render/sail_view.h"
-#include "sail/scenarios/simulation.h"
-#include "sail/render/state_history.h"
-#include "sail/common/errors.h"
-
 #include <Simbody.h>
-#include <nlohmann/json.hpp>
-#include <sys/statvfs.h>
 #include <signal.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
-#include <cerrno>
-#include <cstring>
-
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+
+#include "sail/common/checksum.h"
+#include "sail/common/errors.h"
+#include "sail/controllers/control.h"
+#include "sail/controllers/controllers.h"
+#include "sail/geometry/constants.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/render/frame_reporter.h"
+#include "sail/render/sail_view.h"
+#include "sail/render/state_history.h"
+#include "sail/scenarios/checkpoint.h"
+#include "sail/scenarios/model_cache.h"
+#include "sail/scenarios/model_checks.h"
+#include "sail/scenarios/run_folder.h"
+#include "sail/scenarios/run_metrics.h"
+#include "sail/scenarios/run_output.h"
+#include "sail/scenarios/simulation.h"
+#include "sail/simbody_sail/flexible_sail.h"
 
 namespace fs = std::filesystem;
 
 namespace sail {
 namespace {
 
-
 extern "C" void onSignal(int) { requestInterrupt(); }
 
 // Installs SIGINT/SIGTERM handlers for its lifetime and restores the previous ones.
 class SignalGuard {
-public:
+ public:
   SignalGuard() {
     struct sigaction sa {};
     sa.sa_handler = onSignal;
@@ -68,14 +66,16 @@ public:
   SignalGuard(const SignalGuard&) = delete;
   SignalGuard& operator=(const SignalGuard&) = delete;
 
-private:
-  struct sigaction oldInt_ {}, oldTerm_ {};
+ private:
+  struct sigaction oldInt_ {
+  }, oldTerm_{};
 };
 
 std::vector<std::string> csvHeader() {
   std::vector<std::string> h{"time_s"};
   for (int a = 1; a <= 2; ++a)
-    for (int v = 1; v <= 4; ++v) h.push_back("alpha" + std::to_string(a) + "_v" + std::to_string(v) + "_deg");
+    for (int v = 1; v <= 4; ++v)
+      h.push_back("alpha" + std::to_string(a) + "_v" + std::to_string(v) + "_deg");
   auto xyz = [&](const std::string& base, const std::string& unit) {
     for (int i = 1; i <= 3; ++i) h.push_back(base + std::to_string(i) + "_" + unit);
   };
@@ -103,7 +103,8 @@ std::vector<std::string> csvComments(const ScenarioConfig& c, const std::string&
       "frames: B = body (mean axes at the CM), I = inertial; vane angles alpha1, alpha2 per vane",
       "_e columns: elastic part only (modal), in B; cm_vel: rigid CM velocity in B;",
       "omega: angular velocity of B in B; euler: body-fixed x1-x2-x3 angles; att_error: principal",
-      "angle of q_e = q_d^-1 q; z_cmd/z_ach: commanded/achieved lateral vane forces (Eq. 5) in K_i;",
+      "angle of q_e = q_d^-1 q; z_cmd/z_ach: commanded/achieved lateral vane forces (Eq. 5) in "
+      "K_i;",
       "energies: rigid kinetic, modal kinetic 0.5|eta'|^2, strain 0.5 eta^T W^2 eta",
   };
 }
@@ -118,12 +119,12 @@ using Sample = RunSample;  // one sample kept in memory for the summary's metric
 // Checkpoints of one run (checkpoint.h): the last restart point and when the next periodic
 // checkpoint is due. Off when interval == 0.
 struct CheckpointBook {
-  double interval = 0;             // [s] output.checkpoint_interval_s
-  double nextTime = 0;             // [s] the next periodic checkpoint is due at this time
+  double interval = 0;               // [s] output.checkpoint_interval_s
+  double nextTime = 0;               // [s] the next periodic checkpoint is due at this time
   std::optional<Checkpoint> latest;  // the last restart point (samples not yet copied)
   std::optional<SavedState> layout;  // the State's variables, filled once by saveState()
-  bool due = false;                // latest is a periodic checkpoint not yet written
-  double writtenTime = -1;         // [s] time of the checkpoint last written (-1: none)
+  bool due = false;                  // latest is a periodic checkpoint not yet written
+  double writtenTime = -1;           // [s] time of the checkpoint last written (-1: none)
   std::string modelFile, modelChecksum, scenarioChecksum, scenarioName;
   // A resumed run: what it started from (nullptr for a fresh run).
   const Checkpoint* resumedFrom = nullptr;
@@ -153,9 +154,12 @@ std::string diskReason(const std::string& dir, int err) {
 
 // Samples the run at the output interval: one CSV row and one states.h5 row per sample.
 class Recorder : public SimTK::PeriodicEventReporter {
-public:
+ public:
   Recorder(double interval, const FlexibleSail& sail, const Eigen::Vector4d& q_d, RunFiles* files)
-      : SimTK::PeriodicEventReporter(interval), sail_(sail), q_d_(q_d), files_(files),
+      : SimTK::PeriodicEventReporter(interval),
+        sail_(sail),
+        q_d_(q_d),
+        files_(files),
         header_(csvHeader()) {}
 
   void handleEvent(const SimTK::State& s) const override {
@@ -175,8 +179,8 @@ public:
     for (size_t i = 0; i < row.size(); ++i)
       if (!std::isfinite(row[i])) {
         std::ostringstream m;
-        m << "the state became non-finite at t = " << s.getTime() << " s: " << header_[i]
-          << " is " << row[i];
+        m << "the state became non-finite at t = " << s.getTime() << " s: " << header_[i] << " is "
+          << row[i];
         throw NumericalFailure(m.str());
       }
     files_->csv->append(row);
@@ -195,7 +199,7 @@ public:
     }
   }
 
-private:
+ private:
   static constexpr size_t kErrColumn = 1 + 8 + 15;  // att_error_deg
 
   std::vector<double> makeRow(const SimTK::State& s, const SailOutputs& o) const {
@@ -229,9 +233,9 @@ private:
 };
 
 nlohmann::json modeConvergenceJson(const ModeConvergenceSummary& m) {
-  return {{"converged", m.converged},     {"not_converged", m.notConverged},
-          {"source", m.source},           {"family", m.family},
-          {"mesh_levels", m.levels},      {"criterion", m.criterion}};
+  return {{"converged", m.converged}, {"not_converged", m.notConverged},
+          {"source", m.source},       {"family", m.family},
+          {"mesh_levels", m.levels},  {"criterion", m.criterion}};
 }
 
 void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::string& modelFile,
@@ -292,7 +296,7 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
 
 // Frames rendered during the run, with a caption; stops at an interrupt request.
 class CaptionedFrames : public FrameReporter {
-public:
+ public:
   using FrameReporter::FrameReporter;
   void handleEvent(const SimTK::State& s) const override {
     if (checkInterrupt(s.getTime())) throw RunInterrupted(s.getTime());
@@ -322,8 +326,8 @@ void addFrameReporter(Simulation& sim, const std::string& outDir, double* wallTi
     Overlay ov;
     const SailOutputs o = sail.calcOutputs(st);
     std::ostringstream l1, l2;
-    l1 << std::fixed << std::setprecision(0) << "t = " << st.getTime() << " s   " << name
-       << " / " << controller;
+    l1 << std::fixed << std::setprecision(0) << "t = " << st.getTime() << " s   " << name << " / "
+       << controller;
     l2 << std::fixed << std::setprecision(1) << "Euler x1-x2-x3 = (" << o.euler123[0] * kRadToDeg
        << ", " << o.euler123[1] * kRadToDeg << ", " << o.euler123[2] * kRadToDeg << ") deg";
     ov.caption = {l1.str(), l2.str()};
@@ -333,7 +337,6 @@ void addFrameReporter(Simulation& sim, const std::string& outDir, double* wallTi
   });
   sim.addEventReporter(frames);
 }
-
 
 // The data rows a resumed run starts with: the first \p rows rows of \p oldCsv, verbatim.
 void copyCsvRows(const std::string& oldCsv, int rows, const std::vector<std::string>& header,
@@ -357,8 +360,10 @@ void copyCsvRows(const std::string& oldCsv, int rows, const std::vector<std::str
     ++copied;
   }
   if (copied < rows)
-    throw sail::InputError(oldCsv + ": " + std::to_string(copied) + " data rows, the "
-                           "checkpoint needs the first " + std::to_string(rows));
+    throw sail::InputError(oldCsv + ": " + std::to_string(copied) +
+                           " data rows, the "
+                           "checkpoint needs the first " +
+                           std::to_string(rows));
 }
 
 void addRecorder(Simulation& sim, const std::string& modelFile, const std::string& outDir,
@@ -470,8 +475,8 @@ void writeLatestCheckpoint(RunFiles& files, const std::string& dir) {
     writeCheckpoint(dir + "/" + kCheckpointFile, ck);
     b.writtenTime = ck.state.time;
   } catch (const std::exception& e) {
-    std::cerr << "warning: checkpoint at t = " << ck.state.time << " s not written ("
-              << e.what() << "); the previous checkpoint stays\n";
+    std::cerr << "warning: checkpoint at t = " << ck.state.time << " s not written (" << e.what()
+              << "); the previous checkpoint stays\n";
   }
   ck.samples.clear();
 }
@@ -522,8 +527,8 @@ void collectStatistics(const Simulation& sim, const RunFiles& files, RunStatisti
   st.renderingWallTime = files.renderingWallTime + (ck ? ck->statistics.renderingWallTime : 0.0);
   // The advance included the events; what remains is the integration proper.
   const double before = ck ? ck->statistics.integrationWallTime : 0.0;
-  st.integrationWallTime = std::max(0.0, before + advance - st.controlWallTime -
-                                             st.outputWallTime - st.renderingWallTime);
+  st.integrationWallTime = std::max(
+      0.0, before + advance - st.controlWallTime - st.outputWallTime - st.renderingWallTime);
 }
 
 void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::string& modelFile,
@@ -636,8 +641,8 @@ bool finishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary
     const std::string png = dir + "/plots/figure_" + r.controller + ".png";
     const FigureOutcome fig =
         ec ? FigureOutcome{FigureStatus::Failed, png,
-                           "figure " + png + " failed: cannot create " + dir + "/plots: " +
-                               ec.message()}
+                           "figure " + png + " failed: cannot create " + dir +
+                               "/plots: " + ec.message()}
            : plotRunFigure(dir + "/timeseries.csv", png,
                            "Scenario " + c.name + ": controller " + r.controller + " (" +
                                std::to_string(c.modes) + " modes)");
@@ -669,10 +674,10 @@ namespace {
 
 // One run, fresh (resume == nullptr) or continued from \p resume (the checkpoint of the run in
 // \p resumeDir). See runSingle and resumeRun.
-RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel, const std::string& modelFile,
-                  const RunController& controller, const std::string& outDir, const RunHooks& hooks,
-                  const Checkpoint* resume, const std::string& resumeDir,
-                  bool* published = nullptr) {
+RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel,
+                  const std::string& modelFile, const RunController& controller,
+                  const std::string& outDir, const RunHooks& hooks, const Checkpoint* resume,
+                  const std::string& resumeDir, bool* published = nullptr) {
   if (published) *published = false;
   RunSummary r;
   r.controller = hooks.controllerLabel.empty() ? toString(controller) : hooks.controllerLabel;
@@ -718,8 +723,9 @@ RunSummary runOne(const ScenarioConfig& c, const ModalModel& fileModel, const st
     std::cerr << "  " << r.controller << ": FAILED: " << r.reason << '\n';
   // A resume replaces the interrupted run only by a better one: completed, or interrupted
   // again at a later checkpoint. Otherwise the interrupted run stays as it was.
-  const bool progressed = !resume || r.status == RunStatus::Completed ||
-                          (r.status == RunStatus::Interrupted && book.writtenTime > resume->state.time);
+  const bool progressed =
+      !resume || r.status == RunStatus::Completed ||
+      (r.status == RunStatus::Interrupted && book.writtenTime > resume->state.time);
   if (!whole || !progressed) {
     stage.discard();
     if (!whole)
@@ -771,7 +777,8 @@ RunSummary runSingle(const ScenarioConfig& c, const ModalModel& fileModel,
 
 // Everything that can be checked before a run starts: the modes against the model and the
 // model's plausibility. Throws std::invalid_argument (sail_run exits with 2).
-static void checkRunnable(const ScenarioConfig& c, const ModalModel& model, const std::string& modelFile) {
+static void checkRunnable(const ScenarioConfig& c, const ModalModel& model,
+                          const std::string& modelFile) {
   if (c.modes > model.numModes())
     throw sail::InputError(c.sourceFile + ": key 'model.modes' (or --modes): value " +
                            std::to_string(c.modes) + " exceeds the " +
@@ -804,9 +811,9 @@ FigureOutcome plotControllerComparison(const ScenarioConfig& c,
   std::error_code ec;
   fs::create_directories(outDir + "/plots", ec);
   if (ec) {
-    return FigureOutcome{FigureStatus::Failed, png,
-                         "figure " + png + " failed: cannot create " + outDir + "/plots: " +
-                             ec.message()};
+    return FigureOutcome{
+        FigureStatus::Failed, png,
+        "figure " + png + " failed: cannot create " + outDir + "/plots: " + ec.message()};
   }
   return plotComparisonFigure(csvs, labels, png, "Scenario " + c.name + ": controllers compared");
 }
@@ -817,7 +824,8 @@ void removeJobOutputs(const std::string& outDir) {
   // comparison video beside the new runs).
   std::error_code ec;
   std::vector<std::string> removed;
-  for (const fs::path& p : {fs::path(outDir) / "comparison", fs::path(outDir) / "plots" / "comparison.png"})
+  for (const fs::path& p :
+       {fs::path(outDir) / "comparison", fs::path(outDir) / "plots" / "comparison.png"})
     if (fs::exists(p, ec) && fs::remove_all(p, ec) > 0 && !ec) removed.push_back(p.string());
   if (!removed.empty()) {
     std::cerr << "run: removed the outputs of the earlier runs that the new runs replace:";
@@ -846,8 +854,10 @@ std::vector<RunSummary> runScenario(const ScenarioConfig& c, const std::string& 
   }
   const FigureOutcome fig = plotControllerComparison(c, results, outDir);
   if (fig.failed()) {
-    if (failedOutputs) failedOutputs->push_back(fig.message);
-    else std::cerr << "plots: " << fig.message << '\n';
+    if (failedOutputs)
+      failedOutputs->push_back(fig.message);
+    else
+      std::cerr << "plots: " << fig.message << '\n';
   }
   return results;
 }
@@ -858,7 +868,8 @@ nlohmann::json readSummary(const std::string& runDir) {
   const std::string path = runDir + "/summary.json";
   std::ifstream in(path);
   if (!in)
-    throw sail::InputError("--resume " + runDir + ": not a run folder (no summary.json; give "
+    throw sail::InputError("--resume " + runDir +
+                           ": not a run folder (no summary.json; give "
                            "<out>/<controller> of an interrupted sail_run)");
   try {
     return nlohmann::json::parse(in);
@@ -908,11 +919,12 @@ void checkResumable(const std::string& runDir) {
   const nlohmann::json summary = readSummary(runDir);
   const std::string status = summary.value("status", "");
   if (status == toString(RunStatus::Completed))
-    throw sail::InputError("--resume " + runDir + ": the run completed (summary.json status "
+    throw sail::InputError("--resume " + runDir +
+                           ": the run completed (summary.json status "
                            "'completed'); there is nothing to resume");
   if (status != toString(RunStatus::Interrupted))
-    throw sail::InputError("--resume " + runDir + ": summary.json status is '" + status +
-                           "' (" + summary.value("reason", std::string("no reason given")) +
+    throw sail::InputError("--resume " + runDir + ": summary.json status is '" + status + "' (" +
+                           summary.value("reason", std::string("no reason given")) +
                            "); only an interrupted run can be resumed: run it again");
   if (!fs::exists(runDir + "/" + kCheckpointFile))
     throw sail::InputError("--resume " + runDir + ": no " + kCheckpointFile +
@@ -952,12 +964,14 @@ void checkCheckpointBelongs(const Checkpoint& ck, const std::string& ckPath,
   if (summary)
     where += " (its summary.json: controller " +
              (sumController.empty() ? std::string("not given") : quoted(sumController)) +
-             ", scenario " + (sumScenario.empty() ? std::string("not given") : quoted(sumScenario)) +
-             ")";
+             ", scenario " +
+             (sumScenario.empty() ? std::string("not given") : quoted(sumScenario)) + ")";
   const fs::path own = fs::path(runDir).parent_path() / ck.controller;
   throw sail::InputError(
-      ckPath + ": the checkpoint, its folder and the scenario do not agree: the checkpoint is of "
-      "controller " + quoted(ck.controller) + ", scenario " +
+      ckPath +
+      ": the checkpoint, its folder and the scenario do not agree: the checkpoint is of "
+      "controller " +
+      quoted(ck.controller) + ", scenario " +
       (ck.scenarioName.empty() ? std::string("not recorded (format_version 1)")
                                : quoted(ck.scenarioName)) +
       "; " + where + "; the scenario file " + c.sourceFile + " is scenario " + quoted(c.name) +
@@ -1053,8 +1067,8 @@ RunSummary resumeFrom(const ScenarioConfig& c, ResumeSource& rs, const RunContro
                  "bit (docs/checkpoints.md)\n";
   removeJobOutputs(rs.parent.string());
   bool published = false;
-  RunSummary r = runOne(c, model, rs.modelFile, controller, rs.runDir, hooks, &ck, rs.source,
-                        &published);
+  RunSummary r =
+      runOne(c, model, rs.modelFile, controller, rs.runDir, hooks, &ck, rs.source, &published);
   if (published && !rs.killed.empty()) {  // its content now lives in runDir
     std::error_code ec;
     fs::remove_all(rs.killed, ec);
@@ -1080,8 +1094,8 @@ RunSummary resumeRun(const ScenarioConfig& c, const std::string& runDir,
   if (published) *published = false;
   ResumeSource rs;
   findResumeSource(c, runDir, modelFile, rs);
-  const std::string name = hooks.controllerLabel.empty() ? toString(controller)
-                                                         : hooks.controllerLabel;
+  const std::string name =
+      hooks.controllerLabel.empty() ? toString(controller) : hooks.controllerLabel;
   if (rs.ck.controller != name)
     throw sail::InputError(rs.ckPath + ": the checkpoint is of controller '" + rs.ck.controller +
                            "', not of '" + name + "': resume it with its own controller");

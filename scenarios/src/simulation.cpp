@@ -1,10 +1,11 @@
 #include "sail/scenarios/simulation.h"
-#include "sail/common/errors.h"
 
 #include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+
+#include "sail/common/errors.h"
 
 namespace sail {
 namespace {
@@ -15,7 +16,7 @@ namespace {
 // is therefore measured as the rotation of the vane's plane, acos(|n_k . n_k-1|)/dt; the raw
 // parameter rate is kept as well.
 class RecordingController : public CollocatedController {
-public:
+ public:
   RecordingController(const FlexibleSail& sail, const ControllerOptions& options,
                       VaneRateStats* stats)
       : CollocatedController(sail, options), sail_(sail), stats_(stats), dt_(1.0 / options.rate) {}
@@ -44,7 +45,7 @@ public:
 
   std::function<void(const SimTK::State&)> restartPoint;  // checkpoint.h
 
-private:
+ private:
   const FlexibleSail& sail_;
   VaneRateStats* stats_;  // owned by the Simulation
   double dt_;             // [s] update period
@@ -52,7 +53,7 @@ private:
 
 // Restart points of a run without a controller: a periodic event that changes nothing.
 class RestartPointEvent : public SimTK::PeriodicEventHandler {
-public:
+ public:
   RestartPointEvent(double period, std::function<void(const SimTK::State&)> f)
       : SimTK::PeriodicEventHandler(period), f_(std::move(f)) {}
   void handleEvent(SimTK::State& state, SimTK::Real, bool& terminate) const override {
@@ -60,22 +61,27 @@ public:
     f_(state);
   }
 
-private:
+ private:
   std::function<void(const SimTK::State&)> f_;
 };
 
 // Names the first non-finite state variable of \p s (q, u of the free body, eta, eta_dot).
 std::string describeNonFinite(const SimTK::State& s, const FlexibleSail& sail) {
-  static const char* qNames[7] = {"attitude quaternion q0", "attitude quaternion q1",
-                                  "attitude quaternion q2", "attitude quaternion q3",
-                                  "position x1", "position x2", "position x3"};
+  static const char* qNames[7] = {"attitude quaternion q0",
+                                  "attitude quaternion q1",
+                                  "attitude quaternion q2",
+                                  "attitude quaternion q3",
+                                  "position x1",
+                                  "position x2",
+                                  "position x3"};
   static const char* uNames[6] = {"angular velocity w1", "angular velocity w2",
-                                  "angular velocity w3", "velocity v1", "velocity v2",
-                                  "velocity v3"};
+                                  "angular velocity w3", "velocity v1",
+                                  "velocity v2",         "velocity v3"};
   const SimTK::Vector& q = s.getQ();
   const SimTK::Vector& u = s.getU();
   for (int i = 0; i < q.size(); ++i)
-    if (!std::isfinite(q[i])) return i < 7 ? qNames[i] : "generalized coordinate " + std::to_string(i);
+    if (!std::isfinite(q[i]))
+      return i < 7 ? qNames[i] : "generalized coordinate " + std::to_string(i);
   for (int i = 0; i < u.size(); ++i)
     if (!std::isfinite(u[i])) return i < 6 ? uNames[i] : "generalized speed " + std::to_string(i);
   const Eigen::VectorXd eta = sail.getEta(s), etaDot = sail.getEtaDot(s);
@@ -90,7 +96,7 @@ std::string describeNonFinite(const SimTK::State& s, const FlexibleSail& sail) {
 // integrator, it is the place where an interrupt request and non-finite state are noticed
 // whatever the integrator is doing (however small its steps).
 class RunWatch : public SimTK::Force::Custom::Implementation {
-public:
+ public:
   explicit RunWatch(const FlexibleSail& sail) : sail_(sail) {}
   void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>&,
                  SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const override {
@@ -123,14 +129,14 @@ public:
 
   /// The last non-finite state seen (Simbody retries a failed step with smaller ones first).
   mutable std::string failure;
-  bool armed = false;  ///< interrupts are noticed (after the integrator's initialisation)
+  bool armed = false;          ///< interrupts are noticed (after the integrator's initialisation)
   std::function<bool()> poll;  ///< Simulation::setStopPoll
   int pollEvery = 1;
   mutable int sincePoll = 0;
   mutable bool stopRequested = false;  ///< the poll asked to stop (in this advanceTo)
   bool polling = false;  ///< inside advanceTo (not while the State is modified from outside)
 
-private:
+ private:
   bool pollNow() const {
     sincePoll = 0;
     return poll();
@@ -170,9 +176,9 @@ ControllerOptions controllerOptions(const ScenarioConfig& c, ControllerType cont
 const ModalModel& checkedModel(const ScenarioConfig& c, const ModalModel& model,
                                const std::string& modelName) {
   if (c.modes > model.numModes())
-    throw sail::InputError(c.sourceFile + ": key 'model.modes': value " +
-                           std::to_string(c.modes) + " exceeds the " +
-                           std::to_string(model.numModes()) + " modes in " + modelName);
+    throw sail::InputError(c.sourceFile + ": key 'model.modes': value " + std::to_string(c.modes) +
+                           " exceeds the " + std::to_string(model.numModes()) + " modes in " +
+                           modelName);
   return model;
 }
 
@@ -180,20 +186,28 @@ const ModalModel& checkedModel(const ScenarioConfig& c, const ModalModel& model,
 
 SimTK::Integrator* makeIntegrator(IntegratorType type, const SimTK::MultibodySystem& system) {
   switch (type) {
-    case IntegratorType::RkMerson: return new SimTK::RungeKuttaMersonIntegrator(system);
-    case IntegratorType::Rk3: return new SimTK::RungeKutta3Integrator(system);
-    case IntegratorType::RkFeldberg: return new SimTK::RungeKuttaFeldbergIntegrator(system);
-    case IntegratorType::Cpodes: return new SimTK::CPodesIntegrator(system);
-    case IntegratorType::Verlet: return new SimTK::VerletIntegrator(system);
+    case IntegratorType::RkMerson:
+      return new SimTK::RungeKuttaMersonIntegrator(system);
+    case IntegratorType::Rk3:
+      return new SimTK::RungeKutta3Integrator(system);
+    case IntegratorType::RkFeldberg:
+      return new SimTK::RungeKuttaFeldbergIntegrator(system);
+    case IntegratorType::Cpodes:
+      return new SimTK::CPodesIntegrator(system);
+    case IntegratorType::Verlet:
+      return new SimTK::VerletIntegrator(system);
   }
   throw std::logic_error("makeIntegrator: unknown IntegratorType");
 }
 
 class Simulation::Impl {
-public:
+ public:
   Impl(const ScenarioConfig& c, const ModalModel& model, const RunController& controller,
        const std::string& modelName)
-      : config(c), controller(controller), controllerName(toString(controller)), matter(system),
+      : config(c),
+        controller(controller),
+        controllerName(toString(controller)),
+        matter(system),
         forces(system),
         body(FlexibleSail::makeSailBody(matter.Ground(), checkedModel(c, model, modelName))),
         sail(forces, body, model, sailOptions(c, controller)),
@@ -279,9 +293,9 @@ public:
   Gains gains;
   double kV = 0;
   VaneRateStats stats;
-  RecordingController* ctrl = nullptr;  // owned by system
+  RecordingController* ctrl = nullptr;     // owned by system
   ExternalController* external = nullptr;  // owned by system (addController)
-  RunWatch* watch = nullptr;                  // owned by the force subsystem
+  RunWatch* watch = nullptr;               // owned by the force subsystem
   std::function<void(SimTK::State&)> modifier;
   std::unique_ptr<SimTK::Integrator> integ;
   std::unique_ptr<SimTK::TimeStepper> stepper;
@@ -349,8 +363,8 @@ void Simulation::setRestartPointListener(std::function<void(const SimTK::State&)
   }
 }
 
-void Simulation::initializeFrom(const std::function<void(SimTK::State&)>& restore,
-                                double stepSize, const VaneRateStats& stats) {
+void Simulation::initializeFrom(const std::function<void(SimTK::State&)>& restore, double stepSize,
+                                const VaneRateStats& stats) {
   if (isInitialized()) throw std::logic_error("Simulation::initializeFrom after initialize()");
   impl_->initializeFrom(restore, stepSize, stats);
 }
@@ -452,8 +466,6 @@ const Eigen::Vector4d& Simulation::getTargetQuaternion() const { return impl_->q
 double Simulation::getEffectiveKv() const { return impl_->kV; }
 IntegratorType Simulation::getIntegratorType() const { return impl_->integratorType(); }
 
-bool Simulation::isUnforced() const {
-  return !impl_->controller && impl_->config.pressure == 0.0;
-}
+bool Simulation::isUnforced() const { return !impl_->controller && impl_->config.pressure == 0.0; }
 
 }  // namespace sail

@@ -2,6 +2,17 @@
 // analysis of each controller (controllers/closed_loop_analysis.h) on the scenario's model,
 // with 20 modes and with model.modes; writes spillover.json, eigenvalues_<controller>.csv and
 // plots/eigenvalues.png to out/spillover_analysis/ and prints a table.
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+
+#include "sail/common/cli.h"
+#include "sail/common/errors.h"
 #include "sail/controllers/closed_loop_analysis.h"
 #include "sail/controllers/control.h"
 #include "sail/modal_model/modal_model.h"
@@ -9,18 +20,6 @@
 #include "sail/scenarios/scenario_cli.h"
 #include "sail/scenarios/scenario_config.h"
 #include "sail/scenarios/scenario_runner.h"
-#include "sail/common/cli.h"
-#include "sail/common/errors.h"
-
-#include <nlohmann/json.hpp>
-
-#include <algorithm>
-#include <cstdlib>
-#include <filesystem>
-#include <iomanip>
-#include <iostream>
-#include <optional>
-#include <sstream>
 
 namespace fs = std::filesystem;
 
@@ -29,10 +28,9 @@ namespace {
 // One row of the printed table.
 void printRow(const std::string& name, int n, const sail::ClosedLoopAnalysis& a) {
   std::cout << std::left << std::setw(10) << name << std::right << std::setw(7) << n
-            << std::scientific << std::setprecision(3) << std::setw(22)
-            << a.maxRealAttitudeElastic << std::setw(21) << a.maxRealTrajectory
-            << "  [" << a.dampingSymMinEig << ", " << a.dampingSymMaxEig << "]"
-            << std::setw(16) << a.stiffnessSymMinEig << std::setw(17)
+            << std::scientific << std::setprecision(3) << std::setw(22) << a.maxRealAttitudeElastic
+            << std::setw(21) << a.maxRealTrajectory << "  [" << a.dampingSymMinEig << ", "
+            << a.dampingSymMaxEig << "]" << std::setw(16) << a.stiffnessSymMinEig << std::setw(17)
             << a.dampingSymMinEigAll << std::setw(18) << a.splitModal.reassemblyError
             << std::defaultfloat << '\n';
 }
@@ -69,7 +67,8 @@ void writeEigenvalueCsv(const std::string& csvPath, const sail::ClosedLoopAnalys
 
 // Eigenvalue map (gnuplot without a shell, complete PNGs only: run_output.h; skipped when it
 // is missing). Returns "" or why the figure failed.
-std::string plotEigenvalues(const std::string& outDir, int modes, const std::vector<std::string>& csvs,
+std::string plotEigenvalues(const std::string& outDir, int modes,
+                            const std::vector<std::string>& csvs,
                             const std::vector<std::string>& labels) {
   if (csvs.empty()) return "";
   const std::string png = outDir + "/plots/eigenvalues.png";
@@ -77,8 +76,8 @@ std::string plotEigenvalues(const std::string& outDir, int modes, const std::vec
   gp << "set terminal pngcairo noenhanced size 1200,700 font 'Sans,10'\nset output outfile\n"
      << "set datafile separator ','\n"
      << "set datafile columnheaders\nset grid\nset xlabel 'real part [1/s]'\n"
-     << "set ylabel 'imaginary part [rad/s]'\nset title 'Closed-loop eigenvalues, "
-     << modes << " modes (all in the left half-plane or on the axis)'\nplot ";
+     << "set ylabel 'imaginary part [rad/s]'\nset title 'Closed-loop eigenvalues, " << modes
+     << " modes (all in the left half-plane or on the axis)'\nplot ";
   const char* pts[] = {"7", "6", "2"};
   for (size_t i = 0; i < csvs.size(); ++i)
     gp << (i ? ", " : "") << sail::gnuplotFileName(csvs[i], png) << " using 1:2 with points pt "
@@ -129,28 +128,33 @@ void analyse(const sail::ScenarioConfig& c, const std::string& outDir) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  sail::cli::Tool tool("spillover_analysis",
-                       "spillover_analysis [--modes N] [--out DIR] [--set key=value ...]",
-                       "The linear closed-loop analysis of each controller on the model of\n"
-                       "scenarios/configs/spillover_analysis.yaml, with 20 modes and with model.modes:\n"
-                       "spillover.json, eigenvalues_<controller>.csv and plots/eigenvalues.png in the\n"
-                       "output folder, and a table.");
+  sail::cli::Tool tool(
+      "spillover_analysis", "spillover_analysis [--modes N] [--out DIR] [--set key=value ...]",
+      "The linear closed-loop analysis of each controller on the model of\n"
+      "scenarios/configs/spillover_analysis.yaml, with 20 modes and with model.modes:\n"
+      "spillover.json, eigenvalues_<controller>.csv and plots/eigenvalues.png in the\n"
+      "output folder, and a table.");
   CLI::App& app = tool.app();
   std::string outDir;
   std::vector<std::string> modes, sets;
-  app.add_option("--out", outDir, "output folder (default out/spillover_analysis)")->option_text("DIR");
+  app.add_option("--out", outDir, "output folder (default out/spillover_analysis)")
+      ->option_text("DIR");
   app.add_option("--modes", modes, "elastic modes kept (model.modes)")
-      ->allow_extra_args(false)->option_text("N");
+      ->allow_extra_args(false)
+      ->option_text("N");
   app.add_option("--set", sets, "override any scenario key (value parsed as YAML); repeatable")
-      ->allow_extra_args(false)->option_text("key=value");
+      ->allow_extra_args(false)
+      ->option_text("key=value");
   if (const std::optional<int> rc = tool.parse(argc, argv)) return *rc;
   try {
     // --modes and --set in the order given (a later one wins).
     std::vector<sail::Override> overrides;
     std::size_t m = 0, k = 0;
     for (const CLI::Option* o : app.parse_order())
-      if (o->get_name() == "--modes") overrides.push_back({"model.modes", modes.at(m++)});
-      else if (o->get_name() == "--set") overrides.push_back(sail::parseOverride(sets.at(k++)));
+      if (o->get_name() == "--modes")
+        overrides.push_back({"model.modes", modes.at(m++)});
+      else if (o->get_name() == "--set")
+        overrides.push_back(sail::parseOverride(sets.at(k++)));
     const sail::ScenarioConfig c = sail::loadScenario(
         (fs::path(sail::findScenarioDir()) / "spillover_analysis.yaml").string(), overrides);
     if (outDir.empty()) outDir = (fs::path("out") / c.name).string();

@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "sail/simbody_sail/colormap.h"
 #include "sail/common/errors.h"
+#include "sail/simbody_sail/colormap.h"
 
 namespace sail {
 
@@ -187,7 +187,8 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   }
 
   VaneAngles getAngles(const SimTK::State& s) const {
-    const Vec8& a = static_cast<const SimTK::Value<Vec8>&>(s.getDiscreteVariable(sub_, alphaIx_)).get();
+    const Vec8& a =
+        static_cast<const SimTK::Value<Vec8>&>(s.getDiscreteVariable(sub_, alphaIx_)).get();
     return Eigen::Map<const VaneAngles>(&a[0]);
   }
   void setAngles(SimTK::State& s, const VaneAngles& alpha) const {
@@ -205,7 +206,8 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     stored = alpha;
   }
   LateralForces getCommanded(const SimTK::State& s) const {
-    const Vec8& z = static_cast<const SimTK::Value<Vec8>&>(s.getDiscreteVariable(sub_, zCmdIx_)).get();
+    const Vec8& z =
+        static_cast<const SimTK::Value<Vec8>&>(s.getDiscreteVariable(sub_, zCmdIx_)).get();
     return Eigen::Map<const LateralForces>(&z[0]);
   }
   void setCommanded(SimTK::State& s, const LateralForces& zc) const {
@@ -308,9 +310,8 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
                              full.source() + "'); make the body with makeSailBody()");
     const SimTK::Vec3 com = mp.getMassCenter();
     if (com.norm() > 1e-9 * std::max(1.0, d.boom_length))
-      throw sail::InputError("FlexibleSail: body mass centre (" + fmt(com[0]) + ", " +
-                             fmt(com[1]) + ", " + fmt(com[2]) +
-                             ") m must be at the body origin (the sail CM)");
+      throw sail::InputError("FlexibleSail: body mass centre (" + fmt(com[0]) + ", " + fmt(com[1]) +
+                             ", " + fmt(com[2]) + ") m must be at the body origin (the sail CM)");
     const SimTK::Inertia Jb = mp.calcInertia();  // about the body origin = the CM (checked)
     const SimTK::Vec3 moments = Jb.getMoments(), products = Jb.getProducts();
     const std::array<double, 6> diffs = {
@@ -320,17 +321,17 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     double maxDiff = 0;
     for (double x : diffs) maxDiff = std::max(maxDiff, std::abs(x));
     if (!(maxDiff <= 1e-9 * d.inertia.trace()))
-      throw sail::InputError(
-          "FlexibleSail: body inertia differs from the model's inertia by " + fmt(maxDiff) +
-          " kg m^2 ('" + full.source() + "'); make the body with makeSailBody()");
+      throw sail::InputError("FlexibleSail: body inertia differs from the model's inertia by " +
+                             fmt(maxDiff) + " kg m^2 ('" + full.source() +
+                             "'); make the body with makeSailBody()");
 
     // Options.
     if (!(options_.decorationScale >= 0.0) || !std::isfinite(options_.decorationScale))
       throw sail::InputError("FlexibleSailOptions::decorationScale = " +
                              fmt(options_.decorationScale) + " must be finite and >= 0");
     if (!(options_.sun.pressure >= 0.0) || !std::isfinite(options_.sun.pressure))
-      throw sail::InputError("FlexibleSailOptions::sun.pressure = " +
-                             fmt(options_.sun.pressure) + " Pa must be finite and >= 0");
+      throw sail::InputError("FlexibleSailOptions::sun.pressure = " + fmt(options_.sun.pressure) +
+                             " Pa must be finite and >= 0");
     if (!options_.sun.s_I_of_t && !(options_.sun.s_I.norm() > 0.0))
       throw sail::InputError("FlexibleSailOptions::sun.s_I must be a nonzero vector");
   }
@@ -472,8 +473,7 @@ void FlexibleSail::Impl::appendBooms(const Eigen::VectorXd& disp, int bodyId,
 
 // Vanes: right isosceles triangles of area A_v, right angle at the (deformed) boom tip, legs
 // at +-45 deg from the vane x axis in the vane plane, V = K R1(alpha1) R2(alpha2).
-void FlexibleSail::Impl::appendVanes(const SimTK::State& s, const Eigen::VectorXd& disp,
-                                     int bodyId,
+void FlexibleSail::Impl::appendVanes(const SimTK::State& s, const Eigen::VectorXd& disp, int bodyId,
                                      SimTK::Array_<SimTK::DecorativeGeometry>& geom) const {
   const ModalModelData& d = model_.data();
   const double scale = options_.decorationScale;
@@ -685,7 +685,8 @@ SailOutputs FlexibleSail::calcOutputs(const SimTK::State& s) const {
   if (o.q_IB[0] < 0) eps = -eps;
   o.y = BU.transpose() * (R_IB.transpose() * o.p_IB_I) + BT.transpose() * (2.0 * eps) +
         rows.block<kNumLateral, 1>(12, 0);
-  o.yDot = BU.transpose() * o.v_IB_B + BT.transpose() * o.w_IB_B + rows.block<kNumLateral, 1>(12, 1);
+  o.yDot =
+      BU.transpose() * o.v_IB_B + BT.transpose() * o.w_IB_B + rows.block<kNumLateral, 1>(12, 1);
   return o;
 }
 

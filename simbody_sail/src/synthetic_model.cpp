@@ -8,8 +8,8 @@
 #include <string>
 #include <utility>
 
-#include "sail/geometry/frames.h"
 #include "sail/common/errors.h"
+#include "sail/geometry/frames.h"
 
 namespace sail {
 
@@ -180,7 +180,8 @@ ModalModel makeSyntheticSailModel(const SyntheticSailParams& p) {
   d.inertia = p.inertiaDiag.asDiagonal();
   d.boom_length = L;
   d.vane_area = p.vaneArea;
-  for (int i = 0; i < kNumVanes; ++i) d.p_tip_B.row(i) = (L * calcBoomDirection_B(i + 1)).transpose();
+  for (int i = 0; i < kNumVanes; ++i)
+    d.p_tip_B.row(i) = (L * calcBoomDirection_B(i + 1)).transpose();
   d.p_s1_B = Eigen::Vector3d(L / 2, L / 2, 0);
   setModes(p, d);
   const std::vector<ShapeCoefficients> C = randomShapes(p);

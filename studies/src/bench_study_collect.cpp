@@ -1,18 +1,16 @@
 // bench_study_collect DIR [N]: writes a synthetic study of N run results (default 10 000) into
 // DIR (a scratch folder, wiped first) and times the collection into study.csv / study.json.
 // Plots are timed separately (they are optional: `sail_sweep collect DIR --no-plots`).
-#include "sail/studies/study.h"
-
-#include "sail/scenarios/run_output.h"
-#include "sail/common/cli.h"
-
-#include <nlohmann/json.hpp>
-
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "sail/common/cli.h"
+#include "sail/scenarios/run_output.h"
+#include "sail/studies/study.h"
 
 namespace fs = std::filesystem;
 using namespace sail::study;
@@ -40,11 +38,19 @@ int benchCollect(const fs::path& dir, int n) {
     std::snprintf(name, sizeof name, "%05d", i);
     const fs::path rd = dir / "runs" / name;
     fs::create_directories(rd);
-    plan["runs"].push_back({{"index", i}, {"grid_point", i / (n / 2)}, {"sample", i % (n / 2)},
-                            {"seed", deriveSeed(1, i % (n / 2))}, {"dir", "runs/" + std::string(name)},
-                            {"values", {i < n / 2 ? "attitude" : "av1", 5 + rng.normal(),
-                                        {60 + rng.normal(), -60 + rng.normal(), -45 + rng.normal()}}}});
-    nlohmann::json r{{"index", i}, {"status", sail::toString(sail::RunStatus::Completed)}, {"reason", ""}, {"wall_time_s", 10 + rng.uniform()}};
+    plan["runs"].push_back({{"index", i},
+                            {"grid_point", i / (n / 2)},
+                            {"sample", i % (n / 2)},
+                            {"seed", deriveSeed(1, i % (n / 2))},
+                            {"dir", "runs/" + std::string(name)},
+                            {"values",
+                             {i < n / 2 ? "attitude" : "av1",
+                              5 + rng.normal(),
+                              {60 + rng.normal(), -60 + rng.normal(), -45 + rng.normal()}}}});
+    nlohmann::json r{{"index", i},
+                     {"status", sail::toString(sail::RunStatus::Completed)},
+                     {"reason", ""},
+                     {"wall_time_s", 10 + rng.uniform()}};
     for (const auto& m : metricNames()) r["metrics"][m] = rng.uniform();
     sail::writeFileAtomically((rd / "result.json").string(), r.dump(1) + "\n");
   }
@@ -57,8 +63,9 @@ int benchCollect(const fs::path& dir, int n) {
     const int got = collect(dir.string(), false, &t);
     const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::cout << "collect pass " << pass + 1 << ": " << got << " run results -> study.csv + study.json in "
-              << s << " s wall, " << cpu << " s CPU (read " << t.read << " s, write " << t.write << " s)\n";
+    std::cout << "collect pass " << pass + 1 << ": " << got
+              << " run results -> study.csv + study.json in " << s << " s wall, " << cpu
+              << " s CPU (read " << t.read << " s, write " << t.write << " s)\n";
   }
   return 0;
 }
@@ -71,7 +78,13 @@ int main(int argc, char** argv) {
                        "(wiped first)\nand times the collection into study.csv / study.json.");
   std::string dir;
   int n = 10000;
-  tool.app().add_option("dir", dir, "scratch folder (wiped first)")->required()->option_text("SCRATCH_DIR");
-  tool.app().add_option("n", n, "run results")->check(sail::cli::integerIn({2, 1e8}))->option_text("N");
+  tool.app()
+      .add_option("dir", dir, "scratch folder (wiped first)")
+      ->required()
+      ->option_text("SCRATCH_DIR");
+  tool.app()
+      .add_option("n", n, "run results")
+      ->check(sail::cli::integerIn({2, 1e8}))
+      ->option_text("N");
   return tool.run(argc, argv, [&] { return benchCollect(fs::absolute(dir), n); });
 }

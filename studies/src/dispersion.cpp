@@ -1,13 +1,11 @@
-#include "sail/studies/study.h"
-#include "sail/common/errors.h"
-
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
+#include "sail/common/errors.h"
 #include "sail/geometry/constants.h"
+#include "sail/studies/study.h"
 
 namespace sail::study {
 

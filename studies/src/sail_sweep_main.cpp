@@ -1,24 +1,23 @@
 // sail_sweep: parameter sweeps and Monte Carlo studies (docs/monte_carlo.md).
-#include "sail/studies/study.h"
-
-#include "sail/scenarios/run_output.h"
-#include "sail/common/cli.h"
-#include "sail/common/errors.h"
-#include "sail/common/child_process.h"
-
-#include <nlohmann/json.hpp>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
-#include <optional>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "sail/common/child_process.h"
+#include "sail/common/cli.h"
+#include "sail/common/errors.h"
+#include "sail/scenarios/run_output.h"
+#include "sail/studies/study.h"
 
 namespace fs = std::filesystem;
 using namespace sail::study;
@@ -29,7 +28,8 @@ namespace {
 const char* kUsage =
     "sail_sweep STUDY.yaml [--jobs N] [--executor local|slurm] [--out DIR]\n"
     "                  [--retry-failed] [--no-plots] [--plan-only] [--allow-large]\n"
-    "                  [--runs-per-task N] [--partition P] [--time T] [--mem M] [--throttle N] [--wait]\n"
+    "                  [--runs-per-task N] [--partition P] [--time T] [--mem M] [--throttle N] "
+    "[--wait]\n"
     "       sail_sweep status DIR\n"
     "       sail_sweep collect DIR [--no-plots]";
 
@@ -92,10 +92,14 @@ int statusMain(const std::string& dir) {
     RunResult res;
     std::string why;
     const ResultState st = readResultFile(r.dir, r.index, res, &why);
-    if (st == ResultState::Ok) (res.status == sail::RunStatus::Completed ? completed : failed)++;
-    else if (!runBusy(plan, r.index).empty()) ++running;
-    else if (st == ResultState::Unreadable) ++unreadable, notes.push_back("run " + std::to_string(r.index) + ": " + why);
-    else ++missing;
+    if (st == ResultState::Ok)
+      (res.status == sail::RunStatus::Completed ? completed : failed)++;
+    else if (!runBusy(plan, r.index).empty())
+      ++running;
+    else if (st == ResultState::Unreadable)
+      ++unreadable, notes.push_back("run " + std::to_string(r.index) + ": " + why);
+    else
+      ++missing;
   }
   std::cout << "study " << plan.studyDir << ": " << plan.runs.size() << " runs: " << completed
             << " completed, " << failed << " failed, " << running << " running, " << missing
@@ -114,11 +118,13 @@ int statusMain(const std::string& dir) {
     }
     int rc = 0;
     const std::string q = runCapture({"squeue", "-h", "-o", "%i %T %j", "-j", ids}, rc, true);
-    std::cout << "slurm jobs " << ids << ": " << (rc != 0 ? "squeue unavailable or jobs finished"
-                                                       : (q.empty() ? "none queued or running" : "\n" + q))
+    std::cout << "slurm jobs " << ids << ": "
+              << (rc != 0 ? "squeue unavailable or jobs finished"
+                          : (q.empty() ? "none queued or running" : "\n" + q))
               << '\n';
   }
-  if (fs::exists(plan.studyDir + "/study.csv")) std::cout << "collected: " << plan.studyDir << "/study.csv\n";
+  if (fs::exists(plan.studyDir + "/study.csv"))
+    std::cout << "collected: " << plan.studyDir << "/study.csv\n";
   return 0;
 }
 
@@ -164,7 +170,7 @@ int submitSlurm(const StudyFile& study, const Plan& plan, const std::vector<int>
   int rc = 0;
   std::string jobId;
   if (tasks > 0) {
-    std::vector<std::string> cmd{"sbatch", "--parsable", "--job-name=sweep-" + study.name,
+    std::vector<std::string> cmd{"sbatch",           "--parsable", "--job-name=sweep-" + study.name,
                                  "--array=" + array, "--ntasks=1", "--cpus-per-task=1"};
     cmd.insert(cmd.end(), common.begin(), common.end());
     cmd.insert(cmd.end(), {"--output=" + (sd / "logs" / "task-%A_%a.out").string(), arrScript});
@@ -194,8 +200,9 @@ int submitSlurm(const StudyFile& study, const Plan& plan, const std::vector<int>
     return 1;
   }
   std::cout << "submitted " << pending.size() << " runs as " << tasks << " array tasks (job "
-            << (jobId.empty() ? "-" : jobId) << ", " << per << " runs per task) and the collect job "
-            << cid << "; follow with: sail_sweep status " << plan.studyDir << '\n';
+            << (jobId.empty() ? "-" : jobId) << ", " << per
+            << " runs per task) and the collect job " << cid << "; follow with: sail_sweep status "
+            << plan.studyDir << '\n';
   return 0;
 }
 
@@ -235,7 +242,8 @@ int runTaskMain(const std::string& dir, const std::string& taskFile, int task) {
     std::cerr << "run-task " << task << ": run " << idx << '\n';
     if (!runOneBlocking(plan, idx, keepFull)) ++bad;
     if (stopRequested()) {
-      std::cerr << "run-task " << task << ": interrupted; the interrupted run has no result and "
+      std::cerr << "run-task " << task
+                << ": interrupted; the interrupted run has no result and "
                    "runs again when the study is submitted again\n";
       return 130;
     }
@@ -271,23 +279,29 @@ struct SweepOptions {
 
 // The options of `sail_sweep STUDY.yaml ...` into \p o (docs/command_line.md).
 void addSweepOptions(CLI::App& app, SweepOptions& o) {
-  app.add_option("study", o.studyPath, "the study file (docs/monte_carlo.md)")->option_text("STUDY.yaml");
+  app.add_option("study", o.studyPath, "the study file (docs/monte_carlo.md)")
+      ->option_text("STUDY.yaml");
   app.add_option("--jobs", o.jobs, "local processes (default: all cores)")
-      ->check(sail::cli::integerIn({1, 1e6}))->option_text("N");
+      ->check(sail::cli::integerIn({1, 1e6}))
+      ->option_text("N");
   sail::cli::addChoice(app, "--executor", o.executor, executors(),
                        "local, or slurm: submit a job array (runs-per-task runs per task, "
-                       "throttle) and a dependent collect job")->option_text("local|slurm");
+                       "throttle) and a dependent collect job")
+      ->option_text("local|slurm");
   app.add_option("--out", o.out, "study folder (default out/<study name>); a rerun resumes it")
       ->option_text("DIR");
   app.add_flag("--retry-failed", o.retryFailed, "also rerun runs that failed");
   app.add_flag("--no-plots", o.noPlots, "no plots in the collection");
   app.add_flag("--plan-only", o.planOnly, "write the plan and the run folders, run nothing");
-  app.add_flag("--allow-large", o.allowLarge, "accept plans of more than 100000 runs (at most 10000000)");
+  app.add_flag("--allow-large", o.allowLarge,
+               "accept plans of more than 100000 runs (at most 10000000)");
   app.add_flag("--wait", o.wait, "slurm: return when the collect job has ended");
   app.add_option("--runs-per-task", o.cli.runsPerTask, "slurm: runs per array task")
-      ->check(sail::cli::integerIn({1, 1e9}))->option_text("N");
+      ->check(sail::cli::integerIn({1, 1e9}))
+      ->option_text("N");
   app.add_option("--throttle", o.cli.throttle, "slurm: most array tasks at once (0: no limit)")
-      ->check(sail::cli::integerIn({0, 1e9}))->option_text("N");
+      ->check(sail::cli::integerIn({0, 1e9}))
+      ->option_text("N");
   app.add_option("--partition", o.cli.partition, "slurm: partition")->option_text("P");
   app.add_option("--time", o.cli.time, "slurm: time limit per task")->option_text("T");
   app.add_option("--mem", o.cli.mem, "slurm: memory per task")->option_text("M");
@@ -310,7 +324,8 @@ int runStudyLocally(const StudyFile& study, const Plan& plan, const std::vector<
   const double cpu0 = selfCpuSeconds();
   const auto w0 = std::chrono::steady_clock::now();
   const int failed = runLocal(plan, pending, o.jobs, study.keepFull);
-  const double runWall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  const double runWall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   const double cpuRun = selfCpuSeconds() - cpu0;
   if (failed < 0) {
     std::cerr << "interrupted: finished runs are kept; rerun the same command to resume\n";
@@ -321,9 +336,10 @@ int runStudyLocally(const StudyFile& study, const Plan& plan, const std::vector<
   int unreadable = 0;
   const int n = collect(plan.studyDir, !o.noPlots, &t, &unreadable);
   const double cpuCollect = selfCpuSeconds() - cpu1;
-  std::cout << "study '" << study.name << "': " << n << "/" << plan.runs.size() << " runs with results, "
-            << failed << " of the " << pending.size() << " run now failed; results in "
-            << plan.studyDir << "/study.csv, study.json, plots/\n";
+  std::cout << "study '" << study.name << "': " << n << "/" << plan.runs.size()
+            << " runs with results, " << failed << " of the " << pending.size()
+            << " run now failed; results in " << plan.studyDir
+            << "/study.csv, study.json, plots/\n";
   // The study's own cost (planning, process management, post-processing, collection), not
   // the runs': CPU seconds of this process, excluding its children.
   nlohmann::json ov{{"runs_executed", pending.size()},
@@ -357,16 +373,15 @@ int studyMain(SweepOptions& o) {
     return isIoFailure(e) ? 1 : 2;  // writing the plan failed (a full disk): not bad input
   }
   const PendingRuns pending = findPendingRuns(plan, o.retryFailed);
-  for (const auto& u : pending.unreadable)
-    std::cerr << "note: " << u << "; running it again\n";
+  for (const auto& u : pending.unreadable) std::cerr << "note: " << u << "; running it again\n";
   for (const auto& b : pending.busy) std::cerr << "warning: " << b.why << '\n';
-  std::cerr << "study '" << study.name << "': " << plan.runs.size() << " runs ("
-            << plan.gridPoints << " grid points x " << plan.samples << " samples), "
-            << pending.runs.size() << " to run";
+  std::cerr << "study '" << study.name << "': " << plan.runs.size() << " runs (" << plan.gridPoints
+            << " grid points x " << plan.samples << " samples), " << pending.runs.size()
+            << " to run";
   if (!pending.busy.empty())
     std::cerr << " (" << pending.busy.size() << " skipped: being run by another process)";
-  std::cerr << ", folder " << plan.studyDir << " (about " << bytesText(static_cast<double>(plan.estimatedBytes))
-            << " of disk for all runs)\n";
+  std::cerr << ", folder " << plan.studyDir << " (about "
+            << bytesText(static_cast<double>(plan.estimatedBytes)) << " of disk for all runs)\n";
   if (o.planOnly) return 0;
   int rc = o.executor == Executor::Slurm
                ? submitSlurm(study, plan, pending.runs, slurmOptions(study, o), o.wait, !o.noPlots)
@@ -408,7 +423,8 @@ int dispatch(const CLI::App& app, SweepOptions& o, const std::string& dir, bool 
 }  // namespace
 
 int main(int argc, char** argv) {
-  sail::cli::Tool tool("sail_sweep", kUsage, "Parameter sweeps and Monte Carlo studies (docs/monte_carlo.md).");
+  sail::cli::Tool tool("sail_sweep", kUsage,
+                       "Parameter sweeps and Monte Carlo studies (docs/monte_carlo.md).");
   CLI::App& app = tool.app();
   SweepOptions o;
   addSweepOptions(app, o);
@@ -417,7 +433,8 @@ int main(int argc, char** argv) {
   int task = -1;
   CLI::App* status = app.add_subcommand("status", "sail_sweep status DIR: the runs' states");
   status->add_option("dir", dir, "the study folder")->required()->option_text("DIR");
-  CLI::App* collect = app.add_subcommand("collect", "sail_sweep collect DIR: study.csv, study.json, plots/");
+  CLI::App* collect =
+      app.add_subcommand("collect", "sail_sweep collect DIR: study.csv, study.json, plots/");
   collect->add_option("dir", dir, "the study folder")->required()->option_text("DIR");
   collect->add_flag("--no-plots", noPlots, "no plots");
   // The array task of a Slurm submission (written into its script by sail_sweep itself).

@@ -1,11 +1,4 @@
 // Collection: study.csv, study.json (statistics, per grid point, paired comparison), plots.
-#include "sail/studies/study.h"
-
-#include "sail/common/errors.h"
-#include "sail/scenarios/run_output.h"
-
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,7 +8,12 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "sail/common/errors.h"
+#include "sail/scenarios/run_output.h"
+#include "sail/studies/study.h"
 
 namespace fs = std::filesystem;
 
@@ -65,14 +63,15 @@ std::string num(double v) {
 std::string csvField(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string o = "\"";
-  for (char c : s) o += c == '"' ? std::string("\"\"") : (c == '\n' ? std::string(" ") : std::string(1, c));
+  for (char c : s)
+    o += c == '"' ? std::string("\"\"") : (c == '\n' ? std::string(" ") : std::string(1, c));
   return o + "\"";
 }
 
 nlohmann::json statsJson(const Stats& s) {
   auto j = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
-  return {{"n", s.n},     {"mean", j(s.mean)}, {"std", j(s.std)}, {"min", j(s.min)},
-          {"max", j(s.max)}, {"p5", j(s.p5)},   {"p50", j(s.p50)}, {"p95", j(s.p95)}};
+  return {{"n", s.n},        {"mean", j(s.mean)}, {"std", j(s.std)}, {"min", j(s.min)},
+          {"max", j(s.max)}, {"p5", j(s.p5)},     {"p50", j(s.p50)}, {"p95", j(s.p95)}};
 }
 
 // Two-sided sign test p-value for k successes out of n (ties excluded by the caller).
@@ -81,7 +80,8 @@ double signTestP(int k, int n) {
   const int m = std::min(k, n - k);
   double p = 0;
   for (int i = 0; i <= m; ++i)
-    p += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) - n * std::log(2.0));
+    p += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) -
+                  n * std::log(2.0));
   return std::min(1.0, 2 * p);
 }
 
@@ -89,7 +89,8 @@ std::string groupLabel(const Plan& plan, const PlannedRun& r) {
   std::string s;
   for (size_t i = 0; i < plan.gridKeys.size() && i < r.values.size(); ++i) {
     const std::string v = r.values[i].second.yaml();
-    s += (s.empty() ? "" : " ") + (plan.gridKeys[i] == "controllers" ? v : plan.gridKeys[i] + "=" + v);
+    s += (s.empty() ? "" : " ") +
+         (plan.gridKeys[i] == "controllers" ? v : plan.gridKeys[i] + "=" + v);
   }
   return s.empty() ? "all" : s;
 }
@@ -173,7 +174,9 @@ struct PlotInputs {
   const fs::path& plotDir;
   std::vector<std::string> labels;
   std::vector<std::string>* failures;  // figures that failed
-  bool ok(const PlannedRun& r) const { return have[r.index] && results[r.index].status == RunStatus::Completed; }
+  bool ok(const PlannedRun& r) const {
+    return have[r.index] && results[r.index].status == RunStatus::Completed;
+  }
 };
 
 // Histograms per metric, one curve per grid point.
@@ -215,8 +218,9 @@ void plotHistograms(const PlotInputs& in) {
     writeFileAtomically(df, d.str());
     s += "set title '" + m.label + "'\nset xlabel '" + m.label + "'\nset ylabel 'runs'\nplot ";
     for (int g = 0; g < G; ++g)
-      s += std::string(g ? ", " : "") + sail::gnuplotFileName(df, png) + " using 1:" +
-           std::to_string(g + 2) + " with histeps lw 2 title " + sail::gnuplotString(labels[g]);
+      s += std::string(g ? ", " : "") + sail::gnuplotFileName(df, png) +
+           " using 1:" + std::to_string(g + 2) + " with histeps lw 2 title " +
+           sail::gnuplotString(labels[g]);
     s += "\n";
   }
   s += "unset multiplot\n";
@@ -243,12 +247,15 @@ void plotMetricsVersusParameters(const PlotInputs& in) {
       for (double x : v.numbers) cols.push_back(x);
     }
     for (double x : cols) d << ' ' << (std::isfinite(x) ? num(x) : "NaN");
-    for (const auto& m : plotMetrics()) d << ' ' << num(results[r.index].metrics.at(m.name) * m.scale);
+    for (const auto& m : plotMetrics())
+      d << ' ' << num(results[r.index].metrics.at(m.name) * m.scale);
     d << '\n';
     if (colNames.empty()) {
       for (const auto& [k, v] : r.values) {
-        if (v.numbers.empty()) colNames.push_back("");
-        else if (v.numbers.size() == 1) colNames.push_back(k);
+        if (v.numbers.empty())
+          colNames.push_back("");
+        else if (v.numbers.size() == 1)
+          colNames.push_back(k);
         else
           for (int i = 0; i < static_cast<int>(v.numbers.size()); ++i)
             colNames.push_back(k + "[" + std::to_string(i) + "]");
@@ -305,21 +312,23 @@ void plotEnvelopes(const PlotInputs& in) {
     }
     std::ostringstream d;
     for (const auto& [tk, v] : at)
-      d << num(tk / 1000.0) << ' ' << num(percentile(v.first, 5)) << ' ' << num(percentile(v.first, 50))
-        << ' ' << num(percentile(v.first, 95)) << ' ' << num(percentile(v.second, 5)) << ' '
-        << num(percentile(v.second, 50)) << ' ' << num(percentile(v.second, 95)) << ' ' << v.first.size() << '\n';
+      d << num(tk / 1000.0) << ' ' << num(percentile(v.first, 5)) << ' '
+        << num(percentile(v.first, 50)) << ' ' << num(percentile(v.first, 95)) << ' '
+        << num(percentile(v.second, 5)) << ' ' << num(percentile(v.second, 50)) << ' '
+        << num(percentile(v.second, 95)) << ' ' << v.first.size() << '\n';
     files[g] = (plotDir / "data" / ("envelope_" + std::to_string(g) + ".dat")).string();
     writeFileAtomically(files[g], d.str());
   }
   const std::string png = (plotDir / "envelope.png").string();
   auto panel = [&](const std::string& title, const std::string& ylabel, int c0, bool logy) {
-    std::string p = std::string(logy ? "set logscale y\n" : "unset logscale y\n") + "set title '" + title +
-                    "'\nset xlabel 'time [s]'\nset ylabel '" + ylabel + "'\nset style fill transparent solid 0.25 noborder\nplot ";
+    std::string p = std::string(logy ? "set logscale y\n" : "unset logscale y\n") + "set title '" +
+                    title + "'\nset xlabel 'time [s]'\nset ylabel '" + ylabel +
+                    "'\nset style fill transparent solid 0.25 noborder\nplot ";
     for (int g = 0; g < G; ++g) {
       const std::string f = sail::gnuplotFileName(files[g], png);
       p += std::string(g ? ", " : "") + f + " using 1:" + std::to_string(c0) + ":" +
-           std::to_string(c0 + 2) + " with filledcurves lc " + std::to_string(g + 1) + " notitle, " +
-           f + " using 1:" + std::to_string(c0 + 1) + " with lines lw 2 lc " +
+           std::to_string(c0 + 2) + " with filledcurves lc " + std::to_string(g + 1) +
+           " notitle, " + f + " using 1:" + std::to_string(c0 + 1) + " with lines lw 2 lc " +
            std::to_string(g + 1) + " title " + sail::gnuplotString(labels[g] + " (median)");
     }
     return p + "\n";
@@ -335,8 +344,12 @@ std::vector<std::string> makePlots(const Plan& plan, const std::vector<RunResult
                                    const std::vector<bool>& have, const fs::path& plotDir) {
   fs::create_directories(plotDir / "data");
   std::vector<std::string> failures;
-  PlotInputs in{plan, results, have, plotDir,
-                std::vector<std::string>(static_cast<size_t>(plan.gridPoints)), &failures};
+  PlotInputs in{plan,
+                results,
+                have,
+                plotDir,
+                std::vector<std::string>(static_cast<size_t>(plan.gridPoints)),
+                &failures};
   for (const auto& r : plan.runs) in.labels[r.gridPoint] = groupLabel(plan, r);
   plotHistograms(in);
   plotMetricsVersusParameters(in);
@@ -371,8 +384,11 @@ std::string studyCsv(const Collected& c) {
     const RunResult& res = c.results[i];
     const bool have = c.have[i];
     const std::string& bad = c.unreadable[i];
-    csv << ',' << (have ? toString(res.status) : bad.empty() ? "missing" : "unreadable") << ','
-        << csvField(have ? res.reason : bad);
+    csv << ','
+        << (have          ? toString(res.status)
+            : bad.empty() ? "missing"
+                          : "unreadable")
+        << ',' << csvField(have ? res.reason : bad);
     for (const auto& m : metricNames()) {
       const auto it = res.metrics.find(m);
       csv << ',' << (have && it != res.metrics.end() ? num(it->second) : "");
@@ -389,7 +405,8 @@ nlohmann::json metricStats(const Collected& c, const std::vector<int>& idx) {
   for (const auto& m : metricNames()) {
     std::vector<double> x;
     for (int i : idx)
-      if (c.have[i] && c.results[i].status == RunStatus::Completed) x.push_back(c.results[i].metrics[m]);
+      if (c.have[i] && c.results[i].status == RunStatus::Completed)
+        x.push_back(c.results[i].metrics[m]);
     j[m] = statsJson(computeStats(x));
   }
   std::vector<double> w;
@@ -403,9 +420,12 @@ nlohmann::json metricStats(const Collected& c, const std::vector<int>& idx) {
 void addCounts(const Collected& c, const std::vector<int>& idx, nlohmann::json& j) {
   int done = 0, f = 0, miss = 0, bad = 0;
   for (int i : idx) {
-    if (!c.have[i]) (c.unreadable[i].empty() ? miss : bad)++;
-    else if (c.results[i].status == RunStatus::Completed) ++done;
-    else ++f;
+    if (!c.have[i])
+      (c.unreadable[i].empty() ? miss : bad)++;
+    else if (c.results[i].status == RunStatus::Completed)
+      ++done;
+    else
+      ++f;
   }
   j["runs"] = static_cast<int>(idx.size());
   j["completed"] = done;
@@ -458,8 +478,8 @@ nlohmann::json pairedJson(const Collected& c, int g) {
     mj["pairs"] = static_cast<int>(diff.size());
     mj["difference_other_minus_reference"] = statsJson(computeStats(diff));
     mj["ratio_other_over_reference"] = statsJson(computeStats(ratio));
-    mj["fraction_other_smaller"] = diff.empty() ? nlohmann::json(nullptr)
-                                                : nlohmann::json(double(less) / diff.size());
+    mj["fraction_other_smaller"] =
+        diff.empty() ? nlohmann::json(nullptr) : nlohmann::json(double(less) / diff.size());
     mj["sign_test_p_two_sided"] = signTestP(less, less + greater);
     pj["metrics"][m] = mj;
   }
@@ -505,13 +525,17 @@ int collect(const std::string& studyDir, bool plots, CollectTimes* times, int* u
   int count = 0, bad = 0;
   for (size_t i = 0; i < n; ++i) {
     switch (readResultFile(plan.runs[i].dir, plan.runs[i].index, results[i], &unreadable[i])) {
-      case ResultState::Ok: have[i] = true, ++count; break;
+      case ResultState::Ok:
+        have[i] = true, ++count;
+        break;
       case ResultState::Unreadable:
         ++bad;
-        std::cerr << "collect: run " << plan.runs[i].index << ": unreadable result: " << unreadable[i]
+        std::cerr << "collect: run " << plan.runs[i].index
+                  << ": unreadable result: " << unreadable[i]
                   << "; the run is listed as 'unreadable' (a rerun of the study runs it again)\n";
         break;
-      case ResultState::Missing: break;
+      case ResultState::Missing:
+        break;
     }
   }
   if (unreadableCount) *unreadableCount = bad;
@@ -522,7 +546,8 @@ int collect(const std::string& studyDir, bool plots, CollectTimes* times, int* u
   writeFileAtomically(plan.studyDir + "/study.json", studyJson(c).dump(2) + "\n");
   const auto t2 = std::chrono::steady_clock::now();
   std::vector<std::string> failedFigures;
-  if (plots && count > 0) failedFigures = makePlots(plan, results, have, fs::path(plan.studyDir) / "plots");
+  if (plots && count > 0)
+    failedFigures = makePlots(plan, results, have, fs::path(plan.studyDir) / "plots");
   const auto t3 = std::chrono::steady_clock::now();
   if (times) {
     times->read = std::chrono::duration<double>(t1 - t0).count();

@@ -1,18 +1,10 @@
 // Running a study's runs as sail_run processes: a local process pool, or one array task.
-#include "sail/studies/study.h"
-
-#include "sail/scenarios/run_output.h"
-#include "sail/common/child_process.h"
-#include "sail/common/errors.h"
-
-#include <nlohmann/json.hpp>
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cerrno>
-
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -22,9 +14,15 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <thread>
+
+#include "sail/common/child_process.h"
+#include "sail/common/errors.h"
+#include "sail/scenarios/run_output.h"
+#include "sail/studies/study.h"
 
 namespace fs = std::filesystem;
 
@@ -133,8 +131,8 @@ std::string busyReason(const PlannedRun& run, const std::string& studyDir) {
   const std::string marker = run.dir + "/running";
   Marker m;
   if (!readMarker(marker, m)) return "";
-  const std::string which =
-      "run " + std::to_string(run.index) + " (" + fs::path(run.dir).lexically_relative(studyDir).string() + ")";
+  const std::string which = "run " + std::to_string(run.index) + " (" +
+                            fs::path(run.dir).lexically_relative(studyDir).string() + ")";
   if (m.host != hostName())
     return which + " has a running marker of host " + m.host + " (sail_sweep pid " +
            std::to_string(m.sweepPid) + "), which cannot be checked from " + hostName() +
@@ -177,8 +175,15 @@ void decimateSeries(const std::string& in, const std::string& out, double dt) {
   double next = 0;
   while (std::getline(f, line)) {
     if (line.empty()) continue;
-    if (line[0] == '#') { o << line << '\n'; continue; }
-    if (!header) { o << "# decimated to every " << dt << " s by sail_sweep\n" << line << '\n'; header = true; continue; }
+    if (line[0] == '#') {
+      o << line << '\n';
+      continue;
+    }
+    if (!header) {
+      o << "# decimated to every " << dt << " s by sail_sweep\n" << line << '\n';
+      header = true;
+      continue;
+    }
     const double t = std::strtod(line.c_str(), nullptr);
     if (t >= next - 1e-6 * dt) {
       o << line << '\n';
@@ -218,8 +223,8 @@ Finished finishRun(const Plan& plan, const PlannedRun& run, int waitStatus, doub
   Finished f;
   std::error_code ec;
   fs::remove(run.dir + "/running", ec);
-  if (WIFSIGNALED(waitStatus) && (gStop || WTERMSIG(waitStatus) == SIGINT ||
-                                  WTERMSIG(waitStatus) == SIGTERM))
+  if (WIFSIGNALED(waitStatus) &&
+      (gStop || WTERMSIG(waitStatus) == SIGINT || WTERMSIG(waitStatus) == SIGTERM))
     return f;  // interrupted: no result, runs again on resume
   RunResult& r = f.result;
   r.index = run.index;
@@ -240,21 +245,25 @@ Finished finishRun(const Plan& plan, const PlannedRun& run, int waitStatus, doub
   }
   const int code = WIFEXITED(waitStatus) ? WEXITSTATUS(waitStatus) : -1;
   if (haveSummary) {
-    const std::optional<RunStatus> st = runStatuses().find(s.value("status", toString(RunStatus::Failed)));
+    const std::optional<RunStatus> st =
+        runStatuses().find(s.value("status", toString(RunStatus::Failed)));
     if (st == RunStatus::Interrupted && gStop) return f;
     r.status = st == RunStatus::Completed && code == 0 ? RunStatus::Completed : RunStatus::Failed;
     r.reason = s.value("reason", "");
     if (r.status == RunStatus::Failed && r.reason.empty())
-      r.reason = "sail_run exit code " + std::to_string(code) + ": " + reasonFromLog(run.dir + "/run.log");
+      r.reason =
+          "sail_run exit code " + std::to_string(code) + ": " + reasonFromLog(run.dir + "/run.log");
     auto num = [&](const nlohmann::json& j, const char* k) {
       return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN;
     };
     r.metrics["final_attitude_error_deg"] = num(s, "final_attitude_error_deg");
     r.metrics["settling_time_s"] = num(s, "settling_time_s");
     r.metrics["b1_tip_velocity_rms_m_s"] =
-        s.contains("residual_vibration") ? num(s["residual_vibration"], "b1_tip_velocity_rms_m_s") : NAN;
-    r.metrics["s1_velocity_rms_m_s"] =
-        s.contains("residual_vibration") ? num(s["residual_vibration"], "s1_velocity_rms_m_s") : NAN;
+        s.contains("residual_vibration") ? num(s["residual_vibration"], "b1_tip_velocity_rms_m_s")
+                                         : NAN;
+    r.metrics["s1_velocity_rms_m_s"] = s.contains("residual_vibration")
+                                           ? num(s["residual_vibration"], "s1_velocity_rms_m_s")
+                                           : NAN;
     r.metrics["mean_vane_rate_deg_s"] = num(s, "mean_vane_rate_deg_s");
     r.metrics["peak_vane_rate_deg_s"] = num(s, "peak_vane_rate_deg_s");
     r.metrics["sim_time_s"] = num(s, "sim_time_s");
@@ -308,17 +317,20 @@ std::string hms(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
   const long t = std::lround(s);
   std::ostringstream o;
-  o << t / 3600 << ":" << std::setw(2) << std::setfill('0') << (t / 60) % 60 << ":"
-    << std::setw(2) << t % 60;
+  o << t / 3600 << ":" << std::setw(2) << std::setfill('0') << (t / 60) % 60 << ":" << std::setw(2)
+    << t % 60;
   return o.str();
 }
 
 }  // namespace
 
 const std::vector<std::string>& metricNames() {
-  static const std::vector<std::string> m{"final_attitude_error_deg", "settling_time_s",
-                                          "b1_tip_velocity_rms_m_s", "s1_velocity_rms_m_s",
-                                          "mean_vane_rate_deg_s", "peak_vane_rate_deg_s",
+  static const std::vector<std::string> m{"final_attitude_error_deg",
+                                          "settling_time_s",
+                                          "b1_tip_velocity_rms_m_s",
+                                          "s1_velocity_rms_m_s",
+                                          "mean_vane_rate_deg_s",
+                                          "peak_vane_rate_deg_s",
                                           "sim_time_s"};
   return m;
 }
@@ -327,7 +339,8 @@ std::string toolPath(const std::string& name) {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    for (const fs::path& p : {self.parent_path() / name, self.parent_path().parent_path() / "bin" / name})
+    for (const fs::path& p :
+         {self.parent_path() / name, self.parent_path().parent_path() / "bin" / name})
       if (fs::exists(p)) return p.string();
   }
   return name;
@@ -362,16 +375,18 @@ ResultState readResultFile(const std::string& runDir, int expectedIndex, RunResu
     return bad("key 'index' = " + j["index"].dump() + ", but this is the folder of run " +
                std::to_string(expectedIndex));
   // A finished run is completed or failed (RunStatus names).
-  const std::vector<std::string> finished{toString(RunStatus::Completed), toString(RunStatus::Failed)};
+  const std::vector<std::string> finished{toString(RunStatus::Completed),
+                                          toString(RunStatus::Failed)};
   const std::optional<RunStatus> status = j.contains("status") && j["status"].is_string()
                                               ? runStatuses().find(j["status"].get<std::string>())
                                               : std::nullopt;
   if (status != RunStatus::Completed && status != RunStatus::Failed)
-    return bad("key 'status' = " + (j.contains("status") ? j["status"].dump() : std::string("(missing)")) +
-               " is not one of " + joinNames(finished) +
-               (j.contains("status") && j["status"].is_string()
-                    ? didYouMean(j["status"].get<std::string>(), finished)
-                    : ""));
+    return bad(
+        "key 'status' = " + (j.contains("status") ? j["status"].dump() : std::string("(missing)")) +
+        " is not one of " + joinNames(finished) +
+        (j.contains("status") && j["status"].is_string()
+             ? didYouMean(j["status"].get<std::string>(), finished)
+             : ""));
   if (!j.contains("metrics") || !j["metrics"].is_object())
     return bad("key 'metrics' is missing or not an object");
   if (j.contains("reason") && !j["reason"].is_string()) return bad("key 'reason' is not a text");
@@ -382,7 +397,8 @@ ResultState readResultFile(const std::string& runDir, int expectedIndex, RunResu
   out.reason = j.value("reason", "");
   out.wallTime = j.value("wall_time_s", 0.0);
   out.metrics.clear();
-  for (const auto& [k, v] : j["metrics"].items()) out.metrics[k] = v.is_number() ? v.get<double>() : NAN;
+  for (const auto& [k, v] : j["metrics"].items())
+    out.metrics[k] = v.is_number() ? v.get<double>() : NAN;
   return ResultState::Ok;
 }
 
@@ -437,7 +453,8 @@ bool runOneBlocking(const Plan& plan, int index, bool keepFull) {
   }
   // SIGINT/SIGTERM (Ctrl-C, scancel, a Slurm time limit) are passed on to the run, which is
   // interrupted and reaped: its running marker goes, and it runs again on resubmission.
-  struct sigaction sa {}, oldInt{}, oldTerm{};
+  struct sigaction sa {
+  }, oldInt{}, oldTerm{};
   sa.sa_handler = onStopSignal;
   sigemptyset(&sa.sa_mask);
   ::sigaction(SIGINT, &sa, &oldInt);
@@ -450,7 +467,8 @@ bool runOneBlocking(const Plan& plan, int index, bool keepFull) {
     bool forwarded = false;
     while (::waitpid(pid, &st, 0) < 0 && errno == EINTR)
       if (gStop && !forwarded) ::kill(pid, SIGTERM), forwarded = true;
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const Finished f = finishRun(plan, run, st, wall, keepFull);
     ok = f.haveResult && f.result.status == RunStatus::Completed;
   }
@@ -463,11 +481,17 @@ namespace {
 
 // Local execution: at most `jobs` child sail_run processes, with progress on stderr.
 class LocalRunner {
-public:
+ public:
   LocalRunner(const Plan& plan, const std::vector<int>& runs, int jobs, bool keepFull, bool quiet)
-      : plan_(plan), jobs_(jobs), keepFull_(keepFull), quiet_(quiet), tool_(toolPath("sail_run")),
-        tty_(::isatty(2)), start_(std::chrono::steady_clock::now()),
-        total_(static_cast<int>(runs.size())), last_(start_ - std::chrono::seconds(60)),
+      : plan_(plan),
+        jobs_(jobs),
+        keepFull_(keepFull),
+        quiet_(quiet),
+        tool_(toolPath("sail_run")),
+        tty_(::isatty(2)),
+        start_(std::chrono::steady_clock::now()),
+        total_(static_cast<int>(runs.size())),
+        last_(start_ - std::chrono::seconds(60)),
         queue_(runs.begin(), runs.end()) {
     for (int i : runs) {
       const std::string sp = plan.runs.at(i).dir + "/sail.yaml";
@@ -500,7 +524,7 @@ public:
     return failed_;
   }
 
-private:
+ private:
   struct Active {
     int index;
     std::chrono::steady_clock::time_point t0;
@@ -515,8 +539,8 @@ private:
     const int remaining = total_ - done_;
     const double eta = done_ > 0 ? el / done_ * remaining : NAN;
     std::ostringstream l;
-    l << "sweep: " << done_ << "/" << total_ << " done, " << failed_ << " failed, " << active_.size()
-      << " running, elapsed " << hms(el) << ", ETA " << hms(eta);
+    l << "sweep: " << done_ << "/" << total_ << " done, " << failed_ << " failed, "
+      << active_.size() << " running, elapsed " << hms(el) << ", ETA " << hms(eta);
     std::cerr << (tty_ ? "\r" : "") << l.str() << (tty_ ? "   " : "\n") << std::flush;
   }
 
@@ -524,7 +548,8 @@ private:
   // start while the first run of that sail is still running: it exports the model into the
   // cache, the others then read it.
   void startRuns() {
-    for (auto it = queue_.begin(); !gStop && it != queue_.end() && static_cast<int>(active_.size()) < jobs_;) {
+    for (auto it = queue_.begin();
+         !gStop && it != queue_.end() && static_cast<int>(active_.size()) < jobs_;) {
       const PlannedRun& run = plan_.runs.at(*it);
       if (!run.invalid.empty()) {
         recordInvalid(run);
@@ -551,7 +576,8 @@ private:
     active_.erase(pid);
     if (const auto s = sailOf_.find(a.index); s != sailOf_.end() && exporting_.erase(s->second))
       exported_.insert(s->second);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - a.t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - a.t0).count();
     const Finished f = finishRun(plan_, plan_.runs.at(a.index), st, wall, keepFull_);
     if (f.haveResult) {
       ++done_;

@@ -1,10 +1,4 @@
 // Study files: parsing and validation (docs/monte_carlo.md, "Study files").
-#include "sail/studies/study.h"
-#include "sail/common/choices.h"
-#include "sail/common/errors.h"
-#include "sail/common/names.h"
-#include "sail/common/yaml_checks.h"
-
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -13,6 +7,12 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+
+#include "sail/common/choices.h"
+#include "sail/common/errors.h"
+#include "sail/common/names.h"
+#include "sail/common/yaml_checks.h"
+#include "sail/studies/study.h"
 
 namespace fs = std::filesystem;
 
@@ -35,13 +35,13 @@ std::string joinedList(const std::vector<std::string>& v) {
 
 // Reports through InputChecker: "<file>: key '<key>' = <value> [<unit>]: <why>".
 class StudyReader : public sail::InputChecker {
-public:
+ public:
   explicit StudyReader(std::string source) : InputChecker(std::move(source)) {}
   void onlyKeys(const YAML::Node& n, const std::string& where,
                 const std::vector<std::string>& valid) const {
     if (!n.IsMap())
-      fail(where.empty() ? "<top level>" : where,
-           "'" + flowText(n) + "'", "", "must be a mapping with keys " + joinedList(valid));
+      fail(where.empty() ? "<top level>" : where, "'" + flowText(n) + "'", "",
+           "must be a mapping with keys " + joinedList(valid));
     for (const auto& kv : n) {
       const std::string k = keyName(kv.first, where);
       if (std::find(valid.begin(), valid.end(), k) == valid.end())
@@ -51,9 +51,9 @@ public:
   // A mapping key: a plain name (a list or mapping as a key is refused, as in scenarios).
   std::string keyName(const YAML::Node& k, const std::string& where) const {
     if (!k.IsScalar())
-      fail(where.empty() ? "<top level>" : where,
-           "keys must be plain names; got '" + flowText(k) + "' as a key at line " +
-               std::to_string(k.Mark().line + 1));
+      fail(where.empty() ? "<top level>" : where, "keys must be plain names; got '" + flowText(k) +
+                                                      "' as a key at line " +
+                                                      std::to_string(k.Mark().line + 1));
     return k.Scalar();
   }
   // A single value (not a list or mapping), as text.
@@ -88,8 +88,7 @@ public:
       fail(key, "'" + flowText(n) + "'", "", "not a number");
     }
   }
-  long long integer(const YAML::Node& n, const std::string& key, long long lo,
-                    long long hi) const {
+  long long integer(const YAML::Node& n, const std::string& key, long long lo, long long hi) const {
     long long v;
     try {
       v = n.as<long long>();
@@ -143,7 +142,10 @@ void parseNormal(const DistNode& p, Dispersion& d, int& dim) {
   d.kind = normal ? Dispersion::Kind::Normal : Dispersion::Kind::TruncatedNormal;
   p.require({"std"});
   p.forbid({"values", "angle_deg"});
-  if (normal) p.forbid({"low", "high"}); else p.require({"low", "high"});
+  if (normal)
+    p.forbid({"low", "high"});
+  else
+    p.require({"low", "high"});
   d.stddev = r.numberOrVec(n["std"], where + ".std", dim);
   if (n["mean"]) {
     d.mean = r.numberOrVec(n["mean"], where + ".mean", dim);
@@ -187,8 +189,10 @@ void parseRotation(const DistNode& p, const std::string& key, Dispersion& d) {
   else if (key.size() > 10 && key.compare(key.size() - 10, 10, "_euler_deg") == 0)
     d.vectorKind = Dispersion::VectorKind::Euler;
   else
-    p.r.fail(p.where, "dist 'rotation' applies to Euler-angle keys (attitude.*_euler_deg) and "
-                      "directions (sun.direction_I), not to '" + key + "'");
+    p.r.fail(p.where,
+             "dist 'rotation' applies to Euler-angle keys (attitude.*_euler_deg) and "
+             "directions (sun.direction_I), not to '" +
+                 key + "'");
   d.angleDeg = p.r.number(p.n["angle_deg"], p.where + ".angle_deg");
   if (d.angleDeg < 0 || d.angleDeg > 180)
     p.r.fail(p.where + ".angle_deg", "value " + sail::formatNumber(d.angleDeg) +
@@ -198,7 +202,8 @@ void parseRotation(const DistNode& p, const std::string& key, Dispersion& d) {
 // The dimension of a numeric dispersion (vector keys are 3) and its [low, high] windows.
 void checkNumericDispersion(const StudyReader& r, const std::string& where, const std::string& key,
                             Dispersion& d, int& dim) {
-  if (isVectorKey(key)) dim = 3;
+  if (isVectorKey(key))
+    dim = 3;
   else if (dim == 3)
     r.fail(where, "'" + key + "' is a scalar key; give scalar parameters");
   if (d.kind == Dispersion::Kind::Normal) return;
@@ -212,16 +217,18 @@ void checkNumericDispersion(const StudyReader& r, const std::string& where, cons
       const double b = (d.high[i] - d.mean[i]) / std::max(d.stddev[i], 1e-300);
       const double mass = 0.5 * (std::erfc(-b / std::sqrt(2.0)) - std::erfc(-a / std::sqrt(2.0)));
       if (!(mass > 1e-3))
-        r.fail(where, "the truncation window [low, high] holds only " +
-                          sail::formatNumber(mass) + " of the normal's probability (need > 0.001)");
+        r.fail(where, "the truncation window [low, high] holds only " + sail::formatNumber(mass) +
+                          " of the normal's probability (need > 0.001)");
     }
   }
 }
 
 Dispersion parseDispersion(const StudyReader& r, const std::string& key, const YAML::Node& n) {
   const std::string where = "monte_carlo.dispersions." + key;
-  if (!n.IsMap()) r.fail(where, "must be a mapping with 'dist' (normal, uniform, "
-                               "truncated_normal, choice, rotation) and its parameters");
+  if (!n.IsMap())
+    r.fail(where,
+           "must be a mapping with 'dist' (normal, uniform, "
+           "truncated_normal, choice, rotation) and its parameters");
   r.onlyKeys(n, where, {"dist", "mean", "std", "low", "high", "values", "angle_deg", "relative"});
   Dispersion d;
   d.key = key;
@@ -242,8 +249,9 @@ Dispersion parseDispersion(const StudyReader& r, const std::string& key, const Y
     parseRotation(p, key, d);
     dim = 3;
   } else {
-    r.fail(where + ".dist", "value '" + dist + "' is not one of normal, uniform, "
-                            "truncated_normal, choice, rotation");
+    r.fail(where + ".dist", "value '" + dist +
+                                "' is not one of normal, uniform, "
+                                "truncated_normal, choice, rotation");
   }
   if (d.kind != Dispersion::Kind::Choice && d.kind != Dispersion::Kind::Rotation)
     checkNumericDispersion(r, where, key, d, dim);
@@ -278,8 +286,9 @@ void parseGrid(const StudyReader& r, const YAML::Node& n, StudyFile& s) {
     }
     for (const auto& [k, v] : s.set)
       if (k == a.key)
-        r.fail("grid." + a.key, "is also given in 'set' (the grid would replace it); give it in "
-                                "one place");
+        r.fail("grid." + a.key,
+               "is also given in 'set' (the grid would replace it); give it in "
+               "one place");
     s.grid.push_back(a);
   }
 }
@@ -316,8 +325,10 @@ void parseMonteCarlo(const StudyReader& r, const YAML::Node& mc, StudyFile& s) {
 void parseSlurm(const StudyReader& r, const YAML::Node& n, StudyFile& s) {
   r.onlyKeys(n, "slurm", {"runs_per_task", "partition", "time", "mem", "throttle"});
   if (n["runs_per_task"])
-    s.slurm.runsPerTask = static_cast<int>(r.integer(n["runs_per_task"], "slurm.runs_per_task", 1, 100000));
-  if (n["throttle"]) s.slurm.throttle = static_cast<int>(r.integer(n["throttle"], "slurm.throttle", 0, 100000));
+    s.slurm.runsPerTask =
+        static_cast<int>(r.integer(n["runs_per_task"], "slurm.runs_per_task", 1, 100000));
+  if (n["throttle"])
+    s.slurm.throttle = static_cast<int>(r.integer(n["throttle"], "slurm.throttle", 0, 100000));
   if (n["partition"]) s.slurm.partition = r.text(n["partition"], "slurm.partition");
   if (n["time"]) s.slurm.time = r.text(n["time"], "slurm.time");
   if (n["mem"]) s.slurm.mem = r.text(n["mem"], "slurm.mem");
@@ -337,8 +348,9 @@ StudyFile parseStudy(const std::string& text, const std::string& path) {
   // 2 runs; a key listed twice in grid lost its second list): refused, naming both lines.
   checkYamlDuplicateKeys(text, path);
   if (!root.IsMap()) throw sail::InputError(path + ": top level must be a mapping");
-  r.onlyKeys(root, "", {"name", "scenario", "set", "grid", "monte_carlo", "keep",
-                        "series_interval_s", "slurm"});
+  r.onlyKeys(
+      root, "",
+      {"name", "scenario", "set", "grid", "monte_carlo", "keep", "series_interval_s", "slurm"});
   StudyFile s;
   s.path = path;
   s.text = text;
@@ -360,7 +372,8 @@ StudyFile parseStudy(const std::string& text, const std::string& path) {
   for (const auto& d : s.dispersions)
     for (const auto& g : s.grid)
       if (g.key == d.key) r.fail("grid." + d.key, "is also dispersed in monte_carlo.dispersions");
-  if (const YAML::Node n = root["keep"]) s.keepFull = r.oneOf(n, "keep", {"summary", "full"}) == "full";
+  if (const YAML::Node n = root["keep"])
+    s.keepFull = r.oneOf(n, "keep", {"summary", "full"}) == "full";
   if (const YAML::Node n = root["series_interval_s"]) {
     s.seriesInterval = r.number(n, "series_interval_s");
     if (!(s.seriesInterval > 0)) r.fail("series_interval_s", "value must be > 0 s");

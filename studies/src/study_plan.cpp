@@ -1,27 +1,25 @@
 // Run planning: grid expansion, dispersion draws, resolved scenario/sail files per run.
-#include "sail/studies/study.h"
+#include <sys/statvfs.h>
+#include <yaml-cpp/yaml.h>
 
-#include "sail/scenarios/run_output.h"
-#include "sail/fem_export/sail_description.h"
-#include "sail/scenarios/scenario_config.h"
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
 #include "sail/common/checksum.h"
 #include "sail/common/errors.h"
 #include "sail/common/names.h"
 #include "sail/common/yaml_checks.h"
-
-#include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
-
-#include <sys/statvfs.h>
-
-#include <cmath>
-#include <cstdio>
-#include <limits>
-#include <filesystem>
-#include <fstream>
-#include <iostream>
-#include <sstream>
-#include <stdexcept>
+#include "sail/fem_export/sail_description.h"
+#include "sail/scenarios/run_output.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/studies/study.h"
 
 namespace fs = std::filesystem;
 
@@ -30,7 +28,8 @@ namespace {
 
 // A file the user named: missing is bad input (exit 2), unreadable an I/O error.
 std::string readUserFile(const std::string& path) {
-  if (!fs::is_regular_file(path)) throw sail::InputError(path + ": cannot open file (no such file)");
+  if (!fs::is_regular_file(path))
+    throw sail::InputError(path + ": cannot open file (no such file)");
   return sail::readText(path);
 }
 
@@ -38,8 +37,10 @@ std::vector<std::string> splitDots(const std::string& key) {
   std::vector<std::string> parts;
   std::string cur;
   for (char c : key) {
-    if (c == '.') parts.push_back(cur), cur.clear();
-    else cur += c;
+    if (c == '.')
+      parts.push_back(cur), cur.clear();
+    else
+      cur += c;
   }
   parts.push_back(cur);
   return parts;
@@ -68,14 +69,13 @@ void setDotted(YAML::Node& root, const std::vector<std::string>& parts, const YA
 
 bool isSailKey(const std::string& key) { return key.rfind("sail.", 0) == 0; }
 
-std::vector<std::string> sailParts(const std::string& key) {
-  return splitDots(key.substr(5));
-}
+std::vector<std::string> sailParts(const std::string& key) { return splitDots(key.substr(5)); }
 
 std::vector<double> numbersOf(const YAML::Node& n) {
   std::vector<double> v;
   try {
-    if (n && n.IsScalar()) v.push_back(n.as<double>());
+    if (n && n.IsScalar())
+      v.push_back(n.as<double>());
     else if (n && n.IsSequence())
       for (const auto& x : n) v.push_back(x.as<double>());
   } catch (const YAML::Exception&) {
@@ -112,9 +112,12 @@ nlohmann::json valueJson(const Value& v) {
 
 Value valueFromJson(const nlohmann::json& j) {
   Value v;
-  if (j.is_number()) v.numbers = {j.get<double>()};
-  else if (j.is_array()) v.numbers = j.get<std::vector<double>>();
-  else v.text = j.get<std::string>();
+  if (j.is_number())
+    v.numbers = {j.get<double>()};
+  else if (j.is_array())
+    v.numbers = j.get<std::vector<double>>();
+  else
+    v.text = j.get<std::string>();
   return v;
 }
 
@@ -185,8 +188,10 @@ YAML::Node loadBaseScenario(const StudyFile& study, const PlanBase& pb) {
 void applyFixedOverrides(const StudyFile& study, PlanBase& pb) {
   bool cacheSet = false;
   for (const auto& [k, v] : study.set) {
-    if (isSailKey(k)) pb.sailSet.push_back({k, v});
-    else applyScenarioValue(pb.base, k, v, pb.studyFileDir);
+    if (isSailKey(k))
+      pb.sailSet.push_back({k, v});
+    else
+      applyScenarioValue(pb.base, k, v, pb.studyFileDir);
     cacheSet |= k == "model.cache_dir";
     pb.seedSet |= k == "sensors.seed";
   }
@@ -206,12 +211,16 @@ void addGridAxes(const StudyFile& study, PlanBase& pb) {
   if (!gridControllers) {
     GridAxis a{"controllers", {}};
     const YAML::Node c = pb.base["controllers"];
-    if (!c) a.values = {"attitude", "av1", "av2"};
-    else if (c.IsScalar()) a.values = {c.Scalar()};
+    if (!c)
+      a.values = {"attitude", "av1", "av2"};
+    else if (c.IsScalar())
+      a.values = {c.Scalar()};
     else
       for (const auto& x : c) a.values.push_back(x.IsScalar() ? x.Scalar() : "?");
-    if (a.values.size() > 1) pb.grid.insert(pb.grid.begin(), a);
-    else pb.base["controllers"] = YAML::Node(a.values.empty() ? "attitude" : a.values[0]);
+    if (a.values.size() > 1)
+      pb.grid.insert(pb.grid.begin(), a);
+    else
+      pb.base["controllers"] = YAML::Node(a.values.empty() ? "attitude" : a.values[0]);
   }
   for (const auto& g : pb.grid) pb.seedSet |= g.key == "sensors.seed";
   for (const auto& d : study.dispersions) pb.seedSet |= d.key == "sensors.seed";
@@ -228,7 +237,8 @@ void loadBaseSail(const StudyFile& study, PlanBase& pb) {
   }
   if (pb.usesSail) {
     if (pb.baseSailText.empty())
-      throw sail::InputError(study.path + ": sail.* keys need a base scenario with model.sail "
+      throw sail::InputError(study.path +
+                             ": sail.* keys need a base scenario with model.sail "
                              "(a sail description), not model.file");
     try {
       pb.baseSail = YAML::Load(pb.baseSailText);
@@ -278,7 +288,9 @@ void addInput(std::vector<InputFile>& v, const std::string& kind, const std::str
 // of those keys; the base sail of sail.* keys is the base's model.sail.
 std::vector<InputFile> inputFiles(const StudyFile& study, const PlanBase& pb) {
   std::vector<InputFile> v;
-  const auto kindOf = [](const std::string& key) { return key == "model.file" ? kModelFile : kSailFile; };
+  const auto kindOf = [](const std::string& key) {
+    return key == "model.file" ? kModelFile : kSailFile;
+  };
   if (const YAML::Node m = pb.base["model"]) {
     if (m["file"] && m["file"].IsScalar()) addInput(v, kModelFile, m["file"].Scalar());
     if (m["sail"] && m["sail"].IsScalar()) addInput(v, kSailFile, m["sail"].Scalar());
@@ -303,7 +315,8 @@ std::vector<InputFile> inputFiles(const StudyFile& study, const PlanBase& pb) {
 
 nlohmann::json inputsJson(const std::vector<InputFile>& inputs) {
   nlohmann::json j = nlohmann::json::array();
-  for (const auto& f : inputs) j.push_back({{"kind", f.kind}, {"path", f.path}, {"checksum", f.checksum}});
+  for (const auto& f : inputs)
+    j.push_back({{"kind", f.kind}, {"path", f.path}, {"checksum", f.checksum}});
   return j;
 }
 
@@ -328,8 +341,9 @@ void compareInputs(const fs::path& studyDir, const std::vector<InputFile>& recor
       if (n.kind != r.kind || n.path != r.path || n.checksum == r.checksum) continue;
       throw sail::InputError(
           studyDir.string() + ": the " + r.kind + " " + oneLine(r.path) +
-          " changed since this study folder was made (content checksum " + r.checksum +
-          " then, " + n.checksum + " now): the runs done so far used the old file, and runs "
+          " changed since this study folder was made (content checksum " + r.checksum + " then, " +
+          n.checksum +
+          " now): the runs done so far used the old file, and runs "
           "made now would be presented beside them as if only the study's values differed. "
           "Restore the file, or use another --out folder (or delete the folder to start over).");
     }
@@ -347,15 +361,17 @@ void checkStudyFolder(const StudyFile& study, const Plan& plan) {
     std::string old = readUserFile(fpFile.string());
     while (!old.empty() && (old.back() == '\n' || old.back() == ' ')) old.pop_back();
     if (old != plan.fingerprint)
-      throw sail::InputError(
-          studyDir.string() + " holds results of a different study (fingerprint " + old +
-          ", this study file " + study.path + " with its base scenario and sail: " +
-          plan.fingerprint + "); the study file, the base scenario or the sail changed since. "
-          "Use another --out folder, or delete the folder to start over.");
+      throw sail::InputError(studyDir.string() +
+                             " holds results of a different study (fingerprint " + old +
+                             ", this study file " + study.path +
+                             " with its base scenario and sail: " + plan.fingerprint +
+                             "); the study file, the base scenario or the sail changed since. "
+                             "Use another --out folder, or delete the folder to start over.");
   }
 }
 
-// --- size of the plan -----------------------------------------------------------------------------
+// --- size of the plan
+// -----------------------------------------------------------------------------
 
 // Disk one run folder takes, in allocated bytes (4 KiB blocks), measured on 2026-12-16 on runs of
 // the paper maneuver (6 and 20 modes, 100 s and 1000 s, keep: summary and full; docs/
@@ -426,26 +442,26 @@ void checkPlanSize(const StudyFile& study, const PlanBase& pb, Plan& plan, const
   std::int64_t runs = 0;
   overflow |= __builtin_mul_overflow(plan.gridPoints, plan.samples, &runs);
   const double perRun = estimateRunBytes(study, pb, plan);
-  const double runsD = overflow ? static_cast<double>(plan.gridPoints) * plan.samples
-                                : static_cast<double>(runs);
+  const double runsD =
+      overflow ? static_cast<double>(plan.gridPoints) * plan.samples : static_cast<double>(runs);
   const double total = runsD * perRun;
-  plan.estimatedBytes = total >= 9.2e18 ? std::numeric_limits<std::int64_t>::max()
-                                        : static_cast<std::int64_t>(total);
+  plan.estimatedBytes =
+      total >= 9.2e18 ? std::numeric_limits<std::int64_t>::max() : static_cast<std::int64_t>(total);
   const std::int64_t limit = opt.allowLarge ? kMaxRuns : kDefaultRunLimit;
   char runsText[64];
   std::snprintf(runsText, sizeof runsText, overflow ? "%.4g" : "%.0f", runsD);
   const std::string what =
-      study.path + ": the plan has " + (axes.empty() ? std::string("1") : axes) +
-      " grid point" + (axes.empty() || axes == "1" ? "" : "s") + " x " +
-      std::to_string(plan.samples) + " sample" + (plan.samples == 1 ? "" : "s") + " = " +
-      runsText + " runs, and the study folder would take about " + bytesText(total) +
-      " of disk (about " + bytesText(perRun) + " per run with keep: " +
-      (study.keepFull ? "full" : "summary") + ")";
+      study.path + ": the plan has " + (axes.empty() ? std::string("1") : axes) + " grid point" +
+      (axes.empty() || axes == "1" ? "" : "s") + " x " + std::to_string(plan.samples) + " sample" +
+      (plan.samples == 1 ? "" : "s") + " = " + runsText +
+      " runs, and the study folder would take about " + bytesText(total) + " of disk (about " +
+      bytesText(perRun) + " per run with keep: " + (study.keepFull ? "full" : "summary") + ")";
   if (overflow || runs > limit) {
     if (!opt.allowLarge)
       throw sail::InputError(what + ": more than the limit of " + std::to_string(kDefaultRunLimit) +
                              " runs. Reduce the grid or monte_carlo.runs, or pass --allow-large "
-                             "(up to " + std::to_string(kMaxRuns) + " runs)");
+                             "(up to " +
+                             std::to_string(kMaxRuns) + " runs)");
     throw sail::InputError(what + ": more than " + std::to_string(kMaxRuns) +
                            " runs, the most sail_sweep plans, also with --allow-large. Reduce "
                            "the grid or monte_carlo.runs, or split the study");
@@ -457,8 +473,11 @@ void checkPlanSize(const StudyFile& study, const PlanBase& pb, Plan& plan, const
     if (::statvfs(at.c_str(), &sv) == 0) {
       const double avail = static_cast<double>(sv.f_bavail) * sv.f_frsize;
       if (total > avail)
-        throw sail::InputError(what + ", but only " + bytesText(avail) + " are free on the file "
-                               "system of " + at.string() + ". Free space, choose another "
+        throw sail::InputError(what + ", but only " + bytesText(avail) +
+                               " are free on the file "
+                               "system of " +
+                               at.string() +
+                               ". Free space, choose another "
                                "--out, or reduce the study");
     }
   }
@@ -479,7 +498,9 @@ void probeBaseScenario(const StudyFile& study, PlanBase& pb, Plan& plan) {
     throw sail::InputError(study.path + ": " + e.what());
   }
   plan.duration = probe.duration;
-  plan.seriesInterval = study.seriesInterval > 0 ? study.seriesInterval : std::max(probe.outputInterval, probe.duration / 200.0);
+  plan.seriesInterval = study.seriesInterval > 0
+                            ? study.seriesInterval
+                            : std::max(probe.outputInterval, probe.duration / 200.0);
   pb.outputInterval = probe.outputInterval;
   pb.modes = probe.modes;
   pb.writeStates = probe.writeStates;
@@ -492,19 +513,24 @@ void applyRunValues(const StudyFile& study, const PlanBase& pb, const std::vecto
   const auto& grid = pb.grid;
   for (size_t a = 0; a < grid.size(); ++a) {
     const std::string& text = grid[a].values[idx[a]];
-    if (isSailKey(grid[a].key)) setDotted(sail, sailParts(grid[a].key), YAML::Load(text));
-    else applyScenarioValue(node, grid[a].key, text, pb.studyFileDir);
+    if (isSailKey(grid[a].key))
+      setDotted(sail, sailParts(grid[a].key), YAML::Load(text));
+    else
+      applyScenarioValue(node, grid[a].key, text, pb.studyFileDir);
     run.values.push_back({grid[a].key, valueFromYaml(text)});
   }
   if (!pb.seedSet) setDotted(node, {"sensors", "seed"}, YAML::Node(std::to_string(run.seed)));
   for (const auto& d : study.dispersions) {
     const bool sk = isSailKey(d.key);
-    std::vector<double> baseVal = numbersOf(sk ? getDotted(sail, sailParts(d.key))
-                                               : getDotted(node, splitDots(d.key)));
+    std::vector<double> baseVal =
+        numbersOf(sk ? getDotted(sail, sailParts(d.key)) : getDotted(node, splitDots(d.key)));
     if (baseVal.empty() && d.kind == Dispersion::Kind::Rotation) {
-      if (d.key == "sun.direction_I") baseVal = {0, 0, 1};
-      else if (d.key == "attitude.target_euler_deg") baseVal = {60, -60, -45};
-      else baseVal = {0, 0, 0};
+      if (d.key == "sun.direction_I")
+        baseVal = {0, 0, 1};
+      else if (d.key == "attitude.target_euler_deg")
+        baseVal = {60, -60, -45};
+      else
+        baseVal = {0, 0, 0};
     }
     if ((d.meanFromBase || d.relative) && d.kind != Dispersion::Kind::Rotation &&
         d.kind != Dispersion::Kind::Choice && static_cast<int>(baseVal.size()) != d.dim)
@@ -512,8 +538,10 @@ void applyRunValues(const StudyFile& study, const PlanBase& pb, const std::vecto
                              "': the base scenario/sail has no numeric value for it (" +
                              std::to_string(d.dim) + " number(s)); give 'mean'");
     const Value v = draw(d, run.seed, baseVal);
-    if (sk) setDotted(sail, sailParts(d.key), YAML::Load(v.yaml()));
-    else applyScenarioValue(node, d.key, v.yaml(), pb.studyFileDir);
+    if (sk)
+      setDotted(sail, sailParts(d.key), YAML::Load(v.yaml()));
+    else
+      applyScenarioValue(node, d.key, v.yaml(), pb.studyFileDir);
     run.values.push_back({d.key, v});
   }
 }
@@ -544,7 +572,8 @@ RunFiles runFiles(const StudyFile& study, const PlanBase& pb, const PlannedRun& 
     f.sailPath = run.dir + "/sail.yaml";
     // No run-specific text: identical sails must hash identically in the model cache. The
     // comment is one line whatever the path holds (oneLine): no text can become a YAML key.
-    f.sailText = "# sail resolved by sail_sweep from " + oneLine(pb.baseSailPath) + "\n" + emit(sail);
+    f.sailText =
+        "# sail resolved by sail_sweep from " + oneLine(pb.baseSailPath) + "\n" + emit(sail);
     setDotted(node, {"model", "sail"}, YAML::Node(f.sailPath));
   }
   f.scenarioPath = run.dir + "/scenario.yaml";
@@ -567,7 +596,8 @@ std::string checkRunFiles(const PlannedRun& run, const RunFiles& f) {
   }
   if (invalid.empty()) {
     try {
-      parseScenario(f.scenarioText, f.scenarioPath, fs::path(f.scenarioPath).parent_path().string());
+      parseScenario(f.scenarioText, f.scenarioPath,
+                    fs::path(f.scenarioPath).parent_path().string());
     } catch (const std::exception& e) {
       invalid = e.what();
     }
@@ -606,8 +636,8 @@ int runNameWidth(const Plan& plan) {
 }
 
 // plan.json: the plan with every run's folder, seed and values.
-void writePlanJson(const StudyFile& study, const Plan& plan, const std::vector<std::string>& valueKeys,
-                   const fs::path& studyDir) {
+void writePlanJson(const StudyFile& study, const Plan& plan,
+                   const std::vector<std::string>& valueKeys, const fs::path& studyDir) {
   nlohmann::json j;
   j["study"] = study.name;
   j["study_file"] = fs::absolute(study.path).string();
@@ -658,8 +688,9 @@ Plan planStudy(const StudyFile& study, const std::string& studyDirIn, const Plan
   plan.studyDir = pb->studyDir.string();
   // The fingerprint covers the content, not the comments or the layout: each file is hashed in
   // its canonical YAML form.
-  plan.fingerprint = hex16(hashText(
-      canonicalYaml(pb->baseSailText), hashText(canonicalYaml(pb->scenarioText), hashText(canonicalYaml(study.text)))));
+  plan.fingerprint = hex16(
+      hashText(canonicalYaml(pb->baseSailText),
+               hashText(canonicalYaml(pb->scenarioText), hashText(canonicalYaml(study.text)))));
   plan.inputs = inputFiles(study, *pb);
   for (const auto& g : pb->grid) plan.gridKeys.push_back(g.key);
   checkStudyFolder(study, plan);
@@ -681,7 +712,8 @@ Plan planStudy(const StudyFile& study, const std::string& studyDirIn, const Plan
   for (size_t i = 0; i < valueKeys.size(); ++i) {
     const Value& v0 = plan.runs.front().values[i].second;
     if (v0.numbers.size() == 3)
-      for (int c = 0; c < 3; ++c) plan.columns.push_back(valueKeys[i] + "[" + std::to_string(c) + "]");
+      for (int c = 0; c < 3; ++c)
+        plan.columns.push_back(valueKeys[i] + "[" + std::to_string(c) + "]");
     else
       plan.columns.push_back(valueKeys[i]);
   }

@@ -1,14 +1,14 @@
 // The one check helper (InputChecker) and the choice tables (ChoiceTable, "did you mean") of
 // sail::common: every reader and tool reports through them, so their format is tested here
 // once, and one message per layer in the layers' own tests.
-#include "sail/common/choices.h"
-#include "sail/common/errors.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
+
+#include "sail/common/choices.h"
+#include "sail/common/errors.h"
 
 namespace {
 
@@ -68,8 +68,9 @@ TEST(ChoiceTable, NamesAndParsesEveryValue) {
 
 TEST(ChoiceTable, AWrongNameNamesTheEntryTheValidNamesAndTheNearMiss) {
   const std::string m = messageOf([] { kColours.parse("gren", "f.yaml: key 'colour'"); });
-  EXPECT_EQ(m, "f.yaml: key 'colour': 'gren' is not one of red, green, blue; did you mean "
-               "'green'?");
+  EXPECT_EQ(m,
+            "f.yaml: key 'colour': 'gren' is not one of red, green, blue; did you mean "
+            "'green'?");
   const std::string far = messageOf([] { kColours.parse("purple", "--colour"); });
   EXPECT_EQ(far, "--colour: 'purple' is not one of red, green, blue");
   // A control character in the given name stays on one line of the message.
@@ -82,22 +83,30 @@ TEST(InputChecker, OneFormatForFileKeyValueUnitAndRange) {
             "sail.yaml: key 'membrane.side': missing");
   EXPECT_EQ(messageOf([&] { yaml.fail("membrane.side", "-3", "m", "not positive"); }),
             "sail.yaml: key 'membrane.side' = -3 [m]: not positive");
-  EXPECT_EQ(messageOf([&] { yaml.checkRange("gains.k", -5, {0, 1e9, true, false}, "N m"); }),
+  EXPECT_EQ(messageOf([&] {
+              yaml.checkRange("gains.k", -5, {0, 1e9, true, false}, "N m");
+            }),
             "sail.yaml: key 'gains.k' = -5 [N m]: out of the valid range (0, 1000000000]");
   EXPECT_NO_THROW(yaml.checkRange("gains.k", 5, {0, 1e9, true, false}));
   const sail::InputChecker h5("model.h5", "dataset");
   EXPECT_EQ(messageOf([&] { h5.fail("zeta", "(4)", "", "wrong size, expected (5)"); }),
             "model.h5: dataset 'zeta' = (4): wrong size, expected (5)");
   // The free function gives the same text.
-  EXPECT_EQ(messageOf([] { sail::checkRange("a.yaml", "k", 2, {0, 1}); }),
+  EXPECT_EQ(messageOf([] {
+              sail::checkRange("a.yaml", "k", 2, {0, 1});
+            }),
             "a.yaml: key 'k' = 2: out of the valid range [0, 1]");
 }
 
 TEST(InputChecker, NonFiniteValuesAreOutOfEveryRange) {
   const sail::InputChecker c("c.json");
-  EXPECT_THAT(messageOf([&] { c.checkRange("x", std::nan(""), {-1e300, 1e300}); }),
+  EXPECT_THAT(messageOf([&] {
+                c.checkRange("x", std::nan(""), {-1e300, 1e300});
+              }),
               HasSubstr("'x' = nan: out of the valid range"));
-  EXPECT_THAT(messageOf([&] { c.checkRange("x", INFINITY, {0, INFINITY, false, true}); }),
+  EXPECT_THAT(messageOf([&] {
+                c.checkRange("x", INFINITY, {0, INFINITY, false, true});
+              }),
               HasSubstr("'x' = inf: out of the valid range [0, inf)"));
 }
 

@@ -1,23 +1,22 @@
 // sail::common's platform layer: readText, writeFileAtomically, publishFile (files.h) and
 // runProcess, startWorker, findProgram (child_process.h). Expected values are written out
 // here; the full-disk case mounts a 64 KiB tmpfs.
-#include "sail/common/child_process.h"
-#include "sail/common/errors.h"
-#include "sail/common/files.h"
-
-#include "scratch_dir.h"
-#include "tmpfs_mount.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <algorithm>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <vector>
+
+#include "sail/common/child_process.h"
+#include "sail/common/errors.h"
+#include "sail/common/files.h"
+#include "scratch_dir.h"
+#include "tmpfs_mount.h"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -59,8 +58,9 @@ TEST(PlatformFiles, AtomicWritesReplaceWholeAndLeaveNoTemporary) {
   sail::writeFileAtomically(p, std::vector<char>{'b', 'c'});
   EXPECT_EQ(sail::readText(p), "bc");
   EXPECT_EQ(namesIn(d), std::vector<std::string>{"x.json"});
-  EXPECT_THAT(what([&] { sail::writeFileAtomically((d / "no" / "y").string(), "y", "the y"); }),
-              HasSubstr((d / "no" / "y").string() + ": cannot write the y: creating the temporary"));
+  EXPECT_THAT(
+      what([&] { sail::writeFileAtomically((d / "no" / "y").string(), "y", "the y"); }),
+      HasSubstr((d / "no" / "y").string() + ": cannot write the y: creating the temporary"));
   EXPECT_EQ(namesIn(d), std::vector<std::string>{"x.json"});
 }
 
@@ -99,7 +99,8 @@ TEST(PlatformProcess, ArgumentsAreDataNeverShellCode) {
   sail::ProcessOptions o;
   o.captureOutput = true;
   o.workingDirectory = d.string();
-  const std::vector<std::string> args{"$(touch PWNED)", "`touch PWNED`", "a 'b' \"c\"", "x\ny", "\u00fc"};
+  const std::vector<std::string> args{"$(touch PWNED)", "`touch PWNED`", "a 'b' \"c\"", "x\ny",
+                                      "\u00fc"};
   std::vector<std::string> argv{"printf", "[%s]"};
   argv.insert(argv.end(), args.begin(), args.end());
   const sail::ProcessResult r = sail::runProcess(argv, o);
@@ -121,7 +122,8 @@ TEST(PlatformProcess, StdinFolderEnvironmentAndOutputFile) {
   const sail::ProcessResult r =
       sail::runProcess({"sh", "-c", "cat; pwd; echo \"$SAIL_TEST_VALUE|$HOME\"; echo e >&2"}, o);
   ASSERT_TRUE(r.succeeded()) << r.describe();
-  EXPECT_EQ(sail::readText(o.outputFile), "set output 'x'\n" + fs::canonical(d).string() + "\nv 1|/nowhere\ne\n");
+  EXPECT_EQ(sail::readText(o.outputFile),
+            "set output 'x'\n" + fs::canonical(d).string() + "\nv 1|/nowhere\ne\n");
   std::ofstream(d / "in.txt") << "from a file";
   sail::ProcessOptions f;
   f.stdinFile = (d / "in.txt").string();
@@ -150,7 +152,9 @@ TEST(PlatformProcess, FindProgramAndAMissingInput) {
   EXPECT_TRUE(sail::findProgram("no-such-program-sail").empty());
   sail::ProcessOptions o;
   o.stdinFile = "/no/such/input";
-  EXPECT_THAT(what([&] { sail::startProcess({"sh", "-c", "true"}, o); }),
+  EXPECT_THAT(what([&] {
+                sail::startProcess({"sh", "-c", "true"}, o);
+              }),
               HasSubstr("cannot start 'sh': cannot open its input file /no/such/input"));
 }
 

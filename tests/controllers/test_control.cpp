@@ -4,8 +4,8 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <vector>
 #include <random>
+#include <vector>
 
 #include "sail/controllers/control.h"
 
@@ -203,8 +203,9 @@ TEST(ControlLaws, ElasticTermsMatchDesignForms) {
 
   const sail::Vector8d zAtt = m.R.transpose() * (-5 * Ry - 2500 * (in.w_IB_B + m.R * b * -0.2));
   EXPECT_NEAR((sail::calcAttitudeLaw(m, g, meas) - zAtt).norm(), 0.0, 1e-13);
-  const sail::Vector8d yt1 = m.B_Theta.transpose() * in.w_IB_B +
-                             (b - m.B_U.transpose() * m.S_U.col(0)) * -0.2;  // docs/theory.md section 7
+  const sail::Vector8d yt1 =
+      m.B_Theta.transpose() * in.w_IB_B +
+      (b - m.B_U.transpose() * m.S_U.col(0)) * -0.2;  // docs/theory.md section 7
   EXPECT_NEAR((sail::calcAv1Law(m, g, meas) - (-5 * m.R.transpose() * Ry - kv * yt1)).norm(), 0.0,
               1e-15);
   const sail::Vector8d yt2 = m.B_Theta.transpose() * in.w_IB_B + b * -0.2;  // Eq. 30

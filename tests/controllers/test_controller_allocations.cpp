@@ -104,8 +104,8 @@ void expectNoAllocationPerUpdate(sail::ControllerType type, bool estimator, bool
     co.noise.attitudeSigma = 1e-5;
     co.noise.rateSigma = 1e-7;
   }
-  co.q_IB_desired =
-      sail::calcQuaternionFromEuler123(Eigen::Vector3d(sail::kPi / 3, -sail::kPi / 3, -sail::kPi / 4));
+  co.q_IB_desired = sail::calcQuaternionFromEuler123(
+      Eigen::Vector3d(sail::kPi / 3, -sail::kPi / 3, -sail::kPi / 4));
   Rig rig(model, co);
   int closedFormUpdates = 0, counted = 0;
   const int kUpdates = 200;

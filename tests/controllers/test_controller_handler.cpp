@@ -7,8 +7,8 @@
 #include <random>
 
 #include "sail/controllers/controllers.h"
-#include "sail/simbody_sail/synthetic_model.h"
 #include "sail/geometry/constants.h"
+#include "sail/simbody_sail/synthetic_model.h"
 
 namespace {
 
@@ -67,7 +67,8 @@ TEST(ControllerHandler, InitialUpdateWritesLawAndAllocation) {
   EXPECT_NEAR((u.residual - (u.zCommanded - u.zAchieved)).norm(), 0.0, 1e-18);
   // k = 5 N m far exceeds what the vanes can do: saturated, residual reported.
   EXPECT_GT(u.residual.norm(), 1e-3);
-  EXPECT_LE(u.zAchieved.cwiseAbs().maxCoeff(), 2 * sail::kSolarPressure1AU * sail::kPaperVaneArea + 1e-15);
+  EXPECT_LE(u.zAchieved.cwiseAbs().maxCoeff(),
+            2 * sail::kSolarPressure1AU * sail::kPaperVaneArea + 1e-15);
 }
 
 TEST(ControllerHandler, PeriodicUpdatesAtTheRightTimes) {
@@ -134,8 +135,9 @@ TEST(ControllerHandler, MemoryLivesInTheState) {
     EXPECT_EQ(m[L::kNoise + k], std::floor(m[L::kNoise + k]));
     EXPECT_LT(m[L::kNoise + k], 4294967296.0);
   }
-  EXPECT_GT(Eigen::Vector3d(m[L::kVaneIntegral], m[L::kVaneIntegral + 1],
-                            m[L::kVaneIntegral + 2]).norm(), 0.0);
+  EXPECT_GT(
+      Eigen::Vector3d(m[L::kVaneIntegral], m[L::kVaneIntegral + 1], m[L::kVaneIntegral + 2]).norm(),
+      0.0);
 
   auto continueFrom = [&](const SimTK::State& s0) {
     SimTK::RungeKuttaMersonIntegrator in2(sys.system);
@@ -245,7 +247,8 @@ TEST(ControllerHandler, PressureScalingAtTwoAu) {
     // The ideal reflector at P by hand, with the Sun in this vane's frame.
     const Eigen::Vector3d s_K = handR_BK(i + 1).transpose() * s_B;
     const double a1 = u.alpha[2 * i], a2 = u.alpha[2 * i + 1];
-    const Eigen::Vector3d n(std::sin(a2), -std::sin(a1) * std::cos(a2), std::cos(a1) * std::cos(a2));
+    const Eigen::Vector3d n(std::sin(a2), -std::sin(a1) * std::cos(a2),
+                            std::cos(a1) * std::cos(a2));
     const double sn = s_K.dot(n);
     EXPECT_NEAR((f.segment<3>(3 * i) - (-2 * P * Av * sn * std::abs(sn) * n)).norm(), 0.0,
                 1e-12 * 2 * P * Av);
@@ -289,14 +292,14 @@ TEST(ControllerHandler, Av2EstimatorLagsTheSrpDriftByTheFilterLag) {
   SimTK::TimeStepper ts(sys.system, integ);
   ts.initialize(sys.state);
   const double T = 60.0;  // 7.5 filter time constants
-  ts.stepTo(T + dt / 2);   // updates at 0, dt, ..., T; the first turns the vanes edge-on
+  ts.stepTo(T + dt / 2);  // updates at 0, dt, ..., T; the first turns the vanes edge-on
   const double tEnd = integ.getTime();
   SimTK::State sT = integ.getState();
   sys.system.realize(sT, SimTK::Stage::Velocity);
   const sail::SailOutputs oT = sys.sail.calcOutputs(sT);
   // The drift acceleration: the net SRP force, membranes only (vanes edge-on), over the mass.
   const Eigen::Vector3d a = oT.force_B / model->mass;  // B = I here (no rotation)
-  ASSERT_GT(a.norm(), 1e-4);                              // P A / m = 2.7e-4 m/s^2
+  ASSERT_GT(a.norm(), 1e-4);                           // P A / m = 2.7e-4 m/s^2
   ASSERT_LT(oT.vaneForces_K.norm(), 1e-6 * oT.force_B.norm());
   ASSERT_LT(oT.w_IB_B.norm(), 1e-9);
   // The simulated CM velocity is the ramp v0 + a t (the premise of the check below).

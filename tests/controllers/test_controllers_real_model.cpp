@@ -33,8 +33,8 @@ class PaperModel : public ::testing::Test {
         std::string(SAIL_BINARY_DIR) + "/tests/ctrl_paper_model_" + std::to_string(getpid());
     const std::string out = stem + ".h5";
     const std::string log = stem + ".log";
-    const std::string cmd = exe + " --sail " + sail + " --out " + out +
-                            " --modes 100 --table 0 > " + log + " 2>&1";
+    const std::string cmd =
+        exe + " --sail " + sail + " --out " + out + " --modes 100 --table 0 > " + log + " 2>&1";
     const int rc = std::system(cmd.c_str());
     if (rc == 0 && std::ifstream(out)) {
       path_ = out;

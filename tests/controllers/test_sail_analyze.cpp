@@ -19,8 +19,7 @@ namespace {
 const std::string kBin = std::string(SAIL_BINARY_DIR) + "/bin/sail_analyze";
 
 std::string writeTestModel(int N) {
-  const std::string path =
-      sail::test::scratchFile("model_" + std::to_string(N) + ".h5");
+  const std::string path = sail::test::scratchFile("model_" + std::to_string(N) + ".h5");
   sail::writeModalModel(sail::ModalModel::fromData(sail::test::makeModelData(N), "factory"), path);
   return path;
 }

@@ -163,8 +163,8 @@ TEST(VaneAllocation, MatchesDenseGridOverRandomCases) {
 TEST(VaneAllocation, ClosedFormMatchesDenseGridForUnequalWeightsSeamAndSaturation) {
   std::mt19937_64 rng(2828);
   std::uniform_real_distribution<double> u(-1, 1);
-  const std::vector<std::pair<double, double>> weights{{0.8, 0.2}, {0.1, 0.9}, {1.0, 0.0},
-                                                       {0.0, 1.0}, {0.5, 0.5}};
+  const std::vector<std::pair<double, double>> weights{
+      {0.8, 0.2}, {0.1, 0.9}, {1.0, 0.0}, {0.0, 1.0}, {0.5, 0.5}};
   int saturated = 0, closedSaturated = 0, onSeam = 0, cases = 0;
   for (const auto& [w1, w2] : weights) {
     sail::VaneAllocationOptions opts;
@@ -177,7 +177,7 @@ TEST(VaneAllocation, ClosedFormMatchesDenseGridForUnequalWeightsSeamAndSaturatio
     const double F = alloc.getMaxForce();
     for (int c = 0; c < 120; ++c, ++cases) {
       Eigen::Vector3d s = randomUnit(rng);
-      if (c % 4 == 1) s[2] = 0;                   // grazing: the Sun in the vane's x-y plane
+      if (c % 4 == 1) s[2] = 0;  // grazing: the Sun in the vane's x-y plane
       if (c % 4 == 2) s = Eigen::Vector3d(0.3 * u(rng), 0.2 * u(rng), 1.0);  // near the normal
       s.normalize();
       const double scale = (c % 5 == 0) ? 0.4 * F : 1.8 * F;  // mostly beyond the vane's force
@@ -423,9 +423,9 @@ TEST(VaneAllocation, AllocateUsesEachVaneFrameForObliqueSun) {
   // Oblique directions, the Sun behind the sail, and grazing ones close to the sail plane
   // (there the vanes' best normals lie near the K x-y plane, i.e. near the seam |alpha1| = pi/2).
   const std::vector<Eigen::Vector3d> suns{
-      Eigen::Vector3d(0.5, 0.0, 0.866), Eigen::Vector3d(0.0, 0.6, 0.8),
-      Eigen::Vector3d(0.4, -0.3, 0.866), Eigen::Vector3d(-0.7, 0.2, 0.5),
-      Eigen::Vector3d(0.3, 0.5, -0.8),   Eigen::Vector3d(0.1, 0.995, 0.02),
+      Eigen::Vector3d(0.5, 0.0, 0.866),    Eigen::Vector3d(0.0, 0.6, 0.8),
+      Eigen::Vector3d(0.4, -0.3, 0.866),   Eigen::Vector3d(-0.7, 0.2, 0.5),
+      Eigen::Vector3d(0.3, 0.5, -0.8),     Eigen::Vector3d(0.1, 0.995, 0.02),
       Eigen::Vector3d(-0.995, 0.05, 0.05), Eigen::Vector3d(0.69, -0.69, 0.2)};
   std::mt19937_64 rng(17);
   std::uniform_real_distribution<double> u(-1, 1);

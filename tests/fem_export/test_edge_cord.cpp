@@ -8,17 +8,17 @@
 #include <array>
 #include <cmath>
 #include <map>
-#include <utility>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "sail/fem_export/fem_calculix.h"
-#include "sail/geometry/constants.h"
 #include "sail/fem_export/fem_elements.h"
 #include "sail/fem_export/fem_modal.h"
 #include "sail/fem_export/fem_structure.h"
 #include "sail/fem_export/sail_description.h"
 #include "sail/fem_export/sail_fem.h"
+#include "sail/geometry/constants.h"
 
 namespace {
 
@@ -105,8 +105,9 @@ TEST(EdgeCord, CableElementsGiveTautStringFrequencies) {
   for (int i = 0; i < nf; ++i) zero += std::abs(ess.eigenvalues()[i]) < 1e-9;
   EXPECT_EQ(zero, n - 1);  // the axial motions of the n - 1 free nodes
   for (int k = 1; k <= 4; ++k)
-    EXPECT_NEAR(std::sqrt(ess.eigenvalues()[n - 1 + 2 * (k - 1)]) / (2 * sail::kPi) / (k * f_string),
-                1.0, 5e-3)
+    EXPECT_NEAR(
+        std::sqrt(ess.eigenvalues()[n - 1 + 2 * (k - 1)]) / (2 * sail::kPi) / (k * f_string), 1.0,
+        5e-3)
         << "sliding, transverse mode " << k;
 }
 
@@ -138,9 +139,9 @@ TEST(EdgeCord, ValidationNamesFileKeyValueAndRange) {
   e = errorOf("edge_cord: {enabled: false, tension: 0}\n");
   EXPECT_NE(e.find("'edge_cord.tension' = 0 [N]"), std::string::npos) << e;
   // Values given are kept; the resolved description records them and reads back.
-  const sail::SailDescription s =
-      smallSail("edge_cord: {enabled: true, edges: all, attachment: sliding, tension: 1.25, "
-                "area: 2e-6}\n");
+  const sail::SailDescription s = smallSail(
+      "edge_cord: {enabled: true, edges: all, attachment: sliding, tension: 1.25, "
+      "area: 2e-6}\n");
   EXPECT_TRUE(s.edge_cord.enabled);
   EXPECT_TRUE(s.edge_cord.allEdges());
   const sail::SailDescription back = sail::parseSailDescription(sail::resolvedSailYaml(s), "r");
@@ -196,9 +197,9 @@ void checkEquilibrium(const std::string& edges, const std::string& attachment,
   SCOPED_TRACE("edges " + edges + ", " + attachment);
   const double T = 0.8;
   const bool sliding = attachment == "sliding";
-  const sail::SailFem f = sail::buildSailFem(smallSail(
-      "edge_cord: {enabled: true, edges: " + edges + ", attachment: " + attachment +
-      ", tension: 0.8}\n"));
+  const sail::SailFem f =
+      sail::buildSailFem(smallSail("edge_cord: {enabled: true, edges: " + edges +
+                                   ", attachment: " + attachment + ", tension: 0.8}\n"));
   const sail::FeStructure& s = f.structure;
   ASSERT_EQ(s.cables().size(), 4 * cables_per_quadrant);
   const double c = f.prestress.c;
@@ -296,8 +297,7 @@ TEST(EdgeCord, MassGrowsByTheCordsAndTheModelExports) {
   EXPECT_LT(ex.report.max_rigid_residual, 1e-6);
   // The cords stiffen the free edges: no elastic mode falls.
   const sail::SailModalExport ex0 = sail::exportSailModalModel(a, opt);
-  for (int k = 0; k < 10; ++k)
-    EXPECT_GT(ex.data.omega[k], ex0.data.omega[k] * (1 - 5e-3)) << k;
+  for (int k = 0; k < 10; ++k) EXPECT_GT(ex.data.omega[k], ex0.data.omega[k] * (1 - 5e-3)) << k;
 }
 
 TEST(EdgeCord, CalculixDeckRefusesCords) {

@@ -45,7 +45,8 @@ std::string squareMembraneDeck(int n, double a, double h, double rho, double sig
   auto id = [&](int i, int j) { return 1 + i + (n + 1) * j; };
   os << "*NODE, NSET=NALL\n";
   for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) os << id(i, j) << ", " << a * i / n << ", " << a * j / n << ", 0.\n";
+    for (int i = 0; i <= n; ++i)
+      os << id(i, j) << ", " << a * i / n << ", " << a * j / n << ", 0.\n";
   os << "*ELEMENT, TYPE=M3D3, ELSET=SKIN\n";
   int e = 1;
   for (int j = 0; j < n; ++j)
@@ -57,14 +58,18 @@ std::string squareMembraneDeck(int n, double a, double h, double rho, double sig
   for (int k = 0; k <= n; ++k)
     os << id(k, 0) << ", " << id(k, n) << ", " << id(0, k) << ", " << id(n, k) << "\n";
   os << "*NSET, NSET=HUB\n" << id(n / 2, n / 2) << "\n";
-  os << "*NSET, NSET=TIP1\n" << id(3 * n / 4, n / 2) << "\n*NSET, NSET=TIP2\n"
-     << id(n / 2, 3 * n / 4) << "\n*NSET, NSET=TIP3\n" << id(n / 4, n / 2)
-     << "\n*NSET, NSET=TIP4\n" << id(n / 2, n / 4) << "\n";
+  os << "*NSET, NSET=TIP1\n"
+     << id(3 * n / 4, n / 2) << "\n*NSET, NSET=TIP2\n"
+     << id(n / 2, 3 * n / 4) << "\n*NSET, NSET=TIP3\n"
+     << id(n / 4, n / 2) << "\n*NSET, NSET=TIP4\n"
+     << id(n / 2, n / 4) << "\n";
   // E = 1000 sigma: strains of 1e-3; bending of the expanded element negligible when
   // sqrt(D / T) << a (D = E h^3 / 12): the test uses a = 100 m, h = 0.01 m.
   os << "*MATERIAL, NAME=FILM\n*ELASTIC\n" << 1000 * sigma << ", 0.3\n*DENSITY\n" << rho << "\n";
   os << "*MEMBRANE SECTION, ELSET=SKIN, MATERIAL=FILM\n" << h << "\n";
-  os << "*STEP\n*STATIC\n*BOUNDARY\nEDGE, 3, 3\n" << id(0, 0) << ", 1, 2\n" << id(n, 0) << ", 2, 2\n*CLOAD\n";
+  os << "*STEP\n*STATIC\n*BOUNDARY\nEDGE, 3, 3\n"
+     << id(0, 0) << ", 1, 2\n"
+     << id(n, 0) << ", 2, 2\n*CLOAD\n";
   const double f = sigma * h * a / n;  // [N] per edge node (half at the ends)
   for (int k = 0; k <= n; ++k) {
     const double w = (k == 0 || k == n) ? 0.5 : 1.0;
@@ -106,7 +111,8 @@ TEST(CalculixImport, PrestressedSquareMembraneMatchesAnalytic) {
     EXPECT_NEAR(im.data.inertia(2, 2) / (rho * h * a * a * a * a / 6), 1.0, 1e-12);  // m a^2/6
     ASSERT_GE(im.data.omega.size(), 4);
     err.emplace_back();
-    for (int k = 0; k < 4; ++k) err.back().push_back(im.data.omega[k] / (2 * sail::kPi) / exact[k] - 1);
+    for (int k = 0; k < 4; ++k)
+      err.back().push_back(im.data.omega[k] / (2 * sail::kPi) / exact[k] - 1);
     // Q_hat_z of the (1,1) mode = integral of phi_z dA, one sign over the plate: non-zero.
     EXPECT_GT(std::abs(im.data.Q_hat(0, 2)), 0.1 * a * a * std::abs(im.data.S_U(2, 0)));
     EXPECT_TRUE(im.report.run_dir.empty());  // scratch folder removed
@@ -147,13 +153,15 @@ TEST(CalculixImport, FreeFreeBoomCrossHasCantileverSaddleMode) {
         "*MATERIAL, NAME=FOIL\n*ELASTIC\n1.e6, 0.3\n*DENSITY\n1.e-6\n"
         "*MEMBRANE SECTION, ELSET=PATCH, MATERIAL=FOIL\n0.001\n"
         "*BOUNDARY\n900, 1, 3\n901, 1, 3\n902, 1, 3\n";
-  os << "*MATERIAL, NAME=AL\n*ELASTIC, TYPE=ENGINEERING CONSTANTS\n" << E << ", " << E << ", "
-     << E << ", 0., 0., 0., " << E / 2.6 << ", " << E / 2.6 << "\n"
-     << E / 2.6 << ", 0.\n*DENSITY\n" << rho << "\n"
-     << "*BEAM SECTION, ELSET=BOOMS, MATERIAL=AL, SECTION=PIPE\n" << r << ", " << t
-     << "\n0., 0., 1.\n";
+  os << "*MATERIAL, NAME=AL\n*ELASTIC, TYPE=ENGINEERING CONSTANTS\n"
+     << E << ", " << E << ", " << E << ", 0., 0., 0., " << E / 2.6 << ", " << E / 2.6 << "\n"
+     << E / 2.6 << ", 0.\n*DENSITY\n"
+     << rho << "\n"
+     << "*BEAM SECTION, ELSET=BOOMS, MATERIAL=AL, SECTION=PIPE\n"
+     << r << ", " << t << "\n0., 0., 1.\n";
   os << "*NSET, NSET=HUB\n1\n";
-  for (int b = 0; b < 4; ++b) os << "*NSET, NSET=TIP" << b + 1 << "\n" << 1 + (b + 1) * 2 * ne << "\n";
+  for (int b = 0; b < 4; ++b)
+    os << "*NSET, NSET=TIP" << b + 1 << "\n" << 1 + (b + 1) * 2 * ne << "\n";
   os << "*STEP\n*FREQUENCY\n12\n*NODE PRINT, NSET=NALL\nU\n*END STEP\n";
   const std::string deck = writeFile(dir, "cross.inp", os.str());
   sail::CalculixImportOptions o;
@@ -162,7 +170,8 @@ TEST(CalculixImport, FreeFreeBoomCrossHasCantileverSaddleMode) {
   const sail::CalculixImport im = sail::importCalculix(deck, o);
   const double A = sail::kPi * (r * r - (r - t) * (r - t));
   const double I = sail::kPi / 4 * (std::pow(r, 4) - std::pow(r - t, 4));
-  const double f_cant = 1.8751041 * 1.8751041 / (2 * sail::kPi * L * L) * std::sqrt(E * I / (rho * A));
+  const double f_cant =
+      1.8751041 * 1.8751041 / (2 * sail::kPi * L * L) * std::sqrt(E * I / (rho * A));
   double best = 1e9;
   for (int k = 0; k < im.data.omega.size(); ++k)
     best = std::min(best, std::abs(im.data.omega[k] / (2 * sail::kPi) / f_cant - 1));

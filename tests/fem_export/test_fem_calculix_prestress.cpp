@@ -27,7 +27,8 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string scratch(const std::string& name) {
-  const fs::path p = fs::path(SAIL_BINARY_DIR) / "tests" / "scratch" / ("calculix_prestress_" + name);
+  const fs::path p =
+      fs::path(SAIL_BINARY_DIR) / "tests" / "scratch" / ("calculix_prestress_" + name);
   fs::remove_all(p);
   fs::create_directories(p);
   return p.string();
@@ -56,12 +57,15 @@ std::vector<double> annulusFrequencies(const Annulus& s, int count) {
       return k * dX(J, k * s.b) - m * m / s.b * X(J, m, k * s.b) +
              s.mu * k * k / (s.rho * s.h) * X(J, m, k * s.b);
     };
-    auto D = [&](double k) { return X(true, m, k * s.a) * g(false, k) - X(false, m, k * s.a) * g(true, k); };
+    auto D = [&](double k) {
+      return X(true, m, k * s.a) * g(false, k) - X(false, m, k * s.a) * g(true, k);
+    };
     const double dk = 1e-4;
     for (double k = dk; k < 0.3; k += dk) {
       if (D(k) * D(k + dk) > 0) continue;
       double lo = k, hi = k + dk;
-      for (int it = 0; it < 100; ++it) (D(lo) * D(0.5 * (lo + hi)) <= 0 ? hi : lo) = 0.5 * (lo + hi);
+      for (int it = 0; it < 100; ++it)
+        (D(lo) * D(0.5 * (lo + hi)) <= 0 ? hi : lo) = 0.5 * (lo + hi);
       const double hz = 0.5 * (lo + hi) * std::sqrt(s.sigma / s.rho) / (2 * sail::kPi);
       for (int c = 0; c < (m == 0 ? 1 : 2); ++c) f.push_back(hz);
     }
@@ -101,17 +105,22 @@ std::string annulusDeck(const Annulus& s, int nt, int nr, double cord_factor) {
       os << e++ << ", " << id(i, j) << ", " << id(i + 1, j + 1) << ", " << id(i, j + 1) << "\n";
     }
   const int membranes = e - 1;
-  const double l = 2 * s.b * std::sin(sail::kPi / nt), T = cord_factor * s.sigma * s.h * s.b * std::cos(sail::kPi / nt);
+  const double l = 2 * s.b * std::sin(sail::kPi / nt),
+               T = cord_factor * s.sigma * s.h * s.b * std::cos(sail::kPi / nt);
   const double k = 1000 * T / l;  // EA = 1000 T
   os << "*ELEMENT, TYPE=SPRINGA, ELSET=CORD\n";
   for (int i = 0; i < nt; ++i) os << e++ << ", " << id(i, 0) << ", " << id(i + 1, 0) << "\n";
-  os << "*SPRING, ELSET=CORD, NONLINEAR\n\n" << num(T - k * l / 2) << ", " << num(-l / 2) << "\n"
-     << num(T) << ", 0.\n" << num(T + k * l / 2) << ", " << num(l / 2) << "\n";
+  os << "*SPRING, ELSET=CORD, NONLINEAR\n\n"
+     << num(T - k * l / 2) << ", " << num(-l / 2) << "\n"
+     << num(T) << ", 0.\n"
+     << num(T + k * l / 2) << ", " << num(l / 2) << "\n";
   os << "*ELEMENT, TYPE=MASS, ELSET=CORDMASS\n";
   for (int i = 0; i < nt; ++i) os << e++ << ", " << id(i, 0) << "\n";
   os << "*MASS, ELSET=CORDMASS\n" << num(s.mu * l) << "\n";
-  os << "*MATERIAL, NAME=FILM\n*ELASTIC\n" << num(1000 * s.sigma) << ", 0.3\n*DENSITY\n"
-     << num(s.rho) << "\n*MEMBRANE SECTION, ELSET=SKIN, MATERIAL=FILM\n" << num(s.h) << "\n";
+  os << "*MATERIAL, NAME=FILM\n*ELASTIC\n"
+     << num(1000 * s.sigma) << ", 0.3\n*DENSITY\n"
+     << num(s.rho) << "\n*MEMBRANE SECTION, ELSET=SKIN, MATERIAL=FILM\n"
+     << num(s.h) << "\n";
   os << "*INITIAL CONDITIONS, TYPE=STRESS\n";
   for (int m = 1; m <= membranes; ++m)
     for (int p = 1; p <= 2; ++p)
@@ -152,8 +161,8 @@ TEST(CalculixImposedPrestress, AnnulusWithInnerCordMatchesBesselModes) {
   ASSERT_NEAR(exact[7], 1.116210, 1e-5);
   std::vector<std::vector<double>> err;
   for (const auto& [nt, nr] : {std::pair{32, 8}, std::pair{64, 16}}) {
-    const sail::CalculixImport im = runAnnulus(dir, "annulus" + std::to_string(nt),
-                                               annulusDeck(s, nt, nr, 1.0));
+    const sail::CalculixImport im =
+        runAnnulus(dir, "annulus" + std::to_string(nt), annulusDeck(s, nt, nr, 1.0));
     // The static step leaves the imposed state alone: every membrane point compared, the
     // stresses as imposed to ccx's 7 printed digits, displacements at round-off.
     EXPECT_EQ(im.report.prestress_points, 2 * 2 * nt * nr);
@@ -164,7 +173,8 @@ TEST(CalculixImposedPrestress, AnnulusWithInnerCordMatchesBesselModes) {
       EXPECT_EQ(w.find("not in equilibrium"), std::string::npos) << w;
     ASSERT_GE(im.data.omega.size(), 8);
     err.emplace_back();
-    for (int k = 0; k < 8; ++k) err.back().push_back(im.data.omega[k] / (2 * sail::kPi) / exact[k] - 1);
+    for (int k = 0; k < 8; ++k)
+      err.back().push_back(im.data.omega[k] / (2 * sail::kPi) / exact[k] - 1);
   }
   // 64 x 16: within 1.5 % from above (linear triangles, one-point mass), the error down by
   // more than 3 from 32 x 8 (second order: 4).
@@ -213,12 +223,14 @@ TEST(CalculixScallopedSail, DeckAgreesWithBuiltinModelWithOnePointMembraneMass) 
   const sail::SailModalExport builtin = sail::exportSailModalModel(fem, eo);
   sail::CalculixImportOptions io;
   io.scratch_parent = dir;
-  const sail::CalculixImport cx = sail::exportSailWithCalculix(fem, 20, sail::CalculixDeckOptions{}, io);
+  const sail::CalculixImport cx =
+      sail::exportSailWithCalculix(fem, 20, sail::CalculixDeckOptions{}, io);
   EXPECT_EQ(cx.report.rigid_modes, 6);
   EXPECT_LT(cx.report.max_rigid_coupling, 1e-4);
   // The imposed pre-stress survives the static step: every membrane and boom point, to ccx's
   // printed digits; the largest displacement is round-off.
-  const int points = 2 * static_cast<int>(fem.triangles.size()) + 16 * static_cast<int>(fem.structure.beams().size());
+  const int points = 2 * static_cast<int>(fem.triangles.size()) +
+                     16 * static_cast<int>(fem.structure.beams().size());
   EXPECT_EQ(cx.report.prestress_points, points);
   EXPECT_LT(cx.report.prestress_change, 1e-6);
   EXPECT_LT(cx.report.static_max_displacement, 1e-9 * fem.boom_length);
@@ -292,7 +304,8 @@ TEST(CalculixScallopedSail, ShippedElementSizeAgreesWithBuiltinModel) {
   const sail::SailModalExport builtin = sail::exportSailModalModel(fem, eo);
   sail::CalculixImportOptions io;
   io.scratch_parent = dir;
-  const sail::CalculixImport cx = sail::exportSailWithCalculix(fem, 10, sail::CalculixDeckOptions{}, io);
+  const sail::CalculixImport cx =
+      sail::exportSailWithCalculix(fem, 10, sail::CalculixDeckOptions{}, io);
   EXPECT_EQ(cx.report.rigid_modes, 6);
   EXPECT_LT(cx.report.prestress_change, 1e-6);
   for (const std::string& w : cx.report.warnings)

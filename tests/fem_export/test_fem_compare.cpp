@@ -49,8 +49,8 @@ TEST(FemCompare, BarycentricInterpolationReproducesALinearField) {
   setLinearField(a);
   setLinearField(b);
   const sail::CommonPoints cp = sail::evaluateOnCommonPoints(a, b, 0);
-  // Every node of the 12 mesh is common: the boom nodes and the membrane nodes on the 1/6 grid match,
-  // the other membrane nodes are interpolated (inside B's polygon: distance 0).
+  // Every node of the 12 mesh is common: the boom nodes and the membrane nodes on the 1/6 grid
+  // match, the other membrane nodes are interpolated (inside B's polygon: distance 0).
   EXPECT_EQ(cp.node_a.size(), static_cast<size_t>(a.nodes.rows()));
   EXPECT_GT(cp.interpolated, cp.matched);
   EXPECT_LT(cp.max_interpolation_distance, 1e-9);
@@ -61,14 +61,16 @@ TEST(FemCompare, BarycentricInterpolationReproducesALinearField) {
   // triangle, clamped coordinates, so the value at the nearest point of the edge.
   const sail::TriangleLocator loc(b, 1);
   const double L = b.boom_length;
-  const Eigen::Vector3d mid(L / 2, L / 2, 0), out = mid + 0.5 * Eigen::Vector3d(1, 1, 0).normalized();
+  const Eigen::Vector3d mid(L / 2, L / 2, 0),
+      out = mid + 0.5 * Eigen::Vector3d(1, 1, 0).normalized();
   const sail::MeshLocation at = loc.locate(out);
   ASSERT_GE(at.triangle, 0);
   EXPECT_NEAR(at.distance, 0.5, 1e-9);
   EXPECT_GE(at.weights.minCoeff(), 0.0);
   EXPECT_NEAR(at.weights.sum(), 1.0, 1e-14);
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  for (int k = 0; k < 3; ++k) p += at.weights[k] * b.nodes.row(b.triangles(at.triangle, k)).transpose();
+  for (int k = 0; k < 3; ++k)
+    p += at.weights[k] * b.nodes.row(b.triangles(at.triangle, k)).transpose();
   EXPECT_LT((p - mid).norm(), 1e-9);
 }
 

@@ -56,7 +56,8 @@ void expectVerdictFollowsTheRule(const sail::ConvergenceStudy& st) {
   for (int k = 0; k < st.converged.size(); ++k) {
     EXPECT_EQ(st.converged[k] == 1, ruleSaysConverged(st, k)) << "mode " << k + 1;
     EXPECT_EQ(st.converged[k] == 1, st.why_not[k].empty()) << "mode " << k + 1;
-    EXPECT_NEAR(st.relative_change[k], (st.f.back()[k] - st.f[st.f.size() - 2][k]) / st.f[st.f.size() - 2][k], 1e-15);
+    EXPECT_NEAR(st.relative_change[k],
+                (st.f.back()[k] - st.f[st.f.size() - 2][k]) / st.f[st.f.size() - 2][k], 1e-15);
     EXPECT_EQ(file.converged[k], st.converged[k]);
     EXPECT_EQ(file.subspace_mac[k], st.mac.back()[k]);
     EXPECT_EQ(file.frequency(k, 0), st.f[0][k]);
@@ -78,14 +79,17 @@ void expectVerdictFollowsTheRule(const sail::ConvergenceStudy& st) {
       EXPECT_EQ(st.input_participation[c.first + m], st.input_participation[c.first]);
 }
 
-TEST(ConvergenceVerdict, FlagsFollowTheRuleScalloped) { expectVerdictFollowsTheRule(scallopedStudy()); }
+TEST(ConvergenceVerdict, FlagsFollowTheRuleScalloped) {
+  expectVerdictFollowsTheRule(scallopedStudy());
+}
 
 TEST(ConvergenceVerdict, FlagsFollowTheRuleStraightTwoAndThreeLevels) {
   sail::SailDescription s;
   s.membrane.divisions = 4;
   s.boom.elements = 8;
   for (int levels : {2, 3}) {
-    const sail::ConvergenceStudy st = sail::runConvergenceStudy(s, 10, levels, sail::ExportOptions{});
+    const sail::ConvergenceStudy st =
+        sail::runConvergenceStudy(s, 10, levels, sail::ExportOptions{});
     EXPECT_FALSE(st.scalloped);
     EXPECT_EQ(st.mesh_parameter.size(), static_cast<size_t>(levels));
     EXPECT_EQ(st.mesh_parameter.back(), 4.0 * levels);

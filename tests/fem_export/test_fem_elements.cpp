@@ -14,8 +14,8 @@
 
 #include "sail/fem_export/fem_elements.h"
 #include "sail/fem_export/fem_structure.h"
-#include "scratch_dir.h"
 #include "sail/geometry/constants.h"
+#include "scratch_dir.h"
 
 namespace {
 

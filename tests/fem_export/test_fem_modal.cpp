@@ -8,9 +8,9 @@
 
 #include "sail/fem_export/fem_eigen.h"
 #include "sail/fem_export/fem_modal.h"
+#include "sail/geometry/constants.h"
 #include "sail/modal_model/modal_model.h"
 #include "scratch_dir.h"
-#include "sail/geometry/constants.h"
 
 namespace {
 

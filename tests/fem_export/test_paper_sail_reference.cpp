@@ -45,7 +45,7 @@ TEST(PaperSailReference, MassPropertiesFromGeometryByHand) {
   // The YAML is the paper's sail (docs/theory.md section 4); the hand values use these numbers.
   ASSERT_EQ(d.side, 150.0);
   const double a = d.side, L = a / std::sqrt(2.0);
-  const double mBoom = d.boom.density * d.boom.area * L;               // one boom
+  const double mBoom = d.boom.density * d.boom.area * L;                   // one boom
   const double mFilm = d.membrane.density * d.membrane.thickness * a * a;  // whole square
   const double mVane = d.vane_mass, mHub = d.hub_mass;
   const double m = mHub + 4 * mVane + 4 * mBoom + mFilm;

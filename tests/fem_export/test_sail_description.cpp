@@ -10,8 +10,8 @@
 #include <string>
 
 #include "sail/common/errors.h"
-#include "sail/fem_export/sail_description.h"
 #include "sail/common/yaml_checks.h"
+#include "sail/fem_export/sail_description.h"
 #include "sail/geometry/constants.h"
 
 namespace {
@@ -128,7 +128,8 @@ TEST(SailDescription, ResolvedYamlRoundTripsExactly) {
 
 // Item 11: duplicate keys name both lines (yaml-cpp keeps the first silently).
 TEST(SailDescription, DuplicateKeysNameBothLines) {
-  std::string m = errorOf("name: a\nmembrane:\n  divisions: 6\n  thickness: 1e-6\n  divisions: 12\n");
+  std::string m =
+      errorOf("name: a\nmembrane:\n  divisions: 6\n  thickness: 1e-6\n  divisions: 12\n");
   expectContains(m, "test.yaml: duplicate key 'membrane.divisions' at line 5");
   expectContains(m, "first given at line 3");
   m = errorOf("boom: {elements: 4}\nname: x\nboom: {area: 1e-5}\n");
@@ -149,8 +150,9 @@ TEST(SailDescription, ComplexKeysRefused) {
 // (found by fuzz/: a name ending in a carriage return did not survive the round trip through
 // the resolved YAML that model files record). Printable names round-trip, spaces and all.
 TEST(SailDescription, ControlCharactersInTheNameRefused) {
-  std::ifstream in(std::string(SAIL_SOURCE_DIR) + "/fuzz/corpus/sail/found_carriage_return_name.yaml",
-                   std::ios::binary);
+  std::ifstream in(
+      std::string(SAIL_SOURCE_DIR) + "/fuzz/corpus/sail/found_carriage_return_name.yaml",
+      std::ios::binary);
   ASSERT_TRUE(in);
   std::stringstream ss;
   ss << in.rdbuf();
@@ -161,7 +163,8 @@ TEST(SailDescription, ControlCharactersInTheNameRefused) {
   expectContains(errorOf("name: \"a\\tb\"\n"), "'a\\x09b'");
   for (const std::string name : {"paper 150 m  ", " lead", "x: y # z", "sail-\u00e9t\u00e9"}) {
     SCOPED_TRACE(name);
-    const sail::SailDescription s = sail::parseSailDescription("name: \"" + name + "\"\n", "n.yaml");
+    const sail::SailDescription s =
+        sail::parseSailDescription("name: \"" + name + "\"\n", "n.yaml");
     EXPECT_EQ(s.name, name);
     const sail::SailDescription r = sail::parseSailDescription(sail::resolvedSailYaml(s), "r.yaml");
     EXPECT_EQ(r.name, name);

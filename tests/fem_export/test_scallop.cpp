@@ -5,8 +5,8 @@
 
 #include <Eigen/SparseCholesky>
 #include <cmath>
-#include <map>
 #include <iostream>
+#include <map>
 #include <string>
 
 #include "sail/common/errors.h"
@@ -22,8 +22,9 @@ namespace {
 constexpr double kPiT = 3.14159265358979323846;
 
 /// The shipped 150 m scalloped sail at a coarser mesh (the physics is the same at any h).
-std::string scallopedYaml(const std::string& extra_scallop = "", double h = 8.0,
-                          const std::string& sags = "  boom_sag_ratio: 0.03\n  outer_sag_ratio: 0.05\n") {
+std::string scallopedYaml(
+    const std::string& extra_scallop = "", double h = 8.0,
+    const std::string& sags = "  boom_sag_ratio: 0.03\n  outer_sag_ratio: 0.05\n") {
   return "name: t\nmembrane:\n  edges: scalloped\n  element_size: " + std::to_string(h) +
          "\nscallop:\n" + sags + extra_scallop;
 }
@@ -106,8 +107,8 @@ TEST(ScallopDescription, StressFromCordTensionAndRoundTrip) {
 
 TEST(ScallopDescription, BadValuesNameFileKeyValueAndRange) {
   // Arcs that cross at the tips: 45 deg corner, both arcs leave it at ~20 deg.
-  std::string e = errorOf(scallopedYaml("  stress: 100\n", 8.0,
-                                        "  boom_sag_ratio: 0.03\n  outer_sag_ratio: 0.2\n"));
+  std::string e = errorOf(
+      scallopedYaml("  stress: 100\n", 8.0, "  boom_sag_ratio: 0.03\n  outer_sag_ratio: 0.2\n"));
   EXPECT_NE(e.find("bad.yaml: key 'scallop.outer_sag_ratio' = 0.2 [-]"), std::string::npos) << e;
   EXPECT_NE(e.find("the arcs cross"), std::string::npos) << e;
   EXPECT_NE(e.find("valid range (0, 0.1"), std::string::npos) << e;
@@ -128,14 +129,16 @@ TEST(ScallopDescription, BadValuesNameFileKeyValueAndRange) {
   e = errorOf("membrane:\n  element_size: 2\n");
   EXPECT_NE(e.find("key 'membrane.element_size'"), std::string::npos) << e;
   e = errorOf("scallop:\n  stress: 100\n");
-  EXPECT_NE(e.find("section 'scallop' is given but membrane.edges is straight"), std::string::npos) << e;
+  EXPECT_NE(e.find("section 'scallop' is given but membrane.edges is straight"), std::string::npos)
+      << e;
   e = errorOf("membrane:\n  edges: scalloped\npretension:\n  centroid_von_mises: 100\n");
   EXPECT_NE(e.find("section 'pretension'"), std::string::npos) << e;
   e = errorOf("membrane:\n  edges: scalloped\nedge_cord:\n  enabled: true\n");
   EXPECT_NE(e.find("key 'edge_cord.enabled'"), std::string::npos) << e;
   e = errorOf("membrane:\n  edges: curved\n");
   EXPECT_NE(e.find("key 'membrane.edges' = 'curved' [-]: valid values straight, scalloped"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
   e = errorOf("membrane:\n  edges: scalloped\n  element_size: 0\n");
   EXPECT_NE(e.find("key 'membrane.element_size' = 0 [m]"), std::string::npos) << e;
 }
@@ -191,18 +194,21 @@ void relaxCutPattern(const SailFem& m, std::vector<Eigen::Matrix2d>& stress,
   Eigen::VectorXd f = Eigen::VectorXd::Zero(2 * n);
   std::vector<CstGeometry> geom;
   for (const MembraneElement& e : st.membranes()) {
-    const CstGeometry g = calcCstGeometry(st.position(e.n[0]).head<2>(),
-                                          st.position(e.n[1]).head<2>(), st.position(e.n[2]).head<2>());
+    const CstGeometry g =
+        calcCstGeometry(st.position(e.n[0]).head<2>(), st.position(e.n[1]).head<2>(),
+                        st.position(e.n[2]).head<2>());
     geom.push_back(g);
     const Matrix6d k = calcCstStiffness(g, e.E, e.nu, e.t);
-    const Eigen::Vector3d eps0 = -m.prestress.membrane_stress * (1 - e.nu) / e.E * Eigen::Vector3d(1, 1, 0);
+    const Eigen::Vector3d eps0 =
+        -m.prestress.membrane_stress * (1 - e.nu) / e.E * Eigen::Vector3d(1, 1, 0);
     const Eigen::Matrix<double, 6, 1> fe =
         e.t * g.area * calcCstB(g).transpose() * calcPlaneStressD(e.E, e.nu) * eps0;
     for (int a = 0; a < 3; ++a)
       for (int i = 0; i < 2; ++i) {
         f[2 * e.n[a] + i] += fe[2 * a + i];
         for (int b = 0; b < 3; ++b)
-          for (int j = 0; j < 2; ++j) trip.emplace_back(2 * e.n[a] + i, 2 * e.n[b] + j, k(2 * a + i, 2 * b + j));
+          for (int j = 0; j < 2; ++j)
+            trip.emplace_back(2 * e.n[a] + i, 2 * e.n[b] + j, k(2 * a + i, 2 * b + j));
       }
   }
   for (const CableElement& c : st.cables()) {
@@ -231,7 +237,8 @@ void relaxCutPattern(const SailFem& m, std::vector<Eigen::Matrix2d>& stress,
     if (!pinned[i / 2]) red[i] = nr++;
   std::vector<Eigen::Triplet<double>> rt;
   for (const auto& t : trip)
-    if (red[t.row()] >= 0 && red[t.col()] >= 0) rt.emplace_back(red[t.row()], red[t.col()], t.value());
+    if (red[t.row()] >= 0 && red[t.col()] >= 0)
+      rt.emplace_back(red[t.row()], red[t.col()], t.value());
   SparseMatrixd K(nr, nr);
   K.setFromTriplets(rt.begin(), rt.end());
   Eigen::VectorXd fr(nr);
@@ -247,7 +254,8 @@ void relaxCutPattern(const SailFem& m, std::vector<Eigen::Matrix2d>& stress,
     const MembraneElement& e = st.membranes()[k];
     Eigen::Matrix<double, 6, 1> ue;
     for (int a = 0; a < 3; ++a) ue.segment<2>(2 * a) = u.segment<2>(2 * e.n[a]);
-    const Eigen::Vector3d eps0 = -m.prestress.membrane_stress * (1 - e.nu) / e.E * Eigen::Vector3d(1, 1, 0);
+    const Eigen::Vector3d eps0 =
+        -m.prestress.membrane_stress * (1 - e.nu) / e.E * Eigen::Vector3d(1, 1, 0);
     const Eigen::Vector3d sv = calcPlaneStressD(e.E, e.nu) * (calcCstB(geom[k]) * ue - eps0);
     Eigen::Matrix2d sm;
     sm << sv[0], sv[2], sv[2], sv[1];
@@ -270,7 +278,8 @@ TEST(ScallopPrestress, CutPatternRelaxesToTheExactUniformState) {
   relaxCutPattern(m, stress, tension);
   double worst = 0;
   for (const Eigen::Matrix2d& sm : stress)
-    worst = std::max(worst, (sm - 1000.0 * Eigen::Matrix2d::Identity()).cwiseAbs().maxCoeff() / 1000.0);
+    worst =
+        std::max(worst, (sm - 1000.0 * Eigen::Matrix2d::Identity()).cwiseAbs().maxCoeff() / 1000.0);
   EXPECT_LT(worst, 1e-3) << "membrane stress differs from uniform sigma by " << worst;
   // Cord tensions against sigma t R of the continuous arc (the discrete arc: cos(theta / 2)).
   for (size_t k = 0; k < tension.size(); ++k) {
@@ -279,7 +288,8 @@ TEST(ScallopPrestress, CutPatternRelaxesToTheExactUniformState) {
   }
   // The booms carry the exact cords' compression (the membrane's own corner share is O(h)).
   for (int i = 0; i < 4; ++i)
-    EXPECT_NEAR(-m.prestress.boom_axial_force[i], exact.boom_compression, 1e-3 * exact.boom_compression);
+    EXPECT_NEAR(-m.prestress.boom_axial_force[i], exact.boom_compression,
+                1e-3 * exact.boom_compression);
   for (const BeamElement& b : m.structure.beams())
     EXPECT_NEAR(b.axial_force, m.prestress.boom_axial_force[0], 1e-9 * exact.boom_compression);
 }
@@ -308,7 +318,8 @@ TEST(ScallopPrestress, SelfEquilibratedAndStableFreeFree) {
   for (const CableElement& c : m.structure.cables())
     cords += c.mu * (m.structure.position(c.n2) - m.structure.position(c.n1)).norm();
   const double mass = m.membrane_area * s.membrane.density * s.membrane.thickness + cords +
-                      4 * s.boomLength() * s.boom.area * s.boom.density + s.hub_mass + 4 * s.vane_mass;
+                      4 * s.boomLength() * s.boom.area * s.boom.density + s.hub_mass +
+                      4 * s.vane_mass;
   EXPECT_NEAR(ex.data.mass, mass, 1e-9 * mass);
 }
 

@@ -23,18 +23,18 @@ using testing::HasSubstr;
 TEST(BoomFrames, MatchHandWrittenMatrices) {
   // Columns (K x, K y, K z) in B: K x = d_i outward, K z = B z, K y = z x d_i.
   Eigen::Matrix3d expected[4];
-  expected[0] << 1, 0, 0,   //
-                 0, 1, 0,   //
-                 0, 0, 1;
+  expected[0] << 1, 0, 0,  //
+      0, 1, 0,             //
+      0, 0, 1;
   expected[1] << 0, -1, 0,  //
-                 1, 0, 0,   //
-                 0, 0, 1;
+      1, 0, 0,              //
+      0, 0, 1;
   expected[2] << -1, 0, 0,  //
-                 0, -1, 0,  //
-                 0, 0, 1;
-  expected[3] << 0, 1, 0,   //
-                 -1, 0, 0,  //
-                 0, 0, 1;
+      0, -1, 0,             //
+      0, 0, 1;
+  expected[3] << 0, 1, 0,  //
+      -1, 0, 0,            //
+      0, 0, 1;
   for (int i = 1; i <= kNumVanes; ++i) {
     EXPECT_EQ(calcR_BK(i), expected[i - 1]) << "vane " << i;
     EXPECT_EQ(calcBoomDirection_B(i), expected[i - 1].col(0)) << "vane " << i;

@@ -13,7 +13,7 @@ namespace sail {
 namespace {
 
 constexpr double kP = kSolarPressure1AU;  // [Pa]
-constexpr double kTol = 1e-18;  // [Pa] absolute; tractions are ~1e-5 Pa
+constexpr double kTol = 1e-18;            // [Pa] absolute; tractions are ~1e-5 Pa
 
 // Sun in the x-z plane at angle th from +z (th > pi/2: behind the surface).
 Eigen::Vector3d sunAt(double th) { return {std::sin(th), 0.0, std::cos(th)}; }
@@ -130,8 +130,7 @@ TEST(IdealVaneForce, ClosedForms) {
     for (double a2 : {-0.9, 0.0, 0.3, kPi / 2}) {
       const Eigen::Vector3d s = Eigen::Vector3d(0.3, -0.4, 0.7).normalized();
       const Eigen::Vector3d f = calcIdealVaneForce_K(s, a1, a2, kP, A);
-      EXPECT_NEAR((f - A * ideal.calcTraction(calcVaneNormal_K(a1, a2), s, kP)).norm(), 0.0,
-                  1e-18);
+      EXPECT_NEAR((f - A * ideal.calcTraction(calcVaneNormal_K(a1, a2), s, kP)).norm(), 0.0, 1e-18);
     }
   // Facing the Sun (s = n): f = -2 P A s, front or back.
   const Eigen::Vector3d n = calcVaneNormal_K(0.4, -0.2);

@@ -69,8 +69,7 @@ TEST(Orbit, ConeAndClockAnglesGiveTheNormal) {
   // Cone 90 deg, clock 90 deg: along the motion; clock 0: along the orbit normal.
   EXPECT_LT((sm::sailNormalFromConeClock(s, kPi / 2, kPi / 2) - Eigen::Vector3d::UnitY()).norm(),
             1e-15);
-  EXPECT_LT((sm::sailNormalFromConeClock(s, kPi / 2, 0) - Eigen::Vector3d::UnitZ()).norm(),
-            1e-15);
+  EXPECT_LT((sm::sailNormalFromConeClock(s, kPi / 2, 0) - Eigen::Vector3d::UnitZ()).norm(), 1e-15);
 }
 
 TEST(Orbit, SailBehindTheSunLineGivesNoThrust) {

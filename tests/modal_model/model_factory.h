@@ -1,9 +1,9 @@
 #pragma once
 /// \file model_factory.h
 /// A small, consistent modal model for the modal_model tests: the rigid-body figures of
-/// docs/theory.md section 4, tips on the four booms of docs/theory.md section 3, B_U and B_Theta built from
-/// the tip positions and the K-frames (independently of the library), R from Eq. 19, and a
-/// 9-node mesh (hub, four tips, four boom midpoints; four quadrant triangles; eight boom
+/// docs/theory.md section 4, tips on the four booms of docs/theory.md section 3, B_U and B_Theta
+/// built from the tip positions and the K-frames (independently of the library), R from Eq. 19, and
+/// a 9-node mesh (hub, four tips, four boom midpoints; four quadrant triangles; eight boom
 /// segments). Modal quantities are deterministic pseudo-random numbers with full mantissas, so
 /// that a round trip that loses bits or swaps indices is caught.
 
@@ -13,8 +13,8 @@
 #include <random>
 #include <string>
 
-#include "sail/modal_model/modal_model.h"
 #include "sail/geometry/constants.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace sail::test {
 
@@ -59,7 +59,7 @@ inline ModalModelData makeModelData(int N = 5, unsigned seed = 2026) {
   d.zeta.resize(N);
   for (int k = 0; k < N; ++k) {
     d.omega[k] = 2 * sail::kPi * (0.0101 + 0.0037 * k);  // ascending, 0.01 Hz and up
-    d.zeta[k] = 1e-3 * (k % 3);                     // includes zeros
+    d.zeta[k] = 1e-3 * (k % 3);                          // includes zeros
     d.mode_character.push_back(k % 2 ? "membrane quadrant " + std::to_string(k % 4 + 1)
                                      : "boom out-of-plane");
   }

@@ -1,5 +1,5 @@
-// Tests of modal_model.cpp: Eq. 19 and the identities of docs/theory.md section 3, the lateral views,
-// truncation and every validation rule (one test per rule, message checked).
+// Tests of modal_model.cpp: Eq. 19 and the identities of docs/theory.md section 3, the lateral
+// views, truncation and every validation rule (one test per rule, message checked).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -79,7 +79,8 @@ TEST(ModalModel, LateralViewsSelectColumns) {
   const Eigen::MatrixXd Bl = m.lateralBhat();
   ASSERT_EQ(Bl.rows(), 5);
   ASSERT_EQ(Bl.cols(), 8);
-  const int lateral[8] = {1, 2, 4, 5, 7, 8, 10, 11};  // (f2, f3) of each vane, docs/theory.md section 5
+  const int lateral[8] = {1, 2, 4,  5,
+                          7, 8, 10, 11};  // (f2, f3) of each vane, docs/theory.md section 5
   for (int j = 0; j < 8; ++j) {
     EXPECT_EQ(Bl.col(j), d.B_hat.col(lateral[j])) << j;
     EXPECT_EQ(m.lateralBU().col(j), d.B_U.col(lateral[j])) << j;
@@ -226,9 +227,7 @@ const std::vector<Rule> kRules = {
     {"OmegaDescending",
      [](auto& d) { d.omega[3] = 0.5 * d.omega[2]; },
      {"'omega'", "not ascending at element 3"}},
-    {"ZetaNegative",
-     [](auto& d) { d.zeta[1] = -0.5; },
-     {"'zeta'", "element 1 negative", "= -0.5"}},
+    {"ZetaNegative", [](auto& d) { d.zeta[1] = -0.5; }, {"'zeta'", "element 1 negative", "= -0.5"}},
     {"ZetaSize",
      [](auto& d) { d.zeta.conservativeResize(4); },
      {"'zeta'", "wrong size", "= (4)", "expected (5)"}},

@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "model_factory.h"
-#include "tmpfs_mount.h"
 #include "sail/modal_model/modal_model.h"
+#include "tmpfs_mount.h"
 
 #if defined(__SANITIZE_ADDRESS__)
 // HDF5 1.10.8 leaks about 400 bytes inside libhdf5 each time it rejects metadata with a bad

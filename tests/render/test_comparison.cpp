@@ -1,5 +1,5 @@
-// Tests of sail/render/comparison.h on the real 150 m paper sail (the simbody_sail fixture's model):
-// three synthetic runs (states.h5 written by StateHistoryWriter, timeseries.csv with known
+// Tests of sail/render/comparison.h on the real 150 m paper sail (the simbody_sail fixture's
+// model): three synthetic runs (states.h5 written by StateHistoryWriter, timeseries.csv with known
 // series) rendered side by side. Checks: frame count and size, stale frames removed, parallel
 // processes give byte-identical frames to one process, the time cursor moves across the charts
 // at t / T, every sail panel shows its sail (coverage) and the run's own attitude (panels
@@ -10,17 +10,18 @@
 #include <filesystem>
 #include <fstream>
 
+#include "sail/geometry/constants.h"
 #include "sail/render/comparison.h"
 #include "sail/render/frame_reporter.h"
 #include "sail/render/state_history.h"
-#include "sail/geometry/constants.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(SAIL_BINARY_DIR) / "tests" / "scratch" / ("render_comparison_" + name);
+  const fs::path dir =
+      fs::path(SAIL_BINARY_DIR) / "tests" / "scratch" / ("render_comparison_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -43,8 +44,8 @@ void writeRun(const fs::path& dir, double finalDeg, double b1, double tEnd = kT)
     for (double t = 0; t <= tEnd + 1e-9; t += 2.0) {
       sail::StateRecord r;
       r.time = t;
-      const SimTK::Quaternion q(SimTK::Rotation(finalDeg * sail::kPi / 180 * t / kT,
-                                                SimTK::UnitVec3(1, 0, 0)));
+      const SimTK::Quaternion q(
+          SimTK::Rotation(finalDeg * sail::kPi / 180 * t / kT, SimTK::UnitVec3(1, 0, 0)));
       r.q << q[0], q[1], q[2], q[3], 0, 0, 0;
       r.eta = Eigen::VectorXd::Zero(kModes);
       r.eta[0] = 0.5 * std::sin(0.3 * t);
@@ -64,7 +65,8 @@ std::vector<sail::ComparisonRun> threeRuns(const fs::path& root) {
   writeRun(root / "attitude", 60, 2e-3);
   writeRun(root / "av1", -40, 1e-3);
   writeRun(root / "av2", 20, 0.5e-3);
-  return {{(root / "attitude").string(), ""}, {(root / "av1").string(), ""},
+  return {{(root / "attitude").string(), ""},
+          {(root / "av1").string(), ""},
           {(root / "av2").string(), "AV2"}};
 }
 
@@ -97,7 +99,8 @@ TEST(Comparison, FramesParallelEqualSerialAndCursorMoves) {
   // A stale frame beyond the new count must not survive (ffmpeg would show it).
   fs::create_directories(root / "serial");
   sail::writePng(sail::Image(4, 4), (root / "serial" / sail::makeFrameName(7)).string());
-  const sail::ComparisonResult serial = sail::renderComparison(runs, (root / "serial").string(), opt);
+  const sail::ComparisonResult serial =
+      sail::renderComparison(runs, (root / "serial").string(), opt);
   EXPECT_EQ(serial.frames, 5);
   EXPECT_FALSE(fs::exists(root / "serial" / sail::makeFrameName(7)));
   opt.jobs = 3;
@@ -153,7 +156,8 @@ TEST(Comparison, ShortestRunSetsTheSpanAndCsvIsChecked) {
   const fs::path root = scratch("inputs");
   writeRun(root / "a", 30, 1e-3);
   writeRun(root / "b", 30, 1e-3, 50.0);  // ends at 50 s
-  const sail::ComparisonSeries s = sail::readComparisonSeries((root / "a" / "timeseries.csv").string());
+  const sail::ComparisonSeries s =
+      sail::readComparisonSeries((root / "a" / "timeseries.csv").string());
   ASSERT_EQ(s.time.size(), 101u);
   EXPECT_DOUBLE_EQ(s.attErrorDeg[50], 45.0);
   EXPECT_NEAR(s.b1VelMmS[3], 1.0, 1e-12);  // |(0.6, 0, 0.8)| mm/s
@@ -196,9 +200,9 @@ TEST(Comparison, ShortestRunSetsTheSpanAndCsvIsChecked) {
     EXPECT_NE(std::string(e.what()).find("frames = 1"), std::string::npos) << e.what();
   }
   EXPECT_THROW(sail::renderComparison({}, (root / "never").string(), opt), std::invalid_argument);
-  EXPECT_THROW(sail::renderComparison({{(root / "missing").string(), ""}},
-                                      (root / "never").string(), opt),
-               std::runtime_error);
+  EXPECT_THROW(
+      sail::renderComparison({{(root / "missing").string(), ""}}, (root / "never").string(), opt),
+      std::runtime_error);
   EXPECT_FALSE(fs::exists(root / "never"));
 }
 

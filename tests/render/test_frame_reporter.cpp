@@ -1,15 +1,15 @@
-// Tests of sail/render/frame_reporter.h: frames at the requested interval during a Simbody run, their
-// names and content, and MP4 assembly with and without ffmpeg on the PATH.
+// Tests of sail/render/frame_reporter.h: frames at the requested interval during a Simbody run,
+// their names and content, and MP4 assembly with and without ffmpeg on the PATH.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
-#include "sail/render/frame_reporter.h"
 #include "sail/common/child_process.h"
+#include "sail/render/frame_reporter.h"
 
 namespace {
 

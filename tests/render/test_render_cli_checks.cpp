@@ -10,8 +10,8 @@
 #include <string>
 
 #include "sail/common/checksum.h"
-#include "sail/render/image.h"
 #include "sail/modal_model/modal_model.h"
+#include "sail/render/image.h"
 #include "sail/render/state_history.h"
 #include "sail/simbody_sail/synthetic_model.h"
 #include "scratch_dir.h"
@@ -42,7 +42,8 @@ int runCli(const std::string& args, std::string& out) {
 
 /// A states.h5 of three rest states recorded with \p model_path (its checksum is stored).
 void writeRun(const fs::path& dir, const std::string& model_path, int modes) {
-  sail::StateHistoryWriter w((dir / "states.h5").string(), {model_path, modes, "none", "checks", ""});
+  sail::StateHistoryWriter w((dir / "states.h5").string(),
+                             {model_path, modes, "none", "checks", ""});
   for (int i = 0; i < 3; ++i) {
     sail::StateRecord r;
     r.time = i;
@@ -56,9 +57,8 @@ void writeRun(const fs::path& dir, const std::string& model_path, int modes) {
 TEST(SailRenderChecks, RunWithModeIsRefused) {
   const fs::path dir = sail::test::scratchDir();
   std::string out;
-  EXPECT_EQ(runCli("--run " + dir.string() + " --frames " + (dir / "f").string() + " --mode 2",
-                   out),
-            2);
+  EXPECT_EQ(
+      runCli("--run " + dir.string() + " --frames " + (dir / "f").string() + " --mode 2", out), 2);
   EXPECT_NE(out.find("--mode K belongs to --model FILE.h5 --mode K"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "f"));
 }
@@ -70,10 +70,10 @@ TEST(SailRenderChecks, OutDirectoryIsRefusedAndNoTemporaryIsLeft) {
   const fs::path target = dir / "target";
   fs::create_directories(target);
   std::string out;
-  EXPECT_EQ(runCli("--model " + model + " --mode 1 --out " + target.string() +
-                       " --width 64 --height 36",
-                   out),
-            2);
+  EXPECT_EQ(
+      runCli("--model " + model + " --mode 1 --out " + target.string() + " --width 64 --height 36",
+             out),
+      2);
   EXPECT_NE(out.find("is a directory, expected a file name"), std::string::npos) << out;
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left: " << e.path();

@@ -1,6 +1,6 @@
-// Tests of sail/render/renderer.h, sail/render/camera.h, sail/render/image.h, sail/render/overlay.h on generic Simbody
-// geometry. Expected pixel positions come from the pinhole projection of the camera
-// geometry (Camera::projectToPixel, checked here against a hand computation), compared with
+// Tests of sail/render/renderer.h, sail/render/camera.h, sail/render/image.h, sail/render/overlay.h
+// on generic Simbody geometry. Expected pixel positions come from the pinhole projection of the
+// camera geometry (Camera::projectToPixel, checked here against a hand computation), compared with
 // where GL's rasterizer actually put the pixels.
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <string>
 
+#include "sail/geometry/constants.h"
 #include "sail/render/renderer.h"
 #include "scratch_dir.h"
-#include "sail/geometry/constants.h"
 
 namespace {
 

@@ -11,10 +11,10 @@
 #include <cmath>
 #include <random>
 
-#include "sail/simbody_sail/colormap.h"
+#include "sail/geometry/constants.h"
 #include "sail/render/renderer.h"
 #include "sail/render/sail_view.h"
-#include "sail/geometry/constants.h"
+#include "sail/simbody_sail/colormap.h"
 
 namespace {
 
@@ -109,8 +109,8 @@ TEST(RunCamera, ChaseCameraShowsTheSailFaceAlongThePaperManeuver) {
   const sail::Camera chase = view.makeCamera(sail::Camera::Mode::ChaseBody, 1280, 720);
   const sail::Camera track = view.makeCamera(sail::Camera::Mode::TrackBody, 1280, 720);
   setAttitude(view, SimTK::Rotation(), someEta(modes, 0));
-  const sail::Image background = renderer.renderGeometry({}, view.updSystem().getMatterSubsystem(),
-                                                         view.updState(), chase);
+  const sail::Image background =
+      renderer.renderGeometry({}, view.updSystem().getMatterSubsystem(), view.updState(), chase);
   double minChaseCoverage = 1, minTrackCoverage = 1, minSight = 90, minTrackSight = 90;
   std::vector<SimTK::Rotation> attitudes;
   for (double s = 0; s <= 1.2001; s += 0.1) attitudes.push_back(alongManeuver(s));
@@ -131,9 +131,10 @@ TEST(RunCamera, ChaseCameraShowsTheSailFaceAlongThePaperManeuver) {
     minTrackCoverage = std::min(minTrackCoverage, t.coverage);
     minTrackSight = std::min(minTrackSight, t.sightDeg);
   }
-  std::printf("chase camera: min coverage %.3f, min sight angle %.1f deg; track camera: %.3f, "
-              "%.1f deg\n",
-              minChaseCoverage, minSight, minTrackCoverage, minTrackSight);
+  std::printf(
+      "chase camera: min coverage %.3f, min sight angle %.1f deg; track camera: %.3f, "
+      "%.1f deg\n",
+      minChaseCoverage, minSight, minTrackCoverage, minTrackSight);
   // Negative control: the Ground-oriented camera (the former default) sees the sail nearly
   // edge-on on this maneuver, so the test can tell a bad camera.
   EXPECT_LT(minTrackSight, 10.0);
@@ -224,8 +225,7 @@ TEST(RunCamera, TriadShowsTheInertialAxesAsTheCameraSeesThem) {
 
 TEST(RunCamera, LegendLabelsNeverOverlap) {
   auto disjoint = [](const std::array<int, 4>& a, const std::array<int, 4>& b) {
-    return a[0] + a[2] <= b[0] || b[0] + b[2] <= a[0] || a[1] + a[3] <= b[1] ||
-           b[1] + b[3] <= a[1];
+    return a[0] + a[2] <= b[0] || b[0] + b[2] <= a[0] || a[1] + a[3] <= b[1] || b[1] + b[3] <= a[1];
   };
   int zeroDrawn = 0;
   // The reported case ("0.0276" over "0") and a sweep of zero positions and image heights.
@@ -291,13 +291,13 @@ TEST(RunCamera, SmoothMembraneMatchesThePluginMeshAndBands) {
   EXPECT_TRUE(sawLo);
   EXPECT_TRUE(sawHi);
   // Rendering smooth draws no band mesh: the skip filter drops exactly those.
-  const sail::RenderOptions opt = sail::makeSailRenderOptions(view.getSail(),
-                                                              sail::MembraneColoring::Smooth);
+  const sail::RenderOptions opt =
+      sail::makeSailRenderOptions(view.getSail(), sail::MembraneColoring::Smooth);
   int skipped = 0;
   for (const SimTK::DecorativeGeometry& g : geometry) skipped += opt.skipGeometry(g);
   EXPECT_EQ(skipped, bandMeshes);
-  EXPECT_FALSE(sail::makeSailRenderOptions(view.getSail(), sail::MembraneColoring::Bands)
-                   .skipGeometry);
+  EXPECT_FALSE(
+      sail::makeSailRenderOptions(view.getSail(), sail::MembraneColoring::Bands).skipGeometry);
   EXPECT_THROW(sail::parseMembraneColoring("stripes"), std::invalid_argument);
 }
 

@@ -2,13 +2,13 @@
 // record round trip, where the sail lands in the frame (independent projection of the mesh),
 // vane pixels changing with the vane angle, the history reporter, and the sail_render CLI.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 #include "sail/common/errors.h"
 #include "sail/render/frame_reporter.h"
@@ -347,9 +347,10 @@ TEST(SailRenderCli, ErrorsAreClearAndNonZero) {
 TEST(SailRenderCli, ChoicesSuggestTheNearestName) {
   const fs::path dir = freshDir("cli_choices");
   std::string err;
-  EXPECT_EQ(runCli("--run " + dir.string() + " --frames " + (dir / "f").string() +
-                       " --camera chace", err),
-            2);
+  EXPECT_EQ(
+      runCli("--run " + dir.string() + " --frames " + (dir / "f").string() + " --camera chace",
+             err),
+      2);
   EXPECT_NE(err.find("'chace' is not one of chase, track, fixed, body; did you mean 'chase'?"),
             std::string::npos)
       << err;

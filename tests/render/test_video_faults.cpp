@@ -6,13 +6,11 @@
 // exit 1, exit 0 without output, or write half a file and wait to be stopped); the folder-name
 // case uses the real ffmpeg (skipped without it). Each test has its own scratch folder.
 #include <gtest/gtest.h>
-
 #include <signal.h>
-
-#include <csignal>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -97,8 +95,9 @@ TEST(VideoFaults, FailedEncodeKeepsTheOlderVideoAndLeavesNoTemporary) {
   std::ofstream(mp4) << old;
   {
     // Writes half a file, then fails.
-    FakeFfmpeg fake(sail::test::scratchDir() / "bin1",
-                    std::string(kOutputOfLastArgument) + "; printf 'half a video' > \"$out\"; exit 1");
+    FakeFfmpeg fake(
+        sail::test::scratchDir() / "bin1",
+        std::string(kOutputOfLastArgument) + "; printf 'half a video' > \"$out\"; exit 1");
     try {
       sail::assembleMp4(dir.string(), mp4.string(), 10);
       ADD_FAILURE() << "a failed ffmpeg was not reported";
@@ -140,9 +139,9 @@ TEST(VideoFaults, InterruptedEncodeKeepsTheOlderVideo) {
   const fs::path mp4 = dir / "run.mp4", started = sail::test::scratchDir() / "ffmpeg_started";
   const std::string old = "an older, good video";
   std::ofstream(mp4) << old;
-  FakeFfmpeg fake(sail::test::scratchDir() / "bin",
-                  std::string(kOutputOfLastArgument) + "; printf 'half' > \"$out\"; : > '" +
-                      started.string() + "'; exec sleep 600");
+  FakeFfmpeg fake(sail::test::scratchDir() / "bin", std::string(kOutputOfLastArgument) +
+                                                        "; printf 'half' > \"$out\"; : > '" +
+                                                        started.string() + "'; exec sleep 600");
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -162,7 +161,8 @@ TEST(VideoFaults, InterruptedEncodeKeepsTheOlderVideo) {
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status)) << "the encoding process was killed by the signal";
-  EXPECT_EQ(WEXITSTATUS(status), 12) << "10/11/13/14: no exception, success, other signal, other error";
+  EXPECT_EQ(WEXITSTATUS(status), 12)
+      << "10/11/13/14: no exception, success, other signal, other error";
   EXPECT_EQ(bytes(mp4), old);
   EXPECT_TRUE(temporaries(dir).empty());
 }
@@ -193,7 +193,8 @@ TEST(ChildProcess, ArgumentsArePassedAsDataAndFailuresNamed) {
     sail::runProcess({"sh", "-c", "true"}, bad);
     ADD_FAILURE() << "a missing working directory was accepted";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("No such file or directory"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("No such file or directory"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -203,7 +204,8 @@ extern "C" void programHandler(int sig) { gProgramHandlerSaw = sig; }
 // A signal caught while a child ran reaches the handler the program had before (a run's
 // interrupt request), after the child; it neither ends the process nor is lost.
 TEST(ChildProcess, CaughtSignalReachesTheProgramsHandlerAfterwards) {
-  struct sigaction sa {}, old {};
+  struct sigaction sa {
+  }, old{};
   sa.sa_handler = programHandler;
   sigemptyset(&sa.sa_mask);
   ::sigaction(SIGTERM, &sa, &old);
@@ -252,7 +254,8 @@ TEST(PngCheck, TruncatedOrChangedPngsAreRefused) {
   EXPECT_NE(check(b + "x").find("after the IEND"), std::string::npos);
   EXPECT_NE(check("GIF89a........").find("not a PNG"), std::string::npos);
   EXPECT_NE(check("").find("empty"), std::string::npos);
-  EXPECT_NE(sail::checkPngFile((d / "missing.png").string()).find("cannot open"), std::string::npos);
+  EXPECT_NE(sail::checkPngFile((d / "missing.png").string()).find("cannot open"),
+            std::string::npos);
 }
 
 }  // namespace

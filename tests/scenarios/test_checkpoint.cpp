@@ -13,19 +13,8 @@
 //   checkpoint (before the checksum) still resumes bit for bit, with a warning; a checkpoint in
 //   another controller's folder, or resumed with a scenario of another name, is refused naming
 //   the checkpoint's controller and scenario, the folder and the scenario file's name.
-#include "sail/scenarios/checkpoint.h"
-#include "sail/common/checksum.h"
-#include "sail/modal_model/modal_model.h"
-#include "sail/scenarios/run_status.h"
-#include "sail/scenarios/scenario_config.h"
-#include "sail/scenarios/scenario_runner.h"
-#include "sail/scenarios/simulation.h"
-#include "sail/render/state_history.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
 #include <sys/wait.h>
 
 #include <cctype>
@@ -34,9 +23,18 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
+#include "sail/common/checksum.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/render/state_history.h"
+#include "sail/scenarios/checkpoint.h"
+#include "sail/scenarios/run_status.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
+#include "sail/scenarios/simulation.h"
 #include "sail_test_scratch.h"
 
 namespace fs = std::filesystem;
@@ -59,9 +57,11 @@ const char* kNone =
 
 std::string scenarioText(const std::string& extra, const std::string& model = kModel,
                          const std::string& name = "ckpt") {
-  return "name: " + name + "\nmodel: {file: " + model + ", modes: 6}\n"
+  return "name: " + name + "\nmodel: {file: " + model +
+         ", modes: 6}\n"
          "simulation: {duration_s: 20}\n"
-         "output: {interval_s: 0.5, plots: false, checkpoint_interval_s: 4}\n" + extra;
+         "output: {interval_s: 0.5, plots: false, checkpoint_interval_s: 4}\n" +
+         extra;
 }
 
 sail::ScenarioConfig config(const std::string& extra, const std::string& model = kModel,
@@ -118,7 +118,8 @@ sail::RunSummary run(const sail::ScenarioConfig& c, const fs::path& out, double 
   return results.empty() ? sail::RunSummary{} : results.front();
 }
 
-sail::RunSummary resume(const sail::ScenarioConfig& c, const fs::path& dir, double interruptAt = -1) {
+sail::RunSummary resume(const sail::ScenarioConfig& c, const fs::path& dir,
+                        double interruptAt = -1) {
   sail::clearInterrupt();
   if (interruptAt > 0) sail::requestInterruptAt(interruptAt);
   const sail::RunSummary r = sail::resumeRun(c, dir.string());
@@ -219,7 +220,8 @@ TEST(Checkpoint, StateRoundTripRestoresEveryVariable) {
   // Through the components' own accessors (independent of the checkpoint's enumeration).
   EXPECT_EQ(other.getSail().getVaneAngles(r), sim.getSail().getVaneAngles(s));
   EXPECT_EQ(other.getSail().getCommandedForces(r), sim.getSail().getCommandedForces(s));
-  const SimTK::Vector m1 = sim.getController()->getMemory(s), m2 = other.getController()->getMemory(r);
+  const SimTK::Vector m1 = sim.getController()->getMemory(s),
+                      m2 = other.getController()->getMemory(r);
   ASSERT_EQ(m1.size(), m2.size());
   for (int i = 0; i < m1.size(); ++i)  // NaN-safe bitwise comparison
     EXPECT_EQ(std::memcmp(&m1[i], &m2[i], sizeof(double)), 0) << "memory[" << i << "]";
@@ -266,7 +268,8 @@ TEST(Checkpoint, Refusals) {
   EXPECT_THAT(refused(c, dir / "nothing"), HasSubstr("no summary.json"));
 
   // An interrupted run without checkpoints.
-  const sail::ScenarioConfig off = config(kNone, model.string(), {{"output.checkpoint_interval_s", "0"}});
+  const sail::ScenarioConfig off =
+      config(kNone, model.string(), {{"output.checkpoint_interval_s", "0"}});
   ASSERT_EQ(run(off, dir / "off", 5).status, sail::RunStatus::Interrupted);
   EXPECT_THAT(refused(off, dir / "off" / "none"), HasSubstr("no checkpoint.json"));
 
@@ -274,8 +277,7 @@ TEST(Checkpoint, Refusals) {
   ASSERT_EQ(run(c, dir / "part", 5).status, sail::RunStatus::Interrupted);
   const fs::path runDir = dir / "part" / "none";
   const auto before = snapshot(runDir);
-  const std::string other =
-      refused(config(kNone, model.string(), {{"gains.k", "4"}}), runDir);
+  const std::string other = refused(config(kNone, model.string(), {{"gains.k", "4"}}), runDir);
   EXPECT_THAT(other, HasSubstr("another scenario"));
   EXPECT_THAT(other, HasSubstr("checkpoint.json"));
 
@@ -350,7 +352,8 @@ TEST(Checkpoint, DamagedCheckpointIsRefused) {
     const auto before = snapshot(runDir);
     const std::string m = resumeRefusal(c, runDir);
     EXPECT_THAT(m, HasSubstr(file.string()));
-    EXPECT_THAT(m, HasSubstr("key 'checksum': the file records " + checksum + " but its content gives fnv1a64:"));
+    EXPECT_THAT(m, HasSubstr("key 'checksum': the file records " + checksum +
+                             " but its content gives fnv1a64:"));
     EXPECT_THAT(m, HasSubstr("changed or damaged"));
     EXPECT_EQ(snapshot(runDir), before);
     EXPECT_EQ(sailRun(q(yaml) + " --no-render --resume " + q(runDir), dir / "cli.txt"), 2);
@@ -399,9 +402,11 @@ TEST(Checkpoint, FormatOneCheckpointResumesWithAWarning) {
   const sail::RunSummary r = resume(c, runDir);
   const std::string err = ::testing::internal::GetCapturedStderr();
   ASSERT_EQ(r.status, sail::RunStatus::Completed) << r.reason;
-  EXPECT_THAT(err, HasSubstr("warning: " + file.string() + " was written before checkpoints "
+  EXPECT_THAT(err, HasSubstr("warning: " + file.string() +
+                             " was written before checkpoints "
                              "carried a checksum"));
-  EXPECT_EQ(readText(dir / "full" / "none" / "timeseries.csv"), readText(runDir / "timeseries.csv"));
+  EXPECT_EQ(readText(dir / "full" / "none" / "timeseries.csv"),
+            readText(runDir / "timeseries.csv"));
   // Other versions are refused, naming the supported ones.
   j["format_version"] = 7;
   writeText(dir / "v7.json", j.dump(1));
@@ -409,7 +414,8 @@ TEST(Checkpoint, FormatOneCheckpointResumesWithAWarning) {
     sail::readCheckpoint((dir / "v7.json").string());
     ADD_FAILURE() << "version 7 accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_THAT(e.what(), HasSubstr("key 'format_version': value 7 is not a supported version (1 or 2)"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("key 'format_version': value 7 is not a supported version (1 or 2)"));
   }
 }
 
@@ -433,8 +439,10 @@ TEST(Checkpoint, CheckpointOfAnotherRunIsRefused) {
   const std::string m = resumeRefusal(att, attDir);
   EXPECT_THAT(m, HasSubstr((attDir / sail::kCheckpointFile).string()));
   EXPECT_THAT(m, HasSubstr("the checkpoint is of controller 'av1', scenario 'ckpt'"));
-  EXPECT_THAT(m, HasSubstr("the folder " + attDir.string() + " is the run folder of controller "
-                           "'attitude' (its summary.json: controller 'attitude', scenario 'ckpt')"));
+  EXPECT_THAT(m,
+              HasSubstr("the folder " + attDir.string() +
+                        " is the run folder of controller "
+                        "'attitude' (its summary.json: controller 'attitude', scenario 'ckpt')"));
   EXPECT_THAT(m, HasSubstr("the scenario file ckpt.yaml is scenario 'ckpt'"));
   EXPECT_THAT(m, HasSubstr((out / "av1").string()));
   EXPECT_EQ(snapshot(attDir), before);

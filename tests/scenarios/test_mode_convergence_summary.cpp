@@ -22,9 +22,10 @@ namespace {
 
 nlohmann::json runAndReadSummary(const fs::path& model, const fs::path& out) {
   const sail::ScenarioConfig c = sail::parseScenario(
-      "name: conv\nmodel: {file: " + model.string() + ", modes: 6}\n"
-      "simulation: {duration_s: 2}\noutput: {interval_s: 0.5, plots: false}\n"
-      "controllers: [av2]\n",
+      "name: conv\nmodel: {file: " + model.string() +
+          ", modes: 6}\n"
+          "simulation: {duration_s: 2}\noutput: {interval_s: 0.5, plots: false}\n"
+          "controllers: [av2]\n",
       "conv.yaml", ".", {});
   const std::vector<sail::RunSummary> r = sail::runScenario(c, out.string());
   EXPECT_EQ(r.size(), 1u);

@@ -4,15 +4,9 @@
 // mounts small tmpfs file systems (skipped with the reason when it cannot, i.e. not root); the
 // failing ffmpeg is a stand-in script first on the PATH. No timing is asserted: the tests wait
 // for files to appear and for processes to end.
-#include "sail/common/child_process.h"
-#include "sail/render/state_history.h"
-#include "tmpfs_mount.h"
-
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/statvfs.h>
@@ -25,8 +19,13 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "sail/common/child_process.h"
+#include "sail/render/state_history.h"
+#include "tmpfs_mount.h"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -88,8 +87,15 @@ int run(const std::vector<std::string>& argv, const fs::path& log,
 
 // paper_maneuver's arguments for a short run of the three controllers on the fixture model.
 std::vector<std::string> mainJob(const fs::path& out, const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> a{"paper_maneuver", "--set", "model={file: " + kPaper30 + ", modes: 6}",
-                             "--duration", "20", "--jobs", "2", "--out", out.string()};
+  std::vector<std::string> a{"paper_maneuver",
+                             "--set",
+                             "model={file: " + kPaper30 + ", modes: 6}",
+                             "--duration",
+                             "20",
+                             "--jobs",
+                             "2",
+                             "--out",
+                             out.string()};
   a.insert(a.end(), extra.begin(), extra.end());
   return a;
 }
@@ -97,7 +103,8 @@ std::vector<std::string> mainJob(const fs::path& out, const std::vector<std::str
 bool wholePng(const fs::path& p) {
   static const std::string kIend("\0\0\0\0IEND\xAE\x42\x60\x82", 12);
   const std::string b = slurp(p);
-  return b.size() > 20 && b.compare(0, 4, "\x89PNG") == 0 && b.compare(b.size() - 12, 12, kIend) == 0;
+  return b.size() > 20 && b.compare(0, 4, "\x89PNG") == 0 &&
+         b.compare(b.size() - 12, 12, kIend) == 0;
 }
 
 bool isMp4(const fs::path& p) {
@@ -192,7 +199,8 @@ TEST(OutputFaults, FailedVideoFailsTheJob) {
   EXPECT_THAT(log, HasSubstr("FAILED output: comparison video failed"));
   EXPECT_THAT(log, HasSubstr("ffmpeg exit status 1"));
   EXPECT_THAT(log, HasSubstr((out / "comparison" / "comparison.mp4").string() + " not made"));
-  EXPECT_THAT(log, HasSubstr("FAILED output: rendering the frames (and run.mp4) of the av1 run failed"));
+  EXPECT_THAT(log,
+              HasSubstr("FAILED output: rendering the frames (and run.mp4) of the av1 run failed"));
   EXPECT_FALSE(fs::exists(out / "comparison"));
   EXPECT_FALSE(fs::exists(out / "av1" / "frames" / "run.mp4"));
   for (const char* c : {"attitude", "av1", "av2"})
@@ -209,7 +217,8 @@ TEST(OutputFaults, RerunRemovesTheEarlierJobsComparison) {
   ASSERT_EQ(run(mainJob(out), d / "first.txt"), 0) << slurp(d / "first.txt");
   ASSERT_TRUE(fs::exists(out / "comparison" / "frame_000000.png"));
   // Runs that only end when interrupted.
-  const pid_t job = start(mainJob(out, {"--set", "gains.k=4", "--duration", "1.0e6"}), d / "rerun.txt");
+  const pid_t job =
+      start(mainJob(out, {"--set", "gains.k=4", "--duration", "1.0e6"}), d / "rerun.txt");
   // Both first runs have begun writing (a run that has not begun when the job is stopped
   // keeps its older result, by design).
   auto running = [&] {
@@ -278,10 +287,11 @@ TEST(OutputFaults, InterruptDuringComparisonFramesStopsRenderersAndPublishesNoth
 // removes the frames they were writing and exits 1.
 TEST(OutputFaults, RenderersDieWithSailRender) {
   const fs::path d = scratch(), runs = d / "runs";
-  ASSERT_EQ(run({"sail_run", (fs::path(SAIL_SOURCE_DIR) / "scenarios/configs/paper_maneuver.yaml").string(),
-                 "--set", "model={file: " + kPaper30 + ", modes: 6}", "--set", "controllers=[attitude, av1]",
-                 "--set", "output.plots=false", "--duration", "20", "--jobs", "1", "--no-render", "--out",
-                 runs.string()},
+  ASSERT_EQ(run({"sail_run",
+                 (fs::path(SAIL_SOURCE_DIR) / "scenarios/configs/paper_maneuver.yaml").string(),
+                 "--set", "model={file: " + kPaper30 + ", modes: 6}", "--set",
+                 "controllers=[attitude, av1]", "--set", "output.plots=false", "--duration", "20",
+                 "--jobs", "1", "--no-render", "--out", runs.string()},
                 d / "runs.txt"),
             0)
       << slurp(d / "runs.txt");
@@ -290,13 +300,14 @@ TEST(OutputFaults, RenderersDieWithSailRender) {
     const fs::path frames = d / ("frames_" + std::to_string(sig));
     const Subreaper reaper;
     // Far more frames than can be drawn before the signal.
-    const pid_t pid = start({"sail_render", "--comparison", runs.string(), "--frames", frames.string(),
-                             "--count", "5000", "--width", "320", "--height", "240", "--jobs", "2",
-                             "--supersample", "1", "--no-mp4"},
+    const pid_t pid = start({"sail_render", "--comparison", runs.string(), "--frames",
+                             frames.string(), "--count", "5000", "--width", "320", "--height",
+                             "240", "--jobs", "2", "--supersample", "1", "--no-mp4"},
                             d / ("render_" + std::to_string(sig) + ".txt"));
     while (!fs::exists(frames / "frame_000001.png")) {
       int st = 0;
-      ASSERT_EQ(::waitpid(pid, &st, WNOHANG), 0) << slurp(d / ("render_" + std::to_string(sig) + ".txt"));
+      ASSERT_EQ(::waitpid(pid, &st, WNOHANG), 0)
+          << slurp(d / ("render_" + std::to_string(sig) + ".txt"));
       ::usleep(2000);
     }
     ::kill(pid, sig);
@@ -313,7 +324,8 @@ TEST(OutputFaults, RenderersDieWithSailRender) {
       EXPECT_LE(adopted, 2);
     } else {
       EXPECT_EQ(rc, 1);
-      EXPECT_THAT(slurp(d / ("render_" + std::to_string(sig) + ".txt")), HasSubstr("interrupted by SIGTERM"));
+      EXPECT_THAT(slurp(d / ("render_" + std::to_string(sig) + ".txt")),
+                  HasSubstr("interrupted by SIGTERM"));
       EXPECT_EQ(Subreaper::orphans(), 0);
       EXPECT_THAT(leftovers(frames), ::testing::IsEmpty());
     }
@@ -407,9 +419,9 @@ TEST(PlatformPaths, OddOutFoldersGetTheirFiguresAndRunNothing) {
   if (!onPath("gnuplot")) GTEST_SKIP() << "needs gnuplot";
   const fs::path d = scratch(), odd = d / kOddName;
   const fs::path s = writeShortScenario(d);
-  ASSERT_EQ(run({"sail_run", s.string(), "--no-render", "--out", (odd / "run").string()},
-                d / "run.txt"),
-            0)
+  ASSERT_EQ(
+      run({"sail_run", s.string(), "--no-render", "--out", (odd / "run").string()}, d / "run.txt"),
+      0)
       << slurp(d / "run.txt");
   EXPECT_TRUE(wholePng(odd / "run" / "av1" / "plots" / "figure_av1.png"));
 
@@ -445,8 +457,8 @@ TEST(PlatformFaults, JobStoppedBeforeItsLastRunsExitsOneAndNamesThem) {
   const fs::path d = scratch(), out = d / "o";
   const pid_t job = start(mainJob(out, {"--jobs", "1", "--no-render"}), d / "log.txt");
   // Until the first run is published.
-  ASSERT_TRUE(runsUntil(job, [&] { return fs::exists(out / "attitude" / "summary.json"); },
-                        d / "log.txt"));
+  ASSERT_TRUE(runsUntil(
+      job, [&] { return fs::exists(out / "attitude" / "summary.json"); }, d / "log.txt"));
   ::kill(job, SIGTERM);
   const int rc = waitExit(job);
   const std::string log = slurp(d / "log.txt");
@@ -488,8 +500,8 @@ TEST(PlatformFaults, FullDiskLeavesAFailedRunOrNothing) {
     ASSERT_TRUE(disk.ok()) << disk.why();
     const fs::path r = disk.dir() / "o" / "av1";
     const fs::path logFile = d / ("run" + std::to_string(k) + ".txt");
-    const int rc = run({"sail_run", s.string(), "--no-render", "--out", (disk.dir() / "o").string()},
-                       logFile);
+    const int rc =
+        run({"sail_run", s.string(), "--no-render", "--out", (disk.dir() / "o").string()}, logFile);
     const std::string log = slurp(logFile);
     EXPECT_NE(rc, 0) << log;
     if (fs::exists(r)) {
@@ -524,9 +536,10 @@ TEST(PlatformFaults, FailedOrKilledFrameRendererPublishesNoFramesFolder) {
 
   // Killed outright while drawing: only its temporary folder is there, never "frames".
   const fs::path frames = out / "av1" / "frames";
-  const pid_t pid = start({"sail_render", "--run", (out / "av1").string(), "--frames", frames.string(),
-                           "--every", "1", "--width", "320", "--height", "240", "--no-mp4"},
-                          d / "render.txt");
+  const pid_t pid =
+      start({"sail_render", "--run", (out / "av1").string(), "--frames", frames.string(), "--every",
+             "1", "--width", "320", "--height", "240", "--no-mp4"},
+            d / "render.txt");
   auto tmpFolder = [&] {
     for (const auto& e : fs::directory_iterator(out / "av1"))
       if (e.path().filename().string().rfind("frames.tmp-", 0) == 0 &&
@@ -550,8 +563,9 @@ TEST(PlatformFaults, FailedRunOfFramesOfIsNotRendered) {
   fs::permissions(d / "bin" / "gnuplot", fs::perms::owner_all);
   const std::string path =
       "PATH=" + (d / "bin").string() + ":" + (std::getenv("PATH") ? std::getenv("PATH") : "");
-  const int rc = run({"sail_run", s.string(), "--jobs", "2", "--frames-of", "av1", "--out", out.string()},
-                     d / "log.txt", {path});
+  const int rc =
+      run({"sail_run", s.string(), "--jobs", "2", "--frames-of", "av1", "--out", out.string()},
+          d / "log.txt", {path});
   const std::string log = slurp(d / "log.txt");
   EXPECT_EQ(rc, 1) << log;
   EXPECT_EQ(readJson(out / "av1" / "summary.json")["status"], "failed") << log;

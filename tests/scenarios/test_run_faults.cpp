@@ -4,19 +4,9 @@
 // under build/tests/scratch/<test name>. The real 150 m paper sail (30-mode fixture model) is
 // used where a run matters; the small 6-division sail (fixture scenarios.export_small_model)
 // where a fault only needs a model.
-#include "sail/modal_model/modal_model.h"
-#include "sail/scenarios/model_cache.h"
-#include "sail/scenarios/model_checks.h"
-#include "sail/scenarios/scenario_config.h"
-#include "sail/scenarios/scenario_runner.h"
-#include "sail/scenarios/simulation.h"
-#include "sail/render/state_history.h"
-
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/mount.h>
 #include <sys/wait.h>
@@ -27,11 +17,20 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "sail/modal_model/modal_model.h"
+#include "sail/render/state_history.h"
+#include "sail/scenarios/model_cache.h"
+#include "sail/scenarios/model_checks.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
+#include "sail/scenarios/simulation.h"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -159,16 +158,19 @@ std::vector<std::string> leftovers(const fs::path& dir) {
 
 TEST(RunFaults, SecondRunIntoTheSameFolderIsRefusedWithThePid) {
   const fs::path d = scratch();
-  writeFile(d / "s.yaml", scenario(kPaper30, 4, "controllers: [av1]\nsimulation: {duration_s: 1.0e6}\n"
-                                               "output: {plots: false}\n"));
-  const pid_t first = spawn({(d / "s.yaml").string(), "--out", (d / "o").string()}, d / "first.log");
-  ASSERT_TRUE(eventually([&] { return slurp(d / "first.log").find("run: scenario") != std::string::npos; }));
-  const int rc = run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string() +
-                         " --duration 1",
-                     d / "second.log");
+  writeFile(d / "s.yaml", scenario(kPaper30, 4,
+                                   "controllers: [av1]\nsimulation: {duration_s: 1.0e6}\n"
+                                   "output: {plots: false}\n"));
+  const pid_t first =
+      spawn({(d / "s.yaml").string(), "--out", (d / "o").string()}, d / "first.log");
+  ASSERT_TRUE(eventually(
+      [&] { return slurp(d / "first.log").find("run: scenario") != std::string::npos; }));
+  const int rc =
+      run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string() + " --duration 1",
+          d / "second.log");
   EXPECT_NE(rc, 0);
-  EXPECT_THAT(slurp(d / "second.log"),
-              HasSubstr("output folder " + (d / "o").string() + " in use by pid " + std::to_string(first)));
+  EXPECT_THAT(slurp(d / "second.log"), HasSubstr("output folder " + (d / "o").string() +
+                                                 " in use by pid " + std::to_string(first)));
   ::kill(first, SIGINT);
   EXPECT_EQ(waitExit(first), 1);  // interrupted, not completed
   EXPECT_EQ(readJson(d / "o" / "av1" / "summary.json")["status"], "interrupted");
@@ -179,15 +181,15 @@ TEST(RunFaults, SecondRunIntoTheSameFolderIsRefusedWithThePid) {
 TEST(RunFaults, KilledRerunLeavesTheOldResultWhole) {
   const fs::path d = scratch();
   writeFile(d / "s.yaml", scenario(kPaper30, 4, "controllers: [av1]\noutput: {plots: false}\n"));
-  ASSERT_EQ(run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string() +
-                    " --duration 5",
-                d / "first.log"),
-            0);
+  ASSERT_EQ(
+      run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string() + " --duration 5",
+          d / "first.log"),
+      0);
   const std::string csv0 = slurp(d / "o" / "av1" / "timeseries.csv");
   const std::string sum0 = slurp(d / "o" / "av1" / "summary.json");
-  const pid_t pid = spawn({(d / "s.yaml").string(), "--out", (d / "o").string(), "--duration",
-                           "1.0e6"},
-                          d / "rerun.log");
+  const pid_t pid =
+      spawn({(d / "s.yaml").string(), "--out", (d / "o").string(), "--duration", "1.0e6"},
+            d / "rerun.log");
   // Killed once it has written rows of its own.
   ASSERT_TRUE(eventually([&] {
     for (const auto& e : fs::directory_iterator(d / "o"))
@@ -203,10 +205,10 @@ TEST(RunFaults, KilledRerunLeavesTheOldResultWhole) {
   const sail::StateHistory h = sail::readStateHistory((d / "o" / "av1" / "states.h5").string());
   EXPECT_EQ(h.numRows(), 6);  // t = 0..5: the old run's
   // The next run removes the killed run's temporary folder.
-  ASSERT_EQ(run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string() +
-                    " --duration 2",
-                d / "third.log"),
-            0);
+  ASSERT_EQ(
+      run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string() + " --duration 2",
+          d / "third.log"),
+      0);
   EXPECT_THAT(leftovers(d / "o"), ::testing::IsEmpty());
   EXPECT_EQ(sail::readStateHistory((d / "o" / "av1" / "states.h5").string()).numRows(), 3);
 }
@@ -214,10 +216,10 @@ TEST(RunFaults, KilledRerunLeavesTheOldResultWhole) {
 TEST(RunFaults, InterruptedRerunIsPublishedWholeAsInterrupted) {
   const fs::path d = scratch();
   writeFile(d / "s.yaml", scenario(kPaper30, 4, "controllers: [av1]\noutput: {interval_s: 0.5}\n"));
-  ASSERT_EQ(run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string() +
-                    " --duration 6",
-                d / "first.log"),
-            0);
+  ASSERT_EQ(
+      run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string() + " --duration 6",
+          d / "first.log"),
+      0);
   // The rerun is interrupted at t = 2.2 s (the same path as SIGINT, at a reproducible time).
   EXPECT_EQ(run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string() +
                     " --duration 6 --set output.plots=false",
@@ -237,7 +239,7 @@ TEST(RunFaults, InterruptedRerunIsPublishedWholeAsInterrupted) {
 // ---- item 1: a full disk -------------------------------------------------------------------
 
 class FullDisk : public ::testing::Test {
-protected:
+ protected:
   void SetUp() override {
     dir_ = scratch();
     mnt_ = dir_ / "full";
@@ -258,8 +260,9 @@ protected:
 // came out zero); the writer reads its time column back on close and the runner removes a file
 // that fails that check, so only whole files are published.
 TEST_F(FullDisk, RunFailsCleanlyAndPublishesNoTruncatedData) {
-  writeFile(dir_ / "r.yaml", scenario(kSmall, 10, "controllers: [av1]\nsimulation: {duration_s: 50}\n"
-                                                  "output: {interval_s: 5, plots: false}\n"));
+  writeFile(dir_ / "r.yaml", scenario(kSmall, 10,
+                                      "controllers: [av1]\nsimulation: {duration_s: 50}\n"
+                                      "output: {interval_s: 5, plots: false}\n"));
   const int rc = run("sail_run " + (dir_ / "r.yaml").string() + " --out " + (mnt_ / "o").string() +
                          " --duration 2000",
                      dir_ / "log.txt");
@@ -294,10 +297,13 @@ TEST(RunFaults, SigtermStopsASlowIntegratorWithinASecond) {
   const fs::path d = scratch();
   // Accuracy 1e-13 and one output row per 1000 s: a single stepTo takes minutes of wall time,
   // so a flag checked only between output rows would not be seen.
-  writeFile(d / "s.yaml", scenario(kPaper30, 30, "controllers: [av2]\nsimulation: {duration_s: 1.0e6, "
-                                                "accuracy: 1.0e-13}\noutput: {interval_s: 1000, plots: false}\n"));
+  writeFile(d / "s.yaml",
+            scenario(kPaper30, 30,
+                     "controllers: [av2]\nsimulation: {duration_s: 1.0e6, "
+                     "accuracy: 1.0e-13}\noutput: {interval_s: 1000, plots: false}\n"));
   const pid_t pid = spawn({(d / "s.yaml").string(), "--out", (d / "o").string()}, d / "log.txt");
-  ASSERT_TRUE(eventually([&] { return slurp(d / "log.txt").find("run: scenario") != std::string::npos; }));
+  ASSERT_TRUE(
+      eventually([&] { return slurp(d / "log.txt").find("run: scenario") != std::string::npos; }));
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   const auto t0 = std::chrono::steady_clock::now();
   ::kill(pid, SIGTERM);
@@ -314,12 +320,14 @@ TEST(RunFaults, SigtermStopsASlowIntegratorWithinASecond) {
 
 TEST(RunFaults, PreviousSignalHandlersAreRestored) {
   const fs::path d = scratch();
-  struct sigaction mine {}, before {}, after {};
+  struct sigaction mine {
+  }, before{}, after{};
   mine.sa_handler = [](int) {};
   sigemptyset(&mine.sa_mask);
   sigaction(SIGTERM, &mine, &before);
-  const auto c = sail::parseScenario(scenario(kPaper30, 2, "controllers: [none]\nsimulation: "
-                                                           "{duration_s: 0.5}\noutput: {plots: false}\n"),
+  const auto c = sail::parseScenario(scenario(kPaper30, 2,
+                                              "controllers: [none]\nsimulation: "
+                                              "{duration_s: 0.5}\noutput: {plots: false}\n"),
                                      "s.yaml", ".");
   sail::runScenario(c, (d / "o").string());
   sigaction(SIGTERM, &before, &after);
@@ -354,10 +362,11 @@ TEST(RunFaults, ImplausibleModelsAreRefusedAtLoad) {
   for (const auto& k : cases) {
     SCOPED_TRACE(k.file);
     const std::string model = writeScaled(d, k.file, k.edit);
-    writeFile(d / "s.yaml", scenario(model, 10, "controllers: [av1]\nsimulation: {duration_s: 1}\n"));
-    EXPECT_EQ(run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string(),
-                  d / "log.txt"),
-              2);
+    writeFile(d / "s.yaml",
+              scenario(model, 10, "controllers: [av1]\nsimulation: {duration_s: 1}\n"));
+    EXPECT_EQ(
+        run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string(), d / "log.txt"),
+        2);
     const std::string log = slurp(d / "log.txt");
     EXPECT_THAT(log, HasSubstr("implausible model"));
     EXPECT_THAT(log, HasSubstr(std::string("dataset '") + k.dataset + "'"));
@@ -391,25 +400,27 @@ TEST(RunFaults, NonFiniteStateStopsTheRunNamingTimeAndQuantity) {
 TEST(RunFaults, RigidBodyOnlyRunsWithEveryController) {
   const fs::path d = scratch();
   const auto c = sail::parseScenario(
-      scenario(kPaper30, 0, "controllers: [attitude, av1, av2, none]\nsimulation: {duration_s: 2}\n"
-                            "output: {interval_s: 0.5, plots: false}\n"),
+      scenario(kPaper30, 0,
+               "controllers: [attitude, av1, av2, none]\nsimulation: {duration_s: 2}\n"
+               "output: {interval_s: 0.5, plots: false}\n"),
       "s.yaml", ".");
   const auto results = sail::runScenario(c, (d / "o").string());
   ASSERT_EQ(results.size(), 4u);
   for (const auto& r : results) {
     EXPECT_EQ(r.status, sail::RunStatus::Completed) << r.controller << ": " << r.reason;
     EXPECT_EQ(checkCompleteCsv(d / "o" / r.controller / "timeseries.csv"), 5) << r.controller;
-    EXPECT_EQ(sail::readStateHistory((d / "o" / r.controller / "states.h5").string()).info.modes, 0);
+    EXPECT_EQ(sail::readStateHistory((d / "o" / r.controller / "states.h5").string()).info.modes,
+              0);
   }
 }
 
 TEST(RunFaults, ModesBeyondTheModelAreRefusedBeforeTheRun) {
   const fs::path d = scratch();
   writeFile(d / "s.yaml", scenario(kPaper30, 4, "controllers: [av1]\n"));
-  EXPECT_EQ(run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string() +
-                    " --modes 31",
-                d / "log.txt"),
-            2);
+  EXPECT_EQ(
+      run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string() + " --modes 31",
+          d / "log.txt"),
+      2);
   const std::string log = slurp(d / "log.txt");
   EXPECT_THAT(log, HasSubstr("model.modes"));
   EXPECT_THAT(log, HasSubstr("31"));
@@ -422,8 +433,9 @@ TEST(RunFaults, ModesBeyondTheModelAreRefusedBeforeTheRun) {
 namespace {
 std::string sailScenario(const fs::path& cache, const std::string& sail) {
   return "name: r\nmodel: {sail: " + sail + ", export_modes: 12, modes: 4, cache_dir: \"" +
-         cache.string() + "\"}\ncontrollers: [av1]\nsimulation: {duration_s: 1}\n"
-                          "output: {plots: false}\n";
+         cache.string() +
+         "\"}\ncontrollers: [av1]\nsimulation: {duration_s: 1}\n"
+         "output: {plots: false}\n";
 }
 int countOf(const std::string& text, const std::string& what) {
   int n = 0;
@@ -438,8 +450,9 @@ TEST(ModelCache, ConcurrentRunsExportOnceAndReuse) {
   writeFile(d / "s.yaml", sailScenario(cache, kSmallSail));
   std::vector<pid_t> pids;
   for (int i = 0; i < 3; ++i)
-    pids.push_back(spawn({(d / "s.yaml").string(), "--out", (d / ("o" + std::to_string(i))).string()},
-                         d / ("log" + std::to_string(i) + ".txt")));
+    pids.push_back(
+        spawn({(d / "s.yaml").string(), "--out", (d / ("o" + std::to_string(i))).string()},
+              d / ("log" + std::to_string(i) + ".txt")));
   std::string logs;
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(waitExit(pids[i]), 0) << slurp(d / ("log" + std::to_string(i) + ".txt"));
@@ -457,13 +470,15 @@ TEST(ModelCache, CorruptEntryIsReportedAndExportedAgain) {
   const fs::path d = scratch();
   const fs::path cache = d / "cache";
   writeFile(d / "s.yaml", sailScenario(cache, kSmallSail));
-  ASSERT_EQ(run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string(), d / "1.log"), 0);
+  ASSERT_EQ(
+      run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string(), d / "1.log"), 0);
   fs::path entry;
   for (const auto& e : fs::directory_iterator(cache))
     if (e.path().extension() == ".h5") entry = e.path();
   ASSERT_FALSE(entry.empty());
   fs::resize_file(entry, 4096);  // a truncated file (a crash of an older exporter, a full disk)
-  ASSERT_EQ(run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string(), d / "2.log"), 0)
+  ASSERT_EQ(
+      run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string(), d / "2.log"), 0)
       << slurp(d / "2.log");
   const std::string log = slurp(d / "2.log");
   EXPECT_THAT(log, HasSubstr("the cached model " + entry.string() + " is unreadable"));
@@ -485,7 +500,8 @@ TEST(ModelCache, KeyCoversSailTextOptionsAndVersionsNotTheExporter) {
   EXPECT_NE(sail::modelCacheKey(cfg("a.yaml", 12)), sail::modelCacheKey(cfg("a.yaml", 13)));
   // The same sail written in another style, with a comment (sail_sweep writes the source path
   // into one), is the same model; a changed value is not.
-  writeFile(d / "c.yaml", "# resolved from /somewhere/else\nmembrane:\n  divisions: 6\nboom: {elements: 6}\n");
+  writeFile(d / "c.yaml",
+            "# resolved from /somewhere/else\nmembrane:\n  divisions: 6\nboom: {elements: 6}\n");
   writeFile(d / "e.yaml", "membrane: {divisions: 6}\nboom: {elements: 7}\n");
   EXPECT_EQ(sail::modelCacheKey(cfg("a.yaml", 12)), sail::modelCacheKey(cfg("c.yaml", 12)));
   EXPECT_NE(sail::modelCacheKey(cfg("a.yaml", 12)), sail::modelCacheKey(cfg("e.yaml", 12)));
@@ -506,7 +522,8 @@ TEST(ModelCache, KeyCoversTheEdgeCords) {
   writeFile(d / "none.yaml", base);
   writeFile(d / "on.yaml", base + "edge_cord: {enabled: true, tension: 0.5}\n");
   writeFile(d / "t.yaml", base + "edge_cord: {enabled: true, tension: 0.6}\n");
-  writeFile(d / "sl.yaml", base + "edge_cord: {enabled: true, tension: 0.5, attachment: sliding}\n");
+  writeFile(d / "sl.yaml",
+            base + "edge_cord: {enabled: true, tension: 0.5, attachment: sliding}\n");
   auto key = [&](const std::string& sail) {
     return sail::modelCacheKey(sail::parseScenario(
         "model: {sail: " + (d / sail).string() + ", export_modes: 12, modes: 4}\n", "s.yaml", "."));
@@ -519,7 +536,9 @@ TEST(ModelCache, ExportErrorGivesTheRealReason) {
   const fs::path d = scratch();
   writeFile(d / "bad.yaml", "membrane: {divisions: 6, youngs_modulus: -1}\n");
   writeFile(d / "s.yaml", sailScenario(d / "cache", (d / "bad.yaml").string()));
-  EXPECT_NE(run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string(), d / "log.txt"), 0);
+  EXPECT_NE(
+      run("sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string(), d / "log.txt"),
+      0);
   const std::string log = slurp(d / "log.txt");
   EXPECT_THAT(log, HasSubstr("youngs_modulus"));
   EXPECT_THAT(log, Not(HasSubstr("exit ")));

@@ -1,11 +1,11 @@
 // The run metrics of summary.json (sail::fillRunMetrics) on synthetic samples whose settling
 // time, RMS and energy drift are known by construction.
-#include "sail/scenarios/run_metrics.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
+
+#include "sail/scenarios/run_metrics.h"
 
 namespace {
 

@@ -1,16 +1,14 @@
 // Output plumbing: atomic publication of CSV series and files.
-#include "sail/scenarios/run_output.h"
-
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 
 #include <csignal>
-
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "sail/scenarios/run_output.h"
 #include "sail_test_scratch.h"
 
 namespace fs = std::filesystem;
@@ -36,8 +34,7 @@ class ScratchTest : public ::testing::Test {
 class CsvSeries : public ScratchTest {};
 class WriteFileAtomically : public ScratchTest {};
 
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 TEST_F(CsvSeries, ReadersSeeNothingUntilPublished) {
   const fs::path d = scratch();
@@ -76,7 +73,8 @@ TEST_F(WriteFileAtomically, ReplacesContentAndLeavesNoTemporary) {
   int files = 0;
   for (const auto& e : fs::directory_iterator(d)) (void)e, ++files;
   EXPECT_EQ(files, 1);
-  EXPECT_THROW(sail::writeFileAtomically((d / "no_such_dir" / "x").string(), "x"), std::runtime_error);
+  EXPECT_THROW(sail::writeFileAtomically((d / "no_such_dir" / "x").string(), "x"),
+               std::runtime_error);
 }
 
 namespace {

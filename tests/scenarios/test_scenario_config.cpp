@@ -1,15 +1,14 @@
 // Scenario file validation: defaults, every rule's message, overrides, path resolution.
-#include "sail/scenarios/scenario_config.h"
-
-#include "sail/common/errors.h"
-#include "sail/common/yaml_checks.h"
-#include "sail/geometry/constants.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+
+#include "sail/common/errors.h"
+#include "sail/common/yaml_checks.h"
+#include "sail/geometry/constants.h"
+#include "sail/scenarios/scenario_config.h"
 
 using sail::parseScenario;
 using ::testing::AllOf;
@@ -56,8 +55,9 @@ TEST(ScenarioConfig, DefaultsAreThePaperManeuver) {
 }
 
 TEST(ScenarioConfig, DegreesInFileRadiansInCode) {
-  const auto c = parse(std::string(kMinimal) +
-                       "attitude: {target_euler_deg: [90, 0, -180], initial_rate_deg_s: [1, 0, 0]}\n");
+  const auto c =
+      parse(std::string(kMinimal) +
+            "attitude: {target_euler_deg: [90, 0, -180], initial_rate_deg_s: [1, 0, 0]}\n");
   EXPECT_NEAR(c.targetEuler[0], sail::kPi / 2, 1e-15);
   EXPECT_NEAR(c.targetEuler[2], -sail::kPi, 1e-15);
   EXPECT_NEAR(c.initialRate_B[0], sail::kPi / 180, 1e-15);
@@ -75,7 +75,8 @@ TEST(ScenarioConfig, OutOfRangeValuesNameKeyValueAndRange) {
               {"test.yaml", "key 'gains.k'", "-5", "valid range (0, 1000000000]", "N m"});
   expectError(std::string(kMinimal) + "simulation: {duration_s: 0}\n",
               {"key 'simulation.duration_s' = 0 [s]", "(0, 100000000]"});
-  expectError(std::string(kMinimal) + "allocation: {w1: 1.5}\n", {"allocation.w1", "1.5", "[0, 1]"});
+  expectError(std::string(kMinimal) + "allocation: {w1: 1.5}\n",
+              {"allocation.w1", "1.5", "[0, 1]"});
   expectError(std::string(kMinimal) + "control: {rate_hz: .nan}\n", {"control.rate_hz", "nan"});
   expectError(std::string(kMinimal) + "frames: {width: 5}\n", {"frames.width", "5", "[16, 8192]"});
   expectError(std::string(kMinimal) + "attitude: {target_euler_deg: [1, 2]}\n",
@@ -91,7 +92,8 @@ TEST(ScenarioConfig, WrongTypesAndChoices) {
               {"simulation.integrator", "'rk_mersen'", "did you mean 'rk_merson'"});
   expectError(std::string(kMinimal) + "controllers: [attitude, av3]\n",
               {"controllers", "'av3'", "attitude, av1, av2"});
-  expectError(std::string(kMinimal) + "output: {plots: maybe}\n", {"output.plots", "not a boolean"});
+  expectError(std::string(kMinimal) + "output: {plots: maybe}\n",
+              {"output.plots", "not a boolean"});
 }
 
 TEST(ScenarioConfig, ModelMustBeExactlyOneOfFileOrSail) {
@@ -108,9 +110,9 @@ TEST(ScenarioConfig, MalformedYamlIsAClearError) {
 
 // Issue 10 item 11: duplicate keys are an error naming both lines (yaml-cpp keeps the first).
 TEST(ScenarioConfig, DuplicateKeysNameBothLines) {
-  expectError("name: a\nmodel: {sail: s.yaml}\nsimulation:\n  duration_s: 10\n  duration_s: 20\n",
-              {"test.yaml", "duplicate key 'simulation.duration_s' at line 5",
-               "first given at line 4"});
+  expectError(
+      "name: a\nmodel: {sail: s.yaml}\nsimulation:\n  duration_s: 10\n  duration_s: 20\n",
+      {"test.yaml", "duplicate key 'simulation.duration_s' at line 5", "first given at line 4"});
   expectError("model: {sail: s.yaml}\nname: a\nname: b\n",
               {"duplicate key 'name' at line 3 (first given at line 2)"});
   expectError("model: {sail: s.yaml, sail: t.yaml}\n",
@@ -133,10 +135,10 @@ TEST(ScenarioConfig, DuplicateKeysNameBothLines) {
 }
 
 TEST(ScenarioConfig, OverridesApplyBeforeValidation) {
-  const auto c = parse(kMinimal, {sail::parseOverride("gains.k=4"),
-                                  sail::parseOverride("controllers=[av2]"),
-                                  sail::parseOverride("simulation.duration_s=12.5"),
-                                  sail::parseOverride("name=quick")});
+  const auto c =
+      parse(kMinimal,
+            {sail::parseOverride("gains.k=4"), sail::parseOverride("controllers=[av2]"),
+             sail::parseOverride("simulation.duration_s=12.5"), sail::parseOverride("name=quick")});
   EXPECT_DOUBLE_EQ(c.k, 4.0);
   EXPECT_EQ(c.controllers, std::vector<sail::RunController>{sail::ControllerType::Av2});
   EXPECT_DOUBLE_EQ(c.duration, 12.5);
@@ -152,7 +154,8 @@ TEST(ScenarioConfig, MissingFileIsAClearError) {
     sail::loadScenario("/nonexistent/dir/scenario.yaml");
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_THAT(e.what(), AllOf(HasSubstr("/nonexistent/dir/scenario.yaml"), HasSubstr("cannot open")));
+    EXPECT_THAT(e.what(),
+                AllOf(HasSubstr("/nonexistent/dir/scenario.yaml"), HasSubstr("cannot open")));
   }
 }
 
@@ -182,19 +185,22 @@ TEST(ScenarioConfig, ChoicesAreEnumsWithDidYouMean) {
 
 // Issue 10 item 8: work bounds at validation, with the number of rows/frames named.
 TEST(ScenarioConfig, OutputRowsAndFramesAreBounded) {
-  expectError(std::string(kMinimal) + "simulation: {duration_s: 50}\noutput: {interval_s: 1.0e-9}\n",
-              {"output.interval_s", "would produce 5e+10 output rows", "limit of 1e+08"});
+  expectError(
+      std::string(kMinimal) + "simulation: {duration_s: 50}\noutput: {interval_s: 1.0e-9}\n",
+      {"output.interval_s", "would produce 5e+10 output rows", "limit of 1e+08"});
   expectError(std::string(kMinimal) +
                   "simulation: {duration_s: 100}\nframes: {enabled: true, interval_s: 1.0e-6}\n",
               {"frames.interval_s", "would produce 1e+08 frames", "limit of 10000"});
   // Frames not enabled: their interval is not a bound; and the paper maneuver is far inside.
   EXPECT_NO_THROW(parse(std::string(kMinimal) + "frames: {interval_s: 1.0e-6}\n"));
-  EXPECT_NO_THROW(parse(std::string(kMinimal) + "simulation: {duration_s: 6000}\noutput: {interval_s: 0.01}\n"));
+  EXPECT_NO_THROW(parse(std::string(kMinimal) +
+                        "simulation: {duration_s: 6000}\noutput: {interval_s: 0.01}\n"));
 }
 
 // Issue 10 item 12: duplicate controllers and a zero gain are refused naming the key.
 TEST(ScenarioConfig, DuplicateControllersAndZeroGainAreRefused) {
-  expectError(std::string(kMinimal) + "controllers: [av1, av1]\n", {"controllers", "'av1' is listed twice"});
+  expectError(std::string(kMinimal) + "controllers: [av1, av1]\n",
+              {"controllers", "'av1' is listed twice"});
   expectError(std::string(kMinimal) + "gains: {k: 0}\n", {"gains.k", "= 0", "(0, 1000000000]"});
 }
 
@@ -202,17 +208,21 @@ TEST(ScenarioConfig, DuplicateControllersAndZeroGainAreRefused) {
 // with frames rendered during the run (those are not resumable).
 TEST(ScenarioConfig, CheckpointInterval) {
   EXPECT_EQ(parse(kMinimal).checkpointInterval, 0.0);
-  EXPECT_EQ(parse(std::string(kMinimal) + "output: {checkpoint_interval_s: 0}\n").checkpointInterval, 0.0);
-  EXPECT_EQ(parse(std::string(kMinimal) + "output: {checkpoint_interval_s: 600}\n").checkpointInterval,
-            600.0);
+  EXPECT_EQ(
+      parse(std::string(kMinimal) + "output: {checkpoint_interval_s: 0}\n").checkpointInterval,
+      0.0);
+  EXPECT_EQ(
+      parse(std::string(kMinimal) + "output: {checkpoint_interval_s: 600}\n").checkpointInterval,
+      600.0);
   expectError(std::string(kMinimal) + "output: {checkpoint_interval_s: -1}\n",
               {"test.yaml", "output.checkpoint_interval_s", "-1", "[0, 100000000]"});
   expectError(std::string(kMinimal) + "output: {checkpoint_interval_s: 0.5}\n",
               {"output.checkpoint_interval_s", "0.5", "0 (off) or [1, 1e+08] s"});
   expectError(std::string(kMinimal) + "output: {checkpoint_interval_s: often}\n",
               {"output.checkpoint_interval_s", "'often'", "not a number"});
-  expectError(std::string(kMinimal) + "output: {checkpoint_interval_s: 100}\nframes: {enabled: true}\n",
-              {"frames.enabled", "checkpoint_interval_s = 100", "not resumable"});
+  expectError(
+      std::string(kMinimal) + "output: {checkpoint_interval_s: 100}\nframes: {enabled: true}\n",
+      {"frames.enabled", "checkpoint_interval_s = 100", "not resumable"});
 }
 
 // Issue 14 item 5: controller names come from one table and are parsed once, in the loader,
@@ -234,11 +244,14 @@ TEST(ScenarioConfig, ControllerNamesAreParsedOnceFromOneTable) {
     EXPECT_EQ(sail::toString(type), name);
   }
   // The scenario's list, in file order, as enums.
-  const sail::ScenarioConfig c = parse(std::string(kMinimal) + "controllers: [av2, none, attitude]\n");
-  EXPECT_EQ(c.controllers, (std::vector<sail::RunController>{sail::ControllerType::Av2, std::nullopt,
-                                                             sail::ControllerType::Attitude}));
+  const sail::ScenarioConfig c =
+      parse(std::string(kMinimal) + "controllers: [av2, none, attitude]\n");
+  EXPECT_EQ(c.controllers,
+            (std::vector<sail::RunController>{sail::ControllerType::Av2, std::nullopt,
+                                              sail::ControllerType::Attitude}));
   // A bad name names every valid one, both in a file and at the C++ edge.
-  expectError(std::string(kMinimal) + "controllers: pid\n", {"controllers", "'pid'", "attitude, av1, av2, none"});
+  expectError(std::string(kMinimal) + "controllers: pid\n",
+              {"controllers", "'pid'", "attitude, av1, av2, none"});
   EXPECT_THROW(sail::parseRunController("pid"), sail::InputError);
   try {
     sail::parseRunController("Av1");

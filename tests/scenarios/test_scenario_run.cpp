@@ -1,27 +1,26 @@
 // End-to-end scenario runs on the real paper sail (model exported by the ctest fixture
 // scenarios.export_model): outputs complete and parseable, overrides, the first control
 // interval against a hand calculation, and an interrupted run.
-#include "sail/controllers/control.h"
-#include "sail/modal_model/modal_model.h"
-#include "sail/scenarios/scenario_config.h"
-#include "sail/scenarios/scenario_runner.h"
-#include "sail/render/state_history.h"
-#include "sail_test_scratch.h"
-#include "sail/geometry/constants.h"
-
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "sail/controllers/control.h"
+#include "sail/geometry/constants.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/render/state_history.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
+#include "sail_test_scratch.h"
 
 namespace fs = std::filesystem;
 
@@ -114,10 +113,10 @@ TEST(ScenarioRun, OutputsAreCompleteAndParseable) {
     ASSERT_EQ(csv.rows.size(), 41u);  // t = 0, 0.5, ..., 20
     EXPECT_NEAR(csv.rows.back()[0], 20.0, 1e-9);
     EXPECT_FALSE(fs::exists(dir / "timeseries.csv.partial"));
-    for (const char* name : {"alpha1_v1_deg", "alpha2_v4_deg", "hub_vel_e3_m_s", "hub_disp_e1_m",
-                             "omega1_deg_s", "euler3_deg", "b1_vel_e3_m_s", "b1_disp_e3_m",
-                             "s1_vel_e3_m_s", "s1_disp_e3_m", "z_cmd8_N", "z_ach8_N",
-                             "E_strain_J", "att_error_deg"})
+    for (const char* name :
+         {"alpha1_v1_deg", "alpha2_v4_deg", "hub_vel_e3_m_s", "hub_disp_e1_m", "omega1_deg_s",
+          "euler3_deg", "b1_vel_e3_m_s", "b1_disp_e3_m", "s1_vel_e3_m_s", "s1_disp_e3_m",
+          "z_cmd8_N", "z_ach8_N", "E_strain_J", "att_error_deg"})
       csv.col(name);
     const auto j = readJson((dir / "summary.json").string());
     for (const char* key : {"controller", "modes", "sim_time_s", "wall_time_s",
@@ -144,8 +143,8 @@ TEST(ScenarioRun, OutputsAreCompleteAndParseable) {
       }
     }
     // The run starts at rest at the identity and the target is (60, -60, -45) deg away.
-    EXPECT_NEAR(csv.rows.front()[csv.col("att_error_deg")],
-                principalAngleDeg(R_d.transpose()), 1e-5);
+    EXPECT_NEAR(csv.rows.front()[csv.col("att_error_deg")], principalAngleDeg(R_d.transpose()),
+                1e-5);
     // The vanes moved (the controller acted) and the peak rate is positive.
     EXPECT_GT(j["peak_vane_rate_deg_s"].get<double>(), 0.0);
     const sail::StateHistory h = sail::readStateHistory((dir / "states.h5").string());
@@ -159,8 +158,8 @@ TEST(ScenarioRun, OutputsAreCompleteAndParseable) {
 
 // The first hold interval: from rest at the start attitude, the body's angular acceleration is
 // J^-1 T with T the torque of the vane forces (and membrane SRP) about the CM. Recompute T by
-// hand from the vane angles the run recorded, the ideal-reflector formula of docs/theory.md section 6,
-// the boom-tip positions and K frames, and compare with omega(dt)/dt of the simulation.
+// hand from the vane angles the run recorded, the ideal-reflector formula of docs/theory.md section
+// 6, the boom-tip positions and K frames, and compare with omega(dt)/dt of the simulation.
 TEST(ScenarioRun, FirstControlIntervalMatchesHandCalculation) {
   const fs::path out = scratch("first_interval");
   // Sample at mid-period: the t = 0 row may precede the controller's first update, while the
@@ -188,7 +187,8 @@ TEST(ScenarioRun, FirstControlIntervalMatchesHandCalculation) {
     const Eigen::Vector3d x(std::cos(ang), std::sin(ang), 0), z(0, 0, 1);
     Eigen::Matrix3d R_BK;
     R_BK << x, z.cross(x), z;
-    const Eigen::Vector3d n_K(std::sin(a2), -std::sin(a1) * std::cos(a2), std::cos(a1) * std::cos(a2));
+    const Eigen::Vector3d n_K(std::sin(a2), -std::sin(a1) * std::cos(a2),
+                              std::cos(a1) * std::cos(a2));
     const Eigen::Vector3d s_K = R_BK.transpose() * s_B;
     const double sn = s_K.dot(n_K);
     const Eigen::Vector3d f_B = R_BK * (-2 * P * Av * sn * std::abs(sn) * n_K);
@@ -231,9 +231,10 @@ TEST(ScenarioRun, InterruptedRunLeavesValidFiles) {
   std::ofstream(file) << scenarioText(
       "controllers: [attitude, av1]\nsimulation: {duration_s: 1.0e6}\noutput: {plots: false}\n");
   // SIGINT after 4 s of wall time, in the middle of the first (endless) run.
-  const std::string cmd = "timeout --preserve-status --signal=INT 4 " + std::string(SAIL_BINARY_DIR) +
-                          "/bin/sail_run " + file.string() + " --jobs 1 --out " +
-                          (out / "run").string() + " > " + (out / "log.txt").string() + " 2>&1";
+  const std::string cmd = "timeout --preserve-status --signal=INT 4 " +
+                          std::string(SAIL_BINARY_DIR) + "/bin/sail_run " + file.string() +
+                          " --jobs 1 --out " + (out / "run").string() + " > " +
+                          (out / "log.txt").string() + " 2>&1";
   const int rc = std::system(cmd.c_str());
   EXPECT_EQ(WEXITSTATUS(rc), 1);  // not completed
   const fs::path dir = out / "run" / "attitude";
@@ -353,7 +354,8 @@ TEST(ScenarioRun, FramesOfOneRunDuringTheRemainingRuns) {
   const std::string bin = std::string(SAIL_BINARY_DIR) + "/bin/";
   auto run = [&](const std::string& options, const std::string& name) {
     const std::string cmd = bin + "sail_run " + file.string() + " " + options + " --out " +
-                            (out / name).string() + " > " + (out / (name + ".txt")).string() + " 2>&1";
+                            (out / name).string() + " > " + (out / (name + ".txt")).string() +
+                            " 2>&1";
     return WEXITSTATUS(std::system(cmd.c_str()));
   };
   auto bytes = [](const fs::path& p) {
@@ -392,8 +394,9 @@ TEST(ScenarioRun, FramesOfOneRunDuringTheRemainingRuns) {
   EXPECT_EQ(run("--frames-of pid", "bad1"), 2);
   EXPECT_NE(bytes(out / "bad1.txt").find("attitude, av1, av2, none"), std::string::npos);
   EXPECT_EQ(run("--frames-of none", "bad2"), 2);
-  EXPECT_NE(bytes(out / "bad2.txt").find("not one of the scenario's controllers (attitude, av1, av2)"),
-            std::string::npos);
+  EXPECT_NE(
+      bytes(out / "bad2.txt").find("not one of the scenario's controllers (attitude, av1, av2)"),
+      std::string::npos);
   EXPECT_FALSE(fs::exists(out / "bad1"));
   EXPECT_FALSE(fs::exists(out / "bad2"));
 }
@@ -403,9 +406,10 @@ TEST(ScenarioRun, FramesOfOneRunDuringTheRemainingRuns) {
 // comparison/ folder as it finished). The frames of av1 are there too.
 TEST(ScenarioRun, MainJobMakesTheComparisonVideoOnce) {
   const fs::path out = scratch("main_job_video");
-  const std::string cmd = std::string(SAIL_BINARY_DIR) + "/bin/paper_maneuver --set \"model={file: " +
-                          kModel + ", modes: 10}\" --duration 20 --jobs 2 --out " +
-                          (out / "run").string() + " > " + (out / "log.txt").string() + " 2>&1";
+  const std::string cmd = std::string(SAIL_BINARY_DIR) +
+                          "/bin/paper_maneuver --set \"model={file: " + kModel +
+                          ", modes: 10}\" --duration 20 --jobs 2 --out " + (out / "run").string() +
+                          " > " + (out / "log.txt").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   auto text = [](const fs::path& p) {
     std::ifstream in(p, std::ios::binary);

@@ -6,11 +6,6 @@
 //   the remaining controllers do not start;
 // - an interrupt requested at a simulated time (requestInterruptAt) stops runScenario there;
 // - runScenario restores the SIGINT/SIGTERM handlers it found, also when it throws.
-#include "sail/scenarios/run_status.h"
-#include "sail/scenarios/scenario_config.h"
-#include "sail/scenarios/scenario_runner.h"
-#include "sail/render/state_history.h"
-
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -27,6 +22,10 @@
 #include <thread>
 #include <vector>
 
+#include "sail/render/state_history.h"
+#include "sail/scenarios/run_status.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
 #include "sail_test_scratch.h"
 
 namespace fs = std::filesystem;
@@ -158,7 +157,8 @@ int gTestSignals = 0;
 extern "C" void testHandler(int) { ++gTestSignals; }
 
 struct Handlers {
-  struct sigaction intr {}, term {};
+  struct sigaction intr {
+  }, term{};
 };
 Handlers currentHandlers() {
   Handlers h;
@@ -190,9 +190,11 @@ TEST(Signals, SigtermThenResumeGivesTheUninterruptedRun) {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   };
   ASSERT_EQ(runToEnd({exe, file.string(), "--no-render", "--out", (dir / "full").string()},
-                     dir / "full.txt"), 0);
+                     dir / "full.txt"),
+            0);
   const fs::path out = dir / "part";
-  const pid_t pid = spawn({exe, file.string(), "--no-render", "--out", out.string()}, dir / "part.txt");
+  const pid_t pid =
+      spawn({exe, file.string(), "--no-render", "--out", out.string()}, dir / "part.txt");
   int status = 0;
   while (progress(out) < 30.0) {  // signalled once 30 simulated seconds are on disk
     ASSERT_NE(::waitpid(pid, &status, WNOHANG), pid) << "sail_run ended before the signal";
@@ -205,17 +207,20 @@ TEST(Signals, SigtermThenResumeGivesTheUninterruptedRun) {
   const fs::path run = out / "av1";
   ASSERT_EQ(readJson(run / "summary.json")["status"], "interrupted");
   ASSERT_TRUE(fs::exists(run / "checkpoint.json"));
-  ASSERT_EQ(runToEnd({exe, file.string(), "--no-render", "--resume", run.string()}, dir / "res.txt"), 0)
+  ASSERT_EQ(
+      runToEnd({exe, file.string(), "--no-render", "--resume", run.string()}, dir / "res.txt"), 0)
       << readText(dir / "res.txt");
   EXPECT_EQ(readText(dir / "full" / "av1" / "timeseries.csv"), readText(run / "timeseries.csv"));
-  const sail::StateHistory ha = sail::readStateHistory((dir / "full" / "av1" / "states.h5").string());
+  const sail::StateHistory ha =
+      sail::readStateHistory((dir / "full" / "av1" / "states.h5").string());
   const sail::StateHistory hb = sail::readStateHistory((run / "states.h5").string());
   ASSERT_EQ(ha.numRows(), hb.numRows());
   EXPECT_TRUE((ha.time.array() == hb.time.array()).all() && (ha.q.array() == hb.q.array()).all() &&
               (ha.u.array() == hb.u.array()).all() && (ha.eta.array() == hb.eta.array()).all() &&
               (ha.etaDot.array() == hb.etaDot.array()).all() &&
               (ha.alpha.array() == hb.alpha.array()).all());
-  const auto a = readJson(dir / "full" / "av1" / "summary.json"), b = readJson(run / "summary.json");
+  const auto a = readJson(dir / "full" / "av1" / "summary.json"),
+             b = readJson(run / "summary.json");
   EXPECT_EQ(comparableSummary(a), comparableSummary(b));
   EXPECT_EQ(b["resumes"], 1);
   // A second --resume of the completed run is refused (exit 2), and changes nothing.
@@ -237,7 +242,8 @@ TEST(Signals, SigtermThenResumeGivesTheUninterruptedRun) {
   ASSERT_EQ(::waitpid(victim, &status, 0), victim);
   EXPECT_FALSE(fs::exists(killedOut / "av1"));
   ASSERT_EQ(runToEnd({exe, file.string(), "--no-render", "--resume", (killedOut / "av1").string()},
-                     dir / "res_killed.txt"), 0)
+                     dir / "res_killed.txt"),
+            0)
       << readText(dir / "res_killed.txt");
   EXPECT_NE(readText(dir / "res_killed.txt").find("killed run"), std::string::npos);
   EXPECT_EQ(readText(dir / "full" / "av1" / "timeseries.csv"),
@@ -285,9 +291,9 @@ TEST(Signals, InterruptAtSimulatedTimeAndHandlersRestored) {
   EXPECT_FALSE(sail::interruptRequested());
 
   // Also when the run throws (no such model file).
-  const auto bad = sail::parseScenario("name: bad\nmodel: {file: " + (dir / "none.h5").string() +
-                                           "}\ncontrollers: [attitude]\n",
-                                       "bad.yaml", ".");
+  const auto bad = sail::parseScenario(
+      "name: bad\nmodel: {file: " + (dir / "none.h5").string() + "}\ncontrollers: [attitude]\n",
+      "bad.yaml", ".");
   EXPECT_ANY_THROW(sail::runScenario(bad, (dir / "bad").string()));
   after = currentHandlers();
   EXPECT_EQ(after.intr.sa_handler, testHandler);

@@ -2,18 +2,18 @@
 // fixture): stepping conserves energy when nothing drives the sail, modifyState reaches the
 // dynamics, and an interrupt requested at a simulated time, or a stop poll, stops advanceTo
 // inside one call.
-#include "sail/common/errors.h"
-#include "sail/modal_model/modal_model.h"
-#include "sail/scenarios/scenario_config.h"
-#include "sail/scenarios/run_status.h"
-#include "sail/scenarios/simulation.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
+
+#include "sail/common/errors.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/run_status.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/simulation.h"
 
 namespace {
 
@@ -29,10 +29,11 @@ sail::ScenarioConfig config(const std::string& extra) {
 // Invariant: with no controller and no Sun pressure the total energy is conserved (to the
 // integrator accuracy 1e-9 over 20 s: relative drift < 1e-6).
 TEST(Simulation, UnforcedRunConservesEnergy) {
-  const auto c = config("controllers: [none]\nsun: {pressure_Pa: 0}\n"
-                        "dynamics: {initial_modal_rate: 0.01}\n"
-                        "attitude: {initial_rate_deg_s: [0.01, -0.02, 0.005]}\n"
-                        "simulation: {accuracy: 1.0e-9}\n");
+  const auto c = config(
+      "controllers: [none]\nsun: {pressure_Pa: 0}\n"
+      "dynamics: {initial_modal_rate: 0.01}\n"
+      "attitude: {initial_rate_deg_s: [0.01, -0.02, 0.005]}\n"
+      "simulation: {accuracy: 1.0e-9}\n");
   const sail::ModalModel model = sail::readModalModel(kModel);
   sail::Simulation sim(c, model, "none", kModel);
   EXPECT_TRUE(sim.isUnforced());
@@ -119,8 +120,9 @@ TEST(Simulation, StopPollStopsInsideOneCallAndChangesNothingOtherwise) {
   EXPECT_EQ(sim.advanceTo(stopped + 1.0), sail::RunStatus::Completed);  // and it can go on
   EXPECT_DOUBLE_EQ(sim.time(), stopped + 1.0);
 
-  for (const double t : {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-                         std::numeric_limits<double>::quiet_NaN()})
+  for (const double t :
+       {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+        std::numeric_limits<double>::quiet_NaN()})
     EXPECT_THROW(sim.advanceTo(t), sail::InputError) << t;
   EXPECT_DOUBLE_EQ(sim.time(), stopped + 1.0);
 }
@@ -129,9 +131,11 @@ namespace {
 // A 10 Hz handler that does nothing: the integrator stops at every update, as for a controller
 // written outside the library (e.g. a Python callable).
 class NoOpTick : public SimTK::PeriodicEventHandler {
-public:
+ public:
   NoOpTick() : PeriodicEventHandler(0.1) {}
-  void handleEvent(SimTK::State&, SimTK::Real, bool& terminate) const override { terminate = false; }
+  void handleEvent(SimTK::State&, SimTK::Real, bool& terminate) const override {
+    terminate = false;
+  }
 };
 }  // namespace
 
@@ -145,8 +149,9 @@ TEST(Simulation, ControlledRunsDefaultToRk3AndAGivenIntegratorIsHonoured) {
     if (tick) sim.addEventHandler(new NoOpTick);
     sim.initialize();
     EXPECT_EQ(sim.getIntegrator().getMethodName(),
-              sim.getIntegratorType() == sail::IntegratorType::Rk3 ? std::string("RungeKutta3")
-                                                                   : std::string("RungeKuttaMerson"));
+              sim.getIntegratorType() == sail::IntegratorType::Rk3
+                  ? std::string("RungeKutta3")
+                  : std::string("RungeKuttaMerson"));
     return sail::toString(sim.getIntegratorType());
   };
   EXPECT_EQ(method("", "av1", false), "rk3");
@@ -165,7 +170,8 @@ TEST(Simulation, ControlledRunsDefaultToRk3AndAGivenIntegratorIsHonoured) {
 TEST(Simulation, Rk3AgreesWithRkMersonOnAControlledRun) {
   const sail::ModalModel model = sail::readModalModel(kModel);
   auto run = [&](const std::string& integrator) {
-    sail::Simulation sim(config("simulation: {integrator: " + integrator + "}\n"), model, "av1", kModel);
+    sail::Simulation sim(config("simulation: {integrator: " + integrator + "}\n"), model, "av1",
+                         kModel);
     sim.initialize();
     EXPECT_EQ(sim.advanceTo(30.0), sail::RunStatus::Completed);
     sim.getSystem().realize(sim.getState(), SimTK::Stage::Velocity);
@@ -182,7 +188,7 @@ namespace {
 
 // An external controller that only counts its updates and the restart points it reported.
 class CountingController : public sail::ExternalController {
-public:
+ public:
   CountingController(double period, std::vector<double>* updates)
       : sail::ExternalController(period), updates_(updates) {}
   void handleEvent(SimTK::State& s, SimTK::Real, bool& terminate) const override {
@@ -191,7 +197,7 @@ public:
     updates_->push_back(s.getTime());
   }
 
-private:
+ private:
   std::vector<double>* updates_;
 };
 

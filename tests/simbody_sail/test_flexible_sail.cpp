@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "sail/geometry/constants.h"
 #include "sail/simbody_sail/colormap.h"
 #include "sail/simbody_sail/flexible_sail.h"
 #include "sail/simbody_sail/synthetic_model.h"
 #include "sail_test_system.h"
-#include "sail/geometry/constants.h"
 
 namespace sail {
 namespace {
@@ -96,8 +96,8 @@ TEST(FlexibleSail, SurvivesTheForceSubsystemHandle) {
   SimTK::State s = owner.system.realizeTopology();
   owner.sail->setEta(s, Eigen::VectorXd::Constant(3, 0.1));
   owner.system.realize(s, SimTK::Stage::Acceleration);
-  EXPECT_DOUBLE_EQ(s.getZDot()[3], owner.sail->getModalForces(s)[0] -
-                                       std::pow(model->omega[0], 2) * 0.1);
+  EXPECT_DOUBLE_EQ(s.getZDot()[3],
+                   owner.sail->getModalForces(s)[0] - std::pow(model->omega[0], 2) * 0.1);
   SimTK::GeneralForceSubsystem detached;
   expectThrowWith([&] { FlexibleSail(detached, owner.body, model); }, "must belong to a System");
 }
@@ -402,7 +402,7 @@ TEST(FlexibleSail, OutputsAgreeWithSimbodyAndDefinitions) {
   const ModalModel model = makeSyntheticSailModel(smallParams(4));
   SailSystem S(model);
   const SimTK::Rotation rot_IB(SimTK::BodyRotationSequence, 0.3, SimTK::XAxis, -0.4, SimTK::YAxis,
-                             0.5, SimTK::ZAxis);
+                               0.5, SimTK::ZAxis);
   S.body.setQToFitTransform(S.state, SimTK::Transform(rot_IB, SimTK::Vec3(1, 2, 3)));
   S.body.setUToFitVelocity(
       S.state, SimTK::SpatialVec(SimTK::Vec3(1e-3, -2e-3, 5e-4), SimTK::Vec3(0.1, 0.2, -0.3)));
@@ -443,10 +443,9 @@ TEST(FlexibleSail, OutputsAgreeWithSimbodyAndDefinitions) {
     const Eigen::MatrixXd Bl = model.lateralBhat();
     Eigen::Vector3d eps = o.q_IB.tail<3>();
     if (o.q_IB[0] < 0) eps = -eps;
-    const Eigen::Matrix<double, 8, 1> y = model.lateralBU().transpose() *
-                                              (R_IB.transpose() * o.p_IB_I) +
-                                          model.lateralBTheta().transpose() * (2.0 * eps) +
-                                          Bl.transpose() * eta;
+    const Eigen::Matrix<double, 8, 1> y =
+        model.lateralBU().transpose() * (R_IB.transpose() * o.p_IB_I) +
+        model.lateralBTheta().transpose() * (2.0 * eps) + Bl.transpose() * eta;
     EXPECT_NEAR((o.y - y).norm(), 0.0, 1e-13);
     const Eigen::Matrix<double, 8, 1> yDot = model.lateralBU().transpose() * o.v_IB_B +
                                              model.lateralBTheta().transpose() * o.w_IB_B +

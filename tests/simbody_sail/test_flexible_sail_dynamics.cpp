@@ -8,10 +8,10 @@
 #include <cmath>
 
 #include "sail/common/errors.h"
+#include "sail/geometry/constants.h"
 #include "sail/simbody_sail/flexible_sail.h"
 #include "sail/simbody_sail/synthetic_model.h"
 #include "sail_test_system.h"
-#include "sail/geometry/constants.h"
 
 namespace sail {
 namespace {

@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <string>
 
-#include "sail/simbody_sail/flexible_sail.h"
 #include "sail/modal_model/modal_model.h"
+#include "sail/simbody_sail/flexible_sail.h"
 #include "sail/simbody_sail/synthetic_model.h"
 #include "scratch_dir.h"
 
@@ -35,8 +35,7 @@ TEST(ModelFileInput, WrongShapedDatasetRejectedWithFileAndDatasetName) {
     hsize_t rows, cols;
   };
   for (const Case c : {Case{"B_hat", 4, 12}, Case{"Q_hat", 5, 2}, Case{"S_b1_tip", 3, 6}}) {
-    const std::string path =
-        sail::test::scratchFile(std::string("wrong_") + c.dataset + ".h5");
+    const std::string path = sail::test::scratchFile(std::string("wrong_") + c.dataset + ".h5");
     writeModalModel(model, path);
     ASSERT_NO_THROW(readModalModel(path)) << "the unmodified file must load";
     replaceDataset(path, c.dataset, c.rows, c.cols);

@@ -10,12 +10,12 @@
 #include <string>
 
 #include "sail/fem_export/fem_modal.h"
-#include "sail/simbody_sail/flexible_sail.h"
-#include "sail/modal_model/modal_model.h"
 #include "sail/fem_export/sail_description.h"
 #include "sail/fem_export/sail_fem.h"
-#include "sail_test_system.h"
 #include "sail/geometry/constants.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/simbody_sail/flexible_sail.h"
+#include "sail_test_system.h"
 
 namespace sail {
 namespace {
@@ -168,7 +168,8 @@ class PaperSailVsFem : public ::testing::Test {
     o.static_correction = true;
     exported_ = new SailModalExport(exportSailModalModel(*fem_, o));
     Eigen::VectorXd f = Eigen::VectorXd::Zero(fem_->structure.numDofs());
-    for (int i : {0, 2}) f[fem_->structure.dof(fem_->tip_node[i], 2)] = -2 * kP * sail::kPaperVaneArea;
+    for (int i : {0, 2})
+      f[fem_->structure.dof(fem_->tip_node[i], 2)] = -2 * kP * sail::kPaperVaneArea;
     const Eigen::VectorXd u = solveInertiaRelief(*fem_, exported_->K, exported_->M, f);
     for (int c = 0; c < 3; ++c) uFem_[c] = u[fem_->structure.dof(fem_->tip_node[0], c)];
   }

@@ -6,9 +6,9 @@
 #include <sstream>
 #include <string>
 
+#include "sail/geometry/constants.h"
 #include "sail/simbody_sail/synthetic_model.h"
 #include "usage_example.h"
-#include "sail/geometry/constants.h"
 
 namespace sail {
 namespace {

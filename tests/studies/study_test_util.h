@@ -1,10 +1,9 @@
 #pragma once
 // Helpers of the sail_sweep end-to-end tests: scratch folders, shell commands, CSV reading.
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -35,7 +34,9 @@ inline std::string readText(const fs::path& p) {
 }
 
 inline std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
-inline std::string bin(const std::string& name) { return (fs::path(SAIL_BINARY_DIR) / "bin" / name).string(); }
+inline std::string bin(const std::string& name) {
+  return (fs::path(SAIL_BINARY_DIR) / "bin" / name).string();
+}
 inline std::string sweep() { return q(bin("sail_sweep")); }
 
 struct Cmd {
@@ -73,9 +74,12 @@ inline std::vector<std::string> splitCsvLine(const std::string& line) {
   for (size_t i = 0; i < line.size(); ++i) {
     const char c = line[i];
     if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
-      else if (c == '"') quoted = false;
-      else cur += c;
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+        cur += '"', ++i;
+      else if (c == '"')
+        quoted = false;
+      else
+        cur += c;
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
@@ -95,24 +99,31 @@ inline CsvTable readCsvTable(const fs::path& p) {
   std::string line;
   while (std::getline(ss, line)) {
     if (line.empty()) continue;
-    if (t.header.empty()) t.header = splitCsvLine(line);
-    else t.rows.push_back(splitCsvLine(line));
+    if (t.header.empty())
+      t.header = splitCsvLine(line);
+    else
+      t.rows.push_back(splitCsvLine(line));
   }
   return t;
 }
 
 // A small Monte Carlo study of the paper maneuver: 2 controllers x runs samples.
-inline void writeStudy(const fs::path& d, const std::string& file, int runs, const std::string& extra) {
+inline void writeStudy(const fs::path& d, const std::string& file, int runs,
+                       const std::string& extra) {
   writeText(d / file,
             "name: small\nscenario: " +
                 (fs::path(SAIL_SOURCE_DIR) / "scenarios/configs/paper_maneuver.yaml").string() +
-                "\nset: {" + kFastSet + "}\n"
+                "\nset: {" + kFastSet +
+                "}\n"
                 "grid:\n  controllers: [attitude, av1]\n"
-                "monte_carlo:\n  runs: " + std::to_string(runs) + "\n  seed: 5\n  dispersions:\n"
+                "monte_carlo:\n  runs: " +
+                std::to_string(runs) +
+                "\n  seed: 5\n  dispersions:\n"
                 "    attitude.initial_euler_deg: {dist: rotation, angle_deg: 5}\n"
                 "    attitude.target_euler_deg: {dist: normal, std: 1}\n"
                 "    sensors.attitude_sigma_deg: {dist: uniform, low: 0, high: 0.01}\n"
-                "    sensors.tip_velocity_sigma_m_s: {dist: uniform, low: 0, high: 1.0e-4}\n" + extra);
+                "    sensors.tip_velocity_sigma_m_s: {dist: uniform, low: 0, high: 1.0e-4}\n" +
+                extra);
 }
 
 }  // namespace studytest

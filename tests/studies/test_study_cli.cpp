@@ -2,14 +2,13 @@
 // control to keep them fast): outputs, rerun of one run with sail_run, resume, refusal of a
 // changed study, failures recorded, sail dispersions through the model cache, and (in
 // test_study_slurm) the Slurm executor against the local one.
-#include "study_test_util.h"
-
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <set>
 #include <sstream>
 
-#include <sys/stat.h>
+#include "study_test_util.h"
 
 using namespace studytest;
 
@@ -56,7 +55,8 @@ TEST(StudyCli, RunsCollectsAndRerunReproduces) {
   const Cmd rr = sh("cd " + q(d) + " && " + q(bin("sail_run")) + " " + q(run1 / "scenario.yaml") +
                     " --out rerun");
   ASSERT_EQ(rr.rc, 0) << rr.out;
-  const nlohmann::json again = nlohmann::json::parse(readText(d / "rerun" / "attitude" / "summary.json"));
+  const nlohmann::json again =
+      nlohmann::json::parse(readText(d / "rerun" / "attitude" / "summary.json"));
   const nlohmann::json res = nlohmann::json::parse(readText(run1 / "result.json"));
   for (const char* m : {"final_attitude_error_deg", "settling_time_s", "mean_vane_rate_deg_s",
                         "peak_vane_rate_deg_s"})
@@ -106,8 +106,10 @@ TEST(StudyCli, FailingRunsAreRecordedAndTheStudyContinues) {
   // Grid over the model: one model file does not exist (fails inside sail_run, at run time);
   // a dispersed membrane thickness around 0 gives invalid sails (caught before running).
   writeText(d / "study.yaml",
-            "name: failing\nscenario: " + (fs::path(SAIL_SOURCE_DIR) / "scenarios/configs/paper_maneuver.yaml").string() +
-                "\nset: {" + std::string(kFastSet) + "}\n"
+            "name: failing\nscenario: " +
+                (fs::path(SAIL_SOURCE_DIR) / "scenarios/configs/paper_maneuver.yaml").string() +
+                "\nset: {" + std::string(kFastSet) +
+                "}\n"
                 "grid:\n  controllers: [av1]\n  gains.k: [5, -1]\n"
                 "monte_carlo:\n  runs: 4\n  seed: 1\n  dispersions:\n"
                 "    sail.membrane.thickness: {dist: normal, mean: 1.0e-6, std: 2.0e-6}\n");
@@ -143,9 +145,9 @@ TEST(StudyCli, RuntimeFailureIsRecordedWithReason) {
   const fs::path d = scratch("cli_runtime_fail");
   // A model file that is not HDF5: sail_run fails when it loads it.
   writeText(d / "missing.h5", "not an HDF5 file");
-  writeText(d / "study.yaml",
-            "name: rtfail\nscenario: " + (d / "base.yaml").string() + "\n"
-            "grid:\n  controllers: [av1, av2]\n");
+  writeText(d / "study.yaml", "name: rtfail\nscenario: " + (d / "base.yaml").string() +
+                                  "\n"
+                                  "grid:\n  controllers: [av1, av2]\n");
   writeText(d / "base.yaml", "name: b\nmodel: {file: " + (d / "missing.h5").string() +
                                  ", modes: 2}\nsimulation: {duration_s: 10}\n");
   const Cmd r = sh(sweep() + " " + q(d / "study.yaml") + " --jobs 2 --out " + q(d / "out"));
@@ -162,8 +164,10 @@ TEST(StudyCli, DispersedSailIsExportedOncePerDistinctSail) {
   const fs::path d = scratch("cli_sail_cache");
   // 3 controllers share each sample's sail (paired): 2 samples -> 2 distinct sails, 6 runs.
   writeText(d / "study.yaml",
-            "name: sails\nscenario: " + (fs::path(SAIL_SOURCE_DIR) / "scenarios/configs/paper_maneuver.yaml").string() +
-                "\nset: {" + std::string(kFastSet) + "}\n"
+            "name: sails\nscenario: " +
+                (fs::path(SAIL_SOURCE_DIR) / "scenarios/configs/paper_maneuver.yaml").string() +
+                "\nset: {" + std::string(kFastSet) +
+                "}\n"
                 "grid:\n  controllers: [attitude, av1, av2]\n"
                 "monte_carlo:\n  runs: 2\n  seed: 4\n  dispersions:\n"
                 "    sail.pretension.centroid_von_mises: {dist: uniform, low: 5000, high: 9000}\n"
@@ -185,16 +189,20 @@ TEST(StudyCli, DispersedSailIsExportedOncePerDistinctSail) {
   // The resolved sail holds the drawn values.
   const CsvTable t = readCsvTable(d / "out" / "study.csv");
   const std::string sail = readText(d / "out" / "runs" / "00004" / "sail.yaml");
-  EXPECT_NE(sail.find("centroid_von_mises: " + t.rows[4][t.col("sail.pretension.centroid_von_mises")]),
-            std::string::npos) << sail;
+  EXPECT_NE(
+      sail.find("centroid_von_mises: " + t.rows[4][t.col("sail.pretension.centroid_von_mises")]),
+      std::string::npos)
+      << sail;
 }
 
 TEST(StudyCli, ConcurrentRunsOfOneSailExportItOnce) {
   const fs::path d = scratch("cli_sail_concurrent");
   // One sample, four controllers, four processes: all four runs share one dispersed sail.
   writeText(d / "study.yaml",
-            "name: one_sail\nscenario: " + (fs::path(SAIL_SOURCE_DIR) / "scenarios/configs/paper_maneuver.yaml").string() +
-                "\nset: {" + std::string(kFastSet) + "}\n"
+            "name: one_sail\nscenario: " +
+                (fs::path(SAIL_SOURCE_DIR) / "scenarios/configs/paper_maneuver.yaml").string() +
+                "\nset: {" + std::string(kFastSet) +
+                "}\n"
                 "grid:\n  controllers: [attitude, av1, av2, none]\n"
                 "monte_carlo:\n  runs: 1\n  seed: 8\n  dispersions:\n"
                 "    sail.vanes.leg: {dist: uniform, low: 14, high: 16}\n");
@@ -202,12 +210,14 @@ TEST(StudyCli, ConcurrentRunsOfOneSailExportItOnce) {
   ASSERT_EQ(r.rc, 0) << r.out;
   int exports = 0;
   for (int i = 0; i < 4; ++i)
-    exports += readText(d / "out" / "runs" / ("0000" + std::to_string(i)) / "run.log").find("model: exporting") !=
-               std::string::npos;
+    exports += readText(d / "out" / "runs" / ("0000" + std::to_string(i)) / "run.log")
+                   .find("model: exporting") != std::string::npos;
   EXPECT_EQ(exports, 1);
   int models = 0;
-  for (const auto& e : fs::directory_iterator(d / "out" / "cache")) models += e.path().extension() == ".h5";
+  for (const auto& e : fs::directory_iterator(d / "out" / "cache"))
+    models += e.path().extension() == ".h5";
   EXPECT_EQ(models, 1);
   const CsvTable t = readCsvTable(d / "out" / "study.csv");
-  for (const auto& row : t.rows) EXPECT_EQ(row[t.col("status")], "completed") << row[t.col("reason")];
+  for (const auto& row : t.rows)
+    EXPECT_EQ(row[t.col("status")], "completed") << row[t.col("reason")];
 }

@@ -3,19 +3,17 @@
 // in 64 bits and refused before anything is written, study names, the study folder lock, the
 // model and sail files in the fingerprint, running markers and unreadable results. No
 // simulation runs (test_study_faults_cli runs sail_sweep itself).
-#include "sail/studies/study.h"
-
-#include "sail/common/errors.h"
-#include "sail/scenarios/scenario_config.h"
-
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "sail/common/errors.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/studies/study.h"
 #include "scratch_dir.h"
 #include "tmpfs_mount.h"
 
@@ -73,11 +71,11 @@ TEST(StudyFaults, DuplicateKeysAreRefusedNamingBothLines) {
   const std::string grid = planError(d.path(), "grid:\n  gains.k: [4, 5]\n  gains.k: [6]\n");
   EXPECT_HAS(grid, "duplicate key 'grid.gains.k' at line 4 (first given at line 3)");
   const std::string disp = planError(
-      d.path(), "monte_carlo:\n  runs: 2\n  dispersions:\n    gains.k: {dist: normal, std: 1, std: 2}\n");
+      d.path(),
+      "monte_carlo:\n  runs: 2\n  dispersions:\n    gains.k: {dist: normal, std: 1, std: 2}\n");
   EXPECT_HAS(disp, "duplicate key 'monte_carlo.dispersions.gains.k.std' at line 5");
   // The base scenario is emitted into every run's file from its parsed form: checked too.
-  const std::string base =
-      planError(d.path(), "", {}, std::string(kBase) + "gains: {k: 7}\n");
+  const std::string base = planError(d.path(), "", {}, std::string(kBase) + "gains: {k: 7}\n");
   EXPECT_HAS(base, "base.yaml: duplicate key 'gains' at line 7 (first given at line 5)");
   EXPECT_FALSE(fs::exists(d / "out"));
 }
@@ -97,15 +95,18 @@ TEST(StudyFaults, ValuesOfTheWrongKindNameFileKeyValueAndValidValues) {
         "normal, uniform, truncated_normal, choice, rotation"}},
       {"monte_carlo: {runs: 2, dispersions: {gains.k: {std: 1}}}\n",
        {"key 'monte_carlo.dispersions.gains.k.dist'", "missing", "normal, uniform"}},
-      {"monte_carlo: {runs: 2, dispersions: {gains.k: {dist: normal, std: 1, relative: perhaps}}}\n",
+      {"monte_carlo: {runs: 2, dispersions: {gains.k: {dist: normal, std: 1, relative: "
+       "perhaps}}}\n",
        {"key 'monte_carlo.dispersions.gains.k.relative'", "'perhaps'", "true, false"}},
       {"monte_carlo: {runs: 2, seed: -1}\n", {"key 'monte_carlo.seed'", "'-1'", "[0, 2^64 - 1]"}},
       {"monte_carlo: [2]\n", {"key 'monte_carlo'", "'[2]'", "runs, seed, paired, dispersions"}},
       {"slurm: {partition: [a, b]}\n", {"key 'slurm.partition'", "'[a, b]'", "single value"}},
       {"name: [a]\n", {"key 'name'", "'[a]'", "single value"}},
       {"grid: {gains.k: [4, 5, 4]}\n", {"key 'grid.gains.k'", "'4' is listed twice"}},
-      {"set: {gains.k: 4}\ngrid: {gains.k: [4, 5]}\n", {"key 'grid.gains.k'", "also given in 'set'"}},
-      {"set: {gains.k: 4}\nmonte_carlo: {runs: 2, dispersions: {gains.k: {dist: normal, std: 1}}}\n",
+      {"set: {gains.k: 4}\ngrid: {gains.k: [4, 5]}\n",
+       {"key 'grid.gains.k'", "also given in 'set'"}},
+      {"set: {gains.k: 4}\nmonte_carlo: {runs: 2, dispersions: {gains.k: {dist: normal, std: "
+       "1}}}\n",
        {"key 'monte_carlo.dispersions.gains.k'", "also given in 'set'"}},
       {"grid: {[a, b]: [1]}\n", {"key 'grid'", "keys must be plain names", "line 2"}},
   };
@@ -141,7 +142,8 @@ TEST(StudyFaults, ThreeAxesOf1300ValuesAreCountedIn64BitsAndRefused) {
 
 TEST(StudyFaults, TenMillionMonteCarloRunsAreRefusedWithTheirDiskAndNothingIsWritten) {
   const sail::test::ScratchDir d;
-  const std::string e = planError(d.path(), "grid: {controllers: [av1]}\nmonte_carlo: {runs: 10000000}\n");
+  const std::string e =
+      planError(d.path(), "grid: {controllers: [av1]}\nmonte_carlo: {runs: 10000000}\n");
   EXPECT_HAS(e, "1 grid point x 10000000 samples = 10000000 runs");
   EXPECT_HAS(e, "would take about");
   EXPECT_HAS(e, "per run with keep: summary");
@@ -153,7 +155,7 @@ TEST(StudyFaults, TenMillionMonteCarloRunsAreRefusedWithTheirDiskAndNothingIsWri
   const Plan p = planStudy(loadStudy((d / "study.yaml").string()), (d / "out").string());
   EXPECT_EQ(p.runs.size(), 3u);
   EXPECT_GT(p.estimatedBytes, 3 * 8 * 4096);  // at least the folders and small files
-  EXPECT_FALSE(fs::exists(d / "out"));  // planStudy writes nothing
+  EXPECT_FALSE(fs::exists(d / "out"));        // planStudy writes nothing
 }
 
 TEST(StudyFaults, PlanLargerThanTheFreeDiskIsRefusedBeforeWriting) {
@@ -199,7 +201,8 @@ TEST(StudyFaults, NewlinesInTheFolderCannotInjectKeysIntoRunFiles) {
   ASSERT_EQ(p.runs.size(), 1u);
   const sail::ScenarioConfig c = sail::loadScenario(p.runs[0].dir + "/scenario.yaml");
   EXPECT_DOUBLE_EQ(c.k, 5.0);
-  EXPECT_EQ(readText(p.runs[0].dir + "/scenario.yaml").find("\ngains: {k: 0.5}"), std::string::npos);
+  EXPECT_EQ(readText(p.runs[0].dir + "/scenario.yaml").find("\ngains: {k: 0.5}"),
+            std::string::npos);
 }
 
 // --- 4. the study folder lock ------------------------------------------------------------------
@@ -240,7 +243,7 @@ TEST(StudyFaults, ReplacedModelFileIsRefusedNamingIt) {
     EXPECT_HAS(e.what(), "content checksum fnv1a64:");
   }
   EXPECT_THROW(checkInputsUnchanged((d / "out").string()), sail::InputError);  // Slurm tasks
-  EXPECT_EQ(fs::last_write_time(d / "out" / "plan.json"), planTime);  // nothing written
+  EXPECT_EQ(fs::last_write_time(d / "out" / "plan.json"), planTime);           // nothing written
   // The original content again: accepted.
   writeText(d / "model.h5", "model bytes, version 1");
   EXPECT_NO_THROW(preparePlan(s, (d / "out").string()));
@@ -278,7 +281,8 @@ TEST(StudyFaults, SailFilesOfBaseAndGridAreFingerprintedByContent) {
   // The base sail of sail.* dispersions.
   writeText(d / "b.yaml", sail);
   writeStudy(d.path(),
-             "monte_carlo: {runs: 2, dispersions: {sail.vanes.leg: {dist: normal, std: 0.1}}}\n", base);
+             "monte_carlo: {runs: 2, dispersions: {sail.vanes.leg: {dist: normal, std: 0.1}}}\n",
+             base);
   const StudyFile s2 = loadStudy((d / "study.yaml").string());
   preparePlan(s2, (d / "out2").string());
   writeText(d / "a.yaml", other);
@@ -326,17 +330,23 @@ TEST(StudyFaults, RunsOfLiveProcessesAreBusyAndStaleMarkersAreNot) {
   const long me = ::getpid();
   // Run 0: its sail_run is this (live) process. Run 1: a pid whose start time does not match
   // (the pid was used again): stale. Run 2: another host: cannot be checked, busy.
-  writeText(p.runs[0].dir + "/running",
-            nlohmann::json{{"host", hostName()}, {"boot_id", boot}, {"sail_sweep_pid", 999999999},
-                           {"sail_run_pid", me}, {"sail_run_start", startOf(me)}}.dump());
-  writeText(p.runs[1].dir + "/running",
-            nlohmann::json{{"host", hostName()}, {"boot_id", boot}, {"sail_sweep_pid", me},
-                           {"sail_sweep_start", startOf(me) + 1}}.dump());
+  writeText(p.runs[0].dir + "/running", nlohmann::json{{"host", hostName()},
+                                                       {"boot_id", boot},
+                                                       {"sail_sweep_pid", 999999999},
+                                                       {"sail_run_pid", me},
+                                                       {"sail_run_start", startOf(me)}}
+                                            .dump());
+  writeText(p.runs[1].dir + "/running", nlohmann::json{{"host", hostName()},
+                                                       {"boot_id", boot},
+                                                       {"sail_sweep_pid", me},
+                                                       {"sail_sweep_start", startOf(me) + 1}}
+                                            .dump());
   writeText(p.runs[2].dir + "/running", "elsewhere.example 4242\n");  // the older format
   const PendingRuns pending = findPendingRuns(p, false);
   ASSERT_EQ(pending.busy.size(), 2u);
   EXPECT_EQ(pending.busy[0].index, 0);
-  EXPECT_HAS(pending.busy[0].why, "run 0 (runs/00000) is being run by sail_run pid " + std::to_string(me));
+  EXPECT_HAS(pending.busy[0].why,
+             "run 0 (runs/00000) is being run by sail_run pid " + std::to_string(me));
   EXPECT_HAS(pending.busy[0].why, "(its sail_sweep, pid 999999999, is gone)");
   EXPECT_EQ(pending.busy[1].index, 2);
   EXPECT_HAS(pending.busy[1].why, "host elsewhere.example");
@@ -355,10 +365,11 @@ TEST(StudyFaults, UnreadableResultsAreNamedWithTheReason) {
       "{\"index\": 0, \"status\": \"completed\", \"reason\": \"\", \"wall_time_s\": 1.5, "
       "\"metrics\": {\"settling_time_s\": 7000}}\n";
   writeText(p.runs[0].dir + "/result.json", good);
-  writeText(p.runs[1].dir + "/result.json", good.substr(0, 40));                 // torn
-  writeText(p.runs[2].dir + "/result.json", "");                                 // empty
-  writeText(p.runs[3].dir + "/result.json", good);                               // run 0's
-  writeText(p.runs[4].dir + "/result.json", "{\"index\": 4, \"status\": \"maybe\", \"metrics\": {}}");
+  writeText(p.runs[1].dir + "/result.json", good.substr(0, 40));  // torn
+  writeText(p.runs[2].dir + "/result.json", "");                  // empty
+  writeText(p.runs[3].dir + "/result.json", good);                // run 0's
+  writeText(p.runs[4].dir + "/result.json",
+            "{\"index\": 4, \"status\": \"maybe\", \"metrics\": {}}");
   // run 5: no result (missing, not unreadable)
   RunResult r;
   std::string why;
@@ -371,10 +382,12 @@ TEST(StudyFaults, UnreadableResultsAreNamedWithTheReason) {
   EXPECT_HAS(why, "key 'index' = 0, but this is the folder of run 3");
   EXPECT_EQ(readResultFile(p.runs[4].dir, 4, r, &why), ResultState::Unreadable);
   EXPECT_HAS(why, "key 'status' = \"maybe\" is not one of completed, failed");
-  writeText(p.runs[4].dir + "/result.json", "{\"index\": 4, \"status\": \"complted\", \"metrics\": {}}");
+  writeText(p.runs[4].dir + "/result.json",
+            "{\"index\": 4, \"status\": \"complted\", \"metrics\": {}}");
   EXPECT_EQ(readResultFile(p.runs[4].dir, 4, r, &why), ResultState::Unreadable);
   EXPECT_HAS(why, "is not one of completed, failed; did you mean 'completed'?");
-  writeText(p.runs[4].dir + "/result.json", "{\"index\": 4, \"status\": \"maybe\", \"metrics\": {}}");
+  writeText(p.runs[4].dir + "/result.json",
+            "{\"index\": 4, \"status\": \"maybe\", \"metrics\": {}}");
   EXPECT_EQ(readResultFile(p.runs[5].dir, 5, r, &why), ResultState::Missing);
 
   int unreadable = 0;

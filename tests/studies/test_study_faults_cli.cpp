@@ -4,10 +4,8 @@
 // result.json is named by collect, status and resume, a second sail_sweep on a study folder is
 // refused naming the holder, and `kill -9` of sail_sweep leaves no sail_run behind while a
 // resume skips the runs a live sail_run still runs.
-#include "study_test_util.h"
-
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -17,19 +15,23 @@
 #include <set>
 #include <thread>
 
+#include "study_test_util.h"
+
 using namespace studytest;
 
 namespace {
 
-const std::string kPaper = (fs::path(SAIL_SOURCE_DIR) / "scenarios/configs/paper_maneuver.yaml").string();
+const std::string kPaper =
+    (fs::path(SAIL_SOURCE_DIR) / "scenarios/configs/paper_maneuver.yaml").string();
 
 #define EXPECT_HAS(text, part) EXPECT_NE(std::string(text).find(part), std::string::npos) << (text)
 
 // A base scenario on a model file that is never loaded (the tests plan only).
 void writeFakeModelStudy(const fs::path& d, const std::string& body) {
   if (!fs::exists(d / "m.h5")) writeText(d / "m.h5", "model bytes, version 1");
-  writeText(d / "base.yaml", "name: b\nmodel: {file: m.h5, modes: 2}\ncontrollers: [av1, av2]\n"
-                             "simulation: {duration_s: 10}\n");
+  writeText(d / "base.yaml",
+            "name: b\nmodel: {file: m.h5, modes: 2}\ncontrollers: [av1, av2]\n"
+            "simulation: {duration_s: 10}\n");
   writeText(d / "study.yaml", "name: fake\nscenario: base.yaml\n" + body);
 }
 
@@ -140,14 +142,16 @@ TEST(StudyFaultsCli, RefusedPlansExitTwoAndWriteNothing) {
 TEST(StudyFaultsCli, ReplacedModelFileIsRefusedBetweenInvocationsAndByTasks) {
   const fs::path d = scratch("faults_model_file");
   writeFakeModelStudy(d, "");
-  const std::string cmd = sweep() + " " + q(d / "study.yaml") + " --plan-only --out " + q(d / "out");
+  const std::string cmd =
+      sweep() + " " + q(d / "study.yaml") + " --plan-only --out " + q(d / "out");
   Cmd r = sh(cmd);
   ASSERT_EQ(r.rc, 0) << r.out;
   const auto planTime = fs::last_write_time(d / "out" / "plan.json");
   writeText(d / "m.h5", "model bytes, version 2: another sail");
   r = sh(cmd);
   EXPECT_EQ(r.rc, 2) << r.out;
-  EXPECT_HAS(r.out, "the model file " + (d / "m.h5").string() + " changed since this study folder was made");
+  EXPECT_HAS(r.out, "the model file " + (d / "m.h5").string() +
+                        " changed since this study folder was made");
   EXPECT_EQ(fs::last_write_time(d / "out" / "plan.json"), planTime);
   // A Slurm array task started after the replacement refuses to run too.
   writeText(d / "tasks.txt", "0 1\n");
@@ -163,7 +167,8 @@ TEST(StudyFaultsCli, ReplacedModelFileIsRefusedBetweenInvocationsAndByTasks) {
 TEST(StudyFaultsCli, CorruptResultIsNamedByCollectStatusAndResume) {
   const fs::path d = scratch("faults_corrupt_result");
   writeFakeModelStudy(d, "");
-  const std::string cmd = sweep() + " " + q(d / "study.yaml") + " --plan-only --out " + q(d / "out");
+  const std::string cmd =
+      sweep() + " " + q(d / "study.yaml") + " --plan-only --out " + q(d / "out");
   ASSERT_EQ(sh(cmd).rc, 0);
   const fs::path runs = d / "out" / "runs";
   writeText(runs / "00000" / "result.json",
@@ -192,10 +197,11 @@ TEST(StudyFaultsCli, LockedFolderRefusedAndKilledSweepLeavesNoRunBehind) {
   const fs::path d = scratch("faults_lock_kill");
   // Two runs on two sails (so that both start at once), long enough to be killed while running.
   writeText(d / "study.yaml",
-            "name: long\nscenario: " + kPaper + "\n"
-            "set: {model.export_modes: 6, model.modes: 6, control.rate_hz: 1, "
-            "simulation.duration_s: 1000000, output.interval_s: 2, sail.boom.elements: 8}\n"
-            "grid:\n  controllers: [av1]\n  sail.membrane.divisions: [8, 10]\n");
+            "name: long\nscenario: " + kPaper +
+                "\n"
+                "set: {model.export_modes: 6, model.modes: 6, control.rate_hz: 1, "
+                "simulation.duration_s: 1000000, output.interval_s: 2, sail.boom.elements: 8}\n"
+                "grid:\n  controllers: [av1]\n  sail.membrane.divisions: [8, 10]\n");
   const fs::path out = d / "out", log = d / "sweep.log";
   Reaper reaper;
   // The orphaned sail_run children come to this process (not to init), and sail_sweep gets a
@@ -209,7 +215,8 @@ TEST(StudyFaultsCli, LockedFolderRefusedAndKilledSweepLeavesNoRunBehind) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(fd, 1);
     ::dup2(fd, 2);
-    const std::string tool = bin("sail_sweep"), study = (d / "study.yaml").string(), o = out.string();
+    const std::string tool = bin("sail_sweep"), study = (d / "study.yaml").string(),
+                      o = out.string();
     ::execl(tool.c_str(), "sail_sweep", study.c_str(), "--jobs", "2", "--out", o.c_str(), nullptr);
     _exit(127);
   }
@@ -226,7 +233,8 @@ TEST(StudyFaultsCli, LockedFolderRefusedAndKilledSweepLeavesNoRunBehind) {
   // A second sail_sweep on the same folder: exit 2, naming the holder; it changes nothing.
   const Cmd second = sh(sweep() + " " + q(d / "study.yaml") + " --plan-only --out " + q(out));
   EXPECT_EQ(second.rc, 2) << second.out;
-  EXPECT_HAS(second.out, "study folder " + out.string() + " in use by pid " + std::to_string(sweepPid));
+  EXPECT_HAS(second.out,
+             "study folder " + out.string() + " in use by pid " + std::to_string(sweepPid));
   EXPECT_EQ(markerRunPid(run0), child0);
 
   // Run 1's sail_run is stopped, so that it outlives its parent for a while; then kill -9. (Only
@@ -244,8 +252,9 @@ TEST(StudyFaultsCli, LockedFolderRefusedAndKilledSweepLeavesNoRunBehind) {
   // A resume while run 1's sail_run lives: skipped and reported, not run a second time beside it.
   Cmd resume = sh(sweep() + " " + q(d / "study.yaml") + " --plan-only --out " + q(out));
   EXPECT_EQ(resume.rc, 0) << resume.out;
-  EXPECT_HAS(resume.out, "run 1 (runs/00001) is being run by sail_run pid " + std::to_string(child1) +
-                             " (its sail_sweep, pid " + std::to_string(sweepPid) + ", is gone)")
+  EXPECT_HAS(resume.out, "run 1 (runs/00001) is being run by sail_run pid " +
+                             std::to_string(child1) + " (its sail_sweep, pid " +
+                             std::to_string(sweepPid) + ", is gone)")
       << "/proc/" << child1 << "/stat: " << readText("/proc/" + std::to_string(child1) + "/stat")
       << "\nmarker: " << readText(run1 / "running");
   EXPECT_HAS(resume.out, "1 to run (1 skipped: being run by another process)");

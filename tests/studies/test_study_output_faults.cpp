@@ -2,13 +2,13 @@
 // the system's reason, never 2 with the usage text; a figure gnuplot cannot write whole is not
 // published (the command says which figure failed and exits 1). Real sail_sweep processes on
 // small tmpfs mounts (skipped with the reason when mounting is not possible, i.e. not root).
-#include "study_test_util.h"
-#include "tmpfs_mount.h"
-
 #include <gtest/gtest.h>
 #include <sys/statvfs.h>
 
 #include <algorithm>
+
+#include "study_test_util.h"
+#include "tmpfs_mount.h"
 
 using namespace studytest;
 
@@ -77,7 +77,8 @@ TEST(StudyOutputFaults, FullDiskIsAnIoFailureNotAUsageError) {
     // Planned, then the disk fills up before the runs and the collection.
     sail::test::TmpfsMount m(d / "filled", 4 << 20);
     if (!m.ok()) GTEST_SKIP() << m.why();
-    const Cmd plan = sh(sweep() + " " + q(d / "study.yaml") + " --plan-only --out " + q(m.dir() / "s"));
+    const Cmd plan =
+        sh(sweep() + " " + q(d / "study.yaml") + " --plan-only --out " + q(m.dir() / "s"));
     ASSERT_EQ(plan.rc, 0) << plan.out;
     fillLeaving(m.dir(), 0);
     const Cmd r = sh(sweep() + " " + q(d / "study.yaml") + " --jobs 2 --out " + q(m.dir() / "s"));
@@ -113,7 +114,8 @@ TEST(StudyOutputFaults, FigureOnANearlyFullDiskIsNotPublished) {
   const std::string csv = readText(s / "study.csv");
   // Room for the largest file the collection rewrites (each through a temporary copy), the
   // gnuplot script and its log, and two pages more: far less than the figure.
-  std::uintmax_t largest = std::max(fs::file_size(s / "study.csv"), fs::file_size(s / "study.json"));
+  std::uintmax_t largest =
+      std::max(fs::file_size(s / "study.csv"), fs::file_size(s / "study.json"));
   for (const auto& e : fs::directory_iterator(s / "plots" / "data"))
     largest = std::max(largest, fs::file_size(e.path()));
   const std::uintmax_t leave = ((largest + kPage - 1) / kPage + 4) * kPage;

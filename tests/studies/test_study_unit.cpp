@@ -1,22 +1,20 @@
 // Unit tests of studies/: seeds, dispersion statistics against their distributions, study file
 // validation, grid expansion and resolved run files (no simulation runs).
-#include "sail/studies/study.h"
-
-#include "sail/scenarios/scenario_config.h"
-#include "sail/geometry/constants.h"
-#include "sail/common/errors.h"
-
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+
+#include "sail/common/errors.h"
+#include "sail/geometry/constants.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/studies/study.h"
 
 namespace fs = std::filesystem;
 using namespace sail::study;
@@ -32,9 +30,7 @@ fs::path scratch(const std::string& name) {
   return p;
 }
 
-void writeText(const fs::path& p, const std::string& s) {
-  std::ofstream(p) << s;
-}
+void writeText(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
 
 StudyFile studyFromText(const fs::path& dir, const std::string& body) {
   writeText(dir / "base.yaml",
@@ -163,7 +159,8 @@ TEST(StudyDispersion, TruncatedNormalBoundsAndAnalyticMean) {
   double m, s;
   meanStd(x, m, s);
   EXPECT_NEAR(m, mean, 4 * std::sqrt(var / kN));
-  EXPECT_NEAR(s, std::sqrt(var), 4 * std::sqrt(var) / std::sqrt(kN));  // loose: se(s) < sigma/sqrt(n)
+  EXPECT_NEAR(s, std::sqrt(var),
+              4 * std::sqrt(var) / std::sqrt(kN));  // loose: se(s) < sigma/sqrt(n)
 }
 
 TEST(StudyDispersion, ChoiceFrequencies) {
@@ -267,18 +264,21 @@ TEST(StudyFileTest, RejectsBadInputNamingKeyAndValue) {
   EXPECT_NE(err("monte_carlo: {runs: 0}\n").find("monte_carlo.runs"), std::string::npos);
   EXPECT_NE(err("monte_carlo: {runs: 0}\n").find("[1, "), std::string::npos);
   EXPECT_NE(err("grdi: {}\n").find("grdi"), std::string::npos);
-  const std::string bad = err("monte_carlo: {runs: 2, dispersions: {gains.k: {dist: gauss, std: 1}}}\n");
+  const std::string bad =
+      err("monte_carlo: {runs: 2, dispersions: {gains.k: {dist: gauss, std: 1}}}\n");
   EXPECT_NE(bad.find("gauss"), std::string::npos) << bad;
   EXPECT_NE(bad.find("study.yaml"), std::string::npos) << bad;
-  EXPECT_NE(err("monte_carlo: {runs: 2, dispersions: {gains.k: {dist: uniform, low: 2, high: 1}}}\n")
-                .find("exceeds high"),
-            std::string::npos);
+  EXPECT_NE(
+      err("monte_carlo: {runs: 2, dispersions: {gains.k: {dist: uniform, low: 2, high: 1}}}\n")
+          .find("exceeds high"),
+      std::string::npos);
   // Values are printed as given (%.10g), not as std::to_string's "0.000000".
   const std::string tiny =
-      err("monte_carlo: {runs: 2, dispersions: {gains.k: {dist: uniform, low: 2e-300, high: 1e-300}}}\n");
+      err("monte_carlo: {runs: 2, dispersions: {gains.k: {dist: uniform, low: 2e-300, high: "
+          "1e-300}}}\n");
   EXPECT_NE(tiny.find("low 2e-300 exceeds high 1e-300"), std::string::npos) << tiny;
-  const std::string negStd =
-      err("monte_carlo: {runs: 2, dispersions: {gains.k: {dist: normal, mean: 1, std: -1e-300}}}\n");
+  const std::string negStd = err(
+      "monte_carlo: {runs: 2, dispersions: {gains.k: {dist: normal, mean: 1, std: -1e-300}}}\n");
   EXPECT_NE(negStd.find("value -1e-300 must be >= 0"), std::string::npos) << negStd;
   EXPECT_NE(err("monte_carlo: {runs: 2, dispersions: {gains.k: {dist: rotation, angle_deg: 3}}}\n")
                 .find("rotation"),
@@ -293,8 +293,9 @@ TEST(StudyFileTest, RejectsBadInputNamingKeyAndValue) {
 TEST(StudyPlanTest, GridExpansionCountsAndPairing) {
   const fs::path d = scratch("grid");
   const StudyFile s = studyFromText(
-      d, "grid:\n  gains.k: [4, 5, 6]\n  control.rate_hz: [1, 2]\nmonte_carlo:\n  runs: 5\n  seed: 3\n"
-         "  dispersions:\n    attitude.initial_euler_deg: {dist: rotation, angle_deg: 4}\n");
+      d,
+      "grid:\n  gains.k: [4, 5, 6]\n  control.rate_hz: [1, 2]\nmonte_carlo:\n  runs: 5\n  seed: 3\n"
+      "  dispersions:\n    attitude.initial_euler_deg: {dist: rotation, angle_deg: 4}\n");
   const Plan p = preparePlan(s, (d / "out").string());
   // The base lists 3 controllers: an implicit first grid axis. 3 x 3 x 2 grid points x 5 samples.
   EXPECT_EQ(p.gridPoints, 18);
@@ -304,7 +305,8 @@ TEST(StudyPlanTest, GridExpansionCountsAndPairing) {
   std::map<std::string, int> combos;
   for (const auto& r : p.runs) {
     ASSERT_EQ(r.values.size(), 4u);
-    ++combos[r.values[0].second.yaml() + "|" + r.values[1].second.yaml() + "|" + r.values[2].second.yaml()];
+    ++combos[r.values[0].second.yaml() + "|" + r.values[1].second.yaml() + "|" +
+             r.values[2].second.yaml()];
     EXPECT_TRUE(r.invalid.empty()) << r.invalid;
     // Paired: sample m has the same seed and draws at every grid point.
     const PlannedRun& first = p.runs[r.sample];
@@ -334,7 +336,8 @@ TEST(StudyPlanTest, GridExpansionCountsAndPairing) {
 
 TEST(StudyPlanTest, UnpairedSeedsFollowTheRunIndex) {
   const fs::path d = scratch("unpaired");
-  const StudyFile s = studyFromText(d, "grid: {controllers: [av1, av2]}\nmonte_carlo: {runs: 3, seed: 9, paired: false}\n");
+  const StudyFile s = studyFromText(
+      d, "grid: {controllers: [av1, av2]}\nmonte_carlo: {runs: 3, seed: 9, paired: false}\n");
   const Plan p = preparePlan(s, (d / "out").string());
   ASSERT_EQ(p.runs.size(), 6u);
   for (const auto& r : p.runs) EXPECT_EQ(r.seed, deriveSeed(9, r.index));
@@ -346,10 +349,16 @@ TEST(StudyPlanTest, ChangedStudyFileIsRefused) {
   preparePlan(s, (d / "out").string());
   EXPECT_NO_THROW(preparePlan(loadStudy((d / "study.yaml").string()), (d / "out").string()));
   // Comments and layout do not count: the fingerprint hashes the canonical YAML.
-  writeText(d / "study.yaml", "# a comment\nscenario: base.yaml\nmonte_carlo:\n  runs: 2\n  seed: 1\n");
+  writeText(d / "study.yaml",
+            "# a comment\nscenario: base.yaml\nmonte_carlo:\n  runs: 2\n  seed: 1\n");
   EXPECT_NO_THROW(preparePlan(loadStudy((d / "study.yaml").string()), (d / "out").string()));
   // A changed base scenario is refused too.
-  const std::string base = [&] { std::ifstream in(d / "base.yaml"); std::stringstream ss; ss << in.rdbuf(); return ss.str(); }();
+  const std::string base = [&] {
+    std::ifstream in(d / "base.yaml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }();
   writeText(d / "base.yaml", base + "control: {rate_hz: 2}\n");
   EXPECT_THROW(preparePlan(loadStudy((d / "study.yaml").string()), (d / "out").string()),
                sail::InputError);  // the user must choose another --out
@@ -366,8 +375,9 @@ TEST(StudyPlanTest, ChangedStudyFileIsRefused) {
 TEST(StudyPlanTest, InvalidDispersedValueNamesRunAndValue) {
   const fs::path d = scratch("invalid");
   // gains.k must be >= 0: a normal around 0 makes about half the runs invalid.
-  const StudyFile s = studyFromText(
-      d, "grid: {controllers: [av1]}\nmonte_carlo: {runs: 40, seed: 2, dispersions: {gains.k: {dist: normal, mean: 0, std: 1}}}\n");
+  const StudyFile s = studyFromText(d,
+                                    "grid: {controllers: [av1]}\nmonte_carlo: {runs: 40, seed: 2, "
+                                    "dispersions: {gains.k: {dist: normal, mean: 0, std: 1}}}\n");
   const Plan p = preparePlan(s, (d / "out").string());
   int invalid = 0;
   for (const auto& r : p.runs) {
@@ -375,7 +385,8 @@ TEST(StudyPlanTest, InvalidDispersedValueNamesRunAndValue) {
     if (k < 0) {
       ++invalid;
       EXPECT_NE(r.invalid.find("run " + std::to_string(r.index)), std::string::npos) << r.invalid;
-      EXPECT_NE(r.invalid.find("gains.k = " + r.values[1].second.yaml()), std::string::npos) << r.invalid;
+      EXPECT_NE(r.invalid.find("gains.k = " + r.values[1].second.yaml()), std::string::npos)
+          << r.invalid;
     } else {
       EXPECT_TRUE(r.invalid.empty()) << r.invalid;
     }

@@ -21,8 +21,7 @@ class TmpfsMount {
     if (::geteuid() != 0) {
       why_ = "mounting a tmpfs needs root (euid " + std::to_string(::geteuid()) + ")";
     } else if (::mount("tmpfs", dir_.c_str(), "tmpfs", 0, opts.c_str()) != 0) {
-      why_ = "mount -t tmpfs -o " + opts + " " + dir_.string() + " failed: " +
-             std::strerror(errno);
+      why_ = "mount -t tmpfs -o " + opts + " " + dir_.string() + " failed: " + std::strerror(errno);
     } else {
       mounted_ = true;
     }

@@ -19,7 +19,7 @@ namespace {
 
 // z' = -z on four Z variables, plus a lazy cache entry: the state layout paths that differ.
 class DecayImpl : public Force::Custom::Implementation {
-public:
+ public:
   explicit DecayImpl(GeneralForceSubsystem& forces) : forces_(forces) {}
   void calcForce(const State& s, Vector_<SpatialVec>&, Vector_<Vec3>&, Vector&) const override {
     getTwiceZ0(s);
@@ -40,7 +40,7 @@ public:
     return Value<Real>::downcast(forces_.getCacheEntry(s, cache_));
   }
 
-private:
+ private:
   GeneralForceSubsystem& forces_;
   // Indices are fixed at topology time; Simbody's own Custom forces keep them like this.
   mutable ZIndex z0_;

@@ -1,12 +1,12 @@
 #include "sail/common/cli.h"
 
-#include "sail/common/version.h"
-
 #include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+
+#include "sail/common/version.h"
 
 namespace sail::cli {
 

@@ -5,8 +5,9 @@
 // Deprecated (README): kept for one release, then removed together with this program.
 // Exit code 0 when both libraries answer: the side read back, and a zero-force allocation
 // with the Sun along the vane normal's K axis achieving (close to) zero lateral force.
-#include <sail/vane_allocation.h>
 #include <sail/fem_export/sail_description.h>
+#include <sail/vane_allocation.h>
+
 #include <cmath>
 #include <iostream>
 

@@ -1,6 +1,7 @@
 // A separate project using the installed sailsim package: builds a one-mode model in memory,
 // puts it on a Simbody free body and integrates one second. Exit code 0 on success.
 #include <sail/simbody_sail/flexible_sail.h>
+
 #include <cmath>
 #include <iostream>
 

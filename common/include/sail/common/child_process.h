@@ -53,7 +53,8 @@ class SignalCatcher {
   void forwardTo(pid_t child);
 
  private:
-  struct sigaction oldInt_ {}, oldTerm_ {};
+  struct sigaction oldInt_ {
+  }, oldTerm_{};
   int firstForward_ = 0;
 };
 
@@ -63,16 +64,16 @@ struct ProcessOptions {
   std::string stdinFile;         ///< stdin read from this file; "" = see stdinText
   std::string stdinText;         ///< stdin holds these bytes (if useStdinText); e.g. a script
   bool useStdinText = false;
-  bool stdinFromNull = false;    ///< stdin is /dev/null (stdinFile and stdinText ignored)
-  std::string outputFile;        ///< stdout and stderr of the child go here; "" = ours
-  bool appendOutput = false;     ///< outputFile appended to instead of truncated
-  bool discardOutput = false;    ///< stdout and stderr to /dev/null (outputFile ignored)
+  bool stdinFromNull = false;  ///< stdin is /dev/null (stdinFile and stdinText ignored)
+  std::string outputFile;      ///< stdout and stderr of the child go here; "" = ours
+  bool appendOutput = false;   ///< outputFile appended to instead of truncated
+  bool discardOutput = false;  ///< stdout and stderr to /dev/null (outputFile ignored)
   /// runProcess only: stdout in ProcessResult::output; stderr goes where outputFile or
   /// discardOutput say (default: ours).
   bool captureOutput = false;
   /// "NAME=value" set in the child's environment (added to or replacing this process's).
   std::vector<std::string> environment;
-  int deathSignal = SIGTERM;     ///< sent to the child when this process dies (0: none)
+  int deathSignal = SIGTERM;  ///< sent to the child when this process dies (0: none)
   /// runProcess only: past this many seconds the child gets SIGTERM, and SIGKILL 2 s later
   /// (ProcessResult::timedOut); 0 = no limit.
   double timeoutSeconds = 0;
@@ -80,11 +81,11 @@ struct ProcessOptions {
 
 /// How a child ended.
 struct ProcessResult {
-  int exitCode = -1;     ///< exit status when it exited, else -1
-  int termSignal = 0;    ///< the signal that ended it, else 0
-  int interrupted = 0;   ///< SIGINT/SIGTERM that reached this process while waiting (passed on)
-  bool timedOut = false; ///< stopped because it ran past ProcessOptions::timeoutSeconds
-  std::string output;    ///< what it wrote, with ProcessOptions::captureOutput
+  int exitCode = -1;      ///< exit status when it exited, else -1
+  int termSignal = 0;     ///< the signal that ended it, else 0
+  int interrupted = 0;    ///< SIGINT/SIGTERM that reached this process while waiting (passed on)
+  bool timedOut = false;  ///< stopped because it ran past ProcessOptions::timeoutSeconds
+  std::string output;     ///< what it wrote, with ProcessOptions::captureOutput
   bool succeeded() const {
     return exitCode == 0 && termSignal == 0 && interrupted == 0 && !timedOut;
   }

@@ -5,13 +5,13 @@
 /// ChoiceTable: one table of names per enum, one message for a name that is not in it, with a
 /// "did you mean 'X'?" for a near miss (edit distance).
 
-#include "sail/common/errors.h"
-
 #include <initializer_list>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "sail/common/errors.h"
 
 namespace sail {
 
@@ -20,7 +20,8 @@ int editDistance(const std::string& a, const std::string& b);
 
 /// The name in \p valid nearest to \p given by edit distance, if it is a near miss: at most
 /// max(2, given.size() / 3) edits away (the first of equally near ones); otherwise nullopt.
-std::optional<std::string> nearMiss(const std::string& given, const std::vector<std::string>& valid);
+std::optional<std::string> nearMiss(const std::string& given,
+                                    const std::vector<std::string>& valid);
 
 /// "; did you mean 'X'?" for a near miss (nearMiss), "" otherwise.
 std::string didYouMean(const std::string& given, const std::vector<std::string>& valid);

@@ -102,8 +102,8 @@ class InputChecker {
   [[noreturn]] void fail(const std::string& name, const std::string& why) const;
   /// Throws InputError "<source>: <entry> '<name>' = <value> [<unit>]: <why>" (a wrong value;
   /// \p why names the valid range or values). \p unit may be empty.
-  [[noreturn]] void fail(const std::string& name, const std::string& value,
-                         const std::string& unit, const std::string& why) const;
+  [[noreturn]] void fail(const std::string& name, const std::string& value, const std::string& unit,
+                         const std::string& why) const;
   /// fail(name, formatNumber(v), unit, "out of the valid range " + r.str()) unless r contains v.
   void checkRange(const std::string& name, double v, const Range& r,
                   const std::string& unit = "") const;
@@ -116,7 +116,7 @@ class InputChecker {
 /// The text of InputChecker's messages: "<source>: <entry> '<name>' = <value> [<unit>]: <why>",
 /// without " = <value>" when \p value is empty and without " [<unit>]" when \p unit is empty.
 std::string inputMessage(const std::string& source, const std::string& entry,
-                         const std::string& name, const std::string& value,
-                         const std::string& unit, const std::string& why);
+                         const std::string& name, const std::string& value, const std::string& unit,
+                         const std::string& why);
 
 }  // namespace sail

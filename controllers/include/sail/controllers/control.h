@@ -10,8 +10,8 @@
 /// B components to I; z = [f2_v1 f3_v1 ... f2_v4 f3_v4] in boom-tip frame K_i components.
 
 #include <Eigen/Core>
-#include <cstdint>
 #include <array>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>

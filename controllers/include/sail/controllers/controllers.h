@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "sail/controllers/control.h"
-#include "sail/simbody_sail/flexible_sail.h"
 #include "sail/controllers/vane_allocation.h"
+#include "sail/simbody_sail/flexible_sail.h"
 
 namespace sail {
 
@@ -71,8 +71,8 @@ struct ControllerUpdate {
 /// The allocation's warm start is the previous vane angles, which the State already holds
 /// (FlexibleSail's vane-angle discrete variable); the allocator keeps no memory between calls.
 struct ControllerMemoryLayout {
-  static constexpr int kLastTime = 0, kUpdates = 1, kLowPass = 2, kVaneIntegral = 5,
-                       kNetForce = 8, kNoise = 11, kSize = 19;
+  static constexpr int kLastTime = 0, kUpdates = 1, kLowPass = 2, kVaneIntegral = 5, kNetForce = 8,
+                       kNoise = 11, kSize = 19;
 };
 
 /// Where a controller's updates spent their time (CPU time of the calling thread, so that a

@@ -37,8 +37,8 @@ namespace sail {
 struct VaneAllocationOptions {
   double pressure = kSolarPressure1AU;  ///< [Pa] solar pressure P
   double vaneArea = kPaperVaneArea;     ///< [m^2] vane area A_v
-  double w1 = 0.5;            ///< [-] weight of the f2 error (Eq. 4), in [0, 1]
-  double w2 = 0.5;            ///< [-] weight of the f3 error (Eq. 4), in [0, 1]
+  double w1 = 0.5;                      ///< [-] weight of the f2 error (Eq. 4), in [0, 1]
+  double w2 = 0.5;                      ///< [-] weight of the f3 error (Eq. 4), in [0, 1]
   /// Local method: "slsqp" (NLopt LD_SLSQP), "mma" (LD_MMA) or "lbfgs" (LD_LBFGS).
   std::string localAlgorithm = "slsqp";
   int localMaxEvaluations = 100;  ///< [-] per local run
@@ -93,9 +93,9 @@ struct AllocationResult {
   Eigen::Matrix<double, 8, 1> zAchieved = Eigen::Matrix<double, 8, 1>::Zero();   ///< [N]
   Eigen::Matrix<double, 8, 1> residual = Eigen::Matrix<double, 8, 1>::Zero();    ///< [N]
   Eigen::Matrix<double, 12, 1> f_K = Eigen::Matrix<double, 12, 1>::Zero();       ///< [N] all comps
-  double cost = 0;      ///< [N^2] sum of the four Eq. 4 costs
-  int evaluations = 0;  ///< objective evaluations, all vanes
-  int fallbacks = 0;    ///< vanes that needed the global fallback
+  double cost = 0;          ///< [N^2] sum of the four Eq. 4 costs
+  int evaluations = 0;      ///< objective evaluations, all vanes
+  int fallbacks = 0;        ///< vanes that needed the global fallback
   int closedFormVanes = 0;  ///< vanes solved in closed form (no NLopt)
 };
 

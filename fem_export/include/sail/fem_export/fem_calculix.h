@@ -17,16 +17,16 @@
 #include <vector>
 
 #include "sail/common/choices.h"
-#include "sail/modal_model/modal_model.h"
 #include "sail/fem_export/sail_fem.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace sail {
 
 /// Options of writeCalculixDeck.
 struct CalculixDeckOptions {
-  double time_unit = 100.0;        ///< [s] deck time unit (E, loads x time_unit^2)
-  double membrane_thickness = 0.1; ///< [m] equivalent thickness t' (E t and rho t kept)
-  int frequencies = 106;           ///< [-] eigenvalues requested (elastic + 6 rigid)
+  double time_unit = 100.0;         ///< [s] deck time unit (E, loads x time_unit^2)
+  double membrane_thickness = 0.1;  ///< [m] equivalent thickness t' (E t and rho t kept)
+  int frequencies = 106;            ///< [-] eigenvalues requested (elastic + 6 rigid)
   /// [-] stiffness of the axial corner springs along each corner force, as a fraction of the
   /// membrane's E t [N/m]; they take about this fraction of the corner force (pre-stress error)
   /// and keep the membrane's in-plane stiffening of the booms (docs/calculix.md).
@@ -46,26 +46,27 @@ std::string writeCalculixDeck(const SailFem& fem, const CalculixDeckOptions& opt
 enum class MassSource { Auto, Matrix, Elements };
 /// The names "auto", "matrix", "elements" (fem_import --mass-source).
 inline const ChoiceTable<MassSource>& massSources() {
-  static const ChoiceTable<MassSource> t{
-      {MassSource::Auto, "auto"}, {MassSource::Matrix, "matrix"}, {MassSource::Elements, "elements"}};
+  static const ChoiceTable<MassSource> t{{MassSource::Auto, "auto"},
+                                         {MassSource::Matrix, "matrix"},
+                                         {MassSource::Elements, "elements"}};
   return t;
 }
 
 /// Options of importCalculix.
 struct CalculixImportOptions {
-  double time_unit = 1.0;        ///< [s] the deck's time unit (frequencies / time_unit)
-  double thickness_scale = 1.0;  ///< [-] t'/t of the deck's membranes (recorded only)
+  double time_unit = 1.0;             ///< [s] the deck's time unit (frequencies / time_unit)
+  double thickness_scale = 1.0;       ///< [-] t'/t of the deck's membranes (recorded only)
   double vane_area = kPaperVaneArea;  ///< [m^2] A_v written to the model
-  int modes = 0;                 ///< elastic modes kept (0: all that ccx computed)
+  int modes = 0;                      ///< elastic modes kept (0: all that ccx computed)
   double rigid_tol = 1e-3;  ///< the r <= 6 lowest |lambda| are rigid if <= rigid_tol x the next
   MassSource mass_source = MassSource::Auto;  ///< massSources() names
-  std::string ccx = "ccx";           ///< executable
+  std::string ccx = "ccx";                    ///< executable
   /// [s] wall-time limit of the ccx run: past it ccx is stopped and the import fails, naming
   /// the limit (a deck that makes ccx spin must not hang the caller).
   double ccx_time_limit = 3600;
-  std::string scratch_parent;        ///< parent of the private run folder ("": TMPDIR or /tmp)
-  bool keep_scratch = false;         ///< keep the run folder
-  std::string results_base;  ///< read BASE.dat / BASE.frd of an existing run instead of running
+  std::string scratch_parent;  ///< parent of the private run folder ("": TMPDIR or /tmp)
+  bool keep_scratch = false;   ///< keep the run folder
+  std::string results_base;    ///< read BASE.dat / BASE.frd of an existing run instead of running
   std::vector<std::string> membrane_sets;  ///< element sets loaded by SRP (empty: all membranes)
   std::string sail_parameters;             ///< text for the model ("": the deck text)
   std::string software = "sailsim fem_import";
@@ -75,14 +76,14 @@ struct CalculixImportOptions {
 /// What the import measured.
 struct CalculixImportReport {
   int deck_nodes = 0, deck_elements = 0;
-  int computed_modes = 0;          ///< eigenvalues ccx returned
-  int rigid_modes = 0;             ///< of them near zero
-  Eigen::VectorXd rigid_lambda;    ///< [rad^2/s^2] SI
-  double max_rigid_coupling = 0;   ///< max over elastic k, rigid j of |phi_k^T M r_j| / |r_j|_M
-  std::string mass_source;         ///< what mass/inertia came from
-  double mass_matrix = 0;          ///< [kg] from ccx's mass matrix (rigid participation)
+  int computed_modes = 0;         ///< eigenvalues ccx returned
+  int rigid_modes = 0;            ///< of them near zero
+  Eigen::VectorXd rigid_lambda;   ///< [rad^2/s^2] SI
+  double max_rigid_coupling = 0;  ///< max over elastic k, rigid j of |phi_k^T M r_j| / |r_j|_M
+  std::string mass_source;        ///< what mass/inertia came from
+  double mass_matrix = 0;         ///< [kg] from ccx's mass matrix (rigid participation)
   Eigen::Matrix3d inertia_matrix = Eigen::Matrix3d::Zero();  ///< [kg m^2] about the CM
-  double mass_elements = 0;        ///< [kg] from element masses (exact integrals)
+  double mass_elements = 0;  ///< [kg] from element masses (exact integrals)
   Eigen::Matrix3d inertia_elements = Eigen::Matrix3d::Zero();
   /// The pre-stress step of a deck with *INITIAL CONDITIONS, TYPE=STRESS (docs/calculix.md):
   /// the integration points whose static-step stress (*EL PRINT S) was compared with the
@@ -92,8 +93,8 @@ struct CalculixImportReport {
   double prestress_change = 0;
   /// [m] largest displacement of the static step's *NODE PRINT U (-1: none printed).
   double static_max_displacement = -1;
-  double ccx_seconds = 0;          ///< [s] wall time of the ccx run
-  std::string run_dir;             ///< scratch folder (empty if removed)
+  double ccx_seconds = 0;  ///< [s] wall time of the ccx run
+  std::string run_dir;     ///< scratch folder (empty if removed)
   std::vector<std::string> warnings;
 };
 

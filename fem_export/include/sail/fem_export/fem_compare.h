@@ -19,7 +19,7 @@ namespace sail {
 inline constexpr double kDefaultClusterTol = 1e-6;
 
 struct CompareOptions {
-  double match_tol = 0;                    ///< [m] node matching distance (0: 1e-4 of the radius)
+  double match_tol = 0;                     ///< [m] node matching distance (0: 1e-4 of the radius)
   double cluster_tol = kDefaultClusterTol;  ///< relative frequency gap inside a cluster
 };
 
@@ -68,12 +68,12 @@ class TriangleLocator {
 
 /// Both models' mode shapes on the common points (3 rows per point: the translations).
 struct CommonPoints {
-  Eigen::MatrixXd phi_a, phi_b;          ///< (3 P x N_a), (3 P x N_b)
-  std::vector<int> node_a;               ///< per point: A's node
-  int matched = 0;                       ///< points where a node of B matched by position
-  int interpolated = 0;                  ///< membrane points interpolated in B's triangles
-  double max_match_distance = 0;         ///< [m]
-  double max_interpolation_distance = 0; ///< [m] largest distance to B's nearest triangle
+  Eigen::MatrixXd phi_a, phi_b;           ///< (3 P x N_a), (3 P x N_b)
+  std::vector<int> node_a;                ///< per point: A's node
+  int matched = 0;                        ///< points where a node of B matched by position
+  int interpolated = 0;                   ///< membrane points interpolated in B's triangles
+  double max_match_distance = 0;          ///< [m]
+  double max_interpolation_distance = 0;  ///< [m] largest distance to B's nearest triangle
 };
 
 /// The common points of \p a and \p b: every node of A that a node of B matches by position

@@ -21,33 +21,33 @@
 namespace sail {
 
 /// The verdict rule's constants (docs/fem_validation.md, "A verdict per mode").
-inline constexpr double kConvergenceTol = 0.01;       ///< last change and error bound: 1 %
-inline constexpr double kMinPairSubspaceMac = 0.9;    ///< same shapes on every level
-inline constexpr double kMinPlausibleOrder = 0.8;     ///< observed order p accepted in
-inline constexpr double kMaxPlausibleOrder = 3.0;     ///< [kMinPlausibleOrder, kMaxPlausibleOrder]
+inline constexpr double kConvergenceTol = 0.01;     ///< last change and error bound: 1 %
+inline constexpr double kMinPairSubspaceMac = 0.9;  ///< same shapes on every level
+inline constexpr double kMinPlausibleOrder = 0.8;   ///< observed order p accepted in
+inline constexpr double kMaxPlausibleOrder = 3.0;   ///< [kMinPlausibleOrder, kMaxPlausibleOrder]
 inline constexpr double kMaxRigidFrequencyRatio = 1e-3;  ///< rigid / first elastic frequency
 
 struct ConvergenceStudy {
-  bool scalloped = false;               ///< mesh family: false straight (divisions), true scalloped
-  double c = 0;                         ///< [N/m] straight: corner-force scale held fixed
-  std::vector<double> mesh_parameter;   ///< divisions n, 2n[, 3n] or element size h, h/2[, h/4] [m]
-  std::vector<double> h;                ///< relative mesh size per level: 1, 1/2, 1/3 or 1, 1/2, 1/4
-  std::vector<Eigen::VectorXd> f;       ///< [Hz] per level: frequency paired with base mode k
-                                        ///< (its position in the partner cluster; NaN if unpaired)
-  std::vector<Eigen::VectorXd> mac;     ///< per level: subspace MAC of base mode k's cluster
-                                        ///< against that level (1 for the base)
-  Eigen::VectorXd f_extrapolated;       ///< [Hz] Richardson limit per base mode
-  Eigen::VectorXd order;                ///< fitted order p per base mode (NaN with two levels)
-  Eigen::VectorXd relative_change;      ///< (f_L - f_{L-1}) / f_{L-1} of the last two levels
-  Eigen::VectorXd extrapolated_error;   ///< |f_L - f_extrapolated| / f_extrapolated
-  std::vector<int> unconverged;         ///< base modes whose last change exceeds tol
+  bool scalloped = false;              ///< mesh family: false straight (divisions), true scalloped
+  double c = 0;                        ///< [N/m] straight: corner-force scale held fixed
+  std::vector<double> mesh_parameter;  ///< divisions n, 2n[, 3n] or element size h, h/2[, h/4] [m]
+  std::vector<double> h;               ///< relative mesh size per level: 1, 1/2, 1/3 or 1, 1/2, 1/4
+  std::vector<Eigen::VectorXd> f;      ///< [Hz] per level: frequency paired with base mode k
+                                       ///< (its position in the partner cluster; NaN if unpaired)
+  std::vector<Eigen::VectorXd> mac;    ///< per level: subspace MAC of base mode k's cluster
+                                       ///< against that level (1 for the base)
+  Eigen::VectorXd f_extrapolated;      ///< [Hz] Richardson limit per base mode
+  Eigen::VectorXd order;               ///< fitted order p per base mode (NaN with two levels)
+  Eigen::VectorXd relative_change;     ///< (f_L - f_{L-1}) / f_{L-1} of the last two levels
+  Eigen::VectorXd extrapolated_error;  ///< |f_L - f_extrapolated| / f_extrapolated
+  std::vector<int> unconverged;        ///< base modes whose last change exceeds tol
   double tol = kConvergenceTol;
   double cluster_tol = kDefaultClusterTol;
-  std::vector<ModeCluster> clusters;    ///< of the base model
+  std::vector<ModeCluster> clusters;  ///< of the base model
 
   // --- checks --------------------------------------------------------------------------
-  std::vector<double> rigid_ratio;  ///< per level: max of the six rigid frequencies / f_1
-  double shift = 0, shift_other = 0;  ///< [rad^2/s^2] base shift and the one it is checked with
+  std::vector<double> rigid_ratio;      ///< per level: max of the six rigid frequencies / f_1
+  double shift = 0, shift_other = 0;    ///< [rad^2/s^2] base shift and the one it is checked with
   double shift_max_frequency_diff = 0;  ///< max_k |f_k(shift) - f_k(other)| / f_k
   double shift_min_subspace_mac = 0;    ///< min over modes of the clusters' subspace MAC
 

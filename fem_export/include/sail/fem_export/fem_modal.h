@@ -13,8 +13,8 @@
 
 #include "sail/common/choices.h"
 #include "sail/fem_export/fem_structure.h"
-#include "sail/modal_model/modal_model.h"
 #include "sail/fem_export/sail_fem.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace sail {
 
@@ -109,8 +109,8 @@ struct ExportOptions {
   int pool = 0;                    ///< candidate modes for Participation (0: max(3 N, N + 60))
   double shift = 0;                ///< [rad^2/s^2] eigen-solve shift (0: automatic)
   bool membrane_one_point_mass = false;  ///< M3D3-like membrane mass (validation only)
-  std::string source_file;         ///< for provenance
-  std::string command_line;        ///< for provenance
+  std::string source_file;               ///< for provenance
+  std::string command_line;              ///< for provenance
 };
 
 /// What the export measured, for the console and the tests.

@@ -37,10 +37,10 @@ struct MembraneElement {
 
 /// Pre-tensioned cable between two nodes (their translations; either may have rotations).
 struct CableElement {
-  int n1 = 0, n2 = 0;  ///< node indices
-  double EA = 0;       ///< [N] axial stiffness E A
-  double mu = 0;       ///< [kg/m] mass per length rho A
-  double tension = 0;  ///< [N] pre-stress tension N (> 0)
+  int n1 = 0, n2 = 0;    ///< node indices
+  double EA = 0;         ///< [N] axial stiffness E A
+  double mu = 0;         ///< [kg/m] mass per length rho A
+  double tension = 0;    ///< [N] pre-stress tension N (> 0)
   bool sliding = false;  ///< geometric stiffness transverse only (calcCableStiffness)
 };
 

@@ -67,13 +67,13 @@ struct MembraneDescription {
 /// default; when off, nothing of the model changes and the resolved description omits the
 /// section (so existing model files and cache keys stay as they were).
 struct EdgeCordDescription {
-  bool enabled = false;         ///< add the cords
-  CordEdges edges = CordEdges::Outer;                 ///< key edge_cord.edges
+  bool enabled = false;                                ///< add the cords
+  CordEdges edges = CordEdges::Outer;                  ///< key edge_cord.edges
   CordAttachment attachment = CordAttachment::Bonded;  ///< key edge_cord.attachment
-  double tension = 0.5;         ///< [N] cord tension T (bonded: mean tension in the pre-stress)
-  double area = 7.854e-7;       ///< [m^2] cord cross-section (1 mm diameter)
-  double youngs_modulus = 65e9; ///< [Pa] E (liquid-crystal polymer fibre such as Vectran)
-  double density = 1400.0;      ///< [kg/m^3] rho
+  double tension = 0.5;          ///< [N] cord tension T (bonded: mean tension in the pre-stress)
+  double area = 7.854e-7;        ///< [m^2] cord cross-section (1 mm diameter)
+  double youngs_modulus = 65e9;  ///< [Pa] E (liquid-crystal polymer fibre such as Vectran)
+  double density = 1400.0;       ///< [kg/m^3] rho
   bool allEdges() const { return edges == CordEdges::All; }
   bool sliding() const { return attachment == CordAttachment::Sliding; }
 };
@@ -103,14 +103,14 @@ struct SailDescription {
   /// [N/m] if > 0, the corner-force scale c used directly instead of the centroid target
   /// (mesh-convergence studies at a fixed load); 0: scale to centroid_von_mises.
   double corner_force_scale = 0.0;
-  bool tension_field = false;  ///< drop compressive principal stresses in K_sigma
+  bool tension_field = false;     ///< drop compressive principal stresses in K_sigma
   EdgeCordDescription edge_cord;  ///< section `edge_cord` (off by default)
   ScallopDescription scallop;     ///< section `scallop` (membrane.edges: scalloped only)
-  double hub_mass = 291.05;    ///< [kg] hub point mass
+  double hub_mass = 291.05;       ///< [kg] hub point mass
   Eigen::Vector3d hub_inertia{1014.35, 1014.35, 36.56};  ///< [kg m^2] diag about B axes
   double vane_mass = 0.58;                               ///< [kg] point mass at each boom tip
   Eigen::Vector3d vane_inertia{0.0, 0.0, 0.0};           ///< [kg m^2] diag about B axes, at the tip
-  double vane_leg = 15.0;         ///< [m] legs of the right isosceles vane; A_v = leg^2 / 2
+  double vane_leg = 15.0;  ///< [m] legs of the right isosceles vane; A_v = leg^2 / 2
   double srp_pressure = kSolarPressure1AU;  ///< [N/m^2] P, used to weigh loads in mode selection
 
   std::string source_file = "<defaults>";  ///< file the description came from
@@ -128,8 +128,9 @@ struct SailDescription {
 
 /// Parses and validates a sail description from YAML text. Missing keys keep the defaults of
 /// SailDescription (listed in defaults_used); unknown keys, duplicate keys and out-of-range
-/// values throw InputError (a std::invalid_argument, sail/common/errors.h) naming \p source, the key,
-/// the value, its unit and the valid range. Empty, comment-only and non-mapping text is refused.
+/// values throw InputError (a std::invalid_argument, sail/common/errors.h) naming \p source, the
+/// key, the value, its unit and the valid range. Empty, comment-only and non-mapping text is
+/// refused.
 SailDescription parseSailDescription(const std::string& yaml_text, const std::string& source);
 
 /// Reads \p path and parses it (parseSailDescription). Throws IoError (a std::runtime_error) if

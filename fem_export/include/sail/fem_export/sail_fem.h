@@ -37,10 +37,10 @@ struct PrestressReport {
                                 ///< each cord's mean tension is edge_cord.tension)
   double cord_tension_max = 0;  ///< [N] largest edge-cord element tension (0: no cords)
   // Scalloped family (sail.scalloped()): the imposed uniform state and its exact values.
-  double membrane_stress = 0;          ///< [Pa] sigma imposed in every membrane element
-  double outer_cord_tension_exact = 0; ///< [N] sigma t R of the outer arcs (continuous arc)
-  double boom_cord_tension_exact = 0;  ///< [N] sigma t R of the arcs beside the booms
-  double boom_compression_exact = 0;   ///< [N] each boom's compression from the exact cords
+  double membrane_stress = 0;           ///< [Pa] sigma imposed in every membrane element
+  double outer_cord_tension_exact = 0;  ///< [N] sigma t R of the outer arcs (continuous arc)
+  double boom_cord_tension_exact = 0;   ///< [N] sigma t R of the arcs beside the booms
+  double boom_compression_exact = 0;    ///< [N] each boom's compression from the exact cords
   /// [-] largest nodal force imbalance of membrane plus cords away from the corners, over
   /// sigma t times the mean arc segment (0 for an exact discrete equilibrium, up to round-off)
   double equilibrium_residual = 0;

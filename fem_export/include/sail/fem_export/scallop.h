@@ -25,7 +25,7 @@ struct EdgeArc {
   Eigen::Vector2d a = Eigen::Vector2d::Zero();       ///< [m] start corner
   Eigen::Vector2d b = Eigen::Vector2d::Zero();       ///< [m] end corner
   Eigen::Vector2d center = Eigen::Vector2d::Zero();  ///< [m] centre of curvature (outside)
-  double chord = 0;       ///< [m] |b - a|
+  double chord = 0;                                  ///< [m] |b - a|
   double sag = 0;         ///< [m] depth of the arc below the chord's midpoint
   double radius = 0;      ///< [m] R = (chord^2 / 4 + sag^2) / (2 sag)
   double half_angle = 0;  ///< [rad] half the arc's opening angle: the angle between the chord
@@ -55,14 +55,14 @@ double calcScallopStress(const SailDescription& sail);
 
 /// What the exact (continuous) scalloped equilibrium puts on the structure.
 struct ScallopLoads {
-  double stress = 0;                ///< [Pa] sigma
-  double outer_cord_tension = 0;    ///< [N] sigma t R of the outer arcs
-  double boom_cord_tension = 0;     ///< [N] sigma t R of the arcs beside the booms
-  double boom_compression = 0;      ///< [N] axial force in each boom at its tip (> 0: compression)
-  double euler_load_free_tip = 0;   ///< [N] pi^2 E I / (4 L_b^2)
-  double tip_corner_angle = 0;      ///< [rad] membrane angle left at a tip: pi/4 - both half angles
-  double hub_corner_angle = 0;      ///< [rad] membrane angle left at the hub: pi/2 - 2 half angles
-  double membrane_area = 0;         ///< [m^2] all four quadrants (triangles minus segments)
+  double stress = 0;               ///< [Pa] sigma
+  double outer_cord_tension = 0;   ///< [N] sigma t R of the outer arcs
+  double boom_cord_tension = 0;    ///< [N] sigma t R of the arcs beside the booms
+  double boom_compression = 0;     ///< [N] axial force in each boom at its tip (> 0: compression)
+  double euler_load_free_tip = 0;  ///< [N] pi^2 E I / (4 L_b^2)
+  double tip_corner_angle = 0;     ///< [rad] membrane angle left at a tip: pi/4 - both half angles
+  double hub_corner_angle = 0;     ///< [rad] membrane angle left at the hub: pi/2 - 2 half angles
+  double membrane_area = 0;        ///< [m^2] all four quadrants (triangles minus segments)
 };
 
 /// The loads of the exact solution (cord tensions, boom compression from the four cords that

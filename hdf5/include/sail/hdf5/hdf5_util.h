@@ -11,9 +11,9 @@
 ///   at random places: our exceptions carry HDF5's innermost reason and no HDF5 stack dump
 ///   reaches the user.
 /// - Whole files (the model) are built in memory with the core driver and written to disk by
-///   sail::writeFileAtomically (sail/common/files.h): HDF5 never sees a disk error. HDF5 1.10 crashes (SIGSEGV in
-///   H5F__close) closing a file after a failed write on a full disk; this way a full disk is
-///   an ordinary write(2) error, the temporary is removed and nothing is published.
+///   sail::writeFileAtomically (sail/common/files.h): HDF5 never sees a disk error. HDF5 1.10
+///   crashes (SIGSEGV in H5F__close) closing a file after a failed write on a full disk; this way a
+///   full disk is an ordinary write(2) error, the temporary is removed and nothing is published.
 ///
 /// HDF5's error state is per process in Debian's serial (not thread-safe) build: like every
 /// HDF5 call, these must not run concurrently in two threads.

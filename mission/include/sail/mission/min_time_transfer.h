@@ -26,29 +26,29 @@ struct PlanarTransferProblem {
 
 /// Numerical settings of the solver.
 struct TransferSolverOptions {
-  int steps = 4000;            ///< RK4 steps over the transfer in the shooting, >= 100
-  int profile_samples = 400;   ///< rows of the profile table, >= 2
-  double tolerance = 1e-11;    ///< terminal residual (2-norm, canonical units) to reach
+  int steps = 4000;           ///< RK4 steps over the transfer in the shooting, >= 100
+  int profile_samples = 400;  ///< rows of the profile table, >= 2
+  double tolerance = 1e-11;   ///< terminal residual (2-norm, canonical units) to reach
   int max_newton_iterations = 60;
 };
 
 /// One row of the optimal profile.
 struct TransferSample {
-  double t;          ///< canonical time since departure
-  double r;          ///< radius [AU]
-  double u;          ///< radial velocity [canonical]
-  double v;          ///< transverse velocity [canonical]
-  double theta;      ///< polar angle travelled [rad]
-  double cone;       ///< cone angle [rad], in [-pi/2, pi/2]
+  double t;      ///< canonical time since departure
+  double r;      ///< radius [AU]
+  double u;      ///< radial velocity [canonical]
+  double v;      ///< transverse velocity [canonical]
+  double theta;  ///< polar angle travelled [rad]
+  double cone;   ///< cone angle [rad], in [-pi/2, pi/2]
 };
 
 /// The solved transfer.
 struct PlanarTransferSolution {
-  double time_of_flight = 0;       ///< [canonical]
-  double transfer_angle = 0;       ///< theta(tf) - theta(0) [rad]
-  Eigen::Vector3d costates0;       ///< lambda_r, lambda_u, lambda_v at departure (H = 0 scale)
-  double terminal_residual = 0;    ///< 2-norm of (r - rf, u, v - vf) at tf
-  double hamiltonian_spread = 0;   ///< max |1 + lambda . f| along the transfer (0 in theory)
+  double time_of_flight = 0;          ///< [canonical]
+  double transfer_angle = 0;          ///< theta(tf) - theta(0) [rad]
+  Eigen::Vector3d costates0;          ///< lambda_r, lambda_u, lambda_v at departure (H = 0 scale)
+  double terminal_residual = 0;       ///< 2-norm of (r - rf, u, v - vf) at tf
+  double hamiltonian_spread = 0;      ///< max |1 + lambda . f| along the transfer (0 in theory)
   double step_refinement_change = 0;  ///< |tf(2 steps) - tf(steps)| / tf: the RK4 error
   int newton_iterations = 0;
   std::vector<TransferSample> profile;

@@ -36,12 +36,12 @@ struct CartesianState {
 /// the argument of periapsis is 0 and the true anomaly is counted from the ascending node (or
 /// from the x axis when the orbit is also equatorial).
 struct OrbitElements {
-  double a = 1;           ///< semi-major axis
-  double e = 0;           ///< eccentricity, [0, 1)
-  double i = 0;           ///< inclination, [0, pi]
-  double raan = 0;        ///< right ascension of the ascending node
-  double argp = 0;        ///< argument of periapsis
-  double nu = 0;          ///< true anomaly
+  double a = 1;     ///< semi-major axis
+  double e = 0;     ///< eccentricity, [0, 1)
+  double i = 0;     ///< inclination, [0, pi]
+  double raan = 0;  ///< right ascension of the ascending node
+  double argp = 0;  ///< argument of periapsis
+  double nu = 0;    ///< true anomaly
 };
 
 /// The elements of the orbit through \p s about a centre of parameter \p mu. Throws
@@ -74,8 +74,7 @@ using SteeringLaw = std::function<Eigen::Vector3d(double t, const CartesianState
 /// Propagates a point-mass sail (two-body gravity \p mu plus idealSailAcceleration with
 /// \p a_c at \p r_ref, normal from \p law) over \p duration with \p steps fixed RK4 steps.
 /// An empty \p law or a_c = 0 gives Kepler motion.
-CartesianState propagatePointMassSail(const CartesianState& s0, double mu, double a_c,
-                                      double r_ref, const SteeringLaw& law, double duration,
-                                      int steps);
+CartesianState propagatePointMassSail(const CartesianState& s0, double mu, double a_c, double r_ref,
+                                      const SteeringLaw& law, double duration, int steps);
 
 }  // namespace sail::mission

@@ -53,10 +53,10 @@ struct Provenance {
 /// own mesh first. NaN in a per-mode value means "not measurable" (the mode had no partner on a
 /// finer mesh, or no order could be observed).
 struct ModeConvergence {
-  std::string family;              ///< "straight" (membrane.divisions) or "scalloped" (element size)
-  Eigen::VectorXd mesh_parameter;  ///< (L) divisions (straight) or element size [m] (scalloped)
-  std::string criterion;           ///< the rule that decided `converged`, in words
-  Eigen::VectorXi converged;       ///< (N) 1: converged, 0: not
+  std::string family;  ///< "straight" (membrane.divisions) or "scalloped" (element size)
+  Eigen::VectorXd mesh_parameter;      ///< (L) divisions (straight) or element size [m] (scalloped)
+  std::string criterion;               ///< the rule that decided `converged`, in words
+  Eigen::VectorXi converged;           ///< (N) 1: converged, 0: not
   Eigen::VectorXd relative_change;     ///< (N) (f_L - f_{L-1}) / f_{L-1}, the last two levels
   Eigen::VectorXd extrapolated_error;  ///< (N) |f_L - f_extrapolated| / f_extrapolated (Richardson)
   Eigen::VectorXd observed_order;      ///< (N) order p fitted from three levels (NaN with two)

@@ -4,8 +4,9 @@
 /// field of view and the image size, in one of three modes (docs/theory.md section 8).
 
 #include <Simbody.h>
-#include "sail/geometry/constants.h"
+
 #include "sail/geometry/camera_mode.h"
+#include "sail/geometry/constants.h"
 
 namespace sail {
 

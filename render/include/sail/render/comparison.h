@@ -28,8 +28,8 @@ struct ComparisonOptions {
   double scale = 0;                ///< deflection exaggeration, 0 = automatic (all runs alike)
   std::string model;               ///< model file, empty: the one named in the first states.h5
   MembraneColoring coloring = MembraneColoring::Smooth;
-  bool mp4 = true;                 ///< assemble comparison.mp4 (where ffmpeg is on the PATH)
-  double fps = 12;                 ///< [1/s] of the MP4
+  bool mp4 = true;  ///< assemble comparison.mp4 (where ffmpeg is on the PATH)
+  double fps = 12;  ///< [1/s] of the MP4
 };
 
 struct ComparisonResult {

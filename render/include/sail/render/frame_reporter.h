@@ -1,7 +1,8 @@
 #pragma once
 /// \file frame_reporter.h
 /// Frames during a run: a Simbody PeriodicEventReporter that renders the system every
-/// interval to `<directory>/frame_000123.png`, and MP4 assembly with ffmpeg (docs/theory.md section 8).
+/// interval to `<directory>/frame_000123.png`, and MP4 assembly with ffmpeg (docs/theory.md section
+/// 8).
 
 #include <Simbody.h>
 

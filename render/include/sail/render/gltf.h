@@ -30,11 +30,11 @@
 namespace sail {
 
 struct GltfOptions {
-  double exaggeration = 1;       ///< [-] > 0, deflection scale of the morph targets
-  double playbackSeconds = 20;   ///< [s] > 0, animation length (frames evenly in it if the
-                                 ///< simulation times are all equal, else proportional)
-  std::string title;             ///< shown by the viewer
-  std::vector<std::string> captions;  ///< one line per frame (or empty)
+  double exaggeration = 1;               ///< [-] > 0, deflection scale of the morph targets
+  double playbackSeconds = 20;           ///< [s] > 0, animation length (frames evenly in it if the
+                                         ///< simulation times are all equal, else proportional)
+  std::string title;                     ///< shown by the viewer
+  std::vector<std::string> captions;     ///< one line per frame (or empty)
   std::array<double, 3> sun_I{0, 0, 1};  ///< Sun direction in Ground (drawn yellow)
 };
 

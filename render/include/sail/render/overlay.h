@@ -21,8 +21,8 @@ using Rgb = std::array<double, 3>;
 using Colormap = std::function<Rgb(double value, double vmin, double vmax)>;
 
 /// The legend colormap used when none is given: sail::calcDisplacementColor of
-/// simbody_sail/include/sail/simbody_sail/colormap.h (12 viridis bands), the map the sail's decorations
-/// use, so legend and membrane colours agree.
+/// simbody_sail/include/sail/simbody_sail/colormap.h (12 viridis bands), the map the sail's
+/// decorations use, so legend and membrane colours agree.
 Rgb calcLegendColor(double value, double vmin, double vmax);
 /// Continuous viridis (matplotlib, 17 samples linearly interpolated) of \p value over
 /// [vmin, vmax], clamped: the smooth per-vertex colours of the sail's membranes.

@@ -9,15 +9,15 @@
 
 #include <memory>
 #include <optional>
-#include <vector>
 #include <string>
+#include <vector>
 
-#include "sail/render/camera.h"
-#include "sail/simbody_sail/flexible_sail.h"
 #include "sail/modal_model/modal_model.h"
+#include "sail/render/camera.h"
 #include "sail/render/overlay.h"
 #include "sail/render/renderer.h"
 #include "sail/render/state_history.h"
+#include "sail/simbody_sail/flexible_sail.h"
 
 namespace sail {
 

@@ -43,9 +43,9 @@ struct StateHistoryInfo {
   int modes = 0;           ///< [-] number of modal coordinates N (>= 0)
   std::string controller;  ///< controller name, e.g. "attitude"
   std::string scenario;    ///< scenario name
-  /// fileChecksum() (sail/common/checksum.h) of the model file when the run started; empty: unknown.
-  /// The writer computes it from modelFile when left empty and the file is readable; readers
-  /// of the run (sail_render) refuse a model file whose checksum differs.
+  /// fileChecksum() (sail/common/checksum.h) of the model file when the run started; empty:
+  /// unknown. The writer computes it from modelFile when left empty and the file is readable;
+  /// readers of the run (sail_render) refuse a model file whose checksum differs.
   std::string modelChecksum;
 };
 

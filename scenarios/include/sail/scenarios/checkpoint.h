@@ -19,15 +19,15 @@
 /// keys sorted, so that the file's layout does not matter, its content does): a changed or
 /// damaged checkpoint is refused.
 
-#include "sail/scenarios/run_metrics.h"
-#include "sail/scenarios/scenario_config.h"
-#include "sail/scenarios/scenario_runner.h"
-#include "sail/scenarios/simulation.h"
-
 #include <Simbody.h>
 
 #include <string>
 #include <vector>
+
+#include "sail/scenarios/run_metrics.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
+#include "sail/scenarios/simulation.h"
 
 namespace sail {
 
@@ -84,14 +84,14 @@ struct Checkpoint {
   SavedState state;              ///< at the restart point (before the update at that time)
   double nextStepSize = 0;       ///< [s] the integrator's predicted next step there
   // --- bookkeeping ---
-  int csvRows = 0;               ///< rows of timeseries.csv written before the restart point
-  int stateRows = 0;             ///< rows of states.h5 written before it
+  int csvRows = 0;                 ///< rows of timeseries.csv written before the restart point
+  int stateRows = 0;               ///< rows of states.h5 written before it
   std::vector<RunSample> samples;  ///< the summary's samples so far (one per CSV row)
-  VaneRateStats vaneStats;       ///< vane-rate statistics before the update at that time
-  RunStatistics statistics;      ///< integrator statistics and wall times so far
-  double wallTime = 0;           ///< [s] wall time of the run so far
-  int resumes = 0;               ///< times this run was resumed before
-  double nextCheckpointTime = 0;  ///< [s] when the next periodic checkpoint is due
+  VaneRateStats vaneStats;         ///< vane-rate statistics before the update at that time
+  RunStatistics statistics;        ///< integrator statistics and wall times so far
+  double wallTime = 0;             ///< [s] wall time of the run so far
+  int resumes = 0;                 ///< times this run was resumed before
+  double nextCheckpointTime = 0;   ///< [s] when the next periodic checkpoint is due
 };
 
 /// "fnv1a64:<hex>" of a canonical text of every field of \p c that a run depends on

@@ -2,9 +2,9 @@
 /// \file model_cache.h
 /// The model cache of scenarios that give model.sail (docs/scenarios.md, docs/reliability.md).
 
-#include "sail/scenarios/scenario_config.h"
-
 #include <string>
+
+#include "sail/scenarios/scenario_config.h"
 
 namespace sail {
 

@@ -5,9 +5,9 @@
 /// these catch models that are valid but physically absurd (a scaled B_hat, a mode at MHz, a
 /// damping ratio of 1e12), which would otherwise run to nonsense or hang the integrator.
 
-#include "sail/modal_model/modal_model.h"
-
 #include <string>
+
+#include "sail/modal_model/modal_model.h"
 
 namespace sail {
 

@@ -7,11 +7,11 @@
 /// The parent shows one progress line for all runs, forwards SIGINT/SIGTERM to the children,
 /// reads their summary.json files back and draws the comparison figure.
 
-#include "sail/scenarios/scenario_config.h"
-#include "sail/scenarios/scenario_runner.h"
-
 #include <string>
 #include <vector>
+
+#include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_runner.h"
 
 namespace sail {
 

@@ -24,14 +24,14 @@ inline constexpr const char* kInheritedLockVariable = "SAIL_OUTPUT_LOCK_HELD";
 bool outputLockInherited(const std::string& dir);
 
 class OutputFolderLock {
-public:
+ public:
   explicit OutputFolderLock(const std::string& dir);
   ~OutputFolderLock();
   OutputFolderLock(const OutputFolderLock&) = delete;
   OutputFolderLock& operator=(const OutputFolderLock&) = delete;
   const std::string& path() const { return lock_.path(); }
 
-private:
+ private:
   FolderLock lock_;
   std::string folder_;  // absolute, normalised (the locks this process holds)
 };
@@ -43,13 +43,13 @@ private:
 /// caller must hold the parent's OutputFolderLock: the constructor removes leftovers of killed
 /// runs ("<parent>/.<name>.tmp-*", ".<name>.old-*").
 class StagedFolder {
-public:
+ public:
   explicit StagedFolder(const std::string& finalDir);
   ~StagedFolder();  ///< discards the temporary folder unless published
   StagedFolder(const StagedFolder&) = delete;
   StagedFolder& operator=(const StagedFolder&) = delete;
 
-  const std::string& path() const { return tmp_; }          ///< where to write
+  const std::string& path() const { return tmp_; }         ///< where to write
   const std::string& finalPath() const { return final_; }  ///< where it is published
   /// Publishes the folder; throws sail::IoError (naming the paths and the system's
   /// reason) if that fails, leaving the old folder in place.
@@ -58,7 +58,7 @@ public:
   void discard() noexcept;
   bool published() const { return published_; }
 
-private:
+ private:
   std::string final_, tmp_;
   bool published_ = false;
 };

@@ -4,9 +4,9 @@
 /// at the output interval. A separate function so that tests can feed it synthetic samples
 /// with known settling time, RMS and energy drift.
 
-#include "sail/scenarios/scenario_runner.h"
-
 #include <vector>
+
+#include "sail/scenarios/scenario_runner.h"
 
 namespace sail {
 

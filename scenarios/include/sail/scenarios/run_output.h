@@ -17,7 +17,7 @@ namespace sail {
 /// it to \p path, so a reader never sees a half-written file, and a run that fails or is
 /// interrupted still publishes the rows written so far (publish() is called on every exit).
 class CsvSeries {
-public:
+ public:
   /// \p header: column names; \p comments: lines written first, each prefixed with "# ".
   CsvSeries(std::string path, std::vector<std::string> header,
             const std::vector<std::string>& comments = {});
@@ -46,7 +46,7 @@ public:
   /// True after a failed write: publish() is refused, the destructor discards.
   bool broken() const { return broken_; }
 
-private:
+ private:
   std::string path_;
   std::vector<std::string> header_;
   std::ofstream out_;
@@ -59,12 +59,12 @@ private:
 /// Single-line progress bar on stderr: simulated time, percentage and speed (simulated
 /// seconds per wall second). Prints at most every 0.2 s; a final line on finish().
 class ProgressBar {
-public:
+ public:
   ProgressBar(std::string label, double total);
   void update(double t);
   void finish(double t, const std::string& status);
 
-private:
+ private:
   void print(double t, bool force);
   std::string label_;
   double total_;

@@ -3,11 +3,11 @@
 /// The outcome of a run (one name table) and the process-wide interrupt request that SIGINT,
 /// SIGTERM or a test sets. Light header: no Simbody.
 
-#include "sail/common/choices.h"
-#include "sail/common/errors.h"
-
 #include <stdexcept>
 #include <string>
+
+#include "sail/common/choices.h"
+#include "sail/common/errors.h"
 
 namespace sail {
 
@@ -40,10 +40,10 @@ inline RunStatus parseRunStatus(const std::string& name) {
 /// the frame reporter) when an interrupt was requested; Simulation::advanceTo turns it into
 /// RunStatus::Interrupted.
 class RunInterrupted : public std::runtime_error {
-public:
+ public:
   explicit RunInterrupted(double t);
   double time() const { return t_; }  ///< [s] simulated time at which it was noticed
-private:
+ private:
   double t_;
 };
 

@@ -10,7 +10,8 @@ struct ScenarioCliDefaults {
   /// The executable's name (in --help, --version and messages).
   std::string name = "sail_run";
   /// What the executable does (printed by --help after the usage).
-  std::string description = "Runs the scenario file SCENARIO.yaml: one run per controller it lists.";
+  std::string description =
+      "Runs the scenario file SCENARIO.yaml: one run per controller it lists.";
   /// A file in scenarios/configs/ that the executable runs (empty: the first positional
   /// argument is the scenario file, as for sail_run).
   std::string builtinScenario;
@@ -19,7 +20,9 @@ struct ScenarioCliDefaults {
   /// After the runs, write the side-by-side video of all runs to <out>/comparison/
   /// (frames and comparison.mp4; sail::renderComparison of render/comparison.h).
   bool comparisonVideo = false;
-  std::string usage = "sail_run SCENARIO.yaml [--out DIR] [--modes N] [--duration S] [--set key=value ...]\n       sail_run SCENARIO.yaml --resume OUT/CONTROLLER [same options as the run]";
+  std::string usage =
+      "sail_run SCENARIO.yaml [--out DIR] [--modes N] [--duration S] [--set key=value ...]\n       "
+      "sail_run SCENARIO.yaml --resume OUT/CONTROLLER [same options as the run]";
 };
 
 /// Parses the arguments (sail::cli::Tool, docs/command_line.md), runs the scenario, prints where

@@ -5,7 +5,6 @@
 /// suggestion; `--set key=value` overrides are applied before validation.
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -74,65 +73,65 @@ std::string integratorSetting(const ScenarioConfig& config);
 
 /// A validated scenario. Angles are stored in radians (the file holds degrees).
 struct ScenarioConfig {
-  std::string name = "scenario";       ///< output sub-folder name
-  std::string sourceFile;              ///< scenario file as given ("" for built-in defaults)
+  std::string name = "scenario";  ///< output sub-folder name
+  std::string sourceFile;         ///< scenario file as given ("" for built-in defaults)
 
   // --- model ---------------------------------------------------------------------------
-  std::string modelFile;               ///< a modal model .h5; or
-  std::string sailFile;                ///< a sail description exported on demand (cached)
-  int exportModes = 100;               ///< modes fem_export computes for the cache
+  std::string modelFile;  ///< a modal model .h5; or
+  std::string sailFile;   ///< a sail description exported on demand (cached)
+  int exportModes = 100;  ///< modes fem_export computes for the cache
   ExportSelection exportSelect = ExportSelection::Count;  ///< model.select (fem_export --select)
-  std::string cacheDir = "cache/models";  ///< where exported models are kept
-  int modes = 100;                     ///< elastic modes kept in the simulation
+  std::string cacheDir = "cache/models";                  ///< where exported models are kept
+  int modes = 100;                                        ///< elastic modes kept in the simulation
 
   // --- controllers ---------------------------------------------------------------------
   std::vector<RunController> controllers{ControllerType::Attitude, ControllerType::Av1,
                                          ControllerType::Av2};  ///< one run each
-  double k = 5.0;                      ///< [N m] proportional gain (Eq. 20)
-  double kPrime = 2500.0;              ///< [N m s/rad] attitude-law derivative gain
-  double kV = -1.0;                    ///< [N s/m] av-law tip-velocity gain; < 0: k'/(2 L_b^2)
-  bool estimator = false;              ///< av2 uses the Eq. 36-38 velocity estimate
-  double estimatorCutoffHz = 1e-3;     ///< [Hz] low-pass cut-off of the estimator
-  double controlRateHz = 10.0;         ///< [Hz] sample-and-hold rate
+  double k = 5.0;                   ///< [N m] proportional gain (Eq. 20)
+  double kPrime = 2500.0;           ///< [N m s/rad] attitude-law derivative gain
+  double kV = -1.0;                 ///< [N s/m] av-law tip-velocity gain; < 0: k'/(2 L_b^2)
+  bool estimator = false;           ///< av2 uses the Eq. 36-38 velocity estimate
+  double estimatorCutoffHz = 1e-3;  ///< [Hz] low-pass cut-off of the estimator
+  double controlRateHz = 10.0;      ///< [Hz] sample-and-hold rate
 
   // --- sensors (the controllers' seeded Gaussian noise and constant bias) ----------------
-  SensorNoiseOptions sensors;          ///< sensors.*: angles in rad, rates in rad/s, m/s
+  SensorNoiseOptions sensors;  ///< sensors.*: angles in rad, rates in rad/s, m/s
 
   // --- allocation ----------------------------------------------------------------------
-  double w1 = 0.5, w2 = 0.5;           ///< [-] Eq. 4 weights
-  double slewRateLimit = 0.0;          ///< [rad/s] vane slew limit, 0 = none
-  double lagTimeConstant = 0.0;        ///< [s] vane first-order lag, 0 = none
+  double w1 = 0.5, w2 = 0.5;     ///< [-] Eq. 4 weights
+  double slewRateLimit = 0.0;    ///< [rad/s] vane slew limit, 0 = none
+  double lagTimeConstant = 0.0;  ///< [s] vane first-order lag, 0 = none
 
   // --- environment ---------------------------------------------------------------------
   Eigen::Vector3d sunDirection_I{0, 0, 1};  ///< Sun unit vector in I
-  double pressure = kSolarPressure1AU;  ///< [Pa] P
-  bool membraneSrp = true;             ///< SRP on the membranes
-  bool paperLinear = false;            ///< cancel the gyroscopic torque (docs/theory.md section 7)
-  double initialModalRate = 0.0;       ///< [kg^1/2 m/s] initial eta_dot of every mode
+  double pressure = kSolarPressure1AU;      ///< [Pa] P
+  bool membraneSrp = true;                  ///< SRP on the membranes
+  bool paperLinear = false;       ///< cancel the gyroscopic torque (docs/theory.md section 7)
+  double initialModalRate = 0.0;  ///< [kg^1/2 m/s] initial eta_dot of every mode
 
   // --- attitude ------------------------------------------------------------------------
-  Eigen::Vector3d initialEuler{0, 0, 0};   ///< [rad] x1-x2-x3 body-fixed
+  Eigen::Vector3d initialEuler{0, 0, 0};                     ///< [rad] x1-x2-x3 body-fixed
   Eigen::Vector3d targetEuler{kPi / 3, -kPi / 3, -kPi / 4};  ///< [rad]
   Eigen::Vector3d initialRate_B{0, 0, 0};  ///< [rad/s] initial angular velocity in B
 
   // --- integration ---------------------------------------------------------------------
-  double duration = 6000.0;            ///< [s]
+  double duration = 6000.0;  ///< [s]
   /// simulation.integrator as given; std::nullopt (the key absent): the default of the run,
   /// which depends on whether it is controlled (runIntegrator).
   std::optional<IntegratorType> integrator;
-  double accuracy = 1e-6;              ///< [-] integrator relative accuracy
+  double accuracy = 1e-6;  ///< [-] integrator relative accuracy
 
   // --- output --------------------------------------------------------------------------
-  double outputInterval = 1.0;         ///< [s] timeseries and states.h5 sample interval
-  bool writeStates = true;             ///< states.h5
-  bool plots = true;                   ///< plots/*.png with gnuplot
+  double outputInterval = 1.0;  ///< [s] timeseries and states.h5 sample interval
+  bool writeStates = true;      ///< states.h5
+  bool plots = true;            ///< plots/*.png with gnuplot
   /// [s] checkpoint.json every this much simulated time and at SIGINT/SIGTERM, for
   /// `sail_run --resume` (docs/checkpoints.md); 0 = off.
   double checkpointInterval = 0.0;
-  bool frames = false;                 ///< rendered frames/ during the run
-  double frameInterval = 100.0;        ///< [s]
+  bool frames = false;                       ///< rendered frames/ during the run
+  double frameInterval = 100.0;              ///< [s]
   int frameWidth = 1280, frameHeight = 720;  ///< [px]
-  double deflectionScale = 1000.0;     ///< [-] exaggeration of elastic displacement in frames
+  double deflectionScale = 1000.0;           ///< [-] exaggeration of elastic displacement in frames
   CameraMode camera = CameraMode::ChaseBody;  ///< frames.camera (cameraModes() names)
 };
 
@@ -153,6 +152,5 @@ ScenarioConfig loadScenario(const std::string& path, const std::vector<Override>
 ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sourceName,
                              const std::string& baseDir,
                              const std::vector<Override>& overrides = {});
-
 
 }  // namespace sail

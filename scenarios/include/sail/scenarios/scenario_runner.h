@@ -4,16 +4,16 @@
 /// sail, one run per controller, outputs in <out>/<controller>/ (docs/theory.md section 8):
 /// timeseries.csv, summary.json, states.h5, plots/, frames/.
 
-#include "sail/scenarios/model_cache.h"
-#include "sail/modal_model/modal_model.h"
-#include "sail/scenarios/run_output.h"
-#include "sail/scenarios/run_status.h"
-#include "sail/scenarios/scenario_config.h"
-
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/model_cache.h"
+#include "sail/scenarios/run_output.h"
+#include "sail/scenarios/run_status.h"
+#include "sail/scenarios/scenario_config.h"
 
 namespace sail {
 
@@ -51,26 +51,26 @@ std::optional<ModeConvergenceSummary> summarizeModeConvergence(const ModalModel&
                                                                const std::string& modelFile);
 
 struct RunSummary {
-  std::string controller;          ///< attitude | av1 | av2 | none
+  std::string controller;                 ///< attitude | av1 | av2 | none
   RunStatus status = RunStatus::Running;  ///< completed | interrupted | failed at the end
-  std::string reason;              ///< why, when not completed
-  std::string outDir;              ///< <out>/<controller>
+  std::string reason;                     ///< why, when not completed
+  std::string outDir;                     ///< <out>/<controller>
   int modes = 0;
-  double simTime = 0;              ///< [s] simulated
-  double wallTime = 0;             ///< [s]
+  double simTime = 0;                ///< [s] simulated
+  double wallTime = 0;               ///< [s]
   double finalAttitudeErrorDeg = 0;  ///< [deg] principal angle of q_e at the end
-  double settlingTime = 0;         ///< [s] last time the principal error exceeded 1 deg
-  double peakVaneRateDegS = 0;     ///< [deg/s] max rotation rate of a vane plane between commands
+  double settlingTime = 0;           ///< [s] last time the principal error exceeded 1 deg
+  double peakVaneRateDegS = 0;       ///< [deg/s] max rotation rate of a vane plane between commands
   double peakVaneAngleRateDegS = 0;  ///< [deg/s] max |d alpha|/dt (counts seam jumps)
-  double meanVaneRateDegS = 0;     ///< [deg/s] mean over updates of the fastest vane's plane rate
-  double b1TipVelocityRms = 0;     ///< [m/s] RMS elastic b1-tip velocity, last 20 % of the run
-  double s1VelocityRms = 0;        ///< [m/s] RMS elastic s1 velocity, last 20 %
-  double energyDriftRel = 0;       ///< [-] (E_end - E_0)/E_0, only for unforced runs
+  double meanVaneRateDegS = 0;       ///< [deg/s] mean over updates of the fastest vane's plane rate
+  double b1TipVelocityRms = 0;       ///< [m/s] RMS elastic b1-tip velocity, last 20 % of the run
+  double s1VelocityRms = 0;          ///< [m/s] RMS elastic s1 velocity, last 20 %
+  double energyDriftRel = 0;         ///< [-] (E_end - E_0)/E_0, only for unforced runs
   bool energyDriftMeaningful = false;
-  double kV = 0;                   ///< [N s/m] tip-velocity gain used
+  double kV = 0;                                         ///< [N s/m] tip-velocity gain used
   IntegratorType integrator = IntegratorType::RkMerson;  ///< the integrator the run used
-  RunStatistics statistics;        ///< integrator statistics and wall-time split
-  int resumes = 0;                 ///< times the run was continued from a checkpoint
+  RunStatistics statistics;  ///< integrator statistics and wall-time split
+  int resumes = 0;           ///< times the run was continued from a checkpoint
   std::optional<ModeConvergenceSummary> modeConvergence;  ///< when the model file has a verdict
 };
 

@@ -16,24 +16,24 @@
 /// RunStatus::Interrupted. The same watch stops the run with NumericalFailure when a state
 /// variable becomes non-finite, naming the time and the quantity.
 
-#include "sail/controllers/control.h"
-#include "sail/controllers/controllers.h"
-#include "sail/simbody_sail/flexible_sail.h"
-#include "sail/modal_model/modal_model.h"
-#include "sail/scenarios/run_status.h"
-#include "sail/scenarios/scenario_config.h"
-
 #include <Simbody.h>
 
 #include <functional>
 #include <memory>
 #include <string>
 
+#include "sail/controllers/control.h"
+#include "sail/controllers/controllers.h"
+#include "sail/modal_model/modal_model.h"
+#include "sail/scenarios/run_status.h"
+#include "sail/scenarios/scenario_config.h"
+#include "sail/simbody_sail/flexible_sail.h"
+
 namespace sail {
 
 /// A state variable became NaN or infinite; what() names the time and the quantity.
 class NumericalFailure : public std::runtime_error {
-public:
+ public:
   using std::runtime_error::runtime_error;
 };
 
@@ -52,7 +52,7 @@ struct VaneRateStats {
 /// restartPoint(state), when set, before it changes anything. Its memory must live in the
 /// State (discrete variables), so that a run can be resumed from a checkpoint.
 class ExternalController : public SimTK::PeriodicEventHandler {
-public:
+ public:
   using SimTK::PeriodicEventHandler::PeriodicEventHandler;
   /// Set by Simulation::setRestartPointListener; called with the State just before an update.
   std::function<void(const SimTK::State&)> restartPoint;
@@ -62,7 +62,7 @@ public:
 SimTK::Integrator* makeIntegrator(IntegratorType type, const SimTK::MultibodySystem& system);
 
 class Simulation {
-public:
+ public:
   /// Builds the system with \p controller's handler (std::nullopt: none). Throws
   /// sail::InputError if config.modes exceeds the model's modes (naming model.modes and
   /// \p modelName).
@@ -123,12 +123,12 @@ public:
   void setStopPoll(std::function<bool()> poll, int everyEvaluations);
 
   // --- after initialize() --------------------------------------------------------------
-  /// Advances to \p t [s] (>= time(), finite: a non-finite \p t is a sail::InputError). Returns Completed when \p t was reached, Interrupted
-  /// when an interrupt was requested (the State is then the last one the integrator reached).
-  /// Throws NumericalFailure for non-finite state and whatever the integrator or an output
-  /// throws (e.g. a full disk).
+  /// Advances to \p t [s] (>= time(), finite: a non-finite \p t is a sail::InputError). Returns
+  /// Completed when \p t was reached, Interrupted when an interrupt was requested (the State is
+  /// then the last one the integrator reached). Throws NumericalFailure for non-finite state and
+  /// whatever the integrator or an output throws (e.g. a full disk).
   RunStatus advanceTo(double t);
-  double time() const;                  ///< [s] current simulated time
+  double time() const;                   ///< [s] current simulated time
   const SimTK::State& getState() const;  ///< the current State (realized to Velocity)
   /// Changes the current State (e.g. vane angles with controller "none") and tells the
   /// integrator so; \p f must not change the time or the topology.
@@ -136,7 +136,7 @@ public:
 
   // --- parts -----------------------------------------------------------------------------
   const ScenarioConfig& getConfig() const;
-  const std::string& getControllerName() const;  ///< toString(getRunController())
+  const std::string& getControllerName() const;   ///< toString(getRunController())
   const RunController& getRunController() const;  ///< std::nullopt for no controller
   const SimTK::MultibodySystem& getSystem() const;
   SimTK::MultibodySystem& updSystem();
@@ -144,7 +144,7 @@ public:
   const SimTK::MobilizedBody::Free& getBody() const;
   /// The controller handler, or nullptr for "none".
   const CollocatedController* getController() const;
-  const VaneRateStats& getVaneRateStats() const;  ///< filled by the controller's updates
+  const VaneRateStats& getVaneRateStats() const;   ///< filled by the controller's updates
   const SimTK::Integrator& getIntegrator() const;  ///< only after initialize()
   SimTK::Integrator& updIntegrator();
   /// The integrator initialize() creates: runIntegrator(config, controlled), controlled = a
@@ -155,7 +155,7 @@ public:
   /// True when total energy should be conserved (no controller, no Sun pressure).
   bool isUnforced() const;
 
-private:
+ private:
   class Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -5,17 +5,17 @@
 /// controllers/, render/ and scenarios/ program against these declarations: changing one
 /// means updating every user in the same commit.
 
-#include "sail/geometry/frames.h"
-#include "sail/geometry/optics.h"
-#include "sail/modal_model/modal_model.h"
-
 #include <Simbody.h>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // users cross vectors of the outputs
-
 #include <array>
 #include <functional>
 #include <memory>
+
+#include "sail/geometry/frames.h"
+#include "sail/geometry/optics.h"
+#include "sail/modal_model/modal_model.h"
 
 namespace sail {
 
@@ -28,57 +28,58 @@ using VaneForces = Eigen::Matrix<double, 12, 1>;
 
 /// Options of the sail force element.
 struct FlexibleSailOptions {
-  int numModes = -1;                 ///< modes kept, -1 = all in the model
-  SolarPressure sun;                 ///< Sun direction in Ground and pressure (optics.h)
+  int numModes = -1;  ///< modes kept, -1 = all in the model
+  SolarPressure sun;  ///< Sun direction in Ground and pressure (optics.h)
   std::shared_ptr<const OpticalModel> vaneOptics;      ///< default: ideal double-sided reflector
   std::shared_ptr<const OpticalModel> membraneOptics;  ///< default: paper's linear normal model
-  bool membraneSrp = true;           ///< apply SRP on the membranes (rigid resultant + Q_hat)
-  bool vaneForces = true;            ///< apply the vane forces
-  bool paperLinear = false;          ///< cancel the gyroscopic torque w x J w (docs/theory.md section 7)
-  double decorationScale = 1.0;      ///< [-] deflection exaggeration in calcDecorativeGeometry
+  bool membraneSrp = true;   ///< apply SRP on the membranes (rigid resultant + Q_hat)
+  bool vaneForces = true;    ///< apply the vane forces
+  bool paperLinear = false;  ///< cancel the gyroscopic torque w x J w (docs/theory.md section 7)
+  double decorationScale = 1.0;  ///< [-] deflection exaggeration in calcDecorativeGeometry
 };
 
 /// Everything a controller, a scenario or the renderer reads from one State (stage Velocity
 /// at least). Frames: B body (mean axes at the CM), I Ground. Elastic parts from the modes.
 struct SailOutputs {
-  double time = 0;                   ///< [s]
-  Eigen::Vector3d p_IB_I;            ///< [m] CM position in I
-  Eigen::Vector3d v_IB_B;            ///< [m/s] CM velocity, in B
-  Eigen::Vector4d q_IB;              ///< quaternion (w, x, y, z) taking B to I
-  Eigen::Vector3d w_IB_B;            ///< [rad/s] angular velocity in B
-  Eigen::Vector3d euler123;          ///< [rad] body-fixed x1-x2-x3 Euler angles
-  Eigen::Vector3d u_hub_B, ud_hub_B;        ///< [m], [m/s] hub elastic translation S_U eta
-  Eigen::Vector3d theta_hub_B, w_hub_B;     ///< [rad], [rad/s] hub elastic rotation S_Theta eta
-  Eigen::Vector3d u_b1_B, ud_b1_B;          ///< [m], [m/s] b1-tip elastic translation
-  Eigen::Vector3d u_s1_B, ud_s1_B;          ///< [m], [m/s] s1 elastic translation
-  Eigen::Vector3d v_b1_B, v_s1_B;           ///< [m/s] total (rigid + elastic) velocities in B
-  Eigen::Vector3d s_B;               ///< Sun unit vector in B
-  double rigidKinetic = 0;           ///< [J]
-  double modalKinetic = 0;           ///< [J] 0.5 eta_dot^T eta_dot
-  double modalStrain = 0;            ///< [J] 0.5 eta^T omega^2 eta
-  Eigen::Vector3d H_I;               ///< [kg m^2/s] angular momentum about the CM in I
-  VaneAngles alpha;                  ///< [rad] current vane angles
-  VaneForces vaneForces_K;           ///< [N] achieved vane forces
-  LateralForces zCommanded;          ///< [N] last commanded lateral forces (controller)
+  double time = 0;                       ///< [s]
+  Eigen::Vector3d p_IB_I;                ///< [m] CM position in I
+  Eigen::Vector3d v_IB_B;                ///< [m/s] CM velocity, in B
+  Eigen::Vector4d q_IB;                  ///< quaternion (w, x, y, z) taking B to I
+  Eigen::Vector3d w_IB_B;                ///< [rad/s] angular velocity in B
+  Eigen::Vector3d euler123;              ///< [rad] body-fixed x1-x2-x3 Euler angles
+  Eigen::Vector3d u_hub_B, ud_hub_B;     ///< [m], [m/s] hub elastic translation S_U eta
+  Eigen::Vector3d theta_hub_B, w_hub_B;  ///< [rad], [rad/s] hub elastic rotation S_Theta eta
+  Eigen::Vector3d u_b1_B, ud_b1_B;       ///< [m], [m/s] b1-tip elastic translation
+  Eigen::Vector3d u_s1_B, ud_s1_B;       ///< [m], [m/s] s1 elastic translation
+  Eigen::Vector3d v_b1_B, v_s1_B;        ///< [m/s] total (rigid + elastic) velocities in B
+  Eigen::Vector3d s_B;                   ///< Sun unit vector in B
+  double rigidKinetic = 0;               ///< [J]
+  double modalKinetic = 0;               ///< [J] 0.5 eta_dot^T eta_dot
+  double modalStrain = 0;                ///< [J] 0.5 eta^T omega^2 eta
+  Eigen::Vector3d H_I;                   ///< [kg m^2/s] angular momentum about the CM in I
+  VaneAngles alpha;                      ///< [rad] current vane angles
+  VaneForces vaneForces_K;               ///< [N] achieved vane forces
+  LateralForces zCommanded;              ///< [N] last commanded lateral forces (controller)
   /// [m] collocated displacement measurement (Eq. 10/17) with the rigid rotation taken as
   /// 2 eps (eps: vector part of q_IB, scalar part >= 0) and U = R_BI p_IB_I:
-  /// y = B_U_l^T U + B_Theta_l^T 2 eps + B_hat_l^T eta (docs/theory.md section 7 large-rotation form).
+  /// y = B_U_l^T U + B_Theta_l^T 2 eps + B_hat_l^T eta (docs/theory.md section 7 large-rotation
+  /// form).
   Eigen::Matrix<double, 8, 1> y;
   /// [m/s] collocated rate measurement (Eq. 17): y' = B_U_l^T v_IB_B + B_Theta_l^T w_IB_B
   /// + B_hat_l^T eta_dot.
   Eigen::Matrix<double, 8, 1> yDot;
-  Eigen::Vector3d force_B;           ///< [N] net SRP force on the sail (vanes + membranes), in B
-  Eigen::Vector3d torque_B;          ///< [N m] its torque about the CM, in B (no paperLinear term)
+  Eigen::Vector3d force_B;   ///< [N] net SRP force on the sail (vanes + membranes), in B
+  Eigen::Vector3d torque_B;  ///< [N m] its torque about the CM, in B (no paperLinear term)
 };
 
 /// The flexible sail force element (Force::Custom handle). Owns 2N modal Z states (eta first,
 /// then eta_dot), 8 vane-angle discrete variables and the commanded-force discrete variable.
 /// \par Theory
-/// eta'' = -omega^2 eta - 2 zeta omega eta' + Q_hat t(s_B) + B_hat f (Eq. 15, docs/theory.md section 6);
-/// the rigid body receives the vane forces at the tips and the membrane SRP resultant, with
-/// their torque about the CM, rotated to Ground.
+/// eta'' = -omega^2 eta - 2 zeta omega eta' + Q_hat t(s_B) + B_hat f (Eq. 15, docs/theory.md
+/// section 6); the rigid body receives the vane forces at the tips and the membrane SRP resultant,
+/// with their torque about the CM, rotated to Ground.
 class FlexibleSail : public SimTK::Force::Custom {
-public:
+ public:
   /// \p body must be a free mobilized body whose mass properties are the model's m, J (use
   /// makeSailBody()). The model is shared, not copied.
   FlexibleSail(SimTK::GeneralForceSubsystem& forces, const SimTK::MobilizedBody& body,
@@ -88,14 +89,14 @@ public:
   static SimTK::MobilizedBody::Free makeSailBody(SimTK::MobilizedBody& parent,
                                                  const ModalModel& model);
 
-  const ModalModel& getModel() const;      ///< the (possibly truncated) model in use
+  const ModalModel& getModel() const;  ///< the (possibly truncated) model in use
   int getNumModes() const;
   const SimTK::MobilizedBody& getBody() const;
   const FlexibleSailOptions& getOptions() const;
 
   // --- state ---------------------------------------------------------------------------
-  Eigen::VectorXd getEta(const SimTK::State& s) const;      ///< (N) modal coordinates
-  Eigen::VectorXd getEtaDot(const SimTK::State& s) const;   ///< (N) modal rates
+  Eigen::VectorXd getEta(const SimTK::State& s) const;     ///< (N) modal coordinates
+  Eigen::VectorXd getEtaDot(const SimTK::State& s) const;  ///< (N) modal rates
   /// The same as views into the State (no copy, no allocation); valid while \p s lives and
   /// its Z are not resized.
   Eigen::Map<const Eigen::VectorXd> mapEta(const SimTK::State& s) const;
@@ -114,7 +115,7 @@ public:
   /// Achieved vane forces in K_i components for the current angles and Sun (cached at
   /// Stage::Position).
   VaneForces getVaneForces(const SimTK::State& s) const;
-  SailOutputs calcOutputs(const SimTK::State& s) const;       ///< needs Stage::Velocity
+  SailOutputs calcOutputs(const SimTK::State& s) const;  ///< needs Stage::Velocity
   /// The outputs that need no modal product (time, p, v, q, omega, Euler angles, s_B, rigid
   /// kinetic energy, H, angles, vane forces, z, net force and torque), the others left zero:
   /// what a controller reads at every update, at a fraction of calcOutputs' cost.
@@ -149,7 +150,8 @@ public:
   }
 
   class Impl;
-private:
+
+ private:
   const Impl& getImpl() const;
   Impl& updImpl();
 };

@@ -5,7 +5,6 @@
 /// collected into study.csv / study.json / plots. See docs/monte_carlo.md.
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -29,13 +28,13 @@ std::uint64_t hashText(const std::string& text, std::uint64_t h = 14695981039346
 /// A small, portable generator (SplitMix64 sequence) with its own uniform/normal draws, so a
 /// study's samples do not depend on the standard library's distribution implementations.
 class Random {
-public:
+ public:
   explicit Random(std::uint64_t seed) : state_(seed) {}
   std::uint64_t next();
-  double uniform();        ///< in [0, 1) with 53 random bits
-  double uniformOpen();    ///< in (0, 1)
-  double normal();         ///< standard normal (Box-Muller)
-private:
+  double uniform();      ///< in [0, 1) with 53 random bits
+  double uniformOpen();  ///< in (0, 1)
+  double normal();       ///< standard normal (Box-Muller)
+ private:
   std::uint64_t state_;
   bool haveSpare_ = false;
   double spare_ = 0;
@@ -49,14 +48,14 @@ private:
 /// direction keys: the direction is tilted by the angle in a uniformly random direction).
 struct Dispersion {
   enum class Kind { Normal, Uniform, TruncatedNormal, Choice, Rotation };
-  std::string key;           ///< dotted path (scenario key, or sail.<sail description path>)
+  std::string key;  ///< dotted path (scenario key, or sail.<sail description path>)
   Kind kind = Kind::Normal;
-  bool relative = false;     ///< value = base * draw (mean defaults to 1) instead of absolute
-  bool meanFromBase = false; ///< no `mean` given (absolute): the base value is the mean
-  int dim = 1;               ///< 1 or 3 components
+  bool relative = false;      ///< value = base * draw (mean defaults to 1) instead of absolute
+  bool meanFromBase = false;  ///< no `mean` given (absolute): the base value is the mean
+  int dim = 1;                ///< 1 or 3 components
   Eigen::Vector3d mean{0, 0, 0}, stddev{0, 0, 0}, low{0, 0, 0}, high{0, 0, 0};
   std::vector<std::string> choices;  ///< YAML texts of the choice values
-  double angleDeg = 0;       ///< rotation angle
+  double angleDeg = 0;               ///< rotation angle
   enum class VectorKind { None, Euler, Direction } vectorKind = VectorKind::None;
 };
 
@@ -99,18 +98,18 @@ struct SlurmOptions {
 };
 
 struct StudyFile {
-  std::string path;            ///< as given
-  std::string text;            ///< file contents (fingerprinted)
+  std::string path;  ///< as given
+  std::string text;  ///< file contents (fingerprinted)
   std::string name;
-  std::string scenarioPath;    ///< base scenario, absolute
+  std::string scenarioPath;                              ///< base scenario, absolute
   std::vector<std::pair<std::string, std::string>> set;  ///< fixed overrides (key, YAML text)
-  std::vector<GridAxis> grid;  ///< Cartesian product, first axis slowest
-  int mcRuns = 0;              ///< 0: no Monte Carlo (one sample per grid point)
+  std::vector<GridAxis> grid;                            ///< Cartesian product, first axis slowest
+  int mcRuns = 0;  ///< 0: no Monte Carlo (one sample per grid point)
   std::uint64_t seed = 1;
-  bool paired = true;          ///< seeds from the sample index: grid points share draws
+  bool paired = true;  ///< seeds from the sample index: grid points share draws
   std::vector<Dispersion> dispersions;
-  bool keepFull = false;       ///< keep: full
-  double seriesInterval = 0;   ///< [s] decimated series step; 0: 1/200 of the duration
+  bool keepFull = false;      ///< keep: full
+  double seriesInterval = 0;  ///< [s] decimated series step; 0: 1/200 of the duration
   SlurmOptions slurm;
 };
 
@@ -124,13 +123,13 @@ StudyFile parseStudy(const std::string& text, const std::string& path);
 // --- the plan --------------------------------------------------------------------------------
 
 struct PlannedRun {
-  int index = 0;               ///< < kMaxRuns: int is enough once the plan is accepted
+  int index = 0;  ///< < kMaxRuns: int is enough once the plan is accepted
   int gridPoint = 0;
   int sample = 0;
   std::uint64_t seed = 0;
   std::vector<std::pair<std::string, Value>> values;  ///< grid + dispersed values, in order
-  std::string dir;             ///< absolute run folder
-  std::string invalid;         ///< non-empty: the resolved scenario/sail is invalid (why)
+  std::string dir;                                    ///< absolute run folder
+  std::string invalid;  ///< non-empty: the resolved scenario/sail is invalid (why)
 };
 
 /// A model or sail file the runs use (model.file / model.sail of the base scenario, of `set`,
@@ -138,8 +137,8 @@ struct PlannedRun {
 /// checksum: "fnv1a64:..." of the file's bytes (model files) or of its canonical YAML (sail
 /// files, so a comment does not count), or "absent" when the file does not exist.
 struct InputFile {
-  std::string kind;            ///< "model file" | "sail file"
-  std::string path;            ///< absolute
+  std::string kind;  ///< "model file" | "sail file"
+  std::string path;  ///< absolute
   std::string checksum;
 };
 
@@ -149,22 +148,22 @@ inline constexpr std::int64_t kDefaultRunLimit = 100000;
 inline constexpr std::int64_t kMaxRuns = 10000000;
 
 struct PlanOptions {
-  bool allowLarge = false;     ///< accept up to kMaxRuns runs instead of kDefaultRunLimit
+  bool allowLarge = false;  ///< accept up to kMaxRuns runs instead of kDefaultRunLimit
 };
 
-struct PlanBase;               // internal: what every run starts from (study_plan.cpp)
+struct PlanBase;  // internal: what every run starts from (study_plan.cpp)
 
 struct Plan {
-  std::string studyDir;        ///< absolute
-  std::string fingerprint;     ///< hash of study text + base scenario + base sail (hex)
-  std::int64_t gridPoints = 1; ///< counted in 64 bits; <= kMaxRuns once accepted
+  std::string studyDir;         ///< absolute
+  std::string fingerprint;      ///< hash of study text + base scenario + base sail (hex)
+  std::int64_t gridPoints = 1;  ///< counted in 64 bits; <= kMaxRuns once accepted
   std::int64_t samples = 1;
-  std::vector<InputFile> inputs;  ///< every model and sail file the runs use (inputs.json)
-  std::int64_t estimatedBytes = 0;  ///< disk the study folder would take (estimate, see docs)
+  std::vector<InputFile> inputs;     ///< every model and sail file the runs use (inputs.json)
+  std::int64_t estimatedBytes = 0;   ///< disk the study folder would take (estimate, see docs)
   std::vector<std::string> columns;  ///< value keys in CSV order (vectors: key[0..2])
   std::vector<std::string> gridKeys;
-  double seriesInterval = 0;   ///< [s]
-  double duration = 0;         ///< [s] of the base scenario (after set)
+  double seriesInterval = 0;  ///< [s]
+  double duration = 0;        ///< [s] of the base scenario (after set)
   std::vector<PlannedRun> runs;
   std::shared_ptr<const PlanBase> base;  ///< set by planStudy, needed by writePlan
 };
@@ -193,7 +192,7 @@ void checkInputsUnchanged(const std::string& studyDir);
 /// runs or submits a study: a second sail_sweep on the same folder gets sail::IoError
 /// "study folder <dir> in use by pid N (...)". Creates the folder.
 class StudyLock : public sail::FolderLock {
-public:
+ public:
   explicit StudyLock(const std::string& studyDir);
 };
 /// "330 kB", "4.5 TB": a size as the messages print it (powers of 1000).
@@ -210,7 +209,7 @@ struct RunResult {
   int index = -1;
   RunStatus status = RunStatus::Failed;  ///< Completed or Failed (result.json "status")
   std::string reason;
-  double wallTime = 0;         ///< [s] of the sail_run process
+  double wallTime = 0;  ///< [s] of the sail_run process
   std::map<std::string, double> metrics;
 };
 
@@ -229,7 +228,7 @@ bool readResult(const std::string& runDir, RunResult& out);
 /// the host, and the pids and start times of the sail_sweep and sail_run processes).
 struct BusyRun {
   int index = -1;
-  std::string why;             ///< "run 17 (runs/00017) is being run by sail_run pid 4242 ..."
+  std::string why;  ///< "run 17 (runs/00017) is being run by sail_run pid 4242 ..."
 };
 /// The runs of \p plan whose running marker belongs to a live process on this host, or to a
 /// process on another host (which cannot be checked from here). A marker whose processes are

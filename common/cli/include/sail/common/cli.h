@@ -13,14 +13,13 @@
 /// - a deprecated spelling still works as its replacement, with a one-line note on stderr.
 
 #include <CLI/CLI.hpp>
-
-#include "sail/common/choices.h"
-#include "sail/common/errors.h"
-
 #include <functional>
 #include <map>
 #include <optional>
 #include <string>
+
+#include "sail/common/choices.h"
+#include "sail/common/errors.h"
 
 namespace sail::cli {
 
