@@ -22,6 +22,7 @@ PACKAGES=(
   python3-numpy python3-pytest python3-yaml  # its arrays and its tests (pytest under ctest)
   python3-matplotlib python3-pandas  # docs/python.md example plots; RunResult.to_pandas()
   clang-14 libfuzzer-14-dev          # fuzz/: libFuzzer harnesses under ASan+UBSan (.ci/run)
+  clang-format                       # the code's layout (.clang-format), checked by .ci/run
   valgrind                           # scripts/bench_instructions.py: instruction counts (callgrind; .ci/run)
 )
 missing=()
