@@ -134,11 +134,23 @@ struct DistNode {
   }
 };
 
+// The distributions of monte_carlo.dispersions.<key>.dist: one name table.
+const ChoiceTable<Dispersion::Kind>& dispersionKinds() {
+  static const ChoiceTable<Dispersion::Kind> t{
+      {Dispersion::Kind::Normal, "normal"},
+      {Dispersion::Kind::Uniform, "uniform"},
+      {Dispersion::Kind::TruncatedNormal, "truncated_normal"},
+      {Dispersion::Kind::Choice, "choice"},
+      {Dispersion::Kind::Rotation, "rotation"}};
+  return t;
+}
+
 void parseNormal(const DistNode& p, Dispersion& d, int& dim) {
   const StudyReader& r = p.r;
   const YAML::Node& n = p.n;
   const std::string& where = p.where;
-  const bool normal = p.dist == "normal";
+  const bool normal =
+      dispersionKinds().parse(p.dist, p.where + ".dist") == Dispersion::Kind::Normal;
   d.kind = normal ? Dispersion::Kind::Normal : Dispersion::Kind::TruncatedNormal;
   p.require({"std"});
   p.forbid({"values", "angle_deg"});
@@ -232,26 +244,29 @@ Dispersion parseDispersion(const StudyReader& r, const std::string& key, const Y
   r.onlyKeys(n, where, {"dist", "mean", "std", "low", "high", "values", "angle_deg", "relative"});
   Dispersion d;
   d.key = key;
-  static const std::vector<std::string> kDists{"normal", "uniform", "truncated_normal", "choice",
-                                               "rotation"};
+  const std::vector<std::string>& kDists = dispersionKinds().names();
   if (!n["dist"]) r.fail(where + ".dist", "missing: give one of " + joinedList(kDists));
+  // Checked with "did you mean" by oneOf, then the enum: the name is kept for the messages.
   const std::string dist = r.oneOf(n["dist"], where + ".dist", kDists);
+  const Dispersion::Kind kind = dispersionKinds().parse(dist, where + ".dist");
   const DistNode p{r, n, where, dist};
   if (n["relative"]) d.relative = r.boolean(n["relative"], where + ".relative");
   int dim = 1;
-  if (dist == "normal" || dist == "truncated_normal") {
-    parseNormal(p, d, dim);
-  } else if (dist == "uniform") {
-    parseUniform(p, d, dim);
-  } else if (dist == "choice") {
-    parseChoice(p, d);
-  } else if (dist == "rotation") {
-    parseRotation(p, key, d);
-    dim = 3;
-  } else {
-    r.fail(where + ".dist", "value '" + dist +
-                                "' is not one of normal, uniform, "
-                                "truncated_normal, choice, rotation");
+  switch (kind) {
+    case Dispersion::Kind::Normal:
+    case Dispersion::Kind::TruncatedNormal:
+      parseNormal(p, d, dim);
+      break;
+    case Dispersion::Kind::Uniform:
+      parseUniform(p, d, dim);
+      break;
+    case Dispersion::Kind::Choice:
+      parseChoice(p, d);
+      break;
+    case Dispersion::Kind::Rotation:
+      parseRotation(p, key, d);
+      dim = 3;
+      break;
   }
   if (d.kind != Dispersion::Kind::Choice && d.kind != Dispersion::Kind::Rotation)
     checkNumericDispersion(r, where, key, d, dim);
