@@ -31,7 +31,7 @@ TEST(StudySlurm, ArrayOfTwoRunsPerTaskMatchesLocal) {
   ASSERT_EQ(sl.rc, 0) << sl.out;
   EXPECT_NE(sl.out.find("--array=0-3%2"), std::string::npos) << sl.out;  // 8 runs, 2 per task
   EXPECT_NE(sl.out.find("--dependency=afterany:"), std::string::npos) << sl.out;
-  EXPECT_NE(sl.out.find("--mem='500M'"), std::string::npos) << sl.out;
+  EXPECT_NE(sl.out.find("'--mem=500M'"), std::string::npos) << sl.out;  // argv, quoted for show
   // Two runs per task, sample-major: both controllers of one sample in one task.
   const std::string tasks = readText(d / "slurm" / "slurm" / "tasks-0.txt");
   EXPECT_EQ(tasks, "0 4\n1 5\n2 6\n3 7\n");
