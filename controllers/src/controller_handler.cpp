@@ -268,7 +268,7 @@ inline void storeEstimatorMemory(SimTK::Vector& next, const TrajectoryVelocityEs
 void CollocatedController::update(SimTK::State& state) const {
   Scratch& sc = *scratch_;
   // Timings only when asked for (SAIL_CONTROLLER_TIMINGS=1, e.g. bench_control_interval): the
-  // thread CPU clock is a system call, a few per update would cost ~2 us per interval.
+  // thread CPU clock is a system call (1.9 us each on the project's machine, four per update).
   static const bool timed = [] {
     const char* v = std::getenv("SAIL_CONTROLLER_TIMINGS");
     return v && std::string(v) == "1";
@@ -282,7 +282,11 @@ void CollocatedController::update(SimTK::State& state) const {
   const double tLast = mem[L::kLastTime];
   const long updates = static_cast<long>(mem[L::kUpdates]);
 
-  const SailOutputs o = sail_.calcRigidOutputs(state);  // the modal rows come from sensors below
+  // The modal rows come from the sensors below; the vane forces (the loads, which the new
+  // angles invalidate at once) only for av2's estimator.
+  const bool estimating = options_.type == ControllerType::Av2 && !options_.exactTrajectoryVelocity;
+  SailOutputs o = sail_.calcSensedOutputs(state);
+  if (estimating) o.vaneForces_K = sail_.getVaneForces(state);
   const double t = state.getTime();
   const double dt = std::isnan(tLast) ? 0.0 : t - tLast;
   const Eigen::Matrix3d R_IB = calcRotationFromQuaternion(o.q_IB);
@@ -299,7 +303,6 @@ void CollocatedController::update(SimTK::State& state) const {
 
   // Trajectory velocity for av2: exact, or estimated.
   u.v_traj_B = o.v_IB_B;
-  const bool estimating = options_.type == ControllerType::Av2 && !options_.exactTrajectoryVelocity;
   if (estimating)
     u.v_traj_B = estimateTrajectoryVelocity_B(sc.estimator, mem, updates, dt, R_IB,
                                               u.measurements.v_hub_B, o.vaneForces_K);

@@ -3,14 +3,18 @@
 #include <sys/statvfs.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <iterator>
+#include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -244,18 +248,108 @@ FigureOutcome drawGnuplotFigure(const std::string& script, const std::string& pn
 
 namespace {
 
-// Columns are addressed by name through gnuplot's column("name") (header row, `set datafile
-// columnheaders`), so the script does not depend on column order.
-// \p csv is a gnuplot string (gnuplotFileName).
-std::string panel(const std::string& csv, const std::string& title, const std::string& ylabel,
+// Where a figure's series come from. gnuplot parses a text file again for every series it
+// plots (34 times 4 MB for a run's figure: most of the figure's time), so the columns a figure
+// plots are first written into a binary file of doubles (PlotData), which gnuplot reads
+// without parsing; the values are the CSV's text parsed by strtod, as gnuplot parses it, so the
+// PNG is the same. Any field that is not a plain finite number (or a missing column) keeps the
+// CSV as the source, addressed by name through gnuplot's column("name") (header row, `set
+// datafile columnheaders`).
+struct PlotSource {
+  std::string file;                    ///< gnuplot string: the CSV (gnuplotFileName) or the data
+  int fields = 0;                      ///< > 0: binary, time then the columns, doubles per row
+  std::map<std::string, int> columns;  ///< binary: field number (from 1) of each column
+  std::string spec() const {
+    return fields == 0 ? file : file + " binary format='%" + std::to_string(fields) + "float64'";
+  }
+  std::string value(const std::string& name) const {
+    return fields == 0 ? "column('" + name + "')" : "$" + std::to_string(columns.at(name));
+  }
+};
+
+// The CSV's fields [time, columns...] of every data row, or false if a column is missing or a
+// field is not a finite number in the plain form strtod reads whole.
+bool readPlotColumns(const std::string& csvPath, const std::vector<std::string>& columns,
+                     std::vector<double>& out) {
+  std::ifstream in(csvPath);
+  std::string line;
+  while (std::getline(in, line) && !line.empty() && line[0] == '#') {
+  }
+  std::vector<std::string> header;
+  for (std::string::size_type a = 0, b; a <= line.size(); a = b + 1) {
+    b = std::min(line.find(',', a), line.size());
+    header.push_back(line.substr(a, b - a));
+  }
+  std::vector<std::size_t> want{0};
+  for (const std::string& c : columns) {
+    const auto at = std::find(header.begin(), header.end(), c);
+    if (at == header.end()) return false;
+    want.push_back(static_cast<std::size_t>(at - header.begin()));
+  }
+  std::vector<const char*> field(header.size());
+  while (std::getline(in, line)) {
+    std::size_t n = 0;
+    for (std::string::size_type a = 0, b; a <= line.size() && n < field.size(); a = b + 1) {
+      b = std::min(line.find(',', a), line.size());
+      line[b] = '\0';  // b == size() writes the terminator std::string keeps
+      field[n++] = line.c_str() + a;
+    }
+    if (n != field.size()) return false;
+    for (std::size_t k : want) {
+      char* end = nullptr;
+      const double v = std::strtod(field[k], &end);
+      if (end == field[k] || *end != '\0' || !std::isfinite(v)) return false;
+      out.push_back(v);
+    }
+  }
+  return !in.bad();
+}
+
+// A figure's columns of \p csvPath, as a binary file in the figure's folder (removed with the
+// object) or, failing that, the CSV itself.
+class PlotData {
+ public:
+  PlotData(const std::string& csvPath, const std::vector<std::string>& columns,
+           const std::string& pngPath, int index) {
+    source_.file = gnuplotFileName(csvPath, pngPath);
+    std::vector<double> values;
+    if (!readPlotColumns(csvPath, columns, values) || values.empty()) return;
+    const fs::path png = fs::absolute(fs::path(pngPath));
+    const std::string leaf = "." + png.filename().string() + ".data-" + std::to_string(::getpid()) +
+                             "-" + std::to_string(index);
+    path_ = png.parent_path() / leaf;
+    std::ofstream out(path_, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(values.data()),
+              static_cast<std::streamsize>(values.size() * sizeof(double)));
+    out.close();
+    if (!out) return;  // e.g. a full disk: the CSV, as before
+    source_.file = gnuplotString(leaf);
+    source_.fields = static_cast<int>(columns.size()) + 1;
+    for (std::size_t i = 0; i < columns.size(); ++i)
+      source_.columns[columns[i]] = static_cast<int>(i) + 2;
+  }
+  ~PlotData() {
+    std::error_code ec;
+    if (!path_.empty()) fs::remove(path_, ec);
+  }
+  PlotData(const PlotData&) = delete;
+  PlotData& operator=(const PlotData&) = delete;
+  const PlotSource& source() const { return source_; }
+
+ private:
+  PlotSource source_;
+  fs::path path_;
+};
+
+std::string panel(const PlotSource& src, const std::string& title, const std::string& ylabel,
                   const std::vector<std::pair<std::string, std::string>>& series,
                   double yscale = 1.0) {
   std::ostringstream p;
   p << "set title " << gnuplotString(title) << "\nset ylabel " << gnuplotString(ylabel)
     << "\nplot ";
   for (size_t i = 0; i < series.size(); ++i)
-    p << (i ? ", " : "") << csv << " using 1:(column('" << series[i].first << "')*" << yscale
-      << ") with lines lw 1.5 title '" << series[i].second << "'";
+    p << (i ? ", " : "") << src.spec() << " using 1:(" << src.value(series[i].first) << "*"
+      << yscale << ") with lines lw 1.5 title '" << series[i].second << "'";
   p << "\n";
   return p.str();
 }
@@ -283,10 +377,13 @@ FigureOutcome scriptFailed(const std::string& pngPath, const std::exception& e) 
   return o;
 }
 
-FigureOutcome drawRunFigure(const std::string& csvPath, const std::string& pngPath,
-                            const std::string& title) {
-  const std::string c = gnuplotFileName(csvPath, pngPath);
-  std::string s = header(5, 2, 1400, 1800, title);
+struct Panel {
+  std::string title, ylabel;
+  std::vector<std::pair<std::string, std::string>> series;  ///< column, key title
+  double yscale = 1.0;
+};
+
+std::vector<Panel> runFigurePanels() {
   auto vaneSeries = [](const std::string& a) {
     std::vector<std::pair<std::string, std::string>> v;
     for (int i = 1; i <= 4; ++i)
@@ -299,23 +396,30 @@ FigureOutcome drawRunFigure(const std::string& csvPath, const std::string& pngPa
       v.push_back({base + std::to_string(i) + "_" + unit, "x" + std::to_string(i)});
     return v;
   };
-  s += panel(c, "(a) first vane angle alpha1", "alpha1 [deg]", vaneSeries("alpha1"));
-  s += panel(c, "(b) second vane angle alpha2", "alpha2 [deg]", vaneSeries("alpha2"));
-  s += panel(c, "(c) hub translational velocity (elastic, B)", "[mm/s]", xyz("hub_vel_e", "m_s"),
-             1e3);
-  s += panel(c, "(d) hub translational displacement (elastic, B)", "[mm]", xyz("hub_disp_e", "m"),
-             1e3);
-  s += panel(c, "(e) rotational velocity at the centre (B)", "[deg/s]", xyz("omega", "deg_s"));
-  s += panel(c, "(f) Euler angles x1-x2-x3", "[deg]",
-             {{"euler1_deg", "theta1"}, {"euler2_deg", "theta2"}, {"euler3_deg", "theta3"}});
-  s += panel(c, "(g) b1-tip translational velocity (elastic, B)", "[mm/s]", xyz("b1_vel_e", "m_s"),
-             1e3);
-  s += panel(c, "(h) b1-tip translational displacement (elastic, B)", "[mm]", xyz("b1_disp_e", "m"),
-             1e3);
-  s +=
-      panel(c, "(i) s1 translational velocity (elastic, B)", "[mm/s]", xyz("s1_vel_e", "m_s"), 1e3);
-  s += panel(c, "(j) s1 translational displacement (elastic, B)", "[mm]", xyz("s1_disp_e", "m"),
-             1e3);
+  return {
+      {"(a) first vane angle alpha1", "alpha1 [deg]", vaneSeries("alpha1")},
+      {"(b) second vane angle alpha2", "alpha2 [deg]", vaneSeries("alpha2")},
+      {"(c) hub translational velocity (elastic, B)", "[mm/s]", xyz("hub_vel_e", "m_s"), 1e3},
+      {"(d) hub translational displacement (elastic, B)", "[mm]", xyz("hub_disp_e", "m"), 1e3},
+      {"(e) rotational velocity at the centre (B)", "[deg/s]", xyz("omega", "deg_s")},
+      {"(f) Euler angles x1-x2-x3",
+       "[deg]",
+       {{"euler1_deg", "theta1"}, {"euler2_deg", "theta2"}, {"euler3_deg", "theta3"}}},
+      {"(g) b1-tip translational velocity (elastic, B)", "[mm/s]", xyz("b1_vel_e", "m_s"), 1e3},
+      {"(h) b1-tip translational displacement (elastic, B)", "[mm]", xyz("b1_disp_e", "m"), 1e3},
+      {"(i) s1 translational velocity (elastic, B)", "[mm/s]", xyz("s1_vel_e", "m_s"), 1e3},
+      {"(j) s1 translational displacement (elastic, B)", "[mm]", xyz("s1_disp_e", "m"), 1e3}};
+}
+
+FigureOutcome drawRunFigure(const std::string& csvPath, const std::string& pngPath,
+                            const std::string& title) {
+  const std::vector<Panel> panels = runFigurePanels();
+  std::vector<std::string> columns;
+  for (const Panel& p : panels)
+    for (const auto& ser : p.series) columns.push_back(ser.first);
+  const PlotData data(csvPath, columns, pngPath, 0);
+  std::string s = header(5, 2, 1400, 1800, title);
+  for (const Panel& p : panels) s += panel(data.source(), p.title, p.ylabel, p.series, p.yscale);
   s += "unset multiplot\n";
   return drawGnuplotFigure(s, pngPath);
 }
@@ -323,6 +427,11 @@ FigureOutcome drawRunFigure(const std::string& csvPath, const std::string& pngPa
 FigureOutcome drawComparisonFigure(const std::vector<std::string>& csvPaths,
                                    const std::vector<std::string>& labels,
                                    const std::string& pngPath, const std::string& title) {
+  const std::vector<std::string> columns{"att_error_deg", "omega1_deg_s", "b1_vel_e3_m_s",
+                                         "s1_vel_e3_m_s"};
+  std::vector<std::unique_ptr<PlotData>> data;
+  for (size_t i = 0; i < csvPaths.size(); ++i)
+    data.push_back(std::make_unique<PlotData>(csvPaths[i], columns, pngPath, static_cast<int>(i)));
   std::string s = header(2, 2, 1400, 900, title);
   auto overlay = [&](const std::string& ttl, const std::string& ylabel, const std::string& col,
                      double scale, bool logy) {
@@ -331,15 +440,16 @@ FigureOutcome drawComparisonFigure(const std::vector<std::string>& csvPaths,
     p << "set title " << gnuplotString(ttl) << "\nset ylabel " << gnuplotString(ylabel)
       << "\nplot ";
     for (size_t i = 0; i < csvPaths.size(); ++i)
-      p << (i ? ", " : "") << gnuplotFileName(csvPaths[i], pngPath) << " using 1:(abs(column('"
-        << col << "'))*" << scale << ") with lines lw 1.5 title " << gnuplotString(labels[i]);
+      p << (i ? ", " : "") << data[i]->source().spec() << " using 1:(abs("
+        << data[i]->source().value(col) << ")*" << scale << ") with lines lw 1.5 title "
+        << gnuplotString(labels[i]);
     p << "\n";
     return p.str();
   };
-  s += overlay("principal attitude error", "[deg]", "att_error_deg", 1.0, false);
-  s += overlay("|rotational velocity| x1", "[deg/s]", "omega1_deg_s", 1.0, false);
-  s += overlay("|b1-tip elastic velocity| x3", "[mm/s]", "b1_vel_e3_m_s", 1e3, true);
-  s += overlay("|s1 elastic velocity| x3", "[mm/s]", "s1_vel_e3_m_s", 1e3, true);
+  s += overlay("principal attitude error", "[deg]", columns[0], 1.0, false);
+  s += overlay("|rotational velocity| x1", "[deg/s]", columns[1], 1.0, false);
+  s += overlay("|b1-tip elastic velocity| x3", "[mm/s]", columns[2], 1e3, true);
+  s += overlay("|s1 elastic velocity| x3", "[mm/s]", columns[3], 1e3, true);
   s += "unset multiplot\n";
   return drawGnuplotFigure(s, pngPath);
 }

@@ -24,15 +24,18 @@ class RecordingController : public CollocatedController {
     if (restartPoint) restartPoint(state);  // before the update: a restart point
     const auto start = std::chrono::steady_clock::now();
     // The previous command is the State's vane angles (no memory in the handler).
-    const VaneAngles prev = sail_.getVaneAngles(state);
+    // The normals are the sail's (cached per angle change, which the next derivative
+    // evaluations reuse): those of the previous command now, of the new one after the update.
+    const std::array<Eigen::Vector3d, kNumVanes> prev = sail_.getVaneNormals_K(state);
     CollocatedController::handleEvent(state, accuracy, terminate);
     const ControllerUpdate& u = getLastUpdate();
     if (stats_->updates > 0) {
       stats_->peakAngleRate = std::max(stats_->peakAngleRate, u.maxVaneRate);
+      const std::array<Eigen::Vector3d, kNumVanes>& now = sail_.getVaneNormals_K(state);
       double worst = 0;
-      for (int v = 0; v < 4; ++v) {
-        const Eigen::Vector3d n = calcVaneNormal_K(u.alpha[2 * v], u.alpha[2 * v + 1]);
-        const Eigen::Vector3d n0 = calcVaneNormal_K(prev[2 * v], prev[2 * v + 1]);
+      for (int v = 0; v < kNumVanes; ++v) {
+        const Eigen::Vector3d& n = now[v];
+        const Eigen::Vector3d& n0 = prev[v];
         worst = std::max(worst, std::acos(std::min(1.0, std::abs(n.dot(n0)))) / dt_);
       }
       stats_->peakPlaneRate = std::max(stats_->peakPlaneRate, worst);
@@ -115,7 +118,9 @@ class RunWatch : public SimTK::Force::Custom::Implementation {
     // call per entry, at every derivative evaluation).
     const int n = y.size();
     const double* data = n > 0 && y.hasContiguousData() ? y.getContiguousScalarData() : nullptr;
-    if (data && Eigen::Map<const Eigen::VectorXd>(data, n).allFinite()) return;
+    // A finite sum means every entry is finite (an inf or NaN makes the sum inf or NaN); a
+    // non-finite sum of finite entries (overflow) falls through to the loop, which finds none.
+    if (data && std::isfinite(Eigen::Map<const Eigen::VectorXd>(data, n).sum())) return;
     for (int i = 0; i < n; ++i) {
       if (std::isfinite(y[i])) continue;
       std::ostringstream m;

@@ -40,6 +40,7 @@ struct SailLoads {
 };
 
 using Vec8 = SimTK::Vec<8>;
+using VaneNormals = std::array<Eigen::Vector3d, kNumVanes>;
 
 std::string fmt(double v) {
   std::ostringstream os;
@@ -118,6 +119,11 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     loadsIx_ = s.allocateCacheEntryWithPrerequisites(
         sub_, Stage::Position, Stage::Infinity, false, false, false,
         {SimTK::DiscreteVarKey(sub_, alphaIx_)}, {}, new SimTK::Value<SailLoads>(init));
+    // The vane normals depend on the angles alone: computed once per update (not at every
+    // realization of the interval, nor again for the vane-rate statistics).
+    normalsIx_ = s.allocateCacheEntryWithPrerequisites(
+        sub_, Stage::Instance, Stage::Infinity, false, false, false,
+        {SimTK::DiscreteVarKey(sub_, alphaIx_)}, {}, new SimTK::Value<VaneNormals>(VaneNormals{}));
   }
 
   void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& bodyForces,
@@ -229,6 +235,24 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     return static_cast<const SimTK::Value<SailLoads>&>(s.getCacheEntry(sub_, loadsIx_)).get();
   }
 
+  /// Vane normals at the State's angles (lazy cache entry, computed once per angle change).
+  const VaneNormals& getNormals(const SimTK::State& s) const {
+    if (!s.isCacheValueRealized(sub_, normalsIx_)) {
+      VaneNormals& n =
+          static_cast<SimTK::Value<VaneNormals>&>(s.updCacheEntry(sub_, normalsIx_)).upd();
+      const VaneAngles alpha = getAngles(s);
+      for (int i = 0; i < kNumVanes; ++i) n[i] = calcVaneNormal_K(alpha[2 * i], alpha[2 * i + 1]);
+      s.markCacheValueRealized(sub_, normalsIx_);
+    }
+    return static_cast<const SimTK::Value<VaneNormals>&>(s.getCacheEntry(sub_, normalsIx_)).get();
+  }
+
+  /// Sun unit vector in B, as computeLoads computes it.
+  Eigen::Vector3d calcSun_B(const SimTK::State& s) const {
+    const SimTK::Rotation& R_IB = body_.getBodyRotation(s);
+    return toEigen(~R_IB * toVec3(options_.sun.calcSunDirection_I(s.getTime())));
+  }
+
   /// Elastic nodal displacements Phi_nodes eta (3 * nodes) [m].
   Eigen::VectorXd calcNodalDisplacements(const SimTK::State& s) const {
     if (model_.numNodes() == 0) return Eigen::VectorXd();
@@ -338,10 +362,8 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
 
   void computeLoads(const SimTK::State& s, SailLoads& L) const {
     const ModalModelData& d = model_.data();
-    const double t = s.getTime();
-    const SimTK::Rotation& R_IB = body_.getBodyRotation(s);
-    L.pressure = options_.sun.calcPressure(t);
-    L.s_B = toEigen(~R_IB * toVec3(options_.sun.calcSunDirection_I(t)));
+    L.pressure = options_.sun.calcPressure(s.getTime());
+    L.s_B = calcSun_B(s);
     L.F_B.setZero();
     L.M_B.setZero();
     if (L.Qeta.size() != n_) L.Qeta.resize(n_);
@@ -356,9 +378,9 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     }
 
     if (options_.vaneForces) {
-      const VaneAngles alpha = getAngles(s);
+      const VaneNormals& normals = getNormals(s);
       for (int i = 0; i < kNumVanes; ++i) {
-        const Eigen::Vector3d n_K = calcVaneNormal_K(alpha[2 * i], alpha[2 * i + 1]);
+        const Eigen::Vector3d& n_K = normals[i];
         const Eigen::Vector3d s_K = R_BK_[i].transpose() * L.s_B;
         const Eigen::Vector3d f_K =
             d.vane_area * options_.vaneOptics->calcTraction(n_K, s_K, L.pressure);
@@ -401,7 +423,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   // access, several per realization): this element allocated them with exactly these types.
   mutable SimTK::ZIndex z0_;
   mutable SimTK::DiscreteVariableIndex alphaIx_, zCmdIx_;
-  mutable SimTK::CacheEntryIndex loadsIx_;
+  mutable SimTK::CacheEntryIndex loadsIx_, normalsIx_;
 
   friend class FlexibleSail;
 };
@@ -645,6 +667,32 @@ SailOutputs FlexibleSail::calcRigidOutputs(const SimTK::State& s) const {
   o.force_B = L.F_B;
   o.torque_B = L.M_B;
   return o;
+}
+
+SailOutputs FlexibleSail::calcSensedOutputs(const SimTK::State& s) const {
+  if (s.getSystemStage() < Stage::Velocity)
+    throw std::logic_error(
+        "FlexibleSail::calcSensedOutputs: the State must be realized to Stage::Velocity (it is "
+        "at " +
+        s.getSystemStage().getName() + ")");
+  const Impl& impl = getImpl();
+  const SimTK::MobilizedBody& b = impl.body();
+  SailOutputs o;
+  o.time = s.getTime();
+  const SimTK::Rotation& rot_IB = b.getBodyRotation(s);
+  const Eigen::Matrix3d R_IB = toEigen(rot_IB);
+  o.p_IB_I = toEigen(b.getBodyOriginLocation(s));
+  o.v_IB_B = R_IB.transpose() * toEigen(b.getBodyOriginVelocity(s));
+  const SimTK::Quaternion q = rot_IB.convertRotationToQuaternion();
+  o.q_IB = Eigen::Vector4d(q[0], q[1], q[2], q[3]);
+  o.w_IB_B = R_IB.transpose() * toEigen(b.getBodyAngularVelocity(s));
+  o.s_B = impl.calcSun_B(s);
+  return o;
+}
+
+const std::array<Eigen::Vector3d, kNumVanes>& FlexibleSail::getVaneNormals_K(
+    const SimTK::State& s) const {
+  return getImpl().getNormals(s);
 }
 
 SailOutputs FlexibleSail::calcOutputs(const SimTK::State& s) const {

@@ -120,6 +120,14 @@ class FlexibleSail : public SimTK::Force::Custom {
   /// kinetic energy, H, angles, vane forces, z, net force and torque), the others left zero:
   /// what a controller reads at every update, at a fraction of calcOutputs' cost.
   SailOutputs calcRigidOutputs(const SimTK::State& s) const;
+  /// What a controller senses at an update: time, p, v, q, omega and s_B, the others left zero.
+  /// Unlike calcRigidOutputs it does not evaluate the loads (vane forces, net force, torque),
+  /// which the update's new angles invalidate at once; s_B is computed as the loads compute
+  /// it, bit for bit. Needs Stage::Velocity.
+  SailOutputs calcSensedOutputs(const SimTK::State& s) const;
+  /// Unit normals n_K of the four vanes at the State's angles (calcVaneNormal_K), computed
+  /// once per change of the angles and cached in the State.
+  const std::array<Eigen::Vector3d, kNumVanes>& getVaneNormals_K(const SimTK::State& s) const;
   /// Total energy: rigid kinetic + modal kinetic + strain [J].
   double calcTotalEnergy(const SimTK::State& s) const;
   /// Deformed node positions in B, elastic part scaled by \p scale (nodes x 3) [m].
