@@ -92,3 +92,18 @@ add_dependencies(test_output_faults sail_run paper_maneuver sail_render_cli fem_
 set_target_properties(test_output_faults PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 gtest_discover_tests(test_output_faults DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
   PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration TIMEOUT 900)
+
+# The SciPy peer (benchmarks/peer/modal_sail_peer.py: the uncontrolled rigid + modal equations
+# written again in NumPy, integrated by solve_ivp) against sail_run on the paper sail (30
+# modes, 20 s, both at tight accuracy): attitude, body rate, eta, eta_dot, CM velocity.
+# Skipped (77) without Debian's python3-scipy/python3-h5py; about 2 s.
+find_program(SAIL_SYSTEM_PYTHON3_PEER python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(SAIL_SYSTEM_PYTHON3_PEER)
+  add_test(NAME scenarios.scipy_peer
+    COMMAND ${SAIL_SYSTEM_PYTHON3_PEER} ${PROJECT_SOURCE_DIR}/benchmarks/peer/modal_sail_peer.py
+            ${PROJECT_BINARY_DIR}/tests/scenario_paper_30.h5 --modes 30 --duration 20
+            --sail-run $<TARGET_FILE:sail_run> --out ${PROJECT_BINARY_DIR}/tests/scipy_peer_run
+            --accuracy 1e-10 --check --tol-attitude 1e-9 --tol-rate 1e-8 --tol-modal 1e-6)
+  set_tests_properties(scenarios.scipy_peer PROPERTIES FIXTURES_REQUIRED scenario_model
+                       LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
