@@ -10,7 +10,7 @@ PACKAGES=(
   nlohmann-json3-dev                 # JSON output (summary.json, sail_analyze --json)
   libcli11-dev                       # the command line of every executable (docs/command_line.md)
   gnuplot-nox                        # plots of scenario outputs
-  python3-scipy python3-h5py         # benchmark reference (SciPy eigsh) and file-format checks
+  python3-scipy python3-h5py         # benchmark references (SciPy eigsh, the SciPy peer) and file-format checks
   ffmpeg                             # optional: MP4 from rendered frames
   libjs-three                        # three.js r111 (+ GLTFLoader, OrbitControls) inlined by sail_render --html
   chromium python3-pil               # browser test of the glTF viewer page (headless, software WebGL)
