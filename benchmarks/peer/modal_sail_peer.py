@@ -145,13 +145,15 @@ def compare(sol, m, run_dir):
     vector = a[0] * b[1:] - b[0] * a[1:] - np.cross(a[1:].T, b[1:].T).T
     att = 2 * np.arctan2(np.linalg.norm(vector, axis=0), np.abs(scalar))
     w_I = np.array([rotation(y[0:4, j]) @ y[10:13, j] for j in range(k)])  # Simbody's u: in I
-    rate = np.max(np.linalg.norm(w_I - u[:k, 0:3], axis=1)) / np.max(np.linalg.norm(u[:k, 0:3], axis=1))
+    rate = (np.max(np.linalg.norm(w_I - u[:k, 0:3], axis=1)) /
+            np.max(np.linalg.norm(u[:k, 0:3], axis=1)))
     modal = np.max(np.abs(y[13:13 + n].T - eta[:k])) / np.max(np.abs(eta[:k]))
     modal_rate = np.max(np.abs(y[13 + n:].T - etad[:k])) / np.max(np.abs(etad[:k]))
     vel = np.max(np.linalg.norm(y[7:10].T - u[:k, 3:6], axis=1)) / max(
         np.max(np.linalg.norm(u[:k, 3:6], axis=1)), 1e-300)
     return {"rows": k, "attitude_rad": float(att.max()), "rate_rel": float(rate),
-            "eta_rel": float(modal), "eta_dot_rel": float(modal_rate), "cm_velocity_rel": float(vel)}
+            "eta_rel": float(modal), "eta_dot_rel": float(modal_rate),
+            "cm_velocity_rel": float(vel)}
 
 
 def run_sail_run(a, modes):
