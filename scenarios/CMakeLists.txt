@@ -22,5 +22,6 @@ foreach(exe sail_run paper_maneuver free_vibration literal_gains)
   add_dependencies(${exe} sail_render_cli)
 endforeach()
 sail_add_executable(NAME spillover_analysis SOURCES src/spillover_analysis_main.cpp
+  src/spillover_discrete.cpp
   DEPS sail::scenarios sail::controllers sail::cli nlohmann_json::nlohmann_json)
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sailsim/scenarios)

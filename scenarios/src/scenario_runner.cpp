@@ -92,6 +92,7 @@ std::vector<std::string> csvHeader() {
   for (int j = 1; j <= 8; ++j) h.push_back("z_cmd" + std::to_string(j) + "_N");
   for (int j = 1; j <= 8; ++j) h.push_back("z_ach" + std::to_string(j) + "_N");
   h.insert(h.end(), {"E_rigid_J", "E_modal_kinetic_J", "E_strain_J"});
+  h.push_back("elastic_energy_J");  // modal kinetic + strain: growth or decay of the vibration
   return h;
 }
 
@@ -223,6 +224,7 @@ class Recorder : public SimTK::PeriodicEventReporter {
     for (int j = 0; j < 8; ++j) row.push_back(zc[j]);
     for (const int col : sail_.getModel()->lateral_columns) row.push_back(o.vaneForces_K[col]);
     row.insert(row.end(), {o.rigidKinetic, o.modalKinetic, o.modalStrain});
+    row.push_back(o.modalKinetic + o.modalStrain);  // elastic_energy_J
     return row;
   }
 

@@ -2,6 +2,8 @@
 // analysis of each controller (controllers/closed_loop_analysis.h) on the scenario's model,
 // with 20 modes and with model.modes; writes spillover.json, eigenvalues_<controller>.csv and
 // plots/eigenvalues.png to out/spillover_analysis/ and prints a table.
+// --discrete [--rate-hz R] [--json FILE]: the sampled loop (controllers/discrete_closed_loop.h);
+// --min-rate [--json FILE]: the lowest stable control rate (spillover_discrete.h).
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -20,6 +22,7 @@
 #include "sail/scenarios/scenario_cli.h"
 #include "sail/scenarios/scenario_config.h"
 #include "sail/scenarios/scenario_runner.h"
+#include "spillover_discrete.h"
 
 namespace fs = std::filesystem;
 
@@ -129,14 +132,33 @@ void analyse(const sail::ScenarioConfig& c, const std::string& outDir) {
 
 int main(int argc, char** argv) {
   sail::cli::Tool tool(
-      "spillover_analysis", "spillover_analysis [--modes N] [--out DIR] [--set key=value ...]",
+      "spillover_analysis",
+      "spillover_analysis [--discrete [--rate-hz R] | --min-rate] [--json FILE] [--modes N] "
+      "[--out DIR] [--set key=value ...]",
       "The linear closed-loop analysis of each controller on the model of\n"
       "scenarios/configs/spillover_analysis.yaml, with 20 modes and with model.modes:\n"
       "spillover.json, eigenvalues_<controller>.csv and plots/eigenvalues.png in the\n"
-      "output folder, and a table.");
+      "output folder, and a table. --discrete: the sampled loop at R Hz (z-plane\n"
+      "eigenvalues, margins, Bode and Nyquist figures); --min-rate: the lowest stable\n"
+      "control rate per controller and mode count (docs/controllers.md).");
   CLI::App& app = tool.app();
   std::string outDir;
   std::vector<std::string> modes, sets;
+  bool discrete = false, minRate = false;
+  double rateHz = 0;
+  std::string jsonPath;
+  CLI::Option* discreteOpt =
+      app.add_flag("--discrete", discrete, "analyse the sampled (discrete-time) closed loop");
+  app.add_flag("--min-rate", minRate, "find the lowest stable control rate (bisection)")
+      ->excludes(discreteOpt);
+  app.add_option("--rate-hz", rateHz, "control rate of --discrete (default control.rate_hz)")
+      ->check(CLI::PositiveNumber)
+      ->needs(discreteOpt)
+      ->option_text("R");
+  app.add_option("--json", jsonPath,
+                 "JSON result of --discrete/--min-rate ('-': standard output; default "
+                 "discrete.json / min_rate.json in the output folder)")
+      ->option_text("FILE");
   app.add_option("--out", outDir, "output folder (default out/spillover_analysis)")
       ->option_text("DIR");
   app.add_option("--modes", modes, "elastic modes kept (model.modes)")
@@ -159,7 +181,13 @@ int main(int argc, char** argv) {
         (fs::path(sail::findScenarioDir()) / "spillover_analysis.yaml").string(), overrides);
     if (outDir.empty()) outDir = (fs::path("out") / c.name).string();
     fs::create_directories(outDir + "/plots");
-    analyse(c, outDir);
+    if (discrete)
+      sail::spillover::analyseDiscrete(c, rateHz > 0 ? rateHz : c.controlRateHz, outDir,
+                                       jsonPath.empty() ? outDir + "/discrete.json" : jsonPath);
+    else if (minRate)
+      sail::spillover::analyseMinRate(c, jsonPath.empty() ? outDir + "/min_rate.json" : jsonPath);
+    else
+      analyse(c, outDir);
     std::cout << "\nresults in " << fs::absolute(outDir).string() << "\n";
     return 0;
   } catch (const std::invalid_argument& e) {

@@ -4,6 +4,8 @@ sail_add_test(NAME test_vane_allocation SOURCES test_vane_allocation.cpp
 sail_add_test(NAME test_control SOURCES test_control.cpp DEPS sail::controllers_core LABELS unit)
 sail_add_test(NAME test_closed_loop_analysis SOURCES test_closed_loop_analysis.cpp
   DEPS sail::controllers_core LABELS unit)
+sail_add_test(NAME test_discrete_closed_loop SOURCES test_discrete_closed_loop.cpp
+  DEPS sail::controllers_core LABELS unit)
 if(TARGET sail_analyze)
   sail_add_test(NAME test_sail_analyze SOURCES test_sail_analyze.cpp
     DEPS sail::controllers_core sail::modal_model nlohmann_json::nlohmann_json LABELS unit)

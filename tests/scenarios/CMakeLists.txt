@@ -92,3 +92,16 @@ add_dependencies(test_output_faults sail_run paper_maneuver sail_render_cli fem_
 set_target_properties(test_output_faults PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 gtest_discover_tests(test_output_faults DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
   PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration TIMEOUT 900)
+
+# The sampled-loop analysis against simulation (issue 25 item 1): spillover_analysis --min-rate
+# and --discrete on the fixture's paper sail (20 modes), then sail_run holds at a rate the
+# analysis calls unstable and at one it calls stable (elastic_energy_J grows / does not).
+add_executable(test_sampled_loop test_sampled_loop.cpp)
+target_link_libraries(test_sampled_loop PRIVATE sail::common nlohmann_json::nlohmann_json
+                      GTest::gtest_main sail_warnings)
+target_include_directories(test_sampled_loop PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(test_sampled_loop PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(test_sampled_loop sail_run spillover_analysis fem_export)
+set_target_properties(test_sampled_loop PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+gtest_discover_tests(test_sampled_loop DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
+  PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration TIMEOUT 600)

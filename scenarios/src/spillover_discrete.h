@@ -1,0 +1,19 @@
+#pragma once
+// The sampled-loop parts of spillover_analysis (--discrete, --min-rate; docs/controllers.md,
+// "The sampled loop"): private to that executable.
+#include <string>
+
+#include "sail/scenarios/scenario_config.h"
+
+namespace sail::spillover {
+
+/// `--discrete --rate-hz R --json FILE`: per controller and mode count the z-plane eigenvalues,
+/// the largest |z|, stable or not, the margins of each loop broken at a vane force input; the
+/// loop responses as CSV and the Bode and Nyquist figures in \p outDir/plots.
+void analyseDiscrete(const ScenarioConfig& c, double rateHz, const std::string& outDir,
+                     const std::string& jsonPath);
+
+/// `--min-rate --json FILE`: per controller and mode count the lowest stable control rate.
+void analyseMinRate(const ScenarioConfig& c, const std::string& jsonPath);
+
+}  // namespace sail::spillover
