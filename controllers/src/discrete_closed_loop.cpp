@@ -217,7 +217,8 @@ Eigen::VectorXd frequencyGrid(const Eigen::VectorXcd& ev, double T) {
                             0.25, 0.5, 1,  1.5, 2,  3,    5,  10,   20};
   for (Eigen::Index k = 0; k < ev.size(); ++k) {
     const double r = std::abs(ev[k]), th = std::abs(std::arg(ev[k]));
-    if (r < 0.5 || th < 1e-12) continue;
+    // On the unit circle: undamped modes no input drives, absent from every loop response.
+    if (r < 0.5 || th < 1e-12 || std::abs(r - 1.0) <= kUnitCircleTolerance) continue;
     const double fk = th / (2 * kPi * T), zeta = std::max(std::abs(std::log(r)) / th, 1e-7);
     for (double o : offsets) {
       const double fi = fk * (1.0 + o * zeta);
@@ -239,14 +240,23 @@ void loopResponses(const DiscreteLoop& L, const Eigen::EigenSolver<Eigen::Matrix
   const Eigen::VectorXcd lam = es.eigenvalues();
   const Eigen::MatrixXcd C = L.Kz.cast<std::complex<double>>() * V;
   const Eigen::MatrixXcd Bm = V.partialPivLu().solve(L.H.cast<std::complex<double>>());
+  // Residues of g_i at each eigenvalue; those at round-off level (modes channel i neither
+  // drives nor sees) are dropped, so that no 0/0 appears next to an undamped mode.
+  Eigen::MatrixXcd res(lam.size(), kNumLateral);
+  for (int i = 0; i < kNumLateral; ++i) {
+    res.col(i) = (C.row(i).transpose().array() * Bm.col(i).array()).matrix();
+    const double cut =
+        1e-13 * (C.row(i).cwiseAbs().transpose().array() * Bm.col(i).cwiseAbs().array()).maxCoeff();
+    for (Eigen::Index k = 0; k < lam.size(); ++k)
+      if (std::abs(res(k, i)) <= cut) res(k, i) = 0.0;
+  }
   a.frequencyHz = frequencyGrid(lam, L.period);
   a.loopResponse.resize(a.frequencyHz.size(), kNumLateral);
   for (Eigen::Index k = 0; k < a.frequencyHz.size(); ++k) {
     const std::complex<double> z = std::polar(1.0, 2 * kPi * a.frequencyHz[k] * L.period);
     const Eigen::VectorXcd w = (z - lam.array()).inverse().matrix();
     for (int i = 0; i < kNumLateral; ++i) {
-      const std::complex<double> g =
-          (C.row(i).transpose().array() * w.array() * Bm.col(i).array()).sum();
+      const std::complex<double> g = (res.col(i).array() * w.array()).sum();
       a.loopResponse(k, i) = -g / (1.0 + g);
     }
   }
@@ -277,8 +287,13 @@ DiscreteLoopAnalysis analyzeDiscreteLoop(ControllerType type, const ControlModel
   }
   a.maxAbsZ = a.eigenvalues.size() ? a.eigenvalues.cwiseAbs().maxCoeff() : 0.0;
   a.stable = a.maxAbsZ <= 1.0 + kUnitCircleTolerance;
-  for (Eigen::Index k = 0; k < a.eigenvalues.size(); ++k)
-    if (std::abs(std::abs(a.eigenvalues[k]) - 1.0) <= kUnitCircleTolerance) ++a.marginal;
+  for (Eigen::Index k = 0; k < a.eigenvalues.size(); ++k) {
+    const double r = std::abs(a.eigenvalues[k]);
+    if (std::abs(r - 1.0) <= kUnitCircleTolerance)
+      ++a.marginal;
+    else
+      a.maxAbsZOffCircle = std::max(a.maxAbsZOffCircle, r);
+  }
   return a;
 }
 

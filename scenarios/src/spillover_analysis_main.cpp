@@ -155,6 +155,11 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->needs(discreteOpt)
       ->option_text("R");
+  sail::spillover::AllocationModel allocation = sail::spillover::AllocationModel::Linearised;
+  sail::cli::addChoice(app, "--allocation", allocation, sail::spillover::allocationModels(),
+                       "vane allocation in the sampled loop: linearised at the hold of the "
+                       "target (default) or exact (the demand achieved, nothing else)")
+      ->option_text("linearised|exact");
   app.add_option("--json", jsonPath,
                  "JSON result of --discrete/--min-rate ('-': standard output; default "
                  "discrete.json / min_rate.json in the output folder)")
@@ -183,9 +188,11 @@ int main(int argc, char** argv) {
     fs::create_directories(outDir + "/plots");
     if (discrete)
       sail::spillover::analyseDiscrete(c, rateHz > 0 ? rateHz : c.controlRateHz, outDir,
-                                       jsonPath.empty() ? outDir + "/discrete.json" : jsonPath);
+                                       jsonPath.empty() ? outDir + "/discrete.json" : jsonPath,
+                                       allocation);
     else if (minRate)
-      sail::spillover::analyseMinRate(c, jsonPath.empty() ? outDir + "/min_rate.json" : jsonPath);
+      sail::spillover::analyseMinRate(c, jsonPath.empty() ? outDir + "/min_rate.json" : jsonPath,
+                                      allocation);
     else
       analyse(c, outDir);
     std::cout << "\nresults in " << fs::absolute(outDir).string() << "\n";

@@ -17,6 +17,12 @@
 
 namespace sail::spillover {
 
+const ChoiceTable<AllocationModel>& allocationModels() {
+  static const ChoiceTable<AllocationModel> table{{AllocationModel::Linearised, "linearised"},
+                                                  {AllocationModel::Exact, "exact"}};
+  return table;
+}
+
 namespace {
 
 // The controllers to analyse and the model, with the allocation linearised at the hold of the
@@ -27,10 +33,11 @@ struct Setup {
   std::vector<ControllerType> controllers;
   Eigen::Matrix<double, 12, 8> J;
   Eigen::Vector3d s_B;
+  AllocationModel allocation = AllocationModel::Linearised;
 };
 
-Setup prepare(const ScenarioConfig& c) {
-  Setup s{readModalModel(prepareModelFile(c)), {}, {}, {}, {}};
+Setup prepare(const ScenarioConfig& c, AllocationModel allocation) {
+  Setup s{readModalModel(prepareModelFile(c)), {}, {}, {}, {}, allocation};
   s.gains.k = c.k;
   s.gains.kPrime = c.kPrime;
   s.gains.kV = c.kV;
@@ -44,7 +51,9 @@ Setup prepare(const ScenarioConfig& c) {
   ao.w2 = c.w2;
   ao.pressure = c.pressure;
   if (s.model.data().vane_area > 0) ao.vaneArea = s.model.data().vane_area;
-  s.J = calcAllocationJacobian(ao, s.s_B);
+  // Probe steps of 1 % of a vane's largest force 2 P A_v: well inside the linear range, well
+  // above the allocation's tolerances.
+  s.J = calcAllocationJacobian(ao, s.s_B, Vector8d::Zero(), 0.02 * ao.pressure * ao.vaneArea);
   return s;
 }
 
@@ -54,7 +63,8 @@ DiscreteLoopOptions loopOptions(const ScenarioConfig& c, const Setup& s, Control
   o.rateHz = rateHz;
   o.estimator = c.estimator && t == ControllerType::Av2;
   o.estimatorOptions.cutoffFrequency = c.estimatorCutoffHz;
-  o.forceInput = calcLinearisedForceInput(s.model, modes, s.J);
+  if (s.allocation == AllocationModel::Linearised)
+    o.forceInput = calcLinearisedForceInput(s.model, modes, s.J);
   return o;
 }
 
@@ -75,7 +85,15 @@ nlohmann::json allocationJson(const Setup& s) {
   for (int j = 0; j < 8; ++j) lateral.row(j) = s.J.row(s.model.data().lateral_columns[j]);
   double normal = 0;
   for (int v = 0; v < 4; ++v) normal = std::max(normal, s.J.row(3 * v).cwiseAbs().maxCoeff());
-  return {{"sun_direction_B", {s.s_B[0], s.s_B[1], s.s_B[2]}},
+  nlohmann::json J = nlohmann::json::array();  // rows: f1, f2, f3 of vane 1, ... vane 4
+  for (int r = 0; r < 12; ++r) {
+    std::vector<double> row(8);
+    for (int q = 0; q < 8; ++q) row[static_cast<std::size_t>(q)] = s.J(r, q);
+    J.push_back(row);
+  }
+  return {{"model", allocationModels().name(s.allocation)},
+          {"sun_direction_B", {s.s_B[0], s.s_B[1], s.s_B[2]}},
+          {"jacobian_f_K_per_z", J},
           {"lateral_minus_identity_max",
            (lateral - Eigen::Matrix<double, 8, 8>::Identity()).cwiseAbs().maxCoeff()},
           {"normal_per_lateral_max", normal}};
@@ -109,7 +127,9 @@ nlohmann::json discreteJson(const DiscreteLoopAnalysis& a, double maxRealContinu
           {"max_abs_z", a.maxAbsZ},
           {"stable", a.stable},
           {"marginal_eigenvalues", a.marginal},
+          {"max_abs_z_off_unit_circle", a.maxAbsZOffCircle},
           {"growth_rate_1_s", a.rateHz * std::log(a.maxAbsZ)},
+          {"slowest_rate_1_s", a.rateHz * std::log(a.maxAbsZOffCircle)},
           {"continuous_max_real_attitude_elastic", maxRealContinuous},
           {"margins", marginsJson(a)},
           {"eigenvalues_z", e}};
@@ -186,25 +206,29 @@ double seconds(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 void analyseDiscrete(const ScenarioConfig& c, double rateHz, const std::string& outDir,
-                     const std::string& jsonPath) {
+                     const std::string& jsonPath, AllocationModel allocation) {
   const auto t0 = std::chrono::steady_clock::now();
-  const Setup s = prepare(c);
+  const Setup s = prepare(c, allocation);
   nlohmann::json results = nlohmann::json::array();
-  std::cout << "controller  modes  rate [Hz]        max |z|  stable  gain margin [dB]  "
-               "phase margin [deg]\n";
+  std::cout << "controller  modes  rate [Hz]   max |z| - 1  on circle  max |z| off it  stable"
+               "  gain margin [dB]  phase margin [deg]\n";
   std::vector<std::pair<std::string, std::string>> figures;
   for (ControllerType t : s.controllers) {
     for (int n : modeCounts(c, {20})) {
+      const auto t1 = std::chrono::steady_clock::now();
       const ControlModel cm = ControlModel::fromModalModel(s.model, n);
       const DiscreteLoopAnalysis a =
           analyzeDiscreteLoop(t, cm, s.gains, loopOptions(c, s, t, n, rateHz), true);
+      const double dt = seconds(t1);
       const double cont = analyzeClosedLoop(t, cm, s.gains).maxRealAttitudeElastic;
       results.push_back(discreteJson(a, cont));
+      results.back()["seconds"] = dt;
       std::cout << std::left << std::setw(10) << toString(t) << std::right << std::setw(7) << n
-                << std::setw(11) << rateHz << std::setw(15) << std::setprecision(10) << a.maxAbsZ
-                << std::setw(8) << (a.stable ? "yes" : "NO") << std::setprecision(4)
-                << std::setw(18) << a.minGainMarginDb << std::setw(20) << a.minPhaseMarginDeg
-                << '\n';
+                << std::setw(11) << rateHz << std::setw(14) << std::setprecision(3)
+                << a.maxAbsZ - 1.0 << std::setw(11) << a.marginal << std::setw(16)
+                << std::setprecision(10) << a.maxAbsZOffCircle << std::setw(8)
+                << (a.stable ? "yes" : "NO") << std::setprecision(4) << std::setw(18)
+                << a.minGainMarginDb << std::setw(20) << a.minPhaseMarginDeg << '\n';
       if (n == c.modes && !outDir.empty()) {
         const std::string csv = outDir + "/loops_" + toString(t) + ".csv";
         writeLoopCsv(csv, a);
@@ -226,9 +250,10 @@ void analyseDiscrete(const ScenarioConfig& c, double rateHz, const std::string& 
   }
 }
 
-void analyseMinRate(const ScenarioConfig& c, const std::string& jsonPath) {
+void analyseMinRate(const ScenarioConfig& c, const std::string& jsonPath,
+                    AllocationModel allocation) {
   const auto t0 = std::chrono::steady_clock::now();
-  const Setup s = prepare(c);
+  const Setup s = prepare(c, allocation);
   nlohmann::json results = nlohmann::json::array(), perController = nlohmann::json::object();
   const MinRateSearch search{};
   std::cout << "controller  modes  min stable rate [Hz]  highest unstable [Hz]  evaluations"

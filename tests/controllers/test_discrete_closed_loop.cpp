@@ -6,6 +6,7 @@
 // estimator memory against TrajectoryVelocityEstimator stepped by hand.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <random>
 
@@ -84,8 +85,8 @@ TEST(DiscreteClosedLoop, RigidBodyUnderSampledPdHasClosedFormEigenvalues) {
       // Per axis J theta'' = -k theta_k - c theta'_k held: z^2 - (2 - kT^2/2J - cT/J) z
       // + (1 - cT/J + kT^2/2J) = 0, c = k' or k_v (B_Th B_Th^T)_ii.
       const Eigen::Vector3d c = t == ControllerType::Attitude
-                                    ? Eigen::Vector3d::Constant(2500.0)
-                                    : Eigen::Vector3d(2, 2, 4) * kv * kLb * kLb;
+                                    ? Eigen::Vector3d(Eigen::Vector3d::Constant(2500.0))
+                                    : Eigen::Vector3d(Eigen::Vector3d(2, 2, 4) * kv * kLb * kLb);
       for (int i = 0; i < 3; ++i) {
         const double tr = 2 - 5.0 * T * T / (2 * kJ[i]) - c[i] * T / kJ[i];
         const double det = 1 - c[i] * T / kJ[i] + 5.0 * T * T / (2 * kJ[i]);

@@ -52,7 +52,8 @@ nlohmann::json discrete(const fs::path& d, double rateHz) {
   return j.at("results").at(0);
 }
 
-// elastic_energy_J over a hold of the target attitude, every mode started at eta' = 1e-3.
+// elastic_energy_J [J] every 10 s of a hold of the target attitude, every mode started at
+// eta' = 1e-3 kg^1/2 m/s (the Sun's pressure on the membranes adds the larger static part).
 std::vector<double> elasticEnergy(const fs::path& d, double rateHz, double duration) {
   std::ostringstream name;
   name << "hold_" << rateHz;
@@ -98,14 +99,19 @@ TEST(SampledLoop, UnstableRateDivergesInSimulationAndStableRateDoesNot) {
   ASSERT_GT(minRate, 0.0);
   ASSERT_LT(minRate, 1.0);  // the shipped Monte Carlo study runs at 1 Hz with 20 modes
 
-  const double unstableRate = 0.8 * minRate, stableRate = 1.25 * minRate;
+  // 0.03 Hz: the pair of modes at 0.01475 Hz, strongly damped by the vanes at high rates, sits
+  // just below the Nyquist frequency (0.015 Hz): the held forces pump it (docs/controllers.md).
+  // Slower rates alias other, less excited modes, whose growth the total energy hides longer.
+  const double unstableRate = 0.03, stableRate = 1.25 * minRate;
+  ASSERT_LT(unstableRate, minRate);
   const nlohmann::json u = discrete(d, unstableRate), s = discrete(d, stableRate);
   ASSERT_FALSE(u.at("stable").get<bool>());
   ASSERT_TRUE(s.at("stable").get<bool>());
   const double growth = u.at("growth_rate_1_s");  // [1/s] of the amplitude
-  ASSERT_GT(growth, 0.0);
-  // Long enough for the energy to grow e^4-fold by the analysis.
-  const double duration = std::ceil(2.0 / growth / 100.0) * 100.0;
+  ASSERT_GT(growth, 1e-3);
+  // 4000 s: the linear growth e^(2 growth t) of the energy until the vanes saturate (about
+  // 0.5 mN at this Sun angle, after some 2500 s), then a bounded oscillation.
+  const double duration = 4000;
 
   const std::vector<double> eu = elasticEnergy(d, unstableRate, duration);
   const std::vector<double> es = elasticEnergy(d, stableRate, duration);
@@ -118,7 +124,7 @@ TEST(SampledLoop, UnstableRateDivergesInSimulationAndStableRateDoesNot) {
     return p;
   };
   const std::size_t nu = eu.size(), ns = es.size();
-  EXPECT_GT(peak(eu, nu - nu / 10, nu), 5.0 * peak(eu, 0, nu / 10))
+  EXPECT_GT(peak(eu, nu - nu / 10, nu), 3.0 * peak(eu, 0, nu / 10))
       << "unstable by the analysis at " << unstableRate << " Hz, growth " << growth << " 1/s";
   EXPECT_LT(peak(es, ns - ns / 10, ns), peak(es, 0, ns / 10))
       << "stable by the analysis at " << stableRate << " Hz";

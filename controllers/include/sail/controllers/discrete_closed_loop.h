@@ -1,7 +1,7 @@
 #pragma once
 /// \file discrete_closed_loop.h
 /// The exact discrete-time (sampled) closed loop of the three collocated controllers
-/// (docs/theory.md section 12): the rigid body and the modal plant discretised for a held input
+/// (docs/theory.md section 11): the rigid body and the modal plant discretised for a held input
 /// (zero-order hold, the matrix exponential of the augmented matrix), the controllers' update
 /// at each sample (sample-and-hold at control.rate_hz, no computation delay: the vanes take the
 /// new angles at the sample), the memory of av2's trajectory-velocity estimator (Eq. 36-38,
@@ -93,10 +93,12 @@ struct DiscreteLoopAnalysis {
   ControllerType controller = ControllerType::Attitude;
   int modes = 0;
   double rateHz = 0;
-  Eigen::VectorXcd eigenvalues;      ///< z-plane, of Ad (loop states)
-  double maxAbsZ = 0;                ///< largest |z|
-  bool stable = false;               ///< maxAbsZ <= 1 + kUnitCircleTolerance
-  int marginal = 0;                  ///< eigenvalues with ||z| - 1| <= kUnitCircleTolerance
+  Eigen::VectorXcd eigenvalues;  ///< z-plane, of Ad (loop states)
+  double maxAbsZ = 0;            ///< largest |z|
+  bool stable = false;           ///< maxAbsZ <= 1 + kUnitCircleTolerance
+  int marginal = 0;              ///< eigenvalues with ||z| - 1| <= kUnitCircleTolerance
+  /// largest |z| of the others: how fast the slowest damped (or fastest growing) mode goes
+  double maxAbsZOffCircle = 0;
   std::vector<LoopMargins> margins;  ///< per input channel (with margins only)
   Eigen::VectorXd frequencyHz;       ///< [Hz] ascending, up to the Nyquist frequency
   Eigen::MatrixXcd loopResponse;     ///< (frequencies x 8) L of each broken loop
