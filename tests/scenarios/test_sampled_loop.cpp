@@ -134,7 +134,10 @@ TEST(SampledLoop, DiscreteReportHasMarginsAndFigures) {
   const fs::path d = sail::test::scratchDir();
   const nlohmann::json r = discrete(d, 1.0);
   EXPECT_TRUE(r.at("stable").get<bool>());
-  EXPECT_LT(r.at("max_abs_z").get<double>(), 1.0);
+  // The undamped modes no vane drives stay on the unit circle; every other one inside it.
+  EXPECT_LE(r.at("max_abs_z").get<double>(), 1.0 + 1e-9);
+  EXPECT_GT(r.at("marginal_eigenvalues").get<int>(), 0);
+  EXPECT_LT(r.at("max_abs_z_off_unit_circle").get<double>(), 1.0);
   EXPECT_EQ(r.at("modes").get<int>(), 20);
   EXPECT_EQ(r.at("eigenvalues_z").size(), 2u * (3u + 20u));
   EXPECT_EQ(r.at("margins").at("loops").size(), 8u);
