@@ -4,8 +4,9 @@
 # stable rate by `spillover_analysis --min-rate`, then `sail_run` holds of the target attitude
 # (every mode started at eta' = 1e-3) at 0.5, 0.7, 0.86 and 1.25 times that rate and at 1 Hz, DURATION
 # simulated seconds each. Prints, per run, the analysis's largest |z| and amplitude growth rate
-# and the measured ratio of the peak elastic_energy_J over the last tenth of the run to that
-# over the first tenth. Usage: bash scripts/sampled_loop_validation.sh [BUILD_DIR] [DURATION]
+# and the measured ratios of the peak elastic_energy_J over the last tenth of the run, and of
+# the largest over the whole run, to the peak over the first tenth (growth stops where the vanes
+# saturate: then the energy oscillates, bounded). Usage: bash scripts/sampled_loop_validation.sh [BUILD_DIR] [DURATION]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -44,10 +45,11 @@ data = list(csv.DictReader(rows))
 e = [float(d["elastic_energy_J"]) for d in data]
 n = len(e) // 10
 ratio = max(e[-n:]) / max(e[:n])
+overall = max(e) / max(e[:n])
 print(f"{sys.argv[3]:9s} rate {float(sys.argv[4]):.5f} Hz ({float(sys.argv[4]) / float(sys.argv[5]):.2f} x min "
       f"{float(sys.argv[5]):.5f}): max|z| {r['max_abs_z']:.6f} stable {r['stable']!s:5s} "
       f"growth {r['growth_rate_1_s']:+.3e} 1/s; simulated {data[-1]['time_s']} s: peak energy "
-      f"last/first tenth {ratio:.3g}")
+      f"last/first tenth {ratio:.3g}, largest/first tenth {overall:.3g}")
 PY
   done
 done

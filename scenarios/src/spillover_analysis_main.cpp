@@ -152,7 +152,7 @@ int main(int argc, char** argv) {
   app.add_flag("--min-rate", minRate, "find the lowest stable control rate (bisection)")
       ->excludes(discreteOpt);
   app.add_option("--rate-hz", rateHz, "control rate of --discrete (default control.rate_hz)")
-      ->check(CLI::PositiveNumber)
+      ->check(sail::cli::numberIn({0, 1e6, true, false}, "a rate in (0, 1e6] Hz"))
       ->needs(discreteOpt)
       ->option_text("R");
   sail::spillover::AllocationModel allocation = sail::spillover::AllocationModel::Linearised;
@@ -195,7 +195,8 @@ int main(int argc, char** argv) {
                                       allocation);
     else
       analyse(c, outDir);
-    std::cout << "\nresults in " << fs::absolute(outDir).string() << "\n";
+    (jsonPath == "-" ? std::cerr : std::cout)
+        << "\nresults in " << fs::absolute(outDir).string() << "\n";
     return 0;
   } catch (const std::invalid_argument& e) {
     std::cerr << "error: " << e.what() << '\n';

@@ -207,11 +207,12 @@ double seconds(std::chrono::steady_clock::time_point t0) {
 
 void analyseDiscrete(const ScenarioConfig& c, double rateHz, const std::string& outDir,
                      const std::string& jsonPath, AllocationModel allocation) {
+  std::ostream& table = jsonPath == "-" ? std::cerr : std::cout;  // stdout: the JSON alone
   const auto t0 = std::chrono::steady_clock::now();
   const Setup s = prepare(c, allocation);
   nlohmann::json results = nlohmann::json::array();
-  std::cout << "controller  modes  rate [Hz]   max |z| - 1  on circle  max |z| off it  stable"
-               "  gain margin [dB]  phase margin [deg]\n";
+  table << "controller  modes  rate [Hz]   max |z| - 1  on circle  max |z| off it  stable"
+           "  gain margin [dB]  phase margin [deg]\n";
   std::vector<std::pair<std::string, std::string>> figures;
   for (ControllerType t : s.controllers) {
     for (int n : modeCounts(c, {20})) {
@@ -223,12 +224,12 @@ void analyseDiscrete(const ScenarioConfig& c, double rateHz, const std::string& 
       const double cont = analyzeClosedLoop(t, cm, s.gains).maxRealAttitudeElastic;
       results.push_back(discreteJson(a, cont));
       results.back()["seconds"] = dt;
-      std::cout << std::left << std::setw(10) << toString(t) << std::right << std::setw(7) << n
-                << std::setw(11) << rateHz << std::setw(14) << std::setprecision(3)
-                << a.maxAbsZ - 1.0 << std::setw(11) << a.marginal << std::setw(16)
-                << std::setprecision(10) << a.maxAbsZOffCircle << std::setw(8)
-                << (a.stable ? "yes" : "NO") << std::setprecision(4) << std::setw(18)
-                << a.minGainMarginDb << std::setw(20) << a.minPhaseMarginDeg << '\n';
+      table << std::left << std::setw(10) << toString(t) << std::right << std::setw(7) << n
+            << std::setw(11) << rateHz << std::setw(14) << std::setprecision(3) << a.maxAbsZ - 1.0
+            << std::setw(11) << a.marginal << std::setw(16) << std::setprecision(10)
+            << a.maxAbsZOffCircle << std::setw(8) << (a.stable ? "yes" : "NO")
+            << std::setprecision(4) << std::setw(18) << a.minGainMarginDb << std::setw(20)
+            << a.minPhaseMarginDeg << '\n';
       if (n == c.modes && !outDir.empty()) {
         const std::string csv = outDir + "/loops_" + toString(t) + ".csv";
         writeLoopCsv(csv, a);
@@ -252,12 +253,13 @@ void analyseDiscrete(const ScenarioConfig& c, double rateHz, const std::string& 
 
 void analyseMinRate(const ScenarioConfig& c, const std::string& jsonPath,
                     AllocationModel allocation) {
+  std::ostream& table = jsonPath == "-" ? std::cerr : std::cout;  // stdout: the JSON alone
   const auto t0 = std::chrono::steady_clock::now();
   const Setup s = prepare(c, allocation);
   nlohmann::json results = nlohmann::json::array(), perController = nlohmann::json::object();
   const MinRateSearch search{};
-  std::cout << "controller  modes  min stable rate [Hz]  highest unstable [Hz]  evaluations"
-               "  time [s]\n";
+  table << "controller  modes  min stable rate [Hz]  highest unstable [Hz]  evaluations"
+           "  time [s]\n";
   for (ControllerType t : s.controllers) {
     for (int n : modeCounts(c, {5, 10, 20, 50})) {
       const auto t1 = std::chrono::steady_clock::now();
@@ -279,10 +281,10 @@ void analyseMinRate(const ScenarioConfig& c, const std::string& jsonPath,
       if (n == c.modes)
         perController[toString(t)] = {{"modes", n},
                                       {"min_stable_rate_hz", finiteOrNull(r.minStableRateHz)}};
-      std::cout << std::left << std::setw(10) << toString(t) << std::right << std::setw(7) << n
-                << std::setw(22) << std::setprecision(6) << r.minStableRateHz << std::setw(23)
-                << r.highestUnstableRateHz << std::setw(13) << r.evaluations << std::setw(10)
-                << std::setprecision(3) << dt << '\n';
+      table << std::left << std::setw(10) << toString(t) << std::right << std::setw(7) << n
+            << std::setw(22) << std::setprecision(6) << r.minStableRateHz << std::setw(23)
+            << r.highestUnstableRateHz << std::setw(13) << r.evaluations << std::setw(10)
+            << std::setprecision(3) << dt << '\n';
     }
   }
   nlohmann::json j = {{"model", c.sailFile.empty() ? c.modelFile : c.sailFile},

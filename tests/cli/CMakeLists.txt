@@ -37,4 +37,18 @@ add_test(NAME cli.missing_value
           -DDIR=${PROJECT_BINARY_DIR}/tests/scratch/cli.missing_value -DEXPECT_RC=nonzero
           "-DEXPECT_TEXT=sail_sweep: error: --jobs needs a value"
           -P ${PROJECT_SOURCE_DIR}/tests/fem_export/run_cli.cmake)
-set_tests_properties(cli.deprecated_spelling cli.negative_value cli.missing_value PROPERTIES LABELS cli)
+# spillover_analysis's sampled-loop options: a rate outside its range, an allocation model
+# misspelt (a usage error, the message naming the option and the valid values).
+add_test(NAME cli.spillover_rate_range
+  COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:spillover_analysis> "-DARGS=--discrete;--rate-hz;0"
+          -DDIR=${PROJECT_BINARY_DIR}/tests/scratch/cli.spillover_rate_range -DEXPECT_RC=nonzero
+          "-DEXPECT_TEXT=spillover_analysis: error: --rate-hz '0': expected a rate in \\(0, 1e6\\] Hz"
+          -P ${PROJECT_SOURCE_DIR}/tests/fem_export/run_cli.cmake)
+add_test(NAME cli.spillover_allocation_choice
+  COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:spillover_analysis>
+          "-DARGS=--min-rate;--allocation;exakt"
+          -DDIR=${PROJECT_BINARY_DIR}/tests/scratch/cli.spillover_allocation_choice -DEXPECT_RC=nonzero
+          "-DEXPECT_TEXT=--allocation 'exakt' is not one of linearised, exact; did you mean 'exact'"
+          -P ${PROJECT_SOURCE_DIR}/tests/fem_export/run_cli.cmake)
+set_tests_properties(cli.deprecated_spelling cli.negative_value cli.missing_value
+                     cli.spillover_rate_range cli.spillover_allocation_choice PROPERTIES LABELS cli)
