@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -145,6 +147,40 @@ TEST(SampledLoop, DiscreteReportHasMarginsAndFigures) {
   if (!sail::findProgram("gnuplot").empty()) {
     EXPECT_TRUE(fs::exists(d / "spill" / "plots" / ("bode_" + kController + ".png")));
     EXPECT_TRUE(fs::exists(d / "spill" / "plots" / ("nyquist_" + kController + ".png")));
+  }
+}
+
+// At 100 Hz the sampled loop's eigenvalues s = R log z are the continuous analysis's (the
+// exact allocation, as there), within 1e-3 relative, on the real sail.
+TEST(SampledLoop, TendsToTheContinuousAnalysisAt100Hz) {
+  const fs::path d = sail::test::scratchDir();
+  const std::string out = (d / "spill").string();
+  ASSERT_TRUE(run({"spillover_analysis", "--set", kModel, "--out", out}, d / "continuous.log"));
+  const fs::path json = d / "discrete_100.json";
+  ASSERT_TRUE(run({"spillover_analysis", "--discrete", "--rate-hz", "100", "--allocation", "exact",
+                   "--json", json.string(), "--set", kModel, "--out", out},
+                  d / "discrete.log"));
+  const nlohmann::json j = nlohmann::json::parse(slurp(json));
+  for (const nlohmann::json& r : j.at("results")) {
+    const std::string c = r.at("controller");
+    std::ifstream csv(d / "spill" / ("eigenvalues_" + c + ".csv"));
+    std::string line;
+    std::getline(csv, line);  // header
+    std::vector<std::complex<double>> cont;
+    for (double re, im; std::getline(csv, line);) {
+      std::sscanf(line.c_str(), "%lf,%lf", &re, &im);
+      cont.emplace_back(re, im);
+    }
+    ASSERT_EQ(cont.size(), 2u * (6u + 20u)) << c;
+    double worst = 0;
+    for (const nlohmann::json& e : r.at("eigenvalues_z")) {
+      const std::complex<double> s = 100.0 * std::log(std::complex<double>(e[0], e[1]));
+      double best = HUGE_VAL;
+      for (const auto& x : cont) best = std::min(best, std::abs(s - x));
+      worst = std::max(worst, best / std::abs(s));
+    }
+    EXPECT_LT(worst, 1e-3) << c;
+    EXPECT_EQ(r.at("eigenvalues_z").size(), 2u * (3u + 20u)) << c;
   }
 }
 
