@@ -60,7 +60,6 @@ struct DiscreteLoop {
   Eigen::MatrixXd H;   ///< per unit applied lateral force u (8 columns) [N]
   Eigen::MatrixXd Kz;  ///< controller output z_k = Kz s_k (8 rows)
   Eigen::MatrixXd Ad;  ///< closed loop F + H Kz
-  int rigidAttitudeStates = 6;
 };
 
 /// Builds the loop. Throws sail::InputError for invalid inputs (the estimator with a law other
