@@ -95,7 +95,8 @@ gtest_discover_tests(test_output_faults DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY 
 
 # The sampled-loop analysis against simulation (issue 25 item 1): spillover_analysis --min-rate
 # and --discrete on the fixture's paper sail (20 modes), then sail_run holds at a rate the
-# analysis calls unstable and at one it calls stable (elastic_energy_J grows / does not).
+# analysis calls unstable and at one it calls stable (elastic_energy_J grows / does not); the
+# report's shape and figures; at 100 Hz the continuous analysis's eigenvalues (about 10 s).
 add_executable(test_sampled_loop test_sampled_loop.cpp)
 target_link_libraries(test_sampled_loop PRIVATE sail::common nlohmann_json::nlohmann_json
                       GTest::gtest_main sail_warnings)
