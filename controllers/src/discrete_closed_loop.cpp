@@ -103,7 +103,7 @@ void validateLoopInputs(ControllerType type, const ControlModel& model, const Ga
 }
 
 // Appends av2's estimator memory [U1, U2, u_prev] (Eq. 36-38, TrajectoryVelocityEstimator) to
-// the loop [F, H, Kz] built over the states idx of [x, x'], whose U' rows are at [0, 3).
+// the loop [F, H, Kz] built over the loop states [Theta, eta, U', Theta', eta'].
 void appendEstimator(const ControlModel& m, const Gains& gains, const DiscreteLoopOptions& o,
                      const Eigen::MatrixXd& Bin, double T, DiscreteLoop& L) {
   const int N = m.numModes(), nx = static_cast<int>(L.F.rows()), ns = nx + 14;
