@@ -107,3 +107,17 @@ if(SAIL_SYSTEM_PYTHON3_PEER)
   set_tests_properties(scenarios.scipy_peer PROPERTIES FIXTURES_REQUIRED scenario_model
                        LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
+
+# The sampled-loop analysis against simulation (issue 25 item 1): spillover_analysis --min-rate
+# and --discrete on the fixture's paper sail (20 modes), then sail_run holds at a rate the
+# analysis calls unstable and at one it calls stable (elastic_energy_J grows / does not); the
+# report's shape and figures; at 100 Hz the continuous analysis's eigenvalues (about 10 s).
+add_executable(test_sampled_loop test_sampled_loop.cpp)
+target_link_libraries(test_sampled_loop PRIVATE sail::common nlohmann_json::nlohmann_json
+                      GTest::gtest_main sail_warnings)
+target_include_directories(test_sampled_loop PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(test_sampled_loop PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(test_sampled_loop sail_run spillover_analysis fem_export)
+set_target_properties(test_sampled_loop PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+gtest_discover_tests(test_sampled_loop DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
+  PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration TIMEOUT 600)
