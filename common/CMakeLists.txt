@@ -3,13 +3,14 @@
 # checks yaml-cpp does not do (sail/common/yaml_checks.h), the enum name tables with "did you
 # mean" (sail/common/choices.h), file checksums, folder-name rules
 # (sail/common/names.h), folder locks (sail/common/folder_lock.h), child processes without a
-# shell (sail/common/child_process.h) and the completeness check of PNG files
-# (sail/common/png_check.h), reading and publishing files (sail/common/files.h) and the version
-# of the build (sail/common/version.h). Depends on nothing of the project.
+# shell (sail/common/child_process.h), the completeness check of PNG files
+# (sail/common/png_check.h), gnuplot figures drawn through them (sail/common/gnuplot.h),
+# reading and publishing files (sail/common/files.h) and the version of the build
+# (sail/common/version.h). Depends on nothing of the project.
 sail_add_library(NAME common
   SOURCES src/errors.cpp src/yaml_checks.cpp src/checksum.cpp src/names.cpp src/folder_lock.cpp
           src/child_process.cpp src/png_check.cpp src/files.cpp src/version.cpp
-          src/choices.cpp
+          src/choices.cpp src/gnuplot.cpp
   PRIVATE_DEPS yaml-cpp)
 
 # The version of the build (sail/common/version.h): the project version and the git revision,

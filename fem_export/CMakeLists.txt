@@ -25,4 +25,4 @@ target_compile_definitions(sail_fem_export PRIVATE SAIL_VERSION="${PROJECT_VERSI
 sail_add_executable(NAME fem_export SOURCES src/fem_export_main.cpp DEPS sail::fem_export sail::cli)
 sail_add_executable(NAME fem_import SOURCES src/fem_import_main.cpp DEPS sail::fem_export sail::cli)
 sail_add_executable(NAME fem_compare SOURCES src/fem_compare_main.cpp
-  DEPS sail::fem_export sail::cli PNG::PNG nlohmann_json::nlohmann_json)
+  DEPS sail::fem_export sail::cli nlohmann_json::nlohmann_json)

@@ -1,7 +1,7 @@
 # scenarios: scenario files, the runner that wires model + plugin + controllers + render, and
 # the executables of the shipped studies.
 sail_add_library(NAME scenario_config
-  SOURCES src/scenario_config.cpp src/run_output.cpp
+  SOURCES src/scenario_config.cpp src/run_output.cpp src/run_figures.cpp
   PUBLIC_DEPS Eigen3::Eigen sail::geometry sail::controllers_core sail::common
   PRIVATE_DEPS yaml-cpp)
 

@@ -1,7 +1,7 @@
 // fem_compare: two modal model files of the same sail, side by side (docs/fem_validation.md).
-#include <png.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,14 +9,18 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "sail/common/cli.h"
 #include "sail/common/errors.h"
 #include "sail/common/files.h"
+#include "sail/common/gnuplot.h"
 #include "sail/fem_export/fem_compare.h"
 #include "sail/modal_model/modal_model.h"
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -27,38 +31,35 @@ const char* kDescription =
     "meshes are not nested), the differences of B_hat and Q_hat of the paired modes, and the\n"
     "clusters of degenerate modes of each model compared as subspaces (principal angles).";
 
-void appendPngBytes(png_structp png, png_bytep data, png_size_t n) {
-  auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(png));
-  out->insert(out->end(), data, data + n);
-}
-
-/// Writes \p mac as a grey-scale PNG (value 1 black, 0 white), cells of \p px pixels: encoded
-/// in memory, then published whole (sail::writeFileAtomically).
-void writeMacPng(const Eigen::MatrixXd& mac, const std::string& path) {
-  const int px =
-      std::max(1, std::min(12, 600 / std::max<int>(1, std::max(mac.rows(), mac.cols()))));
-  const int w = static_cast<int>(mac.cols()) * px, h = static_cast<int>(mac.rows()) * px;
-  std::vector<unsigned char> bytes;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!png || !info || setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    throw sail::IoError(path + ": PNG encoding failed");
+/// The MAC matrix as a labelled picture drawn by gnuplot (sail/common/gnuplot.h: no shell, a
+/// complete PNG published whole): mode numbers of A down, of B across, a colour bar from 0 to
+/// 1, the file names in the title. The matrix goes to gnuplot inline (a datablock).
+void writeMacPng(const Eigen::MatrixXd& mac, const std::string& fileA, const std::string& fileB,
+                 const std::string& path) {
+  const int n = static_cast<int>(std::max(mac.rows(), mac.cols()));
+  const int side = std::clamp(14 * n, 420, 900);  // plot area [px]
+  std::ostringstream s;
+  s << "set terminal pngcairo noenhanced size " << side + 230 << "," << side + 150
+    << " font 'Sans,10'\nset output outfile\n$mac << EOD\n";
+  for (int i = 0; i < mac.rows(); ++i) {
+    for (int j = 0; j < mac.cols(); ++j) s << (j ? " " : "") << mac(i, j);
+    s << "\n";
   }
-  png_set_write_fn(png, &bytes, appendPngBytes, nullptr);
-  png_set_IHDR(png, info, w, h, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  std::vector<png_byte> row(w);
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x)
-      row[x] = static_cast<png_byte>(
-          std::lround(255.0 * (1.0 - std::clamp(mac(y / px, x / px), 0.0, 1.0))));
-    png_write_row(png, row.data());
-  }
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  sail::writeFileAtomically(path, bytes, "the PNG");
+  s << "EOD\n"
+    << "set title "
+    << sail::gnuplotString("MAC of the mode shapes: A = " + fs::path(fileA).filename().string() +
+                           " (rows), B = " + fs::path(fileB).filename().string() + " (columns)")
+    << "\nset xlabel 'mode of B'\nset ylabel 'mode of A'\n"
+    << "set size ratio " << double(mac.rows()) / double(std::max<Eigen::Index>(1, mac.cols()))
+    << "\n"
+    << "set xrange [0.5:" << mac.cols() + 0.5 << "]\nset yrange [" << mac.rows() + 0.5 << ":0.5]\n"
+    << "set cbrange [0:1]\nset cblabel 'MAC'\nset palette defined (0 'white', 0.5 '#6baed6', 1 "
+       "'#08306b')\n"
+    << "set tics out\nset xtics 1,5\nset ytics 1,5\nset mxtics 5\nset mytics 5\nunset key\n"
+    << "plot $mac matrix using ($1+1):($2+1):3 with image\n";
+  const sail::FigureOutcome o = sail::drawGnuplotFigure(s.str(), path);
+  if (o.status != sail::FigureStatus::Drawn)
+    throw sail::IoError(o.message.empty() ? "figure " + path + " was not drawn" : o.message);
 }
 
 /// One line per cluster of A (modes 1-based): partner cluster of B, cosines, subspace MAC.
@@ -201,7 +202,7 @@ int compare(const std::vector<std::string>& files, int modes, const sail::Compar
         sail::writeFileAtomically(json, text, "the comparison");
       }
     }
-    if (!png.empty()) writeMacPng(c.mac, png);
+    if (!png.empty()) writeMacPng(c.mac, files[0], files[1], png);
   } catch (const std::exception& e) {
     std::cerr << "fem_compare: error: " << e.what() << "\n";
     return 1;
@@ -235,7 +236,9 @@ int main(int argc, char** argv) {
                  "write the comparison as JSON to FILE ('-' or no FILE: standard output, no table)")
       ->expected(0, 1)
       ->option_text("[FILE]");
-  app.add_option("--png", png, "write the MAC matrix as a picture (rows A, columns B; black = 1)")
+  app.add_option("--png", png,
+                 "draw the MAC matrix as a labelled picture (rows: modes of A, columns: modes of "
+                 "B; needs gnuplot)")
       ->option_text("FILE");
   return tool.run(argc, argv, [&] {
     if (app.count("--json") && json.empty()) json = "-";

@@ -201,21 +201,22 @@ void drawChart(Charts& ch, int c, const std::vector<RunData>& runs, int left, in
   for (std::size_t k = 0; k < runs.size(); ++k) drawCurve(ch, c, runs[k], kRunColors[k], s);
 }
 
-// Chart titles over the curves (on a dark box), the run key in the first chart (top right) and
-// the time axis labels under the second.
+// Rows of the strip charts [text scale units]: a title row above each chart (the title at the
+// left, the run key at the right of the first), the time tick labels under the second chart and
+// a row under them for the cursor's time, so that no text is drawn over a curve or a tick.
+constexpr int kTitleRow = 10, kTickRow = 9, kCursorRow = 10;
+
+// Chart titles and the run key above the charts, the time axis labels under the second.
 void drawChartLabels(Charts& ch, const std::vector<RunData>& runs, int s) {
   const char* titles[2] = {"principal attitude error [deg]", "b1-tip elastic velocity [mm/s]"};
-  for (int c = 0; c < 2; ++c) {
-    const auto ts = measureText(titles[c], s);
-    fill(ch.base, ch.boxes[c].x0 + 2 * s, ch.boxes[c].y0 + s, ts[0] + 4 * s, ts[1] + 2 * s,
-         {0.04, 0.05, 0.09}, 0.8);
-    drawText(ch.base, ch.boxes[c].x0 + 4 * s, ch.boxes[c].y0 + 2 * s, titles[c], s, {1, 1, 1});
-  }
-  int kx = ch.boxes[0].x1 - 4 * s;
+  for (int c = 0; c < 2; ++c)
+    drawText(ch.base, ch.boxes[c].x0, ch.boxes[c].y0 - (kTitleRow - 1) * s, titles[c], s,
+             {1, 1, 1});
+  int kx = ch.boxes[0].x1;
   for (std::size_t k = runs.size(); k-- > 0;) {
     const int w = measureText(runs[k].label, s)[0];
     kx -= w;
-    drawText(ch.base, kx, ch.boxes[0].y0 + 2 * s, runs[k].label, s, kRunColors[k]);
+    drawText(ch.base, kx, ch.boxes[0].y0 - (kTitleRow - 1) * s, runs[k].label, s, kRunColors[k]);
     kx -= 8 * s;
   }
   const ChartBox& b = ch.boxes[1];
@@ -237,8 +238,8 @@ Charts makeCharts(const std::vector<RunData>& runs, int width, int height, doubl
   const int s = std::max(1, height / 120);  // text scale (2 at 245 px)
   const int legendW = 100 * s;
   const int left = 44 * s, right = width - legendW - 10 * s;
-  const int top = 4 * s, bottom = height - 12 * s;
-  const int gap = 12 * s;
+  const int top = kTitleRow * s, bottom = height - (kTickRow + kCursorRow) * s;
+  const int gap = (kTitleRow + 2) * s;
   const int h = (bottom - top - gap) / 2;
   for (int c = 0; c < 2; ++c) drawChart(ch, c, runs, left, right, top, h, gap, s);
   drawChartLabels(ch, runs, s);
@@ -269,13 +270,12 @@ void drawCursor(Image& im, const Charts& ch, const std::vector<RunData>& runs, d
       fill(im, static_cast<int>(std::lround(x)) - 2 * s, y - 2 * s, 4 * s, 4 * s, kRunColors[k]);
     }
   }
-  // The time under the cursor, on the time axis row (over the tick labels).
+  // The time under the cursor, in its own row under the tick labels (never over them).
   const std::string label = fmt("t = %.0f s", t);
   const auto ts = measureText(label, s);
   const int lx = std::clamp(static_cast<int>(x) - ts[0] / 2, 0, im.width - ts[0]);
-  const int ly = ch.boxes[1].y1 + s;
-  fill(im, lx - 2 * s, ly, ts[0] + 4 * s, ts[1] + s, {0.04, 0.05, 0.09});
-  drawText(im, lx, ly + s, label, s, {1, 1, 1});
+  const int ly = ch.boxes[1].y1 + (kTickRow + 1) * s;
+  drawText(im, lx, ly, label, s, {1, 1, 1});
 }
 
 }  // namespace

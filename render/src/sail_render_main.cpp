@@ -289,13 +289,16 @@ void renderRunFramesInto(const Args& args, const sail::ModalModel& model, int mo
   const sail::MembraneColoring coloring = parseColoring(args);
   sail::SailView view(model, modes, scale);
   view.setColoring(coloring);
+  // One colour range for the whole run (as the exaggeration): a colour means the same
+  // displacement in every frame.
+  view.setColorRange(sail::calcRunColorRange(model, modes, history, every));
   const sail::Camera camera = view.makeCamera(mode, width, height);
   sail::Renderer renderer(sail::makeSailRenderOptions(view.getSail(), coloring));
   fs::create_directories(frames);
   const int total = (history.numRows() + every - 1) / every;
   std::cerr << "sail_render: " << total << " frames of " << (runDir / "states.h5").string()
             << " (model " << modelPath << ", " << modes << " modes, exaggeration x" << scale
-            << ") to " << frames.string() << "\n";
+            << ", one colour range for the run) to " << frames.string() << "\n";
   const bool stats = args.has("--stats");
   FrameStats st;
   if (stats) {
@@ -470,6 +473,14 @@ void writeModeGltf(const Args& args, const sail::ModalModel& model, const Eigen:
   writeGltfAndViewer(args, model, model.numModes(), rows, opt);
 }
 
+// One colour range for every frame of a mode's animation: that of amplitude 1.
+Eigen::Vector2d modeColorRange(const sail::ModalModel& model, const Eigen::VectorXd& unit) {
+  double m = 1e-12;
+  const Eigen::VectorXd w = model->Phi_nodes * unit;
+  for (int n = 0; n < model.numNodes(); ++n) m = std::max(m, std::abs(w[3 * n + 2]));
+  return {-m, m};
+}
+
 int renderMode(const Args& args) {
   if (!args.has("--mode")) throw UsageError("--model needs --mode K");
   checkGltfArgs(args);
@@ -500,6 +511,7 @@ int renderMode(const Args& args) {
 
   sail::SailView view(model, -1, scale);
   view.setColoring(coloring);
+  view.setColorRange(modeColorRange(model, unit));
   // The body sits at the origin unrotated: the tighter body-fixed framing shows the shape best.
   const sail::Camera camera = view.makeCamera(sail::Camera::Mode::FollowBody, width, height);
   sail::Renderer renderer(sail::makeSailRenderOptions(view.getSail(), coloring));
@@ -515,7 +527,7 @@ int renderMode(const Args& args) {
     view.setRecord(r);
     sail::Overlay o;
     o.caption = {title, buf, "model: " + fs::path(modelPath).filename().string()};
-    o.legend = sail::makeDisplacementLegend(view.getSail(), view.updState(), coloring);
+    o.legend = view.makeOverlay("").legend;  // the animation's one range (bands: the frame's)
     return view.render(renderer, camera, o);
   };
   if (args.has("--gltf")) writeModeGltf(args, model, unit, f, steps, scale, title, buf, modelPath);

@@ -165,10 +165,11 @@ RenderOptions makeSailRenderOptions(const FlexibleSail& sail, MembraneColoring c
 }
 
 std::vector<ColoredMesh> makeSailExtras(const FlexibleSail& sail, const SimTK::State& s,
-                                        MembraneColoring coloring) {
+                                        MembraneColoring coloring,
+                                        const std::optional<Eigen::Vector2d>& range) {
   if (coloring != MembraneColoring::Smooth) return {};
   std::vector<ColoredMesh> v;
-  v.push_back(makeSmoothMembrane(sail, s));
+  v.push_back(makeSmoothMembrane(sail, s, range));
   if (v.back().triangles.empty()) v.clear();
   return v;
 }
@@ -179,6 +180,19 @@ double calcSailSide(const ModalModel& model) {
   const Eigen::RowVector3d extent =
       model->nodes.colwise().maxCoeff() - model->nodes.colwise().minCoeff();
   return std::max(extent.maxCoeff(), 1e-6);
+}
+
+Eigen::Vector2d calcRunColorRange(const ModalModel& model, int modes, const StateHistory& history,
+                                  int every) {
+  double m = 0;
+  if (model.numNodes() > 0 && modes > 0)
+    for (int i = 0; i < history.numRows(); i += std::max(1, every)) {
+      const Eigen::VectorXd d =
+          model->Phi_nodes.leftCols(modes) * history.eta.row(i).head(modes).transpose();
+      for (int k = 0; k < model.numNodes(); ++k) m = std::max(m, std::abs(d[3 * k + 2]));
+    }
+  m = std::max(m, 1e-12);
+  return {-m, m};
 }
 
 double calcMaxNodalDisplacement(const ModalModel& model, const Eigen::VectorXd& eta) {
@@ -252,14 +266,17 @@ Overlay SailView::makeOverlay(const std::string& controller, const std::string& 
   o.caption.push_back(format("Euler XYZ (body-fixed): %.1f, %.1f, %.1f deg", e[0], e[1], e[2]));
   if (!controller.empty()) o.caption.push_back("controller: " + controller);
   o.caption.push_back(format("deflection exaggerated x %.4g", exaggeration_));
-  o.legend = makeDisplacementLegend(*p.sail, p.state, coloring_);
+  if (colorRange_ && coloring_ == MembraneColoring::Smooth)  // the run's range, every frame
+    o.legend = Legend{(*colorRange_)[0], (*colorRange_)[1], "w elastic [m]", calcSmoothColor};
+  else
+    o.legend = makeDisplacementLegend(*p.sail, p.state, coloring_);
   o.triad = makeInertialTriad(*p.sail, p.state);
   return o;
 }
 
 Image SailView::render(Renderer& renderer, const Camera& camera, const Overlay& overlay) {
   return renderer.render(parts_->system, parts_->state, camera, overlay,
-                         makeSailExtras(*parts_->sail, parts_->state, coloring_));
+                         makeSailExtras(*parts_->sail, parts_->state, coloring_, colorRange_));
 }
 
 }  // namespace sail

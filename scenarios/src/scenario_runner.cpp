@@ -643,9 +643,11 @@ bool finishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary
         ec ? FigureOutcome{FigureStatus::Failed, png,
                            "figure " + png + " failed: cannot create " + dir +
                                "/plots: " + ec.message()}
-           : plotRunFigure(dir + "/timeseries.csv", png,
-                           "Scenario " + c.name + ": controller " + r.controller + " (" +
-                               std::to_string(c.modes) + " modes)");
+           : plotRunFigure(
+                 dir + "/timeseries.csv", png,
+                 "Scenario " + c.name + ": controller " + r.controller + " (" +
+                     std::to_string(c.modes) + " modes)",
+                 {c.slewRateLimit * kRadToDeg, r.peakVaneRateDegS > 0 ? r.peakVaneRateDegS : -1.0});
     if (fig.failed()) {
       // Named by its published place, not the staging folder's.
       std::string msg = fig.message;

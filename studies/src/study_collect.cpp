@@ -106,7 +106,8 @@ void runGnuplot(const std::string& script, const std::string& png,
 std::string gpHeader(int rows, int cols, int w, int h, const std::string& title) {
   std::ostringstream s;
   s << "set terminal pngcairo noenhanced size " << w << "," << h << " font 'Sans,9'\n"
-    << "set output outfile\nset grid\nset key top right font 'Sans,8'\n"
+    << "set output outfile\nset grid\nset key outside right top vertical font 'Sans,8' samplen 2\n"
+    << "set lmargin 10\nset rmargin 18\n"
     << "set multiplot layout " << rows << "," << cols << " title " << sail::gnuplotString(title)
     << " font 'Sans,12'\n";
   return s.str();
@@ -198,7 +199,14 @@ void plotHistograms(const PlotInputs& in) {
         if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
       }
     if (!std::isfinite(lo)) continue;
-    if (hi <= lo) hi = lo + std::max(1e-12, std::abs(lo) * 1e-6);
+    // Every run has the same value: one bar in the middle of a +-5 % axis (not an axis 1e-6
+    // wide whose tics all read the same number), and the value in the title.
+    const bool constant = hi <= lo;
+    const double value = lo;
+    if (constant) {
+      const double d = lo != 0 ? 0.05 * std::abs(lo) : 1.0;
+      lo -= d, hi += d;
+    }
     const int nb = 30;
     std::vector<std::vector<int>> counts(G, std::vector<int>(nb, 0));
     for (const auto& r : plan.runs)
@@ -208,15 +216,26 @@ void plotHistograms(const PlotInputs& in) {
         const int b = std::min(nb - 1, static_cast<int>((v - lo) / (hi - lo) * nb));
         ++counts[r.gridPoint][b];
       }
+    // An empty bin each side (the steps come down to 0 inside the frame), integer tics.
     std::ostringstream d;
-    for (int b = 0; b < nb; ++b) {
-      d << num(lo + (b + 0.5) * (hi - lo) / nb);
-      for (int g = 0; g < G; ++g) d << ' ' << counts[g][b];
+    int most = 1;
+    const double bw = (hi - lo) / nb;
+    for (int b = -1; b <= nb; ++b) {
+      d << num(lo + (b + 0.5) * bw);
+      for (int g = 0; g < G; ++g) {
+        const int n = b >= 0 && b < nb ? counts[g][b] : 0;
+        most = std::max(most, n);
+        d << ' ' << n;
+      }
       d << '\n';
     }
     const std::string df = (plotDir / "data" / ("hist_" + m.name + ".dat")).string();
     writeFileAtomically(df, d.str());
-    s += "set title '" + m.label + "'\nset xlabel '" + m.label + "'\nset ylabel 'runs'\nplot ";
+    s += "set title " +
+         sail::gnuplotString(m.label + (constant ? " (every run: " + num(value) + ")" : "")) +
+         "\nset xlabel '" + m.label + "'\nset ylabel 'runs'\nset xrange [" + num(lo - 2 * bw) +
+         ":" + num(hi + 2 * bw) + "]\nset yrange [0:" + std::to_string(most + 1) + "]\nset ytics " +
+         std::to_string(std::max(1, (most + 4) / 5)) + "\nplot ";
     for (int g = 0; g < G; ++g)
       s += std::string(g ? ", " : "") + sail::gnuplotFileName(df, png) +
            " using 1:" + std::to_string(g + 2) + " with histeps lw 2 title " +
@@ -238,6 +257,7 @@ void plotMetricsVersusParameters(const PlotInputs& in) {
   std::ostringstream d;
   std::vector<int> numericCols;
   std::vector<std::string> colNames;
+  std::vector<std::pair<double, double>> range;  // of each column over the runs
   for (const auto& r : plan.runs) {
     if (!ok(r)) continue;
     d << r.gridPoint;
@@ -247,6 +267,10 @@ void plotMetricsVersusParameters(const PlotInputs& in) {
       for (double x : v.numbers) cols.push_back(x);
     }
     for (double x : cols) d << ' ' << (std::isfinite(x) ? num(x) : "NaN");
+    if (range.size() < cols.size()) range.resize(cols.size(), {INFINITY, -INFINITY});
+    for (size_t i = 0; i < cols.size(); ++i)
+      if (std::isfinite(cols[i]))
+        range[i] = {std::min(range[i].first, cols[i]), std::max(range[i].second, cols[i])};
     for (const auto& m : plotMetrics())
       d << ' ' << num(results[r.index].metrics.at(m.name) * m.scale);
     d << '\n';
@@ -267,11 +291,15 @@ void plotMetricsVersusParameters(const PlotInputs& in) {
   const int nCols = static_cast<int>(colNames.size());
   for (int c = 0; c < nCols; ++c) {
     if (colNames[c].empty() || colNames[c] == "sensors.seed") continue;
+    // A parameter every run has the same value of: nothing to plot the metrics against.
+    if (c < static_cast<int>(range.size()) && !(range[c].second > range[c].first)) continue;
     std::string safe = colNames[c];
     for (char& ch : safe)
       if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '.') ch = '_';
     const std::string png = (plotDir / ("vs_" + safe + ".png")).string();
-    std::string s = gpHeader(2, 2, 1400, 1000, "Study: metrics versus " + colNames[c]);
+    // Margins inside the frame (5 % of the data range each side): no point on an axis.
+    std::string s = gpHeader(2, 2, 1400, 1000, "Study: metrics versus " + colNames[c]) +
+                    "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";
     const int pc = c + 2;
     for (int mi : {0, 1, 2, 3}) {
       const auto& m = plotMetrics()[mi];
@@ -289,52 +317,81 @@ void plotMetricsVersusParameters(const PlotInputs& in) {
   }
 }
 
-// Envelopes (5-50-95 % bands) of attitude error and b1-tip speed over time.
-void plotEnvelopes(const PlotInputs& in) {
-  const Plan& plan = in.plan;
-  const fs::path& plotDir = in.plotDir;
-  const auto& labels = in.labels;
-  const int G = static_cast<int>(plan.gridPoints);  // <= kMaxRuns (planStudy)
-  auto ok = [&](const PlannedRun& r) { return in.ok(r); };
-  std::string s = gpHeader(1, 2, 1400, 550, "Study: 5-95 % envelope and median across runs");
-  std::vector<std::string> files(G);
-  for (int g = 0; g < G; ++g) {
-    std::map<long long, std::pair<std::vector<double>, std::vector<double>>> at;
-    for (const auto& r : plan.runs) {
-      if (r.gridPoint != g || !ok(r)) continue;
-      std::vector<double> t, e, b;
-      if (!readSeries(r.dir + "/series.csv", t, e, b)) continue;
-      for (size_t i = 0; i < t.size(); ++i) {
-        auto& slot = at[std::llround(t[i] * 1000)];
-        slot.first.push_back(e[i]);
-        slot.second.push_back(b[i] * 1e3);
-      }
+// 1, 2 or 5 times a power of ten, at most \p v: the moving-RMS window of a run's speed.
+double niceWindow(double v) {
+  if (!(v > 0)) return 1;
+  const double p = std::pow(10.0, std::floor(std::log10(v)));
+  for (double m : {5.0, 2.0, 1.0})
+    if (m * p <= v * (1 + 1e-12)) return m * p;
+  return p;
+}
+
+// The envelope data of grid point g (time, error 5/50/95 %, b1 speed RMS 5/50/95 %, runs):
+// the b1-tip speed of each run as RMS over a moving window of 1/20 of the run (\p window, the
+// last one used), so that the band is the runs' spread, not the oscillation's.
+std::string envelopeData(const PlotInputs& in, int g, double& window) {
+  std::map<long long, std::pair<std::vector<double>, std::vector<double>>> at;
+  for (const auto& r : in.plan.runs) {
+    if (r.gridPoint != g || !in.ok(r)) continue;
+    std::vector<double> t, e, b;
+    if (!readSeries(r.dir + "/series.csv", t, e, b)) continue;
+    window = niceWindow(t.back() / 20);
+    const std::vector<double> rms = sail::calcMovingRms(t, b, window);
+    for (size_t i = 0; i < t.size(); ++i) {
+      auto& slot = at[std::llround(t[i] * 1000)];
+      slot.first.push_back(e[i]);
+      slot.second.push_back(rms[i] * 1e3);
     }
-    std::ostringstream d;
-    for (const auto& [tk, v] : at)
-      d << num(tk / 1000.0) << ' ' << num(percentile(v.first, 5)) << ' '
-        << num(percentile(v.first, 50)) << ' ' << num(percentile(v.first, 95)) << ' '
-        << num(percentile(v.second, 5)) << ' ' << num(percentile(v.second, 50)) << ' '
-        << num(percentile(v.second, 95)) << ' ' << v.first.size() << '\n';
-    files[g] = (plotDir / "data" / ("envelope_" + std::to_string(g) + ".dat")).string();
-    writeFileAtomically(files[g], d.str());
   }
-  const std::string png = (plotDir / "envelope.png").string();
+  std::ostringstream d;
+  for (const auto& [tk, v] : at)
+    d << num(tk / 1000.0) << ' ' << num(percentile(v.first, 5)) << ' '
+      << num(percentile(v.first, 50)) << ' ' << num(percentile(v.first, 95)) << ' '
+      << num(percentile(v.second, 5)) << ' ' << num(percentile(v.second, 50)) << ' '
+      << num(percentile(v.second, 95)) << ' ' << v.first.size() << '\n';
+  return d.str();
+}
+
+// Envelopes over time: the median of each grid point and its 5-95 % range where it has >= 5
+// runs (column 8). Each grid point in its own colour; with one grid point the range is a
+// filled band, with several its edges are thin dashed lines of that colour (translucent bands
+// of several grid points blend into one grey band where they overlap).
+void plotEnvelopes(const PlotInputs& in) {
+  const int G = static_cast<int>(in.plan.gridPoints);  // <= kMaxRuns (planStudy)
+  std::vector<std::string> files(G);
+  double window = 0;
+  for (int g = 0; g < G; ++g) {
+    files[g] = (in.plotDir / "data" / ("envelope_" + std::to_string(g) + ".dat")).string();
+    writeFileAtomically(files[g], envelopeData(in, g, window));
+  }
+  const std::string png = (in.plotDir / "envelope.png").string();
+  static const char* kColors[] = {"#9400d3", "#009e73", "#56b4e9", "#e69f00",
+                                  "#d55e00", "#0072b2", "#cc79a7", "#555555"};
   auto panel = [&](const std::string& title, const std::string& ylabel, int c0, bool logy) {
-    std::string p = std::string(logy ? "set logscale y\n" : "unset logscale y\n") + "set title '" +
-                    title + "'\nset xlabel 'time [s]'\nset ylabel '" + ylabel +
-                    "'\nset style fill transparent solid 0.25 noborder\nplot ";
+    std::string p = std::string(logy ? "set logscale y\n" : "unset logscale y\n") + "set title " +
+                    sail::gnuplotString(title) + "\nset xlabel 'time [s]'\nset ylabel '" + ylabel +
+                    "'\nset style fill transparent solid 0.2 noborder\nplot ";
     for (int g = 0; g < G; ++g) {
       const std::string f = sail::gnuplotFileName(files[g], png);
-      p += std::string(g ? ", " : "") + f + " using 1:" + std::to_string(c0) + ":" +
-           std::to_string(c0 + 2) + " with filledcurves lc " + std::to_string(g + 1) +
-           " notitle, " + f + " using 1:" + std::to_string(c0 + 1) + " with lines lw 2 lc " +
-           std::to_string(g + 1) + " title " + sail::gnuplotString(labels[g] + " (median)");
+      const std::string lc = std::string(" lc rgb '") + kColors[g % 8] + "'";
+      auto col = [&](int c) { return "($8>=5?$" + std::to_string(c) + ":1/0)"; };
+      p += std::string(g ? ", " : "") + f + " using 1:" + std::to_string(c0 + 1) +
+           " with lines lw 2" + lc + " title " + sail::gnuplotString(in.labels[g] + " (median)");
+      if (G == 1)
+        p += ", " + f + " using 1:" + col(c0) + ":" + col(c0 + 2) + " with filledcurves" + lc +
+             " title '5-95 %'";
+      else
+        for (int c : {c0, c0 + 2})
+          p += ", " + f + " using 1:" + col(c) + " with lines lw 0.8 dt 2" + lc + " notitle";
     }
     return p + "\n";
   };
+  std::string s = gpHeader(1, 2, 1400, 550,
+                           "Study: median across the runs of each grid point (lines), 5-95 % "
+                           "range (dashed, or band) where it has >= 5 runs");
   s += panel("principal attitude error", "[deg]", 2, false);
-  s += panel("b1-tip elastic speed", "[mm/s]", 5, true);
+  s += panel("b1-tip elastic speed, RMS over a moving " + num(window) + " s window", "[mm/s]", 5,
+             true);
   s += "unset multiplot\n";
   runGnuplot(s, png, *in.failures);
 }

@@ -1,5 +1,5 @@
 # Tests of scenarios/: one file per unit (see tests/CMakeLists.txt for sail_add_test).
-sail_add_test(NAME test_scenario_config SOURCES test_scenario_config.cpp test_run_output.cpp
+sail_add_test(NAME test_scenario_config SOURCES test_scenario_config.cpp test_run_output.cpp test_run_figures.cpp
   DEPS sail::scenario_config LABELS unit ENVIRONMENT TMPDIR=${SAIL_TEST_NO_TMPDIR})
 
 # End-to-end runs need the real paper sail: the fixture exports it with 30 modes.

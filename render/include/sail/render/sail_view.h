@@ -82,7 +82,8 @@ RenderOptions makeSailRenderOptions(const FlexibleSail& sail, MembraneColoring c
                                     RenderOptions base = {});
 /// The extra meshes of a sail frame (the smooth membrane, or nothing for bands).
 std::vector<ColoredMesh> makeSailExtras(const FlexibleSail& sail, const SimTK::State& s,
-                                        MembraneColoring coloring);
+                                        MembraneColoring coloring,
+                                        const std::optional<Eigen::Vector2d>& range = std::nullopt);
 
 /// One free body carrying a FlexibleSail (Sun along +z of Ground), for rendering only: no
 /// controller, nothing integrated.
@@ -110,6 +111,11 @@ class SailView {
   /// triad with the Sun.
   Overlay makeOverlay(const std::string& controller, const std::string& scenario = "") const;
 
+  /// One colour range [m] of the out-of-plane elastic displacement for every frame (e.g. of a
+  /// whole run, calcRunColorRange), used by render() and the legend of makeOverlay() with the
+  /// Smooth colouring; std::nullopt (the default): each frame's own range. The Bands colouring
+  /// is the plugin's decoration and keeps each frame's range.
+  void setColorRange(const std::optional<Eigen::Vector2d>& range) { colorRange_ = range; }
   /// Membrane colouring of render() and the legend (default Smooth).
   void setColoring(MembraneColoring coloring) { coloring_ = coloring; }
   MembraneColoring getColoring() const { return coloring_; }
@@ -122,6 +128,13 @@ class SailView {
   std::unique_ptr<Parts> parts_;
   double exaggeration_;
   MembraneColoring coloring_ = MembraneColoring::Smooth;
+  std::optional<Eigen::Vector2d> colorRange_;
 };
+
+/// The symmetric colour range (-m, m) [m], m = the largest |out-of-plane elastic displacement|
+/// of any node in the rows 0, every, 2 every, ... of \p history (its first \p modes modes);
+/// (-1e-12, 1e-12) for a run that stays flat.
+Eigen::Vector2d calcRunColorRange(const ModalModel& model, int modes, const StateHistory& history,
+                                  int every = 1);
 
 }  // namespace sail

@@ -9,7 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "sail/common/files.h"  // writeFileAtomically, used with these
+#include "sail/common/files.h"    // writeFileAtomically, used with these
+#include "sail/common/gnuplot.h"  // drawGnuplotFigure, FigureOutcome (moved there; still seen here)
 
 namespace sail {
 
@@ -72,44 +73,55 @@ class ProgressBar {
   bool tty_;
 };
 
-/// What became of a figure.
-enum class FigureStatus {
-  Drawn,    ///< complete PNG published at its path
-  Skipped,  ///< gnuplot is not installed (not a failure: a note on stderr)
-  Failed,   ///< gnuplot failed or wrote an incomplete PNG: nothing published under its name
+/// What the per-run figure draws beside the time series.
+struct RunFigureOptions {
+  double slewRateLimitDegS = 0;  ///< allocation.slew_rate_limit_deg_s, drawn when > 0 (0: none)
+  double peakVaneRateDegS = -1;  ///< the summary's peak between commands (< 0: not given)
 };
 
-struct FigureOutcome {
-  FigureStatus status = FigureStatus::Failed;
-  std::string path;     ///< the figure's PNG path
-  std::string message;  ///< why it was skipped or failed ("figure <path> failed: <reason>")
-  bool failed() const { return status == FigureStatus::Failed; }
-};
-
-/// \p text as a gnuplot single-quoted string: quotes doubled, control characters as spaces.
-std::string gnuplotString(const std::string& text);
-
-/// \p file as seen from the folder of \p pngPath (where drawGnuplotFigure runs gnuplot), as a
-/// gnuplot string: relative to that folder, so the user's part of the paths (shared by both)
-/// never enters the script. Throws sail::InputError if it holds a control character.
-std::string gnuplotFileName(const std::string& file, const std::string& pngPath);
-
-/// Runs gnuplot (no shell, in the folder of \p pngPath) on \p script, given on its stdin,
-/// which must `set output outfile`, and publishes the PNG at \p pngPath by rename only when
-/// gnuplot exited 0 and the PNG is complete (signature, every chunk's CRC, IEND last:
-/// sail/common/png_check.h). On a failure nothing is published, an older file at \p pngPath
-/// is removed (it would show other data than the files beside it) and the reason is returned
-/// for the caller to report. Never throws.
-FigureOutcome drawGnuplotFigure(const std::string& script, const std::string& pngPath);
-
-/// The paper-style figure (panels a-j, like the paper's Figs. 4-6) of one run from its
-/// timeseries.csv into \p pngPath (drawGnuplotFigure). Never throws.
+/// The per-run figure of one run from its timeseries.csv (columns read by header name) into
+/// \p pngPath (drawGnuplotFigure), 7 x 2 panels: attitude error (log axis), Euler angles, one
+/// panel per vane (both angles; seam crossings not joined), the vane-plane rotation rate
+/// against the slew limit, rotational velocity, and the elastic velocity and displacement of
+/// hub, b1 tip and s1; components that are round-off (< 1e-9 of the panel's largest) are
+/// named in the title and not drawn; keys right of the plots. Never throws.
 FigureOutcome plotRunFigure(const std::string& csvPath, const std::string& pngPath,
-                            const std::string& title);
+                            const std::string& title, const RunFigureOptions& options = {});
 
-/// One figure overlaying several runs (attitude error, rates, b1-tip and s1 velocity).
+/// One figure overlaying several runs: attitude error (log axis), angular rate |omega|, and the
+/// b1-tip and s1 elastic speeds as RMS over a centred moving window (1/20 of the run, e.g.
+/// 500 s of 10 000 s), so that the controllers' damping can be told apart. Never throws.
 FigureOutcome plotComparisonFigure(const std::vector<std::string>& csvPaths,
                                    const std::vector<std::string>& labels,
                                    const std::string& pngPath, const std::string& title);
+
+/// A CSV file's columns by header name (lines starting with '#' and empty lines skipped).
+struct CsvTable {
+  std::string path;
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;
+  /// The column \p name; sail::IoError naming the file and the column if it is missing.
+  const std::vector<double>& column(const std::string& name) const;
+  size_t rows() const { return columns.empty() ? 0 : columns[0].size(); }
+};
+
+/// Reads \p path (sail::IoError naming it and the line if it cannot be read or parsed).
+CsvTable readCsvTable(const std::string& path);
+
+/// seam[i] is true when sample i of a vane's angles (alpha1, alpha2) [deg] lies across the
+/// angle box's seam from sample i-1: the same plane as (alpha1 -+ 180, -alpha2) is nearer to
+/// the previous sample than the raw angles (double-sided vane, docs/scenarios.md).
+std::vector<bool> findVaneSeamCrossings(const std::vector<double>& alpha1Deg,
+                                        const std::vector<double>& alpha2Deg);
+
+/// Rotation rate of a vane's plane between successive samples, acos(|n_i . n_i-1|)/dt
+/// [deg/s] (the summary's definition, sampled at the rows); NaN at i = 0.
+std::vector<double> calcVanePlaneRateDegS(const std::vector<double>& timeS,
+                                          const std::vector<double>& alpha1Deg,
+                                          const std::vector<double>& alpha2Deg);
+
+/// RMS of \p v over the samples with |t_j - t_i| <= window/2 (centred, shorter at the ends).
+std::vector<double> calcMovingRms(const std::vector<double>& t, const std::vector<double>& v,
+                                  double window);
 
 }  // namespace sail
