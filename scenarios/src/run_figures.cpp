@@ -113,6 +113,12 @@ std::string num(double v) {
   return b;
 }
 
+std::string short3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
+}
+
 // Datablock $name of the given columns, a blank line (a break in gnuplot's lines) before each
 // row i with breakBefore[i].
 std::string datablock(const std::string& name, const std::vector<std::vector<double>>& cols,
@@ -236,19 +242,26 @@ std::string vanePanels(const CsvTable& t, RunBlock& b, const RunFigureOptions& o
   }
   const int c = b.add(worst);
   // Keys (right of the plot): the rate, the limit or that there is none, the summary's peak.
-  Panel p{"(g) vane-plane rotation rate per output step, largest of the 4 vanes",
+  Panel p{"(g) vane-plane rotation rate per output step (largest vane)",
           "[deg/s]",
           {curve("ts", c, "rate", "lw 1 lc rgb '#404040'", true)},
           true};
-  if (opt.slewRateLimitDegS > 0)
-    p.plots.push_back(num(opt.slewRateLimitDegS) + " with lines dt 2 lw 2 lc rgb '#d62728' title " +
-                      gnuplotString("limit " + num(opt.slewRateLimitDegS) + " deg/s"));
-  else
+  // The limit holds for each angle; the plane, |dn| = sqrt(cos^2 a2 da1^2 + da2^2), turns at
+  // most sqrt(2) times as fast.
+  const double lim = opt.slewRateLimitDegS;
+  if (lim > 0) {
+    p.plots.push_back(num(lim) + " with lines dt 2 lw 2 lc rgb '#d62728' title " +
+                      gnuplotString("limit " + num(lim) + " deg/s"));
+    p.plots.push_back(num(std::sqrt(2.0) * lim) +
+                      " with lines dt 3 lw 1.5 lc rgb '#d62728' title " +
+                      gnuplotString("x sqrt 2 (plane)"));
+    p.title += ", limit per angle";
+  } else
     p.plots.push_back("keyentry with lines lc rgb '#ffffff' title 'no slew limit'");
   if (opt.peakVaneRateDegS >= 0) {
     p.plots.push_back("keyentry with lines lc rgb '#ffffff' title " +
-                      gnuplotString("peak " + num(std::round(opt.peakVaneRateDegS)) + " deg/s"));
-    p.title += " (peak: between commands)";
+                      gnuplotString("peak " + short3(opt.peakVaneRateDegS) + " deg/s"));
+    p.title += "; peak: at commands";
   }
   return s + panelScript(p);
 }

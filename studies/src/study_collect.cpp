@@ -234,8 +234,12 @@ void plotHistograms(const PlotInputs& in) {
     s += "set title " +
          sail::gnuplotString(m.label + (constant ? " (every run: " + num(value) + ")" : "")) +
          "\nset xlabel '" + m.label + "'\nset ylabel 'runs'\nset xrange [" + num(lo - 2 * bw) +
-         ":" + num(hi + 2 * bw) + "]\nset yrange [0:" + std::to_string(most + 1) + "]\nset ytics " +
-         std::to_string(std::max(1, (most + 4) / 5)) + "\nplot ";
+         ":" + num(hi + 2 * bw) +
+         "]\nset yrange [0:*]\nset offsets 0, 0, graph 0.08, 0\nset ytics " +
+         (most <= 5    ? std::string("1")
+          : most <= 10 ? std::string("2")
+                       : std::string("autofreq")) +
+         "\nplot ";
     for (int g = 0; g < G; ++g)
       s += std::string(g ? ", " : "") + sail::gnuplotFileName(df, png) +
            " using 1:" + std::to_string(g + 2) + " with histeps lw 2 title " +

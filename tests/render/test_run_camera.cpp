@@ -302,3 +302,44 @@ TEST(RunCamera, SmoothMembraneMatchesThePluginMeshAndBands) {
 }
 
 }  // namespace
+
+// One colour range per run (sail_render --run): calcRunColorRange is the largest |w| over the
+// rows (checked against Phi eta computed here), and a view given it colours and labels every
+// frame over it, whatever the frame's own range.
+TEST(RunCamera, OneColourRangeForEveryFrameOfARun) {
+  const int modes = 8;
+  const sail::ModalModel& model = paperModel();
+  sail::StateHistory h;
+  h.time = Eigen::Vector3d(0, 1, 2);
+  h.eta.resize(3, model.numModes());
+  h.eta.setZero();
+  for (int r = 0; r < 3; ++r)
+    h.eta.row(r).head(modes) = (r == 1 ? 3.0 : 1.0) * someEta(modes, 0.5).transpose();
+  double m = 0;
+  const Eigen::VectorXd w = model->Phi_nodes.leftCols(modes) * (3.0 * someEta(modes, 0.5));
+  for (int k = 0; k < model.numNodes(); ++k) m = std::max(m, std::abs(w[3 * k + 2]));
+  const Eigen::Vector2d range = sail::calcRunColorRange(model, modes, h);
+  EXPECT_NEAR(range[1], m, 1e-12 * m);
+  EXPECT_EQ(range[0], -range[1]);
+  // every = 2 skips row 1, the largest.
+  EXPECT_NEAR(sail::calcRunColorRange(model, modes, h, 2)[1], m / 3, 1e-12 * m);
+
+  sail::SailView view(model, modes, 100.0);
+  view.setColorRange(range);
+  setAttitude(view, alongManeuver(0.2), someEta(modes, 0.5));
+  const sail::Overlay o = view.makeOverlay("av1");
+  ASSERT_TRUE(o.legend.has_value());
+  EXPECT_EQ(o.legend->vmin, range[0]);
+  EXPECT_EQ(o.legend->vmax, range[1]);
+  // The smooth membrane of this frame is coloured over the run's range, not its own.
+  const std::vector<sail::ColoredMesh> extras =
+      sail::makeSailExtras(view.getSail(), view.updState(), sail::MembraneColoring::Smooth, range);
+  const sail::ColoredMesh own = sail::makeSmoothMembrane(view.getSail(), view.updState());
+  ASSERT_EQ(extras.size(), 1u);
+  const sail::ColoredMesh fixed = sail::makeSmoothMembrane(view.getSail(), view.updState(), range);
+  ASSERT_EQ(extras[0].color.size(), fixed.color.size());
+  EXPECT_EQ(extras[0].color.front(), fixed.color.front());
+  int differ = 0;
+  for (std::size_t i = 0; i < own.color.size(); ++i) differ += own.color[i] != fixed.color[i];
+  EXPECT_GT(differ, static_cast<int>(own.color.size()) / 2);
+}
