@@ -33,13 +33,26 @@ std::vector<std::string> splitComma(const std::string& s) {
   return out;
 }
 
+/// One data line of a card: its line number, its fields, and whether it ended with a comma
+/// (an element line continued on the next one).
+struct DataLine {
+  int first = 0;  ///< line number
+  std::vector<std::string> second;
+  bool continued = false;
+};
+
 /// A keyword card and its data lines.
 struct Card {
   std::string keyword;                        ///< upper case, without '*'
   std::map<std::string, std::string> params;  ///< upper-case names, values as written
   int line = 0;
-  std::vector<std::pair<int, std::vector<std::string>>> data;  ///< (line, fields)
+  std::vector<DataLine> data;
 };
+
+/// "deck.inp:12: *NODE: ", the start of every message about a card's line.
+std::string at(const std::string& path, int line, const std::string& keyword) {
+  return path + ":" + std::to_string(line) + ": *" + keyword + ": ";
+}
 
 std::vector<Card> splitCards(const std::string& text, const std::string& path) {
   std::vector<Card> cards;
@@ -64,43 +77,41 @@ std::vector<Card> splitCards(const std::string& text, const std::string& path) {
           c.params[upper(trim(f[k].substr(0, eq)))] = trim(f[k].substr(eq + 1));
       }
       if (c.keyword == "INCLUDE")
-        throw sail::InputError(path + ":" + std::to_string(ln) +
-                               ": *INCLUDE is not supported by the importer; inline the file");
+        throw sail::InputError(at(path, ln, "INCLUDE") +
+                               "not supported by the importer; inline the file");
       cards.push_back(std::move(c));
     } else {
       if (cards.empty())
         throw sail::InputError(path + ":" + std::to_string(ln) + ": data line before any keyword");
-      cards.back().data.emplace_back(ln, splitComma(l));
+      cards.back().data.push_back({ln, splitComma(l), l.back() == ','});
     }
   }
   return cards;
 }
 
-double toDouble(const std::string& s, const std::string& path, int line) {
+/// \p where: "deck.inp:12: *NODE: " (at()).
+double toDouble(const std::string& s, const std::string& where) {
   double x = 0;
   try {
     size_t pos = 0;
     x = std::stod(s, &pos);
     if (pos != s.size()) throw sail::InputError("");
   } catch (const std::exception&) {
-    throw sail::InputError(path + ":" + std::to_string(line) + ": '" + s + "' is not a number");
+    throw sail::InputError(where + "'" + s + "' is not a number");
   }
   // ccx reads nan and inf too, and then spins at 100 % CPU: refuse them here.
-  if (!std::isfinite(x))
-    throw sail::InputError(path + ":" + std::to_string(line) + ": '" + s +
-                           "' is not a finite number");
+  if (!std::isfinite(x)) throw sail::InputError(where + "'" + s + "' is not a finite number");
   return x;
 }
 
 /// Largest id, count or number of a deck (ccx stores them as 32-bit integers).
 constexpr double kCcxMaxInt = 2147483647.0;
 
-int toInt(const std::string& s, const std::string& path, int line) {
-  const double x = toDouble(s, path, line);
-  if (x != std::floor(x))
-    throw sail::InputError(path + ":" + std::to_string(line) + ": '" + s + "' is not an integer");
+int toInt(const std::string& s, const std::string& where) {
+  const double x = toDouble(s, where);
+  if (x != std::floor(x)) throw sail::InputError(where + "'" + s + "' is not an integer");
   if (std::abs(x) > kCcxMaxInt)
-    throw sail::InputError(path + ":" + std::to_string(line) + ": '" + s +
+    throw sail::InputError(where + "'" + s +
                            "' is out of range: CalculiX's ids and counts are 32-bit integers, "
                            "valid range [-2147483647, 2147483647]");
   return static_cast<int>(x);
@@ -113,8 +124,7 @@ constexpr long long kMaxGenerated = 10000000;
 std::string param(const Card& c, const std::string& name, const std::string& path) {
   const auto it = c.params.find(name);
   if (it == c.params.end() || it->second.empty())
-    throw sail::InputError(path + ":" + std::to_string(c.line) + ": *" + c.keyword + " needs " +
-                           name + "=");
+    throw sail::InputError(at(path, c.line, c.keyword) + "needs the parameter " + name + "=");
   return it->second;
 }
 
@@ -123,21 +133,19 @@ void readSetCard(const Card& c, std::map<std::string, std::vector<int>>& sets,
                  const std::string& name, const std::string& path) {
   std::vector<int>& s = sets[upper(name)];
   const bool gen = c.params.count("GENERATE") > 0;
-  for (const auto& [ln, f] : c.data) {
+  for (const auto& [ln, f, cont] : c.data) {
+    const std::string where = at(path, ln, c.keyword);
     if (gen) {
-      if (f.size() < 2)
-        throw sail::InputError(path + ":" + std::to_string(ln) +
-                               ": GENERATE needs first, last[, step]");
-      const int a = toInt(f[0], path, ln), b = toInt(f[1], path, ln);
-      const int inc = f.size() > 2 ? toInt(f[2], path, ln) : 1;
-      if (inc <= 0)
-        throw sail::InputError(path + ":" + std::to_string(ln) + ": GENERATE step must be > 0");
+      if (f.size() < 2) throw sail::InputError(where + "GENERATE needs first, last[, step]");
+      const int a = toInt(f[0], where), b = toInt(f[1], where);
+      const int inc = f.size() > 2 ? toInt(f[2], where) : 1;
+      if (inc <= 0) throw sail::InputError(where + "GENERATE step must be > 0");
       const long long count = b < a ? 0 : (static_cast<long long>(b) - a) / inc + 1;
       if (count > kMaxGenerated)
-        throw sail::InputError(
-            path + ":" + std::to_string(ln) + ": GENERATE from " + std::to_string(a) + " to " +
-            std::to_string(b) + " step " + std::to_string(inc) + " gives " + std::to_string(count) +
-            " members, more than the " + std::to_string(kMaxGenerated) + " one line may generate");
+        throw sail::InputError(where + "GENERATE from " + std::to_string(a) + " to " +
+                               std::to_string(b) + " step " + std::to_string(inc) + " gives " +
+                               std::to_string(count) + " members, more than the " +
+                               std::to_string(kMaxGenerated) + " one line may generate");
       for (long long k = a; k <= b; k += inc) s.push_back(static_cast<int>(k));
       continue;
     }
@@ -146,12 +154,11 @@ void readSetCard(const Card& c, std::map<std::string, std::vector<int>>& sets,
       if (std::isalpha(static_cast<unsigned char>(x[0]))) {
         const auto it = sets.find(upper(x));
         if (it == sets.end())
-          throw sail::InputError(path + ":" + std::to_string(ln) + ": set '" + x +
-                                 "' used before it is defined");
+          throw sail::InputError(where + "set '" + x + "' used before it is defined");
         const std::vector<int> other = it->second;
         s.insert(s.end(), other.begin(), other.end());
       } else {
-        s.push_back(toInt(x, path, ln));
+        s.push_back(toInt(x, where));
       }
     }
   }
@@ -160,12 +167,30 @@ void readSetCard(const Card& c, std::map<std::string, std::vector<int>>& sets,
 }  // namespace
 
 bool isMembraneType(const std::string& t) {
-  return t == "M3D3" || t == "M3D4" || t == "S3" || t == "S4" || t == "S4R";
+  return t == "M3D3" || t == "M3D4" || t == "M3D4R" || t == "M3D6" || t == "M3D8" || t == "M3D8R" ||
+         t == "S3" || t == "S4" || t == "S4R" || t == "S6" || t == "S8" || t == "S8R";
 }
 bool isBeamType(const std::string& t) {
   return t == "B31" || t == "B31R" || t == "B32" || t == "B32R";
 }
 bool isTrussType(const std::string& t) { return t == "T3D2" || t == "T3D3" || t == "T2D2"; }
+
+int nodesOfType(const std::string& t) {
+  static const std::map<std::string, int> n{
+      {"C3D4", 4},    {"C3D6", 6},    {"C3D8", 8},     {"C3D8R", 8},  {"C3D8I", 8},
+      {"C3D10", 10},  {"C3D10T", 10}, {"C3D15", 15},   {"C3D20", 20}, {"C3D20R", 20},
+      {"S3", 3},      {"S4", 4},      {"S4R", 4},      {"S6", 6},     {"S8", 8},
+      {"S8R", 8},     {"M3D3", 3},    {"M3D4", 4},     {"M3D4R", 4},  {"M3D6", 6},
+      {"M3D8", 8},    {"M3D8R", 8},   {"CPS3", 3},     {"CPS4", 4},   {"CPS4R", 4},
+      {"CPS6", 6},    {"CPS8", 8},    {"CPS8R", 8},    {"CPE3", 3},   {"CPE4", 4},
+      {"CPE4R", 4},   {"CPE6", 6},    {"CPE8", 8},     {"CPE8R", 8},  {"CAX3", 3},
+      {"CAX4", 4},    {"CAX4R", 4},   {"CAX6", 6},     {"CAX8", 8},   {"CAX8R", 8},
+      {"B21", 2},     {"B31", 2},     {"B31R", 2},     {"B32", 3},    {"B32R", 3},
+      {"T2D2", 2},    {"T3D2", 2},    {"T3D3", 3},     {"MASS", 1},   {"SPRING1", 1},
+      {"SPRING2", 2}, {"SPRINGA", 2}, {"DASHPOTA", 2}, {"GAPUNI", 2}, {"DCOUP3D", 1}};
+  const auto it = n.find(t);
+  return it == n.end() ? 0 : it->second;
+}
 
 namespace {
 
@@ -173,33 +198,130 @@ namespace {
 void readInitialStress(const Card& c, Deck& d, const std::string& path) {
   const auto type = c.params.find("TYPE");
   if (type == c.params.end() || upper(type->second) != "STRESS" || c.params.count("USER")) return;
-  for (const auto& [ln, f] : c.data) {
+  for (const auto& [ln, f, cont] : c.data) {
+    const std::string where = at(path, ln, c.keyword + ", TYPE=STRESS");
     if (f.size() < 8)
-      throw sail::InputError(path + ":" + std::to_string(ln) +
-                             ": *INITIAL CONDITIONS, "
-                             "TYPE=STRESS needs element, integration point and six components");
+      throw sail::InputError(where + "a line needs element, integration point and six components");
     Vector6 v;
-    for (int a = 0; a < 6; ++a) v[a] = toDouble(f[2 + a], path, ln);
-    d.initial_stress[{toInt(f[0], path, ln), toInt(f[1], path, ln)}] = v;
+    for (int a = 0; a < 6; ++a) v[a] = toDouble(f[2 + a], where);
+    d.initial_stress[{toInt(f[0], where), toInt(f[1], where)}] = v;
   }
 }
 
-/// A section card (*MEMBRANE/SHELL/BEAM/SOLID SECTION, *MASS); a *SOLID SECTION without a
-/// data line (3-D solids) is not needed for masses and is skipped.
+/// A section card (*MEMBRANE/SHELL/BEAM/SOLID SECTION, *MASS) whose elements' mass the
+/// importer integrates itself. Sections it cannot integrate (a *SOLID SECTION without a data
+/// line: 3-D solids; a composite shell; a beam of another shape) are left to ccx's own mass
+/// output (docs/calculix.md): they are not recorded here.
 void readSection(const Card& c, Deck& d, const std::string& path) {
   const std::string& k = c.keyword;
   Section s;
   s.kind = k.substr(0, k.find(' '));
   if (s.kind == "SOLID" && c.data.empty()) return;
+  if (s.kind == "SHELL" && c.params.count("COMPOSITE")) return;
   s.elset = upper(param(c, "ELSET", path));
   if (s.kind != "MASS") s.material = upper(param(c, "MATERIAL", path));
-  if (s.kind == "BEAM") s.shape = upper(param(c, "SECTION", path));
+  if (s.kind == "BEAM") {
+    s.shape = upper(param(c, "SECTION", path));
+    if (s.shape != "PIPE" && s.shape != "RECT" && s.shape != "CIRC") return;
+  }
   s.line = c.line;
-  if (c.data.empty())
-    throw sail::InputError(path + ":" + std::to_string(c.line) + ": *" + k + " needs a data line");
-  for (const std::string& x : c.data[0].second)
-    s.values.push_back(toDouble(x, path, c.data[0].first));
+  if (c.data.empty()) throw sail::InputError(at(path, c.line, k) + "needs a data line");
+  const std::string where = at(path, c.data[0].first, k);
+  for (const std::string& x : c.data[0].second) s.values.push_back(toDouble(x, where));
+  const size_t need = s.kind == "BEAM" && s.shape != "CIRC" ? 2 : 1;
+  if (s.values.size() < need)
+    throw sail::InputError(
+        where + "needs " + std::to_string(need) +
+        " number(s) on its first "
+        "data line (" +
+        (need == 2 ? "the section's two dimensions" : "a thickness, area or mass") + ")");
   d.sections.push_back(s);
+}
+
+void readNodes(const Card& c, Deck& d, const std::string& path) {
+  for (const auto& [ln, f, cont] : c.data) {
+    const std::string where = at(path, ln, c.keyword);
+    if (f.size() < 2) throw sail::InputError(where + "a line needs id, x[, y[, z]]");
+    const int id = toInt(f[0], where);
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (size_t a = 1; a < f.size() && a < 4; ++a)
+      if (!f[a].empty()) p[a - 1] = toDouble(f[a], where);
+    d.nodes[id] = p;
+    if (c.params.count("NSET")) d.nsets[upper(c.params.at("NSET"))].push_back(id);
+  }
+}
+
+/// *ELEMENT: an element per line, continued on the next line(s) while it has fewer nodes than
+/// its type needs (nodesOfType) or, for other types, while the line ends with a comma.
+void readElements(const Card& c, Deck& d, const std::string& path) {
+  const std::string type = upper(param(c, "TYPE", path));
+  const std::string elset = c.params.count("ELSET") ? upper(c.params.at("ELSET")) : "";
+  const int need = nodesOfType(type);
+  for (size_t q = 0; q < c.data.size(); ++q) {
+    const int ln = c.data[q].first;
+    const std::string where = at(path, ln, c.keyword + ", TYPE=" + type);
+    std::vector<std::string> f = c.data[q].second;
+    while (q + 1 < c.data.size() &&
+           (need > 0 ? static_cast<int>(f.size()) < need + 1 : c.data[q].continued)) {
+      ++q;
+      f.insert(f.end(), c.data[q].second.begin(), c.data[q].second.end());
+    }
+    f.erase(std::remove(f.begin(), f.end(), std::string()), f.end());
+    Element e;
+    e.id = toInt(f.at(0), where);
+    e.type = type;
+    for (size_t a = 1; a < f.size(); ++a) e.nodes.push_back(toInt(f[a], where));
+    if (need > 0 && static_cast<int>(e.nodes.size()) != need)
+      throw sail::InputError(where + "element " + std::to_string(e.id) + " has " +
+                             std::to_string(e.nodes.size()) + " nodes, a " + type + " has " +
+                             std::to_string(need));
+    for (int n : e.nodes)
+      if (!d.nodes.count(n))
+        throw sail::InputError(where + "element " + std::to_string(e.id) + " uses undefined node " +
+                               std::to_string(n));
+    if (d.element_index.count(e.id))
+      throw sail::InputError(where + "element " + std::to_string(e.id) + " is defined twice");
+    d.element_index[e.id] = d.elements.size();
+    if (!elset.empty()) d.elsets[elset].push_back(e.id);
+    d.elements.push_back(std::move(e));
+  }
+}
+
+/// The step cards: *STEP, *STATIC, *FREQUENCY, *END STEP (lines kept for the run copy).
+void readStepCard(const Card& c, Deck& d, bool& in_step, bool& perturbation,
+                  const std::string& path) {
+  const std::string& k = c.keyword;
+  if (k == "STEP") {
+    if (in_step)
+      throw sail::InputError(at(path, c.line, k) +
+                             "a *STEP inside a step (the step before "
+                             "lacks its *END STEP)");
+    in_step = true;
+    perturbation = c.params.count("PERTURBATION") > 0;
+    if (d.first_step_line == 0) d.first_step_line = c.line;
+    d.step_lines.push_back(c.line);
+    d.step_end_lines.push_back(0);
+    d.step_procedures.emplace_back();
+  } else if (k == "END STEP") {
+    if (!in_step) throw sail::InputError(at(path, c.line, k) + "no *STEP before it");
+    in_step = false;
+    d.step_end_lines.back() = c.line;
+  } else if (!in_step) {
+    throw sail::InputError(at(path, c.line, k) + "a step procedure outside a *STEP");
+  } else {
+    d.step_procedures.back() = k;
+    const int step = static_cast<int>(d.step_lines.size()) - 1;
+    if (k == "STATIC" && d.frequency_step_line == 0) {
+      d.static_step_line = c.line;
+      d.static_step = step;
+    } else if (k == "FREQUENCY") {
+      d.frequency_step_line = c.line;
+      d.frequency_step = step;
+      d.frequency_perturbation = perturbation;
+      if (!c.data.empty() && !c.data[0].second.empty())
+        d.frequency_count = toInt(c.data[0].second[0], at(path, c.data[0].first, k));
+    }
+  }
 }
 
 }  // namespace
@@ -208,40 +330,14 @@ Deck parseDeck(const std::string& text, const std::string& path) {
   Deck d;
   d.path = path;
   const std::vector<Card> cards = splitCards(text, path);
-  std::string material, step_procedure;
+  std::string material;
   bool in_step = false, step_perturbation = false;
-  for (size_t ci = 0; ci < cards.size(); ++ci) {
-    const Card& c = cards[ci];
+  for (const Card& c : cards) {
     const std::string& k = c.keyword;
     if (k == "NODE" && !in_step) {
-      for (const auto& [ln, f] : c.data) {
-        if (f.size() < 3)
-          throw sail::InputError(path + ":" + std::to_string(ln) +
-                                 ": *NODE line needs id, x, y[, z]");
-        const int id = toInt(f[0], path, ln);
-        Eigen::Vector3d p(toDouble(f[1], path, ln), toDouble(f[2], path, ln),
-                          f.size() > 3 ? toDouble(f[3], path, ln) : 0.0);
-        d.nodes[id] = p;
-        if (c.params.count("NSET")) d.nsets[upper(c.params.at("NSET"))].push_back(id);
-      }
+      readNodes(c, d, path);
     } else if (k == "ELEMENT") {
-      const std::string type = upper(param(c, "TYPE", path));
-      const std::string elset = c.params.count("ELSET") ? upper(c.params.at("ELSET")) : "";
-      for (const auto& [ln, f] : c.data) {
-        // One line per element (enough for the element types the importer reads).
-        Element e;
-        e.id = toInt(f[0], path, ln);
-        e.type = type;
-        for (size_t a = 1; a < f.size(); ++a) e.nodes.push_back(toInt(f[a], path, ln));
-        for (int n : e.nodes)
-          if (!d.nodes.count(n))
-            throw sail::InputError(path + ":" + std::to_string(ln) + ": element " +
-                                   std::to_string(e.id) + " uses undefined node " +
-                                   std::to_string(n));
-        d.element_index[e.id] = d.elements.size();
-        if (!elset.empty()) d.elsets[elset].push_back(e.id);
-        d.elements.push_back(std::move(e));
-      }
+      readElements(c, d, path);
     } else if (k == "NSET") {
       readSetCard(c, d.nsets, param(c, "NSET", path), path);
     } else if (k == "ELSET") {
@@ -250,27 +346,20 @@ Deck parseDeck(const std::string& text, const std::string& path) {
       material = upper(param(c, "NAME", path));
     } else if (k == "DENSITY") {
       if (c.data.empty() || c.data[0].second.empty())
-        throw sail::InputError(path + ":" + std::to_string(c.line) + ": *DENSITY needs a value");
-      d.density[material] = toDouble(c.data[0].second[0], path, c.data[0].first);
+        throw sail::InputError(at(path, c.line, k) + "needs a value");
+      d.density[material] = toDouble(c.data[0].second[0], at(path, c.data[0].first, k));
     } else if (k == "MEMBRANE SECTION" || k == "SHELL SECTION" || k == "BEAM SECTION" ||
                k == "SOLID SECTION" || k == "MASS") {
       readSection(c, d, path);
     } else if (k == "INITIAL CONDITIONS" && !in_step) {
       readInitialStress(c, d, path);
-    } else if (k == "STEP") {
-      in_step = true;
-      step_perturbation = c.params.count("PERTURBATION") > 0;
-    } else if (k == "END STEP") {
-      in_step = false;
-    } else if (k == "STATIC" && in_step && d.frequency_step_line == 0) {
-      d.static_step_line = c.line;
-    } else if (k == "FREQUENCY" && in_step) {
-      d.frequency_step_line = c.line;
-      d.frequency_perturbation = step_perturbation;
-      if (!c.data.empty() && !c.data[0].second.empty())
-        d.frequency_count = toInt(c.data[0].second[0], path, c.data[0].first);
+    } else if (k == "STEP" || k == "END STEP" || k == "STATIC" || k == "FREQUENCY") {
+      readStepCard(c, d, in_step, step_perturbation, path);
     }
   }
+  if (in_step)
+    throw sail::InputError(path + ":" + std::to_string(d.step_lines.back()) +
+                           ": *STEP: the last step has no *END STEP");
   return d;
 }
 
@@ -293,84 +382,101 @@ std::vector<double> numbersOf(const std::string& line) {
   return v;
 }
 
-double maxDisplacement(const std::vector<std::map<int, Eigen::Vector3d>>& blocks) {
-  double m = blocks.empty() ? -1.0 : 0.0;
-  for (const auto& b : blocks)
-    for (const auto& [id, u] : b) m = std::max(m, u.norm());
-  return m;
+/// What the lines after a header of the .dat hold.
+enum class DatBlock {
+  None,
+  Eigenvalues,
+  Participation,
+  Displacements,
+  Stresses,
+  TotalMass,
+  TotalSecondMoment,
+  CenterOfGravity
+};
+
+/// The block a " ... for set NAME and time T" header starts, and its set name (upper case).
+DatBlock headerBlock(const std::string& line, std::string& set) {
+  const auto f = line.find(" for set ");
+  if (f == std::string::npos) return DatBlock::None;
+  const auto e = line.find(" and time", f);
+  set = upper(trim(line.substr(f + 9, e == std::string::npos ? std::string::npos : e - f - 9)));
+  const std::string head = trim(line.substr(0, f));
+  if (head.rfind("displacements (vx,vy,vz)", 0) == 0) return DatBlock::Displacements;
+  if (head.rfind("stresses (elem, integ.pnt.", 0) == 0) return DatBlock::Stresses;
+  if (head == "total mass") return DatBlock::TotalMass;
+  if (head.rfind("total mass moment of inertia (", 0) == 0) return DatBlock::TotalSecondMoment;
+  if (head == "center of gravity") return DatBlock::CenterOfGravity;
+  return DatBlock::None;
+}
+
+/// One data line of a block (blank lines are skipped by the caller).
+void readDatLine(DatBlock b, const std::vector<double>& v, bool in_modes, int mode,
+                 const std::string& set, const std::string& mass_set, DatResults& r) {
+  if (b == DatBlock::Eigenvalues && v.size() >= 4 &&
+      static_cast<int>(v[0]) == int(r.lambda.size()) + 1) {
+    r.lambda.push_back(v[1]);
+  } else if (b == DatBlock::Participation && v.size() == 7) {
+    r.participation.push_back(Eigen::Map<const Vector6>(v.data() + 1));
+  } else if (b == DatBlock::Displacements && v.size() == 4) {
+    const Eigen::Vector3d u(v[1], v[2], v[3]);
+    if (!in_modes) {
+      r.static_max_displacement = std::max(r.static_max_displacement, u.norm());
+    } else if (mode >= 1) {
+      if (static_cast<int>(r.displacements.size()) < mode) r.displacements.resize(mode);
+      r.displacements[mode - 1][static_cast<int>(v[0])] = u;
+    }
+  } else if (b == DatBlock::Stresses && !in_modes && v.size() == 8) {
+    r.static_stress[{static_cast<int>(v[0]), static_cast<int>(v[1])}] =
+        Eigen::Map<const Vector6>(v.data() + 2);
+  } else if (in_modes && mode == 1 && set == mass_set && !mass_set.empty()) {
+    if (b == DatBlock::TotalMass && v.size() == 1) {
+      r.set_mass.m = v[0];
+      r.set_mass.present = true;
+    } else if (b == DatBlock::TotalSecondMoment && v.size() == 6) {
+      r.set_mass.P << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
+    } else if (b == DatBlock::CenterOfGravity && v.size() == 3) {
+      r.set_mass.cg = Eigen::Vector3d(v[0], v[1], v[2]);
+    }
+  }
 }
 
 }  // namespace
 
-DatResults readDat(const std::string& path) {
+DatResults readDat(const std::string& path, const std::string& mass_set) {
   std::ifstream in(path);
   if (!in) throw sail::IoError(path + ": cannot open the ccx result file");
   DatResults r;
-  std::string line;
-  int section = 0;  // 1 eigenvalues, 2 participation, 3 displacements, 4 stresses
-  bool in_modes = false, seen_stress = false;
+  std::string line, set;
+  DatBlock block = DatBlock::None;
+  bool in_modes = false;
+  int mode = 0;
+  const std::string want = upper(mass_set);
   while (std::getline(in, line)) {
     if (line.find("E I G E N V A L U E   O U T P U T") != std::string::npos) {
-      if (!in_modes) r.static_max_displacement = maxDisplacement(r.displacements);
       in_modes = true;
-      section = 1;
+      block = DatBlock::Eigenvalues;
+      mode = 0;
       r.lambda.clear();
       r.participation.clear();
       r.displacements.clear();
-      continue;
-    }
-    if (line.find("displacements (vx,vy,vz) for set") != std::string::npos) {
-      section = 3;
-      r.displacements.emplace_back();
-      continue;
-    }
-    if (line.find("stresses (elem, integ.pnt.,sxx,syy,szz,sxy,sxz,syz)") != std::string::npos) {
-      section = in_modes ? 0 : 4;
-      seen_stress = false;
-      continue;
-    }
-    if (section == 4) {
-      std::istringstream ls(line);
-      long e = 0, p = 0;
-      Vector6 v;
-      if (ls >> e >> p >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5]) {
-        r.static_stress[{static_cast<int>(e), static_cast<int>(p)}] = v;
-        seen_stress = true;
-      } else if (seen_stress) {
-        section = 0;
-      }
-      continue;
-    }
-    if (section == 3) {
-      std::istringstream ls(line);
-      long id = 0;
-      double a = 0, b = 0, c = 0;
-      if (ls >> id >> a >> b >> c)
-        r.displacements.back()[static_cast<int>(id)] = {a, b, c};
-      else if (!r.displacements.back().empty())
-        section = 0;
-      continue;
-    }
-    if (line.find("P A R T I C I P A T I O N   F A C T O R S") != std::string::npos) {
-      section = 2;
-      continue;
-    }
-    if (line.find("E F F E C T I V E") != std::string::npos ||
-        line.find("T O T A L") != std::string::npos) {
-      section = 0;
-      continue;
-    }
-    if (section == 0) continue;
-    const std::vector<double> v = numbersOf(line);
-    if (section == 1 && v.size() >= 4 && static_cast<int>(v[0]) == int(r.lambda.size()) + 1)
-      r.lambda.push_back(v[1]);
-    if (section == 2 && v.size() == 7) {
-      Eigen::Matrix<double, 6, 1> p;
-      for (int a = 0; a < 6; ++a) p[a] = v[1 + a];
-      r.participation.push_back(p);
+      r.set_mass = {};
+    } else if (line.find("E I G E N V A L U E    N U M B E R") != std::string::npos) {
+      const std::vector<double> v = numbersOf(line.substr(line.rfind('R') + 1));
+      mode = v.size() == 1 ? static_cast<int>(v[0]) : 0;
+      block = DatBlock::None;
+    } else if (line.find("P A R T I C I P A T I O N   F A C T O R S") != std::string::npos) {
+      block = DatBlock::Participation;
+    } else if (line.find("E F F E C T I V E") != std::string::npos ||
+               line.find("T O T A L") != std::string::npos) {
+      block = DatBlock::None;
+    } else if (line.find(" for set ") != std::string::npos) {
+      block = headerBlock(line, set);
+    } else if (block != DatBlock::None && !trim(line).empty()) {
+      const std::vector<double> v = numbersOf(line);
+      if (v.empty()) continue;  // column titles
+      readDatLine(block, v, in_modes, mode, set, want, r);
     }
   }
-  if (!in_modes) r.static_max_displacement = maxDisplacement(r.displacements);
   if (r.lambda.empty())
     throw sail::IoError(path + ": no eigenvalue output (did the *FREQUENCY step run?)");
   return r;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -36,6 +37,23 @@
 namespace sail {
 
 namespace fs = std::filesystem;
+
+/// The parent of the private run folders: \p given, else the working directory when the
+/// folder is kept (so that it is found), else $TMPDIR or /tmp. Created if missing; an
+/// IoError naming the folder if it cannot be created or written.
+std::string calculixScratchParent(const std::string& given, bool keep) {
+  std::string parent = given;
+  if (parent.empty() && keep) parent = fs::current_path().string();
+  if (parent.empty()) parent = std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) throw sail::IoError("scratch folder '" + parent + "' cannot be created: " + ec.message());
+  if (!fs::is_directory(parent))
+    throw sail::IoError("scratch folder '" + parent + "' is not a folder");
+  if (access(parent.c_str(), W_OK | X_OK) != 0)
+    throw sail::IoError("scratch folder '" + parent + "' is not writable: " + std::strerror(errno));
+  return parent;
+}
 
 namespace {
 
@@ -124,19 +142,25 @@ int waitForCcx(pid_t pid, const std::string& dir, const CalculixImportOptions& o
   }
 }
 
-/// Runs ccx on a copy of the deck in a fresh private folder; returns the result base path.
-std::string runCcx(const std::string& deck_text, const CalculixImportOptions& o,
-                   CalculixImportReport& rep) {
-  std::string parent = o.scratch_parent;
-  if (parent.empty()) parent = std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
-  fs::create_directories(parent);
-  std::string templ = (fs::path(parent) / "sail_ccx_XXXXXX").string();
+/// A fresh private folder "<parent>/<prefix>XXXXXX".
+std::string makeRunFolder(const std::string& parent, const std::string& prefix) {
+  std::string templ = (fs::path(parent) / (prefix + "XXXXXX")).string();
   std::vector<char> buf(templ.begin(), templ.end());
   buf.push_back('\0');
-  if (!mkdtemp(buf.data())) throw sail::IoError(parent + ": cannot create a scratch folder");
-  const std::string dir = buf.data();
+  if (!mkdtemp(buf.data()))
+    throw sail::IoError("scratch folder '" + parent +
+                        "': cannot create a run folder in it: " + std::strerror(errno));
+  return buf.data();
+}
+
+/// Runs ccx on \p run_text (the deck with the importer's output requests) in a fresh private
+/// folder; returns the result base path.
+std::string runCcx(const std::string& run_text, const std::string& deck_path,
+                   const CalculixImportOptions& o, CalculixImportReport& rep) {
+  const std::string dir =
+      makeRunFolder(calculixScratchParent(o.scratch_parent, o.keep_scratch), "sail_ccx_");
   rep.run_dir = dir;
-  writeFileAtomically(dir + "/job.inp", deck_text, "the ccx input");
+  writeFileAtomically(dir + "/job.inp", run_text, "the ccx input");
   const auto t0 = std::chrono::steady_clock::now();
   int status = 0;
   {
@@ -151,10 +175,77 @@ std::string runCcx(const std::string& deck_text, const CalculixImportOptions& o,
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     throw sail::IoError(
         (code == 127 ? "cannot run '" + o.ccx + "' (not installed? Debian package calculix-ccx)"
-                     : "ccx failed (exit " + std::to_string(code) + ")") +
-        "; run folder kept: " + dir + "; end of " + log + ":\n" + tailOf(log, 15));
+                     : "ccx failed on " + deck_path + " (exit " + std::to_string(code) + ")") +
+        "; run folder kept: " + dir +
+        " (job.inp is the deck with the importer's output "
+        "requests); end of " +
+        log + ":\n" + tailOf(log, 15));
   }
   return dir + "/job";
+}
+
+/// A set name not used by the deck: \p base, else base_2, base_3, ...
+std::string freeSetName(const std::map<std::string, std::vector<int>>& sets,
+                        const std::string& base) {
+  std::string name = base;
+  for (int k = 2; sets.count(name); ++k) name = base + "_" + std::to_string(k);
+  return name;
+}
+
+/// A *NSET/*ELSET card listing \p ids, 8 per line.
+std::string setCard(const std::string& keyword, const std::string& name,
+                    const std::vector<int>& ids) {
+  std::ostringstream os;
+  os << "*" << keyword << ", " << keyword << "=" << name << "\n";
+  for (size_t k = 0; k < ids.size(); ++k)
+    os << ids[k] << (k + 1 == ids.size() || k % 8 == 7 ? "\n" : ", ");
+  return os.str();
+}
+
+/// Names of the sets the run copy adds.
+struct RunSets {
+  std::string nodes, other, prestressed;
+};
+
+/// The private copy that ccx runs: the deck as written (cards the importer does not read
+/// pass through unchanged) plus, marked by comment lines, the output the importer reads
+/// (docs/calculix.md, "What fem_import adds to its copy"): before the first *STEP a node set
+/// of every node and element sets of the elements whose mass ccx gives and of those with
+/// initial stresses; in the *FREQUENCY step *NODE PRINT U at every node (in global axes) and
+/// the EMAS totals; in the *STATIC step before it (decks with initial stresses) U and S.
+std::string runCopy(const std::string& text, const ccx::Deck& d, const std::vector<int>& other,
+                    RunSets& sets) {
+  const std::string mark = "** added by fem_import (docs/calculix.md)\n";
+  std::vector<int> all, pre;
+  for (const auto& [id, p] : d.nodes) all.push_back(id);
+  for (const auto& [key, s0] : d.initial_stress)
+    if (pre.empty() || pre.back() != key.first) pre.push_back(key.first);
+  pre.erase(std::unique(pre.begin(), pre.end()), pre.end());
+  sets.nodes = freeSetName(d.nsets, "SAILIMPORT_NODES");
+  sets.other = other.empty() ? "" : freeSetName(d.elsets, "SAILIMPORT_MASS");
+  const bool check_static = d.static_step >= 0 && !pre.empty();
+  sets.prestressed = check_static ? freeSetName(d.elsets, "SAILIMPORT_PRESTRESSED") : "";
+  std::map<int, std::string> before;  // line -> text inserted before it
+  std::string model = mark + setCard("NSET", sets.nodes, all);
+  if (!other.empty()) model += setCard("ELSET", sets.other, other);
+  if (check_static) model += setCard("ELSET", sets.prestressed, pre);
+  before[d.first_step_line] += model;
+  std::string freq = mark + "*NODE PRINT, NSET=" + sets.nodes + ", GLOBAL=YES\nU\n";
+  if (!other.empty()) freq += "*EL PRINT, ELSET=" + sets.other + ", TOTALS=ONLY\nEMAS\n";
+  before[d.step_end_lines.at(d.frequency_step)] += freq;
+  if (check_static)
+    before[d.step_end_lines.at(d.static_step)] +=
+        mark + "*NODE PRINT, NSET=" + sets.nodes +
+        ", GLOBAL=YES\nU\n*EL PRINT, ELSET=" + sets.prestressed + "\nS\n";
+  std::istringstream in(text);
+  std::ostringstream out;
+  std::string line;
+  for (int ln = 1; std::getline(in, line); ++ln) {
+    const auto it = before.find(ln);
+    if (it != before.end()) out << it->second;
+    out << line << "\n";
+  }
+  return out.str();
 }
 
 /// Mass, first moment and second moment integral(p p^T dm) about the deck origin, from the
@@ -163,8 +254,15 @@ struct ElementMass {
   double m = 0;
   Eigen::Vector3d S = Eigen::Vector3d::Zero();
   Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
-  std::vector<std::string> skipped;
+  std::vector<std::string> skipped;  ///< types of the elements in other_ids
+  std::vector<int> other_ids;        ///< elements not integrated here (ccx's EMAS has them)
 };
+
+/// Element types without mass (ccx gives them none either).
+bool isMasslessType(const std::string& t) {
+  return t.rfind("SPRING", 0) == 0 || t.rfind("DASHPOT", 0) == 0 || t.rfind("GAP", 0) == 0 ||
+         t == "DCOUP3D";
+}
 
 void addTriangle(ElementMass& em, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                  const Eigen::Vector3d& c, double mu) {
@@ -183,14 +281,14 @@ ElementMass calcElementMass(const ccx::Deck& d) {
   std::map<int, std::string> elem_kind;
   for (const ccx::Section& s : d.sections) {
     const auto it = d.elsets.find(s.elset);
+    const std::string card = d.path + ":" + std::to_string(s.line) + ": *" +
+                             (s.kind == "MASS" ? "MASS" : s.kind + " SECTION") + ": ";
     if (it == d.elsets.end())
-      throw sail::InputError(d.path + ":" + std::to_string(s.line) + ": element set '" + s.elset +
-                             "' is not defined");
+      throw sail::InputError(card + "element set '" + s.elset + "' is not defined");
     double rho = 0;
     if (s.kind != "MASS") {
       if (!d.density.count(s.material))
-        throw sail::InputError(d.path + ":" + std::to_string(s.line) + ": material '" + s.material +
-                               "' has no *DENSITY");
+        throw sail::InputError(card + "material '" + s.material + "' has no *DENSITY");
       rho = d.density.at(s.material);
     }
     double w = 0;
@@ -207,9 +305,6 @@ ElementMass calcElementMass(const ccx::Deck& d) {
       w = rho * v.at(0) * v.at(1);
     else if (s.shape == "CIRC")
       w = rho * sail::kPi * v.at(0) * v.at(0);
-    else
-      throw sail::InputError(d.path + ":" + std::to_string(s.line) + ": beam SECTION=" + s.shape +
-                             " not supported (PIPE, RECT, CIRC)");
     for (int e : it->second) {
       elem_density[e] = w;
       elem_kind[e] = s.kind;
@@ -218,9 +313,10 @@ ElementMass calcElementMass(const ccx::Deck& d) {
   for (const ccx::Element& e : d.elements) {
     const auto it = elem_density.find(e.id);
     auto P = [&](int k) { return d.nodes.at(e.nodes[k]); };
+    if (isMasslessType(e.type)) continue;
     if (it == elem_density.end()) {
-      if (e.type.rfind("SPRING", 0) != 0 && e.type.rfind("DASHPOT", 0) != 0)
-        em.skipped.push_back(e.type);
+      em.skipped.push_back(e.type);
+      em.other_ids.push_back(e.id);
       continue;
     }
     const double w = it->second;
@@ -231,7 +327,7 @@ ElementMass calcElementMass(const ccx::Deck& d) {
       em.P += w * p * p.transpose();
     } else if (ccx::isMembraneType(e.type) && elem_kind[e.id] != "SOLID") {
       addTriangle(em, P(0), P(1), P(2), w);
-      if (e.nodes.size() >= 4) addTriangle(em, P(0), P(2), P(3), w);
+      if (ccx::cornersOf(e.type) == 4) addTriangle(em, P(0), P(2), P(3), w);
     } else if (ccx::isBeamType(e.type) ||
                (ccx::isTrussType(e.type) && elem_kind[e.id] == "SOLID")) {
       const Eigen::Vector3d a = P(0), b = P(e.nodes.size() - 1), dd = b - a;
@@ -242,6 +338,7 @@ ElementMass calcElementMass(const ccx::Deck& d) {
                    dd * dd.transpose() / 3.0);
     } else {
       em.skipped.push_back(e.type);
+      em.other_ids.push_back(e.id);
     }
   }
   return em;
@@ -275,25 +372,50 @@ struct Results {
   std::vector<std::map<int, Eigen::Vector3d>> frd;
 };
 
+/// The mode shapes at every deck node: the .dat's *NODE PRINT U (7 digits, at the deck's own
+/// nodes even where ccx expands beams and membranes; the importer's run copy prints them),
+/// else, for a run made elsewhere (--results), the .frd (6 digits).
+std::vector<std::map<int, Eigen::Vector3d>> modeShapes(const std::string& base, const ccx::Deck& d,
+                                                       const ccx::DatResults& dat, bool own_run) {
+  const size_t nm = dat.lambda.size();
+  auto covers = [&](const std::vector<std::map<int, Eigen::Vector3d>>& u) {
+    if (u.size() != nm) return false;
+    for (const auto& m : u)
+      for (const auto& [id, p] : d.nodes)
+        if (!m.count(id)) return false;
+    return true;
+  };
+  if (covers(dat.displacements)) return dat.displacements;
+  const std::string how =
+      own_run ? "the importer's *NODE PRINT in its run copy did not print them (a bug: please "
+                "report it with the deck)"
+              : "a run made elsewhere (--results) must print U at every node in its *FREQUENCY "
+                "step: *NODE PRINT, NSET=<all nodes> / U (or *NODE FILE / U for the .frd); "
+                "without --results fem_import adds that output itself";
+  if (own_run || !fs::exists(base + ".frd"))
+    throw sail::IoError(base + ".dat: no displacements of every deck node in every mode (" + how +
+                        ")");
+  std::vector<std::map<int, Eigen::Vector3d>> frd = ccx::readFrdModes(base + ".frd");
+  if (frd.size() != nm)
+    throw sail::IoError(base + ".frd: " + std::to_string(frd.size()) +
+                        " modal displacement blocks, but " + base + ".dat has " +
+                        std::to_string(nm) + " eigenvalues (" + how + ")");
+  for (size_t k = 0; k < nm; ++k)
+    for (const auto& [id, p] : d.nodes)
+      if (!frd[k].count(id))
+        throw sail::IoError(base + ".frd: node " + std::to_string(id) +
+                            " has no displacement in mode " + std::to_string(k + 1) + " (" + how +
+                            ")");
+  return frd;
+}
+
 Results readResults(const std::string& base, const ccx::Deck& d, const CalculixImportOptions& o,
-                    CalculixImportReport& rep) {
+                    const RunSets& sets, CalculixImportReport& rep) {
   Results r;
-  r.dat = ccx::readDat(base + ".dat");
+  r.dat = ccx::readDat(base + ".dat", sets.other);
   const int nm = static_cast<int>(r.dat.lambda.size());
   rep.computed_modes = nm;
-  // Mode shapes: *NODE PRINT blocks of the .dat (7 digits, at the deck's own nodes even when
-  // ccx expands beams and membranes), else the .frd (6 digits; at the deck's nodes only for
-  // models without expanded-element knots).
-  if (static_cast<int>(r.dat.displacements.size()) == nm) {
-    r.frd = r.dat.displacements;
-  } else {
-    r.frd = ccx::readFrdModes(base + ".frd");
-  }
-  if (static_cast<int>(r.frd.size()) != nm)
-    throw sail::NumericalError(base + ".frd: " + std::to_string(r.frd.size()) +
-                               " modal displacement blocks, but " + base + ".dat has " +
-                               std::to_string(nm) + " eigenvalues (add *NODE FILE / U to the " +
-                               "*FREQUENCY step)");
+  r.frd = modeShapes(base, d, r.dat, !sets.nodes.empty());
   // Rigid modes: the r lowest (r <= 6) when they sit a factor 1/rigid_tol below the next one.
   std::vector<int> order(nm);
   for (int k = 0; k < nm; ++k) order[k] = k;
@@ -352,13 +474,31 @@ void checkPrestress(const ccx::Deck& d, const ccx::DatResults& dat, CalculixImpo
 }
 
 /// Mass, CM and inertia about the CM; fills the report's two estimates.
+/// Adds ccx's mass of the elements the importer does not integrate (EMAS totals of the run
+/// copy's set) to \p em, or warns that their mass is missing from the element sum.
+void addCcxSetMass(ElementMass& em, const ccx::DatResults& dat, CalculixImportReport& rep) {
+  if (em.other_ids.empty()) return;
+  std::set<std::string> types(em.skipped.begin(), em.skipped.end());
+  std::string list;
+  for (const std::string& t : types) list += (list.empty() ? "" : ", ") + t;
+  if (!dat.set_mass.present) {
+    rep.warnings.push_back("element type(s) " + list + " (" + std::to_string(em.other_ids.size()) +
+                           " elements) have no mass in the element-mass sum (a run made "
+                           "elsewhere: ccx's EMAS output of them is not in the .dat)");
+    return;
+  }
+  const ccx::SetMass& sm = dat.set_mass;
+  em.m += sm.m;
+  em.S += sm.m * sm.cg;
+  em.P += sm.P;
+  rep.mass_ccx_other = sm.m;
+  rep.ccx_mass_types = list;
+}
+
 void calcMassProperties(const ccx::Deck& d, const Results& r, const CalculixImportOptions& o,
-                        CalculixImportReport& rep, double& m, Eigen::Vector3d& cm,
+                        ElementMass em, CalculixImportReport& rep, double& m, Eigen::Vector3d& cm,
                         Eigen::Matrix3d& J) {
-  const ElementMass em = calcElementMass(d);
-  for (const std::string& t : em.skipped)
-    if (rep.warnings.empty() || rep.warnings.back().find(t) == std::string::npos)
-      rep.warnings.push_back("element type " + t + " has no mass in the element-mass sum");
+  addCcxSetMass(em, r.dat, rep);
   rep.mass_elements = em.m;
   if (em.m > 0) rep.inertia_elements = inertiaAbout(em.P, em.m, em.S, em.S / em.m);
   const bool have_matrix = r.rigid.size() == 6 && r.dat.participation.size() == r.dat.lambda.size();
@@ -469,7 +609,7 @@ void fillMesh(const ccx::Deck& d, const Results& r, const std::map<int, int>& in
   for (int id : memb) {
     const ccx::Element& e = d.elements[d.element_index.at(id)];
     tri.push_back({index.at(e.nodes[0]), index.at(e.nodes[1]), index.at(e.nodes[2])});
-    if (e.nodes.size() >= 4 && e.type != "M3D3" && e.type != "S3")
+    if (ccx::cornersOf(e.type) == 4)
       tri.push_back({index.at(e.nodes[0]), index.at(e.nodes[2]), index.at(e.nodes[3])});
   }
   md.triangles.resize(tri.size(), 3);
@@ -647,21 +787,25 @@ CalculixImport importCalculix(const std::string& deck_path, const CalculixImport
                            "of a *STEP ... *FREQUENCY ... *END STEP)");
   if (d.static_step_line > 0 && !d.frequency_perturbation)
     throw sail::InputError(deck_path + ":" + std::to_string(d.frequency_step_line) +
-                           ": the *FREQUENCY step follows a *STATIC pre-stress step but its "
-                           "*STEP card lacks PERTURBATION (the pre-stress would be ignored)");
+                           ": *FREQUENCY: the frequency step follows a *STATIC pre-stress step "
+                           "but its *STEP card lacks PERTURBATION (the pre-stress would be "
+                           "ignored)");
+  const ElementMass em = calcElementMass(d);
   std::string base = o.results_base;
+  RunSets sets;
   if (base.empty()) {
+    const std::string run_text = runCopy(text, d, em.other_ids, sets);
     say("running " + o.ccx + " on " + deck_path + " (" + std::to_string(rep.deck_nodes) +
         " nodes, " + std::to_string(rep.deck_elements) + " elements)...");
-    base = runCcx(text, o, rep);
+    base = runCcx(run_text, deck_path, o, rep);
     say("ccx: " + sail::formatNumber(rep.ccx_seconds) + " s");
   }
-  const Results r = readResults(base, d, o, rep);
+  const Results r = readResults(base, d, o, sets, rep);
   checkPrestress(d, r.dat, rep);
   double m = 0;
   Eigen::Vector3d cm;
   Eigen::Matrix3d J;
-  calcMassProperties(d, r, o, rep, m, cm, J);
+  calcMassProperties(d, r, o, em, rep, m, cm, J);
   fillContract(d, r, o, m, cm, J, rep, out.data);
   ModalModelData& md = out.data;
   md.sail_parameters = o.sail_parameters.empty() ? text : o.sail_parameters;
@@ -693,14 +837,8 @@ CalculixImport runSailDeck(const SailFem& fem, int modes, const CalculixDeckOpti
                            CalculixImportOptions io,
                            const std::function<void(const std::string&)>& log) {
   const std::string deck = writeCalculixDeck(fem, dopt);
-  std::string parent = io.scratch_parent;
-  if (parent.empty()) parent = std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
-  fs::create_directories(parent);
-  std::string templ = (fs::path(parent) / "sail_deck_XXXXXX").string();
-  std::vector<char> buf(templ.begin(), templ.end());
-  buf.push_back('\0');
-  if (!mkdtemp(buf.data())) throw sail::IoError(parent + ": cannot create a scratch folder");
-  const std::string dir = buf.data();
+  const std::string dir =
+      makeRunFolder(calculixScratchParent(io.scratch_parent, io.keep_scratch), "sail_deck_");
   const std::string path = dir + "/" + fem.sail.name + ".inp";
   writeFileAtomically(path, deck, "the deck");
   if (log && io.keep_scratch) log("deck: " + path);

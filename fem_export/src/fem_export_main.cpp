@@ -164,7 +164,8 @@ void addOptions(CLI::App& app, CliOptions& o) {
       ->check(sail::cli::oneOf({"consistent", "one-point"}))
       ->option_text("M");
   app.add_flag("--ccx-keep", o.ccx_keep,
-               "keep the CalculiX deck and run folders (their paths are printed)");
+               "keep the CalculiX deck and run folders sail_deck_XXXXXX (in the working "
+               "directory; their paths are printed)");
   app.add_option("--ccx-thickness", o.deck_opt.membrane_thickness,
                  "equivalent membrane thickness t' of the deck (default 0.1 m; a scalloped sail's "
                  "run without 6 rigid modes is redone at 0.9 t')")

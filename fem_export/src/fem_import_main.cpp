@@ -67,9 +67,13 @@ void addOptions(CLI::App& app, sail::CalculixImportOptions& o, std::string& deck
       ->option_text("X");
   app.add_option("--ccx", o.ccx, "CalculiX executable (default ccx)")->option_text("PROGRAM");
   app.add_option("--scratch", o.scratch_parent,
-                 "parent of the private run folder (default $TMPDIR or /tmp)")
+                 "parent of the private run folder, created if missing, must be writable "
+                 "(default: $TMPDIR or /tmp; with --ccx-keep the working directory)")
       ->option_text("DIR");
-  app.add_flag("--ccx-keep", o.keep_scratch, "keep the run folder (its path is printed)");
+  app.add_flag("--ccx-keep", o.keep_scratch,
+               "keep the run folder sail_ccx_XXXXXX (under --scratch, else the working "
+               "directory; its path is printed): job.inp (the deck with the output requests "
+               "fem_import adds), job.dat, job.frd, ccx.log");
 }
 
 int importModel(const std::string& deck, const std::string& out,
@@ -97,6 +101,9 @@ int importModel(const std::string& deck, const std::string& out,
     std::fprintf(stderr, "element masses: %.7g kg, J = diag(%.8g, %.8g, %.8g) kg m^2\n",
                  r.mass_elements, r.inertia_elements(0, 0), r.inertia_elements(1, 1),
                  r.inertia_elements(2, 2));
+    if (r.mass_ccx_other > 0)
+      std::fprintf(stderr, "  of which %.7g kg from ccx's EMAS of the %s elements\n",
+                   r.mass_ccx_other, r.ccx_mass_types.c_str());
     std::printf("%5s %12s\n", "mode", "f [Hz]");
     for (int k = 0; k < std::min<int>(d.omega.size(), 20); ++k)
       std::printf("%5d %12.6f\n", k + 1, d.omega[k] / (2 * sail::kPi));
@@ -123,6 +130,14 @@ int main(int argc, char** argv) {
     o.command_line = tool.commandLine();
     o.membrane_sets.erase(std::remove(o.membrane_sets.begin(), o.membrane_sets.end(), ""),
                           o.membrane_sets.end());
+    if (o.results_base.empty()) {
+      try {
+        sail::calculixScratchParent(o.scratch_parent, o.keep_scratch);
+      } catch (const sail::IoError& e) {
+        throw sail::UsageError(std::string(o.scratch_parent.empty() ? "" : "--scratch: ") +
+                               e.what());
+      }
+    }
     return importModel(deck, out, o);
   });
 }

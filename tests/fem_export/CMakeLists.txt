@@ -106,6 +106,9 @@ add_dependencies(test_fem_export_faults fem_export)
 # decks (a few seconds in total; test_fem_calculix_prestress: the scalloped family's imposed
 # pre-stress, ~30 s).
 sail_add_test(NAME test_fem_calculix SOURCES test_fem_calculix.cpp DEPS sail::fem_export LABELS unit)
+# Decks written by hand in users' styles (issue 24): output requests, *EQUATION, pre-tension
+# sections, solids (mass from ccx's EMAS), --ccx-keep, errors naming file, line and card.
+sail_add_test(NAME test_fem_calculix_decks SOURCES test_fem_calculix_decks.cpp DEPS sail::fem_export LABELS unit)
 sail_add_test(NAME test_fem_calculix_prestress SOURCES test_fem_calculix_prestress.cpp DEPS sail::fem_export LABELS unit)
 sail_fem_cli_test(fem_export_cli_calculix_small
   ARGS --sail ${_data}/small_calculix.yaml --modes 6 --solver calculix --out %DIR%/m.h5
@@ -120,6 +123,19 @@ sail_fem_cli_test(fem_import_cli_missing_set EXE fem_import
   ARGS --calculix ${_data}/no_tip_sets.inp --out %DIR%/m.h5
   OPTIONS -DEXPECT_RC=nonzero "-DEXPECT_TEXT=node set 'TIP1' is missing" -DOUT=%DIR%/m.h5
           -DEXPECT_OUT=no)
+# Issue 24: the example deck of docs/calculix.md as documented (no output requests of its
+# own; a kept run folder under --scratch), and a --scratch that cannot be a folder (exit 2).
+sail_fem_cli_test(fem_import_cli_example_deck EXE fem_import
+  ARGS --calculix ${PROJECT_SOURCE_DIR}/fem_export/examples/ground_20m_coarse.inp --time-unit 100
+       --thickness-scale 40000 --modes 10 --out %DIR%/m.h5 --ccx-keep --scratch %DIR%/runs
+  OPTIONS -DEXPECT_RC=0 "-DEXPECT_TEXT=run folder kept: .*/runs/sail_ccx_.*6 rigid"
+          -DOUT=%DIR%/m.h5 -DEXPECT_OUT=yes)
+sail_fem_cli_test(fem_import_cli_scratch_not_a_folder EXE fem_import
+  ARGS --calculix ${PROJECT_SOURCE_DIR}/fem_export/examples/ground_20m_coarse.inp
+       --out %DIR%/m.h5 --scratch %DIR%/input.yaml/sub
+  OPTIONS -DCOPY=${_data}/tiny_sail.yaml -DEXPECT_RC=2
+          "-DEXPECT_TEXT=--scratch: scratch folder .*input.yaml/sub' cannot be created"
+          -DOUT=%DIR%/m.h5 -DEXPECT_OUT=no)
 sail_fem_cli_test(fem_compare_cli_missing_file EXE fem_compare
   ARGS ${_data}/none_a.h5 ${_data}/none_b.h5
   OPTIONS -DEXPECT_RC=nonzero -DEXPECT_TEXT=none_a.h5)

@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.22)
-# Runs fem_export with ARGS (a ;-list), checks the exit code against EXPECT_RC ("0" or
-# "nonzero"), that stdout+stderr contains EXPECT_TEXT (and not REJECT_TEXT), and whether OUT
+# Runs fem_export with ARGS (a ;-list), checks the exit code against EXPECT_RC ("0",
+# "nonzero" or a number), that stdout+stderr contains EXPECT_TEXT (and not REJECT_TEXT), and whether OUT
 # exists afterwards (EXPECT_OUT "yes"/"no"). Invoked by ctest: cmake -DEXE=... -P run_cli.cmake
 #
 # DIR is the test's own scratch folder (a fresh run-<random> folder inside it; ctest runs tests in parallel, so no two
@@ -27,6 +27,8 @@ if(EXPECT_RC STREQUAL "0" AND NOT rc EQUAL 0)
 elseif(EXPECT_RC STREQUAL "nonzero" AND (rc EQUAL 0 OR NOT rc MATCHES "^[0-9]+$"))
   # A crash shows up as a text such as "Segmentation fault", not a number.
   message(FATAL_ERROR "expected a failure exit code, got '${rc}'\n${err}")
+elseif(EXPECT_RC MATCHES "^[1-9][0-9]*$" AND NOT rc STREQUAL EXPECT_RC)
+  message(FATAL_ERROR "expected exit ${EXPECT_RC}, got '${rc}'\n${err}")
 endif()
 if(DEFINED EXPECT_TEXT AND NOT "${out}${err}" MATCHES "${EXPECT_TEXT}")
   message(FATAL_ERROR "output lacks '${EXPECT_TEXT}':\n${out}${err}")

@@ -377,8 +377,8 @@ TEST(FemCalculixFaults, NonFiniteNumbersAreRefusedWithTheirLine) {
       ADD_FAILURE() << bad << " accepted";
     } catch (const sail::InputError& e) {
       const std::string msg = e.what();
-      const bool named = msg.find(p + ":" + std::to_string(line) + ": '" + bad + "' is not a") !=
-                         std::string::npos;
+      const bool named = msg.find(p + ":" + std::to_string(line) + ": *NODE: '" + bad +
+                                  "' is not a") != std::string::npos;
       EXPECT_TRUE(named) << msg;
     }
   }

@@ -64,9 +64,11 @@ struct CalculixImportOptions {
   /// [s] wall-time limit of the ccx run: past it ccx is stopped and the import fails, naming
   /// the limit (a deck that makes ccx spin must not hang the caller).
   double ccx_time_limit = 3600;
-  std::string scratch_parent;  ///< parent of the private run folder ("": TMPDIR or /tmp)
-  bool keep_scratch = false;   ///< keep the run folder
-  std::string results_base;    ///< read BASE.dat / BASE.frd of an existing run instead of running
+  /// Parent of the private run folder ("": the working directory when keep_scratch, else
+  /// TMPDIR or /tmp); created if missing, an IoError if it cannot be written.
+  std::string scratch_parent;
+  bool keep_scratch = false;  ///< keep the run folder
+  std::string results_base;   ///< read BASE.dat / BASE.frd of an existing run instead of running
   std::vector<std::string> membrane_sets;  ///< element sets loaded by SRP (empty: all membranes)
   std::string sail_parameters;             ///< text for the model ("": the deck text)
   std::string software = "sailsim fem_import";
@@ -83,7 +85,11 @@ struct CalculixImportReport {
   std::string mass_source;        ///< what mass/inertia came from
   double mass_matrix = 0;         ///< [kg] from ccx's mass matrix (rigid participation)
   Eigen::Matrix3d inertia_matrix = Eigen::Matrix3d::Zero();  ///< [kg m^2] about the CM
-  double mass_elements = 0;  ///< [kg] from element masses (exact integrals)
+  double mass_elements = 0;  ///< [kg] from element masses (exact integrals + mass_ccx_other)
+  /// [kg] of that, ccx's EMAS of the elements the importer does not integrate (solids,
+  /// composite shells, other beam sections, ...), and their types.
+  double mass_ccx_other = 0;
+  std::string ccx_mass_types;
   Eigen::Matrix3d inertia_elements = Eigen::Matrix3d::Zero();
   /// The pre-stress step of a deck with *INITIAL CONDITIONS, TYPE=STRESS (docs/calculix.md):
   /// the integration points whose static-step stress (*EL PRINT S) was compared with the
@@ -102,6 +108,11 @@ struct CalculixImport {
   ModalModelData data;  ///< validated
   CalculixImportReport report;
 };
+
+/// The parent of importCalculix's private run folders: \p given, else the working directory
+/// when the folder is kept (\p keep), else $TMPDIR or /tmp. Created if missing; an IoError
+/// naming the folder and the reason if it cannot be created or written.
+std::string calculixScratchParent(const std::string& given, bool keep);
 
 /// Runs ccx on \p deck_path (unless options.results_base is set) and imports the results.
 /// Errors (sail::InputError for the deck, sail::IoError for ccx and files) name
