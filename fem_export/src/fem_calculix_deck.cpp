@@ -136,9 +136,9 @@ std::vector<int> writeHub(std::ostream& os, const SailFem& fem, DeckLayout& L, d
     for (int sgn : {1, -1}) {
       const Eigen::Vector3d pe = hub + sgn * a * e[k], pm = hub + 0.5 * sgn * a * e[k];
       mids.push_back(L.next_node);
-      writeNodeLine(nodes, L.next_node++, pm, num);
+      writeNodeLine(nodes, L.next_node++, pm, num20);
       ends.push_back(L.next_node);
-      writeNodeLine(nodes, L.next_node++, pe, num);
+      writeNodeLine(nodes, L.next_node++, pe, num20);
     }
   os << nodes.str();
   for (int k = 0; k < 3; ++k) {
@@ -201,7 +201,7 @@ void writeNodes(std::ostream& os, const SailFem& fem, DeckLayout& L) {
   const FeStructure& s = fem.structure;
   L.n_fe = s.numNodes();
   os << "*NODE, NSET=NALL\n";
-  for (int n = 0; n < s.numNodes(); ++n) writeNodeLine(os, n + 1, s.position(n), num);
+  for (int n = 0; n < s.numNodes(); ++n) writeNodeLine(os, n + 1, s.position(n), num20);
   L.next_node = s.numNodes() + 1;
   for (int j = 0; j < 4; ++j) {
     const std::array<int, 3> c = quadrantCorners(fem, j);
@@ -212,12 +212,12 @@ void writeNodes(std::ostream& os, const SailFem& fem, DeckLayout& L) {
       L.corner_of[j][k] = c[k];
       // Offset 1e-5 L_b outward along the corner force: the axial spring needs a direction.
       const Eigen::Vector3d a = (s.position(c[k]) - centroid).normalized();
-      writeNodeLine(os, L.corner[j][k], s.position(c[k]) + 1e-5 * fem.boom_length * a, num);
+      writeNodeLine(os, L.corner[j][k], s.position(c[k]) + 1e-5 * fem.boom_length * a, num20);
     }
   }
   for (const BeamElement& e : s.beams()) {
     L.boom_mid.push_back(L.next_node);
-    writeNodeLine(os, L.next_node++, 0.5 * (s.position(e.n1) + s.position(e.n2)), num);
+    writeNodeLine(os, L.next_node++, 0.5 * (s.position(e.n1) + s.position(e.n2)), num20);
   }
 }
 
