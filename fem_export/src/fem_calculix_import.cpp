@@ -581,8 +581,8 @@ void fillMesh(const ccx::Deck& d, const Results& r, const std::map<int, int>& in
       const auto it = u.find(id);
       if (it == u.end())
         throw sail::IoError(d.path + ": node " + std::to_string(id) +
-                            " has no displacement in the results (the *FREQUENCY step "
-                            "needs *NODE PRINT, NSET=<all nodes> / U; docs/calculix.md)");
+                            " has no displacement in the results (modeShapes checks every "
+                            "node: not reached)");
       md.Phi_nodes.block(3 * i, k, 3, 1) = it->second;
     }
   }
