@@ -47,11 +47,17 @@ std::string outputCards(Output o) {
   return "";
 }
 
+/// How the two halves of the square membrane are joined: one mesh, or separate seam nodes tied
+/// by *EQUATION or by a surface-based *TIE.
+enum class Join { OnePiece, Equations, Tie };
+
 /// Square membrane a x a (a = 100 m, h = 0.01 m, rho = 1000 kg/m^3, sigma = 1e7 Pa) on n x n
-/// squares of two M3D3, edges fixed, tension from edge loads in a linear static step. With
-/// \p split the halves x < a/2 and x > a/2 have their own seam nodes (ids + 10000 on the
-/// right), tied to each other by *EQUATION (u_right - u_left = 0 in x, y, z).
-std::string squareDeck(int n, Output out, bool split) {
+/// squares of two M3D3, edges fixed, tension from edge loads in a linear static step. Unless
+/// \p join is OnePiece the halves x < a/2 and x > a/2 have their own seam nodes (ids + 10000
+/// on the right), tied to each other by *EQUATION (u_right - u_left = 0 in x, y, z) or by a
+/// *TIE of the right copies (a node surface) to the left elements' seam edges (face S4).
+std::string squareDeck(int n, Output out, Join join = Join::OnePiece) {
+  const bool split = join != Join::OnePiece;
   const double a = 100, h = 0.01, rho = 1000, sigma = 1e7;
   auto id = [&](int i, int j, bool right) {
     return 1 + i + (n + 1) * j + (split && right && i == n / 2 ? 10000 : 0);
@@ -127,7 +133,7 @@ TEST(CalculixDecks, OutputRequestsAreAddedToThePrivateCopy) {
   // output request gives the same ccx run, so the same numbers.
   const sail::CalculixImportOptions o = scratchOptions();
   const sail::CalculixImport ref =
-      sail::importCalculix(writeDeck("all.inp", squareDeck(8, Output::NodePrintAll, false)), o);
+      sail::importCalculix(writeDeck("all.inp", squareDeck(8, Output::NodePrintAll)), o);
   // f_11 = sqrt(2) / (2a) sqrt(sigma / rho) = 0.7071 Hz; linear triangles at n = 8: from above,
   // within 5 % (the n = 16 convergence is test_fem_calculix's).
   const double f11 = std::sqrt(2.0) / 200 * 100;
@@ -138,8 +144,7 @@ TEST(CalculixDecks, OutputRequestsAreAddedToThePrivateCopy) {
   for (Output out :
        {Output::None, Output::NodePrintSubset, Output::NodeFileOnly, Output::ElPrint}) {
     const std::string name = "style" + std::to_string(static_cast<int>(out)) + ".inp";
-    const sail::CalculixImport im =
-        sail::importCalculix(writeDeck(name, squareDeck(8, out, false)), o);
+    const sail::CalculixImport im = sail::importCalculix(writeDeck(name, squareDeck(8, out)), o);
     ASSERT_EQ(im.data.omega.size(), ref.data.omega.size()) << name;
     for (int k = 0; k < ref.data.omega.size(); ++k)
       EXPECT_NEAR(im.data.omega[k] / ref.data.omega[k], 1.0, 1e-12) << name << " mode " << k + 1;
@@ -149,22 +154,27 @@ TEST(CalculixDecks, OutputRequestsAreAddedToThePrivateCopy) {
   }
 }
 
-TEST(CalculixDecks, HalvesTiedByEquationsMatchTheOnePieceMembrane) {
+TEST(CalculixDecks, HalvesTiedByEquationsOrTieMatchTheOnePieceMembrane) {
   const sail::CalculixImportOptions o = scratchOptions();
   const sail::CalculixImport one =
-      sail::importCalculix(writeDeck("one.inp", squareDeck(8, Output::None, false)), o);
+      sail::importCalculix(writeDeck("one.inp", squareDeck(8, Output::None)), o);
   const sail::CalculixImport two =
-      sail::importCalculix(writeDeck("two.inp", squareDeck(8, Output::None, true)), o);
+      sail::importCalculix(writeDeck("two.inp", squareDeck(8, Output::None, Join::Equations)), o);
   EXPECT_EQ(two.report.deck_nodes, one.report.deck_nodes + 9);  // the seam's copies
   ASSERT_EQ(two.data.omega.size(), one.data.omega.size());
-  // Within 2e-3 (measured: 1.0e-3 at most, mode 7): the ties join the membrane's mid-surface
-  // nodes, so the seam is a hinge for the through-thickness bending stiffness of ccx's expanded
-  // wedges (docs/calculix.md, "Why the scaling"), which the one-piece mesh keeps.
-  for (int k = 0; k < one.data.omega.size(); ++k)
+  // Within 2e-3 (measured: 1.0e-3 at most, mode 7, for both): the ties join the membrane's
+  // mid-surface nodes, so the seam is a hinge for the through-thickness bending stiffness of ccx's
+  // expanded wedges (docs/calculix.md, "Why the scaling"), which the one-piece mesh keeps.
+  const sail::CalculixImport tied =
+      sail::importCalculix(writeDeck("tie.inp", squareDeck(8, Output::None, Join::Tie)), o);
+  ASSERT_EQ(tied.data.omega.size(), one.data.omega.size());
+  for (int k = 0; k < one.data.omega.size(); ++k) {
     EXPECT_NEAR(two.data.omega[k] / one.data.omega[k], 1.0, 2e-3) << "mode " << k + 1;
+    EXPECT_NEAR(tied.data.omega[k] / one.data.omega[k], 1.0, 2e-3) << "*TIE, mode " << k + 1;
+  }
   // Control: without the *EQUATION the seam's two edges are free and the static step's loads
   // leave the halves unstable (ccx finds a negative eigenvalue, which the importer refuses).
-  std::string loose = squareDeck(8, Output::None, true);
+  std::string loose = squareDeck(8, Output::None, Join::Equations);
   loose.erase(loose.find("*equation"), loose.find("*material") - loose.find("*equation"));
   EXPECT_THROW(sail::importCalculix(writeDeck("apart.inp", loose), o), sail::NumericalError);
   EXPECT_NEAR(two.data.mass, one.data.mass, 1e-12 * one.data.mass);
@@ -238,7 +248,7 @@ TEST(CalculixDecks, SolidElementsGetTheirMassFromCcx) {
   // A C3D20 block (2 x 3 x 4 m, 500 kg/m^3, held fixed) beside the clamped membrane: the
   // importer does not integrate solids, ccx's EMAS of the block does (exact for a box); the
   // element line runs over two lines, as ccx wants it.
-  std::string deck = squareDeck(4, Output::None, false);
+  std::string deck = squareDeck(4, Output::None);
   const double dx = 2, dy = 3, dz = 4, rho_b = 500;
   const Eigen::Vector3d c0(10, 20, 30);
   std::ostringstream os;
@@ -286,7 +296,7 @@ TEST(CalculixDecks, SolidElementsGetTheirMassFromCcx) {
 }
 
 TEST(CalculixDecks, CcxKeepKeepsTheCopyUnderTheWorkingDirectory) {
-  const std::string deck = writeDeck("keep.inp", squareDeck(4, Output::None, false));
+  const std::string deck = writeDeck("keep.inp", squareDeck(4, Output::None));
   const fs::path cwd = fs::current_path();
   fs::current_path(sail::test::scratchDir());
   sail::CalculixImportOptions o;
@@ -307,7 +317,7 @@ TEST(CalculixDecks, CcxKeepKeepsTheCopyUnderTheWorkingDirectory) {
 }
 
 TEST(CalculixDecks, BadDecksNameTheFileLineAndCard) {
-  const std::string good = squareDeck(4, Output::None, false);
+  const std::string good = squareDeck(4, Output::None);
   sail::CalculixImportOptions o = scratchOptions();
   o.ccx = "no_such_ccx_program";  // every error here comes before ccx would run
   auto errorOf = [&](const std::string& text) -> std::string {
