@@ -47,6 +47,23 @@ struct Deck {
   std::map<std::pair<int, int>, Vector6> initial_stress;
 };
 
+/// Where a line of an expanded deck came from.
+struct LineOrigin {
+  std::string file;
+  int line = 0;
+};
+
+/// \p text (file \p path) with every *INCLUDE, INPUT=<file> replaced by that file's lines
+/// (relative names against the including file's folder, nested up to 10 deep); origin[k] is
+/// the file and line of line k + 1. Throws sail::InputError "<path>:<line>: *INCLUDE: ...".
+std::string expandIncludes(const std::string& text, const std::string& path,
+                           std::vector<LineOrigin>& origin);
+
+/// \p message with a leading "<path>:<line>:" of the expanded deck replaced by the line's
+/// origin (unchanged if it has none).
+std::string relocateMessage(const std::string& message, const std::string& path,
+                            const std::vector<LineOrigin>& origin);
+
 /// Parses \p text (file \p path). Throws sail::InputError "<path>:<line>: ...".
 Deck parseDeck(const std::string& text, const std::string& path);
 

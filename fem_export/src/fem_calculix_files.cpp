@@ -1,6 +1,7 @@
 // Readers for CalculiX input decks (a subset) and result files (.dat, .frd).
 #include <algorithm>
 #include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -325,6 +326,71 @@ void readStepCard(const Card& c, Deck& d, bool& in_step, bool& perturbation,
 }
 
 }  // namespace
+
+namespace {
+
+void expandInto(const std::string& text, const std::string& path, int depth, std::string& out,
+                std::vector<LineOrigin>& origin) {
+  std::istringstream in(text);
+  std::string raw;
+  for (int ln = 1; std::getline(in, raw); ++ln) {
+    const std::string l = trim(raw);
+    const bool card = !l.empty() && l[0] == '*' && l.rfind("**", 0) != 0;
+    const std::vector<std::string> f = card ? splitComma(l.substr(1)) : std::vector<std::string>{};
+    if (f.empty() || upper(f[0]) != "INCLUDE") {
+      out += raw + "\n";
+      origin.push_back({path, ln});
+      continue;
+    }
+    const std::string where = at(path, ln, "INCLUDE");
+    std::string file;
+    for (size_t k = 1; k < f.size(); ++k) {
+      const auto eq = f[k].find('=');
+      if (eq != std::string::npos && upper(trim(f[k].substr(0, eq))) == "INPUT")
+        file = trim(f[k].substr(eq + 1));
+    }
+    if (file.size() >= 2 && file.front() == '"' && file.back() == '"')
+      file = file.substr(1, file.size() - 2);
+    if (file.empty()) throw sail::InputError(where + "needs the parameter INPUT=<file>");
+    if (depth >= 10)
+      throw sail::InputError(
+          where + "'" + file +
+          "': more than 10 nested *INCLUDE levels (does a file include itself?)");
+    const std::filesystem::path p = std::filesystem::path(file).is_absolute()
+                                        ? std::filesystem::path(file)
+                                        : std::filesystem::path(path).parent_path() / file;
+    std::ifstream f_in(p);
+    if (!f_in)
+      throw sail::InputError(where + "cannot open '" + file + "' (looked for " + p.string() +
+                             ", relative to the including file's folder)");
+    std::stringstream ss;
+    ss << f_in.rdbuf();
+    expandInto(ss.str(), p.string(), depth + 1, out, origin);
+  }
+}
+
+}  // namespace
+
+std::string expandIncludes(const std::string& text, const std::string& path,
+                           std::vector<LineOrigin>& origin) {
+  std::string out;
+  origin.clear();
+  expandInto(text, path, 0, out, origin);
+  return out;
+}
+
+std::string relocateMessage(const std::string& message, const std::string& path,
+                            const std::vector<LineOrigin>& origin) {
+  const std::string head = path + ":";
+  if (message.rfind(head, 0) != 0) return message;
+  size_t e = head.size();
+  while (e < message.size() && std::isdigit(static_cast<unsigned char>(message[e]))) ++e;
+  if (e == head.size() || e >= message.size() || message[e] != ':') return message;
+  const size_t ln = std::stoul(message.substr(head.size(), e - head.size()));
+  if (ln < 1 || ln > origin.size()) return message;
+  const LineOrigin& o = origin[ln - 1];
+  return o.file + ":" + std::to_string(o.line) + message.substr(e);
+}
 
 Deck parseDeck(const std::string& text, const std::string& path) {
   Deck d;

@@ -761,6 +761,21 @@ void fillContract(const ccx::Deck& d, const Results& r, const CalculixImportOpti
   md.vane_area = o.vane_area;
 }
 
+/// The sets and steps the importer needs (InputError naming the set or the step's line).
+void checkDeck(const ccx::Deck& d) {
+  requireSet(d, "HUB");
+  for (int i = 1; i <= 4; ++i) requireSet(d, "TIP" + std::to_string(i));
+  if (d.frequency_step_line == 0)
+    throw sail::InputError(d.path +
+                           ": no *FREQUENCY step (the importer reads the modes "
+                           "of a *STEP ... *FREQUENCY ... *END STEP)");
+  if (d.static_step_line > 0 && !d.frequency_perturbation)
+    throw sail::InputError(d.path + ":" + std::to_string(d.frequency_step_line) +
+                           ": *FREQUENCY: the frequency step follows a *STATIC pre-stress step "
+                           "but its *STEP card lacks PERTURBATION (the pre-stress would be "
+                           "ignored)");
+}
+
 }  // namespace
 
 CalculixImport importCalculix(const std::string& deck_path, const CalculixImportOptions& o,
@@ -775,22 +790,19 @@ CalculixImport importCalculix(const std::string& deck_path, const CalculixImport
         "rigid tolerance must be > 0, modes >= 0");
   CalculixImport out;
   CalculixImportReport& rep = out.report;
-  const std::string text = readText(deck_path);
-  const ccx::Deck d = ccx::parseDeck(text, deck_path);
+  std::vector<ccx::LineOrigin> origin;
+  const std::string text = ccx::expandIncludes(readText(deck_path), deck_path, origin);
+  ccx::Deck d;
+  ElementMass em;
+  try {
+    d = ccx::parseDeck(text, deck_path);
+    checkDeck(d);
+    em = calcElementMass(d);
+  } catch (const sail::InputError& e) {
+    throw sail::InputError(ccx::relocateMessage(e.what(), deck_path, origin));
+  }
   rep.deck_nodes = static_cast<int>(d.nodes.size());
   rep.deck_elements = static_cast<int>(d.elements.size());
-  requireSet(d, "HUB");
-  for (int i = 1; i <= 4; ++i) requireSet(d, "TIP" + std::to_string(i));
-  if (d.frequency_step_line == 0)
-    throw sail::InputError(deck_path +
-                           ": no *FREQUENCY step (the importer reads the modes "
-                           "of a *STEP ... *FREQUENCY ... *END STEP)");
-  if (d.static_step_line > 0 && !d.frequency_perturbation)
-    throw sail::InputError(deck_path + ":" + std::to_string(d.frequency_step_line) +
-                           ": *FREQUENCY: the frequency step follows a *STATIC pre-stress step "
-                           "but its *STEP card lacks PERTURBATION (the pre-stress would be "
-                           "ignored)");
-  const ElementMass em = calcElementMass(d);
   std::string base = o.results_base;
   RunSets sets;
   if (base.empty()) {

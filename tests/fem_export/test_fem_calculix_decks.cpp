@@ -368,3 +368,46 @@ TEST(CalculixDecks, BadDecksNameTheFileLineAndCard) {
         << e.what();
   }
 }
+
+TEST(CalculixDecks, IncludedFilesAreInlinedAndTheirLinesNamed) {
+  // The mesh in mesh/nodes.inp (included from mesh/mesh.inp, itself included by the deck):
+  // the same model as the one-file deck; an error in an included file names that file.
+  const std::string one = squareDeck(4, Output::None);
+  const size_t a = one.find("*node\n"), b = one.find("*nset, nset=edge");
+  const size_t e = one.find("*element");
+  fs::create_directories(sail::test::scratchDir() / "mesh");
+  writeDeck("mesh/nodes.inp", one.substr(a, e - a));
+  writeDeck("mesh/mesh.inp", "*INCLUDE, INPUT=nodes.inp\n" + one.substr(e, b - e));
+  std::string main = one;
+  main.replace(a, b - a, "** the mesh\n*include, input=mesh/mesh.inp\n");
+  const sail::CalculixImportOptions o = scratchOptions();
+  const sail::CalculixImport ref = sail::importCalculix(writeDeck("one.inp", one), o);
+  const sail::CalculixImport inc = sail::importCalculix(writeDeck("main.inp", main), o);
+  ASSERT_EQ(inc.data.omega.size(), ref.data.omega.size());
+  for (int k = 0; k < ref.data.omega.size(); ++k)
+    EXPECT_EQ(inc.data.omega[k], ref.data.omega[k]) << "mode " << k + 1;
+  EXPECT_EQ(inc.report.deck_nodes, ref.report.deck_nodes);
+  // A bad number on line 3 of mesh/nodes.inp.
+  std::string nodes = one.substr(a, e - a);
+  nodes.replace(nodes.find("\n2, 25"), 6, "\n2, 2x5");
+  writeDeck("mesh/nodes.inp", nodes);
+  const std::string path = writeDeck("main.inp", main);
+  try {
+    sail::importCalculix(path, o);
+    ADD_FAILURE() << "no error";
+  } catch (const sail::InputError& err) {
+    const std::string want = (sail::test::scratchDir() / "mesh" / "nodes.inp").string() +
+                             ":3: *NODE: '2x5' is not a number";
+    EXPECT_NE(std::string(err.what()).find(want), std::string::npos) << err.what();
+  }
+  std::string missing = one;
+  missing.insert(missing.find("*material"), "*include, input=no_such.inp\n");
+  try {
+    sail::importCalculix(writeDeck("missing.inp", missing), o);
+    ADD_FAILURE() << "no error";
+  } catch (const sail::InputError& err) {
+    EXPECT_NE(std::string(err.what()).find(": *INCLUDE: cannot open 'no_such.inp'"),
+              std::string::npos)
+        << err.what();
+  }
+}
