@@ -20,6 +20,8 @@ const char* kDescription =
     "Runs ccx (CalculiX 2.20) on DECK.inp in a private scratch folder, or reads the results\n"
     "of a run already made (--results BASE: BASE.dat and BASE.frd), and writes the modal model\n"
     "contract (docs/modal_model.md) in SI units. Deck requirements: docs/calculix.md.\n"
+    "The deck needs no output requests of its own: fem_import adds what it reads to its\n"
+    "private copy (cards it does not read go to ccx as written; *INCLUDE is inlined).\n"
     "A deck with *INITIAL CONDITIONS, TYPE=STRESS whose static step prints S (and U) gets\n"
     "its imposed pre-stress checked against that step (printed; a warning if it changed).";
 
