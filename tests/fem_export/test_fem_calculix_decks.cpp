@@ -135,7 +135,7 @@ TEST(CalculixDecks, OutputRequestsAreAddedToThePrivateCopy) {
   const sail::CalculixImport ref =
       sail::importCalculix(writeDeck("all.inp", squareDeck(8, Output::NodePrintAll)), o);
   // f_11 = sqrt(2) / (2a) sqrt(sigma / rho) = 0.7071 Hz; linear triangles at n = 8: from above,
-  // within 5 % (the n = 16 convergence is test_fem_calculix's).
+  // within 5 % (measured +3.0 %; the n = 16 convergence is test_fem_calculix's).
   const double f11 = std::sqrt(2.0) / 200 * 100;
   const double err = ref.data.omega[0] / (2 * sail::kPi) / f11 - 1;
   EXPECT_GT(err, 0.0);
@@ -223,7 +223,7 @@ std::string preTensionedStringDeck(int n, double P) {
 TEST(CalculixDecks, PreTensionSectionTensionsAString) {
   // Pinned-pinned beam under tension P: w_m = (m pi / L)^2 sqrt(EI / mu) sqrt(1 + P L^2 /
   // (m^2 pi^2 EI)); here P L^2 / (pi^2 EI) = 200, a string with some bending. Each mode
-  // twice (the square section bends alike in y and z).
+  // twice (the square section bends alike in y and z). Measured: 1.4e-6, 2.3e-5, 1.2e-4.
   const double L = 10, b = 0.01, E = 7e10, rho = 2700, P = 1e4;
   const double I = std::pow(b, 4) / 12, mu = rho * b * b;
   sail::CalculixImportOptions o = scratchOptions();
@@ -236,7 +236,7 @@ TEST(CalculixDecks, PreTensionSectionTensionsAString) {
     const double w = std::pow(m * sail::kPi / L, 2) * std::sqrt(E * I / mu) *
                      std::sqrt(1 + P * L * L / (m * m * sail::kPi * sail::kPi * E * I));
     for (int c = 0; c < 2; ++c)
-      EXPECT_NEAR(im.data.omega[2 * (m - 1) + c] / w, 1.0, 2e-3) << "mode " << m;
+      EXPECT_NEAR(im.data.omega[2 * (m - 1) + c] / w, 1.0, 5e-4) << "mode " << m;
   }
   // Without the pre-tension load the string is a slack beam: f_1 falls by more than 10 x.
   const sail::CalculixImport slack =
