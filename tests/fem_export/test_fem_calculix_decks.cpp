@@ -411,3 +411,52 @@ TEST(CalculixDecks, IncludedFilesAreInlinedAndTheirLinesNamed) {
         << err.what();
   }
 }
+
+namespace {
+
+/// A .dat as ccx 2.20 writes it for two modes (lambda = 4 and 9 rad^2/s^2) with *NODE PRINT U
+/// of the node ids \p ids in each mode: u = (0, 0, mode * id / 1000).
+std::string fakeDat(const std::vector<int>& ids) {
+  std::ostringstream os;
+  os << "\n     E I G E N V A L U E   O U T P U T\n\n MODE NO    EIGENVALUE"
+        "                       FREQUENCY\n                                     REAL PART"
+        "            IMAGINARY PART\n                           (RAD/TIME)      (CYCLES/TIME"
+        "     (RAD/TIME)\n\n"
+     << "      1   0.4000000E+01   0.2000000E+01   0.3183099E+00   0.0000000E+00\n"
+     << "      2   0.9000000E+01   0.3000000E+01   0.4774648E+00   0.0000000E+00\n\n";
+  os.setf(std::ios::scientific);
+  os.precision(6);
+  for (int m = 1; m <= 2; ++m) {
+    os << "\n                    E I G E N V A L U E    N U M B E R     " << m << "\n\n\n"
+       << " displacements (vx,vy,vz) for set SOME and time  0.2000000E+01\n\n";
+    for (int id : ids)
+      os << "        " << id << "  0.000000E+00  0.000000E+00  " << m * id / 1000.0 << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace
+
+TEST(CalculixDecks, ResultsOfARunMadeElsewhereNeedEveryNode) {
+  // --results: nothing can be added to that run, so its own *NODE PRINT must cover every node.
+  const std::string deck = writeDeck("sq.inp", squareDeck(4, Output::None));
+  sail::CalculixImportOptions o = scratchOptions();
+  o.results_base = sail::test::scratchFile("elsewhere");
+  std::ofstream(o.results_base + ".dat") << fakeDat({13});
+  try {
+    sail::importCalculix(deck, o);
+    ADD_FAILURE() << "no error";
+  } catch (const sail::IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("must print U at every node"), std::string::npos)
+        << e.what();
+  }
+  std::vector<int> all;
+  for (int id = 1; id <= 25; ++id) all.push_back(id);
+  std::ofstream(o.results_base + ".dat") << fakeDat(all);
+  const sail::CalculixImport im = sail::importCalculix(deck, o);
+  ASSERT_EQ(im.data.omega.size(), 2);
+  EXPECT_NEAR(im.data.omega[0], 2.0, 1e-12);
+  EXPECT_NEAR(im.data.omega[1], 3.0, 1e-12);
+  // Node 13 (the centre, row 12 of the model's nodes) in mode 2: u3 = 2 * 13 / 1000.
+  EXPECT_NEAR(im.data.Phi_nodes(3 * 12 + 2, 1), 0.026, 1e-9);
+}
