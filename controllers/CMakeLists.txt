@@ -12,7 +12,7 @@ if(TARGET sail_modal_model)
 endif()
 
 sail_add_library(NAME controllers_core
-  SOURCES src/control.cpp src/vane_allocation.cpp src/closed_loop_analysis.cpp
+  SOURCES src/control.cpp src/vane_allocation.cpp src/closed_loop_analysis.cpp src/faults.cpp
   PUBLIC_DEPS sail::geometry Eigen3::Eigen sail::common ${_sail_control_modal}
   PRIVATE_DEPS NLopt::nlopt_cxx nlohmann_json::nlohmann_json)
 add_library(sail::control ALIAS sail_controllers_core)  # former name, deprecated (README): removed in the next release
@@ -28,6 +28,6 @@ endif()
 
 if(TARGET sail_simbody_sail)
   sail_add_library(NAME controllers
-    SOURCES src/controller_handler.cpp
+    SOURCES src/controller_handler.cpp src/fault_injector.cpp
     PUBLIC_DEPS sail::controllers_core sail::simbody_sail)
 endif()

@@ -1,8 +1,9 @@
 # scenarios: scenario files, the runner that wires model + plugin + controllers + render, and
 # the executables of the shipped studies.
 sail_add_library(NAME scenario_config
-  SOURCES src/scenario_config.cpp src/run_output.cpp
+  SOURCES src/scenario_config.cpp src/run_output.cpp src/scenario_faults.cpp
   PUBLIC_DEPS Eigen3::Eigen sail::geometry sail::controllers_core sail::common
+              nlohmann_json::nlohmann_json
   PRIVATE_DEPS yaml-cpp)
 
 sail_add_library(NAME scenarios

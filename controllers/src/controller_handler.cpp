@@ -17,6 +17,8 @@ void ControllerOptions::validate() const {
     throw sail::InputError("ControllerOptions: rate = " + sail::formatNumber(rate) +
                            " Hz, must be > 0");
   }
+  for (const FaultSpec& f : faults)
+    if (!isVaneFault(f.kind)) validateFaults({f}, HUGE_VAL, "ControllerOptions:");
   const double n = q_IB_desired.norm();
   if (!(n > 0) || !std::isfinite(n))
     throw sail::InputError("ControllerOptions: q_IB_desired must be a nonzero finite quaternion");
@@ -235,13 +237,15 @@ inline Eigen::Vector3d estimateTrajectoryVelocity_B(TrajectoryVelocityEstimator&
 // for z P0/P at the nominal P0 the allocator was built with. Warm start: alphaPrev.
 inline void allocateAtPressure(Allocator& allocator, double P, const Eigen::Vector3d& s_B,
                                const VaneAngles& alphaPrev, double dt, bool timed,
-                               ControllerTimings& timings, ControllerUpdate& u) {
+                               ControllerTimings& timings, const AllocationFaults* faults,
+                               ControllerUpdate& u) {
   const double P0 = allocator.getOptions().pressure;
   const double scale = P0 / P;
   const double allocStart = timed ? threadCpuSeconds() : 0.0;
-  const AllocationResult r = allocator.allocate(s_B, u.zCommanded * scale, alphaPrev, dt);
+  const AllocationResult r = allocator.allocate(s_B, u.zCommanded * scale, alphaPrev, dt, faults);
   if (timed) timings.allocationSeconds += threadCpuSeconds() - allocStart;
   u.alpha = r.alpha;
+  u.zAllocated = r.zAllocated / scale;
   u.zAchieved = r.zAchieved / scale;
   u.cost = r.cost / (scale * scale);
   u.fallbacks = r.fallbacks;
@@ -252,11 +256,13 @@ inline void allocateAtPressure(Allocator& allocator, double P, const Eigen::Vect
 // update.
 inline void storeEstimatorMemory(SimTK::Vector& next, const TrajectoryVelocityEstimator& estimator,
                                  const Eigen::Vector3d& s_B, const VaneAngles& alpha, double P,
-                                 double vaneArea, const Eigen::Matrix3d& R_IB) {
+                                 double vaneArea, const Eigen::Matrix3d& R_IB,
+                                 const VaneHealthSet& health) {
   store3(next, L::kLowPass, estimator.getLowPass_I());
   store3(next, L::kVaneIntegral, estimator.getVaneIntegral_I());
   VaneForces fK = VaneForces::Zero();
   for (int i = 0; i < kNumVanes; ++i) {
+    if (health[static_cast<size_t>(i)] == VaneHealth::Lost) continue;  // no force
     const Eigen::Vector3d s_K = calcR_BK(i + 1).transpose() * s_B;
     fK.segment<3>(3 * i) = calcIdealVaneForce_K(s_K, alpha[2 * i], alpha[2 * i + 1], P, vaneArea);
   }
@@ -304,12 +310,25 @@ void CollocatedController::update(SimTK::State& state) const {
     u.v_traj_B = estimateTrajectoryVelocity_B(sc.estimator, mem, updates, dt, R_IB,
                                               u.measurements.v_hub_B, o.vaneForces_K);
 
+  // Sensor faults (faults.h) after the estimator, which reads the true hub velocity history.
+  if (!options_.faults.empty())
+    applySensorFaults(options_.faults, t, sc.input, u.measurements, u.v_traj_B);
+
   u.zCommanded = calcControlLaw(options_.type, model_, options_.gains, u.measurements, u.v_traj_B);
 
   const VaneAngles alphaPrev = sail_.getVaneAngles(state);
+  // The vane faults, known from the State (assumed perfect fault detection and isolation).
+  const VaneHealthSet health = sail_.getVaneHealth(state);
+  AllocationFaults faults;
+  const bool faulty = !allHealthy(health);
+  if (faulty) {
+    faults.health = health;
+    faults.B_Theta = model_.B_Theta;
+  }
   const double P = sail_.getOptions().sun.calcPressure(t);
   if (P > 0)
-    allocateAtPressure(sc.allocator, P, o.s_B, alphaPrev, dt, timed, sc.timings, u);
+    allocateAtPressure(sc.allocator, P, o.s_B, alphaPrev, dt, timed, sc.timings,
+                       faulty ? &faults : nullptr, u);
   else
     u.alpha = alphaPrev;  // no light: the vanes can do nothing
   u.residual = u.zCommanded - u.zAchieved;
@@ -325,7 +344,7 @@ void CollocatedController::update(SimTK::State& state) const {
   if (noisy) storeGenerator(sc.noise.getGeneratorState(), &next[L::kNoise]);
   if (estimating)
     storeEstimatorMemory(next, sc.estimator, o.s_B, u.alpha, P, sc.allocator.getOptions().vaneArea,
-                         R_IB);
+                         R_IB, health);
 
   sc.last = u;
   ++sc.updates;

@@ -1,7 +1,9 @@
 #include "sail/controllers/vane_allocation.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/QR>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <nlopt.hpp>
 #include <stdexcept>
@@ -594,43 +596,178 @@ VaneSolution VaneAllocator::solveCold(const Eigen::Vector3d& s_K, const Eigen::V
 
 Allocator::Allocator(const VaneAllocationOptions& options) : options_(options), vane_(options) {}
 
+namespace {
+
+// Eq. 4 cost [N^2] of a vane at the angles (the ideal reflector of the allocation).
+double vaneCost(const VaneAllocationOptions& o, const Eigen::Vector3d& s_K,
+                const Eigen::Vector2d& f_c, double a1, double a2) {
+  const Eigen::Vector3d f = calcIdealVaneForce_K(s_K, a1, a2, o.pressure, o.vaneArea);
+  const double e2 = f_c[0] - f[1], e3 = f_c[1] - f[2];
+  return o.w1 * e2 * e2 + o.w2 * e3 * e3;
+}
+
+VaneSolution solutionAt(const VaneAllocationOptions& o, const Eigen::Vector3d& s_K,
+                        const Eigen::Vector2d& f_c, const Eigen::Vector2d& a, bool lost) {
+  VaneSolution sol;
+  sol.alpha = a;
+  sol.f_K = lost ? Eigen::Vector3d::Zero()
+                 : calcIdealVaneForce_K(s_K, a[0], a[1], o.pressure, o.vaneArea);
+  sol.lateral = sol.f_K.tail<2>();
+  sol.residual = f_c - sol.lateral;
+  sol.cost = o.w1 * sol.residual[0] * sol.residual[0] + o.w2 * sol.residual[1] * sol.residual[1];
+  return sol;
+}
+
+}  // namespace
+
+Eigen::Matrix<double, 8, 1> reallocateTorque(const Matrix3x8& B_Theta,
+                                             const Eigen::Matrix<double, 8, 1>& zCommanded,
+                                             const Eigen::Matrix<double, 8, 1>& zFaulty,
+                                             const VaneHealthSet& health) {
+  if (allHealthy(health)) return zCommanded;
+  Eigen::Matrix<double, 8, 1> z = zCommanded;
+  Matrix3x8 B_H = B_Theta;
+  for (int i = 0; i < kNumVanes; ++i) {
+    if (health[static_cast<size_t>(i)] == VaneHealth::Healthy) continue;
+    z.segment<2>(2 * i) = zFaulty.segment<2>(2 * i);
+    B_H.col(2 * i).setZero();
+    B_H.col(2 * i + 1).setZero();
+  }
+  const Eigen::Vector3d deficit = B_Theta * (zCommanded - z);
+  // Minimum-norm least-squares correction over the healthy columns (the zeroed ones get 0).
+  const Eigen::Matrix<double, 8, 1> d = B_H.completeOrthogonalDecomposition().solve(deficit);
+  return z + d;
+}
+
+VaneSolution solveOneAxis(const VaneAllocationOptions& o, const Eigen::Vector3d& s_K,
+                          const Eigen::Vector2d& f_c, const Eigen::Vector2d& alphaPrev,
+                          int frozenAxis) {
+  const int free = 1 - frozenAxis;
+  const Eigen::Vector3d s = s_K.normalized();
+  Eigen::Vector2d a = alphaPrev;
+  auto J = [&](double x) {
+    a[free] = x;
+    return vaneCost(o, s, f_c, a[0], a[1]);
+  };
+  constexpr int kGrid = 181;  // 1 degree
+  const double step = kPi / (kGrid - 1);
+  std::array<double, kGrid> g{};
+  for (int k = 0; k < kGrid; ++k) g[static_cast<size_t>(k)] = J(-kPi / 2 + k * step);
+  // Discrete local minima of the grid (ends included), best first.
+  std::vector<int> minima;
+  for (int k = 0; k < kGrid; ++k) {
+    const double v = g[static_cast<size_t>(k)];
+    if ((k == 0 || v <= g[static_cast<size_t>(k - 1)]) &&
+        (k == kGrid - 1 || v <= g[static_cast<size_t>(k + 1)]))
+      minima.push_back(k);
+  }
+  std::sort(minima.begin(), minima.end(),
+            [&](int x, int y) { return g[static_cast<size_t>(x)] < g[static_cast<size_t>(y)]; });
+  if (minima.size() > 3) minima.resize(3);
+  const double scale = std::pow(2.0 * o.pressure * o.vaneArea, 2);
+  double bestX = alphaPrev[free], bestJ = HUGE_VAL;
+  for (int k : minima) {
+    // Golden-section search over the bracket [k - 1, k + 1] (clipped to the box).
+    double lo = -kPi / 2 + std::max(0, k - 1) * step,
+           hi = -kPi / 2 + std::min(kGrid - 1, k + 1) * step;
+    constexpr double kInvPhi = 0.6180339887498949;
+    double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
+    double j1 = J(x1), j2 = J(x2);
+    for (int it = 0; it < 60 && hi - lo > 1e-12; ++it) {
+      if (j1 < j2) {
+        hi = x2, x2 = x1, j2 = j1, x1 = hi - kInvPhi * (hi - lo), j1 = J(x1);
+      } else {
+        lo = x1, x1 = x2, j1 = j2, x2 = lo + kInvPhi * (hi - lo), j2 = J(x2);
+      }
+    }
+    for (double x : {x1, x2, -kPi / 2 + k * step}) {
+      const double v = J(x);
+      const bool equal = std::abs(v - bestJ) <= o.nearEqualTolerance * scale;
+      if ((v < bestJ && !equal) ||
+          (equal && std::abs(x - alphaPrev[free]) < std::abs(bestX - alphaPrev[free]))) {
+        bestJ = std::min(bestJ, v);
+        bestX = x;
+      }
+    }
+  }
+  a[free] = bestX;
+  VaneSolution sol = solutionAt(o, s, f_c, a, false);
+  sol.evaluations = kGrid;
+  return sol;
+}
+
+void Allocator::finishVane(int i, const Eigen::Vector3d& s_K, const Eigen::Vector2d& fc,
+                           const Eigen::Vector2d& prev, double dt, VaneSolution sol,
+                           VaneHealth health, AllocationResult& r) const {
+  const double lagGain =
+      options_.lagTimeConstant > 0 ? 1.0 - std::exp(-dt / options_.lagTimeConstant) : 1.0;
+  Eigen::Vector2d a = sol.alpha;
+  if (options_.lagTimeConstant > 0 || options_.slewRateLimit > 0) {
+    a = prev + lagGain * (a - prev);
+    if (options_.slewRateLimit > 0) {
+      const double maxStep = options_.slewRateLimit * dt;
+      for (int k = 0; k < 2; ++k) a[k] = prev[k] + std::clamp(a[k] - prev[k], -maxStep, maxStep);
+    }
+    for (int k = 0; k < 2; ++k)
+      if (isAxisFrozen(health, k)) a[k] = prev[k];
+    const int ev = sol.evaluations;
+    const bool fb = sol.usedFallback, cf = sol.closedForm;
+    sol = solutionAt(options_, s_K.normalized(), fc, a, health == VaneHealth::Lost);
+    sol.evaluations = ev, sol.usedFallback = fb, sol.closedForm = cf;
+  }
+  if (health != VaneHealth::Healthy) {  // residual and cost against the allocated demand
+    sol.residual = fc - sol.lateral;
+    sol.cost = options_.w1 * sol.residual[0] * sol.residual[0] +
+               options_.w2 * sol.residual[1] * sol.residual[1];
+  }
+  r.alpha.segment<2>(2 * i) = a;
+  r.zAchieved.segment<2>(2 * i) = sol.lateral;
+  r.residual.segment<2>(2 * i) = sol.residual;
+  r.f_K.segment<3>(3 * i) = sol.f_K;
+  r.cost += sol.cost;
+  r.evaluations += sol.evaluations;
+  r.fallbacks += sol.usedFallback ? 1 : 0;
+  r.closedFormVanes += sol.closedForm ? 1 : 0;
+}
+
 AllocationResult Allocator::allocate(const Eigen::Vector3d& s_B,
                                      const Eigen::Matrix<double, 8, 1>& zCommanded,
-                                     const Eigen::Matrix<double, 8, 1>& alphaPrev, double dt) {
+                                     const Eigen::Matrix<double, 8, 1>& alphaPrev, double dt,
+                                     const AllocationFaults* faults) {
   if (!(dt >= 0) || !std::isfinite(dt))
     throw sail::InputError("Allocator::allocate: dt = " + sail::formatNumber(dt) +
                            " s, must be >= 0");
   AllocationResult r;
   r.zCommanded = zCommanded;
-  const double lagGain =
-      options_.lagTimeConstant > 0 ? 1.0 - std::exp(-dt / options_.lagTimeConstant) : 1.0;
+  r.zAllocated = zCommanded;
+  const VaneHealthSet health = faults ? faults->health : allVanesHealthy();
+  std::array<Eigen::Vector3d, kNumVanes> s_K;
+  for (int i = 0; i < kNumVanes; ++i)
+    s_K[static_cast<size_t>(i)] = calcR_BK(i + 1).transpose() * s_B;
+  // Faulty vanes first (for the law's own demand), then the healthy ones for the demand moved
+  // onto them.
+  std::array<VaneSolution, kNumVanes> faulty;
+  Eigen::Matrix<double, 8, 1> zFaulty = Eigen::Matrix<double, 8, 1>::Zero();
   for (int i = 0; i < kNumVanes; ++i) {
-    const Eigen::Vector3d s_K = calcR_BK(i + 1).transpose() * s_B;
-    const Eigen::Vector2d fc = zCommanded.segment<2>(2 * i);
-    const Eigen::Vector2d prev = alphaPrev.segment<2>(2 * i);
-    VaneSolution sol = vane_.solve(s_K, fc, prev);
-    Eigen::Vector2d a = sol.alpha;
-    if (options_.lagTimeConstant > 0 || options_.slewRateLimit > 0) {
-      a = prev + lagGain * (a - prev);
-      if (options_.slewRateLimit > 0) {
-        const double maxStep = options_.slewRateLimit * dt;
-        for (int k = 0; k < 2; ++k) a[k] = prev[k] + std::clamp(a[k] - prev[k], -maxStep, maxStep);
-      }
-      sol.f_K =
-          calcIdealVaneForce_K(s_K.normalized(), a[0], a[1], options_.pressure, options_.vaneArea);
-      sol.lateral = sol.f_K.tail<2>();
-      sol.residual = fc - sol.lateral;
-      sol.cost = options_.w1 * sol.residual[0] * sol.residual[0] +
-                 options_.w2 * sol.residual[1] * sol.residual[1];
-    }
-    r.alpha.segment<2>(2 * i) = a;
-    r.zAchieved.segment<2>(2 * i) = sol.lateral;
-    r.residual.segment<2>(2 * i) = sol.residual;
-    r.f_K.segment<3>(3 * i) = sol.f_K;
-    r.cost += sol.cost;
-    r.evaluations += sol.evaluations;
-    r.fallbacks += sol.usedFallback ? 1 : 0;
-    r.closedFormVanes += sol.closedForm ? 1 : 0;
+    const VaneHealth h = health[static_cast<size_t>(i)];
+    if (h == VaneHealth::Healthy) continue;
+    const Eigen::Vector2d fc = zCommanded.segment<2>(2 * i), prev = alphaPrev.segment<2>(2 * i);
+    const Eigen::Vector3d s = s_K[static_cast<size_t>(i)].normalized();
+    VaneSolution& sol = faulty[static_cast<size_t>(i)];
+    if (h == VaneHealth::Axis1Stuck || h == VaneHealth::Axis2Stuck)
+      sol = solveOneAxis(options_, s, fc, prev, h == VaneHealth::Axis1Stuck ? 0 : 1);
+    else
+      sol = solutionAt(options_, s, fc, prev, h == VaneHealth::Lost);
+    zFaulty.segment<2>(2 * i) = sol.lateral;
+  }
+  if (!allHealthy(health))
+    r.zAllocated = reallocateTorque(faults->B_Theta, zCommanded, zFaulty, health);
+  for (int i = 0; i < kNumVanes; ++i) {
+    const VaneHealth h = health[static_cast<size_t>(i)];
+    const Eigen::Vector2d fc = r.zAllocated.segment<2>(2 * i), prev = alphaPrev.segment<2>(2 * i);
+    VaneSolution sol = h == VaneHealth::Healthy ? vane_.solve(s_K[static_cast<size_t>(i)], fc, prev)
+                                                : faulty[static_cast<size_t>(i)];
+    finishVane(i, s_K[static_cast<size_t>(i)], fc, prev, dt, sol, h, r);
   }
   return r;
 }

@@ -1,5 +1,6 @@
 #include "sail/scenarios/run_metrics.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sail {
@@ -19,6 +20,35 @@ void fillRunMetrics(RunSummary& r, const std::vector<RunSample>& samples) {
   if (n > 0) r.b1TipVelocityRms = std::sqrt(sb / n), r.s1VelocityRms = std::sqrt(ss / n);
   if (r.energyDriftMeaningful && std::abs(samples.front().energy) > 0)
     r.energyDriftRel = (samples.back().energy - samples.front().energy) / samples.front().energy;
+}
+
+namespace {
+double rmsB1(const std::vector<RunSample>& samples, double t0, double t1) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& s : samples)
+    if (s.t >= t0 && s.t <= t1) sum += s.b1Speed * s.b1Speed, ++n;
+  return n > 0 ? std::sqrt(sum / n) : 0.0;
+}
+}  // namespace
+
+void fillFaultOutcome(RunSummary& r, const std::vector<RunSample>& samples, double faultTime) {
+  r.faultOutcome.reset();
+  int after = 0;
+  double peak = 0;
+  for (const auto& s : samples)
+    if (s.t >= faultTime) ++after, peak = std::max(peak, s.errDeg);
+  if (after < 2) return;
+  FaultOutcome f;
+  f.faultTime = faultTime;
+  const double tEnd = samples.back().t, w = (tEnd - faultTime) / 5.0;
+  f.finalErrorDeg = samples.back().errDeg;
+  f.reachesTarget = f.finalErrorDeg < kFaultTargetToleranceDeg;
+  f.peakErrorAfterFaultDeg = peak;
+  f.vibrationRmsAfterFault = rmsB1(samples, faultTime, faultTime + w);
+  f.vibrationRmsEnd = rmsB1(samples, tEnd - w, tEnd);
+  f.damps = f.vibrationRmsEnd < 0.5 * f.vibrationRmsAfterFault;
+  r.faultOutcome = f;
 }
 
 }  // namespace sail

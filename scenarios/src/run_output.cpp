@@ -284,9 +284,17 @@ FigureOutcome scriptFailed(const std::string& pngPath, const std::exception& e) 
 }
 
 FigureOutcome drawRunFigure(const std::string& csvPath, const std::string& pngPath,
-                            const std::string& title) {
+                            const std::string& title, const std::vector<double>& markTimes) {
   const std::string c = gnuplotFileName(csvPath, pngPath);
   std::string s = header(5, 2, 1400, 1800, title);
+  // A dashed red line on every panel at each marked time (the faults).
+  for (const double t : markTimes) {
+    std::ostringstream m;
+    m.precision(17);
+    m << "set arrow from " << t << ", graph 0 to " << t
+      << ", graph 1 nohead dashtype 2 linecolor rgb '#d62728' linewidth 1.5\n";
+    s += m.str();
+  }
   auto vaneSeries = [](const std::string& a) {
     std::vector<std::pair<std::string, std::string>> v;
     for (int i = 1; i <= 4; ++i)
@@ -347,9 +355,9 @@ FigureOutcome drawComparisonFigure(const std::vector<std::string>& csvPaths,
 }  // namespace
 
 FigureOutcome plotRunFigure(const std::string& csvPath, const std::string& pngPath,
-                            const std::string& title) {
+                            const std::string& title, const std::vector<double>& markTimes) {
   try {
-    return drawRunFigure(csvPath, pngPath, title);
+    return drawRunFigure(csvPath, pngPath, title, markTimes);
   } catch (const std::exception& e) {
     return scriptFailed(pngPath, e);
   }

@@ -16,6 +16,7 @@
 #include "sail/common/errors.h"
 #include "sail/common/names.h"
 #include "sail/common/yaml_checks.h"
+#include "sail/scenarios/scenario_faults.h"
 
 namespace sail {
 namespace {
@@ -27,7 +28,7 @@ const std::map<std::string, std::vector<std::string>>& schema() {
   static const std::map<std::string, std::vector<std::string>> s{
       {"",
        {"name", "model", "controllers", "gains", "estimator", "control", "allocation", "sensors",
-        "sun", "dynamics", "attitude", "simulation", "output", "frames"}},
+        "sun", "dynamics", "attitude", "simulation", "output", "frames", "faults"}},
       {"model", {"file", "sail", "export_modes", "select", "cache_dir", "modes"}},
       {"gains", {"k", "k_prime", "k_v"}},
       {"estimator", {"enabled", "cutoff_hz"}},
@@ -490,6 +491,7 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   readSunDynamicsAttitude(r, c);
   readSimulationOutput(r, c);
   readFrames(r, c);
+  c.faults = parseFaults(root["faults"], sourceName, c.duration);  // scenario_faults.cpp
   return c;
 }
 

@@ -39,6 +39,7 @@
 #include "sail/scenarios/run_folder.h"
 #include "sail/scenarios/run_metrics.h"
 #include "sail/scenarios/run_output.h"
+#include "sail/scenarios/scenario_faults.h"
 #include "sail/scenarios/simulation.h"
 #include "sail/simbody_sail/flexible_sail.h"
 
@@ -238,6 +239,21 @@ nlohmann::json modeConvergenceJson(const ModeConvergenceSummary& m) {
           {"mesh_levels", m.levels},  {"criterion", m.criterion}};
 }
 
+nlohmann::json faultOutcomeJson(const FaultOutcome& f) {
+  return {{"fault_time_s", f.faultTime},
+          {"final_attitude_error_deg", f.finalErrorDeg},
+          {"reaches_target", f.reachesTarget},
+          {"target_tolerance_deg", kFaultTargetToleranceDeg},
+          {"peak_attitude_error_after_fault_deg", f.peakErrorAfterFaultDeg},
+          {"b1_tip_velocity_rms_after_fault_m_s", f.vibrationRmsAfterFault},
+          {"b1_tip_velocity_rms_end_m_s", f.vibrationRmsEnd},
+          {"damps", f.damps},
+          {"definition",
+           "W = (t_end - fault_time_s) / 5; rms_after_fault over [fault_time_s, fault_time_s + "
+           "W], rms_end over the last W; damps: rms_end < 0.5 rms_after_fault; reaches_target: "
+           "final error < target_tolerance_deg"}};
+}
+
 void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::string& modelFile,
                   const std::string& dir) {
   nlohmann::json j;
@@ -263,6 +279,14 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
   j["residual_vibration"] = {{"b1_tip_velocity_rms_m_s", r.b1TipVelocityRms},
                              {"s1_velocity_rms_m_s", r.s1VelocityRms},
                              {"window", "last 20 % of the run, elastic velocity magnitude"}};
+  if (!c.faults.empty()) {
+    j["faults"] = faultsJson(c.faults);
+    j["fault_handling"] =
+        "vane faults act on the physical vane at time_s (FlexibleSail vane health); the "
+        "controller knows them from its next update (assumed perfect detection) and reallocates "
+        "the torque over the healthy vanes; sensor faults act on the measurements";
+    if (r.faultOutcome) j["fault_outcome"] = faultOutcomeJson(*r.faultOutcome);
+  }
   if (r.energyDriftMeaningful)
     j["energy_drift_rel"] = r.energyDriftRel;
   else
@@ -615,12 +639,39 @@ void closeOutputs(RunSummary& r, RunFiles& files, const std::string& dir) {
   }
 }
 
+double firstFaultTime(const std::vector<FaultSpec>& faults) {
+  double t = HUGE_VAL;
+  for (const FaultSpec& f : faults) t = std::min(t, f.time);
+  return t;
+}
+
+std::vector<double> faultTimes(const std::vector<FaultSpec>& faults) {
+  std::vector<double> t;
+  for (const FaultSpec& f : faults) t.push_back(f.time);
+  return t;
+}
+
+// The figure title's fault part: "; faults: vane 2 stuck at 3000 s; reaches target: yes, damps:
+// no".
+std::string faultCaption(const ScenarioConfig& c, const RunSummary& r) {
+  if (c.faults.empty()) return "";
+  std::string s = " | faults (dashed lines):";
+  for (const FaultSpec& f : c.faults)
+    s += std::string(" ") + (isVaneFault(f.kind) ? "vane " + std::to_string(f.vane) + " " : "") +
+         faultKinds().name(f.kind) + " at " + formatNumber(f.time) + " s;";
+  if (r.faultOutcome)
+    s += std::string(" reaches target: ") + (r.faultOutcome->reachesTarget ? "yes" : "no") +
+         ", damps: " + (r.faultOutcome->damps ? "yes" : "no");
+  return s;
+}
+
 // Writes metrics, the outputs, summary.json and the plots into \p dir (the staging folder).
 // Returns false if summary.json could not be written (then nothing is to be published).
 bool finishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary& r,
                RunFiles& files, const std::string& dir) {
   const auto start = std::chrono::steady_clock::now();
   fillRunMetrics(r, files.samples);
+  if (!c.faults.empty()) fillFaultOutcome(r, files.samples, firstFaultTime(c.faults));
   // An interrupted run stops between two rows; its files end at the last row.
   if (!files.samples.empty())
     r.simTime = r.status == RunStatus::Interrupted ? files.samples.back().t
@@ -645,7 +696,8 @@ bool finishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary
                                "/plots: " + ec.message()}
            : plotRunFigure(dir + "/timeseries.csv", png,
                            "Scenario " + c.name + ": controller " + r.controller + " (" +
-                               std::to_string(c.modes) + " modes)");
+                               std::to_string(c.modes) + " modes)" + faultCaption(c, r),
+                           faultTimes(c.faults));
     if (fig.failed()) {
       // Named by its published place, not the staging folder's.
       std::string msg = fig.message;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "sail/common/errors.h"
+#include "sail/controllers/fault_injector.h"
 
 namespace sail {
 namespace {
@@ -170,6 +171,7 @@ ControllerOptions controllerOptions(const ScenarioConfig& c, ControllerType cont
   co.exactTrajectoryVelocity = !c.estimator;
   co.estimator.cutoffFrequency = c.estimatorCutoffHz;
   co.noise = c.sensors;
+  co.faults = c.faults;  // the sensor faults; vane faults come through the State
   return co;
 }
 
@@ -219,6 +221,10 @@ class Simulation::Impl {
     auto* w = new RunWatch(sail);
     watch = w;
     SimTK::Force::Custom(forces, w);
+    // Vane faults act on the physical vanes, with or without a controller (fault_injector.h).
+    bool vaneFaults = false;
+    for (const FaultSpec& f : c.faults) vaneFaults = vaneFaults || isVaneFault(f.kind);
+    if (vaneFaults) system.addEventHandler(new FaultInjector(sail, c.faults));
     if (controller) {
       auto* handler =
           new RecordingController(sail, controllerOptions(c, *controller, gains, q_d), &stats);

@@ -110,6 +110,10 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     alphaIx_ = s.allocateDiscreteVariable(sub_, Stage::Dynamics, new SimTK::Value<Vec8>(Vec8(0)));
     // Only outputs read the commanded forces: changing them invalidates nothing physical.
     zCmdIx_ = s.allocateDiscreteVariable(sub_, Stage::Report, new SimTK::Value<Vec8>(Vec8(0)));
+    // Vane health (vane_health.h: 0 healthy ... 4 lost), one number per vane: a lost vane
+    // changes the loads, so it invalidates Stage::Dynamics like the angles.
+    healthIx_ = s.allocateDiscreteVariable(sub_, Stage::Dynamics,
+                                           new SimTK::Value<SimTK::Vector>(SimTK::Vector(4, 0.0)));
     // The loads depend on time and attitude (Stage::Position) and on the vane angles, which
     // invalidate only Stage::Dynamics: a plain Position-stage entry would survive an angle change.
     SailLoads init;
@@ -117,7 +121,8 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     init.f_K.setZero();
     loadsIx_ = s.allocateCacheEntryWithPrerequisites(
         sub_, Stage::Position, Stage::Infinity, false, false, false,
-        {SimTK::DiscreteVarKey(sub_, alphaIx_)}, {}, new SimTK::Value<SailLoads>(init));
+        {SimTK::DiscreteVarKey(sub_, alphaIx_), SimTK::DiscreteVarKey(sub_, healthIx_)}, {},
+        new SimTK::Value<SailLoads>(init));
   }
 
   void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& bodyForces,
@@ -201,9 +206,30 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
         throw sail::InputError(msg.str());
       }
     }
+    const VaneHealthSet health = getHealth(s);
     Vec8& a = static_cast<SimTK::Value<Vec8>&>(s.updDiscreteVariable(sub_, alphaIx_)).upd();
-    Eigen::Map<VaneAngles> stored(&a[0]);
-    stored = alpha;
+    // A frozen axis of a stuck vane keeps its angle whatever is commanded (vane_health.h).
+    for (int k = 0; k < 8; ++k)
+      if (!isAxisFrozen(health[static_cast<size_t>(k / 2)], k % 2)) a[k] = alpha[k];
+  }
+  VaneHealthSet getHealth(const SimTK::State& s) const {
+    const SimTK::Vector& h =
+        static_cast<const SimTK::Value<SimTK::Vector>&>(s.getDiscreteVariable(sub_, healthIx_))
+            .get();
+    VaneHealthSet out = allVanesHealthy();
+    for (int i = 0; i < kNumVanes; ++i) out[static_cast<size_t>(i)] = static_cast<VaneHealth>(h[i]);
+    return out;
+  }
+  void setHealth(SimTK::State& s, const VaneHealthSet& health) const {
+    SimTK::Vector& h =
+        static_cast<SimTK::Value<SimTK::Vector>&>(s.updDiscreteVariable(sub_, healthIx_)).upd();
+    for (int i = 0; i < kNumVanes; ++i) {
+      const int v = static_cast<int>(health[static_cast<size_t>(i)]);
+      if (v < 0 || v > static_cast<int>(VaneHealth::Lost))
+        throw sail::InputError("FlexibleSail::setVaneHealth: vane " + std::to_string(i + 1) +
+                               ": health " + std::to_string(v) + " is outside [0, 4]");
+      h[i] = v;
+    }
   }
   LateralForces getCommanded(const SimTK::State& s) const {
     const Vec8& z =
@@ -357,7 +383,12 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
 
     if (options_.vaneForces) {
       const VaneAngles alpha = getAngles(s);
+      const VaneHealthSet health = getHealth(s);
       for (int i = 0; i < kNumVanes; ++i) {
+        if (health[static_cast<size_t>(i)] == VaneHealth::Lost) {  // no force, no torque
+          L.f_K.segment<3>(3 * i).setZero();
+          continue;
+        }
         const Eigen::Vector3d n_K = calcVaneNormal_K(alpha[2 * i], alpha[2 * i + 1]);
         const Eigen::Vector3d s_K = R_BK_[i].transpose() * L.s_B;
         const Eigen::Vector3d f_K =
@@ -400,7 +431,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   // The entries are read with static_cast, not Value<T>::downcast (a dynamic_cast on every
   // access, several per realization): this element allocated them with exactly these types.
   mutable SimTK::ZIndex z0_;
-  mutable SimTK::DiscreteVariableIndex alphaIx_, zCmdIx_;
+  mutable SimTK::DiscreteVariableIndex alphaIx_, zCmdIx_, healthIx_;
   mutable SimTK::CacheEntryIndex loadsIx_;
 
   friend class FlexibleSail;
@@ -564,6 +595,12 @@ void FlexibleSail::setEta(SimTK::State& s, const Eigen::VectorXd& eta) const {
 }
 void FlexibleSail::setEtaDot(SimTK::State& s, const Eigen::VectorXd& etaDot) const {
   getImpl().setEta(s, etaDot, true);
+}
+VaneHealthSet FlexibleSail::getVaneHealth(const SimTK::State& s) const {
+  return getImpl().getHealth(s);
+}
+void FlexibleSail::setVaneHealth(SimTK::State& s, const VaneHealthSet& health) const {
+  getImpl().setHealth(s, health);
 }
 VaneAngles FlexibleSail::getVaneAngles(const SimTK::State& s) const {
   return getImpl().getAngles(s);

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "sail/controllers/control.h"
+#include "sail/controllers/faults.h"
 #include "sail/controllers/vane_allocation.h"
 #include "sail/simbody_sail/flexible_sail.h"
 
@@ -39,6 +40,12 @@ struct ControllerOptions {
   bool exactTrajectoryVelocity = true;
   EstimatorOptions estimator;  ///< cut-off etc. of the estimator
   bool keepLog = false;        ///< keep every update in getLog()
+  /// Faults (faults.h). The sensor faults act on the measurements from their time on
+  /// (applySensorFaults); the vane faults are not applied here but by a FaultInjector on the
+  /// sail (the physical vane), and the controller learns of them from the State's vane health
+  /// at every update (assumed known: perfect fault detection and isolation), reallocating
+  /// over the healthy vanes (Allocator with AllocationFaults).
+  std::vector<FaultSpec> faults;
   /// Throws sail::InputError naming the option, its value and the valid range.
   void validate() const;
 };
@@ -49,6 +56,7 @@ struct ControllerUpdate {
   Measurements measurements;                           ///< sensor values used (after noise)
   Eigen::Vector3d v_traj_B = Eigen::Vector3d::Zero();  ///< [m/s] U-hat-dot used by av2
   LateralForces zCommanded = LateralForces::Zero();    ///< [N] law output z
+  LateralForces zAllocated = LateralForces::Zero();    ///< [N] z after reallocation (faults)
   LateralForces zAchieved = LateralForces::Zero();     ///< [N] allocation's achieved z
   LateralForces residual = LateralForces::Zero();      ///< [N] zCommanded - zAchieved
   VaneAngles alpha = VaneAngles::Zero();               ///< [rad] angles written

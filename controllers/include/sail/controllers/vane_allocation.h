@@ -29,7 +29,9 @@
 #include <string>
 
 #include "sail/geometry/constants.h"
+#include "sail/geometry/lateral.h"
 #include "sail/geometry/optics.h"
+#include "sail/geometry/vane_health.h"
 
 namespace sail {
 
@@ -90,9 +92,12 @@ struct VaneSolution {
 struct AllocationResult {
   Eigen::Matrix<double, 8, 1> alpha = Eigen::Matrix<double, 8, 1>::Zero();       ///< [rad]
   Eigen::Matrix<double, 8, 1> zCommanded = Eigen::Matrix<double, 8, 1>::Zero();  ///< [N]
-  Eigen::Matrix<double, 8, 1> zAchieved = Eigen::Matrix<double, 8, 1>::Zero();   ///< [N]
-  Eigen::Matrix<double, 8, 1> residual = Eigen::Matrix<double, 8, 1>::Zero();    ///< [N]
-  Eigen::Matrix<double, 12, 1> f_K = Eigen::Matrix<double, 12, 1>::Zero();       ///< [N] all comps
+  /// [N] the demand each vane was allocated: zCommanded, or with faults the reallocated one
+  /// (reallocateTorque); residual = zAllocated - zAchieved.
+  Eigen::Matrix<double, 8, 1> zAllocated = Eigen::Matrix<double, 8, 1>::Zero();
+  Eigen::Matrix<double, 8, 1> zAchieved = Eigen::Matrix<double, 8, 1>::Zero();  ///< [N]
+  Eigen::Matrix<double, 8, 1> residual = Eigen::Matrix<double, 8, 1>::Zero();   ///< [N]
+  Eigen::Matrix<double, 12, 1> f_K = Eigen::Matrix<double, 12, 1>::Zero();      ///< [N] all comps
   double cost = 0;          ///< [N^2] sum of the four Eq. 4 costs
   int evaluations = 0;      ///< objective evaluations, all vanes
   int fallbacks = 0;        ///< vanes that needed the global fallback
@@ -131,6 +136,35 @@ class VaneAllocator {
   std::unique_ptr<Impl> impl_;
 };
 
+/// What the allocation knows of the vanes' faults (docs/controllers.md "Faults").
+struct AllocationFaults {
+  VaneHealthSet health = allVanesHealthy();  ///< per vane
+  /// [m] lateral B_Theta (torque about the CM per unit z), to move the torque the faulty vanes
+  /// do not make onto the healthy ones (reallocateTorque).
+  Matrix3x8 B_Theta = Matrix3x8::Zero();
+};
+
+/// Reallocation over the healthy vanes: the demand z' with the faulty vanes' entries equal to
+/// what they make (\p zFaulty: zero for a lost vane, the force at the frozen angles for a stuck
+/// one, the best of a vane with one free axis) and the healthy entries changed as little as
+/// possible (least squares) so that the torque B_Theta z' equals that of the law's \p zCommanded:
+/// z'_H = z_H + B_H^+ B_Theta (z - z_F'), B_H the healthy columns, ^+ the pseudo-inverse (so a
+/// torque the healthy vanes cannot make is met in the least-squares sense). Three healthy vanes
+/// have six inputs for three torques: any torque is reachable. All healthy: \p zCommanded.
+Eigen::Matrix<double, 8, 1> reallocateTorque(const Matrix3x8& B_Theta,
+                                             const Eigen::Matrix<double, 8, 1>& zCommanded,
+                                             const Eigen::Matrix<double, 8, 1>& zFaulty,
+                                             const VaneHealthSet& health);
+
+/// Eq. 4 for a vane with one angle frozen: the free angle (the other of \p frozenAxis, 0 =
+/// alpha1, 1 = alpha2) in [-pi/2, pi/2] minimising the cost for Sun \p s_K and demand \p f_c,
+/// the frozen one kept at \p alphaPrev's: a 1-degree grid, then golden-section search in the
+/// bracket of each of its 3 best discrete minima; among near-equal optima the one nearest
+/// \p alphaPrev. The reduced force set of such a vane is a curve, not convex: hence the grid.
+VaneSolution solveOneAxis(const VaneAllocationOptions& options, const Eigen::Vector3d& s_K,
+                          const Eigen::Vector2d& f_c, const Eigen::Vector2d& alphaPrev,
+                          int frozenAxis);
+
 /// The four-vane allocation z -> alpha (Eq. 4, 5) with optional slew limit and lag.
 class Allocator {
  public:
@@ -139,14 +173,22 @@ class Allocator {
   /// Angles for the Sun unit vector \p s_B (body frame) and commanded \p zCommanded [N], from
   /// the previous angles \p alphaPrev [rad]; \p dt [s] is the time since the previous
   /// command, used only by the slew limit and the lag. The returned forces are those of the
-  /// returned (possibly rate-limited) angles.
+  /// returned (possibly rate-limited) angles. With \p faults (not all healthy): a lost vane
+  /// keeps its angles and makes no force, a stuck vane keeps \p alphaPrev's angles (the frozen
+  /// ones), a vane with one axis stuck moves the other (solveOneAxis, for the law's demand);
+  /// then the healthy vanes are allocated the reallocated demand (reallocateTorque).
   AllocationResult allocate(const Eigen::Vector3d& s_B,
                             const Eigen::Matrix<double, 8, 1>& zCommanded,
-                            const Eigen::Matrix<double, 8, 1>& alphaPrev, double dt = 0);
+                            const Eigen::Matrix<double, 8, 1>& alphaPrev, double dt = 0,
+                            const AllocationFaults* faults = nullptr);
 
   const VaneAllocationOptions& getOptions() const { return options_; }
 
  private:
+  // Angles, forces and cost of one vane after its slew limit and lag.
+  void finishVane(int i, const Eigen::Vector3d& s_K, const Eigen::Vector2d& fc,
+                  const Eigen::Vector2d& prev, double dt, VaneSolution sol, VaneHealth health,
+                  AllocationResult& r) const;
   VaneAllocationOptions options_;
   VaneAllocator vane_;
 };

@@ -25,4 +25,11 @@ struct RunSample {
 /// r.energyDriftMeaningful, r.energyDriftRel = (E_end - E_0)/E_0. No samples: r unchanged.
 void fillRunMetrics(RunSummary& r, const std::vector<RunSample>& samples);
 
+/// Fills r.faultOutcome (summary.json `fault_outcome`) for a run whose first fault acts at
+/// \p faultTime [s]: with W = (t_end - faultTime) / 5, the elastic b1-tip speed RMS over
+/// [faultTime, faultTime + W] and over [t_end - W, t_end]; `damps` when the latter is below half
+/// the former; `reaches_target` when the final principal error is below kFaultTargetToleranceDeg;
+/// the largest error after the fault. Fewer than two samples after the fault: unset.
+void fillFaultOutcome(RunSummary& r, const std::vector<RunSample>& samples, double faultTime);
+
 }  // namespace sail

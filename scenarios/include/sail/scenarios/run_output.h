@@ -103,9 +103,10 @@ std::string gnuplotFileName(const std::string& file, const std::string& pngPath)
 FigureOutcome drawGnuplotFigure(const std::string& script, const std::string& pngPath);
 
 /// The paper-style figure (panels a-j, like the paper's Figs. 4-6) of one run from its
-/// timeseries.csv into \p pngPath (drawGnuplotFigure). Never throws.
+/// timeseries.csv into \p pngPath (drawGnuplotFigure), with a dashed vertical line at each of
+/// \p markTimes [s] (the faults' times). Never throws.
 FigureOutcome plotRunFigure(const std::string& csvPath, const std::string& pngPath,
-                            const std::string& title);
+                            const std::string& title, const std::vector<double>& markTimes = {});
 
 /// One figure overlaying several runs (attitude error, rates, b1-tip and s1 velocity).
 FigureOutcome plotComparisonFigure(const std::vector<std::string>& csvPaths,

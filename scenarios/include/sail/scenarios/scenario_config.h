@@ -13,6 +13,7 @@
 
 #include "sail/common/choices.h"
 #include "sail/controllers/control.h"
+#include "sail/controllers/faults.h"
 #include "sail/geometry/camera_mode.h"
 #include "sail/geometry/constants.h"
 
@@ -133,6 +134,9 @@ struct ScenarioConfig {
   int frameWidth = 1280, frameHeight = 720;  ///< [px]
   double deflectionScale = 1000.0;           ///< [-] exaggeration of elastic displacement in frames
   CameraMode camera = CameraMode::ChaseBody;  ///< frames.camera (cameraModes() names)
+
+  // --- faults (scenario_faults.h, docs/scenarios.md "Faults") ---------------------------
+  std::vector<FaultSpec> faults;  ///< `faults:` list in file order; empty: no fault
 };
 
 /// One `--set key=value` override; key is a dotted path into the YAML (e.g. gains.k), value

@@ -50,6 +50,20 @@ struct ModeConvergenceSummary {
 std::optional<ModeConvergenceSummary> summarizeModeConvergence(const ModalModel& model, int modes,
                                                                const std::string& modelFile);
 
+/// [deg] a faulty run "reaches the target" when its final principal error is below this.
+inline constexpr double kFaultTargetToleranceDeg = 0.1;
+
+/// How a run with faults ended (fillFaultOutcome, run_metrics.h; summary.json `fault_outcome`).
+struct FaultOutcome {
+  double faultTime = 0;               ///< [s] the first fault's time
+  double finalErrorDeg = 0;           ///< [deg] principal attitude error at the end
+  bool reachesTarget = false;         ///< finalErrorDeg < kFaultTargetToleranceDeg
+  double peakErrorAfterFaultDeg = 0;  ///< [deg] largest error after the fault
+  double vibrationRmsAfterFault = 0;  ///< [m/s] b1-tip elastic speed RMS, first fifth after it
+  double vibrationRmsEnd = 0;         ///< [m/s] the same over the last fifth of the run
+  bool damps = false;                 ///< vibrationRmsEnd < 0.5 vibrationRmsAfterFault
+};
+
 struct RunSummary {
   std::string controller;                 ///< attitude | av1 | av2 | none
   RunStatus status = RunStatus::Running;  ///< completed | interrupted | failed at the end
@@ -72,6 +86,7 @@ struct RunSummary {
   RunStatistics statistics;  ///< integrator statistics and wall-time split
   int resumes = 0;           ///< times the run was continued from a checkpoint
   std::optional<ModeConvergenceSummary> modeConvergence;  ///< when the model file has a verdict
+  std::optional<FaultOutcome> faultOutcome;               ///< runs with faults (fillFaultOutcome)
 };
 
 /// prepareModelFile (the model cache): see model_cache.h.

@@ -15,6 +15,7 @@
 
 #include "sail/geometry/frames.h"
 #include "sail/geometry/optics.h"
+#include "sail/geometry/vane_health.h"
 #include "sail/modal_model/modal_model.h"
 
 namespace sail {
@@ -73,7 +74,8 @@ struct SailOutputs {
 };
 
 /// The flexible sail force element (Force::Custom handle). Owns 2N modal Z states (eta first,
-/// then eta_dot), 8 vane-angle discrete variables and the commanded-force discrete variable.
+/// then eta_dot), 8 vane-angle discrete variables, the commanded-force discrete variable and
+/// the vane-health discrete variable.
 /// \par Theory
 /// eta'' = -omega^2 eta - 2 zeta omega eta' + Q_hat t(s_B) + B_hat f (Eq. 15, docs/theory.md
 /// section 6); the rigid body receives the vane forces at the tips and the membrane SRP resultant,
@@ -104,8 +106,14 @@ class FlexibleSail : public SimTK::Force::Custom {
   void setEta(SimTK::State& s, const Eigen::VectorXd& eta) const;
   void setEtaDot(SimTK::State& s, const Eigen::VectorXd& etaDot) const;
   VaneAngles getVaneAngles(const SimTK::State& s) const;
-  /// Checks |alpha| <= pi/2 (throws sail::InputError otherwise).
+  /// Checks |alpha| <= pi/2 (throws sail::InputError otherwise). An angle frozen by the vane's
+  /// health (a stuck vane or axis, vane_health.h) keeps its stored value.
   void setVaneAngles(SimTK::State& s, const VaneAngles& alpha) const;
+  /// The health of the four vanes (a discrete variable, all Healthy by default): a frozen
+  /// axis ignores setVaneAngles, a Lost vane makes no force (docs/controllers.md "Faults").
+  /// To stick a vane at given angles, set the angles first, then the health.
+  VaneHealthSet getVaneHealth(const SimTK::State& s) const;
+  void setVaneHealth(SimTK::State& s, const VaneHealthSet& health) const;
   LateralForces getCommandedForces(const SimTK::State& s) const;
   void setCommandedForces(SimTK::State& s, const LateralForces& z) const;
 
