@@ -267,6 +267,17 @@ Finished finishRun(const Plan& plan, const PlannedRun& run, int waitStatus, doub
     r.metrics["mean_vane_rate_deg_s"] = num(s, "mean_vane_rate_deg_s");
     r.metrics["peak_vane_rate_deg_s"] = num(s, "peak_vane_rate_deg_s");
     r.metrics["sim_time_s"] = num(s, "sim_time_s");
+    // Runs with faults (summary.json fault_outcome; NaN for runs without): booleans as 1/0.
+    const nlohmann::json fo = s.value("fault_outcome", nlohmann::json::object());
+    auto flag = [&](const char* k) {
+      return fo.contains(k) && fo[k].is_boolean() ? (fo[k].get<bool>() ? 1.0 : 0.0) : NAN;
+    };
+    r.metrics["fault_reaches_target"] = flag("reaches_target");
+    r.metrics["fault_damps"] = flag("damps");
+    r.metrics["fault_peak_error_deg"] = num(fo, "peak_attitude_error_after_fault_deg");
+    const double after = num(fo, "b1_tip_velocity_rms_after_fault_m_s");
+    r.metrics["fault_vibration_ratio"] =
+        after > 0 ? num(fo, "b1_tip_velocity_rms_end_m_s") / after : NAN;
     const fs::path ts = summaryDir / "timeseries.csv";
     try {
       decimateSeries(ts.string(), run.dir + "/series.csv", plan.seriesInterval);
@@ -331,7 +342,11 @@ const std::vector<std::string>& metricNames() {
                                           "s1_velocity_rms_m_s",
                                           "mean_vane_rate_deg_s",
                                           "peak_vane_rate_deg_s",
-                                          "sim_time_s"};
+                                          "sim_time_s",
+                                          "fault_reaches_target",
+                                          "fault_damps",
+                                          "fault_peak_error_deg",
+                                          "fault_vibration_ratio"};
   return m;
 }
 

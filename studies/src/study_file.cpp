@@ -113,9 +113,20 @@ class StudyReader : public sail::InputChecker {
   }
 };
 
+// "faults.<i>.<field>" (a field of entry i of the scenario's faults list).
+bool isFaultField(const std::string& key, const std::string& field) {
+  if (key.rfind("faults.", 0) != 0) return false;
+  const size_t dot = key.find('.', 7);
+  if (dot == std::string::npos || dot == 7) return false;
+  for (size_t i = 7; i < dot; ++i)
+    if (key[i] < '0' || key[i] > '9') return false;
+  return key.substr(dot + 1) == field;
+}
+
 bool isVectorKey(const std::string& key) {
   return key == "attitude.initial_euler_deg" || key == "attitude.target_euler_deg" ||
-         key == "attitude.initial_rate_deg_s" || key == "sun.direction_I";
+         key == "attitude.initial_rate_deg_s" || key == "sun.direction_I" ||
+         isFaultField(key, "bias_deg");
 }
 
 // One dispersion's YAML node being read: checks which parameters its 'dist' needs or forbids.
@@ -214,9 +225,13 @@ void parseRotation(const DistNode& p, const std::string& key, Dispersion& d) {
 // The dimension of a numeric dispersion (vector keys are 3) and its [low, high] windows.
 void checkNumericDispersion(const StudyReader& r, const std::string& where, const std::string& key,
                             Dispersion& d, int& dim) {
-  if (isVectorKey(key))
+  if (isVectorKey(key)) {
     dim = 3;
-  else if (dim == 3)
+  } else if (isFaultField(key, "angles_deg")) {  // (alpha1, alpha2), drawn independently
+    if (dim == 3)
+      r.fail(where, "'" + key + "' has 2 angles; give scalar parameters (they apply to both)");
+    dim = 2;
+  } else if (dim == 3)
     r.fail(where, "'" + key + "' is a scalar key; give scalar parameters");
   if (d.kind == Dispersion::Kind::Normal) return;
   for (int i = 0; i < dim; ++i) {

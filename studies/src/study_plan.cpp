@@ -46,9 +46,23 @@ std::vector<std::string> splitDots(const std::string& key) {
   return parts;
 }
 
+// A part that indexes a list ("faults.0.time_s"): its index, or -1.
+long listIndex(const YAML::Node& n, const std::string& part) {
+  if (!n.IsSequence() || part.empty() || part.size() > 9) return -1;
+  for (char c : part)
+    if (c < '0' || c > '9') return -1;
+  return std::stol(part);
+}
+
 YAML::Node getDotted(const YAML::Node& root, const std::vector<std::string>& parts) {
   YAML::Node cur = YAML::Clone(root);
   for (const auto& p : parts) {
+    if (const long i = listIndex(cur, p); i >= 0) {
+      if (static_cast<size_t>(i) >= cur.size()) return YAML::Node(YAML::NodeType::Undefined);
+      YAML::Node next = cur[static_cast<size_t>(i)];
+      cur.reset(next);
+      continue;
+    }
     if (!cur.IsMap() || !cur[p]) return YAML::Node(YAML::NodeType::Undefined);
     YAML::Node next = cur[p];
     cur.reset(next);
@@ -60,6 +74,12 @@ void setDotted(YAML::Node& root, const std::vector<std::string>& parts, const YA
   YAML::Node cur;
   cur.reset(root);
   for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    // An entry of a list that exists (the study checks it: requireFaultEntry).
+    if (const long k = listIndex(cur, parts[i]); k >= 0 && static_cast<size_t>(k) < cur.size()) {
+      YAML::Node next = cur[static_cast<size_t>(k)];
+      cur.reset(next);
+      continue;
+    }
     if (!cur[parts[i]] || !cur[parts[i]].IsMap()) cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
     YAML::Node next = cur[parts[i]];
     cur.reset(next);
@@ -507,6 +527,21 @@ void probeBaseScenario(const StudyFile& study, PlanBase& pb, Plan& plan) {
   pb.plots = probe.plots;
 }
 
+// A dispersion of "faults.<i>.<field>" needs entry i in the run's faults list (from the base
+// scenario, set: or grid:), else InputError naming the key.
+void requireFaultEntry(const StudyFile& study, const YAML::Node& node, const std::string& key) {
+  if (key.rfind("faults.", 0) != 0) return;
+  const std::vector<std::string> parts = splitDots(key);
+  const YAML::Node list = node["faults"];
+  const long i = parts.size() == 3 && list ? listIndex(list, parts[1]) : -1;
+  if (i < 0 || static_cast<size_t>(i) >= list.size() || !list[static_cast<size_t>(i)].IsMap())
+    throw sail::InputError(study.path + ": key 'monte_carlo.dispersions." + key +
+                           "': disperses a field of faults[" +
+                           (parts.size() > 1 ? parts[1] : std::string("?")) +
+                           "], but the scenario (with the study's set and grid) has no such "
+                           "entry; give the faults list in set: or grid: (docs/monte_carlo.md)");
+}
+
 // Sets the run's grid values, its seed and its dispersed values in its scenario and sail.
 void applyRunValues(const StudyFile& study, const PlanBase& pb, const std::vector<int>& idx,
                     PlannedRun& run, YAML::Node& node, YAML::Node& sail) {
@@ -522,6 +557,7 @@ void applyRunValues(const StudyFile& study, const PlanBase& pb, const std::vecto
   if (!pb.seedSet) setDotted(node, {"sensors", "seed"}, YAML::Node(std::to_string(run.seed)));
   for (const auto& d : study.dispersions) {
     const bool sk = isSailKey(d.key);
+    requireFaultEntry(study, node, d.key);
     std::vector<double> baseVal =
         numbersOf(sk ? getDotted(sail, sailParts(d.key)) : getDotted(node, splitDots(d.key)));
     if (baseVal.empty() && d.kind == Dispersion::Kind::Rotation) {

@@ -472,3 +472,103 @@ TEST(VaneAllocation, AllocateUsesEachVaneFrameForObliqueSun) {
   EXPECT_GT(nearSeam, 0);  // some vanes did end near the seam
   EXPECT_GE(differ, 12);   // the oblique cases do tell the frames apart
 }
+
+// ---- faults (issue 25 item 2): reallocation over the healthy vanes ---------------------------
+
+namespace {
+
+// Eq. 4 cost of a vane with one angle frozen, minimised over a 0.01-degree grid of the free one
+// (an independent 1-D reference: its minimum is an upper bound of the true one to ~1e-9 F^2).
+double oneAxisReference(const DenseReference& ref, const Eigen::Vector3d& s,
+                        const Eigen::Vector2d& fc, const Eigen::Vector2d& prev, int frozen) {
+  double best = HUGE_VAL;
+  Eigen::Vector2d a = prev;
+  for (int k = 0; k <= 18000; ++k) {
+    a[1 - frozen] = -kHalfPi + kPi * k / 18000.0;
+    best = std::min(best, ref.cost(s, fc, a[0], a[1]));
+  }
+  return best;
+}
+
+}  // namespace
+
+// For every faulty vane and kind, over random Sun directions, demands and previous angles: the
+// faulty vane does what its fault allows (lost: no force; stuck: the previous angles exactly; one
+// axis stuck: that angle kept, the free one optimal against a 0.01-degree grid, to the
+// 1e-12 N^2 of the other tests, above the near-equal tolerance 1e-8 F^2 within which the
+// angle nearest the previous one is taken), the demand moved
+// onto the healthy vanes keeps the law's torque B_Theta z (three healthy
+// vanes reach any torque) and changes the healthy entries least (the change lies in the row
+// space of the healthy columns), and each healthy vane is optimal for its new demand against
+// the dense 2-D reference.
+TEST(VaneAllocation, FaultyVaneReallocationIsOptimalOverTheHealthySet) {
+  const sail::VaneAllocationOptions opts;
+  sail::Allocator alloc(opts);
+  const DenseReference ref(opts);
+  const double F = 2 * opts.pressure * opts.vaneArea;
+  const Eigen::Matrix3d J = Eigen::Vector3d(1.7e6, 1.7e6, 3.4e6).asDiagonal();
+  const sail::ControlModel cm = sail::ControlModel::fromConventions(106.07, 450.0, J);
+  std::mt19937_64 rng(2525);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const sail::VaneHealth kinds[] = {sail::VaneHealth::Lost, sail::VaneHealth::Stuck,
+                                    sail::VaneHealth::Axis1Stuck, sail::VaneHealth::Axis2Stuck};
+  int cases = 0;
+  for (int c = 0; c < 48; ++c) {
+    const int bad = c % 4;
+    const sail::VaneHealth kind = kinds[(c / 4) % 4];
+    // The Sun within 60 degrees of the sail normal (B z), as in a maneuver, so vanes have force.
+    Eigen::Vector3d s_B(0.6 * u(rng), 0.6 * u(rng), 1.0);
+    s_B.normalize();
+    sail::Vector8d z, prev;
+    for (int k = 0; k < 8; ++k) z[k] = 0.3 * F * u(rng), prev[k] = 1.2 * u(rng);
+    sail::AllocationFaults faults;
+    faults.health[bad] = kind;
+    faults.B_Theta = cm.B_Theta;
+    const sail::AllocationResult r = alloc.allocate(s_B, z, prev, 0.1, &faults);
+    SCOPED_TRACE("case " + std::to_string(c) + ", vane " + std::to_string(bad + 1));
+    const Eigen::Vector3d s_K = (sail::calcR_BK(bad + 1).transpose() * s_B).normalized();
+    if (kind == sail::VaneHealth::Lost) {
+      EXPECT_EQ(r.zAchieved.segment<2>(2 * bad).norm(), 0.0);
+      EXPECT_EQ(r.f_K.segment<3>(3 * bad).norm(), 0.0);
+    } else if (kind == sail::VaneHealth::Stuck) {
+      EXPECT_EQ(r.alpha.segment<2>(2 * bad), prev.segment<2>(2 * bad));
+    } else {
+      const int frozen = kind == sail::VaneHealth::Axis1Stuck ? 0 : 1;
+      EXPECT_EQ(r.alpha[2 * bad + frozen], prev[2 * bad + frozen]);
+      const Eigen::Vector2d fc = z.segment<2>(2 * bad), a = r.alpha.segment<2>(2 * bad);
+      EXPECT_LE(ref.cost(s_K, fc, a[0], a[1]),
+                oneAxisReference(ref, s_K, fc, prev.segment<2>(2 * bad), frozen) + 1e-12);
+    }
+    // The torque of the law, met by the allocated demand (faulty entries = what they make).
+    EXPECT_EQ(r.zAllocated.segment<2>(2 * bad), r.zAchieved.segment<2>(2 * bad));
+    const Eigen::Vector3d T = cm.B_Theta * z;
+    EXPECT_LT((cm.B_Theta * r.zAllocated - T).norm(), 1e-12 * (T.norm() + F * 100));
+    // Least change: the healthy change is orthogonal to the null space of the healthy columns.
+    Eigen::MatrixXd B_H(3, 6);
+    Eigen::VectorXd d(6);
+    for (int i = 0, j = 0; i < 4; ++i) {
+      if (i == bad) continue;
+      B_H.middleCols<2>(2 * j) = cm.B_Theta.middleCols<2>(2 * i);
+      d.segment<2>(2 * j) = (r.zAllocated - z).segment<2>(2 * i);
+      ++j;
+    }
+    const Eigen::MatrixXd N = B_H.fullPivLu().kernel();
+    ASSERT_EQ(N.cols(), 3);  // six inputs, three torques
+    EXPECT_LT((N.transpose() * d).norm(), 1e-12 * (d.norm() + F));
+    // Each healthy vane optimal for its allocated demand (dense 2-D reference).
+    for (int i = 0; i < 4; ++i) {
+      if (i == bad) continue;
+      const Eigen::Vector3d si = (sail::calcR_BK(i + 1).transpose() * s_B).normalized();
+      const Eigen::Vector2d fc = r.zAllocated.segment<2>(2 * i), a = r.alpha.segment<2>(2 * i);
+      EXPECT_LE(ref.cost(si, fc, a[0], a[1]), ref.solve(si, fc) + 1e-12) << "vane " << i + 1;
+    }
+    ++cases;
+  }
+  EXPECT_EQ(cases, 48);
+  // All healthy: the allocation is the one without faults, bit for bit.
+  sail::Vector8d z = sail::Vector8d::Constant(0.1 * F), prev = sail::Vector8d::Constant(0.2);
+  sail::AllocationFaults none;
+  none.B_Theta = cm.B_Theta;
+  EXPECT_EQ(alloc.allocate(Eigen::Vector3d::UnitZ(), z, prev, 0.1, &none).alpha,
+            alloc.allocate(Eigen::Vector3d::UnitZ(), z, prev, 0.1).alpha);
+}

@@ -92,3 +92,13 @@ add_dependencies(test_output_faults sail_run paper_maneuver sail_render_cli fem_
 set_target_properties(test_output_faults PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 gtest_discover_tests(test_output_faults DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
   PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration TIMEOUT 900)
+
+# Faults (issue 25 item 2) in short runs of the paper sail: one per kind class.
+add_executable(test_vane_faults test_vane_faults.cpp)
+target_link_libraries(test_vane_faults PRIVATE sail::scenarios sail::modal_model GTest::gtest_main
+                      sail_warnings)
+target_compile_definitions(test_vane_faults PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+set_target_properties(test_vane_faults PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+add_test(NAME scenarios.vane_faults COMMAND test_vane_faults WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+set_tests_properties(scenarios.vane_faults PROPERTIES FIXTURES_REQUIRED scenario_model
+                     LABELS integration TIMEOUT 300)

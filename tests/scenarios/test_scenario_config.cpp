@@ -9,6 +9,7 @@
 #include "sail/common/yaml_checks.h"
 #include "sail/geometry/constants.h"
 #include "sail/scenarios/scenario_config.h"
+#include "sail/scenarios/scenario_faults.h"
 
 using sail::parseScenario;
 using ::testing::AllOf;
@@ -313,4 +314,63 @@ TEST(ScenarioConfig, Rk4IsADeprecatedSpellingOfRkFeldberg) {
   EXPECT_THAT(::testing::internal::GetCapturedStderr(), HasSubstr("'rk4' is deprecated"));
   const auto& names = sail::integratorNames();
   EXPECT_EQ(std::find(names.begin(), names.end(), "rk4"), names.end());  // not advertised
+}
+
+// faults: (issue 25 item 2): parsed into FaultSpec in radians, echoed; bad specifications name
+// the entry, the key, the value and the valid range.
+TEST(ScenarioConfig, FaultsAreParsedAndEchoed) {
+  const auto c = parse(std::string(kMinimal) +
+                       "simulation: {duration_s: 5000}\n"
+                       "faults:\n"
+                       "  - {vane: 2, kind: stuck, time_s: 3000}\n"
+                       "  - {vane: 1, kind: stuck_at, time_s: 0, angles_deg: [30, -90]}\n"
+                       "  - {vane: 3, kind: axis_stuck, axis: 2, time_s: 10}\n"
+                       "  - {vane: 4, kind: lost, time_s: 4999}\n"
+                       "  - {kind: rate_dropout, time_s: 100}\n"
+                       "  - {kind: attitude_bias, time_s: 200, bias_deg: [0.1, 0, -0.2]}\n");
+  ASSERT_EQ(c.faults.size(), 6u);
+  EXPECT_EQ(c.faults[0].kind, sail::FaultKind::Stuck);
+  EXPECT_EQ(c.faults[0].vane, 2);
+  EXPECT_EQ(c.faults[0].time, 3000.0);
+  EXPECT_DOUBLE_EQ(c.faults[1].angles[1], -sail::kPi / 2);
+  EXPECT_EQ(c.faults[2].axis, 2);
+  EXPECT_EQ(sail::healthOf(c.faults[2]), sail::VaneHealth::Axis2Stuck);
+  EXPECT_EQ(c.faults[4].vane, 0);
+  EXPECT_DOUBLE_EQ(c.faults[5].bias[2], -0.2 * sail::kDegToRad);
+  const nlohmann::json j = sail::faultsJson(c.faults);
+  EXPECT_DOUBLE_EQ(j[1]["angles_deg"][0].get<double>(), 30.0);
+  EXPECT_EQ(j[5]["kind"], "attitude_bias");
+  EXPECT_FALSE(j[4].contains("vane"));
+  EXPECT_TRUE(parse(kMinimal).faults.empty());
+}
+
+TEST(ScenarioConfig, BadFaultSpecificationsAreClearErrors) {
+  const std::string b = std::string(kMinimal) + "simulation: {duration_s: 5000}\nfaults: ";
+  expectError(b + "[{vane: 5, kind: stuck, time_s: 3000}]", {"faults[0].vane", "5", "[1, 4]"});
+  expectError(b + "[{vane: 0, kind: lost, time_s: 3000}]", {"faults[0].vane", "0", "[1, 4]"});
+  expectError(b + "[{vane: 2, kind: stuk, time_s: 3000}]",
+              {"faults[0].kind", "'stuk'", "stuck, stuck_at", "did you mean 'stuck'"});
+  expectError(b + "[{vane: 2, kind: stuck, time_s: 5000}]",
+              {"faults[0].time_s", "5000", "outside the run", "[0, 5000)"});
+  expectError(b + "[{vane: 2, kind: stuck, time_s: -1}]", {"faults[0].time_s", "-1"});
+  expectError(b + "[{vane: 2, kind: stuck_at, time_s: 1, angles_deg: [30, 95]}]",
+              {"faults[0].angles_deg[1]", "95", "[-90, 90]"});
+  expectError(b + "[{vane: 2, kind: stuck_at, time_s: 1}]",
+              {"faults[0].angles_deg", "missing", "kind, vane, time_s, angles_deg"});
+  expectError(b + "[{vane: 2, kind: stuck, time_s: 1}, {vane: 1, time_s: 2}]",
+              {"faults[1].kind", "missing"});
+  expectError(b + "[{kind: lost, time_s: 1}]", {"faults[0].vane", "missing"});
+  expectError(b + "[{vane: 2, kind: lost}]", {"faults[0].time_s", "missing"});
+  expectError(b + "[{vane: 2, kind: axis_stuck, time_s: 1, axis: 3}]",
+              {"faults[0].axis", "3", "[1, 2]"});
+  expectError(b + "[{vane: 2, kind: stuck, time_s: 1, angles_deg: [1, 2]}]",
+              {"faults[0].angles_deg", "unknown key for kind stuck"});
+  expectError(b + "[{vane: 2, kind: rate_dropout, time_s: 1}]",
+              {"faults[0].vane", "unknown key for kind rate_dropout"});
+  expectError(b + "[{vane: 2, kind: stuck, time_s: 1}, {vane: 2, kind: lost, time_s: 9}]",
+              {"fault 1 (lost)", "vane 2 has a fault already"});
+  expectError(b + "[{kind: attitude_bias, time_s: 1, bias_deg: [1, 2]}]",
+              {"faults[0].bias_deg", "list of 3"});
+  expectError(b + "{vane: 2, kind: stuck, time_s: 1}", {"'faults'", "must be a list"});
+  expectError(b + "[3]", {"faults[0]", "must be a mapping"});
 }

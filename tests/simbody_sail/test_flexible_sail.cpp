@@ -201,6 +201,56 @@ TEST(FlexibleSail, VaneForceAndTorqueMatchClosedForm) {
   }
 }
 
+// Vane health (faults, vane_health.h): a lost vane makes no force (the body loads lose exactly
+// that vane's force and torque), a stuck vane keeps its angles
+// whatever setVaneAngles writes, a stuck axis keeps only that angle; healthy by default.
+TEST(FlexibleSail, LostVaneMakesNoForceAndStuckVaneDoesNotMove) {
+  const ModalModel model = makeSyntheticSailModel(smallParams(3));
+  FlexibleSailOptions opt;
+  opt.membraneSrp = false;
+  opt.sun.s_I = sunAt(0.3);
+  SailSystem S(model, opt);
+  EXPECT_EQ(S.sail.getVaneHealth(S.state), sail::allVanesHealthy());
+  VaneAngles a;
+  a << 0.1, 0.4, -0.2, 0.3, 0.5, -0.6, 0.2, 0.1;
+  S.sail.setVaneAngles(S.state, a);
+  S.system.realize(S.state, SimTK::Stage::Position);
+  const VaneForces before = S.sail.getVaneForces(S.state);
+  ASSERT_GT(before.segment<3>(3).norm(), 0.0);
+  sail::VaneHealthSet h = sail::allVanesHealthy();
+  h[1] = sail::VaneHealth::Lost;  // vane 2
+  S.sail.setVaneHealth(S.state, h);
+  S.system.realize(S.state, SimTK::Stage::Position);
+  const VaneForces after = S.sail.getVaneForces(S.state);  // the cache was invalidated
+  EXPECT_EQ(after.segment<3>(3).norm(), 0.0);
+  EXPECT_EQ((after.segment<3>(0) - before.segment<3>(0)).norm(), 0.0);
+  EXPECT_EQ((after.segment<6>(6) - before.segment<6>(6)).norm(), 0.0);
+  // Independently: the loads of the healthy sail minus vane 2's force and its torque about
+  // the CM (boom tip at L_b along K2 x, the body at rest in the identity attitude: B = I).
+  const auto [M_lost, F_lost] = bodyLoads_I(S);
+  h[1] = sail::VaneHealth::Healthy;
+  S.sail.setVaneHealth(S.state, h);
+  const auto [M_all, F_all] = bodyLoads_I(S);
+  const Eigen::Vector3d f2 = sail::calcR_BK(2) * before.segment<3>(3);
+  const Eigen::Vector3d p2 = model->boom_length * sail::calcR_BK(2) * Eigen::Vector3d::UnitX();
+  EXPECT_NEAR((F_all - F_lost - f2).norm(), 0.0, 1e-12 * f2.norm());
+  EXPECT_NEAR((M_all - M_lost - p2.cross(f2)).norm(), 0.0, 1e-9 * p2.cross(f2).norm());
+
+  h[1] = sail::VaneHealth::Healthy;
+  h[2] = sail::VaneHealth::Stuck;       // vane 3: both angles frozen
+  h[3] = sail::VaneHealth::Axis1Stuck;  // vane 4: alpha1 frozen
+  S.sail.setVaneHealth(S.state, h);
+  S.sail.setVaneAngles(S.state, VaneAngles::Constant(-0.7));
+  const VaneAngles got = S.sail.getVaneAngles(S.state);
+  EXPECT_EQ(got.segment<4>(0), VaneAngles::Constant(-0.7).segment<4>(0));
+  EXPECT_EQ(got.segment<2>(4), a.segment<2>(4));  // the stuck vane did not move
+  EXPECT_EQ(got[6], a[6]);                        // vane 4's alpha1 kept
+  EXPECT_EQ(got[7], -0.7);                        // its alpha2 followed
+  sail::VaneHealthSet bad = h;
+  bad[0] = static_cast<sail::VaneHealth>(7);
+  expectThrowWith([&] { S.sail.setVaneHealth(S.state, bad); }, "vane 1: health 7");
+}
+
 // The body turned by R_IB: the Sun fixed in I is seen at R_BI s_I; forces come back in I.
 TEST(FlexibleSail, LoadsFollowAttitudeAndGeneralAngles) {
   const ModalModel model = makeSyntheticSailModel(smallParams(4));
