@@ -80,7 +80,11 @@ void setDotted(YAML::Node& root, const std::vector<std::string>& parts, const YA
       cur.reset(next);
       continue;
     }
-    if (!cur[parts[i]] || !cur[parts[i]].IsMap()) cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
+    // A list is descended into when the next part indexes it (faults.0.time_s).
+    const bool list =
+        cur[parts[i]] && cur[parts[i]].IsSequence() && listIndex(cur[parts[i]], parts[i + 1]) >= 0;
+    if (!list && (!cur[parts[i]] || !cur[parts[i]].IsMap()))
+      cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
     YAML::Node next = cur[parts[i]];
     cur.reset(next);
   }

@@ -394,3 +394,52 @@ TEST(StudyPlanTest, InvalidDispersedValueNamesRunAndValue) {
   EXPECT_GT(invalid, 5);
   EXPECT_LT(invalid, 35);
 }
+
+// Fault dispersions (issue 25 item 2): faults.<i>.<field> sets that field of entry i of the
+// faults list given in set:, each run's resolved scenario holds the drawn vane, time and angles
+// (the two angles drawn independently), and a dispersion without such an entry is refused.
+TEST(StudyPlanTest, FaultFieldsAreDispersed) {
+  const fs::path d = scratch("faults");
+  const StudyFile s = studyFromText(
+      d,
+      "set: {faults: [{kind: stuck_at, vane: 1, time_s: 10, angles_deg: [0, 0]}]}\n"
+      "grid: {controllers: [av1]}\nmonte_carlo:\n  runs: 40\n  seed: 7\n  dispersions:\n"
+      "    faults.0.vane: {dist: choice, values: [1, 2, 3, 4]}\n"
+      "    faults.0.time_s: {dist: uniform, low: 5, high: 95}\n"
+      "    faults.0.angles_deg: {dist: uniform, low: -60, high: 60}\n");
+  const Plan p = preparePlan(s, (d / "out").string());
+  ASSERT_EQ(p.runs.size(), 40u);
+  std::set<int> vanes;
+  for (const auto& r : p.runs) {
+    ASSERT_TRUE(r.invalid.empty()) << r.invalid;
+    const sail::ScenarioConfig c = sail::loadScenario(r.dir + "/scenario.yaml");
+    ASSERT_EQ(c.faults.size(), 1u);
+    const sail::FaultSpec& f = c.faults[0];
+    std::map<std::string, Value> v;
+    for (const auto& [k, x] : r.values) v[k] = x;
+    EXPECT_EQ(f.kind, sail::FaultKind::StuckAt);
+    EXPECT_EQ(f.vane, std::stoi(v.at("faults.0.vane").text));
+    EXPECT_DOUBLE_EQ(f.time, v.at("faults.0.time_s").numbers.at(0));
+    const std::vector<double>& a = v.at("faults.0.angles_deg").numbers;
+    ASSERT_EQ(a.size(), 2u);
+    EXPECT_DOUBLE_EQ(f.angles[0] * sail::kRadToDeg, a[0]);
+    EXPECT_DOUBLE_EQ(f.angles[1] * sail::kRadToDeg, a[1]);
+    EXPECT_NE(f.angles[0], f.angles[1]);
+    EXPECT_GE(f.time, 5.0);
+    EXPECT_LE(f.time, 95.0);
+    vanes.insert(f.vane);
+  }
+  EXPECT_EQ(vanes.size(), 4u);
+  const fs::path e = scratch("faults_missing");
+  try {
+    preparePlan(studyFromText(e,
+                              "monte_carlo: {runs: 2, dispersions: {faults.0.time_s: "
+                              "{dist: uniform, low: 5, high: 95}}}\n"),
+                (e / "out").string());
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& ex) {
+    EXPECT_NE(std::string(ex.what()).find("faults.0.time_s': disperses a field of faults[0]"),
+              std::string::npos)
+        << ex.what();
+  }
+}
