@@ -205,8 +205,8 @@ TEST(Checkpoint, StateRoundTripRestoresEveryVariable) {
   ck.controller = "av2";
   ck.state = sail::saveState(s);
   ck.nextStepSize = 0.01;
-  // Two sail variables (vane angles, commanded forces) and the controller memory.
-  EXPECT_EQ(ck.state.discrete.size(), 3u);
+  // Three sail variables (vane angles, commanded forces, vane health) and the controller memory.
+  EXPECT_EQ(ck.state.discrete.size(), 4u);
   const fs::path file = dir / "checkpoint.json";
   sail::writeCheckpoint(file.string(), ck);
   const sail::Checkpoint back = sail::readCheckpoint(file.string());
