@@ -4,6 +4,8 @@
 fault kind and time: how many of the 4 vanes' runs reach the target and damp, per controller,
 and the worst final error) and draws <png> with gnuplot (final attitude error per case and
 controller, log scale). Usage: vane_faults_report.py out/vane_faults docs/images/vane_faults.png
+For studies/configs/vane_faults_monte_carlo.yaml: vane_faults_report.py --monte-carlo
+out/vane_faults_monte_carlo (a table by controller and fault time).
 """
 import json
 import math
@@ -105,7 +107,43 @@ plot '{data}' using 1:3:xtic(2) with points pt 7 ps 1.2 title 'attitude', \\
         subprocess.run(["gnuplot"], input=script.encode(), check=True)
 
 
+def monte_carlo(study):
+    """Per controller: how many dispersed stuck_at samples reach the target and damp, split by
+    the fault time (before / after 5000 s), and the median final error."""
+    plan = json.load(open(os.path.join(study, "plan.json")))
+    keys = plan["value_keys"]
+    out = ["| controller | fault before 5000 s: target / damps | after 5000 s: target / damps "
+           "| median final error [deg] |", "|---|---|---|---|"]
+    by = {}
+    for r in plan["runs"]:
+        vals = dict(zip(keys, r["values"]))
+        path = os.path.join(study, r["dir"], "result.json")
+        if not os.path.exists(path):
+            continue
+        res = json.load(open(path))
+        if res.get("status") != "completed":
+            continue
+        m = res["metrics"]
+        t = float(vals["faults.0.time_s"])
+        by.setdefault(vals["controllers"], []).append((t, m))
+    for c in ["attitude", "av1", "av2"]:
+        runs = by.get(c, [])
+        early = [m for t, m in runs if t < 5000]
+        late = [m for t, m in runs if t >= 5000]
+        cnt = lambda ms, k: sum(1 for m in ms if m.get(k) == 1.0)
+        finals = sorted(m["final_attitude_error_deg"] for _, m in runs)
+        med = finals[len(finals) // 2] if finals else math.nan
+        out.append(f"| {c} | {cnt(early, 'fault_reaches_target')}/{len(early)} / "
+                   f"{cnt(early, 'fault_damps')}/{len(early)} | "
+                   f"{cnt(late, 'fault_reaches_target')}/{len(late)} / "
+                   f"{cnt(late, 'fault_damps')}/{len(late)} | {med:.3g} |")
+    return "\n".join(out)
+
+
 def main():
+    if len(sys.argv) == 3 and sys.argv[1] == "--monte-carlo":
+        print(monte_carlo(sys.argv[2]))
+        return
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     rows = load(sys.argv[1])
