@@ -651,8 +651,8 @@ std::vector<double> faultTimes(const std::vector<FaultSpec>& faults) {
   return t;
 }
 
-// The figure title's fault part: "; faults: vane 2 stuck at 3000 s; reaches target: yes, damps:
-// no".
+// The figure title's fault part: " | faults (dashed lines): vane 2 stuck at 3000 s; reaches
+// target: yes, damps: no".
 std::string faultCaption(const ScenarioConfig& c, const RunSummary& r) {
   if (c.faults.empty()) return "";
   std::string s = " | faults (dashed lines):";
