@@ -469,3 +469,13 @@ TEST(Checkpoint, CheckpointOfAnotherRunIsRefused) {
   EXPECT_THAT(n, HasSubstr("is scenario 'other'"));
   EXPECT_EQ(snapshot(out / "av1"), av1Before);
 }
+
+// A run with faults on both sides of the checkpoint (a stuck vane and an attitude bias before
+// it, a lost vane after it) resumes bit for bit: the vane health is in the State, the injector
+// and the sensor faults keep no memory.
+TEST(Checkpoint, ResumedRunWithFaultsIsIdentical) {
+  checkResumeIsIdentical(
+      "controllers: [av1]\nfaults: [{kind: stuck, vane: 2, time_s: 4}, {kind: lost, vane: 3, "
+      "time_s: 12}, {kind: attitude_bias, time_s: 5, bias_deg: [0.1, 0, 0]}]\n",
+      "av1");
+}
