@@ -296,7 +296,12 @@ std::string runScript(const CsvTable& t, const std::string& title, const RunFigu
              {"(n) s1 (membrane probe) displacement (elastic, B)", "s1_disp_e", "m", "[mm]"}};
   for (const auto& x : xyz)
     panels += panelScript(xyzPanel(t, b, x.title, x.base, x.unit, x.ylabel));
-  return figureHeader(7, 2, 1400, 2400, title) + datablock("ts", b.cols) + panels +
+  // A dashed red line on every panel at each marked time (the faults).
+  std::string marks;
+  for (const double tm : opt.markTimes)
+    marks += "set arrow from " + num(tm) + ", graph 0 to " + num(tm) +
+             ", graph 1 nohead dashtype 2 linecolor rgb '#d62728' linewidth 1.5\n";
+  return figureHeader(7, 2, 1400, 2400, title) + marks + datablock("ts", b.cols) + panels +
          "unset multiplot\n";
 }
 

@@ -205,8 +205,8 @@ TEST(Checkpoint, StateRoundTripRestoresEveryVariable) {
   ck.controller = "av2";
   ck.state = sail::saveState(s);
   ck.nextStepSize = 0.01;
-  // Two sail variables (vane angles, commanded forces) and the controller memory.
-  EXPECT_EQ(ck.state.discrete.size(), 3u);
+  // Three sail variables (vane angles, commanded forces, vane health) and the controller memory.
+  EXPECT_EQ(ck.state.discrete.size(), 4u);
   const fs::path file = dir / "checkpoint.json";
   sail::writeCheckpoint(file.string(), ck);
   const sail::Checkpoint back = sail::readCheckpoint(file.string());
@@ -468,4 +468,14 @@ TEST(Checkpoint, CheckpointOfAnotherRunIsRefused) {
   EXPECT_THAT(n, HasSubstr("the checkpoint is of controller 'av1', scenario 'ckpt'"));
   EXPECT_THAT(n, HasSubstr("is scenario 'other'"));
   EXPECT_EQ(snapshot(out / "av1"), av1Before);
+}
+
+// A run with faults on both sides of the checkpoint (a stuck vane and an attitude bias before
+// it, a lost vane after it) resumes bit for bit: the vane health is in the State, the injector
+// and the sensor faults keep no memory.
+TEST(Checkpoint, ResumedRunWithFaultsIsIdentical) {
+  checkResumeIsIdentical(
+      "controllers: [av1]\nfaults: [{kind: stuck, vane: 2, time_s: 4}, {kind: lost, vane: 3, "
+      "time_s: 12}, {kind: attitude_bias, time_s: 5, bias_deg: [0.1, 0, 0]}]\n",
+      "av1");
 }

@@ -77,6 +77,7 @@ class ProgressBar {
 struct RunFigureOptions {
   double slewRateLimitDegS = 0;  ///< allocation.slew_rate_limit_deg_s, drawn when > 0 (0: none)
   double peakVaneRateDegS = -1;  ///< the summary's peak between commands (< 0: not given)
+  std::vector<double> markTimes;  ///< [s] dashed vertical lines in every panel (fault times)
 };
 
 /// The per-run figure of one run from its timeseries.csv (columns read by header name) into
