@@ -13,6 +13,7 @@ endif()
 
 sail_add_library(NAME controllers_core
   SOURCES src/control.cpp src/vane_allocation.cpp src/closed_loop_analysis.cpp
+          src/vane_actuation.cpp
   PUBLIC_DEPS sail::geometry Eigen3::Eigen sail::common ${_sail_control_modal}
   PRIVATE_DEPS NLopt::nlopt_cxx nlohmann_json::nlohmann_json)
 add_library(sail::control ALIAS sail_controllers_core)  # former name, deprecated (README): removed in the next release

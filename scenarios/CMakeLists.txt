@@ -8,7 +8,7 @@ sail_add_library(NAME scenario_config
 sail_add_library(NAME scenarios
   SOURCES src/scenario_runner.cpp src/scenario_cli.cpp src/simulation.cpp src/run_status.cpp src/run_metrics.cpp
           src/parallel_runs.cpp src/run_folder.cpp src/model_cache.cpp src/model_checks.cpp
-          src/checkpoint.cpp
+          src/checkpoint.cpp src/actuation_output.cpp
   PUBLIC_DEPS sail::scenario_config sail::controllers sail::simbody_sail
   PRIVATE_DEPS sail::render sail::fem_export sail::cli nlohmann_json::nlohmann_json)
 target_compile_definitions(sail_scenarios PRIVATE SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

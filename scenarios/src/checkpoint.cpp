@@ -271,6 +271,15 @@ std::string scenarioChecksum(const ScenarioConfig& c) {
     << "\nintegrator=" << integratorSetting(c) << "\naccuracy=" << hex(c.accuracy)
     << "\noutput_interval=" << hex(c.outputInterval) << "\nstates=" << c.writeStates
     << "\ncheckpoint_interval=" << hex(c.checkpointInterval) << "\nframes=" << c.frames << "\n";
+  if (c.actuator.enabled) {
+    const VaneActuatorOptions& a = c.actuator;
+    t << "vane_actuator=" << hex(a.vaneInertia) << "," << hex(a.motorInertia) << ","
+      << hex(a.gearRatio) << "," << hex(a.damping) << "," << hex(a.motorTorqueLimit) << ","
+      << hex(a.bandwidthHz) << "," << hex(a.dampingRatio) << "," << hex(a.stepsPerPeriod) << "\n";
+  }
+  if (c.cmOffset.any())
+    t << "cm_offset=" << hex(c.cmOffset.inPlane_B[0]) << "," << hex(c.cmOffset.inPlane_B[1]) << ","
+      << hex(c.cmOffset.billow) << "\n";
   return bytesChecksum(t.str());
 }
 
@@ -283,6 +292,23 @@ namespace {
 std::string contentChecksum(json document) {
   document.erase("checksum");
   return bytesChecksum(document.dump());
+}
+
+}  // namespace
+
+namespace {
+
+json actuationJson(const ActuationRecord& a) {
+  std::vector<double> vanes;
+  for (const VaneActuationTotals& t : a.vanes)
+    vanes.insert(vanes.end(), {t.travel[0], t.travel[1], static_cast<double>(t.seamFlips),
+                               t.rateLimitedTime, t.saturatedTime, t.torqueLimitedTime, t.work});
+  auto v8 = [](const VaneAngleVector& x) { return hexArray({x.data(), x.data() + 8}); };
+  return {{"updates", a.updates},
+          {"last_command", v8(a.lastCommand)},
+          {"angle", v8(a.angle)},
+          {"rate", v8(a.rate)},
+          {"vanes", hexArray(vanes)}};
 }
 
 }  // namespace
@@ -320,11 +346,10 @@ void writeCheckpoint(const std::string& path, const Checkpoint& ck) {
     samples.push_back(hexArray({r.t, r.errDeg, r.b1Speed, r.s1Speed, r.energy}));
   j["samples"] = samples;
   const VaneRateStats& v = ck.vaneStats;
-  j["vane_stats"] = {{"peak_angle_rate", hex(v.peakAngleRate)},
-                     {"peak_plane_rate", hex(v.peakPlaneRate)},
-                     {"sum_plane_rate", hex(v.sumPlaneRate)},
-                     {"updates", v.updates},
-                     {"control_wall_time", hex(v.controlWallTime)}};
+  j["vane_stats"] = {
+      {"peak_angle_rate", hex(v.peakAngleRate)},     {"peak_plane_rate", hex(v.peakPlaneRate)},
+      {"sum_plane_rate", hex(v.sumPlaneRate)},       {"updates", v.updates},
+      {"control_wall_time", hex(v.controlWallTime)}, {"actuation", actuationJson(v.actuation)}};
   const RunStatistics& r = ck.statistics;
   j["statistics"] = {{"steps_taken", r.stepsTaken},
                      {"steps_attempted", r.stepsAttempted},
@@ -383,6 +408,28 @@ void readSamples(const Reader& r, const json& j, Checkpoint& ck) {
                           " samples but csv_rows = " + std::to_string(ck.csvRows));
 }
 
+// The actuation record (vane_actuation.h): per vane travel[2], flips, the three times, work.
+ActuationRecord readActuation(const Reader& r, const json& a) {
+  ActuationRecord rec;
+  const std::string k = "vane_stats.actuation";
+  rec.updates = r.integer(r.at(a, k, "updates"), k + ".updates");
+  auto vec8 = [&](const char* name) {
+    const std::vector<double> x = r.reals(r.at(a, k, name), k + "." + name);
+    if (x.size() != 8) r.fail(k + "." + name, "expected 8 values");
+    return VaneAngleVector(Eigen::Map<const VaneAngleVector>(x.data()));
+  };
+  rec.lastCommand = vec8("last_command");
+  rec.angle = vec8("angle");
+  rec.rate = vec8("rate");
+  const std::vector<double> t = r.reals(r.at(a, k, "vanes"), k + ".vanes");
+  if (t.size() != 28) r.fail(k + ".vanes", "expected 28 values (7 per vane)");
+  for (std::size_t v = 0; v < 4; ++v) {
+    const double* x = &t[7 * v];
+    rec.vanes[v] = {{x[0], x[1]}, static_cast<long>(x[2]), x[3], x[4], x[5], x[6]};
+  }
+  return rec;
+}
+
 VaneRateStats readVaneStats(const Reader& r, const json& v) {
   VaneRateStats vs;
   vs.peakAngleRate = r.real(r.at(v, "vane_stats", "peak_angle_rate"), "vane_stats.peak_angle_rate");
@@ -391,6 +438,7 @@ VaneRateStats readVaneStats(const Reader& r, const json& v) {
   vs.updates = r.integer(r.at(v, "vane_stats", "updates"), "vane_stats.updates");
   vs.controlWallTime =
       r.real(r.at(v, "vane_stats", "control_wall_time"), "vane_stats.control_wall_time");
+  if (v.contains("actuation")) vs.actuation = readActuation(r, v["actuation"]);
   return vs;
 }
 

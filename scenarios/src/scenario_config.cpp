@@ -27,7 +27,8 @@ const std::map<std::string, std::vector<std::string>>& schema() {
   static const std::map<std::string, std::vector<std::string>> s{
       {"",
        {"name", "model", "controllers", "gains", "estimator", "control", "allocation", "sensors",
-        "sun", "dynamics", "attitude", "simulation", "output", "frames"}},
+        "sun", "dynamics", "attitude", "simulation", "output", "frames", "vane_actuator",
+        "cm_offset"}},
       {"model", {"file", "sail", "export_modes", "select", "cache_dir", "modes"}},
       {"gains", {"k", "k_prime", "k_v"}},
       {"estimator", {"enabled", "cutoff_hz"}},
@@ -43,6 +44,10 @@ const std::map<std::string, std::vector<std::string>>& schema() {
       {"simulation", {"duration_s", "integrator", "accuracy"}},
       {"output", {"interval_s", "states", "plots", "checkpoint_interval_s"}},
       {"frames", {"enabled", "interval_s", "width", "height", "deflection_scale", "camera"}},
+      {"vane_actuator",
+       {"enabled", "vane_inertia_kg_m2", "motor_inertia_kg_m2", "gear_ratio", "damping_N_m_s_rad",
+        "motor_torque_limit_N_m", "bandwidth_hz", "damping_ratio", "steps_per_period"}},
+      {"cm_offset", {"in_plane_m", "billow_m"}},
   };
   return s;
 }
@@ -459,6 +464,44 @@ void readFrames(const Reader& r, ScenarioConfig& c) {
                "run afterwards with sail_render --run, or set frames.enabled: false");
 }
 
+// vane_actuator.*: the second-order vane actuator (vane_actuation.h), off by default.
+void readActuator(const Reader& r, ScenarioConfig& c) {
+  VaneActuatorOptions& a = c.actuator;
+  a.enabled = r.boolean("vane_actuator.enabled", a.enabled);
+  a.vaneInertia =
+      r.number("vane_actuator.vane_inertia_kg_m2", a.vaneInertia, 0, 1e9, true, "kg m^2");
+  a.motorInertia =
+      r.number("vane_actuator.motor_inertia_kg_m2", a.motorInertia, 0, 1e9, false, "kg m^2");
+  a.gearRatio = r.number("vane_actuator.gear_ratio", a.gearRatio, 0, 1e7, true, "");
+  a.damping = r.number("vane_actuator.damping_N_m_s_rad", a.damping, 0, 1e9, false, "N m s/rad");
+  a.motorTorqueLimit =
+      r.number("vane_actuator.motor_torque_limit_N_m", a.motorTorqueLimit, 0, 1e9, true, "N m");
+  a.bandwidthHz = r.number("vane_actuator.bandwidth_hz", a.bandwidthHz, 0, 1e3, true, "Hz");
+  a.dampingRatio = r.number("vane_actuator.damping_ratio", a.dampingRatio, 0, 100, false, "");
+  a.stepsPerPeriod =
+      r.number("vane_actuator.steps_per_period", a.stepsPerPeriod, 4, 1e6, false, "");
+}
+
+// cm_offset.*: the centre-of-mass / centre-of-pressure offset.
+void readCmOffset(const Reader& r, ScenarioConfig& c) {
+  if (const YAML::Node n = r.find("cm_offset.in_plane_m")) {
+    if (!n.IsSequence() || n.size() != 2)
+      r.fail("cm_offset.in_plane_m", "'" + Reader::scalarText(n) + "'", "m",
+             "must be a list of 2 numbers [m] (the offset along b1, b2)");
+    for (int i = 0; i < 2; ++i) {
+      const std::string key = "cm_offset.in_plane_m[" + std::to_string(i) + "]";
+      try {
+        c.cmOffset.inPlane_B[i] = n[i].as<double>();
+      } catch (const YAML::Exception&) {
+        r.fail(key, "'" + Reader::scalarText(n[i]) + "'", "m",
+               "not a number; valid range [-100, 100] m");
+      }
+      r.checkRange(key, c.cmOffset.inPlane_B[i], Range{-100, 100}, "m");
+    }
+  }
+  c.cmOffset.billow = r.number("cm_offset.billow_m", c.cmOffset.billow, -100, 100, false, "m");
+}
+
 }  // namespace
 
 ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sourceName,
@@ -490,6 +533,8 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   readSunDynamicsAttitude(r, c);
   readSimulationOutput(r, c);
   readFrames(r, c);
+  readActuator(r, c);
+  readCmOffset(r, c);
   return c;
 }
 

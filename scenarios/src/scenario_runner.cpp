@@ -33,6 +33,7 @@
 #include "sail/render/frame_reporter.h"
 #include "sail/render/sail_view.h"
 #include "sail/render/state_history.h"
+#include "sail/scenarios/actuation_output.h"
 #include "sail/scenarios/checkpoint.h"
 #include "sail/scenarios/model_cache.h"
 #include "sail/scenarios/model_checks.h"
@@ -267,6 +268,10 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
     j["energy_drift_rel"] = r.energyDriftRel;
   else
     j["energy_drift_rel"] = nullptr;
+  // Issue 25 items 3, 4: what moving the vanes cost, the pointing and the steady offset.
+  if (r.controller != "none") j["actuation"] = actuationJson(r.actuation, c);
+  j["pointing_error_deg"] = pointingJson(r.pointing);
+  if (c.cmOffset.any()) j["cm_offset"] = cmOffsetJson(c.cmOffset);
   j["gains"] = {{"k_N_m", c.k}, {"k_prime_N_m_s_rad", c.kPrime}, {"k_v_N_s_m", r.kV}};
   j["control_rate_hz"] = c.controlRateHz;
   j["integrator"] = toString(r.integrator);
@@ -571,6 +576,7 @@ void simulate(const ScenarioConfig& c, const ModalModel& fileModel, const std::s
   r.peakVaneRateDegS = vs.peakPlaneRate * kRadToDeg;
   r.peakVaneAngleRateDegS = vs.peakAngleRate * kRadToDeg;
   if (vs.updates > 1) r.meanVaneRateDegS = vs.sumPlaneRate / (vs.updates - 1) * kRadToDeg;
+  r.actuation = vs.actuation;
 }
 
 // Closes the outputs: a file whose writes all succeeded is kept; a file with a failed write
@@ -615,12 +621,29 @@ void closeOutputs(RunSummary& r, RunFiles& files, const std::string& dir) {
   }
 }
 
+// plots/actuation.png of a controlled run (actuation_output.h): a figure that failed makes the
+// run failed, as the run figure.
+void plotActuation(const ScenarioConfig& c, RunSummary& r, const std::string& dir) {
+  if (!c.plots || r.controller == "none" || r.actuation.updates == 0) return;
+  std::error_code ec;
+  fs::create_directories(dir + "/plots", ec);
+  if (ec) return;  // the run figure above reports a folder that cannot be made
+  const FigureOutcome fig =
+      plotActuationFigure(r.actuation, "Scenario " + c.name + ": actuation, " + r.controller,
+                          dir + "/plots/actuation.png");
+  if (!fig.failed()) return;
+  if (r.status == RunStatus::Completed) r.status = RunStatus::Failed;
+  r.reason += std::string(r.reason.empty() ? "" : "; ") +
+              "output: plots/actuation.png: " + fig.message.substr(fig.message.rfind(": ") + 2);
+}
+
 // Writes metrics, the outputs, summary.json and the plots into \p dir (the staging folder).
 // Returns false if summary.json could not be written (then nothing is to be published).
 bool finishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary& r,
                RunFiles& files, const std::string& dir) {
   const auto start = std::chrono::steady_clock::now();
   fillRunMetrics(r, files.samples);
+  r.pointing = calcPointingStats(files.samples);
   // An interrupted run stops between two rows; its files end at the last row.
   if (!files.samples.empty())
     r.simTime = r.status == RunStatus::Interrupted ? files.samples.back().t
@@ -658,6 +681,7 @@ bool finishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary
       r.reason += std::string(r.reason.empty() ? "" : "; ") + "output: " + msg;
     }
   }
+  plotActuation(c, r, dir);
   try {
     writeSummary(r, c, modelFile, dir);
   } catch (const std::exception& e) {

@@ -15,6 +15,10 @@ namespace {
 // jumps by ~180 degrees in alpha1 while the double-sided vane hardly moves. The physical rate
 // is therefore measured as the rotation of the vane's plane, acos(|n_k . n_k-1|)/dt; the raw
 // parameter rate is kept as well.
+// A vane whose force demand is missed by more than this fraction of its largest force 2 P A_v
+// counts as saturated (ActuationUpdate::saturated).
+constexpr double kSaturatedFraction = 0.01;
+
 class RecordingController : public CollocatedController {
  public:
   RecordingController(const FlexibleSail& sail, const ControllerOptions& options,
@@ -38,14 +42,40 @@ class RecordingController : public CollocatedController {
       stats_->peakPlaneRate = std::max(stats_->peakPlaneRate, worst);
       stats_->sumPlaneRate += worst;
     }
+    recordActuation(state, prev, u);
     ++stats_->updates;
     stats_->controlWallTime +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
   std::function<void(const SimTK::State&)> restartPoint;  // checkpoint.h
+  VaneActuatorOptions actuator;                           // enabled: second-order vanes
 
  private:
+  // The cost accounting of this update (vane_actuation.h); with the actuator, the vanes hold
+  // its mean angle over the coming period instead of the command.
+  void recordActuation(SimTK::State& state, const VaneAngles& prev,
+                       const ControllerUpdate& u) const {
+    ActuationUpdate a;
+    a.previous = prev;
+    a.command = u.alpha;
+    a.period = dt_;
+    const double fMax =
+        2.0 * sail_.getOptions().sun.calcPressure(u.time) * sail_.getModel()->vane_area;
+    const double slewStep = getOptions().allocation.slewRateLimit * dt_;
+    for (int v = 0; v < 4; ++v) {
+      const auto i = static_cast<std::size_t>(v);
+      a.saturated[i] = fMax > 0 && u.residual.segment<2>(2 * v).norm() > kSaturatedFraction * fMax;
+      const double step = (u.alpha - prev).segment<2>(2 * v).cwiseAbs().maxCoeff();
+      a.rateLimited[i] = slewStep > 0 && step > 0 && step >= slewStep * (1 - 1e-9);
+    }
+    if (!actuator.enabled) {
+      recordKinematicUpdate(stats_->actuation, a);
+      return;
+    }
+    sail_.setVaneAngles(state, recordActuatedUpdate(stats_->actuation, a, actuator));
+  }
+
   const FlexibleSail& sail_;
   VaneRateStats* stats_;  // owned by the Simulation
   double dt_;             // [s] update period
@@ -153,6 +183,8 @@ FlexibleSailOptions sailOptions(const ScenarioConfig& c, const RunController& co
   opt.vaneForces = controller.has_value() || c.pressure > 0;
   opt.paperLinear = c.paperLinear;
   opt.decorationScale = c.deflectionScale;
+  opt.cmOffset_B = Eigen::Vector3d(c.cmOffset.inPlane_B[0], c.cmOffset.inPlane_B[1], 0.0);
+  opt.cpNormalOffset = c.cmOffset.billow;
   return opt;
 }
 
@@ -222,6 +254,8 @@ class Simulation::Impl {
     if (controller) {
       auto* handler =
           new RecordingController(sail, controllerOptions(c, *controller, gains, q_d), &stats);
+      if (c.actuator.enabled) c.actuator.validate();
+      handler->actuator = c.actuator;
       ctrl = handler;
       system.addEventHandler(handler);
     }

@@ -61,7 +61,8 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
       : sub_(subsystemIndexOf(forces)),
         body_(body),
         model_(selectModes(model, options.numModes)),
-        options_(options) {
+        options_(options),
+        hasOffset_(options.cmOffset_B.squaredNorm() > 0 || options.cpNormalOffset != 0) {
     validate(model);
     if (!options_.vaneOptics) options_.vaneOptics = std::make_shared<IdealReflector>();
     if (!options_.membraneOptics)
@@ -275,6 +276,9 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   void validate(const ModalModel& full) const {
     const ModalModelData& d = model_.data();
     const std::string src = "FlexibleSail: model '" + full.source() + "': ";
+    if (!options_.cmOffset_B.allFinite() || !std::isfinite(options_.cpNormalOffset))
+      throw sail::InputError(
+          "FlexibleSailOptions: cmOffset_B and cpNormalOffset must be finite [m]");
     const int n = model_.numModes();
     auto shape = [&](const char* name, Eigen::Index rows, Eigen::Index cols, Eigen::Index er,
                      Eigen::Index ec) {
@@ -370,6 +374,14 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     } else {
       L.f_K.setZero();
     }
+    if (hasOffset_) {
+      // The steady offset torque (docs/theory.md section 6): the moment of the net force about
+      // the displaced centre of mass, and of the membrane force at its billowed centre of
+      // pressure. The mass properties and the modal loads are those of the nominal sail.
+      const Eigen::Vector3d F_membrane = d.area * L.t_B;
+      L.M_B += (options_.cpNormalOffset * Eigen::Vector3d::UnitZ()).cross(F_membrane) -
+               options_.cmOffset_B.cross(L.F_B);
+    }
     // Q_hat t + B_hat f as one product over the contiguous [Q_hat, B_hat].
     Eigen::Matrix<double, 3 + kNumVaneForces, 1> loads;
     loads << L.t_B, L.f_K;
@@ -382,6 +394,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   SimTK::MobilizedBody body_;
   ModalModel model_;
   FlexibleSailOptions options_;
+  bool hasOffset_ = false;  // a centre-of-mass or billow offset is given
   int n_ = 0;
   Eigen::VectorXd omega2_;        ///< [rad^2/s^2] omega^2
   Eigen::VectorXd twoZetaOmega_;  ///< [rad/s] 2 zeta omega

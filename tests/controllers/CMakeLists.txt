@@ -19,3 +19,5 @@ endif()
 sail_add_test(NAME test_controllers_real_model SOURCES test_controllers_real_model.cpp
   DEPS sail::controllers_core sail::modal_model LABELS integration)
 add_dependencies(test_controllers_real_model fem_export)  # its export must succeed (no skip)
+sail_add_test(NAME test_vane_actuation SOURCES test_vane_actuation.cpp
+  DEPS sail::controllers_core LABELS unit)

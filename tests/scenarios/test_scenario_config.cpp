@@ -314,3 +314,30 @@ TEST(ScenarioConfig, Rk4IsADeprecatedSpellingOfRkFeldberg) {
   const auto& names = sail::integratorNames();
   EXPECT_EQ(std::find(names.begin(), names.end(), "rk4"), names.end());  // not advertised
 }
+
+// Issue 25: the vane actuator and the centre-of-mass offset blocks.
+TEST(ScenarioConfig, ActuatorAndOffsetKeys) {
+  const sail::ScenarioConfig d = parse(kMinimal);
+  EXPECT_FALSE(d.actuator.enabled);  // default: kinematic vanes
+  EXPECT_FALSE(d.cmOffset.any());
+  const sail::ScenarioConfig c =
+      parse(std::string(kMinimal) +
+            "vane_actuator: {enabled: true, gear_ratio: 80, bandwidth_hz: 2}\n"
+            "cm_offset: {in_plane_m: [0.1, -0.05], billow_m: 0.4}\n");
+  EXPECT_TRUE(c.actuator.enabled);
+  EXPECT_EQ(c.actuator.gearRatio, 80);
+  EXPECT_EQ(c.actuator.bandwidthHz, 2);
+  EXPECT_EQ(c.cmOffset.inPlane_B, Eigen::Vector2d(0.1, -0.05));
+  EXPECT_EQ(c.cmOffset.billow, 0.4);
+  expectError(std::string(kMinimal) + "vane_actuator: {gear_ratio: 0}\n",
+              {"test.yaml", "vane_actuator.gear_ratio", "0", "(0, 10000000]"});
+  expectError(
+      std::string(kMinimal) + "vane_actuator: {bandwith_hz: 1}\n",
+      {"vane_actuator.bandwith_hz", "unknown key", "did you mean 'vane_actuator.bandwidth_hz'"});
+  expectError(std::string(kMinimal) + "cm_offset: {in_plane_m: [0.1]}\n",
+              {"cm_offset.in_plane_m", "list of 2 numbers"});
+  expectError(std::string(kMinimal) + "cm_offset: {in_plane_m: [0.1, x]}\n",
+              {"cm_offset.in_plane_m[1]", "'x'", "not a number"});
+  expectError(std::string(kMinimal) + "cm_offset: {billow_m: 1000}\n",
+              {"cm_offset.billow_m", "1000", "[-100, 100]"});
+}

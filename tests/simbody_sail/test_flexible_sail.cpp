@@ -264,6 +264,43 @@ TEST(FlexibleSail, MembraneSrpMatchesClosedForm) {
   }
 }
 
+// The steady offset torque (issue 25 item 4): a centre of mass displaced by r in the sail plane
+// and a membrane centre of pressure displaced by d along the normal add -r x F_net + d z x F_m
+// to the torque and nothing to the force. With the paper's normal-pressure membrane alone and
+// the Sun on the normal, |dM| = |r| P A (F_srp x offset).
+TEST(FlexibleSail, CentreOfMassOffsetTorqueMatchesClosedForm) {
+  const ModalModel model = makeSyntheticSailModel(smallParams(3));
+  const Eigen::Vector3d r(0.3, -0.2, 0.0);
+  const double d = 0.5, th = 0.6;
+  auto loads = [&](bool offset, bool absorbing, bool vanes, double sunAngle) {
+    FlexibleSailOptions opt;
+    opt.sun.s_I = sunAt(sunAngle);
+    opt.vaneForces = vanes;
+    if (absorbing) opt.membraneOptics = std::make_shared<FlatPlate>(0.0, 0.0, 1.0);
+    if (offset) opt.cmOffset_B = r, opt.cpNormalOffset = d;
+    SailSystem S(model, opt);
+    return bodyLoads_I(S);
+  };
+  {
+    const auto [M0, F0] = loads(false, false, false, 0.0);
+    const auto [M1, F1] = loads(true, false, false, 0.0);
+    EXPECT_EQ(F1, F0);
+    EXPECT_NEAR((M1 - M0).norm(), r.norm() * kP * model->area, 1e-12 * kP * model->area);
+    EXPECT_NEAR((M1 - M0 - (-r).cross(F0)).norm(), 0.0, 1e-12 * kP * model->area);
+  }
+  // An absorbing membrane (force along the light, so with an in-plane part) and the vanes.
+  const auto [M0, F0] = loads(false, true, true, th);
+  const auto [M1, F1] = loads(true, true, true, th);
+  EXPECT_EQ(F1, F0);
+  const Eigen::Vector3d Fm = -kP * model->area * std::cos(th) * sunAt(th);
+  const Eigen::Vector3d billow(0, -d * kP * model->area * std::cos(th) * std::sin(th), 0);
+  EXPECT_NEAR(((d * Eigen::Vector3d::UnitZ()).cross(Fm) - billow).norm(), 0.0, 1e-18);
+  EXPECT_NEAR((M1 - M0 - (-r.cross(F0) + billow)).norm(), 0.0, 1e-12 * kP * model->area);
+  // No offset: the loads are those of a sail built without the option, bit for bit.
+  const auto [M2, F2] = loads(false, true, true, th);
+  EXPECT_EQ(M2, M0);
+}
+
 // A Sun turning in Ground with time: the loads follow the State's time (the loads cache is
 // invalidated with Stage::Time).
 TEST(FlexibleSail, TimeDependentSunIsFollowed) {

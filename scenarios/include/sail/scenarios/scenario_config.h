@@ -13,6 +13,7 @@
 
 #include "sail/common/choices.h"
 #include "sail/controllers/control.h"
+#include "sail/controllers/vane_actuation.h"
 #include "sail/geometry/camera_mode.h"
 #include "sail/geometry/constants.h"
 
@@ -71,6 +72,17 @@ IntegratorType runIntegrator(const ScenarioConfig& config, bool controlled);
 /// The text of simulation.integrator for messages and checksums: its name, or "default".
 std::string integratorSetting(const ScenarioConfig& config);
 
+/// A centre-of-mass to centre-of-pressure offset (cm_offset.*, docs/scenarios.md, docs/theory.md
+/// section 6 "Steady offset torque"): the steady solar torque the vanes must cancel.
+struct CmOffset {
+  /// [m] the centre of mass (payload, ballast) displaced in the sail plane, along (b1, b2),
+  /// from the sail's own centre of mass (the body origin).
+  Eigen::Vector2d inPlane_B{0, 0};
+  /// [m] the membranes' centre of pressure displaced along the sail normal b3 (billow).
+  double billow = 0;
+  bool any() const { return inPlane_B.squaredNorm() > 0 || billow != 0; }
+};
+
 /// A validated scenario. Angles are stored in radians (the file holds degrees).
 struct ScenarioConfig {
   std::string name = "scenario";  ///< output sub-folder name
@@ -101,6 +113,10 @@ struct ScenarioConfig {
   double w1 = 0.5, w2 = 0.5;     ///< [-] Eq. 4 weights
   double slewRateLimit = 0.0;    ///< [rad/s] vane slew limit, 0 = none
   double lagTimeConstant = 0.0;  ///< [s] vane first-order lag, 0 = none
+
+  // --- vane actuator and steady disturbance (issue 25 items 3, 4) ------------------------
+  VaneActuatorOptions actuator;  ///< vane_actuator.*: enabled false = kinematic vanes
+  CmOffset cmOffset;             ///< cm_offset.*
 
   // --- environment ---------------------------------------------------------------------
   Eigen::Vector3d sunDirection_I{0, 0, 1};  ///< Sun unit vector in I

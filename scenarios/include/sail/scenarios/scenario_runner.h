@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "sail/controllers/vane_actuation.h"
 #include "sail/modal_model/modal_model.h"
 #include "sail/scenarios/model_cache.h"
 #include "sail/scenarios/run_output.h"
@@ -16,6 +17,13 @@
 #include "sail/scenarios/scenario_config.h"
 
 namespace sail {
+
+/// Statistics of the principal attitude error over every output sample of a run (summary.json
+/// "pointing_error_deg"; calcPointingStats in actuation_output.h).
+struct PointingStats {
+  int samples = 0;
+  double meanDeg = 0, rmsDeg = 0, maxDeg = 0, p95Deg = 0;  ///< [deg]
+};
 
 /// Outcome of one controller's run (also written to its summary.json).
 /// What the integrator did in one run, and where the wall time went (summary.json
@@ -72,6 +80,8 @@ struct RunSummary {
   RunStatistics statistics;  ///< integrator statistics and wall-time split
   int resumes = 0;           ///< times the run was continued from a checkpoint
   std::optional<ModeConvergenceSummary> modeConvergence;  ///< when the model file has a verdict
+  ActuationRecord actuation;  ///< travel, seam flips, limited times, work per vane
+  PointingStats pointing;     ///< attitude error statistics over the output samples
 };
 
 /// prepareModelFile (the model cache): see model_cache.h.

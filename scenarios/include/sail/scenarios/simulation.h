@@ -24,6 +24,7 @@
 
 #include "sail/controllers/control.h"
 #include "sail/controllers/controllers.h"
+#include "sail/controllers/vane_actuation.h"
 #include "sail/modal_model/modal_model.h"
 #include "sail/scenarios/run_status.h"
 #include "sail/scenarios/scenario_config.h"
@@ -44,6 +45,9 @@ struct VaneRateStats {
   double sumPlaneRate = 0;   ///< [rad/s] sum over updates of the largest vane's plane rate
   long updates = 0;
   double controlWallTime = 0;  ///< [s] wall time spent in the controller's updates
+  /// Travel, seam flips, limited times, work per vane and the vane actuator's state
+  /// (vane_actuation.h; scenario key vane_actuator.enabled).
+  ActuationRecord actuation;
 };
 
 /// A controller added to a Simulation from outside (e.g. one written in Python, added by

@@ -36,6 +36,11 @@ struct FlexibleSailOptions {
   bool vaneForces = true;    ///< apply the vane forces
   bool paperLinear = false;  ///< cancel the gyroscopic torque w x J w (docs/theory.md section 7)
   double decorationScale = 1.0;  ///< [-] deflection exaggeration in calcDecorativeGeometry
+  /// [m] the centre of mass displaced from the body origin (payload, ballast), in B: the torque
+  /// about it gains -r x F_net (docs/theory.md section 6). Mass properties are not changed.
+  Eigen::Vector3d cmOffset_B = Eigen::Vector3d::Zero();
+  /// [m] the membranes' centre of pressure displaced along B z (billow): + d z x F_membrane.
+  double cpNormalOffset = 0;
 };
 
 /// Everything a controller, a scenario or the renderer reads from one State (stage Velocity
