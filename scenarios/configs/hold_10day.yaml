@@ -7,8 +7,8 @@
 # statistics and each vane's travel, seam flips and saturated time.
 #
 # Reduced configuration, as the shipped Monte Carlo study (docs/monte_carlo.md): 20 modes and a
-# 1 Hz controller instead of 100 modes and 10 Hz; docs/controllers.md gives the cost and the
-# comparison with 10 Hz over one day.
+# 1 Hz controller instead of 100 modes and 10 Hz (about 2 min per controller instead of 17-26;
+# docs/controllers.md gives the measured cost and results).
 name: hold_10day
 model:
   sail: ../../fem_export/sails/paper_150m.yaml
@@ -29,7 +29,8 @@ attitude:
   initial_euler_deg: [60, -60, -45]
   target_euler_deg: [60, -60, -45]
 cm_offset:
-  in_plane_m: [0.10, 0.05]   # [m] centre of mass along b1, b2 from the sail's centre
+  b1_m: 0.10                 # [m] centre of mass along b1 from the sail's centre
+  b2_m: 0.05                 # [m] and along b2 (in the sail plane)
   billow_m: 0.5              # [m] membrane centre of pressure along the normal b3
 simulation:
   duration_s: 864000

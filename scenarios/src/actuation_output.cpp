@@ -99,7 +99,8 @@ nlohmann::json pointingJson(const PointingStats& p) {
 }
 
 nlohmann::json cmOffsetJson(const CmOffset& offset) {
-  return {{"in_plane_m", {offset.inPlane_B[0], offset.inPlane_B[1]}}, {"billow_m", offset.billow}};
+  return {
+      {"b1_m", offset.inPlane_B[0]}, {"b2_m", offset.inPlane_B[1]}, {"billow_m", offset.billow}};
 }
 
 FigureOutcome plotActuationFigure(const ActuationRecord& record, const std::string& title,

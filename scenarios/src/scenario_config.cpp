@@ -47,7 +47,7 @@ const std::map<std::string, std::vector<std::string>>& schema() {
       {"vane_actuator",
        {"enabled", "vane_inertia_kg_m2", "motor_inertia_kg_m2", "gear_ratio", "damping_N_m_s_rad",
         "motor_torque_limit_N_m", "bandwidth_hz", "damping_ratio", "steps_per_period"}},
-      {"cm_offset", {"in_plane_m", "billow_m"}},
+      {"cm_offset", {"b1_m", "b2_m", "billow_m"}},
   };
   return s;
 }
@@ -482,24 +482,13 @@ void readActuator(const Reader& r, ScenarioConfig& c) {
       r.number("vane_actuator.steps_per_period", a.stepsPerPeriod, 4, 1e6, false, "");
 }
 
-// cm_offset.*: the centre-of-mass / centre-of-pressure offset.
+// cm_offset.*: the centre-of-mass / centre-of-pressure offset (scalars, so that a study can
+// disperse each).
 void readCmOffset(const Reader& r, ScenarioConfig& c) {
-  if (const YAML::Node n = r.find("cm_offset.in_plane_m")) {
-    if (!n.IsSequence() || n.size() != 2)
-      r.fail("cm_offset.in_plane_m", "'" + Reader::scalarText(n) + "'", "m",
-             "must be a list of 2 numbers [m] (the offset along b1, b2)");
-    for (int i = 0; i < 2; ++i) {
-      const std::string key = "cm_offset.in_plane_m[" + std::to_string(i) + "]";
-      try {
-        c.cmOffset.inPlane_B[i] = n[i].as<double>();
-      } catch (const YAML::Exception&) {
-        r.fail(key, "'" + Reader::scalarText(n[i]) + "'", "m",
-               "not a number; valid range [-100, 100] m");
-      }
-      r.checkRange(key, c.cmOffset.inPlane_B[i], Range{-100, 100}, "m");
-    }
-  }
-  c.cmOffset.billow = r.number("cm_offset.billow_m", c.cmOffset.billow, -100, 100, false, "m");
+  CmOffset& o = c.cmOffset;
+  o.inPlane_B[0] = r.number("cm_offset.b1_m", o.inPlane_B[0], -100, 100, false, "m");
+  o.inPlane_B[1] = r.number("cm_offset.b2_m", o.inPlane_B[1], -100, 100, false, "m");
+  o.billow = r.number("cm_offset.billow_m", o.billow, -100, 100, false, "m");
 }
 
 }  // namespace

@@ -267,6 +267,16 @@ Finished finishRun(const Plan& plan, const PlannedRun& run, int waitStatus, doub
     r.metrics["mean_vane_rate_deg_s"] = num(s, "mean_vane_rate_deg_s");
     r.metrics["peak_vane_rate_deg_s"] = num(s, "peak_vane_rate_deg_s");
     r.metrics["sim_time_s"] = num(s, "sim_time_s");
+    // Issue 25: the pointing over the run and what moving the vanes cost (summary.json).
+    const nlohmann::json none = nlohmann::json::object();
+    const nlohmann::json& pe = s.contains("pointing_error_deg") ? s["pointing_error_deg"] : none;
+    r.metrics["pointing_error_rms_deg"] = num(pe, "rms");
+    r.metrics["pointing_error_max_deg"] = num(pe, "max");
+    const nlohmann::json& act = s.contains("actuation") && s["actuation"].contains("total")
+                                    ? s["actuation"]["total"]
+                                    : none;
+    r.metrics["vane_travel_deg"] = num(act, "travel_deg");
+    r.metrics["seam_flips"] = num(act, "seam_flips");
     const fs::path ts = summaryDir / "timeseries.csv";
     try {
       decimateSeries(ts.string(), run.dir + "/series.csv", plan.seriesInterval);
@@ -331,7 +341,11 @@ const std::vector<std::string>& metricNames() {
                                           "s1_velocity_rms_m_s",
                                           "mean_vane_rate_deg_s",
                                           "peak_vane_rate_deg_s",
-                                          "sim_time_s"};
+                                          "sim_time_s",
+                                          "pointing_error_rms_deg",
+                                          "pointing_error_max_deg",
+                                          "vane_travel_deg",
+                                          "seam_flips"};
   return m;
 }
 

@@ -244,6 +244,16 @@ TEST(Checkpoint, ResumedAv2RunIsIdentical) { checkResumeIsIdentical(kAv2, "av2")
 
 TEST(Checkpoint, ResumedUncontrolledRunIsIdentical) { checkResumeIsIdentical(kNone, "none"); }
 
+// Issue 25: the vane actuator's state and the actuation totals (summary.json "actuation") are
+// continued bit for bit, with a centre-of-mass offset and a slew limit on.
+TEST(Checkpoint, ResumedActuatedRunIsIdentical) {
+  checkResumeIsIdentical(
+      "controllers: [av1]\nvane_actuator: {enabled: true, bandwidth_hz: 0.5}\n"
+      "allocation: {slew_rate_limit_deg_s: 2}\ncm_offset: {b1_m: 0.2, b2_m: -0.1}\n"
+      "dynamics: {initial_modal_rate: 0.002}\n",
+      "av1");
+}
+
 // What --resume refuses, and that a resume which does not get further leaves the run alone.
 TEST(Checkpoint, Refusals) {
   const sail::test::ScratchDir dir;

@@ -323,7 +323,7 @@ TEST(ScenarioConfig, ActuatorAndOffsetKeys) {
   const sail::ScenarioConfig c =
       parse(std::string(kMinimal) +
             "vane_actuator: {enabled: true, gear_ratio: 80, bandwidth_hz: 2}\n"
-            "cm_offset: {in_plane_m: [0.1, -0.05], billow_m: 0.4}\n");
+            "cm_offset: {b1_m: 0.1, b2_m: -0.05, billow_m: 0.4}\n");
   EXPECT_TRUE(c.actuator.enabled);
   EXPECT_EQ(c.actuator.gearRatio, 80);
   EXPECT_EQ(c.actuator.bandwidthHz, 2);
@@ -334,10 +334,10 @@ TEST(ScenarioConfig, ActuatorAndOffsetKeys) {
   expectError(
       std::string(kMinimal) + "vane_actuator: {bandwith_hz: 1}\n",
       {"vane_actuator.bandwith_hz", "unknown key", "did you mean 'vane_actuator.bandwidth_hz'"});
-  expectError(std::string(kMinimal) + "cm_offset: {in_plane_m: [0.1]}\n",
-              {"cm_offset.in_plane_m", "list of 2 numbers"});
-  expectError(std::string(kMinimal) + "cm_offset: {in_plane_m: [0.1, x]}\n",
-              {"cm_offset.in_plane_m[1]", "'x'", "not a number"});
+  expectError(std::string(kMinimal) + "cm_offset: {b2_m: x}\n",
+              {"cm_offset.b2_m", "'x'", "not a number"});
+  expectError(std::string(kMinimal) + "cm_offset: {in_plane_m: [0.1, 0]}\n",
+              {"cm_offset.in_plane_m", "unknown key", "b1_m"});
   expectError(std::string(kMinimal) + "cm_offset: {billow_m: 1000}\n",
               {"cm_offset.billow_m", "1000", "[-100, 100]"});
 }
