@@ -1,36 +1,12 @@
-#include "sail/scenarios/actuation_output.h"
+#include "actuation_output.h"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "sail/geometry/constants.h"
-#include "sail/scenarios/run_metrics.h"
 
 namespace sail {
-
-PointingStats calcPointingStats(const std::vector<RunSample>& samples) {
-  PointingStats p;
-  p.samples = static_cast<int>(samples.size());
-  if (samples.empty()) return p;
-  std::vector<double> e;
-  e.reserve(samples.size());
-  double sum = 0, sq = 0;
-  for (const RunSample& s : samples) {
-    e.push_back(s.errDeg);
-    sum += s.errDeg;
-    sq += s.errDeg * s.errDeg;
-  }
-  const double n = static_cast<double>(e.size());
-  p.meanDeg = sum / n;
-  p.rmsDeg = std::sqrt(sq / n);
-  std::sort(e.begin(), e.end());
-  p.maxDeg = e.back();
-  // Nearest rank: the smallest value with at least 95 % of the samples at or below it.
-  const auto rank = static_cast<std::size_t>(std::ceil(0.95 * n));
-  p.p95Deg = e[std::max<std::size_t>(rank, 1) - 1];
-  return p;
-}
 
 namespace {
 

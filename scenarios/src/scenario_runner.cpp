@@ -33,7 +33,7 @@
 #include "sail/render/frame_reporter.h"
 #include "sail/render/sail_view.h"
 #include "sail/render/state_history.h"
-#include "sail/scenarios/actuation_output.h"
+#include "actuation_output.h"
 #include "sail/scenarios/checkpoint.h"
 #include "sail/scenarios/model_cache.h"
 #include "sail/scenarios/model_checks.h"

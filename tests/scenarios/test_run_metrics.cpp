@@ -71,4 +71,23 @@ TEST(RunMetrics, EnergyDriftOnlyWhenMeaningfulAndWindowFromTheFirstSample) {
   EXPECT_EQ(empty.finalAttitudeErrorDeg, 0.0);
 }
 
+// Issue 25: pointing statistics of errors 1, 2, ..., 100 deg (in shuffled order): mean 50.5,
+// RMS sqrt(338350 / 100), max 100, nearest-rank 95th percentile 95.
+TEST(RunMetrics, PointingStatisticsOfAKnownSeries) {
+  std::vector<sail::RunSample> samples;
+  for (int k = 0; k < 100; ++k) {
+    sail::RunSample s;
+    s.t = k;
+    s.errDeg = double((k * 37) % 100 + 1);  // a permutation of 1..100
+    samples.push_back(s);
+  }
+  const sail::PointingStats p = sail::calcPointingStats(samples);
+  EXPECT_EQ(p.samples, 100);
+  EXPECT_NEAR(p.meanDeg, 50.5, 1e-12);
+  EXPECT_NEAR(p.rmsDeg, std::sqrt(3383.5), 1e-12);
+  EXPECT_EQ(p.maxDeg, 100.0);
+  EXPECT_EQ(p.p95Deg, 95.0);
+  EXPECT_EQ(sail::calcPointingStats({}).samples, 0);
+}
+
 }  // namespace

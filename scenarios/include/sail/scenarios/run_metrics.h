@@ -25,4 +25,8 @@ struct RunSample {
 /// r.energyDriftMeaningful, r.energyDriftRel = (E_end - E_0)/E_0. No samples: r unchanged.
 void fillRunMetrics(RunSummary& r, const std::vector<RunSample>& samples);
 
+/// Mean, RMS, maximum and 95th percentile (nearest rank) of the samples' errDeg (summary.json
+/// "pointing_error_deg"). No samples: all zero.
+PointingStats calcPointingStats(const std::vector<RunSample>& samples);
+
 }  // namespace sail

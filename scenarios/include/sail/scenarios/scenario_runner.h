@@ -19,7 +19,7 @@
 namespace sail {
 
 /// Statistics of the principal attitude error over every output sample of a run (summary.json
-/// "pointing_error_deg"; calcPointingStats in actuation_output.h).
+/// "pointing_error_deg"; calcPointingStats in run_metrics.h).
 struct PointingStats {
   int samples = 0;
   double meanDeg = 0, rmsDeg = 0, maxDeg = 0, p95Deg = 0;  ///< [deg]

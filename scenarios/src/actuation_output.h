@@ -1,6 +1,6 @@
 #pragma once
 /// \file actuation_output.h
-/// (Internal to sail::scenarios: it uses nlohmann::json, a private dependency.)
+/// (A private header of sail::scenarios: it uses nlohmann::json, a private dependency.)
 /// The actuation cost and the pointing statistics of a run in summary.json (issue 25 items 3
 /// and 4; docs/scenarios.md "Actuation cost"), and their small figure plots/actuation.png.
 
@@ -14,11 +14,6 @@
 #include "sail/scenarios/scenario_runner.h"
 
 namespace sail {
-
-struct RunSample;
-
-/// Mean, RMS, maximum and 95th percentile (nearest rank) of the samples' errDeg.
-PointingStats calcPointingStats(const std::vector<RunSample>& samples);
 
 /// summary.json "actuation": per vane and in total the travel [deg] (per axis and both), seam
 /// flips, rate-limited, saturated and torque-limited time [s], work [J], and the model used
