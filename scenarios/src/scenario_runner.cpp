@@ -24,6 +24,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "actuation_output.h"
 #include "sail/common/checksum.h"
 #include "sail/common/errors.h"
 #include "sail/controllers/control.h"
@@ -33,7 +34,6 @@
 #include "sail/render/frame_reporter.h"
 #include "sail/render/sail_view.h"
 #include "sail/render/state_history.h"
-#include "actuation_output.h"
 #include "sail/scenarios/checkpoint.h"
 #include "sail/scenarios/model_cache.h"
 #include "sail/scenarios/model_checks.h"

@@ -49,8 +49,8 @@ struct VaneActuationTotals {
   long seamFlips = 0;                  ///< commands whose alpha1 jumps by more than pi/2
   double rateLimitedTime = 0;          ///< [s] intervals with an axis at the slew-rate limit
   double saturatedTime = 0;            ///< [s] intervals with the force demand not met
-  double torqueLimitedTime = 0;        ///< [s] actuator at its torque limit (actuator only)
-  double work = 0;                     ///< [J] integral of |tau alpha_dot|, both axes (actuator)
+  double torqueLimitedTime = 0;  ///< [s] servo at its torque limit, the longer axis (actuator)
+  double work = 0;               ///< [J] integral of |tau alpha_dot|, both axes (actuator)
 };
 
 /// Everything the cost accounting carries from one update to the next (checkpointed with the
