@@ -278,6 +278,16 @@ Finished finishRun(const Plan& plan, const PlannedRun& run, int waitStatus, doub
     const double after = num(fo, "b1_tip_velocity_rms_after_fault_m_s");
     r.metrics["fault_vibration_ratio"] =
         after > 0 ? num(fo, "b1_tip_velocity_rms_end_m_s") / after : NAN;
+    // Issue 25: the pointing over the run and what moving the vanes cost (summary.json).
+    const nlohmann::json none = nlohmann::json::object();
+    const nlohmann::json& pe = s.contains("pointing_error_deg") ? s["pointing_error_deg"] : none;
+    r.metrics["pointing_error_rms_deg"] = num(pe, "rms");
+    r.metrics["pointing_error_max_deg"] = num(pe, "max");
+    const nlohmann::json& act = s.contains("actuation") && s["actuation"].contains("total")
+                                    ? s["actuation"]["total"]
+                                    : none;
+    r.metrics["vane_travel_deg"] = num(act, "travel_deg");
+    r.metrics["seam_flips"] = num(act, "seam_flips");
     const fs::path ts = summaryDir / "timeseries.csv";
     try {
       decimateSeries(ts.string(), run.dir + "/series.csv", plan.seriesInterval);
@@ -346,7 +356,11 @@ const std::vector<std::string>& metricNames() {
                                           "fault_reaches_target",
                                           "fault_damps",
                                           "fault_peak_error_deg",
-                                          "fault_vibration_ratio"};
+                                          "fault_vibration_ratio",
+                                          "pointing_error_rms_deg",
+                                          "pointing_error_max_deg",
+                                          "vane_travel_deg",
+                                          "seam_flips"};
   return m;
 }
 

@@ -374,3 +374,30 @@ TEST(ScenarioConfig, BadFaultSpecificationsAreClearErrors) {
   expectError(b + "{vane: 2, kind: stuck, time_s: 1}", {"'faults'", "must be a list"});
   expectError(b + "[3]", {"faults[0]", "must be a mapping"});
 }
+
+// Issue 25: the vane actuator and the centre-of-mass offset blocks.
+TEST(ScenarioConfig, ActuatorAndOffsetKeys) {
+  const sail::ScenarioConfig d = parse(kMinimal);
+  EXPECT_FALSE(d.actuator.enabled);  // default: kinematic vanes
+  EXPECT_FALSE(d.cmOffset.any());
+  const sail::ScenarioConfig c =
+      parse(std::string(kMinimal) +
+            "vane_actuator: {enabled: true, gear_ratio: 80, bandwidth_hz: 2}\n"
+            "cm_offset: {b1_m: 0.1, b2_m: -0.05, billow_m: 0.4}\n");
+  EXPECT_TRUE(c.actuator.enabled);
+  EXPECT_EQ(c.actuator.gearRatio, 80);
+  EXPECT_EQ(c.actuator.bandwidthHz, 2);
+  EXPECT_EQ(c.cmOffset.inPlane_B, Eigen::Vector2d(0.1, -0.05));
+  EXPECT_EQ(c.cmOffset.billow, 0.4);
+  expectError(std::string(kMinimal) + "vane_actuator: {gear_ratio: 0}\n",
+              {"test.yaml", "vane_actuator.gear_ratio", "0", "(0, 10000000]"});
+  expectError(
+      std::string(kMinimal) + "vane_actuator: {bandwith_hz: 1}\n",
+      {"vane_actuator.bandwith_hz", "unknown key", "did you mean 'vane_actuator.bandwidth_hz'"});
+  expectError(std::string(kMinimal) + "cm_offset: {b2_m: x}\n",
+              {"cm_offset.b2_m", "'x'", "not a number"});
+  expectError(std::string(kMinimal) + "cm_offset: {in_plane_m: [0.1, 0]}\n",
+              {"cm_offset.in_plane_m", "unknown key", "b1_m"});
+  expectError(std::string(kMinimal) + "cm_offset: {billow_m: 1000}\n",
+              {"cm_offset.billow_m", "1000", "[-100, 100]"});
+}

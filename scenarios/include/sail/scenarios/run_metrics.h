@@ -32,4 +32,8 @@ void fillRunMetrics(RunSummary& r, const std::vector<RunSample>& samples);
 /// the largest error after the fault. Fewer than two samples after the fault: unset.
 void fillFaultOutcome(RunSummary& r, const std::vector<RunSample>& samples, double faultTime);
 
+/// Mean, RMS, maximum and 95th percentile (nearest rank) of the samples' errDeg (summary.json
+/// "pointing_error_deg"). No samples: all zero.
+PointingStats calcPointingStats(const std::vector<RunSample>& samples);
+
 }  // namespace sail
