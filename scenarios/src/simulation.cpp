@@ -32,6 +32,7 @@ class RecordingController : public CollocatedController {
     // The normals are the sail's (cached per angle change, which the next derivative
     // evaluations reuse): those of the previous command now, of the new one after the update.
     const std::array<Eigen::Vector3d, kNumVanes> prev = sail_.getVaneNormals_K(state);
+    const VaneAngles prevAngles = sail_.getVaneAngles(state);
     CollocatedController::handleEvent(state, accuracy, terminate);
     const ControllerUpdate& u = getLastUpdate();
     if (stats_->updates > 0) {
@@ -46,7 +47,7 @@ class RecordingController : public CollocatedController {
       stats_->peakPlaneRate = std::max(stats_->peakPlaneRate, worst);
       stats_->sumPlaneRate += worst;
     }
-    recordActuation(state, prev, u);
+    recordActuation(state, prevAngles, u);
     ++stats_->updates;
     stats_->controlWallTime +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
