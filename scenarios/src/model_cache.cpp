@@ -134,7 +134,22 @@ std::string modelCacheKey(const ScenarioConfig& c, const ModelVersions& v) {
   return key.str();
 }
 
+void checkModelPath(const ScenarioConfig& c) {
+  const std::string& path = c.modelFile.empty() ? c.sailFile : c.modelFile;
+  std::error_code ec;
+  if (fs::is_regular_file(path, ec)) return;
+  const std::string resolved = fs::absolute(path, ec).lexically_normal().string();
+  const std::string what = fs::is_directory(path, ec) ? "is a folder, not a file: "
+                           : fs::exists(path, ec)     ? "is not a regular file: "
+                                                      : "no such file: ";
+  const std::string origin =
+      c.modelOrigin.empty() ? (c.modelFile.empty() ? "sail file" : "model file") : c.modelOrigin;
+  throw sail::InputError((c.sourceFile.empty() ? "" : c.sourceFile + ": ") + origin + ": " + what +
+                         resolved);
+}
+
 std::string prepareModelFile(const ScenarioConfig& c) {
+  checkModelPath(c);
   if (!c.modelFile.empty()) return c.modelFile;
   const std::string key = modelCacheKey(c);
   std::error_code ec;

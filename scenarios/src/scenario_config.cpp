@@ -9,6 +9,7 @@
 #include <functional>
 #include <iostream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -59,8 +60,12 @@ std::string keyHint(const std::string& section, const std::string& key,
 // Reports through InputChecker: "<file>: key '<key>' = <value> [<unit>]: <why>".
 class Reader : public InputChecker {
  public:
-  Reader(const YAML::Node& root, std::string source, std::string baseDir)
-      : InputChecker(std::move(source)), root_(root), baseDir_(std::move(baseDir)) {}
+  Reader(const YAML::Node& root, std::string source, std::string baseDir,
+         std::set<std::string> overridden = {})
+      : InputChecker(std::move(source)),
+        root_(root),
+        baseDir_(std::move(baseDir)),
+        overridden_(std::move(overridden)) {}
 
   void checkKeys() const {
     if (!root_.IsMap()) throw sail::InputError(source() + ": top level must be a mapping");
@@ -165,12 +170,28 @@ class Reader : public InputChecker {
     return v;
   }
 
+  // A path value: one given in the text is relative to baseDir (the scenario file's folder),
+  // one given as an override (--set, Python) to the working directory.
   std::string path(const std::string& key) const {
     const std::string p = text(key, "");
     if (p.empty()) return p;
     const std::filesystem::path fp(p);
-    return fp.is_absolute() ? p
-                            : (std::filesystem::path(baseDir_) / fp).lexically_normal().string();
+    if (fp.is_absolute() || overridden_.count(key)) return fp.lexically_normal().string();
+    return (std::filesystem::path(baseDir_) / fp).lexically_normal().string();
+  }
+
+  // "key 'model.sail' = 'x.yaml' (in <source>, relative to its folder <dir>)", for messages
+  // about the file the key names.
+  std::string origin(const std::string& key) const {
+    const std::string given = text(key, "");
+    const std::string where =
+        std::filesystem::path(given).is_absolute() ? "an absolute path"
+        : overridden_.count(key)
+            ? "given as an override (--set), relative to the working directory " +
+                  std::filesystem::current_path().string()
+            : "in " + source() + ", relative to its folder " +
+                  std::filesystem::absolute(baseDir_).lexically_normal().string();
+    return "key '" + key + "' = '" + given + "' (" + where + ")";
   }
 
   static std::string scalarText(const YAML::Node& n) {
@@ -185,6 +206,7 @@ class Reader : public InputChecker {
  private:
   YAML::Node root_;
   std::string baseDir_;
+  std::set<std::string> overridden_;  // keys set by an override
 };
 
 // Refuses a scenario whose duration / interval implies more than \p limit samples.
@@ -199,7 +221,8 @@ void checkWorkBound(const Reader& r, const std::string& key, double duration, do
   r.fail(key, m.str());
 }
 
-void applyOverride(YAML::Node root, const Override& ov, const std::string& source) {
+// Applies one override; false when it removed its key.
+bool applyOverride(YAML::Node root, const Override& ov, const std::string& source) {
   const auto& [key, value] = ov;
   YAML::Node parsed;
   try {
@@ -219,10 +242,18 @@ void applyOverride(YAML::Node root, const Override& ov, const std::string& sourc
   if (std::find(keys.begin(), keys.end(), leaf) == keys.end())
     throw sail::InputError(source + ": --set " + key + ": unknown key" +
                            keyHint(section, leaf, keys) + " (valid: " + joined(keys) + ")");
-  if (section.empty())
-    root[leaf] = parsed;
-  else
-    root[section][leaf] = parsed;
+  YAML::Node parent = section.empty() ? root : root[section];
+  const bool modelPath = section == "model" && (leaf == "file" || leaf == "sail");
+  // --set key=null (or key=) removes the key; so does '' for the model's file or sail (the
+  // spelling that worked before null did).
+  if (parsed.IsNull() || (modelPath && parsed.IsScalar() && parsed.Scalar().empty())) {
+    if (parent.IsMap()) parent.remove(leaf);
+    return false;
+  }
+  // The model is one file or one sail description: giving one replaces the other.
+  if (modelPath && parent.IsMap()) parent.remove(leaf == "file" ? "sail" : "file");
+  parent[leaf] = parsed;
+  return true;
 }
 
 }  // namespace
@@ -310,12 +341,14 @@ void readModel(const Reader& r, ScenarioConfig& c) {
   c.modelFile = r.path("model.file");
   c.sailFile = r.path("model.sail");
   if (c.modelFile.empty() == c.sailFile.empty())
-    r.fail("model",
-           "give exactly one of model.file (a modal model .h5) or model.sail (a sail "
-           "description exported on demand)");
+    r.fail("model", std::string(c.modelFile.empty() ? "neither is given: " : "both are given: ") +
+                        "give exactly one of model.file (a modal model .h5) or model.sail (a sail "
+                        "description exported on demand); --set model.file=X replaces the file's "
+                        "model.sail (and the reverse), --set model.sail=null removes it");
+  c.modelOrigin = r.origin(c.modelFile.empty() ? "model.sail" : "model.file");
   c.exportModes = r.integer("model.export_modes", c.exportModes, 1, 2000);
   c.exportSelect = r.choice("model.select", c.exportSelect, exportSelections());
-  c.cacheDir = r.text("model.cache_dir", c.cacheDir);
+  if (r.find("model.cache_dir")) c.cacheDir = r.path("model.cache_dir");
   c.modes = r.integer("model.modes", std::min(c.modes, c.exportModes), 0, 2000);
   if (!c.sailFile.empty() && c.modes > c.exportModes)
     r.fail("model.modes", "value " + std::to_string(c.modes) +
@@ -472,9 +505,15 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   checkYamlDuplicateKeys(yamlText, sourceName);  // yaml-cpp keeps the first silently
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw sail::InputError(sourceName + ": top level must be a mapping");
-  for (const auto& ov : overrides) applyOverride(root, ov, sourceName);
+  std::set<std::string> overridden;
+  for (const auto& ov : overrides) {
+    if (!applyOverride(root, ov, sourceName)) continue;
+    overridden.insert(ov.first);
+    if (ov.first == "model.file" || ov.first == "model.sail")
+      overridden.erase(ov.first == "model.file" ? "model.sail" : "model.file");
+  }
 
-  const Reader r(root, sourceName, baseDir);
+  const Reader r(root, sourceName, baseDir, overridden);
   r.checkKeys();
   ScenarioConfig c;
   c.sourceFile = sourceName;

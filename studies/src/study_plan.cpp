@@ -178,7 +178,8 @@ YAML::Node loadBaseScenario(const StudyFile& study, const PlanBase& pb) {
   // silently lose its second value there.
   checkYamlDuplicateKeys(pb.scenarioText, study.scenarioPath);
   if (!base.IsMap()) throw sail::InputError(study.scenarioPath + ": top level must be a mapping");
-  for (const char* k : {"file", "sail"})
+  // cache_dir too: a path in a scenario file is relative to the file (docs/scenarios.md).
+  for (const char* k : {"file", "sail", "cache_dir"})
     if (base["model"] && base["model"][k] && base["model"][k].IsScalar())
       base["model"][k] = absoluteFrom(pb.scenarioDir, base["model"][k].as<std::string>());
   return base;

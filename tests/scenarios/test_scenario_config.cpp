@@ -103,6 +103,39 @@ TEST(ScenarioConfig, ModelMustBeExactlyOneOfFileOrSail) {
               {"model.modes", "20", "exceeds model.export_modes = 10"});
 }
 
+// Issue 24: a path in the file is relative to the file's folder, one given as an override
+// (--set, Python) to the working directory; model.file replaces the file's model.sail (and
+// the reverse); null removes a key; the origin of the path is kept for messages.
+TEST(ScenarioConfig, ModelPathsFromTheFileAndFromOverrides) {
+  const std::string file = "model: {sail: ../sails/s.yaml, cache_dir: c}\n";
+  const auto inFile = parse(file);
+  EXPECT_EQ(inFile.sailFile, "/sails/s.yaml");  // baseDir "/base"
+  EXPECT_EQ(inFile.cacheDir, "/base/c");
+  EXPECT_THAT(inFile.modelOrigin, AllOf(HasSubstr("key 'model.sail' = '../sails/s.yaml'"),
+                                        HasSubstr("in test.yaml, relative to its folder /base")));
+  const auto set = parse(file, {sail::parseOverride("model.file=exported/m20.h5"),
+                                sail::parseOverride("model.cache_dir=here/cache")});
+  EXPECT_EQ(set.modelFile, "exported/m20.h5");  // the working directory's, as given
+  EXPECT_EQ(set.sailFile, "");                  // replaced by model.file
+  EXPECT_EQ(set.cacheDir, "here/cache");
+  EXPECT_THAT(set.modelOrigin, AllOf(HasSubstr("key 'model.file' = 'exported/m20.h5'"),
+                                     HasSubstr("relative to the working directory")));
+  // And the reverse; a later override wins.
+  const auto back =
+      parse("model: {file: a.h5}\n", {{"model.file", "b.h5"}, {"model.sail", "s.yaml"}});
+  EXPECT_EQ(back.sailFile, "s.yaml");
+  EXPECT_EQ(back.modelFile, "");
+  // null (or nothing) removes the key: then the other one must be given.
+  const auto removed = parse("model: {file: a.h5, sail: s.yaml}\n", {{"model.sail", "null"}});
+  EXPECT_EQ(removed.modelFile, "/base/a.h5");
+  EXPECT_EQ(parse(std::string(kMinimal) + "gains: {k: 7}\n", {{"gains.k", ""}}).k, 5.0);
+  expectError(kMinimal, {"key 'model'", "neither is given", "--set model.file=X replaces"},
+              {{"model.sail", "~"}});
+  // An absolute path stays as it is, from either place.
+  EXPECT_EQ(parse("model: {file: /m/a.h5}\n").modelFile, "/m/a.h5");
+  EXPECT_EQ(parse(kMinimal, {{"model.sail", "/x/../y/s.yaml"}}).sailFile, "/y/s.yaml");
+}
+
 TEST(ScenarioConfig, MalformedYamlIsAClearError) {
   expectError("model: {sail: [unclosed\n", {"test.yaml", "not valid YAML"});
   expectError("- just\n- a list\n", {"test.yaml", "top level must be a mapping"});

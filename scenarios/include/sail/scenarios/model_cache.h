@@ -18,6 +18,11 @@ namespace sail {
 /// sail::IoError "model export of <file> into the cache failed: <reason>" otherwise.
 std::string prepareModelFile(const ScenarioConfig& config);
 
+/// Throws sail::InputError "<scenario>: key 'model.sail' = '<as given>' (in <scenario>,
+/// relative to its folder <dir>): no such file: <absolute resolved path>" (or "is a folder")
+/// unless the model path of \p config names a regular file. prepareModelFile calls it first.
+void checkModelPath(const ScenarioConfig& config);
+
 /// The version numbers that the cache key covers: a model written under other versions is
 /// never reused.
 struct ModelVersions {

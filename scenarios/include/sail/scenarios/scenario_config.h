@@ -83,6 +83,9 @@ struct ScenarioConfig {
   ExportSelection exportSelect = ExportSelection::Count;  ///< model.select (fem_export --select)
   std::string cacheDir = "cache/models";                  ///< where exported models are kept
   int modes = 100;                                        ///< elastic modes kept in the simulation
+  /// Where the model path came from, for messages: "key 'model.sail' = '<as given>' (in
+  /// <file>, relative to its folder <dir>)" or "(--set, relative to the working directory)".
+  std::string modelOrigin;
 
   // --- controllers ---------------------------------------------------------------------
   std::vector<RunController> controllers{ControllerType::Attitude, ControllerType::Av1,
@@ -143,12 +146,15 @@ using Override = std::pair<std::string, std::string>;
 Override parseOverride(const std::string& text);
 
 /// Loads, overrides and validates a scenario file. Relative paths in the file are resolved
-/// against the file's directory. Throws sail::InputError with "<file>: key '<key>': ..."
-/// naming the value and the valid range (and a "did you mean" for unknown keys).
+/// against the file's directory, those of an override (`--set`, Python) against the working
+/// directory; an override `model.file` replaces the file's `model.sail` (and the reverse), and
+/// an override with the value null (or nothing) removes the key. Throws sail::InputError with
+/// "<file>: key '<key>': ..." naming the value and the valid range (and a "did you mean" for
+/// unknown keys).
 ScenarioConfig loadScenario(const std::string& path, const std::vector<Override>& overrides = {});
 
 /// The same from YAML text (for tests and built-in scenarios); \p baseDir resolves relative
-/// paths, \p sourceName is used in messages.
+/// paths of the text, \p sourceName is used in messages.
 ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sourceName,
                              const std::string& baseDir,
                              const std::vector<Override>& overrides = {});
