@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -24,21 +25,32 @@ std::string readPid(int fd) {
 }  // namespace
 
 FolderLock::FolderLock(const std::string& dir, const std::string& lockFile, const std::string& what,
-                       const std::string& hint)
-    : path_(dir + "/" + lockFile) {
+                       const std::string& hint, bool removeWhenReleased)
+    : path_(dir + "/" + lockFile), remove_(removeWhenReleased) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw IoError("cannot create " + what + " " + dir + ": " + ec.message());
-  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw IoError("cannot open lock file " + path_ + ": " + std::strerror(errno));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    const std::string pid = readPid(fd_);
+  for (;;) {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw IoError("cannot open lock file " + path_ + ": " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      const std::string pid = readPid(fd_);
+      ::close(fd_);
+      fd_ = -1;
+      if (err == EWOULDBLOCK)
+        throw FolderInUseError(what + " " + dir + " in use by pid " + pid + " (" + hint + ")");
+      throw IoError("cannot lock " + path_ + ": " + std::strerror(err));
+    }
+    // Locked; but the holder before us may have removed the file between our open and our
+    // flock: then this lock is on a file nobody else sees; take the one at the path.
+    struct stat mine {
+    }, there{};
+    if (::fstat(fd_, &mine) == 0 && ::stat(path_.c_str(), &there) == 0 &&
+        mine.st_ino == there.st_ino && mine.st_dev == there.st_dev)
+      break;
     ::close(fd_);
     fd_ = -1;
-    if (err == EWOULDBLOCK)
-      throw FolderInUseError(what + " " + dir + " in use by pid " + pid + " (" + hint + ")");
-    throw IoError("cannot lock " + path_ + ": " + std::strerror(err));
   }
   const std::string me = std::to_string(::getpid()) + "\n";
   if (::ftruncate(fd_, 0) != 0 ||
@@ -48,7 +60,9 @@ FolderLock::FolderLock(const std::string& dir, const std::string& lockFile, cons
 }
 
 FolderLock::~FolderLock() {
-  if (fd_ >= 0) ::close(fd_);  // releases the flock; the file stays (harmless, reused)
+  if (fd_ < 0) return;
+  if (remove_) ::unlink(path_.c_str());  // still locked: nobody can hold the removed file
+  ::close(fd_);                          // releases the flock
 }
 
 }  // namespace sail

@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -23,6 +24,7 @@
 
 #include "sail/common/child_process.h"
 #include "sail/common/errors.h"
+#include "sail/common/files.h"
 #include "sail/scenarios/run_folder.h"
 #include "sail/scenarios/run_output.h"
 #include "sail/scenarios/run_status.h"
@@ -133,7 +135,11 @@ RunSummary readRunSummary(const std::string& runDir) {
   r.simTime = j.value("sim_time_s", 0.0);
   r.wallTime = j.value("wall_time_s", 0.0);
   r.finalAttitudeErrorDeg = j.value("final_attitude_error_deg", 0.0);
-  r.settlingTime = j.value("settling_time_s", 0.0);
+  r.settled = j.value("settled", true);
+  r.settlingTime = j.contains("settling_time_s") && j["settling_time_s"].is_number()
+                       ? j["settling_time_s"].get<double>()
+                       : std::nan("");
+  if (!std::isfinite(r.settlingTime)) r.settled = false;
   r.peakVaneRateDegS = j.value("peak_vane_rate_deg_s", 0.0);
   r.peakVaneAngleRateDegS = j.value("peak_vane_angle_rate_deg_s", 0.0);
   r.meanVaneRateDegS = j.value("mean_vane_rate_deg_s", 0.0);
@@ -309,30 +315,78 @@ class Scheduler {
   bool forwarded_ = false;
 };
 
-// The children's summaries, in order; a child without a fresh summary is a failed run.
+// The lines of a failed run's log that say why ("error: ...", "warning: ..."), else its last
+// lines: printed by the parent, so that the reason is not only in a log file.
+std::string failureLines(const std::string& log) {
+  std::ifstream in(log);
+  std::vector<std::string> all, errors;
+  for (std::string line; std::getline(in, line);) {
+    if (const auto cr = line.rfind('\r'); cr != std::string::npos) line = line.substr(cr + 1);
+    if (line.empty()) continue;
+    all.push_back(line);
+    if (line.rfind("error", 0) == 0 || line.find("reason: ") != std::string::npos)
+      errors.push_back(line);
+  }
+  const std::vector<std::string>& pick = errors.empty() ? all : errors;
+  std::string out;
+  for (std::size_t i = pick.size() > 5 ? pick.size() - 5 : 0; i < pick.size(); ++i)
+    out += "    " + pick[i] + "\n";
+  return out;
+}
+
+// A run process that ended without publishing its folder: its folder (unless an older
+// result is there, which stays untouched) gets a summary.json saying that it failed and why,
+// and its log; otherwise the log is removed (its lines were printed).
+void recordFailedChild(Child& ch, const std::string& reason) {
+  std::error_code ec;
+  if (!fs::exists(ch.runDir, ec)) {
+    fs::create_directories(ch.runDir, ec);
+    const nlohmann::json j{
+        {"controller", ch.controller}, {"status", toString(RunStatus::Failed)}, {"reason", reason}};
+    try {
+      writeFileAtomically(ch.runDir + "/summary.json", j.dump(2) + "\n");
+      const std::string finalLog = ch.runDir + "/run.log";
+      if (std::rename(ch.log.c_str(), finalLog.c_str()) == 0) ch.log = finalLog;
+      return;
+    } catch (const std::exception&) {
+    }
+  }
+  fs::remove(ch.log, ec);
+}
+
+// The children's summaries, in order; a child without a fresh summary is a failed run, and a
+// failed run's error lines are printed.
 std::vector<RunSummary> collectSummaries(std::vector<Child>& children) {
   std::vector<RunSummary> results;
   std::error_code ec;
   for (Child& ch : children) {
     if (!ch.started) continue;  // interrupted before it started
-    if (fs::is_directory(ch.runDir, ec)) {
+    const std::string lines = ch.exitCode != 0 ? failureLines(ch.log) : "";
+    const fs::path sum = fs::path(ch.runDir) / "summary.json";
+    const bool fresh = fs::exists(sum, ec) &&
+                       !(ch.hadOldSummary && fs::last_write_time(sum, ec) == ch.oldSummaryTime);
+    if (fresh) {
       const std::string finalLog = ch.runDir + "/run.log";
       if (std::rename(ch.log.c_str(), finalLog.c_str()) == 0) ch.log = finalLog;
     }
     RunSummary r;
     try {
-      const fs::path sum = fs::path(ch.runDir) / "summary.json";
-      if (ch.hadOldSummary && fs::exists(sum, ec) &&
-          fs::last_write_time(sum, ec) == ch.oldSummaryTime)
-        throw sail::IoError("only the previous run's summary is there");
+      if (!fresh)
+        throw sail::IoError(fs::exists(sum, ec) ? "only the previous run's summary is there"
+                                                : "no summary.json");
       r = readRunSummary(ch.runDir);
     } catch (const std::exception& e) {
       r.controller = ch.controller;
       r.outDir = ch.runDir;
       r.status = RunStatus::Failed;
+      const std::string first = lines.empty() ? "" : lines.substr(4, lines.find('\n') - 4);
       r.reason = "the run process exited with code " + std::to_string(ch.exitCode) +
-                 " without a summary (" + e.what() + "); see " + ch.log;
+                 " without a summary (" + e.what() + ")" + (first.empty() ? "" : ": " + first);
+      recordFailedChild(ch, r.reason);
     }
+    if (!lines.empty())
+      std::cerr << "run " << ch.controller << " failed (exit code " << ch.exitCode << "):\n"
+                << lines;
     results.push_back(r);
   }
   return results;
@@ -345,8 +399,11 @@ std::vector<RunSummary> runControllersInParallel(const ScenarioConfig& config,
                                                  const std::vector<std::string>& childArgs,
                                                  int jobs, std::vector<FollowUpTask>* followUpTasks,
                                                  std::vector<std::string>* failedOutputs) {
-  // Export (or find) the model once, so that the children only read the cache.
-  prepareModelFile(config);
+  // Export (or find) the model once, so that the children only read the cache, and check in
+  // the parent what the runs would each refuse (a missing file, more modes than the file has):
+  // one clear message and exit 2, as with --jobs 1, before any process or folder is made.
+  const std::string modelFile = prepareModelFile(config);
+  checkRunnable(config, readModalModel(modelFile), modelFile);
   fs::create_directories(outDir);
   std::error_code ec;
   const std::string exe = fs::read_symlink("/proc/self/exe", ec).string();

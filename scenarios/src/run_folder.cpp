@@ -64,7 +64,8 @@ bool outputLockInherited(const std::string& dir) {
 
 OutputFolderLock::OutputFolderLock(const std::string& dir)
     : lock_(dir, ".sail_run.lock", "output folder",
-            "another sail_run writes there; wait for it or choose another --out"),
+            "another sail_run writes there; wait for it or choose another --out",
+            /*removeWhenReleased=*/true),
       folder_(normalFolder(dir)) {
   heldHere().insert(folder_);
 }

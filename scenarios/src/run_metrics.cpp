@@ -7,9 +7,13 @@ namespace sail {
 void fillRunMetrics(RunSummary& r, const std::vector<RunSample>& samples) {
   if (samples.empty()) return;
   r.finalAttitudeErrorDeg = samples.back().errDeg;
+  // Settled: within 1 deg at the end; the settling time is then the last time it was not
+  // (0 if never). A run still off at its end has no settling time (null in summary.json).
+  r.settled = samples.back().errDeg <= 1.0;
   r.settlingTime = 0;
   for (const auto& s : samples)
     if (s.errDeg > 1.0) r.settlingTime = s.t;
+  if (!r.settled) r.settlingTime = std::nan("");
   const double tEnd = samples.back().t;
   const double tStart = samples.front().t + 0.8 * (tEnd - samples.front().t);
   double sb = 0, ss = 0;

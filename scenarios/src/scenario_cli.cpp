@@ -1,12 +1,14 @@
 #include "sail/scenarios/scenario_cli.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -255,6 +257,16 @@ std::vector<RunSummary> runAll(const ScenarioConfig& config, const CliArgs& a,
   return runScenario(config, a.outDir, &failed);
 }
 
+// The settling time for the table: "never" when the run ended more than 1 deg off, "-" for a
+// run without samples.
+std::string settleText(const RunSummary& r) {
+  if (r.simTime <= 0 && r.status != RunStatus::Completed) return "-";
+  if (!r.settled || !std::isfinite(r.settlingTime)) return "never";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(0) << r.settlingTime;
+  return s.str();
+}
+
 // The results table; true when every run completed.
 bool printResults(const ScenarioConfig& config, const std::string& outDir,
                   const std::vector<RunSummary>& results) {
@@ -271,7 +283,7 @@ bool printResults(const ScenarioConfig& config, const std::string& outDir,
               << std::setprecision(0) << std::setw(10)
               << (r.wallTime > 0 ? r.simTime / r.wallTime : 0.0) << std::setprecision(3)
               << std::setw(17) << r.finalAttitudeErrorDeg << std::setprecision(0) << std::setw(12)
-              << r.settlingTime << std::setprecision(4) << std::setw(15) << 1e3 * r.b1TipVelocityRms
+              << settleText(r) << std::setprecision(4) << std::setw(15) << 1e3 * r.b1TipVelocityRms
               << std::setw(15) << 1e3 * r.s1VelocityRms << '\n';
     if (!r.reason.empty()) std::cout << "      reason: " << r.reason << '\n';
   }

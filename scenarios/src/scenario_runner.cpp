@@ -26,6 +26,7 @@
 
 #include "sail/common/checksum.h"
 #include "sail/common/errors.h"
+#include "sail/common/version.h"
 #include "sail/controllers/control.h"
 #include "sail/controllers/controllers.h"
 #include "sail/geometry/constants.h"
@@ -253,7 +254,10 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
   j["wall_time_s"] = r.wallTime;
   j["sim_seconds_per_wall_second"] = r.wallTime > 0 ? r.simTime / r.wallTime : 0.0;
   j["final_attitude_error_deg"] = r.finalAttitudeErrorDeg;
-  j["settling_time_s"] = r.settlingTime;
+  // null when it never settled (still more than 1 deg off at the end), not the run's length.
+  j["settled"] = r.settled;
+  j["settling_time_s"] =
+      r.settled && std::isfinite(r.settlingTime) ? nlohmann::json(r.settlingTime) : nullptr;
   j["peak_vane_rate_deg_s"] = r.peakVaneRateDegS;
   j["peak_vane_angle_rate_deg_s"] = r.peakVaneAngleRateDegS;
   j["mean_vane_rate_deg_s"] = r.meanVaneRateDegS;
@@ -274,6 +278,10 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
   j["target_euler_deg"] = {c.targetEuler[0] * kRadToDeg, c.targetEuler[1] * kRadToDeg,
                            c.targetEuler[2] * kRadToDeg};
   const RunStatistics& st = r.statistics;
+  j["software"] = {{"version", projectVersion()}, {"git_revision", gitRevision()}};
+  j["timeseries"] = {{"file", "timeseries.csv"},
+                     {"columns", csvHeader().size()},
+                     {"notes", csvComments(c, r.controller, modelFile, r.modes)}};
   j["integrator_statistics"] = {
       {"steps_taken", st.stepsTaken},
       {"steps_attempted", st.stepsAttempted},
@@ -369,8 +377,9 @@ void copyCsvRows(const std::string& oldCsv, int rows, const std::vector<std::str
 void addRecorder(Simulation& sim, const std::string& modelFile, const std::string& outDir,
                  const std::string& controller, RunFiles& files, const std::string& resumeDir) {
   const ScenarioConfig& c = sim.getConfig();
-  files.csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader(),
-                                          csvComments(c, controller, modelFile, c.modes));
+  // No comment lines: a plain pandas.read_csv / Octave csvread reads the file; what they said
+  // is in summary.json ("timeseries").
+  files.csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader());
   const Checkpoint* ck = files.checkpoints.resumedFrom;
   if (ck) {
     // A published run has timeseries.csv; the staging folder of a killed one the .partial.
@@ -775,14 +784,12 @@ RunSummary runSingle(const ScenarioConfig& c, const ModalModel& fileModel,
   return runOne(c, fileModel, modelFile, controller, outDir, hooks, nullptr, "");
 }
 
-// Everything that can be checked before a run starts: the modes against the model and the
-// model's plausibility. Throws std::invalid_argument (sail_run exits with 2).
-static void checkRunnable(const ScenarioConfig& c, const ModalModel& model,
-                          const std::string& modelFile) {
+void checkRunnable(const ScenarioConfig& c, const ModalModel& model, const std::string& modelFile) {
   if (c.modes > model.numModes())
     throw sail::InputError(c.sourceFile + ": key 'model.modes' (or --modes): value " +
                            std::to_string(c.modes) + " exceeds the " +
-                           std::to_string(model.numModes()) + " modes in " + modelFile);
+                           std::to_string(model.numModes()) + " modes in " + modelFile +
+                           " (valid range [0, " + std::to_string(model.numModes()) + "])");
   checkModelPlausibility(model, c.modes, modelFile);
 }
 
@@ -795,6 +802,12 @@ static void interruptAtFromEnvironment() {
     throw sail::InputError(std::string("SAIL_INTERRUPT_AT_S='") + at +
                            "': expected a simulated time in seconds");
   requestInterruptAt(t);
+}
+
+void removeEmptyPlotsFolder(const std::string& outDir) {
+  std::error_code ec;
+  const fs::path plots = fs::path(outDir) / "plots";
+  if (fs::is_directory(plots, ec) && fs::is_empty(plots, ec)) fs::remove(plots, ec);
 }
 
 FigureOutcome plotControllerComparison(const ScenarioConfig& c,
@@ -815,7 +828,10 @@ FigureOutcome plotControllerComparison(const ScenarioConfig& c,
         FigureStatus::Failed, png,
         "figure " + png + " failed: cannot create " + outDir + "/plots: " + ec.message()};
   }
-  return plotComparisonFigure(csvs, labels, png, "Scenario " + c.name + ": controllers compared");
+  FigureOutcome fig =
+      plotComparisonFigure(csvs, labels, png, "Scenario " + c.name + ": controllers compared");
+  removeEmptyPlotsFolder(outDir);  // a figure that failed leaves no empty plots/
+  return fig;
 }
 
 void removeJobOutputs(const std::string& outDir) {
@@ -827,6 +843,7 @@ void removeJobOutputs(const std::string& outDir) {
   for (const fs::path& p :
        {fs::path(outDir) / "comparison", fs::path(outDir) / "plots" / "comparison.png"})
     if (fs::exists(p, ec) && fs::remove_all(p, ec) > 0 && !ec) removed.push_back(p.string());
+  removeEmptyPlotsFolder(outDir);
   if (!removed.empty()) {
     std::cerr << "run: removed the outputs of the earlier runs that the new runs replace:";
     for (const std::string& r : removed) std::cerr << ' ' << r;

@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -33,6 +34,7 @@
 #include "sail/scenarios/simulation.h"
 
 namespace fs = std::filesystem;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
@@ -426,6 +428,56 @@ TEST(RunFaults, ModesBeyondTheModelAreRefusedBeforeTheRun) {
   EXPECT_THAT(log, HasSubstr("31"));
   EXPECT_THAT(log, HasSubstr("30 modes"));
   EXPECT_FALSE(fs::exists(d / "o"));
+}
+
+// Issue 24: with parallel runs, what the runs would each refuse is checked in the parent
+// first: exit 2 with the same message as --jobs 1, no process started, nothing left behind.
+TEST(RunFaults, ParallelRunsCheckTheModelInTheParentFirst) {
+  const fs::path d = scratch();
+  writeFile(d / "s.yaml", scenario(kPaper30, 4, "controllers: [av1, av2]\n"));
+  const std::string base = "sail_run " + (d / "s.yaml").string() + " --out " + (d / "o").string();
+  EXPECT_EQ(run(base + " --jobs 2 --modes 31", d / "modes.txt"), 2);
+  const std::string modes = slurp(d / "modes.txt");
+  EXPECT_THAT(modes, AllOf(HasSubstr("model.modes"), HasSubstr("31"), HasSubstr("30 modes")));
+  EXPECT_THAT(modes, Not(HasSubstr("runs:")));  // no run process was started
+  EXPECT_FALSE(fs::exists(d / "o"));
+  // A model file that is not there: key, value as given, resolved path and folder.
+  EXPECT_EQ(run(base + " --jobs 2 --set model.file=no/such.h5", d / "missing.txt"), 2);
+  EXPECT_THAT(slurp(d / "missing.txt"),
+              AllOf(HasSubstr("key 'model.file' = 'no/such.h5'"),
+                    HasSubstr("relative to the working directory " + fs::current_path().string()),
+                    HasSubstr("no such file: " + (fs::current_path() / "no/such.h5").string())));
+  EXPECT_FALSE(fs::exists(d / "o"));
+  writeFile(d / "t.yaml", "name: r\nmodel: {sail: ../sails/none.yaml}\ncontrollers: [av1, av2]\n");
+  EXPECT_EQ(run("sail_run " + (d / "t.yaml").string() + " --jobs 2 --out " + (d / "o").string(),
+                d / "sail.txt"),
+            2);
+  EXPECT_THAT(slurp(d / "sail.txt"),
+              AllOf(HasSubstr("key 'model.sail' = '../sails/none.yaml'"),
+                    HasSubstr("relative to its folder " + d.string()),
+                    HasSubstr("no such file: " + (d.parent_path() / "sails/none.yaml").string())));
+  EXPECT_FALSE(fs::exists(d / "o"));
+}
+
+// Issue 24: a job leaves no lock file, no hidden logs and no empty plots/ behind.
+TEST(RunFaults, ParallelJobLeavesNoLockLogsOrEmptyFolders) {
+  const fs::path d = scratch();
+  writeFile(d / "s.yaml", scenario(kPaper30, 2,
+                                   "controllers: [av1, none]\nsimulation: {duration_s: 2}\n"
+                                   "output: {plots: false, states: false}\n"));
+  ASSERT_EQ(run("sail_run " + (d / "s.yaml").string() + " --jobs 2 --out " + (d / "o").string(),
+                d / "log.txt"),
+            0)
+      << slurp(d / "log.txt");
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(d / "o")) names.push_back(e.path().filename());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"av1", "none"}));
+  EXPECT_TRUE(fs::exists(d / "o" / "av1" / "run.log"));
+  const nlohmann::json s = nlohmann::json::parse(slurp(d / "o" / "av1" / "summary.json"));
+  EXPECT_FALSE(s["settled"].get<bool>());  // 2 s into a 105 deg maneuver
+  EXPECT_TRUE(s["settling_time_s"].is_null());
+  EXPECT_EQ(s["software"]["git_revision"].get<std::string>().empty(), false);
 }
 
 // ---- items 2 (sail_run side), 6 and 14.3: the model cache ---------------------------------

@@ -51,6 +51,24 @@ TEST(RunMetrics, SettlingIsTheLastExcursionAboveOneDegree) {
   EXPECT_DOUBLE_EQ(r.settlingTime, 0.0);
 }
 
+// Issue 24: a run still more than 1 deg off at its end never settled: no settling time
+// (NaN here, null in summary.json), not the run's length.
+TEST(RunMetrics, ARunThatNeverSettledHasNoSettlingTime) {
+  auto samples = makeSamples();
+  sail::RunSummary r;
+  sail::fillRunMetrics(r, samples);
+  EXPECT_TRUE(r.settled);
+  samples.back().errDeg = 102.0;  // off at the end, within 1 deg before
+  sail::fillRunMetrics(r, samples);
+  EXPECT_FALSE(r.settled);
+  EXPECT_TRUE(std::isnan(r.settlingTime));
+  EXPECT_DOUBLE_EQ(r.finalAttitudeErrorDeg, 102.0);
+  samples.back().errDeg = 1.0;  // exactly 1 deg at the end is settled
+  sail::fillRunMetrics(r, samples);
+  EXPECT_TRUE(r.settled);
+  EXPECT_DOUBLE_EQ(r.settlingTime, 999.0);
+}
+
 TEST(RunMetrics, EnergyDriftOnlyWhenMeaningfulAndWindowFromTheFirstSample) {
   auto samples = makeSamples();
   sail::RunSummary r;

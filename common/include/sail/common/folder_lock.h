@@ -17,8 +17,12 @@ class FolderLock {
   /// throws IoError "<what> <dir> in use by pid N (<hint>)", N read from the lock file ("?" if
   /// it holds none). Other failures (the folder cannot be made, the file cannot be opened)
   /// throw IoError naming the path and the system's reason.
+  /// With \p removeWhenReleased the lock file is removed (while still locked) when the object
+  /// goes, so that a finished process leaves nothing behind; a process that then waited on the
+  /// removed file sees that it is gone and locks the new one (only a killed process leaves
+  /// the file, which the next one reuses).
   FolderLock(const std::string& dir, const std::string& lockFile, const std::string& what,
-             const std::string& hint);
+             const std::string& hint, bool removeWhenReleased = false);
   ~FolderLock();
   FolderLock(const FolderLock&) = delete;
   FolderLock& operator=(const FolderLock&) = delete;
@@ -27,6 +31,7 @@ class FolderLock {
  private:
   std::string path_;
   int fd_ = -1;
+  bool remove_ = false;
 };
 
 }  // namespace sail

@@ -19,8 +19,9 @@ struct RunSample {
   double energy = 0;   ///< [J] rigid kinetic + modal kinetic + strain
 };
 
-/// Fills, from \p samples (time ascending), r.finalAttitudeErrorDeg (last sample), r.settlingTime
-/// (time of the last sample whose error exceeds 1 deg, 0 if none), r.b1TipVelocityRms and
+/// Fills, from \p samples (time ascending), r.finalAttitudeErrorDeg (last sample), r.settled
+/// (the last sample's error is at most 1 deg), r.settlingTime (time of the last sample whose
+/// error exceeds 1 deg, 0 if none; NaN when not settled), r.b1TipVelocityRms and
 /// r.s1VelocityRms (RMS over the samples with t >= t0 + 0.8 (t_end - t0)) and, only when
 /// r.energyDriftMeaningful, r.energyDriftRel = (E_end - E_0)/E_0. No samples: r unchanged.
 void fillRunMetrics(RunSummary& r, const std::vector<RunSample>& samples);

@@ -60,6 +60,7 @@ struct RunSummary {
   double wallTime = 0;               ///< [s]
   double finalAttitudeErrorDeg = 0;  ///< [deg] principal angle of q_e at the end
   double settlingTime = 0;           ///< [s] last time the principal error exceeded 1 deg
+  bool settled = true;               ///< within 1 deg at the end (else settlingTime is NaN)
   double peakVaneRateDegS = 0;       ///< [deg/s] max rotation rate of a vane plane between commands
   double peakVaneAngleRateDegS = 0;  ///< [deg/s] max |d alpha|/dt (counts seam jumps)
   double meanVaneRateDegS = 0;       ///< [deg/s] mean over updates of the fastest vane's plane rate
@@ -99,6 +100,15 @@ FigureOutcome plotControllerComparison(const ScenarioConfig& config,
 /// called when runs are (re)done there, before the first one is published, so that those
 /// outputs never show other runs than the folders beside them. The caller holds the lock.
 void removeJobOutputs(const std::string& outDir);
+
+/// Removes <outDir>/plots if it is an empty folder (a skipped or failed comparison figure).
+void removeEmptyPlotsFolder(const std::string& outDir);
+
+/// Everything about the model that can be checked before a run starts (runScenario, and the
+/// parent of parallel runs before it starts any process): model.modes against the file's
+/// modes, the model's plausibility. Throws sail::InputError (the tools exit 2).
+void checkRunnable(const ScenarioConfig& config, const ModalModel& model,
+                   const std::string& modelFile);
 
 class Simulation;
 
