@@ -51,9 +51,10 @@ def run(args, modes, integrator):
 
 
 def value(summary, keys):
+    """The metric, NaN when it is null (settling_time_s of a run that never settled)."""
     for k in keys:
         summary = summary[k]
-    return float(summary)
+    return float("nan") if summary is None else float(summary)
 
 
 def main():

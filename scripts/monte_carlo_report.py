@@ -10,19 +10,24 @@ import sys
 
 METRICS = [
     ("final_attitude_error_deg", "final error [deg]", 1.0, "{:.4f}"),
-    ("settling_time_s", "settling time [s]", 1.0, "{:.0f}"),
+    ("settling_time_s", "settling time [s] (runs that settled)", 1.0, "{:.0f}"),
     ("b1_tip_velocity_rms_m_s", "b1-tip RMS [mm/s]", 1e3, "{:.3f}"),
     ("s1_velocity_rms_m_s", "s1 RMS [mm/s]", 1e3, "{:.2f}"),
-    ("mean_vane_rate_deg_s", "mean vane rate [deg/s]", 1.0, "{:.2f}"),
-    ("peak_vane_rate_deg_s", "peak vane rate [deg/s]", 1.0, "{:.0f}"),
+    ("mean_vane_rate_deg_s", "mean vane rate [deg/s]", 1.0, "{:.3g}"),
+    ("peak_vane_rate_deg_s", "peak vane rate [deg/s]", 1.0, "{:.3g}"),
 ]
 
 
-def cell(s, scale, fmt):
+def cell(s, scale, fmt, completed=None):
+    """median [p5, p95]; a metric that only some runs have (settling_time_s is null for a run
+    that never settled) says of how many."""
     if s["n"] == 0:
-        return "-"
-    return (fmt.format(s["p50"] * scale) + " [" + fmt.format(s["p5"] * scale) + ", " +
+        return "-" if not completed else "none of %d" % completed
+    text = (fmt.format(s["p50"] * scale) + " [" + fmt.format(s["p5"] * scale) + ", " +
             fmt.format(s["p95"] * scale) + "]")
+    if completed is not None and s["n"] < completed:
+        text += " (%d of %d runs)" % (s["n"], completed)
+    return text
 
 
 def main():
@@ -33,7 +38,8 @@ def main():
         f"`{g['label']}` ({g['completed']} runs)" for g in j["grid"]) + " |")
     print("|---|" + "---|" * len(j["grid"]))
     for key, label, scale, fmt in METRICS:
-        print(f"| {label} | " + " | ".join(cell(g["metrics"][key], scale, fmt) for g in j["grid"]) + " |")
+        print(f"| {label} | " + " | ".join(cell(g["metrics"][key], scale, fmt, g["completed"])
+                                         for g in j["grid"]) + " |")
     print()
     print("Paired comparison (same samples, same seeds):\n")
     print("| metric | comparison | pairs | other smaller in | ratio other/ref, median [5 %, 95 %] | sign test p |")

@@ -365,12 +365,66 @@ struct Collected {
   const std::vector<std::string>& unreadable;  // non-empty: result.json unreadable (why)
 };
 
-// study.csv: one row per run with its values, status and metrics.
+// The unit of a varied key's column, from its name: the scenario keys carry it as a suffix
+// (docs/scenarios.md), the sail description's keys are SI by their leaf name
+// (fem_export/sails/*.yaml). "" when it is not known or has none.
+std::string columnUnit(std::string key) {
+  if (const auto b = key.find('['); b != std::string::npos) key.erase(b);  // "key[0]"
+  static const std::vector<std::pair<std::string, std::string>> scenarioKeys{
+      {"gains.k", "N m"},       {"gains.k_prime", "N m s/rad"},
+      {"gains.k_v", "N s/m"},   {"dynamics.initial_modal_rate", "kg^1/2 m/s"},
+      {"sun.direction_I", "-"}, {"allocation.w1", "-"},
+      {"allocation.w2", "-"},   {"simulation.accuracy", "-"}};
+  for (const auto& [k, u] : scenarioKeys)
+    if (key == k) return u;
+  const std::string leaf = key.substr(key.rfind('.') + 1);
+  auto ends = [&](const std::string& s) {
+    return leaf.size() > s.size() && leaf.compare(leaf.size() - s.size(), s.size(), s) == 0;
+  };
+  if (key.rfind("sail.", 0) != 0) {
+    for (const auto& [suffix, u] :
+         std::vector<std::pair<std::string, std::string>>{{"_deg_s", "deg/s"},
+                                                          {"_m_s", "m/s"},
+                                                          {"_deg", "deg"},
+                                                          {"_hz", "Hz"},
+                                                          {"_Pa", "Pa"},
+                                                          {"_s", "s"}})
+      if (ends(suffix)) return u;
+    return "";
+  }
+  static const std::vector<std::pair<std::string, std::string>> sailLeaves{
+      {"side", "m"},
+      {"area", "m^2"},
+      {"second_moment", "m^4"},
+      {"torsion_constant", "m^4"},
+      {"youngs_modulus", "Pa"},
+      {"poisson_ratio", "-"},
+      {"density", "kg/m^3"},
+      {"thickness", "m"},
+      {"centroid_von_mises", "Pa"},
+      {"mass", "kg"},
+      {"inertia", "kg m^2"},
+      {"leg", "m"},
+      {"pressure", "N/m^2"},
+      {"elements", "-"},
+      {"divisions", "-"}};
+  for (const auto& [l, u] : sailLeaves)
+    if (leaf == l) return u;
+  return "";
+}
+
+// study.csv: one row per run with its values, status and metrics. The header names each
+// varied key with its unit ("sail.pretension.centroid_von_mises [Pa]"); the metrics carry
+// theirs in the name, in SI units (b1_tip_velocity_rms_m_s is in m/s; the tables of
+// monte_carlo_report.py print mm/s).
 std::string studyCsv(const Collected& c) {
   const Plan& plan = c.plan;
   std::ostringstream csv;
   csv << "index,sample,grid_point,seed";
-  for (const auto& col : plan.columns) csv << ',' << csvField(col);
+  for (const auto& col : plan.columns) {
+    const std::string unit = columnUnit(col);
+    csv << ',' << csvField(unit.empty() ? col : col + " [" + unit + "]");
+  }
   csv << ",status,reason";
   for (const auto& m : metricNames()) csv << ',' << m;
   csv << ",wall_time_s\n";

@@ -60,9 +60,10 @@ struct CsvTable {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
   std::string text;
+  // The column \p name, or "name [unit]" (study.csv names a varied key with its unit).
   int col(const std::string& name) const {
     for (size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return static_cast<int>(i);
+      if (header[i] == name || header[i].rfind(name + " [", 0) == 0) return static_cast<int>(i);
     throw std::runtime_error("no column " + name);
   }
 };

@@ -24,7 +24,9 @@ TEST(StudyCli, RunsCollectsAndRerunReproduces) {
   const nlohmann::json j = nlohmann::json::parse(readText(d / "out" / "study.json"));
   EXPECT_EQ(j["completed"], 4);
   double mx = -1;
-  for (const auto& row : t.rows) mx = std::max(mx, std::stod(row[t.col("settling_time_s")]));
+  for (const auto& row : t.rows)  // empty for a run that never settled (null in summary.json)
+    if (!row[t.col("settling_time_s")].empty())
+      mx = std::max(mx, std::stod(row[t.col("settling_time_s")]));
   EXPECT_DOUBLE_EQ(j["metrics"]["settling_time_s"]["max"].get<double>(), mx);
   EXPECT_EQ(j["grid"].size(), 2u);
   EXPECT_EQ(j["paired"][0]["metrics"]["b1_tip_velocity_rms_m_s"]["pairs"], 2);
