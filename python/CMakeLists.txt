@@ -83,7 +83,7 @@ if(SAIL_BUILD_TESTS)
   endif()
   set(_sail_py_model ${PROJECT_BINARY_DIR}/tests/scenario_paper_30.h5)  # scenarios fixture
   file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/tests/scratch)  # pytest creates --basetemp in it
-  foreach(name models scenario analyze run simulation controller checkpoint install)
+  foreach(name models scenario analyze run simulation controller checkpoint install interop)
     set(test py.${name})
     set(scratch ${PROJECT_BINARY_DIR}/tests/scratch/${test})
     add_test(NAME ${test}
@@ -95,6 +95,6 @@ if(SAIL_BUILD_TESTS)
       LABELS "python" TIMEOUT 600)
   endforeach()
   # These run the real 150 m sail from the scenarios fixture's 30-mode model.
-  set_tests_properties(py.analyze py.run py.simulation py.controller py.checkpoint PROPERTIES
+  set_tests_properties(py.analyze py.run py.simulation py.controller py.checkpoint py.interop PROPERTIES
     FIXTURES_REQUIRED scenario_model LABELS "python;integration")
 endif()

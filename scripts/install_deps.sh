@@ -21,6 +21,8 @@ PACKAGES=(
   pybind11-dev python3-pybind11 python3-dev  # the Python module sailsim (python/, docs/python.md)
   python3-numpy python3-pytest python3-yaml  # its arrays and its tests (pytest under ctest)
   python3-matplotlib python3-pandas  # docs/python.md example plots; RunResult.to_pandas()
+  octave                             # py.interop: timeseries.csv, model.h5, states.h5 read from Octave (csvread, load -hdf5)
+  python3-venv python3-setuptools python3-wheel  # pip install --no-build-isolation . (pyproject.toml, scripts/pip_install_check.sh)
   clang-14 libfuzzer-14-dev          # fuzz/: libFuzzer harnesses under ASan+UBSan (.ci/run)
   clang-format                       # the code's layout (.clang-format), checked by .ci/run
   valgrind                           # scripts/bench_instructions.py: instruction counts (callgrind; .ci/run)

@@ -5,16 +5,17 @@ Models (``export_model``, ``Model.load``), scenarios (``Scenario.load``/``from_d
 See docs/python.md.
 """
 
-import os
-import shutil
-import tempfile
+import os as _os
+import shutil as _shutil
+import tempfile as _tempfile
 
 from . import _sailsim
 from ._sailsim import Model, Scenario, Sensors, Simulation, analyze, export_model
+from ._sailsim import __version__, git_revision
 from .results import RunResult, read_run
 
 __all__ = ["Model", "Scenario", "Simulation", "Sensors", "RunResult", "export_model", "analyze",
-           "read_run", "run", "controller"]
+           "read_run", "run", "controller", "__version__", "git_revision"]
 
 BUILTIN_CONTROLLERS = ("attitude", "av1", "av2", "none")
 
@@ -24,16 +25,16 @@ def _ensure_fem_export_on_path():
     running executable or on the PATH); from Python the executable is the interpreter, so put
     the project's bin/ on the PATH: build/bin beside build/python/, or <prefix>/bin for an
     installed package (<prefix>/lib/pythonX.Y/site-packages/sailsim)."""
-    if shutil.which("fem_export"):
+    if _shutil.which("fem_export"):
         return
-    pkg = os.path.dirname(os.path.abspath(__file__))
+    pkg = _os.path.dirname(_os.path.abspath(__file__))
     for up in (2, 4):
         d = pkg
         for _ in range(up):
-            d = os.path.dirname(d)
-        cand = os.path.join(d, "bin")
-        if os.access(os.path.join(cand, "fem_export"), os.X_OK):
-            os.environ["PATH"] = cand + os.pathsep + os.environ.get("PATH", "")
+            d = _os.path.dirname(d)
+        cand = _os.path.join(d, "bin")
+        if _os.access(_os.path.join(cand, "fem_export"), _os.X_OK):
+            _os.environ["PATH"] = cand + _os.pathsep + _os.environ.get("PATH", "")
             return
 
 
@@ -91,12 +92,12 @@ def run(scenario, controller="av1", out=None, model=None, plots=None, states=Non
         raise ValueError("run: resume=True continues the run in out/<name>/: give out=")
     tmp = None
     if out is None:
-        tmp = tempfile.mkdtemp(prefix="sailsim-run-")
+        tmp = _tempfile.mkdtemp(prefix="sailsim-run-")
         out_dir = tmp
         plots = bool(plots)
         states = bool(states)
     else:
-        out_dir = os.fspath(out)
+        out_dir = _os.fspath(out)
     try:
         status, reason, run_dir = _sailsim._run(scenario, controller, out_dir, model, plots,
                                                 states, progress, rate, verbose, name, memory,
@@ -107,7 +108,7 @@ def run(scenario, controller="av1", out=None, model=None, plots=None, states=Non
         return result
     finally:
         if tmp is not None:
-            shutil.rmtree(tmp, ignore_errors=True)
+            _shutil.rmtree(tmp, ignore_errors=True)
 
 
 def _run_several(scenario, controllers, out, model, plots, states, progress, rate, verbose,
@@ -124,7 +125,7 @@ def _run_several(scenario, controllers, out, model, plots, states, progress, rat
             raise ValueError("run: controllers %d and %d are both named '%s' and would write the "
                              "same run folder %s/; give them distinct names "
                              "(sailsim.controller(f, name=...))"
-                             % (names[n], i, n, os.path.join(os.fspath(out or "<out>"), n)))
+                             % (names[n], i, n, _os.path.join(_os.fspath(out or "<out>"), n)))
         names[n] = i
     return [run(scenario, c.law, out=out, model=model, plots=plots, states=states,
                 progress=progress, rate=rate, verbose=verbose, name=c.name, memory=c.memory,

@@ -15,7 +15,11 @@ class RunResult:
     the sample times [s], ``result.columns`` the column names (units in the names: ``_deg``,
     ``_m_s``, ``_N``, ...; see docs/scenarios.md), ``result.summary`` the summary.json content
     as a dict, ``result.status`` its status ('completed', 'interrupted' or 'failed').
-    ``result.to_pandas()`` gives a DataFrame indexed by time (needs pandas).
+    ``result.to_pandas()`` gives a DataFrame indexed by time (needs pandas); the file itself is
+    a plain CSV (one header row, no comment lines: ``pandas.read_csv`` reads it as it is).
+    ``result.comments``: what the columns mean (summary.json, "timeseries": "notes").
+    ``summary["settling_time_s"]`` is None (and ``summary["settled"]`` False) for a run still
+    more than 1 deg off at its end.
     """
 
     def __init__(self, columns, data, summary, directory=None, comments=()):
@@ -108,4 +112,7 @@ def read_run(directory, _series_optional=False):
                 except json.JSONDecodeError as e:
                     raise ValueError("%s: not valid JSON: %s" % (summ, e)) from None
     header, data, comments = _read_csv(csv)
+    # timeseries.csv has no comment lines (a plain pandas.read_csv reads it); what they said
+    # is in summary.json. Files of earlier versions still have them.
+    comments = comments or list(summary.get("timeseries", {}).get("notes", []))
     return RunResult(header, data, summary, directory=directory, comments=comments)

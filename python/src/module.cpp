@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "common.h"
+#include "sail/common/version.h"
 
 namespace sailpy {
 
@@ -42,4 +43,6 @@ PYBIND11_MODULE(_sailsim, m) {
   sailpy::bindAnalyze(m);
   sailpy::bindController(m);
   sailpy::bindSimulation(m);
+  m.attr("__version__") = sail::projectVersion();
+  m.attr("git_revision") = sail::gitRevision();
 }
