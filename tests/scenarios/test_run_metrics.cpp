@@ -63,10 +63,10 @@ TEST(RunMetrics, ARunThatNeverSettledHasNoSettlingTime) {
   EXPECT_FALSE(r.settled);
   EXPECT_TRUE(std::isnan(r.settlingTime));
   EXPECT_DOUBLE_EQ(r.finalAttitudeErrorDeg, 102.0);
-  samples.back().errDeg = 1.0;  // exactly 1 deg at the end is settled
+  samples.back().errDeg = 1.0;  // exactly 1 deg at the end is settled (and not an excursion)
   sail::fillRunMetrics(r, samples);
   EXPECT_TRUE(r.settled);
-  EXPECT_DOUBLE_EQ(r.settlingTime, 999.0);
+  EXPECT_DOUBLE_EQ(r.settlingTime, std::floor(100 * std::log(30.0)));
 }
 
 TEST(RunMetrics, EnergyDriftOnlyWhenMeaningfulAndWindowFromTheFirstSample) {

@@ -23,11 +23,22 @@ TEST(StudyCli, RunsCollectsAndRerunReproduces) {
   // study.json statistics agree with the CSV.
   const nlohmann::json j = nlohmann::json::parse(readText(d / "out" / "study.json"));
   EXPECT_EQ(j["completed"], 4);
-  double mx = -1;
-  for (const auto& row : t.rows)  // empty for a run that never settled (null in summary.json)
-    if (!row[t.col("settling_time_s")].empty())
-      mx = std::max(mx, std::stod(row[t.col("settling_time_s")]));
-  EXPECT_DOUBLE_EQ(j["metrics"]["settling_time_s"]["max"].get<double>(), mx);
+  // A metric that some runs lack (settling_time_s: empty for a run that never settled, null
+  // in its summary) is counted over the runs that have it; the others agree run for run.
+  double mx = -1, errMax = -1;
+  int settled = 0;
+  for (const auto& row : t.rows) {
+    errMax = std::max(errMax, std::stod(row[t.col("final_attitude_error_deg")]));
+    if (row[t.col("settling_time_s")].empty()) continue;
+    ++settled;
+    mx = std::max(mx, std::stod(row[t.col("settling_time_s")]));
+  }
+  EXPECT_DOUBLE_EQ(j["metrics"]["final_attitude_error_deg"]["max"].get<double>(), errMax);
+  EXPECT_EQ(j["metrics"]["settling_time_s"]["n"].get<int>(), settled);
+  if (settled > 0)
+    EXPECT_DOUBLE_EQ(j["metrics"]["settling_time_s"]["max"].get<double>(), mx);
+  else  // 100 s into the 105 deg maneuver: none settled
+    EXPECT_TRUE(j["metrics"]["settling_time_s"]["max"].is_null());
   EXPECT_EQ(j["grid"].size(), 2u);
   EXPECT_EQ(j["paired"][0]["metrics"]["b1_tip_velocity_rms_m_s"]["pairs"], 2);
   EXPECT_TRUE(fs::exists(d / "out" / "plots" / "histograms.png"));
@@ -62,7 +73,7 @@ TEST(StudyCli, RunsCollectsAndRerunReproduces) {
   const nlohmann::json res = nlohmann::json::parse(readText(run1 / "result.json"));
   for (const char* m : {"final_attitude_error_deg", "settling_time_s", "mean_vane_rate_deg_s",
                         "peak_vane_rate_deg_s"})
-    EXPECT_EQ(again[m].get<double>(), res["metrics"][m].get<double>()) << m;
+    EXPECT_EQ(again[m], res["metrics"][m]) << m;  // numbers bit for bit; null (never settled)
   EXPECT_EQ(again["residual_vibration"]["b1_tip_velocity_rms_m_s"].get<double>(),
             res["metrics"]["b1_tip_velocity_rms_m_s"].get<double>());
   EXPECT_EQ(again["residual_vibration"]["s1_velocity_rms_m_s"].get<double>(),
