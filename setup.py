@@ -20,13 +20,17 @@ os.makedirs(os.path.join(ROOT, "build-pip"), exist_ok=True)  # setup.cfg: setupt
 
 
 def _cached_python(build_dir):
-    """The interpreter an existing build folder was configured for, or None."""
+    """The interpreter an existing build folder was configured for ("" when its cache does not
+    say), or None when the folder is not configured yet."""
     cache = os.path.join(build_dir, "CMakeCache.txt")
     if not os.path.isfile(cache):
         return None
     with open(cache, encoding="utf-8", errors="replace") as f:
-        m = re.search(r"^Python_EXECUTABLE:[A-Z]+=(.*)$", f.read(), re.M)
-    return m.group(1).strip() if m else None
+        text = f.read()
+    # python/CMakeLists.txt sets Python_EXECUTABLE as a plain variable; FindPython caches it
+    # as _Python_EXECUTABLE.
+    m = re.search(r"^_?Python_EXECUTABLE:[A-Z]+=(.*)$", text, re.M)
+    return m.group(1).strip() if m else ""
 
 
 class CMakeBuild(build_ext):
@@ -38,17 +42,18 @@ class CMakeBuild(build_ext):
         if not cmake:
             raise RuntimeError("sailsim: cmake not found (Debian: apt-get install cmake; or "
                                "bash scripts/install_deps.sh)")
-        configure = [cmake, "-S", ROOT, "-B", build_dir]
         cached = _cached_python(build_dir)
         here = os.path.realpath(sys.executable)
-        if cached is None:
-            configure += ["-DCMAKE_BUILD_TYPE=Release", "-DSAIL_BUILD_TESTS=OFF",
-                          "-DSAIL_BUILD_BENCHMARKS=OFF", "-DPython_EXECUTABLE=" + here]
-        elif os.path.realpath(cached) != here:
+        if cached is None:  # a new build folder: configure it for this interpreter
+            subprocess.check_call([cmake, "-S", ROOT, "-B", build_dir, "-DCMAKE_BUILD_TYPE=Release",
+                                   "-DSAIL_BUILD_TESTS=OFF", "-DSAIL_BUILD_BENCHMARKS=OFF",
+                                   "-DPython_EXECUTABLE=" + here])
+        elif cached and os.path.realpath(cached) != here:
             raise RuntimeError("sailsim: the build folder %s is configured for %s, not for this "
                                "interpreter %s; set SAILSIM_BUILD_DIR to another folder"
                                % (build_dir, cached, here))
-        subprocess.check_call(configure)
+        # An existing build folder (scripts/build.sh's build/) is used as configured: its
+        # options are never changed from here.
         subprocess.check_call([cmake, "--build", build_dir, "--target", "_sailsim", "-j", jobs])
         built = os.path.join(build_dir, "python", "sailsim")
         names = [n for n in os.listdir(built) if n.startswith("_sailsim") and n.endswith(".so")]
