@@ -15,6 +15,7 @@ sail_add_library(NAME render
     src/sail_view.cpp
     src/scene_builder.cpp
     src/state_history.cpp
+    src/vtk_export.cpp
   PUBLIC_DEPS sail::simbody_sail sail::modal_model sail_simbody_deps Eigen3::Eigen
   PRIVATE_DEPS PkgConfig::OSMESA PNG::PNG sail::hdf5_util nlohmann_json::nlohmann_json)
 # three.js for the HTML viewer (sail_render --html): Debian's libjs-three by default.

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages sailsim needs. Idempotent: when everything is present it only
 # checks (a second or so) and touches nothing. Needs root (or sudo) only when something is missing.
+# --paraview also installs ParaView for scripts/check_paraview.sh (not needed by CI: 93 packages,
+# 438 MB installed, about 1 min; docs/render.md "ParaView").
 set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config
@@ -14,6 +16,7 @@ PACKAGES=(
   ffmpeg                             # optional: MP4 from rendered frames
   libjs-three                        # three.js r111 (+ GLTFLoader, OrbitControls) inlined by sail_render --html
   chromium python3-pil               # browser test of the glTF viewer page (headless, software WebGL)
+  python3-meshio                     # reads sail_render --vtk files back in the tests (docs/render.md)
   slurm-wlm munge                    # optional: sail_sweep --executor slurm, scripts/local_slurm.sh, studies.slurm test
   bc                                 # scripts/sweep_scaling.sh arithmetic
   calculix-ccx                       # fem_import / fem_export --solver calculix and their tests
@@ -25,6 +28,9 @@ PACKAGES=(
   clang-format                       # the code's layout (.clang-format), checked by .ci/run
   valgrind                           # scripts/bench_instructions.py: instruction counts (callgrind; .ci/run)
 )
+if [ "${1:-}" = "--paraview" ]; then
+  PACKAGES+=(paraview python3-paraview xvfb xauth)  # pvbatch; Debian's ParaView renders through X
+fi
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

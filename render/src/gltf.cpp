@@ -12,9 +12,13 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "base64.h"
 #include "sail/common/errors.h"
 #include "sail/common/files.h"
+#include "sail/geometry/constants.h"
+#include "sail/render/camera.h"
 #include "sail/render/overlay.h"
+#include "sail/render/sail_view.h"
 
 #ifndef SAIL_THREE_JS_DIR
 #define SAIL_THREE_JS_DIR "/usr/share/javascript/three"
@@ -25,22 +29,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-std::string base64(const std::vector<std::uint8_t>& data) {
-  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((data.size() + 2) / 3 * 4);
-  for (std::size_t i = 0; i < data.size(); i += 3) {
-    const std::uint32_t b0 = data[i], b1 = i + 1 < data.size() ? data[i + 1] : 0,
-                        b2 = i + 2 < data.size() ? data[i + 2] : 0;
-    const std::uint32_t v = (b0 << 16) | (b1 << 8) | b2;
-    out += k[(v >> 18) & 63];
-    out += k[(v >> 12) & 63];
-    out += i + 1 < data.size() ? k[(v >> 6) & 63] : '=';
-    out += i + 2 < data.size() ? k[v & 63] : '=';
-  }
-  return out;
-}
 
 /// The binary buffer and the JSON arrays that describe it.
 struct Builder {
@@ -172,33 +160,78 @@ SailVertices sailVertices(const ModalModelData& d, int numNodes) {
   return v;
 }
 
-// Nodal displacements of every frame (unscaled) and the out-of-plane range of the membrane.
+// Nodal displacements of every frame (unscaled) and the out-of-plane colour range.
 struct FrameDisplacements {
   std::vector<Eigen::VectorXd> disp;
-  double wRange = 0;     // [m] largest |w| over the frames (1e-12 if none)
-  int mostDeformed = 0;  // the frame where it occurs
+  double wMin = 0, wMax = 0;  // [m] colour range (options.wRange, else over the frames' nodes)
+  int mostDeformed = 0;       // the frame of the largest |w| of a membrane node
 };
 
 FrameDisplacements frameDisplacements(const ModalModel& model, int modes,
                                       const std::vector<StateRecord>& frames,
-                                      const std::vector<int>& memNodes) {
+                                      const std::vector<int>& memNodes, const GltfOptions& opt) {
   const ModalModelData& d = model.data();
   const int nf = static_cast<int>(frames.size());
   FrameDisplacements fd;
   fd.disp.resize(nf);
-  double maxW = 0;
+  double maxW = 0, lo = 0, hi = 0;
   for (int f = 0; f < nf; ++f) {
     fd.disp[f] = modes > 0 ? Eigen::VectorXd(d.Phi_nodes.leftCols(modes) * frames[f].eta)
                            : Eigen::VectorXd::Zero(3 * model.numNodes());
     double m = 0;
     for (int k : memNodes) m = std::max(m, std::abs(fd.disp[f][3 * k + 2]));
+    for (int k = 0; k < model.numNodes(); ++k) {
+      lo = std::min(lo, fd.disp[f][3 * k + 2]);
+      hi = std::max(hi, fd.disp[f][3 * k + 2]);
+    }
     if (m > maxW) {
       maxW = m;
       fd.mostDeformed = f;
     }
   }
-  fd.wRange = maxW > 0 ? maxW : 1e-12;
+  if (opt.wRange[0] < opt.wRange[1]) {
+    lo = opt.wRange[0];
+    hi = opt.wRange[1];
+  }
+  if (!(hi > lo)) {  // a flat sail: a symmetric range around 0 (all one colour)
+    lo = -1e-12;
+    hi = 1e-12;
+  }
+  fd.wMin = lo;
+  fd.wMax = hi;
   return fd;
+}
+
+// The vanes of every frame: 3 vertices per vane (calcVaneTriangle_B at the frame's angles, moved
+// by the exaggerated displacement of the tip node), in B; base = the vanes at zero angles.
+struct VaneFrames {
+  std::vector<float> base;                 // 12 x 3
+  std::vector<std::vector<float>> offset;  // per frame: 12 x 3 morph displacements
+};
+
+VaneFrames vaneFrames(const ModalModel& model, const std::vector<StateRecord>& frames,
+                      const FrameDisplacements& fd, double exaggeration) {
+  VaneFrames v;
+  std::array<int, kNumVanes> tip;
+  for (int i = 0; i < kNumVanes; ++i) {
+    tip[i] = findTipNode(model, i);
+    for (const Eigen::Vector3d& p : calcVaneTriangle_B(model, i, 0, 0))
+      for (int c = 0; c < 3; ++c) v.base.push_back(float(p[c]));
+  }
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    std::vector<float> off;
+    for (int i = 0; i < kNumVanes; ++i) {
+      const Eigen::Vector3d move =
+          tip[i] >= 0 ? Eigen::Vector3d(exaggeration * fd.disp[f].segment<3>(3 * tip[i]))
+                      : Eigen::Vector3d::Zero();
+      const auto tri =
+          calcVaneTriangle_B(model, i, frames[f].alpha[2 * i], frames[f].alpha[2 * i + 1]);
+      for (const Eigen::Vector3d& p : tri)
+        for (int c = 0; c < 3; ++c) off.push_back(float(p[c] + move[c]) - v.base[off.size()]);
+    }
+    v.offset.push_back(off);
+  }
+  return v;
 }
 
 std::vector<float> positionsOf(const ModalModelData& d, const std::vector<int>& nodes,
@@ -210,17 +243,11 @@ std::vector<float> positionsOf(const ModalModelData& d, const std::vector<int>& 
   return p;
 }
 
-// Morph targets: all frames of a primitive in one buffer view.
-json addMorphTargets(Builder& b, const std::vector<int>& nodes, const FrameDisplacements& fd,
-                     double exaggeration) {
-  const int nf = static_cast<int>(fd.disp.size());
+// Morph targets given per frame (floats x 3 per vertex): all frames in one buffer view.
+json addTargets(Builder& b, const std::vector<std::vector<float>>& all) {
+  const int nf = static_cast<int>(all.size());
   json list = json::array();
-  const std::size_t bytes = nodes.size() * 3 * sizeof(float);
-  std::vector<std::vector<float>> all(nf);
-  for (int f = 0; f < nf; ++f)
-    for (int k : nodes)
-      for (int c = 0; c < 3; ++c)
-        all[f].push_back(static_cast<float>(exaggeration * fd.disp[f][3 * k + c]));
+  const std::size_t bytes = all.front().size() * sizeof(float);
   std::size_t first = 0;
   for (int f = 0; f < nf; ++f) {
     const std::size_t at = b.append(all[f].data(), bytes);
@@ -232,13 +259,45 @@ json addMorphTargets(Builder& b, const std::vector<int>& nodes, const FrameDispl
   return list;
 }
 
+// Morph targets of mesh nodes: exaggeration x Phi eta of each frame at \p nodes.
+json addMorphTargets(Builder& b, const std::vector<int>& nodes, const FrameDisplacements& fd,
+                     double exaggeration) {
+  const int nf = static_cast<int>(fd.disp.size());
+  std::vector<std::vector<float>> all(nf);
+  for (int f = 0; f < nf; ++f)
+    for (int k : nodes)
+      for (int c = 0; c < 3; ++c)
+        all[f].push_back(static_cast<float>(exaggeration * fd.disp[f][3 * k + c]));
+  return addTargets(b, all);
+}
+
+// The vanes' primitive (12 vertices, 4 triangles, unlit material 2).
+json addVanePrimitive(Builder& b, const VaneFrames& v) {
+  std::vector<float> color, normal;
+  for (std::size_t k = 0; k < v.base.size() / 3; ++k) {
+    color.insert(color.end(), {0.85f, 0.85f, 0.9f});
+    normal.insert(normal.end(), {0.f, 0.f, 1.f});
+  }
+  std::vector<std::uint32_t> idx;
+  for (std::uint32_t k = 0; k < v.base.size() / 3; ++k) idx.push_back(k);
+  json attr = {{"POSITION", b.floats(v.base, 3, true, 34962)},
+               {"NORMAL", b.floats(normal, 3, false, 34962)},
+               {"COLOR_0", b.floats(color, 3, false, 34962)}};
+  const int indices = b.indices(idx);
+  return {{"attributes", attr},
+          {"indices", indices},
+          {"material", 2},
+          {"mode", 4},
+          {"targets", addTargets(b, v.offset)}};
+}
+
 // The membrane and boom primitives of the sail mesh (attributes, indices, morph targets).
 json addSailPrimitives(Builder& b, const ModalModelData& d, const SailVertices& v,
                        const FrameDisplacements& fd, double exaggeration) {
   const bool booms = !v.boomIdx.empty();
   std::vector<float> memColor, memNormal, boomColor;
   for (int k : v.memNodes) {
-    const Rgb c = calcSmoothColor(fd.disp[fd.mostDeformed][3 * k + 2], -fd.wRange, fd.wRange);
+    const Rgb c = calcSmoothColor(fd.disp[fd.mostDeformed][3 * k + 2], fd.wMin, fd.wMax);
     memColor.insert(memColor.end(), {float(c[0]), float(c[1]), float(c[2])});
     memNormal.insert(memNormal.end(), {0.f, 0.f, 1.f});
   }
@@ -305,7 +364,7 @@ std::pair<int, int> addTriad(Builder& b, const ModalModelData& d, const GltfOpti
 
 // Animation samplers' accessors: key times, attitude (x, y, z, w), morph weights.
 struct AnimationAccessors {
-  int time, rotation, weights;
+  int time, rotation, weights, chase;
 };
 
 AnimationAccessors addAnimation(Builder& b, const std::vector<StateRecord>& frames,
@@ -320,7 +379,9 @@ AnimationAccessors addAnimation(Builder& b, const std::vector<StateRecord>& fram
     if (!(times[f] > times[f - 1]))
       throw sail::InputError("writeSailGltf(" + path + "): frame times must increase (frame " +
                              std::to_string(f) + ")");
-  Eigen::Vector4d prev(1, 0, 0, 0);
+  Eigen::Vector4d prev(1, 0, 0, 0), prevChase(1, 0, 0, 0);
+  std::vector<float> chase;
+  const Camera camera = Camera::makeSailView(1.0, Camera::Mode::ChaseBody);
   for (int f = 0; f < nf; ++f) {
     Eigen::Vector4d q = frames[f].q.head<4>();  // (w, x, y, z)
     const double n = q.norm();
@@ -330,17 +391,25 @@ AnimationAccessors addAnimation(Builder& b, const std::vector<StateRecord>& fram
     prev = q;
     rot.insert(rot.end(), {float(q[1]), float(q[2]), float(q[3]), float(q[0])});
     for (int g = 0; g < nf; ++g) weights.push_back(g == f ? 1.f : 0.f);
+    const SimTK::Quaternion qf =
+        camera.calcChaseRotation(SimTK::Rotation(SimTK::Quaternion(q[0], q[1], q[2], q[3])))
+            .convertRotationToQuaternion();
+    Eigen::Vector4d c(qf[0], qf[1], qf[2], qf[3]);
+    if (c.dot(prevChase) < 0) c = -c;
+    prevChase = c;
+    chase.insert(chase.end(), {float(c[1]), float(c[2]), float(c[3]), float(c[0])});
   }
   const int timeAcc = b.floats(times, 1, true);
   const int rotAcc = b.floats(rot, 4, false);
   const int weightAcc = b.floats(weights, 1, false);
-  return {timeAcc, rotAcc, weightAcc};
+  const int chaseAcc = b.floats(chase, 4, false);
+  return {timeAcc, rotAcc, weightAcc, chaseAcc};
 }
 
 // The glTF document: scene graph, meshes, materials, the animation and the embedded buffer.
 json gltfDocument(const Builder& b, const json& sailPrims, std::pair<int, int> triad,
                   const AnimationAccessors& anim, const std::vector<StateRecord>& frames,
-                  const GltfOptions& opt, double wRange) {
+                  const GltfOptions& opt, const FrameDisplacements& fd, double side) {
   const int nf = static_cast<int>(frames.size());
   std::vector<float> w0(nf, 0.f);
   w0[0] = 1.f;
@@ -354,6 +423,15 @@ json gltfDocument(const Builder& b, const json& sailPrims, std::pair<int, int> t
   json simTimes = json::array();
   for (const auto& fr : frames) simTimes.push_back(fr.time);
   const Eigen::Vector4d q0 = frames.front().q.head<4>().normalized();
+  // The PNG frames' chase camera (Camera::makeSailView) for this sail, its pose in F.
+  const Camera cam = Camera::makeSailView(side, Camera::Mode::ChaseBody);
+  auto vec = [](const SimTK::Vec3& v) { return json::array({v[0], v[1], v[2]}); };
+  const json camera = {{"position_F", vec(cam.getPosition())},
+                       {"target_F", vec(cam.getTarget())},
+                       {"up_F", vec(cam.getUp())},
+                       {"fovYDeg", cam.getFieldOfView() * 180 / 3.14159265358979323846},
+                       {"chaseLagFraction", cam.getChaseLagFraction()},
+                       {"chaseMaxTiltDeg", cam.getChaseMaxTilt() * 180 / 3.14159265358979323846}};
   return {{"asset",
            {{"version", "2.0"},
             {"generator", "sailsim sail_render"},
@@ -362,36 +440,47 @@ json gltfDocument(const Builder& b, const json& sailPrims, std::pair<int, int> t
               {"simTime", simTimes},
               {"playbackSeconds", opt.playbackSeconds},
               {"exaggeration", opt.exaggeration},
-              {"wRange", {-wRange, wRange}},
+              {"every", opt.every},
+              {"wRange", {fd.wMin, fd.wMax}},
+              {"legend", "w elastic [m]"},
+              {"camera", camera},
               {"captions", opt.captions}}}}},
+          {"extensionsUsed", {"KHR_materials_unlit"}},
           {"scene", 0},
           {"scenes", {{{"nodes", {0}}}}},
           {"nodes",
            {{{"name", "Ground (z up)"},
              {"rotation", {-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)}},
-             {"children", {1, 2}}},
+             {"children", {1, 2, 3}}},
             {{"name", "sail"}, {"mesh", 0}, {"rotation", {q0[1], q0[2], q0[3], q0[0]}}},
-            {{"name", "inertial"}, {"mesh", 1}}}},
+            {{"name", "inertial"}, {"mesh", 1}},
+            {{"name", "chase_frame"}}}},
           {"meshes", meshes},
           {"materials",
            {{{"name", "membrane"},
              {"doubleSided", true},
              {"pbrMetallicRoughness", {{"metallicFactor", 0.0}, {"roughnessFactor", 0.8}}}},
             {{"name", "lines"},
+             {"pbrMetallicRoughness", {{"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}},
+            {{"name", "vanes"},
+             {"doubleSided", true},
+             {"extensions", {{"KHR_materials_unlit", json::object()}}},
              {"pbrMetallicRoughness", {{"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}}},
           {"animations",
            {{{"name", "run"},
              {"samplers",
               {{{"input", anim.time}, {"output", anim.rotation}, {"interpolation", "LINEAR"}},
-               {{"input", anim.time}, {"output", anim.weights}, {"interpolation", "LINEAR"}}}},
+               {{"input", anim.time}, {"output", anim.weights}, {"interpolation", "LINEAR"}},
+               {{"input", anim.time}, {"output", anim.chase}, {"interpolation", "LINEAR"}}}},
              {"channels",
               {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "rotation"}}}},
-               {{"sampler", 1}, {"target", {{"node", 1}, {"path", "weights"}}}}}}}}},
+               {{"sampler", 1}, {"target", {{"node", 1}, {"path", "weights"}}}},
+               {{"sampler", 2}, {"target", {{"node", 3}, {"path", "rotation"}}}}}}}}},
           {"accessors", b.accessors},
           {"bufferViews", b.bufferViews},
           {"buffers",
            {{{"byteLength", b.bin.size()},
-             {"uri", "data:application/octet-stream;base64," + base64(b.bin)}}}}};
+             {"uri", "data:application/octet-stream;base64," + encodeBase64(b.bin)}}}}};
 }
 
 }  // namespace
@@ -403,12 +492,29 @@ void writeSailGltf(const ModalModel& model, int modes, const std::vector<StateRe
   checkGltfInputs(model, modes, frames, opt, path);
   const ModalModelData& d = model.data();
   const SailVertices v = sailVertices(d, model.numNodes());
-  const FrameDisplacements fd = frameDisplacements(model, modes, frames, v.memNodes);
+  const FrameDisplacements fd = frameDisplacements(model, modes, frames, v.memNodes, opt);
   Builder b;
-  const json sailPrims = addSailPrimitives(b, d, v, fd, opt.exaggeration);
+  json sailPrims = addSailPrimitives(b, d, v, fd, opt.exaggeration);
+  sailPrims.push_back(addVanePrimitive(b, vaneFrames(model, frames, fd, opt.exaggeration)));
   const std::pair<int, int> triad = addTriad(b, d, opt, path);
   const AnimationAccessors anim = addAnimation(b, frames, opt, path);
-  writeAtomically(path, gltfDocument(b, sailPrims, triad, anim, frames, opt, fd.wRange).dump());
+  writeAtomically(
+      path, gltfDocument(b, sailPrims, triad, anim, frames, opt, fd, calcSailSide(model)).dump());
+}
+
+double estimateGltfBytes(const ModalModel& model, int frames) {
+  const ModalModelData& d = model.data();
+  std::vector<bool> used(model.numNodes(), false);
+  for (int e = 0; e < d.triangles.rows(); ++e)
+    for (int c = 0; c < 3; ++c) used[d.triangles(e, c)] = true;
+  const double vertices = double(std::count(used.begin(), used.end(), true)) +
+                          4.0 * d.boom_segments.rows() + 3.0 * kNumVanes;
+  const double f = frames;
+  // Binary: morph targets, weights (f x f), rotations and times; JSON: 3 morph accessors of
+  // about 260 characters and a caption per frame; base64 is 4/3 of the binary.
+  const double binary = f * (12.0 * vertices + 4.0 * f + 36.0) + 36.0 * vertices +
+                        12.0 * d.triangles.rows() + 24.0 * d.boom_segments.rows();
+  return 4.0 / 3.0 * binary + f * (3 * 260.0 + 100.0) + 20000.0;
 }
 
 namespace {
@@ -421,10 +527,26 @@ const char* const kViewerHead = R"(<!DOCTYPE html>
  #bar{position:absolute;left:0;right:0;bottom:0;padding:8px 12px;background:rgba(0,0,0,.55);
       display:flex;gap:12px;align-items:center}
  #slider{flex:1} #info{position:absolute;left:12px;top:10px;white-space:pre;
-      background:rgba(0,0,0,.45);padding:6px 10px} button{font:14px sans-serif;width:80px}
+      background:rgba(0,0,0,.45);padding:6px 10px} button,select{font:14px sans-serif}
+ #play{width:80px}
+ #legend{position:absolute;right:14px;top:50%;transform:translateY(-50%);background:rgba(0,0,0,.45);
+      padding:8px 10px;text-align:center}
+ #legbody{display:flex;gap:6px;align-items:stretch;margin-top:6px}
+ #legbar{width:22px;height:260px;border:1px solid #999}
+ #leglabels{position:relative;width:70px;height:260px;text-align:left}
+ #leglabels span{position:absolute;left:0;transform:translateY(-50%);white-space:nowrap}
+ #nowebgl{display:none;position:absolute;left:10%;right:10%;top:30%;padding:20px;
+      background:#402020;border:1px solid #c66;font-size:16px;line-height:1.5}
 </style></head><body>
+<div id="nowebgl"><b>This viewer needs WebGL, which this browser does not provide.</b><br>
+Turn on hardware acceleration (or software WebGL) in the browser's settings, or open the page in
+another browser; the .gltf file written beside it opens in any glTF viewer (e.g. Blender).</div>
 <div id="info"></div>
+<div id="legend"><div id="legtitle">w elastic [m]</div><div id="legbody"><div id="legbar"></div>
+<div id="leglabels"><span id="legmax" style="top:0%"></span><span id="legzero"></span>
+<span id="legmin" style="top:100%"></span></div></div></div>
 <div id="bar"><button id="play">pause</button>
+<select id="view"><option value="chase">chase camera</option><option value="inertial">fixed in space</option></select>
 <input id="slider" type="range" min="0" max="1000" value="0"><span id="time"></span></div>
 <script type="application/json" id="gltf">)";
 
@@ -432,27 +554,63 @@ const char* const kViewerHead = R"(<!DOCTYPE html>
 const char* const kViewerScript = R"(
 // sailsim viewer: plays the glTF animation, recolours the membranes by the blended
 // out-of-plane displacement each frame, a slider sets the time, #t=F (0..1) a fixed time.
-const renderer = new THREE.WebGLRenderer({antialias: true, preserveDrawingBuffer: true});
+// The camera is the PNG frames' chase camera (extras.camera in the animated "chase_frame"),
+// orbit and zoom move it within that frame; "fixed in space" keeps it in Ground instead.
+function webglAvailable() {
+  try {
+    const c = document.createElement('canvas');
+    return !!(window.WebGLRenderingContext && (c.getContext('webgl') || c.getContext('experimental-webgl')));
+  } catch (e) { return false; }
+}
+function noWebgl(why) {
+  document.getElementById('nowebgl').style.display = 'block';
+  document.getElementById('bar').style.display = 'none';
+  document.getElementById('legend').style.display = 'none';
+  document.title = 'sailsim viewer: no WebGL';
+  if (why) console.log('no WebGL: ' + why);
+}
+function viridis(x) {
+  x = Math.min(1, Math.max(0, x)) * 16; const i = Math.min(15, Math.floor(x)), f = x - i;
+  const a = VIRIDIS[i], b = VIRIDIS[i + 1];
+  return [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2])];
+}
+function fmt(v) { return Math.abs(v) < 1e-300 ? '0' : Number(v).toPrecision(3); }
+function drawLegend(extras) {
+  const r = extras.wRange || [-1, 1], stops = [];
+  for (let i = 0; i <= 16; ++i) {
+    const c = VIRIDIS[i];
+    stops.push('rgb(' + Math.round(255 * c[0]) + ',' + Math.round(255 * c[1]) + ',' + Math.round(255 * c[2]) + ') ' + (100 * i / 16) + '%');
+  }
+  document.getElementById('legbar').style.background = 'linear-gradient(to top,' + stops.join(',') + ')';
+  document.getElementById('legtitle').textContent = extras.legend || 'w elastic [m]';
+  document.getElementById('legmax').textContent = fmt(r[1]);
+  document.getElementById('legmin').textContent = fmt(r[0]);
+  const z = document.getElementById('legzero'), f = (r[1] - 0) / (r[1] - r[0]);
+  if (r[0] < 0 && r[1] > 0 && f > 0.12 && f < 0.88) { z.style.top = (100 * f) + '%'; z.textContent = '- 0'; }
+}
+function startViewer() {
+let renderer;
+try {
+  renderer = new THREE.WebGLRenderer({antialias: true, preserveDrawingBuffer: true});
+} catch (e) { noWebgl(e); return; }
 renderer.setPixelRatio(window.devicePixelRatio);
 renderer.setSize(window.innerWidth, window.innerHeight);
-document.body.appendChild(renderer.domElement);
+document.body.insertBefore(renderer.domElement, document.body.firstChild);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0x070a16);
 scene.add(new THREE.AmbientLight(0xffffff, 0.45));
 const key = new THREE.DirectionalLight(0xffffff, 0.7);
 const camera = new THREE.PerspectiveCamera(35, window.innerWidth / window.innerHeight, 1, 1e5);
 camera.add(key); key.position.set(-1, 1, 1); scene.add(camera);
-const controls = new THREE.OrbitControls(camera, renderer.domElement);
+// The orbit camera lives in the chase frame F (Ground axes, z up); `camera` is it placed by F.
+const local = new THREE.PerspectiveCamera(35, window.innerWidth / window.innerHeight, 1, 1e5);
+let controls = null;  // made once the frame's up vector is known (OrbitControls reads it then)
 const slider = document.getElementById('slider'), playBtn = document.getElementById('play');
+const viewSel = document.getElementById('view');
 const timeLabel = document.getElementById('time'), info = document.getElementById('info');
 let mixer = null, action = null, clipLength = 1, playing = true, extras = {}, sailMesh = null;
-let baseZ = null, lastT = -1;
-const clock = new THREE.Clock();
-function viridis(x) {
-  x = Math.min(1, Math.max(0, x)) * 16; const i = Math.min(15, Math.floor(x)), f = x - i;
-  const a = VIRIDIS[i], b = VIRIDIS[i + 1];
-  return [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2])];
-}
+let baseZ = null, lastT = -1, chaseNode = null, rootNode = null;
+const clock = new THREE.Clock(), qTmp = new THREE.Quaternion();
 function recolour() {
   if (!sailMesh || !sailMesh.morphTargetInfluences) return;
   const g = sailMesh.geometry, pos = g.attributes.position, col = g.attributes.color;
@@ -481,6 +639,15 @@ function showTime(t) {
       '\ndeflection x ' + Number(extras.exaggeration || 1).toPrecision(4) + ', drag to orbit, wheel to zoom';
   slider.value = Math.round(1000 * f);
 }
+function placeCamera() {
+  if (controls) controls.update();
+  const frame = viewSel.value === 'chase' ? chaseNode : rootNode;
+  if (frame) frame.getWorldQuaternion(qTmp); else qTmp.set(0, 0, 0, 1);
+  camera.position.copy(local.position).applyQuaternion(qTmp);
+  camera.quaternion.copy(qTmp).multiply(local.quaternion);
+  camera.updateMatrixWorld(true);
+}
+function draw() { if (rootNode) rootNode.updateMatrixWorld(true); placeCamera(); renderer.render(scene, camera); }
 function setTime(t) { if (!mixer) return; mixer.setTime(t); lastT = t; recolour(); showTime(t); }
 playBtn.onclick = () => { playing = !playing; playBtn.textContent = playing ? 'pause' : 'play'; };
 slider.oninput = () => { playing = false; playBtn.textContent = 'play'; setTime(slider.value / 1000 * clipLength); };
@@ -488,25 +655,44 @@ function hashTime() {
   const m = /t=([0-9.]+)/.exec(window.location.hash);
   return m ? Math.min(1, Math.max(0, parseFloat(m[1]))) : null;
 }
+if (/view=inertial/.test(window.location.hash)) viewSel.value = 'inertial';
 window.addEventListener('hashchange', () => { const f = hashTime(); if (f !== null) { playing = false; playBtn.textContent = 'play'; setTime(f * clipLength); } });
 window.addEventListener('resize', () => {
-  camera.aspect = window.innerWidth / window.innerHeight; camera.updateProjectionMatrix();
+  camera.aspect = local.aspect = window.innerWidth / window.innerHeight;
+  camera.updateProjectionMatrix(); local.updateProjectionMatrix();
   renderer.setSize(window.innerWidth, window.innerHeight);
 });
 new THREE.GLTFLoader().parse(document.getElementById('gltf').textContent, '', (gltf) => {
   extras = (gltf.parser && gltf.parser.json.asset.extras) || {};
   scene.add(gltf.scene);
-  gltf.scene.traverse((o) => { if (o.isMesh && o.morphTargetInfluences && !sailMesh) sailMesh = o; });
+  gltf.scene.traverse((o) => {
+    if (o.isMesh && o.morphTargetInfluences && !sailMesh) sailMesh = o;
+    if (o.name === 'chase_frame') chaseNode = o;
+  });
+  rootNode = chaseNode ? chaseNode.parent : gltf.scene;
+  drawLegend(extras);
   if (sailMesh) {
     const p = sailMesh.geometry.attributes.position.array; baseZ = new Float32Array(p.length / 3);
     for (let v = 0; v < baseZ.length; ++v) baseZ[v] = p[3 * v + 2];
     if (sailMesh.material) { sailMesh.material.vertexColors = THREE.VertexColors; sailMesh.material.needsUpdate = true; }
   }
-  const box = new THREE.Box3().setFromObject(gltf.scene), size = box.getSize(new THREE.Vector3()).length();
-  const c = box.getCenter(new THREE.Vector3());
-  controls.target.copy(c);
-  // Oblique view from 35 deg above the initial sail plane (Ground z is glTF y).
-  camera.position.set(c.x + 0.55 * size, c.y + 0.75 * size, c.z + 1.0 * size); controls.update();
+  const cam = extras.camera, target = new THREE.Vector3();
+  if (cam) {
+    local.up.fromArray(cam.up_F); local.position.fromArray(cam.position_F);
+    target.fromArray(cam.target_F);
+    // The PNG frames are 16:9: a narrower page widens the vertical field to see as much across.
+    const aspect = window.innerWidth / window.innerHeight, wide = 16 / 9;
+    const fov = aspect >= wide ? cam.fovYDeg : 2 * Math.atan(Math.tan(cam.fovYDeg * Math.PI / 360) * wide / aspect) * 180 / Math.PI;
+    camera.fov = local.fov = fov;
+  } else {  // a glTF without the camera: an oblique view of its bounding box
+    const box = new THREE.Box3().setFromObject(gltf.scene), size = box.getSize(new THREE.Vector3()).length();
+    local.up.set(0, 0, 1); local.position.set(0.55 * size, -0.75 * size, 0.6 * size);
+  }
+  const d = local.position.distanceTo(target);
+  camera.near = local.near = d / 100; camera.far = local.far = d * 100;
+  camera.updateProjectionMatrix(); local.updateProjectionMatrix();
+  controls = new THREE.OrbitControls(local, renderer.domElement);
+  controls.target.copy(target);
   if (gltf.animations.length) {
     mixer = new THREE.AnimationMixer(gltf.scene);
     action = mixer.clipAction(gltf.animations[0]); action.play();
@@ -515,16 +701,17 @@ new THREE.GLTFLoader().parse(document.getElementById('gltf').textContent, '', (g
   const f = hashTime();
   if (f !== null) { playing = false; playBtn.textContent = 'play'; }
   setTime((f || 0) * clipLength);
-  renderer.render(scene, camera);
+  draw();
   document.title = 'sailsim viewer ready';
 }, (err) => { info.textContent = 'glTF error: ' + err; document.title = 'sailsim viewer error'; });
 function animate() {
   requestAnimationFrame(animate);
   if (mixer && playing) { let t = lastT + clock.getDelta(); if (t > clipLength) t = 0; setTime(t); } else clock.getDelta();
-  controls.update();
-  renderer.render(scene, camera);
+  draw();
 }
 animate();
+}
+if (webglAvailable()) startViewer(); else noWebgl('no WebGL context');
 </script></body></html>
 )";
 

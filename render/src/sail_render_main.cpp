@@ -22,6 +22,7 @@
 #include "sail/render/renderer.h"
 #include "sail/render/sail_view.h"
 #include "sail/render/state_history.h"
+#include "sail/render/vtk_export.h"
 
 namespace {
 
@@ -31,7 +32,8 @@ const char* kUsage =
     "sail_render --run DIR --frames OUTDIR [options]\n"
     "       sail_render --model FILE.h5 --mode K --out FILE.png [options]\n"
     "       sail_render --comparison DIR[,DIR...] [options]\n"
-    "       sail_render --run DIR --gltf FILE.gltf [--html FILE.html] [options]";
+    "       sail_render --run DIR --gltf FILE.gltf [--html FILE.html] [options]\n"
+    "       sail_render --run DIR --vtk OUTDIR | --model FILE.h5 --mode K --vtk OUTDIR";
 
 const char* kDescription = R"(Modes:
   sail_render --run DIR --frames OUTDIR [--every K] [--width W] [--height H] [--scale S]
@@ -68,10 +70,19 @@ const char* kDescription = R"(Modes:
               [--playback SECONDS] [--three-dir D]
   sail_render --model FILE.h5 --mode K --gltf FILE.gltf [--html FILE.html] [--steps N]
       Writes the run (every K-th state) or one period of the mode (N steps) as an animated
-      glTF 2.0 file (membranes and booms, displacement colours, one morph target per frame,
-      the attitude as a rotation animation; buffer embedded) and, with --html, a
-      self-contained viewer page (three.js from D, default Debian's libjs-three, inlined):
-      play/pause, time slider, orbit controls; FILE.html#t=0.5 opens it paused half-way.
+      glTF 2.0 file (membranes, booms and vanes, displacement colours, one morph target per
+      frame, the attitude as a rotation animation, the chase camera; buffer embedded) and,
+      with --html, a self-contained viewer page (three.js from D, default Debian's
+      libjs-three, inlined): play/pause, time slider, orbit controls, colour legend;
+      FILE.html#t=0.5 opens it paused half-way. Without --every, K is chosen so that at most
+      400 frames are written and each file stays under 50 MB (a browser opens it in seconds).
+  sail_render --run DIR --vtk OUTDIR [--every K] [--scale S]
+  sail_render --model FILE.h5 --mode K --vtk OUTDIR
+      ParaView files: the run as OUTDIR/<run>.pvd, a collection of OUTDIR/<run>/<run>_N.vtu
+      (every K-th state, K chosen as for --gltf unless given; point data displacement and
+      velocity, cell data srp_pressure), or the mode as OUTDIR/<model>_mode<K>.vtu.
+  The deflection exaggeration of a run (PNG frames, glTF, VTK field) is by default its largest
+  nodal displacement over every saved state drawn as 3 % of the sail side, whatever --every.
   Image size defaults to 1280 x 720. Progress goes to stderr; errors exit with status 1,
   usage errors with status 2.)";
 
@@ -110,7 +121,8 @@ class Args {
         {"--gltf", "FILE.gltf", "write the run or the mode as an animated glTF 2.0 file"},
         {"--html", "FILE.html", "with --gltf: a self-contained viewer page"},
         {"--playback", "SECONDS", "with --gltf: playback duration (default 20)"},
-        {"--three-dir", "D", "with --html: the three.js folder (default Debian's libjs-three)"}};
+        {"--three-dir", "D", "with --html: the three.js folder (default Debian's libjs-three)"},
+        {"--vtk", "OUTDIR", "write the run (.pvd + .vtu) or the mode (.vtu) for ParaView"}};
     for (const auto& f : flags) app.add_flag(f[0], f[1]);
     for (const auto& k : keys) app.add_option(k[0], values_[k[0]], k[2])->option_text(k[1]);
   }
@@ -175,16 +187,27 @@ void checkGltfArgs(const Args& args) {
   args.number("--playback", 20, 0.1, 1e6);
 }
 
+void reportSize(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  const double bytes = double(fs::file_size(path, ec));
+  std::cerr << "sail_render: wrote " << path << " (" << what << ", " << bytes / 1e6 << " MB)\n";
+  if (!ec && bytes > sail::kGltfSizeLimitBytes)
+    std::cerr << "sail_render: warning: " << path << " is larger than "
+              << sail::kGltfSizeLimitBytes / 1e6
+              << " MB: browsers may take long to open it; a larger --every makes it smaller\n";
+}
+
 void writeGltfAndViewer(const Args& args, const sail::ModalModel& model, int modes,
                         const std::vector<sail::StateRecord>& frames, sail::GltfOptions opt) {
   opt.playbackSeconds = args.number("--playback", 20, 0.1, 1e6);
   const std::string gltf = args.str("--gltf");
   sail::writeSailGltf(model, modes, frames, opt, gltf);
-  std::cerr << "sail_render: wrote " << gltf << " (" << frames.size() << " frames)\n";
+  reportSize(gltf, std::to_string(frames.size()) + " frames, every " + std::to_string(opt.every) +
+                       ". saved state");
   if (args.has("--html")) {
     sail::writeViewerHtml(gltf, args.str("--html"),
                           args.str("--three-dir", sail::defaultThreeJsDir()));
-    std::cerr << "sail_render: wrote " << args.str("--html") << "\n";
+    reportSize(args.str("--html"), "viewer page");
   }
 }
 
@@ -213,26 +236,54 @@ sail::ModalModel loadRunModel(const Args& args, const fs::path& runDir,
   return model;
 }
 
-// --scale, or the largest displacement of the whole run drawn as 3 % of the sail side.
-double runExaggeration(const Args& args, const sail::ModalModel& model, int modes,
-                       const sail::StateHistory& history, int every) {
-  double scale = args.number("--scale", 0, 1e-12, 1e12);
-  if (!args.has("--scale")) {
-    double maxDisp = 0;
-    const sail::ModalModel used = model.truncated(modes);
-    for (int i = 0; i < history.numRows(); i += every)
-      maxDisp = std::max(maxDisp, sail::calcMaxNodalDisplacement(used, history.eta.row(i)));
-    scale = maxDisp > 0 ? 0.03 * sail::calcSailSide(model) / maxDisp : 1.0;
-  }
-  return scale;
+// --scale, or the largest displacement of the whole run (every saved state, whatever --every)
+// drawn as 3 % of the sail side: the PNG frames, the glTF and the VTK field of one run agree.
+double runExaggeration(const Args& args, const sail::ModalModel& model,
+                       const sail::RunDeformation& deformation) {
+  if (args.has("--scale")) return args.number("--scale", 0, 1e-12, 1e12);
+  return sail::calcRunExaggeration(model, deformation);
+}
+
+// The states --gltf and --vtk write: --every K, else every K-th with K the smallest that keeps
+// at most kGltfDefaultFrames frames and the viewer page under kGltfSizeLimitBytes.
+int exportEvery(const Args& args, const sail::ModalModel& model, int rows) {
+  if (args.has("--every")) return args.integer("--every", 1, 1, 1000000);
+  const double threeJs = 1.2e6;  // three.js, its loader and controls, inlined in the page
+  int every = std::max(1, (rows + sail::kGltfDefaultFrames - 1) / sail::kGltfDefaultFrames);
+  while (every < rows && sail::estimateGltfBytes(model, (rows + every - 1) / every) + threeJs >
+                             sail::kGltfSizeLimitBytes)
+    ++every;
+  return every;
+}
+
+std::vector<sail::StateRecord> everyRow(const sail::StateHistory& history, int every) {
+  std::vector<sail::StateRecord> rows;
+  for (int i = 0; i < history.numRows(); i += every) rows.push_back(history.row(i));
+  return rows;
+}
+
+void writeRunVtk(const Args& args, const sail::ModalModel& model, int modes,
+                 const sail::StateHistory& history, int every, double scale,
+                 const fs::path& runDir) {
+  sail::VtkOptions opt;
+  opt.exaggeration = scale;
+  fs::path leaf = runDir.lexically_normal();
+  if (leaf.filename().empty()) leaf = leaf.parent_path();
+  const std::string name = leaf.filename().empty() ? "run" : leaf.filename().string();
+  const std::string pvd = sail::writeSailVtkSeries(model, modes, everyRow(history, every), opt,
+                                                   args.str("--vtk"), name);
+  std::cerr << "sail_render: wrote " << pvd << " (" << (history.numRows() + every - 1) / every
+            << " pieces, every " << every << ". saved state)\n";
 }
 
 void writeRunGltf(const Args& args, const sail::ModalModel& model, int modes,
                   const sail::StateHistory& history, int every, double scale,
-                  const fs::path& runDir) {
+                  const sail::RunDeformation& deformation, const fs::path& runDir) {
   std::vector<sail::StateRecord> rows;
   sail::GltfOptions opt;
   opt.exaggeration = scale;
+  opt.every = every;
+  opt.wRange = {deformation.wMin, deformation.wMax};
   opt.title = "run " + runDir.filename().string() + ": " + history.info.scenario + " / " +
               history.info.controller;
   for (int i = 0; i < history.numRows(); i += every) {
@@ -344,10 +395,10 @@ void renderRunFrames(const Args& args, const sail::ModalModel& model, int modes,
 int runHistory(const Args& args) {
   const fs::path runDir = args.str("--run");
   checkGltfArgs(args);
-  if (!args.has("--frames") && !args.has("--gltf"))
-    throw UsageError("--run needs --frames OUTDIR and/or --gltf FILE.gltf");
+  if (!args.has("--frames") && !args.has("--gltf") && !args.has("--vtk"))
+    throw UsageError("--run needs --frames OUTDIR, --gltf FILE.gltf and/or --vtk OUTDIR");
   // Every argument is checked before any file is read.
-  const int every = args.integer("--every", 1, 1, 1000000);
+  args.integer("--every", 1, 1, 1000000);
   args.integer("--width", 1280, 1, 8192);
   args.integer("--height", 720, 1, 8192);
   parseCamera(args.str("--camera", "chase"));
@@ -361,11 +412,13 @@ int runHistory(const Args& args) {
   std::string modelPath;
   const sail::ModalModel model = loadRunModel(args, runDir, history, modelPath);
   const int modes = history.info.modes > 0 ? history.info.modes : model.numModes();
-  const double scale = runExaggeration(args, model, modes, history, every);
-  if (args.has("--gltf")) {
-    writeRunGltf(args, model, modes, history, every, scale, runDir);
-    if (!args.has("--frames")) return 0;
-  }
+  const sail::RunDeformation deformation = sail::calcRunDeformation(model, history.eta);
+  const double scale = runExaggeration(args, model, deformation);
+  const int every = exportEvery(args, model, history.numRows());
+  if (args.has("--gltf"))
+    writeRunGltf(args, model, modes, history, every, scale, deformation, runDir);
+  if (args.has("--vtk")) writeRunVtk(args, model, modes, history, every, scale, runDir);
+  if (!args.has("--frames")) return 0;
   renderRunFrames(args, model, modes, scale, history, runDir, modelPath);
   return 0;
 }
@@ -473,9 +526,10 @@ void writeModeGltf(const Args& args, const sail::ModalModel& model, const Eigen:
 int renderMode(const Args& args) {
   if (!args.has("--mode")) throw UsageError("--model needs --mode K");
   checkGltfArgs(args);
-  if (!args.has("--out") && !args.has("--animate") && !args.has("--gltf"))
+  if (!args.has("--out") && !args.has("--animate") && !args.has("--gltf") && !args.has("--vtk"))
     throw UsageError(
-        "--model needs --out FILE.png (and/or --animate --frames OUTDIR, --gltf FILE.gltf)");
+        "--model needs --out FILE.png (and/or --animate --frames OUTDIR, --gltf FILE.gltf, "
+        "--vtk OUTDIR)");
   // Every argument is checked before any file is read.
   const std::string modelPath = args.str("--model");
   const int k = args.integer("--mode", 1, 1, 1000000);
@@ -519,6 +573,14 @@ int renderMode(const Args& args) {
     return view.render(renderer, camera, o);
   };
   if (args.has("--gltf")) writeModeGltf(args, model, unit, f, steps, scale, title, buf, modelPath);
+  if (args.has("--vtk")) {
+    sail::VtkOptions vopt;
+    vopt.exaggeration = scale;
+    const std::string name = fs::path(modelPath).stem().string() + "_mode" + std::to_string(k);
+    std::cerr << "sail_render: wrote "
+              << sail::writeModeVtk(model, k, vopt, args.str("--vtk"), name) << " (" << title
+              << ")\n";
+  }
   if (args.has("--out")) {
     sail::writePng(frame(1.0), args.str("--out"));
     std::cerr << "sail_render: wrote " << args.str("--out") << " (" << title << ")\n";

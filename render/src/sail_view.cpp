@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 #include "sail/common/choices.h"
 #include "sail/common/errors.h"
 #include "sail/geometry/constants.h"
+#include "sail/geometry/frames.h"
 #include "sail/simbody_sail/colormap.h"
 
 namespace sail {
@@ -187,6 +189,63 @@ double calcMaxNodalDisplacement(const ModalModel& model, const Eigen::VectorXd& 
   double m = 0;
   for (int i = 0; i < model.numNodes(); ++i) m = std::max(m, d.segment<3>(3 * i).norm());
   return m;
+}
+
+RunDeformation calcRunDeformation(
+    const ModalModel& model,
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& eta) {
+  RunDeformation r;
+  if (model.numNodes() == 0 || eta.cols() == 0 || eta.rows() == 0) return r;
+  const auto phi = model->Phi_nodes.leftCols(eta.cols());
+  r.wMin = std::numeric_limits<double>::max();
+  r.wMax = std::numeric_limits<double>::lowest();
+  // Blocks of rows: one matrix product per block (the 5001 states of the paper run in ~0.5 s).
+  const int block = 128;
+  for (Eigen::Index first = 0; first < eta.rows(); first += block) {
+    const Eigen::Index n = std::min<Eigen::Index>(block, eta.rows() - first);
+    const Eigen::MatrixXd d = phi * eta.middleRows(first, n).transpose();
+    for (Eigen::Index c = 0; c < n; ++c)
+      for (int i = 0; i < model.numNodes(); ++i) {
+        r.maxDisplacement = std::max(r.maxDisplacement, d.col(c).segment<3>(3 * i).norm());
+        r.wMin = std::min(r.wMin, d(3 * i + 2, c));
+        r.wMax = std::max(r.wMax, d(3 * i + 2, c));
+      }
+  }
+  return r;
+}
+
+double calcRunExaggeration(const ModalModel& model, const RunDeformation& deformation) {
+  return deformation.maxDisplacement > 0 ? 0.03 * calcSailSide(model) / deformation.maxDisplacement
+                                         : 1.0;
+}
+
+std::array<Eigen::Vector3d, 3> calcVaneTriangle_B(const ModalModel& model, int vane, double alpha1,
+                                                  double alpha2) {
+  if (vane < 0 || vane >= kNumVanes)
+    throw sail::InputError("calcVaneTriangle_B: vane = " + std::to_string(vane) +
+                           " outside [0, 3]");
+  const Eigen::Vector3d tip = model->p_tip_B.row(vane).transpose();
+  const double leg = std::sqrt(2.0 * model->vane_area);
+  const Eigen::Matrix3d R_BV =
+      calcR_BK(vane + 1) * (Eigen::AngleAxisd(alpha1, Eigen::Vector3d::UnitX()) *
+                            Eigen::AngleAxisd(alpha2, Eigen::Vector3d::UnitY()))
+                               .toRotationMatrix();
+  return {tip, tip + R_BV * Eigen::Vector3d(1, 1, 0).normalized() * leg,
+          tip + R_BV * Eigen::Vector3d(1, -1, 0).normalized() * leg};
+}
+
+int findTipNode(const ModalModel& model, int vane) {
+  const double tol = 1e-6 * std::max(1.0, model->boom_length);
+  int found = -1;
+  double best = tol;
+  for (int k = 0; k < model.numNodes(); ++k) {
+    const double dist = (model->nodes.row(k) - model->p_tip_B.row(vane)).norm();
+    if (dist <= best) {
+      best = dist;
+      found = k;
+    }
+  }
+  return found;
 }
 
 struct SailView::Parts {

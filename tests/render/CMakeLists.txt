@@ -35,15 +35,31 @@ if(TARGET fem_export AND TARGET sail_fem_export)
     PROPERTIES LABELS integration FIXTURES_REQUIRED simbody_sail_paper_model)
   add_dependencies(test_render_comparison sail_render_cli)
 
-  # glTF export checked by an independent Python reader (h5py, numpy: Debian python3 packages)
-  # and the HTML viewer in headless Chromium (scripts/install_deps.sh installs chromium).
+  # The README's viewer command on the main job's av1 run (or a short real run of the paper
+  # maneuver when that run is not there), the glTF checked by an independent Python reader
+  # (h5py, numpy: Debian python3 packages) and the page in headless Chromium
+  # (scripts/install_deps.sh installs chromium).
   add_test(NAME render.gltf_viewer
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.py
             --sail-render $<TARGET_FILE:sail_render_cli>
+            --sail-run $<TARGET_FILE:sail_run>
+            --scenario ${PROJECT_SOURCE_DIR}/scenarios/configs/paper_maneuver.yaml
+            --main-run ${PROJECT_SOURCE_DIR}/out/paper_maneuver/av1
             --model ${PROJECT_BINARY_DIR}/tests/simbody_sail/paper_150m_100modes.h5
             --scratch ${PROJECT_BINARY_DIR}/tests/scratch/render_gltf_viewer
             --checker ${CMAKE_CURRENT_SOURCE_DIR}/gltf_check.py)
   set_tests_properties(render.gltf_viewer PROPERTIES LABELS integration TIMEOUT 300
+    FIXTURES_REQUIRED simbody_sail_paper_model)
+  add_dependencies(test_render_comparison sail_run)
+
+  # ParaView files (sail_render --vtk) read back with meshio (Debian python3-meshio); ParaView
+  # itself loads them in scripts/check_paraview.sh (its install is too heavy for CI).
+  add_test(NAME render.vtk_meshio
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vtk_test.py
+            --sail-render $<TARGET_FILE:sail_render_cli>
+            --model ${PROJECT_BINARY_DIR}/tests/simbody_sail/paper_150m_100modes.h5
+            --scratch ${PROJECT_BINARY_DIR}/tests/scratch/render_vtk_meshio)
+  set_tests_properties(render.vtk_meshio PROPERTIES LABELS integration TIMEOUT 120
     FIXTURES_REQUIRED simbody_sail_paper_model)
 endif()
 # Videos that lie about their state (issue 27 items 14, 15): failed, interrupted and

@@ -4,8 +4,9 @@ C++ writer): checks the structure against the glTF 2.0 specification (buffers, v
 accessors in bounds, min/max equal to the data, indices in range, morph target counts,
 animation sampler lengths and increasing times, unit quaternions) and the content against an
 independent computation from the run's states.h5 and the model file (h5py): every morph target
-is exaggeration x Phi_nodes eta of its frame at the node the vertex sits on, and the rotation
-keys are the saved attitude quaternions.
+is exaggeration x Phi_nodes eta of its frame at the node the vertex sits on, the vanes are the
+plugin's triangles at the saved vane angles, the rotation keys are the saved attitude
+quaternions and the chase-frame keys the chase camera's rotation R(a, theta - g(theta)).
 
 usage: gltf_check.py FILE.gltf [--states STATES.h5 --model MODEL.h5 --every K]
 Exit 0 when every check passes; prints each failure and exits 1 otherwise."""
@@ -123,15 +124,70 @@ def check_structure(doc, buffers):
     return data, sail
 
 
+def rot(axis, angle):
+    c, s = np.cos(angle), np.sin(angle)
+    if axis == 0:
+        return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def vane_triangles(tips, area, alpha):
+    """The vanes as docs/render.md describes them: right angle at the tip, legs sqrt(2 A_v) at
+    +-45 deg from the vane x axis, R_BV = R_BK R1(a1) R2(a2), R_BK columns (d, z x d, z)."""
+    out = []
+    leg = np.sqrt(2 * area)
+    for i in range(4):
+        d = tips[i] / np.linalg.norm(tips[i])
+        z = np.array([0.0, 0.0, 1.0])
+        r_bk = np.column_stack([d, np.cross(z, d), z])
+        r_bv = r_bk @ rot(0, alpha[2 * i]) @ rot(1, alpha[2 * i + 1])
+        a = r_bv @ (np.array([1.0, 1.0, 0.0]) / np.sqrt(2)) * leg
+        b = r_bv @ (np.array([1.0, -1.0, 0.0]) / np.sqrt(2)) * leg
+        out += [tips[i], tips[i] + a, tips[i] + b]
+    return np.array(out)
+
+
+def chase_quaternion(q, lag, max_tilt):
+    """R_IF = R(a, theta - g(theta)), g = gMax tanh(c theta / gMax), as (x, y, z, w)."""
+    w = np.clip(abs(q[0]), -1, 1)
+    v = q[1:4] * (1 if q[0] >= 0 else -1)
+    theta = 2 * np.arccos(w)
+    if np.linalg.norm(v) < 1e-12:
+        return np.array([0, 0, 0, 1.0])
+    a = v / np.linalg.norm(v)
+    phi = theta - max_tilt * np.tanh(lag * theta / max_tilt)
+    return np.concatenate([a * np.sin(phi / 2), [np.cos(phi / 2)]])
+
+
+def check_vanes(doc, data, mesh, scale, alpha, disp_of, tips, area, nodes):
+    prim = mesh["primitives"][2]
+    base = data[prim["attributes"]["POSITION"]]
+    check(base.shape == (12, 3), f"vane primitive has {base.shape[0]} vertices, expected 12")
+    tip_node = [int(np.argmin(((nodes - t) ** 2).sum(axis=1))) for t in tips]
+    worst = 0.0
+    for k in range(0, len(alpha), max(1, len(alpha) // 7)):
+        want = vane_triangles(tips, area, alpha[k])
+        disp = disp_of(k)
+        for i in range(4):
+            want[3 * i:3 * i + 3] += scale * disp[tip_node[i]]
+        got = base + data[prim["targets"][k]["POSITION"]]
+        worst = max(worst, np.abs(got - want).max())
+    check(worst < 1e-3, f"vane vertices differ from the plugin's vanes by {worst:.3g} m")
+    return worst
+
+
 def check_content(doc, data, states_path, model_path, every):
     import h5py
     with h5py.File(states_path, "r") as f:
         q = f["q"][:][::every]
         eta = f["eta"][:][::every]
         times = f["time"][:][::every]
+        alpha = f["alpha"][:][::every]
     with h5py.File(model_path, "r") as f:
         nodes = f["nodes"][:]
         phi = f["Phi_nodes"][:]  # (nodes, 3, N): row 3 i + k of Phi is node i, axis k
+        tips = f["p_tip_B"][:]
+        area = float(f["vane_area"][()])
     phi = phi.reshape(3 * nodes.shape[0], -1)[:, :eta.shape[1]]
     extras = doc["asset"]["extras"]
     scale = extras["exaggeration"]
@@ -152,14 +208,29 @@ def check_content(doc, data, states_path, model_path, every):
         err = max(min(np.abs(got[v] - disp[c]).max() for c in cs) for v, cs in enumerate(cand))
         worst = max(worst, err / max(1e-9, np.abs(disp).max()))
     check(worst < 1e-5, f"morph targets differ from scale x Phi eta by {worst:.3g} (relative)")
+    vane_err = check_vanes(doc, data, mesh, scale, alpha,
+                           lambda k: (phi @ eta[k]).reshape(-1, 3), tips, area, nodes)
     anim = doc["animations"][0]
+    names = [n.get("name") for n in doc["nodes"]]
+    cam = extras["camera"]
     for ch in anim["channels"]:
-        if ch["target"]["path"] == "rotation":
-            rot = data[anim["samplers"][ch["sampler"]]["output"]]
+        if ch["target"]["path"] != "rotation":
+            continue
+        keys = data[anim["samplers"][ch["sampler"]]["output"]]
+        if names[ch["target"]["node"]] == "sail":
             ref = np.column_stack([q[:, 1], q[:, 2], q[:, 3], q[:, 0]])
-            dots = np.abs((rot * ref).sum(axis=1)) / np.linalg.norm(ref, axis=1)
-            check(np.all(dots > 1 - 1e-6), "rotation keys differ from states.h5 quaternions")
-    print(f"content: {len(times)} frames, morph targets match Phi eta to {worst:.2g}")
+            what = "rotation keys differ from states.h5 quaternions"
+        else:
+            check(names[ch["target"]["node"]] == "chase_frame", "a rotation of an unknown node")
+            qn = q[:, :4] / np.linalg.norm(q[:, :4], axis=1)[:, None]
+            ref = np.array([chase_quaternion(r, cam["chaseLagFraction"],
+                                             np.radians(cam["chaseMaxTiltDeg"])) for r in qn])
+            what = "chase-frame keys differ from the chase camera's rotation"
+        dots = np.abs((keys * ref).sum(axis=1)) / np.linalg.norm(ref, axis=1)
+        check(np.all(dots > 1 - 1e-6), what)
+    check("chase_frame" in names, "no chase_frame node")
+    print(f"content: {len(times)} frames, morph targets match Phi eta to {worst:.2g}, "
+          f"vanes to {vane_err:.2g} m")
 
 
 def main():

@@ -1,143 +1,202 @@
 #!/usr/bin/python3
-"""End-to-end test of `sail_render --gltf/--html` on the real paper sail:
-1. writes a states.h5 (with h5py, from the documented schema) of the paper model: the sail
-   turning 100 deg about a tilted axis while three modes ring;
-2. runs sail_render --run ... --gltf --html, and --model ... --mode 7 --gltf;
-3. validates both glTF files with gltf_check.py (independent reader; the run's morph targets
-   and rotations against states.h5 and the model);
-4. loads the viewer page in headless Chromium (software WebGL, SwiftShader) at #t=0 and #t=0.9
-   (the hash sets the animation time and pauses it), takes screenshots and checks that the sail
-   is drawn (membrane pixels: neither background nor grey) and that the picture changed.
+"""End-to-end test of the 3-D view on the real 150 m paper sail (docs/render.md, "glTF 2.0 and
+the HTML viewer"):
+1. the run: the main job's out/paper_maneuver/av1 (--main-run) when it is there with its model,
+   else a short real run of the paper maneuver with sail_run (av1, --duration, the fixture's
+   100-mode model);
+2. the README's command as written, `sail_render --run out/paper_maneuver/av1 --gltf run.gltf
+   --html run.html`, in a folder where out/paper_maneuver/av1 is that run;
+3. both files under the documented 50 MB; the exaggeration is the documented one (largest nodal
+   displacement of every saved state as 3 % of the sail side, computed here with h5py) and the
+   one of the PNG frames sail_render draws of the same run (a few frames, --every 2000);
+4. gltf_check.py (independent reader: structure, morph targets = scale x Phi eta, vanes, attitude
+   and chase-camera keys);
+5. headless Chromium (software WebGL): at #t=0 and #t=0.6 the membranes cover >= 10 % of the
+   800 x 600 page (the chase camera sees the face; the old Ground-fixed camera drew a dot), the
+   picture changes, the legend bar is drawn with viridis colours and its labels are the run's
+   range; with WebGL turned off the page shows its message;
+6. the mode glTF and a usage error.
 
-usage: viewer_test.py --sail-render BIN --model MODEL.h5 --scratch DIR --checker gltf_check.py"""
+usage: viewer_test.py --sail-render BIN --sail-run BIN --model MODEL.h5 --scenario YAML
+                      --main-run DIR --scratch DIR --checker gltf_check.py"""
 import argparse
+import json
 import os
+import re
 import shutil
-import tempfile
 import subprocess
 import sys
+import tempfile
+import time
 
 import h5py
 import numpy as np
 from PIL import Image
 
 CHROMIUM = os.environ.get("SAIL_CHROMIUM", "/usr/bin/chromium")
+LIMIT = 50e6
+README_COMMAND = ["--run", "out/paper_maneuver/av1", "--gltf", "run.gltf", "--html", "run.html"]
 
 
-def write_states(path, model_path, modes, frames=30):
-    t = np.linspace(0.0, 580.0, frames)
-    axis = np.array([0.6, -0.3, 0.74])
-    axis /= np.linalg.norm(axis)
-    ang = np.radians(100.0) * t / t[-1]
-    q = np.zeros((frames, 7))
-    q[:, 0] = np.cos(ang / 2)
-    q[:, 1:4] = np.sin(ang / 2)[:, None] * axis
-    q[:, 4:7] = 0.0
-    eta = np.zeros((frames, modes))
-    for k, (amp, w) in enumerate([(0.8, 0.05), (0.5, 0.11), (0.3, 0.02)]):
-        eta[:, k] = amp * np.sin(w * t)
-    with h5py.File(path, "w") as f:
-        for name, data in [("time", t), ("q", q), ("u", np.zeros((frames, 6))), ("eta", eta),
-                           ("eta_dot", np.zeros((frames, modes))), ("alpha", np.zeros((frames, 8)))]:
-            shape = (None,) + data.shape[1:]
-            f.create_dataset(name, data=data, maxshape=shape, chunks=True)
-        f.attrs["model_file"] = model_path
-        f.attrs["modes"] = np.int32(modes)
-        f.attrs["controller"] = "demo"
-        f.attrs["scenario"] = "viewer_test"
-        f.attrs["schema_version"] = np.int32(1)
-
-
-def run(cmd):
+def run(cmd, cwd=None):
     print("+", " ".join(cmd), flush=True)
-    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=240)
+    t0 = time.time()
+    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                       timeout=280, cwd=cwd)
     if r.returncode != 0:
         print(r.stdout)
         raise SystemExit(f"command failed with status {r.returncode}: {' '.join(cmd)}")
+    print(f"  ({time.time() - t0:.1f} s)")
     return r.stdout
 
 
-def screenshot(html, fraction, out, profile):
-    if os.path.exists(out):
-        os.remove(out)
+def chromium(args, profile):
     cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
            "--no-first-run", "--disable-background-networking", "--disable-component-update",
-           "--disable-sync", "--user-data-dir=" + profile, "--use-gl=swiftshader",
-           "--enable-unsafe-swiftshader", "--window-size=800,600", "--hide-scrollbars",
-           "--virtual-time-budget=20000", "--screenshot=" + out,
-           "file://" + os.path.abspath(html) + f"#t={fraction}"]
-    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
+           "--disable-sync", "--user-data-dir=" + profile, "--window-size=800,600",
+           "--hide-scrollbars", "--virtual-time-budget=20000"] + args
+    return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                          timeout=200)
+
+
+def screenshot(html, fragment, out, profile):
+    if os.path.exists(out):
+        os.remove(out)
+    t0 = time.time()
+    r = chromium(["--use-gl=swiftshader", "--enable-unsafe-swiftshader", "--screenshot=" + out,
+                  "file://" + os.path.abspath(html) + "#" + fragment], profile)
     if not os.path.exists(out):
-        print(r.stdout)
+        print(r.stdout, r.stderr)
         raise SystemExit("chromium wrote no screenshot")
+    print(f"  screenshot #{fragment}: {time.time() - t0:.1f} s")
     return np.asarray(Image.open(out).convert("RGB")).astype(int)
 
 
-def membrane_mask(img):
-    """Pixels of the viridis-coloured membranes: not the background (7, 10, 22) and not grey."""
+def colourful(img):
+    """Viridis-coloured pixels (membranes, legend bar): not the background and not grey."""
     bg = np.array([7, 10, 22])
     not_bg = np.abs(img - bg).sum(axis=2) > 30
     chroma = img.max(axis=2) - img.min(axis=2)
     return not_bg & (chroma > 40)
 
 
+def the_run(a, scratch):
+    """The main job's av1 run if it is there with its model, else a short real run."""
+    states = os.path.join(a.main_run, "states.h5")
+    if os.path.exists(states):
+        with h5py.File(states, "r") as f:
+            model = f.attrs["model_file"]
+            model = model.decode() if isinstance(model, bytes) else str(model)
+        if not os.path.isabs(model):
+            model = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
+                os.path.abspath(a.main_run)))), model)
+        if os.path.exists(model):
+            print("the main job's run:", a.main_run)
+            return os.path.abspath(a.main_run), model
+        print("the main job's run names a model that is not there:", model)
+    out = os.path.join(scratch, "real")
+    run([a.sail_run, a.scenario, "--out", out, "--duration", "600", "--set", "controllers=[av1]",
+         "--set", "model.sail=", "--set", "model.file=" + os.path.abspath(a.model),
+         "--set", "output.plots=false", "--no-render"])
+    return os.path.join(out, "av1"), os.path.abspath(a.model)
+
+
+def expected_exaggeration(states, model):
+    with h5py.File(model, "r") as f:
+        phi = f["Phi_nodes"][:]
+        boom = float(f["boom_length"][()])
+    with h5py.File(states, "r") as f:
+        eta = f["eta"][:]
+    phi = phi[:, :, :eta.shape[1]]
+    peak = max(np.linalg.norm(np.einsum("ikn,tn->tik", phi, eta[i:i + 200]), axis=2).max()
+               for i in range(0, len(eta), 200))
+    return 0.03 * np.sqrt(2) * boom / peak
+
+
+def check_browser(html, extras, scratch, fails):
+    profile = os.path.join(scratch, "chromium-profile")
+    imgs = [screenshot(html, f"t={t}", os.path.join(scratch, f"view_t{t}.png"), profile + str(k))
+            for k, t in enumerate((0.0, 0.6))]
+    h, w = imgs[0].shape[:2]
+    for t, img in zip((0.0, 0.6), imgs):
+        sail = colourful(img[: h - 50, : w - 140]).mean()   # without the legend and the bar
+        legend = colourful(img[:, w - 140:]).sum()
+        print(f"browser t = {t}: membranes {100 * sail:.1f} % of the page, legend "
+              f"{legend} colour pixels")
+        if sail < 0.10:
+            fails.append(f"the sail covers {100 * sail:.2f} % of the page at t = {t} (< 10 %)")
+        if legend < 2500:
+            fails.append(f"no colour legend at t = {t} ({legend} colour pixels at the right)")
+    changed = (np.abs(imgs[0] - imgs[1]).sum(axis=2) > 30).mean()
+    print(f"browser: {100 * changed:.1f} % of the pixels changed from t = 0 to 0.6")
+    if changed < 0.02:
+        fails.append(f"moving the time changed only {100 * changed:.2f} % of the pixels")
+    dom = chromium(["--use-gl=swiftshader", "--enable-unsafe-swiftshader", "--dump-dom",
+                    "file://" + os.path.abspath(html) + "#t=0"], profile + "d").stdout
+    lo, hi = extras["wRange"]
+    for label, v in (("legmax", hi), ("legmin", lo)):
+        m = re.search(f'id="{label}"[^>]*>([^<]*)<', dom)
+        if not m or abs(float(m.group(1)) - v) > 0.006 * abs(v):
+            fails.append(f"legend label {label} is {m.group(1) if m else None}, expected {v:.3g}")
+    nogl = chromium(["--disable-webgl", "--disable-3d-apis", "--dump-dom",
+                     "file://" + os.path.abspath(html)], profile + "n").stdout
+    if not re.search(r'id="nowebgl" style="display: block;?"', nogl) or \
+            "sailsim viewer: no WebGL" not in nogl:
+        fails.append("without WebGL the page does not show its message")
+    else:
+        print("browser without WebGL: the message is shown")
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--sail-render", required=True)
-    ap.add_argument("--model", required=True)
-    ap.add_argument("--scratch", required=True)
-    ap.add_argument("--checker", required=True)
+    for k in ("--sail-render", "--sail-run", "--model", "--scenario", "--main-run", "--scratch",
+              "--checker"):
+        ap.add_argument(k, required=True)
     a = ap.parse_args()
-    # A fresh folder per run inside the test's scratch folder (two suites in one build tree, or
-    # ctest --repeat, never share it); removed when the test passes.
     os.makedirs(a.scratch, exist_ok=True)
-    a.scratch = tempfile.mkdtemp(prefix="run-", dir=a.scratch)
-    run_dir = os.path.join(a.scratch, "run")
-    os.makedirs(run_dir)
-    modes = 10
-    write_states(os.path.join(run_dir, "states.h5"), os.path.abspath(a.model), modes)
-    gltf = os.path.join(a.scratch, "run.gltf")
-    html = os.path.join(a.scratch, "run.html")
-    run([a.sail_render, "--run", run_dir, "--gltf", gltf, "--html", html, "--every", "2"])
-    print(run([sys.executable, a.checker, gltf, "--states", os.path.join(run_dir, "states.h5"),
-               "--model", a.model, "--every", "2"]))
-    mode_gltf = os.path.join(a.scratch, "mode7.gltf")
-    run([a.sail_render, "--model", a.model, "--mode", "7", "--gltf", mode_gltf, "--steps", "12"])
+    scratch = tempfile.mkdtemp(prefix="run-", dir=a.scratch)
+    run_dir, model = the_run(a, scratch)
+    work = os.path.join(scratch, "work")
+    os.makedirs(os.path.join(work, "out", "paper_maneuver"))
+    os.symlink(run_dir, os.path.join(work, "out", "paper_maneuver", "av1"))
+    fails = []
+    log = run([a.sail_render] + README_COMMAND, cwd=work)
+    gltf, html = os.path.join(work, "run.gltf"), os.path.join(work, "run.html")
+    for p in (gltf, html):
+        size = os.path.getsize(p)
+        print(f"{os.path.basename(p)}: {size / 1e6:.1f} MB")
+        if size > LIMIT:
+            fails.append(f"{p} is {size / 1e6:.1f} MB, over the {LIMIT / 1e6:.0f} MB limit")
+    with open(gltf, encoding="utf-8") as f:
+        extras = json.load(f)["asset"]["extras"]
+    states = os.path.join(run_dir, "states.h5")
+    want = expected_exaggeration(states, model)
+    frames_log = run([a.sail_render, "--run", run_dir, "--frames", os.path.join(scratch, "frames"),
+                      "--every", "2000", "--no-mp4", "--width", "320", "--height", "180"])
+    frames_scale = float(re.search(r"exaggeration x([0-9.eE+-]+)", frames_log).group(1))
+    print(f"exaggeration: glTF {extras['exaggeration']:.6g}, PNG frames {frames_scale:.6g}, "
+          f"expected {want:.6g}")
+    if abs(extras["exaggeration"] / want - 1) > 1e-6 or abs(frames_scale / want - 1) > 1e-5:
+        fails.append("the glTF's or the frames' exaggeration is not the run's")
+    print(run([sys.executable, a.checker, gltf, "--states", states, "--model", model,
+               "--every", str(extras["every"])]))
+    check_browser(html, extras, scratch, fails)
+    mode_gltf = os.path.join(scratch, "mode7.gltf")
+    run([a.sail_render, "--model", model, "--mode", "7", "--gltf", mode_gltf, "--steps", "12"])
     print(run([sys.executable, a.checker, mode_gltf]))
-    # Bad input: --html without --gltf is a usage error, nothing written.
-    bad = subprocess.run([a.sail_render, "--run", run_dir, "--html", os.path.join(a.scratch, "x.html")],
+    bad = subprocess.run([a.sail_render, "--run", run_dir, "--html", os.path.join(scratch, "x.html")],
                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    assert bad.returncode == 2 and "--html needs --gltf" in bad.stdout, bad.stdout
-    assert not os.path.exists(os.path.join(a.scratch, "x.html"))
-
-    profile = os.path.join(a.scratch, "chromium-profile")
-    img0 = screenshot(html, 0.0, os.path.join(a.scratch, "view_t0.png"), profile + "0")
-    img1 = screenshot(html, 0.9, os.path.join(a.scratch, "view_t09.png"), profile + "1")
-    m0, m1 = membrane_mask(img0), membrane_mask(img1)
-    cover0, cover1 = m0.mean(), m1.mean()
-    changed = (np.abs(img0 - img1).sum(axis=2) > 30).mean()
-    print(f"browser: membrane pixels {100 * cover0:.1f} % at t = 0, {100 * cover1:.1f} % at "
-          f"t = 0.9; {100 * changed:.1f} % of the pixels changed")
-    ok = True
-    for name, c in [("t = 0", cover0), ("t = 0.9", cover1)]:
-        if c < 0.05:
-            print(f"FAIL: the sail covers {100 * c:.2f} % of the page at {name} (< 5 %)")
-            ok = False
-    if changed < 0.02:
-        print(f"FAIL: moving the time changed only {100 * changed:.2f} % of the pixels")
-        ok = False
-    # The slider and the play button are on the page.
+    if bad.returncode != 2 or "--html needs --gltf" not in bad.stdout or \
+            os.path.exists(os.path.join(scratch, "x.html")):
+        fails.append("--html without --gltf: " + bad.stdout)
     text = open(html, encoding="utf-8").read()
-    for needle in ('id="slider"', 'id="play"', "OrbitControls", "GLTFLoader"):
-        if needle not in text:
-            print("FAIL: the page lacks", needle)
-            ok = False
-    if "http://" in text.split('<script type="application/json"')[0] or "src=\"http" in text:
-        print("FAIL: the page loads something from the network")
-        ok = False
-    if ok:
-        shutil.rmtree(a.scratch, ignore_errors=True)
-    return 0 if ok else 1
+    if "src=\"http" in text or "OrbitControls" not in text:
+        fails.append("the page loads from the network or lacks its controls")
+    for f in fails:
+        print("FAIL:", f)
+    if not fails:
+        shutil.rmtree(scratch, ignore_errors=True)
+    return 1 if fails else 0
 
 
 if __name__ == "__main__":

@@ -14,7 +14,11 @@
 ///   exaggeration x Phi eta of that frame, in B), so the deformation is exact at every frame and
 ///   linearly blended between frames.
 /// - Animation "run": node "sail" rotation (the attitude quaternion, LINEAR = slerp) and its
-///   morph weights (frame k: weight 1 on target k), sampled at the frames' playback times.
+///   morph weights (frame k: weight 1 on target k), sampled at the frames' playback times; node
+///   "chase_frame" rotation: R_IF of the PNG frames' chase camera (Camera::calcChaseRotation,
+///   Camera::makeSailView(side, ChaseBody)), whose pose in F is `extras.camera`.
+/// - Primitive 2 of mesh "sail": the four vanes (calcVaneTriangle_B at their angles, moved with
+///   the exaggerated tip displacement; morph targets like the membranes; unlit light grey).
 /// - `extras` of the asset: simulation times of the frames (`simTime`), playback seconds,
 ///   exaggeration, the w range [m] of the colours, the title, and per-frame caption lines,
 ///   which the viewer shows and uses to recolour the membranes by the blended displacement.
@@ -36,7 +40,20 @@ struct GltfOptions {
   std::string title;                     ///< shown by the viewer
   std::vector<std::string> captions;     ///< one line per frame (or empty)
   std::array<double, 3> sun_I{0, 0, 1};  ///< Sun direction in Ground (drawn yellow)
+  /// [m] colour range of the membranes (w elastic, unscaled) and of the viewer's legend; when
+  /// wRange[0] >= wRange[1], the range of w over the frames written.
+  std::array<double, 2> wRange{0, 0};
+  int every = 1;  ///< recorded in extras: the frames are every `every`-th saved state
 };
+
+/// Size limit of the files of writeSailGltf and writeViewerHtml that sail_render keeps by
+/// choosing the frame count (a browser opens a 50 MB page in seconds; 333 MB took 73 s).
+inline constexpr double kGltfSizeLimitBytes = 50e6;
+/// Frames that sail_render --gltf writes by default (at most; fewer if the size limit needs it).
+inline constexpr int kGltfDefaultFrames = 400;
+/// Upper bound [bytes] of writeSailGltf's file for \p frames frames of \p model (base64 buffer:
+/// morph targets and the frames x frames weights, plus the JSON per frame).
+double estimateGltfBytes(const ModalModel& model, int frames);
 
 /// Writes \p frames (>= 1 states of a sail of \p model with \p modes modes; eta sizes must be
 /// \p modes) as an animated glTF 2.0 file to \p path (atomically). sail::InputError

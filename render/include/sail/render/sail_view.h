@@ -7,6 +7,7 @@
 
 #include <Simbody.h>
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -50,6 +51,29 @@ class StateHistoryReporter : public SimTK::PeriodicEventReporter {
 double calcSailSide(const ModalModel& model);
 /// Largest nodal displacement norm [m] of \p eta over the mesh (0 without a mesh).
 double calcMaxNodalDisplacement(const ModalModel& model, const Eigen::VectorXd& eta);
+
+/// The deformation of a whole run, over every saved state (not only the frames drawn), so that
+/// every output of one run (PNG frames at any --every, glTF, VTK) shares one scale.
+struct RunDeformation {
+  double maxDisplacement = 0;  ///< [m] largest nodal displacement norm |Phi eta| over the run
+  double wMin = 0, wMax = 0;   ///< [m] smallest and largest out-of-plane (B z) nodal w
+};
+/// calcRunDeformation over the rows of \p eta (T x N, N <= the model's modes) [m].
+RunDeformation calcRunDeformation(
+    const ModalModel& model,
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& eta);
+/// The run's default exaggeration: its largest nodal displacement drawn as 3 % of the sail side
+/// (1 for a run that never deforms).
+double calcRunExaggeration(const ModalModel& model, const RunDeformation& deformation);
+
+/// Vane \p vane (0..3) as the plugin draws it (FlexibleSail decorations): a right isosceles
+/// triangle of the model's vane area, right angle at the undeformed boom tip p_tip_B, legs at
+/// +-45 deg from the vane x axis, orientation R_BV = R_BK R1(alpha1) R2(alpha2); vertices in B [m].
+std::array<Eigen::Vector3d, 3> calcVaneTriangle_B(const ModalModel& model, int vane, double alpha1,
+                                                  double alpha2);
+/// The mesh node at the tip of boom \p vane (0..3) (the one the plugin moves the vane with), or
+/// -1 when the model has none there.
+int findTipNode(const ModalModel& model, int vane);
 
 /// How the membranes are coloured by out-of-plane elastic displacement w.
 enum class MembraneColoring {
