@@ -13,9 +13,11 @@ the HTML viewer"):
    and chase-camera keys);
 5. headless Chromium (software WebGL): at #t=0 and #t=0.6 the membranes cover >= 10 % of the
    800 x 600 page (the chase camera sees the face; the old Ground-fixed camera drew a dot), the
-   picture changes, the legend bar is drawn with viridis colours and its labels are the run's
-   range; with WebGL turned off the page shows its message;
-6. the mode glTF and a usage error.
+   picture changes, the legend bar is drawn with viridis colours; the colour range is the run's
+   w range (h5py);
+6. the mode glTF and its page: the legend's labels are its range, and with WebGL turned off the
+   page shows its message (read with --dump-dom, on this small page: the DOM of the run's page
+   holds the whole glTF); a usage error.
 
 usage: viewer_test.py --sail-render BIN --sail-run BIN --model MODEL.h5 --scenario YAML
                       --main-run DIR --scratch DIR --checker gltf_check.py"""
@@ -94,23 +96,55 @@ def the_run(a, scratch):
             print("the main job's run:", a.main_run)
             return os.path.abspath(a.main_run), model
         print("the main job's run names a model that is not there:", model)
+    # The shipped scenario with the fixture's model file in place of its sail (a file of our own,
+    # not --set: the meaning of model.* on the command line is the scenario layer's business).
+    import yaml
+    with open(a.scenario, encoding="utf-8") as f:
+        config = yaml.safe_load(f)
+    config["model"] = {"file": os.path.abspath(a.model), "modes": config["model"].get("modes", 100)}
+    scenario = os.path.join(scratch, "paper_maneuver.yaml")
+    with open(scenario, "w", encoding="utf-8") as f:
+        yaml.safe_dump(config, f)
     out = os.path.join(scratch, "real")
-    run([a.sail_run, a.scenario, "--out", out, "--duration", "600", "--set", "controllers=[av1]",
-         "--set", "model.sail=", "--set", "model.file=" + os.path.abspath(a.model),
+    run([a.sail_run, scenario, "--out", out, "--duration", "600", "--set", "controllers=[av1]",
          "--set", "output.plots=false", "--no-render"])
     return os.path.join(out, "av1"), os.path.abspath(a.model)
 
 
-def expected_exaggeration(states, model):
+def expected_scale_and_range(states, model):
+    """The documented exaggeration (largest nodal |Phi eta| of every saved state as 3 % of the
+    side sqrt(2) L) and the range of w over every saved state."""
     with h5py.File(model, "r") as f:
         phi = f["Phi_nodes"][:]
         boom = float(f["boom_length"][()])
     with h5py.File(states, "r") as f:
         eta = f["eta"][:]
-    phi = phi[:, :, :eta.shape[1]]
-    peak = max(np.linalg.norm(np.einsum("ikn,tn->tik", phi, eta[i:i + 200]), axis=2).max()
-               for i in range(0, len(eta), 200))
-    return 0.03 * np.sqrt(2) * boom / peak
+    phi = phi[:, :, :eta.shape[1]].reshape(-1, eta.shape[1])  # row 3 i + k: node i, axis k
+    peak, lo, hi = 0.0, 0.0, 0.0
+    for i in range(0, len(eta), 500):
+        d = (phi @ eta[i:i + 500].T).reshape(-1, 3, len(eta[i:i + 500]))
+        peak = max(peak, np.linalg.norm(d, axis=1).max())
+        lo, hi = min(lo, d[:, 2].min()), max(hi, d[:, 2].max())
+    return 0.03 * np.sqrt(2) * boom / peak, (lo, hi)
+
+
+def check_page_dom(html, extras, profile, fails):
+    """The legend's labels and the no-WebGL message, read from the DOM (--dump-dom prints the
+    whole page, the glTF too: done on the small page of a mode)."""
+    dom = chromium(["--use-gl=swiftshader", "--enable-unsafe-swiftshader", "--dump-dom",
+                    "file://" + os.path.abspath(html) + "#t=0"], profile + "d").stdout
+    lo, hi = extras["wRange"]
+    for label, v in (("legmax", hi), ("legmin", lo)):
+        m = re.search(f'id="{label}"[^>]*>([^<]*)<', dom)
+        if not m or abs(float(m.group(1)) - v) > 0.006 * abs(v):
+            fails.append(f"legend label {label} is {m.group(1) if m else None}, expected {v:.3g}")
+    nogl = chromium(["--disable-webgl", "--disable-3d-apis", "--dump-dom",
+                     "file://" + os.path.abspath(html)], profile + "n").stdout
+    if not re.search(r'id="nowebgl" style="display: block;?"', nogl) or \
+            "sailsim viewer: no WebGL" not in nogl:
+        fails.append("without WebGL the page does not show its message")
+    else:
+        print("browser: legend labels as the range; without WebGL the message is shown")
 
 
 def check_browser(html, extras, scratch, fails):
@@ -131,20 +165,6 @@ def check_browser(html, extras, scratch, fails):
     print(f"browser: {100 * changed:.1f} % of the pixels changed from t = 0 to 0.6")
     if changed < 0.02:
         fails.append(f"moving the time changed only {100 * changed:.2f} % of the pixels")
-    dom = chromium(["--use-gl=swiftshader", "--enable-unsafe-swiftshader", "--dump-dom",
-                    "file://" + os.path.abspath(html) + "#t=0"], profile + "d").stdout
-    lo, hi = extras["wRange"]
-    for label, v in (("legmax", hi), ("legmin", lo)):
-        m = re.search(f'id="{label}"[^>]*>([^<]*)<', dom)
-        if not m or abs(float(m.group(1)) - v) > 0.006 * abs(v):
-            fails.append(f"legend label {label} is {m.group(1) if m else None}, expected {v:.3g}")
-    nogl = chromium(["--disable-webgl", "--disable-3d-apis", "--dump-dom",
-                     "file://" + os.path.abspath(html)], profile + "n").stdout
-    if not re.search(r'id="nowebgl" style="display: block;?"', nogl) or \
-            "sailsim viewer: no WebGL" not in nogl:
-        fails.append("without WebGL the page does not show its message")
-    else:
-        print("browser without WebGL: the message is shown")
 
 
 def main():
@@ -170,7 +190,9 @@ def main():
     with open(gltf, encoding="utf-8") as f:
         extras = json.load(f)["asset"]["extras"]
     states = os.path.join(run_dir, "states.h5")
-    want = expected_exaggeration(states, model)
+    want, w_range = expected_scale_and_range(states, model)
+    if not np.allclose(extras["wRange"], w_range, rtol=1e-6, atol=0):
+        fails.append(f"colour range {extras['wRange']} is not the run's w range {w_range}")
     frames_log = run([a.sail_render, "--run", run_dir, "--frames", os.path.join(scratch, "frames"),
                       "--every", "2000", "--no-mp4", "--width", "320", "--height", "180"])
     frames_scale = float(re.search(r"exaggeration x([0-9.eE+-]+)", frames_log).group(1))
@@ -181,9 +203,13 @@ def main():
     print(run([sys.executable, a.checker, gltf, "--states", states, "--model", model,
                "--every", str(extras["every"])]))
     check_browser(html, extras, scratch, fails)
-    mode_gltf = os.path.join(scratch, "mode7.gltf")
-    run([a.sail_render, "--model", model, "--mode", "7", "--gltf", mode_gltf, "--steps", "12"])
+    mode_gltf, mode_html = os.path.join(scratch, "mode7.gltf"), os.path.join(scratch, "mode7.html")
+    run([a.sail_render, "--model", model, "--mode", "7", "--gltf", mode_gltf, "--html", mode_html,
+         "--steps", "12"])
     print(run([sys.executable, a.checker, mode_gltf]))
+    with open(mode_gltf, encoding="utf-8") as f:
+        check_page_dom(mode_html, json.load(f)["asset"]["extras"],
+                       os.path.join(scratch, "chromium-profile"), fails)
     bad = subprocess.run([a.sail_render, "--run", run_dir, "--html", os.path.join(scratch, "x.html")],
                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     if bad.returncode != 2 or "--html needs --gltf" not in bad.stdout or \
