@@ -225,6 +225,84 @@ fs::path makeRun(const std::string& name, double duration, double interval) {
   return dir;
 }
 
+// The vanes of the glTF and VTK exports (calcVaneTriangle_B) are the plugin's drawn vanes: at
+// random angles and a deformed state, the plugin's vane meshes (index on body 12 + i) have the
+// vertices calcVaneTriangle_B + scale x the tip node's displacement.
+TEST(SailView, VaneTrianglesAreThePluginsVanes) {
+  const sail::ModalModel& model = paperMeshModel();
+  const double scale = 40.0;
+  sail::SailView view(model, -1, scale);
+  sail::StateRecord r;
+  r.eta = Eigen::VectorXd::LinSpaced(model.numModes(), 0.3, -0.2);
+  r.etaDot = Eigen::VectorXd::Zero(model.numModes());
+  r.alpha << 0.3, -0.2, 0.7, 0.1, -0.5, 0.4, 0.05, -0.9;
+  view.setRecord(r);
+  SimTK::Array_<SimTK::DecorativeGeometry> geom;
+  view.updSystem().calcDecorativeGeometryAndAppend(view.updState(), SimTK::Stage::Position, geom);
+  const Eigen::VectorXd disp = model->Phi_nodes * r.eta;
+  // DecorativeGeometry is a handle: its meshes are reached through the implementation visitor.
+  struct Meshes : SimTK::DecorativeGeometryImplementation {
+    std::vector<std::pair<int, SimTK::PolygonalMesh>> found;
+    void implementMeshGeometry(const SimTK::DecorativeMesh& m) override {
+      if (m.getIndexOnBody() >= 12 && m.getIndexOnBody() < 16)
+        found.emplace_back(m.getIndexOnBody() - 12, m.getMesh());
+    }
+    void implementPointGeometry(const SimTK::DecorativePoint&) override {}
+    void implementLineGeometry(const SimTK::DecorativeLine&) override {}
+    void implementBrickGeometry(const SimTK::DecorativeBrick&) override {}
+    void implementCylinderGeometry(const SimTK::DecorativeCylinder&) override {}
+    void implementCircleGeometry(const SimTK::DecorativeCircle&) override {}
+    void implementSphereGeometry(const SimTK::DecorativeSphere&) override {}
+    void implementEllipsoidGeometry(const SimTK::DecorativeEllipsoid&) override {}
+    void implementFrameGeometry(const SimTK::DecorativeFrame&) override {}
+    void implementTextGeometry(const SimTK::DecorativeText&) override {}
+    void implementMeshFileGeometry(const SimTK::DecorativeMeshFile&) override {}
+    void implementTorusGeometry(const SimTK::DecorativeTorus&) override {}
+    void implementArrowGeometry(const SimTK::DecorativeArrow&) override {}
+    void implementConeGeometry(const SimTK::DecorativeCone&) override {}
+  } meshes;
+  for (const auto& g : geom) g.implementGeometry(meshes);
+  int found = 0;
+  for (const auto& [i, m] : meshes.found) {
+    const int tip = sail::findTipNode(model, i);
+    ASSERT_GE(tip, 0);
+    const auto tri = sail::calcVaneTriangle_B(model, i, r.alpha[2 * i], r.alpha[2 * i + 1]);
+    ASSERT_EQ(m.getNumVertices(), 3);
+    for (int v = 0; v < 3; ++v) {
+      const Eigen::Vector3d want = tri[v] + scale * disp.segment<3>(3 * tip);
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(m.getVertexPosition(v)[c], want[c], 1e-9) << i;
+    }
+    ++found;
+  }
+  EXPECT_EQ(found, 4);
+  EXPECT_THROW(sail::calcVaneTriangle_B(model, 4, 0, 0), sail::InputError);
+}
+
+// calcRunDeformation over blocks of rows equals the row-by-row maximum and range.
+TEST(SailView, RunDeformationIsTheMaximumOverEveryRow) {
+  const sail::ModalModel& model = paperMeshModel();
+  const int rows = 300;  // more than one block of 128
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> eta(rows, 4);
+  for (int t = 0; t < rows; ++t)
+    for (int k = 0; k < 4; ++k) eta(t, k) = std::sin(0.01 * t * (k + 1) + k);
+  eta(217, 1) = 3.0;  // the peak in the second block
+  double peak = 0, lo = 0, hi = 0;
+  for (int t = 0; t < rows; ++t) {
+    peak = std::max(peak, sail::calcMaxNodalDisplacement(model, eta.row(t).transpose()));
+    const Eigen::VectorXd d = model->Phi_nodes.leftCols(4) * eta.row(t).transpose();
+    for (int i = 0; i < model.numNodes(); ++i) {
+      lo = std::min(lo, d[3 * i + 2]);
+      hi = std::max(hi, d[3 * i + 2]);
+    }
+  }
+  const sail::RunDeformation r = sail::calcRunDeformation(model, eta);
+  EXPECT_NEAR(r.maxDisplacement, peak, 1e-12 * peak);
+  EXPECT_NEAR(r.wMin, lo, 1e-12 * peak);
+  EXPECT_NEAR(r.wMax, hi, 1e-12 * peak);
+  EXPECT_NEAR(sail::calcRunExaggeration(model, r), 0.03 * sail::calcSailSide(model) / peak, 1e-9);
+  EXPECT_EQ(sail::calcRunExaggeration(model, sail::RunDeformation{}), 1.0);
+}
+
 TEST(StateHistoryReporter, WritesTheRunAtTheInterval) {
   const fs::path dir = makeRun("history_run", 10.0, 2.0);
   const sail::StateHistory h = sail::readStateHistory((dir / "states.h5").string());
