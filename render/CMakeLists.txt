@@ -1,6 +1,8 @@
 # render component: library sail::render (see cmake/SailTargets.cmake) and the sail_render CLI.
 # OpenGL comes from libOSMesa alone (PkgConfig::OSMESA): linking libGL as well gives black
 # frames (docs/render.md).
+# zlib (Debian zlib1g-dev, which libpng-dev and libhdf5-dev bring) compresses the VTK files.
+find_package(ZLIB REQUIRED)
 sail_add_library(NAME render
   SOURCES
     src/camera.cpp
@@ -17,7 +19,7 @@ sail_add_library(NAME render
     src/state_history.cpp
     src/vtk_export.cpp
   PUBLIC_DEPS sail::simbody_sail sail::modal_model sail_simbody_deps Eigen3::Eigen
-  PRIVATE_DEPS PkgConfig::OSMESA PNG::PNG sail::hdf5_util nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS PkgConfig::OSMESA PNG::PNG sail::hdf5_util nlohmann_json::nlohmann_json ZLIB::ZLIB)
 # three.js for the HTML viewer (sail_render --html): Debian's libjs-three by default.
 set(SAIL_THREE_JS_DIR "/usr/share/javascript/three" CACHE PATH
   "three.js folder (build/three.min.js, examples/js/...) inlined by sail_render --html")

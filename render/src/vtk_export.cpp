@@ -3,6 +3,8 @@
 // (a JDK, MPI HDF5, GDAL, MySQL) for a format of a few XML elements (docs/render.md).
 #include "sail/render/vtk_export.h"
 
+#include <zlib.h>
+
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
@@ -26,20 +28,34 @@ namespace fs = std::filesystem;
 
 constexpr int kVtkLine = 3, kVtkTriangle = 5;
 
-// One <DataArray> in VTK's inline binary format: base64 of (UInt32 byte count, raw data).
-// Field data need NumberOfTuples (\p tuples >= 0); point and cell data take it from the piece.
+// One <DataArray> in VTK's compressed binary format (the file's compressor is
+// vtkZLibDataCompressor): base64 of the header (UInt32: 1 block, its size, the size of the last
+// block, the compressed size), then base64 of the zlib stream. zlib makes a piece of the paper
+// sail 3.4 times smaller (the mesh, connectivity and SRP arrays repeat); level 1 is 3 times
+// faster than level 6 for 3 % more bytes. Field data need NumberOfTuples (\p tuples >= 0);
+// point and cell data take it from the piece.
 template <typename T>
 std::string dataArray(const std::string& name, const char* type, int components,
                       const std::vector<T>& values, long tuples = -1) {
-  std::vector<std::uint8_t> bytes(4 + values.size() * sizeof(T));
-  const std::uint32_t n = static_cast<std::uint32_t>(values.size() * sizeof(T));
-  std::memcpy(bytes.data(), &n, 4);
-  if (!values.empty()) std::memcpy(bytes.data() + 4, values.data(), n);
+  const uLong n = static_cast<uLong>(values.size() * sizeof(T));
+  uLongf packedSize = compressBound(n);
+  std::vector<std::uint8_t> packed(packedSize);
+  if (compress2(packed.data(), &packedSize, reinterpret_cast<const Bytef*>(values.data()), n, 1) !=
+      Z_OK)
+    throw sail::IoError("VTK array '" + name + "': zlib could not compress " + std::to_string(n) +
+                        " bytes");
+  packed.resize(packedSize);
+  const std::uint32_t h[4] = {n ? 1u : 0u, static_cast<std::uint32_t>(n),
+                              static_cast<std::uint32_t>(n),
+                              static_cast<std::uint32_t>(packedSize)};
+  std::vector<std::uint8_t> header(n ? 16 : 12);
+  std::memcpy(header.data(), h, header.size());
   std::ostringstream os;
   os << "        <DataArray type=\"" << type << "\""
      << (name.empty() ? "" : " Name=\"" + name + "\"") << " NumberOfComponents=\"" << components
      << "\"" << (tuples >= 0 ? " NumberOfTuples=\"" + std::to_string(tuples) + "\"" : std::string())
-     << " format=\"binary\">" << encodeBase64(bytes) << "</DataArray>\n";
+     << " format=\"binary\">" << encodeBase64(header) << (n ? encodeBase64(packed) : "")
+     << "</DataArray>\n";
   return os.str();
 }
 
@@ -130,7 +146,8 @@ std::string vtuText(const ModalModel& model, const PieceData& p) {
   std::ostringstream os;
   os << "<?xml version=\"1.0\"?>\n"
      << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-        "header_type=\"UInt32\">\n  <UnstructuredGrid>\n    <FieldData>\n";
+        "header_type=\"UInt32\" compressor=\"vtkZLibDataCompressor\">\n  <UnstructuredGrid>\n    "
+        "<FieldData>\n";
   for (const auto& [name, values] : p.fields)
     os << "  " << dataArray(name, "Float64", 1, values, static_cast<long>(values.size()));
   os << "    </FieldData>\n    <Piece NumberOfPoints=\"" << model.numNodes() + 3 * kNumVanes

@@ -3,7 +3,7 @@
 /// The sail as VTK XML files for ParaView (docs/render.md, "ParaView"): a run as a collection
 /// (.pvd) of unstructured grids (.vtu), one per saved state, or one mode shape as a .vtu.
 ///
-/// \par What a .vtu piece holds (all in the body frame B, SI units, Float64, inline base64)
+/// \par What a .vtu piece holds (all in the body frame B, SI units, Float64, inline base64 of zlib)
 /// - Points: the model's nodes (undeformed, [m]), then three points per vane (the vane as the
 ///   plugin draws it at the frame's angles, calcVaneTriangle_B, at the undeformed boom tip).
 /// - Cells: the membrane triangles (VTK_TRIANGLE), the boom elements (VTK_LINE), the four vanes
