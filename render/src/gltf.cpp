@@ -657,9 +657,17 @@ function hashTime() {
 }
 if (/view=inertial/.test(window.location.hash)) viewSel.value = 'inertial';
 window.addEventListener('hashchange', () => { const f = hashTime(); if (f !== null) { playing = false; playBtn.textContent = 'play'; setTime(f * clipLength); } });
-window.addEventListener('resize', () => {
-  camera.aspect = local.aspect = window.innerWidth / window.innerHeight;
+// The PNG frames are 16:9: a narrower page widens the vertical field to see as much across.
+let baseFov = 35;
+function fitView() {
+  const aspect = window.innerWidth / window.innerHeight, wide = 16 / 9;
+  camera.aspect = local.aspect = aspect;
+  camera.fov = local.fov = aspect >= wide ? baseFov
+      : 2 * Math.atan(Math.tan(baseFov * Math.PI / 360) * wide / aspect) * 180 / Math.PI;
   camera.updateProjectionMatrix(); local.updateProjectionMatrix();
+}
+window.addEventListener('resize', () => {
+  fitView();
   renderer.setSize(window.innerWidth, window.innerHeight);
 });
 new THREE.GLTFLoader().parse(document.getElementById('gltf').textContent, '', (gltf) => {
@@ -680,17 +688,14 @@ new THREE.GLTFLoader().parse(document.getElementById('gltf').textContent, '', (g
   if (cam) {
     local.up.fromArray(cam.up_F); local.position.fromArray(cam.position_F);
     target.fromArray(cam.target_F);
-    // The PNG frames are 16:9: a narrower page widens the vertical field to see as much across.
-    const aspect = window.innerWidth / window.innerHeight, wide = 16 / 9;
-    const fov = aspect >= wide ? cam.fovYDeg : 2 * Math.atan(Math.tan(cam.fovYDeg * Math.PI / 360) * wide / aspect) * 180 / Math.PI;
-    camera.fov = local.fov = fov;
+    baseFov = cam.fovYDeg;
   } else {  // a glTF without the camera: an oblique view of its bounding box
     const box = new THREE.Box3().setFromObject(gltf.scene), size = box.getSize(new THREE.Vector3()).length();
     local.up.set(0, 0, 1); local.position.set(0.55 * size, -0.75 * size, 0.6 * size);
   }
   const d = local.position.distanceTo(target);
   camera.near = local.near = d / 100; camera.far = local.far = d * 100;
-  camera.updateProjectionMatrix(); local.updateProjectionMatrix();
+  fitView();
   controls = new THREE.OrbitControls(local, renderer.domElement);
   controls.target.copy(target);
   if (gltf.animations.length) {

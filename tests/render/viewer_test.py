@@ -173,6 +173,7 @@ def main():
               "--checker"):
         ap.add_argument(k, required=True)
     a = ap.parse_args()
+    a.sail_render, a.sail_run = os.path.abspath(a.sail_render), os.path.abspath(a.sail_run)
     os.makedirs(a.scratch, exist_ok=True)
     scratch = tempfile.mkdtemp(prefix="run-", dir=a.scratch)
     run_dir, model = the_run(a, scratch)
