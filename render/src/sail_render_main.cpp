@@ -283,7 +283,9 @@ void writeRunGltf(const Args& args, const sail::ModalModel& model, int modes,
   sail::GltfOptions opt;
   opt.exaggeration = scale;
   opt.every = every;
-  opt.wRange = {deformation.wMin, deformation.wMax};
+  // Symmetric about 0, as the run's PNG frames colour (one range for the run).
+  const double w = std::max({std::abs(deformation.wMin), std::abs(deformation.wMax), 1e-12});
+  opt.wRange = {-w, w};
   opt.title = "run " + runDir.filename().string() + ": " + history.info.scenario + " / " +
               history.info.controller;
   for (int i = 0; i < history.numRows(); i += every) {

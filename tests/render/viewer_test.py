@@ -14,7 +14,7 @@ the HTML viewer"):
 5. headless Chromium (software WebGL): at #t=0 and #t=0.6 the membranes cover >= 10 % of the
    800 x 600 page (the chase camera sees the face; the old Ground-fixed camera drew a dot), the
    picture changes, the legend bar is drawn with viridis colours; the colour range is the run's
-   w range (h5py);
+   largest |w| over every saved state, symmetric about 0 (h5py);
 6. the mode glTF and its page: the legend's labels are its range, and with WebGL turned off the
    page shows its message (read with --dump-dom, on this small page: the DOM of the run's page
    holds the whole glTF); a usage error.
@@ -192,6 +192,7 @@ def main():
         extras = json.load(f)["asset"]["extras"]
     states = os.path.join(run_dir, "states.h5")
     want, w_range = expected_scale_and_range(states, model)
+    w_range = (-max(abs(w_range[0]), abs(w_range[1])), max(abs(w_range[0]), abs(w_range[1])))
     if not np.allclose(extras["wRange"], w_range, rtol=1e-6, atol=0):
         fails.append(f"colour range {extras['wRange']} is not the run's w range {w_range}")
     frames_log = run([a.sail_render, "--run", run_dir, "--frames", os.path.join(scratch, "frames"),
