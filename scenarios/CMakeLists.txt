@@ -3,13 +3,13 @@
 sail_add_library(NAME scenario_config
   SOURCES src/scenario_config.cpp src/run_output.cpp
   PUBLIC_DEPS Eigen3::Eigen sail::geometry sail::controllers_core sail::common
-  PRIVATE_DEPS yaml-cpp)
+  PRIVATE_DEPS yaml-cpp sail::mission)
 
 sail_add_library(NAME scenarios
   SOURCES src/scenario_runner.cpp src/scenario_cli.cpp src/simulation.cpp src/run_status.cpp src/run_metrics.cpp
           src/parallel_runs.cpp src/run_folder.cpp src/model_cache.cpp src/model_checks.cpp
-          src/checkpoint.cpp
-  PUBLIC_DEPS sail::scenario_config sail::controllers sail::simbody_sail
+          src/checkpoint.cpp src/heliocentric.cpp
+  PUBLIC_DEPS sail::scenario_config sail::controllers sail::simbody_sail sail::mission
   PRIVATE_DEPS sail::render sail::fem_export sail::cli nlohmann_json::nlohmann_json)
 target_compile_definitions(sail_scenarios PRIVATE SAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

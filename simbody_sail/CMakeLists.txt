@@ -4,5 +4,5 @@
 # come from sail::geometry. sail_simbody_deps is PUBLIC: the public
 # header includes Simbody.h, so every user needs its -UNDEBUG (README: Debian's Simbody crashes with NDEBUG).
 sail_add_library(NAME simbody_sail
-  SOURCES src/colormap.cpp src/flexible_sail.cpp src/synthetic_model.cpp
+  SOURCES src/colormap.cpp src/flexible_sail.cpp src/synthetic_model.cpp src/sun_gravity.cpp
   PUBLIC_DEPS sail::geometry sail::modal_model sail_simbody_deps Eigen3::Eigen)

@@ -289,8 +289,11 @@ void CollocatedController::update(SimTK::State& state) const {
 
   ControllerUpdate u;
   u.time = t;
-  u.measurements =
-      calcMeasurements(model_, sensorInputOf(o, options_.q_IB_desired, sail_, state, sc.input));
+  u.measurements = calcMeasurements(
+      model_,
+      sensorInputOf(
+          o, options_.desiredAttitude ? options_.desiredAttitude(state) : options_.q_IB_desired,
+          sail_, state, sc.input));
   const bool noisy = options_.noise.enabled();
   if (noisy) {
     sc.noise.setGeneratorState(loadGenerator(&mem[L::kNoise]));
@@ -307,7 +310,7 @@ void CollocatedController::update(SimTK::State& state) const {
   u.zCommanded = calcControlLaw(options_.type, model_, options_.gains, u.measurements, u.v_traj_B);
 
   const VaneAngles alphaPrev = sail_.getVaneAngles(state);
-  const double P = sail_.getOptions().sun.calcPressure(t);
+  const double P = sail_.getOptions().sun.calcPressure(t, o.p_IB_I);
   if (P > 0)
     allocateAtPressure(sc.allocator, P, o.s_B, alphaPrev, dt, timed, sc.timings, u);
   else

@@ -60,7 +60,36 @@ Eigen::Vector3d FlatPlate::calcTraction(const Eigen::Vector3d& n, const Eigen::V
          ((absorbed_ + diffuse_) * s + (2.0 * specular_ * c + kLambertian * diffuse_) * nLit);
 }
 
+namespace {
+// |p_I| of a heliocentric sail, checked.
+double sunDistance_m(const Eigen::Vector3d& p_I, double t) {
+  const double r = p_I.norm();
+  if (!(r > 0.0) || !std::isfinite(r)) {
+    std::ostringstream msg;
+    msg << "SolarPressure: the sail's distance from the Sun |p_I| = " << r << " m at t = " << t
+        << " s must be finite and > 0";
+    throw sail::InputError(msg.str());
+  }
+  return r;
+}
+}  // namespace
+
+Eigen::Vector3d SolarPressure::calcSunDirection_I(double t, const Eigen::Vector3d& p_I) const {
+  if (!sunAtOrigin) return calcSunDirection_I(t);
+  return -p_I / sunDistance_m(p_I, t);
+}
+
+double SolarPressure::calcPressure(double t, const Eigen::Vector3d& p_I) const {
+  if (!sunAtOrigin) return calcPressure(t);
+  const double rAU = sunDistance_m(p_I, t) / kAstronomicalUnit;
+  return pressure / (rAU * rAU);
+}
+
 Eigen::Vector3d SolarPressure::calcSunDirection_I(double t) const {
+  if (sunAtOrigin)
+    throw std::logic_error(
+        "SolarPressure::calcSunDirection_I(t): the Sun is at the origin, "
+        "give the sail's position");
   const Eigen::Vector3d s = s_I_of_t ? s_I_of_t(t) : s_I;
   const double norm = s.norm();
   if (!(norm > 0.0) || !std::isfinite(norm))
@@ -69,6 +98,10 @@ Eigen::Vector3d SolarPressure::calcSunDirection_I(double t) const {
 }
 
 double SolarPressure::calcPressure(double t) const {
+  if (sunAtOrigin)
+    throw std::logic_error(
+        "SolarPressure::calcPressure(t): the Sun is at the origin, give the "
+        "sail's position");
   if (!distanceAU_of_t) return pressure;
   const double r = distanceAU_of_t(t);
   if (!(r > 0.0) || !std::isfinite(r)) {

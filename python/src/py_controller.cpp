@@ -55,7 +55,7 @@ VaneCommand::VaneCommand(const sail::FlexibleSail& sail, const sail::VaneAllocat
 sail::LateralForces VaneCommand::apply(SimTK::State& s, const sail::LateralForces& z, double dt) {
   const sail::VaneAngles alphaPrev = sail_.getVaneAngles(s);
   const double P0 = allocator_.getOptions().pressure;
-  const double P = sail_.getOptions().sun.calcPressure(s.getTime());
+  const double P = sail_.getSolarPressure(s);
   sail::VaneAngles alpha = alphaPrev;
   sail::LateralForces achieved = sail::LateralForces::Zero();
   if (P > 0) {

@@ -1,5 +1,6 @@
 #include "sail/render/sail_view.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -146,7 +147,11 @@ std::optional<Legend> makeDisplacementLegend(const FlexibleSail& sail, const Sim
 }
 
 std::vector<TriadAxis> makeInertialTriad(const FlexibleSail& sail, const SimTK::State& s) {
-  const Eigen::Vector3d sun = sail.getOptions().sun.calcSunDirection_I(s.getTime());
+  // s_I = R_IB s_B: with the Sun at the origin of I it follows the sail's position.
+  const Eigen::Vector4d q = sail.calcRigidOutputs(s).q_IB;
+  const Eigen::Vector3d sun =
+      Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix() * sail.getSunDirection_B(s);
+
   return {{{1, 0, 0}, {0.95, 0.3, 0.3}, "X"},
           {{0, 1, 0}, {0.35, 0.9, 0.35}, "Y"},
           {{0, 0, 1}, {0.45, 0.6, 1.0}, "Z"},

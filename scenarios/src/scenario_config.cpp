@@ -16,6 +16,7 @@
 #include "sail/common/errors.h"
 #include "sail/common/names.h"
 #include "sail/common/yaml_checks.h"
+#include "sail/mission/orbit.h"
 
 namespace sail {
 namespace {
@@ -27,7 +28,7 @@ const std::map<std::string, std::vector<std::string>>& schema() {
   static const std::map<std::string, std::vector<std::string>> s{
       {"",
        {"name", "model", "controllers", "gains", "estimator", "control", "allocation", "sensors",
-        "sun", "dynamics", "attitude", "simulation", "output", "frames"}},
+        "sun", "orbit", "steering", "dynamics", "attitude", "simulation", "output", "frames"}},
       {"model", {"file", "sail", "export_modes", "select", "cache_dir", "modes"}},
       {"gains", {"k", "k_prime", "k_v"}},
       {"estimator", {"enabled", "cutoff_hz"}},
@@ -38,6 +39,10 @@ const std::map<std::string, std::vector<std::string>>& schema() {
         "tip_velocity_sigma_m_s", "tip_velocity_bias_m_s", "hub_velocity_sigma_m_s",
         "hub_velocity_bias_m_s", "seed"}},
       {"sun", {"direction_I", "pressure_Pa"}},
+      {"orbit",
+       {"mu_m3_s2", "position_m", "velocity_m_s", "a_AU", "e", "i_deg", "raan_deg", "argp_deg",
+        "nu_deg"}},
+      {"steering", {"law", "cone_deg", "clock_deg", "table", "update_interval_s"}},
       {"dynamics", {"membrane_srp", "paper_linear", "initial_modal_rate"}},
       {"attitude", {"initial_euler_deg", "target_euler_deg", "initial_rate_deg_s"}},
       {"simulation", {"duration_s", "integrator", "accuracy"}},
@@ -259,6 +264,13 @@ IntegratorType parseIntegratorType(const std::string& name) {
   return integratorTypes().parse(name, "integrator");
 }
 
+const ChoiceTable<SteeringLawType>& steeringLawTypes() {
+  static const ChoiceTable<SteeringLawType> t{{SteeringLawType::Fixed, "fixed"},
+                                              {SteeringLawType::LocallyOptimal, "locally_optimal"},
+                                              {SteeringLawType::Table, "table"}};
+  return t;
+}
+
 const ExportSelections& exportSelections() {
   static const ExportSelections t{{ExportSelection::Count, "count"},
                                   {ExportSelection::Participation, "participation"}};
@@ -409,6 +421,116 @@ void readSunDynamicsAttitude(const Reader& r, ScenarioConfig& c) {
       r.vec3("attitude.initial_rate_deg_s", c.initialRate_B / kDeg, -1e3, 1e3, "deg/s") * kDeg;
 }
 
+// orbit.*: the initial heliocentric state, from position and velocity or from elements.
+void readOrbit(const Reader& r, ScenarioConfig& c) {
+  if (!r.root()["orbit"]) return;
+  OrbitConfig& o = c.orbit;
+  o.enabled = true;
+  if (r.find("sun.direction_I"))
+    r.fail("sun.direction_I",
+           "cannot be given with an orbit section: the Sun sits at the origin of I and its "
+           "direction follows from the sail's position");
+  o.mu = r.number("orbit.mu_m3_s2", o.mu, 0, 1e30, true, "m^3/s^2");
+  const bool cartesian = r.find("orbit.position_m") || r.find("orbit.velocity_m_s") ? true : false;
+  const bool elements = r.find("orbit.a_AU") ? true : false;
+  if (cartesian == elements)
+    r.fail("orbit",
+           "give either orbit.position_m and orbit.velocity_m_s, or the elements "
+           "orbit.a_AU (with e, i_deg, raan_deg, argp_deg, nu_deg, default 0)");
+  if (cartesian) {
+    if (!r.find("orbit.position_m") || !r.find("orbit.velocity_m_s"))
+      r.fail(r.find("orbit.position_m") ? "orbit.velocity_m_s" : "orbit.position_m",
+             "missing: give both orbit.position_m and orbit.velocity_m_s");
+    o.r_I = r.vec3("orbit.position_m", o.r_I, -1e14, 1e14, "m");
+    o.v_I = r.vec3("orbit.velocity_m_s", o.v_I, -1e6, 1e6, "m/s");
+    if (!(o.r_I.norm() > 1e6))
+      r.fail("orbit.position_m", "the distance from the Sun |r| = " + formatNumber(o.r_I.norm()) +
+                                     " m must be > 1e6 m (the Sun is at the origin)");
+    return;
+  }
+  for (const char* k : {"orbit.position_m", "orbit.velocity_m_s"})
+    if (r.find(k)) r.fail(k, "cannot be combined with the elements (orbit.a_AU)");
+  mission::OrbitElements el;
+  el.a = r.number("orbit.a_AU", 1.0, 1e-3, 1e3, false, "AU") * mission::kAu;
+  el.e = r.number("orbit.e", 0.0, 0, 1, false, "");
+  if (el.e >= 1.0) r.fail("orbit.e", "value 1 is not a closed orbit; valid range [0, 1)");
+  el.i = r.number("orbit.i_deg", 0.0, 0, 180, false, "deg") * kDeg;
+  el.raan = r.number("orbit.raan_deg", 0.0, -360, 360, false, "deg") * kDeg;
+  el.argp = r.number("orbit.argp_deg", 0.0, -360, 360, false, "deg") * kDeg;
+  el.nu = r.number("orbit.nu_deg", 0.0, -360, 360, false, "deg") * kDeg;
+  const mission::CartesianState s = mission::stateFromElements(el, o.mu);
+  o.r_I = s.r;
+  o.v_I = s.v;
+}
+
+// steering.table: CSV with a header naming time_s and cone_deg (clock_deg optional, default
+// 90: in the orbit plane, positive cone towards the direction of motion); time increasing.
+void readSteeringTable(const Reader& r, SteeringConfig& st) {
+  std::ifstream in(st.table);
+  if (!in) r.fail("steering.table", "'" + st.table + "'", "", "cannot open the file");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream hs(line);
+  for (std::string n; std::getline(hs, n, ',');) names.push_back(n);
+  auto column = [&](const std::string& n) {
+    return int(std::find(names.begin(), names.end(), n) - names.begin());
+  };
+  const int it = column("time_s"), ic = column("cone_deg"), ik = column("clock_deg");
+  const int n = int(names.size());
+  if (it == n || ic == n)
+    r.fail("steering.table", "'" + st.table + "'", "",
+           "the header must name the columns time_s and cone_deg (found: " + line + ")");
+  for (int row = 2; std::getline(in, line); ++row) {
+    if (line.empty()) continue;
+    std::vector<double> v;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) v.push_back(std::strtod(x.c_str(), nullptr));
+    const std::string where = st.table + " line " + std::to_string(row);
+    if (int(v.size()) != n)
+      r.fail("steering.table", where + ": " + std::to_string(v.size()) + " values for " +
+                                   std::to_string(n) + " columns");
+    if (!st.tableTime.empty() && !(v[it] > st.tableTime.back()))
+      r.fail("steering.table", where + ": time_s = " + formatNumber(v[it]) +
+                                   " must increase (previous " + formatNumber(st.tableTime.back()) +
+                                   ")");
+    if (!(std::abs(v[ic]) <= 90))
+      r.fail("steering.table", where + ": cone_deg = " + formatNumber(v[ic]) +
+                                   " is outside the valid range [-90, 90] deg");
+    st.tableTime.push_back(v[it]);
+    st.tableCone.push_back(v[ic] * kDeg);
+    st.tableClock.push_back((ik < n ? v[ik] : 90.0) * kDeg);
+  }
+  if (st.tableTime.size() < 2)
+    r.fail("steering.table", "'" + st.table + "'", "", "needs at least 2 rows");
+}
+
+// steering.*: the attitude command on the orbit.
+void readSteering(const Reader& r, ScenarioConfig& c) {
+  if (!r.root()["steering"]) return;
+  SteeringConfig& st = c.steering;
+  st.enabled = true;
+  if (!c.orbit.enabled)
+    r.fail("steering",
+           "needs an orbit section (the command is relative to "
+           "the Sun line and the orbit)");
+  if (r.find("attitude.target_euler_deg"))
+    r.fail("attitude.target_euler_deg",
+           "cannot be combined with steering: the steering law "
+           "gives the target attitude");
+  st.law = r.choice("steering.law", st.law, steeringLawTypes());
+  st.startOnCommand = r.find("attitude.initial_euler_deg") ? false : true;
+  st.cone = r.number("steering.cone_deg", 0.0, -90, 90, false, "deg") * kDeg;
+  st.clock = r.number("steering.clock_deg", 0.0, -360, 360, false, "deg") * kDeg;
+  st.updateInterval = r.number("steering.update_interval_s", st.updateInterval, 0, 1e8, true, "s");
+  st.table = r.path("steering.table");
+  if ((st.law == SteeringLawType::Table) != !st.table.empty())
+    r.fail("steering.table", st.law == SteeringLawType::Table
+                                 ? "missing: steering.law table needs steering.table (a CSV file)"
+                                 : "is only read by steering.law: table");
+  if (st.law == SteeringLawType::Table) readSteeringTable(r, st);
+}
+
 // simulation.* and output.*.
 void readSimulationOutput(const Reader& r, ScenarioConfig& c) {
   c.duration = r.number("simulation.duration_s", c.duration, 0, 1e8, true, "s");
@@ -488,6 +610,8 @@ ScenarioConfig parseScenario(const std::string& yamlText, const std::string& sou
   readControl(r, c);
   readSensors(r, c);
   readSunDynamicsAttitude(r, c);
+  readOrbit(r, c);
+  readSteering(r, c);
   readSimulationOutput(r, c);
   readFrames(r, c);
   return c;

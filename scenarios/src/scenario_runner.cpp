@@ -5,6 +5,7 @@
 #include <sys/statvfs.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -34,6 +35,7 @@
 #include "sail/render/sail_view.h"
 #include "sail/render/state_history.h"
 #include "sail/scenarios/checkpoint.h"
+#include "sail/scenarios/heliocentric.h"
 #include "sail/scenarios/model_cache.h"
 #include "sail/scenarios/model_checks.h"
 #include "sail/scenarios/run_folder.h"
@@ -71,7 +73,20 @@ class SignalGuard {
   }, oldTerm_{};
 };
 
-std::vector<std::string> csvHeader() {
+// The orbit columns of a heliocentric run (orbit.*), after the others: distance, the sail
+// normal's cone and clock angles, the net SRP force in I and the osculating elements.
+const std::vector<std::string>& orbitColumns() {
+  static const std::vector<std::string> v{
+      "r_AU", "cone_deg", "clock_deg", "thrust_I1_N", "thrust_I2_N", "thrust_I3_N",  "a_AU",
+      "e",    "i_deg",    "raan_deg",  "argp_deg",    "nu_deg",      "cmd_error_deg"};
+  return v;
+}
+
+std::vector<std::string> csvHeader(bool orbit);
+
+std::vector<std::string> csvHeader(const ScenarioConfig& c) { return csvHeader(c.orbit.enabled); }
+
+std::vector<std::string> csvHeader(bool orbit) {
   std::vector<std::string> h{"time_s"};
   for (int a = 1; a <= 2; ++a)
     for (int v = 1; v <= 4; ++v)
@@ -92,6 +107,7 @@ std::vector<std::string> csvHeader() {
   for (int j = 1; j <= 8; ++j) h.push_back("z_cmd" + std::to_string(j) + "_N");
   for (int j = 1; j <= 8; ++j) h.push_back("z_ach" + std::to_string(j) + "_N");
   h.insert(h.end(), {"E_rigid_J", "E_modal_kinetic_J", "E_strain_J"});
+  if (orbit) h.insert(h.end(), orbitColumns().begin(), orbitColumns().end());
   return h;
 }
 
@@ -155,12 +171,13 @@ std::string diskReason(const std::string& dir, int err) {
 // Samples the run at the output interval: one CSV row and one states.h5 row per sample.
 class Recorder : public SimTK::PeriodicEventReporter {
  public:
-  Recorder(double interval, const FlexibleSail& sail, const Eigen::Vector4d& q_d, RunFiles* files)
+  Recorder(double interval, const Simulation& sim, RunFiles* files)
       : SimTK::PeriodicEventReporter(interval),
-        sail_(sail),
-        q_d_(q_d),
+        sim_(sim),
+        sail_(sim.getSail()),
+        orbit_(sim.getConfig().orbit.enabled),
         files_(files),
-        header_(csvHeader()) {}
+        header_(csvHeader(orbit_)) {}
 
   void handleEvent(const SimTK::State& s) const override {
     if (checkInterrupt(s.getTime())) throw RunInterrupted(s.getTime());
@@ -215,7 +232,8 @@ class Recorder : public SimTK::PeriodicEventReporter {
     put(o.v_IB_B);
     put(o.w_IB_B, kRadToDeg);
     put(o.euler123, kRadToDeg);
-    row.push_back(principalErrorDeg(q_d_, o.q_IB));
+    const Eigen::Vector4d q_d = sim_.getTargetQuaternion(s);
+    row.push_back(principalErrorDeg(q_d, o.q_IB));
     put(o.ud_b1_B);
     put(o.u_b1_B);
     put(o.ud_s1_B);
@@ -223,11 +241,39 @@ class Recorder : public SimTK::PeriodicEventReporter {
     for (int j = 0; j < 8; ++j) row.push_back(zc[j]);
     for (const int col : sail_.getModel()->lateral_columns) row.push_back(o.vaneForces_K[col]);
     row.insert(row.end(), {o.rigidKinetic, o.modalKinetic, o.modalStrain});
+    if (orbit_) appendOrbitColumns(o, q_d, row);
     return row;
   }
 
+  void appendOrbitColumns(const SailOutputs& o, const Eigen::Vector4d& q_d,
+                          std::vector<double>& row) const {
+    const double mu = sim_.getConfig().orbit.mu;
+    const Eigen::Matrix3d R_IB = calcRotationFromQuaternion(o.q_IB);
+    const mission::CartesianState st{o.p_IB_I, R_IB * o.v_IB_B};
+    const Eigen::Vector3d n_I = -R_IB.col(2);  // the thrust-side normal of the undeformed sail
+    const Eigen::Vector2d cc = coneClockOf(n_I, st);
+    const Eigen::Vector3d F_I = R_IB * o.force_B;
+    row.insert(row.end(), {st.r.norm() / mission::kAu, cc[0] * kRadToDeg, cc[1] * kRadToDeg, F_I[0],
+                           F_I[1], F_I[2]});
+    mission::OrbitElements el;
+    if (mission::specificEnergy(st, mu) < 0) {
+      el = mission::elementsFromState(st, mu);
+    } else {  // escaping: a < 0 (hyperbolic) or infinite; the angles are not recorded
+      const Eigen::Vector3d h = st.r.cross(st.v);
+      el.a = -mu / (2 * mission::specificEnergy(st, mu));
+      el.e = (st.v.cross(h) / mu - st.r.normalized()).norm();
+      el.i = el.raan = el.argp = el.nu = 0;
+    }
+    row.insert(row.end(), {el.a / mission::kAu, el.e, el.i * kRadToDeg, el.raan * kRadToDeg,
+                           el.argp * kRadToDeg, el.nu * kRadToDeg});
+    // The command's own cone angle error: the angle between the commanded and actual normals.
+    const Eigen::Vector3d n_d = -calcRotationFromQuaternion(q_d).col(2);
+    row.push_back(std::acos(std::clamp(n_d.dot(n_I), -1.0, 1.0)) * kRadToDeg);
+  }
+
+  const Simulation& sim_;
   const FlexibleSail& sail_;
-  Eigen::Vector4d q_d_;
+  bool orbit_;
   RunFiles* files_;  // owned by the run, outlives the System
   std::vector<std::string> header_;
 };
@@ -369,14 +415,14 @@ void copyCsvRows(const std::string& oldCsv, int rows, const std::vector<std::str
 void addRecorder(Simulation& sim, const std::string& modelFile, const std::string& outDir,
                  const std::string& controller, RunFiles& files, const std::string& resumeDir) {
   const ScenarioConfig& c = sim.getConfig();
-  files.csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader(),
+  files.csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader(c),
                                           csvComments(c, controller, modelFile, c.modes));
   const Checkpoint* ck = files.checkpoints.resumedFrom;
   if (ck) {
     // A published run has timeseries.csv; the staging folder of a killed one the .partial.
     std::string old = resumeDir + "/timeseries.csv";
     if (!fs::exists(old)) old += ".partial";
-    copyCsvRows(old, ck->csvRows, csvHeader(), *files.csv);
+    copyCsvRows(old, ck->csvRows, csvHeader(c), *files.csv);
   }
   if (c.writeStates) {
     StateHistoryInfo info;
@@ -398,8 +444,7 @@ void addRecorder(Simulation& sim, const std::string& modelFile, const std::strin
     files.samples = ck->samples;
     if (!ck->samples.empty()) files.skipRowsUntil = ck->samples.back().t;
   }
-  sim.addEventReporter(
-      new Recorder(c.outputInterval, sim.getSail(), sim.getTargetQuaternion(), &files));
+  sim.addEventReporter(new Recorder(c.outputInterval, sim, &files));
 }
 
 // Integrator statistics of this process plus those of the run before its checkpoint.

@@ -6,6 +6,8 @@
 #include <stdexcept>
 
 #include "sail/common/errors.h"
+#include "sail/scenarios/heliocentric.h"
+#include "sail/simbody_sail/sun_gravity.h"
 
 namespace sail {
 namespace {
@@ -149,6 +151,7 @@ FlexibleSailOptions sailOptions(const ScenarioConfig& c, const RunController& co
   opt.numModes = c.modes;
   opt.sun.pressure = c.pressure;
   opt.sun.s_I = c.sunDirection_I;
+  opt.sun.sunAtOrigin = c.orbit.enabled;  // heliocentric: Sun vector and 1/r^2 from the position
   opt.membraneSrp = c.membraneSrp;
   opt.vaneForces = controller.has_value() || c.pressure > 0;
   opt.paperLinear = c.paperLinear;
@@ -219,9 +222,18 @@ class Simulation::Impl {
     auto* w = new RunWatch(sail);
     watch = w;
     SimTK::Force::Custom(forces, w);
+    if (c.orbit.enabled) SimTK::Force::Custom(forces, new SunGravity(body, c.orbit.mu));
+    if (c.steering.enabled) {  // before the controller: at a common time the command goes first
+      steering = new SteeringCommand(forces, body, c.steering);
+      system.addEventHandler(steering);
+    }
     if (controller) {
-      auto* handler =
-          new RecordingController(sail, controllerOptions(c, *controller, gains, q_d), &stats);
+      ControllerOptions co = controllerOptions(c, *controller, gains, q_d);
+      if (steering) {
+        const SteeringCommand* st = steering;
+        co.desiredAttitude = [st](const SimTK::State& s) { return st->getTarget(s); };
+      }
+      auto* handler = new RecordingController(sail, co, &stats);
       ctrl = handler;
       system.addEventHandler(handler);
     }
@@ -233,6 +245,17 @@ class Simulation::Impl {
     const SimTK::Rotation R_IB(SimTK::BodyRotationSequence, c.initialEuler[0], SimTK::XAxis,
                                c.initialEuler[1], SimTK::YAxis, c.initialEuler[2], SimTK::ZAxis);
     body.setQToFitRotation(s, R_IB);
+    if (c.orbit.enabled) {
+      body.setQToFitTranslation(s, SimTK::Vec3(c.orbit.r_I[0], c.orbit.r_I[1], c.orbit.r_I[2]));
+      body.setUToFitLinearVelocity(s, SimTK::Vec3(c.orbit.v_I[0], c.orbit.v_I[1], c.orbit.v_I[2]));
+    }
+    if (steering) {  // the command at t = 0; the sail starts on it unless initial_euler_deg
+      steering->update(s);
+      if (c.steering.startOnCommand) {
+        const Eigen::Vector4d q = steering->getTarget(s);
+        body.setQToFitRotation(s, SimTK::Rotation(SimTK::Quaternion(q[0], q[1], q[2], q[3])));
+      }
+    }
     body.setUToFitAngularVelocity(
         s, R_IB * SimTK::Vec3(c.initialRate_B[0], c.initialRate_B[1], c.initialRate_B[2]));
     if (c.initialModalRate != 0.0 && c.modes > 0)
@@ -294,6 +317,7 @@ class Simulation::Impl {
   double kV = 0;
   VaneRateStats stats;
   RecordingController* ctrl = nullptr;     // owned by system
+  SteeringCommand* steering = nullptr;     // owned by system (steering.*)
   ExternalController* external = nullptr;  // owned by system (addController)
   RunWatch* watch = nullptr;               // owned by the force subsystem
   std::function<void(SimTK::State&)> modifier;
@@ -463,6 +487,10 @@ SimTK::Integrator& Simulation::updIntegrator() {
   return *impl_->integ;
 }
 const Eigen::Vector4d& Simulation::getTargetQuaternion() const { return impl_->q_d; }
+
+Eigen::Vector4d Simulation::getTargetQuaternion(const SimTK::State& s) const {
+  return impl_->steering ? impl_->steering->getTarget(s) : impl_->q_d;
+}
 double Simulation::getEffectiveKv() const { return impl_->kV; }
 IntegratorType Simulation::getIntegratorType() const { return impl_->integratorType(); }
 

@@ -332,7 +332,7 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     if (!(options_.sun.pressure >= 0.0) || !std::isfinite(options_.sun.pressure))
       throw sail::InputError("FlexibleSailOptions::sun.pressure = " + fmt(options_.sun.pressure) +
                              " Pa must be finite and >= 0");
-    if (!options_.sun.s_I_of_t && !(options_.sun.s_I.norm() > 0.0))
+    if (!options_.sun.sunAtOrigin && !options_.sun.s_I_of_t && !(options_.sun.s_I.norm() > 0.0))
       throw sail::InputError("FlexibleSailOptions::sun.s_I must be a nonzero vector");
   }
 
@@ -340,8 +340,14 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     const ModalModelData& d = model_.data();
     const double t = s.getTime();
     const SimTK::Rotation& R_IB = body_.getBodyRotation(s);
-    L.pressure = options_.sun.calcPressure(t);
-    L.s_B = toEigen(~R_IB * toVec3(options_.sun.calcSunDirection_I(t)));
+    if (options_.sun.sunAtOrigin) {  // heliocentric: the Sun at I's origin, P ~ 1/r^2
+      const Eigen::Vector3d p_I = toEigen(body_.getBodyOriginLocation(s));
+      L.pressure = options_.sun.calcPressure(t, p_I);
+      L.s_B = toEigen(~R_IB * toVec3(options_.sun.calcSunDirection_I(t, p_I)));
+    } else {
+      L.pressure = options_.sun.calcPressure(t);
+      L.s_B = toEigen(~R_IB * toVec3(options_.sun.calcSunDirection_I(t)));
+    }
     L.F_B.setZero();
     L.M_B.setZero();
     if (L.Qeta.size() != n_) L.Qeta.resize(n_);
@@ -586,6 +592,9 @@ Eigen::VectorXd FlexibleSail::getModalForces(const SimTK::State& s) const {
 }
 Eigen::Vector3d FlexibleSail::getSunDirection_B(const SimTK::State& s) const {
   return getImpl().getLoads(s).s_B;
+}
+double FlexibleSail::getSolarPressure(const SimTK::State& s) const {
+  return getImpl().getLoads(s).pressure;
 }
 Eigen::Vector2d FlexibleSail::calcOutOfPlaneRange(const SimTK::State& s) const {
   const Impl& impl = getImpl();

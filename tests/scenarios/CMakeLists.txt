@@ -92,3 +92,13 @@ add_dependencies(test_output_faults sail_run paper_maneuver sail_render_cli fem_
 set_target_properties(test_output_faults PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 gtest_discover_tests(test_output_faults DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
   PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration TIMEOUT 900)
+
+# Heliocentric runs (orbit.*, steering.*) on the real sail: Kepler invariants, reduced gravity.
+add_executable(test_heliocentric test_heliocentric.cpp)
+target_link_libraries(test_heliocentric PRIVATE sail::scenarios sail::modal_model GTest::gtest_main
+                      sail_warnings)
+target_compile_definitions(test_heliocentric PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_include_directories(test_heliocentric PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+set_target_properties(test_heliocentric PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+gtest_discover_tests(test_heliocentric WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
+                     PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration)

@@ -14,6 +14,7 @@
 
 #include <Simbody.h>
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -28,7 +29,10 @@ struct ControllerOptions {
   ControllerType type = ControllerType::Attitude;              ///< `attitude`, `av1` or `av2`
   Gains gains;                                                 ///< k, k', k_v (control.h)
   Eigen::Vector4d q_IB_desired = Eigen::Vector4d(1, 0, 0, 0);  ///< target attitude (w,x,y,z)
-  double rate = 10.0;                                          ///< [Hz] update rate (> 0)
+  /// Optional: the target attitude read from the State at every update (e.g. the command of a
+  /// steering law on a heliocentric orbit, scenarios/heliocentric.h); replaces q_IB_desired.
+  std::function<Eigen::Vector4d(const SimTK::State&)> desiredAttitude;
+  double rate = 10.0;  ///< [Hz] update rate (> 0)
   /// Allocation options; pressure and vaneArea are replaced by the sail's (nominal pressure
   /// of FlexibleSailOptions::sun, model vane_area), and demands are scaled by P(t)/P so that a
   /// varying Sun distance is honoured. The allocation assumes the ideal reflector.

@@ -19,6 +19,10 @@ inline constexpr double kRadToDeg = 180.0 / kPi;
 /// load weighting).
 inline constexpr double kSolarPressure1AU = 4.56e-6;
 
+/// [m] the astronomical unit (IAU 2012 Resolution B2, exact): the distance at which a
+/// pressure is given (kSolarPressure1AU) and the length unit of the mission layer.
+inline constexpr double kAstronomicalUnit = 1.495978707e11;
+
 /// [m^2] the paper's vane area A_v (a right isosceles triangle of 15 m legs); the default of
 /// the layers that need one without a model file (the allocation, the synthetic model, the
 /// CalculiX importer, ControlModel::fromConventions). A model file carries its own vane_area.

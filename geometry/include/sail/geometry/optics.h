@@ -59,8 +59,20 @@ struct SolarPressure {
   /// Optional: Sun distance [AU] as a function of time for 1/r^2 scaling (1 AU = reference).
   std::function<double(double)> distanceAU_of_t;
 
-  Eigen::Vector3d calcSunDirection_I(double t) const;  ///< normalised
-  double calcPressure(double t) const;                 ///< [Pa]
+  /// Optional (heliocentric runs, docs/mission.md): the Sun sits at the origin of I, so the
+  /// Sun vector and the distance follow from the sail's CM position p_I:
+  /// s_I = -p_I / |p_I| and P = pressure (1 AU / |p_I|)^2; s_I, s_I_of_t and distanceAU_of_t
+  /// are then not used.
+  bool sunAtOrigin = false;
+
+  /// Normalised Sun vector at time \p t. Throws std::logic_error when sunAtOrigin is set (the
+  /// position is needed: use the two-argument form).
+  Eigen::Vector3d calcSunDirection_I(double t) const;
+  double calcPressure(double t) const;  ///< [Pa]; std::logic_error when sunAtOrigin is set
+  /// The same for a sail whose CM is at \p p_I [m] in I (the position is used only when
+  /// sunAtOrigin is set). Throws sail::InputError for |p_I| = 0 or non-finite.
+  Eigen::Vector3d calcSunDirection_I(double t, const Eigen::Vector3d& p_I) const;
+  double calcPressure(double t, const Eigen::Vector3d& p_I) const;  ///< [Pa]
 };
 
 /// Force [N] in its K frame of an ideal double-sided reflector vane of area \p vaneArea [m^2]

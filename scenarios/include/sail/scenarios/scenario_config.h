@@ -71,6 +71,35 @@ IntegratorType runIntegrator(const ScenarioConfig& config, bool controlled);
 /// The text of simulation.integrator for messages and checksums: its name, or "default".
 std::string integratorSetting(const ScenarioConfig& config);
 
+/// The attitude command of a heliocentric run (steering.law; docs/mission.md): fixed cone and
+/// clock angles, the locally optimal law that raises the orbit's energy fastest for an ideal
+/// flat sail, or a table of cone angles over time.
+enum class SteeringLawType { Fixed, LocallyOptimal, Table };
+/// "fixed", "locally_optimal", "table".
+const ChoiceTable<SteeringLawType>& steeringLawTypes();
+
+/// orbit.*: the sail's CM on a heliocentric orbit (docs/mission.md). The Sun sits at the origin
+/// of I; its gravity acts on the sail, the Sun vector and the pressure (scaled by (1 AU/r)^2)
+/// follow from the position.
+struct OrbitConfig {
+  bool enabled = false;                           ///< an `orbit` section was given
+  double mu = 1.32712440018e20;                   ///< [m^3/s^2] orbit.mu_m3_s2
+  Eigen::Vector3d r_I = Eigen::Vector3d::Zero();  ///< [m] initial CM position (Sun at I's origin)
+  Eigen::Vector3d v_I = Eigen::Vector3d::Zero();  ///< [m/s] initial CM velocity
+};
+
+/// steering.*: the attitude command of a heliocentric run, updated every updateInterval.
+struct SteeringConfig {
+  bool enabled = false;  ///< a `steering` section was given (needs `orbit`)
+  SteeringLawType law = SteeringLawType::Fixed;
+  double cone = 0, clock = 0;  ///< [rad] steering.cone_deg, clock_deg (law fixed)
+  std::string table;           ///< steering.table: CSV (time_s, cone_deg[, clock_deg]) (law table)
+  std::vector<double> tableTime, tableCone, tableClock;  ///< [s], [rad], [rad] read from it
+  double updateInterval = 3600.0;                        ///< [s] steering.update_interval_s
+  /// The sail starts on the command at t = 0 (true unless attitude.initial_euler_deg is given).
+  bool startOnCommand = true;
+};
+
 /// A validated scenario. Angles are stored in radians (the file holds degrees).
 struct ScenarioConfig {
   std::string name = "scenario";  ///< output sub-folder name
@@ -108,6 +137,9 @@ struct ScenarioConfig {
   bool membraneSrp = true;                  ///< SRP on the membranes
   bool paperLinear = false;       ///< cancel the gyroscopic torque (docs/theory.md section 7)
   double initialModalRate = 0.0;  ///< [kg^1/2 m/s] initial eta_dot of every mode
+
+  OrbitConfig orbit;        ///< orbit.* (heliocentric runs)
+  SteeringConfig steering;  ///< steering.* (the attitude command on the orbit)
 
   // --- attitude ------------------------------------------------------------------------
   Eigen::Vector3d initialEuler{0, 0, 0};                     ///< [rad] x1-x2-x3 body-fixed

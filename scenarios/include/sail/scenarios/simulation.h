@@ -151,6 +151,9 @@ class Simulation {
   /// controller or an event handler added with addEventHandler (final once initialized).
   IntegratorType getIntegratorType() const;
   const Eigen::Vector4d& getTargetQuaternion() const;  ///< q_d (w, x, y, z) from the scenario
+  /// The target in \p s: the steering law's current command on a heliocentric run with
+  /// steering.*, else getTargetQuaternion().
+  Eigen::Vector4d getTargetQuaternion(const SimTK::State& s) const;
   double getEffectiveKv() const;  ///< [N s/m] the tip-velocity gain the av laws use
   /// True when total energy should be conserved (no controller, no Sun pressure).
   bool isUnforced() const;

@@ -135,6 +135,9 @@ class FlexibleSail : public SimTK::Force::Custom {
   Eigen::Vector2d calcOutOfPlaneRange(const SimTK::State& s) const;
   /// Sun unit vector in B at the State's time and attitude (cached at Stage::Position).
   Eigen::Vector3d getSunDirection_B(const SimTK::State& s) const;
+  /// Solar pressure P [Pa] at the State's time (and, with sun.sunAtOrigin, the sail's distance
+  /// from the Sun), cached at Stage::Position.
+  double getSolarPressure(const SimTK::State& s) const;
 
   /// The names before get/calc followed Simbody's use; kept for one release (README).
   [[deprecated("use getVaneForces")]] VaneForces calcVaneForces(const SimTK::State& s) const {
