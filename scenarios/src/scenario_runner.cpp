@@ -5,6 +5,7 @@
 #include <sys/statvfs.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -36,6 +37,7 @@
 #include "sail/render/sail_view.h"
 #include "sail/render/state_history.h"
 #include "sail/scenarios/checkpoint.h"
+#include "sail/scenarios/heliocentric.h"
 #include "sail/scenarios/model_cache.h"
 #include "sail/scenarios/model_checks.h"
 #include "sail/scenarios/run_folder.h"
@@ -74,7 +76,20 @@ class SignalGuard {
   }, oldTerm_{};
 };
 
-std::vector<std::string> csvHeader() {
+// The orbit columns of a heliocentric run (orbit.*), after the others: distance, the sail
+// normal's cone and clock angles, the net SRP force in I and the osculating elements.
+const std::vector<std::string>& orbitColumns() {
+  static const std::vector<std::string> v{
+      "r_AU", "cone_deg", "clock_deg", "thrust_I1_N", "thrust_I2_N", "thrust_I3_N",  "a_AU",
+      "e",    "i_deg",    "raan_deg",  "argp_deg",    "nu_deg",      "cmd_error_deg"};
+  return v;
+}
+
+std::vector<std::string> csvHeader(bool orbit);
+
+std::vector<std::string> csvHeader(const ScenarioConfig& c) { return csvHeader(c.orbit.enabled); }
+
+std::vector<std::string> csvHeader(bool orbit) {
   std::vector<std::string> h{"time_s"};
   for (int a = 1; a <= 2; ++a)
     for (int v = 1; v <= 4; ++v)
@@ -96,12 +111,13 @@ std::vector<std::string> csvHeader() {
   for (int j = 1; j <= 8; ++j) h.push_back("z_ach" + std::to_string(j) + "_N");
   h.insert(h.end(), {"E_rigid_J", "E_modal_kinetic_J", "E_strain_J"});
   h.push_back("elastic_energy_J");  // modal kinetic + strain: growth or decay of the vibration
+  if (orbit) h.insert(h.end(), orbitColumns().begin(), orbitColumns().end());
   return h;
 }
 
 std::vector<std::string> csvComments(const ScenarioConfig& c, const std::string& controller,
                                      const std::string& modelFile, int modes) {
-  return {
+  std::vector<std::string> notes{
       "sailsim scenario '" + c.name + "', controller '" + controller + "', " +
           std::to_string(modes) + " modes, model " + modelFile,
       "frames: B = body (mean axes at the CM), I = inertial; vane angles alpha1, alpha2 per vane",
@@ -109,8 +125,16 @@ std::vector<std::string> csvComments(const ScenarioConfig& c, const std::string&
       "omega: angular velocity of B in B; euler: body-fixed x1-x2-x3 angles; att_error: principal",
       "angle of q_e = q_d^-1 q; z_cmd/z_ach: commanded/achieved lateral vane forces (Eq. 5) in "
       "K_i;",
-      "energies: rigid kinetic, modal kinetic 0.5|eta'|^2, strain 0.5 eta^T W^2 eta",
+      "energies: rigid kinetic, modal kinetic 0.5|eta'|^2, strain 0.5 eta^T W^2 eta; "
+      "elastic_energy_J: modal kinetic + strain",
   };
+  if (c.orbit.enabled)
+    notes.push_back(
+        "orbit (Sun at the origin of I): r_AU distance; cone_deg/clock_deg of the sail normal -b3 "
+        "(from the Sun line; clock about it from the orbit normal towards the motion); thrust_I: "
+        "net SRP force in I [N]; a_AU, e, i, raan, argp, nu: osculating elements (a < 0, angles 0 "
+        "when escaping); cmd_error_deg: angle between the commanded and the actual normal");
+  return notes;
 }
 
 double principalErrorDeg(const Eigen::Vector4d& q_d, const Eigen::Vector4d& q) {
@@ -159,12 +183,13 @@ std::string diskReason(const std::string& dir, int err) {
 // Samples the run at the output interval: one CSV row and one states.h5 row per sample.
 class Recorder : public SimTK::PeriodicEventReporter {
  public:
-  Recorder(double interval, const FlexibleSail& sail, const Eigen::Vector4d& q_d, RunFiles* files)
+  Recorder(double interval, const Simulation& sim, RunFiles* files)
       : SimTK::PeriodicEventReporter(interval),
-        sail_(sail),
-        q_d_(q_d),
+        sim_(sim),
+        sail_(sim.getSail()),
+        orbit_(sim.getConfig().orbit.enabled),
         files_(files),
-        header_(csvHeader()) {}
+        header_(csvHeader(orbit_)) {}
 
   void handleEvent(const SimTK::State& s) const override {
     if (checkInterrupt(s.getTime())) throw RunInterrupted(s.getTime());
@@ -219,7 +244,8 @@ class Recorder : public SimTK::PeriodicEventReporter {
     put(o.v_IB_B);
     put(o.w_IB_B, kRadToDeg);
     put(o.euler123, kRadToDeg);
-    row.push_back(principalErrorDeg(q_d_, o.q_IB));
+    const Eigen::Vector4d q_d = sim_.getTargetQuaternion(s);
+    row.push_back(principalErrorDeg(q_d, o.q_IB));
     put(o.ud_b1_B);
     put(o.u_b1_B);
     put(o.ud_s1_B);
@@ -228,11 +254,39 @@ class Recorder : public SimTK::PeriodicEventReporter {
     for (const int col : sail_.getModel()->lateral_columns) row.push_back(o.vaneForces_K[col]);
     row.insert(row.end(), {o.rigidKinetic, o.modalKinetic, o.modalStrain});
     row.push_back(o.modalKinetic + o.modalStrain);  // elastic_energy_J
+    if (orbit_) appendOrbitColumns(o, q_d, row);
     return row;
   }
 
+  void appendOrbitColumns(const SailOutputs& o, const Eigen::Vector4d& q_d,
+                          std::vector<double>& row) const {
+    const double mu = sim_.getConfig().orbit.mu;
+    const Eigen::Matrix3d R_IB = calcRotationFromQuaternion(o.q_IB);
+    const mission::CartesianState st{o.p_IB_I, R_IB * o.v_IB_B};
+    const Eigen::Vector3d n_I = -R_IB.col(2);  // the thrust-side normal of the undeformed sail
+    const Eigen::Vector2d cc = coneClockOf(n_I, st);
+    const Eigen::Vector3d F_I = R_IB * o.force_B;
+    row.insert(row.end(), {st.r.norm() / mission::kAu, cc[0] * kRadToDeg, cc[1] * kRadToDeg, F_I[0],
+                           F_I[1], F_I[2]});
+    mission::OrbitElements el;
+    if (mission::specificEnergy(st, mu) < 0) {
+      el = mission::elementsFromState(st, mu);
+    } else {  // escaping: a < 0 (hyperbolic) or infinite; the angles are not recorded
+      const Eigen::Vector3d h = st.r.cross(st.v);
+      el.a = -mu / (2 * mission::specificEnergy(st, mu));
+      el.e = (st.v.cross(h) / mu - st.r.normalized()).norm();
+      el.i = el.raan = el.argp = el.nu = 0;
+    }
+    row.insert(row.end(), {el.a / mission::kAu, el.e, el.i * kRadToDeg, el.raan * kRadToDeg,
+                           el.argp * kRadToDeg, el.nu * kRadToDeg});
+    // The command's own cone angle error: the angle between the commanded and actual normals.
+    const Eigen::Vector3d n_d = -calcRotationFromQuaternion(q_d).col(2);
+    row.push_back(std::acos(std::clamp(n_d.dot(n_I), -1.0, 1.0)) * kRadToDeg);
+  }
+
+  const Simulation& sim_;
   const FlexibleSail& sail_;
-  Eigen::Vector4d q_d_;
+  bool orbit_;
   RunFiles* files_;  // owned by the run, outlives the System
   std::vector<std::string> header_;
 };
@@ -311,7 +365,7 @@ void writeSummary(const RunSummary& r, const ScenarioConfig& c, const std::strin
   const RunStatistics& st = r.statistics;
   j["software"] = {{"version", projectVersion()}, {"git_revision", gitRevision()}};
   j["timeseries"] = {{"file", "timeseries.csv"},
-                     {"columns", csvHeader().size()},
+                     {"columns", csvHeader(c).size()},
                      {"notes", csvComments(c, r.controller, modelFile, r.modes)}};
   j["integrator_statistics"] = {
       {"steps_taken", st.stepsTaken},
@@ -410,13 +464,13 @@ void addRecorder(Simulation& sim, const std::string& modelFile, const std::strin
   const ScenarioConfig& c = sim.getConfig();
   // No comment lines: a plain pandas.read_csv / Octave csvread reads the file; what they said
   // is in summary.json ("timeseries").
-  files.csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader());
+  files.csv = std::make_unique<CsvSeries>(outDir + "/timeseries.csv", csvHeader(c));
   const Checkpoint* ck = files.checkpoints.resumedFrom;
   if (ck) {
     // A published run has timeseries.csv; the staging folder of a killed one the .partial.
     std::string old = resumeDir + "/timeseries.csv";
     if (!fs::exists(old)) old += ".partial";
-    copyCsvRows(old, ck->csvRows, csvHeader(), *files.csv);
+    copyCsvRows(old, ck->csvRows, csvHeader(c), *files.csv);
   }
   if (c.writeStates) {
     StateHistoryInfo info;
@@ -438,8 +492,7 @@ void addRecorder(Simulation& sim, const std::string& modelFile, const std::strin
     files.samples = ck->samples;
     if (!ck->samples.empty()) files.skipRowsUntil = ck->samples.back().t;
   }
-  sim.addEventReporter(
-      new Recorder(c.outputInterval, sim.getSail(), sim.getTargetQuaternion(), &files));
+  sim.addEventReporter(new Recorder(c.outputInterval, sim, &files));
 }
 
 // Integrator statistics of this process plus those of the run before its checkpoint.
@@ -728,12 +781,12 @@ bool finishRun(const ScenarioConfig& c, const std::string& modelFile, RunSummary
         ec ? FigureOutcome{FigureStatus::Failed, png,
                            "figure " + png + " failed: cannot create " + dir +
                                "/plots: " + ec.message()}
-           : plotRunFigure(dir + "/timeseries.csv", png,
-                           "Scenario " + c.name + ": controller " + r.controller + " (" +
-                               std::to_string(c.modes) + " modes)" + faultCaption(c, r),
-                           {c.slewRateLimit * kRadToDeg,
-                            r.peakVaneRateDegS > 0 ? r.peakVaneRateDegS : -1.0,
-                            faultTimes(c.faults)});
+           : plotRunFigure(
+                 dir + "/timeseries.csv", png,
+                 "Scenario " + c.name + ": controller " + r.controller + " (" +
+                     std::to_string(c.modes) + " modes)" + faultCaption(c, r),
+                 {c.slewRateLimit * kRadToDeg, r.peakVaneRateDegS > 0 ? r.peakVaneRateDegS : -1.0,
+                  faultTimes(c.faults)});
     if (fig.failed()) {
       // Named by its published place, not the staging folder's.
       std::string msg = fig.message;

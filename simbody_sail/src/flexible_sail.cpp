@@ -277,6 +277,9 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
   /// Sun unit vector in B, as computeLoads computes it.
   Eigen::Vector3d calcSun_B(const SimTK::State& s) const {
     const SimTK::Rotation& R_IB = body_.getBodyRotation(s);
+    if (options_.sun.sunAtOrigin)  // heliocentric: the Sun at I's origin
+      return toEigen(~R_IB * toVec3(options_.sun.calcSunDirection_I(
+                                 s.getTime(), toEigen(body_.getBodyOriginLocation(s)))));
     return toEigen(~R_IB * toVec3(options_.sun.calcSunDirection_I(s.getTime())));
   }
 
@@ -386,13 +389,17 @@ class FlexibleSail::Impl final : public SimTK::Force::Custom::Implementation {
     if (!(options_.sun.pressure >= 0.0) || !std::isfinite(options_.sun.pressure))
       throw sail::InputError("FlexibleSailOptions::sun.pressure = " + fmt(options_.sun.pressure) +
                              " Pa must be finite and >= 0");
-    if (!options_.sun.s_I_of_t && !(options_.sun.s_I.norm() > 0.0))
+    if (!options_.sun.sunAtOrigin && !options_.sun.s_I_of_t && !(options_.sun.s_I.norm() > 0.0))
       throw sail::InputError("FlexibleSailOptions::sun.s_I must be a nonzero vector");
   }
 
   void computeLoads(const SimTK::State& s, SailLoads& L) const {
     const ModalModelData& d = model_.data();
-    L.pressure = options_.sun.calcPressure(s.getTime());
+    if (options_.sun.sunAtOrigin) {  // heliocentric: the Sun at I's origin, P ~ 1/r^2
+      L.pressure = options_.sun.calcPressure(s.getTime(), toEigen(body_.getBodyOriginLocation(s)));
+    } else {
+      L.pressure = options_.sun.calcPressure(s.getTime());
+    }
     L.s_B = calcSun_B(s);
     L.F_B.setZero();
     L.M_B.setZero();
@@ -658,6 +665,9 @@ Eigen::VectorXd FlexibleSail::getModalForces(const SimTK::State& s) const {
 }
 Eigen::Vector3d FlexibleSail::getSunDirection_B(const SimTK::State& s) const {
   return getImpl().getLoads(s).s_B;
+}
+double FlexibleSail::getSolarPressure(const SimTK::State& s) const {
+  return getImpl().getLoads(s).pressure;
 }
 Eigen::Vector2d FlexibleSail::calcOutOfPlaneRange(const SimTK::State& s) const {
   const Impl& impl = getImpl();

@@ -131,3 +131,13 @@ set_target_properties(test_vane_faults PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PRO
 add_test(NAME scenarios.vane_faults COMMAND test_vane_faults WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 set_tests_properties(scenarios.vane_faults PROPERTIES FIXTURES_REQUIRED scenario_model
                      LABELS integration TIMEOUT 300)
+
+# Heliocentric runs (orbit.*, steering.*) on the real sail: Kepler invariants, reduced gravity.
+add_executable(test_heliocentric test_heliocentric.cpp)
+target_link_libraries(test_heliocentric PRIVATE sail::scenarios sail::modal_model GTest::gtest_main
+                      sail_warnings)
+target_compile_definitions(test_heliocentric PRIVATE SAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_include_directories(test_heliocentric PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+set_target_properties(test_heliocentric PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+gtest_discover_tests(test_heliocentric WORKING_DIRECTORY ${PROJECT_BINARY_DIR}/tests
+                     PROPERTIES FIXTURES_REQUIRED scenario_model LABELS integration)

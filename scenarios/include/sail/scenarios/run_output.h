@@ -75,8 +75,8 @@ class ProgressBar {
 
 /// What the per-run figure draws beside the time series.
 struct RunFigureOptions {
-  double slewRateLimitDegS = 0;  ///< allocation.slew_rate_limit_deg_s, drawn when > 0 (0: none)
-  double peakVaneRateDegS = -1;  ///< the summary's peak between commands (< 0: not given)
+  double slewRateLimitDegS = 0;   ///< allocation.slew_rate_limit_deg_s, drawn when > 0 (0: none)
+  double peakVaneRateDegS = -1;   ///< the summary's peak between commands (< 0: not given)
   std::vector<double> markTimes;  ///< [s] dashed vertical lines in every panel (fault times)
 };
 
