@@ -343,8 +343,9 @@ void renderRunFramesInto(const Args& args, const sail::ModalModel& model, int mo
   sail::SailView view(model, modes, scale);
   view.setColoring(coloring);
   // One colour range for the whole run (as the exaggeration): a colour means the same
-  // displacement in every frame.
-  view.setColorRange(sail::calcRunColorRange(model, modes, history, every));
+  // displacement in every frame. Over every saved state, not only the frames' rows, so that the
+  // frames' legend and the glTF viewer's (which scans every state) agree.
+  view.setColorRange(sail::calcRunColorRange(model, modes, history, 1));
   const sail::Camera camera = view.makeCamera(mode, width, height);
   sail::Renderer renderer(sail::makeSailRenderOptions(view.getSail(), coloring));
   fs::create_directories(frames);

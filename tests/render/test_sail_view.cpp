@@ -377,6 +377,8 @@ TEST(SailRenderCli, FramesEqualInProcessRenders) {
   ASSERT_EQ(h.numRows(), 7);
   const sail::ModalModel model = sail::readModalModel((run / "model.h5").string());
   sail::SailView view(model, h.info.modes, scale);
+  // One colour range for the run, over every saved state (sail_render --run).
+  view.setColorRange(sail::calcRunColorRange(model, h.info.modes, h));
   const sail::Camera camera = view.makeCamera(sail::Camera::Mode::FollowBody, 240, 135);
   // The CLI's default colouring (smooth per-vertex membranes) through the same public API.
   sail::Renderer renderer(sail::makeSailRenderOptions(view.getSail(), view.getColoring()));
