@@ -8,6 +8,7 @@
 
 #include "sail/common/errors.h"
 #include "sail/controllers/controllers.h"
+#include "sail/simbody_sail/state_vector.h"
 
 namespace sail {
 
@@ -49,31 +50,9 @@ ControllerOptions checked(const ControllerOptions& o) {
 /// Allocates the memory discrete variable (Simbody's pattern for custom elements: indices set in
 /// realizeTopology). It applies no force. The variable invalidates only Stage::Report: nothing
 /// in the dynamics reads it, so changing it costs the integrator nothing.
-class CollocatedController::MemoryElement final : public SimTK::Force::Custom::Implementation {
+class CollocatedController::MemoryElement final : public StateVectorElement {
  public:
-  MemoryElement(SimTK::SubsystemIndex sub, const SimTK::Vector& initial)
-      : sub_(sub), initial_(initial) {}
-  void calcForce(const SimTK::State&, SimTK::Vector_<SimTK::SpatialVec>&,
-                 SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const override {}
-  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
-  void realizeTopology(SimTK::State& s) const override {
-    ix_ = s.allocateDiscreteVariable(sub_, SimTK::Stage::Report,
-                                     new SimTK::Value<SimTK::Vector>(initial_));
-  }
-
-  // The variable was allocated above with this type: a static cast is exact (no RTTI lookup).
-  const SimTK::Vector& get(const SimTK::State& s) const {
-    return static_cast<const SimTK::Value<SimTK::Vector>&>(s.getDiscreteVariable(sub_, ix_)).get();
-  }
-  SimTK::Vector& upd(SimTK::State& s) const {
-    return static_cast<SimTK::Value<SimTK::Vector>&>(s.updDiscreteVariable(sub_, ix_)).upd();
-  }
-  bool allocated() const { return ix_.isValid(); }
-
- private:
-  const SimTK::SubsystemIndex sub_;
-  const SimTK::Vector initial_;
-  mutable SimTK::DiscreteVariableIndex ix_;
+  using StateVectorElement::StateVectorElement;
 };
 
 namespace {

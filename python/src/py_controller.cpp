@@ -8,6 +8,7 @@
 #include "sail/common/errors.h"
 #include "sail/geometry/constants.h"
 #include "sail/scenarios/run_status.h"
+#include "sail/simbody_sail/state_vector.h"
 
 namespace sailpy {
 namespace {
@@ -72,32 +73,11 @@ sail::LateralForces VaneCommand::apply(SimTK::State& s, const sail::LateralForce
 
 // ---- the State element holding the controller's memory ------------------------------------
 
-/// Allocates the memory discrete variable (as CollocatedController::MemoryElement does): a
-/// force-free element of the sail's force subsystem, index set in realizeTopology. The
-/// variable invalidates only Stage::Report: nothing in the dynamics reads it.
-class PythonMemoryElement final : public SimTK::Force::Custom::Implementation {
+/// The memory discrete variable (sail/simbody_sail/state_vector.h), as the built-in
+/// controllers keep theirs.
+class PythonMemoryElement final : public sail::StateVectorElement {
  public:
-  PythonMemoryElement(SimTK::SubsystemIndex sub, SimTK::Vector initial)
-      : sub_(sub), initial_(std::move(initial)) {}
-  void calcForce(const SimTK::State&, SimTK::Vector_<SimTK::SpatialVec>&,
-                 SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const override {}
-  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
-  void realizeTopology(SimTK::State& s) const override {
-    ix_ = s.allocateDiscreteVariable(sub_, SimTK::Stage::Report,
-                                     new SimTK::Value<SimTK::Vector>(initial_));
-  }
-  // Allocated above with this type: a static cast is exact.
-  const SimTK::Vector& get(const SimTK::State& s) const {
-    return static_cast<const SimTK::Value<SimTK::Vector>&>(s.getDiscreteVariable(sub_, ix_)).get();
-  }
-  SimTK::Vector& upd(SimTK::State& s) const {
-    return static_cast<SimTK::Value<SimTK::Vector>&>(s.updDiscreteVariable(sub_, ix_)).upd();
-  }
-
- private:
-  const SimTK::SubsystemIndex sub_;
-  const SimTK::Vector initial_;
-  mutable SimTK::DiscreteVariableIndex ix_;
+  using sail::StateVectorElement::StateVectorElement;
 };
 
 namespace {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "sail/mission/min_time_transfer.h"
+#include "sail/simbody_sail/state_vector.h"
 
 namespace sail {
 namespace {
@@ -73,28 +74,17 @@ Eigen::Vector2d coneClockOf(const Eigen::Vector3d& n_I, const mission::Cartesian
   return {cone, clock};
 }
 
-class SteeringCommand::Element final : public SimTK::Force::Custom::Implementation {
+// The held command: a (w, x, y, z) quaternion in a State vector (state_vector.h).
+class SteeringCommand::Element final : public StateVectorElement {
  public:
-  explicit Element(SimTK::SubsystemIndex sub) : sub_(sub) {}
-  void calcForce(const SimTK::State&, SimTK::Vector_<SimTK::SpatialVec>&,
-                 SimTK::Vector_<SimTK::Vec3>&, SimTK::Vector&) const override {}
-  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
-  void realizeTopology(SimTK::State& s) const override {
-    SimTK::Vector q(4, 0.0);
-    q[0] = 1;
-    ix_ =
-        s.allocateDiscreteVariable(sub_, SimTK::Stage::Report, new SimTK::Value<SimTK::Vector>(q));
-  }
-  const SimTK::Vector& get(const SimTK::State& s) const {
-    return static_cast<const SimTK::Value<SimTK::Vector>&>(s.getDiscreteVariable(sub_, ix_)).get();
-  }
-  SimTK::Vector& upd(SimTK::State& s) const {
-    return static_cast<SimTK::Value<SimTK::Vector>&>(s.updDiscreteVariable(sub_, ix_)).upd();
-  }
+  explicit Element(SimTK::SubsystemIndex sub) : StateVectorElement(sub, identity()) {}
 
  private:
-  const SimTK::SubsystemIndex sub_;
-  mutable SimTK::DiscreteVariableIndex ix_;
+  static SimTK::Vector identity() {
+    SimTK::Vector q(4, 0.0);
+    q[0] = 1;
+    return q;
+  }
 };
 
 SteeringCommand::SteeringCommand(SimTK::GeneralForceSubsystem& forces,
